@@ -1,0 +1,29 @@
+"""Errors raised by the core. All subclass ValueError and say expected vs found."""
+
+
+class InputError(ValueError):
+    """An input to the core is not valid; the message names the quantity."""
+
+
+class InertiaNotPhysicalError(InputError):
+    """Inertia moments or tensor cannot belong to a real rigid body."""
+
+
+class OrbitNotPhysicalError(InputError):
+    """Orbit parameters do not describe a valid orbit around the central body."""
+
+
+class AttitudeError(InputError):
+    """An attitude (angles, matrix, quaternion) is not valid."""
+
+
+class EulerSingularityError(AttitudeError):
+    """1-2-3 Euler angles are undefined at alpha_y = +-90 deg."""
+
+
+class DurationError(InputError):
+    """A time span or sampling request is not valid."""
+
+
+class MassModelError(InputError):
+    """A mass model (point masses, solids) is not valid."""

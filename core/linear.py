@@ -1,0 +1,192 @@
+"""Linearised attitude dynamics about LVLH on a circular orbit: state matrices and modes.
+
+State x = [ax, ay, az, ax', ay', az'] (rad, rad/s); x' = A x. Two models:
+``gravity_gradient`` (PHYSICS.md "With gravity gradient") and ``torque_free`` (a body that
+follows LVLH with no external torque, the notes' first case).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+from .inertia import k_parameters
+
+MODELS = ("gravity_gradient", "torque_free")
+STATE_NAMES = ("alpha_x", "alpha_y", "alpha_z", "alpha_dot_x", "alpha_dot_y", "alpha_dot_z")
+STATE_UNITS = ("rad", "rad", "rad", "rad/s", "rad/s", "rad/s")
+
+
+def check_model(model):
+    if model not in MODELS:
+        raise InputError(f"model must be one of {', '.join(MODELS)}; found {model!r}")
+    return model
+
+
+def state_matrix(moments, n_rad_s, model="gravity_gradient"):
+    """6x6 state matrix built directly from the linearised Euler equations (seed notes):
+
+        Ix ax'' + n (Iz - Iy - Ix) ay' + n^2 (Iz - Iy) ax = 0
+        Iy ay'' + n (Ix + Iy - Iz) ax' + n^2 (Iz - Ix) ay = 3 n^2 (Ix - Iz) ay   [GG term]
+        Iz az''                                           = 3 n^2 (Ix - Iy) az   [GG term]
+
+    Parameters
+    ----------
+    moments : (3,) array  Ix, Iy, Iz (kg m^2).
+    n_rad_s : float  Mean motion (rad/s).
+    model : str  ``gravity_gradient`` or ``torque_free``.
+    """
+    check_model(model)
+    ix, iy, iz = (float(v) for v in moments)
+    n = float(n_rad_s)
+    gg = 1.0 if model == "gravity_gradient" else 0.0
+    a = np.zeros((6, 6))
+    a[0:3, 3:6] = np.eye(3)
+    a[3, 0] = -(n**2) * (iz - iy) / ix
+    a[3, 4] = -n * (iz - iy - ix) / ix
+    a[4, 1] = (-(n**2) * (iz - ix) + gg * 3.0 * n**2 * (ix - iz)) / iy
+    a[4, 3] = -n * (ix + iy - iz) / iy
+    a[5, 2] = gg * 3.0 * n**2 * (ix - iy) / iz
+    return a
+
+
+@dataclass(frozen=True)
+class CharacteristicPolynomials:
+    """Coefficients, highest power first, in lambda (rad/s).
+
+    roll_yaw : (5,) quartic lambda^4 + n^2 b lambda^2 + n^4 d, with GG
+        b = 1 + 3Ky + KxKy, d = 4 KxKy (torque-free: b = 1 + KxKy, d = KxKy).
+    pitch : (3,) quadratic lambda^2 + 3 n^2 Kz (torque-free: lambda^2).
+    """
+
+    roll_yaw: np.ndarray
+    pitch: np.ndarray
+
+
+def characteristic_polynomials(kx, ky, kz, n_rad_s, model="gravity_gradient"):
+    """Characteristic polynomials of the roll-yaw pair and of pitch (PHYSICS.md)."""
+    check_model(model)
+    n2 = float(n_rad_s) ** 2
+    if model == "gravity_gradient":
+        b, d, p = 1.0 + 3.0 * ky + kx * ky, 4.0 * kx * ky, 3.0 * kz
+    else:
+        b, d, p = 1.0 + kx * ky, kx * ky, 0.0
+    return CharacteristicPolynomials(
+        roll_yaw=np.array([1.0, 0.0, n2 * b, 0.0, n2 * n2 * d]), pitch=np.array([1.0, 0.0, n2 * p])
+    )
+
+
+def _quadratic_roots(b, c):
+    """Roots of x^2 + b x + c = 0 without cancellation; complex if the discriminant < 0."""
+    disc = b * b - 4.0 * c
+    if disc >= 0.0:
+        s = np.sqrt(disc)
+        x1 = -0.5 * (b + np.copysign(s, b)) if b != 0.0 else -s / 2.0
+        x2 = c / x1 if x1 != 0.0 else -b - x1
+        return complex(x1), complex(x2)
+    s = 1j * np.sqrt(-disc)
+    return (-b + s) / 2.0, (-b - s) / 2.0
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One natural mode: a +-lambda pair of the linear model.
+
+    name : str  ``pitch``, ``roll_yaw_fast`` or ``roll_yaw_slow`` (by |lambda|).
+    eigenvalue : complex  The root with Im >= 0 and Re >= 0 (rad/s); its pair is -eigenvalue
+        (and the conjugates).
+    frequency_rad_s : float  |Im lambda|; 0 for a non-oscillating mode.
+    growth_rate_1_s : float  |Re lambda|; > 0 means the mode diverges.
+    period_s : float or None  2 pi / frequency when the mode oscillates.
+    """
+
+    name: str
+    eigenvalue: complex
+    frequency_rad_s: float
+    growth_rate_1_s: float
+    period_s: float | None
+
+
+def _mode(name, x, n):
+    # lambda^2 = n^2 x: principal square root, then folded to Re >= 0, Im >= 0.
+    lam = n * np.sqrt(complex(x))
+    lam = complex(abs(lam.real), abs(lam.imag))
+    freq = lam.imag
+    return Mode(name, lam, freq, lam.real, (2.0 * np.pi / freq) if freq > 0.0 else None)
+
+
+def lambda_squared_roots(kx, ky, kz, model="gravity_gradient"):
+    """Roots x = lambda^2 / n^2 of pitch and of the roll-yaw pair: (pitch, fast, slow).
+
+    Roll-yaw: x^2 + b x + d = 0 (see CharacteristicPolynomials); fast has the larger |x|.
+    """
+    check_model(model)
+    if model == "gravity_gradient":
+        x1, x2 = _quadratic_roots(1.0 + 3.0 * ky + kx * ky, 4.0 * kx * ky)
+        xp = complex(-3.0 * kz)
+    else:
+        x1, x2 = complex(-1.0), complex(-kx * ky)
+        xp = 0j
+    fast, slow = sorted([x1, x2], key=abs, reverse=True)
+    return xp, fast, slow
+
+
+def natural_modes(kx, ky, kz, n_rad_s, model="gravity_gradient"):
+    """Pitch and the two roll-yaw modes from the characteristic polynomials (analytic roots).
+
+    Returns a list of three Mode: pitch, roll_yaw_fast, roll_yaw_slow.
+    """
+    n = float(n_rad_s)
+    xs = lambda_squared_roots(kx, ky, kz, model)
+    return [_mode(name, x, n) for name, x in zip(("pitch", "roll_yaw_fast", "roll_yaw_slow"), xs)]
+
+
+def analytic_eigenvalues(kx, ky, kz, n_rad_s, model="gravity_gradient"):
+    """The six eigenvalues (rad/s), +-n sqrt(x) for each root x of lambda_squared_roots, sorted."""
+    n = float(n_rad_s)
+    lam = [s * n * np.sqrt(x) for x in lambda_squared_roots(kx, ky, kz, model) for s in (1.0, -1.0)]
+    return sort_eigenvalues(np.array(lam, dtype=complex))
+
+
+def sort_eigenvalues(values):
+    """Sort by real part, then imaginary part, after rounding away sign noise on zeros."""
+    v = np.asarray(values, dtype=complex) + 0.0  # + 0.0 turns -0.0 into 0.0
+    return v[np.lexsort((np.round(v.imag, 14), np.round(v.real, 14)))]
+
+
+@dataclass(frozen=True)
+class LinearModel:
+    """Linearised model: state matrix, eigen-decomposition, polynomials and modes."""
+
+    model: str
+    mean_motion_rad_s: float
+    k: tuple
+    state_matrix: np.ndarray
+    eigenvalues: np.ndarray
+    eigenvectors: np.ndarray
+    polynomials: CharacteristicPolynomials
+    modes: list
+
+
+def linear_model(moments, n_rad_s, model="gravity_gradient"):
+    """Build the linear model; eigenvalues are the analytic roots, eigenvectors from numpy.
+
+    Eigenvector column j belongs to eigenvalues[j], normalised to unit 2-norm; at repeated
+    roots (zero pitch roots of the torque-free model) it is one vector of the eigenspace.
+    """
+    kx, ky, kz = (float(v) for v in k_parameters(*moments))
+    a = state_matrix(moments, n_rad_s, model)
+    modes = natural_modes(kx, ky, kz, n_rad_s, model)
+    lam = analytic_eigenvalues(kx, ky, kz, n_rad_s, model)
+    w, v = np.linalg.eig(a)
+    vec = np.empty((6, 6), dtype=complex)
+    used = np.zeros(6, dtype=bool)
+    for j, target in enumerate(lam):
+        d = np.abs(w - target) + np.where(used, np.inf, 0.0)
+        i = int(np.argmin(d))
+        used[i] = True
+        vj = v[:, i]
+        k = int(np.argmax(np.abs(vj)))
+        vec[:, j] = vj * (abs(vj[k]) / vj[k]) if vj[k] != 0 else vj  # fix the arbitrary phase
+    return LinearModel(model, float(n_rad_s), (kx, ky, kz), a, lam, vec,
+                       characteristic_polynomials(kx, ky, kz, n_rad_s, model), modes)

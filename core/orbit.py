@@ -1,0 +1,227 @@
+"""Keplerian orbits: size from altitude, radius, period or mean motion; Kepler's equation.
+
+SI units throughout (m, s, rad, m^3/s^2). The central body defaults to Earth.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import finite_float, positive_float
+from .constants import MU_EARTH_M3_S2, R_EARTH_M
+from .errors import OrbitNotPhysicalError
+
+KEPLER_TOL = 1e-15
+"""Newton iterations on Kepler's equation stop when |dE| < KEPLER_TOL (rad)."""
+
+
+@dataclass(frozen=True)
+class Orbit:
+    """A Keplerian orbit about a point-mass central body.
+
+    Attributes
+    ----------
+    semi_major_axis_m : float  Semi-major axis a (m); the radius of a circular orbit.
+    eccentricity : float  e in [0, 1).
+    mu_m3_s2 : float  Gravitational parameter of the central body (m^3/s^2).
+    body_radius_m : float  Radius of the central body (m).
+    true_anomaly0_rad : float  True anomaly at t = 0 (rad); angles of LVLH are measured from it.
+    """
+
+    semi_major_axis_m: float
+    eccentricity: float = 0.0
+    mu_m3_s2: float = MU_EARTH_M3_S2
+    body_radius_m: float = R_EARTH_M
+    true_anomaly0_rad: float = 0.0
+
+    @property
+    def mean_motion_rad_s(self) -> float:
+        """n = sqrt(mu / a^3) (rad/s)."""
+        return math.sqrt(self.mu_m3_s2 / self.semi_major_axis_m**3)
+
+    @property
+    def period_s(self) -> float:
+        """Orbital period 2 pi / n (s)."""
+        return 2.0 * math.pi / self.mean_motion_rad_s
+
+    @property
+    def is_circular(self) -> bool:
+        return self.eccentricity == 0.0
+
+    @property
+    def perigee_radius_m(self) -> float:
+        return self.semi_major_axis_m * (1.0 - self.eccentricity)
+
+    @property
+    def apogee_radius_m(self) -> float:
+        return self.semi_major_axis_m * (1.0 + self.eccentricity)
+
+    @property
+    def altitude_m(self) -> float:
+        """Altitude of a circular orbit, or of perigee (m)."""
+        return self.perigee_radius_m - self.body_radius_m
+
+    @property
+    def semi_latus_rectum_m(self) -> float:
+        return self.semi_major_axis_m * (1.0 - self.eccentricity**2)
+
+
+def _central_body(mu_m3_s2, body_radius_m):
+    mu = positive_float(mu_m3_s2, "mu_m3_s2", OrbitNotPhysicalError)
+    rb = finite_float(body_radius_m, "body_radius_m", OrbitNotPhysicalError)
+    if rb < 0:
+        raise OrbitNotPhysicalError(f"body_radius_m must be >= 0, found {rb:g}")
+    return mu, rb
+
+
+def circular_orbit(
+    *,
+    altitude_m=None,
+    radius_m=None,
+    period_s=None,
+    mean_motion_rad_s=None,
+    mu_m3_s2=MU_EARTH_M3_S2,
+    body_radius_m=R_EARTH_M,
+):
+    """Circular orbit from exactly one of altitude, radius, period or mean motion.
+
+    Parameters
+    ----------
+    altitude_m : float  Height above the body's surface (m).
+    radius_m : float  Orbit radius R = body radius + altitude (m).
+    period_s : float  Orbital period (s).
+    mean_motion_rad_s : float  n = sqrt(mu / R^3) (rad/s).
+    mu_m3_s2, body_radius_m : float  Central body (Earth by default).
+
+    Raises
+    ------
+    OrbitNotPhysicalError  if not exactly one size is given, or the orbit lies inside the body.
+    """
+    mu, rb = _central_body(mu_m3_s2, body_radius_m)
+    given = {
+        k: v
+        for k, v in dict(
+            altitude_m=altitude_m, radius_m=radius_m, period_s=period_s, mean_motion_rad_s=mean_motion_rad_s
+        ).items()
+        if v is not None
+    }
+    if len(given) != 1:
+        names = ", ".join(given) or "none"
+        raise OrbitNotPhysicalError(
+            "give exactly one of altitude_m, radius_m, period_s, mean_motion_rad_s; found " + names
+        )
+    (name, value), = given.items()
+    if name == "altitude_m":
+        radius = rb + finite_float(value, name, OrbitNotPhysicalError)
+    elif name == "radius_m":
+        radius = finite_float(value, name, OrbitNotPhysicalError)
+    elif name == "period_s":
+        t = positive_float(value, name, OrbitNotPhysicalError)
+        radius = (mu * (t / (2.0 * math.pi)) ** 2) ** (1.0 / 3.0)
+    else:
+        n = positive_float(value, name, OrbitNotPhysicalError)
+        radius = (mu / n**2) ** (1.0 / 3.0)
+    if not radius > rb:
+        raise OrbitNotPhysicalError(
+            f"orbit radius must exceed the body radius {rb:.6g} m, found {radius:.6g} m (from {name})"
+        )
+    return Orbit(semi_major_axis_m=radius, eccentricity=0.0, mu_m3_s2=mu, body_radius_m=rb)
+
+
+def eccentric_orbit(
+    *,
+    eccentricity,
+    perigee_altitude_m=None,
+    perigee_radius_m=None,
+    semi_major_axis_m=None,
+    true_anomaly0_rad=0.0,
+    mu_m3_s2=MU_EARTH_M3_S2,
+    body_radius_m=R_EARTH_M,
+):
+    """Elliptic orbit from e and exactly one of perigee altitude, perigee radius or a (m)."""
+    mu, rb = _central_body(mu_m3_s2, body_radius_m)
+    e = finite_float(eccentricity, "eccentricity", OrbitNotPhysicalError)
+    if not 0.0 <= e < 1.0:
+        raise OrbitNotPhysicalError(f"eccentricity must be in [0, 1), found {e:g}")
+    nu0 = finite_float(true_anomaly0_rad, "true_anomaly0_rad", OrbitNotPhysicalError)
+    given = {
+        k: v
+        for k, v in dict(
+            perigee_altitude_m=perigee_altitude_m, perigee_radius_m=perigee_radius_m, semi_major_axis_m=semi_major_axis_m
+        ).items()
+        if v is not None
+    }
+    if len(given) != 1:
+        names = ", ".join(given) or "none"
+        raise OrbitNotPhysicalError(
+            "give exactly one of perigee_altitude_m, perigee_radius_m, semi_major_axis_m; found " + names
+        )
+    (name, value), = given.items()
+    v = finite_float(value, name, OrbitNotPhysicalError)
+    if name == "perigee_altitude_m":
+        a = (rb + v) / (1.0 - e)
+    elif name == "perigee_radius_m":
+        a = v / (1.0 - e)
+    else:
+        a = v
+    rp = a * (1.0 - e)
+    if not rp > rb:
+        raise OrbitNotPhysicalError(
+            f"perigee radius must exceed the body radius {rb:.6g} m, found {rp:.6g} m (from {name})"
+        )
+    return Orbit(semi_major_axis_m=a, eccentricity=e, mu_m3_s2=mu, body_radius_m=rb, true_anomaly0_rad=nu0)
+
+
+def eccentric_from_true(nu, e):
+    """Eccentric anomaly E (rad) of true anomaly nu (rad), continuous across revolutions."""
+    nu = np.asarray(nu, dtype=float)
+    half = 0.5 * nu
+    k = np.round(half / np.pi)
+    r = half - k * np.pi  # in [-pi/2, pi/2]
+    big_e = 2.0 * np.arctan(np.sqrt((1.0 - e) / (1.0 + e)) * np.tan(r))
+    return big_e + 2.0 * np.pi * k
+
+
+def solve_kepler(mean_anomaly, e):
+    """Eccentric anomaly E from M = E - e sin E (Newton, vectorised, |dE| < KEPLER_TOL).
+
+    M is reduced to [-pi, pi] first and the revolutions are added back, so E is continuous.
+    """
+    m = np.asarray(mean_anomaly, dtype=float)
+    k = np.round(m / (2.0 * np.pi))
+    mr = m - 2.0 * np.pi * k
+    big_e = mr + e * np.sin(mr) if e < 0.8 else np.pi * np.sign(mr)
+    for _ in range(60):
+        d = (big_e - e * np.sin(big_e) - mr) / (1.0 - e * np.cos(big_e))
+        big_e = big_e - d
+        if np.all(np.abs(d) < KEPLER_TOL):
+            break
+    return big_e + 2.0 * np.pi * k
+
+
+def true_anomaly_at(orbit: Orbit, t_s):
+    """True anomaly nu(t) (rad), continuous (not wrapped), with nu(0) = orbit.true_anomaly0_rad."""
+    t = np.asarray(t_s, dtype=float)
+    e = orbit.eccentricity
+    n = orbit.mean_motion_rad_s
+    if e == 0.0:
+        return orbit.true_anomaly0_rad + n * t
+    e0 = eccentric_from_true(orbit.true_anomaly0_rad, e)
+    m = e0 - e * np.sin(e0) + n * t
+    big_e = solve_kepler(m, e)
+    half = 0.5 * big_e
+    k = np.round(half / np.pi)
+    r = half - k * np.pi
+    return 2.0 * np.arctan(np.sqrt((1.0 + e) / (1.0 - e)) * np.tan(r)) + 2.0 * np.pi * k
+
+
+def radius_at(orbit: Orbit, nu):
+    """Orbit radius r = p / (1 + e cos nu) (m) at true anomaly nu (rad)."""
+    return orbit.semi_latus_rectum_m / (1.0 + orbit.eccentricity * np.cos(nu))
+
+
+def true_anomaly_rate(orbit: Orbit, nu):
+    """nu' = sqrt(mu p) / r^2 (rad/s): the rate of LVLH about the orbit normal."""
+    r = radius_at(orbit, nu)
+    return np.sqrt(orbit.mu_m3_s2 * orbit.semi_latus_rectum_m) / r**2

@@ -1,0 +1,165 @@
+"""Frames, Euler angles, quaternions and kinematics (core.frames)."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from core.errors import EulerSingularityError
+from core.frames import (
+    a_123,
+    a_123_small,
+    a_lvlh,
+    dcm_from_quaternion,
+    euler_123_from_dcm,
+    euler_123_singular,
+    euler_rates_from_omega,
+    omega_from_euler_rates,
+    omega_linearised,
+    quaternion_from_dcm,
+    quaternion_multiply,
+)
+
+from .tolerances import ROTATION
+
+angle = st.floats(-np.pi, np.pi, allow_nan=False)
+regular_alpha = st.tuples(angle, st.floats(-1.5, 1.5), angle).map(np.array)
+rate = st.floats(-1e-2, 1e-2, allow_nan=False)
+N_LEO = 1.1e-3  # rad/s, a low-orbit mean motion
+
+
+def r1(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1, 0, 0], [0, c, s], [0, -s, c]])
+
+
+def r2(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, 0, -s], [0, 1, 0], [s, 0, c]])
+
+
+def r3(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, s, 0], [-s, c, 0], [0, 0, 1]])
+
+
+def skew(w):
+    return np.array([[0, -w[2], w[1]], [w[2], 0, -w[0]], [-w[1], w[0], 0]])
+
+
+@given(regular_alpha)
+def test_a_123_is_the_product_of_elementary_rotations(alpha):
+    np.testing.assert_allclose(a_123(alpha), r3(alpha[2]) @ r2(alpha[1]) @ r1(alpha[0]), atol=ROTATION)
+
+
+@given(regular_alpha)
+def test_a_123_is_orthonormal_with_det_one(alpha):
+    a = a_123(alpha)
+    np.testing.assert_allclose(a @ a.T, np.eye(3), atol=ROTATION)
+    assert np.linalg.det(a) == pytest.approx(1.0, abs=ROTATION)
+
+
+@given(regular_alpha)
+def test_euler_123_round_trip(alpha):
+    back = euler_123_from_dcm(a_123(alpha))
+    np.testing.assert_allclose(a_123(back), a_123(alpha), atol=ROTATION)
+    np.testing.assert_allclose(back, alpha, atol=1e-9)
+
+
+def test_a_lvlh_quarter_turn_and_orthonormality():
+    a = a_lvlh(np.pi / 2)
+    # after a quarter orbit the LVLH x axis points along inertial y
+    np.testing.assert_allclose(a @ [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], atol=ROTATION)
+    th = np.linspace(0, 7, 11)
+    m = a_lvlh(th)
+    np.testing.assert_allclose(m @ np.swapaxes(m, -1, -2), np.broadcast_to(np.eye(3), m.shape), atol=ROTATION)
+
+
+def test_singularity_is_flagged_and_strict_mode_raises():
+    a = a_123([0.3, np.pi / 2, 0.2])
+    assert euler_123_singular(a)
+    with pytest.raises(EulerSingularityError, match=r"undefined at alpha_y = \+-90 deg"):
+        euler_123_from_dcm(a, strict=True)
+    back = euler_123_from_dcm(a)
+    assert back[2] == 0.0 and back[1] == pytest.approx(np.pi / 2)
+    np.testing.assert_allclose(a_123(back), a, atol=1e-7)  # only ax + az is defined there
+
+
+def test_small_angle_form_is_second_order():
+    direction = np.array([0.3, -0.5, 0.8])
+    errors = []
+    for eps in (1e-2, 5e-3):
+        alpha = eps * direction
+        errors.append(np.max(np.abs(a_123(alpha) - a_123_small(alpha))))
+    assert errors[0] / errors[1] == pytest.approx(4.0, rel=0.05)
+
+
+@given(regular_alpha)
+def test_quaternion_round_trip(alpha):
+    a = a_123(alpha)
+    q = quaternion_from_dcm(a)
+    assert np.linalg.norm(q) == pytest.approx(1.0, abs=ROTATION)
+    assert q[0] >= 0
+    np.testing.assert_allclose(dcm_from_quaternion(q), a, atol=ROTATION)
+
+
+def test_quaternion_of_a_single_axis_rotation():
+    # A rotation of the body by +30 deg about z: A = R3(30 deg), q = [cos 15, 0, 0, sin 15].
+    q = quaternion_from_dcm(r3(np.radians(30)))
+    np.testing.assert_allclose(q, [np.cos(np.radians(15)), 0, 0, np.sin(np.radians(15))], atol=ROTATION)
+
+
+@settings(max_examples=30)
+@given(regular_alpha, st.tuples(rate, rate, rate).map(np.array))
+def test_quaternion_kinematics_match_dcm_kinematics(alpha, w):
+    """q' = 1/2 q (x) [0, w] must give A' = -[w x] A for A = dcm_from_quaternion(q)."""
+    q = quaternion_from_dcm(a_123(alpha))
+    qdot = 0.5 * quaternion_multiply(q, np.concatenate([[0.0], w]))
+    h = 1e-6
+    adot = (dcm_from_quaternion(q + h * qdot) - dcm_from_quaternion(q - h * qdot)) / (2 * h)
+    np.testing.assert_allclose(adot, -skew(w) @ a_123(alpha), atol=1e-9)
+
+
+@settings(max_examples=30)
+@given(regular_alpha, st.tuples(rate, rate, rate).map(np.array))
+def test_omega_from_euler_rates_matches_finite_differences_of_body_inertial_matrix(alpha, alpha_dot):
+    """Independent check: A_BI(t) = A_123(alpha(t)) A_LVLH(n t), and A_BI' = -[omega x] A_BI."""
+    t0, h = 100.0, 1e-3
+
+    def a_bi(t):
+        return a_123(alpha + alpha_dot * (t - t0)) @ a_lvlh(N_LEO * t)
+
+    adot = (a_bi(t0 + h) - a_bi(t0 - h)) / (2 * h)
+    w_skew = -adot @ a_bi(t0).T
+    w_fd = np.array([w_skew[2, 1], w_skew[0, 2], w_skew[1, 0]])
+    np.testing.assert_allclose(omega_from_euler_rates(alpha, alpha_dot, N_LEO), w_fd, atol=1e-8)
+
+
+@given(regular_alpha, st.tuples(rate, rate, rate).map(np.array))
+def test_euler_rates_from_omega_inverts(alpha, alpha_dot):
+    w = omega_from_euler_rates(alpha, alpha_dot, N_LEO)
+    np.testing.assert_allclose(euler_rates_from_omega(alpha, w, N_LEO), alpha_dot, atol=1e-12 / np.cos(alpha[1]) ** 2)
+
+
+def test_euler_rates_strict_raises_at_singularity():
+    with pytest.raises(EulerSingularityError, match="Euler rates are undefined"):
+        euler_rates_from_omega([0.0, np.pi / 2, 0.0], [0.0, 0.0, 0.0], N_LEO)
+    loose = euler_rates_from_omega([0.0, np.pi / 2, 0.0], [0.0, 0.0, 0.0], N_LEO, strict=False)
+    assert np.isnan(loose[0])
+
+
+def test_linearised_kinematics_match_exact_to_second_order():
+    direction = np.array([0.4, -0.7, 0.2])
+    rate_dir = np.array([0.3, 0.1, -0.5]) * N_LEO
+    errs = []
+    for eps in (1e-2, 5e-3):
+        alpha, alpha_dot = eps * direction, eps * rate_dir
+        errs.append(np.max(np.abs(omega_from_euler_rates(alpha, alpha_dot, N_LEO) - omega_linearised(alpha, alpha_dot, N_LEO))))
+    assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.05)
+
+
+def test_batched_inputs_keep_their_shape():
+    alpha = np.zeros((4, 5, 3))
+    assert a_123(alpha).shape == (4, 5, 3, 3)
+    assert euler_123_from_dcm(a_123(alpha)).shape == (4, 5, 3)
+    assert quaternion_from_dcm(a_123(alpha)).shape == (4, 5, 4)

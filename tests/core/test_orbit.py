@@ -1,0 +1,105 @@
+"""Orbits: sizes, central bodies, Kepler's equation (core.orbit)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from core.constants import MU_MOON_M3_S2, R_MOON_M
+from core.errors import OrbitNotPhysicalError
+from core.orbit import (
+    circular_orbit,
+    eccentric_orbit,
+    radius_at,
+    solve_kepler,
+    true_anomaly_at,
+    true_anomaly_rate,
+)
+
+GEO_RADIUS_KM = 42164.17
+"""Published geostationary radius for a sidereal day of 86164.0905 s (Vallado, Table of constants)."""
+
+
+def test_leo_500_km_period_is_94_6_minutes():
+    # 2 pi sqrt((6878.137 km)^3 / 398600.4418 km^3/s^2) = 5676.98 s, the textbook 94.6 min.
+    o = circular_orbit(altitude_m=500e3)
+    assert o.period_s == pytest.approx(5676.978, abs=1e-3)
+    assert o.mean_motion_rad_s == pytest.approx(math.sqrt(398600.4418e9 / 6878.137e3**3), rel=1e-15)
+
+
+def test_geostationary_radius_from_sidereal_day():
+    o = circular_orbit(period_s=86164.0905)
+    assert o.semi_major_axis_m / 1e3 == pytest.approx(GEO_RADIUS_KM, abs=0.01)
+
+
+@given(st.floats(150e3, 4e7))
+def test_altitude_radius_period_mean_motion_agree(alt):
+    o = circular_orbit(altitude_m=alt)
+    for kw in ({"radius_m": o.semi_major_axis_m}, {"period_s": o.period_s}, {"mean_motion_rad_s": o.mean_motion_rad_s}):
+        assert circular_orbit(**kw).semi_major_axis_m == pytest.approx(o.semi_major_axis_m, rel=1e-13)
+
+
+def test_central_body_override():
+    o = circular_orbit(altitude_m=100e3, mu_m3_s2=MU_MOON_M3_S2, body_radius_m=R_MOON_M)
+    assert o.period_s == pytest.approx(2 * math.pi * math.sqrt((R_MOON_M + 100e3) ** 3 / MU_MOON_M3_S2))
+    assert 7000 < o.period_s < 7200  # a 100 km lunar orbit takes about two hours
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"altitude_m": -10e3}, "orbit radius must exceed the body radius"),
+        ({"radius_m": 6000e3}, "orbit radius must exceed the body radius"),
+        ({"mean_motion_rad_s": 1.0}, "orbit radius must exceed the body radius"),
+        ({"altitude_m": 500e3, "period_s": 6000.0}, "give exactly one of .* found altitude_m, period_s"),
+        ({}, "give exactly one of .* found none"),
+        ({"period_s": -1.0}, "period_s must be positive, found -1"),
+        ({"altitude_m": float("nan")}, "altitude_m must be finite"),
+        ({"altitude_m": 500e3, "mu_m3_s2": 0.0}, "mu_m3_s2 must be positive"),
+    ],
+)
+def test_bad_circular_orbits_say_what_is_wrong(kwargs, message):
+    with pytest.raises(OrbitNotPhysicalError, match=message):
+        circular_orbit(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [
+        ({"eccentricity": 1.0, "perigee_altitude_m": 500e3}, r"eccentricity must be in \[0, 1\)"),
+        ({"eccentricity": 0.5, "semi_major_axis_m": 8000e3}, "perigee radius must exceed the body radius"),
+        ({"eccentricity": 0.1}, "give exactly one of"),
+    ],
+)
+def test_bad_eccentric_orbits_say_what_is_wrong(kwargs, message):
+    with pytest.raises(OrbitNotPhysicalError, match=message):
+        eccentric_orbit(**kwargs)
+
+
+@given(st.floats(-50, 50), st.floats(0, 0.95))
+def test_kepler_solution_satisfies_the_equation(m, e):
+    big_e = solve_kepler(m, e)
+    assert big_e - e * np.sin(big_e) == pytest.approx(m, abs=1e-12)
+
+
+def test_true_anomaly_history():
+    o = eccentric_orbit(eccentricity=0.2, perigee_altitude_m=500e3, true_anomaly0_rad=0.4)
+    assert true_anomaly_at(o, 0.0) == pytest.approx(0.4, abs=1e-14)
+    assert true_anomaly_at(o, o.period_s) == pytest.approx(0.4 + 2 * np.pi, abs=1e-12)
+    t = np.linspace(0, 3 * o.period_s, 2001)
+    nu = true_anomaly_at(o, t)
+    assert np.all(np.diff(nu) > 0)  # continuous and increasing
+    # nu' from the closed form equals the numerical derivative of nu(t)
+    num = np.gradient(nu, t)
+    np.testing.assert_allclose(num[1:-1], true_anomaly_rate(o, nu)[1:-1], rtol=1e-4)
+    assert radius_at(o, 0.0) == pytest.approx(o.perigee_radius_m)
+    assert radius_at(o, np.pi) == pytest.approx(o.apogee_radius_m)
+
+
+def test_circular_true_anomaly_is_n_t():
+    o = circular_orbit(altitude_m=700e3)
+    t = np.linspace(0, 1e5, 7)
+    np.testing.assert_allclose(true_anomaly_at(o, t), o.mean_motion_rad_s * t, rtol=1e-15)
+    np.testing.assert_allclose(true_anomaly_rate(o, t), o.mean_motion_rad_s, rtol=1e-14)

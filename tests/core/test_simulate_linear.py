@@ -1,0 +1,121 @@
+"""Linear time histories, and the linear model against the nonlinear one (core.simulate)."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from core.errors import DurationError, InputError
+from core.linear import state_matrix
+from core.orbit import circular_orbit, eccentric_orbit
+from core.simulate import sample_times, simulate_linear, simulate_nonlinear, simulate_nonlinear_scipy
+
+ORBIT = circular_orbit(altitude_m=500e3)
+N = ORBIT.mean_motion_rad_s
+LAGRANGE = [100.0, 200.0, 250.0]
+PITCH_UNSTABLE = [200.0, 100.0, 250.0]  # region 6: Ix > Iy
+ROLL_YAW_UNSTABLE = [100.0, 250.0, 200.0]  # Kx < 0 < Ky: region 3
+
+
+def test_linear_solution_matches_a_tight_numerical_integration():
+    t = sample_times(3 * ORBIT.period_s, 301)
+    a0, ad0 = np.radians([1.0, -2.0, 0.5]), np.array([1e-5, -2e-5, 3e-5])
+    h = simulate_linear(LAGRANGE, ORBIT, a0, ad0, t)
+    a = state_matrix(LAGRANGE, N)
+    ref = solve_ivp(lambda _t, x: a @ x, (0, t[-1]), np.concatenate([a0, ad0]), t_eval=t,
+                    rtol=1e-13, atol=1e-16, method="DOP853")
+    np.testing.assert_allclose(h.alpha_rad, ref.y[:3].T, atol=1e-11)
+    np.testing.assert_allclose(h.alpha_dot_rad_s, ref.y[3:].T, atol=1e-11 * N)
+    assert h.success and h.model == "linear"
+
+
+def test_linear_pitch_is_a_pure_cosine_at_n_sqrt_3kz():
+    t = sample_times(2 * ORBIT.period_s, 201)
+    h = simulate_linear(LAGRANGE, ORBIT, [0, 0, 0.01], [0, 0, 0], t)
+    wp = N * np.sqrt(3 * 0.4)
+    np.testing.assert_allclose(h.alpha_rad[:, 2], 0.01 * np.cos(wp * t), atol=1e-14)
+    np.testing.assert_allclose(h.alpha_rad[:, :2], 0.0, atol=1e-15)
+
+
+def test_torque_free_pitch_drifts_at_its_initial_rate():
+    t = sample_times(ORBIT.period_s, 11)
+    h = simulate_linear(LAGRANGE, ORBIT, [0, 0, 0], [0, 0, 1e-4], t, torque="none")
+    np.testing.assert_allclose(h.alpha_rad[:, 2], 1e-4 * t, rtol=1e-12)
+    np.testing.assert_allclose(h.torque_n_m, 0.0)
+
+
+def _max_difference(amplitude_deg, orbits=2.0):
+    t = sample_times(orbits * ORBIT.period_s, 401)
+    a0 = np.radians(amplitude_deg * np.array([1.0, 0.7, -0.8]))
+    lin = simulate_linear(LAGRANGE, ORBIT, a0, [0, 0, 0], t)
+    non = simulate_nonlinear(LAGRANGE, ORBIT, a0, [0, 0, 0], t)
+    assert non.success
+    return np.max(np.abs(lin.alpha_rad - non.alpha_rad))
+
+
+def test_nonlinear_matches_linear_to_second_order_in_the_angles():
+    d1, d2 = _max_difference(0.1), _max_difference(0.05)
+    assert d1 < 0.02 * np.radians(0.1)  # a second-order effect: ~1 % of the amplitude here
+    assert d1 / d2 == pytest.approx(4.0, rel=0.1)
+
+
+@pytest.mark.parametrize("moments", [PITCH_UNSTABLE, ROLL_YAW_UNSTABLE])
+def test_both_models_diverge_in_an_unstable_region(moments):
+    t = sample_times(3 * ORBIT.period_s, 301)
+    a0 = np.radians([0.1, 0.1, 0.1])
+    lin = simulate_linear(moments, ORBIT, a0, [0, 0, 0], t)
+    non = simulate_nonlinear(moments, ORBIT, a0, [0, 0, 0], t)
+    assert np.max(np.abs(lin.alpha_rad)) > 20 * np.radians(0.1)
+    assert np.max(np.abs(non.alpha_rad)) > 20 * np.radians(0.1)
+
+
+def test_stable_region_stays_bounded_in_both_models():
+    t = sample_times(5 * ORBIT.period_s, 501)
+    a0 = np.radians([0.1, 0.1, 0.1])
+    for h in (simulate_linear(LAGRANGE, ORBIT, a0, [0, 0, 0], t), simulate_nonlinear(LAGRANGE, ORBIT, a0, [0, 0, 0], t)):
+        assert np.max(np.abs(h.alpha_rad)) < 3 * np.radians(0.1)
+
+
+def test_scipy_reference_conserves_the_jacobi_integral():
+    t = sample_times(10 * ORBIT.period_s, 1001)
+    h = simulate_nonlinear_scipy(LAGRANGE, ORBIT, np.radians([10, 10, 10]), [0, 0, 0], t, rtol=1e-12)
+    assert h.success
+    assert h.diagnostics["jacobi_relative_drift"] < 1e-10
+
+
+def test_torque_free_nonlinear_conserves_inertial_angular_momentum_magnitude_and_energy():
+    t = sample_times(2 * ORBIT.period_s, 201)
+    h = simulate_nonlinear_scipy(LAGRANGE, ORBIT, np.radians([20, -10, 30]), [1e-3, -2e-3, 5e-4], t,
+                                 torque="none", rtol=1e-12)
+    i = np.array(LAGRANGE)
+    hmag = np.linalg.norm(i * h.omega_rad_s, axis=1)
+    energy = 0.5 * np.sum(i * h.omega_rad_s**2, axis=1)
+    np.testing.assert_allclose(hmag, hmag[0], rtol=1e-10)
+    np.testing.assert_allclose(energy, energy[0], rtol=1e-10)
+    assert h.jacobi_j is None
+
+
+@pytest.mark.parametrize(
+    "duration, samples, message",
+    [
+        (0.0, 10, "duration .* must be positive, found 0"),
+        (-5.0, 10, "duration .* must be positive, found -5"),
+        (100.0, 1, "samples must be an integer >= 2"),
+        (100.0, 2.5, "samples must be an integer >= 2"),
+    ],
+)
+def test_bad_durations(duration, samples, message):
+    with pytest.raises(DurationError, match=message):
+        sample_times(duration, samples)
+
+
+def test_bad_sample_times_and_models():
+    with pytest.raises(DurationError, match="must start at 0 s"):
+        simulate_linear(LAGRANGE, ORBIT, [0, 0, 0], [0, 0, 0], [1.0, 2.0])
+    with pytest.raises(DurationError, match="strictly increasing"):
+        simulate_linear(LAGRANGE, ORBIT, [0, 0, 0], [0, 0, 0], [0.0, 2.0, 1.0])
+    with pytest.raises(InputError, match="torque must be one of gravity_gradient, none"):
+        simulate_linear(LAGRANGE, ORBIT, [0, 0, 0], [0, 0, 0], [0.0, 1.0], torque="drag")
+    with pytest.raises(InputError, match="linear model is for circular orbits"):
+        simulate_linear(LAGRANGE, eccentric_orbit(eccentricity=0.1, perigee_altitude_m=500e3), [0, 0, 0], [0, 0, 0], [0.0, 1.0])
+    with pytest.raises(InputError, match=r"initial alpha \(rad\) must have shape \(3,\)"):
+        simulate_linear(LAGRANGE, ORBIT, [0, 0], [0, 0, 0], [0.0, 1.0])
