@@ -96,17 +96,19 @@ def overall_code(pitch, roll_yaw):
     return np.maximum(pitch, roll_yaw)
 
 
-def region_ids(kx, ky, kz=None, tol=BOUNDARY_TOL):
+def region_ids(kx, ky, kz=None, tol=BOUNDARY_TOL, codes=None):
     """Region id 1-8 of the GG stability diagram per point (0 on a boundary), vectorised.
 
     Parameters
     ----------
     kx, ky : array  K parameters (dimensionless); kz defaults to kz_from_kx_ky(kx, ky).
+    codes : (pitch, roll_yaw) from mode_codes(kx, ky, kz, "gravity_gradient", tol), if the
+        caller has them already.
     """
     kx = np.asarray(kx, dtype=float)
     ky = np.asarray(ky, dtype=float)
     kz = kz_from_kx_ky(kx, ky) if kz is None else np.asarray(kz, dtype=float)
-    pitch, ry = mode_codes(kx, ky, kz, "gravity_gradient", tol)
+    pitch, ry = mode_codes(kx, ky, kz, "gravity_gradient", tol) if codes is None else codes
     curve_met = ry == STABLE
     above = kz > 0  # Ky > Kx
     qx, qy = kx > 0, ky > 0
@@ -161,7 +163,8 @@ class StabilityResult:
     """Verdicts for one design.
 
     verdict, pitch, roll_yaw : 'stable' | 'neutral' | 'unstable'
-    region_id : int | None  1-8 (None on a boundary); region_name : str
+    region_id : int | None  1-8 (None on a boundary); region_name : str. The region is the
+        point's place on the gravity-gradient diagram, whatever the model.
     boundaries : list of boundary names the point lies on
     conditions : list of Condition; failed : names of the conditions that fail
     roll_yaw_divergence : None, 'real' or 'oscillatory' (how an unstable roll-yaw pair grows)
@@ -187,17 +190,18 @@ def classify(kx, ky, kz, model="gravity_gradient", tol=BOUNDARY_TOL):
     overall = int(overall_code(p, r))
     rid = int(region_ids(kx, ky, kz, tol))
     kz_v, c, b, disc = (float(v) for v in condition_values(kx, ky, kz))
+    product_ok = c > 0 and abs(kx) > tol and abs(ky) > tol
     if model == "gravity_gradient":
         conditions = [
             Condition("pitch", "Kz > 0", kz_v, kz_v > tol),
-            Condition("roll_yaw_product", "Kx Ky > 0", c, c > tol * max(abs(kx), abs(ky), tol)),
+            Condition("roll_yaw_product", "Kx Ky > 0", c, product_ok),
             Condition("roll_yaw_sum", "1 + 3Ky + KxKy > 0", b, b > tol),
             Condition("roll_yaw_discriminant", "(1 + 3Ky + KxKy)^2 - 16 KxKy > 0", disc, disc > tol),
         ]
     else:
         conditions = [
             Condition("pitch", "no restoring torque about the orbit normal (az'' = 0)", 0.0, False),
-            Condition("roll_yaw_product", "Kx Ky > 0", c, c > tol * max(abs(kx), abs(ky), tol)),
+            Condition("roll_yaw_product", "Kx Ky > 0", c, product_ok),
         ]
     divergence = None
     if r == UNSTABLE:
@@ -267,7 +271,7 @@ def stability_map(kx, ky, tol=BOUNDARY_TOL):
     pitch, ry = mode_codes(kx, ky, kz, "gravity_gradient", tol)
     return {
         "kz": kz,
-        "region_id": region_ids(kx, ky, kz, tol),
+        "region_id": region_ids(kx, ky, kz, tol, codes=(pitch, ry)),
         "verdict": overall_code(pitch, ry),
         "pitch": pitch,
         "roll_yaw": ry,
