@@ -1,0 +1,128 @@
+"""Inputs of a Monte Carlo or grid sweep: distributions, and their reproducible draws.
+
+A sweep varies up to nine quantities: the principal moments Ix, Iy, Iz (kg m^2), the initial
+1-2-3 angles alpha_x, alpha_y, alpha_z (rad) and their rates alpha_dot_x.. (rad/s). Each is
+fixed, normal, uniform, or a grid of values. Grid quantities form a Cartesian product and
+every grid point gets ``runs_per_point`` random draws of the others.
+
+Reproducibility: every draw comes from one numpy Generator seeded with ``seed`` and consumed
+in a fixed order (quantity by quantity, all runs at once), before any work is cut into
+chunks. So the inputs, and hence the results, do not depend on the number of workers or the
+chunk size.
+"""
+
+from dataclasses import dataclass
+from itertools import product
+
+import numpy as np
+
+from ._validate import finite_array, finite_float
+from .errors import InputError
+
+QUANTITIES = (
+    "inertia_x", "inertia_y", "inertia_z",
+    "alpha_x", "alpha_y", "alpha_z",
+    "alpha_dot_x", "alpha_dot_y", "alpha_dot_z",
+)
+"""Sweep quantities in column order; units kg m^2, rad, rad/s (SI inside the core)."""
+
+KINDS = ("fixed", "normal", "uniform", "grid")
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """One quantity's distribution (SI units).
+
+    kind : 'fixed' (value), 'normal' (mean, std), 'uniform' (low, high), 'grid' (values).
+    """
+
+    kind: str
+    value: float = 0.0
+    mean: float = 0.0
+    std: float = 0.0
+    low: float = 0.0
+    high: float = 0.0
+    values: tuple = ()
+
+    def check(self, name):
+        if self.kind not in KINDS:
+            raise InputError(f"{name}: distribution kind must be one of {', '.join(KINDS)}; found {self.kind!r}")
+        if self.kind == "fixed":
+            finite_float(self.value, f"{name} value")
+        elif self.kind == "normal":
+            finite_float(self.mean, f"{name} mean")
+            if not finite_float(self.std, f"{name} std") >= 0:
+                raise InputError(f"{name}: std must be >= 0, found {self.std:g}")
+        elif self.kind == "uniform":
+            lo, hi = finite_float(self.low, f"{name} low"), finite_float(self.high, f"{name} high")
+            if not lo <= hi:
+                raise InputError(f"{name}: uniform needs low <= high, found low = {lo:g} > high = {hi:g}")
+        else:
+            v = finite_array(self.values, f"{name} values")
+            if v.ndim != 1 or v.size == 0:
+                raise InputError(f"{name}: a grid needs at least one value, found {v.size}")
+        return self
+
+
+def fixed(value):
+    return Distribution("fixed", value=float(value))
+
+
+def grid_size(distributions):
+    """Number of grid points: the product of the grid quantities' value counts (1 if none)."""
+    size = 1
+    for d in distributions.values():
+        if d.kind == "grid":
+            size *= len(d.values)
+    return size
+
+
+def draw_inputs(distributions, runs_per_point, seed):
+    """All runs' inputs as an (N, 9) array in QUANTITIES order (SI units).
+
+    Parameters
+    ----------
+    distributions : dict name -> Distribution; names from QUANTITIES, missing ones are 0
+        (angles and rates) and must be given for the three moments.
+    runs_per_point : int  Random draws per grid point (the run count when there is no grid).
+    seed : int  Seed of the single generator all draws come from.
+    """
+    unknown = set(distributions) - set(QUANTITIES)
+    if unknown:
+        raise InputError(f"unknown sweep quantities {sorted(unknown)}; expected some of {', '.join(QUANTITIES)}")
+    for axis in "xyz":
+        if f"inertia_{axis}" not in distributions:
+            raise InputError(f"inertia_{axis} needs a value or a distribution")
+    if isinstance(runs_per_point, bool) or not isinstance(runs_per_point, (int, np.integer)) or runs_per_point < 1:
+        raise InputError(f"runs must be an integer >= 1, found {runs_per_point!r}")
+    dists = {name: distributions.get(name, fixed(0.0)).check(name) for name in QUANTITIES}
+    grid_names = [n for n in QUANTITIES if dists[n].kind == "grid"]
+    points = list(product(*[dists[n].values for n in grid_names])) or [()]
+    total = len(points) * int(runs_per_point)
+    rng = np.random.default_rng(int(seed))
+    out = np.empty((total, len(QUANTITIES)))
+    grid_block = np.repeat(np.array(points, dtype=float).reshape(len(points), -1), runs_per_point, axis=0)
+    for j, name in enumerate(QUANTITIES):
+        d = dists[name]
+        if d.kind == "fixed":
+            out[:, j] = d.value
+        elif d.kind == "normal":
+            out[:, j] = rng.normal(d.mean, d.std, total)
+        elif d.kind == "uniform":
+            out[:, j] = rng.uniform(d.low, d.high, total)
+        else:
+            out[:, j] = grid_block[:, grid_names.index(name)]
+    return out
+
+
+def physical_rows(moments):
+    """Boolean mask of rows of (N, 3) moments that are finite, positive and obey the triangle
+    inequalities (same rule and slack as core.inertia.check_triangle)."""
+    from .inertia import TRIANGLE_RTOL
+
+    m = np.asarray(moments, dtype=float)
+    ok = np.all(np.isfinite(m), axis=1) & np.all(m > 0, axis=1)
+    s = m.sum(axis=1) * TRIANGLE_RTOL
+    for i in range(3):
+        ok &= m[:, i] + m[:, (i + 1) % 3] >= m[:, (i + 2) % 3] - s
+    return ok
