@@ -1,0 +1,70 @@
+"""The Kx-Ky gravity-gradient stability diagram of the seed notes, with design points."""
+
+import numpy as np
+from matplotlib.colors import ListedColormap
+from matplotlib.patches import Patch
+
+from core.stability import REGION_NAMES, REGION_STABLE, boundary_curves, stability_map
+
+from .render import new_figure
+
+GRID = 601
+"""Cells per axis of the shaded region map (a cell is 1/300 of a K unit)."""
+
+REGION_COLORS = {
+    0: "#ffffff",
+    1: "#4caf50",  # stable
+    2: "#9ccc65",  # stable
+    3: "#ffb74d",  # roll-yaw unstable
+    4: "#ffe0b2",
+    5: "#e57373",  # pitch and roll-yaw unstable
+    6: "#64b5f6",  # pitch unstable
+    7: "#ffcdd2",
+    8: "#bbdefb",
+}
+"""Fill colour per region id (0 = boundary)."""
+
+LABEL_AT = {1: (0.35, 0.72), 2: (-0.16, -0.045), 3: (-0.5, 0.5), 4: (-0.8, -0.45),
+            5: (0.5, -0.5), 6: (0.72, 0.35), 7: (-0.35, -0.8), 8: (-0.04, -0.12)}
+"""(Kx, Ky) where each region's number is written; each point lies inside its region."""
+
+
+def region_image(grid=GRID):
+    """Region id on a grid x grid lattice over the square [-1, 1]^2 (rows = Ky)."""
+    g = np.linspace(-1.0, 1.0, grid)
+    kx, ky = np.meshgrid(g, g)
+    return stability_map(kx, ky)["region_id"]
+
+
+def stability_diagram(points=(), width_px=600, height_px=600, grid=GRID):
+    """Draw the diagram; points is a sequence of (kx, ky, label). Returns (figure, axes)."""
+    fig = new_figure(width_px, height_px)
+    ax = fig.add_axes([0.13, 0.25, 0.82, 0.68])
+    ids = region_image(grid)
+    cmap = ListedColormap([REGION_COLORS[i] for i in range(9)])
+    ax.imshow(ids, origin="lower", extent=(-1, 1, -1, 1), cmap=cmap, vmin=-0.5, vmax=8.5,
+              interpolation="nearest", aspect="auto")
+    curves = boundary_curves()
+    for key in ("kx_zero", "ky_zero", "kz_zero"):
+        ax.plot(*curves[key].T, color="black", lw=1.0)
+    ax.plot(*curves["stability_curve_upper"].T, color="black", lw=1.0)
+    ax.plot(*curves["stability_curve_lower"].T, color="black", lw=0.8, ls="--")
+    for rid, (x, y) in LABEL_AT.items():
+        ax.text(x, y, str(rid), ha="center", va="center", fontsize=10 if rid != 2 else 8, weight="bold")
+    for kx, ky, label in points:
+        ax.plot([kx], [ky], marker="o", ms=7, mfc="black", mec="white", mew=1.5, ls="none")
+        ax.annotate(label, (kx, ky), xytext=(6, 6), textcoords="offset points", fontsize=9,
+                    bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "0.5", "alpha": 0.85})
+    ax.set_xlim(-1, 1)
+    ax.set_ylim(-1, 1)
+    ax.set_xlabel(r"$K_x = (I_z - I_y) / I_x$")
+    ax.set_ylabel(r"$K_y = (I_z - I_x) / I_y$")
+    ax.set_title("Gravity-gradient stability about LVLH", fontsize=11)
+    handles = [
+        Patch(facecolor=REGION_COLORS[i], edgecolor="0.4",
+              label=f"{i} {REGION_NAMES[i]}" + (" (stable)" if REGION_STABLE[i] else ""))
+        for i in range(1, 9)
+    ]
+    fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=7.5, frameon=False,
+               bbox_to_anchor=(0.5, 0.0))
+    return fig, ax

@@ -1,0 +1,77 @@
+"""Pictures: sizes, validity, and the diagram's colours against the classifier (app.pictures)."""
+
+import io
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from matplotlib.colors import to_rgb
+from matplotlib.image import imread
+
+from app.pictures.diagram import LABEL_AT, REGION_COLORS, stability_diagram
+from app.pictures.render import figure_bytes
+from app.pictures.time_history import time_history_figure
+from core.orbit import circular_orbit
+from core.simulate import sample_times, simulate_linear
+from core.stability import region_ids
+
+PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
+COLOR_TOL = 0.02
+"""Per-channel RGB difference allowed when reading a flat fill back from the PNG (8-bit
+quantisation is 0.004; anti-aliasing only happens at edges, which the samples avoid)."""
+
+
+def png_pixels(data):
+    assert data[:8] == PNG_MAGIC
+    return imread(io.BytesIO(data), format="png")
+
+
+@pytest.mark.parametrize("width, height", [(600, 600), (400, 500)])
+def test_diagram_png_has_the_requested_size(width, height):
+    fig, _ = stability_diagram([(0.5, 0.75, "A")], width_px=width, height_px=height, grid=101)
+    img = png_pixels(figure_bytes(fig, "png"))
+    assert img.shape[:2] == (height, width)
+
+
+def test_diagram_svg_is_valid_and_sized():
+    fig, _ = stability_diagram([(0.5, 0.75, "Design A")], grid=101)
+    data = figure_bytes(fig, "svg")
+    root = ET.fromstring(data)
+    assert root.tag.endswith("svg")
+    # 600 x 600 px at 100 dpi is 6 x 6 in, which SVG states in points (72 per inch)
+    assert (root.attrib["width"], root.attrib["height"]) == ("432pt", "432pt")
+    assert figure_bytes(stability_diagram([(0.5, 0.75, "Design A")], grid=101)[0], "svg") == data  # deterministic
+
+
+def test_diagram_colours_agree_with_the_classifier():
+    width = height = 600
+    fig, ax = stability_diagram([], width_px=width, height_px=height)
+    img = png_pixels(figure_bytes(fig, "png"))
+    rng = np.random.default_rng(3)
+    checked = 0
+    for kx, ky in rng.uniform(-0.98, 0.98, (400, 2)):
+        rid = int(region_ids(kx, ky))
+        # stay clear of boundaries (lines are drawn on top) and of the region numbers
+        near_label = any(np.hypot(kx - x, ky - y) < 0.08 for x, y in LABEL_AT.values())
+        near_line = min(abs(kx), abs(ky), abs(kx - ky)) < 0.03
+        neighbours = {int(region_ids(kx + dx, ky + dy)) for dx in (-0.02, 0.02) for dy in (-0.02, 0.02)}
+        if rid == 0 or near_label or near_line or neighbours != {rid}:
+            continue
+        px, py = ax.transData.transform((kx, ky))
+        rgb = img[height - int(round(py)), int(round(px)), :3]
+        np.testing.assert_allclose(rgb, to_rgb(REGION_COLORS[rid]), atol=COLOR_TOL, err_msg=f"region {rid} at {kx, ky}")
+        checked += 1
+    assert checked > 200
+
+
+def test_time_history_png_overlays_linear_and_nonlinear():
+    orbit = circular_orbit(altitude_m=500e3)
+    t = sample_times(2 * orbit.period_s, 201)
+    lin = simulate_linear([100, 200, 250], orbit, [0.01, 0.01, 0.01], [0, 0, 0], t)
+    fig = time_history_figure([lin], orbit.period_s, width_px=640, height_px=480)
+    img = png_pixels(figure_bytes(fig, "png"))
+    assert img.shape[:2] == (480, 640)
+    lines = [ln for ax in fig.axes for ln in ax.get_lines()]
+    assert len(lines) == 3
+    np.testing.assert_allclose(lines[2].get_ydata(), np.degrees(lin.alpha_rad[:, 2]))
+    np.testing.assert_allclose(lines[0].get_xdata()[-1], 2.0)
