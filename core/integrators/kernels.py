@@ -1,0 +1,503 @@
+"""Compiled (numba) kernels of the nonlinear attitude simulator, in one module on purpose.
+
+numba's on-disk cache (cache=True) is invalidated only when the file defining a function
+changes, not when a function or constant it uses from another module does: kernels split over
+several files would keep running stale machine code after an edit. So everything compiled
+lives here; the only compiled-in input from elsewhere is the DOP853 tableau (published
+constants, checked against scipy's by the tests). Every function is nogil, so threads run
+them in parallel (core.batch), and uses numpy's error model: a division by zero gives inf or
+NaN, which the integrator reports as a status, instead of raising.
+
+1. Equations of motion, tau = n t units (rhs). State y = [q0, q1, q2, q3, w1, w2, w3] (+ [z]
+   on an eccentric orbit): q the scalar-first quaternion of A_B/LVLH, w = omega / n the inertial
+   angular velocity in body axes over the mean motion n. With ' = d/dtau:
+
+       w1' = kx (w2 w3 - g c2 c3),  w2' = ky (w3 w1 - g c3 c1),  w3' = kz (w1 w2 - g c1 c2)
+       q'  = 1/2 q (x) [0, w - rho o]
+
+   (Euler's equations with the GG torque 3 mu / r^3 c x (I c), PHYSICS.md "Dynamics"), where
+   kx = (Iy - Iz) / Ix, ky = (Iz - Ix) / Iy, kz = (Ix - Iy) / Iz; c = A e1, o = A e3;
+   g = 3 (a / r)^3 and rho = nu' / n the rate of LVLH. On a Kepler orbit, with E the eccentric
+   anomaly and M = M0 + tau the mean anomaly (M = E - e sin E, so dE/dtau = 1 / (1 - e cos E)):
+
+       a / r = 1 / (1 - e cos E),   nu' / n = sqrt(1 - e^2) / (1 - e cos E)^2.
+
+   E is carried as the bounded state z = E - M, z' = e cos E / (1 - e cos E), z(0) = e sin E0,
+   one cosine per evaluation instead of a Kepler solve. For e = 0 the state has 7 entries,
+   rho = 1 and g = 3 exactly: the circular case is the same arithmetic. c and o are computed
+   from q / |q| (the quadratic forms are divided by q.q), so the attitude flow does not depend
+   on |q| and q' is homogeneous of degree 1 in q.
+
+2. Integrator (integrate): adaptive Dormand-Prince 8(5,3). The step, error norm, step-size
+   control and initial step follow scipy's DOP853 (scipy/integrate/_ivp/rk.py, common.py;
+   Hairer, Norsett and Wanner, "Solving ODEs I", Sec. II.4 and II.10), so a tolerance means what
+   it means there. Sample times are filled from the 7th-order continuous extension (3 extra
+   stages per step that holds a sample; scipy's Dop853DenseOutput), never by linear
+   interpolation, so the number of samples does not limit the step size. After each accepted
+   step |q| is projected back to 1. Trouble is a status code, and max_steps bounds the work.
+
+3. Running metrics for runs that keep no samples (update_metrics): max |alpha_x|, |alpha_y|,
+   |alpha_z| (1-2-3 angles as core.frames.euler_123_from_dcm), the largest rotation from LVLH
+   2 acos(|q0| / |q|), and on a circular orbit the Jacobi integral J / n^2 (PHYSICS.md
+   "Checks"): its first value, max |J - J0| and max |J|.
+
+4. Time-history columns from stored states (history_columns): the quantities of
+   core.simulate.history_from_states (numpy, the reference the tests compare with) in one pass
+   per sample; on an eccentric orbit the LVLH rate and radius come from the integrated E.
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .dop853_tableau import A, B, C, D, E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED
+
+# ---------------------------------------------------------------- 1. equations of motion
+
+P_KX, P_KY, P_KZ, P_GG, P_E, P_M0, P_SQRT1ME2, P_IX, P_IY, P_IZ = range(10)
+N_PARAMS = 10
+"""Layout of the parameter vector: Euler coefficients kx, ky, kz; GG switch (3.0 for the GG
+torque, 0.0 for none); eccentricity; mean anomaly at tau = 0 (rad); sqrt(1 - e^2); principal
+moments over the largest (for the Jacobi integral)."""
+
+N_STATE = 7
+"""States on a circular orbit: quaternion and w / n."""
+I_Z = 7
+"""Index of z = E - M, the extra state on an eccentric orbit (N_STATE + 1 entries)."""
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def rhs(tau, y, params, dy):
+    """Write dy/dtau of the state y (7 or 8,) into dy (same shape); see the module docstring."""
+    q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
+    w1, w2, w3 = y[4], y[5], y[6]
+    e = params[P_E]
+    if e == 0.0:
+        rho, g = 1.0, params[P_GG]
+    else:
+        ecos = e * math.cos(params[P_M0] + tau + y[I_Z])
+        inv_u = 1.0 / (1.0 - ecos)
+        rho = params[P_SQRT1ME2] * inv_u * inv_u
+        g = params[P_GG] * inv_u * inv_u * inv_u
+        dy[I_Z] = ecos * inv_u
+    inv = 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    # c = A e1 and o = A e3: columns of core.frames.dcm_from_quaternion
+    c1 = (q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3) * inv
+    c2 = 2.0 * (q1 * q2 - q0 * q3) * inv
+    c3 = 2.0 * (q1 * q3 + q0 * q2) * inv
+    o1 = 2.0 * (q1 * q3 - q0 * q2) * inv
+    o2 = 2.0 * (q2 * q3 + q0 * q1) * inv
+    o3 = (q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3) * inv
+    dy[4] = params[P_KX] * (w2 * w3 - g * c2 * c3)
+    dy[5] = params[P_KY] * (w3 * w1 - g * c3 * c1)
+    dy[6] = params[P_KZ] * (w1 * w2 - g * c1 * c2)
+    r1 = w1 - rho * o1
+    r2 = w2 - rho * o2
+    r3 = w3 - rho * o3
+    dy[0] = 0.5 * (-q1 * r1 - q2 * r2 - q3 * r3)
+    dy[1] = 0.5 * (q0 * r1 + q2 * r3 - q3 * r2)
+    dy[2] = 0.5 * (q0 * r2 + q3 * r1 - q1 * r3)
+    dy[3] = 0.5 * (q0 * r3 + q1 * r2 - q2 * r1)
+
+
+# ---------------------------------------------------------------- 2. DOP853 integrator
+
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 10.0
+"""Step-size controller of scipy's RungeKutta: h_new = h * clip(SAFETY err^(-1/8), 0.2, 10)."""
+ERROR_EXPONENT = -1.0 / 8.0
+"""-1 / (q + 1) with q = 7, the order of DOP853's error estimator."""
+MIN_STEP_ULPS = 10.0
+"""A step shorter than 10 eps max(|tau|, 1), about scipy's 10 ulp of tau, counts as collapsed."""
+EPS = float(np.finfo(float).eps)
+
+STATUS_DONE = 0
+STATUS_MAX_STEPS = 1
+STATUS_STEP_COLLAPSE = 2
+STATUS_NON_FINITE = 3
+
+Q_SLICE = 4
+"""The first Q_SLICE state components are the quaternion."""
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _all_finite(v):
+    for i in range(v.shape[0]):
+        if not math.isfinite(v[i]):
+            return False
+    return True
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _rms_scaled(v, scale):
+    s = 0.0
+    for i in range(v.shape[0]):
+        r = v[i] / scale[i]
+        s += r * r
+    return math.sqrt(s / v.shape[0])
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _initial_step(params, t0, y0, f0, t_bound, rtol, atol, y1, f1, scale):
+    """Hairer's starting step (scipy.integrate._ivp.common.select_initial_step), order 7."""
+    n = y0.shape[0]
+    interval = abs(t_bound - t0)
+    for i in range(n):
+        scale[i] = atol + abs(y0[i]) * rtol
+    d0 = _rms_scaled(y0, scale)
+    d1 = _rms_scaled(f0, scale)
+    h0 = 1e-6 if (d0 < 1e-5 or d1 < 1e-5) else 0.01 * d0 / d1
+    h0 = min(h0, interval)
+    for i in range(n):
+        y1[i] = y0[i] + h0 * f0[i]
+    rhs(t0 + h0, y1, params, f1)
+    for i in range(n):
+        y1[i] = f1[i] - f0[i]
+    d2 = _rms_scaled(y1, scale) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / 8.0)
+    return min(100.0 * h0, h1, interval)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _combine(coef, K, stages, out):
+    """out = sum_{j < stages} coef[j] K[j]."""
+    n = out.shape[0]
+    for i in range(n):
+        acc = 0.0
+        for j in range(stages):
+            acc += coef[j] * K[j, i]
+        out[i] = acc
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _stage_state(y, h, K, s, ystage):
+    """ystage = y + h sum_{j<s} A[s, j] K[j]."""
+    n = y.shape[0]
+    for i in range(n):
+        acc = 0.0
+        for j in range(s):
+            acc += A[s, j] * K[j, i]
+        ystage[i] = y[i] + h * acc
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _dense_coefficients(t, h, y, y_new, K, ystage, F, params):
+    """Extra stages 13-15 and the 7 interpolant rows F (scipy's DOP853._dense_output_impl)."""
+    n = y.shape[0]
+    for s in range(N_STAGES + 1, N_STAGES_EXTENDED):
+        _stage_state(y, h, K, s, ystage)
+        rhs(t + C[s] * h, ystage, params, K[s])
+    for i in range(n):
+        dy = y_new[i] - y[i]
+        F[0, i] = dy
+        F[1, i] = h * K[0, i] - dy
+        F[2, i] = 2.0 * dy - h * (K[N_STAGES, i] + K[0, i])
+    for r in range(INTERPOLATOR_POWER - 3):
+        _combine(D[r], K, N_STAGES_EXTENDED, F[3 + r])
+        for i in range(n):
+            F[3 + r, i] *= h
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _dense_eval(x, y, F, out):
+    """Interpolant at x = (t - t_old) / h in [0, 1] (scipy's Dop853DenseOutput, Horner form)."""
+    n = y.shape[0]
+    for i in range(n):
+        acc = 0.0
+        for r in range(INTERPOLATOR_POWER):
+            acc += F[INTERPOLATOR_POWER - 1 - r, i]
+            acc *= x if r % 2 == 0 else 1.0 - x
+        out[i] = y[i] + acc
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _emit(k, yk, params, store, y_out, metrics):
+    if store:
+        for i in range(yk.shape[0]):
+            y_out[k, i] = yk[i]
+    else:
+        update_metrics(k, yk, params, metrics)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics):
+    """Integrate the attitude dynamics from tau[0] through the sample times tau.
+
+    Parameters
+    ----------
+    params : (N_PARAMS,) float array  Layout P_* of section 1.
+    y0 : (7,) or (8,) float array  State at tau[0] = 0: [q, w / n] (+ [z], eccentric orbit).
+    tau : (N,) float array  Increasing sample times in tau = n t units (rad).
+    rtol, atol : float  Tolerances of scipy's DOP853 error norm (tau units).
+    max_steps : int  Stop with STATUS_MAX_STEPS after this many step attempts (accepted or
+        rejected), so no input can make the loop run unbounded.
+    store : bool  Write the samples into y_out; otherwise fold them into metrics.
+    y_out : (N, len(y0)) or (1, len(y0)) float array  Output samples (unnormalised quaternion).
+    metrics : (N_METRICS,) float array  Running metrics, used when not store.
+
+    Returns
+    -------
+    (status, samples, nfev, steps, rejected, max_norm_defect, tau_reached) : samples is the
+    number of sample times reached, max_norm_defect the largest | |q| - 1 | removed by the
+    projection, tau_reached the end of the last accepted step.
+    """
+    n = y0.shape[0]
+    n_samples = tau.shape[0]
+    K = np.empty((N_STAGES_EXTENDED, n))
+    F = np.empty((INTERPOLATOR_POWER, n))
+    y = y0.copy()
+    y_new = np.empty(n)
+    ystage = np.empty(n)
+    yk = np.empty(n)
+    scale = np.empty(n)
+    err5 = np.empty(n)
+    err3 = np.empty(n)
+    f = np.empty(n)
+    t = tau[0]
+    t_bound = tau[n_samples - 1]
+    rhs(t, y, params, f)
+    nfev = 1
+    steps = 0
+    rejected = 0
+    norm_defect = 0.0
+    _emit(0, y, params, store, y_out, metrics)
+    k = 1
+    if not (_all_finite(y) and _all_finite(f)):
+        return STATUS_NON_FINITE, k, nfev, steps, rejected, norm_defect, t
+    h_abs = _initial_step(params, t, y, f, t_bound, rtol, atol, ystage, yk, scale)
+    nfev += 1
+    if not (h_abs > 0.0 and math.isfinite(h_abs)):  # scaled norms overflowed (absurd tolerance)
+        h_abs = 0.0
+    status = STATUS_DONE
+    while k < n_samples:
+        min_step = MIN_STEP_ULPS * EPS * max(abs(t), 1.0)
+        if h_abs < min_step:
+            h_abs = min_step
+        accepted = False
+        was_rejected = False
+        finite = True
+        while not accepted:
+            if steps + rejected >= max_steps:
+                status = STATUS_MAX_STEPS
+                break
+            if not h_abs >= min_step:
+                status = STATUS_STEP_COLLAPSE if finite else STATUS_NON_FINITE
+                break
+            t_new = t + h_abs
+            if t_new > t_bound:
+                t_new = t_bound
+            h = t_new - t
+            h_abs = h
+            for i in range(n):
+                K[0, i] = f[i]
+            for s in range(1, N_STAGES):
+                _stage_state(y, h, K, s, ystage)
+                rhs(t + C[s] * h, ystage, params, K[s])
+            _combine(B, K, N_STAGES, y_new)
+            for i in range(n):
+                y_new[i] = y[i] + h * y_new[i]
+            rhs(t_new, y_new, params, K[N_STAGES])
+            nfev += N_STAGES
+            # scipy DOP853._estimate_error_norm: h |e5|^2 / sqrt((|e5|^2 + 0.01 |e3|^2) n)
+            _combine(E5, K, N_STAGES + 1, err5)
+            _combine(E3, K, N_STAGES + 1, err3)
+            e5 = 0.0
+            e3 = 0.0
+            for i in range(n):
+                sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+                e5 += (err5[i] / sc) ** 2
+                e3 += (err3[i] / sc) ** 2
+            if e5 == 0.0 and e3 == 0.0:
+                err = 0.0
+            else:
+                err = h * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+            finite = _all_finite(y_new)
+            if not math.isfinite(err):  # overflow of the scaled error: reject as hard as allowed
+                err = math.inf
+            if finite and err < 1.0:
+                factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
+                if was_rejected:
+                    factor = min(1.0, factor)
+                h_abs *= factor
+                accepted = True
+            else:
+                factor = MIN_FACTOR if not finite else max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)
+                h_abs *= factor
+                was_rejected = True
+                rejected += 1
+        if not accepted:
+            break
+        steps += 1
+        if tau[k] <= t_new:
+            _dense_coefficients(t, h, y, y_new, K, ystage, F, params)
+            nfev += N_STAGES_EXTENDED - N_STAGES - 1
+            while k < n_samples and tau[k] <= t_new:
+                _dense_eval((tau[k] - t) / h, y, F, yk)
+                _emit(k, yk, params, store, y_out, metrics)
+                k += 1
+        qn = 0.0
+        for i in range(Q_SLICE):
+            qn += y_new[i] * y_new[i]
+        qn = math.sqrt(qn)
+        norm_defect = max(norm_defect, abs(qn - 1.0))
+        for i in range(n):
+            y[i] = y_new[i]
+            f[i] = K[N_STAGES, i]
+        # q' is homogeneous of degree 1 in q (section 1), so rescaling q rescales it alike
+        for i in range(Q_SLICE):
+            y[i] /= qn
+            f[i] /= qn
+        t = t_new
+    return status, k, nfev, steps, rejected, norm_defect, t
+
+
+# ---------------------------------------------------------------- 3. running metrics
+
+M_MAX_AX, M_MAX_AY, M_MAX_AZ, M_MAX_ROT, M_J0, M_MAX_DJ, M_MAX_J = range(7)
+N_METRICS = 7
+
+
+def new_metrics():
+    """A metrics vector ready for :func:`update_metrics` (NaN Jacobi entries mean not tracked)."""
+    m = np.zeros(N_METRICS)
+    m[M_J0] = np.nan
+    return m
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def jacobi_over_n2(y, params):
+    """Jacobi integral over n^2 (kg m^2 over the largest moment): 1/2 wr.I wr + 3/2 c.I c - 1/2 o.I o."""
+    q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
+    inv = 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    c1 = (q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3) * inv
+    c2 = 2.0 * (q1 * q2 - q0 * q3) * inv
+    c3 = 2.0 * (q1 * q3 + q0 * q2) * inv
+    o1 = 2.0 * (q1 * q3 - q0 * q2) * inv
+    o2 = 2.0 * (q2 * q3 + q0 * q1) * inv
+    o3 = (q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3) * inv
+    ix, iy, iz = params[P_IX], params[P_IY], params[P_IZ]
+    r1, r2, r3 = y[4] - o1, y[5] - o2, y[6] - o3
+    kin = 0.5 * (ix * r1 * r1 + iy * r2 * r2 + iz * r3 * r3)
+    pot = 1.5 * (ix * c1 * c1 + iy * c2 * c2 + iz * c3 * c3)
+    cen = 0.5 * (ix * o1 * o1 + iy * o2 * o2 + iz * o3 * o3)
+    return kin + pot - cen
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def update_metrics(k, y, params, metrics):
+    """Fold sample number k (state y) into the metrics vector."""
+    q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
+    norm = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    inv = 1.0 / (norm * norm)
+    # entries of A_B/LVLH used by euler_123_from_dcm: d00, d10, d20, d21, d22
+    d00 = (q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3) * inv
+    d10 = 2.0 * (q1 * q2 - q0 * q3) * inv
+    d20 = 2.0 * (q1 * q3 + q0 * q2) * inv
+    d21 = 2.0 * (q2 * q3 - q0 * q1) * inv
+    d22 = (q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3) * inv
+    ay = math.atan2(d20, math.hypot(d00, d10))
+    ax = math.atan2(-d21, d22)
+    az = math.atan2(-d10, d00)
+    metrics[M_MAX_AX] = max(metrics[M_MAX_AX], abs(ax))
+    metrics[M_MAX_AY] = max(metrics[M_MAX_AY], abs(ay))
+    metrics[M_MAX_AZ] = max(metrics[M_MAX_AZ], abs(az))
+    rot = 2.0 * math.acos(min(1.0, abs(q0) / norm))
+    metrics[M_MAX_ROT] = max(metrics[M_MAX_ROT], rot)
+    if params[P_E] == 0.0 and params[P_GG] != 0.0:
+        j = jacobi_over_n2(y, params)
+        if k == 0:
+            metrics[M_J0] = j
+            metrics[M_MAX_DJ] = 0.0
+            metrics[M_MAX_J] = abs(j)
+        else:
+            metrics[M_MAX_DJ] = max(metrics[M_MAX_DJ], abs(j - metrics[M_J0]))
+            metrics[M_MAX_J] = max(metrics[M_MAX_J], abs(j))
+
+
+# ---------------------------------------------------------------- 4. history columns
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def history_columns(y, tau, params, moments, n, mu, a, singular_tol, q_out, alpha, alpha_dot, omega, torque, jac):
+    """Fill the output arrays (N rows each) from states y (N, 7 or 8) at tau = n t (rad).
+
+    Parameters
+    ----------
+    y : (N, 7) or (N, 8) array  [q, w / n] (+ [z]) as integrated.
+    tau : (N,) array  Sample times n t (rad).
+    params : (N_PARAMS,) array  As for the integration (layout P_*).
+    moments : (3,) array  Ix, Iy, Iz (kg m^2).
+    n : float  Mean motion (rad/s).  mu : float  Gravitational parameter (m^3/s^2).
+    a : float  Semi-major axis (m).
+    singular_tol : float  |cos(alpha_y)| below which the 1-2-3 angles are singular
+        (core.frames.EULER_SINGULARITY_TOL, passed at run time so the cache never keeps a stale value).
+    q_out, alpha, alpha_dot, omega, torque : (N, 4), (N, 3) x 4  Outputs: unit quaternion,
+        angles (rad), their rates (rad/s), inertial rate (rad/s), GG torque (N m).
+    jac : (N,) array  Jacobi integral (J), filled on a circular orbit with the GG torque.
+
+    Returns
+    -------
+    (singular_samples, max_norm_error) : samples at the 1-2-3 singularity, and the largest
+    | |q| - 1 | of the integrated quaternions.
+    """
+    ix, iy, iz = moments[0], moments[1], moments[2]
+    e = params[P_E]
+    gg_on = params[P_GG] != 0.0
+    singular = 0
+    norm_error = 0.0
+    for k in range(y.shape[0]):
+        qn = math.sqrt(y[k, 0] ** 2 + y[k, 1] ** 2 + y[k, 2] ** 2 + y[k, 3] ** 2)
+        norm_error = max(norm_error, abs(qn - 1.0))
+        q0, q1, q2, q3 = y[k, 0] / qn, y[k, 1] / qn, y[k, 2] / qn, y[k, 3] / qn
+        q_out[k, 0], q_out[k, 1], q_out[k, 2], q_out[k, 3] = q0, q1, q2, q3
+        # entries of core.frames.dcm_from_quaternion
+        d00 = q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3
+        d10 = 2.0 * (q1 * q2 - q0 * q3)
+        d20 = 2.0 * (q1 * q3 + q0 * q2)
+        d02 = 2.0 * (q1 * q3 - q0 * q2)
+        d12 = 2.0 * (q2 * q3 + q0 * q1)
+        d22 = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
+        d11 = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
+        d21 = 2.0 * (q2 * q3 - q0 * q1)
+        w1, w2, w3 = y[k, 4] * n, y[k, 5] * n, y[k, 6] * n
+        omega[k, 0], omega[k, 1], omega[k, 2] = w1, w2, w3
+        if e == 0.0:
+            rate, radius = n, a
+        else:
+            u = 1.0 - e * math.cos(params[P_M0] + tau[k] + y[k, I_Z])
+            rate, radius = n * params[P_SQRT1ME2] / (u * u), a * u
+        cy = math.hypot(d00, d10)
+        ay = math.atan2(d20, cy)
+        # body rate relative to LVLH: omega - rate o, o = third column of A
+        r1, r2, r3 = w1 - rate * d02, w2 - rate * d12, w3 - rate * d22
+        if cy < singular_tol:
+            singular += 1
+            ax, az = math.atan2(d12, d11), 0.0
+            axd = math.nan
+            ayd = r2
+        else:
+            ax, az = math.atan2(-d21, d22), math.atan2(-d10, d00)
+            cz, sz = d00 / cy, -d10 / cy
+            axd = (cz * r1 - sz * r2) / cy
+            ayd = sz * r1 + cz * r2
+        alpha[k, 0], alpha[k, 1], alpha[k, 2] = ax, ay, az
+        alpha_dot[k, 0], alpha_dot[k, 1], alpha_dot[k, 2] = axd, ayd, r3 - d20 * axd
+        if gg_on:
+            g = 3.0 * mu / radius**3
+            torque[k, 0] = g * (iz - iy) * d10 * d20
+            torque[k, 1] = g * (ix - iz) * d00 * d20
+            torque[k, 2] = g * (iy - ix) * d00 * d10
+        else:
+            torque[k, 0], torque[k, 1], torque[k, 2] = 0.0, 0.0, 0.0
+        if e == 0.0 and gg_on:
+            # circular: rate = n, so r = omega - n o is w_r of the Jacobi integral
+            kin = 0.5 * (ix * r1 * r1 + iy * r2 * r2 + iz * r3 * r3)
+            pot = 1.5 * n * n * (ix * d00 * d00 + iy * d10 * d10 + iz * d20 * d20)
+            cen = 0.5 * n * n * (ix * d02 * d02 + iy * d12 * d12 + iz * d22 * d22)
+            jac[k] = kin + pot - cen
+    return singular, norm_error
