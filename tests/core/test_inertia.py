@@ -9,16 +9,10 @@ from core.errors import InertiaNotPhysicalError
 from core.frames import a_123
 from core.inertia import inertia_from_input, k_parameters, moments_from_k, principal_axes, principal_moments
 
+from tests.strategies import physical_moments
+
 from .tolerances import ROTATION
 
-moment = st.floats(1.0, 1e4)
-
-
-@st.composite
-def physical_moments(draw):
-    m = np.array([draw(moment), draw(moment), draw(moment)])
-    assume(all(m[i] + m[(i + 1) % 3] > m[(i + 2) % 3] for i in range(3)))
-    return m
 
 
 @pytest.mark.parametrize(

@@ -9,17 +9,11 @@ from core.errors import InputError
 from core.inertia import k_parameters
 from core.linear import analytic_eigenvalues, characteristic_polynomials, linear_model, natural_modes, state_matrix
 
+from tests.strategies import physical_moments
+
 from .tolerances import EIGEN_RTOL
 
 N = 1.1e-3  # rad/s
-moment = st.floats(1.0, 1e4)
-
-
-@st.composite
-def physical_moments(draw):
-    m = np.array([draw(moment), draw(moment), draw(moment)])
-    assume(all(m[i] + m[(i + 1) % 3] > m[(i + 2) % 3] for i in range(3)))
-    return m
 
 
 def match(a, b):
