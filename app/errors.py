@@ -1,0 +1,281 @@
+"""Errors reach HTTP here, and only here.
+
+``ERROR_TABLE`` is the one table mapping error classes (the core's InputError family and the
+web layer's own ServiceError family) to an HTTP status. Every error body has the same shape::
+
+    {"detail": "<plain sentence naming the field>", "errors": [{"field": ..., "message": ...}]}
+
+Request validation errors (pydantic) are rewritten into plain words by :func:`plain_message`.
+Anything not in the table is a bug: 500 with a generic detail, logged with its traceback.
+"""
+
+import difflib
+import json
+import logging
+import math
+import typing
+
+import orjson
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from pydantic import BaseModel
+from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.responses import Response
+
+from core.errors import (
+    AttitudeError,
+    DurationError,
+    EulerSingularityError,
+    InertiaNotPhysicalError,
+    InputError,
+    MassModelError,
+    OrbitNotPhysicalError,
+)
+
+log = logging.getLogger("app")
+
+
+class ServiceError(Exception):
+    """An error raised by the web layer; ``field`` names the request field it concerns."""
+
+    def __init__(self, message: str, field: str | None = None, headers: dict | None = None):
+        super().__init__(message)
+        self.field = field
+        self.headers = headers or {}
+
+
+class RequestError(ServiceError):
+    """Well-formed input that this endpoint does not support (e.g. an eccentric orbit)."""
+
+
+class LimitExceededError(ServiceError):
+    """A request exceeds a limit from the settings; the message states the limit."""
+
+
+class NotAcceptableError(ServiceError):
+    """No offered media type satisfies the Accept header."""
+
+
+class BodyTooLargeError(ServiceError):
+    """The request body is larger than GG_MAX_BODY_BYTES."""
+
+
+class ServerBusyError(ServiceError):
+    """Every worker is busy and the queue of heavy requests is full."""
+
+
+ERROR_TABLE: dict[type[Exception], tuple[int, str | None]] = {
+    # core errors (all ValueError): class -> (HTTP status, request field they concern)
+    InertiaNotPhysicalError: (422, "inertia_kg_m2"),
+    OrbitNotPhysicalError: (422, "orbit"),
+    EulerSingularityError: (422, None),
+    AttitudeError: (422, None),
+    DurationError: (422, None),
+    MassModelError: (422, "masses"),
+    InputError: (422, None),
+    # the web layer's own errors
+    RequestError: (422, None),
+    LimitExceededError: (422, None),
+    NotAcceptableError: (406, None),
+    BodyTooLargeError: (413, None),
+    ServerBusyError: (503, None),
+}
+"""Error class -> (HTTP status, default field). Looked up along the class's MRO, so a core
+subclass added later maps like its parent."""
+
+
+def lookup(exc: BaseException) -> tuple[int, str | None] | None:
+    """(status, field) for an exception from the table, or None if it is not a known error."""
+    for cls in type(exc).__mro__:
+        if cls in ERROR_TABLE:
+            return ERROR_TABLE[cls]
+    return None
+
+
+def error_body(errors: list[dict]) -> dict:
+    """The common body: detail joins the messages, each prefixed with its field."""
+    parts = []
+    for e in errors:
+        field, message = e.get("field"), e["message"]
+        # core messages already start with the quantity's name; do not repeat it
+        parts.append(f"{field}: {message}" if field and not message.startswith(field.split(".")[0]) else message)
+    return {"detail": "; ".join(parts), "errors": errors}
+
+
+def json_error(status: int, errors: list[dict], headers: dict | None = None) -> Response:
+    return Response(orjson.dumps(error_body(errors)), status_code=status, media_type="application/json",
+                    headers=headers)
+
+
+def error_response(exc: Exception) -> Response:
+    """Response for an exception listed in ERROR_TABLE (used by handlers and middleware)."""
+    found = lookup(exc)
+    if found is None:  # pragma: no cover - callers check
+        raise exc
+    status, default_field = found
+    field = getattr(exc, "field", None) or default_field
+    message = str(exc)
+    return json_error(status, [{"field": field, "message": message}], getattr(exc, "headers", None))
+
+
+# --- pydantic validation errors in plain words -------------------------------------------------
+
+
+def _show(value) -> str:
+    """A JSON-ish rendering of an input value, shortened."""
+    if isinstance(value, float):
+        if math.isnan(value):
+            return "NaN"
+        if math.isinf(value):
+            return "Infinity" if value > 0 else "-Infinity"
+        return f"{value:g}"
+    if isinstance(value, (bytes, bytearray)):
+        value = value.decode("utf-8", "replace")
+    try:
+        text = json.dumps(value, allow_nan=True)
+    except (TypeError, ValueError):
+        text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _field_path(loc) -> str | None:
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        else:
+            out += ("." if out else "") + str(part)
+    return out or None
+
+
+def _find_model(annotation):
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _find_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _model_at(model, path):
+    for part in path:
+        if isinstance(part, int):
+            continue
+        if model is None or part not in model.model_fields:
+            return None
+        model = _find_model(model.model_fields[part].annotation)
+    return model
+
+
+def _body_model(request: Request):
+    endpoint = getattr(request.scope.get("route"), "endpoint", None)
+    if endpoint is None:
+        return None
+    try:
+        hints = typing.get_type_hints(endpoint)
+    except Exception:  # pragma: no cover - annotations always resolve for our routes
+        return None
+    for name, hint in hints.items():
+        if name != "return" and _find_model(hint) is not None:
+            return _find_model(hint)
+    return None
+
+
+_COMPARE = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<", "less_than_equal": "<="}
+
+
+def plain_message(err: dict, model=None) -> str:
+    """One pydantic error -> a plain sentence (without the field name)."""
+    kind = err.get("type", "")
+    ctx = err.get("ctx") or {}
+    value = err.get("input")
+    loc = tuple(err.get("loc", ()))
+    if kind == "missing":
+        return "is required"
+    if kind == "extra_forbidden":
+        parent = _model_at(model, loc[:-1]) if model is not None else None
+        if parent is None:
+            return "is not a known field"
+        allowed = list(parent.model_fields)
+        close = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
+        hint = f" (did you mean {close[0]}?)" if close else ""
+        return f"is not a known field{hint}; allowed fields are {', '.join(allowed)}"
+    if kind == "finite_number":
+        return f"must be a finite number, found {_show(value)}"
+    if kind in ("float_type", "float_parsing", "int_type", "int_parsing"):
+        if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e308:
+            return f"is too large: a number with {len(str(abs(value)))} digits"
+        what = "an integer" if kind.startswith("int") else "a number"
+        return f"must be {what}, found {_show(value)}"
+    if kind == "int_from_float":
+        return f"must be a whole number, found {_show(value)}"
+    if kind in _COMPARE:
+        limit = next(iter(ctx.values()), None)
+        shown = f"{limit:g}" if isinstance(limit, (int, float)) else str(limit)
+        return f"must be {_COMPARE[kind]} {shown}, found {_show(value)}"
+    if kind == "literal_error":
+        return f"must be one of {ctx.get('expected', '')}; found {_show(value)}"
+    if kind == "too_short":
+        return f"must have at least {ctx.get('min_length')} entries, found {ctx.get('actual_length')}"
+    if kind == "too_long":
+        return f"must have at most {ctx.get('max_length')} entries, found {ctx.get('actual_length')}"
+    if kind == "list_type":
+        return f"must be a list (JSON array), found {_show(value)}"
+    if kind in ("model_type", "model_attributes_type", "dict_type"):
+        if not loc and isinstance(value, (bytes, bytearray, str)):
+            return "the request body must be a JSON object sent with Content-Type: application/json"
+        return f"must be an object (JSON object), found {_show(value)}"
+    if kind == "string_type":
+        return f"must be a string, found {_show(value)}"
+    if kind == "bool_type":
+        return f"must be true or false, found {_show(value)}"
+    if kind == "json_invalid":
+        return f"the request body is not valid JSON: {ctx.get('error', 'decode error')}"
+    if kind == "value_error" and "error" in ctx:
+        return str(ctx["error"])
+    msg = str(err.get("msg", "is not valid"))
+    return msg[:1].lower() + msg[1:]
+
+
+def validation_errors(exc: RequestValidationError, model=None) -> list[dict]:
+    out = []
+    for err in exc.errors():
+        loc = tuple(err.get("loc", ()))
+        if loc and loc[0] == "body":
+            loc = loc[1:]
+        field = None if err.get("type") == "json_invalid" else _field_path(loc)
+        out.append({"field": field, "message": plain_message({**err, "loc": loc}, model)})
+    return out
+
+
+# --- handlers -------------------------------------------------------------------------------
+
+
+async def _table_handler(request: Request, exc: Exception) -> Response:
+    if lookup(exc) is None:  # a plain ValueError etc. that happens to subclass nothing we know
+        return await _internal_error(request, exc)
+    return error_response(exc)
+
+
+async def _validation_handler(request: Request, exc: RequestValidationError) -> Response:
+    return json_error(422, validation_errors(exc, _body_model(request)))
+
+
+async def _http_handler(request: Request, exc: StarletteHTTPException) -> Response:
+    headers = getattr(exc, "headers", None)
+    return json_error(exc.status_code, [{"field": None, "message": str(exc.detail)}], headers)
+
+
+async def _internal_error(request: Request, exc: Exception) -> Response:
+    log.exception("unhandled error on %s %s", request.method, request.url.path, exc_info=exc)
+    return json_error(500, [{"field": None, "message": "internal server error"}])
+
+
+def install_error_handlers(app: FastAPI) -> None:
+    """Register the table's handlers (subclasses are found along the MRO by Starlette)."""
+    app.add_exception_handler(InputError, _table_handler)
+    app.add_exception_handler(ServiceError, _table_handler)
+    app.add_exception_handler(RequestValidationError, _validation_handler)
+    app.add_exception_handler(StarletteHTTPException, _http_handler)
+    app.add_exception_handler(Exception, _internal_error)

@@ -1,0 +1,13 @@
+"""GET /healthz: liveness, served on the event loop (never waits for a worker)."""
+
+from fastapi import APIRouter
+
+from ..schemas.info import HealthResponse
+
+router = APIRouter(tags=["health"])
+
+
+@router.get("/healthz", operation_id="health-check", response_model=HealthResponse)
+async def healthz() -> HealthResponse:
+    """Liveness probe: {"status": "ok"} while the process serves requests."""
+    return HealthResponse(status="ok")

@@ -1,0 +1,61 @@
+"""POST /v1/stability-map: region id per (Kx, Ky) point and the diagram's boundary curves."""
+
+from typing import Annotated
+
+import numpy as np
+from fastapi import APIRouter, Body, Request
+from starlette.responses import Response
+
+from core.stability import REGION_NAMES, REGION_STABLE, VERDICTS, boundary_curves, stability_map
+
+from ..compute import run_heavy
+from ..responses import json_response
+from ..schemas.common import CONVENTIONS, HEAVY_RESPONSES
+from ..schemas.stability_map import STABILITY_MAP_EXAMPLES, StabilityMapRequest, StabilityMapResponse
+
+router = APIRouter(prefix="/v1", tags=["stability-map"])
+
+
+def _contiguous(a):
+    return np.ascontiguousarray(a)
+
+
+@router.post("/stability-map", operation_id="stability-map-compute", response_model=StabilityMapResponse,
+             responses=HEAVY_RESPONSES)
+async def stability_map_route(
+    req: Annotated[StabilityMapRequest, Body(openapi_examples=STABILITY_MAP_EXAMPLES)], request: Request
+) -> Response:
+    """Classify a grid or a list of (Kx, Ky) points into the eight regions of the GG diagram."""
+    count = req.check_limits(request.app.state.settings)
+
+    def work() -> Response:
+        grid = points = None
+        if req.points is not None:
+            pts = np.asarray(req.points, dtype=float)
+            kx, ky = _contiguous(pts[:, 0]), _contiguous(pts[:, 1])
+            m = stability_map(kx, ky, tol=req.boundary_tol)
+            points = {"kx": kx, "ky": ky, "region_id": m["region_id"], "verdict": m["verdict"]}
+        else:
+            kx = np.linspace(req.kx.min, req.kx.max, req.kx.num)
+            ky = np.linspace(req.ky.min, req.ky.max, req.ky.num)
+            kxg, kyg = np.meshgrid(kx, ky)  # rows of constant Ky
+            m = stability_map(kxg, kyg, tol=req.boundary_tol)
+            grid = {"kx": kx, "ky": ky, "region_id": _contiguous(m["region_id"]), "verdict": _contiguous(m["verdict"])}
+        curves = {
+            name: {"kx": _contiguous(xy[:, 0]), "ky": _contiguous(xy[:, 1])}
+            for name, xy in boundary_curves(req.curve_points).items()
+        }
+        return json_response({
+            "conventions": CONVENTIONS,
+            "model": "gravity_gradient",
+            "region_names": {str(k): v for k, v in REGION_NAMES.items()},
+            "region_stable": {str(k): v for k, v in REGION_STABLE.items()},
+            "verdict_codes": {str(i): v for i, v in enumerate(VERDICTS)},
+            "boundary_tol": req.boundary_tol,
+            "points_count": count,
+            "grid": grid,
+            "points": points,
+            "boundary_curves": curves,
+        })
+
+    return await run_heavy(request, work)

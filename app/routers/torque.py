@@ -1,0 +1,48 @@
+"""POST /v1/torque: gravity-gradient torque at one attitude."""
+
+from typing import Annotated
+
+import numpy as np
+from fastapi import APIRouter, Body, Request
+
+from core.gravity_gradient import (
+    gg_torque_at_attitude,
+    gg_torque_linearised,
+    gg_torque_point_masses,
+    gg_torque_tensor,
+    point_mass_properties,
+    radial_unit_vector,
+)
+
+from ..errors import LimitExceededError
+from ..schemas.common import ERROR_RESPONSES, core_inertia
+from ..schemas.torque import TORQUE_EXAMPLES, TorqueRequest, TorqueResponse, point_mass_out
+
+router = APIRouter(prefix="/v1", tags=["torque"])
+
+
+@router.post("/torque", operation_id="torque-compute", response_model=TorqueResponse, responses=ERROR_RESPONSES)
+async def torque(
+    req: Annotated[TorqueRequest, Body(openapi_examples=TORQUE_EXAMPLES)], request: Request
+) -> TorqueResponse:
+    """First-order and linearised GG torque side by side; the exact integral for point masses."""
+    limit = request.app.state.settings.max_point_masses
+    if req.masses is not None and len(req.masses) > limit:
+        raise LimitExceededError(
+            f"{len(req.masses)} point masses exceed the limit of {limit} (GG_MAX_POINT_MASSES)", field="masses"
+        )
+    principal = core_inertia(req.inertia_kg_m2)
+    orbit = req.orbit.to_core()
+    mu, radius = orbit.mu_m3_s2, orbit.semi_major_axis_m
+    alpha = req.alpha()
+    c = radial_unit_vector(alpha)
+    first = gg_torque_at_attitude(principal.moments_kg_m2, alpha, mu, radius)
+    linear = gg_torque_linearised(principal.moments_kg_m2, alpha, orbit.mean_motion_rad_s)
+    pm = None
+    if req.masses is not None:
+        masses = np.array([m.mass_kg for m in req.masses])
+        positions = np.array([m.position_m for m in req.masses])
+        props = point_mass_properties(masses, positions)
+        exact = gg_torque_point_masses(masses, positions, c, mu, radius)
+        pm = point_mass_out(props, exact, gg_torque_tensor(props.inertia_tensor_kg_m2, c, mu, radius))
+    return TorqueResponse.build(req, principal, orbit, alpha, c, first, linear, pm)

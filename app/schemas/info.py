@@ -1,0 +1,48 @@
+"""/healthz and /v1/info."""
+
+from typing import Literal
+
+from pydantic import Field
+
+from .common import Conventions, ResponseModel
+
+
+class HealthResponse(ResponseModel):
+    status: Literal["ok"] = Field(description="Always ok while the process serves requests.")
+
+
+class BodyConstants(ResponseModel):
+    mu_km3_s2: float = Field(description="Gravitational parameter (km^3/s^2).")
+    radius_km: float = Field(description="Equatorial radius (km).")
+
+
+class LimitsOut(ResponseModel):
+    """Limits of this server (settings, environment GG_<NAME>)."""
+
+    max_samples: int = Field(description="Most samples per simulation (count).")
+    max_orbits: float = Field(description="Longest simulation (orbits).")
+    max_rate_rad_s: float = Field(description="Largest initial Euler angle rate (rad/s).")
+    max_map_points: int = Field(description="Most points per stability map (count).")
+    max_point_masses: int = Field(description="Most point masses per torque request (count).")
+    max_body_bytes: int = Field(description="Largest request body (bytes).")
+    compute_threads: int = Field(description="Worker threads for heavy requests (count).")
+    max_queued_jobs: int = Field(description="Heavy requests allowed to wait for a worker (count).")
+
+
+class ModelsOut(ResponseModel):
+    stability: list[str] = Field(description="Models of /v1/stability and /v1/linear-model.")
+    simulate: list[str] = Field(description="Models of /v1/simulate.")
+    torque: list[str] = Field(description="External torques of /v1/simulate.")
+
+
+class InfoResponse(ResponseModel):
+    name: str = Field(description="Service name.")
+    version: str = Field(description="Service version.")
+    api_version: str = Field(description="Version of the HTTP API (path prefix).")
+    conventions: Conventions = Field(description="Conventions of every endpoint.")
+    default_body: str = Field(description="Central body used when the orbit gives no mu_km3_s2 / body_radius_km.")
+    bodies: dict[str, BodyConstants] = Field(description="Constants of known central bodies (km^3/s^2, km).")
+    boundary_tol: float = Field(description="Default half-width of a stability-diagram boundary (dimensionless).")
+    region_names: dict[str, str] = Field(description="Stability-diagram region id (code) -> name.")
+    models: ModelsOut = Field(description="Model names accepted by the endpoints.")
+    limits: LimitsOut = Field(description="Limits of this server.")

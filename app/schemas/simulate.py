@@ -1,0 +1,230 @@
+"""/v1/simulate: time histories of the attitude motion."""
+
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from ..errors import LimitExceededError
+from .common import (
+    MAX_ANGLE_DEG,
+    MAX_ANGLE_RAD,
+    MAX_RATE_RAD_S,
+    Conventions,
+    InertiaInput,
+    InertiaOut,
+    OrbitIn,
+    OrbitOut,
+    RequestModel,
+    ResponseModel,
+    alpha_radians,
+    check_one_alpha,
+    vec3,
+)
+
+
+class DurationIn(RequestModel):
+    """How long to simulate: exactly one of orbits or seconds."""
+
+    orbits: float | None = Field(None, gt=0, le=1e6, strict=True, description="Duration in orbital periods (orbits).")
+    seconds: float | None = Field(None, gt=0, le=1e12, strict=True, description="Duration (s).")
+
+    @model_validator(mode="after")
+    def _exactly_one(self):
+        if (self.orbits is None) == (self.seconds is None):
+            found = "both" if self.orbits is not None else "neither"
+            raise ValueError(f"give exactly one of orbits or seconds; found {found}")
+        return self
+
+    def seconds_for(self, period_s: float) -> float:
+        return self.seconds if self.seconds is not None else self.orbits * period_s
+
+
+class InitialIn(RequestModel):
+    """State at t = 0 relative to LVLH (zeros by default)."""
+
+    alpha_rad: vec3(MAX_ANGLE_RAD) | None = Field(
+        None, description="1-2-3 Euler angles of body relative to LVLH at t = 0 (rad); zeros if neither is given."
+    )
+    alpha_deg: vec3(MAX_ANGLE_DEG) | None = Field(
+        None, description="The same angles in degrees (deg); give alpha_rad or alpha_deg, not both."
+    )
+    alpha_dot_rad_s: vec3(MAX_RATE_RAD_S) = Field(
+        default_factory=lambda: [0.0, 0.0, 0.0],
+        description="Rates of the 1-2-3 angles at t = 0 (rad/s); at most GG_MAX_RATE_RAD_S in magnitude.",
+    )
+
+    @model_validator(mode="after")
+    def _one_alpha(self):
+        check_one_alpha(self.alpha_rad, self.alpha_deg, required=False)
+        return self
+
+    def alpha(self) -> np.ndarray:
+        a = alpha_radians(self.alpha_rad, self.alpha_deg)
+        return np.zeros(3) if a is None else a
+
+
+Model = Literal["nonlinear", "linear"]
+Torque = Literal["gravity_gradient", "none"]
+
+
+class SimulateRequest(RequestModel):
+    """Simulate the attitude motion from an initial state for a duration, sampled evenly."""
+
+    inertia_kg_m2: InertiaInput
+    orbit: OrbitIn = Field(
+        description="Orbit; circular, or eccentric (perigee_altitude_km + eccentricity) for the nonlinear model."
+    )
+    initial: InitialIn = Field(default_factory=InitialIn, description="Initial angles and rates (zeros by default).")
+    duration: DurationIn = Field(
+        default_factory=lambda: DurationIn(orbits=1.0), description="Duration, in orbits or seconds (1 orbit by default)."
+    )
+    samples: int = Field(
+        1001, ge=2, le=10**9, strict=True,
+        description="Number of evenly spaced samples, t = 0 and the end included (count); at most GG_MAX_SAMPLES.",
+    )
+    model: Model = Field(
+        "nonlinear",
+        description="nonlinear (full rigid-body dynamics, first-order GG torque) or linear (exact solution of the linear model).",
+    )
+    torque: Torque = Field("gravity_gradient", description="gravity_gradient, or none (torque-free).")
+    rtol: float | None = Field(
+        None, ge=1e-14, le=1e-3, strict=True,
+        description="Integrator tolerance of the nonlinear model in tau = n t units (dimensionless); core default if null.",
+    )
+
+    def check_limits(self, settings, period_s: float) -> float:
+        """Duration (s) after checking the settings' limits; raises LimitExceededError."""
+        if self.samples > settings.max_samples:
+            raise LimitExceededError(
+                f"samples = {self.samples} exceeds the limit of {settings.max_samples} (GG_MAX_SAMPLES)",
+                field="samples",
+            )
+        duration_s = self.duration.seconds_for(period_s)
+        orbits = duration_s / period_s
+        if orbits > settings.max_orbits:
+            raise LimitExceededError(
+                f"the duration is {orbits:.6g} orbits ({duration_s:.6g} s); the limit is {settings.max_orbits:g} "
+                "orbits (GG_MAX_ORBITS)",
+                field="duration",
+            )
+        rate = max(abs(v) for v in self.initial.alpha_dot_rad_s)
+        if rate > settings.max_rate_rad_s:
+            raise LimitExceededError(
+                f"|alpha_dot| = {rate:g} rad/s exceeds the limit of {settings.max_rate_rad_s:g} rad/s (GG_MAX_RATE_RAD_S)",
+                field="initial.alpha_dot_rad_s",
+            )
+        return duration_s
+
+
+SIMULATE_EXAMPLES = {
+    "libration": {
+        "summary": "Lagrange design, 1 deg initial angles, 10 orbits, 2001 samples",
+        "value": {
+            "inertia_kg_m2": [100.0, 200.0, 250.0],
+            "orbit": {"altitude_km": 500.0},
+            "initial": {"alpha_deg": [1.0, 1.0, 1.0]},
+            "duration": {"orbits": 10},
+            "samples": 2001,
+        },
+    },
+    "linear": {
+        "summary": "Linear model, pitch offset 5 deg, 1 hour",
+        "value": {
+            "inertia_kg_m2": [100.0, 200.0, 250.0],
+            "orbit": {"period_s": 5677.0},
+            "initial": {"alpha_deg": [0.0, 0.0, 5.0], "alpha_dot_rad_s": [0.0, 0.0, 0.0]},
+            "duration": {"seconds": 3600},
+            "samples": 361,
+            "model": "linear",
+        },
+    },
+}
+
+UNITS = {
+    "time_s": "s",
+    **{f"alpha_{a}_rad": "rad" for a in "xyz"},
+    **{f"alpha_dot_{a}_rad_s": "rad/s" for a in "xyz"},
+    **{f"omega_{a}_rad_s": "rad/s" for a in "xyz"},
+    **{f"torque_{a}_n_m": "N m" for a in "xyz"},
+    "jacobi_j": "J",
+}
+
+Column = list[float | None]
+
+
+class SimulateSeries(ResponseModel):
+    """Equal-length columns, one entry per sample. null marks a value that is undefined there
+    (alpha_dot at the 1-2-3 singularity alpha_y = +-90 deg)."""
+
+    time_s: Column = Field(description="Sample times (s).")
+    alpha_x_rad: Column = Field(description="1-2-3 Euler angle alpha_x of body relative to LVLH (rad).")
+    alpha_y_rad: Column = Field(description="Euler angle alpha_y (rad).")
+    alpha_z_rad: Column = Field(description="Euler angle alpha_z (rad).")
+    alpha_dot_x_rad_s: Column = Field(description="Rate of alpha_x (rad/s).")
+    alpha_dot_y_rad_s: Column = Field(description="Rate of alpha_y (rad/s).")
+    alpha_dot_z_rad_s: Column = Field(description="Rate of alpha_z (rad/s).")
+    omega_x_rad_s: Column = Field(description="Inertial angular velocity, body x component (rad/s).")
+    omega_y_rad_s: Column = Field(description="Inertial angular velocity, body y component (rad/s).")
+    omega_z_rad_s: Column = Field(description="Inertial angular velocity, body z component (rad/s).")
+    torque_x_n_m: Column = Field(description="GG torque, body x component (N m); zeros for torque none.")
+    torque_y_n_m: Column = Field(description="GG torque, body y component (N m).")
+    torque_z_n_m: Column = Field(description="GG torque, body z component (N m).")
+    jacobi_j: Column | None = Field(
+        None,
+        description=(
+            "Jacobi integral 1/2 w_r.I w_r + 3/2 n^2 c.I c - 1/2 n^2 o.I o (J); nonlinear model with GG torque "
+            "only (absent otherwise). Its drift measures integration error."
+        ),
+    )
+
+
+class InitialOut(ResponseModel):
+    alpha_rad: list[float] = Field(description="Initial 1-2-3 Euler angles (rad).")
+    alpha_dot_rad_s: list[float] = Field(description="Initial Euler angle rates (rad/s).")
+
+
+class SimulateResponse(ResponseModel):
+    conventions: Conventions = Field(description="Conventions used.")
+    model: Model = Field(description="Model used.")
+    torque: Torque = Field(description="External torque used.")
+    inertia: InertiaOut = Field(description="Principal moments and body axes used.")
+    orbit: OrbitOut = Field(description="Orbit used.")
+    initial: InitialOut = Field(description="Initial state used, in rad and rad/s.")
+    duration_s: float = Field(description="Requested duration (s).")
+    duration_orbits: float = Field(description="Requested duration in orbital periods (orbits).")
+    samples: int = Field(description="Number of samples returned (count); fewer than requested if the integrator stopped.")
+    success: bool = Field(description="False when the integrator stopped early; series then holds the samples reached.")
+    status: int = Field(description="0 finished, -1 integrator failure (code).")
+    message: str = Field(description="The integrator's message.")
+    diagnostics: dict[str, Any] = Field(
+        description=(
+            "Integrator counters and accuracy measures, e.g. method, rtol (dimensionless), nfev (count), "
+            "jacobi_relative_drift (dimensionless), euler_singular_samples (count), quaternion_norm_error "
+            "(dimensionless)."
+        )
+    )
+    units: dict[str, str] = Field(description="Unit of each series column (s, rad, rad/s, N m, J).")
+    series: SimulateSeries = Field(description="The time history as equal-length columns.")
+
+
+def payload(req, principal, orbit, alpha0, duration_s, history, conventions_dict) -> dict:
+    """The response as plain dicts around the history's numpy columns (serialised by orjson)."""
+    columns = history.columns()
+    return {
+        "conventions": conventions_dict,
+        "model": history.model,
+        "torque": history.torque,
+        "inertia": InertiaOut.from_core(principal, req.inertia_kg_m2).model_dump(mode="json"),
+        "orbit": OrbitOut.from_core(orbit).model_dump(mode="json"),
+        "initial": {"alpha_rad": [float(v) for v in alpha0], "alpha_dot_rad_s": list(req.initial.alpha_dot_rad_s)},
+        "duration_s": float(duration_s),
+        "duration_orbits": float(duration_s / orbit.period_s),
+        "samples": int(len(columns["time_s"])),
+        "success": bool(history.success),
+        "status": int(history.status),
+        "message": str(history.message),
+        "diagnostics": dict(history.diagnostics),
+        "units": {name: UNITS.get(name, "") for name in columns},
+        "series": columns,
+    }

@@ -1,0 +1,144 @@
+"""/v1/torque: gravity-gradient torque at one attitude."""
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from .common import (
+    MAX_ANGLE_DEG,
+    MAX_ANGLE_RAD,
+    Conventions,
+    InertiaInput,
+    InertiaOut,
+    OrbitIn,
+    OrbitOut,
+    RequestModel,
+    ResponseModel,
+    alpha_radians,
+    check_one_alpha,
+    conventions,
+    vec3,
+)
+
+
+class PointMassIn(RequestModel):
+    """One point mass of an independent point-mass body."""
+
+    mass_kg: float = Field(gt=0, le=1e12, strict=True, description="Mass (kg).")
+    position_m: vec3(1e7) = Field(
+        description="Position [x, y, z] in body axes (m); any origin (the centre of mass is found)."
+    )
+
+
+class TorqueRequest(RequestModel):
+    """A body at attitude alpha relative to LVLH on a circular orbit."""
+
+    inertia_kg_m2: InertiaInput
+    orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
+    alpha_rad: vec3(MAX_ANGLE_RAD) | None = Field(
+        None, description="1-2-3 Euler angles [alpha_x, alpha_y, alpha_z] of body relative to LVLH (rad)."
+    )
+    alpha_deg: vec3(MAX_ANGLE_DEG) | None = Field(
+        None, description="The same angles in degrees (deg); give alpha_rad or alpha_deg, not both."
+    )
+    masses: list[PointMassIn] | None = Field(
+        None,
+        min_length=1,
+        description=(
+            "Optional point-mass body (positions in body axes, m) evaluated at the same attitude and orbit: "
+            "the exact GG integral beside the first-order formula for its own inertia tensor."
+        ),
+    )
+
+    @model_validator(mode="after")
+    def _one_alpha(self):
+        check_one_alpha(self.alpha_rad, self.alpha_deg, required=True)
+        return self
+
+    def alpha(self) -> np.ndarray:
+        return alpha_radians(self.alpha_rad, self.alpha_deg)
+
+
+TORQUE_EXAMPLES = {
+    "small_angles": {
+        "summary": "1 deg about every axis, 500 km",
+        "value": {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}, "alpha_deg": [1.0, 1.0, 1.0]},
+    },
+    "dumbbell": {
+        "summary": "Two 10 kg masses 5 m either side of the centre (the notes' M1, M2), pitched 30 deg",
+        "value": {
+            "inertia_kg_m2": [1.0, 500.0, 500.0],
+            "orbit": {"altitude_km": 500.0},
+            "alpha_deg": [0.0, 0.0, 30.0],
+            "masses": [
+                {"mass_kg": 10.0, "position_m": [5.0, 0.0, 0.0]},
+                {"mass_kg": 10.0, "position_m": [-5.0, 0.0, 0.0]},
+            ],
+        },
+    },
+}
+
+
+Vec3Out = list[float]
+
+
+class PointMassTorqueOut(ResponseModel):
+    """Torque on the point-mass body, exact and first-order."""
+
+    count: int = Field(description="Number of point masses (count).")
+    total_mass_kg: float = Field(description="Total mass (kg).")
+    center_of_mass_m: Vec3Out = Field(description="Centre of mass in body axes (m).")
+    inertia_tensor_kg_m2: list[list[float]] = Field(description="Inertia tensor about the centre of mass, body axes (kg m^2).")
+    exact_n_m: Vec3Out = Field(
+        description="Exact GG torque -sum r_i x mu m_i (R + r_i) / |R + r_i|^3 about the centre of mass, body axes (N m)."
+    )
+    first_order_n_m: Vec3Out = Field(description="First-order formula 3 mu / R^3 c x (J c) with this body's tensor J (N m).")
+    approximation_error_n_m: Vec3Out = Field(description="first_order_n_m - exact_n_m (N m).")
+
+
+class TorqueResponse(ResponseModel):
+    conventions: Conventions = Field(description="Conventions used.")
+    inertia: InertiaOut = Field(description="Principal moments and body axes used.")
+    orbit: OrbitOut = Field(description="Orbit used.")
+    alpha_rad: Vec3Out = Field(description="Attitude used, 1-2-3 Euler angles (rad).")
+    radial_unit_vector: Vec3Out = Field(
+        description="c = A_B/LVLH [1, 0, 0]: the radial direction in body axes (dimensionless)."
+    )
+    first_order_n_m: Vec3Out = Field(
+        description="First-order GG torque 3 mu / R^3 [(Iz-Iy) c2 c3, (Ix-Iz) c1 c3, (Iy-Ix) c1 c2], body axes (N m)."
+    )
+    linearised_n_m: Vec3Out = Field(
+        description="Linearised GG torque 3 n^2 [0, (Ix-Iz) alpha_y, (Ix-Iy) alpha_z], body axes (N m)."
+    )
+    linearisation_error_n_m: Vec3Out = Field(description="linearised_n_m - first_order_n_m (N m).")
+    point_masses: PointMassTorqueOut | None = Field(description="Point-mass body results; null without masses.")
+
+    @classmethod
+    def build(cls, req, principal, orbit, alpha, c, first, linear, pm=None) -> "TorqueResponse":
+        first = np.asarray(first, dtype=float)
+        linear = np.asarray(linear, dtype=float)
+        return cls(
+            conventions=conventions(),
+            inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
+            orbit=OrbitOut.from_core(orbit),
+            alpha_rad=np.asarray(alpha, dtype=float).tolist(),
+            radial_unit_vector=np.asarray(c, dtype=float).tolist(),
+            first_order_n_m=first.tolist(),
+            linearised_n_m=linear.tolist(),
+            linearisation_error_n_m=(linear - first).tolist(),
+            point_masses=pm,
+        )
+
+
+def point_mass_out(props, exact, first) -> PointMassTorqueOut:
+    exact = np.asarray(exact, dtype=float)
+    first = np.asarray(first, dtype=float)
+    return PointMassTorqueOut(
+        count=int(props.positions_from_com_m.shape[0]),
+        total_mass_kg=props.total_mass_kg,
+        center_of_mass_m=np.asarray(props.center_of_mass_m, dtype=float).tolist(),
+        inertia_tensor_kg_m2=np.asarray(props.inertia_tensor_kg_m2, dtype=float).tolist(),
+        exact_n_m=exact.tolist(),
+        first_order_n_m=first.tolist(),
+        approximation_error_n_m=(first - exact).tolist(),
+    )
+

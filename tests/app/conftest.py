@@ -1,0 +1,21 @@
+"""Fixtures for the web layer: an app per settings, driven in-process by TestClient."""
+
+import pytest
+from fastapi.testclient import TestClient
+
+from app.main import create_app
+from app.settings import Settings
+
+LAGRANGE = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}}
+"""A stable (Lagrange region) design on a 500 km circular orbit."""
+
+
+def make_client(**settings) -> TestClient:
+    """A TestClient (use as a context manager, so the lifespan runs) for an app with these settings."""
+    return TestClient(create_app(Settings(warm_up=False, **settings)))
+
+
+@pytest.fixture(scope="module")
+def client():
+    with make_client() as c:
+        yield c

@@ -1,0 +1,136 @@
+"""The committed spec equals the served one; operationIds, descriptions with units, examples."""
+
+import re
+
+import pytest
+from fastapi.testclient import TestClient
+
+from app.main import create_app
+from app.openapi import SPEC_PATH, main, render
+from app.settings import Settings
+
+OPERATIONS = {
+    ("get", "/healthz"): "health-check",
+    ("get", "/v1/info"): "info-get",
+    ("post", "/v1/stability"): "stability-compute",
+    ("post", "/v1/linear-model"): "linear-model-compute",
+    ("post", "/v1/torque"): "torque-compute",
+    ("post", "/v1/simulate"): "simulate-run",
+    ("post", "/v1/stability-map"): "stability-map-compute",
+}
+
+UNIT = re.compile(
+    r"\([^()]*\b(rad|rad/s|s|m|km|kg|kg m\^2|N m|J|deg|km\^3/s\^2|1/s|dimensionless|count|code|orbits|bytes)\b[^()]*\)"
+)
+
+
+@pytest.fixture(scope="module")
+def served():
+    with TestClient(create_app(Settings(warm_up=False))) as c:
+        r = c.get("/openapi.json")
+    assert r.status_code == 200
+    return r.json()
+
+
+def test_committed_spec_is_what_the_app_serves(served):
+    assert SPEC_PATH.exists(), "run python -m app.openapi"
+    assert SPEC_PATH.read_text() == render(served), "openapi/openapi.json is stale: run python -m app.openapi"
+    assert main(["--check"]) == 0
+
+
+def test_spec_does_not_depend_on_the_settings(served):
+    other = create_app(Settings(warm_up=False, max_samples=7, cors_origins=["https://x.example"])).openapi()
+    assert render(other) == render(served)
+
+
+def test_operation_ids_are_stable(served):
+    found = {(m, p): op["operationId"] for p, ops in served["paths"].items() for m, op in ops.items()}
+    assert found == OPERATIONS
+
+
+def _numeric(schema) -> bool:
+    if schema.get("type") in ("number", "integer"):
+        return True
+    if "items" in schema and isinstance(schema["items"], dict):
+        return _numeric(schema["items"])
+    return any(_numeric(s) for s in schema.get("anyOf", []) + schema.get("oneOf", []))
+
+
+def test_every_field_has_a_description_and_numbers_have_units(served):
+    problems = []
+    for name, schema in served["components"]["schemas"].items():
+        for prop, sub in schema.get("properties", {}).items():
+            text = sub.get("description", "")
+            if not text:
+                problems.append(f"{name}.{prop}: no description")
+            elif _numeric(sub) and not UNIT.search(text):
+                problems.append(f"{name}.{prop}: no unit in {text!r}")
+    assert not problems, "\n".join(problems)
+
+
+def test_every_endpoint_has_an_example_request(served):
+    for (method, path), _ in OPERATIONS.items():
+        op = served["paths"][path][method]
+        assert op.get("summary") or op.get("description"), path
+        if method == "post":
+            examples = op["requestBody"]["content"]["application/json"]["examples"]
+            assert examples and all("value" in e for e in examples.values()), path
+
+
+def test_examples_in_the_spec_are_valid_requests(served):
+    with TestClient(create_app(Settings(warm_up=False))) as c:
+        for (method, path), _ in OPERATIONS.items():
+            if method != "post":
+                continue
+            for name, example in served["paths"][path][method]["requestBody"]["content"]["application/json"][
+                "examples"
+            ].items():
+                r = c.post(path, json=example["value"])
+                assert r.status_code == 200, (path, name, r.text)
+
+
+def test_simulate_documents_json_and_csv(served):
+    ok = served["paths"]["/v1/simulate"]["post"]["responses"]["200"]["content"]
+    assert ok["application/json"]["schema"]["$ref"].endswith("/SimulateResponse")
+    assert "text/csv" in ok
+    series = served["components"]["schemas"]["SimulateSeries"]["properties"]
+    for name in ("time_s", "alpha_x_rad", "alpha_dot_z_rad_s", "omega_y_rad_s", "torque_z_n_m", "jacobi_j"):
+        assert name in series
+
+
+def test_errors_are_documented(served):
+    for (method, path), _ in OPERATIONS.items():
+        if method == "post":
+            responses = served["paths"][path][method]["responses"]
+            assert responses["422"]["content"]["application/json"]["schema"]["$ref"].endswith("/ErrorBody")
+            assert "413" in responses
+
+
+def _refs(schema, out):
+    if isinstance(schema, dict):
+        ref = schema.get("$ref")
+        if ref:
+            out.add(ref.rsplit("/", 1)[-1])
+        for value in schema.values():
+            _refs(value, out)
+    elif isinstance(schema, list):
+        for value in schema:
+            _refs(value, out)
+    return out
+
+
+def test_every_request_model_forbids_unknown_fields(served):
+    schemas = served["components"]["schemas"]
+    names = set()
+    for ops in served["paths"].values():
+        for op in ops.values():
+            _refs(op.get("requestBody", {}), names)
+    seen = set()
+    while names - seen:  # follow nested models
+        name = (names - seen).pop()
+        seen.add(name)
+        _refs(schemas[name], names)
+    assert {"StabilityRequest", "OrbitIn", "TorqueRequest", "PointMassIn", "SimulateRequest", "InitialIn",
+            "DurationIn", "StabilityMapRequest", "KRange"} <= seen
+    for name in seen:
+        assert schemas[name].get("additionalProperties") is False, name

@@ -1,0 +1,123 @@
+"""The real thing: uvicorn in its own process on a free loopback port, called over HTTP."""
+
+import csv
+import io
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+
+from .conftest import LAGRANGE
+
+ROOT = Path(__file__).resolve().parents[2]
+pytestmark = pytest.mark.server
+
+
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def server():
+    port = _free_port()
+    env = {k: v for k, v in os.environ.items() if not k.startswith("GG_")}
+    env.update(GG_MAX_SAMPLES="20001", GG_COMPUTE_THREADS="1", GG_MAX_ORBITS="100000")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port", str(port)],
+        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+    )
+    base = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 90  # start-up includes compiling the integrator on a cold cache
+        while True:
+            if proc.poll() is not None:
+                raise RuntimeError("uvicorn exited:\n" + proc.stdout.read().decode(errors="replace"))
+            try:
+                if httpx.get(base + "/healthz", timeout=1.0).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                pass
+            if time.monotonic() > deadline:
+                raise RuntimeError("uvicorn did not answer /healthz within 90 s")
+            time.sleep(0.2)
+        yield base
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=5)
+
+
+def test_health_and_info_over_http(server):
+    with httpx.Client(base_url=server, timeout=30) as c:
+        assert c.get("/healthz").json() == {"status": "ok"}
+        info = c.get("/v1/info").json()
+        assert info["limits"]["max_samples"] == 20001  # settings come from GG_* in the server's environment
+        assert info["limits"]["compute_threads"] == 1
+
+
+def test_stability_and_errors_over_http(server):
+    with httpx.Client(base_url=server, timeout=30) as c:
+        r = c.post("/v1/stability", json=LAGRANGE)
+        assert r.status_code == 200 and r.json()["region"]["name"] == "Lagrange"
+        bad = c.post("/v1/stability", json={"inertia_kg_m2": [50, 100, 200], "orbit": {"altitude_km": 500}})
+        assert bad.status_code == 422
+        assert bad.json()["detail"] == "inertia_kg_m2 violates the triangle inequality: Ix + Iy = 150 < Iz = 200"
+        big = c.post("/v1/simulate", json={**LAGRANGE, "samples": 20002})
+        assert big.status_code == 422 and "GG_MAX_SAMPLES" in big.json()["detail"]
+
+
+def test_csv_download_matches_json(server):
+    req = {**LAGRANGE, "initial": {"alpha_deg": [1, 1, 1]}, "duration": {"orbits": 10}, "samples": 20001}
+    with httpx.Client(base_url=server, timeout=60) as c:
+        j = c.post("/v1/simulate", json=req)
+        r = c.post("/v1/simulate", json=req, headers={"Accept": "text/csv"})
+    assert j.status_code == 200 and r.status_code == 200
+    assert r.headers["content-type"].startswith("text/csv")
+    assert r.headers["content-disposition"] == 'attachment; filename="simulation.csv"'
+    rows = list(csv.reader(io.StringIO(r.text)))
+    series = j.json()["series"]
+    assert rows[0] == list(series)
+    assert len(rows) == 20002
+    for k, name in enumerate(rows[0]):
+        assert [float(row[k]) for row in rows[1:]] == series[name], name
+
+
+def test_a_long_simulation_does_not_block_other_requests(server):
+    # about a second with the compiled integrator (half a minute with scipy's)
+    long_req = {**LAGRANGE, "initial": {"alpha_deg": [5, 5, 5]}, "duration": {"orbits": 10000}, "samples": 2001}
+    done = {}
+
+    def run():
+        with httpx.Client(base_url=server, timeout=120) as c:
+            t0 = time.monotonic()
+            done["status"] = c.post("/v1/simulate", json=long_req).status_code
+            done["seconds"] = time.monotonic() - t0
+
+    worker = threading.Thread(target=run)
+    worker.start()
+    latencies = []
+    with httpx.Client(base_url=server, timeout=30) as c:
+        time.sleep(0.05)
+        while worker.is_alive() and len(latencies) < 50:
+            t0 = time.monotonic()
+            assert c.get("/healthz").status_code == 200
+            assert c.post("/v1/stability", json=LAGRANGE).status_code == 200
+            latencies.append(time.monotonic() - t0)
+            time.sleep(0.02)
+    worker.join(timeout=120)
+    assert done.get("status") == 200
+    print(f"long simulation {done['seconds']:.2f} s; {len(latencies)} short requests, slowest "
+          f"{max(latencies, default=0):.3f} s")
+    if latencies:  # with a fast enough integrator the long request may finish first
+        assert max(latencies) < 0.5, (latencies, done)
