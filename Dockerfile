@@ -21,6 +21,11 @@ RUN pip install --no-cache-dir --no-deps . \
     && groupadd --gid 10001 gg \
     && useradd --no-log-init --create-home --uid 10001 --gid 10001 gg
 
+# Compile the nonlinear integrator once into the image's numba cache, so a container's
+# start-up only loads it (about 0.3 s instead of several seconds of compilation).
+RUN python -c "from core.nonlinear import warm_up; warm_up()" \
+    && chmod -R a+rwX /tmp/numba-cache
+
 # The user gg, by number so any host resolves it.
 USER 10001:10001
 EXPOSE 8000
