@@ -1,0 +1,264 @@
+"""Stability of many designs at once: K parameters, verdicts, regions, frequencies, margins.
+
+One call answers up to MAX_ROWS designs given as an (N, 3) array of principal moments
+[Ix, Iy, Iz] (kg m^2), with one mean motion for all rows or one per row (rad/s). Rows that
+cannot be a physical body are reported one by one (message as core.inertia.principal_moments
+would raise it) and the other rows are answered as usual.
+
+Row by row the results are those of core.stability.classify and core.linear.natural_modes
+(gravity-gradient model): the verdicts come from the same vectorised functions (mode_codes,
+condition_values, and region_ids_from_codes, region_ids' table form) and the frequencies from
+the same root formulas.
+Work is done in chunks of CHUNK_ROWS rows so the temporaries stay in cache.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import positive_float
+from .errors import InertiaNotPhysicalError, InputError, OrbitNotPhysicalError
+from .inertia import TRIANGLE_RTOL, k_parameters, principal_moments
+from .robustness import BOUNDARY_KEYS, nearest_boundary_distance
+from .stability import BOUNDARY_TOL, VERDICTS, condition_values, mode_codes, overall_code, region_ids_from_codes
+
+MAX_ROWS = 100_000
+"""Default limit on rows per call (the service's request limit)."""
+
+CHUNK_ROWS = 8192
+"""Rows per chunk: 8192 float64 values are 64 KiB per temporary, so the ~20 temporaries of a
+chunk stay in L2 cache; measured 2-3x faster than whole-array passes at 100,000 rows."""
+
+INVALID = -1
+"""Code in verdict, pitch, roll_yaw, region_id and nearest_boundary for a row with an error."""
+
+MODE_NAMES = ("pitch", "roll_yaw_fast", "roll_yaw_slow")
+CONDITION_NAMES = ("pitch", "roll_yaw_product", "roll_yaw_sum", "roll_yaw_discriminant")
+"""Column names of frequencies/growth rates and of conditions (as in core.stability.classify)."""
+
+
+@dataclass(frozen=True)
+class RowError:
+    """A row that is not a physical design: its index and the reason."""
+
+    row: int
+    message: str
+
+
+@dataclass(frozen=True)
+class BatchStability:
+    """Stability of N designs, one entry per row (row order as given).
+
+    Attributes
+    ----------
+    valid : (N,) bool  False for rows listed in ``errors``; their numbers are NaN and codes INVALID.
+    errors : tuple of RowError
+    mean_motion_rad_s : (N,) float  (rad/s)
+    k : (N, 3) float  Kx, Ky, Kz (dimensionless).
+    verdict, pitch, roll_yaw : (N,) int8  0 stable, 1 neutral, 2 unstable (VERDICTS), -1 error.
+    region_id : (N,) int8  1-8 of the diagram, 0 on a boundary, -1 error.
+    frequencies_rad_s : (N, 3) float  |Im lambda| per mode (MODE_NAMES), NaN where the mode
+        does not oscillate (a real or zero root).
+    growth_rates_1_s : (N, 3) float  |Re lambda| per mode (1/s); > 0 diverges.
+    conditions : (N, 4) float  margins: the condition values (CONDITION_NAMES): Kz, KxKy,
+        1 + 3Ky + KxKy, (1 + 3Ky + KxKy)^2 - 16 KxKy; each > 0 for stability.
+    boundary_distance : (N,) float  margins: Euclidean distance in the Kx-Ky plane to the
+        nearest boundary (core.robustness).
+    nearest_boundary : (N,) int8  index into BOUNDARY_KEYS, -1 for an error row.
+
+    Parts not requested (frequencies=False, margins=False) are read-only arrays of NaN
+    (nearest_boundary: -1).
+    tol : float  boundary half-width used (core.stability.BOUNDARY_TOL).
+    """
+
+    valid: np.ndarray
+    errors: tuple
+    mean_motion_rad_s: np.ndarray
+    k: np.ndarray
+    verdict: np.ndarray
+    pitch: np.ndarray
+    roll_yaw: np.ndarray
+    region_id: np.ndarray
+    frequencies_rad_s: np.ndarray
+    growth_rates_1_s: np.ndarray
+    conditions: np.ndarray
+    boundary_distance: np.ndarray
+    nearest_boundary: np.ndarray
+    tol: float
+
+    def __len__(self):
+        return self.valid.size
+
+    def row(self, i):
+        """Plain Python values of row i (names as in the service), or its error."""
+        i = int(i)
+        if not self.valid[i]:
+            return {"row": i, "error": next(e.message for e in self.errors if e.row == i)}
+
+        def num(x):
+            x = float(x)
+            return None if np.isnan(x) else x
+
+        nb = int(self.nearest_boundary[i])
+        return {
+            "row": i,
+            "k": [float(v) for v in self.k[i]],
+            "verdict": VERDICTS[self.verdict[i]],
+            "pitch": VERDICTS[self.pitch[i]],
+            "roll_yaw": VERDICTS[self.roll_yaw[i]],
+            "region_id": int(self.region_id[i]) or None,
+            "frequencies_rad_s": {m: num(v) for m, v in zip(MODE_NAMES, self.frequencies_rad_s[i])},
+            "growth_rates_1_s": {m: num(v) for m, v in zip(MODE_NAMES, self.growth_rates_1_s[i])},
+            "conditions": {c: num(v) for c, v in zip(CONDITION_NAMES, self.conditions[i])},
+            "boundary_distance": num(self.boundary_distance[i]),
+            "nearest_boundary": BOUNDARY_KEYS[nb] if nb >= 0 else None,
+        }
+
+
+def _inertia_array(inertias, max_rows):
+    try:
+        a = np.asarray(inertias, dtype=float)
+    except (TypeError, ValueError):
+        raise InertiaNotPhysicalError(
+            "inertia_kg_m2 must be an array of numbers, one [Ix, Iy, Iz] row per design") from None
+    if a.ndim != 2 or a.shape[1] != 3 or a.shape[0] == 0:
+        raise InertiaNotPhysicalError(f"inertia_kg_m2 must have shape (N, 3) with N >= 1, found shape {a.shape}")
+    if max_rows is not None and a.shape[0] > max_rows:
+        raise InputError(f"inertia_kg_m2 has too many rows: expected at most {max_rows}, found {a.shape[0]}")
+    return a
+
+
+def _mean_motion_array(mean_motion_rad_s, n_rows):
+    try:
+        n = np.asarray(mean_motion_rad_s, dtype=float)
+    except (TypeError, ValueError):
+        raise OrbitNotPhysicalError(
+            f"mean_motion_rad_s must be a number or one per row, found {mean_motion_rad_s!r}") from None
+    if n.ndim == 0:
+        return np.full(n_rows, positive_float(n, "mean_motion_rad_s", OrbitNotPhysicalError))
+    if n.shape != (n_rows,):
+        raise OrbitNotPhysicalError(f"mean_motion_rad_s must be one number or one per row: expected shape "
+                                    f"({n_rows},), found shape {n.shape}")
+    return n.copy()
+
+
+def _row_message(i, moments, n):
+    """The messages core.inertia and core._validate give for a rejected row."""
+    parts = []
+    try:
+        principal_moments(moments, name=f"inertia_kg_m2[{i}]")
+    except InertiaNotPhysicalError as e:
+        parts.append(str(e))
+    try:
+        positive_float(n, f"mean_motion_rad_s[{i}]", OrbitNotPhysicalError)
+    except OrbitNotPhysicalError as e:
+        parts.append(str(e))
+    return "; ".join(parts) or f"row {i} rejected"  # the last only if the two checks disagree
+
+
+def _valid_rows(ix, iy, iz, n):
+    """Vectorised form of principal_moments' checks (finite, positive, triangle with slack) and n > 0."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        finite = np.isfinite(ix) & np.isfinite(iy) & np.isfinite(iz)
+        slack = TRIANGLE_RTOL * (ix + iy + iz)
+        ok = finite & (ix > 0) & (iy > 0) & (iz > 0)
+        ok &= ~(ix + iy < iz - slack) & ~(iy + iz < ix - slack) & ~(iz + ix < iy - slack)
+        ok &= np.isfinite(n) & (n > 0)
+    return ok
+
+
+def _quadratic_roots(b, c):
+    """Roots of x^2 + b x + c = 0 as core.linear._quadratic_roots computes them, vectorised."""
+    disc = b * b - 4.0 * c
+    real = disc >= 0.0
+    s = np.sqrt(np.where(real, disc, -disc))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x1r = np.where(b != 0.0, -0.5 * (b + np.copysign(s, b)), -s / 2.0)
+        x2r = np.where(x1r != 0.0, c / np.where(x1r != 0.0, x1r, 1.0), -b - x1r)
+    x1 = np.where(real, x1r + 0j, (-b + 1j * s) / 2.0)
+    x2 = np.where(real, x2r + 0j, (-b - 1j * s) / 2.0)
+    return x1, x2
+
+
+def _modes(kx, ky, kz, n):
+    """Frequencies and growth rates of (pitch, fast, slow) as core.linear.natural_modes gives them."""
+    x1, x2 = _quadratic_roots(1.0 + 3.0 * ky + kx * ky, 4.0 * kx * ky)
+    swap = np.abs(x2) > np.abs(x1)  # sorted by |x|, stable for ties: fast = x1 unless |x2| > |x1|
+    fast, slow = np.where(swap, x2, x1), np.where(swap, x1, x2)
+    xp = -3.0 * kz + 0j
+    lam = n[:, None] * np.sqrt(np.stack([xp, fast, slow], axis=1))
+    freq = np.abs(lam.imag)
+    return np.where(freq > 0.0, freq, np.nan), np.abs(lam.real)
+
+
+def batch_stability(inertias, mean_motion_rad_s, *, frequencies=True, margins=True, tol=BOUNDARY_TOL,
+                    max_rows=MAX_ROWS):
+    """Classify many designs (gravity-gradient model, circular orbit), vectorised.
+
+    Parameters
+    ----------
+    inertias : (N, 3) array  principal moments [Ix, Iy, Iz] per row (kg m^2).
+    mean_motion_rad_s : float or (N,) array  mean motion n for all rows or per row (rad/s).
+    frequencies : bool  compute frequencies and growth rates (else NaN).
+    margins : bool  compute condition values and the distance to the nearest boundary (else NaN / -1).
+    tol : float  boundary half-width (dimensionless), as in core.stability.
+    max_rows : int or None  reject larger inputs (None: no limit).
+
+    Returns
+    -------
+    BatchStability
+
+    Raises
+    ------
+    InertiaNotPhysicalError  if inertias is not an (N, 3) array of numbers.
+    OrbitNotPhysicalError  if a single mean motion is not a positive number, or per-row mean
+        motions have the wrong shape (a bad per-row value is a row error instead).
+    InputError  if N > max_rows.
+    """
+    a = _inertia_array(inertias, max_rows)
+    n_rows = a.shape[0]
+    nn = _mean_motion_array(mean_motion_rad_s, n_rows)
+    valid = np.empty(n_rows, dtype=bool)
+    k = np.empty((3, n_rows))
+    codes = np.empty((4, n_rows), dtype=np.int8)  # verdict, pitch, roll_yaw, region
+    # parts not asked for are read-only NaN / INVALID views: no memory to touch
+    freq = np.empty((n_rows, 3)) if frequencies else np.broadcast_to(np.nan, (n_rows, 3))
+    growth = np.empty((n_rows, 3)) if frequencies else np.broadcast_to(np.nan, (n_rows, 3))
+    cond = np.empty((4, n_rows)) if margins else np.broadcast_to(np.nan, (4, n_rows))
+    dist = np.empty(n_rows) if margins else np.broadcast_to(np.nan, (n_rows,))
+    nearest = np.empty(n_rows, dtype=np.int8) if margins else np.broadcast_to(np.int8(INVALID), (n_rows,))
+    for start in range(0, n_rows, CHUNK_ROWS):
+        sl = slice(start, min(start + CHUNK_ROWS, n_rows))
+        ix, iy, iz = np.ascontiguousarray(a[sl].T)  # a small buffer, reused between chunks
+        ok = _valid_rows(ix, iy, iz, nn[sl])
+        valid[sl] = ok
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            kx, ky, kz = k_parameters(ix, iy, iz)
+            p, r = mode_codes(kx, ky, kz, "gravity_gradient", tol)
+            codes[0, sl] = overall_code(p, r)
+            codes[1, sl] = p
+            codes[2, sl] = r
+            codes[3, sl] = region_ids_from_codes(kx, ky, kz, p, r, tol)
+            k[0, sl], k[1, sl], k[2, sl] = kx, ky, kz
+            if frequencies:
+                freq[sl], growth[sl] = _modes(kx, ky, kz, nn[sl])
+            if margins:
+                cond[0, sl], cond[1, sl], cond[2, sl], cond[3, sl] = condition_values(kx, ky, kz)
+                dist[sl], nearest[sl] = nearest_boundary_distance(kx, ky)  # inf rows: overwritten below
+    bad = ~valid
+    if np.any(bad):
+        k[:, bad] = np.nan
+        codes[:, bad] = INVALID
+        if frequencies:
+            freq[bad] = growth[bad] = np.nan
+        if margins:
+            cond[:, bad] = np.nan
+            dist[bad] = np.nan
+            nearest[bad] = INVALID
+    k, cond = k.T, cond.T
+    errors = tuple(RowError(int(i), _row_message(int(i), a[i], nn[i])) for i in np.flatnonzero(~valid))
+    return BatchStability(
+        valid=valid, errors=errors, mean_motion_rad_s=nn, k=k, verdict=codes[0], pitch=codes[1],
+        roll_yaw=codes[2], region_id=codes[3], frequencies_rad_s=freq, growth_rates_1_s=growth,
+        conditions=cond, boundary_distance=dist, nearest_boundary=nearest, tol=float(tol),
+    )

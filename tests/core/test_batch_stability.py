@@ -1,0 +1,202 @@
+"""Batch stability (core.batch_stability) against the one-design functions, row by row."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
+
+from core.batch_stability import CHUNK_ROWS, CONDITION_NAMES, INVALID, MODE_NAMES, batch_stability
+from core.errors import InertiaNotPhysicalError, InputError, OrbitNotPhysicalError
+from core.inertia import k_parameters, moments_from_k, principal_moments
+from core.linear import natural_modes
+from core.robustness import BOUNDARY_KEYS, boundary_distances
+from core.stability import (
+    VERDICTS,
+    classify,
+    condition_values,
+    kz_from_kx_ky,
+    mode_codes,
+    region_ids,
+    region_ids_from_codes,
+    stability_curve,
+)
+from tests.strategies import design_batches, k_points, mean_motions, physical_moments
+
+N = 1.1e-3
+FREQ_RTOL = 1e-13
+"""Batch and natural_modes evaluate the same root formulas in the same order; allow a few ulp
+in case numpy's vectorised sqrt differs from its scalar path."""
+
+
+def assert_row_matches_scalar(res, i, moments, n):
+    kx, ky, kz = (float(v) for v in k_parameters(*moments))
+    r = classify(kx, ky, kz)
+    np.testing.assert_array_equal(res.k[i], [kx, ky, kz])
+    assert VERDICTS[res.verdict[i]] == r.verdict
+    assert VERDICTS[res.pitch[i]] == r.pitch
+    assert VERDICTS[res.roll_yaw[i]] == r.roll_yaw
+    assert (int(res.region_id[i]) or None) == r.region_id
+    np.testing.assert_array_equal(res.conditions[i], [c.value for c in r.conditions])
+    modes = natural_modes(kx, ky, kz, n)
+    assert [m.name for m in modes] == list(MODE_NAMES)
+    want_f = [m.frequency_rad_s if m.frequency_rad_s > 0 else np.nan for m in modes]
+    np.testing.assert_allclose(res.frequencies_rad_s[i], want_f, rtol=FREQ_RTOL, atol=0)
+    np.testing.assert_allclose(res.growth_rates_1_s[i], [m.growth_rate_1_s for m in modes],
+                               rtol=FREQ_RTOL, atol=1e-300)
+    d, _ = boundary_distances(kx, ky)
+    assert res.boundary_distance[i] == pytest.approx(float(d.min()), rel=1e-12, abs=1e-15)
+    ties = np.flatnonzero(d <= d.min() * (1 + 1e-12))
+    assert res.nearest_boundary[i] in ties
+
+
+@settings(max_examples=60)
+@given(design_batches(), mean_motions())
+def test_rows_equal_classify_and_natural_modes_and_bad_rows_are_reported(batch, n):
+    rows, bad = batch
+    res = batch_stability(rows, n)
+    assert [e.row for e in res.errors] == bad
+    assert np.array_equal(np.flatnonzero(~res.valid), bad)
+    for e in res.errors:
+        with pytest.raises(InertiaNotPhysicalError) as exc:
+            principal_moments(rows[e.row], name=f"inertia_kg_m2[{e.row}]")
+        assert e.message == str(exc.value)
+        assert np.all(np.isnan(res.k[e.row])) and res.verdict[e.row] == INVALID and res.region_id[e.row] == INVALID
+        assert res.row(e.row) == {"row": e.row, "error": e.message}
+    good = [i for i in range(len(rows)) if i not in bad]
+    for i in good:
+        assert_row_matches_scalar(res, i, rows[i], n)
+    if good:  # the other rows are unaffected: same answers as a batch of the good rows alone
+        alone = batch_stability(rows[good], n)
+        for name in ("k", "verdict", "region_id", "frequencies_rad_s", "conditions", "boundary_distance"):
+            np.testing.assert_array_equal(getattr(res, name)[good], getattr(alone, name))
+
+
+def test_many_rows_across_chunks_equal_the_scalar_functions():
+    rng = np.random.default_rng(11)
+    s = rng.uniform(0.0, 1.0, (CHUNK_ROWS + 500, 3))
+    rows = np.column_stack([s[:, 1] + s[:, 2], s[:, 0] + s[:, 2], s[:, 0] + s[:, 1]])
+    rows[CHUNK_ROWS - 1] = [1.0, 1.0, 3.0]  # a bad row at a chunk's end
+    res = batch_stability(rows, N)
+    assert [e.row for e in res.errors] == [CHUNK_ROWS - 1]
+    for i in list(range(0, rows.shape[0], 97)) + [CHUNK_ROWS, CHUNK_ROWS - 2]:
+        assert_row_matches_scalar(res, i, rows[i], N)
+    assert set(np.unique(res.region_id[res.valid]).tolist()) >= {1, 2, 3, 4, 5, 6, 7, 8}
+
+
+def test_boundary_designs_are_neutral_region_zero_as_classify_says():
+    rows = np.array([[100.0, 100.0, 150.0], [1e-6, 100.0, 100.0], [100.0, 200.0, 200.0], [150.0, 100.0, 100.0]])
+    res = batch_stability(rows, N)
+    for i, m in enumerate(rows):
+        assert_row_matches_scalar(res, i, m, N)
+    assert res.region_id.tolist() == [0, 0, 0, 0]
+
+
+def test_notes_special_case_iy_equal_iz_ix_to_zero():
+    res = batch_stability([[1e-9, 100.0, 100.0]], N)
+    kx, ky, kz = res.k[0]
+    assert kx == 0.0 and ky == pytest.approx(1.0, abs=1e-10) and kz == pytest.approx(1.0, abs=1e-10)
+    f = dict(zip(MODE_NAMES, res.frequencies_rad_s[0]))
+    assert f["pitch"] == pytest.approx(N * math.sqrt(3.0), rel=1e-9)
+    assert f["roll_yaw_fast"] == pytest.approx(2.0 * N, rel=1e-9)
+    assert np.isnan(f["roll_yaw_slow"])  # the zero root on Kx = 0 does not oscillate
+    assert VERDICTS[res.verdict[0]] == "neutral" and BOUNDARY_KEYS[res.nearest_boundary[0]] == "kx_zero"
+
+
+def test_frequencies_are_nan_exactly_where_a_mode_does_not_oscillate():
+    # region 5 (Kx > 0, Ky < 0): KxKy < 0 gives one real roll-yaw pair; Kz < 0 a real pitch pair
+    m = [float(v) for v in moments_from_k(0.5, -0.5, ix=100.0)]
+    res = batch_stability([m], N)
+    f, g = res.frequencies_rad_s[0], res.growth_rates_1_s[0]
+    assert np.isnan(f[0]) and g[0] > 0  # pitch diverges without oscillating
+    assert np.sum(np.isnan(f[1:])) == 1 and np.sum(g[1:] > 0) == 1
+    row = res.row(0)
+    assert row["frequencies_rad_s"]["pitch"] is None and row["verdict"] == "unstable" and row["region_id"] == 5
+
+
+def test_per_row_mean_motion_and_its_row_errors():
+    rows = np.array([[100.0, 200.0, 250.0]] * 4)
+    n = np.array([1e-3, 2e-3, -1.0, np.nan])
+    res = batch_stability(rows, n)
+    assert [e.row for e in res.errors] == [2, 3]
+    assert res.errors[0].message == "mean_motion_rad_s[2] must be positive, found -1"
+    assert res.errors[1].message == "mean_motion_rad_s[3] must be finite, found nan"
+    assert res.frequencies_rad_s[1, 0] == pytest.approx(2.0 * res.frequencies_rad_s[0, 0], rel=1e-15)
+    assert_row_matches_scalar(res, 1, rows[1], 2e-3)
+
+
+def test_a_row_with_two_faults_reports_both():
+    res = batch_stability(np.array([[1.0, 1.0, 3.0]]), np.array([0.0]))
+    assert res.errors[0].message == ("inertia_kg_m2[0] violates the triangle inequality: Ix + Iy = 2 < Iz = 3; "
+                                     "mean_motion_rad_s[0] must be positive, found 0")
+
+
+@pytest.mark.parametrize(
+    "inertias, n, error, match",
+    [
+        ([[1.0, 2.0]], N, InertiaNotPhysicalError, r"shape \(N, 3\) with N >= 1, found shape \(1, 2\)"),
+        ([1.0, 2.0, 3.0], N, InertiaNotPhysicalError, r"shape \(N, 3\) with N >= 1, found shape \(3,\)"),
+        (np.zeros((0, 3)), N, InertiaNotPhysicalError, r"found shape \(0, 3\)"),
+        ([["a", 1, 2]], N, InertiaNotPhysicalError, "must be an array of numbers"),
+        ([[1.0, 2.0, 2.5]], -1.0, OrbitNotPhysicalError, "mean_motion_rad_s must be positive, found -1"),
+        ([[1.0, 2.0, 2.5]], [N, N], OrbitNotPhysicalError, r"expected shape \(1,\), found shape \(2,\)"),
+    ],
+)
+def test_whole_request_errors(inertias, n, error, match):
+    with pytest.raises(error, match=match):
+        batch_stability(inertias, n)
+
+
+def test_row_limit():
+    rows = np.tile([100.0, 200.0, 250.0], (11, 1))
+    with pytest.raises(InputError, match="expected at most 10, found 11"):
+        batch_stability(rows, N, max_rows=10)
+    assert len(batch_stability(rows, N, max_rows=None)) == 11
+
+
+def test_optional_parts_are_left_out():
+    res = batch_stability([[100.0, 200.0, 250.0]], N, frequencies=False, margins=False)
+    assert np.all(np.isnan(res.frequencies_rad_s)) and np.isnan(res.boundary_distance[0])
+    assert res.nearest_boundary[0] == INVALID and VERDICTS[res.verdict[0]] == "stable"
+    assert res.row(0)["nearest_boundary"] is None
+
+
+def test_condition_names_match_classify():
+    r = classify(0.3, 0.6, float(kz_from_kx_ky(0.3, 0.6)))
+    assert tuple(c.name for c in r.conditions) == CONDITION_NAMES
+
+
+# --- region_ids_from_codes (added to core.stability for this module) -------------------------
+
+SPECIAL_K = [0.0, 1e-11, -1e-11, 0.25, -1.0 / 3.0, 1.0, -1.0]
+
+
+@settings(max_examples=300)
+@given(st.one_of(k_points(), st.tuples(st.sampled_from(SPECIAL_K), st.sampled_from(SPECIAL_K))))
+@example((0.3, 0.3))  # Kz = 0
+def test_region_table_equals_region_ids(point):
+    kx, ky = point
+    kz = kz_from_kx_ky(kx, ky)
+    p, r = mode_codes(kx, ky, kz)
+    kxa, kya, kza = (np.atleast_1d(v) for v in (kx, ky, kz))
+    assert region_ids_from_codes(kxa, kya, kza, np.atleast_1d(p), np.atleast_1d(r))[0] == region_ids(kx, ky, kz)
+
+
+def test_region_table_equals_region_ids_on_a_grid_with_its_boundaries():
+    g = np.linspace(-1.0, 1.0, 401)  # contains 0 and the diagonal exactly
+    kx, ky = (a.ravel() for a in np.meshgrid(g, g))
+    curve = stability_curve(num=101)["upper"]
+    kx, ky = np.concatenate([kx, curve[:, 0]]), np.concatenate([ky, curve[:, 1]])
+    kz = kz_from_kx_ky(kx, ky)
+    p, r = mode_codes(kx, ky, kz)
+    got = region_ids_from_codes(kx, ky, kz, p, r)
+    np.testing.assert_array_equal(got, region_ids(kx, ky, kz))
+    assert set(np.unique(got).tolist()) == set(range(9))
+
+
+@settings(max_examples=50)
+@given(physical_moments())
+def test_condition_values_of_a_single_valid_row(m):
+    res = batch_stability([m], N)
+    np.testing.assert_array_equal(res.conditions[0], condition_values(*k_parameters(*m)))
