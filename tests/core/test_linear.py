@@ -58,8 +58,12 @@ def k_form_state_matrix(kx, ky, kz, n, gg=True):
 @given(physical_moments())
 def test_state_matrix_from_euler_equations_equals_the_k_form(m):
     k = k_parameters(*m)
+    # Compare in units of n^2 (angle columns) and n (rate columns): entries are then K-sized
+    # (|K| <= 1, factors up to 4) and an absolute 1e-12 covers the cancellation in Kx - 1.
+    scale = np.array([N**2] * 3 + [N] * 3)
     for model, gg in (("gravity_gradient", True), ("torque_free", False)):
-        np.testing.assert_allclose(state_matrix(m, N, model), k_form_state_matrix(*k, N, gg), rtol=1e-12, atol=1e-18)
+        np.testing.assert_allclose(state_matrix(m, N, model) / scale, k_form_state_matrix(*k, N, gg) / scale,
+                                   rtol=0, atol=1e-12)
 
 
 @settings(max_examples=200)
