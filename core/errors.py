@@ -13,6 +13,10 @@ class OrbitNotPhysicalError(InputError):
     """Orbit parameters do not describe a valid orbit around the central body."""
 
 
+class OrbitOutOfRangeError(OrbitNotPhysicalError):
+    """Extreme orbit inputs whose mean motion or period under- or overflow float64."""
+
+
 class AttitudeError(InputError):
     """An attitude (angles, matrix, quaternion) is not valid."""
 

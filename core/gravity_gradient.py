@@ -113,5 +113,12 @@ def gg_torque_point_masses(masses_kg, positions_m, c, mu_m3_s2, radius_m):
     c = np.asarray(c, dtype=float)
     big_r = radius_m * c
     x = (2.0 * (r @ big_r) + np.sum(r * r, axis=1)) / radius_m**2
+    at_centre = ~(x > -1.0)  # |R + r_i|^2 = R^2 (1 + x): the mass sits at the attracting centre
+    if np.any(at_centre):
+        i = int(np.argmax(at_centre))
+        raise MassModelError(
+            f"mass {i} lies at the centre of the central body (|R + r| = 0): expected every mass away from "
+            f"it, found position {np.asarray(positions_m, dtype=float)[i].tolist()} m at orbit radius {radius_m:.6g} m"
+        )
     bracket = np.expm1(-1.5 * np.log1p(x)) / radius_m**3
     return -mu_m3_s2 * np.sum((m * bracket)[:, None] * np.cross(r, big_r), axis=0)

@@ -10,7 +10,7 @@ import numpy as np
 
 from ._validate import finite_float, positive_float
 from .constants import MU_EARTH_M3_S2, R_EARTH_M
-from .errors import OrbitNotPhysicalError
+from .errors import OrbitNotPhysicalError, OrbitOutOfRangeError
 
 KEPLER_TOL = 1e-15
 """Newton iterations on Kepler's equation stop when |dE| < KEPLER_TOL (rad)."""
@@ -75,6 +75,14 @@ def _central_body(mu_m3_s2, body_radius_m):
     return mu, rb
 
 
+def _cbrt_or_nan(value):
+    """Cube root of value(), NaN when value() under- or overflows (refused by _checked)."""
+    try:
+        return value() ** (1.0 / 3.0)
+    except (ZeroDivisionError, OverflowError):
+        return math.nan
+
+
 def circular_orbit(
     *,
     altitude_m=None,
@@ -118,15 +126,40 @@ def circular_orbit(
         radius = finite_float(value, name, OrbitNotPhysicalError)
     elif name == "period_s":
         t = positive_float(value, name, OrbitNotPhysicalError)
-        radius = (mu * (t / (2.0 * math.pi)) ** 2) ** (1.0 / 3.0)
+        radius = _cbrt_or_nan(lambda: mu * (t / (2.0 * math.pi)) ** 2)
     else:
         n = positive_float(value, name, OrbitNotPhysicalError)
-        radius = (mu / n**2) ** (1.0 / 3.0)
+        radius = _cbrt_or_nan(lambda: mu / n**2)
+    if not math.isfinite(radius):
+        raise OrbitOutOfRangeError(
+            f"orbit out of range: expected a finite positive mean motion and period, found {name} = "
+            f"{float(value):.6g}, whose orbit radius under- or overflows"
+        )
     if not radius > rb:
         raise OrbitNotPhysicalError(
             f"orbit radius must exceed the body radius {rb:.6g} m, found {radius:.6g} m (from {name})"
         )
-    return Orbit(semi_major_axis_m=radius, eccentricity=0.0, mu_m3_s2=mu, body_radius_m=rb)
+    return _checked(Orbit(semi_major_axis_m=radius, eccentricity=0.0, mu_m3_s2=mu, body_radius_m=rb), name)
+
+
+def _checked(orbit, name):
+    """Refuse an orbit whose mean motion or period is not a finite positive float.
+
+    Extreme but finite inputs (mu or n near the smallest float, a near the largest) make
+    a^3, mu / n^2 or 2 pi / n under- or overflow; say so instead of dividing by zero.
+    """
+    a = orbit.semi_major_axis_m
+    try:
+        n = orbit.mean_motion_rad_s
+        period = orbit.period_s
+    except (ZeroDivisionError, OverflowError):
+        n = period = math.nan
+    if not (math.isfinite(a) and math.isfinite(n) and n > 0 and math.isfinite(period)):
+        raise OrbitOutOfRangeError(
+            f"orbit out of range: expected a finite positive mean motion and period, found semi-major axis "
+            f"{a:.6g} m and mean motion {n:.6g} rad/s (from {name})"
+        )
+    return orbit
 
 
 def eccentric_orbit(
@@ -170,7 +203,7 @@ def eccentric_orbit(
         raise OrbitNotPhysicalError(
             f"perigee radius must exceed the body radius {rb:.6g} m, found {rp:.6g} m (from {name})"
         )
-    return Orbit(semi_major_axis_m=a, eccentricity=e, mu_m3_s2=mu, body_radius_m=rb, true_anomaly0_rad=nu0)
+    return _checked(Orbit(semi_major_axis_m=a, eccentricity=e, mu_m3_s2=mu, body_radius_m=rb, true_anomaly0_rad=nu0), name)
 
 
 def eccentric_from_true(nu, e):

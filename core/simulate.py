@@ -8,8 +8,6 @@ nu' the rate of LVLH (n on a circular orbit). It is integrated in tau = n t with
 tolerance means the same for attitude and rate.
 """
 
-import math
-
 import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm

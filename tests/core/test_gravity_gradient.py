@@ -145,3 +145,10 @@ def test_exact_torque_of_a_ten_metre_body_keeps_its_digits():
 def test_bad_mass_models(masses, positions, message):
     with pytest.raises(MassModelError, match=message):
         point_mass_properties(masses, positions)
+
+
+def test_a_mass_at_the_attracting_centre_is_refused():
+    # two masses: CoM at the origin of the body frame, one of them exactly at -R c
+    c = np.array([1.0, 0.0, 0.0])
+    with pytest.raises(MassModelError, match="mass 0 lies at the centre of the central body"):
+        gg_torque_point_masses([1.0, 1.0], [[-R_LEO_M, 0, 0], [R_LEO_M, 0, 0]], c, MU_EARTH_M3_S2, R_LEO_M)

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
-from hypothesis import strategies as st
 
 from core.errors import InputError
 from core.inertia import k_parameters
@@ -58,12 +57,14 @@ def k_form_state_matrix(kx, ky, kz, n, gg=True):
 @given(physical_moments())
 def test_state_matrix_from_euler_equations_equals_the_k_form(m):
     k = k_parameters(*m)
-    # Compare in units of n^2 (angle columns) and n (rate columns): entries are then K-sized
-    # (|K| <= 1, factors up to 4) and an absolute 1e-12 covers the cancellation in Kx - 1.
+    # Compare in units of n^2 (angle columns) and n (rate columns), where entries are K-sized.
+    # The two forms round differently: (Ix + Iy - Iz) / Iy against 1 - (Iz - Ix) / Iy loses
+    # up to eps * max(I) / min(I) to cancellation, so that is the tolerance (times 64 ulp).
     scale = np.array([N**2] * 3 + [N] * 3)
+    atol = 64 * np.finfo(float).eps * max(m) / min(m)
     for model, gg in (("gravity_gradient", True), ("torque_free", False)):
         np.testing.assert_allclose(state_matrix(m, N, model) / scale, k_form_state_matrix(*k, N, gg) / scale,
-                                   rtol=0, atol=1e-12)
+                                   rtol=0, atol=atol)
 
 
 @settings(max_examples=200)

@@ -58,6 +58,10 @@ def test_central_body_override():
         ({"period_s": -1.0}, "period_s must be positive, found -1"),
         ({"altitude_m": float("nan")}, "altitude_m must be finite"),
         ({"altitude_m": 500e3, "mu_m3_s2": 0.0}, "mu_m3_s2 must be positive"),
+        ({"mean_motion_rad_s": 5e-324}, "orbit out of range: expected a finite positive mean motion"),
+        ({"altitude_m": 5e-324, "body_radius_m": 0.0}, "orbit out of range"),
+        ({"altitude_m": 500e3, "mu_m3_s2": 5e-324}, "orbit out of range"),
+        ({"radius_m": 1e300}, "orbit out of range"),
     ],
 )
 def test_bad_circular_orbits_say_what_is_wrong(kwargs, message):
