@@ -1,41 +1,175 @@
-"""Heavy work off the event loop, in a bounded pool of worker threads.
+"""Heavy work off the event loop: a bounded pool of worker threads, admission control, a deadline.
 
-One anyio CapacityLimiter per app (size GG_COMPUTE_THREADS) bounds how many simulations and
-large maps run at once; at most GG_MAX_QUEUED_JOBS more wait for a worker, and further heavy
-requests get 503 at once. Cheap endpoints and /healthz stay on the event loop and keep
-answering while the workers are busy.
+Each app owns one :class:`ComputePool`: ``GG_COMPUTE_THREADS`` worker threads (a
+``ThreadPoolExecutor``) and as many admission tokens (an anyio ``CapacityLimiter``). A heavy
+request (simulation, stability map, picture) takes a token, then runs in a worker thread; at most
+``GG_MAX_QUEUED_JOBS`` more wait for a token, and further heavy requests get 503 at once. Cheap
+endpoints and ``/healthz`` stay on the event loop and keep answering while the workers are busy.
+
+Wall-clock limit (``GG_COMPUTE_TIMEOUT_S``): a heavy request that has not finished that long
+after it arrived (waiting for a worker plus computing) gets 503 with a message and Retry-After.
+
+Why threads and not a process pool whose workers can be killed:
+
+* The work is bounded before it starts. Each request's cost is estimated and refused with 422
+  over a limit (samples, orbits, rates, integrator steps, map points), and the compiled
+  integrator has its own step guard (``max_steps``). A computation that outlives its deadline
+  therefore still ends within a few seconds; there is nothing runaway to kill.
+* The numerics release the GIL (numba ``nogil`` kernels, numpy), so threads run in parallel on
+  the cores and the event loop keeps answering. Threads share the compiled kernels and return
+  results without pickling (a 100,001-sample history is ~30 MB of JSON); a process pool would
+  pay start-up, compilation and copying per worker.
+
+The honest consequence: a Python thread cannot be killed. When the deadline passes, the request
+is answered (503) but its computation goes on in the background until it finishes, and it keeps
+holding its token, so the pool is never over-committed (at most ``GG_COMPUTE_THREADS``
+computations run at any time). When it finishes, the token returns and the worker serves the
+next request: no worker is lost. ``gg_compute_abandoned`` (at /metrics) counts such
+computations still running.
 """
 
+import asyncio
+import contextvars
 import functools
+import time
+from concurrent.futures import ThreadPoolExecutor
 
 import anyio
 import anyio.to_thread
 from fastapi import FastAPI, Request
 
-from .errors import ServerBusyError
+from .errors import ComputeTimeoutError, ServerBusyError
+
+
+class ComputePool:
+    """Worker threads plus admission tokens for one app (see the module docstring)."""
+
+    def __init__(self, settings, metrics=None):
+        self.threads = settings.compute_threads
+        self.max_queued_jobs = settings.max_queued_jobs
+        self.timeout_s = settings.compute_timeout_s
+        self.metrics = metrics
+        self.executor = ThreadPoolExecutor(max_workers=self.threads, thread_name_prefix="gg-compute")
+        self.limiter = anyio.CapacityLimiter(self.threads)
+        self.submitted = 0
+        """Computations handed to a worker since start (count)."""
+        self.abandoned = 0
+        """Computations still running after their request was answered with 503 (count)."""
+        if metrics is not None:
+            metrics.watch_pool(self)
+
+    def statistics(self) -> dict:
+        stats = self.limiter.statistics()
+        return {"running": stats.borrowed_tokens, "waiting": stats.tasks_waiting, "abandoned": self.abandoned}
+
+    def _busy_error(self, waiting: int) -> ServerBusyError:
+        return ServerBusyError(
+            f"all {self.threads} workers are busy and {waiting} requests are waiting "
+            f"(GG_MAX_QUEUED_JOBS = {self.max_queued_jobs}); retry later",
+            headers={"Retry-After": "1"},
+        )
+
+    def _release(self, token) -> None:
+        self.limiter.release_on_behalf_of(token)
+
+    def _timed(self, route: str, fn):
+        start = time.perf_counter()
+        try:
+            return fn()
+        finally:
+            if self.metrics is not None:
+                self.metrics.compute_seconds.labels(route).observe(time.perf_counter() - start)
+
+    async def run(self, fn, route: str = "unknown"):
+        """fn() in a worker thread; 503 when the queue is full or the deadline passes."""
+        stats = self.limiter.statistics()
+        if stats.borrowed_tokens >= stats.total_tokens and stats.tasks_waiting >= self.max_queued_jobs:
+            self._reject("busy")
+            raise self._busy_error(stats.tasks_waiting)
+        loop = asyncio.get_running_loop()
+        deadline = loop.time() + self.timeout_s
+        token = object()
+        try:
+            async with asyncio.timeout_at(deadline):
+                await self.limiter.acquire_on_behalf_of(token)
+        except TimeoutError:
+            self._reject("timeout")
+            raise ComputeTimeoutError(
+                f"no worker became free within GG_COMPUTE_TIMEOUT_S = {self.timeout_s:g} s (all {self.threads} "
+                "workers busy); retry later",
+                headers={"Retry-After": "1"},
+            ) from None
+        try:
+            future = self.executor.submit(contextvars.copy_context().run, self._timed, route, fn)
+        except BaseException:
+            self._release(token)
+            raise
+        self.submitted += 1
+
+        def finished(_future):  # in the worker thread: give the token back on the event loop
+            try:
+                loop.call_soon_threadsafe(self._release, token)
+            except RuntimeError:  # the loop is closed (the app has shut down)
+                pass
+
+        future.add_done_callback(finished)
+        waiter = asyncio.wrap_future(future)
+        try:
+            async with asyncio.timeout_at(deadline):
+                return await asyncio.shield(waiter)
+        except TimeoutError:
+            self._abandon(waiter)
+            self._reject("timeout")
+            raise ComputeTimeoutError(
+                f"the computation did not finish within GG_COMPUTE_TIMEOUT_S = {self.timeout_s:g} s; it was "
+                "abandoned (it finishes in the background, then its worker serves other requests): ask for "
+                "less (fewer samples, a shorter duration, a looser rtol, fewer points) or retry later",
+                headers={"Retry-After": "5"},
+            ) from None
+        except asyncio.CancelledError:  # the request itself was cancelled (client gone, shutdown)
+            self._abandon(waiter)
+            raise
+
+    def _abandon(self, waiter: asyncio.Future) -> None:
+        self.abandoned += 1
+
+        def done(f: asyncio.Future):
+            self.abandoned -= 1
+            if not f.cancelled():
+                f.exception()  # retrieved, so asyncio does not log "exception was never retrieved"
+
+        waiter.add_done_callback(done)
+
+    def _reject(self, reason: str) -> None:
+        if self.metrics is not None:
+            self.metrics.compute_rejected.labels(reason).inc()
+
+    async def shutdown(self) -> None:
+        """Wait for running computations (each bounded), then stop the threads."""
+        await anyio.to_thread.run_sync(functools.partial(self.executor.shutdown, wait=True))
 
 
 def install_limiter(app: FastAPI) -> anyio.CapacityLimiter:
-    """Create the app's limiter; called in the lifespan, inside the serving event loop."""
-    limiter = anyio.CapacityLimiter(app.state.settings.compute_threads)
-    app.state.compute_limiter = limiter
-    return limiter
+    """Create the app's compute pool (called in the lifespan, inside the serving event loop)."""
+    pool = ComputePool(app.state.settings, getattr(app.state, "metrics", None))
+    app.state.compute = pool
+    app.state.compute_limiter = pool.limiter
+    return pool.limiter
 
 
-def _limiter(app: FastAPI) -> anyio.CapacityLimiter:
-    limiter = getattr(app.state, "compute_limiter", None)
-    return limiter if limiter is not None else install_limiter(app)
+def compute_pool(app: FastAPI) -> ComputePool:
+    pool = getattr(app.state, "compute", None)
+    if pool is None:
+        install_limiter(app)
+        pool = app.state.compute
+    return pool
+
+
+def _route(request) -> str:
+    route = getattr(request, "scope", {}).get("route")
+    return getattr(route, "path", "unknown")
 
 
 async def run_heavy(request: Request, fn, /, *args, **kwargs):
-    """Run fn(*args, **kwargs) in a worker thread of the bounded pool and return its result."""
-    limiter = _limiter(request.app)
-    settings = request.app.state.settings
-    stats = limiter.statistics()
-    if stats.borrowed_tokens >= stats.total_tokens and stats.tasks_waiting >= settings.max_queued_jobs:
-        raise ServerBusyError(
-            f"all {settings.compute_threads} workers are busy and {stats.tasks_waiting} requests are waiting "
-            f"(GG_MAX_QUEUED_JOBS = {settings.max_queued_jobs}); retry later",
-            headers={"Retry-After": "1"},
-        )
-    return await anyio.to_thread.run_sync(functools.partial(fn, *args, **kwargs), limiter=limiter)
+    """Run fn(*args, **kwargs) in a worker thread of the app's bounded pool and return its result."""
+    return await compute_pool(request.app).run(functools.partial(fn, *args, **kwargs), _route(request))

@@ -30,6 +30,7 @@ from core.errors import (
     InputError,
     MassModelError,
     OrbitNotPhysicalError,
+    OrbitOutOfRangeError,
 )
 
 log = logging.getLogger("app")
@@ -64,10 +65,31 @@ class ServerBusyError(ServiceError):
     """Every worker is busy and the queue of heavy requests is full."""
 
 
+class ComputeTimeoutError(ServiceError):
+    """A heavy request did not finish within GG_COMPUTE_TIMEOUT_S."""
+
+
+class AuthenticationError(ServiceError):
+    """GG_API_KEYS is set and the request carries no valid key."""
+
+
+class NotFoundError(ServiceError):
+    """The resource (e.g. a sweep id) does not exist."""
+
+
+class ConflictError(ServiceError):
+    """The request does not fit the resource's state (e.g. cancelling a finished sweep)."""
+
+
+class UnsupportedMediaTypeError(ServiceError):
+    """The request body's Content-Type is not one the endpoint reads (e.g. /v1/batch/stability: JSON or CSV)."""
+
+
 ERROR_TABLE: dict[type[Exception], tuple[int, str | None]] = {
     # core errors (all ValueError): class -> (HTTP status, request field they concern)
     InertiaNotPhysicalError: (422, "inertia_kg_m2"),
     OrbitNotPhysicalError: (422, "orbit"),
+    OrbitOutOfRangeError: (422, "orbit"),
     EulerSingularityError: (422, None),
     AttitudeError: (422, None),
     DurationError: (422, None),
@@ -79,6 +101,11 @@ ERROR_TABLE: dict[type[Exception], tuple[int, str | None]] = {
     NotAcceptableError: (406, None),
     BodyTooLargeError: (413, None),
     ServerBusyError: (503, None),
+    ComputeTimeoutError: (503, None),
+    AuthenticationError: (401, None),
+    NotFoundError: (404, None),
+    ConflictError: (409, None),
+    UnsupportedMediaTypeError: (415, None),
 }
 """Error class -> (HTTP status, default field). Looked up along the class's MRO, so a core
 subclass added later maps like its parent."""
@@ -192,13 +219,13 @@ def plain_message(err: dict, model=None) -> str:
     value = err.get("input")
     loc = tuple(err.get("loc", ()))
     if kind == "missing":
-        return "is required"
+        return "is required" if loc else "the request needs a JSON body (Content-Type: application/json)"
     if kind == "extra_forbidden":
         parent = _model_at(model, loc[:-1]) if model is not None else None
         if parent is None:
             return "is not a known field"
         allowed = list(parent.model_fields)
-        close = difflib.get_close_matches(str(loc[-1]), allowed, n=1)
+        close = difflib.get_close_matches(str(loc[-1])[:MAX_FIELD_CHARS], allowed, n=1)
         hint = f" (did you mean {close[0]}?)" if close else ""
         return f"is not a known field{hint}; allowed fields are {', '.join(allowed)}"
     if kind == "finite_number":
@@ -238,14 +265,29 @@ def plain_message(err: dict, model=None) -> str:
     return msg[:1].lower() + msg[1:]
 
 
+MAX_REPORTED_ERRORS = 20
+"""At most this many problems are listed (then a count of the rest), so a body with 50,000 bad
+entries gets a short answer, not a response larger than the request."""
+MAX_FIELD_CHARS = 120
+"""Longer field names (a client may send any key) are shortened in errors."""
+
+
+def _short(text: str | None, limit: int = MAX_FIELD_CHARS) -> str | None:
+    return text if text is None or len(text) <= limit else text[: limit - 3] + "..."
+
+
 def validation_errors(exc: RequestValidationError, model=None) -> list[dict]:
+    errors = exc.errors()
     out = []
-    for err in exc.errors():
+    for err in errors[:MAX_REPORTED_ERRORS]:
         loc = tuple(err.get("loc", ()))
         if loc and loc[0] == "body":
             loc = loc[1:]
-        field = None if err.get("type") == "json_invalid" else _field_path(loc)
+        field = None if err.get("type") == "json_invalid" else _short(_field_path(loc))
         out.append({"field": field, "message": plain_message({**err, "loc": loc}, model)})
+    if len(errors) > MAX_REPORTED_ERRORS:
+        rest = len(errors) - MAX_REPORTED_ERRORS
+        out.append({"field": None, "message": f"and {rest} more problem{'s' if rest > 1 else ''} of the same kinds"})
     return out
 
 
@@ -262,9 +304,53 @@ async def _validation_handler(request: Request, exc: RequestValidationError) -> 
     return json_error(422, validation_errors(exc, _body_model(request)))
 
 
+def _unparsable_body(cause: BaseException) -> str:
+    """Why FastAPI could not parse a JSON body (it reports only "There was an error parsing the body")."""
+    if isinstance(cause, RecursionError):
+        return "the request body is not valid JSON: arrays or objects are nested too deeply"
+    if isinstance(cause, UnicodeDecodeError):
+        return f"the request body is not valid JSON: it is not UTF-8 text ({cause.reason} at byte {cause.start})"
+    return f"the request body is not valid JSON ({type(cause).__name__})"
+
+
 async def _http_handler(request: Request, exc: StarletteHTTPException) -> Response:
     headers = getattr(exc, "headers", None)
-    return json_error(exc.status_code, [{"field": None, "message": str(exc.detail)}], headers)
+    if exc.status_code == 400 and exc.__cause__ is not None and exc.detail == "There was an error parsing the body":
+        # a body that json.loads cannot even decode: invalid input like any other malformed JSON (422)
+        return json_error(422, [{"field": None, "message": _unparsable_body(exc.__cause__)}])
+    message = str(exc.detail)
+    if exc.status_code == 405:
+        # Starlette's Allow names only the methods of the first route on this path; list them all
+        allowed = _allowed_methods(request)
+        if allowed:
+            headers = {**(headers or {}), "Allow": ", ".join(allowed)}
+            message = f"{request.method} is not allowed on {request.url.path}; allowed: {', '.join(allowed)}"
+    return json_error(exc.status_code, [{"field": None, "message": message}], headers)
+
+
+def _allowed_methods(request: Request) -> list[str]:
+    from starlette.routing import Match
+
+    routes = getattr(request.app, "routes", ())
+    try:  # FastAPI >= 0.16x nests included routers; this yields their effective routes (full paths)
+        from fastapi.routing import _iter_included_route_candidates
+
+        routes = list(_iter_included_route_candidates(routes))
+    except ImportError:  # pragma: no cover - older FastAPI: app.routes is already flat
+        pass
+    methods = set()
+    for route in routes:
+        route_methods = getattr(route, "methods", None)
+        if not route_methods:
+            continue
+        try:
+            match, _ = route.matches(request.scope)
+        except Exception:  # pragma: no cover - defensive
+            continue
+        if match in (Match.PARTIAL, Match.FULL):
+            methods |= set(route_methods)
+    order = ["GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"]
+    return sorted(methods, key=lambda m: (order.index(m) if m in order else len(order), m))
 
 
 async def _internal_error(request: Request, exc: Exception) -> Response:

@@ -11,12 +11,15 @@ import anyio.to_thread
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 
-from . import __version__
+from . import __version__, openapi
 from .compute import install_limiter
 from .errors import install_error_handlers
-from .middleware import BodySizeLimit
-from .routers import health, info, linear_model, simulate, stability, stability_map, torque
+from .middleware import ApiKeyAuth, BodySizeLimit
+from .observability import REQUEST_ID_HEADER, install_observability
+from .routers import attitude, batch, design, mass_properties, orientations, robustness  # mission design
+from .routers import dashboard, health, info, linear_model, plots, simulate, stability, stability_map, sweeps, torque
 from .settings import Settings
+from .sweeps.runner import service_for
 
 log = logging.getLogger("app")
 
@@ -35,11 +38,15 @@ and linear or nonlinear time histories.
 | n (rad/s) | mean motion, the rate of LVLH |
 
 SI units throughout; a field ending in _km or _deg says so. Errors: 422 (invalid input or a limit),
-413 (body too large), 503 (workers busy), each with {"detail": ..., "errors": [{"field", "message"}]}.
+413 (body too large), 503 (workers busy, or GG_COMPUTE_TIMEOUT_S reached), 401 (no valid API key, only when
+GG_API_KEYS is set: send Authorization: Bearer <key> or X-API-Key: <key>), each with
+{"detail": ..., "errors": [{"field", "message"}]}. Every response carries an X-Request-ID header.
 """
 
 ROUTERS = (health.router, info.router, stability.router, linear_model.router, torque.router,
-           simulate.router, stability_map.router)
+           simulate.router, stability_map.router, plots.router, dashboard.router, sweeps.router)
+ROUTERS += (batch.router, orientations.router, robustness.router, mass_properties.router, design.router,
+            attitude.router)
 
 
 def find_warm_up():
@@ -63,7 +70,11 @@ async def lifespan(app: FastAPI):
                 await anyio.to_thread.run_sync(warm_up)
             except Exception:  # the service still answers; the first simulation compiles instead
                 log.exception("core.nonlinear.warm_up failed")
+    sweep_service = service_for(app)
+    sweep_service.start()  # resumes sweeps a stopped server left unfinished
     yield
+    await anyio.to_thread.run_sync(sweep_service.close)
+    await app.state.compute.shutdown()  # after uvicorn has finished the requests in flight
 
 
 def create_app(settings: Settings | None = None) -> FastAPI:
@@ -82,22 +93,35 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             {"name": "torque", "description": "Gravity-gradient torque at one attitude."},
             {"name": "simulate", "description": "Time histories, linear or nonlinear; JSON or CSV."},
             {"name": "stability-map", "description": "Regions of the Kx-Ky stability diagram."},
+            {"name": "plots", "description": "Pictures (SVG or PNG): the stability diagram, time histories."},
+            {"name": "sweeps", "description": "Monte Carlo and grid sweeps as jobs: submit, poll, fetch runs, cancel."},
+            {"name": "batch", "description": "Stability of up to GG_MAX_BATCH_ROWS designs per request; JSON or CSV."},
+            {"name": "orientations", "description": "Every proper assignment of principal axes to LVLH, best first."},
+            {"name": "robustness", "description": "K-plane margins, tolerance on the moments, bounded-motion angles."},
+            {"name": "mass-properties", "description": "Bodies built from parts: mass, centre of mass, tensor."},
+            {"name": "design", "description": "Design helpers: the boom length for a target pitch period or margin."},
+            {"name": "attitude", "description": "Attitude conventions: LVLH, VVLH; Euler 1-2-3, 3-2-1, 3-1-3; quaternions."},
         ],
     )
     app.state.settings = settings
     install_error_handlers(app)
     for router in ROUTERS:
         app.include_router(router)
-    app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes)
-    if settings.cors_origins:  # added last, so it is outermost and error responses carry CORS headers
+    app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes,
+                       path_limits=[("/v1/batch/", settings.max_batch_body_bytes, "GG_MAX_BATCH_BODY_BYTES")])
+    if settings.api_keys:  # outside the body limit: a request without a key is refused unread
+        app.add_middleware(ApiKeyAuth, keys=settings.api_keys)
+    if settings.cors_origins:  # outside auth, so error responses (401 too) carry CORS headers
         app.add_middleware(
             CORSMiddleware,
             allow_origins=list(settings.cors_origins),
-            allow_methods=["GET", "POST", "OPTIONS"],
-            allow_headers=["Content-Type", "Accept"],
-            expose_headers=["Content-Disposition", "X-Integrator-Success"],
+            allow_methods=["GET", "POST", "DELETE", "OPTIONS"],
+            allow_headers=["Content-Type", "Accept", "Authorization", "X-API-Key", REQUEST_ID_HEADER],
+            expose_headers=["Content-Disposition", "X-Integrator-Success", REQUEST_ID_HEADER],
             max_age=600,
         )
+    install_observability(app)  # outermost: request id, access log and metrics of every response
+    openapi.install(app)  # every 422 documented as the ErrorBody it is
     return app
 
 

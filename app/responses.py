@@ -20,9 +20,30 @@ def _default(obj):
     return str(obj)
 
 
+FRAGMENT_MIN_SIZE = 4096
+"""Numpy arrays at least this large are serialised one by one (see :func:`dumps`)."""
+CSV_BLOCK_ROWS = 8192
+"""Rows serialised per call in :func:`csv_bytes`."""
+
+
+def _fragments(obj):
+    if isinstance(obj, np.ndarray):
+        if obj.size >= FRAGMENT_MIN_SIZE and obj.flags.c_contiguous:
+            return orjson.Fragment(orjson.dumps(obj, option=orjson.OPT_SERIALIZE_NUMPY))
+        return obj
+    if isinstance(obj, dict):
+        return {k: _fragments(v) for k, v in obj.items()}
+    return obj
+
+
 def dumps(payload) -> bytes:
-    """JSON bytes; contiguous numpy arrays are serialised natively; NaN and Infinity become null."""
-    return orjson.dumps(payload, option=orjson.OPT_SERIALIZE_NUMPY, default=_default)
+    """JSON bytes; contiguous numpy arrays are serialised natively; NaN and Infinity become null.
+
+    Large arrays are serialised one per call and spliced in as orjson fragments: the bytes are
+    the same, but no single call (which holds the GIL) takes more than a few ms, so the event
+    loop keeps answering while a worker serialises a 100,001-sample history.
+    """
+    return orjson.dumps(_fragments(payload), option=orjson.OPT_SERIALIZE_NUMPY, default=_default)
 
 
 def json_response(payload, headers: dict | None = None) -> Response:
@@ -32,7 +53,7 @@ def json_response(payload, headers: dict | None = None) -> Response:
 def csv_bytes(columns: dict) -> bytes:
     """CSV with a header row from equal-length numeric columns; NaN becomes an empty field.
 
-    Rows are written by one orjson dump of the (N, M) array (shortest round-trip floats),
+    Rows are written by orjson dumps of blocks of the (N, M) array (shortest round-trip floats),
     then the brackets are turned into line breaks.
     """
     names = list(columns)
@@ -40,9 +61,11 @@ def csv_bytes(columns: dict) -> bytes:
     header = (",".join(names) + "\n").encode()
     if table.shape[0] == 0:
         return header
-    body = orjson.dumps(table, option=orjson.OPT_SERIALIZE_NUMPY)
-    body = body[2:-2].replace(b"],[", b"\n").replace(b"null", b"")
-    return header + body + b"\n"
+    blocks = []
+    for start in range(0, table.shape[0], CSV_BLOCK_ROWS):  # blocks of rows: short GIL holds (see dumps)
+        body = orjson.dumps(table[start:start + CSV_BLOCK_ROWS], option=orjson.OPT_SERIALIZE_NUMPY)
+        blocks.append(body[2:-2].replace(b"],[", b"\n").replace(b"null", b""))
+    return header + b"\n".join(blocks) + b"\n"
 
 
 def csv_response(columns: dict, filename: str, headers: dict | None = None) -> Response:

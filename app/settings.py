@@ -33,11 +33,49 @@ class Settings(BaseSettings):
     max_body_bytes: int = Field(
         1_048_576, ge=1, description="Largest accepted request body (bytes); larger bodies get 413."
     )
+    # --- mission-design tools (/v1/batch, /v1/robustness) ---
+    max_batch_rows: int = Field(
+        100_000, ge=1, description="Most designs (rows) in one /v1/batch/stability request (count)."
+    )
+    max_batch_body_bytes: int = Field(
+        16_777_216, ge=1,
+        description="Largest accepted request body on /v1/batch/* (bytes), instead of GG_MAX_BODY_BYTES; larger gets 413.",
+    )
+    max_robustness_orbits: float = Field(
+        20.0, gt=0, description="Longest simulation of one /v1/robustness bounded-motion run (orbits)."
+    )
+    min_robustness_angle_tol_rad: float = Field(
+        1e-4, gt=0, description="Finest bisection tolerance on initial angles a /v1/robustness request may ask for (rad)."
+    )
+    max_robustness_runs: int = Field(
+        200, ge=1, description="Most nonlinear simulations one /v1/robustness request may plan (count)."
+    )
     compute_threads: int = Field(
         2, ge=1, description="Worker threads for heavy work (simulate, stability maps) (count)."
     )
     max_queued_jobs: int = Field(
         32, ge=0, description="Heavy requests allowed to wait for a worker; beyond this 503 (count)."
+    )
+    max_integrator_steps: int = Field(
+        1_000_000, ge=1,
+        description=(
+            "Most integrator steps a nonlinear /v1/simulate request may need, by the server's estimate from "
+            "its orbits, rtol, rates and eccentricity (count); the integrator stops at twice this."
+        ),
+    )
+    compute_timeout_s: float = Field(
+        30.0, gt=0,
+        description="Wall-clock limit of one heavy request, waiting for a worker included (s); beyond it 503.",
+    )
+    api_keys: Annotated[list[str], NoDecode] = Field(
+        default_factory=list, repr=False,
+        description=(
+            "API keys, comma-separated or a JSON list; when set, every /v1 request needs one "
+            "(Authorization: Bearer <key> or X-API-Key: <key>). Empty: no authentication."
+        ),
+    )
+    access_log: bool = Field(
+        True, description="Write one JSON line per request to the app.access logger (standard output)."
     )
     cors_origins: Annotated[list[str], NoDecode] = Field(
         default_factory=list,
@@ -46,8 +84,36 @@ class Settings(BaseSettings):
     warm_up: bool = Field(
         True, description="Compile the nonlinear integrator at start-up (core.nonlinear.warm_up, if present)."
     )
+    # --- sweeps (/v1/sweeps) ---
+    sweeps_db_path: str = Field(
+        "~/.local/state/gg-attitude/sweeps.sqlite3",
+        description="SQLite file holding sweep jobs and their results; created on the first sweep.",
+    )
+    dask_scheduler: str | None = Field(
+        None, description="Address of a Dask scheduler (tcp://host:8786); sweeps then run there, else locally.",
+    )
+    sweep_workers: int | None = Field(
+        None, ge=0,
+        description="Worker processes of the local sweep backend (count); default the CPUs available, 0 runs "
+        "chunks in the server process (no pool).",
+    )
+    sweep_chunk_runs: int = Field(256, ge=1, le=100_000, description="Runs per chunk of work (count).")
+    sweep_chunk_retries: int = Field(
+        3, ge=0, description="Times a chunk is resubmitted when its worker dies (count); then the sweep fails."
+    )
+    max_sweep_runs: int = Field(1_000_000, ge=1, description="Most runs one sweep may ask for (count).")
+    max_queued_sweeps: int = Field(
+        16, ge=1, description="Sweeps allowed to be queued or running at once; beyond this 503 (count)."
+    )
+    sweeps_resume: bool = Field(
+        True, description="At start-up, resume sweeps a stopped server left unfinished (else mark them interrupted).",
+    )
+    sweep_test_die_once: str | None = Field(
+        None, description="TEST ONLY: path of a marker file; the worker running a sweep's chunk 2 exits its "
+        "process once (the marker records it), to show that the chunk is retried.",
+    )
 
-    @field_validator("cors_origins", mode="before")
+    @field_validator("cors_origins", "api_keys", mode="before")
     @classmethod
     def _split_origins(cls, value):
         if isinstance(value, str):

@@ -1,8 +1,9 @@
 """Inputs of a Monte Carlo or grid sweep: distributions, and their reproducible draws.
 
 A sweep varies up to nine quantities: the principal moments Ix, Iy, Iz (kg m^2), the initial
-1-2-3 angles alpha_x, alpha_y, alpha_z (rad) and their rates alpha_dot_x.. (rad/s). Each is
-fixed, normal, uniform, or a grid of values. Grid quantities form a Cartesian product and
+1-2-3 angles alpha_x, alpha_y, alpha_z (rad) and their rates alpha_dot_x.. (rad/s); or, in
+place of the moments, the six terms of an inertia tensor (TENSOR_QUANTITIES). Each is fixed,
+normal, uniform, or a grid of values. Grid quantities form a Cartesian product and
 every grid point gets ``runs_per_point`` random draws of the others.
 
 Reproducibility: every draw comes from one numpy Generator seeded with ``seed`` and consumed
@@ -25,6 +26,12 @@ QUANTITIES = (
     "alpha_dot_x", "alpha_dot_y", "alpha_dot_z",
 )
 """Sweep quantities in column order; units kg m^2, rad, rad/s (SI inside the core)."""
+
+TENSOR_QUANTITIES = (
+    "inertia_xx", "inertia_yy", "inertia_zz", "inertia_xy", "inertia_xz", "inertia_yz",
+) + QUANTITIES[3:]
+"""Column order when the inertia varies as tensor terms (kg m^2) in some given axes; the
+principal moments of each drawn tensor are then that run's moments (core.sweep)."""
 
 KINDS = ("fixed", "normal", "uniform", "grid")
 
@@ -77,32 +84,36 @@ def grid_size(distributions):
     return size
 
 
-def draw_inputs(distributions, runs_per_point, seed):
-    """All runs' inputs as an (N, 9) array in QUANTITIES order (SI units).
+def draw_inputs(distributions, runs_per_point, seed, quantities=QUANTITIES):
+    """All runs' inputs as an (N, Q) array in ``quantities`` order (SI units).
 
     Parameters
     ----------
-    distributions : dict name -> Distribution; names from QUANTITIES, missing ones are 0
-        (angles and rates) and must be given for the three moments.
+    distributions : dict name -> Distribution; names from ``quantities``, missing ones are 0
+        (angles and rates) and must be given for the inertia terms.
     runs_per_point : int  Random draws per grid point (the run count when there is no grid).
     seed : int  Seed of the single generator all draws come from.
+    quantities : QUANTITIES (principal moments, (N, 9)) or TENSOR_QUANTITIES (tensor terms, (N, 12)).
     """
-    unknown = set(distributions) - set(QUANTITIES)
+    if tuple(quantities) not in (QUANTITIES, TENSOR_QUANTITIES):
+        raise InputError("quantities must be QUANTITIES or TENSOR_QUANTITIES")
+    quantities = tuple(quantities)
+    unknown = set(distributions) - set(quantities)
     if unknown:
-        raise InputError(f"unknown sweep quantities {sorted(unknown)}; expected some of {', '.join(QUANTITIES)}")
-    for axis in "xyz":
-        if f"inertia_{axis}" not in distributions:
-            raise InputError(f"inertia_{axis} needs a value or a distribution")
+        raise InputError(f"unknown sweep quantities {sorted(unknown)}; expected some of {', '.join(quantities)}")
+    for name in quantities:
+        if name.startswith("inertia_") and name not in distributions:
+            raise InputError(f"{name} needs a value or a distribution")
     if isinstance(runs_per_point, bool) or not isinstance(runs_per_point, (int, np.integer)) or runs_per_point < 1:
         raise InputError(f"runs must be an integer >= 1, found {runs_per_point!r}")
-    dists = {name: distributions.get(name, fixed(0.0)).check(name) for name in QUANTITIES}
-    grid_names = [n for n in QUANTITIES if dists[n].kind == "grid"]
+    dists = {name: distributions.get(name, fixed(0.0)).check(name) for name in quantities}
+    grid_names = [n for n in quantities if dists[n].kind == "grid"]
     points = list(product(*[dists[n].values for n in grid_names])) or [()]
     total = len(points) * int(runs_per_point)
     rng = np.random.default_rng(int(seed))
-    out = np.empty((total, len(QUANTITIES)))
+    out = np.empty((total, len(quantities)))
     grid_block = np.repeat(np.array(points, dtype=float).reshape(len(points), -1), runs_per_point, axis=0)
-    for j, name in enumerate(QUANTITIES):
+    for j, name in enumerate(quantities):
         d = dists[name]
         if d.kind == "fixed":
             out[:, j] = d.value

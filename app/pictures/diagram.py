@@ -28,6 +28,12 @@ LABEL_AT = {1: (0.35, 0.72), 2: (-0.16, -0.045), 3: (-0.5, 0.5), 4: (-0.8, -0.45
             5: (0.5, -0.5), 6: (0.72, 0.35), 7: (-0.35, -0.8), 8: (-0.04, -0.12)}
 """(Kx, Ky) where each region's number is written; each point lies inside its region."""
 
+LABEL_CHAR_K = 0.03
+"""Width of one character of a design label in K units, roughly (9 pt text in the reference layout)."""
+
+AXES_RECT = (0.13, 0.25, 0.82, 0.68)
+"""Position of the Kx-Ky square in the figure (left, bottom, width, height; figure fractions)."""
+
 
 def region_image(grid=GRID):
     """Region id on a grid x grid lattice over the square [-1, 1]^2 (rows = Ky)."""
@@ -38,8 +44,8 @@ def region_image(grid=GRID):
 
 def stability_diagram(points=(), width_px=600, height_px=600, grid=GRID):
     """Draw the diagram; points is a sequence of (kx, ky, label). Returns (figure, axes)."""
-    fig = new_figure(width_px, height_px)
-    ax = fig.add_axes([0.13, 0.25, 0.82, 0.68])
+    fig = new_figure(width_px, height_px, reference_px=(600, 600))
+    ax = fig.add_axes(AXES_RECT)
     ids = region_image(grid)
     cmap = ListedColormap([REGION_COLORS[i] for i in range(9)])
     ax.imshow(ids, origin="lower", extent=(-1, 1, -1, 1), cmap=cmap, vmin=-0.5, vmax=8.5,
@@ -52,8 +58,13 @@ def stability_diagram(points=(), width_px=600, height_px=600, grid=GRID):
     for rid, (x, y) in LABEL_AT.items():
         ax.text(x, y, str(rid), ha="center", va="center", fontsize=10 if rid != 2 else 8, weight="bold")
     for kx, ky, label in points:
-        ax.plot([kx], [ky], marker="o", ms=7, mfc="black", mec="white", mew=1.5, ls="none")
-        ax.annotate(label, (kx, ky), xytext=(6, 6), textcoords="offset points", fontsize=9,
+        ax.plot([kx], [ky], marker="o", ms=7, mfc="black", mec="white", mew=1.5, ls="none", clip_on=False,
+                zorder=5)
+        # the label goes right and up of the point unless it would leave the square there
+        right, up = kx + 0.05 + LABEL_CHAR_K * len(label) <= 1.0, ky < 0.9
+        ax.annotate(label, (kx, ky), xytext=(6 if right else -6, 6 if up else -6), textcoords="offset points",
+                    ha="left" if right else "right", va="bottom" if up else "top", fontsize=9,
+                    parse_math=False, zorder=6,  # a label is plain text, never mathtext
                     bbox={"boxstyle": "round,pad=0.2", "fc": "white", "ec": "0.5", "alpha": 0.85})
     ax.set_xlim(-1, 1)
     ax.set_ylim(-1, 1)

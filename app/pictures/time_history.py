@@ -1,16 +1,19 @@
 """Attitude angles against time in orbits, linear and nonlinear overlaid."""
 
 import numpy as np
+from matplotlib.lines import Line2D
 
 from .render import new_figure
 
 STYLES = {"nonlinear": {"ls": "-", "lw": 1.2}, "linear": {"ls": "--", "lw": 1.0}}
 COLORS = ("#1f77b4", "#d62728", "#2ca02c")
+CLIP_DEG = 180.0
+"""A panel whose curves go beyond this (deg) shows only [-1.1, 1.1] times it."""
 
 
 def time_history_figure(histories, period_s, width_px=600, height_px=450):
     """histories: sequence of TimeHistory (linear and/or nonlinear); period_s: orbit period (s)."""
-    fig = new_figure(width_px, height_px)
+    fig = new_figure(width_px, height_px, reference_px=(600, 450))
     axes = fig.subplots(3, 1, sharex=True)
     for h in histories:
         orbits = h.time_s / period_s
@@ -19,9 +22,19 @@ def time_history_figure(histories, period_s, width_px=600, height_px=450):
     for i, ax in enumerate(axes):
         ax.set_ylabel(rf"$\alpha_{'xyz'[i]}$ (deg)")
         ax.grid(True, lw=0.4, alpha=0.5)
-        if len(histories) > 1:
-            ax.legend(fontsize=7, loc="upper right")
+        peak = max((float(np.nanmax(np.abs(h.alpha_rad[:, i]), initial=0.0)) for h in histories), default=0.0)
+        if np.degrees(peak) > CLIP_DEG:
+            # a diverging linear solution would flatten every other curve; Euler angles wrap at 180 deg
+            ax.set_ylim(-1.1 * CLIP_DEG, 1.1 * CLIP_DEG)
+            ax.set_yticks([-180, -90, 0, 90, 180])
+            ax.text(0.005, 0.97, f"clipped at \u00b1{CLIP_DEG:g} deg", transform=ax.transAxes, ha="left", va="top",
+                    fontsize=7, color="0.3")
     axes[-1].set_xlabel("time (orbits)")
-    axes[0].set_title("Attitude relative to LVLH (1-2-3 Euler angles)", fontsize=10)
+    axes[0].set_title("Attitude relative to LVLH (1-2-3 Euler angles)", fontsize=10, loc="left")
+    # one legend for the line styles, above the top panel, clear of the curves
+    handles = [Line2D([], [], color="0.2", label=h.model, **STYLES[h.model]) for h in histories]
+    if handles:
+        fig.legend(handles=handles, loc="upper right", bbox_to_anchor=(0.97, 1.0), ncol=len(handles), fontsize=8,
+                   frameon=False)
     fig.subplots_adjust(left=0.13, right=0.97, top=0.93, bottom=0.11, hspace=0.15)
     return fig

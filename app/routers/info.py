@@ -9,14 +9,14 @@ from core.simulate import TORQUES
 from core.stability import BOUNDARY_TOL, REGION_NAMES
 
 from .. import __version__
-from ..schemas.common import KM, KM3, conventions
+from ..schemas.common import AUTH_RESPONSES, KM, KM3, conventions
 from ..schemas.info import BodyConstants, InfoResponse, LimitsOut, ModelsOut
 from ..schemas.simulate import Model
 
 router = APIRouter(prefix="/v1", tags=["info"])
 
 
-@router.get("/info", operation_id="info-get", response_model=InfoResponse)
+@router.get("/info", operation_id="info-get", response_model=InfoResponse, responses=AUTH_RESPONSES)
 async def info(request: Request) -> InfoResponse:
     """Service and core version, physical constants, conventions and limits."""
     s = request.app.state.settings
@@ -30,5 +30,6 @@ async def info(request: Request) -> InfoResponse:
         boundary_tol=BOUNDARY_TOL,
         region_names={str(k): v for k, v in REGION_NAMES.items()},
         models=ModelsOut(stability=list(MODELS), simulate=list(Model.__args__), torque=list(TORQUES)),
-        limits=LimitsOut(**{name: getattr(s, name) for name in LimitsOut.model_fields}),
+        limits=LimitsOut(**{name: getattr(s, name) for name in LimitsOut.model_fields if name != "api_key_required"},
+                         api_key_required=bool(s.api_keys)),
     )

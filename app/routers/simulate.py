@@ -6,12 +6,13 @@ import numpy as np
 from fastapi import APIRouter, Body, Request
 from starlette.responses import Response
 
-from core.simulate import sample_times, simulate_linear, simulate_nonlinear
+from core.nonlinear import simulate_compiled
+from core.simulate import sample_times, simulate_linear
 
 from ..compute import run_heavy
 from ..responses import CSV, csv_response, json_response, negotiate
 from ..schemas.common import CONVENTIONS, HEAVY_RESPONSES, ErrorBody, core_inertia
-from ..schemas.simulate import SIMULATE_EXAMPLES, SimulateRequest, SimulateResponse, payload
+from ..schemas.simulate import SIMULATE_EXAMPLES, SimulateRequest, SimulateResponse, payload, series_columns
 
 router = APIRouter(prefix="/v1", tags=["simulate"])
 
@@ -52,13 +53,17 @@ async def simulate(
     if req.model == "linear":
         run, options = simulate_linear, {}
     else:
-        run, options = simulate_nonlinear, ({} if req.rtol is None else {"rtol": req.rtol})
+        # the hard guard behind the cost estimate checked above (GG_MAX_INTEGRATOR_STEPS)
+        options = {"max_steps": 2 * request.app.state.settings.max_integrator_steps}
+        run = simulate_compiled
+        if req.rtol is not None:
+            options["rtol"] = req.rtol
 
     def work() -> Response:
         history = run(principal.moments_kg_m2, orbit, alpha0, alpha_dot0, t, torque=req.torque, **options)
         headers = {"X-Integrator-Success": "true" if history.success else "false"}
         if media == CSV:
-            return csv_response(history.columns(), "simulation.csv", headers)
+            return csv_response(series_columns(req, history), "simulation.csv", headers)
         return json_response(payload(req, principal, orbit, alpha0, duration_s, history, CONVENTIONS), headers)
 
     return await run_heavy(request, work)

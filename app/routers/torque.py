@@ -14,11 +14,24 @@ from core.gravity_gradient import (
     radial_unit_vector,
 )
 
-from ..errors import LimitExceededError
+from ..errors import LimitExceededError, RequestError
 from ..schemas.common import ERROR_RESPONSES, core_inertia
 from ..schemas.torque import TORQUE_EXAMPLES, TorqueRequest, TorqueResponse, point_mass_out
 
 router = APIRouter(prefix="/v1", tags=["torque"])
+
+
+def check_masses_outside_body(props, c, radius_m: float, body_radius_m: float) -> None:
+    """Every point mass must lie outside the central body (else the exact integral is meaningless or inf)."""
+    distance = np.linalg.norm(radius_m * np.asarray(c, dtype=float) + props.positions_from_com_m, axis=1)
+    inside = np.flatnonzero(~(distance > body_radius_m))
+    if inside.size:
+        i = int(inside[0])
+        raise RequestError(
+            f"masses[{i}] is {distance[i]:.6g} m from the central body's centre, inside its radius "
+            f"{body_radius_m:.6g} m: every point mass must lie outside the central body",
+            field=f"masses[{i}].position_m",
+        )
 
 
 @router.post("/torque", operation_id="torque-compute", response_model=TorqueResponse, responses=ERROR_RESPONSES)
@@ -43,6 +56,10 @@ async def torque(
         masses = np.array([m.mass_kg for m in req.masses])
         positions = np.array([m.position_m for m in req.masses])
         props = point_mass_properties(masses, positions)
+        check_masses_outside_body(props, c, radius, orbit.body_radius_m)
         exact = gg_torque_point_masses(masses, positions, c, mu, radius)
+        if not np.all(np.isfinite(exact)):
+            raise RequestError("the exact torque of the point masses is not finite (a mass is too close to the "
+                               "central body's centre)", field="masses")
         pm = point_mass_out(props, exact, gg_torque_tensor(props.inertia_tensor_kg_m2, c, mu, radius))
     return TorqueResponse.build(req, principal, orbit, alpha, c, first, linear, pm)

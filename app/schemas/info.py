@@ -25,8 +25,18 @@ class LimitsOut(ResponseModel):
     max_map_points: int = Field(description="Most points per stability map (count).")
     max_point_masses: int = Field(description="Most point masses per torque request (count).")
     max_body_bytes: int = Field(description="Largest request body (bytes).")
+    max_batch_rows: int = Field(description="Most designs per /v1/batch/stability request (count).")
+    max_batch_body_bytes: int = Field(description="Largest request body on /v1/batch/* (bytes).")
+    max_robustness_orbits: float = Field(description="Longest /v1/robustness bounded-motion run (orbits).")
+    min_robustness_angle_tol_rad: float = Field(description="Finest /v1/robustness angle tolerance (rad).")
+    max_robustness_runs: int = Field(description="Most nonlinear runs one /v1/robustness request may plan (count).")
     compute_threads: int = Field(description="Worker threads for heavy requests (count).")
     max_queued_jobs: int = Field(description="Heavy requests allowed to wait for a worker (count).")
+    max_integrator_steps: int = Field(
+        description="Most estimated integrator steps per nonlinear simulation (count)."
+    )
+    compute_timeout_s: float = Field(description="Wall-clock limit of one heavy request (s).")
+    api_key_required: bool = Field(description="Whether /v1 requests need an API key (GG_API_KEYS set).")
 
 
 class ModelsOut(ResponseModel):

@@ -1,23 +1,32 @@
 """/v1/simulate: time histories of the attitude motion."""
 
+import math
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
+from core.simulate import DEFAULT_RTOL
+
+from ..cost import integrator_steps
 from ..errors import LimitExceededError
 from .common import (
     MAX_ANGLE_DEG,
     MAX_ANGLE_RAD,
     MAX_RATE_RAD_S,
+    AttitudeConvention,
+    AttitudeIn,
+    AttitudeOut,
     Conventions,
-    InertiaInput,
     InertiaOut,
+    InertiaRequest,
     OrbitIn,
     OrbitOut,
     RequestModel,
     ResponseModel,
     alpha_radians,
+    attitude_columns,
+    attitude_units,
     check_one_alpha,
     vec3,
 )
@@ -49,6 +58,14 @@ class InitialIn(RequestModel):
     alpha_deg: vec3(MAX_ANGLE_DEG) | None = Field(
         None, description="The same angles in degrees (deg); give alpha_rad or alpha_deg, not both."
     )
+    attitude: AttitudeIn | None = Field(
+        None,
+        description=(
+            "Instead of alpha_rad / alpha_deg: the initial attitude in another convention (frame lvlh or vvlh; "
+            "Euler 1-2-3, 3-2-1, 3-1-3, quaternion scalar first or last, or dcm), converted to the internal "
+            "1-2-3 angles and echoed in the response. alpha_dot_rad_s stays the rates of the internal angles."
+        ),
+    )
     alpha_dot_rad_s: vec3(MAX_RATE_RAD_S) = Field(
         default_factory=lambda: [0.0, 0.0, 0.0],
         description="Rates of the 1-2-3 angles at t = 0 (rad/s); at most GG_MAX_RATE_RAD_S in magnitude.",
@@ -56,10 +73,12 @@ class InitialIn(RequestModel):
 
     @model_validator(mode="after")
     def _one_alpha(self):
-        check_one_alpha(self.alpha_rad, self.alpha_deg, required=False)
+        check_one_alpha(self.alpha_rad, self.alpha_deg, required=False, attitude=self.attitude)
         return self
 
     def alpha(self) -> np.ndarray:
+        if self.attitude is not None:
+            return self.attitude.alpha()
         a = alpha_radians(self.alpha_rad, self.alpha_deg)
         return np.zeros(3) if a is None else a
 
@@ -68,10 +87,9 @@ Model = Literal["nonlinear", "linear"]
 Torque = Literal["gravity_gradient", "none"]
 
 
-class SimulateRequest(RequestModel):
+class SimulateRequest(InertiaRequest):
     """Simulate the attitude motion from an initial state for a duration, sampled evenly."""
 
-    inertia_kg_m2: InertiaInput
     orbit: OrbitIn = Field(
         description="Orbit; circular, or eccentric (perigee_altitude_km + eccentricity) for the nonlinear model."
     )
@@ -91,6 +109,15 @@ class SimulateRequest(RequestModel):
     rtol: float | None = Field(
         None, ge=1e-14, le=1e-3, strict=True,
         description="Integrator tolerance of the nonlinear model in tau = n t units (dimensionless); core default if null.",
+    )
+    attitude_output: AttitudeConvention | None = Field(
+        None,
+        description=(
+            "Also give the attitude in this convention: extra series columns named <frame>_<representation>_"
+            "<component> (e.g. vvlh_quaternion_scalar_first_q0, lvlh_euler_321_theta1_deg), after the usual ones. "
+            "Built from the integrator's quaternion for the nonlinear model, so quaternion output has no "
+            "singularity."
+        ),
     )
 
     def check_limits(self, settings, period_s: float) -> float:
@@ -114,6 +141,17 @@ class SimulateRequest(RequestModel):
                 f"|alpha_dot| = {rate:g} rad/s exceeds the limit of {settings.max_rate_rad_s:g} rad/s (GG_MAX_RATE_RAD_S)",
                 field="initial.alpha_dot_rad_s",
             )
+        if self.model == "nonlinear":
+            rtol = DEFAULT_RTOL if self.rtol is None else self.rtol
+            e = self.orbit.eccentricity
+            steps = integrator_steps(orbits, 2.0 * math.pi / period_s, rtol, rate, e)
+            if steps > settings.max_integrator_steps:
+                raise LimitExceededError(
+                    f"the simulation needs about {steps:.3g} integrator steps ({orbits:.6g} orbits at rtol {rtol:g}, "
+                    f"|alpha_dot| {rate:g} rad/s, eccentricity {e:g}); the limit is {settings.max_integrator_steps} "
+                    "(GG_MAX_INTEGRATOR_STEPS): shorten the duration or loosen rtol",
+                    field="duration",
+                )
         return duration_s
 
 
@@ -155,7 +193,10 @@ Column = list[float | None]
 
 class SimulateSeries(ResponseModel):
     """Equal-length columns, one entry per sample. null marks a value that is undefined there
-    (alpha_dot at the 1-2-3 singularity alpha_y = +-90 deg)."""
+    (alpha_dot at the 1-2-3 singularity alpha_y = +-90 deg). With attitude_output, further columns
+    <frame>_<representation>_<component> follow (units in the response's units)."""
+
+    model_config = ConfigDict(extra="allow")
 
     time_s: Column = Field(description="Sample times (s).")
     alpha_x_rad: Column = Field(description="1-2-3 Euler angle alpha_x of body relative to LVLH (rad).")
@@ -182,6 +223,19 @@ class SimulateSeries(ResponseModel):
 class InitialOut(ResponseModel):
     alpha_rad: list[float] = Field(description="Initial 1-2-3 Euler angles (rad).")
     alpha_dot_rad_s: list[float] = Field(description="Initial Euler angle rates (rad/s).")
+    attitude: AttitudeOut | None = Field(
+        None, description="The initial attitude as given in another convention; null unless initial.attitude was given."
+    )
+
+
+class AttitudeOutputOut(ResponseModel):
+    """The convention of the extra attitude columns."""
+
+    frame: str = Field(description="Reference frame (lvlh or vvlh).")
+    representation: str = Field(description="Representation of the columns.")
+    unit: str | None = Field(description="Unit of Euler angle columns (rad or deg); null for quaternions and dcm.")
+    frame_description: str = Field(description="The frame's axes.")
+    columns: list[str] = Field(description="Names of the extra series columns, in order.")
 
 
 class SimulateResponse(ResponseModel):
@@ -206,18 +260,38 @@ class SimulateResponse(ResponseModel):
     )
     units: dict[str, str] = Field(description="Unit of each series column (s, rad, rad/s, N m, J).")
     series: SimulateSeries = Field(description="The time history as equal-length columns.")
+    attitude_output: AttitudeOutputOut | None = Field(
+        None, description="The convention of the extra attitude columns; null unless attitude_output was given."
+    )
+
+
+def series_columns(req, history) -> dict:
+    """The usual columns of the history, then the attitude in req.attitude_output's convention (if any)."""
+    columns = history.columns()
+    if req.attitude_output is not None:
+        columns.update(attitude_columns(req.attitude_output, history.alpha_rad, history.quaternion))
+    return columns
 
 
 def payload(req, principal, orbit, alpha0, duration_s, history, conventions_dict) -> dict:
     """The response as plain dicts around the history's numpy columns (serialised by orjson)."""
-    columns = history.columns()
+    columns = series_columns(req, history)
+    initial = {"alpha_rad": [float(v) for v in alpha0], "alpha_dot_rad_s": list(req.initial.alpha_dot_rad_s)}
+    if req.initial.attitude is not None:
+        initial["attitude"] = req.initial.attitude.out().model_dump(mode="json")
+    units = {name: UNITS.get(name, "") for name in columns}
+    extra = None
+    if req.attitude_output is not None:
+        added = attitude_units([n for n in columns if n not in UNITS])
+        units.update(added)
+        extra = {**req.attitude_output.echo(), "columns": list(added)}
     return {
         "conventions": conventions_dict,
         "model": history.model,
         "torque": history.torque,
         "inertia": InertiaOut.from_core(principal, req.inertia_kg_m2).model_dump(mode="json"),
         "orbit": OrbitOut.from_core(orbit).model_dump(mode="json"),
-        "initial": {"alpha_rad": [float(v) for v in alpha0], "alpha_dot_rad_s": list(req.initial.alpha_dot_rad_s)},
+        "initial": initial,
         "duration_s": float(duration_s),
         "duration_orbits": float(duration_s / orbit.period_s),
         "samples": int(len(columns["time_s"])),
@@ -225,6 +299,7 @@ def payload(req, principal, orbit, alpha0, duration_s, history, conventions_dict
         "status": int(history.status),
         "message": str(history.message),
         "diagnostics": dict(history.diagnostics),
-        "units": {name: UNITS.get(name, "") for name in columns},
+        "units": units,
         "series": columns,
+        "attitude_output": extra,
     }

@@ -8,13 +8,12 @@ from pydantic import Field
 from .common import (
     Complex,
     Conventions,
-    InertiaInput,
     InertiaOut,
+    InertiaRequest,
     KParameters,
     ModeOut,
     OrbitIn,
     OrbitOut,
-    RequestModel,
     ResponseModel,
     conventions,
 )
@@ -23,10 +22,9 @@ LinearModelName = Literal["gravity_gradient", "torque_free"]
 Verdict = Literal["stable", "neutral", "unstable"]
 
 
-class StabilityRequest(RequestModel):
+class StabilityRequest(InertiaRequest):
     """A rigid body on a circular orbit, nominally aligned with LVLH."""
 
-    inertia_kg_m2: InertiaInput
     orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
     model: LinearModelName = Field(
         "gravity_gradient",

@@ -6,9 +6,11 @@ from pydantic import Field, model_validator
 from .common import (
     MAX_ANGLE_DEG,
     MAX_ANGLE_RAD,
+    AttitudeIn,
+    AttitudeOut,
     Conventions,
-    InertiaInput,
     InertiaOut,
+    InertiaRequest,
     OrbitIn,
     OrbitOut,
     RequestModel,
@@ -29,16 +31,23 @@ class PointMassIn(RequestModel):
     )
 
 
-class TorqueRequest(RequestModel):
+class TorqueRequest(InertiaRequest):
     """A body at attitude alpha relative to LVLH on a circular orbit."""
 
-    inertia_kg_m2: InertiaInput
     orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
     alpha_rad: vec3(MAX_ANGLE_RAD) | None = Field(
         None, description="1-2-3 Euler angles [alpha_x, alpha_y, alpha_z] of body relative to LVLH (rad)."
     )
     alpha_deg: vec3(MAX_ANGLE_DEG) | None = Field(
         None, description="The same angles in degrees (deg); give alpha_rad or alpha_deg, not both."
+    )
+    attitude: AttitudeIn | None = Field(
+        None,
+        description=(
+            "Instead of alpha_rad / alpha_deg: the attitude in another convention (frame lvlh or vvlh; Euler "
+            "1-2-3, 3-2-1, 3-1-3, quaternion scalar first or last, or dcm), converted to the internal 1-2-3 "
+            "angles and echoed in the response."
+        ),
     )
     masses: list[PointMassIn] | None = Field(
         None,
@@ -51,10 +60,12 @@ class TorqueRequest(RequestModel):
 
     @model_validator(mode="after")
     def _one_alpha(self):
-        check_one_alpha(self.alpha_rad, self.alpha_deg, required=True)
+        check_one_alpha(self.alpha_rad, self.alpha_deg, required=True, attitude=self.attitude)
         return self
 
     def alpha(self) -> np.ndarray:
+        if self.attitude is not None:
+            return self.attitude.alpha()
         return alpha_radians(self.alpha_rad, self.alpha_deg)
 
 
@@ -111,6 +122,10 @@ class TorqueResponse(ResponseModel):
     )
     linearisation_error_n_m: Vec3Out = Field(description="linearised_n_m - first_order_n_m (N m).")
     point_masses: PointMassTorqueOut | None = Field(description="Point-mass body results; null without masses.")
+    attitude: AttitudeOut | None = Field(
+        None, description="The attitude as given in another convention and what it means internally; null unless "
+        "the request gave attitude."
+    )
 
     @classmethod
     def build(cls, req, principal, orbit, alpha, c, first, linear, pm=None) -> "TorqueResponse":
@@ -126,6 +141,7 @@ class TorqueResponse(ResponseModel):
             linearised_n_m=linear.tolist(),
             linearisation_error_n_m=(linear - first).tolist(),
             point_masses=pm,
+            attitude=req.attitude.out() if req.attitude is not None else None,
         )
 
 

@@ -17,10 +17,25 @@ OPERATIONS = {
     ("post", "/v1/torque"): "torque-compute",
     ("post", "/v1/simulate"): "simulate-run",
     ("post", "/v1/stability-map"): "stability-map-compute",
+    ("get", "/v1/plots/stability-diagram"): "plots-stability-diagram-get",
+    ("post", "/v1/plots/stability-diagram"): "plots-stability-diagram-post",
+    ("post", "/v1/plots/time-history"): "plots-time-history",
+    ("post", "/v1/batch/stability"): "batch-stability",
+    ("post", "/v1/orientations"): "orientations-compute",
+    ("post", "/v1/robustness"): "robustness-compute",
+    ("post", "/v1/mass-properties"): "mass-properties-compute",
+    ("post", "/v1/design/boom-length"): "design-boom-length",
+    ("post", "/v1/attitude/convert"): "attitude-convert",
+    ("post", "/v1/sweeps"): "sweeps-create",
+    ("get", "/v1/sweeps/{job_id}"): "sweeps-get",
+    ("get", "/v1/sweeps/{job_id}/runs"): "sweeps-runs",
+    ("delete", "/v1/sweeps/{job_id}"): "sweeps-cancel",
 }
+ACCEPTED = {"/v1/sweeps": 202}
+"""Status of a valid request where it is not 200 (a sweep is a job: 202 Accepted)."""
 
 UNIT = re.compile(
-    r"\([^()]*\b(rad|rad/s|s|m|km|kg|kg m\^2|N m|J|deg|km\^3/s\^2|1/s|dimensionless|count|code|orbits|bytes)\b[^()]*\)"
+    r"\([^()]*\b(rad|rad/s|s|m|km|kg|kg m\^2|N m|J|deg|km\^3/s\^2|1/s|dimensionless|count|code|orbits|bytes|px)\b[^()]*\)"
 )
 
 
@@ -77,8 +92,9 @@ def test_every_endpoint_has_an_example_request(served):
             assert examples and all("value" in e for e in examples.values()), path
 
 
-def test_examples_in_the_spec_are_valid_requests(served):
-    with TestClient(create_app(Settings(warm_up=False))) as c:
+def test_examples_in_the_spec_are_valid_requests(served, tmp_path):
+    with TestClient(create_app(Settings(warm_up=False, sweeps_db_path=str(tmp_path / "sweeps.sqlite3"),
+                                        sweep_workers=0))) as c:
         for (method, path), _ in OPERATIONS.items():
             if method != "post":
                 continue
@@ -86,7 +102,7 @@ def test_examples_in_the_spec_are_valid_requests(served):
                 "examples"
             ].items():
                 r = c.post(path, json=example["value"])
-                assert r.status_code == 200, (path, name, r.text)
+                assert r.status_code == ACCEPTED.get(path, 200), (path, name, r.text)
 
 
 def test_simulate_documents_json_and_csv(served):

@@ -81,13 +81,27 @@ def test_dockerfile_layers_user_and_healthcheck():
     assert health and "/healthz" in health[0]
 
 
-def test_ci_script_only_runs_make_test():
+CI_GUARDS = re.compile(r"^(if .*; then|fi)$")
+"""Shell structure in .ci/run that is not itself a command (the guard around the apt-get install)."""
+
+
+def _readme_code_lines():
+    text = (ROOT / "README.md").read_text()
+    return {line.strip() for block in re.findall(r"```[a-z]*\n(.*?)```", text, flags=re.S)
+            for line in block.splitlines()}
+
+
+def test_ci_script_runs_make_test_and_only_what_the_readme_tells_a_user():
     text = (ROOT / ".ci" / "run").read_text()
-    lines = [line.strip() for line in text.splitlines() if line.strip() and not line.startswith("#")]
+    lines = [line.strip() for line in text.splitlines() if line.strip() and not line.strip().startswith("#")]
     assert text.startswith("#!/usr/bin/env bash\n")
     assert "set -euo pipefail" in lines
-    commands = [line for line in lines if line != "set -euo pipefail" and not line.startswith("cd ")]
-    assert commands == ["make test"]
+    commands = [line for line in lines if line != "set -euo pipefail" and not line.startswith("cd ")
+                and not CI_GUARDS.match(line)]
+    assert commands[-1] == "make test"
+    readme = _readme_code_lines()
+    for command in commands[:-1]:
+        assert command in readme, f".ci/run runs {command!r}, which the README does not tell a user"
 
 
 def _pins(name):
@@ -124,8 +138,10 @@ def test_versions_agree():
 def test_readme_documents_every_endpoint_and_setting():
     text = (ROOT / "README.md").read_text()
     for path in ("/healthz", "/v1/info", "/v1/stability", "/v1/linear-model", "/v1/torque", "/v1/simulate",
-                 "/v1/stability-map"):
-        assert f"curl" in text and path in text, path
+                 "/v1/stability-map", "/v1/plots/stability-diagram", "/v1/plots/time-history", "/v1/batch/stability",
+                 "/v1/orientations", "/v1/robustness", "/v1/mass-properties", "/v1/design/boom-length",
+                 "/v1/attitude/convert"):
+        assert "curl" in text and path in text, path
     from app.settings import Settings
 
     for name in Settings.model_fields:

@@ -2,60 +2,23 @@
 
 import csv
 import io
-import os
-import socket
-import subprocess
-import sys
 import threading
 import time
-from pathlib import Path
 
 import httpx
 import pytest
 
 from .conftest import LAGRANGE
+from .server_process import uvicorn_server
 
-ROOT = Path(__file__).resolve().parents[2]
 pytestmark = pytest.mark.server
 
 
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture(scope="module")
-def server():
-    port = _free_port()
-    env = {k: v for k, v in os.environ.items() if not k.startswith("GG_")}
-    env.update(GG_MAX_SAMPLES="20001", GG_COMPUTE_THREADS="1", GG_MAX_ORBITS="100000")
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port", str(port)],
-        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-    )
-    base = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + 90  # start-up includes compiling the integrator on a cold cache
-        while True:
-            if proc.poll() is not None:
-                raise RuntimeError("uvicorn exited:\n" + proc.stdout.read().decode(errors="replace"))
-            try:
-                if httpx.get(base + "/healthz", timeout=1.0).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                pass
-            if time.monotonic() > deadline:
-                raise RuntimeError("uvicorn did not answer /healthz within 90 s")
-            time.sleep(0.2)
-        yield base
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(timeout=15)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout=5)
+def server(tmp_path_factory):
+    with uvicorn_server(tmp_path_factory.mktemp("server"), max_samples=20001, compute_threads=1,
+                        max_orbits=100000) as running:
+        yield running.base
 
 
 def test_health_and_info_over_http(server):

@@ -38,8 +38,9 @@ def test_diagram_svg_is_valid_and_sized():
     data = figure_bytes(fig, "svg")
     root = ET.fromstring(data)
     assert root.tag.endswith("svg")
-    # 600 x 600 px at 100 dpi is 6 x 6 in, which SVG states in points (72 per inch)
-    assert (root.attrib["width"], root.attrib["height"]) == ("432pt", "432pt")
+    # the size in CSS px, so a browser shows it at the requested size (the viewBox stays in points)
+    assert (root.attrib["width"], root.attrib["height"]) == ("600px", "600px")
+    assert root.attrib["viewBox"] == "0 0 432 432"
     assert figure_bytes(stability_diagram([(0.5, 0.75, "Design A")], grid=101)[0], "svg") == data  # deterministic
 
 
@@ -75,3 +76,23 @@ def test_time_history_png_overlays_linear_and_nonlinear():
     assert len(lines) == 3
     np.testing.assert_allclose(lines[2].get_ydata(), np.degrees(lin.alpha_rad[:, 2]))
     np.testing.assert_allclose(lines[0].get_xdata()[-1], 2.0)
+
+
+def test_a_larger_picture_is_the_same_layout_at_a_higher_resolution():
+    (small, ax_small), (large, ax_large) = (stability_diagram([], width_px=w, height_px=w, grid=51)
+                                            for w in (600, 1200))
+    np.testing.assert_allclose(ax_large.get_window_extent().bounds, 2 * np.asarray(ax_small.get_window_extent().bounds))
+    assert large.dpi == 2 * small.dpi
+    # a wide picture gets more room, not smaller text: the reference scale stays 1
+    wide = time_history_figure([], 1.0, width_px=1200, height_px=450)
+    assert wide.dpi == 100 and png_pixels(figure_bytes(wide, "png")).shape[:2] == (450, 1200)
+
+
+def test_a_diverging_curve_is_clipped_at_180_deg():
+    orbit = circular_orbit(altitude_m=500e3)
+    t = sample_times(3 * orbit.period_s, 301)
+    lin = simulate_linear([200, 100, 250], orbit, [0.05, 0.05, 0.05], [0, 0, 0], t)  # pitch unstable
+    assert np.degrees(np.abs(lin.alpha_rad[:, 2]).max()) > 1e3
+    fig = time_history_figure([lin], orbit.period_s)
+    assert fig.axes[2].get_ylim() == pytest.approx((-198.0, 198.0))
+    assert fig.axes[0].get_ylim()[1] < 180  # panels that stay small keep their own scale

@@ -1,0 +1,128 @@
+"""POST /v1/batch/stability: stability of many designs per request, JSON or CSV in and out."""
+
+from fastapi import APIRouter, Request
+from starlette.responses import Response
+
+from ..compute import run_heavy
+from ..errors import UnsupportedMediaTypeError
+from ..responses import CSV, JSON, dumps, negotiate
+from ..schemas.batch import (
+    BATCH_EXAMPLES,
+    CSV_REQUEST_EXAMPLE,
+    CSV_RESPONSE_EXAMPLE,
+    ORBIT_QUERY,
+    BatchStabilityRequest,
+    BatchStabilityResponse,
+    compute,
+    csv_body,
+    json_payload,
+    parse_csv,
+    parse_json,
+)
+from ..schemas.common import HEAVY_RESPONSES, ErrorBody
+
+router = APIRouter(prefix="/v1/batch", tags=["batch"])
+
+CSV_TYPES = ("text/csv", "application/csv")
+JSON_TYPES = ("application/json",)
+
+
+def _inline(schema: dict) -> dict:
+    """A model's JSON schema with its $defs inlined (the body is read by hand, so FastAPI does not add
+    its models to the components)."""
+    defs = schema.pop("$defs", {})
+
+    def walk(node):
+        if isinstance(node, dict):
+            ref = node.get("$ref", "")
+            if ref.startswith("#/$defs/"):
+                return walk(dict(defs[ref.rsplit("/", 1)[-1]]))
+            return {k: walk(v) for k, v in node.items()}
+        if isinstance(node, list):
+            return [walk(v) for v in node]
+        return node
+
+    return walk(schema)
+
+
+QUERY_PARAMETERS = [
+    {"name": name, "in": "query", "required": False, "schema": {"type": "number"},
+     "description": f"CSV bodies only: {text}"}
+    for name, text in (
+        ("altitude_km", "altitude of the one circular orbit of every row (km)."),
+        ("radius_km", "orbit radius (km)."),
+        ("period_s", "orbital period (s)."),
+        ("mean_motion_rad_s", "mean motion (rad/s)."),
+        ("mu_km3_s2", "gravitational parameter of the central body (km^3/s^2); Earth by default."),
+        ("body_radius_km", "radius of the central body (km); Earth by default."),
+    )
+] + [{"name": "include", "in": "query", "required": False, "schema": {"type": "string"},
+      "description": "CSV bodies only: optional column groups, comma-separated (see the JSON field include)."}]
+assert [p["name"] for p in QUERY_PARAMETERS] == list(ORBIT_QUERY) + ["include"]
+
+
+@router.post(
+    "/stability",
+    operation_id="batch-stability",
+    response_model=BatchStabilityResponse,
+    openapi_extra={
+        "parameters": QUERY_PARAMETERS,
+        "requestBody": {
+            "required": True,
+            "content": {
+                "application/json": {
+                    "schema": _inline(BatchStabilityRequest.model_json_schema()),
+                    "examples": BATCH_EXAMPLES,
+                },
+                "text/csv": {
+                    "schema": {
+                        "type": "string",
+                        "description": (
+                            "Header Ix,Iy,Iz[,altitude_km|radius_km|period_s|mean_motion_rad_s], then one design "
+                            "per line (kg m^2; the fourth column gives each row's orbit, else use the query)."
+                        ),
+                    },
+                    "example": CSV_REQUEST_EXAMPLE,
+                },
+            },
+        },
+    },
+    responses={
+        200: {
+            "description": (
+                "Equal-length columns, one entry per row. JSON by default (CSV by default for a CSV body); "
+                "Accept: text/csv gives CSV with a header row (an empty field for null)."
+            ),
+            "content": {"text/csv": {"schema": {"type": "string"}, "example": CSV_RESPONSE_EXAMPLE}},
+        },
+        406: {"model": ErrorBody, "description": "The Accept header allows neither application/json nor text/csv."},
+        415: {"model": ErrorBody, "description": "The body is neither application/json nor text/csv."},
+        **HEAVY_RESPONSES,
+        413: {"model": ErrorBody, "description": "Request body larger than GG_MAX_BATCH_BODY_BYTES."},
+    },
+)
+async def batch_stability_route(request: Request) -> Response:
+    """K parameters, verdicts, regions, frequencies and margins of up to GG_MAX_BATCH_ROWS designs at once."""
+    media_in = request.headers.get("content-type", "").split(";")[0].strip().lower()
+    if media_in in CSV_TYPES:
+        parse, offered = parse_csv, (CSV, JSON)
+    elif media_in in JSON_TYPES or media_in.endswith("+json"):
+        parse, offered = parse_json, (JSON, CSV)
+    else:
+        raise UnsupportedMediaTypeError(
+            f"send the designs as JSON (Content-Type: application/json) or CSV (Content-Type: text/csv); "
+            f"found Content-Type {media_in or 'none'!r}", field="Content-Type")
+    media_out = negotiate(request.headers.get("accept"), offered)
+    body = await request.body()
+    query = dict(request.query_params)
+    settings = request.app.state.settings
+
+    def work() -> Response:
+        result = compute(parse(body, query, settings))
+        headers = {"X-Batch-Rows": str(result.rows), "X-Batch-Error-Rows": str(len(result.errors))}
+        if media_out == CSV:
+            headers["Content-Disposition"] = 'attachment; filename="stability.csv"'
+            return Response(csv_body(result), media_type="text/csv; charset=utf-8", headers=headers)
+        return Response(dumps(json_payload(result)), media_type=JSON, headers=headers)
+
+    return await run_heavy(request, work)

@@ -1,0 +1,259 @@
+"""/v1/plots/*: the Kx-Ky stability diagram and time-history pictures, SVG or PNG.
+
+Simulating and drawing are CPU work: both run in the bounded worker pool (app.compute).
+"""
+
+import difflib
+from typing import Annotated
+
+import numpy as np
+from fastapi import APIRouter, Body, Query, Request
+from pydantic import Field
+from starlette.responses import Response
+
+from core.errors import InertiaNotPhysicalError
+from core.inertia import inertia_from_input, k_parameters
+from core.nonlinear import simulate_compiled
+from core.simulate import sample_times, simulate_linear
+
+from ..compute import run_heavy
+from ..errors import LimitExceededError, RequestError
+from ..pictures.diagram import stability_diagram
+from ..pictures.render import FORMATS, figure_bytes, rendering
+from ..pictures.time_history import time_history_figure
+from ..responses import negotiate
+from ..schemas.common import HEAVY_RESPONSES, ErrorBody, _check_inertia, core_inertia
+from ..schemas.plots import (
+    MAX_DESIGNS,
+    MAX_LABEL_CHARS,
+    MAX_PLOT_SAMPLES,
+    MAX_PX,
+    MIN_PX,
+    STABILITY_DIAGRAM_EXAMPLES,
+    TIME_HISTORY_EXAMPLES,
+    DesignPoint,
+    ImageFormat,
+    StabilityDiagramRequest,
+    TimeHistoryPlotRequest,
+    check_label,
+)
+
+router = APIRouter(prefix="/v1/plots", tags=["plots"])
+
+SVG, PNG = FORMATS["svg"], FORMATS["png"]
+LETTERS = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
+
+
+def image_responses(what: str) -> dict:
+    return {
+        200: {
+            "description": f"{what}: SVG (image/svg+xml, the default) or PNG (image/png) of the requested size.",
+            "content": {
+                SVG: {"schema": {"type": "string", "description": "An SVG document, width and height in px."}},
+                PNG: {"schema": {"type": "string", "format": "binary", "description": "A PNG image (RGBA)."}},
+            },
+        },
+        406: {"model": ErrorBody, "description": "The Accept header allows neither image/svg+xml nor image/png."},
+        **HEAVY_RESPONSES,
+    }
+
+
+def picture_format(fmt: str | None, accept: str | None) -> str:
+    """The format asked for by name, else by the Accept header (SVG when it allows both)."""
+    if fmt is not None:
+        return fmt
+    return "svg" if negotiate(accept, offered=(SVG, PNG)) == SVG else "png"
+
+
+def picture_response(data: bytes, fmt: str, name: str, headers: dict | None = None) -> Response:
+    h = {"Content-Disposition": f'inline; filename="{name}.{fmt}"', **(headers or {})}
+    return Response(data, media_type=FORMATS[fmt], headers=h)
+
+
+def design_points(designs: list[DesignPoint], names=None) -> list[tuple[float, float, str]]:
+    """(kx, ky, label) per design; inertias go through core.inertia (422 when not physical).
+
+    names[i] is how an error calls design i's inertia (designs[i].inertia_kg_m2 by default)."""
+    points = []
+    for i, d in enumerate(designs):
+        if d.inertia_kg_m2 is not None:
+            name = names[i] if names else f"designs[{i}].inertia_kg_m2"
+            try:
+                principal = inertia_from_input(d.inertia_kg_m2, name)
+            except InertiaNotPhysicalError as exc:
+                exc.field = name.split("[")[0] if names else name
+                raise
+            kx, ky, _ = (float(v) for v in k_parameters(*principal.moments_kg_m2))
+        else:
+            kx, ky = d.kx, d.ky
+        points.append((kx, ky, d.label if d.label is not None else LETTERS[i % len(LETTERS)]))
+    return points
+
+
+async def render_diagram(request: Request, points, fmt: str, width_px: int, height_px: int) -> Response:
+    def work() -> Response:
+        with rendering():
+            fig, _ = stability_diagram(points, width_px=width_px, height_px=height_px)
+            data = figure_bytes(fig, fmt)
+        return picture_response(data, fmt, "stability-diagram")
+
+    return await run_heavy(request, work)
+
+
+@router.post(
+    "/stability-diagram",
+    operation_id="plots-stability-diagram-post",
+    summary="Stability diagram with designs (SVG or PNG)",
+    response_class=Response,
+    responses=image_responses("The Kx-Ky stability diagram"),
+)
+async def stability_diagram_post(
+    req: Annotated[StabilityDiagramRequest, Body(openapi_examples=STABILITY_DIAGRAM_EXAMPLES)], request: Request
+) -> Response:
+    """The Kx-Ky stability diagram of the notes with design points marked.
+
+    The physical square, the boundary curves (Kx = 0, Ky = 0, Kx = Ky, and
+    (1 + 3Ky + KxKy)^2 = 16 KxKy), the eight regions shaded and numbered, a legend with their
+    names, and each design marked and labelled. Designs are inertias (principal moments or a
+    tensor) or (Kx, Ky) points.
+    """
+    fmt = picture_format(req.format, request.headers.get("accept"))
+    points = design_points(req.designs)
+    return await render_diagram(request, points, fmt, req.width_px, req.height_px)
+
+
+KQuery = list[Annotated[float, Field(ge=-1.0, le=1.0, allow_inf_nan=False)]]
+KxQuery = Annotated[KQuery, Query(
+    description="Kx of a design point (dimensionless), within [-1, 1]; repeat for several points, each with its ky.")]
+KyQuery = Annotated[KQuery, Query(description="Ky of a design point (dimensionless), within [-1, 1]; as many as kx.")]
+InertiaQuery = Annotated[list[str], Query(
+    description="A design by its principal moments 'Ix,Iy,Iz' (kg m^2), e.g. 100,200,250; repeat for several.")]
+LabelQuery = Annotated[list[str], Query(
+    description=("Labels of the designs in order: first the (kx, ky) points, then the inertias; "
+                 "A, B, C ... for those without one."))]
+FormatQuery = Annotated[ImageFormat | None, Query(
+    description="svg or png; when absent the Accept header decides, SVG by default.")]
+WidthQuery = Annotated[int, Query(ge=MIN_PX, le=MAX_PX, description=f"Picture width (px), {MIN_PX} to {MAX_PX}.")]
+HeightQuery = Annotated[int, Query(ge=MIN_PX, le=MAX_PX, description=f"Picture height (px), {MIN_PX} to {MAX_PX}.")]
+GET_PARAMETERS = ("kx", "ky", "inertia", "label", "format", "width_px", "height_px")
+
+
+@router.get(
+    "/stability-diagram",
+    operation_id="plots-stability-diagram-get",
+    summary="Stability diagram from query parameters (SVG or PNG)",
+    response_class=Response,
+    responses=image_responses("The Kx-Ky stability diagram"),
+)
+async def stability_diagram_get(
+    request: Request,
+    kx: KxQuery = [],
+    ky: KyQuery = [],
+    inertia: InertiaQuery = [],
+    label: LabelQuery = [],
+    format: FormatQuery = None,
+    width_px: WidthQuery = 600,
+    height_px: HeightQuery = 600,
+) -> Response:
+    """The stability diagram for query parameters, for an <img src> or a link.
+
+    For example /v1/plots/stability-diagram?kx=0.5&ky=0.75&label=A, or
+    ?inertia=100,200,250&label=Lagrange&format=png. The POST form also takes full tensors.
+    """
+    for name in request.query_params:
+        if name not in GET_PARAMETERS:
+            close = difflib.get_close_matches(name.lower(), GET_PARAMETERS, n=1)
+            hint = f" (did you mean {close[0]}?)" if close else ""
+            raise RequestError(
+                f"{name} is not a known query parameter{hint}; allowed are {', '.join(GET_PARAMETERS)}", field=name
+            )
+    if len(kx) != len(ky):
+        raise RequestError(f"give as many ky as kx; found {len(kx)} kx and {len(ky)} ky", field="ky")
+    count = len(kx) + len(inertia)
+    if count > MAX_DESIGNS:
+        raise LimitExceededError(f"{count} designs exceed the limit of {MAX_DESIGNS}", field="kx")
+    if len(label) > count:
+        raise RequestError(f"{len(label)} labels for {count} designs; give at most one label per design", field="label")
+    for i, text in enumerate(label):
+        if not 1 <= len(text) <= MAX_LABEL_CHARS:
+            raise RequestError(f"label[{i}] must have 1 to {MAX_LABEL_CHARS} characters, found {len(text)}",
+                               field="label")
+        try:
+            check_label(text)
+        except ValueError as exc:
+            raise RequestError(f"label[{i}]: {exc}", field="label") from None
+    designs = [DesignPoint(kx=x, ky=y) for x, y in zip(kx, ky)]
+    for i, text in enumerate(inertia):
+        parts = [p.strip() for p in text.split(",")]
+        try:
+            values = [float(p) for p in parts]
+            if len(values) != 3 or not all(np.isfinite(values)):
+                raise ValueError
+        except ValueError:
+            raise RequestError(
+                f"inertia[{i}] must be three finite numbers 'Ix,Iy,Iz' (kg m^2), found {text[:60]!r}",
+                field="inertia",
+            ) from None
+        try:
+            designs.append(DesignPoint(inertia_kg_m2=_check_inertia(values)))
+        except ValueError as exc:
+            raise RequestError(f"inertia[{i}] {exc}", field="inertia") from None
+    for i, text in enumerate(label):
+        designs[i] = designs[i].model_copy(update={"label": text})
+    fmt = picture_format(format, request.headers.get("accept"))
+    names = [f"kx[{i}]" for i in range(len(kx))] + [f"inertia[{i}]" for i in range(len(inertia))]
+    points = design_points(designs, names)
+    return await render_diagram(request, points, fmt, width_px, height_px)
+
+
+@router.post(
+    "/time-history",
+    operation_id="plots-time-history",
+    summary="Time history of the angles (SVG or PNG)",
+    response_class=Response,
+    responses=image_responses("The attitude angles against time"),
+)
+async def time_history(
+    req: Annotated[TimeHistoryPlotRequest, Body(openapi_examples=TIME_HISTORY_EXAMPLES)], request: Request
+) -> Response:
+    """Euler angles alpha_x, alpha_y, alpha_z (deg) against time (orbits), for a /v1/simulate body.
+
+    With models ["nonlinear", "linear"] both are drawn from the same initial state, the
+    nonlinear solid and the linear dashed. The header X-Integrator-Success is false when the
+    nonlinear integrator stopped early (the picture then ends there).
+    """
+    fmt = picture_format(req.format, request.headers.get("accept"))
+    models = req.plotted_models()
+    principal = core_inertia(req.inertia_kg_m2)
+    orbit = req.orbit.to_core(allow_eccentric="linear" not in models)
+    if req.samples > MAX_PLOT_SAMPLES:
+        raise LimitExceededError(
+            f"samples = {req.samples} exceeds the limit of {MAX_PLOT_SAMPLES} for a picture "
+            "(use /v1/simulate for the numbers)",
+            field="samples",
+        )
+    duration_s = req.check_limits(request.app.state.settings, orbit.period_s)
+    t = sample_times(duration_s, req.samples)
+    alpha0 = req.initial.alpha()
+    alpha_dot0 = np.asarray(req.initial.alpha_dot_rad_s, dtype=float)
+    nonlinear_options = {} if req.rtol is None else {"rtol": req.rtol}
+    max_steps = getattr(request.app.state.settings, "max_integrator_steps", None)
+    if max_steps:  # the hard guard behind the cost estimate of check_limits, as in /v1/simulate
+        nonlinear_options["max_steps"] = 2 * max_steps
+
+    def work() -> Response:
+        histories = []
+        for model in models:
+            if model == "linear":
+                h = simulate_linear(principal.moments_kg_m2, orbit, alpha0, alpha_dot0, t, torque=req.torque)
+            else:
+                h = simulate_compiled(principal.moments_kg_m2, orbit, alpha0, alpha_dot0, t, torque=req.torque,
+                                      **nonlinear_options)
+            histories.append(h)
+        with rendering():
+            fig = time_history_figure(histories, orbit.period_s, width_px=req.width_px, height_px=req.height_px)
+            data = figure_bytes(fig, fmt)
+        success = all(h.success for h in histories)
+        return picture_response(data, fmt, "time-history", {"X-Integrator-Success": "true" if success else "false"})
+
+    return await run_heavy(request, work)

@@ -1,0 +1,121 @@
+"""/v1/sweeps: Monte Carlo and grid sweeps as jobs (submit, poll, fetch the runs, cancel)."""
+
+from typing import Annotated, Literal
+
+from fastapi import APIRouter, Body, Query, Request
+from starlette.responses import Response, StreamingResponse
+
+from core.sweep import VALUE_COLUMNS
+
+from ..responses import dumps, json_response, negotiate
+from ..schemas.common import ERROR_RESPONSES, ErrorBody
+from ..schemas.sweeps import SWEEP_EXAMPLES, SweepJob, SweepRequest
+from ..sweeps.runner import service_for
+from ..sweeps.tables import csv_stream, ndjson_stream
+
+router = APIRouter(prefix="/v1", tags=["sweeps"])
+
+CSV = "text/csv"
+NDJSON = "application/x-ndjson"
+NOT_FOUND = {404: {"model": ErrorBody, "description": "No sweep with this id."}, **ERROR_RESPONSES}
+
+
+def job_body(job, request: Request) -> dict:
+    base = f"/v1/sweeps/{job.id}"
+    rate = job.rate_runs_s if job.state == "running" or job.state == "done" else None
+    left = job.runs_total - job.runs_done
+    return {
+        "id": job.id,
+        "state": job.state,
+        "created_at": job.created_at,
+        "started_at": job.started_at,
+        "finished_at": job.finished_at,
+        "backend": job.backend,
+        "resumed": job.resumed,
+        "progress": {
+            "runs_done": job.runs_done,
+            "runs_total": job.runs_total,
+            "chunks_done": job.chunks_done,
+            "chunks_total": job.chunks_total,
+            "fraction": job.runs_done / job.runs_total if job.runs_total else 1.0,
+            "rate_runs_s": rate,
+            "eta_s": (left / rate if rate else None) if job.state == "running" else (0.0 if job.state == "done" else None),
+        },
+        "error": job.error,
+        "spec": job.spec,
+        "summary": job.summary,
+        "links": {"self": base, "runs": base + "/runs"},
+    }
+
+
+@router.post(
+    "/sweeps",
+    operation_id="sweeps-create",
+    status_code=202,
+    response_model=SweepJob,
+    responses={
+        202: {"description": "Accepted: the job, queued; poll its links.self. Location names it too."},
+        503: {"model": ErrorBody, "description": "GG_MAX_QUEUED_SWEEPS sweeps are already queued or running."},
+        **ERROR_RESPONSES,
+    },
+)
+def create_sweep(req: Annotated[SweepRequest, Body(openapi_examples=SWEEP_EXAMPLES)], request: Request) -> Response:
+    """Submit a sweep; returns its job at once (202) while it runs in the background."""
+    job = service_for(request.app).submit(req)
+    body = job_body(job, request)
+    return Response(dumps(body), status_code=202, media_type="application/json",
+                    headers={"Location": body["links"]["self"]})
+
+
+@router.get("/sweeps/{job_id}", operation_id="sweeps-get", response_model=SweepJob, responses=NOT_FOUND)
+def get_sweep(job_id: str, request: Request) -> Response:
+    """State, progress and, when done, the summary of a sweep."""
+    return json_response(job_body(service_for(request.app).get(job_id), request))
+
+
+@router.get(
+    "/sweeps/{job_id}/runs",
+    operation_id="sweeps-runs",
+    responses={
+        200: {
+            "description": (
+                "Every finished run, in run order: inputs (SI, unit in the name) and the metrics kept. CSV "
+                "(text/csv, the default) or NDJSON (application/x-ndjson), by format or the Accept header. "
+                "While the sweep runs, only the finished chunks are listed. X-Sweep-State gives the state."
+            ),
+            "content": {CSV: {"schema": {"type": "string"}}, NDJSON: {"schema": {"type": "string"}}},
+        },
+        406: {"model": ErrorBody, "description": "The Accept header allows neither text/csv nor NDJSON."},
+        **NOT_FOUND,
+    },
+)
+def sweep_runs(
+    job_id: str,
+    request: Request,
+    format: Annotated[Literal["csv", "ndjson"] | None, Query(description="csv or ndjson; else from Accept.")] = None,
+) -> Response:
+    """Stream every run's inputs and metrics as CSV or NDJSON."""
+    service = service_for(request.app)
+    job = service.get(job_id)
+    if format is None:
+        media = negotiate(request.headers.get("accept"), offered=(CSV, NDJSON))
+    else:
+        media = CSV if format == "csv" else NDJSON
+    meta = job.meta
+    width = len(meta["quantities"])
+    chunks = service.store.iter_chunks(job.id, width, len(VALUE_COLUMNS))
+    stream = csv_stream(meta, chunks) if media == CSV else ndjson_stream(meta, chunks)
+    suffix = "csv" if media == CSV else "ndjson"
+    headers = {"Content-Disposition": f'attachment; filename="sweep-{job.id}.{suffix}"', "X-Sweep-State": job.state}
+    return StreamingResponse(stream, media_type=f"{media}; charset=utf-8" if media == CSV else media, headers=headers)
+
+
+@router.delete(
+    "/sweeps/{job_id}",
+    operation_id="sweeps-cancel",
+    response_model=SweepJob,
+    responses={409: {"model": ErrorBody, "description": "The sweep has already finished."}, **NOT_FOUND},
+)
+def cancel_sweep(job_id: str, request: Request) -> Response:
+    """Cancel a queued or running sweep; the runs finished so far stay readable."""
+    return json_response(job_body(service_for(request.app).cancel(job_id), request))

@@ -1,0 +1,216 @@
+"""Where chunks run: one interface, three backends.
+
+Backend.run(tasks, stop, on_result) runs every (index, payload) task with
+app.sweeps.tasks.run_chunk_task, calls on_result(index, (values, errors)) in the calling
+thread as each finishes (in any order), and returns True when all are done, False when
+stop() became true first. A chunk whose worker died is run again, up to ``retries`` times
+per chunk; the numbers cannot change, since a chunk's result depends on its inputs alone.
+
+* InlineBackend: in the calling thread (GG_SWEEP_WORKERS=0; tests and tiny machines).
+* LocalProcessBackend: a concurrent.futures process pool (spawn context) of
+  GG_SWEEP_WORKERS processes, kept between sweeps. When a worker process dies the pool is
+  broken (BrokenProcessPool): the chunks that were in flight go to a fresh pool.
+* DaskBackend: distributed.Client(GG_DASK_SCHEDULER), client.submit per chunk with
+  retries=; a chunk lost with its worker is rescheduled by Dask, and one that Dask gives up
+  on (KilledWorker) is resubmitted here.
+"""
+
+import logging
+import multiprocessing
+import threading
+import uuid
+from collections import Counter, deque
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from typing import Callable, Iterable, Protocol
+
+from core.batch import available_workers
+
+from .tasks import run_chunk_task
+
+log = logging.getLogger("app.sweeps")
+
+POLL_S = 0.25
+"""How often a backend checks stop() while chunks are running (s)."""
+
+
+class ChunkFailedError(RuntimeError):
+    """A chunk could not be run (its workers kept dying, or the task raised)."""
+
+
+class Backend(Protocol):
+    name: str
+
+    def describe(self) -> str: ...
+
+    def run(self, tasks: Iterable[tuple[int, dict]], stop: Callable[[], bool],
+            on_result: Callable[[int, tuple], None]) -> bool: ...
+
+    def close(self) -> None: ...
+
+
+class InlineBackend:
+    """Chunks one after another in the calling thread."""
+
+    name = "inline"
+
+    def describe(self) -> str:
+        return "inline (in the server process)"
+
+    def run(self, tasks, stop, on_result) -> bool:
+        for idx, payload in tasks:
+            if stop():
+                return False
+            on_result(idx, run_chunk_task({**payload, "die_once": None}))
+        return True
+
+    def close(self):
+        pass
+
+
+class LocalProcessBackend:
+    """A process pool on this machine; a pool broken by a dying worker is replaced."""
+
+    name = "local"
+
+    def __init__(self, workers: int | None = None, retries: int = 3):
+        self.workers = int(workers) if workers else available_workers()
+        self.retries = int(retries)
+        self._pool = None
+        self._lock = threading.Lock()
+        self.pools_started = 0
+
+    def describe(self) -> str:
+        return f"local process pool ({self.workers} workers)"
+
+    def _get_pool(self) -> ProcessPoolExecutor:
+        with self._lock:
+            if self._pool is None:
+                self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context("spawn"))
+                self.pools_started += 1
+            return self._pool
+
+    def _discard_pool(self):
+        with self._lock:
+            pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.shutdown(wait=False, cancel_futures=True)
+
+    def run(self, tasks, stop, on_result) -> bool:
+        pending = deque(tasks)
+        in_flight = {}
+        attempts = Counter()
+        window = 2 * self.workers
+        try:
+            while pending or in_flight:
+                if stop():
+                    return False
+                pool = self._get_pool()
+                while pending and len(in_flight) < window:
+                    idx, payload = pending.popleft()
+                    in_flight[pool.submit(run_chunk_task, payload)] = (idx, payload)
+                done, _ = wait(list(in_flight), timeout=POLL_S, return_when=FIRST_COMPLETED)
+                if not done:
+                    continue
+                if any(isinstance(f.exception(), BrokenProcessPool) for f in done):
+                    # a worker died: every chunk in flight fails with the pool; collect them all
+                    done, _ = wait(list(in_flight))
+                    self._discard_pool()
+                retry = []
+                for f in sorted(done, key=lambda f: in_flight[f][0]):
+                    idx, payload = in_flight.pop(f)
+                    exc = f.exception()
+                    if exc is None:
+                        on_result(idx, f.result())
+                    elif isinstance(exc, BrokenProcessPool):
+                        attempts[idx] += 1
+                        if attempts[idx] > self.retries:
+                            raise ChunkFailedError(
+                                f"chunk {idx}: its worker process died {attempts[idx]} times "
+                                f"(GG_SWEEP_CHUNK_RETRIES = {self.retries})")
+                        log.warning("sweep chunk %d: worker process died; resubmitting on a fresh pool", idx)
+                        retry.append((idx, payload))
+                    else:
+                        raise ChunkFailedError(f"chunk {idx}: {type(exc).__name__}: {exc}") from exc
+                pending.extendleft(reversed(retry))
+            return True
+        finally:
+            for f in in_flight:
+                f.cancel()
+
+    def close(self):
+        with self._lock:
+            pool, self._pool = self._pool, None
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+
+
+class DaskBackend:
+    """Chunks as tasks on a Dask distributed cluster."""
+
+    name = "dask"
+
+    def __init__(self, address: str, retries: int = 3, timeout_s: float = 30.0):
+        from distributed import Client  # optional dependency: pip install 'gg-attitude[dask]'
+
+        self.address = address
+        self.retries = int(retries)
+        self.client = Client(address, timeout=timeout_s, set_as_default=False)
+
+    def _threads(self) -> int:
+        workers = self.client.scheduler_info().get("workers", {})
+        return max(1, sum(int(w.get("nthreads", 1)) for w in workers.values()))
+
+    def describe(self) -> str:
+        workers = self.client.scheduler_info().get("workers", {})
+        return f"dask {self.address} ({len(workers)} workers, {self._threads()} threads)"
+
+    def run(self, tasks, stop, on_result) -> bool:
+        pending = deque(tasks)
+        in_flight = {}
+        attempts = Counter()
+        token = uuid.uuid4().hex[:8]
+        wake = threading.Event()
+        try:
+            while pending or in_flight:
+                if stop():
+                    return False
+                window = 2 * self._threads() + 2
+                while pending and len(in_flight) < window:
+                    idx, payload = pending.popleft()
+                    fut = self.client.submit(run_chunk_task, payload, key=f"gg-sweep-{token}-{idx}-{attempts[idx]}",
+                                             pure=False, retries=self.retries)
+                    fut.add_done_callback(lambda _f: wake.set())
+                    in_flight[fut] = (idx, payload)
+                wake.wait(POLL_S)
+                wake.clear()
+                done = [f for f in in_flight if f.done()]
+                for f in sorted(done, key=lambda f: in_flight[f][0]):
+                    idx, payload = in_flight.pop(f)
+                    if f.status == "finished":
+                        on_result(idx, f.result())
+                    else:
+                        exc = f.exception() if f.status == "error" else None
+                        attempts[idx] += 1
+                        lost = exc is None or type(exc).__name__ == "KilledWorker"
+                        if not lost or attempts[idx] > self.retries:
+                            raise ChunkFailedError(f"chunk {idx}: {f.status}: {exc!r}") from exc
+                        log.warning("sweep chunk %d lost with its Dask worker (%r); resubmitting", idx, exc)
+                        pending.appendleft((idx, payload))
+                    f.release()
+            return True
+        finally:
+            if in_flight:
+                self.client.cancel(list(in_flight))
+
+    def close(self):
+        self.client.close()
+
+
+def make_backend(settings) -> Backend:
+    """The backend the settings ask for: Dask if GG_DASK_SCHEDULER is set, else local."""
+    if settings.dask_scheduler:
+        return DaskBackend(settings.dask_scheduler, retries=settings.sweep_chunk_retries)
+    if settings.sweep_workers == 0:
+        return InlineBackend()
+    return LocalProcessBackend(settings.sweep_workers, retries=settings.sweep_chunk_retries)

@@ -1,0 +1,249 @@
+"""Sweeps: many nonlinear runs from drawn inputs, their per-run metrics, and the summary.
+
+A sweep's inputs are drawn once, centrally (core.sweep_inputs.draw_inputs), then cut into
+chunks. :func:`run_chunk` turns one chunk of input rows into one row of metrics per run;
+each row's metrics depend on that row's inputs alone (one compiled integration, one
+vectorised linear verdict per row), so neither the chunk size nor the worker that ran a chunk
+can change a number. :func:`summarise` turns the whole table into probabilities with
+Clopper-Pearson intervals, percentiles and the worst runs.
+
+A row whose inputs cannot be run (moments or tensor that no rigid body has, a rate above the
+limit) is a run with an error and no metrics: it is counted in the summary
+(``runs_with_errors``) and left out of every probability's denominator. A run whose
+integration stopped early keeps its metrics over the samples reached; it counts as not
+bounded and is counted in ``integrator_failures``.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import finite_float, positive_float
+from .batch_stability import batch_stability
+from .errors import InputError
+from .inertia import principal_axes
+from .nonlinear import MAX_STEPS, finish_metrics, prepare_run, run_kernel
+from .orbit import Orbit
+from .simulate import DEFAULT_RTOL, sample_times
+from .stability import VERDICTS
+from .statistics import clopper_pearson, percentiles
+from .sweep_inputs import QUANTITIES, TENSOR_QUANTITIES
+
+VALUE_COLUMNS = (
+    "inertia_x_kg_m2", "inertia_y_kg_m2", "inertia_z_kg_m2",
+    "integrator_success",
+    "max_abs_alpha_x_rad", "max_abs_alpha_y_rad", "max_abs_alpha_z_rad",
+    "max_rotation_rad",
+    "bounded",
+    "linear_verdict",
+    "region_id",
+    "jacobi_relative_drift",
+    "steps",
+)
+"""Columns of ChunkResult.values. inertia_*: the principal moments the run used (kg m^2);
+integrator_success, bounded: 1.0 / 0.0; max_*: over the samples (rad); max_rotation_rad: the
+largest rotation angle from LVLH, 2 acos |q0| (rad); linear_verdict: code into
+core.stability.VERDICTS of the linear model; region_id: 1-8 of the Kx-Ky diagram, 0 on a
+boundary; jacobi_relative_drift: max |J - J0| / max |J| over the run (dimensionless); steps:
+accepted integrator steps (count). A row with an error is NaN throughout."""
+
+COL = {name: j for j, name in enumerate(VALUE_COLUMNS)}
+
+LAYOUTS = {"moments": QUANTITIES, "tensor": TENSOR_QUANTITIES}
+"""Input layouts: column names of the input rows (SI units)."""
+
+PERCENTILE_COLUMNS = (
+    "max_abs_alpha_x_rad", "max_abs_alpha_y_rad", "max_abs_alpha_z_rad", "max_rotation_rad",
+    "jacobi_relative_drift",
+)
+
+
+@dataclass(frozen=True)
+class ChunkResult:
+    """Metrics of one chunk of runs; row i belongs to input row i.
+
+    values : (M, len(VALUE_COLUMNS)) float64, NaN in the rows listed in ``errors``.
+    errors : tuple of (row, message) for runs that could not be run.
+    """
+
+    values: np.ndarray
+    errors: tuple
+
+    def __len__(self):
+        return self.values.shape[0]
+
+
+def tensor_from_terms(terms):
+    """Symmetric 3x3 tensor from its entries (xx, yy, zz, xy, xz, yz) (kg m^2)."""
+    xx, yy, zz, xy, xz, yz = (float(v) for v in terms)
+    return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+
+
+def _check_threshold(threshold_rad):
+    return positive_float(threshold_rad, "threshold (rad)")
+
+
+def run_chunk(inputs, orbit: Orbit, duration_s, samples, threshold_rad, *, layout="moments", rtol=DEFAULT_RTOL,
+              max_steps=MAX_STEPS, max_rate_rad_s=None):
+    """Run every row of a chunk (nonlinear, gravity-gradient torque, metrics only).
+
+    Parameters
+    ----------
+    inputs : (M, 9) array in QUANTITIES order (layout "moments") or (M, 12) in
+        TENSOR_QUANTITIES order (layout "tensor"); kg m^2, rad, rad/s.
+    orbit : Orbit  Circular (the linear verdict is that of the circular-orbit model).
+    duration_s : float  Duration of every run (s).
+    samples : int  Evenly spaced samples over which the maxima are taken (count).
+    threshold_rad : float  A run is bounded if it finishes and never turns further than this
+        from LVLH (rotation angle, rad).
+    rtol, max_steps : integrator settings, as core.nonlinear.simulate_metrics.
+    max_rate_rad_s : float or None  Rows with a larger |alpha_dot| component are errors.
+
+    Returns
+    -------
+    ChunkResult
+    """
+    if layout not in LAYOUTS:
+        raise InputError(f"layout must be one of {', '.join(LAYOUTS)}, found {layout!r}")
+    width = len(LAYOUTS[layout])
+    x = np.asarray(inputs, dtype=float)
+    if x.ndim != 2 or x.shape[1] != width:
+        raise InputError(f"inputs must have shape (M, {width}) for layout {layout}, found shape {x.shape}")
+    if not isinstance(orbit, Orbit) or not orbit.is_circular:
+        raise InputError("a sweep needs a circular core.orbit.Orbit")
+    threshold_rad = _check_threshold(threshold_rad)
+    max_rate = None if max_rate_rad_s is None else positive_float(max_rate_rad_s, "max_rate_rad_s")
+    t = sample_times(duration_s, samples)
+    tau = t * orbit.mean_motion_rad_s
+    values = np.full((x.shape[0], len(VALUE_COLUMNS)), np.nan)
+    errors = []
+    k = width - 6  # first angle column
+    for i, row in enumerate(x):
+        try:
+            if layout == "tensor":
+                moments = principal_axes(tensor_from_terms(row[:6]), "inertia_kg_m2").moments_kg_m2
+            else:
+                moments = row[:3]
+            alpha0, rates = row[k:k + 3], row[k + 3:k + 6]
+            if max_rate is not None and np.max(np.abs(rates)) > max_rate:
+                raise InputError(
+                    f"|alpha_dot| = {float(np.max(np.abs(rates))):g} rad/s exceeds the limit of {max_rate:g} rad/s"
+                )
+            prep = prepare_run(moments, orbit, alpha0, rates, t, "gravity_gradient", rtol, max_steps)
+        except InputError as exc:
+            errors.append((i, str(exc)))
+            continue
+        run = run_kernel(prep.params, prep.y0, tau, prep.rtol, prep.max_steps, False)
+        m = finish_metrics(prep, run, threshold_rad)
+        v = values[i]
+        v[0:3] = prep.moments
+        v[COL["integrator_success"]] = 1.0 if m.success else 0.0
+        v[COL["max_abs_alpha_x_rad"]:COL["max_abs_alpha_z_rad"] + 1] = m.max_abs_alpha_rad
+        v[COL["max_rotation_rad"]] = m.max_rotation_rad
+        v[COL["bounded"]] = 1.0 if m.bounded else 0.0
+        v[COL["jacobi_relative_drift"]] = np.nan if m.jacobi_relative_drift is None else m.jacobi_relative_drift
+        v[COL["steps"]] = m.diagnostics["steps"]
+    ok = ~np.isnan(values[:, COL["integrator_success"]])
+    if np.any(ok):
+        verdicts = batch_stability(values[ok, 0:3], orbit.mean_motion_rad_s, frequencies=False, margins=False,
+                                   max_rows=None)
+        values[ok, COL["linear_verdict"]] = verdicts.verdict
+        values[ok, COL["region_id"]] = verdicts.region_id
+    return ChunkResult(values=values, errors=tuple(errors))
+
+
+def _proportion(successes, trials, confidence):
+    p = clopper_pearson(int(successes), int(trials), confidence)
+    return {
+        "successes": p.successes, "trials": p.trials,
+        "estimate": None if p.trials == 0 else p.estimate, "lower": p.lower, "upper": p.upper,
+    }
+
+
+def _num(x):
+    x = float(x)
+    return None if np.isnan(x) else x
+
+
+def outcome_counts(values):
+    """Outcome -> (successes, trials) over the runs with metrics (rows without NaN success)."""
+    ok = ~np.isnan(values[:, COL["integrator_success"]])
+    v = values[ok]
+    trials = int(ok.sum())
+    verdict = v[:, COL["linear_verdict"]]
+    out = {
+        "bounded": (int(np.sum(v[:, COL["bounded"]] == 1.0)), trials),
+        "integrator_failure": (int(np.sum(v[:, COL["integrator_success"]] == 0.0)), trials),
+    }
+    for code, name in enumerate(VERDICTS):
+        out[f"linear_{name}"] = (int(np.sum(verdict == code)), trials)
+    return out
+
+
+def run_record(i, inputs, values, quantities):
+    """One run's inputs and metrics as plain numbers (None for NaN)."""
+    return {
+        "run": int(i),
+        "inputs": {q: _num(inputs[i, j]) for j, q in enumerate(quantities)},
+        "metrics": {c: _num(values[i, j]) for j, c in enumerate(VALUE_COLUMNS)},
+    }
+
+
+def summarise(inputs, values, errors, *, layout="moments", runs_per_point=None, confidence=0.95, worst=10,
+              max_grid_points=1000):
+    """Summary of a finished sweep.
+
+    Parameters
+    ----------
+    inputs : (N, Q) array  every run's inputs (layout order).
+    values : (N, len(VALUE_COLUMNS)) array  every run's metrics (ChunkResult.values stacked).
+    errors : sequence of (run, message)  runs with an error, run indices into the sweep.
+    runs_per_point : int or None  runs per grid point, when the sweep has a grid; each grid
+        point then gets its own probabilities.
+    confidence : float  of the Clopper-Pearson intervals.
+    worst : int  how many of the runs with the largest rotation from LVLH to list.
+
+    Returns
+    -------
+    dict  runs, runs_with_metrics, runs_with_errors, integrator_failures, confidence,
+    outcomes (name -> successes, trials, estimate, lower, upper), percentiles
+    (column -> p1..p99 over runs with metrics), worst_runs, first_errors, grid_points.
+    Probabilities are over the runs with metrics: runs with an error are not in any denominator.
+    """
+    quantities = LAYOUTS[layout]
+    x = np.asarray(inputs, dtype=float)
+    v = np.asarray(values, dtype=float)
+    if x.shape[0] != v.shape[0]:
+        raise InputError(f"inputs and values disagree on the number of runs: {x.shape[0]} and {v.shape[0]}")
+    confidence = finite_float(confidence, "confidence")
+    if not 0.0 < confidence < 1.0:
+        raise InputError(f"confidence must be in (0, 1), found {confidence:g}")
+    counts = outcome_counts(v)
+    ok = ~np.isnan(v[:, COL["integrator_success"]])
+    rot = v[:, COL["max_rotation_rad"]]
+    candidates = np.flatnonzero(ok & ~np.isnan(rot))
+    order = candidates[np.argsort(-rot[candidates], kind="stable")][:max(int(worst), 0)]
+    summary = {
+        "runs": int(x.shape[0]),
+        "runs_with_metrics": int(ok.sum()),
+        "runs_with_errors": int(x.shape[0] - ok.sum()),
+        "integrator_failures": counts["integrator_failure"][0],
+        "confidence": confidence,
+        "outcomes": {name: _proportion(s, n, confidence) for name, (s, n) in counts.items()},
+        "percentiles": {c: percentiles(v[ok, COL[c]]) for c in PERCENTILE_COLUMNS},
+        "worst_runs": [run_record(i, x, v, quantities) for i in order],
+        "first_errors": [{"run": int(i), "message": str(m)} for i, m in sorted(errors)[:10]],
+        "grid_points": [],
+    }
+    if runs_per_point and x.shape[0] > runs_per_point:
+        points = x.shape[0] // int(runs_per_point)
+        for p in range(min(points, max_grid_points)):
+            sl = slice(p * runs_per_point, (p + 1) * runs_per_point)
+            c = outcome_counts(v[sl])
+            summary["grid_points"].append({
+                "point": p,
+                "first_run": sl.start,
+                "outcomes": {name: _proportion(s, n, confidence)
+                             for name, (s, n) in c.items() if name in ("bounded", "linear_stable")},
+            })
+    return summary
