@@ -1,7 +1,6 @@
 """POST /v1/robustness: how far a design is from losing its verdict."""
 
 import math
-
 from typing import Annotated
 
 from fastapi import APIRouter, Body, Request
@@ -13,6 +12,8 @@ from core.robustness import (
     inertia_tolerance,
     k_plane_margins,
     pitch_linear_validity,
+    roll_yaw_or_note,
+    roll_yaw_oscillates,
 )
 from core.stability import classify
 
@@ -35,14 +36,15 @@ async def robustness_route(
     kx, ky, kz = (float(v) for v in k_parameters(*m))
     planned = 0
     if req.simulate:
-        req.check_limits(request.app.state.settings, pitch=kz > 0)
-        planned = req.planned_runs(pitch=kz > 0)
+        roll_yaw = roll_yaw_oscillates(m, orbit)
+        req.check_limits(request.app.state.settings, pitch=kz > 0, roll_yaw=roll_yaw)
+        planned = req.planned_runs(pitch=kz > 0, roll_yaw=roll_yaw)
 
     def work() -> RobustnessResponse:
         result = classify(kx, ky, kz)
         margins = k_plane_margins(kx, ky, kz)
         tolerance = inertia_tolerance(m)
-        bounded = pitch = note = None
+        bounded = pitch = note = ry = ry_note = None
         if req.simulate:
             bounded = bounded_initial_angles(
                 m, orbit, threshold_rad=math.radians(req.threshold_deg), orbits=req.orbits,
@@ -52,7 +54,8 @@ async def robustness_route(
                 pitch = pitch_linear_validity(m, orbit, rel_error=req.rel_error)
             else:
                 note = f"pitch does not oscillate (Kz = {kz:.6g} <= 0): no pitch frequency to compare"
-        report = RobustnessReport(m, margins, tolerance, bounded, pitch, note)
+            ry, ry_note = roll_yaw_or_note(m, orbit, rel_error=req.rel_error)
+        report = RobustnessReport(m, margins, tolerance, bounded, pitch, note, ry, ry_note)
         return response(req, principal, orbit, report, result, planned)
 
     return await run_heavy(request, work)

@@ -13,6 +13,9 @@ from core.robustness import (
     PITCH_AMPLITUDE_TOL_RAD,
     PITCH_MAX_AMPLITUDE_RAD,
     PITCH_REL_ERROR,
+    ROLL_YAW_AMPLITUDE_TOL_RAD,
+    ROLL_YAW_MAX_AMPLITUDE_RAD,
+    ROLL_YAW_MODES,
 )
 
 from ..errors import LimitExceededError
@@ -39,8 +42,8 @@ class RobustnessRequest(InertiaRequest):
         False,
         description=(
             "Also run the nonlinear simulations: the largest initial angle per axis (and combined) from which the "
-            "motion stays within threshold_deg over orbits, and the pitch amplitude at which the linear pitch "
-            "frequency is off by more than rel_error. Bounded by GG_MAX_ROBUSTNESS_ORBITS, "
+            "motion stays within threshold_deg over orbits, and the pitch amplitude and each roll-yaw mode's "
+            "amplitude at which the linear frequency is off by more than rel_error. Bounded by GG_MAX_ROBUSTNESS_ORBITS, "
             "GG_MIN_ROBUSTNESS_ANGLE_TOL_RAD and GG_MAX_ROBUSTNESS_RUNS."
         ),
     )
@@ -62,7 +65,8 @@ class RobustnessRequest(InertiaRequest):
     )
     rel_error: float = Field(
         PITCH_REL_ERROR, gt=0, le=0.5, strict=True,
-        description="Relative error of the linear pitch frequency n sqrt(3 Kz) that counts as off (dimensionless).",
+        description="Relative error of a linear frequency (pitch n sqrt(3 Kz), the two roll-yaw modes) that counts as "
+        "off (dimensionless).",
     )
 
     @model_validator(mode="after")
@@ -71,17 +75,22 @@ class RobustnessRequest(InertiaRequest):
             raise ValueError(f"axes must be distinct; found {', '.join(self.axes)}")
         return self
 
-    def planned_runs(self, pitch: bool) -> int:
+    def planned_runs(self, pitch: bool, roll_yaw: bool = False) -> int:
         """Nonlinear runs the request needs at most: per axis one at the threshold plus the bisection steps,
-        and the pitch search (doublings from 1 deg, then bisection to PITCH_AMPLITUDE_TOL_RAD)."""
+        the pitch search (doublings from 1 deg, then bisection to PITCH_AMPLITUDE_TOL_RAD) and, per roll-yaw
+        mode, the same search to ROLL_YAW_AMPLITUDE_TOL_RAD plus one run at the result."""
         steps = max(math.ceil(math.log2(self.threshold_deg / self.angle_tol_deg)), 0)
         runs = len(self.axes) * (1 + steps)
         if pitch:
             doublings = math.ceil(math.log2(math.degrees(PITCH_MAX_AMPLITUDE_RAD))) + 2
             runs += doublings + math.ceil(math.log2(PITCH_MAX_AMPLITUDE_RAD / 2 / PITCH_AMPLITUDE_TOL_RAD))
+        if roll_yaw:
+            doublings = math.ceil(math.log2(math.degrees(ROLL_YAW_MAX_AMPLITUDE_RAD))) + 2
+            per_mode = doublings + math.ceil(math.log2(ROLL_YAW_MAX_AMPLITUDE_RAD / 2 / ROLL_YAW_AMPLITUDE_TOL_RAD)) + 1
+            runs += len(ROLL_YAW_MODES) * per_mode
         return runs
 
-    def check_limits(self, settings, pitch: bool) -> None:
+    def check_limits(self, settings, pitch: bool, roll_yaw: bool = False) -> None:
         if self.orbits > settings.max_robustness_orbits:
             raise LimitExceededError(
                 f"orbits = {self.orbits:g} exceeds the limit of {settings.max_robustness_orbits:g} orbits "
@@ -91,7 +100,7 @@ class RobustnessRequest(InertiaRequest):
             raise LimitExceededError(
                 f"angle_tol_deg = {self.angle_tol_deg:g} deg ({tol_rad:.3g} rad) is finer than the limit of "
                 f"{settings.min_robustness_angle_tol_rad:g} rad (GG_MIN_ROBUSTNESS_ANGLE_TOL_RAD)", field="angle_tol_deg")
-        runs = self.planned_runs(pitch)
+        runs = self.planned_runs(pitch, roll_yaw)
         if runs > settings.max_robustness_runs:
             raise LimitExceededError(
                 f"the request plans {runs} nonlinear runs ({len(self.axes)} axes, threshold {self.threshold_deg:g} deg "
@@ -214,6 +223,39 @@ class PitchValidityOut(ResponseModel):
     measured: list[PitchPointOut] = Field(description="The amplitudes tried and their frequencies.")
 
 
+class RollYawPointOut(ResponseModel):
+    amplitude_rad: float = Field(description="Amplitude of the mode's dominant angle, started on its linear eigenvector (rad).")
+    frequency_rad_s: float | None = Field(
+        description="Measured nonlinear frequency of the mode (rad/s); null when the run was no longer that oscillation."
+    )
+
+
+class RollYawModeValidityOut(ResponseModel):
+    """One roll-yaw mode: the amplitude at which its linear frequency is off by rel_error."""
+
+    name: str = Field(description="roll_yaw_fast or roll_yaw_slow (as the natural modes of /v1/linear).")
+    linear_frequency_rad_s: float = Field(description="|Im lambda| of the linear model (rad/s).")
+    dominant_axis: str = Field(
+        description="x or y: the angle with the larger amplitude in the mode; amplitude_rad is its amplitude and its "
+        "zero crossings give the frequency."
+    )
+    amplitude_rad: float = Field(description="Amplitude at which |w_nl / w_lin - 1| = rel_error (rad).")
+    amplitude_deg: float = Field(description="The same (deg).")
+    frequency_rad_s: float = Field(description="Nonlinear frequency measured at amplitude_rad (rad/s).")
+    measured: list[RollYawPointOut] = Field(description="The amplitudes tried and their frequencies.")
+
+
+class RollYawValidityOut(ResponseModel):
+    """Per roll-yaw mode, the amplitude at which the linear frequency is off by rel_error."""
+
+    method: str = Field(description="How each mode was excited and its frequency measured.")
+    rel_error: float = Field(description="The threshold (dimensionless).")
+    amplitude_tol_rad: float = Field(description="Bisection tolerance of amplitude_rad (rad).")
+    periods: int = Field(description="Periods over which each frequency is measured (count).")
+    rtol: float = Field(description="Integrator tolerance in tau = n t units (dimensionless).")
+    modes: list[RollYawModeValidityOut] = Field(description="roll_yaw_fast, then roll_yaw_slow.")
+
+
 class SimulationOut(ResponseModel):
     """Results of the nonlinear simulations and the settings they hold for."""
 
@@ -228,6 +270,11 @@ class SimulationOut(ResponseModel):
     bounded_initial_angles: list[BoundedAngleOut] = Field(description="One entry per requested axis.")
     pitch_linear_validity: PitchValidityOut | None = Field(description="Null when pitch does not oscillate (Kz <= 0).")
     pitch_note: str | None = Field(description="Why the pitch validity is missing, if it is.")
+    roll_yaw_linear_validity: RollYawValidityOut | None = Field(
+        description="Null when the roll-yaw pair is not two distinct stable oscillations or pitch does not oscillate "
+        "(Kz <= 0); see roll_yaw_note."
+    )
+    roll_yaw_note: str | None = Field(description="Why the roll-yaw validity is missing, if it is.")
 
 
 class RobustnessResponse(ResponseModel):
@@ -267,6 +314,31 @@ def simulation_out(req, report, planned_runs) -> SimulationOut:
             measured=[PitchPointOut(amplitude_rad=a, frequency_rad_s=w) for a, w in p.measured],
         ),
         pitch_note=report.pitch_note,
+        roll_yaw_linear_validity=roll_yaw_out(report.roll_yaw),
+        roll_yaw_note=report.roll_yaw_note,
+    )
+
+
+def roll_yaw_out(r) -> RollYawValidityOut | None:
+    if r is None:
+        return None
+    return RollYawValidityOut(
+        method=(
+            "nonlinear model started on the mode's linear eigenvector (real part of the eigenvector of +i w, scaled so "
+            "the dominant angle's amplitude is the amplitude); frequency from the zero crossings of the dominant angle "
+            "(linear interpolation) over the periods; doublings from 1 deg, then bisection"
+        ),
+        rel_error=r.rel_error, amplitude_tol_rad=r.amplitude_tol_rad, periods=r.periods, rtol=r.rtol,
+        modes=[
+            RollYawModeValidityOut(
+                name=md.name, linear_frequency_rad_s=md.linear_frequency_rad_s, dominant_axis=md.dominant_axis,
+                amplitude_rad=md.amplitude_rad, amplitude_deg=math.degrees(md.amplitude_rad),
+                frequency_rad_s=md.frequency_rad_s,
+                measured=[RollYawPointOut(amplitude_rad=a, frequency_rad_s=w if math.isfinite(w) else None)
+                          for a, w in md.measured],
+            )
+            for md in r.modes
+        ],
     )
 
 

@@ -431,6 +431,12 @@ def test_robustness_bounded_angles_hold_on_either_side_by_direct_simulation(clie
     pitch = sim["pitch_linear_validity"]
     assert pitch["rel_error"] == 0.01 and pitch["amplitude_deg"] == pytest.approx(11.5, abs=0.1)
     assert sim["pitch_note"] is None
+    ry = sim["roll_yaw_linear_validity"]
+    assert sim["roll_yaw_note"] is None and ry["rel_error"] == 0.01
+    assert [md["name"] for md in ry["modes"]] == ["roll_yaw_fast", "roll_yaw_slow"]
+    for md in ry["modes"]:
+        assert 0 < md["amplitude_deg"] < 60 and md["amplitude_rad"] == pytest.approx(math.radians(md["amplitude_deg"]))
+        assert abs(md["frequency_rad_s"] / md["linear_frequency_rad_s"] - 1) == pytest.approx(0.01, rel=0.02)
 
 
 def test_robustness_of_a_pitch_unstable_design_and_the_limits(client):
@@ -439,6 +445,7 @@ def test_robustness_of_a_pitch_unstable_design_and_the_limits(client):
     assert out["verdict"] == "unstable" and out["k_plane_margins"]["signed_margin"] < 0
     sim = out["simulation"]
     assert sim["pitch_linear_validity"] is None and "Kz" in sim["pitch_note"]
+    assert sim["roll_yaw_linear_validity"] is None and "not applicable" in sim["roll_yaw_note"]
     assert sim["bounded_initial_angles"][0]["angle_rad"] < math.radians(1.0)
     assert post(client, "/v1/robustness", {"inertia_kg_m2": [100, 200, 200], "orbit": O})["inertia_tolerance"][
         "limited_by"] == "boundary"
