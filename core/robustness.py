@@ -794,27 +794,35 @@ def pitch_linear_validity(moments, orbit: Orbit, rel_error=PITCH_REL_ERROR, ampl
         measured.append((a, w))
         return abs(w / w_lin - 1.0)
 
+    amplitude = _amplitude_where_error_exceeds(err, rel, PITCH_MAX_AMPLITUDE_RAD, atol, "pitch")
+    return PitchLinearValidity(w_lin, rel, amplitude, atol, tuple(sorted(measured)))
+
+
+def _amplitude_where_error_exceeds(err, rel, max_amplitude_rad, atol, mode):
+    """Amplitude (rad) at which err(amplitude) first exceeds rel: doubling from 1 deg up to
+    max_amplitude_rad brackets it, then bisection to atol (rad). Raises InputError when the
+    error stays within rel up to max_amplitude_rad."""
     lo, hi = 0.0, None
     a = math.radians(1.0)
-    while a <= PITCH_MAX_AMPLITUDE_RAD:
+    while a <= max_amplitude_rad:
         if err(a) > rel:
             hi = a
             break
         lo = a
         a *= 2.0
     if hi is None:
-        if err(PITCH_MAX_AMPLITUDE_RAD) <= rel:
-            raise InputError(f"the pitch frequency stays within {rel:g} of the linear one up to "
-                             f"{math.degrees(PITCH_MAX_AMPLITUDE_RAD):g} deg: expected a smaller rel_error, "
+        if err(max_amplitude_rad) <= rel:
+            raise InputError(f"the {mode} frequency stays within {rel:g} of the linear one up to "
+                             f"{math.degrees(max_amplitude_rad):g} deg: expected a smaller rel_error, "
                              f"found {rel:g}")
-        hi = PITCH_MAX_AMPLITUDE_RAD
+        hi = max_amplitude_rad
     while hi - lo > atol:
         mid = 0.5 * (lo + hi)
         if err(mid) > rel:
             hi = mid
         else:
             lo = mid
-    return PitchLinearValidity(w_lin, rel, 0.5 * (lo + hi), atol, tuple(sorted(measured)))
+    return 0.5 * (lo + hi)
 
 
 ROLL_YAW_MODES = ("roll_yaw_fast", "roll_yaw_slow")
@@ -971,27 +979,7 @@ def roll_yaw_linear_validity(moments, orbit: Orbit, rel_error=PITCH_REL_ERROR,
             measured[a] = w
             return abs(w / w_lin - 1.0) if math.isfinite(w) else math.inf
 
-        lo, hi = 0.0, None
-        a = math.radians(1.0)
-        while a <= ROLL_YAW_MAX_AMPLITUDE_RAD:
-            if err(a) > rel:
-                hi = a
-                break
-            lo = a
-            a *= 2.0
-        if hi is None:
-            if err(ROLL_YAW_MAX_AMPLITUDE_RAD) <= rel:
-                raise InputError(f"the {name} frequency stays within {rel:g} of the linear one up to "
-                                 f"{math.degrees(ROLL_YAW_MAX_AMPLITUDE_RAD):g} deg: expected a smaller rel_error, "
-                                 f"found {rel:g}")
-            hi = ROLL_YAW_MAX_AMPLITUDE_RAD
-        while hi - lo > atol:
-            mid = 0.5 * (lo + hi)
-            if err(mid) > rel:
-                hi = mid
-            else:
-                lo = mid
-        amp = 0.5 * (lo + hi)
+        amp = _amplitude_where_error_exceeds(err, rel, ROLL_YAW_MAX_AMPLITUDE_RAD, atol, name)
         w_at = roll_yaw_frequency_nonlinear(m, orbit, name, amp, periods=periods, rtol=rtol)
         axis = roll_yaw_mode_initial_state(m, orbit, name, amp)[2]
         out.append(RollYawModeValidity(name, w_lin, "xyz"[axis], amp, w_at, tuple(sorted(measured.items()))))

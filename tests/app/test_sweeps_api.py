@@ -7,7 +7,6 @@ import json
 import math
 import os
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -21,6 +20,8 @@ from fastapi.testclient import TestClient
 from app.main import create_app
 from app.settings import Settings
 from app.sweeps.store import SweepStore
+
+from .server_process import free_port
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -283,12 +284,6 @@ def test_without_resume_unfinished_sweeps_are_reported_interrupted(tmp_path):
         assert b.delete(f"/v1/sweeps/{job['id']}").status_code == 409
 
 
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _start_server(db, port):
     env = {k: v for k, v in os.environ.items() if not k.startswith("GG_")}
     env.update(GG_SWEEPS_DB_PATH=str(db), GG_SWEEP_WORKERS="0", GG_SWEEP_CHUNK_RUNS="100", GG_WARM_UP="false")
@@ -321,7 +316,7 @@ def _stop(proc, sig):
 def test_a_real_server_killed_mid_sweep_resumes_at_restart(tmp_path, reference):
     """uvicorn killed (SIGKILL: no shutdown at all) mid-sweep, then started again on the same file.
     (A graceful stop is the two-app test above.)"""
-    db, port = tmp_path / "db.sqlite3", _free_port()
+    db, port = tmp_path / "db.sqlite3", free_port()
     spec = {**STRADDLE, "runs": 1500}
     proc, base = _start_server(db, port)
     try:
