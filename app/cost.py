@@ -16,6 +16,10 @@ Step attempts cost about 1 us each, so GG_MAX_INTEGRATOR_STEPS = 1,000,000 is ab
 
 import math
 
+from core.simulate import DEFAULT_RTOL
+
+from .errors import LimitExceededError
+
 STEPS_PER_ORBIT = 47.0
 """Step attempts per orbit at REFERENCE_RTOL for a body near LVLH on a circular orbit (count)."""
 REFERENCE_RTOL = 3e-13
@@ -37,3 +41,41 @@ def integrator_steps(orbits: float, mean_motion_rad_s: float, rtol: float, max_r
     per_orbit = max(MIN_STEPS_PER_ORBIT, STEPS_PER_ORBIT * (REFERENCE_RTOL / rtol) ** 0.125)
     speed = max(1.0 + abs(max_rate_rad_s) / mean_motion_rad_s, perigee_rate_factor(eccentricity))
     return orbits * per_orbit * speed
+
+
+def check_simulation_limits(req, settings, period_s: float) -> float:
+    """Duration (s) of a simulate request after checking the settings' limits; raises LimitExceededError.
+
+    req is an app.schemas.simulate.SimulateRequest (or a subclass); period_s the orbit's period (s).
+    """
+    if req.samples > settings.max_samples:
+        raise LimitExceededError(
+            f"samples = {req.samples} exceeds the limit of {settings.max_samples} (GG_MAX_SAMPLES)",
+            field="samples",
+        )
+    duration_s = req.duration.seconds_for(period_s)
+    orbits = duration_s / period_s
+    if orbits > settings.max_orbits:
+        raise LimitExceededError(
+            f"the duration is {orbits:.6g} orbits ({duration_s:.6g} s); the limit is {settings.max_orbits:g} "
+            "orbits (GG_MAX_ORBITS)",
+            field="duration",
+        )
+    rate = max(abs(v) for v in req.initial.alpha_dot_rad_s)
+    if rate > settings.max_rate_rad_s:
+        raise LimitExceededError(
+            f"|alpha_dot| = {rate:g} rad/s exceeds the limit of {settings.max_rate_rad_s:g} rad/s (GG_MAX_RATE_RAD_S)",
+            field="initial.alpha_dot_rad_s",
+        )
+    if req.model == "nonlinear":
+        rtol = DEFAULT_RTOL if req.rtol is None else req.rtol
+        e = req.orbit.eccentricity
+        steps = integrator_steps(orbits, 2.0 * math.pi / period_s, rtol, rate, e)
+        if steps > settings.max_integrator_steps:
+            raise LimitExceededError(
+                f"the simulation needs about {steps:.3g} integrator steps ({orbits:.6g} orbits at rtol {rtol:g}, "
+                f"|alpha_dot| {rate:g} rad/s, eccentricity {e:g}); the limit is {settings.max_integrator_steps} "
+                "(GG_MAX_INTEGRATOR_STEPS): shorten the duration or loosen rtol",
+                field="duration",
+            )
+    return duration_s

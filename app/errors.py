@@ -148,8 +148,12 @@ def error_response(exc: Exception) -> Response:
 # --- pydantic validation errors in plain words -------------------------------------------------
 
 
-def _show(value) -> str:
-    """A JSON-ish rendering of an input value, shortened."""
+def shown(value) -> str:
+    """The value as the client wrote it (JSON notation), shortened to 60 characters for a message.
+
+    The one helper every message that quotes an input uses (request models, the bulk batch reader,
+    pydantic errors in plain words).
+    """
     if isinstance(value, float):
         if math.isnan(value):
             return "NaN"
@@ -160,8 +164,8 @@ def _show(value) -> str:
         value = value.decode("utf-8", "replace")
     try:
         text = json.dumps(value, allow_nan=True)
-    except (TypeError, ValueError):
-        text = repr(value)
+    except (TypeError, ValueError, RecursionError):
+        text = type(value).__name__
     return text if len(text) <= 60 else text[:57] + "..."
 
 
@@ -229,34 +233,34 @@ def plain_message(err: dict, model=None) -> str:
         hint = f" (did you mean {close[0]}?)" if close else ""
         return f"is not a known field{hint}; allowed fields are {', '.join(allowed)}"
     if kind == "finite_number":
-        return f"must be a finite number, found {_show(value)}"
+        return f"must be a finite number, found {shown(value)}"
     if kind in ("float_type", "float_parsing", "int_type", "int_parsing"):
         if isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e308:
             return f"is too large: a number with {len(str(abs(value)))} digits"
         what = "an integer" if kind.startswith("int") else "a number"
-        return f"must be {what}, found {_show(value)}"
+        return f"must be {what}, found {shown(value)}"
     if kind == "int_from_float":
-        return f"must be a whole number, found {_show(value)}"
+        return f"must be a whole number, found {shown(value)}"
     if kind in _COMPARE:
         limit = next(iter(ctx.values()), None)
-        shown = f"{limit:g}" if isinstance(limit, (int, float)) else str(limit)
-        return f"must be {_COMPARE[kind]} {shown}, found {_show(value)}"
+        bound = f"{limit:g}" if isinstance(limit, (int, float)) else str(limit)
+        return f"must be {_COMPARE[kind]} {bound}, found {shown(value)}"
     if kind == "literal_error":
-        return f"must be one of {ctx.get('expected', '')}; found {_show(value)}"
+        return f"must be one of {ctx.get('expected', '')}; found {shown(value)}"
     if kind == "too_short":
         return f"must have at least {ctx.get('min_length')} entries, found {ctx.get('actual_length')}"
     if kind == "too_long":
         return f"must have at most {ctx.get('max_length')} entries, found {ctx.get('actual_length')}"
     if kind == "list_type":
-        return f"must be a list (JSON array), found {_show(value)}"
+        return f"must be a list (JSON array), found {shown(value)}"
     if kind in ("model_type", "model_attributes_type", "dict_type"):
         if not loc and isinstance(value, (bytes, bytearray, str)):
             return "the request body must be a JSON object sent with Content-Type: application/json"
-        return f"must be an object (JSON object), found {_show(value)}"
+        return f"must be an object (JSON object), found {shown(value)}"
     if kind == "string_type":
-        return f"must be a string, found {_show(value)}"
+        return f"must be a string, found {shown(value)}"
     if kind == "bool_type":
-        return f"must be true or false, found {_show(value)}"
+        return f"must be true or false, found {shown(value)}"
     if kind == "json_invalid":
         return f"the request body is not valid JSON: {ctx.get('error', 'decode error')}"
     if kind == "value_error" and "error" in ctx:

@@ -18,7 +18,7 @@ def use_error_body_for_422(spec: dict) -> dict:
     """
     schemas = spec.setdefault("components", {}).setdefault("schemas", {})
     if "ErrorBody" not in schemas:
-        from .schemas.common import ErrorBody
+        from .schemas.errors import ErrorBody
 
         body = ErrorBody.model_json_schema(ref_template="#/components/schemas/{model}")
         schemas.update(body.pop("$defs", {}))

@@ -19,7 +19,7 @@ from ..schemas.batch import (
     parse_csv,
     parse_json,
 )
-from ..schemas.common import HEAVY_RESPONSES, ErrorBody
+from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
 
 router = APIRouter(prefix="/v1/batch", tags=["batch"])
 

@@ -9,7 +9,7 @@ from core.mass_models import boom_length_for_target
 
 from ..compute import run_heavy
 from ..errors import RequestError
-from ..schemas.common import HEAVY_RESPONSES
+from ..schemas.errors import HEAVY_RESPONSES
 from ..schemas.mass_properties import BOOM_EXAMPLES, BoomLengthRequest, BoomLengthResponse, boom_out
 
 router = APIRouter(prefix="/v1/design", tags=["design"])

@@ -9,8 +9,10 @@ from core.simulate import TORQUES
 from core.stability import BOUNDARY_TOL, REGION_NAMES
 
 from .. import __version__
-from ..schemas.common import AUTH_RESPONSES, KM, KM3, conventions
+from ..schemas.base import KM, KM3
+from ..schemas.errors import AUTH_RESPONSES
 from ..schemas.info import BodyConstants, InfoResponse, LimitsOut, ModelsOut
+from ..schemas.results import conventions
 from ..schemas.simulate import Model
 
 router = APIRouter(prefix="/v1", tags=["info"])

@@ -6,7 +6,8 @@ from fastapi import APIRouter, Body
 
 from core.linear import STATE_NAMES, STATE_UNITS, linear_model
 
-from ..schemas.common import ERROR_RESPONSES, core_inertia
+from ..schemas.errors import ERROR_RESPONSES
+from ..schemas.inertia import core_inertia
 from ..schemas.stability import STABILITY_EXAMPLES, LinearModelRequest, LinearModelResponse
 
 router = APIRouter(prefix="/v1", tags=["linear-model"])

@@ -4,7 +4,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body
 
-from ..schemas.common import ERROR_RESPONSES
+from ..schemas.errors import ERROR_RESPONSES
 from ..schemas.mass_properties import (
     MASS_PROPERTIES_EXAMPLES,
     MassPropertiesRequest,

@@ -6,7 +6,7 @@ from fastapi import APIRouter, Body
 
 from core.orientations import orientations
 
-from ..schemas.common import ERROR_RESPONSES
+from ..schemas.errors import ERROR_RESPONSES
 from ..schemas.orientations import ORIENTATIONS_EXAMPLES, OrientationsRequest, OrientationsResponse, response
 
 router = APIRouter(prefix="/v1", tags=["orientations"])

@@ -13,8 +13,6 @@ from starlette.responses import Response
 
 from core.errors import InertiaNotPhysicalError
 from core.inertia import inertia_from_input, k_parameters
-from core.nonlinear import simulate_compiled
-from core.simulate import sample_times, simulate_linear
 
 from ..compute import run_heavy
 from ..errors import LimitExceededError, RequestError
@@ -22,7 +20,8 @@ from ..pictures.diagram import stability_diagram
 from ..pictures.render import FORMATS, figure_bytes, rendering
 from ..pictures.time_history import time_history_figure
 from ..responses import negotiate
-from ..schemas.common import HEAVY_RESPONSES, ErrorBody, _check_inertia, core_inertia
+from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
+from ..schemas.inertia import check_inertia
 from ..schemas.plots import (
     MAX_DESIGNS,
     MAX_LABEL_CHARS,
@@ -37,6 +36,7 @@ from ..schemas.plots import (
     TimeHistoryPlotRequest,
     check_label,
 )
+from ..simulation import prepare, run
 
 router = APIRouter(prefix="/v1/plots", tags=["plots"])
 
@@ -195,7 +195,7 @@ async def stability_diagram_get(
                 field="inertia",
             ) from None
         try:
-            designs.append(DesignPoint(inertia_kg_m2=_check_inertia(values)))
+            designs.append(DesignPoint(inertia_kg_m2=check_inertia(values)))
         except ValueError as exc:
             raise RequestError(f"inertia[{i}] {exc}", field="inertia") from None
     for i, text in enumerate(label):
@@ -224,34 +224,18 @@ async def time_history(
     """
     fmt = picture_format(req.format, request.headers.get("accept"))
     models = req.plotted_models()
-    principal = core_inertia(req.inertia_kg_m2)
-    orbit = req.orbit.to_core(allow_eccentric="linear" not in models)
     if req.samples > MAX_PLOT_SAMPLES:
         raise LimitExceededError(
             f"samples = {req.samples} exceeds the limit of {MAX_PLOT_SAMPLES} for a picture "
             "(use /v1/simulate for the numbers)",
             field="samples",
         )
-    duration_s = req.check_limits(request.app.state.settings, orbit.period_s)
-    t = sample_times(duration_s, req.samples)
-    alpha0 = req.initial.alpha()
-    alpha_dot0 = np.asarray(req.initial.alpha_dot_rad_s, dtype=float)
-    nonlinear_options = {} if req.rtol is None else {"rtol": req.rtol}
-    max_steps = getattr(request.app.state.settings, "max_integrator_steps", None)
-    if max_steps:  # the hard guard behind the cost estimate of check_limits, as in /v1/simulate
-        nonlinear_options["max_steps"] = 2 * max_steps
+    inputs = prepare(req, request.app.state.settings, allow_eccentric="linear" not in models)
 
     def work() -> Response:
-        histories = []
-        for model in models:
-            if model == "linear":
-                h = simulate_linear(principal.moments_kg_m2, orbit, alpha0, alpha_dot0, t, torque=req.torque)
-            else:
-                h = simulate_compiled(principal.moments_kg_m2, orbit, alpha0, alpha_dot0, t, torque=req.torque,
-                                      **nonlinear_options)
-            histories.append(h)
+        histories = [run(inputs, model) for model in models]
         with rendering():
-            fig = time_history_figure(histories, orbit.period_s, width_px=req.width_px, height_px=req.height_px)
+            fig = time_history_figure(histories, inputs.orbit.period_s, width_px=req.width_px, height_px=req.height_px)
             data = figure_bytes(fig, fmt)
         success = all(h.success for h in histories)
         return picture_response(data, fmt, "time-history", {"X-Integrator-Success": "true" if success else "false"})

@@ -18,7 +18,8 @@ from core.robustness import (
 from core.stability import classify
 
 from ..compute import run_heavy
-from ..schemas.common import HEAVY_RESPONSES, core_inertia
+from ..schemas.errors import HEAVY_RESPONSES
+from ..schemas.inertia import core_inertia
 from ..schemas.robustness import ROBUSTNESS_EXAMPLES, RobustnessRequest, RobustnessResponse, response
 
 router = APIRouter(prefix="/v1", tags=["robustness"])

@@ -2,17 +2,15 @@
 
 from typing import Annotated
 
-import numpy as np
 from fastapi import APIRouter, Body, Request
 from starlette.responses import Response
 
-from core.nonlinear import simulate_compiled
-from core.simulate import sample_times, simulate_linear
-
 from ..compute import run_heavy
-from ..responses import CSV, csv_response, json_response, negotiate
-from ..schemas.common import CONVENTIONS, HEAVY_RESPONSES, ErrorBody, core_inertia
-from ..schemas.simulate import SIMULATE_EXAMPLES, SimulateRequest, SimulateResponse, payload, series_columns
+from ..responses import negotiate
+from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
+from ..schemas.simulate import SIMULATE_EXAMPLES, SimulateRequest, SimulateResponse
+from ..simulate_output import response
+from ..simulation import prepare, run
 
 router = APIRouter(prefix="/v1", tags=["simulate"])
 
@@ -44,26 +42,9 @@ async def simulate(
 ) -> Response:
     """Linear (exact) or nonlinear time history from an initial state, sampled evenly."""
     media = negotiate(request.headers.get("accept"))
-    principal = core_inertia(req.inertia_kg_m2)
-    orbit = req.orbit.to_core(allow_eccentric=req.model == "nonlinear")
-    duration_s = req.check_limits(request.app.state.settings, orbit.period_s)
-    t = sample_times(duration_s, req.samples)
-    alpha0 = req.initial.alpha()
-    alpha_dot0 = np.asarray(req.initial.alpha_dot_rad_s, dtype=float)
-    if req.model == "linear":
-        run, options = simulate_linear, {}
-    else:
-        # the hard guard behind the cost estimate checked above (GG_MAX_INTEGRATOR_STEPS)
-        options = {"max_steps": 2 * request.app.state.settings.max_integrator_steps}
-        run = simulate_compiled
-        if req.rtol is not None:
-            options["rtol"] = req.rtol
+    inputs = prepare(req, request.app.state.settings, allow_eccentric=req.model == "nonlinear")
 
     def work() -> Response:
-        history = run(principal.moments_kg_m2, orbit, alpha0, alpha_dot0, t, torque=req.torque, **options)
-        headers = {"X-Integrator-Success": "true" if history.success else "false"}
-        if media == CSV:
-            return csv_response(series_columns(req, history), "simulation.csv", headers)
-        return json_response(payload(req, principal, orbit, alpha0, duration_s, history, CONVENTIONS), headers)
+        return response(req, inputs, run(inputs, req.model), media)
 
     return await run_heavy(request, work)

@@ -8,7 +8,8 @@ from core.inertia import k_parameters
 from core.linear import analytic_eigenvalues, natural_modes
 from core.stability import classify
 
-from ..schemas.common import ERROR_RESPONSES, core_inertia
+from ..schemas.errors import ERROR_RESPONSES
+from ..schemas.inertia import core_inertia
 from ..schemas.stability import STABILITY_EXAMPLES, StabilityRequest, StabilityResponse
 
 router = APIRouter(prefix="/v1", tags=["stability"])

@@ -10,7 +10,8 @@ from core.stability import REGION_NAMES, REGION_STABLE, VERDICTS, boundary_curve
 
 from ..compute import run_heavy
 from ..responses import json_response
-from ..schemas.common import CONVENTIONS, HEAVY_RESPONSES
+from ..schemas.errors import HEAVY_RESPONSES
+from ..schemas.results import CONVENTIONS
 from ..schemas.stability_map import STABILITY_MAP_EXAMPLES, StabilityMapRequest, StabilityMapResponse
 
 router = APIRouter(prefix="/v1", tags=["stability-map"])

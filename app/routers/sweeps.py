@@ -8,7 +8,7 @@ from starlette.responses import Response, StreamingResponse
 from core.sweep import VALUE_COLUMNS
 
 from ..responses import dumps, json_response, negotiate
-from ..schemas.common import ERROR_RESPONSES, ErrorBody
+from ..schemas.errors import ERROR_RESPONSES, ErrorBody
 from ..schemas.sweeps import SWEEP_EXAMPLES, SweepJob, SweepRequest
 from ..sweeps.runner import service_for
 from ..sweeps.tables import csv_stream, ndjson_stream

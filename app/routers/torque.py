@@ -15,7 +15,8 @@ from core.gravity_gradient import (
 )
 
 from ..errors import LimitExceededError, RequestError
-from ..schemas.common import ERROR_RESPONSES, core_inertia
+from ..schemas.errors import ERROR_RESPONSES
+from ..schemas.inertia import core_inertia
 from ..schemas.torque import TORQUE_EXAMPLES, TorqueRequest, TorqueResponse, point_mass_out
 
 router = APIRouter(prefix="/v1", tags=["torque"])

@@ -1,13 +1,193 @@
-"""/v1/attitude/convert: an attitude from one named convention to another (core.conventions)."""
+"""Attitudes in requests and responses: the internal 1-2-3 angles, other named conventions, and
+/v1/attitude/convert's models.
+
+A named convention is converted to the internal angles when the request is validated
+(core.conventions.to_internal), so a malformed quaternion or matrix is a 422 naming its field.
+"""
+
+from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import AfterValidator, Field, PrivateAttr, WithJsonSchema, model_validator
 
 from core import conventions as attitude_conventions
-from core.errors import EulerSingularityError
-from core.frames import quaternion_from_dcm
+from core.frames import euler_123_singular
 
-from .common import AttitudeConvention, AttitudeValues, RequestModel, ResponseModel, check_attitude_shape
+from ..errors import shown
+from .base import MAX_ANGLE_DEG, RequestModel, ResponseModel, finite_number
+
+# --- attitude as 1-2-3 angles ------------------------------------------------------------------
+
+
+def alpha_radians(alpha_rad, alpha_deg):
+    """Angles in rad from whichever of alpha_rad / alpha_deg was given (None if neither)."""
+    if alpha_rad is not None:
+        return np.asarray(alpha_rad, dtype=float)
+    if alpha_deg is not None:
+        return np.radians(np.asarray(alpha_deg, dtype=float))
+    return None
+
+
+def check_one_alpha(alpha_rad, alpha_deg, required: bool, where: str = "", attitude=None) -> None:
+    """At most one of alpha_rad, alpha_deg (and attitude, where the request has it); one if required."""
+    if alpha_rad is not None and alpha_deg is not None:
+        raise ValueError(f"give {where}alpha_rad or {where}alpha_deg, not both")
+    if attitude is not None and (alpha_rad is not None or alpha_deg is not None):
+        given = "alpha_rad" if alpha_rad is not None else "alpha_deg"
+        raise ValueError(f"give {where}attitude or {where}{given}, not both")
+    if required and alpha_rad is None and alpha_deg is None and attitude is None:
+        raise ValueError(f"give {where}alpha_rad or {where}alpha_deg (1-2-3 Euler angles of body relative to LVLH)"
+                         f", or {where}attitude (another convention)")
+
+
+# --- attitude in other conventions -------------------------------------------------------------
+
+AttitudeFrame = Literal["lvlh", "vvlh", "hill", "rtn", "rsw"]
+AttitudeRepresentation = Literal[
+    "euler_123", "euler_321", "euler_313", "quaternion_scalar_first", "quaternion_scalar_last", "dcm"
+]
+VALUE_COUNT = {"euler_123": 3, "euler_321": 3, "euler_313": 3, "quaternion_scalar_first": 4,
+               "quaternion_scalar_last": 4}
+
+FRAME_FIELD_DESCRIPTION = (
+    "Reference frame the attitude is given against: lvlh (this service's LVLH: x radial/zenith, y along-track, "
+    "z orbit normal; also called hill, rtn, rsw) or vvlh (the CCSDS/VVLH family: z nadir, y opposite the orbit "
+    "normal, x = y cross z along the velocity)."
+)
+REPRESENTATION_FIELD_DESCRIPTION = (
+    "How the values describe A_B/F (frame F to body components): euler_123, euler_321, euler_313 (angles "
+    "theta1, theta2, theta3 in rotation order, A = R_k(theta3) R_j(theta2) R_i(theta1)), quaternion_scalar_first "
+    "[q0, q1, q2, q3], quaternion_scalar_last [q1, q2, q3, q0] (Hamilton, as core.frames), or dcm (the 3x3 matrix)."
+)
+
+
+def _attitude_number(v, where):
+    return finite_number(v, where, MAX_ANGLE_DEG)
+
+
+def _check_attitude_values(value: Any):
+    if not isinstance(value, list) or not value:
+        raise ValueError(f"must be a list of numbers (3 Euler angles, 4 quaternion components) or a 3x3 matrix; "
+                         f"found {shown(value)}")
+    if all(isinstance(row, list) for row in value):
+        return [[_attitude_number(v, f"entry [{i}][{j}]") for j, v in enumerate(row)] for i, row in enumerate(value)]
+    return [_attitude_number(v, f"entry [{i}]") for i, v in enumerate(value)]
+
+
+AttitudeValues = Annotated[
+    Any,
+    AfterValidator(_check_attitude_values),
+    WithJsonSchema({
+        "description": (
+            "The attitude in the representation: 3 Euler angles (rad, or deg with unit deg), 4 quaternion "
+            "components (dimensionless) or a 3x3 rotation matrix (dimensionless)."
+        ),
+        "oneOf": [
+            {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 4},
+            {"type": "array", "items": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+             "minItems": 3, "maxItems": 3},
+        ],
+        "examples": [[0.0, -90.0, 0.0]],
+    }),
+]
+
+
+class AttitudeConvention(RequestModel):
+    """A named attitude convention: the reference frame and the representation (and angle unit)."""
+
+    frame: AttitudeFrame = Field("lvlh", description=FRAME_FIELD_DESCRIPTION)
+    representation: AttitudeRepresentation = Field(description=REPRESENTATION_FIELD_DESCRIPTION)
+    unit: Literal["rad", "deg"] | None = Field(
+        None, description="Unit of Euler angles: rad (default) or deg; not used by quaternions and dcm."
+    )
+
+    @model_validator(mode="after")
+    def _unit_for_euler(self):
+        if self.unit is not None and not self.representation.startswith("euler"):
+            raise ValueError(f"unit applies to Euler angles only; found unit {self.unit} with {self.representation}")
+        return self
+
+    @property
+    def canonical_frame(self) -> str:
+        return attitude_conventions.FRAME_ALIASES.get(self.frame, self.frame)
+
+    @property
+    def angle_unit(self) -> str | None:
+        return (self.unit or "rad") if self.representation.startswith("euler") else None
+
+    def to_si(self, values) -> np.ndarray:
+        v = np.asarray(values, dtype=float)
+        return np.radians(v) if self.angle_unit == "deg" else v
+
+    def from_si(self, values) -> np.ndarray:
+        v = np.asarray(values, dtype=float)
+        return np.degrees(v) if self.angle_unit == "deg" else v
+
+    def echo(self) -> dict:
+        return {"frame": self.canonical_frame, "representation": self.representation, "unit": self.angle_unit,
+                "frame_description": attitude_conventions.FRAME_DESCRIPTIONS[self.canonical_frame]}
+
+
+def check_attitude_shape(rep: str, values) -> None:
+    if rep == "dcm":
+        if not (len(values) == 3 and all(isinstance(r, list) and len(r) == 3 for r in values)):
+            raise ValueError("values of a dcm must be a 3x3 matrix (3 rows of 3 numbers)")
+    else:
+        want = VALUE_COUNT[rep]
+        if any(isinstance(r, list) for r in values) or len(values) != want:
+            raise ValueError(f"values of {rep} must be {want} numbers, found {shown(values)}")
+
+
+class AttitudeIn(AttitudeConvention):
+    """An attitude of body relative to a reference frame, in a named convention; converted to the internal
+    1-2-3 angles of body relative to LVLH (core.conventions.to_internal) and echoed in the response."""
+
+    values: AttitudeValues
+
+    _converted: Any = PrivateAttr(None)
+
+    @model_validator(mode="after")
+    def _convert(self):
+        check_attitude_shape(self.representation, self.values)
+        self._converted = attitude_conventions.to_internal(self.to_si(self.values), self.frame, self.representation)
+        return self
+
+    def alpha(self) -> np.ndarray:
+        """Internal attitude: 1-2-3 angles of body relative to LVLH (rad)."""
+        return np.asarray(self._converted.alpha_123_rad, dtype=float)
+
+    def out(self) -> "AttitudeOut":
+        c = self._converted
+        a_bl = c.dcm_body_from_frame @ attitude_conventions.frame_dcm(c.frame)
+        return AttitudeOut(
+            **self.echo(), values=self.values,
+            alpha_rad=[float(v) for v in c.alpha_123_rad],
+            dcm_body_from_lvlh=a_bl.tolist(),
+            internal_singular=bool(euler_123_singular(a_bl)),
+        )
+
+
+class AttitudeOut(ResponseModel):
+    """An attitude given in another convention, echoed with the internal attitude it means."""
+
+    frame: str = Field(description="Reference frame of the values (canonical name: lvlh or vvlh).")
+    representation: str = Field(description="Representation of the values.")
+    unit: str | None = Field(description="Unit of Euler angles (rad or deg); null for quaternions and dcm.")
+    frame_description: str = Field(description="The frame's axes.")
+    values: list[float] | list[list[float]] = Field(
+        description="The values as given (rad or deg for Euler angles, dimensionless otherwise)."
+    )
+    alpha_rad: list[float] = Field(description="Internal attitude: 1-2-3 Euler angles of body relative to LVLH (rad).")
+    dcm_body_from_lvlh: list[list[float]] = Field(description="A_B/LVLH, LVLH to body components (dimensionless).")
+    internal_singular: bool = Field(
+        description=(
+            "True when the internal 1-2-3 angles are at their singularity (alpha_y = +-90 deg, e.g. a body aligned "
+            "with VVLH): alpha_x and alpha_z are then not separable and alpha_z = 0 is used; the matrix is exact."
+        )
+    )
+
+
+# --- /v1/attitude/convert ----------------------------------------------------------------------
 
 
 class AttitudeConvertRequest(RequestModel):
@@ -68,37 +248,3 @@ class AttitudeConvertResponse(ResponseModel):
     from_: ConventionValuesOut = Field(alias="from", description="The attitude as given.")
     to: ConventionValuesOut = Field(description="The attitude in the requested convention.")
     internal: InternalAttitudeOut = Field(description="The attitude relative to LVLH, as the other endpoints use it.")
-
-
-def _singular(dcm, rep) -> bool:
-    if not rep.startswith("euler"):
-        return False
-    try:
-        attitude_conventions.euler_from_dcm(dcm, rep, strict=True)
-    except EulerSingularityError:
-        return True
-    return False
-
-
-def _echo(conv: AttitudeConvention, values, dcm) -> ConventionValuesOut:
-    return ConventionValuesOut(**conv.echo(), values=np.asarray(values, dtype=float).tolist(),
-                               singular=_singular(dcm, conv.representation))
-
-
-def convert(req: AttitudeConvertRequest) -> dict:
-    """The response as a dict (keys 'from', 'to', 'internal')."""
-    src, dst = req.from_, req.to
-    out = attitude_conventions.convert(src.to_si(req.values), src.frame, src.representation, dst.frame,
-                                       dst.representation)
-    a_bl = out.dcm_body_from_frame @ attitude_conventions.frame_dcm(out.frame)
-    a_bf_in = a_bl @ attitude_conventions.frame_dcm(src.frame).T
-    alpha = np.asarray(out.alpha_123_rad, dtype=float)
-    return AttitudeConvertResponse.model_validate({
-        "from": _echo(src, req.values, a_bf_in),
-        "to": _echo(dst, dst.from_si(out.values), out.dcm_body_from_frame),
-        "internal": InternalAttitudeOut(
-            alpha_rad=alpha.tolist(), dcm_body_from_lvlh=a_bl.tolist(),
-            quaternion_scalar_first=quaternion_from_dcm(a_bl).tolist(),
-            singular=_singular(a_bl, "euler_123"),
-        ),
-    }).model_dump(by_alias=True, mode="json")

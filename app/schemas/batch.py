@@ -35,18 +35,9 @@ from core.robustness import BOUNDARY_KEYS, BOUNDARY_NAMES
 from core.stability import REGION_NAMES, VERDICTS
 
 from ..errors import LimitExceededError, validation_errors
-from .common import (
-    CIRCULAR_SIZES,
-    CONVENTIONS,
-    KM,
-    KM3,
-    MAX_INERTIA_KG_M2,
-    Conventions,
-    OrbitIn,
-    OrbitOut,
-    RequestModel,
-    ResponseModel,
-)
+from .base import KM, KM3, MAX_INERTIA_KG_M2, RequestModel, ResponseModel
+from .orbit import CIRCULAR_SIZES, OrbitIn, OrbitOut
+from .results import CONVENTIONS, Conventions
 
 INCLUDE = ("mode_verdicts", "growth_rates", "conditions", "mean_motion", "inertia")
 """Optional column groups (the default columns are always present)."""

@@ -4,7 +4,8 @@ from typing import Literal
 
 from pydantic import Field
 
-from .common import Conventions, ResponseModel
+from .base import ResponseModel
+from .results import Conventions
 
 
 class HealthResponse(ResponseModel):

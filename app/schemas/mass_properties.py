@@ -8,17 +8,10 @@ from pydantic import Field, model_validator
 from core.inertia import k_parameters
 from core.mass_models import BOOM_XTOL_M
 
-from .common import (
-    MassModelIn,
-    OrbitIn,
-    OrbitOut,
-    RequestModel,
-    ResponseModel,
-    Conventions,
-    KParameters,
-    conventions,
-    vec3,
-)
+from .base import RequestModel, ResponseModel, vec3
+from .mass_model import MassModelIn
+from .orbit import OrbitIn, OrbitOut
+from .results import Conventions, KParameters, conventions
 from .stability import Verdict
 
 

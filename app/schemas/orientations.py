@@ -5,17 +5,10 @@ from pydantic import Field
 
 from core.frames import euler_123_from_dcm, quaternion_from_dcm
 
-from .common import (
-    Conventions,
-    InertiaOut,
-    InertiaRequest,
-    KParameters,
-    ModeOut,
-    OrbitIn,
-    OrbitOut,
-    ResponseModel,
-    conventions,
-)
+from .base import ResponseModel
+from .inertia import InertiaOut, InertiaRequest
+from .orbit import OrbitIn, OrbitOut
+from .results import Conventions, KParameters, ModeOut, conventions
 from .robustness import KPlaneMarginsOut
 from .stability import ModeVerdicts, RegionOut, Verdict
 

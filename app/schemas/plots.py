@@ -4,7 +4,8 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from .common import InertiaInput, RequestModel, bounded
+from .base import RequestModel, bounded
+from .inertia import InertiaInput
 from .simulate import SIMULATE_EXAMPLES, Model, SimulateRequest
 
 ImageFormat = Literal["svg", "png"]

@@ -19,16 +19,10 @@ from core.robustness import (
 )
 
 from ..errors import LimitExceededError
-from .common import (
-    Conventions,
-    InertiaOut,
-    InertiaRequest,
-    KParameters,
-    OrbitIn,
-    OrbitOut,
-    ResponseModel,
-    conventions,
-)
+from .base import ResponseModel
+from .inertia import InertiaOut, InertiaRequest
+from .orbit import OrbitIn, OrbitOut
+from .results import Conventions, KParameters, conventions
 from .stability import RegionOut, Verdict
 
 Axis = Literal["x", "y", "z", "combined"]

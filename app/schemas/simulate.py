@@ -1,35 +1,15 @@
 """/v1/simulate: time histories of the attitude motion."""
 
-import math
 from typing import Any, Literal
 
 import numpy as np
 from pydantic import ConfigDict, Field, model_validator
 
-from core.simulate import DEFAULT_RTOL
-
-from ..cost import integrator_steps
-from ..errors import LimitExceededError
-from .common import (
-    MAX_ANGLE_DEG,
-    MAX_ANGLE_RAD,
-    MAX_RATE_RAD_S,
-    AttitudeConvention,
-    AttitudeIn,
-    AttitudeOut,
-    Conventions,
-    InertiaOut,
-    InertiaRequest,
-    OrbitIn,
-    OrbitOut,
-    RequestModel,
-    ResponseModel,
-    alpha_radians,
-    attitude_columns,
-    attitude_units,
-    check_one_alpha,
-    vec3,
-)
+from .attitude import AttitudeConvention, AttitudeIn, AttitudeOut, alpha_radians, check_one_alpha
+from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, MAX_RATE_RAD_S, RequestModel, ResponseModel, vec3
+from .inertia import InertiaOut, InertiaRequest
+from .orbit import OrbitIn, OrbitOut
+from .results import Conventions
 
 
 class DurationIn(RequestModel):
@@ -120,40 +100,6 @@ class SimulateRequest(InertiaRequest):
         ),
     )
 
-    def check_limits(self, settings, period_s: float) -> float:
-        """Duration (s) after checking the settings' limits; raises LimitExceededError."""
-        if self.samples > settings.max_samples:
-            raise LimitExceededError(
-                f"samples = {self.samples} exceeds the limit of {settings.max_samples} (GG_MAX_SAMPLES)",
-                field="samples",
-            )
-        duration_s = self.duration.seconds_for(period_s)
-        orbits = duration_s / period_s
-        if orbits > settings.max_orbits:
-            raise LimitExceededError(
-                f"the duration is {orbits:.6g} orbits ({duration_s:.6g} s); the limit is {settings.max_orbits:g} "
-                "orbits (GG_MAX_ORBITS)",
-                field="duration",
-            )
-        rate = max(abs(v) for v in self.initial.alpha_dot_rad_s)
-        if rate > settings.max_rate_rad_s:
-            raise LimitExceededError(
-                f"|alpha_dot| = {rate:g} rad/s exceeds the limit of {settings.max_rate_rad_s:g} rad/s (GG_MAX_RATE_RAD_S)",
-                field="initial.alpha_dot_rad_s",
-            )
-        if self.model == "nonlinear":
-            rtol = DEFAULT_RTOL if self.rtol is None else self.rtol
-            e = self.orbit.eccentricity
-            steps = integrator_steps(orbits, 2.0 * math.pi / period_s, rtol, rate, e)
-            if steps > settings.max_integrator_steps:
-                raise LimitExceededError(
-                    f"the simulation needs about {steps:.3g} integrator steps ({orbits:.6g} orbits at rtol {rtol:g}, "
-                    f"|alpha_dot| {rate:g} rad/s, eccentricity {e:g}); the limit is {settings.max_integrator_steps} "
-                    "(GG_MAX_INTEGRATOR_STEPS): shorten the duration or loosen rtol",
-                    field="duration",
-                )
-        return duration_s
-
 
 SIMULATE_EXAMPLES = {
     "libration": {
@@ -177,15 +123,6 @@ SIMULATE_EXAMPLES = {
             "model": "linear",
         },
     },
-}
-
-UNITS = {
-    "time_s": "s",
-    **{f"alpha_{a}_rad": "rad" for a in "xyz"},
-    **{f"alpha_dot_{a}_rad_s": "rad/s" for a in "xyz"},
-    **{f"omega_{a}_rad_s": "rad/s" for a in "xyz"},
-    **{f"torque_{a}_n_m": "N m" for a in "xyz"},
-    "jacobi_j": "J",
 }
 
 Column = list[float | None]
@@ -263,43 +200,3 @@ class SimulateResponse(ResponseModel):
     attitude_output: AttitudeOutputOut | None = Field(
         None, description="The convention of the extra attitude columns; null unless attitude_output was given."
     )
-
-
-def series_columns(req, history) -> dict:
-    """The usual columns of the history, then the attitude in req.attitude_output's convention (if any)."""
-    columns = history.columns()
-    if req.attitude_output is not None:
-        columns.update(attitude_columns(req.attitude_output, history.alpha_rad, history.quaternion))
-    return columns
-
-
-def payload(req, principal, orbit, alpha0, duration_s, history, conventions_dict) -> dict:
-    """The response as plain dicts around the history's numpy columns (serialised by orjson)."""
-    columns = series_columns(req, history)
-    initial = {"alpha_rad": [float(v) for v in alpha0], "alpha_dot_rad_s": list(req.initial.alpha_dot_rad_s)}
-    if req.initial.attitude is not None:
-        initial["attitude"] = req.initial.attitude.out().model_dump(mode="json")
-    units = {name: UNITS.get(name, "") for name in columns}
-    extra = None
-    if req.attitude_output is not None:
-        added = attitude_units([n for n in columns if n not in UNITS])
-        units.update(added)
-        extra = {**req.attitude_output.echo(), "columns": list(added)}
-    return {
-        "conventions": conventions_dict,
-        "model": history.model,
-        "torque": history.torque,
-        "inertia": InertiaOut.from_core(principal, req.inertia_kg_m2).model_dump(mode="json"),
-        "orbit": OrbitOut.from_core(orbit).model_dump(mode="json"),
-        "initial": initial,
-        "duration_s": float(duration_s),
-        "duration_orbits": float(duration_s / orbit.period_s),
-        "samples": int(len(columns["time_s"])),
-        "success": bool(history.success),
-        "status": int(history.status),
-        "message": str(history.message),
-        "diagnostics": dict(history.diagnostics),
-        "units": units,
-        "series": columns,
-        "attitude_output": extra,
-    }

@@ -5,18 +5,10 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from .common import (
-    Complex,
-    Conventions,
-    InertiaOut,
-    InertiaRequest,
-    KParameters,
-    ModeOut,
-    OrbitIn,
-    OrbitOut,
-    ResponseModel,
-    conventions,
-)
+from .base import ResponseModel
+from .inertia import InertiaOut, InertiaRequest
+from .orbit import OrbitIn, OrbitOut
+from .results import Complex, Conventions, KParameters, ModeOut, conventions
 
 LinearModelName = Literal["gravity_gradient", "torque_free"]
 Verdict = Literal["stable", "neutral", "unstable"]

@@ -7,7 +7,8 @@ from pydantic import Field, model_validator
 from core.stability import BOUNDARY_TOL
 
 from ..errors import LimitExceededError
-from .common import Conventions, RequestModel, ResponseModel, bounded
+from .base import RequestModel, ResponseModel, bounded
+from .results import Conventions
 
 KValue = bounded(1.0)
 

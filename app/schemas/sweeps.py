@@ -10,7 +10,9 @@ from core.orbit import Orbit
 from core.sweep_inputs import QUANTITIES, TENSOR_QUANTITIES, Distribution, grid_size
 
 from ..errors import LimitExceededError, RequestError
-from .common import InertiaInput, OrbitIn, RequestModel, ResponseModel, is_tensor
+from .base import RequestModel, ResponseModel
+from .inertia import InertiaInput, is_tensor
+from .orbit import OrbitIn
 from .simulate import DurationIn, InitialIn
 
 DEG = math.pi / 180.0

@@ -3,23 +3,11 @@
 import numpy as np
 from pydantic import Field, model_validator
 
-from .common import (
-    MAX_ANGLE_DEG,
-    MAX_ANGLE_RAD,
-    AttitudeIn,
-    AttitudeOut,
-    Conventions,
-    InertiaOut,
-    InertiaRequest,
-    OrbitIn,
-    OrbitOut,
-    RequestModel,
-    ResponseModel,
-    alpha_radians,
-    check_one_alpha,
-    conventions,
-    vec3,
-)
+from .attitude import AttitudeIn, AttitudeOut, alpha_radians, check_one_alpha
+from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, RequestModel, ResponseModel, vec3
+from .inertia import InertiaOut, InertiaRequest
+from .orbit import OrbitIn, OrbitOut
+from .results import Conventions, conventions
 
 
 class PointMassIn(RequestModel):

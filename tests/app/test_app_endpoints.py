@@ -9,7 +9,7 @@ import pytest
 from fastapi.testclient import TestClient
 
 from app.main import create_app
-from app.schemas.common import CONVENTIONS
+from app.schemas.results import CONVENTIONS
 from app.schemas.simulate import SimulateResponse
 from app.schemas.stability_map import StabilityMapResponse
 from app.settings import Settings

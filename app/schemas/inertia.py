@@ -1,0 +1,160 @@
+"""A body's inertia in a request (principal moments, a tensor, or a mass model) and in a response."""
+
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import AfterValidator, ConfigDict, Field, WithJsonSchema, model_validator
+
+from core.inertia import PrincipalInertia, inertia_from_input
+
+from ..errors import shown
+from .base import MAX_INERTIA_KG_M2, RequestModel, ResponseModel, finite_number
+from .mass_model import MassModelIn, MassModelOut, MassModelTensor
+
+
+class _FromMassModel:
+    """Placeholder for inertia_kg_m2 while a mass_model is validated (replaced by a MassModelTensor)."""
+
+
+FROM_MASS_MODEL = _FromMassModel()
+
+def _number(value, where: str) -> float:
+    return finite_number(value, where, MAX_INERTIA_KG_M2, "kg m^2")
+
+
+def check_inertia(value: Any):
+    if isinstance(value, _FromMassModel):  # InertiaRequest: a mass_model gives the tensor
+        return value
+    shape_msg = "must be [Ix, Iy, Iz] (principal moments, kg m^2) or a symmetric 3x3 tensor (kg m^2)"
+    if not isinstance(value, list) or len(value) != 3:
+        raise ValueError(f"{shape_msg}; found {shown(value)}")
+    if all(isinstance(row, list) for row in value):
+        if any(len(row) != 3 for row in value):
+            raise ValueError(f"{shape_msg}; found rows of lengths {[len(r) for r in value]}")
+        return [[_number(v, f"entry [{i}][{j}]") for j, v in enumerate(row)] for i, row in enumerate(value)]
+    if any(isinstance(row, list) for row in value):
+        raise ValueError(f"{shape_msg}; found a mix of numbers and lists")
+    return [_number(v, f"entry [{i}]") for i, v in enumerate(value)]
+
+
+InertiaInput = Annotated[
+    Any,
+    AfterValidator(check_inertia),
+    WithJsonSchema(
+        {
+            "description": (
+                "Inertia (kg m^2): [Ix, Iy, Iz], the principal moments about body x, y, z, or a "
+                "symmetric 3x3 tensor in some given axes, whose principal axes then become body axes "
+                "(the response reports the moments and dcm_body_from_given). Must obey the triangle "
+                "inequalities Ix + Iy >= Iz (and cyclic). Where a request also takes mass_model, give "
+                "exactly one of inertia_kg_m2 and mass_model."
+            ),
+            "oneOf": [
+                {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+                {
+                    "type": "array",
+                    "items": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+                    "minItems": 3,
+                    "maxItems": 3,
+                },
+            ],
+            "examples": [[100.0, 200.0, 250.0]],
+        }
+    ),
+]
+
+
+def core_inertia(value) -> PrincipalInertia:
+    """Principal moments and axes from the validated request value (core.inertia)."""
+    return inertia_from_input(value, "inertia_kg_m2")
+
+
+def is_tensor(value) -> bool:
+    return isinstance(value, list) and len(value) == 3 and isinstance(value[0], list)
+
+
+def _inertia_schema(schema: dict, cls) -> None:
+    """inertia_kg_m2 is required unless mass_model is given: exactly one of the two."""
+    required = [n for n in schema.get("required", []) if n != "inertia_kg_m2"]
+    if required:
+        schema["required"] = required
+    else:
+        schema.pop("required", None)
+
+
+class InertiaRequest(RequestModel):
+    """Base of every request that takes a body's inertia: inertia_kg_m2 or mass_model, exactly one.
+
+    A mass_model is resolved here, once: inertia_kg_m2 becomes its tensor about the centre of mass (a
+    MassModelTensor), so core_inertia(req.inertia_kg_m2) and InertiaOut.from_core work unchanged.
+    """
+
+    model_config = ConfigDict(json_schema_extra=_inertia_schema)
+
+    inertia_kg_m2: InertiaInput
+    mass_model: MassModelIn | None = Field(
+        None,
+        description=(
+            "Instead of inertia_kg_m2: the body as parts (point masses, boxes, cylinders, rods; kg, m). Its "
+            "inertia tensor about the centre of mass, in structure axes, is used as a tensor: body axes are its "
+            "principal axes. Give exactly one of inertia_kg_m2 and mass_model."
+        ),
+    )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _mass_model_fills_inertia(cls, data):
+        if isinstance(data, dict) and data.get("mass_model") is not None and data.get("inertia_kg_m2") is None:
+            data = {**data, "inertia_kg_m2": FROM_MASS_MODEL}
+        return data
+
+    @model_validator(mode="after")
+    def _one_inertia(self):
+        if self.mass_model is not None:
+            if self.inertia_kg_m2 is not FROM_MASS_MODEL:
+                raise ValueError("give inertia_kg_m2 or mass_model, not both")
+            self.inertia_kg_m2 = MassModelTensor(self.mass_model.properties)
+        return self
+
+
+class InertiaOut(ResponseModel):
+    """The inertia the computation used."""
+
+    given_as: Literal["principal_moments", "tensor", "mass_model"] = Field(
+        description="Whether the request gave principal moments, a full tensor, or a mass model (parts)."
+    )
+    principal_moments_kg_m2: list[float] = Field(
+        description="Principal moments Ix, Iy, Iz about body x, y, z (kg m^2)."
+    )
+    dcm_body_from_given: list[list[float]] = Field(
+        description=(
+            "Rotation matrix (dimensionless) mapping components in the axes of the given tensor to "
+            "body (principal) axes: diag(Ix, Iy, Iz) = A J A^T. Identity for principal moments. For a mass "
+            "model the given axes are its structure axes."
+        )
+    )
+    note: str = Field(description="How body axes relate to the input.")
+    mass_model: MassModelOut | None = Field(
+        None, description="Total mass, centre of mass and tensor of the mass model; null unless mass_model was given."
+    )
+
+    @classmethod
+    def from_core(cls, principal: PrincipalInertia, given) -> "InertiaOut":
+        tensor = is_tensor(given)
+        from_parts = isinstance(given, MassModelTensor)
+        if from_parts:
+            note = ("Body axes x, y, z are the principal axes of the mass model's tensor about its centre of mass "
+                    "(the principal axis nearest each structure axis); all angles, rates and torques are in body "
+                    "axes, about the centre of mass.")
+        elif tensor:
+            note = ("Body axes x, y, z are the principal axes of the given tensor (the principal axis nearest "
+                    "each given axis); all angles, rates and torques are in body axes.")
+        else:
+            note = "Body axes x, y, z are the principal axes with the given moments."
+        return cls(
+            given_as="mass_model" if from_parts else ("tensor" if tensor else "principal_moments"),
+            principal_moments_kg_m2=[float(v) for v in principal.moments_kg_m2],
+            dcm_body_from_given=np.asarray(principal.dcm_body_from_given, dtype=float).tolist(),
+            note=note,
+            mass_model=MassModelOut.from_core(given.mass_properties) if from_parts else None,
+        )

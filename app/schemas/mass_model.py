@@ -1,0 +1,166 @@
+"""A rigid body given as parts (point masses, boxes, cylinders, rods): request and response models."""
+
+from typing import Annotated, Any, ClassVar, Literal
+
+import numpy as np
+from pydantic import Field, PrivateAttr, model_validator
+
+from core import mass_models
+
+from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, RequestModel, ResponseModel, vec3
+
+MAX_PARTS = 10_000
+"""Most parts in one mass model (count)."""
+
+NonNegativeLength = Annotated[float, Field(strict=True, ge=0, le=1e7, allow_inf_nan=False)]
+
+
+class _PartBase(RequestModel):
+    name: str = Field("", max_length=200, description="Optional label, echoed in messages and responses (text).")
+    mass_kg: float = Field(gt=0, le=1e12, strict=True, description="Mass of the part (kg).")
+
+    _part: Any = PrivateAttr(None)
+
+    def core_part(self):
+        """The core.mass_models.Part (built and checked when the request was validated)."""
+        return self._part
+
+
+class PointPartIn(_PartBase):
+    """A point mass."""
+
+    kind: Literal["point"] = Field(description="point: a point mass.")
+    position_m: vec3(1e7) = Field(description="Position in structure axes (m).")
+
+    @model_validator(mode="after")
+    def _build(self):
+        self._part = mass_models.point_mass(self.mass_kg, self.position_m, name=self.name)
+        return self
+
+
+class _SolidBase(_PartBase):
+    position_m: vec3(1e7) = Field(
+        default_factory=lambda: [0.0, 0.0, 0.0], description="Position of the part's centre in structure axes (m)."
+    )
+    angles_123_deg: vec3(MAX_ANGLE_DEG) | None = Field(
+        None,
+        description="Orientation as 1-2-3 angles (deg): A_P/S = R3 R2 R1 maps structure to part components. "
+        "Give at most one of angles_123_deg, angles_123_rad, dcm_part_from_structure; aligned by default.",
+    )
+    angles_123_rad: vec3(MAX_ANGLE_RAD) | None = Field(None, description="The same angles in radians (rad).")
+    dcm_part_from_structure: Annotated[list[vec3(2.0)], Field(min_length=3, max_length=3)] | None = Field(
+        None, description="Orientation as the rotation matrix A_P/S, rows = part axes in structure components "
+        "(dimensionless)."
+    )
+
+    def _orientation(self) -> dict:
+        given = [n for n in ("angles_123_deg", "angles_123_rad", "dcm_part_from_structure") if getattr(self, n) is not None]
+        if len(given) > 1:
+            raise ValueError(f"give at most one orientation; found {', '.join(given)}")
+        if self.angles_123_deg is not None:
+            return {"angles_123_rad": np.radians(self.angles_123_deg)}
+        if self.angles_123_rad is not None:
+            return {"angles_123_rad": self.angles_123_rad}
+        if self.dcm_part_from_structure is not None:
+            return {"dcm_part_from_structure": self.dcm_part_from_structure}
+        return {}
+
+
+class BoxPartIn(_SolidBase):
+    """A uniform box; its own tensor is m/12 diag(b^2 + c^2, a^2 + c^2, a^2 + b^2)."""
+
+    kind: Literal["box"] = Field(description="box: a uniform rectangular box.")
+    size_m: Annotated[list[NonNegativeLength], Field(min_length=3, max_length=3)] = Field(
+        description="Edges [a, b, c] along part x, y, z (m)."
+    )
+
+    @model_validator(mode="after")
+    def _build(self):
+        self._part = mass_models.box(self.mass_kg, self.size_m, self.position_m, name=self.name, **self._orientation())
+        return self
+
+
+class CylinderPartIn(_SolidBase):
+    """A uniform solid cylinder along part z; own tensor diag(m(3r^2 + h^2)/12, same, m r^2/2)."""
+
+    kind: Literal["cylinder"] = Field(description="cylinder: a uniform solid cylinder, axis along part z.")
+    radius_m: float = Field(gt=0, le=1e7, strict=True, description="Radius (m).")
+    length_m: NonNegativeLength = Field(description="Length along part z (m).")
+
+    @model_validator(mode="after")
+    def _build(self):
+        self._part = mass_models.cylinder(self.mass_kg, self.radius_m, self.length_m, self.position_m,
+                                          name=self.name, **self._orientation())
+        return self
+
+
+class RodPartIn(_SolidBase):
+    """A uniform thin rod along part z; own tensor diag(m L^2/12, m L^2/12, 0)."""
+
+    kind: Literal["rod"] = Field(description="rod: a uniform thin rod along part z.")
+    length_m: NonNegativeLength = Field(description="Length along part z (m).")
+
+    @model_validator(mode="after")
+    def _build(self):
+        self._part = mass_models.rod(self.mass_kg, self.length_m, self.position_m, name=self.name,
+                                     **self._orientation())
+        return self
+
+
+PartIn = Annotated[PointPartIn | BoxPartIn | CylinderPartIn | RodPartIn, Field(discriminator="kind")]
+
+
+class MassModelIn(RequestModel):
+    """A rigid body given as parts; its inertia tensor about the centre of mass (parallel-axis theorem) is
+    used as a tensor given in structure axes (LVLH-aligned at the nominal attitude)."""
+
+    parts: list[PartIn] = Field(
+        min_length=1, max_length=MAX_PARTS,
+        description=f"The parts (point, box, cylinder, rod), all in one set of structure axes (count <= {MAX_PARTS}).",
+    )
+
+    _properties: Any = PrivateAttr(None)
+    rigid_body_required: ClassVar[bool] = True
+    """Used as an inertia: the tensor must have three positive moments (not, e.g., a two-mass dumbbell)."""
+
+    @model_validator(mode="after")
+    def _resolve(self):
+        props = mass_models.mass_properties([p.core_part() for p in self.parts])
+        if self.rigid_body_required and props.principal is None:
+            raise ValueError(props.principal_note)
+        self._properties = props
+        return self
+
+    @property
+    def properties(self):
+        """core.mass_models.MassProperties of the parts."""
+        return self._properties
+
+
+class MassModelTensor(list):
+    """The inertia tensor (kg m^2) resolved from a request's mass_model: rows of a 3x3 list, as if given
+    as inertia_kg_m2, carrying the core.mass_models.MassProperties it came from."""
+
+    def __init__(self, properties):
+        super().__init__(np.asarray(properties.inertia_tensor_kg_m2, dtype=float).tolist())
+        self.mass_properties = properties
+
+
+class MassModelOut(ResponseModel):
+    """Mass properties of the mass model the inertia came from."""
+
+    parts: int = Field(description="Number of parts (count).")
+    total_mass_kg: float = Field(description="Total mass (kg).")
+    center_of_mass_m: list[float] = Field(description="Centre of mass in structure axes (m).")
+    inertia_tensor_kg_m2: list[list[float]] = Field(
+        description="Inertia tensor about the centre of mass in structure axes (kg m^2): the tensor that was used."
+    )
+
+    @classmethod
+    def from_core(cls, props) -> "MassModelOut":
+        return cls(
+            parts=len(props.parts),
+            total_mass_kg=float(props.total_mass_kg),
+            center_of_mass_m=np.asarray(props.center_of_mass_m, dtype=float).tolist(),
+            inertia_tensor_kg_m2=np.asarray(props.inertia_tensor_kg_m2, dtype=float).tolist(),
+        )

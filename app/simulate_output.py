@@ -1,0 +1,102 @@
+"""/v1/simulate's response: the history's columns (JSON or CSV) and everything echoed around them.
+
+The one module that formats a simulation: the router parses (app.schemas.simulate), computes once
+(app.simulation.run) and hands the history here.
+"""
+
+import numpy as np
+from starlette.responses import Response
+
+from core import conventions as attitude_conventions
+from core.frames import a_123, dcm_from_quaternion
+
+from .responses import CSV, csv_response, json_response
+from .schemas.attitude import AttitudeConvention
+from .schemas.inertia import InertiaOut
+from .schemas.orbit import OrbitOut
+from .schemas.results import CONVENTIONS
+from .simulation import SimulationInputs
+
+UNITS = {
+    "time_s": "s",
+    **{f"alpha_{a}_rad": "rad" for a in "xyz"},
+    **{f"alpha_dot_{a}_rad_s": "rad/s" for a in "xyz"},
+    **{f"omega_{a}_rad_s": "rad/s" for a in "xyz"},
+    **{f"torque_{a}_n_m": "N m" for a in "xyz"},
+    "jacobi_j": "J",
+}
+
+
+def attitude_columns(convention: AttitudeConvention, alpha_rad, quaternion=None) -> dict:
+    """Columns of a time history's attitude in a convention: names state frame, representation and unit.
+
+    Built from the scalar-first quaternion of A_B/LVLH when given (the nonlinear model: exact, no
+    Euler singularity on the way), else from the 1-2-3 angles.
+    """
+    f, rep = convention.canonical_frame, convention.representation
+    a_bl = dcm_from_quaternion(quaternion) if quaternion is not None else a_123(alpha_rad)
+    values = attitude_conventions.representation_from_dcm(a_bl @ attitude_conventions.frame_dcm(f).T, rep)
+    prefix = f"{f}_{rep}"
+    if rep.startswith("euler"):
+        values = convention.from_si(values)
+        names = [f"{prefix}_theta{k}_{convention.angle_unit}" for k in (1, 2, 3)]
+    elif rep == "dcm":
+        values = values.reshape(values.shape[0], 9)
+        names = [f"{prefix}_a{i}{j}" for i in (1, 2, 3) for j in (1, 2, 3)]
+    else:
+        order = (0, 1, 2, 3) if rep == "quaternion_scalar_first" else (1, 2, 3, 0)
+        names = [f"{prefix}_q{k}" for k in order]
+    return {name: np.ascontiguousarray(values[:, i], dtype=float) for i, name in enumerate(names)}
+
+
+def attitude_units(columns: dict) -> dict:
+    return {name: ("deg" if name.endswith("_deg") else "rad" if name.endswith("_rad") else "dimensionless")
+            for name in columns}
+
+
+def series_columns(req, history) -> dict:
+    """The usual columns of the history, then the attitude in req.attitude_output's convention (if any)."""
+    columns = history.columns()
+    if req.attitude_output is not None:
+        columns.update(attitude_columns(req.attitude_output, history.alpha_rad, history.quaternion))
+    return columns
+
+
+def payload(req, inputs: SimulationInputs, history) -> dict:
+    """The response as plain dicts around the history's numpy columns (serialised by orjson)."""
+    columns = series_columns(req, history)
+    initial = {"alpha_rad": [float(v) for v in inputs.alpha0_rad], "alpha_dot_rad_s": list(req.initial.alpha_dot_rad_s)}
+    if req.initial.attitude is not None:
+        initial["attitude"] = req.initial.attitude.out().model_dump(mode="json")
+    units = {name: UNITS.get(name, "") for name in columns}
+    extra = None
+    if req.attitude_output is not None:
+        added = attitude_units([n for n in columns if n not in UNITS])
+        units.update(added)
+        extra = {**req.attitude_output.echo(), "columns": list(added)}
+    return {
+        "conventions": CONVENTIONS,
+        "model": history.model,
+        "torque": history.torque,
+        "inertia": InertiaOut.from_core(inputs.principal, req.inertia_kg_m2).model_dump(mode="json"),
+        "orbit": OrbitOut.from_core(inputs.orbit).model_dump(mode="json"),
+        "initial": initial,
+        "duration_s": float(inputs.duration_s),
+        "duration_orbits": float(inputs.duration_s / inputs.orbit.period_s),
+        "samples": int(len(columns["time_s"])),
+        "success": bool(history.success),
+        "status": int(history.status),
+        "message": str(history.message),
+        "diagnostics": dict(history.diagnostics),
+        "units": units,
+        "series": columns,
+        "attitude_output": extra,
+    }
+
+
+def response(req, inputs: SimulationInputs, history, media: str) -> Response:
+    """The HTTP response in the negotiated media type; X-Integrator-Success tells whether it finished."""
+    headers = {"X-Integrator-Success": "true" if history.success else "false"}
+    if media == CSV:
+        return csv_response(series_columns(req, history), "simulation.csv", headers)
+    return json_response(payload(req, inputs, history), headers)

@@ -1,0 +1,61 @@
+"""/v1/simulate (and the time-history picture): a validated request in, one core simulation out.
+
+The request models (app.schemas.simulate) parse; :func:`prepare` converts to SI once and checks
+the cost limits; :func:`run` calls the core simulator once; app.simulate_output formats.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from core.inertia import PrincipalInertia
+from core.nonlinear import simulate_compiled
+from core.orbit import Orbit
+from core.simulate import sample_times, simulate_linear
+
+from .cost import check_simulation_limits
+from .schemas.inertia import core_inertia
+
+
+@dataclass(frozen=True)
+class SimulationInputs:
+    """A simulate request in SI units, within the limits: what the core simulators take."""
+
+    principal: PrincipalInertia
+    orbit: Orbit
+    duration_s: float
+    times_s: np.ndarray
+    alpha0_rad: np.ndarray
+    alpha_dot0_rad_s: np.ndarray
+    torque: str
+    nonlinear_options: dict = field(default_factory=dict)
+    """rtol (if given) and max_steps, the hard guard behind the cost estimate (GG_MAX_INTEGRATOR_STEPS)."""
+
+
+def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
+    """The request (a SimulateRequest or a subclass) in SI units, after checking the settings' limits."""
+    principal = core_inertia(req.inertia_kg_m2)
+    orbit = req.orbit.to_core(allow_eccentric=allow_eccentric)
+    duration_s = check_simulation_limits(req, settings, orbit.period_s)
+    options = {} if req.rtol is None else {"rtol": req.rtol}
+    max_steps = getattr(settings, "max_integrator_steps", None)
+    if max_steps:
+        options["max_steps"] = 2 * max_steps
+    return SimulationInputs(
+        principal=principal,
+        orbit=orbit,
+        duration_s=duration_s,
+        times_s=sample_times(duration_s, req.samples),
+        alpha0_rad=np.asarray(req.initial.alpha(), dtype=float),
+        alpha_dot0_rad_s=np.asarray(req.initial.alpha_dot_rad_s, dtype=float),
+        torque=req.torque,
+        nonlinear_options=options,
+    )
+
+
+def run(inputs: SimulationInputs, model: str):
+    """The time history of one model (core.simulate.simulate_linear or core.nonlinear.simulate_compiled)."""
+    args = (inputs.principal.moments_kg_m2, inputs.orbit, inputs.alpha0_rad, inputs.alpha_dot0_rad_s, inputs.times_s)
+    if model == "linear":
+        return simulate_linear(*args, torque=inputs.torque)
+    return simulate_compiled(*args, torque=inputs.torque, **inputs.nonlinear_options)
