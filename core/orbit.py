@@ -75,10 +75,29 @@ def _central_body(mu_m3_s2, body_radius_m):
     return mu, rb
 
 
-def _cbrt_or_nan(value):
-    """Cube root of value(), NaN when value() under- or overflows (refused by _checked)."""
+CIRCULAR_SIZE_NAMES = ("altitude_m", "radius_m", "period_s", "mean_motion_rad_s")
+"""The sizes a circular orbit can be given by (SI)."""
+
+
+def _radius_from_size(name, value, mu, rb):
+    """Orbit radius (m) of a circular orbit of the given size: floats or arrays alike.
+
+    altitude h: R = R_body + h; period T: R = (mu (T / 2 pi)^2)^(1/3); mean motion n: R = (mu / n^2)^(1/3)
+    (from n = sqrt(mu / R^3) = 2 pi / T).
+    """
+    if name == "altitude_m":
+        return rb + value
+    if name == "radius_m":
+        return value
+    if name == "period_s":
+        return (mu * (value / (2.0 * math.pi)) ** 2) ** (1.0 / 3.0)
+    return (mu / value**2) ** (1.0 / 3.0)
+
+
+def _radius_or_nan(name, value, mu, rb):
+    """_radius_from_size for floats, NaN when it under- or overflows (refused by _checked)."""
     try:
-        return value() ** (1.0 / 3.0)
+        return _radius_from_size(name, value, mu, rb)
     except (ZeroDivisionError, OverflowError):
         return math.nan
 
@@ -120,16 +139,11 @@ def circular_orbit(
             "give exactly one of altitude_m, radius_m, period_s, mean_motion_rad_s; found " + names
         )
     (name, value), = given.items()
-    if name == "altitude_m":
-        radius = rb + finite_float(value, name, OrbitNotPhysicalError)
-    elif name == "radius_m":
-        radius = finite_float(value, name, OrbitNotPhysicalError)
-    elif name == "period_s":
-        t = positive_float(value, name, OrbitNotPhysicalError)
-        radius = _cbrt_or_nan(lambda: mu * (t / (2.0 * math.pi)) ** 2)
+    if name in ("altitude_m", "radius_m"):
+        size = finite_float(value, name, OrbitNotPhysicalError)
     else:
-        n = positive_float(value, name, OrbitNotPhysicalError)
-        radius = _cbrt_or_nan(lambda: mu / n**2)
+        size = positive_float(value, name, OrbitNotPhysicalError)
+    radius = _radius_or_nan(name, size, mu, rb)
     if not math.isfinite(radius):
         raise OrbitOutOfRangeError(
             f"orbit out of range: expected a finite positive mean motion and period, found {name} = "
@@ -140,6 +154,56 @@ def circular_orbit(
             f"orbit radius must exceed the body radius {rb:.6g} m, found {radius:.6g} m (from {name})"
         )
     return _checked(Orbit(semi_major_axis_m=radius, eccentricity=0.0, mu_m3_s2=mu, body_radius_m=rb), name)
+
+
+@dataclass(frozen=True)
+class CircularOrbits:
+    """Many circular orbits about one central body, one per row (see :func:`mean_motion_from_sizes`).
+
+    Attributes
+    ----------
+    radius_m : (N,) float  Orbit radius R (m); NaN where the size is not a finite number.
+    mean_motion_rad_s : (N,) float  n = sqrt(mu / R^3) (rad/s); NaN on an invalid row.
+    valid : (N,) bool  True where the row is a circular orbit outside the body with a finite
+        positive mean motion and period (what :func:`circular_orbit` accepts).
+    """
+
+    radius_m: np.ndarray
+    mean_motion_rad_s: np.ndarray
+    valid: np.ndarray
+
+
+def mean_motion_from_sizes(size, values, mu_m3_s2=MU_EARTH_M3_S2, body_radius_m=R_EARTH_M) -> CircularOrbits:
+    """Mean motion of many circular orbits, each given by a size of the same kind, vectorised.
+
+    The maths of :func:`circular_orbit` on arrays; a row it would refuse is marked invalid
+    instead of raising, so the other rows are answered.
+
+    Parameters
+    ----------
+    size : str  One of CIRCULAR_SIZE_NAMES: altitude_m, radius_m, period_s, mean_motion_rad_s.
+    values : (N,) array  The size of each row (m, m, s or rad/s).
+    mu_m3_s2 : float  Gravitational parameter of the central body (m^3/s^2); Earth by default.
+    body_radius_m : float  Radius of the central body (m); Earth by default.
+
+    Returns
+    -------
+    CircularOrbits
+
+    Raises
+    ------
+    OrbitNotPhysicalError  if size is not one of CIRCULAR_SIZE_NAMES, or the central body is not physical.
+    """
+    if size not in CIRCULAR_SIZE_NAMES:
+        raise OrbitNotPhysicalError(f"size must be one of {', '.join(CIRCULAR_SIZE_NAMES)}, found {size!r}")
+    mu, rb = _central_body(mu_m3_s2, body_radius_m)
+    v = np.asarray(values, dtype=float)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore", under="ignore"):
+        ok = np.isfinite(v) if size in ("altitude_m", "radius_m") else np.isfinite(v) & (v > 0)
+        radius = np.where(np.isfinite(v), _radius_from_size(size, v, mu, rb), np.nan)
+        n = np.sqrt(mu / radius**3)
+        ok &= np.isfinite(radius) & (radius > rb) & np.isfinite(n) & (n > 0) & np.isfinite(2.0 * math.pi / n)
+    return CircularOrbits(radius_m=radius, mean_motion_rad_s=np.where(ok, n, np.nan), valid=ok)
 
 
 def _checked(orbit, name):

@@ -10,8 +10,10 @@ from hypothesis import strategies as st
 from core.constants import MU_MOON_M3_S2, R_MOON_M
 from core.errors import OrbitNotPhysicalError
 from core.orbit import (
+    CIRCULAR_SIZE_NAMES,
     circular_orbit,
     eccentric_orbit,
+    mean_motion_from_sizes,
     radius_at,
     solve_kepler,
     true_anomaly_at,
@@ -67,6 +69,46 @@ def test_central_body_override():
 def test_bad_circular_orbits_say_what_is_wrong(kwargs, message):
     with pytest.raises(OrbitNotPhysicalError, match=message):
         circular_orbit(**kwargs)
+
+
+BULK_RTOL = 1e-15
+"""The same formulas on arrays: numpy's vectorised power may differ from libm's scalar pow by an ulp
+(1.1e-16 relative each) in the cube root, and n = sqrt(mu / R^3) carries 1.5 times that."""
+
+
+@given(st.lists(st.floats(150e3, 4e7), min_size=1, max_size=8))
+def test_sizes_in_bulk_equal_circular_orbit(altitudes):
+    for name in CIRCULAR_SIZE_NAMES:
+        orbits = [circular_orbit(altitude_m=a) for a in altitudes]
+        values = {"altitude_m": altitudes, "radius_m": [o.semi_major_axis_m for o in orbits],
+                  "period_s": [o.period_s for o in orbits], "mean_motion_rad_s": [o.mean_motion_rad_s for o in orbits]}
+        bulk = mean_motion_from_sizes(name, np.array(values[name]))
+        assert bulk.valid.all()
+        want = [circular_orbit(**{name: v}) for v in values[name]]
+        np.testing.assert_allclose(bulk.radius_m, [o.semi_major_axis_m for o in want], rtol=BULK_RTOL, atol=0)
+        np.testing.assert_allclose(bulk.mean_motion_rad_s, [o.mean_motion_rad_s for o in want], rtol=BULK_RTOL,
+                                   atol=0)
+
+
+@pytest.mark.parametrize("kwargs", [case[0] for case in [
+    ({"altitude_m": -10e3},), ({"radius_m": 6000e3},), ({"mean_motion_rad_s": 1.0},), ({"period_s": -1.0},),
+    ({"altitude_m": float("nan")},), ({"mean_motion_rad_s": 5e-324},), ({"radius_m": 1e300},),
+    ({"altitude_m": 5e-324, "body_radius_m": 0.0},), ({"mean_motion_rad_s": 0.0},),
+]])
+def test_rows_circular_orbit_refuses_are_invalid_in_bulk(kwargs):
+    (name, value), = ((k, v) for k, v in kwargs.items() if k != "body_radius_m")
+    body = {"body_radius_m": kwargs["body_radius_m"]} if "body_radius_m" in kwargs else {}
+    with pytest.raises(OrbitNotPhysicalError):
+        circular_orbit(**kwargs)
+    bulk = mean_motion_from_sizes(name, np.array([value, 1e7 if name != "mean_motion_rad_s" else 1e-3]), **body)
+    assert bulk.valid.tolist() == [False, True]
+    assert np.isnan(bulk.mean_motion_rad_s[0]) and bulk.mean_motion_rad_s[1] > 0
+
+
+def test_bulk_sizes_name_the_unknown_size():
+    with pytest.raises(OrbitNotPhysicalError, match="size must be one of altitude_m, radius_m, period_s, "
+                       "mean_motion_rad_s, found 'altitude_km'"):
+        mean_motion_from_sizes("altitude_km", np.array([500.0]))
 
 
 @pytest.mark.parametrize(
