@@ -65,6 +65,9 @@ class BatchStability:
     boundary_distance : (N,) float  margins: Euclidean distance in the Kx-Ky plane to the
         nearest boundary (core.robustness).
     nearest_boundary : (N,) int8  index into BOUNDARY_KEYS, -1 for an error row.
+    stability_margin : (N,) float  margins: boundary_distance signed by the verdict (dimensionless):
+        + for a stable design, - for an unstable one, 0 for a neutral one (on a boundary), as
+        core.robustness.KPlaneMargins.signed_margin; NaN on an error row.
 
     Parts not requested (frequencies=False, margins=False) are read-only arrays of NaN
     (nearest_boundary: -1).
@@ -85,6 +88,7 @@ class BatchStability:
     boundary_distance: np.ndarray
     nearest_boundary: np.ndarray
     tol: float
+    stability_margin: np.ndarray
 
     def __len__(self):
         return self.valid.size
@@ -191,6 +195,23 @@ def _modes(kx, ky, kz, n):
     return np.where(freq > 0.0, freq, np.nan), np.abs(lam.real)
 
 
+def signed_margins(boundary_distance, verdict):
+    """Distance to the nearest boundary signed by the verdict, per row (dimensionless).
+
+    Parameters
+    ----------
+    boundary_distance : (N,) float  distance in the Kx-Ky plane to the nearest boundary (dimensionless).
+    verdict : (N,) int  codes of VERDICTS: 0 stable, 1 neutral, 2 unstable, INVALID for an error row.
+
+    Returns
+    -------
+    (N,) float  +distance when stable, 0 when neutral, -distance when unstable; NaN for INVALID.
+    """
+    d = np.asarray(boundary_distance, dtype=float)
+    v = np.asarray(verdict)
+    return np.where(v == 0, d, np.where(v == 1, 0.0, np.where(v == INVALID, np.nan, -d)))
+
+
 def batch_stability(inertias, mean_motion_rad_s, *, frequencies=True, margins=True, tol=BOUNDARY_TOL,
                     max_rows=MAX_ROWS):
     """Classify many designs (gravity-gradient model, circular orbit), vectorised.
@@ -261,4 +282,5 @@ def batch_stability(inertias, mean_motion_rad_s, *, frequencies=True, margins=Tr
         valid=valid, errors=errors, mean_motion_rad_s=nn, k=k, verdict=codes[0], pitch=codes[1],
         roll_yaw=codes[2], region_id=codes[3], frequencies_rad_s=freq, growth_rates_1_s=growth,
         conditions=cond, boundary_distance=dist, nearest_boundary=nearest, tol=float(tol),
+        stability_margin=signed_margins(dist, codes[0]) if margins else np.broadcast_to(np.nan, (n_rows,)),
     )

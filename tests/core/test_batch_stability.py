@@ -11,7 +11,7 @@ from core.batch_stability import CHUNK_ROWS, CONDITION_NAMES, INVALID, MODE_NAME
 from core.errors import InertiaNotPhysicalError, InputError, OrbitNotPhysicalError
 from core.inertia import k_parameters, moments_from_k, principal_moments
 from core.linear import natural_modes
-from core.robustness import BOUNDARY_KEYS, boundary_distances
+from core.robustness import BOUNDARY_KEYS, boundary_distances, k_plane_margins
 from core.stability import (
     VERDICTS,
     classify,
@@ -49,6 +49,9 @@ def assert_row_matches_scalar(res, i, moments, n):
     assert res.boundary_distance[i] == pytest.approx(float(d.min()), rel=1e-12, abs=1e-15)
     ties = np.flatnonzero(d <= d.min() * (1 + 1e-12))
     assert res.nearest_boundary[i] in ties
+    # the signed margin is the one-design signed_margin (same distance tolerance as above)
+    signed = k_plane_margins(kx, ky, kz).signed_margin
+    assert res.stability_margin[i] == pytest.approx(signed, rel=1e-12, abs=1e-15)
 
 
 @settings(max_examples=60)
@@ -160,6 +163,18 @@ def test_optional_parts_are_left_out():
     assert np.all(np.isnan(res.frequencies_rad_s)) and np.isnan(res.boundary_distance[0])
     assert res.nearest_boundary[0] == INVALID and VERDICTS[res.verdict[0]] == "stable"
     assert res.row(0)["nearest_boundary"] is None
+    assert np.isnan(res.stability_margin[0])
+
+
+def test_stability_margin_signs_follow_the_verdict_and_error_rows_are_nan():
+    # Lagrange (stable), DeBra-Delp-like unstable (region 4), a neutral row (Ix = Iy: Kz = 0), a bad row
+    res = batch_stability([[100.0, 200.0, 250.0], [200.0, 250.0, 100.0], [100.0, 100.0, 150.0],
+                           [50.0, 100.0, 200.0]], N)
+    assert [VERDICTS[v] for v in res.verdict[:3]] == ["stable", "unstable", "neutral"]
+    assert res.stability_margin[0] == res.boundary_distance[0] > 0
+    assert res.stability_margin[1] == -res.boundary_distance[1] < 0
+    assert res.stability_margin[2] == 0.0
+    assert np.isnan(res.stability_margin[3]) and not res.valid[3]
 
 
 def test_condition_names_match_classify():
