@@ -3,6 +3,7 @@
 from fastapi import APIRouter, Request
 from starlette.responses import Response
 
+from ..batch_table import compute, csv_body, json_payload, parse_csv, parse_json
 from ..compute import run_heavy
 from ..errors import UnsupportedMediaTypeError
 from ..responses import CSV, JSON, dumps, negotiate
@@ -13,11 +14,6 @@ from ..schemas.batch import (
     ORBIT_QUERY,
     BatchStabilityRequest,
     BatchStabilityResponse,
-    compute,
-    csv_body,
-    json_payload,
-    parse_csv,
-    parse_json,
 )
 from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
 

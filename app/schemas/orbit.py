@@ -109,6 +109,15 @@ class OrbitIn(RequestModel):
         return orbit
 
 
+def _upper_bound(name: str) -> float:
+    """The le bound of an OrbitIn field (its unit)."""
+    return next(m.le for m in OrbitIn.model_fields[name].metadata if hasattr(m, "le"))
+
+
+SIZE_LIMITS = {name: _upper_bound(name) for name in CIRCULAR_SIZES}
+"""Upper bound of each circular size (km, km, s, rad/s): OrbitIn's, for sizes checked in bulk."""
+
+
 class OrbitOut(ResponseModel):
     """The orbit the computation used."""
 
