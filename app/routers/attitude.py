@@ -56,8 +56,13 @@ def convert(req: AttitudeConvertRequest) -> dict:
     }).model_dump(by_alias=True, mode="json")
 
 
-@router.post("/convert", operation_id="attitude-convert", response_model=AttitudeConvertResponse,
-             responses=ERROR_RESPONSES)
+@router.post(
+    "/convert",
+    operation_id="attitude-convert",
+    summary="Convert an attitude between reference frames and representations.",
+    response_model=AttitudeConvertResponse,
+    responses=ERROR_RESPONSES,
+)
 async def attitude_convert_route(
     req: Annotated[AttitudeConvertRequest, Body(openapi_examples=ATTITUDE_EXAMPLES)],
 ) -> dict:

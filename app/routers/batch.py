@@ -60,6 +60,7 @@ assert [p["name"] for p in QUERY_PARAMETERS] == list(ORBIT_QUERY) + ["include"]
 @router.post(
     "/stability",
     operation_id="batch-stability",
+    summary="Classify many designs at once, JSON or CSV in and out.",
     response_model=BatchStabilityResponse,
     openapi_extra={
         "parameters": QUERY_PARAMETERS,

@@ -15,8 +15,13 @@ from ..schemas.mass_properties import BOOM_EXAMPLES, BoomLengthRequest, BoomLeng
 router = APIRouter(prefix="/v1/design", tags=["design"])
 
 
-@router.post("/boom-length", operation_id="design-boom-length", response_model=BoomLengthResponse,
-             responses=HEAVY_RESPONSES)
+@router.post(
+    "/boom-length",
+    operation_id="design-boom-length",
+    summary="Find the shortest boom that meets a target pitch period or stability margin.",
+    response_model=BoomLengthResponse,
+    responses=HEAVY_RESPONSES,
+)
 async def boom_length_route(
     req: Annotated[BoomLengthRequest, Body(openapi_examples=BOOM_EXAMPLES)], request: Request
 ) -> BoomLengthResponse:

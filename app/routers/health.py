@@ -7,7 +7,12 @@ from ..schemas.info import HealthResponse
 router = APIRouter(tags=["health"])
 
 
-@router.get("/healthz", operation_id="health-check", response_model=HealthResponse)
+@router.get(
+    "/healthz",
+    operation_id="health-check",
+    summary="Report that the service is alive.",
+    response_model=HealthResponse,
+)
 async def healthz() -> HealthResponse:
     """Liveness probe: {"status": "ok"} while the process serves requests."""
     return HealthResponse(status="ok")

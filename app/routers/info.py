@@ -18,7 +18,13 @@ from ..schemas.simulate import Model
 router = APIRouter(prefix="/v1", tags=["info"])
 
 
-@router.get("/info", operation_id="info-get", response_model=InfoResponse, responses=AUTH_RESPONSES)
+@router.get(
+    "/info",
+    operation_id="info-get",
+    summary="Read the service's version, physical constants, conventions and limits.",
+    response_model=InfoResponse,
+    responses=AUTH_RESPONSES,
+)
 async def info(request: Request) -> InfoResponse:
     """Service and core version, physical constants, conventions and limits."""
     s = request.app.state.settings

@@ -13,8 +13,13 @@ from ..schemas.stability import STABILITY_EXAMPLES, LinearModelRequest, LinearMo
 router = APIRouter(prefix="/v1", tags=["linear-model"])
 
 
-@router.post("/linear-model", operation_id="linear-model-compute", response_model=LinearModelResponse,
-             responses=ERROR_RESPONSES)
+@router.post(
+    "/linear-model",
+    operation_id="linear-model-compute",
+    summary="Build the linearised state matrix with its eigenvalues and eigenvectors.",
+    response_model=LinearModelResponse,
+    responses=ERROR_RESPONSES,
+)
 async def linear_model_route(
     req: Annotated[LinearModelRequest, Body(openapi_examples=STABILITY_EXAMPLES)],
 ) -> LinearModelResponse:

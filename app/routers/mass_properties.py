@@ -15,8 +15,13 @@ from ..schemas.mass_properties import (
 router = APIRouter(prefix="/v1", tags=["mass-properties"])
 
 
-@router.post("/mass-properties", operation_id="mass-properties-compute", response_model=MassPropertiesResponse,
-             responses=ERROR_RESPONSES)
+@router.post(
+    "/mass-properties",
+    operation_id="mass-properties-compute",
+    summary="Compute the mass, centre of mass and inertia of a body made of parts.",
+    response_model=MassPropertiesResponse,
+    responses=ERROR_RESPONSES,
+)
 async def mass_properties_route(
     req: Annotated[MassPropertiesRequest, Body(openapi_examples=MASS_PROPERTIES_EXAMPLES)],
 ) -> MassPropertiesResponse:

@@ -12,8 +12,13 @@ from ..schemas.orientations import ORIENTATIONS_EXAMPLES, OrientationsRequest, O
 router = APIRouter(prefix="/v1", tags=["orientations"])
 
 
-@router.post("/orientations", operation_id="orientations-compute", response_model=OrientationsResponse,
-             responses=ERROR_RESPONSES)
+@router.post(
+    "/orientations",
+    operation_id="orientations-compute",
+    summary="Rank the 24 ways of aligning a body's principal axes with LVLH.",
+    response_model=OrientationsResponse,
+    responses=ERROR_RESPONSES,
+)
 async def orientations_route(
     req: Annotated[OrientationsRequest, Body(openapi_examples=ORIENTATIONS_EXAMPLES)],
 ) -> OrientationsResponse:

@@ -24,6 +24,7 @@ CSV_EXAMPLE = (
 @router.post(
     "/simulate",
     operation_id="simulate-run",
+    summary="Simulate the attitude motion from an initial state.",
     response_model=SimulateResponse,
     responses={
         200: {

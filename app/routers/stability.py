@@ -15,8 +15,13 @@ from ..schemas.stability import STABILITY_EXAMPLES, StabilityRequest, StabilityR
 router = APIRouter(prefix="/v1", tags=["stability"])
 
 
-@router.post("/stability", operation_id="stability-compute", response_model=StabilityResponse,
-             responses=ERROR_RESPONSES)
+@router.post(
+    "/stability",
+    operation_id="stability-compute",
+    summary="Classify the stability of a design about the LVLH frame.",
+    response_model=StabilityResponse,
+    responses=ERROR_RESPONSES,
+)
 async def stability(
     req: Annotated[StabilityRequest, Body(openapi_examples=STABILITY_EXAMPLES)],
 ) -> StabilityResponse:

@@ -21,8 +21,13 @@ def _contiguous(a):
     return np.ascontiguousarray(a)
 
 
-@router.post("/stability-map", operation_id="stability-map-compute", response_model=StabilityMapResponse,
-             responses=HEAVY_RESPONSES)
+@router.post(
+    "/stability-map",
+    operation_id="stability-map-compute",
+    summary="Classify Kx-Ky points into the regions of the stability diagram.",
+    response_model=StabilityMapResponse,
+    responses=HEAVY_RESPONSES,
+)
 async def stability_map_route(
     req: Annotated[StabilityMapRequest, Body(openapi_examples=STABILITY_MAP_EXAMPLES)], request: Request
 ) -> Response:

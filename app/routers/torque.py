@@ -35,7 +35,13 @@ def check_masses_outside_body(props, c, radius_m: float, body_radius_m: float) -
         )
 
 
-@router.post("/torque", operation_id="torque-compute", response_model=TorqueResponse, responses=ERROR_RESPONSES)
+@router.post(
+    "/torque",
+    operation_id="torque-compute",
+    summary="Compute the gravity-gradient torque on a body at one attitude.",
+    response_model=TorqueResponse,
+    responses=ERROR_RESPONSES,
+)
 async def torque(
     req: Annotated[TorqueRequest, Body(openapi_examples=TORQUE_EXAMPLES)], request: Request
 ) -> TorqueResponse:

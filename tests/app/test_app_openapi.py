@@ -150,3 +150,31 @@ def test_every_request_model_forbids_unknown_fields(served):
             "DurationIn", "StabilityMapRequest", "KRange"} <= seen
     for name in seen:
         assert schemas[name].get("additionalProperties") is False, name
+
+
+SUMMARY_PENDING = {"robustness-compute", "sweeps-create", "sweeps-get", "sweeps-runs", "sweeps-cancel"}
+"""Operations whose routers other branches own (core-house: robustness; hostile: sweeps): their
+summaries land with those branches. The lead empties this set at merge."""
+
+
+def test_every_operation_has_a_written_summary(served):
+    # FastAPI's fallback is the function name title-cased ("Linear Model Route"): a written summary is
+    # a sentence of at least three words, not that fallback
+    import importlib
+    import pkgutil
+
+    import app.routers
+
+    routes = {}
+    for info in pkgutil.iter_modules(app.routers.__path__):
+        router = getattr(importlib.import_module(f"app.routers.{info.name}"), "router", None)
+        routes.update({r.operation_id: r for r in getattr(router, "routes", []) if getattr(r, "operation_id", None)})
+    missing = []
+    for (method, path), op in OPERATIONS.items():
+        summary = served["paths"][path][method].get("summary", "")
+        fallback = routes[op].name.replace("_", " ").title()
+        if op in SUMMARY_PENDING:
+            continue
+        if routes[op].summary is None or summary == fallback or len(summary.split()) < 3 or not summary[0].isupper():
+            missing.append(f"{op}: {summary!r}")
+    assert not missing, "operations without a written summary: " + "; ".join(missing)
