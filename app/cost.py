@@ -79,3 +79,17 @@ def check_simulation_limits(req, settings, period_s: float) -> float:
                 field="duration",
             )
     return duration_s
+
+
+def check_map_limits(req, settings) -> int:
+    """Points of a stability-map request (count) after checking GG_MAX_MAP_POINTS; raises LimitExceededError.
+
+    req is an app.schemas.stability_map.StabilityMapRequest: a list of points, or a kx by ky grid.
+    """
+    count = len(req.points) if req.points is not None else req.kx.num * req.ky.num
+    if count > settings.max_map_points:
+        raise LimitExceededError(
+            f"the map has {count} points; the limit is {settings.max_map_points} (GG_MAX_MAP_POINTS)",
+            field="points" if req.points is not None else "kx.num",
+        )
+    return count

@@ -2,6 +2,7 @@
 
 from typing import Annotated
 
+import numpy as np
 from fastapi import APIRouter, Body, Request
 
 from core.errors import MassModelError
@@ -10,9 +11,39 @@ from core.mass_models import boom_length_for_target
 from ..compute import run_heavy
 from ..errors import RequestError
 from ..schemas.errors import HEAVY_RESPONSES
-from ..schemas.mass_properties import BOOM_EXAMPLES, BoomLengthRequest, BoomLengthResponse, boom_out
+from ..schemas.mass_properties import BOOM_EXAMPLES, BoomLengthRequest, BoomLengthResponse, MassModelSummaryOut
+from ..schemas.orbit import OrbitOut
+from ..schemas.results import KParameters, conventions
 
 router = APIRouter(prefix="/v1/design", tags=["design"])
+
+
+def _part_spec(p) -> dict:
+    spec = {"kind": p.kind, "name": p.name, "mass_kg": p.mass_kg,
+            "position_m": np.asarray(p.position_m, dtype=float).tolist()}
+    spec.update({k: (list(v) if isinstance(v, tuple) else v) for k, v in p.dimensions_m.items()})
+    if p.kind != "point" and not np.array_equal(p.dcm_part_from_structure, np.eye(3)):
+        spec["dcm_part_from_structure"] = np.asarray(p.dcm_part_from_structure, dtype=float).tolist()
+    return spec
+
+
+def boom_out(design, orbit) -> BoomLengthResponse:
+    mp = design.mass_properties
+    kx, ky, kz = design.k
+    return BoomLengthResponse(
+        conventions=conventions(),
+        orbit=OrbitOut.from_core(orbit),
+        boom_length_m=design.boom_length_m, target=design.target, target_value=design.target_value,
+        achieved_value=design.achieved_value, xtol_m=design.xtol_m,
+        moments_kg_m2=[float(v) for v in design.moments_kg_m2],
+        k=KParameters(kx=kx, ky=ky, kz=kz), verdict=design.verdict, pitch_period_s=design.pitch_period_s,
+        stability_margin=design.stability_margin,
+        mass_properties=MassModelSummaryOut(
+            total_mass_kg=mp.total_mass_kg, center_of_mass_m=np.asarray(mp.center_of_mass_m, dtype=float).tolist(),
+            inertia_tensor_kg_m2=np.asarray(mp.inertia_tensor_kg_m2, dtype=float).tolist(),
+        ),
+        mass_model={"parts": [_part_spec(p) for p in mp.parts]},
+    )
 
 
 @router.post(

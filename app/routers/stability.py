@@ -9,10 +9,42 @@ from core.linear import analytic_eigenvalues, natural_modes
 from core.stability import classify
 
 from ..schemas.errors import ERROR_RESPONSES
-from ..schemas.inertia import core_inertia
-from ..schemas.stability import STABILITY_EXAMPLES, StabilityRequest, StabilityResponse
+from ..schemas.inertia import InertiaOut, core_inertia
+from ..schemas.orbit import OrbitOut
+from ..schemas.results import Complex, KParameters, ModeOut, conventions
+from ..schemas.stability import (
+    STABILITY_EXAMPLES,
+    ConditionOut,
+    ModeVerdicts,
+    RegionOut,
+    StabilityRequest,
+    StabilityResponse,
+)
 
 router = APIRouter(prefix="/v1", tags=["stability"])
+
+
+def stability_response(req, principal, orbit, result, modes, eigenvalues) -> StabilityResponse:
+    kx, ky, kz = result.k
+    return StabilityResponse(
+        conventions=conventions(),
+        model=result.model,
+        inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
+        orbit=OrbitOut.from_core(orbit),
+        mean_motion_rad_s=orbit.mean_motion_rad_s,
+        k=KParameters(kx=kx, ky=ky, kz=kz),
+        eigenvalues=[Complex.of(z) for z in eigenvalues],
+        verdict=result.verdict,
+        mode_verdicts=ModeVerdicts(pitch=result.pitch, roll_yaw=result.roll_yaw),
+        region=RegionOut(id=result.region_id, name=result.region_name, boundaries=list(result.boundaries)),
+        conditions=[
+            ConditionOut(name=c.name, expression=c.expression, value=c.value, satisfied=c.satisfied)
+            for c in result.conditions
+        ],
+        failed_conditions=list(result.failed),
+        roll_yaw_divergence=result.roll_yaw_divergence,
+        modes=[ModeOut.from_core(m) for m in modes],
+    )
 
 
 @router.post(
@@ -33,4 +65,4 @@ async def stability(
     result = classify(kx, ky, kz, req.model)
     modes = natural_modes(kx, ky, kz, n, req.model)
     eigenvalues = analytic_eigenvalues(kx, ky, kz, n, req.model)
-    return StabilityResponse.build(req, principal, orbit, result, modes, eigenvalues)
+    return stability_response(req, principal, orbit, result, modes, eigenvalues)

@@ -9,6 +9,7 @@ from starlette.responses import Response
 from core.stability import REGION_NAMES, REGION_STABLE, VERDICTS, boundary_curves, stability_map
 
 from ..compute import run_heavy
+from ..cost import check_map_limits
 from ..responses import json_response
 from ..schemas.errors import HEAVY_RESPONSES
 from ..schemas.results import CONVENTIONS
@@ -32,7 +33,7 @@ async def stability_map_route(
     req: Annotated[StabilityMapRequest, Body(openapi_examples=STABILITY_MAP_EXAMPLES)], request: Request
 ) -> Response:
     """Classify a grid or a list of (Kx, Ky) points into the eight regions of the GG diagram."""
-    count = req.check_limits(request.app.state.settings)
+    count = check_map_limits(req, request.app.state.settings)
 
     def work() -> Response:
         grid = points = None

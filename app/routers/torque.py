@@ -16,8 +16,10 @@ from core.gravity_gradient import (
 
 from ..errors import LimitExceededError, RequestError
 from ..schemas.errors import ERROR_RESPONSES
-from ..schemas.inertia import core_inertia
-from ..schemas.torque import TORQUE_EXAMPLES, TorqueRequest, TorqueResponse, point_mass_out
+from ..schemas.inertia import InertiaOut, core_inertia
+from ..schemas.orbit import OrbitOut
+from ..schemas.results import conventions
+from ..schemas.torque import TORQUE_EXAMPLES, PointMassTorqueOut, TorqueRequest, TorqueResponse
 
 router = APIRouter(prefix="/v1", tags=["torque"])
 
@@ -33,6 +35,37 @@ def check_masses_outside_body(props, c, radius_m: float, body_radius_m: float) -
             f"{body_radius_m:.6g} m: every point mass must lie outside the central body",
             field=f"masses[{i}].position_m",
         )
+
+
+def point_mass_out(props, exact, first) -> PointMassTorqueOut:
+    exact = np.asarray(exact, dtype=float)
+    first = np.asarray(first, dtype=float)
+    return PointMassTorqueOut(
+        count=int(props.positions_from_com_m.shape[0]),
+        total_mass_kg=props.total_mass_kg,
+        center_of_mass_m=np.asarray(props.center_of_mass_m, dtype=float).tolist(),
+        inertia_tensor_kg_m2=np.asarray(props.inertia_tensor_kg_m2, dtype=float).tolist(),
+        exact_n_m=exact.tolist(),
+        first_order_n_m=first.tolist(),
+        approximation_error_n_m=(first - exact).tolist(),
+    )
+
+
+def torque_response(req, principal, orbit, alpha, c, first, linear, pm=None) -> TorqueResponse:
+    first = np.asarray(first, dtype=float)
+    linear = np.asarray(linear, dtype=float)
+    return TorqueResponse(
+        conventions=conventions(),
+        inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
+        orbit=OrbitOut.from_core(orbit),
+        alpha_rad=np.asarray(alpha, dtype=float).tolist(),
+        radial_unit_vector=np.asarray(c, dtype=float).tolist(),
+        first_order_n_m=first.tolist(),
+        linearised_n_m=linear.tolist(),
+        linearisation_error_n_m=(linear - first).tolist(),
+        point_masses=pm,
+        attitude=req.attitude.out() if req.attitude is not None else None,
+    )
 
 
 @router.post(
@@ -69,4 +102,4 @@ async def torque(
             raise RequestError("the exact torque of the point masses is not finite (a mass is too close to the "
                                "central body's centre)", field="masses")
         pm = point_mass_out(props, exact, gg_torque_tensor(props.inertia_tensor_kg_m2, c, mu, radius))
-    return TorqueResponse.build(req, principal, orbit, alpha, c, first, linear, pm)
+    return torque_response(req, principal, orbit, alpha, c, first, linear, pm)

@@ -2,16 +2,14 @@
 
 from typing import Literal
 
-import numpy as np
 from pydantic import Field, model_validator
 
-from core.inertia import k_parameters
 from core.mass_models import BOOM_XTOL_M
 
 from .base import RequestModel, ResponseModel, vec3
 from .mass_model import MassModelIn
 from .orbit import OrbitIn, OrbitOut
-from .results import Conventions, KParameters, conventions
+from .results import Conventions, KParameters
 from .stability import Verdict
 
 
@@ -75,36 +73,6 @@ class MassPropertiesResponse(ResponseModel):
     k: KParameters | None = Field(description="K parameters of the principal moments (dimensionless).")
     principal_note: str | None = Field(description="Why there are no principal moments, if there are none.")
     parts: list[PartOut] = Field(description="The parts, in request order.")
-
-
-def mass_properties_out(props) -> MassPropertiesResponse:
-    com = np.asarray(props.center_of_mass_m, dtype=float)
-    parts = []
-    for i, p in enumerate(props.parts):
-        d = np.asarray(p.position_m, dtype=float) - com
-        share = p.inertia_structure_kg_m2 + p.mass_kg * (float(d @ d) * np.eye(3) - np.outer(d, d))
-        parts.append(PartOut(
-            index=i, kind=p.kind, name=p.name, mass_kg=p.mass_kg,
-            position_m=np.asarray(p.position_m, dtype=float).tolist(),
-            dcm_part_from_structure=np.asarray(p.dcm_part_from_structure, dtype=float).tolist(),
-            inertia_own_kg_m2=np.asarray(p.inertia_own_kg_m2, dtype=float).tolist(),
-            inertia_about_com_kg_m2=share.tolist(),
-        ))
-    pr = props.principal
-    k = None
-    if pr is not None:
-        kx, ky, kz = (float(v) for v in k_parameters(*pr.moments_kg_m2))
-        k = KParameters(kx=kx, ky=ky, kz=kz)
-    return MassPropertiesResponse(
-        total_mass_kg=props.total_mass_kg,
-        center_of_mass_m=com.tolist(),
-        inertia_tensor_kg_m2=np.asarray(props.inertia_tensor_kg_m2, dtype=float).tolist(),
-        principal_moments_kg_m2=None if pr is None else [float(v) for v in pr.moments_kg_m2],
-        dcm_principal_from_structure=None if pr is None else np.asarray(pr.dcm_body_from_given, dtype=float).tolist(),
-        k=k,
-        principal_note=props.principal_note,
-        parts=parts,
-    )
 
 
 # --- bus + boom + tip mass ------------------------------------------------------------------------
@@ -179,32 +147,4 @@ class BoomLengthResponse(ResponseModel):
     mass_properties: MassModelSummaryOut = Field(description="Mass, centre of mass and tensor of the design.")
     mass_model: dict = Field(
         description="The design as a mass_model ({\"parts\": [...]}, kg and m), ready for any endpoint that takes one."
-    )
-
-
-def _part_spec(p) -> dict:
-    spec = {"kind": p.kind, "name": p.name, "mass_kg": p.mass_kg,
-            "position_m": np.asarray(p.position_m, dtype=float).tolist()}
-    spec.update({k: (list(v) if isinstance(v, tuple) else v) for k, v in p.dimensions_m.items()})
-    if p.kind != "point" and not np.array_equal(p.dcm_part_from_structure, np.eye(3)):
-        spec["dcm_part_from_structure"] = np.asarray(p.dcm_part_from_structure, dtype=float).tolist()
-    return spec
-
-
-def boom_out(design, orbit) -> BoomLengthResponse:
-    mp = design.mass_properties
-    kx, ky, kz = design.k
-    return BoomLengthResponse(
-        conventions=conventions(),
-        orbit=OrbitOut.from_core(orbit),
-        boom_length_m=design.boom_length_m, target=design.target, target_value=design.target_value,
-        achieved_value=design.achieved_value, xtol_m=design.xtol_m,
-        moments_kg_m2=[float(v) for v in design.moments_kg_m2],
-        k=KParameters(kx=kx, ky=ky, kz=kz), verdict=design.verdict, pitch_period_s=design.pitch_period_s,
-        stability_margin=design.stability_margin,
-        mass_properties=MassModelSummaryOut(
-            total_mass_kg=mp.total_mass_kg, center_of_mass_m=np.asarray(mp.center_of_mass_m, dtype=float).tolist(),
-            inertia_tensor_kg_m2=np.asarray(mp.inertia_tensor_kg_m2, dtype=float).tolist(),
-        ),
-        mass_model={"parts": [_part_spec(p) for p in mp.parts]},
     )

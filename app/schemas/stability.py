@@ -2,13 +2,12 @@
 
 from typing import Literal
 
-import numpy as np
 from pydantic import Field
 
 from .base import ResponseModel
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import OrbitIn, OrbitOut
-from .results import Complex, Conventions, KParameters, ModeOut, conventions
+from .results import Complex, Conventions, KParameters, ModeOut
 
 LinearModelName = Literal["gravity_gradient", "torque_free"]
 Verdict = Literal["stable", "neutral", "unstable"]
@@ -88,29 +87,6 @@ class StabilityResponse(ResponseModel):
     )
     modes: list[ModeOut] = Field(description="Natural modes: pitch, roll_yaw_fast, roll_yaw_slow.")
 
-    @classmethod
-    def build(cls, req, principal, orbit, result, modes, eigenvalues) -> "StabilityResponse":
-        kx, ky, kz = result.k
-        return cls(
-            conventions=conventions(),
-            model=result.model,
-            inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
-            orbit=OrbitOut.from_core(orbit),
-            mean_motion_rad_s=orbit.mean_motion_rad_s,
-            k=KParameters(kx=kx, ky=ky, kz=kz),
-            eigenvalues=[Complex.of(z) for z in eigenvalues],
-            verdict=result.verdict,
-            mode_verdicts=ModeVerdicts(pitch=result.pitch, roll_yaw=result.roll_yaw),
-            region=RegionOut(id=result.region_id, name=result.region_name, boundaries=list(result.boundaries)),
-            conditions=[
-                ConditionOut(name=c.name, expression=c.expression, value=c.value, satisfied=c.satisfied)
-                for c in result.conditions
-            ],
-            failed_conditions=list(result.failed),
-            roll_yaw_divergence=result.roll_yaw_divergence,
-            modes=[ModeOut.from_core(m) for m in modes],
-        )
-
 
 class EigenvectorOut(ResponseModel):
     """Eigenvector of the state matrix for one eigenvalue (unit 2-norm, phase fixed so the largest
@@ -152,44 +128,3 @@ class LinearModelResponse(ResponseModel):
     eigenvectors: list[EigenvectorOut] = Field(description="One eigenvector per eigenvalue, in the same order.")
     characteristic_polynomials: PolynomialsOut = Field(description="Characteristic polynomials (rad/s).")
     modes: list[ModeOut] = Field(description="Natural modes: pitch, roll_yaw_fast, roll_yaw_slow.")
-
-    @classmethod
-    def build(cls, req, principal, orbit, lm, state_names, state_units) -> "LinearModelResponse":
-        kx, ky, kz = lm.k
-        gg = lm.model == "gravity_gradient"
-        vec = np.asarray(lm.eigenvectors)
-        return cls(
-            conventions=conventions(),
-            model=lm.model,
-            inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
-            orbit=OrbitOut.from_core(orbit),
-            mean_motion_rad_s=lm.mean_motion_rad_s,
-            k=KParameters(kx=kx, ky=ky, kz=kz),
-            state_names=list(state_names),
-            state_units=list(state_units),
-            state_equation="x' = A x, x = [alpha_x, alpha_y, alpha_z, alpha_dot_x, alpha_dot_y, alpha_dot_z]",
-            state_matrix=np.asarray(lm.state_matrix, dtype=float).tolist(),
-            eigenvalues=[Complex.of(z) for z in lm.eigenvalues],
-            eigenvectors=[
-                EigenvectorOut(
-                    eigenvalue=Complex.of(lm.eigenvalues[j]),
-                    re=(vec[:, j].real + 0.0).tolist(),
-                    im=(vec[:, j].imag + 0.0).tolist(),
-                )
-                for j in range(vec.shape[1])
-            ],
-            characteristic_polynomials=PolynomialsOut(
-                roll_yaw=PolynomialOut(
-                    expression=(
-                        "lambda^4 + n^2 (1 + 3Ky + KxKy) lambda^2 + 4 n^4 KxKy" if gg
-                        else "lambda^4 + n^2 (1 + KxKy) lambda^2 + n^4 KxKy"
-                    ),
-                    coefficients=[float(c) for c in lm.polynomials.roll_yaw],
-                ),
-                pitch=PolynomialOut(
-                    expression="lambda^2 + 3 n^2 Kz" if gg else "lambda^2",
-                    coefficients=[float(c) for c in lm.polynomials.pitch],
-                ),
-            ),
-            modes=[ModeOut.from_core(m) for m in lm.modes],
-        )

@@ -6,7 +6,6 @@ from pydantic import Field, model_validator
 
 from core.stability import BOUNDARY_TOL
 
-from ..errors import LimitExceededError
 from .base import RequestModel, ResponseModel, bounded
 from .results import Conventions
 
@@ -57,15 +56,6 @@ class StabilityMapRequest(RequestModel):
         if grid and (self.kx is None or self.ky is None):
             raise ValueError(f"a grid needs both kx and ky; found only {'kx' if self.kx is not None else 'ky'}")
         return self
-
-    def check_limits(self, settings) -> int:
-        count = len(self.points) if self.points is not None else self.kx.num * self.ky.num
-        if count > settings.max_map_points:
-            raise LimitExceededError(
-                f"the map has {count} points; the limit is {settings.max_map_points} (GG_MAX_MAP_POINTS)",
-                field="points" if self.points is not None else "kx.num",
-            )
-        return count
 
 
 STABILITY_MAP_EXAMPLES = {

@@ -7,7 +7,7 @@ from .attitude import AttitudeIn, AttitudeOut, alpha_radians, check_one_alpha
 from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, RequestModel, ResponseModel, vec3
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import OrbitIn, OrbitOut
-from .results import Conventions, conventions
+from .results import Conventions
 
 
 class PointMassIn(RequestModel):
@@ -113,36 +113,5 @@ class TorqueResponse(ResponseModel):
     attitude: AttitudeOut | None = Field(
         None, description="The attitude as given in another convention and what it means internally; null unless "
         "the request gave attitude."
-    )
-
-    @classmethod
-    def build(cls, req, principal, orbit, alpha, c, first, linear, pm=None) -> "TorqueResponse":
-        first = np.asarray(first, dtype=float)
-        linear = np.asarray(linear, dtype=float)
-        return cls(
-            conventions=conventions(),
-            inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
-            orbit=OrbitOut.from_core(orbit),
-            alpha_rad=np.asarray(alpha, dtype=float).tolist(),
-            radial_unit_vector=np.asarray(c, dtype=float).tolist(),
-            first_order_n_m=first.tolist(),
-            linearised_n_m=linear.tolist(),
-            linearisation_error_n_m=(linear - first).tolist(),
-            point_masses=pm,
-            attitude=req.attitude.out() if req.attitude is not None else None,
-        )
-
-
-def point_mass_out(props, exact, first) -> PointMassTorqueOut:
-    exact = np.asarray(exact, dtype=float)
-    first = np.asarray(first, dtype=float)
-    return PointMassTorqueOut(
-        count=int(props.positions_from_com_m.shape[0]),
-        total_mass_kg=props.total_mass_kg,
-        center_of_mass_m=np.asarray(props.center_of_mass_m, dtype=float).tolist(),
-        inertia_tensor_kg_m2=np.asarray(props.inertia_tensor_kg_m2, dtype=float).tolist(),
-        exact_n_m=exact.tolist(),
-        first_order_n_m=first.tolist(),
-        approximation_error_n_m=(first - exact).tolist(),
     )
 
