@@ -33,7 +33,7 @@ from core.orbit import Orbit, mean_motion_from_sizes
 from core.robustness import BOUNDARY_KEYS, BOUNDARY_NAMES
 from core.stability import REGION_NAMES, VERDICTS
 
-from .errors import LimitExceededError, shown, validation_errors
+from .errors import LimitExceededError, clip, shown, validation_errors
 from .schemas.base import KM, KM3, MAX_INERTIA_KG_M2
 from .schemas.batch import INCLUDE, ORBIT_QUERY, BatchOrbitsIn, BatchStabilityRequest
 from .schemas.orbit import CIRCULAR_SIZES, SIZE_LIMITS, OrbitIn, OrbitOut
@@ -258,7 +258,7 @@ def _csv_cell_problem(lines, names, first_line):
                     row.append(float(cell))
                 except ValueError:
                     problems.append((f"row {r}", f"row {r} (line {first_line + r}), column {name}: cannot read "
-                                                 f"{cell.strip()[:40]!r} as a number"))
+                                                 f"{clip(cell.strip(), 40)!r} as a number"))
                     break
             out.append(row)
         if len(problems) >= 5:
@@ -283,7 +283,7 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
     lower = [h.lower().removesuffix("_kg_m2") for h in names]
     if lower[:3] != ["ix", "iy", "iz"] or len(names) > 4 or (len(names) == 4 and lower[3] not in CIRCULAR_SIZES):
         invalid([("header", "the first line must be the header Ix,Iy,Iz or Ix,Iy,Iz,<orbit size> with the size one "
-                            f"of {', '.join(CIRCULAR_SIZES)}; found {header[:80]!r}")])
+                            f"of {', '.join(CIRCULAR_SIZES)}; found {clip(header, 80)!r}")])
     if not data.strip():
         invalid([(None, "the CSV body has a header but no data rows")])
     rows = data.count("\n") + 1

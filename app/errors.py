@@ -148,11 +148,21 @@ def error_response(exc: Exception) -> Response:
 # --- pydantic validation errors in plain words -------------------------------------------------
 
 
-def shown(value) -> str:
-    """The value as the client wrote it (JSON notation), shortened to 60 characters for a message.
+SHOWN_CHARS = 60
+"""A value quoted in a message is shortened to this many characters."""
 
-    The one helper every message that quotes an input uses (request models, the bulk batch reader,
-    pydantic errors in plain words).
+
+def clip(text: str | None, limit: int = SHOWN_CHARS) -> str | None:
+    """text shortened to at most limit characters, ending in "..." when cut: the one shortening of a
+    client's input (value, field name, CSV cell) for a message."""
+    return text if text is None or len(text) <= limit else text[: limit - 3] + "..."
+
+
+def shown(value) -> str:
+    """The value as the client wrote it (JSON notation), shortened (clip) for a message.
+
+    The one helper every message that quotes an input value uses (request models, the bulk batch
+    reader, pydantic errors in plain words).
     """
     if isinstance(value, float):
         if math.isnan(value):
@@ -166,7 +176,7 @@ def shown(value) -> str:
         text = json.dumps(value, allow_nan=True)
     except (TypeError, ValueError, RecursionError):
         text = type(value).__name__
-    return text if len(text) <= 60 else text[:57] + "..."
+    return clip(text)
 
 
 def _field_path(loc) -> str | None:
@@ -276,10 +286,6 @@ MAX_FIELD_CHARS = 120
 """Longer field names (a client may send any key) are shortened in errors."""
 
 
-def _short(text: str | None, limit: int = MAX_FIELD_CHARS) -> str | None:
-    return text if text is None or len(text) <= limit else text[: limit - 3] + "..."
-
-
 def validation_errors(exc: RequestValidationError, model=None) -> list[dict]:
     errors = exc.errors()
     out = []
@@ -287,7 +293,7 @@ def validation_errors(exc: RequestValidationError, model=None) -> list[dict]:
         loc = tuple(err.get("loc", ()))
         if loc and loc[0] == "body":
             loc = loc[1:]
-        field = None if err.get("type") == "json_invalid" else _short(_field_path(loc))
+        field = None if err.get("type") == "json_invalid" else clip(_field_path(loc), MAX_FIELD_CHARS)
         out.append({"field": field, "message": plain_message({**err, "loc": loc}, model)})
     if len(errors) > MAX_REPORTED_ERRORS:
         rest = len(errors) - MAX_REPORTED_ERRORS

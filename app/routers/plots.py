@@ -15,7 +15,7 @@ from core.errors import InertiaNotPhysicalError
 from core.inertia import inertia_from_input, k_parameters
 
 from ..compute import run_heavy
-from ..errors import LimitExceededError, RequestError
+from ..errors import LimitExceededError, RequestError, clip
 from ..pictures.diagram import stability_diagram
 from ..pictures.render import FORMATS, figure_bytes, rendering
 from ..pictures.time_history import time_history_figure
@@ -191,7 +191,7 @@ async def stability_diagram_get(
                 raise ValueError
         except ValueError:
             raise RequestError(
-                f"inertia[{i}] must be three finite numbers 'Ix,Iy,Iz' (kg m^2), found {text[:60]!r}",
+                f"inertia[{i}] must be three finite numbers 'Ix,Iy,Iz' (kg m^2), found {clip(text)!r}",
                 field="inertia",
             ) from None
         try:

@@ -314,3 +314,21 @@ def test_absurdly_nested_json_is_a_4xx(client):
                     headers={"Content-Type": "application/json"})
     assert 400 <= r.status_code < 500
     assert set(r.json()) == {"detail", "errors"}
+
+
+@pytest.mark.parametrize("value, text", [
+    (5.0, "5"),
+    (float("nan"), "NaN"),
+    (float("-inf"), "-Infinity"),
+    ("abc", '"abc"'),
+    (b"ab", '"ab"'),
+    ([1.0, 2.0], "[1.0, 2.0]"),
+    ({1, 2}, "set"),
+    (list(range(100)), "[0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16..."),
+])
+def test_shown_quotes_a_value_in_json_notation_shortened_to_60_characters(value, text):
+    from app.errors import SHOWN_CHARS, clip, shown
+
+    assert shown(value) == text
+    assert len(shown(value)) <= SHOWN_CHARS
+    assert clip("x" * 61) == "x" * 57 + "..." and clip("x" * 60) == "x" * 60 and clip(None) is None
