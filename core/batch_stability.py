@@ -15,6 +15,7 @@ Work is done in chunks of CHUNK_ROWS rows so the temporaries stay in cache.
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._validate import positive_float
 from .errors import InertiaNotPhysicalError, InputError, OrbitNotPhysicalError
@@ -195,7 +196,7 @@ def _modes(kx, ky, kz, n):
     return np.where(freq > 0.0, freq, np.nan), np.abs(lam.real)
 
 
-def signed_margins(boundary_distance, verdict):
+def signed_margins(boundary_distance: ArrayLike, verdict: ArrayLike) -> np.ndarray:
     """Distance to the nearest boundary signed by the verdict, per row (dimensionless).
 
     Parameters

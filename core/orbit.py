@@ -7,6 +7,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ._validate import finite_float, positive_float
 from .constants import MU_EARTH_M3_S2, R_EARTH_M
@@ -173,7 +174,8 @@ class CircularOrbits:
     valid: np.ndarray
 
 
-def mean_motion_from_sizes(size, values, mu_m3_s2=MU_EARTH_M3_S2, body_radius_m=R_EARTH_M) -> CircularOrbits:
+def mean_motion_from_sizes(size: str, values: ArrayLike, mu_m3_s2: float = MU_EARTH_M3_S2,
+                           body_radius_m: float = R_EARTH_M) -> CircularOrbits:
     """Mean motion of many circular orbits, each given by a size of the same kind, vectorised.
 
     The maths of :func:`circular_orbit` on arrays; a row it would refuse is marked invalid
