@@ -7,7 +7,7 @@ document the format and validate the orbit parts.
 from pydantic import Field
 
 from .base import RequestModel, ResponseModel
-from .orbit import CIRCULAR_SIZES, OrbitIn, OrbitOut
+from .orbit import CIRCULAR_SIZES, OrbitIn, OrbitOut, upper_bound
 from .results import Conventions
 
 INCLUDE = ("mode_verdicts", "growth_rates", "conditions", "mean_motion", "inertia")
@@ -28,11 +28,11 @@ class BatchOrbitsIn(RequestModel):
     period_s: list[float] | None = Field(None, description="Orbital period of each row (s).")
     mean_motion_rad_s: list[float] | None = Field(None, description="Mean motion of each row (rad/s).")
     mu_km3_s2: float = Field(
-        OrbitIn.model_fields["mu_km3_s2"].default, gt=0, le=1e12, strict=True,
+        OrbitIn.model_fields["mu_km3_s2"].default, gt=0, le=upper_bound("mu_km3_s2"), strict=True,
         description="Gravitational parameter of the central body, all rows (km^3/s^2); Earth by default.",
     )
     body_radius_km: float = Field(
-        OrbitIn.model_fields["body_radius_km"].default, ge=0, le=1e7, strict=True,
+        OrbitIn.model_fields["body_radius_km"].default, ge=0, le=upper_bound("body_radius_km"), strict=True,
         description="Radius of the central body, all rows (km); Earth by default.",
     )
 

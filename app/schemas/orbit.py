@@ -109,12 +109,12 @@ class OrbitIn(RequestModel):
         return orbit
 
 
-def _upper_bound(name: str) -> float:
-    """The le bound of an OrbitIn field (its unit)."""
+def upper_bound(name: str) -> float:
+    """The le bound of an OrbitIn field (in the field's unit), for models that take the same quantity."""
     return next(m.le for m in OrbitIn.model_fields[name].metadata if hasattr(m, "le"))
 
 
-SIZE_LIMITS = {name: _upper_bound(name) for name in CIRCULAR_SIZES}
+SIZE_LIMITS = {name: upper_bound(name) for name in CIRCULAR_SIZES}
 """Upper bound of each circular size (km, km, s, rad/s): OrbitIn's, for sizes checked in bulk."""
 
 
