@@ -51,7 +51,7 @@ import math
 import numpy as np
 from numba import njit
 
-from .dop853_tableau import A, B, C, D, E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED
+from .dop853_tableau import E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED, A, B, C, D
 
 # ---------------------------------------------------------------- 1. equations of motion
 
@@ -68,6 +68,23 @@ I_Z = 7
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
+def c_and_o(q0, q1, q2, q3, inv):
+    """c = A e1 and o = A e3 of the quaternion q, times inv (1 / q.q, or 1.0 for a unit q).
+
+    The first and third columns of core.frames.dcm_from_quaternion, the one place the
+    compiled code turns a quaternion into them: c is the direction to the attracting centre
+    (LVLH x) and o the orbit normal (LVLH z) in body axes. Returns (c1, c2, c3, o1, o2, o3).
+    """
+    c1 = (q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3) * inv
+    c2 = 2.0 * (q1 * q2 - q0 * q3) * inv
+    c3 = 2.0 * (q1 * q3 + q0 * q2) * inv
+    o1 = 2.0 * (q1 * q3 - q0 * q2) * inv
+    o2 = 2.0 * (q2 * q3 + q0 * q1) * inv
+    o3 = (q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3) * inv
+    return c1, c2, c3, o1, o2, o3
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def rhs(tau, y, params, dy):
     """Write dy/dtau of the state y (7 or 8,) into dy (same shape); see the module docstring."""
     q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
@@ -81,14 +98,7 @@ def rhs(tau, y, params, dy):
         rho = params[P_SQRT1ME2] * inv_u * inv_u
         g = params[P_GG] * inv_u * inv_u * inv_u
         dy[I_Z] = ecos * inv_u
-    inv = 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-    # c = A e1 and o = A e3: columns of core.frames.dcm_from_quaternion
-    c1 = (q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3) * inv
-    c2 = 2.0 * (q1 * q2 - q0 * q3) * inv
-    c3 = 2.0 * (q1 * q3 + q0 * q2) * inv
-    o1 = 2.0 * (q1 * q3 - q0 * q2) * inv
-    o2 = 2.0 * (q2 * q3 + q0 * q1) * inv
-    o3 = (q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3) * inv
+    c1, c2, c3, o1, o2, o3 = c_and_o(q0, q1, q2, q3, 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3))
     dy[4] = params[P_KX] * (w2 * w3 - g * c2 * c3)
     dy[5] = params[P_KY] * (w3 * w1 - g * c3 * c1)
     dy[6] = params[P_KZ] * (w1 * w2 - g * c1 * c2)
@@ -373,13 +383,7 @@ def new_metrics():
 def jacobi_over_n2(y, params):
     """Jacobi integral over n^2 (kg m^2 over the largest moment): 1/2 wr.I wr + 3/2 c.I c - 1/2 o.I o."""
     q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
-    inv = 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-    c1 = (q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3) * inv
-    c2 = 2.0 * (q1 * q2 - q0 * q3) * inv
-    c3 = 2.0 * (q1 * q3 + q0 * q2) * inv
-    o1 = 2.0 * (q1 * q3 - q0 * q2) * inv
-    o2 = 2.0 * (q2 * q3 + q0 * q1) * inv
-    o3 = (q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3) * inv
+    c1, c2, c3, o1, o2, o3 = c_and_o(q0, q1, q2, q3, 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3))
     ix, iy, iz = params[P_IX], params[P_IY], params[P_IZ]
     r1, r2, r3 = y[4] - o1, y[5] - o2, y[6] - o3
     kin = 0.5 * (ix * r1 * r1 + iy * r2 * r2 + iz * r3 * r3)
@@ -394,12 +398,9 @@ def update_metrics(k, y, params, metrics):
     q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
     norm = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
     inv = 1.0 / (norm * norm)
-    # entries of A_B/LVLH used by euler_123_from_dcm: d00, d10, d20, d21, d22
-    d00 = (q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3) * inv
-    d10 = 2.0 * (q1 * q2 - q0 * q3) * inv
-    d20 = 2.0 * (q1 * q3 + q0 * q2) * inv
+    # entries of A_B/LVLH used by euler_123_from_dcm: d00, d10, d20 (= c), d22 (= o3) and d21
+    d00, d10, d20, _, _, d22 = c_and_o(q0, q1, q2, q3, inv)
     d21 = 2.0 * (q2 * q3 - q0 * q1) * inv
-    d22 = (q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3) * inv
     ay = math.atan2(d20, math.hypot(d00, d10))
     ax = math.atan2(-d21, d22)
     az = math.atan2(-d10, d00)
@@ -455,13 +456,8 @@ def history_columns(y, tau, params, moments, n, mu, a, singular_tol, q_out, alph
         norm_error = max(norm_error, abs(qn - 1.0))
         q0, q1, q2, q3 = y[k, 0] / qn, y[k, 1] / qn, y[k, 2] / qn, y[k, 3] / qn
         q_out[k, 0], q_out[k, 1], q_out[k, 2], q_out[k, 3] = q0, q1, q2, q3
-        # entries of core.frames.dcm_from_quaternion
-        d00 = q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3
-        d10 = 2.0 * (q1 * q2 - q0 * q3)
-        d20 = 2.0 * (q1 * q3 + q0 * q2)
-        d02 = 2.0 * (q1 * q3 - q0 * q2)
-        d12 = 2.0 * (q2 * q3 + q0 * q1)
-        d22 = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
+        # entries of core.frames.dcm_from_quaternion: c = (d00, d10, d20), o = (d02, d12, d22)
+        d00, d10, d20, d02, d12, d22 = c_and_o(q0, q1, q2, q3, 1.0)
         d11 = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
         d21 = 2.0 * (q2 * q3 - q0 * q1)
         w1, w2, w3 = y[k, 4] * n, y[k, 5] * n, y[k, 6] * n
