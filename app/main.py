@@ -3,13 +3,14 @@
 Run it with ``uvicorn app.main:app --host 127.0.0.1 --port 8000`` (``make serve``).
 """
 
-import importlib
 import logging
 from contextlib import asynccontextmanager
 
 import anyio.to_thread
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
+
+from core.nonlinear import warm_up
 
 from . import __version__, openapi
 from .compute import install_limiter
@@ -49,27 +50,14 @@ ROUTERS += (batch.router, orientations.router, robustness.router, mass_propertie
             attitude.router)
 
 
-def find_warm_up():
-    """core.nonlinear.warm_up if that module exists (compiled integrator), else None."""
-    try:
-        module = importlib.import_module("core.nonlinear")
-    except ModuleNotFoundError as exc:
-        if exc.name == "core.nonlinear":
-            return None
-        raise
-    return getattr(module, "warm_up", None)
-
-
 @asynccontextmanager
 async def lifespan(app: FastAPI):
     install_limiter(app)
     if app.state.settings.warm_up:
-        warm_up = find_warm_up()
-        if warm_up is not None:
-            try:
-                await anyio.to_thread.run_sync(warm_up)
-            except Exception:  # the service still answers; the first simulation compiles instead
-                log.exception("core.nonlinear.warm_up failed")
+        try:
+            await anyio.to_thread.run_sync(warm_up)
+        except Exception:  # the service still answers; the first simulation compiles instead
+            log.exception("core.nonlinear.warm_up failed")
     sweep_service = service_for(app)
     sweep_service.start()  # resumes sweeps a stopped server left unfinished
     yield

@@ -82,7 +82,7 @@ class Settings(BaseSettings):
         description="Origins allowed by CORS, e.g. https://dash.example.org; empty disables CORS.",
     )
     warm_up: bool = Field(
-        True, description="Compile the nonlinear integrator at start-up (core.nonlinear.warm_up, if present)."
+        True, description="Compile the nonlinear integrator at start-up (core.nonlinear.warm_up)."
     )
     # --- sweeps (/v1/sweeps) ---
     sweeps_db_path: str = Field(

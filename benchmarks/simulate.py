@@ -4,7 +4,7 @@ Run from the repository root:  .venv/bin/python benchmarks/simulate.py
 Problem (as shared/PERFORMANCE.md): inertia (100, 200, 250) kg m^2, 500 km circular orbit,
 1 deg initial angles on each axis, 100 orbits, 200 samples per orbit (20,001 samples).
 Reference: scipy solve_ivp DOP853 at rtol 1e-13 (cross-checked with the compiled one at 3e-14).
-Baseline: core.simulate.simulate_nonlinear_scipy (DOP853, plain-Python-float RHS), at the
+Baseline: core.simulate.simulate_nonlinear_scipy (solve_ivp DOP853 on the compiled RHS), at the
 tolerance whose error matches the compiled simulator's at its default. Timings are warm (best
 of several runs); the start-up cost is measured in fresh processes with a cold and a warm
 numba cache.
@@ -29,9 +29,9 @@ from scipy.integrate import solve_ivp  # noqa: E402
 from core import nonlinear  # noqa: E402
 from core.batch import available_workers, simulate_batch  # noqa: E402
 from core.orbit import circular_orbit, eccentric_orbit  # noqa: E402
-from core.simulate import (  # noqa: E402
-    DEFAULT_RTOL, _rhs_plain, nonlinear_initial_state, sample_times, simulate_nonlinear, simulate_nonlinear_scipy,
-)
+from core.nonlinear import simulate_nonlinear  # noqa: E402
+from core.simulate import _rhs, simulate_nonlinear_scipy  # noqa: E402
+from core.simulation_inputs import DEFAULT_RTOL, initial_state, integration_params, sample_times  # noqa: E402
 
 MOMENTS = np.array([100.0, 200.0, 250.0])
 ORBIT = circular_orbit(altitude_m=500e3)
@@ -119,8 +119,8 @@ def main():
     b_best, b_median, base = timed(lambda: simulate_nonlinear_scipy(MOMENTS, ORBIT, ALPHA0, [0, 0, 0], t, rtol=rtol_b),
                                    3)
     err_b = max_angle_error(base, reference)
-    y0 = nonlinear_initial_state(MOMENTS, ALPHA0, [0, 0, 0], ORBIT.mean_motion_rad_s)
-    f = _rhs_plain(MOMENTS, 1.0)
+    y0 = initial_state(ORBIT, ALPHA0, [0, 0, 0])
+    f = _rhs(integration_params(MOMENTS, ORBIT, "gravity_gradient"))
     s_best, _, _ = timed(lambda: solve_ivp(f, (0.0, tau[-1]), y0, method="DOP853", t_eval=tau, rtol=rtol_b,
                                            atol=rtol_b), 3)
     print(f"solve_ivp baseline simulate_nonlinear_scipy (rtol {rtol_b:g}): {b_best * 1e3:.0f} ms best, "

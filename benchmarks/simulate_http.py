@@ -3,7 +3,7 @@ against the solve_ivp baseline computed in the same run; plus the server's start
 the cost of the first request after start-up.
 
 Run from the repository root:  .venv/bin/python benchmarks/simulate_http.py
-The baseline is core.simulate.simulate_nonlinear_scipy (DOP853, plain-float right-hand side)
+The baseline is core.simulate.simulate_nonlinear_scipy (solve_ivp DOP853 on the compiled right-hand side)
 at rtol 3e-13, the tolerance at which its error equals the compiled simulator's at its default
 (benchmarks/simulate.py measures both errors).
 """
@@ -21,7 +21,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.server import running_server  # noqa: E402
 from core.orbit import circular_orbit  # noqa: E402
-from core.simulate import sample_times, simulate_nonlinear_scipy  # noqa: E402
+from core.simulate import simulate_nonlinear_scipy  # noqa: E402
+from core.simulation_inputs import sample_times  # noqa: E402
 
 BODY = {
     "inertia_kg_m2": [100.0, 200.0, 250.0],

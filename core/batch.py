@@ -17,7 +17,7 @@ from ._validate import positive_float
 from .errors import InputError
 from .nonlinear import BOUND_RAD, MAX_STEPS, finish_history, finish_metrics, prepare_run, run_kernel
 from .orbit import Orbit
-from .simulate import DEFAULT_RTOL
+from .simulation_inputs import DEFAULT_RTOL
 
 
 def available_workers():
@@ -96,7 +96,7 @@ def simulate_batch(moments, orbit, alpha0, alpha_dot0, t_s, torque="gravity_grad
     alpha_dot0 : (3,) or (R, 3) array  Their rates (rad/s).
     t_s : (N,) array  Sample times from 0 (s), shared by all runs.
     torque : str  ``gravity_gradient`` or ``none``.
-    rtol : float  Tolerance, as core.simulate.simulate_nonlinear.
+    rtol : float  Tolerance, as core.nonlinear.simulate_nonlinear.
     max_steps : int  Step guard per run.
     metrics_only : bool  Keep no histories; return BatchMetrics.
     bound_rad : float  Rotation from LVLH (rad) above which a run is not ``bounded``.
@@ -104,7 +104,7 @@ def simulate_batch(moments, orbit, alpha0, alpha_dot0, t_s, torque="gravity_grad
 
     Returns
     -------
-    list of TimeHistory (one per run, as simulate_nonlinear returns), or BatchMetrics.
+    list of TimeHistory (one per run, as core.nonlinear.simulate_nonlinear returns), or BatchMetrics.
 
     Raises
     ------

@@ -1,4 +1,8 @@
-"""Fast nonlinear attitude simulation: the compiled DOP853 integrator behind simulate_nonlinear.
+"""Nonlinear attitude simulation with the compiled DOP853 integrator: the service's one simulator.
+
+Public: :func:`simulate_nonlinear` (a time history) and :func:`simulate_metrics` (only the
+summary, no samples kept). core.batch and core.sweep run many of them through the internals
+:func:`prepare_run`, :func:`run_kernel`, :func:`finish_history` and :func:`finish_metrics`.
 
 Circular and Keplerian eccentric orbits. The dynamics (core.integrators.kernels) are integrated
 in tau = n t units with w = omega / n (n the mean motion), so rtol = atol means the same for
@@ -15,19 +19,50 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
-from ._validate import finite_array, finite_float, positive_float
+from ._validate import finite_float, positive_float
 from .errors import InputError
-from .frames import EULER_SINGULARITY_TOL, a_123, omega_from_euler_rates, quaternion_from_dcm
+from .frames import EULER_SINGULARITY_TOL
 from .inertia import principal_moments
 from .integrators import kernels
 from .integrators.kernels import (
-    M_J0, M_MAX_AX, M_MAX_AZ, M_MAX_DJ, M_MAX_J, M_MAX_ROT, N_PARAMS, P_E, P_GG, P_IX, P_IZ, P_KX, P_KY, P_KZ, P_M0,
-    P_SQRT1ME2, history_columns, new_metrics,
+    M_J0,
+    M_MAX_AX,
+    M_MAX_AZ,
+    M_MAX_DJ,
+    M_MAX_J,
+    M_MAX_ROT,
+    N_PARAMS,
+    P_E,
+    P_GG,
+    P_IX,
+    P_IZ,
+    P_KX,
+    P_KY,
+    P_KZ,
+    P_SQRT1ME2,
+    history_columns,
+    new_metrics,
 )
-from .orbit import Orbit, eccentric_from_true, true_anomaly_rate
+from .orbit import Orbit
 from .results import TimeHistory
-from .simulate import DEFAULT_RTOL, check_times, check_torque
+from .simulation_inputs import (
+    DEFAULT_RTOL,
+    check_times,
+    check_torque,
+    initial_state,
+    integration_params,
+    jacobi_relative_drift,
+    relative_drift,
+)
+
+__all__ = [
+    "BOUND_RAD", "MAX_STEPS", "METHOD", "RTOL_MAX", "RTOL_MIN", "SimulationMetrics", "check_max_steps", "check_rtol",
+    "simulate_metrics", "simulate_nonlinear", "warm_up",
+]
+
+FloatArray = npt.NDArray[np.float64]
 
 MAX_STEPS = 1_000_000
 """Guard on step attempts (accepted + rejected) per run. The default tolerance needs ~40 steps
@@ -68,50 +103,6 @@ def check_max_steps(max_steps):
     if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
         raise InputError(f"max_steps must be a positive integer, found {max_steps!r}")
     return int(max_steps)
-
-
-def integration_params(moments, orbit: Orbit, torque):
-    """Parameter vector of the compiled right-hand side (layout P_* of core.integrators.kernels).
-
-    Parameters
-    ----------
-    moments : (3,) array  Principal moments Ix, Iy, Iz (kg m^2), already validated.
-    orbit : Orbit  Circular or eccentric.
-    torque : str  ``gravity_gradient`` or ``none``.
-    """
-    ix, iy, iz = (float(v) for v in moments)
-    e = float(orbit.eccentricity)
-    p = np.zeros(N_PARAMS)
-    p[P_KX], p[P_KY], p[P_KZ] = (iy - iz) / ix, (iz - ix) / iy, (ix - iy) / iz
-    p[P_GG] = 3.0 if torque == "gravity_gradient" else 0.0
-    p[P_E] = e
-    if e > 0.0:
-        e0 = float(eccentric_from_true(orbit.true_anomaly0_rad, e))
-        m0 = e0 - e * math.sin(e0)
-        p[P_M0] = m0 - 2.0 * math.pi * math.floor(m0 / (2.0 * math.pi) + 0.5)
-    p[P_SQRT1ME2] = math.sqrt(1.0 - e * e)
-    p[P_IX:P_IZ + 1] = np.asarray(moments, dtype=float) / max(ix, iy, iz)
-    return p
-
-
-def initial_state(orbit: Orbit, alpha0, alpha_dot0):
-    """State [q0..q3, omega / n] at t = 0 from 1-2-3 angles (rad) and their rates (rad/s).
-
-    omega = B(alpha) alpha_dot + A_123(alpha) [0, 0, nu'(0)]: LVLH turns at nu'(0), which is n
-    on a circular orbit. An eccentric orbit appends z = E0 - M0 = e sin E0 (rad), the state that
-    carries the eccentric anomaly (core.integrators.kernels).
-    """
-    a0 = finite_array(alpha0, "initial alpha (rad)", shape=(3,))
-    ad0 = finite_array(alpha_dot0, "initial alpha_dot (rad/s)", shape=(3,))
-    n = orbit.mean_motion_rad_s
-    rate0 = n if orbit.is_circular else float(true_anomaly_rate(orbit, orbit.true_anomaly0_rad))
-    q = quaternion_from_dcm(a_123(a0))
-    w = omega_from_euler_rates(a0, ad0, rate0) / n
-    parts = [q, w]
-    if not orbit.is_circular:
-        e = orbit.eccentricity
-        parts.append([e * math.sin(float(eccentric_from_true(orbit.true_anomaly0_rad, e)))])
-    return np.ascontiguousarray(np.concatenate(parts), dtype=float)
 
 
 @dataclass(frozen=True)
@@ -209,16 +200,14 @@ def finish_history(prep: PreparedRun, run: KernelRun):
     )
 
 
-def jacobi_relative_drift(jac):
-    """max |J - J0| / max(|J0|, max |J|), as core.simulate.history_from_states reports it."""
-    j0 = jac[0]
-    scale = max(abs(j0), float(np.max(np.abs(jac))), 1e-300)
-    return float(np.max(np.abs(jac - j0)) / scale)
+def simulate_nonlinear(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,
+                       t_s: npt.ArrayLike, torque: str = "gravity_gradient", rtol: float = DEFAULT_RTOL,
+                       max_steps: int = MAX_STEPS) -> TimeHistory:
+    """Nonlinear time history (the service's model) with the compiled DOP853, circular or eccentric orbit.
 
-
-def simulate_compiled(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque="gravity_gradient",
-                      rtol=DEFAULT_RTOL, max_steps=MAX_STEPS):
-    """Nonlinear time history with the compiled DOP853 (circular or eccentric orbit).
+    The one public entry point for "a nonlinear history": the web layer, core.robustness and
+    core.batch give the same results. Integrator trouble comes back as success=False,
+    status=-1 with the samples reached; counters are in diagnostics.
 
     Parameters
     ----------
@@ -272,7 +261,7 @@ def finish_metrics(prep: PreparedRun, run: KernelRun, bound_rad=BOUND_RAD):
     mv = run.metrics
     drift = None
     if not math.isnan(mv[M_J0]):
-        drift = float(mv[M_MAX_DJ] / max(abs(mv[M_J0]), mv[M_MAX_J], 1e-300))
+        drift = relative_drift(mv[M_MAX_DJ], mv[M_J0], mv[M_MAX_J])
     rot = float(mv[M_MAX_ROT])
     return SimulationMetrics(
         success=ok, status=status, message=message, max_abs_alpha_rad=mv[M_MAX_AX:M_MAX_AZ + 1].copy(),
@@ -283,7 +272,7 @@ def finish_metrics(prep: PreparedRun, run: KernelRun, bound_rad=BOUND_RAD):
 
 def simulate_metrics(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque="gravity_gradient",
                      rtol=DEFAULT_RTOL, max_steps=MAX_STEPS, bound_rad=BOUND_RAD):
-    """Like simulate_compiled, but returns only SimulationMetrics over the sample times.
+    """Like simulate_nonlinear, but returns only SimulationMetrics over the sample times.
 
     bound_rad : float  Rotation from LVLH (rad) above which the run is not ``bounded``.
     """

@@ -11,8 +11,7 @@ Three questions, three functions (and :func:`robustness` for all of them):
   verdict, by bisection, with the worst-case corner.
 * :func:`bounded_initial_angles`, :func:`pitch_linear_validity` and
   :func:`roll_yaw_linear_validity`: simulations with
-  :func:`core.simulate.simulate_nonlinear` (looked up at call time, so a compiled
-  replacement with the same signature is used when present).
+  :func:`core.nonlinear.simulate_nonlinear`.
 
 Units: kg m^2, rad, rad/s, s. K parameters are dimensionless.
 """
@@ -25,10 +24,10 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 from scipy.special import ellipk
 
-from . import simulate as _simulate
 from ._validate import finite_float, positive_float
 from .errors import DurationError, InputError
 from .inertia import k_parameters, principal_moments
+from .nonlinear import simulate_nonlinear
 from .orbit import Orbit
 from .stability import BOUNDARY_TOL, VERDICTS, classify, condition_values, mode_codes, overall_code
 
@@ -609,7 +608,7 @@ def max_excursion(moments, orbit, alpha0, orbits=BOUNDED_ORBITS, samples_per_orb
     """
     n_samples = max(int(math.ceil(orbits * samples_per_orbit)) + 1, 2)
     t = np.linspace(0.0, orbits * orbit.period_s, n_samples)
-    h = _simulate.simulate_nonlinear(moments, orbit, np.asarray(alpha0, dtype=float), np.zeros(3), t, rtol=rtol)
+    h = simulate_nonlinear(moments, orbit, np.asarray(alpha0, dtype=float), np.zeros(3), t, rtol=rtol)
     if not h.success or h.alpha_rad.shape[0] != t.size:
         return math.inf
     return float(np.max(np.abs(h.alpha_rad)))
@@ -730,7 +729,7 @@ def pitch_frequency_nonlinear(moments, orbit: Orbit, amplitude_rad, periods=PITC
     duration = (periods + 0.75) * 2.0 * math.pi / w_lin * stretch * 1.05
     n_samples = int(math.ceil((periods + 0.75) * samples_per_period * 1.05)) + 1
     t = np.linspace(0.0, duration, n_samples)
-    h = _simulate.simulate_nonlinear(m, orbit, np.array([0.0, 0.0, a]), np.zeros(3), t, rtol=rtol)
+    h = simulate_nonlinear(m, orbit, np.array([0.0, 0.0, a]), np.zeros(3), t, rtol=rtol)
     period = _zero_crossing_period(h, 2, periods, "pitch")
     return 2.0 * math.pi / period
 
@@ -909,7 +908,7 @@ def roll_yaw_frequency_nonlinear(moments, orbit: Orbit, mode, amplitude_rad, per
     w_lin = modes[mode].frequency_rad_s
     span = (periods + 0.75) * 1.3  # in linear periods: room for a frequency up to ~25 % lower
     t = np.linspace(0.0, span * 2.0 * math.pi / w_lin, int(math.ceil(span * samples_per_period)) + 1)
-    h = _simulate.simulate_nonlinear(m, orbit, alpha0, rate0, t, rtol=rtol)
+    h = simulate_nonlinear(m, orbit, alpha0, rate0, t, rtol=rtol)
     return 2.0 * math.pi / _zero_crossing_period(h, axis, periods, mode.replace("_", "-", 1))
 
 

@@ -24,7 +24,7 @@ from .errors import InputError
 from .inertia import principal_axes
 from .nonlinear import MAX_STEPS, finish_metrics, prepare_run, run_kernel
 from .orbit import Orbit
-from .simulate import DEFAULT_RTOL, sample_times
+from .simulation_inputs import DEFAULT_RTOL, sample_times
 from .stability import VERDICTS
 from .statistics import clopper_pearson, percentiles
 from .sweep_inputs import QUANTITIES, TENSOR_QUANTITIES

@@ -5,7 +5,7 @@ from fastapi import APIRouter, Request
 from core import __version__ as core_version
 from core.constants import BODIES
 from core.linear import MODELS
-from core.simulate import TORQUES
+from core.simulation_inputs import TORQUES
 from core.stability import BOUNDARY_TOL, REGION_NAMES
 
 from .. import __version__

@@ -13,8 +13,9 @@ from starlette.responses import Response
 
 from core.errors import InertiaNotPhysicalError
 from core.inertia import inertia_from_input, k_parameters
-from core.nonlinear import simulate_compiled
-from core.simulate import sample_times, simulate_linear
+from core.nonlinear import simulate_nonlinear
+from core.simulate import simulate_linear
+from core.simulation_inputs import sample_times
 
 from ..compute import run_heavy
 from ..errors import LimitExceededError, RequestError
@@ -247,8 +248,8 @@ async def time_history(
             if model == "linear":
                 h = simulate_linear(principal.moments_kg_m2, orbit, alpha0, alpha_dot0, t, torque=req.torque)
             else:
-                h = simulate_compiled(principal.moments_kg_m2, orbit, alpha0, alpha_dot0, t, torque=req.torque,
-                                      **nonlinear_options)
+                h = simulate_nonlinear(principal.moments_kg_m2, orbit, alpha0, alpha_dot0, t, torque=req.torque,
+                                       **nonlinear_options)
             histories.append(h)
         with rendering():
             fig = time_history_figure(histories, orbit.period_s, width_px=req.width_px, height_px=req.height_px)

@@ -6,8 +6,9 @@ import numpy as np
 from fastapi import APIRouter, Body, Request
 from starlette.responses import Response
 
-from core.nonlinear import simulate_compiled
-from core.simulate import sample_times, simulate_linear
+from core.nonlinear import simulate_nonlinear
+from core.simulate import simulate_linear
+from core.simulation_inputs import sample_times
 
 from ..compute import run_heavy
 from ..responses import CSV, csv_response, json_response, negotiate
@@ -55,7 +56,7 @@ async def simulate(
     else:
         # the hard guard behind the cost estimate checked above (GG_MAX_INTEGRATOR_STEPS)
         options = {"max_steps": 2 * request.app.state.settings.max_integrator_steps}
-        run = simulate_compiled
+        run = simulate_nonlinear
         if req.rtol is not None:
             options["rtol"] = req.rtol
 

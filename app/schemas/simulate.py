@@ -6,7 +6,7 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import ConfigDict, Field, model_validator
 
-from core.simulate import DEFAULT_RTOL
+from core.simulation_inputs import DEFAULT_RTOL
 
 from ..cost import integrator_steps
 from ..errors import LimitExceededError

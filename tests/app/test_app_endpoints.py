@@ -18,7 +18,9 @@ from core.gravity_gradient import gg_torque_at_attitude, gg_torque_linearised, g
 from core.inertia import k_parameters
 from core.linear import analytic_eigenvalues, linear_model, state_matrix
 from core.orbit import circular_orbit
-from core.simulate import sample_times, simulate_linear, simulate_nonlinear
+from core.nonlinear import simulate_nonlinear
+from core.simulate import simulate_linear
+from core.simulation_inputs import sample_times
 from core.stability import boundary_curves, classify, stability_map
 
 from .conftest import LAGRANGE

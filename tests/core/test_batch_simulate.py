@@ -6,8 +6,9 @@ import pytest
 from core import nonlinear
 from core.batch import BatchMetrics, simulate_batch
 from core.errors import InertiaNotPhysicalError, InputError
+from core.nonlinear import simulate_nonlinear
 from core.orbit import circular_orbit, eccentric_orbit
-from core.simulate import sample_times, simulate_nonlinear
+from core.simulation_inputs import sample_times
 
 ORBIT = circular_orbit(altitude_m=500e3)
 ECCENTRIC = eccentric_orbit(eccentricity=0.02, perigee_altitude_m=500e3, true_anomaly0_rad=0.3)

@@ -23,10 +23,17 @@ from scipy.integrate import solve_ivp
 
 from core import nonlinear
 from core.frames import a_123, dcm_from_quaternion, omega_from_euler_rates, quaternion_from_dcm
+from core.nonlinear import simulate_nonlinear
 from core.orbit import (
-    circular_orbit, eccentric_from_true, eccentric_orbit, radius_at, true_anomaly_at, true_anomaly_rate,
+    circular_orbit,
+    eccentric_from_true,
+    eccentric_orbit,
+    radius_at,
+    true_anomaly_at,
+    true_anomaly_rate,
 )
-from core.simulate import history_from_states, sample_times, simulate_nonlinear
+from core.simulate import history_from_states
+from core.simulation_inputs import sample_times
 
 LAGRANGE = np.array([100.0, 200.0, 250.0])  # Kz = 0.4: 3 Kz - 1 = 0.2, near the pitch resonance
 LAGRANGE_DETUNED = np.array([100.0, 300.0, 350.0])  # Kz = 4/7: 3 Kz - 1 = 5/7

@@ -11,11 +11,12 @@ from scipy.integrate._ivp import dop853_coefficients as scipy_dop853
 
 from core import nonlinear
 from core.errors import InputError
-from core.frames import a_123, quaternion_from_dcm
-from core.frames import EULER_SINGULARITY_TOL
+from core.frames import EULER_SINGULARITY_TOL, a_123, quaternion_from_dcm
 from core.integrators import dop853_tableau, kernels
+from core.nonlinear import simulate_nonlinear
 from core.orbit import circular_orbit
-from core.simulate import DEFAULT_RTOL, history_from_states, sample_times, simulate_nonlinear, simulate_nonlinear_scipy
+from core.simulate import history_from_states, simulate_nonlinear_scipy
+from core.simulation_inputs import DEFAULT_RTOL, initial_state, integration_params, sample_times
 
 ORBIT = circular_orbit(altitude_m=500e3)
 N = ORBIT.mean_motion_rad_s
@@ -150,7 +151,7 @@ def test_diagnostics_report_the_integrator_counters():
 
 def test_max_steps_exceeded_is_returned_as_data():
     t = sample_times(10 * ORBIT.period_s, 1001)
-    h = nonlinear.simulate_compiled(LAGRANGE, ORBIT, np.radians([1, 1, 1]), [0, 0, 0], t, max_steps=20)
+    h = simulate_nonlinear(LAGRANGE, ORBIT, np.radians([1, 1, 1]), [0, 0, 0], t, max_steps=20)
     assert not h.success and h.status == -1
     assert "max_steps = 20" in h.message
     k = h.time_s.size
@@ -192,12 +193,12 @@ def test_bad_tolerances_are_input_errors(rtol):
 
 def test_bad_max_steps_is_an_input_error():
     with pytest.raises(InputError, match="max_steps must be a positive integer"):
-        nonlinear.simulate_compiled(LAGRANGE, ORBIT, [0, 0, 0], [0, 0, 0], [0.0, 1.0], max_steps=0)
+        simulate_nonlinear(LAGRANGE, ORBIT, [0, 0, 0], [0, 0, 0], [0.0, 1.0], max_steps=0)
 
 
 def _states(alpha, rates, orbit=ORBIT):
     n = orbit.mean_motion_rad_s
-    return np.array([np.concatenate([quaternion_from_dcm(a_123(a)), nonlinear.initial_state(orbit, a, r)[4:7]])
+    return np.array([np.concatenate([quaternion_from_dcm(a_123(a)), initial_state(orbit, a, r)[4:7]])
                      for a, r in zip(alpha, rates)]), n
 
 
@@ -205,7 +206,7 @@ def _compiled_columns(y, t, orbit, torque, moments=LAGRANGE):
     n = orbit.mean_motion_rad_s
     k = y.shape[0]
     out = [np.empty((k, 4))] + [np.empty((k, 3)) for _ in range(4)] + [np.empty(k)]
-    params = nonlinear.integration_params(moments, orbit, torque)
+    params = integration_params(moments, orbit, torque)
     singular, norm_error = kernels.history_columns(np.ascontiguousarray(y), t * n, params, moments, n, orbit.mu_m3_s2,
                                                    orbit.semi_major_axis_m, EULER_SINGULARITY_TOL, *out)
     return out, singular, norm_error

@@ -33,7 +33,7 @@ from core.robustness import (
     roll_yaw_mode_initial_state,
     stability_curve_kx,
 )
-from core.simulate import simulate_nonlinear
+from core.nonlinear import simulate_nonlinear
 from core.stability import classify, condition_values, kz_from_kx_ky, mode_codes, overall_code
 from tests.strategies import k_points, stable_k_points
 

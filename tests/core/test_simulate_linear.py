@@ -6,8 +6,10 @@ from scipy.integrate import solve_ivp
 
 from core.errors import DurationError, InputError
 from core.linear import state_matrix
+from core.nonlinear import simulate_nonlinear
 from core.orbit import circular_orbit, eccentric_orbit
-from core.simulate import sample_times, simulate_linear, simulate_nonlinear, simulate_nonlinear_scipy
+from core.simulate import simulate_linear, simulate_nonlinear_scipy
+from core.simulation_inputs import sample_times
 
 ORBIT = circular_orbit(altitude_m=500e3)
 N = ORBIT.mean_motion_rad_s

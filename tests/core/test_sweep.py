@@ -9,7 +9,7 @@ from core.errors import InputError
 from core.inertia import principal_axes
 from core.nonlinear import simulate_metrics
 from core.orbit import circular_orbit
-from core.simulate import sample_times
+from core.simulation_inputs import sample_times
 from core.stability import VERDICTS
 from core.sweep import COL, VALUE_COLUMNS, run_chunk, summarise, tensor_from_terms
 from core.sweep_inputs import TENSOR_QUANTITIES, Distribution, draw_inputs, fixed
