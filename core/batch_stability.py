@@ -19,7 +19,7 @@ import numpy as np
 from ._validate import positive_float
 from .errors import InertiaNotPhysicalError, InputError, OrbitNotPhysicalError
 from .inertia import TRIANGLE_RTOL, k_parameters, principal_moments
-from .robustness import BOUNDARY_KEYS, nearest_boundary_distance
+from .k_plane import BOUNDARY_KEYS, nearest_boundary_distance
 from .stability import BOUNDARY_TOL, VERDICTS, condition_values, mode_codes, overall_code, region_ids_from_codes
 
 MAX_ROWS = 100_000
@@ -63,7 +63,7 @@ class BatchStability:
     conditions : (N, 4) float  margins: the condition values (CONDITION_NAMES): Kz, KxKy,
         1 + 3Ky + KxKy, (1 + 3Ky + KxKy)^2 - 16 KxKy; each > 0 for stability.
     boundary_distance : (N,) float  margins: Euclidean distance in the Kx-Ky plane to the
-        nearest boundary (core.robustness).
+        nearest boundary (core.k_plane).
     nearest_boundary : (N,) int8  index into BOUNDARY_KEYS, -1 for an error row.
 
     Parts not requested (frequencies=False, margins=False) are read-only arrays of NaN

@@ -28,7 +28,7 @@ from ._validate import finite_array, finite_float, positive_float
 from .errors import AttitudeError, InertiaNotPhysicalError, MassModelError
 from .frames import a_123, check_rotation_matrix
 from .inertia import PrincipalInertia, k_parameters, principal_axes, principal_moments
-from .robustness import k_plane_margins
+from .k_plane import k_plane_margins
 
 KINDS = ("point", "box", "cylinder", "rod")
 
@@ -293,7 +293,7 @@ class BoomDesign:
     verdict : str
     pitch_period_s : float or None  2 pi / (n sqrt(3 Kz)), None when Kz <= 0.
     stability_margin : float  signed distance to the nearest boundary in the Kx-Ky plane
-        (core.robustness.KPlaneMargins.signed_margin: > 0 stable).
+        (core.k_plane.KPlaneMargins.signed_margin: > 0 stable).
     """
 
     boom_length_m: float

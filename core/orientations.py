@@ -6,7 +6,7 @@ sign patterns with determinant +1. Flipping the sign of two axes is a half-turn 
 about the third; the moments about the LVLH axes, hence K, the verdict and the frequencies,
 do not change. So the 24 assignments fall into 6 groups of 4, one per permutation, and each
 group is classified once (core.stability.classify, core.linear.natural_modes,
-core.robustness.k_plane_margins) and ranked best first.
+core.k_plane.k_plane_margins) and ranked best first.
 
 Principal axes are numbered 1, 2, 3 in the order of core.inertia.inertia_from_input: the
 order given for principal moments, or for a tensor the principal axis nearest to each given
@@ -21,8 +21,8 @@ import numpy as np
 from ._validate import positive_float
 from .errors import OrbitNotPhysicalError
 from .inertia import PrincipalInertia, inertia_from_input, k_parameters
+from .k_plane import KPlaneMargins, k_plane_margins
 from .linear import natural_modes
-from .robustness import KPlaneMargins, k_plane_margins
 from .stability import BOUNDARY_TOL, VERDICTS, StabilityResult, classify
 
 LVLH_AXES = ("x", "y", "z")
@@ -81,7 +81,7 @@ class OrientationOption:
     k : (Kx, Ky, Kz)
     stability : core.stability.StabilityResult
     modes : list of core.linear.Mode  pitch, roll_yaw_fast, roll_yaw_slow.
-    margins : core.robustness.KPlaneMargins  distances to the boundaries in the Kx-Ky plane.
+    margins : core.k_plane.KPlaneMargins  distances to the boundaries in the Kx-Ky plane.
     assignments : tuple of 4 AxisAssignment  the sign variants.
     """
 

@@ -6,16 +6,8 @@ from typing import Annotated
 from fastapi import APIRouter, Body, Request
 
 from core.inertia import k_parameters
-from core.robustness import (
-    RobustnessReport,
-    bounded_initial_angles,
-    inertia_tolerance,
-    k_plane_margins,
-    pitch_linear_validity,
-    roll_yaw_or_note,
-    roll_yaw_oscillates,
-)
-from core.stability import classify
+from core.linear_validity import roll_yaw_oscillates
+from core.robustness import robustness
 
 from ..compute import run_heavy
 from ..schemas.common import HEAVY_RESPONSES, core_inertia
@@ -33,7 +25,7 @@ async def robustness_route(
     principal = core_inertia(req.inertia_kg_m2)
     orbit = req.orbit.to_core()
     m = principal.moments_kg_m2
-    kx, ky, kz = (float(v) for v in k_parameters(*m))
+    kz = float(k_parameters(*m)[2])
     planned = 0
     if req.simulate:
         roll_yaw = roll_yaw_oscillates(m, orbit)
@@ -41,21 +33,10 @@ async def robustness_route(
         planned = req.planned_runs(pitch=kz > 0, roll_yaw=roll_yaw)
 
     def work() -> RobustnessResponse:
-        result = classify(kx, ky, kz)
-        margins = k_plane_margins(kx, ky, kz)
-        tolerance = inertia_tolerance(m)
-        bounded = pitch = note = ry = ry_note = None
-        if req.simulate:
-            bounded = bounded_initial_angles(
-                m, orbit, threshold_rad=math.radians(req.threshold_deg), orbits=req.orbits,
-                angle_tol_rad=math.radians(req.angle_tol_deg), axes=tuple(req.axes),
-            )
-            if kz > 0:
-                pitch = pitch_linear_validity(m, orbit, rel_error=req.rel_error)
-            else:
-                note = f"pitch does not oscillate (Kz = {kz:.6g} <= 0): no pitch frequency to compare"
-            ry, ry_note = roll_yaw_or_note(m, orbit, rel_error=req.rel_error)
-        report = RobustnessReport(m, margins, tolerance, bounded, pitch, note, ry, ry_note)
-        return response(req, principal, orbit, report, result, planned)
+        report = robustness(
+            m, orbit, simulate=req.simulate, threshold_rad=math.radians(req.threshold_deg), orbits=req.orbits,
+            angle_tol_rad=math.radians(req.angle_tol_deg), axes=req.axes, rel_error=req.rel_error,
+        )
+        return response(req, principal, orbit, report, planned)
 
     return await run_heavy(request, work)

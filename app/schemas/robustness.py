@@ -5,11 +5,8 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from core.robustness import (
-    ANGLE_TOL_RAD,
-    AXES,
-    BOUNDED_ORBITS,
-    BOUNDED_THRESHOLD_RAD,
+from core.bounded_motion import ANGLE_TOL_RAD, AXES, BOUNDED_ORBITS, BOUNDED_THRESHOLD_RAD
+from core.linear_validity import (
     PITCH_AMPLITUDE_TOL_RAD,
     PITCH_MAX_AMPLITUDE_RAD,
     PITCH_REL_ERROR,
@@ -294,7 +291,7 @@ def simulation_out(req, report, planned_runs) -> SimulationOut:
     b, p = report.bounded, report.pitch
     return SimulationOut(
         method=(
-            "nonlinear model (core.simulate.simulate_nonlinear), started at rest relative to LVLH (alpha_dot = 0) "
+            "nonlinear model (core.nonlinear.simulate_nonlinear), started at rest relative to LVLH (alpha_dot = 0) "
             "from alpha0 = angle * axis; bounded when max over samples and axes of |alpha_i| <= threshold; "
             "bisection on [0, threshold]"
         ),
@@ -342,8 +339,9 @@ def roll_yaw_out(r) -> RollYawValidityOut | None:
     )
 
 
-def response(req, principal, orbit, report, result, planned_runs) -> RobustnessResponse:
+def response(req, principal, orbit, report, planned_runs) -> RobustnessResponse:
     kx, ky, kz = report.margins.k
+    result = report.stability
     return RobustnessResponse(
         conventions=conventions(),
         inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),

@@ -11,7 +11,7 @@ from core.batch_stability import CHUNK_ROWS, CONDITION_NAMES, INVALID, MODE_NAME
 from core.errors import InertiaNotPhysicalError, InputError, OrbitNotPhysicalError
 from core.inertia import k_parameters, moments_from_k, principal_moments
 from core.linear import natural_modes
-from core.robustness import BOUNDARY_KEYS, boundary_distances
+from core.k_plane import BOUNDARY_KEYS, boundary_distances
 from core.stability import (
     VERDICTS,
     classify,

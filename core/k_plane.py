@@ -1,0 +1,274 @@
+"""Geometry of the Kx-Ky stability diagram: the boundaries, distances to them, margins.
+
+Cheap (numpy only, no simulation), so core.stability's callers, core.batch_stability and
+core.orientations use it freely.
+
+* :func:`boundary_distances` / :func:`nearest_boundary_distance`: Euclidean distance in the
+  (Kx, Ky) plane to each boundary of the diagram (projection for the three lines,
+  minimisation along the stability curve :func:`curve_distance`), vectorised.
+* :func:`signed_margin`: that distance signed by the verdict (+ stable, 0 neutral, - unstable),
+  vectorised; :func:`k_plane_margins` all of it for one design.
+
+K parameters are dimensionless.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from ._validate import finite_float
+from .errors import InputError
+from .stability import BOUNDARY_TOL, NEUTRAL, STABLE, VERDICTS, classify, condition_values
+
+FloatArray = npt.NDArray[np.float64]
+
+BOUNDARY_KEYS = ("kx_zero", "ky_zero", "kz_zero", "stability_curve")
+BOUNDARY_NAMES = ("Kx = 0", "Ky = 0", "Kz = 0 (Ky = Kx)", "(1 + 3Ky + KxKy)^2 = 16 KxKy")
+"""The four boundaries of the diagram; names as in core.stability.boundaries_at."""
+
+CURVE_KY_MIN = -1.0 / 3.0
+CURVE_KY_MAX = math.sqrt(6.0) - 2.5
+"""The stability curve inside the physical square, parametrised by Ky (see
+:func:`stability_curve_kx`), runs from (0, -1/3) to (-1, sqrt(6) - 2.5 = -0.0505)."""
+
+CURVE_TOUCH_POINT = (1.0, 0.25)
+"""The curve's other branch (Ky > 0) lies at Kx >= 1 and touches the physical square only at
+(Kx, Ky) = (1, 1/4), on its edge Kx = 1 (reached in the limit Iy -> 0)."""
+
+CURVE_SAMPLES = 33
+CURVE_NEWTON_STEPS = 6
+"""The distance to the curve is minimised over Ky: local minima among CURVE_SAMPLES evenly
+spaced samples bracket each basin within one sample spacing (0.0088 in Ky) on each side;
+Newton steps on d/dKy of the squared distance, kept inside that bracket, then converge
+quadratically. Six steps take the start's error of <= 0.009 to rounding (checked against a
+200,001-point search and bounded scalar minimisation); the result is never worse than the
+best sample."""
+
+
+def stability_curve_kx(ky):
+    """Kx on the stability curve (1 + 3Ky + KxKy)^2 = 16 KxKy, as a function of Ky.
+
+    Solved for Kx the curve is Ky^2 Kx^2 + Ky (6Ky - 14) Kx + (1 + 3Ky)^2 = 0; the root
+    that meets the physical square is Kx = (14 - 6Ky - sqrt(192 (1 - Ky))) / (2 Ky), written
+    without cancellation as 2 (1 + 3Ky)^2 / (Ky (14 - 6Ky + sqrt(192 (1 - Ky)))). For Ky in
+    [-1/3, sqrt(6) - 2.5] it is the DeBra-Delp boundary b = +4 sqrt(KxKy) (b = 1 + 3Ky + KxKy
+    >= 0); for Ky < -1/3 it continues as the branch b = -4 sqrt(KxKy), which separates two
+    kinds of instability and is not a boundary of any region (core.stability.region_ids).
+    """
+    t = np.asarray(ky, dtype=float)
+    return 2.0 * (1.0 + 3.0 * t) ** 2 / (t * (14.0 - 6.0 * t + np.sqrt(192.0 * (1.0 - t))))
+
+
+def _curve_kx_derivatives(t):
+    """g, g', g'' of Kx = g(Ky) = N / D, N = 2 (1 + 3t)^2, D = t (14 - 6t + S), S = sqrt(192 (1 - t))."""
+    s = np.sqrt(192.0 * (1.0 - t))
+    s1 = -96.0 / s
+    s2 = -9216.0 / s**3
+    e = 14.0 - 6.0 * t + s
+    e1 = -6.0 + s1
+    d0, d1, d2 = t * e, e + t * e1, 2.0 * e1 + t * s2
+    n0, n1, n2 = 2.0 * (1.0 + 3.0 * t) ** 2, 12.0 * (1.0 + 3.0 * t), 36.0
+    g = n0 / d0
+    q = (n1 * d0 - n0 * d1) / d0**2  # g'
+    g2 = (n2 * d0 - n0 * d2) / d0**2 - 2.0 * d1 * q / d0
+    return g, q, g2
+
+
+def curve_distance(kx, ky):
+    """Distance (dimensionless) from (Kx, Ky) to the stability curve inside the physical square.
+
+    The curve is the DeBra-Delp boundary arc (Ky in [-1/3, sqrt(6) - 2.5]) plus the point
+    CURVE_TOUCH_POINT. Minimisation in Ky: coarse samples, then safeguarded Newton steps on
+    h(t) = (g(t) - Kx) g'(t) + (t - Ky), half the derivative of the squared distance.
+
+    Returns
+    -------
+    distance, foot_kx, foot_ky : arrays of the broadcast shape of kx, ky.
+    """
+    x, y = np.broadcast_arrays(np.asarray(kx, dtype=float), np.asarray(ky, dtype=float))
+    shape = x.shape
+    x, y = x.ravel(), y.ravel()
+    ts = np.linspace(CURVE_KY_MIN, CURVE_KY_MAX, CURVE_SAMPLES)
+    gs = stability_curve_kx(ts)
+    d2s = (gs[None, :] - x[:, None]) ** 2 + (ts[None, :] - y[:, None]) ** 2
+    # the squared distance along the arc has at most two local minima (the arc bends once):
+    # refine the best two sampled local minima, so a far point whose nearest basin falls
+    # between samples is not lost
+    pad = np.pad(d2s, ((0, 0), (1, 1)), constant_values=np.inf)
+    local = (d2s <= pad[:, :-2]) & (d2s <= pad[:, 2:])
+    ranked = np.argsort(np.where(local, d2s, np.inf), axis=1)[:, :2]
+    best_t = np.full(x.size, np.nan)
+    best_d2 = np.full(x.size, np.inf)
+    for k in ranked.T:
+        t = ts[k]
+        lo = ts[np.maximum(k - 1, 0)]
+        hi = ts[np.minimum(k + 1, CURVE_SAMPLES - 1)]
+        for _ in range(CURVE_NEWTON_STEPS):
+            g, g1, g2 = _curve_kx_derivatives(t)
+            h = (g - x) * g1 + (t - y)
+            dh = g1 * g1 + (g - x) * g2 + 1.0
+            dh = np.where(dh > 0.0, dh, g1 * g1 + 1.0)  # Gauss-Newton where the curve bends away
+            t = np.clip(t - h / dh, lo, hi)
+        d2 = (stability_curve_kx(t) - x) ** 2 + (t - y) ** 2
+        d2_sample = d2s[np.arange(x.size), k]
+        t = np.where(d2 <= d2_sample, t, ts[k])  # never worse than the sample
+        d2 = np.minimum(d2, d2_sample)
+        better = d2 < best_d2
+        best_t = np.where(better, t, best_t)
+        best_d2 = np.where(better, d2, best_d2)
+    t, d2 = best_t, best_d2
+    fx = stability_curve_kx(t)
+    tx, ty = CURVE_TOUCH_POINT  # the isolated touching point of the other branch
+    d2_touch = (x - tx) ** 2 + (y - ty) ** 2
+    touch = d2_touch < d2
+    fx = np.where(touch, tx, fx)
+    t = np.where(touch, ty, t)
+    d2 = np.minimum(d2, d2_touch)
+    return np.sqrt(d2).reshape(shape), fx.reshape(shape), t.reshape(shape)
+
+
+def boundary_distances(kx, ky):
+    """Distances (dimensionless) from (Kx, Ky) to each boundary, and the nearest points on them.
+
+    Lines by orthogonal projection: Kx = 0 -> |Kx|, Ky = 0 -> |Ky|, Ky = Kx -> |Ky - Kx| / sqrt 2
+    (each foot point lies in the physical square when the design does); the curve by
+    :func:`curve_distance`.
+
+    Returns
+    -------
+    distance : (..., 4) array, columns in BOUNDARY_KEYS order.
+    foot : (..., 4, 2) array of (Kx, Ky) nearest points.
+    """
+    x, y = np.broadcast_arrays(np.asarray(kx, dtype=float), np.asarray(ky, dtype=float))
+    dc, fcx, fcy = curve_distance(x, y)
+    mid = 0.5 * (x + y)
+    dist = np.stack([np.abs(x), np.abs(y), np.abs(y - x) / math.sqrt(2.0), dc], axis=-1)
+    foot = np.stack(
+        [
+            np.stack([np.zeros_like(x), y], axis=-1),
+            np.stack([x, np.zeros_like(y)], axis=-1),
+            np.stack([mid, mid], axis=-1),
+            np.stack([fcx, fcy], axis=-1),
+        ],
+        axis=-2,
+    )
+    return dist, foot
+
+
+def nearest_boundary_distance(kx, ky):
+    """Distance to the nearest boundary and its index in BOUNDARY_KEYS, for many points.
+
+    Same values as the row minimum of :func:`boundary_distances`, but the curve is only
+    searched where it can be nearer than the nearest line: its distance is at least the
+    distance to its bounding box [-1, 0] x [-1/3, sqrt(6) - 2.5] (or to CURVE_TOUCH_POINT).
+    """
+    x = np.asarray(kx, dtype=float)
+    y = np.asarray(ky, dtype=float)
+    lines = np.stack([np.abs(x), np.abs(y), np.abs(y - x) / math.sqrt(2.0)], axis=-1)
+    idx = np.argmin(lines, axis=-1).astype(np.int8)
+    best = np.take_along_axis(lines, idx[..., None].astype(np.intp), axis=-1)[..., 0]
+    bx = np.maximum(np.maximum(-1.0 - x, x), 0.0)
+    by = np.maximum(np.maximum(CURVE_KY_MIN - y, y - CURVE_KY_MAX), 0.0)
+    lower = np.minimum(np.hypot(bx, by), np.hypot(x - CURVE_TOUCH_POINT[0], y - CURVE_TOUCH_POINT[1]))
+    near = np.isfinite(best) & (lower <= best)  # <=: on a tie the curve may still be nearer
+    if np.any(near):
+        dc = curve_distance(x[near], y[near])[0]
+        closer = dc < best[near]
+        sub_best, sub_idx = best[near], idx[near]
+        sub_best[closer] = dc[closer]
+        sub_idx[closer] = 3
+        best[near], idx[near] = sub_best, sub_idx
+    return best, idx
+
+
+@dataclass(frozen=True)
+class BoundaryDistance:
+    """Distance (dimensionless, in the Kx-Ky plane) to one boundary and the nearest point on it."""
+
+    key: str
+    name: str
+    distance: float
+    foot_kx: float
+    foot_ky: float
+
+
+@dataclass(frozen=True)
+class KPlaneMargins:
+    """Margins of one design in the Kx-Ky plane.
+
+    Attributes
+    ----------
+    k : (Kx, Ky, Kz)
+    verdict : str  of core.stability.classify.
+    boundaries : tuple of BoundaryDistance, in BOUNDARY_KEYS order.
+    nearest : BoundaryDistance  the closest boundary.
+    distance : float  distance to the nearest boundary (>= 0).
+    signed_margin : float  +distance for a stable design, -distance otherwise (0 on a boundary):
+        the quantity a design wants large and positive.
+    conditions : (4,) the condition values of core.stability.condition_values (Kz, KxKy, b, b^2 - 16KxKy).
+    """
+
+    k: tuple
+    verdict: str
+    boundaries: tuple
+    nearest: BoundaryDistance
+    distance: float
+    signed_margin: float
+    conditions: tuple
+
+
+def k_plane_margins(kx, ky, kz=None, tol=BOUNDARY_TOL):
+    """Distances from one design point to each stability boundary in the Kx-Ky plane.
+
+    Parameters
+    ----------
+    kx, ky : float  K parameters (dimensionless), inside the physical square |Kx|, |Ky| <= 1.
+    kz : float, optional  defaults to (Ky - Kx) / (1 - KxKy).
+    tol : float  boundary half-width passed to core.stability.classify.
+
+    Returns
+    -------
+    KPlaneMargins
+    """
+    kx = finite_float(kx, "Kx")
+    ky = finite_float(ky, "Ky")
+    for name, v in (("Kx", kx), ("Ky", ky)):
+        if abs(v) > 1.0 + 1e-12:
+            raise InputError(f"{name} must lie in the physical square [-1, 1], found {v:g}")
+    if kz is None:
+        kz = (ky - kx) / (1.0 - kx * ky) if kx * ky != 1.0 else math.nan
+    kz = float(kz)
+    dist, foot = boundary_distances(kx, ky)
+    items = tuple(
+        BoundaryDistance(key, name, float(dist[i]), float(foot[i, 0]), float(foot[i, 1]))
+        for i, (key, name) in enumerate(zip(BOUNDARY_KEYS, BOUNDARY_NAMES))
+    )
+    nearest = min(items, key=lambda b: b.distance)
+    verdict = classify(kx, ky, kz, tol=tol).verdict
+    signed = float(signed_margin(nearest.distance, VERDICTS.index(verdict)))
+    return KPlaneMargins(
+        k=(kx, ky, kz), verdict=verdict, boundaries=items, nearest=nearest, distance=nearest.distance,
+        signed_margin=signed, conditions=tuple(float(v) for v in condition_values(kx, ky, kz)),
+    )
+
+
+
+def signed_margin(distance: npt.ArrayLike, verdict_code: npt.ArrayLike) -> FloatArray:
+    """Signed stability margin: +distance where stable, 0 where neutral, -distance where unstable.
+
+    Parameters
+    ----------
+    distance : array  Distance to the nearest boundary in the Kx-Ky plane (dimensionless, >= 0),
+        e.g. of :func:`nearest_boundary_distance`.
+    verdict_code : int array  Index into core.stability.VERDICTS; a negative code (a row with
+        an error, core.batch_stability.INVALID) gives NaN.
+
+    Returns
+    -------
+    array of the broadcast shape: the quantity a design wants large and positive.
+    """
+    d = np.asarray(distance, dtype=float)
+    v = np.asarray(verdict_code)
+    return np.where(v == STABLE, d, np.where(v == NEUTRAL, 0.0, np.where(v >= 0, -d, np.nan)))

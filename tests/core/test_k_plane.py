@@ -1,0 +1,119 @@
+"""K-plane geometry (core.k_plane): distances to each boundary, margins, the signed margin."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
+from scipy.optimize import minimize_scalar
+
+from core.batch_stability import INVALID
+from core.errors import InputError
+from core.k_plane import (
+    CURVE_KY_MAX,
+    CURVE_KY_MIN,
+    boundary_distances,
+    curve_distance,
+    k_plane_margins,
+    nearest_boundary_distance,
+    signed_margin,
+    stability_curve_kx,
+)
+from core.stability import VERDICTS, condition_values, kz_from_kx_ky
+from tests.strategies import k_points
+
+# --- distances in the K plane -----------------------------------------------------------------
+
+DENSE = 200_001
+_T = np.linspace(CURVE_KY_MIN, CURVE_KY_MAX, DENSE)
+_CURVE = np.column_stack([stability_curve_kx(_T), _T])
+REFINED_SLACK = 1e-9
+"""A dense search refined by bounded scalar minimisation is an upper bound on the true
+distance, within ~1e-9 of it (the minimiser's own precision on a flat minimum)."""
+
+
+def curve_reference(kx, ky):
+    """Dense search over the arc, refined around the best sample; and the touching point."""
+    d = np.hypot(_CURVE[:, 0] - kx, _CURVE[:, 1] - ky)
+    j = int(np.argmin(d))
+    r = minimize_scalar(lambda t: math.hypot(stability_curve_kx(t) - kx, t - ky),
+                        bounds=(_T[max(j - 1, 0)], _T[min(j + 1, DENSE - 1)]), method="bounded",
+                        options={"xatol": 1e-14})
+    return min(float(d[j]), float(r.fun), math.hypot(kx - 1.0, ky - 0.25))
+
+
+@settings(max_examples=150)
+@given(k_points())
+@example((-0.6412589591203817, -0.9859008411253098))  # far point, nearest basin between samples
+@example((-0.3, -0.05))
+@example((0.99, 0.26))  # near the curve's touching point (1, 1/4)
+@example((0.0, 0.703125))  # on a boundary
+def test_each_distance_is_attained_on_the_boundary_and_minimal(point):
+    kx, ky = point
+    d, foot = boundary_distances(kx, ky)
+    # attained: the foot lies on its boundary and is at distance d, so d >= the true minimum
+    for i in range(4):
+        assert math.hypot(foot[i, 0] - kx, foot[i, 1] - ky) == pytest.approx(d[i], rel=1e-12, abs=1e-15)
+    assert foot[0, 0] == 0.0 and foot[1, 1] == 0.0 and foot[2, 0] == foot[2, 1]
+    fx, fy = foot[3]
+    if (fx, fy) != (1.0, 0.25):
+        b = 1 + 3 * fy + fx * fy
+        assert b >= 0 and abs(b * b - 16 * fx * fy) < 1e-12 and CURVE_KY_MIN <= fy <= CURVE_KY_MAX
+    # minimal: lines by the projection property (the offset is normal to the line)...
+    assert foot[0, 1] == ky and foot[1, 0] == kx
+    assert (kx - foot[2, 0]) + (ky - foot[2, 1]) == pytest.approx(0.0, abs=1e-15)
+    # ... the curve against an independent search
+    assert d[3] <= curve_reference(kx, ky) + REFINED_SLACK
+
+
+@settings(max_examples=100)
+@given(st.lists(k_points(), min_size=1, max_size=30))
+def test_nearest_distance_with_pruning_equals_the_full_minimum(points):
+    kx, ky = np.array(points).T
+    d, _ = boundary_distances(kx, ky)
+    best, idx = nearest_boundary_distance(kx, ky)
+    np.testing.assert_array_equal(best, d.min(axis=1))
+    np.testing.assert_array_equal(d[np.arange(kx.size), idx], best)
+
+
+def test_margins_of_a_lagrange_point_by_hand():
+    m = k_plane_margins(0.3, 0.6)
+    assert m.verdict == "stable" and m.nearest.key == "kz_zero"
+    assert m.distance == pytest.approx(0.3 / math.sqrt(2.0), rel=1e-15) and m.signed_margin == m.distance
+    assert {b.key: b.distance for b in m.boundaries}["kx_zero"] == 0.3
+    assert m.conditions == tuple(float(v) for v in condition_values(0.3, 0.6, kz_from_kx_ky(0.3, 0.6)))
+
+
+def test_signed_margin_is_negative_when_unstable_and_zero_on_a_boundary():
+    assert k_plane_margins(0.5, -0.5).signed_margin == pytest.approx(-0.5)
+    on = k_plane_margins(0.0, 0.5)
+    assert on.verdict == "neutral" and on.signed_margin == 0.0 and on.distance == 0.0
+
+
+@settings(max_examples=50)
+@given(st.lists(k_points(), min_size=1, max_size=30))
+def test_signed_margin_on_arrays_is_the_margin_of_each_design(points):
+    kx, ky = np.array(points).T
+    verdicts = [k_plane_margins(x, y) for x, y in points]
+    codes = np.array([VERDICTS.index(m.verdict) for m in verdicts])
+    distance, _ = nearest_boundary_distance(kx, ky)
+    np.testing.assert_array_equal(signed_margin(distance, codes), [m.signed_margin for m in verdicts])
+
+
+def test_signed_margin_signs_by_verdict_and_is_nan_for_an_invalid_row():
+    codes = [VERDICTS.index("stable"), VERDICTS.index("neutral"), VERDICTS.index("unstable"), INVALID]
+    got = signed_margin([0.25, 0.0, 0.5, 0.1], codes)
+    np.testing.assert_array_equal(got[:3], [0.25, 0.0, -0.5])
+    assert np.isnan(got[3])
+
+
+def test_a_point_on_the_curve_is_at_distance_zero_from_it():
+    t = -0.2
+    d, fx, fy = curve_distance(stability_curve_kx(t), t)
+    assert float(d) < 1e-15 and float(fy) == pytest.approx(t, abs=1e-12)
+
+
+def test_margins_reject_points_outside_the_square():
+    with pytest.raises(InputError, match=r"Kx must lie in the physical square \[-1, 1\], found 1.5"):
+        k_plane_margins(1.5, 0.0)
