@@ -1,13 +1,16 @@
 """Small shared checks that turn bad numbers into InputError with plain messages."""
 
 import math
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
+from ._types import FloatArray
 from .errors import InputError
 
 
-def finite_float(value, name, error=InputError):
+def finite_float(value: Any, name: str, error: type[Exception] = InputError) -> float:
     """Return value as a float; raise `error` naming `name` if it is not a finite number."""
     try:
         x = float(value)
@@ -18,14 +21,15 @@ def finite_float(value, name, error=InputError):
     return x
 
 
-def positive_float(value, name, error=InputError):
+def positive_float(value: Any, name: str, error: type[Exception] = InputError) -> float:
     x = finite_float(value, name, error)
     if x <= 0.0:
         raise error(f"{name} must be positive, found {x:g}")
     return x
 
 
-def finite_array(value, name, shape=None, error=InputError):
+def finite_array(value: Any, name: str, shape: Sequence[int] | None = None,
+                 error: type[Exception] = InputError) -> FloatArray:
     """Return value as a float64 array of the given shape, all finite."""
     try:
         a = np.asarray(value, dtype=float)

@@ -8,19 +8,32 @@ balance across workers. Results come back in input order.
 """
 
 import os
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ._validate import positive_float
 from .errors import InputError
-from .nonlinear import BOUND_RAD, MAX_STEPS, finish_history, finish_metrics, prepare_run, run_kernel
+from .nonlinear import (
+    BOUND_RAD,
+    MAX_STEPS,
+    PreparedRun,
+    SimulationMetrics,
+    finish_history,
+    finish_metrics,
+    prepare_run,
+    run_kernel,
+)
 from .orbit import Orbit
+from .results import TimeHistory
 from .simulation_inputs import DEFAULT_RTOL
 
 
-def available_workers():
+def available_workers() -> int:
     """Number of CPUs this process may run on."""
     try:
         return len(os.sched_getaffinity(0))
@@ -84,8 +97,10 @@ def _run_count(moments, orbit, alpha0, alpha_dot0):
     return runs
 
 
-def simulate_batch(moments, orbit, alpha0, alpha_dot0, t_s, torque="gravity_gradient", rtol=DEFAULT_RTOL,
-                   max_steps=MAX_STEPS, metrics_only=False, bound_rad=BOUND_RAD, workers=None):
+def simulate_batch(moments: npt.ArrayLike, orbit: Orbit | Sequence[Orbit], alpha0: npt.ArrayLike,
+                   alpha_dot0: npt.ArrayLike, t_s: npt.ArrayLike, torque: str = "gravity_gradient",
+                   rtol: float = DEFAULT_RTOL, max_steps: int = MAX_STEPS, metrics_only: bool = False,
+                   bound_rad: float = BOUND_RAD, workers: int | None = None) -> list[TimeHistory] | BatchMetrics:
     """Run R nonlinear simulations (compiled DOP853) in parallel; inputs vary per run.
 
     Parameters
@@ -126,12 +141,13 @@ def simulate_batch(moments, orbit, alpha0, alpha_dot0, t_s, torque="gravity_grad
     if isinstance(workers, bool) or not isinstance(workers, (int, np.integer)) or workers < 1:
         raise InputError(f"workers must be a positive integer, found {workers!r}")
 
-    def one(prep):
+    def one(prep: PreparedRun) -> TimeHistory | SimulationMetrics:
         run = run_kernel(prep.params, prep.y0, prep.t * prep.orbit.mean_motion_rad_s, prep.rtol, prep.max_steps,
                          not metrics_only)
         return finish_metrics(prep, run, bound_rad) if metrics_only else finish_history(prep, run)
 
     workers = min(int(workers), runs)
+    results: list[Any]
     if workers == 1:
         results = [one(p) for p in preps]
     else:

@@ -13,8 +13,10 @@ Work is done in chunks of CHUNK_ROWS rows so the temporaries stay in cache.
 """
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ._validate import positive_float
 from .errors import InertiaNotPhysicalError, InputError, OrbitNotPhysicalError
@@ -89,13 +91,13 @@ class BatchStability:
     def __len__(self):
         return self.valid.size
 
-    def row(self, i):
+    def row(self, i: int) -> dict[str, Any]:
         """Plain Python values of row i (names as in the service), or its error."""
         i = int(i)
         if not self.valid[i]:
             return {"row": i, "error": next(e.message for e in self.errors if e.row == i)}
 
-        def num(x):
+        def num(x: float) -> float | None:
             x = float(x)
             return None if np.isnan(x) else x
 
@@ -191,8 +193,8 @@ def _modes(kx, ky, kz, n):
     return np.where(freq > 0.0, freq, np.nan), np.abs(lam.real)
 
 
-def batch_stability(inertias, mean_motion_rad_s, *, frequencies=True, margins=True, tol=BOUNDARY_TOL,
-                    max_rows=MAX_ROWS):
+def batch_stability(inertias: npt.ArrayLike, mean_motion_rad_s: npt.ArrayLike, *, frequencies: bool = True,
+                    margins: bool = True, tol: float = BOUNDARY_TOL, max_rows: int | None = MAX_ROWS) -> BatchStability:
     """Classify many designs (gravity-gradient model, circular orbit), vectorised.
 
     Parameters

@@ -6,9 +6,11 @@ from which the nonlinear motion stays within a threshold, by bisection over simu
 """
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
 from ._validate import positive_float
 from .errors import DurationError, InputError
@@ -50,8 +52,8 @@ def _axis_vector(axis):
     return e
 
 
-def max_excursion(moments, orbit, alpha0, orbits=BOUNDED_ORBITS, samples_per_orbit=SAMPLES_PER_ORBIT,
-                  rtol=SIM_RTOL):
+def max_excursion(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, orbits: float = BOUNDED_ORBITS,
+                  samples_per_orbit: float = SAMPLES_PER_ORBIT, rtol: float = SIM_RTOL) -> float:
     """max over samples and axes of |alpha_i(t)| (rad), nonlinear model, zero initial rates.
 
     Returns inf if the integrator stops early (treated as unbounded).
@@ -93,9 +95,10 @@ class BoundedAngles:
     axes: tuple
 
 
-def bounded_initial_angles(moments, orbit: Orbit, *, threshold_rad=BOUNDED_THRESHOLD_RAD, orbits=BOUNDED_ORBITS,
-                           angle_tol_rad=ANGLE_TOL_RAD, axes=AXES, rtol=SIM_RTOL,
-                           samples_per_orbit=SAMPLES_PER_ORBIT):
+def bounded_initial_angles(moments: npt.ArrayLike, orbit: Orbit, *, threshold_rad: float = BOUNDED_THRESHOLD_RAD,
+                           orbits: float = BOUNDED_ORBITS, angle_tol_rad: float = ANGLE_TOL_RAD,
+                           axes: Sequence[str] = AXES, rtol: float = SIM_RTOL,
+                           samples_per_orbit: int = SAMPLES_PER_ORBIT) -> BoundedAngles:
     """Largest initial angle per axis from which max |alpha| stays within threshold_rad.
 
     Started at rest relative to LVLH (alpha_dot0 = 0) with alpha0 = angle * e_axis (or

@@ -7,7 +7,9 @@ Quaternions are scalar first, ``q = [q0, q1, q2, q3]``, and represent the same A
 """
 
 import numpy as np
+import numpy.typing as npt
 
+from ._types import BoolArray, FloatArray, Real
 from .errors import AttitudeError, EulerSingularityError
 
 EULER_SINGULARITY_TOL = 1e-9
@@ -15,7 +17,7 @@ EULER_SINGULARITY_TOL = 1e-9
 the first and third rotations are then about the same axis and cannot be separated."""
 
 
-def a_lvlh(theta):
+def a_lvlh(theta: npt.ArrayLike) -> FloatArray:
     """Matrix from inertial to LVLH components after the frame has turned by theta.
 
     Parameters
@@ -38,7 +40,7 @@ def a_lvlh(theta):
     return out
 
 
-def a_123(alpha):
+def a_123(alpha: npt.ArrayLike) -> FloatArray:
     """1-2-3 Euler rotation A_123(ax, ay, az) = R3(az) R2(ay) R1(ax).
 
     Parameters
@@ -66,7 +68,7 @@ def a_123(alpha):
     return out
 
 
-def a_123_small(alpha):
+def a_123_small(alpha: npt.ArrayLike) -> FloatArray:
     """Small-angle form of A_123: [[1, az, -ay], [-az, 1, ax], [ay, -ax, 1]]."""
     a = np.asarray(alpha, dtype=float)
     ax, ay, az = a[..., 0], a[..., 1], a[..., 2]
@@ -81,13 +83,13 @@ def a_123_small(alpha):
     )
 
 
-def euler_123_singular(dcm, tol=EULER_SINGULARITY_TOL):
+def euler_123_singular(dcm: npt.ArrayLike, tol: float = EULER_SINGULARITY_TOL) -> BoolArray:
     """True where the 1-2-3 angles of ``dcm`` are at the singularity |cos(alpha_y)| < tol."""
     d = np.asarray(dcm, dtype=float)
     return np.hypot(d[..., 0, 0], d[..., 1, 0]) < tol
 
 
-def euler_123_from_dcm(dcm, strict=False, tol=EULER_SINGULARITY_TOL):
+def euler_123_from_dcm(dcm: npt.ArrayLike, strict: bool = False, tol: float = EULER_SINGULARITY_TOL) -> FloatArray:
     """1-2-3 Euler angles (rad) of a rotation matrix, the inverse of :func:`a_123`.
 
     alpha_y is in [-pi/2, pi/2], alpha_x and alpha_z in (-pi, pi]. At the singularity
@@ -117,7 +119,7 @@ def euler_123_from_dcm(dcm, strict=False, tol=EULER_SINGULARITY_TOL):
     return np.stack([ax, ay, az], axis=-1)
 
 
-def check_rotation_matrix(dcm, tol=1e-9, name="rotation matrix"):
+def check_rotation_matrix(dcm: npt.ArrayLike, tol: float = 1e-9, name: str = "rotation matrix") -> FloatArray:
     """Raise AttitudeError unless dcm is orthonormal with determinant +1 (within tol)."""
     d = np.asarray(dcm, dtype=float)
     if d.shape != (3, 3) or not np.all(np.isfinite(d)):
@@ -131,7 +133,7 @@ def check_rotation_matrix(dcm, tol=1e-9, name="rotation matrix"):
     return d
 
 
-def dcm_from_quaternion(q):
+def dcm_from_quaternion(q: npt.ArrayLike) -> FloatArray:
     """Rotation matrix A (maps reference to body components) of a scalar-first quaternion.
 
     A = (q0^2 - qv.qv) E + 2 qv qv^T - 2 q0 [qv x]; q is normalised first.
@@ -152,7 +154,7 @@ def dcm_from_quaternion(q):
     return out
 
 
-def quaternion_from_dcm(dcm):
+def quaternion_from_dcm(dcm: npt.ArrayLike) -> FloatArray:
     """Scalar-first unit quaternion (q0 >= 0) of a rotation matrix (Shepperd's method)."""
     d = np.asarray(dcm, dtype=float)
     batch = d.shape[:-2]
@@ -180,7 +182,7 @@ def quaternion_from_dcm(dcm):
     return q.reshape(batch + (4,))
 
 
-def quaternion_multiply(p, q):
+def quaternion_multiply(p: npt.ArrayLike, q: npt.ArrayLike) -> FloatArray:
     """Hamilton product p (x) q of scalar-first quaternions."""
     p = np.asarray(p, dtype=float)
     q = np.asarray(q, dtype=float)
@@ -191,7 +193,7 @@ def quaternion_multiply(p, q):
     return np.concatenate([scalar, vector], axis=-1)
 
 
-def euler_rate_matrix_123(alpha):
+def euler_rate_matrix_123(alpha: npt.ArrayLike) -> FloatArray:
     """B(alpha) with omega_rel = B @ alpha_dot for the 1-2-3 sequence (body components).
 
     omega_rel = R3 R2 [ax', 0, 0] + R3 [0, ay', 0] + [0, 0, az']
@@ -210,7 +212,7 @@ def euler_rate_matrix_123(alpha):
     return out
 
 
-def omega_from_euler_rates(alpha, alpha_dot, n):
+def omega_from_euler_rates(alpha: npt.ArrayLike, alpha_dot: npt.ArrayLike, n: Real) -> FloatArray:
     """Exact inertial angular velocity in body axes (rad/s).
 
     omega = B(alpha) alpha_dot + A_123(alpha) [0, 0, n]  (PHYSICS.md, "Frames and attitude").
@@ -228,7 +230,8 @@ def omega_from_euler_rates(alpha, alpha_dot, n):
     return np.einsum("...ij,...j->...i", b, alpha_dot) + n * a[..., :, 2]
 
 
-def euler_rates_from_omega(alpha, omega, n, strict=True, tol=EULER_SINGULARITY_TOL):
+def euler_rates_from_omega(alpha: npt.ArrayLike, omega: npt.ArrayLike, n: Real, strict: bool = True,
+                           tol: float = EULER_SINGULARITY_TOL) -> FloatArray:
     """Inverse of :func:`omega_from_euler_rates`: 1-2-3 Euler rates (rad/s).
 
     alpha_x' = (cz w1 - sz w2) / cy,  alpha_y' = sz w1 + cz w2,
@@ -253,7 +256,7 @@ def euler_rates_from_omega(alpha, omega, n, strict=True, tol=EULER_SINGULARITY_T
     return np.stack([axd, ayd, azd], axis=-1)
 
 
-def omega_linearised(alpha, alpha_dot, n):
+def omega_linearised(alpha: npt.ArrayLike, alpha_dot: npt.ArrayLike, n: Real) -> FloatArray:
     """Linearised kinematics: wx = ax' - n ay, wy = ay' + n ax, wz = az' + n (rad/s)."""
     a = np.asarray(alpha, dtype=float)
     ad = np.asarray(alpha_dot, dtype=float)

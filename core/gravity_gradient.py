@@ -7,13 +7,15 @@ spacecraft) in body axes, c = A_B/LVLH [1, 0, 0]^T, the first column of A_123(al
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
+from ._types import FloatArray, Real, Vector
 from ._validate import finite_array
 from .errors import MassModelError
 from .frames import a_123
 
 
-def gg_torque(moments, c, mu_m3_s2, radius_m):
+def gg_torque(moments: Vector, c: npt.ArrayLike, mu_m3_s2: float, radius_m: Real) -> FloatArray:
     """First-order GG torque for principal moments (N m), elementwise over c.
 
     M = 3 mu / R^3 [(Iz - Iy) c2 c3, (Ix - Iz) c1 c3, (Iy - Ix) c1 c2]  (seed notes,
@@ -36,7 +38,7 @@ def gg_torque(moments, c, mu_m3_s2, radius_m):
     )
 
 
-def gg_torque_tensor(tensor, c, mu_m3_s2, radius_m):
+def gg_torque_tensor(tensor: npt.ArrayLike, c: npt.ArrayLike, mu_m3_s2: float, radius_m: Real) -> FloatArray:
     """First-order GG torque for a full inertia tensor: M = 3 mu / R^3 c x (J c) (N m)."""
     j = np.asarray(tensor, dtype=float)
     c = np.asarray(c, dtype=float)
@@ -44,17 +46,18 @@ def gg_torque_tensor(tensor, c, mu_m3_s2, radius_m):
     return 3.0 * mu_m3_s2 / radius_m**3 * np.cross(c, jc)
 
 
-def radial_unit_vector(alpha):
+def radial_unit_vector(alpha: npt.ArrayLike) -> FloatArray:
     """c = A_123(alpha) [1, 0, 0]^T, the radial direction in body axes (..., 3)."""
     return a_123(alpha)[..., :, 0]
 
 
-def gg_torque_at_attitude(moments, alpha, mu_m3_s2, radius_m):
+def gg_torque_at_attitude(moments: Vector, alpha: npt.ArrayLike, mu_m3_s2: float,
+                          radius_m: Real) -> FloatArray:
     """First-order GG torque (N m) at 1-2-3 attitude alpha (rad) relative to LVLH."""
     return gg_torque(moments, radial_unit_vector(alpha), mu_m3_s2, radius_m)
 
 
-def gg_torque_linearised(moments, alpha, n_rad_s):
+def gg_torque_linearised(moments: Vector, alpha: npt.ArrayLike, n_rad_s: float) -> FloatArray:
     """Linearised GG torque M = 3 n^2 [0, (Ix - Iz) ay, (Ix - Iy) az] (N m).
 
     Valid for small angles on a circular orbit, n^2 = mu / R^3 (seed notes, "Linear form").
@@ -80,7 +83,7 @@ class PointMassProperties:
     positions_from_com_m: np.ndarray
 
 
-def point_mass_properties(masses_kg, positions_m):
+def point_mass_properties(masses_kg: npt.ArrayLike, positions_m: npt.ArrayLike) -> PointMassProperties:
     """Total mass, centre of mass and inertia tensor about it: J = sum m (|r|^2 E - r r^T)."""
     m = finite_array(masses_kg, "masses mass_kg", error=MassModelError)
     p = finite_array(positions_m, "masses position_m", error=MassModelError)
@@ -98,7 +101,8 @@ def point_mass_properties(masses_kg, positions_m):
     return PointMassProperties(total, com, j, r)
 
 
-def gg_torque_point_masses(masses_kg, positions_m, c, mu_m3_s2, radius_m):
+def gg_torque_point_masses(masses_kg: npt.ArrayLike, positions_m: npt.ArrayLike, c: npt.ArrayLike, mu_m3_s2: float,
+                           radius_m: float) -> FloatArray:
     """Exact GG torque (N m) on point masses about their centre of mass.
 
     M = -sum_i r_i x mu m_i (R + r_i) / |R + r_i|^3 with R = radius_m * c (body axes) and r_i

@@ -7,7 +7,9 @@ from dataclasses import dataclass
 from itertools import permutations
 
 import numpy as np
+import numpy.typing as npt
 
+from ._types import FloatArray, Real, Vector
 from ._validate import finite_array
 from .errors import InertiaNotPhysicalError
 
@@ -38,7 +40,7 @@ class PrincipalInertia:
     tensor_kg_m2: np.ndarray
 
 
-def check_triangle(moments, name="inertia_kg_m2"):
+def check_triangle(moments: Vector, name: str = "inertia_kg_m2") -> None:
     """Raise InertiaNotPhysicalError naming the first violated triangle inequality."""
     ix, iy, iz = (float(v) for v in moments)
     slack = TRIANGLE_RTOL * (ix + iy + iz)
@@ -53,7 +55,7 @@ def check_triangle(moments, name="inertia_kg_m2"):
             )
 
 
-def principal_moments(moments, name="inertia_kg_m2"):
+def principal_moments(moments: npt.ArrayLike, name: str = "inertia_kg_m2") -> FloatArray:
     """Validate principal moments [Ix, Iy, Iz] (kg m^2) and return them as a float array.
 
     Raises
@@ -70,7 +72,8 @@ def principal_moments(moments, name="inertia_kg_m2"):
 
 def _nearest_assignment(vectors):
     """Permutation and signs of eigenvector columns closest to the identity, det +1."""
-    best, best_score = None, -1.0
+    best: tuple[int, ...] = (0, 1, 2)
+    best_score = -1.0
     for perm in permutations(range(3)):
         score = sum(abs(vectors[i, perm[i]]) for i in range(3))
         if score > best_score + 1e-12:
@@ -84,7 +87,7 @@ def _nearest_assignment(vectors):
     return list(best), v
 
 
-def principal_axes(tensor, name="inertia_kg_m2"):
+def principal_axes(tensor: npt.ArrayLike, name: str = "inertia_kg_m2") -> PrincipalInertia:
     """Principal moments and axes of a symmetric 3x3 inertia tensor (kg m^2).
 
     The principal axis nearest to each given axis becomes body x, y, z (the assignment that
@@ -117,7 +120,7 @@ def principal_axes(tensor, name="inertia_kg_m2"):
     return PrincipalInertia(moments_kg_m2=moments, dcm_body_from_given=dcm_given_from_body.T, tensor_kg_m2=j)
 
 
-def inertia_from_input(value, name="inertia_kg_m2"):
+def inertia_from_input(value: npt.ArrayLike, name: str = "inertia_kg_m2") -> PrincipalInertia:
     """Accept [Ix, Iy, Iz] or a 3x3 tensor; return PrincipalInertia."""
     a = np.asarray(value, dtype=object)
     if a.shape == (3,):
@@ -130,7 +133,7 @@ def inertia_from_input(value, name="inertia_kg_m2"):
     )
 
 
-def k_parameters(ix, iy, iz):
+def k_parameters(ix: Real, iy: Real, iz: Real) -> tuple[Real, Real, Real]:
     """K parameters Kx = (Iz-Iy)/Ix, Ky = (Iz-Ix)/Iy, Kz = (Iy-Ix)/Iz (dimensionless).
 
     Works elementwise on arrays of moments (kg m^2).
@@ -139,7 +142,7 @@ def k_parameters(ix, iy, iz):
     return (iz - iy) / ix, (iz - ix) / iy, (iy - ix) / iz
 
 
-def moments_from_k(kx, ky, ix=1.0):
+def moments_from_k(kx: npt.ArrayLike, ky: npt.ArrayLike, ix: Real = 1.0) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Principal moments (kg m^2) with the given Kx, Ky, scaled so that Ix = ix.
 
     From Iz - Iy = Kx Ix and Iz - Ix = Ky Iy: Iy = Ix (1 - Kx) / (1 - Ky), Iz = Iy + Kx Ix.

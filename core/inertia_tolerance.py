@@ -7,10 +7,13 @@ bisection, with the worst-case corner. Units: kg m^2; eps dimensionless.
 
 from dataclasses import dataclass
 from itertools import product
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy.optimize import brentq, minimize_scalar
 
+from ._types import FloatArray, IntArray
 from ._validate import positive_float
 from .inertia import k_parameters, principal_moments
 from .stability import BOUNDARY_TOL, VERDICTS, classify, mode_codes, overall_code
@@ -41,7 +44,7 @@ CORNER, EDGE, FLAT = "corner", "edge", "flat_face"
 by a triangle plane (flat bodies, Kx = -1 or Ky = -1)."""
 
 
-def plane_contact_eps(moments, normal):
+def plane_contact_eps(moments: npt.ArrayLike, normal: npt.ArrayLike) -> float:
     """Smallest eps at which the box [I(1-eps), I(1+eps)]^3 touches the plane normal.I = 0.
 
     Over the box, min/max of a.I are a.I0 -+ eps sum |a_i| I0_i (attained at a corner), so
@@ -127,7 +130,7 @@ def _refine_curve(p0, d, ts, u):
     """Roots and interior extrema of u along p0 + t d from samples u(ts), refined."""
     pts = []
 
-    def f(t):
+    def f(t: float) -> float:
         return float(_upper_curve_function(p0 + t * d))
 
     for k in range(ts.size - 1):
@@ -145,7 +148,7 @@ def _refine_curve(p0, d, ts, u):
     return pts
 
 
-def box_candidates(moments, eps):
+def box_candidates(moments: npt.ArrayLike, eps: float) -> tuple[FloatArray, npt.NDArray[np.object_], IntArray]:
     """Candidate bodies of the physical part of the box [I(1-eps), I(1+eps)]^3.
 
     For each edge of the polytope (see :func:`inertia_tolerance`): its ends, its crossings of
@@ -230,7 +233,7 @@ class InertiaTolerance:
     worst_case_verdict: str | None
 
 
-def inertia_tolerance(moments, eps_tol=EPS_TOL, tol=BOUNDARY_TOL):
+def inertia_tolerance(moments: npt.ArrayLike, eps_tol: float = EPS_TOL, tol: float = BOUNDARY_TOL) -> InertiaTolerance:
     """Largest eps such that every physical body in [I (1 - eps), I (1 + eps)]^3 keeps the verdict.
 
     Parameters
@@ -277,8 +280,9 @@ def inertia_tolerance(moments, eps_tol=EPS_TOL, tol=BOUNDARY_TOL):
     verdict = classify(kx, ky, kz, tol=tol).verdict
     # the triangle inequalities are half-spaces, so the whole box is physical iff its corners are
     eps_box = min(plane_contact_eps(i0, a) for a in _TRIANGLE_NORMALS)
-    common = dict(moments_kg_m2=i0, verdict=verdict, eps_tol=eps_tol, eps_box_physical=eps_box)
-    none = dict(worst_case_moments_kg_m2=None, worst_case_kind=None, worst_case_signs=None, worst_case_verdict=None)
+    common: dict[str, Any] = dict(moments_kg_m2=i0, verdict=verdict, eps_tol=eps_tol, eps_box_physical=eps_box)
+    none: dict[str, Any] = dict(worst_case_moments_kg_m2=None, worst_case_kind=None, worst_case_signs=None,
+                                worst_case_verdict=None)
     if verdict == "neutral":
         return InertiaTolerance(eps=0.0, limited_by="boundary", **none, **common)
     code0 = VERDICTS.index(verdict)

@@ -18,11 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from ._types import FloatArray, IntArray
 from ._validate import finite_float
 from .errors import InputError
 from .stability import BOUNDARY_TOL, NEUTRAL, STABLE, VERDICTS, classify, condition_values
-
-FloatArray = npt.NDArray[np.float64]
 
 BOUNDARY_KEYS = ("kx_zero", "ky_zero", "kz_zero", "stability_curve")
 BOUNDARY_NAMES = ("Kx = 0", "Ky = 0", "Kz = 0 (Ky = Kx)", "(1 + 3Ky + KxKy)^2 = 16 KxKy")
@@ -47,7 +46,7 @@ quadratically. Six steps take the start's error of <= 0.009 to rounding (checked
 best sample."""
 
 
-def stability_curve_kx(ky):
+def stability_curve_kx(ky: npt.ArrayLike) -> FloatArray:
     """Kx on the stability curve (1 + 3Ky + KxKy)^2 = 16 KxKy, as a function of Ky.
 
     Solved for Kx the curve is Ky^2 Kx^2 + Ky (6Ky - 14) Kx + (1 + 3Ky)^2 = 0; the root
@@ -76,7 +75,7 @@ def _curve_kx_derivatives(t):
     return g, q, g2
 
 
-def curve_distance(kx, ky):
+def curve_distance(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Distance (dimensionless) from (Kx, Ky) to the stability curve inside the physical square.
 
     The curve is the DeBra-Delp boundary arc (Ky in [-1/3, sqrt(6) - 2.5]) plus the point
@@ -129,7 +128,7 @@ def curve_distance(kx, ky):
     return np.sqrt(d2).reshape(shape), fx.reshape(shape), t.reshape(shape)
 
 
-def boundary_distances(kx, ky):
+def boundary_distances(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[FloatArray, FloatArray]:
     """Distances (dimensionless) from (Kx, Ky) to each boundary, and the nearest points on them.
 
     Lines by orthogonal projection: Kx = 0 -> |Kx|, Ky = 0 -> |Ky|, Ky = Kx -> |Ky - Kx| / sqrt 2
@@ -157,7 +156,7 @@ def boundary_distances(kx, ky):
     return dist, foot
 
 
-def nearest_boundary_distance(kx, ky):
+def nearest_boundary_distance(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[FloatArray, IntArray]:
     """Distance to the nearest boundary and its index in BOUNDARY_KEYS, for many points.
 
     Same values as the row minimum of :func:`boundary_distances`, but the curve is only
@@ -219,7 +218,7 @@ class KPlaneMargins:
     conditions: tuple
 
 
-def k_plane_margins(kx, ky, kz=None, tol=BOUNDARY_TOL):
+def k_plane_margins(kx: float, ky: float, kz: float | None = None, tol: float = BOUNDARY_TOL) -> KPlaneMargins:
     """Distances from one design point to each stability boundary in the Kx-Ky plane.
 
     Parameters

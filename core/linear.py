@@ -6,9 +6,12 @@ follows LVLH with no external torque, the notes' first case).
 """
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
+import numpy.typing as npt
 
+from ._types import ComplexArray, FloatArray, Vector
 from .errors import InputError
 from .inertia import k_parameters
 
@@ -17,13 +20,13 @@ STATE_NAMES = ("alpha_x", "alpha_y", "alpha_z", "alpha_dot_x", "alpha_dot_y", "a
 STATE_UNITS = ("rad", "rad", "rad", "rad/s", "rad/s", "rad/s")
 
 
-def check_model(model):
+def check_model(model: object) -> str:
     if model not in MODELS:
         raise InputError(f"model must be one of {', '.join(MODELS)}; found {model!r}")
     return model
 
 
-def state_matrix(moments, n_rad_s, model="gravity_gradient"):
+def state_matrix(moments: Vector, n_rad_s: float, model: str = "gravity_gradient") -> FloatArray:
     """6x6 state matrix built directly from the linearised Euler equations (seed notes):
 
         Ix ax'' + n (Iz - Iy - Ix) ay' + n^2 (Iz - Iy) ax = 0
@@ -63,7 +66,8 @@ class CharacteristicPolynomials:
     pitch: np.ndarray
 
 
-def characteristic_polynomials(kx, ky, kz, n_rad_s, model="gravity_gradient"):
+def characteristic_polynomials(kx: float, ky: float, kz: float, n_rad_s: float,
+                               model: str = "gravity_gradient") -> CharacteristicPolynomials:
     """Characteristic polynomials of the roll-yaw pair and of pitch (PHYSICS.md)."""
     check_model(model)
     n2 = float(n_rad_s) ** 2
@@ -115,7 +119,8 @@ def _mode(name, x, n):
     return Mode(name, lam, freq, lam.real, (2.0 * np.pi / freq) if freq > 0.0 else None)
 
 
-def lambda_squared_roots(kx, ky, kz, model="gravity_gradient"):
+def lambda_squared_roots(kx: float, ky: float, kz: float,
+                         model: str = "gravity_gradient") -> tuple[complex, complex, complex]:
     """Roots x = lambda^2 / n^2 of pitch and of the roll-yaw pair: (pitch, fast, slow).
 
     Roll-yaw: x^2 + b x + d = 0 (see CharacteristicPolynomials); fast has the larger |x|.
@@ -131,7 +136,7 @@ def lambda_squared_roots(kx, ky, kz, model="gravity_gradient"):
     return xp, fast, slow
 
 
-def natural_modes(kx, ky, kz, n_rad_s, model="gravity_gradient"):
+def natural_modes(kx: float, ky: float, kz: float, n_rad_s: float, model: str = "gravity_gradient") -> list[Mode]:
     """Pitch and the two roll-yaw modes from the characteristic polynomials (analytic roots).
 
     Returns a list of three Mode: pitch, roll_yaw_fast, roll_yaw_slow.
@@ -141,17 +146,18 @@ def natural_modes(kx, ky, kz, n_rad_s, model="gravity_gradient"):
     return [_mode(name, x, n) for name, x in zip(("pitch", "roll_yaw_fast", "roll_yaw_slow"), xs)]
 
 
-def analytic_eigenvalues(kx, ky, kz, n_rad_s, model="gravity_gradient"):
+def analytic_eigenvalues(kx: float, ky: float, kz: float, n_rad_s: float,
+                         model: str = "gravity_gradient") -> ComplexArray:
     """The six eigenvalues (rad/s), +-n sqrt(x) for each root x of lambda_squared_roots, sorted."""
     n = float(n_rad_s)
     lam = [s * n * np.sqrt(x) for x in lambda_squared_roots(kx, ky, kz, model) for s in (1.0, -1.0)]
     return sort_eigenvalues(np.array(lam, dtype=complex))
 
 
-def sort_eigenvalues(values):
+def sort_eigenvalues(values: npt.ArrayLike) -> ComplexArray:
     """Sort by real part, then imaginary part, after rounding away sign noise on zeros."""
     v = np.asarray(values, dtype=complex) + 0.0  # + 0.0 turns -0.0 into 0.0
-    return v[np.lexsort((np.round(v.imag, 14), np.round(v.real, 14)))]
+    return cast(ComplexArray, v[np.lexsort((np.round(v.imag, 14), np.round(v.real, 14)))])
 
 
 @dataclass(frozen=True)
@@ -168,7 +174,7 @@ class LinearModel:
     modes: list
 
 
-def linear_model(moments, n_rad_s, model="gravity_gradient"):
+def linear_model(moments: Vector, n_rad_s: float, model: str = "gravity_gradient") -> LinearModel:
     """Build the linear model; eigenvalues are the analytic roots, eigenvectors from numpy.
 
     Eigenvector column j belongs to eigenvalues[j], normalised to unit 2-norm; at repeated

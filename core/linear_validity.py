@@ -13,8 +13,10 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 from scipy.special import ellipk
 
+from ._types import FloatArray
 from ._validate import positive_float
 from .errors import InputError
 from .inertia import principal_moments
@@ -41,8 +43,8 @@ PITCH_MAX_AMPLITUDE_RAD = math.radians(80.0)
 search stays below 80 deg."""
 
 
-def pitch_frequency_nonlinear(moments, orbit: Orbit, amplitude_rad, periods=PITCH_PERIODS,
-                              samples_per_period=PITCH_SAMPLES_PER_PERIOD, rtol=PITCH_RTOL):
+def pitch_frequency_nonlinear(moments: npt.ArrayLike, orbit: Orbit, amplitude_rad: float, periods: int = PITCH_PERIODS,
+                              samples_per_period: int = PITCH_SAMPLES_PER_PERIOD, rtol: float = PITCH_RTOL) -> float:
     """Nonlinear pitch frequency (rad/s) of the motion started at alpha = (0, 0, amplitude), at rest.
 
     With roll = yaw = 0 the nonlinear motion stays in pure pitch (an invariant set of the
@@ -99,8 +101,9 @@ class PitchLinearValidity:
     measured: tuple
 
 
-def pitch_linear_validity(moments, orbit: Orbit, rel_error=PITCH_REL_ERROR, amplitude_tol_rad=PITCH_AMPLITUDE_TOL_RAD,
-                          periods=PITCH_PERIODS, rtol=PITCH_RTOL):
+def pitch_linear_validity(moments: npt.ArrayLike, orbit: Orbit, rel_error: float = PITCH_REL_ERROR,
+                          amplitude_tol_rad: float = PITCH_AMPLITUDE_TOL_RAD, periods: int = PITCH_PERIODS,
+                          rtol: float = PITCH_RTOL) -> PitchLinearValidity:
     """Pitch amplitude at which the nonlinear frequency departs from n sqrt(3 Kz) by rel_error.
 
     The nonlinear frequency is measured (:func:`pitch_frequency_nonlinear`) at 1, 2, 4, ...
@@ -190,7 +193,7 @@ def _roll_yaw_modes(m, orbit):
     return lm, modes
 
 
-def roll_yaw_oscillates(moments, orbit: Orbit):
+def roll_yaw_oscillates(moments: npt.ArrayLike, orbit: Orbit) -> bool:
     """True when the roll-yaw pair is two distinct stable oscillations and Kz > 0 (roll_yaw_linear_validity applies)."""
     try:
         _roll_yaw_modes(principal_moments(moments), circular_only(orbit))
@@ -199,7 +202,8 @@ def roll_yaw_oscillates(moments, orbit: Orbit):
     return True
 
 
-def roll_yaw_mode_initial_state(moments, orbit: Orbit, mode, amplitude_rad):
+def roll_yaw_mode_initial_state(moments: npt.ArrayLike, orbit: Orbit, mode: str,
+                                amplitude_rad: float) -> tuple[FloatArray, FloatArray, int]:
     """Initial (alpha0, alpha_dot0, dominant axis) that excite one roll-yaw mode of the linear model.
 
     The eigenvector v of the eigenvalue +i w is rotated so its dominant angle (the larger of
@@ -222,8 +226,9 @@ def roll_yaw_mode_initial_state(moments, orbit: Orbit, mode, amplitude_rad):
     return x[:3].copy(), x[3:].copy(), axis
 
 
-def roll_yaw_frequency_nonlinear(moments, orbit: Orbit, mode, amplitude_rad, periods=ROLL_YAW_PERIODS,
-                                 samples_per_period=ROLL_YAW_SAMPLES_PER_PERIOD, rtol=ROLL_YAW_RTOL):
+def roll_yaw_frequency_nonlinear(moments: npt.ArrayLike, orbit: Orbit, mode: str, amplitude_rad: float,
+                                 periods: int = ROLL_YAW_PERIODS, samples_per_period: int = ROLL_YAW_SAMPLES_PER_PERIOD,
+                                 rtol: float = ROLL_YAW_RTOL) -> float:
     """Nonlinear frequency (rad/s) of one roll-yaw mode excited at amplitude_rad.
 
     Started on the mode's linear eigenvector (:func:`roll_yaw_mode_initial_state`); the
@@ -275,9 +280,9 @@ class RollYawLinearValidity:
     modes: tuple
 
 
-def roll_yaw_linear_validity(moments, orbit: Orbit, rel_error=PITCH_REL_ERROR,
-                             amplitude_tol_rad=ROLL_YAW_AMPLITUDE_TOL_RAD, periods=ROLL_YAW_PERIODS,
-                             rtol=ROLL_YAW_RTOL):
+def roll_yaw_linear_validity(moments: npt.ArrayLike, orbit: Orbit, rel_error: float = PITCH_REL_ERROR,
+                             amplitude_tol_rad: float = ROLL_YAW_AMPLITUDE_TOL_RAD, periods: int = ROLL_YAW_PERIODS,
+                             rtol: float = ROLL_YAW_RTOL) -> RollYawLinearValidity:
     """Per roll-yaw mode, the amplitude at which the nonlinear frequency departs from the linear one by rel_error.
 
     Like :func:`pitch_linear_validity`: the frequency (:func:`roll_yaw_frequency_nonlinear`)
@@ -298,7 +303,7 @@ def roll_yaw_linear_validity(moments, orbit: Orbit, rel_error=PITCH_REL_ERROR,
     out = []
     for name in ROLL_YAW_MODES:
         w_lin = modes[name].frequency_rad_s
-        measured = {}
+        measured: dict[float, float] = {}
 
         def err(a, name=name, w_lin=w_lin, measured=measured):
             try:

@@ -19,11 +19,15 @@ theorem) it gains m (|d|^2 E - d d^T), d = part position - c.
 """
 
 import math
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from scipy.optimize import brentq
 
+from ._types import FloatArray
 from ._validate import finite_array, finite_float, positive_float
 from .errors import AttitudeError, InertiaNotPhysicalError, MassModelError
 from .frames import a_123, check_rotation_matrix
@@ -62,7 +66,7 @@ class Part:
     name: str = ""
 
     @property
-    def inertia_structure_kg_m2(self):
+    def inertia_structure_kg_m2(self) -> FloatArray:
         """Tensor about the part's own centre in structure axes: A^T J_P A (kg m^2)."""
         a = self.dcm_part_from_structure
         return a.T @ self.inertia_own_kg_m2 @ a
@@ -92,13 +96,15 @@ def _common(kind, mass_kg, position_m, angles_123_rad, dcm_part_from_structure, 
     return what, m, p, _orientation(angles_123_rad, dcm_part_from_structure, what)
 
 
-def point_mass(mass_kg, position_m, name=""):
+def point_mass(mass_kg: float, position_m: npt.ArrayLike, name: str = "") -> Part:
     """A point mass (kg) at position_m (m, structure axes)."""
     _, m, p, a = _common("point", mass_kg, position_m, None, None, name)
     return Part("point", m, p, a, np.zeros((3, 3)), {}, name)
 
 
-def box(mass_kg, size_m, position_m=(0.0, 0.0, 0.0), *, angles_123_rad=None, dcm_part_from_structure=None, name=""):
+def box(mass_kg: float, size_m: npt.ArrayLike, position_m: npt.ArrayLike = (0.0, 0.0, 0.0), *,
+        angles_123_rad: npt.ArrayLike | None = None, dcm_part_from_structure: npt.ArrayLike | None = None,
+        name: str = "") -> Part:
     """A uniform box: size_m = (a, b, c) edges along part x, y, z (m); position = its centre."""
     what, m, p, a = _common("box", mass_kg, position_m, angles_123_rad, dcm_part_from_structure, name)
     size = finite_array(size_m, f"{what} size_m", shape=(3,), error=MassModelError)
@@ -109,8 +115,9 @@ def box(mass_kg, size_m, position_m=(0.0, 0.0, 0.0), *, angles_123_rad=None, dcm
     return Part("box", m, p, a, j, {"size_m": tuple(float(v) for v in size)}, name)
 
 
-def cylinder(mass_kg, radius_m, length_m, position_m=(0.0, 0.0, 0.0), *, angles_123_rad=None,
-             dcm_part_from_structure=None, name=""):
+def cylinder(mass_kg: float, radius_m: float, length_m: float, position_m: npt.ArrayLike = (0.0, 0.0, 0.0), *,
+             angles_123_rad: npt.ArrayLike | None = None, dcm_part_from_structure: npt.ArrayLike | None = None,
+             name: str = "") -> Part:
     """A uniform solid cylinder, axis along part z: radius (m), length (m); position = its centre."""
     what, m, p, a = _common("cylinder", mass_kg, position_m, angles_123_rad, dcm_part_from_structure, name)
     r = positive_float(radius_m, f"{what} radius_m", MassModelError)
@@ -122,8 +129,9 @@ def cylinder(mass_kg, radius_m, length_m, position_m=(0.0, 0.0, 0.0), *, angles_
     return Part("cylinder", m, p, a, j, {"radius_m": r, "length_m": h}, name)
 
 
-def rod(mass_kg, length_m, position_m=(0.0, 0.0, 0.0), *, angles_123_rad=None, dcm_part_from_structure=None,
-        name=""):
+def rod(mass_kg: float, length_m: float, position_m: npt.ArrayLike = (0.0, 0.0, 0.0), *,
+        angles_123_rad: npt.ArrayLike | None = None, dcm_part_from_structure: npt.ArrayLike | None = None,
+        name: str = "") -> Part:
     """A uniform thin rod along part z, length (m); position = its centre. No inertia about its axis."""
     what, m, p, a = _common("rod", mass_kg, position_m, angles_123_rad, dcm_part_from_structure, name)
     length = finite_float(length_m, f"{what} length_m", MassModelError)
@@ -139,10 +147,10 @@ _SPEC_KEYS = {
     "cylinder": {"mass_kg", "radius_m", "length_m", "position_m", "angles_123_rad", "dcm_part_from_structure"},
     "rod": {"mass_kg", "length_m", "position_m", "angles_123_rad", "dcm_part_from_structure"},
 }
-_BUILDERS = {"point": point_mass, "box": box, "cylinder": cylinder, "rod": rod}
+_BUILDERS: dict[str, Callable[..., Part]] = {"point": point_mass, "box": box, "cylinder": cylinder, "rod": rod}
 
 
-def part_from_spec(spec):
+def part_from_spec(spec: Mapping[str, Any]) -> Part:
     """Build a Part from a plain dict: {"kind": "box", "mass_kg": ..., "size_m": [...], ...}.
 
     Keys per kind: point (mass_kg, position_m); box (mass_kg, size_m, position_m,
@@ -191,7 +199,7 @@ class MassProperties:
     parts: tuple
 
 
-def mass_properties(parts):
+def mass_properties(parts: Sequence[Part]) -> MassProperties:
     """Total mass, centre of mass and inertia tensor about it of a list of parts.
 
     J = sum over parts of [A^T J_P A + m (|d|^2 E - d d^T)], d = position - centre of mass.
@@ -241,7 +249,8 @@ BOOM_XTOL_M = 1e-9
 """Default tolerance on the boom length (m)."""
 
 
-def boom_model(bus_mass_kg, bus_size_m, boom_length_m, boom_mass_per_length_kg_m, tip_mass_kg, boom_axis="x"):
+def boom_model(bus_mass_kg: float, bus_size_m: npt.ArrayLike, boom_length_m: float, boom_mass_per_length_kg_m: float,
+               tip_mass_kg: float, boom_axis: str = "x") -> list[Part]:
     """Parts of a bus (box centred at the origin) + boom (rod from the bus face along +axis) + tip mass.
 
     Parameters
@@ -309,8 +318,9 @@ class BoomDesign:
     stability_margin: float
 
 
-def _evaluate(args, length, n):
-    mp = mass_properties(boom_model(*args[:2], length, *args[2:]))
+def _evaluate(args: tuple[Any, ...], length: float, n: float) -> tuple[Any, ...]:
+    bus_mass_kg, bus_size_m, boom_mass_per_length_kg_m, tip_mass_kg, boom_axis = args
+    mp = mass_properties(boom_model(bus_mass_kg, bus_size_m, length, boom_mass_per_length_kg_m, tip_mass_kg, boom_axis))
     j = mp.inertia_tensor_kg_m2
     moments = principal_moments(np.diag(j).copy(), name="boom design inertia_kg_m2")
     kx, ky, kz = (float(v) for v in k_parameters(*moments))
@@ -319,9 +329,10 @@ def _evaluate(args, length, n):
     return mp, moments, (kx, ky, kz), margins, period
 
 
-def boom_length_for_target(bus_mass_kg, bus_size_m, boom_mass_per_length_kg_m, tip_mass_kg, mean_motion_rad_s, *,
-                           target_pitch_period_s=None, target_margin=None, boom_axis="x", max_length_m=100.0,
-                           xtol_m=BOOM_XTOL_M):
+def boom_length_for_target(bus_mass_kg: float, bus_size_m: npt.ArrayLike, boom_mass_per_length_kg_m: float,
+                           tip_mass_kg: float, mean_motion_rad_s: float, *, target_pitch_period_s: float | None = None,
+                           target_margin: float | None = None, boom_axis: str = "x", max_length_m: float = 100.0,
+                           xtol_m: float = BOOM_XTOL_M) -> BoomDesign:
     """Shortest boom length in [0, max_length_m] that reaches a target pitch period or margin.
 
     Pitch period: the shortest length at which the period equals the target (a root).

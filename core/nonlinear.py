@@ -17,10 +17,12 @@ InputError (or a subclass) as elsewhere in the core.
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
+from ._types import FloatArray
 from ._validate import finite_float, positive_float
 from .errors import InputError
 from .frames import EULER_SINGULARITY_TOL
@@ -62,7 +64,6 @@ __all__ = [
     "simulate_metrics", "simulate_nonlinear", "warm_up",
 ]
 
-FloatArray = npt.NDArray[np.float64]
 
 MAX_STEPS = 1_000_000
 """Guard on step attempts (accepted + rejected) per run. The default tolerance needs ~40 steps
@@ -90,7 +91,7 @@ _MESSAGES = {
 }
 
 
-def check_rtol(rtol):
+def check_rtol(rtol: float) -> float:
     """Validate the integration tolerance (relative, and absolute in tau units)."""
     r = finite_float(rtol, "rtol")
     if not RTOL_MIN <= r <= RTOL_MAX:
@@ -98,7 +99,7 @@ def check_rtol(rtol):
     return r
 
 
-def check_max_steps(max_steps):
+def check_max_steps(max_steps: int) -> int:
     """Validate the step guard: a positive integer."""
     if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
         raise InputError(f"max_steps must be a positive integer, found {max_steps!r}")
@@ -120,7 +121,8 @@ class KernelRun:
     metrics: np.ndarray | None
 
 
-def run_kernel(params, y0, tau, rtol, max_steps, store):
+def run_kernel(params: FloatArray, y0: FloatArray, tau: FloatArray, rtol: float, max_steps: int,
+               store: bool) -> KernelRun:
     """Call the compiled integrator; store=True keeps the states (N, len(y0)), else metrics."""
     params = np.ascontiguousarray(params, dtype=float)
     y0 = np.ascontiguousarray(y0, dtype=float)
@@ -134,13 +136,13 @@ def run_kernel(params, y0, tau, rtol, max_steps, store):
                      y_out[:k] if store else None, None if store else metrics)
 
 
-def _outcome(run: KernelRun, n, max_steps):
+def _outcome(run: KernelRun, n: float, max_steps: int) -> tuple[bool, int, str]:
     ok = run.status == kernels.STATUS_DONE
     message = _MESSAGES[run.status].format(max_steps=max_steps, t=run.tau_reached / n)
     return ok, (0 if ok else -1), message
 
 
-def _diagnostics(run: KernelRun, rtol, orbit):
+def _diagnostics(run: KernelRun, rtol: float, orbit: Orbit) -> dict[str, Any]:
     return {
         "method": METHOD, "rtol": rtol, "atol": rtol, "nfev": run.nfev, "steps": run.steps,
         "rejected_steps": run.rejected, "samples_reached": run.samples,
@@ -163,7 +165,8 @@ class PreparedRun:
     max_steps: int
 
 
-def prepare_run(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque, rtol, max_steps):
+def prepare_run(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,
+                t_s: npt.ArrayLike, torque: str, rtol: float, max_steps: int) -> PreparedRun:
     """Validate one run's inputs and build what the compiled integrator needs (raises InputError)."""
     m = principal_moments(moments)
     check_torque(torque)
@@ -174,7 +177,7 @@ def prepare_run(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque, rtol, ma
                        initial_state(orbit, alpha0, alpha_dot0), check_rtol(rtol), check_max_steps(max_steps))
 
 
-def finish_history(prep: PreparedRun, run: KernelRun):
+def finish_history(prep: PreparedRun, run: KernelRun) -> TimeHistory:
     """TimeHistory of a stored kernel run; columns built by the compiled history_columns."""
     orbit = prep.orbit
     n = orbit.mean_motion_rad_s
@@ -255,10 +258,11 @@ class SimulationMetrics:
     diagnostics: dict = field(default_factory=dict)
 
 
-def finish_metrics(prep: PreparedRun, run: KernelRun, bound_rad=BOUND_RAD):
+def finish_metrics(prep: PreparedRun, run: KernelRun, bound_rad: float = BOUND_RAD) -> SimulationMetrics:
     """SimulationMetrics of a metrics-mode kernel run."""
     ok, status, message = _outcome(run, prep.orbit.mean_motion_rad_s, prep.max_steps)
     mv = run.metrics
+    assert mv is not None, "finish_metrics needs a metrics-mode run (store=False)"
     drift = None
     if not math.isnan(mv[M_J0]):
         drift = relative_drift(mv[M_MAX_DJ], mv[M_J0], mv[M_MAX_J])
@@ -270,8 +274,9 @@ def finish_metrics(prep: PreparedRun, run: KernelRun, bound_rad=BOUND_RAD):
     )
 
 
-def simulate_metrics(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque="gravity_gradient",
-                     rtol=DEFAULT_RTOL, max_steps=MAX_STEPS, bound_rad=BOUND_RAD):
+def simulate_metrics(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,
+                     t_s: npt.ArrayLike, torque: str = "gravity_gradient", rtol: float = DEFAULT_RTOL,
+                     max_steps: int = MAX_STEPS, bound_rad: float = BOUND_RAD) -> SimulationMetrics:
     """Like simulate_nonlinear, but returns only SimulationMetrics over the sample times.
 
     bound_rad : float  Rotation from LVLH (rad) above which the run is not ``bounded``.
@@ -282,7 +287,7 @@ def simulate_metrics(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque="gra
     return finish_metrics(prep, run, bound_rad)
 
 
-def warm_up():
+def warm_up() -> float:
     """Compile, or load from numba's cache, every compiled function; return the time taken (s).
 
     Call once at start-up so no user request pays for compilation. Runs a short eccentric

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._types import Real
 from ._validate import finite_float, positive_float
 from .constants import MU_EARTH_M3_S2, R_EARTH_M
 from .errors import OrbitNotPhysicalError, OrbitOutOfRangeError
@@ -85,13 +86,13 @@ def _cbrt_or_nan(value):
 
 def circular_orbit(
     *,
-    altitude_m=None,
-    radius_m=None,
-    period_s=None,
-    mean_motion_rad_s=None,
-    mu_m3_s2=MU_EARTH_M3_S2,
-    body_radius_m=R_EARTH_M,
-):
+    altitude_m: float | None = None,
+    radius_m: float | None = None,
+    period_s: float | None = None,
+    mean_motion_rad_s: float | None = None,
+    mu_m3_s2: float = MU_EARTH_M3_S2,
+    body_radius_m: float = R_EARTH_M,
+) -> Orbit:
     """Circular orbit from exactly one of altitude, radius, period or mean motion.
 
     Parameters
@@ -164,14 +165,14 @@ def _checked(orbit, name):
 
 def eccentric_orbit(
     *,
-    eccentricity,
-    perigee_altitude_m=None,
-    perigee_radius_m=None,
-    semi_major_axis_m=None,
-    true_anomaly0_rad=0.0,
-    mu_m3_s2=MU_EARTH_M3_S2,
-    body_radius_m=R_EARTH_M,
-):
+    eccentricity: float,
+    perigee_altitude_m: float | None = None,
+    perigee_radius_m: float | None = None,
+    semi_major_axis_m: float | None = None,
+    true_anomaly0_rad: float = 0.0,
+    mu_m3_s2: float = MU_EARTH_M3_S2,
+    body_radius_m: float = R_EARTH_M,
+) -> Orbit:
     """Elliptic orbit from e and exactly one of perigee altitude, perigee radius or a (m)."""
     mu, rb = _central_body(mu_m3_s2, body_radius_m)
     e = finite_float(eccentricity, "eccentricity", OrbitNotPhysicalError)
@@ -206,7 +207,7 @@ def eccentric_orbit(
     return _checked(Orbit(semi_major_axis_m=a, eccentricity=e, mu_m3_s2=mu, body_radius_m=rb, true_anomaly0_rad=nu0), name)
 
 
-def eccentric_from_true(nu, e):
+def eccentric_from_true(nu: Real, e: float) -> Real:
     """Eccentric anomaly E (rad) of true anomaly nu (rad), continuous across revolutions."""
     nu = np.asarray(nu, dtype=float)
     half = 0.5 * nu
@@ -216,7 +217,7 @@ def eccentric_from_true(nu, e):
     return big_e + 2.0 * np.pi * k
 
 
-def solve_kepler(mean_anomaly, e):
+def solve_kepler(mean_anomaly: Real, e: float) -> Real:
     """Eccentric anomaly E from M = E - e sin E (Newton, vectorised, |dE| < KEPLER_TOL).
 
     M is reduced to [-pi, pi] first and the revolutions are added back, so E is continuous.
@@ -233,7 +234,7 @@ def solve_kepler(mean_anomaly, e):
     return big_e + 2.0 * np.pi * k
 
 
-def true_anomaly_at(orbit: Orbit, t_s):
+def true_anomaly_at(orbit: Orbit, t_s: Real) -> Real:
     """True anomaly nu(t) (rad), continuous (not wrapped), with nu(0) = orbit.true_anomaly0_rad."""
     t = np.asarray(t_s, dtype=float)
     e = orbit.eccentricity
@@ -249,12 +250,12 @@ def true_anomaly_at(orbit: Orbit, t_s):
     return 2.0 * np.arctan(np.sqrt((1.0 + e) / (1.0 - e)) * np.tan(r)) + 2.0 * np.pi * k
 
 
-def radius_at(orbit: Orbit, nu):
+def radius_at(orbit: Orbit, nu: Real) -> Real:
     """Orbit radius r = p / (1 + e cos nu) (m) at true anomaly nu (rad)."""
     return orbit.semi_latus_rectum_m / (1.0 + orbit.eccentricity * np.cos(nu))
 
 
-def true_anomaly_rate(orbit: Orbit, nu):
+def true_anomaly_rate(orbit: Orbit, nu: Real) -> Real:
     """nu' = sqrt(mu p) / r^2 (rad/s): the rate of LVLH about the orbit normal."""
     r = radius_at(orbit, nu)
     return np.sqrt(orbit.mu_m3_s2 * orbit.semi_latus_rectum_m) / r**2

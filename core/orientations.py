@@ -17,7 +17,9 @@ from dataclasses import dataclass
 from itertools import permutations, product
 
 import numpy as np
+import numpy.typing as npt
 
+from ._types import FloatArray
 from ._validate import positive_float
 from .errors import OrbitNotPhysicalError
 from .inertia import PrincipalInertia, inertia_from_input, k_parameters
@@ -29,7 +31,7 @@ LVLH_AXES = ("x", "y", "z")
 LVLH_AXIS_ROLES = {"x": "radial (zenith)", "y": "along-track", "z": "orbit normal"}
 
 
-def proper_assignments():
+def proper_assignments() -> list[tuple[tuple[int, ...], list[FloatArray]]]:
     """All 24 signed permutation matrices with det +1, grouped by permutation.
 
     Returns a list of (permutation, [4 matrices]); P[i, perm[i]] = sign_i, so body axis i
@@ -95,7 +97,7 @@ class OrientationOption:
     assignments: tuple
 
     @property
-    def verdict(self):
+    def verdict(self) -> str:
         return self.stability.verdict
 
 
@@ -117,12 +119,12 @@ class Orientations:
     options: tuple
 
     @property
-    def assignments(self):
+    def assignments(self) -> list[tuple[int, AxisAssignment]]:
         """All 24 (rank, AxisAssignment) pairs, best option first."""
         return [(o.rank, a) for o in self.options for a in o.assignments]
 
     @property
-    def best(self):
+    def best(self) -> OrientationOption:
         return self.options[0]
 
 
@@ -139,7 +141,7 @@ def _sort_key(option):
     return (code, score, option.permutation)
 
 
-def orientations(inertia, mean_motion_rad_s, tol=BOUNDARY_TOL):
+def orientations(inertia: npt.ArrayLike, mean_motion_rad_s: float, tol: float = BOUNDARY_TOL) -> Orientations:
     """Classify every proper assignment of principal axes to LVLH axes, best first.
 
     Parameters

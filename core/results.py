@@ -3,6 +3,7 @@
 from dataclasses import dataclass, field
 
 import numpy as np
+import numpy.typing as npt
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,7 @@ class TimeHistory:
     quaternion: np.ndarray | None = None
     diagnostics: dict = field(default_factory=dict)
 
-    def columns(self):
+    def columns(self) -> dict[str, npt.NDArray[np.float64]]:
         """Equal-length named columns (the service's ``series``), contiguous float64 arrays."""
         cols = {"time_s": self.time_s}
         for i, ax in enumerate("xyz"):

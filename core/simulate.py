@@ -12,11 +12,15 @@ nu' the rate of LVLH (n on a circular orbit). It is integrated in tau = n t with
 tolerance means the same for attitude and rate.
 """
 
+from collections.abc import Callable, Mapping
+from typing import Any
+
 import numpy as np
 import numpy.typing as npt
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
+from ._types import FloatArray, Real
 from ._validate import positive_float
 from .errors import InputError
 from .frames import (
@@ -42,8 +46,6 @@ from .simulation_inputs import (
     jacobi_relative_drift,
 )
 
-FloatArray = npt.NDArray[np.float64]
-
 ANCHOR_EVERY = 64
 """On an evenly spaced grid, an exact expm(A t) x0 is taken every ANCHOR_EVERY samples and
 the samples between are stepped from it with powers of expm(A dt) (at most 63 products, so
@@ -67,7 +69,8 @@ def _propagate_exact(a, x0, t):
     return x[: t.size]
 
 
-def simulate_linear(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque="gravity_gradient"):
+def simulate_linear(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,
+                    t_s: npt.ArrayLike, torque: str = "gravity_gradient") -> TimeHistory:
     """Exact solution x(t) = expm(A t) x0 of the linear model at the sample times.
 
     Outputs use the linearised kinematics (omega) and linearised GG torque, consistent with
@@ -76,7 +79,8 @@ def simulate_linear(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque="grav
     m = principal_moments(moments)
     check_torque(torque)
     if not orbit.is_circular:
-        raise InputError(f"the linear model is for circular orbits: expected eccentricity 0, found {orbit.eccentricity:g}")
+        raise InputError(
+            f"the linear model is for circular orbits: expected eccentricity 0, found {orbit.eccentricity:g}")
     t = check_times(t_s)
     a0, ad0 = check_initial(alpha0, alpha_dot0)
     n = orbit.mean_motion_rad_s
@@ -94,7 +98,7 @@ def simulate_linear(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque="grav
     )
 
 
-def jacobi_integral(moments, q, omega_rad_s, n_rad_s):
+def jacobi_integral(moments: npt.ArrayLike, q: npt.ArrayLike, omega_rad_s: FloatArray, n_rad_s: float) -> FloatArray:
     """Jacobi integral (J) on a circular orbit, per sample (PHYSICS.md):
 
     J = 1/2 w_r.I w_r + 3/2 n^2 c.I c - 1/2 n^2 o.I o, w_r = omega - n o.
@@ -103,10 +107,11 @@ def jacobi_integral(moments, q, omega_rad_s, n_rad_s):
     a = dcm_from_quaternion(q)
     c, o = a[..., :, 0], a[..., :, 2]
     wr = omega_rad_s - n_rad_s * o
-    return 0.5 * np.sum(i * wr * wr, -1) + 1.5 * n_rad_s**2 * np.sum(i * c * c, -1) - 0.5 * n_rad_s**2 * np.sum(i * o * o, -1)
+    return (0.5 * np.sum(i * wr * wr, -1) + 1.5 * n_rad_s**2 * np.sum(i * c * c, -1)
+            - 0.5 * n_rad_s**2 * np.sum(i * o * o, -1))
 
 
-def _rhs(params: FloatArray):
+def _rhs(params: FloatArray) -> Callable[[float, FloatArray], FloatArray]:
     """dy/dtau for solve_ivp: the compiled right-hand side of core.integrators.kernels (one formula)."""
 
     def f(tau: float, y: FloatArray) -> FloatArray:
@@ -117,7 +122,8 @@ def _rhs(params: FloatArray):
     return f
 
 
-def history_from_states(moments, orbit: Orbit, t, y, torque, success, status, message, diagnostics):
+def history_from_states(moments: npt.ArrayLike, orbit: Orbit, t: FloatArray, y: FloatArray, torque: str, success: bool,
+                        status: int, message: str, diagnostics: Mapping[str, Any]) -> TimeHistory:
     """Build a TimeHistory from integrated states y (N, 7) = [q, w / n], n the mean motion.
 
     On an eccentric orbit LVLH turns at nu'(t) (which enters alpha_dot), the GG torque uses the
@@ -130,11 +136,13 @@ def history_from_states(moments, orbit: Orbit, t, y, torque, success, status, me
     omega = y[:, 4:] * n
     dcm = dcm_from_quaternion(q)
     alpha = euler_123_from_dcm(dcm)
+    lvlh_rate: Real
+    radius: Real
     if orbit.is_circular:
         lvlh_rate, radius = n, orbit.semi_major_axis_m
     else:
         nu = true_anomaly_at(orbit, t)
-        lvlh_rate, radius = true_anomaly_rate(orbit, nu)[:, None], radius_at(orbit, nu)
+        lvlh_rate, radius = np.asarray(true_anomaly_rate(orbit, nu))[:, None], radius_at(orbit, nu)
     alpha_dot = euler_rates_from_omega(alpha, omega, lvlh_rate, strict=False)
     tq = gg_torque(m, dcm[:, :, 0], orbit.mu_m3_s2, radius)
     if torque == "none":
@@ -142,7 +150,7 @@ def history_from_states(moments, orbit: Orbit, t, y, torque, success, status, me
     conserved = orbit.is_circular and torque == "gravity_gradient"
     jac = jacobi_integral(m, q, omega, n) if conserved else None
     diagnostics = dict(diagnostics)
-    diagnostics["jacobi_relative_drift"] = jacobi_relative_drift(jac) if conserved else None
+    diagnostics["jacobi_relative_drift"] = jacobi_relative_drift(jac) if jac is not None else None
     diagnostics["euler_singular_samples"] = int(np.count_nonzero(euler_123_singular(dcm)))
     diagnostics["quaternion_norm_error"] = float(np.max(np.abs(q_norm - 1.0)))
     return TimeHistory(
@@ -152,8 +160,9 @@ def history_from_states(moments, orbit: Orbit, t, y, torque, success, status, me
     )
 
 
-def simulate_nonlinear_scipy(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque="gravity_gradient",
-                             rtol=DEFAULT_RTOL, atol=None, method="DOP853"):
+def simulate_nonlinear_scipy(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,
+                             t_s: npt.ArrayLike, torque: str = "gravity_gradient", rtol: float = DEFAULT_RTOL,
+                             atol: float | None = None, method: str = "DOP853") -> TimeHistory:
     """Nonlinear time history with scipy's solve_ivp (circular orbit): the reference method.
 
     Parameters

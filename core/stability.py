@@ -23,7 +23,9 @@ region 0 (``None`` in results), and the mode that is neutral there is reported a
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
+from ._types import FloatArray, IntArray, Real
 from .linear import check_model
 
 BOUNDARY_TOL = 1e-10
@@ -50,7 +52,7 @@ REGION_NAMES = {
 REGION_STABLE = {1: True, 2: True, 3: False, 4: False, 5: False, 6: False, 7: False, 8: False}
 
 
-def kz_from_kx_ky(kx, ky):
+def kz_from_kx_ky(kx: npt.ArrayLike, ky: npt.ArrayLike) -> FloatArray:
     """Kz = (Ky - Kx) / (1 - Kx Ky); NaN at the corners Kx Ky = 1 where it is undefined."""
     kx = np.asarray(kx, dtype=float)
     ky = np.asarray(ky, dtype=float)
@@ -59,7 +61,7 @@ def kz_from_kx_ky(kx, ky):
         return np.where(np.abs(den) > 1e-15, (ky - kx) / np.where(den == 0, 1.0, den), np.nan)
 
 
-def condition_values(kx, ky, kz):
+def condition_values(kx: Real, ky: Real, kz: Real) -> tuple[Real, Real, Real, Real]:
     """The four GG condition values (each must be > 0 for stability), elementwise."""
     kx, ky, kz = (np.asarray(v, dtype=float) for v in (kx, ky, kz))
     c = kx * ky
@@ -67,7 +69,8 @@ def condition_values(kx, ky, kz):
     return kz, c, b, b * b - 16.0 * c
 
 
-def mode_codes(kx, ky, kz, model="gravity_gradient", tol=BOUNDARY_TOL):
+def mode_codes(kx: npt.ArrayLike, ky: npt.ArrayLike, kz: npt.ArrayLike, model: str = "gravity_gradient",
+               tol: float = BOUNDARY_TOL) -> tuple[IntArray, IntArray]:
     """Per-mode verdict codes (pitch, roll_yaw) as int8 arrays: 0 stable, 1 neutral, 2 unstable."""
     check_model(model)
     kx, ky, kz = (np.asarray(v, dtype=float) for v in (kx, ky, kz))
@@ -91,7 +94,7 @@ def mode_codes(kx, ky, kz, model="gravity_gradient", tol=BOUNDARY_TOL):
     return pitch, ry.astype(np.int8)
 
 
-def overall_code(pitch, roll_yaw):
+def overall_code(pitch: npt.ArrayLike, roll_yaw: npt.ArrayLike) -> IntArray:
     """Unstable if any mode is, else neutral if any is, else stable."""
     return np.maximum(pitch, roll_yaw)
 
@@ -105,7 +108,8 @@ cannot occur off a boundary (Ky > 0 > Kx with Kz < 0, a stable roll-yaw pair wit
 ...) take the region their signs give."""
 
 
-def region_ids_from_codes(kx, ky, kz, pitch, roll_yaw, tol=BOUNDARY_TOL):
+def region_ids_from_codes(kx: npt.ArrayLike, ky: npt.ArrayLike, kz: npt.ArrayLike, pitch: npt.ArrayLike,
+                          roll_yaw: npt.ArrayLike, tol: float = BOUNDARY_TOL) -> IntArray:
     """Region ids (0 on a boundary) given (pitch, roll_yaw) = mode_codes(kx, ky, kz, tol=tol).
 
     Parameters
@@ -121,7 +125,8 @@ def region_ids_from_codes(kx, ky, kz, pitch, roll_yaw, tol=BOUNDARY_TOL):
     return np.where(on_boundary, np.int8(0), _REGION_TABLE[idx])
 
 
-def region_ids(kx, ky, kz=None, tol=BOUNDARY_TOL, codes=None):
+def region_ids(kx: npt.ArrayLike, ky: npt.ArrayLike, kz: npt.ArrayLike | None = None, tol: float = BOUNDARY_TOL,
+               codes: tuple[IntArray, IntArray] | None = None) -> IntArray:
     """Region id 1-8 of the GG stability diagram per point (0 on a boundary), vectorised.
 
     Parameters
@@ -137,7 +142,7 @@ def region_ids(kx, ky, kz=None, tol=BOUNDARY_TOL, codes=None):
     return region_ids_from_codes(kx, ky, kz, pitch, ry, tol)
 
 
-def boundaries_at(kx, ky, kz, tol=BOUNDARY_TOL):
+def boundaries_at(kx: float, ky: float, kz: float, tol: float = BOUNDARY_TOL) -> list[str]:
     """Names of the diagram boundaries a single point lies on (within tol)."""
     names = []
     if abs(kx) <= tol:
@@ -187,7 +192,8 @@ class StabilityResult:
     roll_yaw_divergence: str | None
 
 
-def classify(kx, ky, kz, model="gravity_gradient", tol=BOUNDARY_TOL):
+def classify(kx: float, ky: float, kz: float, model: str = "gravity_gradient",
+             tol: float = BOUNDARY_TOL) -> StabilityResult:
     """Classify one design from its K parameters (see the module docstring)."""
     kx, ky, kz = float(kx), float(ky), float(kz)
     p, r = (int(v) for v in mode_codes(kx, ky, kz, model, tol))
@@ -228,7 +234,7 @@ def classify(kx, ky, kz, model="gravity_gradient", tol=BOUNDARY_TOL):
     )
 
 
-def stability_curve(num=401):
+def stability_curve(num: int = 401) -> dict[str, FloatArray]:
     """Points of (1 + 3Ky + KxKy)^2 = 16 KxKy inside the square, as two branches.
 
     With s = 3 + Kx the curve is s^2 Ky^2 + (2 s - 16 Kx) Ky + 1 = 0, real for Kx <= 0.
@@ -248,7 +254,7 @@ def stability_curve(num=401):
     return out
 
 
-def boundary_curves(num=401):
+def boundary_curves(num: int = 401) -> dict[str, FloatArray]:
     """All diagram boundaries as point lists (N, 2) of (Kx, Ky) in the physical square."""
     line = np.linspace(-1.0, 1.0, 3)
     zeros = np.zeros_like(line)
@@ -263,7 +269,7 @@ def boundary_curves(num=401):
     return curves
 
 
-def stability_map(kx, ky, tol=BOUNDARY_TOL):
+def stability_map(kx: npt.ArrayLike, ky: npt.ArrayLike, tol: float = BOUNDARY_TOL) -> dict[str, FloatArray | IntArray]:
     """Vectorised classification of (Kx, Ky) points: region ids and verdict codes.
 
     Returns dict with int8 arrays region_id (0 = boundary), verdict, pitch, roll_yaw

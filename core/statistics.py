@@ -1,8 +1,10 @@
 """Statistics of sweep outcomes: proportions with confidence intervals, percentiles."""
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 from scipy.stats import beta
 
 
@@ -18,7 +20,7 @@ class Proportion:
     confidence: float
 
 
-def clopper_pearson(successes, trials, confidence=0.95):
+def clopper_pearson(successes: int, trials: int, confidence: float = 0.95) -> Proportion:
     """Exact (Clopper-Pearson) binomial confidence interval for successes out of trials.
 
     lower = Beta(a/2; k, n - k + 1), upper = Beta(1 - a/2; k + 1, n - k), a = 1 - confidence,
@@ -36,7 +38,7 @@ def clopper_pearson(successes, trials, confidence=0.95):
 PERCENTILES = (1, 5, 25, 50, 75, 95, 99)
 
 
-def percentiles(values, qs=PERCENTILES):
+def percentiles(values: npt.ArrayLike, qs: Sequence[float] = PERCENTILES) -> dict[str, float | None]:
     """Percentiles of the finite values (NaN rows, e.g. non-physical runs, are left out)."""
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]

@@ -14,10 +14,14 @@ integration stopped early keeps its metrics over the samples reached; it counts 
 bounded and is counted in ``integrator_failures``.
 """
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
+from ._types import FloatArray, Vector
 from ._validate import finite_float, positive_float
 from .batch_stability import batch_stability
 from .errors import InputError
@@ -73,7 +77,7 @@ class ChunkResult:
         return self.values.shape[0]
 
 
-def tensor_from_terms(terms):
+def tensor_from_terms(terms: Vector) -> FloatArray:
     """Symmetric 3x3 tensor from its entries (xx, yy, zz, xy, xz, yz) (kg m^2)."""
     xx, yy, zz, xy, xz, yz = (float(v) for v in terms)
     return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
@@ -83,8 +87,9 @@ def _check_threshold(threshold_rad):
     return positive_float(threshold_rad, "threshold (rad)")
 
 
-def run_chunk(inputs, orbit: Orbit, duration_s, samples, threshold_rad, *, layout="moments", rtol=DEFAULT_RTOL,
-              max_steps=MAX_STEPS, max_rate_rad_s=None):
+def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: int, threshold_rad: float, *,
+              layout: str = "moments", rtol: float = DEFAULT_RTOL, max_steps: int = MAX_STEPS,
+              max_rate_rad_s: float | None = None) -> ChunkResult:
     """Run every row of a chunk (nonlinear, gravity-gradient torque, metrics only).
 
     Parameters
@@ -165,7 +170,7 @@ def _num(x):
     return None if np.isnan(x) else x
 
 
-def outcome_counts(values):
+def outcome_counts(values: FloatArray) -> dict[str, tuple[int, int]]:
     """Outcome -> (successes, trials) over the runs with metrics (rows without NaN success)."""
     ok = ~np.isnan(values[:, COL["integrator_success"]])
     v = values[ok]
@@ -180,7 +185,7 @@ def outcome_counts(values):
     return out
 
 
-def run_record(i, inputs, values, quantities):
+def run_record(i: int, inputs: FloatArray, values: FloatArray, quantities: Sequence[str]) -> dict[str, Any]:
     """One run's inputs and metrics as plain numbers (None for NaN)."""
     return {
         "run": int(i),
@@ -189,8 +194,9 @@ def run_record(i, inputs, values, quantities):
     }
 
 
-def summarise(inputs, values, errors, *, layout="moments", runs_per_point=None, confidence=0.95, worst=10,
-              max_grid_points=1000):
+def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int, str]], *, layout: str = "moments",
+              runs_per_point: int | None = None, confidence: float = 0.95, worst: int = 10,
+              max_grid_points: int = 1000) -> dict[str, Any]:
     """Summary of a finished sweep.
 
     Parameters
@@ -223,7 +229,7 @@ def summarise(inputs, values, errors, *, layout="moments", runs_per_point=None, 
     rot = v[:, COL["max_rotation_rad"]]
     candidates = np.flatnonzero(ok & ~np.isnan(rot))
     order = candidates[np.argsort(-rot[candidates], kind="stable")][:max(int(worst), 0)]
-    summary = {
+    summary: dict[str, Any] = {
         "runs": int(x.shape[0]),
         "runs_with_metrics": int(ok.sum()),
         "runs_with_errors": int(x.shape[0] - ok.sum()),

@@ -12,11 +12,14 @@ chunks. So the inputs, and hence the results, do not depend on the number of wor
 chunk size.
 """
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from itertools import product
 
 import numpy as np
+import numpy.typing as npt
 
+from ._types import BoolArray, FloatArray
 from ._validate import finite_array, finite_float
 from .errors import InputError
 
@@ -51,7 +54,7 @@ class Distribution:
     high: float = 0.0
     values: tuple = ()
 
-    def check(self, name):
+    def check(self, name: str) -> "Distribution":
         if self.kind not in KINDS:
             raise InputError(f"{name}: distribution kind must be one of {', '.join(KINDS)}; found {self.kind!r}")
         if self.kind == "fixed":
@@ -71,11 +74,11 @@ class Distribution:
         return self
 
 
-def fixed(value):
+def fixed(value: float) -> Distribution:
     return Distribution("fixed", value=float(value))
 
 
-def grid_size(distributions):
+def grid_size(distributions: Mapping[str, Distribution]) -> int:
     """Number of grid points: the product of the grid quantities' value counts (1 if none)."""
     size = 1
     for d in distributions.values():
@@ -84,7 +87,8 @@ def grid_size(distributions):
     return size
 
 
-def draw_inputs(distributions, runs_per_point, seed, quantities=QUANTITIES):
+def draw_inputs(distributions: Mapping[str, Distribution], runs_per_point: int, seed: int,
+                quantities: Sequence[str] = QUANTITIES) -> FloatArray:
     """All runs' inputs as an (N, Q) array in ``quantities`` order (SI units).
 
     Parameters
@@ -126,7 +130,7 @@ def draw_inputs(distributions, runs_per_point, seed, quantities=QUANTITIES):
     return out
 
 
-def physical_rows(moments):
+def physical_rows(moments: npt.ArrayLike) -> BoolArray:
     """Boolean mask of rows of (N, 3) moments that are finite, positive and obey the triangle
     inequalities (same rule and slack as core.inertia.check_triangle)."""
     from .inertia import TRIANGLE_RTOL
