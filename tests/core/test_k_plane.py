@@ -1,6 +1,9 @@
 """K-plane geometry (core.k_plane): distances to each boundary, margins, the signed margin."""
 
 import math
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -117,3 +120,12 @@ def test_a_point_on_the_curve_is_at_distance_zero_from_it():
 def test_margins_reject_points_outside_the_square():
     with pytest.raises(InputError, match=r"Kx must lie in the physical square \[-1, 1\], found 1.5"):
         k_plane_margins(1.5, 0.0)
+
+
+def test_the_geometry_imports_without_the_simulator():
+    """core.k_plane and its users (batch_stability, orientations, mass_models) load no integrator."""
+    code = ("import sys; import core.k_plane, core.batch_stability, core.orientations, core.mass_models; "
+            "print(sorted(m for m in ('core.nonlinear', 'core.simulate', 'numba') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=Path(__file__).resolve().parents[2])
+    assert out.stdout.strip() == "[]"
