@@ -30,7 +30,7 @@ from pydantic import ValidationError
 
 from core.batch_stability import CONDITION_NAMES, INVALID, MODE_NAMES, batch_stability
 from core.orbit import Orbit, mean_motion_from_sizes
-from core.robustness import BOUNDARY_KEYS, BOUNDARY_NAMES
+from core.k_plane import BOUNDARY_KEYS, BOUNDARY_NAMES
 from core.stability import REGION_NAMES, VERDICTS
 
 from .errors import LimitExceededError, clip, shown, validation_errors

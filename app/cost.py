@@ -16,7 +16,7 @@ Step attempts cost about 1 us each, so GG_MAX_INTEGRATOR_STEPS = 1,000,000 is ab
 
 import math
 
-from core.simulate import DEFAULT_RTOL
+from core.simulation_inputs import DEFAULT_RTOL
 
 from .errors import LimitExceededError
 

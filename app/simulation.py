@@ -9,9 +9,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from core.inertia import PrincipalInertia
-from core.nonlinear import simulate_compiled
+from core.nonlinear import simulate_nonlinear
 from core.orbit import Orbit
-from core.simulate import sample_times, simulate_linear
+from core.simulate import simulate_linear
+from core.simulation_inputs import sample_times
 
 from .cost import check_simulation_limits
 from .schemas.inertia import core_inertia
@@ -54,8 +55,8 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
 
 
 def run(inputs: SimulationInputs, model: str):
-    """The time history of one model (core.simulate.simulate_linear or core.nonlinear.simulate_compiled)."""
+    """The time history of one model (core.simulate.simulate_linear or core.nonlinear.simulate_nonlinear)."""
     args = (inputs.principal.moments_kg_m2, inputs.orbit, inputs.alpha0_rad, inputs.alpha_dot0_rad_s, inputs.times_s)
     if model == "linear":
         return simulate_linear(*args, torque=inputs.torque)
-    return simulate_compiled(*args, torque=inputs.torque, **inputs.nonlinear_options)
+    return simulate_nonlinear(*args, torque=inputs.torque, **inputs.nonlinear_options)

@@ -13,14 +13,15 @@ Work is done in chunks of CHUNK_ROWS rows so the temporaries stay in cache.
 """
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
+import numpy.typing as npt
 
 from ._validate import positive_float
 from .errors import InertiaNotPhysicalError, InputError, OrbitNotPhysicalError
 from .inertia import TRIANGLE_RTOL, k_parameters, principal_moments
-from .robustness import BOUNDARY_KEYS, nearest_boundary_distance
+from .k_plane import BOUNDARY_KEYS, nearest_boundary_distance, signed_margin
 from .stability import BOUNDARY_TOL, VERDICTS, condition_values, mode_codes, overall_code, region_ids_from_codes
 
 MAX_ROWS = 100_000
@@ -64,11 +65,11 @@ class BatchStability:
     conditions : (N, 4) float  margins: the condition values (CONDITION_NAMES): Kz, KxKy,
         1 + 3Ky + KxKy, (1 + 3Ky + KxKy)^2 - 16 KxKy; each > 0 for stability.
     boundary_distance : (N,) float  margins: Euclidean distance in the Kx-Ky plane to the
-        nearest boundary (core.robustness).
+        nearest boundary (core.k_plane).
     nearest_boundary : (N,) int8  index into BOUNDARY_KEYS, -1 for an error row.
     stability_margin : (N,) float  margins: boundary_distance signed by the verdict (dimensionless):
         + for a stable design, - for an unstable one, 0 for a neutral one (on a boundary), as
-        core.robustness.KPlaneMargins.signed_margin; NaN on an error row.
+        core.k_plane.signed_margin; NaN on an error row.
 
     Parts not requested (frequencies=False, margins=False) are read-only arrays of NaN
     (nearest_boundary: -1).
@@ -94,13 +95,13 @@ class BatchStability:
     def __len__(self):
         return self.valid.size
 
-    def row(self, i):
+    def row(self, i: int) -> dict[str, Any]:
         """Plain Python values of row i (names as in the service), or its error."""
         i = int(i)
         if not self.valid[i]:
             return {"row": i, "error": next(e.message for e in self.errors if e.row == i)}
 
-        def num(x):
+        def num(x: float) -> float | None:
             x = float(x)
             return None if np.isnan(x) else x
 
@@ -196,25 +197,8 @@ def _modes(kx, ky, kz, n):
     return np.where(freq > 0.0, freq, np.nan), np.abs(lam.real)
 
 
-def signed_margins(boundary_distance: ArrayLike, verdict: ArrayLike) -> np.ndarray:
-    """Distance to the nearest boundary signed by the verdict, per row (dimensionless).
-
-    Parameters
-    ----------
-    boundary_distance : (N,) float  distance in the Kx-Ky plane to the nearest boundary (dimensionless).
-    verdict : (N,) int  codes of VERDICTS: 0 stable, 1 neutral, 2 unstable, INVALID for an error row.
-
-    Returns
-    -------
-    (N,) float  +distance when stable, 0 when neutral, -distance when unstable; NaN for INVALID.
-    """
-    d = np.asarray(boundary_distance, dtype=float)
-    v = np.asarray(verdict)
-    return np.where(v == 0, d, np.where(v == 1, 0.0, np.where(v == INVALID, np.nan, -d)))
-
-
-def batch_stability(inertias, mean_motion_rad_s, *, frequencies=True, margins=True, tol=BOUNDARY_TOL,
-                    max_rows=MAX_ROWS):
+def batch_stability(inertias: npt.ArrayLike, mean_motion_rad_s: npt.ArrayLike, *, frequencies: bool = True,
+                    margins: bool = True, tol: float = BOUNDARY_TOL, max_rows: int | None = MAX_ROWS) -> BatchStability:
     """Classify many designs (gravity-gradient model, circular orbit), vectorised.
 
     Parameters
@@ -283,5 +267,5 @@ def batch_stability(inertias, mean_motion_rad_s, *, frequencies=True, margins=Tr
         valid=valid, errors=errors, mean_motion_rad_s=nn, k=k, verdict=codes[0], pitch=codes[1],
         roll_yaw=codes[2], region_id=codes[3], frequencies_rad_s=freq, growth_rates_1_s=growth,
         conditions=cond, boundary_distance=dist, nearest_boundary=nearest, tol=float(tol),
-        stability_margin=signed_margins(dist, codes[0]) if margins else np.broadcast_to(np.nan, (n_rows,)),
+        stability_margin=signed_margin(dist, codes[0]) if margins else np.broadcast_to(np.nan, (n_rows,)),
     )

@@ -6,7 +6,7 @@ sign patterns with determinant +1. Flipping the sign of two axes is a half-turn 
 about the third; the moments about the LVLH axes, hence K, the verdict and the frequencies,
 do not change. So the 24 assignments fall into 6 groups of 4, one per permutation, and each
 group is classified once (core.stability.classify, core.linear.natural_modes,
-core.robustness.k_plane_margins) and ranked best first.
+core.k_plane.k_plane_margins) and ranked best first.
 
 Principal axes are numbered 1, 2, 3 in the order of core.inertia.inertia_from_input: the
 order given for principal moments, or for a tensor the principal axis nearest to each given
@@ -17,19 +17,21 @@ from dataclasses import dataclass
 from itertools import permutations, product
 
 import numpy as np
+import numpy.typing as npt
 
+from ._types import FloatArray
 from ._validate import positive_float
 from .errors import OrbitNotPhysicalError
 from .inertia import PrincipalInertia, inertia_from_input, k_parameters
+from .k_plane import KPlaneMargins, k_plane_margins
 from .linear import natural_modes
-from .robustness import KPlaneMargins, k_plane_margins
 from .stability import BOUNDARY_TOL, VERDICTS, StabilityResult, classify
 
 LVLH_AXES = ("x", "y", "z")
 LVLH_AXIS_ROLES = {"x": "radial (zenith)", "y": "along-track", "z": "orbit normal"}
 
 
-def proper_assignments():
+def proper_assignments() -> list[tuple[tuple[int, ...], list[FloatArray]]]:
     """All 24 signed permutation matrices with det +1, grouped by permutation.
 
     Returns a list of (permutation, [4 matrices]); P[i, perm[i]] = sign_i, so body axis i
@@ -81,7 +83,7 @@ class OrientationOption:
     k : (Kx, Ky, Kz)
     stability : core.stability.StabilityResult
     modes : list of core.linear.Mode  pitch, roll_yaw_fast, roll_yaw_slow.
-    margins : core.robustness.KPlaneMargins  distances to the boundaries in the Kx-Ky plane.
+    margins : core.k_plane.KPlaneMargins  distances to the boundaries in the Kx-Ky plane.
     assignments : tuple of 4 AxisAssignment  the sign variants.
     """
 
@@ -95,7 +97,7 @@ class OrientationOption:
     assignments: tuple
 
     @property
-    def verdict(self):
+    def verdict(self) -> str:
         return self.stability.verdict
 
 
@@ -117,12 +119,12 @@ class Orientations:
     options: tuple
 
     @property
-    def assignments(self):
+    def assignments(self) -> list[tuple[int, AxisAssignment]]:
         """All 24 (rank, AxisAssignment) pairs, best option first."""
         return [(o.rank, a) for o in self.options for a in o.assignments]
 
     @property
-    def best(self):
+    def best(self) -> OrientationOption:
         return self.options[0]
 
 
@@ -139,7 +141,7 @@ def _sort_key(option):
     return (code, score, option.permutation)
 
 
-def orientations(inertia, mean_motion_rad_s, tol=BOUNDARY_TOL):
+def orientations(inertia: npt.ArrayLike, mean_motion_rad_s: float, tol: float = BOUNDARY_TOL) -> Orientations:
     """Classify every proper assignment of principal axes to LVLH axes, best first.
 
     Parameters

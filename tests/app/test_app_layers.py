@@ -75,7 +75,7 @@ def test_a_simulate_request_calls_the_core_simulator_once_and_formats_once(monke
             return fn(*args, **kwargs)
         return wrapper
 
-    monkeypatch.setattr(app.simulation, "simulate_compiled", counted(app.simulation.simulate_compiled, "core"))
+    monkeypatch.setattr(app.simulation, "simulate_nonlinear", counted(app.simulation.simulate_nonlinear, "core"))
     monkeypatch.setattr(app.simulation, "simulate_linear", counted(app.simulation.simulate_linear, "core"))
     monkeypatch.setattr(app.simulate_output, "series_columns", counted(app.simulate_output.series_columns, "format"))
     body = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0},
