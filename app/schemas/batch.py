@@ -99,7 +99,7 @@ BATCH_EXAMPLES = {
     "three": {
         "summary": "Three designs on one 500 km orbit; the third violates the triangle inequality",
         "value": {
-            "inertia_kg_m2": [[100.0, 200.0, 250.0], [200.0, 250.0, 100.0], [50.0, 100.0, 200.0]],
+            "inertia_kg_m2": [[100.0, 200.0, 250.0], [100.0, 190.0, 95.0], [50.0, 100.0, 200.0]],
             "orbit": {"altitude_km": 500.0},
         },
     },
@@ -113,14 +113,14 @@ BATCH_EXAMPLES = {
     },
 }
 
-CSV_REQUEST_EXAMPLE = "Ix,Iy,Iz\n100,200,250\n200,250,100\n50,100,200\n"
+CSV_REQUEST_EXAMPLE = "Ix,Iy,Iz,altitude_km\n100,200,250,500\n100,190,95,500\n50,100,200,500\n"
 CSV_RESPONSE_EXAMPLE = (
     "kx,ky,kz,pitch_frequency_rad_s,roll_yaw_fast_frequency_rad_s,roll_yaw_slow_frequency_rad_s,stability_margin,"
     "region_id,verdict,nearest_boundary,error\n"
     "0.5,0.75,0.4,0.0012124205196619108,0.0019639083692514834,0.0007639232334487397,0.17677669529663687,1,stable,"
     "kz_zero,\n"
-    "-0.75,-0.4,0.5,0.0013555273496398262,0.0008375963947548549,0.0008375963947548549,-0.2474873734152916,4,"
-    "unstable,kz_zero,\n"
+    "-0.95,-0.02631578947368421,0.9473684210526315,0.00186587581019543,0.0010051720700871925,0.00038537620637418217,"
+    "0.02607551977936344,2,stable,stability_curve,\n"
     ",,,,,,,,,,\"inertia_kg_m2[2] violates the triangle inequality: Ix + Iy = 150 < Iz = 200\"\n"
 )
 

@@ -41,7 +41,7 @@ STABILITY_EXAMPLES = {
     },
     "debra_delp": {
         "summary": "DeBra-Delp region (Iy > Ix > Iz), orbit given by its period",
-        "value": {"inertia_kg_m2": [200.0, 250.0, 100.0], "orbit": {"period_s": 5400.0}},
+        "value": {"inertia_kg_m2": [100.0, 190.0, 95.0], "orbit": {"period_s": 5400.0}},
     },
     "tensor": {
         "summary": "Full inertia tensor, torque-free model",

@@ -3,7 +3,7 @@
 
 const PRESETS = {
   lagrange: { label: "Lagrange", moments: [100, 200, 250] },
-  debra: { label: "DeBra-Delp", moments: [200, 250, 100] },
+  debra: { label: "DeBra-Delp", moments: [100, 190, 95] },
   pitch: { label: "pitch unstable", moments: [200, 100, 250] },
 };
 
