@@ -12,7 +12,7 @@ the numbers, going round the origin from the Lagrange region):
     4  roll-yaw unstable Kx < 0, Ky < 0, Ky > Kx, curve failed       pitch stable
     5  all unstable      Kx > 0, Ky < 0                              roll-yaw real divergence
     6  pitch unstable    Kx > 0, Ky > 0, Ky < Kx                     roll-yaw stable
-    7  all unstable      Kx < 0, Ky < 0, Ky < Kx, curve failed
+    7  all unstable      Kx < 0, Ky < 0, Ky < Kx, curve failed       roll-yaw real or oscillatory
     8  pitch unstable    Kx < 0, Ky < 0, Ky < Kx, curve met          roll-yaw stable
 
 "Curve met" means the roll-yaw pair is stable: b > 0 and b^2 > 16 KxKy. A point within
@@ -40,12 +40,14 @@ REGION_NAMES = {
     2: "DeBra-Delp",
     3: "roll-yaw unstable (real divergence)",
     4: "roll-yaw unstable (oscillatory divergence)",
-    5: "pitch and roll-yaw unstable",
-    6: "pitch unstable",
-    7: "pitch and roll-yaw unstable",
-    8: "pitch unstable",
+    5: "pitch and roll-yaw unstable (Kx Ky < 0: real divergence)",
+    6: "pitch unstable (Kx > Ky > 0)",
+    7: "pitch and roll-yaw unstable (Kx Ky > 0, curve failed)",
+    8: "pitch unstable (Ky < Kx < 0)",
 }
-"""Region id -> name; 0 is a point on a boundary."""
+"""Region id -> name; 0 is a point on a boundary. Names that share a verdict say what sets them
+apart: how the roll-yaw pair fails (5: Kx Ky < 0, a real root; 7: Kx Ky > 0 but the sum or
+discriminant condition fails) or on which side of Kx = 0 the pitch-unstable point lies (6, 8)."""
 
 REGION_STABLE = {1: True, 2: True, 3: False, 4: False, 5: False, 6: False, 7: False, 8: False}
 

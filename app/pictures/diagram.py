@@ -2,6 +2,7 @@
 
 import numpy as np
 from matplotlib.colors import ListedColormap
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from core.stability import REGION_NAMES, REGION_STABLE, boundary_curves, stability_map
@@ -15,10 +16,10 @@ REGION_COLORS = {
     0: "#ffffff",
     1: "#4caf50",  # stable
     2: "#9ccc65",  # stable
-    3: "#ffb74d",  # roll-yaw unstable
+    3: "#ffb74d",  # roll-yaw unstable: oranges
     4: "#ffe0b2",
-    5: "#e57373",  # pitch and roll-yaw unstable
-    6: "#64b5f6",  # pitch unstable
+    5: "#e57373",  # pitch and roll-yaw unstable: reds
+    6: "#64b5f6",  # pitch unstable: blues
     7: "#ffcdd2",
     8: "#bbdefb",
 }
@@ -31,7 +32,14 @@ LABEL_AT = {1: (0.35, 0.72), 2: (-0.16, -0.045), 3: (-0.5, 0.5), 4: (-0.8, -0.45
 LABEL_CHAR_K = 0.03
 """Width of one character of a design label in K units, roughly (9 pt text in the reference layout)."""
 
-AXES_RECT = (0.13, 0.25, 0.82, 0.68)
+SOLID_LABEL = "boundaries: Kx = 0, Ky = 0, Ky = Kx,\nb = 4 sqrt(KxKy), b = 1 + 3Ky + KxKy"
+"""Legend entry of the solid lines: where a mode's verdict changes."""
+
+DASHED_LABEL = "b = -4 sqrt(KxKy): in 7, roll-yaw growth\nreal right of it, oscillatory left"
+"""Legend entry of the dashed lower branch of b^2 = 16 KxKy: not a stability boundary (roll-yaw
+is unstable on both sides), the line where its divergence changes kind."""
+
+AXES_RECT = (0.13, 0.31, 0.82, 0.62)
 """Position of the Kx-Ky square in the figure (left, bottom, width, height; figure fractions)."""
 
 
@@ -73,9 +81,11 @@ def stability_diagram(points=(), width_px=600, height_px=600, grid=GRID):
     ax.set_title("Gravity-gradient stability about LVLH", fontsize=11)
     handles = [
         Patch(facecolor=REGION_COLORS[i], edgecolor="0.4",
-              label=f"{i} {REGION_NAMES[i]}" + (" (stable)" if REGION_STABLE[i] else ""))
+              label=f"{i} {REGION_NAMES[i]}".replace(" (", "\n   (") + (" (stable)" if REGION_STABLE[i] else ""))
         for i in range(1, 9)
     ]
-    fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=7.5, frameon=False,
-               bbox_to_anchor=(0.5, 0.0))
+    handles.insert(4, Line2D([], [], color="black", lw=1.0, label=SOLID_LABEL))
+    handles.append(Line2D([], [], color="black", lw=0.8, ls="--", label=DASHED_LABEL))
+    fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=6.5, frameon=False,
+               bbox_to_anchor=(0.5, 0.0), labelspacing=0.3, columnspacing=1.0)
     return fig, ax

@@ -127,7 +127,7 @@ def test_dashboard_shows_verdicts_and_pictures(server, browser, tmp_path):
     _design(browser, PITCH_UNSTABLE, "pitch unstable")
     assert _text(browser, "verdict") == "unstable"
     assert _text(browser, "verdict-pitch") == "unstable" and _text(browser, "verdict-roll-yaw") == "stable"
-    assert _text(browser, "region") == "6: pitch unstable"
+    assert _text(browser, "region") == "6: pitch unstable (Kx > Ky > 0)"
     assert "pitch (Kz > 0)" in _text(browser, "failed")
     assert _picture_size(browser, "diagram") == [600, 600]
     assert _picture_size(browser, "time-history") == [600, 450]
