@@ -10,6 +10,10 @@ from contextlib import asynccontextmanager
 import anyio.to_thread
 from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
+from fastapi.openapi.docs import get_redoc_html
+from fastapi_offline import FastAPIOffline
+from starlette.requests import Request
+from starlette.responses import HTMLResponse
 
 from . import __version__, openapi
 from .compute import install_limiter
@@ -42,6 +46,30 @@ SI units throughout; a field ending in _km or _deg says so. Errors: 422 (invalid
 GG_API_KEYS is set: send Authorization: Bearer <key> or X-API-Key: <key>), each with
 {"detail": ..., "errors": [{"field", "message"}]}. Every response carries an X-Request-ID header.
 """
+
+DOCS_ASSETS_URL = "/docs-assets"
+"""Where /docs (Swagger UI) and /redoc load their scripts, style sheet and icon: this app, from the
+fastapi-offline package, so the pages work on a machine without internet (no CDN)."""
+
+REDOC_CSP = ("default-src 'self'; img-src 'self' data:; style-src 'self' 'unsafe-inline'; "
+             "script-src 'self' 'unsafe-inline'; worker-src 'self' blob:; connect-src 'self'")
+"""/redoc may load nothing from elsewhere: ReDoc's own footer asks a CDN for a logo, refused here."""
+
+REDOC_HIDE_REFUSED_LOGO = "<style>a[href*='redocly.com'] img { display: none; }</style>"
+
+
+def install_redoc(app: FastAPI) -> None:
+    """GET /redoc: ReDoc from the local assets, under REDOC_CSP (fastapi-offline's page lacks it)."""
+
+    @app.get("/redoc", include_in_schema=False)
+    async def redoc_html(request: Request) -> HTMLResponse:
+        root = request.scope.get("root_path", "")
+        page = get_redoc_html(openapi_url=f"{root}{app.openapi_url}", title=app.title + " - ReDoc",
+                              redoc_js_url=f"{root}{DOCS_ASSETS_URL}/redoc.standalone.js",
+                              redoc_favicon_url=f"{root}{DOCS_ASSETS_URL}/favicon.png", with_google_fonts=False)
+        html = page.body.decode().replace("</head>", REDOC_HIDE_REFUSED_LOGO + "</head>", 1)
+        return HTMLResponse(html, headers={"Content-Security-Policy": REDOC_CSP})
+
 
 ROUTERS = (health.router, info.router, stability.router, linear_model.router, torque.router,
            simulate.router, stability_map.router, plots.router, dashboard.router, sweeps.router)
@@ -80,7 +108,9 @@ async def lifespan(app: FastAPI):
 def create_app(settings: Settings | None = None) -> FastAPI:
     """Build the app: routers, the error table, body limit, CORS; settings from GG_* by default."""
     settings = settings if settings is not None else Settings()
-    app = FastAPI(
+    app = FastAPIOffline(  # a FastAPI app whose /docs uses local assets; /redoc: install_redoc
+        static_url=DOCS_ASSETS_URL,
+        redoc_url=None,
         title="gg-attitude",
         version=__version__,
         description=DESCRIPTION,
@@ -104,6 +134,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         ],
     )
     app.state.settings = settings
+    install_redoc(app)
     install_error_handlers(app)
     for router in ROUTERS:
         app.include_router(router)

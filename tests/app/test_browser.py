@@ -47,12 +47,25 @@ def server(tmp_path_factory):
         yield running.base
 
 
+OFFLINE_FLAG = "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1"
+"""Every host name but the loopback address fails to resolve: a machine without internet."""
+
+
 @pytest.fixture
 def browser(tmp_path):
+    yield from _chrome(tmp_path, FLAGS)
+
+
+@pytest.fixture
+def offline_browser(tmp_path):
+    yield from _chrome(tmp_path, (*FLAGS, OFFLINE_FLAG))
+
+
+def _chrome(tmp_path, flags):
     os.environ.setdefault("SE_OFFLINE", "true")  # never let selenium fetch a driver or a browser
     options = webdriver.ChromeOptions()
     options.binary_location = CHROMIUM
-    for flag in FLAGS:
+    for flag in flags:
         options.add_argument(flag)
     options.add_argument(f"--user-data-dir={tmp_path / 'chromium-profile'}")
     options.add_argument("--window-size=1280,2000")
@@ -188,3 +201,50 @@ def test_dashboard_sends_the_api_key_when_the_server_wants_one(browser, tmp_path
         assert _text(browser, "verdict") == "stable"
         assert _picture_size(browser, "diagram") == [600, 600]
         assert _picture_size(browser, "time-history") == [600, 450]
+
+
+def _only_loopback(driver, server):
+    """Every resource the page loaded came from this server (or a blob/data URL it made).
+
+    A URL the page's Content-Security-Policy refused (the console says so) never left the
+    browser: ReDoc's footer asks cdn.redoc.ly for a logo, and /redoc's policy refuses it.
+    """
+    urls = driver.execute_script("return performance.getEntriesByType('resource').map(e => e.name)")
+    refused = [e["message"] for e in driver.get_log("browser") if "violates the following Content Security" in
+               e["message"] or "Refused to load" in e["message"]]
+    outside = [u for u in urls if not u.startswith((server + "/", "blob:", "data:"))
+               and not any(u in message for message in refused)]
+    assert not outside, f"the page asked for resources outside {server}: {outside}"
+    return urls
+
+
+def test_api_docs_render_their_operations_without_internet(server, offline_browser, tmp_path):
+    import httpx
+
+    operations = sum(len(ops) for ops in httpx.get(server + "/openapi.json").json()["paths"].values())
+    offline_browser.get(server + "/docs")
+    WebDriverWait(offline_browser, WAIT_S).until(
+        lambda d: len(d.find_elements(By.CSS_SELECTOR, ".opblock")) >= operations)
+    summaries = [e.text for e in offline_browser.find_elements(By.CSS_SELECTOR, ".opblock-summary-path")]
+    assert "/v1/stability" in summaries
+    urls = _only_loopback(offline_browser, server)
+    assert any(u.endswith("/docs-assets/swagger-ui-bundle.js") for u in urls), urls
+    offline_browser.save_screenshot(str(tmp_path / "docs-offline.png"))
+
+    offline_browser.get(server + "/redoc")
+    WebDriverWait(offline_browser, WAIT_S).until(
+        lambda d: d.execute_script("return document.body.innerText.includes('/v1/stability')"))
+    _only_loopback(offline_browser, server)
+    offline_browser.save_screenshot(str(tmp_path / "redoc-offline.png"))
+
+
+def test_the_offline_browser_cannot_reach_the_internet(offline_browser):
+    """The cut-off is real: a page on the internet does not load."""
+    from selenium.common.exceptions import WebDriverException
+
+    try:
+        offline_browser.get("http://example.com/")
+    except WebDriverException as exc:
+        assert "ERR_NAME_NOT_RESOLVED" in str(exc)
+    else:
+        assert "example" not in offline_browser.title.lower(), offline_browser.title
