@@ -1,4 +1,4 @@
-"""The Kx-Ky gravity-gradient stability diagram of the seed notes, with design points."""
+"""The Kx-Ky gravity-gradient stability diagram (docs/physics.md#regions), with design points."""
 
 import numpy as np
 from matplotlib.colors import ListedColormap
