@@ -86,7 +86,7 @@ def spec_examples(spec: dict) -> list[Example]:
 def dashboard_presets(source: str | None = None) -> dict:
     """The PRESETS object of app.js as a dict {key: {"label": ..., "moments": [...]}}."""
     source = APP_JS.read_text() if source is None else source
-    match = re.search(r"const PRESETS = (\{.*?\n\});", source, re.S)
+    match = re.search(r"const PRESETS = (\{.*?\n\});", source, re.DOTALL)
     if match is None:
         raise AssertionError("app/static/app.js has no `const PRESETS = {...};` block")
     literal = re.sub(r"([{,]\s*)([A-Za-z_]\w*)\s*:", r'\1"\2":', match.group(1))  # quote the keys
@@ -96,9 +96,9 @@ def dashboard_presets(source: str | None = None) -> dict:
 
 # --- Markdown ---------------------------------------------------------------------------------
 
-FENCE = re.compile(r"^```(\w*)\n(.*?)^```$", re.S | re.M)
+FENCE = re.compile(r"^```(\w*)\n(.*?)^```$", re.DOTALL | re.MULTILINE)
 HOST = re.compile(r"^(?:https?://)?(?:localhost|127\.0\.0\.1):8000")
-CAPTURE = re.compile(r"^(\w+)=\$\((.*)\)$", re.S)
+CAPTURE = re.compile(r"^(\w+)=\$\((.*)\)$", re.DOTALL)
 
 
 def _curl(words: list[str], stdin: bytes | None) -> Request:
@@ -160,7 +160,7 @@ def _words(command: str) -> list[list[str]]:
 
 def expected_status(script: str) -> int | None:
     """The status a block says it gets, from a comment line '# answers NNN' (else a 2xx)."""
-    m = re.search(r"^#\s*answers (\d{3})\b", script, re.M)
+    m = re.search(r"^#\s*answers (\d{3})\b", script, re.MULTILINE)
     return int(m.group(1)) if m else None
 
 
@@ -298,7 +298,7 @@ def matches(pasted, live, where="$", key=None) -> list[str]:
         if (len(live) < len(head)) if abridged else (len(live) != len(head)):
             return [f"{where}: pasted {len(head)} items{' and more' if abridged else ''}, the response has {len(live)}"]
         out = []
-        for i, (p, v) in enumerate(zip(head, live)):
+        for i, (p, v) in enumerate(zip(head, live, strict=False)):
             out += matches(p, v, f"{where}[{i}]")
         return out
     if isinstance(pasted, bool) or isinstance(live, bool) or not isinstance(pasted, (int, float)):
@@ -344,7 +344,7 @@ def refill(template, live, key=None):
             out.update({k: abridge(v, k) for k, v in live.items() if k not in template})
         return out
     if isinstance(template, list) and isinstance(live, list) and template and template[-1] == ABRIDGED:
-        return [refill(t, v) for t, v in zip(template[:-1], live)] + [ABRIDGED]
+        return [refill(t, v) for t, v in zip(template[:-1], live, strict=False)] + [ABRIDGED]
     return abridge(live, key)
 
 

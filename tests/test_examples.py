@@ -154,7 +154,7 @@ def _exec_python(client, ex, monkeypatch, capsys):
     import httpx
 
     monkeypatch.setattr(httpx, "Client", _Borrowed(client))
-    exec(compile(ex.python, ex.id, "exec"), {"__name__": "__doc_example__"})
+    exec(compile(ex.python, ex.id, "exec"), {"__name__": "__doc_example__"})  # noqa: S102 (the docs own code)
     printed = capsys.readouterr().out.splitlines()
     lines = ex.python.splitlines()
     expected = [lines[i + 1].strip()[2:] for i, line in enumerate(lines[:-1])

@@ -136,7 +136,9 @@ def test_versions_agree():
 
 
 def test_readme_documents_every_endpoint_and_setting():
-    text = (ROOT / "README.md").read_text()
+    """The README and the reference it points to (docs/, benchmarks/RESULTS.md) together."""
+    readme = (ROOT / "README.md").read_text()
+    text = "\n".join([readme, *(p.read_text() for p in sorted((ROOT / "docs").glob("*.md")))])
     for path in ("/healthz", "/v1/info", "/v1/stability", "/v1/linear-model", "/v1/torque", "/v1/simulate",
                  "/v1/stability-map", "/v1/plots/stability-diagram", "/v1/plots/time-history", "/v1/batch/stability",
                  "/v1/orientations", "/v1/robustness", "/v1/mass-properties", "/v1/design/boom-length",
@@ -146,8 +148,8 @@ def test_readme_documents_every_endpoint_and_setting():
 
     for name in Settings.model_fields:
         assert f"GG_{name.upper()}" in text, name
-    assert "make serve" in text and "make test" in text
-    assert "## Performance" in text
+    assert "make serve" in readme and "make test" in readme
+    assert "benchmarks/RESULTS.md" in readme and "## Nonlinear simulator" in (ROOT / "benchmarks" / "RESULTS.md").read_text()
 
 
 def test_the_app_is_importable_from_the_installed_package(tmp_path):
