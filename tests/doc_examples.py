@@ -269,7 +269,13 @@ RTOL, ATOL = 1e-9, 1e-12
 """Pasted numbers are rounded to 10 significant digits (half a unit there is 5e-10 relative);
 values below 1e-12 in magnitude are round-off (eigenvector noise ~1e-17, signed zeros)."""
 LIST_KEEP = 2
-"""A pasted list longer than this shows its first LIST_KEEP elements, then "..."."""
+"""A pasted list longer than LIST_KEEP + 1 shows its first LIST_KEEP elements, then "...", unless
+it is a short vector (SHORT_VECTOR numbers or fewer: a quaternion, a row of a 6x6 matrix)."""
+SHORT_VECTOR = 6
+
+
+def _short_vector(value) -> bool:
+    return len(value) <= SHORT_VECTOR and all(isinstance(v, (int, float, str)) or v is None for v in value)
 
 
 def matches(pasted, live, where="$", key=None) -> list[str]:
@@ -322,6 +328,8 @@ def abridge(value, key=None, depth=0):
             return {ABRIDGED: ABRIDGED}
         return {k: abridge(v, k, depth + 1) for k, v in value.items()}
     if isinstance(value, list):
+        if _short_vector(value):
+            return [abridge(v, None, depth + 1) for v in value]
         items = [abridge(v, None, depth + 1) for v in value[:LIST_KEEP]]
         return items + [ABRIDGED] if len(value) > LIST_KEEP + 1 else [abridge(v, None, depth + 1) for v in value]
     if isinstance(value, float):
@@ -343,7 +351,8 @@ def refill(template, live, key=None):
         else:
             out.update({k: abridge(v, k) for k, v in live.items() if k not in template})
         return out
-    if isinstance(template, list) and isinstance(live, list) and template and template[-1] == ABRIDGED:
+    if (isinstance(template, list) and isinstance(live, list) and template and template[-1] == ABRIDGED
+            and not _short_vector(live)):
         return [refill(t, v) for t, v in zip(template[:-1], live, strict=False)] + [ABRIDGED]
     return abridge(live, key)
 
