@@ -137,3 +137,9 @@ def test_relative_links_resolve(path):
 def test_region_names_tell_regions_apart():
     names = [REGION_NAMES[i] for i in range(9)]
     assert len(set(names)) == 9, names
+
+
+def test_physics_page_names_the_regions_as_the_service_does():
+    text = (ROOT / "docs" / "physics.md").read_text()
+    missing = [f"| {i} | {REGION_NAMES[i]} |" for i in range(1, 9) if f"| {i} | {REGION_NAMES[i]} |" not in text]
+    assert not missing, f"docs/physics.md#regions lacks the rows {missing}"
