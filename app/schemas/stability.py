@@ -40,7 +40,7 @@ STABILITY_EXAMPLES = {
         "value": {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}},
     },
     "debra_delp": {
-        "summary": "DeBra-Delp region (Iy > Ix > Iz), orbit given by its period",
+        "summary": "DeBra-Delp region (Iy > Ix > Iz, Iy near Ix + Iz), orbit given by its period",
         "value": {"inertia_kg_m2": [100.0, 190.0, 95.0], "orbit": {"period_s": 5400.0}},
     },
     "tensor": {
