@@ -1,6 +1,6 @@
 """gg-attitude numerical core: numpy, scipy and numba only, SI units, no web imports.
 
-Conventions (see README and shared PHYSICS.md): LVLH x radial outward, y along-track,
+Conventions (docs/physics.md#frames): LVLH x radial outward, y along-track,
 z orbit normal; attitude A_B/LVLH = A_123(alpha_x, alpha_y, alpha_z) maps LVLH components
 to body components; omega is the inertial angular velocity in body axes.
 """

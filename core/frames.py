@@ -27,7 +27,7 @@ def a_lvlh(theta: npt.ArrayLike) -> FloatArray:
 
     Returns
     -------
-    (..., 3, 3) array, the notes' A_LVLH(theta).
+    (..., 3, 3) array, A_LVLH(theta) of docs/physics.md#frames.
     """
     th = np.asarray(theta, dtype=float)
     c, s = np.cos(th), np.sin(th)
@@ -50,7 +50,7 @@ def a_123(alpha: npt.ArrayLike) -> FloatArray:
 
     Returns
     -------
-    (..., 3, 3) array mapping LVLH components to body components (notes' A_B/LVLH).
+    (..., 3, 3) array mapping LVLH components to body components (A_B/LVLH, docs/physics.md#euler-angles).
     """
     a = np.asarray(alpha, dtype=float)
     sx, sy, sz = np.sin(a[..., 0]), np.sin(a[..., 1]), np.sin(a[..., 2])
@@ -215,7 +215,7 @@ def euler_rate_matrix_123(alpha: npt.ArrayLike) -> FloatArray:
 def omega_from_euler_rates(alpha: npt.ArrayLike, alpha_dot: npt.ArrayLike, n: Real) -> FloatArray:
     """Exact inertial angular velocity in body axes (rad/s).
 
-    omega = B(alpha) alpha_dot + A_123(alpha) [0, 0, n]  (PHYSICS.md, "Frames and attitude").
+    omega = B(alpha) alpha_dot + A_123(alpha) [0, 0, n]  (docs/physics.md#angular-velocity).
 
     Parameters
     ----------

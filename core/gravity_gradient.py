@@ -18,8 +18,7 @@ from .frames import a_123
 def gg_torque(moments: Vector, c: npt.ArrayLike, mu_m3_s2: float, radius_m: Real) -> FloatArray:
     """First-order GG torque for principal moments (N m), elementwise over c.
 
-    M = 3 mu / R^3 [(Iz - Iy) c2 c3, (Ix - Iz) c1 c3, (Iy - Ix) c1 c2]  (seed notes,
-    "Exercise: evaluate the gravity gradient in the body frame").
+    M = 3 mu / R^3 [(Iz - Iy) c2 c3, (Ix - Iz) c1 c3, (Iy - Ix) c1 c2]  (docs/physics.md#gravity-gradient-torque).
 
     Parameters
     ----------
@@ -60,7 +59,7 @@ def gg_torque_at_attitude(moments: Vector, alpha: npt.ArrayLike, mu_m3_s2: float
 def gg_torque_linearised(moments: Vector, alpha: npt.ArrayLike, n_rad_s: float) -> FloatArray:
     """Linearised GG torque M = 3 n^2 [0, (Ix - Iz) ay, (Ix - Iy) az] (N m).
 
-    Valid for small angles on a circular orbit, n^2 = mu / R^3 (seed notes, "Linear form").
+    Valid for small angles on a circular orbit, n^2 = mu / R^3 (docs/physics.md#gravity-gradient-torque).
     """
     ix, iy, iz = (float(v) for v in moments)
     a = np.asarray(alpha, dtype=float)
@@ -106,7 +105,7 @@ def gg_torque_point_masses(masses_kg: npt.ArrayLike, positions_m: npt.ArrayLike,
     """Exact GG torque (N m) on point masses about their centre of mass.
 
     M = -sum_i r_i x mu m_i (R + r_i) / |R + r_i|^3 with R = radius_m * c (body axes) and r_i
-    measured from the centre of mass (seed notes, M1 and M2 of the two-mass example). Since
+    measured from the centre of mass (docs/physics.md#two-mass-example). Since
     sum m_i r_i = 0 and r_i x r_i = 0, M = -mu sum m_i (r_i x R) (|R + r_i|^-3 - R^-3); the
     bracket is evaluated as expm1(-3/2 log1p(x)) / R^3, x = (2 R.r + r^2) / R^2, so no
     cancellation spoils the result for a small body.

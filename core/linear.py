@@ -1,8 +1,8 @@
 """Linearised attitude dynamics about LVLH on a circular orbit: state matrices and modes.
 
 State x = [ax, ay, az, ax', ay', az'] (rad, rad/s); x' = A x. Two models:
-``gravity_gradient`` (PHYSICS.md "With gravity gradient") and ``torque_free`` (a body that
-follows LVLH with no external torque, the notes' first case).
+``gravity_gradient`` (docs/physics.md#linear-equations) and ``torque_free`` (a body that
+follows LVLH with no external torque, docs/physics.md#torque-free).
 """
 
 from dataclasses import dataclass
@@ -27,7 +27,7 @@ def check_model(model: object) -> str:
 
 
 def state_matrix(moments: Vector, n_rad_s: float, model: str = "gravity_gradient") -> FloatArray:
-    """6x6 state matrix built directly from the linearised Euler equations (seed notes):
+    """6x6 state matrix built directly from the linearised Euler equations (docs/physics.md#linear-equations):
 
         Ix ax'' + n (Iz - Iy - Ix) ay' + n^2 (Iz - Iy) ax = 0
         Iy ay'' + n (Ix + Iy - Iz) ax' + n^2 (Iz - Ix) ay = 3 n^2 (Ix - Iz) ay   [GG term]
@@ -68,7 +68,7 @@ class CharacteristicPolynomials:
 
 def characteristic_polynomials(kx: float, ky: float, kz: float, n_rad_s: float,
                                model: str = "gravity_gradient") -> CharacteristicPolynomials:
-    """Characteristic polynomials of the roll-yaw pair and of pitch (PHYSICS.md)."""
+    """Characteristic polynomials of the roll-yaw pair and of pitch (docs/physics.md#characteristic-polynomials)."""
     check_model(model)
     n2 = float(n_rad_s) ** 2
     if model == "gravity_gradient":

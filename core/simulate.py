@@ -99,7 +99,7 @@ def simulate_linear(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike,
 
 
 def jacobi_integral(moments: npt.ArrayLike, q: npt.ArrayLike, omega_rad_s: FloatArray, n_rad_s: float) -> FloatArray:
-    """Jacobi integral (J) on a circular orbit, per sample (PHYSICS.md):
+    """Jacobi integral (J) on a circular orbit, per sample (docs/physics.md#jacobi-integral):
 
     J = 1/2 w_r.I w_r + 3/2 n^2 c.I c - 1/2 n^2 o.I o, w_r = omega - n o.
     """

@@ -1,9 +1,9 @@
 """Stability of the linearised motion: per-mode verdicts, the eight regions, the Kx-Ky map.
 
-Conditions (PHYSICS.md, all together for marginal stability with gravity gradient):
+Conditions (docs/physics.md#stability-conditions, all together for marginal stability with gravity gradient):
     Kz > 0;  Kx Ky > 0;  b = 1 + 3Ky + KxKy > 0;  b^2 - 16 KxKy > 0.
 
-Region numbering (Kx horizontal, Ky vertical; the notes give the groups, this module fixes
+Region numbering (Kx horizontal, Ky vertical; docs/physics.md#regions gives the groups, this module fixes
 the numbers, going round the origin from the Lagrange region):
 
     1  Lagrange          Kx > 0, Ky > 0, Ky > Kx                    stable

@@ -110,7 +110,7 @@ async def render_diagram(request: Request, points, fmt: str, width_px: int, heig
 async def stability_diagram_post(
     req: Annotated[StabilityDiagramRequest, Body(openapi_examples=STABILITY_DIAGRAM_EXAMPLES)], request: Request
 ) -> Response:
-    """The Kx-Ky stability diagram of the notes with design points marked.
+    """The Kx-Ky stability diagram (docs/physics.md#regions) with design points marked.
 
     The physical square, the boundary curves (Kx = 0, Ky = 0, Kx = Ky, and
     (1 + 3Ky + KxKy)^2 = 16 KxKy), the eight regions shaded and numbered, a legend with their

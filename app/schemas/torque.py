@@ -63,7 +63,7 @@ TORQUE_EXAMPLES = {
         "value": {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}, "alpha_deg": [1.0, 1.0, 1.0]},
     },
     "dumbbell": {
-        "summary": "Two 10 kg masses 5 m either side of the centre (the notes' M1, M2), pitched 30 deg",
+        "summary": "Two 10 kg masses 5 m either side of the centre (docs/physics.md#two-mass-example), pitched 30 deg",
         "value": {
             "inertia_kg_m2": [1.0, 500.0, 500.0],
             "orbit": {"altitude_km": 500.0},

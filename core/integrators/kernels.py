@@ -15,7 +15,7 @@ NaN, which the integrator reports as a status, instead of raising.
        w1' = kx (w2 w3 - g c2 c3),  w2' = ky (w3 w1 - g c3 c1),  w3' = kz (w1 w2 - g c1 c2)
        q'  = 1/2 q (x) [0, w - rho o]
 
-   (Euler's equations with the GG torque 3 mu / r^3 c x (I c), PHYSICS.md "Dynamics"), where
+   (Euler's equations with the GG torque 3 mu / r^3 c x (I c), docs/physics.md#dynamics), where
    kx = (Iy - Iz) / Ix, ky = (Iz - Ix) / Iy, kz = (Ix - Iy) / Iz; c = A e1, o = A e3;
    g = 3 (a / r)^3 and rho = nu' / n the rate of LVLH. On a Kepler orbit, with E the eccentric
    anomaly and M = M0 + tau the mean anomaly (M = E - e sin E, so dE/dtau = 1 / (1 - e cos E)):
@@ -38,8 +38,8 @@ NaN, which the integrator reports as a status, instead of raising.
 
 3. Running metrics for runs that keep no samples (update_metrics): max |alpha_x|, |alpha_y|,
    |alpha_z| (1-2-3 angles as core.frames.euler_123_from_dcm), the largest rotation from LVLH
-   2 acos(|q0| / |q|), and on a circular orbit the Jacobi integral J / n^2 (PHYSICS.md
-   "Checks"): its first value, max |J - J0| and max |J|.
+   2 acos(|q0| / |q|), and on a circular orbit the Jacobi integral J / n^2
+   (docs/physics.md#jacobi-integral): its first value, max |J - J0| and max |J|.
 
 4. Time-history columns from stored states (history_columns): the quantities of
    core.simulate.history_from_states (numpy, the reference the tests compare with) in one pass
