@@ -220,10 +220,10 @@ def integrate(rows, p, y, t0, t1, rtol, max_steps):
     while t < t1:
         if steps >= max_steps:
             return STATUS_MAX_STEPS, steps, peak
-        if h < 10.0 * EPS * max(abs(t), 1.0):
+        remaining = t1 - t
+        if h < 10.0 * EPS * max(abs(t), 1.0) < remaining:
             return STATUS_COLLAPSE, steps, peak
-        if t + h > t1:
-            h = t1 - t
+        h = min(remaining, h)
         _step(rows, p, t, y, f, h, K, ystage, y_new, a)
         steps += 1
         for i in range(n):
@@ -247,7 +247,7 @@ def integrate(rows, p, y, t0, t1, rtol, max_steps):
             if y[1] * y_new[1] < 0.0:
                 peak = _peak_between(p, t, y, h, peak)
             peak = max(peak, abs(y_new[0]))
-            t = t + h
+            t = t1 if h == remaining else t + h
             for i in range(n):
                 y[i] = y_new[i]
                 f[i] = K[N_STAGES, i]
