@@ -82,6 +82,10 @@ DEGENERATE_SLOPE = 1e-9
 MULTIPLIER_TOL = 1e-6
 """A multiplier counts as on the unit circle when | |lambda| - 1 | <= MULTIPLIER_TOL."""
 
+RESONANCE_KZ = {"sqrt_3kz_one_half": 1.0 / 12.0, "three_kz_one": 1.0 / 3.0, "sqrt_3kz_three_halves": 0.75}
+"""Kz where the circular orbit's pitch frequency sqrt(3 Kz) (in units of n) is 1/2, 1 or 3/2: the first
+period-doubling tongue (width ~e), the primary resonance (the fold), the next tongue (width ~e^3)."""
+
 P_KZ, P_E, P_KX, P_KY = range(4)
 N_PARAMS = 4
 

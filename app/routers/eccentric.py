@@ -1,0 +1,184 @@
+"""POST /v1/eccentric/pitch-libration and /v1/eccentric/stability-chart (core.eccentric_pitch)."""
+
+import math
+from typing import Annotated
+
+import numpy as np
+from fastapi import APIRouter, Body, Request
+from starlette.responses import Response
+
+from core.eccentric_pitch import (
+    BRANCH,
+    MULTIPLIER_TOL,
+    RESONANCE_KZ,
+    periodic_pitch,
+    pitch_solution,
+    stability_chart,
+)
+from core.inertia import k_parameters
+from core.orbit import eccentric_from_true, true_anomaly_rate
+
+from ..compute import run_heavy
+from ..pictures.eccentric_chart import chart_figure
+from ..pictures.render import FORMATS, figure_bytes, rendering
+from ..responses import JSON, json_response, negotiate
+from ..schemas.common import CONVENTIONS, HEAVY_RESPONSES, ErrorBody, InertiaOut, OrbitOut, core_inertia
+from ..schemas.eccentric import (
+    CHART_EXAMPLES,
+    PITCH_EXAMPLES,
+    EccentricPitchRequest,
+    EccentricPitchResponse,
+    StabilityChartRequest,
+    StabilityChartResponse,
+)
+
+router = APIRouter(prefix="/v1/eccentric", tags=["eccentric"])
+
+SERIES_UNITS = {"true_anomaly_rad": "rad", "time_s": "s", "alpha_z_rad": "rad", "alpha_z_prime": "rad/rad",
+                "alpha_dot_z_rad_s": "rad/s"}
+
+
+def _multipliers(values):
+    return [{"re": float(z.real) + 0.0, "im": float(z.imag) + 0.0} for z in np.asarray(values, dtype=complex)]
+
+
+def time_since_perigee(orbit, nu):
+    """t(nu) from perigee (s): Kepler's equation through the eccentric anomaly (core.orbit)."""
+    e = orbit.eccentricity
+    if e == 0.0:
+        return nu / orbit.mean_motion_rad_s
+    big_e = eccentric_from_true(nu, e)
+    return (big_e - e * np.sin(big_e)) / orbit.mean_motion_rad_s
+
+
+def _none_if_nan(x):
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+@router.post("/pitch-libration", operation_id="eccentric-pitch-libration", response_model=EccentricPitchResponse,
+             responses=HEAVY_RESPONSES)
+async def pitch_libration(
+    req: Annotated[EccentricPitchRequest, Body(openapi_examples=PITCH_EXAMPLES)], request: Request
+) -> Response:
+    """The 2 pi-periodic pitch libration of an eccentric orbit, its Floquet multipliers and stability.
+
+    Solves (1 + e cos nu) alpha'' - 2 e sin nu (alpha' + 1) + 3 Kz sin alpha cos alpha = 0 (' = d/dnu)
+    by shooting with Newton on the odd solution, continued in e from the circular orbit (see branch).
+    """
+    req.check_limits(request.app.state.settings)
+    orbit = req.orbit.to_core(allow_eccentric=True)
+    principal = k = None
+    if req.inertia_kg_m2 is not None:
+        principal = core_inertia(req.inertia_kg_m2)
+        kx, ky, kz = (float(v) for v in k_parameters(*principal.moments_kg_m2))
+        k = {"kx": kx, "ky": ky, "kz": kz}
+    else:
+        kx = ky = None
+        kz = float(req.kz)
+
+    def work() -> Response:
+        r = periodic_pitch(kz, orbit.eccentricity, three_axis=(kx, ky) if req.three_axis else None)
+        series = three = None
+        if r.found:
+            nu = np.linspace(0.0, 2.0 * math.pi, req.samples)
+            alpha, alpha_p = pitch_solution(kz, orbit.eccentricity, r.alpha_dot0, nu)
+            series = {"true_anomaly_rad": nu, "time_s": time_since_perigee(orbit, nu), "alpha_z_rad": alpha,
+                      "alpha_z_prime": alpha_p,
+                      "alpha_dot_z_rad_s": np.ascontiguousarray(alpha_p * true_anomaly_rate(orbit, nu))}
+            if req.three_axis:
+                six = np.concatenate([r.multipliers_roll_yaw, r.multipliers_pitch])
+                three = {"kx": kx, "ky": ky, "floquet_multipliers": _multipliers(six),
+                         "roll_yaw_multipliers": _multipliers(r.multipliers_roll_yaw),
+                         "stable_roll_yaw": bool(r.stable_roll_yaw), "stable": bool(r.stable),
+                         "loses_stability": r.loses_stability}
+        rate0 = float(true_anomaly_rate(orbit, 0.0))
+        return json_response({
+            "conventions": CONVENTIONS,
+            "inertia": None if principal is None else InertiaOut.from_core(principal, req.inertia_kg_m2).model_dump(
+                mode="json"),
+            "k": k,
+            "kz": kz,
+            "orbit": OrbitOut.from_core(orbit).model_dump(mode="json"),
+            "branch": BRANCH,
+            "found": r.found,
+            "alpha_z_prime0": _none_if_nan(r.alpha_dot0),
+            "alpha_dot_z0_rad_s": _none_if_nan(r.alpha_dot0 * rate0) if r.found else None,
+            "amplitude_rad": _none_if_nan(r.amplitude_rad),
+            "periodicity_error_rad": _none_if_nan(r.periodicity_error_rad),
+            "floquet_multipliers": _multipliers(r.multipliers_pitch) if r.found else None,
+            "multiplier_tol": MULTIPLIER_TOL,
+            "stable": (bool(r.stable) if req.three_axis else bool(r.stable_pitch)) if r.found else None,
+            "three_axis": three,
+            "units": SERIES_UNITS,
+            "series": series,
+        })
+
+    return await run_heavy(request, work)
+
+
+def _grid(a):
+    """A 2-D float array as nested lists with NaN as null (orjson writes NaN as null too)."""
+    return np.ascontiguousarray(a, dtype=float)
+
+
+CHART_MEDIA = (JSON, FORMATS["svg"], FORMATS["png"])
+
+
+@router.post(
+    "/stability-chart",
+    operation_id="eccentric-stability-chart",
+    response_model=StabilityChartResponse,
+    responses={
+        200: {
+            "description": "The chart as JSON columns, or as a picture (SVG or PNG) when format or Accept asks for one.",
+            "content": {FORMATS["svg"]: {"schema": {"type": "string"}},
+                        FORMATS["png"]: {"schema": {"type": "string", "format": "binary"}}},
+        },
+        406: {"model": ErrorBody, "description": "The Accept header allows none of JSON, SVG, PNG."},
+        **HEAVY_RESPONSES,
+    },
+)
+async def stability_chart_route(
+    req: Annotated[StabilityChartRequest, Body(openapi_examples=CHART_EXAMPLES)], request: Request
+) -> Response:
+    """Per (Kz, e) point: whether the periodic pitch libration exists on the branch from the circular orbit,
+    its amplitude and its stability (planar, and three-axis with a shared Kx or Ky), with the resonances
+    sqrt(3 Kz) = 1/2, 1, 3/2 marked."""
+    count = req.check_limits(request.app.state.settings)
+    fmt = req.format
+    if fmt is None:
+        media = negotiate(request.headers.get("accept"), offered=CHART_MEDIA)
+        fmt = {v: k for k, v in FORMATS.items()}.get(media, "json")
+    kz = np.linspace(req.kz.min, req.kz.max, req.kz.num)
+    es = np.linspace(req.eccentricity.min, req.eccentricity.max, req.eccentricity.num)
+    shared = {} if req.three_axis is None else {"three_axis_kx": req.three_axis.kx, "three_axis_ky": req.three_axis.ky}
+
+    def work() -> Response:
+        c = stability_chart(kz, es, **shared)
+        if fmt != "json":
+            label = None
+            if req.three_axis is not None:
+                label = f"Kx = {req.three_axis.kx:g}" if req.three_axis.kx is not None else f"Ky = {req.three_axis.ky:g}"
+            with rendering():
+                fig, _ = chart_figure(c, req.width_px, req.height_px, label)
+                data = figure_bytes(fig, fmt)
+            return Response(data, media_type=FORMATS[fmt],
+                            headers={"Content-Disposition": f'inline; filename="eccentric-chart.{fmt}"'})
+        three = c.stable_roll_yaw is not None
+        return json_response({
+            "branch": BRANCH,
+            "multiplier_tol": MULTIPLIER_TOL,
+            "points_count": count,
+            "integrator_steps": c.integrator_steps,
+            "resonances": dict(RESONANCE_KZ),
+            "grid": {
+                "kz": c.kz, "eccentricity": c.eccentricity, "found": c.found,
+                "amplitude_rad": _grid(c.amplitude_rad), "alpha_z_prime0": _grid(c.alpha_dot0),
+                "stable_pitch": c.stable_pitch, "max_multiplier_pitch": _grid(c.max_multiplier_pitch),
+                "stable_roll_yaw": c.stable_roll_yaw if three else None,
+                "max_multiplier_roll_yaw": _grid(c.max_multiplier_roll_yaw) if three else None,
+                "kx": c.kx if three else None, "ky": c.ky if three else None,
+            },
+        })
+
+    return await run_heavy(request, work)

@@ -1,0 +1,250 @@
+"""/v1/eccentric/*: the periodic pitch libration of an eccentric orbit and the Kz-e stability chart."""
+
+import math
+from typing import Literal
+
+from pydantic import Field, model_validator
+
+from core.eccentric_pitch import MULTIPLIER_TOL
+
+from ..errors import LimitExceededError
+from .common import (
+    Conventions,
+    InertiaInput,
+    InertiaOut,
+    KParameters,
+    OrbitIn,
+    OrbitOut,
+    RequestModel,
+    ResponseModel,
+)
+from .plots import FORMAT_DESCRIPTION, height_field, width_field
+from .stability_map import KRange
+
+BRANCH_DESCRIPTION = (
+    "Which periodic solution is returned: the odd libration (alpha_z = 0 at perigee) continued in eccentricity from "
+    "the nominal attitude of the circular orbit at the same Kz. Past a fold of that branch, or at the resonance "
+    "3 Kz = 1, found is false even if other periodic motions exist."
+)
+STABLE_DESCRIPTION = f"All multipliers on the unit circle: | |lambda| - 1 | <= {MULTIPLIER_TOL:g}, none outside."
+
+
+class EccentricPitchRequest(RequestModel):
+    """A design (inertia_kg_m2) or kz alone (planar problem), on an orbit of the given eccentricity."""
+
+    inertia_kg_m2: InertiaInput = Field(
+        None, description="The body's inertia (kg m^2), as /v1/stability takes it; give it or kz, not both."
+    )
+    kz: float | None = Field(
+        None, ge=-1.0, le=1.0, strict=True,
+        description="Instead of inertia_kg_m2: Kz = (Iy - Ix) / Iz (dimensionless) for the planar problem.",
+    )
+    orbit: OrbitIn = Field(
+        description="The orbit: eccentricity with perigee_altitude_km (as /v1/simulate takes it), or a circular orbit."
+    )
+    three_axis: bool = Field(
+        False, description="Also the six multipliers of the linearised roll-yaw-pitch motion (needs inertia_kg_m2)."
+    )
+    samples: int = Field(
+        361, ge=2, le=100_001, strict=True,
+        description="Samples of the periodic solution over one orbit, nu = 0 to 2 pi inclusive (count).",
+    )
+
+    @model_validator(mode="after")
+    def _design_or_kz(self):
+        if (self.inertia_kg_m2 is None) == (self.kz is None):
+            raise ValueError("give inertia_kg_m2 or kz, exactly one of them")
+        if self.three_axis and self.inertia_kg_m2 is None:
+            raise ValueError("three_axis needs inertia_kg_m2 (roll-yaw depends on Kx and Ky, not only on kz)")
+        return self
+
+    def check_limits(self, settings) -> None:
+        if self.samples > settings.max_samples:
+            raise LimitExceededError(
+                f"samples = {self.samples} exceeds the limit of {settings.max_samples} (GG_MAX_SAMPLES)",
+                field="samples",
+            )
+
+
+PITCH_EXAMPLES = {
+    "design": {
+        "summary": "Lagrange design on a 500 km x e = 0.05 orbit, three-axis",
+        "value": {"inertia_kg_m2": [100.0, 300.0, 350.0],
+                  "orbit": {"eccentricity": 0.05, "perigee_altitude_km": 500.0}, "three_axis": True},
+    },
+    "planar": {
+        "summary": "Planar problem, Kz = 0.9, e = 0.1",
+        "value": {"kz": 0.9, "orbit": {"eccentricity": 0.1, "perigee_altitude_km": 500.0}, "samples": 181},
+    },
+}
+
+
+class Multiplier(ResponseModel):
+    """A Floquet multiplier over one orbit (dimensionless)."""
+
+    re: float = Field(description="Real part (dimensionless).")
+    im: float = Field(description="Imaginary part (dimensionless).")
+
+
+class PitchSeries(ResponseModel):
+    """The periodic solution over one orbit, from perigee; equal-length columns."""
+
+    true_anomaly_rad: list[float] = Field(description="True anomaly nu from perigee (rad).")
+    time_s: list[float] = Field(description="Time since perigee passage (s).")
+    alpha_z_rad: list[float] = Field(description="Pitch angle alpha_z relative to LVLH (rad).")
+    alpha_z_prime: list[float] = Field(description="d alpha_z / d nu (rad/rad).")
+    alpha_dot_z_rad_s: list[float] = Field(description="d alpha_z / dt (rad/s).")
+
+
+class ThreeAxisOut(ResponseModel):
+    kx: float = Field(description="Kx (dimensionless).")
+    ky: float = Field(description="Ky (dimensionless).")
+    floquet_multipliers: list[Multiplier] = Field(
+        description="The six multipliers of the linearised roll-yaw-pitch motion: roll-yaw four, then pitch two."
+    )
+    roll_yaw_multipliers: list[Multiplier] = Field(description="The four roll-yaw multipliers.")
+    stable_roll_yaw: bool = Field(description=STABLE_DESCRIPTION)
+    stable: bool = Field(description="Pitch and roll-yaw both stable.")
+    loses_stability: Literal["pitch", "roll_yaw", "both"] | None = Field(
+        description="Which motion has a multiplier off the unit circle; null when stable."
+    )
+
+
+class EccentricPitchResponse(ResponseModel):
+    conventions: Conventions = Field(description="Conventions used.")
+    inertia: InertiaOut | None = Field(description="The inertia used; null for kz alone.")
+    k: KParameters | None = Field(description="K parameters of the design; null for kz alone.")
+    kz: float = Field(description="Kz (dimensionless).")
+    orbit: OrbitOut = Field(description="Orbit used.")
+    branch: str = Field(description=BRANCH_DESCRIPTION)
+    found: bool = Field(description="Whether the branch reaches this eccentricity.")
+    alpha_z_prime0: float | None = Field(description="d alpha_z / d nu at perigee (rad/rad); alpha_z(0) = 0.")
+    alpha_dot_z0_rad_s: float | None = Field(description="d alpha_z / dt at perigee (rad/s): the initial rate to simulate it.")
+    amplitude_rad: float | None = Field(description="Largest |alpha_z| over the orbit (rad).")
+    periodicity_error_rad: float | None = Field(
+        description="max(|alpha(2 pi)|, |alpha'(2 pi) - alpha'(0)|) of one orbit from the initial state (rad)."
+    )
+    floquet_multipliers: list[Multiplier] | None = Field(
+        description="The two multipliers of the linearised pitch motion about the solution (dimensionless)."
+    )
+    multiplier_tol: float = Field(description="Tolerance of 'on the unit circle' (dimensionless).")
+    stable: bool | None = Field(description="Pitch: " + STABLE_DESCRIPTION + " With three_axis, roll-yaw too.")
+    three_axis: ThreeAxisOut | None = Field(description="The three-axis analysis; null unless three_axis was asked.")
+    units: dict[str, str] = Field(description="Unit of each series column.")
+    series: PitchSeries | None = Field(description="The solution over one orbit; null when not found.")
+
+
+class ERange(RequestModel):
+    """Evenly spaced eccentricities in [0, 1)."""
+
+    min: float = Field(0.0, ge=0.0, lt=1.0, strict=True, description="First value (dimensionless), >= 0.")
+    max: float = Field(0.5, ge=0.0, le=0.99, strict=True, description="Last value (dimensionless), <= 0.99.")
+    num: int = Field(26, ge=2, le=10_001, strict=True, description="Number of values, both ends included (count).")
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if not self.max > self.min:
+            raise ValueError(f"max must exceed min; found min = {self.min:g}, max = {self.max:g}")
+        return self
+
+
+class ThreeAxisIn(RequestModel):
+    """The three-axis chart: one inertia ratio shared by every column; the other follows from Kz."""
+
+    kx: float | None = Field(None, ge=-1.0, le=1.0, strict=True, description="Shared Kx (dimensionless).")
+    ky: float | None = Field(None, ge=-1.0, le=1.0, strict=True, description="Shared Ky (dimensionless).")
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.kx is None) == (self.ky is None):
+            raise ValueError("give kx or ky, exactly one of them")
+        return self
+
+
+STEPS_PER_POINT = 600.0
+"""Integrator steps per chart point (continuation, Newton, one orbit with the monodromy): ~500 measured
+on a 31 x 21 grid over Kz in [-0.5, 1], e in [0, 0.5] (count)."""
+THREE_AXIS_COST = 1.5
+"""A three-axis point carries 36 variational states instead of 4: ~1.5 times the time per step."""
+
+
+def chart_steps(points: int, e_max: float, three_axis: bool) -> float:
+    """Estimated integrator steps of a chart: STEPS_PER_POINT per point, times 1 / sqrt(1 - e_max)
+    (the pitch motion is fastest in true anomaly at apogee, 3 Kz / (1 - e)), times THREE_AXIS_COST."""
+    return points * STEPS_PER_POINT / math.sqrt(1.0 - e_max) * (THREE_AXIS_COST if three_axis else 1.0)
+
+
+class StabilityChartRequest(RequestModel):
+    """A grid in Kz x eccentricity, axes as /v1/stability-map gives them."""
+
+    kz: KRange = Field(description="Kz values, the columns (dimensionless), within [-1, 1].")
+    eccentricity: ERange = Field(description="Eccentricities, the rows (dimensionless).")
+    three_axis: ThreeAxisIn | None = Field(
+        None, description="Also the roll-yaw stability, with this shared Kx or Ky; null for the planar chart."
+    )
+    format: Literal["json", "svg", "png"] | None = Field(
+        None, description="json (columns), or a picture: " + FORMAT_DESCRIPTION + " When absent, the Accept header "
+        "decides among application/json, image/svg+xml and image/png; JSON by default.",
+    )
+    width_px: int = width_field(700)
+    height_px: int = height_field(560)
+
+    def check_limits(self, settings) -> int:
+        count = self.kz.num * self.eccentricity.num
+        if count > settings.max_map_points:
+            raise LimitExceededError(
+                f"the chart has {count} points; the limit is {settings.max_map_points} (GG_MAX_MAP_POINTS)",
+                field="kz.num",
+            )
+        steps = chart_steps(count, self.eccentricity.max, self.three_axis is not None)
+        if steps > settings.max_integrator_steps:
+            raise LimitExceededError(
+                f"the chart needs about {steps:.3g} integrator steps ({count} points up to e = "
+                f"{self.eccentricity.max:g}); the limit is {settings.max_integrator_steps} (GG_MAX_INTEGRATOR_STEPS): "
+                "ask for fewer points",
+                field="kz.num",
+            )
+        return count
+
+
+CHART_EXAMPLES = {
+    "planar": {
+        "summary": "Planar chart, Kz in [0, 1] x e in [0, 0.5]",
+        "value": {"kz": {"min": 0.0, "max": 1.0, "num": 41}, "eccentricity": {"min": 0.0, "max": 0.5, "num": 26}},
+    },
+    "three_axis": {
+        "summary": "Three-axis chart with Kx = 0.6, as an SVG picture",
+        "value": {"kz": {"min": 0.05, "max": 0.95, "num": 19}, "eccentricity": {"min": 0.0, "max": 0.3, "num": 13},
+                  "three_axis": {"kx": 0.6}, "format": "svg"},
+    },
+}
+
+Grid = list[list[float | None]]
+BoolGrid = list[list[bool]]
+
+
+class ChartGridOut(ResponseModel):
+    """2-D arrays indexed [eccentricity index][kz index]."""
+
+    kz: list[float] = Field(description="Kz values, the columns (dimensionless).")
+    eccentricity: list[float] = Field(description="Eccentricities, the rows (dimensionless).")
+    found: BoolGrid = Field(description="Whether the branch from the circular orbit reaches the point.")
+    amplitude_rad: Grid = Field(description="Largest |alpha_z| (rad); null where not found.")
+    alpha_z_prime0: Grid = Field(description="d alpha_z / d nu at perigee (rad/rad); null where not found.")
+    stable_pitch: BoolGrid = Field(description="Pitch multipliers on the unit circle (false where not found).")
+    max_multiplier_pitch: Grid = Field(description="Largest |pitch multiplier| (dimensionless); null where not found.")
+    stable_roll_yaw: BoolGrid | None = Field(description="Roll-yaw multipliers on the unit circle; three-axis only.")
+    max_multiplier_roll_yaw: Grid | None = Field(description="Largest |roll-yaw multiplier|; three-axis only.")
+    kx: list[float] | None = Field(description="Kx per column (dimensionless); three-axis only.")
+    ky: list[float] | None = Field(description="Ky per column (dimensionless); three-axis only.")
+
+
+class StabilityChartResponse(ResponseModel):
+    branch: str = Field(description=BRANCH_DESCRIPTION)
+    multiplier_tol: float = Field(description="Tolerance of 'on the unit circle' (dimensionless).")
+    points_count: int = Field(description="Number of grid points (count).")
+    integrator_steps: int = Field(description="Integrator steps taken (count).")
+    resonances: dict[str, float] = Field(
+        description="Kz of the resonance lines: sqrt(3 Kz) = 1/2 (tongue), 1 (3 Kz = 1), 3/2 (tongue) (dimensionless)."
+    )
+    grid: ChartGridOut = Field(description="The chart.")

@@ -1,0 +1,149 @@
+"""/v1/eccentric/pitch-libration and /v1/eccentric/stability-chart over HTTP (in-process)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from app.schemas.eccentric import CHART_EXAMPLES, PITCH_EXAMPLES
+from core import eccentric_pitch as ep
+
+from .conftest import make_client
+
+ORBIT = {"eccentricity": 0.05, "perigee_altitude_km": 500.0}
+DETUNED = [100.0, 300.0, 350.0]
+"""Lagrange region, Kz = 4/7: stable periodic libration on the e = 0.05 orbit (three-axis too)."""
+
+
+@pytest.fixture(scope="module")
+def client():
+    ep.warm_up()
+    with make_client() as c:
+        yield c
+
+
+def _pitch(client, **body):
+    return client.post("/v1/eccentric/pitch-libration", json=body)
+
+
+@pytest.mark.parametrize("name", sorted(PITCH_EXAMPLES))
+def test_pitch_examples_run(client, name):
+    r = client.post("/v1/eccentric/pitch-libration", json=PITCH_EXAMPLES[name]["value"])
+    assert r.status_code == 200, r.text
+    assert r.json()["found"] is True
+
+
+@pytest.mark.parametrize("name", sorted(CHART_EXAMPLES))
+def test_chart_examples_run(client, name):
+    r = client.post("/v1/eccentric/stability-chart", json=CHART_EXAMPLES[name]["value"])
+    assert r.status_code == 200, r.text
+    want = CHART_EXAMPLES[name]["value"].get("format", "json")
+    assert r.headers["content-type"].startswith({"json": "application/json", "svg": "image/svg+xml"}[want])
+
+
+def test_pitch_libration_of_a_design_three_axis(client):
+    r = _pitch(client, inertia_kg_m2=DETUNED, orbit=ORBIT, three_axis=True, samples=721)
+    assert r.status_code == 200, r.text
+    body = r.json()
+    core = ep.periodic_pitch_for_moments(DETUNED, 0.05, three_axis=True)
+    assert body["found"] and body["stable"] is True
+    assert body["amplitude_rad"] == pytest.approx(core.amplitude_rad, rel=1e-12)
+    assert body["kz"] == pytest.approx(4.0 / 7.0, rel=1e-15)
+    assert len(body["floquet_multipliers"]) == 2 and len(body["three_axis"]["floquet_multipliers"]) == 6
+    assert all(abs(math.hypot(z["re"], z["im"]) - 1.0) <= body["multiplier_tol"]
+               for z in body["three_axis"]["floquet_multipliers"])
+    assert body["three_axis"]["loses_stability"] is None
+    s = body["series"]
+    assert len(s["time_s"]) == 721 and s["alpha_z_rad"][0] == 0.0
+    assert abs(s["alpha_z_rad"][-1]) <= 1e-10  # one orbit later: back at the start
+    assert s["time_s"][-1] == pytest.approx(body["orbit"]["period_s"], rel=1e-12)
+    assert s["time_s"][360] == pytest.approx(body["orbit"]["period_s"] / 2, rel=1e-12)  # apogee at half a period
+    assert max(abs(a) for a in s["alpha_z_rad"]) == pytest.approx(body["amplitude_rad"], rel=1e-4)
+    assert body["units"]["alpha_dot_z_rad_s"] == "rad/s"
+
+
+def test_kz_alone_and_the_resonance(client):
+    body = _pitch(client, kz=0.5, orbit={"eccentricity": 0.001, "perigee_altitude_km": 500.0}).json()
+    assert body["found"] and body["inertia"] is None and body["three_axis"] is None
+    assert body["amplitude_rad"] == pytest.approx(2 * 0.001 / 0.5, rel=1e-3)  # 2 e / (3 Kz - 1)
+    body = _pitch(client, kz=1.0 / 3.0, orbit=ORBIT).json()
+    assert body["found"] is False and body["series"] is None and body["stable"] is None
+    assert "resonance 3 Kz = 1" in body["branch"]
+
+
+def test_circular_orbit_gives_the_nominal_attitude(client):
+    body = _pitch(client, kz=0.5, orbit={"altitude_km": 500.0}).json()
+    assert body["found"] and body["amplitude_rad"] == 0.0
+    exact = np.exp(2j * math.pi * math.sqrt(1.5))
+    assert body["floquet_multipliers"][1]["re"] == pytest.approx(exact.real, abs=1e-11)
+
+
+@pytest.mark.parametrize("body, message", [
+    ({"orbit": ORBIT}, "give inertia_kg_m2 or kz, exactly one of them"),
+    ({"kz": 0.5, "inertia_kg_m2": DETUNED, "orbit": ORBIT}, "give inertia_kg_m2 or kz, exactly one of them"),
+    ({"kz": 0.5, "orbit": ORBIT, "three_axis": True}, "three_axis needs inertia_kg_m2"),
+    ({"kz": 1.5, "orbit": ORBIT}, "kz: must be <= 1, found 1.5"),
+])
+def test_pitch_refusals(client, body, message):
+    r = _pitch(client, **body)
+    assert r.status_code == 422
+    assert message in r.json()["detail"]
+
+
+def test_simulate_started_on_the_periodic_solution_stays_on_it(client):
+    """/v1/simulate (nonlinear, eccentric), 10 orbits, sampled every half orbit: perigee and apogee
+    are where the odd solution crosses alpha_z = 0, so every sample has |alpha_z| <= 1e-9 rad; denser
+    samples never exceed the amplitude."""
+    body = _pitch(client, inertia_kg_m2=DETUNED, orbit=ORBIT).json()
+    sim = {"inertia_kg_m2": DETUNED, "orbit": ORBIT, "duration": {"orbits": 10},
+           "initial": {"alpha_rad": [0.0, 0.0, 0.0], "alpha_dot_rad_s": [0.0, 0.0, body["alpha_dot_z0_rad_s"]]}}
+    r = client.post("/v1/simulate", json={**sim, "samples": 21})
+    assert r.status_code == 200, r.text
+    assert max(abs(a) for a in r.json()["series"]["alpha_z_rad"]) <= 1e-9
+    dense = client.post("/v1/simulate", json={**sim, "samples": 4001}).json()["series"]["alpha_z_rad"]
+    assert max(abs(a) for a in dense) <= body["amplitude_rad"] * (1 + 1e-8)
+    assert max(abs(a) for a in dense) >= body["amplitude_rad"] * (1 - 1e-3)
+
+
+def test_chart_json_columns_and_structure(client):
+    """One point of each kind: below the resonance (stable), in the Kz = 1/12 tongue (unstable),
+    past the fold above 3 Kz = 1 (not found)."""
+    req = {"kz": {"min": 1.0 / 12.0, "max": 0.5, "num": 3}, "eccentricity": {"min": 0.0, "max": 0.2, "num": 3}}
+    r = client.post("/v1/eccentric/stability-chart", json=req)
+    assert r.status_code == 200, r.text
+    g = r.json()["grid"]
+    assert len(g["kz"]) == 3 and len(g["found"]) == 3 and len(g["found"][0]) == 3
+    # rows e = 0, 0.1, 0.2; columns Kz = 1/12, 7/24, 1/2
+    assert g["found"] == [[True, True, True], [True, True, False], [True, True, False]]
+    assert g["stable_pitch"][1][0] is False and g["stable_pitch"][1][1] is True
+    assert g["amplitude_rad"][1][2] is None and g["stable_roll_yaw"] is None
+    assert r.json()["resonances"]["three_kz_one"] == pytest.approx(1.0 / 3.0)
+
+
+def test_chart_three_axis_needs_exactly_one_ratio(client):
+    req = {"kz": {"min": 0.1, "max": 0.9, "num": 3}, "eccentricity": {"min": 0.0, "max": 0.1, "num": 2}}
+    r = client.post("/v1/eccentric/stability-chart", json={**req, "three_axis": {"kx": 0.1, "ky": 0.2}})
+    assert r.status_code == 422 and "give kx or ky, exactly one of them" in r.json()["detail"]
+    g = client.post("/v1/eccentric/stability-chart", json={**req, "three_axis": {"ky": 0.95}}).json()["grid"]
+    assert len(g["kx"]) == 3 and g["ky"] == [0.95] * 3 and len(g["stable_roll_yaw"]) == 2
+
+
+def test_chart_pictures_are_deterministic_and_negotiated(client):
+    req = {"kz": {"min": 0.0, "max": 1.0, "num": 11}, "eccentricity": {"min": 0.0, "max": 0.3, "num": 4}}
+    a = client.post("/v1/eccentric/stability-chart", json={**req, "format": "svg"})
+    b = client.post("/v1/eccentric/stability-chart", json={**req, "format": "svg"})
+    assert a.status_code == 200 and a.content == b.content and b"<svg" in a.content
+    png = client.post("/v1/eccentric/stability-chart", json=req, headers={"Accept": "image/png"})
+    assert png.headers["content-type"] == "image/png" and png.content[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_chart_cost_limits():
+    with make_client(max_map_points=10) as c:
+        r = c.post("/v1/eccentric/stability-chart",
+                   json={"kz": {"min": 0.0, "max": 1.0, "num": 4}, "eccentricity": {"min": 0.0, "max": 0.3, "num": 3}})
+        assert r.status_code == 422
+        assert "the chart has 12 points; the limit is 10 (GG_MAX_MAP_POINTS)" in r.json()["detail"]
+    with make_client(max_integrator_steps=5_000) as c:
+        r = c.post("/v1/eccentric/stability-chart",
+                   json={"kz": {"min": 0.0, "max": 1.0, "num": 4}, "eccentricity": {"min": 0.0, "max": 0.3, "num": 3}})
+        assert r.status_code == 422 and "(GG_MAX_INTEGRATOR_STEPS)" in r.json()["detail"]
