@@ -11,6 +11,7 @@ from core.eccentric_pitch import (
     BRANCH,
     MULTIPLIER_TOL,
     RESONANCE_KZ,
+    on_unit_circle,
     periodic_pitch,
     pitch_solution,
     stability_chart,
@@ -182,3 +183,41 @@ async def stability_chart_route(
         })
 
     return await run_heavy(request, work)
+
+
+STATE_EQUATION = (
+    "x' = A(nu) x, ' = d/dnu: k u'' + 2 k' u' = -(Kx k w^2 + 3 Kx s^2) u - 3 (Kz + Kx) s c v + (1 - Kx) k w v'; "
+    "k v'' + 2 k' v' = 3 (Kz - Ky) s c u - (Ky k w^2 + 3 Ky c^2) v - (1 - Ky) k w u'; "
+    "k d'' + 2 k' d' = -3 Kz cos(2 alpha) d; k = 1 + e cos nu, k' = -e sin nu, s, c = sin, cos of the periodic "
+    "pitch alpha(nu), w = 1 + alpha' (core.eccentric_linear)"
+)
+
+
+def linear_model_response(req, principal, orbit, samples: int = 13) -> Response:
+    """/v1/linear-model on an eccentric orbit (called by app.routers.linear_model): A(nu) sampled over one
+    orbit, the monodromy and its multipliers (core.eccentric_linear.linear_model_eccentric)."""
+    from core.eccentric_linear import STATE_NAMES, STATE_UNITS, linear_model_eccentric
+    from core.errors import InputError
+
+    if req.model != "gravity_gradient":
+        raise InputError(f"the eccentric linear model includes the GG torque: expected model gravity_gradient, "
+                         f"found {req.model!r}")
+    lm = linear_model_eccentric(principal.moments_kg_m2, orbit.eccentricity, samples)
+    kx, ky, kz = lm.k
+    return json_response({
+        "conventions": CONVENTIONS,
+        "model": "eccentric_periodic_pitch",
+        "inertia": InertiaOut.from_core(principal, req.inertia_kg_m2).model_dump(mode="json"),
+        "orbit": OrbitOut.from_core(orbit).model_dump(mode="json"),
+        "k": {"kx": kx, "ky": ky, "kz": kz},
+        "branch": BRANCH,
+        "state_names": list(STATE_NAMES),
+        "state_units": list(STATE_UNITS),
+        "state_equation": STATE_EQUATION,
+        "true_anomaly_rad": lm.nu_rad,
+        "reference_alpha_z_rad": lm.alpha_rad,
+        "state_matrices": np.ascontiguousarray(lm.state_matrices),
+        "monodromy": np.ascontiguousarray(lm.monodromy),
+        "floquet_multipliers": _multipliers(lm.multipliers),
+        "stable": on_unit_circle(lm.multipliers),
+    })

@@ -248,3 +248,24 @@ class StabilityChartResponse(ResponseModel):
         description="Kz of the resonance lines: sqrt(3 Kz) = 1/2 (tongue), 1 (3 Kz = 1), 3/2 (tongue) (dimensionless)."
     )
     grid: ChartGridOut = Field(description="The chart.")
+
+
+class EccentricLinearModelOut(ResponseModel):
+    """/v1/linear-model on an eccentric orbit: the linearised motion about the periodic pitch libration."""
+
+    conventions: Conventions = Field(description="Conventions used.")
+    model: Literal["eccentric_periodic_pitch"] = Field(description="The linear model used.")
+    inertia: InertiaOut = Field(description="Principal moments and body axes used.")
+    orbit: OrbitOut = Field(description="Orbit used.")
+    k: KParameters = Field(description="K parameters (dimensionless).")
+    branch: str = Field(description=BRANCH_DESCRIPTION)
+    state_names: list[str] = Field(description="State x = [u, v, d, u', v', d']: roll/yaw rotation about body x, y, "
+                                   "pitch deviation d, and their derivatives in true anomaly.")
+    state_units: list[str] = Field(description="Unit of each state component (rad, rad/rad).")
+    state_equation: str = Field(description="The equation the state matrices belong to (' = d/dnu).")
+    true_anomaly_rad: list[float] = Field(description="True anomalies where A(nu) is sampled (rad).")
+    reference_alpha_z_rad: list[float] = Field(description="The periodic pitch solution there (rad).")
+    state_matrices: list[list[list[float]]] = Field(description="A(nu) at each sample, 6x6 row-major (1/rad).")
+    monodromy: list[list[float]] = Field(description="State-transition matrix over one orbit (dimensionless).")
+    floquet_multipliers: list[Multiplier] = Field(description="Eigenvalues of the monodromy (dimensionless).")
+    stable: bool = Field(description=STABLE_DESCRIPTION)
