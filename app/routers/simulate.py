@@ -6,6 +6,7 @@ import numpy as np
 from fastapi import APIRouter, Body, Request
 from starlette.responses import Response
 
+from core.eccentric_linear import simulate_linear_eccentric
 from core.nonlinear import simulate_compiled
 from core.simulate import sample_times, simulate_linear
 
@@ -45,13 +46,13 @@ async def simulate(
     """Linear (exact) or nonlinear time history from an initial state, sampled evenly."""
     media = negotiate(request.headers.get("accept"))
     principal = core_inertia(req.inertia_kg_m2)
-    orbit = req.orbit.to_core(allow_eccentric=req.model == "nonlinear")
+    orbit = req.orbit.to_core(allow_eccentric=True)
     duration_s = req.check_limits(request.app.state.settings, orbit.period_s)
     t = sample_times(duration_s, req.samples)
     alpha0 = req.initial.alpha()
     alpha_dot0 = np.asarray(req.initial.alpha_dot_rad_s, dtype=float)
-    if req.model == "linear":
-        run, options = simulate_linear, {}
+    if req.model == "linear":  # eccentric: linearised about the periodic pitch libration (issue 17)
+        run, options = (simulate_linear if orbit.is_circular else simulate_linear_eccentric), {}
     else:
         # the hard guard behind the cost estimate checked above (GG_MAX_INTEGRATOR_STEPS)
         options = {"max_steps": 2 * request.app.state.settings.max_integrator_steps}

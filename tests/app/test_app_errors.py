@@ -85,7 +85,7 @@ BAD = [
     ("/v1/simulate", {**LAGRANGE, "samples": 1}, "samples", r"must be >= 2, found 1"),
     ("/v1/simulate", {**LAGRANGE, "samples": 10.5}, "samples", r"must be an integer|whole number"),
     ("/v1/simulate", {**LAGRANGE, "model": "linear", "orbit": {"perigee_altitude_km": 500, "eccentricity": 0.1}},
-     "orbit.eccentricity", r"supported only by /v1/simulate with model nonlinear"),
+     None, r"no periodic pitch solution on the branch continued from the circular orbit at Kz = 0.4, e = 0.1"),
     ("/v1/simulate", {**LAGRANGE, "torque": "magnetic"}, "torque", r"must be one of 'gravity_gradient' or 'none'"),
     ("/v1/simulate", {**LAGRANGE, "rtol": 0.5}, "rtol", r"must be <= 0.001"),
     ("/v1/stability-map", {}, None, r"give a grid \(kx and ky\) or a list of points"),

@@ -147,3 +147,29 @@ def test_chart_cost_limits():
         r = c.post("/v1/eccentric/stability-chart",
                    json={"kz": {"min": 0.0, "max": 1.0, "num": 4}, "eccentricity": {"min": 0.0, "max": 0.3, "num": 3}})
         assert r.status_code == 422 and "(GG_MAX_INTEGRATOR_STEPS)" in r.json()["detail"]
+
+
+def test_simulate_linear_on_an_eccentric_orbit_follows_the_nonlinear_model(client):
+    """model linear on an eccentric orbit: linearised about the periodic libration. Started 1e-4 rad
+    off it, the nonlinear and linear histories agree to ~eps^2 (here within 1e-6 rad over 3 orbits)."""
+    pitch = _pitch(client, inertia_kg_m2=DETUNED, orbit=ORBIT).json()
+    body = {"inertia_kg_m2": DETUNED, "orbit": ORBIT, "duration": {"orbits": 3}, "samples": 301,
+            "initial": {"alpha_rad": [1e-4, -1e-4, 1e-4], "alpha_dot_rad_s": [0.0, 0.0, pitch["alpha_dot_z0_rad_s"]]}}
+    lin = client.post("/v1/simulate", json={**body, "model": "linear"})
+    assert lin.status_code == 200, lin.text
+    non = client.post("/v1/simulate", json=body).json()["series"]
+    lin = lin.json()["series"]
+    for name in ("alpha_x_rad", "alpha_y_rad", "alpha_z_rad"):
+        assert np.max(np.abs(np.subtract(lin[name], non[name]))) <= 1e-6, name
+
+
+def test_linear_model_on_an_eccentric_orbit(client):
+    r = client.post("/v1/linear-model", json={"inertia_kg_m2": DETUNED, "orbit": ORBIT})
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["model"] == "eccentric_periodic_pitch" and body["stable"] is True
+    a = np.array(body["state_matrices"])
+    assert a.shape == (13, 6, 6) and len(body["floquet_multipliers"]) == 6
+    np.testing.assert_allclose(a[0], a[-1], atol=1e-10)  # periodic over one orbit
+    r = client.post("/v1/linear-model", json={"inertia_kg_m2": DETUNED, "orbit": ORBIT, "model": "torque_free"})
+    assert r.status_code == 422 and "expected model gravity_gradient, found 'torque_free'" in r.json()["detail"]
