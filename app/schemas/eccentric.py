@@ -234,7 +234,7 @@ class ChartGridOut(ResponseModel):
     stable_pitch: BoolGrid = Field(description="Pitch multipliers on the unit circle (false where not found).")
     max_multiplier_pitch: Grid = Field(description="Largest |pitch multiplier| (dimensionless); null where not found.")
     stable_roll_yaw: BoolGrid | None = Field(description="Roll-yaw multipliers on the unit circle; three-axis only.")
-    max_multiplier_roll_yaw: Grid | None = Field(description="Largest |roll-yaw multiplier|; three-axis only.")
+    max_multiplier_roll_yaw: Grid | None = Field(description="Largest |roll-yaw multiplier| (dimensionless); three-axis only.")
     kx: list[float] | None = Field(description="Kx per column (dimensionless); three-axis only.")
     ky: list[float] | None = Field(description="Ky per column (dimensionless); three-axis only.")
 

@@ -26,6 +26,8 @@ OPERATIONS = {
     ("post", "/v1/mass-properties"): "mass-properties-compute",
     ("post", "/v1/design/boom-length"): "design-boom-length",
     ("post", "/v1/attitude/convert"): "attitude-convert",
+    ("post", "/v1/eccentric/pitch-libration"): "eccentric-pitch-libration",
+    ("post", "/v1/eccentric/stability-chart"): "eccentric-stability-chart",
     ("post", "/v1/sweeps"): "sweeps-create",
     ("get", "/v1/sweeps/{job_id}"): "sweeps-get",
     ("get", "/v1/sweeps/{job_id}/runs"): "sweeps-runs",
