@@ -46,14 +46,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._validate import finite_array
 from .eccentric_pitch import (
     MAX_STEPS,
-    PITCH_INDEX,
     RTOL,
     STATUS_OK,
     integrate,
     periodic_pitch,
     pitch_solution,
+    sort_multipliers,
     state_matrix_into,
 )
 from .errors import InputError
@@ -139,8 +140,6 @@ def linear_model_eccentric(moments, eccentricity, samples=13):
     nu = np.linspace(0.0, TWO_PI, int(samples))
     al, ap = pitch_solution(kz, e, ref.alpha_dot0, nu)
     a = state_matrix(kx, ky, kz, e, nu, al, ap)
-    from .eccentric_pitch import sort_multipliers
-
     return EccentricLinearModel((kx, ky, kz), e, ref, nu, al, ap, a, ref.monodromy,
                                 sort_multipliers(np.linalg.eigvals(ref.monodromy)))
 
@@ -196,8 +195,8 @@ def simulate_linear_eccentric(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, to
         raise InputError(f"the eccentric linear model includes the GG torque: expected torque gravity_gradient, "
                          f"found {torque!r}")
     t = check_times(t_s)
-    a0 = np.asarray(alpha0, dtype=float)
-    ad0 = np.asarray(alpha_dot0, dtype=float)
+    a0 = finite_array(alpha0, "initial alpha (rad)", shape=(3,))
+    ad0 = finite_array(alpha_dot0, "initial alpha_dot (rad/s)", shape=(3,))
     kx, ky, kz = (float(v) for v in k_parameters(*m))
     e = float(orbit.eccentricity)
     ref = _branch_or_raise(kz, e, None)
@@ -251,13 +250,3 @@ def simulate_linear_eccentric(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, to
                      "reference_max_multiplier_pitch": float(np.max(np.abs(ref.multipliers_pitch)))},
     )
 
-
-__all__ = [
-    "PITCH_INDEX",
-    "STATE_NAMES",
-    "STATE_UNITS",
-    "EccentricLinearModel",
-    "linear_model_eccentric",
-    "simulate_linear_eccentric",
-    "state_matrix",
-]
