@@ -39,6 +39,12 @@ State x = [u, v, d, u', v', d'] (rad, rad/rad), x' = A(nu) x, A(nu) 2 pi-periodi
 in units of n (u = ax, v = ay there); tr A = 6 e sin nu / k, so det Phi = ((1 + e cos nu0) / k)^6
 (Liouville). The roll-yaw multipliers do not depend on using (u, v) rather than (ax, ay): the
 two differ by the 2 pi-periodic rotation R3(alpha(nu)).
+
+Small e: about the nominal attitude instead (reference ``nominal``). Linearising about alpha = 0 keeps the
+forcing of the pitch equation: k d'' - 2 e sin nu d' + 3 Kz d = 2 e sin nu, so x' = A(nu; 0, 0) x + b(nu)
+with b = (0, 0, 0, 0, 0, 2 e sin nu / k), exact in e and first order in the angles (to first order in e
+too it is PHYSICS.md's alpha'' + 3 Kz alpha = 2 e sin nu). It drops the O(alpha^2) terms that the
+periodic reference keeps, so it is good while the forced libration 2 e / |3 Kz - 1| is small.
 """
 
 import math
@@ -49,6 +55,7 @@ import numpy as np
 from ._validate import finite_array
 from .eccentric_pitch import (
     MAX_STEPS,
+    ROWS_NOMINAL,
     RTOL,
     STATUS_OK,
     integrate,
@@ -66,6 +73,7 @@ from .simulate import check_times, check_torque
 STATE_NAMES = ("u", "v", "d", "u_prime", "v_prime", "d_prime")
 STATE_UNITS = ("rad", "rad", "rad", "rad/rad", "rad/rad", "rad/rad")
 TWO_PI = 2.0 * math.pi
+REFERENCES = ("periodic", "nominal")
 
 
 def state_matrix(kx, ky, kz, eccentricity, nu, alpha, alpha_prime):
@@ -144,14 +152,22 @@ def linear_model_eccentric(moments, eccentricity, samples=13):
                                 sort_multipliers(np.linalg.eigvals(ref.monodromy)))
 
 
-def _advance(p, y, nu_from, nu_to, s0):
+def forcing(eccentricity, nu):
+    """b(nu) of the model about the nominal attitude: (0, 0, 0, 0, 0, 2 e sin nu / (1 + e cos nu)) (1/rad)."""
+    nu = np.asarray(nu, dtype=float)
+    b = np.zeros(nu.shape + (6,))
+    b[..., 5] = 2.0 * eccentricity * np.sin(nu) / (1.0 + eccentricity * np.cos(nu))
+    return b
+
+
+def _advance(p, y, nu_from, nu_to, s0, rows=6):
     """Integrate [alpha, alpha', x] from nu_from to nu_to; the reference restarts exactly at each 2 pi k."""
     t = nu_from
     while t < nu_to:
         nxt = min(nu_to, (math.floor(t / TWO_PI + 1e-12) + 1.0) * TWO_PI)
         lo = t - math.floor(t / TWO_PI + 1e-12) * TWO_PI
         hi = lo + (nxt - t)
-        status, _, _ = integrate(6, p, y, lo, hi, RTOL, MAX_STEPS)
+        status, _, _ = integrate(rows, p, y, lo, hi, RTOL, MAX_STEPS)
         if status != STATUS_OK:
             return False
         t = nxt
@@ -176,8 +192,12 @@ def true_anomaly_continuous(orbit: Orbit, t_s):
     return nu + TWO_PI * np.round((mean - nu) / TWO_PI)
 
 
-def simulate_linear_eccentric(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque="gravity_gradient"):
+def simulate_linear_eccentric(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque="gravity_gradient",
+                              reference="periodic"):
     """Time history of the linear model about the periodic pitch libration (eccentric orbit).
+
+    reference ``nominal`` linearises about alpha = 0 with the eccentric forcing instead (small e; see
+    the module docstring); it needs no periodic solution.
 
     alpha = (c u - s v, s u + c v, alpha_ref + d), with x = [u, v, d, u', v', d'] integrated from the
     initial state's deviation from the reference (see the module docstring). Outputs use the
@@ -199,14 +219,18 @@ def simulate_linear_eccentric(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, to
     ad0 = finite_array(alpha_dot0, "initial alpha_dot (rad/s)", shape=(3,))
     kx, ky, kz = (float(v) for v in k_parameters(*m))
     e = float(orbit.eccentricity)
-    ref = _branch_or_raise(kz, e, None)
-    s0 = ref.alpha_dot0
+    if reference not in REFERENCES:
+        raise InputError(f"reference must be one of {', '.join(REFERENCES)}; found {reference!r}")
+    nominal = reference == "nominal"
+    ref = None if nominal else _branch_or_raise(kz, e, None)
+    s0 = 0.0 if nominal else ref.alpha_dot0
+    rows = ROWS_NOMINAL if nominal else 6
     p = np.array([kz, e, kx, ky])
     nu = true_anomaly_continuous(orbit, t)
     rate = true_anomaly_rate(orbit, nu)
     nu0 = float(nu[0])
     base = nu0 - math.floor(nu0 / TWO_PI) * TWO_PI
-    al0, ap0 = (float(v[-1]) for v in pitch_solution(kz, e, s0, np.array([0.0, base])))
+    al0, ap0 = (0.0, 0.0) if nominal else (float(v[-1]) for v in pitch_solution(kz, e, s0, np.array([0.0, base])))
     c, s = math.cos(al0), math.sin(al0)
     u, v = c * a0[0] + s * a0[1], -s * a0[0] + c * a0[1]
     axp, ayp, azp = ad0 / rate[0]
@@ -216,7 +240,7 @@ def simulate_linear_eccentric(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, to
     states[0] = y
     ok, reached = True, t.size
     for i in range(1, t.size):
-        if not _advance(p, y, nu[i - 1], nu[i], s0):
+        if not _advance(p, y, nu[i - 1], nu[i], s0, rows):
             ok, reached = False, i
             break
         states[i] = y
@@ -238,15 +262,18 @@ def simulate_linear_eccentric(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, to
     ix, iy, iz = m
     tq = np.stack([-g * (iz - iy) * s * ay, g * (ix - iz) * c * ay,
                    -g * (iy - ix) * (s * c + np.cos(2.0 * al) * d)], axis=-1)
+    about = "the nominal attitude with the eccentric forcing" if nominal else "the periodic pitch libration"
+    diagnostics = {"method": "DOP853 (compiled) in true anomaly, rtol 1e-13",
+                   "model": f"eccentric: linearised about {about}"}
+    if not nominal:
+        diagnostics.update(reference_alpha_dot0=s0, reference_amplitude_rad=ref.amplitude_rad,
+                           reference_max_multiplier_pitch=float(np.max(np.abs(ref.multipliers_pitch))))
     return TimeHistory(
         success=ok, status=0 if ok else -1,
-        message="linear model about the periodic pitch libration (DOP853 in true anomaly)" if ok
+        message=f"linear model about {about} (DOP853 in true anomaly)" if ok
         else "stopped: the linear integration failed",
         model="linear", torque=torque, time_s=t, alpha_rad=alpha, alpha_dot_rad_s=alpha_dot,
         omega_rad_s=omega, torque_n_m=tq,
-        diagnostics={"method": "DOP853 (compiled) in true anomaly, rtol 1e-13",
-                     "model": "eccentric: linearised about the periodic pitch libration",
-                     "reference_alpha_dot0": s0, "reference_amplitude_rad": ref.amplitude_rad,
-                     "reference_max_multiplier_pitch": float(np.max(np.abs(ref.multipliers_pitch)))},
+        diagnostics=diagnostics,
     )
 

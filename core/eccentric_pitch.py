@@ -45,7 +45,7 @@ Compiled kernels (numba, nogil, cache=True; everything compiled lives in this fi
 cache cannot go stale; the DOP853 tableau is the published constants of core.integrators). One
 adaptive DOP853 (scipy's step control and error norm) integrates y = [alpha, alpha', X] with X
 rows x m columns of the linearised state (rows 0: none; 2: pitch (d, d'); 6: the state
-x = [u, v, d, u', v', d'] of core.eccentric_linear).
+x = [u, v, d, u', v', d'] of core.eccentric_linear; ROWS_NOMINAL: that state about alpha = 0, forced).
 """
 
 import math
@@ -88,6 +88,10 @@ period-doubling tongue (width ~e), the primary resonance (the fold), the next to
 
 P_KZ, P_E, P_KX, P_KY = range(4)
 N_PARAMS = 4
+
+ROWS_NOMINAL = 7
+"""Mode of the linear state about the nominal attitude alpha = 0 of an eccentric orbit: y = [0, 0, x], x' =
+A(nu; 0, 0) x + [0, 0, 0, 0, 0, 2 e sin nu / k] (the forcing of the pitch equation at alpha = 0)."""
 
 STATUS_OK = 0
 STATUS_MAX_STEPS = 1
@@ -149,6 +153,10 @@ def _rhs(rows, p, nu, y, dy, a):
             dy[2 + m + col] = j10 * d + j11 * dp
         return
     m = (n - 2) // 6
+    if rows == ROWS_NOMINAL:  # about alpha = 0 with the eccentric forcing (core.eccentric_linear)
+        dy[0] = 0.0
+        dy[1] = 0.0
+        al, ap = 0.0, 0.0
     state_matrix_into(p, nu, al, ap, a)
     for i in range(6):
         for col in range(m):
@@ -157,6 +165,8 @@ def _rhs(rows, p, nu, y, dy, a):
                 if a[i, j] != 0.0:
                     acc += a[i, j] * y[2 + j * m + col]
             dy[2 + i * m + col] = acc
+    if rows == ROWS_NOMINAL:
+        dy[2 + 5 * m] += 2.0 * es / k
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

@@ -143,3 +143,35 @@ def test_refusals_say_what_was_expected():
     resonant = np.array([200.0, 300.0, 300.0])  # Kz = 1/3
     with pytest.raises(InputError, match="no periodic pitch solution on the branch continued from the circular orbit"):
         simulate_linear_eccentric(resonant, orbit, [0, 0, 0], [0, 0, 0], t)
+
+
+def test_nominal_reference_is_the_forced_libration_with_an_e_cubed_error():
+    """About alpha = 0 with the eccentric forcing (small e): started on the periodic solution's initial
+    state, the planar motion matches the nonlinear one up to the dropped O(alpha^3) terms (alpha ~ 2 e /
+    (3 Kz - 1)): the error over 3 orbits shrinks ~8-fold (at least 6-fold) when e halves, and is within
+    5 amplitude^3 (2.2 observed: the cubic's frequency shift accumulates over the orbits); roll and yaw
+    stay 0."""
+    errors = []
+    for e in (0.02, 0.01):
+        orbit = _orbit(e)
+        r = ep.periodic_pitch_for_moments(DETUNED, e)
+        t = np.linspace(0.0, 3 * orbit.period_s, 601)
+        ad0 = [0.0, 0.0, r.alpha_dot0 * float(true_anomaly_rate(orbit, 0.0))]
+        hl = simulate_linear_eccentric(DETUNED, orbit, [0.0, 0.0, 0.0], ad0, t, reference="nominal")
+        hn = simulate_compiled(DETUNED, orbit, [0.0, 0.0, 0.0], ad0, t)
+        assert np.all(hl.alpha_rad[:, :2] == 0.0)
+        errors.append(float(np.max(np.abs(hl.alpha_rad[:, 2] - hn.alpha_rad[:, 2]))))
+        assert errors[-1] <= 5.0 * r.amplitude_rad**3
+    assert errors[1] <= errors[0] / 6.0
+
+
+def test_nominal_state_matrix_and_forcing():
+    """A(nu; 0, 0) carries the pitch coefficients -3 Kz / k and 2 e sin nu / k; b only forces d''."""
+    from core.eccentric_linear import forcing
+
+    kx, ky, kz, e, nu = 0.5, 5.0 / 6.0, 4.0 / 7.0, 0.1, 1.0
+    a = state_matrix(kx, ky, kz, e, nu, 0.0, 0.0)
+    k = 1 + e * math.cos(nu)
+    assert a[5, 2] == pytest.approx(-3 * kz / k, rel=1e-15) and a[5, 5] == pytest.approx(2 * e * math.sin(nu) / k)
+    np.testing.assert_array_equal(forcing(e, nu)[:5], 0.0)
+    assert forcing(e, nu)[5] == pytest.approx(2 * e * math.sin(nu) / k, rel=1e-15)
