@@ -19,6 +19,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 from scipy.linalg import expm
 
@@ -300,3 +302,21 @@ def test_inputs_are_checked_with_plain_messages():
         ep.periodic_pitch(0.5, 1.0)
     with pytest.raises(InputError, match="give three_axis_kx or three_axis_ky, not both"):
         ep.stability_chart([0.5], [0.1], three_axis_kx=0.1, three_axis_ky=0.2)
+
+
+@settings(max_examples=40, deadline=None, derandomize=True)
+@given(kz=st.floats(-1.0, 1.0), e=st.floats(0.0, 0.6))
+def test_invariants_of_any_found_solution(kz, e):
+    """Wherever the branch is found: det of the pitch monodromy = 1 (Liouville; relative to the size of
+    the matrix, which reaches exp(2 pi sqrt 3) ~ 5e4 at Kz = -1), the solution is odd about perigee
+    (alpha(2 pi - nu) = -alpha(nu)), and no sample exceeds the amplitude."""
+    r = ep.periodic_pitch(kz, e)
+    if not r.found:
+        return
+    size = float(np.max(np.abs(r.monodromy_pitch)))
+    assert abs(np.linalg.det(r.monodromy_pitch) - 1.0) <= 1e-12 * size**2 + 1e-11
+    nu = np.linspace(0.0, 2 * math.pi, 65)
+    al, _ = ep.pitch_solution(kz, e, r.alpha_dot0, nu)
+    tol = 1e-12 * max(1.0, size)
+    np.testing.assert_allclose(al[::-1], -al, atol=tol)
+    assert np.max(np.abs(al)) <= r.amplitude_rad * (1 + 1e-12) + tol
