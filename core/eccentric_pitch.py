@@ -81,6 +81,9 @@ DEGENERATE_SLOPE = 1e-9
 """|dF/ds| below this at e = 0 means resonance 3 Kz = m^2: no branch starts (rad/(rad/rad))."""
 MULTIPLIER_TOL = 1e-6
 """A multiplier counts as on the unit circle when | |lambda| - 1 | <= MULTIPLIER_TOL."""
+NEUTRAL_TOL = 1e-9
+"""The pitch pair is on a boundary (a double multiplier +1 or -1, the linear motion neutral: Kz = 0, the
+resonance, a tongue's edge) when | |tr M| - 2 | <= NEUTRAL_TOL (M has det 1)."""
 
 RESONANCE_KZ = {"sqrt_3kz_one_half": 1.0 / 12.0, "three_kz_one": 1.0 / 3.0, "sqrt_3kz_three_halves": 0.75}
 """Kz where the circular orbit's pitch frequency sqrt(3 Kz) (in units of n) is 1/2, 1 or 3/2: the first
@@ -349,14 +352,14 @@ def _continue_column(kz, kx, ky, e_values, rtol, s_out, found_out, steps_out):
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def _orbit_of(p, s, rows, rtol):
-    """Integrate one orbit from (0, s) with the identity as X; returns (status, y(2 pi), peak)."""
+    """Integrate one orbit from (0, s) with the identity as X; returns (status, y(2 pi), peak, steps)."""
     m = 0 if rows == 0 else rows
     y = np.zeros(2 + rows * m)
     y[1] = s
     for i in range(m):
         y[2 + i * m + i] = 1.0
-    status, _, peak = integrate(rows, p, y, 0.0, 2.0 * math.pi, rtol, MAX_STEPS)
-    return status, y, peak
+    status, steps, peak = integrate(rows, p, y, 0.0, 2.0 * math.pi, rtol, MAX_STEPS)
+    return status, y, peak, steps
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -377,7 +380,8 @@ def _chart_kernel(kz_values, e_values, kx_values, ky_values, rows, rtol, found, 
             if not col_f[i]:
                 continue
             p[P_E] = e_values[i]
-            status, y, peak = _orbit_of(p, col_s[i], rows, rtol)
+            status, y, peak, orbit_steps = _orbit_of(p, col_s[i], rows, rtol)
+            steps[j] += orbit_steps
             amp[i, j] = peak
             per_err[i, j] = max(abs(y[0]), abs(y[1] - col_s[i]))
             for a in range(rows):
@@ -437,7 +441,7 @@ class PeriodicPitch:
     multipliers_roll_yaw : (4,) complex array or None  Eigenvalues of its roll-yaw block.
     stable_roll_yaw : bool or None
     kx, ky : float or None  The inertia ratios of the three-axis analysis.
-    integrator_steps : int  DOP853 steps taken, continuation and Newton included (count).
+    integrator_steps : int  DOP853 steps taken: continuation, Newton and the monodromy orbit (count).
     branch : str  Which branch this is.
     """
 
@@ -457,6 +461,14 @@ class PeriodicPitch:
     ky: float | None = None
     integrator_steps: int = 0
     branch: str = ""
+
+    @property
+    def pitch_neutral(self) -> bool | None:
+        """A double pitch multiplier at +1 or -1 (| |tr M| - 2 | <= NEUTRAL_TOL): a stability boundary, where
+        the linearised pitch motion is neutral (grows linearly); stable_pitch is then not a verdict."""
+        if not self.found:
+            return None
+        return bool(abs(abs(float(np.trace(self.monodromy_pitch))) - 2.0) <= NEUTRAL_TOL)
 
     @property
     def stable(self) -> bool | None:

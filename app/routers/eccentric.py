@@ -109,6 +109,7 @@ async def pitch_libration(
             "floquet_multipliers": _multipliers(r.multipliers_pitch) if r.found else None,
             "multiplier_tol": MULTIPLIER_TOL,
             "stable": (bool(r.stable) if req.three_axis else bool(r.stable_pitch)) if r.found else None,
+            "pitch_neutral": r.pitch_neutral,
             "three_axis": three,
             "units": SERIES_UNITS,
             "series": series,

@@ -129,6 +129,10 @@ class EccentricPitchResponse(ResponseModel):
     )
     multiplier_tol: float = Field(description="Tolerance of 'on the unit circle' (dimensionless).")
     stable: bool | None = Field(description="Pitch: " + STABLE_DESCRIPTION + " With three_axis, roll-yaw too.")
+    pitch_neutral: bool | None = Field(
+        description="A double pitch multiplier at +1 or -1 (| |tr M| - 2 | <= 1e-9): a stability boundary (Kz = 0, "
+        "a tongue's edge), where the linearised pitch motion is neutral; stable is then not a verdict."
+    )
     three_axis: ThreeAxisOut | None = Field(description="The three-axis analysis; null unless three_axis was asked.")
     units: dict[str, str] = Field(description="Unit of each series column.")
     series: PitchSeries | None = Field(description="The solution over one orbit; null when not found.")

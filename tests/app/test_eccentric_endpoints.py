@@ -73,7 +73,7 @@ def test_kz_alone_and_the_resonance(client):
 
 def test_circular_orbit_gives_the_nominal_attitude(client):
     body = _pitch(client, kz=0.5, orbit={"altitude_km": 500.0}).json()
-    assert body["found"] and body["amplitude_rad"] == 0.0
+    assert body["found"] and body["amplitude_rad"] == 0.0 and body["pitch_neutral"] is False
     exact = np.exp(2j * math.pi * math.sqrt(1.5))
     assert body["floquet_multipliers"][1]["re"] == pytest.approx(exact.real, abs=1e-11)
 

@@ -89,6 +89,15 @@ def test_multipliers_tend_to_the_circular_orbit_values():
             assert np.max(np.abs(m - exact)) <= max(20.0 * e, 1e-11), (kz, e, m, exact)
 
 
+def test_boundaries_are_called_neutral():
+    """Kz = 0 on the circular orbit (no pitch stiffness: double multiplier 1) and Kz = 1/12 (sqrt(3 Kz) =
+    1/2: double multiplier -1) are boundaries; Kz = 0.5 is not."""
+    assert ep.periodic_pitch(0.0, 0.0).pitch_neutral
+    assert ep.periodic_pitch(1.0 / 12.0, 0.0).pitch_neutral
+    assert not ep.periodic_pitch(0.5, 0.0).pitch_neutral
+    assert not ep.periodic_pitch(0.5, 0.05).pitch_neutral
+
+
 def test_negative_kz_is_pitch_unstable_with_real_multipliers():
     r = ep.periodic_pitch(-0.2, 0.0)
     big = math.exp(2.0 * math.pi * math.sqrt(0.6))
