@@ -263,9 +263,9 @@ def simulate_linear_eccentric(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, to
     tq = np.stack([-g * (iz - iy) * s * ay, g * (ix - iz) * c * ay,
                    -g * (iy - ix) * (s * c + np.cos(2.0 * al) * d)], axis=-1)
     about = "the nominal attitude with the eccentric forcing" if nominal else "the periodic pitch libration"
-    diagnostics = {"method": "DOP853 (compiled) in true anomaly, rtol 1e-13",
-                   "model": f"eccentric: linearised about {about}"}
-    if not nominal:
+    diagnostics: dict[str, object] = {"method": "DOP853 (compiled) in true anomaly, rtol 1e-13",
+                                      "model": f"eccentric: linearised about {about}"}
+    if ref is not None:
         diagnostics.update(reference_alpha_dot0=s0, reference_amplitude_rad=ref.amplitude_rad,
                            reference_max_multiplier_pitch=float(np.max(np.abs(ref.multipliers_pitch))))
     return TimeHistory(

@@ -69,13 +69,14 @@ async def pitch_libration(
     req.check_limits(request.app.state.settings)
     orbit = req.orbit.to_core(allow_eccentric=True)
     principal = k = None
+    kx: float | None = None
+    ky: float | None = None
     if req.inertia_kg_m2 is not None:
         principal = core_inertia(req.inertia_kg_m2)
         kx, ky, kz = (float(v) for v in k_parameters(*principal.moments_kg_m2))
         k = {"kx": kx, "ky": ky, "kz": kz}
     else:
-        kx = ky = None
-        kz = float(req.kz)
+        kz = float(req.kz or 0.0)  # the request validator guarantees kz here
 
     def work() -> Response:
         r = periodic_pitch(kz, orbit.eccentricity, three_axis=(kx, ky) if req.three_axis else None)
@@ -147,7 +148,7 @@ async def stability_chart_route(
     its amplitude and its stability (planar, and three-axis with a shared Kx or Ky), with the resonances
     sqrt(3 Kz) = 1/2, 1, 3/2 marked."""
     count = req.check_limits(request.app.state.settings)
-    fmt = req.format
+    fmt: str | None = req.format
     if fmt is None:
         media = negotiate(request.headers.get("accept"), offered=CHART_MEDIA)
         fmt = {v: k for k, v in FORMATS.items()}.get(media, "json")
