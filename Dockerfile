@@ -21,9 +21,9 @@ RUN pip install --no-cache-dir --no-deps . \
     && groupadd --gid 10001 gg \
     && useradd --no-log-init --create-home --uid 10001 --gid 10001 gg
 
-# Compile the nonlinear integrator once into the image's numba cache, so a container's
+# Compile the integrators (nonlinear attitude, eccentric pitch) once into the image's numba cache, so a container's
 # start-up only loads it (about 0.3 s instead of several seconds of compilation).
-RUN python -c "from core.nonlinear import warm_up; warm_up()" \
+RUN python -c "from core import eccentric_pitch, nonlinear; nonlinear.warm_up(); eccentric_pitch.warm_up()" \
     && chmod -R a+rwX /tmp/numba-cache
 
 # The user gg, by number so any host resolves it.

@@ -14,7 +14,7 @@ from fastapi_offline import FastAPIOffline
 from starlette.requests import Request
 from starlette.responses import HTMLResponse
 
-from core.nonlinear import warm_up
+from core import eccentric_pitch, nonlinear
 
 from . import __version__, openapi
 from .compute import install_limiter
@@ -23,6 +23,7 @@ from .middleware import ApiKeyAuth, BodySizeLimit
 from .observability import REQUEST_ID_HEADER, install_observability
 from .routers import attitude, batch, design, mass_properties, orientations, robustness  # mission design
 from .routers import dashboard, health, info, linear_model, plots, simulate, stability, stability_map, sweeps, torque
+from .routers import eccentric  # eccentric orbits (issue 17)
 from .settings import Settings
 from .sweeps.runner import service_for
 
@@ -76,16 +77,18 @@ ROUTERS = (health.router, info.router, stability.router, linear_model.router, to
            simulate.router, stability_map.router, plots.router, dashboard.router, sweeps.router)
 ROUTERS += (batch.router, orientations.router, robustness.router, mass_properties.router, design.router,
             attitude.router)
+ROUTERS += (eccentric.router,)
 
 
 @asynccontextmanager
 async def lifespan(app: FastAPI):
     install_limiter(app)
     if app.state.settings.warm_up:
-        try:
-            await anyio.to_thread.run_sync(warm_up)
-        except Exception:  # the service still answers; the first simulation compiles instead
-            log.exception("core.nonlinear.warm_up failed")
+        for module in (nonlinear, eccentric_pitch):  # the compiled integrators: load or compile them now
+            try:
+                await anyio.to_thread.run_sync(module.warm_up)
+            except Exception:  # the service still answers; the first simulation compiles instead
+                log.exception("%s.warm_up failed", module.__name__)
     sweep_service = service_for(app)
     sweep_service.start()  # resumes sweeps a stopped server left unfinished
     yield
@@ -119,6 +122,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             {"name": "mass-properties", "description": "Bodies built from parts: mass, centre of mass, tensor."},
             {"name": "design", "description": "Design helpers: the boom length for a target pitch period or margin."},
             {"name": "attitude", "description": "Attitude conventions: LVLH, VVLH; Euler 1-2-3, 3-2-1, 3-1-3; quaternions."},
+            {"name": "eccentric", "description": "Eccentric orbits: periodic pitch libration, Floquet stability, Kz-e chart."},
         ],
     )
     app.state.settings = settings

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from core.eccentric_linear import simulate_linear_eccentric
 from core.inertia import PrincipalInertia
 from core.nonlinear import simulate_nonlinear
 from core.orbit import Orbit
@@ -55,8 +56,10 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
 
 
 def run(inputs: SimulationInputs, model: str):
-    """The time history of one model (core.simulate.simulate_linear or core.nonlinear.simulate_nonlinear)."""
+    """The time history of one model (core.simulate.simulate_linear, core.eccentric_linear.simulate_linear_eccentric
+    or core.nonlinear.simulate_nonlinear)."""
     args = (inputs.principal.moments_kg_m2, inputs.orbit, inputs.alpha0_rad, inputs.alpha_dot0_rad_s, inputs.times_s)
-    if model == "linear":
-        return simulate_linear(*args, torque=inputs.torque)
+    if model == "linear":  # eccentric: linearised about the periodic pitch libration (core.eccentric_linear)
+        linear = simulate_linear if inputs.orbit.is_circular else simulate_linear_eccentric
+        return linear(*args, torque=inputs.torque)
     return simulate_nonlinear(*args, torque=inputs.torque, **inputs.nonlinear_options)

@@ -42,6 +42,8 @@ def _check_design(client, design: dict, claim: dict, where: str):
     """Send a design to /v1/stability and compare its verdicts with what the example claims."""
     body = {k: design[k] for k in ("inertia_kg_m2", "orbit") if k in design}
     body.setdefault("orbit", {"altitude_km": 500.0})
+    if body["orbit"].get("eccentricity", 0) > 0:  # the region names the body (its K parameters), not the orbit
+        body["orbit"] = {"altitude_km": body["orbit"]["perigee_altitude_km"]}
     answer = client.post("/v1/stability", json=body)
     assert answer.status_code == 200, f"{where}: {answer.text}"
     got = answer.json()

@@ -230,7 +230,7 @@ async def time_history(
             "(use /v1/simulate for the numbers)",
             field="samples",
         )
-    inputs = prepare(req, request.app.state.settings, allow_eccentric="linear" not in models)
+    inputs = prepare(req, request.app.state.settings, allow_eccentric=True)
 
     def work() -> Response:
         histories = [run(inputs, model) for model in models]

@@ -43,7 +43,7 @@ async def simulate(
 ) -> Response:
     """Linear (exact) or nonlinear time history from an initial state, sampled evenly."""
     media = negotiate(request.headers.get("accept"))
-    inputs = prepare(req, request.app.state.settings, allow_eccentric=req.model == "nonlinear")
+    inputs = prepare(req, request.app.state.settings, allow_eccentric=True)
 
     def work() -> Response:
         return response(req, inputs, run(inputs, req.model), media)

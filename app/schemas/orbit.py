@@ -38,7 +38,8 @@ class OrbitIn(RequestModel):
     eccentricity: float = Field(
         0.0, ge=0, lt=1, strict=True,
         description=(
-            "Orbit eccentricity (dimensionless). Nonzero only for /v1/simulate with model nonlinear; "
+            "Orbit eccentricity (dimensionless). Nonzero is accepted by /v1/simulate (linear: about the "
+            "periodic pitch libration; nonlinear), /v1/linear-model, /v1/plots/time-history and /v1/eccentric/*; "
             "an eccentric orbit is sized by perigee_altitude_km."
         ),
     )
@@ -76,7 +77,8 @@ class OrbitIn(RequestModel):
         rb = self.body_radius_km * KM
         if self.eccentricity > 0 and not allow_eccentric:
             raise RequestError(
-                "eccentric orbits are supported only by /v1/simulate with model nonlinear; expected "
+                "eccentric orbits are supported by /v1/simulate, /v1/linear-model, /v1/plots/time-history and "
+                "/v1/eccentric/*, not here; expected "
                 f"eccentricity 0, found {self.eccentricity:g}",
                 field="orbit.eccentricity",
             )

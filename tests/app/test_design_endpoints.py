@@ -226,7 +226,7 @@ BATCH_BAD_JSON = [
     ({"inertia_kg_m2": [[1, 2, 2]], "orbit": {"altitude_km": -5}}, "orbit.altitude_km", r"must be > 0, found -5"),
     ({"inertia_kg_m2": [[1, 2, 2]], "orbit": {"period_s": 3000}}, "orbit", r"orbit radius must exceed the body"),
     ({"inertia_kg_m2": [[1, 2, 2]], "orbit": {"perigee_altitude_km": 500, "eccentricity": 0.1}},
-     "orbit.eccentricity", r"eccentric orbits are supported only by /v1/simulate"),
+     "orbit.eccentricity", r"eccentric orbits are supported by /v1/simulate"),
     ({"inertia_kg_m2": [[1, 2, 2]], "orbits": {"altitude_km": [1, 2]}}, "orbits.altitude_km",
      r"one value per row of inertia_kg_m2: expected 1, found 2"),
     ({"inertia_kg_m2": [[1, 2, 2]], "orbits": {"altitude_km": [1], "period_s": [1]}}, "orbits",

@@ -226,6 +226,17 @@ def test_a_diverging_linear_solution_is_clipped_not_flattening_the_rest(client):
     png_pixels(client.post(HISTORY, json=pitch_unstable), 600, 450)
 
 
+def test_time_history_draws_both_models_on_an_eccentric_orbit(client):
+    # the linear model is linearised about the periodic pitch libration (core.eccentric_linear)
+    body = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"eccentricity": 0.01, "perigee_altitude_km": 500.0},
+            "initial": {"alpha_deg": [1.0, 1.0, 1.0]}, "duration": {"orbits": 2}, "samples": 401,
+            "models": ["nonlinear", "linear"], "format": "png"}
+    answer = client.post(HISTORY, json=body)
+    assert answer.status_code == 200, answer.text
+    assert answer.headers["x-integrator-success"] == "true"
+    png_pixels(answer, 600, 450)
+
+
 @pytest.mark.parametrize("change, field, message", [
     ({"model": "linear", "models": ["linear"]}, None, "give model or models, not both"),
     ({"models": ["linear", "linear"]}, None, "models must not repeat a model"),
@@ -233,8 +244,6 @@ def test_a_diverging_linear_solution_is_clipped_not_flattening_the_rest(client):
     ({"models": ["exact"]}, "models[0]", "must be one of 'nonlinear' or 'linear'"),
     ({"samples": 20002}, "samples", "samples = 20002 exceeds the limit of 20001 for a picture"),
     ({"inertia_kg_m2": [50, 100, 200]}, "inertia_kg_m2", "inertia_kg_m2 violates the triangle inequality"),
-    ({"orbit": {"eccentricity": 0.1, "perigee_altitude_km": 500}, "models": ["nonlinear", "linear"]},
-     "orbit.eccentricity", "eccentric orbits are supported only by"),
     ({"width_px": 199}, "width_px", "must be >= 200, found 199"),
     ({"formats": "png"}, "formats", "is not a known field (did you mean format?)"),
 ])
