@@ -1,0 +1,304 @@
+"""Every relative equilibrium of a gyrostat in LVLH (circular orbit), with its linear verdict.
+
+A relative equilibrium is an attitude A = A_B/LVLH held fixed in LVLH: omega = n o, with
+c = A e1 (radial) and o = A e3 (orbit normal) in body axes. Euler's equations with a wheel h
+(core.gyrostat) reduce to the torque balance
+
+    n^2 o x (I o) + n o x h = 3 n^2 c x (I c),   |c| = |o| = 1,  c . o = 0.
+
+In the scaled unknowns (I / max I, eps = h / (n max I)) this is a square system of six quadratic
+equations in x = (c, o) in R^6:
+
+    F1..3 = o x (I o + eps) - 3 c x (I c),  F4 = c.c - 1,  F5 = o.o - 1,  F6 = c.o.
+
+Completeness. Bezout's theorem bounds the isolated solutions of six quadratics in C^6 by
+2^6 = 64. The total-degree homotopy H(x, t) = (1 - t) gamma G(x) + t F(x), G_i = x_i^2 - 1, with
+a random complex gamma, has 64 start points (x_i = +-1) and, with probability one in gamma, its
+64 paths are smooth for t in [0, 1) and end at every isolated nonsingular solution of F = 0
+(Morgan, "Solving Polynomial Systems Using Continuation", 1987, ch. 3; Sommese and Wampler,
+"The Numerical Solution of Systems of Polynomials", 2005, thm. 8.4.1). Tracking all 64 paths
+and keeping the real endpoints therefore finds every nonsingular equilibrium. A singular one
+(a fold, where two equilibria merge as the wheel changes) is reported when its path still
+converges, and flagged by a near-zero Jacobian determinant. Paths that diverge end at solutions
+at infinity, which are not attitudes.
+
+With h = 0 the equilibria are the 24 axis assignments of core.orientations (c and o along
+principal axes); the literature counts 8 to 24 for a triaxial gyrostat (Sarychev and Gutnik,
+1984), and every one comes with its sign twin c -> -c (the equations are even in c).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import positive_float
+from .errors import OrbitNotPhysicalError
+from .frames import euler_123_from_dcm, quaternion_from_dcm
+from .gyrostat import EIGEN_TOL, _hat, check_damper, check_wheel, damped_modes, state_names, verdict_from_eigenvalues
+from .gyrostat import with_damper
+from .inertia import principal_moments
+
+RESIDUAL_RTOL = 1e-12
+"""An equilibrium is returned only if max |F_i| <= RESIDUAL_RTOL in the scaled equations
+(torques relative to n^2 max I, the constraints relative to 1)."""
+
+SAME_TOL = 1e-7
+"""Two refined endpoints closer than this (in the unit vectors c, o) are the same equilibrium."""
+
+REAL_TOL = 1e-6
+"""An endpoint is real if max |Im x| <= REAL_TOL before the final real Newton refinement."""
+
+SINGULAR_TOL = 1e-8
+"""|det dF/dx| below this flags an equilibrium as singular (a fold of the family in h)."""
+
+MAX_PATH_STEPS = 4000
+DIVERGED = 1e7
+"""|x| beyond this: the path goes to a solution at infinity."""
+
+_GAMMA = np.exp(1j * 2.0 * np.pi * 0.3617280196)
+"""The homotopy's gamma: a fixed 'random' point on the unit circle, so results are reproducible."""
+
+
+def _parts(x):
+    return x[..., 0:3], x[..., 3:6]
+
+
+def equations(x, moments, eps):
+    """F(x) (..., 6) of the module docstring; x = (c, o) (..., 6), moments scaled, eps = h / (n Imax)."""
+    c, o = _parts(x)
+    t = np.cross(o, moments * o + eps) - 3.0 * np.cross(c, moments * c)
+    return np.concatenate([t, (c * c).sum(-1, keepdims=True) - 1.0, (o * o).sum(-1, keepdims=True) - 1.0,
+                           (c * o).sum(-1, keepdims=True)], axis=-1)
+
+
+def _cross_jac(u):
+    """d(u x v)/dv = [u x] and d(u x v)/du = -[v x], stacked: returns [u x] (..., 3, 3)."""
+    z = np.zeros_like(u[..., 0])
+    return np.stack([np.stack([z, -u[..., 2], u[..., 1]], -1), np.stack([u[..., 2], z, -u[..., 0]], -1),
+                     np.stack([-u[..., 1], u[..., 0], z], -1)], -2)
+
+
+def jacobian(x, moments, eps):
+    """dF/dx (..., 6, 6)."""
+    c, o = _parts(x)
+    im = np.diag(moments)
+    j = np.zeros(x.shape[:-1] + (6, 6), dtype=x.dtype)
+    # d/dc [-3 c x Ic] = -3 ([c x] I - [Ic x]);  d/do [o x (Io + eps)] = [o x] I - [(Io + eps) x]
+    j[..., 0:3, 0:3] = -3.0 * (_cross_jac(c) @ im - _cross_jac(moments * c))
+    j[..., 0:3, 3:6] = _cross_jac(o) @ im - _cross_jac(moments * o + eps)
+    j[..., 3, 0:3] = 2.0 * c
+    j[..., 4, 3:6] = 2.0 * o
+    j[..., 5, 0:3] = o
+    j[..., 5, 3:6] = c
+    return j
+
+
+def _track(moments, eps):
+    """Track the 64 total-degree paths from t = 0 to 1 together; returns (endpoints, converged)."""
+    starts = np.array(np.meshgrid(*[[1.0, -1.0]] * 6, indexing="ij")).reshape(6, -1).T.astype(complex)
+    p = starts.shape[0]
+    x = starts.copy()
+    t = np.zeros(p)
+    dt = np.full(p, 0.02)
+    active = np.ones(p, dtype=bool)
+    done = np.zeros(p, dtype=bool)
+
+    def h_and_jac(xx, tt):
+        g = xx * xx - 1.0
+        f = equations(xx, moments, eps)
+        jg = 2.0 * np.einsum("pi,ij->pij", xx, np.eye(6))
+        jf = jacobian(xx, moments, eps)
+        tt = tt[:, None]
+        return (1.0 - tt) * _GAMMA * g + tt * f, (1.0 - tt[..., None]) * _GAMMA * jg + tt[..., None] * jf, f - _GAMMA * g
+
+    for _ in range(MAX_PATH_STEPS):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        xi, ti, dti = x[idx], t[idx], np.minimum(dt[idx], 1.0 - t[idx])
+        # predictor: RK2 (midpoint) on dx/dt = -H_x^-1 H_t
+        _, jx, ht = h_and_jac(xi, ti)
+        k1 = -np.linalg.solve(jx, ht[..., None])[..., 0]
+        _, jx2, ht2 = h_and_jac(xi + 0.5 * dti[:, None] * k1, ti + 0.5 * dti)
+        k2 = -np.linalg.solve(jx2, ht2[..., None])[..., 0]
+        xn, tn = xi + dti[:, None] * k2, ti + dti
+        ok = np.ones(idx.size, dtype=bool)
+        for _k in range(3):  # corrector: Newton at fixed t
+            hv, jv, _ = h_and_jac(xn, tn)
+            step = np.linalg.solve(jv, hv[..., None])[..., 0]
+            xn = xn - step
+            small = np.linalg.norm(step, axis=-1) <= 1e-9 * (1.0 + np.linalg.norm(xn, axis=-1))
+            ok = small if _k == 2 else ok
+            if np.all(small):
+                ok = small
+                break
+        rel = np.linalg.norm(xn - xi - dti[:, None] * k2, axis=-1) / (1.0 + np.linalg.norm(xi, axis=-1))
+        ok &= rel < 0.05
+        ok &= np.all(np.isfinite(xn), axis=-1)
+        acc = idx[ok]
+        x[acc], t[acc] = xn[ok], tn[ok]
+        dt[acc] = np.minimum(dt[acc] * 1.6, 0.05)
+        dt[idx[~ok]] *= 0.5
+        finished = acc[t[acc] >= 1.0]
+        done[finished] = True
+        active[finished] = False
+        lost = (np.linalg.norm(x, axis=-1) > DIVERGED) | (dt < 1e-12)
+        active &= ~lost
+    return x, done
+
+
+def _newton_real(x, moments, eps, iterations=20):
+    for _ in range(iterations):
+        f = equations(x, moments, eps)
+        try:
+            step = np.linalg.solve(jacobian(x, moments, eps), f)
+        except np.linalg.LinAlgError:
+            return x, False
+        x = x - step
+        if np.max(np.abs(step)) <= 1e-15:
+            break
+    return x, float(np.max(np.abs(equations(x, moments, eps)))) <= RESIDUAL_RTOL
+
+
+def solve_equilibria(moments, eps):
+    """All real solutions x = (c, o) of F = 0 found by the total-degree homotopy, deduplicated.
+
+    Parameters
+    ----------
+    moments : (3,)  Principal moments scaled by their maximum (dimensionless).
+    eps : (3,)  h / (n max I) (dimensionless).
+
+    Returns
+    -------
+    (k, 6) array, sorted; and the count of the 64 paths that reached t = 1.
+    """
+    m = np.asarray(moments, dtype=float)
+    e = np.asarray(eps, dtype=float)
+    ends, done = _track(m, e)
+    found = []
+    for x in ends[done]:
+        if np.max(np.abs(x.imag)) > REAL_TOL:
+            continue
+        xr, ok = _newton_real(x.real.copy(), m, e)
+        if not ok:
+            continue
+        if not any(np.max(np.abs(xr - y)) <= SAME_TOL for y in found):
+            found.append(xr)
+    out = np.array(found).reshape(-1, 6)
+    order = np.lexsort(np.round(out, 9).T[::-1])
+    return out[order], int(np.count_nonzero(done))
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """One relative equilibrium attitude of the gyrostat.
+
+    dcm_body_from_lvlh : (3, 3)  A_B/LVLH; columns c (radial), b = o x c, o (orbit normal) in body axes.
+    quaternion : (4,)  Scalar-first quaternion of A_B/LVLH (core.frames), q0 >= 0.
+    alpha_123_rad : (3,)  1-2-3 angles of A_B/LVLH (rad); alpha_z = 0 at the singularity.
+    residual : float  max |F_i| of the scaled equations.
+    singular : bool  |det dF/dx| < SINGULAR_TOL (a fold: two equilibria about to merge).
+    state_matrix : (6, 6) or (9, 9)  Linearisation in [phi, phi'] (+ damper), phi the small body
+        rotation away from the equilibrium (equal to the 1-2-3 angles at the nominal attitude).
+    eigenvalues : sorted (rad/s); modes : list of core.gyrostat.DampedMode
+    verdict : 'stable' | 'neutral' | 'unstable'  (core.gyrostat.verdict_from_eigenvalues)
+    """
+
+    dcm_body_from_lvlh: np.ndarray
+    quaternion: np.ndarray
+    alpha_123_rad: np.ndarray
+    residual: float
+    singular: bool
+    state_matrix: np.ndarray
+    eigenvalues: np.ndarray
+    modes: list
+    verdict: str
+
+
+@dataclass(frozen=True)
+class Equilibria:
+    """All equilibria found, with how they were found.
+
+    equilibria : tuple of Equilibrium, stable first, then neutral, then unstable.
+    paths_tracked : int  64 (Bezout bound of the polynomial system).
+    paths_converged : int  Paths that reached t = 1 (the rest went to infinity or were lost).
+    method : str
+    """
+
+    moments_kg_m2: np.ndarray
+    mean_motion_rad_s: float
+    wheel_momentum_n_m_s: np.ndarray
+    equilibria: tuple
+    paths_tracked: int
+    paths_converged: int
+    method: str
+
+
+METHOD = ("total-degree homotopy continuation of the 6 quadratic equilibrium equations in (c, o): 64 = 2^6 "
+          "paths (Bezout), real endpoints refined by Newton")
+
+
+def linear_state_matrix_at(moments, n_rad_s, wheel, dcm_body_from_lvlh, damper=None):
+    """Linearisation about an equilibrium A* (first order in phi, A = (E - [phi x]) A*).
+
+    With o*, c* the orbit normal and radial direction in body axes, omega* = n o*,
+    delta omega = phi' + n [o* x] phi, delta c = [c* x] phi:
+        I (phi'' + n [o* x] phi') = -G delta omega + 3 n^2 ([c* x] I [c* x] - [(I c*) x][c* x]) phi
+    with G = [omega* x] I - [(I omega* + h) x] (the linearised omega x (I omega + h)).
+    At the nominal attitude with h = (0, 0, hz) this is core.gyrostat.gyrostat_state_matrix.
+    """
+    i = np.asarray(moments, dtype=float)
+    n = float(n_rad_s)
+    a = np.asarray(dcm_body_from_lvlh, dtype=float)
+    c, o = a[:, 0], a[:, 2]
+    im, inv = np.diag(i), np.diag(1.0 / i)
+    w = n * o
+    g = _hat(w) @ im - _hat(i * w + np.asarray(wheel, dtype=float))
+    s = _hat(c) @ im @ _hat(c) - _hat(i * c) @ _hat(c)
+    on = n * _hat(o)
+    m = np.zeros((6, 6))
+    m[0:3, 3:6] = np.eye(3)
+    m[3:6, 0:3] = inv @ (-g @ on + 3.0 * n * n * s)
+    m[3:6, 3:6] = -on - inv @ g
+    return with_damper(m, i, n, o, damper)
+
+
+def _equilibrium(x, moments, n, wheel, damper, names, scaled, eps):
+    c, o = x[0:3], x[3:6]
+    a = np.column_stack([c, np.cross(o, c), o])
+    m = linear_state_matrix_at(moments, n, wheel, a, damper)
+    eig, modes = damped_modes(m, n, names)
+    det = abs(float(np.linalg.det(jacobian(x, scaled, eps))))
+    return Equilibrium(
+        dcm_body_from_lvlh=a, quaternion=quaternion_from_dcm(a), alpha_123_rad=euler_123_from_dcm(a),
+        residual=float(np.max(np.abs(equations(x, scaled, eps)))), singular=det < SINGULAR_TOL, state_matrix=m,
+        eigenvalues=eig, modes=modes, verdict=verdict_from_eigenvalues(eig, n, EIGEN_TOL),
+    )
+
+
+def equilibria(moments, n_rad_s, wheel_momentum_n_m_s=None, damper=None):
+    """Every relative equilibrium in LVLH of a body with a wheel (any vector), see the module docstring.
+
+    Parameters
+    ----------
+    moments : (3,)  Principal moments Ix, Iy, Iz (kg m^2).
+    n_rad_s : float  Mean motion (rad/s).
+    wheel_momentum_n_m_s : (3,) or None  Wheel momentum in body axes (N m s).
+    damper : core.gyrostat damper or None  Changes the verdicts, not the equilibria.
+
+    Returns
+    -------
+    Equilibria
+    """
+    m = principal_moments(moments)
+    n = positive_float(n_rad_s, "n_rad_s", OrbitNotPhysicalError)
+    h = check_wheel(wheel_momentum_n_m_s)
+    damper = check_damper(damper)
+    scale = float(np.max(m))
+    scaled, eps = m / scale, h / (n * scale)
+    xs, converged = solve_equilibria(scaled, eps)
+    names = state_names(damper)
+    found = [_equilibrium(x, m, n, h, damper, names, scaled, eps) for x in xs]
+    order = {"stable": 0, "neutral": 1, "unstable": 2}
+    found.sort(key=lambda e: order[e.verdict])
+    return Equilibria(m, n, h, tuple(found), 64, converged, METHOD)
