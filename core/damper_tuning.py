@@ -1,0 +1,173 @@
+"""Damper tuning: the slowest mode's decay rate against the damper coefficient, and its optimum.
+
+For a coefficient c the decay rate of the slowest mode is
+    sigma(c) = min over the eigenvalues of the damped linear model (core.gyrostat) of -Re lambda  (1/s)
+and the settling time (to 1 % of the amplitude) is ln(100) / sigma. Too little damping leaves the
+librations ringing, too much locks the damper to the body (the sphere turns with it; a stiff rate
+damper pins the relative rate and the librations become slow creeping modes), so sigma has an
+interior maximum: the optimum damper.
+
+Rate damper: D = k diag(r) / max(r) for the given relative coefficients r; the coefficient of the
+curve is k = max(D) (N m s), one common scale. Spherical damper: the coupling c (N m s) for a
+given sphere inertia Jd.
+
+The optimum: the best point of a log-spaced grid, refined by a bounded scalar search on log c
+between its grid neighbours (sigma is continuous but has a kink where two modes' decay rates
+cross, which is where the optimum usually sits; the bounded search does not need derivatives).
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from ._validate import finite_array, finite_float, positive_float
+from .errors import OrbitNotPhysicalError
+from .gyrostat import EIGEN_TOL, SETTLING_FACTOR, DamperError, RateDamper, SphericalDamper, gyrostat_state_matrix
+from .inertia import principal_moments
+
+DEFAULT_DECADES = 3.0
+"""Without a range the curve spans c0 10^-3 .. c0 10^3 around the natural scale c0 (N m s):
+n max(I) for the rate damper, n Jd for the sphere (a damper torque of the order of the
+gyroscopic and GG torques at rates of order n)."""
+DEFAULT_POINTS = 121
+MIN_POINTS, MAX_POINTS = 11, 2001
+XTOL_LOG10 = 1e-6
+"""Refinement stops when log10(c) is known to 1e-6 (c to 2.3 ppm)."""
+
+
+@dataclass(frozen=True)
+class DamperDesign:
+    """What to tune: the damper's kind and the parts that stay fixed.
+
+    kind : 'rate' or 'spherical'
+    relative_coefficients : (3,) or None  rate damper: r >= 0, not all zero (dimensionless).
+    inertia_kg_m2 : float or None  spherical damper: Jd (kg m^2).
+    """
+
+    kind: str
+    relative_coefficients: tuple | None = None
+    inertia_kg_m2: float | None = None
+
+    def damper(self, coefficient_n_m_s):
+        """The damper with coefficient c (N m s)."""
+        if self.kind == "rate":
+            r = np.asarray(self.relative_coefficients)
+            return RateDamper(tuple(float(v) for v in coefficient_n_m_s * r / r.max()))
+        return SphericalDamper(float(self.inertia_kg_m2), float(coefficient_n_m_s))
+
+
+def rate_damper_design(relative_coefficients):
+    r = finite_array(relative_coefficients, "damper relative_coefficients (dimensionless)", shape=(3,),
+                     error=DamperError)
+    if np.any(r < 0.0) or not np.any(r > 0.0):
+        raise DamperError(f"damper relative_coefficients must be >= 0 and not all zero, found {r.tolist()}")
+    return DamperDesign("rate", relative_coefficients=tuple(float(v) for v in r))
+
+
+def spherical_damper_design(inertia_kg_m2):
+    return DamperDesign("spherical", inertia_kg_m2=positive_float(inertia_kg_m2, "damper inertia_kg_m2 (kg m^2)",
+                                                                    DamperError))
+
+
+@dataclass(frozen=True)
+class DamperOptimum:
+    """coefficient_n_m_s (N m s), slowest_decay_rate_1_s (1/s), settling_time_s (s),
+    at_range_edge : bool  the best grid point is an end of the range (widen it)."""
+
+    coefficient_n_m_s: float
+    slowest_decay_rate_1_s: float
+    settling_time_s: float
+    at_range_edge: bool
+
+
+@dataclass(frozen=True)
+class DamperCurve:
+    """The tuning curve and its optimum.
+
+    coefficient_n_m_s : (N,) log-spaced coefficients (N m s).
+    slowest_decay_rate_1_s : (N,) sigma at each (1/s); <= 0 where some mode does not decay.
+    settling_time_s : (N,) ln(100) / sigma, NaN where sigma <= 0.
+    optimum : DamperOptimum or None  None when no coefficient in the range makes every mode decay
+        (sigma <= EIGEN_TOL n throughout: an undamped axis, or a design unstable without damping).
+    reason : str or None  Why there is no optimum.
+    design : DamperDesign; range_chosen : bool (True when the default range was used).
+    """
+
+    coefficient_n_m_s: np.ndarray
+    slowest_decay_rate_1_s: np.ndarray
+    settling_time_s: np.ndarray
+    optimum: DamperOptimum | None
+    reason: str | None
+    design: DamperDesign
+    range_chosen: bool
+
+
+def slowest_decay_rate(moments, n_rad_s, wheel_momentum_n_m_s, damper):
+    """min over the eigenvalues of -Re lambda (1/s) of the damped linear model."""
+    a = gyrostat_state_matrix(moments, n_rad_s, wheel_momentum_n_m_s, damper)
+    return float(np.min(-np.linalg.eigvals(a).real))
+
+
+def default_range(moments, n_rad_s, design):
+    """(lo, hi) N m s, DEFAULT_DECADES either side of the natural scale (see DEFAULT_DECADES)."""
+    c0 = n_rad_s * (float(np.max(moments)) if design.kind == "rate" else float(design.inertia_kg_m2))
+    f = 10.0**DEFAULT_DECADES
+    return c0 / f, c0 * f
+
+
+def check_range(coefficient_range_n_m_s):
+    lo, hi = (finite_float(v, "coefficient_range_n_m_s (N m s)", DamperError) for v in coefficient_range_n_m_s)
+    if not 0.0 < lo < hi:
+        raise DamperError(f"coefficient_range_n_m_s must be [lo, hi] with 0 < lo < hi (N m s), found [{lo:g}, {hi:g}]")
+    return lo, hi
+
+
+def tune_damper(moments, n_rad_s, design, wheel_momentum_n_m_s=None, coefficient_range_n_m_s=None,
+                points=DEFAULT_POINTS):
+    """The tuning curve over a range (given or DEFAULT_DECADES around the natural scale) and its optimum.
+
+    Parameters
+    ----------
+    moments : (3,)  Principal moments of the body without the sphere (kg m^2).
+    n_rad_s : float  Mean motion (rad/s).
+    design : DamperDesign  (rate_damper_design or spherical_damper_design).
+    wheel_momentum_n_m_s : (3,) or None  A pitch wheel [0, 0, hz] (N m s).
+    coefficient_range_n_m_s : (lo, hi) or None  (N m s).
+    points : int  Grid points, log-spaced.
+
+    Returns
+    -------
+    DamperCurve
+    """
+    m = principal_moments(moments)
+    n = positive_float(n_rad_s, "n_rad_s", OrbitNotPhysicalError)
+    if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or not MIN_POINTS <= points <= MAX_POINTS:
+        raise DamperError(f"points must be an integer in [{MIN_POINTS}, {MAX_POINTS}], found {points!r}")
+    chosen = coefficient_range_n_m_s is None
+    lo, hi = default_range(m, n, design) if chosen else check_range(coefficient_range_n_m_s)
+    gyrostat_state_matrix(m, n, wheel_momentum_n_m_s, design.damper(lo))  # validates the wheel once
+
+    def sigma(c):
+        return slowest_decay_rate(m, n, wheel_momentum_n_m_s, design.damper(c))
+
+    cs = np.logspace(math.log10(lo), math.log10(hi), int(points))
+    sig = np.array([sigma(c) for c in cs])
+    k = int(np.argmax(sig))
+    edge = k in (0, len(cs) - 1)
+    c_best, s_best = float(cs[k]), float(sig[k])
+    if not edge:
+        res = minimize_scalar(lambda u: -sigma(10.0**u), bounds=(math.log10(cs[k - 1]), math.log10(cs[k + 1])),
+                              method="bounded", options={"xatol": XTOL_LOG10})
+        if -res.fun > s_best:
+            c_best, s_best = float(10.0**res.x), float(-res.fun)
+    with np.errstate(divide="ignore"):
+        settle = np.where(sig > 0.0, SETTLING_FACTOR / np.where(sig > 0.0, sig, 1.0), np.nan)
+    if s_best <= EIGEN_TOL * n:
+        reason = (f"no coefficient in [{lo:.6g}, {hi:.6g}] N m s makes every mode decay: the slowest decay rate is at "
+                  f"most {s_best:.3g} 1/s (expected > {EIGEN_TOL * n:.3g} 1/s); a mode is left undamped (a zero relative "
+                  "coefficient) or the design is unstable without the damper")
+        return DamperCurve(cs, sig, settle, None, reason, design, chosen)
+    optimum = DamperOptimum(c_best, s_best, SETTLING_FACTOR / s_best, edge)
+    return DamperCurve(cs, sig, settle, optimum, None, design, chosen)

@@ -1,0 +1,127 @@
+"""core.equilibria: every relative equilibrium of a gyrostat, and the completeness argument."""
+
+import numpy as np
+import pytest
+
+from core.frames import dcm_from_quaternion, euler_123_from_dcm
+from core.equilibria import RESIDUAL_RTOL, equations, equilibria, jacobian, linear_state_matrix_at
+from core.gyrostat import gyrostat_state_matrix, rate_damper, rhs, spherical_damper
+from core.orientations import orientations
+
+from .test_gyrostat import JACOBIAN_TOL, N, numerical_jacobian, scaled_difference
+
+TRIAXIAL = np.array([100.0, 120.0, 150.0])
+SCALE = float(np.max(TRIAXIAL))
+
+
+def _key(a):
+    return tuple(np.round(np.asarray(a).ravel(), 8))
+
+
+def test_no_wheel_gives_the_24_orientations_with_their_verdicts():
+    r = equilibria(TRIAXIAL, N)
+    assert len(r.equilibria) == 24
+    ranked = orientations(TRIAXIAL, N)
+    expected = {}
+    for option in ranked.options:
+        for a in option.assignments:
+            expected[_key(a.dcm_body_from_principal)] = option.verdict
+    found = {_key(e.dcm_body_from_lvlh): e.verdict for e in r.equilibria}
+    assert found == expected
+
+
+@pytest.mark.parametrize("wheel", [[0.0, 0.0, 0.02], [0.0, 0.0, -0.1], [0.03, 0.0, 0.0], [0.0, 0.05, 0.0]])
+def test_closed_form_equilibria_for_a_wheel_on_a_principal_axis_are_found(wheel):
+    """Wheel along principal axis k: o = +-e_k with c on either other axis satisfies the balance
+    exactly (o x Io = o x h = c x Ic = 0): 8 equilibria. Along z, also the tilted family
+    c = +-e2, o = (sin t, 0, cos t) with cos t = eps_z / (Ix - Iz) when |.| <= 1 (scaled units)."""
+    h = np.asarray(wheel)
+    r = equilibria(TRIAXIAL, N, h)
+    found = {_key(e.dcm_body_from_lvlh) for e in r.equilibria}
+    k = int(np.argmax(np.abs(h)))
+    eye = np.eye(3)
+    expected = []
+    for so in (1.0, -1.0):
+        o = so * eye[k]
+        for j in (j for j in range(3) if j != k):
+            for sc in (1.0, -1.0):
+                c = sc * eye[j]
+                expected.append(np.column_stack([c, np.cross(o, c), o]))
+    if k == 2:
+        m = TRIAXIAL / SCALE
+        cos_t = h[2] / (N * SCALE) / (m[0] - m[2])
+        if abs(cos_t) <= 1.0:
+            for st in (np.sqrt(1 - cos_t**2), -np.sqrt(1 - cos_t**2)):
+                o = np.array([st, 0.0, cos_t])
+                for sc in (1.0, -1.0):
+                    c = np.array([0.0, sc, 0.0])
+                    expected.append(np.column_stack([c, np.cross(o, c), o]))
+            assert len(expected) == 12
+    for a in expected:
+        assert _key(a) in found
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_every_equilibrium_satisfies_the_equations_and_a_multistart_newton_finds_nothing_new(seed):
+    rng = np.random.default_rng(seed)
+    h = rng.normal(size=3) * 10.0 ** rng.uniform(-3, 0) * N * SCALE * 3
+    r = equilibria(TRIAXIAL, N, h)
+    assert 8 <= len(r.equilibria) <= 24 and len(r.equilibria) % 2 == 0  # c -> -c twins
+    m, eps = TRIAXIAL / SCALE, h / (N * SCALE)
+    xs = [np.concatenate([e.dcm_body_from_lvlh[:, 0], e.dcm_body_from_lvlh[:, 2]]) for e in r.equilibria]
+    for e, x in zip(r.equilibria, xs):
+        assert np.max(np.abs(equations(x, m, eps))) <= RESIDUAL_RTOL
+        a = e.dcm_body_from_lvlh
+        # the dimensional balance too, relative to n^2 max I: n^2 o x Io + n o x h = 3 n^2 c x Ic
+        c, o = a[:, 0], a[:, 2]
+        bal = N**2 * np.cross(o, TRIAXIAL * o) + N * np.cross(o, h) - 3 * N**2 * np.cross(c, TRIAXIAL * c)
+        assert np.max(np.abs(bal)) <= RESIDUAL_RTOL * N**2 * SCALE
+        assert abs(np.linalg.det(a) - 1.0) <= 1e-12
+    # 300 random starts on SO(3), Newton in R^6 (all at once): every convergent one is a known equilibrium
+    q = rng.normal(size=(300, 4))
+    a = dcm_from_quaternion(q / np.linalg.norm(q, axis=1, keepdims=True))
+    x = np.concatenate([a[:, :, 0], a[:, :, 2]], axis=1)
+    with np.errstate(all="ignore"):
+        for _k in range(40):
+            x = x - np.linalg.solve(jacobian(x, m, eps), equations(x, m, eps)[..., None])[..., 0]
+        res = np.max(np.abs(equations(x, m, eps)), axis=1)
+    converged = x[res <= 1e-12]
+    assert len(converged) >= 100  # the check has material: most starts converge
+    for y in converged:
+        assert min(np.max(np.abs(y - z)) for z in xs) <= 1e-7
+
+
+def test_count_follows_the_wheel_from_24_to_8():
+    """Along a generic direction the count drops from 24 (h = 0) to 8 (|h| >> n I: o along +-h)."""
+    d = np.array([0.3, -0.5, 0.8])
+    counts = [len(equilibria(TRIAXIAL, N, s * d * N * SCALE).equilibria) for s in (0.0, 1e-3, 30.0)]
+    assert counts[0] == 24 and counts[1] == 24 and counts[2] == 8
+
+
+def test_equilibrium_linearisation_at_nominal_is_the_gyrostat_state_matrix():
+    wheel = [0.0, 0.0, 0.05]
+    for damper in (None, rate_damper([0.1, 0.2, 0.3]), spherical_damper(3.0, 0.01)):
+        a = linear_state_matrix_at(TRIAXIAL, N, wheel, np.eye(3), damper)
+        b = gyrostat_state_matrix(TRIAXIAL, N, wheel, damper)
+        assert np.max(np.abs(a - b)) <= 1e-15 * np.max(np.abs(b))
+
+
+def test_equilibrium_linearisation_away_from_nominal_is_the_rhs_jacobian():
+    """At a tilted equilibrium, the 1-2-3 angles are a chart whose derivative at the point is not the
+    identity; the eigenvalues, which do not depend on the chart, must agree."""
+    h = np.array([0.02, -0.03, 0.01])
+    r = equilibria(TRIAXIAL, N, h)
+    for e in r.equilibria[:6]:
+        alpha = euler_123_from_dcm(e.dcm_body_from_lvlh)
+        if abs(np.cos(alpha[1])) < 0.2:
+            continue
+        y0 = np.concatenate([alpha, np.zeros(3)])
+        j = numerical_jacobian(lambda y: rhs(0.0, y, TRIAXIAL, N, h), y0, [1, 1, 1, N, N, N])
+        ev = np.linalg.eigvals(j)
+        for lam in e.eigenvalues:
+            assert np.min(np.abs(ev - lam)) <= 1e-8 * N
+    nominal = equilibria(TRIAXIAL, N, [0.0, 0.0, 0.05]).equilibria
+    e0 = next(e for e in nominal if np.allclose(e.dcm_body_from_lvlh, np.eye(3)))
+    j = numerical_jacobian(lambda y: rhs(0.0, y, TRIAXIAL, N, np.array([0, 0, 0.05])), np.zeros(6),
+                           [1, 1, 1, N, N, N])
+    assert scaled_difference(e0.state_matrix, j, N) <= JACOBIAN_TOL
