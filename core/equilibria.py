@@ -52,8 +52,10 @@ SINGULAR_TOL = 1e-8
 """|det dF/dx| below this flags an equilibrium as singular (a fold of the family in h)."""
 
 MAX_PATH_STEPS = 4000
-DIVERGED = 1e7
-"""|x| beyond this: the path goes to a solution at infinity."""
+DIVERGED = 1e4
+"""|x| beyond this: the path goes to a solution at infinity. Every attitude has |x| = sqrt(2), and
+the paths to finite solutions stay within |x| ~ 10 in practice; the diverging ones pass 1e4 at
+t ~ 1 - 1e-4 and would otherwise cost many tiny steps."""
 
 _GAMMA = np.exp(1j * 2.0 * np.pi * 0.3617280196)
 """The homotopy's gamma: a fixed 'random' point on the unit circle, so results are reproducible."""

@@ -18,16 +18,22 @@ def _key(a):
     return tuple(np.round(np.asarray(a).ravel(), 8))
 
 
-def test_no_wheel_gives_the_24_orientations_with_their_verdicts():
-    r = equilibria(TRIAXIAL, N)
+@pytest.mark.parametrize("moments", [TRIAXIAL, np.array([150.0, 100.0, 120.0]), np.array([60.0, 100.0, 120.0])])
+def test_no_wheel_gives_the_24_orientations_with_their_verdicts_and_frequencies(moments):
+    """Assignment P (v_LVLH-aligned body = P v_principal) is the attitude A_principal/LVLH = P^T."""
+    r = equilibria(moments, N)
     assert len(r.equilibria) == 24
-    ranked = orientations(TRIAXIAL, N)
     expected = {}
-    for option in ranked.options:
+    for option in orientations(moments, N).options:
+        freqs = sorted(m.frequency_rad_s for m in option.modes)
         for a in option.assignments:
-            expected[_key(a.dcm_body_from_principal)] = option.verdict
-    found = {_key(e.dcm_body_from_lvlh): e.verdict for e in r.equilibria}
-    assert found == expected
+            expected[_key(a.dcm_body_from_principal.T)] = (option.verdict, freqs)
+    assert {_key(e.dcm_body_from_lvlh) for e in r.equilibria} == set(expected)
+    for e in r.equilibria:
+        verdict, freqs = expected[_key(e.dcm_body_from_lvlh)]
+        assert e.verdict == verdict
+        mine = sorted(m.frequency_rad_s for m in e.modes)
+        np.testing.assert_allclose(mine[-3:], freqs, rtol=0, atol=1e-9 * N)
 
 
 @pytest.mark.parametrize("wheel", [[0.0, 0.0, 0.02], [0.0, 0.0, -0.1], [0.03, 0.0, 0.0], [0.0, 0.05, 0.0]])
