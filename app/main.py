@@ -16,8 +16,26 @@ from .compute import install_limiter
 from .errors import install_error_handlers
 from .middleware import ApiKeyAuth, BodySizeLimit
 from .observability import REQUEST_ID_HEADER, install_observability
-from .routers import attitude, batch, design, mass_properties, orientations, robustness  # mission design
-from .routers import dashboard, health, info, linear_model, plots, simulate, stability, stability_map, sweeps, torque
+from .routers import (
+    attitude,
+    batch,
+    damper_design,
+    dashboard,
+    design,
+    equilibria,
+    health,
+    info,
+    linear_model,
+    mass_properties,
+    orientations,
+    plots,
+    robustness,
+    simulate,
+    stability,
+    stability_map,
+    sweeps,
+    torque,
+)
 from .settings import Settings
 from .sweeps.runner import service_for
 
@@ -47,6 +65,8 @@ ROUTERS = (health.router, info.router, stability.router, linear_model.router, to
            simulate.router, stability_map.router, plots.router, dashboard.router, sweeps.router)
 ROUTERS += (batch.router, orientations.router, robustness.router, mass_properties.router, design.router,
             attitude.router)
+ROUTERS += (equilibria.router,)
+ROUTERS += (damper_design.router,)
 
 
 def find_warm_up():

@@ -34,8 +34,16 @@ import numpy as np
 from ._validate import positive_float
 from .errors import OrbitNotPhysicalError
 from .frames import euler_123_from_dcm, quaternion_from_dcm
-from .gyrostat import EIGEN_TOL, _hat, check_damper, check_wheel, damped_modes, state_names, verdict_from_eigenvalues
-from .gyrostat import with_damper
+from .gyrostat import (
+    EIGEN_TOL,
+    check_damper,
+    check_wheel,
+    cross_matrix,
+    damped_modes,
+    state_names,
+    verdict_from_eigenvalues,
+    with_damper,
+)
 from .inertia import principal_moments
 
 RESIDUAL_RTOL = 1e-12
@@ -255,9 +263,9 @@ def linear_state_matrix_at(moments, n_rad_s, wheel, dcm_body_from_lvlh, damper=N
     c, o = a[:, 0], a[:, 2]
     im, inv = np.diag(i), np.diag(1.0 / i)
     w = n * o
-    g = _hat(w) @ im - _hat(i * w + np.asarray(wheel, dtype=float))
-    s = _hat(c) @ im @ _hat(c) - _hat(i * c) @ _hat(c)
-    on = n * _hat(o)
+    g = cross_matrix(w) @ im - cross_matrix(i * w + np.asarray(wheel, dtype=float))
+    s = cross_matrix(c) @ im @ cross_matrix(c) - cross_matrix(i * c) @ cross_matrix(c)
+    on = n * cross_matrix(o)
     m = np.zeros((6, 6))
     m[0:3, 3:6] = np.eye(3)
     m[3:6, 0:3] = inv @ (-g @ on + 3.0 * n * n * s)

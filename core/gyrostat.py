@@ -143,7 +143,7 @@ def wheel_parameter(hz_n_m_s, n_rad_s, iz_kg_m2):
     return float(hz_n_m_s) / (float(n_rad_s) * float(iz_kg_m2))
 
 
-def _hat(v):
+def cross_matrix(v):
     """[v x], the cross-product matrix."""
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
@@ -174,7 +174,7 @@ def with_damper(a6, moments, n_rad_s, orbit_normal, damper):
         a[3:6, 3:6] -= np.diag(np.asarray(damper.coefficients_n_m_s) * inv_i)
         return a
     c, jd = damper.coefficient_n_m_s, damper.inertia_kg_m2
-    o_hat = n * _hat(np.asarray(orbit_normal, dtype=float))
+    o_hat = n * cross_matrix(np.asarray(orbit_normal, dtype=float))
     a = np.zeros((9, 9))
     a[0:6, 0:6] = a6
     a[3:6, 6:9] = np.diag(c * inv_i)
@@ -243,12 +243,14 @@ class GyrostatConditions:
     roll_yaw_discriminant: float
     verdict: str
 
-    EXPRESSIONS = {
-        "pitch": "Kz > 0",
-        "roll_yaw_product": "A (B + 3 Ky) > 0",
-        "roll_yaw_sum": "1 + 3 Ky + A B > 0",
-        "roll_yaw_discriminant": "(1 + 3 Ky + A B)^2 - 4 A (B + 3 Ky) > 0",
-    }
+
+CONDITION_EXPRESSIONS = {
+    "pitch": "Kz > 0",
+    "roll_yaw_product": "A (B + 3 Ky) > 0",
+    "roll_yaw_sum": "1 + 3 Ky + A B > 0",
+    "roll_yaw_discriminant": "(1 + 3 Ky + A B)^2 - 4 A (B + 3 Ky) > 0",
+}
+"""GyrostatConditions field -> the condition it holds, A = Kx + hz / (n Ix), B = Ky + hz / (n Iy)."""
 
 
 def gyrostat_condition_values(kx, ky, kz, h_hat):

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from core.frames import dcm_from_quaternion, euler_123_from_dcm
 from core.equilibria import RESIDUAL_RTOL, equations, equilibria, jacobian, linear_state_matrix_at
+from core.frames import dcm_from_quaternion, euler_123_from_dcm
 from core.gyrostat import gyrostat_state_matrix, rate_damper, rhs, spherical_damper
 from core.orientations import orientations
 

@@ -1,0 +1,71 @@
+"""POST /v1/design/damper: the damper coefficient that makes the librations die out fastest."""
+
+from typing import Annotated
+
+from fastapi import APIRouter, Body, Request
+from starlette.responses import Response
+
+from core.damper_tuning import rate_damper_design, spherical_damper_design, tune_damper
+from core.gyrostat import WheelNotAlongPitchError, check_pitch_wheel, wheel_parameter
+
+from ..compute import run_heavy
+from ..errors import RequestError
+from ..pictures.damper_curve import damper_curve_figure
+from ..pictures.render import FORMATS, figure_bytes, rendering
+from ..responses import JSON, negotiate
+from ..schemas.common import HEAVY_RESPONSES, ErrorBody, core_inertia
+from ..schemas.gyrostat import DAMPER_EXAMPLES, DamperDesignRequest, DamperDesignResponse, damper_design_response
+
+router = APIRouter(prefix="/v1/design", tags=["design"])
+
+SVG, PNG = FORMATS["svg"], FORMATS["png"]
+RESPONSES = {
+    200: {
+        "description": "The optimum and the curve as JSON, or the curve as SVG or PNG (format or Accept).",
+        "content": {
+            SVG: {"schema": {"type": "string", "description": "An SVG document, width and height in px."}},
+            PNG: {"schema": {"type": "string", "format": "binary", "description": "A PNG image (RGBA)."}},
+        },
+    },
+    406: {"model": ErrorBody, "description": "The Accept header allows none of JSON, SVG and PNG."},
+    **HEAVY_RESPONSES,
+}
+
+
+def answer_format(fmt: str | None, accept: str | None) -> str:
+    """json, svg or png: by name, else by the Accept header (JSON when it allows it)."""
+    if fmt is not None:
+        return fmt
+    return {JSON: "json", SVG: "svg", PNG: "png"}[negotiate(accept, offered=(JSON, SVG, PNG))]
+
+
+@router.post("/damper", operation_id="design-damper", response_model=DamperDesignResponse, responses=RESPONSES)
+async def damper_design_route(
+    req: Annotated[DamperDesignRequest, Body(openapi_examples=DAMPER_EXAMPLES)], request: Request
+):
+    """The slowest mode's decay rate against the damper coefficient, and the coefficient that maximises it."""
+    fmt = answer_format(req.format, request.headers.get("accept"))
+    orbit = req.orbit.to_core()
+    principal = core_inertia(req.inertia_kg_m2)
+    m, n = principal.moments_kg_m2, orbit.mean_motion_rad_s
+    d = req.damper
+    try:
+        design = rate_damper_design(d.relative_coefficients) if d.kind == "rate" else spherical_damper_design(
+            d.inertia_kg_m2)
+    except ValueError as e:
+        raise RequestError(str(e), field="damper") from None
+    try:
+        hz = check_pitch_wheel(req.wheel_momentum_n_m_s, m, n)
+    except WheelNotAlongPitchError as e:
+        raise RequestError(str(e), field="wheel_momentum_n_m_s") from None
+
+    def work():
+        curve = tune_damper(m, n, design, req.wheel_momentum_n_m_s, req.coefficient_range_n_m_s, req.points)
+        if fmt == "json":
+            return damper_design_response(req, principal, orbit, curve, wheel_parameter(hz, n, m[2]))
+        with rendering():
+            data = figure_bytes(damper_curve_figure(curve, orbit.period_s, req.width_px, req.height_px), fmt)
+        return Response(data, media_type=FORMATS[fmt],
+                        headers={"Content-Disposition": f'inline; filename="damper-curve.{fmt}"'})
+
+    return await run_heavy(request, work)

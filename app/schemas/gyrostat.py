@@ -1,0 +1,289 @@
+"""Wheel and damper request parts, /v1/equilibria and /v1/design/damper."""
+
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import Field
+
+from core.frames import quaternion_from_dcm
+from core.gyrostat import WHEEL_PARAMETER, RateDamper, SphericalDamper
+
+from .common import (
+    Complex,
+    Conventions,
+    InertiaOut,
+    InertiaRequest,
+    OrbitIn,
+    OrbitOut,
+    RequestModel,
+    ResponseModel,
+    conventions,
+    vec3,
+)
+from .plots import MAX_PX, MIN_PX
+
+MAX_WHEEL_N_M_S = 1e9
+MAX_DAMPER_N_M_S = 1e12
+MAX_DAMPER_INERTIA_KG_M2 = 1e15
+
+NonNegative = Annotated[float, Field(strict=True, ge=0.0, le=MAX_DAMPER_N_M_S, allow_inf_nan=False)]
+
+WHEEL_DESCRIPTION = (
+    "Constant stored angular momentum of a wheel, [hx, hy, hz] in body (principal) axes (N m s); null or absent: "
+    "no wheel. Only hz (about the orbit normal at the nominal attitude) keeps LVLH an equilibrium."
+)
+
+
+class RateDamperIn(RequestModel):
+    """A rate (eddy-current) damper: torque -D omega_rel, D = diag(dx, dy, dz), omega_rel the rate relative to LVLH."""
+
+    kind: Literal["rate"] = Field(description="rate.")
+    coefficients_n_m_s: Annotated[list[NonNegative], Field(min_length=3, max_length=3)] = Field(
+        description="[dx, dy, dz] >= 0 about body x, y, z (N m s)."
+    )
+
+    def to_core(self) -> RateDamper:
+        return RateDamper(tuple(self.coefficients_n_m_s))
+
+
+class SphericalDamperIn(RequestModel):
+    """A viscous spherical damper: an inner sphere coupled to the body by the torque c (omega_d - omega)."""
+
+    kind: Literal["spherical"] = Field(description="spherical.")
+    inertia_kg_m2: float = Field(gt=0.0, le=MAX_DAMPER_INERTIA_KG_M2, strict=True,
+                                 description="The sphere's moment of inertia Jd (kg m^2); not part of the body's.")
+    coefficient_n_m_s: NonNegative = Field(description="Viscous coupling c >= 0 (N m s).")
+
+    def to_core(self) -> SphericalDamper:
+        return SphericalDamper(self.inertia_kg_m2, self.coefficient_n_m_s)
+
+
+DamperIn = Annotated[RateDamperIn | SphericalDamperIn, Field(discriminator="kind")]
+
+
+class DampedModeOut(ResponseModel):
+    """One eigenvalue of the linear model (Im >= 0 of a conjugate pair) and what it means in time."""
+
+    eigenvalue: Complex = Field(description="lambda (rad/s).")
+    frequency_rad_s: float = Field(description="Im lambda (rad/s).")
+    decay_rate_1_s: float = Field(description="-Re lambda (1/s); negative for a growing mode.")
+    damping_ratio: float | None = Field(description="-Re lambda / |lambda| (dimensionless); null at lambda = 0.")
+    time_constant_s: float | None = Field(description="1 / |Re lambda| (s); null on the imaginary axis.")
+    settling_time_s: float | None = Field(
+        description="ln(100) / |Re lambda|, the time to 1 % of the amplitude (s); null unless the mode decays."
+    )
+    dominant_state: str = Field(description="The state with the largest share of the eigenvector (name).")
+
+    @classmethod
+    def from_core(cls, m) -> "DampedModeOut":
+        return cls(eigenvalue=Complex.of(m.eigenvalue), frequency_rad_s=m.frequency_rad_s,
+                   decay_rate_1_s=m.decay_rate_1_s, damping_ratio=m.damping_ratio, time_constant_s=m.time_constant_s,
+                   settling_time_s=m.settling_time_s, dominant_state=m.dominant_state)
+
+
+# --- /v1/equilibria ------------------------------------------------------------------------------
+
+
+class EquilibriaRequest(InertiaRequest):
+    """A body with a wheel (any vector) on a circular orbit: every attitude it can hold fixed in LVLH."""
+
+    orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
+    wheel_momentum_n_m_s: vec3(MAX_WHEEL_N_M_S) | None = Field(None, description=WHEEL_DESCRIPTION)
+    damper: DamperIn | None = Field(
+        None, description="Optional damper: it changes the verdicts and eigenvalues, not the equilibria."
+    )
+
+
+EQUILIBRIA_EXAMPLES = {
+    "no_wheel": {
+        "summary": "No wheel: the 24 axis assignments of /v1/orientations",
+        "value": {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}},
+    },
+    "skewed_wheel": {
+        "summary": "A wheel off the principal axes (0.02, -0.03, 0.01) N m s",
+        "value": {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0},
+                  "wheel_momentum_n_m_s": [0.02, -0.03, 0.01]},
+    },
+}
+
+
+class EquilibriumOut(ResponseModel):
+    """One relative equilibrium: the body holds this attitude in LVLH."""
+
+    quaternion_body_from_lvlh: list[float] = Field(
+        description="Scalar-first quaternion (dimensionless) of A_B/LVLH, body = principal axes."
+    )
+    euler_123_deg: list[float] = Field(
+        description="1-2-3 angles of A_B/LVLH (deg); alpha_z = 0 at the singularity alpha_y = +-90 deg."
+    )
+    dcm_body_from_lvlh: list[list[float]] = Field(description="A_B/LVLH (dimensionless): v_body = A v_LVLH.")
+    radial_in_body: list[float] = Field(description="The LVLH x (radial) axis in body axes (dimensionless).")
+    orbit_normal_in_body: list[float] = Field(description="The LVLH z (orbit normal) axis in body axes (dimensionless).")
+    quaternion_given_from_lvlh: list[float] = Field(
+        description="Scalar-first quaternion (dimensionless) of the axes the inertia was given in, relative to LVLH "
+        "(as /v1/orientations reports it)."
+    )
+    nominal: bool = Field(description="Body axes on the LVLH axes (A = E).")
+    verdict: Literal["stable", "neutral", "unstable"] = Field(description="Linear verdict from the eigenvalues.")
+    eigenvalues: list[Complex] = Field(description="All eigenvalues of the linearisation (rad/s).")
+    modes: list[DampedModeOut] = Field(description="One per conjugate pair, slowest decay first.")
+    residual: float = Field(description="max |F_i| of the scaled equilibrium equations (dimensionless).")
+    singular: bool = Field(description="Jacobian nearly singular: two equilibria about to merge (a fold).")
+
+
+class EquilibriaResponse(ResponseModel):
+    conventions: Conventions = Field(description="Conventions used.")
+    inertia: InertiaOut = Field(description="Principal moments and axes (body axes).")
+    orbit: OrbitOut = Field(description="Orbit used.")
+    mean_motion_rad_s: float = Field(description="Mean motion n (rad/s).")
+    wheel_momentum_n_m_s: list[float] = Field(description="The wheel used, body axes (N m s).")
+    count: int = Field(description="Number of equilibria found (count); 24 without a wheel, 8 to 24 with one.")
+    method: str = Field(description="How they were found, and why the list is complete.")
+    paths_tracked: int = Field(description="Homotopy paths tracked, the Bezout bound 2^6 (count).")
+    paths_converged: int = Field(description="Paths that ended at a finite solution (count).")
+    equilibria: list[EquilibriumOut] = Field(description="Stable first, then neutral, then unstable.")
+
+
+def equilibria_response(req, principal, orbit, result) -> EquilibriaResponse:
+    given = np.asarray(principal.dcm_body_from_given, dtype=float)
+    out = []
+    for e in result.equilibria:
+        a = e.dcm_body_from_lvlh
+        out.append(EquilibriumOut(
+            quaternion_body_from_lvlh=e.quaternion.tolist(),
+            euler_123_deg=np.degrees(e.alpha_123_rad).tolist(),
+            dcm_body_from_lvlh=a.tolist(),
+            radial_in_body=a[:, 0].tolist(),
+            orbit_normal_in_body=a[:, 2].tolist(),
+            quaternion_given_from_lvlh=quaternion_from_dcm(given.T @ a).tolist(),
+            nominal=bool(np.max(np.abs(a - np.eye(3))) <= 1e-12),
+            verdict=e.verdict,
+            eigenvalues=[Complex.of(v) for v in e.eigenvalues],
+            modes=[DampedModeOut.from_core(m) for m in e.modes],
+            residual=e.residual,
+            singular=e.singular,
+        ))
+    return EquilibriaResponse(
+        conventions=conventions(), inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
+        orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=result.mean_motion_rad_s,
+        wheel_momentum_n_m_s=result.wheel_momentum_n_m_s.tolist(), count=len(out), method=result.method,
+        paths_tracked=result.paths_tracked, paths_converged=result.paths_converged, equilibria=out,
+    )
+
+
+# --- /v1/design/damper ---------------------------------------------------------------------------
+
+
+class RateDamperDesignIn(RequestModel):
+    """A rate damper to tune: D = k diag(r) / max(r), k the coefficient of the curve."""
+
+    kind: Literal["rate"] = Field(description="rate.")
+    relative_coefficients: Annotated[list[NonNegative], Field(min_length=3, max_length=3)] = Field(
+        [1.0, 1.0, 1.0], description="r = [rx, ry, rz] >= 0, not all zero (dimensionless); only their ratios count."
+    )
+
+
+class SphericalDamperDesignIn(RequestModel):
+    """A spherical damper to tune: the sphere is given, the coupling c is the coefficient of the curve."""
+
+    kind: Literal["spherical"] = Field(description="spherical.")
+    inertia_kg_m2: float = Field(gt=0.0, le=MAX_DAMPER_INERTIA_KG_M2, strict=True,
+                                 description="The sphere's moment of inertia Jd (kg m^2); not part of the body's.")
+
+
+class DamperDesignRequest(InertiaRequest):
+    """A body, an orbit, an optional pitch wheel, and a damper whose coefficient is to be chosen."""
+
+    orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
+    wheel_momentum_n_m_s: vec3(MAX_WHEEL_N_M_S) | None = Field(
+        None, description="Optional pitch wheel [0, 0, hz] in body axes (N m s); hx, hy must be 0."
+    )
+    damper: Annotated[RateDamperDesignIn | SphericalDamperDesignIn, Field(discriminator="kind")] = Field(
+        description="The damper to tune, without its coefficient."
+    )
+    coefficient_range_n_m_s: Annotated[list[Annotated[float, Field(gt=0.0, le=MAX_DAMPER_N_M_S, strict=True)]],
+                                       Field(min_length=2, max_length=2)] | None = Field(
+        None, description="[lo, hi] of the coefficient (N m s); default: 1e-3 to 1e3 times n max(I) (rate) or n Jd "
+        "(spherical)."
+    )
+    points: int = Field(121, ge=11, le=2001, strict=True, description="Grid points of the curve, log-spaced (count).")
+    format: Literal["json", "svg", "png"] | None = Field(
+        None, description="json (the default), or the curve as a picture: svg (image/svg+xml) or png (image/png). "
+        "When absent, the Accept header decides (application/json, image/svg+xml or image/png); JSON by default."
+    )
+    width_px: int = Field(600, ge=MIN_PX, le=MAX_PX, strict=True, description=f"Picture width (px), {MIN_PX} to {MAX_PX}.")
+    height_px: int = Field(450, ge=MIN_PX, le=MAX_PX, strict=True,
+                           description=f"Picture height (px), {MIN_PX} to {MAX_PX}.")
+
+
+DAMPER_EXAMPLES = {
+    "rate": {
+        "summary": "Equal rate damping on all three axes of a Lagrange body",
+        "value": {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0},
+                  "damper": {"kind": "rate", "relative_coefficients": [1.0, 1.0, 1.0]}},
+    },
+    "spherical_with_wheel": {
+        "summary": "A 5 kg m^2 viscous sphere and a 0.05 N m s pitch wheel",
+        "value": {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0},
+                  "wheel_momentum_n_m_s": [0.0, 0.0, 0.05], "damper": {"kind": "spherical", "inertia_kg_m2": 5.0}},
+    },
+}
+
+
+class DamperOptimumOut(ResponseModel):
+    coefficient_n_m_s: float = Field(
+        description="The best coefficient (N m s): c of the sphere, or max(D) of the rate damper."
+    )
+    coefficients_n_m_s: list[float] | None = Field(
+        description="Rate damper: the optimum D = [dx, dy, dz] (N m s); null for the sphere."
+    )
+    slowest_decay_rate_1_s: float = Field(description="The slowest mode's decay rate -Re lambda at the optimum (1/s).")
+    settling_time_s: float = Field(description="ln(100) / slowest decay rate: every mode down to 1 % (s).")
+    settling_time_orbits: float = Field(description="The same in orbits (orbits).")
+    at_range_edge: bool = Field(description="The best grid point is an end of the range: widen coefficient_range_n_m_s.")
+
+
+class DamperCurveOut(ResponseModel):
+    """The tuning curve as columns."""
+
+    coefficient_n_m_s: list[float] = Field(description="Coefficients, log-spaced (N m s).")
+    slowest_decay_rate_1_s: list[float] = Field(description="The slowest mode's decay rate at each (1/s).")
+    settling_time_s: list[float | None] = Field(description="ln(100) / decay rate (s); null where a mode does not decay.")
+
+
+class DamperDesignResponse(ResponseModel):
+    conventions: Conventions = Field(description="Conventions used.")
+    inertia: InertiaOut = Field(description="Principal moments and axes (body axes), the body without the sphere.")
+    orbit: OrbitOut = Field(description="Orbit used.")
+    mean_motion_rad_s: float = Field(description="Mean motion n (rad/s).")
+    wheel_momentum_n_m_s: list[float] = Field(description="The wheel used (N m s).")
+    wheel_parameter: float = Field(description=f"{WHEEL_PARAMETER} (dimensionless).")
+    damper_kind: Literal["rate", "spherical"] = Field(description="The damper tuned.")
+    range_chosen: bool = Field(description="True when the default range was used.")
+    optimum: DamperOptimumOut | None = Field(description="The optimum; null when no coefficient damps every mode.")
+    reason: str | None = Field(description="Why there is no optimum; null when there is one.")
+    curve: DamperCurveOut = Field(description="The curve over the range.")
+
+
+def damper_design_response(req, principal, orbit, curve, wheel_parameter) -> DamperDesignResponse:
+    o = curve.optimum
+    optimum = None
+    if o is not None:
+        d = curve.design.damper(o.coefficient_n_m_s)
+        optimum = DamperOptimumOut(
+            coefficient_n_m_s=o.coefficient_n_m_s,
+            coefficients_n_m_s=list(d.coefficients_n_m_s) if curve.design.kind == "rate" else None,
+            slowest_decay_rate_1_s=o.slowest_decay_rate_1_s, settling_time_s=o.settling_time_s,
+            settling_time_orbits=o.settling_time_s / orbit.period_s, at_range_edge=o.at_range_edge,
+        )
+    settle = [None if not np.isfinite(v) else float(v) for v in curve.settling_time_s]
+    wheel = [0.0, 0.0, 0.0] if req.wheel_momentum_n_m_s is None else list(req.wheel_momentum_n_m_s)
+    return DamperDesignResponse(
+        conventions=conventions(), inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
+        orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=orbit.mean_motion_rad_s, wheel_momentum_n_m_s=wheel,
+        wheel_parameter=wheel_parameter, damper_kind=curve.design.kind, range_chosen=curve.range_chosen,
+        optimum=optimum, reason=curve.reason,
+        curve=DamperCurveOut(coefficient_n_m_s=curve.coefficient_n_m_s.tolist(),
+                             slowest_decay_rate_1_s=curve.slowest_decay_rate_1_s.tolist(), settling_time_s=settle),
+    )
+

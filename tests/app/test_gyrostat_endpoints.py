@@ -1,0 +1,103 @@
+"""POST /v1/equilibria and POST /v1/design/damper (issue 15)."""
+
+import numpy as np
+import pytest
+
+from app.schemas.gyrostat import DAMPER_EXAMPLES, EQUILIBRIA_EXAMPLES
+from core.damper_tuning import rate_damper_design, tune_damper
+from core.frames import dcm_from_quaternion
+from core.orbit import circular_orbit
+
+from .conftest import LAGRANGE
+
+
+def _dcm(q):
+    return tuple((np.round(dcm_from_quaternion(np.asarray(q)), 9) + 0.0).ravel())  # + 0.0: -0.0 == 0.0
+
+
+@pytest.mark.parametrize("inertia", [[100.0, 200.0, 250.0], [[200.0, 20.0, 0.0], [20.0, 120.0, 0.0], [0.0, 0.0, 250.0]]])
+def test_equilibria_without_wheel_agree_with_orientations(client, inertia):
+    body = {"inertia_kg_m2": inertia, "orbit": {"altitude_km": 500.0}}
+    r = client.post("/v1/equilibria", json=body)
+    assert r.status_code == 200, r.text
+    eq = r.json()
+    assert eq["count"] == 24 and eq["paths_tracked"] == 64
+    o = client.post("/v1/orientations", json=body).json()
+    expected = {_dcm(a["quaternion_given_from_lvlh"]): opt["verdict"] for opt in o["options"] for a in opt["assignments"]}
+    found = {_dcm(e["quaternion_given_from_lvlh"]): e["verdict"] for e in eq["equilibria"]}
+    assert found == expected
+    assert sum(e["nominal"] for e in eq["equilibria"]) == 1
+
+
+def test_equilibria_with_a_skewed_wheel(client):
+    r = client.post("/v1/equilibria", json=EQUILIBRIA_EXAMPLES["skewed_wheel"]["value"])
+    assert r.status_code == 200, r.text
+    eq = r.json()
+    assert 8 <= eq["count"] <= 24 and eq["count"] % 2 == 0
+    assert eq["wheel_momentum_n_m_s"] == [0.02, -0.03, 0.01]
+    for e in eq["equilibria"]:
+        assert e["residual"] <= 1e-12
+        assert len(e["eigenvalues"]) == 6
+        q = np.asarray(e["quaternion_body_from_lvlh"])
+        assert abs(np.linalg.norm(q) - 1.0) <= 1e-12
+    assert not any(e["nominal"] for e in eq["equilibria"])  # a transverse wheel moves every equilibrium
+
+
+def test_equilibria_with_a_spherical_damper_have_nine_eigenvalues(client):
+    body = {**LAGRANGE, "damper": {"kind": "spherical", "inertia_kg_m2": 5.0, "coefficient_n_m_s": 0.01}}
+    eq = client.post("/v1/equilibria", json=body).json()
+    assert all(len(e["eigenvalues"]) == 9 for e in eq["equilibria"])
+
+
+def test_equilibria_refuse_an_eccentric_orbit_and_bad_dampers(client):
+    r = client.post("/v1/equilibria", json={**LAGRANGE, "orbit": {"perigee_altitude_km": 500.0, "eccentricity": 0.1}})
+    assert r.status_code == 422 and "eccentric orbits are supported only by /v1/simulate" in r.json()["detail"]
+    r = client.post("/v1/equilibria", json={**LAGRANGE, "damper": {"kind": "rate", "coefficients_n_m_s": [1, -1, 0]}})
+    assert r.status_code == 422
+
+
+@pytest.mark.parametrize("name", list(DAMPER_EXAMPLES))
+def test_damper_design_examples_give_the_core_optimum(client, name):
+    body = DAMPER_EXAMPLES[name]["value"]
+    r = client.post("/v1/design/damper", json=body)
+    assert r.status_code == 200, r.text
+    out = r.json()
+    opt = out["optimum"]
+    assert not opt["at_range_edge"]
+    curve = out["curve"]
+    assert len(curve["coefficient_n_m_s"]) == len(curve["slowest_decay_rate_1_s"]) == 121
+    assert opt["slowest_decay_rate_1_s"] >= max(curve["slowest_decay_rate_1_s"])
+    assert opt["settling_time_s"] == pytest.approx(np.log(100.0) / opt["slowest_decay_rate_1_s"])
+    assert opt["settling_time_orbits"] == pytest.approx(opt["settling_time_s"] / out["orbit"]["period_s"])
+    if body["damper"]["kind"] == "rate":
+        n = circular_orbit(altitude_m=500e3).mean_motion_rad_s
+        core = tune_damper(body["inertia_kg_m2"], n, rate_damper_design([1.0, 1.0, 1.0])).optimum
+        assert opt["coefficient_n_m_s"] == pytest.approx(core.coefficient_n_m_s, rel=1e-12)
+        assert opt["coefficients_n_m_s"] == pytest.approx([core.coefficient_n_m_s] * 3, rel=1e-12)
+
+
+@pytest.mark.parametrize("fmt, media, magic", [("svg", "image/svg+xml", b"<?xml"), ("png", "image/png", b"\x89PNG")])
+def test_damper_design_curve_as_a_picture(client, fmt, media, magic):
+    body = {**DAMPER_EXAMPLES["rate"]["value"], "points": 31}
+    r = client.post("/v1/design/damper", json={**body, "format": fmt, "width_px": 400, "height_px": 300})
+    assert r.status_code == 200 and r.headers["content-type"].startswith(media)
+    assert r.content.startswith(magic)
+    r2 = client.post("/v1/design/damper", json=body, headers={"Accept": media})
+    assert r2.status_code == 200 and r2.headers["content-type"].startswith(media)
+
+
+def test_damper_design_refuses_a_transverse_wheel_and_says_where_to_go(client):
+    body = {**DAMPER_EXAMPLES["rate"]["value"], "wheel_momentum_n_m_s": [0.01, 0.0, 0.05]}
+    r = client.post("/v1/design/damper", json=body)
+    assert r.status_code == 422
+    err = r.json()["errors"][0]
+    assert err["field"] == "wheel_momentum_n_m_s"
+    assert "POST /v1/equilibria" in err["message"]
+
+
+def test_damper_design_without_an_optimum_says_why(client):
+    body = {**LAGRANGE, "damper": {"kind": "rate", "relative_coefficients": [1.0, 1.0, 0.0]}, "points": 21}
+    out = client.post("/v1/design/damper", json=body).json()
+    assert out["optimum"] is None and "a mode is left undamped" in out["reason"]
+    bad = client.post("/v1/design/damper", json={**body, "damper": {"kind": "rate", "relative_coefficients": [0, 0, 0]}})
+    assert bad.status_code == 422 and bad.json()["errors"][0]["field"] == "damper"
