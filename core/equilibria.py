@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._validate import positive_float
-from .errors import OrbitNotPhysicalError
+from .errors import InputError, OrbitNotPhysicalError
 from .frames import euler_123_from_dcm, quaternion_from_dcm
 from .gyrostat import (
     EIGEN_TOL,
@@ -59,6 +59,10 @@ REAL_TOL = 1e-6
 SINGULAR_TOL = 1e-8
 """|det dF/dx| below this flags an equilibrium as singular (a fold of the family in h)."""
 
+TRIAXIAL_RTOL = 1e-6
+"""Principal moments closer than this (relative to the largest) count as equal: the body is not
+triaxial and its equilibria form continuous families (turns about the symmetry axis), not a list."""
+
 MAX_PATH_STEPS = 4000
 DIVERGED = 1e4
 """|x| beyond this: the path goes to a solution at infinity. Every attitude has |x| = sqrt(2), and
@@ -67,6 +71,36 @@ t ~ 1 - 1e-4 and would otherwise cost many tiny steps."""
 
 _GAMMA = np.exp(1j * 2.0 * np.pi * 0.3617280196)
 """The homotopy's gamma: a fixed 'random' point on the unit circle, so results are reproducible."""
+
+
+class NotTriaxialError(InputError):
+    """Two principal moments are equal: the equilibria are not isolated."""
+
+
+def check_triaxial(moments):
+    m = np.sort(np.asarray(moments, dtype=float))
+    gaps = np.diff(m) / m[-1]
+    if np.min(gaps) <= TRIAXIAL_RTOL:
+        raise NotTriaxialError(
+            "the equilibria can be listed only for a triaxial body: expected three distinct principal moments "
+            f"(differences above {TRIAXIAL_RTOL:g} of the largest), found {m[0]:.9g}, {m[1]:.9g}, {m[2]:.9g} kg m^2; "
+            "with two equal moments the equilibria form continuous families (turns about the symmetry axis)"
+        )
+    return moments
+
+
+def _solve(a, b):
+    """Batched solve of a x = b (..., 6); NaN rows where a matrix is singular."""
+    try:
+        return np.linalg.solve(a, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        out = np.full(b.shape, np.nan, dtype=np.result_type(a, b))
+        for i in range(b.shape[0]):
+            try:
+                out[i] = np.linalg.solve(a[i], b[i])
+            except np.linalg.LinAlgError:
+                pass
+        return out
 
 
 def _parts(x):
@@ -128,14 +162,14 @@ def _track(moments, eps):
         xi, ti, dti = x[idx], t[idx], np.minimum(dt[idx], 1.0 - t[idx])
         # predictor: RK2 (midpoint) on dx/dt = -H_x^-1 H_t
         _, jx, ht = h_and_jac(xi, ti)
-        k1 = -np.linalg.solve(jx, ht[..., None])[..., 0]
+        k1 = -_solve(jx, ht)
         _, jx2, ht2 = h_and_jac(xi + 0.5 * dti[:, None] * k1, ti + 0.5 * dti)
-        k2 = -np.linalg.solve(jx2, ht2[..., None])[..., 0]
+        k2 = -_solve(jx2, ht2)
         xn, tn = xi + dti[:, None] * k2, ti + dti
         ok = np.ones(idx.size, dtype=bool)
         for _k in range(3):  # corrector: Newton at fixed t
             hv, jv, _ = h_and_jac(xn, tn)
-            step = np.linalg.solve(jv, hv[..., None])[..., 0]
+            step = _solve(jv, hv)
             xn = xn - step
             small = np.linalg.norm(step, axis=-1) <= 1e-9 * (1.0 + np.linalg.norm(xn, axis=-1))
             ok = small if _k == 2 else ok
@@ -300,7 +334,7 @@ def equilibria(moments, n_rad_s, wheel_momentum_n_m_s=None, damper=None):
     -------
     Equilibria
     """
-    m = principal_moments(moments)
+    m = check_triaxial(principal_moments(moments))
     n = positive_float(n_rad_s, "n_rad_s", OrbitNotPhysicalError)
     h = check_wheel(wheel_momentum_n_m_s)
     damper = check_damper(damper)

@@ -101,3 +101,9 @@ def test_damper_design_without_an_optimum_says_why(client):
     assert out["optimum"] is None and "a mode is left undamped" in out["reason"]
     bad = client.post("/v1/design/damper", json={**body, "damper": {"kind": "rate", "relative_coefficients": [0, 0, 0]}})
     assert bad.status_code == 422 and bad.json()["errors"][0]["field"] == "damper"
+
+
+def test_equilibria_of_an_axisymmetric_body_are_refused(client):
+    r = client.post("/v1/equilibria", json={"inertia_kg_m2": [100.0, 100.0, 150.0], "orbit": {"altitude_km": 500.0}})
+    assert r.status_code == 422
+    assert "the equilibria can be listed only for a triaxial body" in r.json()["detail"]

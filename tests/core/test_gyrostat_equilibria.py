@@ -3,7 +3,15 @@
 import numpy as np
 import pytest
 
-from core.equilibria import RESIDUAL_RTOL, equations, equilibria, jacobian, linear_state_matrix_at
+from core.equilibria import (
+    RESIDUAL_RTOL,
+    NotTriaxialError,
+    equations,
+    equilibria,
+    jacobian,
+    linear_state_matrix_at,
+)
+from core.errors import InputError
 from core.frames import dcm_from_quaternion, euler_123_from_dcm
 from core.gyrostat import gyrostat_state_matrix, rate_damper, rhs, spherical_damper
 from core.orientations import orientations
@@ -131,3 +139,16 @@ def test_equilibrium_linearisation_away_from_nominal_is_the_rhs_jacobian():
     j = numerical_jacobian(lambda y: rhs(0.0, y, TRIAXIAL, N, np.array([0, 0, 0.05])), np.zeros(6),
                            [1, 1, 1, N, N, N])
     assert scaled_difference(e0.state_matrix, j, N) <= JACOBIAN_TOL
+
+
+@pytest.mark.parametrize("moments", [[100.0, 100.0, 150.0], [1e-6, 1.0, 1.0], [5.0, 5.0, 5.0]])
+def test_a_body_with_two_equal_moments_is_refused(moments):
+    with pytest.raises(NotTriaxialError) as e:
+        equilibria(moments, N, [0.0, 0.0, 0.01])
+    assert isinstance(e.value, InputError)
+    assert str(e.value).startswith("the equilibria can be listed only for a triaxial body: expected three distinct")
+    assert "continuous families" in str(e.value)
+
+
+def test_a_nearly_symmetric_body_still_gives_24():
+    assert len(equilibria([100.0, 100.1, 150.0], N).equilibria) == 24
