@@ -454,3 +454,39 @@ def rhs(t, y, moments, n_rad_s, wheel_momentum_n_m_s, damper=None):
     c, jd = damper.coefficient_n_m_s, damper.inertia_kg_m2
     sdot = -(c / jd) * s - np.cross(omega, s) - wdot
     return np.concatenate([ad, add, sdot])
+
+
+def jacobi_integral(y, moments, n_rad_s, wheel_momentum_n_m_s, damper=None):
+    """Jacobi integral (J) of the gyrostat with its damper, at state y of :func:`rhs` (circular orbit).
+
+        J = 1/2 w_r.I w_r + 3/2 n^2 c.I c - 1/2 n^2 o.I o - n h.o  [+ 1/2 Jd |omega_d - n o|^2]
+
+    (w_r = omega - n o the rate relative to LVLH, c and o the radial and orbit-normal directions in
+    body axes). The wheel's term -n h.o is T0's share of the stored momentum (L = T - V with
+    T = 1/2 w.I w + w.h, w = w_r + n o). The sphere adds its kinetic energy relative to LVLH (its
+    inertia is isotropic, so its T0 is a constant, left out). Along the motion
+        dJ/dt = -w_r.D w_r (rate damper)  or  -c |omega_d - omega|^2 (sphere),
+    so J is conserved without a damper and never increases with one. It is the numpy reference
+    for the compiled kernel's Jacobi integral (core.integrators.kernels.jacobi_over_n2 has no wheel).
+    """
+    i = np.asarray(moments, dtype=float)
+    h = np.asarray(wheel_momentum_n_m_s, dtype=float)
+    n = float(n_rad_s)
+    omega, w_rel, a = body_rates(y[0:3], y[3:6], n)
+    c, o = a[:, 0], a[:, 2]
+    j = 0.5 * w_rel @ (i * w_rel) + 1.5 * n * n * c @ (i * c) - 0.5 * n * n * o @ (i * o) - n * h @ o
+    if isinstance(damper, SphericalDamper):
+        rel = omega + y[6:9] - n * o
+        j += 0.5 * damper.inertia_kg_m2 * rel @ rel
+    return float(j)
+
+
+def jacobi_rate(y, moments, n_rad_s, damper):
+    """dJ/dt (W) of :func:`jacobi_integral`: -w_r.D w_r, -c |s|^2, or 0 without a damper."""
+    if isinstance(damper, RateDamper):
+        _, w_rel, _ = body_rates(y[0:3], y[3:6], float(n_rad_s))
+        return float(-w_rel @ (np.asarray(damper.coefficients_n_m_s) * w_rel))
+    if isinstance(damper, SphericalDamper):
+        s = y[6:9]
+        return float(-damper.coefficient_n_m_s * s @ s)
+    return 0.0
