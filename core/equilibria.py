@@ -47,8 +47,13 @@ from .gyrostat import (
 from .inertia import principal_moments
 
 RESIDUAL_RTOL = 1e-12
-"""An equilibrium is returned only if max |F_i| <= RESIDUAL_RTOL in the scaled equations
-(torques relative to n^2 max I, the constraints relative to 1)."""
+"""An equilibrium is returned only if max |F_i| <= RESIDUAL_RTOL relative to the size of the terms:
+torques relative to n^2 max I + n |h| (1 + |eps| scaled), the constraints relative to 1."""
+
+MAX_WHEEL_PARAMETER = 1e6
+"""Largest |h| / (n max I) accepted (dimensionless). Beyond ~1e6 the wheel's torque swamps the GG
+terms that fix the radial axis by more than 1e-10 of float64's precision: the equilibria are then
+o = +-h/|h| with c on the principal axes of I projected on the plane normal to h."""
 
 SAME_TOL = 1e-7
 """Two refined endpoints closer than this (in the unit vectors c, o) are the same equilibrium."""
@@ -191,6 +196,12 @@ def _track(moments, eps):
     return x, done
 
 
+def residual(x, moments, eps):
+    """max |F_i| relative to the terms' size: torques over 1 + |eps|, constraints as they are."""
+    f = np.abs(equations(x, moments, eps))
+    return float(max(np.max(f[..., 0:3]) / (1.0 + np.linalg.norm(eps)), np.max(f[..., 3:6])))
+
+
 def _newton_real(x, moments, eps, iterations=20):
     for _ in range(iterations):
         f = equations(x, moments, eps)
@@ -201,7 +212,7 @@ def _newton_real(x, moments, eps, iterations=20):
         x = x - step
         if np.max(np.abs(step)) <= 1e-15:
             break
-    return x, float(np.max(np.abs(equations(x, moments, eps)))) <= RESIDUAL_RTOL
+    return x, residual(x, moments, eps) <= RESIDUAL_RTOL
 
 
 def solve_equilibria(moments, eps):
@@ -240,7 +251,7 @@ class Equilibrium:
     dcm_body_from_lvlh : (3, 3)  A_B/LVLH; columns c (radial), b = o x c, o (orbit normal) in body axes.
     quaternion : (4,)  Scalar-first quaternion of A_B/LVLH (core.frames), q0 >= 0.
     alpha_123_rad : (3,)  1-2-3 angles of A_B/LVLH (rad); alpha_z = 0 at the singularity.
-    residual : float  max |F_i| of the scaled equations.
+    residual : float  :func:`residual`, max |F_i| relative to the size of the terms.
     singular : bool  |det dF/dx| < SINGULAR_TOL (a fold: two equilibria about to merge).
     state_matrix : (6, 6) or (9, 9)  Linearisation in [phi, phi'] (+ damper), phi the small body
         rotation away from the equilibrium (equal to the 1-2-3 angles at the nominal attitude).
@@ -315,7 +326,7 @@ def _equilibrium(x, moments, n, wheel, damper, names, scaled, eps):
     det = abs(float(np.linalg.det(jacobian(x, scaled, eps))))
     return Equilibrium(
         dcm_body_from_lvlh=a, quaternion=quaternion_from_dcm(a), alpha_123_rad=euler_123_from_dcm(a),
-        residual=float(np.max(np.abs(equations(x, scaled, eps)))), singular=det < SINGULAR_TOL, state_matrix=m,
+        residual=residual(x, scaled, eps), singular=det < SINGULAR_TOL, state_matrix=m,
         eigenvalues=eig, modes=modes, verdict=verdict_from_eigenvalues(eig, n, EIGEN_TOL),
     )
 
@@ -340,6 +351,13 @@ def equilibria(moments, n_rad_s, wheel_momentum_n_m_s=None, damper=None):
     damper = check_damper(damper)
     scale = float(np.max(m))
     scaled, eps = m / scale, h / (n * scale)
+    if np.linalg.norm(eps) > MAX_WHEEL_PARAMETER:
+        raise InputError(
+            f"the wheel is too large for the equilibrium search: expected |h| / (n max I) <= {MAX_WHEEL_PARAMETER:g}, "
+            f"found {np.linalg.norm(eps):.3g} (|h| = {np.linalg.norm(h):.6g} N m s, n max I = {n * scale:.6g} N m s); "
+            "the equilibria are then the orbit normal along +-h with the radial axis on the principal axes of the "
+            "inertia projected on the plane normal to h"
+        )
     xs, converged = solve_equilibria(scaled, eps)
     names = state_names(damper)
     found = [_equilibrium(x, m, n, h, damper, names, scaled, eps) for x in xs]

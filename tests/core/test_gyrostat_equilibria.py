@@ -4,12 +4,14 @@ import numpy as np
 import pytest
 
 from core.equilibria import (
+    MAX_WHEEL_PARAMETER,
     RESIDUAL_RTOL,
     NotTriaxialError,
     equations,
     equilibria,
     jacobian,
     linear_state_matrix_at,
+    residual,
 )
 from core.errors import InputError
 from core.frames import dcm_from_quaternion, euler_123_from_dcm
@@ -84,12 +86,12 @@ def test_every_equilibrium_satisfies_the_equations_and_a_multistart_newton_finds
     m, eps = TRIAXIAL / SCALE, h / (N * SCALE)
     xs = [np.concatenate([e.dcm_body_from_lvlh[:, 0], e.dcm_body_from_lvlh[:, 2]]) for e in r.equilibria]
     for e, x in zip(r.equilibria, xs):
-        assert np.max(np.abs(equations(x, m, eps))) <= RESIDUAL_RTOL
+        assert residual(x, m, eps) <= RESIDUAL_RTOL and e.residual <= RESIDUAL_RTOL
         a = e.dcm_body_from_lvlh
-        # the dimensional balance too, relative to n^2 max I: n^2 o x Io + n o x h = 3 n^2 c x Ic
+        # the dimensional balance too, relative to n^2 max I + n |h|: n^2 o x Io + n o x h = 3 n^2 c x Ic
         c, o = a[:, 0], a[:, 2]
         bal = N**2 * np.cross(o, TRIAXIAL * o) + N * np.cross(o, h) - 3 * N**2 * np.cross(c, TRIAXIAL * c)
-        assert np.max(np.abs(bal)) <= RESIDUAL_RTOL * N**2 * SCALE
+        assert np.max(np.abs(bal)) <= RESIDUAL_RTOL * (N**2 * SCALE + N * np.linalg.norm(h))
         assert abs(np.linalg.det(a) - 1.0) <= 1e-12
     # 300 random starts on SO(3), Newton in R^6 (all at once): every convergent one is a known equilibrium
     q = rng.normal(size=(300, 4))
@@ -152,3 +154,18 @@ def test_a_body_with_two_equal_moments_is_refused(moments):
 
 def test_a_nearly_symmetric_body_still_gives_24():
     assert len(equilibria([100.0, 100.1, 150.0], N).equilibria) == 24
+
+
+@pytest.mark.parametrize("size", [1e3, 1e5, MAX_WHEEL_PARAMETER])
+def test_a_very_large_wheel_gives_8_with_the_orbit_normal_along_it(size):
+    d = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
+    r = equilibria(TRIAXIAL, N, size * N * SCALE * d)
+    assert len(r.equilibria) == 8
+    for e in r.equilibria:
+        assert abs(abs(e.dcm_body_from_lvlh[:, 2] @ d) - 1.0) <= 10.0 / size
+        assert e.residual <= RESIDUAL_RTOL
+
+
+def test_a_wheel_beyond_the_search_range_is_refused():
+    with pytest.raises(InputError, match=r"expected \|h\| / \(n max I\) <= 1e\+06, found 2e\+06"):
+        equilibria(TRIAXIAL, N, [0.0, 2e6 * N * SCALE, 0.0])
