@@ -68,6 +68,13 @@ TRIAXIAL_RTOL = 1e-6
 """Principal moments closer than this (relative to the largest) count as equal: the body is not
 triaxial and its equilibria form continuous families (turns about the symmetry axis), not a list."""
 
+MAX_DT = 0.05
+"""Largest step in the homotopy parameter t; a step is also refused when the corrector moves the
+point more than 5 % of its size or does not converge in 3 Newton iterations (then halved).
+If two paths still end at the same nonsingular solution (a path jumped onto another: each
+isolated nonsingular solution ends exactly one path), all are tracked again with steps 4x
+smaller, up to RETRIES times."""
+RETRIES = 2
 MAX_PATH_STEPS = 4000
 DIVERGED = 1e4
 """|x| beyond this: the path goes to a solution at infinity. Every attitude has |x| = sqrt(2), and
@@ -112,29 +119,42 @@ def _parts(x):
     return x[..., 0:3], x[..., 3:6]
 
 
+def _cross(u, v):
+    """u x v over the last axis (..., 3); plain slicing, ~5x faster than np.cross on small batches."""
+    out = np.empty(np.broadcast_shapes(u.shape, v.shape), dtype=np.result_type(u, v))
+    out[..., 0] = u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1]
+    out[..., 1] = u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2]
+    out[..., 2] = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+    return out
+
+
 def equations(x, moments, eps):
     """F(x) (..., 6) of the module docstring; x = (c, o) (..., 6), moments scaled, eps = h / (n Imax)."""
     c, o = _parts(x)
-    t = np.cross(o, moments * o + eps) - 3.0 * np.cross(c, moments * c)
-    return np.concatenate([t, (c * c).sum(-1, keepdims=True) - 1.0, (o * o).sum(-1, keepdims=True) - 1.0,
-                           (c * o).sum(-1, keepdims=True)], axis=-1)
+    f = np.empty(x.shape, dtype=x.dtype)
+    f[..., 0:3] = _cross(o, moments * o + eps) - 3.0 * _cross(c, moments * c)
+    f[..., 3] = (c * c).sum(-1) - 1.0
+    f[..., 4] = (o * o).sum(-1) - 1.0
+    f[..., 5] = (c * o).sum(-1)
+    return f
 
 
 def _cross_jac(u):
-    """d(u x v)/dv = [u x] and d(u x v)/du = -[v x], stacked: returns [u x] (..., 3, 3)."""
-    z = np.zeros_like(u[..., 0])
-    return np.stack([np.stack([z, -u[..., 2], u[..., 1]], -1), np.stack([u[..., 2], z, -u[..., 0]], -1),
-                     np.stack([-u[..., 1], u[..., 0], z], -1)], -2)
+    """[u x] (..., 3, 3): d(u x v)/dv = [u x], d(u x v)/du = -[v x]."""
+    out = np.zeros(u.shape + (3,), dtype=u.dtype)
+    out[..., 0, 1], out[..., 0, 2] = -u[..., 2], u[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = u[..., 2], -u[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -u[..., 1], u[..., 0]
+    return out
 
 
 def jacobian(x, moments, eps):
     """dF/dx (..., 6, 6)."""
     c, o = _parts(x)
-    im = np.diag(moments)
     j = np.zeros(x.shape[:-1] + (6, 6), dtype=x.dtype)
     # d/dc [-3 c x Ic] = -3 ([c x] I - [Ic x]);  d/do [o x (Io + eps)] = [o x] I - [(Io + eps) x]
-    j[..., 0:3, 0:3] = -3.0 * (_cross_jac(c) @ im - _cross_jac(moments * c))
-    j[..., 0:3, 3:6] = _cross_jac(o) @ im - _cross_jac(moments * o + eps)
+    j[..., 0:3, 0:3] = -3.0 * (_cross_jac(c) * moments - _cross_jac(moments * c))
+    j[..., 0:3, 3:6] = _cross_jac(o) * moments - _cross_jac(moments * o + eps)
     j[..., 3, 0:3] = 2.0 * c
     j[..., 4, 3:6] = 2.0 * o
     j[..., 5, 0:3] = o
@@ -142,20 +162,23 @@ def jacobian(x, moments, eps):
     return j
 
 
-def _track(moments, eps):
+def _track(moments, eps, max_dt=MAX_DT):
     """Track the 64 total-degree paths from t = 0 to 1 together; returns (endpoints, converged)."""
     starts = np.array(np.meshgrid(*[[1.0, -1.0]] * 6, indexing="ij")).reshape(6, -1).T.astype(complex)
     p = starts.shape[0]
     x = starts.copy()
     t = np.zeros(p)
-    dt = np.full(p, 0.02)
+    dt = np.full(p, 0.5 * max_dt)
     active = np.ones(p, dtype=bool)
     done = np.zeros(p, dtype=bool)
+
+    diag = np.arange(6)
 
     def h_and_jac(xx, tt):
         g = xx * xx - 1.0
         f = equations(xx, moments, eps)
-        jg = 2.0 * np.einsum("pi,ij->pij", xx, np.eye(6))
+        jg = np.zeros(xx.shape + (6,), dtype=xx.dtype)
+        jg[:, diag, diag] = 2.0 * xx
         jf = jacobian(xx, moments, eps)
         tt = tt[:, None]
         return (1.0 - tt) * _GAMMA * g + tt * f, (1.0 - tt[..., None]) * _GAMMA * jg + tt[..., None] * jf, f - _GAMMA * g
@@ -186,7 +209,7 @@ def _track(moments, eps):
         ok &= np.all(np.isfinite(xn), axis=-1)
         acc = idx[ok]
         x[acc], t[acc] = xn[ok], tn[ok]
-        dt[acc] = np.minimum(dt[acc] * 1.6, 0.05)
+        dt[acc] = np.minimum(dt[acc] * 1.6, max_dt)
         dt[idx[~ok]] *= 0.5
         finished = acc[t[acc] >= 1.0]
         done[finished] = True
@@ -225,23 +248,31 @@ def solve_equilibria(moments, eps):
 
     Returns
     -------
-    (k, 6) array, sorted; and the count of the 64 paths that reached t = 1.
+    (k, 6) array, sorted; the count of the 64 paths that reached t = 1; and whether two paths ended
+    at the same real solution even after the retries (a path jump: a solution may be missing).
     """
     m = np.asarray(moments, dtype=float)
     e = np.asarray(eps, dtype=float)
-    ends, done = _track(m, e)
-    found = []
-    for x in ends[done]:
-        if np.max(np.abs(x.imag)) > REAL_TOL:
-            continue
-        xr, ok = _newton_real(x.real.copy(), m, e)
-        if not ok:
-            continue
-        if not any(np.max(np.abs(xr - y)) <= SAME_TOL for y in found):
-            found.append(xr)
+    max_dt = MAX_DT
+    for _attempt in range(RETRIES + 1):
+        ends, done = _track(m, e, max_dt)
+        found, jumped = [], False
+        for x in ends[done]:
+            if np.max(np.abs(x.imag)) > REAL_TOL:
+                continue
+            xr, ok = _newton_real(x.real.copy(), m, e)
+            if not ok:
+                continue
+            if any(np.max(np.abs(xr - y)) <= SAME_TOL for y in found):
+                jumped = True
+            else:
+                found.append(xr)
+        if not jumped:
+            break
+        max_dt /= 4.0
     out = np.array(found).reshape(-1, 6)
     order = np.lexsort(np.round(out, 9).T[::-1])
-    return out[order], int(np.count_nonzero(done))
+    return out[order], int(np.count_nonzero(done)), jumped
 
 
 @dataclass(frozen=True)
@@ -277,6 +308,8 @@ class Equilibria:
     equilibria : tuple of Equilibrium, stable first, then neutral, then unstable.
     paths_tracked : int  64 (Bezout bound of the polynomial system).
     paths_converged : int  Paths that reached t = 1 (the rest went to infinity or were lost).
+    complete : bool  No two paths ended at the same real solution (no path jump detected); False
+        would mean a solution may be missing (never seen in the tests).
     method : str
     """
 
@@ -286,6 +319,7 @@ class Equilibria:
     equilibria: tuple
     paths_tracked: int
     paths_converged: int
+    complete: bool
     method: str
 
 
@@ -358,9 +392,9 @@ def equilibria(moments, n_rad_s, wheel_momentum_n_m_s=None, damper=None):
             "the equilibria are then the orbit normal along +-h with the radial axis on the principal axes of the "
             "inertia projected on the plane normal to h"
         )
-    xs, converged = solve_equilibria(scaled, eps)
+    xs, converged, jumped = solve_equilibria(scaled, eps)
     names = state_names(damper)
     found = [_equilibrium(x, m, n, h, damper, names, scaled, eps) for x in xs]
     order = {"stable": 0, "neutral": 1, "unstable": 2}
     found.sort(key=lambda e: order[e.verdict])
-    return Equilibria(m, n, h, tuple(found), 64, converged, METHOD)
+    return Equilibria(m, n, h, tuple(found), 64, converged, not jumped, METHOD)

@@ -141,6 +141,7 @@ class EquilibriaResponse(ResponseModel):
     method: str = Field(description="How they were found, and why the list is complete.")
     paths_tracked: int = Field(description="Homotopy paths tracked, the Bezout bound 2^6 (count).")
     paths_converged: int = Field(description="Paths that ended at a finite solution (count).")
+    complete: bool = Field(description="No two paths ended at the same equilibrium (no path jump), so none is missing.")
     equilibria: list[EquilibriumOut] = Field(description="Stable first, then neutral, then unstable.")
 
 
@@ -167,7 +168,8 @@ def equilibria_response(req, principal, orbit, result) -> EquilibriaResponse:
         conventions=conventions(), inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
         orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=result.mean_motion_rad_s,
         wheel_momentum_n_m_s=result.wheel_momentum_n_m_s.tolist(), count=len(out), method=result.method,
-        paths_tracked=result.paths_tracked, paths_converged=result.paths_converged, equilibria=out,
+        paths_tracked=result.paths_tracked, paths_converged=result.paths_converged, complete=result.complete,
+        equilibria=out,
     )
 
 

@@ -21,7 +21,7 @@ def test_equilibria_without_wheel_agree_with_orientations(client, inertia):
     r = client.post("/v1/equilibria", json=body)
     assert r.status_code == 200, r.text
     eq = r.json()
-    assert eq["count"] == 24 and eq["paths_tracked"] == 64
+    assert eq["count"] == 24 and eq["paths_tracked"] == 64 and eq["complete"]
     o = client.post("/v1/orientations", json=body).json()
     expected = {_dcm(a["quaternion_given_from_lvlh"]): opt["verdict"] for opt in o["options"] for a in opt["assignments"]}
     found = {_dcm(e["quaternion_given_from_lvlh"]): e["verdict"] for e in eq["equilibria"]}

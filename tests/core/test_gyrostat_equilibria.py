@@ -83,6 +83,7 @@ def test_every_equilibrium_satisfies_the_equations_and_a_multistart_newton_finds
     h = rng.normal(size=3) * 10.0 ** rng.uniform(-3, 0) * N * SCALE * 3
     r = equilibria(TRIAXIAL, N, h)
     assert 8 <= len(r.equilibria) <= 24 and len(r.equilibria) % 2 == 0  # c -> -c twins
+    assert r.complete and r.paths_tracked == 64
     m, eps = TRIAXIAL / SCALE, h / (N * SCALE)
     xs = [np.concatenate([e.dcm_body_from_lvlh[:, 0], e.dcm_body_from_lvlh[:, 2]]) for e in r.equilibria]
     for e, x in zip(r.equilibria, xs):
