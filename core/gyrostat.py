@@ -35,7 +35,7 @@ from .frames import a_123, euler_rate_matrix_123
 from .gravity_gradient import gg_torque
 from .inertia import k_parameters, moments_from_k, principal_moments
 from .linear import STATE_NAMES, sort_eigenvalues, state_matrix
-from .stability import BOUNDARY_TOL
+from .stability import BOUNDARY_TOL, NEUTRAL, STABLE, UNSTABLE, mode_codes
 
 SETTLING_FRACTION = 0.01
 """A mode has settled when its amplitude is down to 1 % of its start: t = ln(100) / |Re lambda|."""
@@ -266,6 +266,25 @@ def gyrostat_condition_values(kx, ky, kz, h_hat):
     d = a * (b + 3.0 * ky)
     s = 1.0 + 3.0 * ky + a * b
     return kz, d, s, s * s - 4.0 * d
+
+
+def gyrostat_mode_codes(kx, ky, kz, h_hat, tol=BOUNDARY_TOL):
+    """Per-mode verdict codes (pitch, roll_yaw) with a pitch wheel h_hat = hz / (n Iz), elementwise.
+
+    Codes as core.stability.mode_codes (0 stable, 1 neutral, 2 unstable), for the stability map
+    with a wheel. Pitch is core.stability's (hz does not enter it). Roll-yaw, from the quartic of
+    GyrostatConditions: stable when d, b and b^2 - 4d all exceed tol; neutral on d = 0 (a zero root)
+    with b >= -tol, or on b^2 = 4d inside (a repeated pair); unstable otherwise. With h_hat = 0
+    this is core.stability.mode_codes away from the boundaries.
+    """
+    pitch, _ = mode_codes(kx, ky, kz, tol=tol)
+    _, d, b, disc = gyrostat_condition_values(kx, ky, kz, h_hat)
+    ry = np.full(np.shape(d), UNSTABLE, dtype=np.int8)
+    ry = np.where((np.abs(d) <= tol) & (b > -tol), NEUTRAL, ry)
+    interior = (d > tol) & (b > tol)
+    ry = np.where(interior & (disc > tol), STABLE, ry)
+    ry = np.where(interior & (np.abs(disc) <= tol), NEUTRAL, ry)
+    return pitch, ry.astype(np.int8)
 
 
 def gyrostat_conditions(moments, n_rad_s, hz_n_m_s, tol=BOUNDARY_TOL):

@@ -17,6 +17,7 @@ from core.gyrostat import (
     gyrostat_condition_values,
     gyrostat_conditions,
     gyrostat_linear_model,
+    gyrostat_mode_codes,
     gyrostat_state_matrix,
     rate_damper,
     rhs,
@@ -25,7 +26,7 @@ from core.gyrostat import (
 )
 from core.inertia import k_parameters
 from core.linear import analytic_eigenvalues, state_matrix
-from core.stability import classify
+from core.stability import classify, condition_values, kz_from_kx_ky, mode_codes
 
 N = 1.1e-3  # rad/s, ~500 km altitude
 LAGRANGE = np.array([100.0, 120.0, 150.0])  # Iz > Iy > Ix: Kx = 0.3, Ky = 0.417
@@ -203,3 +204,30 @@ def test_spherical_damper_on_a_stable_body_damps_every_mode(c, jd, hz):
     r = gyrostat_linear_model(LAGRANGE, N, [0.0, 0.0, hz], spherical_damper(jd, c))
     assert np.max(r.eigenvalues.real) < EIGEN_TOL * N
     assert len(r.eigenvalues) == 9
+
+
+def test_wheel_mode_codes_with_no_wheel_are_the_stability_maps_off_the_boundaries():
+    g = np.linspace(-0.99, 0.99, 121)
+    kx, ky = np.meshgrid(g, g)
+    kz = kz_from_kx_ky(kx, ky)
+    kzv, _, b, disc = condition_values(kx, ky, kz)
+    off = np.minimum.reduce([np.abs(kx), np.abs(ky), np.abs(kzv), np.abs(b), np.abs(disc)]) > 1e-6
+    p0, r0 = mode_codes(kx, ky, kz)
+    p1, r1 = gyrostat_mode_codes(kx, ky, kz, 0.0)
+    assert np.array_equal(p0, p1)
+    assert np.array_equal(r0[off], r1[off])
+    assert off.sum() > 0.9 * off.size
+
+
+@pytest.mark.parametrize("h_hat", [-0.8, -0.2, 0.3, 2.0])
+def test_wheel_mode_codes_agree_with_the_eigenvalues(h_hat):
+    """On a grid of bodies, the roll-yaw code from the conditions vs numpy's eig of the 6x6 with hz."""
+    rng = np.random.default_rng(5)
+    for kx, ky in rng.uniform(-0.95, 0.95, size=(60, 2)):
+        ix, iy, iz = 1.0, (1 - kx) / (1 - ky), (1 - kx) / (1 - ky) + kx
+        kz = float(kz_from_kx_ky(kx, ky))
+        _, code = gyrostat_mode_codes(kx, ky, kz, h_hat)
+        a = gyrostat_state_matrix([ix, iy, iz], N, [0.0, 0.0, h_hat * N * iz])
+        w = np.linalg.eigvals(a[np.ix_([0, 1, 3, 4], [0, 1, 3, 4])])
+        grows = np.max(w.real) > 1e-6 * N
+        assert int(code) == (2 if grows else 0), (kx, ky)
