@@ -232,10 +232,18 @@ class GyrostatConditions:
     Both roots x must be real and negative: b = 1 + 3Ky + AB > 0, d = A (B + 3Ky) > 0,
     b^2 - 4 d > 0. Pitch (Iz az'' = 3 n^2 (Ix - Iy) az) is untouched by hz: Kz > 0. With hz = 0:
     A = Kx, B = Ky, d = 4 KxKy and the classic four conditions.
+
+    Attributes
+    ----------
+    wheel_parameter : float  h_hat = hz / (n Iz) (dimensionless).
+    a_coefficient, b_coefficient : float  A and B above (dimensionless).
+    pitch, roll_yaw_product, roll_yaw_sum, roll_yaw_discriminant : float  Kz, d, b, b^2 - 4d
+        (dimensionless); each must be > 0 (CONDITION_EXPRESSIONS).
+    verdict : str  'unstable' if one is < -tol, 'stable' if all are > tol, else 'neutral'.
     """
 
     wheel_parameter: float
-    a: float
+    a_coefficient: float
     b_coefficient: float
     pitch: float
     roll_yaw_product: float
@@ -298,7 +306,7 @@ def gyrostat_conditions(moments, n_rad_s, hz_n_m_s, tol=BOUNDARY_TOL):
     s = 1.0 + 3.0 * ky + a * b
     disc = s * s - 4.0 * d
     values = (kz, d, s, disc)
-    if min(values) < -tol or (d > tol and s < -tol):
+    if min(values) < -tol:
         verdict = "unstable"
     elif min(values) > tol:
         verdict = "stable"

@@ -107,3 +107,10 @@ def test_equilibria_of_an_axisymmetric_body_are_refused(client):
     r = client.post("/v1/equilibria", json={"inertia_kg_m2": [100.0, 100.0, 150.0], "orbit": {"altitude_km": 500.0}})
     assert r.status_code == 422
     assert "the equilibria can be listed only for a triaxial body" in r.json()["detail"]
+
+
+@pytest.mark.parametrize("name", list(EQUILIBRIA_EXAMPLES))
+def test_equilibria_examples_run(client, name):
+    r = client.post("/v1/equilibria", json=EQUILIBRIA_EXAMPLES[name]["value"])
+    assert r.status_code == 200, r.text
+    assert r.json()["complete"]
