@@ -31,7 +31,7 @@ import numpy as np
 
 from ._validate import finite_array, finite_float, positive_float
 from .errors import InputError, OrbitNotPhysicalError
-from .frames import a_123, euler_rate_matrix_123
+from .frames import a_123, dcm_from_quaternion, euler_rate_matrix_123, quaternion_multiply
 from .gravity_gradient import gg_torque
 from .inertia import k_parameters, moments_from_k, principal_moments
 from .linear import STATE_NAMES, sort_eigenvalues, state_matrix
@@ -481,6 +481,26 @@ def rhs(t, y, moments, n_rad_s, wheel_momentum_n_m_s, damper=None):
     c, jd = damper.coefficient_n_m_s, damper.inertia_kg_m2
     sdot = -(c / jd) * s - np.cross(omega, s) - wdot
     return np.concatenate([ad, add, sdot])
+
+
+def rhs_quaternion(t, y, moments, n_rad_s, wheel_momentum_n_m_s, damper=None):
+    """The same dynamics as :func:`rhs` in non-singular states (the layout of the compiled kernels).
+
+    y = [q (4), omega (3)] (+ [s (3)] for the sphere): q the scalar-first quaternion of A_B/LVLH
+    (core.frames), omega the inertial rate in body axes (rad/s). Kinematics
+    q' = 1/2 q (x) [0, omega_rel] with omega_rel = omega - n A e3 (core.frames' convention);
+    omega' from :func:`body_acceleration`, s' as in :func:`rhs`. Valid at any attitude.
+    """
+    q, omega = y[0:4], y[4:7]
+    s = y[7:10] if isinstance(damper, SphericalDamper) else None
+    a = dcm_from_quaternion(q)
+    w_rel = omega - n_rad_s * a[:, 2]
+    wdot = body_acceleration(moments, n_rad_s, wheel_momentum_n_m_s, damper, a, omega, w_rel, s)
+    qdot = 0.5 * quaternion_multiply(q, np.concatenate([[0.0], w_rel]))
+    if s is None:
+        return np.concatenate([qdot, wdot])
+    c, jd = damper.coefficient_n_m_s, damper.inertia_kg_m2
+    return np.concatenate([qdot, wdot, -(c / jd) * s - np.cross(omega, s) - wdot])
 
 
 def jacobi_integral(y, moments, n_rad_s, wheel_momentum_n_m_s, damper=None):

@@ -15,7 +15,7 @@ from core.equilibria import (
 )
 from core.errors import InputError
 from core.frames import dcm_from_quaternion, euler_123_from_dcm
-from core.gyrostat import gyrostat_state_matrix, rate_damper, rhs, spherical_damper
+from core.gyrostat import gyrostat_state_matrix, rate_damper, rhs, rhs_quaternion, spherical_damper
 from core.orientations import orientations
 
 from .test_gyrostat import JACOBIAN_TOL, N, numerical_jacobian, scaled_difference
@@ -170,3 +170,20 @@ def test_a_very_large_wheel_gives_8_with_the_orbit_normal_along_it(size):
 def test_a_wheel_beyond_the_search_range_is_refused():
     with pytest.raises(InputError, match=r"expected \|h\| / \(n max I\) <= 1e\+06, found 2e\+06"):
         equilibria(TRIAXIAL, N, [0.0, 2e6 * N * SCALE, 0.0])
+
+
+@pytest.mark.parametrize("wheel", [[0.0, 0.0, 0.0], [0.02, -0.03, 0.01], [0.0, 0.0, -0.04], [1.0, 2.0, -0.5]])
+def test_every_equilibrium_is_a_rest_point_of_the_full_dynamics(wheel):
+    """Independent of the reduced equations F: at each equilibrium, omega = n o, the quaternion RHS of
+    the full Euler + kinematics model (any attitude, no Euler-angle chart) vanishes, to 1e-12 of n
+    (quaternion rates, 1/s) and of n^2 (omega', rad/s^2), with and without a damper (at rest
+    relative to LVLH it applies no torque)."""
+    h = np.asarray(wheel)
+    for e in equilibria(TRIAXIAL, N, h).equilibria:
+        a = e.dcm_body_from_lvlh
+        y = np.concatenate([e.quaternion, N * a[:, 2]])
+        f = rhs_quaternion(0.0, y, TRIAXIAL, N, h)
+        assert np.max(np.abs(f[0:4])) <= 1e-12 * N
+        assert np.max(np.abs(f[4:7])) <= 1e-12 * N**2
+        fs = rhs_quaternion(0.0, np.concatenate([y, np.zeros(3)]), TRIAXIAL, N, h, spherical_damper(2.0, 0.1))
+        assert np.max(np.abs(fs[4:10])) <= 1e-12 * N**2

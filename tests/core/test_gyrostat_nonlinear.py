@@ -4,12 +4,15 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+from core.frames import dcm_from_quaternion, quaternion_from_dcm
 from core.gyrostat import (
+    body_rates,
     gyrostat_state_matrix,
     jacobi_integral,
     jacobi_rate,
     rate_damper,
     rhs,
+    rhs_quaternion,
     spherical_damper,
 )
 
@@ -102,3 +105,23 @@ def test_weakly_damped_mode_decays_at_its_eigenvalue_real_part(damper):
     z = wl @ sol.y
     slope = np.polyfit(t, np.log(np.abs(z)), 1)[0]
     assert slope == pytest.approx(lam.real, rel=0.01)
+
+
+@pytest.mark.parametrize("damper", DAMPERS, ids=IDS)
+def test_quaternion_form_follows_the_euler_angle_form(damper):
+    """Both reference RHS integrated for one orbit from the same 20 deg tip-off: the attitude matrices
+    and body rates agree to 1e-8 (each integrated at rtol 1e-11; the difference is integration error)."""
+    alpha0 = np.radians([20.0, -10.0, 15.0])
+    ad0 = np.array([0.2, -0.1, 0.3]) * N
+    extra = np.array([0.1, 0.0, -0.2]) * N if damper is not None and damper.kind == "spherical" else np.zeros(0)
+    omega0, _, a0 = body_rates(alpha0, ad0, N)
+    t_end = 2 * np.pi / N
+    kw = {"method": "DOP853", "rtol": 1e-11, "atol": 1e-14}
+    e = solve_ivp(rhs, (0, t_end), np.concatenate([alpha0, ad0, extra]), args=(LAGRANGE, N, WHEEL, damper), **kw)
+    q = solve_ivp(rhs_quaternion, (0, t_end), np.concatenate([quaternion_from_dcm(a0), omega0, extra]),
+                  args=(LAGRANGE, N, WHEEL, damper), **kw)
+    omega_e, _, a_e = body_rates(e.y[0:3, -1], e.y[3:6, -1], N)
+    np.testing.assert_allclose(dcm_from_quaternion(q.y[0:4, -1]), a_e, rtol=0, atol=1e-8)
+    np.testing.assert_allclose(q.y[4:7, -1], omega_e, rtol=0, atol=1e-8 * N)
+    if extra.size:
+        np.testing.assert_allclose(q.y[7:10, -1], e.y[6:9, -1], rtol=0, atol=1e-8 * N)
