@@ -16,26 +16,9 @@ from .compute import install_limiter
 from .errors import install_error_handlers
 from .middleware import ApiKeyAuth, BodySizeLimit
 from .observability import REQUEST_ID_HEADER, install_observability
-from .routers import (
-    attitude,
-    batch,
-    damper_design,
-    dashboard,
-    design,
-    equilibria,
-    health,
-    info,
-    linear_model,
-    mass_properties,
-    orientations,
-    plots,
-    robustness,
-    simulate,
-    stability,
-    stability_map,
-    sweeps,
-    torque,
-)
+from .routers import attitude, batch, design, mass_properties, orientations, robustness  # mission design
+from .routers import damper_design, equilibria  # gyrostat (issue 15)
+from .routers import dashboard, health, info, linear_model, plots, simulate, stability, stability_map, sweeps, torque
 from .settings import Settings
 from .sweeps.runner import service_for
 
