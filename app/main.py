@@ -22,6 +22,7 @@ from .errors import install_error_handlers
 from .middleware import ApiKeyAuth, BodySizeLimit
 from .observability import REQUEST_ID_HEADER, install_observability
 from .routers import attitude, batch, design, mass_properties, orientations, robustness  # mission design
+from .routers import damper_design, equilibria  # gyrostat (issue 15)
 from .routers import dashboard, health, info, linear_model, plots, simulate, stability, stability_map, sweeps, torque
 from .routers import eccentric  # eccentric orbits (issue 17)
 from .settings import Settings
@@ -78,6 +79,7 @@ ROUTERS = (health.router, info.router, stability.router, linear_model.router, to
 ROUTERS += (batch.router, orientations.router, robustness.router, mass_properties.router, design.router,
             attitude.router)
 ROUTERS += (eccentric.router,)
+ROUTERS += (equilibria.router, damper_design.router)
 
 
 @asynccontextmanager
@@ -123,6 +125,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             {"name": "design", "description": "Design helpers: the boom length for a target pitch period or margin."},
             {"name": "attitude", "description": "Attitude conventions: LVLH, VVLH; Euler 1-2-3, 3-2-1, 3-1-3; quaternions."},
             {"name": "eccentric", "description": "Eccentric orbits: periodic pitch libration, Floquet stability, Kz-e chart."},
+            {"name": "gyrostat", "description": "A body with a constant-momentum wheel: its relative equilibria in LVLH."},
         ],
     )
     app.state.settings = settings

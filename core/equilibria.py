@@ -1,0 +1,400 @@
+"""Every relative equilibrium of a gyrostat in LVLH (circular orbit), with its linear verdict.
+
+A relative equilibrium is an attitude A = A_B/LVLH held fixed in LVLH: omega = n o, with
+c = A e1 (radial) and o = A e3 (orbit normal) in body axes. Euler's equations with a wheel h
+(core.gyrostat) reduce to the torque balance
+
+    n^2 o x (I o) + n o x h = 3 n^2 c x (I c),   |c| = |o| = 1,  c . o = 0.
+
+In the scaled unknowns (I / max I, eps = h / (n max I)) this is a square system of six quadratic
+equations in x = (c, o) in R^6:
+
+    F1..3 = o x (I o + eps) - 3 c x (I c),  F4 = c.c - 1,  F5 = o.o - 1,  F6 = c.o.
+
+Completeness. Bezout's theorem bounds the isolated solutions of six quadratics in C^6 by
+2^6 = 64. The total-degree homotopy H(x, t) = (1 - t) gamma G(x) + t F(x), G_i = x_i^2 - 1, with
+a random complex gamma, has 64 start points (x_i = +-1) and, with probability one in gamma, its
+64 paths are smooth for t in [0, 1) and end at every isolated nonsingular solution of F = 0
+(Morgan, "Solving Polynomial Systems Using Continuation", 1987, ch. 3; Sommese and Wampler,
+"The Numerical Solution of Systems of Polynomials", 2005, thm. 8.4.1). Tracking all 64 paths
+and keeping the real endpoints therefore finds every nonsingular equilibrium. A singular one
+(a fold, where two equilibria merge as the wheel changes) is reported when its path still
+converges, and flagged by a near-zero Jacobian determinant. Paths that diverge end at solutions
+at infinity, which are not attitudes.
+
+With h = 0 the equilibria are the 24 axis assignments of core.orientations (c and o along
+principal axes); the literature counts 8 to 24 for a triaxial gyrostat (Sarychev and Gutnik,
+1984), and every one comes with its sign twin c -> -c (the equations are even in c).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import positive_float
+from .errors import InputError, OrbitNotPhysicalError
+from .frames import euler_123_from_dcm, quaternion_from_dcm
+from .gyrostat import (
+    EIGEN_TOL,
+    check_damper,
+    check_wheel,
+    cross_matrix,
+    damped_modes,
+    state_names,
+    verdict_from_eigenvalues,
+    with_damper,
+)
+from .inertia import principal_moments
+
+RESIDUAL_RTOL = 1e-12
+"""An equilibrium is returned only if max |F_i| <= RESIDUAL_RTOL relative to the size of the terms:
+torques relative to n^2 max I + n |h| (1 + |eps| scaled), the constraints relative to 1."""
+
+MAX_WHEEL_PARAMETER = 1e6
+"""Largest |h| / (n max I) accepted (dimensionless). Beyond ~1e6 the wheel's torque swamps the GG
+terms that fix the radial axis by more than 1e-10 of float64's precision: the equilibria are then
+o = +-h/|h| with c on the principal axes of I projected on the plane normal to h."""
+
+SAME_TOL = 1e-7
+"""Two refined endpoints closer than this (in the unit vectors c, o) are the same equilibrium."""
+
+REAL_TOL = 1e-6
+"""An endpoint is real if max |Im x| <= REAL_TOL before the final real Newton refinement."""
+
+SINGULAR_TOL = 1e-8
+"""|det dF/dx| below this flags an equilibrium as singular (a fold of the family in h)."""
+
+TRIAXIAL_RTOL = 1e-6
+"""Principal moments closer than this (relative to the largest) count as equal: the body is not
+triaxial and its equilibria form continuous families (turns about the symmetry axis), not a list."""
+
+MAX_DT = 0.05
+"""Largest step in the homotopy parameter t; a step is also refused when the corrector moves the
+point more than 5 % of its size or does not converge in 3 Newton iterations (then halved).
+If two paths still end at the same nonsingular solution (a path jumped onto another: each
+isolated nonsingular solution ends exactly one path), all are tracked again with steps 4x
+smaller, up to RETRIES times."""
+RETRIES = 2
+MAX_PATH_STEPS = 4000
+DIVERGED = 1e4
+"""|x| beyond this: the path goes to a solution at infinity. Every attitude has |x| = sqrt(2), and
+the paths to finite solutions stay within |x| ~ 10 in practice; the diverging ones pass 1e4 at
+t ~ 1 - 1e-4 and would otherwise cost many tiny steps."""
+
+_GAMMA = np.exp(1j * 2.0 * np.pi * 0.3617280196)
+"""The homotopy's gamma: a fixed 'random' point on the unit circle, so results are reproducible."""
+
+
+class NotTriaxialError(InputError):
+    """Two principal moments are equal: the equilibria are not isolated."""
+
+
+def check_triaxial(moments):
+    m = np.sort(np.asarray(moments, dtype=float))
+    gaps = np.diff(m) / m[-1]
+    if np.min(gaps) <= TRIAXIAL_RTOL:
+        raise NotTriaxialError(
+            "the equilibria can be listed only for a triaxial body: expected three distinct principal moments "
+            f"(differences above {TRIAXIAL_RTOL:g} of the largest), found {m[0]:.9g}, {m[1]:.9g}, {m[2]:.9g} kg m^2; "
+            "with two equal moments the equilibria form continuous families (turns about the symmetry axis)"
+        )
+    return moments
+
+
+def _solve(a, b):
+    """Batched solve of a x = b (..., 6); NaN rows where a matrix is singular."""
+    try:
+        return np.linalg.solve(a, b[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        out = np.full(b.shape, np.nan, dtype=np.result_type(a, b))
+        for i in range(b.shape[0]):
+            try:
+                out[i] = np.linalg.solve(a[i], b[i])
+            except np.linalg.LinAlgError:
+                pass
+        return out
+
+
+def _parts(x):
+    return x[..., 0:3], x[..., 3:6]
+
+
+def _cross(u, v):
+    """u x v over the last axis (..., 3); plain slicing, ~5x faster than np.cross on small batches."""
+    out = np.empty(np.broadcast_shapes(u.shape, v.shape), dtype=np.result_type(u, v))
+    out[..., 0] = u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1]
+    out[..., 1] = u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2]
+    out[..., 2] = u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+    return out
+
+
+def equations(x, moments, eps):
+    """F(x) (..., 6) of the module docstring; x = (c, o) (..., 6), moments scaled, eps = h / (n Imax)."""
+    c, o = _parts(x)
+    f = np.empty(x.shape, dtype=x.dtype)
+    f[..., 0:3] = _cross(o, moments * o + eps) - 3.0 * _cross(c, moments * c)
+    f[..., 3] = (c * c).sum(-1) - 1.0
+    f[..., 4] = (o * o).sum(-1) - 1.0
+    f[..., 5] = (c * o).sum(-1)
+    return f
+
+
+def _cross_jac(u):
+    """[u x] (..., 3, 3): d(u x v)/dv = [u x], d(u x v)/du = -[v x]."""
+    out = np.zeros(u.shape + (3,), dtype=u.dtype)
+    out[..., 0, 1], out[..., 0, 2] = -u[..., 2], u[..., 1]
+    out[..., 1, 0], out[..., 1, 2] = u[..., 2], -u[..., 0]
+    out[..., 2, 0], out[..., 2, 1] = -u[..., 1], u[..., 0]
+    return out
+
+
+def jacobian(x, moments, eps):
+    """dF/dx (..., 6, 6)."""
+    c, o = _parts(x)
+    j = np.zeros(x.shape[:-1] + (6, 6), dtype=x.dtype)
+    # d/dc [-3 c x Ic] = -3 ([c x] I - [Ic x]);  d/do [o x (Io + eps)] = [o x] I - [(Io + eps) x]
+    j[..., 0:3, 0:3] = -3.0 * (_cross_jac(c) * moments - _cross_jac(moments * c))
+    j[..., 0:3, 3:6] = _cross_jac(o) * moments - _cross_jac(moments * o + eps)
+    j[..., 3, 0:3] = 2.0 * c
+    j[..., 4, 3:6] = 2.0 * o
+    j[..., 5, 0:3] = o
+    j[..., 5, 3:6] = c
+    return j
+
+
+def _track(moments, eps, max_dt=MAX_DT):
+    """Track the 64 total-degree paths from t = 0 to 1 together; returns (endpoints, converged)."""
+    starts = np.array(np.meshgrid(*[[1.0, -1.0]] * 6, indexing="ij")).reshape(6, -1).T.astype(complex)
+    p = starts.shape[0]
+    x = starts.copy()
+    t = np.zeros(p)
+    dt = np.full(p, 0.5 * max_dt)
+    active = np.ones(p, dtype=bool)
+    done = np.zeros(p, dtype=bool)
+
+    diag = np.arange(6)
+
+    def h_and_jac(xx, tt):
+        g = xx * xx - 1.0
+        f = equations(xx, moments, eps)
+        jg = np.zeros(xx.shape + (6,), dtype=xx.dtype)
+        jg[:, diag, diag] = 2.0 * xx
+        jf = jacobian(xx, moments, eps)
+        tt = tt[:, None]
+        return (1.0 - tt) * _GAMMA * g + tt * f, (1.0 - tt[..., None]) * _GAMMA * jg + tt[..., None] * jf, f - _GAMMA * g
+
+    for _ in range(MAX_PATH_STEPS):
+        idx = np.flatnonzero(active)
+        if idx.size == 0:
+            break
+        xi, ti, dti = x[idx], t[idx], np.minimum(dt[idx], 1.0 - t[idx])
+        # predictor: RK2 (midpoint) on dx/dt = -H_x^-1 H_t
+        _, jx, ht = h_and_jac(xi, ti)
+        k1 = -_solve(jx, ht)
+        _, jx2, ht2 = h_and_jac(xi + 0.5 * dti[:, None] * k1, ti + 0.5 * dti)
+        k2 = -_solve(jx2, ht2)
+        xn, tn = xi + dti[:, None] * k2, ti + dti
+        ok = np.ones(idx.size, dtype=bool)
+        for _k in range(3):  # corrector: Newton at fixed t
+            hv, jv, _ = h_and_jac(xn, tn)
+            step = _solve(jv, hv)
+            xn = xn - step
+            small = np.linalg.norm(step, axis=-1) <= 1e-9 * (1.0 + np.linalg.norm(xn, axis=-1))
+            ok = small if _k == 2 else ok
+            if np.all(small):
+                ok = small
+                break
+        rel = np.linalg.norm(xn - xi - dti[:, None] * k2, axis=-1) / (1.0 + np.linalg.norm(xi, axis=-1))
+        ok &= rel < 0.05
+        ok &= np.all(np.isfinite(xn), axis=-1)
+        acc = idx[ok]
+        x[acc], t[acc] = xn[ok], tn[ok]
+        dt[acc] = np.minimum(dt[acc] * 1.6, max_dt)
+        dt[idx[~ok]] *= 0.5
+        finished = acc[t[acc] >= 1.0]
+        done[finished] = True
+        active[finished] = False
+        lost = (np.linalg.norm(x, axis=-1) > DIVERGED) | (dt < 1e-12)
+        active &= ~lost
+    return x, done
+
+
+def residual(x, moments, eps):
+    """max |F_i| relative to the terms' size: torques over 1 + |eps|, constraints as they are."""
+    f = np.abs(equations(x, moments, eps))
+    return float(max(np.max(f[..., 0:3]) / (1.0 + np.linalg.norm(eps)), np.max(f[..., 3:6])))
+
+
+def _newton_real(x, moments, eps, iterations=20):
+    for _ in range(iterations):
+        f = equations(x, moments, eps)
+        try:
+            step = np.linalg.solve(jacobian(x, moments, eps), f)
+        except np.linalg.LinAlgError:
+            return x, False
+        x = x - step
+        if np.max(np.abs(step)) <= 1e-15:
+            break
+    return x, residual(x, moments, eps) <= RESIDUAL_RTOL
+
+
+def solve_equilibria(moments, eps):
+    """All real solutions x = (c, o) of F = 0 found by the total-degree homotopy, deduplicated.
+
+    Parameters
+    ----------
+    moments : (3,)  Principal moments scaled by their maximum (dimensionless).
+    eps : (3,)  h / (n max I) (dimensionless).
+
+    Returns
+    -------
+    (k, 6) array, sorted; the count of the 64 paths that reached t = 1; and whether two paths ended
+    at the same real solution even after the retries (a path jump: a solution may be missing).
+    """
+    m = np.asarray(moments, dtype=float)
+    e = np.asarray(eps, dtype=float)
+    max_dt = MAX_DT
+    for _attempt in range(RETRIES + 1):
+        ends, done = _track(m, e, max_dt)
+        found, jumped = [], False
+        for x in ends[done]:
+            if np.max(np.abs(x.imag)) > REAL_TOL:
+                continue
+            xr, ok = _newton_real(x.real.copy(), m, e)
+            if not ok:
+                continue
+            if any(np.max(np.abs(xr - y)) <= SAME_TOL for y in found):
+                jumped = True
+            else:
+                found.append(xr)
+        if not jumped:
+            break
+        max_dt /= 4.0
+    out = np.array(found).reshape(-1, 6)
+    order = np.lexsort(np.round(out, 9).T[::-1])
+    return out[order], int(np.count_nonzero(done)), jumped
+
+
+@dataclass(frozen=True)
+class Equilibrium:
+    """One relative equilibrium attitude of the gyrostat.
+
+    dcm_body_from_lvlh : (3, 3)  A_B/LVLH; columns c (radial), b = o x c, o (orbit normal) in body axes.
+    quaternion : (4,)  Scalar-first quaternion of A_B/LVLH (core.frames), q0 >= 0.
+    alpha_123_rad : (3,)  1-2-3 angles of A_B/LVLH (rad); alpha_z = 0 at the singularity.
+    residual : float  :func:`residual`, max |F_i| relative to the size of the terms.
+    singular : bool  |det dF/dx| < SINGULAR_TOL (a fold: two equilibria about to merge).
+    state_matrix : (6, 6) or (9, 9)  Linearisation in [phi, phi'] (+ damper), phi the small body
+        rotation away from the equilibrium (equal to the 1-2-3 angles at the nominal attitude).
+    eigenvalues : sorted (rad/s); modes : list of core.gyrostat.DampedMode
+    verdict : 'stable' | 'neutral' | 'unstable'  (core.gyrostat.verdict_from_eigenvalues)
+    """
+
+    dcm_body_from_lvlh: np.ndarray
+    quaternion: np.ndarray
+    alpha_123_rad: np.ndarray
+    residual: float
+    singular: bool
+    state_matrix: np.ndarray
+    eigenvalues: np.ndarray
+    modes: list
+    verdict: str
+
+
+@dataclass(frozen=True)
+class Equilibria:
+    """All equilibria found, with how they were found.
+
+    equilibria : tuple of Equilibrium, stable first, then neutral, then unstable.
+    paths_tracked : int  64 (Bezout bound of the polynomial system).
+    paths_converged : int  Paths that reached t = 1 (the rest went to infinity or were lost).
+    complete : bool  No two paths ended at the same real solution (no path jump detected); False
+        would mean a solution may be missing (never seen in the tests).
+    method : str
+    """
+
+    moments_kg_m2: np.ndarray
+    mean_motion_rad_s: float
+    wheel_momentum_n_m_s: np.ndarray
+    equilibria: tuple
+    paths_tracked: int
+    paths_converged: int
+    complete: bool
+    method: str
+
+
+METHOD = ("total-degree homotopy continuation of the 6 quadratic equilibrium equations in (c, o): 64 = 2^6 "
+          "paths (Bezout), real endpoints refined by Newton")
+
+
+def linear_state_matrix_at(moments, n_rad_s, wheel, dcm_body_from_lvlh, damper=None):
+    """Linearisation about an equilibrium A* (first order in phi, A = (E - [phi x]) A*).
+
+    With o*, c* the orbit normal and radial direction in body axes, omega* = n o*,
+    delta omega = phi' + n [o* x] phi, delta c = [c* x] phi:
+        I (phi'' + n [o* x] phi') = -G delta omega + 3 n^2 ([c* x] I [c* x] - [(I c*) x][c* x]) phi
+    with G = [omega* x] I - [(I omega* + h) x] (the linearised omega x (I omega + h)).
+    At the nominal attitude with h = (0, 0, hz) this is core.gyrostat.gyrostat_state_matrix.
+    """
+    i = np.asarray(moments, dtype=float)
+    n = float(n_rad_s)
+    a = np.asarray(dcm_body_from_lvlh, dtype=float)
+    c, o = a[:, 0], a[:, 2]
+    im, inv = np.diag(i), np.diag(1.0 / i)
+    w = n * o
+    g = cross_matrix(w) @ im - cross_matrix(i * w + np.asarray(wheel, dtype=float))
+    s = cross_matrix(c) @ im @ cross_matrix(c) - cross_matrix(i * c) @ cross_matrix(c)
+    on = n * cross_matrix(o)
+    m = np.zeros((6, 6))
+    m[0:3, 3:6] = np.eye(3)
+    m[3:6, 0:3] = inv @ (-g @ on + 3.0 * n * n * s)
+    m[3:6, 3:6] = -on - inv @ g
+    return with_damper(m, i, n, o, damper)
+
+
+def _equilibrium(x, moments, n, wheel, damper, names, scaled, eps):
+    c, o = x[0:3], x[3:6]
+    a = np.column_stack([c, np.cross(o, c), o])
+    m = linear_state_matrix_at(moments, n, wheel, a, damper)
+    eig, modes = damped_modes(m, n, names)
+    det = abs(float(np.linalg.det(jacobian(x, scaled, eps))))
+    return Equilibrium(
+        dcm_body_from_lvlh=a, quaternion=quaternion_from_dcm(a), alpha_123_rad=euler_123_from_dcm(a),
+        residual=residual(x, scaled, eps), singular=det < SINGULAR_TOL, state_matrix=m,
+        eigenvalues=eig, modes=modes, verdict=verdict_from_eigenvalues(eig, n, EIGEN_TOL),
+    )
+
+
+def equilibria(moments, n_rad_s, wheel_momentum_n_m_s=None, damper=None):
+    """Every relative equilibrium in LVLH of a body with a wheel (any vector), see the module docstring.
+
+    Parameters
+    ----------
+    moments : (3,)  Principal moments Ix, Iy, Iz (kg m^2).
+    n_rad_s : float  Mean motion (rad/s).
+    wheel_momentum_n_m_s : (3,) or None  Wheel momentum in body axes (N m s).
+    damper : core.gyrostat damper or None  Changes the verdicts, not the equilibria.
+
+    Returns
+    -------
+    Equilibria
+    """
+    m = check_triaxial(principal_moments(moments))
+    n = positive_float(n_rad_s, "n_rad_s", OrbitNotPhysicalError)
+    h = check_wheel(wheel_momentum_n_m_s)
+    damper = check_damper(damper)
+    scale = float(np.max(m))
+    scaled, eps = m / scale, h / (n * scale)
+    if np.linalg.norm(eps) > MAX_WHEEL_PARAMETER:
+        raise InputError(
+            f"the wheel is too large for the equilibrium search: expected |h| / (n max I) <= {MAX_WHEEL_PARAMETER:g}, "
+            f"found {np.linalg.norm(eps):.3g} (|h| = {np.linalg.norm(h):.6g} N m s, n max I = {n * scale:.6g} N m s); "
+            "the equilibria are then the orbit normal along +-h with the radial axis on the principal axes of the "
+            "inertia projected on the plane normal to h"
+        )
+    xs, converged, jumped = solve_equilibria(scaled, eps)
+    names = state_names(damper)
+    found = [_equilibrium(x, m, n, h, damper, names, scaled, eps) for x in xs]
+    order = {"stable": 0, "neutral": 1, "unstable": 2}
+    found.sort(key=lambda e: order[e.verdict])
+    return Equilibria(m, n, h, tuple(found), 64, converged, not jumped, METHOD)

@@ -1,0 +1,189 @@
+"""core.equilibria: every relative equilibrium of a gyrostat, and the completeness argument."""
+
+import numpy as np
+import pytest
+
+from core.equilibria import (
+    MAX_WHEEL_PARAMETER,
+    RESIDUAL_RTOL,
+    NotTriaxialError,
+    equations,
+    equilibria,
+    jacobian,
+    linear_state_matrix_at,
+    residual,
+)
+from core.errors import InputError
+from core.frames import dcm_from_quaternion, euler_123_from_dcm
+from core.gyrostat import gyrostat_state_matrix, rate_damper, rhs, rhs_quaternion, spherical_damper
+from core.orientations import orientations
+
+from .test_gyrostat import JACOBIAN_TOL, N, numerical_jacobian, scaled_difference
+
+TRIAXIAL = np.array([100.0, 120.0, 150.0])
+SCALE = float(np.max(TRIAXIAL))
+
+
+def _key(a):
+    return tuple(np.round(np.asarray(a).ravel(), 8))
+
+
+@pytest.mark.parametrize("moments", [TRIAXIAL, np.array([150.0, 100.0, 120.0]), np.array([60.0, 100.0, 120.0])])
+def test_no_wheel_gives_the_24_orientations_with_their_verdicts_and_frequencies(moments):
+    """Assignment P (v_LVLH-aligned body = P v_principal) is the attitude A_principal/LVLH = P^T."""
+    r = equilibria(moments, N)
+    assert len(r.equilibria) == 24
+    expected = {}
+    for option in orientations(moments, N).options:
+        freqs = sorted(m.frequency_rad_s for m in option.modes)
+        for a in option.assignments:
+            expected[_key(a.dcm_body_from_principal.T)] = (option.verdict, freqs)
+    assert {_key(e.dcm_body_from_lvlh) for e in r.equilibria} == set(expected)
+    for e in r.equilibria:
+        verdict, freqs = expected[_key(e.dcm_body_from_lvlh)]
+        assert e.verdict == verdict
+        mine = sorted(m.frequency_rad_s for m in e.modes)
+        np.testing.assert_allclose(mine[-3:], freqs, rtol=0, atol=1e-9 * N)
+
+
+@pytest.mark.parametrize("wheel", [[0.0, 0.0, 0.02], [0.0, 0.0, -0.1], [0.03, 0.0, 0.0], [0.0, 0.05, 0.0]])
+def test_closed_form_equilibria_for_a_wheel_on_a_principal_axis_are_found(wheel):
+    """Wheel along principal axis k: o = +-e_k with c on either other axis satisfies the balance
+    exactly (o x Io = o x h = c x Ic = 0): 8 equilibria. Along z, also the tilted family
+    c = +-e2, o = (sin t, 0, cos t) with cos t = eps_z / (Ix - Iz) when |.| <= 1 (scaled units)."""
+    h = np.asarray(wheel)
+    r = equilibria(TRIAXIAL, N, h)
+    found = {_key(e.dcm_body_from_lvlh) for e in r.equilibria}
+    k = int(np.argmax(np.abs(h)))
+    eye = np.eye(3)
+    expected = []
+    for so in (1.0, -1.0):
+        o = so * eye[k]
+        for j in (j for j in range(3) if j != k):
+            for sc in (1.0, -1.0):
+                c = sc * eye[j]
+                expected.append(np.column_stack([c, np.cross(o, c), o]))
+    if k == 2:
+        m = TRIAXIAL / SCALE
+        cos_t = h[2] / (N * SCALE) / (m[0] - m[2])
+        if abs(cos_t) <= 1.0:
+            for st in (np.sqrt(1 - cos_t**2), -np.sqrt(1 - cos_t**2)):
+                o = np.array([st, 0.0, cos_t])
+                for sc in (1.0, -1.0):
+                    c = np.array([0.0, sc, 0.0])
+                    expected.append(np.column_stack([c, np.cross(o, c), o]))
+            assert len(expected) == 12
+    for a in expected:
+        assert _key(a) in found
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_every_equilibrium_satisfies_the_equations_and_a_multistart_newton_finds_nothing_new(seed):
+    rng = np.random.default_rng(seed)
+    h = rng.normal(size=3) * 10.0 ** rng.uniform(-3, 0) * N * SCALE * 3
+    r = equilibria(TRIAXIAL, N, h)
+    assert 8 <= len(r.equilibria) <= 24 and len(r.equilibria) % 2 == 0  # c -> -c twins
+    assert r.complete and r.paths_tracked == 64
+    m, eps = TRIAXIAL / SCALE, h / (N * SCALE)
+    xs = [np.concatenate([e.dcm_body_from_lvlh[:, 0], e.dcm_body_from_lvlh[:, 2]]) for e in r.equilibria]
+    for e, x in zip(r.equilibria, xs):
+        assert residual(x, m, eps) <= RESIDUAL_RTOL and e.residual <= RESIDUAL_RTOL
+        a = e.dcm_body_from_lvlh
+        # the dimensional balance too, relative to n^2 max I + n |h|: n^2 o x Io + n o x h = 3 n^2 c x Ic
+        c, o = a[:, 0], a[:, 2]
+        bal = N**2 * np.cross(o, TRIAXIAL * o) + N * np.cross(o, h) - 3 * N**2 * np.cross(c, TRIAXIAL * c)
+        assert np.max(np.abs(bal)) <= RESIDUAL_RTOL * (N**2 * SCALE + N * np.linalg.norm(h))
+        assert abs(np.linalg.det(a) - 1.0) <= 1e-12
+    # 300 random starts on SO(3), Newton in R^6 (all at once): every convergent one is a known equilibrium
+    q = rng.normal(size=(300, 4))
+    a = dcm_from_quaternion(q / np.linalg.norm(q, axis=1, keepdims=True))
+    x = np.concatenate([a[:, :, 0], a[:, :, 2]], axis=1)
+    with np.errstate(all="ignore"):
+        for _k in range(40):
+            x = x - np.linalg.solve(jacobian(x, m, eps), equations(x, m, eps)[..., None])[..., 0]
+        res = np.max(np.abs(equations(x, m, eps)), axis=1)
+    converged = x[res <= 1e-12]
+    assert len(converged) >= 100  # the check has material: most starts converge
+    for y in converged:
+        assert min(np.max(np.abs(y - z)) for z in xs) <= 1e-7
+
+
+def test_count_follows_the_wheel_from_24_to_8():
+    """Along a generic direction the count drops from 24 (h = 0) to 8 (|h| >> n I: o along +-h)."""
+    d = np.array([0.3, -0.5, 0.8])
+    counts = [len(equilibria(TRIAXIAL, N, s * d * N * SCALE).equilibria) for s in (0.0, 1e-3, 30.0)]
+    assert counts[0] == 24 and counts[1] == 24 and counts[2] == 8
+
+
+def test_equilibrium_linearisation_at_nominal_is_the_gyrostat_state_matrix():
+    wheel = [0.0, 0.0, 0.05]
+    for damper in (None, rate_damper([0.1, 0.2, 0.3]), spherical_damper(3.0, 0.01)):
+        a = linear_state_matrix_at(TRIAXIAL, N, wheel, np.eye(3), damper)
+        b = gyrostat_state_matrix(TRIAXIAL, N, wheel, damper)
+        assert np.max(np.abs(a - b)) <= 1e-15 * np.max(np.abs(b))
+
+
+def test_equilibrium_linearisation_away_from_nominal_is_the_rhs_jacobian():
+    """At a tilted equilibrium, the 1-2-3 angles are a chart whose derivative at the point is not the
+    identity; the eigenvalues, which do not depend on the chart, must agree."""
+    h = np.array([0.02, -0.03, 0.01])
+    r = equilibria(TRIAXIAL, N, h)
+    for e in r.equilibria[:6]:
+        alpha = euler_123_from_dcm(e.dcm_body_from_lvlh)
+        if abs(np.cos(alpha[1])) < 0.2:
+            continue
+        y0 = np.concatenate([alpha, np.zeros(3)])
+        j = numerical_jacobian(lambda y: rhs(0.0, y, TRIAXIAL, N, h), y0, [1, 1, 1, N, N, N])
+        ev = np.linalg.eigvals(j)
+        for lam in e.eigenvalues:
+            assert np.min(np.abs(ev - lam)) <= 1e-8 * N
+    nominal = equilibria(TRIAXIAL, N, [0.0, 0.0, 0.05]).equilibria
+    e0 = next(e for e in nominal if np.allclose(e.dcm_body_from_lvlh, np.eye(3)))
+    j = numerical_jacobian(lambda y: rhs(0.0, y, TRIAXIAL, N, np.array([0, 0, 0.05])), np.zeros(6),
+                           [1, 1, 1, N, N, N])
+    assert scaled_difference(e0.state_matrix, j, N) <= JACOBIAN_TOL
+
+
+@pytest.mark.parametrize("moments", [[100.0, 100.0, 150.0], [1e-6, 1.0, 1.0], [5.0, 5.0, 5.0]])
+def test_a_body_with_two_equal_moments_is_refused(moments):
+    with pytest.raises(NotTriaxialError) as e:
+        equilibria(moments, N, [0.0, 0.0, 0.01])
+    assert isinstance(e.value, InputError)
+    assert str(e.value).startswith("the equilibria can be listed only for a triaxial body: expected three distinct")
+    assert "continuous families" in str(e.value)
+
+
+def test_a_nearly_symmetric_body_still_gives_24():
+    assert len(equilibria([100.0, 100.1, 150.0], N).equilibria) == 24
+
+
+@pytest.mark.parametrize("size", [1e3, 1e5, MAX_WHEEL_PARAMETER])
+def test_a_very_large_wheel_gives_8_with_the_orbit_normal_along_it(size):
+    d = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
+    r = equilibria(TRIAXIAL, N, size * N * SCALE * d)
+    assert len(r.equilibria) == 8
+    for e in r.equilibria:
+        assert abs(abs(e.dcm_body_from_lvlh[:, 2] @ d) - 1.0) <= 10.0 / size
+        assert e.residual <= RESIDUAL_RTOL
+
+
+def test_a_wheel_beyond_the_search_range_is_refused():
+    with pytest.raises(InputError, match=r"expected \|h\| / \(n max I\) <= 1e\+06, found 2e\+06"):
+        equilibria(TRIAXIAL, N, [0.0, 2e6 * N * SCALE, 0.0])
+
+
+@pytest.mark.parametrize("wheel", [[0.0, 0.0, 0.0], [0.02, -0.03, 0.01], [0.0, 0.0, -0.04], [1.0, 2.0, -0.5]])
+def test_every_equilibrium_is_a_rest_point_of_the_full_dynamics(wheel):
+    """Independent of the reduced equations F: at each equilibrium, omega = n o, the quaternion RHS of
+    the full Euler + kinematics model (any attitude, no Euler-angle chart) vanishes, to 1e-12 of n
+    (quaternion rates, 1/s) and of n^2 (omega', rad/s^2), with and without a damper (at rest
+    relative to LVLH it applies no torque)."""
+    h = np.asarray(wheel)
+    for e in equilibria(TRIAXIAL, N, h).equilibria:
+        a = e.dcm_body_from_lvlh
+        y = np.concatenate([e.quaternion, N * a[:, 2]])
+        f = rhs_quaternion(0.0, y, TRIAXIAL, N, h)
+        assert np.max(np.abs(f[0:4])) <= 1e-12 * N
+        assert np.max(np.abs(f[4:7])) <= 1e-12 * N**2
+        fs = rhs_quaternion(0.0, np.concatenate([y, np.zeros(3)]), TRIAXIAL, N, h, spherical_damper(2.0, 0.1))
+        assert np.max(np.abs(fs[4:10])) <= 1e-12 * N**2
