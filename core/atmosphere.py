@@ -1,0 +1,57 @@
+"""Atmospheric mass density from NRLMSIS (pymsis), with explicit solar and geomagnetic activity.
+
+pymsis runs offline: F10.7, its 81-day average and the daily Ap are inputs here, so it never
+looks up (or downloads) historical indices, and nothing is written to disk.
+"""
+
+import math
+
+import numpy as np
+
+from ._validate import finite_float
+from .errors import InputError
+
+MSIS_VERSIONS = (2.0, 2.1)
+DEFAULT_DATE = "2010-01-01T12:00"
+"""Epoch used when none is given (the date of pymsis's own single-point test case)."""
+
+
+def msis_density(altitude_m, *, f107_sfu, f107a_sfu, ap, latitude_deg=0.0, longitude_deg=0.0,
+                 date=DEFAULT_DATE, version=2.1):
+    """Total mass density (kg/m^3) from NRLMSIS 2.x at one point and time.
+
+    Parameters
+    ----------
+    altitude_m : float  Geodetic altitude (m), 0 to 1000 km.
+    f107_sfu : float  F10.7 solar radio flux of the previous day (sfu, 1e-22 W m^-2 Hz^-1).
+    f107a_sfu : float  81-day centred average of F10.7 (sfu).
+    ap : float  Daily geomagnetic Ap index; the seven ap values MSIS takes are all set to it.
+    latitude_deg, longitude_deg : float  Geodetic latitude and longitude (deg).
+    date : str or numpy.datetime64  UTC epoch (ISO 8601); sets the season and local solar time.
+    version : float  NRLMSIS version, 2.0 or 2.1.
+    """
+    import pymsis  # deferred: only aerodynamic models with an atmosphere need it
+
+    alt_km = finite_float(altitude_m, "altitude_m") / 1e3
+    if not 0.0 <= alt_km <= 1000.0:
+        raise InputError(f"altitude for the atmosphere model must be 0 to 1000 km, found {alt_km:g} km")
+    values = {"f107_sfu": f107_sfu, "f107a_sfu": f107a_sfu, "ap": ap}
+    f107, f107a, ap_ = (finite_float(v, k) for k, v in values.items())
+    for k, v in zip(values, (f107, f107a, ap_)):
+        if v < 0:
+            raise InputError(f"{k} must be >= 0, found {v:g}")
+    lat = finite_float(latitude_deg, "latitude_deg")
+    if not -90.0 <= lat <= 90.0:
+        raise InputError(f"latitude_deg must be in [-90, 90], found {lat:g}")
+    lon = finite_float(longitude_deg, "longitude_deg")
+    if version not in MSIS_VERSIONS:
+        raise InputError(f"version must be one of {MSIS_VERSIONS}, found {version!r}")
+    try:
+        when = np.datetime64(date, "s")
+    except (TypeError, ValueError):
+        raise InputError(f"date must be an ISO 8601 UTC time such as {DEFAULT_DATE!r}, found {date!r}") from None
+    out = pymsis.calculate(when, lon, lat, alt_km, f107, f107a, [[ap_] * 7], version=version)
+    rho = float(np.asarray(out).reshape(-1, 11)[0, int(pymsis.Variable.MASS_DENSITY)])
+    if not math.isfinite(rho) or rho < 0:
+        raise InputError(f"NRLMSIS gave no valid density at {alt_km:g} km (found {rho!r})")
+    return rho

@@ -1,0 +1,343 @@
+"""Disturbance torques besides gravity gradient: constant, orbit-harmonic, aerodynamic, magnetic.
+
+Every model is a frozen dataclass with
+
+* ``torque_body(t_s, dcm, orbit)``: the torque (N m, body axes) at times t_s (s) and attitudes
+  dcm = A_B/LVLH (..., 3, 3) on a circular orbit; what a simulation integrates;
+* ``harmonics(orbit)``: the torque at the nominal attitude (body = LVLH) as a Fourier series in
+  the orbit angle n t, ``{k: (cos_n_m, sin_n_m)}`` with the torque
+  ``sum_k cos_k cos(k n t) + sin_k sin(k n t)``; what the pointing budget forces the linear
+  model with (core.pointing_budget).
+
+Geometry (circular orbit of radius R, mean motion n): LVLH x radial, y along the velocity, z the
+orbit normal. ECI components of the LVLH axes follow from the inclination i, the node Omega and
+the argument of latitude u = u0 + n t. The atmosphere is at rest in inertial space (its
+co-rotation with the Earth, ~7 % of the orbital speed, is left out) and the flow is the orbital
+velocity V = n R along LVLH y.
+"""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._validate import finite_array, finite_float, positive_float
+from .errors import InputError
+from .orbit import Orbit
+
+KINDS = ("constant_body", "constant_lvlh", "harmonic_body", "harmonic_lvlh", "aerodynamic", "magnetic_dipole")
+
+FOURIER_SAMPLES = 64
+"""Samples per orbit of the FFT that turns an orbit-periodic nominal torque into harmonics. Exact
+(to rounding) for trigonometric polynomials of degree < 32 in the orbit angle: the aerodynamic
+torque with a fixed density is degree 0, the dipole field's torque degree 2."""
+MAX_HARMONIC = 31
+"""Highest orbit harmonic k a harmonic_* torque may have (FOURIER_SAMPLES / 2 - 1)."""
+
+# IGRF-13 dipole (degree 1) Gauss coefficients at 2020.0 (nT), reference radius 6371.2 km.
+IGRF13_2020_G10_NT, IGRF13_2020_G11_NT, IGRF13_2020_H11_NT = -29404.8, -1450.9, 4652.5
+IGRF_REFERENCE_RADIUS_M = 6371.2e3
+"""Reference radius a of the IGRF spherical-harmonic expansion (m)."""
+EARTH_DIPOLE_FIELD_T = 1e-9 * math.sqrt(IGRF13_2020_G10_NT**2 + IGRF13_2020_G11_NT**2 + IGRF13_2020_H11_NT**2)
+"""B0: equatorial field of the IGRF-13 2020 dipole at the reference radius (T), about 29.8 uT."""
+EARTH_DIPOLE_TILT_RAD = math.acos(-IGRF13_2020_G10_NT * 1e-9 / EARTH_DIPOLE_FIELD_T)
+"""Angle between the IGRF-13 2020 dipole axis and the rotation axis (rad), about 9.4 deg."""
+
+
+def _vec3(value, name):
+    return finite_array(value, name, shape=(3,))
+
+
+def _nonnegative(value, name):
+    x = finite_float(value, name)
+    if x < 0.0:
+        raise InputError(f"{name} must be >= 0, found {x:g}")
+    return x
+
+
+def _circular(orbit):
+    if not isinstance(orbit, Orbit):
+        raise InputError(f"orbit must be a core.orbit.Orbit, found {type(orbit).__name__}")
+    return orbit
+
+
+def _times(t_s):
+    return np.asarray(t_s, dtype=float)
+
+
+def _rotate(dcm, v_lvlh):
+    """Body components A_B/LVLH v of LVLH vectors v (..., 3); dcm (..., 3, 3) or (3, 3)."""
+    return np.einsum("...ij,...j->...i", np.asarray(dcm, dtype=float), v_lvlh)
+
+
+def fourier_harmonics(samples, rtol=1e-13):
+    """Harmonics of one period sampled at N equal steps from 0: ``{k: (cos, sin)}`` per column.
+
+    samples : (N, 3) array at angles 2 pi j / N. Harmonics below rtol times the largest
+    coefficient are dropped (rounding noise), so a constant comes back as ``{0: (c, 0)}``.
+    """
+    s = np.asarray(samples, dtype=float)
+    n = s.shape[0]
+    f = np.fft.rfft(s, axis=0) / n
+    scale = max(float(np.max(np.abs(f))), 1e-300)
+    out = {}
+    for k in range(n // 2):  # the Nyquist term cannot be split into cos and sin
+        c = 2.0 * f[k].real if k else f[0].real
+        si = -2.0 * f[k].imag if k else np.zeros(3)
+        c = np.where(np.abs(c) > rtol * scale, c, 0.0)
+        si = np.where(np.abs(si) > rtol * scale, si, 0.0)
+        if np.any(c) or np.any(si):
+            out[k] = (c, si)
+    return out
+
+
+def _sampled_harmonics(model, orbit):
+    n = orbit.mean_motion_rad_s
+    t = np.arange(FOURIER_SAMPLES) * (2.0 * np.pi / FOURIER_SAMPLES) / n
+    return fourier_harmonics(model.torque_body(t, np.eye(3), orbit) * np.ones((t.size, 3)))
+
+
+@dataclass(frozen=True)
+class ConstantTorque:
+    """A constant torque (N m) fixed in body axes (frame ``body``) or in LVLH axes (``lvlh``)."""
+
+    torque_n_m: np.ndarray
+    frame: str = "body"
+    name: str = ""
+
+    @property
+    def kind(self):
+        return f"constant_{self.frame}"
+
+    def torque_body(self, t_s, dcm, orbit):
+        t = _times(t_s)
+        if self.frame == "body":
+            return np.broadcast_to(self.torque_n_m, np.shape(t) + (3,)).copy()
+        return _rotate(dcm, np.broadcast_to(self.torque_n_m, np.shape(t) + (3,)))
+
+    def harmonics(self, orbit):
+        return {0: (np.array(self.torque_n_m, dtype=float), np.zeros(3))} if np.any(self.torque_n_m) else {}
+
+
+@dataclass(frozen=True)
+class HarmonicTorque:
+    """``cos_n_m cos(k n t) + sin_n_m sin(k n t)`` (N m), in body or LVLH axes; k = harmonic >= 1."""
+
+    harmonic: int
+    cos_n_m: np.ndarray
+    sin_n_m: np.ndarray
+    frame: str = "body"
+    name: str = ""
+
+    @property
+    def kind(self):
+        return f"harmonic_{self.frame}"
+
+    def _lvlh_or_body(self, t_s, orbit):
+        ph = self.harmonic * orbit.mean_motion_rad_s * _times(t_s)
+        return np.cos(ph)[..., None] * self.cos_n_m + np.sin(ph)[..., None] * self.sin_n_m
+
+    def torque_body(self, t_s, dcm, orbit):
+        m = self._lvlh_or_body(t_s, orbit)
+        return m if self.frame == "body" else _rotate(dcm, m)
+
+    def harmonics(self, orbit):
+        return {self.harmonic: (np.array(self.cos_n_m, dtype=float), np.array(self.sin_n_m, dtype=float))}
+
+
+def constant_torque(torque_n_m, frame="body", name=""):
+    """A ConstantTorque after checking its inputs (frame ``body`` or ``lvlh``)."""
+    if frame not in ("body", "lvlh"):
+        raise InputError(f"frame must be body or lvlh, found {frame!r}")
+    return ConstantTorque(_vec3(torque_n_m, "torque_n_m"), frame, name)
+
+
+def harmonic_torque(harmonic, cos_n_m, sin_n_m, frame="body", name=""):
+    """A HarmonicTorque after checking its inputs (1 <= harmonic <= MAX_HARMONIC)."""
+    if frame not in ("body", "lvlh"):
+        raise InputError(f"frame must be body or lvlh, found {frame!r}")
+    if isinstance(harmonic, bool) or not isinstance(harmonic, (int, np.integer)) or not 1 <= harmonic <= MAX_HARMONIC:
+        raise InputError(f"harmonic must be an integer from 1 to {MAX_HARMONIC}, found {harmonic!r}")
+    return HarmonicTorque(int(harmonic), _vec3(cos_n_m, "cos_n_m"), _vec3(sin_n_m, "sin_n_m"), frame, name)
+
+
+# --- aerodynamic -------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class AerodynamicTorque:
+    """Drag torque of flat plates (or a box given by its projected areas) in free-molecular flow.
+
+    Plate j (area A_j, outward unit normal n_j, centre r_j from the centre of mass, body axes)
+    takes the force F_j = -1/2 rho V^2 Cd A_j max(0, n_j . v) v when its front faces the flow
+    (v the unit velocity in body axes) and the torque r_j x F_j. A box given by projected areas
+    (Ax, Ay, Az) of its faces normal to x, y, z has the projected area Ax |vx| + Ay |vy| + Az |vz|
+    and its force acts at the centre of pressure ``cp_offset_m``.
+
+    Attributes
+    ----------
+    density_kg_m3 : float  Atmospheric density (kg/m^3), held along the orbit.
+    drag_coefficient : float  Cd (dimensionless), about 2.2 for free-molecular flow.
+    normals, areas_m2, centers_m : (P, 3), (P,), (P, 3)  Plates, or None for a box.
+    projected_areas_m2 : (3,) or None  Box face areas normal to x, y, z (m^2).
+    cp_offset_m : (3,)  Centre of pressure of the box from the centre of mass (m).
+    """
+
+    density_kg_m3: float
+    drag_coefficient: float
+    normals: np.ndarray | None = None
+    areas_m2: np.ndarray | None = None
+    centers_m: np.ndarray | None = None
+    projected_areas_m2: np.ndarray | None = None
+    cp_offset_m: np.ndarray | None = None
+    name: str = ""
+    kind: str = "aerodynamic"
+
+    def dynamic_pressure_pa(self, orbit):
+        """q = 1/2 rho V^2 with V = n R the circular orbital speed (Pa)."""
+        v = orbit.mean_motion_rad_s * orbit.semi_major_axis_m
+        return 0.5 * self.density_kg_m3 * v * v
+
+    def torque_body(self, t_s, dcm, orbit):
+        t = _times(t_s)
+        vhat = _rotate(dcm, np.array([0.0, 1.0, 0.0])) * np.ones(np.shape(t) + (1,))
+        qcd = self.dynamic_pressure_pa(orbit) * self.drag_coefficient
+        if self.projected_areas_m2 is not None:
+            area = np.abs(vhat) @ self.projected_areas_m2
+            return np.cross(self.cp_offset_m, -qcd * area[..., None] * vhat)
+        cosines = np.maximum(vhat @ self.normals.T, 0.0)  # (..., P)
+        forces = -qcd * (cosines * self.areas_m2)[..., None] * vhat[..., None, :]  # (..., P, 3)
+        return np.sum(np.cross(self.centers_m, forces), axis=-2)
+
+    def harmonics(self, orbit):
+        return _sampled_harmonics(self, orbit)
+
+
+def aerodynamic_torque(*, density_kg_m3, drag_coefficient=2.2, plates=None, projected_areas_m2=None,
+                       cp_offset_m=None, name=""):
+    """An AerodynamicTorque after checking its inputs.
+
+    plates : sequence of (area_m2, normal (3,), center_m (3,)); or projected_areas_m2 (3,) with
+    cp_offset_m (3,). Give exactly one of the two descriptions.
+    """
+    rho = _nonnegative(density_kg_m3, "density_kg_m3")
+    cd = positive_float(drag_coefficient, "drag_coefficient")
+    if (plates is None) == (projected_areas_m2 is None):
+        raise InputError("give exactly one of plates and projected_areas_m2 for the aerodynamic model")
+    if projected_areas_m2 is not None:
+        areas = _vec3(projected_areas_m2, "projected_areas_m2")
+        if np.any(areas < 0):
+            raise InputError(f"projected_areas_m2 must be >= 0, found {areas.tolist()}")
+        cp = _vec3(np.zeros(3) if cp_offset_m is None else cp_offset_m, "cp_offset_m")
+        return AerodynamicTorque(rho, cd, projected_areas_m2=areas, cp_offset_m=cp, name=name)
+    if cp_offset_m is not None:
+        raise InputError("cp_offset_m goes with projected_areas_m2; a plate has its own center_m")
+    if len(plates) == 0:
+        raise InputError("plates must hold at least one plate, found none")
+    areas, normals, centers = [], [], []
+    for j, (area, normal, center) in enumerate(plates):
+        a = _nonnegative(area, f"plates[{j}].area_m2")
+        nrm = _vec3(normal, f"plates[{j}].normal")
+        size = float(np.linalg.norm(nrm))
+        if not size > 0.0:
+            raise InputError(f"plates[{j}].normal must be a nonzero vector, found {nrm.tolist()}")
+        areas.append(a)
+        normals.append(nrm / size)
+        centers.append(_vec3(center, f"plates[{j}].center_m"))
+    return AerodynamicTorque(rho, cd, normals=np.array(normals), areas_m2=np.array(areas),
+                             centers_m=np.array(centers), name=name)
+
+
+# --- magnetic ----------------------------------------------------------------------------------
+
+
+def lvlh_axes_eci(inclination_rad, raan_rad, u_rad):
+    """ECI components of the LVLH unit vectors (x radial, y along-track, z orbit normal).
+
+    Returns three (..., 3) arrays for arguments of latitude u (rad).
+    """
+    u = np.asarray(u_rad, dtype=float)
+    ci, si = math.cos(inclination_rad), math.sin(inclination_rad)
+    co, so = math.cos(raan_rad), math.sin(raan_rad)
+    cu, su = np.cos(u), np.sin(u)
+    x = np.stack([cu * co - su * ci * so, cu * so + su * ci * co, su * si], axis=-1)
+    y = np.stack([-su * co - cu * ci * so, -su * so + cu * ci * co, cu * si], axis=-1)
+    z = np.broadcast_to(np.array([si * so, -si * co, ci]), x.shape)
+    return x, y, z
+
+
+def dipole_field_lvlh(radius_m, inclination_rad, raan_rad, u_rad, field_t=EARTH_DIPOLE_FIELD_T,
+                      tilt_rad=0.0, axis_longitude_rad=0.0, reference_radius_m=IGRF_REFERENCE_RADIUS_M):
+    """Field of a centred dipole along the orbit in LVLH components (T).
+
+    B = B0 (a / r)^3 [3 (m . rhat) rhat - m], m the unit dipole axis: -z_ECI for the aligned
+    dipole (the field points north at the equator), tilted by tilt_rad towards the ECI
+    direction at right ascension axis_longitude_rad (held fixed in inertial space: the Earth's
+    rotation under the orbit is left out).
+    """
+    st, ct = math.sin(tilt_rad), math.cos(tilt_rad)
+    m = -np.array([st * math.cos(axis_longitude_rad), st * math.sin(axis_longitude_rad), ct])
+    ex, ey, ez = lvlh_axes_eci(inclination_rad, raan_rad, u_rad)
+    scale = field_t * (reference_radius_m / radius_m) ** 3
+    # 3 (m . rhat) rhat - m in LVLH components: rhat = ex, so x gets 2 m.ex, y and z get -m.e
+    return scale * np.stack([2.0 * (ex @ m), -(ey @ m), -(ez @ m)], axis=-1)
+
+
+@dataclass(frozen=True)
+class MagneticDipoleTorque:
+    """Torque m x B (N m) of a residual dipole m (A m^2, body axes) in the Earth's dipole field.
+
+    Attributes
+    ----------
+    dipole_a_m2 : (3,)  Residual dipole in body axes (A m^2).
+    inclination_rad, raan_rad : float  Orbit inclination and right ascension of the node (rad).
+    arg_latitude0_rad : float  Argument of latitude at t = 0 (rad); u = u0 + n t.
+    field_t : float  Equatorial dipole field B0 at the reference radius (T).
+    tilt_rad, axis_longitude_rad : float  Tilt of the dipole axis from the pole and the right
+        ascension it leans towards (rad); 0 for the aligned dipole.
+    """
+
+    dipole_a_m2: np.ndarray
+    inclination_rad: float
+    raan_rad: float = 0.0
+    arg_latitude0_rad: float = 0.0
+    field_t: float = EARTH_DIPOLE_FIELD_T
+    tilt_rad: float = 0.0
+    axis_longitude_rad: float = 0.0
+    name: str = ""
+    kind: str = "magnetic_dipole"
+
+    def field_lvlh(self, t_s, orbit):
+        u = self.arg_latitude0_rad + orbit.mean_motion_rad_s * _times(t_s)
+        return dipole_field_lvlh(orbit.semi_major_axis_m, self.inclination_rad, self.raan_rad, u, self.field_t,
+                                 self.tilt_rad, self.axis_longitude_rad)
+
+    def torque_body(self, t_s, dcm, orbit):
+        b_body = _rotate(dcm, self.field_lvlh(t_s, orbit))
+        return np.cross(self.dipole_a_m2, b_body)
+
+    def harmonics(self, orbit):
+        return _sampled_harmonics(self, orbit)
+
+
+def magnetic_dipole_torque(dipole_a_m2, *, inclination_rad, raan_rad=0.0, arg_latitude0_rad=0.0,
+                           field_t=EARTH_DIPOLE_FIELD_T, tilt_rad=0.0, axis_longitude_rad=0.0, name=""):
+    """A MagneticDipoleTorque after checking its inputs (angles in rad, field in T)."""
+    inc = finite_float(inclination_rad, "inclination_rad")
+    if not 0.0 <= inc <= math.pi:
+        raise InputError(f"inclination_rad must be in [0, pi], found {inc:g}")
+    return MagneticDipoleTorque(
+        _vec3(dipole_a_m2, "dipole_a_m2"), inc, finite_float(raan_rad, "raan_rad"),
+        finite_float(arg_latitude0_rad, "arg_latitude0_rad"), _nonnegative(field_t, "field_t"),
+        finite_float(tilt_rad, "tilt_rad"), finite_float(axis_longitude_rad, "axis_longitude_rad"), name,
+    )
+
+
+def total_torque_body(disturbances, t_s, dcm, orbit):
+    """Sum of the disturbances' torques (N m, body axes) at times t_s and attitudes dcm."""
+    _circular(orbit)
+    t = _times(t_s)
+    out = np.zeros(np.shape(t) + (3,))
+    for d in disturbances:
+        out = out + d.torque_body(t, dcm, orbit)
+    return out

@@ -1,0 +1,183 @@
+"""Disturbance torque models and the NRLMSIS density wrapper against hand-worked and published cases."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from core import disturbances as dist
+from core.atmosphere import msis_density
+from core.errors import InputError
+from core.frames import a_123
+from core.orbit import circular_orbit
+
+from .tolerances import ROUNDING, assert_rounding
+
+ORBIT = circular_orbit(altitude_m=500e3)
+V = ORBIT.mean_motion_rad_s * ORBIT.semi_major_axis_m
+
+MSIS_FLOAT32 = 1e-5
+"""pymsis returns float32 and its own tests compare at rtol 1e-5; the published tables carry 4 digits,
+so those comparisons use 5e-4 (half a unit in the 4th digit)."""
+TABLE_4_DIGITS = 5e-4
+
+
+# --- constant and harmonic ---------------------------------------------------------------------
+
+
+def test_constant_lvlh_torque_turns_with_the_body():
+    t = dist.constant_torque([1.0, 2.0, 3.0], frame="lvlh")
+    dcm = a_123([0.1, -0.2, 0.3])
+    assert_rounding(t.torque_body(0.0, dcm, ORBIT), dcm @ [1.0, 2.0, 3.0])
+    assert_rounding(dist.constant_torque([1.0, 2.0, 3.0]).torque_body(0.0, dcm, ORBIT), [1.0, 2.0, 3.0])
+
+
+def test_harmonic_torque_is_cos_plus_sin_at_k_n():
+    h = dist.harmonic_torque(2, [1.0, 0.0, 0.0], [0.0, 0.0, 2.0])
+    t = np.array([0.0, 0.3, 1.7]) * ORBIT.period_s
+    ph = 2 * ORBIT.mean_motion_rad_s * t
+    expected = np.stack([np.cos(ph), 0 * ph, 2 * np.sin(ph)], axis=-1)
+    assert_rounding(h.torque_body(t, np.eye(3), ORBIT), expected)
+    assert h.harmonics(ORBIT)[2][0].tolist() == [1.0, 0.0, 0.0]
+
+
+def test_harmonic_number_is_checked():
+    with pytest.raises(InputError, match=r"harmonic must be an integer from 1 to 31, found 0"):
+        dist.harmonic_torque(0, [0, 0, 0], [0, 0, 0])
+    with pytest.raises(InputError, match=r"frame must be body or lvlh, found 'eci'"):
+        dist.constant_torque([0, 0, 0], frame="eci")
+
+
+@given(st.lists(st.floats(-1, 1), min_size=3, max_size=3), st.integers(1, 31))
+def test_fourier_harmonics_recovers_a_trigonometric_polynomial(c, k):
+    h = dist.harmonic_torque(k, c, [0.5, -0.25, 0.0])
+    got = dist._sampled_harmonics(h, ORBIT)
+    assert set(got) == {k}  # the sin part is never below the noise floor
+    # coefficients below 1e-13 of the largest are dropped as FFT rounding: absolute tolerance ROUNDING
+    np.testing.assert_allclose(got[k][0], c, rtol=0, atol=ROUNDING)
+    np.testing.assert_allclose(got[k][1], [0.5, -0.25, 0.0], rtol=0, atol=ROUNDING)
+
+
+# --- aerodynamic -------------------------------------------------------------------------------
+
+
+def test_flat_plate_hand_worked():
+    """One 2 m^2 plate facing the flow (normal +y), centre 0.1 m along x and 0.05 m along z.
+
+    F = -1/2 rho V^2 Cd A y = -q Cd A y; M = r x F = (0.1, 0, 0.05) x (0, -F, 0) = (0.05 F, 0, -0.1 F)
+    with F = q Cd A. rho 1e-12 kg/m^3, Cd 2.2.
+    """
+    plate = dist.aerodynamic_torque(density_kg_m3=1e-12, drag_coefficient=2.2,
+                                    plates=[(2.0, [0, 1, 0], [0.1, 0.0, 0.05])])
+    f = 0.5 * 1e-12 * V**2 * 2.2 * 2.0
+    assert_rounding(plate.torque_body(0.0, np.eye(3), ORBIT), [0.05 * f, 0.0, -0.1 * f])
+    assert plate.harmonics(ORBIT).keys() == {0}
+    # turned 60 deg about z the plate sees cos 60 of the flow, which now comes along the body's rotated y
+    dcm = a_123([0.0, 0.0, math.radians(60)])
+    v = dcm @ [0, 1, 0]
+    expected = np.cross([0.1, 0.0, 0.05], -0.5 * 1e-12 * V**2 * 2.2 * 2.0 * v[1] * v)
+    assert_rounding(plate.torque_body(0.0, dcm, ORBIT), expected)
+
+
+def test_plate_facing_away_takes_no_force():
+    plate = dist.aerodynamic_torque(density_kg_m3=1e-12, plates=[(2.0, [0, -1, 0], [0.1, 0.0, 0.0])])
+    assert plate.torque_body(0.0, np.eye(3), ORBIT).tolist() == [0.0, 0.0, 0.0]
+
+
+def test_box_projected_areas_equal_its_front_plates():
+    """A box of face areas (1, 2, 3) m^2 with all faces' forces at cp: the same as the 3 front plates at cp."""
+    cp = [0.02, -0.01, 0.03]
+    box = dist.aerodynamic_torque(density_kg_m3=2e-12, projected_areas_m2=[1.0, 2.0, 3.0], cp_offset_m=cp)
+    plates = dist.aerodynamic_torque(density_kg_m3=2e-12, plates=[
+        (a, s * np.eye(3)[i], cp) for i, a in enumerate([1.0, 2.0, 3.0]) for s in (1, -1)])
+    for alpha in ([0, 0, 0], [0.3, -0.2, 0.5], [1.0, 0.4, -2.0]):
+        dcm = a_123(alpha)
+        assert_rounding(box.torque_body(0.0, dcm, ORBIT), plates.torque_body(0.0, dcm, ORBIT), atol=1e-20)
+
+
+def test_aerodynamic_inputs_are_checked():
+    with pytest.raises(InputError, match="give exactly one of plates and projected_areas_m2"):
+        dist.aerodynamic_torque(density_kg_m3=1e-12)
+    with pytest.raises(InputError, match=r"density_kg_m3 must be >= 0, found -1"):
+        dist.aerodynamic_torque(density_kg_m3=-1, projected_areas_m2=[1, 1, 1])
+    with pytest.raises(InputError, match=r"plates\[0\].normal must be a nonzero vector, found \[0.0, 0.0, 0.0\]"):
+        dist.aerodynamic_torque(density_kg_m3=1e-12, plates=[(1.0, [0, 0, 0], [0, 0, 0])])
+
+
+# --- density (NRLMSIS through pymsis) ----------------------------------------------------------
+
+
+def test_density_pymsis_single_point_test_case():
+    """pymsis tests/test_msis.py fixtures: 2010-01-01T12:00, lon 0, lat 0, 200 km, F10.7 = F10.7a = 150,
+    Ap 3: mass density 2.466441e-10 kg/m^3 (expected_output[0])."""
+    rho = msis_density(200e3, f107_sfu=150, f107a_sfu=150, ap=3, date="2010-01-01T12:00")
+    assert rho == pytest.approx(2.466441e-10, rel=MSIS_FLOAT32)
+
+
+def test_density_pymsis_reference_table_line():
+    """pymsis tests/msis2.1_test_ref_dp.txt, line 'iyd 9051 sec 37540 alt 318.9 glat 28.8 glong 55.6
+    f107a 69.7 f107 69.0 Ap 5.0': rho 0.6509E-14 g/cm^3 = 6.509e-12 kg/m^3 (NRLMSIS 2.1)."""
+    date = np.datetime64("2009-01-01") + np.timedelta64(50, "D") + np.timedelta64(37540, "s")
+    rho = msis_density(318.9e3, f107_sfu=69.0, f107a_sfu=69.7, ap=5.0, latitude_deg=28.8, longitude_deg=55.6,
+                       date=date)
+    assert rho == pytest.approx(6.509e-12, rel=TABLE_4_DIGITS)
+
+
+def test_density_inputs_are_checked():
+    with pytest.raises(InputError, match=r"altitude for the atmosphere model must be 0 to 1000 km, found 2000 km"):
+        msis_density(2000e3, f107_sfu=150, f107a_sfu=150, ap=3)
+    with pytest.raises(InputError, match=r"date must be an ISO 8601 UTC time"):
+        msis_density(400e3, f107_sfu=150, f107a_sfu=150, ap=3, date="yesterday")
+
+
+def test_density_grows_with_solar_activity():
+    low = msis_density(500e3, f107_sfu=70, f107a_sfu=70, ap=4)
+    high = msis_density(500e3, f107_sfu=250, f107a_sfu=250, ap=4)
+    assert high > 5 * low
+
+
+# --- magnetic ----------------------------------------------------------------------------------
+
+
+def test_dipole_field_equatorial_hand_worked():
+    """Equatorial orbit, aligned dipole: B = B0 (a/r)^3 along the orbit normal (north) everywhere."""
+    b0 = dist.EARTH_DIPOLE_FIELD_T * (dist.IGRF_REFERENCE_RADIUS_M / ORBIT.semi_major_axis_m) ** 3
+    mag = dist.magnetic_dipole_torque([0.0, 0.0, 0.0], inclination_rad=0.0)
+    t = np.linspace(0, ORBIT.period_s, 7)
+    assert_rounding(mag.field_lvlh(t, ORBIT), np.tile([0.0, 0.0, b0], (7, 1)), atol=ROUNDING * b0)
+
+
+def test_magnetic_torque_equatorial_hand_worked():
+    """Equatorial orbit, aligned dipole, B = (0, 0, B) in LVLH. A dipole along the orbit normal takes no
+    torque (m parallel to B); 1 A m^2 along x takes m x B = (1, 0, 0) x (0, 0, B) = (0, -B, 0)."""
+    b = dist.EARTH_DIPOLE_FIELD_T * (dist.IGRF_REFERENCE_RADIUS_M / ORBIT.semi_major_axis_m) ** 3
+    normal = dist.magnetic_dipole_torque([0.0, 0.0, 2.0], inclination_rad=0.0)
+    assert np.max(np.abs(normal.torque_body(np.linspace(0, 6000, 5), np.eye(3), ORBIT))) < ROUNDING * b
+    radial = dist.magnetic_dipole_torque([1.0, 0.0, 0.0], inclination_rad=0.0)
+    assert_rounding(radial.torque_body(1234.0, np.eye(3), ORBIT), [0.0, -b, 0.0], atol=ROUNDING * b)
+    h = radial.harmonics(ORBIT)
+    assert h.keys() == {0}
+    assert_rounding(h[0][0], [0.0, -b, 0.0], atol=ROUNDING * b)
+
+
+def test_dipole_field_polar_orbit_over_the_pole():
+    """Polar orbit (i = 90 deg) at u = 90 deg is over the north pole: B = -2 B0 (a/r)^3 radial (down)."""
+    b = dist.EARTH_DIPOLE_FIELD_T * (dist.IGRF_REFERENCE_RADIUS_M / ORBIT.semi_major_axis_m) ** 3
+    field = dist.dipole_field_lvlh(ORBIT.semi_major_axis_m, math.pi / 2, 0.0, math.pi / 2)
+    assert_rounding(field, [-2 * b, 0.0, 0.0], atol=ROUNDING * b)
+
+
+def test_tilted_dipole_field_is_degree_two_at_most():
+    mag = dist.magnetic_dipole_torque([0.1, -0.2, 0.3], inclination_rad=1.2, raan_rad=0.4,
+                                      tilt_rad=dist.EARTH_DIPOLE_TILT_RAD, axis_longitude_rad=2.0)
+    assert set(mag.harmonics(ORBIT)) <= {0, 1, 2}
+    assert math.degrees(dist.EARTH_DIPOLE_TILT_RAD) == pytest.approx(9.4, abs=0.1)
+
+
+def test_magnetic_inputs_are_checked():
+    with pytest.raises(InputError, match=r"inclination_rad must be in \[0, pi\], found 4"):
+        dist.magnetic_dipole_torque([0, 0, 1], inclination_rad=4.0)
+    with pytest.raises(InputError, match=r"dipole_a_m2 must have shape \(3,\), found shape \(2,\)"):
+        dist.magnetic_dipole_torque([0, 1], inclination_rad=0.0)
