@@ -18,6 +18,7 @@ from .middleware import ApiKeyAuth, BodySizeLimit
 from .observability import REQUEST_ID_HEADER, install_observability
 from .routers import attitude, batch, design, mass_properties, orientations, robustness  # mission design
 from .routers import dashboard, health, info, linear_model, plots, simulate, stability, stability_map, sweeps, torque
+from .routers import pointing_budget  # disturbances (issue 16)
 from .settings import Settings
 from .sweeps.runner import service_for
 
@@ -47,6 +48,7 @@ ROUTERS = (health.router, info.router, stability.router, linear_model.router, to
            simulate.router, stability_map.router, plots.router, dashboard.router, sweeps.router)
 ROUTERS += (batch.router, orientations.router, robustness.router, mass_properties.router, design.router,
             attitude.router)
+ROUTERS += (pointing_budget.router,)
 
 
 def find_warm_up():
@@ -101,6 +103,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             {"name": "mass-properties", "description": "Bodies built from parts: mass, centre of mass, tensor."},
             {"name": "design", "description": "Design helpers: the boom length for a target pitch period or margin."},
             {"name": "attitude", "description": "Attitude conventions: LVLH, VVLH; Euler 1-2-3, 3-2-1, 3-1-3; quaternions."},
+            {"name": "pointing-budget", "description": "Steady pointing error under disturbance torques, per source."},
         ],
     )
     app.state.settings = settings

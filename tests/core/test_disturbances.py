@@ -181,3 +181,14 @@ def test_magnetic_inputs_are_checked():
         dist.magnetic_dipole_torque([0, 0, 1], inclination_rad=4.0)
     with pytest.raises(InputError, match=r"dipole_a_m2 must have shape \(3,\), found shape \(2,\)"):
         dist.magnetic_dipole_torque([0, 1], inclination_rad=0.0)
+
+
+def test_density_needs_no_index_lookup(monkeypatch):
+    """With F10.7, F10.7a and Ap given, pymsis never reads or downloads its space-weather file."""
+    import pymsis.msis
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("pymsis tried to look up historical indices")
+
+    monkeypatch.setattr(pymsis.msis, "get_f107_ap", refuse)
+    assert msis_density(400e3, f107_sfu=100, f107a_sfu=100, ap=4) > 0

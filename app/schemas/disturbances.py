@@ -1,0 +1,327 @@
+"""Disturbance torques (the `disturbances` list) and the /v1/pointing-budget request and response.
+
+Each item has a `kind` and an optional `name` for the reports. Unit conversion (deg -> rad) happens
+here, once: `to_core(orbit)` returns the core.disturbances model in SI units. Vectors are in body
+axes (the principal axes of the given inertia) unless the kind ends in _lvlh.
+"""
+
+import math
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from core import disturbances as dist
+from core.atmosphere import msis_density
+
+from .common import (
+    InertiaOut,
+    InertiaRequest,
+    OrbitIn,
+    OrbitOut,
+    RequestModel,
+    ResponseModel,
+    vec3,
+)
+
+MAX_DISTURBANCES = 20
+"""Most disturbance items in one request (count)."""
+MAX_TORQUE_N_M = 1e3
+MAX_DIPOLE_A_M2 = 1e4
+MAX_LENGTH_M = 1e3
+MAX_AREA_M2 = 1e4
+MAX_PLATES = 100
+MAX_NONLINEAR_ORBITS = 20
+"""Most orbits the nonlinear check may integrate (count); ~0.1 s per orbit."""
+
+Name = Annotated[str, Field(min_length=1, max_length=60, pattern=r"^[^\x00-\x1f\x7f]+$")]
+
+
+class _Item(RequestModel):
+    name: Name | None = Field(None, description="Label of the source in the reports; '<kind> <index>' by default.")
+
+
+class ConstantTorqueIn(_Item):
+    """A constant torque, fixed in body axes (constant_body) or in LVLH axes (constant_lvlh)."""
+
+    kind: Literal["constant_body", "constant_lvlh"] = Field(description="constant_body or constant_lvlh (code).")
+    torque_n_m: vec3(MAX_TORQUE_N_M) = Field(description="Torque components x, y, z (N m).")
+
+    def to_core(self, orbit, name):
+        return dist.constant_torque(self.torque_n_m, frame=self.kind.split("_")[1], name=name)
+
+
+class HarmonicTorqueIn(_Item):
+    """An orbit harmonic: cos_n_m cos(k n t) + sin_n_m sin(k n t), in body or LVLH axes."""
+
+    kind: Literal["harmonic_body", "harmonic_lvlh"] = Field(description="harmonic_body or harmonic_lvlh (code).")
+    harmonic: int = Field(ge=1, le=dist.MAX_HARMONIC, strict=True,
+                          description=f"k, the multiple of the orbit rate n (count), 1 to {dist.MAX_HARMONIC}.")
+    cos_n_m: vec3(MAX_TORQUE_N_M) = Field(description="Torque amplitude multiplying cos(k n t) (N m).")
+    sin_n_m: vec3(MAX_TORQUE_N_M) = Field(description="Torque amplitude multiplying sin(k n t) (N m).")
+
+    def to_core(self, orbit, name):
+        return dist.harmonic_torque(self.harmonic, self.cos_n_m, self.sin_n_m, frame=self.kind.split("_")[1],
+                                    name=name)
+
+
+class PlateIn(RequestModel):
+    """One flat plate: its front faces the flow when normal . velocity > 0."""
+
+    area_m2: float = Field(ge=0, le=MAX_AREA_M2, strict=True, description="Plate area (m^2).")
+    normal: vec3(1e6) = Field(description="Outward normal in body axes (dimensionless; normalised here).")
+    center_m: vec3(MAX_LENGTH_M) = Field(description="Plate centre from the centre of mass, body axes (m).")
+
+
+class AtmosphereIn(RequestModel):
+    """NRLMSIS 2.1 (pymsis) at the orbit altitude, one point and time, with explicit activity."""
+
+    f107_sfu: float = Field(150.0, ge=0, le=1000, strict=True, description="F10.7 of the previous day (sfu, a dimensionless index).")
+    f107a_sfu: float = Field(150.0, ge=0, le=1000, strict=True, description="81-day average F10.7 (sfu, a dimensionless index).")
+    ap: float = Field(4.0, ge=0, le=400, strict=True, description="Daily Ap index (dimensionless, nT-equivalent).")
+    date: str = Field("2010-01-01T12:00", max_length=40, description="UTC epoch, ISO 8601 (date-time).")
+    latitude_deg: float = Field(0.0, ge=-90, le=90, strict=True, description="Geodetic latitude (deg).")
+    longitude_deg: float = Field(0.0, ge=-360, le=360, strict=True, description="Longitude (deg).")
+
+
+class AerodynamicIn(_Item):
+    """Drag torque: flat plates, or a box's projected face areas with a centre-of-pressure offset.
+
+    The flow is the circular orbital velocity along LVLH y (atmosphere at rest in inertial space).
+    Density is given (density_kg_m3) or comes from NRLMSIS (atmosphere), held along the orbit.
+    """
+
+    kind: Literal["aerodynamic"] = Field(description="aerodynamic (code).")
+    drag_coefficient: float = Field(2.2, gt=0, le=10, strict=True, description="Cd (dimensionless).")
+    density_kg_m3: float | None = Field(None, ge=0, le=1e-3, strict=True,
+                                        description="Atmospheric density (kg/m^3); or give atmosphere.")
+    atmosphere: AtmosphereIn | None = Field(None, description="Instead of density_kg_m3: NRLMSIS at the orbit altitude.")
+    plates: list[PlateIn] | None = Field(None, min_length=1, max_length=MAX_PLATES,
+                                         description=f"Flat plates (at most {MAX_PLATES}, count); or projected_areas_m2.")
+    projected_areas_m2: vec3(MAX_AREA_M2) | None = Field(
+        None, description="Box: areas of the faces normal to body x, y, z (m^2); or plates.")
+    cp_offset_m: vec3(MAX_LENGTH_M) | None = Field(
+        None, description="Box: centre of pressure from the centre of mass, body axes (m); zeros by default.")
+
+    @model_validator(mode="after")
+    def _one_of_each(self):
+        if (self.density_kg_m3 is None) == (self.atmosphere is None):
+            raise ValueError("give exactly one of density_kg_m3 and atmosphere")
+        if (self.plates is None) == (self.projected_areas_m2 is None):
+            raise ValueError("give exactly one of plates and projected_areas_m2")
+        if self.plates is not None and self.cp_offset_m is not None:
+            raise ValueError("cp_offset_m goes with projected_areas_m2; each plate has its own center_m")
+        if any(a < 0 for a in self.projected_areas_m2 or ()):
+            raise ValueError("projected_areas_m2 must be >= 0")
+        return self
+
+    def density(self, orbit) -> float:
+        if self.density_kg_m3 is not None:
+            return self.density_kg_m3
+        a = self.atmosphere
+        return msis_density(orbit.semi_major_axis_m - orbit.body_radius_m, f107_sfu=a.f107_sfu, f107a_sfu=a.f107a_sfu,
+                            ap=a.ap, latitude_deg=a.latitude_deg, longitude_deg=a.longitude_deg, date=a.date)
+
+    def to_core(self, orbit, name):
+        plates = None if self.plates is None else [(p.area_m2, p.normal, p.center_m) for p in self.plates]
+        return dist.aerodynamic_torque(density_kg_m3=self.density(orbit), drag_coefficient=self.drag_coefficient,
+                                       plates=plates, projected_areas_m2=self.projected_areas_m2,
+                                       cp_offset_m=self.cp_offset_m, name=name)
+
+
+class MagneticDipoleIn(_Item):
+    """A residual dipole (body axes) in the Earth's centred dipole field along the orbit: torque m x B."""
+
+    kind: Literal["magnetic_dipole"] = Field(description="magnetic_dipole (code).")
+    dipole_a_m2: vec3(MAX_DIPOLE_A_M2) = Field(description="Residual magnetic dipole in body axes (A m^2).")
+    inclination_deg: float = Field(ge=0, le=180, strict=True, description="Orbit inclination (deg).")
+    raan_deg: float = Field(0.0, ge=-360, le=360, strict=True, description="Right ascension of the ascending node (deg).")
+    arg_latitude0_deg: float = Field(0.0, ge=-360, le=360, strict=True,
+                                     description="Argument of latitude at t = 0 (deg); u = u0 + n t.")
+    field: Literal["aligned_dipole", "tilted_dipole"] = Field(
+        "aligned_dipole",
+        description=("aligned_dipole: axis along the rotation axis; tilted_dipole: tilted by the IGRF-13 2020 dipole's "
+                     "9.4 deg towards right ascension dipole_axis_ra_deg, held fixed in inertial space."),
+    )
+    dipole_axis_ra_deg: float = Field(0.0, ge=-360, le=360, strict=True,
+                                      description="tilted_dipole: right ascension the dipole axis leans towards (deg).")
+    field_t: float = Field(dist.EARTH_DIPOLE_FIELD_T, ge=0, le=1e-2, strict=True,
+                           description="Equatorial dipole field at 6371.2 km (T, kg A^-1 s^-2); IGRF-13 2020's by default.")
+
+    def to_core(self, orbit, name):
+        tilt = dist.EARTH_DIPOLE_TILT_RAD if self.field == "tilted_dipole" else 0.0
+        return dist.magnetic_dipole_torque(
+            self.dipole_a_m2, inclination_rad=math.radians(self.inclination_deg), raan_rad=math.radians(self.raan_deg),
+            arg_latitude0_rad=math.radians(self.arg_latitude0_deg), field_t=self.field_t, tilt_rad=tilt,
+            axis_longitude_rad=math.radians(self.dipole_axis_ra_deg), name=name)
+
+
+Disturbance = Annotated[ConstantTorqueIn | HarmonicTorqueIn | AerodynamicIn | MagneticDipoleIn,
+                        Field(discriminator="kind")]
+
+
+def core_disturbances(items, orbit) -> list:
+    """The request's disturbances as core.disturbances models (SI units)."""
+    return [d.to_core(orbit, d.name or f"{d.kind} {i}") for i, d in enumerate(items)]
+
+
+class NonlinearCheckIn(RequestModel):
+    orbits: int = Field(8, ge=1, le=MAX_NONLINEAR_ORBITS, strict=True,
+                        description=f"Orbits to integrate (count), at most {MAX_NONLINEAR_ORBITS}.")
+
+
+class PointingBudgetRequest(InertiaRequest):
+    """A design, an orbit and disturbances: the steady pointing error of the linear model."""
+
+    orbit: OrbitIn = Field(description="Orbit; circular, or eccentric (perigee_altitude_km): then eccentricity is a source.")
+    disturbances: list[Disturbance] = Field(
+        default_factory=list, max_length=MAX_DISTURBANCES,
+        description=f"Disturbance torques (at most {MAX_DISTURBANCES}, count), each with a kind.",
+    )
+    rate_damping_n_m_s: vec3(1e12) | None = Field(
+        None, description="Rate damper D per body axis, torque -D omega_rel (N m s), each >= 0; none by default.")
+    nonlinear_check: NonlinearCheckIn | None = Field(
+        None, description="Also integrate the nonlinear dynamics (circular orbits) and report its steady peaks.")
+
+    @model_validator(mode="after")
+    def _damping_nonnegative(self):
+        if self.rate_damping_n_m_s is not None and any(d < 0 for d in self.rate_damping_n_m_s):
+            raise ValueError("rate_damping_n_m_s must be >= 0 on every axis")
+        return self
+
+
+POINTING_BUDGET_EXAMPLES = {
+    "smallsat_500km": {
+        "summary": "Boom satellite at 500 km: aerodynamic offset, residual dipole, a constant torque",
+        "value": {
+            "inertia_kg_m2": [100.0, 200.0, 250.0],
+            "orbit": {"altitude_km": 500.0},
+            "disturbances": [
+                {"kind": "aerodynamic", "name": "drag", "density_kg_m3": 1e-12,
+                 "projected_areas_m2": [0.5, 1.0, 0.5], "cp_offset_m": [0.05, 0.0, 0.02]},
+                {"kind": "magnetic_dipole", "name": "electronics", "dipole_a_m2": [0.0, 0.0, 0.05],
+                 "inclination_deg": 97.4},
+                {"kind": "constant_body", "name": "thruster leak", "torque_n_m": [0.0, 0.0, 1e-7]},
+            ],
+        },
+    },
+    "msis_and_nonlinear_check": {
+        "summary": "NRLMSIS density from solar activity, a rate damper and the nonlinear check",
+        "value": {
+            "inertia_kg_m2": [100.0, 200.0, 250.0],
+            "orbit": {"altitude_km": 450.0},
+            "disturbances": [
+                {"kind": "aerodynamic", "atmosphere": {"f107_sfu": 180.0, "f107a_sfu": 160.0, "ap": 10.0},
+                 "plates": [{"area_m2": 1.0, "normal": [0.0, 1.0, 0.0], "center_m": [0.1, 0.0, 0.0]}]},
+                {"kind": "harmonic_lvlh", "harmonic": 2, "cos_n_m": [1e-7, 0.0, 0.0], "sin_n_m": [0.0, 0.0, 5e-8]},
+            ],
+            "rate_damping_n_m_s": [0.1, 0.2, 0.25],
+            "nonlinear_check": {"orbits": 4},
+        },
+    },
+    "eccentric": {
+        "summary": "Eccentricity 0.01 as its own source line (forced pitch 2e / (3 Kz - 1))",
+        "value": {"inertia_kg_m2": [100.0, 200.0, 250.0],
+                  "orbit": {"perigee_altitude_km": 500.0, "eccentricity": 0.01}},
+    },
+}
+
+
+# --- response ----------------------------------------------------------------------------------
+
+
+def _list(v):
+    """Floats for JSON, None where the value is NaN (an unbounded response)."""
+    return [None if not math.isfinite(x) else float(x) for x in np.asarray(v, dtype=float)]
+
+
+def _num(x):
+    return None if not math.isfinite(x) else float(x)
+
+
+Vec = list[float | None]
+
+
+class HarmonicOut(ResponseModel):
+    """One orbit harmonic of a source: torque in, angles out; angle = cos_rad cos(k n t) + sin_rad sin(k n t)."""
+
+    harmonic: int = Field(description="k (count); 0 is the constant (static) part.")
+    frequency_rad_s: float = Field(description="k n (rad/s).")
+    torque_cos_n_m: list[float] = Field(description="Torque multiplying cos(k n t), nominal attitude, body axes (N m).")
+    torque_sin_n_m: list[float] = Field(description="Torque multiplying sin(k n t) (N m).")
+    cos_rad: Vec = Field(description="Angle alpha_x, y, z multiplying cos(k n t) (rad); null if unbounded.")
+    sin_rad: Vec = Field(description="Angle multiplying sin(k n t) (rad); null if unbounded.")
+    amplitude_rad: Vec = Field(description="Amplitude per axis sqrt(cos^2 + sin^2) (rad).")
+    amplitude_deg: Vec = Field(description="The same in degrees (deg).")
+
+    @classmethod
+    def from_core(cls, h) -> "HarmonicOut":
+        return cls(harmonic=h.harmonic, frequency_rad_s=h.frequency_rad_s, torque_cos_n_m=_list(h.torque_cos_n_m),
+                   torque_sin_n_m=_list(h.torque_sin_n_m), cos_rad=_list(h.cos_rad), sin_rad=_list(h.sin_rad),
+                   amplitude_rad=_list(h.amplitude_rad), amplitude_deg=_list(h.amplitude_deg))
+
+
+class SourceOut(ResponseModel):
+    """Steady periodic response of the linear model to one source, or to all (total)."""
+
+    name: str = Field(description="The source's name; total for the sum.")
+    kind: str = Field(description="Disturbance kind, eccentricity, or total.")
+    bounded: bool = Field(description="False where a mode is forced at its own frequency, a static stiffness is "
+                                      "zero, or a mode diverges; the angles are then null.")
+    reason: str | None = Field(description="Why the response is unbounded; null when bounded.")
+    resonant_mode: str | None = Field(description="pitch, roll_yaw_fast or roll_yaw_slow when unbounded; else null.")
+    static_rad: Vec = Field(description="Constant part of alpha_x, y, z (rad).")
+    peak_rad: Vec = Field(description="Largest |alpha_i| over an orbit, per axis (rad).")
+    peak_deg: Vec = Field(description="The same in degrees (deg).")
+    rms_rad: Vec = Field(description="RMS of alpha_i over an orbit, per axis (rad).")
+    rms_deg: Vec = Field(description="The same in degrees (deg).")
+    max_angle_rad: float | None = Field(description="Largest small-angle rotation |alpha| from the nominal attitude (rad).")
+    max_angle_deg: float | None = Field(description="The same in degrees (deg).")
+    harmonics: list[HarmonicOut] = Field(description="Static part (k = 0) and each orbit harmonic, k ascending.")
+
+    @classmethod
+    def from_core(cls, s) -> "SourceOut":
+        return cls(name=s.name, kind=s.kind, bounded=s.bounded, reason=s.reason, resonant_mode=s.resonant_mode,
+                   static_rad=_list(s.static_rad), peak_rad=_list(s.peak_rad), peak_deg=_list(s.peak_deg),
+                   rms_rad=_list(s.rms_rad), rms_deg=_list(s.rms_deg), max_angle_rad=_num(s.max_angle_rad),
+                   max_angle_deg=_num(s.max_angle_deg), harmonics=[HarmonicOut.from_core(h) for h in s.harmonics])
+
+
+class NonlinearCheckOut(ResponseModel):
+    """The nonlinear simulation with the same disturbances beside the linear total."""
+
+    orbits: int = Field(description="Orbits integrated (count).")
+    damped: bool = Field(description="True when every axis has a rate damper (the motion settles).")
+    window: str = Field(description="last orbit (damped: settled) or whole run (undamped: the bounded envelope).")
+    success: bool = Field(description="The integrator reached the end.")
+    message: str = Field(description="The integrator's message.")
+    method: str = Field(description="How it was integrated.")
+    peak_rad: list[float] = Field(description="Largest |alpha_i| over the window, 1-2-3 angles (rad).")
+    peak_deg: list[float] = Field(description="The same in degrees (deg).")
+    rms_rad: list[float] = Field(description="RMS of alpha_i over the window (rad).")
+    max_angle_rad: float = Field(description="Largest rotation from LVLH over the window, 2 acos|q0| (rad).")
+    linear_peak_rad: Vec = Field(description="The linear budget's total peak per axis (rad), for comparison.")
+    linear_max_angle_rad: float | None = Field(description="The linear budget's largest angle (rad).")
+    nfev: int = Field(description="Right-hand-side evaluations (count).")
+
+    @classmethod
+    def from_core(cls, c) -> "NonlinearCheckOut":
+        return cls(orbits=c.orbits, damped=c.damped, window=c.window, success=c.success, message=c.message,
+                   method="scipy solve_ivp DOP853, rtol = atol = 1e-10 in tau = n t units, from the linear steady state",
+                   peak_rad=_list(c.peak_rad), peak_deg=_list(c.peak_deg), rms_rad=_list(c.rms_rad),
+                   max_angle_rad=float(c.max_angle_rad), linear_peak_rad=_list(c.linear_peak_rad),
+                   linear_max_angle_rad=_num(c.linear_max_angle_rad), nfev=c.nfev)
+
+
+class PointingBudgetResponse(ResponseModel):
+    """Per-source and total steady pointing error of the linear model."""
+
+    inertia: InertiaOut = Field(description="Principal moments and body axes used.")
+    orbit: OrbitOut = Field(description="Orbit used.")
+    model: str = Field(description="The linear model the budget used.")
+    mean_motion_rad_s: float = Field(description="n (rad/s).")
+    superposition: str = Field(description="How the sources combine.")
+    notes: list[str] = Field(description="What the computation assumed.")
+    sources: list[SourceOut] = Field(description="One entry per disturbance, then eccentricity if the orbit has it.")
+    total: SourceOut = Field(description="All sources together (superposition).")
+    nonlinear_check: NonlinearCheckOut | None = Field(description="The nonlinear check; null unless asked for.")

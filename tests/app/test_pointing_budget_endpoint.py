@@ -1,0 +1,129 @@
+"""POST /v1/pointing-budget and /v1/plots/pointing-budget: the web layer over core.pointing_budget."""
+
+import math
+
+import numpy as np
+import pytest
+
+from app.schemas.disturbances import POINTING_BUDGET_EXAMPLES
+from core import disturbances as dist
+from core.orbit import circular_orbit
+from core.pointing_budget import pointing_budget
+
+from .conftest import LAGRANGE
+
+ROUNDING = 1e-12
+"""JSON floats round-trip exactly (orjson shortest repr); the same core call gives the same numbers."""
+
+
+@pytest.mark.parametrize("name", sorted(POINTING_BUDGET_EXAMPLES))
+def test_every_example_runs(client, name):
+    r = client.post("/v1/pointing-budget", json=POINTING_BUDGET_EXAMPLES[name]["value"])
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert body["total"]["bounded"] is True
+    assert "superposition" in body["superposition"]
+    r = client.post("/v1/plots/pointing-budget", json=POINTING_BUDGET_EXAMPLES[name]["value"])
+    assert r.status_code == 200 and r.headers["content-type"] == "image/svg+xml"
+
+
+def test_constant_pitch_torque_gives_the_static_angle(client):
+    tz = 1e-7
+    r = client.post("/v1/pointing-budget", json={**LAGRANGE, "disturbances": [
+        {"kind": "constant_body", "name": "leak", "torque_n_m": [0.0, 0.0, tz]}]})
+    assert r.status_code == 200, r.text
+    src = r.json()["sources"][0]
+    n = r.json()["mean_motion_rad_s"]
+    assert src["name"] == "leak" and src["kind"] == "constant_body"
+    assert src["peak_rad"][2] == pytest.approx(tz / (3 * n**2 * (200.0 - 100.0)), rel=1e-10)
+    assert src["peak_deg"][2] == pytest.approx(math.degrees(src["peak_rad"][2]), rel=ROUNDING)
+    assert src["harmonics"][0]["harmonic"] == 0
+
+
+def test_response_matches_core(client):
+    body = POINTING_BUDGET_EXAMPLES["smallsat_500km"]["value"]
+    r = client.post("/v1/pointing-budget", json=body).json()
+    orbit = circular_orbit(altitude_m=500e3)
+    core = pointing_budget([100.0, 200.0, 250.0], orbit, [
+        dist.aerodynamic_torque(density_kg_m3=1e-12, projected_areas_m2=[0.5, 1.0, 0.5], cp_offset_m=[0.05, 0.0, 0.02]),
+        dist.magnetic_dipole_torque([0.0, 0.0, 0.05], inclination_rad=math.radians(97.4)),
+        dist.constant_torque([0.0, 0.0, 1e-7]),
+    ])
+    assert [s["name"] for s in r["sources"]] == ["drag", "electronics", "thruster leak"]
+    for got, want in zip(r["sources"] + [r["total"]], core.sources + (core.total,)):
+        np.testing.assert_allclose(got["peak_rad"], want.peak_rad, rtol=ROUNDING, atol=1e-300)
+        np.testing.assert_allclose(got["rms_rad"], want.rms_rad, rtol=ROUNDING, atol=1e-300)
+
+
+def test_resonance_is_reported_with_nulls(client):
+    r = client.post("/v1/pointing-budget", json={
+        "inertia_kg_m2": [150.0, 250.0, 300.0], "orbit": {"altitude_km": 500.0},
+        "disturbances": [{"kind": "harmonic_body", "harmonic": 1, "cos_n_m": [0, 0, 1e-7], "sin_n_m": [0, 0, 0]}]})
+    assert r.status_code == 200, r.text
+    src = r.json()["sources"][0]
+    assert src["bounded"] is False and src["resonant_mode"] == "pitch"
+    assert src["peak_rad"] == [None, None, None] and src["max_angle_deg"] is None
+    assert r.json()["total"]["bounded"] is False
+    pic = client.post("/v1/plots/pointing-budget", json={
+        "inertia_kg_m2": [150.0, 250.0, 300.0], "orbit": {"altitude_km": 500.0}, "format": "png",
+        "disturbances": [{"kind": "harmonic_body", "harmonic": 1, "cos_n_m": [0, 0, 1e-7], "sin_n_m": [0, 0, 0]}]})
+    assert pic.status_code == 200 and pic.content[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_eccentric_orbit_adds_its_line(client):
+    e = 1e-3
+    r = client.post("/v1/pointing-budget", json={"inertia_kg_m2": [100.0, 200.0, 250.0],
+                                                  "orbit": {"perigee_altitude_km": 500.0, "eccentricity": e}})
+    (src,) = r.json()["sources"]
+    assert src["name"] == "eccentricity"
+    assert src["peak_rad"][2] == pytest.approx(2 * e / (3 * 0.4 - 1), rel=1e-10)
+
+
+def test_nonlinear_check_beside_linear(client):
+    r = client.post("/v1/pointing-budget", json={**LAGRANGE, "rate_damping_n_m_s": [0.1, 0.2, 0.25],
+                                                  "disturbances": [{"kind": "constant_lvlh", "torque_n_m": [5e-8, 0, 1e-7]}],
+                                                  "nonlinear_check": {"orbits": 2}})
+    assert r.status_code == 200, r.text
+    chk = r.json()["nonlinear_check"]
+    assert chk["success"] and chk["damped"] and chk["window"] == "last orbit"
+    np.testing.assert_allclose(chk["peak_rad"], chk["linear_peak_rad"], rtol=2e-3, atol=2e-3 * max(chk["peak_rad"]))
+
+
+def test_msis_density_is_used(client):
+    body = {**LAGRANGE, "disturbances": [{"kind": "aerodynamic", "atmosphere": {"f107_sfu": 150.0, "f107a_sfu": 150.0,
+                                                                                 "ap": 3.0},
+                                          "plates": [{"area_m2": 1.0, "normal": [0, 1, 0], "center_m": [0, 0, 0.1]}]}]}
+    r = client.post("/v1/pointing-budget", json=body)
+    assert r.status_code == 200, r.text
+    tq = r.json()["sources"][0]["harmonics"][0]["torque_cos_n_m"]
+    from core.atmosphere import msis_density
+
+    orbit = circular_orbit(altitude_m=500e3)
+    rho = msis_density(500e3, f107_sfu=150.0, f107a_sfu=150.0, ap=3.0)
+    v = orbit.mean_motion_rad_s * orbit.semi_major_axis_m
+    # plate at z = 0.1 m, force -q Cd A y: torque (0.1 z) x (-F y) = (+0.1 F, 0, 0)
+    assert tq[0] == pytest.approx(0.1 * 0.5 * rho * v * v * 2.2, rel=ROUNDING)
+
+
+@pytest.mark.parametrize(("body", "field", "message"), [
+    ({"disturbances": [{"kind": "aerodynamic", "projected_areas_m2": [1, 1, 1]}]}, "disturbances[0].aerodynamic",
+     "give exactly one of density_kg_m3 and atmosphere"),
+    ({"disturbances": [{"kind": "wind", "torque_n_m": [0, 0, 0]}]}, "disturbances[0]", "kind"),
+    ({"disturbances": [{"kind": "harmonic_body", "harmonic": 40, "cos_n_m": [0, 0, 0], "sin_n_m": [0, 0, 0]}]},
+     "disturbances[0].harmonic_body.harmonic", "31"),
+    ({"rate_damping_n_m_s": [-1.0, 0.0, 0.0]}, "", "rate_damping_n_m_s must be >= 0 on every axis"),
+])
+def test_invalid_requests_are_422(client, body, field, message):
+    r = client.post("/v1/pointing-budget", json={**LAGRANGE, **body})
+    assert r.status_code == 422, r.text
+    assert message in r.json()["detail"]
+    if field:
+        assert any((e["field"] or "").startswith(field) for e in r.json()["errors"]), r.json()["errors"]
+
+
+def test_nonlinear_check_refuses_eccentric_orbit(client):
+    r = client.post("/v1/pointing-budget", json={"inertia_kg_m2": [100.0, 200.0, 250.0],
+                                                  "orbit": {"perigee_altitude_km": 500.0, "eccentricity": 0.01},
+                                                  "nonlinear_check": {"orbits": 1}})
+    assert r.status_code == 422
+    assert "the nonlinear check is for circular orbits: expected eccentricity 0, found 0.01" in r.json()["detail"]
