@@ -127,3 +127,50 @@ def test_nonlinear_check_refuses_eccentric_orbit(client):
                                                   "nonlinear_check": {"orbits": 1}})
     assert r.status_code == 422
     assert "the nonlinear check is for circular orbits: expected eccentricity 0, found 0.01" in r.json()["detail"]
+
+
+# --- the bar chart ------------------------------------------------------------------------------
+
+
+def _budget():
+    orbit = circular_orbit(altitude_m=500e3)
+    return pointing_budget([100.0, 200.0, 250.0], orbit, [
+        dist.constant_torque([1e-7, 0.0, 2e-7], name="offset"),
+        dist.harmonic_torque(2, [0.0, 1e-7, 0.0], [0.0, 0.0, 1e-7], name="twice per orbit")])
+
+
+def test_bar_heights_are_the_peak_angles():
+    from matplotlib.patches import Rectangle
+
+    from app.pictures.pointing_budget import AXIS_COLORS, pointing_budget_figure
+
+    budget = _budget()
+    fig = pointing_budget_figure(budget)
+    bars = [p for p in fig.axes[0].patches if isinstance(p, Rectangle)]
+    rows = list(budget.sources) + [budget.total]
+    assert len(bars) == 3 * len(rows)
+    for i in range(3):  # bars are drawn axis by axis, each over all rows
+        heights = [bars[i * len(rows) + j].get_height() for j in range(len(rows))]
+        np.testing.assert_allclose(heights, [r.peak_deg[i] for r in rows], rtol=ROUNDING)
+        assert bars[i * len(rows)].get_facecolor()[:3] == pytest.approx(
+            tuple(int(AXIS_COLORS[i][k:k + 2], 16) / 255 for k in (1, 3, 5)))
+    labels = [t.get_text() for t in fig.axes[0].get_xticklabels()]
+    assert labels == ["offset", "twice per orbit", "total"]
+
+
+@pytest.mark.parametrize(("fmt", "width", "height"), [("png", 500, 300), ("svg", 700, 450)])
+def test_chart_has_the_requested_size(client, fmt, width, height):
+    import io
+    import xml.etree.ElementTree as ET
+
+    from matplotlib.image import imread
+
+    r = client.post("/v1/plots/pointing-budget", json={**POINTING_BUDGET_EXAMPLES["smallsat_500km"]["value"],
+                                                       "format": fmt, "width_px": width, "height_px": height})
+    assert r.status_code == 200, r.text
+    if fmt == "png":
+        assert r.headers["content-type"] == "image/png"
+        assert imread(io.BytesIO(r.content), format="png").shape[:2] == (height, width)
+    else:
+        root = ET.fromstring(r.content)
+        assert (root.attrib["width"], root.attrib["height"]) == (f"{width}px", f"{height}px")
