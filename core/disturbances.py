@@ -333,6 +333,135 @@ def magnetic_dipole_torque(dipole_a_m2, *, inclination_rad, raan_rad=0.0, arg_la
     )
 
 
+POLE_GUARD_RAD = 1e-8
+"""Smallest colatitude handed to ppigrf (rad): its Bphi divides by sin(theta)."""
+IGRF_DATES = ("1900-01-01", "2030-01-01")
+"""Epochs the IGRF coefficients shipped with ppigrf cover (IGRF-14: 1900 to 2030)."""
+
+
+def _epoch(value, name="epoch"):
+    try:
+        when = np.datetime64(value, "s")
+    except (TypeError, ValueError):
+        raise InputError(f"{name} must be an ISO 8601 UTC time such as '2020-01-01T00:00', found {value!r}") from None
+    if np.isnat(when):
+        raise InputError(f"{name} must be an ISO 8601 UTC time such as '2020-01-01T00:00', found {value!r}")
+    return when
+
+
+def gmst_rad(epoch, t_s=0.0):
+    """Greenwich mean sidereal time (rad, in [0, 2 pi)) at epoch + t_s, IAU 1982 (UT1 taken as UTC).
+
+    GMST = 67310.54841 s + (876600 h + 8640184.812866 s) T + 0.093104 s T^2 - 6.2e-6 s T^3, T in
+    Julian centuries of UT1 from J2000.0 (2000-01-01T12:00) (Vallado, Fundamentals of Astrodynamics).
+    """
+    j2000 = np.datetime64("2000-01-01T12:00:00", "s")
+    days = (_epoch(epoch) - j2000) / np.timedelta64(1, "s") / 86400.0 + np.asarray(t_s, dtype=float) / 86400.0
+    tc = days / 36525.0
+    sec = 67310.54841 + (876600.0 * 3600.0 + 8640184.812866) * tc + 0.093104 * tc**2 - 6.2e-6 * tc**3
+    return np.mod(sec, 86400.0) * (2.0 * np.pi / 86400.0)
+
+
+def igrf_field_lvlh(radius_m, inclination_rad, raan_rad, u_rad, epoch, t_s, max_degree=13):
+    """IGRF field (ppigrf, geocentric) along a circular orbit in LVLH components (T).
+
+    The position in ECI (from i, node, u) is turned into the Earth-fixed frame by GMST(epoch + t),
+    the field (Br, Btheta, Bphi) is evaluated there at the epoch's coefficients, and turned back.
+    """
+    import ppigrf  # deferred: only the igrf field needs it (and pandas)
+
+    t = np.atleast_1d(np.asarray(t_s, dtype=float))
+    u = np.broadcast_to(np.asarray(u_rad, dtype=float), t.shape)
+    ex, ey, ez = lvlh_axes_eci(inclination_rad, raan_rad, u)
+    g = gmst_rad(epoch, t)
+    cg, sg = np.cos(g), np.sin(g)
+    x = cg * ex[..., 0] + sg * ex[..., 1]  # Earth-fixed components of rhat
+    y = -sg * ex[..., 0] + cg * ex[..., 1]
+    z = ex[..., 2]
+    # colatitude kept 1e-8 rad (7 cm) off the poles, where ppigrf divides Bphi by sin(theta)
+    theta = np.clip(np.arccos(np.clip(z, -1.0, 1.0)), POLE_GUARD_RAD, np.pi - POLE_GUARD_RAD)
+    phi = np.arctan2(y, x)
+    when = _epoch(epoch).astype("datetime64[us]").astype(object)
+    br, bth, bph = (np.asarray(b, dtype=float).reshape(t.shape) * 1e-9 for b in ppigrf.igrf_gc(
+        np.full(t.shape, radius_m / 1e3), np.degrees(theta), np.degrees(phi), when, max_degree=max_degree))
+    st, ct, sp, cp = np.sin(theta), np.cos(theta), np.sin(phi), np.cos(phi)
+    bx = br * st * cp + bth * ct * cp - bph * sp
+    by = br * st * sp + bth * ct * sp + bph * cp
+    bz = br * ct - bth * st
+    b_eci = np.stack([cg * bx - sg * by, sg * bx + cg * by, bz], axis=-1)
+    return np.stack([np.sum(b_eci * ex, -1), np.sum(b_eci * ey, -1), np.sum(b_eci * ez, -1)], axis=-1)
+
+
+@dataclass(frozen=True)
+class IgrfMagneticTorque:
+    """Torque m x B (N m) of a residual dipole m (A m^2, body axes) in the IGRF field (ppigrf).
+
+    The Earth turns under the orbit, so the field is not periodic in the orbit: the budget's
+    harmonics are those of the first orbit from the epoch. Evaluating ppigrf costs ~20 ms per
+    call, so a simulation uses :meth:`tabulated` (a cubic spline of B in LVLH over the run).
+    """
+
+    dipole_a_m2: np.ndarray
+    inclination_rad: float
+    raan_rad: float
+    arg_latitude0_rad: float
+    epoch: str
+    max_degree: int = 13
+    name: str = ""
+    kind: str = "magnetic_dipole"
+
+    def field_lvlh(self, t_s, orbit):
+        t = _times(t_s)
+        u = self.arg_latitude0_rad + orbit.mean_motion_rad_s * t
+        b = igrf_field_lvlh(orbit.semi_major_axis_m, self.inclination_rad, self.raan_rad, u, self.epoch, t,
+                            self.max_degree)
+        return b.reshape(np.shape(t) + (3,))
+
+    def torque_body(self, t_s, dcm, orbit):
+        return np.cross(self.dipole_a_m2, _rotate(dcm, self.field_lvlh(t_s, orbit)))
+
+    def harmonics(self, orbit):
+        return _sampled_harmonics(self, orbit)
+
+    def tabulated(self, orbit, t_end_s, per_orbit=128):
+        """The same torque with B(t) from a cubic spline through per_orbit samples per orbit."""
+        from scipy.interpolate import CubicSpline
+
+        count = max(math.ceil(t_end_s / orbit.period_s * per_orbit), 4) + 1
+        t = np.linspace(0.0, float(t_end_s), count)
+        return TabulatedFieldTorque(self.dipole_a_m2, CubicSpline(t, self.field_lvlh(t, orbit), axis=0), self.name)
+
+
+@dataclass(frozen=True)
+class TabulatedFieldTorque:
+    """m x B with B(t) in LVLH from a spline (see IgrfMagneticTorque.tabulated)."""
+
+    dipole_a_m2: np.ndarray
+    field_spline: object
+    name: str = ""
+    kind: str = "magnetic_dipole"
+
+    def torque_body(self, t_s, dcm, orbit):
+        return np.cross(self.dipole_a_m2, _rotate(dcm, self.field_spline(_times(t_s))))
+
+
+def igrf_magnetic_torque(dipole_a_m2, *, inclination_rad, raan_rad=0.0, arg_latitude0_rad=0.0,
+                         epoch="2020-01-01T00:00", max_degree=13, name=""):
+    """An IgrfMagneticTorque after checking its inputs (angles in rad, epoch ISO 8601 UTC)."""
+    inc = finite_float(inclination_rad, "inclination_rad")
+    if not 0.0 <= inc <= math.pi:
+        raise InputError(f"inclination_rad must be in [0, pi], found {inc:g}")
+    when = _epoch(epoch)
+    lo, hi = (np.datetime64(d, "s") for d in IGRF_DATES)
+    if not lo <= when <= hi:
+        raise InputError(f"epoch must lie within the IGRF coefficients, {IGRF_DATES[0]} to {IGRF_DATES[1]}; "
+                         f"found {when}")
+    if isinstance(max_degree, bool) or not isinstance(max_degree, (int, np.integer)) or not 1 <= max_degree <= 13:
+        raise InputError(f"max_degree must be an integer from 1 to 13, found {max_degree!r}")
+    return IgrfMagneticTorque(_vec3(dipole_a_m2, "dipole_a_m2"), inc, finite_float(raan_rad, "raan_rad"),
+                              finite_float(arg_latitude0_rad, "arg_latitude0_rad"), str(when), int(max_degree), name)
+
+
 def total_torque_body(disturbances, t_s, dcm, orbit):
     """Sum of the disturbances' torques (N m, body axes) at times t_s and attitudes dcm."""
     _circular(orbit)

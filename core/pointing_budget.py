@@ -346,6 +346,9 @@ def pointing_budget(moments, orbit: Orbit, disturbances, plant=None, rate_dampin
             parts.append(HarmonicResponse(k, k * n, *total_torque[k], sum(h.cos_rad for h in hs),
                                           sum(h.sin_rad for h in hs)))
         total = _summarise("total", "total", parts, n)
+    if any(hasattr(d, "tabulated") for d in disturbances):
+        notes.append("IGRF field: the Earth turns under the orbit, so the field is not orbit-periodic; its harmonics "
+                     "are those of the first orbit from the epoch")
     notes.append("each disturbance is evaluated at the nominal attitude (body = LVLH)")
     return PointingBudget(sources, total, plant.description, n, SUPERPOSITION, tuple(notes))
 
@@ -414,7 +417,8 @@ def nonlinear_check(moments, orbit: Orbit, disturbances, rate_damping_n_m_s=None
     nonlinear correction has to settle, or with from_nominal at the nominal attitude (body =
     LVLH, turning with it); the peaks are taken over the last orbit. Without a damper
     the motion does not settle and the peaks are the envelope over the whole run. solve_ivp DOP853
-    on a plain-numpy right-hand side (:func:`nonlinear_rhs`); circular orbits only.
+    on a plain-numpy right-hand side (:func:`nonlinear_rhs`); circular orbits only. A disturbance
+    with a ``tabulated(orbit, t_end_s)`` method (the IGRF field) is tabulated over the run first.
     """
     if not isinstance(orbit, Orbit) or not orbit.is_circular:
         raise InputError("the nonlinear check is for circular orbits: expected eccentricity 0, found "
@@ -435,7 +439,9 @@ def nonlinear_check(moments, orbit: Orbit, disturbances, rate_damping_n_m_s=None
     y0 = np.concatenate([quaternion_from_dcm(a_123(alpha0)), omega_from_euler_rates(alpha0, rate0, n) / n])
     per = int(samples_per_orbit)
     tau = np.linspace(0.0, 2.0 * math.pi * orbits, per * orbits + 1)
-    sol = solve_ivp(nonlinear_rhs(m, orbit, disturbances, d), (0.0, tau[-1]), y0, method="DOP853", t_eval=tau,
+    t_end = tau[-1] / n
+    fast = [x.tabulated(orbit, t_end) if hasattr(x, "tabulated") else x for x in disturbances]
+    sol = solve_ivp(nonlinear_rhs(m, orbit, fast, d), (0.0, tau[-1]), y0, method="DOP853", t_eval=tau,
                     rtol=rtol, atol=rtol)
     y = sol.y.T
     damped = bool(np.all(d > 0))

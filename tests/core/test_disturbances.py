@@ -192,3 +192,74 @@ def test_density_needs_no_index_lookup(monkeypatch):
 
     monkeypatch.setattr(pymsis.msis, "get_f107_ap", refuse)
     assert msis_density(400e3, f107_sfu=100, f107a_sfu=100, ap=4) > 0
+
+
+# --- IGRF (ppigrf) -----------------------------------------------------------------------------
+
+GMST_VALLADO = 1e-6
+"""deg: Vallado's example is printed to 1e-9 deg; IAU-82 in float64 over 8 years of seconds keeps ~1e-8 deg."""
+
+
+def test_gmst_vallado_example_3_5():
+    """Vallado, Fundamentals of Astrodynamics, Example 3-5: 1992-08-20 12:14 UT1, GMST 152.578787886 deg."""
+    assert math.degrees(dist.gmst_rad("1992-08-20T12:14:00")) == pytest.approx(152.578787886, abs=GMST_VALLADO)
+    assert math.degrees(dist.gmst_rad("2000-01-01T12:00:00")) == pytest.approx(280.46061837, abs=GMST_VALLADO)
+
+
+def test_igrf_degree_one_is_the_centred_dipole():
+    """ppigrf limited to degree 1 is a centred dipole: B0 m = (g11, h11, g10) in Earth-fixed axes, read back
+    from its radial field 2 (g11, h11, g10) at r = a on the x, y and z axes. Turned into ECI by GMST(t),
+    dipole_field_lvlh with that axis must give the same LVLH field at every point: this checks the
+    Earth-fixed/ECI rotation, the spherical unit vectors and the LVLH projection of the IGRF path."""
+    import ppigrf
+
+    epoch = "2021-06-01T03:00"
+    when = np.datetime64(epoch, "s").astype("datetime64[us]").astype(object)
+    a_km = dist.IGRF_REFERENCE_RADIUS_M / 1e3
+    with np.errstate(invalid="ignore", divide="ignore"):  # its Bphi is 0/0 on the pole; Br is what is read
+        br = [float(np.ravel(ppigrf.igrf_gc(a_km, th, ph, when, max_degree=1)[0])[0]) * 0.5e-9
+              for th, ph in ((90.0, 0.0), (90.0, 90.0), (0.0, 0.0))]
+    b0 = float(np.linalg.norm(br))
+    mag = dist.igrf_magnetic_torque([0.0, 0.0, 0.0], inclination_rad=1.1, raan_rad=0.7, arg_latitude0_rad=0.3,
+                                    epoch=epoch, max_degree=1)
+    for t in (0.0, 1500.0, 4000.0):
+        g = float(dist.gmst_rad(epoch, t))
+        m_ecef = np.array(br) / b0
+        m_eci = np.array([math.cos(g) * m_ecef[0] - math.sin(g) * m_ecef[1],
+                          math.sin(g) * m_ecef[0] + math.cos(g) * m_ecef[1], m_ecef[2]])
+        tilt = math.acos(-m_eci[2])
+        ra = math.atan2(-m_eci[1], -m_eci[0])
+        u = 0.3 + ORBIT.mean_motion_rad_s * t
+        want = dist.dipole_field_lvlh(ORBIT.semi_major_axis_m, 1.1, 0.7, u, b0, tilt, ra)
+        got = mag.field_lvlh(np.array([t]), ORBIT)[0]
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * b0)  # ppigrf's Legendre recursion: ~1e-12
+
+
+def test_igrf_full_field_near_the_dipole():
+    """All 13 degrees vs the tilted dipole along a polar orbit: same size within the non-dipole part (< 25 %)."""
+    mag = dist.igrf_magnetic_torque([0.0, 0.0, 1.0], inclination_rad=math.radians(97.4))
+    t = np.linspace(0, ORBIT.period_s, 32)
+    full = np.linalg.norm(mag.field_lvlh(t, ORBIT), axis=1)
+    dip = np.linalg.norm(dist.magnetic_dipole_torque([0, 0, 1], inclination_rad=math.radians(97.4)).field_lvlh(t, ORBIT),
+                         axis=1)
+    assert np.mean(full) == pytest.approx(np.mean(dip), rel=0.25)
+
+
+def test_igrf_tabulated_matches_direct():
+    mag = dist.igrf_magnetic_torque([0.1, 0.0, 0.05], inclination_rad=1.0)
+    tab = mag.tabulated(ORBIT, 2 * ORBIT.period_s)
+    t = np.array([123.0, 2345.0, 7000.0])
+    dcm = a_123([0.1, 0.2, -0.1])
+    direct = mag.torque_body(t, dcm, ORBIT)
+    np.testing.assert_allclose(tab.torque_body(t, dcm, ORBIT), direct, rtol=0, atol=1e-6 * np.max(np.abs(direct)))
+
+
+def test_igrf_over_the_pole_is_finite():
+    mag = dist.igrf_magnetic_torque([0.0, 0.0, 1.0], inclination_rad=math.pi / 2, epoch="2000-03-20T00:00")
+    assert np.all(np.isfinite(mag.field_lvlh(np.array([ORBIT.period_s / 4]), ORBIT)))  # u = 90 deg: the pole
+
+
+def test_igrf_epoch_checked():
+    with pytest.raises(InputError, match=r"epoch must lie within the IGRF coefficients, 1900-01-01 to 2030-01-01; "
+                                         r"found 2040-01-01T00:00:00"):
+        dist.igrf_magnetic_torque([0, 0, 1], inclination_rad=0.5, epoch="2040-01-01")

@@ -249,3 +249,13 @@ def test_nonlinear_check_refuses_eccentric_orbits():
     orbit = eccentric_orbit(eccentricity=0.01, perigee_altitude_m=500e3)
     with pytest.raises(InputError, match="the nonlinear check is for circular orbits"):
         nonlinear_check(LAGRANGE, orbit, [])
+
+
+def test_nonlinear_check_tabulates_the_igrf_field():
+    """The IGRF source goes through its spline in the simulation. The Earth turns between the budget's first
+    orbit and the check's last one, so only the size is compared (the field changes by ~10 % in a few hours)."""
+    mag = dist.igrf_magnetic_torque([0.01, 0.0, 0.02], inclination_rad=math.radians(97.4))
+    check = nonlinear_check(LAGRANGE, ORBIT, [mag], rate_damping_n_m_s=N * LAGRANGE, orbits=2)
+    assert check.success
+    assert any("IGRF field" in note for note in pointing_budget(LAGRANGE, ORBIT, [mag]).notes)
+    np.testing.assert_allclose(check.peak_rad, check.linear_peak_rad, rtol=0.5)
