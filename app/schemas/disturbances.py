@@ -138,17 +138,25 @@ class MagneticDipoleIn(_Item):
     raan_deg: float = Field(0.0, ge=-360, le=360, strict=True, description="Right ascension of the ascending node (deg).")
     arg_latitude0_deg: float = Field(0.0, ge=-360, le=360, strict=True,
                                      description="Argument of latitude at t = 0 (deg); u = u0 + n t.")
-    field: Literal["aligned_dipole", "tilted_dipole"] = Field(
+    field: Literal["aligned_dipole", "tilted_dipole", "igrf"] = Field(
         "aligned_dipole",
         description=("aligned_dipole: axis along the rotation axis; tilted_dipole: tilted by the IGRF-13 2020 dipole's "
-                     "9.4 deg towards right ascension dipole_axis_ra_deg, held fixed in inertial space."),
+                     "9.4 deg towards right ascension dipole_axis_ra_deg, held fixed in inertial space; igrf: the full "
+                     "IGRF (ppigrf, degree 13) at epoch, the Earth turning under the orbit (code)."),
     )
+    epoch: str = Field("2020-01-01T00:00", max_length=40,
+                       description="igrf: UTC epoch of t = 0, ISO 8601 (date-time); sets the coefficients and GMST.")
     dipole_axis_ra_deg: float = Field(0.0, ge=-360, le=360, strict=True,
                                       description="tilted_dipole: right ascension the dipole axis leans towards (deg).")
     field_t: float = Field(dist.EARTH_DIPOLE_FIELD_T, ge=0, le=1e-2, strict=True,
                            description="Equatorial dipole field at 6371.2 km (T, kg A^-1 s^-2); IGRF-13 2020's by default.")
 
     def to_core(self, orbit, name):
+        if self.field == "igrf":
+            return dist.igrf_magnetic_torque(
+                self.dipole_a_m2, inclination_rad=math.radians(self.inclination_deg),
+                raan_rad=math.radians(self.raan_deg), arg_latitude0_rad=math.radians(self.arg_latitude0_deg),
+                epoch=self.epoch, name=name)
         tilt = dist.EARTH_DIPOLE_TILT_RAD if self.field == "tilted_dipole" else 0.0
         return dist.magnetic_dipole_torque(
             self.dipole_a_m2, inclination_rad=math.radians(self.inclination_deg), raan_rad=math.radians(self.raan_deg),
@@ -201,6 +209,8 @@ POINTING_BUDGET_EXAMPLES = {
                  "projected_areas_m2": [0.5, 1.0, 0.5], "cp_offset_m": [0.05, 0.0, 0.02]},
                 {"kind": "magnetic_dipole", "name": "electronics", "dipole_a_m2": [0.0, 0.0, 0.05],
                  "inclination_deg": 97.4},
+                {"kind": "magnetic_dipole", "name": "payload (IGRF)", "dipole_a_m2": [0.02, 0.0, 0.0],
+                 "inclination_deg": 97.4, "field": "igrf", "epoch": "2024-03-20T06:00"},
                 {"kind": "constant_body", "name": "thruster leak", "torque_n_m": [0.0, 0.0, 1e-7]},
             ],
         },

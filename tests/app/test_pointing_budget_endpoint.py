@@ -47,9 +47,10 @@ def test_response_matches_core(client):
     core = pointing_budget([100.0, 200.0, 250.0], orbit, [
         dist.aerodynamic_torque(density_kg_m3=1e-12, projected_areas_m2=[0.5, 1.0, 0.5], cp_offset_m=[0.05, 0.0, 0.02]),
         dist.magnetic_dipole_torque([0.0, 0.0, 0.05], inclination_rad=math.radians(97.4)),
+        dist.igrf_magnetic_torque([0.02, 0.0, 0.0], inclination_rad=math.radians(97.4), epoch="2024-03-20T06:00"),
         dist.constant_torque([0.0, 0.0, 1e-7]),
     ])
-    assert [s["name"] for s in r["sources"]] == ["drag", "electronics", "thruster leak"]
+    assert [s["name"] for s in r["sources"]] == ["drag", "electronics", "payload (IGRF)", "thruster leak"]
     for got, want in zip(r["sources"] + [r["total"]], core.sources + (core.total,)):
         np.testing.assert_allclose(got["peak_rad"], want.peak_rad, rtol=ROUNDING, atol=1e-300)
         np.testing.assert_allclose(got["rms_rad"], want.rms_rad, rtol=ROUNDING, atol=1e-300)
