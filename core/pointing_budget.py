@@ -52,6 +52,9 @@ SUPERPOSITION = (
     "computed from the summed response."
 )
 AXES = ("x", "y", "z")
+LINEAR_VALIDITY_RAD = 0.1
+"""Beyond this largest angle (rad, ~5.7 deg) the budget notes that the linear model is only a rough guide
+(second-order terms reach ~10 % of the angle)."""
 
 
 @dataclass(frozen=True)
@@ -350,10 +353,18 @@ def pointing_budget(moments, orbit: Orbit, disturbances, plant=None, rate_dampin
         notes.append("IGRF field: the Earth turns under the orbit, so the field is not orbit-periodic; its harmonics "
                      "are those of the first orbit from the epoch")
     notes.append("each disturbance is evaluated at the nominal attitude (body = LVLH)")
+    if total.bounded and total.max_angle_rad > LINEAR_VALIDITY_RAD:
+        notes.append(f"the largest angle {total.max_angle_rad:.3g} rad exceeds {LINEAR_VALIDITY_RAD:g} rad: the "
+                     "linear model is only a rough guide there; run the nonlinear check")
     return PointingBudget(sources, total, plant.description, n, SUPERPOSITION, tuple(notes))
 
 
 # --- nonlinear check ---------------------------------------------------------------------------
+
+MAX_EVALUATIONS_PER_ORBIT = 3_000
+"""Budget of right-hand-side evaluations per orbit of the nonlinear check. A settled run near the
+nominal attitude takes ~500 per orbit at rtol 1e-10 (~0.3 ms each); a tumbling body (a torque far beyond the GG
+stiffness) takes without bound, and is stopped and reported (success False) instead."""
 
 
 @dataclass(frozen=True)
@@ -441,11 +452,27 @@ def nonlinear_check(moments, orbit: Orbit, disturbances, rate_damping_n_m_s=None
     tau = np.linspace(0.0, 2.0 * math.pi * orbits, per * orbits + 1)
     t_end = tau[-1] / n
     fast = [x.tabulated(orbit, t_end) if hasattr(x, "tabulated") else x for x in disturbances]
-    sol = solve_ivp(nonlinear_rhs(m, orbit, fast, d), (0.0, tau[-1]), y0, method="DOP853", t_eval=tau,
-                    rtol=rtol, atol=rtol)
-    y = sol.y.T
+    rhs = nonlinear_rhs(m, orbit, fast, d)
+    calls = [0]
+    limit = MAX_EVALUATIONS_PER_ORBIT * int(orbits)
+
+    def guarded(t, y):
+        calls[0] += 1
+        if calls[0] > limit:
+            raise _TooManyEvaluations
+        return rhs(t, y)
+
     damped = bool(np.all(d > 0))
     window = "last orbit" if damped else "whole run"
+    try:
+        sol = solve_ivp(guarded, (0.0, tau[-1]), y0, method="DOP853", t_eval=tau, rtol=rtol, atol=rtol)
+    except _TooManyEvaluations:
+        nan = np.full(3, np.nan)
+        return NonlinearCheck(int(orbits), damped, window, False,
+                              f"stopped: more than {limit} right-hand-side evaluations ({MAX_EVALUATIONS_PER_ORBIT} "
+                              "per orbit); the motion is far from the linear regime (fast rotation or tumbling)",
+                              nan, nan, math.nan, lin.peak_rad, lin.max_angle_rad, limit)
+    y = sol.y.T
     sel = slice(-(per + 1), None) if damped else slice(None)
     q = y[sel, :4] / np.linalg.norm(y[sel, :4], axis=1)[:, None]
     alpha = euler_123_from_dcm(dcm_from_quaternion(q))
@@ -455,3 +482,7 @@ def nonlinear_check(moments, orbit: Orbit, disturbances, rate_damping_n_m_s=None
         np.sqrt(np.mean(alpha[:-1] ** 2, axis=0)), float(np.max(2.0 * np.arccos(np.clip(np.abs(q[:, 0]), 0, 1)))),
         lin.peak_rad, lin.max_angle_rad, int(sol.nfev),
     )
+
+
+class _TooManyEvaluations(Exception):
+    """Raised inside solve_ivp's right-hand side to stop a run past its evaluation budget."""

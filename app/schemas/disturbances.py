@@ -306,10 +306,10 @@ class NonlinearCheckOut(ResponseModel):
     success: bool = Field(description="The integrator reached the end.")
     message: str = Field(description="The integrator's message.")
     method: str = Field(description="How it was integrated.")
-    peak_rad: list[float] = Field(description="Largest |alpha_i| over the window, 1-2-3 angles (rad).")
-    peak_deg: list[float] = Field(description="The same in degrees (deg).")
-    rms_rad: list[float] = Field(description="RMS of alpha_i over the window (rad).")
-    max_angle_rad: float = Field(description="Largest rotation from LVLH over the window, 2 acos|q0| (rad).")
+    peak_rad: Vec = Field(description="Largest |alpha_i| over the window, 1-2-3 angles (rad); null if stopped.")
+    peak_deg: Vec = Field(description="The same in degrees (deg).")
+    rms_rad: Vec = Field(description="RMS of alpha_i over the window (rad).")
+    max_angle_rad: float | None = Field(description="Largest rotation from LVLH over the window, 2 acos|q0| (rad).")
     linear_peak_rad: Vec = Field(description="The linear budget's total peak per axis (rad), for comparison.")
     linear_max_angle_rad: float | None = Field(description="The linear budget's largest angle (rad).")
     nfev: int = Field(description="Right-hand-side evaluations (count).")
@@ -319,7 +319,7 @@ class NonlinearCheckOut(ResponseModel):
         return cls(orbits=c.orbits, damped=c.damped, window=c.window, success=c.success, message=c.message,
                    method="scipy solve_ivp DOP853, rtol = atol = 1e-10 in tau = n t units, from the linear steady state",
                    peak_rad=_list(c.peak_rad), peak_deg=_list(c.peak_deg), rms_rad=_list(c.rms_rad),
-                   max_angle_rad=float(c.max_angle_rad), linear_peak_rad=_list(c.linear_peak_rad),
+                   max_angle_rad=_num(c.max_angle_rad), linear_peak_rad=_list(c.linear_peak_rad),
                    linear_max_angle_rad=_num(c.linear_max_angle_rad), nfev=c.nfev)
 
 

@@ -175,3 +175,12 @@ def test_chart_has_the_requested_size(client, fmt, width, height):
     else:
         root = ET.fromstring(r.content)
         assert (root.attrib["width"], root.attrib["height"]) == (f"{width}px", f"{height}px")
+
+
+def test_nonlinear_check_that_stops_comes_back_as_data(client):
+    r = client.post("/v1/pointing-budget", json={**LAGRANGE, "nonlinear_check": {"orbits": 1},
+                                                  "disturbances": [{"kind": "constant_body", "torque_n_m": [1.0, 1.0, 1.0]}]})
+    assert r.status_code == 200, r.text
+    chk = r.json()["nonlinear_check"]
+    assert chk["success"] is False and chk["peak_rad"] == [None, None, None]
+    assert chk["message"].startswith("stopped: more than 3000 right-hand-side evaluations")

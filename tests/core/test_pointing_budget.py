@@ -259,3 +259,13 @@ def test_nonlinear_check_tabulates_the_igrf_field():
     assert check.success
     assert any("IGRF field" in note for note in pointing_budget(LAGRANGE, ORBIT, [mag]).notes)
     np.testing.assert_allclose(check.peak_rad, check.linear_peak_rad, rtol=0.5)
+
+
+def test_tumbling_check_stops_at_its_evaluation_budget():
+    """1 N m on a 100 kg m^2 body is ~1e5 times the GG stiffness: the body spins up and the run is stopped."""
+    check = nonlinear_check(LAGRANGE, ORBIT, [dist.constant_torque([1.0, 1.0, 1.0])], orbits=1)
+    assert not check.success
+    assert check.message.startswith("stopped: more than 3000 right-hand-side evaluations")
+    assert np.all(np.isnan(check.peak_rad))
+    notes = pointing_budget(LAGRANGE, ORBIT, [dist.constant_torque([1.0, 1.0, 1.0])]).notes
+    assert any("the linear model is only a rough guide" in note for note in notes)
