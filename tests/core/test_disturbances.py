@@ -263,3 +263,45 @@ def test_igrf_epoch_checked():
     with pytest.raises(InputError, match=r"epoch must lie within the IGRF coefficients, 1900-01-01 to 2030-01-01; "
                                          r"found 2040-01-01T00:00:00"):
         dist.igrf_magnetic_torque([0, 0, 1], inclination_rad=0.5, epoch="2040-01-01")
+
+
+def test_aligned_dipole_field_inclined_orbit_closed_form():
+    """Aligned dipole (m = -z_ECI), orbit inclination i, argument of latitude u: m.rhat = -sin i sin u,
+    m.y = -sin i cos u, m.z = -cos i, so B = B0 (a/r)^3 (-2 sin i sin u, sin i cos u, cos i)."""
+    i = math.radians(63.4)
+    u = np.linspace(0, 2 * np.pi, 9)
+    b = dist.EARTH_DIPOLE_FIELD_T * (dist.IGRF_REFERENCE_RADIUS_M / ORBIT.semi_major_axis_m) ** 3
+    want = b * np.stack([-2 * math.sin(i) * np.sin(u), math.sin(i) * np.cos(u), math.cos(i) + 0 * u], axis=-1)
+    got = dist.dipole_field_lvlh(ORBIT.semi_major_axis_m, i, 1.234, u)  # the node does not matter here
+    np.testing.assert_allclose(got, want, rtol=0, atol=ROUNDING * b)
+
+
+angles = st.lists(st.floats(-math.pi, math.pi), min_size=3, max_size=3)
+component = st.one_of(st.just(0.0), st.floats(1e-6, 1.0), st.floats(-1.0, -1e-6))
+"""Zero or at least 1e-6: a norm of 1e-200-sized components underflows, and the test would measure nothing."""
+vectors = st.lists(component, min_size=3, max_size=3)
+
+
+@given(angles, vectors, vectors)
+def test_magnetic_torque_is_perpendicular_to_dipole_and_field(alpha, m, orbit_angles):
+    mag = dist.magnetic_dipole_torque(m, inclination_rad=abs(orbit_angles[0]) * math.pi / 2 + 0.5,
+                                      raan_rad=orbit_angles[1], tilt_rad=0.17, axis_longitude_rad=orbit_angles[2])
+    dcm = a_123(alpha)
+    tq = mag.torque_body(321.0, dcm, ORBIT)
+    b = dcm @ mag.field_lvlh(321.0, ORBIT)
+    scale = np.linalg.norm(m) * np.linalg.norm(b)
+    assert abs(tq @ np.asarray(m)) <= ROUNDING * scale
+    assert abs(tq @ b) <= ROUNDING * scale
+
+
+@given(angles, vectors, st.lists(st.one_of(st.just(0.0), st.floats(1e-6, 5.0)), min_size=3, max_size=3))
+def test_box_drag_torque_is_perpendicular_to_flow_and_offset(alpha, cp, areas):
+    box = dist.aerodynamic_torque(density_kg_m3=1e-12, projected_areas_m2=areas, cp_offset_m=cp)
+    dcm = a_123(alpha)
+    tq = box.torque_body(0.0, dcm, ORBIT)
+    v = dcm @ [0.0, 1.0, 0.0]
+    # |M| <= q Cd (Ax + Ay + Az) |cp|: the size the rounding is measured against
+    scale = box.dynamic_pressure_pa(ORBIT) * box.drag_coefficient * sum(areas) * float(np.linalg.norm(cp))
+    assert abs(tq @ v) <= ROUNDING * scale
+    assert abs(tq @ np.asarray(cp)) <= ROUNDING * scale * float(np.linalg.norm(cp))
+    assert np.linalg.norm(tq) <= scale * (1 + ROUNDING)
