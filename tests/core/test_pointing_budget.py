@@ -269,3 +269,25 @@ def test_tumbling_check_stops_at_its_evaluation_budget():
     assert np.all(np.isnan(check.peak_rad))
     notes = pointing_budget(LAGRANGE, ORBIT, [dist.constant_torque([1.0, 1.0, 1.0])]).notes
     assert any("the linear model is only a rough guide" in note for note in notes)
+
+
+def test_a_larger_plant_plugs_in():
+    """A plant with more states (here a decoupled, damped extra state, as a damper or wheel would add) is
+    used through its A, B, C alone: the angles are those of the 6-state model."""
+    from core.pointing_budget import LinearPlant
+
+    base = gravity_gradient_plant(LAGRANGE, N)
+    a = np.zeros((7, 7))
+    a[:6, :6] = base.state_matrix
+    a[6, 6] = -N
+    b = np.vstack([base.input_matrix, [[1.0, 0.0, 0.0]]])
+    c = np.hstack([base.output_matrix, np.zeros((3, 1))])
+    plant = LinearPlant(a, b, c, N, base.modes + (("extra", np.array([-N + 0j]), (0,)),), "with an extra state")
+    forcing = _mixed()
+    big = pointing_budget(LAGRANGE, ORBIT, forcing, plant=plant)
+    ref = pointing_budget(LAGRANGE, ORBIT, forcing)
+    assert big.plant_description == "with an extra state"
+    np.testing.assert_allclose(big.total.peak_rad, ref.total.peak_rad, rtol=SOLVE)
+    damped_zero = pointing_budget([150.0, 150.0, 250.0], ORBIT, [dist.constant_torque([0, 0, 1e-7])],
+                                  rate_damping_n_m_s=[1.0, 1.0, 1.0]).sources[0]
+    assert not damped_zero.bounded and damped_zero.resonant_mode == "pitch"  # a damper adds no stiffness
