@@ -70,6 +70,15 @@ def _rotate(dcm, v_lvlh):
     return np.einsum("...ij,...j->...i", np.asarray(dcm, dtype=float), v_lvlh)
 
 
+def cross(a, b):
+    """a x b over the last axis, broadcasting: np.cross's axis handling costs ~40 us a call, which
+    dominated the nonlinear check's right-hand side."""
+    a = np.asarray(a, dtype=float)
+    b = np.asarray(b, dtype=float)
+    return np.stack([a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1], a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2],
+                     a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
+
+
 def fourier_harmonics(samples, rtol=1e-13):
     """Harmonics of one period sampled at N equal steps from 0: ``{k: (cos, sin)}`` per column.
 
@@ -204,10 +213,10 @@ class AerodynamicTorque:
         qcd = self.dynamic_pressure_pa(orbit) * self.drag_coefficient
         if self.projected_areas_m2 is not None:
             area = np.abs(vhat) @ self.projected_areas_m2
-            return np.cross(self.cp_offset_m, -qcd * area[..., None] * vhat)
+            return cross(self.cp_offset_m, -qcd * area[..., None] * vhat)
         cosines = np.maximum(vhat @ self.normals.T, 0.0)  # (..., P)
         forces = -qcd * (cosines * self.areas_m2)[..., None] * vhat[..., None, :]  # (..., P, 3)
-        return np.sum(np.cross(self.centers_m, forces), axis=-2)
+        return np.sum(cross(self.centers_m, forces), axis=-2)
 
     def harmonics(self, orbit):
         return _sampled_harmonics(self, orbit)
@@ -314,7 +323,7 @@ class MagneticDipoleTorque:
 
     def torque_body(self, t_s, dcm, orbit):
         b_body = _rotate(dcm, self.field_lvlh(t_s, orbit))
-        return np.cross(self.dipole_a_m2, b_body)
+        return cross(self.dipole_a_m2, b_body)
 
     def harmonics(self, orbit):
         return _sampled_harmonics(self, orbit)
@@ -418,7 +427,7 @@ class IgrfMagneticTorque:
         return b.reshape(np.shape(t) + (3,))
 
     def torque_body(self, t_s, dcm, orbit):
-        return np.cross(self.dipole_a_m2, _rotate(dcm, self.field_lvlh(t_s, orbit)))
+        return cross(self.dipole_a_m2, _rotate(dcm, self.field_lvlh(t_s, orbit)))
 
     def harmonics(self, orbit):
         return _sampled_harmonics(self, orbit)
@@ -442,7 +451,7 @@ class TabulatedFieldTorque:
     kind: str = "magnetic_dipole"
 
     def torque_body(self, t_s, dcm, orbit):
-        return np.cross(self.dipole_a_m2, _rotate(dcm, self.field_spline(_times(t_s))))
+        return cross(self.dipole_a_m2, _rotate(dcm, self.field_spline(_times(t_s))))
 
 
 def igrf_magnetic_torque(dipole_a_m2, *, inclination_rad, raan_rad=0.0, arg_latitude0_rad=0.0,

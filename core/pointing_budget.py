@@ -32,7 +32,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import minimize_scalar
 
 from ._validate import finite_array, positive_float
-from .disturbances import total_torque_body
+from .disturbances import cross, total_torque_body
 from .errors import InputError
 from .frames import a_123, dcm_from_quaternion, euler_123_from_dcm, omega_from_euler_rates, quaternion_from_dcm
 from .gravity_gradient import gg_torque
@@ -412,9 +412,9 @@ def nonlinear_rhs(moments, orbit: Orbit, disturbances, rate_damping_n_m_s=None):
         w = y[4:] * n
         w_rel = w - n * dcm[:, 2]
         torque = gg_torque(m, dcm[:, 0], mu, r) + total_torque_body(disturbances, tau / n, dcm, orbit) - d * w_rel
-        dw = (torque - np.cross(w, m * w)) / m
+        dw = (torque - cross(w, m * w)) / m
         q0, qv = q[0], q[1:]
-        dq = 0.5 * np.concatenate([[-qv @ w_rel], q0 * w_rel + np.cross(qv, w_rel)])
+        dq = 0.5 * np.concatenate([[-qv @ w_rel], q0 * w_rel + cross(qv, w_rel)])
         return np.concatenate([dq / n, dw / n**2])
 
     return f
