@@ -25,6 +25,7 @@ from .routers import attitude, batch, design, mass_properties, orientations, rob
 from .routers import damper_design, equilibria  # gyrostat (issue 15)
 from .routers import dashboard, health, info, linear_model, plots, simulate, stability, stability_map, sweeps, torque
 from .routers import eccentric  # eccentric orbits (issue 17)
+from .routers import pointing_budget  # disturbances (issue 16)
 from .settings import Settings
 from .sweeps.runner import service_for
 
@@ -80,6 +81,7 @@ ROUTERS += (batch.router, orientations.router, robustness.router, mass_propertie
             attitude.router)
 ROUTERS += (eccentric.router,)
 ROUTERS += (equilibria.router, damper_design.router)
+ROUTERS += (pointing_budget.router,)
 
 
 @asynccontextmanager
@@ -126,6 +128,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             {"name": "attitude", "description": "Attitude conventions: LVLH, VVLH; Euler 1-2-3, 3-2-1, 3-1-3; quaternions."},
             {"name": "eccentric", "description": "Eccentric orbits: periodic pitch libration, Floquet stability, Kz-e chart."},
             {"name": "gyrostat", "description": "A body with a constant-momentum wheel: its relative equilibria in LVLH."},
+            {"name": "pointing-budget", "description": "Steady pointing error under disturbance torques, per source."},
         ],
     )
     app.state.settings = settings

@@ -30,6 +30,8 @@ OPERATIONS = {
     ("post", "/v1/eccentric/stability-chart"): "eccentric-stability-chart",
     ("post", "/v1/equilibria"): "equilibria-compute",
     ("post", "/v1/design/damper"): "design-damper",
+    ("post", "/v1/pointing-budget"): "pointing-budget-compute",
+    ("post", "/v1/plots/pointing-budget"): "plots-pointing-budget-post",
     ("post", "/v1/sweeps"): "sweeps-create",
     ("get", "/v1/sweeps/{job_id}"): "sweeps-get",
     ("get", "/v1/sweeps/{job_id}/runs"): "sweeps-runs",
