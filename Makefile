@@ -25,7 +25,7 @@ $(VENV)/.stamp-test: requirements-test.lock $(VENV)/.stamp-run
 	touch $@
 
 serve: $(VENV)/.stamp-run
-	$(BIN)/uvicorn app.main:app --host $(HOST) --port $(PORT)
+	$(BIN)/python -m app.server --host $(HOST) --port $(PORT)
 
 test: $(VENV)/.stamp-test
 	$(BIN)/python -m pytest $(PYTEST_ARGS)

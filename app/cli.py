@@ -1,4 +1,5 @@
-"""The command line: ``gg-attitude sweep spec.json [--server URL | --local] [--out runs.csv]``.
+"""The command line: ``gg-attitude serve [--host H] [--port P]`` (the web service, app.server) and
+``gg-attitude sweep spec.json [--server URL | --local] [--out runs.csv]``.
 
 With --server the spec goes to POST /v1/sweeps of that server; the job is polled with a
 progress bar on stderr, then the run table is downloaded. Without it (or with --local) the
@@ -194,11 +195,19 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--chunk-runs", type=int, help="local: runs per chunk (default GG_SWEEP_CHUNK_RUNS)")
     sp.add_argument("--db", type=Path, help="local: keep the job in this SQLite file (default a temporary one)")
     sp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    from .server import build_parser as server_parser
+
+    server_parser(sub.add_parser("serve", help="serve the web API (uvicorn with read deadlines; GG_* settings)"))
     return parser
 
 
 def main(argv=None, client=None) -> int:
     args = build_parser().parse_args(argv)
+    if args.command == "serve":
+        from .server import serve
+
+        serve(args.host, args.port)
+        return 0
     try:
         text = sys.stdin.read() if str(args.spec) == "-" else args.spec.read_text()
         spec = json.loads(text)

@@ -1,6 +1,7 @@
 """The ASGI app: ``app.main:app``, built by :func:`create_app`.
 
-Run it with ``uvicorn app.main:app --host 127.0.0.1 --port 8000`` (``make serve``).
+Serve it with ``python -m app.server --host 127.0.0.1 --port 8000`` (``make serve``): uvicorn plus the
+header deadline and shutdown grace period of app.server.
 """
 
 import importlib
@@ -14,7 +15,7 @@ from fastapi.middleware.cors import CORSMiddleware
 from . import __version__, openapi
 from .compute import install_limiter
 from .errors import install_error_handlers
-from .middleware import ApiKeyAuth, BodySizeLimit
+from .middleware import ApiKeyAuth, BodyBudget, BodySizeLimit, SecurityHeaders
 from .observability import REQUEST_ID_HEADER, install_observability
 from .routers import attitude, batch, design, mass_properties, orientations, robustness  # mission design
 from .routers import dashboard, health, info, linear_model, plots, simulate, stability, stability_map, sweeps, torque
@@ -107,8 +108,11 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     install_error_handlers(app)
     for router in ROUTERS:
         app.include_router(router)
+    app.state.body_budget = BodyBudget(settings.max_buffered_body_bytes)
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes,
-                       path_limits=[("/v1/batch/", settings.max_batch_body_bytes, "GG_MAX_BATCH_BODY_BYTES")])
+                       path_limits=[("/v1/batch/", settings.max_batch_body_bytes, "GG_MAX_BATCH_BODY_BYTES")],
+                       body_timeout_s=settings.body_timeout_s, budget=app.state.body_budget,
+                       on_timeout=lambda phase: app.state.metrics.read_timeouts.labels(phase).inc())
     if settings.api_keys:  # outside the body limit: a request without a key is refused unread
         app.add_middleware(ApiKeyAuth, keys=settings.api_keys)
     if settings.cors_origins:  # outside auth, so error responses (401 too) carry CORS headers
@@ -120,6 +124,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             expose_headers=["Content-Disposition", "X-Integrator-Success", REQUEST_ID_HEADER],
             max_age=600,
         )
+    app.add_middleware(SecurityHeaders)  # nosniff and a CSP on every response, relative redirects
     install_observability(app)  # outermost: request id, access log and metrics of every response
     openapi.install(app)  # every 422 documented as the ErrorBody it is
     return app

@@ -26,6 +26,7 @@ from datetime import datetime, timezone
 
 from fastapi import APIRouter, FastAPI, Request
 from prometheus_client import CONTENT_TYPE_LATEST, CollectorRegistry, Counter, Gauge, Histogram, generate_latest
+from starlette.requests import ClientDisconnect
 from starlette.responses import Response
 from starlette.routing import Match, Mount
 
@@ -38,6 +39,9 @@ REQUEST_ID_HEADER = "X-Request-ID"
 _REQUEST_ID = re.compile(rb"[A-Za-z0-9._:-]{1,128}")
 METHODS = frozenset({"GET", "HEAD", "POST", "PUT", "PATCH", "DELETE", "OPTIONS"})
 """Method label values; any other method is counted as OTHER (clients choose methods)."""
+CLIENT_GONE = 499
+"""Status recorded (never sent) for a request whose client disconnected before any response: nginx's 499,
+so a disconnect is neither logged nor counted as a 500."""
 LATENCY_BUCKETS_S = (0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 5.0, 10.0, 30.0, 60.0)
 
 
@@ -66,8 +70,31 @@ class Metrics:
         self.compute_running = Gauge("gg_compute_running", "Computations holding a worker (count).", registry=r)
         self.compute_waiting = Gauge("gg_compute_waiting", "Heavy requests waiting for a worker (count).",
                                      registry=r)
+        self.read_timeouts = Counter("gg_http_read_timeouts", "Requests cut off with 408 because their headers "
+                                     "(GG_HEADER_TIMEOUT_S) or body (GG_BODY_TIMEOUT_S) came too slowly (count).",
+                                     ("phase",), registry=r)
+        for phase in ("headers", "body"):
+            self.read_timeouts.labels(phase)
+        self.body_bytes_held = Gauge("gg_http_body_bytes_held", "Request body bytes held in memory across all "
+                                     "connections (bytes; at most GG_MAX_BUFFERED_BODY_BYTES).", registry=r)
+        self.body_budget_refused = Gauge("gg_http_body_budget_refused", "Requests answered 503 because their body "
+                                         "did not fit GG_MAX_BUFFERED_BODY_BYTES (count).", registry=r)
+        self.tenant_requests = Counter("gg_tenant_requests", "Requests per API key name, when GG_API_KEYS is set "
+                                       "(count).", ("tenant", "status"), registry=r)
+        self.storage_faults = Counter("gg_sweeps_storage_faults", "Sweeps databases moved aside because they could "
+                                      "not be opened or failed their integrity check, or damaged run tables "
+                                      "found (count).", ("kind",), registry=r)
+        for kind in ("moved_aside", "damaged_table"):
+            self.storage_faults.labels(kind)
+        self.sweeps_degraded = Gauge("gg_sweeps_degraded", "1 while sweeps are unavailable because of their "
+                                     "storage, else 0.", registry=r)
         self.compute_abandoned = Gauge("gg_compute_abandoned", "Computations still running after their request "
                                        "timed out (count).", registry=r)
+
+    def watch_budget(self, budget) -> None:
+        """Read the request body budget at scrape time."""
+        self.body_bytes_held.set_function(lambda: budget.held_bytes)
+        self.body_budget_refused.set_function(lambda: budget.refused)
 
     def watch_pool(self, pool) -> None:
         """Read the pool's gauges at scrape time."""
@@ -164,8 +191,16 @@ class Observability:
             await self.app(scope, receive, send_with_id)
         except asyncio.CancelledError:  # the client went away (or the server is stopping) mid-request
             if not started:
-                status = 499
+                status = CLIENT_GONE
             raise
+        except ClientDisconnect:  # the client went away while its body was read: not a server error
+            if not started:
+                status = CLIENT_GONE
+        except OSError as exc:  # the connection broke while the response was written
+            if not started:
+                status = CLIENT_GONE
+            log.info("connection lost on %s %s (request id %s): %s", scope.get("method"), scope.get("path"),
+                     request_id, exc)
         except Exception as exc:
             status = 500
             log.error("unhandled error on %s %s (request id %s)", scope.get("method"), scope.get("path"),
@@ -173,6 +208,9 @@ class Observability:
             if not started:
                 await json_error(500, [{"field": None, "message": "internal server error"}],
                                  {REQUEST_ID_HEADER: request_id})(scope, receive, send)
+        else:
+            if not started:  # the app returned without answering: the client disconnected first
+                status = CLIENT_GONE
         finally:
             self.metrics.in_progress.dec()
             self._record(scope, status, time.perf_counter() - start, sent, request_id)
@@ -186,6 +224,9 @@ class Observability:
         m.latency.labels(method_label, route).observe(seconds)
         if status >= 400:
             m.errors.labels(method_label, route, str(status)).inc()
+        tenant = scope.get("state", {}).get("tenant")
+        if tenant is not None:
+            m.tenant_requests.labels(tenant, str(status)).inc()
         if self.log_requests:
             client = scope.get("client")
             access_log.info(json.dumps({
@@ -198,6 +239,7 @@ class Observability:
                 "bytes": sent,
                 "request_id": request_id,
                 "client": client[0] if client else None,
+                **({"tenant": tenant} if tenant is not None else {}),
             }, separators=(",", ":")))
 
 
@@ -214,6 +256,8 @@ def install_observability(app: FastAPI) -> None:
     """Add /metrics and the outermost Observability middleware (call last in create_app)."""
     settings = app.state.settings
     app.state.metrics = Metrics()
+    if getattr(app.state, "body_budget", None) is not None:
+        app.state.metrics.watch_budget(app.state.body_budget)
     if settings.access_log:
         configure_access_log()
     app.include_router(router)

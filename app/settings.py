@@ -70,8 +70,10 @@ class Settings(BaseSettings):
     api_keys: Annotated[list[str], NoDecode] = Field(
         default_factory=list, repr=False,
         description=(
-            "API keys, comma-separated or a JSON list; when set, every /v1 request needs one "
-            "(Authorization: Bearer <key> or X-API-Key: <key>). Empty: no authentication."
+            "API keys, comma-separated or a JSON list, each a secret or name:secret (the name, never the "
+            "secret, appears in logs and metrics); when set, every /v1 request needs exactly one "
+            "(Authorization: Bearer <key> or X-API-Key: <key>) and each sweep belongs to the key that created it. "
+            "Empty: no authentication."
         ),
     )
     access_log: bool = Field(
@@ -108,9 +110,51 @@ class Settings(BaseSettings):
     sweeps_resume: bool = Field(
         True, description="At start-up, resume sweeps a stopped server left unfinished (else mark them interrupted).",
     )
-    sweep_test_die_once: str | None = Field(
-        None, description="TEST ONLY: path of a marker file; the worker running a sweep's chunk 2 exits its "
-        "process once (the marker records it), to show that the chunk is retried.",
+    max_queued_sweeps_per_key: int = Field(
+        4, ge=1, description="When GG_API_KEYS is set: sweeps one key may have queued or running at once; beyond "
+        "this 503 (count).",
+    )
+    sweep_slice_s: float = Field(
+        30.0, gt=0, description="When another key has a sweep queued, a running sweep yields the backend after "
+        "this long and queues again behind it (s); its finished chunks are kept.",
+    )
+    # --- retention of sweeps ---
+    sweeps_keep_s: float = Field(
+        7 * 86400.0, gt=0, description="Finished sweeps are purged this long after they finished (s).",
+    )
+    sweeps_keep_bytes: int = Field(
+        1 << 30, ge=0, description="Budget for the inputs and results of finished sweeps (bytes); beyond it the "
+        "oldest finished sweeps are purged first.",
+    )
+    sweeps_vacuum_min_bytes: int = Field(
+        16 << 20, ge=0, description="The sweeps database is vacuumed when at least this much of it, and a quarter "
+        "of the file, is free space (bytes).",
+    )
+    sweeps_recreate_corrupt_db: bool = Field(
+        False, description="When the sweeps database cannot be opened or fails its integrity check, it is moved "
+        "aside; true: start a fresh one at once, false: sweeps answer 503 until an operator acts.",
+    )
+    # --- the HTTP server (python -m app.server, gg-attitude serve) ---
+    header_timeout_s: float = Field(
+        30.0, gt=0, le=600, description="Time a client has to send a request's headers (s); then 408 and the "
+        "connection is closed.",
+    )
+    body_timeout_s: float = Field(
+        60.0, gt=0, le=3600, description="Time a client has to send a request's whole body, from its headers (s); "
+        "then 408 and the connection is closed.",
+    )
+    max_buffered_body_bytes: int = Field(
+        64 << 20, ge=1, description="Request bodies held in memory across all connections at once (bytes); a "
+        "body that does not fit gets 503 with Retry-After.",
+    )
+    keep_alive_timeout_s: float = Field(5.0, gt=0, description="Idle time before a keep-alive connection is closed (s).")
+    shutdown_grace_s: float = Field(
+        20.0, gt=0, le=300, description="After SIGTERM, time given to requests in flight before they are cancelled "
+        "and the server exits (s).",
+    )
+    max_compute_per_key: int = Field(
+        8, ge=1, description="When GG_API_KEYS is set: heavy requests one key may have running or waiting for a "
+        "worker at once; beyond this 503 (count).",
     )
 
     @field_validator("cors_origins", "api_keys", mode="before")

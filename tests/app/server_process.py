@@ -1,4 +1,5 @@
-"""A real `uvicorn app.main:app` process for the hardening tests, with its output in a file.
+"""A real server process (`python -m app.server`, as `make serve` and the Dockerfile run it) for the
+hardening tests, with its output in a file.
 
 Unlike a pipe nobody reads, a file never fills up and blocks the server (the access log writes a
 line per request). The handle gives the process (for SIGTERM and its memory) and the log.
@@ -42,7 +43,7 @@ class Server:
 
 
 @contextmanager
-def uvicorn_server(tmp_dir: Path, startup_s: float = 90.0, uvicorn_args=(), **settings):
+def uvicorn_server(tmp_dir: Path, startup_s: float = 90.0, **settings):
     """Yield a Server running with the GG_* settings given (others from the defaults only)."""
     port = free_port()
     env = {k: v for k, v in os.environ.items() if not k.startswith("GG_")}
@@ -51,8 +52,7 @@ def uvicorn_server(tmp_dir: Path, startup_s: float = 90.0, uvicorn_args=(), **se
     log_path = Path(tmp_dir) / f"uvicorn-{port}.log"
     with open(log_path, "wb") as out:
         proc = subprocess.Popen(
-            [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port", str(port),
-             *uvicorn_args],
+            [sys.executable, "-m", "app.server", "--host", "127.0.0.1", "--port", str(port)],
             cwd=ROOT, env=env, stdout=out, stderr=subprocess.STDOUT,
         )
     server = Server(f"http://127.0.0.1:{port}", proc, log_path)

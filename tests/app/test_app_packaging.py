@@ -43,14 +43,14 @@ def _docker_cmd():
 def _readme_command():
     text = (ROOT / "README.md").read_text()
     blocks = re.findall(r"```[a-z]*\n(.*?)```", text, flags=re.S)
-    lines = [line.strip() for block in blocks for line in block.splitlines() if line.strip().startswith("uvicorn ")]
-    assert lines, "README shows no uvicorn command"
+    lines = [line.strip() for block in blocks for line in block.splitlines() if line.strip().startswith("python -m app.server ")]
+    assert lines, "README shows no python -m app.server command"
     return lines
 
 
 def test_docker_cmd_is_the_readme_command():
     cmd = _docker_cmd()
-    assert cmd[:2] == ["uvicorn", "app.main:app"]
+    assert cmd[:3] == ["python", "-m", "app.server"]
     assert cmd[cmd.index("--host") + 1] == "0.0.0.0" and cmd[cmd.index("--port") + 1] == "8000"
     assert cmd in [shlex.split(line) for line in _readme_command()]
 

@@ -2,7 +2,7 @@
 
 import pytest
 
-from app.middleware import ApiKeyAuth
+from app.middleware import ApiKeyAuth, parse_keys
 from app.settings import Settings
 
 from .conftest import LAGRANGE, make_client
@@ -100,9 +100,9 @@ def test_every_configured_key_is_compared(monkeypatch):
 
     monkeypatch.setattr(middleware.hmac, "compare_digest", counting)
     auth = ApiKeyAuth(None, ["a", "b", "c"])
-    assert auth._valid([b"a"]) is True
+    assert auth._match(b"a") == parse_keys(["a"])[0][0]
     assert len(calls) == 3  # the first key matched, yet all three were compared
     calls.clear()
-    assert auth._valid([b"zzz"]) is False
+    assert auth._match(b"zzz") is None
     assert len(calls) == 3
     assert all(len(a) == len(b) == 32 for a, b in calls)  # digests: the length of a key does not show
