@@ -1,15 +1,18 @@
-"""/v1/sweeps: Monte Carlo and grid sweeps as jobs (submit, poll, fetch the runs, cancel)."""
+"""/v1/sweeps: Monte Carlo and grid sweeps as jobs (submit, list, poll, fetch the runs, cancel, delete).
+
+With GG_API_KEYS set, a sweep belongs to the key that created it: other keys get 404 for it, and
+each key has its own quota of queued sweeps (GG_MAX_QUEUED_SWEEPS_PER_KEY)."""
 
 from typing import Annotated, Literal
 
 from fastapi import APIRouter, Body, Query, Request
 from starlette.responses import Response, StreamingResponse
 
-from core.sweep import VALUE_COLUMNS
 
+from ..middleware import tenant_of
 from ..responses import dumps, json_response, negotiate
 from ..schemas.common import ERROR_RESPONSES, ErrorBody
-from ..schemas.sweeps import SWEEP_EXAMPLES, SweepJob, SweepRequest
+from ..schemas.sweeps import SWEEP_EXAMPLES, SweepJob, SweepList, SweepRequest
 from ..sweeps.runner import service_for
 from ..sweeps.tables import csv_stream, ndjson_stream
 
@@ -17,7 +20,11 @@ router = APIRouter(prefix="/v1", tags=["sweeps"])
 
 CSV = "text/csv"
 NDJSON = "application/x-ndjson"
-NOT_FOUND = {404: {"model": ErrorBody, "description": "No sweep with this id."}, **ERROR_RESPONSES}
+NOT_FOUND = {
+    404: {"model": ErrorBody, "description": "No sweep with this id (or it belongs to another API key)."},
+    503: {"model": ErrorBody, "description": "The sweeps database is unavailable or damaged (the reason is given)."},
+    **ERROR_RESPONSES,
+}
 
 
 def job_body(job, request: Request) -> dict:
@@ -55,22 +62,33 @@ def job_body(job, request: Request) -> dict:
     response_model=SweepJob,
     responses={
         202: {"description": "Accepted: the job, queued; poll its links.self. Location names it too."},
-        503: {"model": ErrorBody, "description": "GG_MAX_QUEUED_SWEEPS sweeps are already queued or running."},
+        503: {"model": ErrorBody, "description": "GG_MAX_QUEUED_SWEEPS sweeps (or this key's "
+              "GG_MAX_QUEUED_SWEEPS_PER_KEY) are already queued or running, or the sweeps database is unavailable."},
         **ERROR_RESPONSES,
     },
 )
 def create_sweep(req: Annotated[SweepRequest, Body(openapi_examples=SWEEP_EXAMPLES)], request: Request) -> Response:
     """Submit a sweep; returns its job at once (202) while it runs in the background."""
-    job = service_for(request.app).submit(req)
+    job = service_for(request.app).submit(req, owner=tenant_of(request.scope))
     body = job_body(job, request)
     return Response(dumps(body), status_code=202, media_type="application/json",
                     headers={"Location": body["links"]["self"]})
 
 
+@router.get("/sweeps", operation_id="sweeps-list", response_model=SweepList, responses=NOT_FOUND)
+def list_sweeps(
+    request: Request,
+    limit: Annotated[int, Query(ge=1, le=1000, description="Most sweeps listed (count).")] = 100,
+) -> Response:
+    """The caller's sweeps, newest first (with API keys, those of the caller's key only)."""
+    jobs = service_for(request.app).list(owner=tenant_of(request.scope), limit=limit)
+    return json_response({"sweeps": [job_body(job, request) for job in jobs]})
+
+
 @router.get("/sweeps/{job_id}", operation_id="sweeps-get", response_model=SweepJob, responses=NOT_FOUND)
 def get_sweep(job_id: str, request: Request) -> Response:
     """State, progress and, when done, the summary of a sweep."""
-    return json_response(job_body(service_for(request.app).get(job_id), request))
+    return json_response(job_body(service_for(request.app).get(job_id, tenant_of(request.scope)), request))
 
 
 @router.get(
@@ -96,14 +114,13 @@ def sweep_runs(
 ) -> Response:
     """Stream every run's inputs and metrics as CSV or NDJSON."""
     service = service_for(request.app)
-    job = service.get(job_id)
+    job = service.get(job_id, tenant_of(request.scope))
     if format is None:
         media = negotiate(request.headers.get("accept"), offered=(CSV, NDJSON))
     else:
         media = CSV if format == "csv" else NDJSON
     meta = job.meta
-    width = len(meta["quantities"])
-    chunks = service.store.iter_chunks(job.id, width, len(VALUE_COLUMNS))
+    chunks = service.verified_chunks(job)  # checked before the status line: a damaged table is a 503, not a cut 200
     stream = csv_stream(meta, chunks) if media == CSV else ndjson_stream(meta, chunks)
     suffix = "csv" if media == CSV else "ndjson"
     headers = {"Content-Disposition": f'attachment; filename="sweep-{job.id}.{suffix}"', "X-Sweep-State": job.state}
@@ -114,8 +131,13 @@ def sweep_runs(
     "/sweeps/{job_id}",
     operation_id="sweeps-cancel",
     response_model=SweepJob,
-    responses={409: {"model": ErrorBody, "description": "The sweep has already finished."}, **NOT_FOUND},
+    responses={200: {"description": "A queued or running sweep, now cancelled (its finished runs stay readable)."},
+               204: {"description": "A finished sweep (done, failed, cancelled, interrupted), now removed."},
+               **NOT_FOUND},
 )
 def cancel_sweep(job_id: str, request: Request) -> Response:
-    """Cancel a queued or running sweep; the runs finished so far stay readable."""
-    return json_response(job_body(service_for(request.app).cancel(job_id), request))
+    """Cancel a queued or running sweep (200, the job); remove a finished one (204)."""
+    job = service_for(request.app).delete(job_id, tenant_of(request.scope))
+    if job is None:
+        return Response(status_code=204)
+    return json_response(job_body(job, request))

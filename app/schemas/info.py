@@ -8,7 +8,10 @@ from .common import Conventions, ResponseModel
 
 
 class HealthResponse(ResponseModel):
-    status: Literal["ok"] = Field(description="Always ok while the process serves requests.")
+    status: Literal["ok", "degraded"] = Field(
+        description="ok, or degraded when a part (e.g. sweeps) is unavailable while the rest serves requests.")
+    degraded: dict[str, str] | None = Field(
+        None, description="Only when degraded: each part that is unavailable and why, e.g. {\"sweeps\": \"...\"}.")
 
 
 class BodyConstants(ResponseModel):

@@ -329,3 +329,9 @@ class SweepJob(ResponseModel):
         )
     )
     links: dict[str, str] = Field(description="URLs of this job and its run table.")
+
+
+class SweepList(ResponseModel):
+    """The caller's sweeps (with API keys, only those its key created), newest first."""
+
+    sweeps: list[SweepJob] = Field(description="The sweeps, newest first (at most limit).")

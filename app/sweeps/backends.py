@@ -1,7 +1,7 @@
 """Where chunks run: one interface, three backends.
 
 Backend.run(tasks, stop, on_result) runs every (index, payload) task with
-app.sweeps.tasks.run_chunk_task, calls on_result(index, (values, errors)) in the calling
+app.sweeps.tasks.run_chunk_task (or the ``task`` given, e.g. a test's fault), calls on_result(index, (values, errors)) in the calling
 thread as each finishes (in any order), and returns True when all are done, False when
 stop() became true first. A chunk whose worker died is run again, up to ``retries`` times
 per chunk; the numbers cannot change, since a chunk's result depends on its inputs alone.
@@ -9,15 +9,22 @@ per chunk; the numbers cannot change, since a chunk's result depends on its inpu
 * InlineBackend: in the calling thread (GG_SWEEP_WORKERS=0; tests and tiny machines).
 * LocalProcessBackend: a concurrent.futures process pool (spawn context) of
   GG_SWEEP_WORKERS processes, kept between sweeps. When a worker process dies the pool is
-  broken (BrokenProcessPool): the chunks that were in flight go to a fresh pool.
+  broken (BrokenProcessPool): the chunks that were in flight go to a fresh pool. Workers die
+  with the server however it dies (SIGKILL included): each asks the kernel for SIGKILL when
+  the thread that started it ends (prctl PR_SET_PDEATHSIG, Linux; the runner thread starts them
+  and lives as long as the service) and watches its parent's pid (everywhere).
 * DaskBackend: distributed.Client(GG_DASK_SCHEDULER), client.submit per chunk with
   retries=; a chunk lost with its worker is rescheduled by Dask, and one that Dask gives up
   on (KilledWorker) is resubmitted here.
 """
 
+import ctypes
 import logging
 import multiprocessing
+import os
+import signal
 import threading
+import time
 import uuid
 from collections import Counter, deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
@@ -49,10 +56,36 @@ class Backend(Protocol):
     def close(self) -> None: ...
 
 
+PR_SET_PDEATHSIG = 1
+WATCH_PARENT_S = 1.0
+"""How often a pool worker checks that the server that started it is still alive (s)."""
+
+
+def _watch_parent(parent_pid: int):
+    while True:
+        time.sleep(WATCH_PARENT_S)
+        if os.getppid() != parent_pid:  # re-parented: the server is gone
+            os._exit(1)
+
+
+def die_with_parent(parent_pid: int) -> None:
+    """Pool worker initializer: end this process when the server (parent_pid) ends, however it ends."""
+    try:
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL)
+    except (OSError, AttributeError):  # not Linux: the watchdog alone
+        pass
+    if os.getppid() != parent_pid:  # the parent died before prctl took effect
+        os._exit(1)
+    threading.Thread(target=_watch_parent, args=(parent_pid,), name="gg-parent-watchdog", daemon=True).start()
+
+
 class InlineBackend:
     """Chunks one after another in the calling thread."""
 
     name = "inline"
+
+    def __init__(self, task=run_chunk_task):
+        self.task = task
 
     def describe(self) -> str:
         return "inline (in the server process)"
@@ -61,7 +94,7 @@ class InlineBackend:
         for idx, payload in tasks:
             if stop():
                 return False
-            on_result(idx, run_chunk_task({**payload, "die_once": None}))
+            on_result(idx, self.task(payload))
         return True
 
     def close(self):
@@ -73,9 +106,11 @@ class LocalProcessBackend:
 
     name = "local"
 
-    def __init__(self, workers: int | None = None, retries: int = 3):
+    def __init__(self, workers: int | None = None, retries: int = 3, task=run_chunk_task):
         self.workers = int(workers) if workers else available_workers()
         self.retries = int(retries)
+        self.task = task
+        """The function run on each payload in a worker (picklable: module level, or a partial of one)."""
         self._pool = None
         self._lock = threading.Lock()
         self.pools_started = 0
@@ -86,7 +121,8 @@ class LocalProcessBackend:
     def _get_pool(self) -> ProcessPoolExecutor:
         with self._lock:
             if self._pool is None:
-                self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context("spawn"))
+                self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context("spawn"),
+                                                 initializer=die_with_parent, initargs=(os.getpid(),))
                 self.pools_started += 1
             return self._pool
 
@@ -108,7 +144,7 @@ class LocalProcessBackend:
                 pool = self._get_pool()
                 while pending and len(in_flight) < window:
                     idx, payload = pending.popleft()
-                    in_flight[pool.submit(run_chunk_task, payload)] = (idx, payload)
+                    in_flight[pool.submit(self.task, payload)] = (idx, payload)
                 done, _ = wait(list(in_flight), timeout=POLL_S, return_when=FIRST_COMPLETED)
                 if not done:
                     continue

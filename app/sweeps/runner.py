@@ -9,6 +9,18 @@ submit() stores a queued job and wakes the runner. The runner takes jobs oldest 
 3. check the cancel flag (DELETE) between chunks; when every chunk is in, summarise
    (core.sweep.summarise) and store the summary: state done.
 
+Owners take turns: when API keys are on, each job belongs to its key; the next job is the oldest
+of the key served least recently, and a running job yields after GG_SWEEP_SLICE_S when another
+key has one queued (it goes back to the queue, its finished chunks kept).
+
+Retention: a cancelled or failed job's unrun inputs are deleted at once; finished jobs are kept
+GG_SWEEPS_KEEP_S and within GG_SWEEPS_KEEP_BYTES (oldest purged first); DELETE removes a finished
+job; the file is vacuumed when GG_SWEEPS_VACUUM_MIN_BYTES and a quarter of it are free.
+
+Storage faults: a database that cannot be opened or fails its quick check at start-up is moved
+aside (``<db>.corrupt-<time>``); sweeps then answer 503 with the reason (or a fresh database is
+started, GG_SWEEPS_RECREATE_CORRUPT_DB), /healthz says degraded, everything else works.
+
 Only one runner per database file works at a time: it holds an exclusive flock on
 ``<db>.lock`` (released by the OS if the process dies). When it gets the lock, any job still
 marked running was left by a stopped server: it is resumed (inputs and finished chunks are
@@ -18,6 +30,8 @@ GG_SWEEPS_RESUME=false, marked interrupted.
 
 import fcntl
 import logging
+import os
+import sqlite3
 import threading
 import time
 from pathlib import Path
@@ -80,19 +94,31 @@ def readable_metrics(metrics: dict) -> dict:
     return out
 
 
-class SweepService:
-    """The store, the backend and the runner thread of one app."""
+class StorageUnavailableError(ServerBusyError):
+    """The sweeps database cannot be used (moved aside at start-up, or failing now): 503 with the reason."""
 
-    def __init__(self, settings):
+
+class SweepService:
+    """The store, the backend and the runner thread of one app.
+
+    ``owner`` arguments: the name of the API key of the request (None when GG_API_KEYS is not set,
+    and then every sweep is visible to every client). A sweep of another owner is answered as if it
+    did not exist (404).
+    """
+
+    def __init__(self, settings, backend=None, metrics=None):
         self.settings = settings
+        self.metrics = metrics
         self._store = None
-        self._backend = None
+        self._backend = backend
         self._thread = None
         self._lock = threading.Lock()
         self._stop = threading.Event()
         self._wake = threading.Event()
         self._lock_file = None
         self.has_lock = threading.Event()
+        self.unavailable: str | None = None
+        """Why sweeps answer 503 (the database was moved aside or fails), else None; /healthz shows it."""
 
     # --- set-up --------------------------------------------------------------------------
 
@@ -108,15 +134,63 @@ class SweepService:
     def store(self) -> SweepStore:
         with self._lock:
             if self._store is None:
-                self._store = SweepStore(self.db_path)
+                if self.unavailable is not None:
+                    raise StorageUnavailableError(self.unavailable, headers={"Retry-After": "60"})
+                self._store = self._open_store()
             return self._store
+
+    def _open_store(self) -> SweepStore:
+        """Open the database; one that cannot be opened or fails its integrity check is moved aside."""
+        store = None
+        try:
+            store = SweepStore(self.db_path)
+            problem = store.check()
+        except sqlite3.DatabaseError as exc:
+            problem = f"{type(exc).__name__}: {exc}"
+        if problem is None:
+            return store
+        if store is not None:
+            store.close()
+        moved = self._move_aside(problem)
+        if self.settings.sweeps_recreate_corrupt_db:
+            log.error("started a fresh sweeps database at %s (GG_SWEEPS_RECREATE_CORRUPT_DB)", self.db_path)
+            return SweepStore(self.db_path)
+        self.unavailable = (
+            f"sweeps are unavailable: the sweeps database failed its check ({problem}) and was moved to {moved}; "
+            "restart the server to start a fresh one (or set GG_SWEEPS_RECREATE_CORRUPT_DB=true), and recover "
+            "what you can from the moved file")
+        if self.metrics is not None:
+            self.metrics.sweeps_degraded.set(1)
+        raise StorageUnavailableError(self.unavailable, headers={"Retry-After": "60"})
+
+    def _move_aside(self, problem: str) -> Path:
+        stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+        target = self.db_path.with_name(f"{self.db_path.name}.corrupt-{stamp}")
+        for suffix in ("", "-wal", "-shm"):
+            src = Path(str(self.db_path) + suffix)
+            if src.exists():
+                os.replace(src, Path(str(target) + suffix))
+        log.error("the sweeps database %s cannot be used (%s); moved it to %s", self.db_path, problem, target)
+        if self.metrics is not None:
+            self.metrics.storage_faults.labels("moved_aside").inc()
+        return target
+
+    def _failed(self, exc: sqlite3.Error) -> StorageUnavailableError:
+        """A database error while serving: 503 naming it (a full disk, damaged pages, ...)."""
+        log.error("the sweeps database %s failed: %s", self.db_path, exc)
+        return StorageUnavailableError(f"the sweeps database failed ({type(exc).__name__}: {exc}); retry later",
+                                       headers={"Retry-After": "30"})
 
     def start(self, only_if_exists: bool = True):
         """Start the runner thread (once); by default only if the database already exists,
-        so a server that never ran a sweep creates no file."""
+        so a server that never ran a sweep creates no file. A database that fails its check
+        leaves sweeps unavailable (503) and everything else working."""
         if only_if_exists and not self.db_path.exists():
             return
-        self.store  # noqa: B018 - open (and create) the database
+        try:
+            self.store  # noqa: B018 - open (and create) the database
+        except StorageUnavailableError:
+            return
         with self._lock:
             if self._thread is None and not self._stop.is_set():
                 self._thread = threading.Thread(target=self._main, name="gg-sweep-runner", daemon=True)
@@ -128,46 +202,107 @@ class SweepService:
         self._wake.set()
         if self._thread is not None:
             self._thread.join(timeout_s)
-        if self._backend is not None:
-            try:
-                self._backend.close()
-            except Exception:  # pragma: no cover - a backend that fails to close is not fatal
-                log.exception("closing the sweep backend failed")
-            self._backend = None
+        self._close_backend()
         if self._store is not None:
             self._store.close()
         if self._lock_file is not None:
             self._lock_file.close()
             self._lock_file = None
 
+    def _close_backend(self):
+        backend, self._backend = self._backend, None
+        if backend is not None:
+            try:
+                backend.close()
+            except Exception:  # pragma: no cover - a backend that fails to close is not fatal
+                log.exception("closing the sweep backend failed")
+
     # --- requests ------------------------------------------------------------------------
 
-    def submit(self, req: SweepRequest):
+    def submit(self, req: SweepRequest, owner: str | None = None):
         plan = req.plan(self.settings)
-        job = self.store.create(req.model_dump(mode="json", exclude_none=True), plan_meta(plan), plan.total_runs,
-                                max_active=self.settings.max_queued_sweeps)
-        if job is None:
+        try:
+            job = self.store.create(req.model_dump(mode="json", exclude_none=True), plan_meta(plan), plan.total_runs,
+                                    max_active=self.settings.max_queued_sweeps, owner=owner,
+                                    max_active_owner=self.settings.max_queued_sweeps_per_key if owner else None)
+        except sqlite3.Error as exc:
+            raise self._failed(exc) from exc
+        if job == "full":
             raise ServerBusyError(
                 f"{self.settings.max_queued_sweeps} sweeps are already queued or running (GG_MAX_QUEUED_SWEEPS); "
                 "retry later", headers={"Retry-After": "10"})
+        if job == "owner":
+            raise ServerBusyError(
+                f"the key {owner!r} already has {self.settings.max_queued_sweeps_per_key} sweeps queued or running "
+                "(GG_MAX_QUEUED_SWEEPS_PER_KEY); wait for one to finish or cancel one", headers={"Retry-After": "10"})
         self.start(only_if_exists=False)
         self._wake.set()
         return job
 
-    def get(self, job_id: str):
-        job = self.store.get(job_id) if self.db_path.exists() else None
-        if job is None:
+    def get(self, job_id: str, owner: str | None = None):
+        if self.unavailable is None and not self.db_path.exists():
+            job = None
+        else:
+            try:
+                job = self.store.get(job_id)
+            except sqlite3.Error as exc:
+                raise self._failed(exc) from exc
+        if job is None or (owner is not None and job.owner != owner):
             raise NotFoundError(f"no sweep with id {job_id!r}", field="id")
         return job
 
-    def cancel(self, job_id: str):
-        job = self.get(job_id)
+    def list(self, owner: str | None = None, limit: int = 100):
+        """The owner's sweeps (every sweep without keys), newest first."""
+        if self.unavailable is None and not self.db_path.exists():
+            return []
+        try:
+            return self.store.list_jobs(owner, any_owner=owner is None, limit=limit)
+        except sqlite3.Error as exc:
+            raise self._failed(exc) from exc
+
+    def cancel(self, job_id: str, owner: str | None = None):
+        """Cancel a queued or running sweep; its unrun chunks are reclaimed at once."""
+        job = self.get(job_id, owner)
         if job.state not in ACTIVE:
             raise ConflictError(f"sweep {job_id} is already {job.state}; only a queued or running sweep can be "
                                 "cancelled", field="id")
-        job = self.store.request_cancel(job_id)
+        try:
+            job = self.store.request_cancel(job_id)
+            if job.state == "cancelled":
+                self.store.reclaim(job_id)
+        except sqlite3.Error as exc:
+            raise self._failed(exc) from exc
         self._wake.set()
         return job
+
+    def delete(self, job_id: str, owner: str | None = None):
+        """Remove a finished sweep (its summary and run table); a queued or running one is cancelled
+        instead (see cancel). Returns the job as it was."""
+        job = self.get(job_id, owner)
+        if job.state in ACTIVE:
+            return self.cancel(job_id, owner)
+        try:
+            self.store.delete(job_id)
+        except sqlite3.Error as exc:
+            raise self._failed(exc) from exc
+        self._housekeep_due = True
+        self._wake.set()
+        return None
+
+    def verified_chunks(self, job):
+        """The job's finished chunks, for the run table, once every one has passed its checksum."""
+        from .store import DamagedTableError
+
+        try:
+            self.store.verify(job.id)
+        except DamagedTableError as exc:
+            log.error("damaged run table: %s", exc)
+            if self.metrics is not None:
+                self.metrics.storage_faults.labels("damaged_table").inc()
+            raise StorageUnavailableError(
+                f"the run table cannot be served: {exc}; the sweeps database is damaged (see /healthz)",
+                headers={"Retry-After": "60"}) from exc
+        return self.store.iter_chunks(job.id, len(job.meta["quantities"]), len(VALUE_COLUMNS))
 
     def wait(self, job_id: str, timeout_s: float = 60.0, states=("done", "failed", "cancelled", "interrupted")):
         """Poll until the job reaches one of states (tests, the CLI); returns the job."""
@@ -178,7 +313,14 @@ class SweepService:
                 return job
             time.sleep(0.05)
 
+    def health(self) -> str | None:
+        """None when sweeps work (or were never used), else why not."""
+        return self.unavailable
+
     # --- the runner thread ---------------------------------------------------------------
+
+    _housekeep_due = True
+    HOUSEKEEP_EVERY_S = 60.0
 
     def _acquire(self) -> bool:
         path = self.db_path.with_name(self.db_path.name + ".lock")
@@ -198,6 +340,19 @@ class SweepService:
     def _main(self):
         if not self._acquire():
             return
+        try:
+            self._serve_jobs()
+        except sqlite3.Error as exc:  # the database failed under the runner: sweeps stop, the rest serves
+            log.exception("the sweep runner stopped: the sweeps database failed")
+            self.unavailable = (f"sweeps are unavailable: the sweeps database failed ({type(exc).__name__}: {exc}); "
+                                "restart the server once the storage is fixed")
+            if self.metrics is not None:
+                self.metrics.sweeps_degraded.set(1)
+        finally:
+            # in this thread: pool workers are started by it and die with it (PR_SET_PDEATHSIG)
+            self._close_backend()
+
+    def _serve_jobs(self):
         store = self.store
         for job in store.orphans():
             if self.settings.sweeps_resume:
@@ -206,13 +361,30 @@ class SweepService:
             else:
                 store.update(job.id, state="interrupted", finished_at=time.time(),
                              error="the server stopped while this sweep ran (GG_SWEEPS_RESUME is false)")
+                store.reclaim(job.id)
+        last_housekeep = 0.0
         while not self._stop.is_set():
+            if self._housekeep_due or time.monotonic() - last_housekeep > self.HOUSEKEEP_EVERY_S:
+                self._housekeep_due = False
+                last_housekeep = time.monotonic()
+                self.housekeep()
             job = store.next_job()
             if job is None:
                 self._wake.wait(1.0)
                 self._wake.clear()
                 continue
             self._execute(job)
+            self._housekeep_due = True
+
+    def housekeep(self):
+        """Retention: purge finished sweeps beyond GG_SWEEPS_KEEP_S / GG_SWEEPS_KEEP_BYTES (oldest first),
+        then vacuum when at least GG_SWEEPS_VACUUM_MIN_BYTES, and a quarter of the file, is free."""
+        store = self.store
+        gone = store.purge(self.settings.sweeps_keep_s, self.settings.sweeps_keep_bytes)
+        if gone:
+            log.info("purged %d finished sweeps (GG_SWEEPS_KEEP_S / GG_SWEEPS_KEEP_BYTES)", len(gone))
+        if store.maybe_vacuum(self.settings.sweeps_vacuum_min_bytes):
+            log.info("vacuumed the sweeps database %s", self.db_path)
 
     def _get_backend(self):
         if self._backend is None:
@@ -224,20 +396,23 @@ class SweepService:
         try:
             plan = SweepRequest.model_validate(job.spec).plan(self.settings)
             backend = self._get_backend()
-            store.update(job.id, state="running", started_at=time.time(), backend=backend.describe())
+            store.update(job.id, state="running", started_at=job.started_at or time.time(),
+                         backend=backend.describe())
             if not job.inputs_ready:
                 inputs = draw_inputs(plan.distributions, plan.runs_per_point, plan.seed, plan.quantities)
                 store.write_inputs(job.id, inputs, self.settings.sweep_chunk_runs)
+                del inputs
             width = len(plan.quantities)
             common = {
                 "orbit": plan.orbit, "duration_s": plan.duration_s, "samples": plan.samples,
                 "threshold_rad": plan.threshold_rad, "layout": plan.layout, "rtol": plan.rtol,
                 "max_rate_rad_s": plan.max_rate_rad_s, "max_steps": plan.max_steps,
-                "die_once": self.settings.sweep_test_die_once,
             }
             tasks = [(c.idx, {**common, "idx": c.idx, "inputs": c.inputs}) for c in store.pending_chunks(job.id, width)]
             started, counted = time.monotonic(), [0]
             sizes = {idx: p["inputs"].shape[0] for idx, p in tasks}
+            slice_s = self.settings.sweep_slice_s
+            yielded = [False]
 
             def on_result(idx, result):
                 values, errors = result
@@ -245,20 +420,33 @@ class SweepService:
                 store.save_chunk(job.id, idx, values, errors, counted[0] / max(time.monotonic() - started, 1e-9))
 
             def stop():
-                return self._stop.is_set() or store.cancel_requested(job.id)
+                if self._stop.is_set() or store.cancel_requested(job.id):
+                    return True
+                if time.monotonic() - started > slice_s and store.others_waiting(job.owner):
+                    yielded[0] = True  # another key's sweep is queued: take turns
+                    return True
+                return False
 
             finished = backend.run(tasks, stop, on_result)
             if not finished:
                 if store.cancel_requested(job.id):
-                    store.update(job.id, state="cancelled", finished_at=time.time())
-                return  # the server is stopping: the job stays 'running' and resumes at the next start
+                    store.update(job.id, state="cancelled", finished_at=time.time(), last_ran_at=time.time())
+                    store.reclaim(job.id)
+                elif yielded[0] and not self._stop.is_set():
+                    log.info("sweep %s yields to another key's sweep after %.0f s", job.id, slice_s)
+                    store.update(job.id, state="queued", last_ran_at=time.time())
+                return  # else the server is stopping: the job stays 'running' and resumes at the next start
             summary = self._summary(job.id, plan, width)
-            store.update(job.id, state="done", finished_at=time.time(), summary=summary)
+            store.update(job.id, state="done", finished_at=time.time(), summary=summary, last_ran_at=time.time())
+        except sqlite3.Error:
+            raise  # the database itself failed: the runner stops (see _main)
         except Exception as exc:
             log.exception("sweep %s failed", job.id)
             if self._backend is not None and self._backend.name == "dask":
                 self._backend = None  # reconnect for the next job
-            store.update(job.id, state="failed", finished_at=time.time(), error=f"{type(exc).__name__}: {exc}")
+            store.update(job.id, state="failed", finished_at=time.time(), error=f"{type(exc).__name__}: {exc}",
+                         last_ran_at=time.time())
+            store.reclaim(job.id)
 
     def _summary(self, job_id, plan, width):
         store = self.store
@@ -289,5 +477,7 @@ def service_for(app) -> SweepService:
     """The app's SweepService (created on first use when the lifespan did not run)."""
     service = getattr(app.state, "sweeps", None)
     if service is None or service.closed:
-        service = app.state.sweeps = SweepService(app.state.settings)
+        service = app.state.sweeps = SweepService(app.state.settings, metrics=getattr(app.state, "metrics", None))
+    elif service.metrics is None:
+        service.metrics = getattr(app.state, "metrics", None)
     return service

@@ -7,7 +7,17 @@ chunks  one row per chunk of a job: its run range, its inputs (float64 bytes, dr
         before anything runs) and, once it has run, its metrics (float64 bytes) and errors.
 
 A job's inputs and every finished chunk are committed as they happen, so a stopped server
-loses at most the chunks that were running; at the next start they are run again.
+loses at most the chunks that were running; at the next start they are run again. Each chunk's
+inputs and metrics carry a CRC-32 (``inputs_crc``, ``metrics_crc``): :meth:`SweepStore.verify` reads
+a job's table through them before it is served, so damaged pages are an error, not a wrong table.
+
+Ownership: a job's ``owner`` is the name of the API key that created it (NULL without keys).
+
+Retention (:meth:`SweepStore.reclaim`, :meth:`SweepStore.purge`, :meth:`SweepStore.maybe_vacuum`):
+a cancelled or failed job's chunks that never ran are deleted at once (its finished runs stay
+readable); finished jobs are deleted when older than a time budget, then oldest first beyond a size
+budget; the file is vacuumed when enough of it is free. Freed pages are reused by later jobs even
+before a vacuum, so submit-and-cancel rounds do not grow the file.
 """
 
 import json
@@ -16,6 +26,7 @@ import sqlite3
 import threading
 import time
 import uuid
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -42,7 +53,9 @@ CREATE TABLE IF NOT EXISTS jobs (
     backend TEXT,
     rate_runs_s REAL,
     error TEXT,
-    summary TEXT
+    summary TEXT,
+    owner TEXT,
+    last_ran_at REAL
 );
 CREATE INDEX IF NOT EXISTS jobs_state ON jobs (state, seq);
 CREATE TABLE IF NOT EXISTS chunks (
@@ -54,9 +67,24 @@ CREATE TABLE IF NOT EXISTS chunks (
     metrics BLOB,
     errors TEXT,
     done_at REAL,
+    inputs_crc INTEGER,
+    metrics_crc INTEGER,
     PRIMARY KEY (job_id, idx)
 );
 """
+MIGRATIONS = {  # columns added since the first schema: (table, column) -> type
+    ("jobs", "owner"): "TEXT",
+    ("jobs", "last_ran_at"): "REAL",
+    ("chunks", "inputs_crc"): "INTEGER",
+    ("chunks", "metrics_crc"): "INTEGER",
+}
+JOURNAL_LIMIT_BYTES = 16 << 20
+"""The write-ahead log is cut back to this size after each checkpoint (bytes), so a large job's
+inputs do not leave a large -wal file behind."""
+
+
+class DamagedTableError(RuntimeError):
+    """A stored chunk does not match its checksum (or cannot be read)."""
 
 ACTIVE = ("queued", "running")
 FINAL = ("done", "failed", "cancelled", "interrupted")
@@ -83,6 +111,8 @@ class Job:
     rate_runs_s: float | None
     error: str | None
     summary: dict | None
+    owner: str | None = None
+    last_ran_at: float | None = None
 
 
 @dataclass(frozen=True)
@@ -104,6 +134,7 @@ def _job(row) -> Job:
         width=row["width"], cancel_requested=bool(row["cancel_requested"]), resumed=row["resumed"],
         backend=row["backend"], rate_runs_s=row["rate_runs_s"], error=row["error"],
         summary=None if row["summary"] is None else json.loads(row["summary"]),
+        owner=row["owner"], last_ran_at=row["last_ran_at"],
     )
 
 
@@ -121,7 +152,17 @@ class SweepStore:
         self._all = []
         self._lock = threading.Lock()
         self._closed = False
-        self._conn().executescript(SCHEMA)
+        c = self._conn()
+        c.executescript(SCHEMA)
+        for (table, column), kind in MIGRATIONS.items():
+            if column not in {r[1] for r in c.execute(f"PRAGMA table_info({table})")}:
+                c.execute(f"ALTER TABLE {table} ADD COLUMN {column} {kind}")
+        c.execute("CREATE INDEX IF NOT EXISTS jobs_owner ON jobs (owner, state)")
+
+    def check(self) -> str | None:
+        """None if SQLite's quick integrity check passes, else what it found."""
+        rows = [r[0] for r in self._conn().execute("PRAGMA quick_check").fetchall()]
+        return None if rows == ["ok"] else "; ".join(rows[:3])
 
     # --- connections -----------------------------------------------------------------------
 
@@ -135,6 +176,7 @@ class SweepStore:
             c.execute("PRAGMA journal_mode=WAL")
             c.execute("PRAGMA synchronous=NORMAL")
             c.execute("PRAGMA busy_timeout=30000")
+            c.execute(f"PRAGMA journal_size_limit={JOURNAL_LIMIT_BYTES}")
             self._local.conn = c
             with self._lock:
                 self._all.append(c)
@@ -168,22 +210,41 @@ class SweepStore:
 
     # --- jobs ------------------------------------------------------------------------------
 
-    def create(self, spec: dict, meta: dict, runs_total: int, max_active: int | None = None) -> Job | None:
-        """Insert a queued job; None if max_active jobs are already queued or running."""
+    def create(self, spec: dict, meta: dict, runs_total: int, max_active: int | None = None,
+               owner: str | None = None, max_active_owner: int | None = None) -> Job | str:
+        """Insert a queued job and return it; or "full" if max_active jobs are already queued or
+        running, "owner" if max_active_owner of this owner's are."""
         job_id = uuid.uuid4().hex
         with self._tx() as c:
             if max_active is not None:
                 active = c.execute("SELECT COUNT(*) FROM jobs WHERE state IN ('queued', 'running')").fetchone()[0]
                 if active >= max_active:
-                    return None
+                    return "full"
+            if max_active_owner is not None:
+                mine = c.execute("SELECT COUNT(*) FROM jobs WHERE state IN ('queued', 'running') AND owner IS ?",
+                                 (owner,)).fetchone()[0]
+                if mine >= max_active_owner:
+                    return "owner"
             seq = c.execute("SELECT COALESCE(MAX(seq), 0) + 1 FROM jobs").fetchone()[0]
             c.execute(
-                "INSERT INTO jobs (id, seq, created_at, state, spec, meta, runs_total) "
-                "VALUES (?, ?, ?, 'queued', ?, ?, ?)",
+                "INSERT INTO jobs (id, seq, created_at, state, spec, meta, runs_total, owner) "
+                "VALUES (?, ?, ?, 'queued', ?, ?, ?, ?)",
                 (job_id, seq, time.time(), json.dumps(spec, sort_keys=True), json.dumps(meta, sort_keys=True),
-                 int(runs_total)),
+                 int(runs_total), owner),
             )
         return self.get(job_id)
+
+    def list_jobs(self, owner: str | None = None, any_owner: bool = True, limit: int = 100) -> list[Job]:
+        """Jobs newest first: every owner's when any_owner, else only owner's."""
+        where, args = ("", ()) if any_owner else ("WHERE owner IS ?", (owner,))
+        rows = self._conn().execute(f"SELECT * FROM jobs {where} ORDER BY seq DESC LIMIT ?", (*args, limit))
+        return [_job(r) for r in rows.fetchall()]
+
+    def others_waiting(self, owner: str | None) -> bool:
+        """Whether another owner has a job queued (a running job then yields at its slice's end)."""
+        row = self._conn().execute("SELECT 1 FROM jobs WHERE state = 'queued' AND owner IS NOT ? LIMIT 1",
+                                   (owner,)).fetchone()
+        return row is not None
 
     def get(self, job_id: str) -> Job | None:
         row = self._conn().execute("SELECT * FROM jobs WHERE id = ?", (job_id,)).fetchone()
@@ -193,10 +254,12 @@ class SweepStore:
         return self._conn().execute("SELECT COUNT(*) FROM jobs WHERE state IN ('queued', 'running')").fetchone()[0]
 
     def next_job(self) -> Job | None:
-        """The oldest running (left unfinished by a stopped server) or queued job."""
+        """The oldest running job (left unfinished by a stopped server), else a queued one: the
+        oldest of the owner served least recently (owners take turns; without keys, oldest first)."""
         row = self._conn().execute(
-            "SELECT * FROM jobs WHERE state IN ('running', 'queued') "
-            "ORDER BY CASE state WHEN 'running' THEN 0 ELSE 1 END, seq LIMIT 1"
+            "SELECT * FROM jobs j WHERE state IN ('running', 'queued') "
+            "ORDER BY CASE state WHEN 'running' THEN 0 ELSE 1 END, "
+            "(SELECT COALESCE(MAX(k.last_ran_at), 0) FROM jobs k WHERE k.owner IS j.owner), seq LIMIT 1"
         ).fetchone()
         return None if row is None else _job(row)
 
@@ -235,8 +298,8 @@ class SweepStore:
         with self._tx() as c:
             c.execute("DELETE FROM chunks WHERE job_id = ?", (job_id,))
             c.executemany(
-                "INSERT INTO chunks (job_id, idx, start, stop, inputs) VALUES (?, ?, ?, ?, ?)",
-                [(job_id, i, s, e, x[s:e].tobytes()) for i, s, e in bounds],
+                "INSERT INTO chunks (job_id, idx, start, stop, inputs, inputs_crc) VALUES (?, ?, ?, ?, ?, ?)",
+                [(job_id, i, s, e, b, zlib.crc32(b)) for i, s, e in bounds for b in (x[s:e].tobytes(),)],
             )
             c.execute("UPDATE jobs SET inputs_ready = 1, width = ?, chunks_total = ?, chunks_done = 0, runs_done = 0 "
                       "WHERE id = ?", (x.shape[1], len(bounds), job_id))
@@ -255,8 +318,10 @@ class SweepStore:
                             (job_id, idx)).fetchone()
             if row is None or row[2]:
                 return
-            c.execute("UPDATE chunks SET metrics = ?, errors = ?, done_at = ? WHERE job_id = ? AND idx = ?",
-                      (blob, json.dumps([[int(i), str(m)] for i, m in errors]), time.time(), job_id, idx))
+            c.execute("UPDATE chunks SET metrics = ?, metrics_crc = ?, errors = ?, done_at = ? "
+                      "WHERE job_id = ? AND idx = ?",
+                      (blob, zlib.crc32(blob), json.dumps([[int(i), str(m)] for i, m in errors]), time.time(),
+                       job_id, idx))
             c.execute("UPDATE jobs SET runs_done = runs_done + ?, chunks_done = chunks_done + 1, rate_runs_s = ? "
                       "WHERE id = ?", (row[1] - row[0], rate_runs_s, job_id))
 
@@ -276,3 +341,72 @@ class SweepStore:
                 None if r["metrics"] is None else _array(r["metrics"], metric_width),
                 None if r["errors"] is None else json.loads(r["errors"]),
             )
+
+    def verify(self, job_id: str) -> int:
+        """Read every finished chunk of a job and check it against its CRC-32; the number of chunks.
+
+        Raises DamagedTableError naming the first chunk that does not match (SQLite reports damaged
+        pages as sqlite3.DatabaseError, also raised as DamagedTableError)."""
+        c = self._conn()
+        try:
+            ids = [r[0] for r in c.execute("SELECT idx FROM chunks WHERE job_id = ? AND metrics IS NOT NULL "
+                                           "ORDER BY idx", (job_id,)).fetchall()]
+            for idx in ids:
+                r = c.execute("SELECT inputs, inputs_crc, metrics, metrics_crc, errors FROM chunks "
+                              "WHERE job_id = ? AND idx = ?", (job_id, idx)).fetchone()
+                for name in ("inputs", "metrics"):
+                    crc = r[f"{name}_crc"]
+                    if crc is not None and zlib.crc32(r[name]) != crc:
+                        raise DamagedTableError(f"chunk {idx} of sweep {job_id}: its stored {name} do not match "
+                                                "their checksum")
+                json.loads(r["errors"]) if r["errors"] is not None else None
+        except (sqlite3.DatabaseError, ValueError) as exc:
+            raise DamagedTableError(f"sweep {job_id}: a chunk cannot be read ({exc})") from exc
+        return len(ids)
+
+    # --- retention -------------------------------------------------------------------------
+
+    def reclaim(self, job_id: str) -> int:
+        """Delete the chunks of a job that never ran (cancelled, failed); the number deleted."""
+        with self._tx() as c:
+            return c.execute("DELETE FROM chunks WHERE job_id = ? AND metrics IS NULL", (job_id,)).rowcount
+
+    def delete(self, job_id: str) -> None:
+        """Delete a job and all its chunks."""
+        with self._tx() as c:
+            c.execute("DELETE FROM chunks WHERE job_id = ?", (job_id,))
+            c.execute("DELETE FROM jobs WHERE id = ?", (job_id,))
+
+    def purge(self, keep_s: float, keep_bytes: int, now: float | None = None) -> list[str]:
+        """Delete finished jobs that finished more than keep_s ago, then, oldest first, those beyond
+        keep_bytes of stored chunks (the newest are kept). Returns the ids deleted."""
+        now = time.time() if now is None else now
+        rows = self._conn().execute(
+            "SELECT j.id, j.finished_at, COALESCE((SELECT SUM(LENGTH(inputs) + COALESCE(LENGTH(metrics), 0)) "
+            "FROM chunks c WHERE c.job_id = j.id), 0) FROM jobs j WHERE state IN (%s) "
+            "ORDER BY finished_at DESC, seq DESC" % ", ".join("?" * len(FINAL)), FINAL).fetchall()
+        gone, total = [], 0
+        for job_id, finished_at, size in rows:
+            total += size
+            if (finished_at is not None and now - finished_at > keep_s) or total > keep_bytes:
+                gone.append(job_id)
+        for job_id in gone:
+            self.delete(job_id)
+        return gone
+
+    def sizes(self) -> dict:
+        """Pages of the file: total and free (bytes)."""
+        c = self._conn()
+        page = c.execute("PRAGMA page_size").fetchone()[0]
+        return {"file_bytes": page * c.execute("PRAGMA page_count").fetchone()[0],
+                "free_bytes": page * c.execute("PRAGMA freelist_count").fetchone()[0]}
+
+    def maybe_vacuum(self, min_free_bytes: int) -> bool:
+        """VACUUM when at least min_free_bytes, and a quarter of the file, are free pages."""
+        s = self.sizes()
+        if s["free_bytes"] < max(min_free_bytes, 1) or 4 * s["free_bytes"] < s["file_bytes"]:
+            return False
+        c = self._conn()
+        c.execute("VACUUM")
+        c.execute("PRAGMA wal_checkpoint(TRUNCATE)")
+        return True

@@ -2,6 +2,7 @@
 reproducibility across workers and chunk sizes, and a worker process that dies."""
 
 import csv
+import functools
 import io
 import json
 import math
@@ -19,7 +20,10 @@ from fastapi.testclient import TestClient
 
 from app.main import create_app
 from app.settings import Settings
+from app.sweeps.backends import LocalProcessBackend
+from app.sweeps.runner import SweepService
 from app.sweeps.store import SweepStore
+from app.sweeps.tasks import run_chunk_task
 
 from .server_process import free_port
 
@@ -168,7 +172,7 @@ def test_a_tensor_sweep_reports_principal_moments(inline):
     assert inline.post("/v1/simulate", json=rerun).status_code == 200
 
 
-def test_cancel_then_conflict_and_not_found(inline):
+def test_cancel_then_delete_and_not_found(inline):
     r = inline.post("/v1/sweeps", json={**STRADDLE, "runs": 20000})
     job_id = r.json()["id"]
     wait(inline, job_id, until=("running",))
@@ -178,8 +182,10 @@ def test_cancel_then_conflict_and_not_found(inline):
     assert job["state"] == "cancelled" and job["progress"]["runs_done"] < 20000
     partial = inline.get(f"/v1/sweeps/{job_id}/runs").text.splitlines()
     assert len(partial) - 1 == job["progress"]["runs_done"]
-    again = inline.delete(f"/v1/sweeps/{job_id}")
-    assert again.status_code == 409 and "already cancelled" in again.json()["detail"]
+    again = inline.delete(f"/v1/sweeps/{job_id}")  # a finished (here cancelled) sweep: removed
+    assert again.status_code == 204 and again.content == b""
+    assert inline.get(f"/v1/sweeps/{job_id}").status_code == 404
+    assert inline.delete(f"/v1/sweeps/{job_id}").status_code == 404
     missing = inline.get("/v1/sweeps/nope")
     assert missing.status_code == 404 and missing.json()["errors"][0]["field"] == "id"
     assert inline.get("/v1/sweeps/nope/runs").status_code == 404
@@ -236,12 +242,32 @@ def test_same_numbers_whatever_the_workers_or_chunk_size(tmp_path, reference):
         assert job["summary"] == reference[0]["summary"]
 
 
+DIE_ONCE_CHUNK = 2
+
+
+def die_once(marker: str, payload: dict):
+    """A fault for the pool: the worker running chunk 2 exits its process, once (the marker records it)."""
+    if payload["idx"] == DIE_ONCE_CHUNK:
+        try:
+            fd = os.open(marker, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
+        except FileExistsError:
+            pass
+        else:
+            os.write(fd, f"chunk {payload['idx']} killed process {os.getpid()}\n".encode())
+            os.close(fd)
+            os._exit(75)
+    return run_chunk_task(payload)
+
+
 def test_a_worker_process_that_dies_is_replaced_and_its_chunk_rerun(tmp_path, reference):
     marker = tmp_path / "died"
-    with sweep_client(tmp_path / "db.sqlite3", sweep_workers=2, sweep_chunk_runs=25,
-                      sweep_test_die_once=str(marker)) as c:
+    settings = Settings(warm_up=False, sweeps_db_path=str(tmp_path / "db.sqlite3"), sweep_chunk_runs=25)
+    app = create_app(settings)
+    backend = LocalProcessBackend(2, retries=3, task=functools.partial(die_once, str(marker)))
+    app.state.sweeps = SweepService(settings, backend=backend)  # the fault is injected through the backend
+    with TestClient(app) as c:
         job, body = run_table(c, STRADDLE)
-        assert c.app.state.sweeps._backend.pools_started == 2  # the broken pool was replaced
+        assert backend.pools_started == 2  # the broken pool was replaced
     assert marker.read_text().startswith("chunk 2 killed process")
     assert body == reference[1] and job["summary"] == reference[0]["summary"]
 
@@ -281,13 +307,13 @@ def test_without_resume_unfinished_sweeps_are_reported_interrupted(tmp_path):
     with sweep_client(db, sweep_workers=0, sweeps_resume=False) as b:
         got = wait(b, job["id"])
         assert got["state"] == "interrupted" and "GG_SWEEPS_RESUME" in got["error"]
-        assert b.delete(f"/v1/sweeps/{job['id']}").status_code == 409
+        assert b.delete(f"/v1/sweeps/{job['id']}").status_code == 204  # finished: removed
 
 
 def _start_server(db, port):
     env = {k: v for k, v in os.environ.items() if not k.startswith("GG_")}
     env.update(GG_SWEEPS_DB_PATH=str(db), GG_SWEEP_WORKERS="0", GG_SWEEP_CHUNK_RUNS="100", GG_WARM_UP="false")
-    proc = subprocess.Popen([sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port",
+    proc = subprocess.Popen([sys.executable, "-m", "app.server", "--host", "127.0.0.1", "--port",
                              str(port)], cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     base = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 60
