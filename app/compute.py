@@ -48,6 +48,9 @@ class ComputePool:
         self.threads = settings.compute_threads
         self.max_queued_jobs = settings.max_queued_jobs
         self.timeout_s = settings.compute_timeout_s
+        self.max_per_key = settings.max_compute_per_key
+        self.per_key: dict[str, int] = {}
+        """Heavy requests of each API key name running or waiting (GG_MAX_COMPUTE_PER_KEY)."""
         self.metrics = metrics
         self.executor = ThreadPoolExecutor(max_workers=self.threads, thread_name_prefix="gg-compute")
         self.limiter = anyio.CapacityLimiter(self.threads)
@@ -80,8 +83,29 @@ class ComputePool:
             if self.metrics is not None:
                 self.metrics.compute_seconds.labels(route).observe(time.perf_counter() - start)
 
-    async def run(self, fn, route: str = "unknown"):
-        """fn() in a worker thread; 503 when the queue is full or the deadline passes."""
+    async def run(self, fn, route: str = "unknown", tenant: str | None = None):
+        """fn() in a worker thread; 503 when the queue is full, when this API key (tenant) already has
+        GG_MAX_COMPUTE_PER_KEY heavy requests running or waiting, or when the deadline passes."""
+        if tenant is None:
+            return await self._run(fn, route)
+        held = self.per_key.get(tenant, 0)
+        if held >= self.max_per_key:
+            self._reject("key_quota")
+            raise ServerBusyError(
+                f"the key {tenant!r} already has {held} heavy requests running or waiting "
+                f"(GG_MAX_COMPUTE_PER_KEY = {self.max_per_key}); retry when one has finished",
+                headers={"Retry-After": "1"})
+        self.per_key[tenant] = held + 1
+        try:
+            return await self._run(fn, route)
+        finally:
+            left = self.per_key[tenant] - 1
+            if left:
+                self.per_key[tenant] = left
+            else:
+                del self.per_key[tenant]
+
+    async def _run(self, fn, route: str):
         stats = self.limiter.statistics()
         if stats.borrowed_tokens >= stats.total_tokens and stats.tasks_waiting >= self.max_queued_jobs:
             self._reject("busy")
@@ -172,4 +196,5 @@ def _route(request) -> str:
 
 async def run_heavy(request: Request, fn, /, *args, **kwargs):
     """Run fn(*args, **kwargs) in a worker thread of the app's bounded pool and return its result."""
-    return await compute_pool(request.app).run(functools.partial(fn, *args, **kwargs), _route(request))
+    tenant = getattr(request, "scope", {}).get("state", {}).get("tenant")  # the API key's name (app.middleware)
+    return await compute_pool(request.app).run(functools.partial(fn, *args, **kwargs), _route(request), tenant)

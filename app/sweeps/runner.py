@@ -430,8 +430,8 @@ class SweepService:
             finished = backend.run(tasks, stop, on_result)
             if not finished:
                 if store.cancel_requested(job.id):
+                    store.reclaim(job.id)  # first, so a client that sees 'cancelled' sees the space reclaimed
                     store.update(job.id, state="cancelled", finished_at=time.time(), last_ran_at=time.time())
-                    store.reclaim(job.id)
                 elif yielded[0] and not self._stop.is_set():
                     log.info("sweep %s yields to another key's sweep after %.0f s", job.id, slice_s)
                     store.update(job.id, state="queued", last_ran_at=time.time())
@@ -444,9 +444,9 @@ class SweepService:
             log.exception("sweep %s failed", job.id)
             if self._backend is not None and self._backend.name == "dask":
                 self._backend = None  # reconnect for the next job
+            store.reclaim(job.id)
             store.update(job.id, state="failed", finished_at=time.time(), error=f"{type(exc).__name__}: {exc}",
                          last_ran_at=time.time())
-            store.reclaim(job.id)
 
     def _summary(self, job_id, plan, width):
         store = self.store

@@ -152,12 +152,16 @@ class SweepStore:
         self._all = []
         self._lock = threading.Lock()
         self._closed = False
-        c = self._conn()
-        c.executescript(SCHEMA)
-        for (table, column), kind in MIGRATIONS.items():
-            if column not in {r[1] for r in c.execute(f"PRAGMA table_info({table})")}:
-                c.execute(f"ALTER TABLE {table} ADD COLUMN {column} {kind}")
-        c.execute("CREATE INDEX IF NOT EXISTS jobs_owner ON jobs (owner, state)")
+        try:
+            c = self._conn()
+            c.executescript(SCHEMA)
+            for (table, column), kind in MIGRATIONS.items():
+                if column not in {r[1] for r in c.execute(f"PRAGMA table_info({table})")}:
+                    c.execute(f"ALTER TABLE {table} ADD COLUMN {column} {kind}")
+            c.execute("CREATE INDEX IF NOT EXISTS jobs_owner ON jobs (owner, state)")
+        except sqlite3.Error:
+            self.close()  # a file that is not a usable database: no connection left open on it
+            raise
 
     def check(self) -> str | None:
         """None if SQLite's quick integrity check passes, else what it found."""
@@ -378,17 +382,19 @@ class SweepStore:
             c.execute("DELETE FROM jobs WHERE id = ?", (job_id,))
 
     def purge(self, keep_s: float, keep_bytes: int, now: float | None = None) -> list[str]:
-        """Delete finished jobs that finished more than keep_s ago, then, oldest first, those beyond
-        keep_bytes of stored chunks (the newest are kept). Returns the ids deleted."""
+        """Delete finished jobs that finished more than keep_s ago, and, oldest first, those beyond
+        keep_bytes of stored chunks (counted newest first; the newest is never purged for size).
+        Returns the ids deleted."""
         now = time.time() if now is None else now
         rows = self._conn().execute(
             "SELECT j.id, j.finished_at, COALESCE((SELECT SUM(LENGTH(inputs) + COALESCE(LENGTH(metrics), 0)) "
             "FROM chunks c WHERE c.job_id = j.id), 0) FROM jobs j WHERE state IN (%s) "
             "ORDER BY finished_at DESC, seq DESC" % ", ".join("?" * len(FINAL)), FINAL).fetchall()
         gone, total = [], 0
-        for job_id, finished_at, size in rows:
+        for i, (job_id, finished_at, size) in enumerate(rows):
             total += size
-            if (finished_at is not None and now - finished_at > keep_s) or total > keep_bytes:
+            expired = finished_at is not None and now - finished_at > keep_s
+            if expired or (total > keep_bytes and i > 0):  # the newest is kept whatever its size
                 gone.append(job_id)
         for job_id in gone:
             self.delete(job_id)
