@@ -224,7 +224,7 @@ def plain_message(err: dict, model=None) -> str:
         parent = _model_at(model, loc[:-1]) if model is not None else None
         if parent is None:
             return "is not a known field"
-        allowed = list(parent.model_fields)
+        allowed = [f.alias or name for name, f in parent.model_fields.items()]  # as clients spell them (from)
         close = difflib.get_close_matches(str(loc[-1])[:MAX_FIELD_CHARS], allowed, n=1)
         hint = f" (did you mean {close[0]}?)" if close else ""
         return f"is not a known field{hint}; allowed fields are {', '.join(allowed)}"

@@ -63,9 +63,9 @@ class Metrics:
         self.compute_seconds = Histogram("gg_compute_seconds", "Time of one computation in a worker thread (s).",
                                          ("route",), buckets=LATENCY_BUCKETS_S, registry=r)
         self.compute_rejected = Counter("gg_compute_rejected", "Heavy requests answered 503 (count), by reason: "
-                                        "busy (queue full) or timeout (GG_COMPUTE_TIMEOUT_S).", ("reason",),
+                                        "busy (queue full), timeout (GG_COMPUTE_TIMEOUT_S) or key_quota (GG_MAX_COMPUTE_PER_KEY).", ("reason",),
                                         registry=r)
-        for reason in ("busy", "timeout"):
+        for reason in ("busy", "timeout", "key_quota"):
             self.compute_rejected.labels(reason)
         self.compute_running = Gauge("gg_compute_running", "Computations holding a worker (count).", registry=r)
         self.compute_waiting = Gauge("gg_compute_waiting", "Heavy requests waiting for a worker (count).",
