@@ -11,12 +11,15 @@ What uvicorn alone does not do, and where it is done instead:
 * Bodies (GG_BODY_TIMEOUT_S, GG_MAX_BUFFERED_BODY_BYTES): in the ASGI app
   (:class:`app.middleware.BodySizeLimit`): the whole body within the deadline, else 408; the bytes
   of bodies held at once are capped, else 503.
+* Memory: :func:`tune_malloc` keeps large buffers out of glibc's heap, so they are returned when
+  freed, and BodySizeLimit trims the heap once large bodies are gone.
 * Shutdown (GG_SHUTDOWN_GRACE_S): uvicorn's ``timeout_graceful_shutdown``: after SIGTERM requests in
   flight have that long to finish, then they are cancelled and the server exits, whatever clients
   are still connected. Idle keep-alive connections close after GG_KEEP_ALIVE_TIMEOUT_S.
 """
 
 import argparse
+import ctypes
 import logging
 
 import uvicorn
@@ -105,8 +108,26 @@ def config(app, host: str = "127.0.0.1", port: int = 8000, **overrides) -> uvico
     )
 
 
+M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3  # glibc mallopt parameters
+MMAP_THRESHOLD_BYTES = 1 << 20
+
+
+def tune_malloc() -> bool:
+    """glibc: allocations of 1 MiB and more (bodies, responses of tens of MB) each in their own
+    mmap, handed back to the system when freed. By default glibc raises this threshold (up to 32 MiB)
+    after the first such buffer is freed, so later ones come from the heap and resident memory stays
+    high after load. False where there is no glibc."""
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+        return bool(libc.mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD_BYTES)) and bool(
+            libc.mallopt(M_TRIM_THRESHOLD, MMAP_THRESHOLD_BYTES))
+    except (OSError, AttributeError):
+        return False
+
+
 def serve(host: str = "127.0.0.1", port: int = 8000) -> None:
     """Run the server until SIGTERM or SIGINT (settings from GG_*)."""
+    tune_malloc()
     from .main import app
 
     uvicorn.Server(config(app, host, port)).run()

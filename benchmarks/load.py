@@ -1,12 +1,21 @@
-"""Load benchmark: the real server for 60 s at 64 connections on a mix of endpoints (wrk).
+"""Load benchmark: the real server for 60 s at 64 connections on a mix of endpoints (wrk), and
+hostile slow clients.
 
 Run from the repository root (wrk comes from Debian: ``apt-get install wrk``):
 
     .venv/bin/python benchmarks/load.py                  # 60 s, 64 connections
     .venv/bin/python benchmarks/load.py --duration 10    # a quick look
+    .venv/bin/python benchmarks/load.py --scenario slow-clients            # no wrk needed
+    .venv/bin/python benchmarks/load.py --scenario slow-clients --deadline 5 --slow 40
+
+slow-clients: against the server with its default limits (or GG_HEADER_TIMEOUT_S and
+GG_BODY_TIMEOUT_S set to --deadline), --slow clients of each kind at once: silent connections,
+request headers at 1 byte/s, bodies at 1 byte/s, near-limit batch uploads (16 MiB - 1) that stall
+one byte short, and near-limit uploads that complete. Printed: what each kind got (408, 503, 200)
+and when, the server's resident memory before, at its peak and after, and why what stays stays.
 
 The server is started exactly as the README and the Dockerfile run it
-(``uvicorn app.main:app``, default GG_ settings, access logs on, written to /dev/null), on a free
+(``python -m app.server``, default GG_ settings, access logs on, written to /dev/null), on a free
 loopback port. After a warm-up request to every endpoint, one wrk process per endpoint runs at the
 same time against it, each with its share of the connections. Printed: requests per second, p50
 and p99 latency and errors (connection errors, timeouts and non-2xx answers) per endpoint; the
@@ -15,6 +24,7 @@ throughput (both have the same number of connections).
 """
 
 import argparse
+import functools
 import json
 import os
 import shutil
@@ -23,6 +33,7 @@ import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -70,10 +81,11 @@ def rss_mib(pid: int) -> float:
     raise RuntimeError("no VmRSS")
 
 
-def start_server(port: int) -> subprocess.Popen:
+def start_server(port: int, **settings) -> subprocess.Popen:
     env = {k: v for k, v in os.environ.items() if not k.startswith("GG_")}
+    env.update({f"GG_{k.upper()}": str(v) for k, v in settings.items()})
     proc = subprocess.Popen(  # the README's command, on loopback
-        [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port", str(port)],
+        [sys.executable, "-m", "app.server", "--host", "127.0.0.1", "--port", str(port)],
         cwd=ROOT, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
     )
     base = f"http://127.0.0.1:{port}"
@@ -91,11 +103,160 @@ def start_server(port: int) -> subprocess.Popen:
     raise RuntimeError("the server did not start within 120 s")
 
 
+class PeakRss:
+    """The peak resident memory of a process, sampled every 20 ms in a thread (MiB)."""
+
+    def __init__(self, pid: int):
+        self.pid, self.peak, self._stop = pid, rss_mib(pid), threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self):
+        while not self._stop.wait(0.02):
+            try:
+                self.peak = max(self.peak, rss_mib(self.pid))
+            except (OSError, RuntimeError):
+                return
+
+    def stop(self) -> float:
+        self._stop.set()
+        self._thread.join()
+        return self.peak
+
+
+NEAR_LIMIT = (16 << 20) - 1
+"""A body one byte under the default GG_MAX_BATCH_BODY_BYTES (bytes)."""
+
+
+def _socket(port: int) -> socket.socket:
+    s = socket.create_connection(("127.0.0.1", port), timeout=600)
+    s.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, 1 << 20)
+    return s
+
+
+def _answer(s: socket.socket) -> str:
+    data = b""
+    try:
+        while b"\r\n" not in data:
+            part = s.recv(4096)
+            if not part:
+                break
+            data += part
+    except OSError:
+        pass
+    return data[9:12].decode() or "closed"
+
+
+@functools.lru_cache(maxsize=1)
+def _batch_body() -> bytes:
+    rows = ",".join(["[100.0,200.0,250.0]"] * 100_000)
+    body = ('{"inertia_kg_m2": [' + rows + '], "orbit": {"altitude_km": 500.0}').encode()
+    return body + b" " * (NEAR_LIMIT - len(body) - 1) + b"}"
+
+
+def slow_client(kind: str, port: int, results: list):
+    """One hostile client; appends (kind, answer, seconds)."""
+    head = (b"POST /v1/%s HTTP/1.1\r\nHost: bench\r\nContent-Type: application/json\r\n"
+            b"Content-Length: %d\r\n\r\n")
+    small = json.dumps(DESIGN).encode()
+    s = _socket(port)
+    t0 = time.monotonic()
+    try:
+        if kind == "slow-headers":
+            for byte in (head % (b"stability", len(small))):
+                s.send(bytes([byte]))
+                if select_readable(s, 1.0):
+                    break
+        elif kind == "slow-body":
+            s.sendall(head % (b"stability", len(small)))
+            for byte in small:
+                s.send(bytes([byte]))
+                if select_readable(s, 1.0):
+                    break
+        elif kind in ("stalled-upload", "complete-upload"):
+            body = _batch_body()
+            s.sendall(head % (b"batch/stability", len(body)))
+            s.sendall(body if kind == "complete-upload" else body[:-1])
+        answer = _answer(s)
+    except OSError:
+        answer = _answer(s) if kind != "silent" else "closed"
+    results.append((kind, answer, time.monotonic() - t0))
+    s.close()
+
+
+def select_readable(s: socket.socket, timeout_s: float) -> bool:
+    import select
+
+    return bool(select.select([s], [], [], timeout_s)[0])
+
+
+def slow_clients(args) -> int:
+    """The slow-client scenario (see the module docstring)."""
+    port = free_port()
+    settings = {}
+    if args.deadline:
+        settings = {"header_timeout_s": args.deadline, "body_timeout_s": args.deadline}
+    proc = start_server(port, warm_up="false", **settings)
+    phases = (("silent", "slow-headers", "slow-body", "stalled-upload"), ("complete-upload",))
+    report = []
+    try:
+        httpx.post(f"http://127.0.0.1:{port}/v1/batch/stability", json={"inertia_kg_m2": [[100, 200, 250]],
+                                                                        "orbit": {"altitude_km": 500}}, timeout=30)
+        time.sleep(1.0)
+        for kinds in phases:  # the stalled clients first, then uploads that complete
+            before = rss_mib(proc.pid)
+            peak = PeakRss(proc.pid)
+            results = []
+            t0 = time.monotonic()
+            threads = [threading.Thread(target=slow_client, args=(kind, port, results)) for kind in kinds
+                       for _ in range(args.slow)]
+            for t in threads:
+                t.start()
+            for t in threads:
+                t.join(900)
+            took = time.monotonic() - t0
+            time.sleep(2.0)
+            after = rss_mib(proc.pid)
+            report.append((kinds, results, took, before, peak.stop(), after))
+        metrics = httpx.get(f"http://127.0.0.1:{port}/metrics", timeout=10).text
+        healthy = httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=5).status_code == 200
+    finally:
+        proc.send_signal(signal.SIGTERM)
+        try:
+            proc.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+    print(f"slow clients: {args.slow} of each kind at once, deadlines "
+          f"{'server defaults' if not args.deadline else f'{args.deadline:g} s'}")
+    for kinds, results, took, before, top, after in report:
+        print(f"{'client':<17}{'answers':<32}{'longest s':>10}   (phase done in {took:.1f} s)")
+        for kind in kinds:
+            got = [(a, sec) for k, a, sec in results if k == kind]
+            counts = {a: sum(1 for x, _ in got if x == a) for a in sorted({a for a, _ in got})}
+            print(f"{kind:<17}{json.dumps(counts):<32}{max(sec for _, sec in got):>10.1f}")
+        print(f"server memory (RSS): {before:.1f} MiB before, {top:.1f} MiB at peak, {after:.1f} MiB after "
+              f"({after - before:+.1f} MiB)")
+    for line in metrics.splitlines():
+        if line.startswith(("gg_http_read_timeouts_total", "gg_http_body_budget_refused")):
+            print(line)
+    print("what stays: Python's own allocator keeps its arenas for reuse (objects of the parsed bodies), "
+          "and imported code and caches of the batch route; buffers of 1 MiB and more are returned to the "
+          "system (app.server.tune_malloc, malloc_trim after large bodies)")
+    return 0 if healthy else 1
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=int, default=60, help="seconds of load (default 60)")
     parser.add_argument("--connections", type=int, default=64, help="total connections (default 64)")
+    parser.add_argument("--scenario", choices=("mix", "slow-clients"), default="mix",
+                        help="mix: wrk on the endpoint mix (default); slow-clients: hostile slow clients")
+    parser.add_argument("--slow", type=int, default=40, help="slow-clients: clients of each kind (default 40)")
+    parser.add_argument("--deadline", type=float, default=None,
+                        help="slow-clients: GG_HEADER_TIMEOUT_S and GG_BODY_TIMEOUT_S (s; default the server's)")
     args = parser.parse_args(argv)
+    if args.scenario == "slow-clients":
+        return slow_clients(args)
     wrk = shutil.which("wrk")
     if wrk is None:
         print("wrk is not installed: apt-get install wrk", file=sys.stderr)
@@ -113,6 +274,7 @@ def main(argv=None) -> int:
                         raise RuntimeError(f"warm-up {name}: {r.status_code} {r.text[:300]}")
         time.sleep(1.0)
         rss_start = rss_mib(proc.pid)
+        peak = PeakRss(proc.pid)
         with tempfile.TemporaryDirectory() as tmp:
             runs = []
             for name, method, path, body, share in MIX:
@@ -133,6 +295,7 @@ def main(argv=None) -> int:
                 results[name] = {**json.loads(line[-1]), "connections": conns}
         time.sleep(1.0)
         rss_end = rss_mib(proc.pid)
+        rss_peak = peak.stop()
         healthy = httpx.get(base + "/healthz", timeout=5).status_code == 200
     finally:
         proc.send_signal(signal.SIGTERM)
@@ -142,7 +305,7 @@ def main(argv=None) -> int:
             proc.kill()
 
     print(f"load: {args.duration} s, {sum(r['connections'] for r in results.values())} connections, "
-          f"server uvicorn app.main:app (default settings), {os.cpu_count()} CPUs shared with the load generator")
+          f"server python -m app.server (default settings), {os.cpu_count()} CPUs shared with the load generator")
     print(f"{'endpoint':<15}{'conns':>6}{'req/s':>10}{'p50 ms':>9}{'p99 ms':>9}{'errors':>8}")
     errors_total = 0
     rps = {}
@@ -155,7 +318,8 @@ def main(argv=None) -> int:
     print(f"{'all':<15}{'':>6}{sum(rps.values()):>10.1f}{'':>18}{errors_total:>8}")
     growth = (rss_end - rss_start) / rss_start
     ratio = rps["stability"] / rps["healthz"]
-    print(f"server memory (RSS): {rss_start:.1f} MiB at start, {rss_end:.1f} MiB at the end ({growth:+.1%})")
+    print(f"server memory (RSS): {rss_start:.1f} MiB at start, {rss_peak:.1f} MiB at peak, {rss_end:.1f} MiB at the "
+          f"end ({growth:+.1%})")
     print(f"/v1/stability throughput / /healthz throughput: {ratio:.2f} (target >= 0.7)")
     ok = errors_total == 0 and growth <= 0.10 and ratio >= 0.7 and healthy
     print("PASS" if ok else "FAIL: " + ", ".join(
