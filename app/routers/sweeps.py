@@ -8,7 +8,6 @@ from typing import Annotated, Literal
 from fastapi import APIRouter, Body, Query, Request
 from starlette.responses import Response, StreamingResponse
 
-
 from ..middleware import tenant_of
 from ..responses import dumps, json_response, negotiate
 from ..schemas.common import ERROR_RESPONSES, ErrorBody

@@ -388,8 +388,8 @@ class SweepStore:
         now = time.time() if now is None else now
         rows = self._conn().execute(
             "SELECT j.id, j.finished_at, COALESCE((SELECT SUM(LENGTH(inputs) + COALESCE(LENGTH(metrics), 0)) "
-            "FROM chunks c WHERE c.job_id = j.id), 0) FROM jobs j WHERE state IN (%s) "
-            "ORDER BY finished_at DESC, seq DESC" % ", ".join("?" * len(FINAL)), FINAL).fetchall()
+            f"FROM chunks c WHERE c.job_id = j.id), 0) FROM jobs j WHERE state IN ({', '.join('?' * len(FINAL))}) "
+            "ORDER BY finished_at DESC, seq DESC", FINAL).fetchall()
         gone, total = [], 0
         for i, (job_id, finished_at, size) in enumerate(rows):
             total += size

@@ -27,6 +27,7 @@ OPERATIONS = {
     ("post", "/v1/design/boom-length"): "design-boom-length",
     ("post", "/v1/attitude/convert"): "attitude-convert",
     ("post", "/v1/sweeps"): "sweeps-create",
+    ("get", "/v1/sweeps"): "sweeps-list",
     ("get", "/v1/sweeps/{job_id}"): "sweeps-get",
     ("get", "/v1/sweeps/{job_id}/runs"): "sweeps-runs",
     ("delete", "/v1/sweeps/{job_id}"): "sweeps-cancel",

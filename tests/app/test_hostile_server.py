@@ -45,7 +45,7 @@ def read_all(s: socket.socket) -> bytes:
 
 def counter(base: str, name: str, labels: str) -> float:
     text = httpx.get(base + "/metrics", timeout=5).text
-    found = re.search(rf"^{name}\{{{labels}\}} ([0-9.e+-]+)$", text, flags=re.M)
+    found = re.search(rf"^{name}\{{{labels}\}} ([0-9.e+-]+)$", text, flags=re.MULTILINE)
     return float(found.group(1)) if found else 0.0
 
 
@@ -141,7 +141,7 @@ def test_forty_stalled_near_limit_uploads_hold_bounded_memory(tmp_path):
         after = server.rss_bytes()
     codes = sorted(a[9:12].decode() for a in answers)
     print(f"RSS before {base_rss / 2**20:.0f} MiB, peak {max(peak) / 2**20:.0f} MiB, after {after / 2**20:.0f} MiB; "
-          f"answers {dict((c, codes.count(c)) for c in set(codes))}")
+          f"answers { {c: codes.count(c) for c in set(codes)} }")
     assert len(answers) == 40 and set(codes) <= {"408", "503"} and codes.count("408") >= 1
     assert max(peak) - base_rss <= budget + (40 << 20), (base_rss, max(peak))
 
