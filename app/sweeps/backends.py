@@ -174,11 +174,24 @@ class LocalProcessBackend:
             for f in in_flight:
                 f.cancel()
 
+    CLOSE_GRACE_S = 2.0
+    """On close, how long workers may take to finish before they are terminated (s): a chunk cut
+    short is run again at the next start, so a stopping server never waits for a whole chunk."""
+
     def close(self):
         with self._lock:
             pool, self._pool = self._pool, None
-        if pool is not None:
-            pool.shutdown(wait=True, cancel_futures=True)
+        if pool is None:
+            return
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        deadline = time.monotonic() + self.CLOSE_GRACE_S
+        for p in processes:
+            p.join(max(0.0, deadline - time.monotonic()))
+            if p.is_alive():
+                p.terminate()
+        for p in processes:
+            p.join(1.0)
 
 
 class DaskBackend:
