@@ -135,3 +135,23 @@ def test_bodies_beyond_the_memory_budget_get_503_unread_and_the_budget_is_return
                                                {"type": "http.request", "body": b"x" * 30}])
     assert chunked[0]["status"] == 503  # counted as it arrives when there is no Content-Length
     assert budget.held_bytes == 60 and budget.refused == 2
+
+
+def test_the_server_configuration_follows_the_settings():
+    from app.cli import build_parser
+    from app.server import GuardedH11Protocol, config
+
+    app = create_app(Settings(warm_up=False, header_timeout_s=7, shutdown_grace_s=9, keep_alive_timeout_s=3))
+    cfg = config(app, "127.0.0.1", 8123)
+    assert issubclass(cfg.http, GuardedH11Protocol) and cfg.http.header_timeout_s == 7.0
+    assert (cfg.timeout_graceful_shutdown, cfg.timeout_keep_alive, cfg.port) == (9, 3, 8123)
+    cfg.http.on_timeout("headers")  # counted in the app's metrics
+    assert app.state.metrics.read_timeouts.labels("headers")._value.get() == 1
+    args = build_parser().parse_args(["serve", "--host", "0.0.0.0", "--port", "9000"])
+    assert (args.command, args.host, args.port) == ("serve", "0.0.0.0", 9000)
+
+
+def test_defaults_are_within_the_issue_bounds():
+    s = Settings(warm_up=False)
+    assert s.header_timeout_s <= 60 and s.body_timeout_s <= 60 and s.shutdown_grace_s <= 30
+    assert s.max_buffered_body_bytes >= s.max_batch_body_bytes  # a near-limit batch body always fits alone
