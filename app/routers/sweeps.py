@@ -3,7 +3,7 @@
 With GG_API_KEYS set, a sweep belongs to the key that created it: other keys get 404 for it, and
 each key has its own quota of queued sweeps (GG_MAX_QUEUED_SWEEPS_PER_KEY)."""
 
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 from fastapi import APIRouter, Body, Query, Request
 from starlette.responses import Response, StreamingResponse
@@ -19,7 +19,7 @@ router = APIRouter(prefix="/v1", tags=["sweeps"])
 
 CSV = "text/csv"
 NDJSON = "application/x-ndjson"
-NOT_FOUND = {
+NOT_FOUND: dict[int | str, dict[str, Any]] = {
     404: {"model": ErrorBody, "description": "No sweep with this id (or it belongs to another API key)."},
     503: {"model": ErrorBody, "description": "The sweeps database is unavailable or damaged (the reason is given)."},
     **ERROR_RESPONSES,

@@ -147,11 +147,11 @@ class SweepService:
             problem = store.check()
         except sqlite3.DatabaseError as exc:
             problem = f"{type(exc).__name__}: {exc}"
-        if problem is None:
+        if problem is None and store is not None:
             return store
         if store is not None:
             store.close()
-        moved = self._move_aside(problem)
+        moved = self._move_aside(str(problem))
         if self.settings.sweeps_recreate_corrupt_db:
             log.error("started a fresh sweeps database at %s (GG_SWEEPS_RECREATE_CORRUPT_DB)", self.db_path)
             return SweepStore(self.db_path)
@@ -268,7 +268,7 @@ class SweepService:
                                 "cancelled", field="id")
         try:
             job = self.store.request_cancel(job_id)
-            if job.state == "cancelled":
+            if job is not None and job.state == "cancelled":
                 self.store.reclaim(job_id)
         except sqlite3.Error as exc:
             raise self._failed(exc) from exc

@@ -215,7 +215,7 @@ class SweepStore:
     # --- jobs ------------------------------------------------------------------------------
 
     def create(self, spec: dict, meta: dict, runs_total: int, max_active: int | None = None,
-               owner: str | None = None, max_active_owner: int | None = None) -> Job | str:
+               owner: str | None = None, max_active_owner: int | None = None) -> Job | str | None:
         """Insert a queued job and return it; or "full" if max_active jobs are already queued or
         running, "owner" if max_active_owner of this owner's are."""
         job_id = uuid.uuid4().hex
