@@ -145,7 +145,15 @@ class SweepService:
         try:
             store = SweepStore(self.db_path)
             problem = store.check()
-        except sqlite3.DatabaseError as exc:
+        except (sqlite3.OperationalError, OSError) as exc:  # locked, read-only, no space, no such directory
+            self.unavailable = (
+                f"sweeps are unavailable: the sweeps database {self.db_path} cannot be opened "
+                f"({type(exc).__name__}: {exc}); fix the storage (GG_SWEEPS_DB_PATH) and restart the server")
+            log.error("%s", self.unavailable)
+            if self.metrics is not None:
+                self.metrics.sweeps_degraded.set(1)
+            raise StorageUnavailableError(self.unavailable, headers={"Retry-After": "60"}) from exc
+        except sqlite3.DatabaseError as exc:  # not a database, or a damaged one: moved aside
             problem = f"{type(exc).__name__}: {exc}"
         if problem is None and store is not None:
             return store
@@ -438,8 +446,13 @@ class SweepService:
                 return  # else the server is stopping: the job stays 'running' and resumes at the next start
             summary = self._summary(job.id, plan, width)
             store.update(job.id, state="done", finished_at=time.time(), summary=summary, last_ran_at=time.time())
-        except sqlite3.Error:
-            raise  # the database itself failed: the runner stops (see _main)
+        except sqlite3.OperationalError as exc:  # e.g. the disk is full: this job fails, the runner goes on
+            log.exception("sweep %s failed: the sweeps database refused a write", job.id)
+            store.reclaim(job.id)  # if the database refuses even this, the runner stops (see _main)
+            store.update(job.id, state="failed", finished_at=time.time(), last_ran_at=time.time(),
+                         error=f"the sweeps database failed: {type(exc).__name__}: {exc}")
+        except sqlite3.DatabaseError:
+            raise  # the database itself is damaged: the runner stops (see _main)
         except Exception as exc:
             log.exception("sweep %s failed", job.id)
             if self._backend is not None and self._backend.name == "dask":

@@ -194,3 +194,17 @@ def test_a_failed_or_cancelled_sweep_keeps_only_the_chunks_that_ran(tmp_path, st
         assert [r[0] for r in store._conn().execute("SELECT idx FROM chunks")] == [0]
     finally:
         store.close()
+
+
+def test_a_database_that_cannot_be_opened_is_left_alone_and_sweeps_503(tmp_path):
+    blocker = tmp_path / "not-a-directory"
+    blocker.write_text("a file where the database's directory should be")
+    db = blocker / "sweeps.sqlite3"
+    with sweep_client(db, sweep_workers=0) as c:
+        r = c.post("/v1/sweeps", json=SMALL)
+        assert r.status_code == 503
+        assert r.json()["detail"].startswith(f"sweeps are unavailable: the sweeps database {db} cannot be opened (")
+        assert r.json()["detail"].endswith("fix the storage (GG_SWEEPS_DB_PATH) and restart the server")
+        assert c.get("/healthz").json()["degraded"]["sweeps"] == r.json()["detail"]
+        assert c.post("/v1/stability", json=LAGRANGE).status_code == 200
+    assert blocker.read_text().startswith("a file")  # nothing moved or overwritten
