@@ -259,8 +259,9 @@ API_CSP = b"default-src 'none'; frame-ancestors 'none'"
 
 
 class SecurityHeaders:
-    """Every response gets ``X-Content-Type-Options: nosniff`` and, unless it set its own (the
-    dashboard's page does), ``Content-Security-Policy: default-src 'none'; frame-ancestors 'none'``.
+    """Every response gets ``X-Content-Type-Options: nosniff`` and every data response (not an HTML
+    page: the dashboard sets its own policy, /docs needs its scripts)
+    ``Content-Security-Policy: default-src 'none'; frame-ancestors 'none'``.
     A redirect's ``Location`` is made relative (path and query), never built from the Host header."""
 
     def __init__(self, app):
@@ -276,7 +277,8 @@ class SecurityHeaders:
                 names = {k.lower() for k, _ in headers}
                 if b"x-content-type-options" not in names:
                     headers.append((b"x-content-type-options", b"nosniff"))
-                if b"content-security-policy" not in names:
+                html = any(k.lower() == b"content-type" and v.startswith(b"text/html") for k, v in headers)
+                if b"content-security-policy" not in names and not html:  # pages (/docs) set their own
                     headers.append((b"content-security-policy", API_CSP))
                 if 300 <= message["status"] < 400:
                     headers = [(k, _relative(v) if k.lower() == b"location" else v) for k, v in headers]

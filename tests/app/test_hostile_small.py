@@ -33,6 +33,12 @@ def test_every_response_says_nosniff_and_carries_a_csp(client, method, path, bod
     assert r.headers["content-security-policy"] == "default-src 'none'; frame-ancestors 'none'"
 
 
+def test_html_pages_are_not_given_the_data_csp(client):
+    docs = client.get("/docs")
+    assert docs.status_code == 200 and docs.headers["x-content-type-options"] == "nosniff"
+    assert "default-src 'none'" not in docs.headers.get("content-security-policy", "")  # its scripts must load
+
+
 def test_the_dashboard_keeps_its_own_csp(client):
     r = client.get("/")
     if r.status_code == 404:
