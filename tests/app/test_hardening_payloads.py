@@ -189,7 +189,12 @@ def raw_exchange(base: str, request: bytes, timeout_s: float = 10.0):
     with socket.create_connection((host, int(port)), timeout=timeout_s) as sock:
         sock.sendall(request)
         data = b""
-        while b"\r\n\r\n" not in data or len(data) < 200:
+        while True:  # the head, then as much body as its Content-Length says (or until the server closes)
+            head, sep, rest = data.partition(b"\r\n\r\n")
+            if sep:
+                length = re.search(rb"(?im)^content-length: *(\d+)", head)
+                if length is None or len(rest) >= int(length.group(1)):
+                    break
             chunk = sock.recv(65536)
             if not chunk:
                 break
