@@ -386,11 +386,9 @@ def boom_length_for_target(bus_mass_kg, bus_size_m, boom_mass_per_length_kg_m, t
                 if math.isinf(have[0]):  # no length gives a pitch oscillation: there is no period to name
                     raise MassModelError(reach + "expected a boom length at which pitch oscillates, found none "
                                          f"(pitch is not stable at any length from 0 to {lmax:g} m)")
-                expected = (f"expected at least {have[0]:.6g} s" if math.isinf(have[1])
-                            else f"expected between {have[0]:.6g} s and {have[1]:.6g} s")
                 raise MassModelError(
-                    f"{reach}{expected} (a long boom tends to 2 pi / (n sqrt 3) = {limit:.6g} s), "
-                    f"found target {value:.6g} s")
+                    f"{reach}expected between {have[0]:.6g} s and {have[1]:.6g} s (a long boom tends to "
+                    f"2 pi / (n sqrt 3) = {limit:.6g} s), found target {value:.6g} s")
             raise MassModelError(
                 f"target stability margin {value:.6g} is not reachable with boom lengths 0 to {lmax:g} m: "
                 f"expected at most {(vals + value).max():.6g} (the best margin over those lengths), "
