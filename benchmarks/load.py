@@ -196,7 +196,8 @@ def slow_clients(args) -> int:
     settings = {}
     if args.deadline:
         settings = {"header_timeout_s": args.deadline, "body_timeout_s": args.deadline}
-    proc = start_server(port, warm_up="false", **settings)
+    tmp = tempfile.TemporaryDirectory(prefix="gg-load-")  # never the user's sweeps database
+    proc = start_server(port, warm_up="false", sweeps_db_path=f"{tmp.name}/sweeps.sqlite3", **settings)
     phases = (("silent", "slow-headers", "slow-body", "stalled-upload"), ("complete-upload",))
     report = []
     try:
@@ -226,6 +227,7 @@ def slow_clients(args) -> int:
             proc.wait(timeout=60)
         except subprocess.TimeoutExpired:
             proc.kill()
+        tmp.cleanup()
     print(f"slow clients: {args.slow} of each kind at once, deadlines "
           f"{'server defaults' if not args.deadline else f'{args.deadline:g} s'}")
     for kinds, results, took, before, top, after in report:
