@@ -1,4 +1,4 @@
-"""Start the real service (uvicorn in a subprocess on a free loopback port) for benchmarks."""
+"""Start the real service (python -m app.server in a subprocess on a free loopback port) for benchmarks."""
 
 import contextlib
 import os
@@ -25,8 +25,7 @@ def running_server(env=None, timeout_s=120.0):
     port = free_port()
     start = time.perf_counter()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port", str(port),
-         "--log-level", "warning"],
+        [sys.executable, "-m", "app.server", "--host", "127.0.0.1", "--port", str(port)],
         cwd=ROOT, env={**os.environ, **(env or {})}, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
     )
     url = f"http://127.0.0.1:{port}"

@@ -44,7 +44,7 @@ def plan_and_inputs(runs):
 def tasks_for(plan, x, chunk):
     common = {"orbit": plan.orbit, "duration_s": plan.duration_s, "samples": plan.samples,
               "threshold_rad": plan.threshold_rad, "layout": plan.layout, "rtol": plan.rtol,
-              "max_rate_rad_s": plan.max_rate_rad_s, "die_once": None}
+              "max_rate_rad_s": plan.max_rate_rad_s}
     return [(i, {**common, "idx": i, "inputs": x[s:s + chunk]}) for i, s in enumerate(range(0, len(x), chunk))]
 
 
@@ -52,7 +52,7 @@ def tiny_tasks(plan, x, count):
     """count one-run chunks of a hundredth of an orbit: their time is almost all dispatch."""
     common = {"orbit": plan.orbit, "duration_s": plan.orbit.period_s / 100, "samples": 3,
               "threshold_rad": plan.threshold_rad, "layout": plan.layout, "rtol": plan.rtol,
-              "max_rate_rad_s": plan.max_rate_rad_s, "die_once": None}
+              "max_rate_rad_s": plan.max_rate_rad_s}
     return [(i, {**common, "idx": i, "inputs": x[i:i + 1]}) for i in range(count)]
 
 

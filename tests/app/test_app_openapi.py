@@ -33,6 +33,7 @@ OPERATIONS = {
     ("post", "/v1/pointing-budget"): "pointing-budget-compute",
     ("post", "/v1/plots/pointing-budget"): "plots-pointing-budget-post",
     ("post", "/v1/sweeps"): "sweeps-create",
+    ("get", "/v1/sweeps"): "sweeps-list",
     ("get", "/v1/sweeps/{job_id}"): "sweeps-get",
     ("get", "/v1/sweeps/{job_id}/runs"): "sweeps-runs",
     ("delete", "/v1/sweeps/{job_id}"): "sweeps-cancel",
