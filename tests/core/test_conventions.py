@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from core.conventions import (
@@ -161,6 +161,29 @@ def test_at_the_singularity_theta3_is_zero_and_the_matrix_is_kept(rep, angles):
     np.testing.assert_allclose(dcm_from_euler(got, rep), d, atol=1e-14)
     with pytest.raises(EulerSingularityError, match="undefined"):
         euler_from_dcm(d, rep, strict=True)
+
+
+NEAR_SINGULAR_MATRIX = 4e-15
+"""max |A(angles) - A| for angles read off a matrix A within 1e-3 rad of the sequence's
+singularity: a quaternion from the matrix and three arctan2 (rounding ~1e-16 each), then the
+3x3 product of elementary rotations (~1e-15); no amplification by the distance, since the
+ill-conditioned half difference only enters the matrix multiplied by that distance."""
+
+
+@settings(max_examples=150)
+@given(st.sampled_from(EULER), euler_angles("euler_123"), st.floats(-18.0, -3.0), st.sampled_from([-1.0, 1.0]))
+@example("euler_313", np.array([0.0, 9.69e-13, 0.0]), -18.0, 1.0)  # issue 11: a 1-2-3 pitch of 9.69e-13 rad
+def test_near_the_singularity_the_angles_still_give_the_matrix(rep, alpha, log_distance, side):
+    """Issue 11: 1-2-3 [0, 9.69e-13, 0] in 3-1-3 came back as [0, 9.69e-13, 0] (a roll, not a pitch):
+    theta3 = 0 was imposed in the whole 1e-9 band, losing the attitude by ~the distance."""
+    d = a_123(alpha)
+    if log_distance > -18.0:  # else: the matrix as drawn (the pinned case)
+        t = np.array([alpha[0], 0.0, alpha[2]])
+        distance = side * 10.0 ** log_distance
+        t[1] = distance if rep == "euler_313" else side * (math.pi / 2 - abs(distance))
+        d = dcm_from_euler(t, rep)
+    got = euler_from_dcm(d, rep)
+    np.testing.assert_allclose(dcm_from_euler(got, rep), d, rtol=0, atol=NEAR_SINGULAR_MATRIX)
 
 
 def test_stacked_inputs():
