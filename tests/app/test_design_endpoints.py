@@ -12,7 +12,7 @@ from itertools import product
 import numpy as np
 import orjson
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from core import conventions as cv
@@ -642,10 +642,11 @@ def convert(client, values, src, dst, status=200):
 
 
 @settings(max_examples=40)
-@given(st.sampled_from(EULERS), st.data(), st.sampled_from(FRAMES), st.sampled_from(FRAMES),
-       st.sampled_from(EULERS + QUATS + ("dcm",)), st.sampled_from(("rad", "deg")))
-def test_conversions_round_trip_through_the_endpoint(client, rep_in, data, f_in, f_out, rep_out, unit):
-    angles = data.draw(euler_angles(rep_in))
+@given(st.sampled_from(EULERS).flatmap(lambda r: st.tuples(st.just(r), euler_angles(r))), st.sampled_from(FRAMES),
+       st.sampled_from(FRAMES), st.sampled_from(EULERS + QUATS + ("dcm",)), st.sampled_from(("rad", "deg")))
+@example(("euler_123", np.array([0.0, 9.69e-13, 0.0])), "lvlh", "lvlh", "euler_313", "rad")  # issue 11
+def test_conversions_round_trip_through_the_endpoint(client, rep_angles, f_in, f_out, rep_out, unit):
+    rep_in, angles = rep_angles
     src = {"frame": f_in, "representation": rep_in, "unit": unit}
     values = (np.degrees(angles) if unit == "deg" else angles).tolist()
     dst = {"frame": f_out, "representation": rep_out, **({"unit": unit} if rep_out.startswith("euler") else {})}
