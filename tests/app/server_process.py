@@ -16,6 +16,8 @@ from pathlib import Path
 
 import httpx
 
+from tests.conftest import point_environment_into
+
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -46,8 +48,8 @@ def uvicorn_server(tmp_dir: Path, startup_s: float = 90.0, uvicorn_args=(), **se
     """Yield a Server running with the GG_* settings given (others from the defaults only)."""
     port = free_port()
     env = {k: v for k, v in os.environ.items() if not k.startswith("GG_")}
+    point_environment_into(env, tmp_dir)  # HOME, XDG_*_HOME and the sweeps database: never the user's own
     env.update({f"GG_{k.upper()}": str(v) for k, v in settings.items()})
-    env.setdefault("GG_SWEEPS_DB_PATH", str(Path(tmp_dir) / "sweeps.sqlite3"))  # never the user's own
     log_path = Path(tmp_dir) / f"uvicorn-{port}.log"
     with open(log_path, "wb") as out:
         proc = subprocess.Popen(
