@@ -9,8 +9,12 @@ HOST ?= 127.0.0.1
 PORT ?= 8000
 PYTEST_ARGS ?=
 BIN := $(VENV)/bin
+# Seed of the random property run; give it to replay a failed run: make test-random HYPOTHESIS_SEED=N
+ifndef HYPOTHESIS_SEED
+HYPOTHESIS_SEED := $(shell od -An -N4 -tu4 /dev/urandom | tr -d ' ')
+endif
 
-.PHONY: serve test openapi clean
+.PHONY: serve test test-random openapi clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -27,8 +31,18 @@ $(VENV)/.stamp-test: requirements-test.lock $(VENV)/.stamp-run
 serve: $(VENV)/.stamp-run
 	$(BIN)/uvicorn app.main:app --host $(HOST) --port $(PORT)
 
+# The suite derandomised (hypothesis' ci profile: repeatable), then the property tests again on
+# fresh random examples with no example database, so a test that passes only on the seeds seen
+# so far fails here (tests/conftest.py describes the profiles).
 test: $(VENV)/.stamp-test
-	$(BIN)/python -m pytest $(PYTEST_ARGS)
+	$(BIN)/python -m pytest --hypothesis-profile=ci $(PYTEST_ARGS)
+	$(MAKE) --no-print-directory test-random HYPOTHESIS_SEED=$(HYPOTHESIS_SEED)
+
+test-random: $(VENV)/.stamp-test
+	@echo "property tests on random examples, --hypothesis-seed=$(HYPOTHESIS_SEED)"
+	$(BIN)/python -m pytest -p no:cacheprovider $(PYTEST_ARGS) -m property --hypothesis-profile=random \
+		--hypothesis-seed=$(HYPOTHESIS_SEED) \
+		|| { echo "random property run failed: replay with make test-random HYPOTHESIS_SEED=$(HYPOTHESIS_SEED)"; exit 1; }
 
 openapi: $(VENV)/.stamp-run
 	$(BIN)/python -m app.openapi

@@ -128,6 +128,11 @@ def _take_offences() -> list[str]:
     return found
 
 
+def pytest_configure(config):
+    config.addinivalue_line("markers", "property: uses hypothesis (applied automatically; make test re-runs "
+                                       "these on a random seed)")
+
+
 def pytest_collection_modifyitems(items):
     for item in items:
         if getattr(getattr(item, "obj", None), "is_hypothesis_test", False):

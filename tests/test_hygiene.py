@@ -17,13 +17,13 @@ from tests.conftest import REAL_HOME_ENV, REAL_HOMES
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def inner_pytest(tmp_path, body: str) -> subprocess.CompletedProcess:
+def inner_pytest(tmp_path, body: str, *args: str, **env: str) -> subprocess.CompletedProcess:
     """Run one test file with body (a module) under the suite's plugin; return the finished process."""
     (tmp_path / "inner").mkdir()
     (tmp_path / "inner" / "test_inner.py").write_text(textwrap.dedent(body))
-    env = {**os.environ, "PYTHONPATH": str(ROOT), "PYTEST_DISABLE_PLUGIN_AUTOLOAD": "1"}  # faster start
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "PYTEST_DISABLE_PLUGIN_AUTOLOAD": "1", **env}  # faster start
     return subprocess.run(
-        [sys.executable, "-m", "pytest", "-p", "tests.conftest", "-p", "no:cacheprovider", "-q",
+        [sys.executable, "-m", "pytest", "-p", "tests.conftest", "-p", "no:cacheprovider", "-q", *args,
          "--basetemp", str(tmp_path / "inner-tmp"), "--rootdir", str(tmp_path / "inner"),
          str(tmp_path / "inner" / "test_inner.py")],
         cwd=tmp_path / "inner", env=env, capture_output=True, text=True, timeout=120,
@@ -100,3 +100,20 @@ def test_the_check_sees_the_real_home_in_this_process_too(event, tmp_path):
             os.mkdir(target)  # its parent is absent: nothing is created
     assert conftest._take_offences() == [f"{'os.mkdir' if event == 'mkdir' else 'open'} {target} "
                                          "(under the real home directory)"]
+
+
+@pytest.mark.parametrize("profile, derandomize", [("ci", True), ("random", False)])
+def test_the_hypothesis_profiles_are_what_the_makefile_asks_for(tmp_path, profile, derandomize):
+    """make test runs the suite on the ci profile, then the property tests on the random one (even with CI set)."""
+    run = inner_pytest(tmp_path, f"""
+        from hypothesis import given, settings, strategies as st
+
+        @given(st.integers())
+        def test_profile(request, x):
+            s = settings.default
+            assert s.derandomize is {derandomize}
+            assert {derandomize} or s.database is None  # random: nothing replayed or saved
+            assert request.node.get_closest_marker("property") is not None
+    """, "-p", "_hypothesis_pytestplugin", f"--hypothesis-profile={profile}", "--hypothesis-seed=1", CI="true")
+    out = run.stdout + run.stderr
+    assert run.returncode == 0 and "1 passed" in out, out
