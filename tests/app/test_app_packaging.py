@@ -63,8 +63,9 @@ def test_make_serve_runs_the_same_command():
     assert tokens == _docker_cmd()
     assert re.search(r"^HOST \?= 127\.0\.0\.1$", make, flags=re.M)
     assert re.search(r"^PORT \?= 8000$", make, flags=re.M)
-    test_recipe = re.search(r"^test:.*\n\t(.+)$", make, flags=re.M).group(1)
-    assert test_recipe == "$(BIN)/python -m pytest $(PYTEST_ARGS)"
+    test_recipe = re.search(r"^test:.*\n\t(.+)\n\t(.+)$", make, flags=re.M).groups()
+    assert test_recipe == ("$(BIN)/python -m pytest --hypothesis-profile=ci $(PYTEST_ARGS)",
+                           "$(MAKE) --no-print-directory test-random HYPOTHESIS_SEED=$(HYPOTHESIS_SEED)")
 
 
 def test_dockerfile_layers_user_and_healthcheck():
