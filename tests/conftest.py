@@ -49,7 +49,8 @@ XDG_DIRS = {"XDG_CONFIG_HOME": ".config", "XDG_CACHE_HOME": ".cache", "XDG_DATA_
 
 def _real_homes() -> tuple[str, ...]:
     homes = {os.environ.get(REAL_HOME_ENV) or os.path.expanduser("~"), pwd.getpwuid(os.getuid()).pw_dir}
-    return tuple(sorted(os.path.realpath(h) for h in homes if h and os.path.realpath(h) != "/"))
+    homes = {form(h) for h in homes if h for form in (os.path.abspath, os.path.realpath)}  # as given and resolved
+    return tuple(sorted(h for h in homes if h != "/"))
 
 
 REAL_HOMES = _real_homes()
@@ -103,6 +104,8 @@ def _audit(event, args):
     if event not in ("open", "os.mkdir", "sqlite3.connect"):
         return
     path = args[0] if args else None
+    if isinstance(path, os.PathLike):
+        path = os.fspath(path)
     if isinstance(path, bytes):
         path = os.fsdecode(path)
     if not isinstance(path, str) or not path:
@@ -112,9 +115,7 @@ def _audit(event, args):
             path = path[5:].split("?", 1)[0]
         if path in ("", ":memory:") or "mode=memory" in str(args[0]):
             return
-    elif not os.path.isabs(path) and not path.startswith("~"):
-        path = os.path.join(os.getcwd(), path)
-    found = _offence(event, os.path.expanduser(path) if path.startswith("~") else path)
+    found = _offence(event, path)  # relative paths are taken from the working directory (abspath)
     if found is not None:
         _offences.append(found)
 

@@ -39,11 +39,12 @@ def test_the_real_home_is_known_and_not_the_tests_home():
 def test_a_test_reading_the_users_state_directory_fails(tmp_path):
     run = inner_pytest(tmp_path, """
         import os
+        from pathlib import Path
 
         def test_reads_the_users_state():
             path = os.path.join(os.environ["PYTEST_GG_ATTITUDE_REAL_HOME"], ".local/state/gg-attitude/x")
             try:
-                open(path).close()
+                Path(path).open().close()
             except OSError:
                 pass  # absent or not: the attempt is what counts
     """)
@@ -59,8 +60,10 @@ def test_a_sqlite_database_outside_the_temporary_directories_fails(tmp_path):
     run = inner_pytest(tmp_path, f"""
         import sqlite3
 
+        from pathlib import Path
+
         def test_opens_a_database_elsewhere():
-            sqlite3.connect({str(elsewhere / "db.sqlite3")!r}).close()
+            sqlite3.connect(Path({str(elsewhere / "db.sqlite3")!r})).close()  # a Path, as app/sweeps/store.py
     """)
     out = run.stdout + run.stderr
     assert run.returncode == 1, out
