@@ -33,7 +33,8 @@ serve: $(VENV)/.stamp-run
 
 # The suite derandomised (hypothesis' ci profile: repeatable), then the property tests again on
 # fresh random examples with no example database, so a test that passes only on the seeds seen
-# so far fails here (tests/conftest.py describes the profiles).
+# so far fails here (tests/conftest.py describes the profiles). PYTEST_ARGS restrict both runs;
+# pytest's "no tests collected" (5) in the second is not a failure.
 test: $(VENV)/.stamp-test
 	$(BIN)/python -m pytest --hypothesis-profile=ci $(PYTEST_ARGS)
 	$(MAKE) --no-print-directory test-random HYPOTHESIS_SEED=$(HYPOTHESIS_SEED)
@@ -42,7 +43,8 @@ test-random: $(VENV)/.stamp-test
 	@echo "property tests on random examples, --hypothesis-seed=$(HYPOTHESIS_SEED)"
 	$(BIN)/python -m pytest -p no:cacheprovider $(PYTEST_ARGS) -m property --hypothesis-profile=random \
 		--hypothesis-seed=$(HYPOTHESIS_SEED) \
-		|| { echo "random property run failed: replay with make test-random HYPOTHESIS_SEED=$(HYPOTHESIS_SEED)"; exit 1; }
+		|| { rc=$$?; [ $$rc -eq 5 ] && exit 0; \
+		     echo "random property run failed: replay with make test-random HYPOTHESIS_SEED=$(HYPOTHESIS_SEED)"; exit $$rc; }
 
 openapi: $(VENV)/.stamp-run
 	$(BIN)/python -m app.openapi
