@@ -14,11 +14,11 @@ Every test that uses hypothesis gets the ``property`` marker (``-m property`` se
 
 The user's data: every test runs with HOME, XDG_*_HOME and GG_SWEEPS_DB_PATH in a temporary
 directory (set at import, so module- and session-scoped fixtures and subprocesses get it too,
-and per test in its tmp_path). An audit hook (sys.addaudithook, "open", "os.mkdir" and
-"sqlite3.connect" events) records any path under the real home directory (other than the
-interpreter, the repository and sys.path) and any sqlite database outside the suite's
-temporary directories; such a test fails, naming the paths. tests/test_hygiene.py shows it can.
-Run as a plugin elsewhere with ``-p tests.conftest``.
+and per test in its tmp_path), and with tempfile's directory one of its own. An audit hook
+(sys.addaudithook, "open", "os.mkdir" and "sqlite3.connect" events) records any path under the
+real home directory (other than the interpreter, the repository and sys.path) and any sqlite
+database outside the suite's temporary directories; such a test fails, naming the paths.
+tests/test_hygiene.py shows it can. Run as a plugin elsewhere with ``-p tests.conftest``.
 """
 
 import os
@@ -174,6 +174,8 @@ def _no_user_data(tmp_path, tmp_path_factory, monkeypatch):
     env = point_environment_into({}, tmp_path)
     for name, value in env.items():
         monkeypatch.setenv(name, value)
+    # tempfile's directory too (in this process: a short path, for the sockets some libraries put there)
+    monkeypatch.setattr(tempfile, "tempdir", tempfile.mkdtemp(prefix="t", dir=SESSION_DIR))
     yield
     after = _take_offences()
     if after:

@@ -74,12 +74,15 @@ def test_a_test_keeping_to_its_tmp_path_passes(tmp_path):
     run = inner_pytest(tmp_path, """
         import os
         import sqlite3
+        import tempfile
 
         from app.settings import Settings
 
         def test_keeps_to_its_own_files(tmp_path):
             sqlite3.connect(str(tmp_path / "db.sqlite3")).close()
             sqlite3.connect(":memory:").close()
+            with tempfile.TemporaryDirectory() as scratch:  # as app/cli.py's local sweep does
+                sqlite3.connect(os.path.join(scratch, "db.sqlite3")).close()
             (tmp_path / "f.txt").write_text("x")
             assert os.path.expanduser("~").startswith(str(tmp_path))
             assert Settings().sweeps_db_path == str(tmp_path / "sweeps.sqlite3")
