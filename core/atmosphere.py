@@ -16,8 +16,8 @@ DEFAULT_DATE = "2010-01-01T12:00"
 """Epoch used when none is given (the date of pymsis's own single-point test case)."""
 
 
-def msis_density(altitude_m, *, f107_sfu, f107a_sfu, ap, latitude_deg=0.0, longitude_deg=0.0,
-                 date=DEFAULT_DATE, version=2.1):
+def msis_density(altitude_m: float, *, f107_sfu: float, f107a_sfu: float, ap: float, latitude_deg: float = 0.0,
+                 longitude_deg: float = 0.0, date: str | np.datetime64 = DEFAULT_DATE, version: float = 2.1) -> float:
     """Total mass density (kg/m^3) from NRLMSIS 2.x at one point and time.
 
     Parameters
@@ -47,7 +47,7 @@ def msis_density(altitude_m, *, f107_sfu, f107a_sfu, ap, latitude_deg=0.0, longi
     if version not in MSIS_VERSIONS:
         raise InputError(f"version must be one of {MSIS_VERSIONS}, found {version!r}")
     try:
-        when = np.datetime64(date, "s")
+        when = date.astype("datetime64[s]") if isinstance(date, np.datetime64) else np.datetime64(date, "s")
     except (TypeError, ValueError):
         raise InputError(f"date must be an ISO 8601 UTC time such as {DEFAULT_DATE!r}, found {date!r}") from None
     out = pymsis.calculate(when, lon, lat, alt_km, f107, f107a, [[ap_] * 7], version=version)

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize_scalar
 
+from ._types import FloatArray, Vector
 from ._validate import finite_array, finite_float, positive_float
 from .errors import OrbitNotPhysicalError
 from .gyrostat import EIGEN_TOL, SETTLING_FACTOR, DamperError, RateDamper, SphericalDamper, gyrostat_state_matrix
@@ -47,18 +48,24 @@ class DamperDesign:
     """
 
     kind: str
-    relative_coefficients: tuple | None = None
+    relative_coefficients: tuple[float, ...] | None = None
     inertia_kg_m2: float | None = None
 
-    def damper(self, coefficient_n_m_s):
+    def damper(self, coefficient_n_m_s: float) -> RateDamper | SphericalDamper:
         """The damper with coefficient c (N m s)."""
         if self.kind == "rate":
             r = np.asarray(self.relative_coefficients)
             return RateDamper(tuple(float(v) for v in coefficient_n_m_s * r / r.max()))
-        return SphericalDamper(float(self.inertia_kg_m2), float(coefficient_n_m_s))
+        return SphericalDamper(self.sphere_inertia_kg_m2(), float(coefficient_n_m_s))
+
+    def sphere_inertia_kg_m2(self) -> float:
+        """Jd (kg m^2) of a spherical design."""
+        if self.inertia_kg_m2 is None:
+            raise DamperError(f"a spherical damper design needs inertia_kg_m2 (kg m^2), found None ({self.kind})")
+        return float(self.inertia_kg_m2)
 
 
-def rate_damper_design(relative_coefficients):
+def rate_damper_design(relative_coefficients: Vector) -> DamperDesign:
     r = finite_array(relative_coefficients, "damper relative_coefficients (dimensionless)", shape=(3,),
                      error=DamperError)
     if np.any(r < 0.0) or not np.any(r > 0.0):
@@ -66,7 +73,7 @@ def rate_damper_design(relative_coefficients):
     return DamperDesign("rate", relative_coefficients=tuple(float(v) for v in r))
 
 
-def spherical_damper_design(inertia_kg_m2):
+def spherical_damper_design(inertia_kg_m2: float) -> DamperDesign:
     return DamperDesign("spherical", inertia_kg_m2=positive_float(inertia_kg_m2, "damper inertia_kg_m2 (kg m^2)",
                                                                     DamperError))
 
@@ -95,37 +102,38 @@ class DamperCurve:
     design : DamperDesign; range_chosen : bool (True when the default range was used).
     """
 
-    coefficient_n_m_s: np.ndarray
-    slowest_decay_rate_1_s: np.ndarray
-    settling_time_s: np.ndarray
+    coefficient_n_m_s: FloatArray
+    slowest_decay_rate_1_s: FloatArray
+    settling_time_s: FloatArray
     optimum: DamperOptimum | None
     reason: str | None
     design: DamperDesign
     range_chosen: bool
 
 
-def slowest_decay_rate(moments, n_rad_s, wheel_momentum_n_m_s, damper):
+def slowest_decay_rate(moments: Vector, n_rad_s: float, wheel_momentum_n_m_s: Vector | None,
+                       damper: RateDamper | SphericalDamper | None) -> float:
     """min over the eigenvalues of -Re lambda (1/s) of the damped linear model."""
     a = gyrostat_state_matrix(moments, n_rad_s, wheel_momentum_n_m_s, damper)
     return float(np.min(-np.linalg.eigvals(a).real))
 
 
-def default_range(moments, n_rad_s, design):
+def default_range(moments: Vector, n_rad_s: float, design: DamperDesign) -> tuple[float, float]:
     """(lo, hi) N m s, DEFAULT_DECADES either side of the natural scale (see DEFAULT_DECADES)."""
-    c0 = n_rad_s * (float(np.max(moments)) if design.kind == "rate" else float(design.inertia_kg_m2))
+    c0 = n_rad_s * (float(np.max(moments)) if design.kind == "rate" else design.sphere_inertia_kg_m2())
     f = 10.0**DEFAULT_DECADES
     return c0 / f, c0 * f
 
 
-def check_range(coefficient_range_n_m_s):
+def check_range(coefficient_range_n_m_s: Vector) -> tuple[float, float]:
     lo, hi = (finite_float(v, "coefficient_range_n_m_s (N m s)", DamperError) for v in coefficient_range_n_m_s)
     if not 0.0 < lo < hi:
         raise DamperError(f"coefficient_range_n_m_s must be [lo, hi] with 0 < lo < hi (N m s), found [{lo:g}, {hi:g}]")
     return lo, hi
 
 
-def tune_damper(moments, n_rad_s, design, wheel_momentum_n_m_s=None, coefficient_range_n_m_s=None,
-                points=DEFAULT_POINTS):
+def tune_damper(moments: Vector, n_rad_s: float, design: DamperDesign, wheel_momentum_n_m_s: Vector | None = None,
+                coefficient_range_n_m_s: Vector | None = None, points: int = DEFAULT_POINTS) -> DamperCurve:
     """The tuning curve over a range (given or DEFAULT_DECADES around the natural scale) and its optimum.
 
     Parameters
@@ -146,7 +154,10 @@ def tune_damper(moments, n_rad_s, design, wheel_momentum_n_m_s=None, coefficient
     if isinstance(points, bool) or not isinstance(points, (int, np.integer)) or not MIN_POINTS <= points <= MAX_POINTS:
         raise DamperError(f"points must be an integer in [{MIN_POINTS}, {MAX_POINTS}], found {points!r}")
     chosen = coefficient_range_n_m_s is None
-    lo, hi = default_range(m, n, design) if chosen else check_range(coefficient_range_n_m_s)
+    if coefficient_range_n_m_s is None:
+        lo, hi = default_range(m, n, design)
+    else:
+        lo, hi = check_range(coefficient_range_n_m_s)
     gyrostat_state_matrix(m, n, wheel_momentum_n_m_s, design.damper(lo))  # validates the wheel once
 
     def sigma(c):

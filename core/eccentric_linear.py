@@ -52,12 +52,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._types import FloatArray, Real, Vector
 from ._validate import finite_array
 from .eccentric_pitch import (
     MAX_STEPS,
     ROWS_NOMINAL,
     RTOL,
     STATUS_OK,
+    PeriodicPitch,
     integrate,
     periodic_pitch,
     pitch_solution,
@@ -76,7 +78,8 @@ TWO_PI = 2.0 * math.pi
 REFERENCES = ("periodic", "nominal")
 
 
-def state_matrix(kx, ky, kz, eccentricity, nu, alpha, alpha_prime):
+def state_matrix(kx: float, ky: float, kz: float, eccentricity: float, nu: Real, alpha: Real,
+                 alpha_prime: Real) -> FloatArray:
     """A(nu) (6x6, per rad of true anomaly) of the linearised motion about (alpha, alpha').
 
     Parameters
@@ -117,7 +120,7 @@ class EccentricLinearModel:
 
     k: tuple
     eccentricity: float
-    reference: object
+    reference: PeriodicPitch
     nu_rad: np.ndarray
     alpha_rad: np.ndarray
     alpha_prime: np.ndarray
@@ -136,7 +139,7 @@ def _branch_or_raise(kz, e, three_axis):
     return ref
 
 
-def linear_model_eccentric(moments, eccentricity, samples=13):
+def linear_model_eccentric(moments: Vector, eccentricity: float, samples: int = 13) -> EccentricLinearModel:
     """A(nu) at `samples` evenly spaced true anomalies over [0, 2 pi], and the monodromy matrix.
 
     Raises InputError when no periodic pitch solution exists on the continued branch.
@@ -152,7 +155,7 @@ def linear_model_eccentric(moments, eccentricity, samples=13):
                                 sort_multipliers(np.linalg.eigvals(ref.monodromy)))
 
 
-def forcing(eccentricity, nu):
+def forcing(eccentricity: float, nu: Real) -> FloatArray:
     """b(nu) of the model about the nominal attitude: (0, 0, 0, 0, 0, 2 e sin nu / (1 + e cos nu)) (1/rad)."""
     nu = np.asarray(nu, dtype=float)
     b = np.zeros(nu.shape + (6,))
@@ -176,7 +179,7 @@ def _advance(p, y, nu_from, nu_to, s0, rows=6):
     return True
 
 
-def true_anomaly_continuous(orbit: Orbit, t_s):
+def true_anomaly_continuous(orbit: Orbit, t_s: Real) -> FloatArray:
     """core.orbit.true_anomaly_at with its +-2 pi slips at apogee removed (rad, increasing).
 
     true_anomaly_at can return nu off by 2 pi where the eccentric anomaly is an odd multiple of pi
@@ -184,7 +187,7 @@ def true_anomaly_continuous(orbit: Orbit, t_s):
     |nu - M| < pi and rounding (M - nu) / 2 pi restores the continuous value.
     """
     t = np.asarray(t_s, dtype=float)
-    nu = true_anomaly_at(orbit, t)
+    nu = np.asarray(true_anomaly_at(orbit, t))
     if orbit.is_circular:
         return nu
     e0 = float(eccentric_from_true(orbit.true_anomaly0_rad, orbit.eccentricity))
@@ -192,8 +195,8 @@ def true_anomaly_continuous(orbit: Orbit, t_s):
     return nu + TWO_PI * np.round((mean - nu) / TWO_PI)
 
 
-def simulate_linear_eccentric(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, torque="gravity_gradient",
-                              reference="periodic"):
+def simulate_linear_eccentric(moments: Vector, orbit: Orbit, alpha0: Vector, alpha_dot0: Vector, t_s: Vector,
+                              torque: str = "gravity_gradient", reference: str = "periodic") -> TimeHistory:
     """Time history of the linear model about the periodic pitch libration (eccentric orbit).
 
     reference ``nominal`` linearises about alpha = 0 with the eccentric forcing instead (small e; see
@@ -223,11 +226,11 @@ def simulate_linear_eccentric(moments, orbit: Orbit, alpha0, alpha_dot0, t_s, to
         raise InputError(f"reference must be one of {', '.join(REFERENCES)}; found {reference!r}")
     nominal = reference == "nominal"
     ref = None if nominal else _branch_or_raise(kz, e, None)
-    s0 = 0.0 if nominal else ref.alpha_dot0
+    s0 = 0.0 if ref is None else ref.alpha_dot0
     rows = ROWS_NOMINAL if nominal else 6
     p = np.array([kz, e, kx, ky])
     nu = true_anomaly_continuous(orbit, t)
-    rate = true_anomaly_rate(orbit, nu)
+    rate = np.asarray(true_anomaly_rate(orbit, nu))
     nu0 = float(nu[0])
     base = nu0 - math.floor(nu0 / TWO_PI) * TWO_PI
     al0, ap0 = (0.0, 0.0) if nominal else (float(v[-1]) for v in pitch_solution(kz, e, s0, np.array([0.0, base])))

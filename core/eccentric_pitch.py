@@ -49,11 +49,13 @@ x = [u, v, d, u', v', d'] of core.eccentric_linear; ROWS_NOMINAL: that state abo
 """
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
+from ._types import ComplexArray, FloatArray, Real, Vector
 from ._validate import finite_float
 from .errors import InputError
 from .inertia import k_parameters, principal_moments
@@ -107,7 +109,7 @@ EPS = float(np.finfo(float).eps)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def state_matrix_into(p, nu, alpha, alpha_p, a):
+def state_matrix_into(p: FloatArray, nu: float, alpha: float, alpha_p: float, a: FloatArray) -> None:
     """Write the 6x6 matrix A(nu) of x' = A x, x = [u, v, d, u', v', d'], about (alpha, alpha').
 
     p = [Kz, e, Kx, Ky]; see the module docstring and core.eccentric_linear for the derivation.
@@ -219,7 +221,8 @@ def _peak_between(p, t, y, h, peak):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def integrate(rows, p, y, t0, t1, rtol, max_steps):
+def integrate(rows: int, p: FloatArray, y: FloatArray, t0: float, t1: float, rtol: float,
+              max_steps: int) -> tuple[int, int, float]:
     """Advance y from nu = t0 to t1 in place (adaptive DOP853); returns (status, steps, peak |alpha|)."""
     n = y.shape[0]
     K = np.empty((N_STAGES + 1, n))
@@ -394,7 +397,7 @@ def _chart_kernel(kz_values, e_values, kx_values, ky_values, rows, rtol, found, 
 # ---------------------------------------------------------------- Python API
 
 
-def check_kz(kz, name="kz"):
+def check_kz(kz: float, name: str = "kz") -> float:
     """Kz in [-1, 1] (the physical range of a K parameter)."""
     x = finite_float(kz, name)
     if not -1.0 <= x <= 1.0:
@@ -402,22 +405,22 @@ def check_kz(kz, name="kz"):
     return x
 
 
-def check_eccentricity(e, name="eccentricity"):
+def check_eccentricity(e: float, name: str = "eccentricity") -> float:
     x = finite_float(e, name)
     if not 0.0 <= x < 1.0:
         raise InputError(f"{name} must be in [0, 1), found {x:g}")
     return x
 
 
-def on_unit_circle(multipliers, tol=MULTIPLIER_TOL):
+def on_unit_circle(multipliers: ComplexArray | Sequence[complex], tol: float = MULTIPLIER_TOL) -> bool:
     """True when every multiplier has | |lambda| - 1 | <= tol (None for an empty set)."""
     m = np.abs(np.asarray(multipliers, dtype=complex))
     return bool(np.all(np.abs(m - 1.0) <= tol))
 
 
-def sort_multipliers(values):
+def sort_multipliers(values: ComplexArray | Sequence[complex]) -> ComplexArray:
     """Multipliers sorted by modulus, then argument (deterministic output order)."""
-    v = np.asarray(values, dtype=complex) + 0.0
+    v = np.asarray(values, dtype=np.complex128) + 0j
     return v[np.lexsort((np.round(np.angle(v), 12), np.round(np.abs(v), 12)))]
 
 
@@ -466,7 +469,7 @@ class PeriodicPitch:
     def pitch_neutral(self) -> bool | None:
         """A double pitch multiplier at +1 or -1 (| |tr M| - 2 | <= NEUTRAL_TOL): a stability boundary, where
         the linearised pitch motion is neutral (grows linearly); stable_pitch is then not a verdict."""
-        if not self.found:
+        if not self.found or self.monodromy_pitch is None:
             return None
         return bool(abs(abs(float(np.trace(self.monodromy_pitch))) - 2.0) <= NEUTRAL_TOL)
 
@@ -494,12 +497,12 @@ PITCH_INDEX = [2, 5]
 ROLL_YAW_INDEX = [0, 1, 3, 4]
 
 
-def ky_from_kz_kx(kz, kx):
+def ky_from_kz_kx(kz: Real, kx: Real) -> FloatArray:
     """Ky of a body with the given Kz and Kx: Kz = (Ky - Kx) / (1 - Kx Ky) solved for Ky."""
     return (np.asarray(kz, dtype=float) + kx) / (1.0 + kx * np.asarray(kz, dtype=float))
 
 
-def kx_from_kz_ky(kz, ky):
+def kx_from_kz_ky(kz: Real, ky: Real) -> FloatArray:
     """Kx of a body with the given Kz and Ky."""
     return (np.asarray(ky, dtype=float) - kz) / (1.0 - ky * np.asarray(kz, dtype=float))
 
@@ -518,7 +521,8 @@ def _solve(kz, e, kx, ky, rows, rtol):
     return bool(found[0, 0]), float(s[0, 0]), float(amp[0, 0]), mono[0, 0], float(per[0, 0]), int(steps[0])
 
 
-def periodic_pitch(kz, eccentricity, three_axis=None, rtol=RTOL):
+def periodic_pitch(kz: float, eccentricity: float, three_axis: Vector | None = None,
+                   rtol: float = RTOL) -> PeriodicPitch:
     """The periodic pitch libration on an eccentric orbit and its Floquet multipliers.
 
     Parameters
@@ -558,14 +562,16 @@ def periodic_pitch(kz, eccentricity, three_axis=None, rtol=RTOL):
     )
 
 
-def periodic_pitch_for_moments(moments, eccentricity, three_axis=False, rtol=RTOL):
+def periodic_pitch_for_moments(moments: Vector, eccentricity: float, three_axis: bool = False,
+                               rtol: float = RTOL) -> PeriodicPitch:
     """periodic_pitch for a body given by its principal moments Ix, Iy, Iz (kg m^2)."""
     m = principal_moments(moments)
     kx, ky, kz = (float(v) for v in k_parameters(*m))
     return periodic_pitch(kz, eccentricity, (kx, ky) if three_axis else None, rtol)
 
 
-def pitch_solution(kz, eccentricity, alpha_dot0, nu, rtol=RTOL):
+def pitch_solution(kz: float, eccentricity: float, alpha_dot0: float, nu: Vector,
+                   rtol: float = RTOL) -> tuple[FloatArray, FloatArray]:
     """alpha(nu) and alpha'(nu) (rad, rad/rad) of the pitch equation from alpha(0) = 0, alpha'(0) = alpha_dot0.
 
     nu : (N,) increasing true anomalies from 0 (rad). Integrates sample to sample.
@@ -629,7 +635,8 @@ def _max_modulus(mono):
     return out
 
 
-def stability_chart(kz, eccentricity, three_axis_kx=None, three_axis_ky=None, rtol=RTOL):
+def stability_chart(kz: Vector | float, eccentricity: Vector | float, three_axis_kx: float | None = None,
+                    three_axis_ky: float | None = None, rtol: float = RTOL) -> EccentricChart:
     """The Kz x e chart: periodic solution, amplitude, planar (and three-axis) stability per point.
 
     Parameters
@@ -690,7 +697,7 @@ def stability_chart(kz, eccentricity, three_axis_kx=None, three_axis_ky=None, rt
     )
 
 
-def warm_up():
+def warm_up() -> None:
     """Compile (or load from numba's cache) the kernels; returns nothing."""
     stability_chart([0.5], [0.0, 0.01])
     stability_chart([0.5], [0.01], three_axis_kx=0.5)

@@ -28,14 +28,20 @@ principal axes); the literature counts 8 to 24 for a triaxial gyrostat (Sarychev
 """
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
+from ._types import FloatArray, Vector
 from ._validate import positive_float
 from .errors import InputError, OrbitNotPhysicalError
 from .frames import euler_123_from_dcm, quaternion_from_dcm
 from .gyrostat import (
     EIGEN_TOL,
+    DampedMode,
+    RateDamper,
+    SphericalDamper,
     check_damper,
     check_wheel,
     cross_matrix,
@@ -81,6 +87,9 @@ DIVERGED = 1e4
 the paths to finite solutions stay within |x| ~ 10 in practice; the diverging ones pass 1e4 at
 t ~ 1 - 1e-4 and would otherwise cost many tiny steps."""
 
+Damper = RateDamper | SphericalDamper | None
+"""A damper of core.gyrostat, or none."""
+
 _GAMMA = np.exp(1j * 2.0 * np.pi * 0.3617280196)
 """The homotopy's gamma: a fixed 'random' point on the unit circle, so results are reproducible."""
 
@@ -89,7 +98,7 @@ class NotTriaxialError(InputError):
     """Two principal moments are equal: the equilibria are not isolated."""
 
 
-def check_triaxial(moments):
+def check_triaxial(moments: FloatArray) -> FloatArray:
     m = np.sort(np.asarray(moments, dtype=float))
     gaps = np.diff(m) / m[-1]
     if np.min(gaps) <= TRIAXIAL_RTOL:
@@ -128,7 +137,7 @@ def _cross(u, v):
     return out
 
 
-def equations(x, moments, eps):
+def equations(x: NDArray[Any], moments: FloatArray, eps: FloatArray) -> NDArray[Any]:
     """F(x) (..., 6) of the module docstring; x = (c, o) (..., 6), moments scaled, eps = h / (n Imax)."""
     c, o = _parts(x)
     f = np.empty(x.shape, dtype=x.dtype)
@@ -148,7 +157,7 @@ def _cross_jac(u):
     return out
 
 
-def jacobian(x, moments, eps):
+def jacobian(x: NDArray[Any], moments: FloatArray, eps: FloatArray) -> NDArray[Any]:
     """dF/dx (..., 6, 6)."""
     c, o = _parts(x)
     j = np.zeros(x.shape[:-1] + (6, 6), dtype=x.dtype)
@@ -219,7 +228,7 @@ def _track(moments, eps, max_dt=MAX_DT):
     return x, done
 
 
-def residual(x, moments, eps):
+def residual(x: FloatArray, moments: FloatArray, eps: FloatArray) -> float:
     """max |F_i| relative to the terms' size: torques over 1 + |eps|, constraints as they are."""
     f = np.abs(equations(x, moments, eps))
     return float(max(np.max(f[..., 0:3]) / (1.0 + np.linalg.norm(eps)), np.max(f[..., 3:6])))
@@ -238,7 +247,7 @@ def _newton_real(x, moments, eps, iterations=20):
     return x, residual(x, moments, eps) <= RESIDUAL_RTOL
 
 
-def solve_equilibria(moments, eps):
+def solve_equilibria(moments: Vector, eps: Vector) -> tuple[FloatArray, int, bool]:
     """All real solutions x = (c, o) of F = 0 found by the total-degree homotopy, deduplicated.
 
     Parameters
@@ -256,7 +265,8 @@ def solve_equilibria(moments, eps):
     max_dt = MAX_DT
     for _attempt in range(RETRIES + 1):
         ends, done = _track(m, e, max_dt)
-        found, jumped = [], False
+        found: list[FloatArray] = []
+        jumped = False
         for x in ends[done]:
             if np.max(np.abs(x.imag)) > REAL_TOL:
                 continue
@@ -297,7 +307,7 @@ class Equilibrium:
     singular: bool
     state_matrix: np.ndarray
     eigenvalues: np.ndarray
-    modes: list
+    modes: list[DampedMode]
     verdict: str
 
 
@@ -316,7 +326,7 @@ class Equilibria:
     moments_kg_m2: np.ndarray
     mean_motion_rad_s: float
     wheel_momentum_n_m_s: np.ndarray
-    equilibria: tuple
+    equilibria: tuple[Equilibrium, ...]
     paths_tracked: int
     paths_converged: int
     complete: bool
@@ -327,7 +337,8 @@ METHOD = ("total-degree homotopy continuation of the 6 quadratic equilibrium equ
           "paths (Bezout), real endpoints refined by Newton")
 
 
-def linear_state_matrix_at(moments, n_rad_s, wheel, dcm_body_from_lvlh, damper=None):
+def linear_state_matrix_at(moments: Vector, n_rad_s: float, wheel: Vector, dcm_body_from_lvlh: FloatArray,
+                           damper: Damper = None) -> FloatArray:
     """Linearisation about an equilibrium A* (first order in phi, A = (E - [phi x]) A*).
 
     With o*, c* the orbit normal and radial direction in body axes, omega* = n o*,
@@ -365,7 +376,8 @@ def _equilibrium(x, moments, n, wheel, damper, names, scaled, eps):
     )
 
 
-def equilibria(moments, n_rad_s, wheel_momentum_n_m_s=None, damper=None):
+def equilibria(moments: Vector, n_rad_s: float, wheel_momentum_n_m_s: Vector | None = None,
+               damper: Damper = None) -> Equilibria:
     """Every relative equilibrium in LVLH of a body with a wheel (any vector), see the module docstring.
 
     Parameters
