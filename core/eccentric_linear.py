@@ -68,7 +68,7 @@ from .eccentric_pitch import (
 )
 from .errors import InputError
 from .inertia import k_parameters, principal_moments
-from .orbit import Orbit, eccentric_from_true, radius_at, true_anomaly_at, true_anomaly_rate
+from .orbit import Orbit, radius_at, true_anomaly_at, true_anomaly_rate
 from .results import TimeHistory
 from .simulate import check_times, check_torque
 
@@ -179,22 +179,6 @@ def _advance(p, y, nu_from, nu_to, s0, rows=6):
     return True
 
 
-def true_anomaly_continuous(orbit: Orbit, t_s: Real) -> FloatArray:
-    """core.orbit.true_anomaly_at with its +-2 pi slips at apogee removed (rad, increasing).
-
-    true_anomaly_at can return nu off by 2 pi where the eccentric anomaly is an odd multiple of pi
-    (rounding of E / 2 against pi / 2); true and mean anomaly lie in the same half-orbit, so
-    |nu - M| < pi and rounding (M - nu) / 2 pi restores the continuous value.
-    """
-    t = np.asarray(t_s, dtype=float)
-    nu = np.asarray(true_anomaly_at(orbit, t))
-    if orbit.is_circular:
-        return nu
-    e0 = float(eccentric_from_true(orbit.true_anomaly0_rad, orbit.eccentricity))
-    mean = e0 - orbit.eccentricity * math.sin(e0) + orbit.mean_motion_rad_s * t
-    return nu + TWO_PI * np.round((mean - nu) / TWO_PI)
-
-
 def simulate_linear_eccentric(moments: Vector, orbit: Orbit, alpha0: Vector, alpha_dot0: Vector, t_s: Vector,
                               torque: str = "gravity_gradient", reference: str = "periodic") -> TimeHistory:
     """Time history of the linear model about the periodic pitch libration (eccentric orbit).
@@ -229,7 +213,7 @@ def simulate_linear_eccentric(moments: Vector, orbit: Orbit, alpha0: Vector, alp
     s0 = 0.0 if ref is None else ref.alpha_dot0
     rows = ROWS_NOMINAL if nominal else 6
     p = np.array([kz, e, kx, ky])
-    nu = true_anomaly_continuous(orbit, t)
+    nu = np.asarray(true_anomaly_at(orbit, t))
     rate = np.asarray(true_anomaly_rate(orbit, nu))
     nu0 = float(nu[0])
     base = nu0 - math.floor(nu0 / TWO_PI) * TWO_PI

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._types import Real
+from ._types import FloatArray, Real
 from ._validate import finite_float, positive_float
 from .constants import MU_EARTH_M3_S2, R_EARTH_M
 from .errors import OrbitNotPhysicalError, OrbitOutOfRangeError
@@ -273,14 +273,25 @@ def eccentric_orbit(
     return _checked(Orbit(semi_major_axis_m=a, eccentricity=e, mu_m3_s2=mu, body_radius_m=rb, true_anomaly0_rad=nu0), name)
 
 
+def _align(x: FloatArray, ref: FloatArray) -> FloatArray:
+    """x moved by whole turns to the revolution of ref: x - ref in [-pi, pi] (rad).
+
+    The true, eccentric and mean anomalies of one instant lie in the same half-revolution
+    [j pi, (j + 1) pi], so they differ by less than pi; the half-angle formulas' branch index
+    round(angle / 2 pi) can slip by one where the angle is an odd multiple of pi (apogee: rounding
+    decides on which side of pi / 2 the half-angle falls), and this puts such a value back.
+    """
+    return x + 2.0 * np.pi * np.round((ref - x) / (2.0 * np.pi))
+
+
 def eccentric_from_true(nu: Real, e: float) -> Real:
-    """Eccentric anomaly E (rad) of true anomaly nu (rad), continuous across revolutions."""
+    """Eccentric anomaly E (rad) of true anomaly nu (rad), continuous across revolutions (|E - nu| < pi)."""
     nu = np.asarray(nu, dtype=float)
     half = 0.5 * nu
     k = np.round(half / np.pi)
     r = half - k * np.pi  # in [-pi/2, pi/2]
     big_e = 2.0 * np.arctan(np.sqrt((1.0 - e) / (1.0 + e)) * np.tan(r))
-    return big_e + 2.0 * np.pi * k
+    return _align(big_e + 2.0 * np.pi * k, nu)
 
 
 def solve_kepler(mean_anomaly: Real, e: float) -> Real:
@@ -301,7 +312,11 @@ def solve_kepler(mean_anomaly: Real, e: float) -> Real:
 
 
 def true_anomaly_at(orbit: Orbit, t_s: Real) -> Real:
-    """True anomaly nu(t) (rad), continuous (not wrapped), with nu(0) = orbit.true_anomaly0_rad."""
+    """True anomaly nu(t) (rad), continuous (not wrapped), with nu(0) = orbit.true_anomaly0_rad.
+
+    Eccentric orbits: nu from E by the half-angle formula, then put on the mean anomaly's revolution
+    (nu - M in [-pi, pi]), so nu(t) is continuous and increasing also at apogee samples.
+    """
     t = np.asarray(t_s, dtype=float)
     e = orbit.eccentricity
     n = orbit.mean_motion_rad_s
@@ -313,7 +328,7 @@ def true_anomaly_at(orbit: Orbit, t_s: Real) -> Real:
     half = 0.5 * big_e
     k = np.round(half / np.pi)
     r = half - k * np.pi
-    return 2.0 * np.arctan(np.sqrt((1.0 + e) / (1.0 - e)) * np.tan(r)) + 2.0 * np.pi * k
+    return _align(2.0 * np.arctan(np.sqrt((1.0 + e) / (1.0 - e)) * np.tan(r)) + 2.0 * np.pi * k, m)
 
 
 def radius_at(orbit: Orbit, nu: Real) -> Real:

@@ -16,7 +16,6 @@ from core.eccentric_linear import (
     linear_model_eccentric,
     simulate_linear_eccentric,
     state_matrix,
-    true_anomaly_continuous,
 )
 from core.errors import InputError
 from core.inertia import moments_from_k
@@ -36,15 +35,6 @@ def _compiled():
 
 def _orbit(e=E):
     return eccentric_orbit(eccentricity=e, perigee_altitude_m=500e3)
-
-
-def test_true_anomaly_is_continuous_where_kepler_inversion_slips():
-    """t = 9.5 periods lands on apogee: true_anomaly_at may return 21 pi there instead of 19 pi."""
-    orbit = _orbit()
-    t = np.linspace(0.0, 10.0 * orbit.period_s, 2001)
-    nu = true_anomaly_continuous(orbit, t)
-    assert np.all(np.diff(nu) > 0)
-    np.testing.assert_allclose(np.cos(nu), np.cos(true_anomaly_at(orbit, t)), atol=1e-12)
 
 
 def test_state_matrix_is_periodic_and_has_the_liouville_trace():
@@ -101,7 +91,7 @@ def test_zero_deviation_is_the_periodic_solution():
     r = ep.periodic_pitch_for_moments(DETUNED, E)
     t = np.linspace(0.0, 3 * orbit.period_s, 301)
     h = simulate_linear_eccentric(DETUNED, orbit, [0.0, 0.0, 0.0], [0.0, 0.0, r.alpha_dot0 * true_anomaly_rate(orbit, 0.0)], t)
-    nu = true_anomaly_continuous(orbit, t)
+    nu = true_anomaly_at(orbit, t)
     al, _ = ep.pitch_solution(r.kz, E, r.alpha_dot0, nu)  # 3 orbits: the stable solution repeats
     assert np.max(np.abs(h.alpha_rad[:, 2] - al)) <= 1e-10
     assert np.all(h.alpha_rad[:, :2] == 0.0)

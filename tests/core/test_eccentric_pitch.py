@@ -29,7 +29,7 @@ from core.errors import InputError
 from core.inertia import moments_from_k
 from core.linear import state_matrix as circular_state_matrix
 from core.nonlinear import simulate_nonlinear
-from core.orbit import eccentric_orbit, true_anomaly_rate
+from core.orbit import eccentric_orbit, true_anomaly_at, true_anomaly_rate
 
 KZ = 0.5
 """A pitch-stable design away from the resonances (3 Kz = 1.5)."""
@@ -136,9 +136,7 @@ def test_nonlinear_simulation_started_on_the_solution_stays_on_it_for_10_orbits(
     h = simulate_nonlinear(moments, orbit, [0.0, 0.0, 0.0], [0.0, 0.0, r.alpha_dot0 * true_anomaly_rate(orbit, 0.0)], t)
     assert h.success
     # nu at the samples from the integrator's own LVLH rate: alpha_dot_z = nu_t (alpha' ), so use Kepler
-    from core.eccentric_linear import true_anomaly_continuous
-
-    nu = true_anomaly_continuous(orbit, t)
+    nu = true_anomaly_at(orbit, t)
     worst = 0.0
     for k in range(10):
         sel = (nu >= 2 * math.pi * k) & (nu < 2 * math.pi * (k + 1))

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 from core.constants import MU_MOON_M3_S2, R_MOON_M
@@ -12,6 +12,7 @@ from core.errors import OrbitNotPhysicalError
 from core.orbit import (
     CIRCULAR_SIZE_NAMES,
     circular_orbit,
+    eccentric_from_true,
     eccentric_orbit,
     mean_motion_from_sizes,
     radius_at,
@@ -142,6 +143,50 @@ def test_true_anomaly_history():
     np.testing.assert_allclose(num[1:-1], true_anomaly_rate(o, nu)[1:-1], rtol=1e-4)
     assert radius_at(o, 0.0) == pytest.approx(o.perigee_radius_m)
     assert radius_at(o, np.pi) == pytest.approx(o.apogee_radius_m)
+
+
+APOGEE_TOL_RAD = 1e-11
+"""nu at t = (j + 1/2) periods against (2 j + 1) pi, j < 200: the mean anomaly n t carries the rounding of
+t (~1 ulp of 200 periods ~ 2e-13 rad after the product), and Kepler's Newton stops at 1e-15 rad."""
+
+
+@pytest.mark.parametrize("e", [1e-6, 0.01, 0.05, 0.3, 0.7, 0.9, 0.99])
+def test_true_anomaly_at_apogee_samples_is_on_the_right_revolution(e):
+    """t = (j + 1/2) periods is apogee: nu = (2 j + 1) pi. The half-angle inversion used to land on
+    (2 j + 3) pi or (2 j - 1) pi for about one sample in five (e.g. t = 10.5 periods at e = 0.05)."""
+    orbit = eccentric_orbit(eccentricity=e, perigee_altitude_m=500e3)
+    j = np.arange(200)
+    nu = true_anomaly_at(orbit, (j + 0.5) * orbit.period_s)
+    np.testing.assert_allclose(nu, (2 * j + 1) * np.pi, rtol=0, atol=APOGEE_TOL_RAD)
+    big_e = eccentric_from_true((2 * j + 1) * np.pi, e)
+    np.testing.assert_allclose(big_e, (2 * j + 1) * np.pi, rtol=0, atol=APOGEE_TOL_RAD)
+
+
+@given(e=st.floats(1e-9, 0.99), nu0=st.floats(-10.0, 10.0), periods=st.floats(0.0, 300.0))
+@example(e=0.05, nu0=0.0, periods=10.5)  # slipped to 23 pi before the fix
+@example(e=0.01, nu0=0.0, periods=9.5)
+def test_true_anomaly_stays_within_half_a_turn_of_the_mean_anomaly(e, nu0, periods):
+    """True, eccentric and mean anomaly share a half-revolution: |nu - M| < pi and |E - nu| < pi, with
+    cos and sin of nu those of Kepler's E (the unwrap changes whole turns only)."""
+    orbit = eccentric_orbit(eccentricity=e, perigee_altitude_m=500e3, true_anomaly0_rad=nu0)
+    t = periods * orbit.period_s
+    e0 = float(eccentric_from_true(nu0, e))
+    mean = e0 - e * math.sin(e0) + orbit.mean_motion_rad_s * t
+    nu = float(true_anomaly_at(orbit, t))
+    assert abs(nu - mean) <= np.pi
+    assert abs(float(eccentric_from_true(nu, e)) - nu) <= np.pi
+    big_e = float(solve_kepler(mean, e))
+    cos_nu = (math.cos(big_e) - e) / (1.0 - e * math.cos(big_e))
+    sin_nu = math.sqrt(1.0 - e * e) * math.sin(big_e) / (1.0 - e * math.cos(big_e))
+    # 1e-9: M (~2e3 rad) is known to ~2e-13 rad, and near perigee at e = 0.99 dnu/dM = (1 + e)^2 / (1 - e^2)^1.5 ~ 1.4e3
+    assert math.cos(nu) == pytest.approx(cos_nu, abs=1e-9)
+    assert math.sin(nu) == pytest.approx(sin_nu, abs=1e-9)
+
+
+def test_circular_true_anomaly_is_bit_for_bit_nu0_plus_n_t():
+    o = circular_orbit(altitude_m=700e3)
+    t = (np.arange(50) + 0.5) * o.period_s
+    assert np.array_equal(true_anomaly_at(o, t), o.true_anomaly0_rad + o.mean_motion_rad_s * t)
 
 
 def test_circular_true_anomaly_is_n_t():
