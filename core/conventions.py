@@ -19,8 +19,8 @@ Representations of A_B/F (the matrix mapping frame-F components to body componen
       Ranges returned: 1-2-3 and 3-2-1: theta2 in [-90, 90] deg, others in (-180, 180];
       3-1-3: theta2 in [0, 180] deg. At a singularity (theta2 = +-90 deg for 1-2-3 and 3-2-1,
       theta2 = 0 or 180 deg for 3-1-3) only a sum or difference of theta1, theta3 is defined:
-      theta3 = 0 is returned (as core.frames.euler_123_from_dcm does). Near it the angles are
-      ill-conditioned but still reproduce the matrix to rounding (euler_from_dcm).
+      theta3 = 0 is returned. Near it the angles are ill-conditioned but still reproduce the
+      matrix to rounding (core.frames.euler_from_dcm, the one extraction for every sequence).
   ``quaternion_scalar_first``  q = [q0, q1, q2, q3] of core.frames (Hamilton, A as in
       dcm_from_quaternion); returned with q0 >= 0.
   ``quaternion_scalar_last``  the same quaternion ordered [q1, q2, q3, q0].
@@ -33,8 +33,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import AttitudeError, EulerSingularityError
-from .frames import EULER_SINGULARITY_TOL, a_123, dcm_from_quaternion, quaternion_from_dcm
+from .errors import AttitudeError
+from .frames import EULER_SEQUENCES as _SEQUENCES
+from .frames import a_123, dcm_from_quaternion, euler_from_dcm, quaternion_from_dcm
 
 FRAMES = ("lvlh", "vvlh")
 FRAME_ALIASES = {"hill": "lvlh", "rtn": "lvlh", "rsw": "lvlh"}
@@ -71,9 +72,6 @@ def _axis_rotation(axis, angle):
     return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
 
 
-_SEQUENCES = {"euler_123": (1, 2, 3), "euler_321": (3, 2, 1), "euler_313": (3, 1, 3)}
-
-
 def dcm_from_euler(angles, sequence):
     """A = R_k(t3) R_j(t2) R_i(t1) for sequence 'euler_ijk', angles (..., 3) in rotation order (rad)."""
     a = np.asarray(angles, dtype=float)
@@ -81,107 +79,6 @@ def dcm_from_euler(angles, sequence):
         return a_123(a)
     i, j, k = _SEQUENCES[sequence]
     return _axis_rotation(k, a[..., 2]) @ _axis_rotation(j, a[..., 1]) @ _axis_rotation(i, a[..., 0])
-
-
-EULER_FOLD_TOL = 1e-15
-"""Distance from a sequence's singularity (|cos(theta2)| for 1-2-3 and 3-2-1, |sin(theta2)| for
-3-1-3) below which theta3 is folded into theta1 (theta3 = 0 returned). Folding moves the matrix
-by at most ~2 x that distance, so below 1e-15 it is lost in rounding; folding from the wider
-EULER_SINGULARITY_TOL band would lose up to ~2e-9 of the attitude (what happened before)."""
-
-
-def _singularity_distance(d, sequence):
-    """|cos(theta2)| (1-2-3, 3-2-1) or |sin(theta2)| (3-1-3) of rotation matrices d (..., 3, 3)."""
-    if sequence == "euler_123":  # column 0 = (c2 c3, -c2 s3, s2)
-        return np.hypot(d[..., 0, 0], d[..., 1, 0])
-    if sequence == "euler_321":  # row 0 = (c2 c1, c2 s1, -s2)
-        return np.hypot(d[..., 0, 0], d[..., 0, 1])
-    return np.hypot(d[..., 2, 0], d[..., 2, 1])  # 3-1-3: row 2 = (s2 s1, -s2 c1, c2)
-
-
-def _folded_theta1(d, sequence):
-    """theta1 (rad) of d at the singularity with theta3 = 0 (then d = R_j(theta2) R_i(theta1))."""
-    if sequence == "euler_123":  # row 1 = (0, c1, s1)
-        return np.arctan2(d[..., 1, 2], d[..., 1, 1])
-    if sequence == "euler_321":  # row 1 = (-s1, c1, 0)
-        return np.arctan2(-d[..., 1, 0], d[..., 1, 1])
-    return np.arctan2(d[..., 0, 1], d[..., 0, 0])  # 3-1-3: row 0 = (c1, s1, 0)
-
-
-def _euler_from_quaternion(q, sequence):
-    """Angles (t1, t2, t3) (rad) of A = R_k(t3) R_j(t2) R_i(t1) from its quaternion q (..., 4).
-
-    Bernardes and Viollet (2022), "Quaternion to Euler angles conversion: a direct, general and
-    computationally efficient method", PLoS ONE 17(11): e0276302. Each angle comes from an
-    arctan2 of two quaternion components (half sum and half difference of t1 and t3), so
-    near a singularity the ill-defined difference is carried by components of the size of
-    the distance to it and the matrix the angles give stays exact to rounding; a reading of
-    theta1 and theta3 off the matrix entries there does not.
-
-    A (passive) is the transpose of the active rotation Rot_i(t1) Rot_j(t2) Rot_k(t3), whose
-    quaternion is q: the extrinsic sequence k, j, i with angles (t3, t2, t1).
-    """
-    i, j, k = (axis - 1 for axis in reversed(_SEQUENCES[sequence]))  # extrinsic order, 0-based
-    w, v = q[..., 0], q[..., 1:]
-    symmetric = i == k
-    if symmetric:
-        k = 3 - i - j
-    sign = (i - j) * (j - k) * (k - i) // 2  # +1 for an even permutation of (0, 1, 2)
-    if symmetric:
-        a, b, c, d = w, v[..., i], v[..., j], v[..., k] * sign
-    else:
-        a, b = w - v[..., j], v[..., i] + v[..., k] * sign
-        c, d = v[..., j] + w, v[..., k] * sign - v[..., i]
-    e1 = 2.0 * np.arctan2(np.hypot(c, d), np.hypot(a, b))
-    half_sum, half_diff = np.arctan2(b, a), np.arctan2(d, c)
-    e0, e2 = half_sum - half_diff, half_sum + half_diff
-    if not symmetric:
-        e2 = e2 * sign
-        e1 = e1 - np.pi / 2
-    return np.stack([_wrap(e2), e1, _wrap(e0)], axis=-1)
-
-
-def _wrap(angle):
-    """Angle (rad) in (-pi, pi]."""
-    return np.where(angle <= -np.pi, angle + 2 * np.pi, np.where(angle > np.pi, angle - 2 * np.pi, angle))
-
-
-def euler_from_dcm(dcm, sequence, strict=False, tol=EULER_SINGULARITY_TOL):
-    """Euler angles (..., 3) (rad) of a rotation matrix for 'euler_123', 'euler_321' or 'euler_313'.
-
-    Parameters
-    ----------
-    dcm : (..., 3, 3) array
-        Rotation matrix A = R_k(t3) R_j(t2) R_i(t1) (dimensionless).
-    sequence : str
-    strict : bool
-        Raise EulerSingularityError where the distance to the singularity (|cos(theta2)| for
-        1-2-3 and 3-2-1, |sin(theta2)| for 3-1-3) is below ``tol``: there theta1 and theta3 are
-        ill-conditioned (error ~ rounding / distance), although the matrix they give is exact.
-    tol : float
-        Dimensionless.
-
-    Ranges as in the module docstring. The angles reproduce ``dcm`` to rounding everywhere,
-    near the singularity too (see _euler_from_quaternion); at the singularity itself (distance
-    below EULER_FOLD_TOL) theta3 = 0 is returned with theta1 carrying the sum or difference.
-    """
-    if sequence not in _SEQUENCES:
-        raise AttitudeError(f"sequence must be one of {', '.join(_SEQUENCES)}; found {sequence!r}")
-    d = np.asarray(dcm, dtype=float)
-    distance = _singularity_distance(d, sequence)
-    if strict and np.any(distance < tol):
-        t2 = {"euler_123": "alpha_y = +-90 deg", "euler_321": "theta2 = +-90 deg",
-              "euler_313": "theta2 = 0 or 180 deg"}[sequence]
-        what = "|sin(theta2)|" if sequence == "euler_313" else (
-            "|cos(alpha_y)|" if sequence == "euler_123" else "|cos(theta2)|")
-        raise EulerSingularityError(f"{'-'.join(sequence[-3:])} Euler angles are undefined at {t2}: expected "
-                                    f"{what} >= {tol:g}, found {float(np.min(distance)):.3g}")
-    angles = _euler_from_quaternion(quaternion_from_dcm(d), sequence)
-    fold = distance < EULER_FOLD_TOL
-    if np.any(fold):
-        angles[..., 0] = np.where(fold, _folded_theta1(d, sequence), angles[..., 0])
-        angles[..., 2] = np.where(fold, 0.0, angles[..., 2])
-    return angles + 0.0  # -0.0 -> 0.0
 
 
 def _frame(frame):

@@ -89,34 +89,127 @@ def euler_123_singular(dcm: npt.ArrayLike, tol: float = EULER_SINGULARITY_TOL) -
     return np.hypot(d[..., 0, 0], d[..., 1, 0]) < tol
 
 
+EULER_SEQUENCES = {"euler_123": (1, 2, 3), "euler_321": (3, 2, 1), "euler_313": (3, 1, 3)}
+"""Axes (i, j, k) of each Euler sequence: A = R_k(t3) R_j(t2) R_i(t1) (passive rotations as :func:`a_123`)."""
+
+EULER_FOLD_TOL = 1e-15
+"""Distance from a sequence's singularity (|cos(theta2)| for 1-2-3 and 3-2-1, |sin(theta2)| for
+3-1-3) below which theta3 is folded into theta1 (theta3 = 0 returned). Folding moves the matrix
+by at most ~2 x that distance, so below 1e-15 it is lost in rounding; folding from the wider
+EULER_SINGULARITY_TOL band would lose up to ~2e-9 of the attitude (what happened before)."""
+
+
+def _singularity_distance(d: FloatArray, sequence: str) -> FloatArray:
+    """|cos(theta2)| (1-2-3, 3-2-1) or |sin(theta2)| (3-1-3) of rotation matrices d (..., 3, 3)."""
+    if sequence == "euler_123":  # column 0 = (c2 c3, -c2 s3, s2)
+        return np.hypot(d[..., 0, 0], d[..., 1, 0])
+    if sequence == "euler_321":  # row 0 = (c2 c1, c2 s1, -s2)
+        return np.hypot(d[..., 0, 0], d[..., 0, 1])
+    return np.hypot(d[..., 2, 0], d[..., 2, 1])  # 3-1-3: row 2 = (s2 s1, -s2 c1, c2)
+
+
+def _folded_theta1(d: FloatArray, sequence: str) -> FloatArray:
+    """theta1 (rad) of d at the singularity with theta3 = 0 (then d = R_j(theta2) R_i(theta1))."""
+    if sequence == "euler_123":  # row 1 = (0, c1, s1)
+        return np.arctan2(d[..., 1, 2], d[..., 1, 1])
+    if sequence == "euler_321":  # row 1 = (-s1, c1, 0)
+        return np.arctan2(-d[..., 1, 0], d[..., 1, 1])
+    return np.arctan2(d[..., 0, 1], d[..., 0, 0])  # 3-1-3: row 0 = (c1, s1, 0)
+
+
+def _euler_from_quaternion(q: FloatArray, sequence: str) -> FloatArray:
+    """Angles (t1, t2, t3) (rad) of A = R_k(t3) R_j(t2) R_i(t1) from its quaternion q (..., 4).
+
+    Bernardes and Viollet (2022), "Quaternion to Euler angles conversion: a direct, general and
+    computationally efficient method", PLoS ONE 17(11): e0276302. Each angle comes from an
+    arctan2 of two quaternion components (half sum and half difference of t1 and t3), so
+    near a singularity the ill-defined difference is carried by components of the size of
+    the distance to it and the matrix the angles give stays exact to rounding; a reading of
+    theta1 and theta3 off the matrix entries there does not.
+
+    A (passive) is the transpose of the active rotation Rot_i(t1) Rot_j(t2) Rot_k(t3), whose
+    quaternion is q: the extrinsic sequence k, j, i with angles (t3, t2, t1).
+    """
+    i, j, k = (axis - 1 for axis in reversed(EULER_SEQUENCES[sequence]))  # extrinsic order, 0-based
+    w, v = q[..., 0], q[..., 1:]
+    symmetric = i == k
+    if symmetric:
+        k = 3 - i - j
+    sign = (i - j) * (j - k) * (k - i) // 2  # +1 for an even permutation of (0, 1, 2)
+    if symmetric:
+        a, b, c, d = w, v[..., i], v[..., j], v[..., k] * sign
+    else:
+        a, b = w - v[..., j], v[..., i] + v[..., k] * sign
+        c, d = v[..., j] + w, v[..., k] * sign - v[..., i]
+    e1 = 2.0 * np.arctan2(np.hypot(c, d), np.hypot(a, b))
+    half_sum, half_diff = np.arctan2(b, a), np.arctan2(d, c)
+    e0, e2 = half_sum - half_diff, half_sum + half_diff
+    if not symmetric:
+        e2 = e2 * sign
+        e1 = e1 - np.pi / 2
+    return np.stack([_wrap(e2), e1, _wrap(e0)], axis=-1)
+
+
+def _wrap(angle: FloatArray) -> FloatArray:
+    """Angle (rad) in (-pi, pi]."""
+    return np.where(angle <= -np.pi, angle + 2 * np.pi, np.where(angle > np.pi, angle - 2 * np.pi, angle))
+
+
+def euler_from_dcm(dcm: npt.ArrayLike, sequence: str, strict: bool = False,
+                   tol: float = EULER_SINGULARITY_TOL) -> FloatArray:
+    """Euler angles (..., 3) (rad) of a rotation matrix for 'euler_123', 'euler_321' or 'euler_313'.
+
+    Parameters
+    ----------
+    dcm : (..., 3, 3) array
+        Rotation matrix A = R_k(t3) R_j(t2) R_i(t1) (dimensionless).
+    sequence : str
+    strict : bool
+        Raise EulerSingularityError where the distance to the singularity (|cos(theta2)| for
+        1-2-3 and 3-2-1, |sin(theta2)| for 3-1-3) is below ``tol``: there theta1 and theta3 are
+        ill-conditioned (error ~ rounding / distance), although the matrix they give is exact.
+    tol : float
+        Dimensionless.
+
+    Ranges as in the module docstring. The angles reproduce ``dcm`` to rounding everywhere,
+    near the singularity too (see _euler_from_quaternion); at the singularity itself (distance
+    below EULER_FOLD_TOL) theta3 = 0 is returned with theta1 carrying the sum or difference.
+    """
+    if sequence not in EULER_SEQUENCES:
+        raise AttitudeError(f"sequence must be one of {', '.join(EULER_SEQUENCES)}; found {sequence!r}")
+    d = np.asarray(dcm, dtype=float)
+    distance = _singularity_distance(d, sequence)
+    if strict and np.any(distance < tol):
+        t2 = {"euler_123": "alpha_y = +-90 deg", "euler_321": "theta2 = +-90 deg",
+              "euler_313": "theta2 = 0 or 180 deg"}[sequence]
+        what = "|sin(theta2)|" if sequence == "euler_313" else (
+            "|cos(alpha_y)|" if sequence == "euler_123" else "|cos(theta2)|")
+        raise EulerSingularityError(f"{'-'.join(sequence[-3:])} Euler angles are undefined at {t2}: expected "
+                                    f"{what} >= {tol:g}, found {float(np.min(distance)):.3g}")
+    angles = _euler_from_quaternion(quaternion_from_dcm(d), sequence)
+    fold = distance < EULER_FOLD_TOL
+    if np.any(fold):
+        angles[..., 0] = np.where(fold, _folded_theta1(d, sequence), angles[..., 0])
+        angles[..., 2] = np.where(fold, 0.0, angles[..., 2])
+    return angles + 0.0  # -0.0 -> 0.0
+
+
 def euler_123_from_dcm(dcm: npt.ArrayLike, strict: bool = False, tol: float = EULER_SINGULARITY_TOL) -> FloatArray:
     """1-2-3 Euler angles (rad) of a rotation matrix, the inverse of :func:`a_123`.
 
-    alpha_y is in [-pi/2, pi/2], alpha_x and alpha_z in (-pi, pi]. At the singularity
-    (alpha_y = +-90 deg) only alpha_x +- alpha_z is defined; there alpha_z is set to 0.
+    alpha_y is in [-pi/2, pi/2], alpha_x and alpha_z in (-pi, pi]. :func:`euler_from_dcm` for
+    'euler_123': the angles reproduce the matrix to rounding, near the singularity too; at it
+    (|cos(alpha_y)| < EULER_FOLD_TOL) only alpha_x +- alpha_z is defined and alpha_z = 0 is returned.
 
     Parameters
     ----------
     dcm : (..., 3, 3) array
     strict : bool
-        Raise EulerSingularityError instead of returning the alpha_z = 0 convention.
+        Raise EulerSingularityError where |cos(alpha_y)| < tol instead of returning the angles.
+    tol : float
+        Dimensionless.
     """
-    d = np.asarray(dcm, dtype=float)
-    cy = np.hypot(d[..., 0, 0], d[..., 1, 0])
-    ay = np.arctan2(d[..., 2, 0], cy)
-    ax = np.arctan2(-d[..., 2, 1], d[..., 2, 2])
-    az = np.arctan2(-d[..., 1, 0], d[..., 0, 0])
-    singular = cy < tol
-    if np.any(singular):
-        if strict:
-            raise EulerSingularityError(
-                "1-2-3 Euler angles are undefined at alpha_y = +-90 deg: expected "
-                f"|cos(alpha_y)| >= {tol:g}, found {float(np.min(cy)):.3g}"
-            )
-        # Rotation about a single axis: A = R3(0) R2(+-pi/2) R1(ax'); read ax' from row 1.
-        ax = np.where(singular, np.arctan2(d[..., 1, 2], d[..., 1, 1]), ax)
-        az = np.where(singular, 0.0, az)
-    return np.stack([ax, ay, az], axis=-1)
+    return euler_from_dcm(dcm, "euler_123", strict, tol)
 
 
 def check_rotation_matrix(dcm: npt.ArrayLike, tol: float = 1e-9, name: str = "rotation matrix") -> FloatArray:

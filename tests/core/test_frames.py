@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from core.errors import EulerSingularityError
@@ -82,7 +82,37 @@ def test_singularity_is_flagged_and_strict_mode_raises():
         euler_123_from_dcm(a, strict=True)
     back = euler_123_from_dcm(a)
     assert back[2] == 0.0 and back[1] == pytest.approx(np.pi / 2)
-    np.testing.assert_allclose(a_123(back), a, atol=1e-7)  # only ax + az is defined there
+    np.testing.assert_allclose(a_123(back), a, atol=NEAR_SINGULAR_ROUND_TRIP)  # only ax + az is defined there
+
+
+NEAR_SINGULAR_ROUND_TRIP = 1e-14
+"""max |A_123(angles(A)) - A| near alpha_y = +-90 deg: the extraction (quaternion, then one arctan2 per
+half sum and half difference) and A_123 each round a few times at ~1.1e-16 per entry; 20,000 random draws
+with distances 1e-17..1e-3 from the singularity gave at most 2.1e-15. Reading alpha_x and alpha_z off the
+matrix and forcing alpha_z = 0 within 1e-9 of the singularity (the old extraction) missed by up to ~2e-9."""
+
+
+@settings(max_examples=300)
+@given(angle, st.floats(-17.0, -3.0), st.sampled_from([-1.0, 1.0]), angle)
+@example(0.3, -10.0, 1.0, 0.2)  # alpha_y = 90 deg - 1e-10: old alpha_z = 0 missed A by 1e-10
+@example(1e-3, -9.5, -1.0, -2.5)
+@example(0.3, -17.0, 1.0, 0.2)  # at the singularity in float64: alpha_z folds into alpha_x
+def test_euler_123_round_trip_near_the_singularity(ax, log10_distance, side, az):
+    a = a_123([ax, side * (np.pi / 2 - 10.0**log10_distance), az])
+    back = euler_123_from_dcm(a)
+    assert np.max(np.abs(a_123(back) - a)) <= NEAR_SINGULAR_ROUND_TRIP
+    assert -np.pi / 2 <= back[1] <= np.pi / 2 and np.all(np.abs(back[[0, 2]]) <= np.pi)
+
+
+def test_euler_123_is_the_conventions_extraction():
+    """One implementation: core.conventions' 1-2-3 angles are core.frames' (bit for bit)."""
+    from core.conventions import euler_from_dcm as conventions_euler
+
+    rng = np.random.default_rng(7)
+    q = rng.normal(size=(200, 4))
+    a = dcm_from_quaternion(q)
+    a[:3] = a_123([[0.3, np.pi / 2, 0.2], [0.3, np.pi / 2 - 1e-10, 0.2], [-1.0, -np.pi / 2 + 1e-7, 2.0]])
+    assert np.array_equal(euler_123_from_dcm(a), conventions_euler(a, "euler_123"))
 
 
 def test_small_angle_form_is_second_order():
