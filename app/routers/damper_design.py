@@ -2,11 +2,14 @@
 
 from typing import Annotated
 
+import numpy as np
 from fastapi import APIRouter, Body, Request
 from starlette.responses import Response
 
-from core.damper_tuning import rate_damper_design, spherical_damper_design, tune_damper
+from core.damper_tuning import DamperCurve, rate_damper_design, spherical_damper_design, tune_damper
 from core.gyrostat import WheelNotAlongPitchError, check_pitch_wheel, wheel_parameter
+from core.inertia import PrincipalInertia
+from core.orbit import Orbit
 
 from ..compute import run_heavy
 from ..errors import RequestError
@@ -14,8 +17,16 @@ from ..pictures.damper_curve import damper_curve_figure
 from ..pictures.render import FORMATS, figure_bytes, rendering
 from ..responses import JSON, negotiate
 from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
-from ..schemas.inertia import core_inertia
-from ..schemas.gyrostat import DAMPER_EXAMPLES, DamperDesignRequest, DamperDesignResponse, damper_design_response
+from ..schemas.gyrostat import (
+    DAMPER_EXAMPLES,
+    DamperCurveOut,
+    DamperDesignRequest,
+    DamperDesignResponse,
+    DamperOptimumOut,
+)
+from ..schemas.inertia import InertiaOut, core_inertia
+from ..schemas.orbit import OrbitOut
+from ..schemas.results import conventions
 
 router = APIRouter(prefix="/v1/design", tags=["design"])
 
@@ -31,6 +42,31 @@ RESPONSES = {
     406: {"model": ErrorBody, "description": "The Accept header allows none of JSON, SVG and PNG."},
     **HEAVY_RESPONSES,
 }
+
+
+def damper_design_response(req: DamperDesignRequest, principal: PrincipalInertia, orbit: Orbit, curve: DamperCurve,
+                           wheel_parameter: float) -> DamperDesignResponse:
+    """The JSON response from core.damper_tuning's curve (SI throughout; settling time also in orbits)."""
+    o = curve.optimum
+    optimum = None
+    if o is not None:
+        d = curve.design.damper(o.coefficient_n_m_s)
+        optimum = DamperOptimumOut(
+            coefficient_n_m_s=o.coefficient_n_m_s,
+            coefficients_n_m_s=list(d.coefficients_n_m_s) if curve.design.kind == "rate" else None,
+            slowest_decay_rate_1_s=o.slowest_decay_rate_1_s, settling_time_s=o.settling_time_s,
+            settling_time_orbits=o.settling_time_s / orbit.period_s, at_range_edge=o.at_range_edge,
+        )
+    settle = [None if not np.isfinite(v) else float(v) for v in curve.settling_time_s]
+    wheel = [0.0, 0.0, 0.0] if req.wheel_momentum_n_m_s is None else list(req.wheel_momentum_n_m_s)
+    return DamperDesignResponse(
+        conventions=conventions(), inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
+        orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=orbit.mean_motion_rad_s, wheel_momentum_n_m_s=wheel,
+        wheel_parameter=wheel_parameter, damper_kind=curve.design.kind, range_chosen=curve.range_chosen,
+        optimum=optimum, reason=curve.reason,
+        curve=DamperCurveOut(coefficient_n_m_s=curve.coefficient_n_m_s.tolist(),
+                             slowest_decay_rate_1_s=curve.slowest_decay_rate_1_s.tolist(), settling_time_s=settle),
+    )
 
 
 def answer_format(fmt: str | None, accept: str | None) -> str:

@@ -2,16 +2,58 @@
 
 from typing import Annotated
 
+import numpy as np
 from fastapi import APIRouter, Body, Request
 
-from core.equilibria import equilibria
+from core.equilibria import Equilibria, equilibria
+from core.frames import quaternion_from_dcm
+from core.inertia import PrincipalInertia
+from core.orbit import Orbit
 
 from ..compute import run_heavy
 from ..schemas.errors import HEAVY_RESPONSES
-from ..schemas.inertia import core_inertia
-from ..schemas.gyrostat import EQUILIBRIA_EXAMPLES, EquilibriaRequest, EquilibriaResponse, equilibria_response
+from ..schemas.gyrostat import (
+    EQUILIBRIA_EXAMPLES,
+    DampedModeOut,
+    EquilibriaRequest,
+    EquilibriaResponse,
+    EquilibriumOut,
+)
+from ..schemas.inertia import InertiaOut, core_inertia
+from ..schemas.orbit import OrbitOut
+from ..schemas.results import Complex, conventions
 
 router = APIRouter(prefix="/v1", tags=["gyrostat"])
+
+
+def equilibria_response(req: EquilibriaRequest, principal: PrincipalInertia, orbit: Orbit, result: Equilibria
+                        ) -> EquilibriaResponse:
+    """The response of one request from core.equilibria's result (no unit conversion: all SI)."""
+    given = np.asarray(principal.dcm_body_from_given, dtype=float)
+    out = []
+    for e in result.equilibria:
+        a = e.dcm_body_from_lvlh
+        out.append(EquilibriumOut(
+            quaternion_body_from_lvlh=e.quaternion.tolist(),
+            euler_123_deg=np.degrees(e.alpha_123_rad).tolist(),
+            dcm_body_from_lvlh=a.tolist(),
+            radial_in_body=a[:, 0].tolist(),
+            orbit_normal_in_body=a[:, 2].tolist(),
+            quaternion_given_from_lvlh=quaternion_from_dcm(given.T @ a).tolist(),
+            nominal=bool(np.max(np.abs(a - np.eye(3))) <= 1e-12),
+            verdict=e.verdict,
+            eigenvalues=[Complex.of(v) for v in e.eigenvalues],
+            modes=[DampedModeOut.from_core(m) for m in e.modes],
+            residual=e.residual,
+            singular=e.singular,
+        ))
+    return EquilibriaResponse(
+        conventions=conventions(), inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
+        orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=result.mean_motion_rad_s,
+        wheel_momentum_n_m_s=result.wheel_momentum_n_m_s.tolist(), count=len(out), method=result.method,
+        paths_tracked=result.paths_tracked, paths_converged=result.paths_converged, complete=result.complete,
+        equilibria=out,
+    )
 
 
 @router.post("/equilibria", operation_id="equilibria-compute", response_model=EquilibriaResponse,

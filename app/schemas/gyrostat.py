@@ -1,17 +1,16 @@
-"""Wheel and damper request parts, /v1/equilibria and /v1/design/damper."""
+"""Wheel and damper request parts, /v1/equilibria and /v1/design/damper (models only: the responses are
+built in app/routers/equilibria.py and app/routers/damper_design.py)."""
 
 from typing import Annotated, Literal
 
-import numpy as np
 from pydantic import Field
 
-from core.frames import quaternion_from_dcm
 from core.gyrostat import WHEEL_PARAMETER, RateDamper, SphericalDamper
 
 from .base import RequestModel, ResponseModel, vec3
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import OrbitIn, OrbitOut
-from .results import Complex, Conventions, conventions
+from .results import Complex, Conventions
 from .plots import MAX_PX, MIN_PX
 
 MAX_WHEEL_N_M_S = 1e9
@@ -137,34 +136,6 @@ class EquilibriaResponse(ResponseModel):
     equilibria: list[EquilibriumOut] = Field(description="Stable first, then neutral, then unstable.")
 
 
-def equilibria_response(req, principal, orbit, result) -> EquilibriaResponse:
-    given = np.asarray(principal.dcm_body_from_given, dtype=float)
-    out = []
-    for e in result.equilibria:
-        a = e.dcm_body_from_lvlh
-        out.append(EquilibriumOut(
-            quaternion_body_from_lvlh=e.quaternion.tolist(),
-            euler_123_deg=np.degrees(e.alpha_123_rad).tolist(),
-            dcm_body_from_lvlh=a.tolist(),
-            radial_in_body=a[:, 0].tolist(),
-            orbit_normal_in_body=a[:, 2].tolist(),
-            quaternion_given_from_lvlh=quaternion_from_dcm(given.T @ a).tolist(),
-            nominal=bool(np.max(np.abs(a - np.eye(3))) <= 1e-12),
-            verdict=e.verdict,
-            eigenvalues=[Complex.of(v) for v in e.eigenvalues],
-            modes=[DampedModeOut.from_core(m) for m in e.modes],
-            residual=e.residual,
-            singular=e.singular,
-        ))
-    return EquilibriaResponse(
-        conventions=conventions(), inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
-        orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=result.mean_motion_rad_s,
-        wheel_momentum_n_m_s=result.wheel_momentum_n_m_s.tolist(), count=len(out), method=result.method,
-        paths_tracked=result.paths_tracked, paths_converged=result.paths_converged, complete=result.complete,
-        equilibria=out,
-    )
-
-
 # --- /v1/design/damper ---------------------------------------------------------------------------
 
 
@@ -257,27 +228,3 @@ class DamperDesignResponse(ResponseModel):
     optimum: DamperOptimumOut | None = Field(description="The optimum; null when no coefficient damps every mode.")
     reason: str | None = Field(description="Why there is no optimum; null when there is one.")
     curve: DamperCurveOut = Field(description="The curve over the range.")
-
-
-def damper_design_response(req, principal, orbit, curve, wheel_parameter) -> DamperDesignResponse:
-    o = curve.optimum
-    optimum = None
-    if o is not None:
-        d = curve.design.damper(o.coefficient_n_m_s)
-        optimum = DamperOptimumOut(
-            coefficient_n_m_s=o.coefficient_n_m_s,
-            coefficients_n_m_s=list(d.coefficients_n_m_s) if curve.design.kind == "rate" else None,
-            slowest_decay_rate_1_s=o.slowest_decay_rate_1_s, settling_time_s=o.settling_time_s,
-            settling_time_orbits=o.settling_time_s / orbit.period_s, at_range_edge=o.at_range_edge,
-        )
-    settle = [None if not np.isfinite(v) else float(v) for v in curve.settling_time_s]
-    wheel = [0.0, 0.0, 0.0] if req.wheel_momentum_n_m_s is None else list(req.wheel_momentum_n_m_s)
-    return DamperDesignResponse(
-        conventions=conventions(), inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
-        orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=orbit.mean_motion_rad_s, wheel_momentum_n_m_s=wheel,
-        wheel_parameter=wheel_parameter, damper_kind=curve.design.kind, range_chosen=curve.range_chosen,
-        optimum=optimum, reason=curve.reason,
-        curve=DamperCurveOut(coefficient_n_m_s=curve.coefficient_n_m_s.tolist(),
-                             slowest_decay_rate_1_s=curve.slowest_decay_rate_1_s.tolist(), settling_time_s=settle),
-    )
-
