@@ -76,7 +76,8 @@ def answer_format(fmt: str | None, accept: str | None) -> str:
     return {JSON: "json", SVG: "svg", PNG: "png"}[negotiate(accept, offered=(JSON, SVG, PNG))]
 
 
-@router.post("/damper", operation_id="design-damper", response_model=DamperDesignResponse, responses=RESPONSES)
+@router.post("/damper", operation_id="design-damper", response_model=DamperDesignResponse, responses=RESPONSES,
+             summary="Find the damper coefficient that makes the slowest libration mode decay fastest.")
 async def damper_design_route(
     req: Annotated[DamperDesignRequest, Body(openapi_examples=DAMPER_EXAMPLES)], request: Request
 ):

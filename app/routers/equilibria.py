@@ -57,7 +57,8 @@ def equilibria_response(req: EquilibriaRequest, principal: PrincipalInertia, orb
 
 
 @router.post("/equilibria", operation_id="equilibria-compute", response_model=EquilibriaResponse,
-             responses=HEAVY_RESPONSES)
+             responses=HEAVY_RESPONSES,
+             summary="List every attitude a body with a wheel can hold fixed in LVLH, with its linear verdict.")
 async def equilibria_route(
     req: Annotated[EquilibriaRequest, Body(openapi_examples=EQUILIBRIA_EXAMPLES)], request: Request
 ) -> EquilibriaResponse:
