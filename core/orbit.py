@@ -331,6 +331,18 @@ def true_anomaly_at(orbit: Orbit, t_s: Real) -> Real:
     return _align(2.0 * np.arctan(np.sqrt((1.0 + e) / (1.0 - e)) * np.tan(r)) + 2.0 * np.pi * k, m)
 
 
+def time_since_perigee(orbit: Orbit, nu: Real) -> Real:
+    """Time t(nu) since perigee passage (s) at true anomaly nu (rad): Kepler's equation, M = E - e sin E = n t.
+
+    Circular orbits: nu / n (nu then counts from the orbit's reference direction).
+    """
+    e = orbit.eccentricity
+    if e == 0.0:
+        return np.asarray(nu, dtype=float) / orbit.mean_motion_rad_s
+    big_e = eccentric_from_true(nu, e)
+    return (big_e - e * np.sin(big_e)) / orbit.mean_motion_rad_s
+
+
 def radius_at(orbit: Orbit, nu: Real) -> Real:
     """Orbit radius r = p / (1 + e cos nu) (m) at true anomaly nu (rad)."""
     return orbit.semi_latus_rectum_m / (1.0 + orbit.eccentricity * np.cos(nu))

@@ -17,16 +17,13 @@ from core.eccentric_pitch import (
     stability_chart,
 )
 from core.inertia import k_parameters
-from core.orbit import eccentric_from_true, true_anomaly_rate
+from core.orbit import time_since_perigee, true_anomaly_rate
 
 from ..compute import run_heavy
+from ..errors import LimitExceededError
 from ..pictures.eccentric_chart import chart_figure
 from ..pictures.render import FORMATS, figure_bytes, rendering
 from ..responses import JSON, json_response, negotiate
-from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
-from ..schemas.inertia import InertiaOut, core_inertia
-from ..schemas.orbit import OrbitOut
-from ..schemas.results import CONVENTIONS
 from ..schemas.eccentric import (
     CHART_EXAMPLES,
     PITCH_EXAMPLES,
@@ -35,6 +32,11 @@ from ..schemas.eccentric import (
     StabilityChartRequest,
     StabilityChartResponse,
 )
+from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
+from ..schemas.inertia import InertiaOut, core_inertia
+from ..schemas.orbit import OrbitOut
+from ..schemas.results import CONVENTIONS
+from ..settings import Settings
 
 router = APIRouter(prefix="/v1/eccentric", tags=["eccentric"])
 
@@ -44,15 +46,6 @@ SERIES_UNITS = {"true_anomaly_rad": "rad", "time_s": "s", "alpha_z_rad": "rad", 
 
 def _multipliers(values):
     return [{"re": float(z.real) + 0.0, "im": float(z.imag) + 0.0} for z in np.asarray(values, dtype=complex)]
-
-
-def time_since_perigee(orbit, nu):
-    """t(nu) from perigee (s): Kepler's equation through the eccentric anomaly (core.orbit)."""
-    e = orbit.eccentricity
-    if e == 0.0:
-        return nu / orbit.mean_motion_rad_s
-    big_e = eccentric_from_true(nu, e)
-    return (big_e - e * np.sin(big_e)) / orbit.mean_motion_rad_s
 
 
 def _none_if_nan(x):
@@ -131,6 +124,39 @@ def _grid(a):
 CHART_MEDIA = (JSON, FORMATS["svg"], FORMATS["png"])
 
 
+STEPS_PER_POINT = 600.0
+"""Integrator steps per chart point (continuation, Newton, one orbit with the monodromy): ~500 measured
+on a 31 x 21 grid over Kz in [-0.5, 1], e in [0, 0.5] (count)."""
+THREE_AXIS_COST = 1.5
+"""A three-axis point carries 36 variational states instead of 4: ~1.5 times the time per step."""
+
+
+def chart_steps(points: int, e_max: float, three_axis: bool) -> float:
+    """Estimated integrator steps of a chart: STEPS_PER_POINT per point, times 1 / sqrt(1 - e_max)
+    (the pitch motion is fastest in true anomaly at apogee, 3 Kz / (1 - e)), times THREE_AXIS_COST."""
+    return points * STEPS_PER_POINT / math.sqrt(1.0 - e_max) * (THREE_AXIS_COST if three_axis else 1.0)
+
+
+def check_chart_limits(req: StabilityChartRequest, settings: Settings) -> int:
+    """The chart's point count, after refusing a chart over GG_MAX_MAP_POINTS or its estimated integrator steps
+    (chart_steps) over GG_MAX_INTEGRATOR_STEPS."""
+    count = req.kz.num * req.eccentricity.num
+    if count > settings.max_map_points:
+        raise LimitExceededError(
+            f"the chart has {count} points; the limit is {settings.max_map_points} (GG_MAX_MAP_POINTS)",
+            field="kz.num",
+        )
+    steps = chart_steps(count, req.eccentricity.max, req.three_axis is not None)
+    if steps > settings.max_integrator_steps:
+        raise LimitExceededError(
+            f"the chart needs about {steps:.3g} integrator steps ({count} points up to e = "
+            f"{req.eccentricity.max:g}); the limit is {settings.max_integrator_steps} (GG_MAX_INTEGRATOR_STEPS): "
+            "ask for fewer points",
+            field="kz.num",
+        )
+    return count
+
+
 @router.post(
     "/stability-chart",
     operation_id="eccentric-stability-chart",
@@ -152,7 +178,7 @@ async def stability_chart_route(
     """Per (Kz, e) point: whether the periodic pitch libration exists on the branch from the circular orbit,
     its amplitude and its stability (planar, and three-axis with a shared Kx or Ky), with the resonances
     sqrt(3 Kz) = 1/2, 1, 3/2 marked."""
-    count = req.check_limits(request.app.state.settings)
+    count = check_chart_limits(req, request.app.state.settings)
     fmt: str | None = req.format
     if fmt is None:
         media = negotiate(request.headers.get("accept"), offered=CHART_MEDIA)

@@ -1,6 +1,5 @@
 """/v1/eccentric/*: the periodic pitch libration of an eccentric orbit and the Kz-e stability chart."""
 
-import math
 from typing import Literal
 
 from pydantic import Field, model_validator
@@ -11,8 +10,8 @@ from ..errors import LimitExceededError
 from .base import RequestModel, ResponseModel
 from .inertia import InertiaInput, InertiaOut
 from .orbit import OrbitIn, OrbitOut
-from .results import Conventions, KParameters
 from .plots import FORMAT_DESCRIPTION, height_field, width_field
+from .results import Conventions, KParameters
 from .stability_map import KRange
 
 BRANCH_DESCRIPTION = (
@@ -159,19 +158,6 @@ class ThreeAxisIn(RequestModel):
         return self
 
 
-STEPS_PER_POINT = 600.0
-"""Integrator steps per chart point (continuation, Newton, one orbit with the monodromy): ~500 measured
-on a 31 x 21 grid over Kz in [-0.5, 1], e in [0, 0.5] (count)."""
-THREE_AXIS_COST = 1.5
-"""A three-axis point carries 36 variational states instead of 4: ~1.5 times the time per step."""
-
-
-def chart_steps(points: int, e_max: float, three_axis: bool) -> float:
-    """Estimated integrator steps of a chart: STEPS_PER_POINT per point, times 1 / sqrt(1 - e_max)
-    (the pitch motion is fastest in true anomaly at apogee, 3 Kz / (1 - e)), times THREE_AXIS_COST."""
-    return points * STEPS_PER_POINT / math.sqrt(1.0 - e_max) * (THREE_AXIS_COST if three_axis else 1.0)
-
-
 class StabilityChartRequest(RequestModel):
     """A grid in Kz x eccentricity, axes as /v1/stability-map gives them."""
 
@@ -186,23 +172,6 @@ class StabilityChartRequest(RequestModel):
     )
     width_px: int = width_field(700)
     height_px: int = height_field(560)
-
-    def check_limits(self, settings) -> int:
-        count = self.kz.num * self.eccentricity.num
-        if count > settings.max_map_points:
-            raise LimitExceededError(
-                f"the chart has {count} points; the limit is {settings.max_map_points} (GG_MAX_MAP_POINTS)",
-                field="kz.num",
-            )
-        steps = chart_steps(count, self.eccentricity.max, self.three_axis is not None)
-        if steps > settings.max_integrator_steps:
-            raise LimitExceededError(
-                f"the chart needs about {steps:.3g} integrator steps ({count} points up to e = "
-                f"{self.eccentricity.max:g}); the limit is {settings.max_integrator_steps} (GG_MAX_INTEGRATOR_STEPS): "
-                "ask for fewer points",
-                field="kz.num",
-            )
-        return count
 
 
 CHART_EXAMPLES = {

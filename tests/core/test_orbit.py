@@ -17,6 +17,7 @@ from core.orbit import (
     mean_motion_from_sizes,
     radius_at,
     solve_kepler,
+    time_since_perigee,
     true_anomaly_at,
     true_anomaly_rate,
 )
@@ -181,6 +182,17 @@ def test_true_anomaly_stays_within_half_a_turn_of_the_mean_anomaly(e, nu0, perio
     # 1e-9: M (~2e3 rad) is known to ~2e-13 rad, and near perigee at e = 0.99 dnu/dM = (1 + e)^2 / (1 - e^2)^1.5 ~ 1.4e3
     assert math.cos(nu) == pytest.approx(cos_nu, abs=1e-9)
     assert math.sin(nu) == pytest.approx(sin_nu, abs=1e-9)
+
+
+@pytest.mark.parametrize("e", [0.0, 0.05, 0.7])
+def test_time_since_perigee_inverts_true_anomaly_at(e):
+    """t(nu) from Kepler's equation, then nu(t): back to nu over one orbit, apogee and 2 pi included (1e-12 rad:
+    rounding of M = n t at ~2e-16 relative, magnified by dnu/dM <= (1 + e)^2 / (1 - e^2)^1.5 ~ 6.9 at e = 0.7)."""
+    orbit = eccentric_orbit(eccentricity=e, perigee_altitude_m=500e3) if e else circular_orbit(altitude_m=500e3)
+    nu = np.linspace(0.0, 2.0 * np.pi, 721)
+    t = time_since_perigee(orbit, nu)
+    assert np.all(np.diff(t) > 0) and t[-1] == pytest.approx(orbit.period_s, rel=1e-14)
+    np.testing.assert_allclose(true_anomaly_at(orbit, t), nu, rtol=0, atol=1e-12)
 
 
 def test_circular_true_anomaly_is_bit_for_bit_nu0_plus_n_t():
