@@ -35,7 +35,7 @@ from numpy.typing import NDArray
 
 from ._types import FloatArray, Vector
 from ._validate import positive_float
-from .errors import InputError, OrbitNotPhysicalError
+from .errors import InputError, NotTriaxialError, OrbitNotPhysicalError
 from .frames import euler_123_from_dcm, quaternion_from_dcm
 from .gyrostat import (
     EIGEN_TOL,
@@ -92,10 +92,6 @@ Damper = RateDamper | SphericalDamper | None
 
 _GAMMA = np.exp(1j * 2.0 * np.pi * 0.3617280196)
 """The homotopy's gamma: a fixed 'random' point on the unit circle, so results are reproducible."""
-
-
-class NotTriaxialError(InputError):
-    """Two principal moments are equal: the equilibria are not isolated."""
 
 
 def check_triaxial(moments: FloatArray) -> FloatArray:

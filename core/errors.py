@@ -31,3 +31,7 @@ class DurationError(InputError):
 
 class MassModelError(InputError):
     """A mass model (point masses, solids) is not valid."""
+
+
+class NotTriaxialError(InputError):
+    """Two principal moments are equal: the equilibria of a gyrostat are not isolated (core.equilibria)."""

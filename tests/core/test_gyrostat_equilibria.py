@@ -6,14 +6,13 @@ import pytest
 from core.equilibria import (
     MAX_WHEEL_PARAMETER,
     RESIDUAL_RTOL,
-    NotTriaxialError,
     equations,
     equilibria,
     jacobian,
     linear_state_matrix_at,
     residual,
 )
-from core.errors import InputError
+from core.errors import InputError, NotTriaxialError
 from core.frames import dcm_from_quaternion, euler_123_from_dcm
 from core.gyrostat import gyrostat_state_matrix, rate_damper, rhs, rhs_quaternion, spherical_damper
 from core.orientations import orientations
