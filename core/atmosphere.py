@@ -37,7 +37,7 @@ def msis_density(altitude_m: float, *, f107_sfu: float, f107a_sfu: float, ap: fl
         raise InputError(f"altitude for the atmosphere model must be 0 to 1000 km, found {alt_km:g} km")
     values = {"f107_sfu": f107_sfu, "f107a_sfu": f107a_sfu, "ap": ap}
     f107, f107a, ap_ = (finite_float(v, k) for k, v in values.items())
-    for k, v in zip(values, (f107, f107a, ap_)):
+    for k, v in zip(values, (f107, f107a, ap_), strict=True):
         if v < 0:
             raise InputError(f"{k} must be >= 0, found {v:g}")
     lat = finite_float(latitude_deg, "latitude_deg")

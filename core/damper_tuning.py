@@ -177,8 +177,8 @@ def tune_damper(moments: Vector, n_rad_s: float, design: DamperDesign, wheel_mom
         settle = np.where(sig > 0.0, SETTLING_FACTOR / np.where(sig > 0.0, sig, 1.0), np.nan)
     if s_best <= EIGEN_TOL * n:
         reason = (f"no coefficient in [{lo:.6g}, {hi:.6g}] N m s makes every mode decay: the slowest decay rate is at "
-                  f"most {s_best:.3g} 1/s (expected > {EIGEN_TOL * n:.3g} 1/s); a mode is left undamped (a zero relative "
-                  "coefficient) or the design is unstable without the damper")
+                  f"most {s_best:.3g} 1/s (expected > {EIGEN_TOL * n:.3g} 1/s); a mode is left undamped (a zero "
+                  "relative coefficient) or the design is unstable without the damper")
         return DamperCurve(cs, sig, settle, None, reason, design, chosen)
     optimum = DamperOptimum(c_best, s_best, SETTLING_FACTOR / s_best, edge)
     return DamperCurve(cs, sig, settle, optimum, None, design, chosen)

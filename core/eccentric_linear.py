@@ -97,7 +97,7 @@ def state_matrix(kx: float, ky: float, kz: float, eccentricity: float, nu: Real,
     nu_a, al, ap = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (nu, alpha, alpha_prime)))
     out = np.empty(nu_a.shape + (6, 6))
     flat = out.reshape(-1, 6, 6)
-    for i, (x, a, b) in enumerate(zip(nu_a.ravel(), al.ravel(), ap.ravel())):
+    for i, (x, a, b) in enumerate(zip(nu_a.ravel(), al.ravel(), ap.ravel(), strict=True)):
         state_matrix_into(p, float(x), float(a), float(b), flat[i])
     return out
 

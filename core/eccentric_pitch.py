@@ -539,7 +539,7 @@ def periodic_pitch(kz: float, eccentricity: float, three_axis: Vector | None = N
     kz = check_kz(kz)
     e = check_eccentricity(eccentricity)
     if three_axis is not None:
-        kx, ky = (finite_float(v, name) for v, name in zip(three_axis, ("kx", "ky")))
+        kx, ky = (finite_float(v, name) for v, name in zip(three_axis, ("kx", "ky"), strict=False))  # (kx, ky)
     else:
         kx = ky = 0.0
     rows = 6 if three_axis is not None else 2

@@ -186,7 +186,8 @@ def _track(moments, eps, max_dt=MAX_DT):
         jg[:, diag, diag] = 2.0 * xx
         jf = jacobian(xx, moments, eps)
         tt = tt[:, None]
-        return (1.0 - tt) * _GAMMA * g + tt * f, (1.0 - tt[..., None]) * _GAMMA * jg + tt[..., None] * jf, f - _GAMMA * g
+        h = (1.0 - tt) * _GAMMA * g + tt * f
+        return h, (1.0 - tt[..., None]) * _GAMMA * jg + tt[..., None] * jf, f - _GAMMA * g
 
     for _ in range(MAX_PATH_STEPS):
         idx = np.flatnonzero(active)

@@ -248,7 +248,8 @@ def eccentric_orbit(
     given = {
         k: v
         for k, v in dict(
-            perigee_altitude_m=perigee_altitude_m, perigee_radius_m=perigee_radius_m, semi_major_axis_m=semi_major_axis_m
+            perigee_altitude_m=perigee_altitude_m, perigee_radius_m=perigee_radius_m,
+            semi_major_axis_m=semi_major_axis_m,
         ).items()
         if v is not None
     }
@@ -270,7 +271,8 @@ def eccentric_orbit(
         raise OrbitNotPhysicalError(
             f"perigee radius must exceed the body radius {rb:.6g} m, found {rp:.6g} m (from {name})"
         )
-    return _checked(Orbit(semi_major_axis_m=a, eccentricity=e, mu_m3_s2=mu, body_radius_m=rb, true_anomaly0_rad=nu0), name)
+    orbit = Orbit(semi_major_axis_m=a, eccentricity=e, mu_m3_s2=mu, body_radius_m=rb, true_anomaly0_rad=nu0)
+    return _checked(orbit, name)
 
 
 def _align(x: FloatArray, ref: FloatArray) -> FloatArray:

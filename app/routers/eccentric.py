@@ -164,7 +164,8 @@ def check_chart_limits(req: StabilityChartRequest, settings: Settings) -> int:
     response_model=StabilityChartResponse,
     responses={
         200: {
-            "description": "The chart as JSON columns, or as a picture (SVG or PNG) when format or Accept asks for one.",
+            "description": "The chart as JSON columns, or as a picture (SVG or PNG) when format or Accept asks "
+                           "for one.",
             "content": {FORMATS["svg"]: {"schema": {"type": "string"}},
                         FORMATS["png"]: {"schema": {"type": "string", "format": "binary"}}},
         },
@@ -192,7 +193,8 @@ async def stability_chart_route(
         if fmt != "json":
             label = None
             if req.three_axis is not None:
-                label = f"Kx = {req.three_axis.kx:g}" if req.three_axis.kx is not None else f"Ky = {req.three_axis.ky:g}"
+                kx, ky = req.three_axis.kx, req.three_axis.ky
+                label = f"Kx = {kx:g}" if kx is not None else f"Ky = {ky:g}"
             with rendering():
                 fig, _ = chart_figure(c, req.width_px, req.height_px, label)
                 data = figure_bytes(fig, fmt)

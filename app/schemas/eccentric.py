@@ -112,7 +112,9 @@ class EccentricPitchResponse(ResponseModel):
     branch: str = Field(description=BRANCH_DESCRIPTION)
     found: bool = Field(description="Whether the branch reaches this eccentricity.")
     alpha_z_prime0: float | None = Field(description="d alpha_z / d nu at perigee (rad/rad); alpha_z(0) = 0.")
-    alpha_dot_z0_rad_s: float | None = Field(description="d alpha_z / dt at perigee (rad/s): the initial rate to simulate it.")
+    alpha_dot_z0_rad_s: float | None = Field(
+        description="d alpha_z / dt at perigee (rad/s): the initial rate to simulate it."
+    )
     amplitude_rad: float | None = Field(description="Largest |alpha_z| over the orbit (rad).")
     periodicity_error_rad: float | None = Field(
         description="max(|alpha(2 pi)|, |alpha'(2 pi) - alpha'(0)|) of one orbit from the initial state (rad)."
@@ -201,7 +203,9 @@ class ChartGridOut(ResponseModel):
     stable_pitch: BoolGrid = Field(description="Pitch multipliers on the unit circle (false where not found).")
     max_multiplier_pitch: Grid = Field(description="Largest |pitch multiplier| (dimensionless); null where not found.")
     stable_roll_yaw: BoolGrid | None = Field(description="Roll-yaw multipliers on the unit circle; three-axis only.")
-    max_multiplier_roll_yaw: Grid | None = Field(description="Largest |roll-yaw multiplier| (dimensionless); three-axis only.")
+    max_multiplier_roll_yaw: Grid | None = Field(
+        description="Largest |roll-yaw multiplier| (dimensionless); three-axis only."
+    )
     kx: list[float] | None = Field(description="Kx per column (dimensionless); three-axis only.")
     ky: list[float] | None = Field(description="Ky per column (dimensionless); three-axis only.")
 

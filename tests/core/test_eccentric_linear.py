@@ -90,7 +90,8 @@ def test_zero_deviation_is_the_periodic_solution():
     orbit = _orbit()
     r = ep.periodic_pitch_for_moments(DETUNED, E)
     t = np.linspace(0.0, 3 * orbit.period_s, 301)
-    h = simulate_linear_eccentric(DETUNED, orbit, [0.0, 0.0, 0.0], [0.0, 0.0, r.alpha_dot0 * true_anomaly_rate(orbit, 0.0)], t)
+    rate0 = r.alpha_dot0 * true_anomaly_rate(orbit, 0.0)
+    h = simulate_linear_eccentric(DETUNED, orbit, [0.0, 0.0, 0.0], [0.0, 0.0, rate0], t)
     nu = true_anomaly_at(orbit, t)
     al, _ = ep.pitch_solution(r.kz, E, r.alpha_dot0, nu)  # 3 orbits: the stable solution repeats
     assert np.max(np.abs(h.alpha_rad[:, 2] - al)) <= 1e-10

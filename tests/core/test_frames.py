@@ -184,7 +184,8 @@ def test_linearised_kinematics_match_exact_to_second_order():
     errs = []
     for eps in (1e-2, 5e-3):
         alpha, alpha_dot = eps * direction, eps * rate_dir
-        errs.append(np.max(np.abs(omega_from_euler_rates(alpha, alpha_dot, N_LEO) - omega_linearised(alpha, alpha_dot, N_LEO))))
+        exact = omega_from_euler_rates(alpha, alpha_dot, N_LEO)
+        errs.append(np.max(np.abs(exact - omega_linearised(alpha, alpha_dot, N_LEO))))
     assert errs[0] / errs[1] == pytest.approx(4.0, rel=0.05)
 
 

@@ -85,7 +85,7 @@ def test_every_equilibrium_satisfies_the_equations_and_a_multistart_newton_finds
     assert r.complete and r.paths_tracked == 64
     m, eps = TRIAXIAL / SCALE, h / (N * SCALE)
     xs = [np.concatenate([e.dcm_body_from_lvlh[:, 0], e.dcm_body_from_lvlh[:, 2]]) for e in r.equilibria]
-    for e, x in zip(r.equilibria, xs):
+    for e, x in zip(r.equilibria, xs, strict=True):
         assert residual(x, m, eps) <= RESIDUAL_RTOL and e.residual <= RESIDUAL_RTOL
         a = e.dcm_body_from_lvlh
         # the dimensional balance too, relative to n^2 max I + n |h|: n^2 o x Io + n o x h = 3 n^2 c x Ic
