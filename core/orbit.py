@@ -316,8 +316,9 @@ def solve_kepler(mean_anomaly: Real, e: float) -> Real:
 def true_anomaly_at(orbit: Orbit, t_s: Real) -> Real:
     """True anomaly nu(t) (rad), continuous (not wrapped), with nu(0) = orbit.true_anomaly0_rad.
 
-    Eccentric orbits: nu from E by the half-angle formula, then put on the mean anomaly's revolution
-    (nu - M in [-pi, pi]), so nu(t) is continuous and increasing also at apogee samples.
+    Eccentric orbits (docs/physics.md#true-anomaly): nu from E by the half-angle formula, then put on
+    the mean anomaly's revolution (nu - M in [-pi, pi]), so nu(t) is continuous and increasing also at
+    apogee samples.
     """
     t = np.asarray(t_s, dtype=float)
     e = orbit.eccentricity
