@@ -29,6 +29,7 @@ from core.errors import (
     InertiaNotPhysicalError,
     InputError,
     MassModelError,
+    NotTriaxialError,
     OrbitNotPhysicalError,
     OrbitOutOfRangeError,
 )
@@ -94,6 +95,7 @@ ERROR_TABLE: dict[type[Exception], tuple[int, str | None]] = {
     AttitudeError: (422, None),
     DurationError: (422, None),
     MassModelError: (422, "masses"),
+    NotTriaxialError: (422, "inertia_kg_m2"),
     InputError: (422, None),
     # the web layer's own errors
     RequestError: (422, None),

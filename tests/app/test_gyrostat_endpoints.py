@@ -107,6 +107,7 @@ def test_equilibria_of_an_axisymmetric_body_are_refused(client):
     r = client.post("/v1/equilibria", json={"inertia_kg_m2": [100.0, 100.0, 150.0], "orbit": {"altitude_km": 500.0}})
     assert r.status_code == 422
     assert "the equilibria can be listed only for a triaxial body" in r.json()["detail"]
+    assert r.json()["errors"][0]["field"] == "inertia_kg_m2"
 
 
 @pytest.mark.parametrize("name", list(EQUILIBRIA_EXAMPLES))
