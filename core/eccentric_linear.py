@@ -43,7 +43,7 @@ two differ by the 2 pi-periodic rotation R3(alpha(nu)).
 Small e: about the nominal attitude instead (reference ``nominal``). Linearising about alpha = 0 keeps the
 forcing of the pitch equation: k d'' - 2 e sin nu d' + 3 Kz d = 2 e sin nu, so x' = A(nu; 0, 0) x + b(nu)
 with b = (0, 0, 0, 0, 0, 2 e sin nu / k), exact in e and first order in the angles (to first order in e
-too it is PHYSICS.md's alpha'' + 3 Kz alpha = 2 e sin nu). It drops the O(alpha^2) terms that the
+too it is docs/physics.md#eccentric-pitch's alpha'' + 3 Kz alpha = 2 e sin nu). It drops the O(alpha^2) terms that the
 periodic reference keeps, so it is good while the forced libration 2 e / |3 Kz - 1| is small.
 """
 

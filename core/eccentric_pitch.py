@@ -12,7 +12,7 @@ and mu / r^3 = N^2 k^3. Dividing by Iz N^2 k^3:
 
     k alpha'' - 2 e sin nu (alpha' + 1) + 3 Kz sin alpha cos alpha = 0,        Kz = (Iy - Ix) / Iz,
 
-the equation of PHYSICS.md. First order in e and alpha: alpha'' + 3 Kz alpha = 2 e sin nu, forced
+the equation of docs/physics.md#eccentric-pitch. First order in e and alpha: alpha'' + 3 Kz alpha = 2 e sin nu, forced
 libration alpha = 2 e sin nu / (3 Kz - 1).
 
 Periodic solution. The equation is reversible: if alpha(nu) solves it, so does -alpha(-nu). An odd
