@@ -5,6 +5,7 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Body, Request
 
+from core.body_axes import alpha_to_principal, vectors_to_given
 from core.gravity_gradient import (
     gg_torque_at_attitude,
     gg_torque_linearised,
@@ -51,14 +52,18 @@ def point_mass_out(props, exact, first) -> PointMassTorqueOut:
     )
 
 
-def torque_response(req, principal, orbit, alpha, c, first, linear, pm=None) -> TorqueResponse:
+def torque_response(req, principal, orbit, alpha, c, first, linear, pm=None, alpha_principal=None) -> TorqueResponse:
+    """The response; alpha, c, first and linear are in the request's body_axes (alpha_principal: principal angles)."""
     first = np.asarray(first, dtype=float)
     linear = np.asarray(linear, dtype=float)
+    alpha_principal = alpha if alpha_principal is None else alpha_principal
     return TorqueResponse(
         conventions=conventions(),
+        vectors_in=getattr(req, "body_axes", "principal"),
         inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
         orbit=OrbitOut.from_core(orbit),
         alpha_rad=np.asarray(alpha, dtype=float).tolist(),
+        alpha_principal_rad=np.asarray(alpha_principal, dtype=float).tolist(),
         radial_unit_vector=np.asarray(c, dtype=float).tolist(),
         first_order_n_m=first.tolist(),
         linearised_n_m=linear.tolist(),
@@ -87,10 +92,15 @@ async def torque(
     principal = core_inertia(req.inertia_kg_m2)
     orbit = req.orbit.to_core()
     mu, radius = orbit.mu_m3_s2, orbit.semi_major_axis_m
-    alpha = req.alpha()
-    c = radial_unit_vector(alpha)
-    first = gg_torque_at_attitude(principal.moments_kg_m2, alpha, mu, radius)
-    linear = gg_torque_linearised(principal.moments_kg_m2, alpha, orbit.mean_motion_rad_s)
+    alpha = req.alpha()  # of the request's body_axes
+    given = req.body_axes == "given"
+    dcm = principal.dcm_body_from_given
+    alpha_p = alpha_to_principal(alpha, dcm) if given else alpha
+    first = gg_torque_at_attitude(principal.moments_kg_m2, alpha_p, mu, radius)
+    linear = gg_torque_linearised(principal.moments_kg_m2, alpha_p, orbit.mean_motion_rad_s)
+    c = radial_unit_vector(alpha_p)
+    if given:  # every vector of the response in the given axes (docs/physics.md#structure-axes)
+        c, first, linear = (vectors_to_given(v, dcm) for v in (c, first, linear))
     pm = None
     if req.masses is not None:
         masses = np.array([m.mass_kg for m in req.masses])
@@ -102,4 +112,4 @@ async def torque(
             raise RequestError("the exact torque of the point masses is not finite (a mass is too close to the "
                                "central body's centre)", field="masses")
         pm = point_mass_out(props, exact, gg_torque_tensor(props.inertia_tensor_kg_m2, c, mu, radius))
-    return torque_response(req, principal, orbit, alpha, c, first, linear, pm)
+    return torque_response(req, principal, orbit, alpha, c, first, linear, pm, alpha_p)

@@ -40,6 +40,31 @@ def check_one_alpha(alpha_rad, alpha_deg, required: bool, where: str = "", attit
                          f", or {where}attitude (another convention)")
 
 
+# --- structure (given) axes or principal axes -----------------------------------------------------
+
+BodyAxes = Literal["principal", "given"]
+BODY_AXES_DESCRIPTION = (
+    "Which body axes the attitudes and body-axis vectors of this request and its response are of and in: principal "
+    "(default; the principal axes of the tensor, nearest each given axis) or given (the axes the tensor or mass "
+    "model was given in, e.g. a CAD model's structure axes). For principal moments [Ix, Iy, Iz] the two are the "
+    "same. The response's vectors_in says which, and inertia.dcm_body_from_given (D, v_principal = D v_given) "
+    "relates them (docs/physics.md#structure-axes)."
+)
+
+
+def body_axes_field():
+    """The body_axes request field (default principal)."""
+    return Field("principal", description=BODY_AXES_DESCRIPTION)
+
+
+def vectors_in_field():
+    """The vectors_in response field."""
+    return Field(description=(
+        "The body axes every attitude and body-axis vector of this response is of and in: principal or given "
+        "(the request's body_axes; inertia.dcm_body_from_given maps given to principal components)."
+    ))
+
+
 # --- attitude in other conventions -------------------------------------------------------------
 
 AttitudeFrame = Literal["lvlh", "vvlh", "hill", "rtn", "rsw"]

@@ -3,7 +3,15 @@
 import numpy as np
 from pydantic import Field, model_validator
 
-from .attitude import AttitudeIn, AttitudeOut, alpha_radians, check_one_alpha
+from .attitude import (
+    AttitudeIn,
+    AttitudeOut,
+    BodyAxes,
+    alpha_radians,
+    body_axes_field,
+    check_one_alpha,
+    vectors_in_field,
+)
 from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, RequestModel, ResponseModel, vec3
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import OrbitIn, OrbitOut
@@ -15,16 +23,18 @@ class PointMassIn(RequestModel):
 
     mass_kg: float = Field(gt=0, le=1e12, strict=True, description="Mass (kg).")
     position_m: vec3(1e7) = Field(
-        description="Position [x, y, z] in body axes (m); any origin (the centre of mass is found)."
+        description="Position [x, y, z] in body axes (m; the request's body_axes); any origin (the centre of mass "
+        "is found)."
     )
 
 
 class TorqueRequest(InertiaRequest):
     """A body at attitude alpha relative to LVLH on a circular orbit."""
 
+    body_axes: BodyAxes = body_axes_field()
     orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
     alpha_rad: vec3(MAX_ANGLE_RAD) | None = Field(
-        None, description="1-2-3 Euler angles [alpha_x, alpha_y, alpha_z] of body relative to LVLH (rad)."
+        None, description="1-2-3 Euler angles [alpha_x, alpha_y, alpha_z] of body (the body_axes) relative to LVLH (rad)."
     )
     alpha_deg: vec3(MAX_ANGLE_DEG) | None = Field(
         None, description="The same angles in degrees (deg); give alpha_rad or alpha_deg, not both."
@@ -85,10 +95,12 @@ class PointMassTorqueOut(ResponseModel):
 
     count: int = Field(description="Number of point masses (count).")
     total_mass_kg: float = Field(description="Total mass (kg).")
-    center_of_mass_m: Vec3Out = Field(description="Centre of mass in body axes (m).")
-    inertia_tensor_kg_m2: list[list[float]] = Field(description="Inertia tensor about the centre of mass, body axes (kg m^2).")
+    center_of_mass_m: Vec3Out = Field(description="Centre of mass in the vectors_in axes (m).")
+    inertia_tensor_kg_m2: list[list[float]] = Field(
+        description="Inertia tensor about the centre of mass, the vectors_in axes (kg m^2)."
+    )
     exact_n_m: Vec3Out = Field(
-        description="Exact GG torque -sum r_i x mu m_i (R + r_i) / |R + r_i|^3 about the centre of mass, body axes (N m)."
+        description="Exact GG torque -sum r_i x mu m_i (R + r_i) / |R + r_i|^3 about the centre of mass, the vectors_in axes (N m)."
     )
     first_order_n_m: Vec3Out = Field(description="First-order formula 3 mu / R^3 c x (J c) with this body's tensor J (N m).")
     approximation_error_n_m: Vec3Out = Field(description="first_order_n_m - exact_n_m (N m).")
@@ -96,17 +108,24 @@ class PointMassTorqueOut(ResponseModel):
 
 class TorqueResponse(ResponseModel):
     conventions: Conventions = Field(description="Conventions used.")
+    vectors_in: BodyAxes = vectors_in_field()
     inertia: InertiaOut = Field(description="Principal moments and body axes used.")
     orbit: OrbitOut = Field(description="Orbit used.")
-    alpha_rad: Vec3Out = Field(description="Attitude used, 1-2-3 Euler angles (rad).")
+    alpha_rad: Vec3Out = Field(description="Attitude used, 1-2-3 Euler angles of the vectors_in axes (rad).")
+    alpha_principal_rad: Vec3Out = Field(
+        description="The same attitude as 1-2-3 Euler angles of the principal axes relative to LVLH (rad); equals "
+        "alpha_rad when vectors_in is principal."
+    )
     radial_unit_vector: Vec3Out = Field(
-        description="c = A_B/LVLH [1, 0, 0]: the radial direction in body axes (dimensionless)."
+        description="c = A_B/LVLH [1, 0, 0]: the radial direction in the vectors_in axes (dimensionless)."
     )
     first_order_n_m: Vec3Out = Field(
-        description="First-order GG torque 3 mu / R^3 [(Iz-Iy) c2 c3, (Ix-Iz) c1 c3, (Iy-Ix) c1 c2], body axes (N m)."
+        description="First-order GG torque 3 mu / R^3 c x (J c) (in principal axes [(Iz-Iy) c2 c3, (Ix-Iz) c1 c3, "
+        "(Iy-Ix) c1 c2]), in the vectors_in axes (N m)."
     )
     linearised_n_m: Vec3Out = Field(
-        description="Linearised GG torque 3 n^2 [0, (Ix-Iz) alpha_y, (Ix-Iy) alpha_z], body axes (N m)."
+        description="Linearised GG torque 3 n^2 [0, (Ix-Iz) alpha_y, (Ix-Iy) alpha_z] (principal angles, about the "
+        "principal axes' nominal attitude), in the vectors_in axes (N m)."
     )
     linearisation_error_n_m: Vec3Out = Field(description="linearised_n_m - first_order_n_m (N m).")
     point_masses: PointMassTorqueOut | None = Field(description="Point-mass body results; null without masses.")
