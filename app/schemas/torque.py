@@ -34,7 +34,8 @@ class TorqueRequest(InertiaRequest):
     body_axes: BodyAxes = body_axes_field()
     orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
     alpha_rad: vec3(MAX_ANGLE_RAD) | None = Field(
-        None, description="1-2-3 Euler angles [alpha_x, alpha_y, alpha_z] of body (the body_axes) relative to LVLH (rad)."
+        None,
+        description="1-2-3 Euler angles [alpha_x, alpha_y, alpha_z] of body (the body_axes) relative to LVLH (rad).",
     )
     alpha_deg: vec3(MAX_ANGLE_DEG) | None = Field(
         None, description="The same angles in degrees (deg); give alpha_rad or alpha_deg, not both."
@@ -100,7 +101,8 @@ class PointMassTorqueOut(ResponseModel):
         description="Inertia tensor about the centre of mass, the vectors_in axes (kg m^2)."
     )
     exact_n_m: Vec3Out = Field(
-        description="Exact GG torque -sum r_i x mu m_i (R + r_i) / |R + r_i|^3 about the centre of mass, the vectors_in axes (N m)."
+        description="Exact GG torque -sum r_i x mu m_i (R + r_i) / |R + r_i|^3 about the centre of mass, the "
+        "vectors_in axes (N m)."
     )
     first_order_n_m: Vec3Out = Field(description="First-order formula 3 mu / R^3 c x (J c) with this body's tensor J (N m).")
     approximation_error_n_m: Vec3Out = Field(description="first_order_n_m - exact_n_m (N m).")
