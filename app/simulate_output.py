@@ -66,6 +66,10 @@ def payload(req, inputs: SimulationInputs, history) -> dict:
     """The response as plain dicts around the history's numpy columns (serialised by orjson)."""
     columns = series_columns(req, history)
     initial = {"alpha_rad": [float(v) for v in inputs.alpha0_rad], "alpha_dot_rad_s": list(req.initial.alpha_dot_rad_s)}
+    if inputs.body_axes == "given":  # echo the given axes' state; the principal one beside it
+        initial = {"alpha_rad": [float(v) for v in req.initial.alpha()], "alpha_dot_rad_s": initial["alpha_dot_rad_s"],
+                   "alpha_principal_rad": initial["alpha_rad"],
+                   "alpha_dot_principal_rad_s": [float(v) for v in inputs.alpha_dot0_rad_s]}
     if req.initial.attitude is not None:
         initial["attitude"] = req.initial.attitude.out().model_dump(mode="json")
     units = {name: UNITS.get(name, "") for name in columns}
@@ -76,6 +80,7 @@ def payload(req, inputs: SimulationInputs, history) -> dict:
         extra = {**req.attitude_output.echo(), "columns": list(added)}
     return {
         "conventions": CONVENTIONS,
+        "vectors_in": inputs.body_axes,
         "model": history.model,
         "torque": history.torque,
         "inertia": InertiaOut.from_core(inputs.principal, req.inertia_kg_m2).model_dump(mode="json"),

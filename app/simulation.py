@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from core.body_axes import history_to_given, rates_to_principal
 from core.eccentric_linear import simulate_linear_eccentric
 from core.inertia import PrincipalInertia
 from core.nonlinear import simulate_nonlinear
@@ -16,6 +17,7 @@ from core.simulate import simulate_linear
 from core.simulation_inputs import sample_times
 
 from .cost import check_simulation_limits
+from .errors import RequestError
 from .schemas.inertia import core_inertia
 
 
@@ -32,6 +34,9 @@ class SimulationInputs:
     torque: str
     nonlinear_options: dict = field(default_factory=dict)
     """rtol (if given) and max_steps, the hard guard behind the cost estimate (GG_MAX_INTEGRATOR_STEPS)."""
+    body_axes: str = "principal"
+    """The request's body_axes: with given, alpha0/alpha_dot0 are the principal ones converted from the given
+    axes' and run returns the history of and in the given axes (core.body_axes)."""
 
 
 def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
@@ -40,6 +45,15 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
     orbit = req.orbit.to_core(allow_eccentric=allow_eccentric)
     duration_s = check_simulation_limits(req, settings, orbit.period_s)
     options = {} if req.rtol is None else {"rtol": req.rtol}
+    alpha0, alpha_dot0 = np.asarray(req.initial.alpha(), dtype=float), np.asarray(req.initial.alpha_dot_rad_s, dtype=float)
+    body_axes = getattr(req, "body_axes", "principal")
+    if body_axes == "given":
+        alpha0, alpha_dot0 = rates_to_principal(alpha0, alpha_dot0, principal.dcm_body_from_given)
+        if not np.all(np.isfinite(alpha_dot0)):
+            raise RequestError(
+                "initial: the principal axes' 1-2-3 angles are at their singularity (alpha_y = +-90 deg, found "
+                f"{np.degrees(alpha0[1]):.6g} deg), so their rates are undefined: expected an initial attitude "
+                "away from it, or body_axes principal", field="initial")
     max_steps = getattr(settings, "max_integrator_steps", None)
     if max_steps:
         options["max_steps"] = 2 * max_steps
@@ -48,16 +62,22 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
         orbit=orbit,
         duration_s=duration_s,
         times_s=sample_times(duration_s, req.samples),
-        alpha0_rad=np.asarray(req.initial.alpha(), dtype=float),
-        alpha_dot0_rad_s=np.asarray(req.initial.alpha_dot_rad_s, dtype=float),
+        alpha0_rad=alpha0,
+        alpha_dot0_rad_s=alpha_dot0,
         torque=req.torque,
         nonlinear_options=options,
+        body_axes=body_axes,
     )
 
 
 def run(inputs: SimulationInputs, model: str):
     """The time history of one model (core.simulate.simulate_linear, core.eccentric_linear.simulate_linear_eccentric
     or core.nonlinear.simulate_nonlinear)."""
+    history = _run(inputs, model)
+    return history_to_given(history, inputs.principal.dcm_body_from_given) if inputs.body_axes == "given" else history
+
+
+def _run(inputs: SimulationInputs, model: str):
     args = (inputs.principal.moments_kg_m2, inputs.orbit, inputs.alpha0_rad, inputs.alpha_dot0_rad_s, inputs.times_s)
     if model == "linear":  # eccentric: linearised about the periodic pitch libration (core.eccentric_linear)
         linear = simulate_linear if inputs.orbit.is_circular else simulate_linear_eccentric

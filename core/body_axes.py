@@ -11,6 +11,7 @@ given-axes results do not depend on which principal axes were chosen, so a tenso
 attitudes, rates and torques; only the principal-axes values carry that arbitrary choice.
 """
 
+import dataclasses
 from typing import Literal
 
 import numpy as np
@@ -18,7 +19,17 @@ import numpy.typing as npt
 
 from ._types import FloatArray
 from .errors import AttitudeError
-from .frames import a_123, check_rotation_matrix, euler_123_from_dcm, euler_rates_from_omega, omega_from_euler_rates
+from .frames import (
+    a_123,
+    check_rotation_matrix,
+    dcm_from_quaternion,
+    euler_123_from_dcm,
+    euler_rates_from_omega,
+    omega_from_euler_rates,
+    quaternion_from_dcm,
+    quaternion_multiply,
+)
+from .results import TimeHistory
 
 BodyAxes = Literal["principal", "given"]
 BODY_AXES: tuple[str, ...] = ("principal", "given")
@@ -102,3 +113,31 @@ def rates_to_given(alpha_principal_rad: npt.ArrayLike, alpha_dot_principal_rad_s
     d = _dcm(dcm_body_from_given)
     alpha_g = alpha_to_given(alpha_principal_rad, d)
     return alpha_g, _rates(alpha_principal_rad, alpha_dot_principal_rad_s, alpha_g, d.T)
+
+
+def history_to_given(history: TimeHistory, dcm_body_from_given: npt.ArrayLike) -> TimeHistory:
+    """The same time history with its attitude, rates and body-axis vectors of and in the given axes.
+
+    alpha_rad: 1-2-3 angles of the given axes relative to LVLH (rad), from the quaternion when the
+    history has one (the nonlinear model); alpha_dot_rad_s: their rates (rad/s; NaN where the given
+    or the principal angles are at alpha_y = +-90 deg); omega_rad_s (rad/s) and torque_n_m (N m):
+    D^T times the principal components; quaternion: of A_G/LVLH. The Jacobi integral, a scalar, and
+    the diagnostics are unchanged.
+    """
+    d = _dcm(dcm_body_from_given)
+    quaternion = None
+    if history.quaternion is not None:
+        # A_G/LVLH = D^T A_P/LVLH: the Hamilton product q_P (x) q(D^T), since A(p (x) q) = A(q) A(p)
+        quaternion = quaternion_multiply(np.asarray(history.quaternion, dtype=float), quaternion_from_dcm(d.T))
+        quaternion *= np.where(quaternion[..., :1] < 0, -1.0, 1.0)
+        alpha = euler_123_from_dcm(dcm_from_quaternion(quaternion))
+    else:
+        alpha = alpha_to_given(history.alpha_rad, d)
+    return dataclasses.replace(
+        history,
+        alpha_rad=alpha,
+        alpha_dot_rad_s=_rates(history.alpha_rad, history.alpha_dot_rad_s, alpha, d.T),
+        omega_rad_s=vectors_to_given(history.omega_rad_s, d),
+        torque_n_m=vectors_to_given(history.torque_n_m, d),
+        quaternion=quaternion,
+    )

@@ -5,7 +5,16 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import ConfigDict, Field, model_validator
 
-from .attitude import AttitudeConvention, AttitudeIn, AttitudeOut, alpha_radians, check_one_alpha
+from .attitude import (
+    AttitudeConvention,
+    AttitudeIn,
+    AttitudeOut,
+    BodyAxes,
+    alpha_radians,
+    body_axes_field,
+    check_one_alpha,
+    vectors_in_field,
+)
 from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, MAX_RATE_RAD_S, RequestModel, ResponseModel, vec3
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import OrbitIn, OrbitOut
@@ -70,6 +79,7 @@ Torque = Literal["gravity_gradient", "none"]
 class SimulateRequest(InertiaRequest):
     """Simulate the attitude motion from an initial state for a duration, sampled evenly."""
 
+    body_axes: BodyAxes = body_axes_field()
     orbit: OrbitIn = Field(
         description="Orbit; circular, or eccentric (perigee_altitude_km + eccentricity) for the nonlinear model."
     )
@@ -158,8 +168,14 @@ class SimulateSeries(ResponseModel):
 
 
 class InitialOut(ResponseModel):
-    alpha_rad: list[float] = Field(description="Initial 1-2-3 Euler angles (rad).")
+    alpha_rad: list[float] = Field(description="Initial 1-2-3 Euler angles of the vectors_in axes (rad).")
     alpha_dot_rad_s: list[float] = Field(description="Initial Euler angle rates (rad/s).")
+    alpha_principal_rad: list[float] | None = Field(
+        None, description="With body_axes given: the initial 1-2-3 angles of the principal axes (rad)."
+    )
+    alpha_dot_principal_rad_s: list[float] | None = Field(
+        None, description="With body_axes given: their rates (rad/s)."
+    )
     attitude: AttitudeOut | None = Field(
         None, description="The initial attitude as given in another convention; null unless initial.attitude was given."
     )
@@ -177,6 +193,7 @@ class AttitudeOutputOut(ResponseModel):
 
 class SimulateResponse(ResponseModel):
     conventions: Conventions = Field(description="Conventions used.")
+    vectors_in: BodyAxes = vectors_in_field()
     model: Model = Field(description="Model used.")
     torque: Torque = Field(description="External torque used.")
     inertia: InertiaOut = Field(description="Principal moments and body axes used.")

@@ -1,0 +1,107 @@
+"""body_axes "principal" | "given" on /v1/torque, /v1/simulate and /v1/attitude/convert (issue 12)."""
+
+import numpy as np
+import pytest
+
+from core.body_axes import alpha_to_given, alpha_to_principal, vectors_to_given
+from core.constants import MU_EARTH_M3_S2
+from core.frames import a_123, dcm_from_quaternion
+from core.gravity_gradient import gg_torque_tensor
+from core.inertia import principal_axes
+
+# A tensor in structure axes: principal moments 100, 200, 250 kg m^2 about axes tilted by tens of degrees
+ROTATION = dcm_from_quaternion(np.array([0.9, 0.25, -0.3, 0.2]))
+TENSOR = (ROTATION.T @ np.diag([100.0, 200.0, 250.0]) @ ROTATION).tolist()
+D = principal_axes(TENSOR).dcm_body_from_given
+ORBIT = {"altitude_km": 500.0}
+RADIUS_M = 6378.137e3 + 500e3
+
+SAME_RUN = 1e-9
+"""Given- and principal-axes requests of one motion integrate from initial states that differ by a round
+trip through the other axes' angles (~1e-16 rad); the adaptive integrator turns that into ~1e-12 relative."""
+
+
+def test_torque_given_is_the_principal_torque_rotated(client):
+    alpha_g = [0.2, -0.4, 0.9]
+    alpha_p = alpha_to_principal(alpha_g, D).tolist()
+    g = client.post("/v1/torque", json={"inertia_kg_m2": TENSOR, "orbit": ORBIT, "alpha_rad": alpha_g,
+                                        "body_axes": "given"}).json()
+    p = client.post("/v1/torque", json={"inertia_kg_m2": TENSOR, "orbit": ORBIT, "alpha_rad": alpha_p}).json()
+    assert (g["vectors_in"], p["vectors_in"]) == ("given", "principal")
+    np.testing.assert_allclose(g["alpha_principal_rad"], alpha_p, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(g["first_order_n_m"], vectors_to_given(p["first_order_n_m"], D), rtol=1e-12)
+    np.testing.assert_allclose(g["linearised_n_m"], vectors_to_given(p["linearised_n_m"], D), rtol=1e-12)
+    # independently: the tensor formula in the given axes, c the first column of A_G/LVLH
+    c_g = a_123(np.array(alpha_g))[:, 0]
+    np.testing.assert_allclose(g["radial_unit_vector"], c_g, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(g["first_order_n_m"], gg_torque_tensor(TENSOR, c_g, MU_EARTH_M3_S2, RADIUS_M),
+                               rtol=1e-12)
+
+
+def test_principal_moments_given_equals_principal(client):
+    body = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": ORBIT, "alpha_deg": [3.0, -4.0, 5.0]}
+    g = client.post("/v1/torque", json={**body, "body_axes": "given"}).json()
+    p = client.post("/v1/torque", json=body).json()
+    for key in ("alpha_rad", "radial_unit_vector", "first_order_n_m", "linearised_n_m"):
+        assert g[key] == p[key], key
+
+
+def test_body_axes_must_be_named(client):
+    r = client.post("/v1/torque", json={"inertia_kg_m2": TENSOR, "orbit": ORBIT, "alpha_rad": [0, 0, 0],
+                                        "body_axes": "structure"})
+    assert r.status_code == 422
+    assert "'principal' or 'given'" in r.text
+
+
+SIM = {"inertia_kg_m2": TENSOR, "orbit": ORBIT, "duration": {"orbits": 0.5}, "samples": 51}
+
+
+@pytest.mark.parametrize("model", ["nonlinear", "linear"])
+def test_simulate_given_columns_are_the_principal_columns_in_given_axes(client, model):
+    alpha_p0 = np.array([0.05, -0.03, 0.08])
+    alpha_g0 = alpha_to_given(alpha_p0, D)
+    p = client.post("/v1/simulate", json={**SIM, "model": model, "initial": {"alpha_rad": alpha_p0.tolist()}}).json()
+    g = client.post("/v1/simulate", json={**SIM, "model": model, "body_axes": "given",
+                                          "initial": {"alpha_rad": alpha_g0.tolist()}}).json()
+    assert (g["vectors_in"], p["vectors_in"]) == ("given", "principal")
+    np.testing.assert_allclose(g["initial"]["alpha_rad"], alpha_g0, rtol=0, atol=0)
+    np.testing.assert_allclose(g["initial"]["alpha_principal_rad"], alpha_p0, rtol=0, atol=1e-15)
+    ps, gs = p["series"], g["series"]
+
+    def vec(series, name):
+        return np.column_stack([series[name.format(a)] for a in "xyz"])
+
+    for name in ("omega_{}_rad_s", "torque_{}_n_m"):
+        scale = np.max(np.abs(vec(ps, name)))
+        np.testing.assert_allclose(vec(gs, name), vectors_to_given(vec(ps, name), D), rtol=0, atol=SAME_RUN * scale)
+    alpha_g = vec(gs, "alpha_{}_rad")
+    np.testing.assert_allclose(a_123(alpha_g), np.transpose(D) @ a_123(vec(ps, "alpha_{}_rad")), rtol=0,
+                               atol=SAME_RUN)
+    if model == "linear":
+        return  # its torque column is the linearised torque about the principal axes' nominal attitude
+    # the torque column is the tensor formula in the given axes at the given attitude (independent of D)
+    c_g = a_123(alpha_g)[..., :, 0]
+    expected = gg_torque_tensor(TENSOR, c_g, MU_EARTH_M3_S2, RADIUS_M)
+    np.testing.assert_allclose(vec(gs, "torque_{}_n_m"), expected, rtol=0, atol=1e-10 * np.max(np.abs(expected)))
+
+
+def test_simulate_given_rates_and_attitude_output(client):
+    alpha_g0 = [0.1, 0.2, -0.1]
+    rates_g0 = [1e-4, -2e-4, 5e-5]
+    g = client.post("/v1/simulate", json={
+        **SIM, "body_axes": "given", "initial": {"alpha_rad": alpha_g0, "alpha_dot_rad_s": rates_g0},
+        "attitude_output": {"frame": "lvlh", "representation": "euler_123"},
+    }).json()
+    s = g["series"]
+    np.testing.assert_allclose([s[f"alpha_dot_{a}_rad_s"][0] for a in "xyz"], rates_g0, rtol=1e-9)
+    np.testing.assert_allclose([s[f"alpha_{a}_rad"][0] for a in "xyz"], alpha_g0, rtol=0, atol=1e-12)
+    # the extra attitude columns are of the given axes too
+    np.testing.assert_allclose(s["lvlh_euler_123_theta1_rad"], s["alpha_x_rad"], rtol=0, atol=1e-12)
+
+
+def test_simulate_given_refuses_the_principal_singularity(client):
+    alpha_g0 = alpha_to_given(np.array([0.0, np.pi / 2, 0.0]), D).tolist()
+    r = client.post("/v1/simulate", json={**SIM, "body_axes": "given",
+                                          "initial": {"alpha_rad": alpha_g0, "alpha_dot_rad_s": [1e-4, 0, 0]}})
+    assert r.status_code in (400, 422), r.text
+    assert "principal axes' 1-2-3 angles are at their singularity" in r.text
