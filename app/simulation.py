@@ -45,7 +45,8 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
     orbit = req.orbit.to_core(allow_eccentric=allow_eccentric)
     duration_s = check_simulation_limits(req, settings, orbit.period_s)
     options = {} if req.rtol is None else {"rtol": req.rtol}
-    alpha0, alpha_dot0 = np.asarray(req.initial.alpha(), dtype=float), np.asarray(req.initial.alpha_dot_rad_s, dtype=float)
+    alpha0 = np.asarray(req.initial.alpha(), dtype=float)
+    alpha_dot0 = np.asarray(req.initial.alpha_dot_rad_s, dtype=float)
     body_axes = getattr(req, "body_axes", "principal")
     if body_axes == "given":
         alpha0, alpha_dot0 = rates_to_principal(alpha0, alpha_dot0, principal.dcm_body_from_given)

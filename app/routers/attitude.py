@@ -6,6 +6,7 @@ import numpy as np
 from fastapi import APIRouter, Body
 
 from core import conventions as attitude_conventions
+from core.body_axes import dcm_to_given, dcm_to_principal
 from core.errors import EulerSingularityError
 from core.frames import quaternion_from_dcm
 
@@ -18,6 +19,7 @@ from ..schemas.attitude import (
     InternalAttitudeOut,
 )
 from ..schemas.errors import ERROR_RESPONSES
+from ..schemas.inertia import InertiaOut, core_inertia
 
 router = APIRouter(prefix="/v1/attitude", tags=["attitude"])
 
@@ -40,19 +42,26 @@ def _echo(conv: AttitudeConvention, values, dcm) -> ConventionValuesOut:
 def convert(req: AttitudeConvertRequest) -> dict:
     """The response as a dict (keys 'from', 'to', 'internal')."""
     src, dst = req.from_, req.to
-    out = attitude_conventions.convert(src.to_si(req.values), src.frame, src.representation, dst.frame,
-                                       dst.representation)
-    a_bl = out.dcm_body_from_frame @ attitude_conventions.frame_dcm(out.frame)
-    a_bf_in = a_bl @ attitude_conventions.frame_dcm(src.frame).T
-    alpha = np.asarray(out.alpha_123_rad, dtype=float)
+    principal = core_inertia(req.inertia_kg_m2) if req.inertia_kg_m2 is not None else None
+    a_in = attitude_conventions.dcm_from_representation(src.to_si(req.values), src.representation)  # A_B/F
+    a_src = a_in  # A_P/F, of the principal axes (without a body, principal is the only body_axes)
+    a_dst = a_in
+    if principal is not None:  # change body axes: A_P/F = D A_G/F (docs/physics.md#structure-axes)
+        d = principal.dcm_body_from_given
+        a_src = dcm_to_principal(a_in, d) if src.body_axes == "given" else a_in
+        a_dst = dcm_to_given(a_src, d) if dst.body_axes == "given" else a_src
+    out = attitude_conventions.convert(a_dst, src.frame, "dcm", dst.frame, dst.representation)
+    a_bl = a_src @ attitude_conventions.frame_dcm(src.frame)
+    alpha = np.asarray(attitude_conventions.euler_from_dcm(a_bl, "euler_123"), dtype=float)
     return AttitudeConvertResponse.model_validate({
-        "from": _echo(src, req.values, a_bf_in),
+        "from": _echo(src, req.values, a_in),
         "to": _echo(dst, dst.from_si(out.values), out.dcm_body_from_frame),
         "internal": InternalAttitudeOut(
             alpha_rad=alpha.tolist(), dcm_body_from_lvlh=a_bl.tolist(),
             quaternion_scalar_first=quaternion_from_dcm(a_bl).tolist(),
             singular=_singular(a_bl, "euler_123"),
         ),
+        "inertia": InertiaOut.from_core(principal, req.inertia_kg_m2) if principal is not None else None,
     }).model_dump(by_alias=True, mode="json")
 
 

@@ -15,6 +15,7 @@ from core.frames import euler_123_singular
 
 from ..errors import shown
 from .base import MAX_ANGLE_DEG, RequestModel, ResponseModel, finite_number
+from .inertia import InertiaInput, InertiaOut, InertiaRequest
 
 # --- attitude as 1-2-3 angles ------------------------------------------------------------------
 
@@ -215,16 +216,37 @@ class AttitudeOut(ResponseModel):
 # --- /v1/attitude/convert ----------------------------------------------------------------------
 
 
-class AttitudeConvertRequest(RequestModel):
-    """Values of A_B/F in the convention from (frame F, representation, unit) to express in the convention to."""
+class ConvertConvention(AttitudeConvention):
+    """A named attitude convention of /v1/attitude/convert, with the body axes the attitude is of."""
 
+    body_axes: BodyAxes = Field(
+        "principal",
+        description=(
+            "The body axes B of A_B/F: principal (default) or given (the axes of the request's inertia_kg_m2 tensor "
+            "or mass_model, which must then be given; docs/physics.md#structure-axes)."
+        ),
+    )
+
+    def echo(self) -> dict:
+        return {**super().echo(), "body_axes": self.body_axes}
+
+
+class AttitudeConvertRequest(InertiaRequest):
+    """Values of A_B/F in the convention from (frame F, representation, unit, body axes) to express in the
+    convention to; a body (inertia_kg_m2 or mass_model) is needed only to change body axes."""
+
+    inertia_kg_m2: InertiaInput | None = Field(
+        None, description="The body whose given and principal axes body_axes refers to (kg m^2); optional."
+    )
     values: AttitudeValues
-    from_: AttitudeConvention = Field(alias="from", description="The convention of values.")
-    to: AttitudeConvention = Field(description="The convention to express the attitude in.")
+    from_: ConvertConvention = Field(alias="from", description="The convention of values.")
+    to: ConvertConvention = Field(description="The convention to express the attitude in.")
 
     @model_validator(mode="after")
     def _shape(self):
         check_attitude_shape(self.from_.representation, self.values)
+        if self.inertia_kg_m2 is None and "given" in (self.from_.body_axes, self.to.body_axes):
+            raise ValueError("body_axes given needs the body: give inertia_kg_m2 (a tensor) or mass_model")
         return self
 
 
@@ -234,6 +256,13 @@ ATTITUDE_EXAMPLES = {
         "value": {"values": [1.0, 0.0, 0.0, 0.0],
                   "from": {"frame": "vvlh", "representation": "quaternion_scalar_first"},
                   "to": {"frame": "lvlh", "representation": "euler_123", "unit": "deg"}},
+    },
+    "structure_to_principal": {
+        "summary": "The attitude of a tensor's given (structure) axes as the attitude of its principal axes",
+        "value": {"values": [10.0, 0.0, 0.0],
+                  "inertia_kg_m2": [[120.0, 10.0, 0.0], [10.0, 200.0, 0.0], [0.0, 0.0, 250.0]],
+                  "from": {"frame": "lvlh", "representation": "euler_123", "unit": "deg", "body_axes": "given"},
+                  "to": {"frame": "lvlh", "representation": "euler_123", "unit": "deg", "body_axes": "principal"}},
     },
     "euler_321_to_quaternion": {
         "summary": "3-2-1 angles in LVLH (deg) to a scalar-last quaternion in VVLH",
@@ -251,6 +280,7 @@ class ConventionValuesOut(ResponseModel):
     representation: str = Field(description="Representation of the values.")
     unit: str | None = Field(description="Unit of Euler angles (rad or deg); null for quaternions and dcm.")
     frame_description: str = Field(description="The frame's axes.")
+    body_axes: BodyAxes = Field(description="The body axes the attitude is of: principal or given.")
     values: list[float] | list[list[float]] = Field(
         description="The values (rad or deg for Euler angles, dimensionless for quaternions and dcm)."
     )
@@ -261,9 +291,9 @@ class ConventionValuesOut(ResponseModel):
 
 
 class InternalAttitudeOut(ResponseModel):
-    """The attitude in this service's internal form."""
+    """The attitude in this service's internal form: of the principal axes (the default body_axes)."""
 
-    alpha_rad: list[float] = Field(description="1-2-3 Euler angles of body relative to LVLH (rad).")
+    alpha_rad: list[float] = Field(description="1-2-3 Euler angles of the principal axes relative to LVLH (rad).")
     dcm_body_from_lvlh: list[list[float]] = Field(description="A_B/LVLH (dimensionless).")
     quaternion_scalar_first: list[float] = Field(description="Quaternion of A_B/LVLH, q0 >= 0 (dimensionless).")
     singular: bool = Field(description="alpha at the 1-2-3 singularity alpha_y = +-90 deg (alpha_z = 0 used).")
@@ -272,4 +302,9 @@ class InternalAttitudeOut(ResponseModel):
 class AttitudeConvertResponse(ResponseModel):
     from_: ConventionValuesOut = Field(alias="from", description="The attitude as given.")
     to: ConventionValuesOut = Field(description="The attitude in the requested convention.")
-    internal: InternalAttitudeOut = Field(description="The attitude relative to LVLH, as the other endpoints use it.")
+    internal: InternalAttitudeOut = Field(
+        description="The principal axes' attitude relative to LVLH, as the other endpoints use it by default."
+    )
+    inertia: InertiaOut | None = Field(
+        None, description="The body's principal moments and dcm_body_from_given; null unless the request gave one."
+    )

@@ -105,3 +105,59 @@ def test_simulate_given_refuses_the_principal_singularity(client):
                                           "initial": {"alpha_rad": alpha_g0, "alpha_dot_rad_s": [1e-4, 0, 0]}})
     assert r.status_code in (400, 422), r.text
     assert "principal axes' 1-2-3 angles are at their singularity" in r.text
+
+
+def convert(client, values, from_axes, to_axes, **extra):
+    return client.post("/v1/attitude/convert", json={
+        "values": values, "inertia_kg_m2": TENSOR, **extra,
+        "from": {"frame": "lvlh", "representation": "euler_123", "body_axes": from_axes},
+        "to": {"frame": "lvlh", "representation": "euler_123", "body_axes": to_axes},
+    })
+
+
+def test_convert_given_to_principal_and_back(client):
+    alpha_g = [0.3, -0.5, 1.1]
+    r = convert(client, alpha_g, "given", "principal")
+    assert r.status_code == 200, r.text
+    body = r.json()
+    assert (body["from"]["body_axes"], body["to"]["body_axes"]) == ("given", "principal")
+    np.testing.assert_allclose(body["to"]["values"], alpha_to_principal(alpha_g, D), rtol=0, atol=1e-14)
+    np.testing.assert_allclose(body["internal"]["alpha_rad"], body["to"]["values"], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(body["inertia"]["dcm_body_from_given"], D, rtol=0, atol=0)
+    back = convert(client, body["to"]["values"], "principal", "given").json()
+    np.testing.assert_allclose(back["to"]["values"], alpha_g, rtol=0, atol=1e-14)
+    # the internal attitude is of the principal axes whichever side is given
+    np.testing.assert_allclose(back["internal"]["alpha_rad"], body["internal"]["alpha_rad"], rtol=0, atol=1e-14)
+
+
+def test_convert_given_to_given_in_another_frame_keeps_the_body(client):
+    """VVLH quaternion of the structure axes -> LVLH 1-2-3 angles of the structure axes: D cancels."""
+    q = [0.8, 0.2, -0.4, 0.4]
+    q = (np.array(q) / np.linalg.norm(q)).tolist()
+    with_body = client.post("/v1/attitude/convert", json={
+        "values": q, "inertia_kg_m2": TENSOR,
+        "from": {"frame": "vvlh", "representation": "quaternion_scalar_first", "body_axes": "given"},
+        "to": {"frame": "lvlh", "representation": "euler_123", "body_axes": "given"}}).json()
+    without = client.post("/v1/attitude/convert", json={
+        "values": q, "from": {"frame": "vvlh", "representation": "quaternion_scalar_first"},
+        "to": {"frame": "lvlh", "representation": "euler_123"}}).json()
+    np.testing.assert_allclose(with_body["to"]["values"], without["to"]["values"], rtol=0, atol=1e-14)
+    assert without["inertia"] is None
+
+
+def test_convert_given_needs_a_body(client):
+    r = client.post("/v1/attitude/convert", json={
+        "values": [0.1, 0.2, 0.3], "from": {"representation": "euler_123", "body_axes": "given"},
+        "to": {"representation": "euler_123"}})
+    assert r.status_code == 422
+    assert "body_axes given needs the body: give inertia_kg_m2 (a tensor) or mass_model" in r.text
+
+
+def test_convert_then_torque_equals_torque_in_given_axes(client):
+    """The two ways a user can go: convert to principal angles, or let /v1/torque do it."""
+    alpha_g = [0.2, 0.1, -0.7]
+    alpha_p = convert(client, alpha_g, "given", "principal").json()["to"]["values"]
+    p = client.post("/v1/torque", json={"inertia_kg_m2": TENSOR, "orbit": ORBIT, "alpha_rad": alpha_p}).json()
+    g = client.post("/v1/torque", json={"inertia_kg_m2": TENSOR, "orbit": ORBIT, "alpha_rad": alpha_g,
+                                        "body_axes": "given"}).json()
+    np.testing.assert_allclose(vectors_to_given(p["first_order_n_m"], D), g["first_order_n_m"], rtol=1e-12)
