@@ -161,3 +161,27 @@ def test_convert_then_torque_equals_torque_in_given_axes(client):
     g = client.post("/v1/torque", json={"inertia_kg_m2": TENSOR, "orbit": ORBIT, "alpha_rad": alpha_g,
                                         "body_axes": "given"}).json()
     np.testing.assert_allclose(vectors_to_given(p["first_order_n_m"], D), g["first_order_n_m"], rtol=1e-12)
+
+
+JEOD_PARTS = [{"kind": "point", "mass_kg": 50.0, "position_m": [1.625, 1.250, -1.750]},
+              {"kind": "point", "mass_kg": 20.0, "position_m": [-2.375, -1.750, 3.250]},
+              {"kind": "point", "mass_kg": 10.0, "position_m": [-3.375, -2.750, 2.250]}]
+"""NASA JEOD's three-mass body (tests/app/test_jeod_gravity_torque.py) as a mass model in its structure axes."""
+
+
+def test_mass_model_given_axes_are_its_structure_axes(client):
+    alpha = [0.4, -0.2, 0.3]
+    body = {"orbit": ORBIT, "alpha_rad": alpha, "body_axes": "given"}
+    from_parts = client.post("/v1/torque", json={**body, "mass_model": {"parts": JEOD_PARTS}}).json()
+    from_tensor = client.post("/v1/torque", json={
+        **body, "inertia_kg_m2": [[630.0, -277.5, 372.5], [-277.5, 773.75, 285.0], [372.5, 285.0, 573.75]]}).json()
+    assert from_parts["inertia"]["given_as"] == "mass_model"
+    np.testing.assert_allclose(from_parts["first_order_n_m"], from_tensor["first_order_n_m"], rtol=1e-12)
+    c = a_123(np.array(alpha))[:, 0]
+    np.testing.assert_allclose(from_parts["radial_unit_vector"], c, rtol=0, atol=1e-15)
+
+
+def test_time_history_picture_takes_body_axes(client):
+    r = client.post("/v1/plots/time-history", json={**SIM, "body_axes": "given", "initial": {"alpha_deg": [5, 5, 5]}})
+    assert r.status_code == 200, r.text
+    assert r.headers["content-type"].startswith("image/svg")
