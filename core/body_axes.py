@@ -86,7 +86,8 @@ def alpha_to_given(alpha_principal_rad: npt.ArrayLike, dcm_body_from_given: npt.
     return euler_123_from_dcm(dcm_to_given(a_123(alpha_principal_rad), dcm_body_from_given))
 
 
-def _rates(alpha_from, alpha_dot_from, alpha_to, dcm) -> FloatArray:
+def _rates(alpha_from: npt.ArrayLike, alpha_dot_from: npt.ArrayLike, alpha_to: npt.ArrayLike,
+           dcm: npt.ArrayLike) -> FloatArray:
     """1-2-3 rates in the other axes: the rate relative to LVLH is one vector, rotated by dcm (to <- from)."""
     omega_rel = omega_from_euler_rates(alpha_from, alpha_dot_from, 0.0)
     return euler_rates_from_omega(alpha_to, omega_rel @ np.asarray(dcm, dtype=float).T, 0.0, strict=False)
