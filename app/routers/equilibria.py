@@ -2,14 +2,17 @@
 
 from typing import Annotated
 
+import numpy as np
 from fastapi import APIRouter, Body, Request
 
+from core.body_axes import vectors_to_principal
 from core.equilibria import equilibria
 
 from ..compute import run_heavy
+from ..errors import RequestError
 from ..schemas.errors import HEAVY_RESPONSES
-from ..schemas.inertia import core_inertia
 from ..schemas.gyrostat import EQUILIBRIA_EXAMPLES, EquilibriaRequest, EquilibriaResponse, equilibria_response
+from ..schemas.inertia import core_inertia
 
 router = APIRouter(prefix="/v1", tags=["gyrostat"])
 
@@ -23,9 +26,16 @@ async def equilibria_route(
     orbit = req.orbit.to_core()
     principal = core_inertia(req.inertia_kg_m2)
     damper = None if req.damper is None else req.damper.to_core()
+    wheel = req.wheel_momentum_n_m_s
+    if req.body_axes == "given":  # the wheel in principal axes (docs/physics.md#structure-axes)
+        if req.damper is not None and req.damper.kind == "rate" and not np.allclose(
+                principal.dcm_body_from_given, np.eye(3), rtol=0, atol=0):
+            raise RequestError("a rate damper's coefficients are about the principal axes: expected body_axes "
+                               "principal with a rate damper, found body_axes given", field="body_axes")
+        wheel = None if wheel is None else vectors_to_principal(wheel, principal.dcm_body_from_given).tolist()
 
     def work() -> EquilibriaResponse:
-        result = equilibria(principal.moments_kg_m2, orbit.mean_motion_rad_s, req.wheel_momentum_n_m_s, damper)
+        result = equilibria(principal.moments_kg_m2, orbit.mean_motion_rad_s, wheel, damper)
         return equilibria_response(req, principal, orbit, result)
 
     return await run_heavy(request, work)

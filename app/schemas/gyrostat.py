@@ -5,9 +5,11 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
-from core.frames import quaternion_from_dcm
+from core.body_axes import dcm_to_given, vectors_to_given
+from core.frames import euler_123_from_dcm, quaternion_from_dcm
 from core.gyrostat import WHEEL_PARAMETER, RateDamper, SphericalDamper
 
+from .attitude import BodyAxes, vectors_in_field
 from .base import RequestModel, ResponseModel, vec3
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import OrbitIn, OrbitOut
@@ -79,6 +81,13 @@ class DampedModeOut(ResponseModel):
 class EquilibriaRequest(InertiaRequest):
     """A body with a wheel (any vector) on a circular orbit: every attitude it can hold fixed in LVLH."""
 
+    body_axes: BodyAxes = Field(
+        "principal",
+        description="principal (default) or given: with given, wheel_momentum_n_m_s is in the given (structure) "
+        "axes of the tensor or mass model, and every attitude and body-axis vector of the answer is of and in them "
+        "(vectors_in; docs/physics.md#structure-axes). A rate damper's coefficients stay about the principal axes, "
+        "so a rate damper needs body_axes principal unless the inertia is principal moments.",
+    )
     orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
     wheel_momentum_n_m_s: vec3(MAX_WHEEL_N_M_S) | None = Field(None, description=WHEEL_DESCRIPTION)
     damper: DamperIn | None = Field(
@@ -103,7 +112,7 @@ class EquilibriumOut(ResponseModel):
     """One relative equilibrium: the body holds this attitude in LVLH."""
 
     quaternion_body_from_lvlh: list[float] = Field(
-        description="Scalar-first quaternion (dimensionless) of A_B/LVLH, body = principal axes."
+        description="Scalar-first quaternion (dimensionless) of A_B/LVLH, body = the vectors_in axes."
     )
     euler_123_deg: list[float] = Field(
         description="1-2-3 angles of A_B/LVLH (deg); alpha_z = 0 at the singularity alpha_y = +-90 deg."
@@ -125,10 +134,11 @@ class EquilibriumOut(ResponseModel):
 
 class EquilibriaResponse(ResponseModel):
     conventions: Conventions = Field(description="Conventions used.")
+    vectors_in: BodyAxes = vectors_in_field()
     inertia: InertiaOut = Field(description="Principal moments and axes (body axes).")
     orbit: OrbitOut = Field(description="Orbit used.")
     mean_motion_rad_s: float = Field(description="Mean motion n (rad/s).")
-    wheel_momentum_n_m_s: list[float] = Field(description="The wheel used, body axes (N m s).")
+    wheel_momentum_n_m_s: list[float] = Field(description="The wheel used, in the vectors_in axes (N m s).")
     count: int = Field(description="Number of equilibria found (count); 24 without a wheel, 8 to 24 with one.")
     method: str = Field(description="How they were found, and why the list is complete.")
     paths_tracked: int = Field(description="Homotopy paths tracked, the Bezout bound 2^6 (count).")
@@ -139,27 +149,30 @@ class EquilibriaResponse(ResponseModel):
 
 def equilibria_response(req, principal, orbit, result) -> EquilibriaResponse:
     given = np.asarray(principal.dcm_body_from_given, dtype=float)
+    in_given = req.body_axes == "given"
     out = []
     for e in result.equilibria:
-        a = e.dcm_body_from_lvlh
+        a_principal = e.dcm_body_from_lvlh
+        a = dcm_to_given(a_principal, given) if in_given else a_principal  # of the vectors_in axes
         out.append(EquilibriumOut(
-            quaternion_body_from_lvlh=e.quaternion.tolist(),
-            euler_123_deg=np.degrees(e.alpha_123_rad).tolist(),
+            quaternion_body_from_lvlh=quaternion_from_dcm(a).tolist() if in_given else e.quaternion.tolist(),
+            euler_123_deg=np.degrees(euler_123_from_dcm(a) if in_given else e.alpha_123_rad).tolist(),
             dcm_body_from_lvlh=a.tolist(),
             radial_in_body=a[:, 0].tolist(),
             orbit_normal_in_body=a[:, 2].tolist(),
-            quaternion_given_from_lvlh=quaternion_from_dcm(given.T @ a).tolist(),
-            nominal=bool(np.max(np.abs(a - np.eye(3))) <= 1e-12),
+            quaternion_given_from_lvlh=quaternion_from_dcm(given.T @ a_principal).tolist(),
+            nominal=bool(np.max(np.abs(a_principal - np.eye(3))) <= 1e-12),
             verdict=e.verdict,
             eigenvalues=[Complex.of(v) for v in e.eigenvalues],
             modes=[DampedModeOut.from_core(m) for m in e.modes],
             residual=e.residual,
             singular=e.singular,
         ))
+    wheel = vectors_to_given(result.wheel_momentum_n_m_s, given) if in_given else result.wheel_momentum_n_m_s
     return EquilibriaResponse(
-        conventions=conventions(), inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
+        conventions=conventions(), vectors_in=req.body_axes, inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
         orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=result.mean_motion_rad_s,
-        wheel_momentum_n_m_s=result.wheel_momentum_n_m_s.tolist(), count=len(out), method=result.method,
+        wheel_momentum_n_m_s=np.asarray(wheel, dtype=float).tolist(), count=len(out), method=result.method,
         paths_tracked=result.paths_tracked, paths_converged=result.paths_converged, complete=result.complete,
         equilibria=out,
     )

@@ -185,3 +185,31 @@ def test_time_history_picture_takes_body_axes(client):
     r = client.post("/v1/plots/time-history", json={**SIM, "body_axes": "given", "initial": {"alpha_deg": [5, 5, 5]}})
     assert r.status_code == 200, r.text
     assert r.headers["content-type"].startswith("image/svg")
+
+
+def test_equilibria_given_axes(client):
+    """The same equilibria; attitudes, body-axis vectors and the wheel of and in the given axes."""
+    wheel_g = [0.02, -0.03, 0.01]
+    wheel_p = (D @ np.array(wheel_g)).tolist()
+    base = {"inertia_kg_m2": TENSOR, "orbit": ORBIT}
+    g = client.post("/v1/equilibria", json={**base, "body_axes": "given", "wheel_momentum_n_m_s": wheel_g})
+    assert g.status_code == 200, g.text
+    g = g.json()
+    p = client.post("/v1/equilibria", json={**base, "wheel_momentum_n_m_s": wheel_p}).json()
+    assert (g["vectors_in"], p["vectors_in"], g["count"]) == ("given", "principal", p["count"])
+    np.testing.assert_allclose(g["wheel_momentum_n_m_s"], wheel_g, rtol=0, atol=1e-16)
+    for eg, ep in zip(g["equilibria"], p["equilibria"]):
+        a_p = np.array(ep["dcm_body_from_lvlh"])
+        np.testing.assert_allclose(eg["dcm_body_from_lvlh"], D.T @ a_p, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(eg["radial_in_body"], D.T @ a_p[:, 0], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(a_123(np.radians(eg["euler_123_deg"])), D.T @ a_p, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(eg["quaternion_body_from_lvlh"], eg["quaternion_given_from_lvlh"], rtol=0,
+                                   atol=1e-12)
+        assert eg["nominal"] == ep["nominal"]
+
+
+def test_equilibria_given_refuses_a_rate_damper_off_the_principal_axes(client):
+    r = client.post("/v1/equilibria", json={"inertia_kg_m2": TENSOR, "orbit": ORBIT, "body_axes": "given",
+                                            "damper": {"kind": "rate", "coefficients_n_m_s": [1.0, 1.0, 1.0]}})
+    assert r.status_code in (400, 422), r.text
+    assert "a rate damper's coefficients are about the principal axes" in r.text
