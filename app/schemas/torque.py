@@ -73,6 +73,15 @@ TORQUE_EXAMPLES = {
         "summary": "1 deg about every axis, 500 km",
         "value": {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}, "alpha_deg": [1.0, 1.0, 1.0]},
     },
+    "structure_axes": {
+        "summary": "NASA JEOD's three-mass body, attitude and torque in its structure axes (body_axes given)",
+        "value": {
+            "inertia_kg_m2": [[630.0, -277.5, 372.5], [-277.5, 773.75, 285.0], [372.5, 285.0, 573.75]],
+            "body_axes": "given",
+            "orbit": {"radius_km": 6800.0},
+            "alpha_deg": [0.0, 0.0, 0.0],
+        },
+    },
     "dumbbell": {
         "summary": "Two 10 kg masses 5 m either side of the centre (docs/physics.md#two-mass-example), pitched 30 deg",
         "value": {
