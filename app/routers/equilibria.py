@@ -5,12 +5,14 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Body, Request
 
+from core.body_axes import dcm_to_given, vectors_to_given, vectors_to_principal
 from core.equilibria import Equilibria, equilibria
-from core.frames import quaternion_from_dcm
+from core.frames import euler_123_from_dcm, quaternion_from_dcm
 from core.inertia import PrincipalInertia
 from core.orbit import Orbit
 
 from ..compute import run_heavy
+from ..errors import RequestError
 from ..schemas.errors import HEAVY_RESPONSES
 from ..schemas.gyrostat import (
     EQUILIBRIA_EXAMPLES,
@@ -30,27 +32,30 @@ def equilibria_response(req: EquilibriaRequest, principal: PrincipalInertia, orb
                         ) -> EquilibriaResponse:
     """The response of one request from core.equilibria's result (no unit conversion: all SI)."""
     given = np.asarray(principal.dcm_body_from_given, dtype=float)
+    in_given = req.body_axes == "given"
     out = []
     for e in result.equilibria:
-        a = e.dcm_body_from_lvlh
+        a_principal = e.dcm_body_from_lvlh
+        a = dcm_to_given(a_principal, given) if in_given else a_principal  # of the vectors_in axes
         out.append(EquilibriumOut(
-            quaternion_body_from_lvlh=e.quaternion.tolist(),
-            euler_123_deg=np.degrees(e.alpha_123_rad).tolist(),
+            quaternion_body_from_lvlh=quaternion_from_dcm(a).tolist() if in_given else e.quaternion.tolist(),
+            euler_123_deg=np.degrees(euler_123_from_dcm(a) if in_given else e.alpha_123_rad).tolist(),
             dcm_body_from_lvlh=a.tolist(),
             radial_in_body=a[:, 0].tolist(),
             orbit_normal_in_body=a[:, 2].tolist(),
-            quaternion_given_from_lvlh=quaternion_from_dcm(given.T @ a).tolist(),
-            nominal=bool(np.max(np.abs(a - np.eye(3))) <= 1e-12),
+            quaternion_given_from_lvlh=quaternion_from_dcm(given.T @ a_principal).tolist(),
+            nominal=bool(np.max(np.abs(a_principal - np.eye(3))) <= 1e-12),
             verdict=e.verdict,
             eigenvalues=[Complex.of(v) for v in e.eigenvalues],
             modes=[DampedModeOut.from_core(m) for m in e.modes],
             residual=e.residual,
             singular=e.singular,
         ))
+    wheel = vectors_to_given(result.wheel_momentum_n_m_s, given) if in_given else result.wheel_momentum_n_m_s
     return EquilibriaResponse(
-        conventions=conventions(), inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
+        conventions=conventions(), vectors_in=req.body_axes, inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
         orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=result.mean_motion_rad_s,
-        wheel_momentum_n_m_s=result.wheel_momentum_n_m_s.tolist(), count=len(out), method=result.method,
+        wheel_momentum_n_m_s=np.asarray(wheel, dtype=float).tolist(), count=len(out), method=result.method,
         paths_tracked=result.paths_tracked, paths_converged=result.paths_converged, complete=result.complete,
         equilibria=out,
     )
@@ -66,9 +71,16 @@ async def equilibria_route(
     orbit = req.orbit.to_core()
     principal = core_inertia(req.inertia_kg_m2)
     damper = None if req.damper is None else req.damper.to_core()
+    wheel = req.wheel_momentum_n_m_s
+    if req.body_axes == "given":  # the wheel in principal axes (docs/physics.md#structure-axes)
+        if req.damper is not None and req.damper.kind == "rate" and not np.allclose(
+                principal.dcm_body_from_given, np.eye(3), rtol=0, atol=0):
+            raise RequestError("a rate damper's coefficients are about the principal axes: expected body_axes "
+                               "principal with a rate damper, found body_axes given", field="body_axes")
+        wheel = None if wheel is None else vectors_to_principal(wheel, principal.dcm_body_from_given).tolist()
 
     def work() -> EquilibriaResponse:
-        result = equilibria(principal.moments_kg_m2, orbit.mean_motion_rad_s, req.wheel_momentum_n_m_s, damper)
+        result = equilibria(principal.moments_kg_m2, orbit.mean_motion_rad_s, wheel, damper)
         return equilibria_response(req, principal, orbit, result)
 
     return await run_heavy(request, work)

@@ -7,6 +7,7 @@ from pydantic import Field
 
 from core.gyrostat import WHEEL_PARAMETER, RateDamper, SphericalDamper
 
+from .attitude import BodyAxes, vectors_in_field
 from .base import RequestModel, ResponseModel, vec3
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import OrbitIn, OrbitOut
@@ -78,6 +79,13 @@ class DampedModeOut(ResponseModel):
 class EquilibriaRequest(InertiaRequest):
     """A body with a wheel (any vector) on a circular orbit: every attitude it can hold fixed in LVLH."""
 
+    body_axes: BodyAxes = Field(
+        "principal",
+        description="principal (default) or given: with given, wheel_momentum_n_m_s is in the given (structure) "
+        "axes of the tensor or mass model, and every attitude and body-axis vector of the answer is of and in them "
+        "(vectors_in; docs/physics.md#structure-axes). A rate damper's coefficients stay about the principal axes, "
+        "so a rate damper needs body_axes principal unless the inertia is principal moments.",
+    )
     orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
     wheel_momentum_n_m_s: vec3(MAX_WHEEL_N_M_S) | None = Field(None, description=WHEEL_DESCRIPTION)
     damper: DamperIn | None = Field(
@@ -102,7 +110,7 @@ class EquilibriumOut(ResponseModel):
     """One relative equilibrium: the body holds this attitude in LVLH."""
 
     quaternion_body_from_lvlh: list[float] = Field(
-        description="Scalar-first quaternion (dimensionless) of A_B/LVLH, body = principal axes."
+        description="Scalar-first quaternion (dimensionless) of A_B/LVLH, body = the vectors_in axes."
     )
     euler_123_deg: list[float] = Field(
         description="1-2-3 angles of A_B/LVLH (deg); alpha_z = 0 at the singularity alpha_y = +-90 deg."
@@ -124,10 +132,11 @@ class EquilibriumOut(ResponseModel):
 
 class EquilibriaResponse(ResponseModel):
     conventions: Conventions = Field(description="Conventions used.")
+    vectors_in: BodyAxes = vectors_in_field()
     inertia: InertiaOut = Field(description="Principal moments and axes (body axes).")
     orbit: OrbitOut = Field(description="Orbit used.")
     mean_motion_rad_s: float = Field(description="Mean motion n (rad/s).")
-    wheel_momentum_n_m_s: list[float] = Field(description="The wheel used, body axes (N m s).")
+    wheel_momentum_n_m_s: list[float] = Field(description="The wheel used, in the vectors_in axes (N m s).")
     count: int = Field(description="Number of equilibria found (count); 24 without a wheel, 8 to 24 with one.")
     method: str = Field(description="How they were found, and why the list is complete.")
     paths_tracked: int = Field(description="Homotopy paths tracked, the Bezout bound 2^6 (count).")
