@@ -25,14 +25,16 @@ from dataclasses import dataclass
 
 import numpy as np
 import orjson
+import pyarrow as pa
 from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 
 from core.batch_stability import CONDITION_NAMES, INVALID, MODE_NAMES, batch_stability
-from core.orbit import Orbit, mean_motion_from_sizes
 from core.k_plane import BOUNDARY_KEYS, BOUNDARY_NAMES
+from core.orbit import Orbit, mean_motion_from_sizes
 from core.stability import REGION_NAMES, VERDICTS
 
+from .arrow_io import read_table, table_from_columns
 from .errors import LimitExceededError, clip, shown, validation_errors
 from .schemas.base import KM, KM3, MAX_INERTIA_KG_M2
 from .schemas.batch import INCLUDE, ORBIT_QUERY, BatchOrbitsIn, BatchStabilityRequest
@@ -268,11 +270,24 @@ def _csv_cell_problem(lines, names, first_line):
     return np.array(out, dtype=float)
 
 
-def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
+def _check_query(query: dict) -> None:
     unknown = [k for k in query if k not in ORBIT_QUERY + ("include",)]
     if unknown:
         invalid([(k, f"is not a known query parameter; allowed are {', '.join(ORBIT_QUERY + ('include',))}")
                  for k in unknown])
+
+
+def _check_header(names: list, shown_header: str, lead: str = "the first line must be the header") -> list:
+    """The column names lower-cased without _kg_m2, or a 422: Ix,Iy,Iz[,<orbit size>] (CSV header or table)."""
+    lower = [h.lower().removesuffix("_kg_m2") for h in names]
+    if lower[:3] != ["ix", "iy", "iz"] or len(names) > 4 or (len(names) == 4 and lower[3] not in CIRCULAR_SIZES):
+        invalid([("header", f"{lead} Ix,Iy,Iz or Ix,Iy,Iz,<orbit size> with the size one "
+                            f"of {', '.join(CIRCULAR_SIZES)}; found {clip(shown_header, 80)!r}")])
+    return lower
+
+
+def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
+    _check_query(query)
     try:
         text = body.decode("utf-8")
     except UnicodeDecodeError as e:
@@ -280,10 +295,7 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
     text = text.lstrip("\ufeff").replace("\r\n", "\n").strip()
     header, _, data = text.partition("\n")
     names = [h.strip() for h in header.split(",")]
-    lower = [h.lower().removesuffix("_kg_m2") for h in names]
-    if lower[:3] != ["ix", "iy", "iz"] or len(names) > 4 or (len(names) == 4 and lower[3] not in CIRCULAR_SIZES):
-        invalid([("header", "the first line must be the header Ix,Iy,Iz or Ix,Iy,Iz,<orbit size> with the size one "
-                            f"of {', '.join(CIRCULAR_SIZES)}; found {clip(header, 80)!r}")])
+    lower = _check_header(names, header)
     if not data.strip():
         invalid([(None, "the CSV body has a header but no data rows")])
     rows = data.count("\n") + 1
@@ -301,7 +313,39 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
             a = None
     if a is None:
         a = _csv_cell_problem(data.split("\n"), names, first_line=2)
-    a = a.astype(float, copy=False)
+    return _rows_input(names, lower, a.astype(float, copy=False), query, "csv")
+
+
+def parse_table(body: bytes, query: dict, settings, media: str) -> BatchInput:
+    """An Arrow IPC or Parquet body: the CSV body's columns (Ix, Iy, Iz[, orbit size]) as numeric
+    columns without nulls, and the CSV body's query parameters."""
+    _check_query(query)
+    table = read_table(body, media)
+    names = [str(n) for n in table.column_names]
+    lower = _check_header(names, ",".join(names), "the table's columns must be")
+    if table.num_rows == 0:
+        invalid([(None, "the table has the columns but no rows")])
+    if table.num_rows > settings.max_batch_rows:
+        raise LimitExceededError(f"the table has {table.num_rows} rows; the limit is {settings.max_batch_rows} "
+                                 "(GG_MAX_BATCH_ROWS)", field="inertia_kg_m2")
+    problems = []
+    for name, column in zip(names, table.columns):
+        kind = column.type
+        if not (pa.types.is_floating(kind) or pa.types.is_integer(kind)):
+            problems.append((name, f"column {name} must hold numbers (an integer or floating-point type), found {kind}"))
+        elif column.null_count:
+            first = int(np.flatnonzero(column.is_null().to_numpy(zero_copy_only=False))[0])
+            problems.append((name, f"column {name} has {column.null_count} null values (the first in row {first}); "
+                                   "every row needs a number"))
+    if problems:
+        invalid(problems)
+    a = np.column_stack([column.to_numpy().astype(float, copy=False) for column in table.columns])
+    return _rows_input(names, lower, a, query, "table")
+
+
+def _rows_input(names: list, lower: list, a: np.ndarray, query: dict, media: str) -> BatchInput:
+    """The request from the rows of a CSV or table body (N, 3 or 4) and the query parameters."""
+    width = len(names)
     _check_finite(a, names, csv=True)
     include = _include(query.get("include"), "include")
     given = {}
@@ -319,7 +363,7 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
                             "mean_motion_rad_s) or exactly one of them as a query parameter, e.g. "
                             f"?altitude_km=500; found {', '.join(sizes) or 'none'}")])
         orbit = _single_orbit(given, None)
-        return BatchInput(inertias, orbit.mean_motion_rad_s, orbit, None, {}, include, "csv")
+        return BatchInput(inertias, orbit.mean_motion_rad_s, orbit, None, {}, include, media)
     size = lower[3]
     extra = [k for k in CIRCULAR_SIZES if k in given]
     if extra:
@@ -330,7 +374,7 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
         invalid(_pydantic_items(e.errors(include_url=False)))
     n, bad, messages = per_row_orbits(size, np.ascontiguousarray(a[:, 3]), scalars.mu_km3_s2, scalars.body_radius_km,
                                       size)
-    return BatchInput(inertias, n, None, bad, messages, include, "csv")
+    return BatchInput(inertias, n, None, bad, messages, include, media)
 
 
 # --- computing and writing ----------------------------------------------------------------------
@@ -458,6 +502,37 @@ def json_payload(result: BatchResult) -> dict:
         columns["roll_yaw_verdict"] = _labels(result.roll_yaw, VERDICTS)
     columns["nearest_boundary"] = _labels(result.nearest, BOUNDARY_KEYS)
     columns["error"] = _error_column(result)
+    body = envelope(result)
+    errors = body.pop("errors")
+    body["columns"] = {name: columns[name] for name in column_names(result.include)}
+    body["errors"] = errors
+    return body
+
+
+def _coded(codes: np.ndarray, names) -> pa.DictionaryArray:
+    """Labels as an Arrow dictionary column (int8 codes into the names; INVALID -> null), no per-row Python."""
+    return pa.DictionaryArray.from_arrays(pa.array(codes, mask=codes < 0), pa.array(list(names), pa.string()))
+
+
+def arrow_table(result: BatchResult) -> pa.Table:
+    """The JSON columns as a pyarrow Table: numbers float64 (zero-copy; null on error rows), region_id int8,
+    labels dictionary-encoded strings, error text; units in the field metadata and the rest of the JSON
+    response (without columns) as JSON text under the schema metadata key ``gg_attitude``."""
+    columns: dict = dict(result.numeric)
+    columns["region_id"] = pa.array(result.region_id, mask=result.region_id < 0)
+    columns["verdict"] = _coded(result.verdict, VERDICTS)
+    if "mode_verdicts" in result.include:
+        columns["pitch_verdict"] = _coded(result.pitch, VERDICTS)
+        columns["roll_yaw_verdict"] = _coded(result.roll_yaw, VERDICTS)
+    columns["nearest_boundary"] = _coded(result.nearest, BOUNDARY_KEYS)
+    columns["error"] = pa.array(_error_column(result), pa.string())
+    body = envelope(result)
+    meta = {"gg_attitude": orjson.dumps(body).decode()}
+    return table_from_columns({name: columns[name] for name in column_names(result.include)}, body["units"], meta)
+
+
+def envelope(result: BatchResult) -> dict:
+    """Everything of the JSON response but its columns."""
     names = column_names(result.include)
     return {
         "conventions": CONVENTIONS,
@@ -470,7 +545,6 @@ def json_payload(result: BatchResult) -> dict:
         "region_names": {str(k): v for k, v in REGION_NAMES.items()},
         "boundary_names": dict(zip(BOUNDARY_KEYS, BOUNDARY_NAMES)),
         "units": {name: UNITS[name] for name in names},
-        "columns": {name: columns[name] for name in names},
         "errors": [{"row": i, "message": m} for i, m in result.errors.items()],
     }
 

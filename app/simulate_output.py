@@ -10,7 +10,8 @@ from starlette.responses import Response
 from core import conventions as attitude_conventions
 from core.frames import a_123, dcm_from_quaternion
 
-from .responses import CSV, csv_response, json_response
+from .arrow_io import SUFFIX, TABLE_TYPES, table_bytes, table_from_columns
+from .responses import CSV, csv_response, dumps, json_response
 from .schemas.attitude import AttitudeConvention
 from .schemas.inertia import InertiaOut
 from .schemas.orbit import OrbitOut
@@ -94,9 +95,20 @@ def payload(req, inputs: SimulationInputs, history) -> dict:
     }
 
 
+def table(req, inputs: SimulationInputs, history):
+    """The series as a pyarrow Table: the JSON columns (zero-copy), units in the field metadata and
+    everything else of the JSON response under the schema metadata key ``gg_attitude`` (JSON text)."""
+    body = payload(req, inputs, history)
+    series = body.pop("series")
+    return table_from_columns(series, body["units"], {"gg_attitude": dumps(body).decode()})
+
+
 def response(req, inputs: SimulationInputs, history, media: str) -> Response:
     """The HTTP response in the negotiated media type; X-Integrator-Success tells whether it finished."""
     headers = {"X-Integrator-Success": "true" if history.success else "false"}
     if media == CSV:
         return csv_response(series_columns(req, history), "simulation.csv", headers)
+    if media in TABLE_TYPES:
+        headers["Content-Disposition"] = f'attachment; filename="simulation.{SUFFIX[media]}"'
+        return Response(table_bytes(table(req, inputs, history), media), media_type=media, headers=headers)
     return json_response(payload(req, inputs, history), headers)

@@ -3,7 +3,8 @@
 from fastapi import APIRouter, Request
 from starlette.responses import Response
 
-from ..batch_table import compute, csv_body, json_payload, parse_csv, parse_json
+from ..arrow_io import ARROW, PARQUET, SUFFIX, TABLE_TYPES, table_bytes
+from ..batch_table import arrow_table, compute, csv_body, json_payload, parse_csv, parse_json, parse_table
 from ..compute import run_heavy
 from ..errors import UnsupportedMediaTypeError
 from ..responses import CSV, JSON, dumps, negotiate
@@ -43,7 +44,7 @@ def _inline(schema: dict) -> dict:
 
 QUERY_PARAMETERS = [
     {"name": name, "in": "query", "required": False, "schema": {"type": "number"},
-     "description": f"CSV bodies only: {text}"}
+     "description": f"CSV, Arrow and Parquet bodies only: {text}"}
     for name, text in (
         ("altitude_km", "altitude of the one circular orbit of every row (km)."),
         ("radius_km", "orbit radius (km)."),
@@ -53,7 +54,7 @@ QUERY_PARAMETERS = [
         ("body_radius_km", "radius of the central body (km); Earth by default."),
     )
 ] + [{"name": "include", "in": "query", "required": False, "schema": {"type": "string"},
-      "description": "CSV bodies only: optional column groups, comma-separated (see the JSON field include)."}]
+      "description": "CSV, Arrow and Parquet bodies only: optional column groups, comma-separated (see the JSON field include)."}]
 assert [p["name"] for p in QUERY_PARAMETERS] == list(ORBIT_QUERY) + ["include"]
 
 
@@ -81,6 +82,11 @@ assert [p["name"] for p in QUERY_PARAMETERS] == list(ORBIT_QUERY) + ["include"]
                     },
                     "example": CSV_REQUEST_EXAMPLE,
                 },
+                ARROW: {"schema": {"type": "string", "format": "binary", "description": (
+                    "An Arrow IPC stream (or file) with the CSV body's columns Ix, Iy, Iz[, orbit size], numeric, "
+                    "no nulls; the CSV body's query parameters apply.")}},
+                PARQUET: {"schema": {"type": "string", "format": "binary", "description": (
+                    "A Parquet file with the CSV body's columns; the CSV body's query parameters apply.")}},
             },
         },
     },
@@ -88,12 +94,18 @@ assert [p["name"] for p in QUERY_PARAMETERS] == list(ORBIT_QUERY) + ["include"]
         200: {
             "description": (
                 "Equal-length columns, one entry per row. JSON by default (CSV by default for a CSV body); "
-                "Accept: text/csv gives CSV with a header row (an empty field for null)."
+                "Accept: text/csv gives CSV with a header row (an empty field for null); Accept: "
+                f"{ARROW} an Arrow IPC stream and {PARQUET} a Parquet file of the same columns (null on "
+                "error rows, labels dictionary-encoded, units in the field metadata, the rest of the JSON "
+                "response as JSON text under the schema metadata key gg_attitude). An Arrow or Parquet body "
+                "is answered in its own format by default."
             ),
-            "content": {"text/csv": {"schema": {"type": "string"}, "example": CSV_RESPONSE_EXAMPLE}},
+            "content": {"text/csv": {"schema": {"type": "string"}, "example": CSV_RESPONSE_EXAMPLE},
+                        ARROW: {"schema": {"type": "string", "format": "binary"}},
+                        PARQUET: {"schema": {"type": "string", "format": "binary"}}},
         },
-        406: {"model": ErrorBody, "description": "The Accept header allows neither application/json nor text/csv."},
-        415: {"model": ErrorBody, "description": "The body is neither application/json nor text/csv."},
+        406: {"model": ErrorBody, "description": "The Accept header allows none of JSON, CSV, Arrow and Parquet."},
+        415: {"model": ErrorBody, "description": "The body is none of JSON, CSV, Arrow and Parquet."},
         **HEAVY_RESPONSES,
         413: {"model": ErrorBody, "description": "Request body larger than GG_MAX_BATCH_BODY_BYTES."},
     },
@@ -102,13 +114,18 @@ async def batch_stability_route(request: Request) -> Response:
     """K parameters, verdicts, regions, frequencies and margins of up to GG_MAX_BATCH_ROWS designs at once."""
     media_in = request.headers.get("content-type", "").split(";")[0].strip().lower()
     if media_in in CSV_TYPES:
-        parse, offered = parse_csv, (CSV, JSON)
+        parse, offered = parse_csv, (CSV, JSON, ARROW, PARQUET)
     elif media_in in JSON_TYPES or media_in.endswith("+json"):
-        parse, offered = parse_json, (JSON, CSV)
+        parse, offered = parse_json, (JSON, CSV, ARROW, PARQUET)
+    elif media_in in TABLE_TYPES:
+        def parse(body, query, settings):
+            return parse_table(body, query, settings, media_in)
+        offered = (PARQUET, ARROW, JSON, CSV) if media_in == PARQUET else (ARROW, PARQUET, JSON, CSV)
     else:
         raise UnsupportedMediaTypeError(
-            f"send the designs as JSON (Content-Type: application/json) or CSV (Content-Type: text/csv); "
-            f"found Content-Type {media_in or 'none'!r}", field="Content-Type")
+            f"send the designs as JSON (Content-Type: application/json), CSV (Content-Type: text/csv), an Arrow "
+            f"IPC stream ({ARROW}) or Parquet ({PARQUET}); found Content-Type {media_in or 'none'!r}",
+            field="Content-Type")
     media_out = negotiate(request.headers.get("accept"), offered)
     body = await request.body()
     query = dict(request.query_params)
@@ -120,6 +137,9 @@ async def batch_stability_route(request: Request) -> Response:
         if media_out == CSV:
             headers["Content-Disposition"] = 'attachment; filename="stability.csv"'
             return Response(csv_body(result), media_type="text/csv; charset=utf-8", headers=headers)
+        if media_out in (ARROW, PARQUET):
+            headers["Content-Disposition"] = f'attachment; filename="stability.{SUFFIX[media_out]}"'
+            return Response(table_bytes(arrow_table(result), media_out), media_type=media_out, headers=headers)
         return Response(dumps(json_payload(result)), media_type=JSON, headers=headers)
 
     return await run_heavy(request, work)

@@ -5,14 +5,17 @@ from typing import Annotated
 from fastapi import APIRouter, Body, Request
 from starlette.responses import Response
 
+from ..arrow_io import ARROW, PARQUET
 from ..compute import run_heavy
-from ..responses import negotiate
+from ..responses import CSV, JSON, negotiate
 from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
 from ..schemas.simulate import SIMULATE_EXAMPLES, SimulateRequest, SimulateResponse
 from ..simulate_output import response
 from ..simulation import prepare, run
 
 router = APIRouter(prefix="/v1", tags=["simulate"])
+
+OFFERED = (JSON, CSV, ARROW, PARQUET)
 
 CSV_EXAMPLE = (
     "time_s,alpha_x_rad,alpha_y_rad,alpha_z_rad,alpha_dot_x_rad_s,alpha_dot_y_rad_s,alpha_dot_z_rad_s,"
@@ -30,11 +33,17 @@ CSV_EXAMPLE = (
         200: {
             "description": (
                 "The time history. JSON by default; with Accept: text/csv the same columns as CSV with a "
-                "header row (empty field where a value is undefined)."
+                "header row (empty field where a value is undefined); with Accept: "
+                "application/vnd.apache.arrow.stream an Arrow IPC stream, with application/vnd.apache.parquet "
+                "a Parquet file, of the same columns (null where undefined, the unit in each field's metadata, "
+                "the rest of the JSON response as JSON text under the schema metadata key gg_attitude)."
             ),
-            "content": {"text/csv": {"schema": {"type": "string"}, "example": CSV_EXAMPLE}},
+            "content": {"text/csv": {"schema": {"type": "string"}, "example": CSV_EXAMPLE},
+                        ARROW: {"schema": {"type": "string", "format": "binary"}},
+                        PARQUET: {"schema": {"type": "string", "format": "binary"}}},
         },
-        406: {"model": ErrorBody, "description": "The Accept header allows neither application/json nor text/csv."},
+        406: {"model": ErrorBody, "description": "The Accept header allows none of application/json, text/csv, "
+                                                 "Arrow and Parquet."},
         **HEAVY_RESPONSES,
     },
 )
@@ -42,7 +51,7 @@ async def simulate(
     req: Annotated[SimulateRequest, Body(openapi_examples=SIMULATE_EXAMPLES)], request: Request
 ) -> Response:
     """Linear (exact) or nonlinear time history from an initial state, sampled evenly."""
-    media = negotiate(request.headers.get("accept"))
+    media = negotiate(request.headers.get("accept"), OFFERED)
     inputs = prepare(req, request.app.state.settings, allow_eccentric=True)
 
     def work() -> Response:

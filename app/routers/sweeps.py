@@ -8,17 +8,21 @@ from typing import Annotated, Any, Literal
 from fastapi import APIRouter, Body, Query, Request
 from starlette.responses import Response, StreamingResponse
 
+from ..arrow_io import ARROW, PARQUET
 from ..middleware import tenant_of
 from ..responses import dumps, json_response, negotiate
 from ..schemas.errors import ERROR_RESPONSES, ErrorBody
 from ..schemas.sweeps import SWEEP_EXAMPLES, SweepJob, SweepList, SweepRequest
 from ..sweeps.runner import service_for
-from ..sweeps.tables import csv_stream, ndjson_stream
+from ..sweeps.tables import arrow_stream, csv_stream, ndjson_stream, parquet_stream
 
 router = APIRouter(prefix="/v1", tags=["sweeps"])
 
 CSV = "text/csv"
 NDJSON = "application/x-ndjson"
+RUN_TABLES = {CSV: (csv_stream, "csv"), NDJSON: (ndjson_stream, "ndjson"), ARROW: (arrow_stream, "arrow"),
+              PARQUET: (parquet_stream, "parquet")}
+"""Media type of the run table -> (writer, format name and file suffix)."""
 NOT_FOUND: dict[int | str, dict[str, Any]] = {
     404: {"model": ErrorBody, "description": "No sweep with this id (or it belongs to another API key)."},
     503: {"model": ErrorBody, "description": "The sweeps database is unavailable or damaged (the reason is given)."},
@@ -97,31 +101,36 @@ def get_sweep(job_id: str, request: Request) -> Response:
         200: {
             "description": (
                 "Every finished run, in run order: inputs (SI, unit in the name) and the metrics kept. CSV "
-                "(text/csv, the default) or NDJSON (application/x-ndjson), by format or the Accept header. "
+                "(text/csv, the default), NDJSON (application/x-ndjson), an Arrow IPC stream "
+                "(application/vnd.apache.arrow.stream) or Parquet (application/vnd.apache.parquet), by format or "
+                "the Accept header. "
                 "While the sweep runs, only the finished chunks are listed. X-Sweep-State gives the state."
             ),
-            "content": {CSV: {"schema": {"type": "string"}}, NDJSON: {"schema": {"type": "string"}}},
+            "content": {CSV: {"schema": {"type": "string"}}, NDJSON: {"schema": {"type": "string"}},
+                        ARROW: {"schema": {"type": "string", "format": "binary"}},
+                        PARQUET: {"schema": {"type": "string", "format": "binary"}}},
         },
-        406: {"model": ErrorBody, "description": "The Accept header allows neither text/csv nor NDJSON."},
+        406: {"model": ErrorBody, "description": "The Accept header allows none of CSV, NDJSON, Arrow and Parquet."},
         **NOT_FOUND,
     },
 )
 def sweep_runs(
     job_id: str,
     request: Request,
-    format: Annotated[Literal["csv", "ndjson"] | None, Query(description="csv or ndjson; else from Accept.")] = None,
+    format: Annotated[Literal["csv", "ndjson", "arrow", "parquet"] | None,
+                      Query(description="csv, ndjson, arrow or parquet; else from Accept.")] = None,
 ) -> Response:
-    """Stream every run's inputs and metrics as CSV or NDJSON."""
+    """Stream every run's inputs and metrics as CSV, NDJSON, Arrow or Parquet."""
     service = service_for(request.app)
     job = service.get(job_id, tenant_of(request.scope))
     if format is None:
-        media = negotiate(request.headers.get("accept"), offered=(CSV, NDJSON))
+        media = negotiate(request.headers.get("accept"), offered=tuple(RUN_TABLES))
     else:
-        media = CSV if format == "csv" else NDJSON
+        media = next(m for m, (_, name) in RUN_TABLES.items() if name == format)
     meta = job.meta
     chunks = service.verified_chunks(job)  # checked before the status line: a damaged table is a 503, not a cut 200
-    stream = csv_stream(meta, chunks) if media == CSV else ndjson_stream(meta, chunks)
-    suffix = "csv" if media == CSV else "ndjson"
+    writer, suffix = RUN_TABLES[media]
+    stream = writer(meta, chunks)
     headers = {"Content-Disposition": f'attachment; filename="sweep-{job.id}.{suffix}"', "X-Sweep-State": job.state}
     return StreamingResponse(stream, media_type=f"{media}; charset=utf-8" if media == CSV else media, headers=headers)
 

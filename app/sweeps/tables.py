@@ -1,4 +1,5 @@
-"""The run table of a sweep: one row per run, its inputs and the metrics kept, as CSV or NDJSON.
+"""The run table of a sweep: one row per run, its inputs and the metrics kept, as CSV, NDJSON, an
+Arrow IPC stream or Parquet.
 
 Columns: run, grid_point (grid sweeps), the inputs (SI, unit in the name), the principal
 moments used (tensor sweeps), integrator_success, the metrics chosen in the spec, error.
@@ -11,9 +12,13 @@ import io
 
 import numpy as np
 import orjson
+import pyarrow as pa
+import pyarrow.parquet as pq
 
 from core.stability import VERDICTS
 from core.sweep import COL
+
+from ..arrow_io import BatchStreamWriter, column_array
 
 METRIC_GROUPS = {
     "max_angle": ("max_abs_alpha_x_rad", "max_abs_alpha_y_rad", "max_abs_alpha_z_rad", "max_rotation_rad"),
@@ -62,8 +67,7 @@ def chunk_rows(meta: dict, chunk):
     has = ~np.isnan(metrics)
     values = np.where(has, metrics, 0.0).tolist()
     has = has.tolist()
-    kinds = [("bool" if c in BOOLEAN else "verdict" if c == "linear_verdict" else
-              "int" if c == "region_id" else "float") for c in cells]
+    kinds = [_kind(c) for c in cells]
     for r in range(chunk.stop - chunk.start):
         run = chunk.start + r
         row = [run] + ([run // per_point] if grid else []) + inputs[r]
@@ -111,3 +115,73 @@ def ndjson_stream(meta: dict, chunks):
     names = columns(meta)
     for chunk in chunks:
         yield b"".join(orjson.dumps(dict(zip(names, row))) + b"\n" for row in chunk_rows(meta, chunk))
+
+
+# --- Arrow and Parquet ---------------------------------------------------------------------------
+
+
+def _kind(cell: str) -> str:
+    return "bool" if cell in BOOLEAN else "verdict" if cell == "linear_verdict" else "int" if cell == "region_id" else "float"
+
+
+_TYPES = {"bool": pa.bool_(), "verdict": pa.dictionary(pa.int8(), pa.string()), "int": pa.int64(), "float": pa.float64()}
+
+
+def arrow_schema(meta: dict) -> pa.Schema:
+    """The run table's Arrow schema: the CSV columns, typed (run and grid_point int64, inputs float64,
+    integrator_success and bounded bool, linear_verdict dictionary-encoded, region_id int64, error string)."""
+    names = columns(meta)
+    cells = _metric_cells(meta)
+    head = [n for n in names if n not in cells and n != "error"]
+    fields = [pa.field(n, pa.int64() if n in ("run", "grid_point") else pa.float64()) for n in head]
+    fields += [pa.field(c, _TYPES[_kind(c)]) for c in cells]
+    return pa.schema(fields + [pa.field("error", pa.string())])
+
+
+def chunk_batch(meta: dict, chunk, schema: pa.Schema) -> pa.RecordBatch:
+    """One finished chunk as an Arrow record batch, column by column (no per-row Python but the errors)."""
+    cells = _metric_cells(meta)
+    run = np.arange(chunk.start, chunk.stop, dtype=np.int64)
+    arrays = [pa.array(run)]
+    if meta["grid_points"] > 1:
+        arrays.append(pa.array(run // meta["runs_per_point"]))
+    inputs = np.asarray(chunk.inputs, dtype=np.float64)
+    arrays += [column_array(np.ascontiguousarray(inputs[:, j])) for j in range(inputs.shape[1])]
+    verdicts = pa.array(list(VERDICTS), pa.string())
+    for c in cells:
+        v = np.ascontiguousarray(chunk.metrics[:, COL[c]], dtype=np.float64)
+        missing = np.isnan(v)
+        kind = _kind(c)
+        if kind == "bool":
+            arrays.append(pa.array(v == 1.0, mask=missing))
+        elif kind == "verdict":
+            codes = np.where(missing, 0, v).astype(np.int8)
+            arrays.append(pa.DictionaryArray.from_arrays(pa.array(codes, mask=missing), verdicts))
+        elif kind == "int":
+            arrays.append(pa.array(np.where(missing, 0, v).astype(np.int64), mask=missing))
+        else:
+            arrays.append(column_array(v))
+    errors: list = [None] * (chunk.stop - chunk.start)
+    for i, m in chunk.errors or []:
+        errors[int(i)] = m
+    arrays.append(pa.array(errors, pa.string()))
+    return pa.RecordBatch.from_arrays(arrays, schema=schema)
+
+
+def arrow_stream(meta: dict, chunks):
+    """Arrow IPC stream bytes: the schema, then one record batch per chunk, then the end marker."""
+    schema = arrow_schema(meta)
+    writer = BatchStreamWriter(schema)
+    for chunk in chunks:
+        yield writer.write(chunk_batch(meta, chunk, schema))
+    yield writer.close()
+
+
+def parquet_stream(meta: dict, chunks):
+    """One Parquet file (a row group per chunk), yielded whole once written: Parquet's footer comes last."""
+    schema = arrow_schema(meta)
+    buf = io.BytesIO()
+    with pq.ParquetWriter(buf, schema, compression="zstd") as writer:
+        for chunk in chunks:
+            writer.write_batch(chunk_batch(meta, chunk, schema))
+    yield buf.getvalue()
