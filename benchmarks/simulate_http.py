@@ -1,6 +1,10 @@
-"""End to end over HTTP: POST /v1/simulate (100 orbits, 20,001 samples, all columns as JSON)
-against the solve_ivp baseline computed in the same run; plus the server's start-up time and
-the cost of the first request after start-up.
+"""End to end over HTTP: POST /v1/simulate (100 orbits, 20,001 samples, all columns as JSON, CSV and
+an Arrow IPC stream) against the solve_ivp baseline computed in the same run; plus the server's
+start-up time and the cost of the first request after start-up.
+
+Each format is measured apart (its own requests, one after the other, median of --repeat): JSON
+received, JSON received and parsed (json.loads), CSV received, Arrow received, Arrow received and
+read into a pyarrow Table. Printed: the ratios baseline / format (targets: 10x JSON, 30x Arrow).
 
 Run from the repository root:  .venv/bin/python benchmarks/simulate_http.py
 The baseline is core.simulate.simulate_nonlinear_scipy (solve_ivp DOP853 on the compiled right-hand side)
@@ -16,6 +20,8 @@ from pathlib import Path
 
 import httpx
 import numpy as np
+import pyarrow as pa
+import pyarrow.ipc as ipc
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
@@ -32,6 +38,7 @@ BODY = {
     "samples": 20001,
 }
 BASELINE_RTOL = 3e-13
+ARROW = "application/vnd.apache.arrow.stream"
 
 
 def main():
@@ -45,7 +52,7 @@ def main():
             first = client.post("/v1/simulate", json=BODY)
             first_s = time.perf_counter() - t0
             assert first.status_code == 200, first.text
-            times, parsed_times, csv_times = [], [], []
+            times, parsed_times, csv_times, arrow_times, arrow_read_times = [], [], [], [], []
             for _ in range(args.repeat):
                 t0 = time.perf_counter()
                 r = client.post("/v1/simulate", json=BODY)
@@ -56,8 +63,14 @@ def main():
                 c = client.post("/v1/simulate", json=BODY, headers={"Accept": "text/csv"})
                 c.text
                 csv_times.append(time.perf_counter() - t0)
-            assert r.status_code == 200 and c.status_code == 200
-            size_mb = len(r.content) / 1e6
+                t0 = time.perf_counter()
+                a = client.post("/v1/simulate", json=BODY, headers={"Accept": ARROW})
+                arrow_times.append(time.perf_counter() - t0)
+                table = ipc.open_stream(pa.BufferReader(a.content)).read_all()
+                arrow_read_times.append(time.perf_counter() - t0)
+            assert r.status_code == 200 and c.status_code == 200 and a.status_code == 200
+            assert table.column("time_s").to_pylist() == r.json()["series"]["time_s"]
+            size_mb, arrow_mb = len(r.content) / 1e6, len(a.content) / 1e6
 
     orbit = circular_orbit(altitude_m=500e3)
     t = sample_times(100 * orbit.period_s, 20001)
@@ -75,7 +88,13 @@ def main():
     print(f"  ... and parsed by the client (json.loads), median:             {statistics.median(parsed_times) * 1e3:8.1f} ms")
     print(f"POST /v1/simulate CSV, median of {args.repeat}:                         {statistics.median(csv_times) * 1e3:8.1f} ms")
     print(f"baseline solve_ivp DOP853 rtol {BASELINE_RTOL:g}, compute only, median:  {baseline * 1e3:8.1f} ms")
-    print(f"ratio baseline / HTTP JSON received: {baseline / http:6.1f}x  (target >= 10x)")
+    arrow = statistics.median(arrow_times)
+    arrow_read = statistics.median(arrow_read_times)
+    print(f"POST /v1/simulate Arrow ({arrow_mb:.1f} MB) received, median of {args.repeat}:    {arrow * 1e3:8.1f} ms")
+    print(f"  ... and read into a pyarrow Table, median:                     {arrow_read * 1e3:8.1f} ms")
+    print(f"ratio baseline / HTTP JSON received:  {baseline / http:6.1f}x  (target >= 10x)")
+    print(f"ratio baseline / HTTP Arrow received: {baseline / arrow:6.1f}x  (target >= 30x); "
+          f"read into a Table: {baseline / arrow_read:.1f}x; Arrow is {http / arrow:.1f}x faster than JSON")
 
 
 if __name__ == "__main__":
