@@ -21,6 +21,7 @@ Out: equal-length columns (JSON ``columns``, or CSV with a header row); an error
 (an empty CSV field) in every column but ``error``.
 """
 
+import uuid
 from dataclasses import dataclass
 
 import numpy as np
@@ -77,15 +78,18 @@ class BatchInput:
     media: str
 
 
+def _check_row_limit(n_rows: int, name: str, max_rows: int) -> None:
+    if n_rows > max_rows:
+        raise LimitExceededError(f"{name} has {n_rows} rows; the limit is {max_rows} (GG_MAX_BATCH_ROWS)", field=name)
+
+
 def _rows_array(rows, name, max_rows, may_hold_bools) -> np.ndarray:
     """(N, 3) float array from a JSON list of rows, or a 422 naming the first bad rows."""
     if not isinstance(rows, list):
         invalid([(name, f"must be a list of [Ix, Iy, Iz] rows (kg m^2), found {shown(rows)}")])
     if not rows:
         invalid([(name, "must have at least 1 row, found 0")])
-    if len(rows) > max_rows:
-        raise LimitExceededError(f"{name} has {len(rows)} rows; the limit is {max_rows} (GG_MAX_BATCH_ROWS)",
-                                 field=name)
+    _check_row_limit(len(rows), name, max_rows)
     try:
         a = np.array(rows)
         ok = a.ndim == 2 and a.shape[1] == 3 and a.dtype.kind in "fiu"
@@ -195,12 +199,66 @@ def _magnitude_errors(a: np.ndarray) -> dict:
     return out
 
 
+_ROWS_KEY = b'"inertia_kg_m2"'
+_NUMBER_TEXT = b"0123456789+-.eE,[]"
+_WHITESPACE = b" \t\r\n"
+_PLACEHOLDER = "inertia_kg_m2 read in bulk " + uuid.uuid4().hex
+"""Stands for the rows in the rest of the body while that is parsed (unguessable: a body cannot hold it)."""
+
+
+def _bulk_rows(body: bytes):
+    """(the body's JSON object, its inertia_kg_m2 as an (N, 3) float array) when that array is plain
+    [[Ix, Iy, Iz], ...] numbers, else None (the general reader then reads the body and names any problem).
+
+    The 400,000 Python objects of 100,000 nested rows are most of a bulk request's parse time: the rows are
+    cut out of the text, checked to be rows of three numbers by a scan of their bytes, and parsed as one
+    flat list (orjson, the same numbers as the general reader); the rest of the body is parsed with a
+    placeholder in their place, which must come back as the top-level inertia_kg_m2 (so a key inside a
+    string, a nested key or a repeated key all take the general reader)."""
+    key = body.find(_ROWS_KEY)
+    start = body.find(b"[", key) if key >= 0 else -1
+    if start < 0 or body[key + len(_ROWS_KEY):start].strip() != b":":
+        return None
+    end = body.find(b"]]", start)
+    if end < 0:
+        return None
+    end += 2
+    compact = body[start:end].translate(None, _WHITESPACE)
+    if not compact.startswith(b"[[") or compact.translate(None, _NUMBER_TEXT):
+        return None
+    inner = compact[2:-2]
+    flat = inner.replace(b"],[", b",")
+    if b"[" in flat or b"]" in flat:
+        return None
+    u = np.frombuffer(inner, dtype=np.uint8)
+    commas = np.flatnonzero(u == ord(","))
+    closes = np.flatnonzero(u == ord("]"))  # one per "],[" between rows
+    n_rows = closes.size + 1
+    # three numbers per row: two commas inside each row, one between rows
+    if commas.size != 3 * n_rows - 1 or not np.array_equal(np.searchsorted(commas, closes),
+                                                           3 * np.arange(closes.size) + 2):
+        return None
+    try:
+        values = orjson.loads(b"[" + flat + b"]")
+        data = orjson.loads(body[:start] + b'"' + _PLACEHOLDER.encode() + b'"' + body[end:])
+    except orjson.JSONDecodeError:
+        return None
+    if not isinstance(data, dict) or data.get("inertia_kg_m2") != _PLACEHOLDER or len(values) != 3 * n_rows:
+        return None
+    try:
+        rows = np.array(values, dtype=float).reshape(n_rows, 3)
+    except (ValueError, TypeError, OverflowError):
+        return None
+    return data, rows
+
+
 def parse_json(body: bytes, query: dict, settings) -> BatchInput:
     if query:
         invalid([(None, f"query parameters ({', '.join(query)}) apply to CSV bodies; with JSON give orbit or "
                         "orbits and include in the body")])
+    bulk = _bulk_rows(body)
     try:
-        data = orjson.loads(body)
+        data = bulk[0] if bulk is not None else orjson.loads(body)
     except orjson.JSONDecodeError as e:
         invalid([(None, f"the request body is not valid JSON: {e}")])
     if not isinstance(data, dict):
@@ -217,7 +275,11 @@ def parse_json(body: bytes, query: dict, settings) -> BatchInput:
         invalid(items)
     include = _include(data.get("include"), "include")
     may_hold_bools = b"true" in body or b"false" in body
-    inertias = _rows_array(data["inertia_kg_m2"], "inertia_kg_m2", settings.max_batch_rows, may_hold_bools)
+    if bulk is not None:
+        inertias = bulk[1]
+        _check_row_limit(inertias.shape[0], "inertia_kg_m2", settings.max_batch_rows)
+    else:
+        inertias = _rows_array(data["inertia_kg_m2"], "inertia_kg_m2", settings.max_batch_rows, may_hold_bools)
     _check_finite(inertias, ("Ix", "Iy", "Iz"), csv=False)
     if data.get("orbit") is not None:
         orbit = _single_orbit(data["orbit"], "orbit")
@@ -329,10 +391,11 @@ def parse_table(body: bytes, query: dict, settings, media: str) -> BatchInput:
         raise LimitExceededError(f"the table has {table.num_rows} rows; the limit is {settings.max_batch_rows} "
                                  "(GG_MAX_BATCH_ROWS)", field="inertia_kg_m2")
     problems = []
-    for name, column in zip(names, table.columns):
+    for name, column in zip(names, table.columns, strict=True):
         kind = column.type
         if not (pa.types.is_floating(kind) or pa.types.is_integer(kind)):
-            problems.append((name, f"column {name} must hold numbers (an integer or floating-point type), found {kind}"))
+            problems.append((name, f"column {name} must hold numbers (an integer or floating-point type), "
+                                   f"found {kind}"))
         elif column.null_count:
             first = int(np.flatnonzero(column.is_null().to_numpy(zero_copy_only=False))[0])
             problems.append((name, f"column {name} has {column.null_count} null values (the first in row {first}); "
