@@ -44,7 +44,7 @@ def table_from_columns(columns: dict, units: dict | None = None, metadata: dict 
     """A pyarrow Table of equal-length columns (name -> numpy array or list), units in field metadata."""
     arrays = [column_array(v) for v in columns.values()]
     fields = [pa.field(name, a.type, metadata={"unit": units[name]} if units and units.get(name) else None)
-              for name, a in zip(columns, arrays)]
+              for name, a in zip(columns, arrays, strict=True)]
     schema = pa.schema(fields, metadata={k: str(v) for k, v in (metadata or {}).items()} or None)
     return pa.Table.from_arrays(arrays, schema=schema)
 

@@ -1,10 +1,11 @@
-"""Load benchmark: the real server for 60 s at 64 connections on a mix of endpoints (wrk), and
-hostile slow clients.
+"""Load benchmark: the real server under wrk, each endpoint alone then a mix of endpoints for 60 s
+at 64 connections, and hostile slow clients.
 
 Run from the repository root (wrk comes from Debian: ``apt-get install wrk``):
 
-    .venv/bin/python benchmarks/load.py                  # 60 s, 64 connections
-    .venv/bin/python benchmarks/load.py --duration 10    # a quick look
+    .venv/bin/python benchmarks/load.py                  # each endpoint alone 10 s, then the mix 60 s
+    .venv/bin/python benchmarks/load.py --duration 10    # a quick look at the mix
+    .venv/bin/python benchmarks/load.py --only alone --alone-connections 32   # the per-request cost only
     .venv/bin/python benchmarks/load.py --scenario slow-clients            # no wrk needed
     .venv/bin/python benchmarks/load.py --scenario slow-clients --deadline 5 --slow 40
 
@@ -16,11 +17,20 @@ and when, the server's resident memory before, at its peak and after, and why wh
 
 The server is started exactly as the README and the Dockerfile run it
 (``python -m app.server``, default GG_ settings, access logs on, written to /dev/null), on a free
-loopback port. After a warm-up request to every endpoint, one wrk process per endpoint runs at the
-same time against it, each with its share of the connections. Printed: requests per second, p50
-and p99 latency and errors (connection errors, timeouts and non-2xx answers) per endpoint; the
-server's resident memory at the start and the end; and /v1/stability throughput over /healthz
-throughput (both have the same number of connections).
+loopback port. After a warm-up request to every endpoint:
+
+1. Alone: each endpoint in turn, by itself, with all the connections (--alone-duration s each),
+   so its requests per second say what one request costs. The figure that matters:
+   /v1/stability throughput over /healthz throughput, both alone (target >= 0.7).
+2. The mix: one wrk process per endpoint at the same time, each with its share of the
+   connections (--duration s). Its /v1/stability over /healthz ratio is ~1 whatever each costs:
+   one event loop serves every connection in turn, so each connection gets about one request
+   answered per round of the loop and both endpoints (16 connections each) complete about the
+   same number of requests; the mix measures fairness and the total, not the cost of an endpoint.
+
+Printed for each: requests per second, p50 and p99 latency and errors (connection errors,
+timeouts and non-2xx answers) per endpoint; the server's resident memory at the start and the
+end of the mix.
 """
 
 import argparse
@@ -247,9 +257,49 @@ def slow_clients(args) -> int:
     return 0 if healthy else 1
 
 
+def run_wrk(wrk: str, base: str, entries, connections: dict, duration: int) -> dict:
+    """One wrk process per entry, all at the same time; each entry's wrk summary (JSON) and connections."""
+    with tempfile.TemporaryDirectory() as tmp:
+        runs = []
+        for name, method, path, body, _ in entries:
+            conns = connections[name]
+            script = Path(tmp) / f"{name}.lua"
+            script.write_text(LUA.format(method=method, body=(
+                f"wrk.body = {json.dumps(json.dumps(body))}" if body is not None else "")))
+            cmd = [wrk, "-t1", f"-c{conns}", f"-d{duration}s", "--timeout", "30s", "-s", str(script), base + path]
+            runs.append((name, conns, subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
+        results = {}
+        for name, conns, p in runs:
+            out, err = p.communicate(timeout=duration + 120)
+            line = [x for x in out.splitlines() if x.startswith("{")]
+            if p.returncode != 0 or not line:
+                raise RuntimeError(f"wrk {name} failed: {err}\n{out}")
+            results[name] = {**json.loads(line[-1]), "connections": conns}
+    return results
+
+
+def print_table(results: dict) -> tuple[dict, int]:
+    """Requests per second, latencies and errors per endpoint; returns (req/s per endpoint, errors)."""
+    print(f"{'endpoint':<15}{'conns':>6}{'req/s':>10}{'p50 ms':>9}{'p99 ms':>9}{'errors':>8}")
+    errors_total = 0
+    rps = {}
+    for name, r in results.items():
+        errors = r["connect"] + r["read"] + r["write"] + r["timeout"] + r["status"]
+        errors_total += errors
+        rps[name] = r["requests"] / (r["duration_us"] / 1e6)
+        print(f"{name:<15}{r['connections']:>6}{rps[name]:>10.1f}{r['p50_us'] / 1e3:>9.1f}{r['p99_us'] / 1e3:>9.1f}"
+              f"{errors:>8}")
+    return rps, errors_total
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--duration", type=int, default=60, help="seconds of load (default 60)")
+    parser.add_argument("--duration", type=int, default=60, help="seconds of the mix (default 60)")
+    parser.add_argument("--alone-duration", type=int, default=10, help="seconds per endpoint alone (default 10)")
+    parser.add_argument("--alone-connections", type=int, default=32,
+                        help="connections of an endpoint alone (default 32)")
+    parser.add_argument("--only", choices=("all", "alone", "mix"), default="all",
+                        help="alone: each endpoint by itself; mix: all at once; all: both (default)")
     parser.add_argument("--connections", type=int, default=64, help="total connections (default 64)")
     parser.add_argument("--scenario", choices=("mix", "slow-clients"), default="mix",
                         help="mix: wrk on the endpoint mix (default); slow-clients: hostile slow clients")
@@ -275,26 +325,16 @@ def main(argv=None) -> int:
                     if r.status_code != 200:
                         raise RuntimeError(f"warm-up {name}: {r.status_code} {r.text[:300]}")
         time.sleep(1.0)
-        rss_start = rss_mib(proc.pid)
+        alone = {}
+        if args.only in ("all", "alone"):
+            for entry in MIX:
+                alone.update(run_wrk(wrk, base, [entry], {entry[0]: args.alone_connections}, args.alone_duration))
+        rss_start = rss_mib(proc.pid)  # memory of the mix: from here
         peak = PeakRss(proc.pid)
-        with tempfile.TemporaryDirectory() as tmp:
-            runs = []
-            for name, method, path, body, share in MIX:
-                conns = max(1, round(args.connections * share / total_share))
-                script = Path(tmp) / f"{name}.lua"
-                script.write_text(LUA.format(method=method, body=(
-                    f"wrk.body = {json.dumps(json.dumps(body))}" if body is not None else "")))
-                cmd = [wrk, "-t1", f"-c{conns}", f"-d{args.duration}s", "--timeout", "30s", "-s", str(script),
-                       base + path]
-                runs.append((name, conns, subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                                           text=True)))
-            results = {}
-            for name, conns, p in runs:
-                out, err = p.communicate(timeout=args.duration + 120)
-                line = [x for x in out.splitlines() if x.startswith("{")]
-                if p.returncode != 0 or not line:
-                    raise RuntimeError(f"wrk {name} failed: {err}\n{out}")
-                results[name] = {**json.loads(line[-1]), "connections": conns}
+        results = {}
+        if args.only in ("all", "mix"):
+            conns = {m[0]: max(1, round(args.connections * m[4] / total_share)) for m in MIX}
+            results = run_wrk(wrk, base, MIX, conns, args.duration)
         time.sleep(1.0)
         rss_end = rss_mib(proc.pid)
         rss_peak = peak.stop()
@@ -306,27 +346,29 @@ def main(argv=None) -> int:
         except subprocess.TimeoutExpired:
             proc.kill()
 
-    print(f"load: {args.duration} s, {sum(r['connections'] for r in results.values())} connections, "
-          f"server python -m app.server (default settings), {os.cpu_count()} CPUs shared with the load generator")
-    print(f"{'endpoint':<15}{'conns':>6}{'req/s':>10}{'p50 ms':>9}{'p99 ms':>9}{'errors':>8}")
-    errors_total = 0
-    rps = {}
-    for name, r in results.items():
-        errors = r["connect"] + r["read"] + r["write"] + r["timeout"] + r["status"]
-        errors_total += errors
-        rps[name] = r["requests"] / (r["duration_us"] / 1e6)
-        print(f"{name:<15}{r['connections']:>6}{rps[name]:>10.1f}{r['p50_us'] / 1e3:>9.1f}{r['p99_us'] / 1e3:>9.1f}"
-              f"{errors:>8}")
-    print(f"{'all':<15}{'':>6}{sum(rps.values()):>10.1f}{'':>18}{errors_total:>8}")
-    growth = (rss_end - rss_start) / rss_start
-    ratio = rps["stability"] / rps["healthz"]
-    print(f"server memory (RSS): {rss_start:.1f} MiB at start, {rss_peak:.1f} MiB at peak, {rss_end:.1f} MiB at the "
-          f"end ({growth:+.1%})")
-    print(f"/v1/stability throughput / /healthz throughput: {ratio:.2f} (target >= 0.7)")
-    ok = errors_total == 0 and growth <= 0.10 and ratio >= 0.7 and healthy
-    print("PASS" if ok else "FAIL: " + ", ".join(
-        what for what, bad in (("errors", errors_total), ("memory growth > 10 %", growth > 0.10),
-                               ("ratio < 0.7", ratio < 0.7), ("unhealthy", not healthy)) if bad))
+    load = os.getloadavg()[0]
+    print(f"server python -m app.server (default settings), {os.cpu_count()} CPUs shared with the load generator; "
+          f"load average {load:.2f}")
+    ok = healthy
+    if alone:
+        print(f"alone: each endpoint by itself, {args.alone_connections} connections, {args.alone_duration} s")
+        rps_alone, errors_alone = print_table(alone)
+        ratio_alone = rps_alone["stability"] / rps_alone["healthz"]
+        print(f"/v1/stability / /healthz throughput, each alone: {ratio_alone:.2f} (target >= 0.7)")
+        ok = ok and errors_alone == 0 and ratio_alone >= 0.7
+    if results:
+        print(f"mix: every endpoint at once, {args.duration} s, {sum(r['connections'] for r in results.values())} "
+              "connections")
+        rps, errors_total = print_table(results)
+        print(f"{'all':<15}{'':>6}{sum(rps.values()):>10.1f}{'':>18}{errors_total:>8}")
+        growth = (rss_end - rss_start) / rss_start
+        ratio = rps["stability"] / rps["healthz"]
+        print(f"server memory (RSS): {rss_start:.1f} MiB at start, {rss_peak:.1f} MiB at peak, {rss_end:.1f} MiB at "
+              f"the end ({growth:+.1%})")
+        print(f"/v1/stability / /healthz throughput in the mix: {ratio:.2f} (~1 by construction: the event loop "
+              "serves each connection in turn, so equal connection counts complete about equal requests)")
+        ok = ok and errors_total == 0 and growth <= 0.10
+    print("PASS" if ok else "FAIL")
     return 0 if ok else 1
 
 

@@ -121,10 +121,13 @@ def ndjson_stream(meta: dict, chunks):
 
 
 def _kind(cell: str) -> str:
-    return "bool" if cell in BOOLEAN else "verdict" if cell == "linear_verdict" else "int" if cell == "region_id" else "float"
+    if cell in BOOLEAN:
+        return "bool"
+    return "verdict" if cell == "linear_verdict" else "int" if cell == "region_id" else "float"
 
 
-_TYPES = {"bool": pa.bool_(), "verdict": pa.dictionary(pa.int8(), pa.string()), "int": pa.int64(), "float": pa.float64()}
+_TYPES = {"bool": pa.bool_(), "verdict": pa.dictionary(pa.int8(), pa.string()), "int": pa.int64(),
+          "float": pa.float64()}
 
 
 def arrow_schema(meta: dict) -> pa.Schema:

@@ -118,7 +118,7 @@ def test_batch_table_out_equals_the_json_columns_with_error_rows(client, media):
 @pytest.mark.parametrize(("media", "encode"), [(ARROW, arrow_body), (PARQUET, parquet_body)])
 def test_batch_table_body_answers_as_the_csv_body(client, media, encode):
     csv_in = "Ix,Iy,Iz,altitude_km\n" + "\n".join(
-        ",".join(repr(v) for v in row + [alt]) for row, alt in zip(ROWS, ALTITUDES)) + "\n"
+        ",".join(repr(v) for v in row + [alt]) for row, alt in zip(ROWS, ALTITUDES, strict=True)) + "\n"
     params = {"include": ",".join(INCLUDE_ALL)}
     want = client.post("/v1/batch/stability", params=params, content=csv_in,
                        headers={"Content-Type": "text/csv", "Accept": "application/json"}).json()
@@ -213,7 +213,8 @@ def sweep(tmp_path_factory):
                      sweep_chunk_runs=15) as c:
         job = c.post("/v1/sweeps", json=SWEEP).json()
         deadline = time.monotonic() + 120
-        while c.get(f"/v1/sweeps/{job['id']}").json()["state"] not in ("done", "failed") and time.monotonic() < deadline:
+        while (c.get(f"/v1/sweeps/{job['id']}").json()["state"] not in ("done", "failed")
+               and time.monotonic() < deadline):
             time.sleep(0.05)
         yield c, job["id"]
 
@@ -221,7 +222,8 @@ def sweep(tmp_path_factory):
 @pytest.mark.parametrize(("media", "fmt"), [(ARROW, "arrow"), (PARQUET, "parquet")])
 def test_sweep_runs_table_equals_the_ndjson_rows(sweep, media, fmt):
     c, job_id = sweep
-    lines = [json.loads(line) for line in c.get(f"/v1/sweeps/{job_id}/runs", params={"format": "ndjson"}).text.splitlines()]
+    text = c.get(f"/v1/sweeps/{job_id}/runs", params={"format": "ndjson"}).text
+    lines = [json.loads(line) for line in text.splitlines()]
     assert len(lines) == 40 and any(line["error"] for line in lines) and not all(line["error"] for line in lines)
     want = {name: [line[name] for line in lines] for name in lines[0]}
     for r in (c.get(f"/v1/sweeps/{job_id}/runs", headers={"Accept": media}),
@@ -233,3 +235,70 @@ def test_sweep_runs_table_equals_the_ndjson_rows(sweep, media, fmt):
         assert table.num_rows == 40
         assert_table_equals_columns(table, want)
         assert table.schema.field("bounded").type == pa.bool_()
+
+
+# --- the bulk JSON reader -----------------------------------------------------------------------
+
+BULK_BODIES = {  # body -> the rows the bulk reader reads, or None: the general reader reads it (and names problems)
+    b'{"inertia_kg_m2": [[1, 2, 3], [4.5, 5e2, -6]], "orbit": {"altitude_km": 500}}': [[1, 2, 3], [4.5, 500, -6]],
+    b'{"s":"\\"inertia_kg_m2\\": [[1,2,3]]","inertia_kg_m2":[[4,5,6]]}': [[4, 5, 6]],  # the key in a string
+    b'{"inertia_kg_m2":[[1,2,3],[4,5]],"orbit":{}}': None,
+    b'{"inertia_kg_m2":[[1,2,3,4],[4,5]],"orbit":{}}': None,
+    b'{"inertia_kg_m2":[[1,2,3]],"inertia_kg_m2":[[1,2,4]],"orbit":{}}': None,
+    b'{"x":{"inertia_kg_m2":[[1,2,3]]}}': None,
+    b'{"s":"inertia_kg_m2","t":"\\"inertia_kg_m2\\":[[1,2,3]]"}': None,
+    b'{"inertia_kg_m2":[[1,2,3]] ]}': None,
+    b'{"inertia_kg_m2":[[1,,3]]}': None,
+    b'{"inertia_kg_m2":[[true,2,3]]}': None,
+    b'{"inertia_kg_m2":[[]]}': None,
+    b'["inertia_kg_m2", [[1,2,3]]]': None,
+}
+
+
+@pytest.mark.parametrize("body", BULK_BODIES)
+def test_the_bulk_json_reader_takes_only_plain_rows(body):
+    from app.batch_table import _bulk_rows
+
+    got = _bulk_rows(body)
+    assert (got[1].tolist() if got is not None else None) == BULK_BODIES[body]
+
+
+@pytest.mark.parametrize(("case", "message"), [
+    ("[1e999, 2, 3]", "the request body is not valid JSON"),
+    ("[1, 2]", "must be [Ix, Iy, Iz], three numbers (kg m^2); found [1, 2]"),
+    ("[1, 2, 3, 4]", "must be [Ix, Iy, Iz], three numbers (kg m^2); found [1, 2, 3, 4]"),
+    ('["x", 2, 3]', 'must be a number, found "x"'),
+    ("[true, 2, 3]", "must be a number, found true"),
+    ("[1, 2, null]", "must be a number, found null"),
+])
+def test_json_bodies_the_bulk_reader_leaves_get_the_general_readers_messages(client, case, message):
+    body = ('{"inertia_kg_m2": [[100, 200, 250], ' + case + '], "orbit": {"altitude_km": 500}}').encode()
+    r = client.post("/v1/batch/stability", content=body, headers={"Content-Type": "application/json"})
+    assert r.status_code == 422, r.text
+    assert r.json()["errors"][0]["message"].startswith(message)
+
+
+def test_bulk_and_general_json_readers_read_the_same_bits(client):
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    import app.batch_table as bt
+    from app.settings import Settings
+
+    number = st.one_of(st.floats(allow_nan=False, allow_infinity=False), st.integers(-(2**70), 2**70))
+
+    @settings(max_examples=60, deadline=None)
+    @given(st.lists(st.lists(number, min_size=3, max_size=3), min_size=1, max_size=20), st.booleans())
+    def check(rows, spaced):
+        text = json.dumps({"inertia_kg_m2": rows, "orbit": {"altitude_km": 500}},
+                          separators=(", ", ": ") if spaced else (",", ":")).encode()
+        bulk = bt._bulk_rows(text)
+        if spaced:
+            return
+        assert bulk is not None
+        general = bt.np.array(json.loads(text)["inertia_kg_m2"], dtype=float)
+        assert bulk[1].tobytes() == general.tobytes()
+        parsed = bt.parse_json(text, {}, Settings(warm_up=False))
+        assert parsed.inertias.tobytes() == general.tobytes()
+
+    check()
