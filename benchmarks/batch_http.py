@@ -69,12 +69,16 @@ def main(argv=None):
     t0 = time.perf_counter()
     csv_body = b"Ix,Iy,Iz\n" + orjson.dumps(inertias, option=orjson.OPT_SERIALIZE_NUMPY)[2:-2].replace(b"],[", b"\n")
     csv_encode_s = time.perf_counter() - t0
+    def arrow_encode():
+        table = pa.table({"Ix": inertias[:, 0], "Iy": inertias[:, 1], "Iz": inertias[:, 2]})
+        sink = pa.BufferOutputStream()
+        with ipc.new_stream(sink, table.schema) as writer:
+            writer.write_table(table)
+        return sink.getvalue().to_pybytes()
+
+    arrow_encode()  # the first call pays pyarrow's lazy initialisation
     t0 = time.perf_counter()
-    table = pa.table({"Ix": inertias[:, 0], "Iy": inertias[:, 1], "Iz": inertias[:, 2]})
-    sink = pa.BufferOutputStream()
-    with ipc.new_stream(sink, table.schema) as writer:
-        writer.write_table(table)
-    arrow_body = sink.getvalue().to_pybytes()
+    arrow_body = arrow_encode()
     arrow_encode_s = time.perf_counter() - t0
     n = circular_orbit(altitude_m=ORBIT["altitude_km"] * 1e3).mean_motion_rad_s
     core_med, core_min = timed(lambda: batch_stability(inertias, n, max_rows=None), args.repeat)
