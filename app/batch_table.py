@@ -176,12 +176,14 @@ def per_row_orbits(size: str, values: np.ndarray, mu_km3_s2: float, body_radius_
     return np.where(bad, 1.0, orbits.mean_motion_rad_s), bad, messages
 
 
-def _check_finite(a: np.ndarray, names, csv: bool) -> None:
+def _check_finite(a: np.ndarray, names, csv: bool, table: bool = False) -> None:
     bad = ~np.isfinite(a)
     if np.any(bad):
         items = []
         for i, j in np.argwhere(bad)[:5].tolist():
-            if csv:
+            if table:  # an Arrow or Parquet body has rows but no lines
+                items.append((f"row {i}", f"row {i}, column {names[j]}: must be a finite number, found {a[i, j]}"))
+            elif csv:
                 items.append((f"row {i}", f"row {i} (line {i + 2}), column {names[j]}: must be a finite number, "
                                           f"found {a[i, j]}"))
             else:
@@ -409,7 +411,7 @@ def parse_table(body: bytes, query: dict, settings, media: str) -> BatchInput:
 def _rows_input(names: list, lower: list, a: np.ndarray, query: dict, media: str) -> BatchInput:
     """The request from the rows of a CSV or table body (N, 3 or 4) and the query parameters."""
     width = len(names)
-    _check_finite(a, names, csv=True)
+    _check_finite(a, names, csv=True, table=media == "table")
     include = _include(query.get("include"), "include")
     given = {}
     for k in ORBIT_QUERY:

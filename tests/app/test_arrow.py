@@ -165,7 +165,7 @@ MALFORMED = {  # name -> (Content-Type, body, query, status, message)
     "no-rows": (ARROW, arrow_body({k: pa.array([], pa.float64()) for k in GOOD}), {"altitude_km": 500}, 422,
                 "the table has the columns but no rows"),
     "infinite": (ARROW, arrow_body({**GOOD, "Ix": [float("inf")]}), {"altitude_km": 500}, 422,
-                 "row 0 (line 2), column Ix: must be a finite number, found inf"),
+                 "row 0, column Ix: must be a finite number, found inf"),
     "no-orbit": (ARROW, arrow_body(GOOD), {}, 422, "give the orbit: a fourth CSV column"),
     "unknown-query": (ARROW, arrow_body(GOOD), {"altitude_km": 500, "alt": 1}, 422, "is not a known query parameter"),
 }
