@@ -21,18 +21,21 @@ Out: equal-length columns (JSON ``columns``, or CSV with a header row); an error
 (an empty CSV field) in every column but ``error``.
 """
 
+import uuid
 from dataclasses import dataclass
 
 import numpy as np
 import orjson
+import pyarrow as pa
 from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 
 from core.batch_stability import CONDITION_NAMES, INVALID, MODE_NAMES, batch_stability
-from core.orbit import Orbit, mean_motion_from_sizes
 from core.k_plane import BOUNDARY_KEYS, BOUNDARY_NAMES
+from core.orbit import Orbit, mean_motion_from_sizes
 from core.stability import REGION_NAMES, VERDICTS
 
+from .arrow_io import read_table, table_from_columns
 from .errors import LimitExceededError, clip, shown, validation_errors
 from .schemas.base import KM, KM3, MAX_INERTIA_KG_M2
 from .schemas.batch import INCLUDE, ORBIT_QUERY, BatchOrbitsIn, BatchStabilityRequest
@@ -75,15 +78,18 @@ class BatchInput:
     media: str
 
 
+def _check_row_limit(n_rows: int, name: str, max_rows: int) -> None:
+    if n_rows > max_rows:
+        raise LimitExceededError(f"{name} has {n_rows} rows; the limit is {max_rows} (GG_MAX_BATCH_ROWS)", field=name)
+
+
 def _rows_array(rows, name, max_rows, may_hold_bools) -> np.ndarray:
     """(N, 3) float array from a JSON list of rows, or a 422 naming the first bad rows."""
     if not isinstance(rows, list):
         invalid([(name, f"must be a list of [Ix, Iy, Iz] rows (kg m^2), found {shown(rows)}")])
     if not rows:
         invalid([(name, "must have at least 1 row, found 0")])
-    if len(rows) > max_rows:
-        raise LimitExceededError(f"{name} has {len(rows)} rows; the limit is {max_rows} (GG_MAX_BATCH_ROWS)",
-                                 field=name)
+    _check_row_limit(len(rows), name, max_rows)
     try:
         a = np.array(rows)
         ok = a.ndim == 2 and a.shape[1] == 3 and a.dtype.kind in "fiu"
@@ -170,12 +176,14 @@ def per_row_orbits(size: str, values: np.ndarray, mu_km3_s2: float, body_radius_
     return np.where(bad, 1.0, orbits.mean_motion_rad_s), bad, messages
 
 
-def _check_finite(a: np.ndarray, names, csv: bool) -> None:
+def _check_finite(a: np.ndarray, names, csv: bool, table: bool = False) -> None:
     bad = ~np.isfinite(a)
     if np.any(bad):
         items = []
         for i, j in np.argwhere(bad)[:5].tolist():
-            if csv:
+            if table:  # an Arrow or Parquet body has rows but no lines
+                items.append((f"row {i}", f"row {i}, column {names[j]}: must be a finite number, found {a[i, j]}"))
+            elif csv:
                 items.append((f"row {i}", f"row {i} (line {i + 2}), column {names[j]}: must be a finite number, "
                                           f"found {a[i, j]}"))
             else:
@@ -193,12 +201,66 @@ def _magnitude_errors(a: np.ndarray) -> dict:
     return out
 
 
+_ROWS_KEY = b'"inertia_kg_m2"'
+_NUMBER_TEXT = b"0123456789+-.eE,[]"
+_WHITESPACE = b" \t\r\n"
+_PLACEHOLDER = "inertia_kg_m2 read in bulk " + uuid.uuid4().hex
+"""Stands for the rows in the rest of the body while that is parsed (unguessable: a body cannot hold it)."""
+
+
+def _bulk_rows(body: bytes):
+    """(the body's JSON object, its inertia_kg_m2 as an (N, 3) float array) when that array is plain
+    [[Ix, Iy, Iz], ...] numbers, else None (the general reader then reads the body and names any problem).
+
+    The 400,000 Python objects of 100,000 nested rows are most of a bulk request's parse time: the rows are
+    cut out of the text, checked to be rows of three numbers by a scan of their bytes, and parsed as one
+    flat list (orjson, the same numbers as the general reader); the rest of the body is parsed with a
+    placeholder in their place, which must come back as the top-level inertia_kg_m2 (so a key inside a
+    string, a nested key or a repeated key all take the general reader)."""
+    key = body.find(_ROWS_KEY)
+    start = body.find(b"[", key) if key >= 0 else -1
+    if start < 0 or body[key + len(_ROWS_KEY):start].strip() != b":":
+        return None
+    end = body.find(b"]]", start)
+    if end < 0:
+        return None
+    end += 2
+    compact = body[start:end].translate(None, _WHITESPACE)
+    if not compact.startswith(b"[[") or compact.translate(None, _NUMBER_TEXT):
+        return None
+    inner = compact[2:-2]
+    flat = inner.replace(b"],[", b",")
+    if b"[" in flat or b"]" in flat:
+        return None
+    u = np.frombuffer(inner, dtype=np.uint8)
+    commas = np.flatnonzero(u == ord(","))
+    closes = np.flatnonzero(u == ord("]"))  # one per "],[" between rows
+    n_rows = closes.size + 1
+    # three numbers per row: two commas inside each row, one between rows
+    if commas.size != 3 * n_rows - 1 or not np.array_equal(np.searchsorted(commas, closes),
+                                                           3 * np.arange(closes.size) + 2):
+        return None
+    try:
+        values = orjson.loads(b"[" + flat + b"]")
+        data = orjson.loads(body[:start] + b'"' + _PLACEHOLDER.encode() + b'"' + body[end:])
+    except orjson.JSONDecodeError:
+        return None
+    if not isinstance(data, dict) or data.get("inertia_kg_m2") != _PLACEHOLDER or len(values) != 3 * n_rows:
+        return None
+    try:
+        rows = np.array(values, dtype=float).reshape(n_rows, 3)
+    except (ValueError, TypeError, OverflowError):
+        return None
+    return data, rows
+
+
 def parse_json(body: bytes, query: dict, settings) -> BatchInput:
     if query:
         invalid([(None, f"query parameters ({', '.join(query)}) apply to CSV bodies; with JSON give orbit or "
                         "orbits and include in the body")])
+    bulk = _bulk_rows(body)
     try:
-        data = orjson.loads(body)
+        data = bulk[0] if bulk is not None else orjson.loads(body)
     except orjson.JSONDecodeError as e:
         invalid([(None, f"the request body is not valid JSON: {e}")])
     if not isinstance(data, dict):
@@ -215,7 +277,11 @@ def parse_json(body: bytes, query: dict, settings) -> BatchInput:
         invalid(items)
     include = _include(data.get("include"), "include")
     may_hold_bools = b"true" in body or b"false" in body
-    inertias = _rows_array(data["inertia_kg_m2"], "inertia_kg_m2", settings.max_batch_rows, may_hold_bools)
+    if bulk is not None:
+        inertias = bulk[1]
+        _check_row_limit(inertias.shape[0], "inertia_kg_m2", settings.max_batch_rows)
+    else:
+        inertias = _rows_array(data["inertia_kg_m2"], "inertia_kg_m2", settings.max_batch_rows, may_hold_bools)
     _check_finite(inertias, ("Ix", "Iy", "Iz"), csv=False)
     if data.get("orbit") is not None:
         orbit = _single_orbit(data["orbit"], "orbit")
@@ -268,11 +334,24 @@ def _csv_cell_problem(lines, names, first_line):
     return np.array(out, dtype=float)
 
 
-def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
+def _check_query(query: dict) -> None:
     unknown = [k for k in query if k not in ORBIT_QUERY + ("include",)]
     if unknown:
         invalid([(k, f"is not a known query parameter; allowed are {', '.join(ORBIT_QUERY + ('include',))}")
                  for k in unknown])
+
+
+def _check_header(names: list, shown_header: str, lead: str = "the first line must be the header") -> list:
+    """The column names lower-cased without _kg_m2, or a 422: Ix,Iy,Iz[,<orbit size>] (CSV header or table)."""
+    lower = [h.lower().removesuffix("_kg_m2") for h in names]
+    if lower[:3] != ["ix", "iy", "iz"] or len(names) > 4 or (len(names) == 4 and lower[3] not in CIRCULAR_SIZES):
+        invalid([("header", f"{lead} Ix,Iy,Iz or Ix,Iy,Iz,<orbit size> with the size one "
+                            f"of {', '.join(CIRCULAR_SIZES)}; found {clip(shown_header, 80)!r}")])
+    return lower
+
+
+def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
+    _check_query(query)
     try:
         text = body.decode("utf-8")
     except UnicodeDecodeError as e:
@@ -280,10 +359,7 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
     text = text.lstrip("\ufeff").replace("\r\n", "\n").strip()
     header, _, data = text.partition("\n")
     names = [h.strip() for h in header.split(",")]
-    lower = [h.lower().removesuffix("_kg_m2") for h in names]
-    if lower[:3] != ["ix", "iy", "iz"] or len(names) > 4 or (len(names) == 4 and lower[3] not in CIRCULAR_SIZES):
-        invalid([("header", "the first line must be the header Ix,Iy,Iz or Ix,Iy,Iz,<orbit size> with the size one "
-                            f"of {', '.join(CIRCULAR_SIZES)}; found {clip(header, 80)!r}")])
+    lower = _check_header(names, header)
     if not data.strip():
         invalid([(None, "the CSV body has a header but no data rows")])
     rows = data.count("\n") + 1
@@ -301,8 +377,41 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
             a = None
     if a is None:
         a = _csv_cell_problem(data.split("\n"), names, first_line=2)
-    a = a.astype(float, copy=False)
-    _check_finite(a, names, csv=True)
+    return _rows_input(names, lower, a.astype(float, copy=False), query, "csv")
+
+
+def parse_table(body: bytes, query: dict, settings, media: str) -> BatchInput:
+    """An Arrow IPC or Parquet body: the CSV body's columns (Ix, Iy, Iz[, orbit size]) as numeric
+    columns without nulls, and the CSV body's query parameters."""
+    _check_query(query)
+    table = read_table(body, media)
+    names = [str(n) for n in table.column_names]
+    lower = _check_header(names, ",".join(names), "the table's columns must be")
+    if table.num_rows == 0:
+        invalid([(None, "the table has the columns but no rows")])
+    if table.num_rows > settings.max_batch_rows:
+        raise LimitExceededError(f"the table has {table.num_rows} rows; the limit is {settings.max_batch_rows} "
+                                 "(GG_MAX_BATCH_ROWS)", field="inertia_kg_m2")
+    problems = []
+    for name, column in zip(names, table.columns, strict=True):
+        kind = column.type
+        if not (pa.types.is_floating(kind) or pa.types.is_integer(kind)):
+            problems.append((name, f"column {name} must hold numbers (an integer or floating-point type), "
+                                   f"found {kind}"))
+        elif column.null_count:
+            first = int(np.flatnonzero(column.is_null().to_numpy(zero_copy_only=False))[0])
+            problems.append((name, f"column {name} has {column.null_count} null values (the first in row {first}); "
+                                   "every row needs a number"))
+    if problems:
+        invalid(problems)
+    a = np.column_stack([column.to_numpy().astype(float, copy=False) for column in table.columns])
+    return _rows_input(names, lower, a, query, "table")
+
+
+def _rows_input(names: list, lower: list, a: np.ndarray, query: dict, media: str) -> BatchInput:
+    """The request from the rows of a CSV or table body (N, 3 or 4) and the query parameters."""
+    width = len(names)
+    _check_finite(a, names, csv=True, table=media == "table")
     include = _include(query.get("include"), "include")
     given = {}
     for k in ORBIT_QUERY:
@@ -319,7 +428,7 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
                             "mean_motion_rad_s) or exactly one of them as a query parameter, e.g. "
                             f"?altitude_km=500; found {', '.join(sizes) or 'none'}")])
         orbit = _single_orbit(given, None)
-        return BatchInput(inertias, orbit.mean_motion_rad_s, orbit, None, {}, include, "csv")
+        return BatchInput(inertias, orbit.mean_motion_rad_s, orbit, None, {}, include, media)
     size = lower[3]
     extra = [k for k in CIRCULAR_SIZES if k in given]
     if extra:
@@ -330,7 +439,7 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
         invalid(_pydantic_items(e.errors(include_url=False)))
     n, bad, messages = per_row_orbits(size, np.ascontiguousarray(a[:, 3]), scalars.mu_km3_s2, scalars.body_radius_km,
                                       size)
-    return BatchInput(inertias, n, None, bad, messages, include, "csv")
+    return BatchInput(inertias, n, None, bad, messages, include, media)
 
 
 # --- computing and writing ----------------------------------------------------------------------
@@ -458,6 +567,37 @@ def json_payload(result: BatchResult) -> dict:
         columns["roll_yaw_verdict"] = _labels(result.roll_yaw, VERDICTS)
     columns["nearest_boundary"] = _labels(result.nearest, BOUNDARY_KEYS)
     columns["error"] = _error_column(result)
+    body = envelope(result)
+    errors = body.pop("errors")
+    body["columns"] = {name: columns[name] for name in column_names(result.include)}
+    body["errors"] = errors
+    return body
+
+
+def _coded(codes: np.ndarray, names) -> pa.DictionaryArray:
+    """Labels as an Arrow dictionary column (int8 codes into the names; INVALID -> null), no per-row Python."""
+    return pa.DictionaryArray.from_arrays(pa.array(codes, mask=codes < 0), pa.array(list(names), pa.string()))
+
+
+def arrow_table(result: BatchResult) -> pa.Table:
+    """The JSON columns as a pyarrow Table: numbers float64 (zero-copy; null on error rows), region_id int8,
+    labels dictionary-encoded strings, error text; units in the field metadata and the rest of the JSON
+    response (without columns) as JSON text under the schema metadata key ``gg_attitude``."""
+    columns: dict = dict(result.numeric)
+    columns["region_id"] = pa.array(result.region_id, mask=result.region_id < 0)
+    columns["verdict"] = _coded(result.verdict, VERDICTS)
+    if "mode_verdicts" in result.include:
+        columns["pitch_verdict"] = _coded(result.pitch, VERDICTS)
+        columns["roll_yaw_verdict"] = _coded(result.roll_yaw, VERDICTS)
+    columns["nearest_boundary"] = _coded(result.nearest, BOUNDARY_KEYS)
+    columns["error"] = pa.array(_error_column(result), pa.string())
+    body = envelope(result)
+    meta = {"gg_attitude": orjson.dumps(body).decode()}
+    return table_from_columns({name: columns[name] for name in column_names(result.include)}, body["units"], meta)
+
+
+def envelope(result: BatchResult) -> dict:
+    """Everything of the JSON response but its columns."""
     names = column_names(result.include)
     return {
         "conventions": CONVENTIONS,
@@ -470,7 +610,6 @@ def json_payload(result: BatchResult) -> dict:
         "region_names": {str(k): v for k, v in REGION_NAMES.items()},
         "boundary_names": dict(zip(BOUNDARY_KEYS, BOUNDARY_NAMES)),
         "units": {name: UNITS[name] for name in names},
-        "columns": {name: columns[name] for name in names},
         "errors": [{"row": i, "message": m} for i, m in result.errors.items()],
     }
 
