@@ -24,7 +24,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-APP_JS = ROOT / "app" / "static" / "app.js"
+PRESETS_JSON = ROOT / "app" / "static" / "presets.json"
+"""The dashboard's examples: the page fetches this file and offers each as a worked example."""
 MARKDOWN_FILES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 VARIES = "<varies>"
@@ -84,14 +85,8 @@ def spec_examples(spec: dict) -> list[Example]:
 
 
 def dashboard_presets(source: str | None = None) -> dict:
-    """The PRESETS object of app.js as a dict {key: {"label": ..., "moments": [...]}}."""
-    source = APP_JS.read_text() if source is None else source
-    match = re.search(r"const PRESETS = (\{.*?\n\});", source, re.DOTALL)
-    if match is None:
-        raise AssertionError("app/static/app.js has no `const PRESETS = {...};` block")
-    literal = re.sub(r"([{,]\s*)([A-Za-z_]\w*)\s*:", r'\1"\2":', match.group(1))  # quote the keys
-    literal = re.sub(r",(\s*[}\]])", r"\1", literal)  # no trailing commas in JSON
-    return json.loads(literal)
+    """The dashboard's presets (app/static/presets.json) as a dict {key: {"label": ..., "moments": [...]}}."""
+    return json.loads(PRESETS_JSON.read_text() if source is None else source)
 
 
 # --- Markdown ---------------------------------------------------------------------------------

@@ -130,9 +130,10 @@ def test_dashboard_preset_lands_where_its_label_says(client, key):
     _check_design(client, {"inertia_kg_m2": preset["moments"]}, claim, f"dashboard preset {key!r}")
 
 
-def test_presets_are_parsed_from_the_page():
+def test_presets_are_read_from_the_file_the_page_fetches():
     assert {"lagrange", "debra", "pitch"} <= set(PRESETS)
     assert PRESETS["debra"]["label"] == "DeBra-Delp"
+    assert '"/static/presets.json"' in (doc_examples.ROOT / "app" / "static" / "app.js").read_text()
 
 
 class _Borrowed:

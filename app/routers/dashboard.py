@@ -11,7 +11,7 @@ from starlette.responses import FileResponse
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
 FILES = {"index.html": "text/html; charset=utf-8", "app.js": "text/javascript; charset=utf-8",
-         "style.css": "text/css; charset=utf-8"}
+         "style.css": "text/css; charset=utf-8", "presets.json": "application/json"}
 """The files served, with their media types; anything else is 404."""
 
 HEADERS = {
@@ -38,7 +38,7 @@ async def dashboard() -> FileResponse:
 
 @router.api_route("/static/{name}", methods=["GET", "HEAD"])
 async def static_file(name: str) -> FileResponse:
-    """The page's script and style sheet."""
+    """The page's script, style sheet and worked examples (presets.json)."""
     if name not in FILES:
         raise HTTPException(status_code=404, detail=f"no static file {name!r}")
     return _file(name)

@@ -1,15 +1,17 @@
-// gg-attitude dashboard: plain JavaScript, calls only this server's API (relative URLs).
+// gg-attitude design workbench: plain JavaScript, calls only this server's API (relative URLs).
+// The page opens on a worked example (presets.json), keeps the form in the URL, shows each refusal
+// next to its field and sends the API key (asked once, kept in this tab) with every request.
 "use strict";
 
-const PRESETS = {
-  lagrange: { label: "Lagrange", moments: [100, 200, 250] },
-  debra: { label: "DeBra-Delp", moments: [100, 190, 95] },
-  pitch: { label: "pitch unstable", moments: [200, 100, 250] },
+const $ = (id) => document.getElementById(id);
+const DEG = Math.PI / 180;
+const KEY_STORE = "gg-attitude-api-key";
+const page = {
+  presets: {}, info: null, spec: null, stability: null, blobs: {}, motion: null, sweepTimer: null,
+  sweepId: null, keyAsked: false,
 };
 
-const $ = (id) => document.getElementById(id);
-let historyUrl = null; // blob URL of the current time-history picture
-let diagramBlobUrl = null; // and of the diagram
+// --- numbers and small helpers -------------------------------------------------------------
 
 function numberOrNull(id) {
   const text = $(id).value.trim();
@@ -18,41 +20,49 @@ function numberOrNull(id) {
   return Number.isFinite(x) ? x : text; // a non-number goes as text: the API names it
 }
 
-function inertiaValue() {
-  if ($("mode-tensor").checked) {
-    const j = (r, c) => numberOrNull(`j${Math.min(r, c)}${Math.max(r, c)}`);
-    return [0, 1, 2].map((r) => [0, 1, 2].map((c) => j(r, c)));
-  }
-  return ["ix", "iy", "iz"].map(numberOrNull);
+function filled(ids) {
+  return ids.some((id) => $(id).value.trim() !== "");
 }
 
-function orbitValue() {
-  return { altitude_km: numberOrNull("altitude") };
-}
-
-function selectedModels() {
-  const models = [];
-  if ($("model-nonlinear").checked) models.push("nonlinear");
-  if ($("model-linear").checked) models.push("linear");
-  return models;
+function listOf(text) {
+  // "1, 2, 3" -> [1, 2, 3]; a word that is not a number goes as text so that the API names it
+  return text.split(/[,;\s]+/).filter((w) => w !== "").map((w) => (Number.isFinite(Number(w)) ? Number(w) : w));
 }
 
 function fmt(x, digits = 5) {
   if (x === null || x === undefined) return "–";
+  if (typeof x !== "number") return String(x);
   if (x === 0) return "0";
   const a = Math.abs(x);
   return a >= 1e-3 && a < 1e6 ? Number(x.toPrecision(digits)).toString() : x.toExponential(digits - 1);
 }
 
-function showError(message) {
-  const box = $("error");
-  box.textContent = message;
-  box.hidden = false;
+function cell(tr, text) {
+  const td = document.createElement("td");
+  td.textContent = text;
+  tr.appendChild(td);
+  return td;
 }
 
-function clearError() {
-  $("error").textContent = "";
-  $("error").hidden = true;
+function rows(table, items, columns) {
+  table.tBodies[0].replaceChildren(...items.map((item) => {
+    const tr = document.createElement("tr");
+    for (const column of columns(item)) {
+      if (column instanceof Node) tr.appendChild(document.createElement("td")).appendChild(column);
+      else cell(tr, column);
+    }
+    return tr;
+  }));
+}
+
+// --- talking to the server -----------------------------------------------------------------
+
+class ApiError extends Error {
+  constructor(message, status, errors) {
+    super(message);
+    this.status = status;
+    this.errors = errors || [];
+  }
 }
 
 function headers(accept, json = false) {
@@ -63,21 +73,251 @@ function headers(accept, json = false) {
   return h;
 }
 
-async function apiError(response, what) {
-  // the API's error body: {"detail": "...", "errors": [{"field", "message"}]}
-  let detail = `${response.status} ${response.statusText}`;
+async function api(path, { body = undefined, accept = "application/json", what = path } = {}) {
+  const init = { method: body === undefined ? "GET" : "POST", headers: headers(accept, body !== undefined) };
+  if (body !== undefined) init.body = JSON.stringify(body);
+  let r;
   try {
-    const body = await response.json();
-    if (body && body.detail) detail = body.detail;
+    r = await fetch(path, init);
+  } catch (err) {
+    throw new ApiError(`${what}: could not reach the server (${err.message})`, 0, []);
+  }
+  if (r.ok) return r;
+  // the API's error body: {"detail": "...", "errors": [{"field", "message"}]}
+  let detail = `${r.status} ${r.statusText}`;
+  let errors = [];
+  try {
+    const b = await r.json();
+    if (b && b.detail) detail = typeof b.detail === "string" ? b.detail : JSON.stringify(b.detail);
+    if (b && Array.isArray(b.errors)) errors = b.errors;
   } catch (e) {
     /* not JSON: keep the status line */
   }
-  const s = response.status;
-  if (s === 401) return `${what}: the server needs an API key (HTTP 401; fill in Server access): ${detail}`;
-  if (s === 503) return `${what}: the server is busy (HTTP 503), try again in a moment: ${detail}`;
-  if (s === 422 || s === 413) return `${what} refused the input (HTTP ${s}): ${detail}`;
-  return `${what} failed (HTTP ${s}): ${detail}`;
+  const s = r.status;
+  if (s === 401) {
+    askForKey();
+    throw new ApiError(`${what}: the server needs an API key (HTTP 401; fill in Server access): ${detail}`, s, []);
+  }
+  if (s === 503 || s === 429) throw new ApiError(`${what}: the server is busy (HTTP ${s}), try again in a moment: ${detail}`, s, []);
+  if (s === 422 || s === 413) throw new ApiError(`${what} refused the input (HTTP ${s}): ${detail}`, s, errors);
+  throw new ApiError(`${what} failed (HTTP ${s}): ${detail}`, s, errors);
 }
+
+async function apiJson(path, options) {
+  return (await api(path, options)).json();
+}
+
+function askForKey() {
+  // asked once: the key box opens and takes the focus; the key then goes with every request
+  $("access").open = true;
+  if (!page.keyAsked) {
+    page.keyAsked = true;
+    $("api-key").focus();
+  }
+}
+
+async function blobInto(img, response, name) {
+  // pictures come by fetch (the key goes with them), then show from a blob: URL
+  if (page.blobs[name]) URL.revokeObjectURL(page.blobs[name]);
+  const url = URL.createObjectURL(await response.blob());
+  page.blobs[name] = url;
+  await new Promise((resolve, reject) => {
+    img.removeAttribute("data-loaded");
+    img.onload = () => {
+      img.setAttribute("data-loaded", "true");
+      resolve();
+    };
+    img.onerror = () => reject(new Error(`the picture ${img.id} could not be shown`));
+    img.src = url;
+  });
+  return url;
+}
+
+function save(blob, filename) {
+  const url = URL.createObjectURL(blob);
+  const a = document.createElement("a");
+  a.href = url;
+  a.download = filename;
+  document.body.appendChild(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(url), 10000);
+  document.body.dataset.download = filename;
+}
+
+// --- refusals next to their fields -----------------------------------------------------------
+
+function clearErrors(scope = document) {
+  for (const p of scope.querySelectorAll(".field-error")) p.remove();
+  for (const e of scope.querySelectorAll("[aria-invalid]")) e.removeAttribute("aria-invalid");
+  if (scope === document) {
+    $("error").textContent = "";
+    $("error").hidden = true;
+  }
+}
+
+function fieldHome(field, scopes) {
+  // the element whose data-field names the longest prefix of the API's field path
+  for (const scope of scopes) {
+    let best = null;
+    let bestLength = -1;
+    for (const el of scope.querySelectorAll("[data-field]")) {
+      for (const token of el.dataset.field.split(" ")) {
+        const hit = field === token || field.startsWith(token + ".") || field.startsWith(token + "[");
+        if (hit && token.length > bestLength) {
+          best = el;
+          bestLength = token.length;
+        }
+      }
+    }
+    if (best && !best.closest("[hidden]")) return best;
+  }
+  return null;
+}
+
+function showRefusal(err, scopes = [document]) {
+  const messages = [];
+  for (const e of err.errors || []) {
+    const home = e.field ? fieldHome(e.field, scopes) : null;
+    if (!home) continue;
+    const p = document.createElement("p");
+    p.className = "field-error";
+    p.textContent = e.message;
+    const inputs = home.matches("input, select") ? [home] : home.querySelectorAll("input, select");
+    for (const input of inputs) input.setAttribute("aria-invalid", "true");
+    const id = `err-${Math.random().toString(36).slice(2)}`;
+    p.id = id;
+    if (home.matches("input, select")) home.setAttribute("aria-describedby", id);
+    const anchor = home.matches("input, select") ? home.closest(".row, label, td") || home : home;
+    anchor.insertAdjacentElement(anchor.tagName === "TD" ? "beforeend" : "afterend", p);
+    messages.push(e.message);
+  }
+  return messages;
+}
+
+function report(errs) {
+  const texts = [...new Set(errs.map((e) => e.message))];
+  if (!texts.length) return;
+  const box = $("error");
+  box.textContent = texts.join(" ");
+  box.hidden = false;
+}
+
+// --- the design as request bodies ------------------------------------------------------------
+
+function inertiaMode() {
+  return document.querySelector('input[name="inertia-mode"]:checked').value;
+}
+
+function partRows() {
+  return [...$("parts").tBodies[0].rows];
+}
+
+function partsValue() {
+  return partRows().map((tr) => {
+    const kind = tr.dataset.kind;
+    const part = { kind, mass_kg: Number(tr.querySelector(".p-mass").value) };
+    const pos = tr.querySelector(".p-pos").value.trim();
+    if (pos) part.position_m = listOf(pos);
+    const size = tr.querySelector(".p-size");
+    const sizes = size ? listOf(size.value) : [];
+    if (kind === "box") part.size_m = sizes;
+    if (kind === "cylinder") [part.radius_m, part.length_m] = sizes;
+    if (kind === "rod") [part.length_m] = sizes;
+    const name = tr.dataset.name;
+    if (name) part.name = name;
+    if (tr.dataset.dcm) part.dcm_part_from_structure = JSON.parse(tr.dataset.dcm);
+    return part;
+  });
+}
+
+function designBody() {
+  // the inertia (moments, tensor or mass model) and the orbit: the part every endpoint shares
+  const mode = inertiaMode();
+  if (mode === "parts") return { mass_model: { parts: partsValue() }, orbit: orbitValue() };
+  if (mode === "tensor") {
+    const j = (r, c) => numberOrNull(`j${Math.min(r, c)}${Math.max(r, c)}`);
+    return { inertia_kg_m2: [0, 1, 2].map((r) => [0, 1, 2].map((c) => j(r, c))), orbit: orbitValue() };
+  }
+  return { inertia_kg_m2: ["ix", "iy", "iz"].map(numberOrNull), orbit: orbitValue() };
+}
+
+function orbitValue() {
+  const by = $("orbit-by").value;
+  const e = numberOrNull("ecc");
+  const orbit = {};
+  const eccentric = e !== null && e !== 0;
+  orbit[eccentric && by === "altitude_km" ? "perigee_altitude_km" : by] = numberOrNull("orbit-value");
+  if (eccentric) orbit.eccentricity = e;
+  const body = $("body").value;
+  const info = page.info;
+  if (info && body && body !== info.default_body) {
+    if (specHas("OrbitIn", "body")) orbit.body = body;
+    else {
+      orbit.mu_km3_s2 = info.bodies[body].mu_km3_s2;
+      orbit.body_radius_km = info.bodies[body].radius_km;
+    }
+  }
+  return orbit;
+}
+
+function specHas(schema, field) {
+  const s = page.spec && page.spec.components && page.spec.components.schemas[schema];
+  return Boolean(s && s.properties && field in s.properties);
+}
+
+function wheelValue() {
+  return filled(["hx", "hy", "hz"]) ? ["hx", "hy", "hz"].map((id) => numberOrNull(id) ?? 0) : null;
+}
+
+function damperValue() {
+  const kind = $("damper-kind").value;
+  if (kind === "rate") return { kind, coefficients_n_m_s: ["cx", "cy", "cz"].map((id) => numberOrNull(id) ?? 0) };
+  if (kind === "spherical") return { kind, inertia_kg_m2: numberOrNull("ds-inertia"), coefficient_n_m_s: numberOrNull("ds-coef") };
+  return null;
+}
+
+function disturbancesValue() {
+  const out = [];
+  if (filled(["tq-x", "tq-y", "tq-z"])) {
+    out.push({ kind: "constant_body", torque_n_m: ["tq-x", "tq-y", "tq-z"].map((id) => numberOrNull(id) ?? 0) });
+  }
+  if (filled(["md-x", "md-y", "md-z"])) {
+    out.push({ kind: "magnetic_dipole", dipole_a_m2: ["md-x", "md-y", "md-z"].map((id) => numberOrNull(id) ?? 0),
+      inclination_deg: numberOrNull("md-inc") });
+  }
+  return out;
+}
+
+function withOptions(body, schema) {
+  // wheel, damper and disturbances go only where the served spec lists them, and only when filled
+  const wheel = wheelValue();
+  const damper = damperValue();
+  const disturbances = disturbancesValue();
+  if (wheel && specHas(schema, "wheel_momentum_n_m_s")) body.wheel_momentum_n_m_s = wheel;
+  if (damper && specHas(schema, "damper")) body.damper = damper;
+  if (disturbances.length && specHas(schema, "disturbances")) body.disturbances = disturbances;
+  return body;
+}
+
+function simulateBody(model) {
+  return withOptions({
+    ...designBody(),
+    initial: { alpha_deg: ["ax", "ay", "az"].map(numberOrNull) },
+    duration: { orbits: numberOrNull("orbits") },
+    samples: numberOrNull("samples"),
+    model,
+  }, "SimulateRequest");
+}
+
+function selectedModels() {
+  const models = [];
+  if ($("model-nonlinear").checked) models.push("nonlinear");
+  if ($("model-linear").checked) models.push("linear");
+  return models;
+}
+
+// --- Stability ---------------------------------------------------------------------------------
 
 function verdictClass(verdict) {
   return `verdict verdict-${verdict}`;
@@ -97,156 +337,719 @@ function showStability(s) {
   $("failed").textContent = s.failed_conditions.length
     ? s.conditions.filter((c) => !c.satisfied).map((c) => `${c.name} (${c.expression})`).join("; ")
     : "none";
-  const rows = s.modes.map((m) => {
-    const tr = document.createElement("tr");
+  rows($("modes"), s.modes, (m) => {
     const orbits = m.period_s === null ? null : m.period_s / s.orbit.period_s;
-    for (const text of [m.name, fmt(m.frequency_rad_s), fmt(m.period_s), fmt(orbits, 4), fmt(m.growth_rate_1_s)]) {
-      const td = document.createElement("td");
-      td.textContent = text;
-      tr.appendChild(td);
-    }
-    return tr;
+    return [m.name, fmt(m.frequency_rad_s), fmt(m.period_s), fmt(orbits, 4), fmt(m.growth_rate_1_s)];
   });
-  $("modes").tBodies[0].replaceChildren(...rows);
-  const eig = s.eigenvalues.map((z) => {
+  $("eigenvalues").replaceChildren(...s.eigenvalues.map((z) => {
     const li = document.createElement("li");
-    const sign = z.im < 0 ? "−" : "+";
-    li.textContent = `${fmt(z.re)} ${sign} ${fmt(Math.abs(z.im))} i`;
+    li.textContent = `${fmt(z.re)} ${z.im < 0 ? "−" : "+"} ${fmt(Math.abs(z.im))} i`;
     return li;
-  });
-  $("eigenvalues").replaceChildren(...eig);
+  }));
+  const m = s.inertia.principal_moments_kg_m2;
+  $("inertia-result").textContent = `principal moments ${m.map((x) => fmt(x)).join(", ")} kg m²` +
+    (s.inertia.given_as === "principal_moments" ? "" : ` (${s.inertia.note})`);
   $("summary").hidden = false;
 }
 
 function diagramUrl(s, label, format) {
-  const q = new URLSearchParams();
-  q.append("kx", String(s.k.kx));
-  q.append("ky", String(s.k.ky));
+  const q = new URLSearchParams({ kx: String(s.k.kx), ky: String(s.k.ky) });
   if (label) q.append("label", label);
   q.append("format", format);
   return `/v1/plots/stability-diagram?${q.toString()}`;
 }
 
-function loadImage(img, src) {
-  // resolves when the picture is shown (the test waits for data-loaded)
-  return new Promise((resolve, reject) => {
-    img.removeAttribute("data-loaded");
-    img.onload = () => {
-      img.setAttribute("data-loaded", "true");
-      resolve();
-    };
-    img.onerror = () => reject(new Error(`the picture ${img.id} could not be shown`));
-    img.src = src;
-  });
-}
-
 async function showDiagram(s, label) {
-  // a GET URL: the picture can be linked or bookmarked as it is
   const url = diagramUrl(s, label, "svg");
-  const check = await fetch(url, { headers: headers("image/svg+xml") });
-  if (!check.ok) throw new Error(await apiError(check, "The stability diagram"));
-  if (diagramBlobUrl) URL.revokeObjectURL(diagramBlobUrl);
-  diagramBlobUrl = URL.createObjectURL(await check.blob());
+  const r = await api(url, { accept: "image/svg+xml", what: "The stability diagram" });
   $("diagram-figure").hidden = false;
-  await loadImage($("diagram"), diagramBlobUrl);
-  $("diagram-svg").href = url;
-  $("diagram-png").href = diagramUrl(s, label, "png");
+  $("diagram-svg").href = await blobInto($("diagram"), r, "diagram");
+  const png = await api(diagramUrl(s, label, "png"), { accept: "image/png", what: "The stability diagram (PNG)" });
+  if (page.blobs.diagramPng) URL.revokeObjectURL(page.blobs.diagramPng);
+  page.blobs.diagramPng = URL.createObjectURL(await png.blob());
+  $("diagram-png").href = page.blobs.diagramPng;
 }
 
-async function showTimeHistory(inertia, models) {
-  const body = {
-    inertia_kg_m2: inertia,
-    orbit: orbitValue(),
-    initial: { alpha_deg: ["ax", "ay", "az"].map(numberOrNull) },
-    duration: { orbits: numberOrNull("orbits") },
-    samples: numberOrNull("samples"),
-    models,
-  };
-  const r = await fetch("/v1/plots/time-history", {
-    method: "POST",
-    headers: headers("image/svg+xml", true),
-    body: JSON.stringify(body),
+async function showOrientations(body) {
+  const o = await apiJson("/v1/orientations", { body, what: "The orientation ranking" });
+  rows($("orientations"), o.options.slice(0, 6), (x) => [
+    String(x.rank), x.description, x.verdict, x.region.id === null ? x.region.name : `${x.region.id}: ${x.region.name}`,
+    `${fmt(x.k.kx, 3)}, ${fmt(x.k.ky, 3)}`,
+  ]);
+}
+
+async function showRobustness(body) {
+  const r = await apiJson("/v1/robustness", { body, what: "The robustness margins" });
+  const t = r.inertia_tolerance;
+  $("rob-eps").textContent = t ? `${fmt(t.eps_percent, 4)} % on each moment keeps the verdict (limited by ${t.limited_by})` : "–";
+  const k = r.k_plane_margins;
+  $("rob-distance").textContent = k ? `${fmt(k.distance, 4)} to ${k.nearest_boundary} (signed ${fmt(k.signed_margin, 4)})` : "–";
+  $("rob-worst").textContent = t && t.worst_case
+    ? `${t.worst_case.moments_kg_m2.map((x) => fmt(x, 4)).join(", ")} kg m²: ${t.worst_case.verdict}` : "–";
+}
+
+async function showMassProperties() {
+  const mp = await apiJson("/v1/mass-properties", { body: { parts: partsValue() }, what: "The mass model" });
+  $("inertia-result").textContent = `mass ${fmt(mp.total_mass_kg)} kg, centre of mass ` +
+    `(${mp.center_of_mass_m.map((x) => fmt(x, 4)).join(", ")}) m, principal moments ` +
+    `${mp.principal_moments_kg_m2.map((x) => fmt(x)).join(", ")} kg m²`;
+}
+
+// --- Motion: angles (unwrapped), rates, torques, drawn here as SVG ---------------------------
+
+function unwrap(values) {
+  // Euler angles jump by 2 pi where they pass +-180 deg; add back whole turns so the curve is continuous
+  const out = values.slice();
+  for (let i = 1; i < out.length; i++) {
+    let d = values[i] - values[i - 1];
+    d -= 2 * Math.PI * Math.round(d / (2 * Math.PI));
+    out[i] = out[i - 1] + d;
+  }
+  return out;
+}
+
+function niceTicks(lo, hi, count = 5) {
+  if (!(hi > lo)) {
+    const pad = Math.abs(lo) > 0 ? Math.abs(lo) * 0.1 : 1;
+    return niceTicks(lo - pad, hi + pad, count);
+  }
+  const raw = (hi - lo) / count;
+  const mag = 10 ** Math.floor(Math.log10(raw));
+  const step = [1, 2, 2.5, 5, 10].map((f) => f * mag).find((s) => s >= raw);
+  const ticks = [];
+  for (let t = Math.floor(lo / step) * step; t <= hi + step * 1e-9; t += step) ticks.push(Number(t.toPrecision(12)));
+  if (ticks[ticks.length - 1] < hi) ticks.push(ticks[ticks.length - 1] + step);
+  return ticks;
+}
+
+const SVGNS = "http://www.w3.org/2000/svg";
+function svgEl(name, attrs, text) {
+  const el = document.createElementNS(SVGNS, name);
+  for (const [k, v] of Object.entries(attrs)) el.setAttribute(k, String(v));
+  if (text !== undefined) el.textContent = text;
+  return el;
+}
+
+function lineChart(title, panels, xLabel) {
+  // panels: [{label, series: [{x, y, color, dash, name}]}]; one shared x axis
+  const W = 640, PH = 130, L = 62, R = 12, T = 40, GAP = 18, B = 34;
+  const H = T + panels.length * PH + (panels.length - 1) * GAP + B;
+  const svg = svgEl("svg", { xmlns: SVGNS, width: W, height: H, viewBox: `0 0 ${W} ${H}`, "font-family": "sans-serif", "font-size": 11 });
+  svg.appendChild(svgEl("rect", { x: 0, y: 0, width: W, height: H, fill: "#ffffff" }));
+  svg.appendChild(svgEl("text", { x: L, y: 16, "font-size": 12, "font-weight": "bold", fill: "#1d2327" }, title));
+  const all = panels.flatMap((p) => p.series);
+  const xs = all.flatMap((s) => [s.x[0], s.x[s.x.length - 1]]);
+  const xt = niceTicks(Math.min(...xs), Math.max(...xs), 6);
+  const x0 = Math.min(...xs), x1 = Math.max(...xs) > x0 ? Math.max(...xs) : x0 + 1;
+  const px = (x) => L + ((x - x0) / (x1 - x0)) * (W - L - R);
+  const names = [...new Set(all.map((s) => s.name))];
+  names.forEach((name, i) => {
+    const s = all.find((q) => q.name === name);
+    const lx = W - R - 150 + i * 75;
+    svg.appendChild(svgEl("line", { x1: lx, y1: 28, x2: lx + 22, y2: 28, stroke: "#333", "stroke-width": 1.5, "stroke-dasharray": s.dash || "none" }));
+    svg.appendChild(svgEl("text", { x: lx + 26, y: 31, fill: "#333" }, name));
   });
-  if (!r.ok) throw new Error(await apiError(r, "The time history"));
-  if (historyUrl) URL.revokeObjectURL(historyUrl);
-  historyUrl = URL.createObjectURL(await r.blob());
-  $("history-figure").hidden = false;
-  await loadImage($("time-history"), historyUrl);
-  if (r.headers.get("X-Integrator-Success") === "false") {
-    throw new Error("The nonlinear integrator stopped early: the time history ends where it stopped.");
+  panels.forEach((p, k) => {
+    const top = T + k * (PH + GAP);
+    const ys = p.series.flatMap((s) => s.y).filter(Number.isFinite);
+    const yt = niceTicks(Math.min(...ys), Math.max(...ys), 4);
+    const y0 = yt[0], y1 = yt[yt.length - 1];
+    const py = (y) => top + PH - ((y - y0) / (y1 - y0)) * PH;
+    svg.appendChild(svgEl("rect", { x: L, y: top, width: W - L - R, height: PH, fill: "none", stroke: "#999" }));
+    for (const t of yt) {
+      svg.appendChild(svgEl("line", { x1: L, y1: py(t), x2: W - R, y2: py(t), stroke: "#e3e7ea" }));
+      svg.appendChild(svgEl("text", { x: L - 4, y: py(t) + 4, "text-anchor": "end", fill: "#444" }, fmt(t, 4)));
+    }
+    for (const t of xt) {
+      if (t < x0 - 1e-12 || t > x1 + 1e-12) continue;
+      svg.appendChild(svgEl("line", { x1: px(t), y1: top, x2: px(t), y2: top + PH, stroke: "#eef1f3" }));
+      if (k === panels.length - 1) svg.appendChild(svgEl("text", { x: px(t), y: top + PH + 14, "text-anchor": "middle", fill: "#444" }, fmt(t, 4)));
+    }
+    svg.appendChild(svgEl("text", { x: 12, y: top + PH / 2, transform: `rotate(-90 12 ${top + PH / 2})`, "text-anchor": "middle", fill: "#1d2327" }, p.label));
+    for (const s of p.series) {
+      const step = Math.max(1, Math.floor(s.x.length / 1500));
+      let d = "";
+      for (let i = 0; i < s.x.length; i += step) {
+        if (!Number.isFinite(s.y[i])) continue;
+        d += `${d ? "L" : "M"}${px(s.x[i]).toFixed(1)},${py(s.y[i]).toFixed(1)}`;
+      }
+      svg.appendChild(svgEl("path", { d, fill: "none", stroke: s.color, "stroke-width": 1.3, "stroke-dasharray": s.dash || "none", "data-series": `${s.name} ${p.label}` }));
+    }
+  });
+  svg.appendChild(svgEl("text", { x: L + (W - L - R) / 2, y: H - 6, "text-anchor": "middle", fill: "#1d2327" }, xLabel));
+  return svg;
+}
+
+const COLORS = ["#1f77b4", "#d62728", "#2ca02c"];
+const DASH = { nonlinear: "", linear: "6 4" };
+
+function motionPanels(histories, period) {
+  const panels = [];
+  const groups = [["alpha", "α", "deg", (h, a) => unwrap(h.series[`alpha_${a}_rad`]).map((v) => v / DEG)]];
+  if ($("show-rates").checked) groups.push(["omega", "ω", "deg/s", (h, a) => h.series[`omega_${a}_rad_s`].map((v) => v / DEG)]);
+  if ($("show-torques").checked) groups.push(["torque", "T", "N m", (h, a) => h.series[`torque_${a}_n_m`]]);
+  for (const [, symbol, unit, get] of groups) {
+    ["x", "y", "z"].forEach((a, i) => {
+      panels.push({
+        label: `${symbol}${a} (${unit})`,
+        series: histories.map((h) => ({ x: h.series.time_s.map((t) => t / period), y: get(h, a), color: COLORS[i], dash: DASH[h.model], name: h.model })),
+      });
+    });
+  }
+  return panels;
+}
+
+function orbitText(o) {
+  const e = o.eccentricity ? `, e = ${fmt(o.eccentricity, 3)}` : "";
+  return `${fmt(o.altitude_km, 5)} km${e}, period ${fmt(o.period_s, 5)} s`;
+}
+
+async function runMotion(bodies, caption) {
+  // bodies: one /v1/simulate body per model; drawn together, angles unwrapped
+  const histories = await Promise.all(bodies.map((b) => apiJson("/v1/simulate", { body: b, what: `The ${b.model} simulation` })));
+  const first = histories[0];
+  const m = first.inertia.principal_moments_kg_m2.map((x) => fmt(x, 4)).join(", ");
+  const title = `${caption}: I = ${m} kg m²; orbit ${orbitText(first.orbit)}`;
+  const chart = lineChart(title, motionPanels(histories, first.orbit.period_s), "time (orbits)");
+  $("motion-chart").replaceChildren(chart);
+  $("motion-chart").dataset.drawn = "true";
+  $("motion-caption").textContent = `${histories.map((h) => `${h.model}: ${h.message}`).join("; ")}. Angles are ` +
+    "1-2-3 Euler angles from LVLH, unwrapped (whole turns added instead of jumps at ±180°); nonlinear solid, linear dashed.";
+  page.motion = { bodies, title };
+  const failed = histories.filter((h) => !h.success);
+  if (failed.length) throw new Error(`The nonlinear integrator stopped early: ${failed[0].message}`);
+}
+
+async function downloadCsv() {
+  if (!page.motion) return;
+  const body = page.motion.bodies[0];
+  try {
+    const r = await api("/v1/simulate", { body, accept: "text/csv", what: "The CSV download" });
+    save(await r.blob(), `simulation-${body.model}.csv`);
+  } catch (err) {
+    report([err]);
   }
 }
 
+function downloadPng() {
+  const svg = $("motion-chart").querySelector("svg");
+  if (!svg) return;
+  const source = new XMLSerializer().serializeToString(svg);
+  const url = URL.createObjectURL(new Blob([source], { type: "image/svg+xml" }));
+  const img = new Image();
+  img.onload = () => {
+    const canvas = document.createElement("canvas");
+    canvas.width = svg.width.baseVal.value * 2;
+    canvas.height = svg.height.baseVal.value * 2;
+    const ctx = canvas.getContext("2d");
+    ctx.scale(2, 2);
+    ctx.drawImage(img, 0, 0);
+    URL.revokeObjectURL(url);
+    canvas.toBlob((png) => save(png, "motion.png"), "image/png");
+  };
+  img.src = url;
+}
+
+// --- Analyse: Stability and Motion for the design ---------------------------------------------
+
 async function analyse(event) {
-  event.preventDefault();
-  clearError();
-  const button = $("analyse");
-  button.disabled = true;
+  if (event) event.preventDefault();
+  clearErrors();
+  saveState();
+  $("analyse").disabled = true;
   $("status").textContent = "Working…";
   document.body.dataset.state = "busy";
-  try {
-    const inertia = inertiaValue();
-    const label = $("label").value.trim();
-    const r = await fetch("/v1/stability", {
-      method: "POST",
-      headers: headers("application/json", true),
-      body: JSON.stringify({ inertia_kg_m2: inertia, orbit: orbitValue() }),
-    });
-    if (!r.ok) {
-      $("summary").hidden = true;
-      $("diagram-figure").hidden = true;
-      $("history-figure").hidden = true;
-      throw new Error(await apiError(r, "The stability analysis"));
+  const errs = [];
+  const keep = async (job) => {
+    try {
+      await job;
+    } catch (err) {
+      errs.push(err);
     }
-    const s = await r.json();
-    showStability(s);
+  };
+  try {
+    const body = designBody();
+    const label = $("label").value.trim();
+    const stability = (async () => {
+      try {
+        const s = await apiJson("/v1/stability", { body: withOptions({ ...body }, "StabilityRequest"), what: "The stability analysis" });
+        page.stability = s;
+        showStability(s);
+        await Promise.all([keep(showDiagram(s, label)), keep(showOrientations(body)), keep(showRobustness(body))]);
+      } catch (err) {
+        page.stability = null;
+        $("summary").hidden = true;
+        $("diagram-figure").hidden = true;
+        throw err;
+      }
+    })();
+    const jobs = [keep(stability)];
+    if (inertiaMode() === "parts") jobs.push(keep(showMassProperties()));
     const models = selectedModels();
-    const jobs = [showDiagram(s, label)];
-    if (models.length) jobs.push(showTimeHistory(inertia, models));
-    else $("history-figure").hidden = true;
-    const results = await Promise.allSettled(jobs);
-    const failed = results.filter((x) => x.status === "rejected").map((x) => x.reason.message);
-    if (failed.length) throw new Error(failed.join(" "));
-    $("status").textContent = "Done.";
-  } catch (err) {
-    showError(err instanceof TypeError ? `Could not reach the server: ${err.message}` : err.message);
-    $("status").textContent = "";
+    if (models.length) jobs.push(keep(runMotion(models.map(simulateBody), label || "design")));
+    await Promise.all(jobs);
+    for (const err of errs) showRefusal(err, [$("design-form")]);
+    report(errs);
+    $("status").textContent = errs.length ? "" : "Done.";
   } finally {
-    button.disabled = false;
+    $("analyse").disabled = false;
     document.body.dataset.state = "done";
   }
 }
 
-function mirrorTensor() {
-  for (const [lower, upper] of [["j10", "j01"], ["j20", "j02"], ["j21", "j12"]]) {
-    $(lower).value = $(upper).value;
+// --- Uncertainty: a sweep with live progress ---------------------------------------------------
+
+function sweepBody() {
+  const s = page.stability;
+  const moments = s ? s.inertia.principal_moments_kg_m2 : ["ix", "iy", "iz"].map(numberOrNull);
+  const pct = numberOrNull("sw-std");
+  const tip = numberOrNull("sw-tipoff");
+  const alpha = ["ax", "ay", "az"].map((id) => numberOrNull(id) ?? 0);
+  const distributions = {};
+  if (pct) ["x", "y", "z"].forEach((a, i) => (distributions[`inertia_${a}_kg_m2`] = { kind: "normal", mean: moments[i], std: (Math.abs(moments[i]) * pct) / 100 }));
+  if (tip) ["x", "y", "z"].forEach((a, i) => (distributions[`alpha_${a}_deg`] = { kind: "uniform", low: alpha[i] - tip, high: alpha[i] + tip }));
+  return {
+    inertia_kg_m2: moments, orbit: orbitValue(), initial: { alpha_deg: alpha }, distributions,
+    duration: { orbits: numberOrNull("sw-orbits") }, samples: numberOrNull("sw-samples"),
+    runs: numberOrNull("sw-runs"), seed: numberOrNull("sw-seed"), threshold_deg: numberOrNull("sw-threshold"),
+  };
+}
+
+function showProgress(job) {
+  const f = job.progress ? job.progress.fraction : 0;
+  $("sweep-progress").value = job.state === "done" ? 1 : f;
+  $("sweep-percent").textContent = `${Math.round((job.state === "done" ? 1 : f) * 100)} % (${job.state}` +
+    `${job.progress ? `, ${job.progress.runs_done} of ${job.progress.runs_total} runs` : ""})`;
+}
+
+async function runSweep() {
+  clearErrors($("uncertainty-panel"));
+  clearErrors($("design-form"));
+  $("error").hidden = true;
+  saveState();
+  document.body.dataset.sweep = "running";
+  $("sweep-run").disabled = true;
+  $("sweep-results").hidden = true;
+  try {
+    const job = await apiJson("/v1/sweeps", { body: sweepBody(), what: "The sweep" });
+    page.sweepId = job.id;
+    showProgress(job);
+    await followSweep(job.id);
+  } catch (err) {
+    showRefusal(err, [$("uncertainty-panel"), $("design-form")]);
+    report([err]);
+    document.body.dataset.sweep = "failed";
+  } finally {
+    $("sweep-run").disabled = false;
   }
 }
 
-function showInertiaMode() {
-  const tensor = $("mode-tensor").checked;
-  $("tensor-inputs").hidden = !tensor;
-  $("principal-inputs").hidden = tensor;
+async function followSweep(id) {
+  for (;;) {
+    const job = await apiJson(`/v1/sweeps/${id}`, { what: "The sweep's progress" });
+    showProgress(job);
+    if (job.state === "done") {
+      await showSweep(job);
+      document.body.dataset.sweep = "done";
+      return;
+    }
+    if (!["queued", "running"].includes(job.state)) throw new Error(`The sweep ended ${job.state}: ${job.error || "no reason given"}`);
+    await new Promise((resolve) => setTimeout(resolve, 400));
+  }
 }
 
-function applyPreset() {
-  const preset = PRESETS[$("preset").value];
+async function sweepCsv(id) {
+  return (await api(`/v1/sweeps/${id}/runs?format=csv`, { accept: "text/csv", what: "The sweep's runs" })).text();
+}
+
+function csvColumn(text, name) {
+  const lines = text.trim().split("\n");
+  const col = lines[0].split(",").indexOf(name);
+  return lines.slice(1).map((l) => Number(l.split(",")[col])).filter(Number.isFinite);
+}
+
+function histogram(valuesDeg, thresholdDeg) {
+  const W = 640, H = 220, L = 50, R = 12, T = 24, B = 36;
+  const svg = svgEl("svg", { xmlns: SVGNS, width: W, height: H, viewBox: `0 0 ${W} ${H}`, "font-family": "sans-serif", "font-size": 11 });
+  svg.appendChild(svgEl("rect", { x: 0, y: 0, width: W, height: H, fill: "#fff" }));
+  svg.appendChild(svgEl("text", { x: L, y: 15, "font-weight": "bold", "font-size": 12 }, `Largest rotation from LVLH over each run (${valuesDeg.length} runs)`));
+  const hi = Math.max(...valuesDeg, thresholdDeg || 0) * 1.05 || 1;
+  const n = 20;
+  const counts = new Array(n).fill(0);
+  for (const v of valuesDeg) counts[Math.min(n - 1, Math.floor((v / hi) * n))] += 1;
+  const cmax = Math.max(...counts, 1);
+  const px = (x) => L + (x / hi) * (W - L - R);
+  const py = (c) => T + (H - T - B) * (1 - c / cmax);
+  counts.forEach((c, i) => svg.appendChild(svgEl("rect", { x: px((i * hi) / n) + 1, y: py(c), width: Math.max(1, px(hi / n) - L - 2), height: py(0) - py(c), fill: "#1f5fa8", "data-count": c })));
+  for (const t of niceTicks(0, hi, 6)) {
+    if (t > hi) continue;
+    svg.appendChild(svgEl("text", { x: px(t), y: H - B + 14, "text-anchor": "middle" }, fmt(t, 4)));
+  }
+  for (const c of niceTicks(0, cmax, 3)) {
+    if (c > cmax) continue;
+    svg.appendChild(svgEl("text", { x: L - 4, y: py(c) + 4, "text-anchor": "end" }, String(c)));
+  }
+  svg.appendChild(svgEl("line", { x1: L, y1: py(0), x2: W - R, y2: py(0), stroke: "#666" }));
+  if (thresholdDeg) {
+    svg.appendChild(svgEl("line", { x1: px(thresholdDeg), y1: T, x2: px(thresholdDeg), y2: py(0), stroke: "#c62828", "stroke-dasharray": "5 3" }));
+    svg.appendChild(svgEl("text", { x: px(thresholdDeg) + 4, y: T + 10, fill: "#c62828" }, `threshold ${fmt(thresholdDeg)}°`));
+  }
+  svg.appendChild(svgEl("text", { x: L + (W - L - R) / 2, y: H - 6, "text-anchor": "middle" }, "largest rotation (deg)"));
+  return svg;
+}
+
+async function showSweep(job) {
+  const s = job.summary;
+  $("sweep-confidence").textContent = `${fmt(s.confidence * 100)} %`;
+  rows($("sweep-outcomes"), Object.entries(s.outcomes), ([name, o]) => [
+    name.replace(/_/g, " "), `${o.successes} of ${o.trials}`, fmt(o.estimate, 4), `[${fmt(o.lower, 4)}, ${fmt(o.upper, 4)}]`,
+  ]);
+  const angles = Object.entries(s.percentiles).filter(([name]) => name.endsWith("_rad"));
+  rows($("sweep-percentiles"), angles, ([name, p]) => [name.replace(/_rad$/, "").replace(/_/g, " "),
+    ...["p5", "p50", "p95", "p99"].map((k) => fmt(p[k] / DEG, 4))]);
+  rows($("sweep-worst"), s.worst_runs, (w) => {
+    const button = document.createElement("button");
+    button.type = "button";
+    button.className = "small replay";
+    button.textContent = `Replay run ${w.run} in Motion`;
+    button.addEventListener("click", () => replay(w));
+    const i = w.rerun.inertia_kg_m2;
+    return [String(w.run), (Array.isArray(i[0]) ? i.map((r, k) => r[k]) : i).map((x) => fmt(x, 4)).join(", "),
+      w.rerun.initial.alpha_rad.map((x) => fmt(x / DEG, 3)).join(", "), fmt(w.metrics.max_rotation_rad / DEG, 4), button];
+  });
+  const runs = csvColumn(await sweepCsv(job.id), "max_rotation_rad").map((v) => v / DEG);
+  $("sweep-histogram").replaceChildren(histogram(runs, job.spec.threshold_deg));
+  $("sweep-results").hidden = false;
+}
+
+async function replay(worst) {
+  clearErrors();
+  document.body.dataset.state = "busy";
+  try {
+    const models = selectedModels().length ? selectedModels() : ["nonlinear"];
+    await runMotion(models.map((model) => ({ ...worst.rerun, model })), `sweep run ${worst.run}`);
+    $("motion-panel").scrollIntoView();
+  } catch (err) {
+    report([err]);
+  } finally {
+    document.body.dataset.state = "done";
+  }
+}
+
+async function listSweeps() {
+  try {
+    const list = await apiJson("/v1/sweeps?limit=1", { what: "The list of sweeps" });
+    const last = list.sweeps.find((j) => j.state === "done");
+    if (last && !page.sweepId) {
+      page.sweepId = last.id;
+      showProgress(last);
+      await showSweep(last);
+    }
+  } catch (err) {
+    /* no earlier sweep to show: the panel waits for one */
+  }
+}
+
+// --- damper tuning, pointing budget, equilibria, eccentric orbit -----------------------------
+
+async function tool(button, scope, job) {
+  clearErrors();
+  document.body.dataset.tool = "busy";
+  button.disabled = true;
+  try {
+    await job();
+  } catch (err) {
+    showRefusal(err, [$("design-form")]);
+    report([err]);
+  } finally {
+    button.disabled = false;
+    document.body.dataset.tool = "done";
+  }
+}
+
+async function runDamper() {
+  const kind = $("damper-kind").value || "rate";
+  const damper = kind === "spherical" ? { kind, inertia_kg_m2: numberOrNull("ds-inertia") }
+    : { kind: "rate", relative_coefficients: ["cx", "cy", "cz"].map((id) => numberOrNull(id) ?? 1) };
+  const body = { ...designBody(), damper };
+  if (wheelValue()) body.wheel_momentum_n_m_s = wheelValue();
+  const d = await apiJson("/v1/design/damper", { body, what: "The damper tuning" });
+  $("damper-text").textContent = d.optimum
+    ? `Best ${d.damper_kind} damper coefficient ${fmt(d.optimum.coefficient_n_m_s, 4)} N m s: slowest decay ` +
+      `${fmt(d.optimum.slowest_decay_rate_1_s, 4)} 1/s, settling time ${fmt(d.optimum.settling_time_s, 4)} s ` +
+      `(${fmt(d.optimum.settling_time_orbits, 3)} orbits)${d.optimum.at_range_edge ? ", at the edge of the range" : ""}.`
+    : `No optimum: ${d.reason}`;
+  $("damper-out").hidden = false;
+  const r = await api("/v1/design/damper", { body: { ...body, format: "svg" }, accept: "image/svg+xml", what: "The damper curve" });
+  await blobInto($("damper-curve"), r, "damper");
+}
+
+async function runBudget() {
+  const disturbances = disturbancesValue();
+  if (!disturbances.length) {
+    throw new ApiError("The pointing budget needs a disturbance: fill in a torque or a magnetic dipole.", 422,
+      [{ field: "disturbances", message: "fill in a constant torque or a magnetic dipole (Wheel, damper and disturbances)" }]);
+  }
+  $("options").open = true;
+  const body = { ...designBody(), disturbances };
+  const damper = damperValue();
+  if (damper && damper.kind === "rate") body.rate_damping_n_m_s = damper.coefficients_n_m_s;
+  const b = await apiJson("/v1/pointing-budget", { body, what: "The pointing budget" });
+  $("budget-text").textContent = b.total.bounded
+    ? `Largest pointing error ${fmt(b.total.max_angle_deg, 4)} deg (peaks x, y, z: ${b.total.peak_deg.map((x) => fmt(x, 3)).join(", ")} deg).`
+    : `Unbounded: ${b.total.reason}`;
+  $("budget-out").hidden = false;
+  const r = await api("/v1/plots/pointing-budget", { body: { ...body, format: "svg" }, accept: "image/svg+xml", what: "The pointing budget chart" });
+  await blobInto($("budget-chart"), r, "budget");
+}
+
+async function runEquilibria() {
+  const body = designBody();
+  if (wheelValue()) body.wheel_momentum_n_m_s = wheelValue();
+  if (damperValue()) body.damper = damperValue();
+  const q = await apiJson("/v1/equilibria", { body, what: "The equilibria" });
+  const stable = q.equilibria.filter((e) => e.verdict === "stable").length;
+  $("equilibria-text").textContent = `${q.count} relative equilibria (${stable} stable)${q.complete ? "" : ", the search may have missed some"}.`;
+  rows($("equilibria"), q.equilibria, (e) => [String(q.equilibria.indexOf(e) + 1), e.euler_123_deg.map((x) => fmt(x, 4)).join(", "),
+    e.verdict, e.nominal ? "yes" : ""]);
+  $("equilibria-out").hidden = false;
+}
+
+async function runEccentric() {
+  const body = designBody();
+  const orbit = body.orbit;
+  let text = "";
+  if (orbit.eccentricity) {
+    const p = await apiJson("/v1/eccentric/pitch-libration", { body, what: "The eccentric pitch libration" });
+    text = p.found
+      ? `Kz = ${fmt(p.kz, 4)}, e = ${fmt(p.orbit.eccentricity, 3)}: periodic pitch libration of amplitude ` +
+        `${fmt(p.amplitude_rad / DEG, 4)} deg, ${p.stable ? "stable" : "unstable"}.`
+      : `Kz = ${fmt(p.kz, 4)}, e = ${fmt(p.orbit.eccentricity, 3)}: no periodic pitch libration on the branch (${p.branch}).`;
+  } else {
+    text = "Circular orbit: give an eccentricity in Design for the forced pitch libration; the chart shows where it is stable.";
+  }
+  $("eccentric-text").textContent = text;
+  $("eccentric-out").hidden = false;
+  const chart = { kz: { min: -1, max: 1, num: 41 }, eccentricity: { min: 0, max: 0.5, num: 11 }, format: "svg" };
+  const r = await api("/v1/eccentric/stability-chart", { body: chart, accept: "image/svg+xml", what: "The e-Kz chart" });
+  await blobInto($("eccentric-chart"), r, "eccentric");
+}
+
+// --- the form: inertia modes, parts, presets, state in the URL -------------------------------
+
+const PART_SIZES = { point: null, box: "size a, b, c", cylinder: "radius, length", rod: "length" };
+const PART_DEFAULTS = { point: ["5", "3, 0, 0", ""], box: ["100", "0, 0, 0", "1, 1.2, 1.4"], cylinder: ["10", "0, 0, 0", "0.3, 1"], rod: ["2", "1.5, 0, 0", "2"] };
+
+function addPart(kind, values = PART_DEFAULTS[kind], name = "") {
+  const tr = document.createElement("tr");
+  tr.dataset.kind = kind;
+  if (name) tr.dataset.name = name;
+  const i = partRows().length;
+  tr.dataset.field = `mass_model.parts[${i}] parts[${i}]`;
+  cell(tr, name ? `${kind} (${name})` : kind);
+  const input = (cls, value, label) => {
+    const el = document.createElement("input");
+    el.type = "text";
+    el.className = cls;
+    el.value = value;
+    el.setAttribute("aria-label", `part ${i + 1} ${label}`);
+    el.addEventListener("change", saveState);
+    tr.appendChild(document.createElement("td")).appendChild(el);
+  };
+  input("p-mass", values[0], "mass (kg)");
+  input("p-pos", values[1], "position (m)");
+  if (PART_SIZES[kind]) input("p-size", values[2], PART_SIZES[kind]);
+  else cell(tr, "");
+  const remove = document.createElement("button");
+  remove.type = "button";
+  remove.className = "small remove";
+  remove.textContent = "×";
+  remove.setAttribute("aria-label", `remove part ${i + 1}`);
+  remove.addEventListener("click", () => {
+    tr.remove();
+    partRows().forEach((r, k) => (r.dataset.field = `mass_model.parts[${k}] parts[${k}]`));
+    saveState();
+  });
+  tr.appendChild(document.createElement("td")).appendChild(remove);
+  $("parts").tBodies[0].appendChild(tr);
+}
+
+function partsState() {
+  return JSON.stringify(partRows().map((tr) => [tr.dataset.kind, ...[".p-mass", ".p-pos", ".p-size"].map((c) => {
+    const el = tr.querySelector(c);
+    return el ? el.value : "";
+  }), tr.dataset.name || "", tr.dataset.dcm || ""]));
+}
+
+function setParts(list) {
+  $("parts").tBodies[0].replaceChildren();
+  for (const [kind, mass, pos, size, name, dcm] of list) {
+    if (!(kind in PART_SIZES)) continue;
+    addPart(kind, [mass, pos, size], name);
+    if (dcm) partRows()[partRows().length - 1].dataset.dcm = dcm;
+  }
+}
+
+async function sizeBoom() {
+  const button = $("boom-run");
+  await tool(button, $("boom-helper"), async () => {
+    const body = {
+      bus_mass_kg: numberOrNull("boom-bus-mass"), bus_size_m: listOf($("boom-bus-size").value),
+      boom_mass_per_length_kg_m: numberOrNull("boom-rho"), tip_mass_kg: numberOrNull("boom-tip"),
+      boom_axis: $("boom-axis").value, orbit: orbitValue(),
+    };
+    body[$("boom-target").value] = numberOrNull("boom-value");
+    const b = await apiJson("/v1/design/boom-length", { body, what: "The boom-length helper" });
+    $("boom-result").textContent = `Boom ${fmt(b.boom_length_m, 5)} m: moments ${b.moments_kg_m2.map((x) => fmt(x, 4)).join(", ")} ` +
+      `kg m², ${b.verdict}, pitch period ${fmt(b.pitch_period_s, 5)} s.`;
+    page.boom = b.mass_model.parts;
+    $("boom-use").hidden = false;
+  });
+}
+
+function useBoom() {
+  const join = (v) => (v ? v.map((x) => fmt(x, 8)).join(", ") : "");
+  setParts(page.boom.map((p) => [p.kind, String(p.mass_kg), join(p.position_m),
+    p.kind === "box" ? join(p.size_m) : p.kind === "rod" ? fmt(p.length_m, 8) : p.kind === "cylinder" ? join([p.radius_m, p.length_m]) : "", p.name || ""]));
+  // the boom lies along its axis: keep that as the rod's orientation
+  partRows().forEach((tr, k) => {
+    const dcm = page.boom[k].dcm_part_from_structure;
+    if (dcm) tr.dataset.dcm = JSON.stringify(dcm);
+  });
+  analyse();
+}
+
+function mirrorTensor() {
+  for (const [lower, upper] of [["j10", "j01"], ["j20", "j02"], ["j21", "j12"]]) $(lower).value = $(upper).value;
+}
+
+function showModes() {
+  const mode = inertiaMode();
+  $("principal-inputs").hidden = mode !== "principal";
+  $("tensor-inputs").hidden = mode !== "tensor";
+  $("parts-inputs").hidden = mode !== "parts";
+  if (mode === "parts" && !partRows().length) ["box", "point"].forEach((k) => addPart(k));
+  const kind = $("damper-kind").value;
+  $("damper-rate").hidden = kind !== "rate";
+  $("damper-spherical").hidden = kind !== "spherical";
+  const by = $("orbit-by").value;
+  const eccentric = Number($("ecc").value) > 0;
+  $("orbit-value-label").textContent = { altitude_km: eccentric ? "Perigee altitude (km)" : "Altitude (km)", radius_km: "Radius (km)", period_s: "Period (s)" }[by];
+}
+
+function applyPreset(key) {
+  const preset = page.presets[key];
   if (!preset) return;
   $("mode-principal").checked = true;
-  showInertiaMode();
   ["ix", "iy", "iz"].forEach((id, i) => ($(id).value = String(preset.moments[i])));
   ["j00", "j11", "j22"].forEach((id, i) => ($(id).value = String(preset.moments[i])));
   ["j01", "j02", "j12"].forEach((id) => ($(id).value = "0"));
   mirrorTensor();
   $("label").value = preset.label;
+  showModes();
 }
 
-document.addEventListener("DOMContentLoaded", () => {
+function saveState() {
+  const q = new URLSearchParams();
+  q.set("mode", inertiaMode());
+  for (const el of document.querySelectorAll("[data-keep]")) {
+    const v = el.type === "checkbox" ? (el.checked ? "1" : "0") : el.value;
+    q.set(el.dataset.keep, v);
+  }
+  if (inertiaMode() === "parts") q.set("parts", partsState());
+  history.replaceState(null, "", `${location.pathname}?${q.toString()}${location.hash}`);
+}
+
+function loadState() {
+  const q = new URLSearchParams(location.search);
+  if (!q.has("mode")) return false;
+  for (const el of document.querySelectorAll("[data-keep]")) {
+    if (!q.has(el.dataset.keep)) continue;
+    const v = q.get(el.dataset.keep);
+    if (el.type === "checkbox") el.checked = v === "1";
+    else if (el.tagName === "SELECT" && ![...el.options].some((o) => o.value === v)) el.appendChild(new Option(v, v)).selected = true;
+    else el.value = v;
+  }
+  const mode = $(`mode-${q.get("mode")}`);
+  if (mode) mode.checked = true;
+  if (q.has("parts")) {
+    try {
+      setParts(JSON.parse(q.get("parts")));
+    } catch (e) {
+      /* a damaged link: keep the default parts */
+    }
+  }
+  mirrorTensor();
+  return true;
+}
+
+async function loadDescriptions() {
+  // the worked examples, the served spec (which optional fields exist) and the central bodies
+  const [presets, spec] = await Promise.all([
+    fetch("/static/presets.json").then((r) => r.json()).catch(() => ({})),
+    fetch("/openapi.json").then((r) => r.json()).catch(() => null),
+  ]);
+  page.presets = presets;
+  page.spec = spec;
+  for (const [key, p] of Object.entries(presets)) $("preset").appendChild(new Option(p.label, key));
+  try {
+    page.info = await apiJson("/v1/info", { what: "The server's description" });
+    const current = $("body").value;
+    $("body").replaceChildren(...Object.keys(page.info.bodies).map((b) => new Option(b, b)));
+    $("body").value = page.info.bodies[current] ? current : page.info.default_body;
+  } catch (err) {
+    page.info = null; // with keys on and none given yet: Earth only until the key is in
+  }
+}
+
+document.addEventListener("DOMContentLoaded", async () => {
+  document.body.dataset.state = "loading";
+  const stored = sessionStorage.getItem(KEY_STORE);
+  if (stored) $("api-key").value = stored;
+  $("api-key").addEventListener("change", () => {
+    sessionStorage.setItem(KEY_STORE, $("api-key").value.trim());
+    if (!page.info) loadDescriptions();
+  });
   $("design-form").addEventListener("submit", analyse);
-  $("mode-principal").addEventListener("change", showInertiaMode);
-  $("mode-tensor").addEventListener("change", showInertiaMode);
-  $("preset").addEventListener("change", applyPreset);
+  document.addEventListener("change", (event) => {
+    if (event.target.dataset && event.target.dataset.keep) saveState(); // the link follows every edit
+  });
+  for (const id of ["mode-principal", "mode-tensor", "mode-parts", "damper-kind", "orbit-by", "ecc"]) $(id).addEventListener("change", showModes);
+  $("preset").addEventListener("change", () => {
+    applyPreset($("preset").value);
+    analyse();
+  });
   for (const id of ["j01", "j02", "j12"]) $(id).addEventListener("input", mirrorTensor);
-  showInertiaMode();
-  document.body.dataset.state = "ready";
+  for (const b of document.querySelectorAll("[data-add-part]")) b.addEventListener("click", () => {
+    addPart(b.dataset.addPart);
+    saveState();
+  });
+  $("boom-run").addEventListener("click", sizeBoom);
+  $("boom-use").addEventListener("click", useBoom);
+  $("download-csv").addEventListener("click", downloadCsv);
+  $("download-png").addEventListener("click", downloadPng);
+  $("sweep-run").addEventListener("click", runSweep);
+  $("sweep-csv").addEventListener("click", async () => {
+    try {
+      save(new Blob([await sweepCsv(page.sweepId)], { type: "text/csv" }), `sweep-${page.sweepId}-runs.csv`);
+    } catch (err) {
+      report([err]);
+    }
+  });
+  $("damper-run").addEventListener("click", () => tool($("damper-run"), null, runDamper));
+  $("budget-run").addEventListener("click", () => tool($("budget-run"), null, runBudget));
+  $("equilibria-run").addEventListener("click", () => tool($("equilibria-run"), null, runEquilibria));
+  $("eccentric-run").addEventListener("click", () => tool($("eccentric-run"), null, runEccentric));
+  await loadDescriptions();
+  const fromLink = loadState();
+  if (!fromLink) {
+    const first = Object.keys(page.presets)[0];
+    if (first) {
+      $("preset").value = first;
+      applyPreset(first);
+    }
+  }
+  showModes();
+  await analyse(); // opens on a worked example (or the linked design): results without pressing anything
+  listSweeps();
 });
