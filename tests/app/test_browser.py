@@ -10,6 +10,7 @@ import shutil
 import time
 from pathlib import Path
 
+import httpx
 import pytest
 
 from .server_process import uvicorn_server
@@ -30,6 +31,7 @@ if MISSING:
 webdriver = pytest.importorskip("selenium.webdriver",
                                 reason="selenium is a test extra: pip install -r requirements-test.lock")
 from selenium.webdriver.common.by import By  # noqa: E402
+from selenium.webdriver.common.keys import Keys  # noqa: E402
 from selenium.webdriver.support.ui import WebDriverWait  # noqa: E402
 
 FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--no-first-run",
@@ -39,6 +41,10 @@ WAIT_S = 60
 
 LAGRANGE = ("100", "200", "250")
 PITCH_UNSTABLE = ("200", "100", "250")  # Ix > Iy: Kz < 0
+DESIGN = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}}
+"""The worked example the page opens on (presets.json "lagrange", 500 km Earth orbit)."""
+SHOWN_RTOL = 5e-5
+"""The page shows 5 significant digits: half a unit in the 5th digit is 5e-5 relative."""
 
 
 @pytest.fixture(scope="module")
@@ -68,19 +74,32 @@ def _chrome(tmp_path, flags):
     for flag in flags:
         options.add_argument(flag)
     options.add_argument(f"--user-data-dir={tmp_path / 'chromium-profile'}")
-    options.add_argument("--window-size=1280,2000")
+    options.add_argument("--window-size=1280,1000")
     options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     service = webdriver.ChromeService(executable_path=CHROMEDRIVER, log_output=str(tmp_path / "chromedriver.log"))
     driver = webdriver.Chrome(options=options, service=service)
     driver.set_page_load_timeout(WAIT_S)
+    (tmp_path / "downloads").mkdir(exist_ok=True)
+    driver.execute_cdp_cmd("Browser.setDownloadBehavior",
+                           {"behavior": "allow", "downloadPath": str(tmp_path / "downloads")})
     try:
         yield driver
     finally:
         driver.quit()
 
 
-def _wait_ready(driver):
-    WebDriverWait(driver, WAIT_S).until(lambda d: d.execute_script("return document.body.dataset.state") == "ready")
+def _state(driver, name="state"):
+    return driver.execute_script("return document.body.dataset[arguments[0]]", name)
+
+
+def _wait_done(driver, name="state"):
+    WebDriverWait(driver, WAIT_S).until(lambda d: _state(d, name) == "done")
+
+
+def _open(driver, url):
+    """Open the page and wait until it has shown its first answers (no button pressed)."""
+    driver.get(url)
+    _wait_done(driver)
 
 
 def _text(driver, element_id):
@@ -94,11 +113,17 @@ def _fill(driver, values):
         box.send_keys(value)
 
 
+def _click(driver, element_id, wait="state"):
+    """Press a button and wait until the page has shown every answer (or an error)."""
+    driver.execute_script("document.body.dataset[arguments[0]] = 'clicked'", wait)
+    button = driver.find_element(By.ID, element_id)
+    driver.execute_script("arguments[0].scrollIntoView({block: 'center'})", button)
+    button.click()
+    _wait_done(driver, wait)
+
+
 def _analyse(driver):
-    """Press Analyse and wait until the page has shown every answer (or an error)."""
-    driver.execute_script("document.body.dataset.state = 'clicked'")
-    driver.find_element(By.ID, "analyse").click()
-    WebDriverWait(driver, WAIT_S).until(lambda d: d.execute_script("return document.body.dataset.state") == "done")
+    _click(driver, "analyse")
 
 
 def _picture_size(driver, element_id):
@@ -109,72 +134,199 @@ def _picture_size(driver, element_id):
     )
 
 
-def _design(driver, moments, label):
-    _fill(driver, {"ix": moments[0], "iy": moments[1], "iz": moments[2], "label": label,
-                   "altitude": "500", "ax": "5", "ay": "5", "az": "5", "orbits": "3", "samples": "601"})
-    _analyse(driver)
+def _no_error(driver):
     assert not driver.find_element(By.ID, "error").is_displayed(), _text(driver, "error")
 
 
-def test_dashboard_shows_verdicts_and_pictures(server, browser, tmp_path):
+def _design(driver, moments, label):
+    driver.find_element(By.ID, "mode-principal").click()
+    _fill(driver, {"ix": moments[0], "iy": moments[1], "iz": moments[2], "label": label,
+                   "orbit-value": "500", "ax": "5", "ay": "5", "az": "5", "orbits": "2", "samples": "401"})
+    _analyse(driver)
+    _no_error(driver)
+
+
+def _shot(driver, tmp_path, element_id, name):
+    element = driver.find_element(By.ID, element_id)
+    driver.execute_script("arguments[0].scrollIntoView()", element)
+    path = tmp_path / f"{name}.png"
+    element.screenshot(str(path))
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _download(tmp_path, name):
+    path = tmp_path / "downloads" / name
+    deadline = time.monotonic() + WAIT_S
+    while not path.is_file() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert path.is_file(), f"no download {name}: {sorted(p.name for p in (tmp_path / 'downloads').iterdir())}"
+    return path.read_text()
+
+
+def _as_shown(x, digits=5):
+    """x as the page writes it (fmt in app.js, for 1e-3 <= |x| < 1e6): rounded to `digits` digits, no trailing 0."""
+    return f"{float(f'{x:.{digits}g}'):.12g}"
+
+
+def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     t0 = time.monotonic()
-    browser.get(server + "/")
-    _wait_ready(browser)
+    _open(browser, server + "/")
     assert "gg-attitude" in browser.title
     assert browser.find_element(By.LINK_TEXT, "API docs (/docs)").get_attribute("href") == server + "/docs"
 
-    # a Lagrange design: stable, region 1
-    _design(browser, LAGRANGE, "Lagrange")
-    assert _text(browser, "verdict") == "stable"
+    # Stability: the worked example is answered on opening, and the numbers are the API's
+    _no_error(browser)
+    api = httpx.post(server + "/v1/stability", json=DESIGN).json()
+    assert _text(browser, "verdict") == api["verdict"] == "stable"
     assert _text(browser, "region") == "1: Lagrange"
-    assert _text(browser, "verdict-pitch") == "stable" and _text(browser, "verdict-roll-yaw") == "stable"
     rows = browser.find_elements(By.CSS_SELECTOR, "#modes tbody tr")
-    assert [r.find_elements(By.TAG_NAME, "td")[0].text for r in rows] == ["pitch", "roll_yaw_fast", "roll_yaw_slow"]
-    assert rows[0].find_elements(By.TAG_NAME, "td")[2].text == "5182.3"  # pitch period (s), as in the README
+    assert [r.find_elements(By.TAG_NAME, "td")[0].text for r in rows] == [m["name"] for m in api["modes"]]
+    pitch_period = float(rows[0].find_elements(By.TAG_NAME, "td")[2].text)
+    assert pitch_period == pytest.approx(api["modes"][0]["period_s"], rel=SHOWN_RTOL)
     assert len(browser.find_elements(By.CSS_SELECTOR, "#eigenvalues li")) == 6
     assert _picture_size(browser, "diagram") == [600, 600]  # the SVG states its size in px
-    assert _picture_size(browser, "time-history") == [600, 450]
-    browser.save_screenshot(str(tmp_path / "dashboard-lagrange.png"))
+    ranking = httpx.post(server + "/v1/orientations", json=DESIGN).json()
+    first = browser.find_elements(By.CSS_SELECTOR, "#orientations tbody tr")[0].find_elements(By.TAG_NAME, "td")
+    assert first[1].text == ranking["options"][0]["description"]
+    robust = httpx.post(server + "/v1/robustness", json=DESIGN).json()
+    eps_shown = float(_text(browser, "rob-eps").split(" %")[0])
+    assert eps_shown == pytest.approx(robust["inertia_tolerance"]["eps_percent"], rel=5e-4)  # 4 digits shown
+    _shot(browser, tmp_path, "stability-panel", "panel-stability")
 
-    # a pitch-unstable design (Ix > Iy): unstable, region 6
+    # Motion: both models drawn, three angle panels each, the design and orbit in the title
+    paths = browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")
+    assert len(paths) == 6
+    title = browser.find_element(By.CSS_SELECTOR, "#motion-chart svg text").text
+    assert "Lagrange" in title and "100, 200, 250 kg m²" in title and "500 km" in title
+    _shot(browser, tmp_path, "motion-panel", "panel-motion")
+
+    # a pitch-unstable design (Ix > Iy): unstable, region 6; rates on request
+    browser.find_element(By.ID, "show-rates").click()
     _design(browser, PITCH_UNSTABLE, "pitch unstable")
     assert _text(browser, "verdict") == "unstable"
     assert _text(browser, "verdict-pitch") == "unstable" and _text(browser, "verdict-roll-yaw") == "stable"
     assert _text(browser, "region") == "6: pitch unstable (Kx > Ky > 0)"
     assert "pitch (Kz > 0)" in _text(browser, "failed")
-    assert _picture_size(browser, "diagram") == [600, 600]
-    assert _picture_size(browser, "time-history") == [600, 450]
-    shot = tmp_path / "dashboard-pitch-unstable.png"
-    browser.save_screenshot(str(shot))
-    assert shot.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 12  # angles and rates
+    # unwrapped: no step between samples near a whole turn (pitch tumbles through 180 deg)
+    jumps = browser.execute_script(
+        "const d = [...document.querySelectorAll('#motion-chart path')][2].getAttribute('d');"
+        "return d.slice(1).split('L').map(p => Number(p.split(',')[1]));")
+    assert max(abs(a - b) for a, b in zip(jumps, jumps[1:], strict=False)) < 20, "the alpha_z curve jumps"
 
-    # the API refuses a body that cannot exist: the page shows its message
+    # CSV download of the time history
+    browser.find_element(By.ID, "download-csv").click()
+    csv = _download(tmp_path, "simulation-nonlinear.csv")
+    assert csv.startswith("time_s,alpha_x_rad,alpha_y_rad,alpha_z_rad") and len(csv.splitlines()) == 402
+
+    # a refusal is shown next to its field, in the API's words
     _fill(browser, {"ix": "50", "iy": "100", "iz": "200"})
     _analyse(browser)
-    error = browser.find_element(By.ID, "error")
-    assert error.is_displayed()
-    assert "Ix + Iy = 150 < Iz = 200" in error.text and "422" in error.text
+    assert "422" in _text(browser, "error") and "Ix + Iy = 150 < Iz = 200" in _text(browser, "error")
+    beside = browser.find_element(By.CSS_SELECTOR, "#principal-inputs + .field-error")
+    assert beside.is_displayed() and "Ix + Iy = 150 < Iz = 200" in beside.text
+    assert browser.find_element(By.ID, "ix").get_attribute("aria-invalid") == "true"
     assert not browser.find_element(By.ID, "summary").is_displayed()
-    browser.save_screenshot(str(tmp_path / "dashboard-error.png"))
+    _shot(browser, tmp_path, "design-form", "panel-design-refusal")
 
-    # the page talked to nothing but this server, and logged no errors
-    urls = browser.execute_script("return performance.getEntriesByType('resource').map(e => e.name)")
-    assert urls and all(u.startswith(server + "/") or u.startswith("blob:" + server + "/") for u in urls), urls
+    # Design from parts: the inertia shown is the API's for the same parts
+    browser.find_element(By.ID, "show-rates").click()
+    _fill(browser, {"orbits": "1", "samples": "201"})
+    browser.find_element(By.ID, "mode-parts").click()
+    _analyse(browser)
+    _no_error(browser)
+    parts = browser.execute_script("return partsValue()")
+    mass = httpx.post(server + "/v1/mass-properties", json={"parts": parts}).json()
+    shown = _text(browser, "inertia-result")
+    assert f"mass {_as_shown(mass['total_mass_kg'])} kg" in shown
+    for moment in mass["principal_moments_kg_m2"]:
+        assert _as_shown(moment) in shown, (moment, shown)
+    # the boom-length helper, and its mass model taken as the design
+    browser.find_element(By.CSS_SELECTOR, "#boom-helper summary").click()
+    _click(browser, "boom-run", wait="tool")
+    boom = httpx.post(server + "/v1/design/boom-length", json={
+        "bus_mass_kg": 100, "bus_size_m": [1, 1, 1], "boom_mass_per_length_kg_m": 0.1, "tip_mass_kg": 5,
+        "boom_axis": "x", "orbit": {"altitude_km": 500}, "target_pitch_period_s": 4000}).json()
+    assert f"Boom {_as_shown(boom['boom_length_m'])} m" in _text(browser, "boom-result")
+    _click(browser, "boom-use")
+    _no_error(browser)
+    assert len(browser.find_elements(By.CSS_SELECTOR, "#parts tbody tr")) == 3
+    _shot(browser, tmp_path, "design-form", "panel-design-parts")
+
+    # Uncertainty: a small sweep, its progress reaches 100 %, then the summary and a replay
+    _design(browser, LAGRANGE, "Lagrange")
+    _fill(browser, {"sw-runs": "16", "sw-orbits": "0.5", "sw-samples": "51"})
+    _click(browser, "sweep-run", wait="sweep")
+    assert _text(browser, "sweep-percent").startswith("100 %")
+    assert browser.execute_script("return document.getElementById('sweep-progress').value") == 1
+    bars = browser.find_elements(By.CSS_SELECTOR, "#sweep-histogram rect[data-count]")
+    counts = [int(r.get_attribute("data-count")) for r in bars]
+    assert sum(counts) == 16
+    assert browser.find_elements(By.CSS_SELECTOR, "#sweep-outcomes tbody tr")
+    worst = browser.find_elements(By.CSS_SELECTOR, "#sweep-worst button.replay")
+    assert worst
+    run_id = worst[0].text.split()[2]
+    driver_state = "state"
+    browser.execute_script("document.body.dataset.state = 'clicked'")
+    worst[0].click()
+    _wait_done(browser, driver_state)
+    _no_error(browser)
+    assert f"sweep run {run_id}" in browser.find_element(By.CSS_SELECTOR, "#motion-chart svg text").text
+    browser.find_element(By.ID, "sweep-csv").click()
+    job = browser.execute_script("return page.sweepId")
+    runs = _download(tmp_path, f"sweep-{job}-runs.csv")
+    assert runs.startswith("run,") and len(runs.strip().splitlines()) == 17
+    _shot(browser, tmp_path, "uncertainty-panel", "panel-uncertainty")
+
+    # damper tuning curve, pointing budget, equilibria, e-Kz chart
+    _click(browser, "damper-run", wait="tool")
+    _no_error(browser)
+    assert _picture_size(browser, "damper-curve") is not None and "Best rate damper" in _text(browser, "damper-text")
+    browser.find_element(By.CSS_SELECTOR, "#options summary").click()
+    _fill(browser, {"tq-x": "1e-6"})
+    _click(browser, "budget-run", wait="tool")
+    _no_error(browser)
+    budget = httpx.post(server + "/v1/pointing-budget", json={
+        **DESIGN, "disturbances": [{"kind": "constant_body", "torque_n_m": [1e-6, 0, 0]}]}).json()
+    assert f"{_as_shown(budget['total']['max_angle_deg'], 4)} deg" in _text(browser, "budget-text")
+    assert _picture_size(browser, "budget-chart") is not None
+    _click(browser, "equilibria-run", wait="tool")
+    _no_error(browser)
+    assert _text(browser, "equilibria-text").startswith("24 relative equilibria")
+    _click(browser, "eccentric-run", wait="tool")
+    _no_error(browser)
+    assert _picture_size(browser, "eccentric-chart") is not None
+    _shot(browser, tmp_path, "more-panel", "panel-damper-budget-equilibria-eccentric")
+
+    # the link holds the form: a reload finds the same state (and answers it again)
+    url = browser.current_url
+    assert "ix=100" in url and "swn=16" in url and "tqx=1e-6" in url
+    ids = ["ix", "iy", "iz", "label", "orbit-value", "orbits", "samples", "sw-runs", "tq-x"]
+    before = {i: browser.find_element(By.ID, i).get_attribute("value") for i in ids}
+    browser.refresh()
+    _wait_done(browser)
+    assert browser.current_url == url
+    assert {i: browser.find_element(By.ID, i).get_attribute("value") for i in ids} == before
+    assert _text(browser, "verdict") == "stable"
+
+    # the page talked to nothing but this server, and logged no errors but the refusals it showed
+    _only_loopback(browser, server)
     severe = [e for e in browser.get_log("browser") if e["level"] == "SEVERE" and "status of 422" not in e["message"]]
     assert not severe, severe
-    print(f"browser test {time.monotonic() - t0:.1f} s; screenshots in {tmp_path}")
+    print(f"browser walk {time.monotonic() - t0:.1f} s; screenshots in {tmp_path}")
 
 
-def test_dashboard_fits_a_600_px_window(server, browser, tmp_path):
+def test_the_workbench_fits_a_600_px_window_and_works_from_the_keyboard(server, browser, tmp_path):
     browser.set_window_size(600, 3200)
-    browser.get(server + "/")
-    _wait_ready(browser)
+    _open(browser, server + "/")
     browser.find_element(By.ID, "mode-tensor").click()
     assert browser.find_element(By.ID, "j01").is_displayed() and not browser.find_element(By.ID, "ix").is_displayed()
-    _fill(browser, {"j00": "100", "j01": "5", "j11": "200", "j22": "250", "label": "tensor"})
+    _fill(browser, {"j00": "100", "j01": "5", "j11": "200", "j22": "250", "label": "tensor", "orbits": "1"})
     assert browser.find_element(By.ID, "j10").get_attribute("value") == "5"  # the lower triangle mirrors
-    _analyse(browser)
-    assert not browser.find_element(By.ID, "error").is_displayed(), _text(browser, "error")
+    browser.execute_script("document.body.dataset.state = 'typed'")
+    browser.find_element(By.ID, "j22").send_keys(Keys.ENTER)  # Enter in a field analyses
+    _wait_done(browser)
+    _no_error(browser)
     assert _text(browser, "verdict") == "stable" and _text(browser, "region") == "1: Lagrange"
     assert _picture_size(browser, "diagram") == [600, 600]
     width = browser.execute_script("return [document.documentElement.scrollWidth, window.innerWidth]")
@@ -182,25 +334,37 @@ def test_dashboard_fits_a_600_px_window(server, browser, tmp_path):
     browser.save_screenshot(str(tmp_path / "dashboard-600px.png"))
 
 
-def test_dashboard_sends_the_api_key_when_the_server_wants_one(browser, tmp_path):
-    from app.settings import Settings
-
-    if "api_keys" not in Settings.model_fields:
-        pytest.skip("this server has no API keys (GG_API_KEYS)")
+def test_the_workbench_asks_for_the_api_key_once_and_sends_it_everywhere(browser, tmp_path):
     with uvicorn_server(tmp_path, api_keys="s3cret-key", warm_up="false") as server:
         base = server.base
-        browser.get(base + "/")  # the page itself is public; /v1 needs the key
-        _wait_ready(browser)
-        _fill(browser, {"orbits": "1", "samples": "101"})
-        _analyse(browser)
+        _open(browser, base + "/?mode=principal&orbits=1&samples=101")  # the page is public; /v1 needs the key
         assert "needs an API key (HTTP 401" in browser.find_element(By.ID, "error").text
-        browser.find_element(By.CSS_SELECTOR, "details.access summary").click()
-        _fill(browser, {"api-key": "s3cret-key"})
+        key = browser.find_element(By.ID, "api-key")
+        assert key.is_displayed() and browser.switch_to.active_element == key  # asked, with the focus there
+        key.send_keys("s3cret-key")
         _analyse(browser)
-        assert not browser.find_element(By.ID, "error").is_displayed(), _text(browser, "error")
+        _no_error(browser)
         assert _text(browser, "verdict") == "stable"
-        assert _picture_size(browser, "diagram") == [600, 600]
-        assert _picture_size(browser, "time-history") == [600, 450]
+        assert _picture_size(browser, "diagram") == [600, 600]  # pictures come with the key too
+        assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 6
+        assert "s3cret" not in browser.current_url  # never in the link
+        browser.refresh()  # asked once: the tab keeps the key
+        _wait_done(browser)
+        _no_error(browser)
+        assert _text(browser, "verdict") == "stable"
+        _fill(browser, {"sw-runs": "8", "sw-orbits": "0.5", "sw-samples": "51"})
+        _click(browser, "sweep-run", wait="sweep")
+        assert _text(browser, "sweep-percent").startswith("100 %")
+        browser.save_screenshot(str(tmp_path / "dashboard-api-key.png"))
+
+
+def test_the_workbench_works_without_internet(server, offline_browser, tmp_path):
+    _open(offline_browser, server + "/")
+    _no_error(offline_browser)
+    assert _text(offline_browser, "verdict") == "stable"
+    assert _picture_size(offline_browser, "diagram") == [600, 600]
+    _only_loopback(offline_browser, server)
+    offline_browser.save_screenshot(str(tmp_path / "dashboard-offline.png"))
 
 
 def _only_loopback(driver, server):
@@ -219,8 +383,6 @@ def _only_loopback(driver, server):
 
 
 def test_api_docs_render_their_operations_without_internet(server, offline_browser, tmp_path):
-    import httpx
-
     operations = sum(len(ops) for ops in httpx.get(server + "/openapi.json").json()["paths"].values())
     offline_browser.get(server + "/docs")
     WebDriverWait(offline_browser, WAIT_S).until(
