@@ -286,7 +286,8 @@ def test_dashboard_page_and_static_files(client):
 
 def test_dashboard_calls_nothing_but_this_server():
     for path in STATIC.iterdir():
-        text = path.read_text()
+        # the SVG namespace is a name the page's charts carry, never fetched
+        text = path.read_text().replace('"http://www.w3.org/2000/svg"', '"SVG namespace"')
         assert not re.search(r"(https?:)?//[a-z0-9.-]+\.[a-z]{2,}", text, flags=re.I), f"{path.name} names another host"
         assert "@import" not in text and "fonts." not in text, path.name
 

@@ -1,0 +1,80 @@
+"""The dashboard's files (app/static) without a browser: served as they should be, and the page's
+script, markup and the served spec agree on every name (element ids, field paths).
+
+The browser walk is tests/app/test_browser.py; these checks are fast and catch a renamed id or a
+renamed API field before a browser is started.
+"""
+
+import json
+import re
+
+import pytest
+
+from app.routers.dashboard import FILES, HEADERS, STATIC_DIR
+
+HTML = (STATIC_DIR / "index.html").read_text()
+JS = (STATIC_DIR / "app.js").read_text()
+ANTICIPATED = {"orbit.body"}
+"""Field paths the page maps although today's spec lacks them: sent only when /openapi.json lists
+them (orbit.body by name comes with the "seams" work)."""
+
+
+@pytest.mark.parametrize("name", sorted(FILES))
+def test_each_static_file_is_served_with_its_type_and_policy(client, name):
+    r = client.get(f"/static/{name}")
+    assert r.status_code == 200
+    assert r.headers["content-type"].split(";")[0] == FILES[name].split(";")[0]
+    assert r.headers["content-security-policy"] == HEADERS["Content-Security-Policy"]
+
+
+def test_the_page_is_served_at_the_root_and_other_names_are_not(client):
+    r = client.get("/")
+    assert r.status_code == 200 and "gg-attitude" in r.text
+    assert "connect-src 'self'" in r.headers["content-security-policy"]
+    r = client.get("/static/secrets.txt")
+    assert r.status_code == 404 and "no static file 'secrets.txt'" in r.json()["detail"]
+
+
+def test_the_presets_are_json_designs_of_three_moments():
+    presets = json.loads((STATIC_DIR / "presets.json").read_text())
+    assert list(presets)[0] == "lagrange", "the page opens on the first preset: the worked example"
+    for key, preset in presets.items():
+        assert set(preset) == {"label", "moments"}, key
+        assert len(preset["moments"]) == 3 and all(isinstance(m, int | float) for m in preset["moments"]), key
+
+
+def _missing_ids(js: str, html: str) -> list[str]:
+    ids = set(re.findall(r'\bid="([^"]+)"', html))
+    return sorted(set(re.findall(r'\$\("([^"]+)"\)', js)) - ids)
+
+
+def test_every_element_the_script_names_is_in_the_page():
+    missing = _missing_ids(JS, HTML)
+    assert not missing, f"app.js names elements index.html lacks: {missing}"
+
+
+def test_a_missing_element_is_caught():
+    """The check above can fail: a made-up id is reported."""
+    assert _missing_ids(JS + '$("no-such-element");', HTML) == ["no-such-element"]
+
+
+def _request_properties(spec) -> set[str]:
+    names = set()
+    for schema in spec["components"]["schemas"].values():
+        names |= set(schema.get("properties", {}))
+    return names
+
+
+def test_every_field_a_refusal_is_shown_beside_exists_in_the_spec(client):
+    """Each data-field path of the page names fields of the served spec, segment by segment."""
+    known = _request_properties(client.get("/openapi.json").json())
+    paths = {p for attr in re.findall(r'data-field="([^"]+)"', HTML) for p in attr.split()}
+    assert {"inertia_kg_m2", "orbit.altitude_km", "distributions.alpha_x_deg", "wheel_momentum_n_m_s"} <= paths
+    unknown = sorted(p for p in paths - ANTICIPATED if not all(seg in known for seg in p.split(".")))
+    assert not unknown, f"index.html maps refusals of fields the API does not have: {unknown}"
+
+
+def test_the_api_key_never_goes_into_the_link():
+    keep = re.findall(r'<input id="api-key"[^>]*>', HTML)
+    assert keep and "data-keep" not in keep[0]
+    assert "sessionStorage" in JS and "localStorage" not in JS
