@@ -337,9 +337,16 @@ function showStability(s) {
   $("failed").textContent = s.failed_conditions.length
     ? s.conditions.filter((c) => !c.satisfied).map((c) => `${c.name} (${c.expression})`).join("; ")
     : "none";
+  // columns the API adds to a mode (a damped model's damping ratio, settling time) are shown as they come
+  const known = new Set(["name", "frequency_rad_s", "period_s", "growth_rate_1_s", "eigenvalue"]);
+  const extra = [...new Set(s.modes.flatMap((m) => Object.keys(m)))].filter((k) => !known.has(k) &&
+    s.modes.some((m) => typeof m[k] === "number"));
+  const head = $("modes").tHead.rows[0];
+  for (const th of [...head.cells].slice(5)) th.remove();
+  for (const k of extra) head.appendChild(Object.assign(document.createElement("th"), { scope: "col", textContent: k.replace(/_/g, " ") }));
   rows($("modes"), s.modes, (m) => {
     const orbits = m.period_s === null ? null : m.period_s / s.orbit.period_s;
-    return [m.name, fmt(m.frequency_rad_s), fmt(m.period_s), fmt(orbits, 4), fmt(m.growth_rate_1_s)];
+    return [m.name, fmt(m.frequency_rad_s), fmt(m.period_s), fmt(orbits, 4), fmt(m.growth_rate_1_s), ...extra.map((k) => fmt(m[k]))];
   });
   $("eigenvalues").replaceChildren(...s.eigenvalues.map((z) => {
     const li = document.createElement("li");

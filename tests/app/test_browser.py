@@ -32,7 +32,7 @@ webdriver = pytest.importorskip("selenium.webdriver",
                                 reason="selenium is a test extra: pip install -r requirements-test.lock")
 from selenium.webdriver.common.by import By  # noqa: E402
 from selenium.webdriver.common.keys import Keys  # noqa: E402
-from selenium.webdriver.support.ui import WebDriverWait  # noqa: E402
+from selenium.webdriver.support.ui import Select, WebDriverWait  # noqa: E402
 
 FLAGS = ("--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -154,13 +154,13 @@ def _shot(driver, tmp_path, element_id, name):
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
-def _download(tmp_path, name):
+def _download(tmp_path, name, binary=False):
     path = tmp_path / "downloads" / name
     deadline = time.monotonic() + WAIT_S
     while not path.is_file() and time.monotonic() < deadline:
         time.sleep(0.1)
     assert path.is_file(), f"no download {name}: {sorted(p.name for p in (tmp_path / 'downloads').iterdir())}"
-    return path.read_text()
+    return path.read_bytes() if binary else path.read_text()
 
 
 def _as_shown(x, digits=5):
@@ -214,10 +214,37 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
         "return d.slice(1).split('L').map(p => Number(p.split(',')[1]));")
     assert max(abs(a - b) for a, b in zip(jumps, jumps[1:], strict=False)) < 20, "the alpha_z curve jumps"
 
-    # CSV download of the time history
+    # CSV and PNG downloads of the time history
     browser.find_element(By.ID, "download-csv").click()
     csv = _download(tmp_path, "simulation-nonlinear.csv")
     assert csv.startswith("time_s,alpha_x_rad,alpha_y_rad,alpha_z_rad") and len(csv.splitlines()) == 402
+    browser.find_element(By.ID, "download-png").click()
+    assert _download(tmp_path, "motion.png", binary=True)[:8] == b"\x89PNG\r\n\x1a\n"
+
+    # another central body: the mean motion shown is the API's for the Moon's mu and radius
+    browser.find_element(By.ID, "show-rates").click()
+    Select(browser.find_element(By.ID, "body")).select_by_value("moon")
+    _analyse(browser)
+    _no_error(browser)
+    moon = httpx.get(server + "/v1/info").json()["bodies"]["moon"]
+    lunar = httpx.post(server + "/v1/stability", json={"inertia_kg_m2": [200, 100, 250], "orbit": {
+        "altitude_km": 500, "mu_km3_s2": moon["mu_km3_s2"], "body_radius_km": moon["radius_km"]}}).json()
+    shown_n = float(_text(browser, "mean-motion").split(" rad/s")[0])
+    assert shown_n == pytest.approx(lunar["mean_motion_rad_s"], rel=SHOWN_RTOL)
+    Select(browser.find_element(By.ID, "body")).select_by_value("earth")
+
+    # an eccentric orbit: Motion integrates it, Stability (circular only) refuses beside the field
+    browser.find_element(By.ID, "model-linear").click()
+    _fill(browser, {"ecc": "0.05"})
+    _analyse(browser)
+    beside = browser.find_element(By.CSS_SELECTOR, "#ecc + .field-error, .row:has(#ecc) + .field-error")
+    assert "eccentric orbits are supported by /v1/simulate" in beside.text
+    assert _text(browser, "orbit-value-label") == "Perigee altitude (km)"
+    assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 3
+    assert "e = 0.05" in browser.find_element(By.CSS_SELECTOR, "#motion-chart svg text").text
+    browser.find_element(By.ID, "model-linear").click()
+    _fill(browser, {"ecc": "0"})
+    browser.find_element(By.ID, "show-rates").click()
 
     # a refusal is shown next to its field, in the API's words
     _fill(browser, {"ix": "50", "iy": "100", "iz": "200"})
