@@ -7,8 +7,8 @@ const $ = (id) => document.getElementById(id);
 const DEG = Math.PI / 180;
 const KEY_STORE = "gg-attitude-api-key";
 const page = {
-  presets: {}, info: null, spec: null, stability: null, blobs: {}, motion: null, sweepTimer: null,
-  sweepId: null, keyAsked: false,
+  presets: {}, info: null, spec: null, stability: null, blobs: {}, motion: null, sweepId: null, keyAsked: false,
+  boom: null,
 };
 
 // --- numbers and small helpers -------------------------------------------------------------
@@ -759,7 +759,7 @@ async function listSweeps() {
 
 // --- damper tuning, pointing budget, equilibria, eccentric orbit -----------------------------
 
-async function tool(button, scope, job) {
+async function tool(button, job) {
   clearErrors();
   document.body.dataset.tool = "busy";
   button.disabled = true;
@@ -899,7 +899,7 @@ function setParts(list) {
 
 async function sizeBoom() {
   const button = $("boom-run");
-  await tool(button, $("boom-helper"), async () => {
+  await tool(button, async () => {
     const body = {
       bus_mass_kg: numberOrNull("boom-bus-mass"), bus_size_m: listOf($("boom-bus-size").value),
       boom_mass_per_length_kg_m: numberOrNull("boom-rho"), tip_mass_kg: numberOrNull("boom-tip"),
@@ -1043,10 +1043,10 @@ document.addEventListener("DOMContentLoaded", async () => {
       report([err]);
     }
   });
-  $("damper-run").addEventListener("click", () => tool($("damper-run"), null, runDamper));
-  $("budget-run").addEventListener("click", () => tool($("budget-run"), null, runBudget));
-  $("equilibria-run").addEventListener("click", () => tool($("equilibria-run"), null, runEquilibria));
-  $("eccentric-run").addEventListener("click", () => tool($("eccentric-run"), null, runEccentric));
+  $("damper-run").addEventListener("click", () => tool($("damper-run"), runDamper));
+  $("budget-run").addEventListener("click", () => tool($("budget-run"), runBudget));
+  $("equilibria-run").addEventListener("click", () => tool($("equilibria-run"), runEquilibria));
+  $("eccentric-run").addEventListener("click", () => tool($("eccentric-run"), runEccentric));
   await loadDescriptions();
   const fromLink = loadState();
   if (!fromLink) {

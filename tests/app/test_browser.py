@@ -168,9 +168,11 @@ def _as_shown(x, digits=5):
     return f"{float(f'{x:.{digits}g}'):.12g}"
 
 
+@pytest.mark.slow
 def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     t0 = time.monotonic()
     _open(browser, server + "/")
+    browser.save_screenshot(str(tmp_path / "workbench-as-opened.png"))
     assert "gg-attitude" in browser.title
     assert browser.find_element(By.LINK_TEXT, "API docs (/docs)").get_attribute("href") == server + "/docs"
 
@@ -361,6 +363,7 @@ def test_the_workbench_fits_a_600_px_window_and_works_from_the_keyboard(server, 
     browser.save_screenshot(str(tmp_path / "dashboard-600px.png"))
 
 
+@pytest.mark.slow
 def test_the_workbench_asks_for_the_api_key_once_and_sends_it_everywhere(browser, tmp_path):
     with uvicorn_server(tmp_path, api_keys="s3cret-key", warm_up="false") as server:
         base = server.base
