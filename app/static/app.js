@@ -8,7 +8,7 @@ const DEG = Math.PI / 180;
 const KEY_STORE = "gg-attitude-api-key";
 const page = {
   presets: {}, info: null, spec: null, stability: null, blobs: {}, motion: null, sweepId: null, keyAsked: false,
-  boom: null,
+  boom: null, sent: {},
 };
 
 // --- numbers and small helpers -------------------------------------------------------------
@@ -76,6 +76,7 @@ function headers(accept, json = false) {
 async function api(path, { body = undefined, accept = "application/json", what = path } = {}) {
   const init = { method: body === undefined ? "GET" : "POST", headers: headers(accept, body !== undefined) };
   if (body !== undefined) init.body = JSON.stringify(body);
+  page.sent[path.split("?")[0]] = body; // the last body sent to each endpoint (the browser test reads it)
   let r;
   try {
     r = await fetch(path, init);

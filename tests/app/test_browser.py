@@ -322,6 +322,19 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     _click(browser, "equilibria-run", wait="tool")
     _no_error(browser)
     assert _text(browser, "equilibria-text").startswith("24 relative equilibria")
+    # a wheel goes where the served spec takes it, and nowhere else
+    _fill(browser, {"hx": "0.5"})
+    _analyse(browser)
+    _no_error(browser)
+    sent = browser.execute_script("return page.sent")
+    spec = httpx.get(server + "/openapi.json").json()["components"]["schemas"]
+    for path, schema in (("/v1/stability", "StabilityRequest"), ("/v1/simulate", "SimulateRequest")):
+        takes = "wheel_momentum_n_m_s" in spec[schema]["properties"]
+        assert ("wheel_momentum_n_m_s" in sent[path]) == takes, (path, sent[path])
+    assert "wheel_momentum_n_m_s" not in sent["/v1/orientations"]
+    _click(browser, "equilibria-run", wait="tool")
+    assert browser.execute_script("return page.sent")["/v1/equilibria"]["wheel_momentum_n_m_s"] == [0.5, 0, 0]
+    browser.find_element(By.ID, "hx").clear()
     _click(browser, "eccentric-run", wait="tool")
     _no_error(browser)
     assert _picture_size(browser, "eccentric-chart") is not None
