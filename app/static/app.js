@@ -396,6 +396,19 @@ async function showRobustness(body) {
     ? `${t.worst_case.moments_kg_m2.map((x) => fmt(x, 4)).join(", ")} kg m²: ${t.worst_case.verdict}` : "–";
 }
 
+async function showLinearModel(body) {
+  const lm = await apiJson("/v1/linear-model", { body: withOptions({ ...body }, "StabilityRequest"), what: "The linear model" });
+  $("linear-equation").textContent = lm.state_equation;
+  const head = $("state-matrix").tHead.rows[0];
+  head.replaceChildren(...["", ...lm.state_names].map((n) => Object.assign(document.createElement("th"), { scope: "col", textContent: n })));
+  rows($("state-matrix"), lm.state_matrix.map((row, i) => [lm.state_names[i], row]), ([name, row]) => [name, ...row.map((x) => fmt(x, 4))]);
+  $("polynomials").replaceChildren(...Object.entries(lm.characteristic_polynomials).map(([name, p]) => {
+    const li = document.createElement("li");
+    li.textContent = `${name.replace(/_/g, "-")}: ${p.expression}; coefficients ${p.coefficients.map((c) => fmt(c, 4)).join(", ")}`;
+    return li;
+  }));
+}
+
 async function showMassProperties() {
   const mp = await apiJson("/v1/mass-properties", { body: { parts: partsValue() }, what: "The mass model" });
   $("inertia-result").textContent = `mass ${fmt(mp.total_mass_kg)} kg, centre of mass ` +
@@ -539,6 +552,19 @@ async function downloadCsv() {
   }
 }
 
+async function downloadServerPng() {
+  // the server's matplotlib figure of the same history (angles as integrated, not unwrapped)
+  if (!page.motion) return;
+  const body = { ...page.motion.bodies[0], models: page.motion.bodies.map((b) => b.model), format: "png" };
+  delete body.model;
+  try {
+    const r = await api("/v1/plots/time-history", { body, accept: "image/png", what: "The server figure" });
+    save(await r.blob(), "time-history.png");
+  } catch (err) {
+    report([err]);
+  }
+}
+
 function downloadPng() {
   const svg = $("motion-chart").querySelector("svg");
   if (!svg) return;
@@ -583,7 +609,8 @@ async function analyse(event) {
         const s = await apiJson("/v1/stability", { body: withOptions({ ...body }, "StabilityRequest"), what: "The stability analysis" });
         page.stability = s;
         showStability(s);
-        await Promise.all([keep(showDiagram(s, label)), keep(showOrientations(body)), keep(showRobustness(body))]);
+        await Promise.all([keep(showDiagram(s, label)), keep(showOrientations(body)), keep(showRobustness(body)),
+          keep(showLinearModel(body))]);
       } catch (err) {
         page.stability = null;
         $("summary").hidden = true;
@@ -1036,6 +1063,7 @@ document.addEventListener("DOMContentLoaded", async () => {
   $("boom-use").addEventListener("click", useBoom);
   $("download-csv").addEventListener("click", downloadCsv);
   $("download-png").addEventListener("click", downloadPng);
+  $("download-server-png").addEventListener("click", downloadServerPng);
   $("sweep-run").addEventListener("click", runSweep);
   $("sweep-csv").addEventListener("click", async () => {
     try {

@@ -193,6 +193,12 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     robust = httpx.post(server + "/v1/robustness", json=DESIGN).json()
     eps_shown = float(_text(browser, "rob-eps").split(" %")[0])
     assert eps_shown == pytest.approx(robust["inertia_tolerance"]["eps_percent"], rel=5e-4)  # 4 digits shown
+    linear = httpx.post(server + "/v1/linear-model", json=DESIGN).json()
+    browser.find_element(By.CSS_SELECTOR, "#linear-model summary").click()
+    a_row = browser.find_elements(By.CSS_SELECTOR, "#state-matrix tbody tr")[3].find_elements(By.TAG_NAME, "td")
+    assert a_row[0].text == "alpha_dot_x"
+    shown_a = [float(td.text) for td in a_row[1:]]
+    assert shown_a == pytest.approx(linear["state_matrix"][3], rel=5e-4, abs=1e-30)  # 4 digits shown
     _shot(browser, tmp_path, "stability-panel", "panel-stability")
 
     # Motion: both models drawn, three angle panels each, the design and orbit in the title
@@ -222,6 +228,8 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     assert csv.startswith("time_s,alpha_x_rad,alpha_y_rad,alpha_z_rad") and len(csv.splitlines()) == 402
     browser.find_element(By.ID, "download-png").click()
     assert _download(tmp_path, "motion.png", binary=True)[:8] == b"\x89PNG\r\n\x1a\n"
+    browser.find_element(By.ID, "download-server-png").click()
+    assert _download(tmp_path, "time-history.png", binary=True)[:8] == b"\x89PNG\r\n\x1a\n"
 
     # another central body: the mean motion shown is the API's for the Moon's mu and radius
     browser.find_element(By.ID, "show-rates").click()
