@@ -292,7 +292,14 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
 
     # Uncertainty: a small sweep, its progress reaches 100 %, then the summary and a replay
     _design(browser, LAGRANGE, "Lagrange")
-    _fill(browser, {"sw-runs": "16", "sw-orbits": "0.5", "sw-samples": "51"})
+    _fill(browser, {"sw-runs": "0", "sw-orbits": "0.5", "sw-samples": "51"})
+    browser.find_element(By.ID, "sweep-run").click()
+    WebDriverWait(browser, WAIT_S).until(lambda d: _state(d, "sweep") == "failed")
+    refusal = httpx.post(server + "/v1/sweeps", json={**DESIGN, "runs": 0}).json()["errors"][0]
+    assert refusal["field"] == "runs"
+    beside = browser.find_element(By.CSS_SELECTOR, "label[for='sw-runs'] + .field-error")
+    assert beside.text == refusal["message"] and "422" in _text(browser, "error")
+    _fill(browser, {"sw-runs": "16"})
     _click(browser, "sweep-run", wait="sweep")
     assert _text(browser, "sweep-percent").startswith("100 %")
     assert browser.execute_script("return document.getElementById('sweep-progress').value") == 1
