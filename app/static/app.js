@@ -149,7 +149,7 @@ function save(blob, filename) {
 // --- refusals next to their fields -----------------------------------------------------------
 
 function clearErrors(scope = document) {
-  for (const p of scope.querySelectorAll(".field-error")) p.remove();
+  for (const p of scope.querySelectorAll(".field-error-row, .field-error")) p.remove();
   for (const e of scope.querySelectorAll("[aria-invalid]")) e.removeAttribute("aria-invalid");
   if (scope === document) {
     $("error").textContent = "";
@@ -189,8 +189,22 @@ function showRefusal(err, scopes = [document]) {
     const id = `err-${Math.random().toString(36).slice(2)}`;
     p.id = id;
     if (home.matches("input, select")) home.setAttribute("aria-describedby", id);
-    const anchor = home.matches("input, select") ? home.closest(".row, label, td") || home : home;
-    anchor.insertAdjacentElement(anchor.tagName === "TD" ? "beforeend" : "afterend", p);
+    if (home.tagName === "TR") {
+      // a mass-model part: the message goes in a row of its own under the part
+      const next = home.nextElementSibling;
+      if (next && next.classList.contains("field-error-row") && next.textContent.includes(e.message)) continue;
+      const tr = document.createElement("tr");
+      tr.className = "field-error-row";
+      const td = tr.appendChild(document.createElement("td"));
+      td.colSpan = home.cells.length;
+      td.appendChild(p);
+      home.insertAdjacentElement("afterend", tr);
+    } else {
+      const anchor = home.matches("input, select") ? home.closest(".row, label, td") || home : home;
+      const next = anchor.nextElementSibling;
+      if (next && next.classList.contains("field-error") && next.textContent === e.message) continue;
+      anchor.insertAdjacentElement(anchor.tagName === "TD" ? "beforeend" : "afterend", p);
+    }
     messages.push(e.message);
   }
   return messages;
@@ -211,7 +225,7 @@ function inertiaMode() {
 }
 
 function partRows() {
-  return [...$("parts").tBodies[0].rows];
+  return [...$("parts").tBodies[0].rows].filter((tr) => !tr.classList.contains("field-error-row"));
 }
 
 function partsValue() {

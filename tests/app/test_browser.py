@@ -278,6 +278,19 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     assert f"mass {_as_shown(mass['total_mass_kg'])} kg" in shown
     for moment in mass["principal_moments_kg_m2"]:
         assert _as_shown(moment) in shown, (moment, shown)
+    # a part the API refuses: the message sits under that part
+    mass_box = browser.find_elements(By.CSS_SELECTOR, "#parts tbody tr .p-mass")[1]
+    mass_box.clear()
+    mass_box.send_keys("-5")
+    _analyse(browser)
+    under = browser.find_element(By.CSS_SELECTOR, "#parts tbody tr.field-error-row")
+    assert under.text == "must be > 0, found -5"
+    assert under.find_element(By.XPATH, "preceding-sibling::tr[1]").get_attribute("data-kind") == "point"
+    mass_box.clear()
+    mass_box.send_keys("5")
+    _analyse(browser)
+    _no_error(browser)
+    assert not browser.find_elements(By.CSS_SELECTOR, "#parts .field-error-row")
     # the boom-length helper, and its mass model taken as the design
     browser.find_element(By.CSS_SELECTOR, "#boom-helper summary").click()
     _click(browser, "boom-run", wait="tool")
