@@ -386,10 +386,17 @@ async function showDiagram(s, label) {
   const r = await api(url, { accept: "image/svg+xml", what: "The stability diagram" });
   $("diagram-figure").hidden = false;
   $("diagram-svg").href = await blobInto($("diagram"), r, "diagram");
-  const png = await api(diagramUrl(s, label, "png"), { accept: "image/png", what: "The stability diagram (PNG)" });
-  if (page.blobs.diagramPng) URL.revokeObjectURL(page.blobs.diagramPng);
-  page.blobs.diagramPng = URL.createObjectURL(await png.blob());
-  $("diagram-png").href = page.blobs.diagramPng;
+  $("diagram-png").dataset.url = diagramUrl(s, label, "png"); // drawn only when asked for
+}
+
+async function downloadDiagramPng(event) {
+  event.preventDefault();
+  try {
+    const r = await api(event.currentTarget.dataset.url, { accept: "image/png", what: "The stability diagram (PNG)" });
+    save(await r.blob(), "stability-diagram.png");
+  } catch (err) {
+    report([err]);
+  }
 }
 
 async function showOrientations(body) {
@@ -1077,6 +1084,7 @@ document.addEventListener("DOMContentLoaded", async () => {
   $("boom-use").addEventListener("click", useBoom);
   $("download-csv").addEventListener("click", downloadCsv);
   $("download-png").addEventListener("click", downloadPng);
+  $("diagram-png").addEventListener("click", downloadDiagramPng);
   $("download-server-png").addEventListener("click", downloadServerPng);
   $("sweep-run").addEventListener("click", runSweep);
   $("sweep-csv").addEventListener("click", async () => {

@@ -228,6 +228,8 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     assert csv.startswith("time_s,alpha_x_rad,alpha_y_rad,alpha_z_rad") and len(csv.splitlines()) == 402
     browser.find_element(By.ID, "download-png").click()
     assert _download(tmp_path, "motion.png", binary=True)[:8] == b"\x89PNG\r\n\x1a\n"
+    browser.find_element(By.ID, "diagram-png").click()
+    assert _download(tmp_path, "stability-diagram.png", binary=True)[:8] == b"\x89PNG\r\n\x1a\n"
     browser.find_element(By.ID, "download-server-png").click()
     assert _download(tmp_path, "time-history.png", binary=True)[:8] == b"\x89PNG\r\n\x1a\n"
 
