@@ -1048,6 +1048,10 @@ async function loadDescriptions() {
   page.presets = presets;
   page.spec = spec;
   for (const [key, p] of Object.entries(presets)) $("preset").appendChild(new Option(p.label, key));
+  await loadInfo();
+}
+
+async function loadInfo() {
   try {
     page.info = await apiJson("/v1/info", { what: "The server's description" });
     const current = $("body").value;
@@ -1064,7 +1068,7 @@ document.addEventListener("DOMContentLoaded", async () => {
   if (stored) $("api-key").value = stored;
   $("api-key").addEventListener("change", () => {
     sessionStorage.setItem(KEY_STORE, $("api-key").value.trim());
-    if (!page.info) loadDescriptions();
+    if (!page.info) loadInfo(); // the central bodies, once the key is in
   });
   $("design-form").addEventListener("submit", analyse);
   document.addEventListener("change", (event) => {

@@ -421,6 +421,9 @@ def test_the_workbench_asks_for_the_api_key_once_and_sends_it_everywhere(browser
         assert _picture_size(browser, "diagram") == [600, 600]  # pictures come with the key too
         assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 6
         assert "s3cret" not in browser.current_url  # never in the link
+        WebDriverWait(browser, WAIT_S).until(  # /v1/info answers once the key is in: every central body offered
+            lambda d: "moon" in [o.get_attribute("value") for o in d.find_elements(By.CSS_SELECTOR, "#body option")])
+        assert len(browser.find_elements(By.CSS_SELECTOR, "#preset option")) == 4  # presets added once
         browser.refresh()  # asked once: the tab keeps the key
         _wait_done(browser)
         _no_error(browser)
