@@ -54,8 +54,10 @@ class InfoResponse(ResponseModel):
     version: str = Field(description="Service version.")
     api_version: str = Field(description="Version of the HTTP API (path prefix).")
     conventions: Conventions = Field(description="Conventions of every endpoint.")
-    default_body: str = Field(description="Central body used when the orbit gives no mu_km3_s2 / body_radius_km.")
-    bodies: dict[str, BodyConstants] = Field(description="Constants of known central bodies (km^3/s^2, km).")
+    default_body: str = Field(
+        description="Central body used when the orbit gives no body, mu_km3_s2 or body_radius_km.")
+    bodies: dict[str, BodyConstants] = Field(
+        description="Constants of known central bodies (km^3/s^2, km); an orbit chooses one by name (orbit.body).")
     boundary_tol: float = Field(description="Default half-width of a stability-diagram boundary (dimensionless).")
     region_names: dict[str, str] = Field(description="Stability-diagram region id (code) -> name.")
     models: ModelsOut = Field(description="Model names accepted by the endpoints.")

@@ -1,10 +1,11 @@
 """The orbit of a request (converted to a core.orbit.Orbit in SI units) and of a response."""
 
 import math
+from typing import Any, Literal
 
 from pydantic import Field, model_validator
 
-from core.constants import MU_EARTH_M3_S2, R_EARTH_M
+from core.constants import BODIES, MU_EARTH_M3_S2, R_EARTH_M
 from core.errors import OrbitOutOfRangeError
 from core.orbit import Orbit, circular_orbit, eccentric_orbit
 
@@ -12,11 +13,23 @@ from ..errors import RequestError
 from .base import KM, KM3, RequestModel, ResponseModel
 
 CIRCULAR_SIZES = ("altitude_km", "radius_km", "period_s", "mean_motion_rad_s")
+BodyName = Literal[tuple(BODIES)]  # type: ignore[valid-type]
+"""Central bodies known by name (core.constants.BODIES; advertised by /v1/info)."""
+BODY_CONSTANTS_KM = {name: {"mu_km3_s2": mu / KM3, "body_radius_km": r / KM} for name, (mu, r) in BODIES.items()}
+"""Each named body's mu_km3_s2 (km^3/s^2) and body_radius_km (km), as an orbit states them."""
 
 
 class OrbitIn(RequestModel):
     """Orbit about a point-mass central body (Earth by default). Give exactly one size."""
 
+    body: BodyName | None = Field(
+        None,
+        description=(
+            "Central body by name (" + ", ".join(BODIES) + "; constants in /v1/info): sets mu_km3_s2 and "
+            "body_radius_km. Give body or those two, not both."
+        ),
+        examples=["moon"],
+    )
     altitude_km: float | None = Field(
         None, gt=0, le=1e9, strict=True, description="Circular orbit altitude above the body's surface (km).",
         examples=[500.0],
@@ -50,6 +63,25 @@ class OrbitIn(RequestModel):
         0.0, ge=-1e6, le=1e6, strict=True,
         description="True anomaly at t = 0 (deg); no effect on a circular orbit.",
     )
+
+    @model_validator(mode="before")
+    @classmethod
+    def _body_by_name(cls, data: Any) -> Any:
+        """body sets mu_km3_s2 and body_radius_km; other values for them alongside it are refused.
+
+        The body's own values are accepted with it, so a validated orbit dumped and read back
+        (a stored sweep spec) validates again."""
+        if not isinstance(data, dict) or not isinstance(data.get("body"), str) or data["body"] not in BODIES:
+            return data  # no body, or one the field itself refuses
+        constants = BODY_CONSTANTS_KM[data["body"]]
+        clash = [f"{k} = {data[k]!r}" for k, v in constants.items() if k in data and data[k] != v]
+        if clash:
+            raise ValueError(
+                f"give body or mu_km3_s2 / body_radius_km, not both: body {data['body']!r} sets mu_km3_s2 = "
+                f"{constants['mu_km3_s2']:.10g} and body_radius_km = {constants['body_radius_km']:.10g}; "
+                f"found {' and '.join(clash)}"
+            )
+        return {**data, **constants}
 
     @model_validator(mode="after")
     def _one_size(self):
