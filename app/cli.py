@@ -1,14 +1,22 @@
-"""The command line: ``gg-attitude serve [--host H] [--port P]`` (the web service, app.server) and
-``gg-attitude sweep spec.json [--server URL | --local] [--out runs.csv]``.
+"""The command line, mirroring the HTTP API: ``gg-attitude COMMAND BODY [--server URL] [--format F]``.
 
-With --server the spec goes to POST /v1/sweeps of that server; the job is polled with a
-progress bar on stderr, then the run table is downloaded. Without it (or with --local) the
-same sweep runs on this machine: the local process pool, or Dask if GG_DASK_SCHEDULER is set,
-through the same job runner and store as the server (a temporary SQLite file unless --db).
-Either way the runs are written to --out (CSV, or NDJSON for a .ndjson name) and the summary
-is printed on stdout as JSON.
+Each endpoint command (stability, linear-model, simulate, batch, torque, ...; see ENDPOINTS)
+takes the same JSON body as its endpoint, from a file or stdin (``-``). By default it computes on
+this machine: the request goes through the web app itself, in-process (the same validation,
+errors and JSON as the server; GG_* settings apply, except API keys). With ``--server URL`` it is
+sent to that server (``--api-key`` for one with GG_API_KEYS). The answer is printed on stdout
+(or written to ``--out``) exactly as the endpoint answers it: JSON, or CSV / Arrow / SVG / PNG
+with ``--format``, which is passed on as the Accept header. An error's JSON body goes to stderr.
 
-Exit codes: 0 done, 1 the sweep failed or was cancelled, 2 the spec was refused, 130 interrupted.
+``gg-attitude sweep spec.json`` submits a sweep and follows it to the end (``--server``), or runs
+it on this machine through the server's own runner and store: the local process pool, or Dask if
+GG_DASK_SCHEDULER is set (a temporary SQLite file unless --db). The runs are written to --out
+(CSV, or NDJSON for a .ndjson name) and the summary is printed on stdout as JSON.
+``gg-attitude serve [--host H] [--port P]`` serves the web API (app.server).
+
+Exit codes (EXIT_CODES): 0 done; 2 the input was refused (a 4xx answer, e.g. 422 with the reason,
+or a body that cannot be read); 1 a server or other failure (5xx, no connection, a sweep that
+failed or was cancelled); 130 interrupted.
 """
 
 import argparse
@@ -17,8 +25,44 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 DONE_STATES = ("done", "failed", "cancelled", "interrupted")
+
+EXIT_CODES = {0: "done", 1: "a server or other failure (5xx, no connection, a failed sweep)",
+              2: "the input was refused (4xx, e.g. 422 with the reason; an unreadable body file)",
+              130: "interrupted"}
+
+ENDPOINTS: dict[str, tuple[str, str, str]] = {
+    # command: (method, path, what it does)
+    "info": ("GET", "/v1/info", "version, constants (central bodies), conventions and limits"),
+    "stability": ("POST", "/v1/stability", "stability verdict, region and modes of a design"),
+    "linear-model": ("POST", "/v1/linear-model", "the 6x6 linear model, eigenvectors, polynomials"),
+    "simulate": ("POST", "/v1/simulate", "time history, linear or nonlinear (JSON, or --format csv/arrow)"),
+    "batch": ("POST", "/v1/batch/stability", "stability of many designs (JSON or CSV body; --format csv/arrow)"),
+    "torque": ("POST", "/v1/torque", "gravity-gradient torque at an attitude"),
+    "orientations": ("POST", "/v1/orientations", "every assignment of principal axes to LVLH, best first"),
+    "robustness": ("POST", "/v1/robustness", "K-plane margins, tolerance on the moments, bounded motion"),
+    "mass-properties": ("POST", "/v1/mass-properties", "mass, centre of mass and tensor of a body built from parts"),
+    "stability-map": ("POST", "/v1/stability-map", "regions of the Kx-Ky stability diagram, as data"),
+    "equilibria": ("POST", "/v1/equilibria", "relative equilibria, with a wheel or without"),
+    "pointing-budget": ("POST", "/v1/pointing-budget", "disturbance torques and the pointing error they cause"),
+    "eccentric-pitch": ("POST", "/v1/eccentric/pitch-libration", "periodic pitch libration on an eccentric orbit"),
+    "eccentric-chart": ("POST", "/v1/eccentric/stability-chart", "stability chart against eccentricity"),
+    "damper": ("POST", "/v1/design/damper", "damper tuning for a design"),
+    "boom-length": ("POST", "/v1/design/boom-length", "boom length for a target pitch period or margin"),
+    "attitude-convert": ("POST", "/v1/attitude/convert", "convert an attitude between representations"),
+    "diagram": ("POST", "/v1/plots/stability-diagram", "the stability diagram with designs (SVG, or --format png)"),
+    "time-history": ("POST", "/v1/plots/time-history", "the angles against time, a picture (SVG or PNG)"),
+}
+"""The endpoint commands: each sends its body to one endpoint and prints the answer."""
+
+MEDIA = {"json": "application/json", "csv": "text/csv", "arrow": "application/vnd.apache.arrow.stream",
+         "ndjson": "application/x-ndjson", "svg": "image/svg+xml", "png": "image/png"}
+"""--format name -> the Accept header sent."""
+BODY_TYPES = {".csv": "text/csv", ".arrow": "application/vnd.apache.arrow.stream",
+              ".parquet": "application/vnd.apache.parquet"}
+"""Body file suffix -> its Content-Type (JSON otherwise)."""
 
 
 class ProgressBar:
@@ -69,23 +113,32 @@ def _print_summary(job: dict, out: Path, summary_path: Path | None):
     print(f"runs written to {out}", file=sys.stderr)
 
 
+def api_headers(api_key: str | None) -> dict[str, str]:
+    return {"X-API-Key": api_key} if api_key else {}
+
+
 def sweep_on_server(spec: dict, server: str | None, out: Path, fmt: str, bar: ProgressBar, summary_path=None,
-                    client=None, poll_s: float = 0.5) -> int:
+                    client=None, poll_s: float = 0.5, api_key: str | None = None) -> int:
     """Submit to a server, follow the job, download the runs. ``client``: an httpx.Client to use."""
     import httpx
 
     own = client is None
     if own:
-        client = httpx.Client(base_url=server.rstrip("/"), timeout=60.0)
+        client = httpx.Client(base_url=server.rstrip("/"), timeout=60.0, headers=api_headers(api_key))
     try:
-        r = client.post("/v1/sweeps", json=spec)
+        try:
+            r = client.post("/v1/sweeps", json=spec)
+        except httpx.HTTPError as exc:
+            print(f"gg-attitude: cannot reach {server}: {exc}", file=sys.stderr)
+            return 1
         if r.status_code != 202:
             try:
                 detail = r.json().get("detail", r.text)
             except ValueError:
                 detail = r.text
-            print(f"gg-attitude: the server refused the sweep ({r.status_code}): {detail}", file=sys.stderr)
-            return 2
+            verb = "refused" if r.status_code < 500 else "could not take"
+            print(f"gg-attitude: the server {verb} the sweep ({r.status_code}): {detail}", file=sys.stderr)
+            return 2 if r.status_code < 500 else 1
         job = r.json()
         print(f"sweep {job['id']} submitted", file=sys.stderr)
         try:
@@ -180,14 +233,126 @@ def sweep_locally(spec: dict, out: Path, fmt: str, bar: ProgressBar, summary_pat
             tmp.cleanup()
 
 
+async def _local_request(method: str, path: str, **kw: Any) -> Any:
+    import httpx
+
+    from .main import create_app
+    from .settings import Settings
+
+    with tempfile.TemporaryDirectory(prefix="gg-cli-") as tmp:
+        settings = Settings(warm_up=False, api_keys=[], access_log=False,
+                            sweeps_db_path=str(Path(tmp) / "sweeps.sqlite3"))
+        app = create_app(settings)
+        async with app.router.lifespan_context(app):
+            transport = httpx.ASGITransport(app=app, raise_app_exceptions=False)
+            async with httpx.AsyncClient(transport=transport, base_url="http://gg-attitude.local") as c:
+                return await c.request(method, path, **kw)
+
+
+def send(server: str | None, client: Any, method: str, path: str, **kw: Any) -> Any:
+    """One request: to ``client`` if given, else to the server at ``server``, else to the web app in
+    this process (no network; the same validation, errors and JSON; GG_* settings apply except API
+    keys and the access log; a temporary sweeps database; the integrator compiles on first use)."""
+    import asyncio
+
+    import httpx
+
+    if client is not None:
+        return client.request(method, path, **kw)
+    if server:
+        with httpx.Client(base_url=server.rstrip("/"), timeout=300.0) as c:
+            return c.request(method, path, **kw)
+    return asyncio.run(_local_request(method, path, **kw))
+
+
+def read_body(name: str) -> bytes:
+    """The body file's bytes ('-': stdin)."""
+    return sys.stdin.buffer.read() if name == "-" else Path(name).read_bytes()
+
+
+def call_endpoint(args: argparse.Namespace, client=None) -> int:
+    """Send the body to the command's endpoint, print the answer; the exit code of EXIT_CODES."""
+    import httpx
+
+    method, path, _ = ENDPOINTS[args.command]
+    headers = api_headers(args.api_key)
+    if args.format:
+        headers["Accept"] = MEDIA[args.format]
+    body = None
+    if method == "POST":
+        try:
+            body = read_body(args.body)
+        except OSError as exc:
+            print(f"gg-attitude: cannot read the body {args.body}: {exc}", file=sys.stderr)
+            return 2
+        headers["Content-Type"] = args.content_type or BODY_TYPES.get(Path(args.body).suffix.lower(),
+                                                                       "application/json")
+    params = []
+    for item in args.param or []:
+        name, sep, value = item.partition("=")
+        if not sep:
+            print(f"gg-attitude: --param takes NAME=VALUE, found {item!r}", file=sys.stderr)
+            return 2
+        params.append((name, value))
+    try:
+        r = send(args.server, client, method, path, content=body, headers=headers, params=params)
+    except httpx.HTTPError as exc:
+        print(f"gg-attitude: cannot reach {args.server}: {exc}", file=sys.stderr)
+        return 1
+    if r.status_code >= 400:
+        text = r.text
+        sys.stderr.write(text if text.endswith("\n") else text + "\n")
+        return 2 if r.status_code < 500 else 1
+    data = r.content
+    if args.out:
+        args.out.write_bytes(data)
+        return 0
+    if r.headers.get("content-type", "").startswith(("application/json", "text/")) and not data.endswith(b"\n"):
+        data += b"\n"
+    try:
+        sys.stdout.buffer.write(data)
+        sys.stdout.flush()
+    except BrokenPipeError:  # e.g. | head: the reader has what it wanted; nothing more to flush at exit
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    return 0
+
+
+def _where(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--server", metavar="URL",
+                   help="send to this gg-attitude server, e.g. http://127.0.0.1:8000 (default: compute here)")
+    p.add_argument("--api-key", metavar="KEY", help="the API key of a server with GG_API_KEYS (X-API-Key header)")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="gg-attitude", description="gg-attitude command line.")
+    codes = "; ".join(f"{k} {v}" for k, v in EXIT_CODES.items())
+    parser = argparse.ArgumentParser(
+        prog="gg-attitude",
+        description=("gg-attitude command line: each command takes the JSON body of its endpoint "
+                     "(docs/ and /docs) and prints the endpoint's answer. Examples: examples/*.json."),
+        epilog=f"Exit codes: {codes}.",
+    )
     sub = parser.add_subparsers(dest="command", required=True)
-    sp = sub.add_parser("sweep", help="run a Monte Carlo or grid sweep (the body of POST /v1/sweeps)")
+    for command, (method, path, what) in ENDPOINTS.items():
+        ep = sub.add_parser(command, help=f"{what} ({method} {path})",
+                            description=f"{what}: {method} {path}.", epilog=f"Exit codes: {codes}.")
+        if method == "POST":
+            ep.add_argument("body", help=f"the body of {method} {path}: a JSON file ('-' for stdin)")
+            ep.add_argument("--content-type", help="the body's media type (default from its suffix: .csv text/csv, "
+                                                   ".arrow, .parquet; else application/json)")
+        ep.add_argument("--format", choices=tuple(MEDIA),
+                        help="the answer's format, sent as the Accept header (where the endpoint offers it)")
+        ep.add_argument("--param", action="append", metavar="NAME=VALUE", help="a query parameter; repeat for more")
+        ep.add_argument("--out", type=Path, help="write the answer here instead of stdout")
+        _where(ep)
+    sp = sub.add_parser("sweep", help="run a Monte Carlo or grid sweep (the body of POST /v1/sweeps)",
+                        epilog=f"Exit codes: {codes}.")
     sp.add_argument("spec", type=Path, help="the sweep specification, a JSON file ('-' for stdin)")
     where = sp.add_mutually_exclusive_group()
     where.add_argument("--server", metavar="URL", help="submit to this gg-attitude server, e.g. http://127.0.0.1:8000")
     where.add_argument("--local", action="store_true", help="run on this machine (the default)")
+    sp.add_argument("--api-key", metavar="KEY", help="the API key of a server with GG_API_KEYS (X-API-Key header)")
     sp.add_argument("--out", type=Path, default=Path("runs.csv"), help="where to write the runs (default runs.csv)")
     sp.add_argument("--format", choices=("csv", "ndjson"), help="format of --out (default from its suffix, else csv)")
     sp.add_argument("--summary", type=Path, help="write the summary JSON here instead of stdout")
@@ -201,13 +366,16 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv=None, client=None) -> int:
+def main(argv: list[str] | None = None, client: Any = None) -> int:
+    """Run the command line; returns the exit code. ``client``: an httpx.Client to send to (tests)."""
     args = build_parser().parse_args(argv)
     if args.command == "serve":
         from .server import serve
 
         serve(args.host, args.port)
         return 0
+    if args.command in ENDPOINTS:
+        return call_endpoint(args, client)
     try:
         text = sys.stdin.read() if str(args.spec) == "-" else args.spec.read_text()
         spec = json.loads(text)
@@ -217,7 +385,8 @@ def main(argv=None, client=None) -> int:
     bar = ProgressBar(enabled=not args.no_progress)
     fmt = _fmt(args.out, args.format)
     if args.server or client is not None:
-        return sweep_on_server(spec, args.server, args.out, fmt, bar, args.summary, client=client)
+        return sweep_on_server(spec, args.server, args.out, fmt, bar, args.summary, client=client,
+                               api_key=args.api_key)
     return sweep_locally(spec, args.out, fmt, bar, args.summary, workers=args.workers, db=args.db,
                          chunk_runs=args.chunk_runs)
 
