@@ -183,3 +183,30 @@ def test_the_installed_command_runs_a_sweep(tmp_path):
     assert r.returncode == 0, r.stderr
     assert json.loads(r.stdout)["summary"]["runs"] == 5
     assert len((tmp_path / "runs.csv").read_text().splitlines()) == 6
+
+
+def documented_commands():
+    """Each gg-attitude line of a console block in README.md and docs/cli.md, as its arguments."""
+    import re
+    import shlex
+
+    lines = []
+    for page in (ROOT / "README.md", ROOT / "docs" / "cli.md"):
+        for block in re.findall(r"```console\n(.*?)```", page.read_text(), re.S):
+            for line in block.splitlines():
+                if line.startswith(".venv/bin/gg-attitude "):
+                    lines.append(shlex.split(line)[1:])
+    return lines
+
+
+def test_the_documented_commands_run(tmp_path, capsysbinary, monkeypatch):
+    commands = documented_commands()
+    assert {c[0] for c in commands} >= {"stability", "simulate", "sweep", "info"}
+    monkeypatch.chdir(tmp_path)  # where --out files land
+    for argv in commands:
+        argv = [str(EXAMPLES / Path(a).name) if a.startswith("examples/") else a for a in argv]
+        if argv[0] == "sweep":
+            argv += ["--workers", "0"]
+        code, _, err = run(argv, capsysbinary)
+        assert code == 0, (argv, err)
+    assert (tmp_path / "diagram.png").read_bytes().startswith(b"\x89PNG")
