@@ -70,10 +70,11 @@ def picture_response(data: bytes, fmt: str, name: str, headers: dict | None = No
     return Response(data, media_type=FORMATS[fmt], headers=h)
 
 
-def design_points(designs: list[DesignPoint], names=None) -> list[tuple[float, float, str]]:
+def design_points(designs: list[DesignPoint], names=None, fields=None) -> list[tuple[float, float, str]]:
     """(kx, ky, label) per design; inertias go through core.inertia (422 when not physical).
 
-    names[i] is how an error calls design i's inertia (designs[i].inertia_kg_m2 by default)."""
+    names[i] is how an error calls design i's inertia (designs[i].inertia_kg_m2 by default), fields[i]
+    the field the 422 names (names[i] by default)."""
     points = []
     for i, d in enumerate(designs):
         if d.inertia_kg_m2 is not None:
@@ -81,7 +82,7 @@ def design_points(designs: list[DesignPoint], names=None) -> list[tuple[float, f
             try:
                 principal = inertia_from_input(d.inertia_kg_m2, name)
             except InertiaNotPhysicalError as exc:
-                exc.field = name.split("[")[0] if names else name
+                exc.field = fields[i] if fields else name
                 raise
             kx, ky, _ = (float(v) for v in k_parameters(*principal.moments_kg_m2))
         else:
@@ -115,10 +116,16 @@ async def stability_diagram_post(
     The physical square, the boundary curves (Kx = 0, Ky = 0, Kx = Ky, and
     (1 + 3Ky + KxKy)^2 = 16 KxKy), the eight regions shaded and numbered, a legend with their
     names, and each design marked and labelled. Designs are inertias (principal moments or a
-    tensor) or (Kx, Ky) points.
+    tensor) or (Kx, Ky) points. The body of a /v1/stability request (inertia_kg_m2 or mass_model,
+    orbit, model) is accepted as it is: its design is marked first, A unless label is given.
     """
     fmt = picture_format(req.format, request.headers.get("accept"))
-    points = design_points(req.designs)
+    if req.orbit is not None:
+        req.orbit.to_core()  # the checks of /v1/stability (a circular orbit); Kx, Ky do not depend on it
+    designs = req.marked()
+    own = len(designs) - len(req.designs)
+    names = ["inertia_kg_m2"] * own + [f"designs[{i}].inertia_kg_m2" for i in range(len(req.designs))]
+    points = design_points(designs, names)
     return await render_diagram(request, points, fmt, req.width_px, req.height_px)
 
 
@@ -202,7 +209,7 @@ async def stability_diagram_get(
         designs[i] = designs[i].model_copy(update={"label": text})
     fmt = picture_format(format, request.headers.get("accept"))
     names = [f"kx[{i}]" for i in range(len(kx))] + [f"inertia[{i}]" for i in range(len(inertia))]
-    points = design_points(designs, names)
+    points = design_points(designs, names, [name.split("[")[0] for name in names])
     return await render_diagram(request, points, fmt, width_px, height_px)
 
 

@@ -5,8 +5,10 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from .base import RequestModel, bounded
-from .inertia import InertiaInput
+from .inertia import InertiaInput, InertiaRequest
+from .orbit import OrbitIn
 from .simulate import SIMULATE_EXAMPLES, Model, SimulateRequest
+from .stability import LinearModelName
 
 ImageFormat = Literal["svg", "png"]
 
@@ -71,19 +73,62 @@ class DesignPoint(RequestModel):
         return self
 
 
-class StabilityDiagramRequest(RequestModel):
-    """The Kx-Ky stability diagram with design points marked and labelled."""
+class StabilityDiagramRequest(InertiaRequest):
+    """The Kx-Ky stability diagram with design points marked and labelled.
 
+    A /v1/stability body (inertia_kg_m2 or mass_model, orbit, model) is accepted as it is: its design
+    is marked first (label A unless label is given), then the designs list, if any."""
+
+    inertia_kg_m2: InertiaInput = None
+    orbit: OrbitIn | None = Field(
+        None, description=("The orbit of a /v1/stability body: checked as there (circular), it does not move the "
+                           "point, since Kx and Ky depend on the inertia alone."))
+    model: LinearModelName | None = Field(
+        None, description="The model of a /v1/stability body: accepted, it does not move the point.")
+    label: str | None = Field(
+        None, min_length=1, max_length=MAX_LABEL_CHARS,
+        description=f"Text beside the design of inertia_kg_m2 or mass_model, at most {MAX_LABEL_CHARS} characters; "
+                    "A by default.",
+    )
     designs: list[DesignPoint] = Field(
         default_factory=list, max_length=MAX_DESIGNS,
-        description=f"Designs to mark, at most {MAX_DESIGNS} (count); none draws the bare diagram.",
+        description=f"Designs to mark, at most {MAX_DESIGNS} (count) with the one of inertia_kg_m2 or mass_model; "
+                    "none draws the bare diagram.",
     )
     format: ImageFormat | None = Field(None, description=FORMAT_DESCRIPTION)
     width_px: int = width_field(600)
     height_px: int = height_field(600)
 
+    @model_validator(mode="after")
+    def _design_parts(self):
+        check_label(self.label)
+        if self.inertia_kg_m2 is None:
+            stray = [name for name in ("orbit", "model", "label") if getattr(self, name) is not None]
+            if stray:
+                raise ValueError(
+                    f"{' and '.join(stray)} describe the design of inertia_kg_m2 or mass_model; found "
+                    f"{' and '.join(stray)} but neither of those (list designs in designs)"
+                )
+        elif len(self.designs) + 1 > MAX_DESIGNS:
+            raise ValueError(
+                f"{len(self.designs) + 1} designs (inertia_kg_m2 or mass_model, and {len(self.designs)} in designs) "
+                f"exceed the limit of {MAX_DESIGNS}"
+            )
+        return self
+
+    def marked(self) -> list[DesignPoint]:
+        """Every design to mark, in order: the body's (if given), then the designs list."""
+        if self.inertia_kg_m2 is None:
+            return list(self.designs)
+        body = DesignPoint.model_construct(label=self.label, inertia_kg_m2=self.inertia_kg_m2, kx=None, ky=None)
+        return [body, *self.designs]
+
 
 STABILITY_DIAGRAM_EXAMPLES = {
+    "stability_body": {
+        "summary": "The body of a /v1/stability request as it is: its design marked A",
+        "value": {"inertia_kg_m2": [100.0, 190.0, 95.0], "orbit": {"period_s": 5400.0}},
+    },
     "two_designs": {
         "summary": "A Lagrange design and a pitch-unstable one, SVG",
         "value": {
