@@ -43,6 +43,7 @@ from core.sweep import VALUE_COLUMNS, summarise
 from core.sweep_inputs import draw_inputs
 
 from ..errors import ConflictError, NotFoundError, ServerBusyError
+from ..schemas.inertia import core_inertia
 from ..schemas.sweeps import SweepRequest
 from .backends import make_backend
 from .store import ACTIVE, SweepStore
@@ -229,6 +230,7 @@ class SweepService:
 
     def submit(self, req: SweepRequest, owner: str | None = None):
         plan = req.plan(self.settings)
+        core_inertia(req.inertia_kg_m2)  # a nominal design that is no physical body: 422 now, as everywhere
         try:
             job = self.store.create(req.model_dump(mode="json", exclude_none=True), plan_meta(plan), plan.total_runs,
                                     max_active=self.settings.max_queued_sweeps, owner=owner,

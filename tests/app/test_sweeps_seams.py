@@ -1,0 +1,38 @@
+"""Sweeps a user meets: refusals at submission, a full queue (429 with Retry-After), the listing."""
+
+import json
+
+import pytest
+
+from app import cli
+
+from .test_sweeps_api import STRADDLE, sweep_client, wait
+
+NOT_A_BODY = {**STRADDLE, "inertia_kg_m2": [1.0, 1.0, 5.0], "runs": 10,
+              "distributions": {"alpha_x_deg": {"kind": "normal", "std": 1.0}}}
+"""A nominal design that breaks the triangle inequality (Ix + Iy < Iz)."""
+
+
+@pytest.fixture
+def inline(tmp_path):
+    with sweep_client(tmp_path / "db.sqlite3", sweep_workers=0, sweep_chunk_runs=25) as c:
+        yield c
+
+
+@pytest.mark.parametrize("inertia", [[1.0, 1.0, 5.0], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 5.0]]])
+def test_a_nominal_design_that_is_no_body_gets_422_at_submission(inline, inertia):
+    r = inline.post("/v1/sweeps", json={**NOT_A_BODY, "inertia_kg_m2": inertia})
+    assert r.status_code == 422, r.text
+    assert "violates the triangle inequality: Ix + Iy = 2 < Iz = 5" in r.json()["detail"]
+    assert r.json()["errors"][0]["field"] == "inertia_kg_m2"
+    assert inline.get("/v1/sweeps").json()["sweeps"] == []  # no job was made
+
+
+def test_the_cli_exits_2_for_it_locally_and_against_a_server(inline, tmp_path, capsys):
+    spec = tmp_path / "spec.json"
+    spec.write_text(json.dumps(NOT_A_BODY))
+    assert cli.main(["sweep", str(spec), "--workers", "0", "--out", str(tmp_path / "x.csv")]) == 2
+    assert "violates the triangle inequality" in capsys.readouterr().err
+    assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "x.csv")], client=inline) == 2
+    assert "the server refused the sweep (422)" in capsys.readouterr().err
+    assert not (tmp_path / "x.csv").exists()
