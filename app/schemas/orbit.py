@@ -22,14 +22,6 @@ BODY_CONSTANTS_KM = {name: {"mu_km3_s2": mu / KM3, "body_radius_km": r / KM} for
 class OrbitIn(RequestModel):
     """Orbit about a point-mass central body (Earth by default). Give exactly one size."""
 
-    body: BodyName | None = Field(
-        None,
-        description=(
-            "Central body by name (" + ", ".join(BODIES) + "; constants in /v1/info): sets mu_km3_s2 and "
-            "body_radius_km. Give body or those two, not both."
-        ),
-        examples=["moon"],
-    )
     altitude_km: float | None = Field(
         None, gt=0, le=1e9, strict=True, description="Circular orbit altitude above the body's surface (km).",
         examples=[500.0],
@@ -47,6 +39,14 @@ class OrbitIn(RequestModel):
     )
     body_radius_km: float = Field(
         R_EARTH_M / KM, ge=0, le=1e7, strict=True, description="Radius of the central body (km); Earth by default."
+    )
+    body: BodyName | None = Field(
+        None,
+        description=(
+            "Central body by name (" + ", ".join(BODIES) + "; constants in /v1/info): sets mu_km3_s2 and "
+            "body_radius_km. Give body or those two, not both."
+        ),
+        examples=["moon"],
     )
     eccentricity: float = Field(
         0.0, ge=0, lt=1, strict=True,
