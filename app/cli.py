@@ -29,7 +29,7 @@ from typing import Any
 
 DONE_STATES = ("done", "failed", "cancelled", "interrupted")
 
-EXIT_CODES = {0: "done", 1: "a server or other failure (5xx, no connection, a failed sweep)",
+EXIT_CODES = {0: "done", 1: "a server or other failure (5xx, 429 retry later, no connection, a failed sweep)",
               2: "the input was refused (4xx, e.g. 422 with the reason; an unreadable body file)",
               130: "interrupted"}
 
@@ -113,6 +113,14 @@ def _print_summary(job: dict, out: Path, summary_path: Path | None):
     print(f"runs written to {out}", file=sys.stderr)
 
 
+def exit_code(status: int) -> int:
+    """The exit code of an HTTP status: 2 for a refused input (4xx), 1 for a failure the caller can
+    only retry (5xx, 429 with Retry-After), 0 for success."""
+    if status < 400:
+        return 0
+    return 2 if status < 500 and status != 429 else 1
+
+
 def api_headers(api_key: str | None) -> dict[str, str]:
     return {"X-API-Key": api_key} if api_key else {}
 
@@ -136,9 +144,11 @@ def sweep_on_server(spec: dict, server: str | None, out: Path, fmt: str, bar: Pr
                 detail = r.json().get("detail", r.text)
             except ValueError:
                 detail = r.text
-            verb = "refused" if r.status_code < 500 else "could not take"
-            print(f"gg-attitude: the server {verb} the sweep ({r.status_code}): {detail}", file=sys.stderr)
-            return 2 if r.status_code < 500 else 1
+            code = exit_code(r.status_code)
+            verb = "refused" if code == 2 else "could not take"
+            retry = f" (Retry-After: {r.headers['retry-after']} s)" if "retry-after" in r.headers else ""
+            print(f"gg-attitude: the server {verb} the sweep ({r.status_code}): {detail}{retry}", file=sys.stderr)
+            return code
         job = r.json()
         print(f"sweep {job['id']} submitted", file=sys.stderr)
         try:
@@ -175,7 +185,7 @@ def sweep_locally(spec: dict, out: Path, fmt: str, bar: ProgressBar, summary_pat
     from core.errors import InputError
     from core.sweep import VALUE_COLUMNS
 
-    from .errors import ServiceError, validation_errors
+    from .errors import QueueFullError, ServerBusyError, ServiceError, validation_errors
     from .schemas.sweeps import SweepRequest
     from .settings import Settings
     from .sweeps.runner import SweepService
@@ -205,7 +215,7 @@ def sweep_locally(spec: dict, out: Path, fmt: str, bar: ProgressBar, summary_pat
             job = service.submit(req)
         except (InputError, ServiceError) as exc:
             print(f"gg-attitude: {exc}", file=sys.stderr)
-            return 2
+            return 1 if isinstance(exc, (QueueFullError, ServerBusyError)) else 2
         try:
             while job.state not in DONE_STATES:
                 bar.update(job.state, job.runs_done, job.runs_total, job.rate_runs_s,
@@ -302,7 +312,7 @@ def call_endpoint(args: argparse.Namespace, client=None) -> int:
     if r.status_code >= 400:
         text = r.text
         sys.stderr.write(text if text.endswith("\n") else text + "\n")
-        return 2 if r.status_code < 500 else 1
+        return exit_code(r.status_code)
     data = r.content
     if args.out:
         args.out.write_bytes(data)

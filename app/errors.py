@@ -65,6 +65,10 @@ class ServerBusyError(ServiceError):
     """Every worker is busy and the queue of heavy requests is full."""
 
 
+class QueueFullError(ServiceError):
+    """A queue the caller may fill (sweeps: GG_MAX_QUEUED_SWEEPS, or a key's quota) is full: 429, retry later."""
+
+
 class ComputeTimeoutError(ServiceError):
     """A heavy request did not finish within GG_COMPUTE_TIMEOUT_S."""
 
@@ -101,6 +105,7 @@ ERROR_TABLE: dict[type[Exception], tuple[int, str | None]] = {
     NotAcceptableError: (406, None),
     BodyTooLargeError: (413, None),
     ServerBusyError: (503, None),
+    QueueFullError: (429, None),
     ComputeTimeoutError: (503, None),
     AuthenticationError: (401, None),
     NotFoundError: (404, None),

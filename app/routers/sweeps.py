@@ -61,8 +61,10 @@ def job_body(job, request: Request) -> dict:
     response_model=SweepJob,
     responses={
         202: {"description": "Accepted: the job, queued; poll its links.self. Location names it too."},
-        503: {"model": ErrorBody, "description": "GG_MAX_QUEUED_SWEEPS sweeps (or this key's "
-              "GG_MAX_QUEUED_SWEEPS_PER_KEY) are already queued or running, or the sweeps database is unavailable."},
+        429: {"model": ErrorBody, "description": "GG_MAX_QUEUED_SWEEPS sweeps (or this key's "
+              "GG_MAX_QUEUED_SWEEPS_PER_KEY) are already queued or running; retry after Retry-After seconds.",
+              "headers": {"Retry-After": {"schema": {"type": "integer"}, "description": "Seconds to wait (s)."}}},
+        503: {"model": ErrorBody, "description": "The sweeps database is unavailable or damaged (the reason is given)."},
         **ERROR_RESPONSES,
     },
 )

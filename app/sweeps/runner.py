@@ -42,7 +42,7 @@ from core.stability import VERDICTS
 from core.sweep import VALUE_COLUMNS, summarise
 from core.sweep_inputs import draw_inputs
 
-from ..errors import ConflictError, NotFoundError, ServerBusyError
+from ..errors import ConflictError, NotFoundError, QueueFullError, ServerBusyError
 from ..schemas.inertia import core_inertia
 from ..schemas.sweeps import SweepRequest
 from .backends import make_backend
@@ -237,12 +237,12 @@ class SweepService:
                                     max_active_owner=self.settings.max_queued_sweeps_per_key if owner else None)
         except sqlite3.Error as exc:
             raise self._failed(exc) from exc
-        if job == "full":
-            raise ServerBusyError(
+        if job == "full":  # 429: the caller may retry; nothing is wrong with the server
+            raise QueueFullError(
                 f"{self.settings.max_queued_sweeps} sweeps are already queued or running (GG_MAX_QUEUED_SWEEPS); "
                 "retry later", headers={"Retry-After": "10"})
         if job == "owner":
-            raise ServerBusyError(
+            raise QueueFullError(
                 f"the key {owner!r} already has {self.settings.max_queued_sweeps_per_key} sweeps queued or running "
                 "(GG_MAX_QUEUED_SWEEPS_PER_KEY); wait for one to finish or cancel one", headers={"Retry-After": "10"})
         self.start(only_if_exists=False)

@@ -79,7 +79,7 @@ def test_the_sweep_queue_quota_is_per_key_and_owners_take_turns(tmp_path):
         big = [c.post("/v1/sweeps", json={**STRADDLE, "runs": 20000}, headers=ALICE) for _ in range(2)]
         assert [r.status_code for r in big] == [202, 202]
         third = c.post("/v1/sweeps", json=STRADDLE, headers=ALICE)
-        assert third.status_code == 503 and third.headers["retry-after"] == "10"
+        assert third.status_code == 429 and third.headers["retry-after"] == "10"
         assert third.json()["detail"] == ("the key 'alice' already has 2 sweeps queued or running "
                                           "(GG_MAX_QUEUED_SWEEPS_PER_KEY); wait for one to finish or cancel one")
         wait(c, big[0].json()["id"], ALICE, until=("running",))

@@ -223,11 +223,12 @@ def test_invalid_sweeps_get_422_naming_the_problem(tmp_path, change, field, word
     assert not (tmp_path / "db.sqlite3").exists()  # nothing stored for a refused sweep
 
 
-def test_too_many_queued_sweeps_get_503(tmp_path):
+def test_too_many_queued_sweeps_get_429_with_retry_after(tmp_path):
     with sweep_client(tmp_path / "db.sqlite3", sweep_workers=0, max_queued_sweeps=1) as c:
         first = c.post("/v1/sweeps", json={**STRADDLE, "runs": 20000}).json()
         r = c.post("/v1/sweeps", json=STRADDLE)
-        assert r.status_code == 503 and "GG_MAX_QUEUED_SWEEPS" in r.json()["detail"]
+        assert r.status_code == 429 and "GG_MAX_QUEUED_SWEEPS" in r.json()["detail"]
+        assert r.headers["retry-after"] == "10"
         c.delete(f"/v1/sweeps/{first['id']}")
 
 

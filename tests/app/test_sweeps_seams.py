@@ -36,3 +36,18 @@ def test_the_cli_exits_2_for_it_locally_and_against_a_server(inline, tmp_path, c
     assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "x.csv")], client=inline) == 2
     assert "the server refused the sweep (422)" in capsys.readouterr().err
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_a_full_queue_answers_429_with_retry_after_and_the_cli_exits_1(tmp_path, capsys):
+    with sweep_client(tmp_path / "db.sqlite3", sweep_workers=0, max_queued_sweeps=1) as c:
+        first = c.post("/v1/sweeps", json={**STRADDLE, "runs": 20000})
+        assert first.status_code == 202
+        r = c.post("/v1/sweeps", json=STRADDLE)
+        assert r.status_code == 429 and r.headers["retry-after"] == "10"
+        assert r.json()["detail"] == ("1 sweeps are already queued or running (GG_MAX_QUEUED_SWEEPS); retry later")
+        spec = tmp_path / "spec.json"
+        spec.write_text(json.dumps(STRADDLE))
+        assert cli.main(["sweep", str(spec), "--out", str(tmp_path / "x.csv")], client=c) == 1
+        err = capsys.readouterr().err
+        assert "could not take the sweep (429)" in err and "(Retry-After: 10 s)" in err
+        c.delete(f"/v1/sweeps/{first.json()['id']}")
