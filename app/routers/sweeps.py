@@ -11,7 +11,7 @@ from starlette.responses import Response, StreamingResponse
 from ..middleware import tenant_of
 from ..responses import dumps, json_response, negotiate
 from ..schemas.errors import ERROR_RESPONSES, ErrorBody
-from ..schemas.sweeps import SWEEP_EXAMPLES, SweepJob, SweepList, SweepRequest
+from ..schemas.sweeps import SWEEP_EXAMPLES, State, SweepJob, SweepList, SweepRequest
 from ..sweeps.runner import service_for
 from ..sweeps.tables import csv_stream, ndjson_stream
 
@@ -80,10 +80,18 @@ def create_sweep(req: Annotated[SweepRequest, Body(openapi_examples=SWEEP_EXAMPL
 def list_sweeps(
     request: Request,
     limit: Annotated[int, Query(ge=1, le=1000, description="Most sweeps listed (count).")] = 100,
+    offset: Annotated[int, Query(ge=0, le=10**9, description="Sweeps skipped before the page, newest first "
+                                 "(count); follow next instead of counting.")] = 0,
+    state: Annotated[State | None, Query(description="Only sweeps in this state.")] = None,
 ) -> Response:
-    """The caller's sweeps, newest first (with API keys, those of the caller's key only)."""
-    jobs = service_for(request.app).list(owner=tenant_of(request.scope), limit=limit)
-    return json_response({"sweeps": [job_body(job, request) for job in jobs]})
+    """The caller's sweeps, newest first, a page at a time (with API keys, those of the caller's key only)."""
+    jobs = service_for(request.app).list(owner=tenant_of(request.scope), limit=limit + 1, offset=offset, state=state)
+    nxt = None
+    if len(jobs) > limit:
+        jobs = jobs[:limit]
+        query = f"limit={limit}&offset={offset + limit}" + (f"&state={state}" if state else "")
+        nxt = f"/v1/sweeps?{query}"
+    return json_response({"sweeps": [job_body(job, request) for job in jobs], "next": nxt})
 
 
 @router.get("/sweeps/{job_id}", operation_id="sweeps-get", response_model=SweepJob, responses=NOT_FOUND)

@@ -337,3 +337,4 @@ class SweepList(ResponseModel):
     """The caller's sweeps (with API keys, only those its key created), newest first."""
 
     sweeps: list[SweepJob] = Field(description="The sweeps, newest first (at most limit).")
+    next: str | None = Field(None, description="The next page (a path with its query), or null on the last page.")

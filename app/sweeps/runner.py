@@ -261,12 +261,12 @@ class SweepService:
             raise NotFoundError(f"no sweep with id {job_id!r}", field="id")
         return job
 
-    def list(self, owner: str | None = None, limit: int = 100):
-        """The owner's sweeps (every sweep without keys), newest first."""
+    def list(self, owner: str | None = None, limit: int = 100, offset: int = 0, state: str | None = None):
+        """The owner's sweeps (every sweep without keys), newest first; a page of them, in state if given."""
         if self.unavailable is None and not self.db_path.exists():
             return []
         try:
-            return self.store.list_jobs(owner, any_owner=owner is None, limit=limit)
+            return self.store.list_jobs(owner, any_owner=owner is None, limit=limit, offset=offset, state=state)
         except sqlite3.Error as exc:
             raise self._failed(exc) from exc
 

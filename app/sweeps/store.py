@@ -238,10 +238,20 @@ class SweepStore:
             )
         return self.get(job_id)
 
-    def list_jobs(self, owner: str | None = None, any_owner: bool = True, limit: int = 100) -> list[Job]:
-        """Jobs newest first: every owner's when any_owner, else only owner's."""
-        where, args = ("", ()) if any_owner else ("WHERE owner IS ?", (owner,))
-        rows = self._conn().execute(f"SELECT * FROM jobs {where} ORDER BY seq DESC LIMIT ?", (*args, limit))
+    def list_jobs(self, owner: str | None = None, any_owner: bool = True, limit: int = 100, offset: int = 0,
+                  state: str | None = None) -> list[Job]:
+        """Jobs newest first: every owner's when any_owner, else only owner's; only those in state if
+        given; limit of them after skipping offset."""
+        terms, args = [], []
+        if not any_owner:
+            terms.append("owner IS ?")
+            args.append(owner)
+        if state is not None:
+            terms.append("state = ?")
+            args.append(state)
+        where = f"WHERE {' AND '.join(terms)}" if terms else ""
+        rows = self._conn().execute(f"SELECT * FROM jobs {where} ORDER BY seq DESC LIMIT ? OFFSET ?",
+                                    (*args, limit, offset))
         return [_job(r) for r in rows.fetchall()]
 
     def others_waiting(self, owner: str | None) -> bool:

@@ -51,7 +51,7 @@ def test_each_sweep_belongs_to_its_key_and_others_get_404(tmp_path):
             other = c.request(method, path, headers=BOB)
             assert other.status_code == 404, (method, path, other.text)
             assert other.json()["detail"] == f"id: no sweep with id {job_id!r}"  # as if it did not exist
-        assert c.get("/v1/sweeps", headers=BOB).json() == {"sweeps": []}
+        assert c.get("/v1/sweeps", headers=BOB).json() == {"sweeps": [], "next": None}
         mine = c.get("/v1/sweeps", headers=ALICE).json()["sweeps"]
         assert [s["id"] for s in mine] == [job_id]
         assert c.get(f"/v1/sweeps/{job_id}/runs", headers=ALICE).text.count("\n") == 21  # header + 20 runs

@@ -51,3 +51,34 @@ def test_a_full_queue_answers_429_with_retry_after_and_the_cli_exits_1(tmp_path,
         err = capsys.readouterr().err
         assert "could not take the sweep (429)" in err and "(Retry-After: 10 s)" in err
         c.delete(f"/v1/sweeps/{first.json()['id']}")
+
+
+def test_the_listing_is_newest_first_paged_and_filtered_by_state(inline):
+    small = {**STRADDLE, "runs": 4, "samples": 21, "duration": {"orbits": 1}}
+    ids = []
+    for seed in range(5):
+        r = inline.post("/v1/sweeps", json={**small, "seed": seed})
+        assert r.status_code == 202
+        ids.append(r.json()["id"])
+        wait(inline, ids[-1])
+    assert inline.delete(f"/v1/sweeps/{ids[1]}").status_code == 204  # removed: not listed
+    cancelled = inline.post("/v1/sweeps", json={**small, "runs": 20000}).json()["id"]
+    inline.delete(f"/v1/sweeps/{cancelled}")
+    newest_first = [cancelled, ids[4], ids[3], ids[2], ids[0]]
+
+    pages, path = [], "/v1/sweeps?limit=2"
+    while path:
+        body = inline.get(path).json()
+        pages.append([job["id"] for job in body["sweeps"]])
+        path = body["next"]
+    assert pages == [newest_first[0:2], newest_first[2:4], newest_first[4:]]
+
+    done = inline.get("/v1/sweeps", params={"state": "done", "limit": 3}).json()
+    assert [job["id"] for job in done["sweeps"]] == newest_first[1:4]
+    assert done["next"] == "/v1/sweeps?limit=3&offset=3&state=done"
+    rest = inline.get(done["next"]).json()
+    assert [job["id"] for job in rest["sweeps"]] == newest_first[4:] and rest["next"] is None
+    states = inline.get("/v1/sweeps", params={"state": "cancelled"}).json()["sweeps"]
+    assert [(job["id"], job["state"]) for job in states] == [(cancelled, "cancelled")]
+    bad = inline.get("/v1/sweeps", params={"state": "finished"})
+    assert bad.status_code == 422 and "state" in bad.json()["detail"]
