@@ -18,7 +18,7 @@ from ..compute import run_heavy
 from ..errors import LimitExceededError, RequestError, clip
 from ..pictures.diagram import stability_diagram
 from ..pictures.render import FORMATS, figure_bytes, rendering
-from ..pictures.time_history import time_history_figure
+from ..pictures.time_history import design_caption, time_history_figure
 from ..responses import negotiate
 from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
 from ..schemas.inertia import check_inertia
@@ -242,7 +242,8 @@ async def time_history(
     def work() -> Response:
         histories = [run(inputs, model) for model in models]
         with rendering():
-            fig = time_history_figure(histories, inputs.orbit.period_s, width_px=req.width_px, height_px=req.height_px)
+            fig = time_history_figure(histories, inputs.orbit.period_s, width_px=req.width_px, height_px=req.height_px,
+                                      caption=design_caption(inputs.principal.moments_kg_m2, inputs.orbit))
             data = figure_bytes(fig, fmt)
         success = all(h.success for h in histories)
         return picture_response(data, fmt, "time-history", {"X-Integrator-Success": "true" if success else "false"})
