@@ -107,7 +107,8 @@ def test_help_documents_the_exit_codes(capsys):
     with pytest.raises(SystemExit):
         cli.main(["stability", "--help"])
     text = " ".join(capsys.readouterr().out.split())
-    assert "Exit codes: 0 done; 1 a server or other failure (5xx, 429 retry later" in text and "2 the input was refused (4xx" in text
+    assert "Exit codes: 0 done; 1 a server or other failure (5xx, 429 retry later" in text
+    assert "2 the input was refused (4xx" in text
 
 
 @pytest.mark.slow
