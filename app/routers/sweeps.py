@@ -76,7 +76,8 @@ def create_sweep(req: Annotated[SweepRequest, Body(openapi_examples=SWEEP_EXAMPL
                     headers={"Location": body["links"]["self"]})
 
 
-@router.get("/sweeps", operation_id="sweeps-list", response_model=SweepList, responses=NOT_FOUND)
+@router.get("/sweeps", operation_id="sweeps-list", response_model=SweepList, responses=NOT_FOUND,
+            summary="List your sweeps, newest first, a page at a time (optionally of one state)")
 def list_sweeps(
     request: Request,
     limit: Annotated[int, Query(ge=1, le=1000, description="Most sweeps listed (count).")] = 100,
