@@ -64,7 +64,8 @@ def job_body(job, request: Request) -> dict:
         429: {"model": ErrorBody, "description": "GG_MAX_QUEUED_SWEEPS sweeps (or this key's "
               "GG_MAX_QUEUED_SWEEPS_PER_KEY) are already queued or running; retry after Retry-After seconds.",
               "headers": {"Retry-After": {"schema": {"type": "integer"}, "description": "Seconds to wait (s)."}}},
-        503: {"model": ErrorBody, "description": "The sweeps database is unavailable or damaged (the reason is given)."},
+        503: {"model": ErrorBody,
+              "description": "The sweeps database is unavailable or damaged (the reason is given)."},
         **ERROR_RESPONSES,
     },
 )
