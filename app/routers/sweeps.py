@@ -12,7 +12,7 @@ from ..arrow_io import ARROW, PARQUET
 from ..middleware import tenant_of
 from ..responses import dumps, json_response, negotiate
 from ..schemas.errors import ERROR_RESPONSES, ErrorBody
-from ..schemas.sweeps import SWEEP_EXAMPLES, SweepJob, SweepList, SweepRequest
+from ..schemas.sweeps import SWEEP_EXAMPLES, State, SweepJob, SweepList, SweepRequest
 from ..sweeps.runner import service_for
 from ..sweeps.tables import arrow_stream, csv_stream, ndjson_stream, parquet_stream
 
@@ -65,8 +65,11 @@ def job_body(job, request: Request) -> dict:
     response_model=SweepJob,
     responses={
         202: {"description": "Accepted: the job, queued; poll its links.self. Location names it too."},
-        503: {"model": ErrorBody, "description": "GG_MAX_QUEUED_SWEEPS sweeps (or this key's "
-              "GG_MAX_QUEUED_SWEEPS_PER_KEY) are already queued or running, or the sweeps database is unavailable."},
+        429: {"model": ErrorBody, "description": "GG_MAX_QUEUED_SWEEPS sweeps (or this key's "
+              "GG_MAX_QUEUED_SWEEPS_PER_KEY) are already queued or running; retry after Retry-After seconds.",
+              "headers": {"Retry-After": {"schema": {"type": "integer"}, "description": "Seconds to wait (s)."}}},
+        503: {"model": ErrorBody,
+              "description": "The sweeps database is unavailable or damaged (the reason is given)."},
         **ERROR_RESPONSES,
     },
 )
@@ -78,14 +81,23 @@ def create_sweep(req: Annotated[SweepRequest, Body(openapi_examples=SWEEP_EXAMPL
                     headers={"Location": body["links"]["self"]})
 
 
-@router.get("/sweeps", operation_id="sweeps-list", response_model=SweepList, responses=NOT_FOUND)
+@router.get("/sweeps", operation_id="sweeps-list", response_model=SweepList, responses=NOT_FOUND,
+            summary="List your sweeps, newest first, a page at a time (optionally of one state)")
 def list_sweeps(
     request: Request,
     limit: Annotated[int, Query(ge=1, le=1000, description="Most sweeps listed (count).")] = 100,
+    offset: Annotated[int, Query(ge=0, le=10**9, description="Sweeps skipped before the page, newest first "
+                                 "(count); follow next instead of counting.")] = 0,
+    state: Annotated[State | None, Query(description="Only sweeps in this state.")] = None,
 ) -> Response:
-    """The caller's sweeps, newest first (with API keys, those of the caller's key only)."""
-    jobs = service_for(request.app).list(owner=tenant_of(request.scope), limit=limit)
-    return json_response({"sweeps": [job_body(job, request) for job in jobs]})
+    """The caller's sweeps, newest first, a page at a time (with API keys, those of the caller's key only)."""
+    jobs = service_for(request.app).list(owner=tenant_of(request.scope), limit=limit + 1, offset=offset, state=state)
+    nxt = None
+    if len(jobs) > limit:
+        jobs = jobs[:limit]
+        query = f"limit={limit}&offset={offset + limit}" + (f"&state={state}" if state else "")
+        nxt = f"/v1/sweeps?{query}"
+    return json_response({"sweeps": [job_body(job, request) for job in jobs], "next": nxt})
 
 
 @router.get("/sweeps/{job_id}", operation_id="sweeps-get", response_model=SweepJob, responses=NOT_FOUND)

@@ -42,7 +42,8 @@ from core.stability import VERDICTS
 from core.sweep import VALUE_COLUMNS, summarise
 from core.sweep_inputs import draw_inputs
 
-from ..errors import ConflictError, NotFoundError, ServerBusyError
+from ..errors import ConflictError, NotFoundError, QueueFullError, ServerBusyError
+from ..schemas.inertia import core_inertia
 from ..schemas.sweeps import SweepRequest
 from .backends import make_backend
 from .store import ACTIVE, SweepStore
@@ -229,18 +230,19 @@ class SweepService:
 
     def submit(self, req: SweepRequest, owner: str | None = None):
         plan = req.plan(self.settings)
+        core_inertia(req.inertia_kg_m2)  # a nominal design that is no physical body: 422 now, as everywhere
         try:
             job = self.store.create(req.model_dump(mode="json", exclude_none=True), plan_meta(plan), plan.total_runs,
                                     max_active=self.settings.max_queued_sweeps, owner=owner,
                                     max_active_owner=self.settings.max_queued_sweeps_per_key if owner else None)
         except sqlite3.Error as exc:
             raise self._failed(exc) from exc
-        if job == "full":
-            raise ServerBusyError(
+        if job == "full":  # 429: the caller may retry; nothing is wrong with the server
+            raise QueueFullError(
                 f"{self.settings.max_queued_sweeps} sweeps are already queued or running (GG_MAX_QUEUED_SWEEPS); "
                 "retry later", headers={"Retry-After": "10"})
         if job == "owner":
-            raise ServerBusyError(
+            raise QueueFullError(
                 f"the key {owner!r} already has {self.settings.max_queued_sweeps_per_key} sweeps queued or running "
                 "(GG_MAX_QUEUED_SWEEPS_PER_KEY); wait for one to finish or cancel one", headers={"Retry-After": "10"})
         self.start(only_if_exists=False)
@@ -259,12 +261,12 @@ class SweepService:
             raise NotFoundError(f"no sweep with id {job_id!r}", field="id")
         return job
 
-    def list(self, owner: str | None = None, limit: int = 100):
-        """The owner's sweeps (every sweep without keys), newest first."""
+    def list(self, owner: str | None = None, limit: int = 100, offset: int = 0, state: str | None = None):
+        """The owner's sweeps (every sweep without keys), newest first; a page of them, in state if given."""
         if self.unavailable is None and not self.db_path.exists():
             return []
         try:
-            return self.store.list_jobs(owner, any_owner=owner is None, limit=limit)
+            return self.store.list_jobs(owner, any_owner=owner is None, limit=limit, offset=offset, state=state)
         except sqlite3.Error as exc:
             raise self._failed(exc) from exc
 

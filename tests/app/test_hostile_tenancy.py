@@ -51,7 +51,7 @@ def test_each_sweep_belongs_to_its_key_and_others_get_404(tmp_path):
             other = c.request(method, path, headers=BOB)
             assert other.status_code == 404, (method, path, other.text)
             assert other.json()["detail"] == f"id: no sweep with id {job_id!r}"  # as if it did not exist
-        assert c.get("/v1/sweeps", headers=BOB).json() == {"sweeps": []}
+        assert c.get("/v1/sweeps", headers=BOB).json() == {"sweeps": [], "next": None}
         mine = c.get("/v1/sweeps", headers=ALICE).json()["sweeps"]
         assert [s["id"] for s in mine] == [job_id]
         assert c.get(f"/v1/sweeps/{job_id}/runs", headers=ALICE).text.count("\n") == 21  # header + 20 runs
@@ -79,7 +79,7 @@ def test_the_sweep_queue_quota_is_per_key_and_owners_take_turns(tmp_path):
         big = [c.post("/v1/sweeps", json={**STRADDLE, "runs": 20000}, headers=ALICE) for _ in range(2)]
         assert [r.status_code for r in big] == [202, 202]
         third = c.post("/v1/sweeps", json=STRADDLE, headers=ALICE)
-        assert third.status_code == 503 and third.headers["retry-after"] == "10"
+        assert third.status_code == 429 and third.headers["retry-after"] == "10"
         assert third.json()["detail"] == ("the key 'alice' already has 2 sweeps queued or running "
                                           "(GG_MAX_QUEUED_SWEEPS_PER_KEY); wait for one to finish or cancel one")
         wait(c, big[0].json()["id"], ALICE, until=("running",))
