@@ -22,6 +22,7 @@ from .compute import install_limiter
 from .errors import install_error_handlers
 from .middleware import ApiKeyAuth, BodyBudget, BodySizeLimit, SecurityHeaders
 from .observability import REQUEST_ID_HEADER, install_observability
+from .openapi_responses import add_table_twins
 from .routers import attitude, batch, design, mass_properties, orientations, robustness  # mission design
 from .routers import damper_design, equilibria  # gyrostat (issue 15)
 from .routers import dashboard, health, info, linear_model, plots, simulate, stability, stability_map, sweeps, torque
@@ -139,6 +140,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     install_error_handlers(app)
     for router in ROUTERS:
         app.include_router(router)
+    add_table_twins(app, ROUTERS)  # POST .../table: the table representations as their own operations
     app.state.body_budget = BodyBudget(settings.max_buffered_body_bytes)
     app.add_middleware(BodySizeLimit, max_body_bytes=settings.max_body_bytes,
                        path_limits=[("/v1/batch/", settings.max_batch_body_bytes, "GG_MAX_BATCH_BODY_BYTES")],

@@ -38,12 +38,105 @@ def use_error_body_for_422(spec: dict) -> dict:
     return spec
 
 
+def add_components(spec: dict, models) -> dict:
+    """Add models (and the models they use) to components/schemas: bodies read by hand (POST
+    /v1/batch/stability reads JSON or CSV itself) refer to them by $ref, so a generated client
+    gets the one named model, not an inline duplicate."""
+    schemas = spec.setdefault("components", {}).setdefault("schemas", {})
+    for model in models:
+        if model.__name__ in schemas:
+            continue
+        body = model.model_json_schema(ref_template="#/components/schemas/{model}")
+        for name, sub in body.pop("$defs", {}).items():
+            schemas.setdefault(name, sub)
+        schemas[model.__name__] = body
+    return spec
+
+
+def _walk(node, visit):
+    if isinstance(node, dict):
+        for key, value in list(node.items()):
+            node[key] = _walk(value, visit)
+        return visit(node)
+    if isinstance(node, list):
+        return [_walk(v, visit) for v in node]
+    return node
+
+
+def name_enums(spec: dict) -> dict:
+    """Give every inline enum of strings one named component, reused wherever the same values occur.
+
+    A generator makes a class per inline enum (three for the one plot format, and a ``*Type0`` class
+    for ``anyOf [enum, null]``); with a $ref it makes one. The name is NAMED_ENUMS[values] when listed,
+    else the values in CamelCase joined (``SvgPng``) -- stable, since the values are.
+    """
+    schemas = spec.setdefault("components", {}).setdefault("schemas", {})
+
+    def visit(node):
+        values = node.get("enum")
+        if node.get("type") != "string" or not isinstance(values, list) or "$ref" in node or len(values) < 2:
+            return node
+        key = tuple(values)
+        name = NAMED_ENUMS.get(key) or "".join(v.replace("_", " ").title().replace(" ", "") for v in values)
+        schemas.setdefault(name, {"type": "string", "enum": values, "title": name})
+        ref = {"$ref": f"#/components/schemas/{name}"}
+        rest = {k: v for k, v in node.items() if k not in ("enum", "type", "title")}
+        return {**rest, **ref} if rest else ref
+
+    for path_item in spec.get("paths", {}).values():
+        _walk(path_item, visit)
+    for name in list(schemas):
+        if "enum" not in schemas[name]:  # an enum component is the target, not a use
+            schemas[name] = _walk(schemas[name], visit)
+    return spec
+
+
+NAMED_ENUMS = {
+    ("svg", "png"): "ImageFormat",
+    ("json", "svg", "png"): "ChartFormat",
+    ("csv", "arrow", "parquet"): "TableFormat",
+    ("csv", "ndjson"): "RunsFormat",
+    ("aligned_dipole", "tilted_dipole", "igrf"): "MagneticFieldModel",
+    ("constant_body", "constant_lvlh"): "ConstantTorqueKind",
+    ("harmonic_body", "harmonic_lvlh"): "HarmonicTorqueKind",
+    ("euler_123", "euler_321", "euler_313", "quaternion_scalar_first", "quaternion_scalar_last", "dcm"):
+        "AttitudeRepresentation",
+    ("fixed", "normal", "uniform", "grid"): "DistributionKind",
+    ("gravity_gradient", "none"): "SimulateTorque",
+    ("gravity_gradient", "torque_free"): "LinearModelName",
+    ("lvlh", "vvlh", "hill", "rtn", "rsw"): "AttitudeFrame",
+    ("max_angle", "bounded", "linear_verdict", "jacobi_drift"): "SweepMetric",
+    ("nonlinear", "linear"): "SimulateModel",
+    ("ok", "degraded"): "HealthStatus",
+    ("pitch", "roll_yaw", "both"): "LostMotion",
+    ("principal_moments", "tensor", "mass_model"): "InertiaKind",
+    ("queued", "running", "done", "failed", "cancelled", "interrupted"): "SweepState",
+    ("rad", "deg"): "AngleUnit",
+    ("rate", "spherical"): "DamperKind",
+    ("real", "oscillatory"): "DivergenceKind",
+    ("stable", "neutral", "unstable"): "Verdict",
+    ("x", "y", "z"): "BodyAxis",
+    ("x", "y", "z", "combined"): "AxisOrCombined",
+}
+"""Names of enums whose CamelCase-joined values would read badly."""
+
+
+def postprocess(spec: dict) -> dict:
+    """Every rewrite of the generated spec, in order (each idempotent)."""
+    from .schemas.batch import BatchStabilityRequest
+
+    use_error_body_for_422(spec)
+    add_components(spec, [BatchStabilityRequest])
+    name_enums(spec)
+    return spec
+
+
 def install(app) -> None:
-    """Serve the spec with use_error_body_for_422 applied (called by create_app)."""
+    """Serve the spec with postprocess applied (called by create_app)."""
     generate = app.openapi
 
     def openapi() -> dict:
-        return use_error_body_for_422(generate())  # generate() caches; the rewrite is idempotent
+        return postprocess(generate())  # generate() caches; the rewrites are idempotent
 
     app.openapi = openapi
 

@@ -6,13 +6,13 @@ from starlette.responses import Response
 from ..batch_table import compute, csv_body, json_payload, parse_csv, parse_json
 from ..compute import run_heavy
 from ..errors import UnsupportedMediaTypeError
+from ..openapi_responses import TABLE_MEDIA, alternatives
 from ..responses import CSV, JSON, dumps, negotiate
 from ..schemas.batch import (
     BATCH_EXAMPLES,
     CSV_REQUEST_EXAMPLE,
     CSV_RESPONSE_EXAMPLE,
     ORBIT_QUERY,
-    BatchStabilityRequest,
     BatchStabilityResponse,
 )
 from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
@@ -21,24 +21,6 @@ router = APIRouter(prefix="/v1/batch", tags=["batch"])
 
 CSV_TYPES = ("text/csv", "application/csv")
 JSON_TYPES = ("application/json",)
-
-
-def _inline(schema: dict) -> dict:
-    """A model's JSON schema with its $defs inlined (the body is read by hand, so FastAPI does not add
-    its models to the components)."""
-    defs = schema.pop("$defs", {})
-
-    def walk(node):
-        if isinstance(node, dict):
-            ref = node.get("$ref", "")
-            if ref.startswith("#/$defs/"):
-                return walk(dict(defs[ref.rsplit("/", 1)[-1]]))
-            return {k: walk(v) for k, v in node.items()}
-        if isinstance(node, list):
-            return [walk(v) for v in node]
-        return node
-
-    return walk(schema)
 
 
 QUERY_PARAMETERS = [
@@ -68,7 +50,7 @@ assert [p["name"] for p in QUERY_PARAMETERS] == list(ORBIT_QUERY) + ["include"]
             "required": True,
             "content": {
                 "application/json": {
-                    "schema": _inline(BatchStabilityRequest.model_json_schema()),
+                    "schema": {"$ref": "#/components/schemas/BatchStabilityRequest"},  # app.openapi adds it
                     "examples": BATCH_EXAMPLES,
                 },
                 "text/csv": {
@@ -85,14 +67,12 @@ assert [p["name"] for p in QUERY_PARAMETERS] == list(ORBIT_QUERY) + ["include"]
         },
     },
     responses={
-        200: {
-            "description": (
-                "Equal-length columns, one entry per row. JSON by default (CSV by default for a CSV body); "
-                "Accept: text/csv gives CSV with a header row (an empty field for null)."
-            ),
-            "content": {"text/csv": {"schema": {"type": "string"}, "example": CSV_RESPONSE_EXAMPLE}},
-        },
-        406: {"model": ErrorBody, "description": "The Accept header allows neither application/json nor text/csv."},
+        **alternatives(
+            "Equal-length columns, one entry per row. JSON by default (CSV by default for a CSV body); by Accept "
+            "CSV with a header row (an empty field for null), Arrow or Parquet. POST /v1/batch/stability/table "
+            "takes the representation as format instead.",
+            TABLE_MEDIA, {CSV: CSV_RESPONSE_EXAMPLE},
+        ),
         415: {"model": ErrorBody, "description": "The body is neither application/json nor text/csv."},
         **HEAVY_RESPONSES,
         413: {"model": ErrorBody, "description": "Request body larger than GG_MAX_BATCH_BODY_BYTES."},

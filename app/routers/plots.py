@@ -16,11 +16,12 @@ from core.inertia import inertia_from_input, k_parameters
 
 from ..compute import run_heavy
 from ..errors import LimitExceededError, RequestError, clip
+from ..openapi_responses import picture_responses
 from ..pictures.diagram import stability_diagram
 from ..pictures.render import FORMATS, figure_bytes, rendering
 from ..pictures.time_history import time_history_figure
 from ..responses import negotiate
-from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
+from ..schemas.errors import HEAVY_RESPONSES
 from ..schemas.inertia import check_inertia
 from ..schemas.plots import (
     MAX_DESIGNS,
@@ -45,17 +46,7 @@ LETTERS = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
 
 
 def image_responses(what: str) -> dict:
-    return {
-        200: {
-            "description": f"{what}: SVG (image/svg+xml, the default) or PNG (image/png) of the requested size.",
-            "content": {
-                SVG: {"schema": {"type": "string", "description": "An SVG document, width and height in px."}},
-                PNG: {"schema": {"type": "string", "format": "binary", "description": "A PNG image (RGBA)."}},
-            },
-        },
-        406: {"model": ErrorBody, "description": "The Accept header allows neither image/svg+xml nor image/png."},
-        **HEAVY_RESPONSES,
-    }
+    return {**picture_responses(what), **HEAVY_RESPONSES}
 
 
 def picture_format(fmt: str | None, accept: str | None) -> str:

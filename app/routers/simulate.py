@@ -6,8 +6,9 @@ from fastapi import APIRouter, Body, Request
 from starlette.responses import Response
 
 from ..compute import run_heavy
+from ..openapi_responses import CSV, TABLE_MEDIA, alternatives
 from ..responses import negotiate
-from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
+from ..schemas.errors import HEAVY_RESPONSES
 from ..schemas.simulate import SIMULATE_EXAMPLES, SimulateRequest, SimulateResponse
 from ..simulate_output import response
 from ..simulation import prepare, run
@@ -27,14 +28,12 @@ CSV_EXAMPLE = (
     summary="Simulate the attitude motion from an initial state.",
     response_model=SimulateResponse,
     responses={
-        200: {
-            "description": (
-                "The time history. JSON by default; with Accept: text/csv the same columns as CSV with a "
-                "header row (empty field where a value is undefined)."
-            ),
-            "content": {"text/csv": {"schema": {"type": "string"}, "example": CSV_EXAMPLE}},
-        },
-        406: {"model": ErrorBody, "description": "The Accept header allows neither application/json nor text/csv."},
+        **alternatives(
+            "The time history. JSON by default; by Accept the same columns as CSV (text/csv, a header row, an "
+            "empty field where a value is undefined), Arrow or Parquet. POST /v1/simulate/table takes the "
+            "representation as format instead.",
+            TABLE_MEDIA, {CSV: CSV_EXAMPLE},
+        ),
         **HEAVY_RESPONSES,
     },
 )

@@ -9,6 +9,7 @@ from fastapi import APIRouter, Body, Query, Request
 from starlette.responses import Response, StreamingResponse
 
 from ..middleware import tenant_of
+from ..openapi_responses import content
 from ..responses import dumps, json_response, negotiate
 from ..schemas.errors import ERROR_RESPONSES, ErrorBody
 from ..schemas.sweeps import SWEEP_EXAMPLES, SweepJob, SweepList, SweepRequest
@@ -100,7 +101,7 @@ def get_sweep(job_id: str, request: Request) -> Response:
                 "(text/csv, the default) or NDJSON (application/x-ndjson), by format or the Accept header. "
                 "While the sweep runs, only the finished chunks are listed. X-Sweep-State gives the state."
             ),
-            "content": {CSV: {"schema": {"type": "string"}}, NDJSON: {"schema": {"type": "string"}}},
+            "content": content((CSV, NDJSON)),
         },
         406: {"model": ErrorBody, "description": "The Accept header allows neither text/csv nor NDJSON."},
         **NOT_FOUND,

@@ -16,11 +16,13 @@ OPERATIONS = {
     ("post", "/v1/linear-model"): "linear-model-compute",
     ("post", "/v1/torque"): "torque-compute",
     ("post", "/v1/simulate"): "simulate-run",
+    ("post", "/v1/simulate/table"): "simulate-run-table",
     ("post", "/v1/stability-map"): "stability-map-compute",
     ("get", "/v1/plots/stability-diagram"): "plots-stability-diagram-get",
     ("post", "/v1/plots/stability-diagram"): "plots-stability-diagram-post",
     ("post", "/v1/plots/time-history"): "plots-time-history",
     ("post", "/v1/batch/stability"): "batch-stability",
+    ("post", "/v1/batch/stability/table"): "batch-stability-table",
     ("post", "/v1/orientations"): "orientations-compute",
     ("post", "/v1/robustness"): "robustness-compute",
     ("post", "/v1/mass-properties"): "mass-properties-compute",
@@ -40,6 +42,8 @@ OPERATIONS = {
 }
 ACCEPTED = {"/v1/sweeps": 202}
 """Status of a valid request where it is not 200 (a sweep is a job: 202 Accepted)."""
+QUERY = {"/v1/simulate/table": {"format": "csv"}, "/v1/batch/stability/table": {"format": "csv"}}
+"""Query parameters a valid request needs besides its body (the table twins' required format)."""
 
 UNIT = re.compile(
     r"\([^()]*\b(rad|rad/s|s|m|km|kg|kg m\^2|N m|J|deg|km\^3/s\^2|1/s|dimensionless|count|code|orbits|bytes|px)\b[^()]*\)"
@@ -108,7 +112,7 @@ def test_examples_in_the_spec_are_valid_requests(served, tmp_path):
             for name, example in served["paths"][path][method]["requestBody"]["content"]["application/json"][
                 "examples"
             ].items():
-                r = c.post(path, json=example["value"])
+                r = c.post(path, json=example["value"], params=QUERY.get(path))
                 assert r.status_code == ACCEPTED.get(path, 200), (path, name, r.text)
 
 
@@ -156,7 +160,8 @@ def test_every_request_model_forbids_unknown_fields(served):
     assert {"StabilityRequest", "OrbitIn", "TorqueRequest", "PointMassIn", "SimulateRequest", "InitialIn",
             "DurationIn", "StabilityMapRequest", "KRange"} <= seen
     for name in seen:
-        assert schemas[name].get("additionalProperties") is False, name
+        if "enum" not in schemas[name]:  # a named enum (app.openapi.name_enums) has no properties
+            assert schemas[name].get("additionalProperties") is False, name
 
 
 SUMMARY_PENDING = {"robustness-compute", "sweeps-create", "sweeps-get", "sweeps-runs", "sweeps-cancel"}
@@ -176,9 +181,14 @@ def test_every_operation_has_a_written_summary(served):
     for info in pkgutil.iter_modules(app.routers.__path__):
         router = getattr(importlib.import_module(f"app.routers.{info.name}"), "router", None)
         routes.update({r.operation_id: r for r in getattr(router, "routes", []) if getattr(r, "operation_id", None)})
+    from app.openapi_responses import TABLE_TWINS
+
     missing = []
     for (method, path), op in OPERATIONS.items():
         summary = served["paths"][path][method].get("summary", "")
+        if op.endswith("-table") and op.removesuffix("-table") in TABLE_TWINS:  # registered by add_table_twins
+            assert summary == TABLE_TWINS[op.removesuffix("-table")], op
+            continue
         fallback = routes[op].name.replace("_", " ").title()
         if op in SUMMARY_PENDING:
             continue
