@@ -121,12 +121,62 @@ NAMED_ENUMS = {
 """Names of enums whose CamelCase-joined values would read badly."""
 
 
+def drop_placeholder_json(spec: dict) -> dict:
+    """Remove the application/json FastAPI lists, with an empty schema, beside the media types a route
+    declares itself when the route never sends JSON (GET /v1/sweeps/{job_id}/runs streams CSV or NDJSON)."""
+    for ops in spec.get("paths", {}).values():
+        for op in ops.values():
+            for response in op.get("responses", {}).values():
+                media = response.get("content", {})
+                if len(media) > 1 and media.get("application/json", {}).get("schema") == {}:
+                    del media["application/json"]
+    return spec
+
+
+def optional_parameters_not_null(spec: dict) -> dict:
+    """An optional query parameter is absent or a value, never null: drop the null branch FastAPI
+    writes for ``X | None = None`` (a generator otherwise types it ``None | X | Unset``)."""
+    for ops in spec.get("paths", {}).values():
+        for op in ops.values():
+            for param in op.get("parameters", []):
+                schema = param.get("schema", {})
+                branches = [b for b in schema.get("anyOf", []) if b.get("type") != "null"]
+                if param.get("required") or len(branches) != len(schema.get("anyOf", [])) - 1:
+                    continue
+                rest = {k: v for k, v in schema.items() if k != "anyOf" and not (k == "default" and v is None)}
+                param["schema"] = {**branches[0], **rest} if len(branches) == 1 else {**rest, "anyOf": branches}
+    return spec
+
+
+def csv_bodies_on_the_table_twin(spec: dict) -> dict:
+    """Declare POST /v1/batch/stability's CSV body (and its CSV-only query parameters) on its table twin only.
+
+    The server answers a CSV body with CSV by default, which the JSON call of a generated client
+    cannot parse; and the CSV-only parameters would sit in the JSON call's signature. The server still
+    reads CSV on both paths; the spec sends a client that has CSV to /v1/batch/stability/table.
+    """
+    from .schemas.batch import ORBIT_QUERY
+
+    op = spec.get("paths", {}).get("/v1/batch/stability", {}).get("post")
+    if op is None:
+        return spec
+    op.get("requestBody", {}).get("content", {}).pop("text/csv", None)
+    csv_only = set(ORBIT_QUERY) | {"include"}
+    op["parameters"] = [p for p in op.get("parameters", []) if p["name"] not in csv_only]
+    if not op["parameters"]:
+        del op["parameters"]
+    return spec
+
+
 def postprocess(spec: dict) -> dict:
     """Every rewrite of the generated spec, in order (each idempotent)."""
     from .schemas.batch import BatchStabilityRequest
 
     use_error_body_for_422(spec)
     add_components(spec, [BatchStabilityRequest])
+    drop_placeholder_json(spec)
+    csv_bodies_on_the_table_twin(spec)
+    optional_parameters_not_null(spec)
     name_enums(spec)
     return spec
 

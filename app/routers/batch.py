@@ -54,8 +54,9 @@ assert [p["name"] for p in QUERY_PARAMETERS] == list(ORBIT_QUERY) + ["include"]
                     "examples": BATCH_EXAMPLES,
                 },
                 "text/csv": {
-                    "schema": {
+                    "schema": {  # binary: a generated client sends a file's bytes as they are
                         "type": "string",
+                        "format": "binary",
                         "description": (
                             "Header Ix,Iy,Iz[,altitude_km|radius_km|period_s|mean_motion_rad_s], then one design "
                             "per line (kg m^2; the fourth column gives each row's orbit, else use the query)."

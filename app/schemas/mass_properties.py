@@ -145,6 +145,6 @@ class BoomLengthResponse(ResponseModel):
     pitch_period_s: float | None = Field(description="Pitch period (s); null when pitch does not oscillate.")
     stability_margin: float = Field(description="Signed distance to the nearest boundary (dimensionless).")
     mass_properties: MassModelSummaryOut = Field(description="Mass, centre of mass and tensor of the design.")
-    mass_model: dict = Field(
-        description="The design as a mass_model ({\"parts\": [...]}, kg and m), ready for any endpoint that takes one."
+    mass_model: MassModelIn = Field(
+        description="The design as a mass_model (parts in kg and m), ready for any endpoint that takes one."
     )

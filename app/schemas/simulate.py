@@ -1,6 +1,6 @@
 """/v1/simulate: time histories of the attitude motion."""
 
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 from pydantic import ConfigDict, Field, model_validator
@@ -175,6 +175,29 @@ class AttitudeOutputOut(ResponseModel):
     columns: list[str] = Field(description="Names of the extra series columns, in order.")
 
 
+class SimulateDiagnostics(ResponseModel):
+    """Integrator counters and accuracy measures. The linear models (exact solution, eccentric) give
+    method and model only; the nonlinear integrator gives the rest (absent, not null, when not given)."""
+
+    method: str = Field(description="How the history was computed (the integrator or the matrix exponential).")
+    model: str | None = Field(None, description="The linear model solved (linear models only).")
+    rtol: float | None = Field(None, description="Relative tolerance (dimensionless).")
+    atol: float | None = Field(None, description="Absolute tolerance on the scaled state (dimensionless).")
+    nfev: int | None = Field(None, description="Right-hand-side evaluations (count).")
+    steps: int | None = Field(None, description="Accepted steps (count).")
+    rejected_steps: int | None = Field(None, description="Rejected steps (count).")
+    samples_reached: int | None = Field(None, description="Samples computed before the integrator stopped (count).")
+    quaternion_projection_max: float | None = Field(
+        None, description="Largest quaternion norm defect removed by projection (dimensionless).")
+    eccentricity: float | None = Field(None, description="Orbit eccentricity (dimensionless).")
+    integrator_status: int | None = Field(None, description="0 finished, -1 failure (code).")
+    jacobi_relative_drift: float | None = Field(
+        None, description="max |J - J0| / max |J| (dimensionless); null where J is not conserved.")
+    euler_singular_samples: int | None = Field(
+        None, description="Samples near the Euler 1-2-3 singularity (count).")
+    quaternion_norm_error: float | None = Field(None, description="max | |q| - 1 | over the samples (dimensionless).")
+
+
 class SimulateResponse(ResponseModel):
     conventions: Conventions = Field(description="Conventions used.")
     model: Model = Field(description="Model used.")
@@ -188,13 +211,7 @@ class SimulateResponse(ResponseModel):
     success: bool = Field(description="False when the integrator stopped early; series then holds the samples reached.")
     status: int = Field(description="0 finished, -1 integrator failure (code).")
     message: str = Field(description="The integrator's message.")
-    diagnostics: dict[str, Any] = Field(
-        description=(
-            "Integrator counters and accuracy measures, e.g. method, rtol (dimensionless), nfev (count), "
-            "jacobi_relative_drift (dimensionless), euler_singular_samples (count), quaternion_norm_error "
-            "(dimensionless)."
-        )
-    )
+    diagnostics: SimulateDiagnostics = Field(description="Integrator counters and accuracy measures.")
     units: dict[str, str] = Field(description="Unit of each series column (s, rad, rad/s, N m, J).")
     series: SimulateSeries = Field(description="The time history as equal-length columns.")
     attitude_output: AttitudeOutputOut | None = Field(
