@@ -1,0 +1,248 @@
+"""A Python client generated from the committed spec drives a live server, alone (issue 14).
+
+openapi-python-client (pinned below, in the test extras) writes the client from openapi/openapi.json
+with clients/python/openapi-python-client.yaml; every operation of the spec is then called through
+it against `python -m app.server`, and each answer must arrive parsed: a JSON body as the typed model
+the spec names (with no field lost: its to_dict() is the JSON the server sent), any other body as a
+File with the bytes the server sent, every error as an ErrorBody. The generator runs in-process
+through its CLI module in the test venv: it imports fine with the project's httpx 0.29 although its
+metadata asks for httpx < 0.29 (docs/clients.md).
+"""
+
+import importlib
+import importlib.metadata
+import json
+import subprocess
+import sys
+import time
+import typing
+from pathlib import Path
+
+import pytest
+
+from app.openapi import SPEC_PATH
+from tests.app.server_process import uvicorn_server
+from tests.app.test_app_openapi import OPERATIONS
+
+pytestmark = [pytest.mark.slow, pytest.mark.server]
+
+ROOT = Path(__file__).resolve().parents[2]
+CONFIG = ROOT / "clients" / "python" / "openapi-python-client.yaml"
+PACKAGE = "gg_attitude_client"
+GENERATOR_VERSION = "0.29.1"
+"""The version pinned in requirements-test.lock; a new generator may type the spec differently."""
+
+ACCEPTED_WARNINGS: dict[str, str] = {}
+"""Generator output lines accepted, each with the reason. None: every operation is generated whole."""
+
+SPEC = json.loads(SPEC_PATH.read_text())
+
+SMALL_SWEEP = {
+    "inertia_kg_m2": [100.0, 200.0, 250.0],
+    "orbit": {"altitude_km": 500.0},
+    "distributions": {"alpha_z_deg": {"kind": "grid", "values": [0, 10]},
+                      "alpha_x_deg": {"kind": "uniform", "low": -5, "high": 5}},
+    "duration": {"orbits": 0.5},
+    "samples": 50,
+    "runs": 4,
+    "seed": 3,
+}
+"""Two grid points, four runs each (runs is per point), half an orbit: it finishes in a second."""
+
+
+def generator_output(out_dir: Path) -> str:
+    done = subprocess.run(
+        [sys.executable, "-m", "openapi_python_client", "generate", "--path", str(SPEC_PATH), "--meta", "none",
+         "--config", str(CONFIG), "--output-path", str(out_dir / PACKAGE)],
+        capture_output=True, text=True, timeout=300, cwd=out_dir,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+    return done.stdout + done.stderr
+
+
+@pytest.fixture(scope="module")
+def generated(tmp_path_factory):
+    assert importlib.metadata.version("openapi-python-client") == GENERATOR_VERSION
+    out = tmp_path_factory.mktemp("client")
+    output = generator_output(out)
+    lines = [line for line in output.splitlines() if line.strip() and not line.startswith("Generating ")]
+    unexpected = [line for line in lines if line not in ACCEPTED_WARNINGS]
+    assert not unexpected, "the generator warned:\n" + output
+    sys.path.insert(0, str(out))
+    try:
+        yield importlib.import_module(PACKAGE)
+    finally:
+        sys.path.remove(str(out))
+        for name in [m for m in sys.modules if m == PACKAGE or m.startswith(PACKAGE + ".")]:
+            del sys.modules[name]
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    with uvicorn_server(tmp_path_factory.mktemp("client-server"), sweep_workers=0, sweep_chunk_runs=2,
+                        warm_up=False) as running:
+        yield running
+
+
+@pytest.fixture(scope="module")
+def client(generated, server):
+    with generated.Client(base_url=server.base, timeout=120.0, raise_on_unexpected_status=True) as c:
+        yield c
+
+
+def operations():
+    for path, ops in SPEC["paths"].items():
+        for method, op in ops.items():
+            yield method, path, op
+
+
+def module_of(op: dict):
+    tag = op["tags"][0].replace("-", "_")
+    return importlib.import_module(f"{PACKAGE}.api.{tag}.{op['operationId'].replace('-', '_')}")
+
+
+def body_type(module):
+    hint = typing.get_type_hints(module.sync_detailed)["body"]
+    return next(t for t in typing.get_args(hint) or (hint,) if hasattr(t, "from_dict"))
+
+
+def example_body(module, op: dict):
+    examples = op["requestBody"]["content"]["application/json"]["examples"]
+    return body_type(module).from_dict(next(iter(examples.values()))["value"])
+
+
+def expected_type(op: dict, status: str) -> str:
+    media = op["responses"][status].get("content", {})
+    if "application/json" in media:
+        return media["application/json"]["schema"]["$ref"].rsplit("/", 1)[-1]
+    return "File"
+
+
+def check_parsed(response, op: dict, status: int):
+    """The answer has the status expected and is parsed into the type the spec names, losing nothing."""
+    assert response.status_code == status, response.content[:500]
+    name = expected_type(op, str(status))
+    assert type(response.parsed).__name__ == name, (op["operationId"], type(response.parsed))
+    if name == "File":
+        assert response.parsed.payload.read() == response.content
+    else:
+        assert response.parsed.to_dict() == json.loads(response.content), op["operationId"]
+    return response.parsed
+
+
+def formats(generated):
+    models = importlib.import_module(f"{PACKAGE}.models")
+    return {"simulate-run-table": {"format_": models.TableFormat.CSV},
+            "batch-stability-table": {"format_": models.TableFormat.CSV},
+            "plots-stability-diagram-get": {"kx": [0.5], "ky": [0.2], "format_": models.ImageFormat.PNG}}
+
+
+def test_the_generator_warns_of_nothing(generated):
+    assert hasattr(generated, "Client")  # the fixture fails on any generator output not accepted above
+
+
+def test_every_stateless_operation_through_the_client(generated, client):
+    extra = formats(generated)
+    called = set()
+    for method, path, op in operations():
+        if path.startswith("/v1/sweeps"):
+            continue  # a job: test_a_sweep_through_the_client
+        module = module_of(op)
+        kwargs = dict(extra.get(op["operationId"], {}))
+        if method == "post":
+            kwargs["body"] = example_body(module, op)
+        check_parsed(module.sync_detailed(client=client, **kwargs), op, 200)
+        called.add(op["operationId"])
+    assert called == {op for (_, path), op in OPERATIONS.items() if not path.startswith("/v1/sweeps")}
+
+
+def test_tables_and_pictures_arrive_as_files(generated, client):
+    from gg_attitude_client.api.batch import batch_stability_table
+    from gg_attitude_client.api.plots import plots_stability_diagram_get, plots_time_history
+    from gg_attitude_client.api.simulate import simulate_run_table
+    from gg_attitude_client.models import TableFormat
+    from gg_attitude_client.types import File
+
+    simulate = SPEC["paths"]["/v1/simulate/table"]["post"]
+    body = example_body(simulate_run_table, simulate)
+    csv = check_parsed(simulate_run_table.sync_detailed(client=client, body=body, format_=TableFormat.CSV),
+                       simulate, 200)
+    assert csv.payload.getvalue().startswith(b"time_s,alpha_x_rad,")
+
+    batch = SPEC["paths"]["/v1/batch/stability/table"]["post"]
+    upload = File(payload=b"Ix,Iy,Iz\n100,200,250\n300,200,100\n", mime_type="text/csv")
+    table = check_parsed(batch_stability_table.sync_detailed(client=client, body=upload, format_=TableFormat.CSV,
+                                                             altitude_km=500.0), batch, 200)
+    assert len(table.payload.getvalue().decode().splitlines()) == 3  # header and two designs
+
+    diagram = SPEC["paths"]["/v1/plots/stability-diagram"]["get"]
+    png = check_parsed(plots_stability_diagram_get.sync_detailed(client=client, kx=[0.5], ky=[0.2]), diagram, 200)
+    assert png.payload.getvalue().lstrip().startswith(b"<")  # SVG by default
+    history = SPEC["paths"]["/v1/plots/time-history"]["post"]
+    svg = check_parsed(plots_time_history.sync_detailed(client=client, body=example_body(plots_time_history,
+                                                                                         history)), history, 200)
+    assert b"<svg" in svg.payload.getvalue()
+
+
+@pytest.mark.parametrize("name, magic", [("arrow", b"\xff\xff\xff\xff"), ("parquet", b"PAR1")])
+def test_arrow_and_parquet_tables_arrive_as_files(generated, client, name, magic):
+    from gg_attitude_client.api.simulate import simulate_run_table
+    from gg_attitude_client.models import TableFormat
+
+    op = SPEC["paths"]["/v1/simulate/table"]["post"]
+    r = simulate_run_table.sync_detailed(client=client, body=example_body(simulate_run_table, op),
+                                         format_=TableFormat(name))
+    if r.status_code == 406:  # the Arrow/Parquet writers land with the "arrow" branch (issue 14 round 2)
+        check_parsed(r, op, 406)
+        pytest.xfail(f"the server does not write {name} yet: {r.parsed.detail}")
+    table = check_parsed(r, op, 200)
+    assert table.payload.getvalue().startswith(magic)
+
+
+def test_error_bodies_arrive_as_error_bodies(generated, client):
+    from gg_attitude_client.api.stability import stability_compute
+    from gg_attitude_client.api.sweeps import sweeps_get
+    from gg_attitude_client.models import StabilityRequest
+
+    op = SPEC["paths"]["/v1/stability"]["post"]
+    body = StabilityRequest.from_dict({"inertia_kg_m2": [100.0, 100.0, 500.0], "orbit": {"altitude_km": 500.0}})
+    error = check_parsed(stability_compute.sync_detailed(client=client, body=body), op, 422)
+    assert "triangle" in error.detail or "Ix + Iy" in error.detail, error.detail
+    missing = check_parsed(sweeps_get.sync_detailed("no-such-job", client=client),
+                           SPEC["paths"]["/v1/sweeps/{job_id}"]["get"], 404)
+    assert "no-such-job" in missing.detail
+
+
+def test_a_sweep_through_the_client(generated, client):
+    from gg_attitude_client.api.sweeps import sweeps_cancel, sweeps_create, sweeps_get, sweeps_list, sweeps_runs
+    from gg_attitude_client.models import RunsFormat, SweepRequest
+
+    paths = SPEC["paths"]
+    job = check_parsed(sweeps_create.sync_detailed(client=client, body=SweepRequest.from_dict(SMALL_SWEEP)),
+                       paths["/v1/sweeps"]["post"], 202)
+    deadline = time.monotonic() + 120
+    while job.state.value not in ("done", "failed"):
+        assert time.monotonic() < deadline, "the sweep did not finish in 120 s"
+        time.sleep(0.2)
+        job = check_parsed(sweeps_get.sync_detailed(job.id, client=client), paths["/v1/sweeps/{job_id}"]["get"], 200)
+    assert job.state.value == "done", job.error
+    summary = job.summary
+    assert type(summary).__name__ == "SweepSummary"
+    assert summary.runs == 8 and summary.outcomes.bounded.trials == summary.runs_with_metrics
+    assert len(summary.grid_points) == 2 and summary.worst_runs[0].rerun.model.value == "nonlinear"
+    assert type(job.spec).__name__ == "SweepRequest" and job.spec.runs == 4
+
+    listed = check_parsed(sweeps_list.sync_detailed(client=client), paths["/v1/sweeps"]["get"], 200)
+    assert job.id in [s.id for s in listed.sweeps]
+
+    runs_op = paths["/v1/sweeps/{job_id}/runs"]["get"]
+    csv = check_parsed(sweeps_runs.sync_detailed(job.id, client=client, format_=RunsFormat.CSV), runs_op, 200)
+    lines = csv.payload.getvalue().decode().splitlines()
+    assert lines[0].startswith("run,") and len(lines) == 9
+    ndjson = check_parsed(sweeps_runs.sync_detailed(job.id, client=client, format_=RunsFormat.NDJSON), runs_op, 200)
+    rows = [json.loads(line) for line in ndjson.payload.getvalue().decode().splitlines()]
+    assert [row["run"] for row in rows] == list(range(8))
+
+    removed = sweeps_cancel.sync_detailed(job.id, client=client)  # a finished sweep is removed: 204, no body
+    assert removed.status_code == 204 and removed.parsed is None
+    check_parsed(sweeps_get.sync_detailed(job.id, client=client), paths["/v1/sweeps/{job_id}"]["get"], 404)
