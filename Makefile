@@ -14,7 +14,7 @@ ifndef HYPOTHESIS_SEED
 HYPOTHESIS_SEED := $(shell od -An -N4 -tu4 /dev/urandom | tr -d ' ')
 endif
 
-.PHONY: serve test test-random openapi clean
+.PHONY: serve test test-random openapi client clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -24,8 +24,9 @@ $(VENV)/.stamp-run: requirements.lock pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --no-deps -e .
 	touch $@
 
-$(VENV)/.stamp-test: requirements-test.lock $(VENV)/.stamp-run
+$(VENV)/.stamp-test: requirements-test.lock requirements-client.lock $(VENV)/.stamp-run
 	$(BIN)/python -m pip install -r requirements-test.lock
+	$(BIN)/python -m pip install --no-deps -r requirements-client.lock
 	touch $@
 
 serve: $(VENV)/.stamp-run
@@ -49,6 +50,12 @@ test-random: $(VENV)/.stamp-test
 
 openapi: $(VENV)/.stamp-run
 	$(BIN)/python -m app.openapi
+
+# A Python client generated from the committed spec (docs/clients.md), written to CLIENT_DIR/gg_attitude_client.
+CLIENT_DIR ?= build/python-client
+client: $(VENV)/.stamp-test
+	$(BIN)/python -m openapi_python_client generate --path openapi/openapi.json --meta none \
+		--config clients/python/openapi-python-client.yaml --output-path $(CLIENT_DIR)/gg_attitude_client --overwrite
 
 clean:
 	rm -rf $(VENV) .pytest_cache .hypothesis

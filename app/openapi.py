@@ -168,6 +168,19 @@ def csv_bodies_on_the_table_twin(spec: dict) -> dict:
     return spec
 
 
+def binary_bodies(spec: dict) -> dict:
+    """Declare every non-JSON response body as bytes (``format: binary``), whoever wrote its schema: a
+    generated client then returns a file with the bytes sent, whatever the media type (SVG too)."""
+    for ops in spec.get("paths", {}).values():
+        for op in ops.values():
+            for response in op.get("responses", {}).values():
+                for media, content in response.get("content", {}).items():
+                    schema = content.get("schema")
+                    if media != "application/json" and schema is not None and schema.get("type") == "string":
+                        schema["format"] = "binary"
+    return spec
+
+
 def postprocess(spec: dict) -> dict:
     """Every rewrite of the generated spec, in order (each idempotent)."""
     from .schemas.batch import BatchStabilityRequest
@@ -175,6 +188,7 @@ def postprocess(spec: dict) -> dict:
     use_error_body_for_422(spec)
     add_components(spec, [BatchStabilityRequest])
     drop_placeholder_json(spec)
+    binary_bodies(spec)
     csv_bodies_on_the_table_twin(spec)
     optional_parameters_not_null(spec)
     name_enums(spec)

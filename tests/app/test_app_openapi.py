@@ -195,3 +195,57 @@ def test_every_operation_has_a_written_summary(served):
         if routes[op].summary is None or summary == fallback or len(summary.split()) < 3 or not summary[0].isupper():
             missing.append(f"{op}: {summary!r}")
     assert not missing, "operations without a written summary: " + "; ".join(missing)
+
+
+def test_the_committed_spec_is_valid_openapi():
+    """openapi-spec-validator (the reference validator of OpenAPI 3.x documents) finds nothing."""
+    import json
+
+    from openapi_spec_validator import validate
+    from openapi_spec_validator.readers import read_from_filename
+
+    spec, _ = read_from_filename(str(SPEC_PATH))
+    validate(spec)  # raises OpenAPIValidationError naming the first problem
+    broken = json.loads(SPEC_PATH.read_text())
+    broken["paths"]["/v1/stability"]["post"]["responses"]["200"] = {"content": {}}  # a response needs a description
+    with pytest.raises(Exception, match="description"):
+        validate(broken)
+
+
+def test_every_body_a_generator_reads_is_declared_exactly(served):
+    """Every non-JSON body is a binary schema (a generated client returns a file); JSON only where
+    JSON is sent (no empty placeholder schema); every request and response body is a named component."""
+    for path, ops in served["paths"].items():
+        for method, op in ops.items():
+            bodies = [("request", m, c) for m, c in op.get("requestBody", {}).get("content", {}).items()]
+            bodies += [(status, m, c) for status, r in op["responses"].items() for m, c in r.get("content", {}).items()]
+            for where, media, content in bodies:
+                schema = content.get("schema", {})
+                if media == "application/json":
+                    assert set(schema) == {"$ref"}, (method, path, where, schema)
+                else:
+                    assert schema.get("type") == "string" and schema.get("format") == "binary", (path, where, media)
+
+
+def test_one_named_enum_per_set_of_values(served):
+    schemas = served["components"]["schemas"]
+    inline = []
+
+    def walk(node, where):
+        if isinstance(node, dict):
+            if "enum" in node and where.count("/") > 1 and len(node["enum"]) > 1:
+                inline.append(where)
+            for key, value in node.items():
+                walk(value, f"{where}/{key}")
+        elif isinstance(node, list):
+            for i, value in enumerate(node):
+                walk(value, f"{where}/{i}")
+
+    walk(served["paths"], "#/paths")
+    for name, schema in schemas.items():
+        if "enum" not in schema:
+            walk(schema, f"#/components/schemas/{name}")
+    assert not inline, inline
+    values = [tuple(s["enum"]) for s in schemas.values() if "enum" in s]
+    assert len(values) == len(set(values)), "two enum components with the same values"
+    assert "ImageFormat" in schemas and "TableFormat" in schemas

@@ -1,12 +1,12 @@
 """A Python client generated from the committed spec drives a live server, alone (issue 14).
 
-openapi-python-client (pinned below, in the test extras) writes the client from openapi/openapi.json
-with clients/python/openapi-python-client.yaml; every operation of the spec is then called through
-it against `python -m app.server`, and each answer must arrive parsed: a JSON body as the typed model
-the spec names (with no field lost: its to_dict() is the JSON the server sent), any other body as a
-File with the bytes the server sent, every error as an ErrorBody. The generator runs in-process
-through its CLI module in the test venv: it imports fine with the project's httpx 0.29 although its
-metadata asks for httpx < 0.29 (docs/clients.md).
+``make client`` (openapi-python-client, pinned in requirements-client.lock, with
+clients/python/openapi-python-client.yaml) writes the client from openapi/openapi.json; every
+operation of the spec is then called through it against `python -m app.server`, and each answer
+must arrive parsed: a JSON body as the typed model the spec names (with no field lost: its
+to_dict() is the JSON the server sent), any other body as a File with the bytes the server sent,
+every error as an ErrorBody. The generator runs in the test venv: it works with the project's
+httpx 0.29 although its metadata asks for httpx < 0.29 (docs/clients.md).
 """
 
 import importlib
@@ -29,8 +29,6 @@ pytestmark = [pytest.mark.slow, pytest.mark.server]
 ROOT = Path(__file__).resolve().parents[2]
 CONFIG = ROOT / "clients" / "python" / "openapi-python-client.yaml"
 PACKAGE = "gg_attitude_client"
-GENERATOR_VERSION = "0.29.1"
-"""The version pinned in requirements-test.lock; a new generator may type the spec differently."""
 
 ACCEPTED_WARNINGS: dict[str, str] = {}
 """Generator output lines accepted, each with the reason. None: every operation is generated whole."""
@@ -51,18 +49,25 @@ SMALL_SWEEP = {
 
 
 def generator_output(out_dir: Path) -> str:
+    """Run ``make client`` (the command docs/clients.md gives) with this venv, writing into out_dir."""
+    bin_dir = Path(sys.executable).parent
     done = subprocess.run(
-        [sys.executable, "-m", "openapi_python_client", "generate", "--path", str(SPEC_PATH), "--meta", "none",
-         "--config", str(CONFIG), "--output-path", str(out_dir / PACKAGE)],
-        capture_output=True, text=True, timeout=300, cwd=out_dir,
+        ["make", "-s", "--no-print-directory", "-o", ".venv/.stamp-test", "-o", ".venv/.stamp-run", "client",
+         f"BIN={bin_dir}", f"CLIENT_DIR={out_dir}"],
+        capture_output=True, text=True, timeout=300, cwd=ROOT,
     )
     assert done.returncode == 0, done.stdout + done.stderr
     return done.stdout + done.stderr
 
 
+def generator_pin() -> str:
+    lines = (ROOT / "requirements-client.lock").read_text().splitlines()
+    return next(line.split("==")[1] for line in lines if line.startswith("openapi-python-client=="))
+
+
 @pytest.fixture(scope="module")
 def generated(tmp_path_factory):
-    assert importlib.metadata.version("openapi-python-client") == GENERATOR_VERSION
+    assert importlib.metadata.version("openapi-python-client") == generator_pin()  # its typing is what we test
     out = tmp_path_factory.mktemp("client")
     output = generator_output(out)
     lines = [line for line in output.splitlines() if line.strip() and not line.startswith("Generating ")]
