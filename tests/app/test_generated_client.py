@@ -12,6 +12,7 @@ httpx 0.29 although its metadata asks for httpx < 0.29 (docs/clients.md).
 import importlib
 import importlib.metadata
 import json
+import re
 import subprocess
 import sys
 import time
@@ -251,3 +252,24 @@ def test_a_sweep_through_the_client(generated, client):
     removed = sweeps_cancel.sync_detailed(job.id, client=client)  # a finished sweep is removed: 204, no body
     assert removed.status_code == 204 and removed.parsed is None
     check_parsed(sweeps_get.sync_detailed(job.id, client=client), paths["/v1/sweeps/{job_id}"]["get"], 404)
+
+
+def doc_blocks() -> list[str]:
+    """The ```py blocks of docs/clients.md (``py``, not ``python``: tests/test_examples.py runs those
+    with a TestClient and no generated package; these need both, and are run here)."""
+    text = (ROOT / "docs" / "clients.md").read_text()
+    return re.findall(r"^```py\n(.*?)^```$", text, flags=re.S | re.M)
+
+
+def test_the_documented_example_runs_and_prints_what_it_says(generated, server, capsys):
+    blocks = doc_blocks()
+    assert blocks, "docs/clients.md shows how to use the client"
+    for block in blocks:
+        assert "http://localhost:8000" in block
+        exec(compile(block.replace("http://localhost:8000", server.base), "docs/clients.md", "exec"),  # noqa: S102
+             {"__name__": "__doc_example__"})
+        printed = capsys.readouterr().out.splitlines()
+        lines = block.splitlines()
+        expected = [lines[i + 1].strip()[2:] for i, line in enumerate(lines[:-1])
+                    if "print(" in line and lines[i + 1].strip().startswith("# ")]
+        assert expected and printed == expected
