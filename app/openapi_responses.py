@@ -9,7 +9,7 @@ answers in several representations is declared so a generator can still receive 
   the representation chosen by its ``format`` parameter (or the Accept header);
 - an operation whose main answer is JSON (``/v1/simulate``, ``/v1/batch/stability``) keeps JSON and
   negotiates the tables by Accept; its table twin (the same path + ``/table``, operationId + ``-table``)
-  takes a required ``format`` and sends only tables, so a generated client has one call per kind of
+  takes ``format`` (csv by default) and sends only tables, so a generated client has one call per kind of
   answer (a typed model, or a file).
 """
 
@@ -112,9 +112,10 @@ def format_as_accept(request: Request, format: TableFormat) -> None:
         request.__dict__.pop(cached, None)
 
 
-def required_table_format(
+def table_format(
     request: Request,
-    format: Annotated[TableFormat, Query(description="csv, arrow or parquet: the table representation sent.")],
+    format: Annotated[TableFormat, Query(description="csv (the default), arrow or parquet: the table sent.")]
+    = TableFormat.csv,
 ) -> None:
     format_as_accept(request, format)
 
@@ -129,11 +130,13 @@ TABLE_MEDIA = (CSV, ARROW, PARQUET)
 
 
 def add_table_twins(app: FastAPI, routers) -> None:
-    """Register, for each TABLE_TWINS operation of routers, its endpoint at path + /table taking a required format."""
+    """Register, for each TABLE_TWINS operation of routers, its endpoint at path + /table taking a format."""
     for route in [r for router in routers for r in router.routes]:
         if not isinstance(route, APIRoute) or route.operation_id not in TABLE_TWINS:
             continue
         kept = {code: r for code, r in route.responses.items() if str(code) not in ("200", "406")}
+        ok = route.responses.get(200, {}).get("content", {})
+        examples = {media: c["example"] for media, c in ok.items() if "example" in c}
         app.router.add_api_route(
             route.path + "/table",
             route.endpoint,
@@ -144,7 +147,7 @@ def add_table_twins(app: FastAPI, routers) -> None:
                         + "; the answer is the table named by format, never JSON.",
             tags=route.tags,
             response_class=Response,
-            responses={**tables("The table, in the representation named by format.", TABLE_MEDIA), **kept},
-            dependencies=[Depends(required_table_format)],
+            responses={**tables("The table, in the representation named by format.", TABLE_MEDIA, examples), **kept},
+            dependencies=[Depends(table_format)],
             openapi_extra=route.openapi_extra,
         )

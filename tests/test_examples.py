@@ -104,7 +104,7 @@ def test_the_spec_has_examples_and_they_make_claims():
 
 
 def test_the_csv_response_example_is_the_answer_to_the_csv_request_example(client):
-    op = _spec()["paths"]["/v1/batch/stability"]["post"]
+    op = _spec()["paths"]["/v1/batch/stability/table"]["post"]  # CSV bodies are declared on the table twin
     request = op["requestBody"]["content"]["text/csv"]["example"]
     pasted = op["responses"]["200"]["content"]["text/csv"]["example"]
     answer = client.post("/v1/batch/stability", content=request.encode(),

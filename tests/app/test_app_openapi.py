@@ -42,8 +42,6 @@ OPERATIONS = {
 }
 ACCEPTED = {"/v1/sweeps": 202}
 """Status of a valid request where it is not 200 (a sweep is a job: 202 Accepted)."""
-QUERY = {"/v1/simulate/table": {"format": "csv"}, "/v1/batch/stability/table": {"format": "csv"}}
-"""Query parameters a valid request needs besides its body (the table twins' required format)."""
 
 UNIT = re.compile(
     r"\([^()]*\b(rad|rad/s|s|m|km|kg|kg m\^2|N m|J|deg|km\^3/s\^2|1/s|dimensionless|count|code|orbits|bytes|px)\b[^()]*\)"
@@ -112,7 +110,7 @@ def test_examples_in_the_spec_are_valid_requests(served, tmp_path):
             for name, example in served["paths"][path][method]["requestBody"]["content"]["application/json"][
                 "examples"
             ].items():
-                r = c.post(path, json=example["value"], params=QUERY.get(path))
+                r = c.post(path, json=example["value"])
                 assert r.status_code == ACCEPTED.get(path, 200), (path, name, r.text)
 
 
