@@ -176,8 +176,9 @@ class AttitudeOutputOut(ResponseModel):
 
 
 class SimulateDiagnostics(ResponseModel):
-    """Integrator counters and accuracy measures. The linear models (exact solution, eccentric) give
-    method and model only; the nonlinear integrator gives the rest (absent, not null, when not given)."""
+    """Integrator counters and accuracy measures. The linear models give method and model (and, about
+    the eccentric pitch libration, the reference_* fields); the nonlinear integrator gives the
+    counters. A field a model does not give is absent, not null."""
 
     method: str = Field(description="How the history was computed (the integrator or the matrix exponential).")
     model: str | None = Field(None, description="The linear model solved (linear models only).")
@@ -196,6 +197,13 @@ class SimulateDiagnostics(ResponseModel):
     euler_singular_samples: int | None = Field(
         None, description="Samples near the Euler 1-2-3 singularity (count).")
     quaternion_norm_error: float | None = Field(None, description="max | |q| - 1 | over the samples (dimensionless).")
+    reference_alpha_dot0: float | None = Field(
+        None, description="Eccentric linear model about the periodic pitch libration: its d alpha / d nu at "
+                          "perigee (rad/rad, dimensionless).")
+    reference_amplitude_rad: float | None = Field(
+        None, description="Eccentric linear model: amplitude of the periodic pitch libration (rad).")
+    reference_max_multiplier_pitch: float | None = Field(
+        None, description="Eccentric linear model: largest |Floquet multiplier| of pitch about it (dimensionless).")
 
 
 class SimulateResponse(ResponseModel):
