@@ -11,8 +11,9 @@ from .results import Conventions
 class HealthResponse(ResponseModel):
     status: Literal["ok", "degraded"] = Field(
         description="ok, or degraded when a part (e.g. sweeps) is unavailable while the rest serves requests.")
-    degraded: dict[str, str] | None = Field(
-        None, description="Only when degraded: each part that is unavailable and why, e.g. {\"sweeps\": \"...\"}.")
+    degraded: dict[str, str] = Field(  # absent, never null, when ok (the route excludes None)
+        None, json_schema_extra=lambda schema: schema.pop("default", None),
+        description="Only when degraded: each part that is unavailable and why, e.g. {\"sweeps\": \"...\"}.")
 
 
 class BodyConstants(ResponseModel):
