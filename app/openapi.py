@@ -96,6 +96,8 @@ NAMED_ENUMS = {
     ("json", "svg", "png"): "ChartFormat",
     ("csv", "arrow", "parquet"): "TableFormat",
     ("csv", "ndjson"): "RunsFormat",
+    ("csv", "ndjson", "arrow", "parquet"): "RunsFormat",  # once the run table also comes as Arrow/Parquet
+    ("json", "csv", "arrow", "parquet"): "ResultFormat",
     ("aligned_dipole", "tilted_dipole", "igrf"): "MagneticFieldModel",
     ("constant_body", "constant_lvlh"): "ConstantTorqueKind",
     ("harmonic_body", "harmonic_lvlh"): "HarmonicTorqueKind",

@@ -247,3 +247,36 @@ def test_one_named_enum_per_set_of_values(served):
     values = [tuple(s["enum"]) for s in schemas.values() if "enum" in s]
     assert len(values) == len(set(values)), "two enum components with the same values"
     assert "ImageFormat" in schemas and "TableFormat" in schemas
+
+
+def test_optional_parameters_are_never_null(served):
+    for path, ops in served["paths"].items():
+        for method, op in ops.items():
+            for param in op.get("parameters", []):
+                branches = param["schema"].get("anyOf", [])
+                assert {"type": "null"} not in branches, (method, path, param["name"])
+
+
+def test_each_json_operation_with_tables_has_a_table_twin(served, tmp_path):
+    """POST /v1/simulate and /v1/batch/stability answer JSON or, by Accept, tables: a generated client
+    reads one representation per status, so each table comes from the twin at path + /table."""
+    from app.openapi_responses import TABLE_MEDIA, TABLE_TWINS
+
+    paths = served["paths"]
+    twins = {op["operationId"]: path for path, ops in paths.items() for op in ops.values()}
+    for op_id in TABLE_TWINS:
+        path = twins[op_id]
+        twin = paths[path + "/table"]["post"]
+        assert twin["operationId"] == op_id + "-table"
+        assert set(twin["responses"]["200"]["content"]) == set(TABLE_MEDIA)
+        assert set(paths[path]["post"]["responses"]["200"]["content"]) == {"application/json", *TABLE_MEDIA}
+        (fmt,) = [p for p in twin["parameters"] if p["name"] == "format"]
+        assert fmt["schema"]["$ref"].endswith("/TableFormat")
+    assert "text/csv" not in paths["/v1/batch/stability"]["post"]["requestBody"]["content"]
+    assert "parameters" not in paths["/v1/batch/stability"]["post"]  # the CSV-only ones are on the twin
+    with TestClient(create_app(Settings(warm_up=False))) as c:
+        body = {"inertia_kg_m2": [[100.0, 200.0, 250.0]], "orbit": {"altitude_km": 500.0}}
+        r = c.post("/v1/batch/stability/table", params={"format": "csv"}, json=body)
+        assert r.status_code == 200 and r.headers["content-type"].startswith("text/csv"), r.text
+        wrong = c.post("/v1/batch/stability/table", params={"format": "xlsx"}, json=body)
+        assert wrong.status_code == 422 and "format" in wrong.json()["detail"]
