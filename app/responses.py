@@ -8,6 +8,7 @@ from .errors import NotAcceptableError
 
 JSON = "application/json"
 CSV = "text/csv"
+NDJSON = "application/x-ndjson"
 
 
 def _default(obj):

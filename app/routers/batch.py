@@ -7,13 +7,13 @@ from ..arrow_io import ARROW, PARQUET, SUFFIX, TABLE_TYPES, table_bytes
 from ..batch_table import arrow_table, compute, csv_body, json_payload, parse_csv, parse_json, parse_table
 from ..compute import run_heavy
 from ..errors import UnsupportedMediaTypeError
+from ..openapi_responses import TABLE_MEDIA, alternatives
 from ..responses import CSV, JSON, dumps, negotiate
 from ..schemas.batch import (
     BATCH_EXAMPLES,
     CSV_REQUEST_EXAMPLE,
     CSV_RESPONSE_EXAMPLE,
     ORBIT_QUERY,
-    BatchStabilityRequest,
     BatchStabilityResponse,
 )
 from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
@@ -22,24 +22,6 @@ router = APIRouter(prefix="/v1/batch", tags=["batch"])
 
 CSV_TYPES = ("text/csv", "application/csv")
 JSON_TYPES = ("application/json",)
-
-
-def _inline(schema: dict) -> dict:
-    """A model's JSON schema with its $defs inlined (the body is read by hand, so FastAPI does not add
-    its models to the components)."""
-    defs = schema.pop("$defs", {})
-
-    def walk(node):
-        if isinstance(node, dict):
-            ref = node.get("$ref", "")
-            if ref.startswith("#/$defs/"):
-                return walk(dict(defs[ref.rsplit("/", 1)[-1]]))
-            return {k: walk(v) for k, v in node.items()}
-        if isinstance(node, list):
-            return [walk(v) for v in node]
-        return node
-
-    return walk(schema)
 
 
 QUERY_PARAMETERS = [
@@ -69,12 +51,13 @@ assert [p["name"] for p in QUERY_PARAMETERS] == list(ORBIT_QUERY) + ["include"]
             "required": True,
             "content": {
                 "application/json": {
-                    "schema": _inline(BatchStabilityRequest.model_json_schema()),
+                    "schema": {"$ref": "#/components/schemas/BatchStabilityRequest"},  # app.openapi adds it
                     "examples": BATCH_EXAMPLES,
                 },
                 "text/csv": {
-                    "schema": {
+                    "schema": {  # binary: a generated client sends a file's bytes as they are
                         "type": "string",
+                        "format": "binary",
                         "description": (
                             "Header Ix,Iy,Iz[,altitude_km|radius_km|period_s|mean_motion_rad_s], then one design "
                             "per line (kg m^2; the fourth column gives each row's orbit, else use the query)."
@@ -91,20 +74,14 @@ assert [p["name"] for p in QUERY_PARAMETERS] == list(ORBIT_QUERY) + ["include"]
         },
     },
     responses={
-        200: {
-            "description": (
-                "Equal-length columns, one entry per row. JSON by default (CSV by default for a CSV body); "
-                "Accept: text/csv gives CSV with a header row (an empty field for null); Accept: "
-                f"{ARROW} an Arrow IPC stream and {PARQUET} a Parquet file of the same columns (null on "
-                "error rows, labels dictionary-encoded, units in the field metadata, the rest of the JSON "
-                "response as JSON text under the schema metadata key gg_attitude). An Arrow or Parquet body "
-                "is answered in its own format by default."
-            ),
-            "content": {"text/csv": {"schema": {"type": "string"}, "example": CSV_RESPONSE_EXAMPLE},
-                        ARROW: {"schema": {"type": "string", "format": "binary"}},
-                        PARQUET: {"schema": {"type": "string", "format": "binary"}}},
-        },
-        406: {"model": ErrorBody, "description": "The Accept header allows none of JSON, CSV, Arrow and Parquet."},
+        **alternatives(
+            "Equal-length columns, one entry per row. JSON by default (CSV by default for a CSV body); by Accept "
+            "CSV with a header row (an empty field for null), Arrow or Parquet (null on error rows, labels "
+            "dictionary-encoded, units in the field metadata, the rest of the JSON response as JSON text under the "
+            "schema metadata key gg_attitude); an Arrow or Parquet body is answered in its own format by default. "
+            "POST /v1/batch/stability/table takes the representation as format instead.",
+            TABLE_MEDIA, {CSV: CSV_RESPONSE_EXAMPLE},
+        ),
         415: {"model": ErrorBody, "description": "The body is none of JSON, CSV, Arrow and Parquet."},
         **HEAVY_RESPONSES,
         413: {"model": ErrorBody, "description": "Request body larger than GG_MAX_BATCH_BODY_BYTES."},

@@ -7,8 +7,9 @@ from starlette.responses import Response
 
 from ..arrow_io import ARROW, PARQUET
 from ..compute import run_heavy
-from ..responses import CSV, JSON, negotiate
-from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
+from ..openapi_responses import CSV, TABLE_MEDIA, alternatives
+from ..responses import JSON, negotiate
+from ..schemas.errors import HEAVY_RESPONSES
 from ..schemas.simulate import SIMULATE_EXAMPLES, SimulateRequest, SimulateResponse
 from ..simulate_output import response
 from ..simulation import prepare, run
@@ -30,20 +31,13 @@ CSV_EXAMPLE = (
     summary="Simulate the attitude motion from an initial state.",
     response_model=SimulateResponse,
     responses={
-        200: {
-            "description": (
-                "The time history. JSON by default; with Accept: text/csv the same columns as CSV with a "
-                "header row (empty field where a value is undefined); with Accept: "
-                "application/vnd.apache.arrow.stream an Arrow IPC stream, with application/vnd.apache.parquet "
-                "a Parquet file, of the same columns (null where undefined, the unit in each field's metadata, "
-                "the rest of the JSON response as JSON text under the schema metadata key gg_attitude)."
-            ),
-            "content": {"text/csv": {"schema": {"type": "string"}, "example": CSV_EXAMPLE},
-                        ARROW: {"schema": {"type": "string", "format": "binary"}},
-                        PARQUET: {"schema": {"type": "string", "format": "binary"}}},
-        },
-        406: {"model": ErrorBody, "description": "The Accept header allows none of application/json, text/csv, "
-                                                 "Arrow and Parquet."},
+        **alternatives(
+            "The time history. JSON by default; by Accept the same columns as CSV (text/csv, a header row, an "
+            "empty field where a value is undefined), Arrow or Parquet (null where undefined, the unit in each "
+            "field's metadata, the rest of the JSON response as JSON text under the schema metadata key "
+            "gg_attitude). POST /v1/simulate/table takes the representation as format instead.",
+            TABLE_MEDIA, {CSV: CSV_EXAMPLE},
+        ),
         **HEAVY_RESPONSES,
     },
 )

@@ -10,7 +10,8 @@ from starlette.responses import Response, StreamingResponse
 
 from ..arrow_io import ARROW, PARQUET
 from ..middleware import tenant_of
-from ..responses import dumps, json_response, negotiate
+from ..openapi_responses import content
+from ..responses import CSV, NDJSON, dumps, json_response, negotiate
 from ..schemas.errors import ERROR_RESPONSES, ErrorBody
 from ..schemas.sweeps import SWEEP_EXAMPLES, State, SweepJob, SweepList, SweepRequest
 from ..sweeps.runner import service_for
@@ -18,8 +19,6 @@ from ..sweeps.tables import arrow_stream, csv_stream, ndjson_stream, parquet_str
 
 router = APIRouter(prefix="/v1", tags=["sweeps"])
 
-CSV = "text/csv"
-NDJSON = "application/x-ndjson"
 RUN_TABLES = {CSV: (csv_stream, "csv"), NDJSON: (ndjson_stream, "ndjson"), ARROW: (arrow_stream, "arrow"),
               PARQUET: (parquet_stream, "parquet")}
 """Media type of the run table -> (writer, format name and file suffix)."""
@@ -118,9 +117,7 @@ def get_sweep(job_id: str, request: Request) -> Response:
                 "the Accept header. "
                 "While the sweep runs, only the finished chunks are listed. X-Sweep-State gives the state."
             ),
-            "content": {CSV: {"schema": {"type": "string"}}, NDJSON: {"schema": {"type": "string"}},
-                        ARROW: {"schema": {"type": "string", "format": "binary"}},
-                        PARQUET: {"schema": {"type": "string", "format": "binary"}}},
+            "content": content((CSV, NDJSON, ARROW, PARQUET)),
         },
         406: {"model": ErrorBody, "description": "The Accept header allows none of CSV, NDJSON, Arrow and Parquet."},
         **NOT_FOUND,

@@ -16,11 +16,13 @@ OPERATIONS = {
     ("post", "/v1/linear-model"): "linear-model-compute",
     ("post", "/v1/torque"): "torque-compute",
     ("post", "/v1/simulate"): "simulate-run",
+    ("post", "/v1/simulate/table"): "simulate-run-table",
     ("post", "/v1/stability-map"): "stability-map-compute",
     ("get", "/v1/plots/stability-diagram"): "plots-stability-diagram-get",
     ("post", "/v1/plots/stability-diagram"): "plots-stability-diagram-post",
     ("post", "/v1/plots/time-history"): "plots-time-history",
     ("post", "/v1/batch/stability"): "batch-stability",
+    ("post", "/v1/batch/stability/table"): "batch-stability-table",
     ("post", "/v1/orientations"): "orientations-compute",
     ("post", "/v1/robustness"): "robustness-compute",
     ("post", "/v1/mass-properties"): "mass-properties-compute",
@@ -156,7 +158,8 @@ def test_every_request_model_forbids_unknown_fields(served):
     assert {"StabilityRequest", "OrbitIn", "TorqueRequest", "PointMassIn", "SimulateRequest", "InitialIn",
             "DurationIn", "StabilityMapRequest", "KRange"} <= seen
     for name in seen:
-        assert schemas[name].get("additionalProperties") is False, name
+        if "enum" not in schemas[name]:  # a named enum (app.openapi.name_enums) has no properties
+            assert schemas[name].get("additionalProperties") is False, name
 
 
 SUMMARY_PENDING = {"robustness-compute", "sweeps-create", "sweeps-get", "sweeps-runs", "sweeps-cancel"}
@@ -176,12 +179,104 @@ def test_every_operation_has_a_written_summary(served):
     for info in pkgutil.iter_modules(app.routers.__path__):
         router = getattr(importlib.import_module(f"app.routers.{info.name}"), "router", None)
         routes.update({r.operation_id: r for r in getattr(router, "routes", []) if getattr(r, "operation_id", None)})
+    from app.openapi_responses import TABLE_TWINS
+
     missing = []
     for (method, path), op in OPERATIONS.items():
         summary = served["paths"][path][method].get("summary", "")
+        if op.endswith("-table") and op.removesuffix("-table") in TABLE_TWINS:  # registered by add_table_twins
+            assert summary == TABLE_TWINS[op.removesuffix("-table")], op
+            continue
         fallback = routes[op].name.replace("_", " ").title()
         if op in SUMMARY_PENDING:
             continue
         if routes[op].summary is None or summary == fallback or len(summary.split()) < 3 or not summary[0].isupper():
             missing.append(f"{op}: {summary!r}")
     assert not missing, "operations without a written summary: " + "; ".join(missing)
+
+
+def test_the_committed_spec_is_valid_openapi():
+    """openapi-spec-validator (the reference validator of OpenAPI 3.x documents) finds nothing."""
+    import json
+
+    from openapi_spec_validator import validate
+    from openapi_spec_validator.readers import read_from_filename
+
+    spec, _ = read_from_filename(str(SPEC_PATH))
+    validate(spec)  # raises OpenAPIValidationError naming the first problem
+    broken = json.loads(SPEC_PATH.read_text())
+    broken["paths"]["/v1/stability"]["post"]["responses"]["200"] = {"content": {}}  # a response needs a description
+    with pytest.raises(Exception, match="description"):
+        validate(broken)
+
+
+def test_every_body_a_generator_reads_is_declared_exactly(served):
+    """Every non-JSON body is a binary schema (a generated client returns a file); JSON only where
+    JSON is sent (no empty placeholder schema); every request and response body is a named component."""
+    for path, ops in served["paths"].items():
+        for method, op in ops.items():
+            bodies = [("request", m, c) for m, c in op.get("requestBody", {}).get("content", {}).items()]
+            bodies += [(status, m, c) for status, r in op["responses"].items() for m, c in r.get("content", {}).items()]
+            for where, media, content in bodies:
+                schema = content.get("schema", {})
+                if media == "application/json":
+                    assert set(schema) == {"$ref"}, (method, path, where, schema)
+                else:
+                    assert schema.get("type") == "string" and schema.get("format") == "binary", (path, where, media)
+
+
+def test_one_named_enum_per_set_of_values(served):
+    schemas = served["components"]["schemas"]
+    inline = []
+
+    def walk(node, where):
+        if isinstance(node, dict):
+            if "enum" in node and where.count("/") > 1 and len(node["enum"]) > 1:
+                inline.append(where)
+            for key, value in node.items():
+                walk(value, f"{where}/{key}")
+        elif isinstance(node, list):
+            for i, value in enumerate(node):
+                walk(value, f"{where}/{i}")
+
+    walk(served["paths"], "#/paths")
+    for name, schema in schemas.items():
+        if "enum" not in schema:
+            walk(schema, f"#/components/schemas/{name}")
+    assert not inline, inline
+    values = [tuple(s["enum"]) for s in schemas.values() if "enum" in s]
+    assert len(values) == len(set(values)), "two enum components with the same values"
+    assert "ImageFormat" in schemas and "TableFormat" in schemas
+
+
+def test_optional_parameters_are_never_null(served):
+    for path, ops in served["paths"].items():
+        for method, op in ops.items():
+            for param in op.get("parameters", []):
+                branches = param["schema"].get("anyOf", [])
+                assert {"type": "null"} not in branches, (method, path, param["name"])
+
+
+def test_each_json_operation_with_tables_has_a_table_twin(served, tmp_path):
+    """POST /v1/simulate and /v1/batch/stability answer JSON or, by Accept, tables: a generated client
+    reads one representation per status, so each table comes from the twin at path + /table."""
+    from app.openapi_responses import TABLE_MEDIA, TABLE_TWINS
+
+    paths = served["paths"]
+    twins = {op["operationId"]: path for path, ops in paths.items() for op in ops.values()}
+    for op_id in TABLE_TWINS:
+        path = twins[op_id]
+        twin = paths[path + "/table"]["post"]
+        assert twin["operationId"] == op_id + "-table"
+        assert set(twin["responses"]["200"]["content"]) == set(TABLE_MEDIA)
+        assert set(paths[path]["post"]["responses"]["200"]["content"]) == {"application/json", *TABLE_MEDIA}
+        (fmt,) = [p for p in twin["parameters"] if p["name"] == "format"]
+        assert fmt["schema"]["$ref"].endswith("/TableFormat")
+    assert "text/csv" not in paths["/v1/batch/stability"]["post"]["requestBody"]["content"]
+    assert "parameters" not in paths["/v1/batch/stability"]["post"]  # the CSV-only ones are on the twin
+    with TestClient(create_app(Settings(warm_up=False))) as c:
+        body = {"inertia_kg_m2": [[100.0, 200.0, 250.0]], "orbit": {"altitude_km": 500.0}}
+        r = c.post("/v1/batch/stability/table", params={"format": "csv"}, json=body)
+        assert r.status_code == 200 and r.headers["content-type"].startswith("text/csv"), r.text
+        wrong = c.post("/v1/batch/stability/table", params={"format": "xlsx"}, json=body)
+        assert wrong.status_code == 422 and "format" in wrong.json()["detail"]
