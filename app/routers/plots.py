@@ -29,13 +29,12 @@ from ..schemas.plots import (
     MAX_PX,
     MIN_PX,
     STABILITY_DIAGRAM_EXAMPLES,
-    TIME_HISTORY_EXAMPLES,
     DesignPoint,
     ImageFormat,
     StabilityDiagramRequest,
-    TimeHistoryPlotRequest,
     check_label,
 )
+from ..schemas.time_history_plot import TIME_HISTORY_EXAMPLES, TimeHistoryPlotRequest
 from ..simulation import prepare, run
 
 router = APIRouter(prefix="/v1/plots", tags=["plots"])
