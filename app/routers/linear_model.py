@@ -5,9 +5,12 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Body, Request
 
+from core.inertia import k_parameters
 from core.linear import STATE_NAMES, STATE_UNITS, linear_model
+from core.stability import classify
 
 from ..compute import run_heavy
+from ..errors import RequestError
 from ..schemas.errors import ERROR_RESPONSES
 from ..schemas.inertia import InertiaOut, core_inertia
 from ..schemas.orbit import OrbitOut
@@ -21,11 +24,13 @@ from ..schemas.stability import (
     PolynomialsOut,
 )
 from . import eccentric
+from .stability import block_states, gyrostat_fields, gyrostat_model, rigid_fields
 
 router = APIRouter(prefix="/v1", tags=["linear-model"])
 
 
 def linear_model_response(req, principal, orbit, lm, state_names, state_units) -> LinearModelResponse:
+    """The rigid body's linear model (core.linear.linear_model), as today, with the added fields of no wheel."""
     kx, ky, kz = lm.k
     gg = lm.model == "gravity_gradient"
     vec = np.asarray(lm.eigenvectors)
@@ -62,7 +67,49 @@ def linear_model_response(req, principal, orbit, lm, state_names, state_units) -
                 coefficients=[float(c) for c in lm.polynomials.pitch],
             ),
         ),
+        verdict=classify(kx, ky, kz, lm.model).verdict,
         modes=[ModeOut.from_core(m) for m in lm.modes],
+        **rigid_fields(principal.moments_kg_m2, lm.mean_motion_rad_s, lm.model),
+    )
+
+
+def eigenvectors_out(a, eigenvalues) -> list[EigenvectorOut]:
+    """One unit eigenvector of A per eigenvalue (in that order), phase fixed as core.linear.linear_model does."""
+    w, v = np.linalg.eig(a)
+    used = np.zeros(w.size, dtype=bool)
+    out = []
+    for target in eigenvalues:
+        i = int(np.argmin(np.abs(w - target) + np.where(used, np.inf, 0.0)))
+        used[i] = True
+        vj = v[:, i]
+        k = int(np.argmax(np.abs(vj)))
+        vj = vj * (abs(vj[k]) / vj[k]) if vj[k] != 0 else vj
+        out.append(EigenvectorOut(eigenvalue=Complex.of(target), re=(vj.real + 0.0).tolist(),
+                                  im=(vj.imag + 0.0).tolist()))
+    return out
+
+
+def gyrostat_linear_model_response(req, principal, orbit, gm) -> LinearModelResponse:
+    """/v1/linear-model with a wheel or a damper: core.gyrostat's state matrix (6 + 3 states with the sphere)."""
+    kx, ky, kz = (float(v) for v in k_parameters(*principal.moments_kg_m2))
+    a = np.asarray(gm.state_matrix, dtype=float)
+    ry, pitch = block_states(gm.damper)
+    names = list(gm.state_names)
+    units = ["rad"] * 3 + ["rad/s"] * (len(names) - 3)
+
+    def poly(ix) -> PolynomialOut:
+        states = ", ".join(names[i] for i in ix)
+        return PolynomialOut(expression=f"det(lambda E - A_block), block of the states {states}",
+                             coefficients=[float(c) for c in np.real(np.poly(a[np.ix_(ix, ix)]))])
+
+    return LinearModelResponse(
+        conventions=conventions(), model="gravity_gradient", inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
+        orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=gm.mean_motion_rad_s, k=KParameters(kx=kx, ky=ky, kz=kz),
+        state_names=names, state_units=units, state_equation=f"x' = A x, x = [{', '.join(names)}]",
+        state_matrix=a.tolist(), eigenvalues=[Complex.of(z) for z in gm.eigenvalues],
+        eigenvectors=eigenvectors_out(a, gm.eigenvalues),
+        characteristic_polynomials=PolynomialsOut(roll_yaw=poly(ry), pitch=poly(pitch)),
+        verdict=gm.verdict, modes=[], **gyrostat_fields(gm),
     )
 
 
@@ -79,6 +126,9 @@ async def linear_model_route(
 ) -> LinearModelResponse:
     """The 6x6 state matrix of the linearised motion about LVLH, its eigenvalues and eigenvectors.
 
+    With a pitch wheel and/or a damper: core.gyrostat's state matrix (9x9 with a spherical damper), all its
+    eigenvalues, damped modes, settling time and `asymptotically_stable` beside `verdict`.
+
     On an eccentric orbit (eccentricity with perigee_altitude_km): the periodic 6x6 A(nu) of the motion
     linearised about the periodic pitch libration, sampled over one orbit, its monodromy matrix and Floquet
     multipliers (model eccentric_periodic_pitch; fields as /v1/eccentric documents them).
@@ -86,6 +136,11 @@ async def linear_model_route(
     principal = core_inertia(req.inertia_kg_m2)
     orbit = req.orbit.to_core(allow_eccentric=True)
     if not orbit.is_circular:  # linearised about the periodic pitch libration (issue 17)
+        if req.has_wheel_or_damper():
+            raise RequestError("a wheel or a damper is analysed on circular orbits: expected eccentricity 0, found "
+                               f"{orbit.eccentricity:g}", field="orbit")
         return await run_heavy(request, eccentric.linear_model_response, req, principal, orbit)
+    if req.has_wheel_or_damper():
+        return gyrostat_linear_model_response(req, principal, orbit, gyrostat_model(req, principal, orbit))
     lm = linear_model(principal.moments_kg_m2, orbit.mean_motion_rad_s, req.model)
     return linear_model_response(req, principal, orbit, lm, STATE_NAMES, STATE_UNITS)

@@ -1,14 +1,29 @@
-"""POST /v1/stability: linear stability of the nominal LVLH attitude."""
+"""POST /v1/stability: linear stability of the nominal LVLH attitude, with an optional pitch wheel and damper."""
 
 from typing import Annotated
 
+import numpy as np
 from fastapi import APIRouter, Body
 
+from core.gyrostat import (
+    CONDITION_EXPRESSIONS,
+    EIGEN_TOL,
+    SETTLING_FACTOR,
+    SphericalDamper,
+    WheelNotAlongPitchError,
+    damped_modes,
+    gyrostat_conditions,
+    gyrostat_linear_model,
+    gyrostat_mode_codes,
+    verdict_from_eigenvalues,
+)
 from core.inertia import k_parameters
-from core.linear import analytic_eigenvalues, natural_modes
-from core.stability import classify
+from core.linear import STATE_NAMES, analytic_eigenvalues, natural_modes, state_matrix
+from core.stability import BOUNDARY_TOL, VERDICTS, classify
 
+from ..errors import RequestError
 from ..schemas.errors import ERROR_RESPONSES
+from ..schemas.gyrostat import DampedModeOut
 from ..schemas.inertia import InertiaOut, core_inertia
 from ..schemas.orbit import OrbitOut
 from ..schemas.results import Complex, KParameters, ModeOut, conventions
@@ -22,6 +37,61 @@ from ..schemas.stability import (
 )
 
 router = APIRouter(prefix="/v1", tags=["stability"])
+
+GYROSTAT_CONDITION_NOTE = ", A = Kx + hz / (n Ix), B = Ky + hz / (n Iy)"
+REGION_REASON = (
+    "a pitch wheel (hz != 0) moves the stable regions: the classic diagram's region does not apply; conditions "
+    "holds the gyrostat's (POST /v1/stability-map with wheel_parameter draws the moved regions)"
+)
+
+
+def gyrostat_model(req, principal, orbit):
+    """core.gyrostat.gyrostat_linear_model of the request's design, wheel and damper (GG model only)."""
+    if req.model != "gravity_gradient":
+        raise RequestError(f"a wheel or a damper needs model gravity_gradient, found {req.model}", field="model")
+    try:
+        return gyrostat_linear_model(principal.moments_kg_m2, orbit.mean_motion_rad_s, req.wheel_momentum_n_m_s,
+                                     req.core_damper())
+    except WheelNotAlongPitchError as exc:
+        raise RequestError(str(exc), field="wheel_momentum_n_m_s") from None
+
+
+def block_states(damper) -> tuple[list[int], list[int]]:
+    """(roll-yaw, pitch) state indices of the gyrostat's state matrix: the two blocks stay uncoupled."""
+    if isinstance(damper, SphericalDamper):
+        return [0, 1, 3, 4, 6, 7], [2, 5, 8]
+    return [0, 1, 3, 4], [2, 5]
+
+
+def block_eigenvalues(gm) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (rad/s) of the roll-yaw and of the pitch block of the gyrostat's state matrix."""
+    a = np.asarray(gm.state_matrix)
+    return tuple(np.linalg.eigvals(a[np.ix_(ix, ix)]) for ix in block_states(gm.damper))
+
+
+def rigid_fields(moments, n_rad_s: float, model: str) -> dict:
+    """gyrostat_fields of the rigid body without wheel or damper, for either linear model."""
+    eig, modes = damped_modes(state_matrix(moments, n_rad_s, model), n_rad_s, STATE_NAMES)
+    slowest = float(np.min(-eig.real))
+    stable = slowest > EIGEN_TOL * n_rad_s
+    return dict(
+        wheel_momentum_n_m_s=[0.0, 0.0, 0.0], wheel_parameter=0.0, damper_kind=None, asymptotically_stable=stable,
+        slowest_decay_rate_1_s=slowest, settling_time_s=SETTLING_FACTOR / slowest if stable else None,
+        damped_modes=[DampedModeOut.from_core(m) for m in modes],
+    )
+
+
+def gyrostat_fields(gm) -> dict:
+    """The response fields every design endpoint adds for the wheel and the damper."""
+    return dict(
+        wheel_momentum_n_m_s=[float(v) for v in gm.wheel_momentum_n_m_s],
+        wheel_parameter=gm.wheel_parameter,
+        damper_kind=None if gm.damper is None else gm.damper.kind,
+        asymptotically_stable=gm.asymptotically_stable,
+        slowest_decay_rate_1_s=gm.slowest_decay_rate_1_s,
+        settling_time_s=gm.settling_time_s,
+        damped_modes=[DampedModeOut.from_core(m) for m in gm.modes],
+    )
 
 
 def stability_response(req, principal, orbit, result, modes, eigenvalues) -> StabilityResponse:
@@ -44,6 +114,50 @@ def stability_response(req, principal, orbit, result, modes, eigenvalues) -> Sta
         failed_conditions=list(result.failed),
         roll_yaw_divergence=result.roll_yaw_divergence,
         modes=[ModeOut.from_core(m) for m in modes],
+        **rigid_fields(principal.moments_kg_m2, orbit.mean_motion_rad_s, result.model),
+    )
+
+
+def gyrostat_stability_response(req, principal, orbit, result, gm) -> StabilityResponse:
+    """/v1/stability with a wheel or a damper: verdicts from the gyrostat's conditions or eigenvalues.
+
+    Without a damper the verdicts are the gyrostat conditions' (core.gyrostat.GyrostatConditions,
+    docs/physics.md#gyrostat-stability); with one, the eigenvalues'. The region of the classic diagram
+    only applies with hz = 0.
+    """
+    n = orbit.mean_motion_rad_s
+    kx, ky, kz = result.k
+    hz = float(gm.wheel_momentum_n_m_s[2])
+    ry_eig, pitch_eig = block_eigenvalues(gm)
+    if gm.damper is None:
+        _, ry_code = gyrostat_mode_codes(kx, ky, kz, gm.wheel_parameter)
+        pitch, roll_yaw = result.pitch, VERDICTS[int(ry_code)]
+    else:
+        pitch, roll_yaw = verdict_from_eigenvalues(pitch_eig, n), verdict_from_eigenvalues(ry_eig, n)
+    if hz != 0.0:
+        c = gyrostat_conditions(principal.moments_kg_m2, n, hz)  # of the undamped gyrostat, damper or not
+        conditions = [
+            ConditionOut(name=name, expression=CONDITION_EXPRESSIONS[name] + GYROSTAT_CONDITION_NOTE,
+                         value=float(getattr(c, name)), satisfied=bool(getattr(c, name) > BOUNDARY_TOL))
+            for name in CONDITION_EXPRESSIONS
+        ]
+        region, reason = None, REGION_REASON
+    else:
+        conditions = [ConditionOut(name=x.name, expression=x.expression, value=x.value, satisfied=x.satisfied)
+                      for x in result.conditions]
+        region = RegionOut(id=result.region_id, name=result.region_name, boundaries=list(result.boundaries))
+        reason = None
+    divergence = None
+    if roll_yaw == "unstable":
+        worst = ry_eig[int(np.argmax(ry_eig.real))]
+        divergence = "real" if abs(worst.imag) <= EIGEN_TOL * n else "oscillatory"
+    return StabilityResponse(
+        conventions=conventions(), model=result.model, inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
+        orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=n, k=KParameters(kx=kx, ky=ky, kz=kz),
+        eigenvalues=[Complex.of(z) for z in gm.eigenvalues], verdict=gm.verdict,
+        mode_verdicts=ModeVerdicts(pitch=pitch, roll_yaw=roll_yaw), region=region, region_reason=reason,
+        conditions=conditions, failed_conditions=[x.name for x in conditions if not x.satisfied],
+        roll_yaw_divergence=divergence, modes=[], **gyrostat_fields(gm),
     )
 
 
@@ -57,12 +171,19 @@ def stability_response(req, principal, orbit, result, modes, eigenvalues) -> Sta
 async def stability(
     req: Annotated[StabilityRequest, Body(openapi_examples=STABILITY_EXAMPLES)],
 ) -> StabilityResponse:
-    """Verdicts (overall, pitch, roll-yaw), region 1-8, failed conditions, eigenvalues and modes."""
+    """Verdicts (overall, pitch, roll-yaw), region 1-8, failed conditions, eigenvalues and modes.
+
+    With a pitch wheel (`wheel_momentum_n_m_s` = [0, 0, hz]) the gyrostat's conditions replace the diagram's
+    (region null with a reason); with a `damper` the state matrix grows by the damper's states and the verdicts
+    come from its eigenvalues. Every design gets `asymptotically_stable`, `settling_time_s` and `damped_modes`.
+    """
     principal = core_inertia(req.inertia_kg_m2)
     orbit = req.orbit.to_core()
     n = orbit.mean_motion_rad_s
     kx, ky, kz = (float(v) for v in k_parameters(*principal.moments_kg_m2))
     result = classify(kx, ky, kz, req.model)
+    if req.has_wheel_or_damper():
+        return gyrostat_stability_response(req, principal, orbit, result, gyrostat_model(req, principal, orbit))
     modes = natural_modes(kx, ky, kz, n, req.model)
     eigenvalues = analytic_eigenvalues(kx, ky, kz, n, req.model)
     return stability_response(req, principal, orbit, result, modes, eigenvalues)

@@ -281,3 +281,31 @@ def damper_design_response(req, principal, orbit, curve, wheel_parameter) -> Dam
                              slowest_decay_rate_1_s=curve.slowest_decay_rate_1_s.tolist(), settling_time_s=settle),
     )
 
+
+
+# --- the wheel and damper of a design, for the endpoints that take one -----------------------------
+
+LINEAR_WHEEL_DESCRIPTION = (
+    WHEEL_DESCRIPTION + " The linear analysis about LVLH needs hx = hy = 0 (only then is the nominal attitude an "
+    "equilibrium): otherwise 422, and POST /v1/equilibria finds the attitudes the body can hold."
+)
+DAMPER_DESCRIPTION = (
+    "Optional damper: {kind: rate, coefficients_n_m_s: [dx, dy, dz]} (torque -D omega_rel) or {kind: spherical, "
+    "inertia_kg_m2: Jd, coefficient_n_m_s: c} (an inner sphere, 3 more states; its inertia is not the body's). "
+    "Null or absent: none."
+)
+
+
+class WheelDamperIn(RequestModel):
+    """A design's optional pitch wheel and damper (a part of the design requests)."""
+
+    wheel_momentum_n_m_s: vec3(MAX_WHEEL_N_M_S) | None = Field(None, description=LINEAR_WHEEL_DESCRIPTION)
+    damper: DamperIn | None = Field(None, description=DAMPER_DESCRIPTION)
+
+    def core_damper(self) -> RateDamper | SphericalDamper | None:
+        return None if self.damper is None else self.damper.to_core()
+
+    def has_wheel_or_damper(self) -> bool:
+        """True unless the wheel is absent or zero and there is no damper (then today's rigid-body answers)."""
+        wheel = self.wheel_momentum_n_m_s
+        return self.damper is not None or (wheel is not None and any(v != 0.0 for v in wheel))

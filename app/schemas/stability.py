@@ -5,6 +5,7 @@ from typing import Literal
 from pydantic import Field
 
 from .base import ResponseModel
+from .gyrostat import DampedModeOut, WheelDamperIn
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import OrbitIn, OrbitOut
 from .results import Complex, Conventions, KParameters, ModeOut
@@ -13,13 +14,14 @@ LinearModelName = Literal["gravity_gradient", "torque_free"]
 Verdict = Literal["stable", "neutral", "unstable"]
 
 
-class StabilityRequest(InertiaRequest):
-    """A rigid body on a circular orbit, nominally aligned with LVLH."""
+class StabilityRequest(InertiaRequest, WheelDamperIn):
+    """A rigid body on a circular orbit, nominally aligned with LVLH; optionally a pitch wheel and a damper."""
 
     orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
     model: LinearModelName = Field(
         "gravity_gradient",
-        description="Linear model: gravity_gradient (GG torque included) or torque_free (a body following LVLH).",
+        description="Linear model: gravity_gradient (GG torque included) or torque_free (a body following LVLH). "
+        "A wheel or a damper needs gravity_gradient.",
     )
 
 
@@ -40,6 +42,23 @@ STABILITY_EXAMPLES = {
             "inertia_kg_m2": [[100.0, 5.0, 0.0], [5.0, 200.0, 0.0], [0.0, 0.0, 250.0]],
             "orbit": {"altitude_km": 700.0},
             "model": "torque_free",
+        },
+    },
+    "pitch_wheel_and_rate_damper": {
+        "summary": "Pitch wheel 0.05 N m s and a rate damper: damped modes and settling time",
+        "value": {
+            "inertia_kg_m2": [100.0, 200.0, 250.0],
+            "orbit": {"altitude_km": 500.0},
+            "wheel_momentum_n_m_s": [0.0, 0.0, 0.05],
+            "damper": {"kind": "rate", "coefficients_n_m_s": [0.05, 0.05, 0.05]},
+        },
+    },
+    "spherical_damper": {
+        "summary": "A viscous spherical damper (Jd 5 kg m^2, c 0.02 N m s): 9 states",
+        "value": {
+            "inertia_kg_m2": [100.0, 200.0, 250.0],
+            "orbit": {"altitude_km": 500.0},
+            "damper": {"kind": "spherical", "inertia_kg_m2": 5.0, "coefficient_n_m_s": 0.02},
         },
     },
 }
@@ -75,17 +94,45 @@ class StabilityResponse(ResponseModel):
     mean_motion_rad_s: float = Field(description="Mean motion n of the orbit, the rate of LVLH (rad/s).")
     k: KParameters = Field(description="K parameters (dimensionless).")
     eigenvalues: list[Complex] = Field(
-        description="The six eigenvalues of the linear model (rad/s), sorted by real then imaginary part."
+        description="The eigenvalues of the linear model (rad/s), sorted by real then imaginary part: six, nine "
+        "with a spherical damper."
     )
-    verdict: Verdict = Field(description="Overall: unstable if any mode is, else neutral if any is, else stable.")
+    verdict: Verdict = Field(description="Overall: unstable if any mode is, else neutral if any is, else stable. "
+                             "With a damper: from the eigenvalues (unstable if some Re lambda > 1e-9 n).")
     mode_verdicts: ModeVerdicts = Field(description="Per-mode verdicts.")
-    region: RegionOut = Field(description="Region of the GG stability diagram (a property of Kx, Ky, Kz).")
-    conditions: list[ConditionOut] = Field(description="The stability conditions of the model and their values.")
+    region: RegionOut | None = Field(
+        description="Region of the GG stability diagram (a property of Kx, Ky, Kz); null with a pitch wheel, whose "
+        "stability the diagram does not describe (region_reason says so; conditions has the gyrostat's)."
+    )
+    region_reason: str | None = Field(None, description="Why region is null; null when there is a region.")
+    conditions: list[ConditionOut] = Field(
+        description="The stability conditions of the undamped model and their values; with a pitch wheel the "
+        "gyrostat's, in A = Kx + hz / (n Ix) and B = Ky + hz / (n Iy) (docs/physics.md#gyrostat-stability)."
+    )
     failed_conditions: list[str] = Field(description="Names of the conditions that do not hold.")
     roll_yaw_divergence: Literal["real", "oscillatory"] | None = Field(
         description="How an unstable roll-yaw pair grows; null if it does not."
     )
-    modes: list[ModeOut] = Field(description="Natural modes: pitch, roll_yaw_fast, roll_yaw_slow.")
+    modes: list[ModeOut] = Field(
+        description="Natural modes of the rigid body: pitch, roll_yaw_fast, roll_yaw_slow; empty with a wheel or a "
+        "damper (see damped_modes)."
+    )
+    wheel_momentum_n_m_s: list[float] = Field(description="The wheel used, body axes (N m s); zeros without one.")
+    wheel_parameter: float = Field(description="h_hat = hz / (n Iz), the wheel's momentum over the body's orbital "
+                                   "momentum about the orbit normal (dimensionless); 0 without a wheel.")
+    damper_kind: Literal["rate", "spherical"] | None = Field(description="The damper used; null without one.")
+    asymptotically_stable: bool = Field(
+        description="Every eigenvalue strictly in the left half-plane (Re lambda < -1e-9 n): every motion dies out. "
+        "False for the undamped body, which is at best marginally stable (verdict stable)."
+    )
+    slowest_decay_rate_1_s: float = Field(description="min over the eigenvalues of -Re lambda (1/s); <= 0 unless "
+                                          "asymptotically stable.")
+    settling_time_s: float | None = Field(description="ln(100) / slowest decay rate: every mode down to 1 % (s); "
+                                          "null unless asymptotically stable.")
+    damped_modes: list[DampedModeOut] = Field(
+        description="Every eigenvalue with Im >= 0 and what it means in time (damping_ratio, time_constant_s, "
+        "settling_time_s), slowest decay first; with a wheel or a damper as without."
+    )
 
 
 class EigenvectorOut(ResponseModel):
@@ -118,13 +165,38 @@ class LinearModelResponse(ResponseModel):
     orbit: OrbitOut = Field(description="Orbit used.")
     mean_motion_rad_s: float = Field(description="Mean motion n (rad/s).")
     k: KParameters = Field(description="K parameters (dimensionless).")
-    state_names: list[str] = Field(description="State vector x = [alpha_x, alpha_y, alpha_z, alpha_dot_x, ...].")
+    state_names: list[str] = Field(description="State vector x = [alpha_x, alpha_y, alpha_z, alpha_dot_x, ...], "
+                                   "then s_x, s_y, s_z with a spherical damper (its rate relative to the body).")
     state_units: list[str] = Field(description="Unit of each state component (rad, rad/s).")
     state_equation: str = Field(description="The equation the state matrix belongs to.")
     state_matrix: list[list[float]] = Field(
-        description="6x6 matrix A of x' = A x, row-major (entries in 1/s or 1/s^2)."
+        description="6x6 matrix A of x' = A x (9x9 with a spherical damper), row-major (entries in 1/s or 1/s^2)."
     )
     eigenvalues: list[Complex] = Field(description="Eigenvalues of A (rad/s), sorted by real then imaginary part.")
     eigenvectors: list[EigenvectorOut] = Field(description="One eigenvector per eigenvalue, in the same order.")
-    characteristic_polynomials: PolynomialsOut = Field(description="Characteristic polynomials (rad/s).")
-    modes: list[ModeOut] = Field(description="Natural modes: pitch, roll_yaw_fast, roll_yaw_slow.")
+    characteristic_polynomials: PolynomialsOut = Field(
+        description="Characteristic polynomials (rad/s); with a wheel or a damper, det(lambda E - A) of the "
+        "roll-yaw and pitch blocks (they stay uncoupled)."
+    )
+    verdict: Verdict = Field(description="As /v1/stability's verdict.")
+    modes: list[ModeOut] = Field(
+        description="Natural modes of the rigid body: pitch, roll_yaw_fast, roll_yaw_slow; empty with a wheel or a "
+        "damper (see damped_modes)."
+    )
+    wheel_momentum_n_m_s: list[float] = Field(description="The wheel used, body axes (N m s); zeros without one.")
+    wheel_parameter: float = Field(description="h_hat = hz / (n Iz), the wheel's momentum over the body's orbital "
+                                   "momentum about the orbit normal (dimensionless); 0 without a wheel.")
+    damper_kind: Literal["rate", "spherical"] | None = Field(description="The damper used; null without one.")
+    asymptotically_stable: bool = Field(
+        description="Every eigenvalue strictly in the left half-plane (Re lambda < -1e-9 n): every motion dies out. "
+        "False for the undamped body, which is at best marginally stable (verdict stable)."
+    )
+    slowest_decay_rate_1_s: float = Field(description="min over the eigenvalues of -Re lambda (1/s); <= 0 unless "
+                                          "asymptotically stable.")
+    settling_time_s: float | None = Field(description="ln(100) / slowest decay rate: every mode down to 1 % (s); "
+                                          "null unless asymptotically stable.")
+    damped_modes: list[DampedModeOut] = Field(
+        description="Every eigenvalue with Im >= 0 and what it means in time (damping_ratio, time_constant_s, "
+        "settling_time_s), slowest decay first; with a wheel or a damper as without."
+    )
+

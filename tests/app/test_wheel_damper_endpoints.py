@@ -1,0 +1,135 @@
+"""Wheel and damper at the design endpoints: /v1/stability and /v1/linear-model (issue 15)."""
+
+import numpy as np
+import pytest
+
+from app.schemas.stability import STABILITY_EXAMPLES
+from core.gyrostat import RateDamper, SphericalDamper, gyrostat_conditions, gyrostat_state_matrix
+from core.inertia import k_parameters
+from core.linear import analytic_eigenvalues, state_matrix
+from core.orbit import circular_orbit
+from core.stability import classify
+
+from .conftest import LAGRANGE
+
+N = circular_orbit(altitude_m=500e3).mean_motion_rad_s
+MOMENTS = np.array(LAGRANGE["inertia_kg_m2"])
+RATE = {"kind": "rate", "coefficients_n_m_s": [0.05, 0.08, 0.1]}
+SPHERE = {"kind": "spherical", "inertia_kg_m2": 5.0, "coefficient_n_m_s": 0.02}
+OLD_STABILITY_FIELDS = ("eigenvalues", "verdict", "mode_verdicts", "region", "conditions", "failed_conditions",
+                        "roll_yaw_divergence", "modes", "k", "inertia", "orbit", "mean_motion_rad_s")
+
+
+def _complex(values):
+    return np.array([v["re"] + 1j * v["im"] for v in values])
+
+
+@pytest.mark.parametrize("endpoint", ["/v1/stability", "/v1/linear-model"])
+@pytest.mark.parametrize("design", [LAGRANGE, {"inertia_kg_m2": [100.0, 190.0, 95.0], "orbit": {"period_s": 5400.0}},
+                                    {"inertia_kg_m2": [250.0, 200.0, 100.0], "orbit": {"altitude_km": 500.0}}])
+def test_a_zero_wheel_and_no_damper_answer_as_the_rigid_body(client, endpoint, design):
+    plain = client.post(endpoint, json=design).json()
+    zero = client.post(endpoint, json={**design, "wheel_momentum_n_m_s": [0.0, 0.0, 0.0], "damper": None}).json()
+    assert zero == plain
+    assert plain["wheel_parameter"] == 0.0 and plain["damper_kind"] is None
+    assert plain["asymptotically_stable"] is False and plain["settling_time_s"] is None
+    kx, ky, kz = plain["k"]["kx"], plain["k"]["ky"], plain["k"]["kz"]
+    # the analytic roots, exactly as before (no numerical eigen-solver in between)
+    lam = analytic_eigenvalues(kx, ky, kz, plain["mean_motion_rad_s"])
+    assert _complex(plain["eigenvalues"]).tolist() == [complex(v) for v in lam]
+    assert plain.get("verdict", classify(kx, ky, kz).verdict) == classify(kx, ky, kz).verdict
+    if endpoint == "/v1/linear-model":
+        m = np.array(plain["inertia"]["principal_moments_kg_m2"])
+        assert plain["state_matrix"] == state_matrix(m, plain["mean_motion_rad_s"]).tolist()
+    else:
+        assert plain["region"]["id"] == classify(kx, ky, kz).region_id and plain["region_reason"] is None
+
+
+@pytest.mark.parametrize("damper,core_damper", [(None, None), (RATE, RateDamper((0.05, 0.08, 0.1))),
+                                                 (SPHERE, SphericalDamper(5.0, 0.02))])
+@pytest.mark.parametrize("hz", [0.0, 0.05, -0.02])
+def test_the_state_matrix_through_the_endpoint_is_core_gyrostats(client, damper, core_damper, hz):
+    if damper is None and hz == 0.0:
+        pytest.skip("the rigid body: the test above")
+    body = {**LAGRANGE, "wheel_momentum_n_m_s": [0.0, 0.0, hz], "damper": damper}
+    r = client.post("/v1/linear-model", json=body)
+    assert r.status_code == 200, r.text
+    j = r.json()
+    a = gyrostat_state_matrix(MOMENTS, N, [0.0, 0.0, hz], core_damper)
+    assert j["state_matrix"] == a.tolist()
+    assert len(j["state_names"]) == len(j["eigenvalues"]) == len(j["eigenvectors"]) == a.shape[0]
+    lam = np.sort_complex(np.linalg.eigvals(a))
+    np.testing.assert_allclose(np.sort_complex(_complex(j["eigenvalues"])), lam, rtol=0, atol=1e-10 * N)
+    for e in j["eigenvectors"]:  # A v = lambda v, to rounding
+        v = np.array(e["re"]) + 1j * np.array(e["im"])
+        lam_j = e["eigenvalue"]["re"] + 1j * e["eigenvalue"]["im"]
+        assert np.max(np.abs(a @ v - lam_j * v)) <= 1e-9 * N
+    # the two uncoupled blocks' polynomials multiply to the full characteristic polynomial
+    p = np.polymul(j["characteristic_polynomials"]["roll_yaw"]["coefficients"],
+                   j["characteristic_polynomials"]["pitch"]["coefficients"])
+    scale = N ** np.arange(len(p))  # the coefficient of lambda^k is in (rad/s)^(degree - k)
+    np.testing.assert_allclose(p / scale, np.real(np.poly(a)) / scale, rtol=0, atol=1e-9)  # eig rounding, units of n
+    assert j["asymptotically_stable"] == (damper is not None)
+    for m in j["damped_modes"]:
+        assert set(m) >= {"damping_ratio", "time_constant_s", "settling_time_s"}
+
+
+def test_a_wheel_replaces_the_region_by_the_gyrostat_conditions(client):
+    r = client.post("/v1/stability", json={**LAGRANGE, "wheel_momentum_n_m_s": [0.0, 0.0, 0.05]})
+    assert r.status_code == 200, r.text
+    j = r.json()
+    assert j["region"] is None and "pitch wheel" in j["region_reason"]
+    c = gyrostat_conditions(MOMENTS, N, 0.05)
+    assert {x["name"]: x["value"] for x in j["conditions"]} == {
+        "pitch": c.pitch, "roll_yaw_product": c.roll_yaw_product, "roll_yaw_sum": c.roll_yaw_sum,
+        "roll_yaw_discriminant": c.roll_yaw_discriminant}
+    assert j["verdict"] == c.verdict == "stable"
+    assert j["wheel_parameter"] == pytest.approx(0.05 / (N * 250.0), rel=1e-15)
+
+
+def test_a_wheel_can_stabilise_a_design_the_diagram_calls_unstable(client):
+    """Ix > Iz > Iy (Ky < 0: roll-yaw unstable); a pitch wheel large enough makes A, B > 0 and the quartic stable."""
+    body = {"inertia_kg_m2": [250.0, 100.0, 200.0], "orbit": {"altitude_km": 500.0}}
+    assert client.post("/v1/stability", json=body).json()["mode_verdicts"]["roll_yaw"] == "unstable"
+    hz = 50.0 * N * 200.0  # h_hat = 50: the wheel dominates the body's own orbital momentum
+    j = client.post("/v1/stability", json={**body, "wheel_momentum_n_m_s": [0.0, 0.0, hz]}).json()
+    c = gyrostat_conditions([250.0, 100.0, 200.0], N, hz)
+    assert min(c.roll_yaw_product, c.roll_yaw_sum, c.roll_yaw_discriminant) > 0
+    assert j["mode_verdicts"]["roll_yaw"] == "stable" and j["failed_conditions"] == ["pitch"]  # Kz < 0 stays
+
+
+def test_a_damper_makes_the_design_asymptotically_stable(client):
+    j = client.post("/v1/stability", json={**LAGRANGE, "damper": SPHERE}).json()
+    assert j["verdict"] == "stable" and j["asymptotically_stable"] is True
+    assert len(j["eigenvalues"]) == 9 and j["damper_kind"] == "spherical"
+    slowest = min(-v["re"] for v in j["eigenvalues"])
+    assert j["slowest_decay_rate_1_s"] == slowest and j["settling_time_s"] == pytest.approx(np.log(100) / slowest)
+    assert j["region"]["name"] == "Lagrange"  # no wheel: the diagram still places the design
+
+
+@pytest.mark.parametrize("endpoint", ["/v1/stability", "/v1/linear-model"])
+def test_a_transverse_wheel_is_refused_with_a_pointer_to_equilibria(client, endpoint):
+    r = client.post(endpoint, json={**LAGRANGE, "wheel_momentum_n_m_s": [0.01, 0.0, 0.05]})
+    assert r.status_code == 422
+    (e,) = r.json()["errors"]
+    assert e["field"] == "wheel_momentum_n_m_s"
+    assert "expected wheel_momentum_n_m_s = [0, 0, hz], found [0.01, 0, 0.05] N m s" in e["message"]
+    assert "POST /v1/equilibria" in e["message"]
+
+
+def test_a_wheel_needs_the_gravity_gradient_model_and_a_circular_orbit(client):
+    r = client.post("/v1/stability", json={**LAGRANGE, "model": "torque_free", "damper": RATE})
+    assert r.status_code == 422
+    assert r.json()["errors"][0]["message"] == "a wheel or a damper needs model gravity_gradient, found torque_free"
+    r = client.post("/v1/linear-model", json={**LAGRANGE, "orbit": {"perigee_altitude_km": 500.0, "eccentricity": 0.01},
+                                              "wheel_momentum_n_m_s": [0.0, 0.0, 0.05]})
+    assert r.status_code == 422
+    assert "expected eccentricity 0, found 0.01" in r.json()["errors"][0]["message"]
+
+
+@pytest.mark.parametrize("name", ["pitch_wheel_and_rate_damper", "spherical_damper"])
+def test_the_new_examples_are_asymptotically_stable(client, name):
+    j = client.post("/v1/stability", json=STABILITY_EXAMPLES[name]["value"]).json()
+    assert j["asymptotically_stable"] is True
+    kx, ky, kz = (float(v) for v in k_parameters(*MOMENTS))
+    assert j["k"] == {"kx": kx, "ky": ky, "kz": kz}
