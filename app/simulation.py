@@ -16,6 +16,8 @@ from core.simulate import simulate_linear
 from core.simulation_inputs import sample_times
 
 from .cost import check_simulation_limits
+from .errors import RequestError
+from .schemas.disturbances import core_disturbances
 from .schemas.inertia import core_inertia
 
 
@@ -32,6 +34,9 @@ class SimulationInputs:
     torque: str
     nonlinear_options: dict = field(default_factory=dict)
     """rtol (if given) and max_steps, the hard guard behind the cost estimate (GG_MAX_INTEGRATOR_STEPS)."""
+    design_options: dict = field(default_factory=dict)
+    """wheel_momentum_n_m_s (3,) N m s, damper (core.gyrostat) and disturbances (core.disturbances), each only
+    when the request has it: without them the simulators are called exactly as before."""
 
 
 def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
@@ -43,6 +48,16 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
     max_steps = getattr(settings, "max_integrator_steps", None)
     if max_steps:
         options["max_steps"] = 2 * max_steps
+    design = {}
+    if req.wheel_momentum_n_m_s is not None and any(v != 0.0 for v in req.wheel_momentum_n_m_s):
+        design["wheel_momentum_n_m_s"] = np.asarray(req.wheel_momentum_n_m_s, dtype=float)
+    if req.damper is not None:
+        design["damper"] = req.damper.to_core()
+    if req.disturbances:
+        design["disturbances"] = tuple(core_disturbances(req.disturbances, orbit))
+    if design and not orbit.is_circular:
+        raise RequestError("a wheel, a damper or disturbances are simulated on circular orbits: expected "
+                           f"eccentricity 0, found {orbit.eccentricity:g}", field="orbit")
     return SimulationInputs(
         principal=principal,
         orbit=orbit,
@@ -52,6 +67,7 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
         alpha_dot0_rad_s=np.asarray(req.initial.alpha_dot_rad_s, dtype=float),
         torque=req.torque,
         nonlinear_options=options,
+        design_options=design,
     )
 
 
@@ -61,5 +77,5 @@ def run(inputs: SimulationInputs, model: str):
     args = (inputs.principal.moments_kg_m2, inputs.orbit, inputs.alpha0_rad, inputs.alpha_dot0_rad_s, inputs.times_s)
     if model == "linear":  # eccentric: linearised about the periodic pitch libration (core.eccentric_linear)
         linear = simulate_linear if inputs.orbit.is_circular else simulate_linear_eccentric
-        return linear(*args, torque=inputs.torque)
-    return simulate_nonlinear(*args, torque=inputs.torque, **inputs.nonlinear_options)
+        return linear(*args, torque=inputs.torque, **inputs.design_options)
+    return simulate_nonlinear(*args, torque=inputs.torque, **inputs.nonlinear_options, **inputs.design_options)

@@ -7,6 +7,8 @@ from pydantic import ConfigDict, Field, model_validator
 
 from .attitude import AttitudeConvention, AttitudeIn, AttitudeOut, alpha_radians, check_one_alpha
 from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, MAX_RATE_RAD_S, RequestModel, ResponseModel, vec3
+from .disturbances import MAX_DISTURBANCES, Disturbance
+from .gyrostat import DAMPER_DESCRIPTION, MAX_WHEEL_N_M_S, WHEEL_DESCRIPTION, DamperIn
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import OrbitIn, OrbitOut
 from .results import Conventions
@@ -90,6 +92,19 @@ class SimulateRequest(InertiaRequest):
         None, ge=1e-14, le=1e-3, strict=True,
         description="Integrator tolerance of the nonlinear model in tau = n t units (dimensionless); core default if null.",
     )
+    wheel_momentum_n_m_s: vec3(MAX_WHEEL_N_M_S) | None = Field(
+        None,
+        description=WHEEL_DESCRIPTION + " The nonlinear model takes any vector; the linear model needs hx = hy = 0.",
+    )
+    damper: DamperIn | None = Field(None, description=DAMPER_DESCRIPTION)
+    disturbances: list[Disturbance] = Field(
+        default_factory=list, max_length=MAX_DISTURBANCES,
+        description=(
+            f"Disturbance torques (at most {MAX_DISTURBANCES}, count), as /v1/pointing-budget takes them. The "
+            "nonlinear model evaluates them at the actual attitude; the linear model at the nominal attitude (their orbit "
+            "harmonics, propagated exactly). Circular orbits."
+        ),
+    )
     attitude_output: AttitudeConvention | None = Field(
         None,
         description=(
@@ -123,6 +138,18 @@ SIMULATE_EXAMPLES = {
             "model": "linear",
         },
     },
+    "damped_with_disturbance": {
+        "summary": "Linear model, rate damper and a constant body torque: settles to the pointing budget's angles",
+        "value": {
+            "inertia_kg_m2": [100.0, 200.0, 250.0],
+            "orbit": {"altitude_km": 500.0},
+            "duration": {"orbits": 20},
+            "samples": 201,
+            "model": "linear",
+            "damper": {"kind": "rate", "coefficients_n_m_s": [0.05, 0.05, 0.05]},
+            "disturbances": [{"kind": "constant_body", "name": "leak", "torque_n_m": [1e-7, 0.0, 1e-7]}],
+        },
+    },
 }
 
 Column = list[float | None]
@@ -145,9 +172,12 @@ class SimulateSeries(ResponseModel):
     omega_x_rad_s: Column = Field(description="Inertial angular velocity, body x component (rad/s).")
     omega_y_rad_s: Column = Field(description="Inertial angular velocity, body y component (rad/s).")
     omega_z_rad_s: Column = Field(description="Inertial angular velocity, body z component (rad/s).")
-    torque_x_n_m: Column = Field(description="GG torque, body x component (N m); zeros for torque none.")
-    torque_y_n_m: Column = Field(description="GG torque, body y component (N m).")
-    torque_z_n_m: Column = Field(description="GG torque, body z component (N m).")
+    torque_x_n_m: Column = Field(
+        description="External torque, body x component (N m): GG plus the disturbances (not the damper's torque); "
+        "zeros for torque none without disturbances."
+    )
+    torque_y_n_m: Column = Field(description="External torque (GG plus disturbances), body y component (N m).")
+    torque_z_n_m: Column = Field(description="External torque (GG plus disturbances), body z component (N m).")
     jacobi_j: Column | None = Field(
         None,
         description=(

@@ -133,3 +133,81 @@ def test_the_new_examples_are_asymptotically_stable(client, name):
     assert j["asymptotically_stable"] is True
     kx, ky, kz = (float(v) for v in k_parameters(*MOMENTS))
     assert j["k"] == {"kx": kx, "ky": ky, "kz": kz}
+
+
+# --- /v1/simulate and /v1/plots/time-history ---------------------------------------------------
+
+NEEDS_KERNEL = pytest.mark.xfail(reason="needs the kernel branch", strict=False)
+LINEAR_DAMPED = {**LAGRANGE, "model": "linear", "duration": {"orbits": 60}, "samples": 61,
+                 "damper": {"kind": "rate", "coefficients_n_m_s": [0.05, 0.05, 0.05]},
+                 "disturbances": [{"kind": "constant_body", "torque_n_m": [1e-7, 0.0, 1e-7]}]}
+
+
+@pytest.mark.parametrize("model", ["linear", "nonlinear"])
+def test_simulate_with_a_zero_wheel_and_no_damper_is_todays(client, model):
+    body = {**LAGRANGE, "initial": {"alpha_deg": [1.0, 1.0, 1.0]}, "samples": 101, "model": model}
+    plain = client.post("/v1/simulate", json=body).json()
+    zero = client.post("/v1/simulate", json={**body, "wheel_momentum_n_m_s": [0.0, 0.0, 0.0], "damper": None,
+                                             "disturbances": []}).json()
+    assert zero == plain
+
+
+def test_linear_simulate_with_a_damper_settles_to_the_pointing_budget(client):
+    r = client.post("/v1/simulate", json=LINEAR_DAMPED)
+    assert r.status_code == 200, r.text
+    s = r.json()["series"]
+    budget = client.post("/v1/pointing-budget", json={**LAGRANGE, "disturbances": LINEAR_DAMPED["disturbances"]})
+    static = budget.json()["total"]["static_rad"]
+    # 60 orbits are ~7 settling times (to 1 % each): the transient is < 1e-14 of the static angle
+    np.testing.assert_allclose([s[f"alpha_{a}_rad"][-1] for a in "xyz"], static, rtol=1e-9, atol=1e-15)
+    # the torque columns include the disturbance: at rest on the static angles GG balances it
+    assert abs(s["torque_z_n_m"][-1]) <= 1e-9 * 1e-7
+
+
+def test_linear_simulate_with_a_spherical_damper_and_wheel(client):
+    body = {**LAGRANGE, "model": "linear", "initial": {"alpha_deg": [1.0, 1.0, 1.0]}, "samples": 11,
+            "wheel_momentum_n_m_s": [0.0, 0.0, 0.05], "damper": SPHERE}
+    r = client.post("/v1/simulate", json=body)
+    assert r.status_code == 200, r.text
+    assert r.json()["diagnostics"]["states"] == 9
+
+
+def test_linear_simulate_refuses_a_transverse_wheel(client):
+    r = client.post("/v1/simulate", json={**LAGRANGE, "model": "linear", "wheel_momentum_n_m_s": [0.0, 0.1, 0.0]})
+    assert r.status_code == 422
+    assert "POST /v1/equilibria" in r.json()["detail"]
+
+
+def test_a_wheel_on_an_eccentric_orbit_is_refused(client):
+    r = client.post("/v1/simulate", json={**LAGRANGE, "orbit": {"perigee_altitude_km": 500.0, "eccentricity": 0.1},
+                                          "damper": RATE})
+    assert r.status_code == 422
+    assert r.json()["errors"][0]["field"] == "orbit"
+
+
+@NEEDS_KERNEL
+@pytest.mark.parametrize("extra", [{"wheel_momentum_n_m_s": [0.01, -0.02, 0.05]}, {"damper": SPHERE},
+                                   {"damper": RATE, "disturbances": LINEAR_DAMPED["disturbances"]}])
+def test_nonlinear_simulate_takes_any_wheel_a_damper_and_disturbances(client, extra):
+    body = {**LAGRANGE, "initial": {"alpha_deg": [1.0, 1.0, 1.0]}, "samples": 101, **extra}
+    r = client.post("/v1/simulate", json=body)
+    assert r.status_code == 200, r.text
+    assert r.json()["success"] is True
+
+
+@NEEDS_KERNEL
+def test_nonlinear_simulate_with_a_damper_settles_near_the_linear_answer(client):
+    body = {**LINEAR_DAMPED, "model": "nonlinear"}
+    nl = client.post("/v1/simulate", json=body)
+    assert nl.status_code == 200, nl.text
+    lin = client.post("/v1/simulate", json=LINEAR_DAMPED).json()["series"]
+    s = nl.json()["series"]
+    # angles ~1.6e-3 rad: the nonlinear terms are second order, ~1e-3 of the angle
+    np.testing.assert_allclose([s[f"alpha_{a}_rad"][-1] for a in "xyz"], [lin[f"alpha_{a}_rad"][-1] for a in "xyz"],
+                               rtol=0, atol=1e-5)
+
+
+def test_the_time_history_picture_takes_a_damper_and_disturbances(client):
+    r = client.post("/v1/plots/time-history", json={**LINEAR_DAMPED, "samples": 201, "format": "svg"})
+    assert r.status_code == 200, r.text
+    assert r.headers["content-type"].startswith("image/svg+xml")

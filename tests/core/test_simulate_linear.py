@@ -121,3 +121,79 @@ def test_bad_sample_times_and_models():
         simulate_linear(LAGRANGE, eccentric_orbit(eccentricity=0.1, perigee_altitude_m=500e3), [0, 0, 0], [0, 0, 0], [0.0, 1.0])
     with pytest.raises(InputError, match=r"initial alpha \(rad\) must have shape \(3,\)"):
         simulate_linear(LAGRANGE, ORBIT, [0, 0], [0, 0, 0], [0.0, 1.0])
+
+
+# --- wheel, damper and disturbances (issues 15, 16) ---------------------------------------------
+
+def _forced_reference(a, b, harmonics, x0, t):
+    """x' = A x + B u(t) integrated by DOP853 at tight tolerances: a second method for the exosystem."""
+    def u(tt):
+        out = np.zeros(3)
+        for k, (c, s) in harmonics.items():
+            out += c * np.cos(k * N * tt) + s * np.sin(k * N * tt)
+        return out
+    sol = solve_ivp(lambda tt, x: a @ x + b @ u(tt), (0, t[-1]), x0, t_eval=t, rtol=1e-12, atol=1e-15,
+                    method="DOP853")
+    return sol.y.T
+
+
+def test_no_wheel_damper_or_disturbance_is_the_rigid_body_bit_for_bit():
+    from core.simulate import _propagate_exact
+
+    t = sample_times(2 * ORBIT.period_s, 201)
+    a0, ad0 = np.radians([1.0, -2.0, 0.5]), np.array([1e-5, -2e-5, 3e-5])
+    h = simulate_linear(LAGRANGE, ORBIT, a0, ad0, t, wheel_momentum_n_m_s=[0.0, 0.0, 0.0], damper=None,
+                        disturbances=())
+    x = _propagate_exact(state_matrix(LAGRANGE, N), np.concatenate([a0, ad0]), t)
+    assert np.array_equal(h.alpha_rad, x[:, :3]) and np.array_equal(h.alpha_dot_rad_s, x[:, 3:])
+    assert h.diagnostics == {"method": "matrix exponential", "model": "gravity_gradient"}
+
+
+@pytest.mark.parametrize("damper", [None, "rate", "spherical"])
+def test_the_forced_gyrostat_response_matches_a_numerical_integration(damper):
+    from core.disturbances import constant_torque, harmonic_torque
+    from core.gyrostat import RateDamper, SphericalDamper, gyrostat_state_matrix
+    from core.simulate import forcing_harmonics, torque_input_matrix
+
+    d = {None: None, "rate": RateDamper((0.05, 0.08, 0.1)), "spherical": SphericalDamper(5.0, 0.02)}[damper]
+    wheel = [0.0, 0.0, 0.03]
+    dist = [constant_torque([1e-7, -2e-7, 5e-8]), harmonic_torque(2, [0.0, 1e-7, 0.0], [3e-8, 0.0, -1e-7]),
+            harmonic_torque(1, [2e-8, 0.0, 0.0], [0.0, 0.0, 4e-8], frame="lvlh")]
+    t = sample_times(3 * ORBIT.period_s, 301)
+    a0, ad0 = np.radians([0.5, -0.3, 0.2]), np.array([1e-5, 0.0, -1e-5])
+    h = simulate_linear(LAGRANGE, ORBIT, a0, ad0, t, wheel_momentum_n_m_s=wheel, damper=d, disturbances=dist)
+    a = gyrostat_state_matrix(LAGRANGE, N, wheel, d)
+    x0 = np.concatenate([a0, ad0, np.zeros(a.shape[0] - 6)])
+    ref = _forced_reference(a, torque_input_matrix(np.array(LAGRANGE), d), forcing_harmonics(dist, ORBIT), x0, t)
+    # expm vs DOP853 at rtol 1e-12 over 3 orbits: the integrator's error, ~1e-11 of the angles (rad)
+    np.testing.assert_allclose(h.alpha_rad, ref[:, :3], rtol=0, atol=1e-11)
+    np.testing.assert_allclose(h.alpha_dot_rad_s, ref[:, 3:6], rtol=0, atol=1e-11 * N)
+    # the torque column includes the disturbances: GG (linearised) + the forcing
+    from core.gravity_gradient import gg_torque_linearised
+    forcing = h.torque_n_m - gg_torque_linearised(np.array(LAGRANGE), h.alpha_rad, N)
+    np.testing.assert_allclose(forcing[0], [1e-7 + 2e-8, -2e-7 + 1e-7, 5e-8], rtol=1e-12, atol=0)
+
+
+def test_a_damped_constant_torque_settles_to_the_pointing_budgets_static_angles():
+    from core.disturbances import constant_torque
+    from core.gyrostat import RateDamper
+    from core.pointing_budget import pointing_budget
+
+    d = RateDamper((0.05, 0.05, 0.05))
+    torque = [1e-7, 0.0, 1e-7]
+    t = sample_times(80 * ORBIT.period_s, 801)  # ~10 settling times (8 orbits each to 1 %)
+    h = simulate_linear(LAGRANGE, ORBIT, [0, 0, 0], [0, 0, 0], t, damper=d, disturbances=[constant_torque(torque)])
+    budget = pointing_budget(LAGRANGE, ORBIT, [constant_torque(torque)])
+    # after ~10 settling times the transient is below 1e-20 of the start: rounding of expm (~1e-15 rad)
+    np.testing.assert_allclose(h.alpha_rad[-1], budget.total.static_rad, rtol=1e-9, atol=1e-15)
+    assert h.alpha_rad[-1][2] == pytest.approx(1e-7 / (3 * N**2 * (LAGRANGE[1] - LAGRANGE[0])), rel=1e-9)
+
+
+def test_the_linear_model_refuses_a_transverse_wheel_and_torque_none_with_a_damper():
+    from core.gyrostat import RateDamper, WheelNotAlongPitchError
+
+    with pytest.raises(WheelNotAlongPitchError, match=r"expected wheel_momentum_n_m_s = \[0, 0, hz\]"):
+        simulate_linear(LAGRANGE, ORBIT, [0, 0, 0], [0, 0, 0], [0.0, 1.0], wheel_momentum_n_m_s=[0.1, 0.0, 0.0])
+    with pytest.raises(InputError, match="need torque gravity_gradient in the linear model, found none"):
+        simulate_linear(LAGRANGE, ORBIT, [0, 0, 0], [0, 0, 0], [0.0, 1.0], torque="none",
+                        damper=RateDamper((1.0, 1.0, 1.0)))
