@@ -217,6 +217,28 @@ def gyrostat_state_matrix(moments, n_rad_s, wheel_momentum_n_m_s=None, damper=No
     return with_damper(a, m, n, (0.0, 0.0, 1.0), damper)
 
 
+def block_states(damper: object) -> tuple[list[int], list[int]]:
+    """(roll-yaw, pitch) state indices of :func:`gyrostat_state_matrix`: with a pitch wheel and a
+    diagonal or spherical damper the two blocks stay uncoupled (the sphere's s_x, s_y join roll-yaw,
+    s_z joins pitch)."""
+    if isinstance(damper, SphericalDamper):
+        return [0, 1, 3, 4, 6, 7], [2, 5, 8]
+    return [0, 1, 3, 4], [2, 5]
+
+
+def torque_input_matrix(moments: np.ndarray, damper: object) -> np.ndarray:
+    """B of x' = A x + B u for a body torque u (N m) in the states of core.gyrostat (6, or 9 with the sphere).
+
+    alpha'' gets I^-1 u; the sphere's state s = omega_d - omega gets -I^-1 u (s' has -omega').
+    """
+    count = state_count(damper)
+    b = np.zeros((count, 3))
+    b[3:6] = np.diag(1.0 / np.asarray(moments, dtype=float))
+    if count == 9:
+        b[6:9] = -b[3:6]
+    return b
+
+
 @dataclass(frozen=True)
 class GyrostatConditions:
     """Stability conditions of the undamped gyrostat (pitch wheel), each must be > 0.

@@ -31,7 +31,7 @@ from .frames import (
     omega_linearised,
 )
 from .gravity_gradient import gg_torque, gg_torque_linearised
-from .gyrostat import check_damper, check_wheel, gyrostat_state_matrix, state_count
+from .gyrostat import check_damper, check_wheel, gyrostat_state_matrix, torque_input_matrix
 from .inertia import principal_moments
 from .integrators.kernels import rhs as compiled_rhs
 from .linear import state_matrix
@@ -122,19 +122,6 @@ def forced_system(a: FloatArray, b: FloatArray, harmonics: Mapping[int, tuple[Fl
             f[i:i + blk.shape[0], i:i + blk.shape[0]] = blk
             i += blk.shape[0]
     return f, np.array(w0)
-
-
-def torque_input_matrix(moments: FloatArray, damper: Any) -> FloatArray:
-    """B of x' = A x + B u for a body torque u (N m) in the states of core.gyrostat (6, or 9 with the sphere).
-
-    alpha'' gets I^-1 u; the sphere's state s = omega_d - omega gets -I^-1 u (s' has -omega').
-    """
-    count = state_count(damper)
-    b = np.zeros((count, 3))
-    b[3:6] = np.diag(1.0 / np.asarray(moments, dtype=float))
-    if count == 9:
-        b[6:9] = -b[3:6]
-    return b
 
 
 def simulate_linear(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,

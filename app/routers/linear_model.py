@@ -5,6 +5,7 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Body, Request
 
+from core.gyrostat import block_states
 from core.inertia import k_parameters
 from core.linear import STATE_NAMES, STATE_UNITS, linear_model
 from core.stability import classify
@@ -24,7 +25,7 @@ from ..schemas.stability import (
     PolynomialsOut,
 )
 from . import eccentric
-from .stability import block_states, gyrostat_fields, gyrostat_model, rigid_fields
+from .stability import gyrostat_fields, gyrostat_model, rigid_fields
 
 router = APIRouter(prefix="/v1", tags=["linear-model"])
 

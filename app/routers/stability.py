@@ -9,8 +9,8 @@ from core.gyrostat import (
     CONDITION_EXPRESSIONS,
     EIGEN_TOL,
     SETTLING_FACTOR,
-    SphericalDamper,
     WheelNotAlongPitchError,
+    block_states,
     damped_modes,
     gyrostat_conditions,
     gyrostat_linear_model,
@@ -54,13 +54,6 @@ def gyrostat_model(req, principal, orbit):
                                      req.core_damper())
     except WheelNotAlongPitchError as exc:
         raise RequestError(str(exc), field="wheel_momentum_n_m_s") from None
-
-
-def block_states(damper) -> tuple[list[int], list[int]]:
-    """(roll-yaw, pitch) state indices of the gyrostat's state matrix: the two blocks stay uncoupled."""
-    if isinstance(damper, SphericalDamper):
-        return [0, 1, 3, 4, 6, 7], [2, 5, 8]
-    return [0, 1, 3, 4], [2, 5]
 
 
 def block_eigenvalues(gm) -> tuple[np.ndarray, np.ndarray]:
