@@ -25,19 +25,31 @@ optional rate damper M = -D omega_rel.
 """
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
-from scipy.integrate import solve_ivp
+import numpy.typing as npt
 from scipy.optimize import minimize_scalar
 
 from ._validate import finite_array, positive_float
 from .disturbances import cross, total_torque_body
 from .errors import InputError
-from .frames import a_123, dcm_from_quaternion, euler_123_from_dcm, omega_from_euler_rates, quaternion_from_dcm
+from .frames import dcm_from_quaternion
 from .gravity_gradient import gg_torque
+from .gyrostat import (
+    RateDamper,
+    SphericalDamper,
+    block_states,
+    check_damper,
+    check_wheel,
+    gyrostat_state_matrix,
+    torque_input_matrix,
+)
 from .inertia import principal_moments
 from .linear import natural_modes, state_matrix
+from .nonlinear import simulate_nonlinear
 from .orbit import Orbit
 
 RESONANCE_RTOL = 1e-9
@@ -119,6 +131,37 @@ def gravity_gradient_plant(moments, n_rad_s, rate_damping_n_m_s=None):
         desc = f"rigid body, linearised gravity gradient about LVLH, rate damper D = {d.tolist()} N m s"
     modes = (("pitch", pm["pitch"], (2,)), ("roll_yaw_fast", pm["roll_yaw_fast"], (0, 1)),
              ("roll_yaw_slow", pm["roll_yaw_slow"], (0, 1)))
+    return LinearPlant(a, b, c, n, modes, desc)
+
+
+def gyrostat_plant(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
+                   damper: object = None) -> LinearPlant:
+    """The linear gyrostat (core.gyrostat: pitch wheel, rate or spherical damper) as a LinearPlant.
+
+    A = core.gyrostat.gyrostat_state_matrix, B = core.gyrostat.torque_input_matrix, C picks the three
+    angles. Its modes are the eigenvalues of the uncoupled blocks (core.gyrostat.block_states): pitch
+    (forced by Mz) and roll-yaw (forced by Mx, My), the latter split by |lambda| into the fast pair
+    and the rest (the slow pair, and the sphere's roll-yaw states with a spherical damper).
+    """
+    m = principal_moments(moments)
+    n = positive_float(n_rad_s, "n_rad_s")
+    damper = check_damper(damper)
+    a = gyrostat_state_matrix(m, n, wheel_momentum_n_m_s, damper)
+    b = torque_input_matrix(m, damper)
+    c = np.zeros((3, a.shape[0]))
+    c[:, :3] = np.eye(3)
+    ry_states, pitch_states = block_states(damper)
+    pitch = np.linalg.eigvals(a[np.ix_(pitch_states, pitch_states)])
+    ry = np.linalg.eigvals(a[np.ix_(ry_states, ry_states)])
+    ry = ry[np.argsort(-np.abs(ry), kind="stable")]
+    modes = (("pitch", pitch, (2,)), ("roll_yaw_fast", ry[:2], (0, 1)), ("roll_yaw_slow", ry[2:], (0, 1)))
+    hz = float(check_wheel(wheel_momentum_n_m_s)[2])
+    parts = [f"pitch wheel hz = {hz:g} N m s"] if hz else []
+    if isinstance(damper, RateDamper):
+        parts.append(f"rate damper D = {list(damper.coefficients_n_m_s)} N m s")
+    elif isinstance(damper, SphericalDamper):
+        parts.append(f"spherical damper Jd = {damper.inertia_kg_m2:g} kg m^2, c = {damper.coefficient_n_m_s:g} N m s")
+    desc = "gyrostat, linearised gravity gradient about LVLH" + (", " + ", ".join(parts) if parts else "")
     return LinearPlant(a, b, c, n, modes, desc)
 
 
@@ -310,7 +353,24 @@ def _source_name(d, i):
     return d.name or f"{d.kind} {i}"
 
 
-def pointing_budget(moments, orbit: Orbit, disturbances, plant=None, rate_damping_n_m_s=None):
+def design_plant(moments: npt.ArrayLike, n_rad_s: float, rate_damping_n_m_s: npt.ArrayLike | float | None = None,
+                 wheel_momentum_n_m_s: npt.ArrayLike | None = None, damper: object = None) -> LinearPlant:
+    """:func:`gravity_gradient_plant` (rigid body, optional rate damping), or with a wheel or a
+    core.gyrostat damper :func:`gyrostat_plant`. rate_damping_n_m_s and damper are two ways to give a
+    damper: not both."""
+    wheel = check_wheel(wheel_momentum_n_m_s)
+    if damper is None and not np.any(wheel):
+        return gravity_gradient_plant(moments, n_rad_s, rate_damping_n_m_s)
+    if damper is not None and rate_damping_n_m_s is not None:
+        raise InputError("give the damper once: expected rate_damping_n_m_s or damper, found both")
+    if damper is None and rate_damping_n_m_s is not None and np.any(check_damping(rate_damping_n_m_s)):
+        damper = RateDamper(tuple(float(v) for v in check_damping(rate_damping_n_m_s)))
+    return gyrostat_plant(moments, n_rad_s, wheel, damper)
+
+
+def pointing_budget(moments: npt.ArrayLike, orbit: Orbit, disturbances: Sequence[Any], plant: LinearPlant | None = None,
+                    rate_damping_n_m_s: npt.ArrayLike | float | None = None,
+                    wheel_momentum_n_m_s: npt.ArrayLike | None = None, damper: object = None) -> "PointingBudget":
     """Steady pointing error per source and in total (see the module docstring).
 
     Parameters
@@ -319,13 +379,16 @@ def pointing_budget(moments, orbit: Orbit, disturbances, plant=None, rate_dampin
     orbit : Orbit  Circular, or eccentric (then the eccentricity is its own source, named
         ``eccentricity``; the disturbances use the semi-major axis as the radius).
     disturbances : sequence of core.disturbances models.
-    plant : LinearPlant or None  Default :func:`gravity_gradient_plant` with the damper.
+    plant : LinearPlant or None  Default :func:`design_plant` of the damper and wheel.
     rate_damping_n_m_s : (3,) or float or None  Rate damper D (N m s), default plant only.
+    wheel_momentum_n_m_s : (3,) or None  Pitch wheel [0, 0, hz] (N m s), default plant only.
+    damper : core.gyrostat RateDamper, SphericalDamper or None  Default plant only.
     """
     if not isinstance(orbit, Orbit):
         raise InputError(f"orbit must be a core.orbit.Orbit, found {type(orbit).__name__}")
     m = principal_moments(moments)
-    plant = plant if plant is not None else gravity_gradient_plant(m, orbit.mean_motion_rad_s, rate_damping_n_m_s)
+    if plant is None:
+        plant = design_plant(m, orbit.mean_motion_rad_s, rate_damping_n_m_s, wheel_momentum_n_m_s, damper)
     n = plant.mean_motion_rad_s
     forcing = [(_source_name(d, i), d.kind, d.harmonics(orbit)) for i, d in enumerate(disturbances)]
     notes = []
@@ -361,10 +424,11 @@ def pointing_budget(moments, orbit: Orbit, disturbances, plant=None, rate_dampin
 
 # --- nonlinear check ---------------------------------------------------------------------------
 
-MAX_EVALUATIONS_PER_ORBIT = 3_000
-"""Budget of right-hand-side evaluations per orbit of the nonlinear check. A settled run near the
-nominal attitude takes ~500 per orbit at rtol 1e-10 (~0.3 ms each); a tumbling body (a torque far beyond the GG
+MAX_STEPS_PER_ORBIT = 2_000
+"""Step attempts per orbit the nonlinear check may take (core.nonlinear's max_steps guard). A settled run
+near the nominal attitude takes ~50 per orbit at rtol 1e-10; a tumbling body (a torque far beyond the GG
 stiffness) takes without bound, and is stopped and reported (success False) instead."""
+NONLINEAR_METHOD = "core.nonlinear.simulate_nonlinear (compiled DOP853), rtol {rtol:g} in tau = n t units, from {start}"
 
 
 @dataclass(frozen=True)
@@ -389,6 +453,7 @@ class NonlinearCheck:
     linear_peak_rad: np.ndarray
     linear_max_angle_rad: float
     nfev: int
+    method: str = ""
 
     @property
     def peak_deg(self):
@@ -420,16 +485,19 @@ def nonlinear_rhs(moments, orbit: Orbit, disturbances, rate_damping_n_m_s=None):
     return f
 
 
-def nonlinear_check(moments, orbit: Orbit, disturbances, rate_damping_n_m_s=None, orbits=20, rtol=1e-10,
-                    samples_per_orbit=256, budget=None, from_nominal=False):
+def nonlinear_check(moments: npt.ArrayLike, orbit: Orbit, disturbances: Sequence[Any],
+                    rate_damping_n_m_s: npt.ArrayLike | float | None = None, orbits: int = 20, rtol: float = 1e-10,
+                    samples_per_orbit: int = 256, budget: "PointingBudget | None" = None, from_nominal: bool = False,
+                    wheel_momentum_n_m_s: npt.ArrayLike | None = None, damper: object = None) -> NonlinearCheck:
     """Run the nonlinear dynamics with GG and the disturbances and report the steady angles.
 
     Starts at the linear steady state (the budget's total at t = 0), so with a damper only the
     nonlinear correction has to settle, or with from_nominal at the nominal attitude (body =
     LVLH, turning with it); the peaks are taken over the last orbit. Without a damper
-    the motion does not settle and the peaks are the envelope over the whole run. solve_ivp DOP853
-    on a plain-numpy right-hand side (:func:`nonlinear_rhs`); circular orbits only. A disturbance
-    with a ``tabulated(orbit, t_end_s)`` method (the IGRF field) is tabulated over the run first.
+    the motion does not settle and the peaks are the envelope over the whole run. The service's
+    simulator, core.nonlinear.simulate_nonlinear, integrates it with the wheel, the damper (its
+    states with the body's) and the disturbances at the actual attitude; circular orbits only.
+    (:func:`nonlinear_rhs` is the plain-numpy reference of the rigid body with rate damping.)
     """
     if not isinstance(orbit, Orbit) or not orbit.is_circular:
         raise InputError("the nonlinear check is for circular orbits: expected eccentricity 0, found "
@@ -437,9 +505,15 @@ def nonlinear_check(moments, orbit: Orbit, disturbances, rate_damping_n_m_s=None
     if isinstance(orbits, bool) or not isinstance(orbits, (int, np.integer)) or not 1 <= orbits <= 200:
         raise InputError(f"orbits must be an integer from 1 to 200, found {orbits!r}")
     m = principal_moments(moments)
-    d = check_damping(rate_damping_n_m_s)
     n = orbit.mean_motion_rad_s
-    budget = budget if budget is not None else pointing_budget(m, orbit, disturbances, rate_damping_n_m_s=d)
+    wheel = check_wheel(wheel_momentum_n_m_s)
+    damper = check_damper(damper)
+    if damper is not None and rate_damping_n_m_s is not None:
+        raise InputError("give the damper once: expected rate_damping_n_m_s or damper, found both")
+    if damper is None and rate_damping_n_m_s is not None and np.any(check_damping(rate_damping_n_m_s)):
+        damper = RateDamper(tuple(float(v) for v in check_damping(rate_damping_n_m_s)))
+    if budget is None:
+        budget = pointing_budget(m, orbit, disturbances, wheel_momentum_n_m_s=wheel, damper=damper)
     lin = budget.total
     if lin.bounded and not from_nominal:
         alpha0 = angles_at(lin, [0.0], n)[0]
@@ -447,42 +521,36 @@ def nonlinear_check(moments, orbit: Orbit, disturbances, rate_damping_n_m_s=None
         rate0 = (angles_at(lin, [h], n)[0] - angles_at(lin, [-h], n)[0]) / (2.0 * h)
     else:
         alpha0 = rate0 = np.zeros(3)
-    y0 = np.concatenate([quaternion_from_dcm(a_123(alpha0)), omega_from_euler_rates(alpha0, rate0, n) / n])
     per = int(samples_per_orbit)
-    tau = np.linspace(0.0, 2.0 * math.pi * orbits, per * orbits + 1)
-    t_end = tau[-1] / n
-    fast = [x.tabulated(orbit, t_end) if hasattr(x, "tabulated") else x for x in disturbances]
-    rhs = nonlinear_rhs(m, orbit, fast, d)
-    calls = [0]
-    limit = MAX_EVALUATIONS_PER_ORBIT * int(orbits)
-
-    def guarded(t, y):
-        calls[0] += 1
-        if calls[0] > limit:
-            raise _TooManyEvaluations
-        return rhs(t, y)
-
-    damped = bool(np.all(d > 0))
+    t = np.linspace(0.0, 2.0 * math.pi * orbits / n, per * orbits + 1)
+    options: dict[str, Any] = {}
+    if np.any(wheel):
+        options["wheel_momentum_n_m_s"] = wheel
+    if damper is not None:
+        options["damper"] = damper
+    if disturbances:
+        options["disturbances"] = tuple(disturbances)
+    limit = MAX_STEPS_PER_ORBIT * int(orbits)
+    hist = simulate_nonlinear(m, orbit, alpha0, rate0, t, rtol=rtol, max_steps=limit, **options)
+    if isinstance(damper, RateDamper):
+        damped = all(v > 0.0 for v in damper.coefficients_n_m_s)
+    else:
+        damped = isinstance(damper, SphericalDamper) and damper.coefficient_n_m_s > 0.0
     window = "last orbit" if damped else "whole run"
-    try:
-        sol = solve_ivp(guarded, (0.0, tau[-1]), y0, method="DOP853", t_eval=tau, rtol=rtol, atol=rtol)
-    except _TooManyEvaluations:
+    start = "the nominal attitude" if from_nominal or not lin.bounded else "the linear steady state"
+    method = NONLINEAR_METHOD.format(rtol=rtol, start=start)
+    nfev = int(hist.diagnostics.get("nfev", 0))
+    if not hist.success:
         nan = np.full(3, np.nan)
         return NonlinearCheck(int(orbits), damped, window, False,
-                              f"stopped: more than {limit} right-hand-side evaluations ({MAX_EVALUATIONS_PER_ORBIT} "
-                              "per orbit); the motion is far from the linear regime (fast rotation or tumbling)",
-                              nan, nan, math.nan, lin.peak_rad, lin.max_angle_rad, limit)
-    y = sol.y.T
+                              f"stopped: {hist.message} (at most {MAX_STEPS_PER_ORBIT} steps per orbit); the motion "
+                              "may be far from the linear regime (fast rotation or tumbling)",
+                              nan, nan, math.nan, lin.peak_rad, lin.max_angle_rad, nfev, method)
     sel = slice(-(per + 1), None) if damped else slice(None)
-    q = y[sel, :4] / np.linalg.norm(y[sel, :4], axis=1)[:, None]
-    alpha = euler_123_from_dcm(dcm_from_quaternion(q))
-    ok = bool(sol.success) and y.shape[0] == tau.size
+    alpha = np.asarray(hist.alpha_rad)[sel]
+    q = np.asarray(hist.quaternion)[sel]
     return NonlinearCheck(
-        int(orbits), damped, window, ok, str(sol.message), np.max(np.abs(alpha), axis=0),
+        int(orbits), damped, window, True, str(hist.message), np.max(np.abs(alpha), axis=0),
         np.sqrt(np.mean(alpha[:-1] ** 2, axis=0)), float(np.max(2.0 * np.arccos(np.clip(np.abs(q[:, 0]), 0, 1)))),
-        lin.peak_rad, lin.max_angle_rad, int(sol.nfev),
+        lin.peak_rad, lin.max_angle_rad, nfev, method,
     )
-
-
-class _TooManyEvaluations(Exception):
-    """Raised inside solve_ivp's right-hand side to stop a run past its evaluation budget."""

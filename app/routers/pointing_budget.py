@@ -4,30 +4,34 @@ The budget is the exact steady periodic response of the linear model (core.point
 the optional nonlinear check integrates the full dynamics. Both run in the worker pool.
 """
 
+import math
 from typing import Annotated
 
+import numpy as np
 from fastapi import APIRouter, Body, Request
 from pydantic import Field
 from starlette.responses import Response
 
-from core.pointing_budget import nonlinear_check, pointing_budget
+from core.gyrostat import WheelNotAlongPitchError
+from core.pointing_budget import NonlinearCheck, PointingBudget, SourceResponse, nonlinear_check, pointing_budget
 
 from ..compute import run_heavy
 from ..errors import RequestError
 from ..pictures.pointing_budget import pointing_budget_figure
 from ..pictures.render import figure_bytes, rendering
 from ..responses import json_response
-from ..schemas.errors import HEAVY_RESPONSES
-from ..schemas.inertia import InertiaOut, core_inertia
-from ..schemas.orbit import OrbitOut
 from ..schemas.disturbances import (
     POINTING_BUDGET_EXAMPLES,
+    HarmonicOut,
     NonlinearCheckOut,
     PointingBudgetRequest,
     PointingBudgetResponse,
     SourceOut,
     core_disturbances,
 )
+from ..schemas.errors import HEAVY_RESPONSES
+from ..schemas.inertia import InertiaOut, core_inertia
+from ..schemas.orbit import OrbitOut
 from ..schemas.plots import FORMAT_DESCRIPTION, ImageFormat, height_field, width_field
 from .plots import image_responses, picture_format, picture_response
 
@@ -42,17 +46,70 @@ class PointingBudgetPlotRequest(PointingBudgetRequest):
     height_px: int = height_field(450)
 
 
+def _list(v) -> list[float | None]:
+    """Floats for JSON, None where the value is NaN (an unbounded response)."""
+    return [None if not math.isfinite(x) else float(x) for x in np.asarray(v, dtype=float)]
+
+
+def _num(x: float) -> float | None:
+    return None if not math.isfinite(x) else float(x)
+
+
+def source_out(s: SourceResponse) -> SourceOut:
+    harmonics = [
+        HarmonicOut(harmonic=h.harmonic, frequency_rad_s=h.frequency_rad_s, torque_cos_n_m=_list(h.torque_cos_n_m),
+                    torque_sin_n_m=_list(h.torque_sin_n_m), cos_rad=_list(h.cos_rad), sin_rad=_list(h.sin_rad),
+                    amplitude_rad=_list(h.amplitude_rad), amplitude_deg=_list(h.amplitude_deg))
+        for h in s.harmonics
+    ]
+    return SourceOut(name=s.name, kind=s.kind, bounded=s.bounded, reason=s.reason, resonant_mode=s.resonant_mode,
+                     static_rad=_list(s.static_rad), peak_rad=_list(s.peak_rad), peak_deg=_list(s.peak_deg),
+                     rms_rad=_list(s.rms_rad), rms_deg=_list(s.rms_deg), max_angle_rad=_num(s.max_angle_rad),
+                     max_angle_deg=_num(s.max_angle_deg), harmonics=harmonics)
+
+
+def check_out(c: NonlinearCheck) -> NonlinearCheckOut:
+    return NonlinearCheckOut(orbits=c.orbits, damped=c.damped, window=c.window, success=c.success, message=c.message,
+                             method=c.method, peak_rad=_list(c.peak_rad), peak_deg=_list(c.peak_deg),
+                             rms_rad=_list(c.rms_rad), max_angle_rad=_num(c.max_angle_rad),
+                             linear_peak_rad=_list(c.linear_peak_rad),
+                             linear_max_angle_rad=_num(c.linear_max_angle_rad), nfev=c.nfev)
+
+
+def budget_response(req, principal, orbit, budget: PointingBudget,
+                    check: NonlinearCheck | None) -> PointingBudgetResponse:
+    return PointingBudgetResponse(
+        inertia=InertiaOut.from_core(principal, req.inertia_kg_m2), orbit=OrbitOut.from_core(orbit),
+        model=budget.plant_description, mean_motion_rad_s=budget.mean_motion_rad_s,
+        superposition=budget.superposition, notes=list(budget.notes),
+        sources=[source_out(s) for s in budget.sources], total=source_out(budget.total),
+        nonlinear_check=None if check is None else check_out(check),
+    )
+
+
 def _prepare(req: PointingBudgetRequest):
     principal = core_inertia(req.inertia_kg_m2)
     orbit = req.orbit.to_core(allow_eccentric=True)
     if req.nonlinear_check is not None and not orbit.is_circular:
         raise RequestError("the nonlinear check is for circular orbits: expected eccentricity 0, found "
                            f"{orbit.eccentricity:g}", field="nonlinear_check")
+    if req.has_wheel_or_damper() and not orbit.is_circular:
+        raise RequestError("a wheel or a damper is analysed on circular orbits: expected eccentricity 0, found "
+                           f"{orbit.eccentricity:g}", field="orbit")
     return principal, orbit, core_disturbances(req.disturbances, orbit)
 
 
+def _budget(req: PointingBudgetRequest, principal, orbit, disturbances) -> PointingBudget:
+    """core.pointing_budget.pointing_budget of the request's design, wheel and damper."""
+    try:
+        return pointing_budget(principal.moments_kg_m2, orbit, disturbances, rate_damping_n_m_s=req.rate_damping_n_m_s,
+                               wheel_momentum_n_m_s=req.wheel_momentum_n_m_s, damper=req.core_damper())
+    except WheelNotAlongPitchError as exc:
+        raise RequestError(str(exc), field="wheel_momentum_n_m_s") from None
+
+
 @router.post("/pointing-budget", operation_id="pointing-budget-compute", response_model=PointingBudgetResponse,
-             responses=HEAVY_RESPONSES)
+             summary="Steady pointing error per disturbance source and in total.", responses=HEAVY_RESPONSES)
 async def pointing_budget_route(
     req: Annotated[PointingBudgetRequest, Body(openapi_examples=POINTING_BUDGET_EXAMPLES)], request: Request
 ) -> Response:
@@ -62,24 +119,20 @@ async def pointing_budget_route(
     response at k n; a mode forced at its own frequency, a zero static stiffness or a diverging
     mode makes a source `bounded: false` with the mode named. Sources add by superposition. An
     eccentric orbit adds the line `eccentricity` (forced pitch 2e / (3 Kz - 1) to first order).
-    With `nonlinear_check` the full dynamics are integrated with the same disturbances.
+    With `nonlinear_check` the full dynamics are integrated with the same disturbances (core.nonlinear).
+    A pitch wheel (`wheel_momentum_n_m_s` = [0, 0, hz]) and a `damper` (rate or spherical) make the plant the
+    linear gyrostat of core.gyrostat; the nonlinear check integrates them too.
     """
     principal, orbit, disturbances = _prepare(req)
 
     def work() -> Response:
-        budget = pointing_budget(principal.moments_kg_m2, orbit, disturbances, rate_damping_n_m_s=req.rate_damping_n_m_s)
+        budget = _budget(req, principal, orbit, disturbances)
         check = None
         if req.nonlinear_check is not None:
             check = nonlinear_check(principal.moments_kg_m2, orbit, disturbances, req.rate_damping_n_m_s,
-                                    orbits=req.nonlinear_check.orbits, budget=budget)
-        out = PointingBudgetResponse(
-            inertia=InertiaOut.from_core(principal, req.inertia_kg_m2), orbit=OrbitOut.from_core(orbit),
-            model=budget.plant_description, mean_motion_rad_s=budget.mean_motion_rad_s,
-            superposition=budget.superposition, notes=list(budget.notes),
-            sources=[SourceOut.from_core(s) for s in budget.sources], total=SourceOut.from_core(budget.total),
-            nonlinear_check=None if check is None else NonlinearCheckOut.from_core(check),
-        )
-        return json_response(out.model_dump(mode="json"))
+                                    orbits=req.nonlinear_check.orbits, budget=budget,
+                                    wheel_momentum_n_m_s=req.wheel_momentum_n_m_s, damper=req.core_damper())
+        return json_response(budget_response(req, principal, orbit, budget, check).model_dump(mode="json"))
 
     return await run_heavy(request, work)
 
@@ -95,7 +148,7 @@ async def pointing_budget_plot(
     principal, orbit, disturbances = _prepare(req)
 
     def work() -> Response:
-        budget = pointing_budget(principal.moments_kg_m2, orbit, disturbances, rate_damping_n_m_s=req.rate_damping_n_m_s)
+        budget = _budget(req, principal, orbit, disturbances)
         with rendering():
             data = figure_bytes(pointing_budget_figure(budget, req.width_px, req.height_px), fmt)
         return picture_response(data, fmt, "pointing-budget")

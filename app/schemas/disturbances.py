@@ -1,4 +1,4 @@
-"""Disturbance torques (the `disturbances` list) and the /v1/pointing-budget request and response.
+"""Disturbance torques (the `disturbances` list) and the /v1/pointing-budget request and response models.
 
 Each item has a `kind` and an optional `name` for the reports. Unit conversion (deg -> rad) happens
 here, once: `to_core(orbit)` returns the core.disturbances model in SI units. Vectors are in body
@@ -8,13 +8,13 @@ axes (the principal axes of the given inertia) unless the kind ends in _lvlh.
 import math
 from typing import Annotated, Literal
 
-import numpy as np
 from pydantic import Field, model_validator
 
 from core import disturbances as dist
 from core.atmosphere import msis_density
 
 from .base import RequestModel, ResponseModel, vec3
+from .gyrostat import WheelDamperIn
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import OrbitIn, OrbitOut
 
@@ -172,8 +172,9 @@ class NonlinearCheckIn(RequestModel):
                         description=f"Orbits to integrate (count), at most {MAX_NONLINEAR_ORBITS}.")
 
 
-class PointingBudgetRequest(InertiaRequest):
-    """A design, an orbit and disturbances: the steady pointing error of the linear model."""
+class PointingBudgetRequest(InertiaRequest, WheelDamperIn):
+    """A design (with a pitch wheel and a damper if it has them), an orbit and disturbances: the steady pointing
+    error of the linear model."""
 
     orbit: OrbitIn = Field(description="Orbit; circular, or eccentric (perigee_altitude_km): then eccentricity is a source.")
     disturbances: list[Disturbance] = Field(
@@ -181,7 +182,8 @@ class PointingBudgetRequest(InertiaRequest):
         description=f"Disturbance torques (at most {MAX_DISTURBANCES}, count), each with a kind.",
     )
     rate_damping_n_m_s: vec3(1e12) | None = Field(
-        None, description="Rate damper D per body axis, torque -D omega_rel (N m s), each >= 0; none by default.")
+        None, description="Rate damper D per body axis, torque -D omega_rel (N m s), each >= 0; none by default. "
+        "The same as damper {kind: rate, coefficients_n_m_s: D}; give one of the two.")
     nonlinear_check: NonlinearCheckIn | None = Field(
         None, description="Also integrate the nonlinear dynamics (circular orbits) and report its steady peaks.")
 
@@ -189,6 +191,8 @@ class PointingBudgetRequest(InertiaRequest):
     def _damping_nonnegative(self):
         if self.rate_damping_n_m_s is not None and any(d < 0 for d in self.rate_damping_n_m_s):
             raise ValueError("rate_damping_n_m_s must be >= 0 on every axis")
+        if self.rate_damping_n_m_s is not None and self.damper is not None:
+            raise ValueError("give the damper once: expected rate_damping_n_m_s or damper, found both")
         return self
 
 
@@ -223,6 +227,19 @@ POINTING_BUDGET_EXAMPLES = {
             "nonlinear_check": {"orbits": 4},
         },
     },
+    "pitch_wheel_and_spherical_damper": {
+        "summary": "A pitch wheel and a viscous spherical damper: the gyrostat's budget, then the nonlinear check",
+        "value": {
+            "inertia_kg_m2": [100.0, 200.0, 250.0],
+            "orbit": {"altitude_km": 500.0},
+            "wheel_momentum_n_m_s": [0.0, 0.0, 0.05],
+            "damper": {"kind": "spherical", "inertia_kg_m2": 5.0, "coefficient_n_m_s": 0.02},
+            "disturbances": [{"kind": "constant_body", "name": "leak", "torque_n_m": [5e-8, 0.0, 1e-7]},
+                             {"kind": "harmonic_body", "harmonic": 1, "cos_n_m": [0.0, 5e-8, 0.0],
+                              "sin_n_m": [0.0, 0.0, 0.0]}],
+            "nonlinear_check": {"orbits": 4},
+        },
+    },
     "eccentric": {
         "summary": "Eccentricity 0.01 as its own source line (forced pitch 2e / (3 Kz - 1))",
         "value": {"inertia_kg_m2": [100.0, 200.0, 250.0],
@@ -232,15 +249,6 @@ POINTING_BUDGET_EXAMPLES = {
 
 
 # --- response ----------------------------------------------------------------------------------
-
-
-def _list(v):
-    """Floats for JSON, None where the value is NaN (an unbounded response)."""
-    return [None if not math.isfinite(x) else float(x) for x in np.asarray(v, dtype=float)]
-
-
-def _num(x):
-    return None if not math.isfinite(x) else float(x)
 
 
 Vec = list[float | None]
@@ -258,11 +266,6 @@ class HarmonicOut(ResponseModel):
     amplitude_rad: Vec = Field(description="Amplitude per axis sqrt(cos^2 + sin^2) (rad).")
     amplitude_deg: Vec = Field(description="The same in degrees (deg).")
 
-    @classmethod
-    def from_core(cls, h) -> "HarmonicOut":
-        return cls(harmonic=h.harmonic, frequency_rad_s=h.frequency_rad_s, torque_cos_n_m=_list(h.torque_cos_n_m),
-                   torque_sin_n_m=_list(h.torque_sin_n_m), cos_rad=_list(h.cos_rad), sin_rad=_list(h.sin_rad),
-                   amplitude_rad=_list(h.amplitude_rad), amplitude_deg=_list(h.amplitude_deg))
 
 
 class SourceOut(ResponseModel):
@@ -283,19 +286,14 @@ class SourceOut(ResponseModel):
     max_angle_deg: float | None = Field(description="The same in degrees (deg).")
     harmonics: list[HarmonicOut] = Field(description="Static part (k = 0) and each orbit harmonic, k ascending.")
 
-    @classmethod
-    def from_core(cls, s) -> "SourceOut":
-        return cls(name=s.name, kind=s.kind, bounded=s.bounded, reason=s.reason, resonant_mode=s.resonant_mode,
-                   static_rad=_list(s.static_rad), peak_rad=_list(s.peak_rad), peak_deg=_list(s.peak_deg),
-                   rms_rad=_list(s.rms_rad), rms_deg=_list(s.rms_deg), max_angle_rad=_num(s.max_angle_rad),
-                   max_angle_deg=_num(s.max_angle_deg), harmonics=[HarmonicOut.from_core(h) for h in s.harmonics])
 
 
 class NonlinearCheckOut(ResponseModel):
     """The nonlinear simulation with the same disturbances beside the linear total."""
 
     orbits: int = Field(description="Orbits integrated (count).")
-    damped: bool = Field(description="True when every axis has a rate damper (the motion settles).")
+    damped: bool = Field(description="True when the damper damps every axis (a rate damper on all three, or a "
+                                     "spherical damper with c > 0): the motion settles.")
     window: str = Field(description="last orbit (damped: settled) or whole run (undamped: the bounded envelope).")
     success: bool = Field(description="The integrator reached the end.")
     message: str = Field(description="The integrator's message.")
@@ -308,21 +306,15 @@ class NonlinearCheckOut(ResponseModel):
     linear_max_angle_rad: float | None = Field(description="The linear budget's largest angle (rad).")
     nfev: int = Field(description="Right-hand-side evaluations (count).")
 
-    @classmethod
-    def from_core(cls, c) -> "NonlinearCheckOut":
-        return cls(orbits=c.orbits, damped=c.damped, window=c.window, success=c.success, message=c.message,
-                   method="scipy solve_ivp DOP853, rtol = atol = 1e-10 in tau = n t units, from the linear steady state",
-                   peak_rad=_list(c.peak_rad), peak_deg=_list(c.peak_deg), rms_rad=_list(c.rms_rad),
-                   max_angle_rad=_num(c.max_angle_rad), linear_peak_rad=_list(c.linear_peak_rad),
-                   linear_max_angle_rad=_num(c.linear_max_angle_rad), nfev=c.nfev)
-
 
 class PointingBudgetResponse(ResponseModel):
     """Per-source and total steady pointing error of the linear model."""
 
     inertia: InertiaOut = Field(description="Principal moments and body axes used.")
     orbit: OrbitOut = Field(description="Orbit used.")
-    model: str = Field(description="The linear model the budget used.")
+    model: str = Field(
+        description="The linear model the budget used (rigid body, or gyrostat with its wheel and damper)."
+    )
     mean_motion_rad_s: float = Field(description="n (rad/s).")
     superposition: str = Field(description="How the sources combine.")
     notes: list[str] = Field(description="What the computation assumed.")

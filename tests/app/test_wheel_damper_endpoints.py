@@ -211,3 +211,62 @@ def test_the_time_history_picture_takes_a_damper_and_disturbances(client):
     r = client.post("/v1/plots/time-history", json={**LINEAR_DAMPED, "samples": 201, "format": "svg"})
     assert r.status_code == 200, r.text
     assert r.headers["content-type"].startswith("image/svg+xml")
+
+
+# --- /v1/pointing-budget ----------------------------------------------------------------------
+
+LEAK = [{"kind": "constant_body", "name": "leak", "torque_n_m": [5e-8, -3e-8, 1e-7]}]
+
+
+def test_the_budget_of_a_rate_damper_given_either_way_is_the_same(client):
+    d = [0.05, 0.08, 0.1]
+    old = client.post("/v1/pointing-budget", json={**LAGRANGE, "disturbances": LEAK, "rate_damping_n_m_s": d}).json()
+    new = client.post("/v1/pointing-budget", json={**LAGRANGE, "disturbances": LEAK,
+                                                   "damper": {"kind": "rate", "coefficients_n_m_s": d}}).json()
+    # the same A (core.gyrostat adds -D/I to the rate rows as gravity_gradient_plant does): to rounding
+    np.testing.assert_allclose(new["total"]["static_rad"], old["total"]["static_rad"], rtol=1e-12, atol=0)
+    assert "gyrostat" in new["model"] and "rate damper" in new["model"]
+
+
+def test_a_wheel_and_a_sphere_in_the_budget(client):
+    sphere = {"kind": "spherical", "inertia_kg_m2": 50.0, "coefficient_n_m_s": 0.05}  # settles in ~15 orbits
+    body = {**LAGRANGE, "disturbances": LEAK, "wheel_momentum_n_m_s": [0.0, 0.0, 0.05], "damper": sphere}
+    r = client.post("/v1/pointing-budget", json=body)
+    assert r.status_code == 200, r.text
+    j = r.json()
+    assert j["total"]["bounded"] is True
+    # pitch does not feel the wheel: Tz / (3 n^2 (Iy - Ix)), the formula
+    assert j["total"]["static_rad"][2] == pytest.approx(1e-7 / (3 * N**2 * 100.0), rel=1e-12)
+    # roll-yaw does: the static angles differ from the rigid body's
+    rigid = client.post("/v1/pointing-budget", json={**LAGRANGE, "disturbances": LEAK}).json()
+    assert j["total"]["static_rad"][0] != pytest.approx(rigid["total"]["static_rad"][0], rel=1e-3)
+    # and a linear simulation of the same gyrostat settles on them (expm + exosystem vs the static solve)
+    sim = client.post("/v1/simulate", json={**body, "model": "linear", "duration": {"orbits": 150}, "samples": 11})
+    s = sim.json()["series"]
+    # 150 orbits = 10 settling times: the transient is 1e-20 of the start, below rounding
+    np.testing.assert_allclose([s[f"alpha_{a}_rad"][-1] for a in "xyz"], j["total"]["static_rad"], rtol=1e-9)
+
+
+@pytest.mark.parametrize("extra,field,message", [
+    ({"wheel_momentum_n_m_s": [0.0, 0.02, 0.05]}, "wheel_momentum_n_m_s", "POST /v1/equilibria"),
+    ({"rate_damping_n_m_s": [1.0, 1.0, 1.0], "damper": RATE}, None,
+     "give the damper once: expected rate_damping_n_m_s or damper, found both"),
+])
+def test_the_budget_refuses(client, extra, field, message):
+    r = client.post("/v1/pointing-budget", json={**LAGRANGE, "disturbances": LEAK, **extra})
+    assert r.status_code == 422
+    assert message in r.json()["detail"]
+    if field:
+        assert r.json()["errors"][0]["field"] == field
+
+
+@NEEDS_KERNEL
+def test_the_nonlinear_check_integrates_the_wheel_and_sphere(client):
+    from app.schemas.disturbances import POINTING_BUDGET_EXAMPLES
+
+    r = client.post("/v1/pointing-budget", json=POINTING_BUDGET_EXAMPLES["pitch_wheel_and_spherical_damper"]["value"])
+    assert r.status_code == 200, r.text
+    chk = r.json()["nonlinear_check"]
+    assert chk["success"] and chk["damped"] and chk["method"].startswith("core.nonlinear.simulate_nonlinear")
+    # angles ~1e-3 rad: nonlinear terms are second order, ~1e-3 of the angle; 4 orbits from the linear steady state
+    np.testing.assert_allclose(chk["peak_rad"], chk["linear_peak_rad"], rtol=1e-2, atol=1e-2 * max(chk["peak_rad"]))
