@@ -35,7 +35,7 @@ from .frames import a_123, dcm_from_quaternion, euler_rate_matrix_123, quaternio
 from .gravity_gradient import gg_torque
 from .inertia import k_parameters, moments_from_k, principal_moments
 from .linear import STATE_NAMES, sort_eigenvalues, state_matrix
-from .stability import BOUNDARY_TOL, NEUTRAL, STABLE, UNSTABLE, mode_codes
+from .stability import BOUNDARY_TOL, NEUTRAL, STABLE, UNSTABLE, kz_from_kx_ky, mode_codes, overall_code
 
 SETTLING_FRACTION = 0.01
 """A mode has settled when its amplitude is down to 1 % of its start: t = ln(100) / |Re lambda|."""
@@ -315,6 +315,22 @@ def gyrostat_mode_codes(kx, ky, kz, h_hat, tol=BOUNDARY_TOL):
     ry = np.where(interior & (disc > tol), STABLE, ry)
     ry = np.where(interior & (np.abs(disc) <= tol), NEUTRAL, ry)
     return pitch, ry.astype(np.int8)
+
+
+def gyrostat_stability_map(kx: np.ndarray, ky: np.ndarray, h_hat: float, tol: float = BOUNDARY_TOL) -> dict:
+    """Verdict codes of (Kx, Ky) points with a pitch wheel h_hat = hz / (n Iz): the map with a wheel.
+
+    As core.stability.stability_map without region_id (the diagram's regions are those of the
+    rigid body; a wheel moves the roll-yaw boundaries, docs/physics.md#gyrostat-stability): dict of
+    kz, pitch, roll_yaw (:func:`gyrostat_mode_codes`) and verdict (core.stability.overall_code).
+    With h_hat = 0 the codes are core.stability.stability_map's away from the boundaries.
+    """
+    kx = np.asarray(kx, dtype=float)
+    ky = np.asarray(ky, dtype=float)
+    kz = kz_from_kx_ky(kx, ky)
+    with np.errstate(divide="ignore", invalid="ignore"):  # moments_from_k is singular at KxKy = 1
+        pitch, ry = gyrostat_mode_codes(kx, ky, kz, h_hat, tol)
+    return {"kz": kz, "verdict": overall_code(pitch, ry), "pitch": pitch, "roll_yaw": ry}
 
 
 def gyrostat_conditions(moments, n_rad_s, hz_n_m_s, tol=BOUNDARY_TOL):

@@ -5,6 +5,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from core.gyrostat import gyrostat_stability_map
 from core.stability import REGION_NAMES, REGION_STABLE, boundary_curves, stability_map
 
 from .render import new_figure
@@ -50,21 +51,41 @@ def region_image(grid=GRID):
     return stability_map(kx, ky)["region_id"]
 
 
-def stability_diagram(points=(), width_px=600, height_px=600, grid=GRID):
-    """Draw the diagram; points is a sequence of (kx, ky, label). Returns (figure, axes)."""
+VERDICT_COLORS = ("#4caf50", "#ffffff", "#e0e0e0")
+"""Fill colour per verdict code (stable, neutral, unstable) of the diagram with a wheel."""
+
+
+def verdict_image(wheel_parameter, grid=GRID):
+    """Verdict code with a pitch wheel h_hat on a grid x grid lattice over [-1, 1]^2 (rows = Ky)."""
+    g = np.linspace(-1.0, 1.0, grid)
+    kx, ky = np.meshgrid(g, g)
+    return gyrostat_stability_map(kx, ky, wheel_parameter)["verdict"]
+
+
+def wheel_diagram(points=(), width_px=600, height_px=600, grid=GRID, wheel_parameter=0.0):
+    """The diagram with a pitch wheel h_hat = hz / (n Iz): stable points shaded (core.gyrostat), the rigid
+    body's boundaries dashed for comparison, so the picture shows how the stable set moved."""
     fig = new_figure(width_px, height_px, reference_px=(600, 600))
     ax = fig.add_axes(AXES_RECT)
-    ids = region_image(grid)
-    cmap = ListedColormap([REGION_COLORS[i] for i in range(9)])
-    ax.imshow(ids, origin="lower", extent=(-1, 1, -1, 1), cmap=cmap, vmin=-0.5, vmax=8.5,
-              interpolation="nearest", aspect="auto")
-    curves = boundary_curves()
-    for key in ("kx_zero", "ky_zero", "kz_zero"):
-        ax.plot(*curves[key].T, color="black", lw=1.0)
-    ax.plot(*curves["stability_curve_upper"].T, color="black", lw=1.0)
-    ax.plot(*curves["stability_curve_lower"].T, color="black", lw=0.8, ls="--")
-    for rid, (x, y) in LABEL_AT.items():
-        ax.text(x, y, str(rid), ha="center", va="center", fontsize=10 if rid != 2 else 8, weight="bold")
+    cmap = ListedColormap(list(VERDICT_COLORS))
+    ax.imshow(verdict_image(wheel_parameter, grid), origin="lower", extent=(-1, 1, -1, 1), cmap=cmap, vmin=-0.5,
+              vmax=2.5, interpolation="nearest", aspect="auto")
+    stable_ids = [i for i in REGION_STABLE if REGION_STABLE[i]]
+    rigid = np.isin(region_image(grid), stable_ids).astype(float)
+    g = np.linspace(-1.0, 1.0, grid)
+    ax.contour(g, g, rigid, levels=[0.5], colors="black", linewidths=0.8, linestyles="--")
+    _mark(ax, points)
+    ax.set_title(f"Gravity-gradient stability with a pitch wheel, h_hat = hz / (n Iz) = {wheel_parameter:g}",
+                 fontsize=9)
+    handles = [Patch(facecolor=VERDICT_COLORS[0], edgecolor="0.4", label="stable with the wheel"),
+               Patch(facecolor=VERDICT_COLORS[2], edgecolor="0.4", label="unstable with the wheel"),
+               Line2D([], [], color="black", lw=0.8, ls="--", label="edge of the stable regions without a wheel")]
+    fig.legend(handles=handles, loc="lower center", ncol=1, fontsize=7, frameon=False, bbox_to_anchor=(0.5, 0.02))
+    return fig, ax
+
+
+def _mark(ax, points):
+    """Design points and labels, and the axes' limits and names."""
     for kx, ky, label in points:
         ax.plot([kx], [ky], marker="o", ms=7, mfc="black", mec="white", mew=1.5, ls="none", clip_on=False,
                 zorder=5)
@@ -78,6 +99,29 @@ def stability_diagram(points=(), width_px=600, height_px=600, grid=GRID):
     ax.set_ylim(-1, 1)
     ax.set_xlabel(r"$K_x = (I_z - I_y) / I_x$")
     ax.set_ylabel(r"$K_y = (I_z - I_x) / I_y$")
+
+
+def stability_diagram(points=(), width_px=600, height_px=600, grid=GRID, wheel_parameter=0.0):
+    """Draw the diagram; points is a sequence of (kx, ky, label). Returns (figure, axes).
+
+    wheel_parameter h_hat != 0 draws :func:`wheel_diagram` instead.
+    """
+    if wheel_parameter != 0.0:
+        return wheel_diagram(points, width_px, height_px, grid, wheel_parameter)
+    fig = new_figure(width_px, height_px, reference_px=(600, 600))
+    ax = fig.add_axes(AXES_RECT)
+    ids = region_image(grid)
+    cmap = ListedColormap([REGION_COLORS[i] for i in range(9)])
+    ax.imshow(ids, origin="lower", extent=(-1, 1, -1, 1), cmap=cmap, vmin=-0.5, vmax=8.5,
+              interpolation="nearest", aspect="auto")
+    curves = boundary_curves()
+    for key in ("kx_zero", "ky_zero", "kz_zero"):
+        ax.plot(*curves[key].T, color="black", lw=1.0)
+    ax.plot(*curves["stability_curve_upper"].T, color="black", lw=1.0)
+    ax.plot(*curves["stability_curve_lower"].T, color="black", lw=0.8, ls="--")
+    for rid, (x, y) in LABEL_AT.items():
+        ax.text(x, y, str(rid), ha="center", va="center", fontsize=10 if rid != 2 else 8, weight="bold")
+    _mark(ax, points)
     ax.set_title("Gravity-gradient stability about LVLH", fontsize=11)
     handles = [
         Patch(facecolor=REGION_COLORS[i], edgecolor="0.4",

@@ -89,10 +89,11 @@ def design_points(designs: list[DesignPoint], names=None) -> list[tuple[float, f
     return points
 
 
-async def render_diagram(request: Request, points, fmt: str, width_px: int, height_px: int) -> Response:
+async def render_diagram(request: Request, points, fmt: str, width_px: int, height_px: int,
+                         wheel_parameter: float = 0.0) -> Response:
     def work() -> Response:
         with rendering():
-            fig, _ = stability_diagram(points, width_px=width_px, height_px=height_px)
+            fig, _ = stability_diagram(points, width_px=width_px, height_px=height_px, wheel_parameter=wheel_parameter)
             data = figure_bytes(fig, fmt)
         return picture_response(data, fmt, "stability-diagram")
 
@@ -114,11 +115,12 @@ async def stability_diagram_post(
     The physical square, the boundary curves (Kx = 0, Ky = 0, Kx = Ky, and
     (1 + 3Ky + KxKy)^2 = 16 KxKy), the eight regions shaded and numbered, a legend with their
     names, and each design marked and labelled. Designs are inertias (principal moments or a
-    tensor) or (Kx, Ky) points.
+    tensor) or (Kx, Ky) points. With `wheel_parameter` h_hat = hz / (n Iz) != 0: the set that is
+    stable with that pitch wheel, the rigid body's stable edges dashed.
     """
     fmt = picture_format(req.format, request.headers.get("accept"))
     points = design_points(req.designs)
-    return await render_diagram(request, points, fmt, req.width_px, req.height_px)
+    return await render_diagram(request, points, fmt, req.width_px, req.height_px, req.wheel_parameter)
 
 
 KQuery = list[Annotated[float, Field(ge=-1.0, le=1.0, allow_inf_nan=False)]]

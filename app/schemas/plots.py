@@ -81,6 +81,11 @@ class StabilityDiagramRequest(RequestModel):
         default_factory=list, max_length=MAX_DESIGNS,
         description=f"Designs to mark, at most {MAX_DESIGNS} (count); none draws the bare diagram.",
     )
+    wheel_parameter: bounded(1e6) = Field(
+        0.0, description="A pitch wheel as h_hat = hz / (n Iz) (dimensionless; /v1/stability-map defines it): "
+        "0 draws the rigid body's eight regions, any other value the set that is stable with the wheel, with "
+        "the rigid body's stable edges dashed.",
+    )
     format: ImageFormat | None = Field(None, description=FORMAT_DESCRIPTION)
     width_px: int = width_field(600)
     height_px: int = height_field(600)
@@ -107,5 +112,10 @@ STABILITY_DIAGRAM_EXAMPLES = {
             "width_px": 800,
             "height_px": 800,
         },
+    },
+    "pitch_wheel": {
+        "summary": "With a pitch wheel h_hat = 0.5: the stable set moves (SVG)",
+        "value": {"designs": [{"label": "Lagrange", "inertia_kg_m2": [100.0, 200.0, 250.0]}],
+                  "wheel_parameter": 0.5},
     },
 }

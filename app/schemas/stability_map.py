@@ -4,12 +4,22 @@ from typing import Annotated
 
 from pydantic import Field, model_validator
 
+from core.gyrostat import WHEEL_PARAMETER
 from core.stability import BOUNDARY_TOL
 
 from .base import RequestModel, ResponseModel, bounded
 from .results import Conventions
 
 KValue = bounded(1.0)
+MAX_WHEEL_PARAMETER = 1e6
+"""Largest |h_hat| of a map (dimensionless): beyond, the wheel's stiffness swamps gravity gradient entirely."""
+WHEEL_PARAMETER_DESCRIPTION = (
+    f"The pitch wheel as a dimensionless parameter, {WHEEL_PARAMETER}: the wheel's stored momentum hz (N m s, about "
+    "the body z axis, the orbit normal) over the body's orbital momentum n Iz about it (n the mean motion). 0 (the "
+    "default) is the rigid body's diagram; h_hat > 0 (wheel momentum along the orbit rate) widens the stable "
+    "roll-yaw set, h_hat < 0 shrinks it (h_hat = -1 cancels n Iz). With h_hat != 0 the verdicts are the gyrostat's "
+    "(docs/physics.md#gyrostat-stability) and region_id is null: the rigid body's regions no longer apply."
+)
 
 
 class KRange(RequestModel):
@@ -45,6 +55,7 @@ class StabilityMapRequest(RequestModel):
         BOUNDARY_TOL, ge=0, le=0.1, strict=True,
         description="Half-width of a boundary (dimensionless); a point this close to one gets region 0.",
     )
+    wheel_parameter: bounded(MAX_WHEEL_PARAMETER) = Field(0.0, description=WHEEL_PARAMETER_DESCRIPTION)
 
     @model_validator(mode="after")
     def _grid_or_points(self):
@@ -67,6 +78,11 @@ STABILITY_MAP_EXAMPLES = {
         "summary": "Three designs as (Kx, Ky) points",
         "value": {"points": [[0.5, 0.8], [-0.3, -0.1], [0.2, -0.5]]},
     },
+    "pitch_wheel": {
+        "summary": "With a pitch wheel h_hat = hz / (n Iz) = 0.5: the stable set moves",
+        "value": {"kx": {"min": -1.0, "max": 1.0, "num": 101}, "ky": {"min": -1.0, "max": 1.0, "num": 101},
+                  "wheel_parameter": 0.5},
+    },
 }
 
 CodeGrid = list[list[int]]
@@ -77,14 +93,18 @@ class MapGridOut(ResponseModel):
 
     kx: list[float] = Field(description="Kx values, the columns (dimensionless).")
     ky: list[float] = Field(description="Ky values, the rows (dimensionless).")
-    region_id: CodeGrid = Field(description="Region id per point, 1-8, 0 on a boundary (code).")
+    region_id: CodeGrid | None = Field(
+        description="Region id per point, 1-8, 0 on a boundary (code); null with a wheel (wheel_parameter != 0)."
+    )
     verdict: CodeGrid = Field(description="Overall verdict per point: 0 stable, 1 neutral, 2 unstable (code).")
 
 
 class MapPointsOut(ResponseModel):
     kx: list[float] = Field(description="Kx of each point (dimensionless).")
     ky: list[float] = Field(description="Ky of each point (dimensionless).")
-    region_id: list[int] = Field(description="Region id per point, 1-8, 0 on a boundary (code).")
+    region_id: list[int] | None = Field(
+        description="Region id per point, 1-8, 0 on a boundary (code); null with a wheel (wheel_parameter != 0)."
+    )
     verdict: list[int] = Field(description="Overall verdict per point: 0 stable, 1 neutral, 2 unstable (code).")
 
 
@@ -105,5 +125,9 @@ class StabilityMapResponse(ResponseModel):
     points: MapPointsOut | None = Field(description="Per-point results; null for a grid.")
     boundary_curves: dict[str, CurveOut] = Field(
         description="Diagram boundaries as polylines in (Kx, Ky): kx_zero, ky_zero, kz_zero, stability_curve_upper, "
-        "stability_curve_lower (dimensionless)."
+        "stability_curve_lower (dimensionless); the rigid body's, whatever the wheel."
     )
+    wheel_parameter: float | None = Field(
+        None, description="h_hat = hz / (n Iz) used (dimensionless); absent without a wheel (the default 0)."
+    )
+    region_reason: str | None = Field(None, description="Why region_id is null; absent without a wheel.")

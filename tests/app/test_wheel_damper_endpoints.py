@@ -270,3 +270,51 @@ def test_the_nonlinear_check_integrates_the_wheel_and_sphere(client):
     assert chk["success"] and chk["damped"] and chk["method"].startswith("core.nonlinear.simulate_nonlinear")
     # angles ~1e-3 rad: nonlinear terms are second order, ~1e-3 of the angle; 4 orbits from the linear steady state
     np.testing.assert_allclose(chk["peak_rad"], chk["linear_peak_rad"], rtol=1e-2, atol=1e-2 * max(chk["peak_rad"]))
+
+
+# --- /v1/stability-map and the diagram with a wheel ------------------------------------------------
+
+def _eigen_verdict(kx, ky, h_hat):
+    """Roll-yaw verdict of a real body with these K and a wheel hz = h_hat n Iz, from the eigenvalues of
+    core.gyrostat's state matrix (a second method beside the conditions the map uses)."""
+    from core.gyrostat import gyrostat_linear_model
+    from core.inertia import moments_from_k
+
+    m = 100.0 * np.array(moments_from_k(kx, ky), dtype=float)
+    lam = gyrostat_linear_model(m, N, [0.0, 0.0, h_hat * N * m[2]]).eigenvalues
+    return "unstable" if np.max(lam.real) > 1e-9 * N else "stable"
+
+
+def test_the_map_with_a_wheel_moves_the_stable_set_as_the_gyrostat_conditions_say(client):
+    """Along Kx = -0.8 the rigid body is roll-yaw unstable for Ky in (0, 1) (region 3); a wheel h_hat = 0.5
+    stabilises the upper part. The map's boundary is found by bisection and a point on each side is checked
+    against the eigenvalues of the body with that wheel."""
+    def verdict(ky, h_hat=0.5):
+        j = client.post("/v1/stability-map", json={"points": [[-0.8, ky]], "wheel_parameter": h_hat}).json()
+        return j["points"]["verdict"][0]
+
+    lo, hi = 0.01, 0.9
+    assert verdict(lo) == 2 and verdict(hi) == 0
+    for _ in range(30):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if verdict(mid) == 2 else (lo, mid)
+    below, above = lo - 1e-3, hi + 1e-3
+    assert _eigen_verdict(-0.8, below, 0.5) == "unstable" and _eigen_verdict(-0.8, above, 0.5) == "stable"
+    rigid = client.post("/v1/stability-map", json={"points": [[-0.8, below], [-0.8, above]]}).json()["points"]
+    assert rigid["verdict"] == [2, 2] and rigid["region_id"] == [3, 3]  # without the wheel both are unstable
+
+
+def test_the_map_with_a_wheel_has_no_regions_and_without_one_is_unchanged(client):
+    plain = client.post("/v1/stability-map", json={"points": [[0.5, 0.8]]}).json()
+    assert "wheel_parameter" not in plain and plain["points"]["region_id"] == [1]
+    assert client.post("/v1/stability-map", json={"points": [[0.5, 0.8]], "wheel_parameter": 0.0}).json() == plain
+    j = client.post("/v1/stability-map", json={"kx": {"num": 5}, "ky": {"num": 5}, "wheel_parameter": -0.5}).json()
+    assert j["grid"]["region_id"] is None and "pitch wheel" in j["region_reason"] and j["wheel_parameter"] == -0.5
+
+
+def test_the_diagram_with_a_wheel_draws(client):
+    from app.schemas.plots import STABILITY_DIAGRAM_EXAMPLES
+
+    r = client.post("/v1/plots/stability-diagram", json=STABILITY_DIAGRAM_EXAMPLES["pitch_wheel"]["value"])
+    assert r.status_code == 200 and r.headers["content-type"] == "image/svg+xml"
+    assert "h_hat = hz / (n Iz) = 0.5" in r.text
