@@ -17,9 +17,12 @@ velocity V = n R along LVLH y.
 """
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ._validate import finite_array, finite_float, positive_float
 from .errors import InputError
@@ -70,7 +73,7 @@ def _rotate(dcm, v_lvlh):
     return np.einsum("...ij,...j->...i", np.asarray(dcm, dtype=float), v_lvlh)
 
 
-def cross(a, b):
+def cross(a: Any, b: Any) -> np.ndarray:
     """a x b over the last axis, broadcasting: np.cross's axis handling costs ~40 us a call, which
     dominated the nonlinear check's right-hand side."""
     a = np.asarray(a, dtype=float)
@@ -79,7 +82,7 @@ def cross(a, b):
                      a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]], axis=-1)
 
 
-def fourier_harmonics(samples, rtol=1e-13):
+def fourier_harmonics(samples: npt.ArrayLike, rtol: float = 1e-13) -> dict[int, tuple[np.ndarray, np.ndarray]]:
     """Harmonics of one period sampled at N equal steps from 0: ``{k: (cos, sin)}`` per column.
 
     samples : (N, 3) array at angles 2 pi j / N. Harmonics below rtol times the largest
@@ -115,16 +118,16 @@ class ConstantTorque:
     name: str = ""
 
     @property
-    def kind(self):
+    def kind(self) -> str:
         return f"constant_{self.frame}"
 
-    def torque_body(self, t_s, dcm, orbit):
+    def torque_body(self, t_s: npt.ArrayLike, dcm: np.ndarray, orbit: Any) -> np.ndarray:
         t = _times(t_s)
         if self.frame == "body":
             return np.broadcast_to(self.torque_n_m, np.shape(t) + (3,)).copy()
         return _rotate(dcm, np.broadcast_to(self.torque_n_m, np.shape(t) + (3,)))
 
-    def harmonics(self, orbit):
+    def harmonics(self, orbit: Any) -> dict[int, tuple[np.ndarray, np.ndarray]]:
         return {0: (np.array(self.torque_n_m, dtype=float), np.zeros(3))} if np.any(self.torque_n_m) else {}
 
 
@@ -139,29 +142,30 @@ class HarmonicTorque:
     name: str = ""
 
     @property
-    def kind(self):
+    def kind(self) -> str:
         return f"harmonic_{self.frame}"
 
     def _lvlh_or_body(self, t_s, orbit):
         ph = self.harmonic * orbit.mean_motion_rad_s * _times(t_s)
         return np.cos(ph)[..., None] * self.cos_n_m + np.sin(ph)[..., None] * self.sin_n_m
 
-    def torque_body(self, t_s, dcm, orbit):
+    def torque_body(self, t_s: npt.ArrayLike, dcm: np.ndarray, orbit: Any) -> np.ndarray:
         m = self._lvlh_or_body(t_s, orbit)
         return m if self.frame == "body" else _rotate(dcm, m)
 
-    def harmonics(self, orbit):
+    def harmonics(self, orbit: Any) -> dict[int, tuple[np.ndarray, np.ndarray]]:
         return {self.harmonic: (np.array(self.cos_n_m, dtype=float), np.array(self.sin_n_m, dtype=float))}
 
 
-def constant_torque(torque_n_m, frame="body", name=""):
+def constant_torque(torque_n_m: npt.ArrayLike, frame: str = "body", name: str = "") -> "ConstantTorque":
     """A ConstantTorque after checking its inputs (frame ``body`` or ``lvlh``)."""
     if frame not in ("body", "lvlh"):
         raise InputError(f"frame must be body or lvlh, found {frame!r}")
     return ConstantTorque(_vec3(torque_n_m, "torque_n_m"), frame, name)
 
 
-def harmonic_torque(harmonic, cos_n_m, sin_n_m, frame="body", name=""):
+def harmonic_torque(harmonic: int, cos_n_m: npt.ArrayLike, sin_n_m: npt.ArrayLike, frame: str = "body",
+                    name: str = "") -> "HarmonicTorque":
     """A HarmonicTorque after checking its inputs (1 <= harmonic <= MAX_HARMONIC)."""
     if frame not in ("body", "lvlh"):
         raise InputError(f"frame must be body or lvlh, found {frame!r}")
@@ -194,20 +198,20 @@ class AerodynamicTorque:
 
     density_kg_m3: float
     drag_coefficient: float
-    normals: np.ndarray | None = None
-    areas_m2: np.ndarray | None = None
-    centers_m: np.ndarray | None = None
-    projected_areas_m2: np.ndarray | None = None
+    normals: Any = None
+    areas_m2: Any = None
+    centers_m: Any = None
+    projected_areas_m2: Any = None
     cp_offset_m: np.ndarray | None = None
     name: str = ""
     kind: str = "aerodynamic"
 
-    def dynamic_pressure_pa(self, orbit):
+    def dynamic_pressure_pa(self, orbit: Any) -> float:
         """q = 1/2 rho V^2 with V = n R the circular orbital speed (Pa)."""
         v = orbit.mean_motion_rad_s * orbit.semi_major_axis_m
         return 0.5 * self.density_kg_m3 * v * v
 
-    def torque_body(self, t_s, dcm, orbit):
+    def torque_body(self, t_s: npt.ArrayLike, dcm: np.ndarray, orbit: Any) -> np.ndarray:
         t = _times(t_s)
         vhat = _rotate(dcm, np.array([0.0, 1.0, 0.0])) * np.ones(np.shape(t) + (1,))
         qcd = self.dynamic_pressure_pa(orbit) * self.drag_coefficient
@@ -218,12 +222,13 @@ class AerodynamicTorque:
         forces = -qcd * (cosines * self.areas_m2)[..., None] * vhat[..., None, :]  # (..., P, 3)
         return np.sum(cross(self.centers_m, forces), axis=-2)
 
-    def harmonics(self, orbit):
+    def harmonics(self, orbit: Any) -> dict[int, tuple[np.ndarray, np.ndarray]]:
         return _sampled_harmonics(self, orbit)
 
 
-def aerodynamic_torque(*, density_kg_m3, drag_coefficient=2.2, plates=None, projected_areas_m2=None,
-                       cp_offset_m=None, name=""):
+def aerodynamic_torque(*, density_kg_m3: float, drag_coefficient: float = 2.2, plates: Any = None,
+                       projected_areas_m2: npt.ArrayLike | None = None, cp_offset_m: npt.ArrayLike | None = None,
+                       name: str = "") -> "AerodynamicTorque":
     """An AerodynamicTorque after checking its inputs.
 
     plates : sequence of (area_m2, normal (3,), center_m (3,)); or projected_areas_m2 (3,) with
@@ -260,7 +265,7 @@ def aerodynamic_torque(*, density_kg_m3, drag_coefficient=2.2, plates=None, proj
 # --- magnetic ----------------------------------------------------------------------------------
 
 
-def lvlh_axes_eci(inclination_rad, raan_rad, u_rad):
+def lvlh_axes_eci(inclination_rad: float, raan_rad: float, u_rad: npt.ArrayLike) -> tuple[Any, Any, Any]:
     """ECI components of the LVLH unit vectors (x radial, y along-track, z orbit normal).
 
     Returns three (..., 3) arrays for arguments of latitude u (rad).
@@ -275,8 +280,9 @@ def lvlh_axes_eci(inclination_rad, raan_rad, u_rad):
     return x, y, z
 
 
-def dipole_field_lvlh(radius_m, inclination_rad, raan_rad, u_rad, field_t=EARTH_DIPOLE_FIELD_T,
-                      tilt_rad=0.0, axis_longitude_rad=0.0, reference_radius_m=IGRF_REFERENCE_RADIUS_M):
+def dipole_field_lvlh(radius_m: float, inclination_rad: float, raan_rad: float, u_rad: Any,
+                      field_t: float = EARTH_DIPOLE_FIELD_T, tilt_rad: float = 0.0, axis_longitude_rad: float = 0.0,
+                      reference_radius_m: float = IGRF_REFERENCE_RADIUS_M) -> np.ndarray:
     """Field of a centred dipole along the orbit in LVLH components (T).
 
     B = B0 (a / r)^3 [3 (m . rhat) rhat - m], m the unit dipole axis: -z_ECI for the aligned
@@ -316,21 +322,22 @@ class MagneticDipoleTorque:
     name: str = ""
     kind: str = "magnetic_dipole"
 
-    def field_lvlh(self, t_s, orbit):
+    def field_lvlh(self, t_s: npt.ArrayLike, orbit: Any) -> np.ndarray:
         u = self.arg_latitude0_rad + orbit.mean_motion_rad_s * _times(t_s)
         return dipole_field_lvlh(orbit.semi_major_axis_m, self.inclination_rad, self.raan_rad, u, self.field_t,
                                  self.tilt_rad, self.axis_longitude_rad)
 
-    def torque_body(self, t_s, dcm, orbit):
+    def torque_body(self, t_s: npt.ArrayLike, dcm: np.ndarray, orbit: Any) -> np.ndarray:
         b_body = _rotate(dcm, self.field_lvlh(t_s, orbit))
         return cross(self.dipole_a_m2, b_body)
 
-    def harmonics(self, orbit):
+    def harmonics(self, orbit: Any) -> dict[int, tuple[np.ndarray, np.ndarray]]:
         return _sampled_harmonics(self, orbit)
 
 
-def magnetic_dipole_torque(dipole_a_m2, *, inclination_rad, raan_rad=0.0, arg_latitude0_rad=0.0,
-                           field_t=EARTH_DIPOLE_FIELD_T, tilt_rad=0.0, axis_longitude_rad=0.0, name=""):
+def magnetic_dipole_torque(dipole_a_m2: npt.ArrayLike, *, inclination_rad: float, raan_rad: float = 0.0,
+                           arg_latitude0_rad: float = 0.0, field_t: float = EARTH_DIPOLE_FIELD_T, tilt_rad: float = 0.0,
+                           axis_longitude_rad: float = 0.0, name: str = "") -> "MagneticDipoleTorque":
     """A MagneticDipoleTorque after checking its inputs (angles in rad, field in T)."""
     inc = finite_float(inclination_rad, "inclination_rad")
     if not 0.0 <= inc <= math.pi:
@@ -358,7 +365,7 @@ def _epoch(value, name="epoch"):
     return when
 
 
-def gmst_rad(epoch, t_s=0.0):
+def gmst_rad(epoch: Any, t_s: npt.ArrayLike = 0.0) -> Any:
     """Greenwich mean sidereal time (rad, in [0, 2 pi)) at epoch + t_s, IAU 1982 (UT1 taken as UTC).
 
     GMST = 67310.54841 s + (876600 h + 8640184.812866 s) T + 0.093104 s T^2 - 6.2e-6 s T^3, T in
@@ -371,13 +378,14 @@ def gmst_rad(epoch, t_s=0.0):
     return np.mod(sec, 86400.0) * (2.0 * np.pi / 86400.0)
 
 
-def igrf_field_lvlh(radius_m, inclination_rad, raan_rad, u_rad, epoch, t_s, max_degree=13):
+def igrf_field_lvlh(radius_m: float, inclination_rad: float, raan_rad: float, u_rad: npt.ArrayLike, epoch: Any,
+                    t_s: npt.ArrayLike, max_degree: int = 13) -> np.ndarray:
     """IGRF field (ppigrf, geocentric) along a circular orbit in LVLH components (T).
 
     The position in ECI (from i, node, u) is turned into the Earth-fixed frame by GMST(epoch + t),
     the field (Br, Btheta, Bphi) is evaluated there at the epoch's coefficients, and turned back.
     """
-    import ppigrf  # deferred: only the igrf field needs it (and pandas)
+    import ppigrf  # type: ignore[import-untyped]  # deferred: only the igrf field needs it (and pandas)
 
     t = np.atleast_1d(np.asarray(t_s, dtype=float))
     u = np.broadcast_to(np.asarray(u_rad, dtype=float), t.shape)
@@ -419,20 +427,20 @@ class IgrfMagneticTorque:
     name: str = ""
     kind: str = "magnetic_dipole"
 
-    def field_lvlh(self, t_s, orbit):
+    def field_lvlh(self, t_s: npt.ArrayLike, orbit: Any) -> np.ndarray:
         t = _times(t_s)
         u = self.arg_latitude0_rad + orbit.mean_motion_rad_s * t
         b = igrf_field_lvlh(orbit.semi_major_axis_m, self.inclination_rad, self.raan_rad, u, self.epoch, t,
                             self.max_degree)
         return b.reshape(np.shape(t) + (3,))
 
-    def torque_body(self, t_s, dcm, orbit):
+    def torque_body(self, t_s: npt.ArrayLike, dcm: np.ndarray, orbit: Any) -> np.ndarray:
         return cross(self.dipole_a_m2, _rotate(dcm, self.field_lvlh(t_s, orbit)))
 
-    def harmonics(self, orbit):
+    def harmonics(self, orbit: Any) -> dict[int, tuple[np.ndarray, np.ndarray]]:
         return _sampled_harmonics(self, orbit)
 
-    def tabulated(self, orbit, t_end_s, per_orbit=128):
+    def tabulated(self, orbit: Any, t_end_s: float, per_orbit: int = 128) -> "TabulatedFieldTorque":
         """The same torque with B(t) from a cubic spline through per_orbit samples per orbit."""
         from scipy.interpolate import CubicSpline
 
@@ -446,16 +454,17 @@ class TabulatedFieldTorque:
     """m x B with B(t) in LVLH from a spline (see IgrfMagneticTorque.tabulated)."""
 
     dipole_a_m2: np.ndarray
-    field_spline: object
+    field_spline: Any
     name: str = ""
     kind: str = "magnetic_dipole"
 
-    def torque_body(self, t_s, dcm, orbit):
+    def torque_body(self, t_s: npt.ArrayLike, dcm: np.ndarray, orbit: Any) -> np.ndarray:
         return cross(self.dipole_a_m2, _rotate(dcm, self.field_spline(_times(t_s))))
 
 
-def igrf_magnetic_torque(dipole_a_m2, *, inclination_rad, raan_rad=0.0, arg_latitude0_rad=0.0,
-                         epoch="2020-01-01T00:00", max_degree=13, name=""):
+def igrf_magnetic_torque(dipole_a_m2: npt.ArrayLike, *, inclination_rad: float, raan_rad: float = 0.0,
+                         arg_latitude0_rad: float = 0.0, epoch: Any = "2020-01-01T00:00", max_degree: int = 13,
+                         name: str = "") -> "IgrfMagneticTorque":
     """An IgrfMagneticTorque after checking its inputs (angles in rad, epoch ISO 8601 UTC)."""
     inc = finite_float(inclination_rad, "inclination_rad")
     if not 0.0 <= inc <= math.pi:
@@ -471,7 +480,7 @@ def igrf_magnetic_torque(dipole_a_m2, *, inclination_rad, raan_rad=0.0, arg_lati
                               finite_float(arg_latitude0_rad, "arg_latitude0_rad"), str(when), int(max_degree), name)
 
 
-def total_torque_body(disturbances, t_s, dcm, orbit):
+def total_torque_body(disturbances: Sequence[Any], t_s: npt.ArrayLike, dcm: np.ndarray, orbit: Any) -> np.ndarray:
     """Sum of the disturbances' torques (N m, body axes) at times t_s and attitudes dcm."""
     _circular(orbit)
     t = _times(t_s)

@@ -25,9 +25,12 @@ term n e3 x h vanishes only then. Other wheels move the equilibria (core.equilib
 """
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from ._validate import finite_array, finite_float, positive_float
 from .errors import InputError, OrbitNotPhysicalError
@@ -79,14 +82,14 @@ class SphericalDamper:
     kind: str = "spherical"
 
 
-def rate_damper(coefficients_n_m_s):
+def rate_damper(coefficients_n_m_s: npt.ArrayLike) -> RateDamper:
     d = finite_array(coefficients_n_m_s, "damper coefficients_n_m_s (N m s)", shape=(3,), error=DamperError)
     if np.any(d < 0.0):
         raise DamperError(f"damper coefficients_n_m_s must be >= 0 (N m s), found {d.tolist()}")
     return RateDamper(tuple(float(v) for v in d))
 
 
-def spherical_damper(inertia_kg_m2, coefficient_n_m_s):
+def spherical_damper(inertia_kg_m2: float, coefficient_n_m_s: float) -> SphericalDamper:
     jd = positive_float(inertia_kg_m2, "damper inertia_kg_m2 (kg m^2)", DamperError)
     c = finite_float(coefficient_n_m_s, "damper coefficient_n_m_s (N m s)", DamperError)
     if c < 0.0:
@@ -94,7 +97,7 @@ def spherical_damper(inertia_kg_m2, coefficient_n_m_s):
     return SphericalDamper(jd, c)
 
 
-def check_damper(damper):
+def check_damper(damper: object) -> RateDamper | SphericalDamper | None:
     """None, a RateDamper or a SphericalDamper (validated again: dataclasses can be built directly)."""
     if damper is None:
         return None
@@ -105,23 +108,23 @@ def check_damper(damper):
     raise DamperError(f"damper must be None, a RateDamper or a SphericalDamper, found {damper!r}")
 
 
-def state_count(damper):
+def state_count(damper: object) -> int:
     """6, or 9 with a spherical damper."""
     return 9 if isinstance(damper, SphericalDamper) else 6
 
 
-def state_names(damper):
+def state_names(damper: object) -> tuple[str, ...]:
     return STATE_NAMES + (STATE_NAMES_DAMPER if isinstance(damper, SphericalDamper) else ())
 
 
-def check_wheel(wheel_momentum_n_m_s):
+def check_wheel(wheel_momentum_n_m_s: npt.ArrayLike | None) -> np.ndarray:
     """The wheel vector (3,) in N m s; None means no wheel."""
     if wheel_momentum_n_m_s is None:
         return np.zeros(3)
     return finite_array(wheel_momentum_n_m_s, "wheel_momentum_n_m_s (N m s)", shape=(3,))
 
 
-def check_pitch_wheel(wheel_momentum_n_m_s, moments, n_rad_s):
+def check_pitch_wheel(wheel_momentum_n_m_s: npt.ArrayLike | None, moments: npt.ArrayLike, n_rad_s: float) -> float:
     """hz of a wheel along the orbit normal; WheelNotAlongPitchError if hx or hy is not zero.
 
     "Zero" is exact up to 1e-12 of the body's orbital momentum n max(I): a wheel typed as
@@ -138,17 +141,18 @@ def check_pitch_wheel(wheel_momentum_n_m_s, moments, n_rad_s):
     return float(h[2])
 
 
-def wheel_parameter(hz_n_m_s, n_rad_s, iz_kg_m2):
+def wheel_parameter(hz_n_m_s: float, n_rad_s: float, iz_kg_m2: float) -> float:
     """h_hat = hz / (n Iz) (dimensionless), see WHEEL_PARAMETER."""
     return float(hz_n_m_s) / (float(n_rad_s) * float(iz_kg_m2))
 
 
-def cross_matrix(v):
+def cross_matrix(v: Any) -> np.ndarray:
     """[v x], the cross-product matrix."""
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-def with_damper(a6, moments, n_rad_s, orbit_normal, damper):
+def with_damper(a6: np.ndarray, moments: npt.ArrayLike, n_rad_s: float, orbit_normal: npt.ArrayLike,
+                damper: Any) -> np.ndarray:
     """Add a damper's terms to an undamped 6x6 state matrix (first order about an equilibrium).
 
     Parameters
@@ -184,7 +188,8 @@ def with_damper(a6, moments, n_rad_s, orbit_normal, damper):
     return a
 
 
-def gyrostat_state_matrix(moments, n_rad_s, wheel_momentum_n_m_s=None, damper=None):
+def gyrostat_state_matrix(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
+                          damper: object = None) -> np.ndarray:
     """State matrix about the nominal attitude with a pitch wheel and a damper.
 
     The undamped part is core.linear.state_matrix plus the wheel's terms (PHYSICS.md):
@@ -283,7 +288,8 @@ CONDITION_EXPRESSIONS = {
 """GyrostatConditions field -> the condition it holds, A = Kx + hz / (n Ix), B = Ky + hz / (n Iy)."""
 
 
-def gyrostat_condition_values(kx, ky, kz, h_hat):
+def gyrostat_condition_values(kx: npt.ArrayLike, ky: npt.ArrayLike, kz: npt.ArrayLike,
+                              h_hat: npt.ArrayLike) -> tuple[Any, Any, Any, Any]:
     """(Kz, d, b, b^2 - 4d) of GyrostatConditions from K and h_hat = hz / (n Iz), elementwise.
 
     hz / (n Ix) = h_hat Iz / Ix and hz / (n Iy) = h_hat Iz / Iy, the ratios from K
@@ -298,7 +304,8 @@ def gyrostat_condition_values(kx, ky, kz, h_hat):
     return kz, d, s, s * s - 4.0 * d
 
 
-def gyrostat_mode_codes(kx, ky, kz, h_hat, tol=BOUNDARY_TOL):
+def gyrostat_mode_codes(kx: npt.ArrayLike, ky: npt.ArrayLike, kz: npt.ArrayLike, h_hat: npt.ArrayLike,
+                        tol: float = BOUNDARY_TOL) -> tuple[np.ndarray, np.ndarray]:
     """Per-mode verdict codes (pitch, roll_yaw) with a pitch wheel h_hat = hz / (n Iz), elementwise.
 
     Codes as core.stability.mode_codes (0 stable, 1 neutral, 2 unstable), for the stability map
@@ -333,7 +340,8 @@ def gyrostat_stability_map(kx: np.ndarray, ky: np.ndarray, h_hat: float, tol: fl
     return {"kz": kz, "verdict": overall_code(pitch, ry), "pitch": pitch, "roll_yaw": ry}
 
 
-def gyrostat_conditions(moments, n_rad_s, hz_n_m_s, tol=BOUNDARY_TOL):
+def gyrostat_conditions(moments: Sequence[float] | np.ndarray, n_rad_s: float, hz_n_m_s: float,
+                        tol: float = BOUNDARY_TOL) -> "GyrostatConditions":
     """GyrostatConditions of a body with a pitch wheel hz (N m s); verdict as core.stability."""
     ix, iy, iz = (float(v) for v in moments)
     n = float(n_rad_s)
@@ -377,7 +385,8 @@ class DampedMode:
     dominant_state: str
 
 
-def damped_modes(a, n_rad_s, names, tol=EIGEN_TOL):
+def damped_modes(a: np.ndarray, n_rad_s: float, names: Sequence[str],
+                 tol: float = EIGEN_TOL) -> tuple[np.ndarray, list["DampedMode"]]:
     """Eigenvalues (sorted as core.linear.sort_eigenvalues) and DampedMode list of a state matrix."""
     n = float(n_rad_s)
     w, v = np.linalg.eig(a)
@@ -437,7 +446,7 @@ class GyrostatLinearModel:
     wheel_parameter: float
 
 
-def verdict_from_eigenvalues(eigenvalues, n_rad_s, tol=EIGEN_TOL):
+def verdict_from_eigenvalues(eigenvalues: npt.ArrayLike, n_rad_s: float, tol: float = EIGEN_TOL) -> str:
     """'unstable' if some Re lambda > tol n, 'neutral' if some |lambda| <= tol n, else 'stable'."""
     w = np.asarray(eigenvalues)
     t = tol * float(n_rad_s)
@@ -448,7 +457,8 @@ def verdict_from_eigenvalues(eigenvalues, n_rad_s, tol=EIGEN_TOL):
     return "stable"
 
 
-def gyrostat_linear_model(moments, n_rad_s, wheel_momentum_n_m_s=None, damper=None, tol=EIGEN_TOL):
+def gyrostat_linear_model(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
+                          damper: object = None, tol: float = EIGEN_TOL) -> "GyrostatLinearModel":
     """The linear model with wheel and damper, its modes and its verdicts (GyrostatLinearModel)."""
     m = principal_moments(moments)
     n = positive_float(n_rad_s, "n_rad_s", OrbitNotPhysicalError)
@@ -469,14 +479,16 @@ def gyrostat_linear_model(moments, n_rad_s, wheel_momentum_n_m_s=None, damper=No
     )
 
 
-def body_rates(alpha, alpha_dot, n_rad_s):
+def body_rates(alpha: npt.ArrayLike, alpha_dot: np.ndarray,
+               n_rad_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(omega, omega_rel, A) at 1-2-3 angles alpha (rad) and rates alpha_dot (rad/s)."""
     a = a_123(alpha)
     w_rel = euler_rate_matrix_123(alpha) @ alpha_dot
     return w_rel + n_rad_s * a[:, 2], w_rel, a
 
 
-def body_acceleration(moments, n_rad_s, wheel, damper, a, omega, omega_rel, s):
+def body_acceleration(moments: npt.ArrayLike, n_rad_s: float, wheel: npt.ArrayLike, damper: object, a: np.ndarray,
+                      omega: np.ndarray, omega_rel: np.ndarray, s: Any) -> np.ndarray:
     """omega' (rad/s^2) from Euler's equations with wheel, GG torque and damper torque.
 
     GG torque: core.gravity_gradient.gg_torque with mu / R^3 = n^2 (mu = n^2, R = 1).
@@ -490,7 +502,8 @@ def body_acceleration(moments, n_rad_s, wheel, damper, a, omega, omega_rel, s):
     return (torque - np.cross(omega, i * omega + wheel)) / i
 
 
-def rhs(t, y, moments, n_rad_s, wheel_momentum_n_m_s, damper=None):
+def rhs(t: float, y: np.ndarray, moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike,
+        damper: Any = None) -> np.ndarray:
     """Nonlinear right-hand side in the linear model's states (reference model, plain numpy).
 
     y = [alpha (rad), alpha' (rad/s)] (+ [s (rad/s)] for the spherical damper); circular orbit.
@@ -521,7 +534,8 @@ def rhs(t, y, moments, n_rad_s, wheel_momentum_n_m_s, damper=None):
     return np.concatenate([ad, add, sdot])
 
 
-def rhs_quaternion(t, y, moments, n_rad_s, wheel_momentum_n_m_s, damper=None):
+def rhs_quaternion(t: float, y: np.ndarray, moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike,
+                   damper: Any = None) -> np.ndarray:
     """The same dynamics as :func:`rhs` in non-singular states (the layout of the compiled kernels).
 
     y = [q (4), omega (3)] (+ [s (3)] for the sphere): q the scalar-first quaternion of A_B/LVLH
@@ -541,7 +555,8 @@ def rhs_quaternion(t, y, moments, n_rad_s, wheel_momentum_n_m_s, damper=None):
     return np.concatenate([qdot, wdot, -(c / jd) * s - np.cross(omega, s) - wdot])
 
 
-def jacobi_integral(y, moments, n_rad_s, wheel_momentum_n_m_s, damper=None):
+def jacobi_integral(y: np.ndarray, moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike,
+                    damper: Any = None) -> float:
     """Jacobi integral (J) of the gyrostat with its damper, at state y of :func:`rhs` (circular orbit).
 
         J = 1/2 w_r.I w_r + 3/2 n^2 c.I c - 1/2 n^2 o.I o - n h.o  [+ 1/2 Jd |omega_d - n o|^2]
@@ -566,7 +581,7 @@ def jacobi_integral(y, moments, n_rad_s, wheel_momentum_n_m_s, damper=None):
     return float(j)
 
 
-def jacobi_rate(y, moments, n_rad_s, damper):
+def jacobi_rate(y: np.ndarray, moments: npt.ArrayLike, n_rad_s: float, damper: Any) -> float:
     """dJ/dt (W) of :func:`jacobi_integral`: -w_r.D w_r, -c |s|^2, or 0 without a damper."""
     if isinstance(damper, RateDamper):
         _, w_rel, _ = body_rates(y[0:3], y[3:6], float(n_rad_s))

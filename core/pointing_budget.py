@@ -92,7 +92,7 @@ class LinearPlant:
     description: str
 
 
-def check_damping(rate_damping_n_m_s):
+def check_damping(rate_damping_n_m_s: npt.ArrayLike | None) -> np.ndarray:
     """Rate-damper coefficients D (N m s) per body axis, >= 0; None means no damper."""
     if rate_damping_n_m_s is None:
         return np.zeros(3)
@@ -103,7 +103,8 @@ def check_damping(rate_damping_n_m_s):
     return d
 
 
-def gravity_gradient_plant(moments, n_rad_s, rate_damping_n_m_s=None):
+def gravity_gradient_plant(moments: npt.ArrayLike, n_rad_s: float,
+                           rate_damping_n_m_s: npt.ArrayLike | None = None) -> LinearPlant:
     """Rigid body under linearised GG (core.linear.state_matrix), with an optional rate damper.
 
     The damper M = -D omega_rel, omega_rel ~ alpha_dot to first order, adds -D_i / I_i to the
@@ -180,12 +181,12 @@ class HarmonicResponse:
     sin_rad: np.ndarray
 
     @property
-    def amplitude_rad(self):
+    def amplitude_rad(self) -> np.ndarray:
         """Amplitude per axis sqrt(cos^2 + sin^2) (rad); |static| for k = 0."""
         return np.hypot(self.cos_rad, self.sin_rad)
 
     @property
-    def amplitude_deg(self):
+    def amplitude_deg(self) -> np.ndarray:
         return np.degrees(self.amplitude_rad)
 
 
@@ -214,20 +215,20 @@ class SourceResponse:
     max_angle_rad: float
 
     @property
-    def static_rad(self):
+    def static_rad(self) -> np.ndarray:
         """The constant part of the angles (rad)."""
         return next((h.cos_rad for h in self.harmonics if h.harmonic == 0), np.zeros(3))
 
     @property
-    def peak_deg(self):
+    def peak_deg(self) -> np.ndarray:
         return np.degrees(self.peak_rad)
 
     @property
-    def rms_deg(self):
+    def rms_deg(self) -> np.ndarray:
         return np.degrees(self.rms_rad)
 
     @property
-    def max_angle_deg(self):
+    def max_angle_deg(self) -> float:
         return math.degrees(self.max_angle_rad)
 
 
@@ -243,7 +244,7 @@ class PointingBudget:
     notes: tuple = field(default_factory=tuple)
 
 
-def angles_at(response, t_s, n_rad_s):
+def angles_at(response: Any, t_s: npt.ArrayLike, n_rad_s: float) -> np.ndarray:
     """alpha(t) (N, 3) of a response's harmonics at times t_s (s) (rad)."""
     t = np.atleast_1d(np.asarray(t_s, dtype=float))
     out = np.zeros(t.shape + (3,))
@@ -303,7 +304,8 @@ def _trouble(plant, k, torque_c, torque_s):
     return None
 
 
-def harmonic_response(plant, k, torque_c, torque_s):
+def harmonic_response(plant: LinearPlant, k: int, torque_c: np.ndarray,
+                      torque_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Angles (cos_rad, sin_rad) of the steady response to c cos(k n t) + s sin(k n t) (N m)."""
     a, b, c = plant.state_matrix, plant.input_matrix, plant.output_matrix
     w = k * plant.mean_motion_rad_s
@@ -317,7 +319,8 @@ def harmonic_response(plant, k, torque_c, torque_s):
     return (p.real.copy(), -p.imag) if k else (np.real(p).copy(), np.zeros(3))
 
 
-def source_response(plant, name, kind, torque_harmonics):
+def source_response(plant: LinearPlant, name: str, kind: str,
+                    torque_harmonics: dict[int, tuple[Any, Any]]) -> "SourceResponse":
     """SourceResponse of one source given as ``{k: (cos_n_m, sin_n_m)}`` at the nominal attitude."""
     n = plant.mean_motion_rad_s
     out = []
@@ -335,7 +338,7 @@ def source_response(plant, name, kind, torque_harmonics):
     return _summarise(name, kind, out, n)
 
 
-def eccentricity_harmonics(moments, orbit: Orbit):
+def eccentricity_harmonics(moments: npt.ArrayLike, orbit: Orbit) -> dict[int, tuple[np.ndarray, np.ndarray]]:
     """The eccentric orbit's pitch forcing as an equivalent body torque ``{1: (cos, sin)}`` (N m).
 
     To first order in e, alpha'' + 3 Kz alpha = 2 e sin nu (' = d/dnu, PHYSICS.md) with
@@ -397,7 +400,7 @@ def pointing_budget(moments: npt.ArrayLike, orbit: Orbit, disturbances: Sequence
         notes.append("eccentricity: the LVLH frame's uneven rate forces pitch at orbit rate, first order in e "
                      "(2 e / (3 Kz - 1)); disturbances use the semi-major axis as the orbit radius")
     sources = tuple(source_response(plant, name, kind, h) for name, kind, h in forcing)
-    total_torque = {}
+    total_torque: dict[int, tuple[np.ndarray, np.ndarray]] = {}
     for _, _, h in forcing:
         for k, (tc, ts) in h.items():
             c0, s0 = total_torque.get(k, (np.zeros(3), np.zeros(3)))
@@ -456,11 +459,12 @@ class NonlinearCheck:
     method: str = ""
 
     @property
-    def peak_deg(self):
+    def peak_deg(self) -> np.ndarray:
         return np.degrees(self.peak_rad)
 
 
-def nonlinear_rhs(moments, orbit: Orbit, disturbances, rate_damping_n_m_s=None):
+def nonlinear_rhs(moments: npt.ArrayLike, orbit: Orbit, disturbances: Sequence[Any],
+                  rate_damping_n_m_s: npt.ArrayLike | None = None) -> Callable[[float, np.ndarray], np.ndarray]:
     """f(tau, y) of the full dynamics in tau = n t, y = [q (4), omega / n (3)], circular orbit.
 
     I omega' + omega x I omega = M_gg + M_dist - D omega_rel, q' = 1/2 q (x) [0, omega_rel],
