@@ -28,14 +28,15 @@ import orjson
 from fastapi.exceptions import RequestValidationError
 from pydantic import ValidationError
 
-from core.batch_stability import CONDITION_NAMES, INVALID, MODE_NAMES, batch_stability
-from core.orbit import Orbit, mean_motion_from_sizes
+from core.batch_stability import CONDITION_NAMES, INVALID, MODE_NAMES, WHEEL_REGION, batch_stability
 from core.k_plane import BOUNDARY_KEYS, BOUNDARY_NAMES
+from core.orbit import Orbit, mean_motion_from_sizes
 from core.stability import REGION_NAMES, VERDICTS
 
 from .errors import LimitExceededError, clip, shown, validation_errors
 from .schemas.base import KM, KM3, MAX_INERTIA_KG_M2
 from .schemas.batch import INCLUDE, ORBIT_QUERY, BatchOrbitsIn, BatchStabilityRequest
+from .schemas.gyrostat import MAX_WHEEL_N_M_S
 from .schemas.orbit import CIRCULAR_SIZES, SIZE_LIMITS, OrbitIn, OrbitOut
 from .schemas.results import CONVENTIONS
 
@@ -73,6 +74,8 @@ class BatchInput:
     orbit_messages: dict
     include: frozenset
     media: str
+    wheel_hz_n_m_s: float | np.ndarray | None = None
+    """A pitch wheel hz (N m s): one for every row, one per row, or none."""
 
 
 def _rows_array(rows, name, max_rows, may_hold_bools) -> np.ndarray:
@@ -193,6 +196,32 @@ def _magnitude_errors(a: np.ndarray) -> dict:
     return out
 
 
+WHEEL_COLUMN = "wheel_hz_n_m_s"
+WHEEL_REGION_NAME = "pitch wheel: the rigid body's regions do not apply (verdicts are the gyrostat's)"
+
+
+def _wheel(value, n_rows: int, may_hold_bools: bool):
+    """wheel_hz_n_m_s of a JSON body: one number for every row, or an array with one per row (N m s)."""
+    if value is None:
+        return None
+    if _is_number(value):
+        hz = float(value)
+        if not (np.isfinite(hz) and abs(hz) <= MAX_WHEEL_N_M_S):
+            invalid([(WHEEL_COLUMN, f"must be a finite number of at most {MAX_WHEEL_N_M_S:g} N m s in magnitude, "
+                                    f"found {shown(value)}")])
+        return hz
+    hz = _column_array(value, WHEEL_COLUMN, n_rows, may_hold_bools)
+    _check_wheel_column(hz)
+    return hz
+
+
+def _check_wheel_column(hz: np.ndarray) -> None:
+    bad = np.flatnonzero(~np.isfinite(hz) | (np.abs(hz) > MAX_WHEEL_N_M_S))
+    if bad.size:
+        invalid([(f"{WHEEL_COLUMN}[{int(i)}]", f"must be a finite number of at most {MAX_WHEEL_N_M_S:g} N m s in "
+                                               f"magnitude, found {shown(float(hz[i]))}") for i in bad[:5]])
+
+
 def parse_json(body: bytes, query: dict, settings) -> BatchInput:
     if query:
         invalid([(None, f"query parameters ({', '.join(query)}) apply to CSV bodies; with JSON give orbit or "
@@ -217,9 +246,10 @@ def parse_json(body: bytes, query: dict, settings) -> BatchInput:
     may_hold_bools = b"true" in body or b"false" in body
     inertias = _rows_array(data["inertia_kg_m2"], "inertia_kg_m2", settings.max_batch_rows, may_hold_bools)
     _check_finite(inertias, ("Ix", "Iy", "Iz"), csv=False)
+    wheel = _wheel(data.get(WHEEL_COLUMN), inertias.shape[0], may_hold_bools)
     if data.get("orbit") is not None:
         orbit = _single_orbit(data["orbit"], "orbit")
-        return BatchInput(inertias, orbit.mean_motion_rad_s, orbit, None, {}, include, "json")
+        return BatchInput(inertias, orbit.mean_motion_rad_s, orbit, None, {}, include, "json", wheel)
     orbits = data["orbits"]
     if not isinstance(orbits, dict):
         invalid([("orbits", f"must be an object with one size array (altitude_km, radius_km, period_s or "
@@ -239,7 +269,7 @@ def parse_json(body: bytes, query: dict, settings) -> BatchInput:
     size = sizes[0]
     values = _column_array(orbits[size], f"orbits.{size}", inertias.shape[0], may_hold_bools)
     n, bad, messages = per_row_orbits(size, values, scalars.mu_km3_s2, scalars.body_radius_km, f"orbits.{size}")
-    return BatchInput(inertias, n, None, bad, messages, include, "json")
+    return BatchInput(inertias, n, None, bad, messages, include, "json", wheel)
 
 
 def _csv_cell_problem(lines, names, first_line):
@@ -281,9 +311,13 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
     header, _, data = text.partition("\n")
     names = [h.strip() for h in header.split(",")]
     lower = [h.lower().removesuffix("_kg_m2") for h in names]
-    if lower[:3] != ["ix", "iy", "iz"] or len(names) > 4 or (len(names) == 4 and lower[3] not in CIRCULAR_SIZES):
+    has_wheel = len(lower) >= 4 and lower[-1] == WHEEL_COLUMN  # an optional last column: each row's wheel
+    if has_wheel:
+        lower = lower[:-1]
+    if lower[:3] != ["ix", "iy", "iz"] or len(lower) > 4 or (len(lower) == 4 and lower[3] not in CIRCULAR_SIZES):
         invalid([("header", "the first line must be the header Ix,Iy,Iz or Ix,Iy,Iz,<orbit size> with the size one "
-                            f"of {', '.join(CIRCULAR_SIZES)}; found {clip(header, 80)!r}")])
+                            f"of {', '.join(CIRCULAR_SIZES)}, optionally followed by {WHEEL_COLUMN}; found "
+                            f"{clip(header, 80)!r}")])
     if not data.strip():
         invalid([(None, "the CSV body has a header but no data rows")])
     rows = data.count("\n") + 1
@@ -312,6 +346,11 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
             except ValueError:
                 invalid([(k, f"must be a number, found {query[k]!r}")])
     inertias = np.ascontiguousarray(a[:, :3])
+    wheel = None
+    if has_wheel:
+        wheel = np.ascontiguousarray(a[:, -1])
+        _check_wheel_column(wheel)
+        width -= 1
     if width == 3:
         sizes = [k for k in CIRCULAR_SIZES if k in given]
         if len(sizes) != 1:
@@ -319,7 +358,7 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
                             "mean_motion_rad_s) or exactly one of them as a query parameter, e.g. "
                             f"?altitude_km=500; found {', '.join(sizes) or 'none'}")])
         orbit = _single_orbit(given, None)
-        return BatchInput(inertias, orbit.mean_motion_rad_s, orbit, None, {}, include, "csv")
+        return BatchInput(inertias, orbit.mean_motion_rad_s, orbit, None, {}, include, "csv", wheel)
     size = lower[3]
     extra = [k for k in CIRCULAR_SIZES if k in given]
     if extra:
@@ -330,7 +369,7 @@ def parse_csv(body: bytes, query: dict, settings) -> BatchInput:
         invalid(_pydantic_items(e.errors(include_url=False)))
     n, bad, messages = per_row_orbits(size, np.ascontiguousarray(a[:, 3]), scalars.mu_km3_s2, scalars.body_radius_km,
                                       size)
-    return BatchInput(inertias, n, None, bad, messages, include, "csv")
+    return BatchInput(inertias, n, None, bad, messages, include, "csv", wheel)
 
 
 # --- computing and writing ----------------------------------------------------------------------
@@ -363,11 +402,13 @@ class BatchResult:
     include: frozenset
     orbit: Orbit | None
     tol: float
+    wheel: bool = False
+    """Some row has a pitch wheel (region_id WHEEL_REGION is then named in region_names)."""
 
 
 def compute(inp: BatchInput) -> BatchResult:
     """core.batch_stability over the rows, merged with the per-row orbit and magnitude errors."""
-    res = batch_stability(inp.inertias, inp.mean_motion_rad_s, max_rows=None)
+    res = batch_stability(inp.inertias, inp.mean_motion_rad_s, max_rows=None, wheel_hz_n_m_s=inp.wheel_hz_n_m_s)
     errors = {e.row: e.message for e in res.errors}
     extra = dict(_magnitude_errors(inp.inertias))
     for i, m in inp.orbit_messages.items():
@@ -411,7 +452,7 @@ def compute(inp: BatchInput) -> BatchResult:
         rows=int(res.valid.size), valid=valid, numeric=numeric, region_id=code(res.region_id),
         verdict=code(res.verdict), pitch=code(res.pitch), roll_yaw=code(res.roll_yaw),
         nearest=code(res.nearest_boundary), errors=dict(sorted(errors.items())), include=inp.include,
-        orbit=inp.orbit, tol=res.tol,
+        orbit=inp.orbit, tol=res.tol, wheel=bool(np.any(res.region_id == WHEEL_REGION)),
     )
 
 
@@ -467,7 +508,8 @@ def json_payload(result: BatchResult) -> dict:
         "error_rows": len(result.errors),
         "orbit": OrbitOut.from_core(result.orbit).model_dump(mode="json") if result.orbit is not None else None,
         "boundary_tol": result.tol,
-        "region_names": {str(k): v for k, v in REGION_NAMES.items()},
+        "region_names": {str(k): v for k, v in REGION_NAMES.items()}
+        | ({str(WHEEL_REGION): WHEEL_REGION_NAME} if result.wheel else {}),
         "boundary_names": dict(zip(BOUNDARY_KEYS, BOUNDARY_NAMES)),
         "units": {name: UNITS[name] for name in names},
         "columns": {name: columns[name] for name in names},
@@ -485,13 +527,14 @@ def csv_body(result: BatchResult) -> bytes:
     numeric = [n for n in names if n in result.numeric]
     table = np.ascontiguousarray(np.column_stack([result.numeric[n] for n in numeric]))
     lines = orjson.dumps(table, option=orjson.OPT_SERIALIZE_NUMPY)[2:-2].replace(b"null", b"").split(b"],[")
-    # every combination of region (0-8), verdicts and nearest boundary, as ",<region>,<verdict>,...,<nearest>,"
+    # every combination of region (0-9), verdicts and nearest boundary (+1: 0 is none, a wheel row), as
+    # ",<region>,<verdict>,...,<nearest>,"
     mode = "mode_verdicts" in result.include
     v = [x.encode() for x in VERDICTS]
     b = [x.encode() for x in BOUNDARY_KEYS]
-    nv, nb = len(VERDICTS), len(BOUNDARY_KEYS)
+    nv, nb = len(VERDICTS), len(BOUNDARY_KEYS) + 1
     codes = ((result.region_id.astype(np.int64) * nv + result.verdict) * nv + result.pitch) * nv + result.roll_yaw
-    codes = codes * nb + result.nearest
+    codes = codes * nb + (result.nearest.astype(np.int64) + 1)
     uniq, inverse = np.unique(codes, return_inverse=True)
     labels = np.empty(uniq.size, dtype=object)
     for k, c in enumerate(uniq.tolist()):
@@ -502,7 +545,7 @@ def csv_body(result: BatchResult) -> bytes:
         rest, ry = divmod(rest, nv)
         rest, p = divmod(rest, nv)
         region, verdict = divmod(rest, nv)
-        parts = [str(region).encode(), v[verdict]] + ([v[p], v[ry]] if mode else []) + [b[near]]
+        parts = [str(region).encode(), v[verdict]] + ([v[p], v[ry]] if mode else []) + [b[near - 1] if near else b""]
         labels[k] = b"," + b",".join(parts) + b",\n"
     lookup = labels[inverse.ravel()].tolist()
     empty = b"," * (4 + (2 if mode else 0))

@@ -20,6 +20,7 @@ import numpy.typing as npt
 
 from ._validate import positive_float
 from .errors import InertiaNotPhysicalError, InputError, OrbitNotPhysicalError
+from .gyrostat import gyrostat_condition_values, gyrostat_mode_codes
 from .inertia import TRIANGLE_RTOL, k_parameters, principal_moments
 from .k_plane import BOUNDARY_KEYS, nearest_boundary_distance, signed_margin
 from .stability import BOUNDARY_TOL, VERDICTS, condition_values, mode_codes, overall_code, region_ids_from_codes
@@ -186,9 +187,15 @@ def _quadratic_roots(b, c):
     return x1, x2
 
 
-def _modes(kx, ky, kz, n):
-    """Frequencies and growth rates of (pitch, fast, slow) as core.linear.natural_modes gives them."""
-    x1, x2 = _quadratic_roots(1.0 + 3.0 * ky + kx * ky, 4.0 * kx * ky)
+def _modes(kx, ky, kz, n, b=None, c=None):
+    """Frequencies and growth rates of (pitch, fast, slow) as core.linear.natural_modes gives them.
+
+    The roll-yaw roots x = lambda^2 / n^2 solve x^2 + b x + c = 0: b = 1 + 3Ky + KxKy, c = 4 KxKy for
+    the rigid body, or the gyrostat's b and d (core.gyrostat.GyrostatConditions) with a pitch wheel.
+    """
+    if b is None:
+        b, c = 1.0 + 3.0 * ky + kx * ky, 4.0 * kx * ky
+    x1, x2 = _quadratic_roots(b, c)
     swap = np.abs(x2) > np.abs(x1)  # sorted by |x|, stable for ties: fast = x1 unless |x2| > |x1|
     fast, slow = np.where(swap, x2, x1), np.where(swap, x1, x2)
     xp = -3.0 * kz + 0j
@@ -197,8 +204,32 @@ def _modes(kx, ky, kz, n):
     return np.where(freq > 0.0, freq, np.nan), np.abs(lam.real)
 
 
+WHEEL_REGION = 9
+"""region_id of a row with a pitch wheel: the rigid body's eight regions do not apply to it."""
+
+
+def _with_wheel(sl, h_hat, kx, ky, kz, n, tol, codes, freq, growth, cond, dist, nearest, frequencies, margins):
+    """Overwrite the rows of chunk sl that have a wheel (h_hat != 0) with the gyrostat's answers."""
+    w = h_hat != 0.0
+    p, r = gyrostat_mode_codes(kx, ky, kz, h_hat, tol)
+    codes[0, sl] = np.where(w, overall_code(p, r), codes[0, sl])
+    codes[2, sl] = np.where(w, r, codes[2, sl])
+    codes[3, sl] = np.where(w, WHEEL_REGION, codes[3, sl])
+    kz_v, d, b, disc = gyrostat_condition_values(kx, ky, kz, h_hat)
+    if frequencies:
+        f, g = _modes(kx, ky, kz, n, b, d)
+        freq[sl] = np.where(w[:, None], f, freq[sl])
+        growth[sl] = np.where(w[:, None], g, growth[sl])
+    if margins:
+        for j, v in enumerate((kz_v, d, b, disc)):
+            cond[j, sl] = np.where(w, v, cond[j, sl])
+        dist[sl] = np.where(w, np.nan, dist[sl])
+        nearest[sl] = np.where(w, INVALID, nearest[sl])
+
+
 def batch_stability(inertias: npt.ArrayLike, mean_motion_rad_s: npt.ArrayLike, *, frequencies: bool = True,
-                    margins: bool = True, tol: float = BOUNDARY_TOL, max_rows: int | None = MAX_ROWS) -> BatchStability:
+                    margins: bool = True, tol: float = BOUNDARY_TOL, max_rows: int | None = MAX_ROWS,
+                    wheel_hz_n_m_s: npt.ArrayLike | None = None) -> BatchStability:
     """Classify many designs (gravity-gradient model, circular orbit), vectorised.
 
     Parameters
@@ -209,6 +240,10 @@ def batch_stability(inertias: npt.ArrayLike, mean_motion_rad_s: npt.ArrayLike, *
     margins : bool  compute condition values and the distance to the nearest boundary (else NaN / -1).
     tol : float  boundary half-width (dimensionless), as in core.stability.
     max_rows : int or None  reject larger inputs (None: no limit).
+    wheel_hz_n_m_s : float or (N,) array or None  a pitch wheel hz per row (N m s), about the body z axis.
+        A row with hz != 0 gets the gyrostat's verdicts and roll-yaw frequencies (core.gyrostat, with
+        h_hat = hz / (n Iz)) and its conditions (Kz, A (B + 3Ky), 1 + 3Ky + AB, discriminant); its
+        region_id is WHEEL_REGION and its distance to the (rigid body's) boundaries NaN.
 
     Returns
     -------
@@ -224,6 +259,13 @@ def batch_stability(inertias: npt.ArrayLike, mean_motion_rad_s: npt.ArrayLike, *
     a = _inertia_array(inertias, max_rows)
     n_rows = a.shape[0]
     nn = _mean_motion_array(mean_motion_rad_s, n_rows)
+    hz = None
+    if wheel_hz_n_m_s is not None:
+        hz = np.broadcast_to(np.asarray(wheel_hz_n_m_s, dtype=float), (n_rows,))
+        if not np.all(np.isfinite(hz)):
+            raise InputError("wheel_hz_n_m_s must be finite numbers (N m s), one per row or one for all")
+        if not np.any(hz):
+            hz = None  # no wheel anywhere: the rigid body, bit for bit
     valid = np.empty(n_rows, dtype=bool)
     k = np.empty((3, n_rows))
     codes = np.empty((4, n_rows), dtype=np.int8)  # verdict, pitch, roll_yaw, region
@@ -251,6 +293,9 @@ def batch_stability(inertias: npt.ArrayLike, mean_motion_rad_s: npt.ArrayLike, *
             if margins:
                 cond[0, sl], cond[1, sl], cond[2, sl], cond[3, sl] = condition_values(kx, ky, kz)
                 dist[sl], nearest[sl] = nearest_boundary_distance(kx, ky)  # inf rows: overwritten below
+            if hz is not None and np.any(hz[sl]):
+                _with_wheel(sl, hz[sl] / (nn[sl] * iz), kx, ky, kz, nn[sl], tol, codes, freq, growth, cond, dist,
+                            nearest, frequencies, margins)
     bad = ~valid
     if np.any(bad):
         k[:, bad] = np.nan

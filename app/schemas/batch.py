@@ -45,6 +45,15 @@ class BatchStabilityRequest(RequestModel):
     )
     orbit: OrbitIn | None = Field(None, description="One circular orbit for every row.")
     orbits: BatchOrbitsIn | None = Field(None, description="Instead of orbit: one circular orbit per row.")
+    wheel_hz_n_m_s: float | list[float] | None = Field(
+        None,
+        description=(
+            "A pitch wheel hz about the body z axis (N m s): one number for every row, or an array with one per row "
+            "(CSV: an optional last column wheel_hz_n_m_s). A row with hz != 0 gets the gyrostat's verdicts, "
+            "conditions and roll-yaw frequencies (h_hat = hz / (n Iz), as /v1/stability), region_id 9 and no "
+            "stability_margin / nearest_boundary (the rigid body's boundaries do not apply)."
+        ),
+    )
     include: list[str] = Field(
         default_factory=list,
         description=(
@@ -69,6 +78,15 @@ BATCH_EXAMPLES = {
             "inertia_kg_m2": [[100.0, 200.0, 250.0], [100.0, 200.0, 250.0]],
             "orbits": {"altitude_km": [500.0, 36000.0]},
             "include": ["mode_verdicts", "conditions"],
+        },
+    },
+    "pitch_wheel": {
+        "summary": "A roll-yaw unstable design without and with a pitch wheel (one hz per row)",
+        "value": {
+            "inertia_kg_m2": [[250.0, 100.0, 200.0], [250.0, 100.0, 200.0]],
+            "orbit": {"altitude_km": 500.0},
+            "wheel_hz_n_m_s": [0.0, 11.0],
+            "include": ["mode_verdicts"],
         },
     },
 }
@@ -118,7 +136,9 @@ class BatchColumns(ResponseModel):
     condition_roll_yaw_discriminant: Column | None = Field(
         None, description="(1 + 3Ky + KxKy)^2 - 16 KxKy (dimensionless)."
     )
-    region_id: list[int | None] = Field(description="Region 1-8 of the diagram, 0 on a boundary (code).")
+    region_id: list[int | None] = Field(
+        description="Region 1-8 of the diagram, 0 on a boundary, 9 for a row with a pitch wheel (code)."
+    )
     verdict: Labels = Field(description="stable, neutral or unstable.")
     pitch_verdict: Labels | None = Field(None, description="Verdict of pitch; include mode_verdicts.")
     roll_yaw_verdict: Labels | None = Field(None, description="Verdict of roll-yaw; include mode_verdicts.")

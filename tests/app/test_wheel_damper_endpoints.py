@@ -318,3 +318,44 @@ def test_the_diagram_with_a_wheel_draws(client):
     r = client.post("/v1/plots/stability-diagram", json=STABILITY_DIAGRAM_EXAMPLES["pitch_wheel"]["value"])
     assert r.status_code == 200 and r.headers["content-type"] == "image/svg+xml"
     assert "h_hat = hz / (n Iz) = 0.5" in r.text
+
+
+# --- /v1/batch/stability with a pitch wheel ------------------------------------------------------
+
+def test_the_batch_takes_a_wheel_per_row_and_agrees_with_stability(client):
+    from app.schemas.batch import BATCH_EXAMPLES
+
+    body = BATCH_EXAMPLES["pitch_wheel"]["value"]
+    r = client.post("/v1/batch/stability", json=body)
+    assert r.status_code == 200, r.text
+    cols = r.json()["columns"]
+    assert cols["region_id"] == [5, 9] and cols["stability_margin"][1] is None and "9" in r.json()["region_names"]
+    for i, hz in enumerate(body["wheel_hz_n_m_s"]):
+        one = client.post("/v1/stability", json={"inertia_kg_m2": body["inertia_kg_m2"][i], "orbit": body["orbit"],
+                                                 "wheel_momentum_n_m_s": [0.0, 0.0, hz]}).json()
+        assert cols["verdict"][i] == one["verdict"]
+        assert cols["roll_yaw_verdict"][i] == one["mode_verdicts"]["roll_yaw"]
+    assert cols["roll_yaw_verdict"] == ["unstable", "stable"]  # the wheel stabilises roll-yaw
+
+
+def test_the_batch_wheel_in_csv_and_as_one_number(client):
+    csv = "Ix,Iy,Iz,wheel_hz_n_m_s\n250,100,200,0\n250,100,200,11\n"
+    r = client.post("/v1/batch/stability?altitude_km=500", content=csv, headers={"content-type": "text/csv"})
+    assert r.status_code == 200, r.text
+    lines = r.text.strip().split("\n")
+    assert lines[1].endswith(",5,unstable,kx_zero,") and lines[2].endswith(",,9,unstable,,")
+    one = client.post("/v1/batch/stability", json={"inertia_kg_m2": [[250.0, 100.0, 200.0]],
+                                                   "orbit": {"altitude_km": 500.0}, "wheel_hz_n_m_s": 11.0})
+    assert one.json()["columns"]["region_id"] == [9]
+
+
+def test_without_a_wheel_the_batch_is_unchanged(client):
+    from app.schemas.batch import BATCH_EXAMPLES
+
+    body = BATCH_EXAMPLES["three"]["value"]
+    plain = client.post("/v1/batch/stability", json=body).json()
+    assert client.post("/v1/batch/stability", json={**body, "wheel_hz_n_m_s": [0.0, 0.0, 0.0]}).json() == plain
+    assert "9" not in plain["region_names"]
+    r = client.post("/v1/batch/stability", json={**body, "wheel_hz_n_m_s": [0.0, 1e12, 0.0]})
+    assert r.status_code == 422
+    assert "wheel_hz_n_m_s[1]: must be a finite number of at most 1e+09 N m s in magnitude" in r.json()["detail"]

@@ -215,3 +215,37 @@ def test_region_table_equals_region_ids_on_a_grid_with_its_boundaries():
 def test_condition_values_of_a_single_valid_row(m):
     res = batch_stability([m], N)
     np.testing.assert_array_equal(res.conditions[0], condition_values(*k_parameters(*m)))
+
+
+# --- a pitch wheel per row (issue 15) --------------------------------------------------------------
+
+def test_rows_with_a_pitch_wheel_are_the_gyrostats_and_rows_without_are_unchanged():
+    from core.batch_stability import WHEEL_REGION
+    from core.gyrostat import gyrostat_conditions, gyrostat_linear_model
+
+    n = 0.0011
+    rows = np.array([[100.0, 200.0, 250.0], [250.0, 100.0, 200.0], [100.0, 200.0, 250.0], [100.0, 190.0, 95.0]])
+    hz = np.array([0.0, 50 * n * 200.0, 0.05, -0.01])
+    plain = batch_stability(rows, n)
+    wheel = batch_stability(rows, n, wheel_hz_n_m_s=hz)
+    for name in ("verdict", "roll_yaw", "region_id", "k", "frequencies_rad_s", "stability_margin"):
+        assert np.array_equal(getattr(wheel, name)[0], getattr(plain, name)[0], equal_nan=True), name
+    for i in (1, 2, 3):
+        c = gyrostat_conditions(rows[i], n, hz[i])
+        assert wheel.region_id[i] == WHEEL_REGION and np.isnan(wheel.stability_margin[i])
+        assert VERDICTS[wheel.verdict[i]] == c.verdict
+        # the batch takes Iz/Ix from K (core.inertia.moments_from_k), the conditions from the moments: a few ulp
+        np.testing.assert_allclose(wheel.conditions[i], [c.pitch, c.roll_yaw_product, c.roll_yaw_sum,
+                                                         c.roll_yaw_discriminant], rtol=1e-13, atol=0)
+        if c.verdict == "stable":  # oscillating modes: the frequencies are the eigenvalues' imaginary parts
+            lam = gyrostat_linear_model(rows[i], n, [0.0, 0.0, hz[i]]).eigenvalues
+            expected = np.sort(np.unique(np.round(np.abs(lam.imag[lam.imag > 0]), 15)))
+            np.testing.assert_allclose(np.sort(wheel.frequencies_rad_s[i]), expected, rtol=1e-9)
+    # a zero wheel everywhere is no wheel, bit for bit
+    zero = batch_stability(rows, n, wheel_hz_n_m_s=0.0)
+    assert np.array_equal(zero.verdict, plain.verdict) and np.array_equal(zero.region_id, plain.region_id)
+
+
+def test_a_wheel_must_be_finite():
+    with pytest.raises(InputError, match="wheel_hz_n_m_s must be finite numbers"):
+        batch_stability([[100.0, 200.0, 250.0]], 0.0011, wheel_hz_n_m_s=[np.nan])
