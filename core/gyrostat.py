@@ -399,13 +399,15 @@ def damped_modes(a: np.ndarray, n_rad_s: float, names: Sequence[str],
             continue
         if abs(lam.imag) <= tol * n:
             lam = complex(lam.real, 0.0)
+        on_axis = abs(lam.real) <= tol * n
+        if on_axis:  # eig's ~1e-16 n noise on a pure-imaginary root: the root is on the axis
+            lam = complex(0.0, lam.imag)
         re = lam.real
-        on_axis = abs(re) <= tol * n
         share = np.abs(v[:, j]) / scale
         modes.append(DampedMode(
             eigenvalue=lam,
             frequency_rad_s=lam.imag,
-            decay_rate_1_s=-re,
+            decay_rate_1_s=0.0 - re,  # 0.0, not -0.0, on the axis
             damping_ratio=(-re / abs(lam)) if abs(lam) > 0.0 else None,
             time_constant_s=None if on_axis else 1.0 / abs(re),
             settling_time_s=SETTLING_FACTOR / -re if re < -tol * n else None,
@@ -467,7 +469,7 @@ def gyrostat_linear_model(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum
     hz = check_pitch_wheel(wheel_momentum_n_m_s, m, n)
     names = state_names(damper)
     eig, modes = damped_modes(a, n, names, tol)
-    slowest = float(np.min(-eig.real))
+    slowest = min(m.decay_rate_1_s for m in modes)  # on-axis roots count as 0, not eig's rounding noise
     stable = slowest > tol * n
     conditions = gyrostat_conditions(m, n, hz) if damper is None else None
     verdict = conditions.verdict if conditions is not None else verdict_from_eigenvalues(eig, n, tol)

@@ -64,8 +64,8 @@ def block_eigenvalues(gm) -> tuple[np.ndarray, np.ndarray]:
 
 def rigid_fields(moments, n_rad_s: float, model: str) -> dict:
     """gyrostat_fields of the rigid body without wheel or damper, for either linear model."""
-    eig, modes = damped_modes(state_matrix(moments, n_rad_s, model), n_rad_s, STATE_NAMES)
-    slowest = float(np.min(-eig.real))
+    _, modes = damped_modes(state_matrix(moments, n_rad_s, model), n_rad_s, STATE_NAMES)
+    slowest = min(m.decay_rate_1_s for m in modes)  # on-axis roots count as 0
     stable = slowest > EIGEN_TOL * n_rad_s
     return dict(
         wheel_momentum_n_m_s=[0.0, 0.0, 0.0], wheel_parameter=0.0, damper_kind=None, asymptotically_stable=stable,
