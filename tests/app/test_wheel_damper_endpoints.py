@@ -45,12 +45,12 @@ def test_a_zero_wheel_and_no_damper_answer_as_the_rigid_body(client, endpoint, d
         assert plain["region"]["id"] == classify(kx, ky, kz).region_id and plain["region_reason"] is None
 
 
-@pytest.mark.parametrize("damper,core_damper", [(None, None), (RATE, RateDamper((0.05, 0.08, 0.1))),
-                                                 (SPHERE, SphericalDamper(5.0, 0.02))])
-@pytest.mark.parametrize("hz", [0.0, 0.05, -0.02])
+DAMPERS = [(None, None), (RATE, RateDamper((0.05, 0.08, 0.1))), (SPHERE, SphericalDamper(5.0, 0.02))]
+
+
+@pytest.mark.parametrize("damper,core_damper,hz", [(d, c, hz) for d, c in DAMPERS for hz in (0.0, 0.05, -0.02)
+                                                   if d is not None or hz != 0.0])  # the rigid body: the test above
 def test_the_state_matrix_through_the_endpoint_is_core_gyrostats(client, damper, core_damper, hz):
-    if damper is None and hz == 0.0:
-        pytest.skip("the rigid body: the test above")
     body = {**LAGRANGE, "wheel_momentum_n_m_s": [0.0, 0.0, hz], "damper": damper}
     r = client.post("/v1/linear-model", json=body)
     assert r.status_code == 200, r.text
