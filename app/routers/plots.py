@@ -136,7 +136,9 @@ FormatQuery = Annotated[ImageFormat | None, Query(
     description="svg or png; when absent the Accept header decides, SVG by default.")]
 WidthQuery = Annotated[int, Query(ge=MIN_PX, le=MAX_PX, description=f"Picture width (px), {MIN_PX} to {MAX_PX}.")]
 HeightQuery = Annotated[int, Query(ge=MIN_PX, le=MAX_PX, description=f"Picture height (px), {MIN_PX} to {MAX_PX}.")]
-GET_PARAMETERS = ("kx", "ky", "inertia", "label", "format", "width_px", "height_px")
+WheelQuery = Annotated[float, Query(ge=-1e6, le=1e6, allow_inf_nan=False, description=(
+    "A pitch wheel as h_hat = hz / (n Iz) (dimensionless), as the POST form's wheel_parameter; 0 by default."))]
+GET_PARAMETERS = ("kx", "ky", "inertia", "label", "format", "width_px", "height_px", "wheel_parameter")
 
 
 @router.get(
@@ -155,6 +157,7 @@ async def stability_diagram_get(
     format: FormatQuery = None,
     width_px: WidthQuery = 600,
     height_px: HeightQuery = 600,
+    wheel_parameter: WheelQuery = 0.0,
 ) -> Response:
     """The stability diagram for query parameters, for an <img src> or a link.
 
@@ -204,7 +207,7 @@ async def stability_diagram_get(
     fmt = picture_format(format, request.headers.get("accept"))
     names = [f"kx[{i}]" for i in range(len(kx))] + [f"inertia[{i}]" for i in range(len(inertia))]
     points = design_points(designs, names)
-    return await render_diagram(request, points, fmt, width_px, height_px)
+    return await render_diagram(request, points, fmt, width_px, height_px, wheel_parameter)
 
 
 @router.post(

@@ -359,3 +359,10 @@ def test_without_a_wheel_the_batch_is_unchanged(client):
     r = client.post("/v1/batch/stability", json={**body, "wheel_hz_n_m_s": [0.0, 1e12, 0.0]})
     assert r.status_code == 422
     assert "wheel_hz_n_m_s[1]: must be a finite number of at most 1e+09 N m s in magnitude" in r.json()["detail"]
+
+
+def test_the_diagram_by_query_takes_the_wheel_parameter(client):
+    r = client.get("/v1/plots/stability-diagram?kx=0.5&ky=0.75&label=A&wheel_parameter=-0.5")
+    assert r.status_code == 200, r.text
+    assert "h_hat = hz / (n Iz) = -0.5" in r.text
+    assert client.get("/v1/plots/stability-diagram?wheel_parameter=nan").status_code == 422
