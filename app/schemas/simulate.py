@@ -101,8 +101,8 @@ class SimulateRequest(InertiaRequest):
         default_factory=list, max_length=MAX_DISTURBANCES,
         description=(
             f"Disturbance torques (at most {MAX_DISTURBANCES}, count), as /v1/pointing-budget takes them. The "
-            "nonlinear model evaluates them at the actual attitude; the linear model at the nominal attitude (their orbit "
-            "harmonics, propagated exactly). Circular orbits."
+            "nonlinear model evaluates them at the actual attitude; the linear model at the nominal attitude (their "
+            "orbit harmonics, propagated exactly). Circular orbits."
         ),
     )
     attitude_output: AttitudeConvention | None = Field(

@@ -152,8 +152,7 @@ def test_no_wheel_damper_or_disturbance_is_the_rigid_body_bit_for_bit():
 @pytest.mark.parametrize("damper", [None, "rate", "spherical"])
 def test_the_forced_gyrostat_response_matches_a_numerical_integration(damper):
     from core.disturbances import constant_torque, harmonic_torque
-    from core.gyrostat import RateDamper, SphericalDamper, gyrostat_state_matrix
-    from core.gyrostat import torque_input_matrix
+    from core.gyrostat import RateDamper, SphericalDamper, gyrostat_state_matrix, torque_input_matrix
     from core.simulate import forcing_harmonics
 
     d = {None: None, "rate": RateDamper((0.05, 0.08, 0.1)), "spherical": SphericalDamper(5.0, 0.02)}[damper]
