@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from core.body_axes import history_to_given, rates_to_principal
+from core.body_axes import vectors_to_principal, history_to_given, rates_to_principal
 from core.eccentric_linear import simulate_linear_eccentric
 from core.inertia import PrincipalInertia
 from core.nonlinear import simulate_nonlinear
@@ -18,6 +18,7 @@ from core.simulation_inputs import sample_times
 
 from .cost import check_simulation_limits
 from .errors import RequestError
+from .schemas.disturbances import core_disturbances
 from .schemas.inertia import core_inertia
 
 
@@ -37,6 +38,9 @@ class SimulationInputs:
     body_axes: str = "principal"
     """The request's body_axes: with given, alpha0/alpha_dot0 are the principal ones converted from the given
     axes' and run returns the history of and in the given axes (core.body_axes)."""
+    design_options: dict = field(default_factory=dict)
+    """wheel_momentum_n_m_s (3,) N m s, damper (core.gyrostat) and disturbances (core.disturbances), each only
+    when the request has it: without them the simulators are called exactly as before."""
 
 
 def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
@@ -58,6 +62,19 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
     max_steps = getattr(settings, "max_integrator_steps", None)
     if max_steps:
         options["max_steps"] = 2 * max_steps
+    design = {}
+    if req.wheel_momentum_n_m_s is not None and any(v != 0.0 for v in req.wheel_momentum_n_m_s):
+        wheel = np.asarray(req.wheel_momentum_n_m_s, dtype=float)
+        if body_axes == "given":  # the wheel in the given axes, like every body-axis vector of the request
+            wheel = vectors_to_principal(wheel, principal.dcm_body_from_given)
+        design["wheel_momentum_n_m_s"] = wheel
+    if req.damper is not None:
+        design["damper"] = req.damper.to_core()
+    if req.disturbances:
+        design["disturbances"] = tuple(core_disturbances(req.disturbances, orbit))
+    if design and not orbit.is_circular:
+        raise RequestError("a wheel, a damper or disturbances are simulated on circular orbits: expected "
+                           f"eccentricity 0, found {orbit.eccentricity:g}", field="orbit")
     return SimulationInputs(
         principal=principal,
         orbit=orbit,
@@ -68,6 +85,7 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
         torque=req.torque,
         nonlinear_options=options,
         body_axes=body_axes,
+        design_options=design,
     )
 
 
@@ -82,5 +100,5 @@ def _run(inputs: SimulationInputs, model: str):
     args = (inputs.principal.moments_kg_m2, inputs.orbit, inputs.alpha0_rad, inputs.alpha_dot0_rad_s, inputs.times_s)
     if model == "linear":  # eccentric: linearised about the periodic pitch libration (core.eccentric_linear)
         linear = simulate_linear if inputs.orbit.is_circular else simulate_linear_eccentric
-        return linear(*args, torque=inputs.torque)
-    return simulate_nonlinear(*args, torque=inputs.torque, **inputs.nonlinear_options)
+        return linear(*args, torque=inputs.torque, **inputs.design_options)
+    return simulate_nonlinear(*args, torque=inputs.torque, **inputs.nonlinear_options, **inputs.design_options)

@@ -30,13 +30,12 @@ from ..schemas.plots import (
     MAX_PX,
     MIN_PX,
     STABILITY_DIAGRAM_EXAMPLES,
-    TIME_HISTORY_EXAMPLES,
     DesignPoint,
     ImageFormat,
     StabilityDiagramRequest,
-    TimeHistoryPlotRequest,
     check_label,
 )
+from ..schemas.time_history_plot import TIME_HISTORY_EXAMPLES, TimeHistoryPlotRequest
 from ..simulation import prepare, run
 
 router = APIRouter(prefix="/v1/plots", tags=["plots"])
@@ -82,10 +81,11 @@ def design_points(designs: list[DesignPoint], names=None, fields=None) -> list[t
     return points
 
 
-async def render_diagram(request: Request, points, fmt: str, width_px: int, height_px: int) -> Response:
+async def render_diagram(request: Request, points, fmt: str, width_px: int, height_px: int,
+                         wheel_parameter: float = 0.0) -> Response:
     def work() -> Response:
         with rendering():
-            fig, _ = stability_diagram(points, width_px=width_px, height_px=height_px)
+            fig, _ = stability_diagram(points, width_px=width_px, height_px=height_px, wheel_parameter=wheel_parameter)
             data = figure_bytes(fig, fmt)
         return picture_response(data, fmt, "stability-diagram")
 
@@ -109,6 +109,8 @@ async def stability_diagram_post(
     names, and each design marked and labelled. Designs are inertias (principal moments or a
     tensor) or (Kx, Ky) points. The body of a /v1/stability request (inertia_kg_m2 or mass_model,
     orbit, model) is accepted as it is: its design is marked first, A unless label is given.
+    With `wheel_parameter` h_hat = hz / (n Iz) != 0: the set that is stable with that pitch wheel, the
+    rigid body's stable edges dashed.
     """
     fmt = picture_format(req.format, request.headers.get("accept"))
     if req.orbit is not None:
@@ -117,7 +119,7 @@ async def stability_diagram_post(
     own = len(designs) - len(req.designs)
     names = ["inertia_kg_m2"] * own + [f"designs[{i}].inertia_kg_m2" for i in range(len(req.designs))]
     points = design_points(designs, names)
-    return await render_diagram(request, points, fmt, req.width_px, req.height_px)
+    return await render_diagram(request, points, fmt, req.width_px, req.height_px, req.wheel_parameter)
 
 
 KQuery = list[Annotated[float, Field(ge=-1.0, le=1.0, allow_inf_nan=False)]]
@@ -133,7 +135,9 @@ FormatQuery = Annotated[ImageFormat | None, Query(
     description="svg or png; when absent the Accept header decides, SVG by default.")]
 WidthQuery = Annotated[int, Query(ge=MIN_PX, le=MAX_PX, description=f"Picture width (px), {MIN_PX} to {MAX_PX}.")]
 HeightQuery = Annotated[int, Query(ge=MIN_PX, le=MAX_PX, description=f"Picture height (px), {MIN_PX} to {MAX_PX}.")]
-GET_PARAMETERS = ("kx", "ky", "inertia", "label", "format", "width_px", "height_px")
+WheelQuery = Annotated[float, Query(ge=-1e6, le=1e6, allow_inf_nan=False, description=(
+    "A pitch wheel as h_hat = hz / (n Iz) (dimensionless), as the POST form's wheel_parameter; 0 by default."))]
+GET_PARAMETERS = ("kx", "ky", "inertia", "label", "format", "width_px", "height_px", "wheel_parameter")
 
 
 @router.get(
@@ -152,6 +156,7 @@ async def stability_diagram_get(
     format: FormatQuery = None,
     width_px: WidthQuery = 600,
     height_px: HeightQuery = 600,
+    wheel_parameter: WheelQuery = 0.0,
 ) -> Response:
     """The stability diagram for query parameters, for an <img src> or a link.
 
@@ -201,7 +206,7 @@ async def stability_diagram_get(
     fmt = picture_format(format, request.headers.get("accept"))
     names = [f"kx[{i}]" for i in range(len(kx))] + [f"inertia[{i}]" for i in range(len(inertia))]
     points = design_points(designs, names, [name.split("[")[0] for name in names])
-    return await render_diagram(request, points, fmt, width_px, height_px)
+    return await render_diagram(request, points, fmt, width_px, height_px, wheel_parameter)
 
 
 @router.post(

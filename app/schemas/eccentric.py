@@ -10,7 +10,7 @@ from ..errors import LimitExceededError
 from .base import RequestModel, ResponseModel
 from .inertia import InertiaInput, InertiaOut
 from .orbit import OrbitIn, OrbitOut
-from .plots import FORMAT_DESCRIPTION, height_field, width_field
+from .picture import FORMAT_DESCRIPTION, height_field, width_field
 from .results import Conventions, KParameters
 from .stability_map import KRange
 

@@ -1,4 +1,7 @@
-"""/v1/plots/*: pictures (SVG or PNG) of the stability diagram and of time histories."""
+"""/v1/plots/*: picture parameters (size, format) and the stability diagram request.
+
+The time-history picture's request is app.schemas.time_history_plot (a /v1/simulate request plus picture
+fields); the picture size and format fields are app.schemas.picture, which every drawing endpoint imports."""
 
 from typing import Literal
 
@@ -7,37 +10,15 @@ from pydantic import Field, model_validator
 from .base import RequestModel, bounded
 from .inertia import InertiaInput, InertiaRequest
 from .orbit import OrbitIn
-from .simulate import SIMULATE_EXAMPLES, Model, SimulateRequest
+from .picture import FORMAT_DESCRIPTION, MAX_PX, MIN_PX, ImageFormat, height_field, width_field  # noqa: F401 (re-exported)
 from .stability import LinearModelName
 
-ImageFormat = Literal["svg", "png"]
-
-MIN_PX = 200
-"""Smallest picture side (px)."""
-MAX_PX = 2000
-"""Largest picture side (px)."""
 MAX_DESIGNS = 20
 """Most design points on one diagram (count)."""
 MAX_LABEL_CHARS = 40
 """Longest design label (characters)."""
 MAX_PLOT_SAMPLES = 20_001
 """Most samples one time-history picture may ask for (count); GG_MAX_SAMPLES applies too."""
-
-FORMAT_DESCRIPTION = (
-    "Picture format: svg (image/svg+xml) or png (image/png). When absent, the Accept header decides "
-    "(image/svg+xml or image/png); SVG by default."
-)
-
-
-def width_field(default: int):
-    return Field(
-        default, ge=MIN_PX, le=MAX_PX, strict=True,
-        description=f"Picture width (px), {MIN_PX} to {MAX_PX}; text and lines scale with the picture.",
-    )
-
-
-def height_field(default: int):
-    return Field(default, ge=MIN_PX, le=MAX_PX, strict=True, description=f"Picture height (px), {MIN_PX} to {MAX_PX}.")
 
 
 def check_label(label: str | None) -> None:
@@ -95,6 +76,11 @@ class StabilityDiagramRequest(InertiaRequest):
         description=f"Designs to mark, at most {MAX_DESIGNS} (count) with the one of inertia_kg_m2 or mass_model; "
                     "none draws the bare diagram.",
     )
+    wheel_parameter: bounded(1e6) = Field(
+        0.0, description="A pitch wheel as h_hat = hz / (n Iz) (dimensionless; /v1/stability-map defines it): "
+        "0 draws the rigid body's eight regions, any other value the set that is stable with the wheel, with "
+        "the rigid body's stable edges dashed.",
+    )
     format: ImageFormat | None = Field(None, description=FORMAT_DESCRIPTION)
     width_px: int = width_field(600)
     height_px: int = height_field(600)
@@ -150,54 +136,9 @@ STABILITY_DIAGRAM_EXAMPLES = {
             "height_px": 800,
         },
     },
-}
-
-
-class TimeHistoryPlotRequest(SimulateRequest):
-    """A /v1/simulate request, drawn: the Euler angles against time (in orbits).
-
-    `models` overlays the linear and the nonlinear motion from the same initial state. The picture
-    shows the internal 1-2-3 angles relative to LVLH; attitude_output, if given, does not change it.
-    """
-
-    models: list[Model] | None = Field(
-        None, min_length=1, max_length=2,
-        description=(
-            "Models to draw and overlay: nonlinear (solid lines) and/or linear (dashed); [model] when absent. "
-            "Give model or models, not both."
-        ),
-    )
-    format: ImageFormat | None = Field(None, description=FORMAT_DESCRIPTION)
-    width_px: int = width_field(600)
-    height_px: int = height_field(450)
-
-    @model_validator(mode="after")
-    def _model_or_models(self):
-        if self.models is not None:
-            if "model" in self.model_fields_set:
-                raise ValueError("give model or models, not both")
-            if len(set(self.models)) != len(self.models):
-                raise ValueError(f"models must not repeat a model; found {self.models}")
-        return self
-
-    def plotted_models(self) -> list[str]:
-        return list(self.models) if self.models is not None else [self.model]
-
-
-TIME_HISTORY_EXAMPLES = {
-    "overlay": {
-        "summary": "Lagrange design, 5 deg initial angles, 5 orbits, linear and nonlinear overlaid",
-        "value": {
-            "inertia_kg_m2": [100.0, 200.0, 250.0],
-            "orbit": {"altitude_km": 500.0},
-            "initial": {"alpha_deg": [5.0, 5.0, 5.0]},
-            "duration": {"orbits": 5},
-            "samples": 1001,
-            "models": ["nonlinear", "linear"],
-        },
-    },
-    "simulate_body_png": {
-        "summary": "The body of a /v1/simulate request as it is, PNG",
-        "value": {**SIMULATE_EXAMPLES["libration"]["value"], "format": "png"},
+    "pitch_wheel": {
+        "summary": "With a pitch wheel h_hat = 0.5: the stable set moves (SVG)",
+        "value": {"designs": [{"label": "Lagrange", "inertia_kg_m2": [100.0, 200.0, 250.0]}],
+                  "wheel_parameter": 0.5},
     },
 }
