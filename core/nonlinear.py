@@ -4,10 +4,14 @@ Public: :func:`simulate_nonlinear` (a time history) and :func:`simulate_metrics`
 summary, no samples kept). core.batch and core.sweep run many of them through the internals
 :func:`prepare_run`, :func:`run_kernel`, :func:`finish_history` and :func:`finish_metrics`.
 
-Circular and Keplerian eccentric orbits. The dynamics (core.integrators.kernels) are integrated
-in tau = n t units with w = omega / n (n the mean motion), so rtol = atol means the same for
-attitude and rate. Angles are relative to the LVLH frame that follows the true position and
-velocity: it turns at nu'(t) about the orbit normal, and the GG torque uses the true distance.
+Circular and Keplerian eccentric orbits. Optional extensions (issues 15 and 16): a constant
+wheel momentum in body axes (any direction), a rate or spherical damper (core.gyrostat) and
+disturbance torques (core.disturbances, turned into kernel tables by core.disturbance_tables).
+Without them the arithmetic is exactly the plain rigid body's (the kernel's flag is off).
+The dynamics (core.integrators.kernels) are integrated in tau = n t units with w = omega / n
+(n the mean motion), so rtol = atol means the same for attitude and rate. Angles are relative
+to the LVLH frame that follows the true position and velocity: it turns at nu'(t) about the
+orbit normal, and the GG torque uses the true distance.
 
 Integrator trouble (step-size collapse, max_steps exceeded, non-finite state) is returned as
 data: success False, status -1, a message, and the samples reached so far. Bad inputs raise
@@ -24,17 +28,22 @@ import numpy.typing as npt
 
 from ._types import FloatArray
 from ._validate import finite_float, positive_float
+from .disturbance_tables import Extensions, extensions
 from .errors import InputError
-from .frames import EULER_SINGULARITY_TOL
+from .frames import EULER_SINGULARITY_TOL, dcm_from_quaternion
 from .inertia import principal_moments
 from .integrators import kernels
 from .integrators.kernels import (
     M_J0,
+    M_J_LAST,
     M_MAX_AX,
     M_MAX_AZ,
     M_MAX_DJ,
     M_MAX_J,
+    M_MAX_RISE,
     M_MAX_ROT,
+    M_MAX_ROT_LAST,
+    M_SETTLED_TAU,
     N_PARAMS,
     P_E,
     P_GG,
@@ -46,6 +55,7 @@ from .integrators.kernels import (
     P_SQRT1ME2,
     history_columns,
     new_metrics,
+    no_extensions,
 )
 from .orbit import Orbit
 from .results import TimeHistory
@@ -55,7 +65,6 @@ from .simulation_inputs import (
     check_torque,
     initial_state,
     integration_params,
-    jacobi_relative_drift,
     relative_drift,
 )
 
@@ -81,6 +90,11 @@ BOUND_RAD = 0.5 * math.pi
 from LVLH (rotation angle 2 acos |q0|)."""
 
 METHOD = "DOP853 (compiled, numba), 7th-order dense output"
+
+JACOBI_RISE_TOL = 100.0
+"""A damped run's Jacobi integral counts as monotone when no sample rises above the previous one
+by more than JACOBI_RISE_TOL * rtol * max |J|: the integration error of J (its relative error
+is a few rtol per step, over ~40 steps per orbit, dense output included), not physics."""
 
 _MESSAGES = {
     kernels.STATUS_DONE: "finished: reached the last sample time",
@@ -122,15 +136,24 @@ class KernelRun:
 
 
 def run_kernel(params: FloatArray, y0: FloatArray, tau: FloatArray, rtol: float, max_steps: int,
-               store: bool) -> KernelRun:
-    """Call the compiled integrator; store=True keeps the states (N, len(y0)), else metrics."""
+               store: bool, ext: Extensions | None = None, threshold_rad: float = math.inf,
+               last_from_tau: float = math.inf) -> KernelRun:
+    """Call the compiled integrator; store=True keeps the states (N, len(y0)), else metrics.
+
+    ext : Extensions or None  Wheel, damper and disturbance tables (None: the plain rigid body).
+    threshold_rad, last_from_tau : float  Settling threshold (rad) and start of the final window
+        (tau) of the metrics (kernels.new_metrics).
+    """
     params = np.ascontiguousarray(params, dtype=float)
     y0 = np.ascontiguousarray(y0, dtype=float)
     tau = np.ascontiguousarray(tau, dtype=float)
     y_out = np.empty((tau.size if store else 1, y0.size))
-    metrics = new_metrics()
+    metrics = new_metrics(float(threshold_rad), float(last_from_tau))
+    xv, terms, plates = no_extensions() if ext is None else (ext.ext, ext.terms, ext.plates)
     status, k, nfev, steps, rej, defect, tau_end = kernels.integrate(
-        params, y0, tau, float(rtol), float(rtol), int(max_steps), bool(store), y_out, metrics
+        params, y0, tau, float(rtol), float(rtol), int(max_steps), bool(store), y_out, metrics,
+        np.ascontiguousarray(xv, dtype=float), np.ascontiguousarray(terms, dtype=float),
+        np.ascontiguousarray(plates, dtype=float),
     )
     return KernelRun(int(status), int(k), int(nfev), int(steps), int(rej), float(defect), float(tau_end),
                      y_out[:k] if store else None, None if store else metrics)
@@ -163,18 +186,49 @@ class PreparedRun:
     y0: np.ndarray
     rtol: float
     max_steps: int
+    ext: Extensions | None = None
 
 
 def prepare_run(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,
-                t_s: npt.ArrayLike, torque: str, rtol: float, max_steps: int) -> PreparedRun:
-    """Validate one run's inputs and build what the compiled integrator needs (raises InputError)."""
+                t_s: npt.ArrayLike, torque: str, rtol: float, max_steps: int,
+                wheel_momentum_n_m_s: npt.ArrayLike | None = None, damper: Any = None,
+                disturbances: Any = ()) -> PreparedRun:
+    """Validate one run's inputs and build what the compiled integrator needs (raises InputError).
+
+    The spherical damper's states (omega_d - omega) start at zero: the sphere turns with the body.
+    """
     m = principal_moments(moments)
     check_torque(torque)
     if not isinstance(orbit, Orbit):
         raise InputError(f"orbit must be a core.orbit.Orbit, found {type(orbit).__name__}")
     t = check_times(t_s)
-    return PreparedRun(m, orbit, torque, t, integration_params(m, orbit, torque),
-                       initial_state(orbit, alpha0, alpha_dot0), check_rtol(rtol), check_max_steps(max_steps))
+    y0 = initial_state(orbit, alpha0, alpha_dot0)
+    ext = extensions(m, orbit, y0.size, wheel_momentum_n_m_s, damper, disturbances)
+    if not ext.active:
+        ext = None
+    elif ext.extra_states:
+        y0 = np.concatenate([y0, np.zeros(ext.extra_states)])
+    return PreparedRun(m, orbit, torque, t, integration_params(m, orbit, torque), y0, check_rtol(rtol),
+                       check_max_steps(max_steps), ext)
+
+
+def _jacobi_diagnostics(prep: PreparedRun, j0: float, j_end: float, max_dev: float, max_abs: float,
+                        max_rise: float) -> dict[str, Any]:
+    """jacobi_relative_drift (no damper), or jacobi_decrease (J0 - J_end, in J's unit) and whether
+    J fell monotonically over the samples within JACOBI_RISE_TOL * rtol * max |J|."""
+    damped = prep.ext is not None and prep.ext.damper is not None
+    if not damped:
+        return {"jacobi_relative_drift": relative_drift(max_dev, j0, max_abs)}
+    return {"jacobi_relative_drift": None, "jacobi_decrease": float(j0 - j_end),
+            "jacobi_relative_decrease": float((j0 - j_end) / max(abs(j0), max_abs, 1e-300)),
+            "jacobi_max_rise": float(max_rise),
+            "jacobi_monotone": bool(max_rise <= JACOBI_RISE_TOL * prep.rtol * max_abs)}
+
+
+def _has_jacobi(prep: PreparedRun) -> bool:
+    """A Jacobi integral exists: circular orbit, GG torque, no disturbance torque."""
+    disturbed = prep.ext is not None and prep.ext.disturbed
+    return prep.orbit.is_circular and prep.torque == "gravity_gradient" and not disturbed
 
 
 def finish_history(prep: PreparedRun, run: KernelRun) -> TimeHistory:
@@ -186,14 +240,23 @@ def finish_history(prep: PreparedRun, run: KernelRun) -> TimeHistory:
     t = prep.t[:k]
     q = np.empty((k, 4))
     alpha, alpha_dot, omega, tq = (np.empty((k, 3)) for _ in range(4))
-    conserved = orbit.is_circular and prep.torque == "gravity_gradient"
+    conserved = _has_jacobi(prep)
     jac = np.empty(k) if conserved else np.empty(1)
+    assert run.y is not None, "finish_history needs a stored run (store=True)"
+    y = np.ascontiguousarray(run.y[:, :prep.y0.size - (prep.ext.extra_states if prep.ext else 0)])
     singular, norm_error = history_columns(
-        run.y, t * n, prep.params, np.ascontiguousarray(prep.moments, dtype=float), n, orbit.mu_m3_s2,
+        y, t * n, prep.params, np.ascontiguousarray(prep.moments, dtype=float), n, orbit.mu_m3_s2,
         orbit.semi_major_axis_m, EULER_SINGULARITY_TOL, q, alpha, alpha_dot, omega, tq, jac,
     )
     diagnostics = _diagnostics(run, prep.rtol, orbit)
-    diagnostics["jacobi_relative_drift"] = jacobi_relative_drift(jac) if conserved else None
+    if conserved and prep.ext is not None:
+        jac = jac + _jacobi_extension(prep, run.y, q, omega, n)
+    if conserved and k:
+        rise = float(np.max(np.diff(jac))) if k > 1 else -math.inf
+        diagnostics.update(_jacobi_diagnostics(prep, float(jac[0]), float(jac[-1]),
+                                               float(np.max(np.abs(jac - jac[0]))), float(np.max(np.abs(jac))), rise))
+    else:
+        diagnostics["jacobi_relative_drift"] = None
     diagnostics["euler_singular_samples"] = int(singular)
     diagnostics["quaternion_norm_error"] = float(norm_error)
     return TimeHistory(
@@ -203,9 +266,25 @@ def finish_history(prep: PreparedRun, run: KernelRun) -> TimeHistory:
     )
 
 
+def _jacobi_extension(prep: PreparedRun, y: FloatArray, q: FloatArray, omega: FloatArray, n: float) -> FloatArray:
+    """The wheel's -n h.o and the sphere's 1/2 Jd |omega + s - n o|^2 terms of J (J), per sample.
+
+    core.gyrostat.jacobi_integral is the reference; history_columns gives the rigid body's part."""
+    ext = prep.ext
+    assert ext is not None
+    o = dcm_from_quaternion(q)[:, :, 2]
+    extra = -n * (o @ ext.wheel_n_m_s)
+    if ext.extra_states:
+        j = prep.y0.size - ext.extra_states
+        rel = omega + n * y[:, j:j + 3] - n * o
+        extra = extra + 0.5 * ext.damper.inertia_kg_m2 * np.sum(rel * rel, axis=1)
+    return np.asarray(extra, dtype=float)
+
+
 def simulate_nonlinear(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,
                        t_s: npt.ArrayLike, torque: str = "gravity_gradient", rtol: float = DEFAULT_RTOL,
-                       max_steps: int = MAX_STEPS) -> TimeHistory:
+                       max_steps: int = MAX_STEPS, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
+                       damper: Any = None, disturbances: Any = ()) -> TimeHistory:
     """Nonlinear time history (the service's model) with the compiled DOP853, circular or eccentric orbit.
 
     The one public entry point for "a nonlinear history": the web layer, core.robustness and
@@ -222,13 +301,25 @@ def simulate_nonlinear(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLi
     torque : str  ``gravity_gradient`` or ``none``.
     rtol : float  Relative tolerance, also the absolute tolerance in tau = n t units.
     max_steps : int  Guard on step attempts; reaching it is reported, not raised.
+    wheel_momentum_n_m_s : (3,) array or None  Constant wheel momentum in body axes (N m s), any
+        direction: I omega' + omega x (I omega + h) = M.
+    damper : core.gyrostat.RateDamper, SphericalDamper or None  Rate damper torque -D omega_rel,
+        or an inner sphere (three more states, starting with the body's rate).
+    disturbances : sequence  core.disturbances models (constant, harmonic, aerodynamic, dipole
+        magnetic), evaluated in the kernel (core.disturbance_tables).
 
     Returns
     -------
-    TimeHistory  jacobi_j is None on an eccentric orbit (no Jacobi integral there).
+    TimeHistory  jacobi_j is None on an eccentric orbit or with disturbances (no Jacobi integral
+    there); it includes the wheel's and sphere's terms. diagnostics: ``jacobi_relative_drift``
+    without a damper; with one ``jacobi_decrease`` (J0 - J_end, J), ``jacobi_relative_decrease``,
+    ``jacobi_max_rise`` and ``jacobi_monotone`` (docs/physics.md#jacobi-integral). torque_n_m is
+    the gravity-gradient torque alone.
     """
-    prep = prepare_run(moments, orbit, alpha0, alpha_dot0, t_s, torque, rtol, max_steps)
-    run = run_kernel(prep.params, prep.y0, prep.t * orbit.mean_motion_rad_s, prep.rtol, prep.max_steps, True)
+    prep = prepare_run(moments, orbit, alpha0, alpha_dot0, t_s, torque, rtol, max_steps, wheel_momentum_n_m_s,
+                       damper, disturbances)
+    run = run_kernel(prep.params, prep.y0, prep.t * orbit.mean_motion_rad_s, prep.rtol, prep.max_steps, True,
+                     prep.ext)
     return finish_history(prep, run)
 
 
@@ -246,6 +337,11 @@ class SimulationMetrics:
     bounded : bool  Finished and max_rotation_rad <= bound_rad.
     jacobi_relative_drift : float or None  max |J - J0| / max(|J0|, max |J|); circular GG only.
     diagnostics : dict  Integrator counters.
+    jacobi_relative_decrease : float or None  (J0 - J_end) / max(|J0|, max |J|), with a damper.
+    jacobi_monotone : bool or None  J never rose between samples beyond integration error (damper).
+    max_rotation_last_rad : float  Largest rotation over the final window (the last orbit in sweeps) (rad).
+    settled : bool  The rotation stayed at or below the threshold from some sample to the end.
+    settling_time_s : float or None  Time of the first sample from which it stayed there (s).
     """
 
     success: bool
@@ -256,6 +352,11 @@ class SimulationMetrics:
     bounded: bool
     jacobi_relative_drift: float | None
     diagnostics: dict = field(default_factory=dict)
+    jacobi_relative_decrease: float | None = None
+    jacobi_monotone: bool | None = None
+    max_rotation_last_rad: float = 0.0
+    settled: bool = False
+    settling_time_s: float | None = None
 
 
 def finish_metrics(prep: PreparedRun, run: KernelRun, bound_rad: float = BOUND_RAD) -> SimulationMetrics:
@@ -263,27 +364,43 @@ def finish_metrics(prep: PreparedRun, run: KernelRun, bound_rad: float = BOUND_R
     ok, status, message = _outcome(run, prep.orbit.mean_motion_rad_s, prep.max_steps)
     mv = run.metrics
     assert mv is not None, "finish_metrics needs a metrics-mode run (store=False)"
-    drift = None
+    drift = decrease = monotone = None
     if not math.isnan(mv[M_J0]):
-        drift = relative_drift(mv[M_MAX_DJ], mv[M_J0], mv[M_MAX_J])
+        jd = _jacobi_diagnostics(prep, mv[M_J0], mv[M_J_LAST], mv[M_MAX_DJ], mv[M_MAX_J], mv[M_MAX_RISE])
+        drift, decrease, monotone = (jd.get(key) for key in ("jacobi_relative_drift", "jacobi_relative_decrease",
+                                                             "jacobi_monotone"))
     rot = float(mv[M_MAX_ROT])
+    settled_tau = float(mv[M_SETTLED_TAU])
+    settled = bool(ok and not math.isnan(settled_tau))
     return SimulationMetrics(
         success=ok, status=status, message=message, max_abs_alpha_rad=mv[M_MAX_AX:M_MAX_AZ + 1].copy(),
         max_rotation_rad=rot, bounded=bool(ok and rot <= bound_rad), jacobi_relative_drift=drift,
-        diagnostics=_diagnostics(run, prep.rtol, prep.orbit),
+        diagnostics=_diagnostics(run, prep.rtol, prep.orbit), jacobi_relative_decrease=decrease,
+        jacobi_monotone=monotone, max_rotation_last_rad=float(mv[M_MAX_ROT_LAST]), settled=settled,
+        settling_time_s=settled_tau / prep.orbit.mean_motion_rad_s if settled else None,
     )
 
 
 def simulate_metrics(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,
                      t_s: npt.ArrayLike, torque: str = "gravity_gradient", rtol: float = DEFAULT_RTOL,
-                     max_steps: int = MAX_STEPS, bound_rad: float = BOUND_RAD) -> SimulationMetrics:
+                     max_steps: int = MAX_STEPS, bound_rad: float = BOUND_RAD,
+                     wheel_momentum_n_m_s: npt.ArrayLike | None = None, damper: Any = None,
+                     disturbances: Any = (), threshold_rad: float = math.inf,
+                     last_window_s: float | None = None) -> SimulationMetrics:
     """Like simulate_nonlinear, but returns only SimulationMetrics over the sample times.
 
     bound_rad : float  Rotation from LVLH (rad) above which the run is not ``bounded``.
+    threshold_rad : float  Settling threshold on the rotation from LVLH (rad).
+    last_window_s : float or None  Length of the final window of max_rotation_last_rad (s);
+        None means one orbit period.
     """
     bound_rad = positive_float(bound_rad, "bound_rad")
-    prep = prepare_run(moments, orbit, alpha0, alpha_dot0, t_s, torque, rtol, max_steps)
-    run = run_kernel(prep.params, prep.y0, prep.t * orbit.mean_motion_rad_s, prep.rtol, prep.max_steps, False)
+    prep = prepare_run(moments, orbit, alpha0, alpha_dot0, t_s, torque, rtol, max_steps, wheel_momentum_n_m_s,
+                       damper, disturbances)
+    window = orbit.period_s if last_window_s is None else positive_float(last_window_s, "last_window_s")
+    n = orbit.mean_motion_rad_s
+    run = run_kernel(prep.params, prep.y0, prep.t * n, prep.rtol, prep.max_steps, False, prep.ext,
+                     threshold_rad, (prep.t[-1] - window) * n)
     return finish_metrics(prep, run, bound_rad)
 
 
@@ -303,6 +420,13 @@ def warm_up() -> float:
     tau = np.linspace(0.0, 1.0, 3)
     run = run_kernel(params, y0, tau, 1e-8, 1000, True)
     run_kernel(params, y0, tau, 1e-8, 1000, False)
+    # the extended path: same argument types, but _extensions and its branches compile on first use
+    x, terms, plates = no_extensions()
+    x[kernels.X_ON], x[kernels.X_SPHERE], x[kernels.X_SPHERE_AT] = 1.0, 1.0, 8.0
+    x[kernels.X_INV_IX:kernels.X_INV_IZ + 1] = 1.0
+    x[kernels.X_IMAX] = 1.0
+    ext = Extensions(x, np.zeros((1, kernels.N_TERM)), np.zeros((1, kernels.N_PLATE)), np.zeros(3), None, True)
+    run_kernel(params, np.concatenate([y0, np.zeros(3)]), tau, 1e-8, 1000, False, ext)
     k = run.samples
     outputs = [np.empty((k, 4))] + [np.empty((k, 3)) for _ in range(4)] + [np.empty(k)]
     history_columns(run.y, tau[:k], params, np.array([1.0, 2.0, 2.5]), 1e-3, 4e14, 7e6, EULER_SINGULARITY_TOL,

@@ -28,6 +28,15 @@ NaN, which the integrator reports as a status, instead of raising.
    from q / |q| (the quadratic forms are divided by q.q), so the attitude flow does not depend
    on |q| and q' is homogeneous of degree 1 in q.
 
+   Extensions (section 1b, rhs_full), decided per run by the flag ext[X_ON] so the plain path's
+   arithmetic is exactly the above: a constant wheel momentum h (body axes), I w' + w x (I w + h)
+   = M; a rate damper M = -D w_rel (w_rel = w - rho o); a spherical damper with three more states
+   s = (omega_d - omega) / n after the others (sphere: s' = -(c / (Jd n)) s - w x s - w', body
+   torque c n s); disturbance torques from the tables ``terms`` (body or LVLH torques, or a
+   dipole m in an LVLH field, as Fourier rows in the orbit angle tau = n t) and ``plates``
+   (aerodynamic: drag along the velocity direction v = A e2 in body axes, circular orbits).
+   All torques enter over n^2 (N m / n^2 = kg m^2), momenta over n (kg m^2).
+
 2. Integrator (integrate): adaptive Dormand-Prince 8(5,3). The step, error norm, step-size
    control and initial step follow scipy's DOP853 (scipy/integrate/_ivp/rk.py, common.py;
    Hairer, Norsett and Wanner, "Solving ODEs I", Sec. II.4 and II.10), so a tolerance means what
@@ -38,8 +47,10 @@ NaN, which the integrator reports as a status, instead of raising.
 
 3. Running metrics for runs that keep no samples (update_metrics): max |alpha_x|, |alpha_y|,
    |alpha_z| (1-2-3 angles as core.frames.euler_123_from_dcm), the largest rotation from LVLH
-   2 acos(|q0| / |q|), and on a circular orbit the Jacobi integral J / n^2
-   (docs/physics.md#jacobi-integral): its first value, max |J - J0| and max |J|.
+   2 acos(|q0| / |q|) (overall and over a final window), when it last settled below a threshold,
+   and on a circular orbit the Jacobi integral J / n^2 with the wheel's and sphere's terms
+   (docs/physics.md#jacobi-integral): its first and last value, max |J - J0|, max |J| and the
+   largest rise between samples (J never rises with a damper, up to integration error).
 
 4. Time-history columns from stored states (history_columns): the quantities of
    core.simulate.history_from_states (numpy, the reference the tests compare with) in one pass
@@ -111,6 +122,123 @@ def rhs(tau, y, params, dy):
     dy[3] = 0.5 * (q0 * r3 + q1 * r2 - q2 * r1)
 
 
+# ---------------------------------------------------------------- 1b. wheel, dampers, disturbances
+
+(X_ON, X_INV_IX, X_INV_IY, X_INV_IZ, X_HX, X_HY, X_HZ, X_DX, X_DY, X_DZ, X_SPHERE, X_SPHERE_C, X_SPHERE_RATE,
+ X_SPHERE_J, X_SPHERE_AT, X_IMAX, X_DISTURBED) = range(17)
+N_EXT = 17
+"""Layout of the extension vector ext: X_ON 1.0 when anything below is present (else the plain
+rhs runs alone); 1 / Ix, 1 / Iy, 1 / Iz (1 / (kg m^2)); wheel h / n (kg m^2); rate damper D / n
+(kg m^2); X_SPHERE 1.0 with a spherical damper, its c / n (kg m^2), c / (Jd n) (dimensionless),
+Jd / Imax, and the index of its first state; Imax (kg m^2, the Jacobi integral's scale);
+X_DISTURBED 1.0 when there are disturbance torques (no Jacobi integral then)."""
+
+T_KIND, T_HARMONIC, T_COS, T_SIN, T_DIPOLE = 0, 1, 2, 5, 8
+N_TERM = 11
+"""A row of ``terms``: kind (TERM_BODY, TERM_LVLH or TERM_FIELD), harmonic k, cos (3), sin (3),
+dipole (3). The vector cos cos(k tau) + sin sin(k tau) is a body torque / n^2 (TERM_BODY), an
+LVLH torque / n^2 (TERM_LVLH, turned into body axes), or an LVLH magnetic field (T) whose torque
+is m x (A B) with m = dipole / n^2 (TERM_FIELD). k = 0 rows are constants."""
+TERM_BODY, TERM_LVLH, TERM_FIELD = 0.0, 1.0, 2.0
+
+PL_AREA, PL_NORMAL, PL_CENTER, PL_TWO_SIDED = 0, 1, 4, 7
+N_PLATE = 8
+"""A row of ``plates``: 1/2 rho V^2 Cd A / n^2 (kg m), unit normal (3), centre from the centre of
+mass (3, m), two-sided flag (1.0: projected area |n.v|, a box face pair; 0.0: max(0, n.v))."""
+
+
+def no_extensions():
+    """(ext, terms, plates) of a plain run: the flag off and empty tables."""
+    return np.zeros(N_EXT), np.zeros((0, N_TERM)), np.zeros((0, N_PLATE))
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _extensions(tau, y, params, ext, terms, plates, dy):
+    """Add the wheel, damper and disturbance terms to dy[4:7] and fill the sphere's s'."""
+    q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
+    w1, w2, w3 = y[4], y[5], y[6]
+    inv = 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    c1, c2, c3, o1, o2, o3 = c_and_o(q0, q1, q2, q3, inv)
+    e = params[P_E]
+    if e == 0.0:
+        rho = 1.0
+    else:
+        inv_u = 1.0 / (1.0 - e * math.cos(params[P_M0] + tau + y[I_Z]))
+        rho = params[P_SQRT1ME2] * inv_u * inv_u
+    h1, h2, h3 = ext[X_HX], ext[X_HY], ext[X_HZ]
+    t1 = -(w2 * h3 - w3 * h2) - ext[X_DX] * (w1 - rho * o1)
+    t2 = -(w3 * h1 - w1 * h3) - ext[X_DY] * (w2 - rho * o2)
+    t3 = -(w1 * h2 - w2 * h1) - ext[X_DZ] * (w3 - rho * o3)
+    sphere = ext[X_SPHERE] != 0.0
+    j = int(ext[X_SPHERE_AT])
+    if sphere:
+        cs = ext[X_SPHERE_C]
+        t1 += cs * y[j]
+        t2 += cs * y[j + 1]
+        t3 += cs * y[j + 2]
+    if terms.shape[0] > 0 or plates.shape[0] > 0:
+        # A e2: the LVLH y axis (the velocity direction on a circular orbit) in body axes
+        b1 = 2.0 * (q1 * q2 + q0 * q3) * inv
+        b2 = (q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3) * inv
+        b3 = 2.0 * (q2 * q3 - q0 * q1) * inv
+        for r in range(terms.shape[0]):
+            ph = terms[r, T_HARMONIC] * tau
+            ca, sa = math.cos(ph), math.sin(ph)
+            v1 = ca * terms[r, T_COS] + sa * terms[r, T_SIN]
+            v2 = ca * terms[r, T_COS + 1] + sa * terms[r, T_SIN + 1]
+            v3 = ca * terms[r, T_COS + 2] + sa * terms[r, T_SIN + 2]
+            kind = terms[r, T_KIND]
+            if kind == TERM_BODY:
+                t1 += v1
+                t2 += v2
+                t3 += v3
+            else:
+                u1 = v1 * c1 + v2 * b1 + v3 * o1
+                u2 = v1 * c2 + v2 * b2 + v3 * o2
+                u3 = v1 * c3 + v2 * b3 + v3 * o3
+                if kind == TERM_LVLH:
+                    t1 += u1
+                    t2 += u2
+                    t3 += u3
+                else:
+                    m1, m2, m3 = terms[r, T_DIPOLE], terms[r, T_DIPOLE + 1], terms[r, T_DIPOLE + 2]
+                    t1 += m2 * u3 - m3 * u2
+                    t2 += m3 * u1 - m1 * u3
+                    t3 += m1 * u2 - m2 * u1
+        # drag: torque sum_j r_j x (-a_j f_j v) = v x R, R = sum_j a_j f_j r_j
+        rr1, rr2, rr3 = 0.0, 0.0, 0.0
+        for p in range(plates.shape[0]):
+            cosine = plates[p, PL_NORMAL] * b1 + plates[p, PL_NORMAL + 1] * b2 + plates[p, PL_NORMAL + 2] * b3
+            if plates[p, PL_TWO_SIDED] != 0.0:
+                cosine = abs(cosine)
+            elif cosine < 0.0:
+                cosine = 0.0
+            af = plates[p, PL_AREA] * cosine
+            rr1 += af * plates[p, PL_CENTER]
+            rr2 += af * plates[p, PL_CENTER + 1]
+            rr3 += af * plates[p, PL_CENTER + 2]
+        t1 += b2 * rr3 - b3 * rr2
+        t2 += b3 * rr1 - b1 * rr3
+        t3 += b1 * rr2 - b2 * rr1
+    dy[4] += t1 * ext[X_INV_IX]
+    dy[5] += t2 * ext[X_INV_IY]
+    dy[6] += t3 * ext[X_INV_IZ]
+    if sphere:
+        rate = ext[X_SPHERE_RATE]
+        s1, s2, s3 = y[j], y[j + 1], y[j + 2]
+        dy[j] = -rate * s1 - (w2 * s3 - w3 * s2) - dy[4]
+        dy[j + 1] = -rate * s2 - (w3 * s1 - w1 * s3) - dy[5]
+        dy[j + 2] = -rate * s3 - (w1 * s2 - w2 * s1) - dy[6]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def rhs_full(tau, y, params, ext, terms, plates, dy):
+    """dy/dtau with the extensions of section 1b when ext[X_ON] is set; exactly rhs otherwise."""
+    rhs(tau, y, params, dy)
+    if ext[X_ON] != 0.0:
+        _extensions(tau, y, params, ext, terms, plates, dy)
+
+
 # ---------------------------------------------------------------- 2. DOP853 integrator
 
 SAFETY = 0.9
@@ -150,7 +278,7 @@ def _rms_scaled(v, scale):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _initial_step(params, t0, y0, f0, t_bound, rtol, atol, y1, f1, scale):
+def _initial_step(params, ext, terms, plates, t0, y0, f0, t_bound, rtol, atol, y1, f1, scale):
     """Hairer's starting step (scipy.integrate._ivp.common.select_initial_step), order 7."""
     n = y0.shape[0]
     interval = abs(t_bound - t0)
@@ -162,7 +290,7 @@ def _initial_step(params, t0, y0, f0, t_bound, rtol, atol, y1, f1, scale):
     h0 = min(h0, interval)
     for i in range(n):
         y1[i] = y0[i] + h0 * f0[i]
-    rhs(t0 + h0, y1, params, f1)
+    rhs_full(t0 + h0, y1, params, ext, terms, plates, f1)
     for i in range(n):
         y1[i] = f1[i] - f0[i]
     d2 = _rms_scaled(y1, scale) / h0
@@ -196,12 +324,12 @@ def _stage_state(y, h, K, s, ystage):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _dense_coefficients(t, h, y, y_new, K, ystage, F, params):
+def _dense_coefficients(t, h, y, y_new, K, ystage, F, params, ext, terms, plates):
     """Extra stages 13-15 and the 7 interpolant rows F (scipy's DOP853._dense_output_impl)."""
     n = y.shape[0]
     for s in range(N_STAGES + 1, N_STAGES_EXTENDED):
         _stage_state(y, h, K, s, ystage)
-        rhs(t + C[s] * h, ystage, params, K[s])
+        rhs_full(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
     for i in range(n):
         dy = y_new[i] - y[i]
         F[0, i] = dy
@@ -226,29 +354,32 @@ def _dense_eval(x, y, F, out):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _emit(k, yk, params, store, y_out, metrics):
+def _emit(k, tau_k, yk, params, ext, store, y_out, metrics):
     if store:
         for i in range(yk.shape[0]):
             y_out[k, i] = yk[i]
     else:
-        update_metrics(k, yk, params, metrics)
+        update_metrics(k, tau_k, yk, params, ext, metrics)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics):
+def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates):
     """Integrate the attitude dynamics from tau[0] through the sample times tau.
 
     Parameters
     ----------
     params : (N_PARAMS,) float array  Layout P_* of section 1.
-    y0 : (7,) or (8,) float array  State at tau[0] = 0: [q, w / n] (+ [z], eccentric orbit).
+    y0 : (7,) or more float array  State at tau[0] = 0: [q, w / n] (+ [z], eccentric orbit)
+        (+ [s], spherical damper).
     tau : (N,) float array  Increasing sample times in tau = n t units (rad).
     rtol, atol : float  Tolerances of scipy's DOP853 error norm (tau units).
     max_steps : int  Stop with STATUS_MAX_STEPS after this many step attempts (accepted or
         rejected), so no input can make the loop run unbounded.
     store : bool  Write the samples into y_out; otherwise fold them into metrics.
     y_out : (N, len(y0)) or (1, len(y0)) float array  Output samples (unnormalised quaternion).
-    metrics : (N_METRICS,) float array  Running metrics, used when not store.
+    metrics : (N_METRICS,) float array  Running metrics, used when not store (new_metrics).
+    ext, terms, plates : (N_EXT,), (T, N_TERM), (P, N_PLATE) float arrays  Extensions of
+        section 1b (no_extensions() for none).
 
     Returns
     -------
@@ -270,16 +401,16 @@ def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics):
     f = np.empty(n)
     t = tau[0]
     t_bound = tau[n_samples - 1]
-    rhs(t, y, params, f)
+    rhs_full(t, y, params, ext, terms, plates, f)
     nfev = 1
     steps = 0
     rejected = 0
     norm_defect = 0.0
-    _emit(0, y, params, store, y_out, metrics)
+    _emit(0, tau[0], y, params, ext, store, y_out, metrics)
     k = 1
     if not (_all_finite(y) and _all_finite(f)):
         return STATUS_NON_FINITE, k, nfev, steps, rejected, norm_defect, t
-    h_abs = _initial_step(params, t, y, f, t_bound, rtol, atol, ystage, yk, scale)
+    h_abs = _initial_step(params, ext, terms, plates, t, y, f, t_bound, rtol, atol, ystage, yk, scale)
     nfev += 1
     if not (h_abs > 0.0 and math.isfinite(h_abs)):  # scaled norms overflowed (absurd tolerance)
         h_abs = 0.0
@@ -307,11 +438,11 @@ def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics):
                 K[0, i] = f[i]
             for s in range(1, N_STAGES):
                 _stage_state(y, h, K, s, ystage)
-                rhs(t + C[s] * h, ystage, params, K[s])
+                rhs_full(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
             _combine(B, K, N_STAGES, y_new)
             for i in range(n):
                 y_new[i] = y[i] + h * y_new[i]
-            rhs(t_new, y_new, params, K[N_STAGES])
+            rhs_full(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
             nfev += N_STAGES
             # scipy DOP853._estimate_error_norm: h |e5|^2 / sqrt((|e5|^2 + 0.01 |e3|^2) n)
             _combine(E5, K, N_STAGES + 1, err5)
@@ -344,11 +475,11 @@ def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics):
             break
         steps += 1
         if tau[k] <= t_new:
-            _dense_coefficients(t, h, y, y_new, K, ystage, F, params)
+            _dense_coefficients(t, h, y, y_new, K, ystage, F, params, ext, terms, plates)
             nfev += N_STAGES_EXTENDED - N_STAGES - 1
             while k < n_samples and tau[k] <= t_new:
                 _dense_eval((tau[k] - t) / h, y, F, yk)
-                _emit(k, yk, params, store, y_out, metrics)
+                _emit(k, tau[k], yk, params, ext, store, y_out, metrics)
                 k += 1
         qn = 0.0
         for i in range(Q_SLICE):
@@ -369,19 +500,36 @@ def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics):
 # ---------------------------------------------------------------- 3. running metrics
 
 M_MAX_AX, M_MAX_AY, M_MAX_AZ, M_MAX_ROT, M_J0, M_MAX_DJ, M_MAX_J = range(7)
-N_METRICS = 7
+M_J_LAST, M_MAX_RISE, M_THRESHOLD, M_SETTLED_TAU, M_LAST_FROM_TAU, M_MAX_ROT_LAST = range(7, 13)
+N_METRICS = 13
+"""Metrics vector: max |alpha_x|, |alpha_y|, |alpha_z| and max rotation (rad); Jacobi J / n^2
+(over the largest moment): first value, max |J - J0|, max |J|, last value, and the largest rise
+J_k - J_(k-1) between consecutive samples (-inf with one sample). Set by new_metrics, read:
+M_THRESHOLD (rad) and M_LAST_FROM_TAU (tau). M_SETTLED_TAU: tau of the first sample from which
+every later one turns at most M_THRESHOLD from LVLH (NaN: not settled by the end);
+M_MAX_ROT_LAST: the largest rotation over the samples at tau >= M_LAST_FROM_TAU (rad)."""
 
 
-def new_metrics():
-    """A metrics vector ready for :func:`update_metrics` (NaN Jacobi entries mean not tracked)."""
+def new_metrics(threshold_rad=math.inf, last_from_tau=math.inf):
+    """A metrics vector ready for :func:`update_metrics` (NaN Jacobi entries mean not tracked).
+
+    threshold_rad : float  Settling threshold on the rotation from LVLH (rad).
+    last_from_tau : float  Start of the "last orbit" window in tau = n t (rad).
+    """
     m = np.zeros(N_METRICS)
     m[M_J0] = np.nan
+    m[M_J_LAST] = np.nan
+    m[M_MAX_RISE] = -np.inf
+    m[M_THRESHOLD] = threshold_rad
+    m[M_SETTLED_TAU] = np.nan
+    m[M_LAST_FROM_TAU] = last_from_tau
     return m
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def jacobi_over_n2(y, params):
-    """Jacobi integral over n^2 (kg m^2 over the largest moment): 1/2 wr.I wr + 3/2 c.I c - 1/2 o.I o."""
+def jacobi_over_n2(y, params, ext):
+    """Jacobi integral over n^2 (kg m^2 over the largest moment): 1/2 wr.I wr + 3/2 c.I c - 1/2 o.I o,
+    with a wheel - h.o / n and a spherical damper + 1/2 Jd |w + s - o|^2 (core.gyrostat.jacobi_integral)."""
     q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
     c1, c2, c3, o1, o2, o3 = c_and_o(q0, q1, q2, q3, 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3))
     ix, iy, iz = params[P_IX], params[P_IY], params[P_IZ]
@@ -389,12 +537,19 @@ def jacobi_over_n2(y, params):
     kin = 0.5 * (ix * r1 * r1 + iy * r2 * r2 + iz * r3 * r3)
     pot = 1.5 * (ix * c1 * c1 + iy * c2 * c2 + iz * c3 * c3)
     cen = 0.5 * (ix * o1 * o1 + iy * o2 * o2 + iz * o3 * o3)
-    return kin + pot - cen
+    j = kin + pot - cen
+    if ext[X_ON] != 0.0:
+        j -= (ext[X_HX] * o1 + ext[X_HY] * o2 + ext[X_HZ] * o3) / ext[X_IMAX]
+        if ext[X_SPHERE] != 0.0:
+            k = int(ext[X_SPHERE_AT])
+            d1, d2, d3 = r1 + y[k], r2 + y[k + 1], r3 + y[k + 2]
+            j += 0.5 * ext[X_SPHERE_J] * (d1 * d1 + d2 * d2 + d3 * d3)
+    return j
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def update_metrics(k, y, params, metrics):
-    """Fold sample number k (state y) into the metrics vector."""
+def update_metrics(k, tau_k, y, params, ext, metrics):
+    """Fold sample number k (time tau_k, state y) into the metrics vector."""
     q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
     norm = math.sqrt(q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
     inv = 1.0 / (norm * norm)
@@ -409,8 +564,14 @@ def update_metrics(k, y, params, metrics):
     metrics[M_MAX_AZ] = max(metrics[M_MAX_AZ], abs(az))
     rot = 2.0 * math.acos(min(1.0, abs(q0) / norm))
     metrics[M_MAX_ROT] = max(metrics[M_MAX_ROT], rot)
-    if params[P_E] == 0.0 and params[P_GG] != 0.0:
-        j = jacobi_over_n2(y, params)
+    if rot > metrics[M_THRESHOLD]:
+        metrics[M_SETTLED_TAU] = math.nan
+    elif math.isnan(metrics[M_SETTLED_TAU]):
+        metrics[M_SETTLED_TAU] = tau_k
+    if tau_k >= metrics[M_LAST_FROM_TAU]:
+        metrics[M_MAX_ROT_LAST] = max(metrics[M_MAX_ROT_LAST], rot)
+    if params[P_E] == 0.0 and params[P_GG] != 0.0 and ext[X_DISTURBED] == 0.0:
+        j = jacobi_over_n2(y, params, ext)
         if k == 0:
             metrics[M_J0] = j
             metrics[M_MAX_DJ] = 0.0
@@ -418,6 +579,8 @@ def update_metrics(k, y, params, metrics):
         else:
             metrics[M_MAX_DJ] = max(metrics[M_MAX_DJ], abs(j - metrics[M_J0]))
             metrics[M_MAX_J] = max(metrics[M_MAX_J], abs(j))
+            metrics[M_MAX_RISE] = max(metrics[M_MAX_RISE], j - metrics[M_J_LAST])
+        metrics[M_J_LAST] = j
 
 
 # ---------------------------------------------------------------- 4. history columns
