@@ -25,13 +25,14 @@ from ._types import FloatArray, Vector
 from ._validate import finite_float, positive_float
 from .batch_stability import batch_stability
 from .errors import InputError
+from .gyrostat import RateDamper, SphericalDamper, check_damper, gyrostat_linear_model, rate_damper, spherical_damper
 from .inertia import principal_axes
 from .nonlinear import MAX_STEPS, finish_metrics, prepare_run, run_kernel
 from .orbit import Orbit
 from .simulation_inputs import DEFAULT_RTOL, sample_times
 from .stability import VERDICTS
 from .statistics import clopper_pearson, percentiles
-from .sweep_inputs import QUANTITIES, TENSOR_QUANTITIES
+from .sweep_inputs import GYROSTAT_QUANTITIES, QUANTITIES, TENSOR_QUANTITIES
 
 VALUE_COLUMNS = (
     "inertia_x_kg_m2", "inertia_y_kg_m2", "inertia_z_kg_m2",
@@ -43,13 +44,27 @@ VALUE_COLUMNS = (
     "region_id",
     "jacobi_relative_drift",
     "steps",
+    "max_rotation_last_orbit_rad",
+    "settled",
+    "settling_time_s",
+    "jacobi_relative_decrease",
+    "jacobi_monotone",
 )
 """Columns of ChunkResult.values. inertia_*: the principal moments the run used (kg m^2);
 integrator_success, bounded: 1.0 / 0.0; max_*: over the samples (rad); max_rotation_rad: the
 largest rotation angle from LVLH, 2 acos |q0| (rad); linear_verdict: code into
 core.stability.VERDICTS of the linear model; region_id: 1-8 of the Kx-Ky diagram, 0 on a
 boundary; jacobi_relative_drift: max |J - J0| / max |J| over the run (dimensionless); steps:
-accepted integrator steps (count). A row with an error is NaN throughout."""
+accepted integrator steps (count); max_rotation_last_orbit_rad: the largest rotation over the
+last orbit period of the run (rad); settled: 1.0 if the rotation stayed at or below the
+threshold from some sample to the end; settling_time_s: the time of that sample (s, NaN if not
+settled); jacobi_relative_decrease: (J0 - J_end) / max |J| with a damper (dimensionless);
+jacobi_monotone: 1.0 if J never rose between samples beyond integration error (with a damper).
+A row with an error is NaN throughout."""
+
+PLAIN_COLUMNS = VALUE_COLUMNS[:VALUE_COLUMNS.index("steps") + 1]
+"""The columns a sweep without wheel or damper reports (its summary is the same as before)."""
+DAMPED_COLUMNS = VALUE_COLUMNS[len(PLAIN_COLUMNS):]
 
 COL = {name: j for j, name in enumerate(VALUE_COLUMNS)}
 
@@ -60,6 +75,7 @@ PERCENTILE_COLUMNS = (
     "max_abs_alpha_x_rad", "max_abs_alpha_y_rad", "max_abs_alpha_z_rad", "max_rotation_rad",
     "jacobi_relative_drift",
 )
+DAMPED_PERCENTILE_COLUMNS = ("max_rotation_last_orbit_rad", "settling_time_s", "jacobi_relative_decrease")
 
 
 @dataclass(frozen=True)
@@ -87,15 +103,57 @@ def _check_threshold(threshold_rad):
     return positive_float(threshold_rad, "threshold (rad)")
 
 
+def quantities_of(layout: str, gyrostat: bool = False) -> tuple[str, ...]:
+    """Input columns of a layout, with GYROSTAT_QUANTITIES appended for a wheel/damper sweep."""
+    if layout not in LAYOUTS:
+        raise InputError(f"layout must be one of {', '.join(LAYOUTS)}, found {layout!r}")
+    return LAYOUTS[layout] + (GYROSTAT_QUANTITIES if gyrostat else ())
+
+
+def damper_with_coefficient(template: Any, coefficient: float) -> Any:
+    """The sweep's damper with its coefficient set (N m s): the sphere's c, or the rate damper's
+    largest coefficient with the others in their given ratios (all scaled alike)."""
+    if template is None:
+        return None
+    if isinstance(template, SphericalDamper):
+        return spherical_damper(template.inertia_kg_m2, coefficient)
+    d = np.asarray(template.coefficients_n_m_s, dtype=float)
+    top = float(np.max(d))
+    return rate_damper(d * (coefficient / top) if top > 0.0 else d)
+
+
+def nominal_coefficient(template: Any) -> float:
+    """The damper_coefficient column's nominal value for a damper (N m s; 0 without one)."""
+    if isinstance(template, SphericalDamper):
+        return float(template.coefficient_n_m_s)
+    if isinstance(template, RateDamper):
+        return float(np.max(template.coefficients_n_m_s))
+    return 0.0
+
+
+def _gyrostat_verdict(moments, n, wheel, damper):
+    """Code into VERDICTS of core.gyrostat's linear model, NaN where it does not apply (transverse wheel)."""
+    try:
+        return float(VERDICTS.index(gyrostat_linear_model(moments, n, wheel, damper).verdict))
+    except InputError:
+        return np.nan
+
+
 def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: int, threshold_rad: float, *,
               layout: str = "moments", rtol: float = DEFAULT_RTOL, max_steps: int = MAX_STEPS,
-              max_rate_rad_s: float | None = None) -> ChunkResult:
+              max_rate_rad_s: float | None = None, gyrostat: bool = False, damper: Any = None,
+              disturbances: Sequence[Any] = ()) -> ChunkResult:
     """Run every row of a chunk (nonlinear, gravity-gradient torque, metrics only).
 
     Parameters
     ----------
     inputs : (M, 9) array in QUANTITIES order (layout "moments") or (M, 12) in
-        TENSOR_QUANTITIES order (layout "tensor"); kg m^2, rad, rad/s.
+        TENSOR_QUANTITIES order (layout "tensor"); kg m^2, rad, rad/s; with gyrostat, 4 more
+        columns (GYROSTAT_QUANTITIES: wheel (N m s), damper coefficient (N m s)).
+    gyrostat : bool  The inputs carry the wheel and damper columns; the linear verdict is then
+        core.gyrostat's (NaN for a wheel off the pitch axis) and region_id is NaN.
+    damper : RateDamper, SphericalDamper or None  The damper whose coefficient the column sets.
+    disturbances : sequence  core.disturbances models, the same in every run.
     orbit : Orbit  Circular (the linear verdict is that of the circular-orbit model).
     duration_s : float  Duration of every run (s).
     samples : int  Evenly spaced samples over which the maxima are taken (count).
@@ -108,9 +166,8 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
     -------
     ChunkResult
     """
-    if layout not in LAYOUTS:
-        raise InputError(f"layout must be one of {', '.join(LAYOUTS)}, found {layout!r}")
-    width = len(LAYOUTS[layout])
+    width = len(quantities_of(layout, gyrostat))
+    damper = check_damper(damper)
     x = np.asarray(inputs, dtype=float)
     if x.ndim != 2 or x.shape[1] != width:
         raise InputError(f"inputs must have shape (M, {width}) for layout {layout}, found shape {x.shape}")
@@ -119,11 +176,14 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
     threshold_rad = _check_threshold(threshold_rad)
     max_rate = None if max_rate_rad_s is None else positive_float(max_rate_rad_s, "max_rate_rad_s")
     t = sample_times(duration_s, samples)
-    tau = t * orbit.mean_motion_rad_s
+    n = orbit.mean_motion_rad_s
+    tau = t * n
+    last_from = tau[-1] - 2.0 * np.pi  # the last orbit
     values = np.full((x.shape[0], len(VALUE_COLUMNS)), np.nan)
     errors = []
-    k = width - 6  # first angle column
+    k = len(LAYOUTS[layout]) - 6  # first angle column
     for i, row in enumerate(x):
+        wheel, row_damper = None, None
         try:
             if layout == "tensor":
                 moments = principal_axes(tensor_from_terms(row[:6]), "inertia_kg_m2").moments_kg_m2
@@ -134,11 +194,16 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
                 raise InputError(
                     f"|alpha_dot| = {float(np.max(np.abs(rates))):g} rad/s exceeds the limit of {max_rate:g} rad/s"
                 )
-            prep = prepare_run(moments, orbit, alpha0, rates, t, "gravity_gradient", rtol, max_steps)
+            if gyrostat:
+                wheel = row[k + 6:k + 9]
+                row_damper = damper_with_coefficient(damper, float(row[k + 9]))
+            prep = prepare_run(moments, orbit, alpha0, rates, t, "gravity_gradient", rtol, max_steps, wheel,
+                               row_damper, disturbances)
         except InputError as exc:
             errors.append((i, str(exc)))
             continue
-        run = run_kernel(prep.params, prep.y0, tau, prep.rtol, prep.max_steps, False)
+        run = run_kernel(prep.params, prep.y0, tau, prep.rtol, prep.max_steps, False, prep.ext, threshold_rad,
+                         last_from)
         m = finish_metrics(prep, run, threshold_rad)
         v = values[i]
         v[0:3] = prep.moments
@@ -148,7 +213,17 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
         v[COL["bounded"]] = 1.0 if m.bounded else 0.0
         v[COL["jacobi_relative_drift"]] = np.nan if m.jacobi_relative_drift is None else m.jacobi_relative_drift
         v[COL["steps"]] = m.diagnostics["steps"]
+        v[COL["max_rotation_last_orbit_rad"]] = m.max_rotation_last_rad
+        v[COL["settled"]] = 1.0 if m.settled else 0.0
+        v[COL["settling_time_s"]] = np.nan if m.settling_time_s is None else m.settling_time_s
+        decrease = m.jacobi_relative_decrease
+        v[COL["jacobi_relative_decrease"]] = np.nan if decrease is None else decrease
+        v[COL["jacobi_monotone"]] = np.nan if m.jacobi_monotone is None else float(m.jacobi_monotone)
+        if gyrostat:
+            v[COL["linear_verdict"]] = _gyrostat_verdict(prep.moments, n, wheel, row_damper)
     ok = ~np.isnan(values[:, COL["integrator_success"]])
+    if gyrostat:
+        return ChunkResult(values=values, errors=tuple(errors))
     if np.any(ok):
         verdicts = batch_stability(values[ok, 0:3], orbit.mean_motion_rad_s, frequencies=False, margins=False,
                                    max_rows=None)
@@ -170,8 +245,9 @@ def _num(x):
     return None if np.isnan(x) else x
 
 
-def outcome_counts(values: FloatArray) -> dict[str, tuple[int, int]]:
-    """Outcome -> (successes, trials) over the runs with metrics (rows without NaN success)."""
+def outcome_counts(values: FloatArray, damped: bool = False) -> dict[str, tuple[int, int]]:
+    """Outcome -> (successes, trials) over the runs with metrics (rows without NaN success);
+    damped adds ``settled`` (below the threshold from some sample to the end)."""
     ok = ~np.isnan(values[:, COL["integrator_success"]])
     v = values[ok]
     trials = int(ok.sum())
@@ -182,21 +258,24 @@ def outcome_counts(values: FloatArray) -> dict[str, tuple[int, int]]:
     }
     for code, name in enumerate(VERDICTS):
         out[f"linear_{name}"] = (int(np.sum(verdict == code)), trials)
+    if damped:
+        out["settled"] = (int(np.sum(v[:, COL["settled"]] == 1.0)), trials)
     return out
 
 
-def run_record(i: int, inputs: FloatArray, values: FloatArray, quantities: Sequence[str]) -> dict[str, Any]:
-    """One run's inputs and metrics as plain numbers (None for NaN)."""
+def run_record(i: int, inputs: FloatArray, values: FloatArray, quantities: Sequence[str],
+               columns: Sequence[str] = PLAIN_COLUMNS) -> dict[str, Any]:
+    """One run's inputs and metrics (the given columns) as plain numbers (None for NaN)."""
     return {
         "run": int(i),
         "inputs": {q: _num(inputs[i, j]) for j, q in enumerate(quantities)},
-        "metrics": {c: _num(values[i, j]) for j, c in enumerate(VALUE_COLUMNS)},
+        "metrics": {c: _num(values[i, COL[c]]) for c in columns},
     }
 
 
 def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int, str]], *, layout: str = "moments",
               runs_per_point: int | None = None, confidence: float = 0.95, worst: int = 10,
-              max_grid_points: int = 1000) -> dict[str, Any]:
+              max_grid_points: int = 1000, gyrostat: bool = False) -> dict[str, Any]:
     """Summary of a finished sweep.
 
     Parameters
@@ -208,6 +287,8 @@ def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int
         point then gets its own probabilities.
     confidence : float  of the Clopper-Pearson intervals.
     worst : int  how many of the runs with the largest rotation from LVLH to list.
+    gyrostat : bool  The sweep has a wheel or damper: inputs carry GYROSTAT_QUANTITIES, and the
+        summary adds the ``settled`` outcome, the damped metrics' percentiles and columns.
 
     Returns
     -------
@@ -216,7 +297,8 @@ def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int
     (column -> p1..p99 over runs with metrics), worst_runs, first_errors, grid_points.
     Probabilities are over the runs with metrics: runs with an error are not in any denominator.
     """
-    quantities = LAYOUTS[layout]
+    quantities = quantities_of(layout, gyrostat)
+    columns = VALUE_COLUMNS if gyrostat else PLAIN_COLUMNS
     x = np.asarray(inputs, dtype=float)
     v = np.asarray(values, dtype=float)
     if x.shape[0] != v.shape[0]:
@@ -224,7 +306,7 @@ def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int
     confidence = finite_float(confidence, "confidence")
     if not 0.0 < confidence < 1.0:
         raise InputError(f"confidence must be in (0, 1), found {confidence:g}")
-    counts = outcome_counts(v)
+    counts = outcome_counts(v, gyrostat)
     ok = ~np.isnan(v[:, COL["integrator_success"]])
     rot = v[:, COL["max_rotation_rad"]]
     candidates = np.flatnonzero(ok & ~np.isnan(rot))
@@ -236,8 +318,9 @@ def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int
         "integrator_failures": counts["integrator_failure"][0],
         "confidence": confidence,
         "outcomes": {name: _proportion(s, n, confidence) for name, (s, n) in counts.items()},
-        "percentiles": {c: percentiles(v[ok, COL[c]]) for c in PERCENTILE_COLUMNS},
-        "worst_runs": [run_record(i, x, v, quantities) for i in order],
+        "percentiles": {c: percentiles(v[ok, COL[c]])
+                        for c in PERCENTILE_COLUMNS + (DAMPED_PERCENTILE_COLUMNS if gyrostat else ())},
+        "worst_runs": [run_record(i, x, v, quantities, columns) for i in order],
         "first_errors": [{"run": int(i), "message": str(m)} for i, m in sorted(errors)[:10]],
         "grid_points": [],
     }
@@ -245,11 +328,11 @@ def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int
         points = x.shape[0] // int(runs_per_point)
         for p in range(min(points, max_grid_points)):
             sl = slice(p * runs_per_point, (p + 1) * runs_per_point)
-            c = outcome_counts(v[sl])
+            c = outcome_counts(v[sl], gyrostat)
             summary["grid_points"].append({
                 "point": p,
                 "first_run": sl.start,
                 "outcomes": {name: _proportion(s, n, confidence)
-                             for name, (s, n) in c.items() if name in ("bounded", "linear_stable")},
+                             for name, (s, n) in c.items() if name in ("bounded", "linear_stable", "settled")},
             })
     return summary

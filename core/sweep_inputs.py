@@ -36,6 +36,12 @@ TENSOR_QUANTITIES = (
 """Column order when the inertia varies as tensor terms (kg m^2) in some given axes; the
 principal moments of each drawn tensor are then that run's moments (core.sweep)."""
 
+GYROSTAT_QUANTITIES = ("wheel_x", "wheel_y", "wheel_z", "damper_coefficient")
+"""Columns appended to either layout when a sweep has a wheel or a damper (issue 15): the wheel
+momentum in body axes (N m s) and the damper coefficient (N m s): the spherical damper's c, or
+the rate damper's largest coefficient, the others keeping their given ratios to it. Sweeps
+without a wheel or damper do not have them, so their tables are the same as before."""
+
 KINDS = ("fixed", "normal", "uniform", "grid")
 
 
@@ -97,10 +103,14 @@ def draw_inputs(distributions: Mapping[str, Distribution], runs_per_point: int, 
         (angles and rates) and must be given for the inertia terms.
     runs_per_point : int  Random draws per grid point (the run count when there is no grid).
     seed : int  Seed of the single generator all draws come from.
-    quantities : QUANTITIES (principal moments, (N, 9)) or TENSOR_QUANTITIES (tensor terms, (N, 12)).
+    quantities : QUANTITIES (principal moments, (N, 9)) or TENSOR_QUANTITIES (tensor terms, (N, 12)),
+        either followed by GYROSTAT_QUANTITIES (4 more columns, 0 when not given).
     """
-    if tuple(quantities) not in (QUANTITIES, TENSOR_QUANTITIES):
-        raise InputError("quantities must be QUANTITIES or TENSOR_QUANTITIES")
+    base = tuple(quantities)[:len(tuple(quantities)) - len(GYROSTAT_QUANTITIES)]
+    if tuple(quantities) not in (QUANTITIES, TENSOR_QUANTITIES) and not (
+            base in (QUANTITIES, TENSOR_QUANTITIES) and tuple(quantities)[len(base):] == GYROSTAT_QUANTITIES):
+        raise InputError("quantities must be QUANTITIES or TENSOR_QUANTITIES, optionally followed by "
+                         "GYROSTAT_QUANTITIES")
     quantities = tuple(quantities)
     unknown = set(distributions) - set(quantities)
     if unknown:

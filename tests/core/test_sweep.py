@@ -11,7 +11,7 @@ from core.nonlinear import simulate_metrics
 from core.orbit import circular_orbit
 from core.simulation_inputs import sample_times
 from core.stability import VERDICTS
-from core.sweep import COL, VALUE_COLUMNS, run_chunk, summarise, tensor_from_terms
+from core.sweep import COL, PLAIN_COLUMNS, VALUE_COLUMNS, run_chunk, summarise, tensor_from_terms
 from core.sweep_inputs import TENSOR_QUANTITIES, Distribution, draw_inputs, fixed
 
 ORBIT = circular_orbit(altitude_m=500e3)
@@ -75,7 +75,7 @@ def test_rows_that_cannot_run_are_errors_without_metrics():
     assert "triangle inequality" in rows[1]
     assert "exceeds the limit of 0.1 rad/s" in rows[2]
     assert "must be positive" in rows[3]
-    assert np.all(np.isnan(r.values[[1, 2, 3]])) and not np.any(np.isnan(r.values[0, :-1]))
+    assert np.all(np.isnan(r.values[[1, 2, 3]])) and not np.any(np.isnan(r.values[0, :len(PLAIN_COLUMNS) - 1]))
 
 
 def test_tensor_layout_uses_the_principal_moments():
