@@ -25,14 +25,14 @@ from ._types import FloatArray, Vector
 from ._validate import finite_float, positive_float
 from .batch_stability import batch_stability
 from .errors import InputError
-from .gyrostat import RateDamper, SphericalDamper, check_damper, gyrostat_linear_model, rate_damper, spherical_damper
+from .gyrostat import check_damper, gyrostat_linear_model
 from .inertia import principal_axes
 from .nonlinear import MAX_STEPS, finish_metrics, prepare_run, run_kernel
 from .orbit import Orbit
 from .simulation_inputs import DEFAULT_RTOL, sample_times
 from .stability import VERDICTS
 from .statistics import clopper_pearson, percentiles
-from .sweep_inputs import GYROSTAT_QUANTITIES, QUANTITIES, TENSOR_QUANTITIES
+from .sweep_inputs import GYROSTAT_QUANTITIES, QUANTITIES, TENSOR_QUANTITIES, damper_with_coefficient
 
 VALUE_COLUMNS = (
     "inertia_x_kg_m2", "inertia_y_kg_m2", "inertia_z_kg_m2",
@@ -108,27 +108,6 @@ def quantities_of(layout: str, gyrostat: bool = False) -> tuple[str, ...]:
     if layout not in LAYOUTS:
         raise InputError(f"layout must be one of {', '.join(LAYOUTS)}, found {layout!r}")
     return LAYOUTS[layout] + (GYROSTAT_QUANTITIES if gyrostat else ())
-
-
-def damper_with_coefficient(template: Any, coefficient: float) -> Any:
-    """The sweep's damper with its coefficient set (N m s): the sphere's c, or the rate damper's
-    largest coefficient with the others in their given ratios (all scaled alike)."""
-    if template is None:
-        return None
-    if isinstance(template, SphericalDamper):
-        return spherical_damper(template.inertia_kg_m2, coefficient)
-    d = np.asarray(template.coefficients_n_m_s, dtype=float)
-    top = float(np.max(d))
-    return rate_damper(d * (coefficient / top) if top > 0.0 else d)
-
-
-def nominal_coefficient(template: Any) -> float:
-    """The damper_coefficient column's nominal value for a damper (N m s; 0 without one)."""
-    if isinstance(template, SphericalDamper):
-        return float(template.coefficient_n_m_s)
-    if isinstance(template, RateDamper):
-        return float(np.max(template.coefficients_n_m_s))
-    return 0.0
 
 
 def _gyrostat_verdict(moments, n, wheel, damper):

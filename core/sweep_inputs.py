@@ -15,6 +15,7 @@ chunk size.
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from itertools import product
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -22,6 +23,7 @@ import numpy.typing as npt
 from ._types import BoolArray, FloatArray
 from ._validate import finite_array, finite_float
 from .errors import InputError
+from .gyrostat import RateDamper, SphericalDamper, rate_damper, spherical_damper
 
 QUANTITIES = (
     "inertia_x", "inertia_y", "inertia_z",
@@ -151,3 +153,25 @@ def physical_rows(moments: npt.ArrayLike) -> BoolArray:
     for i in range(3):
         ok &= m[:, i] + m[:, (i + 1) % 3] >= m[:, (i + 2) % 3] - s
     return ok
+
+
+def damper_with_coefficient(template: Any, coefficient: float) -> Any:
+    """The sweep's damper with its coefficient set (N m s): the sphere's c, or the rate damper's
+    largest coefficient with the others in their given ratios (all scaled alike; a rate damper
+    given with all coefficients zero gets the coefficient on every axis)."""
+    if template is None:
+        return None
+    if isinstance(template, SphericalDamper):
+        return spherical_damper(template.inertia_kg_m2, coefficient)
+    d = np.asarray(template.coefficients_n_m_s, dtype=float)
+    top = float(np.max(d))
+    return rate_damper(d * (coefficient / top) if top > 0.0 else np.full(3, coefficient))
+
+
+def nominal_coefficient(template: Any) -> float:
+    """The damper_coefficient column's nominal value for a damper (N m s; 0 without one)."""
+    if isinstance(template, SphericalDamper):
+        return float(template.coefficient_n_m_s)
+    if isinstance(template, RateDamper):
+        return float(np.max(template.coefficients_n_m_s))
+    return 0.0

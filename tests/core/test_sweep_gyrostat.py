@@ -13,13 +13,19 @@ from core.sweep import (
     COL,
     DAMPED_PERCENTILE_COLUMNS,
     PLAIN_COLUMNS,
-    damper_with_coefficient,
-    nominal_coefficient,
     quantities_of,
     run_chunk,
     summarise,
 )
-from core.sweep_inputs import GYROSTAT_QUANTITIES, QUANTITIES, Distribution, draw_inputs, fixed
+from core.sweep_inputs import (
+    GYROSTAT_QUANTITIES,
+    QUANTITIES,
+    Distribution,
+    damper_with_coefficient,
+    draw_inputs,
+    fixed,
+    nominal_coefficient,
+)
 
 ORBIT = circular_orbit(altitude_m=500e3)
 MOMENTS = (100.0, 200.0, 250.0)
