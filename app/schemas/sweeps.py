@@ -7,10 +7,19 @@ from typing import Any, Literal
 from pydantic import Field, model_validator
 
 from core.orbit import Orbit
-from core.sweep_inputs import QUANTITIES, TENSOR_QUANTITIES, Distribution, grid_size
+from core.sweep_inputs import (
+    GYROSTAT_QUANTITIES,
+    QUANTITIES,
+    TENSOR_QUANTITIES,
+    Distribution,
+    grid_size,
+    nominal_coefficient,
+)
 
 from ..errors import LimitExceededError, RequestError
-from .base import RequestModel, ResponseModel
+from .base import RequestModel, ResponseModel, vec3
+from .disturbances import MAX_DISTURBANCES, Disturbance, core_disturbances
+from .gyrostat import MAX_WHEEL_N_M_S, WHEEL_DESCRIPTION, DamperIn
 from .inertia import InertiaInput, is_tensor
 from .orbit import OrbitIn
 from .simulate import DurationIn, InitialIn
@@ -72,6 +81,7 @@ D = DistributionIn | None
 _dist = dict(default=None)
 
 MOMENT_KEYS = {f"inertia_{a}_kg_m2": f"inertia_{a}" for a in "xyz"}
+GYROSTAT_KEYS = {f"wheel_{a}_n_m_s": f"wheel_{a}" for a in "xyz"} | {"damper_coefficient_n_m_s": "damper_coefficient"}
 TENSOR_KEYS = {f"inertia_{a}_kg_m2": f"inertia_{a}" for a in ("xx", "yy", "zz", "xy", "xz", "yz")}
 
 
@@ -101,6 +111,13 @@ class SweepDistributions(RequestModel):
     alpha_dot_x_rad_s: D = Field(description="Initial rate of alpha_x (rad/s), e.g. a tip-off rate.", **_dist)
     alpha_dot_y_rad_s: D = Field(description="Initial rate of alpha_y (rad/s).", **_dist)
     alpha_dot_z_rad_s: D = Field(description="Initial rate of alpha_z (rad/s).", **_dist)
+    wheel_x_n_m_s: D = Field(description="Wheel momentum hx in body axes (N m s); nominal: wheel_momentum_n_m_s.",
+                             **_dist)
+    wheel_y_n_m_s: D = Field(description="Wheel momentum hy (N m s).", **_dist)
+    wheel_z_n_m_s: D = Field(description="Wheel momentum hz (N m s).", **_dist)
+    damper_coefficient_n_m_s: D = Field(
+        description="The damper's coefficient (N m s): the spherical damper's c, or the rate damper's largest "
+        "coefficient with the others kept in their given ratios. Needs a damper.", **_dist)
 
     @model_validator(mode="after")
     def _one_unit_per_axis(self):
@@ -113,8 +130,9 @@ class SweepDistributions(RequestModel):
         return {name: d for name in type(self).model_fields if (d := getattr(self, name)) is not None}
 
 
-Metric = Literal["max_angle", "bounded", "linear_verdict", "jacobi_drift"]
+Metric = Literal["max_angle", "bounded", "linear_verdict", "jacobi_drift", "damping"]
 METRICS = ("max_angle", "bounded", "linear_verdict", "jacobi_drift")
+"""The default metrics; a sweep with a wheel or damper adds ``damping`` by default."""
 
 
 class SweepRequest(RequestModel):
@@ -143,8 +161,21 @@ class SweepRequest(RequestModel):
         default_factory=lambda: list(METRICS), min_length=1, max_length=4,
         description=(
             "Metrics kept per run in the run table: max_angle (max |alpha| per axis and max rotation from LVLH), "
-            "bounded (within threshold_deg), linear_verdict (and region), jacobi_drift."
+            "bounded (within threshold_deg), linear_verdict (and region), jacobi_drift, damping (the largest "
+            "rotation over the last orbit, whether it settled below threshold_deg by the end and when, the Jacobi "
+            "decrease and whether it was monotone; default when the sweep has a wheel or damper)."
         ),
+    )
+    wheel_momentum_n_m_s: vec3(MAX_WHEEL_N_M_S) | None = Field(
+        None, description=WHEEL_DESCRIPTION + " The same in every run unless distributions vary wheel_*_n_m_s."
+    )
+    damper: DamperIn | None = Field(
+        None, description="Optional damper, the same in every run unless distributions vary damper_coefficient_n_m_s."
+    )
+    disturbances: list[Disturbance] | None = Field(
+        None, max_length=MAX_DISTURBANCES,
+        description="Disturbance torques (as /v1/pointing-budget takes them), the same in every run; vectors in "
+        "each run's body (principal) axes.",
     )
     threshold_deg: float = Field(
         10.0, gt=0, le=180, strict=True,
@@ -168,7 +199,18 @@ class SweepRequest(RequestModel):
                              f"{', '.join(wrong)}")
         if len(set(self.metrics)) != len(self.metrics):
             raise ValueError("metrics lists a metric twice")
+        if "damper_coefficient_n_m_s" in given and self.damper is None:
+            raise ValueError("distributions vary damper_coefficient_n_m_s, so the sweep needs a damper; found none")
+        if self.gyrostat and "metrics" not in self.model_fields_set and "damping" not in self.metrics:
+            self.metrics = [*self.metrics, "damping"]
         return self
+
+    @property
+    def gyrostat(self) -> bool:
+        """The sweep has a wheel or a damper (given or varied): its runs carry GYROSTAT_QUANTITIES."""
+        given = self.distributions.given()
+        return bool(self.wheel_momentum_n_m_s is not None or self.damper is not None
+                    or any(k in given for k in GYROSTAT_KEYS))
 
     def plan(self, settings) -> "SweepPlan":
         """The sweep in SI units, after checking the settings' limits (LimitExceededError)."""
@@ -193,7 +235,7 @@ class SweepRequest(RequestModel):
             )
         tensor = is_tensor(self.inertia_kg_m2)
         layout = "tensor" if tensor else "moments"
-        quantities = TENSOR_QUANTITIES if tensor else QUANTITIES
+        quantities = (TENSOR_QUANTITIES if tensor else QUANTITIES) + (GYROSTAT_QUANTITIES if self.gyrostat else ())
         if tensor:
             j = self.inertia_kg_m2
             nominal = dict(zip(quantities[:6], (j[0][0], j[1][1], j[2][2], j[0][1], j[0][2], j[1][2])))
@@ -206,10 +248,17 @@ class SweepRequest(RequestModel):
         for k, a in enumerate("xyz"):
             nominal[f"alpha_{a}"] = float(alpha[k])
             nominal[f"alpha_dot_{a}"] = float(self.initial.alpha_dot_rad_s[k])
+        damper = None if self.damper is None else self.damper.to_core()
+        if self.gyrostat:
+            wheel = self.wheel_momentum_n_m_s or [0.0, 0.0, 0.0]
+            for k, a in enumerate("xyz"):
+                nominal[f"wheel_{a}"] = float(wheel[k])
+            nominal["damper_coefficient"] = nominal_coefficient(damper)
         dists = {name: Distribution("fixed", value=float(v)) for name, v in nominal.items()}
         for key, d in self.distributions.given().items():
             scale = DEG if key.endswith("_deg") else 1.0
-            name = key.removesuffix("_kg_m2").removesuffix("_rad_s").removesuffix("_rad").removesuffix("_deg")
+            name = GYROSTAT_KEYS.get(key) or key.removesuffix("_kg_m2").removesuffix("_rad_s").removesuffix(
+                "_rad").removesuffix("_deg")
             dists[name] = d.to_core(nominal[name], scale)
         points = grid_size(dists)
         total = points * self.runs
@@ -224,7 +273,8 @@ class SweepRequest(RequestModel):
             grid_points=points, total_runs=total, seed=self.seed, orbit=orbit, duration_s=duration_s,
             samples=self.samples, threshold_rad=self.threshold_deg * DEG, rtol=self.rtol,
             max_rate_rad_s=settings.max_rate_rad_s, metrics=tuple(self.metrics), confidence=self.confidence,
-            worst_runs=self.worst_runs, max_steps=max_steps_per_run(settings),
+            worst_runs=self.worst_runs, max_steps=max_steps_per_run(settings), gyrostat=self.gyrostat,
+            damper=damper, disturbances=tuple(core_disturbances(self.disturbances or [], orbit)),
         )
 
 
@@ -255,6 +305,9 @@ class SweepPlan:
     confidence: float
     worst_runs: int
     max_steps: int | None = None
+    gyrostat: bool = False
+    damper: Any = None
+    disturbances: tuple = ()
 
 
 SWEEP_EXAMPLES = {

@@ -53,10 +53,13 @@ log = logging.getLogger("app.sweeps")
 
 def plan_meta(plan) -> dict:
     """What the run table and the summary need to know about a plan (stored with the job)."""
-    return {
+    meta = {
         "layout": plan.layout, "quantities": list(plan.quantities), "metrics": list(plan.metrics),
         "grid_points": plan.grid_points, "runs_per_point": plan.runs_per_point,
     }
+    if plan.gyrostat:  # only then: a plain sweep's stored job is the same as before
+        meta["gyrostat"] = True
+    return meta
 
 
 def rerun_body(spec: dict, layout: str, inputs: dict) -> dict:
@@ -77,13 +80,26 @@ def rerun_body(spec: dict, layout: str, inputs: dict) -> dict:
     }
     if spec.get("rtol") is not None:
         body["rtol"] = spec["rtol"]
+    if "wheel_x_n_m_s" in inputs:
+        body["wheel_momentum_n_m_s"] = [inputs[f"wheel_{a}_n_m_s"] for a in "xyz"]
+    if spec.get("damper") is not None:
+        damper = dict(spec["damper"])
+        c = inputs.get("damper_coefficient_n_m_s")
+        if damper["kind"] == "spherical" and c is not None:
+            damper["coefficient_n_m_s"] = c
+        elif c is not None:
+            top = max(damper["coefficients_n_m_s"])
+            damper["coefficients_n_m_s"] = [d * (c / top) if top > 0 else c for d in damper["coefficients_n_m_s"]]
+        body["damper"] = damper
+    if spec.get("disturbances"):
+        body["disturbances"] = spec["disturbances"]
     return body
 
 
 def readable_metrics(metrics: dict) -> dict:
     """Metric codes as the run table writes them: booleans, verdict names, integers."""
     out = dict(metrics)
-    for name in ("integrator_success", "bounded"):
+    for name in ("integrator_success", "bounded", "settled", "jacobi_monotone"):
         if out.get(name) is not None:
             out[name] = out[name] == 1.0
     if out.get("linear_verdict") is not None:
@@ -416,6 +432,8 @@ class SweepService:
                 "threshold_rad": plan.threshold_rad, "layout": plan.layout, "rtol": plan.rtol,
                 "max_rate_rad_s": plan.max_rate_rad_s, "max_steps": plan.max_steps,
             }
+            if plan.gyrostat or plan.disturbances:
+                common.update(gyrostat=plan.gyrostat, damper=plan.damper, disturbances=plan.disturbances)
             tasks = [(c.idx, {**common, "idx": c.idx, "inputs": c.inputs}) for c in store.pending_chunks(job.id, width)]
             started, counted = time.monotonic(), [0]
             sizes = {idx: p["inputs"].shape[0] for idx, p in tasks}
@@ -473,7 +491,7 @@ class SweepService:
             raise RuntimeError(f"only {x.shape[0]} of {plan.total_runs} runs are stored")
         s = summarise(x, v, errors, layout=plan.layout,
                       runs_per_point=plan.runs_per_point if plan.grid_points > 1 else None,
-                      confidence=plan.confidence, worst=plan.worst_runs)
+                      confidence=plan.confidence, worst=plan.worst_runs, gyrostat=plan.gyrostat)
         spec = store.get(job_id).spec
         for w in s["worst_runs"]:
             w["inputs"] = {input_name(q): value for q, value in w["inputs"].items()}

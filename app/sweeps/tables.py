@@ -20,15 +20,19 @@ METRIC_GROUPS = {
     "bounded": ("bounded",),
     "linear_verdict": ("linear_verdict", "region_id"),
     "jacobi_drift": ("jacobi_relative_drift",),
+    "damping": ("max_rotation_last_orbit_rad", "settled", "settling_time_s", "jacobi_relative_decrease",
+                "jacobi_monotone"),
 }
 PRINCIPAL = ("inertia_x_kg_m2", "inertia_y_kg_m2", "inertia_z_kg_m2")
-BOOLEAN = ("integrator_success", "bounded")
+BOOLEAN = ("integrator_success", "bounded", "settled", "jacobi_monotone")
 
 
 def input_name(quantity: str) -> str:
     """The run-table name of a core sweep quantity (unit in the name)."""
     if quantity.startswith("inertia_"):
         return quantity + "_kg_m2"
+    if quantity.startswith(("wheel_", "damper_")):
+        return quantity + "_n_m_s"
     if quantity.startswith("alpha_dot_"):
         return quantity + "_rad_s"
     return quantity + "_rad"

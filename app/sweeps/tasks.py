@@ -13,5 +13,7 @@ def run_chunk_task(payload: dict):
         layout=payload["layout"], max_rate_rad_s=payload["max_rate_rad_s"],
         **({} if payload.get("rtol") is None else {"rtol": payload["rtol"]}),
         **({} if payload.get("max_steps") is None else {"max_steps": payload["max_steps"]}),
+        gyrostat=payload.get("gyrostat", False), damper=payload.get("damper"),
+        disturbances=payload.get("disturbances", ()),
     )
     return result.values, result.errors
