@@ -158,7 +158,7 @@ class SweepRequest(RequestModel):
     )
     seed: int = Field(0, ge=0, le=2**63 - 1, strict=True, description="Seed of the one generator all draws come from (dimensionless).")
     metrics: list[Metric] = Field(
-        default_factory=lambda: list(METRICS), min_length=1, max_length=4,
+        default_factory=lambda: list(METRICS), min_length=1, max_length=5,
         description=(
             "Metrics kept per run in the run table: max_angle (max |alpha| per axis and max rotation from LVLH), "
             "bounded (within threshold_deg), linear_verdict (and region), jacobi_drift, damping (the largest "

@@ -1,0 +1,122 @@
+"""/v1/sweeps with a wheel, a damper and disturbances (issues 15 and 16)."""
+
+import csv
+import io
+import time
+
+import numpy as np
+import pytest
+from fastapi.testclient import TestClient
+
+from app.main import create_app
+from app.settings import Settings
+from core.gyrostat import rate_damper
+from core.nonlinear import simulate_metrics
+from core.orbit import circular_orbit
+from core.simulation_inputs import sample_times
+
+DAMPED = {
+    "inertia_kg_m2": [100.0, 200.0, 250.0],
+    "orbit": {"altitude_km": 500.0},
+    "initial": {"alpha_deg": [5.0, 0.0, 5.0]},
+    "wheel_momentum_n_m_s": [0.0, 0.0, 0.02],
+    "damper": {"kind": "rate", "coefficients_n_m_s": [1.0, 0.5, 1.0]},
+    "distributions": {
+        "damper_coefficient_n_m_s": {"kind": "grid", "values": [0.0, 0.5]},
+        "wheel_z_n_m_s": {"kind": "normal", "std": 0.005},
+    },
+    "duration": {"orbits": 12},
+    "samples": 241,
+    "runs": 4,
+    "seed": 5,
+    "threshold_deg": 1.0,
+}
+"""A rate-damper coefficient grid (0 and 0.5 N m s, largest axis) and a random pitch wheel: the
+undamped runs keep librating at ~5 deg, the damped ones settle below 1 deg within 12 orbits."""
+
+
+@pytest.fixture
+def client(tmp_path):
+    db = tmp_path / "db.sqlite3"
+    with TestClient(create_app(Settings(warm_up=False, sweeps_db_path=str(db), sweep_workers=0))) as c:
+        yield c
+
+
+def _run(c, spec):
+    r = c.post("/v1/sweeps", json=spec)
+    assert r.status_code == 202, r.text
+    job = r.json()
+    deadline = time.monotonic() + 120
+    while job["state"] not in ("done", "failed") and time.monotonic() < deadline:
+        time.sleep(0.05)
+        job = c.get(f"/v1/sweeps/{job['id']}").json()
+    assert job["state"] == "done", job
+    return job
+
+
+@pytest.fixture
+def damped(client):
+    job = _run(client, DAMPED)
+    table = client.get(f"/v1/sweeps/{job['id']}/runs").text
+    return job, list(csv.DictReader(io.StringIO(table)))
+
+
+def test_damped_sweep_summary_table_and_rows(damped):
+    """One sweep (fixtures are per test: the data guard of tests/conftest.py), three checks."""
+    _summary_reports_settling_per_grid_point(damped)
+    _run_table_has_the_gyrostat_inputs_and_damping_columns(damped)
+    _a_damped_row_is_the_core_simulation(damped)
+
+
+def _summary_reports_settling_per_grid_point(damped):
+    job, _ = damped
+    s = job["summary"]
+    assert job["spec"]["metrics"][-1] == "damping"  # the default with a damper
+    assert [p["outcomes"]["settled"]["estimate"] for p in s["grid_points"]] == [0.0, 1.0]
+    assert [p["inputs"] for p in s["grid_points"]] == [{"damper_coefficient_n_m_s": 0.0},
+                                                       {"damper_coefficient_n_m_s": 0.5}]
+    assert s["outcomes"]["settled"] == {**s["outcomes"]["settled"], "successes": 4, "trials": 8}
+    assert s["percentiles"]["settling_time_s"]["p50"] > 0
+    worst = s["worst_runs"][0]
+    assert worst["metrics"]["settled"] is False and worst["inputs"]["damper_coefficient_n_m_s"] == 0.0
+    assert worst["rerun"]["damper"] == {"kind": "rate", "coefficients_n_m_s": [0.0, 0.0, 0.0]}
+    assert worst["rerun"]["wheel_momentum_n_m_s"][2] == worst["inputs"]["wheel_z_n_m_s"]
+
+
+def _run_table_has_the_gyrostat_inputs_and_damping_columns(damped):
+    _, rows = damped
+    assert len(rows) == 8
+    names = list(rows[0])
+    assert names[names.index("alpha_dot_z_rad_s") + 1:][:4] == [
+        "wheel_x_n_m_s", "wheel_y_n_m_s", "wheel_z_n_m_s", "damper_coefficient_n_m_s"]
+    assert names[-6:] == ["max_rotation_last_orbit_rad", "settled", "settling_time_s", "jacobi_relative_decrease",
+                          "jacobi_monotone", "error"]
+    assert [r["settled"] for r in rows] == ["false"] * 4 + ["true"] * 4
+    assert all(r["jacobi_monotone"] == "true" for r in rows[4:])
+
+
+def _a_damped_row_is_the_core_simulation(damped):
+    """Row 5 of the table rerun with core.nonlinear.simulate_metrics gives the same numbers."""
+    _, rows = damped
+    r = rows[5]
+    orbit = circular_orbit(altitude_m=500e3)
+    c = float(r["damper_coefficient_n_m_s"])
+    m = simulate_metrics([float(r[f"inertia_{a}_kg_m2"]) for a in "xyz"], orbit,
+                         [float(r[f"alpha_{a}_rad"]) for a in "xyz"], [0.0, 0.0, 0.0],
+                         sample_times(12 * orbit.period_s, 241),
+                         wheel_momentum_n_m_s=[float(r[f"wheel_{a}_n_m_s"]) for a in "xyz"],
+                         damper=rate_damper(np.array([1.0, 0.5, 1.0]) * c), threshold_rad=np.radians(1.0))
+    assert float(r["settling_time_s"]) == m.settling_time_s
+    assert float(r["max_rotation_last_orbit_rad"]) == m.max_rotation_last_rad
+
+
+def test_disturbances_run_in_a_sweep_and_a_coefficient_needs_a_damper(client):
+    spec = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}, "duration": {"orbits": 2},
+            "samples": 41, "runs": 2,
+            "disturbances": [{"kind": "constant_body", "torque_n_m": [0.0, 0.0, 2e-5]}]}
+    job = _run(client, spec)
+    assert "damping" not in job["spec"]["metrics"]
+    assert job["summary"]["percentiles"]["max_abs_alpha_z_rad"]["p50"] > 0.0  # the torque turns it in pitch
+    bad = client.post("/v1/sweeps", json={**DAMPED, "damper": None})
+    assert bad.status_code == 422
+    assert "distributions vary damper_coefficient_n_m_s, so the sweep needs a damper; found none" in bad.text
