@@ -3,6 +3,9 @@
 Run from the repository root:  .venv/bin/python benchmarks/simulate.py
 Problem (as shared/PERFORMANCE.md): inertia (100, 200, 250) kg m^2, 500 km circular orbit,
 1 deg initial angles on each axis, 100 orbits, 200 samples per orbit (20,001 samples).
+Damped section (issue 15, ``--damped`` runs it alone): the cost per orbit of the compiled run
+with a wheel, a rate damper, a spherical damper (3 more states) and disturbance torques against
+today's plain rigid body, measured in the same process, ratio printed.
 Reference: scipy solve_ivp DOP853 at rtol 1e-13 (cross-checked with the compiled one at 3e-14).
 Baseline: core.simulate.simulate_nonlinear_scipy (solve_ivp DOP853 on the compiled RHS), at the
 tolerance whose error matches the compiled simulator's at its default. Timings are warm (best
@@ -26,10 +29,12 @@ sys.path.insert(0, str(ROOT))
 
 from scipy.integrate import solve_ivp  # noqa: E402
 
+from core import disturbances as dist  # noqa: E402
 from core import nonlinear  # noqa: E402
 from core.batch import available_workers, simulate_batch  # noqa: E402
-from core.orbit import circular_orbit, eccentric_orbit  # noqa: E402
+from core.gyrostat import rate_damper, spherical_damper  # noqa: E402
 from core.nonlinear import simulate_nonlinear  # noqa: E402
+from core.orbit import circular_orbit, eccentric_orbit  # noqa: E402
 from core.simulate import _rhs, simulate_nonlinear_scipy  # noqa: E402
 from core.simulation_inputs import DEFAULT_RTOL, initial_state, integration_params, sample_times  # noqa: E402
 
@@ -71,11 +76,51 @@ def max_angle_error(history, reference):
     return float(np.max(np.abs(history.alpha_rad - reference.alpha_rad)))
 
 
+DAMPED_CASES = {
+    "plain rigid body (today's)": {},
+    "pitch wheel 0.02 N m s": {"wheel_momentum_n_m_s": [0.0, 0.0, 0.02]},
+    "wheel + rate damper": {"wheel_momentum_n_m_s": [0.0, 0.0, 0.02], "damper": rate_damper([0.3, 0.3, 0.3])},
+    "wheel + spherical damper (+3 states)": {"wheel_momentum_n_m_s": [0.0, 0.0, 0.02],
+                                             "damper": spherical_damper(20.0, 0.5)},
+    "rate damper + 4 disturbances": {
+        "damper": rate_damper([0.3, 0.3, 0.3]),
+        "disturbances": [dist.constant_torque([1e-6, 0.0, 2e-6]), dist.harmonic_torque(2, [1e-6, 0, 0], [0, 1e-6, 0]),
+                         dist.aerodynamic_torque(density_kg_m3=1e-12, projected_areas_m2=[1.0, 2.0, 1.0],
+                                                 cp_offset_m=[0.05, 0.0, 0.02]),
+                         dist.magnetic_dipole_torque([0.1, 0.0, 0.0], inclination_rad=1.0)]},
+}
+
+
+def damped_cost(repeat):
+    """Cost of each DAMPED_CASES run against the plain one, in one process: per orbit with the
+    benchmark's 200 samples per orbit (a history, what a user pays), and per step attempt of a run
+    that keeps only its two end samples (the right-hand side's cost, samples left out)."""
+    t = sample_times(ORBITS * ORBIT.period_s, ORBITS * SAMPLES_PER_ORBIT + 1)
+    ends = np.array([0.0, t[-1]])
+    nonlinear.warm_up()
+    print(f"damped vs undamped: {ORBITS} orbits, default rtol, best of {repeat}; per orbit with {t.size} samples "
+          "stored; per step attempt with 2 samples (integration alone)")
+    base = None
+    for name, kw in DAMPED_CASES.items():
+        best, _, _ = timed(lambda kw=kw: simulate_nonlinear(MOMENTS, ORBIT, ALPHA0, [0, 0, 0], t, **kw), repeat)
+        bare, _, m = timed(lambda kw=kw: nonlinear.simulate_metrics(MOMENTS, ORBIT, ALPHA0, [0, 0, 0], ends, **kw),
+                           repeat)
+        steps = m.diagnostics["steps"] + m.diagnostics["rejected_steps"]
+        per_orbit, per_step = best / ORBITS * 1e6, bare / steps * 1e6
+        base = base or (per_orbit, per_step)
+        print(f"  {name:38s} {per_orbit:7.0f} us/orbit ({per_orbit / base[0]:.2f}x)   {per_step:5.2f} us/step "
+              f"({per_step / base[1]:.2f}x, {steps} steps)")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=20, help="warm runs of the compiled simulator")
     parser.add_argument("--no-startup", action="store_true", help="skip the fresh-process start-up measurement")
+    parser.add_argument("--damped", action="store_true", help="only the damped-vs-undamped cost section")
     args = parser.parse_args()
+    if args.damped:
+        damped_cost(args.repeat)
+        return
 
     print(f"problem: inertia {MOMENTS.tolist()} kg m^2, 500 km circular, 1 deg initial angles, {ORBITS} orbits, "
           f"{ORBITS * SAMPLES_PER_ORBIT + 1} samples; default rtol {DEFAULT_RTOL:g}; "
@@ -141,6 +186,7 @@ def main():
     parallel, _, _ = timed(lambda: simulate_batch(MOMENTS, ORBIT, a0s, [0, 0, 0], t, metrics_only=True), 2)
     print(f"batch of {runs} metrics-only runs: {serial * 1e3:.0f} ms on 1 worker, {parallel * 1e3:.0f} ms on "
           f"{available_workers()} ({serial / parallel:.2f}x)")
+    damped_cost(args.repeat)
 
 
 if __name__ == "__main__":

@@ -241,7 +241,8 @@ def finish_history(prep: PreparedRun, run: KernelRun) -> TimeHistory:
     q = np.empty((k, 4))
     alpha, alpha_dot, omega, tq = (np.empty((k, 3)) for _ in range(4))
     conserved = _has_jacobi(prep)
-    jac = np.empty(k) if conserved else np.empty(1)
+    # history_columns fills jac on every circular GG run (with disturbances too, then unused)
+    jac = np.empty(k) if orbit.is_circular and prep.torque == "gravity_gradient" else np.empty(1)
     assert run.y is not None, "finish_history needs a stored run (store=True)"
     y = np.ascontiguousarray(run.y[:, :prep.y0.size - (prep.ext.extra_states if prep.ext else 0)])
     singular, norm_error = history_columns(
