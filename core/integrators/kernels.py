@@ -290,7 +290,10 @@ def _initial_step(params, ext, terms, plates, t0, y0, f0, t_bound, rtol, atol, y
     h0 = min(h0, interval)
     for i in range(n):
         y1[i] = y0[i] + h0 * f0[i]
-    rhs_full(t0 + h0, y1, params, ext, terms, plates, f1)
+    if ext[X_ON] != 0.0:
+        rhs_full(t0 + h0, y1, params, ext, terms, plates, f1)
+    else:
+        rhs(t0 + h0, y1, params, f1)
     for i in range(n):
         y1[i] = f1[i] - f0[i]
     d2 = _rms_scaled(y1, scale) / h0
@@ -329,7 +332,10 @@ def _dense_coefficients(t, h, y, y_new, K, ystage, F, params, ext, terms, plates
     n = y.shape[0]
     for s in range(N_STAGES + 1, N_STAGES_EXTENDED):
         _stage_state(y, h, K, s, ystage)
-        rhs_full(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
+        if ext[X_ON] != 0.0:
+            rhs_full(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
+        else:
+            rhs(t + C[s] * h, ystage, params, K[s])
     for i in range(n):
         dy = y_new[i] - y[i]
         F[0, i] = dy
@@ -401,7 +407,13 @@ def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext
     f = np.empty(n)
     t = tau[0]
     t_bound = tau[n_samples - 1]
-    rhs_full(t, y, params, ext, terms, plates, f)
+    # decided once per run, and rhs called directly on a plain run: routing every evaluation
+    # through rhs_full (or an inlined wrapper) made LLVM's code for the stage loop 2-3x slower
+    extended = ext[X_ON] != 0.0
+    if extended:
+        rhs_full(t, y, params, ext, terms, plates, f)
+    else:
+        rhs(t, y, params, f)
     nfev = 1
     steps = 0
     rejected = 0
@@ -438,11 +450,17 @@ def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext
                 K[0, i] = f[i]
             for s in range(1, N_STAGES):
                 _stage_state(y, h, K, s, ystage)
-                rhs_full(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
+                if extended:
+                    rhs_full(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
+                else:
+                    rhs(t + C[s] * h, ystage, params, K[s])
             _combine(B, K, N_STAGES, y_new)
             for i in range(n):
                 y_new[i] = y[i] + h * y_new[i]
-            rhs_full(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
+            if extended:
+                rhs_full(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
+            else:
+                rhs(t_new, y_new, params, K[N_STAGES])
             nfev += N_STAGES
             # scipy DOP853._estimate_error_norm: h |e5|^2 / sqrt((|e5|^2 + 0.01 |e3|^2) n)
             _combine(E5, K, N_STAGES + 1, err5)
