@@ -14,6 +14,7 @@ numba cache.
 """
 
 import argparse
+import math
 import os
 import statistics
 import subprocess
@@ -94,22 +95,31 @@ DAMPED_CASES = {
 def damped_cost(repeat):
     """Cost of each DAMPED_CASES run against the plain one, in one process: per orbit with the
     benchmark's 200 samples per orbit (a history, what a user pays), and per step attempt of a run
-    that keeps only its two end samples (the right-hand side's cost, samples left out)."""
+    that keeps only its two end samples (the right-hand side's cost, samples left out). The cases
+    are timed in turn, round after round, and each keeps its best: a shared machine's load then
+    falls on all of them alike."""
     t = sample_times(ORBITS * ORBIT.period_s, ORBITS * SAMPLES_PER_ORBIT + 1)
     ends = np.array([0.0, t[-1]])
     nonlinear.warm_up()
-    print(f"damped vs undamped: {ORBITS} orbits, default rtol, best of {repeat}; per orbit with {t.size} samples "
-          "stored; per step attempt with 2 samples (integration alone)")
+    print(f"damped vs undamped: {ORBITS} orbits, default rtol, best of {repeat} interleaved rounds; per orbit "
+          f"with {t.size} samples stored; per step attempt with 2 samples (integration alone)")
+    best = {name: [math.inf, math.inf] for name in DAMPED_CASES}
+    steps = {}
+    for _ in range(repeat):
+        for name, kw in DAMPED_CASES.items():
+            start = time.perf_counter()
+            simulate_nonlinear(MOMENTS, ORBIT, ALPHA0, [0, 0, 0], t, **kw)
+            mid = time.perf_counter()
+            m = nonlinear.simulate_metrics(MOMENTS, ORBIT, ALPHA0, [0, 0, 0], ends, **kw)
+            end = time.perf_counter()
+            best[name] = [min(best[name][0], mid - start), min(best[name][1], end - mid)]
+            steps[name] = m.diagnostics["steps"] + m.diagnostics["rejected_steps"]
     base = None
-    for name, kw in DAMPED_CASES.items():
-        best, _, _ = timed(lambda kw=kw: simulate_nonlinear(MOMENTS, ORBIT, ALPHA0, [0, 0, 0], t, **kw), repeat)
-        bare, _, m = timed(lambda kw=kw: nonlinear.simulate_metrics(MOMENTS, ORBIT, ALPHA0, [0, 0, 0], ends, **kw),
-                           repeat)
-        steps = m.diagnostics["steps"] + m.diagnostics["rejected_steps"]
-        per_orbit, per_step = best / ORBITS * 1e6, bare / steps * 1e6
+    for name, (hist, bare) in best.items():
+        per_orbit, per_step = hist / ORBITS * 1e6, bare / steps[name] * 1e6
         base = base or (per_orbit, per_step)
         print(f"  {name:38s} {per_orbit:7.0f} us/orbit ({per_orbit / base[0]:.2f}x)   {per_step:5.2f} us/step "
-              f"({per_step / base[1]:.2f}x, {steps} steps)")
+              f"({per_step / base[1]:.2f}x, {steps[name]} steps)")
 
 
 def main():

@@ -152,7 +152,57 @@ def no_extensions():
     return np.zeros(N_EXT), np.zeros((0, N_TERM)), np.zeros((0, N_PLATE))
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _disturbance_torque(tau, q0, q1, q2, q3, inv, c1, c2, c3, o1, o2, o3, terms, plates):
+    """Body torque / n^2 of the tables ``terms`` and ``plates`` (layouts above) at tau = n t."""
+    # A e2: the LVLH y axis (the velocity direction on a circular orbit) in body axes
+    b1 = 2.0 * (q1 * q2 + q0 * q3) * inv
+    b2 = (q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3) * inv
+    b3 = 2.0 * (q2 * q3 - q0 * q1) * inv
+    t1, t2, t3 = 0.0, 0.0, 0.0
+    for r in range(terms.shape[0]):
+        ph = terms[r, T_HARMONIC] * tau
+        ca, sa = math.cos(ph), math.sin(ph)
+        v1 = ca * terms[r, T_COS] + sa * terms[r, T_SIN]
+        v2 = ca * terms[r, T_COS + 1] + sa * terms[r, T_SIN + 1]
+        v3 = ca * terms[r, T_COS + 2] + sa * terms[r, T_SIN + 2]
+        kind = terms[r, T_KIND]
+        if kind == TERM_BODY:
+            t1 += v1
+            t2 += v2
+            t3 += v3
+        else:
+            u1 = v1 * c1 + v2 * b1 + v3 * o1
+            u2 = v1 * c2 + v2 * b2 + v3 * o2
+            u3 = v1 * c3 + v2 * b3 + v3 * o3
+            if kind == TERM_LVLH:
+                t1 += u1
+                t2 += u2
+                t3 += u3
+            else:
+                m1, m2, m3 = terms[r, T_DIPOLE], terms[r, T_DIPOLE + 1], terms[r, T_DIPOLE + 2]
+                t1 += m2 * u3 - m3 * u2
+                t2 += m3 * u1 - m1 * u3
+                t3 += m1 * u2 - m2 * u1
+    # drag: torque sum_j r_j x (-a_j f_j v) = v x R, R = sum_j a_j f_j r_j
+    rr1, rr2, rr3 = 0.0, 0.0, 0.0
+    for p in range(plates.shape[0]):
+        cosine = plates[p, PL_NORMAL] * b1 + plates[p, PL_NORMAL + 1] * b2 + plates[p, PL_NORMAL + 2] * b3
+        if plates[p, PL_TWO_SIDED] != 0.0:
+            cosine = abs(cosine)
+        elif cosine < 0.0:
+            cosine = 0.0
+        af = plates[p, PL_AREA] * cosine
+        rr1 += af * plates[p, PL_CENTER]
+        rr2 += af * plates[p, PL_CENTER + 1]
+        rr3 += af * plates[p, PL_CENTER + 2]
+    t1 += b2 * rr3 - b3 * rr2
+    t2 += b3 * rr1 - b1 * rr3
+    t3 += b1 * rr2 - b2 * rr1
+    return t1, t2, t3
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _extensions(tau, y, params, ext, terms, plates, dy):
     """Add the wheel, damper and disturbance terms to dy[4:7] and fill the sphere's s'."""
     q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
@@ -160,78 +210,37 @@ def _extensions(tau, y, params, ext, terms, plates, dy):
     inv = 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
     c1, c2, c3, o1, o2, o3 = c_and_o(q0, q1, q2, q3, inv)
     e = params[P_E]
-    if e == 0.0:
-        rho = 1.0
-    else:
+    rho = 1.0
+    if e != 0.0:
         inv_u = 1.0 / (1.0 - e * math.cos(params[P_M0] + tau + y[I_Z]))
         rho = params[P_SQRT1ME2] * inv_u * inv_u
     h1, h2, h3 = ext[X_HX], ext[X_HY], ext[X_HZ]
     t1 = -(w2 * h3 - w3 * h2) - ext[X_DX] * (w1 - rho * o1)
     t2 = -(w3 * h1 - w1 * h3) - ext[X_DY] * (w2 - rho * o2)
     t3 = -(w1 * h2 - w2 * h1) - ext[X_DZ] * (w3 - rho * o3)
-    sphere = ext[X_SPHERE] != 0.0
+    if ext[X_DISTURBED] != 0.0:
+        d1, d2, d3 = _disturbance_torque(tau, q0, q1, q2, q3, inv, c1, c2, c3, o1, o2, o3, terms, plates)
+        t1 += d1
+        t2 += d2
+        t3 += d3
+    if ext[X_SPHERE] == 0.0:
+        dy[4] += t1 * ext[X_INV_IX]
+        dy[5] += t2 * ext[X_INV_IY]
+        dy[6] += t3 * ext[X_INV_IZ]
+        return
     j = int(ext[X_SPHERE_AT])
-    if sphere:
-        cs = ext[X_SPHERE_C]
-        t1 += cs * y[j]
-        t2 += cs * y[j + 1]
-        t3 += cs * y[j + 2]
-    if terms.shape[0] > 0 or plates.shape[0] > 0:
-        # A e2: the LVLH y axis (the velocity direction on a circular orbit) in body axes
-        b1 = 2.0 * (q1 * q2 + q0 * q3) * inv
-        b2 = (q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3) * inv
-        b3 = 2.0 * (q2 * q3 - q0 * q1) * inv
-        for r in range(terms.shape[0]):
-            ph = terms[r, T_HARMONIC] * tau
-            ca, sa = math.cos(ph), math.sin(ph)
-            v1 = ca * terms[r, T_COS] + sa * terms[r, T_SIN]
-            v2 = ca * terms[r, T_COS + 1] + sa * terms[r, T_SIN + 1]
-            v3 = ca * terms[r, T_COS + 2] + sa * terms[r, T_SIN + 2]
-            kind = terms[r, T_KIND]
-            if kind == TERM_BODY:
-                t1 += v1
-                t2 += v2
-                t3 += v3
-            else:
-                u1 = v1 * c1 + v2 * b1 + v3 * o1
-                u2 = v1 * c2 + v2 * b2 + v3 * o2
-                u3 = v1 * c3 + v2 * b3 + v3 * o3
-                if kind == TERM_LVLH:
-                    t1 += u1
-                    t2 += u2
-                    t3 += u3
-                else:
-                    m1, m2, m3 = terms[r, T_DIPOLE], terms[r, T_DIPOLE + 1], terms[r, T_DIPOLE + 2]
-                    t1 += m2 * u3 - m3 * u2
-                    t2 += m3 * u1 - m1 * u3
-                    t3 += m1 * u2 - m2 * u1
-        # drag: torque sum_j r_j x (-a_j f_j v) = v x R, R = sum_j a_j f_j r_j
-        rr1, rr2, rr3 = 0.0, 0.0, 0.0
-        for p in range(plates.shape[0]):
-            cosine = plates[p, PL_NORMAL] * b1 + plates[p, PL_NORMAL + 1] * b2 + plates[p, PL_NORMAL + 2] * b3
-            if plates[p, PL_TWO_SIDED] != 0.0:
-                cosine = abs(cosine)
-            elif cosine < 0.0:
-                cosine = 0.0
-            af = plates[p, PL_AREA] * cosine
-            rr1 += af * plates[p, PL_CENTER]
-            rr2 += af * plates[p, PL_CENTER + 1]
-            rr3 += af * plates[p, PL_CENTER + 2]
-        t1 += b2 * rr3 - b3 * rr2
-        t2 += b3 * rr1 - b1 * rr3
-        t3 += b1 * rr2 - b2 * rr1
-    dy[4] += t1 * ext[X_INV_IX]
-    dy[5] += t2 * ext[X_INV_IY]
-    dy[6] += t3 * ext[X_INV_IZ]
-    if sphere:
-        rate = ext[X_SPHERE_RATE]
-        s1, s2, s3 = y[j], y[j + 1], y[j + 2]
-        dy[j] = -rate * s1 - (w2 * s3 - w3 * s2) - dy[4]
-        dy[j + 1] = -rate * s2 - (w3 * s1 - w1 * s3) - dy[5]
-        dy[j + 2] = -rate * s3 - (w1 * s2 - w2 * s1) - dy[6]
+    s1, s2, s3 = y[j], y[j + 1], y[j + 2]
+    cs = ext[X_SPHERE_C]
+    dy[4] += (t1 + cs * s1) * ext[X_INV_IX]
+    dy[5] += (t2 + cs * s2) * ext[X_INV_IY]
+    dy[6] += (t3 + cs * s3) * ext[X_INV_IZ]
+    rate = ext[X_SPHERE_RATE]
+    dy[j] = -rate * s1 - (w2 * s3 - w3 * s2) - dy[4]
+    dy[j + 1] = -rate * s2 - (w3 * s1 - w1 * s3) - dy[5]
+    dy[j + 2] = -rate * s3 - (w1 * s2 - w2 * s1) - dy[6]
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def rhs_full(tau, y, params, ext, terms, plates, dy):
     """dy/dtau with the extensions of section 1b when ext[X_ON] is set; exactly rhs otherwise."""
     rhs(tau, y, params, dy)
