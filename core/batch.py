@@ -100,7 +100,9 @@ def _run_count(moments, orbit, alpha0, alpha_dot0):
 def simulate_batch(moments: npt.ArrayLike, orbit: Orbit | Sequence[Orbit], alpha0: npt.ArrayLike,
                    alpha_dot0: npt.ArrayLike, t_s: npt.ArrayLike, torque: str = "gravity_gradient",
                    rtol: float = DEFAULT_RTOL, max_steps: int = MAX_STEPS, metrics_only: bool = False,
-                   bound_rad: float = BOUND_RAD, workers: int | None = None) -> list[TimeHistory] | BatchMetrics:
+                   bound_rad: float = BOUND_RAD, workers: int | None = None,
+                   wheel_momentum_n_m_s: npt.ArrayLike | None = None, damper: Any = None,
+                   disturbances: Sequence[Any] = ()) -> list[TimeHistory] | BatchMetrics:
     """Run R nonlinear simulations (compiled DOP853) in parallel; inputs vary per run.
 
     Parameters
@@ -116,6 +118,8 @@ def simulate_batch(moments: npt.ArrayLike, orbit: Orbit | Sequence[Orbit], alpha
     metrics_only : bool  Keep no histories; return BatchMetrics.
     bound_rad : float  Rotation from LVLH (rad) above which a run is not ``bounded``.
     workers : int or None  Threads to use; default the CPUs available to the process.
+    wheel_momentum_n_m_s, damper, disturbances : as core.nonlinear.simulate_nonlinear, the same
+        for every run (body-axis wheel (N m s), a core.gyrostat damper, core.disturbances models).
 
     Returns
     -------
@@ -133,7 +137,8 @@ def simulate_batch(moments: npt.ArrayLike, orbit: Orbit | Sequence[Orbit], alpha
     preps = []
     for i in range(runs):
         try:
-            preps.append(prepare_run(m[i], orbits[i], a0[i], ad0[i], t_s, torque, rtol, max_steps))
+            preps.append(prepare_run(m[i], orbits[i], a0[i], ad0[i], t_s, torque, rtol, max_steps,
+                                     wheel_momentum_n_m_s, damper, disturbances))
         except InputError as exc:
             raise type(exc)(f"run {i}: {exc}") from None
     if workers is None:
@@ -143,7 +148,7 @@ def simulate_batch(moments: npt.ArrayLike, orbit: Orbit | Sequence[Orbit], alpha
 
     def one(prep: PreparedRun) -> TimeHistory | SimulationMetrics:
         run = run_kernel(prep.params, prep.y0, prep.t * prep.orbit.mean_motion_rad_s, prep.rtol, prep.max_steps,
-                         not metrics_only)
+                         not metrics_only, prep.ext)
         return finish_metrics(prep, run, bound_rad) if metrics_only else finish_history(prep, run)
 
     workers = min(int(workers), runs)

@@ -323,3 +323,15 @@ def test_spherical_damper_state_starts_with_the_body_and_adds_three_states():
                        damper=spherical_damper(5.0, 0.4))
     plain = initial_state(ORBIT, ALPHA0, RATE0)
     assert prep.y0.size == plain.size + 3 and np.array_equal(prep.y0[:7], plain) and not np.any(prep.y0[7:])
+
+
+def test_batch_runs_take_the_wheel_and_damper_and_equal_single_runs():
+    from core.batch import simulate_batch
+
+    t = sample_times(2 * ORBIT.period_s, 41)
+    a0s = np.array([ALPHA0, 2 * ALPHA0])
+    damper = spherical_damper(5.0, 0.4)
+    runs = simulate_batch(MOMENTS, ORBIT, a0s, RATE0, t, wheel_momentum_n_m_s=WHEEL_ANY, damper=damper, workers=2)
+    for a0, h in zip(a0s, runs, strict=True):
+        one = simulate_nonlinear(MOMENTS, ORBIT, a0, RATE0, t, wheel_momentum_n_m_s=WHEEL_ANY, damper=damper)
+        assert np.array_equal(h.quaternion, one.quaternion) and h.diagnostics == one.diagnostics
