@@ -57,6 +57,7 @@ def job_body(job, request: Request) -> dict:
 @router.post(
     "/sweeps",
     operation_id="sweeps-create",
+    summary="Submit a Monte Carlo or grid sweep of nonlinear runs",
     status_code=202,
     response_model=SweepJob,
     responses={
@@ -74,7 +75,8 @@ def create_sweep(req: Annotated[SweepRequest, Body(openapi_examples=SWEEP_EXAMPL
                     headers={"Location": body["links"]["self"]})
 
 
-@router.get("/sweeps", operation_id="sweeps-list", response_model=SweepList, responses=NOT_FOUND)
+@router.get("/sweeps", operation_id="sweeps-list", summary="List the caller's sweeps, newest first",
+            response_model=SweepList, responses=NOT_FOUND)
 def list_sweeps(
     request: Request,
     limit: Annotated[int, Query(ge=1, le=1000, description="Most sweeps listed (count).")] = 100,
@@ -84,7 +86,8 @@ def list_sweeps(
     return json_response({"sweeps": [job_body(job, request) for job in jobs]})
 
 
-@router.get("/sweeps/{job_id}", operation_id="sweeps-get", response_model=SweepJob, responses=NOT_FOUND)
+@router.get("/sweeps/{job_id}", operation_id="sweeps-get", summary="Get a sweep's state, progress and summary",
+            response_model=SweepJob, responses=NOT_FOUND)
 def get_sweep(job_id: str, request: Request) -> Response:
     """State, progress and, when done, the summary of a sweep."""
     return json_response(job_body(service_for(request.app).get(job_id, tenant_of(request.scope)), request))
@@ -93,6 +96,7 @@ def get_sweep(job_id: str, request: Request) -> Response:
 @router.get(
     "/sweeps/{job_id}/runs",
     operation_id="sweeps-runs",
+    summary="Download a sweep's run table as CSV or NDJSON",
     responses={
         200: {
             "description": (
@@ -129,6 +133,7 @@ def sweep_runs(
 @router.delete(
     "/sweeps/{job_id}",
     operation_id="sweeps-cancel",
+    summary="Cancel a running sweep or remove a finished one",
     response_model=SweepJob,
     responses={200: {"description": "A queued or running sweep, now cancelled (its finished runs stay readable)."},
                204: {"description": "A finished sweep (done, failed, cancelled, interrupted), now removed."},
