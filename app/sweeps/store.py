@@ -142,6 +142,18 @@ def _array(blob, width) -> np.ndarray:
     return np.frombuffer(blob, dtype="<f8").reshape(-1, width)
 
 
+def _metrics_array(blob, rows: int, width: int) -> np.ndarray:
+    """A chunk's metrics, (rows, width); a chunk stored before columns were appended to
+    core.sweep.VALUE_COLUMNS (fewer columns) comes back with NaN in the new ones."""
+    a = np.frombuffer(blob, dtype="<f8")
+    stored = a.size // max(rows, 1)
+    if rows == 0 or stored >= width:
+        return a.reshape(-1, width)
+    out = np.full((rows, width), np.nan)
+    out[:, :stored] = a.reshape(rows, stored)
+    return out
+
+
 class SweepStore:
     """Jobs and chunks in one SQLite file; safe to use from many threads (a connection each)."""
 
@@ -342,7 +354,7 @@ class SweepStore:
                              (job_id, idx)).fetchone()
             yield Chunk(
                 r["idx"], r["start"], r["stop"], _array(r["inputs"], width),
-                None if r["metrics"] is None else _array(r["metrics"], metric_width),
+                None if r["metrics"] is None else _metrics_array(r["metrics"], r["stop"] - r["start"], metric_width),
                 None if r["errors"] is None else json.loads(r["errors"]),
             )
 

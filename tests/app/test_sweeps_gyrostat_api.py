@@ -120,3 +120,14 @@ def test_disturbances_run_in_a_sweep_and_a_coefficient_needs_a_damper(client):
     bad = client.post("/v1/sweeps", json={**DAMPED, "damper": None})
     assert bad.status_code == 422
     assert "distributions vary damper_coefficient_n_m_s, so the sweep needs a damper; found none" in bad.text
+
+
+def test_a_chunk_stored_with_fewer_metric_columns_reads_with_nan_in_the_new_ones():
+    """Jobs finished before the damping columns were appended stay readable."""
+    from app.sweeps.store import _metrics_array
+    from core.sweep import PLAIN_COLUMNS, VALUE_COLUMNS
+
+    old = np.arange(2.0 * len(PLAIN_COLUMNS)).reshape(2, -1)
+    got = _metrics_array(old.astype("<f8").tobytes(), 2, len(VALUE_COLUMNS))
+    assert got.shape == (2, len(VALUE_COLUMNS)) and np.array_equal(got[:, :len(PLAIN_COLUMNS)], old)
+    assert np.all(np.isnan(got[:, len(PLAIN_COLUMNS):]))
