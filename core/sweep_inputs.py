@@ -15,6 +15,7 @@ chunk size.
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from itertools import product
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -22,6 +23,7 @@ import numpy.typing as npt
 from ._types import BoolArray, FloatArray
 from ._validate import finite_array, finite_float
 from .errors import InputError
+from .gyrostat import RateDamper, SphericalDamper, rate_damper, spherical_damper
 
 QUANTITIES = (
     "inertia_x", "inertia_y", "inertia_z",
@@ -35,6 +37,12 @@ TENSOR_QUANTITIES = (
 ) + QUANTITIES[3:]
 """Column order when the inertia varies as tensor terms (kg m^2) in some given axes; the
 principal moments of each drawn tensor are then that run's moments (core.sweep)."""
+
+GYROSTAT_QUANTITIES = ("wheel_x", "wheel_y", "wheel_z", "damper_coefficient")
+"""Columns appended to either layout when a sweep has a wheel or a damper (issue 15): the wheel
+momentum in body axes (N m s) and the damper coefficient (N m s): the spherical damper's c, or
+the rate damper's largest coefficient, the others keeping their given ratios to it. Sweeps
+without a wheel or damper do not have them, so their tables are the same as before."""
 
 KINDS = ("fixed", "normal", "uniform", "grid")
 
@@ -97,10 +105,14 @@ def draw_inputs(distributions: Mapping[str, Distribution], runs_per_point: int, 
         (angles and rates) and must be given for the inertia terms.
     runs_per_point : int  Random draws per grid point (the run count when there is no grid).
     seed : int  Seed of the single generator all draws come from.
-    quantities : QUANTITIES (principal moments, (N, 9)) or TENSOR_QUANTITIES (tensor terms, (N, 12)).
+    quantities : QUANTITIES (principal moments, (N, 9)) or TENSOR_QUANTITIES (tensor terms, (N, 12)),
+        either followed by GYROSTAT_QUANTITIES (4 more columns, 0 when not given).
     """
-    if tuple(quantities) not in (QUANTITIES, TENSOR_QUANTITIES):
-        raise InputError("quantities must be QUANTITIES or TENSOR_QUANTITIES")
+    base = tuple(quantities)[:len(tuple(quantities)) - len(GYROSTAT_QUANTITIES)]
+    if tuple(quantities) not in (QUANTITIES, TENSOR_QUANTITIES) and not (
+            base in (QUANTITIES, TENSOR_QUANTITIES) and tuple(quantities)[len(base):] == GYROSTAT_QUANTITIES):
+        raise InputError("quantities must be QUANTITIES or TENSOR_QUANTITIES, optionally followed by "
+                         "GYROSTAT_QUANTITIES")
     quantities = tuple(quantities)
     unknown = set(distributions) - set(quantities)
     if unknown:
@@ -141,3 +153,25 @@ def physical_rows(moments: npt.ArrayLike) -> BoolArray:
     for i in range(3):
         ok &= m[:, i] + m[:, (i + 1) % 3] >= m[:, (i + 2) % 3] - s
     return ok
+
+
+def damper_with_coefficient(template: Any, coefficient: float) -> Any:
+    """The sweep's damper with its coefficient set (N m s): the sphere's c, or the rate damper's
+    largest coefficient with the others in their given ratios (all scaled alike; a rate damper
+    given with all coefficients zero gets the coefficient on every axis)."""
+    if template is None:
+        return None
+    if isinstance(template, SphericalDamper):
+        return spherical_damper(template.inertia_kg_m2, coefficient)
+    d = np.asarray(template.coefficients_n_m_s, dtype=float)
+    top = float(np.max(d))
+    return rate_damper(d * (coefficient / top) if top > 0.0 else np.full(3, coefficient))
+
+
+def nominal_coefficient(template: Any) -> float:
+    """The damper_coefficient column's nominal value for a damper (N m s; 0 without one)."""
+    if isinstance(template, SphericalDamper):
+        return float(template.coefficient_n_m_s)
+    if isinstance(template, RateDamper):
+        return float(np.max(template.coefficients_n_m_s))
+    return 0.0

@@ -157,7 +157,7 @@ MALFORMED = {  # name -> (Content-Type, body, query, status, message)
     "empty": (ARROW, b"", {"altitude_km": 500}, 422, "the request body is empty; send an Arrow table"),
     "columns": (ARROW, arrow_body({"a": [1.0], "b": [2.0], "c": [3.0]}), {"altitude_km": 500}, 422,
                 "the table's columns must be Ix,Iy,Iz or Ix,Iy,Iz,<orbit size> with the size one of altitude_km, "
-                "radius_km, period_s, mean_motion_rad_s; found 'a,b,c'"),
+                "radius_km, period_s, mean_motion_rad_s, optionally followed by wheel_hz_n_m_s; found 'a,b,c'"),
     "text-column": (PARQUET, parquet_body({**GOOD, "Iz": ["250"]}), {"altitude_km": 500}, 422,
                     "column Iz must hold numbers (an integer or floating-point type), found string"),
     "nulls": (ARROW, arrow_body({**GOOD, "Iy": pa.array([None], pa.float64())}), {"altitude_km": 500}, 422,

@@ -198,9 +198,6 @@ def test_arrow_and_parquet_tables_arrive_as_files(generated, client, name, magic
     op = SPEC["paths"]["/v1/simulate/table"]["post"]
     r = simulate_run_table.sync_detailed(client=client, body=example_body(simulate_run_table, op),
                                          format_=TableFormat(name))
-    if r.status_code == 406:  # the Arrow/Parquet writers land with the "arrow" branch (issue 14 round 2)
-        check_parsed(r, op, 406)
-        pytest.xfail(f"the server does not write {name} yet: {r.parsed.detail}")
     table = check_parsed(r, op, 200)
     assert table.payload.getvalue().startswith(magic)
 

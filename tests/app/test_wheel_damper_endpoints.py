@@ -137,7 +137,6 @@ def test_the_new_examples_are_asymptotically_stable(client, name):
 
 # --- /v1/simulate and /v1/plots/time-history ---------------------------------------------------
 
-NEEDS_KERNEL = pytest.mark.xfail(reason="needs the kernel branch", strict=False)
 LINEAR_DAMPED = {**LAGRANGE, "model": "linear", "duration": {"orbits": 60}, "samples": 61,
                  "damper": {"kind": "rate", "coefficients_n_m_s": [0.05, 0.05, 0.05]},
                  "disturbances": [{"kind": "constant_body", "torque_n_m": [1e-7, 0.0, 1e-7]}]}
@@ -185,7 +184,6 @@ def test_a_wheel_on_an_eccentric_orbit_is_refused(client):
     assert r.json()["errors"][0]["field"] == "orbit"
 
 
-@NEEDS_KERNEL
 @pytest.mark.parametrize("extra", [{"wheel_momentum_n_m_s": [0.01, -0.02, 0.05]}, {"damper": SPHERE},
                                    {"damper": RATE, "disturbances": LINEAR_DAMPED["disturbances"]}])
 def test_nonlinear_simulate_takes_any_wheel_a_damper_and_disturbances(client, extra):
@@ -195,7 +193,6 @@ def test_nonlinear_simulate_takes_any_wheel_a_damper_and_disturbances(client, ex
     assert r.json()["success"] is True
 
 
-@NEEDS_KERNEL
 def test_nonlinear_simulate_with_a_damper_settles_near_the_linear_answer(client):
     body = {**LINEAR_DAMPED, "model": "nonlinear"}
     nl = client.post("/v1/simulate", json=body)
@@ -260,7 +257,6 @@ def test_the_budget_refuses(client, extra, field, message):
         assert r.json()["errors"][0]["field"] == field
 
 
-@NEEDS_KERNEL
 def test_the_nonlinear_check_integrates_the_wheel_and_sphere(client):
     from app.schemas.disturbances import POINTING_BUDGET_EXAMPLES
 

@@ -60,10 +60,12 @@ def test_a_123_is_orthonormal_with_det_one(alpha):
 
 
 @given(regular_alpha)
+@example(np.array([3.1415926535897927, -1.5, 1.0]))  # alpha_x a hair below pi comes back a hair above -pi
 def test_euler_123_round_trip(alpha):
     back = euler_123_from_dcm(a_123(alpha))
     np.testing.assert_allclose(a_123(back), a_123(alpha), atol=ROTATION)
-    np.testing.assert_allclose(back, alpha, atol=1e-9)
+    # the same angles up to whole turns: +-pi are one angle, and rounding may land on either side
+    np.testing.assert_allclose(np.angle(np.exp(1j * (back - alpha))), 0.0, atol=1e-9)
 
 
 def test_a_lvlh_quarter_turn_and_orthonormality():

@@ -218,7 +218,6 @@ def test_damping_input_checked():
         gravity_gradient_plant(LAGRANGE, N, [-1.0, 0.0, 0.0])
 
 
-@pytest.mark.xfail(reason="needs the kernel branch", strict=False)  # simulate_nonlinear(disturbances=...)
 def test_damped_nonlinear_converges_to_static_solution():
     """From the nominal attitude the damped motion (decay ~0.5 n, e^-25 after 8 orbits) settles on the
     static solution."""
@@ -232,7 +231,6 @@ def test_damped_nonlinear_converges_to_static_solution():
     np.testing.assert_allclose(check.linear_peak_rad, np.abs(static), rtol=ROUNDING)
 
 
-@pytest.mark.xfail(reason="needs the kernel branch", strict=False)  # simulate_nonlinear(disturbances=...)
 def test_damped_nonlinear_settles_to_budget_with_all_sources():
     """Every kind of source at ~5 deg: linear and nonlinear differ at second order, ~10 % at 0.08 rad."""
     check = nonlinear_check(LAGRANGE, ORBIT, _mixed(), rate_damping_n_m_s=N * LAGRANGE, orbits=4)
@@ -241,7 +239,6 @@ def test_damped_nonlinear_settles_to_budget_with_all_sources():
     np.testing.assert_allclose(check.peak_rad, check.linear_peak_rad, rtol=1.5 * largest)
 
 
-@pytest.mark.xfail(reason="needs the kernel branch", strict=False)  # simulate_nonlinear(disturbances=...)
 def test_undamped_check_reports_envelope():
     check = nonlinear_check(LAGRANGE, ORBIT, [dist.constant_torque([0, 0, 1e-8])], orbits=1)
     assert not check.damped and check.window == "whole run"
@@ -254,18 +251,15 @@ def test_nonlinear_check_refuses_eccentric_orbits():
         nonlinear_check(LAGRANGE, orbit, [])
 
 
-@pytest.mark.xfail(reason="needs the kernel branch", strict=False)  # simulate_nonlinear(disturbances=...)
-def test_nonlinear_check_tabulates_the_igrf_field():
-    """The IGRF source goes through its spline in the simulation. The Earth turns between the budget's first
-    orbit and the check's last one, so only the size is compared (the field changes by ~10 % in a few hours)."""
+def test_the_nonlinear_check_refuses_the_igrf_field_in_plain_words():
+    """The compiled simulator takes periodic disturbances only (core.disturbance_tables); the IGRF field turns
+    with the Earth, so the check says so instead of failing inside the kernel. The budget still has its line."""
     mag = dist.igrf_magnetic_torque([0.01, 0.0, 0.02], inclination_rad=math.radians(97.4))
-    check = nonlinear_check(LAGRANGE, ORBIT, [mag], rate_damping_n_m_s=N * LAGRANGE, orbits=2)
-    assert check.success
+    with pytest.raises(InputError, match="The IGRF field is not periodic in the orbit"):
+        nonlinear_check(LAGRANGE, ORBIT, [mag], rate_damping_n_m_s=N * LAGRANGE, orbits=2)
     assert any("IGRF field" in note for note in pointing_budget(LAGRANGE, ORBIT, [mag]).notes)
-    np.testing.assert_allclose(check.peak_rad, check.linear_peak_rad, rtol=0.5)
 
 
-@pytest.mark.xfail(reason="needs the kernel branch", strict=False)  # simulate_nonlinear(disturbances=...)
 def test_tumbling_check_stops_at_its_step_budget():
     """1 N m on a 100 kg m^2 body is ~1e5 times the GG stiffness: the body spins up and the run is stopped."""
     check = nonlinear_check(LAGRANGE, ORBIT, [dist.constant_torque([1.0, 1.0, 1.0])], orbits=1)
