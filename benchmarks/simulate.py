@@ -37,7 +37,7 @@ from core.gyrostat import rate_damper, spherical_damper  # noqa: E402
 from core.nonlinear import simulate_nonlinear  # noqa: E402
 from core.orbit import circular_orbit, eccentric_orbit  # noqa: E402
 from core.simulate import _rhs, simulate_nonlinear_scipy  # noqa: E402
-from core.simulation_inputs import DEFAULT_RTOL, initial_state, integration_params, sample_times  # noqa: E402
+from core.simulation_inputs import DEFAULT_RTOL, initial_state, sample_times  # noqa: E402
 
 MOMENTS = np.array([100.0, 200.0, 250.0])
 ORBIT = circular_orbit(altitude_m=500e3)
@@ -175,7 +175,7 @@ def main():
                                    3)
     err_b = max_angle_error(base, reference)
     y0 = initial_state(ORBIT, ALPHA0, [0, 0, 0])
-    f = _rhs(integration_params(MOMENTS, ORBIT, "gravity_gradient"))
+    f = _rhs(MOMENTS, 1.0)  # the reference's plain-float right-hand side (gravity gradient on)
     s_best, _, _ = timed(lambda: solve_ivp(f, (0.0, tau[-1]), y0, method="DOP853", t_eval=tau, rtol=rtol_b,
                                            atol=rtol_b), 3)
     print(f"solve_ivp baseline simulate_nonlinear_scipy (rtol {rtol_b:g}): {b_best * 1e3:.0f} ms best, "

@@ -33,7 +33,6 @@ from .frames import (
 from .gravity_gradient import gg_torque, gg_torque_linearised
 from .gyrostat import check_damper, check_wheel, gyrostat_state_matrix, torque_input_matrix
 from .inertia import principal_moments
-from .integrators.kernels import rhs as compiled_rhs
 from .linear import state_matrix
 from .orbit import Orbit, radius_at, true_anomaly_at, true_anomaly_rate
 from .results import TimeHistory
@@ -43,7 +42,6 @@ from .simulation_inputs import (
     check_times,
     check_torque,
     initial_state,
-    integration_params,
     jacobi_relative_drift,
 )
 
@@ -209,13 +207,39 @@ def jacobi_integral(moments: npt.ArrayLike, q: npt.ArrayLike, omega_rad_s: Float
             - 0.5 * n_rad_s**2 * np.sum(i * o * o, -1))
 
 
-def _rhs(params: FloatArray) -> Callable[[float, FloatArray], FloatArray]:
-    """dy/dtau for solve_ivp: the compiled right-hand side of core.integrators.kernels (one formula)."""
+def _rhs(moments: FloatArray, gg_scale: float) -> Callable[[float, list[float]], list[float]]:
+    """dy/dtau for solve_ivp, y = [q0..q3, w/n] (tau = n t), in plain Python floats.
 
-    def f(tau: float, y: FloatArray) -> FloatArray:
-        dy = np.empty(y.shape[0])
-        compiled_rhs(tau, y, params, dy)
-        return dy
+    Written from the equations (docs/physics.md#dynamics), on purpose apart from the compiled
+    kernel (core.integrators.kernels.rhs): the reference method checks the compiled simulator's
+    equations as well as its integrator, and plain floats are the fastest form for solve_ivp
+    (the baseline of benchmarks/simulate.py). gg_scale is 1 with gravity gradient, 0 without.
+    """
+    ix, iy, iz = (float(v) for v in moments)
+    kx_, ky_, kz_ = (iy - iz) / ix, (iz - ix) / iy, (ix - iy) / iz
+    g = 3.0 * gg_scale
+
+    def f(_tau: float, y: list[float]) -> list[float]:
+        q0, q1, q2, q3, w1, w2, w3 = y
+        # c = A e1, o = A e3: the radial direction and the orbit normal in body axes
+        c1 = q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3
+        c2 = 2.0 * (q1 * q2 - q0 * q3)
+        c3 = 2.0 * (q1 * q3 + q0 * q2)
+        o1 = 2.0 * (q1 * q3 - q0 * q2)
+        o2 = 2.0 * (q2 * q3 + q0 * q1)
+        o3 = q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3
+        # Euler's equations with M = 3 n^2 c x (I c), divided by n^2 I_i
+        dw1 = kx_ * w2 * w3 - g * kx_ * c2 * c3
+        dw2 = ky_ * w1 * w3 - g * ky_ * c1 * c3
+        dw3 = kz_ * w1 * w2 - g * kz_ * c1 * c2
+        r1, r2, r3 = w1 - o1, w2 - o2, w3 - o3  # the rate relative to LVLH drives the quaternion
+        return [
+            0.5 * (-q1 * r1 - q2 * r2 - q3 * r3),
+            0.5 * (q0 * r1 + q2 * r3 - q3 * r2),
+            0.5 * (q0 * r2 + q3 * r1 - q1 * r3),
+            0.5 * (q0 * r3 + q1 * r2 - q2 * r1),
+            dw1, dw2, dw3,
+        ]
 
     return f
 
@@ -278,7 +302,7 @@ def simulate_nonlinear_scipy(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.A
     atol = rtol if atol is None else positive_float(atol, "atol")
     n = orbit.mean_motion_rad_s
     y0 = initial_state(orbit, alpha0, alpha_dot0)
-    f = _rhs(integration_params(m, orbit, torque))
+    f = _rhs(m, 1.0 if torque == "gravity_gradient" else 0.0)
     tau = t * n
     sol = solve_ivp(f, (0.0, tau[-1]), y0, method=method, t_eval=tau, rtol=rtol, atol=atol)
     y = sol.y.T

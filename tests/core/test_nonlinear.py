@@ -1,8 +1,8 @@
 """Compiled nonlinear simulator (core.nonlinear, core.integrators) on circular orbits.
 
-References: scipy's solve_ivp DOP853 at rtol 1e-13 on the same right-hand side
-(core.simulate.simulate_nonlinear_scipy: an independent integrator, step control and dense
-output), the Jacobi integral (numpy, from core.frames.dcm_from_quaternion, so a wrong
+References: scipy's solve_ivp DOP853 at rtol 1e-13 (core.simulate.simulate_nonlinear_scipy:
+a right-hand side in plain floats written apart from the compiled kernel, and an independent
+integrator, step control and dense output), the Jacobi integral (numpy, from core.frames.dcm_from_quaternion, so a wrong
 right-hand side shows as drift), and the numpy post-processing core.simulate.history_from_states.
 """
 
