@@ -292,14 +292,34 @@ function damperValue() {
   return null;
 }
 
+function vector(ids) {
+  return ids.map((id) => numberOrNull(id) ?? 0); // an empty component is 0
+}
+
+const DISTURBANCES = [
+  // [group element, the inputs that make it "filled", the API's entry]
+  ["dist-constant-body", ["tq-x", "tq-y", "tq-z"], () => ({ kind: "constant_body", torque_n_m: vector(["tq-x", "tq-y", "tq-z"]) })],
+  ["dist-constant-lvlh", ["tl-x", "tl-y", "tl-z"], () => ({ kind: "constant_lvlh", torque_n_m: vector(["tl-x", "tl-y", "tl-z"]) })],
+  ["dist-harmonic", ["hm-cx", "hm-cy", "hm-cz", "hm-sx", "hm-sy", "hm-sz"], () => ({
+    kind: $("hm-frame").value, harmonic: numberOrNull("hm-k"),
+    cos_n_m: vector(["hm-cx", "hm-cy", "hm-cz"]), sin_n_m: vector(["hm-sx", "hm-sy", "hm-sz"]) })],
+  ["dist-aero", ["aero-rho"], () => ({
+    kind: "aerodynamic", density_kg_m3: numberOrNull("aero-rho"), drag_coefficient: numberOrNull("aero-cd"),
+    projected_areas_m2: listOf($("aero-areas").value), cp_offset_m: listOf($("aero-cp").value) })],
+  ["dist-magnetic", ["md-x", "md-y", "md-z"], () => ({
+    kind: "magnetic_dipole", dipole_a_m2: vector(["md-x", "md-y", "md-z"]), inclination_deg: numberOrNull("md-inc") })],
+];
+
 function disturbancesValue() {
+  // each filled kind is one entry; its group takes the refusals of disturbances[i] (the API's index)
   const out = [];
-  if (filled(["tq-x", "tq-y", "tq-z"])) {
-    out.push({ kind: "constant_body", torque_n_m: ["tq-x", "tq-y", "tq-z"].map((id) => numberOrNull(id) ?? 0) });
-  }
-  if (filled(["md-x", "md-y", "md-z"])) {
-    out.push({ kind: "magnetic_dipole", dipole_a_m2: ["md-x", "md-y", "md-z"].map((id) => numberOrNull(id) ?? 0),
-      inclination_deg: numberOrNull("md-inc") });
+  for (const [group, inputs, entry] of DISTURBANCES) {
+    if (filled(inputs)) {
+      $(group).dataset.field = `disturbances[${out.length}]`;
+      out.push(entry());
+    } else {
+      $(group).removeAttribute("data-field");
+    }
   }
   return out;
 }
@@ -341,8 +361,12 @@ function verdictClass(verdict) {
 function showStability(s) {
   $("verdict").textContent = s.verdict;
   $("verdict").className = verdictClass(s.verdict);
-  const region = s.region.id === null ? s.region.name : `${s.region.id}: ${s.region.name}`;
-  $("region").textContent = region + (s.region.boundaries.length ? ` (on ${s.region.boundaries.join(", ")})` : "");
+  if (s.region === null) {
+    $("region").textContent = `none: ${s.region_reason}`; // a pitch wheel moves the regions
+  } else {
+    const region = s.region.id === null ? s.region.name : `${s.region.id}: ${s.region.name}`;
+    $("region").textContent = region + (s.region.boundaries.length ? ` (on ${s.region.boundaries.join(", ")})` : "");
+  }
   for (const [id, v] of [["verdict-pitch", s.mode_verdicts.pitch], ["verdict-roll-yaw", s.mode_verdicts.roll_yaw]]) {
     $(id).textContent = v;
     $(id).className = verdictClass(v);
@@ -363,6 +387,8 @@ function showStability(s) {
     const orbits = m.period_s === null ? null : m.period_s / s.orbit.period_s;
     return [m.name, fmt(m.frequency_rad_s), fmt(m.period_s), fmt(orbits, 4), fmt(m.growth_rate_1_s), ...extra.map((k) => fmt(m[k]))];
   });
+  $("modes").hidden = s.modes.length === 0; // the rigid body's modes: none with a damper
+  showDamped(s);
   $("eigenvalues").replaceChildren(...s.eigenvalues.map((z) => {
     const li = document.createElement("li");
     li.textContent = `${fmt(z.re)} ${z.im < 0 ? "−" : "+"} ${fmt(Math.abs(z.im))} i`;
@@ -374,8 +400,25 @@ function showStability(s) {
   $("summary").hidden = false;
 }
 
+function showDamped(s) {
+  // with a wheel or a damper: the modes of that linear model, how fast they decay, and the wheel parameter
+  const wheel = s.wheel_momentum_n_m_s && s.wheel_momentum_n_m_s.some((h) => h !== 0);
+  const shown = Boolean(s.damped_modes && (s.damper_kind || wheel));
+  $("damped").hidden = !shown;
+  if (!shown) return;
+  $("asymptotic").textContent = s.asymptotically_stable
+    ? "yes: every mode decays" : "no: some mode does not decay (no damping, or a growing mode)";
+  $("slowest-decay").textContent = `${fmt(s.slowest_decay_rate_1_s)} 1/s`;
+  $("settling-time").textContent = s.settling_time_s === null ? "– (not asymptotically stable)"
+    : `${fmt(s.settling_time_s)} s (${fmt(s.settling_time_s / s.orbit.period_s, 4)} orbits)`;
+  $("wheel-parameter").textContent = fmt(s.wheel_parameter);
+  rows($("damped-modes"), s.damped_modes, (m) => [m.dominant_state, fmt(m.frequency_rad_s), fmt(m.damping_ratio),
+    fmt(m.time_constant_s), fmt(m.settling_time_s)]);
+}
+
 function diagramUrl(s, label, format) {
   const q = new URLSearchParams({ kx: String(s.k.kx), ky: String(s.k.ky) });
+  if (s.wheel_parameter) q.append("wheel_parameter", String(s.wheel_parameter)); // the regions a pitch wheel moves
   if (label) q.append("label", label);
   q.append("format", format);
   return `/v1/plots/stability-diagram?${q.toString()}`;
@@ -843,8 +886,8 @@ async function runDamper() {
 async function runBudget() {
   const disturbances = disturbancesValue();
   if (!disturbances.length) {
-    throw new ApiError("The pointing budget needs a disturbance: fill in a torque or a magnetic dipole.", 422,
-      [{ field: "disturbances", message: "fill in a constant torque or a magnetic dipole (Wheel, damper and disturbances)" }]);
+    throw new ApiError("The pointing budget needs a disturbance: fill in a torque, a harmonic, a density or a dipole.", 422,
+      [{ field: "disturbances", message: "fill in a disturbance: a torque, a harmonic, the aerodynamic density or a magnetic dipole (Wheel, damper and disturbances)" }]);
   }
   $("options").open = true;
   const body = { ...designBody(), disturbances };

@@ -14,9 +14,9 @@ from app.routers.dashboard import FILES, HEADERS, STATIC_DIR
 
 HTML = (STATIC_DIR / "index.html").read_text()
 JS = (STATIC_DIR / "app.js").read_text()
-ANTICIPATED = {"orbit.body"}
-"""Field paths the page maps although today's spec lacks them: sent only when /openapi.json lists
-them (orbit.body by name comes with the "seams" work)."""
+ANTICIPATED: set[str] = set()
+"""Field paths the page maps although today's spec lacks them (sent only when /openapi.json lists
+them); empty now that orbit.body exists."""
 
 
 @pytest.mark.parametrize("name", sorted(FILES))
@@ -70,6 +70,7 @@ def test_every_field_a_refusal_is_shown_beside_exists_in_the_spec(client):
     known = _request_properties(client.get("/openapi.json").json())
     paths = {p for attr in re.findall(r'data-field="([^"]+)"', HTML) for p in attr.split()}
     assert {"inertia_kg_m2", "orbit.altitude_km", "distributions.alpha_x_deg", "wheel_momentum_n_m_s"} <= paths
+    assert {"orbit.body", "disturbances"} <= paths
     unknown = sorted(p for p in paths - ANTICIPATED if not all(seg in known for seg in p.split(".")))
     assert not unknown, f"index.html maps refusals of fields the API does not have: {unknown}"
 
@@ -78,3 +79,27 @@ def test_the_api_key_never_goes_into_the_link():
     keep = re.findall(r'<input id="api-key"[^>]*>', HTML)
     assert keep and "data-keep" not in keep[0]
     assert "sessionStorage" in JS and "localStorage" not in JS
+
+
+def test_the_page_names_a_central_body_by_orbit_body_as_the_spec_takes_it(client):
+    """orbitValue sends orbit.body when the served spec's OrbitIn lists it (it does): a non-Earth body
+    goes by name (the browser walk reads the body sent for the Moon)."""
+    orbit = client.get("/openapi.json").json()["components"]["schemas"]["OrbitIn"]["properties"]
+    assert "body" in orbit
+    assert 'specHas("OrbitIn", "body")' in JS and "orbit.body = body" in JS
+
+
+def test_every_disturbance_kind_of_the_spec_has_inputs_on_the_page(client):
+    """Each kind the API's disturbance entries take is built by the page (constant body/LVLH, harmonic
+    body/LVLH, aerodynamic, magnetic dipole); a kind added to the spec fails here until it has inputs."""
+    schemas = client.get("/openapi.json").json()["components"]["schemas"]
+    kinds = set()
+    for name in ("ConstantTorqueIn", "HarmonicTorqueIn", "AerodynamicIn", "MagneticDipoleIn"):
+        kind = schemas[name]["properties"]["kind"]
+        ref = kind.get("$ref") or next((a["$ref"] for a in kind.get("allOf", []) if "$ref" in a), None)
+        target = schemas[ref.rsplit("/", 1)[1]] if ref else kind
+        kinds |= set(target.get("enum", [target.get("const")]))
+    assert kinds == {"constant_body", "constant_lvlh", "harmonic_body", "harmonic_lvlh", "aerodynamic", "magnetic_dipole"}
+    built = set(re.findall(r'kind: "([a-z_]+)"', JS)) | set(re.findall(r'<option value="(harmonic_[a-z]+)"', HTML))
+    missing = sorted(kinds - built)
+    assert not missing, f"disturbance kinds the page cannot send: {missing}"
