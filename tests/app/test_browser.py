@@ -243,6 +243,9 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
         "altitude_km": 500, "mu_km3_s2": moon["mu_km3_s2"], "body_radius_km": moon["radius_km"]}}).json()
     shown_n = float(_text(browser, "mean-motion").split(" rad/s")[0])
     assert shown_n == pytest.approx(lunar["mean_motion_rad_s"], rel=SHOWN_RTOL)
+    sent = browser.execute_script("return page.sent")
+    assert sent["/v1/stability"]["orbit"]["body"] == sent["/v1/simulate"]["orbit"]["body"] == "moon"  # by name
+    assert "mu_km3_s2" not in sent["/v1/stability"]["orbit"]
     Select(browser.find_element(By.ID, "body")).select_by_value("earth")
 
     # an eccentric orbit: Motion integrates it, Stability (circular only) refuses beside the field
@@ -342,18 +345,22 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     _no_error(browser)
     assert _picture_size(browser, "damper-curve") is not None and "Best rate damper" in _text(browser, "damper-text")
     browser.find_element(By.CSS_SELECTOR, "#options summary").click()
-    _fill(browser, {"tq-x": "1e-6"})
+    _fill(browser, {"tq-x": "1e-6", "hm-k": "2", "hm-cy": "2e-6"})  # a constant torque and a harmonic at 2n
     _click(browser, "budget-run", wait="tool")
     _no_error(browser)
-    budget = httpx.post(server + "/v1/pointing-budget", json={
-        **DESIGN, "disturbances": [{"kind": "constant_body", "torque_n_m": [1e-6, 0, 0]}]}).json()
+    disturbances = [{"kind": "constant_body", "torque_n_m": [1e-6, 0, 0]},
+                    {"kind": "harmonic_body", "harmonic": 2, "cos_n_m": [0, 2e-6, 0], "sin_n_m": [0, 0, 0]}]
+    sent = browser.execute_script("return page.sent")
+    assert sent["/v1/pointing-budget"]["disturbances"] == sent["/v1/plots/pointing-budget"]["disturbances"] == disturbances
+    budget = httpx.post(server + "/v1/pointing-budget", json={**DESIGN, "disturbances": disturbances}).json()
+    assert [src["kind"] for src in budget["sources"]] == ["constant_body", "harmonic_body"]
     assert f"{_as_shown(budget['total']['max_angle_deg'], 4)} deg" in _text(browser, "budget-text")
-    assert _picture_size(browser, "budget-chart") is not None
+    assert _picture_size(browser, "budget-chart") is not None  # the chart drawn with the harmonic's bar
     _click(browser, "equilibria-run", wait="tool")
     _no_error(browser)
     assert _text(browser, "equilibria-text").startswith("24 relative equilibria")
-    # a wheel goes where the served spec takes it, and nowhere else
-    _fill(browser, {"hx": "0.5"})
+    # a pitch wheel (the linear analysis takes a wheel along z only) goes where the served spec takes it
+    _fill(browser, {"hz": "0.5"})
     _analyse(browser)
     _no_error(browser)
     sent = browser.execute_script("return page.sent")
@@ -363,8 +370,40 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
         assert ("wheel_momentum_n_m_s" in sent[path]) == takes, (path, sent[path])
     assert "wheel_momentum_n_m_s" not in sent["/v1/orientations"]
     _click(browser, "equilibria-run", wait="tool")
-    assert browser.execute_script("return page.sent")["/v1/equilibria"]["wheel_momentum_n_m_s"] == [0.5, 0, 0]
-    browser.find_element(By.ID, "hx").clear()
+    assert browser.execute_script("return page.sent")["/v1/equilibria"]["wheel_momentum_n_m_s"] == [0, 0, 0.5]
+    # it moves the regions: no region, the API's reason, the diagram drawn with the wheel parameter
+    wheeled = httpx.post(server + "/v1/stability", json={**DESIGN, "wheel_momentum_n_m_s": [0, 0, 0.5]}).json()
+    assert wheeled["region"] is None and _text(browser, "region") == f"none: {wheeled['region_reason']}"
+    assert float(_text(browser, "wheel-parameter")) == pytest.approx(wheeled["wheel_parameter"], rel=SHOWN_RTOL)
+    assert f"wheel_parameter={wheeled['wheel_parameter']!r}" in browser.find_element(
+        By.ID, "diagram-png").get_attribute("data-url")
+    assert _picture_size(browser, "diagram") == [600, 600]
+    # the simulation took every disturbance filled in
+    assert [d["kind"] for d in browser.execute_script("return page.sent")["/v1/simulate"]["disturbances"]] == [
+        "constant_body", "harmonic_body"]
+    browser.find_element(By.ID, "hz").clear()
+
+    # a damped design: the settling time shown is the API's for the same body and damper
+    Select(browser.find_element(By.ID, "damper-kind")).select_by_value("spherical")
+    _fill(browser, {"ds-inertia": "1", "ds-coef": "0.05"})
+    _analyse(browser)
+    _no_error(browser)
+    damped = httpx.post(server + "/v1/stability", json={
+        **DESIGN, "damper": {"kind": "spherical", "inertia_kg_m2": 1, "coefficient_n_m_s": 0.05}}).json()
+    assert damped["asymptotically_stable"] and _text(browser, "asymptotic").startswith("yes")
+    shown_settling = float(_text(browser, "settling-time").split(" s")[0])
+    assert shown_settling == pytest.approx(damped["settling_time_s"], rel=SHOWN_RTOL)
+    shown_decay = float(_text(browser, "slowest-decay").split(" 1/s")[0])
+    assert shown_decay == pytest.approx(damped["slowest_decay_rate_1_s"], rel=SHOWN_RTOL)
+    damped_rows = browser.find_elements(By.CSS_SELECTOR, "#damped-modes tbody tr")
+    assert [r.find_elements(By.TAG_NAME, "td")[0].text for r in damped_rows] == [
+        m["dominant_state"] for m in damped["damped_modes"]]
+    shown_ratio = float(damped_rows[0].find_elements(By.TAG_NAME, "td")[2].text)
+    assert shown_ratio == pytest.approx(damped["damped_modes"][0]["damping_ratio"], rel=SHOWN_RTOL)
+    _shot(browser, tmp_path, "stability-panel", "panel-stability-damped")
+    Select(browser.find_element(By.ID, "damper-kind")).select_by_value("")
+    for box in ("hm-cy", "hm-k"):
+        browser.find_element(By.ID, box).clear()
     _click(browser, "eccentric-run", wait="tool")
     _no_error(browser)
     assert _picture_size(browser, "eccentric-chart") is not None
