@@ -890,9 +890,7 @@ async function runBudget() {
       [{ field: "disturbances", message: "fill in a disturbance: a torque, a harmonic, the aerodynamic density or a magnetic dipole (Wheel, damper and disturbances)" }]);
   }
   $("options").open = true;
-  const body = { ...designBody(), disturbances };
-  const damper = damperValue();
-  if (damper && damper.kind === "rate") body.rate_damping_n_m_s = damper.coefficients_n_m_s;
+  const body = withOptions({ ...designBody() }, "PointingBudgetRequest"); // the wheel and either damper too
   const b = await apiJson("/v1/pointing-budget", { body, what: "The pointing budget" });
   $("budget-text").textContent = b.total.bounded
     ? `Largest pointing error ${fmt(b.total.max_angle_deg, 4)} deg (peaks x, y, z: ${b.total.peak_deg.map((x) => fmt(x, 3)).join(", ")} deg).`

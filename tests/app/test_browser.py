@@ -401,6 +401,14 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     shown_ratio = float(damped_rows[0].find_elements(By.TAG_NAME, "td")[2].text)
     assert shown_ratio == pytest.approx(damped["damped_modes"][0]["damping_ratio"], rel=SHOWN_RTOL)
     _shot(browser, tmp_path, "stability-panel", "panel-stability-damped")
+    # the budget takes the design's damper with its disturbances
+    _click(browser, "budget-run", wait="tool")
+    _no_error(browser)
+    spherical = {"kind": "spherical", "inertia_kg_m2": 1, "coefficient_n_m_s": 0.05}
+    assert browser.execute_script("return page.sent")["/v1/pointing-budget"]["damper"] == spherical
+    budget = httpx.post(server + "/v1/pointing-budget", json={
+        **DESIGN, "disturbances": disturbances, "damper": spherical}).json()
+    assert f"{_as_shown(budget['total']['max_angle_deg'], 4)} deg" in _text(browser, "budget-text")
     Select(browser.find_element(By.ID, "damper-kind")).select_by_value("")
     for box in ("hm-cy", "hm-k"):
         browser.find_element(By.ID, box).clear()
