@@ -409,6 +409,15 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     budget = httpx.post(server + "/v1/pointing-budget", json={
         **DESIGN, "disturbances": disturbances, "damper": spherical}).json()
     assert f"{_as_shown(budget['total']['max_angle_deg'], 4)} deg" in _text(browser, "budget-text")
+    # a refused disturbance: the message sits under its group (disturbances[2], the third one sent)
+    _fill(browser, {"aero-rho": "-1"})
+    _click(browser, "budget-run", wait="tool")
+    refused = httpx.post(server + "/v1/pointing-budget", json={**DESIGN, "disturbances": [
+        *disturbances, {"kind": "aerodynamic", "density_kg_m3": -1, "drag_coefficient": 2.2,
+                        "projected_areas_m2": [1, 1, 1], "cp_offset_m": [0.1, 0, 0]}]}).json()["errors"][0]
+    assert refused["field"].startswith("disturbances[2].")
+    assert browser.find_element(By.CSS_SELECTOR, "#dist-aero + .field-error").text == refused["message"]
+    browser.find_element(By.ID, "aero-rho").clear()
     Select(browser.find_element(By.ID, "damper-kind")).select_by_value("")
     for box in ("hm-cy", "hm-k"):
         browser.find_element(By.ID, box).clear()
