@@ -351,7 +351,8 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     disturbances = [{"kind": "constant_body", "torque_n_m": [1e-6, 0, 0]},
                     {"kind": "harmonic_body", "harmonic": 2, "cos_n_m": [0, 2e-6, 0], "sin_n_m": [0, 0, 0]}]
     sent = browser.execute_script("return page.sent")
-    assert sent["/v1/pointing-budget"]["disturbances"] == sent["/v1/plots/pointing-budget"]["disturbances"] == disturbances
+    assert sent["/v1/pointing-budget"]["disturbances"] == disturbances
+    assert sent["/v1/plots/pointing-budget"]["disturbances"] == disturbances
     budget = httpx.post(server + "/v1/pointing-budget", json={**DESIGN, "disturbances": disturbances}).json()
     assert [src["kind"] for src in budget["sources"]] == ["constant_body", "harmonic_body"]
     assert f"{_as_shown(budget['total']['max_angle_deg'], 4)} deg" in _text(browser, "budget-text")

@@ -99,7 +99,14 @@ def test_every_disturbance_kind_of_the_spec_has_inputs_on_the_page(client):
         ref = kind.get("$ref") or next((a["$ref"] for a in kind.get("allOf", []) if "$ref" in a), None)
         target = schemas[ref.rsplit("/", 1)[1]] if ref else kind
         kinds |= set(target.get("enum", [target.get("const")]))
-    assert kinds == {"constant_body", "constant_lvlh", "harmonic_body", "harmonic_lvlh", "aerodynamic", "magnetic_dipole"}
+    assert kinds == {
+        "constant_body",
+        "constant_lvlh",
+        "harmonic_body",
+        "harmonic_lvlh",
+        "aerodynamic",
+        "magnetic_dipole",
+    }
     built = set(re.findall(r'kind: "([a-z_]+)"', JS)) | set(re.findall(r'<option value="(harmonic_[a-z]+)"', HTML))
     missing = sorted(kinds - built)
     assert not missing, f"disturbance kinds the page cannot send: {missing}"
