@@ -49,6 +49,7 @@ ENDPOINTS: dict[str, tuple[str, str, str]] = {
     "pointing-budget": ("POST", "/v1/pointing-budget", "disturbance torques and the pointing error they cause"),
     "eccentric-pitch": ("POST", "/v1/eccentric/pitch-libration", "periodic pitch libration on an eccentric orbit"),
     "eccentric-chart": ("POST", "/v1/eccentric/stability-chart", "stability chart against eccentricity"),
+    "eccentric-linear-model": ("POST", "/v1/eccentric/linear-model", "A(nu), monodromy and Floquet multipliers"),
     "damper": ("POST", "/v1/design/damper", "damper tuning for a design"),
     "boom-length": ("POST", "/v1/design/boom-length", "boom length for a target pitch period or margin"),
     "attitude-convert": ("POST", "/v1/attitude/convert", "convert an attitude between representations"),

@@ -1,9 +1,11 @@
-"""POST /v1/design/damper: the damper coefficient that makes the librations die out fastest."""
+"""POST /v1/design/damper (JSON) and POST /v1/plots/damper-curve (the curve, SVG or PNG): the damper
+coefficient that makes the librations die out fastest."""
 
 from typing import Annotated
 
 import numpy as np
 from fastapi import APIRouter, Body, Request
+from pydantic import Field
 from starlette.responses import Response
 
 from core.damper_tuning import DamperCurve, rate_damper_design, spherical_damper_design, tune_damper
@@ -26,14 +28,18 @@ from ..schemas.gyrostat import (
 )
 from ..schemas.inertia import InertiaOut, core_inertia
 from ..schemas.orbit import OrbitOut
+from ..schemas.picture import FORMAT_DESCRIPTION, ImageFormat
 from ..schemas.results import conventions
+from .plots import image_responses, picture_format, picture_response
 
-router = APIRouter(prefix="/v1/design", tags=["design"])
+router = APIRouter(prefix="/v1", tags=["design"])
 
 SVG, PNG = FORMATS["svg"], FORMATS["png"]
 RESPONSES = {
     200: {
-        "description": "The optimum and the curve as JSON, or the curve as SVG or PNG (format or Accept).",
+        "description": "The optimum and the curve as JSON, or the curve as SVG or PNG (format or Accept): kept "
+                       "for callers of the body format; a generated client reads the picture from "
+                       "POST /v1/plots/damper-curve.",
         "content": {
             SVG: {"schema": {"type": "string", "description": "An SVG document, width and height in px."}},
             PNG: {"schema": {"type": "string", "format": "binary", "description": "A PNG image (RGBA)."}},
@@ -76,13 +82,14 @@ def answer_format(fmt: str | None, accept: str | None) -> str:
     return {JSON: "json", SVG: "svg", PNG: "png"}[negotiate(accept, offered=(JSON, SVG, PNG))]
 
 
-@router.post("/damper", operation_id="design-damper", response_model=DamperDesignResponse, responses=RESPONSES,
-             summary="Find the damper coefficient that makes the slowest libration mode decay fastest.")
-async def damper_design_route(
-    req: Annotated[DamperDesignRequest, Body(openapi_examples=DAMPER_EXAMPLES)], request: Request
-):
-    """The slowest mode's decay rate against the damper coefficient, and the coefficient that maximises it."""
-    fmt = answer_format(req.format, request.headers.get("accept"))
+class DamperCurvePlotRequest(DamperDesignRequest):
+    """A /v1/design/damper request, drawn: the slowest decay rate against the coefficient."""
+
+    format: ImageFormat | None = Field(None, description=FORMAT_DESCRIPTION)
+
+
+def damper_work(req: DamperDesignRequest, fmt: str):
+    """The work of one request (checked here, run in the pool): the JSON answer, or the curve drawn as fmt."""
     orbit = req.orbit.to_core()
     principal = core_inertia(req.inertia_kg_m2)
     m, n = principal.moments_kg_m2, orbit.mean_motion_rad_s
@@ -103,7 +110,32 @@ async def damper_design_route(
             return damper_design_response(req, principal, orbit, curve, wheel_parameter(hz, n, m[2]))
         with rendering():
             data = figure_bytes(damper_curve_figure(curve, orbit.period_s, req.width_px, req.height_px), fmt)
-        return Response(data, media_type=FORMATS[fmt],
-                        headers={"Content-Disposition": f'inline; filename="damper-curve.{fmt}"'})
+        return picture_response(data, fmt, "damper-curve")
 
-    return await run_heavy(request, work)
+    return work
+
+
+@router.post("/design/damper", operation_id="design-damper", response_model=DamperDesignResponse,
+             responses=RESPONSES,
+             summary="Find the damper coefficient that makes the slowest libration mode decay fastest.")
+async def damper_design_route(
+    req: Annotated[DamperDesignRequest, Body(openapi_examples=DAMPER_EXAMPLES)], request: Request
+):
+    """The slowest mode's decay rate against the damper coefficient, and the coefficient that maximises it.
+
+    `format` svg or png (or an Accept header asking for a picture) still answers the curve as a picture here;
+    POST /v1/plots/damper-curve is the operation that only draws it (one answer type per operation)."""
+    fmt = answer_format(req.format, request.headers.get("accept"))
+    return await run_heavy(request, damper_work(req, fmt))
+
+
+@router.post("/plots/damper-curve", operation_id="plots-damper-curve-post", tags=["plots"],
+             summary="Damper tuning curve: slowest decay rate against the coefficient (SVG or PNG)",
+             response_class=Response, responses=image_responses("The damper tuning curve"))
+async def damper_curve_plot(
+    req: Annotated[DamperCurvePlotRequest, Body(openapi_examples=DAMPER_EXAMPLES)], request: Request
+) -> Response:
+    """The /v1/design/damper curve drawn: the slowest mode's decay rate (per orbit) against the damper
+    coefficient (log axis), the optimum marked with its settling time; the same body, `format` svg or png."""
+    fmt = picture_format(req.format, request.headers.get("accept"))
+    return await run_heavy(request, damper_work(req, fmt))

@@ -1,10 +1,12 @@
-"""POST /v1/eccentric/pitch-libration and /v1/eccentric/stability-chart (core.eccentric_pitch)."""
+"""POST /v1/eccentric/pitch-libration, /v1/eccentric/stability-chart (JSON), /v1/plots/eccentric-stability-chart
+(the chart drawn) and /v1/eccentric/linear-model (core.eccentric_pitch, core.eccentric_linear)."""
 
 import math
 from typing import Annotated
 
 import numpy as np
 from fastapi import APIRouter, Body, Request
+from pydantic import Field
 from starlette.responses import Response
 
 from core.eccentric_pitch import (
@@ -20,13 +22,15 @@ from core.inertia import k_parameters
 from core.orbit import time_since_perigee, true_anomaly_rate
 
 from ..compute import run_heavy
-from ..errors import LimitExceededError
+from ..errors import LimitExceededError, RequestError
 from ..pictures.eccentric_chart import chart_figure
 from ..pictures.render import FORMATS, figure_bytes, rendering
 from ..responses import JSON, json_response, negotiate
 from ..schemas.eccentric import (
     CHART_EXAMPLES,
+    LINEAR_MODEL_EXAMPLES,
     PITCH_EXAMPLES,
+    EccentricLinearModelOut,
     EccentricPitchRequest,
     EccentricPitchResponse,
     StabilityChartRequest,
@@ -35,10 +39,13 @@ from ..schemas.eccentric import (
 from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
 from ..schemas.inertia import InertiaOut, core_inertia
 from ..schemas.orbit import OrbitOut
+from ..schemas.picture import FORMAT_DESCRIPTION, ImageFormat
 from ..schemas.results import CONVENTIONS
+from ..schemas.stability import LinearModelRequest
 from ..settings import Settings
+from .plots import image_responses, picture_format, picture_response
 
-router = APIRouter(prefix="/v1/eccentric", tags=["eccentric"])
+router = APIRouter(prefix="/v1", tags=["eccentric"])
 
 SERIES_UNITS = {"true_anomaly_rad": "rad", "time_s": "s", "alpha_z_rad": "rad", "alpha_z_prime": "rad/rad",
                 "alpha_dot_z_rad_s": "rad/s"}
@@ -52,8 +59,8 @@ def _none_if_nan(x):
     return None if x is None or not math.isfinite(x) else float(x)
 
 
-@router.post("/pitch-libration", operation_id="eccentric-pitch-libration", response_model=EccentricPitchResponse,
-             responses=HEAVY_RESPONSES,
+@router.post("/eccentric/pitch-libration", operation_id="eccentric-pitch-libration",
+             response_model=EccentricPitchResponse, responses=HEAVY_RESPONSES,
              summary="Find the periodic pitch libration of an eccentric orbit and its Floquet multipliers.")
 async def pitch_libration(
     req: Annotated[EccentricPitchRequest, Body(openapi_examples=PITCH_EXAMPLES)], request: Request
@@ -157,33 +164,15 @@ def check_chart_limits(req: StabilityChartRequest, settings: Settings) -> int:
     return count
 
 
-@router.post(
-    "/stability-chart",
-    operation_id="eccentric-stability-chart",
-    summary="Chart where the periodic pitch libration exists and is stable in the Kz-eccentricity plane.",
-    response_model=StabilityChartResponse,
-    responses={
-        200: {
-            "description": "The chart as JSON columns, or as a picture (SVG or PNG) when format or Accept asks "
-                           "for one.",
-            "content": {FORMATS["svg"]: {"schema": {"type": "string"}},
-                        FORMATS["png"]: {"schema": {"type": "string", "format": "binary"}}},
-        },
-        406: {"model": ErrorBody, "description": "The Accept header allows none of JSON, SVG, PNG."},
-        **HEAVY_RESPONSES,
-    },
-)
-async def stability_chart_route(
-    req: Annotated[StabilityChartRequest, Body(openapi_examples=CHART_EXAMPLES)], request: Request
-) -> Response:
-    """Per (Kz, e) point: whether the periodic pitch libration exists on the branch from the circular orbit,
-    its amplitude and its stability (planar, and three-axis with a shared Kx or Ky), with the resonances
-    sqrt(3 Kz) = 1/2, 1, 3/2 marked."""
+class StabilityChartPlotRequest(StabilityChartRequest):
+    """A /v1/eccentric/stability-chart request, drawn."""
+
+    format: ImageFormat | None = Field(None, description=FORMAT_DESCRIPTION)
+
+
+def chart_work(req: StabilityChartRequest, request: Request, fmt: str):
+    """The work of one chart request (its limits checked here, run in the pool): JSON, or the chart drawn as fmt."""
     count = check_chart_limits(req, request.app.state.settings)
-    fmt: str | None = req.format
-    if fmt is None:
-        media = negotiate(request.headers.get("accept"), offered=CHART_MEDIA)
-        fmt = {v: k for k, v in FORMATS.items()}.get(media, "json")
     kz = np.linspace(req.kz.min, req.kz.max, req.kz.num)
     es = np.linspace(req.eccentricity.min, req.eccentricity.max, req.eccentricity.num)
     shared = {} if req.three_axis is None else {"three_axis_kx": req.three_axis.kx, "three_axis_ky": req.three_axis.ky}
@@ -198,8 +187,7 @@ async def stability_chart_route(
             with rendering():
                 fig, _ = chart_figure(c, req.width_px, req.height_px, label)
                 data = figure_bytes(fig, fmt)
-            return Response(data, media_type=FORMATS[fmt],
-                            headers={"Content-Disposition": f'inline; filename="eccentric-chart.{fmt}"'})
+            return picture_response(data, fmt, "eccentric-chart")
         three = c.stable_roll_yaw is not None
         return json_response({
             "branch": BRANCH,
@@ -217,7 +205,53 @@ async def stability_chart_route(
             },
         })
 
-    return await run_heavy(request, work)
+    return work
+
+
+@router.post(
+    "/eccentric/stability-chart",
+    operation_id="eccentric-stability-chart",
+    summary="Chart where the periodic pitch libration exists and is stable in the Kz-eccentricity plane.",
+    response_model=StabilityChartResponse,
+    responses={
+        200: {
+            "description": "The chart as JSON columns, or as a picture (SVG or PNG) when format or Accept asks "
+                           "for one: kept for callers of the body format; a generated client reads the picture "
+                           "from POST /v1/plots/eccentric-stability-chart.",
+            "content": {FORMATS["svg"]: {"schema": {"type": "string"}},
+                        FORMATS["png"]: {"schema": {"type": "string", "format": "binary"}}},
+        },
+        406: {"model": ErrorBody, "description": "The Accept header allows none of JSON, SVG, PNG."},
+        **HEAVY_RESPONSES,
+    },
+)
+async def stability_chart_route(
+    req: Annotated[StabilityChartRequest, Body(openapi_examples=CHART_EXAMPLES)], request: Request
+) -> Response:
+    """Per (Kz, e) point: whether the periodic pitch libration exists on the branch from the circular orbit,
+    its amplitude and its stability (planar, and three-axis with a shared Kx or Ky), with the resonances
+    sqrt(3 Kz) = 1/2, 1, 3/2 marked.
+
+    `format` svg or png (or an Accept header asking for a picture) still answers the chart drawn here;
+    POST /v1/plots/eccentric-stability-chart is the operation that only draws it (one answer type per
+    operation)."""
+    fmt: str | None = req.format
+    if fmt is None:
+        media = negotiate(request.headers.get("accept"), offered=CHART_MEDIA)
+        fmt = {v: k for k, v in FORMATS.items()}.get(media, "json")
+    return await run_heavy(request, chart_work(req, request, fmt))
+
+
+@router.post("/plots/eccentric-stability-chart", operation_id="plots-eccentric-stability-chart-post",
+             tags=["plots"], summary="Eccentric-orbit stability chart in the Kz-e plane (SVG or PNG)",
+             response_class=Response, responses=image_responses("The Kz-eccentricity stability chart"))
+async def stability_chart_plot(
+    req: Annotated[StabilityChartPlotRequest, Body(openapi_examples=CHART_EXAMPLES)], request: Request
+) -> Response:
+    """The /v1/eccentric/stability-chart grid drawn: where the periodic pitch libration exists and is stable,
+    with the resonance lines; the same body, `format` svg or png (or Accept)."""
+    fmt = picture_format(req.format, request.headers.get("accept"))
+    return await run_heavy(request, chart_work(req, request, fmt))
 
 
 STATE_EQUATION = (
@@ -256,3 +290,26 @@ def linear_model_response(req, principal, orbit, samples: int = 13) -> Response:
         "floquet_multipliers": _multipliers(lm.multipliers),
         "stable": on_unit_circle(lm.multipliers),
     })
+
+
+@router.post("/eccentric/linear-model", operation_id="eccentric-linear-model", response_model=EccentricLinearModelOut,
+             responses=HEAVY_RESPONSES,
+             summary="Linearise the motion about the periodic pitch libration: A(nu), monodromy, Floquet multipliers.")
+async def eccentric_linear_model_route(
+    req: Annotated[LinearModelRequest, Body(openapi_examples=LINEAR_MODEL_EXAMPLES)], request: Request
+) -> Response:
+    """The periodic 6x6 A(nu) of the motion linearised about the periodic pitch libration, sampled over one
+    orbit, its monodromy matrix and Floquet multipliers (model eccentric_periodic_pitch).
+
+    The answer POST /v1/linear-model gives for an eccentric orbit, declared as its own model so a generated
+    client parses it. The body is a /v1/linear-model body (model gravity_gradient, no wheel or damper); a
+    circular orbit (eccentricity 0) gives the same model about alpha_z = 0.
+    """
+    if req.has_wheel_or_damper():
+        field = "damper" if req.damper is not None else "wheel_momentum_n_m_s"
+        raise RequestError(f"the linear model about the periodic pitch libration has no wheel or damper: expected "
+                           f"no {field}, found one (POST /v1/linear-model analyses it on a circular orbit)",
+                           field=field)
+    principal = core_inertia(req.inertia_kg_m2)
+    orbit = req.orbit.to_core(allow_eccentric=True)
+    return await run_heavy(request, linear_model_response, req, principal, orbit)

@@ -221,6 +221,15 @@ class StabilityChartResponse(ResponseModel):
     grid: ChartGridOut = Field(description="The chart.")
 
 
+LINEAR_MODEL_EXAMPLES = {
+    "lagrange_e005": {
+        "summary": "Lagrange design on a 500 km perigee, e = 0.05 orbit",
+        "value": {"inertia_kg_m2": [100.0, 300.0, 350.0],
+                  "orbit": {"eccentricity": 0.05, "perigee_altitude_km": 500.0}},
+    },
+}
+
+
 class EccentricLinearModelOut(ResponseModel):
     """/v1/linear-model on an eccentric orbit: the linearised motion about the periodic pitch libration."""
 

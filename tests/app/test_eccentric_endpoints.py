@@ -1,11 +1,12 @@
-"""/v1/eccentric/pitch-libration and /v1/eccentric/stability-chart over HTTP (in-process)."""
+"""/v1/eccentric/*, /v1/plots/eccentric-stability-chart and /v1/linear-model on eccentric orbits over HTTP
+(in-process)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from app.schemas.eccentric import CHART_EXAMPLES, PITCH_EXAMPLES
+from app.schemas.eccentric import CHART_EXAMPLES, LINEAR_MODEL_EXAMPLES, PITCH_EXAMPLES, EccentricLinearModelOut
 from core import eccentric_pitch as ep
 
 from .conftest import make_client
@@ -137,6 +138,21 @@ def test_chart_pictures_are_deterministic_and_negotiated(client):
     assert png.headers["content-type"] == "image/png" and png.content[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+def test_chart_plot_draws_what_the_body_format_draws(client):
+    """POST /v1/plots/eccentric-stability-chart: the same body, the same picture; format json is refused there."""
+    req = {"kz": {"min": 0.0, "max": 1.0, "num": 11}, "eccentricity": {"min": 0.0, "max": 0.3, "num": 4}}
+    svg = client.post("/v1/plots/eccentric-stability-chart", json=req)  # SVG by default
+    assert svg.status_code == 200 and svg.headers["content-type"].startswith("image/svg+xml")
+    assert svg.content == client.post("/v1/eccentric/stability-chart", json={**req, "format": "svg"}).content
+    png = client.post("/v1/plots/eccentric-stability-chart", json={**req, "format": "png"})
+    assert png.headers["content-type"] == "image/png" and png.content[:8] == b"\x89PNG\r\n\x1a\n"
+    r = client.post("/v1/plots/eccentric-stability-chart", json={**req, "format": "json"})
+    assert r.status_code == 422 and r.json()["errors"][0]["field"] == "format"
+    with make_client(max_map_points=10) as c:
+        r = c.post("/v1/plots/eccentric-stability-chart", json=req)
+        assert r.status_code == 422 and "the chart has 44 points; the limit is 10" in r.json()["detail"]
+
+
 def test_chart_cost_limits():
     with make_client(max_map_points=10) as c:
         r = c.post("/v1/eccentric/stability-chart",
@@ -173,3 +189,22 @@ def test_linear_model_on_an_eccentric_orbit(client):
     np.testing.assert_allclose(a[0], a[-1], atol=1e-10)  # periodic over one orbit
     r = client.post("/v1/linear-model", json={"inertia_kg_m2": DETUNED, "orbit": ORBIT, "model": "torque_free"})
     assert r.status_code == 422 and "expected model gravity_gradient, found 'torque_free'" in r.json()["detail"]
+
+
+def test_eccentric_linear_model_is_the_linear_model_answer_declared():
+    """POST /v1/eccentric/linear-model answers what /v1/linear-model answers on an eccentric orbit, and that
+    answer validates as the declared EccentricLinearModelOut."""
+    with make_client() as client:
+        body = LINEAR_MODEL_EXAMPLES["lagrange_e005"]["value"]
+        r = client.post("/v1/eccentric/linear-model", json=body)
+        assert r.status_code == 200, r.text
+        assert r.json() == client.post("/v1/linear-model", json=body).json()
+        assert EccentricLinearModelOut.model_validate(r.json()).model_dump(mode="json") == r.json()
+        circular = client.post("/v1/eccentric/linear-model", json={**body, "orbit": {"altitude_km": 500.0}})
+        assert circular.status_code == 200 and circular.json()["orbit"]["eccentricity"] == 0.0
+        np.testing.assert_allclose(circular.json()["reference_alpha_z_rad"], 0.0, atol=1e-12)  # alpha_z = 0
+        r = client.post("/v1/eccentric/linear-model", json={**body, "wheel_momentum_n_m_s": [0.0, 0.0, 0.05]})
+        assert r.status_code == 422
+        err = r.json()["errors"][0]
+        assert err["field"] == "wheel_momentum_n_m_s"
+        assert "has no wheel or damper: expected no wheel_momentum_n_m_s, found one" in err["message"]

@@ -86,6 +86,28 @@ def test_damper_design_curve_as_a_picture(client, fmt, media, magic):
     assert r2.status_code == 200 and r2.headers["content-type"].startswith(media)
 
 
+@pytest.mark.parametrize("fmt, media, magic", [("svg", "image/svg+xml", b"<?xml"), ("png", "image/png", b"\x89PNG")])
+def test_damper_curve_plot_draws_what_the_body_format_draws(client, fmt, media, magic):
+    """POST /v1/plots/damper-curve: the same body, the same picture as /v1/design/damper with format."""
+    body = {**DAMPER_EXAMPLES["rate"]["value"], "points": 31, "width_px": 400, "height_px": 300}
+    r = client.post("/v1/plots/damper-curve", json={**body, "format": fmt})
+    assert r.status_code == 200 and r.headers["content-type"].startswith(media) and r.content.startswith(magic)
+    assert r.headers["content-disposition"] == f'inline; filename="damper-curve.{fmt}"'
+    if fmt == "svg":  # SVG is deterministic (the PNG carries no timestamp either, but compare the text)
+        assert r.content == client.post("/v1/design/damper", json={**body, "format": fmt}).content
+    by_accept = client.post("/v1/plots/damper-curve", json=body, headers={"Accept": media})
+    assert by_accept.headers["content-type"].startswith(media)
+    assert client.post("/v1/plots/damper-curve", json=body).content.startswith(b"<?xml")  # SVG by default
+
+
+def test_damper_curve_plot_refuses_json_and_a_transverse_wheel(client):
+    body = {**DAMPER_EXAMPLES["rate"]["value"], "points": 31}
+    r = client.post("/v1/plots/damper-curve", json={**body, "format": "json"})
+    assert r.status_code == 422 and r.json()["errors"][0]["field"] == "format"
+    r = client.post("/v1/plots/damper-curve", json={**body, "wheel_momentum_n_m_s": [0.01, 0.0, 0.05]})
+    assert r.status_code == 422 and "POST /v1/equilibria" in r.json()["errors"][0]["message"]
+
+
 def test_damper_design_refuses_a_transverse_wheel_and_says_where_to_go(client):
     body = {**DAMPER_EXAMPLES["rate"]["value"], "wheel_momentum_n_m_s": [0.01, 0.0, 0.05]}
     r = client.post("/v1/design/damper", json=body)
