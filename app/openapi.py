@@ -7,6 +7,8 @@ import json
 import sys
 from pathlib import Path
 
+from .arrow_io import ARROW, PARQUET
+
 SPEC_PATH = Path(__file__).resolve().parent.parent / "openapi" / "openapi.json"
 
 
@@ -151,18 +153,23 @@ def optional_parameters_not_null(spec: dict) -> dict:
 
 
 def csv_bodies_on_the_table_twin(spec: dict) -> dict:
-    """Declare POST /v1/batch/stability's CSV body (and its CSV-only query parameters) on its table twin only.
+    """Declare POST /v1/batch/stability's table bodies (CSV, Arrow, Parquet) and its CSV-only query parameters
+    on its table twin only.
 
     The server answers a CSV body with CSV by default, which the JSON call of a generated client
-    cannot parse; and the CSV-only parameters would sit in the JSON call's signature. The server still
-    reads CSV on both paths; the spec sends a client that has CSV to /v1/batch/stability/table.
+    cannot parse; the CSV-only parameters would sit in the JSON call's signature; and a JSON call with
+    several body types is generated as code that does not import (openapi-python-client 0.2x writes an
+    undefined ``Unset`` in its signature). The server still reads every table body on both paths; the spec
+    sends a client that has a table to /v1/batch/stability/table.
     """
     from .schemas.batch import ORBIT_QUERY
 
     op = spec.get("paths", {}).get("/v1/batch/stability", {}).get("post")
     if op is None:
         return spec
-    op.get("requestBody", {}).get("content", {}).pop("text/csv", None)
+    content = op.get("requestBody", {}).get("content", {})
+    for media in ("text/csv", ARROW, PARQUET):
+        content.pop(media, None)
     csv_only = set(ORBIT_QUERY) | {"include"}
     op["parameters"] = [p for p in op.get("parameters", []) if p["name"] not in csv_only]
     if not op["parameters"]:
