@@ -190,6 +190,39 @@ def test_tables_and_pictures_arrive_as_files(generated, client):
     assert b"<svg" in svg.payload.getvalue()
 
 
+@pytest.mark.parametrize("fmt, magic", [("svg", b"<?xml"), ("png", b"\x89PNG\r\n\x1a\n")])
+def test_damper_and_eccentric_pictures_arrive_as_files(generated, client, fmt, magic):
+    """The pictures /v1/design/damper and /v1/eccentric/stability-chart draw by their body format have their
+    own operations, so the client receives them (a File), in the format asked for."""
+    from gg_attitude_client.api.design import plots_damper_curve_post  # the first tag names the module
+    from gg_attitude_client.api.eccentric import plots_eccentric_stability_chart_post
+    from gg_attitude_client.models import ImageFormat
+
+    damper = SPEC["paths"]["/v1/plots/damper-curve"]["post"]
+    body = example_body(plots_damper_curve_post, damper)
+    body.points, body.format_ = 31, ImageFormat(fmt)
+    curve = check_parsed(plots_damper_curve_post.sync_detailed(client=client, body=body), damper, 200)
+    assert curve.payload.getvalue().startswith(magic)
+
+    chart = SPEC["paths"]["/v1/plots/eccentric-stability-chart"]["post"]
+    body_type_ = body_type(plots_eccentric_stability_chart_post)
+    small = body_type_.from_dict({"kz": {"min": 0.0, "max": 1.0, "num": 5},
+                                  "eccentricity": {"min": 0.0, "max": 0.2, "num": 3}, "format": fmt})
+    drawn = check_parsed(plots_eccentric_stability_chart_post.sync_detailed(client=client, body=small), chart, 200)
+    assert drawn.payload.getvalue().startswith(magic)
+
+
+def test_the_eccentric_linear_model_arrives_typed(generated, client):
+    """/v1/linear-model's eccentric answer, declared by POST /v1/eccentric/linear-model, parses into its model."""
+    from gg_attitude_client.api.eccentric import eccentric_linear_model
+
+    op = SPEC["paths"]["/v1/eccentric/linear-model"]["post"]
+    out = check_parsed(eccentric_linear_model.sync_detailed(client=client, body=example_body(eccentric_linear_model,
+                                                                                             op)), op, 200)
+    assert type(out).__name__ == "EccentricLinearModelOut" and out.model == "eccentric_periodic_pitch"
+    assert len(out.state_matrices) == 13 and len(out.floquet_multipliers) == 6 and out.stable is True
+
+
 @pytest.mark.parametrize("name, magic", [("arrow", b"\xff\xff\xff\xff"), ("parquet", b"PAR1")])
 def test_arrow_and_parquet_tables_arrive_as_files(generated, client, name, magic):
     from gg_attitude_client.api.simulate import simulate_run_table
