@@ -275,7 +275,10 @@ def test_each_json_operation_with_tables_has_a_table_twin(served, tmp_path):
         assert set(paths[path]["post"]["responses"]["200"]["content"]) == {"application/json", *TABLE_MEDIA}
         (fmt,) = [p for p in twin["parameters"] if p["name"] == "format"]
         assert fmt["schema"]["$ref"].endswith("/TableFormat")
-    assert "text/csv" not in paths["/v1/batch/stability"]["post"]["requestBody"]["content"]
+    # table bodies only on the twin: with several body types the generated JSON call does not import
+    assert set(paths["/v1/batch/stability"]["post"]["requestBody"]["content"]) == {"application/json"}
+    assert set(paths["/v1/batch/stability/table"]["post"]["requestBody"]["content"]) == {"application/json",
+                                                                                          *TABLE_MEDIA}
     assert "parameters" not in paths["/v1/batch/stability"]["post"]  # the CSV-only ones are on the twin
     with TestClient(create_app(Settings(warm_up=False))) as c:
         body = {"inertia_kg_m2": [[100.0, 200.0, 250.0]], "orbit": {"altitude_km": 500.0}}
