@@ -30,8 +30,11 @@ OPERATIONS = {
     ("post", "/v1/attitude/convert"): "attitude-convert",
     ("post", "/v1/eccentric/pitch-libration"): "eccentric-pitch-libration",
     ("post", "/v1/eccentric/stability-chart"): "eccentric-stability-chart",
+    ("post", "/v1/plots/eccentric-stability-chart"): "plots-eccentric-stability-chart-post",
+    ("post", "/v1/eccentric/linear-model"): "eccentric-linear-model",
     ("post", "/v1/equilibria"): "equilibria-compute",
     ("post", "/v1/design/damper"): "design-damper",
+    ("post", "/v1/plots/damper-curve"): "plots-damper-curve-post",
     ("post", "/v1/pointing-budget"): "pointing-budget-compute",
     ("post", "/v1/plots/pointing-budget"): "plots-pointing-budget-post",
     ("post", "/v1/sweeps"): "sweeps-create",
@@ -272,7 +275,10 @@ def test_each_json_operation_with_tables_has_a_table_twin(served, tmp_path):
         assert set(paths[path]["post"]["responses"]["200"]["content"]) == {"application/json", *TABLE_MEDIA}
         (fmt,) = [p for p in twin["parameters"] if p["name"] == "format"]
         assert fmt["schema"]["$ref"].endswith("/TableFormat")
-    assert "text/csv" not in paths["/v1/batch/stability"]["post"]["requestBody"]["content"]
+    # table bodies only on the twin: with several body types the generated JSON call does not import
+    assert set(paths["/v1/batch/stability"]["post"]["requestBody"]["content"]) == {"application/json"}
+    assert set(paths["/v1/batch/stability/table"]["post"]["requestBody"]["content"]) == {"application/json",
+                                                                                          *TABLE_MEDIA}
     assert "parameters" not in paths["/v1/batch/stability"]["post"]  # the CSV-only ones are on the twin
     with TestClient(create_app(Settings(warm_up=False))) as c:
         body = {"inertia_kg_m2": [[100.0, 200.0, 250.0]], "orbit": {"altitude_km": 500.0}}
