@@ -250,6 +250,19 @@ class SimulateDiagnostics(ResponseModel):
         None, description="Eccentric linear model: amplitude of the periodic pitch libration (rad).")
     reference_max_multiplier_pitch: float | None = Field(
         None, description="Eccentric linear model: largest |Floquet multiplier| of pitch about it (dimensionless).")
+    states: int | None = Field(
+        None, description="Linear model with a wheel, damper or disturbances: states of the state matrix (count).")
+    disturbance_harmonics: list[int] | None = Field(
+        None, description="Linear model: the orbit harmonics k of the disturbance forcing, 0 for constants (count).")
+    disturbances: str | None = Field(None, description="Linear model: how the disturbance torques were evaluated.")
+    jacobi_decrease: float | None = Field(
+        None, description="Nonlinear, with a damper: J(0) - J(end), the energy the damper took (J).")
+    jacobi_relative_decrease: float | None = Field(
+        None, description="Nonlinear, with a damper: (J(0) - J(end)) / max |J| (dimensionless).")
+    jacobi_max_rise: float | None = Field(
+        None, description="Nonlinear, with a damper: the largest rise of J between samples (J); integration error.")
+    jacobi_monotone: bool | None = Field(
+        None, description="Nonlinear, with a damper: J never rose by more than the integration error allows.")
 
 
 class SimulateResponse(ResponseModel):
