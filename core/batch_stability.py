@@ -114,9 +114,9 @@ class BatchStability:
             "pitch": VERDICTS[self.pitch[i]],
             "roll_yaw": VERDICTS[self.roll_yaw[i]],
             "region_id": int(self.region_id[i]) or None,
-            "frequencies_rad_s": {m: num(v) for m, v in zip(MODE_NAMES, self.frequencies_rad_s[i])},
-            "growth_rates_1_s": {m: num(v) for m, v in zip(MODE_NAMES, self.growth_rates_1_s[i])},
-            "conditions": {c: num(v) for c, v in zip(CONDITION_NAMES, self.conditions[i])},
+            "frequencies_rad_s": {m: num(v) for m, v in zip(MODE_NAMES, self.frequencies_rad_s[i], strict=True)},
+            "growth_rates_1_s": {m: num(v) for m, v in zip(MODE_NAMES, self.growth_rates_1_s[i], strict=True)},
+            "conditions": {c: num(v) for c, v in zip(CONDITION_NAMES, self.conditions[i], strict=True)},
             "boundary_distance": num(self.boundary_distance[i]),
             "nearest_boundary": BOUNDARY_KEYS[nb] if nb >= 0 else None,
         }

@@ -385,7 +385,7 @@ def igrf_field_lvlh(radius_m: float, inclination_rad: float, raan_rad: float, u_
     The position in ECI (from i, node, u) is turned into the Earth-fixed frame by GMST(epoch + t),
     the field (Br, Btheta, Bphi) is evaluated there at the epoch's coefficients, and turned back.
     """
-    import ppigrf  # type: ignore[import-untyped]  # deferred: only the igrf field needs it (and pandas)
+    import ppigrf  # deferred: only the igrf field needs it (and pandas)
 
     t = np.atleast_1d(np.asarray(t_s, dtype=float))
     u = np.broadcast_to(np.asarray(u_rad, dtype=float), t.shape)

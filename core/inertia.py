@@ -63,7 +63,7 @@ def principal_moments(moments: npt.ArrayLike, name: str = "inertia_kg_m2") -> Fl
     InertiaNotPhysicalError  if not three finite positive numbers obeying the triangle inequalities.
     """
     m = finite_array(moments, name, shape=(3,), error=InertiaNotPhysicalError)
-    for axis, v in zip(_AXES, m):
+    for axis, v in zip(_AXES, m, strict=True):
         if not v > 0:
             raise InertiaNotPhysicalError(f"{name}: I{axis} must be positive, found {v:g}")
     check_triangle(m, name)

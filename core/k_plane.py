@@ -242,7 +242,7 @@ def k_plane_margins(kx: float, ky: float, kz: float | None = None, tol: float = 
     dist, foot = boundary_distances(kx, ky)
     items = tuple(
         BoundaryDistance(key, name, float(dist[i]), float(foot[i, 0]), float(foot[i, 1]))
-        for i, (key, name) in enumerate(zip(BOUNDARY_KEYS, BOUNDARY_NAMES))
+        for i, (key, name) in enumerate(zip(BOUNDARY_KEYS, BOUNDARY_NAMES, strict=True))
     )
     nearest = min(items, key=lambda b: b.distance)
     verdict = classify(kx, ky, kz, tol=tol).verdict

@@ -143,7 +143,7 @@ def natural_modes(kx: float, ky: float, kz: float, n_rad_s: float, model: str = 
     """
     n = float(n_rad_s)
     xs = lambda_squared_roots(kx, ky, kz, model)
-    return [_mode(name, x, n) for name, x in zip(("pitch", "roll_yaw_fast", "roll_yaw_slow"), xs)]
+    return [_mode(name, x, n) for name, x in zip(("pitch", "roll_yaw_fast", "roll_yaw_slow"), xs, strict=True)]
 
 
 def analytic_eigenvalues(kx: float, ky: float, kz: float, n_rad_s: float,

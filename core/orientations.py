@@ -129,7 +129,7 @@ class Orientations:
 
 
 def _label(perm, signs):
-    return " ".join(f"{ax}={'+' if s > 0 else '-'}{p + 1}" for ax, p, s in zip(LVLH_AXES, perm, signs))
+    return " ".join(f"{ax}={'+' if s > 0 else '-'}{p + 1}" for ax, p, s in zip(LVLH_AXES, perm, signs, strict=True))
 
 
 def _sort_key(option):

@@ -286,7 +286,7 @@ def _trouble(plant, k, torque_c, torque_s):
     """(reason, mode name) if harmonic k cannot reach a bounded steady response, else None."""
     n = plant.mean_motion_rad_s
     tol = RESONANCE_RTOL * n
-    for name, lam, axes in plant.modes:
+    for name, lam, _axes in plant.modes:
         growth = float(np.max(np.real(lam)))
         if growth > tol:
             return ((f"the {name} mode diverges (growth rate {growth:.6g} 1/s): the linear model has no steady "

@@ -44,4 +44,4 @@ def percentiles(values: npt.ArrayLike, qs: Sequence[float] = PERCENTILES) -> dic
     v = v[np.isfinite(v)]
     if v.size == 0:
         return {f"p{q}": None for q in qs}
-    return {f"p{q}": float(x) for q, x in zip(qs, np.percentile(v, qs))}
+    return {f"p{q}": float(x) for q, x in zip(qs, np.percentile(v, qs), strict=True)}
