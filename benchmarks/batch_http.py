@@ -132,7 +132,8 @@ def main(argv=None):
             single_s = (time.perf_counter() - t0) / SINGLE_CALLS * args.rows
             for i in (0, SINGLE_CALLS - 1):  # spot check: the batch answers as the single endpoint does
                 one = client.post("/v1/stability", json={**single, "inertia_kg_m2": inertias[i].tolist()}).json()
-                assert one["k"]["kx"] == parsed["columns"]["kx"][i] and one["verdict"] == parsed["columns"]["verdict"][i]
+                assert (one["k"]["kx"] == parsed["columns"]["kx"][i]
+                        and one["verdict"] == parsed["columns"]["verdict"][i])
 
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     mb = 1e6

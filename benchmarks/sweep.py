@@ -12,7 +12,8 @@ Backend.run (best of --repeat). The pure cost of a run is core.sweep.run_chunk i
 apart from the integration, where contention cannot hide it: 400 one-run chunks of 1/100 orbit
 (almost no work), whose worker-time per chunk is the cost of dispatching one chunk; divided by
 the chunk size it is the overhead per run. On a machine shared with other work (see the load
-average printed) the 2-worker rates mostly measure the contention. The scaling ratio is the 2-worker rate over the 1-worker rate (at most 2 on 2 cores).
+average printed) the 2-worker rates mostly measure the contention. The scaling ratio is the
+2-worker rate over the 1-worker rate (at most 2 on 2 cores).
 The last line is end to end through the job runner and the SQLite store (inline backend).
 """
 
@@ -61,7 +62,7 @@ def timed_run(backend, tasks, repeat):
     for _ in range(repeat):
         got = {}
         t0 = time.perf_counter()
-        backend.run(tasks, lambda: False, lambda i, r: got.__setitem__(i, r))
+        backend.run(tasks, lambda: False, got.__setitem__)  # on_result(index, result), in this thread
         best = min(best, time.perf_counter() - t0)
         assert len(got) == len(tasks)
     return best
