@@ -295,7 +295,8 @@ def parse_json(body: bytes, query: dict, settings) -> BatchInput:
     if not isinstance(data, dict):
         invalid([(None, "the request body must be a JSON object sent with Content-Type: application/json, or CSV "
                         "sent with Content-Type: text/csv")])
-    raw = [{"type": "extra_forbidden", "loc": (k,), "input": None} for k in data if k not in BatchStabilityRequest.model_fields]
+    raw = [{"type": "extra_forbidden", "loc": (k,), "input": None}
+           for k in data if k not in BatchStabilityRequest.model_fields]
     if "inertia_kg_m2" not in data:
         raw.append({"type": "missing", "loc": ("inertia_kg_m2",), "input": None})
     items = _pydantic_items(raw)
@@ -320,7 +321,8 @@ def parse_json(body: bytes, query: dict, settings) -> BatchInput:
     if not isinstance(orbits, dict):
         invalid([("orbits", f"must be an object with one size array (altitude_km, radius_km, period_s or "
                             f"mean_motion_rad_s), found {shown(orbits)}")])
-    raw = [{"type": "extra_forbidden", "loc": (k,), "input": None} for k in orbits if k not in BatchOrbitsIn.model_fields]
+    raw = [{"type": "extra_forbidden", "loc": (k,), "input": None}
+           for k in orbits if k not in BatchOrbitsIn.model_fields]
     items = _pydantic_items(raw, ("orbits",))
     sizes = [k for k in CIRCULAR_SIZES if orbits.get(k) is not None]
     if len(sizes) != 1:
@@ -349,7 +351,7 @@ def _csv_cell_problem(lines, names, first_line):
                                          f"({', '.join(names)})"))
         else:
             row = []
-            for name, cell in zip(names, cells):
+            for name, cell in zip(names, cells, strict=True):
                 try:
                     row.append(float(cell))
                 except ValueError:
@@ -650,7 +652,7 @@ def envelope(result: BatchResult) -> dict:
         "boundary_tol": result.tol,
         "region_names": {str(k): v for k, v in REGION_NAMES.items()}
         | ({str(WHEEL_REGION): WHEEL_REGION_NAME} if result.wheel else {}),
-        "boundary_names": dict(zip(BOUNDARY_KEYS, BOUNDARY_NAMES)),
+        "boundary_names": dict(zip(BOUNDARY_KEYS, BOUNDARY_NAMES, strict=True)),
         "units": {name: UNITS[name] for name in names},
         "errors": [{"row": i, "message": m} for i, m in result.errors.items()],
     }

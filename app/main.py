@@ -23,11 +23,28 @@ from .errors import install_error_handlers
 from .middleware import ApiKeyAuth, BodyBudget, BodySizeLimit, SecurityHeaders
 from .observability import REQUEST_ID_HEADER, install_observability
 from .openapi_responses import add_table_twins
-from .routers import attitude, batch, design, mass_properties, orientations, robustness  # mission design
-from .routers import damper_design, equilibria  # gyrostat (issue 15)
-from .routers import dashboard, health, info, linear_model, plots, simulate, stability, stability_map, sweeps, torque
-from .routers import eccentric  # eccentric orbits (issue 17)
-from .routers import pointing_budget  # disturbances (issue 16)
+from .routers import (  # mission design: attitude, batch, design, mass_properties, orientations, robustness
+    attitude,
+    batch,
+    damper_design,  # gyrostat (issue 15)
+    dashboard,
+    design,
+    eccentric,  # eccentric orbits (issue 17)
+    equilibria,  # gyrostat (issue 15)
+    health,
+    info,
+    linear_model,
+    mass_properties,
+    orientations,
+    plots,
+    pointing_budget,  # disturbances (issue 16)
+    robustness,
+    simulate,
+    stability,
+    stability_map,
+    sweeps,
+    torque,
+)
 from .settings import Settings
 from .sweeps.runner import service_for
 
@@ -129,9 +146,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             {"name": "robustness", "description": "K-plane margins, tolerance on the moments, bounded-motion angles."},
             {"name": "mass-properties", "description": "Bodies built from parts: mass, centre of mass, tensor."},
             {"name": "design", "description": "Design helpers: the boom length for a target pitch period or margin."},
-            {"name": "attitude", "description": "Attitude conventions: LVLH, VVLH; Euler 1-2-3, 3-2-1, 3-1-3; quaternions."},
-            {"name": "eccentric", "description": "Eccentric orbits: periodic pitch libration, Floquet stability, Kz-e chart."},
-            {"name": "gyrostat", "description": "A body with a constant-momentum wheel: its relative equilibria in LVLH."},
+            {"name": "attitude",
+             "description": "Attitude conventions: LVLH, VVLH; Euler 1-2-3, 3-2-1, 3-1-3; quaternions."},
+            {"name": "eccentric",
+             "description": "Eccentric orbits: periodic pitch libration, Floquet stability, Kz-e chart."},
+            {"name": "gyrostat",
+             "description": "A body with a constant-momentum wheel: its relative equilibria in LVLH."},
             {"name": "pointing-budget", "description": "Steady pointing error under disturbance torques, per source."},
         ],
     )

@@ -22,7 +22,7 @@ import re
 import sys
 import time
 import uuid
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 
 from fastapi import APIRouter, FastAPI, Request
 from prometheus_client import CONTENT_TYPE_LATEST, CollectorRegistry, Counter, Gauge, Histogram, generate_latest
@@ -63,8 +63,8 @@ class Metrics:
         self.compute_seconds = Histogram("gg_compute_seconds", "Time of one computation in a worker thread (s).",
                                          ("route",), buckets=LATENCY_BUCKETS_S, registry=r)
         self.compute_rejected = Counter("gg_compute_rejected", "Heavy requests answered 503 (count), by reason: "
-                                        "busy (queue full), timeout (GG_COMPUTE_TIMEOUT_S) or key_quota (GG_MAX_COMPUTE_PER_KEY).", ("reason",),
-                                        registry=r)
+                                        "busy (queue full), timeout (GG_COMPUTE_TIMEOUT_S) or key_quota "
+                                        "(GG_MAX_COMPUTE_PER_KEY).", ("reason",), registry=r)
         for reason in ("busy", "timeout", "key_quota"):
             self.compute_rejected.labels(reason)
         self.compute_running = Gauge("gg_compute_running", "Computations holding a worker (count).", registry=r)
@@ -230,7 +230,7 @@ class Observability:
         if self.log_requests:
             client = scope.get("client")
             access_log.info(json.dumps({
-                "time": datetime.now(timezone.utc).isoformat(timespec="milliseconds").replace("+00:00", "Z"),
+                "time": datetime.now(UTC).isoformat(timespec="milliseconds").replace("+00:00", "Z"),
                 "method": method[:16],
                 "path": scope.get("path", "")[:256],
                 "route": route,

@@ -22,7 +22,7 @@ from starlette.responses import Response
 
 from .arrow_io import ARROW, PARQUET
 from .pictures.render import FORMATS
-from .responses import CSV, JSON, NDJSON
+from .responses import CSV, NDJSON
 
 SVG, PNG = FORMATS["svg"], FORMATS["png"]
 

@@ -39,13 +39,15 @@ class Settings(BaseSettings):
     )
     max_batch_body_bytes: int = Field(
         16_777_216, ge=1,
-        description="Largest accepted request body on /v1/batch/* (bytes), instead of GG_MAX_BODY_BYTES; larger gets 413.",
+        description="Largest accepted request body on /v1/batch/* (bytes), instead of GG_MAX_BODY_BYTES; "
+                    "larger gets 413.",
     )
     max_robustness_orbits: float = Field(
         20.0, gt=0, description="Longest simulation of one /v1/robustness bounded-motion run (orbits)."
     )
     min_robustness_angle_tol_rad: float = Field(
-        1e-4, gt=0, description="Finest bisection tolerance on initial angles a /v1/robustness request may ask for (rad)."
+        1e-4, gt=0,
+        description="Finest bisection tolerance on initial angles a /v1/robustness request may ask for (rad).",
     )
     max_robustness_runs: int = Field(
         200, ge=1, description="Most nonlinear simulations one /v1/robustness request may plan (count)."
@@ -147,7 +149,8 @@ class Settings(BaseSettings):
         64 << 20, ge=1, description="Request bodies held in memory across all connections at once (bytes); a "
         "body that does not fit gets 503 with Retry-After.",
     )
-    keep_alive_timeout_s: float = Field(5.0, gt=0, description="Idle time before a keep-alive connection is closed (s).")
+    keep_alive_timeout_s: float = Field(5.0, gt=0,
+                                        description="Idle time before a keep-alive connection is closed (s).")
     shutdown_grace_s: float = Field(
         20.0, gt=0, le=300, description="After SIGTERM, time given to requests in flight before they are cancelled "
         "and the server exits (s).",

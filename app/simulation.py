@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from core.body_axes import vectors_to_principal, history_to_given, rates_to_principal
+from core.body_axes import history_to_given, rates_to_principal, vectors_to_principal
 from core.eccentric_linear import simulate_linear_eccentric
 from core.inertia import PrincipalInertia
 from core.nonlinear import simulate_nonlinear

@@ -36,7 +36,8 @@ QUERY_PARAMETERS = [
         ("body_radius_km", "radius of the central body (km); Earth by default."),
     )
 ] + [{"name": "include", "in": "query", "required": False, "schema": {"type": "string"},
-      "description": "CSV, Arrow and Parquet bodies only: optional column groups, comma-separated (see the JSON field include)."}]
+      "description": "CSV, Arrow and Parquet bodies only: optional column groups, comma-separated "
+                     "(see the JSON field include)."}]
 assert [p["name"] for p in QUERY_PARAMETERS] == list(ORBIT_QUERY) + ["include"]
 
 

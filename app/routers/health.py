@@ -12,7 +12,8 @@ from ..sweeps.runner import service_for
 router = APIRouter(tags=["health"])
 
 
-@router.get("/healthz", operation_id="health-check", summary="Report that the service is alive, or which part is degraded.",
+@router.get("/healthz", operation_id="health-check",
+            summary="Report that the service is alive, or which part is degraded.",
             response_model=HealthResponse, response_model_exclude_none=True)
 async def healthz(request: Request) -> HealthResponse:
     """Liveness probe: {"status": "ok"}, or {"status": "degraded", "degraded": {part: reason}}."""

@@ -59,5 +59,6 @@ def mass_properties_out(props) -> MassPropertiesResponse:
 async def mass_properties_route(
     req: Annotated[MassPropertiesRequest, Body(openapi_examples=MASS_PROPERTIES_EXAMPLES)],
 ) -> MassPropertiesResponse:
-    """Parts (point, box, cylinder, rod) -> mass, centre of mass, tensor about it (parallel-axis theorem), principal axes."""
+    """Parts (point, box, cylinder, rod) -> mass, centre of mass, tensor about it (parallel-axis theorem),
+    principal axes."""
     return mass_properties_out(req.properties)

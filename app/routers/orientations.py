@@ -27,7 +27,8 @@ router = APIRouter(prefix="/v1", tags=["orientations"])
 
 
 def _describe(perm, moments_p) -> str:
-    return ", ".join(f"principal axis {p + 1} ({moments_p[p]:.6g} kg m^2) {role}" for p, role in zip(perm, ROLES))
+    return ", ".join(f"principal axis {p + 1} ({moments_p[p]:.6g} kg m^2) {role}"
+                     for p, role in zip(perm, ROLES, strict=True))
 
 
 def _assignment(a) -> AxisAssignmentOut:

@@ -185,7 +185,7 @@ async def stability_diagram_get(
             check_label(text)
         except ValueError as exc:
             raise RequestError(f"label[{i}]: {exc}", field="label") from None
-    designs = [DesignPoint(kx=x, ky=y) for x, y in zip(kx, ky)]
+    designs = [DesignPoint(kx=x, ky=y) for x, y in zip(kx, ky, strict=True)]
     for i, text in enumerate(inertia):
         parts = [p.strip() for p in text.split(",")]
         try:

@@ -48,7 +48,8 @@ def job_body(job, request: Request) -> dict:
             "chunks_total": job.chunks_total,
             "fraction": job.runs_done / job.runs_total if job.runs_total else 1.0,
             "rate_runs_s": rate,
-            "eta_s": (left / rate if rate else None) if job.state == "running" else (0.0 if job.state == "done" else None),
+            "eta_s": ((left / rate if rate else None) if job.state == "running"
+                      else (0.0 if job.state == "done" else None)),
         },
         "error": job.error,
         "spec": job.spec,

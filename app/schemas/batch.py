@@ -115,13 +115,15 @@ class BatchColumns(ResponseModel):
     ix_kg_m2: Column | None = Field(None, description="Ix as given (kg m^2); include inertia.")
     iy_kg_m2: Column | None = Field(None, description="Iy as given (kg m^2); include inertia.")
     iz_kg_m2: Column | None = Field(None, description="Iz as given (kg m^2); include inertia.")
-    mean_motion_rad_s: Column | None = Field(None, description="Mean motion n of the row's orbit (rad/s); include mean_motion.")
+    mean_motion_rad_s: Column | None = Field(
+        None, description="Mean motion n of the row's orbit (rad/s); include mean_motion.")
     pitch_frequency_rad_s: Column = Field(
         description="Pitch frequency |Im lambda| (rad/s), 0 if it does not oscillate (as /v1/stability's modes)."
     )
     roll_yaw_fast_frequency_rad_s: Column = Field(description="Fast roll-yaw frequency (rad/s), 0 if none.")
     roll_yaw_slow_frequency_rad_s: Column = Field(description="Slow roll-yaw frequency (rad/s), 0 if none.")
-    pitch_growth_rate_1_s: Column | None = Field(None, description="Pitch divergence rate |Re lambda| (1/s); include growth_rates.")
+    pitch_growth_rate_1_s: Column | None = Field(
+        None, description="Pitch divergence rate |Re lambda| (1/s); include growth_rates.")
     roll_yaw_fast_growth_rate_1_s: Column | None = Field(None, description="Fast roll-yaw divergence rate (1/s).")
     roll_yaw_slow_growth_rate_1_s: Column | None = Field(None, description="Slow roll-yaw divergence rate (1/s).")
     stability_margin: Column = Field(

@@ -70,8 +70,10 @@ class PlateIn(RequestModel):
 class AtmosphereIn(RequestModel):
     """NRLMSIS 2.1 (pymsis) at the orbit altitude, one point and time, with explicit activity."""
 
-    f107_sfu: float = Field(150.0, ge=0, le=1000, strict=True, description="F10.7 of the previous day (sfu, a dimensionless index).")
-    f107a_sfu: float = Field(150.0, ge=0, le=1000, strict=True, description="81-day average F10.7 (sfu, a dimensionless index).")
+    f107_sfu: float = Field(150.0, ge=0, le=1000, strict=True,
+                            description="F10.7 of the previous day (sfu, a dimensionless index).")
+    f107a_sfu: float = Field(150.0, ge=0, le=1000, strict=True,
+                             description="81-day average F10.7 (sfu, a dimensionless index).")
     ap: float = Field(4.0, ge=0, le=400, strict=True, description="Daily Ap index (dimensionless, nT-equivalent).")
     date: str = Field("2010-01-01T12:00", max_length=40, description="UTC epoch, ISO 8601 (date-time).")
     latitude_deg: float = Field(0.0, ge=-90, le=90, strict=True, description="Geodetic latitude (deg).")
@@ -89,9 +91,11 @@ class AerodynamicIn(_Item):
     drag_coefficient: float = Field(2.2, gt=0, le=10, strict=True, description="Cd (dimensionless).")
     density_kg_m3: float | None = Field(None, ge=0, le=1e-3, strict=True,
                                         description="Atmospheric density (kg/m^3); or give atmosphere.")
-    atmosphere: AtmosphereIn | None = Field(None, description="Instead of density_kg_m3: NRLMSIS at the orbit altitude.")
+    atmosphere: AtmosphereIn | None = Field(
+        None, description="Instead of density_kg_m3: NRLMSIS at the orbit altitude.")
     plates: list[PlateIn] | None = Field(None, min_length=1, max_length=MAX_PLATES,
-                                         description=f"Flat plates (at most {MAX_PLATES}, count); or projected_areas_m2.")
+                                         description=f"Flat plates (at most {MAX_PLATES}, count); "
+                                                     "or projected_areas_m2.")
     projected_areas_m2: vec3(MAX_AREA_M2) | None = Field(
         None, description="Box: areas of the faces normal to body x, y, z (m^2); or plates.")
     cp_offset_m: vec3(MAX_LENGTH_M) | None = Field(
@@ -129,7 +133,8 @@ class MagneticDipoleIn(_Item):
     kind: Literal["magnetic_dipole"] = Field(description="magnetic_dipole (code).")
     dipole_a_m2: vec3(MAX_DIPOLE_A_M2) = Field(description="Residual magnetic dipole in body axes (A m^2).")
     inclination_deg: float = Field(ge=0, le=180, strict=True, description="Orbit inclination (deg).")
-    raan_deg: float = Field(0.0, ge=-360, le=360, strict=True, description="Right ascension of the ascending node (deg).")
+    raan_deg: float = Field(0.0, ge=-360, le=360, strict=True,
+                            description="Right ascension of the ascending node (deg).")
     arg_latitude0_deg: float = Field(0.0, ge=-360, le=360, strict=True,
                                      description="Argument of latitude at t = 0 (deg); u = u0 + n t.")
     field: Literal["aligned_dipole", "tilted_dipole", "igrf"] = Field(
@@ -143,7 +148,8 @@ class MagneticDipoleIn(_Item):
     dipole_axis_ra_deg: float = Field(0.0, ge=-360, le=360, strict=True,
                                       description="tilted_dipole: right ascension the dipole axis leans towards (deg).")
     field_t: float = Field(dist.EARTH_DIPOLE_FIELD_T, ge=0, le=1e-2, strict=True,
-                           description="Equatorial dipole field at 6371.2 km (T, kg A^-1 s^-2); IGRF-13 2020's by default.")
+                           description="Equatorial dipole field at 6371.2 km (T, kg A^-1 s^-2); "
+                                       "IGRF-13 2020's by default.")
 
     def to_core(self, orbit, name):
         if self.field == "igrf":
@@ -176,7 +182,8 @@ class PointingBudgetRequest(InertiaRequest, WheelDamperIn):
     """A design (with a pitch wheel and a damper if it has them), an orbit and disturbances: the steady pointing
     error of the linear model."""
 
-    orbit: OrbitIn = Field(description="Orbit; circular, or eccentric (perigee_altitude_km): then eccentricity is a source.")
+    orbit: OrbitIn = Field(
+        description="Orbit; circular, or eccentric (perigee_altitude_km): then eccentricity is a source.")
     disturbances: list[Disturbance] = Field(
         default_factory=list, max_length=MAX_DISTURBANCES,
         description=f"Disturbance torques (at most {MAX_DISTURBANCES}, count), each with a kind.",
@@ -282,7 +289,8 @@ class SourceOut(ResponseModel):
     peak_deg: Vec = Field(description="The same in degrees (deg).")
     rms_rad: Vec = Field(description="RMS of alpha_i over an orbit, per axis (rad).")
     rms_deg: Vec = Field(description="The same in degrees (deg).")
-    max_angle_rad: float | None = Field(description="Largest small-angle rotation |alpha| from the nominal attitude (rad).")
+    max_angle_rad: float | None = Field(
+        description="Largest small-angle rotation |alpha| from the nominal attitude (rad).")
     max_angle_deg: float | None = Field(description="The same in degrees (deg).")
     harmonics: list[HarmonicOut] = Field(description="Static part (k = 0) and each orbit harmonic, k ascending.")
 

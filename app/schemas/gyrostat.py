@@ -10,9 +10,9 @@ from core.gyrostat import WHEEL_PARAMETER, RateDamper, SphericalDamper
 from .attitude import BodyAxes, vectors_in_field
 from .base import RequestModel, ResponseModel, vec3
 from .inertia import InertiaOut, InertiaRequest
-from .orbit import OrbitIn, OrbitOut
-from .results import Complex, Conventions
+from .orbit import CIRCULAR_ORBIT, OrbitIn, OrbitOut
 from .picture import MAX_PX, MIN_PX
+from .results import Complex, Conventions
 
 MAX_WHEEL_N_M_S = 1e9
 MAX_DAMPER_N_M_S = 1e12
@@ -86,7 +86,7 @@ class EquilibriaRequest(InertiaRequest):
         "(vectors_in; docs/physics.md#structure-axes). A rate damper's coefficients stay about the principal axes, "
         "so a rate damper needs body_axes principal unless the inertia is principal moments.",
     )
-    orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
+    orbit: OrbitIn = Field(description=CIRCULAR_ORBIT)
     wheel_momentum_n_m_s: vec3(MAX_WHEEL_N_M_S) | None = Field(None, description=WHEEL_DESCRIPTION)
     damper: DamperIn | None = Field(
         None, description="Optional damper: it changes the verdicts and eigenvalues, not the equilibria."
@@ -117,7 +117,8 @@ class EquilibriumOut(ResponseModel):
     )
     dcm_body_from_lvlh: list[list[float]] = Field(description="A_B/LVLH (dimensionless): v_body = A v_LVLH.")
     radial_in_body: list[float] = Field(description="The LVLH x (radial) axis in body axes (dimensionless).")
-    orbit_normal_in_body: list[float] = Field(description="The LVLH z (orbit normal) axis in body axes (dimensionless).")
+    orbit_normal_in_body: list[float] = Field(
+        description="The LVLH z (orbit normal) axis in body axes (dimensionless).")
     quaternion_given_from_lvlh: list[float] = Field(
         description="Scalar-first quaternion (dimensionless) of the axes the inertia was given in, relative to LVLH "
         "(as /v1/orientations reports it)."
@@ -168,7 +169,7 @@ class SphericalDamperDesignIn(RequestModel):
 class DamperDesignRequest(InertiaRequest):
     """A body, an orbit, an optional pitch wheel, and a damper whose coefficient is to be chosen."""
 
-    orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
+    orbit: OrbitIn = Field(description=CIRCULAR_ORBIT)
     wheel_momentum_n_m_s: vec3(MAX_WHEEL_N_M_S) | None = Field(
         None, description="Optional pitch wheel [0, 0, hz] in body axes (N m s); hx, hy must be 0."
     )
@@ -185,7 +186,8 @@ class DamperDesignRequest(InertiaRequest):
         None, description="json (the default), or the curve as a picture: svg (image/svg+xml) or png (image/png). "
         "When absent, the Accept header decides (application/json, image/svg+xml or image/png); JSON by default."
     )
-    width_px: int = Field(600, ge=MIN_PX, le=MAX_PX, strict=True, description=f"Picture width (px), {MIN_PX} to {MAX_PX}.")
+    width_px: int = Field(600, ge=MIN_PX, le=MAX_PX, strict=True,
+                          description=f"Picture width (px), {MIN_PX} to {MAX_PX}.")
     height_px: int = Field(450, ge=MIN_PX, le=MAX_PX, strict=True,
                            description=f"Picture height (px), {MIN_PX} to {MAX_PX}.")
 
@@ -214,7 +216,8 @@ class DamperOptimumOut(ResponseModel):
     slowest_decay_rate_1_s: float = Field(description="The slowest mode's decay rate -Re lambda at the optimum (1/s).")
     settling_time_s: float = Field(description="ln(100) / slowest decay rate: every mode down to 1 % (s).")
     settling_time_orbits: float = Field(description="The same in orbits (orbits).")
-    at_range_edge: bool = Field(description="The best grid point is an end of the range: widen coefficient_range_n_m_s.")
+    at_range_edge: bool = Field(
+        description="The best grid point is an end of the range: widen coefficient_range_n_m_s.")
 
 
 class DamperCurveOut(ResponseModel):
@@ -222,7 +225,8 @@ class DamperCurveOut(ResponseModel):
 
     coefficient_n_m_s: list[float] = Field(description="Coefficients, log-spaced (N m s).")
     slowest_decay_rate_1_s: list[float] = Field(description="The slowest mode's decay rate at each (1/s).")
-    settling_time_s: list[float | None] = Field(description="ln(100) / decay rate (s); null where a mode does not decay.")
+    settling_time_s: list[float | None] = Field(
+        description="ln(100) / decay rate (s); null where a mode does not decay.")
 
 
 class DamperDesignResponse(ResponseModel):

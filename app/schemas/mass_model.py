@@ -54,7 +54,8 @@ class _SolidBase(_PartBase):
     )
 
     def _orientation(self) -> dict:
-        given = [n for n in ("angles_123_deg", "angles_123_rad", "dcm_part_from_structure") if getattr(self, n) is not None]
+        given = [n for n in ("angles_123_deg", "angles_123_rad", "dcm_part_from_structure")
+                 if getattr(self, n) is not None]
         if len(given) > 1:
             raise ValueError(f"give at most one orientation; found {', '.join(given)}")
         if self.angles_123_deg is not None:

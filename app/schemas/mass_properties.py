@@ -8,7 +8,7 @@ from core.mass_models import BOOM_XTOL_M
 
 from .base import RequestModel, ResponseModel, vec3
 from .mass_model import MassModelIn
-from .orbit import OrbitIn, OrbitOut
+from .orbit import CIRCULAR_ORBIT, OrbitIn, OrbitOut
 from .results import Conventions, KParameters
 from .stability import Verdict
 
@@ -47,7 +47,8 @@ class PartOut(ResponseModel):
     name: str = Field(description="The part's label.")
     mass_kg: float = Field(description="Mass (kg).")
     position_m: list[float] = Field(description="Centre of the part in structure axes (m).")
-    dcm_part_from_structure: list[list[float]] = Field(description="A_P/S, structure to part components (dimensionless).")
+    dcm_part_from_structure: list[list[float]] = Field(
+        description="A_P/S, structure to part components (dimensionless).")
     inertia_own_kg_m2: list[list[float]] = Field(description="Tensor about the part's centre in part axes (kg m^2).")
     inertia_about_com_kg_m2: list[list[float]] = Field(
         description="Its share of the total tensor: A^T J_P A + m (|d|^2 E - d d^T), d from the body's centre of mass, "
@@ -89,7 +90,7 @@ class BoomLengthRequest(RequestModel):
     boom_axis: Literal["x", "y", "z"] = Field(
         "x", description="Structure axis of the boom (structure = LVLH at the nominal attitude): x radial, the classic."
     )
-    orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
+    orbit: OrbitIn = Field(description=CIRCULAR_ORBIT)
     target_pitch_period_s: float | None = Field(
         None, gt=0, le=1e9, strict=True, description="Target pitch period 2 pi / (n sqrt(3 Kz)) (s)."
     )

@@ -13,6 +13,8 @@ from ..errors import RequestError
 from .base import KM, KM3, RequestModel, ResponseModel
 
 CIRCULAR_SIZES = ("altitude_km", "radius_km", "period_s", "mean_motion_rad_s")
+CIRCULAR_ORBIT = f"Circular orbit; exactly one of {', '.join(CIRCULAR_SIZES)}."
+"""Description of an ``orbit`` field that takes a circular orbit."""
 BodyName = Literal[tuple(BODIES)]  # type: ignore[valid-type]
 """Central bodies known by name (core.constants.BODIES; advertised by /v1/info)."""
 BODY_CONSTANTS_KM = {name: {"mu_km3_s2": mu / KM3, "body_radius_km": r / KM} for name, (mu, r) in BODIES.items()}

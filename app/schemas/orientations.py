@@ -4,7 +4,7 @@ from pydantic import Field
 
 from .base import ResponseModel
 from .inertia import InertiaOut, InertiaRequest
-from .orbit import OrbitIn, OrbitOut
+from .orbit import CIRCULAR_ORBIT, OrbitIn, OrbitOut
 from .results import Conventions, KParameters, ModeOut
 from .robustness import KPlaneMarginsOut
 from .stability import ModeVerdicts, RegionOut, Verdict
@@ -15,7 +15,7 @@ ROLES = ("radial", "along-track", "orbit normal")
 class OrientationsRequest(InertiaRequest):
     """A body (principal moments, a tensor or a mass model) on a circular orbit: which way to fly it."""
 
-    orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
+    orbit: OrbitIn = Field(description=CIRCULAR_ORBIT)
 
 
 ORIENTATIONS_EXAMPLES = {

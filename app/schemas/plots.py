@@ -3,7 +3,6 @@
 The time-history picture's request is app.schemas.time_history_plot (a /v1/simulate request plus picture
 fields); the picture size and format fields are app.schemas.picture, which every drawing endpoint imports."""
 
-from typing import Literal
 
 from pydantic import Field, model_validator
 

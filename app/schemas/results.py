@@ -70,7 +70,8 @@ class ModeOut(ResponseModel):
 
     name: str = Field(description="pitch, roll_yaw_fast or roll_yaw_slow (by |lambda|).")
     frequency_rad_s: float = Field(description="Oscillation frequency |Im lambda| (rad/s); 0 if it does not oscillate.")
-    period_s: float | None = Field(description="Oscillation period 2 pi / frequency (s); null if it does not oscillate.")
+    period_s: float | None = Field(
+        description="Oscillation period 2 pi / frequency (s); null if it does not oscillate.")
     growth_rate_1_s: float = Field(description="Divergence rate |Re lambda| (1/s); > 0 means the mode diverges.")
     eigenvalue: Complex = Field(description="The root with Re >= 0 and Im >= 0 (rad/s).")
 

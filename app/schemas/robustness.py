@@ -18,7 +18,7 @@ from core.linear_validity import (
 from ..errors import LimitExceededError
 from .base import ResponseModel
 from .inertia import InertiaOut, InertiaRequest
-from .orbit import OrbitIn, OrbitOut
+from .orbit import CIRCULAR_ORBIT, OrbitIn, OrbitOut
 from .results import Conventions, KParameters, conventions
 from .stability import RegionOut, Verdict
 
@@ -28,13 +28,14 @@ Axis = Literal["x", "y", "z", "combined"]
 class RobustnessRequest(InertiaRequest):
     """A design on a circular orbit: how far it is from losing its verdict."""
 
-    orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
+    orbit: OrbitIn = Field(description=CIRCULAR_ORBIT)
     simulate: bool = Field(
         False,
         description=(
             "Also run the nonlinear simulations: the largest initial angle per axis (and combined) from which the "
             "motion stays within threshold_deg over orbits, and the pitch amplitude and each roll-yaw mode's "
-            "amplitude at which the linear frequency is off by more than rel_error. Bounded by GG_MAX_ROBUSTNESS_ORBITS, "
+            "amplitude at which the linear frequency is off by more than rel_error. Bounded by "
+            "GG_MAX_ROBUSTNESS_ORBITS, "
             "GG_MIN_ROBUSTNESS_ANGLE_TOL_RAD and GG_MAX_ROBUSTNESS_RUNS."
         ),
     )
@@ -90,7 +91,8 @@ class RobustnessRequest(InertiaRequest):
         if tol_rad < settings.min_robustness_angle_tol_rad:
             raise LimitExceededError(
                 f"angle_tol_deg = {self.angle_tol_deg:g} deg ({tol_rad:.3g} rad) is finer than the limit of "
-                f"{settings.min_robustness_angle_tol_rad:g} rad (GG_MIN_ROBUSTNESS_ANGLE_TOL_RAD)", field="angle_tol_deg")
+                f"{settings.min_robustness_angle_tol_rad:g} rad (GG_MIN_ROBUSTNESS_ANGLE_TOL_RAD)",
+                field="angle_tol_deg")
         runs = self.planned_runs(pitch, roll_yaw)
         if runs > settings.max_robustness_runs:
             raise LimitExceededError(
@@ -171,7 +173,8 @@ class InertiaToleranceOut(ResponseModel):
         description="Largest eps for which every body of the box is physical (dimensionless); beyond it the "
         "impossible bodies of the box are ignored."
     )
-    worst_case: WorstCaseOut | None = Field(description="The body that changes verdict; null unless limited_by verdict.")
+    worst_case: WorstCaseOut | None = Field(
+        description="The body that changes verdict; null unless limited_by verdict.")
 
     @classmethod
     def from_core(cls, t) -> "InertiaToleranceOut":
@@ -215,9 +218,11 @@ class PitchValidityOut(ResponseModel):
 
 
 class RollYawPointOut(ResponseModel):
-    amplitude_rad: float = Field(description="Amplitude of the mode's dominant angle, started on its linear eigenvector (rad).")
+    amplitude_rad: float = Field(
+        description="Amplitude of the mode's dominant angle, started on its linear eigenvector (rad).")
     frequency_rad_s: float | None = Field(
-        description="Measured nonlinear frequency of the mode (rad/s); null when the run was no longer that oscillation."
+        description="Measured nonlinear frequency of the mode (rad/s); "
+                    "null when the run was no longer that oscillation."
     )
 
 

@@ -87,7 +87,8 @@ class SimulateRequest(InertiaRequest):
     )
     initial: InitialIn = Field(default_factory=InitialIn, description="Initial angles and rates (zeros by default).")
     duration: DurationIn = Field(
-        default_factory=lambda: DurationIn(orbits=1.0), description="Duration, in orbits or seconds (1 orbit by default)."
+        default_factory=lambda: DurationIn(orbits=1.0),
+        description="Duration, in orbits or seconds (1 orbit by default).",
     )
     samples: int = Field(
         1001, ge=2, le=10**9, strict=True,
@@ -95,12 +96,14 @@ class SimulateRequest(InertiaRequest):
     )
     model: Model = Field(
         "nonlinear",
-        description="nonlinear (full rigid-body dynamics, first-order GG torque) or linear (exact solution of the linear model).",
+        description="nonlinear (full rigid-body dynamics, first-order GG torque) or linear "
+                    "(exact solution of the linear model).",
     )
     torque: Torque = Field("gravity_gradient", description="gravity_gradient, or none (torque-free).")
     rtol: float | None = Field(
         None, ge=1e-14, le=1e-3, strict=True,
-        description="Integrator tolerance of the nonlinear model in tau = n t units (dimensionless); core default if null.",
+        description="Integrator tolerance of the nonlinear model in tau = n t units (dimensionless); "
+                    "core default if null.",
     )
     wheel_momentum_n_m_s: vec3(MAX_WHEEL_N_M_S) | None = Field(
         None,
@@ -262,7 +265,8 @@ class SimulateResponse(ResponseModel):
     initial: InitialOut = Field(description="Initial state used, in rad and rad/s.")
     duration_s: float = Field(description="Requested duration (s).")
     duration_orbits: float = Field(description="Requested duration in orbital periods (orbits).")
-    samples: int = Field(description="Number of samples returned (count); fewer than requested if the integrator stopped.")
+    samples: int = Field(
+        description="Number of samples returned (count); fewer than requested if the integrator stopped.")
     success: bool = Field(description="False when the integrator stopped early; series then holds the samples reached.")
     status: int = Field(description="0 finished, -1 integrator failure (code).")
     message: str = Field(description="The integrator's message.")

@@ -7,7 +7,7 @@ from pydantic import Field
 from .base import ResponseModel
 from .gyrostat import DampedModeOut, WheelDamperIn
 from .inertia import InertiaOut, InertiaRequest
-from .orbit import OrbitIn, OrbitOut
+from .orbit import CIRCULAR_ORBIT, OrbitIn, OrbitOut
 from .results import Complex, Conventions, KParameters, ModeOut
 
 LinearModelName = Literal["gravity_gradient", "torque_free"]
@@ -17,7 +17,7 @@ Verdict = Literal["stable", "neutral", "unstable"]
 class StabilityRequest(InertiaRequest, WheelDamperIn):
     """A rigid body on a circular orbit, nominally aligned with LVLH; optionally a pitch wheel and a damper."""
 
-    orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
+    orbit: OrbitIn = Field(description=CIRCULAR_ORBIT)
     model: LinearModelName = Field(
         "gravity_gradient",
         description="Linear model: gravity_gradient (GG torque included) or torque_free (a body following LVLH). "

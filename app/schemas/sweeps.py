@@ -31,6 +31,9 @@ MAX_VALUE = 1e15
 
 Number = float
 
+IN_UNIT = "(in the quantity's unit: kg m^2, rad, deg or rad/s, as its name says)."
+"""The end of every DistributionIn field's description."""
+
 
 class DistributionIn(RequestModel):
     """How one quantity varies from run to run, in the unit its name ends with.
@@ -41,13 +44,16 @@ class DistributionIn(RequestModel):
     """
 
     kind: Literal["fixed", "normal", "uniform", "grid"] = Field(description="fixed, normal, uniform or grid.")
-    value: float | None = Field(None, ge=-MAX_VALUE, le=MAX_VALUE, description="fixed: the value; the nominal if absent (in the quantity's unit: kg m^2, rad, deg or rad/s, as its name says).")
-    mean: float | None = Field(None, ge=-MAX_VALUE, le=MAX_VALUE, description="normal: the mean; the nominal if absent (in the quantity's unit: kg m^2, rad, deg or rad/s, as its name says).")
-    std: float | None = Field(None, ge=0, le=MAX_VALUE, description="normal: the standard deviation, >= 0 (in the quantity's unit: kg m^2, rad, deg or rad/s, as its name says).")
-    low: float | None = Field(None, ge=-MAX_VALUE, le=MAX_VALUE, description="uniform: the lower end (in the quantity's unit: kg m^2, rad, deg or rad/s, as its name says).")
-    high: float | None = Field(None, ge=-MAX_VALUE, le=MAX_VALUE, description="uniform: the upper end, >= low (in the quantity's unit: kg m^2, rad, deg or rad/s, as its name says).")
+    value: float | None = Field(None, ge=-MAX_VALUE, le=MAX_VALUE,
+                                description="fixed: the value; the nominal if absent " + IN_UNIT)
+    mean: float | None = Field(None, ge=-MAX_VALUE, le=MAX_VALUE,
+                               description="normal: the mean; the nominal if absent " + IN_UNIT)
+    std: float | None = Field(None, ge=0, le=MAX_VALUE, description="normal: the standard deviation, >= 0 " + IN_UNIT)
+    low: float | None = Field(None, ge=-MAX_VALUE, le=MAX_VALUE, description="uniform: the lower end " + IN_UNIT)
+    high: float | None = Field(None, ge=-MAX_VALUE, le=MAX_VALUE,
+                               description="uniform: the upper end, >= low " + IN_UNIT)
     values: list[float] | None = Field(
-        None, min_length=1, max_length=MAX_GRID_VALUES, description="grid: the values, 1 to 10000 of them (in the quantity's unit: kg m^2, rad, deg or rad/s, as its name says)."
+        None, min_length=1, max_length=MAX_GRID_VALUES, description="grid: the values, 1 to 10000 of them " + IN_UNIT
     )
 
     @model_validator(mode="after")
@@ -141,7 +147,8 @@ class SweepRequest(RequestModel):
 
     inertia_kg_m2: InertiaInput
     orbit: OrbitIn = Field(description="Orbit (circular).")
-    initial: InitialIn = Field(default_factory=InitialIn, description="Nominal initial angles and rates (zeros by default).")
+    initial: InitialIn = Field(default_factory=InitialIn,
+                               description="Nominal initial angles and rates (zeros by default).")
     distributions: SweepDistributions = Field(
         default_factory=SweepDistributions, description="The quantities that vary and how; the rest stay nominal."
     )
@@ -157,7 +164,8 @@ class SweepRequest(RequestModel):
         description="Random draws per grid point; the number of runs when nothing is a grid (count). The total, "
         "grid points x runs, is at most GG_MAX_SWEEP_RUNS.",
     )
-    seed: int = Field(0, ge=0, le=2**63 - 1, strict=True, description="Seed of the one generator all draws come from (dimensionless).")
+    seed: int = Field(0, ge=0, le=2**63 - 1, strict=True,
+                      description="Seed of the one generator all draws come from (dimensionless).")
     metrics: list[Metric] = Field(
         default_factory=lambda: list(METRICS), min_length=1, max_length=5,
         description=(
@@ -182,8 +190,10 @@ class SweepRequest(RequestModel):
         10.0, gt=0, le=180, strict=True,
         description="A run is bounded if it finishes and never turns further than this from LVLH (deg).",
     )
-    confidence: float = Field(0.95, gt=0, lt=1, strict=True, description="Confidence level of the Clopper-Pearson intervals (dimensionless).")
-    worst_runs: int = Field(10, ge=0, le=100, strict=True, description="How many worst runs (largest rotation from LVLH) to list (count).")
+    confidence: float = Field(0.95, gt=0, lt=1, strict=True,
+                              description="Confidence level of the Clopper-Pearson intervals (dimensionless).")
+    worst_runs: int = Field(10, ge=0, le=100, strict=True,
+                            description="How many worst runs (largest rotation from LVLH) to list (count).")
     rtol: float | None = Field(
         None, ge=1e-14, le=1e-3, strict=True, description="Integrator tolerance (dimensionless); core default if null."
     )
@@ -231,7 +241,8 @@ class SweepRequest(RequestModel):
         rate = max(abs(v) for v in self.initial.alpha_dot_rad_s)
         if rate > settings.max_rate_rad_s:
             raise LimitExceededError(
-                f"|alpha_dot| = {rate:g} rad/s exceeds the limit of {settings.max_rate_rad_s:g} rad/s (GG_MAX_RATE_RAD_S)",
+                f"|alpha_dot| = {rate:g} rad/s exceeds the limit of {settings.max_rate_rad_s:g} rad/s "
+                "(GG_MAX_RATE_RAD_S)",
                 field="initial.alpha_dot_rad_s",
             )
         tensor = is_tensor(self.inertia_kg_m2)
@@ -239,12 +250,12 @@ class SweepRequest(RequestModel):
         quantities = (TENSOR_QUANTITIES if tensor else QUANTITIES) + (GYROSTAT_QUANTITIES if self.gyrostat else ())
         if tensor:
             j = self.inertia_kg_m2
-            nominal = dict(zip(quantities[:6], (j[0][0], j[1][1], j[2][2], j[0][1], j[0][2], j[1][2])))
+            nominal = dict(zip(quantities[:6], (j[0][0], j[1][1], j[2][2], j[0][1], j[0][2], j[1][2]), strict=True))
             if any(abs(j[a][b] - j[b][a]) > 1e-9 * max(abs(v) for row in j for v in row)
                    for a, b in ((0, 1), (0, 2), (1, 2))):
                 raise RequestError("a swept inertia tensor must be symmetric", field="inertia_kg_m2")
         else:
-            nominal = dict(zip(quantities[:3], self.inertia_kg_m2))
+            nominal = dict(zip(quantities[:3], self.inertia_kg_m2, strict=True))
         alpha = self.initial.alpha()
         for k, a in enumerate("xyz"):
             nominal[f"alpha_{a}"] = float(alpha[k])

@@ -14,7 +14,7 @@ from .attitude import (
 )
 from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, RequestModel, ResponseModel, vec3
 from .inertia import InertiaOut, InertiaRequest
-from .orbit import OrbitIn, OrbitOut
+from .orbit import CIRCULAR_ORBIT, OrbitIn, OrbitOut
 from .results import Conventions
 
 
@@ -32,7 +32,7 @@ class TorqueRequest(InertiaRequest):
     """A body at attitude alpha relative to LVLH on a circular orbit."""
 
     body_axes: BodyAxes = body_axes_field()
-    orbit: OrbitIn = Field(description="Circular orbit; exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s.")
+    orbit: OrbitIn = Field(description=CIRCULAR_ORBIT)
     alpha_rad: vec3(MAX_ANGLE_RAD) | None = Field(
         None,
         description="1-2-3 Euler angles [alpha_x, alpha_y, alpha_z] of body (the body_axes) relative to LVLH (rad).",
@@ -71,7 +71,8 @@ class TorqueRequest(InertiaRequest):
 TORQUE_EXAMPLES = {
     "small_angles": {
         "summary": "1 deg about every axis, 500 km",
-        "value": {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}, "alpha_deg": [1.0, 1.0, 1.0]},
+        "value": {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0},
+                  "alpha_deg": [1.0, 1.0, 1.0]},
     },
     "structure_axes": {
         "summary": "NASA JEOD's three-mass body, attitude and torque in its structure axes (body_axes given)",
@@ -113,7 +114,8 @@ class PointMassTorqueOut(ResponseModel):
         description="Exact GG torque -sum r_i x mu m_i (R + r_i) / |R + r_i|^3 about the centre of mass, the "
         "vectors_in axes (N m)."
     )
-    first_order_n_m: Vec3Out = Field(description="First-order formula 3 mu / R^3 c x (J c) with this body's tensor J (N m).")
+    first_order_n_m: Vec3Out = Field(
+        description="First-order formula 3 mu / R^3 c x (J c) with this body's tensor J (N m).")
     approximation_error_n_m: Vec3Out = Field(description="first_order_n_m - exact_n_m (N m).")
 
 

@@ -1,10 +1,11 @@
 """Where chunks run: one interface, three backends.
 
 Backend.run(tasks, stop, on_result) runs every (index, payload) task with
-app.sweeps.tasks.run_chunk_task (or the ``task`` given, e.g. a test's fault), calls on_result(index, (values, errors)) in the calling
-thread as each finishes (in any order), and returns True when all are done, False when
-stop() became true first. A chunk whose worker died is run again, up to ``retries`` times
-per chunk; the numbers cannot change, since a chunk's result depends on its inputs alone.
+app.sweeps.tasks.run_chunk_task (or the ``task`` given, e.g. a test's fault), calls
+on_result(index, (values, errors)) in the calling thread as each finishes (in any order), and
+returns True when all are done, False when stop() became true first. A chunk whose worker died
+is run again, up to ``retries`` times per chunk; the numbers cannot change, since a chunk's
+result depends on its inputs alone.
 
 * InlineBackend: in the calling thread (GG_SWEEP_WORKERS=0; tests and tiny machines).
 * LocalProcessBackend: a concurrent.futures process pool (spawn context) of
@@ -27,9 +28,10 @@ import threading
 import time
 import uuid
 from collections import Counter, deque
+from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
-from typing import Callable, Iterable, Protocol
+from typing import Protocol
 
 from core.batch import available_workers
 
@@ -121,7 +123,8 @@ class LocalProcessBackend:
     def _get_pool(self) -> ProcessPoolExecutor:
         with self._lock:
             if self._pool is None:
-                self._pool = ProcessPoolExecutor(max_workers=self.workers, mp_context=multiprocessing.get_context("spawn"),
+                self._pool = ProcessPoolExecutor(max_workers=self.workers,
+                                                 mp_context=multiprocessing.get_context("spawn"),
                                                  initializer=die_with_parent, initargs=(os.getpid(),))
                 self.pools_started += 1
             return self._pool

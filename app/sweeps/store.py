@@ -360,8 +360,9 @@ class SweepStore:
         ids = [r[0] for r in self._conn().execute(f"SELECT idx FROM chunks WHERE job_id = ?{where} ORDER BY idx",
                                                   (job_id,)).fetchall()]
         for idx in ids:
-            r = self._conn().execute("SELECT idx, start, stop, inputs, metrics, errors FROM chunks WHERE job_id = ? AND idx = ?",
-                             (job_id, idx)).fetchone()
+            r = self._conn().execute(
+                "SELECT idx, start, stop, inputs, metrics, errors FROM chunks WHERE job_id = ? AND idx = ?",
+                (job_id, idx)).fetchone()
             yield Chunk(
                 r["idx"], r["start"], r["stop"], _array(r["inputs"], width),
                 None if r["metrics"] is None else _metrics_array(r["metrics"], r["stop"] - r["start"], metric_width),

@@ -75,7 +75,7 @@ def chunk_rows(meta: dict, chunk):
     for r in range(chunk.stop - chunk.start):
         run = chunk.start + r
         row = [run] + ([run // per_point] if grid else []) + inputs[r]
-        for v, ok, kind in zip(values[r], has[r], kinds):
+        for v, ok, kind in zip(values[r], has[r], kinds, strict=True):
             if not ok:
                 row.append(None)
             elif kind == "bool":
@@ -118,7 +118,7 @@ def ndjson_stream(meta: dict, chunks):
     """One JSON object per line and run."""
     names = columns(meta)
     for chunk in chunks:
-        yield b"".join(orjson.dumps(dict(zip(names, row))) + b"\n" for row in chunk_rows(meta, chunk))
+        yield b"".join(orjson.dumps(dict(zip(names, row, strict=True))) + b"\n" for row in chunk_rows(meta, chunk))
 
 
 # --- Arrow and Parquet ---------------------------------------------------------------------------
