@@ -32,8 +32,6 @@ def run(args, cwd, **env) -> subprocess.CompletedProcess:
                           env={**os.environ, "PYTHONPATH": str(cwd), **env})
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11: the tree has ruff findings until the lead's fix pass at the end "
-                   "of the house work; strict, so this fails once the tree is clean: then delete this mark")
 def test_ruff_finds_nothing():
     out = run([tool("ruff"), "check", "--no-cache", "."], ROOT)
     assert out.returncode == 0, out.stdout + out.stderr

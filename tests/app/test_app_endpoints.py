@@ -17,8 +17,8 @@ from core.constants import BODIES, MU_EARTH_M3_S2, R_EARTH_M
 from core.gravity_gradient import gg_torque_at_attitude, gg_torque_linearised, gg_torque_point_masses
 from core.inertia import k_parameters
 from core.linear import analytic_eigenvalues, linear_model, state_matrix
-from core.orbit import circular_orbit
 from core.nonlinear import simulate_nonlinear
+from core.orbit import circular_orbit
 from core.simulate import simulate_linear
 from core.simulation_inputs import sample_times
 from core.stability import boundary_curves, classify, stability_map
@@ -157,7 +157,7 @@ def test_linear_model_matches_core(client):
     assert body["state_units"] == ["rad", "rad", "rad", "rad/s", "rad/s", "rad/s"]
     lam = complexes(body["eigenvalues"])
     np.testing.assert_allclose(lam, lm.eigenvalues, rtol=1e-15)
-    for vec, value in zip(body["eigenvectors"], lam):
+    for vec, value in zip(body["eigenvectors"], lam, strict=True):
         v = np.array(vec["re"]) + 1j * np.array(vec["im"])
         assert complex(vec["eigenvalue"]["re"], vec["eigenvalue"]["im"]) == value
         assert np.linalg.norm(v) == pytest.approx(1.0)

@@ -16,53 +16,59 @@ from core import errors as core_errors
 
 from .conftest import LAGRANGE, make_client
 
-O = {"altitude_km": 500.0}
+LEO = {"altitude_km": 500.0}  # a circular orbit 500 km up
 I3 = [100.0, 200.0, 250.0]
 
 # (path, body, field, message regex); every one must be a 422 whose detail names the field
 BAD = [
-    ("/v1/stability", {"inertia_kg_m2": [50, 100, 200], "orbit": O}, "inertia_kg_m2",
+    ("/v1/stability", {"inertia_kg_m2": [50, 100, 200], "orbit": LEO}, "inertia_kg_m2",
      r"^inertia_kg_m2 violates the triangle inequality: Ix \+ Iy = 150 < Iz = 200$"),
-    ("/v1/stability", {"inertia_kg_m2": [-1, 200, 250], "orbit": O}, "inertia_kg_m2", r"Ix must be positive, found -1"),
-    ("/v1/stability", {"inertia_kg_m2": [100, 200], "orbit": O}, "inertia_kg_m2",
+    ("/v1/stability", {"inertia_kg_m2": [-1, 200, 250], "orbit": LEO}, "inertia_kg_m2",
+     r"Ix must be positive, found -1"),
+    ("/v1/stability", {"inertia_kg_m2": [100, 200], "orbit": LEO}, "inertia_kg_m2",
      r"must be \[Ix, Iy, Iz\] .* or a symmetric 3x3 tensor"),
-    ("/v1/stability", {"inertia_kg_m2": [100, 200, "x"], "orbit": O}, "inertia_kg_m2", r"entry \[2\] must be a number"),
-    ("/v1/stability", {"inertia_kg_m2": [100, True, 250], "orbit": O}, "inertia_kg_m2", r"entry \[1\] must be a number"),
-    ("/v1/stability", {"inertia_kg_m2": [[1, 2, 3], [4, 5, 6], [7, 8, 9]], "orbit": O}, "inertia_kg_m2",
+    ("/v1/stability", {"inertia_kg_m2": [100, 200, "x"], "orbit": LEO}, "inertia_kg_m2",
+     r"entry \[2\] must be a number"),
+    ("/v1/stability", {"inertia_kg_m2": [100, True, 250], "orbit": LEO}, "inertia_kg_m2",
+     r"entry \[1\] must be a number"),
+    ("/v1/stability", {"inertia_kg_m2": [[1, 2, 3], [4, 5, 6], [7, 8, 9]], "orbit": LEO}, "inertia_kg_m2",
      r"must be symmetric"),
-    ("/v1/stability", {"inertia_kg_m2": [[100, 0, 0], [0, 200, 0], [0, 0, -250]], "orbit": O}, "inertia_kg_m2",
+    ("/v1/stability", {"inertia_kg_m2": [[100, 0, 0], [0, 200, 0], [0, 0, -250]], "orbit": LEO}, "inertia_kg_m2",
      r"must be positive definite"),
-    ("/v1/stability", {"inertia_kg_m2": [[1, 2, 3], [4, 5]], "orbit": O}, "inertia_kg_m2", r"must be \[Ix, Iy, Iz\]"),
-    ("/v1/stability", {"inertia_kg_m2": [1e20, 1e20, 1e20], "orbit": O}, "inertia_kg_m2", r"must be at most 1e\+15"),
-    ("/v1/stability", {"orbit": O}, "inertia_kg_m2", r"is required"),
+    ("/v1/stability", {"inertia_kg_m2": [[1, 2, 3], [4, 5]], "orbit": LEO}, "inertia_kg_m2", r"must be \[Ix, Iy, Iz\]"),
+    ("/v1/stability", {"inertia_kg_m2": [1e20, 1e20, 1e20], "orbit": LEO}, "inertia_kg_m2", r"must be at most 1e\+15"),
+    ("/v1/stability", {"orbit": LEO}, "inertia_kg_m2", r"is required"),
     ("/v1/stability", {"inertia_kg_m2": I3}, "orbit", r"is required"),
     ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"altitude_km": 500, "radius_km": 7000}}, "orbit",
      r"give exactly one of altitude_km, radius_km, period_s, mean_motion_rad_s; found altitude_km, radius_km"),
     ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {}}, "orbit", r"give exactly one of .*; found none"),
     ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"altitude_kms": 500}}, "orbit.altitude_kms",
      r"is not a known field \(did you mean altitude_km\?\); allowed fields are altitude_km, radius_km"),
-    ("/v1/stability", {"inertia_kg_m2": I3, "orbit": O, "modle": "torque_free"}, "modle",
+    ("/v1/stability", {"inertia_kg_m2": I3, "orbit": LEO, "modle": "torque_free"}, "modle",
      r"is not a known field \(did you mean model\?\)"),
-    ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"altitude_km": -5}}, "orbit.altitude_km", r"must be > 0, found -5"),
+    ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"altitude_km": -5}}, "orbit.altitude_km",
+     r"must be > 0, found -5"),
     ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"altitude_km": "500"}}, "orbit.altitude_km",
      r"must be a number, found \"500\""),
-    ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"altitude_km": 1e300}}, "orbit.altitude_km", r"must be <= 1e\+09"),
+    ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"altitude_km": 1e300}}, "orbit.altitude_km",
+     r"must be <= 1e\+09"),
     ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"radius_km": 6000}}, "orbit",
      r"radius_km = 6000 must exceed body_radius_km = 6378.137"),
     ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"period_s": 3000}}, "orbit",
      r"orbit radius must exceed the body radius .* \(from period_s\)"),
     ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"altitude_km": 500, "mu_km3_s2": 0}}, "orbit.mu_km3_s2",
      r"must be > 0"),
-    ("/v1/stability", {"inertia_kg_m2": I3, "orbit": O, "model": "foo"}, "model",
+    ("/v1/stability", {"inertia_kg_m2": I3, "orbit": LEO, "model": "foo"}, "model",
      r"must be one of 'gravity_gradient' or 'torque_free'; found \"foo\""),
     ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"perigee_altitude_km": 500, "eccentricity": 0.1}},
-     "orbit.eccentricity", r"eccentric orbits are supported by /v1/simulate, /v1/linear-model, /v1/plots/time-history and /v1/eccentric/\*, not here"),
+     "orbit.eccentricity", r"eccentric orbits are supported by /v1/simulate, /v1/linear-model, "
+                           r"/v1/plots/time-history and /v1/eccentric/\*, not here"),
     ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"altitude_km": 500, "eccentricity": 0.1}}, "orbit",
      r"an eccentric orbit \(eccentricity 0.1\) is sized by perigee_altitude_km alone; found altitude_km"),
     ("/v1/stability", {"inertia_kg_m2": I3, "orbit": {"perigee_altitude_km": 500, "eccentricity": 1.0}},
      "orbit.eccentricity", r"must be < 1"),
-    ("/v1/linear-model", {"inertia_kg_m2": [50, 100, 200], "orbit": O}, "inertia_kg_m2", r"triangle inequality"),
-    ("/v1/linear-model", {"inertia_kg_m2": I3, "orbit": O, "model": "nonlinear"}, "model", r"must be one of"),
+    ("/v1/linear-model", {"inertia_kg_m2": [50, 100, 200], "orbit": LEO}, "inertia_kg_m2", r"triangle inequality"),
+    ("/v1/linear-model", {"inertia_kg_m2": I3, "orbit": LEO, "model": "nonlinear"}, "model", r"must be one of"),
     ("/v1/torque", {**LAGRANGE}, None, r"give alpha_rad or alpha_deg \(1-2-3 Euler angles"),
     ("/v1/torque", {**LAGRANGE, "alpha_rad": [0, 0, 0], "alpha_deg": [0, 0, 0]}, None,
      r"give alpha_rad or alpha_deg, not both"),
@@ -170,7 +176,8 @@ def tight():
 
 
 LIMITS = [
-    ("/v1/simulate", {**LAGRANGE, "samples": 51}, "samples", r"samples = 51 exceeds the limit of 50 \(GG_MAX_SAMPLES\)"),
+    ("/v1/simulate", {**LAGRANGE, "samples": 51}, "samples",
+     r"samples = 51 exceeds the limit of 50 \(GG_MAX_SAMPLES\)"),
     ("/v1/simulate", {**LAGRANGE, "samples": 10, "duration": {"orbits": 2.5}}, "duration",
      r"the duration is 2.5 orbits .*; the limit is 2 orbits \(GG_MAX_ORBITS\)"),
     ("/v1/simulate", {**LAGRANGE, "samples": 10, "duration": {"seconds": 5677 * 3}}, "duration",
@@ -203,7 +210,8 @@ def test_body_larger_than_the_limit_gets_413(tight):
     big = {**LAGRANGE, "alpha_rad": [0, 0, 0], "masses": [{"mass_kg": 1, "position_m": [0, 0, 0]}] * 100}
     r = tight.post("/v1/torque", json=big)
     assert r.status_code == 413
-    assert re.search(r"the request body is \d+ bytes; the limit is 2000 bytes \(GG_MAX_BODY_BYTES\)", r.json()["detail"])
+    assert re.search(r"the request body is \d+ bytes; the limit is 2000 bytes \(GG_MAX_BODY_BYTES\)",
+                     r.json()["detail"])
 
 
 def test_chunked_body_larger_than_the_limit_gets_413(tight):
@@ -295,7 +303,7 @@ def test_cors_origins_from_the_environment(monkeypatch):
                                                   "Access-Control-Request-Headers": "content-type"})
         assert pre.status_code == 200
         assert pre.headers["access-control-allow-origin"] == "https://dash.example.org"
-        r = c.post("/v1/stability", json={"orbit": O}, headers={"Origin": "https://dash.example.org"})
+        r = c.post("/v1/stability", json={"orbit": LEO}, headers={"Origin": "https://dash.example.org"})
         assert r.status_code == 422  # error responses carry CORS headers too
         assert r.headers["access-control-allow-origin"] == "https://dash.example.org"
         other = c.post("/v1/stability", json=LAGRANGE, headers={"Origin": "https://evil.example.com"})

@@ -44,7 +44,8 @@ ACCEPTED = {"/v1/sweeps": 202}
 """Status of a valid request where it is not 200 (a sweep is a job: 202 Accepted)."""
 
 UNIT = re.compile(
-    r"\([^()]*\b(rad|rad/s|s|m|km|kg|kg m\^2|N m|J|deg|km\^3/s\^2|1/s|dimensionless|count|code|orbits|bytes|px)\b[^()]*\)"
+    r"\([^()]*\b(rad|rad/s|s|m|km|kg|kg m\^2|N m|J|deg|km\^3/s\^2|1/s|dimensionless|count|code|orbits|bytes|px)"
+    r"\b[^()]*\)"
 )
 
 

@@ -43,7 +43,8 @@ def _docker_cmd():
 def _readme_command():
     text = (ROOT / "README.md").read_text()
     blocks = re.findall(r"```[a-z]*\n(.*?)```", text, flags=re.S)
-    lines = [line.strip() for block in blocks for line in block.splitlines() if line.strip().startswith("python -m app.server ")]
+    lines = [line.strip() for block in blocks for line in block.splitlines()
+             if line.strip().startswith("python -m app.server ")]
     assert lines, "README shows no python -m app.server command"
     return lines
 
@@ -150,7 +151,8 @@ def test_readme_documents_every_endpoint_and_setting():
     for name in Settings.model_fields:
         assert f"GG_{name.upper()}" in text, name
     assert "make serve" in readme and "make test" in readme
-    assert "benchmarks/RESULTS.md" in readme and "## Nonlinear simulator" in (ROOT / "benchmarks" / "RESULTS.md").read_text()
+    assert "benchmarks/RESULTS.md" in readme
+    assert "## Nonlinear simulator" in (ROOT / "benchmarks" / "RESULTS.md").read_text()
 
 
 def test_the_app_is_importable_from_the_installed_package(tmp_path):

@@ -198,7 +198,7 @@ def test_equilibria_given_axes(client):
     p = client.post("/v1/equilibria", json={**base, "wheel_momentum_n_m_s": wheel_p}).json()
     assert (g["vectors_in"], p["vectors_in"], g["count"]) == ("given", "principal", p["count"])
     np.testing.assert_allclose(g["wheel_momentum_n_m_s"], wheel_g, rtol=0, atol=1e-16)
-    for eg, ep in zip(g["equilibria"], p["equilibria"]):
+    for eg, ep in zip(g["equilibria"], p["equilibria"], strict=True):
         a_p = np.array(ep["dcm_body_from_lvlh"])
         np.testing.assert_allclose(eg["dcm_body_from_lvlh"], D.T @ a_p, rtol=0, atol=1e-12)
         np.testing.assert_allclose(eg["radial_in_body"], D.T @ a_p[:, 0], rtol=0, atol=1e-12)

@@ -24,7 +24,7 @@ from tests.strategies import distinct_moments, euler_angles, nonphysical_rows, p
 
 from .conftest import LAGRANGE, make_client
 
-O = {"altitude_km": 500.0}
+LEO = {"altitude_km": 500.0}  # a circular orbit 500 km up
 ORBIT = circular_orbit(altitude_m=500e3)
 N = ORBIT.mean_motion_rad_s
 FREQ_RTOL = 1e-13
@@ -56,7 +56,7 @@ def json_design_batches(draw, max_rows=10):
     return np.array(rows), bad
 
 
-def single(client, moments, orbit=O):
+def single(client, moments, orbit=LEO):
     """/v1/stability of one design: (status, body)."""
     r = client.post("/v1/stability", json={"inertia_kg_m2": [float(v) for v in moments], "orbit": orbit})
     return r.status_code, r.json()
@@ -84,7 +84,7 @@ INCLUDE_ALL = ["mode_verdicts", "growth_rates", "conditions", "mean_motion", "in
 @given(json_design_batches())
 def test_batch_rows_equal_the_single_endpoint_and_bad_rows_leave_the_rest_alone(client, batch):
     rows, bad = batch
-    body = {"inertia_kg_m2": rows.tolist(), "orbit": O, "include": INCLUDE_ALL}
+    body = {"inertia_kg_m2": rows.tolist(), "orbit": LEO, "include": INCLUDE_ALL}
     out = post(client, "/v1/batch/stability", body)
     cols = out["columns"]
     assert out["rows"] == len(rows) and out["error_rows"] == len(bad)
@@ -107,7 +107,7 @@ def test_batch_rows_equal_the_single_endpoint_and_bad_rows_leave_the_rest_alone(
             assert [cols[name][i] for i in good] == values, name
     # CSV in and out says the same
     csv_in = "Ix,Iy,Iz\n" + "\n".join(",".join(repr(float(v)) for v in r) for r in rows) + "\n"
-    r = client.post("/v1/batch/stability", params={**O, "include": ",".join(INCLUDE_ALL)}, content=csv_in,
+    r = client.post("/v1/batch/stability", params={**LEO, "include": ",".join(INCLUDE_ALL)}, content=csv_in,
                     headers={"Content-Type": "text/csv"})
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/csv")
     assert_csv_equals_columns(r.text, cols)
@@ -120,7 +120,7 @@ def assert_csv_equals_columns(text, cols):
     import csv
 
     for i, row in enumerate(csv.reader(io.StringIO("\n".join(lines[1:])))):
-        for name, cell in zip(header, row):
+        for name, cell in zip(header, row, strict=True):
             want = cols[name][i]
             if want is None:
                 assert cell == ""
@@ -143,7 +143,7 @@ def test_batch_per_row_orbits_equal_the_single_endpoint(client):
         assert cols["mean_motion_rad_s"][i] == pytest.approx(one["mean_motion_rad_s"], rel=1e-15)
         assert_row_is_the_single_answer(cols, i, one, freq_rtol=1e-14)
     # a fourth CSV column does the same
-    csv_in = "Ix,Iy,Iz,altitude_km\n" + "\n".join(",".join(map(str, r + [a])) for r, a in zip(rows, alts))
+    csv_in = "Ix,Iy,Iz,altitude_km\n" + "\n".join(",".join(map(str, r + [a])) for r, a in zip(rows, alts, strict=True))
     r = client.post("/v1/batch/stability", content=csv_in, params={"include": ",".join(INCLUDE_ALL)},
                     headers={"Content-Type": "text/csv", "Accept": "application/json"})
     assert r.status_code == 200
@@ -172,7 +172,7 @@ def test_batch_other_orbit_sizes_and_central_body(client):
 
 
 def test_batch_response_shape_defaults_and_csv(client):
-    body = {"inertia_kg_m2": [[100, 200, 250], [50, 100, 200], [100, 200, 200]], "orbit": O}
+    body = {"inertia_kg_m2": [[100, 200, 250], [50, 100, 200], [100, 200, 200]], "orbit": LEO}
     r = client.post("/v1/batch/stability", json=body)
     assert r.status_code == 200 and r.headers["x-batch-rows"] == "3" and r.headers["x-batch-error-rows"] == "1"
     out = r.json()
@@ -200,7 +200,7 @@ def test_batch_of_100000_designs_fits_the_default_limits(client):
     s = np.random.default_rng(3).uniform(1.0, 1000.0, (100_000, 3))
     rows = np.column_stack([s[:, 1] + s[:, 2], s[:, 0] + s[:, 2], s[:, 0] + s[:, 1]])
     rows[7] = [1.0, 1.0, 3.0]
-    body = orjson.dumps({"inertia_kg_m2": rows, "orbit": O}, option=orjson.OPT_SERIALIZE_NUMPY)
+    body = orjson.dumps({"inertia_kg_m2": rows, "orbit": LEO}, option=orjson.OPT_SERIALIZE_NUMPY)
     assert len(body) > 1_048_576  # more than GG_MAX_BODY_BYTES: the batch route has its own limit
     r = client.post("/v1/batch/stability", content=body, headers={"Content-Type": "application/json"})
     assert r.status_code == 200, r.text[:300]
@@ -210,17 +210,18 @@ def test_batch_of_100000_designs_fits_the_default_limits(client):
 
 
 BATCH_BAD_JSON = [
-    ({"inertia_kg_m2": [[1, 2]], "orbit": O}, "inertia_kg_m2[0]", r"must be \[Ix, Iy, Iz\], three numbers"),
-    ({"inertia_kg_m2": [[1, 2, True]], "orbit": O}, "inertia_kg_m2[0][2]", r"must be a number, found true"),
-    ({"inertia_kg_m2": [[1, 2, "3"]], "orbit": O}, "inertia_kg_m2[0][2]", r'must be a number, found "3"'),
-    ({"inertia_kg_m2": [[1, 2, 3], 4], "orbit": O}, "inertia_kg_m2[1]", r"must be \[Ix, Iy, Iz\]"),
-    ({"inertia_kg_m2": [], "orbit": O}, "inertia_kg_m2", r"must have at least 1 row"),
-    ({"inertia_kg_m2": [1, 2, 3], "orbit": O}, "inertia_kg_m2[0]", r"must be \[Ix, Iy, Iz\]"),
-    ({"inertia_kg_m2": "x", "orbit": O}, "inertia_kg_m2", r"must be a list of \[Ix, Iy, Iz\] rows"),
-    ({"orbit": O}, "inertia_kg_m2", r"is required"),
-    ({"inertia_kg_m2": [[1, 2, 2]]}, None, r"give orbit \(one for every row\) or orbits \(one per row\); found neither"),
-    ({"inertia_kg_m2": [[1, 2, 2]], "orbit": O, "orbits": {"altitude_km": [500]}}, None, r"found both"),
-    ({"inertia_kg_m2": [[1, 2, 2]], "orbt": O}, "orbt", r"is not a known field \(did you mean orbit\?\)"),
+    ({"inertia_kg_m2": [[1, 2]], "orbit": LEO}, "inertia_kg_m2[0]", r"must be \[Ix, Iy, Iz\], three numbers"),
+    ({"inertia_kg_m2": [[1, 2, True]], "orbit": LEO}, "inertia_kg_m2[0][2]", r"must be a number, found true"),
+    ({"inertia_kg_m2": [[1, 2, "3"]], "orbit": LEO}, "inertia_kg_m2[0][2]", r'must be a number, found "3"'),
+    ({"inertia_kg_m2": [[1, 2, 3], 4], "orbit": LEO}, "inertia_kg_m2[1]", r"must be \[Ix, Iy, Iz\]"),
+    ({"inertia_kg_m2": [], "orbit": LEO}, "inertia_kg_m2", r"must have at least 1 row"),
+    ({"inertia_kg_m2": [1, 2, 3], "orbit": LEO}, "inertia_kg_m2[0]", r"must be \[Ix, Iy, Iz\]"),
+    ({"inertia_kg_m2": "x", "orbit": LEO}, "inertia_kg_m2", r"must be a list of \[Ix, Iy, Iz\] rows"),
+    ({"orbit": LEO}, "inertia_kg_m2", r"is required"),
+    ({"inertia_kg_m2": [[1, 2, 2]]}, None,
+     r"give orbit \(one for every row\) or orbits \(one per row\); found neither"),
+    ({"inertia_kg_m2": [[1, 2, 2]], "orbit": LEO, "orbits": {"altitude_km": [500]}}, None, r"found both"),
+    ({"inertia_kg_m2": [[1, 2, 2]], "orbt": LEO}, "orbt", r"is not a known field \(did you mean orbit\?\)"),
     ({"inertia_kg_m2": [[1, 2, 2]], "orbit": {"altitude_kms": 500}}, "orbit.altitude_kms",
      r"did you mean altitude_km\?"),
     ({"inertia_kg_m2": [[1, 2, 2]], "orbit": {"altitude_km": -5}}, "orbit.altitude_km", r"must be > 0, found -5"),
@@ -237,7 +238,7 @@ BATCH_BAD_JSON = [
      r"must be > 0"),
     ({"inertia_kg_m2": [[1, 2, 2]], "orbits": {"altitudes_km": [1]}}, "orbits.altitudes_km",
      r"is not a known field \(did you mean altitude_km\?\)"),
-    ({"inertia_kg_m2": [[1, 2, 2]], "orbit": O, "include": ["foo"]}, "include",
+    ({"inertia_kg_m2": [[1, 2, 2]], "orbit": LEO, "include": ["foo"]}, "include",
      r"must name column groups from mode_verdicts, growth_rates, conditions, mean_motion, inertia; found foo"),
 ]
 
@@ -255,7 +256,8 @@ def test_batch_malformed_json_gets_422_naming_row_and_field(client, body, field,
 
 BATCH_BAD_CSV = [
     ("Ix,Iy,Iz\n100,200\n", {"altitude_km": "500"}, r"^row 0 \(line 2\) has 2 fields, expected 3 \(Ix, Iy, Iz\)$"),
-    ("Ix,Iy,Iz\n100,200,250\n1,2,x\n", {"altitude_km": "500"}, r"^row 1 \(line 3\), column Iz: cannot read 'x' as a number$"),
+    ("Ix,Iy,Iz\n100,200,250\n1,2,x\n", {"altitude_km": "500"},
+     r"^row 1 \(line 3\), column Iz: cannot read 'x' as a number$"),
     ("Ix,Iy,Iz\n100,200,250\n\n1,2,2\n", {"altitude_km": "500"}, r"row 1 \(line 3\) has 1 fields, expected 3"),
     ("Ix,Iy,Iz\n1,2,nan\n", {"altitude_km": "500"}, r"row 0 \(line 2\), column Iz: must be a finite number, found nan"),
     ("Ix,Iy,Iz\n1,inf,2\n", {"altitude_km": "500"}, r"column Iy: must be a finite number, found inf"),
@@ -291,7 +293,7 @@ def test_batch_media_types_limits_and_body_size():
         limits = c.get("/v1/info").json()["limits"]
         assert (limits["max_batch_rows"], limits["max_batch_body_bytes"]) == (3, 3000)
         rows = [[100.0, 200.0, 250.0]] * 4
-        r = c.post("/v1/batch/stability", json={"inertia_kg_m2": rows, "orbit": O})
+        r = c.post("/v1/batch/stability", json={"inertia_kg_m2": rows, "orbit": LEO})
         assert r.status_code == 422
         assert r.json()["errors"][0] == {"field": "inertia_kg_m2", "message":
                                          "inertia_kg_m2 has 4 rows; the limit is 3 (GG_MAX_BATCH_ROWS)"}
@@ -299,23 +301,25 @@ def test_batch_media_types_limits_and_body_size():
                    headers={"Content-Type": "text/csv"})
         assert r.status_code == 422 and "the limit is 3 (GG_MAX_BATCH_ROWS)" in r.json()["detail"]
         # the batch route has its own body limit; other routes keep GG_MAX_BODY_BYTES
-        assert c.post("/v1/batch/stability", json={"inertia_kg_m2": rows[:3], "orbit": O}).status_code == 200
+        assert c.post("/v1/batch/stability", json={"inertia_kg_m2": rows[:3], "orbit": LEO}).status_code == 200
         r = c.post("/v1/stability", json={**LAGRANGE, "model": "gravity_gradient", "pad": "x" * 300})
         assert r.status_code == 413 and "(GG_MAX_BODY_BYTES)" in r.json()["detail"]
-        r = c.post("/v1/batch/stability", content=b"Ix,Iy,Iz\n" + b"1,2,2\n" * 600, headers={"Content-Type": "text/csv"})
+        r = c.post("/v1/batch/stability", content=b"Ix,Iy,Iz\n" + b"1,2,2\n" * 600,
+                   headers={"Content-Type": "text/csv"})
         assert r.status_code == 413
-        assert r.json()["detail"] == "body: the request body is 3609 bytes; the limit is 3000 bytes (GG_MAX_BATCH_BODY_BYTES)"
+        assert r.json()["detail"] == ("body: the request body is 3609 bytes; the limit is 3000 bytes "
+                                      "(GG_MAX_BATCH_BODY_BYTES)")
         r = c.post("/v1/batch/stability", content=b"x", headers={"Content-Type": "text/plain"})
         assert r.status_code == 415 and "Content-Type: text/csv" in r.json()["detail"]
-        r = c.post("/v1/batch/stability", json={"inertia_kg_m2": rows[:1], "orbit": O},
+        r = c.post("/v1/batch/stability", json={"inertia_kg_m2": rows[:1], "orbit": LEO},
                    headers={"Accept": "application/xml"})
         assert r.status_code == 406
-        r = c.post("/v1/batch/stability?altitude_km=500", json={"inertia_kg_m2": rows[:1], "orbit": O})
+        r = c.post("/v1/batch/stability?altitude_km=500", json={"inertia_kg_m2": rows[:1], "orbit": LEO})
         assert r.status_code == 422 and "apply to CSV bodies" in r.json()["detail"]
         r = c.post("/v1/batch/stability", content=b'{"inertia_kg_m2": [[1e999, 1, 1]], "orbit": {"altitude_km": 5}}',
                    headers={"Content-Type": "application/json"})
         assert r.status_code == 422 and "not valid JSON" in r.json()["detail"]
-        r = c.post("/v1/batch/stability", json={"inertia_kg_m2": [[1e20, 1e20, 1e20]], "orbit": O})
+        r = c.post("/v1/batch/stability", json={"inertia_kg_m2": [[1e20, 1e20, 1e20]], "orbit": LEO})
         assert r.json()["columns"]["error"] == ["inertia_kg_m2[0][0] must be at most 1e+15 kg m^2 in magnitude, "
                                                 "found 1e+20"]
 
@@ -331,7 +335,7 @@ def test_orientations_lagrange_exactly_where_smallest_is_radial_and_largest_orbi
         given_inertia = (rot.T @ np.diag(m) @ rot).tolist()
     else:
         given_inertia = m.tolist()
-    out = post(client, "/v1/orientations", {"inertia_kg_m2": given_inertia, "orbit": O})
+    out = post(client, "/v1/orientations", {"inertia_kg_m2": given_inertia, "orbit": LEO})
     moments_p = np.array(out["inertia"]["principal_moments_kg_m2"])
     tensor = np.array(given_inertia) if as_tensor else np.diag(m)
     assert out["assignments_count"] == 24 and [o["rank"] for o in out["options"]] == [1, 2, 3, 4, 5, 6]
@@ -347,7 +351,7 @@ def test_orientations_lagrange_exactly_where_smallest_is_radial_and_largest_orbi
             d = np.array(a["dcm_body_from_given"])
             body = d @ tensor @ d.T  # the tensor in the flown body axes: diagonal, this option's moments
             np.testing.assert_allclose(body, np.diag(o["moments_kg_m2"]), atol=1e-9 * moments_p.max())
-            one = post(client, "/v1/stability", {"inertia_kg_m2": body.tolist(), "orbit": O})  # as a tensor
+            one = post(client, "/v1/stability", {"inertia_kg_m2": body.tolist(), "orbit": LEO})  # as a tensor
             assert one["verdict"] == o["verdict"] and one["region"] == o["region"]
             np.testing.assert_allclose([md["frequency_rad_s"] for md in one["modes"]],
                                        [md["frequency_rad_s"] for md in o["modes"]], rtol=1e-9)
@@ -360,7 +364,7 @@ def test_orientations_lagrange_exactly_where_smallest_is_radial_and_largest_orbi
 
 def test_orientations_of_a_mass_model_and_the_sign_variants(client):
     parts = [{"kind": "box", "mass_kg": 120.0, "size_m": [1.0, 2.0, 3.0]}]  # Ix 130, Iy 100, Iz 50
-    out = post(client, "/v1/orientations", {"mass_model": {"parts": parts}, "orbit": O})
+    out = post(client, "/v1/orientations", {"mass_model": {"parts": parts}, "orbit": LEO})
     assert out["inertia"]["given_as"] == "mass_model" and out["inertia"]["mass_model"]["total_mass_kg"] == 120.0
     best = out["options"][0]
     assert best["region"]["name"] == "Lagrange" and best["principal_axes_on_lvlh"] == [3, 2, 1]
@@ -379,7 +383,7 @@ def corners(moments, eps):
 
 @pytest.mark.parametrize("moments", [[100.0, 200.0, 250.0], [100.0, 190.0 / 1.05, 190.0 / 1.05 - 90.0]])
 def test_robustness_eps_is_tight_at_the_endpoint(client, moments):
-    out = post(client, "/v1/robustness", {"inertia_kg_m2": moments, "orbit": O})
+    out = post(client, "/v1/robustness", {"inertia_kg_m2": moments, "orbit": LEO})
     tol = out["inertia_tolerance"]
     verdict = out["verdict"]
     assert verdict == "stable" and tol["limited_by"] == "verdict"
@@ -388,8 +392,8 @@ def test_robustness_eps_is_tight_at_the_endpoint(client, moments):
     rng = np.random.default_rng(5)
     fill = np.asarray(moments) * (1.0 + eps * rng.uniform(-1.0, 1.0, (3000, 3)))
     rows = corners(moments, eps) + fill.tolist()
-    cols = post(client, "/v1/batch/stability", {"inertia_kg_m2": rows, "orbit": O})["columns"]
-    assert {v for v, e in zip(cols["verdict"], cols["error"]) if e is None} == {verdict}
+    cols = post(client, "/v1/batch/stability", {"inertia_kg_m2": rows, "orbit": LEO})["columns"]
+    assert {v for v, e in zip(cols["verdict"], cols["error"], strict=True) if e is None} == {verdict}
     # ... and just beyond eps a body does not: the reported worst case, by the single endpoint
     worst = tol["worst_case"]
     _, one = single(client, worst["moments_kg_m2"])
@@ -406,7 +410,7 @@ def test_robustness_eps_is_tight_at_the_endpoint(client, moments):
 
 
 def max_abs_alpha(client, moments, alpha0, orbits, rtol):
-    body = {"inertia_kg_m2": moments, "orbit": O, "initial": {"alpha_rad": list(alpha0)},
+    body = {"inertia_kg_m2": moments, "orbit": LEO, "initial": {"alpha_rad": list(alpha0)},
             "duration": {"orbits": orbits}, "samples": int(math.ceil(orbits * 360)) + 1, "rtol": rtol}
     s = post(client, "/v1/simulate", body)["series"]
     return max(max(abs(v) for v in s[f"alpha_{a}_rad"]) for a in "xyz")
@@ -414,7 +418,7 @@ def max_abs_alpha(client, moments, alpha0, orbits, rtol):
 
 def test_robustness_bounded_angles_hold_on_either_side_by_direct_simulation(client):
     m = [100.0, 200.0, 250.0]
-    out = post(client, "/v1/robustness", {"inertia_kg_m2": m, "orbit": O, "simulate": True, "orbits": 2.0,
+    out = post(client, "/v1/robustness", {"inertia_kg_m2": m, "orbit": LEO, "simulate": True, "orbits": 2.0,
                                           "threshold_deg": 30.0, "angle_tol_deg": 0.1})
     sim = out["simulation"]
     thr = sim["threshold_rad"]
@@ -440,20 +444,22 @@ def test_robustness_bounded_angles_hold_on_either_side_by_direct_simulation(clie
 
 
 def test_robustness_of_a_pitch_unstable_design_and_the_limits(client):
-    out = post(client, "/v1/robustness", {"inertia_kg_m2": [200.0, 100.0, 250.0], "orbit": O, "simulate": True,
+    out = post(client, "/v1/robustness", {"inertia_kg_m2": [200.0, 100.0, 250.0], "orbit": LEO, "simulate": True,
                                           "orbits": 1.0, "angle_tol_deg": 0.5, "axes": ["z"]})
     assert out["verdict"] == "unstable" and out["k_plane_margins"]["signed_margin"] < 0
     sim = out["simulation"]
     assert sim["pitch_linear_validity"] is None and "Kz" in sim["pitch_note"]
     assert sim["roll_yaw_linear_validity"] is None and "not applicable" in sim["roll_yaw_note"]
     assert sim["bounded_initial_angles"][0]["angle_rad"] < math.radians(1.0)
-    assert post(client, "/v1/robustness", {"inertia_kg_m2": [100, 200, 200], "orbit": O})["inertia_tolerance"][
+    assert post(client, "/v1/robustness", {"inertia_kg_m2": [100, 200, 200], "orbit": LEO})["inertia_tolerance"][
         "limited_by"] == "boundary"
     with make_client(max_robustness_orbits=2.0, min_robustness_angle_tol_rad=1e-3, max_robustness_runs=20) as c:
         for body, field, message in [
             ({"orbits": 3.0}, "orbits", r"orbits = 3 exceeds the limit of 2 orbits \(GG_MAX_ROBUSTNESS_ORBITS\)"),
-            ({"orbits": 1.0, "angle_tol_deg": 0.01}, "angle_tol_deg", r"finer than the limit of 0.001 rad \(GG_MIN_ROBUSTNESS_ANGLE"),
-            ({"orbits": 1.0}, "angle_tol_deg", r"the request plans \d+ nonlinear runs .*the limit is 20 \(GG_MAX_ROBUSTNESS_RUNS\)"),
+            ({"orbits": 1.0, "angle_tol_deg": 0.01}, "angle_tol_deg",
+             r"finer than the limit of 0.001 rad \(GG_MIN_ROBUSTNESS_ANGLE"),
+            ({"orbits": 1.0}, "angle_tol_deg",
+             r"the request plans \d+ nonlinear runs .*the limit is 20 \(GG_MAX_ROBUSTNESS_RUNS\)"),
         ]:
             r = c.post("/v1/robustness", json={**LAGRANGE, "simulate": True, **body})
             assert r.status_code == 422 and r.json()["errors"][0]["field"] == field
@@ -509,12 +515,13 @@ def test_mass_properties_of_the_dumbbell(client):
     assert out["principal_moments_kg_m2"] is None and "the masses lie on a line" in out["principal_note"]
     # the README's /v1/torque dumbbell: its point-mass tensor is this endpoint's
     pts = [{"mass_kg": 10.0, "position_m": [5.0, 0.0, 0.0]}, {"mass_kg": 10.0, "position_m": [-5.0, 0.0, 0.0]}]
-    tq = post(client, "/v1/torque", {"inertia_kg_m2": [1, 500, 500], "orbit": O, "alpha_deg": [0, 0, 30],
+    tq = post(client, "/v1/torque", {"inertia_kg_m2": [1, 500, 500], "orbit": LEO, "alpha_deg": [0, 0, 30],
                                      "masses": pts})
     mp = mass_props(client, [{"kind": "point", **p} for p in pts])
     assert tq["point_masses"]["inertia_tensor_kg_m2"] == mp["inertia_tensor_kg_m2"]
     # as an inertia a dumbbell is refused, naming mass_model
-    r = client.post("/v1/stability", json={"mass_model": {"parts": [{"kind": "point", **p} for p in pts]}, "orbit": O})
+    r = client.post("/v1/stability", json={"mass_model": {"parts": [{"kind": "point", **p} for p in pts]},
+                                           "orbit": LEO})
     assert r.status_code == 422 and r.json()["errors"][0]["field"] == "mass_model"
     assert "the masses lie on a line" in r.json()["detail"]
 
@@ -526,12 +533,13 @@ def test_mass_model_in_torque_gives_the_exact_point_mass_torque_to_first_order(c
     parts = [{"kind": "point", "mass_kg": m, "position_m": p} for m, p in pts]
     masses = [{"mass_kg": m, "position_m": p} for m, p in pts]
     alpha = [10.0, -20.0, 30.0]
-    out = post(client, "/v1/torque", {"mass_model": {"parts": parts}, "orbit": O, "alpha_deg": alpha,
+    out = post(client, "/v1/torque", {"mass_model": {"parts": parts}, "orbit": LEO, "alpha_deg": alpha,
                                       "masses": masses})
     inertia = out["inertia"]
     assert inertia["given_as"] == "mass_model" and inertia["mass_model"]["total_mass_kg"] == 80.0
     assert inertia["mass_model"]["center_of_mass_m"] == [0.0, 0.0, 0.0]
-    np.testing.assert_allclose(inertia["principal_moments_kg_m2"], np.diag(inertia["mass_model"]["inertia_tensor_kg_m2"]))
+    np.testing.assert_allclose(inertia["principal_moments_kg_m2"],
+                               np.diag(inertia["mass_model"]["inertia_tensor_kg_m2"]))
     np.testing.assert_array_equal(inertia["dcm_body_from_given"], np.eye(3))
     pm = out["point_masses"]
     np.testing.assert_allclose(out["first_order_n_m"], pm["first_order_n_m"], rtol=1e-13, atol=1e-22)
@@ -540,7 +548,8 @@ def test_mass_model_in_torque_gives_the_exact_point_mass_torque_to_first_order(c
                                    ORBIT.semi_major_axis_m)
     np.testing.assert_allclose(pm["exact_n_m"], exact, rtol=1e-14)
     size = 3.0
-    assert np.linalg.norm(np.array(out["first_order_n_m"]) - exact) <= 5 * size / ORBIT.semi_major_axis_m * np.linalg.norm(exact)
+    error = np.linalg.norm(np.array(out["first_order_n_m"]) - exact)
+    assert error <= 5 * size / ORBIT.semi_major_axis_m * np.linalg.norm(exact)
 
 
 def test_mass_model_is_the_same_as_its_tensor_in_stability_and_simulate(client):
@@ -549,34 +558,36 @@ def test_mass_model_is_the_same_as_its_tensor_in_stability_and_simulate(client):
               "angles_123_deg": [0, 90, 0]},
              {"kind": "cylinder", "mass_kg": 3.0, "radius_m": 0.2, "length_m": 0.5, "position_m": [8.25, 0, 0.3]}]
     tensor = mass_props(client, parts)["inertia_tensor_kg_m2"]
-    via_parts = post(client, "/v1/stability", {"mass_model": {"parts": parts}, "orbit": O})
-    via_tensor = post(client, "/v1/stability", {"inertia_kg_m2": tensor, "orbit": O})
+    via_parts = post(client, "/v1/stability", {"mass_model": {"parts": parts}, "orbit": LEO})
+    via_tensor = post(client, "/v1/stability", {"inertia_kg_m2": tensor, "orbit": LEO})
     assert via_parts["inertia"]["given_as"] == "mass_model" and via_tensor["inertia"]["given_as"] == "tensor"
     assert via_parts["inertia"]["mass_model"]["inertia_tensor_kg_m2"] == tensor
     for key in via_tensor:
         if key != "inertia":
             assert via_parts[key] == via_tensor[key], key
-    sim = {"orbit": O, "initial": {"alpha_deg": [2, 1, 3]}, "duration": {"orbits": 1}, "samples": 51}
+    sim = {"orbit": LEO, "initial": {"alpha_deg": [2, 1, 3]}, "duration": {"orbits": 1}, "samples": 51}
     a = post(client, "/v1/simulate", {**sim, "mass_model": {"parts": parts}})
     b = post(client, "/v1/simulate", {**sim, "inertia_kg_m2": tensor})
-    assert a["series"] == b["series"] and a["inertia"]["principal_moments_kg_m2"] == b["inertia"]["principal_moments_kg_m2"]
+    assert a["series"] == b["series"]
+    assert a["inertia"]["principal_moments_kg_m2"] == b["inertia"]["principal_moments_kg_m2"]
     # and the linear model too
-    lm = post(client, "/v1/linear-model", {"mass_model": {"parts": parts}, "orbit": O})
-    assert lm["state_matrix"] == post(client, "/v1/linear-model", {"inertia_kg_m2": tensor, "orbit": O})["state_matrix"]
+    lm = post(client, "/v1/linear-model", {"mass_model": {"parts": parts}, "orbit": LEO})
+    via_tensor = post(client, "/v1/linear-model", {"inertia_kg_m2": tensor, "orbit": LEO})
+    assert lm["state_matrix"] == via_tensor["state_matrix"]
 
 
 def test_boom_length_reaches_its_target_as_the_other_endpoints_see_it(client):
     base = {"bus_mass_kg": 100.0, "bus_size_m": [0.5, 1.5, 1.0], "boom_mass_per_length_kg_m": 0.2,
-            "tip_mass_kg": 2.0, "orbit": O}
+            "tip_mass_kg": 2.0, "orbit": LEO}
     out = post(client, "/v1/design/boom-length", {**base, "target_pitch_period_s": 3600.0})
     assert out["target"] == "pitch_period_s" and out["boom_length_m"] > 0
     assert out["achieved_value"] == pytest.approx(3600.0, rel=1e-7)
-    one = post(client, "/v1/stability", {"mass_model": out["mass_model"], "orbit": O})
+    one = post(client, "/v1/stability", {"mass_model": out["mass_model"], "orbit": LEO})
     assert one["modes"][0]["name"] == "pitch" and one["modes"][0]["period_s"] == pytest.approx(3600.0, rel=1e-7)
     assert one["verdict"] == out["verdict"] == "stable"
     np.testing.assert_allclose(one["inertia"]["principal_moments_kg_m2"], out["moments_kg_m2"], rtol=1e-12)
     out = post(client, "/v1/design/boom-length", {**base, "target_stability_margin": 0.2})
-    rb = post(client, "/v1/robustness", {"mass_model": out["mass_model"], "orbit": O})
+    rb = post(client, "/v1/robustness", {"mass_model": out["mass_model"], "orbit": LEO})
     assert rb["k_plane_margins"]["signed_margin"] == pytest.approx(0.2, abs=1e-8)
     shorter = post(client, "/v1/design/boom-length", {**base, "target_stability_margin": 0.1})
     assert shorter["boom_length_m"] < out["boom_length_m"]
@@ -587,12 +598,12 @@ def test_boom_length_reaches_its_target_as_the_other_endpoints_see_it(client):
 
 MASS_BAD = [
     ("/v1/stability", {"mass_model": {"parts": [{"kind": "box", "mass_kg": 1, "size_m": [1, 1, 1]}]},
-                       "inertia_kg_m2": [1, 1, 1], "orbit": O}, None, r"give inertia_kg_m2 or mass_model, not both"),
-    ("/v1/stability", {"orbit": O}, "inertia_kg_m2", r"is required"),
-    ("/v1/stability", {"mass_model": {"parts": []}, "orbit": O}, "mass_model.parts", r"must have at least 1 entries"),
-    ("/v1/stability", {"mass_model": {}, "orbit": O}, "mass_model.parts", r"is required"),
-    ("/v1/stability", {"mass_model": {"parts": [{"kind": "sphere", "mass_kg": 1}]}, "orbit": O}, "mass_model.parts[0]",
-     r"does not match any of the expected tags: 'point', 'box', 'cylinder', 'rod'"),
+                       "inertia_kg_m2": [1, 1, 1], "orbit": LEO}, None, r"give inertia_kg_m2 or mass_model, not both"),
+    ("/v1/stability", {"orbit": LEO}, "inertia_kg_m2", r"is required"),
+    ("/v1/stability", {"mass_model": {"parts": []}, "orbit": LEO}, "mass_model.parts", r"must have at least 1 entries"),
+    ("/v1/stability", {"mass_model": {}, "orbit": LEO}, "mass_model.parts", r"is required"),
+    ("/v1/stability", {"mass_model": {"parts": [{"kind": "sphere", "mass_kg": 1}]}, "orbit": LEO},
+     "mass_model.parts[0]", r"does not match any of the expected tags: 'point', 'box', 'cylinder', 'rod'"),
     ("/v1/mass-properties", {"parts": [{"kind": "box", "mass_kg": -1, "size_m": [1, 1, 1]}]}, "parts[0].box.mass_kg",
      r"must be > 0"),
     ("/v1/mass-properties", {"parts": [{"kind": "box", "mass_kg": 1, "size_m": [1, -1, 1]}]}, "parts[0].box.size_m[1]",
@@ -609,13 +620,13 @@ MASS_BAD = [
     ("/v1/mass-properties", {"parts": [{"kind": "box", "mass_kg": 1, "size_mm": [1, 1, 1]}]}, "parts[0].box.size_mm",
      r"is not a known field"),
     ("/v1/design/boom-length", {"bus_mass_kg": 1, "bus_size_m": [1, 1, 1], "boom_mass_per_length_kg_m": 0.1,
-                                "tip_mass_kg": 1, "orbit": O}, None,
+                                "tip_mass_kg": 1, "orbit": LEO}, None,
      r"give exactly one of target_pitch_period_s, target_stability_margin; found none"),
     ("/v1/design/boom-length", {"bus_mass_kg": 1, "bus_size_m": [1, 1, 1], "boom_mass_per_length_kg_m": 0.1,
-                                "tip_mass_kg": 1, "orbit": O, "target_pitch_period_s": 100.0}, "target_pitch_period_s",
-     r"target pitch period 100 s is not reachable"),
+                                "tip_mass_kg": 1, "orbit": LEO, "target_pitch_period_s": 100.0},
+     "target_pitch_period_s", r"target pitch period 100 s is not reachable"),
     ("/v1/design/boom-length", {"bus_mass_kg": 1, "bus_size_m": [1, 1, 1], "boom_mass_per_length_kg_m": 0.1,
-                                "tip_mass_kg": 1, "orbit": O, "target_pitch_period_s": 1, "boom_axis": "w"},
+                                "tip_mass_kg": 1, "orbit": LEO, "target_pitch_period_s": 1, "boom_axis": "w"},
      "boom_axis", r"must be one of 'x', 'y' or 'z'"),
 ]
 
@@ -707,8 +718,8 @@ def test_torque_with_an_attitude_equals_torque_with_its_internal_angles(client):
 def test_simulate_with_initial_attitude_and_attitude_output(client):
     att = {"frame": "vvlh", "representation": "quaternion_scalar_last", "values": [0.0, 0.0, 0.0, 1.0]}
     base = {**LAGRANGE, "duration": {"orbits": 0.5}, "samples": 41}
-    a = post(client, "/v1/simulate", {**base, "initial": {"attitude": att},
-                                      "attitude_output": {"frame": "vvlh", "representation": "quaternion_scalar_first"}})
+    output = {"frame": "vvlh", "representation": "quaternion_scalar_first"}
+    a = post(client, "/v1/simulate", {**base, "initial": {"attitude": att}, "attitude_output": output})
     assert a["initial"]["attitude"]["internal_singular"] and a["initial"]["alpha_rad"] == a["initial"]["attitude"][
         "alpha_rad"]
     b = post(client, "/v1/simulate", {**base, "initial": {"alpha_rad": a["initial"]["alpha_rad"]}})
@@ -740,7 +751,8 @@ def test_simulate_with_initial_attitude_and_attitude_output(client):
 
 
 ATTITUDE_BAD = [
-    ("/v1/torque", {**LAGRANGE, "alpha_deg": [0, 0, 0], "attitude": {"representation": "euler_123", "values": [0, 0, 0]}},
+    ("/v1/torque", {**LAGRANGE, "alpha_deg": [0, 0, 0],
+                    "attitude": {"representation": "euler_123", "values": [0, 0, 0]}},
      None, r"give attitude or alpha_deg, not both"),
     ("/v1/torque", {**LAGRANGE}, None, r"give alpha_rad or alpha_deg \(1-2-3 Euler angles .*\), or attitude"),
     ("/v1/torque", {**LAGRANGE, "attitude": {"representation": "quaternion_scalar_first", "values": [1, 0, 0]}},
@@ -748,7 +760,8 @@ ATTITUDE_BAD = [
     ("/v1/torque", {**LAGRANGE, "attitude": {"representation": "quaternion_scalar_first", "values": [1, 1, 0, 0]}},
      "attitude", r"must be a unit quaternion: expected \|q\| = 1 within 1e-06, found \|q\| = 1.41421356"),
     ("/v1/torque", {**LAGRANGE, "attitude": {"representation": "quaternion_scalar_last", "unit": "deg",
-                                             "values": [0, 0, 0, 1]}}, "attitude", r"unit applies to Euler angles only"),
+                                             "values": [0, 0, 0, 1]}},
+     "attitude", r"unit applies to Euler angles only"),
     ("/v1/torque", {**LAGRANGE, "attitude": {"frame": "eci", "representation": "euler_123", "values": [0, 0, 0]}},
      "attitude.frame", r"must be one of 'lvlh', 'vvlh', 'hill', 'rtn' or 'rsw'"),
     ("/v1/torque", {**LAGRANGE, "attitude": {"representation": "euler_213", "values": [0, 0, 0]}},
@@ -768,7 +781,8 @@ ATTITUDE_BAD = [
 ]
 
 
-@pytest.mark.parametrize("path, body, field, message", ATTITUDE_BAD, ids=[f"{p}:{m[:30]}" for p, _, _, m in ATTITUDE_BAD])
+@pytest.mark.parametrize("path, body, field, message", ATTITUDE_BAD,
+                         ids=[f"{p}:{m[:30]}" for p, _, _, m in ATTITUDE_BAD])
 def test_bad_attitudes_get_422(client, path, body, field, message):
     r = client.post(path, json=body)
     assert r.status_code == 422, r.text

@@ -15,7 +15,8 @@ def _dcm(q):
     return tuple((np.round(dcm_from_quaternion(np.asarray(q)), 9) + 0.0).ravel())  # + 0.0: -0.0 == 0.0
 
 
-@pytest.mark.parametrize("inertia", [[100.0, 200.0, 250.0], [[200.0, 20.0, 0.0], [20.0, 120.0, 0.0], [0.0, 0.0, 250.0]]])
+@pytest.mark.parametrize("inertia", [[100.0, 200.0, 250.0],
+                                     [[200.0, 20.0, 0.0], [20.0, 120.0, 0.0], [0.0, 0.0, 250.0]]])
 def test_equilibria_without_wheel_agree_with_orientations(client, inertia):
     body = {"inertia_kg_m2": inertia, "orbit": {"altitude_km": 500.0}}
     r = client.post("/v1/equilibria", json=body)
@@ -23,7 +24,8 @@ def test_equilibria_without_wheel_agree_with_orientations(client, inertia):
     eq = r.json()
     assert eq["count"] == 24 and eq["paths_tracked"] == 64 and eq["complete"]
     o = client.post("/v1/orientations", json=body).json()
-    expected = {_dcm(a["quaternion_given_from_lvlh"]): opt["verdict"] for opt in o["options"] for a in opt["assignments"]}
+    expected = {_dcm(a["quaternion_given_from_lvlh"]): opt["verdict"]
+                for opt in o["options"] for a in opt["assignments"]}
     found = {_dcm(e["quaternion_given_from_lvlh"]): e["verdict"] for e in eq["equilibria"]}
     assert found == expected
     assert sum(e["nominal"] for e in eq["equilibria"]) == 1
@@ -99,7 +101,8 @@ def test_damper_design_without_an_optimum_says_why(client):
     body = {**LAGRANGE, "damper": {"kind": "rate", "relative_coefficients": [1.0, 1.0, 0.0]}, "points": 21}
     out = client.post("/v1/design/damper", json=body).json()
     assert out["optimum"] is None and "a mode is left undamped" in out["reason"]
-    bad = client.post("/v1/design/damper", json={**body, "damper": {"kind": "rate", "relative_coefficients": [0, 0, 0]}})
+    none = {"kind": "rate", "relative_coefficients": [0, 0, 0]}
+    bad = client.post("/v1/design/damper", json={**body, "damper": none})
     assert bad.status_code == 422 and bad.json()["errors"][0]["field"] == "damper"
 
 

@@ -181,12 +181,17 @@ REQUESTS = [
 ]
 
 
+def _send(client, path, payload, headers):
+    """GET when there is no payload, else POST it with a request id (which must not reach the body)."""
+    if payload is None:
+        return client.get(path, headers=headers)
+    return client.post(path, json=payload, headers={**headers, "X-Request-ID": "det-1"})
+
+
 def test_the_same_request_gives_the_same_bytes():
     with make_client() as a, make_client() as b:
         for path, payload, headers in REQUESTS:
-            get = (lambda c: c.get(path, headers=headers)) if payload is None else (
-                lambda c: c.post(path, json=payload, headers={**headers, "X-Request-ID": "det-1"}))
-            first, second, other = get(a), get(a), get(b)
+            first, second, other = (_send(c, path, payload, headers) for c in (a, a, b))
             assert first.status_code == 200, (path, first.text[:300])
             assert first.content == second.content == other.content, path
             assert b"det-1" not in first.content

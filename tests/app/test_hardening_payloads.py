@@ -15,7 +15,7 @@ from .conftest import LAGRANGE, make_client
 from .server_process import uvicorn_server
 
 JSON = {"Content-Type": "application/json"}
-O = {"altitude_km": 500.0}
+LEO = {"altitude_km": 500.0}  # a circular orbit 500 km up
 I3 = [100.0, 200.0, 250.0]
 
 
@@ -82,22 +82,22 @@ HOSTILE = [
                                                            {"mass_kg": 1, "position_m": [6878137.0, 0, 0]}]}),
      JSON, 422, r"masses\[0\] is 0 m from the central body's centre"),
     # wrong shapes and types
-    ("inertia-2", "POST", "/v1/stability", body({"inertia_kg_m2": [100, 200], "orbit": O}), JSON, 422,
+    ("inertia-2", "POST", "/v1/stability", body({"inertia_kg_m2": [100, 200], "orbit": LEO}), JSON, 422,
      r"must be \[Ix, Iy, Iz\] .* or a symmetric 3x3 tensor"),
-    ("inertia-2x3", "POST", "/v1/stability", body({"inertia_kg_m2": [[1, 2, 3], [4, 5, 6]], "orbit": O}), JSON, 422,
+    ("inertia-2x3", "POST", "/v1/stability", body({"inertia_kg_m2": [[1, 2, 3], [4, 5, 6]], "orbit": LEO}), JSON, 422,
      r"must be \[Ix, Iy, Iz\]"),
-    ("inertia-ragged", "POST", "/v1/stability", body({"inertia_kg_m2": [[1, 0, 0], [0, 1], [0, 0, 1]], "orbit": O}),
+    ("inertia-ragged", "POST", "/v1/stability", body({"inertia_kg_m2": [[1, 0, 0], [0, 1], [0, 0, 1]], "orbit": LEO}),
      JSON, 422, r"found rows of lengths \[3, 2, 3\]"),
-    ("inertia-mixed", "POST", "/v1/stability", body({"inertia_kg_m2": [1, [1, 2, 3], 3], "orbit": O}), JSON, 422,
+    ("inertia-mixed", "POST", "/v1/stability", body({"inertia_kg_m2": [1, [1, 2, 3], 3], "orbit": LEO}), JSON, 422,
      r"found a mix of numbers and lists"),
-    ("inertia-object", "POST", "/v1/stability", body({"inertia_kg_m2": {"Ix": 1}, "orbit": O}), JSON, 422,
+    ("inertia-object", "POST", "/v1/stability", body({"inertia_kg_m2": {"Ix": 1}, "orbit": LEO}), JSON, 422,
      r'found \{"Ix": 1\}'),
-    ("inertia-string", "POST", "/v1/stability", body({"inertia_kg_m2": "100,200,250", "orbit": O}), JSON, 422,
+    ("inertia-string", "POST", "/v1/stability", body({"inertia_kg_m2": "100,200,250", "orbit": LEO}), JSON, 422,
      r'found "100,200,250"'),
-    ("inertia-null", "POST", "/v1/stability", body({"inertia_kg_m2": None, "orbit": O}), JSON, 422, r"found null"),
+    ("inertia-null", "POST", "/v1/stability", body({"inertia_kg_m2": None, "orbit": LEO}), JSON, 422, r"found null"),
     ("number-as-string", "POST", "/v1/stability", body({"inertia_kg_m2": I3, "orbit": {"altitude_km": "500"}}), JSON,
      422, r'orbit\.altitude_km: must be a number, found "500"'),
-    ("bool-as-number", "POST", "/v1/stability", body({"inertia_kg_m2": [100, True, 250], "orbit": O}), JSON, 422,
+    ("bool-as-number", "POST", "/v1/stability", body({"inertia_kg_m2": [100, True, 250], "orbit": LEO}), JSON, 422,
      r"entry \[1\] must be a number"),
     ("bool-samples", "POST", "/v1/simulate", body({**LAGRANGE, "samples": True}), JSON, 422,
      r"samples: must be an integer, found true"),
@@ -116,7 +116,7 @@ HOSTILE = [
      r'model: must be one of .*found "x+\.\.\.$'),
     ("enum-number", "POST", "/v1/simulate", body({**LAGRANGE, "model": 3}), JSON, 422, r"model: must be one of"),
     # empty things
-    ("empty-inertia", "POST", "/v1/stability", body({"inertia_kg_m2": [], "orbit": O}), JSON, 422, r"found \[\]"),
+    ("empty-inertia", "POST", "/v1/stability", body({"inertia_kg_m2": [], "orbit": LEO}), JSON, 422, r"found \[\]"),
     ("empty-alpha", "POST", "/v1/torque", body({**LAGRANGE, "alpha_deg": []}), JSON, 422,
      r"alpha_deg: must have at least 3 entries, found 0"),
     ("empty-points", "POST", "/v1/stability-map", body({"points": []}), JSON, 422, r"points: must have at least 1"),

@@ -51,7 +51,8 @@ def test_the_dashboard_keeps_its_own_csp(client):
 def test_did_you_mean_names_the_field_as_clients_spell_it(client):
     r = client.post("/v1/attitude/convert", json={"fromm": "lvlh"})
     assert r.status_code == 422
-    assert "fromm: is not a known field (did you mean from?); allowed fields are inertia_kg_m2, mass_model, values, from, to" in r.json()["detail"]
+    assert ("fromm: is not a known field (did you mean from?); allowed fields are inertia_kg_m2, mass_model, values, "
+            "from, to") in r.json()["detail"]
     assert "from_" not in r.text
 
 

@@ -52,7 +52,7 @@ def test_response_matches_core(client):
         dist.constant_torque([0.0, 0.0, 1e-7]),
     ])
     assert [s["name"] for s in r["sources"]] == ["drag", "electronics", "payload (IGRF)", "thruster leak"]
-    for got, want in zip(r["sources"] + [r["total"]], core.sources + (core.total,)):
+    for got, want in zip(r["sources"] + [r["total"]], core.sources + (core.total,), strict=True):
         np.testing.assert_allclose(got["peak_rad"], want.peak_rad, rtol=ROUNDING, atol=1e-300)
         np.testing.assert_allclose(got["rms_rad"], want.rms_rad, rtol=ROUNDING, atol=1e-300)
 
@@ -82,9 +82,9 @@ def test_eccentric_orbit_adds_its_line(client):
 
 
 def test_nonlinear_check_beside_linear(client):
+    torque = {"kind": "constant_lvlh", "torque_n_m": [5e-8, 0, 1e-7]}
     r = client.post("/v1/pointing-budget", json={**LAGRANGE, "rate_damping_n_m_s": [0.1, 0.2, 0.25],
-                                                  "disturbances": [{"kind": "constant_lvlh", "torque_n_m": [5e-8, 0, 1e-7]}],
-                                                  "nonlinear_check": {"orbits": 2}})
+                                                  "disturbances": [torque], "nonlinear_check": {"orbits": 2}})
     assert r.status_code == 200, r.text
     chk = r.json()["nonlinear_check"]
     assert chk["success"] and chk["damped"] and chk["window"] == "last orbit"
@@ -179,8 +179,9 @@ def test_chart_has_the_requested_size(client, fmt, width, height):
 
 
 def test_nonlinear_check_that_stops_comes_back_as_data(client):
+    torque = {"kind": "constant_body", "torque_n_m": [1.0, 1.0, 1.0]}
     r = client.post("/v1/pointing-budget", json={**LAGRANGE, "nonlinear_check": {"orbits": 1},
-                                                  "disturbances": [{"kind": "constant_body", "torque_n_m": [1.0, 1.0, 1.0]}]})
+                                                  "disturbances": [torque]})
     assert r.status_code == 200, r.text
     chk = r.json()["nonlinear_check"]
     assert chk["success"] is False and chk["peak_rad"] == [None, None, None]

@@ -119,14 +119,14 @@ def test_the_run_table_as_csv_and_ndjson(inline, reference):
     assert r.headers["content-type"] == "application/x-ndjson"
     lines = [json.loads(line) for line in r.text.splitlines()]
     assert len(lines) == 120
-    for row, line in zip(rows, lines):
+    for row, line in zip(rows, lines, strict=True):
         assert float(row["max_rotation_rad"]) == line["max_rotation_rad"]
         assert (row["bounded"] == "true") == line["bounded"]
         assert row["linear_verdict"] == line["linear_verdict"]
     # bounded runs are those within 10 deg, and P(bounded) counts them
     bounded = [line["bounded"] for line in lines]
     assert sum(bounded) == job["summary"]["outcomes"]["bounded"]["successes"]
-    assert all(b == (line["max_rotation_rad"] <= math.radians(10)) for b, line in zip(bounded, lines))
+    assert all(b == (line["max_rotation_rad"] <= math.radians(10)) for b, line in zip(bounded, lines, strict=True))
     assert inline.get(f"/v1/sweeps/{job['id']}/runs", headers={"Accept": "image/png"}).status_code == 406
 
 
@@ -141,7 +141,7 @@ def test_a_worst_run_reruns_singly_on_simulate(inline, reference):
     r = inline.post("/v1/simulate", json=worst["rerun"])
     assert r.status_code == 200
     series = r.json()["series"]
-    for k, axis in enumerate("xyz"):
+    for axis in "xyz":
         got = max(abs(v) for v in series[f"alpha_{axis}_rad"])
         assert got == pytest.approx(worst["metrics"][f"max_abs_alpha_{axis}_rad"], rel=1e-6, abs=1e-9)
     assert worst["metrics"]["bounded"] is False and worst["metrics"]["linear_verdict"] == "unstable"

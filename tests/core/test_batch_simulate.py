@@ -25,14 +25,14 @@ def _compiled():
 
 
 def _singles():
-    return [simulate_nonlinear(m, o, a, ad, T) for m, o, a, ad in zip(MOMENTS, ORBITS, ALPHA0, ALPHA_DOT0)]
+    return [simulate_nonlinear(m, o, a, ad, T) for m, o, a, ad in zip(MOMENTS, ORBITS, ALPHA0, ALPHA_DOT0, strict=True)]
 
 
 @pytest.mark.parametrize("workers", [1, 2, 4])
 def test_batch_equals_single_runs_exactly(workers):
     batch = simulate_batch(MOMENTS, ORBITS, ALPHA0, ALPHA_DOT0, T, workers=workers)
     assert len(batch) == 4
-    for b, s in zip(batch, _singles()):
+    for b, s in zip(batch, _singles(), strict=True):
         assert b.success == s.success
         for name in ("alpha_rad", "alpha_dot_rad_s", "omega_rad_s", "torque_n_m", "quaternion"):
             np.testing.assert_array_equal(getattr(b, name), getattr(s, name), err_msg=name)
@@ -42,7 +42,7 @@ def test_batch_equals_single_runs_exactly(workers):
 
 def test_shared_inputs_broadcast_to_every_run():
     batch = simulate_batch(MOMENTS[0], ORBIT, ALPHA0, [0, 0, 0], T, workers=2)
-    for b, a0 in zip(batch, ALPHA0):
+    for b, a0 in zip(batch, ALPHA0, strict=True):
         np.testing.assert_array_equal(b.alpha_rad, simulate_nonlinear(MOMENTS[0], ORBIT, a0, [0, 0, 0], T).alpha_rad)
 
 

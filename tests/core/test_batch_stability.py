@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 from core.batch_stability import CHUNK_ROWS, CONDITION_NAMES, INVALID, MODE_NAMES, batch_stability
 from core.errors import InertiaNotPhysicalError, InputError, OrbitNotPhysicalError
 from core.inertia import k_parameters, moments_from_k, principal_moments
-from core.linear import natural_modes
 from core.k_plane import BOUNDARY_KEYS, boundary_distances, k_plane_margins
+from core.linear import natural_modes
 from core.stability import (
     VERDICTS,
     classify,
@@ -100,7 +100,7 @@ def test_notes_special_case_iy_equal_iz_ix_to_zero():
     res = batch_stability([[1e-9, 100.0, 100.0]], N)
     kx, ky, kz = res.k[0]
     assert kx == 0.0 and ky == pytest.approx(1.0, abs=1e-10) and kz == pytest.approx(1.0, abs=1e-10)
-    f = dict(zip(MODE_NAMES, res.frequencies_rad_s[0]))
+    f = dict(zip(MODE_NAMES, res.frequencies_rad_s[0], strict=True))
     assert f["pitch"] == pytest.approx(N * math.sqrt(3.0), rel=1e-9)
     assert f["roll_yaw_fast"] == pytest.approx(2.0 * N, rel=1e-9)
     assert np.isnan(f["roll_yaw_slow"])  # the zero root on Kx = 0 does not oscillate

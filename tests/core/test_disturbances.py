@@ -240,8 +240,8 @@ def test_igrf_full_field_near_the_dipole():
     mag = dist.igrf_magnetic_torque([0.0, 0.0, 1.0], inclination_rad=math.radians(97.4))
     t = np.linspace(0, ORBIT.period_s, 32)
     full = np.linalg.norm(mag.field_lvlh(t, ORBIT), axis=1)
-    dip = np.linalg.norm(dist.magnetic_dipole_torque([0, 0, 1], inclination_rad=math.radians(97.4)).field_lvlh(t, ORBIT),
-                         axis=1)
+    dipole = dist.magnetic_dipole_torque([0, 0, 1], inclination_rad=math.radians(97.4))
+    dip = np.linalg.norm(dipole.field_lvlh(t, ORBIT), axis=1)
     assert np.mean(full) == pytest.approx(np.mean(dip), rel=0.25)
 
 

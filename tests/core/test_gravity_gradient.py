@@ -27,7 +27,8 @@ angles = st.tuples(*[st.floats(-np.pi, np.pi)] * 3).map(np.array)
 def test_zero_when_principal_axes_align_with_lvlh():
     for alpha in ([0, 0, 0], [np.pi, 0, 0], [0, 0, np.pi], [np.pi / 2, 0, 0]):
         # sin(pi) is 1.2e-16 in float64: allow that times the torque scale 3 n^2 max(I)
-        np.testing.assert_allclose(gg_torque_at_attitude(MOMENTS, alpha, MU_EARTH_M3_S2, R_LEO_M), 0.0, atol=1e-15 * 3 * N2 * 250)
+        np.testing.assert_allclose(gg_torque_at_attitude(MOMENTS, alpha, MU_EARTH_M3_S2, R_LEO_M), 0.0,
+                                   atol=1e-15 * 3 * N2 * 250)
 
 
 @given(angles)
@@ -81,7 +82,7 @@ def naive_point_mass_torque(masses, positions, c, mu, radius):
     p = point_mass_properties(masses, positions)
     big_r = radius * np.asarray(c)
     total = np.zeros(3)
-    for m, r in zip(masses, p.positions_from_com_m):
+    for m, r in zip(masses, p.positions_from_com_m, strict=True):
         ri = big_r + r
         total += -np.cross(r, mu * m * ri / np.linalg.norm(ri) ** 3)
     return total

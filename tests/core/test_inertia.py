@@ -8,11 +8,9 @@ from hypothesis import strategies as st
 from core.errors import InertiaNotPhysicalError
 from core.frames import a_123
 from core.inertia import inertia_from_input, k_parameters, moments_from_k, principal_axes, principal_moments
-
 from tests.strategies import physical_moments
 
 from .tolerances import ROTATION
-
 
 
 @pytest.mark.parametrize(

@@ -7,7 +7,6 @@ from hypothesis import assume, given, settings
 from core.errors import InputError
 from core.inertia import k_parameters
 from core.linear import analytic_eigenvalues, characteristic_polynomials, linear_model, natural_modes, state_matrix
-
 from tests.strategies import physical_moments
 
 from .tolerances import EIGEN_RTOL

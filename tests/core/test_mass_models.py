@@ -14,9 +14,9 @@ from core.gravity_gradient import gg_torque_point_masses, gg_torque_tensor, poin
 from core.inertia import k_parameters
 from core.linear import natural_modes
 from core.mass_models import (
-    box,
     boom_length_for_target,
     boom_model,
+    box,
     cylinder,
     mass_properties,
     part_from_spec,
@@ -174,7 +174,7 @@ def test_dumbbell_along_the_radial_axis_is_the_notes_special_case():
 def test_exact_point_mass_torque_against_the_first_order_formula_with_the_models_tensor(masses, alpha):
     m = [x[0] for x in masses]
     p = np.array([x[1] for x in masses])
-    mp = mass_properties([point_mass(mi, pi) for mi, pi in zip(m, p)])
+    mp = mass_properties([point_mass(mi, pi) for mi, pi in zip(m, p, strict=True)])
     c = a_123(alpha)[:, 0]
     exact = gg_torque_point_masses(m, p, c, MU_EARTH_M3_S2, R_LEO_M)
     first = gg_torque_tensor(mp.inertia_tensor_kg_m2, c, MU_EARTH_M3_S2, R_LEO_M)

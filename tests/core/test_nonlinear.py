@@ -200,7 +200,7 @@ def test_bad_max_steps_is_an_input_error():
 def _states(alpha, rates, orbit=ORBIT):
     n = orbit.mean_motion_rad_s
     return np.array([np.concatenate([quaternion_from_dcm(a_123(a)), initial_state(orbit, a, r)[4:7]])
-                     for a, r in zip(alpha, rates)]), n
+                     for a, r in zip(alpha, rates, strict=True)]), n
 
 
 def _compiled_columns(y, t, orbit, torque, moments=LAGRANGE):

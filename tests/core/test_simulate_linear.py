@@ -73,7 +73,8 @@ def test_both_models_diverge_in_an_unstable_region(moments):
 def test_stable_region_stays_bounded_in_both_models():
     t = sample_times(5 * ORBIT.period_s, 501)
     a0 = np.radians([0.1, 0.1, 0.1])
-    for h in (simulate_linear(LAGRANGE, ORBIT, a0, [0, 0, 0], t), simulate_nonlinear(LAGRANGE, ORBIT, a0, [0, 0, 0], t)):
+    for h in (simulate_linear(LAGRANGE, ORBIT, a0, [0, 0, 0], t),
+              simulate_nonlinear(LAGRANGE, ORBIT, a0, [0, 0, 0], t)):
         assert np.max(np.abs(h.alpha_rad)) < 3 * np.radians(0.1)
 
 
@@ -118,7 +119,8 @@ def test_bad_sample_times_and_models():
     with pytest.raises(InputError, match="torque must be one of gravity_gradient, none"):
         simulate_linear(LAGRANGE, ORBIT, [0, 0, 0], [0, 0, 0], [0.0, 1.0], torque="drag")
     with pytest.raises(InputError, match="linear model is for circular orbits"):
-        simulate_linear(LAGRANGE, eccentric_orbit(eccentricity=0.1, perigee_altitude_m=500e3), [0, 0, 0], [0, 0, 0], [0.0, 1.0])
+        simulate_linear(LAGRANGE, eccentric_orbit(eccentricity=0.1, perigee_altitude_m=500e3), [0, 0, 0], [0, 0, 0],
+                        [0.0, 1.0])
     with pytest.raises(InputError, match=r"initial alpha \(rad\) must have shape \(3,\)"):
         simulate_linear(LAGRANGE, ORBIT, [0, 0], [0, 0, 0], [0.0, 1.0])
 
