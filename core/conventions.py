@@ -32,7 +32,9 @@ Inputs may carry leading batch dimensions: (..., 3), (..., 4) or (..., 3, 3).
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 
+from ._types import FloatArray
 from .errors import AttitudeError
 from .frames import EULER_SEQUENCES as _SEQUENCES
 from .frames import a_123, dcm_from_quaternion, euler_from_dcm, quaternion_from_dcm
@@ -72,7 +74,7 @@ def _axis_rotation(axis, angle):
     return np.stack([np.stack(r, axis=-1) for r in rows], axis=-2)
 
 
-def dcm_from_euler(angles, sequence):
+def dcm_from_euler(angles: npt.ArrayLike, sequence: str) -> FloatArray:
     """A = R_k(t3) R_j(t2) R_i(t1) for sequence 'euler_ijk', angles (..., 3) in rotation order (rad)."""
     a = np.asarray(angles, dtype=float)
     if sequence == "euler_123":
@@ -97,7 +99,7 @@ def _representation(representation):
     return representation
 
 
-def frame_dcm(frame):
+def frame_dcm(frame: str) -> FloatArray:
     """A_F/LVLH (3, 3) of a named frame."""
     return FRAME_DCM_FROM_LVLH[_frame(frame)].copy()
 
@@ -114,7 +116,7 @@ def _values(values, shape_tail, what):
     return v
 
 
-def dcm_from_representation(values, representation):
+def dcm_from_representation(values: npt.ArrayLike, representation: str) -> FloatArray:
     """A_B/F from values in a representation (see module docstring)."""
     rep = _representation(representation)
     if rep.startswith("euler"):
@@ -140,7 +142,7 @@ def dcm_from_representation(values, representation):
     return dcm_from_quaternion(q)
 
 
-def representation_from_dcm(dcm, representation, strict=False):
+def representation_from_dcm(dcm: npt.ArrayLike, representation: str, strict: bool = False) -> FloatArray:
     """Values of A_B/F in a representation; inverse of :func:`dcm_from_representation`."""
     rep = _representation(representation)
     d = np.asarray(dcm, dtype=float)
@@ -173,7 +175,7 @@ class ConvertedAttitude:
     alpha_123_rad: np.ndarray
 
 
-def to_internal(values, frame, representation, strict=False):
+def to_internal(values: npt.ArrayLike, frame: str, representation: str, strict: bool = False) -> ConvertedAttitude:
     """Internal 1-2-3 angles alpha (rad, relative to LVLH) of an attitude in (frame, representation).
 
     A_B/LVLH = A_B/F A_F/LVLH. ``strict`` raises at the 1-2-3 singularity (alpha_y = +-90 deg).
@@ -189,7 +191,8 @@ def to_internal(values, frame, representation, strict=False):
                              euler_from_dcm(a_bl, "euler_123", strict=strict))
 
 
-def from_internal(alpha_123_rad, frame, representation, strict=False):
+def from_internal(alpha_123_rad: npt.ArrayLike, frame: str, representation: str,
+                  strict: bool = False) -> ConvertedAttitude:
     """An internal attitude alpha (1-2-3 angles relative to LVLH, rad) in (frame, representation).
 
     A_B/F = A_B/LVLH A_F/LVLH^T.
@@ -206,7 +209,8 @@ def from_internal(alpha_123_rad, frame, representation, strict=False):
                              alpha)
 
 
-def convert(values, from_frame, from_representation, to_frame, to_representation, strict=False):
+def convert(values: npt.ArrayLike, from_frame: str, from_representation: str, to_frame: str, to_representation: str,
+            strict: bool = False) -> ConvertedAttitude:
     """Values of an attitude given in one convention, expressed in another (via A_B/LVLH)."""
     f_in = _frame(from_frame)
     a_bl = dcm_from_representation(values, from_representation) @ FRAME_DCM_FROM_LVLH[f_in]

@@ -8,7 +8,6 @@ CORE = Path(__file__).resolve().parents[2] / "core"
 NOT_ANNOTATED = {
     "integrators/kernels.py": ("numba compiles these from the argument types at call time; annotations would not "
                                "be used"),
-    "conventions.py": "owned by the test-house branch; drop this entry once its functions are typed",
 }
 
 
