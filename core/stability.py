@@ -65,7 +65,8 @@ def kz_from_kx_ky(kx: npt.ArrayLike, ky: npt.ArrayLike) -> FloatArray:
 
 def condition_values(kx: Real, ky: Real, kz: Real) -> tuple[Real, Real, Real, Real]:
     """The four GG condition values (each must be > 0 for stability), elementwise."""
-    kx, ky, kz = (np.asarray(v, dtype=float) for v in (kx, ky, kz))
+    if not (type(kx) is float and type(ky) is float and type(kz) is float):  # floats: plain arithmetic, same values
+        kx, ky, kz = (np.asarray(v, dtype=float) for v in (kx, ky, kz))
     c = kx * ky
     b = 1.0 + 3.0 * ky + c
     return kz, c, b, b * b - 16.0 * c
@@ -144,8 +145,12 @@ def region_ids(kx: npt.ArrayLike, ky: npt.ArrayLike, kz: npt.ArrayLike | None = 
     return region_ids_from_codes(kx, ky, kz, pitch, ry, tol)
 
 
-def boundaries_at(kx: float, ky: float, kz: float, tol: float = BOUNDARY_TOL) -> list[str]:
-    """Names of the diagram boundaries a single point lies on (within tol)."""
+def boundaries_at(kx: float, ky: float, kz: float, tol: float = BOUNDARY_TOL,
+                  values: tuple[Real, Real, Real, Real] | None = None) -> list[str]:
+    """Names of the diagram boundaries a single point lies on (within tol).
+
+    values : condition_values(kx, ky, kz), if the caller has them already.
+    """
     names = []
     if abs(kx) <= tol:
         names.append("Kx = 0")
@@ -153,7 +158,7 @@ def boundaries_at(kx: float, ky: float, kz: float, tol: float = BOUNDARY_TOL) ->
         names.append("Ky = 0")
     if np.isnan(kz) or abs(kz) <= tol:
         names.append("Kz = 0 (Ky = Kx)")
-    _, c, b, disc = condition_values(kx, ky, kz)
+    _, c, b, disc = condition_values(kx, ky, kz) if values is None else values
     if c > 0 and b > 0 and abs(float(disc)) <= tol:
         names.append("(1 + 3Ky + KxKy)^2 = 16 KxKy")
     return names
@@ -198,10 +203,13 @@ def classify(kx: float, ky: float, kz: float, model: str = "gravity_gradient",
              tol: float = BOUNDARY_TOL) -> StabilityResult:
     """Classify one design from its K parameters (see the module docstring)."""
     kx, ky, kz = float(kx), float(ky), float(kz)
-    p, r = (int(v) for v in mode_codes(kx, ky, kz, model, tol))
+    codes = mode_codes(kx, ky, kz, model, tol)
+    p, r = (int(v) for v in codes)
     overall = int(overall_code(p, r))
-    rid = int(region_ids(kx, ky, kz, tol))
-    kz_v, c, b, disc = (float(v) for v in condition_values(kx, ky, kz))
+    # the region is of the gravity-gradient diagram whatever the model: reuse the codes when they are its
+    gg_codes = codes if model == "gravity_gradient" else mode_codes(kx, ky, kz, "gravity_gradient", tol)
+    rid = int(region_ids_from_codes(kx, ky, kz, *gg_codes, tol))
+    kz_v, c, b, disc = values = tuple(float(v) for v in condition_values(kx, ky, kz))
     product_ok = c > 0 and abs(kx) > tol and abs(ky) > tol
     if model == "gravity_gradient":
         conditions = [
@@ -229,7 +237,7 @@ def classify(kx: float, ky: float, kz: float, model: str = "gravity_gradient",
         roll_yaw=VERDICTS[r],
         region_id=rid or None,
         region_name=REGION_NAMES[rid],
-        boundaries=boundaries_at(kx, ky, kz, tol),
+        boundaries=boundaries_at(kx, ky, kz, tol, values),
         conditions=conditions,
         failed=[cd.name for cd in conditions if not cd.satisfied],
         roll_yaw_divergence=divergence,

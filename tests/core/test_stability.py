@@ -149,3 +149,14 @@ def test_map_on_a_grid_has_all_eight_regions():
     kx, ky = np.meshgrid(g, g)
     ids = set(np.unique(stability_map(kx, ky)["region_id"]).tolist())
     assert ids == set(range(0, 9))
+
+
+def test_condition_values_of_floats_equal_the_array_path():
+    """condition_values takes plain arithmetic for Python floats (classify's fast path): same values bit for bit."""
+    rng = np.random.default_rng(12)
+    kx, ky, kz = rng.uniform(-1.0, 1.0, (3, 200))
+    arrays = condition_values(kx, ky, kz)
+    for i in range(200):
+        scalars = condition_values(float(kx[i]), float(ky[i]), float(kz[i]))
+        assert all(type(v) is float for v in scalars)
+        assert [float(a[i]) for a in arrays] == list(scalars)
