@@ -209,7 +209,7 @@ def classify(kx: float, ky: float, kz: float, model: str = "gravity_gradient",
     # the region is of the gravity-gradient diagram whatever the model: reuse the codes when they are its
     gg_codes = codes if model == "gravity_gradient" else mode_codes(kx, ky, kz, "gravity_gradient", tol)
     rid = int(region_ids_from_codes(kx, ky, kz, *gg_codes, tol))
-    kz_v, c, b, disc = values = tuple(float(v) for v in condition_values(kx, ky, kz))
+    kz_v, c, b, disc = (float(v) for v in condition_values(kx, ky, kz))
     product_ok = c > 0 and abs(kx) > tol and abs(ky) > tol
     if model == "gravity_gradient":
         conditions = [
@@ -237,7 +237,7 @@ def classify(kx: float, ky: float, kz: float, model: str = "gravity_gradient",
         roll_yaw=VERDICTS[r],
         region_id=rid or None,
         region_name=REGION_NAMES[rid],
-        boundaries=boundaries_at(kx, ky, kz, tol, values),
+        boundaries=boundaries_at(kx, ky, kz, tol, (kz_v, c, b, disc)),
         conditions=conditions,
         failed=[cd.name for cd in conditions if not cd.satisfied],
         roll_yaw_divergence=divergence,
