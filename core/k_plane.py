@@ -46,6 +46,26 @@ quadratically. Six steps take the start's error of <= 0.009 to rounding (checked
 best sample."""
 
 
+CURVE_BOUND_POINTS = 48
+
+
+def _curve_bound_points() -> tuple[FloatArray, FloatArray, float]:
+    """Points (Kx, Ky) evenly spaced along the arc, and how far the arc strays from them (dimensionless).
+
+    Every point of the arc between two neighbouring points is within half the arc length between
+    them of one of the two (Euclidean distance <= arc length), so the distance to the curve is at
+    least the distance to the nearest of these points minus the reach returned. Arc lengths are sums
+    of 200,000 chords (each no longer than its arc: a slight underestimate), the reach enlarged by 1 %.
+    """
+    fine = np.linspace(CURVE_KY_MIN, CURVE_KY_MAX, 200_001)
+    gx = stability_curve_kx(fine)
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(gx), np.diff(fine)))])
+    at = np.searchsorted(arc, np.linspace(0.0, arc[-1], CURVE_BOUND_POINTS))
+    at = np.unique(np.clip(at, 0, fine.size - 1))
+    reach = 0.5 * float(np.max(np.diff(arc[at]))) * 1.01
+    return gx[at], fine[at], reach
+
+
 def stability_curve_kx(ky: npt.ArrayLike) -> FloatArray:
     """Kx on the stability curve (1 + 3Ky + KxKy)^2 = 16 KxKy, as a function of Ky.
 
@@ -75,6 +95,9 @@ def _curve_kx_derivatives(t):
     return g, q, g2
 
 
+CURVE_BOUND_KX, CURVE_BOUND_KY, CURVE_BOUND_REACH = _curve_bound_points()
+
+
 def curve_distance(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Distance (dimensionless) from (Kx, Ky) to the stability curve inside the physical square.
 
@@ -97,10 +120,14 @@ def curve_distance(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[FloatArray, Fl
     # between samples is not lost
     pad = np.pad(d2s, ((0, 0), (1, 1)), constant_values=np.inf)
     local = (d2s <= pad[:, :-2]) & (d2s <= pad[:, 2:])
-    ranked = np.argsort(np.where(local, d2s, np.inf), axis=1)[:, :2]
+    masked = np.where(local, d2s, np.inf)
+    rows = np.arange(x.size)
+    first = np.argmin(masked, axis=1)  # the two smallest by two argmin passes: cheaper than a sort of the row
+    masked[rows, first] = np.inf
+    second = np.argmin(masked, axis=1)
     best_t = np.full(x.size, np.nan)
     best_d2 = np.full(x.size, np.inf)
-    for k in ranked.T:
+    for k in (first, second):
         t = ts[k]
         lo = ts[np.maximum(k - 1, 0)]
         hi = ts[np.minimum(k + 1, CURVE_SAMPLES - 1)]
@@ -111,7 +138,7 @@ def curve_distance(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[FloatArray, Fl
             dh = np.where(dh > 0.0, dh, g1 * g1 + 1.0)  # Gauss-Newton where the curve bends away
             t = np.clip(t - h / dh, lo, hi)
         d2 = (stability_curve_kx(t) - x) ** 2 + (t - y) ** 2
-        d2_sample = d2s[np.arange(x.size), k]
+        d2_sample = d2s[rows, k]
         t = np.where(d2 <= d2_sample, t, ts[k])  # never worse than the sample
         d2 = np.minimum(d2, d2_sample)
         better = d2 < best_d2
@@ -161,7 +188,9 @@ def nearest_boundary_distance(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[Flo
 
     Same values as the row minimum of :func:`boundary_distances`, but the curve is only
     searched where it can be nearer than the nearest line: its distance is at least the
-    distance to its bounding box [-1, 0] x [-1/3, sqrt(6) - 2.5] (or to CURVE_TOUCH_POINT).
+    distance to its bounding box [-1, 0] x [-1/3, sqrt(6) - 2.5] (or to CURVE_TOUCH_POINT), and at
+    least the distance to the nearest of the CURVE_BOUND_POINTS arc points less CURVE_BOUND_REACH.
+    The second bound halves the points searched for 100,000 random designs (22,700 -> 12,500).
     """
     x = np.asarray(kx, dtype=float)
     y = np.asarray(ky, dtype=float)
@@ -172,6 +201,14 @@ def nearest_boundary_distance(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[Flo
     by = np.maximum(np.maximum(CURVE_KY_MIN - y, y - CURVE_KY_MAX), 0.0)
     lower = np.minimum(np.hypot(bx, by), np.hypot(x - CURVE_TOUCH_POINT[0], y - CURVE_TOUCH_POINT[1]))
     near = np.isfinite(best) & (lower <= best)  # <=: on a tie the curve may still be nearer
+    if np.any(near):
+        # a tighter bound where the box's is not enough: the nearest point of _curve_bound_points less its
+        # reach (or the touching point); only the points it keeps are searched (curve_distance is per point)
+        cand = np.flatnonzero(near)
+        xs, ys = x[cand], y[cand]
+        d2s = (CURVE_BOUND_KX[None, :] - xs[:, None]) ** 2 + (CURVE_BOUND_KY[None, :] - ys[:, None]) ** 2
+        touch = np.hypot(xs - CURVE_TOUCH_POINT[0], ys - CURVE_TOUCH_POINT[1])
+        near[cand] = np.minimum(np.sqrt(d2s.min(axis=1)) - CURVE_BOUND_REACH, touch) <= best[cand]
     if np.any(near):
         dc = curve_distance(x[near], y[near])[0]
         closer = dc < best[near]

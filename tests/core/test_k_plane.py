@@ -13,7 +13,11 @@ from scipy.optimize import minimize_scalar
 
 from core.batch_stability import INVALID
 from core.errors import InputError
+from core.inertia import k_parameters
 from core.k_plane import (
+    CURVE_BOUND_KX,
+    CURVE_BOUND_KY,
+    CURVE_BOUND_REACH,
     CURVE_KY_MAX,
     CURVE_KY_MIN,
     boundary_distances,
@@ -74,6 +78,30 @@ def test_each_distance_is_attained_on_the_boundary_and_minimal(point):
 @given(st.lists(k_points(), min_size=1, max_size=30))
 def test_nearest_distance_with_pruning_equals_the_full_minimum(points):
     kx, ky = np.array(points).T
+    d, _ = boundary_distances(kx, ky)
+    best, idx = nearest_boundary_distance(kx, ky)
+    np.testing.assert_array_equal(best, d.min(axis=1))
+    np.testing.assert_array_equal(d[np.arange(kx.size), idx], best)
+
+
+def test_every_point_of_the_arc_is_within_the_reach_of_a_bound_point():
+    """The pruning bound of nearest_boundary_distance: distance to the curve >= distance to the nearest
+    bound point - CURVE_BOUND_REACH holds if every arc point is that close to one (the 200,001-point arc)."""
+    gap = np.full(DENSE, np.inf)
+    for bx, by in zip(CURVE_BOUND_KX, CURVE_BOUND_KY, strict=True):
+        gap = np.minimum(gap, np.hypot(_CURVE[:, 0] - bx, _CURVE[:, 1] - by))
+    assert gap.max() <= CURVE_BOUND_REACH
+    assert CURVE_BOUND_REACH < 0.02  # tight enough to prune: about half the arc length between bound points
+
+
+def test_pruning_equals_the_full_minimum_bit_for_bit_on_many_points():
+    """20,000 points over the square and 20,000 physical designs: the pruned search gives the row minimum exactly."""
+    rng = np.random.default_rng(12)
+    s = rng.uniform(1.0, 1000.0, (20_000, 3))
+    ix, iy, iz = s[:, 1] + s[:, 2], s[:, 0] + s[:, 2], s[:, 0] + s[:, 1]
+    dkx, dky, _ = k_parameters(ix, iy, iz)
+    kx = np.concatenate([rng.uniform(-1.0, 1.0, 20_000), dkx])
+    ky = np.concatenate([rng.uniform(-1.0, 1.0, 20_000), dky])
     d, _ = boundary_distances(kx, ky)
     best, idx = nearest_boundary_distance(kx, ky)
     np.testing.assert_array_equal(best, d.min(axis=1))
