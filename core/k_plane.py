@@ -194,9 +194,13 @@ def nearest_boundary_distance(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[Flo
     """
     x = np.asarray(kx, dtype=float)
     y = np.asarray(ky, dtype=float)
-    lines = np.stack([np.abs(x), np.abs(y), np.abs(y - x) / math.sqrt(2.0)], axis=-1)
-    idx = np.argmin(lines, axis=-1).astype(np.int8)
-    best = np.take_along_axis(lines, idx[..., None].astype(np.intp), axis=-1)[..., 0]
+    ax, ay, ad = np.abs(x), np.abs(y), np.abs(y - x) / math.sqrt(2.0)
+    # the argmin over the three lines, elementwise (no (N, 3) stack): the first of the equal minima
+    best = np.minimum(np.minimum(ax, ay), ad)  # NaN if any is NaN, as argmin's pick
+    idx = np.where(ax == best, np.int8(0), np.where(ay == best, np.int8(1), np.int8(2))).astype(np.int8)
+    undecided = np.isnan(best)
+    if np.any(undecided):  # argmin takes the first NaN
+        idx[undecided] = np.argmin(np.stack([ax, ay, ad], axis=-1)[undecided], axis=-1)
     bx = np.maximum(np.maximum(-1.0 - x, x), 0.0)
     by = np.maximum(np.maximum(CURVE_KY_MIN - y, y - CURVE_KY_MAX), 0.0)
     lower = np.minimum(np.hypot(bx, by), np.hypot(x - CURVE_TOUCH_POINT[0], y - CURVE_TOUCH_POINT[1]))

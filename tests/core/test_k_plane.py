@@ -157,3 +157,16 @@ def test_the_geometry_imports_without_the_simulator():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          cwd=Path(__file__).resolve().parents[2])
     assert out.stdout.strip() == "[]"
+
+
+def test_nearest_line_of_nan_and_infinite_points_is_argmins_pick():
+    """The elementwise pick of the nearest line equals np.argmin over the three line distances, NaN and inf too
+    (batch rows that are invalid carry NaN K parameters)."""
+    v = np.array([np.nan, np.inf, -np.inf, 0.0, 1.0, -1.0, 0.5, -0.2])
+    kx, ky = (a.ravel() for a in np.meshgrid(v, v))
+    with np.errstate(invalid="ignore"):
+        lines = np.stack([np.abs(kx), np.abs(ky), np.abs(ky - kx) / math.sqrt(2.0)], axis=-1)
+        best, idx = nearest_boundary_distance(kx, ky)
+    far = ~(np.isfinite(kx) & np.isfinite(ky))  # the curve is not searched there
+    np.testing.assert_array_equal(idx[far], np.argmin(lines[far], axis=-1))
+    np.testing.assert_array_equal(best[far], lines[far].min(axis=-1))
