@@ -4,6 +4,7 @@ from typing import Annotated
 
 import numpy as np
 from fastapi import APIRouter, Body
+from starlette.responses import Response
 
 from core.gyrostat import (
     CONDITION_EXPRESSIONS,
@@ -22,6 +23,7 @@ from core.linear import STATE_NAMES, analytic_eigenvalues, natural_modes, state_
 from core.stability import BOUNDARY_TOL, VERDICTS, classify
 
 from ..errors import RequestError
+from ..responses import JSON
 from ..schemas.errors import ERROR_RESPONSES
 from ..schemas.gyrostat import DampedModeOut
 from ..schemas.inertia import InertiaOut, core_inertia
@@ -85,6 +87,13 @@ def gyrostat_fields(gm) -> dict:
         settling_time_s=gm.settling_time_s,
         damped_modes=[DampedModeOut.from_core(m) for m in gm.modes],
     )
+
+
+def model_bytes(model: StabilityResponse) -> Response:
+    """The response's JSON, serialised once by its own model: FastAPI's response_model then only documents it
+    (returning a Response skips FastAPI validating the model again and serialising it a second way); the bytes
+    are those FastAPI writes for the model."""
+    return Response(model.__pydantic_serializer__.to_json(model), media_type=JSON)
 
 
 def stability_response(req, principal, orbit, result, modes, eigenvalues) -> StabilityResponse:
@@ -163,7 +172,7 @@ def gyrostat_stability_response(req, principal, orbit, result, gm) -> StabilityR
 )
 async def stability(
     req: Annotated[StabilityRequest, Body(openapi_examples=STABILITY_EXAMPLES)],
-) -> StabilityResponse:
+) -> Response:
     """Verdicts (overall, pitch, roll-yaw), region 1-8, failed conditions, eigenvalues and modes.
 
     With a pitch wheel (`wheel_momentum_n_m_s` = [0, 0, hz]) the gyrostat's conditions replace the diagram's
@@ -176,7 +185,8 @@ async def stability(
     kx, ky, kz = (float(v) for v in k_parameters(*principal.moments_kg_m2))
     result = classify(kx, ky, kz, req.model)
     if req.has_wheel_or_damper():
-        return gyrostat_stability_response(req, principal, orbit, result, gyrostat_model(req, principal, orbit))
+        gm = gyrostat_model(req, principal, orbit)
+        return model_bytes(gyrostat_stability_response(req, principal, orbit, result, gm))
     modes = natural_modes(kx, ky, kz, n, req.model)
     eigenvalues = analytic_eigenvalues(kx, ky, kz, n, req.model)
-    return stability_response(req, principal, orbit, result, modes, eigenvalues)
+    return model_bytes(stability_response(req, principal, orbit, result, modes, eigenvalues))
