@@ -13,7 +13,11 @@ from scipy.optimize import minimize_scalar
 
 from core.batch_stability import INVALID
 from core.errors import InputError
+from core.inertia import k_parameters
 from core.k_plane import (
+    CURVE_BOUND_KX,
+    CURVE_BOUND_KY,
+    CURVE_BOUND_REACH,
     CURVE_KY_MAX,
     CURVE_KY_MIN,
     boundary_distances,
@@ -80,6 +84,30 @@ def test_nearest_distance_with_pruning_equals_the_full_minimum(points):
     np.testing.assert_array_equal(d[np.arange(kx.size), idx], best)
 
 
+def test_every_point_of_the_arc_is_within_the_reach_of_a_bound_point():
+    """The pruning bound of nearest_boundary_distance: distance to the curve >= distance to the nearest
+    bound point - CURVE_BOUND_REACH holds if every arc point is that close to one (the 200,001-point arc)."""
+    gap = np.full(DENSE, np.inf)
+    for bx, by in zip(CURVE_BOUND_KX, CURVE_BOUND_KY, strict=True):
+        gap = np.minimum(gap, np.hypot(_CURVE[:, 0] - bx, _CURVE[:, 1] - by))
+    assert gap.max() <= CURVE_BOUND_REACH
+    assert CURVE_BOUND_REACH < 0.02  # tight enough to prune: about half the arc length between bound points
+
+
+def test_pruning_equals_the_full_minimum_bit_for_bit_on_many_points():
+    """20,000 points over the square and 20,000 physical designs: the pruned search gives the row minimum exactly."""
+    rng = np.random.default_rng(12)
+    s = rng.uniform(1.0, 1000.0, (20_000, 3))
+    ix, iy, iz = s[:, 1] + s[:, 2], s[:, 0] + s[:, 2], s[:, 0] + s[:, 1]
+    dkx, dky, _ = k_parameters(ix, iy, iz)
+    kx = np.concatenate([rng.uniform(-1.0, 1.0, 20_000), dkx])
+    ky = np.concatenate([rng.uniform(-1.0, 1.0, 20_000), dky])
+    d, _ = boundary_distances(kx, ky)
+    best, idx = nearest_boundary_distance(kx, ky)
+    np.testing.assert_array_equal(best, d.min(axis=1))
+    np.testing.assert_array_equal(d[np.arange(kx.size), idx], best)
+
+
 def test_margins_of_a_lagrange_point_by_hand():
     m = k_plane_margins(0.3, 0.6)
     assert m.verdict == "stable" and m.nearest.key == "kz_zero"
@@ -129,3 +157,16 @@ def test_the_geometry_imports_without_the_simulator():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
                          cwd=Path(__file__).resolve().parents[2])
     assert out.stdout.strip() == "[]"
+
+
+def test_nearest_line_of_nan_and_infinite_points_is_argmins_pick():
+    """The elementwise pick of the nearest line equals np.argmin over the three line distances, NaN and inf too
+    (batch rows that are invalid carry NaN K parameters)."""
+    v = np.array([np.nan, np.inf, -np.inf, 0.0, 1.0, -1.0, 0.5, -0.2])
+    kx, ky = (a.ravel() for a in np.meshgrid(v, v))
+    with np.errstate(invalid="ignore"):
+        lines = np.stack([np.abs(kx), np.abs(ky), np.abs(ky - kx) / math.sqrt(2.0)], axis=-1)
+        best, idx = nearest_boundary_distance(kx, ky)
+    far = ~(np.isfinite(kx) & np.isfinite(ky))  # the curve is not searched there
+    np.testing.assert_array_equal(idx[far], np.argmin(lines[far], axis=-1))
+    np.testing.assert_array_equal(best[far], lines[far].min(axis=-1))
