@@ -61,7 +61,7 @@ def main():
                 parsed_times.append(time.perf_counter() - t0)  # and parsed by the stdlib json
                 t0 = time.perf_counter()
                 c = client.post("/v1/simulate", json=BODY, headers={"Accept": "text/csv"})
-                c.text
+                _ = c.text  # decoded, as a CSV reader would
                 csv_times.append(time.perf_counter() - t0)
                 t0 = time.perf_counter()
                 a = client.post("/v1/simulate", json=BODY, headers={"Accept": ARROW})
@@ -85,8 +85,9 @@ def main():
     print(f"server start-up (spawn to first /healthz 200, warm-up included): {startup_s * 1e3:8.0f} ms")
     print(f"first /v1/simulate after start-up:                              {first_s * 1e3:8.1f} ms")
     print(f"POST /v1/simulate JSON ({size_mb:.1f} MB) received, median of {args.repeat}:     {http * 1e3:8.1f} ms")
-    print(f"  ... and parsed by the client (json.loads), median:             {statistics.median(parsed_times) * 1e3:8.1f} ms")
-    print(f"POST /v1/simulate CSV, median of {args.repeat}:                         {statistics.median(csv_times) * 1e3:8.1f} ms")
+    parsed, csv_ms = statistics.median(parsed_times) * 1e3, statistics.median(csv_times) * 1e3
+    print(f"  ... and parsed by the client (json.loads), median:             {parsed:8.1f} ms")
+    print(f"POST /v1/simulate CSV, median of {args.repeat}:                         {csv_ms:8.1f} ms")
     print(f"baseline solve_ivp DOP853 rtol {BASELINE_RTOL:g}, compute only, median:  {baseline * 1e3:8.1f} ms")
     arrow = statistics.median(arrow_times)
     arrow_read = statistics.median(arrow_read_times)
