@@ -162,6 +162,15 @@ def pytest_runtest_call(item):
     return result
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _pytest_temp_is_the_suites_own(tmp_path_factory):
+    """pytest's base temporary directory is the suite's own from the start, so a module-scoped fixture's
+    database under tmp_path_factory (set up before any function-scoped fixture runs) is not an offence."""
+    base = os.path.realpath(tmp_path_factory.getbasetemp())
+    if base not in _temp_roots:
+        _temp_roots.append(base)
+
+
 @pytest.fixture(autouse=True)
 def _no_user_data(tmp_path, tmp_path_factory, monkeypatch):
     """Own HOME, XDG dirs and sweeps database in tmp_path; fail on any access to the user's data."""
