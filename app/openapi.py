@@ -190,6 +190,18 @@ def binary_bodies(spec: dict) -> dict:
     return spec
 
 
+def unions_alone(spec: dict) -> None:
+    """A response declared as oneOf alternatives (e.g. /v1/linear-model: circular or eccentric answer) is the
+    union alone: FastAPI merges the route's response_model $ref beside it, which would make both apply."""
+    for path in spec.get("paths", {}).values():
+        for op in path.values():
+            for response in op.get("responses", {}).values():
+                for media in response.get("content", {}).values():
+                    schema = media.get("schema", {})
+                    if "oneOf" in schema:
+                        schema.pop("$ref", None)
+
+
 def postprocess(spec: dict) -> dict:
     """Every rewrite of the generated spec, in order (each idempotent)."""
     from .schemas.batch import BatchStabilityRequest
@@ -201,6 +213,7 @@ def postprocess(spec: dict) -> dict:
     csv_bodies_on_the_table_twin(spec)
     optional_parameters_not_null(spec)
     name_enums(spec)
+    unions_alone(spec)
     return spec
 
 

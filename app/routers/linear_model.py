@@ -119,7 +119,17 @@ def gyrostat_linear_model_response(req, principal, orbit, gm) -> LinearModelResp
     operation_id="linear-model-compute",
     summary="Build the linearised state matrix with its eigenvalues and eigenvectors.",
     response_model=LinearModelResponse,
-    responses=ERROR_RESPONSES,
+    responses={
+        200: {
+            "description": "LinearModelResponse about LVLH on a circular orbit; EccentricLinearModelOut (model "
+                           "eccentric_periodic_pitch, as POST /v1/eccentric/linear-model answers) on an eccentric one.",
+            "content": {"application/json": {"schema": {"oneOf": [
+                {"$ref": "#/components/schemas/LinearModelResponse"},
+                {"$ref": "#/components/schemas/EccentricLinearModelOut"},
+            ]}}},
+        },
+        **ERROR_RESPONSES,
+    },
 )
 async def linear_model_route(
     request: Request,

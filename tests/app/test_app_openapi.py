@@ -223,8 +223,9 @@ def test_every_body_a_generator_reads_is_declared_exactly(served):
             bodies += [(status, m, c) for status, r in op["responses"].items() for m, c in r.get("content", {}).items()]
             for where, media, content in bodies:
                 schema = content.get("schema", {})
-                if media == "application/json":
-                    assert set(schema) == {"$ref"}, (method, path, where, schema)
+                if media == "application/json":  # a named component, or a union of named components
+                    alternatives = schema.get("oneOf", [schema]) if set(schema) == {"oneOf"} else [schema]
+                    assert all(set(a) == {"$ref"} for a in alternatives), (method, path, where, schema)
                 else:
                     assert schema.get("type") == "string" and schema.get("format") == "binary", (path, where, media)
 

@@ -117,18 +117,22 @@ def example_body(module, op: dict):
     return body_type(module).from_dict(next(iter(examples.values()))["value"])
 
 
-def expected_type(op: dict, status: str) -> str:
+def expected_types(op: dict, status: str) -> set[str]:
+    """The model names the spec allows for that status (one, or the alternatives of a oneOf), or File."""
     media = op["responses"][status].get("content", {})
     if "application/json" in media:
-        return media["application/json"]["schema"]["$ref"].rsplit("/", 1)[-1]
-    return "File"
+        schema = media["application/json"]["schema"]
+        return {ref["$ref"].rsplit("/", 1)[-1] for ref in schema.get("oneOf", [schema])}
+    return {"File"}
 
 
-def check_parsed(response, op: dict, status: int):
-    """The answer has the status expected and is parsed into the type the spec names, losing nothing."""
+def check_parsed(response, op: dict, status: int, name: str | None = None):
+    """The answer has the status expected and is parsed into the type the spec names (or `name`, one of the
+    alternatives it names), losing nothing."""
     assert response.status_code == status, response.content[:500]
-    name = expected_type(op, str(status))
-    assert type(response.parsed).__name__ == name, (op["operationId"], type(response.parsed))
+    allowed = expected_types(op, str(status))
+    name = name or (next(iter(allowed)) if len(allowed) == 1 else type(response.parsed).__name__)
+    assert name in allowed and type(response.parsed).__name__ == name, (op["operationId"], type(response.parsed))
     if name == "File":
         assert response.parsed.payload.read() == response.content
     else:
@@ -221,6 +225,21 @@ def test_the_eccentric_linear_model_arrives_typed(generated, client):
                                                                                              op)), op, 200)
     assert type(out).__name__ == "EccentricLinearModelOut" and out.model == "eccentric_periodic_pitch"
     assert len(out.state_matrices) == 13 and len(out.floquet_multipliers) == 6 and out.stable is True
+
+
+def test_linear_model_answers_each_orbit_in_its_declared_model(generated, client):
+    """POST /v1/linear-model declares oneOf: the circular answer and the eccentric one each parse into their own."""
+    from gg_attitude_client.api.linear_model import linear_model_compute
+
+    op = SPEC["paths"]["/v1/linear-model"]["post"]
+    body_type_ = body_type(linear_model_compute)
+    circular = body_type_.from_dict({"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}})
+    check_parsed(linear_model_compute.sync_detailed(client=client, body=circular), op, 200, "LinearModelResponse")
+    eccentric = body_type_.from_dict({"inertia_kg_m2": [100.0, 200.0, 250.0],
+                                      "orbit": {"eccentricity": 0.01, "perigee_altitude_km": 500.0}})
+    out = check_parsed(linear_model_compute.sync_detailed(client=client, body=eccentric), op, 200,
+                       "EccentricLinearModelOut")
+    assert out.model == "eccentric_periodic_pitch"
 
 
 @pytest.mark.parametrize("name, magic", [("arrow", b"\xff\xff\xff\xff"), ("parquet", b"PAR1")])
