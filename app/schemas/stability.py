@@ -1,6 +1,6 @@
 """/v1/stability and /v1/linear-model: requests and responses."""
 
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import Field
 
@@ -86,6 +86,27 @@ class RegionOut(ResponseModel):
     boundaries: list[str] = Field(description="Names of the diagram boundaries the point lies on.")
 
 
+# The fields of the damped analysis that /v1/stability and /v1/linear-model both report, described once.
+RigidModesOut = Annotated[list[ModeOut], Field(
+    description="Natural modes of the rigid body: pitch, roll_yaw_fast, roll_yaw_slow; empty with a wheel or a "
+    "damper (see damped_modes).")]
+WheelUsedOut = Annotated[list[float], Field(description="The wheel used, body axes (N m s); zeros without one.")]
+WheelParameterOut = Annotated[float, Field(
+    description="h_hat = hz / (n Iz), the wheel's momentum over the body's orbital momentum about the orbit normal "
+    "(dimensionless); 0 without a wheel.")]
+DamperKindOut = Annotated[Literal["rate", "spherical"] | None, Field(description="The damper used; null without one.")]
+AsymptoticallyStableOut = Annotated[bool, Field(
+    description="Every eigenvalue strictly in the left half-plane (Re lambda < -1e-9 n): every motion dies out. "
+    "False for the undamped body, which is at best marginally stable (verdict stable).")]
+SlowestDecayRateOut = Annotated[float, Field(
+    description="min over the eigenvalues of -Re lambda (1/s); <= 0 unless asymptotically stable.")]
+SettlingTimeOut = Annotated[float | None, Field(
+    description="ln(100) / slowest decay rate: every mode down to 1 % (s); null unless asymptotically stable.")]
+DampedModesOut = Annotated[list[DampedModeOut], Field(
+    description="Every eigenvalue with Im >= 0 and what it means in time (damping_ratio, time_constant_s, "
+    "settling_time_s), slowest decay first; with a wheel or a damper as without.")]
+
+
 class StabilityResponse(ResponseModel):
     conventions: Conventions = Field(description="Conventions used.")
     model: LinearModelName = Field(description="Linear model used.")
@@ -113,26 +134,14 @@ class StabilityResponse(ResponseModel):
     roll_yaw_divergence: Literal["real", "oscillatory"] | None = Field(
         description="How an unstable roll-yaw pair grows; null if it does not."
     )
-    modes: list[ModeOut] = Field(
-        description="Natural modes of the rigid body: pitch, roll_yaw_fast, roll_yaw_slow; empty with a wheel or a "
-        "damper (see damped_modes)."
-    )
-    wheel_momentum_n_m_s: list[float] = Field(description="The wheel used, body axes (N m s); zeros without one.")
-    wheel_parameter: float = Field(description="h_hat = hz / (n Iz), the wheel's momentum over the body's orbital "
-                                   "momentum about the orbit normal (dimensionless); 0 without a wheel.")
-    damper_kind: Literal["rate", "spherical"] | None = Field(description="The damper used; null without one.")
-    asymptotically_stable: bool = Field(
-        description="Every eigenvalue strictly in the left half-plane (Re lambda < -1e-9 n): every motion dies out. "
-        "False for the undamped body, which is at best marginally stable (verdict stable)."
-    )
-    slowest_decay_rate_1_s: float = Field(description="min over the eigenvalues of -Re lambda (1/s); <= 0 unless "
-                                          "asymptotically stable.")
-    settling_time_s: float | None = Field(description="ln(100) / slowest decay rate: every mode down to 1 % (s); "
-                                          "null unless asymptotically stable.")
-    damped_modes: list[DampedModeOut] = Field(
-        description="Every eigenvalue with Im >= 0 and what it means in time (damping_ratio, time_constant_s, "
-        "settling_time_s), slowest decay first; with a wheel or a damper as without."
-    )
+    modes: RigidModesOut
+    wheel_momentum_n_m_s: WheelUsedOut
+    wheel_parameter: WheelParameterOut
+    damper_kind: DamperKindOut
+    asymptotically_stable: AsymptoticallyStableOut
+    slowest_decay_rate_1_s: SlowestDecayRateOut
+    settling_time_s: SettlingTimeOut
+    damped_modes: DampedModesOut
 
 
 class EigenvectorOut(ResponseModel):
@@ -179,24 +188,12 @@ class LinearModelResponse(ResponseModel):
         "roll-yaw and pitch blocks (they stay uncoupled)."
     )
     verdict: Verdict = Field(description="As /v1/stability's verdict.")
-    modes: list[ModeOut] = Field(
-        description="Natural modes of the rigid body: pitch, roll_yaw_fast, roll_yaw_slow; empty with a wheel or a "
-        "damper (see damped_modes)."
-    )
-    wheel_momentum_n_m_s: list[float] = Field(description="The wheel used, body axes (N m s); zeros without one.")
-    wheel_parameter: float = Field(description="h_hat = hz / (n Iz), the wheel's momentum over the body's orbital "
-                                   "momentum about the orbit normal (dimensionless); 0 without a wheel.")
-    damper_kind: Literal["rate", "spherical"] | None = Field(description="The damper used; null without one.")
-    asymptotically_stable: bool = Field(
-        description="Every eigenvalue strictly in the left half-plane (Re lambda < -1e-9 n): every motion dies out. "
-        "False for the undamped body, which is at best marginally stable (verdict stable)."
-    )
-    slowest_decay_rate_1_s: float = Field(description="min over the eigenvalues of -Re lambda (1/s); <= 0 unless "
-                                          "asymptotically stable.")
-    settling_time_s: float | None = Field(description="ln(100) / slowest decay rate: every mode down to 1 % (s); "
-                                          "null unless asymptotically stable.")
-    damped_modes: list[DampedModeOut] = Field(
-        description="Every eigenvalue with Im >= 0 and what it means in time (damping_ratio, time_constant_s, "
-        "settling_time_s), slowest decay first; with a wheel or a damper as without."
-    )
+    modes: RigidModesOut
+    wheel_momentum_n_m_s: WheelUsedOut
+    wheel_parameter: WheelParameterOut
+    damper_kind: DamperKindOut
+    asymptotically_stable: AsymptoticallyStableOut
+    slowest_decay_rate_1_s: SlowestDecayRateOut
+    settling_time_s: SettlingTimeOut
+    damped_modes: DampedModesOut
 
