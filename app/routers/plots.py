@@ -23,15 +23,13 @@ from ..pictures.time_history import design_caption, time_history_figure
 from ..responses import negotiate
 from ..schemas.errors import HEAVY_RESPONSES
 from ..schemas.inertia import check_inertia
+from ..schemas.picture import MAX_PX, MIN_PX, ImageFormat
 from ..schemas.plots import (
     MAX_DESIGNS,
     MAX_LABEL_CHARS,
     MAX_PLOT_SAMPLES,
-    MAX_PX,
-    MIN_PX,
     STABILITY_DIAGRAM_EXAMPLES,
     DesignPoint,
-    ImageFormat,
     StabilityDiagramRequest,
     check_label,
 )

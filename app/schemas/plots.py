@@ -9,7 +9,7 @@ from pydantic import Field, model_validator
 from .base import RequestModel, bounded
 from .inertia import InertiaInput, InertiaRequest
 from .orbit import OrbitIn
-from .picture import FORMAT_DESCRIPTION, MAX_PX, MIN_PX, ImageFormat, height_field, width_field  # noqa: F401 (re-exported)
+from .picture import FORMAT_DESCRIPTION, ImageFormat, height_field, width_field
 from .stability import LinearModelName
 
 MAX_DESIGNS = 20
