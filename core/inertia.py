@@ -138,7 +138,8 @@ def k_parameters(ix: Real, iy: Real, iz: Real) -> tuple[Real, Real, Real]:
 
     Works elementwise on arrays of moments (kg m^2).
     """
-    ix, iy, iz = (np.asarray(v, dtype=float) for v in (ix, iy, iz))
+    if not (type(ix) is float and type(iy) is float and type(iz) is float):  # floats: plain arithmetic, same values
+        ix, iy, iz = (np.asarray(v, dtype=float) for v in (ix, iy, iz))
     return (iz - iy) / ix, (iz - ix) / iy, (iy - ix) / iz
 
 

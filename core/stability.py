@@ -128,6 +128,36 @@ def region_ids_from_codes(kx: npt.ArrayLike, ky: npt.ArrayLike, kz: npt.ArrayLik
     return np.where(on_boundary, np.int8(0), _REGION_TABLE[idx])
 
 
+def _mode_codes_one(kx: float, ky: float, kz: float, model: str, tol: float) -> tuple[int, int]:
+    """mode_codes of one design in plain float arithmetic (numpy on 0-d arrays costs ~1 us a call).
+
+    The same tests in the same order; tests/core/test_stability_scalar.py checks the two agree.
+    """
+    c_zero = abs(kx) <= tol or abs(ky) <= tol
+    c = kx * ky
+    if model == "torque_free":
+        return NEUTRAL, NEUTRAL if c_zero or abs(1.0 - c) <= tol else (STABLE if c > 0 else UNSTABLE)
+    pitch = NEUTRAL if abs(kz) <= tol or kz != kz else (STABLE if kz > 0 else UNSTABLE)
+    _, _, b, disc = (float(v) for v in condition_values(kx, ky, kz))
+    ry = UNSTABLE
+    if c_zero and b > -tol:
+        ry = NEUTRAL
+    elif not c_zero and c > 0 and b > 0:
+        if disc > tol:
+            ry = STABLE
+        elif abs(disc) <= tol:
+            ry = NEUTRAL
+    return pitch, ry
+
+
+def _region_id_one(kx: float, ky: float, kz: float, pitch: int, roll_yaw: int, tol: float) -> int:
+    """region_ids_from_codes of one design in plain float arithmetic (checked against it by the same test)."""
+    if (abs(kx) <= tol or abs(ky) <= tol or abs(kz) <= tol or kz != kz
+            or pitch == NEUTRAL or roll_yaw == NEUTRAL):
+        return 0
+    return int(_REGION_TABLE[(kx > 0) + 2 * (ky > 0) + 4 * (kz > 0) + 8 * (roll_yaw == STABLE)])
+
+
 def region_ids(kx: npt.ArrayLike, ky: npt.ArrayLike, kz: npt.ArrayLike | None = None, tol: float = BOUNDARY_TOL,
                codes: tuple[IntArray, IntArray] | None = None) -> IntArray:
     """Region id 1-8 of the GG stability diagram per point (0 on a boundary), vectorised.
@@ -156,7 +186,7 @@ def boundaries_at(kx: float, ky: float, kz: float, tol: float = BOUNDARY_TOL,
         names.append("Kx = 0")
     if abs(ky) <= tol:
         names.append("Ky = 0")
-    if np.isnan(kz) or abs(kz) <= tol:
+    if kz != kz or abs(kz) <= tol:  # NaN at Kx Ky = 1
         names.append("Kz = 0 (Ky = Kx)")
     _, c, b, disc = condition_values(kx, ky, kz) if values is None else values
     if c > 0 and b > 0 and abs(float(disc)) <= tol:
@@ -203,12 +233,12 @@ def classify(kx: float, ky: float, kz: float, model: str = "gravity_gradient",
              tol: float = BOUNDARY_TOL) -> StabilityResult:
     """Classify one design from its K parameters (see the module docstring)."""
     kx, ky, kz = float(kx), float(ky), float(kz)
-    codes = mode_codes(kx, ky, kz, model, tol)
-    p, r = (int(v) for v in codes)
-    overall = int(overall_code(p, r))
+    check_model(model)
+    p, r = _mode_codes_one(kx, ky, kz, model, tol)
+    overall = max(p, r)  # overall_code
     # the region is of the gravity-gradient diagram whatever the model: reuse the codes when they are its
-    gg_codes = codes if model == "gravity_gradient" else mode_codes(kx, ky, kz, "gravity_gradient", tol)
-    rid = int(region_ids_from_codes(kx, ky, kz, *gg_codes, tol))
+    gg_codes = (p, r) if model == "gravity_gradient" else _mode_codes_one(kx, ky, kz, "gravity_gradient", tol)
+    rid = _region_id_one(kx, ky, kz, *gg_codes, tol)
     kz_v, c, b, disc = (float(v) for v in condition_values(kx, ky, kz))
     product_ok = c > 0 and abs(kx) > tol and abs(ky) > tol
     if model == "gravity_gradient":
