@@ -24,8 +24,9 @@ Only h = (0, 0, hz) keeps the nominal attitude (body axes on LVLH) an equilibriu
 term n e3 x h vanishes only then. Other wheels move the equilibria (core.equilibria).
 """
 
+import cmath
 import math
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -37,7 +38,7 @@ from .errors import InputError, OrbitNotPhysicalError
 from .frames import a_123, dcm_from_quaternion, euler_rate_matrix_123, quaternion_multiply
 from .gravity_gradient import gg_torque
 from .inertia import k_parameters, moments_from_k, principal_moments
-from .linear import STATE_NAMES, sort_eigenvalues, state_matrix
+from .linear import STATE_NAMES, check_model, lambda_squared_roots, sort_eigenvalues, state_matrix
 from .stability import BOUNDARY_TOL, NEUTRAL, STABLE, UNSTABLE, kz_from_kx_ky, mode_codes, overall_code
 
 SETTLING_FRACTION = 0.01
@@ -385,35 +386,87 @@ class DampedMode:
     dominant_state: str
 
 
-def damped_modes(a: np.ndarray, n_rad_s: float, names: Sequence[str],
-                 tol: float = EIGEN_TOL) -> tuple[np.ndarray, list["DampedMode"]]:
-    """Eigenvalues (sorted as core.linear.sort_eigenvalues) and DampedMode list of a state matrix."""
+def modes_from_eigenpairs(pairs: Iterable[tuple[complex, Sequence[complex]]], n_rad_s: float,
+                          names: Sequence[str], tol: float = EIGEN_TOL) -> list["DampedMode"]:
+    """DampedMode list of (eigenvalue (rad/s), eigenvector) pairs: Im >= 0 of each conjugate pair.
+
+    Roots within tol n of the real axis are put on it, and within tol n of the imaginary axis on
+    that one (eig's ~1e-16 n noise). Sorted by decay rate, slowest (or fastest growing) first,
+    then by frequency: an order that does not depend on the solver's.
+    """
     n = float(n_rad_s)
-    w, v = np.linalg.eig(a)
-    scale = np.ones(a.shape[0])
-    scale[3:] = n  # rates in units of n, so angles and rates compare
+    t = tol * n
+    scale = [1.0 if i < 3 else n for i in range(len(names))]  # rates in units of n, so angles and rates compare
     modes = []
-    for j in np.argsort(-w.real, kind="stable"):
-        lam = complex(w[j])
-        if lam.imag < -tol * n:
+    for lam, vec in pairs:
+        lam = complex(lam)
+        if lam.imag < -t:
             continue
-        if abs(lam.imag) <= tol * n:
+        if abs(lam.imag) <= t:
             lam = complex(lam.real, 0.0)
-        on_axis = abs(lam.real) <= tol * n
-        if on_axis:  # eig's ~1e-16 n noise on a pure-imaginary root: the root is on the axis
+        on_axis = abs(lam.real) <= t
+        if on_axis:
             lam = complex(0.0, lam.imag)
         re = lam.real
-        share = np.abs(v[:, j]) / scale
+        dominant = max(range(len(names)), key=lambda i: abs(vec[i]) / scale[i])  # the first of equal shares
         modes.append(DampedMode(
             eigenvalue=lam,
             frequency_rad_s=lam.imag,
             decay_rate_1_s=0.0 - re,  # 0.0, not -0.0, on the axis
-            damping_ratio=(-re / abs(lam)) if abs(lam) > 0.0 else None,
+            damping_ratio=((0.0 - re) / abs(lam)) if abs(lam) > 0.0 else None,  # 0.0, not -0.0, on the axis
             time_constant_s=None if on_axis else 1.0 / abs(re),
-            settling_time_s=SETTLING_FACTOR / -re if re < -tol * n else None,
-            dominant_state=names[int(np.argmax(share))],
+            settling_time_s=SETTLING_FACTOR / -re if re < -t else None,
+            dominant_state=names[dominant],
         ))
-    return sort_eigenvalues(w), modes
+    modes.sort(key=lambda m: (m.decay_rate_1_s, m.frequency_rad_s))
+    return modes
+
+
+def damped_modes(a: np.ndarray, n_rad_s: float, names: Sequence[str],
+                 tol: float = EIGEN_TOL) -> tuple[np.ndarray, list["DampedMode"]]:
+    """Eigenvalues (sorted as core.linear.sort_eigenvalues) and DampedMode list of a state matrix."""
+    w, v = np.linalg.eig(a)
+    return sort_eigenvalues(w), modes_from_eigenpairs(zip(w.tolist(), v.T.tolist(), strict=True), n_rad_s,
+                                                      names, tol)
+
+
+def rigid_damped_modes(moments: Sequence[float] | np.ndarray, n_rad_s: float, model: str = "gravity_gradient",
+                       tol: float = EIGEN_TOL) -> list["DampedMode"]:
+    """damped_modes of the rigid body's 6x6 state matrix (core.linear.state_matrix), without eig.
+
+    The roots are core.linear.lambda_squared_roots' (lambda = +-n sqrt(x)); each root's eigenvector
+    comes from the two blocks of the linear equations (docs/physics.md#linear-equations), written
+    in K parameters with g = 3 for gravity gradient and 0 torque-free:
+
+        pitch:    lambda^2 az = -g n^2 Kz az                          v = (az, az') = (1, lambda)
+        roll-yaw: (lambda^2 + n^2 Kx) ax = n (1 - Kx) lambda ay
+                  (lambda^2 + (1 + g) n^2 Ky) ay = -n (1 - Ky) lambda ax
+
+    The roll-yaw vector (ax, ay) is taken from the equation with the larger coefficients (either
+    holds at a root; the larger avoids a zero vector where one degenerates). Only the roots with
+    Im >= -tol n are built (the others are the conjugates modes_from_eigenpairs drops).
+    """
+    n = float(n_rad_s)
+    ix, iy, iz = (float(v) for v in moments)
+    kx, ky, kz = (float(v) for v in k_parameters(ix, iy, iz))
+    g = 3.0 if check_model(model) == "gravity_gradient" else 0.0
+    xp, x1, x2 = lambda_squared_roots(kx, ky, kz, model)
+    t = -tol * n
+    pairs: list[tuple[complex, tuple[complex, ...]]] = []
+    for x in (xp, x1, x2):
+        r = n * cmath.sqrt(x)
+        for root in (r, -r):
+            if root.imag < t:
+                continue
+            if x is xp:
+                pairs.append((root, (0j, 0j, 1 + 0j, 0j, 0j, root)))
+                continue
+            sq = root * root
+            u = (n * (1.0 - kx) * root, sq + n * n * kx)  # from the first roll-yaw equation
+            w = (sq + (1.0 + g) * n * n * ky, -n * (1.0 - ky) * root)  # from the second
+            ax, ay = u if abs(u[0]) + abs(u[1]) >= abs(w[0]) + abs(w[1]) else w
+            pairs.append((root, (ax, ay, 0j, root * ax, root * ay, 0j)))
+    return modes_from_eigenpairs(pairs, n, STATE_NAMES, tol)
 
 
 @dataclass(frozen=True)
