@@ -3,6 +3,7 @@
 from typing import Annotated
 
 import numpy as np
+import orjson
 from fastapi import APIRouter, Body
 from starlette.responses import Response
 
@@ -12,23 +13,23 @@ from core.gyrostat import (
     SETTLING_FACTOR,
     WheelNotAlongPitchError,
     block_states,
-    damped_modes,
     gyrostat_conditions,
     gyrostat_linear_model,
     gyrostat_mode_codes,
+    rigid_damped_modes,
     verdict_from_eigenvalues,
 )
 from core.inertia import k_parameters
-from core.linear import STATE_NAMES, analytic_eigenvalues, natural_modes, state_matrix
+from core.linear import analytic_eigenvalues, natural_modes
 from core.stability import BOUNDARY_TOL, VERDICTS, classify
 
 from ..errors import RequestError
 from ..responses import JSON
 from ..schemas.errors import ERROR_RESPONSES
-from ..schemas.gyrostat import DampedModeOut
-from ..schemas.inertia import InertiaOut, core_inertia
-from ..schemas.orbit import OrbitOut
-from ..schemas.results import Complex, KParameters, ModeOut, conventions
+from ..schemas.gyrostat import DampedModeOut, damped_mode_fields
+from ..schemas.inertia import InertiaOut, core_inertia, inertia_fields
+from ..schemas.orbit import OrbitOut, orbit_fields
+from ..schemas.results import CONVENTIONS, Complex, KParameters, complex_fields, conventions, mode_fields
 from ..schemas.stability import (
     STABILITY_EXAMPLES,
     ConditionOut,
@@ -65,14 +66,14 @@ def block_eigenvalues(gm) -> tuple[np.ndarray, np.ndarray]:
 
 
 def rigid_fields(moments, n_rad_s: float, model: str) -> dict:
-    """gyrostat_fields of the rigid body without wheel or damper, for either linear model."""
-    _, modes = damped_modes(state_matrix(moments, n_rad_s, model), n_rad_s, STATE_NAMES)
+    """gyrostat_fields of the rigid body without wheel or damper, for either linear model (plain data)."""
+    modes = rigid_damped_modes(moments, n_rad_s, model)
     slowest = min(m.decay_rate_1_s for m in modes)  # on-axis roots count as 0
     stable = slowest > EIGEN_TOL * n_rad_s
     return dict(
         wheel_momentum_n_m_s=[0.0, 0.0, 0.0], wheel_parameter=0.0, damper_kind=None, asymptotically_stable=stable,
         slowest_decay_rate_1_s=slowest, settling_time_s=SETTLING_FACTOR / slowest if stable else None,
-        damped_modes=[DampedModeOut.from_core(m) for m in modes],
+        damped_modes=[damped_mode_fields(m) for m in modes],
     )
 
 
@@ -96,28 +97,35 @@ def model_bytes(model: StabilityResponse) -> Response:
     return Response(model.__pydantic_serializer__.to_json(model), media_type=JSON)
 
 
-def stability_response(req, principal, orbit, result, modes, eigenvalues) -> StabilityResponse:
+def stability_response(req, principal, orbit, result, modes, eigenvalues) -> dict:
+    """The StabilityResponse of a rigid body as plain data, in the model's field order.
+
+    Serialised as it is (orjson): the bytes are those of StabilityResponse(**it).model_dump_json(), without
+    building its 29 models on every request (tests/app/test_stability_response.py checks both, for every example
+    and for random designs).
+    """
     kx, ky, kz = result.k
-    return StabilityResponse(
-        conventions=conventions(),
-        model=result.model,
-        inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
-        orbit=OrbitOut.from_core(orbit),
-        mean_motion_rad_s=orbit.mean_motion_rad_s,
-        k=KParameters(kx=kx, ky=ky, kz=kz),
-        eigenvalues=[Complex.of(z) for z in eigenvalues],
-        verdict=result.verdict,
-        mode_verdicts=ModeVerdicts(pitch=result.pitch, roll_yaw=result.roll_yaw),
-        region=RegionOut(id=result.region_id, name=result.region_name, boundaries=list(result.boundaries)),
-        conditions=[
-            ConditionOut(name=c.name, expression=c.expression, value=c.value, satisfied=c.satisfied)
+    return {
+        "conventions": CONVENTIONS,
+        "model": result.model,
+        "inertia": inertia_fields(principal, req.inertia_kg_m2),
+        "orbit": orbit_fields(orbit),
+        "mean_motion_rad_s": orbit.mean_motion_rad_s,
+        "k": {"kx": kx, "ky": ky, "kz": kz},
+        "eigenvalues": [complex_fields(z) for z in eigenvalues],
+        "verdict": result.verdict,
+        "mode_verdicts": {"pitch": result.pitch, "roll_yaw": result.roll_yaw},
+        "region": {"id": result.region_id, "name": result.region_name, "boundaries": list(result.boundaries)},
+        "region_reason": None,
+        "conditions": [
+            {"name": c.name, "expression": c.expression, "value": c.value, "satisfied": c.satisfied}
             for c in result.conditions
         ],
-        failed_conditions=list(result.failed),
-        roll_yaw_divergence=result.roll_yaw_divergence,
-        modes=[ModeOut.from_core(m) for m in modes],
+        "failed_conditions": list(result.failed),
+        "roll_yaw_divergence": result.roll_yaw_divergence,
+        "modes": [mode_fields(m) for m in modes],
         **rigid_fields(principal.moments_kg_m2, orbit.mean_motion_rad_s, result.model),
-    )
+    }
 
 
 def gyrostat_stability_response(req, principal, orbit, result, gm) -> StabilityResponse:
@@ -182,11 +190,12 @@ async def stability(
     principal = core_inertia(req.inertia_kg_m2)
     orbit = req.orbit.to_core()
     n = orbit.mean_motion_rad_s
-    kx, ky, kz = (float(v) for v in k_parameters(*principal.moments_kg_m2))
+    kx, ky, kz = k_parameters(*(float(v) for v in principal.moments_kg_m2))
     result = classify(kx, ky, kz, req.model)
     if req.has_wheel_or_damper():
         gm = gyrostat_model(req, principal, orbit)
         return model_bytes(gyrostat_stability_response(req, principal, orbit, result, gm))
     modes = natural_modes(kx, ky, kz, n, req.model)
     eigenvalues = analytic_eigenvalues(kx, ky, kz, n, req.model)
-    return model_bytes(stability_response(req, principal, orbit, result, modes, eigenvalues))
+    return Response(orjson.dumps(stability_response(req, principal, orbit, result, modes, eigenvalues)),
+                    media_type=JSON)

@@ -12,7 +12,7 @@ from .base import RequestModel, ResponseModel, vec3
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import CIRCULAR_ORBIT, OrbitIn, OrbitOut
 from .picture import MAX_PX, MIN_PX
-from .results import Complex, Conventions
+from .results import Complex, Conventions, complex_fields
 
 MAX_WHEEL_N_M_S = 1e9
 MAX_DAMPER_N_M_S = 1e12
@@ -68,9 +68,15 @@ class DampedModeOut(ResponseModel):
 
     @classmethod
     def from_core(cls, m) -> "DampedModeOut":
-        return cls(eigenvalue=Complex.of(m.eigenvalue), frequency_rad_s=m.frequency_rad_s,
-                   decay_rate_1_s=m.decay_rate_1_s, damping_ratio=m.damping_ratio, time_constant_s=m.time_constant_s,
-                   settling_time_s=m.settling_time_s, dominant_state=m.dominant_state)
+        return cls(**damped_mode_fields(m))
+
+
+def damped_mode_fields(m) -> dict:
+    """The fields of DampedModeOut for a core.gyrostat.DampedMode, in the model's order."""
+    return {"eigenvalue": complex_fields(m.eigenvalue), "frequency_rad_s": m.frequency_rad_s,
+            "decay_rate_1_s": m.decay_rate_1_s, "damping_ratio": m.damping_ratio,
+            "time_constant_s": m.time_constant_s, "settling_time_s": m.settling_time_s,
+            "dominant_state": m.dominant_state}
 
 
 # --- /v1/equilibria ------------------------------------------------------------------------------

@@ -9,7 +9,7 @@ from core.inertia import PrincipalInertia, inertia_from_input
 
 from ..errors import shown
 from .base import MAX_INERTIA_KG_M2, RequestModel, ResponseModel, finite_number
-from .mass_model import MassModelIn, MassModelOut, MassModelTensor
+from .mass_model import MassModelIn, MassModelOut, MassModelTensor, mass_model_fields
 
 
 class _FromMassModel:
@@ -140,21 +140,26 @@ class InertiaOut(ResponseModel):
 
     @classmethod
     def from_core(cls, principal: PrincipalInertia, given) -> "InertiaOut":
-        tensor = is_tensor(given)
-        from_parts = isinstance(given, MassModelTensor)
-        if from_parts:
-            note = ("Body axes x, y, z are the principal axes of the mass model's tensor about its centre of mass "
-                    "(the principal axis nearest each structure axis); all angles, rates and torques are in body "
-                    "axes, about the centre of mass.")
-        elif tensor:
-            note = ("Body axes x, y, z are the principal axes of the given tensor (the principal axis nearest "
-                    "each given axis); all angles, rates and torques are in body axes.")
-        else:
-            note = "Body axes x, y, z are the principal axes with the given moments."
-        return cls(
-            given_as="mass_model" if from_parts else ("tensor" if tensor else "principal_moments"),
-            principal_moments_kg_m2=[float(v) for v in principal.moments_kg_m2],
-            dcm_body_from_given=np.asarray(principal.dcm_body_from_given, dtype=float).tolist(),
-            note=note,
-            mass_model=MassModelOut.from_core(given.mass_properties) if from_parts else None,
-        )
+        return cls(**inertia_fields(principal, given))
+
+
+def inertia_fields(principal: PrincipalInertia, given) -> dict:
+    """The fields of InertiaOut for the principal inertia of the request's inertia input, in the model's order."""
+    tensor = is_tensor(given)
+    from_parts = isinstance(given, MassModelTensor)
+    if from_parts:
+        note = ("Body axes x, y, z are the principal axes of the mass model's tensor about its centre of mass "
+                "(the principal axis nearest each structure axis); all angles, rates and torques are in body "
+                "axes, about the centre of mass.")
+    elif tensor:
+        note = ("Body axes x, y, z are the principal axes of the given tensor (the principal axis nearest "
+                "each given axis); all angles, rates and torques are in body axes.")
+    else:
+        note = "Body axes x, y, z are the principal axes with the given moments."
+    return {
+        "given_as": "mass_model" if from_parts else ("tensor" if tensor else "principal_moments"),
+        "principal_moments_kg_m2": [float(v) for v in principal.moments_kg_m2],
+        "dcm_body_from_given": np.asarray(principal.dcm_body_from_given, dtype=float).tolist(),
+        "note": note,
+        "mass_model": mass_model_fields(given.mass_properties) if from_parts else None,
+    }

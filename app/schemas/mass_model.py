@@ -159,9 +159,14 @@ class MassModelOut(ResponseModel):
 
     @classmethod
     def from_core(cls, props) -> "MassModelOut":
-        return cls(
-            parts=len(props.parts),
-            total_mass_kg=float(props.total_mass_kg),
-            center_of_mass_m=np.asarray(props.center_of_mass_m, dtype=float).tolist(),
-            inertia_tensor_kg_m2=np.asarray(props.inertia_tensor_kg_m2, dtype=float).tolist(),
-        )
+        return cls(**mass_model_fields(props))
+
+
+def mass_model_fields(props) -> dict:
+    """The fields of MassModelOut for core mass properties, in the model's order."""
+    return {
+        "parts": len(props.parts),
+        "total_mass_kg": float(props.total_mass_kg),
+        "center_of_mass_m": np.asarray(props.center_of_mass_m, dtype=float).tolist(),
+        "inertia_tensor_kg_m2": np.asarray(props.inertia_tensor_kg_m2, dtype=float).tolist(),
+    }

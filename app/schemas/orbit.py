@@ -167,12 +167,17 @@ class OrbitOut(ResponseModel):
 
     @classmethod
     def from_core(cls, orbit: Orbit) -> "OrbitOut":
-        return cls(
-            eccentricity=orbit.eccentricity,
-            semi_major_axis_km=orbit.semi_major_axis_m / KM,
-            altitude_km=orbit.altitude_m / KM,
-            period_s=orbit.period_s,
-            mean_motion_rad_s=orbit.mean_motion_rad_s,
-            mu_km3_s2=orbit.mu_m3_s2 / KM3,
-            body_radius_km=orbit.body_radius_m / KM,
-        )
+        return cls(**orbit_fields(orbit))
+
+
+def orbit_fields(orbit: Orbit) -> dict:
+    """The fields of OrbitOut for a core Orbit (SI to km once, here), in the model's order."""
+    return {
+        "eccentricity": orbit.eccentricity,
+        "semi_major_axis_km": orbit.semi_major_axis_m / KM,
+        "altitude_km": orbit.altitude_m / KM,
+        "period_s": orbit.period_s,
+        "mean_motion_rad_s": orbit.mean_motion_rad_s,
+        "mu_km3_s2": orbit.mu_m3_s2 / KM3,
+        "body_radius_km": orbit.body_radius_m / KM,
+    }

@@ -45,6 +45,18 @@ def conventions() -> Conventions:
     return Conventions(**CONVENTIONS)
 
 
+def complex_fields(z) -> dict:
+    """The fields of Complex for the number z (-0.0 shown as 0.0)."""
+    z = complex(z)
+    return {"re": z.real + 0.0, "im": z.imag + 0.0}
+
+
+def mode_fields(mode) -> dict:
+    """The fields of ModeOut for a core.linear.Mode, in the model's order."""
+    return {"name": mode.name, "frequency_rad_s": mode.frequency_rad_s, "period_s": mode.period_s,
+            "growth_rate_1_s": mode.growth_rate_1_s, "eigenvalue": complex_fields(mode.eigenvalue)}
+
+
 class Complex(ResponseModel):
     """A complex number with its unit in the field description."""
 
@@ -53,8 +65,7 @@ class Complex(ResponseModel):
 
     @classmethod
     def of(cls, z) -> "Complex":
-        z = complex(z)
-        return cls(re=z.real + 0.0, im=z.imag + 0.0)
+        return cls(**complex_fields(z))
 
 
 class KParameters(ResponseModel):
@@ -77,10 +88,4 @@ class ModeOut(ResponseModel):
 
     @classmethod
     def from_core(cls, mode) -> "ModeOut":
-        return cls(
-            name=mode.name,
-            frequency_rad_s=mode.frequency_rad_s,
-            period_s=mode.period_s,
-            growth_rate_1_s=mode.growth_rate_1_s,
-            eigenvalue=Complex.of(mode.eigenvalue),
-        )
+        return cls(**mode_fields(mode))
