@@ -24,6 +24,7 @@ from core.linear import analytic_eigenvalues, natural_modes
 from core.stability import BOUNDARY_TOL, VERDICTS, classify
 
 from ..errors import RequestError
+from ..json_body_route import JsonBodyRoute
 from ..responses import JSON
 from ..schemas.errors import ERROR_RESPONSES
 from ..schemas.gyrostat import DampedModeOut, damped_mode_fields
@@ -39,7 +40,7 @@ from ..schemas.stability import (
     StabilityResponse,
 )
 
-router = APIRouter(prefix="/v1", tags=["stability"])
+router = APIRouter(prefix="/v1", tags=["stability"], route_class=JsonBodyRoute)
 
 GYROSTAT_CONDITION_NOTE = ", A = Kx + hz / (n Ix), B = Ky + hz / (n Iy)"
 REGION_REASON = (
