@@ -6,6 +6,7 @@ Run from the repository root (wrk comes from Debian: ``apt-get install wrk``):
     .venv/bin/python benchmarks/load.py                  # each endpoint alone 10 s, then the mix 60 s
     .venv/bin/python benchmarks/load.py --duration 10    # a quick look at the mix
     .venv/bin/python benchmarks/load.py --only alone --alone-connections 32   # the per-request cost only
+    .venv/bin/python benchmarks/load.py --only alone --endpoints healthz,stability,stability-new,healthz-again
     .venv/bin/python benchmarks/load.py --scenario slow-clients            # no wrk needed
     .venv/bin/python benchmarks/load.py --scenario slow-clients --deadline 5 --slow 40
 
@@ -21,7 +22,10 @@ loopback port. After a warm-up request to every endpoint:
 
 1. Alone: each endpoint in turn, by itself, with all the connections (--alone-duration s each),
    so its requests per second say what one request costs. The figure that matters:
-   /v1/stability throughput over /healthz throughput, both alone (target >= 0.7).
+   /v1/stability throughput over /healthz throughput, both alone (target >= 0.7); /healthz runs
+   first and again last (its mean is the baseline, the two runs show the machine's drift), and
+   /v1/stability runs a second time with a new design in every request (stability-new), which
+   equals the first if nothing is remembered between requests.
 2. The mix: one wrk process per endpoint at the same time, each with its share of the
    connections (--duration s). Its /v1/stability over /healthz ratio is ~1 whatever each costs:
    one event loop serves every connection in turn, so each connection gets about one request
@@ -61,6 +65,24 @@ MIX = [  # (name, method, path, body, share of the connections)
     ("simulate", "POST", "/v1/simulate",
      {**DESIGN, "initial": {"alpha_deg": [1.0, 1.0, 1.0]}, "duration": {"orbits": 10}, "samples": 2001}, 8),
     ("stability-map", "POST", "/v1/stability-map", {"kx": {"num": 51}, "ky": {"num": 51}, "curve_points": 101}, 8),
+]
+
+NEW_DESIGN_LUA = """
+-- a new design on every request (Ix 100-200, Iy = Ix + 10-100, Iz = Iy + 10-90 % of Ix: all in region 1),
+-- so an answer cannot come from anything remembered
+request = function()
+  local ix = 100 + 100 * math.random()
+  local iy = ix + 10 + 90 * math.random()
+  local iz = iy + ix * (0.1 + 0.8 * math.random())
+  return wrk.format(nil, nil, nil, string.format(
+    '{"inertia_kg_m2": [%.17g, %.17g, %.17g], "orbit": {"altitude_km": %.17g}}', ix, iy, iz,
+    300 + 1000 * math.random()))
+end
+"""
+NEW_DESIGN = "a new design per request"
+ALONE_ONLY = [  # measured alone, not part of the mix
+    ("stability-new", "POST", "/v1/stability", NEW_DESIGN, 0),
+    ("healthz-again", "GET", "/healthz", None, 0),  # the baseline again, after the others: its drift shows
 ]
 
 LUA = """
@@ -264,8 +286,11 @@ def run_wrk(wrk: str, base: str, entries, connections: dict, duration: int) -> d
         for name, method, path, body, _ in entries:
             conns = connections[name]
             script = Path(tmp) / f"{name}.lua"
-            script.write_text(LUA.format(method=method, body=(
-                f"wrk.body = {json.dumps(json.dumps(body))}" if body is not None else "")))
+            if body == NEW_DESIGN:
+                lua_body = NEW_DESIGN_LUA
+            else:
+                lua_body = f"wrk.body = {json.dumps(json.dumps(body))}" if body is not None else ""
+            script.write_text(LUA.format(method=method, body=lua_body))
             cmd = [wrk, "-t1", f"-c{conns}", f"-d{duration}s", "--timeout", "30s", "-s", str(script), base + path]
             runs.append((name, conns, subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)))
         results = {}
@@ -301,6 +326,8 @@ def main(argv=None) -> int:
     parser.add_argument("--only", choices=("all", "alone", "mix"), default="all",
                         help="alone: each endpoint by itself; mix: all at once; all: both (default)")
     parser.add_argument("--connections", type=int, default=64, help="total connections (default 64)")
+    parser.add_argument("--endpoints", type=lambda v: set(v.split(",")), default=None,
+                        help="alone: only these, comma-separated (e.g. healthz,stability,stability-new,healthz-again)")
     parser.add_argument("--scenario", choices=("mix", "slow-clients"), default="mix",
                         help="mix: wrk on the endpoint mix (default); slow-clients: hostile slow clients")
     parser.add_argument("--slow", type=int, default=40, help="slow-clients: clients of each kind (default 40)")
@@ -327,7 +354,8 @@ def main(argv=None) -> int:
         time.sleep(1.0)
         alone = {}
         if args.only in ("all", "alone"):
-            for entry in MIX:
+            chosen = [e for e in MIX + ALONE_ONLY if args.endpoints is None or e[0] in args.endpoints]
+            for entry in chosen:
                 alone.update(run_wrk(wrk, base, [entry], {entry[0]: args.alone_connections}, args.alone_duration))
         rss_start = rss_mib(proc.pid)  # memory of the mix: from here
         peak = PeakRss(proc.pid)
@@ -353,9 +381,17 @@ def main(argv=None) -> int:
     if alone:
         print(f"alone: each endpoint by itself, {args.alone_connections} connections, {args.alone_duration} s")
         rps_alone, errors_alone = print_table(alone)
-        ratio_alone = rps_alone["stability"] / rps_alone["healthz"]
-        print(f"/v1/stability / /healthz throughput, each alone: {ratio_alone:.2f} (target >= 0.7)")
-        ok = ok and errors_alone == 0 and ratio_alone >= 0.7
+        base_rps = [rps_alone[k] for k in ("healthz", "healthz-again") if k in rps_alone]
+        ok = ok and errors_alone == 0
+        if base_rps and "stability" in rps_alone:
+            healthz = sum(base_rps) / len(base_rps)
+            ratio_alone = rps_alone["stability"] / healthz
+            print(f"/v1/stability / /healthz throughput, each alone: {ratio_alone:.2f} (target >= 0.7; /healthz "
+                  f"the mean of {len(base_rps)} runs: " + ", ".join(f"{v:.0f}" for v in base_rps) + " req/s)")
+            ok = ok and ratio_alone >= 0.7
+            if "stability-new" in rps_alone:
+                print(f"/v1/stability with a new design per request / /healthz: "
+                      f"{rps_alone['stability-new'] / healthz:.2f} (nothing cached: it should equal the line above)")
     if results:
         print(f"mix: every endpoint at once, {args.duration} s, {sum(r['connections'] for r in results.values())} "
               "connections")
