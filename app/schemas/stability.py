@@ -104,7 +104,8 @@ SettlingTimeOut = Annotated[float | None, Field(
     description="ln(100) / slowest decay rate: every mode down to 1 % (s); null unless asymptotically stable.")]
 DampedModesOut = Annotated[list[DampedModeOut], Field(
     description="Every eigenvalue with Im >= 0 and what it means in time (damping_ratio, time_constant_s, "
-    "settling_time_s), slowest decay first; with a wheel or a damper as without.")]
+    "settling_time_s), ordered by decay rate (lowest first, so a growing mode leads) then by frequency (lowest "
+    "first); with a wheel or a damper as without.")]
 
 
 class StabilityResponse(ResponseModel):
