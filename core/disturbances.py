@@ -18,7 +18,7 @@ velocity V = n R along LVLH y.
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -488,3 +488,38 @@ def total_torque_body(disturbances: Sequence[Any], t_s: npt.ArrayLike, dcm: np.n
     for d in disturbances:
         out = out + d.torque_body(t, dcm, orbit)
     return out
+
+
+def in_principal_axes(disturbance: Any, dcm_body_from_given: npt.ArrayLike) -> Any:
+    """The disturbance with its body-axis vectors given in structure axes G turned into the principal axes P.
+
+    v_P = D v_G with D = dcm_body_from_given (core.body_axes, docs/physics.md#structure-axes): body
+    torques and harmonic amplitudes, dipoles, plate normals and centres. LVLH vectors are unchanged.
+    A box of projected areas along G becomes its six faces as plates (normals +-e_i of G, each at the
+    box's centre of pressure): max(0, n.v) + max(0, -n.v) = |n.v|, so the torque is the box's exactly.
+
+    Raises InputError for an object that is not one of this module's models.
+    """
+    d = np.asarray(dcm_body_from_given, dtype=float)
+
+    def turn(v):
+        return np.asarray(v, dtype=float) @ d.T  # rows of (..., 3) vectors: v_P = D v_G
+
+    if isinstance(disturbance, ConstantTorque):
+        if disturbance.frame != "body":
+            return disturbance
+        return replace(disturbance, torque_n_m=turn(disturbance.torque_n_m))
+    if isinstance(disturbance, HarmonicTorque):
+        if disturbance.frame != "body":
+            return disturbance
+        return replace(disturbance, cos_n_m=turn(disturbance.cos_n_m), sin_n_m=turn(disturbance.sin_n_m))
+    if isinstance(disturbance, AerodynamicTorque):
+        if disturbance.projected_areas_m2 is not None:
+            faces = np.vstack([np.eye(3), -np.eye(3)])
+            return replace(disturbance, normals=turn(faces), areas_m2=np.tile(disturbance.projected_areas_m2, 2),
+                           centers_m=np.tile(turn(disturbance.cp_offset_m), (6, 1)), projected_areas_m2=None,
+                           cp_offset_m=None)
+        return replace(disturbance, normals=turn(disturbance.normals), centers_m=turn(disturbance.centers_m))
+    if isinstance(disturbance, MagneticDipoleTorque | IgrfMagneticTorque | TabulatedFieldTorque):
+        return replace(disturbance, dipole_a_m2=turn(disturbance.dipole_a_m2))
+    raise InputError(f"expected a disturbance model of core.disturbances, found {type(disturbance).__name__}")

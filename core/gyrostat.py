@@ -98,6 +98,35 @@ def spherical_damper(inertia_kg_m2: float, coefficient_n_m_s: float) -> Spherica
     return SphericalDamper(jd, c)
 
 
+DIAGONAL_RTOL = 1e-12
+"""Off-diagonal terms of a turned rate damper below this fraction of its largest coefficient are rounding."""
+
+
+def damper_in_principal_axes(damper: object, dcm_body_from_given: npt.ArrayLike) -> RateDamper | SphericalDamper | None:
+    """A damper described in structure axes G, in the principal axes P (v_P = D v_G, core.body_axes).
+
+    A spherical damper has no axes. A rate damper's D_G = diag(d) becomes D_P = D D_G D^T, which
+    must again be diagonal (equal coefficients, or principal axes that are the given ones up to order
+    and sign): the compiled model holds one coefficient per principal axis.
+
+    Raises DamperError, naming the largest off-diagonal term, when it is not.
+    """
+    damper = check_damper(damper)
+    if not isinstance(damper, RateDamper):
+        return damper
+    d = np.asarray(dcm_body_from_given, dtype=float)
+    turned = d @ np.diag(damper.coefficients_n_m_s) @ d.T
+    off = turned - np.diag(np.diag(turned))
+    worst = float(np.max(np.abs(off)))
+    if worst > DIAGONAL_RTOL * max(damper.coefficients_n_m_s):
+        i, j = np.unravel_index(int(np.argmax(np.abs(off))), off.shape)
+        raise DamperError(
+            f"a rate damper given in the structure axes must be diagonal about the principal axes too: expected "
+            f"equal coefficients or principal axes along the given ones, found D[{i}][{j}] = {turned[i, j]:.6g} N m s "
+            "about the principal axes (give its coefficients about the principal axes with body_axes principal)")
+    return RateDamper(tuple(float(v) for v in np.diag(turned)))
+
+
 def check_damper(damper: object) -> RateDamper | SphericalDamper | None:
     """None, a RateDamper or a SphericalDamper (validated again: dataclasses can be built directly)."""
     if damper is None:
