@@ -9,7 +9,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from core.body_axes import history_to_given, rates_to_principal, vectors_to_principal
+from core.disturbances import in_principal_axes
 from core.eccentric_linear import simulate_linear_eccentric
+from core.gyrostat import damper_in_principal_axes
 from core.inertia import PrincipalInertia
 from core.nonlinear import simulate_nonlinear
 from core.orbit import Orbit
@@ -70,8 +72,13 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
         design["wheel_momentum_n_m_s"] = wheel
     if req.damper is not None:
         design["damper"] = req.damper.to_core()
+        if body_axes == "given":
+            design["damper"] = damper_in_principal_axes(design["damper"], principal.dcm_body_from_given)
     if req.disturbances:
         design["disturbances"] = tuple(core_disturbances(req.disturbances, orbit))
+        if body_axes == "given":  # torques, dipoles, plates in the given axes, like every body-axis vector
+            design["disturbances"] = tuple(in_principal_axes(d, principal.dcm_body_from_given)
+                                           for d in design["disturbances"])
     if design and not orbit.is_circular:
         raise RequestError("a wheel, a damper or disturbances are simulated on circular orbits: expected "
                            f"eccentricity 0, found {orbit.eccentricity:g}", field="orbit")

@@ -8,11 +8,11 @@ from fastapi import APIRouter, Body, Request
 from core.body_axes import dcm_to_given, vectors_to_given, vectors_to_principal
 from core.equilibria import Equilibria, equilibria
 from core.frames import euler_123_from_dcm, quaternion_from_dcm
+from core.gyrostat import damper_in_principal_axes
 from core.inertia import PrincipalInertia
 from core.orbit import Orbit
 
 from ..compute import run_heavy
-from ..errors import RequestError
 from ..schemas.errors import HEAVY_RESPONSES
 from ..schemas.gyrostat import (
     EQUILIBRIA_EXAMPLES,
@@ -72,11 +72,8 @@ async def equilibria_route(
     principal = core_inertia(req.inertia_kg_m2)
     damper = None if req.damper is None else req.damper.to_core()
     wheel = req.wheel_momentum_n_m_s
-    if req.body_axes == "given":  # the wheel in principal axes (docs/physics.md#structure-axes)
-        if req.damper is not None and req.damper.kind == "rate" and not np.allclose(
-                principal.dcm_body_from_given, np.eye(3), rtol=0, atol=0):
-            raise RequestError("a rate damper's coefficients are about the principal axes: expected body_axes "
-                               "principal with a rate damper, found body_axes given", field="body_axes")
+    if req.body_axes == "given":  # the wheel and damper in principal axes (docs/physics.md#structure-axes)
+        damper = damper_in_principal_axes(damper, principal.dcm_body_from_given)
         wheel = None if wheel is None else vectors_to_principal(wheel, principal.dcm_body_from_given).tolist()
 
     def work() -> EquilibriaResponse:

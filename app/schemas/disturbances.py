@@ -2,7 +2,8 @@
 
 Each item has a `kind` and an optional `name` for the reports. Unit conversion (deg -> rad) happens
 here, once: `to_core(orbit)` returns the core.disturbances model in SI units. Vectors are in body
-axes (the principal axes of the given inertia) unless the kind ends in _lvlh.
+axes unless the kind ends in _lvlh: the principal axes of the given inertia, or, in /v1/simulate with
+body_axes given, the given (structure) axes (turned by core.disturbances.in_principal_axes).
 """
 
 import math

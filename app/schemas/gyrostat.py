@@ -89,8 +89,9 @@ class EquilibriaRequest(InertiaRequest):
         "principal",
         description="principal (default) or given: with given, wheel_momentum_n_m_s is in the given (structure) "
         "axes of the tensor or mass model, and every attitude and body-axis vector of the answer is of and in them "
-        "(vectors_in; docs/physics.md#structure-axes). A rate damper's coefficients stay about the principal axes, "
-        "so a rate damper needs body_axes principal unless the inertia is principal moments.",
+        "(vectors_in; docs/physics.md#structure-axes). A rate damper's coefficients are then about the given axes "
+        "and must be diagonal about the principal axes too (equal coefficients, or principal axes along the given "
+        "ones), else 422.",
     )
     orbit: OrbitIn = Field(description=CIRCULAR_ORBIT)
     wheel_momentum_n_m_s: vec3(MAX_WHEEL_N_M_S) | None = Field(None, description=WHEEL_DESCRIPTION)

@@ -210,6 +210,73 @@ def test_equilibria_given_axes(client):
 
 def test_equilibria_given_refuses_a_rate_damper_off_the_principal_axes(client):
     r = client.post("/v1/equilibria", json={"inertia_kg_m2": TENSOR, "orbit": ORBIT, "body_axes": "given",
-                                            "damper": {"kind": "rate", "coefficients_n_m_s": [1.0, 1.0, 1.0]}})
-    assert r.status_code in (400, 422), r.text
-    assert "a rate damper's coefficients are about the principal axes" in r.text
+                                            "damper": {"kind": "rate", "coefficients_n_m_s": [1.0, 2.0, 3.0]}})
+    assert r.status_code == 422, r.text
+    assert ("a rate damper given in the structure axes must be diagonal about the principal axes too: expected "
+            "equal coefficients or principal axes along the given ones, found D[") in r.json()["detail"]
+
+
+def test_equilibria_given_takes_an_isotropic_rate_damper(client):
+    damper = {"kind": "rate", "coefficients_n_m_s": [1.0, 1.0, 1.0]}
+    g = client.post("/v1/equilibria", json={"inertia_kg_m2": TENSOR, "orbit": ORBIT, "body_axes": "given",
+                                            "damper": damper})
+    p = client.post("/v1/equilibria", json={"inertia_kg_m2": TENSOR, "orbit": ORBIT, "damper": damper})
+    assert g.status_code == 200, g.text
+    assert [e["verdict"] for e in g.json()["equilibria"]] == [e["verdict"] for e in p.json()["equilibria"]]
+
+
+GIVEN_DISTURBANCES = [  # body-axis vectors in the given axes: a torque, a plate, a box, a dipole (+ one in LVLH)
+    {"kind": "constant_body", "torque_n_m": [2e-6, -1e-6, 3e-6]},
+    {"kind": "constant_lvlh", "torque_n_m": [0.0, 1e-6, 0.0]},
+    {"kind": "aerodynamic", "density_kg_m3": 5e-12,
+     "plates": [{"area_m2": 2.0, "normal": [0.3, -1.0, 0.2], "center_m": [0.4, 0.1, -0.3]}]},
+    {"kind": "aerodynamic", "density_kg_m3": 5e-12, "projected_areas_m2": [1.0, 2.0, 0.5],
+     "cp_offset_m": [0.1, -0.2, 0.3]},
+    {"kind": "magnetic_dipole", "dipole_a_m2": [0.5, -1.0, 2.0], "inclination_deg": 60.0},
+]
+
+
+def in_principal(item):
+    """The same source with its body-axis vectors written in principal components (v_P = D v_G)."""
+    turn = lambda v: (D @ np.asarray(v)).tolist()  # noqa: E731
+    item = dict(item)
+    if item["kind"] == "constant_body":
+        item["torque_n_m"] = turn(item["torque_n_m"])
+    elif item["kind"] == "magnetic_dipole":
+        item["dipole_a_m2"] = turn(item["dipole_a_m2"])
+    elif "plates" in item:
+        item["plates"] = [{**p, "normal": turn(p["normal"]), "center_m": turn(p["center_m"])} for p in item["plates"]]
+    elif "projected_areas_m2" in item:  # a box along the given axes is its six faces in principal axes
+        a, cp = item.pop("projected_areas_m2"), turn(item.pop("cp_offset_m"))
+        item["plates"] = [{"area_m2": a[i % 3], "normal": turn(np.eye(3)[i % 3] * (1 if i < 3 else -1)),
+                           "center_m": cp} for i in range(6)]
+    return item
+
+
+def test_simulate_given_turns_the_disturbances_vectors_too(client):
+    """The given-axes run with vectors in given axes is the principal run with the same vectors in principal
+    components: same attitude (A_G = D^T A_P) at every sample."""
+    alpha_p0 = np.array([0.05, -0.03, 0.08])
+    body = {**SIM, "samples": 21}
+    p = client.post("/v1/simulate", json={**body, "initial": {"alpha_rad": alpha_p0.tolist()},
+                                          "disturbances": [in_principal(d) for d in GIVEN_DISTURBANCES]})
+    g = client.post("/v1/simulate", json={**body, "body_axes": "given",
+                                          "initial": {"alpha_rad": alpha_to_given(alpha_p0, D).tolist()},
+                                          "disturbances": GIVEN_DISTURBANCES})
+    assert p.status_code == 200 and g.status_code == 200, (p.text, g.text)
+    unturned = client.post("/v1/simulate", json={**body, "initial": {"alpha_rad": alpha_p0.tolist()},
+                                                 "disturbances": GIVEN_DISTURBANCES}).json()
+
+    def attitudes(r):
+        return a_123(np.column_stack([r["series"][f"alpha_{a}_rad"] for a in "xyz"]))
+
+    np.testing.assert_allclose(attitudes(g.json()), np.transpose(D) @ attitudes(p.json()), rtol=0, atol=SAME_RUN)
+    # and the check can fail: the vectors left in given components move the body elsewhere
+    assert np.max(np.abs(attitudes(unturned) - attitudes(p.json()))) > 100 * SAME_RUN
+
+
+def test_simulate_given_refuses_a_rate_damper_off_the_principal_axes(client):
+    r = client.post("/v1/simulate", json={**SIM, "body_axes": "given",
+                                          "damper": {"kind": "rate", "coefficients_n_m_s": [0.1, 0.2, 0.3]}})
+    assert r.status_code == 422, r.text
+    assert "must be diagonal about the principal axes too" in r.json()["detail"]
