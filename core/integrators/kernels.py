@@ -28,14 +28,16 @@ NaN, which the integrator reports as a status, instead of raising.
    from q / |q| (the quadratic forms are divided by q.q), so the attitude flow does not depend
    on |q| and q' is homogeneous of degree 1 in q.
 
-   Extensions (section 1b, rhs_full), decided per run by the flag ext[X_ON] so the plain path's
-   arithmetic is exactly the above: a constant wheel momentum h (body axes), I w' + w x (I w + h)
-   = M; a rate damper M = -D w_rel (w_rel = w - rho o); a spherical damper with three more states
-   s = (omega_d - omega) / n after the others (sphere: s' = -(c / (Jd n)) s - w x s - w', body
-   torque c n s); disturbance torques from the tables ``terms`` (body or LVLH torques, or a
-   dipole m in an LVLH field, as Fourier rows in the orbit angle tau = n t) and ``plates``
-   (aerodynamic: drag along the velocity direction v = A e2 in body axes, circular orbits).
-   All torques enter over n^2 (N m / n^2 = kg m^2), momenta over n (kg m^2).
+   Extensions (section 1b), decided per run by the flag ext[X_ON] so the plain path's
+   arithmetic is exactly the above (rhs_full decides every term at run time; rhs_gyrostat and
+   rhs_sphere are its arithmetic for runs without disturbances, KIND_*): a constant wheel
+   momentum h (body axes), I w' + w x (I w + h) = M; a rate damper M = -D w_rel (w_rel =
+   w - rho o); a spherical damper with three more states s = (omega_d - omega) / n after the
+   others (sphere: s' = -(c / (Jd n)) s - w x s - w', body torque c n s); disturbance torques
+   from the tables ``terms`` (body or LVLH torques, or a dipole m in an LVLH field, as Fourier
+   rows in the orbit angle tau = n t) and ``plates`` (aerodynamic: drag along the velocity
+   direction v = A e2 in body axes, circular orbits). All torques enter over n^2
+   (N m / n^2 = kg m^2), momenta over n (kg m^2).
 
 2. Integrator (integrate): adaptive Dormand-Prince 8(5,3). The step, error norm, step-size
    control and initial step follow scipy's DOP853 (scipy/integrate/_ivp/rk.py, common.py;
@@ -44,6 +46,8 @@ NaN, which the integrator reports as a status, instead of raising.
    stages per step that holds a sample; scipy's Dop853DenseOutput), never by linear
    interpolation, so the number of samples does not limit the step size. After each accepted
    step |q| is projected back to 1. Trouble is a status code, and max_steps bounds the work.
+   One copy of the integrator is compiled per right-hand side (_specialised_integrator);
+   integrate picks the copy from ext.
 
 3. Running metrics for runs that keep no samples (update_metrics): max |alpha_x|, |alpha_y|,
    |alpha_z| (1-2-3 angles as core.frames.euler_123_from_dcm), the largest rotation from LVLH
@@ -93,6 +97,39 @@ def c_and_o(q0, q1, q2, q3, inv):
     o2 = 2.0 * (q2 * q3 + q0 * q1) * inv
     o3 = (q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3) * inv
     return c1, c2, c3, o1, o2, o3
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _rigid(tau, y, params, dy):
+    """The rigid body's arithmetic (rhs): write q' (and z') into dy, return what the rest needs.
+
+    Returns (a1, a2, a3, w1, w2, w3, rho, inv, c1, c2, c3, o1, o2, o3): the Euler equations'
+    right-hand sides w' of the plain body, the rates w, the LVLH rate rho, 1 / q.q and c, o.
+    """
+    q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
+    w1, w2, w3 = y[4], y[5], y[6]
+    e = params[P_E]
+    if e == 0.0:
+        rho, g = 1.0, params[P_GG]
+    else:
+        ecos = e * math.cos(params[P_M0] + tau + y[I_Z])
+        inv_u = 1.0 / (1.0 - ecos)
+        rho = params[P_SQRT1ME2] * inv_u * inv_u
+        g = params[P_GG] * inv_u * inv_u * inv_u
+        dy[I_Z] = ecos * inv_u
+    inv = 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    c1, c2, c3, o1, o2, o3 = c_and_o(q0, q1, q2, q3, inv)
+    a1 = params[P_KX] * (w2 * w3 - g * c2 * c3)
+    a2 = params[P_KY] * (w3 * w1 - g * c3 * c1)
+    a3 = params[P_KZ] * (w1 * w2 - g * c1 * c2)
+    r1 = w1 - rho * o1
+    r2 = w2 - rho * o2
+    r3 = w3 - rho * o3
+    dy[0] = 0.5 * (-q1 * r1 - q2 * r2 - q3 * r3)
+    dy[1] = 0.5 * (q0 * r1 + q2 * r3 - q3 * r2)
+    dy[2] = 0.5 * (q0 * r2 + q3 * r1 - q1 * r3)
+    dy[3] = 0.5 * (q0 * r3 + q1 * r2 - q2 * r1)
+    return a1, a2, a3, w1, w2, w3, rho, inv, c1, c2, c3, o1, o2, o3
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -146,10 +183,29 @@ N_PLATE = 8
 """A row of ``plates``: 1/2 rho V^2 Cd A / n^2 (kg m), unit normal (3), centre from the centre of
 mass (3, m), two-sided flag (1.0: projected area |n.v|, a box face pair; 0.0: max(0, n.v))."""
 
+KIND_PLAIN, KIND_GYROSTAT, KIND_SPHERE, KIND_FULL = 0, 1, 2, 3
+KINDS = (KIND_PLAIN, KIND_GYROSTAT, KIND_SPHERE, KIND_FULL)
+"""The right-hand sides the integrator is compiled for, one specialisation each (section 2):
+the plain rigid body (rhs); a wheel and/or a rate damper, no extra state (rhs_gyrostat); the
+same with a spherical damper's three states (rhs_sphere); anything with disturbance torques
+(rhs_full, every term decided at run time). rhs_kind(ext) picks one."""
+
 
 def no_extensions():
     """(ext, terms, plates) of a plain run: the flag off and empty tables."""
     return np.zeros(N_EXT), np.zeros((0, N_TERM)), np.zeros((0, N_PLATE))
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def rhs_kind(ext):
+    """The KIND_* whose right-hand side integrates a run with the extension vector ext."""
+    if ext[X_ON] == 0.0:
+        return KIND_PLAIN
+    if ext[X_DISTURBED] != 0.0:
+        return KIND_FULL
+    if ext[X_SPHERE] != 0.0:
+        return KIND_SPHERE
+    return KIND_GYROSTAT
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -203,49 +259,93 @@ def _disturbance_torque(tau, q0, q1, q2, q3, inv, c1, c2, c3, o1, o2, o3, terms,
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _extensions(tau, y, params, ext, terms, plates, dy):
-    """Add the wheel, damper and disturbance terms to dy[4:7] and fill the sphere's s'."""
-    q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
-    w1, w2, w3 = y[4], y[5], y[6]
-    inv = 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
-    c1, c2, c3, o1, o2, o3 = c_and_o(q0, q1, q2, q3, inv)
-    e = params[P_E]
-    rho = 1.0
-    if e != 0.0:
-        inv_u = 1.0 / (1.0 - e * math.cos(params[P_M0] + tau + y[I_Z]))
-        rho = params[P_SQRT1ME2] * inv_u * inv_u
+def _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext):
+    """Body torque / n^2 of the wheel, -w x h, and of the rate damper, -D (w - rho o)."""
     h1, h2, h3 = ext[X_HX], ext[X_HY], ext[X_HZ]
     t1 = -(w2 * h3 - w3 * h2) - ext[X_DX] * (w1 - rho * o1)
     t2 = -(w3 * h1 - w1 * h3) - ext[X_DY] * (w2 - rho * o2)
     t3 = -(w1 * h2 - w2 * h1) - ext[X_DZ] * (w3 - rho * o3)
-    if ext[X_DISTURBED] != 0.0:
-        d1, d2, d3 = _disturbance_torque(tau, q0, q1, q2, q3, inv, c1, c2, c3, o1, o2, o3, terms, plates)
-        t1 += d1
-        t2 += d2
-        t3 += d3
-    if ext[X_SPHERE] == 0.0:
-        dy[4] += t1 * ext[X_INV_IX]
-        dy[5] += t2 * ext[X_INV_IY]
-        dy[6] += t3 * ext[X_INV_IZ]
-        return
-    j = int(ext[X_SPHERE_AT])
-    s1, s2, s3 = y[j], y[j + 1], y[j + 2]
-    cs = ext[X_SPHERE_C]
-    dy[4] += (t1 + cs * s1) * ext[X_INV_IX]
-    dy[5] += (t2 + cs * s2) * ext[X_INV_IY]
-    dy[6] += (t3 + cs * s3) * ext[X_INV_IZ]
-    rate = ext[X_SPHERE_RATE]
-    dy[j] = -rate * s1 - (w2 * s3 - w3 * s2) - dy[4]
-    dy[j + 1] = -rate * s2 - (w3 * s1 - w1 * s3) - dy[5]
-    dy[j + 2] = -rate * s3 - (w1 * s2 - w2 * s1) - dy[6]
+    return t1, t2, t3
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _body_rates(a1, a2, a3, t1, t2, t3, y, ext, dy):
+    """Write w' = a + M / I into dy[4:7] (M the extension torque / n^2), and with a spherical
+    damper (ext[X_SPHERE]) its torque c n s on the body and the sphere's s' into dy[j:j+3]."""
+    if ext[X_SPHERE] == 0.0:
+        dy[4] = a1 + t1 * ext[X_INV_IX]
+        dy[5] = a2 + t2 * ext[X_INV_IY]
+        dy[6] = a3 + t3 * ext[X_INV_IZ]
+        return
+    w1, w2, w3 = y[4], y[5], y[6]
+    j = int(ext[X_SPHERE_AT])
+    s1, s2, s3 = y[j], y[j + 1], y[j + 2]
+    cs = ext[X_SPHERE_C]
+    b1 = a1 + (t1 + cs * s1) * ext[X_INV_IX]
+    b2 = a2 + (t2 + cs * s2) * ext[X_INV_IY]
+    b3 = a3 + (t3 + cs * s3) * ext[X_INV_IZ]
+    dy[4] = b1
+    dy[5] = b2
+    dy[6] = b3
+    rate = ext[X_SPHERE_RATE]
+    dy[j] = -rate * s1 - (w2 * s3 - w3 * s2) - b1
+    dy[j + 1] = -rate * s2 - (w3 * s1 - w1 * s3) - b2
+    dy[j + 2] = -rate * s3 - (w1 * s2 - w2 * s1) - b3
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _extended(tau, y, params, ext, terms, plates, dy, disturbed):
+    """dy/dtau with the wheel and damper of ext, and the disturbance tables if ``disturbed``."""
+    a1, a2, a3, w1, w2, w3, rho, inv, c1, c2, c3, o1, o2, o3 = _rigid(tau, y, params, dy)
+    t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
+    if disturbed:
+        d1, d2, d3 = _disturbance_torque(tau, y[0], y[1], y[2], y[3], inv, c1, c2, c3, o1, o2, o3, terms, plates)
+        t1 += d1
+        t2 += d2
+        t3 += d3
+    _body_rates(a1, a2, a3, t1, t2, t3, y, ext, dy)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def rhs_gyrostat(tau, y, params, ext, dy):
+    """dy/dtau with a wheel and/or a rate damper (KIND_GYROSTAT: no sphere, no disturbances)."""
+    a1, a2, a3, w1, w2, w3, rho, _, _, _, _, o1, o2, o3 = _rigid(tau, y, params, dy)
+    t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
+    dy[4] = a1 + t1 * ext[X_INV_IX]
+    dy[5] = a2 + t2 * ext[X_INV_IY]
+    dy[6] = a3 + t3 * ext[X_INV_IZ]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def rhs_sphere(tau, y, params, ext, dy):
+    """dy/dtau with a spherical damper's states, and a wheel and a rate damper (KIND_SPHERE)."""
+    a1, a2, a3, w1, w2, w3, rho, _, _, _, _, o1, o2, o3 = _rigid(tau, y, params, dy)
+    t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
+    _body_rates(a1, a2, a3, t1, t2, t3, y, ext, dy)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
 def rhs_full(tau, y, params, ext, terms, plates, dy):
-    """dy/dtau with the extensions of section 1b when ext[X_ON] is set; exactly rhs otherwise."""
-    rhs(tau, y, params, dy)
-    if ext[X_ON] != 0.0:
-        _extensions(tau, y, params, ext, terms, plates, dy)
+    """dy/dtau with every extension of section 1b decided at run time; exactly rhs when ext[X_ON]
+    is off, and exactly rhs_gyrostat or rhs_sphere for the runs those are compiled for."""
+    if ext[X_ON] == 0.0:
+        rhs(tau, y, params, dy)
+    else:
+        _extended(tau, y, params, ext, terms, plates, dy, ext[X_DISTURBED] != 0.0)
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _rhs_of(kind, tau, y, params, ext, terms, plates, dy):
+    """Call the right-hand side of ``kind`` (KIND_*). For the calls made once per run or per
+    sampled step; the stage loop of _specialised_integrator spells the branches out."""
+    if kind == KIND_PLAIN:
+        rhs(tau, y, params, dy)
+    elif kind == KIND_GYROSTAT:
+        rhs_gyrostat(tau, y, params, ext, dy)
+    elif kind == KIND_SPHERE:
+        rhs_sphere(tau, y, params, ext, dy)
+    else:
+        rhs_full(tau, y, params, ext, terms, plates, dy)
 
 
 # ---------------------------------------------------------------- 2. DOP853 integrator
@@ -287,7 +387,7 @@ def _rms_scaled(v, scale):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _initial_step(params, ext, terms, plates, t0, y0, f0, t_bound, rtol, atol, y1, f1, scale):
+def _initial_step(kind, params, ext, terms, plates, t0, y0, f0, t_bound, rtol, atol, y1, f1, scale):
     """Hairer's starting step (scipy.integrate._ivp.common.select_initial_step), order 7."""
     n = y0.shape[0]
     interval = abs(t_bound - t0)
@@ -299,10 +399,7 @@ def _initial_step(params, ext, terms, plates, t0, y0, f0, t_bound, rtol, atol, y
     h0 = min(h0, interval)
     for i in range(n):
         y1[i] = y0[i] + h0 * f0[i]
-    if ext[X_ON] != 0.0:
-        rhs_full(t0 + h0, y1, params, ext, terms, plates, f1)
-    else:
-        rhs(t0 + h0, y1, params, f1)
+    _rhs_of(kind, t0 + h0, y1, params, ext, terms, plates, f1)
     for i in range(n):
         y1[i] = f1[i] - f0[i]
     d2 = _rms_scaled(y1, scale) / h0
@@ -336,15 +433,12 @@ def _stage_state(y, h, K, s, ystage):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _dense_coefficients(t, h, y, y_new, K, ystage, F, params, ext, terms, plates):
+def _dense_coefficients(kind, t, h, y, y_new, K, ystage, F, params, ext, terms, plates):
     """Extra stages 13-15 and the 7 interpolant rows F (scipy's DOP853._dense_output_impl)."""
     n = y.shape[0]
     for s in range(N_STAGES + 1, N_STAGES_EXTENDED):
         _stage_state(y, h, K, s, ystage)
-        if ext[X_ON] != 0.0:
-            rhs_full(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
-        else:
-            rhs(t + C[s] * h, ystage, params, K[s])
+        _rhs_of(kind, t + C[s] * h, ystage, params, ext, terms, plates, K[s])
     for i in range(n):
         dy = y_new[i] - y[i]
         F[0, i] = dy
@@ -377,6 +471,153 @@ def _emit(k, tau_k, yk, params, ext, store, y_out, metrics):
         update_metrics(k, tau_k, yk, params, ext, metrics)
 
 
+def _specialised_integrator(kind):
+    """The integrator (see integrate) compiled for the right-hand side ``kind`` (KIND_*) alone.
+
+    ``kind`` is a constant of the closure, so numba prunes the branches on it and each
+    right-hand side gets a stage loop of its own, calling it directly: the one loop that read
+    every coefficient from ext and branched on its flags made a wheel's step 2.3x the rigid
+    body's, for ~15 more flops per evaluation (benchmarks/RESULTS.md, round 4). numba's cache
+    keeps the four apart and reuses them across processes: its index key hashes the closure's
+    cell, an int (a dispatcher there would carry a per-process uuid into the key, so the cache
+    would never hit; tests/core/test_integrator_specialised.py checks this).
+    """
+
+    @njit(cache=True, nogil=True, error_model="numpy")
+    def integrate_kind(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates):
+        """integrate (below), for the right-hand side ``kind`` only."""
+        n = y0.shape[0]
+        n_samples = tau.shape[0]
+        K = np.empty((N_STAGES_EXTENDED, n))
+        F = np.empty((INTERPOLATOR_POWER, n))
+        y = y0.copy()
+        y_new = np.empty(n)
+        ystage = np.empty(n)
+        yk = np.empty(n)
+        scale = np.empty(n)
+        err5 = np.empty(n)
+        err3 = np.empty(n)
+        f = np.empty(n)
+        t = tau[0]
+        t_bound = tau[n_samples - 1]
+        _rhs_of(kind, t, y, params, ext, terms, plates, f)
+        nfev = 1
+        steps = 0
+        rejected = 0
+        norm_defect = 0.0
+        _emit(0, tau[0], y, params, ext, store, y_out, metrics)
+        k = 1
+        if not (_all_finite(y) and _all_finite(f)):
+            return STATUS_NON_FINITE, k, nfev, steps, rejected, norm_defect, t
+        h_abs = _initial_step(kind, params, ext, terms, plates, t, y, f, t_bound, rtol, atol, ystage, yk, scale)
+        nfev += 1
+        if not (h_abs > 0.0 and math.isfinite(h_abs)):  # scaled norms overflowed (absurd tolerance)
+            h_abs = 0.0
+        status = STATUS_DONE
+        while k < n_samples:
+            min_step = MIN_STEP_ULPS * EPS * max(abs(t), 1.0)
+            if h_abs < min_step:
+                h_abs = min_step
+            accepted = False
+            was_rejected = False
+            finite = True
+            while not accepted:
+                if steps + rejected >= max_steps:
+                    status = STATUS_MAX_STEPS
+                    break
+                if not h_abs >= min_step:
+                    status = STATUS_STEP_COLLAPSE if finite else STATUS_NON_FINITE
+                    break
+                t_new = t + h_abs
+                if t_new > t_bound:
+                    t_new = t_bound
+                h = t_new - t
+                h_abs = h
+                for i in range(n):
+                    K[0, i] = f[i]
+                # the two hot calls spell out the choice of right-hand side: the same branches
+                # in the inlined _rhs_of made every step ~40% dearer (benchmarks/RESULTS.md, round 4)
+                for s in range(1, N_STAGES):
+                    _stage_state(y, h, K, s, ystage)
+                    if kind == KIND_PLAIN:
+                        rhs(t + C[s] * h, ystage, params, K[s])
+                    elif kind == KIND_GYROSTAT:
+                        rhs_gyrostat(t + C[s] * h, ystage, params, ext, K[s])
+                    elif kind == KIND_SPHERE:
+                        rhs_sphere(t + C[s] * h, ystage, params, ext, K[s])
+                    else:
+                        rhs_full(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
+                _combine(B, K, N_STAGES, y_new)
+                for i in range(n):
+                    y_new[i] = y[i] + h * y_new[i]
+                if kind == KIND_PLAIN:
+                    rhs(t_new, y_new, params, K[N_STAGES])
+                elif kind == KIND_GYROSTAT:
+                    rhs_gyrostat(t_new, y_new, params, ext, K[N_STAGES])
+                elif kind == KIND_SPHERE:
+                    rhs_sphere(t_new, y_new, params, ext, K[N_STAGES])
+                else:
+                    rhs_full(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
+                nfev += N_STAGES
+                # scipy DOP853._estimate_error_norm: h |e5|^2 / sqrt((|e5|^2 + 0.01 |e3|^2) n)
+                _combine(E5, K, N_STAGES + 1, err5)
+                _combine(E3, K, N_STAGES + 1, err3)
+                e5 = 0.0
+                e3 = 0.0
+                for i in range(n):
+                    sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
+                    e5 += (err5[i] / sc) ** 2
+                    e3 += (err3[i] / sc) ** 2
+                if e5 == 0.0 and e3 == 0.0:
+                    err = 0.0
+                else:
+                    err = h * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+                finite = _all_finite(y_new)
+                if not math.isfinite(err):  # overflow of the scaled error: reject as hard as allowed
+                    err = math.inf
+                if finite and err < 1.0:
+                    factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
+                    if was_rejected:
+                        factor = min(1.0, factor)
+                    h_abs *= factor
+                    accepted = True
+                else:
+                    factor = MIN_FACTOR if not finite else max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)
+                    h_abs *= factor
+                    was_rejected = True
+                    rejected += 1
+            if not accepted:
+                break
+            steps += 1
+            if tau[k] <= t_new:
+                _dense_coefficients(kind, t, h, y, y_new, K, ystage, F, params, ext, terms, plates)
+                nfev += N_STAGES_EXTENDED - N_STAGES - 1
+                while k < n_samples and tau[k] <= t_new:
+                    _dense_eval((tau[k] - t) / h, y, F, yk)
+                    _emit(k, tau[k], yk, params, ext, store, y_out, metrics)
+                    k += 1
+            qn = 0.0
+            for i in range(Q_SLICE):
+                qn += y_new[i] * y_new[i]
+            qn = math.sqrt(qn)
+            norm_defect = max(norm_defect, abs(qn - 1.0))
+            for i in range(n):
+                y[i] = y_new[i]
+                f[i] = K[N_STAGES, i]
+            # q' is homogeneous of degree 1 in q (section 1), so rescaling q rescales it alike
+            for i in range(Q_SLICE):
+                y[i] /= qn
+                f[i] /= qn
+            t = t_new
+        return status, k, nfev, steps, rejected, norm_defect, t
+
+    return integrate_kind
+
+
+_INTEGRATORS = tuple(_specialised_integrator(kind) for kind in KINDS)
+integrate_plain, integrate_gyrostat, integrate_sphere, integrate_full = _INTEGRATORS
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates):
     """Integrate the attitude dynamics from tau[0] through the sample times tau.
@@ -402,126 +643,14 @@ def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext
     number of sample times reached, max_norm_defect the largest | |q| - 1 | removed by the
     projection, tau_reached the end of the last accepted step.
     """
-    n = y0.shape[0]
-    n_samples = tau.shape[0]
-    K = np.empty((N_STAGES_EXTENDED, n))
-    F = np.empty((INTERPOLATOR_POWER, n))
-    y = y0.copy()
-    y_new = np.empty(n)
-    ystage = np.empty(n)
-    yk = np.empty(n)
-    scale = np.empty(n)
-    err5 = np.empty(n)
-    err3 = np.empty(n)
-    f = np.empty(n)
-    t = tau[0]
-    t_bound = tau[n_samples - 1]
-    # decided once per run, and rhs called directly on a plain run: routing every evaluation
-    # through rhs_full (or an inlined wrapper) made LLVM's code for the stage loop 2-3x slower
-    extended = ext[X_ON] != 0.0
-    if extended:
-        rhs_full(t, y, params, ext, terms, plates, f)
-    else:
-        rhs(t, y, params, f)
-    nfev = 1
-    steps = 0
-    rejected = 0
-    norm_defect = 0.0
-    _emit(0, tau[0], y, params, ext, store, y_out, metrics)
-    k = 1
-    if not (_all_finite(y) and _all_finite(f)):
-        return STATUS_NON_FINITE, k, nfev, steps, rejected, norm_defect, t
-    h_abs = _initial_step(params, ext, terms, plates, t, y, f, t_bound, rtol, atol, ystage, yk, scale)
-    nfev += 1
-    if not (h_abs > 0.0 and math.isfinite(h_abs)):  # scaled norms overflowed (absurd tolerance)
-        h_abs = 0.0
-    status = STATUS_DONE
-    while k < n_samples:
-        min_step = MIN_STEP_ULPS * EPS * max(abs(t), 1.0)
-        if h_abs < min_step:
-            h_abs = min_step
-        accepted = False
-        was_rejected = False
-        finite = True
-        while not accepted:
-            if steps + rejected >= max_steps:
-                status = STATUS_MAX_STEPS
-                break
-            if not h_abs >= min_step:
-                status = STATUS_STEP_COLLAPSE if finite else STATUS_NON_FINITE
-                break
-            t_new = t + h_abs
-            if t_new > t_bound:
-                t_new = t_bound
-            h = t_new - t
-            h_abs = h
-            for i in range(n):
-                K[0, i] = f[i]
-            for s in range(1, N_STAGES):
-                _stage_state(y, h, K, s, ystage)
-                if extended:
-                    rhs_full(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
-                else:
-                    rhs(t + C[s] * h, ystage, params, K[s])
-            _combine(B, K, N_STAGES, y_new)
-            for i in range(n):
-                y_new[i] = y[i] + h * y_new[i]
-            if extended:
-                rhs_full(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
-            else:
-                rhs(t_new, y_new, params, K[N_STAGES])
-            nfev += N_STAGES
-            # scipy DOP853._estimate_error_norm: h |e5|^2 / sqrt((|e5|^2 + 0.01 |e3|^2) n)
-            _combine(E5, K, N_STAGES + 1, err5)
-            _combine(E3, K, N_STAGES + 1, err3)
-            e5 = 0.0
-            e3 = 0.0
-            for i in range(n):
-                sc = atol + max(abs(y[i]), abs(y_new[i])) * rtol
-                e5 += (err5[i] / sc) ** 2
-                e3 += (err3[i] / sc) ** 2
-            if e5 == 0.0 and e3 == 0.0:
-                err = 0.0
-            else:
-                err = h * e5 / math.sqrt((e5 + 0.01 * e3) * n)
-            finite = _all_finite(y_new)
-            if not math.isfinite(err):  # overflow of the scaled error: reject as hard as allowed
-                err = math.inf
-            if finite and err < 1.0:
-                factor = MAX_FACTOR if err == 0.0 else min(MAX_FACTOR, SAFETY * err**ERROR_EXPONENT)
-                if was_rejected:
-                    factor = min(1.0, factor)
-                h_abs *= factor
-                accepted = True
-            else:
-                factor = MIN_FACTOR if not finite else max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)
-                h_abs *= factor
-                was_rejected = True
-                rejected += 1
-        if not accepted:
-            break
-        steps += 1
-        if tau[k] <= t_new:
-            _dense_coefficients(t, h, y, y_new, K, ystage, F, params, ext, terms, plates)
-            nfev += N_STAGES_EXTENDED - N_STAGES - 1
-            while k < n_samples and tau[k] <= t_new:
-                _dense_eval((tau[k] - t) / h, y, F, yk)
-                _emit(k, tau[k], yk, params, ext, store, y_out, metrics)
-                k += 1
-        qn = 0.0
-        for i in range(Q_SLICE):
-            qn += y_new[i] * y_new[i]
-        qn = math.sqrt(qn)
-        norm_defect = max(norm_defect, abs(qn - 1.0))
-        for i in range(n):
-            y[i] = y_new[i]
-            f[i] = K[N_STAGES, i]
-        # q' is homogeneous of degree 1 in q (section 1), so rescaling q rescales it alike
-        for i in range(Q_SLICE):
-            y[i] /= qn
-            f[i] /= qn
-        t = t_new
-    return status, k, nfev, steps, rejected, norm_defect, t
+    kind = rhs_kind(ext)
+    if kind == KIND_PLAIN:
+        return integrate_plain(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates)
+    if kind == KIND_GYROSTAT:
+        return integrate_gyrostat(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates)
+    if kind == KIND_SPHERE:
+        return integrate_sphere(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates)
+    return integrate_full(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates)
 
 
 # ---------------------------------------------------------------- 3. running metrics
