@@ -100,6 +100,14 @@ def c_and_o(q0, q1, q2, q3, inv):
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _kepler_rate(e, tau, y, params):
+    """(e cos E, 1 / (1 - e cos E), rho = nu' / n) on an eccentric orbit, E from the state z."""
+    ecos = e * math.cos(params[P_M0] + tau + y[I_Z])
+    inv_u = 1.0 / (1.0 - ecos)
+    return ecos, inv_u, params[P_SQRT1ME2] * inv_u * inv_u
+
+
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _rigid(tau, y, params, dy):
     """The rigid body's arithmetic (rhs): write q' (and z') into dy, return what the rest needs.
 
@@ -112,9 +120,7 @@ def _rigid(tau, y, params, dy):
     if e == 0.0:
         rho, g = 1.0, params[P_GG]
     else:
-        ecos = e * math.cos(params[P_M0] + tau + y[I_Z])
-        inv_u = 1.0 / (1.0 - ecos)
-        rho = params[P_SQRT1ME2] * inv_u * inv_u
+        ecos, inv_u, rho = _kepler_rate(e, tau, y, params)
         g = params[P_GG] * inv_u * inv_u * inv_u
         dy[I_Z] = ecos * inv_u
     inv = 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
@@ -188,7 +194,7 @@ KINDS = (KIND_PLAIN, KIND_GYROSTAT, KIND_SPHERE, KIND_FULL)
 """The right-hand sides the integrator is compiled for, one specialisation each (section 2):
 the plain rigid body (rhs); a wheel and/or a rate damper, no extra state (rhs_gyrostat); the
 same with a spherical damper's three states (rhs_sphere); anything with disturbance torques
-(rhs_full, every term decided at run time). rhs_kind(ext) picks one."""
+(rhs_full's arithmetic, the other terms decided at run time). rhs_kind(ext) picks one."""
 
 
 def no_extensions():
@@ -293,19 +299,6 @@ def _body_rates(a1, a2, a3, t1, t2, t3, y, ext, dy):
     dy[j + 2] = -rate * s3 - (w1 * s2 - w2 * s1) - b3
 
 
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def _extended(tau, y, params, ext, terms, plates, dy, disturbed):
-    """dy/dtau with the wheel and damper of ext, and the disturbance tables if ``disturbed``."""
-    a1, a2, a3, w1, w2, w3, rho, inv, c1, c2, c3, o1, o2, o3 = _rigid(tau, y, params, dy)
-    t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
-    if disturbed:
-        d1, d2, d3 = _disturbance_torque(tau, y[0], y[1], y[2], y[3], inv, c1, c2, c3, o1, o2, o3, terms, plates)
-        t1 += d1
-        t2 += d2
-        t3 += d3
-    _body_rates(a1, a2, a3, t1, t2, t3, y, ext, dy)
-
-
 @njit(cache=True, nogil=True, error_model="numpy")
 def rhs_gyrostat(tau, y, params, ext, dy):
     """dy/dtau with a wheel and/or a rate damper (KIND_GYROSTAT: no sphere, no disturbances)."""
@@ -324,14 +317,34 @@ def rhs_sphere(tau, y, params, ext, dy):
     _body_rates(a1, a2, a3, t1, t2, t3, y, ext, dy)
 
 
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
+def _extensions(tau, y, params, ext, terms, plates, dy):
+    """Add the wheel, damper and disturbance terms to dy[4:7], which holds rhs's, and fill the
+    sphere's s' (c, o and rho recomputed from y: the same values rhs used)."""
+    q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
+    w1, w2, w3 = y[4], y[5], y[6]
+    inv = 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3)
+    c1, c2, c3, o1, o2, o3 = c_and_o(q0, q1, q2, q3, inv)
+    e = params[P_E]
+    rho = 1.0
+    if e != 0.0:
+        _, _, rho = _kepler_rate(e, tau, y, params)
+    t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
+    if ext[X_DISTURBED] != 0.0:
+        d1, d2, d3 = _disturbance_torque(tau, q0, q1, q2, q3, inv, c1, c2, c3, o1, o2, o3, terms, plates)
+        t1 += d1
+        t2 += d2
+        t3 += d3
+    _body_rates(dy[4], dy[5], dy[6], t1, t2, t3, y, ext, dy)
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
 def rhs_full(tau, y, params, ext, terms, plates, dy):
     """dy/dtau with every extension of section 1b decided at run time; exactly rhs when ext[X_ON]
     is off, and exactly rhs_gyrostat or rhs_sphere for the runs those are compiled for."""
-    if ext[X_ON] == 0.0:
-        rhs(tau, y, params, dy)
-    else:
-        _extended(tau, y, params, ext, terms, plates, dy, ext[X_DISTURBED] != 0.0)
+    rhs(tau, y, params, dy)
+    if ext[X_ON] != 0.0:
+        _extensions(tau, y, params, ext, terms, plates, dy)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -545,8 +558,9 @@ def _specialised_integrator(kind):
                         rhs_gyrostat(t + C[s] * h, ystage, params, ext, K[s])
                     elif kind == KIND_SPHERE:
                         rhs_sphere(t + C[s] * h, ystage, params, ext, K[s])
-                    else:
-                        rhs_full(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
+                    else:  # rhs_full with ext[X_ON] set (rhs_kind), its extensions inlined: ~10% faster
+                        rhs(t + C[s] * h, ystage, params, K[s])
+                        _extensions(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
                 _combine(B, K, N_STAGES, y_new)
                 for i in range(n):
                     y_new[i] = y[i] + h * y_new[i]
@@ -557,7 +571,8 @@ def _specialised_integrator(kind):
                 elif kind == KIND_SPHERE:
                     rhs_sphere(t_new, y_new, params, ext, K[N_STAGES])
                 else:
-                    rhs_full(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
+                    rhs(t_new, y_new, params, K[N_STAGES])
+                    _extensions(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
                 nfev += N_STAGES
                 # scipy DOP853._estimate_error_norm: h |e5|^2 / sqrt((|e5|^2 + 0.01 |e3|^2) n)
                 _combine(E5, K, N_STAGES + 1, err5)
