@@ -3,9 +3,10 @@
 Run from the repository root:  .venv/bin/python benchmarks/simulate.py
 Problem (as shared/PERFORMANCE.md): inertia (100, 200, 250) kg m^2, 500 km circular orbit,
 1 deg initial angles on each axis, 100 orbits, 200 samples per orbit (20,001 samples).
-Damped section (issue 15, ``--damped`` runs it alone): the cost per orbit of the compiled run
-with a wheel, a rate damper, a spherical damper (3 more states) and disturbance torques against
-today's plain rigid body, measured in the same process, ratio printed.
+Damped section (issue 15, ``--damped`` runs it alone): the cost per orbit and per step of the
+compiled run with a wheel, a rate damper, a spherical damper (3 more states) and disturbance
+torques against the plain rigid body, measured in the same process: ratio, state count, the
+ratio the states alone predict (n_states / 7) and a check against it; disturbance terms per term.
 Reference: scipy solve_ivp DOP853 at rtol 1e-13 (cross-checked with the compiled one at 3e-14).
 Baseline: core.simulate.simulate_nonlinear_scipy (solve_ivp DOP853 on the compiled RHS), at the
 tolerance whose error matches the compiled simulator's at its default. Timings are warm (best
@@ -77,49 +78,78 @@ def max_angle_error(history, reference):
     return float(np.max(np.abs(history.alpha_rad - reference.alpha_rad)))
 
 
+DISTURBANCES = [dist.constant_torque([1e-6, 0.0, 2e-6]), dist.harmonic_torque(2, [1e-6, 0, 0], [0, 1e-6, 0]),
+                dist.aerodynamic_torque(density_kg_m3=1e-12, projected_areas_m2=[1.0, 2.0, 1.0],
+                                        cp_offset_m=[0.05, 0.0, 0.02]),
+                dist.magnetic_dipole_torque([0.1, 0.0, 0.0], inclination_rad=1.0)]
 DAMPED_CASES = {
     "plain rigid body (today's)": {},
     "pitch wheel 0.02 N m s": {"wheel_momentum_n_m_s": [0.0, 0.0, 0.02]},
-    "wheel + rate damper": {"wheel_momentum_n_m_s": [0.0, 0.0, 0.02], "damper": rate_damper([0.3, 0.3, 0.3])},
+    "rate damper 0.003 N m s": {"damper": rate_damper([0.003, 0.003, 0.003])},
+    "wheel + rate damper 0.003 N m s": {"wheel_momentum_n_m_s": [0.0, 0.0, 0.02],
+                                        "damper": rate_damper([0.003, 0.003, 0.003])},
     "wheel + spherical damper (+3 states)": {"wheel_momentum_n_m_s": [0.0, 0.0, 0.02],
                                              "damper": spherical_damper(20.0, 0.5)},
-    "rate damper + 4 disturbances": {
-        "damper": rate_damper([0.3, 0.3, 0.3]),
-        "disturbances": [dist.constant_torque([1e-6, 0.0, 2e-6]), dist.harmonic_torque(2, [1e-6, 0, 0], [0, 1e-6, 0]),
-                         dist.aerodynamic_torque(density_kg_m3=1e-12, projected_areas_m2=[1.0, 2.0, 1.0],
-                                                 cp_offset_m=[0.05, 0.0, 0.02]),
-                         dist.magnetic_dipole_torque([0.1, 0.0, 0.0], inclination_rad=1.0)]},
+    "1 disturbance (constant torque)": {"disturbances": DISTURBANCES[:1]},
+    "rate damper + 4 disturbances": {"damper": rate_damper([0.003, 0.003, 0.003]), "disturbances": DISTURBANCES},
 }
+"""The rate dampers are weak (0.003 N m s) so that their runs take thousands of steps, like the
+others: a 0.3 N m s damper stills the librations within a few orbits and its 300-step run's
+per-step figure is then mostly the call's fixed cost."""
+PER_TERM = {"1 disturbance (constant torque)": ("plain rigid body (today's)", 1),
+            "rate damper + 4 disturbances": ("rate damper 0.003 N m s", 4)}
+"""Disturbance cases and the case without the terms their per-term cost is measured against."""
+PLAIN_STATES = 7
+STATE_SLACK = 1.15
+"""A case passes when its per-step cost is at most STATE_SLACK times what its state count
+alone predicts (n_states / 7 of the plain step: the stage combinations, error norm and
+dense output all scale with the state count, the extension terms add ~15 flops per
+evaluation). Disturbance terms are extra torque evaluations the states do not predict: their
+cases are reported per term, not judged."""
 
 
 def damped_cost(repeat):
     """Cost of each DAMPED_CASES run against the plain one, in one process: per orbit with the
-    benchmark's 200 samples per orbit (a history, what a user pays), and per step attempt of a run
-    that keeps only its two end samples (the right-hand side's cost, samples left out). The cases
-    are timed in turn, round after round, and each keeps its best: a shared machine's load then
-    falls on all of them alike."""
+    benchmark's 200 samples per orbit (simulate_nonlinear: a history, what a user pays), and per
+    step attempt of the compiled integrator alone (nonlinear.run_kernel on prepared inputs, two
+    samples, so neither the validation nor the samples count). The cases are timed in turn, round
+    after round, and each keeps its best: a shared machine's load then falls on all of them alike."""
     t = sample_times(ORBITS * ORBIT.period_s, ORBITS * SAMPLES_PER_ORBIT + 1)
     ends = np.array([0.0, t[-1]])
+    tau_ends = ends * ORBIT.mean_motion_rad_s
     nonlinear.warm_up()
     print(f"damped vs undamped: {ORBITS} orbits, default rtol, best of {repeat} interleaved rounds; per orbit "
-          f"with {t.size} samples stored; per step attempt with 2 samples (integration alone)")
+          f"with {t.size} samples stored; per step attempt of the integrator alone (2 samples)")
+    preps = {name: nonlinear.prepare_run(MOMENTS, ORBIT, ALPHA0, [0, 0, 0], ends, "gravity_gradient", DEFAULT_RTOL,
+                                         nonlinear.MAX_STEPS, **kw) for name, kw in DAMPED_CASES.items()}
     best = {name: [math.inf, math.inf] for name in DAMPED_CASES}
     steps = {}
     for _ in range(repeat):
         for name, kw in DAMPED_CASES.items():
+            prep = preps[name]
             start = time.perf_counter()
             simulate_nonlinear(MOMENTS, ORBIT, ALPHA0, [0, 0, 0], t, **kw)
             mid = time.perf_counter()
-            m = nonlinear.simulate_metrics(MOMENTS, ORBIT, ALPHA0, [0, 0, 0], ends, **kw)
+            run = nonlinear.run_kernel(prep.params, prep.y0, tau_ends, prep.rtol, prep.max_steps, False, prep.ext)
             end = time.perf_counter()
             best[name] = [min(best[name][0], mid - start), min(best[name][1], end - mid)]
-            steps[name] = m.diagnostics["steps"] + m.diagnostics["rejected_steps"]
-    base = None
-    for name, (hist, bare) in best.items():
-        per_orbit, per_step = hist / ORBITS * 1e6, bare / steps[name] * 1e6
-        base = base or (per_orbit, per_step)
-        print(f"  {name:38s} {per_orbit:7.0f} us/orbit ({per_orbit / base[0]:.2f}x)   {per_step:5.2f} us/step "
-              f"({per_step / base[1]:.2f}x, {steps[name]} steps)")
+            steps[name] = run.steps + run.rejected
+    per_step = {name: bare / steps[name] * 1e6 for name, (_, bare) in best.items()}
+    base_orbit, base_step = best["plain rigid body (today's)"][0] / ORBITS * 1e6, per_step["plain rigid body (today's)"]
+    print(f"  {'case':38s} {'us/orbit':>8s} {'ratio':>6s} {'us/step':>8s} {'ratio':>6s} {'states':>6s} "
+          f"{'expected from states':>20s}  {'check':7s} steps")
+    for name in DAMPED_CASES:
+        n_states = preps[name].y0.size
+        expected = n_states / PLAIN_STATES
+        ratio = per_step[name] / base_step
+        check = ("per term" if name in PER_TERM else
+                 "ok" if ratio <= STATE_SLACK * expected else f"OVER {STATE_SLACK:g}x")
+        print(f"  {name:38s} {best[name][0] / ORBITS * 1e6:8.0f} {best[name][0] / ORBITS * 1e6 / base_orbit:6.2f} "
+              f"{per_step[name]:8.3f} {ratio:6.2f} {n_states:6d} {expected:20.2f}  {check:7s} {steps[name]}")
+    for name, (without, terms) in PER_TERM.items():
+        extra = (per_step[name] - per_step[without]) / terms
+        print(f"  disturbance terms: {name}: {extra:.3f} us per step per term over '{without}' "
+              f"({extra / base_step:.2f} plain steps)")
 
 
 def main():
