@@ -97,8 +97,11 @@ DAMPED_CASES = {
 others: a 0.3 N m s damper stills the librations within a few orbits and its 300-step run's
 per-step figure is then mostly the call's fixed cost."""
 PER_TERM = {"1 disturbance (constant torque)": ("plain rigid body (today's)", 1),
-            "rate damper + 4 disturbances": ("rate damper 0.003 N m s", 4)}
-"""Disturbance cases and the case without the terms their per-term cost is measured against."""
+            "rate damper + 4 disturbances": ("1 disturbance (constant torque)", 3)}
+"""Disturbance cases, the case their extra terms are counted against and how many they add: the
+first term over the plain run (it also pays for the disturbed copy's generic right-hand side),
+then three more over the one-term run (the generic right-hand side computes the rate damper's
+terms whether or not they are zero, so only the table rows differ)."""
 PLAIN_STATES = 7
 STATE_SLACK = 1.15
 """A case passes when its per-step cost is at most STATE_SLACK times what its state count
