@@ -635,7 +635,8 @@ integrate_plain, integrate_gyrostat, integrate_sphere, integrate_full = _INTEGRA
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates):
-    """Integrate the attitude dynamics from tau[0] through the sample times tau.
+    """Integrate the attitude dynamics from tau[0] through the sample times tau, with the copy
+    of the integrator compiled for the run's right-hand side (rhs_kind(ext)).
 
     Parameters
     ----------
