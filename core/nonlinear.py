@@ -421,7 +421,7 @@ def warm_up() -> float:
     tau = np.linspace(0.0, 1.0, 3)
     run = run_kernel(params, y0, tau, 1e-8, 1000, True)
     run_kernel(params, y0, tau, 1e-8, 1000, False)
-    # compiling integrate compiles its four right-hand-side copies (kernels.KINDS); this run
+    # compiling integrate compiles its right-hand-side copies (kernels.KINDS); this run
     # (a spherical damper) also checks the extended path runs
     x, terms, plates = no_extensions()
     x[kernels.X_ON], x[kernels.X_SPHERE], x[kernels.X_SPHERE_AT] = 1.0, 1.0, 8.0

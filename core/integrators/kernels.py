@@ -29,8 +29,8 @@ NaN, which the integrator reports as a status, instead of raising.
    on |q| and q' is homogeneous of degree 1 in q.
 
    Extensions (section 1b), decided per run by the flag ext[X_ON] so the plain path's
-   arithmetic is exactly the above (rhs_full decides every term at run time; rhs_gyrostat and
-   rhs_sphere are its arithmetic for runs without disturbances, KIND_*): a constant wheel
+   arithmetic is exactly the above (rhs_full decides every term at run time; rhs_gyrostat is
+   its arithmetic for runs without disturbances, KIND_*): a constant wheel
    momentum h (body axes), I w' + w x (I w + h) = M; a rate damper M = -D w_rel (w_rel =
    w - rho o); a spherical damper with three more states s = (omega_d - omega) / n after the
    others (sphere: s' = -(c / (Jd n)) s - w x s - w', body torque c n s); disturbance torques
@@ -189,12 +189,13 @@ N_PLATE = 8
 """A row of ``plates``: 1/2 rho V^2 Cd A / n^2 (kg m), unit normal (3), centre from the centre of
 mass (3, m), two-sided flag (1.0: projected area |n.v|, a box face pair; 0.0: max(0, n.v))."""
 
-KIND_PLAIN, KIND_GYROSTAT, KIND_SPHERE, KIND_FULL = 0, 1, 2, 3
-KINDS = (KIND_PLAIN, KIND_GYROSTAT, KIND_SPHERE, KIND_FULL)
+KIND_PLAIN, KIND_GYROSTAT, KIND_FULL = 0, 1, 2
+KINDS = (KIND_PLAIN, KIND_GYROSTAT, KIND_FULL)
 """The right-hand sides the integrator is compiled for, one specialisation each (section 2):
-the plain rigid body (rhs); a wheel and/or a rate damper, no extra state (rhs_gyrostat); the
-same with a spherical damper's three states (rhs_sphere); anything with disturbance torques
-(rhs_full's arithmetic, the other terms decided at run time). rhs_kind(ext) picks one."""
+the plain rigid body (rhs); a wheel, a rate damper and/or a spherical damper's three states
+(rhs_gyrostat; the sphere is a run-time branch: a separate copy for runs without it measured
+no faster); anything with disturbance torques (rhs_full's arithmetic, the other terms decided
+at run time). rhs_kind(ext) picks one."""
 
 
 def no_extensions():
@@ -209,8 +210,6 @@ def rhs_kind(ext):
         return KIND_PLAIN
     if ext[X_DISTURBED] != 0.0:
         return KIND_FULL
-    if ext[X_SPHERE] != 0.0:
-        return KIND_SPHERE
     return KIND_GYROSTAT
 
 
@@ -301,17 +300,8 @@ def _body_rates(a1, a2, a3, t1, t2, t3, y, ext, dy):
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def rhs_gyrostat(tau, y, params, ext, dy):
-    """dy/dtau with a wheel and/or a rate damper (KIND_GYROSTAT: no sphere, no disturbances)."""
-    a1, a2, a3, w1, w2, w3, rho, _, _, _, _, o1, o2, o3 = _rigid(tau, y, params, dy)
-    t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
-    dy[4] = a1 + t1 * ext[X_INV_IX]
-    dy[5] = a2 + t2 * ext[X_INV_IY]
-    dy[6] = a3 + t3 * ext[X_INV_IZ]
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def rhs_sphere(tau, y, params, ext, dy):
-    """dy/dtau with a spherical damper's states, and a wheel and a rate damper (KIND_SPHERE)."""
+    """dy/dtau with a wheel, a rate damper and a spherical damper's states, each as ext gives it
+    (KIND_GYROSTAT: no disturbances)."""
     a1, a2, a3, w1, w2, w3, rho, _, _, _, _, o1, o2, o3 = _rigid(tau, y, params, dy)
     t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
     _body_rates(a1, a2, a3, t1, t2, t3, y, ext, dy)
@@ -341,7 +331,7 @@ def _extensions(tau, y, params, ext, terms, plates, dy):
 @njit(cache=True, nogil=True, error_model="numpy")
 def rhs_full(tau, y, params, ext, terms, plates, dy):
     """dy/dtau with every extension of section 1b decided at run time; exactly rhs when ext[X_ON]
-    is off, and exactly rhs_gyrostat or rhs_sphere for the runs those are compiled for."""
+    is off, and exactly rhs_gyrostat for the runs without disturbances."""
     rhs(tau, y, params, dy)
     if ext[X_ON] != 0.0:
         _extensions(tau, y, params, ext, terms, plates, dy)
@@ -355,8 +345,6 @@ def _rhs_of(kind, tau, y, params, ext, terms, plates, dy):
         rhs(tau, y, params, dy)
     elif kind == KIND_GYROSTAT:
         rhs_gyrostat(tau, y, params, ext, dy)
-    elif kind == KIND_SPHERE:
-        rhs_sphere(tau, y, params, ext, dy)
     else:
         rhs_full(tau, y, params, ext, terms, plates, dy)
 
@@ -491,7 +479,7 @@ def _specialised_integrator(kind):
     right-hand side gets a stage loop of its own, calling it directly: the one loop that read
     every coefficient from ext and branched on its flags made a wheel's step 2.3x the rigid
     body's, for ~15 more flops per evaluation (benchmarks/RESULTS.md, round 4). numba's cache
-    keeps the four apart and reuses them across processes: its index key hashes the closure's
+    keeps the copies apart and reuses them across processes: its index key hashes the closure's
     cell, an int (a dispatcher there would carry a per-process uuid into the key, so the cache
     would never hit; tests/core/test_integrator_specialised.py checks this).
     """
@@ -556,8 +544,6 @@ def _specialised_integrator(kind):
                         rhs(t + C[s] * h, ystage, params, K[s])
                     elif kind == KIND_GYROSTAT:
                         rhs_gyrostat(t + C[s] * h, ystage, params, ext, K[s])
-                    elif kind == KIND_SPHERE:
-                        rhs_sphere(t + C[s] * h, ystage, params, ext, K[s])
                     else:  # rhs_full with ext[X_ON] set (rhs_kind), its extensions inlined: ~10% faster
                         rhs(t + C[s] * h, ystage, params, K[s])
                         _extensions(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
@@ -568,8 +554,6 @@ def _specialised_integrator(kind):
                     rhs(t_new, y_new, params, K[N_STAGES])
                 elif kind == KIND_GYROSTAT:
                     rhs_gyrostat(t_new, y_new, params, ext, K[N_STAGES])
-                elif kind == KIND_SPHERE:
-                    rhs_sphere(t_new, y_new, params, ext, K[N_STAGES])
                 else:
                     rhs(t_new, y_new, params, K[N_STAGES])
                     _extensions(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
@@ -630,7 +614,7 @@ def _specialised_integrator(kind):
 
 
 _INTEGRATORS = tuple(_specialised_integrator(kind) for kind in KINDS)
-integrate_plain, integrate_gyrostat, integrate_sphere, integrate_full = _INTEGRATORS
+integrate_plain, integrate_gyrostat, integrate_full = _INTEGRATORS
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -664,8 +648,6 @@ def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext
         return integrate_plain(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates)
     if kind == KIND_GYROSTAT:
         return integrate_gyrostat(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates)
-    if kind == KIND_SPHERE:
-        return integrate_sphere(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates)
     return integrate_full(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates)
 
 

@@ -46,10 +46,10 @@ CASES = {
     "eccentric-wheel-rate": (ECCENTRIC, {"wheel_momentum_n_m_s": [0.0, 0.01, 0.02],
                                          "damper": rate_damper([0.3, 0.3, 0.3])}, kernels.KIND_GYROSTAT,
                              "d8581762d4339117"),
-    "sphere": (CIRCULAR, {"damper": spherical_damper(20.0, 0.5)}, kernels.KIND_SPHERE, "04b46a6919ff218d"),
+    "sphere": (CIRCULAR, {"damper": spherical_damper(20.0, 0.5)}, kernels.KIND_GYROSTAT, "04b46a6919ff218d"),
     "wheel-sphere": (CIRCULAR, {"wheel_momentum_n_m_s": [0.0, 0.0, 0.02], "damper": spherical_damper(20.0, 0.5)},
-                     kernels.KIND_SPHERE, "cb69c27d02a74650"),
-    "eccentric-sphere": (ECCENTRIC, {"damper": spherical_damper(20.0, 0.5)}, kernels.KIND_SPHERE,
+                     kernels.KIND_GYROSTAT, "cb69c27d02a74650"),
+    "eccentric-sphere": (ECCENTRIC, {"damper": spherical_damper(20.0, 0.5)}, kernels.KIND_GYROSTAT,
                          "c75839cfc394eb36"),
     "disturbances": (CIRCULAR, {"disturbances": DISTURBANCES}, kernels.KIND_FULL, "803437bb2112188a"),
     "rate-disturbances": (CIRCULAR, {"damper": rate_damper([0.3, 0.3, 0.3]), "disturbances": DISTURBANCES},
@@ -127,10 +127,8 @@ def test_specialised_right_hand_sides_are_rhs_full_bit_for_bit(q, w, s, z, tau, 
         kind = CASES[name][2]
         if kind == kernels.KIND_PLAIN:
             kernels.rhs(tau, y, prep.params, got)
-        elif kind == kernels.KIND_GYROSTAT:
-            kernels.rhs_gyrostat(tau, y, prep.params, ext, got)
         else:
-            kernels.rhs_sphere(tau, y, prep.params, ext, got)
+            kernels.rhs_gyrostat(tau, y, prep.params, ext, got)
         assert want.tobytes() == got.tobytes(), name
 
 
@@ -138,7 +136,7 @@ def test_every_copy_is_cached_under_a_key_the_same_in_every_process():
     # numba's cache key hashes the closure's cells: ints are the same in every process, a
     # dispatcher (a right-hand side captured by the closure) pickles with a per-process uuid
     # and would make every process compile anew
-    assert len(COPIES) == len(kernels.KINDS) == 4
+    assert len(COPIES) == len(kernels.KINDS) == 3
     for kind, copy in COPIES.items():
         cells = [c.cell_contents for c in copy.py_func.__closure__]
         assert cells == [kind] and all(type(c) is int for c in cells)
