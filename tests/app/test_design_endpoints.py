@@ -656,6 +656,7 @@ def convert(client, values, src, dst, status=200):
 @given(st.sampled_from(EULERS).flatmap(lambda r: st.tuples(st.just(r), euler_angles(r))), st.sampled_from(FRAMES),
        st.sampled_from(FRAMES), st.sampled_from(EULERS + QUATS + ("dcm",)), st.sampled_from(("rad", "deg")))
 @example(("euler_123", np.array([0.0, 9.69e-13, 0.0])), "lvlh", "lvlh", "euler_313", "rad")  # issue 11
+@example(("euler_123", np.array([np.pi, -1.2, np.pi])), "lvlh", "lvlh", "euler_321", "rad")  # back as -pi + 4e-16
 def test_conversions_round_trip_through_the_endpoint(client, rep_angles, f_in, f_out, rep_out, unit):
     rep_in, angles = rep_angles
     src = {"frame": f_in, "representation": rep_in, "unit": unit}
@@ -666,7 +667,11 @@ def test_conversions_round_trip_through_the_endpoint(client, rep_angles, f_in, f
     assert there["from"]["representation"] == rep_in and there["to"]["representation"] == rep_out
     back = convert(client, there["to"]["values"], dst, src)
     if not there["to"]["singular"]:
-        np.testing.assert_allclose(back["to"]["values"], values, rtol=0, atol=1e-9 if unit == "deg" else 1e-11)
+        # equal modulo 2 pi: an angle at the cut (pi) may come back as -pi + an ulp, both in (-pi, pi]
+        turn = 360.0 if unit == "deg" else 2.0 * np.pi
+        diff = np.asarray(back["to"]["values"]) - np.asarray(values)
+        np.testing.assert_allclose(diff - turn * np.round(diff / turn), 0.0, rtol=0,
+                                   atol=1e-9 if unit == "deg" else 1e-11)
     np.testing.assert_allclose(back["internal"]["dcm_body_from_lvlh"], there["internal"]["dcm_body_from_lvlh"],
                                atol=1e-13)
     # the internal attitude is what core.conventions says
