@@ -558,3 +558,30 @@ def nonlinear_check(moments: npt.ArrayLike, orbit: Orbit, disturbances: Sequence
         np.sqrt(np.mean(alpha[:-1] ** 2, axis=0)), float(np.max(2.0 * np.arccos(np.clip(np.abs(q[:, 0]), 0, 1)))),
         lin.peak_rad, lin.max_angle_rad, nfev, method,
     )
+
+
+def budget_in_given_axes(budget: PointingBudget, dcm_body_from_given: npt.ArrayLike) -> PointingBudget:
+    """The budget with its torques and angles in structure axes G instead of the principal axes P.
+
+    A small rotation alpha of the principal axes from their nominal attitude (LVLH) is the same
+    rotation of the given axes from theirs (A_G = D^T at nominal, D = dcm_body_from_given), with
+    components alpha_G = D^T alpha_P: A_G = D^T (I - [alpha_P x]) = (I - [alpha_G x]) D^T
+    (docs/physics.md#structure-axes). Every harmonic's torque and angles turn that way; the peaks and
+    RMS per axis are recomputed from the turned harmonics (the largest angle does not change).
+    """
+    d = np.asarray(dcm_body_from_given, dtype=float)
+
+    def turn(v):
+        return np.asarray(v, dtype=float) @ d  # v_G = D^T v_P for a row vector
+
+    def source(s: SourceResponse) -> SourceResponse:
+        harmonics = [HarmonicResponse(h.harmonic, h.frequency_rad_s, turn(h.torque_cos_n_m), turn(h.torque_sin_n_m),
+                                      turn(h.cos_rad), turn(h.sin_rad)) for h in s.harmonics]
+        if not s.bounded:
+            return _unbounded(s.name, s.kind, harmonics, s.reason, s.resonant_mode)
+        return _summarise(s.name, s.kind, harmonics, budget.mean_motion_rad_s)
+
+    notes = budget.notes + ("body_axes given: torques and angles in the given (structure) axes, the angles those "
+                            "axes' small rotation from their nominal attitude",)
+    return PointingBudget(tuple(source(s) for s in budget.sources), source(budget.total), budget.plant_description,
+                          budget.mean_motion_rad_s, budget.superposition, notes)
