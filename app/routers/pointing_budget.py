@@ -5,6 +5,7 @@ the optional nonlinear check integrates the full dynamics. Both run in the worke
 """
 
 import math
+from dataclasses import dataclass
 from typing import Annotated
 
 import numpy as np
@@ -12,8 +13,19 @@ from fastapi import APIRouter, Body, Request
 from pydantic import Field
 from starlette.responses import Response
 
-from core.gyrostat import WheelNotAlongPitchError
-from core.pointing_budget import NonlinearCheck, PointingBudget, SourceResponse, nonlinear_check, pointing_budget
+from core.body_axes import vectors_to_principal
+from core.disturbances import in_principal_axes
+from core.gyrostat import WheelNotAlongPitchError, damper_in_principal_axes, rate_damper
+from core.inertia import PrincipalInertia
+from core.orbit import Orbit
+from core.pointing_budget import (
+    NonlinearCheck,
+    PointingBudget,
+    SourceResponse,
+    budget_in_given_axes,
+    nonlinear_check,
+    pointing_budget,
+)
 
 from ..compute import run_heavy
 from ..errors import RequestError
@@ -80,14 +92,27 @@ def budget_response(req, principal, orbit, budget: PointingBudget,
                     check: NonlinearCheck | None) -> PointingBudgetResponse:
     return PointingBudgetResponse(
         inertia=InertiaOut.from_core(principal, req.inertia_kg_m2), orbit=OrbitOut.from_core(orbit),
-        model=budget.plant_description, mean_motion_rad_s=budget.mean_motion_rad_s,
+        vectors_in=req.body_axes, model=budget.plant_description, mean_motion_rad_s=budget.mean_motion_rad_s,
         superposition=budget.superposition, notes=list(budget.notes),
         sources=[source_out(s) for s in budget.sources], total=source_out(budget.total),
         nonlinear_check=None if check is None else check_out(check),
     )
 
 
-def _prepare(req: PointingBudgetRequest):
+@dataclass(frozen=True)
+class BudgetInputs:
+    """The request in SI units and principal axes (the given axes' vectors turned, body_axes given)."""
+
+    principal: PrincipalInertia
+    orbit: Orbit
+    disturbances: tuple
+    wheel_momentum_n_m_s: list[float] | None
+    damper: object
+    rate_damping_n_m_s: list[float] | None
+    given: bool
+
+
+def _prepare(req: PointingBudgetRequest) -> BudgetInputs:
     principal = core_inertia(req.inertia_kg_m2)
     orbit = req.orbit.to_core(allow_eccentric=True)
     if req.nonlinear_check is not None and not orbit.is_circular:
@@ -96,16 +121,31 @@ def _prepare(req: PointingBudgetRequest):
     if req.has_wheel_or_damper() and not orbit.is_circular:
         raise RequestError("a wheel or a damper is analysed on circular orbits: expected eccentricity 0, found "
                            f"{orbit.eccentricity:g}", field="orbit")
-    return principal, orbit, core_disturbances(req.disturbances, orbit)
+    disturbances = tuple(core_disturbances(req.disturbances, orbit))
+    wheel, damper, rate = req.wheel_momentum_n_m_s, req.core_damper(), req.rate_damping_n_m_s
+    given = req.body_axes == "given"
+    if given:  # every body-axis vector of the request in principal axes (docs/physics.md#structure-axes)
+        if req.nonlinear_check is not None:
+            raise RequestError("the nonlinear check reports the principal axes' angles: expected body_axes principal "
+                               "with nonlinear_check, found body_axes given", field="nonlinear_check")
+        d = principal.dcm_body_from_given
+        disturbances = tuple(in_principal_axes(x, d) for x in disturbances)
+        wheel = None if wheel is None else vectors_to_principal(wheel, d).tolist()
+        if rate is not None:
+            damper, rate = rate_damper(rate), None
+        damper = damper_in_principal_axes(damper, d)
+    return BudgetInputs(principal, orbit, disturbances, wheel, damper, rate, given)
 
 
-def _budget(req: PointingBudgetRequest, principal, orbit, disturbances) -> PointingBudget:
-    """core.pointing_budget.pointing_budget of the request's design, wheel and damper."""
+def _budget(inputs: BudgetInputs) -> PointingBudget:
+    """core.pointing_budget.pointing_budget of the request's design, wheel and damper, in the request's axes."""
     try:
-        return pointing_budget(principal.moments_kg_m2, orbit, disturbances, rate_damping_n_m_s=req.rate_damping_n_m_s,
-                               wheel_momentum_n_m_s=req.wheel_momentum_n_m_s, damper=req.core_damper())
+        budget = pointing_budget(inputs.principal.moments_kg_m2, inputs.orbit, inputs.disturbances,
+                                 rate_damping_n_m_s=inputs.rate_damping_n_m_s,
+                                 wheel_momentum_n_m_s=inputs.wheel_momentum_n_m_s, damper=inputs.damper)
     except WheelNotAlongPitchError as exc:
         raise RequestError(str(exc), field="wheel_momentum_n_m_s") from None
+    return budget_in_given_axes(budget, inputs.principal.dcm_body_from_given) if inputs.given else budget
 
 
 @router.post("/pointing-budget", operation_id="pointing-budget-compute", response_model=PointingBudgetResponse,
@@ -123,16 +163,17 @@ async def pointing_budget_route(
     A pitch wheel (`wheel_momentum_n_m_s` = [0, 0, hz]) and a `damper` (rate or spherical) make the plant the
     linear gyrostat of core.gyrostat; the nonlinear check integrates them too.
     """
-    principal, orbit, disturbances = _prepare(req)
+    inputs = _prepare(req)
 
     def work() -> Response:
-        budget = _budget(req, principal, orbit, disturbances)
+        budget = _budget(inputs)
         check = None
         if req.nonlinear_check is not None:
-            check = nonlinear_check(principal.moments_kg_m2, orbit, disturbances, req.rate_damping_n_m_s,
-                                    orbits=req.nonlinear_check.orbits, budget=budget,
-                                    wheel_momentum_n_m_s=req.wheel_momentum_n_m_s, damper=req.core_damper())
-        return json_response(budget_response(req, principal, orbit, budget, check).model_dump(mode="json"))
+            check = nonlinear_check(inputs.principal.moments_kg_m2, inputs.orbit, inputs.disturbances,
+                                    inputs.rate_damping_n_m_s, orbits=req.nonlinear_check.orbits, budget=budget,
+                                    wheel_momentum_n_m_s=inputs.wheel_momentum_n_m_s, damper=inputs.damper)
+        out = budget_response(req, inputs.principal, inputs.orbit, budget, check)
+        return json_response(out.model_dump(mode="json"))
 
     return await run_heavy(request, work)
 
@@ -145,10 +186,10 @@ async def pointing_budget_plot(
 ) -> Response:
     """Bar chart of the budget: the steady peak angle (deg) about x, y, z for each source and the total."""
     fmt = picture_format(req.format, request.headers.get("accept"))
-    principal, orbit, disturbances = _prepare(req)
+    inputs = _prepare(req)
 
     def work() -> Response:
-        budget = _budget(req, principal, orbit, disturbances)
+        budget = _budget(inputs)
         with rendering():
             data = figure_bytes(pointing_budget_figure(budget, req.width_px, req.height_px), fmt)
         return picture_response(data, fmt, "pointing-budget")

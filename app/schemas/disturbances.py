@@ -14,6 +14,7 @@ from pydantic import Field, model_validator
 from core import disturbances as dist
 from core.atmosphere import msis_density
 
+from .attitude import BodyAxes, vectors_in_field
 from .base import RequestModel, ResponseModel, vec3
 from .gyrostat import WheelDamperIn
 from .inertia import InertiaOut, InertiaRequest
@@ -183,6 +184,13 @@ class PointingBudgetRequest(InertiaRequest, WheelDamperIn):
     """A design (with a pitch wheel and a damper if it has them), an orbit and disturbances: the steady pointing
     error of the linear model."""
 
+    body_axes: BodyAxes = Field(
+        "principal",
+        description="principal (default) or given: with given, for a tensor or a mass model, every body-axis vector "
+        "of the request (disturbance torques, dipoles, plates, wheel, rate damper coefficients) is in the given "
+        "(structure) axes, and every torque and angle of the answer too: the angles are then the small rotation of "
+        "the given axes from their nominal attitude (vectors_in; docs/physics.md#structure-axes). A rate damper must "
+        "be diagonal about the principal axes too. The nonlinear check needs principal.")
     orbit: OrbitIn = Field(
         description="Orbit; circular, or eccentric (perigee_altitude_km): then eccentricity is a source.")
     disturbances: list[Disturbance] = Field(
@@ -321,6 +329,7 @@ class PointingBudgetResponse(ResponseModel):
 
     inertia: InertiaOut = Field(description="Principal moments and body axes used.")
     orbit: OrbitOut = Field(description="Orbit used.")
+    vectors_in: BodyAxes = vectors_in_field()
     model: str = Field(
         description="The linear model the budget used (rigid body, or gyrostat with its wheel and damper)."
     )

@@ -186,3 +186,69 @@ def test_nonlinear_check_that_stops_comes_back_as_data(client):
     chk = r.json()["nonlinear_check"]
     assert chk["success"] is False and chk["peak_rad"] == [None, None, None]
     assert chk["message"].startswith("stopped: ") and "(at most 2000 steps per orbit)" in chk["message"]
+
+
+# --- body_axes given ----------------------------------------------------------------------------
+
+from core.frames import dcm_from_quaternion  # noqa: E402
+from core.inertia import principal_axes  # noqa: E402
+
+TURN = dcm_from_quaternion(np.array([0.9, 0.25, -0.3, 0.2]))
+TENSOR = (TURN.T @ np.diag([100.0, 200.0, 250.0]) @ TURN).tolist()
+D = principal_axes(TENSOR).dcm_body_from_given
+GIVEN = [{"kind": "constant_body", "torque_n_m": [2e-7, -1e-7, 3e-7]},
+         {"kind": "harmonic_body", "harmonic": 2, "cos_n_m": [1e-7, 0.0, 0.0], "sin_n_m": [0.0, 2e-7, 1e-7]},
+         {"kind": "magnetic_dipole", "dipole_a_m2": [0.1, -0.2, 0.3], "inclination_deg": 50.0}]
+BUDGET_ROUNDING = 1e-9
+"""Relative agreement of a budget computed from turned inputs and one turned after: the same linear solves
+on vectors turned before or after (~1e-15), then a bounded peak search to xatol 1e-12 of the period."""
+
+
+def turned(item):
+    turn = lambda v: (D @ np.asarray(v)).tolist()  # noqa: E731
+    out = dict(item)
+    for key in ("torque_n_m", "cos_n_m", "sin_n_m", "dipole_a_m2"):
+        if key in out:
+            out[key] = turn(out[key])
+    return out
+
+
+def test_pointing_budget_given_is_the_principal_budget_in_given_axes(client):
+    orbit = {"altitude_km": 600.0}
+    g = client.post("/v1/pointing-budget", json={"inertia_kg_m2": TENSOR, "orbit": orbit, "body_axes": "given",
+                                                 "disturbances": GIVEN, "rate_damping_n_m_s": [0.01, 0.01, 0.01]})
+    p = client.post("/v1/pointing-budget", json={"inertia_kg_m2": TENSOR, "orbit": orbit, "disturbances":
+                                                 [turned(x) for x in GIVEN], "rate_damping_n_m_s": [0.01, 0.01, 0.01]})
+    assert g.status_code == 200 and p.status_code == 200, (g.text, p.text)
+    g, p = g.json(), p.json()
+    assert (g["vectors_in"], p["vectors_in"]) == ("given", "principal")
+    for sg, sp in zip(g["sources"] + [g["total"]], p["sources"] + [p["total"]], strict=True):
+        for hg, hp in zip(sg["harmonics"], sp["harmonics"], strict=True):
+            for key in ("torque_cos_n_m", "torque_sin_n_m", "cos_rad", "sin_rad"):
+                scale = max(np.max(np.abs(hp[key])), 1e-300)
+                np.testing.assert_allclose(hg[key], np.asarray(hp[key]) @ D, rtol=0, atol=BUDGET_ROUNDING * scale)
+        assert sg["max_angle_rad"] == pytest.approx(sp["max_angle_rad"], rel=BUDGET_ROUNDING)
+    # the check can fail: the given vectors read as principal ones give another budget
+    wrong = client.post("/v1/pointing-budget", json={"inertia_kg_m2": TENSOR, "orbit": orbit, "disturbances": GIVEN,
+                                                     "rate_damping_n_m_s": [0.01, 0.01, 0.01]}).json()
+    assert abs(wrong["total"]["max_angle_rad"] - p["total"]["max_angle_rad"]) > 1e-3 * p["total"]["max_angle_rad"]
+
+
+def test_pointing_budget_given_peaks_are_of_the_turned_angles(client):
+    """The per-axis peak of the given axes' angles is the max over an orbit of |D^T alpha_P(t)|_i."""
+    body = {"inertia_kg_m2": TENSOR, "orbit": {"altitude_km": 600.0}, "disturbances": GIVEN[1:2]}
+    g = client.post("/v1/pointing-budget", json={**body, "body_axes": "given"}).json()
+    p = client.post("/v1/pointing-budget", json={**body, "disturbances": [turned(GIVEN[1])]}).json()
+    h = p["total"]["harmonics"]
+    t = np.linspace(0.0, 2.0 * np.pi, 20001)
+    alpha_p = sum(np.outer(np.cos(x["harmonic"] * t), x["cos_rad"]) + np.outer(np.sin(x["harmonic"] * t), x["sin_rad"])
+                  for x in h)
+    np.testing.assert_allclose(g["total"]["peak_rad"], np.max(np.abs(alpha_p @ D), axis=0), rtol=1e-6)
+
+
+def test_pointing_budget_given_refuses_the_nonlinear_check(client):
+    r = client.post("/v1/pointing-budget", json={"inertia_kg_m2": TENSOR, "orbit": {"altitude_km": 600.0},
+                                                 "body_axes": "given", "disturbances": GIVEN[:1],
+                                                 "nonlinear_check": {"orbits": 2}})
+    assert r.status_code == 422, r.text
+    assert "expected body_axes principal with nonlinear_check, found body_axes given" in r.json()["detail"]
