@@ -12,6 +12,7 @@ core.orientations use it freely.
 K parameters are dimensionless.
 """
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -88,14 +89,57 @@ def _curve_kx_derivatives(t):
     e = 14.0 - 6.0 * t + s
     e1 = -6.0 + s1
     d0, d1, d2 = t * e, e + t * e1, 2.0 * e1 + t * s2
-    n0, n1, n2 = 2.0 * (1.0 + 3.0 * t) ** 2, 12.0 * (1.0 + 3.0 * t), 36.0
+    u = 1.0 + 3.0 * t
+    n0, n1, n2 = 2.0 * u**2, 12.0 * u, 36.0
     g = n0 / d0
-    q = (n1 * d0 - n0 * d1) / d0**2  # g'
-    g2 = (n2 * d0 - n0 * d2) / d0**2 - 2.0 * d1 * q / d0
+    d0_sq = d0**2
+    q = (n1 * d0 - n0 * d1) / d0_sq  # g'
+    g2 = (n2 * d0 - n0 * d2) / d0_sq - 2.0 * d1 * q / d0
     return g, q, g2
 
 
 CURVE_BOUND_KX, CURVE_BOUND_KY, CURVE_BOUND_REACH = _curve_bound_points()
+
+
+def _curve_search(x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Ky of the nearest arc point and its squared distance, for flat arrays x, y (the arc only)."""
+    ts = np.linspace(CURVE_KY_MIN, CURVE_KY_MAX, CURVE_SAMPLES)
+    gs = stability_curve_kx(ts)
+    d2s = (gs[None, :] - x[:, None]) ** 2 + (ts[None, :] - y[:, None]) ** 2
+    # the squared distance along the arc has at most two local minima (the arc bends once):
+    # refine the best two sampled local minima, so a far point whose nearest basin falls
+    # between samples is not lost
+    pad = np.pad(d2s, ((0, 0), (1, 1)), constant_values=np.inf)
+    local = (d2s <= pad[:, :-2]) & (d2s <= pad[:, 2:])
+    masked = np.where(local, d2s, np.inf)
+    rows = np.arange(x.size)
+    first = np.argmin(masked, axis=1)  # the two smallest by two argmin passes: cheaper than a sort of the row
+    masked[rows, first] = np.inf
+    second = np.argmin(masked, axis=1)
+    # both starts refined in one pass over arrays of 2m points (elementwise: the same numbers as one by one)
+    k = np.concatenate([first, second])
+    xx, yy = np.concatenate([x, x]), np.concatenate([y, y])
+    t = ts[k]
+    lo = ts[np.maximum(k - 1, 0)]
+    hi = ts[np.minimum(k + 1, CURVE_SAMPLES - 1)]
+    for _ in range(CURVE_NEWTON_STEPS):
+        g, g1, g2 = _curve_kx_derivatives(t)
+        gx = g - xx
+        g1_sq = g1 * g1
+        h = gx * g1 + (t - yy)
+        dh = g1_sq + gx * g2 + 1.0
+        dh = np.where(dh > 0.0, dh, g1_sq + 1.0)  # Gauss-Newton where the curve bends away
+        t = np.clip(t - h / dh, lo, hi)
+    d2 = (stability_curve_kx(t) - xx) ** 2 + (t - yy) ** 2
+    d2_sample = np.concatenate([d2s[rows, first], d2s[rows, second]])
+    t = np.where(d2 <= d2_sample, t, ts[k])  # never worse than the sample
+    d2 = np.minimum(d2, d2_sample)
+    m = x.size
+    t1, t2, d2_1, d2_2 = t[:m], t[m:], d2[:m], d2[m:]
+    better = d2_1 < np.inf  # the first start against none yet, then the second against the first
+    best_t, best_d2 = np.where(better, t1, np.nan), np.where(better, d2_1, np.inf)
+    better = d2_2 < best_d2
+    return np.where(better, t2, best_t), np.where(better, d2_2, best_d2)
 
 
 def curve_distance(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -112,39 +156,7 @@ def curve_distance(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[FloatArray, Fl
     x, y = np.broadcast_arrays(np.asarray(kx, dtype=float), np.asarray(ky, dtype=float))
     shape = x.shape
     x, y = x.ravel(), y.ravel()
-    ts = np.linspace(CURVE_KY_MIN, CURVE_KY_MAX, CURVE_SAMPLES)
-    gs = stability_curve_kx(ts)
-    d2s = (gs[None, :] - x[:, None]) ** 2 + (ts[None, :] - y[:, None]) ** 2
-    # the squared distance along the arc has at most two local minima (the arc bends once):
-    # refine the best two sampled local minima, so a far point whose nearest basin falls
-    # between samples is not lost
-    pad = np.pad(d2s, ((0, 0), (1, 1)), constant_values=np.inf)
-    local = (d2s <= pad[:, :-2]) & (d2s <= pad[:, 2:])
-    masked = np.where(local, d2s, np.inf)
-    rows = np.arange(x.size)
-    first = np.argmin(masked, axis=1)  # the two smallest by two argmin passes: cheaper than a sort of the row
-    masked[rows, first] = np.inf
-    second = np.argmin(masked, axis=1)
-    best_t = np.full(x.size, np.nan)
-    best_d2 = np.full(x.size, np.inf)
-    for k in (first, second):
-        t = ts[k]
-        lo = ts[np.maximum(k - 1, 0)]
-        hi = ts[np.minimum(k + 1, CURVE_SAMPLES - 1)]
-        for _ in range(CURVE_NEWTON_STEPS):
-            g, g1, g2 = _curve_kx_derivatives(t)
-            h = (g - x) * g1 + (t - y)
-            dh = g1 * g1 + (g - x) * g2 + 1.0
-            dh = np.where(dh > 0.0, dh, g1 * g1 + 1.0)  # Gauss-Newton where the curve bends away
-            t = np.clip(t - h / dh, lo, hi)
-        d2 = (stability_curve_kx(t) - x) ** 2 + (t - y) ** 2
-        d2_sample = d2s[rows, k]
-        t = np.where(d2 <= d2_sample, t, ts[k])  # never worse than the sample
-        d2 = np.minimum(d2, d2_sample)
-        better = d2 < best_d2
-        best_t = np.where(better, t, best_t)
-        best_d2 = np.where(better, d2, best_d2)
-    t, d2 = best_t, best_d2
+    t, d2 = _curve_search(x, y)
     fx = stability_curve_kx(t)
     tx, ty = CURVE_TOUCH_POINT  # the isolated touching point of the other branch
     d2_touch = (x - tx) ** 2 + (y - ty) ** 2
@@ -183,14 +195,47 @@ def boundary_distances(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[FloatArray
     return dist, foot
 
 
+CURVE_BOUND_CELLS = 128
+"""Cells per side of the grid over the physical square [-1, 1]^2 that bounds the distance to the curve
+from below (:func:`_curve_bound_grid`)."""
+
+
+def _rect_gap(lo: FloatArray, hi: FloatArray, at: FloatArray) -> FloatArray:
+    """Gap along one axis between the intervals [lo, hi] (rows) and the points at (columns); 0 inside."""
+    return np.maximum(np.maximum(lo[:, None] - at[None, :], at[None, :] - hi[:, None]), 0.0)
+
+
+@functools.cache
+def _curve_bound_grid() -> FloatArray:
+    """(CURVE_BOUND_CELLS, CURVE_BOUND_CELLS) lower bounds on the distance to the curve from any point of each
+    cell (x index, y index) of the physical square, cells enlarged by 1e-9 (a point's cell is found by
+    rounding) and bounds lowered by 1e-12 (the rounding of a computed distance).
+
+    A point's distance to the arc is at least its distance to the arc's bounding box and at least its distance
+    to the nearest of CURVE_BOUND_POINTS less CURVE_BOUND_REACH (:func:`_curve_bound_points`); the curve is the
+    arc and CURVE_TOUCH_POINT. Each bound is taken at the cell's nearest point to the box, the points, the
+    touching point. Measured on the 100,000 random designs of benchmarks/batch_http.py: 14,500 points left to
+    search (12,500 with the bound points taken per point, at three times the cost of the look-up).
+    """
+    edges = np.linspace(-1.0, 1.0, CURVE_BOUND_CELLS + 1)
+    lo, hi = edges[:-1] - 1e-9, edges[1:] + 1e-9
+    gx = _rect_gap(lo, hi, np.concatenate([CURVE_BOUND_KX, [CURVE_TOUCH_POINT[0]]]))
+    gy = _rect_gap(lo, hi, np.concatenate([CURVE_BOUND_KY, [CURVE_TOUCH_POINT[1]]]))
+    to_points = np.hypot(gx[:, None, :], gy[None, :, :])  # (x cell, y cell, point)
+    arc = np.min(to_points[:, :, :-1], axis=-1) - CURVE_BOUND_REACH
+    box_x = np.maximum(np.maximum(lo - 0.0, -1.0 - hi), 0.0)  # the box [-1, 0] x [CURVE_KY_MIN, CURVE_KY_MAX]
+    box_y = np.maximum(np.maximum(lo - CURVE_KY_MAX, CURVE_KY_MIN - hi), 0.0)
+    box = np.hypot(box_x[:, None], box_y[None, :])
+    return np.minimum(np.maximum(box, arc), to_points[:, :, -1]) - 1e-12
+
+
 def nearest_boundary_distance(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[FloatArray, IntArray]:
     """Distance to the nearest boundary and its index in BOUNDARY_KEYS, for many points.
 
     Same values as the row minimum of :func:`boundary_distances`, but the curve is only
-    searched where it can be nearer than the nearest line: its distance is at least the
-    distance to its bounding box [-1, 0] x [-1/3, sqrt(6) - 2.5] (or to CURVE_TOUCH_POINT), and at
-    least the distance to the nearest of the CURVE_BOUND_POINTS arc points less CURVE_BOUND_REACH.
-    The second bound halves the points searched for 100,000 random designs (22,700 -> 12,500).
+    searched where it can be nearer than the nearest line: inside the physical square, where the lower
+    bound of the point's cell (:func:`_curve_bound_grid`) does not exceed the nearest line's distance;
+    outside it, at every finite point. For 100,000 random designs 14,500 points are searched.
     """
     x = np.asarray(kx, dtype=float)
     y = np.asarray(ky, dtype=float)
@@ -201,25 +246,21 @@ def nearest_boundary_distance(kx: npt.ArrayLike, ky: npt.ArrayLike) -> tuple[Flo
     undecided = np.isnan(best)
     if np.any(undecided):  # argmin takes the first NaN
         idx[undecided] = np.argmin(np.stack([ax, ay, ad], axis=-1)[undecided], axis=-1)
-    bx = np.maximum(np.maximum(-1.0 - x, x), 0.0)
-    by = np.maximum(np.maximum(CURVE_KY_MIN - y, y - CURVE_KY_MAX), 0.0)
-    lower = np.minimum(np.hypot(bx, by), np.hypot(x - CURVE_TOUCH_POINT[0], y - CURVE_TOUCH_POINT[1]))
-    near = np.isfinite(best) & (lower <= best)  # <=: on a tie the curve may still be nearer
-    if np.any(near):
-        # a tighter bound where the box's is not enough: the nearest point of _curve_bound_points less its
-        # reach (or the touching point); only the points it keeps are searched (curve_distance is per point)
-        cand = np.flatnonzero(near)
-        xs, ys = x[cand], y[cand]
-        d2s = (CURVE_BOUND_KX[None, :] - xs[:, None]) ** 2 + (CURVE_BOUND_KY[None, :] - ys[:, None]) ** 2
-        touch = np.hypot(xs - CURVE_TOUCH_POINT[0], ys - CURVE_TOUCH_POINT[1])
-        near[cand] = np.minimum(np.sqrt(d2s.min(axis=1)) - CURVE_BOUND_REACH, touch) <= best[cand]
-    if np.any(near):
-        dc = curve_distance(x[near], y[near])[0]
-        closer = dc < best[near]
-        sub_best, sub_idx = best[near], idx[near]
-        sub_best[closer] = dc[closer]
-        sub_idx[closer] = 3
-        best[near], idx[near] = sub_best, sub_idx
+    near = np.isfinite(best)  # best is NaN where x or y is
+    inside = np.flatnonzero(near & (ax <= 1.0) & (ay <= 1.0))
+    if inside.size:
+        half = CURVE_BOUND_CELLS / 2
+        i = np.minimum(((x[inside] + 1.0) * half).astype(np.intp), CURVE_BOUND_CELLS - 1)
+        j = np.minimum(((y[inside] + 1.0) * half).astype(np.intp), CURVE_BOUND_CELLS - 1)
+        near[inside] = _curve_bound_grid()[i, j] <= best[inside]  # <=: on a tie the curve may still be nearer
+    at = np.flatnonzero(near)
+    if at.size:
+        xs, ys = x[at], y[at]
+        t, d2 = _curve_search(xs, ys)
+        dc = np.sqrt(np.minimum(d2, (xs - CURVE_TOUCH_POINT[0]) ** 2 + (ys - CURVE_TOUCH_POINT[1]) ** 2))
+        closer = at[dc < best[at]]
+        best[closer] = dc[dc < best[at]]
+        idx[closer] = 3
     return best, idx
 
 

@@ -15,11 +15,14 @@ from core.batch_stability import INVALID
 from core.errors import InputError
 from core.inertia import k_parameters
 from core.k_plane import (
+    CURVE_BOUND_CELLS,
     CURVE_BOUND_KX,
     CURVE_BOUND_KY,
     CURVE_BOUND_REACH,
     CURVE_KY_MAX,
     CURVE_KY_MIN,
+    CURVE_TOUCH_POINT,
+    _curve_bound_grid,
     boundary_distances,
     curve_distance,
     k_plane_margins,
@@ -92,6 +95,31 @@ def test_every_point_of_the_arc_is_within_the_reach_of_a_bound_point():
         gap = np.minimum(gap, np.hypot(_CURVE[:, 0] - bx, _CURVE[:, 1] - by))
     assert gap.max() <= CURVE_BOUND_REACH
     assert CURVE_BOUND_REACH < 0.02  # tight enough to prune: about half the arc length between bound points
+
+
+def test_the_cell_bound_never_exceeds_the_bound_of_any_point_of_its_cell():
+    """The grid of nearest_boundary_distance: each cell's bound is at most, at every point of the cell, the
+    larger of the distance to the arc's box and the distance to the nearest bound point less the reach (both
+    proved lower bounds: the test above), or the distance to the touching point. Random points, and the cell
+    edges, where rounding picks a point's cell."""
+    rng = np.random.default_rng(7)
+    edges = np.linspace(-1.0, 1.0, CURVE_BOUND_CELLS + 1)
+    on_edges = np.concatenate([edges, np.nextafter(edges, 2.0), np.nextafter(edges, -2.0)])
+    on_edges = on_edges[np.abs(on_edges) <= 1.0]
+    ex, ey = np.meshgrid(on_edges, rng.uniform(-1.0, 1.0, 40))
+    x = np.concatenate([rng.uniform(-1.0, 1.0, 100_000), ex.ravel(), ey.ravel()])
+    y = np.concatenate([rng.uniform(-1.0, 1.0, 100_000), ey.ravel(), ex.ravel()])
+    box = np.hypot(np.maximum(np.maximum(-1.0 - x, x), 0.0),
+                   np.maximum(np.maximum(CURVE_KY_MIN - y, y - CURVE_KY_MAX), 0.0))
+    points = np.min(np.hypot(CURVE_BOUND_KX[None, :] - x[:, None], CURVE_BOUND_KY[None, :] - y[:, None]), axis=1)
+    touch = np.hypot(x - CURVE_TOUCH_POINT[0], y - CURVE_TOUCH_POINT[1])
+    point_bound = np.minimum(np.maximum(box, points - CURVE_BOUND_REACH), touch)
+    half = CURVE_BOUND_CELLS / 2
+    i = np.minimum(((x + 1.0) * half).astype(np.intp), CURVE_BOUND_CELLS - 1)
+    j = np.minimum(((y + 1.0) * half).astype(np.intp), CURVE_BOUND_CELLS - 1)
+    cell_bound = _curve_bound_grid()[i, j]
+    assert np.all(cell_bound <= point_bound)
+    assert np.mean(point_bound - cell_bound) < 0.02  # and close enough to prune: about a cell's diagonal
 
 
 def test_pruning_equals_the_full_minimum_bit_for_bit_on_many_points():
