@@ -532,12 +532,17 @@ def compute(inp: BatchInput) -> BatchResult:
     nan_rows = np.any(bad)
 
     def col(a):
-        a = np.array(a, dtype=float)  # a contiguous copy
+        """The column as a contiguous float64 array, NaN on every bad row. The core's own columns are used as
+        they are (they are this call's, contiguous, and NaN on the core's error rows already)."""
+        if not (a.dtype == np.float64 and a.flags.c_contiguous and a.flags.writeable):
+            a = np.array(a, dtype=float)  # a contiguous copy
         if nan_rows:
             a[bad] = np.nan
         return a
 
-    freq = np.where(np.isnan(res.frequencies_rad_s), 0.0, res.frequencies_rad_s)  # /v1/stability: 0 if none
+    def freq_col(j):  # /v1/stability: 0 if none
+        f = res.frequencies_rad_s[:, j]
+        return np.where(np.isnan(f), 0.0, f)
     numeric = {"kx": col(res.k[:, 0]), "ky": col(res.k[:, 1]), "kz": col(res.k[:, 2])}
     if "inertia" in inp.include:
         for j, name in enumerate(("ix_kg_m2", "iy_kg_m2", "iz_kg_m2")):
@@ -545,7 +550,7 @@ def compute(inp: BatchInput) -> BatchResult:
     if "mean_motion" in inp.include:
         numeric["mean_motion_rad_s"] = col(np.broadcast_to(inp.mean_motion_rad_s, (res.valid.size,)))
     for j, m in enumerate(MODE_NAMES):
-        numeric[f"{m}_frequency_rad_s"] = col(freq[:, j])
+        numeric[f"{m}_frequency_rad_s"] = col(freq_col(j))
     if "growth_rates" in inp.include:
         for j, m in enumerate(MODE_NAMES):
             numeric[f"{m}_growth_rate_1_s"] = col(res.growth_rates_1_s[:, j])

@@ -270,8 +270,9 @@ def batch_stability(inertias: npt.ArrayLike, mean_motion_rad_s: npt.ArrayLike, *
     k = np.empty((3, n_rows))
     codes = np.empty((4, n_rows), dtype=np.int8)  # verdict, pitch, roll_yaw, region
     # parts not asked for are read-only NaN / INVALID views: no memory to touch
-    freq = np.empty((n_rows, 3)) if frequencies else np.broadcast_to(np.nan, (n_rows, 3))
-    growth = np.empty((n_rows, 3)) if frequencies else np.broadcast_to(np.nan, (n_rows, 3))
+    # (N, 3) views of (3, N) blocks, as k and conditions: each mode's column is contiguous (a table column as it is)
+    freq = np.empty((3, n_rows)).T if frequencies else np.broadcast_to(np.nan, (n_rows, 3))
+    growth = np.empty((3, n_rows)).T if frequencies else np.broadcast_to(np.nan, (n_rows, 3))
     cond = np.empty((4, n_rows)) if margins else np.broadcast_to(np.nan, (4, n_rows))
     dist = np.empty(n_rows) if margins else np.broadcast_to(np.nan, (n_rows,))
     nearest = np.empty(n_rows, dtype=np.int8) if margins else np.broadcast_to(np.int8(INVALID), (n_rows,))
