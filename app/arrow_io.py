@@ -49,12 +49,13 @@ def table_from_columns(columns: dict, units: dict | None = None, metadata: dict 
     return pa.Table.from_arrays(arrays, schema=schema)
 
 
-def arrow_bytes(table: pa.Table) -> bytes:
-    """The table as one Arrow IPC stream (schema, record batches, end-of-stream marker)."""
+def arrow_bytes(table: pa.Table) -> memoryview:
+    """The table as one Arrow IPC stream (schema, record batches, end-of-stream marker): a read-only view of
+    pyarrow's buffer, sent as it is (no copy into a Python bytes object; ``bytes(...)`` makes one)."""
     sink = pa.BufferOutputStream()
     with ipc.new_stream(sink, table.schema) as writer:
         writer.write_table(table)
-    return sink.getvalue().to_pybytes()
+    return memoryview(sink.getvalue())
 
 
 def parquet_bytes(table: pa.Table) -> bytes:
@@ -64,8 +65,8 @@ def parquet_bytes(table: pa.Table) -> bytes:
     return buf.getvalue()
 
 
-def table_bytes(table: pa.Table, media: str) -> bytes:
-    """Arrow stream or Parquet bytes of the table, by media type (ARROW or PARQUET)."""
+def table_bytes(table: pa.Table, media: str) -> bytes | memoryview:
+    """Arrow stream or Parquet bytes of the table, by media type (ARROW or PARQUET), for a Response body."""
     return arrow_bytes(table) if media == ARROW else parquet_bytes(table)
 
 
