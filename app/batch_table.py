@@ -205,47 +205,63 @@ def _magnitude_errors(a: np.ndarray) -> dict:
 
 
 _ROWS_KEY = b'"inertia_kg_m2"'
-_NUMBER_TEXT = b"0123456789+-.eE,[]"
+_NUMBER_CHARS = b"0123456789+-.eE"
 _WHITESPACE = b" \t\r\n"
+_BRACKETS_TO_SPACES = bytes.maketrans(b"[]", b"  ")
 _PLACEHOLDER = "inertia_kg_m2 read in bulk " + uuid.uuid4().hex
 """Stands for the rows in the rest of the body while that is parsed (unguessable: a body cannot hold it)."""
 
 
+def _rows_skeleton(n_rows: int) -> bytes:
+    """What is left of [[Ix, Iy, Iz], ...] (n_rows rows, no whitespace) without the numbers' characters."""
+    return b"[[,," + b"],[,," * (n_rows - 1) + b"]]"
+
+
+def _rows_in(compact: bytes) -> int | None:
+    """N if compact is [[a,b,c],...,[x,y,z]] (N rows) where a ... z are made of a number's characters, else None:
+    the brackets and commas in that order, the brackets of [[, ],[ and ]] side by side."""
+    skeleton = compact.translate(None, _NUMBER_CHARS)
+    n_rows = (len(skeleton) - 1) // 5
+    if (n_rows < 1 or skeleton != _rows_skeleton(n_rows) or not compact.startswith(b"[[")
+            or compact.count(b"],[") != n_rows - 1):
+        return None
+    return n_rows
+
+
 def _bulk_rows(body: bytes):
-    """(the body's JSON object, its inertia_kg_m2 as an (N, 3) float array) when that array is plain
-    [[Ix, Iy, Iz], ...] numbers, else None (the general reader then reads the body and names any problem).
+    """(the body's JSON object, its inertia_kg_m2 as an (N, 3) float array, the body's text but the rows) when
+    that array is plain [[Ix, Iy, Iz], ...] numbers, else None (the general reader then reads the body and names
+    any problem).
 
     The 400,000 Python objects of 100,000 nested rows are most of a bulk request's parse time: the rows are
-    cut out of the text, checked to be rows of three numbers by a scan of their bytes, and parsed as one
-    flat list (orjson, the same numbers as the general reader); the rest of the body is parsed with a
-    placeholder in their place, which must come back as the top-level inertia_kg_m2 (so a key inside a
-    string, a nested key or a repeated key all take the general reader)."""
+    cut out of the text (up to the first ``]]``), checked to be rows of three numbers (:func:`_rows_in`, after
+    removing whitespace if there is any), and parsed as one flat list (the brackets turned into spaces; orjson, the
+    same numbers as the general reader); the rest of the body is parsed with a placeholder in their place,
+    which must come back as the top-level inertia_kg_m2 (so a key inside a string, a nested key or a
+    repeated key all take the general reader). Each step is one pass of C over the bytes."""
     key = body.find(_ROWS_KEY)
     start = body.find(b"[", key) if key >= 0 else -1
     if start < 0 or body[key + len(_ROWS_KEY):start].strip() != b":":
         return None
-    end = body.find(b"]]", start)
-    if end < 0:
+    close = np.frombuffer(body, dtype=np.uint8)[start:] == ord("]")
+    pair = close[:-1] & close[1:]  # the first "]]" from start (bytes.find is slow on a frequent "]")
+    at = int(np.argmax(pair)) if pair.size else 0
+    if not pair.size or not pair[at]:
         return None
-    end += 2
-    compact = body[start:end].translate(None, _WHITESPACE)
-    if not compact.startswith(b"[[") or compact.translate(None, _NUMBER_TEXT):
-        return None
-    inner = compact[2:-2]
-    flat = inner.replace(b"],[", b",")
-    if b"[" in flat or b"]" in flat:
-        return None
-    u = np.frombuffer(inner, dtype=np.uint8)
-    commas = np.flatnonzero(u == ord(","))
-    closes = np.flatnonzero(u == ord("]"))  # one per "],[" between rows
-    n_rows = closes.size + 1
-    # three numbers per row: two commas inside each row, one between rows
-    if commas.size != 3 * n_rows - 1 or not np.array_equal(np.searchsorted(commas, closes),
-                                                           3 * np.arange(closes.size) + 2):
-        return None
+    end = start + at + 2
+    compact = body[start:end]
+    n_rows = _rows_in(compact)
+    if n_rows is None:
+        compact = compact.translate(None, _WHITESPACE)  # whitespace between (or inside) the numbers
+        n_rows = _rows_in(compact)
+        if n_rows is None:
+            return None
+    flat = bytearray(compact.translate(_BRACKETS_TO_SPACES))  # "  1,2,3 , 4,5,6  "
+    flat[0], flat[-1] = ord("["), ord("]")
+    rest = body[:start] + b'"' + _PLACEHOLDER.encode() + b'"' + body[end:]
     try:
-        values = orjson.loads(b"[" + flat + b"]")
-        data = orjson.loads(body[:start] + b'"' + _PLACEHOLDER.encode() + b'"' + body[end:])
+        values = orjson.loads(flat)
+        data = orjson.loads(rest)
     except orjson.JSONDecodeError:
         return None
     if not isinstance(data, dict) or data.get("inertia_kg_m2") != _PLACEHOLDER or len(values) != 3 * n_rows:
@@ -254,7 +270,7 @@ def _bulk_rows(body: bytes):
         rows = np.array(values, dtype=float).reshape(n_rows, 3)
     except (ValueError, TypeError, OverflowError):
         return None
-    return data, rows
+    return data, rows, rest
 
 
 WHEEL_COLUMN = "wheel_hz_n_m_s"
@@ -306,7 +322,8 @@ def parse_json(body: bytes, query: dict, settings) -> BatchInput:
     if items:
         invalid(items)
     include = _include(data.get("include"), "include")
-    may_hold_bools = b"true" in body or b"false" in body
+    text = bulk[2] if bulk is not None else body  # the rows read in bulk are numbers only
+    may_hold_bools = b"true" in text or b"false" in text
     if bulk is not None:
         inertias = bulk[1]
         _check_row_limit(inertias.shape[0], "inertia_kg_m2", settings.max_batch_rows)

@@ -252,6 +252,15 @@ BULK_BODIES = {  # body -> the rows the bulk reader reads, or None: the general 
     b'{"inertia_kg_m2":[[true,2,3]]}': None,
     b'{"inertia_kg_m2":[[]]}': None,
     b'["inertia_kg_m2", [[1,2,3]]]': None,
+    b'{"inertia_kg_m2":[[1,2,3],4,[5,6]],"orbit":{}}': None,  # the brackets and commas of two rows, misplaced
+    b'{"inertia_kg_m2":[[1,2,3],[4,5,6],"orbit":{}}': None,  # no "]]" after the rows
+    b'{"inertia_kg_m2":[[1,2,3]],"x":[[1]]}': [[1, 2, 3]],
+    b'{"inertia_kg_m2":[[1,2,3]],"x":true}': [[1, 2, 3]],
+    b'{"inertia_kg_m2":[[1 ,2,3],[4,5 ,6]]}': [[1, 2, 3], [4, 5, 6]],
+    b'{"inertia_kg_m2":[[1,2,3],[4,5,6]x]}': None,
+    b'{"inertia_kg_m2":[[1,2,3]],"orbit":{}': None,  # not JSON
+    b'{"inertia_kg_m2":[[1e3,2E-1,+3]]}': None,  # orjson refuses a leading +
+    b'{"inertia_kg_m2":[[1e3,2E-1,-3.5]]}': [[1000.0, 0.2, -3.5]],
 }
 
 
