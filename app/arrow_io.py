@@ -49,13 +49,21 @@ def table_from_columns(columns: dict, units: dict | None = None, metadata: dict 
     return pa.Table.from_arrays(arrays, schema=schema)
 
 
-def arrow_bytes(table: pa.Table) -> memoryview:
-    """The table as one Arrow IPC stream (schema, record batches, end-of-stream marker): a read-only view of
-    pyarrow's buffer, sent as it is (no copy into a Python bytes object; ``bytes(...)`` makes one)."""
-    sink = pa.BufferOutputStream()
+def _write_stream(sink, table: pa.Table) -> None:
     with ipc.new_stream(sink, table.schema) as writer:
         writer.write_table(table)
-    return memoryview(sink.getvalue())
+
+
+def arrow_bytes(table: pa.Table) -> memoryview:
+    """The table as one Arrow IPC stream (schema, record batches, end-of-stream marker): a view of pyarrow's
+    buffer, sent as it is (no copy into a Python bytes object; ``bytes(...)`` makes one). The stream is
+    measured first (a mock sink, nothing copied) and written once into a buffer of its size, not into one
+    that grows by reallocation."""
+    size = pa.MockOutputStream()
+    _write_stream(size, table)
+    buf = pa.allocate_buffer(size.size())
+    _write_stream(pa.FixedSizeBufferWriter(buf), table)
+    return memoryview(buf)
 
 
 def parquet_bytes(table: pa.Table) -> bytes:
