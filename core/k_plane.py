@@ -101,16 +101,23 @@ def _curve_kx_derivatives(t):
 CURVE_BOUND_KX, CURVE_BOUND_KY, CURVE_BOUND_REACH = _curve_bound_points()
 
 
+_CURVE_SAMPLE_KY = np.linspace(CURVE_KY_MIN, CURVE_KY_MAX, CURVE_SAMPLES)
+_CURVE_SAMPLE_KX = stability_curve_kx(_CURVE_SAMPLE_KY)
+"""The CURVE_SAMPLES coarse samples of the arc (Ky, Kx) that start :func:`_curve_search`."""
+
+
 def _curve_search(x: FloatArray, y: FloatArray) -> tuple[FloatArray, FloatArray]:
     """Ky of the nearest arc point and its squared distance, for flat arrays x, y (the arc only)."""
-    ts = np.linspace(CURVE_KY_MIN, CURVE_KY_MAX, CURVE_SAMPLES)
-    gs = stability_curve_kx(ts)
-    d2s = (gs[None, :] - x[:, None]) ** 2 + (ts[None, :] - y[:, None]) ** 2
+    ts, gs = _CURVE_SAMPLE_KY, _CURVE_SAMPLE_KX
+    d2s = gs[None, :] - x[:, None]  # (g - Kx)^2 + (t - Ky)^2, in place
+    np.square(d2s, out=d2s)
+    d2s += np.square(ts[None, :] - y[:, None])
     # the squared distance along the arc has at most two local minima (the arc bends once):
     # refine the best two sampled local minima, so a far point whose nearest basin falls
-    # between samples is not lost
-    pad = np.pad(d2s, ((0, 0), (1, 1)), constant_values=np.inf)
-    local = (d2s <= pad[:, :-2]) & (d2s <= pad[:, 2:])
+    # between samples is not lost; a sample is a local minimum if no neighbour is lower (an end has one)
+    local = np.ones(d2s.shape, dtype=bool)
+    np.less_equal(d2s[:, 1:], d2s[:, :-1], out=local[:, 1:])
+    local[:, :-1] &= d2s[:, :-1] <= d2s[:, 1:]
     masked = np.where(local, d2s, np.inf)
     rows = np.arange(x.size)
     first = np.argmin(masked, axis=1)  # the two smallest by two argmin passes: cheaper than a sort of the row
