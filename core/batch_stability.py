@@ -175,16 +175,25 @@ def _valid_rows(ix, iy, iz, n):
 
 
 def _quadratic_roots(b, c):
-    """Roots of x^2 + b x + c = 0 as core.linear._quadratic_roots computes them, vectorised."""
+    """Roots of x^2 + b x + c = 0 as core.linear._quadratic_roots computes them, vectorised, as complex
+    (3, N) rows 1 and 2 of an array whose row 0 is left for the caller; row 1 is x1, row 2 x2.
+
+    Real roots are x1r, x2r (the cancellation-free formulas); a complex pair is (-b + i s) / 2 and
+    (-b - i s) / 2, s = sqrt(4c - b^2), computed as complex numbers on those rows only (the same
+    operations, row by row, as on every row)."""
     disc = b * b - 4.0 * c
     real = disc >= 0.0
     s = np.sqrt(np.where(real, disc, -disc))
     with np.errstate(divide="ignore", invalid="ignore"):
         x1r = np.where(b != 0.0, -0.5 * (b + np.copysign(s, b)), -s / 2.0)
         x2r = np.where(x1r != 0.0, c / np.where(x1r != 0.0, x1r, 1.0), -b - x1r)
-    x1 = np.where(real, x1r + 0j, (-b + 1j * s) / 2.0)
-    x2 = np.where(real, x2r + 0j, (-b - 1j * s) / 2.0)
-    return x1, x2
+    x = np.empty((3, b.size), dtype=complex)
+    x[1], x[2] = x1r, x2r  # x + 0j
+    pair = np.flatnonzero(~real)
+    if pair.size:
+        x[1, pair] = (-b[pair] + 1j * s[pair]) / 2.0
+        x[2, pair] = (-b[pair] - 1j * s[pair]) / 2.0
+    return x
 
 
 def _modes(kx, ky, kz, n, b=None, c=None):
@@ -192,16 +201,18 @@ def _modes(kx, ky, kz, n, b=None, c=None):
 
     The roll-yaw roots x = lambda^2 / n^2 solve x^2 + b x + c = 0: b = 1 + 3Ky + KxKy, c = 4 KxKy for
     the rigid body, or the gyrostat's b and d (core.gyrostat.GyrostatConditions) with a pitch wheel.
+    Returns (N, 3) views of (3, N) arrays.
     """
     if b is None:
         b, c = 1.0 + 3.0 * ky + kx * ky, 4.0 * kx * ky
-    x1, x2 = _quadratic_roots(b, c)
-    swap = np.abs(x2) > np.abs(x1)  # sorted by |x|, stable for ties: fast = x1 unless |x2| > |x1|
-    fast, slow = np.where(swap, x2, x1), np.where(swap, x1, x2)
-    xp = -3.0 * kz + 0j
-    lam = n[:, None] * np.sqrt(np.stack([xp, fast, slow], axis=1))
-    freq = np.abs(lam.imag)
-    return np.where(freq > 0.0, freq, np.nan), np.abs(lam.real)
+    x = _quadratic_roots(b, c)
+    swap = np.abs(x[2]) > np.abs(x[1])  # sorted by |x|, stable for ties: fast = x1 unless |x2| > |x1|
+    x[1], x[2] = np.where(swap, x[2], x[1]), np.where(swap, x[1], x[2])
+    x[0] = -3.0 * kz  # + 0j
+    np.sqrt(x, out=x)
+    x *= n  # lambda = n sqrt(x) (n + 0j times each: the same products as n * sqrt(x))
+    freq = np.abs(x.imag)
+    return np.where(freq > 0.0, freq, np.nan).T, np.abs(x.real).T
 
 
 WHEEL_REGION = 9
