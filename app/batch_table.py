@@ -196,7 +196,9 @@ def _check_finite(a: np.ndarray, names, csv: bool, table: bool = False) -> None:
 
 def _magnitude_errors(a: np.ndarray) -> dict:
     """Rows with a moment beyond MAX_INERTIA_KG_M2 (the single-design limit), as row errors."""
-    out = {}
+    out: dict = {}
+    if a.size and a.max() <= MAX_INERTIA_KG_M2 and a.min() >= -MAX_INERTIA_KG_M2:
+        return out  # none (two reductions instead of an (N, 3) array of magnitudes)
     for i, j in np.argwhere(np.abs(a) > MAX_INERTIA_KG_M2):
         if int(i) not in out:
             out[int(i)] = (f"inertia_kg_m2[{i}][{j}] must be at most {MAX_INERTIA_KG_M2:g} kg m^2 in magnitude, "
