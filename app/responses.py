@@ -57,7 +57,12 @@ class SlicedResponse(Response):
     before taking the next, so its transport's buffer stays small; a body sent in one piece leaves most of it
     in asyncio's buffer (a bytearray in Python 3.11), which is moved forward after every partial send. Measured
     on the 100,000-design batch (15.9 MB of JSON) and the 20,001-sample simulation (benchmarks/RESULTS.md,
-    round 4, bulk)."""
+    round 4, bulk).
+
+    Back-pressure reaches the app: the request's task, and with it the body bytes it reserved
+    (app.middleware.BodyBudget), lasts until the client has taken all but the last slice, so a client that
+    never reads holds them until it disconnects (uvicorn has no write deadline). With the body in one piece
+    the task ended at once and the whole answer waited in the transport's buffer instead."""
 
     async def __call__(self, scope, receive, send) -> None:
         body = self.body
