@@ -49,12 +49,21 @@ def table_from_columns(columns: dict, units: dict | None = None, metadata: dict 
     return pa.Table.from_arrays(arrays, schema=schema)
 
 
-def arrow_bytes(table: pa.Table) -> bytes:
-    """The table as one Arrow IPC stream (schema, record batches, end-of-stream marker)."""
-    sink = pa.BufferOutputStream()
+def _write_stream(sink, table: pa.Table) -> None:
     with ipc.new_stream(sink, table.schema) as writer:
         writer.write_table(table)
-    return sink.getvalue().to_pybytes()
+
+
+def arrow_bytes(table: pa.Table) -> memoryview:
+    """The table as one Arrow IPC stream (schema, record batches, end-of-stream marker): a view of pyarrow's
+    buffer, sent as it is (no copy into a Python bytes object; ``bytes(...)`` makes one). The stream is
+    measured first (a mock sink, nothing copied) and written once into a buffer of its size, not into one
+    that grows by reallocation."""
+    size = pa.MockOutputStream()
+    _write_stream(size, table)
+    buf = pa.allocate_buffer(size.size())
+    _write_stream(pa.FixedSizeBufferWriter(buf), table)
+    return memoryview(buf)
 
 
 def parquet_bytes(table: pa.Table) -> bytes:
@@ -64,8 +73,8 @@ def parquet_bytes(table: pa.Table) -> bytes:
     return buf.getvalue()
 
 
-def table_bytes(table: pa.Table, media: str) -> bytes:
-    """Arrow stream or Parquet bytes of the table, by media type (ARROW or PARQUET)."""
+def table_bytes(table: pa.Table, media: str) -> bytes | memoryview:
+    """Arrow stream or Parquet bytes of the table, by media type (ARROW or PARQUET), for a Response body."""
     return arrow_bytes(table) if media == ARROW else parquet_bytes(table)
 
 
