@@ -47,38 +47,8 @@ def dumps(payload) -> bytes:
     return orjson.dumps(_fragments(payload), option=orjson.OPT_SERIALIZE_NUMPY, default=_default)
 
 
-SEND_SLICE_BYTES = 256 * 1024
-"""Response bodies larger than this reach the server in slices of this many bytes (:class:`SlicedResponse`)."""
-
-
-class SlicedResponse(Response):
-    """A Response whose body goes to the server in SEND_SLICE_BYTES slices (views, no copies) under one
-    Content-Length, the same bytes on the wire. uvicorn writes each slice and waits for the socket to drain
-    before taking the next, so its transport's buffer stays small; a body sent in one piece leaves most of it
-    in asyncio's buffer (a bytearray in Python 3.11), which is moved forward after every partial send. Measured
-    on the 100,000-design batch (15.9 MB of JSON) and the 20,001-sample simulation (benchmarks/RESULTS.md,
-    round 4, bulk).
-
-    Back-pressure reaches the app: the request's task, and with it the body bytes it reserved
-    (app.middleware.BodyBudget), lasts until the client has taken all but the last slice, so a client that
-    never reads holds them until it disconnects (uvicorn has no write deadline). With the body in one piece
-    the task ended at once and the whole answer waited in the transport's buffer instead."""
-
-    async def __call__(self, scope, receive, send) -> None:
-        body = self.body
-        if scope["type"] != "http" or len(body) <= SEND_SLICE_BYTES:
-            return await super().__call__(scope, receive, send)
-        await send({"type": "http.response.start", "status": self.status_code, "headers": self.raw_headers})
-        view = memoryview(body)
-        for start in range(0, len(view), SEND_SLICE_BYTES):
-            end = start + SEND_SLICE_BYTES
-            await send({"type": "http.response.body", "body": view[start:end], "more_body": end < len(view)})
-        if self.background is not None:
-            await self.background()
-
-
 def json_response(payload, headers: dict | None = None) -> Response:
-    return SlicedResponse(dumps(payload), media_type=JSON, headers=headers)
+    return Response(dumps(payload), media_type=JSON, headers=headers)
 
 
 def csv_bytes(columns: dict) -> bytes:
@@ -101,7 +71,7 @@ def csv_bytes(columns: dict) -> bytes:
 
 def csv_response(columns: dict, filename: str, headers: dict | None = None) -> Response:
     h = {"Content-Disposition": f'attachment; filename="{filename}"', **(headers or {})}
-    return SlicedResponse(csv_bytes(columns), media_type="text/csv; charset=utf-8", headers=h)
+    return Response(csv_bytes(columns), media_type="text/csv; charset=utf-8", headers=h)
 
 
 def _parse_accept(header: str):

@@ -11,7 +11,7 @@ from core import conventions as attitude_conventions
 from core.frames import a_123, dcm_from_quaternion
 
 from .arrow_io import SUFFIX, TABLE_TYPES, table_bytes, table_from_columns
-from .responses import CSV, SlicedResponse, csv_response, dumps, json_response
+from .responses import CSV, csv_response, dumps, json_response
 from .schemas.attitude import AttitudeConvention
 from .schemas.inertia import InertiaOut
 from .schemas.orbit import OrbitOut
@@ -115,5 +115,5 @@ def response(req, inputs: SimulationInputs, history, media: str) -> Response:
         return csv_response(series_columns(req, history), "simulation.csv", headers)
     if media in TABLE_TYPES:
         headers["Content-Disposition"] = f'attachment; filename="simulation.{SUFFIX[media]}"'
-        return SlicedResponse(table_bytes(table(req, inputs, history), media), media_type=media, headers=headers)
+        return Response(table_bytes(table(req, inputs, history), media), media_type=media, headers=headers)
     return json_response(payload(req, inputs, history), headers)

@@ -8,7 +8,7 @@ from ..batch_table import arrow_table, compute, csv_body, json_payload, parse_cs
 from ..compute import run_heavy
 from ..errors import UnsupportedMediaTypeError
 from ..openapi_responses import TABLE_MEDIA, alternatives
-from ..responses import CSV, JSON, SlicedResponse, dumps, negotiate
+from ..responses import CSV, JSON, dumps, negotiate
 from ..schemas.batch import (
     BATCH_EXAMPLES,
     CSV_REQUEST_EXAMPLE,
@@ -114,10 +114,10 @@ async def batch_stability_route(request: Request) -> Response:
         headers = {"X-Batch-Rows": str(result.rows), "X-Batch-Error-Rows": str(len(result.errors))}
         if media_out == CSV:
             headers["Content-Disposition"] = 'attachment; filename="stability.csv"'
-            return SlicedResponse(csv_body(result), media_type="text/csv; charset=utf-8", headers=headers)
+            return Response(csv_body(result), media_type="text/csv; charset=utf-8", headers=headers)
         if media_out in (ARROW, PARQUET):
             headers["Content-Disposition"] = f'attachment; filename="stability.{SUFFIX[media_out]}"'
-            return SlicedResponse(table_bytes(arrow_table(result), media_out), media_type=media_out, headers=headers)
-        return SlicedResponse(dumps(json_payload(result)), media_type=JSON, headers=headers)
+            return Response(table_bytes(arrow_table(result), media_out), media_type=media_out, headers=headers)
+        return Response(dumps(json_payload(result)), media_type=JSON, headers=headers)
 
     return await run_heavy(request, work)
