@@ -5,6 +5,8 @@ State x = [ax, ay, az, ax', ay', az'] (rad, rad/s); x' = A x. Two models:
 follows LVLH with no external torque, docs/physics.md#torque-free).
 """
 
+import cmath
+import math
 from dataclasses import dataclass
 from typing import cast
 
@@ -84,11 +86,11 @@ def _quadratic_roots(b, c):
     """Roots of x^2 + b x + c = 0 without cancellation; complex if the discriminant < 0."""
     disc = b * b - 4.0 * c
     if disc >= 0.0:
-        s = np.sqrt(disc)
-        x1 = -0.5 * (b + np.copysign(s, b)) if b != 0.0 else -s / 2.0
+        s = math.sqrt(disc)
+        x1 = -0.5 * (b + math.copysign(s, b)) if b != 0.0 else -s / 2.0
         x2 = c / x1 if x1 != 0.0 else -b - x1
         return complex(x1), complex(x2)
-    s = 1j * np.sqrt(-disc)
+    s = 1j * math.sqrt(-disc)
     return (-b + s) / 2.0, (-b - s) / 2.0
 
 
@@ -113,10 +115,10 @@ class Mode:
 
 def _mode(name, x, n):
     # lambda^2 = n^2 x: principal square root, then folded to Re >= 0, Im >= 0.
-    lam = n * np.sqrt(complex(x))
+    lam = n * cmath.sqrt(x)  # cmath.sqrt and np.sqrt agree bit for bit on complex numbers
     lam = complex(abs(lam.real), abs(lam.imag))
     freq = lam.imag
-    return Mode(name, lam, freq, lam.real, (2.0 * np.pi / freq) if freq > 0.0 else None)
+    return Mode(name, lam, freq, lam.real, (2.0 * math.pi / freq) if freq > 0.0 else None)
 
 
 def lambda_squared_roots(kx: float, ky: float, kz: float,
@@ -150,7 +152,7 @@ def analytic_eigenvalues(kx: float, ky: float, kz: float, n_rad_s: float,
                          model: str = "gravity_gradient") -> ComplexArray:
     """The six eigenvalues (rad/s), +-n sqrt(x) for each root x of lambda_squared_roots, sorted."""
     n = float(n_rad_s)
-    lam = [s * n * np.sqrt(x) for x in lambda_squared_roots(kx, ky, kz, model) for s in (1.0, -1.0)]
+    lam = [s * n * cmath.sqrt(x) for x in lambda_squared_roots(kx, ky, kz, model) for s in (1.0, -1.0)]
     return sort_eigenvalues(np.array(lam, dtype=complex))
 
 
