@@ -482,12 +482,12 @@ def rigid_damped_modes(moments: Sequence[float] | np.ndarray, n_rad_s: float, mo
     xp, x1, x2 = lambda_squared_roots(kx, ky, kz, model)
     t = -tol * n
     pairs: list[tuple[complex, tuple[complex, ...]]] = []
-    for x in (xp, x1, x2):
+    for x, pitch in ((xp, True), (x1, False), (x2, False)):
         r = n * cmath.sqrt(x)
         for root in (r, -r):
             if root.imag < t:
                 continue
-            if x is xp:
+            if pitch:
                 pairs.append((root, (0j, 0j, 1 + 0j, 0j, 0j, root)))
                 continue
             sq = root * root

@@ -132,7 +132,7 @@ def _prepare(req: PointingBudgetRequest) -> BudgetInputs:
         disturbances = tuple(in_principal_axes(x, d) for x in disturbances)
         wheel = None if wheel is None else vectors_to_principal(wheel, d).tolist()
         if rate is not None:
-            damper, rate = rate_damper(rate), None
+            rate = list(damper_in_principal_axes(rate_damper(rate), d).coefficients_n_m_s)
         damper = damper_in_principal_axes(damper, d)
     return BudgetInputs(principal, orbit, disturbances, wheel, damper, rate, given)
 
