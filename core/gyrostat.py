@@ -437,7 +437,8 @@ def modes_from_eigenpairs(pairs: Iterable[tuple[complex, Sequence[complex]]], n_
         if on_axis:
             lam = complex(0.0, lam.imag)
         re = lam.real
-        dominant = max(range(len(names)), key=lambda i: abs(vec[i]) / scale[i])  # the first of equal shares
+        shares = [abs(x) / f for x, f in zip(vec, scale, strict=True)]
+        dominant = shares.index(max(shares))  # the first of equal shares
         modes.append(DampedMode(
             eigenvalue=lam,
             frequency_rad_s=lam.imag,
