@@ -25,6 +25,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._validate import finite_array, finite_float, positive_float
+from .body_axes import vectors_to_principal
 from .errors import InputError
 from .orbit import Orbit
 
@@ -500,10 +501,8 @@ def in_principal_axes(disturbance: Any, dcm_body_from_given: npt.ArrayLike) -> A
 
     Raises InputError for an object that is not one of this module's models.
     """
-    d = np.asarray(dcm_body_from_given, dtype=float)
-
     def turn(v):
-        return np.asarray(v, dtype=float) @ d.T  # rows of (..., 3) vectors: v_P = D v_G
+        return vectors_to_principal(v, dcm_body_from_given)
 
     if isinstance(disturbance, ConstantTorque):
         if disturbance.frame != "body":

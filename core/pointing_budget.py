@@ -34,6 +34,7 @@ import numpy.typing as npt
 from scipy.optimize import minimize_scalar
 
 from ._validate import finite_array, positive_float
+from .body_axes import vectors_to_given
 from .disturbances import cross, total_torque_body
 from .errors import InputError
 from .frames import dcm_from_quaternion
@@ -569,10 +570,8 @@ def budget_in_given_axes(budget: PointingBudget, dcm_body_from_given: npt.ArrayL
     (docs/physics.md#structure-axes). Every harmonic's torque and angles turn that way; the peaks and
     RMS per axis are recomputed from the turned harmonics (the largest angle does not change).
     """
-    d = np.asarray(dcm_body_from_given, dtype=float)
-
     def turn(v):
-        return np.asarray(v, dtype=float) @ d  # v_G = D^T v_P for a row vector
+        return vectors_to_given(v, dcm_body_from_given)
 
     def source(s: SourceResponse) -> SourceResponse:
         harmonics = [HarmonicResponse(h.harmonic, h.frequency_rad_s, turn(h.torque_cos_n_m), turn(h.torque_sin_n_m),
