@@ -141,28 +141,10 @@ def _rigid(tau, y, params, dy):
 @njit(cache=True, nogil=True, error_model="numpy")
 def rhs(tau, y, params, dy):
     """Write dy/dtau of the state y (7 or 8,) into dy (same shape); see the module docstring."""
-    q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
-    w1, w2, w3 = y[4], y[5], y[6]
-    e = params[P_E]
-    if e == 0.0:
-        rho, g = 1.0, params[P_GG]
-    else:
-        ecos = e * math.cos(params[P_M0] + tau + y[I_Z])
-        inv_u = 1.0 / (1.0 - ecos)
-        rho = params[P_SQRT1ME2] * inv_u * inv_u
-        g = params[P_GG] * inv_u * inv_u * inv_u
-        dy[I_Z] = ecos * inv_u
-    c1, c2, c3, o1, o2, o3 = c_and_o(q0, q1, q2, q3, 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3))
-    dy[4] = params[P_KX] * (w2 * w3 - g * c2 * c3)
-    dy[5] = params[P_KY] * (w3 * w1 - g * c3 * c1)
-    dy[6] = params[P_KZ] * (w1 * w2 - g * c1 * c2)
-    r1 = w1 - rho * o1
-    r2 = w2 - rho * o2
-    r3 = w3 - rho * o3
-    dy[0] = 0.5 * (-q1 * r1 - q2 * r2 - q3 * r3)
-    dy[1] = 0.5 * (q0 * r1 + q2 * r3 - q3 * r2)
-    dy[2] = 0.5 * (q0 * r2 + q3 * r1 - q1 * r3)
-    dy[3] = 0.5 * (q0 * r3 + q1 * r2 - q2 * r1)
+    a1, a2, a3, _, _, _, _, _, _, _, _, _, _, _ = _rigid(tau, y, params, dy)
+    dy[4] = a1
+    dy[5] = a2
+    dy[6] = a3
 
 
 # ---------------------------------------------------------------- 1b. wheel, dampers, disturbances
