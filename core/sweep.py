@@ -24,8 +24,10 @@ import numpy.typing as npt
 from ._types import FloatArray, Vector
 from ._validate import finite_float, positive_float
 from .batch_stability import batch_stability
+from .body_axes import check_body_axes, rates_to_principal, vectors_to_principal
+from .disturbances import in_principal_axes
 from .errors import InputError
-from .gyrostat import check_damper, gyrostat_linear_model
+from .gyrostat import check_damper, damper_in_principal_axes, gyrostat_linear_model
 from .inertia import principal_axes
 from .nonlinear import MAX_STEPS, finish_metrics, prepare_run, run_kernel
 from .orbit import Orbit
@@ -121,7 +123,7 @@ def _gyrostat_verdict(moments, n, wheel, damper):
 def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: int, threshold_rad: float, *,
               layout: str = "moments", rtol: float = DEFAULT_RTOL, max_steps: int = MAX_STEPS,
               max_rate_rad_s: float | None = None, gyrostat: bool = False, damper: Any = None,
-              disturbances: Sequence[Any] = ()) -> ChunkResult:
+              disturbances: Sequence[Any] = (), body_axes: str = "principal") -> ChunkResult:
     """Run every row of a chunk (nonlinear, gravity-gradient torque, metrics only).
 
     Parameters
@@ -133,6 +135,10 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
         core.gyrostat's (NaN for a wheel off the pitch axis) and region_id is NaN.
     damper : RateDamper, SphericalDamper or None  The damper whose coefficient the column sets.
     disturbances : sequence  core.disturbances models, the same in every run.
+    body_axes : 'principal' or 'given'  With given (layout "tensor"), the angles, rates, wheel,
+        damper and disturbance vectors of a row are of and in the tensor's given axes and are
+        turned into that run's principal axes (core.body_axes; each run's tensor has its own).
+        The metrics stay those of the principal axes' libration about LVLH.
     orbit : Orbit  Circular (the linear verdict is that of the circular-orbit model).
     duration_s : float  Duration of every run (s).
     samples : int  Evenly spaced samples over which the maxima are taken (count).
@@ -153,6 +159,7 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
     if not isinstance(orbit, Orbit) or not orbit.is_circular:
         raise InputError("a sweep needs a circular core.orbit.Orbit")
     threshold_rad = _check_threshold(threshold_rad)
+    given = check_body_axes(body_axes) == "given" and layout == "tensor"
     max_rate = None if max_rate_rad_s is None else positive_float(max_rate_rad_s, "max_rate_rad_s")
     t = sample_times(duration_s, samples)
     n = orbit.mean_motion_rad_s
@@ -165,7 +172,8 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
         wheel, row_damper = None, None
         try:
             if layout == "tensor":
-                moments = principal_axes(tensor_from_terms(row[:6]), "inertia_kg_m2").moments_kg_m2
+                axes = principal_axes(tensor_from_terms(row[:6]), "inertia_kg_m2")
+                moments = axes.moments_kg_m2
             else:
                 moments = row[:3]
             alpha0, rates = row[k:k + 3], row[k + 3:k + 6]
@@ -176,8 +184,18 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
             if gyrostat:
                 wheel = row[k + 6:k + 9]
                 row_damper = damper_with_coefficient(damper, float(row[k + 9]))
+            row_disturbances = disturbances
+            if given:
+                d = axes.dcm_body_from_given
+                alpha0, rates = rates_to_principal(alpha0, rates, d)
+                if not np.all(np.isfinite(rates)):
+                    raise InputError("the principal axes' 1-2-3 angles are at their singularity (alpha_y = +-90 deg), "
+                                     "so their rates are undefined for this run's given initial state")
+                wheel = None if wheel is None else vectors_to_principal(wheel, d)
+                row_damper = damper_in_principal_axes(row_damper, d)
+                row_disturbances = tuple(in_principal_axes(x, d) for x in disturbances)
             prep = prepare_run(moments, orbit, alpha0, rates, t, "gravity_gradient", rtol, max_steps, wheel,
-                               row_damper, disturbances)
+                               row_damper, row_disturbances)
         except InputError as exc:
             errors.append((i, str(exc)))
             continue
