@@ -17,6 +17,7 @@ from core.sweep_inputs import (
 )
 
 from ..errors import LimitExceededError, RequestError
+from .attitude import BodyAxes
 from .base import RequestModel, ResponseModel, vec3
 from .disturbances import MAX_DISTURBANCES, Disturbance, core_disturbances
 from .gyrostat import MAX_WHEEL_N_M_S, WHEEL_DESCRIPTION, DamperIn
@@ -184,7 +185,14 @@ class SweepRequest(RequestModel):
     disturbances: list[Disturbance] | None = Field(
         None, max_length=MAX_DISTURBANCES,
         description="Disturbance torques (as /v1/pointing-budget takes them), the same in every run; vectors in "
-        "each run's body (principal) axes.",
+        "each run's body axes (principal, or the given axes with body_axes given).",
+    )
+    body_axes: BodyAxes = Field(
+        "principal",
+        description="principal (default) or given: with given, for a tensor, the initial angles and rates (nominal "
+        "and drawn), the wheel, a rate damper's coefficients and the disturbance vectors are of and in the tensor's "
+        "given (structure) axes, and each run turns them into its own tensor's principal axes "
+        "(docs/physics.md#structure-axes). The metrics stay those of the principal axes' libration about LVLH.",
     )
     threshold_deg: float = Field(
         10.0, gt=0, le=180, strict=True,
@@ -287,6 +295,7 @@ class SweepRequest(RequestModel):
             max_rate_rad_s=settings.max_rate_rad_s, metrics=tuple(self.metrics), confidence=self.confidence,
             worst_runs=self.worst_runs, max_steps=max_steps_per_run(settings), gyrostat=self.gyrostat,
             damper=damper, disturbances=tuple(core_disturbances(self.disturbances or [], orbit)),
+            body_axes=self.body_axes,
         )
 
 
@@ -320,6 +329,7 @@ class SweepPlan:
     gyrostat: bool = False
     damper: Any = None
     disturbances: tuple = ()
+    body_axes: str = "principal"
 
 
 SWEEP_EXAMPLES = {

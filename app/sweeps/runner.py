@@ -94,6 +94,8 @@ def rerun_body(spec: dict, layout: str, inputs: dict) -> dict:
         body["damper"] = damper
     if spec.get("disturbances"):
         body["disturbances"] = spec["disturbances"]
+    if spec.get("body_axes") == "given":
+        body["body_axes"] = "given"
     return body
 
 
@@ -436,6 +438,8 @@ class SweepService:
             }
             if plan.gyrostat or plan.disturbances:
                 common.update(gyrostat=plan.gyrostat, damper=plan.damper, disturbances=plan.disturbances)
+            if plan.body_axes == "given":  # only then: a plain sweep's payload is the same as before
+                common["body_axes"] = "given"
             tasks = [(c.idx, {**common, "idx": c.idx, "inputs": c.inputs}) for c in store.pending_chunks(job.id, width)]
             started, counted = time.monotonic(), [0]
             sizes = {idx: p["inputs"].shape[0] for idx, p in tasks}

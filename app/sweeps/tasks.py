@@ -14,6 +14,6 @@ def run_chunk_task(payload: dict):
         **({} if payload.get("rtol") is None else {"rtol": payload["rtol"]}),
         **({} if payload.get("max_steps") is None else {"max_steps": payload["max_steps"]}),
         gyrostat=payload.get("gyrostat", False), damper=payload.get("damper"),
-        disturbances=payload.get("disturbances", ()),
+        disturbances=payload.get("disturbances", ()), body_axes=payload.get("body_axes", "principal"),
     )
     return result.values, result.errors

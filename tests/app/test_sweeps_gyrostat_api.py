@@ -131,3 +131,30 @@ def test_a_chunk_stored_with_fewer_metric_columns_reads_with_nan_in_the_new_ones
     got = _metrics_array(old.astype("<f8").tobytes(), 2, len(VALUE_COLUMNS))
     assert got.shape == (2, len(VALUE_COLUMNS)) and np.array_equal(got[:, :len(PLAIN_COLUMNS)], old)
     assert np.all(np.isnan(got[:, len(PLAIN_COLUMNS):]))
+
+
+def test_a_sweep_in_given_axes_turns_each_runs_inputs(client):
+    """One run at the nominal tensor: with body_axes given it is the principal-axes run of the turned inputs, and
+    its rerun body says body_axes given."""
+    from core.body_axes import rates_to_principal, vectors_to_principal
+    from core.frames import dcm_from_quaternion
+    from core.inertia import principal_axes
+
+    turn = dcm_from_quaternion(np.array([0.9, 0.25, -0.3, 0.2]))
+    tensor = (turn.T @ np.diag([100.0, 200.0, 250.0]) @ turn).tolist()
+    d = principal_axes(tensor).dcm_body_from_given
+    alpha_g, rates_g, torque_g = [0.05, -0.02, 0.03], [1e-4, -2e-4, 5e-5], [2e-6, -1e-6, 3e-6]
+    alpha_p, rates_p = rates_to_principal(alpha_g, rates_g, d)
+    base = {"inertia_kg_m2": tensor, "orbit": {"altitude_km": 500.0}, "duration": {"orbits": 2}, "samples": 101,
+            "runs": 1, "metrics": ["max_angle"]}
+    given = _run(client, {**base, "body_axes": "given",
+                          "initial": {"alpha_rad": alpha_g, "alpha_dot_rad_s": rates_g},
+                          "disturbances": [{"kind": "constant_body", "torque_n_m": torque_g}]})
+    principal = _run(client, {**base, "initial": {"alpha_rad": alpha_p.tolist(), "alpha_dot_rad_s": rates_p.tolist()},
+                              "disturbances": [{"kind": "constant_body",
+                                                "torque_n_m": vectors_to_principal(torque_g, d).tolist()}]})
+    rows = [list(csv.DictReader(io.StringIO(client.get(f"/v1/sweeps/{j['id']}/runs").text)))[0]
+            for j in (given, principal)]
+    for name in ("max_abs_alpha_x_rad", "max_abs_alpha_y_rad", "max_abs_alpha_z_rad", "max_rotation_rad"):
+        assert float(rows[0][name]) == pytest.approx(float(rows[1][name]), rel=1e-12), name
+    assert given["summary"]["worst_runs"][0]["rerun"]["body_axes"] == "given"
