@@ -104,6 +104,7 @@ def config(app, host: str = "127.0.0.1", port: int = 8000, **overrides) -> uvico
         app, host=host, port=port, http=protocol_for(settings, on_timeout), lifespan="on",
         timeout_keep_alive=settings.keep_alive_timeout_s,
         timeout_graceful_shutdown=settings.shutdown_grace_s,
+        access_log=False,  # app.access writes the one access line per request (JSON); uvicorn's text line was a second
         **overrides,
     )
 

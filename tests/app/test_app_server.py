@@ -2,6 +2,7 @@
 
 import csv
 import io
+import json
 import threading
 import time
 
@@ -15,10 +16,15 @@ pytestmark = pytest.mark.server
 
 
 @pytest.fixture(scope="module")
-def server(tmp_path_factory):
+def running_server(tmp_path_factory):
     with uvicorn_server(tmp_path_factory.mktemp("server"), max_samples=20001, compute_threads=1,
                         max_orbits=100000) as running:
-        yield running.base
+        yield running
+
+
+@pytest.fixture(scope="module")
+def server(running_server):
+    return running_server.base
 
 
 def test_health_and_info_over_http(server):
@@ -27,6 +33,16 @@ def test_health_and_info_over_http(server):
         info = c.get("/v1/info").json()
         assert info["limits"]["max_samples"] == 20001  # settings come from GG_* in the server's environment
         assert info["limits"]["compute_threads"] == 1
+
+
+def test_each_request_writes_one_access_line_and_it_is_json(running_server):
+    with httpx.Client(base_url=running_server.base, timeout=30) as c:
+        rid = c.get("/healthz", headers={"X-Request-ID": "one-line-check"}).headers["x-request-id"]
+    time.sleep(0.2)  # the line is written after the response
+    lines = [line for line in running_server.log().splitlines() if "/healthz" in line]
+    ours = [json.loads(line) for line in lines if line.startswith("{")]
+    assert [x["request_id"] for x in ours if x["request_id"] == rid] == [rid]
+    assert len(ours) == len(lines), f"access lines that are not JSON: {[x for x in lines if not x.startswith('{')]}"
 
 
 def test_stability_and_errors_over_http(server):
