@@ -7,7 +7,10 @@ Run from the repository root, before and after a speed change; the two outputs m
 Covers POST /v1/batch/stability with the 100,000 designs of benchmarks/batch_http.py in every body
 format (JSON, CSV, Arrow, Parquet) answered in JSON, CSV and Arrow (Parquet answers carry a writer
 version and are compared by their table instead), with every column group and with error rows and
-per-row orbits; and POST /v1/simulate with benchmarks/simulate_http.py's body in JSON, CSV and Arrow.
+per-row orbits; POST /v1/simulate with benchmarks/simulate_http.py's body in JSON, CSV and Arrow; and the
+single-design endpoints (/v1/stability, /v1/linear-model, /v1/torque) on every spec example of theirs, on
+designs drawn over the K plane and its boundaries (both models, moments, tensors, wheels, dampers) and on
+refused bodies, one digest of the statuses and bodies per group.
 No server, no sockets: the ASGI app through starlette's TestClient, settings in a temporary directory.
 """
 
@@ -63,6 +66,70 @@ def digest(content: bytes, media: str) -> str:
     return f"{hashlib.sha256(content).hexdigest()} {len(content):>9}"
 
 
+SINGLE_PATHS = ("/v1/stability", "/v1/linear-model", "/v1/torque")
+
+
+def single_design_bodies(seed: int = 7) -> dict[str, list]:
+    """Groups of request bodies (dicts, or raw bytes sent as JSON) for the single-design endpoints."""
+    from app.main import create_app
+    from app.settings import Settings
+    from core.inertia import moments_from_k
+    from tests.doc_examples import spec_examples
+
+    rng = np.random.default_rng(seed)
+    grid = np.linspace(-1.0, 1.0, 9)
+    kx, ky = (a.ravel() for a in np.meshgrid(grid, grid))
+    kx = np.concatenate([kx, rng.uniform(-1, 1, 200), grid, grid, np.zeros(9)])
+    ky = np.concatenate([ky, rng.uniform(-1, 1, 200), grid, -grid, grid])  # diagonals and the Kx = 0 axis
+    with np.errstate(divide="ignore", invalid="ignore"):  # Ky = 1 has no body: dropped below
+        ix, iy, iz = moments_from_k(kx, ky, 100.0)
+    ok = np.isfinite(ix) & np.isfinite(iy) & np.isfinite(iz) & (ix > 0) & (iy > 0) & (iz > 0)
+    moments = np.column_stack([ix, iy, iz])[ok]
+    orbit = [{"altitude_km": float(h)} for h in rng.uniform(200, 36000, len(moments))]
+    plain = [{"inertia_kg_m2": m.tolist(), "orbit": o} for m, o in zip(moments, orbit, strict=True)]
+    torque_free = [{**b, "model": "torque_free"} for b in plain[::4]]
+    tensors = []
+    for m in moments[::5]:
+        q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+        tensors.append({"inertia_kg_m2": (q @ np.diag(m) @ q.T).tolist(), "orbit": {"altitude_km": 700.0}})
+    integers = [{"inertia_kg_m2": [100, 200, 250], "orbit": {"altitude_km": 500}},
+                {"inertia_kg_m2": [[100, 0, 0], [0, 200, 0], [0, 0, 250]], "orbit": {"period_s": 5400}}]
+    gyro = [{"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}, "wheel_momentum_n_m_s": [0, 0, h]}
+            for h in (-0.5, 0.02, 1.0)]
+    gyro += [{"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}, "damper": d}
+             for d in ({"kind": "rate", "coefficients_n_m_s": [0.01, 0.01, 0.01]},
+                       {"kind": "spherical", "inertia_kg_m2": 0.5, "coefficient_n_m_s": 0.02})]
+    refused = [b"", b"{", b"[]", b'{"inertia_kg_m2": [1, 1, 5], "orbit": {"altitude_km": 500}}',
+               b'{"inertia_kg_m2": [100, 200, "NaN"], "orbit": {"altitude_km": 500}}',
+               b'{"inertia_kg_m2": [100, -200, 250], "orbit": {"altitude_km": 500}}',
+               b'{"inertia_kg_m2": [100, 200], "orbit": {"altitude_km": 500}}',
+               b'{"inertia_kg_m2": [100, 200, 250], "orbit": {"altitude_km": -5000}}',
+               b'{"inertia_kg_m2": [[1, 2, 3], [0, 1, 0], [0, 0, 1]], "orbit": {"altitude_km": 500}}',
+               b'{"inertia_kg_m2": [1e400, 200, 250], "orbit": {"altitude_km": 500}}',
+               b'{"inertia_kg_m2": [100, 200, 250], "orbit": {"altitude_km": 500}, "model": "x"}']
+    spec = spec_examples(create_app(Settings(warm_up=False)).openapi())
+    examples = [r.body for ex in spec for r in ex.requests if r.path in SINGLE_PATHS and r.body is not None]
+    return {"spec examples": examples, "plain": plain, "torque-free": torque_free, "tensors": tensors,
+            "integers": integers, "wheel and dampers": gyro, "refused": refused}
+
+
+def single_design_digests(client) -> list[tuple[str, str]]:
+    """One digest per (endpoint, group) of the statuses and bodies the bodies get."""
+    out = []
+    for group, bodies in single_design_bodies().items():
+        for path in SINGLE_PATHS:
+            h, n = hashlib.sha256(), 0
+            for body in bodies:
+                content = body if isinstance(body, bytes) else orjson.dumps(body)
+                if path == "/v1/torque" and isinstance(body, dict):
+                    content = orjson.dumps({**body, "attitude": {"alpha_deg": [10.0, -20.0, 30.0]}})
+                r = client.post(path, content=content, headers={"Content-Type": JSON})
+                h.update(str(r.status_code).encode() + b" " + r.content + b"\n")
+                n += 1
+            out.append((f"{path} {group} ({n} bodies)", h.hexdigest()))
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rows", type=int, default=100_000)
@@ -104,6 +171,7 @@ def main(argv=None) -> int:
                 r = client.post("/v1/simulate", json=SIMULATE_BODY, headers={"Accept": media})
                 assert r.status_code == 200, r.text[:400]
                 cases.append((f"simulate 100 orbits: {media}", digest(r.content, media)))
+            cases += single_design_digests(client)
     for name, h in cases:
         print(f"{h}  {name}")
     return 0
