@@ -3,8 +3,11 @@
 Units: kg m^2. Body axes x, y, z are principal axes at the nominal attitude.
 """
 
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from itertools import permutations
+from typing import cast
 
 import numpy as np
 import numpy.typing as npt
@@ -62,12 +65,22 @@ def principal_moments(moments: npt.ArrayLike, name: str = "inertia_kg_m2") -> Fl
     ------
     InertiaNotPhysicalError  if not three finite positive numbers obeying the triangle inequalities.
     """
-    m = finite_array(moments, name, shape=(3,), error=InertiaNotPhysicalError)
-    for axis, v in zip(_AXES, m, strict=True):
+    values: Sequence[float]
+    if _three_finite_floats(moments):
+        values = cast(Sequence[float], moments)
+    else:
+        values = finite_array(moments, name, shape=(3,), error=InertiaNotPhysicalError).tolist()
+    for axis, v in zip(_AXES, values, strict=True):
         if not v > 0:
             raise InertiaNotPhysicalError(f"{name}: I{axis} must be positive, found {v:g}")
-    check_triangle(m, name)
-    return m
+    check_triangle(values, name)
+    return np.array(values, dtype=float)
+
+
+def _three_finite_floats(value: object) -> bool:
+    """True for a list or tuple of three finite Python floats: the usual input, checked without numpy."""
+    return (isinstance(value, (list, tuple)) and len(value) == 3
+            and all(type(v) is float and math.isfinite(v) for v in value))
 
 
 def _nearest_assignment(vectors):
@@ -120,12 +133,20 @@ def principal_axes(tensor: npt.ArrayLike, name: str = "inertia_kg_m2") -> Princi
     return PrincipalInertia(moments_kg_m2=moments, dcm_body_from_given=dcm_given_from_body.T, tensor_kg_m2=j)
 
 
+_IDENTITY = np.eye(3)
+
+
+def _from_moments(m: FloatArray) -> PrincipalInertia:
+    return PrincipalInertia(moments_kg_m2=m, dcm_body_from_given=_IDENTITY.copy(), tensor_kg_m2=np.diag(m))
+
+
 def inertia_from_input(value: npt.ArrayLike, name: str = "inertia_kg_m2") -> PrincipalInertia:
     """Accept [Ix, Iy, Iz] or a 3x3 tensor; return PrincipalInertia."""
+    if _three_finite_floats(value):
+        return _from_moments(principal_moments(value, name))
     a = np.asarray(value, dtype=object)
     if a.shape == (3,):
-        m = principal_moments(value, name)
-        return PrincipalInertia(moments_kg_m2=m, dcm_body_from_given=np.eye(3), tensor_kg_m2=np.diag(m))
+        return _from_moments(principal_moments(value, name))
     if a.shape == (3, 3):
         return principal_axes(value, name)
     raise InertiaNotPhysicalError(

@@ -157,9 +157,20 @@ def analytic_eigenvalues(kx: float, ky: float, kz: float, n_rad_s: float,
 
 
 def sort_eigenvalues(values: npt.ArrayLike) -> ComplexArray:
-    """Sort by real part, then imaginary part, after rounding away sign noise on zeros."""
-    v = np.asarray(values, dtype=complex) + 0.0  # + 0.0 turns -0.0 into 0.0
-    return cast(ComplexArray, v[np.lexsort((np.round(v.imag, 14), np.round(v.real, 14)))])
+    """Sort by real part, then imaginary part, each rounded to 14 decimals (sign noise on zeros); -0.0 becomes 0.0.
+
+    The keys are numpy.round's, rint(x 1e14) / 1e14, in Python floats: these are a handful of roots, for which
+    numpy's per-call cost was most of the time (tests/core/test_linear.py checks the order against numpy's).
+    """
+    items = values if isinstance(values, list) else np.asarray(values, dtype=complex).ravel().tolist()
+    zs = [complex(z) + 0j for z in items]  # + 0j turns -0.0 into 0.0
+    try:  # numpy.round(x, 14) is rint(x * 1e14) / 1e14; round() rounds half to even, as rint
+        keys = [(round(z.real * 1e14) / 1e14, round(z.imag * 1e14) / 1e14) for z in zs]
+    except (ValueError, OverflowError):  # NaN, inf, or x 1e14 overflowing: numpy's keys (inf, nan)
+        v = np.array(zs, dtype=complex)
+        with np.errstate(over="ignore", invalid="ignore"):
+            return cast(ComplexArray, v[np.lexsort((np.round(v.imag, 14), np.round(v.real, 14)))])
+    return np.array([zs[i] for i in sorted(range(len(zs)), key=keys.__getitem__)], dtype=complex)  # stable
 
 
 @dataclass(frozen=True)

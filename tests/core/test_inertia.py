@@ -88,3 +88,30 @@ def test_moments_from_k_round_trip(kx, ky):
     ix, iy, iz = moments_from_k(kx, ky, ix=10.0)
     m = principal_moments([float(ix), float(iy), float(iz)])
     np.testing.assert_allclose(k_parameters(*m)[:2], [kx, ky], atol=1e-12)
+
+
+def _outcome(f, value):
+    try:
+        p = f(value)
+    except InertiaNotPhysicalError as exc:
+        return "error", str(exc)
+    if isinstance(p, np.ndarray):
+        return "moments", p.dtype, p.tolist()
+    return "inertia", p.moments_kg_m2.tolist(), p.dcm_body_from_given.tolist(), p.tensor_kg_m2.tolist()
+
+
+@pytest.mark.property
+@given(st.lists(st.one_of(st.floats(-10.0, 500.0),
+                          st.sampled_from([0.0, -0.0, 1e-300, 1e300, float("nan"), float("inf")])),
+                min_size=3, max_size=3))
+def test_three_floats_take_a_short_path_with_the_same_answer_and_message(values):
+    # a list of three Python floats skips numpy's checks; a numpy array of the same numbers takes them
+    for f in (principal_moments, inertia_from_input):
+        assert _outcome(f, list(values)) == _outcome(f, np.array(values, dtype=float)), f.__name__
+        assert _outcome(f, tuple(values)) == _outcome(f, np.array(values, dtype=float)), f.__name__
+
+
+def test_principal_inertia_arrays_are_new_each_time():
+    a, b = inertia_from_input([100.0, 200.0, 250.0]), inertia_from_input([100.0, 200.0, 250.0])
+    a.dcm_body_from_given[0, 0] = 5.0
+    assert b.dcm_body_from_given[0, 0] == 1.0 and inertia_from_input([1.0, 1.0, 1.0]).dcm_body_from_given[0, 0] == 1.0

@@ -3,10 +3,18 @@
 import numpy as np
 import pytest
 from hypothesis import assume, given, settings
+from hypothesis import strategies as st
 
 from core.errors import InputError
 from core.inertia import k_parameters
-from core.linear import analytic_eigenvalues, characteristic_polynomials, linear_model, natural_modes, state_matrix
+from core.linear import (
+    analytic_eigenvalues,
+    characteristic_polynomials,
+    linear_model,
+    natural_modes,
+    sort_eigenvalues,
+    state_matrix,
+)
 from tests.strategies import physical_moments
 
 from .tolerances import EIGEN_RTOL
@@ -134,3 +142,33 @@ def test_modes_report_frequency_growth_and_period():
 def test_unknown_model_is_refused():
     with pytest.raises(InputError, match="model must be one of gravity_gradient, torque_free; found 'gg'"):
         state_matrix([1, 1, 1], N, "gg")
+
+
+def _numpy_sort(values):
+    """The order sort_eigenvalues had with numpy: lexsort on np.round(., 14) of the parts, after + 0.0."""
+    v = np.asarray(values, dtype=complex) + 0.0
+    with np.errstate(over="ignore"):  # x 1e14 overflows for the largest floats: inf keys
+        return v[np.lexsort((np.round(v.imag, 14), np.round(v.real, 14)))]
+
+
+_parts = st.one_of(
+    st.sampled_from([0.0, -0.0, 1e-15, -1e-15, 5e-15, -5e-15, 1.5e-14, 2.5e-14, 1e-3, -1e-3]),
+    st.floats(-1e3, 1e3, allow_nan=False),
+    st.floats(-1e-12, 1e-12, allow_nan=False),  # around the 14-decimal rounding
+    st.floats(allow_nan=False, allow_infinity=False),
+)
+
+
+@pytest.mark.property
+@given(st.lists(st.builds(complex, _parts, _parts), min_size=0, max_size=12))
+def test_sort_eigenvalues_is_numpys_lexsort_bit_for_bit(values):
+    got, want = sort_eigenvalues(values), _numpy_sort(values)
+    assert got.dtype == want.dtype and got.shape == want.shape
+    assert [(z.real, z.imag) for z in got.tolist()] == [(z.real, z.imag) for z in want.tolist()]
+    assert all(str(a) == str(b) for a, b in zip(got.tolist(), want.tolist(), strict=True))  # signs of zeros too
+
+
+def test_sort_eigenvalues_takes_arrays_and_non_finite_values():
+    w = np.array([1j, -1j, 0.0, np.nan, 2.0 + 0j, -np.inf])
+    np.testing.assert_array_equal(sort_eigenvalues(w), _numpy_sort(w))
+    assert sort_eigenvalues(np.array([1e300 + 1j, -1e300])).tolist() == [-1e300 + 0j, 1e300 + 1j]
