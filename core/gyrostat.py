@@ -425,25 +425,26 @@ def modes_from_eigenpairs(pairs: Iterable[tuple[complex, Sequence[complex]]], n_
     """
     n = float(n_rad_s)
     t = tol * n
-    scale = [1.0 if i < 3 else n for i in range(len(names))]  # rates in units of n, so angles and rates compare
     modes = []
     for lam, vec in pairs:
         lam = complex(lam)
-        if lam.imag < -t:
+        re, im = lam.real, lam.imag
+        if im < -t:
             continue
-        if abs(lam.imag) <= t:
-            lam = complex(lam.real, 0.0)
-        on_axis = abs(lam.real) <= t
+        if abs(im) <= t:
+            im = 0.0
+        on_axis = abs(re) <= t
         if on_axis:
-            lam = complex(0.0, lam.imag)
-        re = lam.real
-        shares = [abs(x) / f for x, f in zip(vec, scale, strict=True)]
+            re = 0.0
+        lam = complex(re, im)
+        shares = [abs(x) for x in vec[:3]] + [abs(x) / n for x in vec[3:]]  # rates in units of n, to compare
         dominant = shares.index(max(shares))  # the first of equal shares
+        size = abs(lam)
         modes.append(DampedMode(
             eigenvalue=lam,
-            frequency_rad_s=lam.imag,
+            frequency_rad_s=im,
             decay_rate_1_s=0.0 - re,  # 0.0, not -0.0, on the axis
-            damping_ratio=((0.0 - re) / abs(lam)) if abs(lam) > 0.0 else None,  # 0.0, not -0.0, on the axis
+            damping_ratio=((0.0 - re) / size) if size > 0.0 else None,  # 0.0, not -0.0, on the axis
             time_constant_s=None if on_axis else 1.0 / abs(re),
             settling_time_s=SETTLING_FACTOR / -re if re < -t else None,
             dominant_state=names[dominant],
