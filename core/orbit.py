@@ -128,19 +128,14 @@ def circular_orbit(
     OrbitNotPhysicalError  if not exactly one size is given, or the orbit lies inside the body.
     """
     mu, rb = _central_body(mu_m3_s2, body_radius_m)
-    given = {
-        k: v
-        for k, v in dict(
-            altitude_m=altitude_m, radius_m=radius_m, period_s=period_s, mean_motion_rad_s=mean_motion_rad_s
-        ).items()
-        if v is not None
-    }
+    sizes = (altitude_m, radius_m, period_s, mean_motion_rad_s)
+    given = [(k, v) for k, v in zip(CIRCULAR_SIZE_NAMES, sizes, strict=True) if v is not None]
     if len(given) != 1:
-        names = ", ".join(given) or "none"
+        names = ", ".join(k for k, _ in given) or "none"
         raise OrbitNotPhysicalError(
             "give exactly one of altitude_m, radius_m, period_s, mean_motion_rad_s; found " + names
         )
-    (name, value), = given.items()
+    (name, value), = given
     if name in ("altitude_m", "radius_m"):
         size = finite_float(value, name, OrbitNotPhysicalError)
     else:

@@ -21,6 +21,7 @@ region 0 (``None`` in results), and the mode that is neutral there is reported a
 """
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 import numpy.typing as npt
@@ -61,6 +62,9 @@ def kz_from_kx_ky(kx: npt.ArrayLike, ky: npt.ArrayLike) -> FloatArray:
     den = 1.0 - kx * ky
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(np.abs(den) > 1e-15, (ky - kx) / np.where(den == 0, 1.0, den), np.nan)
+
+
+_Floats4 = tuple[float, float, float, float]
 
 
 def condition_values(kx: Real, ky: Real, kz: Real) -> tuple[Real, Real, Real, Real]:
@@ -138,7 +142,7 @@ def _mode_codes_one(kx: float, ky: float, kz: float, model: str, tol: float) -> 
     if model == "torque_free":
         return NEUTRAL, NEUTRAL if c_zero or abs(1.0 - c) <= tol else (STABLE if c > 0 else UNSTABLE)
     pitch = NEUTRAL if abs(kz) <= tol or kz != kz else (STABLE if kz > 0 else UNSTABLE)
-    _, _, b, disc = (float(v) for v in condition_values(kx, ky, kz))
+    _, _, b, disc = cast(_Floats4, condition_values(kx, ky, kz))  # floats in, floats out
     ry = UNSTABLE
     if c_zero and b > -tol:
         ry = NEUTRAL
@@ -239,7 +243,7 @@ def classify(kx: float, ky: float, kz: float, model: str = "gravity_gradient",
     # the region is of the gravity-gradient diagram whatever the model: reuse the codes when they are its
     gg_codes = (p, r) if model == "gravity_gradient" else _mode_codes_one(kx, ky, kz, "gravity_gradient", tol)
     rid = _region_id_one(kx, ky, kz, *gg_codes, tol)
-    kz_v, c, b, disc = (float(v) for v in condition_values(kx, ky, kz))
+    kz_v, c, b, disc = cast(_Floats4, condition_values(kx, ky, kz))  # floats in, floats out
     product_ok = c > 0 and abs(kx) > tol and abs(ky) > tol
     if model == "gravity_gradient":
         conditions = [

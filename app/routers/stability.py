@@ -113,7 +113,7 @@ def stability_response(req, principal, orbit, result, modes, eigenvalues) -> dic
         "orbit": orbit_fields(orbit),
         "mean_motion_rad_s": orbit.mean_motion_rad_s,
         "k": {"kx": kx, "ky": ky, "kz": kz},
-        "eigenvalues": [complex_fields(z) for z in eigenvalues],
+        "eigenvalues": [complex_fields(z) for z in eigenvalues.tolist()],
         "verdict": result.verdict,
         "mode_verdicts": {"pitch": result.pitch, "roll_yaw": result.roll_yaw},
         "region": {"id": result.region_id, "name": result.region_name, "boundaries": list(result.boundaries)},
@@ -191,7 +191,7 @@ async def stability(
     principal = core_inertia(req.inertia_kg_m2)
     orbit = req.orbit.to_core()
     n = orbit.mean_motion_rad_s
-    kx, ky, kz = k_parameters(*(float(v) for v in principal.moments_kg_m2))
+    kx, ky, kz = k_parameters(*principal.moments_kg_m2.tolist())
     result = classify(kx, ky, kz, req.model)
     if req.has_wheel_or_damper():
         gm = gyrostat_model(req, principal, orbit)
