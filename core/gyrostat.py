@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from ._records import frozen_dataclass
 from ._validate import finite_array, finite_float, positive_float
 from .errors import InputError, OrbitNotPhysicalError
 from .frames import a_123, dcm_from_quaternion, euler_rate_matrix_123, quaternion_multiply
@@ -391,7 +392,7 @@ def gyrostat_conditions(moments: Sequence[float] | np.ndarray, n_rad_s: float, h
     return GyrostatConditions(wheel_parameter(hz_n_m_s, n, iz), a, b, kz, d, s, disc, verdict)
 
 
-@dataclass(frozen=True)
+@frozen_dataclass
 class DampedMode:
     """One eigenvalue of the (possibly damped) linear model, Im >= 0 of a conjugate pair.
 

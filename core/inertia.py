@@ -5,13 +5,13 @@ Units: kg m^2. Body axes x, y, z are principal axes at the nominal attitude.
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
 from itertools import permutations
 from typing import cast
 
 import numpy as np
 import numpy.typing as npt
 
+from ._records import frozen_dataclass
 from ._types import FloatArray, Real, Vector
 from ._validate import finite_array
 from .errors import InertiaNotPhysicalError
@@ -26,7 +26,7 @@ Ix + Iy + Iz, so a flat plate (equality) given to machine precision is accepted.
 _AXES = "xyz"
 
 
-@dataclass(frozen=True)
+@frozen_dataclass
 class PrincipalInertia:
     """Principal moments assigned to body axes and the rotation that found them.
 

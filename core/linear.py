@@ -13,6 +13,7 @@ from typing import cast
 import numpy as np
 import numpy.typing as npt
 
+from ._records import frozen_dataclass
 from ._types import ComplexArray, FloatArray, Vector
 from .errors import InputError
 from .inertia import k_parameters
@@ -94,7 +95,7 @@ def _quadratic_roots(b, c):
     return (-b + s) / 2.0, (-b - s) / 2.0
 
 
-@dataclass(frozen=True)
+@frozen_dataclass
 class Mode:
     """One natural mode: a +-lambda pair of the linear model.
 

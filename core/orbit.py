@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ._records import frozen_dataclass
 from ._types import FloatArray, Real
 from ._validate import finite_float, positive_float
 from .constants import MU_EARTH_M3_S2, R_EARTH_M
@@ -18,7 +19,7 @@ KEPLER_TOL = 1e-15
 """Newton iterations on Kepler's equation stop when |dE| < KEPLER_TOL (rad)."""
 
 
-@dataclass(frozen=True)
+@frozen_dataclass
 class Orbit:
     """A Keplerian orbit about a point-mass central body.
 

@@ -20,12 +20,12 @@ the numbers, going round the origin from the Lagrange region):
 region 0 (``None`` in results), and the mode that is neutral there is reported as neutral.
 """
 
-from dataclasses import dataclass
 from typing import cast
 
 import numpy as np
 import numpy.typing as npt
 
+from ._records import frozen_dataclass
 from ._types import FloatArray, IntArray, Real
 from .linear import check_model
 
@@ -198,7 +198,7 @@ def boundaries_at(kx: float, ky: float, kz: float, tol: float = BOUNDARY_TOL,
     return names
 
 
-@dataclass(frozen=True)
+@frozen_dataclass
 class Condition:
     """One stability condition: expression, its value, whether it holds (value > 0)."""
 
@@ -208,7 +208,7 @@ class Condition:
     satisfied: bool
 
 
-@dataclass(frozen=True)
+@frozen_dataclass
 class StabilityResult:
     """Verdicts for one design.
 
