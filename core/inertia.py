@@ -137,7 +137,8 @@ _IDENTITY = np.eye(3)
 
 
 def _from_moments(m: FloatArray) -> PrincipalInertia:
-    return PrincipalInertia(moments_kg_m2=m, dcm_body_from_given=_IDENTITY.copy(), tensor_kg_m2=np.diag(m))
+    # I * m is diag(m) in one ufunc call: the moments are finite and positive, so 0 * m is +0.0
+    return PrincipalInertia(moments_kg_m2=m, dcm_body_from_given=_IDENTITY.copy(), tensor_kg_m2=_IDENTITY * m)
 
 
 def inertia_from_input(value: npt.ArrayLike, name: str = "inertia_kg_m2") -> PrincipalInertia:

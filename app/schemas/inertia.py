@@ -25,6 +25,9 @@ def _number(value, where: str) -> float:
 def check_inertia(value: Any):
     if isinstance(value, _FromMassModel):  # InertiaRequest: a mass_model gives the tensor
         return value
+    if (type(value) is list and len(value) == 3
+            and all(type(v) is float and -MAX_INERTIA_KG_M2 <= v <= MAX_INERTIA_KG_M2 for v in value)):
+        return value  # three finite floats within the limit: what _number makes of them (NaN fails the test)
     shape_msg = "must be [Ix, Iy, Iz] (principal moments, kg m^2) or a symmetric 3x3 tensor (kg m^2)"
     if not isinstance(value, list) or len(value) != 3:
         raise ValueError(f"{shape_msg}; found {shown(value)}")
@@ -158,7 +161,7 @@ def inertia_fields(principal: PrincipalInertia, given) -> dict:
         note = "Body axes x, y, z are the principal axes with the given moments."
     return {
         "given_as": "mass_model" if from_parts else ("tensor" if tensor else "principal_moments"),
-        "principal_moments_kg_m2": [float(v) for v in principal.moments_kg_m2],
+        "principal_moments_kg_m2": np.asarray(principal.moments_kg_m2, dtype=float).tolist(),
         "dcm_body_from_given": np.asarray(principal.dcm_body_from_given, dtype=float).tolist(),
         "note": note,
         "mass_model": mass_model_fields(given.mass_properties) if from_parts else None,
