@@ -24,7 +24,6 @@ Only h = (0, 0, hz) keeps the nominal attitude (body axes on LVLH) an equilibriu
 term n e3 x h vanishes only then. Other wheels move the equilibria (core.equilibria).
 """
 
-import cmath
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -39,7 +38,7 @@ from .errors import InputError, OrbitNotPhysicalError
 from .frames import a_123, dcm_from_quaternion, euler_rate_matrix_123, quaternion_multiply
 from .gravity_gradient import gg_torque
 from .inertia import k_parameters, moments_from_k, principal_moments
-from .linear import STATE_NAMES, check_model, lambda_squared_roots, sort_eigenvalues, state_matrix
+from .linear import STATE_NAMES, Roots, check_model, principal_roots, sort_eigenvalues, state_matrix
 from .stability import BOUNDARY_TOL, NEUTRAL, STABLE, UNSTABLE, kz_from_kx_ky, mode_codes, overall_code
 
 SETTLING_FRACTION = 0.01
@@ -463,10 +462,11 @@ def damped_modes(a: np.ndarray, n_rad_s: float, names: Sequence[str],
 
 
 def rigid_damped_modes(moments: Sequence[float] | np.ndarray, n_rad_s: float, model: str = "gravity_gradient",
-                       tol: float = EIGEN_TOL) -> list["DampedMode"]:
+                       tol: float = EIGEN_TOL, roots: Roots | None = None) -> list["DampedMode"]:
     """damped_modes of the rigid body's 6x6 state matrix (core.linear.state_matrix), without eig.
 
-    The roots are core.linear.lambda_squared_roots' (lambda = +-n sqrt(x)); each root's eigenvector
+    The roots are core.linear.principal_roots' (lambda = +-n sqrt(x); ``roots`` if the caller has them
+    already); each root's eigenvector
     comes from the two blocks of the linear equations (docs/physics.md#linear-equations), written
     in K parameters with g = 3 for gravity gradient and 0 torque-free:
 
@@ -482,11 +482,10 @@ def rigid_damped_modes(moments: Sequence[float] | np.ndarray, n_rad_s: float, mo
     ix, iy, iz = (float(v) for v in moments)
     kx, ky, kz = (float(v) for v in k_parameters(ix, iy, iz))
     g = 3.0 if check_model(model) == "gravity_gradient" else 0.0
-    xp, x1, x2 = lambda_squared_roots(kx, ky, kz, model)
+    lp, lf, ls = principal_roots(kx, ky, kz, n, model) if roots is None else roots
     t = -tol * n
     pairs: list[tuple[complex, tuple[complex, ...]]] = []
-    for x, pitch in ((xp, True), (x1, False), (x2, False)):
-        r = n * cmath.sqrt(x)
+    for r, pitch in ((lp, True), (lf, False), (ls, False)):
         for root in (r, -r):
             if root.imag < t:
                 continue

@@ -114,9 +114,8 @@ class Mode:
     period_s: float | None
 
 
-def _mode(name, x, n):
-    # lambda^2 = n^2 x: principal square root, then folded to Re >= 0, Im >= 0.
-    lam = n * cmath.sqrt(x)  # cmath.sqrt and np.sqrt agree bit for bit on complex numbers
+def _mode(name, lam):
+    # lam = n sqrt(x), the principal square root of lambda^2 = n^2 x, folded to Re >= 0, Im >= 0.
     lam = complex(abs(lam.real), abs(lam.imag))
     freq = lam.imag
     return Mode(name, lam, freq, lam.real, (2.0 * math.pi / freq) if freq > 0.0 else None)
@@ -139,22 +138,40 @@ def lambda_squared_roots(kx: float, ky: float, kz: float,
     return xp, fast, slow
 
 
-def natural_modes(kx: float, ky: float, kz: float, n_rad_s: float, model: str = "gravity_gradient") -> list[Mode]:
-    """Pitch and the two roll-yaw modes from the characteristic polynomials (analytic roots).
+Roots = tuple[complex, complex, complex]
 
-    Returns a list of three Mode: pitch, roll_yaw_fast, roll_yaw_slow.
+
+def principal_roots(kx: float, ky: float, kz: float, n_rad_s: float, model: str = "gravity_gradient") -> Roots:
+    """lambda = n sqrt(x) (rad/s), the principal square root, of each root x of lambda_squared_roots:
+    (pitch, fast, slow). The six eigenvalues are +-lambda.
+
+    natural_modes, analytic_eigenvalues and core.gyrostat.rigid_damped_modes take them as ``roots``
+    when a caller needs more than one of those (cmath.sqrt and np.sqrt agree bit for bit).
     """
     n = float(n_rad_s)
-    xs = lambda_squared_roots(kx, ky, kz, model)
-    return [_mode(name, x, n) for name, x in zip(("pitch", "roll_yaw_fast", "roll_yaw_slow"), xs, strict=True)]
+    xp, fast, slow = lambda_squared_roots(kx, ky, kz, model)
+    return n * cmath.sqrt(xp), n * cmath.sqrt(fast), n * cmath.sqrt(slow)
 
 
-def analytic_eigenvalues(kx: float, ky: float, kz: float, n_rad_s: float,
-                         model: str = "gravity_gradient") -> ComplexArray:
-    """The six eigenvalues (rad/s), +-n sqrt(x) for each root x of lambda_squared_roots, sorted."""
-    n = float(n_rad_s)
-    lam = [s * n * cmath.sqrt(x) for x in lambda_squared_roots(kx, ky, kz, model) for s in (1.0, -1.0)]
-    return sort_eigenvalues(np.array(lam, dtype=complex))
+def natural_modes(kx: float, ky: float, kz: float, n_rad_s: float, model: str = "gravity_gradient",
+                  roots: Roots | None = None) -> list[Mode]:
+    """Pitch and the two roll-yaw modes from the characteristic polynomials (analytic roots).
+
+    roots : principal_roots(kx, ky, kz, n_rad_s, model), if the caller has them already.
+    Returns a list of three Mode: pitch, roll_yaw_fast, roll_yaw_slow.
+    """
+    lp, lf, ls = principal_roots(kx, ky, kz, n_rad_s, model) if roots is None else roots
+    return [_mode("pitch", lp), _mode("roll_yaw_fast", lf), _mode("roll_yaw_slow", ls)]
+
+
+def analytic_eigenvalues(kx: float, ky: float, kz: float, n_rad_s: float, model: str = "gravity_gradient",
+                         roots: Roots | None = None) -> ComplexArray:
+    """The six eigenvalues (rad/s), +-n sqrt(x) for each root x of lambda_squared_roots, sorted.
+
+    roots : principal_roots(kx, ky, kz, n_rad_s, model), if the caller has them already.
+    """
+    lp, lf, ls = principal_roots(kx, ky, kz, n_rad_s, model) if roots is None else roots
+    return sort_eigenvalues([lp, -lp, lf, -lf, ls, -ls])
 
 
 def sort_eigenvalues(values: npt.ArrayLike) -> ComplexArray:

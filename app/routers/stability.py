@@ -20,7 +20,7 @@ from core.gyrostat import (
     verdict_from_eigenvalues,
 )
 from core.inertia import k_parameters
-from core.linear import analytic_eigenvalues, natural_modes
+from core.linear import analytic_eigenvalues, natural_modes, principal_roots
 from core.stability import BOUNDARY_TOL, VERDICTS, classify
 
 from ..errors import RequestError
@@ -66,9 +66,11 @@ def block_eigenvalues(gm) -> tuple[np.ndarray, np.ndarray]:
     return tuple(np.linalg.eigvals(a[np.ix_(ix, ix)]) for ix in block_states(gm.damper))
 
 
-def rigid_fields(moments, n_rad_s: float, model: str) -> dict:
-    """gyrostat_fields of the rigid body without wheel or damper, for either linear model (plain data)."""
-    modes = rigid_damped_modes(moments, n_rad_s, model)
+def rigid_fields(moments, n_rad_s: float, model: str, roots=None) -> dict:
+    """gyrostat_fields of the rigid body without wheel or damper, for either linear model (plain data).
+
+    roots : core.linear.principal_roots of the design, if the caller has them already."""
+    modes = rigid_damped_modes(moments, n_rad_s, model, roots=roots)
     slowest = min(m.decay_rate_1_s for m in modes)  # on-axis roots count as 0
     stable = slowest > EIGEN_TOL * n_rad_s
     return dict(
@@ -98,7 +100,7 @@ def model_bytes(model: StabilityResponse) -> Response:
     return Response(model.__pydantic_serializer__.to_json(model), media_type=JSON)
 
 
-def stability_response(req, principal, orbit, result, modes, eigenvalues) -> dict:
+def stability_response(req, principal, orbit, result, modes, eigenvalues, roots=None) -> dict:
     """The StabilityResponse of a rigid body as plain data, in the model's field order.
 
     Serialised as it is (orjson): the bytes are those of StabilityResponse(**it).model_dump_json(), without
@@ -125,7 +127,7 @@ def stability_response(req, principal, orbit, result, modes, eigenvalues) -> dic
         "failed_conditions": list(result.failed),
         "roll_yaw_divergence": result.roll_yaw_divergence,
         "modes": [mode_fields(m) for m in modes],
-        **rigid_fields(principal.moments_kg_m2, orbit.mean_motion_rad_s, result.model),
+        **rigid_fields(principal.moments_kg_m2, orbit.mean_motion_rad_s, result.model, roots),
     }
 
 
@@ -196,7 +198,8 @@ async def stability(
     if req.has_wheel_or_damper():
         gm = gyrostat_model(req, principal, orbit)
         return model_bytes(gyrostat_stability_response(req, principal, orbit, result, gm))
-    modes = natural_modes(kx, ky, kz, n, req.model)
-    eigenvalues = analytic_eigenvalues(kx, ky, kz, n, req.model)
-    return Response(orjson.dumps(stability_response(req, principal, orbit, result, modes, eigenvalues)),
+    roots = principal_roots(kx, ky, kz, n, req.model)
+    modes = natural_modes(kx, ky, kz, n, req.model, roots)
+    eigenvalues = analytic_eigenvalues(kx, ky, kz, n, req.model, roots)
+    return Response(orjson.dumps(stability_response(req, principal, orbit, result, modes, eigenvalues, roots)),
                     media_type=JSON)

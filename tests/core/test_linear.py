@@ -172,3 +172,26 @@ def test_sort_eigenvalues_takes_arrays_and_non_finite_values():
     w = np.array([1j, -1j, 0.0, np.nan, 2.0 + 0j, -np.inf])
     np.testing.assert_array_equal(sort_eigenvalues(w), _numpy_sort(w))
     assert sort_eigenvalues(np.array([1e300 + 1j, -1e300])).tolist() == [-1e300 + 0j, 1e300 + 1j]
+
+
+_k = st.one_of(st.floats(-1.0, 1.0), st.sampled_from([0.0, -0.0, 1.0, -1.0, 0.5, 1e-12]))
+
+
+@pytest.mark.property
+@given(_k, _k, st.sampled_from(["gravity_gradient", "torque_free"]))
+def test_eigenvalues_from_shared_roots_are_the_old_formulas_bit_for_bit(kx, ky, model):
+    # before principal_roots: s * n * sqrt(x) for s = +-1, sorted by numpy's lexsort
+    import cmath
+
+    from core.linear import lambda_squared_roots, principal_roots
+    from core.stability import kz_from_kx_ky
+
+    kz = float(kz_from_kx_ky(kx, ky))
+    assume(kz == kz)
+    n = 0.0011
+    old = _numpy_sort(np.array([s * n * cmath.sqrt(x) for x in lambda_squared_roots(kx, ky, kz, model)
+                                for s in (1.0, -1.0)], dtype=complex))
+    roots = principal_roots(kx, ky, kz, n, model)
+    for got in (analytic_eigenvalues(kx, ky, kz, n, model), analytic_eigenvalues(kx, ky, kz, n, model, roots)):
+        assert [str(z) for z in got.tolist()] == [str(z) for z in old.tolist()]
+    assert natural_modes(kx, ky, kz, n, model, roots) == natural_modes(kx, ky, kz, n, model)
