@@ -27,7 +27,7 @@ term n e3 x h vanishes only then. Other wheels move the equilibria (core.equilib
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -440,14 +440,14 @@ def modes_from_eigenpairs(pairs: Iterable[tuple[complex, Sequence[complex]]], n_
         shares = [abs(x) for x in vec[:3]] + [abs(x) / n for x in vec[3:]]  # rates in units of n, to compare
         dominant = shares.index(max(shares))  # the first of equal shares
         size = abs(lam)
-        modes.append(DampedMode(
-            eigenvalue=lam,
-            frequency_rad_s=im,
-            decay_rate_1_s=0.0 - re,  # 0.0, not -0.0, on the axis
-            damping_ratio=((0.0 - re) / size) if size > 0.0 else None,  # 0.0, not -0.0, on the axis
-            time_constant_s=None if on_axis else 1.0 / abs(re),
-            settling_time_s=SETTLING_FACTOR / -re if re < -t else None,
-            dominant_state=names[dominant],
+        modes.append(DampedMode(  # positional (built for every answer): the fields in their order
+            lam,  # eigenvalue
+            im,  # frequency_rad_s
+            0.0 - re,  # decay_rate_1_s: 0.0, not -0.0, on the axis
+            ((0.0 - re) / size) if size > 0.0 else None,  # damping_ratio: 0.0, not -0.0, on the axis
+            None if on_axis else 1.0 / abs(re),  # time_constant_s
+            SETTLING_FACTOR / -re if re < -t else None,  # settling_time_s
+            names[dominant],  # dominant_state
         ))
     modes.sort(key=lambda m: (m.decay_rate_1_s, m.frequency_rad_s))
     return modes
@@ -479,8 +479,9 @@ def rigid_damped_modes(moments: Sequence[float] | np.ndarray, n_rad_s: float, mo
     Im >= -tol n are built (the others are the conjugates modes_from_eigenpairs drops).
     """
     n = float(n_rad_s)
-    ix, iy, iz = (float(v) for v in moments)
-    kx, ky, kz = (float(v) for v in k_parameters(ix, iy, iz))
+    ix, iy, iz = ([float(v) for v in moments] if isinstance(moments, (list, tuple))
+                  else np.asarray(moments, dtype=float).tolist())
+    kx, ky, kz = cast(tuple[float, float, float], k_parameters(ix, iy, iz))  # floats in, floats out
     g = 3.0 if check_model(model) == "gravity_gradient" else 0.0
     lp, lf, ls = principal_roots(kx, ky, kz, n, model) if roots is None else roots
     t = -tol * n

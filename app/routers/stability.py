@@ -100,7 +100,7 @@ def model_bytes(model: StabilityResponse) -> Response:
     return Response(model.__pydantic_serializer__.to_json(model), media_type=JSON)
 
 
-def stability_response(req, principal, orbit, result, modes, eigenvalues, roots=None) -> dict:
+def stability_response(req, principal, orbit, result, modes, eigenvalues, roots=None, moments=None) -> dict:
     """The StabilityResponse of a rigid body as plain data, in the model's field order.
 
     Serialised as it is (orjson): the bytes are those of StabilityResponse(**it).model_dump_json(), without
@@ -127,7 +127,8 @@ def stability_response(req, principal, orbit, result, modes, eigenvalues, roots=
         "failed_conditions": list(result.failed),
         "roll_yaw_divergence": result.roll_yaw_divergence,
         "modes": [mode_fields(m) for m in modes],
-        **rigid_fields(principal.moments_kg_m2, orbit.mean_motion_rad_s, result.model, roots),
+        **rigid_fields(principal.moments_kg_m2 if moments is None else moments, orbit.mean_motion_rad_s, result.model,
+                       roots),
     }
 
 
@@ -193,7 +194,8 @@ async def stability(
     principal = core_inertia(req.inertia_kg_m2)
     orbit = req.orbit.to_core()
     n = orbit.mean_motion_rad_s
-    kx, ky, kz = k_parameters(*principal.moments_kg_m2.tolist())
+    moments = principal.moments_kg_m2.tolist()
+    kx, ky, kz = k_parameters(*moments)
     result = classify(kx, ky, kz, req.model)
     if req.has_wheel_or_damper():
         gm = gyrostat_model(req, principal, orbit)
@@ -201,5 +203,5 @@ async def stability(
     roots = principal_roots(kx, ky, kz, n, req.model)
     modes = natural_modes(kx, ky, kz, n, req.model, roots)
     eigenvalues = analytic_eigenvalues(kx, ky, kz, n, req.model, roots)
-    return Response(orjson.dumps(stability_response(req, principal, orbit, result, modes, eigenvalues, roots)),
-                    media_type=JSON)
+    return Response(orjson.dumps(stability_response(req, principal, orbit, result, modes, eigenvalues, roots,
+                                                    moments)), media_type=JSON)

@@ -13,6 +13,7 @@ from ..errors import RequestError
 from .base import KM, KM3, RequestModel, ResponseModel
 
 CIRCULAR_SIZES = ("altitude_km", "radius_km", "period_s", "mean_motion_rad_s")
+ORBIT_SIZES = CIRCULAR_SIZES + ("perigee_altitude_km",)
 CIRCULAR_ORBIT = f"Circular orbit; exactly one of {', '.join(CIRCULAR_SIZES)}."
 """Description of an ``orbit`` field that takes a circular orbit."""
 BodyName = Literal[tuple(BODIES)]  # type: ignore[valid-type]
@@ -87,7 +88,8 @@ class OrbitIn(RequestModel):
 
     @model_validator(mode="after")
     def _one_size(self):
-        sizes = [name for name in CIRCULAR_SIZES + ("perigee_altitude_km",) if getattr(self, name) is not None]
+        given = self.__dict__
+        sizes = [name for name in ORBIT_SIZES if given[name] is not None]
         if self.eccentricity > 0:
             if sizes != ["perigee_altitude_km"]:
                 raise ValueError(
@@ -135,7 +137,7 @@ class OrbitIn(RequestModel):
                     body_radius_m=rb,
                 )
         except OrbitOutOfRangeError:  # say it in the request's own units
-            size = next(name for name in CIRCULAR_SIZES + ("perigee_altitude_km",) if getattr(self, name) is not None)
+            size = next(name for name in ORBIT_SIZES if getattr(self, name) is not None)
             raise RequestError(
                 f"mu_km3_s2 = {self.mu_km3_s2:g} with {size} = {getattr(self, size):g} and body_radius_km = "
                 f"{self.body_radius_km:g} gives no finite mean motion and period (floating-point range exceeded); "
