@@ -676,7 +676,8 @@ def test_conversions_round_trip_through_the_endpoint(client, rep_angles, f_in, f
                                atol=1e-13)
     # the internal attitude is what core.conventions says
     want = cv.to_internal(angles, f_in, rep_in)
-    np.testing.assert_allclose(there["internal"]["alpha_rad"], want.alpha_123_rad, atol=1e-13)
+    diff = np.asarray(there["internal"]["alpha_rad"]) - want.alpha_123_rad  # modulo 2 pi, as above
+    np.testing.assert_allclose(diff - 2.0 * np.pi * np.round(diff / (2.0 * np.pi)), 0.0, rtol=0, atol=1e-13)
 
 
 @settings(max_examples=30)
