@@ -58,8 +58,8 @@ def check_triangle(moments: Vector, name: str = "inertia_kg_m2") -> None:
             )
 
 
-def principal_moments(moments: npt.ArrayLike, name: str = "inertia_kg_m2") -> FloatArray:
-    """Validate principal moments [Ix, Iy, Iz] (kg m^2) and return them as a float array.
+def checked_moments(moments: npt.ArrayLike, name: str = "inertia_kg_m2") -> tuple[float, float, float]:
+    """Validate principal moments [Ix, Iy, Iz] (kg m^2) and return them as three Python floats.
 
     Raises
     ------
@@ -74,7 +74,13 @@ def principal_moments(moments: npt.ArrayLike, name: str = "inertia_kg_m2") -> Fl
         if not v > 0:
             raise InertiaNotPhysicalError(f"{name}: I{axis} must be positive, found {v:g}")
     check_triangle(values, name)
-    return np.array(values, dtype=float)
+    ix, iy, iz = values
+    return float(ix), float(iy), float(iz)
+
+
+def principal_moments(moments: npt.ArrayLike, name: str = "inertia_kg_m2") -> FloatArray:
+    """checked_moments as a float array (kg m^2)."""
+    return np.array(checked_moments(moments, name), dtype=float)
 
 
 def _three_finite_floats(value: object) -> bool:

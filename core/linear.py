@@ -8,7 +8,6 @@ follows LVLH with no external torque, docs/physics.md#torque-free).
 import cmath
 import math
 from dataclasses import dataclass
-from typing import cast
 
 import numpy as np
 import numpy.typing as npt
@@ -170,25 +169,37 @@ def analytic_eigenvalues(kx: float, ky: float, kz: float, n_rad_s: float, model:
 
     roots : principal_roots(kx, ky, kz, n_rad_s, model), if the caller has them already.
     """
+    return np.array(analytic_eigenvalue_list(kx, ky, kz, n_rad_s, model, roots), dtype=complex)
+
+
+def analytic_eigenvalue_list(kx: float, ky: float, kz: float, n_rad_s: float, model: str = "gravity_gradient",
+                             roots: Roots | None = None) -> list[complex]:
+    """analytic_eigenvalues as a list of Python complex numbers (no numpy: one design's answer)."""
     lp, lf, ls = principal_roots(kx, ky, kz, n_rad_s, model) if roots is None else roots
-    return sort_eigenvalues([lp, -lp, lf, -lf, ls, -ls])
+    return eigenvalue_order([lp, -lp, lf, -lf, ls, -ls])
 
 
 def sort_eigenvalues(values: npt.ArrayLike) -> ComplexArray:
+    """eigenvalue_order of any array-like of eigenvalues, as a complex array."""
+    items = values if isinstance(values, list) else np.asarray(values, dtype=complex).ravel().tolist()
+    return np.array(eigenvalue_order(items), dtype=complex)
+
+
+def eigenvalue_order(values: list[complex]) -> list[complex]:
     """Sort by real part, then imaginary part, each rounded to 14 decimals (sign noise on zeros); -0.0 becomes 0.0.
 
     The keys are numpy.round's, rint(x 1e14) / 1e14, in Python floats: these are a handful of roots, for which
     numpy's per-call cost was most of the time (tests/core/test_linear.py checks the order against numpy's).
     """
-    items = values if isinstance(values, list) else np.asarray(values, dtype=complex).ravel().tolist()
-    zs = [complex(z) + 0j for z in items]  # + 0j turns -0.0 into 0.0
+    zs = [complex(z) + 0j for z in values]  # + 0j turns -0.0 into 0.0
     try:  # numpy.round(x, 14) is rint(x * 1e14) / 1e14; round() rounds half to even, as rint
         keys = [(round(z.real * 1e14) / 1e14, round(z.imag * 1e14) / 1e14) for z in zs]
     except (ValueError, OverflowError):  # NaN, inf, or x 1e14 overflowing: numpy's keys (inf, nan)
         v = np.array(zs, dtype=complex)
         with np.errstate(over="ignore", invalid="ignore"):
-            return cast(ComplexArray, v[np.lexsort((np.round(v.imag, 14), np.round(v.real, 14)))])
-    return np.array([zs[i] for i in sorted(range(len(zs)), key=keys.__getitem__)], dtype=complex)  # stable
+            order = np.lexsort((np.round(v.imag, 14), np.round(v.real, 14))).tolist()
+        return [zs[i] for i in order]
+    return [zs[i] for i in sorted(range(len(zs)), key=keys.__getitem__)]  # stable, as lexsort
 
 
 @dataclass(frozen=True)

@@ -113,6 +113,7 @@ _REGION_TABLE = np.array([7, 5, 3, 6, 4, 5, 3, 1, 8, 5, 3, 6, 2, 5, 3, 1], dtype
 """Region by index (Kx > 0) + 2 (Ky > 0) + 4 (Kz > 0) + 8 (roll-yaw stable). Combinations that
 cannot occur off a boundary (Ky > 0 > Kx with Kz < 0, a stable roll-yaw pair with KxKy < 0,
 ...) take the region their signs give."""
+_REGION_LIST: list[int] = _REGION_TABLE.tolist()
 
 
 def region_ids_from_codes(kx: npt.ArrayLike, ky: npt.ArrayLike, kz: npt.ArrayLike, pitch: npt.ArrayLike,
@@ -159,7 +160,7 @@ def _region_id_one(kx: float, ky: float, kz: float, pitch: int, roll_yaw: int, t
     if (abs(kx) <= tol or abs(ky) <= tol or abs(kz) <= tol or kz != kz
             or pitch == NEUTRAL or roll_yaw == NEUTRAL):
         return 0
-    return int(_REGION_TABLE[(kx > 0) + 2 * (ky > 0) + 4 * (kz > 0) + 8 * (roll_yaw == STABLE)])
+    return _REGION_LIST[(kx > 0) + 2 * (ky > 0) + 4 * (kz > 0) + 8 * (roll_yaw == STABLE)]
 
 
 def region_ids(kx: npt.ArrayLike, ky: npt.ArrayLike, kz: npt.ArrayLike | None = None, tol: float = BOUNDARY_TOL,

@@ -8,6 +8,7 @@ from hypothesis import strategies as st
 from core.errors import InputError
 from core.inertia import k_parameters
 from core.linear import (
+    analytic_eigenvalue_list,
     analytic_eigenvalues,
     characteristic_polynomials,
     linear_model,
@@ -195,3 +196,5 @@ def test_eigenvalues_from_shared_roots_are_the_old_formulas_bit_for_bit(kx, ky, 
     for got in (analytic_eigenvalues(kx, ky, kz, n, model), analytic_eigenvalues(kx, ky, kz, n, model, roots)):
         assert [str(z) for z in got.tolist()] == [str(z) for z in old.tolist()]
     assert natural_modes(kx, ky, kz, n, model, roots) == natural_modes(kx, ky, kz, n, model)
+    listed = analytic_eigenvalue_list(kx, ky, kz, n, model, roots)
+    assert all(type(z) is complex for z in listed) and [str(z) for z in listed] == [str(z) for z in old.tolist()]
