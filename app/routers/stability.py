@@ -20,7 +20,7 @@ from core.gyrostat import (
     verdict_from_eigenvalues,
 )
 from core.inertia import k_parameters
-from core.linear import analytic_eigenvalues, natural_modes, principal_roots
+from core.linear import analytic_eigenvalue_list, natural_modes, principal_roots
 from core.stability import BOUNDARY_TOL, VERDICTS, classify
 
 from ..errors import RequestError
@@ -28,7 +28,7 @@ from ..json_body_route import JsonBodyRoute
 from ..responses import JSON
 from ..schemas.errors import ERROR_RESPONSES
 from ..schemas.gyrostat import DampedModeOut, damped_mode_fields
-from ..schemas.inertia import InertiaOut, core_inertia, inertia_fields
+from ..schemas.inertia import InertiaOut, core_inertia, given_moments, inertia_fields, moments_fields
 from ..schemas.orbit import OrbitOut, orbit_fields
 from ..schemas.results import CONVENTIONS, Complex, KParameters, complex_fields, conventions, mode_fields
 from ..schemas.stability import (
@@ -100,22 +100,23 @@ def model_bytes(model: StabilityResponse) -> Response:
     return Response(model.__pydantic_serializer__.to_json(model), media_type=JSON)
 
 
-def stability_response(req, principal, orbit, result, modes, eigenvalues, roots=None, moments=None) -> dict:
+def stability_response(orbit, result, modes, eigenvalues, inertia: dict, moments, roots=None) -> dict:
     """The StabilityResponse of a rigid body as plain data, in the model's field order.
 
-    Serialised as it is (orjson): the bytes are those of StabilityResponse(**it).model_dump_json(), without
-    building its 29 models on every request (tests/app/test_stability_response.py checks both, for every example
-    and for random designs).
+    inertia : inertia_fields (or moments_fields) of the request's inertia; moments : its principal moments
+    (floats); eigenvalues : core.linear.analytic_eigenvalue_list. Serialised as it is (orjson): the bytes are
+    those of StabilityResponse(**it).model_dump_json(), without building its 29 models on every request
+    (tests/app/test_stability_response.py checks both, for every example and for random designs).
     """
     kx, ky, kz = result.k
     return {
         "conventions": CONVENTIONS,
         "model": result.model,
-        "inertia": inertia_fields(principal, req.inertia_kg_m2),
+        "inertia": inertia,
         "orbit": orbit_fields(orbit),
         "mean_motion_rad_s": orbit.mean_motion_rad_s,
         "k": {"kx": kx, "ky": ky, "kz": kz},
-        "eigenvalues": [complex_fields(z) for z in eigenvalues.tolist()],
+        "eigenvalues": [complex_fields(z) for z in eigenvalues],
         "verdict": result.verdict,
         "mode_verdicts": {"pitch": result.pitch, "roll_yaw": result.roll_yaw},
         "region": {"id": result.region_id, "name": result.region_name, "boundaries": list(result.boundaries)},
@@ -127,8 +128,7 @@ def stability_response(req, principal, orbit, result, modes, eigenvalues, roots=
         "failed_conditions": list(result.failed),
         "roll_yaw_divergence": result.roll_yaw_divergence,
         "modes": [mode_fields(m) for m in modes],
-        **rigid_fields(principal.moments_kg_m2 if moments is None else moments, orbit.mean_motion_rad_s, result.model,
-                       roots),
+        **rigid_fields(moments, orbit.mean_motion_rad_s, result.model, roots),
     }
 
 
@@ -191,17 +191,22 @@ async def stability(
     (region null with a reason); with a `damper` the state matrix grows by the damper's states and the verdicts
     come from its eigenvalues. Every design gets `asymptotically_stable`, `settling_time_s` and `damped_modes`.
     """
-    principal = core_inertia(req.inertia_kg_m2)
+    wheel_or_damper = req.has_wheel_or_damper()
+    # principal moments given as such: validated floats, no arrays (the rigid answer needs none)
+    moments = None if wheel_or_damper else given_moments(req.inertia_kg_m2)
+    principal = core_inertia(req.inertia_kg_m2) if moments is None else None
+    if principal is not None:
+        moments = tuple(principal.moments_kg_m2.tolist())
     orbit = req.orbit.to_core()
     n = orbit.mean_motion_rad_s
-    moments = principal.moments_kg_m2.tolist()
     kx, ky, kz = k_parameters(*moments)
     result = classify(kx, ky, kz, req.model)
-    if req.has_wheel_or_damper():
+    if wheel_or_damper:
         gm = gyrostat_model(req, principal, orbit)
         return model_bytes(gyrostat_stability_response(req, principal, orbit, result, gm))
     roots = principal_roots(kx, ky, kz, n, req.model)
     modes = natural_modes(kx, ky, kz, n, req.model, roots)
-    eigenvalues = analytic_eigenvalues(kx, ky, kz, n, req.model, roots)
-    return Response(orjson.dumps(stability_response(req, principal, orbit, result, modes, eigenvalues, roots,
-                                                    moments)), media_type=JSON)
+    eigenvalues = analytic_eigenvalue_list(kx, ky, kz, n, req.model, roots)
+    inertia = moments_fields(moments) if principal is None else inertia_fields(principal, req.inertia_kg_m2)
+    return Response(orjson.dumps(stability_response(orbit, result, modes, eigenvalues, inertia, moments, roots)),
+                    media_type=JSON)

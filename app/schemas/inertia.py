@@ -5,7 +5,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import AfterValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
-from core.inertia import PrincipalInertia, inertia_from_input
+from core.inertia import PrincipalInertia, checked_moments, inertia_from_input
 
 from ..errors import shown
 from .base import MAX_INERTIA_KG_M2, RequestModel, ResponseModel, finite_number
@@ -146,6 +146,9 @@ class InertiaOut(ResponseModel):
         return cls(**inertia_fields(principal, given))
 
 
+MOMENTS_NOTE = "Body axes x, y, z are the principal axes with the given moments."
+
+
 def inertia_fields(principal: PrincipalInertia, given) -> dict:
     """The fields of InertiaOut for the principal inertia of the request's inertia input, in the model's order."""
     tensor = is_tensor(given)
@@ -158,11 +161,32 @@ def inertia_fields(principal: PrincipalInertia, given) -> dict:
         note = ("Body axes x, y, z are the principal axes of the given tensor (the principal axis nearest "
                 "each given axis); all angles, rates and torques are in body axes.")
     else:
-        note = "Body axes x, y, z are the principal axes with the given moments."
+        note = MOMENTS_NOTE
     return {
         "given_as": "mass_model" if from_parts else ("tensor" if tensor else "principal_moments"),
         "principal_moments_kg_m2": np.asarray(principal.moments_kg_m2, dtype=float).tolist(),
         "dcm_body_from_given": np.asarray(principal.dcm_body_from_given, dtype=float).tolist(),
         "note": note,
         "mass_model": mass_model_fields(given.mass_properties) if from_parts else None,
+    }
+
+
+def given_moments(value) -> tuple[float, float, float] | None:
+    """The request's principal moments [Ix, Iy, Iz] (kg m^2), validated (core.inertia.checked_moments), or None
+    for a tensor or a mass model, whose principal axes core_inertia finds.
+
+    For a single design's answer: the moments as floats, without core_inertia's arrays."""
+    if isinstance(value, MassModelTensor) or is_tensor(value):
+        return None
+    return checked_moments(value, "inertia_kg_m2")
+
+
+def moments_fields(moments: tuple[float, float, float]) -> dict:
+    """inertia_fields of principal moments given as such (given_moments): the body axes are the given axes."""
+    return {
+        "given_as": "principal_moments",
+        "principal_moments_kg_m2": list(moments),
+        "dcm_body_from_given": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        "note": MOMENTS_NOTE,
+        "mass_model": None,
     }
