@@ -162,13 +162,16 @@ def inertia_fields(principal: PrincipalInertia, given) -> dict:
                 "each given axis); all angles, rates and torques are in body axes.")
     else:
         note = MOMENTS_NOTE
-    return {
-        "given_as": "mass_model" if from_parts else ("tensor" if tensor else "principal_moments"),
-        "principal_moments_kg_m2": np.asarray(principal.moments_kg_m2, dtype=float).tolist(),
-        "dcm_body_from_given": np.asarray(principal.dcm_body_from_given, dtype=float).tolist(),
-        "note": note,
-        "mass_model": mass_model_fields(given.mass_properties) if from_parts else None,
-    }
+    return _fields("mass_model" if from_parts else ("tensor" if tensor else "principal_moments"),
+                   np.asarray(principal.moments_kg_m2, dtype=float).tolist(),
+                   np.asarray(principal.dcm_body_from_given, dtype=float).tolist(), note,
+                   mass_model_fields(given.mass_properties) if from_parts else None)
+
+
+def _fields(given_as: str, moments: list, dcm: list, note: str, mass_model: dict | None) -> dict:
+    """InertiaOut's fields in the model's order (inertia_fields and moments_fields both write them here)."""
+    return {"given_as": given_as, "principal_moments_kg_m2": moments, "dcm_body_from_given": dcm, "note": note,
+            "mass_model": mass_model}
 
 
 def given_moments(value) -> tuple[float, float, float] | None:
@@ -183,10 +186,5 @@ def given_moments(value) -> tuple[float, float, float] | None:
 
 def moments_fields(moments: tuple[float, float, float]) -> dict:
     """inertia_fields of principal moments given as such (given_moments): the body axes are the given axes."""
-    return {
-        "given_as": "principal_moments",
-        "principal_moments_kg_m2": list(moments),
-        "dcm_body_from_given": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-        "note": MOMENTS_NOTE,
-        "mass_model": None,
-    }
+    return _fields("principal_moments", list(moments), [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+                   MOMENTS_NOTE, None)
