@@ -68,7 +68,7 @@ SI units throughout; a field ending in _km or _deg says so. Errors: 422 (invalid
 413 (body too large), 408 (headers or body slower than GG_HEADER_TIMEOUT_S / GG_BODY_TIMEOUT_S), 503 (workers
 busy, a key's quota reached, GG_COMPUTE_TIMEOUT_S reached, request bodies over GG_MAX_BUFFERED_BODY_BYTES, or the
 sweeps database unavailable), 401 (no valid API key, only when GG_API_KEYS is set: send exactly one of
-Authorization: Bearer <key> or X-API-Key: <key>), each with
+`Authorization: Bearer <key>` or `X-API-Key: <key>`), each with
 {"detail": ..., "errors": [{"field", "message"}]}. Every response carries an X-Request-ID header.
 """
 

@@ -34,7 +34,7 @@ Name = Annotated[str, Field(min_length=1, max_length=60, pattern=r"^[^\x00-\x1f\
 
 
 class _Item(RequestModel):
-    name: Name | None = Field(None, description="Label of the source in the reports; '<kind> <index>' by default.")
+    name: Name | None = Field(None, description="Label of the source in the reports; `<kind> <index>` by default.")
 
 
 class ConstantTorqueIn(_Item):

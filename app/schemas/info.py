@@ -22,7 +22,7 @@ class BodyConstants(ResponseModel):
 
 
 class LimitsOut(ResponseModel):
-    """Limits of this server (settings, environment GG_<NAME>)."""
+    """Limits of this server (settings, environment `GG_<NAME>`)."""
 
     max_samples: int = Field(description="Most samples per simulation (count).")
     max_orbits: float = Field(description="Longest simulation (orbits).")

@@ -121,8 +121,8 @@ class SimulateRequest(InertiaRequest):
     attitude_output: AttitudeConvention | None = Field(
         None,
         description=(
-            "Also give the attitude in this convention: extra series columns named <frame>_<representation>_"
-            "<component> (e.g. vvlh_quaternion_scalar_first_q0, lvlh_euler_321_theta1_deg), after the usual ones. "
+            "Also give the attitude in this convention: extra series columns named `<frame>_<representation>_"
+            "<component>` (e.g. vvlh_quaternion_scalar_first_q0, lvlh_euler_321_theta1_deg), after the usual ones. "
             "Built from the integrator's quaternion for the nonlinear model, so quaternion output has no "
             "singularity."
         ),
@@ -171,7 +171,7 @@ Column = list[float | None]
 class SimulateSeries(ResponseModel):
     """Equal-length columns, one entry per sample. null marks a value that is undefined there
     (alpha_dot at the 1-2-3 singularity alpha_y = +-90 deg). With attitude_output, further columns
-    <frame>_<representation>_<component> follow (units in the response's units)."""
+    `<frame>_<representation>_<component>` follow (units in the response's units)."""
 
     model_config = ConfigDict(extra="allow")
 

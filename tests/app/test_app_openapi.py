@@ -288,3 +288,24 @@ def test_each_json_operation_with_tables_has_a_table_twin(served, tmp_path):
         assert r.status_code == 200 and r.headers["content-type"].startswith("text/csv"), r.text
         wrong = c.post("/v1/batch/stability/table", params={"format": "xlsx"}, json=body)
         assert wrong.status_code == 422 and "format" in wrong.json()["detail"]
+
+
+def _markdown_texts(node):
+    """Every description and summary in the spec (Swagger UI renders them as Markdown)."""
+    if isinstance(node, dict):
+        for key, value in node.items():
+            if key in ("description", "summary") and isinstance(value, str):
+                yield value
+            else:
+                yield from _markdown_texts(value)
+    elif isinstance(node, list):
+        for item in node:
+            yield from _markdown_texts(item)
+
+
+def test_angle_bracket_placeholders_are_code_spans_so_markdown_keeps_them():
+    """Markdown passes <key> through as an HTML tag, and the page shows nothing in its place."""
+    spec = create_app().openapi()
+    bare = [(m.group(0), text[:60]) for text in _markdown_texts(spec)
+            for m in re.finditer(r"<[A-Za-z_][\w-]*>", re.sub(r"`[^`]*`", "", text))]
+    assert bare == []
