@@ -24,6 +24,10 @@ RESONANCE_LABELS = {"sqrt_3kz_one_half": r"$\sqrt{3K_z} = 1/2$", "three_kz_one":
 AXES_RECT = (0.11, 0.25, 0.85, 0.67)
 
 
+SINGLE_VALUE_HALF_WIDTH = 0.01
+"""Half the drawn width of a grid axis that holds one value (Kz or e, dimensionless)."""
+
+
 def chart_classes(chart):
     """Class per point (see CLASS_NAMES), rows = eccentricity."""
     cls = np.where(chart.found, 1, 0)
@@ -45,8 +49,8 @@ def chart_figure(chart, width_px=700, height_px=560, three_axis_label=None):
 
     def edges(v):
         v = np.asarray(v, dtype=float)
-        if v.size == 1:
-            return np.array([v[0] - 0.5, v[0] + 0.5])
+        if v.size == 1:  # a one-value cut: a thin band at that value, its tick the value itself
+            return np.array([v[0] - SINGLE_VALUE_HALF_WIDTH, v[0] + SINGLE_VALUE_HALF_WIDTH])
         mid = 0.5 * (v[1:] + v[:-1])
         return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
 
@@ -60,6 +64,10 @@ def chart_figure(chart, width_px=700, height_px=560, three_axis_label=None):
             ax.text(x, 1.01, label, transform=ax.get_xaxis_transform(), ha="center", va="bottom", fontsize=8)
     ax.set_xlim(edges(kz)[0], edges(kz)[-1])
     ax.set_ylim(edges(e)[0], edges(e)[-1])
+    if len(kz) == 1:
+        ax.set_xticks([float(kz[0])])
+    if len(e) == 1:
+        ax.set_yticks([float(e[0])])
     ax.set_xlabel(r"$K_z = (I_y - I_x) / I_z$")
     ax.set_ylabel("eccentricity e")
     title = "Periodic pitch libration on an eccentric orbit"

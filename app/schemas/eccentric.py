@@ -10,9 +10,9 @@ from ..errors import LimitExceededError
 from .base import RequestModel, ResponseModel
 from .inertia import InertiaInput, InertiaOut
 from .orbit import OrbitIn, OrbitOut
-from .picture import FORMAT_DESCRIPTION, height_field, width_field
+from .picture import height_field, width_field
 from .results import Conventions, KParameters
-from .stability_map import KRange
+from .stability_map import NUM_DESCRIPTION, KRange, check_range_ends
 
 BRANCH_DESCRIPTION = (
     "Which periodic solution is returned: the odd libration (alpha_z = 0 at perigee) continued in eccentricity from "
@@ -138,12 +138,11 @@ class ERange(RequestModel):
 
     min: float = Field(0.0, ge=0.0, lt=1.0, strict=True, description="First value (dimensionless), >= 0.")
     max: float = Field(0.5, ge=0.0, le=0.99, strict=True, description="Last value (dimensionless), <= 0.99.")
-    num: int = Field(26, ge=2, le=10_001, strict=True, description="Number of values, both ends included (count).")
+    num: int = Field(26, ge=1, le=10_001, strict=True, description=NUM_DESCRIPTION)
 
     @model_validator(mode="after")
     def _ordered(self):
-        if not self.max > self.min:
-            raise ValueError(f"max must exceed min; found min = {self.min:g}, max = {self.max:g}")
+        check_range_ends(self.min, self.max, self.num)
         return self
 
 
@@ -169,8 +168,8 @@ class StabilityChartRequest(RequestModel):
         None, description="Also the roll-yaw stability, with this shared Kx or Ky; null for the planar chart."
     )
     format: Literal["json", "svg", "png"] | None = Field(
-        None, description="json (columns), or a picture: " + FORMAT_DESCRIPTION + " When absent, the Accept header "
-        "decides among application/json, image/svg+xml and image/png; JSON by default.",
+        None, description="json (the grid as columns), svg (image/svg+xml) or png (image/png). When absent, the "
+        "Accept header decides among application/json, image/svg+xml and image/png; JSON by default.",
     )
     width_px: int = width_field(700)
     height_px: int = height_field(560)

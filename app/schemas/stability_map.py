@@ -22,17 +22,29 @@ WHEEL_PARAMETER_DESCRIPTION = (
 )
 
 
+NUM_DESCRIPTION = "Number of values, both ends included (count); 1 gives the single value min (= max)."
+
+
+def check_range_ends(low: float, high: float, num: int) -> None:
+    """An evenly spaced range runs upward; one value (num = 1) is min, and then max must equal it."""
+    if num == 1:
+        if high != low:
+            raise ValueError(f"with num = 1 the one value is min, so max must equal it; found min = {low:g}, "
+                             f"max = {high:g}")
+    elif not high > low:
+        raise ValueError(f"max must exceed min; found min = {low:g}, max = {high:g}")
+
+
 class KRange(RequestModel):
     """Evenly spaced values of one K parameter inside the physical range [-1, 1]."""
 
     min: KValue = Field(-1.0, description="First value (dimensionless), >= -1.")
     max: KValue = Field(1.0, description="Last value (dimensionless), <= 1.")
-    num: int = Field(101, ge=2, le=100_001, strict=True, description="Number of values, both ends included (count).")
+    num: int = Field(101, ge=1, le=100_001, strict=True, description=NUM_DESCRIPTION)
 
     @model_validator(mode="after")
     def _ordered(self):
-        if not self.max > self.min:
-            raise ValueError(f"max must exceed min; found min = {self.min:g}, max = {self.max:g}")
+        check_range_ends(self.min, self.max, self.num)
         return self
 
 

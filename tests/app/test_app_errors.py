@@ -100,7 +100,8 @@ BAD = [
     ("/v1/stability-map", {"points": [[2, 0]]}, "points[0][0]", r"must be <= 1, found 2"),
     ("/v1/stability-map", {"points": [[0.1]]}, "points[0]", r"must have at least 2 entries"),
     ("/v1/stability-map", {"kx": {"min": 0.5, "max": 0.1}, "ky": {}}, "kx", r"max must exceed min"),
-    ("/v1/stability-map", {"kx": {"num": 1}, "ky": {}}, "kx.num", r"must be >= 2"),
+    ("/v1/stability-map", {"kx": {"num": 1}, "ky": {}}, "kx", r"with num = 1 the one value is min, so max must"),
+    ("/v1/stability-map", {"kx": {"num": 0}, "ky": {}}, "kx.num", r"must be >= 1"),
 ]
 
 

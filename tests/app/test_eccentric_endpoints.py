@@ -121,6 +121,28 @@ def test_chart_json_columns_and_structure(client):
     assert r.json()["resonances"]["three_kz_one"] == pytest.approx(1.0 / 3.0)
 
 
+def test_chart_one_eccentricity_cut_is_the_row_of_the_full_grid(client):
+    """A cut at one eccentricity (num = 1, min = max) answers the same row as a grid holding it."""
+    kz = {"min": 1.0 / 12.0, "max": 0.5, "num": 3}
+    cut = client.post("/v1/eccentric/stability-chart", json={"kz": kz,
+                                                             "eccentricity": {"min": 0.1, "max": 0.1, "num": 1}})
+    full = client.post("/v1/eccentric/stability-chart", json={"kz": kz,
+                                                              "eccentricity": {"min": 0.0, "max": 0.2, "num": 3}})
+    assert cut.status_code == 200, cut.text
+    g, f = cut.json()["grid"], full.json()["grid"]
+    assert g["eccentricity"] == [0.1]
+    assert g["found"] == [f["found"][1]] and g["stable_pitch"] == [f["stable_pitch"][1]]
+    row, full_row = g["amplitude_rad"][0], f["amplitude_rad"][1]
+    assert [a is None for a in row] == [a is None for a in full_row]
+    # the same continuation to the same point: equal but for the rounding of a different path of steps
+    assert [a for a in row if a is not None] == pytest.approx([a for a in full_row if a is not None], rel=1e-9)
+    picture = client.post("/v1/eccentric/stability-chart", json={"kz": kz, "format": "svg",
+                                                                 "eccentricity": {"min": 0.1, "max": 0.1, "num": 1}})
+    assert picture.status_code == 200 and picture.headers["content-type"].startswith("image/svg+xml")
+    r = client.post("/v1/eccentric/stability-chart", json={"kz": kz, "eccentricity": {"min": 0.1, "num": 1}})
+    assert r.status_code == 422 and "with num = 1 the one value is min, so max must equal it" in r.json()["detail"]
+
+
 def test_chart_three_axis_needs_exactly_one_ratio(client):
     req = {"kz": {"min": 0.1, "max": 0.9, "num": 3}, "eccentricity": {"min": 0.0, "max": 0.1, "num": 2}}
     r = client.post("/v1/eccentric/stability-chart", json={**req, "three_axis": {"kx": 0.1, "ky": 0.2}})
