@@ -109,7 +109,12 @@ def _curl(words: list[str], stdin: bytes | None) -> Request:
             headers[name.strip().lower()] = value.strip()
         elif word in ("-d", "--data", "--data-binary"):
             data = next(it)
-            body = stdin if data == "@-" else data.encode()
+            if data == "@-":
+                body = stdin
+            elif data.startswith("@"):  # a file of the repository, as a reader at its top runs it
+                body = (ROOT / data[1:]).read_bytes()
+            else:
+                body = data.encode()
         elif word == "-o":
             output = next(it)
         elif word.startswith("-"):
