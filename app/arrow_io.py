@@ -5,8 +5,7 @@ Arrow array over the same memory (NaN, undefined, becomes null through a validit
 JSON's null and CSV's empty field). Each field carries its unit in the field metadata (``unit``)
 when the table has units, so a reader of the file alone knows them.
 
-Reading: an Arrow IPC stream or file, or a Parquet file, becomes one pyarrow Table; a body that is
-neither (or is damaged) is a 422 with pyarrow's reason, never a 500.
+Reading a table body (an Arrow IPC stream or file, or a Parquet file) within the row limit: app.table_body.
 """
 
 import io
@@ -15,7 +14,6 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.ipc as ipc
 import pyarrow.parquet as pq
-from fastapi.exceptions import RequestValidationError
 
 ARROW = "application/vnd.apache.arrow.stream"
 PARQUET = "application/vnd.apache.parquet"
@@ -100,23 +98,3 @@ class BatchStreamWriter:
         """The end-of-stream marker (and the schema if no batch was written)."""
         self.writer.close()
         return self._take()
-
-
-def _invalid(message: str):
-    raise RequestValidationError([{"type": "value_error", "loc": ("body",), "msg": message, "input": None,
-                                   "ctx": {"error": message}}])
-
-
-def read_table(body: bytes, media: str) -> pa.Table:
-    """The table in an Arrow IPC (stream or file) or Parquet body; a 422 naming the problem otherwise."""
-    if not body:
-        _invalid(f"the request body is empty; send an {'Arrow' if media in ARROW_TYPES else 'Parquet'} table")
-    try:
-        if media in PARQUET_TYPES:
-            return pq.read_table(pa.BufferReader(body))
-        if body[:6] == b"ARROW1":
-            return ipc.open_file(pa.BufferReader(body)).read_all()
-        return ipc.open_stream(pa.BufferReader(body)).read_all()
-    except (pa.ArrowException, OSError, ValueError, TypeError, IndexError) as e:
-        kind = "a Parquet file" if media in PARQUET_TYPES else "an Arrow IPC stream or file"
-        _invalid(f"the request body is not {kind} that can be read ({str(e).splitlines()[0][:200]})")

@@ -4,7 +4,8 @@ from fastapi import APIRouter, Request
 from starlette.responses import Response
 
 from ..arrow_io import ARROW, PARQUET, SUFFIX, TABLE_TYPES, table_bytes
-from ..batch_table import arrow_table, compute, csv_body, json_payload, parse_csv, parse_json, parse_table
+from ..batch_output import arrow_table, compute, csv_body, json_payload
+from ..batch_table import parse_csv, parse_json, parse_table
 from ..compute import run_heavy
 from ..errors import UnsupportedMediaTypeError
 from ..openapi_responses import TABLE_MEDIA, alternatives

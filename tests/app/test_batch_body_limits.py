@@ -1,0 +1,224 @@
+"""Arrow and Parquet batch bodies that decompress to far more rows than GG_MAX_BATCH_ROWS are refused
+from what they say they hold (the record batch headers, the Parquet footer and page headers), before
+the rows are decoded: a 422 naming the limit and what was found, within a stated memory bound.
+
+The bombs are built here: columns of zeros compress about 1,000 to 8,000 times (zstd), so a body of a
+few kilobytes holds tens of millions of rows (24 bytes each once decoded, 3 float64 columns).
+"""
+
+import contextlib
+import struct
+import tracemalloc
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.ipc as ipc
+import pyarrow.parquet as pq
+import pytest
+
+from app.arrow_io import ARROW, ARROW_FILE, PARQUET
+
+from .conftest import make_client
+
+ARROW_PEAK_BOUND = 16 << 20
+"""Peak bytes pyarrow may allocate for a refused bomb (bytes). The limit's rows take 2.4 MB (3 float64
+columns of 100,000 rows); a bomb refused from its headers decodes nothing, one refused after its
+batches passed the limit decodes at most the limit's rows plus one batch of 2,000 rows. Decoding the
+smallest bomb below whole takes 240 MB."""
+PYTHON_PEAK_BOUND = 64 << 20
+"""Peak bytes of Python and numpy allocations (tracemalloc) for a refused bomb of a few kilobytes
+(bytes): the request and its error body, plus numpy copies of at most the limit's rows."""
+BIG_BODY_PEAK_BOUND = 200 << 20
+"""Both peaks together for a body just under GG_MAX_BATCH_BODY_BYTES (16 MiB): the body's bytes
+(held by the test, by the server's receive buffer and as one bytes object) and at most the limit's
+rows decoded (bytes)."""
+
+
+@pytest.fixture(scope="module")
+def client():
+    with make_client() as c:
+        yield c
+
+
+@contextlib.contextmanager
+def peak_memory():
+    """Peak bytes allocated while the block runs, filled in at exit: "arrow" by pyarrow (through a proxy
+    pool made the default pool, so only this block's allocations count) and "python" by Python and
+    numpy (tracemalloc)."""
+    previous = pa.default_memory_pool()
+    pool = pa.proxy_memory_pool(previous)
+    out: dict = {}
+    pa.set_memory_pool(pool)
+    tracemalloc.start()
+    try:
+        yield out
+    finally:
+        out["python"] = tracemalloc.get_traced_memory()[1]
+        tracemalloc.stop()
+        pa.set_memory_pool(previous)
+        out["arrow"] = pool.max_memory()
+
+
+def zeros_batch(rows: int, columns=("Ix", "Iy", "Iz")) -> pa.RecordBatch:
+    z = np.zeros(rows)  # calloc: pages never written take no memory until read
+    return pa.record_batch({name: z for name in columns})
+
+
+def arrow_bomb(rows: int, batch_rows: int, file: bool = False, columns=("Ix", "Iy", "Iz"),
+               compression: str = "zstd") -> bytes:
+    """An Arrow IPC stream (or file) of rows zeros in batches of batch_rows, compressed."""
+    batch = zeros_batch(batch_rows, columns)
+    sink = pa.BufferOutputStream()
+    options = ipc.IpcWriteOptions(compression=compression)
+    with (ipc.new_file if file else ipc.new_stream)(sink, batch.schema, options=options) as w:
+        for _ in range(rows // batch_rows):
+            w.write_batch(batch)
+    return sink.getvalue().to_pybytes()
+
+
+def parquet_bomb(rows: int, group_rows: int) -> bytes:
+    """A Parquet file of rows zeros in row groups of group_rows, zstd (dictionary and RLE encoded)."""
+    table = pa.Table.from_batches([zeros_batch(group_rows)])
+    sink = pa.BufferOutputStream()
+    with pq.ParquetWriter(sink, table.schema, compression="zstd") as w:
+        for _ in range(rows // group_rows):
+            w.write_table(table, row_group_size=group_rows)
+    return sink.getvalue().to_pybytes()
+
+
+def post(client, body: bytes, media: str, table: bool = False):
+    if table:
+        return client.post("/v1/batch/stability/table", params={"altitude_km": 500, "format": "csv"}, content=body,
+                           headers={"Content-Type": media})
+    return client.post("/v1/batch/stability", params={"altitude_km": 500}, content=body,
+                       headers={"Content-Type": media, "Accept": "application/json"})
+
+
+def messages(r) -> str:
+    return " | ".join(e["message"] for e in r.json()["errors"])
+
+
+BOMBS = {  # name -> (builder, Content-Type, words of the message)
+    "arrow stream, 20 M rows in batches of 1 M": (
+        lambda: arrow_bomb(20_000_000, 1_000_000), ARROW,
+        "the table has at least 1000000 rows; the limit is 100000 (GG_MAX_BATCH_ROWS)"),
+    "arrow stream, one batch of 20 M rows": (
+        lambda: arrow_bomb(20_000_000, 20_000_000), ARROW,
+        "the table has at least 20000000 rows; the limit is 100000 (GG_MAX_BATCH_ROWS)"),
+    "arrow stream, lz4, one batch of 20 M rows": (
+        lambda: arrow_bomb(20_000_000, 20_000_000, compression="lz4"), ARROW,
+        "the table has at least 20000000 rows; the limit is 100000 (GG_MAX_BATCH_ROWS)"),
+    "arrow file, 20 M rows in batches of 1 M": (
+        lambda: arrow_bomb(20_000_000, 1_000_000, file=True), ARROW_FILE,
+        "the table has at least 1000000 rows; the limit is 100000 (GG_MAX_BATCH_ROWS)"),
+    "arrow stream, 10 M rows in batches of 2,000": (
+        lambda: arrow_bomb(10_000_000, 2_000), ARROW,
+        "the table has at least 102000 rows (in its first 51 record batches); the limit is 100000 "
+        "(GG_MAX_BATCH_ROWS)"),
+    "parquet, 10 M rows in row groups of 1 M": (
+        lambda: parquet_bomb(10_000_000, 1_000_000), PARQUET,
+        "the table has 10000000 rows; the limit is 100000 (GG_MAX_BATCH_ROWS)"),
+}
+
+
+@pytest.mark.parametrize("table", [False, True], ids=["json-answer", "table-route"])
+@pytest.mark.parametrize("case", BOMBS)
+def test_a_bomb_is_refused_from_its_row_count_within_the_memory_bound(client, case, table):
+    build, media, words = BOMBS[case]
+    body = build()
+    assert len(body) < 2 << 20  # a small body (zstd about 15 KB, lz4 about 2 MB for 20 M rows)...
+    with peak_memory() as peak:
+        r = post(client, body, media, table)
+    assert r.status_code == 422, r.text
+    assert words in messages(r)
+    # ... that would take hundreds of MB decoded is refused having allocated at most the limit's rows
+    assert peak["arrow"] < ARROW_PEAK_BOUND, peak
+    assert peak["python"] < PYTHON_PEAK_BOUND, peak
+
+
+def test_the_schema_is_checked_before_any_row_is_read(client):
+    body = arrow_bomb(20_000_000, 20_000_000, columns=("Ix", "Iy", "mass"))
+    with peak_memory() as peak:
+        r = post(client, body, ARROW)
+    assert r.status_code == 422, r.text
+    assert "the table's columns must be Ix,Iy,Iz or Ix,Iy,Iz,<orbit size>" in messages(r)
+    assert peak["arrow"] < ARROW_PEAK_BOUND, peak
+    # a column that is not numbers is named from the schema too
+    strings = pa.record_batch({"Ix": [1.0], "Iy": [2.0], "Iz": pa.array(["3"])})
+    sink = pa.BufferOutputStream()
+    with ipc.new_stream(sink, strings.schema) as w:
+        w.write_batch(strings)
+    r = post(client, sink.getvalue().to_pybytes(), ARROW)
+    assert r.status_code == 422, r.text
+    assert messages(r) == "column Iz must hold numbers (an integer or floating-point type), found string"
+
+
+def test_a_buffer_that_decompresses_to_more_than_its_rows_need_is_refused(client):
+    """A batch of 1,000 rows whose first compressed buffer says it holds 1 GiB once decompressed (the
+    8-byte length before each compressed buffer): pyarrow would allocate it before decompressing."""
+    body = bytearray(arrow_bomb(1_000, 1_000))
+    length = struct.pack("<q", 8 * 1_000)  # each float64 column's decompressed length
+    assert body.count(length) == 3
+    at = body.index(length)
+    body[at:at + 8] = struct.pack("<q", 1 << 30)
+    with peak_memory() as peak:
+        r = post(client, bytes(body), ARROW)
+    assert r.status_code == 422, r.text
+    assert messages(r) == ("record batch 0 of the table declares a buffer of 1073741824 bytes once decompressed; "
+                           "its 1000 rows of numbers need at most 8064 bytes")
+    assert peak["arrow"] < ARROW_PEAK_BOUND, peak
+
+
+def test_a_16_mib_body_of_numbers_stays_within_the_bound(client):
+    """Uncompressed random numbers up to the body limit: 690,000 rows, refused once past the limit."""
+    rows = 690_000
+    batch = pa.record_batch({n: np.random.default_rng(1).random(1_000) for n in ("Ix", "Iy", "Iz")})
+    sink = pa.BufferOutputStream()
+    with ipc.new_stream(sink, batch.schema) as w:
+        for _ in range(rows // 1_000):
+            w.write_batch(batch)
+    body = sink.getvalue().to_pybytes()
+    assert 15 << 20 < len(body) < 16 << 20
+    with peak_memory() as peak:
+        r = post(client, body, ARROW)
+    assert r.status_code == 422, r.text
+    assert "the table has at least 101000 rows (in its first 101 record batches); the limit is 100000" in messages(r)
+    assert peak["arrow"] + peak["python"] < BIG_BODY_PEAK_BOUND, peak
+
+
+def test_bodies_within_the_limit_are_answered_whole():
+    """The limit's rows in many batches (Arrow) and row groups (Parquet) give every row's answer, the JSON
+    body's; one row more is refused (a client with a limit of 5,000 rows, to keep the JSON small)."""
+    limit = 5_000
+    x = np.random.default_rng(7).uniform(100.0, 200.0, limit)
+    columns = {"Ix": x, "Iy": x + 50.0, "Iz": x + 100.0}
+    table = pa.table(columns)
+    sink = pa.BufferOutputStream()
+    with ipc.new_stream(sink, table.schema, options=ipc.IpcWriteOptions(compression="zstd")) as w:
+        w.write_table(table, max_chunksize=700)
+    parquet = pa.BufferOutputStream()
+    pq.write_table(table, parquet, row_group_size=1_500, compression="zstd")
+    one_more = pa.table({k: np.append(v, v[:1]) for k, v in columns.items()})
+    over = pa.BufferOutputStream()
+    with ipc.new_stream(over, one_more.schema) as w:
+        w.write_table(one_more)
+    with make_client(max_batch_rows=limit) as client:
+        want = client.post("/v1/batch/stability", json={"inertia_kg_m2": np.column_stack([x, x + 50.0, x + 100.0])
+                                                        .tolist(), "orbit": {"altitude_km": 500}})
+        assert want.status_code == 200 and want.json()["rows"] == limit
+        for body, media in ((sink.getvalue().to_pybytes(), ARROW), (parquet.getvalue().to_pybytes(), PARQUET)):
+            r = post(client, body, media)
+            assert r.status_code == 200, r.text
+            assert r.json() == want.json(), media
+        r = post(client, over.getvalue().to_pybytes(), ARROW)
+    assert r.status_code == 422, r.text
+    assert messages(r) == "the table has at least 5001 rows; the limit is 5000 (GG_MAX_BATCH_ROWS)"
+
+
+def test_a_parquet_footer_beyond_the_bound_is_refused_before_it_is_read(client):
+    body = bytearray(parquet_bomb(1_000, 1_000))
+    body[-8:-4] = struct.pack("<i", (1 << 20) + 1)
+    r = post(client, bytes(body), PARQUET)
+    assert r.status_code == 422, r.text
+    assert messages(r) == ("the Parquet footer (the file's metadata) is 1048577 bytes; the limit is 1048576 bytes "
+                           "(write fewer, larger row groups)")
