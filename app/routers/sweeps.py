@@ -142,6 +142,11 @@ def sweep_runs(
         media = next(m for m, (_, name) in RUN_TABLES.items() if name == format)
     meta = job.meta
     chunks = service.verified_chunks(job)  # checked before the status line: a damaged table is a 503, not a cut 200
+    if not chunks.job_exists:  # deleted since it was looked up: its snapshot holds none of its runs
+        from ..errors import NotFoundError
+
+        chunks.close()
+        raise NotFoundError(f"no sweep with id {job_id!r}", field="id")
     writer, suffix = RUN_TABLES[media]
     stream = writer(meta, chunks)
     headers = {"Content-Disposition": f'attachment; filename="sweep-{job.id}.{suffix}"', "X-Sweep-State": job.state}

@@ -154,6 +154,59 @@ def _metrics_array(blob, rows: int, width: int) -> np.ndarray:
     return out
 
 
+class ChunkSnapshot:
+    """The chunks of one job as they were when it was made (see SweepStore.iter_chunks): an iterator
+    over one read transaction; close() (or the last chunk, or dropping it) ends the transaction."""
+
+    def __init__(self, conn: sqlite3.Connection, job_id: str, width: int, metric_width: int, done_only: bool):
+        self._conn: sqlite3.Connection | None = conn
+        self.job_id, self._width, self._metric_width = job_id, width, metric_width
+        try:
+            conn.execute("BEGIN")  # deferred: the snapshot is the one the first SELECT sees
+            self.job_exists = conn.execute("SELECT 1 FROM jobs WHERE id = ?", (job_id,)).fetchone() is not None
+            """Whether the job was there when the snapshot was taken (it may have been deleted since it
+            was looked up)."""
+            where = " AND metrics IS NOT NULL" if done_only else ""
+            self._ids = [r[0] for r in conn.execute(f"SELECT idx FROM chunks WHERE job_id = ?{where} ORDER BY idx",
+                                                    (job_id,)).fetchall()]
+        except BaseException:
+            self.close()
+            raise
+        self._next = 0
+
+    def __iter__(self):
+        return self
+
+    def __next__(self) -> Chunk:
+        conn = self._conn
+        if conn is None or self._next >= len(self._ids):
+            self.close()
+            raise StopIteration
+        idx = self._ids[self._next]
+        self._next += 1
+        r = conn.execute("SELECT idx, start, stop, inputs, metrics, errors FROM chunks WHERE job_id = ? AND idx = ?",
+                         (self.job_id, idx)).fetchone()
+        if r is None:  # not within one read transaction; a bug, not a deleted job
+            self.close()
+            raise RuntimeError(f"chunk {idx} of sweep {self.job_id} vanished from a read snapshot")
+        return Chunk(
+            r["idx"], r["start"], r["stop"], _array(r["inputs"], self._width),
+            None if r["metrics"] is None else _metrics_array(r["metrics"], r["stop"] - r["start"], self._metric_width),
+            None if r["errors"] is None else json.loads(r["errors"]),
+        )
+
+    def close(self) -> None:
+        conn, self._conn = self._conn, None
+        if conn is not None:
+            try:
+                conn.close()  # ends the read transaction
+            except sqlite3.Error:  # pragma: no cover - closing twice
+                pass
+
+    def __del__(self):
+        self.close()
+
+
 class SweepStore:
     """Jobs and chunks in one SQLite file; safe to use from many threads (a connection each)."""
 
@@ -351,23 +404,25 @@ class SweepStore:
             c.execute("UPDATE jobs SET runs_done = runs_done + ?, chunks_done = chunks_done + 1, rate_runs_s = ? "
                       "WHERE id = ?", (row[1] - row[0], rate_runs_s, job_id))
 
-    def iter_chunks(self, job_id: str, width: int, metric_width: int, done_only: bool = True):
-        """Chunks in run order (finished ones only by default), read one at a time.
+    def iter_chunks(self, job_id: str, width: int, metric_width: int, done_only: bool = True) -> "ChunkSnapshot":
+        """Chunks in run order (finished ones only by default), read one at a time from one snapshot.
 
-        Each step uses the calling thread's connection: a streaming response may step this
-        generator from different worker threads."""
-        where = " AND metrics IS NOT NULL" if done_only else ""
-        ids = [r[0] for r in self._conn().execute(f"SELECT idx FROM chunks WHERE job_id = ?{where} ORDER BY idx",
-                                                  (job_id,)).fetchall()]
-        for idx in ids:
-            r = self._conn().execute(
-                "SELECT idx, start, stop, inputs, metrics, errors FROM chunks WHERE job_id = ? AND idx = ?",
-                (job_id, idx)).fetchone()
-            yield Chunk(
-                r["idx"], r["start"], r["stop"], _array(r["inputs"], width),
-                None if r["metrics"] is None else _metrics_array(r["metrics"], r["stop"] - r["start"], metric_width),
-                None if r["errors"] is None else json.loads(r["errors"]),
-            )
+        The snapshot is taken now, before the first chunk is asked for: a read transaction on a
+        connection of the iterator's own, held until the last chunk is read or the iterator is closed
+        (or dropped). In WAL mode writers go on meanwhile, and a DELETE of the job (or a purge) does
+        not change what the iterator reads, so a run table being streamed is never cut short. A
+        streaming response steps the iterator from different worker threads, one step at a time."""
+        return ChunkSnapshot(self._snapshot_conn(), job_id, width, metric_width, done_only)
+
+    def _snapshot_conn(self) -> sqlite3.Connection:
+        """A connection of its own for one ChunkSnapshot (not the calling thread's: the snapshot
+        outlives the step that opened it)."""
+        if self._closed:
+            raise RuntimeError("the sweep store is closed")
+        c = sqlite3.connect(self.path, timeout=30.0, isolation_level=None, check_same_thread=False)
+        c.row_factory = sqlite3.Row
+        c.execute("PRAGMA busy_timeout=30000")
+        return c
 
     def verify(self, job_id: str) -> int:
         """Read every finished chunk of a job and check it against its CRC-32; the number of chunks.

@@ -129,11 +129,11 @@ def test_a_bomb_is_refused_from_its_row_count_within_the_memory_bound(client, ca
     assert len(body) < 2 << 20  # a small body (zstd about 15 KB, lz4 about 2 MB for 20 M rows)...
     with peak_memory() as peak:
         r = post(client, body, media, table)
-    assert r.status_code == 422, r.text
-    assert words in messages(r)
     # ... that would take hundreds of MB decoded is refused having allocated at most the limit's rows
     assert peak["arrow"] < ARROW_PEAK_BOUND, peak
     assert peak["python"] < PYTHON_PEAK_BOUND, peak
+    assert r.status_code == 422, r.text
+    assert words in messages(r)
 
 
 def test_the_schema_is_checked_before_any_row_is_read(client):
