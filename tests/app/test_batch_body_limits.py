@@ -222,3 +222,56 @@ def test_a_parquet_footer_beyond_the_bound_is_refused_before_it_is_read(client):
     assert r.status_code == 422, r.text
     assert messages(r) == ("the Parquet footer (the file's metadata) is 1048577 bytes; the limit is 1048576 bytes "
                            "(write fewer, larger row groups)")
+
+
+PARQUET_WRITERS = {  # name -> pyarrow.parquet.write_table options: the page walk must read them all
+    "defaults": {},
+    "plain, no compression": {"use_dictionary": False, "compression": "none"},
+    "data page v2, snappy": {"data_page_version": "2.0", "compression": "snappy"},
+    "gzip, small pages": {"compression": "gzip", "data_page_size": 1_000},
+    "lz4, no statistics": {"compression": "lz4", "write_statistics": False},
+    "page index, checksums": {"write_page_index": True, "write_page_checksum": True},
+}
+
+
+@pytest.mark.parametrize("writer", PARQUET_WRITERS)
+def test_parquet_bodies_of_every_writer_setting_pass_the_page_checks(client, writer):
+    x = np.random.default_rng(5).uniform(100.0, 200.0, 3_000)
+    table = pa.table({"Ix": x, "Iy": x + 50.0, "Iz": pa.array(x + 100.0).cast(pa.float32()).cast(pa.float64())})
+    sink = pa.BufferOutputStream()
+    pq.write_table(table, sink, row_group_size=1_000, **PARQUET_WRITERS[writer])
+    r = post(client, sink.getvalue().to_pybytes(), PARQUET)
+    assert r.status_code == 200, r.text
+    assert r.json()["rows"] == 3_000
+
+
+class _Claiming:
+    """Parquet metadata as read, but every row group claiming `rows` rows (a crafted footer)."""
+
+    def __init__(self, meta, rows):
+        self._meta, self._rows = meta, rows
+        self.num_row_groups = meta.num_row_groups
+
+    def row_group(self, g):
+        group, rows = self._meta.row_group(g), self._rows
+
+        class Group:
+            num_rows, num_columns = rows, group.num_columns
+            column = staticmethod(group.column)
+        return Group
+
+
+def test_a_page_holding_more_values_than_its_row_group_claims_is_refused():
+    """A footer that undercounts (10 rows) a row group whose pages hold 1 M values: the page headers are
+    read before anything is decompressed, and each is held to its row group's rows."""
+    from app.errors import LimitExceededError
+    from app.table_body import _check_pages
+
+    body = parquet_bomb(1_000_000, 1_000_000)
+    meta = pq.ParquetFile(pa.BufferReader(body)).metadata
+    _check_pages(body, meta, 100_000)  # the true counts pass
+    with pytest.raises(LimitExceededError) as e:
+        _check_pages(body, _Claiming(meta, 10), 100_000)
+    assert str(e.value).startswith("the table has at least ")
+    assert str(e.value).endswith(" rows (in one page of row group 0, which says it has 10); the limit is 100000 "
+                                 "(GG_MAX_BATCH_ROWS)")
