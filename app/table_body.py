@@ -190,8 +190,14 @@ def _zigzag(buf, at: int) -> tuple[int, int]:
     return (v >> 1) ^ -(v & 1), at
 
 
-def _skip(buf, at: int, kind: int) -> int:
+MAX_THRIFT_DEPTH = 16
+"""Deepest nesting of structs and lists read in a page header (parquet.thrift nests 3 deep)."""
+
+
+def _skip(buf, at: int, kind: int, depth: int = 0) -> int:
     """Past one Thrift compact value of this type."""
+    if depth > MAX_THRIFT_DEPTH:
+        raise _Malformed(f"a page header nested more than {MAX_THRIFT_DEPTH} deep")
     if kind in (1, 2):  # bool true / false (in a field header); in a list, one byte
         return at
     if kind == 3:
@@ -210,7 +216,7 @@ def _skip(buf, at: int, kind: int) -> int:
         if n == 15:
             n, at = _varint(buf, at)
         for _ in range(n):
-            at = at + 1 if elem in (1, 2) else _skip(buf, at, elem)
+            at = at + 1 if elem in (1, 2) else _skip(buf, at, elem, depth + 1)
             if at > len(buf):
                 break
         return at
@@ -220,16 +226,16 @@ def _skip(buf, at: int, kind: int) -> int:
             types = buf[at] if at < len(buf) else 0
             at += 1
             for _ in range(n):
-                at = _skip(buf, _skip(buf, at, types >> 4), types & 0x0F)
+                at = _skip(buf, _skip(buf, at, types >> 4, depth + 1), types & 0x0F, depth + 1)
                 if at > len(buf):
                     break
         return at
     if kind == 12:
-        return _struct(buf, at, {})[1]
+        return _struct(buf, at, {}, depth + 1)[1]
     raise _Malformed(f"a page header with an unknown Thrift type {kind}")
 
 
-def _struct(buf, at: int, wanted: dict) -> tuple[dict, int]:
+def _struct(buf, at: int, wanted: dict, depth: int = 0) -> tuple[dict, int]:
     """The fields of a Thrift compact struct named in wanted (id -> name, or id -> (name, sub-wanted)
     for a struct field), and the position after it."""
     out, last = {}, 0
@@ -248,11 +254,11 @@ def _struct(buf, at: int, wanted: dict) -> tuple[dict, int]:
         last = fid
         want = wanted.get(fid)
         if isinstance(want, tuple) and kind == 12:
-            out[want[0]], at = _struct(buf, at, want[1])
+            out[want[0]], at = _struct(buf, at, want[1], depth + 1)
         elif isinstance(want, str) and kind in (4, 5, 6):
             out[want], at = _zigzag(buf, at)
         else:
-            at = _skip(buf, at, kind)
+            at = _skip(buf, at, kind, depth)
         if at > len(buf):
             raise _Malformed("a page header runs past its column chunk")
 

@@ -187,8 +187,8 @@ def test_a_16_mib_body_of_numbers_stays_within_the_bound(client):
 
 
 def test_bodies_within_the_limit_are_answered_whole():
-    """The limit's rows in many batches (Arrow) and row groups (Parquet) give every row's answer, the JSON
-    body's; one row more is refused (a client with a limit of 5,000 rows, to keep the JSON small)."""
+    """The limit's rows in many batches (an Arrow stream and file) and row groups (Parquet) give every row's
+    answer, the JSON body's; one row more is refused (a client with a limit of 5,000 rows, to keep the JSON small)."""
     limit = 5_000
     x = np.random.default_rng(7).uniform(100.0, 200.0, limit)
     columns = {"Ix": x, "Iy": x + 50.0, "Iz": x + 100.0}
@@ -196,6 +196,9 @@ def test_bodies_within_the_limit_are_answered_whole():
     sink = pa.BufferOutputStream()
     with ipc.new_stream(sink, table.schema, options=ipc.IpcWriteOptions(compression="zstd")) as w:
         w.write_table(table, max_chunksize=700)
+    file = pa.BufferOutputStream()
+    with ipc.new_file(file, table.schema, options=ipc.IpcWriteOptions(compression="lz4")) as w:
+        w.write_table(table, max_chunksize=900)
     parquet = pa.BufferOutputStream()
     pq.write_table(table, parquet, row_group_size=1_500, compression="zstd")
     one_more = pa.table({k: np.append(v, v[:1]) for k, v in columns.items()})
@@ -206,7 +209,8 @@ def test_bodies_within_the_limit_are_answered_whole():
         want = client.post("/v1/batch/stability", json={"inertia_kg_m2": np.column_stack([x, x + 50.0, x + 100.0])
                                                         .tolist(), "orbit": {"altitude_km": 500}})
         assert want.status_code == 200 and want.json()["rows"] == limit
-        for body, media in ((sink.getvalue().to_pybytes(), ARROW), (parquet.getvalue().to_pybytes(), PARQUET)):
+        for body, media in ((sink.getvalue().to_pybytes(), ARROW), (file.getvalue().to_pybytes(), ARROW_FILE),
+                            (parquet.getvalue().to_pybytes(), PARQUET)):
             r = post(client, body, media)
             assert r.status_code == 200, r.text
             assert r.json() == want.json(), media
@@ -275,3 +279,67 @@ def test_a_page_holding_more_values_than_its_row_group_claims_is_refused():
     assert str(e.value).startswith("the table has at least ")
     assert str(e.value).endswith(" rows (in one page of row group 0, which says it has 10); the limit is 100000 "
                                  "(GG_MAX_BATCH_ROWS)")
+
+
+def _varint(n: int) -> bytes:
+    out = bytearray()
+    while True:
+        b, n = n & 0x7F, n >> 7
+        out.append(b | (0x80 if n else 0))
+        if not n:
+            return bytes(out)
+
+
+def _i32_field(delta: int, value: int) -> bytes:
+    """A Thrift compact i32 field (type 5) delta ids after the previous one."""
+    return bytes([delta << 4 | 5]) + _varint((value << 1) ^ (value >> 31))
+
+
+def test_a_page_declaring_more_bytes_than_its_values_need_is_refused():
+    """A data page of 10 values declaring 1 GiB once decompressed (PageHeader: type, uncompressed_page_size,
+    compressed_page_size, data_page_header { num_values }): refused from its header."""
+    from app.errors import LimitExceededError
+    from app.table_body import _check_pages
+
+    header = (_i32_field(1, 0) + _i32_field(1, 1 << 30) + _i32_field(1, 0)
+              + bytes([2 << 4 | 12]) + _i32_field(1, 10) + b"\x00" + b"\x00")
+    body = header + b"\x00" * 8  # the file's footer length and magic follow the pages
+
+    class Column:
+        data_page_offset, has_dictionary_page, dictionary_page_offset = 0, False, None
+        total_compressed_size = len(header)
+
+    class Group:
+        num_rows, num_columns = 10, 1
+
+        @staticmethod
+        def column(j):
+            return Column
+
+    class Meta:
+        num_row_groups = 1
+
+        @staticmethod
+        def row_group(g):
+            return Group
+
+    with pytest.raises(LimitExceededError) as e:
+        _check_pages(body, Meta, 100_000)
+    assert str(e.value) == ("row group 0, column 0: a page declares 1073741824 bytes once decompressed; its 10 values "
+                            "need at most 4256 bytes")
+    Group.num_rows = 5  # and a page of more values than its row group's rows
+    with pytest.raises(LimitExceededError, match="in one page of row group 0, which says it has 5"):
+        _check_pages(body, Meta, 100_000)
+
+
+def test_a_page_header_nested_without_end_is_a_422_not_a_crash(client):
+    from app.table_body import MAX_THRIFT_DEPTH
+
+    body = bytearray(parquet_bomb(1_000, 1_000))
+    chunk = pq.ParquetFile(pa.BufferReader(bytes(body))).metadata.row_group(0).column(0)
+    start = chunk.dictionary_page_offset or chunk.data_page_offset
+    body[start:start + chunk.total_compressed_size] = bytes([1 << 4 | 12]) * chunk.total_compressed_size
+    r = post(client, bytes(body), PARQUET)  # a struct field in a struct field in ...
+    assert r.status_code == 422, r.text
+    assert messages(r) == ("the request body is not a Parquet file that can be read (a page header nested more "
+                           f"than {MAX_THRIFT_DEPTH} deep)")
