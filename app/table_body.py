@@ -12,11 +12,12 @@ it holds, checked before the data are decoded:
   8-byte numbers need, before pyarrow decodes the batch. pyarrow's reader exposes neither the row
   count nor the decompressed sizes before it decodes (``Message`` has only the raw ``metadata`` and
   ``body`` buffers), so they are read from those buffers here.
-- Parquet: the footer (at most MAX_PARQUET_FOOTER_BYTES; its decoded form is about 8 times its
-  size) gives the schema (checked first) and the row count of each row group; then each column
-  chunk's page headers (Thrift, read here) give every page's value count and decompressed size,
-  each bounded by the row group's rows, so no page can decompress to more than the rows allow;
-  then the row groups are decoded one at a time, their rows counted again.
+- Parquet: the footer (at most MAX_PARQUET_FOOTER_BYTES; pyarrow's decoded form is about 8 times
+  its size) gives the schema (checked first) and the row count of each row group (the footer's
+  Thrift read here too: pyarrow's metadata accessors abort the process on some damaged footers);
+  then each column chunk's page headers (Thrift, read here) give every page's value count and
+  decompressed size, each bounded by the row group's rows, so no page can decompress to more than
+  the rows allow; then the row groups are decoded one at a time, their rows counted again.
 
 So the memory a body can take is that of GG_MAX_BATCH_ROWS rows of numbers (5 columns of 8 bytes,
 4 MB at 100,000 rows) plus one page, whatever the body claims.
@@ -24,6 +25,7 @@ So the memory a body can take is that of GG_MAX_BATCH_ROWS rows of numbers (5 co
 
 import struct
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import pyarrow as pa
 import pyarrow.ipc as ipc
@@ -176,7 +178,7 @@ def _varint(buf, at: int) -> tuple[int, int]:
     value = shift = 0
     while True:
         if at >= len(buf) or shift > 63:
-            raise _Malformed("a page header runs past its column chunk")
+            raise _Malformed("Thrift metadata (the footer or a page header) runs past its end")
         b = buf[at]
         at += 1
         value |= (b & 0x7F) << shift
@@ -191,13 +193,13 @@ def _zigzag(buf, at: int) -> tuple[int, int]:
 
 
 MAX_THRIFT_DEPTH = 16
-"""Deepest nesting of structs and lists read in a page header (parquet.thrift nests 3 deep)."""
+"""Deepest nesting of structs and lists read in Parquet's Thrift metadata (parquet.thrift nests 5 deep)."""
 
 
 def _skip(buf, at: int, kind: int, depth: int = 0) -> int:
     """Past one Thrift compact value of this type."""
     if depth > MAX_THRIFT_DEPTH:
-        raise _Malformed(f"a page header nested more than {MAX_THRIFT_DEPTH} deep")
+        raise _Malformed(f"Thrift metadata nested more than {MAX_THRIFT_DEPTH} deep")
     if kind in (1, 2):  # bool true / false (in a field header); in a list, one byte
         return at
     if kind == 3:
@@ -232,16 +234,35 @@ def _skip(buf, at: int, kind: int, depth: int = 0) -> int:
         return at
     if kind == 12:
         return _struct(buf, at, {}, depth + 1)[1]
-    raise _Malformed(f"a page header with an unknown Thrift type {kind}")
+    raise _Malformed(f"Thrift metadata with an unknown type {kind}")
+
+
+def _struct_list(buf, at: int, wanted: dict, depth: int) -> tuple[list, int]:
+    """A Thrift compact list of structs (its header at at), each read as _struct reads one."""
+    head = buf[at]
+    at += 1
+    n = head >> 4
+    if n == 15:
+        n, at = _varint(buf, at)
+    if n > len(buf) - at:  # every struct takes a byte at least
+        raise _Malformed(f"a list of {n} structs in {len(buf) - at} bytes")
+    items = []
+    for _ in range(n):
+        item, at = _struct(buf, at, wanted, depth)
+        items.append(item)
+    return items, at
 
 
 def _struct(buf, at: int, wanted: dict, depth: int = 0) -> tuple[dict, int]:
-    """The fields of a Thrift compact struct named in wanted (id -> name, or id -> (name, sub-wanted)
-    for a struct field), and the position after it."""
+    """The fields of a Thrift compact struct named in wanted (id -> name for an integer, id -> (name,
+    sub-wanted) for a struct field, id -> (name, [sub-wanted]) for a list of structs), and the
+    position after it."""
+    if depth > MAX_THRIFT_DEPTH:
+        raise _Malformed(f"Thrift metadata nested more than {MAX_THRIFT_DEPTH} deep")
     out, last = {}, 0
     while True:
         if at >= len(buf):
-            raise _Malformed("a page header runs past its column chunk")
+            raise _Malformed("Thrift metadata (the footer or a page header) runs past its end")
         head = buf[at]
         at += 1
         if head == 0:
@@ -253,14 +274,17 @@ def _struct(buf, at: int, wanted: dict, depth: int = 0) -> tuple[dict, int]:
             fid, at = _zigzag(buf, at)
         last = fid
         want = wanted.get(fid)
-        if isinstance(want, tuple) and kind == 12:
+        if isinstance(want, tuple) and isinstance(want[1], list) and kind == 9 and at < len(buf) \
+                and buf[at] & 0x0F == 12:
+            out[want[0]], at = _struct_list(buf, at, want[1][0], depth + 1)
+        elif isinstance(want, tuple) and isinstance(want[1], dict) and kind == 12:
             out[want[0]], at = _struct(buf, at, want[1], depth + 1)
         elif isinstance(want, str) and kind in (4, 5, 6):
             out[want], at = _zigzag(buf, at)
         else:
             at = _skip(buf, at, kind, depth)
         if at > len(buf):
-            raise _Malformed("a page header runs past its column chunk")
+            raise _Malformed("Thrift metadata (the footer or a page header) runs past its end")
 
 
 PAGE_HEADER = {2: "uncompressed", 3: "compressed", 5: ("data", {1: "values"}), 7: ("dictionary", {1: "values"}),
@@ -269,18 +293,58 @@ PAGE_HEADER = {2: "uncompressed", 3: "compressed", 5: ("data", {1: "values"}), 7
 data_page_header (5), dictionary_page_header (7) and data_page_header_v2 (8)."""
 
 
-def _check_pages(body: bytes, meta, max_rows: int) -> None:
+FILE_META = {3: "num_rows", 4: ("row_groups", [{
+    1: ("columns", [{3: ("meta", {7: "compressed", 9: "data_page", 11: "dictionary_page"})}]), 3: "num_rows"}])}
+"""FileMetaData fields read: 3 num_rows, 4 row_groups: RowGroup { 1 columns: ColumnChunk { 3 meta_data:
+ColumnMetaData { 7 total_compressed_size, 9 data_page_offset, 11 dictionary_page_offset } }, 3 num_rows }."""
+
+
+@dataclass(frozen=True)
+class ColumnPages:
+    """Where a column chunk's pages lie in the file: from start, total_compressed_size bytes."""
+
+    start: int
+    total_compressed_size: int
+
+
+@dataclass(frozen=True)
+class RowGroupPages:
+    num_rows: int
+    columns: tuple
+
+
+def parquet_footer(body: bytes) -> tuple[int, list[RowGroupPages]]:
+    """The row counts (the file's, and each row group's) and page ranges of a Parquet file, from its
+    footer (Thrift FileMetaData), read here: pyarrow's metadata accessors abort the process on some
+    damaged footers (a C++ exception through Cython), its row group reader does not."""
+    footer = struct.unpack_from("<i", body, len(body) - 8)[0]
+    if not 0 < footer <= len(body) - 12:
+        raise _Malformed(f"a footer of {footer} bytes in a file of {len(body)}")
+    meta, _ = _struct(memoryview(body)[len(body) - 8 - footer:len(body) - 8], 0, FILE_META)
+    groups = []
+    for group in meta.get("row_groups", []):
+        columns = []
+        for column in group.get("columns", []):
+            m = column.get("meta", {})
+            start = m.get("data_page", -1)
+            dictionary = m.get("dictionary_page", 0)
+            if 0 < dictionary < start:
+                start = dictionary
+            columns.append(ColumnPages(start, m.get("compressed", -1)))
+        groups.append(RowGroupPages(group.get("num_rows", -1), tuple(columns)))
+    return meta.get("num_rows", -1), groups
+
+
+def _check_pages(body: bytes, groups: list[RowGroupPages], max_rows: int) -> None:
     """Every page of every column chunk decompresses to no more than its row group's rows allow."""
     view = memoryview(body)
-    for g in range(meta.num_row_groups):
-        group = meta.row_group(g)
+    for g, group in enumerate(groups):
         rows = group.num_rows
-        for j in range(group.num_columns):
-            chunk = group.column(j)
-            start = chunk.data_page_offset
-            if chunk.has_dictionary_page and chunk.dictionary_page_offset and chunk.dictionary_page_offset < start:
-                start = chunk.dictionary_page_offset
+        for j, chunk in enumerate(group.columns):
+            start = chunk.start
             end = start + chunk.total_compressed_size
+            if chunk.total_compressed_size < 0:
+                raise _Malformed(f"row group {g}, column {j}: a negative size")
             if start < 0 or end > len(body) - 8:
                 raise _Malformed(f"row group {g}, column {j}: its pages lie outside the file")
             chunk_view = view[:end]
@@ -310,18 +374,17 @@ def _read_parquet(body: bytes, max_rows: int, check_schema: Callable) -> pa.Tabl
             raise LimitExceededError(
                 f"the Parquet footer (the file's metadata) is {footer} bytes; the limit is "
                 f"{MAX_PARQUET_FOOTER_BYTES} bytes (write fewer, larger row groups)", field="inertia_kg_m2")
-    file = pq.ParquetFile(pa.BufferReader(body))
+    file = pq.ParquetFile(pa.BufferReader(body))  # reads the footer: the schema, and not a Parquet file
     check_schema(file.schema_arrow)
-    meta = file.metadata
-    groups = [meta.row_group(g).num_rows for g in range(meta.num_row_groups)]
-    if min(groups, default=0) < 0 or meta.num_rows < 0:
-        raise _Malformed("a negative row count in the metadata")
-    stated = max(meta.num_rows, sum(groups))
+    num_rows, groups = parquet_footer(body)
+    if num_rows < 0 or any(g.num_rows < 0 for g in groups):
+        raise _Malformed("a row count missing from the metadata, or negative")
+    stated = max(num_rows, sum(g.num_rows for g in groups))
     if stated > max_rows:
         _too_many(f"{stated}", max_rows)
-    _check_pages(body, meta, max_rows)
+    _check_pages(body, groups, max_rows)
     tables, rows = [], 0
-    for g in range(meta.num_row_groups):
+    for g in range(len(groups)):
         part = file.read_row_group(g)
         rows += part.num_rows
         if rows > max_rows:  # the metadata undercounted

@@ -7,6 +7,7 @@ few kilobytes holds tens of millions of rows (24 bytes each once decoded, 3 floa
 """
 
 import contextlib
+import dataclasses
 import struct
 import tracemalloc
 
@@ -249,33 +250,18 @@ def test_parquet_bodies_of_every_writer_setting_pass_the_page_checks(client, wri
     assert r.json()["rows"] == 3_000
 
 
-class _Claiming:
-    """Parquet metadata as read, but every row group claiming `rows` rows (a crafted footer)."""
-
-    def __init__(self, meta, rows):
-        self._meta, self._rows = meta, rows
-        self.num_row_groups = meta.num_row_groups
-
-    def row_group(self, g):
-        group, rows = self._meta.row_group(g), self._rows
-
-        class Group:
-            num_rows, num_columns = rows, group.num_columns
-            column = staticmethod(group.column)
-        return Group
-
-
 def test_a_page_holding_more_values_than_its_row_group_claims_is_refused():
     """A footer that undercounts (10 rows) a row group whose pages hold 1 M values: the page headers are
     read before anything is decompressed, and each is held to its row group's rows."""
     from app.errors import LimitExceededError
-    from app.table_body import _check_pages
+    from app.table_body import _check_pages, parquet_footer
 
     body = parquet_bomb(1_000_000, 1_000_000)
-    meta = pq.ParquetFile(pa.BufferReader(body)).metadata
-    _check_pages(body, meta, 100_000)  # the true counts pass
+    rows, groups = parquet_footer(body)
+    assert rows == 1_000_000 and [g.num_rows for g in groups] == [1_000_000]
+    _check_pages(body, groups, 100_000)  # the true counts pass
     with pytest.raises(LimitExceededError) as e:
-        _check_pages(body, _Claiming(meta, 10), 100_000)
+        _check_pages(body, [dataclasses.replace(groups[0], num_rows=10)], 100_000)
     assert str(e.value).startswith("the table has at least ")
     assert str(e.value).endswith(" rows (in one page of row group 0, which says it has 10); the limit is 100000 "
                                  "(GG_MAX_BATCH_ROWS)")
@@ -299,37 +285,19 @@ def test_a_page_declaring_more_bytes_than_its_values_need_is_refused():
     """A data page of 10 values declaring 1 GiB once decompressed (PageHeader: type, uncompressed_page_size,
     compressed_page_size, data_page_header { num_values }): refused from its header."""
     from app.errors import LimitExceededError
-    from app.table_body import _check_pages
+    from app.table_body import ColumnPages, RowGroupPages, _check_pages
 
     header = (_i32_field(1, 0) + _i32_field(1, 1 << 30) + _i32_field(1, 0)
               + bytes([2 << 4 | 12]) + _i32_field(1, 10) + b"\x00" + b"\x00")
     body = header + b"\x00" * 8  # the file's footer length and magic follow the pages
-
-    class Column:
-        data_page_offset, has_dictionary_page, dictionary_page_offset = 0, False, None
-        total_compressed_size = len(header)
-
-    class Group:
-        num_rows, num_columns = 10, 1
-
-        @staticmethod
-        def column(j):
-            return Column
-
-    class Meta:
-        num_row_groups = 1
-
-        @staticmethod
-        def row_group(g):
-            return Group
-
+    groups = [RowGroupPages(10, (ColumnPages(0, len(header)),))]
     with pytest.raises(LimitExceededError) as e:
-        _check_pages(body, Meta, 100_000)
+        _check_pages(body, groups, 100_000)
     assert str(e.value) == ("row group 0, column 0: a page declares 1073741824 bytes once decompressed; its 10 values "
                             "need at most 4256 bytes")
-    Group.num_rows = 5  # and a page of more values than its row group's rows
+    # and a page of more values than its row group's rows
     with pytest.raises(LimitExceededError, match="in one page of row group 0, which says it has 5"):
-        _check_pages(body, Meta, 100_000)
+        _check_pages(body, [RowGroupPages(5, groups[0].columns)], 100_000)
 
 
 def test_a_page_header_nested_without_end_is_a_422_not_a_crash(client):
@@ -341,5 +309,37 @@ def test_a_page_header_nested_without_end_is_a_422_not_a_crash(client):
     body[start:start + chunk.total_compressed_size] = bytes([1 << 4 | 12]) * chunk.total_compressed_size
     r = post(client, bytes(body), PARQUET)  # a struct field in a struct field in ...
     assert r.status_code == 422, r.text
-    assert messages(r) == ("the request body is not a Parquet file that can be read (a page header nested more "
+    assert messages(r) == ("the request body is not a Parquet file that can be read (Thrift metadata nested more "
                            f"than {MAX_THRIFT_DEPTH} deep)")
+
+
+ABORT_CHECK = """
+import sys
+from fastapi.exceptions import RequestValidationError
+from app.table_body import read_table
+try:
+    read_table(open(sys.argv[1], 'rb').read(), 'application/vnd.apache.parquet', 100_000)
+except RequestValidationError as e:
+    print(e.errors()[0]['msg'])
+"""
+
+
+def test_a_damaged_size_statistics_footer_is_a_422_not_an_abort(tmp_path):
+    """pyarrow aborts the whole process (a C++ exception thrown through Cython) when its metadata
+    accessors (RowGroupMetaData.column) meet a repetition-level histogram of the wrong size; the footer
+    is therefore read without them. Run in a process of its own, so a regression cannot take pytest down."""
+    import subprocess
+    import sys
+
+    x = np.random.default_rng(1).uniform(100.0, 200.0, 300)
+    sink = pa.BufferOutputStream()
+    pq.write_table(pa.table({"Ix": x, "Iy": x + 50.0, "Iz": x + 100.0}), sink, row_group_size=100)
+    body = bytearray(sink.getvalue().to_pybytes())
+    # SizeStatistics { 2: repetition_level_histogram [] (list header 0x06: 0 x i64), 3: definition_level_... }
+    at = body.index(b"\x29\x06\x19\x26", len(body) - 8 - struct.unpack_from("<i", body, len(body) - 8)[0])
+    body[at + 1] = 0x4C  # a histogram of 4 entries where the column has 1 level
+    path = tmp_path / "damaged.parquet"
+    path.write_bytes(bytes(body))
+    done = subprocess.run([sys.executable, "-c", ABORT_CHECK, str(path)], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert done.stdout.startswith("the request body is not a Parquet file that can be read"), done.stdout
