@@ -1,7 +1,7 @@
 """Arrow and Parquet request bodies, read within the row limit before anything is decompressed.
 
-A compressed table can be a decompression bomb: a 130 KB zstd Arrow stream holds 50 M rows of
-zeros (1.2 GB once decoded), a 2 MB Parquet file 150 M rows. So a body is read from what it says
+A compressed table can be a decompression bomb: a zstd Arrow stream of 36-180 KB holds 50 M rows
+of zeros (1.2 GB once decoded), a 2 MB Parquet file 150 M rows. So a body is read from what it says
 it holds, checked before the data are decoded:
 
 - Arrow IPC (stream, or file: the file holds a stream after its magic): message by message. The
@@ -172,7 +172,7 @@ def _read_arrow(body: bytes, max_rows: int, check_schema: Callable) -> pa.Table:
     return pa.Table.from_batches(batches, schema)
 
 
-# --- Parquet: page headers (Thrift compact protocol, parquet.thrift PageHeader) ------------------
+# --- Parquet: the footer and page headers (Thrift compact protocol, parquet.thrift) -------------
 
 def _varint(buf, at: int) -> tuple[int, int]:
     value = shift = 0
