@@ -25,9 +25,9 @@ ARROW_PEAK_BOUND = 16 << 20
 """Peak bytes pyarrow may allocate for a refused bomb (bytes). The limit's rows take 2.4 MB (3 float64
 columns of 100,000 rows); a bomb refused from its headers decodes nothing, one refused after its
 batches passed the limit decodes at most the limit's rows plus one batch of 2,000 rows. Decoding the
-smallest bomb below whole takes 240 MB."""
+bombs below whole takes 24 MB (1 M rows) to 480 MB (20 M rows)."""
 PYTHON_PEAK_BOUND = 64 << 20
-"""Peak bytes of Python and numpy allocations (tracemalloc) for a refused bomb of a few kilobytes
+"""Peak bytes of Python and numpy allocations (tracemalloc) for a refused bomb of at most 2 MB
 (bytes): the request and its error body, plus numpy copies of at most the limit's rows."""
 BIG_BODY_PEAK_BOUND = 200 << 20
 """Both peaks together for a body just under GG_MAX_BATCH_BODY_BYTES (16 MiB): the body's bytes
@@ -112,8 +112,8 @@ BOMBS = {  # name -> (builder, Content-Type, words of the message)
     "arrow file, 20 M rows in batches of 1 M": (
         lambda: arrow_bomb(20_000_000, 1_000_000, file=True), ARROW_FILE,
         "the table has at least 1000000 rows; the limit is 100000 (GG_MAX_BATCH_ROWS)"),
-    "arrow stream, 10 M rows in batches of 2,000": (
-        lambda: arrow_bomb(10_000_000, 2_000), ARROW,
+    "arrow stream, 1 M rows in batches of 2,000": (
+        lambda: arrow_bomb(1_000_000, 2_000), ARROW,
         "the table has at least 102000 rows (in its first 51 record batches); the limit is 100000 "
         "(GG_MAX_BATCH_ROWS)"),
     "parquet, 10 M rows in row groups of 1 M": (
