@@ -1,0 +1,310 @@
+"""The gyrostat's linear model about LVLH (pitch wheel, rate or spherical damper): state matrix, modes, verdicts.
+
+States: x = [ax, ay, az, ax', ay', az'] (rad, rad/s), followed by [sx, sy, sz] (rad/s), the
+sphere's rate relative to the body omega_d - omega, for the spherical damper (core.gyrostat).
+"""
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any, cast
+
+import numpy as np
+import numpy.typing as npt
+
+from ._records import frozen_dataclass
+from ._validate import positive_float
+from .errors import OrbitNotPhysicalError
+from .gyrostat_conditions import GyrostatConditions, gyrostat_conditions
+from .gyrostat_inputs import (
+    RateDamper,
+    SphericalDamper,
+    check_damper,
+    check_pitch_wheel,
+    state_count,
+    state_names,
+    wheel_parameter,
+)
+from .inertia import k_parameters, principal_moments
+from .linear import STATE_NAMES, Roots, check_model, principal_roots, sort_eigenvalues, state_matrix
+
+SETTLING_FRACTION = 0.01
+"""A mode has settled when its amplitude is down to 1 % of its start: t = ln(100) / |Re lambda|."""
+SETTLING_FACTOR = math.log(1.0 / SETTLING_FRACTION)
+
+EIGEN_TOL = 1e-9
+"""An eigenvalue with |Re lambda| <= EIGEN_TOL n is on the imaginary axis (rad/s, relative to n).
+numpy's eig of these 6x6 / 9x9 matrices puts pure-imaginary roots at |Re| ~ 1e-16 n, so 1e-9 n
+separates them from the weakest damping anyone can build (a decay time of 1e9 / n, ~3e7 orbits)."""
+
+def cross_matrix(v: Any) -> np.ndarray:
+    """[v x], the cross-product matrix."""
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def with_damper(a6: np.ndarray, moments: npt.ArrayLike, n_rad_s: float, orbit_normal: npt.ArrayLike,
+                damper: Any) -> np.ndarray:
+    """Add a damper's terms to an undamped 6x6 state matrix (first order about an equilibrium).
+
+    Parameters
+    ----------
+    a6 : (6, 6)  State matrix in [phi, phi'] with phi the small rotation of the body away from the
+        equilibrium (the 1-2-3 angles at the nominal attitude), so that omega_rel = phi' and
+        delta omega = phi' + n [o x] phi to first order.
+    moments : (3,)  Ix, Iy, Iz (kg m^2).
+    n_rad_s : float  Mean motion (rad/s).
+    orbit_normal : (3,)  o, the orbit normal in body axes at the equilibrium (e3 at nominal).
+    damper : RateDamper, SphericalDamper or None.
+
+    Rate damper: I phi'' gets -D phi'. Spherical: I phi'' gets + c s, and
+    s' = -(c/Jd) s - n [o x] s - delta omega' with delta omega' = phi'' + n [o x] phi'.
+    Returns a new (6, 6) or (9, 9) array; a6 itself when damper is None.
+    """
+    if damper is None:
+        return a6
+    inv_i = 1.0 / np.asarray(moments, dtype=float)
+    n = float(n_rad_s)
+    if isinstance(damper, RateDamper):
+        a = a6.copy()
+        a[3:6, 3:6] -= np.diag(np.asarray(damper.coefficients_n_m_s) * inv_i)
+        return a
+    c, jd = damper.coefficient_n_m_s, damper.inertia_kg_m2
+    o_hat = n * cross_matrix(np.asarray(orbit_normal, dtype=float))
+    a = np.zeros((9, 9))
+    a[0:6, 0:6] = a6
+    a[3:6, 6:9] = np.diag(c * inv_i)
+    a[6:9, :] = -a[3:6, :]
+    a[6:9, 3:6] -= o_hat
+    a[6:9, 6:9] -= (c / jd) * np.eye(3) + o_hat
+    return a
+
+
+def gyrostat_state_matrix(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
+                          damper: object = None) -> np.ndarray:
+    """State matrix about the nominal attitude with a pitch wheel and a damper.
+
+    The undamped part is core.linear.state_matrix plus the wheel's terms (PHYSICS.md):
+        Ix (ax'' - n ay') + ((Iz - Iy) n + hz)(ay' + n ax) = 0
+        Iy (ay'' + n ax') - ((Iz - Ix) n + hz)(ax' - n ay) = 3 n^2 (Ix - Iz) ay
+    so ax'' gains -hz/Ix (ay' + n ax) and ay'' gains +hz/Iy (ax' - n ay); pitch is unchanged. With
+    hz = 0 and no damper the result is core.linear.state_matrix itself, bit for bit.
+
+    Parameters
+    ----------
+    moments : (3,)  Ix, Iy, Iz (kg m^2).
+    n_rad_s : float  Mean motion (rad/s).
+    wheel_momentum_n_m_s : (3,) or None  Wheel momentum (N m s); hx = hy = 0 required.
+    damper : RateDamper, SphericalDamper or None.
+
+    Returns
+    -------
+    (6, 6) or (9, 9) array; states as in the module docstring.
+    """
+    m = principal_moments(moments)
+    n = positive_float(n_rad_s, "n_rad_s", OrbitNotPhysicalError)
+    hz = check_pitch_wheel(wheel_momentum_n_m_s, m, n)
+    damper = check_damper(damper)
+    a = state_matrix(m, n)
+    if hz != 0.0:
+        a[3, 0] -= n * hz / m[0]
+        a[3, 4] -= hz / m[0]
+        a[4, 1] -= n * hz / m[1]
+        a[4, 3] += hz / m[1]
+    return with_damper(a, m, n, (0.0, 0.0, 1.0), damper)
+
+
+def block_states(damper: object) -> tuple[list[int], list[int]]:
+    """(roll-yaw, pitch) state indices of :func:`gyrostat_state_matrix`: with a pitch wheel and a
+    diagonal or spherical damper the two blocks stay uncoupled (the sphere's s_x, s_y join roll-yaw,
+    s_z joins pitch)."""
+    if isinstance(damper, SphericalDamper):
+        return [0, 1, 3, 4, 6, 7], [2, 5, 8]
+    return [0, 1, 3, 4], [2, 5]
+
+
+def torque_input_matrix(moments: np.ndarray, damper: object) -> np.ndarray:
+    """B of x' = A x + B u for a body torque u (N m) in the states of core.gyrostat (6, or 9 with the sphere).
+
+    alpha'' gets I^-1 u; the sphere's state s = omega_d - omega gets -I^-1 u (s' has -omega').
+    """
+    count = state_count(damper)
+    b = np.zeros((count, 3))
+    b[3:6] = np.diag(1.0 / np.asarray(moments, dtype=float))
+    if count == 9:
+        b[6:9] = -b[3:6]
+    return b
+
+
+@frozen_dataclass
+class DampedMode:
+    """One eigenvalue of the (possibly damped) linear model, Im >= 0 of a conjugate pair.
+
+    eigenvalue : complex (rad/s)
+    frequency_rad_s : float  Im lambda.
+    decay_rate_1_s : float  -Re lambda (1/s); negative for a growing mode.
+    damping_ratio : float or None  -Re lambda / |lambda|; None at lambda = 0.
+    time_constant_s : float or None  1 / |Re lambda| (s); None on the imaginary axis.
+    settling_time_s : float or None  ln(100) / |Re lambda| (s), the time to 1 % of the
+        amplitude; None unless the mode decays.
+    dominant_state : str  The state with the largest share of the eigenvector (angles in rad,
+        rates in units of n).
+    """
+
+    eigenvalue: complex
+    frequency_rad_s: float
+    decay_rate_1_s: float
+    damping_ratio: float | None
+    time_constant_s: float | None
+    settling_time_s: float | None
+    dominant_state: str
+
+
+def modes_from_eigenpairs(pairs: Iterable[tuple[complex, Sequence[complex]]], n_rad_s: float,
+                          names: Sequence[str], tol: float = EIGEN_TOL) -> list["DampedMode"]:
+    """DampedMode list of (eigenvalue (rad/s), eigenvector) pairs: Im >= 0 of each conjugate pair.
+
+    Roots within tol n of the real axis are put on it, and within tol n of the imaginary axis on
+    that one (eig's ~1e-16 n noise). Sorted by decay rate, slowest (or fastest growing) first,
+    then by frequency: an order that does not depend on the solver's.
+    """
+    n = float(n_rad_s)
+    t = tol * n
+    modes = []
+    for lam, vec in pairs:
+        lam = complex(lam)
+        re, im = lam.real, lam.imag
+        if im < -t:
+            continue
+        if abs(im) <= t:
+            im = 0.0
+        on_axis = abs(re) <= t
+        if on_axis:
+            re = 0.0
+        lam = complex(re, im)
+        shares = [abs(x) for x in vec[:3]] + [abs(x) / n for x in vec[3:]]  # rates in units of n, to compare
+        dominant = shares.index(max(shares))  # the first of equal shares
+        size = abs(lam)
+        modes.append(DampedMode(  # positional (built for every answer): the fields in their order
+            lam,  # eigenvalue
+            im,  # frequency_rad_s
+            0.0 - re,  # decay_rate_1_s: 0.0, not -0.0, on the axis
+            ((0.0 - re) / size) if size > 0.0 else None,  # damping_ratio: 0.0, not -0.0, on the axis
+            None if on_axis else 1.0 / abs(re),  # time_constant_s
+            SETTLING_FACTOR / -re if re < -t else None,  # settling_time_s
+            names[dominant],  # dominant_state
+        ))
+    modes.sort(key=lambda m: (m.decay_rate_1_s, m.frequency_rad_s))
+    return modes
+
+
+def damped_modes(a: np.ndarray, n_rad_s: float, names: Sequence[str],
+                 tol: float = EIGEN_TOL) -> tuple[np.ndarray, list["DampedMode"]]:
+    """Eigenvalues (sorted as core.linear.sort_eigenvalues) and DampedMode list of a state matrix."""
+    w, v = np.linalg.eig(a)
+    return sort_eigenvalues(w), modes_from_eigenpairs(zip(w.tolist(), v.T.tolist(), strict=True), n_rad_s,
+                                                      names, tol)
+
+
+def rigid_damped_modes(moments: Sequence[float] | np.ndarray, n_rad_s: float, model: str = "gravity_gradient",
+                       tol: float = EIGEN_TOL, roots: Roots | None = None) -> list["DampedMode"]:
+    """damped_modes of the rigid body's 6x6 state matrix (core.linear.state_matrix), without eig.
+
+    The roots are core.linear.principal_roots' (lambda = +-n sqrt(x); ``roots`` if the caller has them
+    already); each root's eigenvector
+    comes from the two blocks of the linear equations (docs/physics.md#linear-equations), written
+    in K parameters with g = 3 for gravity gradient and 0 torque-free:
+
+        pitch:    lambda^2 az = -g n^2 Kz az                          v = (az, az') = (1, lambda)
+        roll-yaw: (lambda^2 + n^2 Kx) ax = n (1 - Kx) lambda ay
+                  (lambda^2 + (1 + g) n^2 Ky) ay = -n (1 - Ky) lambda ax
+
+    The roll-yaw vector (ax, ay) is taken from the equation with the larger coefficients (either
+    holds at a root; the larger avoids a zero vector where one degenerates). Only the roots with
+    Im >= -tol n are built (the others are the conjugates modes_from_eigenpairs drops).
+    """
+    n = float(n_rad_s)
+    ix, iy, iz = ([float(v) for v in moments] if isinstance(moments, (list, tuple))
+                  else np.asarray(moments, dtype=float).tolist())
+    kx, ky, kz = cast(tuple[float, float, float], k_parameters(ix, iy, iz))  # floats in, floats out
+    g = 3.0 if check_model(model) == "gravity_gradient" else 0.0
+    lp, lf, ls = principal_roots(kx, ky, kz, n, model) if roots is None else roots
+    t = -tol * n
+    pairs: list[tuple[complex, tuple[complex, ...]]] = []
+    for r, pitch in ((lp, True), (lf, False), (ls, False)):
+        for root in (r, -r):
+            if root.imag < t:
+                continue
+            if pitch:
+                pairs.append((root, (0j, 0j, 1 + 0j, 0j, 0j, root)))
+                continue
+            sq = root * root
+            u = (n * (1.0 - kx) * root, sq + n * n * kx)  # from the first roll-yaw equation
+            w = (sq + (1.0 + g) * n * n * ky, -n * (1.0 - ky) * root)  # from the second
+            ax, ay = u if abs(u[0]) + abs(u[1]) >= abs(w[0]) + abs(w[1]) else w
+            pairs.append((root, (ax, ay, 0j, root * ax, root * ay, 0j)))
+    return modes_from_eigenpairs(pairs, n, STATE_NAMES, tol)
+
+
+@dataclass(frozen=True)
+class GyrostatLinearModel:
+    """Linear model about the nominal attitude with a pitch wheel and a damper.
+
+    state_matrix : (6, 6) or (9, 9); state_names : tuple
+    eigenvalues : all of them (rad/s), sorted by real then imaginary part.
+    modes : list of DampedMode, slowest decay first.
+    asymptotically_stable : bool  Every eigenvalue has Re lambda < -EIGEN_TOL n.
+    slowest_decay_rate_1_s : float  min over the eigenvalues of -Re lambda (1/s).
+    settling_time_s : float or None  ln(100) / slowest decay rate, when asymptotically stable.
+    verdict : 'stable' | 'neutral' | 'unstable'  From the conditions without a damper, else
+        'unstable' if some Re lambda > EIGEN_TOL n, 'neutral' if a root is at zero, else 'stable'.
+    conditions : GyrostatConditions or None  (None with a damper: they do not apply).
+    wheel_parameter : float  h_hat = hz / (n Iz).
+    """
+
+    moments_kg_m2: np.ndarray
+    mean_motion_rad_s: float
+    wheel_momentum_n_m_s: np.ndarray
+    damper: object
+    state_matrix: np.ndarray
+    state_names: tuple
+    eigenvalues: np.ndarray
+    modes: list
+    asymptotically_stable: bool
+    slowest_decay_rate_1_s: float
+    settling_time_s: float | None
+    verdict: str
+    conditions: GyrostatConditions | None
+    wheel_parameter: float
+
+
+def verdict_from_eigenvalues(eigenvalues: npt.ArrayLike, n_rad_s: float, tol: float = EIGEN_TOL) -> str:
+    """'unstable' if some Re lambda > tol n, 'neutral' if some |lambda| <= tol n, else 'stable'."""
+    w = np.asarray(eigenvalues)
+    t = tol * float(n_rad_s)
+    if np.max(w.real) > t:
+        return "unstable"
+    if np.min(np.abs(w)) <= t:
+        return "neutral"
+    return "stable"
+
+
+def gyrostat_linear_model(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
+                          damper: object = None, tol: float = EIGEN_TOL) -> "GyrostatLinearModel":
+    """The linear model with wheel and damper, its modes and its verdicts (GyrostatLinearModel)."""
+    m = principal_moments(moments)
+    n = positive_float(n_rad_s, "n_rad_s", OrbitNotPhysicalError)
+    damper = check_damper(damper)
+    a = gyrostat_state_matrix(m, n, wheel_momentum_n_m_s, damper)
+    hz = check_pitch_wheel(wheel_momentum_n_m_s, m, n)
+    names = state_names(damper)
+    eig, modes = damped_modes(a, n, names, tol)
+    slowest = min(m.decay_rate_1_s for m in modes)  # on-axis roots count as 0, not eig's rounding noise
+    stable = slowest > tol * n
+    conditions = gyrostat_conditions(m, n, hz) if damper is None else None
+    verdict = conditions.verdict if conditions is not None else verdict_from_eigenvalues(eig, n, tol)
+    return GyrostatLinearModel(
+        moments_kg_m2=m, mean_motion_rad_s=n, wheel_momentum_n_m_s=np.array([0.0, 0.0, hz]), damper=damper,
+        state_matrix=a, state_names=names, eigenvalues=eig, modes=modes, asymptotically_stable=bool(stable),
+        slowest_decay_rate_1_s=slowest, settling_time_s=SETTLING_FACTOR / slowest if stable else None,
+        verdict=verdict, conditions=conditions, wheel_parameter=wheel_parameter(hz, n, m[2]),
+    )
