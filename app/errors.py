@@ -33,6 +33,7 @@ from core.errors import (
     OrbitNotPhysicalError,
     OrbitOutOfRangeError,
 )
+from core.gyrostat_stiff import StiffDamperError
 
 log = logging.getLogger("app")
 
@@ -100,6 +101,7 @@ ERROR_TABLE: dict[type[Exception], tuple[int, str | None]] = {
     DurationError: (422, None),
     MassModelError: (422, "masses"),
     NotTriaxialError: (422, "inertia_kg_m2"),
+    StiffDamperError: (422, "damper"),
     InputError: (422, None),
     # the web layer's own errors
     RequestError: (422, None),

@@ -28,7 +28,8 @@ right-hand sides and the Jacobi integral:
 
 * core.gyrostat_inputs: the wheel and the dampers (types, checks, ranges);
 * core.gyrostat_linear: the linear model, its modes and verdicts;
-* core.gyrostat_conditions: the undamped gyrostat's stability conditions and map.
+* core.gyrostat_conditions: the undamped gyrostat's stability conditions and map;
+* core.gyrostat_stiff: the eigenvalues with a stiff damper (slow-fast split, energy balance).
 """
 
 import math
@@ -70,10 +71,12 @@ from .gyrostat_linear import (  # noqa: F401 (re-exported)
     SETTLING_FACTOR,
     SETTLING_FRACTION,
     DampedMode,
+    EigenConditioning,
     GyrostatLinearModel,
     block_states,
     cross_matrix,
     damped_modes,
+    gyrostat_block_eigenvalues,
     gyrostat_linear_model,
     gyrostat_state_matrix,
     modes_from_eigenpairs,
@@ -82,6 +85,7 @@ from .gyrostat_linear import (  # noqa: F401 (re-exported)
     verdict_from_eigenvalues,
     with_damper,
 )
+from .gyrostat_stiff import STIFF_RATIO, StiffDamperError  # noqa: F401 (re-exported)
 
 
 def body_rates(alpha: npt.ArrayLike, alpha_dot: np.ndarray,

@@ -25,6 +25,18 @@ from .gyrostat_inputs import (
     state_names,
     wheel_parameter,
 )
+from .gyrostat_stiff import (
+    ACCURACY_MARGIN,
+    METHOD,
+    STIFF_RATIO,
+    StiffEigenpair,
+    check_answerable,
+    damper_rates,
+    energy_forms,
+    fast_states,
+    libration_scale,
+    stiff_eigenpairs,
+)
 from .inertia import k_parameters, principal_moments
 from .linear import STATE_NAMES, Roots, check_model, principal_roots, sort_eigenvalues, state_matrix
 
@@ -246,19 +258,45 @@ def rigid_damped_modes(moments: Sequence[float] | np.ndarray, n_rad_s: float, mo
 
 
 @dataclass(frozen=True)
+class EigenConditioning:
+    """How the eigenvalues of a stiff damper's model were found, and how well the verdict is known.
+
+    method : str  core.gyrostat_stiff.METHOD.
+    stiffness_ratio : float  The damper's fastest rate over the librations' scale (dimensionless).
+    fast_states : tuple of str  The states treated as fast.
+    slowest_decay_relative_accuracy : float  Estimated relative error of slowest_decay_rate_1_s (0 when
+        it is exactly 0: a mode the damper does not reach).
+    decay_threshold_1_s : float  |Re lambda| of the slowest mode at or below which its sign would be
+        unknown: ACCURACY_MARGIN times its estimated error (1/s).
+    """
+
+    method: str
+    stiffness_ratio: float
+    fast_states: tuple[str, ...]
+    slowest_decay_relative_accuracy: float
+    decay_threshold_1_s: float
+
+
+@dataclass(frozen=True)
 class GyrostatLinearModel:
     """Linear model about the nominal attitude with a pitch wheel and a damper.
 
     state_matrix : (6, 6) or (9, 9); state_names : tuple
     eigenvalues : all of them (rad/s), sorted by real then imaginary part.
     modes : list of DampedMode, slowest decay first.
-    asymptotically_stable : bool  Every eigenvalue has Re lambda < -EIGEN_TOL n.
+    asymptotically_stable : bool  Every eigenvalue has Re lambda < -EIGEN_TOL n (with a stiff damper:
+        Re lambda < 0 with its sign established, see conditioning).
     slowest_decay_rate_1_s : float  min over the eigenvalues of -Re lambda (1/s).
     settling_time_s : float or None  ln(100) / slowest decay rate, when asymptotically stable.
     verdict : 'stable' | 'neutral' | 'unstable'  From the conditions without a damper, else
         'unstable' if some Re lambda > EIGEN_TOL n, 'neutral' if a root is at zero, else 'stable'.
     conditions : GyrostatConditions or None  (None with a damper: they do not apply).
     wheel_parameter : float  h_hat = hz / (n Iz).
+    conditioning : EigenConditioning or None  Set when the damper is stiff (core.gyrostat_stiff), None
+        when numpy's eig of the whole state matrix answered.
+    block_eigenvalues : (roll-yaw, pitch) arrays or None  With a stiff damper, each block's eigenvalues
+        (rad/s) as found by the split; None otherwise (then they are eig's of the blocks).
+    block_verdicts : (roll-yaw, pitch) or None  With a stiff damper, each block's verdict.
     """
 
     moments_kg_m2: np.ndarray
@@ -275,6 +313,9 @@ class GyrostatLinearModel:
     verdict: str
     conditions: GyrostatConditions | None
     wheel_parameter: float
+    conditioning: EigenConditioning | None = None
+    block_eigenvalues: tuple[np.ndarray, np.ndarray] | None = None
+    block_verdicts: tuple[str, str] | None = None
 
 
 def verdict_from_eigenvalues(eigenvalues: npt.ArrayLike, n_rad_s: float, tol: float = EIGEN_TOL) -> str:
@@ -288,15 +329,81 @@ def verdict_from_eigenvalues(eigenvalues: npt.ArrayLike, n_rad_s: float, tol: fl
     return "stable"
 
 
+def split_verdict(eigenvalues: npt.ArrayLike) -> str:
+    """The verdict of eigenvalues whose real parts are exact in sign (core.gyrostat_stiff): 'unstable' if some
+    Re lambda > 0, 'neutral' if some is exactly 0, else 'stable'."""
+    re = np.real(np.asarray(eigenvalues))
+    if np.max(re) > 0.0:
+        return "unstable"
+    if np.any(re == 0.0):
+        return "neutral"
+    return "stable"
+
+
+@dataclass(frozen=True)
+class StiffSplit:
+    """The eigenpairs of a stiff damper's model (core.gyrostat_stiff) with the figures they rest on."""
+
+    pairs: list[StiffEigenpair]
+    ratio: float
+    fast: list[int]
+
+    def block_eigenvalues(self, damper: object) -> tuple[np.ndarray, np.ndarray]:
+        """(roll-yaw, pitch) eigenvalues (rad/s): each pair's vector lives in one block (block_states)."""
+        ry, pitch = block_states(damper)
+        return (np.array([pr.eigenvalue for pr in self.pairs if np.any(pr.vector[ry] != 0.0)]),
+                np.array([pr.eigenvalue for pr in self.pairs if np.any(pr.vector[pitch] != 0.0)]))
+
+
+def stiff_split(a: np.ndarray, moments: np.ndarray, n_rad_s: float, hz_n_m_s: float, damper: object,
+                tol: float = EIGEN_TOL) -> StiffSplit | None:
+    """core.gyrostat_stiff's eigenpairs of the state matrix a when the damper is stiff, else None.
+
+    Stiff: some damper rate (core.gyrostat_stiff.damper_rates) above STIFF_RATIO times the librations'
+    scale. Refuses (StiffDamperError) a design whose slowest real part has no established sign.
+    """
+    if damper is None:
+        return None
+    n = float(n_rad_s)
+    if float(np.max(damper_rates(moments, damper))) <= STIFF_RATIO * n:
+        return None  # the scale is at least n: not stiff, and no eig of the undamped model needed
+    scale = libration_scale(gyrostat_state_matrix(moments, n, (0.0, 0.0, hz_n_m_s)), n)
+    fast, ratio = fast_states(moments, damper, scale)
+    if not fast:
+        return None
+    p, q = energy_forms(moments, n, hz_n_m_s, damper)
+    pairs = stiff_eigenpairs(a, p, q, fast, block_states(damper), tol * n)
+    return StiffSplit(pairs, ratio, fast)
+
+
+def gyrostat_block_eigenvalues(a: np.ndarray, moments: np.ndarray, n_rad_s: float, hz_n_m_s: float,
+                               damper: object) -> tuple[np.ndarray, np.ndarray]:
+    """(roll-yaw, pitch) eigenvalues (rad/s) of the state matrix a: eigvals of each block, or with a stiff
+    damper core.gyrostat_stiff's split (StiffDamperError where a real part's sign cannot be told)."""
+    split = stiff_split(a, moments, n_rad_s, hz_n_m_s, damper)
+    if split is not None:
+        check_answerable(split.pairs, split.ratio)
+        return split.block_eigenvalues(damper)
+    ry, pitch = block_states(damper)
+    return np.linalg.eigvals(a[np.ix_(ry, ry)]), np.linalg.eigvals(a[np.ix_(pitch, pitch)])
+
+
 def gyrostat_linear_model(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
                           damper: object = None, tol: float = EIGEN_TOL) -> "GyrostatLinearModel":
-    """The linear model with wheel and damper, its modes and its verdicts (GyrostatLinearModel)."""
+    """The linear model with wheel and damper, its modes and its verdicts (GyrostatLinearModel).
+
+    With a stiff damper (core.gyrostat_stiff) the eigenvalues come from the slow-fast split and the
+    verdicts from real parts of established sign; otherwise from numpy's eig of the state matrix.
+    """
     m = principal_moments(moments)
     n = positive_float(n_rad_s, "n_rad_s", OrbitNotPhysicalError)
     damper = check_damper(damper)
     a = gyrostat_state_matrix(m, n, wheel_momentum_n_m_s, damper)
     hz = check_pitch_wheel(wheel_momentum_n_m_s, m, n)
     names = state_names(damper)
+    split = stiff_split(a, m, n, hz, damper, tol)
+    if split is not None:
+        return _stiff_model(m, n, hz, damper, a, names, split)
     eig, modes = damped_modes(a, n, names, tol)
     slowest = min(m.decay_rate_1_s for m in modes)  # on-axis roots count as 0, not eig's rounding noise
     stable = slowest > tol * n
@@ -307,4 +414,27 @@ def gyrostat_linear_model(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum
         state_matrix=a, state_names=names, eigenvalues=eig, modes=modes, asymptotically_stable=bool(stable),
         slowest_decay_rate_1_s=slowest, settling_time_s=SETTLING_FACTOR / slowest if stable else None,
         verdict=verdict, conditions=conditions, wheel_parameter=wheel_parameter(hz, n, m[2]),
+    )
+
+
+def _stiff_model(m: np.ndarray, n: float, hz: float, damper: object, a: np.ndarray, names: tuple[str, ...],
+                 split: StiffSplit) -> GyrostatLinearModel:
+    """GyrostatLinearModel from core.gyrostat_stiff's eigenpairs: verdicts from real parts of known sign."""
+    accuracy = check_answerable(split.pairs, split.ratio)
+    w = np.array([pr.eigenvalue for pr in split.pairs])
+    eig = sort_eigenvalues(w)
+    # the real parts are exact in sign (or exactly 0): no tolerance band around the axes
+    modes = modes_from_eigenpairs(((pr.eigenvalue, pr.vector.tolist()) for pr in split.pairs), n, names, 0.0)
+    slowest = min(md.decay_rate_1_s for md in modes)
+    stable = slowest > 0.0
+    blocks = split.block_eigenvalues(damper)
+    conditioning = EigenConditioning(METHOD, split.ratio, tuple(names[i] for i in split.fast), accuracy,
+                                     ACCURACY_MARGIN * accuracy * abs(slowest))
+    return GyrostatLinearModel(
+        moments_kg_m2=m, mean_motion_rad_s=n, wheel_momentum_n_m_s=np.array([0.0, 0.0, hz]), damper=damper,
+        state_matrix=a, state_names=names, eigenvalues=eig, modes=modes, asymptotically_stable=bool(stable),
+        slowest_decay_rate_1_s=slowest, settling_time_s=SETTLING_FACTOR / slowest if stable else None,
+        verdict=split_verdict(w), conditions=None, wheel_parameter=wheel_parameter(hz, n, m[2]),
+        conditioning=conditioning, block_eigenvalues=(blocks[0], blocks[1]),
+        block_verdicts=(split_verdict(blocks[0]), split_verdict(blocks[1])),
     )

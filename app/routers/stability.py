@@ -27,7 +27,7 @@ from ..errors import RequestError
 from ..json_body_route import JsonBodyRoute
 from ..responses import JSON
 from ..schemas.errors import ERROR_RESPONSES
-from ..schemas.gyrostat import DampedModeOut, damped_mode_fields
+from ..schemas.gyrostat import DampedModeOut, EigenConditioningOut, damped_mode_fields
 from ..schemas.inertia import InertiaOut, core_inertia, given_moments, inertia_fields, moments_fields
 from ..schemas.orbit import OrbitOut, orbit_fields
 from ..schemas.results import CONVENTIONS, Complex, KParameters, complex_fields, conventions, mode_fields
@@ -61,7 +61,10 @@ def gyrostat_model(req, principal, orbit):
 
 
 def block_eigenvalues(gm) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues (rad/s) of the roll-yaw and of the pitch block of the gyrostat's state matrix."""
+    """Eigenvalues (rad/s) of the roll-yaw and of the pitch block of the gyrostat's state matrix (the stiff
+    damper's split found them already)."""
+    if gm.block_eigenvalues is not None:
+        return gm.block_eigenvalues
     a = np.asarray(gm.state_matrix)
     return tuple(np.linalg.eigvals(a[np.ix_(ix, ix)]) for ix in block_states(gm.damper))
 
@@ -90,6 +93,7 @@ def gyrostat_fields(gm) -> dict:
         slowest_decay_rate_1_s=gm.slowest_decay_rate_1_s,
         settling_time_s=gm.settling_time_s,
         damped_modes=[DampedModeOut.from_core(m) for m in gm.modes],
+        eigen_conditioning=None if gm.conditioning is None else EigenConditioningOut.from_core(gm.conditioning),
     )
 
 
@@ -146,6 +150,8 @@ def gyrostat_stability_response(req, principal, orbit, result, gm) -> StabilityR
     if gm.damper is None:
         _, ry_code = gyrostat_mode_codes(kx, ky, kz, gm.wheel_parameter)
         pitch, roll_yaw = result.pitch, VERDICTS[int(ry_code)]
+    elif gm.block_verdicts is not None:  # a stiff damper: real parts of established sign
+        roll_yaw, pitch = gm.block_verdicts
     else:
         pitch, roll_yaw = verdict_from_eigenvalues(pitch_eig, n), verdict_from_eigenvalues(ry_eig, n)
     if hz != 0.0:

@@ -79,6 +79,37 @@ def damped_mode_fields(m) -> dict:
             "dominant_state": m.dominant_state}
 
 
+class EigenConditioningOut(ResponseModel):
+    """How the eigenvalues of a stiff damper's model were found and how well its verdict is known."""
+
+    method: str = Field(description="The computation (docs/stability.md#stiff-dampers).")
+    stiffness_ratio: float = Field(
+        description="The damper's fastest rate (c / Jd + c / min I, or max D / I) over the librations' largest "
+        "rate, at least n (dimensionless).")
+    fast_states: list[str] = Field(description="The states treated as fast (the damper's), by name.")
+    slowest_decay_relative_accuracy: float = Field(
+        description="Estimated relative error of slowest_decay_rate_1_s (dimensionless); 0 when it is exactly 0 "
+        "(a mode the damper does not reach).")
+    decay_threshold_1_s: float = Field(
+        description="The slowest decay rate's magnitude at or below which its sign would be unknown (1/s): 4 times "
+        "its estimated error. The verdict rests on the sign of each real part against such a threshold, relative "
+        "to that mode's accuracy, not on an absolute tolerance.")
+
+    @classmethod
+    def from_core(cls, c) -> "EigenConditioningOut":
+        return cls(method=c.method, stiffness_ratio=c.stiffness_ratio, fast_states=list(c.fast_states),
+                   slowest_decay_relative_accuracy=c.slowest_decay_relative_accuracy,
+                   decay_threshold_1_s=c.decay_threshold_1_s)
+
+
+EIGEN_CONDITIONING_DESCRIPTION = (
+    "Present only with a stiff damper (its rate more than 1e4 times the librations'): the eigenvalues then come from "
+    "a slow-fast split with real parts from the energy balance, and this says how well the slowest decay rate, and "
+    "so the verdict, is known. Absent otherwise: numpy's eig of the whole state matrix answered, every real part to "
+    "about 1e-16 of the largest eigenvalue, and |Re lambda| <= 1e-9 n counts as zero."
+)
+
+
 # --- /v1/equilibria ------------------------------------------------------------------------------
 
 

@@ -5,7 +5,7 @@ from typing import Annotated, Literal
 from pydantic import Field
 
 from .base import ResponseModel
-from .gyrostat import DampedModeOut, WheelDamperIn
+from .gyrostat import EIGEN_CONDITIONING_DESCRIPTION, DampedModeOut, EigenConditioningOut, WheelDamperIn
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import CIRCULAR_ORBIT, OrbitIn, OrbitOut
 from .results import Complex, Conventions, KParameters, ModeOut
@@ -106,6 +106,8 @@ DampedModesOut = Annotated[list[DampedModeOut], Field(
     description="Every eigenvalue with Im >= 0 and what it means in time (damping_ratio, time_constant_s, "
     "settling_time_s), ordered by decay rate (lowest first, so a growing mode leads) then by frequency (lowest "
     "first); with a wheel or a damper as without.")]
+EigenConditioningField = Annotated[EigenConditioningOut | None, Field(
+    exclude_if=lambda v: v is None, description=EIGEN_CONDITIONING_DESCRIPTION)]
 
 
 class StabilityResponse(ResponseModel):
@@ -143,6 +145,7 @@ class StabilityResponse(ResponseModel):
     slowest_decay_rate_1_s: SlowestDecayRateOut
     settling_time_s: SettlingTimeOut
     damped_modes: DampedModesOut
+    eigen_conditioning: EigenConditioningField = None
 
 
 class EigenvectorOut(ResponseModel):
@@ -197,4 +200,5 @@ class LinearModelResponse(ResponseModel):
     slowest_decay_rate_1_s: SlowestDecayRateOut
     settling_time_s: SettlingTimeOut
     damped_modes: DampedModesOut
+    eigen_conditioning: EigenConditioningField = None
 
