@@ -25,7 +25,16 @@ from scipy.optimize import minimize_scalar
 from ._types import FloatArray, Vector
 from ._validate import finite_array, finite_float, positive_float
 from .errors import OrbitNotPhysicalError
-from .gyrostat import EIGEN_TOL, SETTLING_FACTOR, DamperError, RateDamper, SphericalDamper, gyrostat_state_matrix
+from .gyrostat import (
+    EIGEN_TOL,
+    SETTLING_FACTOR,
+    DamperError,
+    RateDamper,
+    SphericalDamper,
+    check_pitch_wheel,
+    gyrostat_state_matrix,
+)
+from .gyrostat_linear import stiff_split
 from .inertia import principal_moments
 
 DEFAULT_DECADES = 3.0
@@ -113,9 +122,25 @@ class DamperCurve:
 
 def slowest_decay_rate(moments: Vector, n_rad_s: float, wheel_momentum_n_m_s: Vector | None,
                        damper: RateDamper | SphericalDamper | None) -> float:
-    """min over the eigenvalues of -Re lambda (1/s) of the damped linear model."""
+    """min over the eigenvalues of -Re lambda (1/s) of the damped linear model.
+
+    A stiff damper's eigenvalues come from core.gyrostat_stiff's split (its slow modes decay as 1 / c, below
+    eig's rounding of the whole matrix); otherwise numpy's eigvals of the state matrix.
+    """
     a = gyrostat_state_matrix(moments, n_rad_s, wheel_momentum_n_m_s, damper)
-    return float(np.min(-np.linalg.eigvals(a).real))
+    m = np.asarray(moments, dtype=float)
+    split = stiff_split(a, m, n_rad_s, check_pitch_wheel(wheel_momentum_n_m_s, m, n_rad_s), damper)
+    if split is None:
+        return float(np.min(-np.linalg.eigvals(a).real))
+    return min(-pr.eigenvalue.real for pr in split.pairs)
+
+
+def split_answers(moments: Vector, n_rad_s: float, wheel_momentum_n_m_s: Vector | None,
+                  damper: RateDamper | SphericalDamper) -> bool:
+    """Whether the damper is stiff, so that core.gyrostat_stiff's split gives the decay rates (signs exact)."""
+    m = np.asarray(moments, dtype=float)
+    a = gyrostat_state_matrix(m, n_rad_s, wheel_momentum_n_m_s, damper)
+    return stiff_split(a, m, n_rad_s, check_pitch_wheel(wheel_momentum_n_m_s, m, n_rad_s), damper) is not None
 
 
 def default_range(moments: Vector, n_rad_s: float, design: DamperDesign) -> tuple[float, float]:
@@ -175,9 +200,11 @@ def tune_damper(moments: Vector, n_rad_s: float, design: DamperDesign, wheel_mom
             c_best, s_best = float(10.0**res.x), float(-res.fun)
     with np.errstate(divide="ignore"):
         settle = np.where(sig > 0.0, SETTLING_FACTOR / np.where(sig > 0.0, sig, 1.0), np.nan)
-    if s_best <= EIGEN_TOL * n:
+    # eig's roots within EIGEN_TOL n of the axis are on it; a stiff damper's split gives real parts of known sign
+    floor = 0.0 if split_answers(m, n, wheel_momentum_n_m_s, design.damper(c_best)) else EIGEN_TOL * n
+    if s_best <= floor:
         reason = (f"no coefficient in [{lo:.6g}, {hi:.6g}] N m s makes every mode decay: the slowest decay rate is at "
-                  f"most {s_best:.3g} 1/s (expected > {EIGEN_TOL * n:.3g} 1/s); a mode is left undamped (a zero "
+                  f"most {s_best:.3g} 1/s (expected > {floor:.3g} 1/s); a mode is left undamped (a zero "
                   "relative coefficient) or the design is unstable without the damper")
         return DamperCurve(cs, sig, settle, None, reason, design, chosen)
     optimum = DamperOptimum(c_best, s_best, SETTLING_FACTOR / s_best, edge)

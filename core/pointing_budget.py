@@ -42,12 +42,12 @@ from .gravity_gradient import gg_torque
 from .gyrostat import (
     RateDamper,
     SphericalDamper,
-    block_states,
     check_damper,
     check_wheel,
     gyrostat_state_matrix,
     torque_input_matrix,
 )
+from .gyrostat_linear import gyrostat_block_eigenvalues
 from .inertia import principal_moments
 from .linear import natural_modes, state_matrix
 from .nonlinear import simulate_nonlinear
@@ -55,6 +55,11 @@ from .orbit import Orbit
 
 RESONANCE_RTOL = 1e-9
 """A mode is forced at its own frequency when |lambda - i k n| <= RESONANCE_RTOL * n."""
+STATIC_STIFFNESS_RTOL = 1e-12
+"""A plant's static stiffness about some axes is zero when the smallest singular value of that block of its
+stiffness matrix is at most STATIC_STIFFNESS_RTOL n^2 (1/s^2): a zero root of a mode then means no steady angle.
+A root near zero with the stiffness well above this is a stiff damper's slow creep (-K / D), not a missing
+stiffness."""
 PEAK_SAMPLES = 4096
 """Samples per orbit where peaks are searched before a bounded scalar refinement (xatol 1e-12 of
 an orbit), so the peak of a trigonometric polynomial of degree <= 31 is found to rounding."""
@@ -83,6 +88,11 @@ class LinearPlant:
     modes : tuple of (name, eigenvalues (complex array), input axes)  Each mode's eigenvalues
         (rad/s) and the torque axes (0, 1, 2 = x, y, z) that force it.
     description : str
+    stiffness_matrix : (3, 3) or None  The static stiffness S (1/s^2): at rest (rates and damper states
+        zero) the angle accelerations are S alpha + B_rates u, so a constant torque holds the angles
+        S alpha = -B_rates u. It is the angle block of A's angle-acceleration rows, which no damper enters
+        (the damping acts on rates only): a 1e12 N m s rate damper has the static response of a 1 N m s one.
+        None for a plant of another layout; its static part is then -A^-1 B u.
     """
 
     state_matrix: np.ndarray
@@ -91,6 +101,7 @@ class LinearPlant:
     mean_motion_rad_s: float
     modes: tuple
     description: str
+    stiffness_matrix: np.ndarray | None = None
 
 
 def check_damping(rate_damping_n_m_s: npt.ArrayLike | None) -> np.ndarray:
@@ -133,7 +144,7 @@ def gravity_gradient_plant(moments: npt.ArrayLike, n_rad_s: float,
         desc = f"rigid body, linearised gravity gradient about LVLH, rate damper D = {d.tolist()} N m s"
     modes = (("pitch", pm["pitch"], (2,)), ("roll_yaw_fast", pm["roll_yaw_fast"], (0, 1)),
              ("roll_yaw_slow", pm["roll_yaw_slow"], (0, 1)))
-    return LinearPlant(a, b, c, n, modes, desc)
+    return LinearPlant(a, b, c, n, modes, desc, a[3:6, 0:3].copy())
 
 
 def gyrostat_plant(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
@@ -152,9 +163,7 @@ def gyrostat_plant(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s:
     b = torque_input_matrix(m, damper)
     c = np.zeros((3, a.shape[0]))
     c[:, :3] = np.eye(3)
-    ry_states, pitch_states = block_states(damper)
-    pitch = np.linalg.eigvals(a[np.ix_(pitch_states, pitch_states)])
-    ry = np.linalg.eigvals(a[np.ix_(ry_states, ry_states)])
+    ry, pitch = gyrostat_block_eigenvalues(a, m, n, float(check_wheel(wheel_momentum_n_m_s)[2]), damper)
     ry = ry[np.argsort(-np.abs(ry), kind="stable")]
     modes = (("pitch", pitch, (2,)), ("roll_yaw_fast", ry[:2], (0, 1)), ("roll_yaw_slow", ry[2:], (0, 1)))
     hz = float(check_wheel(wheel_momentum_n_m_s)[2])
@@ -164,7 +173,7 @@ def gyrostat_plant(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s:
     elif isinstance(damper, SphericalDamper):
         parts.append(f"spherical damper Jd = {damper.inertia_kg_m2:g} kg m^2, c = {damper.coefficient_n_m_s:g} N m s")
     desc = "gyrostat, linearised gravity gradient about LVLH" + (", " + ", ".join(parts) if parts else "")
-    return LinearPlant(a, b, c, n, modes, desc)
+    return LinearPlant(a, b, c, n, modes, desc, a[3:6, 0:3].copy())
 
 
 @dataclass(frozen=True)
@@ -296,6 +305,8 @@ def _trouble(plant, k, torque_c, torque_s):
     for name, lam, axes in plant.modes:
         forced = any(torque_c[i] != 0.0 or torque_s[i] != 0.0 for i in axes)
         hit = np.any((np.abs(np.real(lam)) <= tol) & (np.abs(np.abs(np.imag(lam)) - w) <= tol))
+        if hit and k == 0 and plant.stiffness_matrix is not None:
+            hit = bool(_zero_stiffness(plant.stiffness_matrix[np.ix_(axes, axes)], n))
         if forced and hit:
             if k == 0:
                 return ((f"zero static stiffness: the {name} mode has a zero root, so a constant torque about "
@@ -305,17 +316,30 @@ def _trouble(plant, k, torque_c, torque_s):
     return None
 
 
+def _zero_stiffness(stiffness: np.ndarray, n: float) -> bool:
+    """Whether a block of a stiffness matrix (1/s^2) is singular to STATIC_STIFFNESS_RTOL n^2."""
+    return float(np.min(np.linalg.svd(stiffness, compute_uv=False))) <= STATIC_STIFFNESS_RTOL * n * n
+
+
 def harmonic_response(plant: LinearPlant, k: int, torque_c: np.ndarray,
                       torque_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Angles (cos_rad, sin_rad) of the steady response to c cos(k n t) + s sin(k n t) (N m)."""
     a, b, c = plant.state_matrix, plant.input_matrix, plant.output_matrix
-    w = k * plant.mean_motion_rad_s
-    lhs = 1j * w * np.eye(a.shape[0]) - a if k else -a
-    rhs = b @ (torque_c - 1j * torque_s) if k else b @ torque_c
-    try:
-        x = np.linalg.solve(lhs, rhs)
-    except np.linalg.LinAlgError:  # a neutral mode the torque does not force (checked by _trouble): leave it at 0
-        x = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+    x = None
+    if k == 0 and plant.stiffness_matrix is not None:
+        try:  # the angles at rest from the static stiffness alone (LinearPlant.stiffness_matrix)
+            x = np.zeros(a.shape[0])
+            x[0:3] = np.linalg.solve(plant.stiffness_matrix, -(b[3:6] @ torque_c))
+        except np.linalg.LinAlgError:  # a zero stiffness the torque does not load (checked by _trouble)
+            x = None
+    if x is None:
+        w = k * plant.mean_motion_rad_s
+        lhs = 1j * w * np.eye(a.shape[0]) - a if k else -a
+        rhs = b @ (torque_c - 1j * torque_s) if k else b @ torque_c
+        try:
+            x = np.linalg.solve(lhs, rhs)
+        except np.linalg.LinAlgError:  # a neutral mode the torque does not force (checked by _trouble): leave it at 0
+            x = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
     p = c @ x
     return (p.real.copy(), -p.imag) if k else (np.real(p).copy(), np.zeros(3))
 
