@@ -33,6 +33,7 @@ from core.errors import (
     OrbitNotPhysicalError,
     OrbitOutOfRangeError,
 )
+from core.gyrostat_inputs import DamperCoefficientRangeError, DamperInertiaRangeError, RateDamperCoefficientRangeError
 from core.gyrostat_stiff import StiffDamperError
 
 log = logging.getLogger("app")
@@ -101,6 +102,9 @@ ERROR_TABLE: dict[type[Exception], tuple[int, str | None]] = {
     DurationError: (422, None),
     MassModelError: (422, "masses"),
     NotTriaxialError: (422, "inertia_kg_m2"),
+    DamperInertiaRangeError: (422, "damper.inertia_kg_m2"),
+    DamperCoefficientRangeError: (422, "damper.coefficient_n_m_s"),
+    RateDamperCoefficientRangeError: (422, "damper.coefficients_n_m_s"),
     StiffDamperError: (422, "damper"),
     InputError: (422, None),
     # the web layer's own errors

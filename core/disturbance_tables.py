@@ -34,7 +34,7 @@ from .disturbances import (
     fourier_harmonics,
 )
 from .errors import InputError
-from .gyrostat import RateDamper, SphericalDamper, check_damper, check_wheel
+from .gyrostat import RateDamper, SphericalDamper, check_damper_for_body, check_wheel
 from .integrators.kernels import (
     N_PLATE,
     N_TERM,
@@ -175,7 +175,7 @@ def extensions(moments: FloatArray, orbit: Orbit, state_size: int, wheel_momentu
     disturbances : sequence  core.disturbances model objects.
     """
     wheel = check_wheel(wheel_momentum_n_m_s)
-    damper = check_damper(damper)
+    damper = check_damper_for_body(damper, moments, orbit.mean_motion_rad_s)
     if isinstance(disturbances, (str, bytes)) or not isinstance(disturbances, Sequence):
         raise InputError(f"disturbances must be a sequence of core.disturbances models, found {disturbances!r}")
     terms, plates = disturbance_tables(disturbances, orbit)

@@ -33,6 +33,18 @@ class DamperError(InputError):
     """A damper description is not valid."""
 
 
+class DamperInertiaRangeError(DamperError):
+    """A sphere's inertia outside DAMPER_INERTIA_RANGE of the body's moments."""
+
+
+class DamperCoefficientRangeError(DamperError):
+    """A spherical damper's coefficient outside DAMPER_COEFFICIENT_RANGE of n times the body's smallest moment."""
+
+
+class RateDamperCoefficientRangeError(DamperError):
+    """A rate damper's coefficient outside DAMPER_COEFFICIENT_RANGE of n times the body's smallest moment."""
+
+
 @dataclass(frozen=True)
 class RateDamper:
     """Torque -D omega_rel on the body; coefficients_n_m_s = (dx, dy, dz) >= 0 (N m s)."""
@@ -103,6 +115,66 @@ def check_damper(damper: object) -> RateDamper | SphericalDamper | None:
     if isinstance(damper, SphericalDamper):
         return spherical_damper(damper.inertia_kg_m2, damper.coefficient_n_m_s)
     raise DamperError(f"damper must be None, a RateDamper or a SphericalDamper, found {damper!r}")
+
+
+DAMPER_INERTIA_RANGE = (1e-9, 1.0)
+"""The sphere's inertia Jd within [1e-9 min(I), 1.0 max(I)] (kg m^2), I the body's principal moments.
+
+Below 1e-9 of the body's smallest moment the sphere holds a vanishing share of the angular momentum: its
+damping (of order Jd / I times the coupling's best rate, n) would take more than 1e9 / n, some 1e8 orbits,
+below the 1e-9 n on which eig's verdicts put a root on the imaginary axis, and c / Jd, the sphere's own rate,
+overflows for a subnormal Jd. Above the body's largest moment the inner sphere is the larger part of the
+spacecraft, and the model (a rigid body carrying a damper that adds no gravity-gradient torque and no
+inertia of its own to the body) no longer describes it."""
+DAMPER_COEFFICIENT_RANGE = (1e-12, 1e15)
+"""A damper coefficient (c, or each rate-damper D_i, N m s) is 0 (no coupling) or within
+[1e-12, 1e15] n min(I), with n the mean motion and I the body's principal moments.
+
+n min(I) is the torque per rate of the body's own gyroscopic and gravity-gradient terms: below 1e-12 of it
+the damper's terms in the state matrix are under the rounding of the others (eps ~ 2e-16 relative, times the
+stiffer entries), so its effect is not resolved. Up to 1e15 of it core.gyrostat_stiff's split resolves the slow
+modes (their decay ~ 1e-15 n, to better than 1e-9 relative, tests/core/test_gyrostat_stiff.py), while c / Jd
+(at most 1e24 n with DAMPER_INERTIA_RANGE) stays far from overflow."""
+
+
+def check_damper_for_body(damper: object, moments: npt.ArrayLike,
+                          n_rad_s: float) -> RateDamper | SphericalDamper | None:
+    """check_damper, and its values within the ranges the body sets (DAMPER_INERTIA_RANGE, DAMPER_COEFFICIENT_RANGE).
+
+    moments : (3,) principal moments (kg m^2), validated; n_rad_s : mean motion (rad/s), validated.
+    Raises DamperInertiaRangeError, DamperCoefficientRangeError or RateDamperCoefficientRangeError, each
+    saying the accepted range in SI and relative to the body, and the value found.
+    """
+    damper = check_damper(damper)
+    if damper is None:
+        return None
+    i = np.asarray(moments, dtype=float)
+    i_min, i_max, n = float(np.min(i)), float(np.max(i)), float(n_rad_s)
+    lo, hi = DAMPER_COEFFICIENT_RANGE
+    c_lo, c_hi = lo * n * i_min, hi * n * i_min
+    where = (f"[{lo:g}, {hi:g}] x n min(I) = [{c_lo:.6g}, {c_hi:.6g}] N m s (n = {n:.6g} rad/s, min(I) = "
+             f"{i_min:.6g} kg m^2)")
+    if isinstance(damper, SphericalDamper):
+        jd = damper.inertia_kg_m2
+        j_lo, j_hi = DAMPER_INERTIA_RANGE[0] * i_min, DAMPER_INERTIA_RANGE[1] * i_max
+        if not j_lo <= jd <= j_hi:
+            raise DamperInertiaRangeError(
+                f"damper inertia_kg_m2 must be within [{DAMPER_INERTIA_RANGE[0]:g} min(I), max(I)] = "
+                f"[{j_lo:.6g}, {j_hi:.6g}] kg m^2 for this body (principal moments {i.tolist()} kg m^2): expected a "
+                f"sphere that holds a real share of the body's momentum and is not the larger part of it, found "
+                f"{jd:.6g} kg m^2")
+        c = damper.coefficient_n_m_s
+        if c != 0.0 and not c_lo <= c <= c_hi:
+            raise DamperCoefficientRangeError(
+                f"damper coefficient_n_m_s must be 0 or within {where}: expected a coupling the linear model can "
+                f"resolve, found {c:.6g} N m s")
+        return damper
+    bad = [d for d in damper.coefficients_n_m_s if d != 0.0 and not c_lo <= d <= c_hi]
+    if bad:
+        raise RateDamperCoefficientRangeError(
+            f"damper coefficients_n_m_s must each be 0 or within {where}: expected coefficients the linear model "
+            f"can resolve, found {list(damper.coefficients_n_m_s)} N m s")
+    return damper
 
 
 def state_count(damper: object) -> int:

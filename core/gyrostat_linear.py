@@ -20,6 +20,7 @@ from .gyrostat_inputs import (
     RateDamper,
     SphericalDamper,
     check_damper,
+    check_damper_for_body,
     check_pitch_wheel,
     state_count,
     state_names,
@@ -70,10 +71,12 @@ def with_damper(a6: np.ndarray, moments: npt.ArrayLike, n_rad_s: float, orbit_no
 
     Rate damper: I phi'' gets -D phi'. Spherical: I phi'' gets + c s, and
     s' = -(c/Jd) s - n [o x] s - delta omega' with delta omega' = phi'' + n [o x] phi'.
-    Returns a new (6, 6) or (9, 9) array; a6 itself when damper is None.
+    Returns a new (6, 6) or (9, 9) array; a6 itself when damper is None. A damper outside the ranges the
+    body sets is refused (core.gyrostat_inputs.check_damper_for_body).
     """
     if damper is None:
         return a6
+    damper = check_damper_for_body(damper, moments, n_rad_s)
     inv_i = 1.0 / np.asarray(moments, dtype=float)
     n = float(n_rad_s)
     if isinstance(damper, RateDamper):

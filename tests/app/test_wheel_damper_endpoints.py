@@ -1,10 +1,20 @@
 """Wheel and damper at the design endpoints: /v1/stability and /v1/linear-model (issue 15)."""
 
+import math
+
 import numpy as np
 import pytest
 
+from app.schemas.gyrostat import MAX_DAMPER_N_M_S
 from app.schemas.stability import STABILITY_EXAMPLES
-from core.gyrostat import RateDamper, SphericalDamper, gyrostat_conditions, gyrostat_state_matrix
+from core.gyrostat import (
+    DAMPER_COEFFICIENT_RANGE,
+    DAMPER_INERTIA_RANGE,
+    RateDamper,
+    SphericalDamper,
+    gyrostat_conditions,
+    gyrostat_state_matrix,
+)
 from core.inertia import k_parameters
 from core.linear import analytic_eigenvalues, state_matrix
 from core.orbit import circular_orbit
@@ -362,3 +372,149 @@ def test_the_diagram_by_query_takes_the_wheel_parameter(client):
     assert r.status_code == 200, r.text
     assert "h_hat = hz / (n Iz) = -0.5" in r.text
     assert client.get("/v1/plots/stability-diagram?wheel_parameter=nan").status_code == 422
+
+
+# --- stiff dampers and the damper input ranges --------------------------------------------------
+
+def _finite_numbers(value):
+    """Every number of a JSON document (floats and ints), for the checks that all are finite."""
+    if isinstance(value, dict):
+        for v in value.values():
+            yield from _finite_numbers(v)
+    elif isinstance(value, list):
+        for v in value:
+            yield from _finite_numbers(v)
+    elif isinstance(value, (int, float)) and not isinstance(value, bool):
+        yield value
+
+
+STIFF = [{"kind": "spherical", "inertia_kg_m2": 5.0, "coefficient_n_m_s": c} for c in (1e5, 1e6, 1e9, 1e12)] + [
+    {"kind": "rate", "coefficients_n_m_s": [c, c, c]} for c in (1e9, 1e12)]
+
+
+@pytest.mark.parametrize("damper", STIFF, ids=lambda d: str(d.get("coefficient_n_m_s", d.get("coefficients_n_m_s"))))
+def test_stiff_dampers_on_the_lagrange_design_are_asymptotically_stable(client, damper):
+    """The issue's table: sphere c = 1e5 'not asymptotically stable', c >= 1e6 'unstable' (-4.2e-12 1/s), rate
+    c >= 1e9 'neutral'. A damper dissipates: every mode of a Lagrange design decays, however stiff."""
+    r = client.post("/v1/stability", json={**LAGRANGE, "damper": damper})
+    assert r.status_code == 200, r.text
+    j = r.json()
+    assert j["verdict"] == "stable" and j["asymptotically_stable"] is True
+    assert j["mode_verdicts"] == {"pitch": "stable", "roll_yaw": "stable"}
+    assert j["slowest_decay_rate_1_s"] > 0.0
+    cond = j["eigen_conditioning"]
+    assert cond["slowest_decay_relative_accuracy"] < 1e-6
+    assert 0.0 < cond["decay_threshold_1_s"] < j["slowest_decay_rate_1_s"]
+    if damper["kind"] == "spherical":  # the locked sphere's 1 / c law: 7.06e-8 N m s / c for Jd = 5 kg m^2
+        assert j["slowest_decay_rate_1_s"] * damper["coefficient_n_m_s"] == pytest.approx(7.0644152e-8, rel=1e-7)
+
+
+def test_a_soft_damper_has_no_conditioning_entry(client):
+    """Below the stiffness ratio numpy's eig answers as before, and the response is the one it was."""
+    j = client.post("/v1/stability", json={**LAGRANGE, "damper": SPHERE}).json()
+    assert "eigen_conditioning" not in j
+
+
+def test_a_stiff_rate_damper_has_the_static_response_of_a_soft_one(client):
+    """Static stiffness does not depend on damping: a 1e12 N m s rate damper read 'zero static stiffness'."""
+    dist = [{"kind": "constant_body", "torque_n_m": [1e-6, 2e-6, 3e-6]}]
+    answers = []
+    for c in (1.0, 1e12):
+        r = client.post("/v1/pointing-budget", json={**LAGRANGE, "disturbances": dist,
+                                                     "damper": {"kind": "rate", "coefficients_n_m_s": [c, c, c]}})
+        assert r.status_code == 200, r.text
+        assert r.json()["total"]["bounded"] is True
+        answers.append(r.json()["total"]["static_rad"])
+    assert answers[1] == answers[0]
+    r = client.post("/v1/pointing-budget", json={**LAGRANGE, "disturbances": dist, "damper": {
+        "kind": "spherical", "inertia_kg_m2": 5.0, "coefficient_n_m_s": 1e12}})
+    assert r.status_code == 200 and r.json()["total"]["bounded"] is True, r.text  # was "mode diverges"
+
+
+def test_the_damper_curve_of_stiff_coefficients_is_smooth(client):
+    r = client.post("/v1/design/damper", json={**LAGRANGE, "damper": {"kind": "spherical", "inertia_kg_m2": 5.0},
+                                               "coefficient_range_n_m_s": [1e11, 1e12], "points": 21})
+    assert r.status_code == 200, r.text
+    curve = r.json()["curve"]
+    c, sigma = np.array(curve["coefficient_n_m_s"]), np.array(curve["slowest_decay_rate_1_s"])
+    assert np.all(np.diff(sigma) < 0.0)
+    np.testing.assert_allclose(sigma * c, 7.0644152e-8, rtol=1e-7)  # the 1 / c asymptote, no rounding noise
+
+
+SMALL = [0.01, 0.02, 0.025]
+SMALL_BODY = {"inertia_kg_m2": SMALL, "orbit": {"altitude_km": 500.0}}
+"""A cubesat-sized body: its relative coefficient ceiling, 1e15 n min(I) ~ 1.1e10 N m s, is below the schema's."""
+
+
+def test_the_coefficient_ceiling_of_a_small_body_answers(client):
+    (_, _), (_, c_hi) = _edges(SMALL)
+    r = client.post("/v1/stability", json={**SMALL_BODY, "damper": {"kind": "spherical", "inertia_kg_m2": 1e-3,
+                                                                    "coefficient_n_m_s": c_hi}})
+    assert r.status_code == 200, r.text
+    assert r.json()["asymptotically_stable"] is True
+
+
+SUBNORMAL = {"kind": "spherical", "inertia_kg_m2": 5e-324, "coefficient_n_m_s": 1.0}
+FIVE_ENDPOINTS = [("/v1/stability", {}), ("/v1/linear-model", {}),
+                  ("/v1/simulate", {"model": "linear", "duration": {"orbits": 0.1}, "samples": 5}),
+                  ("/v1/simulate", {"model": "nonlinear", "duration": {"orbits": 0.1}, "samples": 5}),
+                  ("/v1/simulate/table", {"duration": {"orbits": 0.1}, "samples": 5}), ("/v1/equilibria", {})]
+
+
+@pytest.mark.parametrize("path,extra", FIVE_ENDPOINTS, ids=[f"{p}{e.get('model', '')}" for p, e in FIVE_ENDPOINTS])
+def test_a_subnormal_sphere_inertia_is_refused_naming_the_field(client, path, extra):
+    r = client.post(path, json={**LAGRANGE, "damper": SUBNORMAL, **extra})
+    assert r.status_code == 422, r.text
+    err = r.json()["errors"][0]
+    assert err["field"] == "damper.inertia_kg_m2"
+    assert "inertia_kg_m2 must be within" in err["message"] and "found 4.94066e-324 kg m^2" in err["message"]
+    assert "[1e-07, 250] kg m^2" in err["message"]  # 1e-9 min(I) .. max(I) of [100, 200, 250]
+
+
+def _edges(moments=MOMENTS):
+    """The accepted (Jd, c) ranges for a body at 500 km: the core's, relative to the body, within the schema's
+    absolute ceiling MAX_DAMPER_N_M_S (1e12 N m s, the tighter one for a 100 kg m^2 body)."""
+    i_min, i_max = float(min(moments)), float(max(moments))
+    jd = (DAMPER_INERTIA_RANGE[0] * i_min, DAMPER_INERTIA_RANGE[1] * i_max)
+    c = (DAMPER_COEFFICIENT_RANGE[0] * N * i_min, min(DAMPER_COEFFICIENT_RANGE[1] * N * i_min, MAX_DAMPER_N_M_S))
+    return jd, c
+
+
+@pytest.mark.parametrize("path,extra", [p for p in FIVE_ENDPOINTS if p[1].get("model") != "nonlinear"],
+                         ids=lambda p: str(p))
+def test_the_edges_of_the_damper_ranges_answer_with_finite_numbers(client, path, extra):
+    (jd_lo, jd_hi), (c_lo, c_hi) = _edges()
+    dampers = [{"kind": "spherical", "inertia_kg_m2": jd, "coefficient_n_m_s": c}
+               for jd in (jd_lo, jd_hi) for c in (c_lo, c_hi)]
+    dampers += [{"kind": "rate", "coefficients_n_m_s": [c, 0.0, c]} for c in (c_lo, c_hi)]
+    if "simulate" in path:  # the linear propagator's matrix exponential: the stiffest edge is the model's own
+        dampers = dampers[1:3] + dampers[4:5]
+    for d in dampers:
+        r = client.post(path, json={**LAGRANGE, "damper": d, **extra})
+        assert r.status_code == 200, (d, r.text[:300])
+        if path != "/v1/simulate/table":
+            assert all(math.isfinite(v) for v in _finite_numbers(r.json())), d
+
+
+@pytest.mark.parametrize("damper,field", [
+    ({"kind": "spherical", "inertia_kg_m2": 250.0 * (1 + 1e-9), "coefficient_n_m_s": 1.0}, "damper.inertia_kg_m2"),
+    ({"kind": "spherical", "inertia_kg_m2": 1e-7 * (1 - 1e-9), "coefficient_n_m_s": 1.0}, "damper.inertia_kg_m2"),
+    ({"kind": "spherical", "inertia_kg_m2": 5.0, "coefficient_n_m_s": 1e-20}, "damper.coefficient_n_m_s"),
+    ({"kind": "rate", "coefficients_n_m_s": [5e-324, 0.0, 0.0]}, "damper.coefficients_n_m_s"),
+    ({"kind": "spherical", "inertia_kg_m2": 1e-3, "coefficient_n_m_s": _edges(SMALL)[1][1] * (1 + 1e-9)},
+     "damper.coefficient_n_m_s"),
+])
+def test_just_outside_the_damper_ranges_is_refused(client, damper, field):
+    body = SMALL_BODY if damper.get("inertia_kg_m2") == 1e-3 else LAGRANGE
+    r = client.post("/v1/stability", json={**body, "damper": damper})
+    assert r.status_code == 422, r.text
+    err = r.json()["errors"][0]
+    assert err["field"] == field and "expected" in err["message"] and "found" in err["message"]
+    assert field.split(".")[1] in err["message"]
+
+
+def test_an_undamped_sphere_and_a_zero_rate_coefficient_stay_allowed(client):
+    for d in ({"kind": "spherical", "inertia_kg_m2": 5.0, "coefficient_n_m_s": 0.0},
+              {"kind": "rate", "coefficients_n_m_s": [0.0, 0.0, 0.0]}):
+        r = client.post("/v1/stability", json={**LAGRANGE, "damper": d})
+        assert r.status_code == 200 and r.json()["asymptotically_stable"] is False, r.text
