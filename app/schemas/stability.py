@@ -122,7 +122,8 @@ class StabilityResponse(ResponseModel):
         "with a spherical damper."
     )
     verdict: Verdict = Field(description="Overall: unstable if any mode is, else neutral if any is, else stable. "
-                             "With a damper: from the eigenvalues (unstable if some Re lambda > 1e-9 n).")
+                             "With a damper: from the eigenvalues (unstable if some Re lambda > 1e-9 n; with a stiff "
+                             "damper, by the signs of real parts of known accuracy: eigen_conditioning).")
     mode_verdicts: ModeVerdicts = Field(description="Per-mode verdicts.")
     region: RegionOut | None = Field(
         description="Region of the GG stability diagram (a property of Kx, Ky, Kz); null with a pitch wheel, whose "
