@@ -26,6 +26,7 @@ from ._types import FloatArray, Vector
 from ._validate import finite_array, finite_float, positive_float
 from .errors import OrbitNotPhysicalError
 from .gyrostat import (
+    DAMPER_COEFFICIENT_RANGE,
     EIGEN_TOL,
     SETTLING_FACTOR,
     DamperError,
@@ -144,10 +145,12 @@ def split_answers(moments: Vector, n_rad_s: float, wheel_momentum_n_m_s: Vector 
 
 
 def default_range(moments: Vector, n_rad_s: float, design: DamperDesign) -> tuple[float, float]:
-    """(lo, hi) N m s, DEFAULT_DECADES either side of the natural scale (see DEFAULT_DECADES)."""
+    """(lo, hi) N m s, DEFAULT_DECADES either side of the natural scale (see DEFAULT_DECADES), within the
+    coefficients the body accepts (core.gyrostat_inputs.DAMPER_COEFFICIENT_RANGE times n min(I))."""
     c0 = n_rad_s * (float(np.max(moments)) if design.kind == "rate" else design.sphere_inertia_kg_m2())
     f = 10.0**DEFAULT_DECADES
-    return c0 / f, c0 * f
+    scale = float(n_rad_s) * float(np.min(moments))
+    return max(c0 / f, DAMPER_COEFFICIENT_RANGE[0] * scale), min(c0 * f, DAMPER_COEFFICIENT_RANGE[1] * scale)
 
 
 def check_range(coefficient_range_n_m_s: Vector) -> tuple[float, float]:

@@ -137,6 +137,11 @@ modes (their decay ~ 1e-15 n, to better than 1e-9 relative, tests/core/test_gyro
 (at most 1e24 n with DAMPER_INERTIA_RANGE) stays far from overflow."""
 
 
+RANGE_EDGE_RTOL = 1e-12
+"""The ranges' edges as printed are accepted: 1e-9 * 100 kg m^2 is 1.0000000000000001e-07 in floating point, and
+a client typing 1e-07 is on the edge, not below it."""
+
+
 def check_damper_for_body(damper: object, moments: npt.ArrayLike,
                           n_rad_s: float) -> RateDamper | SphericalDamper | None:
     """check_damper, and its values within the ranges the body sets (DAMPER_INERTIA_RANGE, DAMPER_COEFFICIENT_RANGE).
@@ -152,24 +157,25 @@ def check_damper_for_body(damper: object, moments: npt.ArrayLike,
     i_min, i_max, n = float(np.min(i)), float(np.max(i)), float(n_rad_s)
     lo, hi = DAMPER_COEFFICIENT_RANGE
     c_lo, c_hi = lo * n * i_min, hi * n * i_min
+    slack_lo, slack_hi = 1.0 - RANGE_EDGE_RTOL, 1.0 + RANGE_EDGE_RTOL
     where = (f"[{lo:g}, {hi:g}] x n min(I) = [{c_lo:.6g}, {c_hi:.6g}] N m s (n = {n:.6g} rad/s, min(I) = "
              f"{i_min:.6g} kg m^2)")
     if isinstance(damper, SphericalDamper):
         jd = damper.inertia_kg_m2
         j_lo, j_hi = DAMPER_INERTIA_RANGE[0] * i_min, DAMPER_INERTIA_RANGE[1] * i_max
-        if not j_lo <= jd <= j_hi:
+        if not j_lo * slack_lo <= jd <= j_hi * slack_hi:
             raise DamperInertiaRangeError(
                 f"damper inertia_kg_m2 must be within [{DAMPER_INERTIA_RANGE[0]:g} min(I), max(I)] = "
                 f"[{j_lo:.6g}, {j_hi:.6g}] kg m^2 for this body (principal moments {i.tolist()} kg m^2): expected a "
                 f"sphere that holds a real share of the body's momentum and is not the larger part of it, found "
                 f"{jd:.6g} kg m^2")
         c = damper.coefficient_n_m_s
-        if c != 0.0 and not c_lo <= c <= c_hi:
+        if c != 0.0 and not c_lo * slack_lo <= c <= c_hi * slack_hi:
             raise DamperCoefficientRangeError(
                 f"damper coefficient_n_m_s must be 0 or within {where}: expected a coupling the linear model can "
                 f"resolve, found {c:.6g} N m s")
         return damper
-    bad = [d for d in damper.coefficients_n_m_s if d != 0.0 and not c_lo <= d <= c_hi]
+    bad = [d for d in damper.coefficients_n_m_s if d != 0.0 and not c_lo * slack_lo <= d <= c_hi * slack_hi]
     if bad:
         raise RateDamperCoefficientRangeError(
             f"damper coefficients_n_m_s must each be 0 or within {where}: expected coefficients the linear model "

@@ -9,7 +9,14 @@ from pydantic import Field
 from starlette.responses import Response
 
 from core.damper_tuning import DamperCurve, rate_damper_design, spherical_damper_design, tune_damper
-from core.gyrostat import WheelNotAlongPitchError, check_pitch_wheel, wheel_parameter
+from core.gyrostat import (
+    DamperCoefficientRangeError,
+    RateDamperCoefficientRangeError,
+    WheelNotAlongPitchError,
+    check_damper_for_body,
+    check_pitch_wheel,
+    wheel_parameter,
+)
 from core.inertia import PrincipalInertia
 from core.orbit import Orbit
 
@@ -103,6 +110,15 @@ def damper_work(req: DamperDesignRequest, fmt: str):
         hz = check_pitch_wheel(req.wheel_momentum_n_m_s, m, n)
     except WheelNotAlongPitchError as e:
         raise RequestError(str(e), field="wheel_momentum_n_m_s") from None
+    check_damper_for_body(design.damper(1.0), m, n)  # the sphere's inertia against the body (422 naming it)
+    ends = req.coefficient_range_n_m_s
+    if ends is not None and all(c > 0.0 for c in ends):  # core.damper_tuning.check_range says the rest
+        for c in ends:
+            try:
+                check_damper_for_body(design.damper(c), m, n)
+            except (DamperCoefficientRangeError, RateDamperCoefficientRangeError) as e:
+                raise RequestError(f"coefficient_range_n_m_s: each end must be a coefficient the body accepts; {e}",
+                                   field="coefficient_range_n_m_s") from None
 
     def work():
         curve = tune_damper(m, n, design, req.wheel_momentum_n_m_s, req.coefficient_range_n_m_s, req.points)

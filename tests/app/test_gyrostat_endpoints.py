@@ -140,3 +140,21 @@ def test_equilibria_examples_run(client, name):
     r = client.post("/v1/equilibria", json=EQUILIBRIA_EXAMPLES[name]["value"])
     assert r.status_code == 200, r.text
     assert r.json()["complete"]
+
+
+def test_a_damper_range_outside_what_the_body_accepts_is_refused_naming_it(client):
+    body = {**LAGRANGE, "damper": {"kind": "spherical", "inertia_kg_m2": 5.0}, "coefficient_range_n_m_s": [1e-20, 1.0]}
+    r = client.post("/v1/design/damper", json=body)
+    assert r.status_code == 422, r.text
+    err = r.json()["errors"][0]
+    assert err["field"] == "coefficient_range_n_m_s" and "found 1e-20 N m s" in err["message"]
+    r = client.post("/v1/design/damper", json={**body, "damper": {"kind": "spherical", "inertia_kg_m2": 5e-324},
+                                               "coefficient_range_n_m_s": None})
+    assert r.status_code == 422 and r.json()["errors"][0]["field"] == "damper.inertia_kg_m2", r.text
+
+
+def test_the_default_range_of_the_smallest_sphere_is_accepted(client):
+    """Jd at its lower edge, 1e-9 min(I): the default range (1e-3 n Jd ...) starts at the coefficients' edge."""
+    r = client.post("/v1/design/damper", json={**LAGRANGE, "damper": {"kind": "spherical", "inertia_kg_m2": 1e-7},
+                                               "points": 11})
+    assert r.status_code == 200, r.text
