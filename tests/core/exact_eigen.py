@@ -108,3 +108,36 @@ def reference_eigenvalues(moments, n_rad_s, guesses, hz_n_m_s=0.0, sphere=None, 
         poly = characteristic_polynomial(a)
         out[name] = [newton_root(poly, complex(g)) for g in guesses[name]]
     return out
+
+
+def main() -> None:  # pragma: no cover - a table for people: python -m tests.core.exact_eigen
+    """The issue's design against the reference: slowest decay rate by eig, by core, exactly, per coefficient."""
+    import numpy as np
+
+    from core.gyrostat import RateDamper, SphericalDamper, block_states, gyrostat_linear_model
+    from core.orbit import circular_orbit
+
+    n = circular_orbit(altitude_m=500e3).mean_motion_rad_s
+    body = [100.0, 200.0, 250.0]
+    print("kind       c (N m s)  eig of A (1/s)   core (1/s)      exact (1/s)     core rel err  stated accuracy  "
+          "verdict")
+    for kind in ("spherical", "rate"):
+        for c in (1e-3, 1e-1, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e8, 1e10, 1e12):
+            d = SphericalDamper(5.0, c) if kind == "spherical" else RateDamper((c, c, c))
+            m = gyrostat_linear_model(body, n, None, d)
+            a = m.state_matrix
+            plain = float(np.min(-np.linalg.eigvals(a).real))
+            ry, pitch = block_states(d)
+            ours = m.block_eigenvalues or tuple(np.linalg.eigvals(a[np.ix_(b, b)]) for b in (ry, pitch))
+            ref = reference_eigenvalues(body, n, {"roll_yaw": ours[0], "pitch": ours[1]},
+                                        sphere=(5.0, c) if kind == "spherical" else None,
+                                        rate=(c, c, c) if kind == "rate" else None)
+            exact = min(-float(re) for roots in ref.values() for re, _ in roots)
+            acc = m.conditioning.slowest_decay_relative_accuracy if m.conditioning else None
+            err = abs(m.slowest_decay_rate_1_s - exact) / exact
+            print(f"{kind:9s} {c:9.0e}  {plain:14.6e}  {m.slowest_decay_rate_1_s:14.6e}  {exact:14.6e}  {err:11.1e}  "
+                  f"{'eig' if acc is None else f'{acc:.1e}':>15s}  {m.verdict}")
+
+
+if __name__ == "__main__":
+    main()

@@ -176,3 +176,20 @@ def test_the_tuning_curve_of_stiff_coefficients_is_smooth(design):
     np.testing.assert_allclose(sig * curve.coefficient_n_m_s, sig[0] * curve.coefficient_n_m_s[0], rtol=1e-9)
     assert curve.optimum is not None and curve.optimum.at_range_edge
     assert curve.optimum.coefficient_n_m_s == pytest.approx(1e11)
+
+
+@pytest.mark.parametrize("coefficients", [(1e12, 0.0, 0.0), (0.0, 1e9, 0.0), (1e10, 3.0, 0.0), (1e12, 1e12, 0.0)])
+def test_a_rate_damper_stiff_on_some_axes_only(coefficients):
+    """Only the stiff axes' rates are fast; an axis the damper does not reach stays on the imaginary axis
+    exactly (neutral), the others decay as the exact model's."""
+    model = gyrostat_linear_model(BODY, N, None, RateDamper(coefficients))
+    assert model.conditioning is not None
+    ref = reference_eigenvalues(BODY, N, {"roll_yaw": model.block_eigenvalues[0], "pitch": model.block_eigenvalues[1]},
+                                rate=coefficients)
+    for block, ours in zip(("roll_yaw", "pitch"), model.block_eigenvalues, strict=True):
+        for lam, (re, im) in zip(ours, ref[block], strict=True):
+            assert lam.real == pytest.approx(float(re), rel=1e-12, abs=1e-16 * N)
+            assert lam.imag == pytest.approx(float(im), rel=1e-12, abs=1e-16 * N)
+    expected_pitch = "neutral" if coefficients[2] == 0.0 else "stable"
+    assert model.block_verdicts == ("stable", expected_pitch)
+    assert model.verdict == ("neutral" if coefficients[2] == 0.0 else "stable")
