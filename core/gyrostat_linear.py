@@ -76,7 +76,10 @@ def with_damper(a6: np.ndarray, moments: npt.ArrayLike, n_rad_s: float, orbit_no
     """
     if damper is None:
         return a6
-    damper = check_damper_for_body(damper, moments, n_rad_s)
+    checked = check_damper_for_body(damper, moments, n_rad_s)
+    if checked is None:  # pragma: no cover - a damper that was not None stays one
+        return a6
+    damper = checked
     inv_i = 1.0 / np.asarray(moments, dtype=float)
     n = float(n_rad_s)
     if isinstance(damper, RateDamper):
