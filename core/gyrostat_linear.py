@@ -368,6 +368,22 @@ def stiff_split(a: np.ndarray, moments: np.ndarray, n_rad_s: float, hz_n_m_s: fl
     Stiff: some damper rate (core.gyrostat_stiff.damper_rates) above STIFF_RATIO times the librations'
     scale. Refuses (StiffDamperError) a design whose slowest real part has no established sign.
     """
+    found = stiff_fast_states(moments, n_rad_s, hz_n_m_s, damper)
+    if found is None:
+        return None
+    fast, ratio = found
+    n = float(n_rad_s)
+    p, q = energy_forms(moments, n, hz_n_m_s, damper)
+    pairs = stiff_eigenpairs(a, p, q, fast, block_states(damper), tol * n)
+    return StiffSplit(pairs, ratio, fast)
+
+
+def stiff_fast_states(moments: np.ndarray, n_rad_s: float, hz_n_m_s: float,
+                      damper: object) -> tuple[list[int], float] | None:
+    """(fast state indices, stiffness ratio) when the damper is stiff (core.gyrostat_stiff), else None.
+
+    Stiff: some damper rate (core.gyrostat_stiff.damper_rates) above STIFF_RATIO times the librations' scale.
+    """
     if damper is None:
         return None
     n = float(n_rad_s)
@@ -375,11 +391,16 @@ def stiff_split(a: np.ndarray, moments: np.ndarray, n_rad_s: float, hz_n_m_s: fl
         return None  # the scale is at least n: not stiff, and no eig of the undamped model needed
     scale = libration_scale(gyrostat_state_matrix(moments, n, (0.0, 0.0, hz_n_m_s)), n)
     fast, ratio = fast_states(moments, damper, scale)
-    if not fast:
+    return (fast, ratio) if fast else None
+
+
+def stiff_static_stiffness(a: np.ndarray, moments: np.ndarray, n_rad_s: float, hz_n_m_s: float,
+                           damper: object) -> np.ndarray | None:
+    """With a stiff damper, the static stiffness of the state matrix a: its angle block of the angle-acceleration
+    rows (1/s^2), which no damper enters; None otherwise (then -A^-1 B u answers as it always has)."""
+    if stiff_fast_states(moments, n_rad_s, hz_n_m_s, damper) is None:
         return None
-    p, q = energy_forms(moments, n, hz_n_m_s, damper)
-    pairs = stiff_eigenpairs(a, p, q, fast, block_states(damper), tol * n)
-    return StiffSplit(pairs, ratio, fast)
+    return np.array(a[3:6, 0:3])
 
 
 def gyrostat_block_eigenvalues(a: np.ndarray, moments: np.ndarray, n_rad_s: float, hz_n_m_s: float,

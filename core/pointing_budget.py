@@ -47,7 +47,7 @@ from .gyrostat import (
     gyrostat_state_matrix,
     torque_input_matrix,
 )
-from .gyrostat_linear import gyrostat_block_eigenvalues
+from .gyrostat_linear import gyrostat_block_eigenvalues, stiff_static_stiffness
 from .inertia import principal_moments
 from .linear import natural_modes, state_matrix
 from .nonlinear import simulate_nonlinear
@@ -56,10 +56,8 @@ from .orbit import Orbit
 RESONANCE_RTOL = 1e-9
 """A mode is forced at its own frequency when |lambda - i k n| <= RESONANCE_RTOL * n."""
 STATIC_STIFFNESS_RTOL = 1e-12
-"""A plant's static stiffness about some axes is zero when the smallest singular value of that block of its
-stiffness matrix is at most STATIC_STIFFNESS_RTOL n^2 (1/s^2): a zero root of a mode then means no steady angle.
-A root near zero with the stiffness well above this is a stiff damper's slow creep (-K / D), not a missing
-stiffness."""
+"""A mode's zero root is a zero static stiffness only where its axes' block of the stiffness matrix has a singular
+value <= STATIC_STIFFNESS_RTOL n^2 (1/s^2); else it is a stiff damper's slow creep (-K / D)."""
 PEAK_SAMPLES = 4096
 """Samples per orbit where peaks are searched before a bounded scalar refinement (xatol 1e-12 of
 an orbit), so the peak of a trigonometric polynomial of degree <= 31 is found to rounding."""
@@ -88,11 +86,9 @@ class LinearPlant:
     modes : tuple of (name, eigenvalues (complex array), input axes)  Each mode's eigenvalues
         (rad/s) and the torque axes (0, 1, 2 = x, y, z) that force it.
     description : str
-    stiffness_matrix : (3, 3) or None  The static stiffness S (1/s^2): at rest (rates and damper states
-        zero) the angle accelerations are S alpha + B_rates u, so a constant torque holds the angles
-        S alpha = -B_rates u. It is the angle block of A's angle-acceleration rows, which no damper enters
-        (the damping acts on rates only): a 1e12 N m s rate damper has the static response of a 1 N m s one.
-        None for a plant of another layout; its static part is then -A^-1 B u.
+    stiffness_matrix : (3, 3) or None  With a stiff damper (core.gyrostat_stiff), S (1/s^2): A's angle block
+        of the angle-acceleration rows; at rest a constant torque holds S alpha = -B_rates u. No damper enters
+        it, so a 1e12 N m s rate damper has the static response of a 1 N m s one. None: -A^-1 B u as always.
     """
 
     state_matrix: np.ndarray
@@ -144,7 +140,7 @@ def gravity_gradient_plant(moments: npt.ArrayLike, n_rad_s: float,
         desc = f"rigid body, linearised gravity gradient about LVLH, rate damper D = {d.tolist()} N m s"
     modes = (("pitch", pm["pitch"], (2,)), ("roll_yaw_fast", pm["roll_yaw_fast"], (0, 1)),
              ("roll_yaw_slow", pm["roll_yaw_slow"], (0, 1)))
-    return LinearPlant(a, b, c, n, modes, desc, a[3:6, 0:3].copy())
+    return LinearPlant(a, b, c, n, modes, desc, stiff_static_stiffness(a, m, n, 0.0, RateDamper(tuple(d.tolist()))))
 
 
 def gyrostat_plant(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
@@ -173,7 +169,7 @@ def gyrostat_plant(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s:
     elif isinstance(damper, SphericalDamper):
         parts.append(f"spherical damper Jd = {damper.inertia_kg_m2:g} kg m^2, c = {damper.coefficient_n_m_s:g} N m s")
     desc = "gyrostat, linearised gravity gradient about LVLH" + (", " + ", ".join(parts) if parts else "")
-    return LinearPlant(a, b, c, n, modes, desc, a[3:6, 0:3].copy())
+    return LinearPlant(a, b, c, n, modes, desc, stiff_static_stiffness(a, m, n, hz, damper))
 
 
 @dataclass(frozen=True)
@@ -306,7 +302,8 @@ def _trouble(plant, k, torque_c, torque_s):
         forced = any(torque_c[i] != 0.0 or torque_s[i] != 0.0 for i in axes)
         hit = np.any((np.abs(np.real(lam)) <= tol) & (np.abs(np.abs(np.imag(lam)) - w) <= tol))
         if hit and k == 0 and plant.stiffness_matrix is not None:
-            hit = bool(_zero_stiffness(plant.stiffness_matrix[np.ix_(axes, axes)], n))
+            sv = np.linalg.svd(plant.stiffness_matrix[np.ix_(axes, axes)], compute_uv=False)
+            hit = float(np.min(sv)) <= STATIC_STIFFNESS_RTOL * n * n
         if forced and hit:
             if k == 0:
                 return ((f"zero static stiffness: the {name} mode has a zero root, so a constant torque about "
@@ -316,30 +313,21 @@ def _trouble(plant, k, torque_c, torque_s):
     return None
 
 
-def _zero_stiffness(stiffness: np.ndarray, n: float) -> bool:
-    """Whether a block of a stiffness matrix (1/s^2) is singular to STATIC_STIFFNESS_RTOL n^2."""
-    return float(np.min(np.linalg.svd(stiffness, compute_uv=False))) <= STATIC_STIFFNESS_RTOL * n * n
-
-
 def harmonic_response(plant: LinearPlant, k: int, torque_c: np.ndarray,
                       torque_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Angles (cos_rad, sin_rad) of the steady response to c cos(k n t) + s sin(k n t) (N m)."""
     a, b, c = plant.state_matrix, plant.input_matrix, plant.output_matrix
-    x = None
-    if k == 0 and plant.stiffness_matrix is not None:
-        try:  # the angles at rest from the static stiffness alone (LinearPlant.stiffness_matrix)
+    w = k * plant.mean_motion_rad_s
+    lhs = 1j * w * np.eye(a.shape[0]) - a if k else -a
+    rhs = b @ (torque_c - 1j * torque_s) if k else b @ torque_c
+    try:
+        if k == 0 and plant.stiffness_matrix is not None:  # at rest: the static stiffness alone
             x = np.zeros(a.shape[0])
             x[0:3] = np.linalg.solve(plant.stiffness_matrix, -(b[3:6] @ torque_c))
-        except np.linalg.LinAlgError:  # a zero stiffness the torque does not load (checked by _trouble)
-            x = None
-    if x is None:
-        w = k * plant.mean_motion_rad_s
-        lhs = 1j * w * np.eye(a.shape[0]) - a if k else -a
-        rhs = b @ (torque_c - 1j * torque_s) if k else b @ torque_c
-        try:
+        else:
             x = np.linalg.solve(lhs, rhs)
-        except np.linalg.LinAlgError:  # a neutral mode the torque does not force (checked by _trouble): leave it at 0
-            x = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
+    except np.linalg.LinAlgError:  # a neutral mode the torque does not force (checked by _trouble): leave it at 0
+        x = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
     p = c @ x
     return (p.real.copy(), -p.imag) if k else (np.real(p).copy(), np.zeros(3))
 
