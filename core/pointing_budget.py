@@ -42,12 +42,12 @@ from .gravity_gradient import gg_torque
 from .gyrostat import (
     RateDamper,
     SphericalDamper,
-    block_states,
     check_damper,
     check_wheel,
     gyrostat_state_matrix,
     torque_input_matrix,
 )
+from .gyrostat_linear import gyrostat_block_eigenvalues, stiff_static_stiffness
 from .inertia import principal_moments
 from .linear import natural_modes, state_matrix
 from .nonlinear import simulate_nonlinear
@@ -55,6 +55,9 @@ from .orbit import Orbit
 
 RESONANCE_RTOL = 1e-9
 """A mode is forced at its own frequency when |lambda - i k n| <= RESONANCE_RTOL * n."""
+STATIC_STIFFNESS_RTOL = 1e-12
+"""A mode's zero root is a zero static stiffness only where its axes' block of the stiffness matrix has a singular
+value <= STATIC_STIFFNESS_RTOL n^2 (1/s^2); else it is a stiff damper's slow creep (-K / D)."""
 PEAK_SAMPLES = 4096
 """Samples per orbit where peaks are searched before a bounded scalar refinement (xatol 1e-12 of
 an orbit), so the peak of a trigonometric polynomial of degree <= 31 is found to rounding."""
@@ -83,6 +86,9 @@ class LinearPlant:
     modes : tuple of (name, eigenvalues (complex array), input axes)  Each mode's eigenvalues
         (rad/s) and the torque axes (0, 1, 2 = x, y, z) that force it.
     description : str
+    stiffness_matrix : (3, 3) or None  With a stiff damper (core.gyrostat_stiff), S (1/s^2): A's angle block
+        of the angle-acceleration rows; at rest a constant torque holds S alpha = -B_rates u. No damper enters
+        it, so a 1e12 N m s rate damper has the static response of a 1 N m s one. None: -A^-1 B u as always.
     """
 
     state_matrix: np.ndarray
@@ -91,6 +97,7 @@ class LinearPlant:
     mean_motion_rad_s: float
     modes: tuple
     description: str
+    stiffness_matrix: np.ndarray | None = None
 
 
 def check_damping(rate_damping_n_m_s: npt.ArrayLike | None) -> np.ndarray:
@@ -133,7 +140,7 @@ def gravity_gradient_plant(moments: npt.ArrayLike, n_rad_s: float,
         desc = f"rigid body, linearised gravity gradient about LVLH, rate damper D = {d.tolist()} N m s"
     modes = (("pitch", pm["pitch"], (2,)), ("roll_yaw_fast", pm["roll_yaw_fast"], (0, 1)),
              ("roll_yaw_slow", pm["roll_yaw_slow"], (0, 1)))
-    return LinearPlant(a, b, c, n, modes, desc)
+    return LinearPlant(a, b, c, n, modes, desc, stiff_static_stiffness(a, m, n, 0.0, RateDamper(tuple(d.tolist()))))
 
 
 def gyrostat_plant(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
@@ -152,9 +159,7 @@ def gyrostat_plant(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s:
     b = torque_input_matrix(m, damper)
     c = np.zeros((3, a.shape[0]))
     c[:, :3] = np.eye(3)
-    ry_states, pitch_states = block_states(damper)
-    pitch = np.linalg.eigvals(a[np.ix_(pitch_states, pitch_states)])
-    ry = np.linalg.eigvals(a[np.ix_(ry_states, ry_states)])
+    ry, pitch = gyrostat_block_eigenvalues(a, m, n, float(check_wheel(wheel_momentum_n_m_s)[2]), damper)
     ry = ry[np.argsort(-np.abs(ry), kind="stable")]
     modes = (("pitch", pitch, (2,)), ("roll_yaw_fast", ry[:2], (0, 1)), ("roll_yaw_slow", ry[2:], (0, 1)))
     hz = float(check_wheel(wheel_momentum_n_m_s)[2])
@@ -164,7 +169,7 @@ def gyrostat_plant(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s:
     elif isinstance(damper, SphericalDamper):
         parts.append(f"spherical damper Jd = {damper.inertia_kg_m2:g} kg m^2, c = {damper.coefficient_n_m_s:g} N m s")
     desc = "gyrostat, linearised gravity gradient about LVLH" + (", " + ", ".join(parts) if parts else "")
-    return LinearPlant(a, b, c, n, modes, desc)
+    return LinearPlant(a, b, c, n, modes, desc, stiff_static_stiffness(a, m, n, hz, damper))
 
 
 @dataclass(frozen=True)
@@ -296,6 +301,9 @@ def _trouble(plant, k, torque_c, torque_s):
     for name, lam, axes in plant.modes:
         forced = any(torque_c[i] != 0.0 or torque_s[i] != 0.0 for i in axes)
         hit = np.any((np.abs(np.real(lam)) <= tol) & (np.abs(np.abs(np.imag(lam)) - w) <= tol))
+        if hit and k == 0 and plant.stiffness_matrix is not None:
+            sv = np.linalg.svd(plant.stiffness_matrix[np.ix_(axes, axes)], compute_uv=False)
+            hit = float(np.min(sv)) <= STATIC_STIFFNESS_RTOL * n * n
         if forced and hit:
             if k == 0:
                 return ((f"zero static stiffness: the {name} mode has a zero root, so a constant torque about "
@@ -313,7 +321,11 @@ def harmonic_response(plant: LinearPlant, k: int, torque_c: np.ndarray,
     lhs = 1j * w * np.eye(a.shape[0]) - a if k else -a
     rhs = b @ (torque_c - 1j * torque_s) if k else b @ torque_c
     try:
-        x = np.linalg.solve(lhs, rhs)
+        if k == 0 and plant.stiffness_matrix is not None:  # at rest: the static stiffness alone
+            x = np.zeros(a.shape[0])
+            x[0:3] = np.linalg.solve(plant.stiffness_matrix, -(b[3:6] @ torque_c))
+        else:
+            x = np.linalg.solve(lhs, rhs)
     except np.linalg.LinAlgError:  # a neutral mode the torque does not force (checked by _trouble): leave it at 0
         x = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
     p = c @ x
