@@ -93,3 +93,29 @@ def check_map_limits(req, settings) -> int:
             field="points" if req.points is not None else "kx.num",
         )
     return count
+
+
+# --- sweep chunks: sized by the estimate so that owners can take turns (app.sweeps.runner) -------
+
+STEP_ATTEMPT_S = 1e-6
+"""Wall time of one step attempt of the plain rigid body (s; see the module docstring)."""
+PLATES_PER_ATTEMPT_COST = 30.0
+"""Aerodynamic plates that add one STEP_ATTEMPT_S to each attempt (count): 2 M attempts with
+2,000 plates took 100-165 s, about 50-80 us an attempt, so each plate adds about 0.03 us."""
+
+
+def sweep_run_seconds(orbits: float, mean_motion_rad_s: float, rtol: float, max_rate_rad_s: float,
+                      max_steps: int | None = None, plates: int = 0) -> float:
+    """Estimated wall time of one sweep run (s): its step attempts (integrator_steps, never more than
+    the step guard max_steps) times the cost of an attempt, which grows with the aerodynamic plates."""
+    steps = integrator_steps(orbits, mean_motion_rad_s, rtol, max_rate_rad_s)
+    if max_steps is not None:
+        steps = min(steps, float(max_steps))
+    return steps * STEP_ATTEMPT_S * (1.0 + plates / PLATES_PER_ATTEMPT_COST)
+
+
+def sweep_chunk_runs(run_s: float, target_s: float, most: int) -> int:
+    """Runs per chunk (count) so that a chunk takes about target_s: at least 1, at most most."""
+    if not run_s > 0.0 or not math.isfinite(run_s):
+        return max(1, int(most)) if run_s == 0.0 else 1
+    return int(min(max(1, int(most)), max(1.0, math.floor(target_s / run_s))))

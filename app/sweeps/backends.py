@@ -3,24 +3,35 @@
 Backend.run(tasks, stop, on_result) runs every (index, payload) task with
 app.sweeps.tasks.run_chunk_task (or the ``task`` given, e.g. a test's fault), calls
 on_result(index, (values, errors)) in the calling thread as each finishes (in any order), and
-returns True when all are done, False when stop() became true first. A chunk whose worker died
-is run again, up to ``retries`` times per chunk; the numbers cannot change, since a chunk's
+returns True when all are done, False when stop() asked it to stop first. A chunk whose worker
+died is run again, up to ``retries`` times per chunk; the numbers cannot change, since a chunk's
 result depends on its inputs alone.
+
+stop() is polled every POLL_S seconds. It answers None (go on) or a grace in seconds: no new chunk
+starts, the chunks running may finish (and are reported) for that long, and then the work still
+running is stopped where it stands (0: at once; a cancelled sweep). It is still polled during the
+grace, and a shorter answer (a cancel) shortens it. A chunk stopped so is simply
+not reported: it stays pending in the store and runs again at the sweep's next turn.
 
 * InlineBackend: in the calling thread (GG_SWEEP_WORKERS=0; tests and tiny machines).
 * LocalProcessBackend: a concurrent.futures process pool (spawn context) of
   GG_SWEEP_WORKERS processes, kept between sweeps. When a worker process dies the pool is
-  broken (BrokenProcessPool): the chunks that were in flight go to a fresh pool. Workers die
+  broken (BrokenProcessPool): the chunks that were in flight go to a fresh pool. Work is stopped
+  by terminating the pool's processes (a compiled integration cannot be interrupted otherwise);
+  the next chunk starts a fresh pool. Workers die
   with the server however it dies (SIGKILL included): each asks the kernel for SIGKILL when
   the thread that started it ends (prctl PR_SET_PDEATHSIG, Linux; the runner thread starts them
   and lives as long as the service) and watches its parent's pid (everywhere).
 * DaskBackend: distributed.Client(GG_DASK_SCHEDULER), client.submit per chunk with
   retries=; a chunk lost with its worker is rescheduled by Dask, and one that Dask gives up
-  on (KilledWorker) is resubmitted here.
+  on (KilledWorker) is resubmitted here. Dask cannot interrupt a task that runs in a worker
+  thread: a stopped chunk's future is cancelled and its result dropped, but its worker finishes it.
+* InlineBackend stops between chunks only (a chunk runs in the calling thread).
 """
 
 import ctypes
 import logging
+import math
 import multiprocessing
 import os
 import signal
@@ -35,12 +46,21 @@ from typing import Protocol
 
 from core.batch import available_workers
 
-from .tasks import run_chunk_task
+from .tasks import run_chunk_task, warm_worker
 
 log = logging.getLogger("app.sweeps")
 
 POLL_S = 0.25
 """How often a backend checks stop() while chunks are running (s)."""
+
+
+def stop_grace(answer) -> float | None:
+    """A stop() answer as a grace (s), or None to go on (True, from older callers, means at once)."""
+    if answer is None or answer is False:
+        return None
+    if answer is True:
+        return 0.0
+    return max(0.0, float(answer))
 
 
 class ChunkFailedError(RuntimeError):
@@ -52,7 +72,7 @@ class Backend(Protocol):
 
     def describe(self) -> str: ...
 
-    def run(self, tasks: Iterable[tuple[int, dict]], stop: Callable[[], bool],
+    def run(self, tasks: Iterable[tuple[int, dict]], stop: Callable[[], float | bool | None],
             on_result: Callable[[int, tuple], None]) -> bool: ...
 
     def close(self) -> None: ...
@@ -94,7 +114,7 @@ class InlineBackend:
 
     def run(self, tasks, stop, on_result) -> bool:
         for idx, payload in tasks:
-            if stop():
+            if stop_grace(stop()) is not None:
                 return False
             on_result(idx, self.task(payload))
         return True
@@ -116,9 +136,14 @@ class LocalProcessBackend:
         self._pool = None
         self._lock = threading.Lock()
         self.pools_started = 0
+        self.ready = threading.Event()
+        """Set while the pool's workers have loaded the kernels (cleared when they are ended)."""
 
     def describe(self) -> str:
         return f"local process pool ({self.workers} workers)"
+
+    WARM_TIMEOUT_S = 120.0
+    """Longest wait for a fresh pool's workers to load the compiled kernels (s)."""
 
     def _get_pool(self) -> ProcessPoolExecutor:
         with self._lock:
@@ -127,7 +152,16 @@ class LocalProcessBackend:
                                                  mp_context=multiprocessing.get_context("spawn"),
                                                  initializer=die_with_parent, initargs=(os.getpid(),))
                 self.pools_started += 1
-            return self._pool
+                fresh = True
+            else:
+                fresh = False
+            pool = self._pool
+        if fresh:
+            # before run() first asks stop(): a job's slice counts from when its chunks can run, so a
+            # fresh pool's start (spawn, imports, numba's cache) is no job's time
+            wait([pool.submit(warm_worker) for _ in range(self.workers)], timeout=self.WARM_TIMEOUT_S)
+            self.ready.set()
+        return pool
 
     def _discard_pool(self):
         with self._lock:
@@ -139,16 +173,28 @@ class LocalProcessBackend:
         pending = deque(tasks)
         in_flight = {}
         attempts = Counter()
-        window = 2 * self.workers
+        # one chunk per worker and one waiting: a stop then has at most that to wait for or end
+        window = self.workers + 1
+        stop_at = None  # monotonic time when the work still running is ended
+        self._get_pool()
         try:
             while pending or in_flight:
-                if stop():
-                    return False
+                grace = stop_grace(stop())  # asked again while the running chunks finish: a cancel ends them at once
+                if grace is not None:
+                    stop_at = min(stop_at or math.inf, time.monotonic() + grace)
+                if stop_at is not None:
+                    if not in_flight:
+                        return False
+                    if time.monotonic() >= stop_at:
+                        self.stop_running()
+                        in_flight.clear()
+                        return False
                 pool = self._get_pool()
-                while pending and len(in_flight) < window:
+                while stop_at is None and pending and len(in_flight) < window:
                     idx, payload = pending.popleft()
                     in_flight[pool.submit(self.task, payload)] = (idx, payload)
-                done, _ = wait(list(in_flight), timeout=POLL_S, return_when=FIRST_COMPLETED)
+                timeout = POLL_S if stop_at is None else max(0.0, min(POLL_S, stop_at - time.monotonic()))
+                done, _ = wait(list(in_flight), timeout=timeout, return_when=FIRST_COMPLETED)
                 if not done:
                     continue
                 if any(isinstance(f.exception(), BrokenProcessPool) for f in done):
@@ -176,6 +222,28 @@ class LocalProcessBackend:
         finally:
             for f in in_flight:
                 f.cancel()
+
+    def stop_running(self) -> int:
+        """End the chunks running now: terminate the pool's processes (SIGTERM, then SIGKILL after
+        a second); the next chunk starts a fresh pool. Returns the number of processes ended."""
+        with self._lock:
+            pool, self._pool = self._pool, None
+        self.ready.clear()
+        if pool is None:
+            return 0
+        processes = list((getattr(pool, "_processes", None) or {}).values())
+        pool.shutdown(wait=False, cancel_futures=True)
+        for p in processes:
+            if p.is_alive():
+                p.terminate()
+        deadline = time.monotonic() + 1.0
+        for p in processes:
+            p.join(max(0.0, deadline - time.monotonic()))
+            if p.is_alive():
+                p.kill()
+                p.join(1.0)
+        log.info("sweep work stopped: %d worker processes ended", len(processes))
+        return len(processes)
 
     CLOSE_GRACE_S = 2.0
     """On close, how long workers may take to finish before they are terminated (s): a chunk cut
@@ -223,12 +291,16 @@ class DaskBackend:
         attempts = Counter()
         token = uuid.uuid4().hex[:8]
         wake = threading.Event()
+        stop_at = None
         try:
             while pending or in_flight:
-                if stop():
-                    return False
+                grace = stop_grace(stop())  # asked again while the running chunks finish: a cancel ends them at once
+                if grace is not None:
+                    stop_at = min(stop_at or math.inf, time.monotonic() + grace)
+                if stop_at is not None and (not in_flight or time.monotonic() >= stop_at):
+                    return False  # the finally cancels what is still in flight
                 window = 2 * self._threads() + 2
-                while pending and len(in_flight) < window:
+                while stop_at is None and pending and len(in_flight) < window:
                     idx, payload = pending.popleft()
                     fut = self.client.submit(run_chunk_task, payload, key=f"gg-sweep-{token}-{idx}-{attempts[idx]}",
                                              pure=False, retries=self.retries)

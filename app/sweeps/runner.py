@@ -4,14 +4,20 @@ submit() stores a queued job and wakes the runner. The runner takes jobs oldest 
 
 1. draw every run's inputs once (core.sweep_inputs.draw_inputs, one seeded generator) and
    store them cut into chunks of GG_SWEEP_CHUNK_RUNS runs, in one transaction;
+   (chunks_for: at most GG_SWEEP_CHUNK_RUNS runs, fewer when the cost estimate of a run says a
+   chunk would take more than CHUNK_SLICE_FRACTION of GG_SWEEP_SLICE_S);
 2. hand the chunks not yet finished to the backend, and store each chunk's metrics as it
    completes (progress: runs done, rate, time left);
-3. check the cancel flag (DELETE) between chunks; when every chunk is in, summarise
-   (core.sweep.summarise) and store the summary: state done.
+3. check the cancel flag (DELETE) every backends.POLL_S: a cancelled job's running chunks are
+   stopped at once (the local pool's worker processes are terminated); when every chunk is in,
+   summarise (core.sweep.summarise) and store the summary: state done.
 
 Owners take turns: when API keys are on, each job belongs to its key; the next job is the oldest
 of the key served least recently, and a running job yields after GG_SWEEP_SLICE_S when another
-key has one queued (it goes back to the queue, its finished chunks kept).
+key has one queued (it goes back to the queue, its finished chunks kept): no chunk starts after
+that, the chunks running get YIELD_GRACE_FRACTION of a slice to finish, and those still running
+then are stopped and run again at the job's next turn. So another key's sweep starts within about
+a slice and a quarter, whatever the first sweep's runs cost.
 
 Retention: a cancelled or failed job's unrun inputs are deleted at once; finished jobs are kept
 GG_SWEEPS_KEEP_S and within GG_SWEEPS_KEEP_BYTES (oldest purged first); DELETE removes a finished
@@ -38,10 +44,13 @@ from pathlib import Path
 
 import numpy as np
 
+from core.disturbances import AerodynamicTorque
+from core.simulation_inputs import DEFAULT_RTOL
 from core.stability import VERDICTS
 from core.sweep import VALUE_COLUMNS, summarise
 from core.sweep_inputs import draw_inputs
 
+from ..cost import sweep_chunk_runs, sweep_run_seconds
 from ..errors import ConflictError, NotFoundError, QueueFullError, ServerBusyError
 from ..schemas.inertia import core_inertia
 from ..schemas.sweeps import SweepRequest
@@ -61,6 +70,34 @@ def plan_meta(plan) -> dict:
     if plan.gyrostat:  # only then: a plain sweep's stored job is the same as before
         meta["gyrostat"] = True
     return meta
+
+
+CHUNK_SLICE_FRACTION = 0.25
+"""A chunk is cut to take about this fraction of GG_SWEEP_SLICE_S by the cost estimate."""
+YIELD_GRACE_FRACTION = 0.25
+"""When a job yields, the chunks running may take this fraction of GG_SWEEP_SLICE_S to finish
+before they are stopped (and run again at the job's next turn)."""
+
+
+def plates_of(disturbances) -> int:
+    """Aerodynamic plates of a plan's disturbances (count; a box counts as its 3 faces)."""
+    count = 0
+    for d in disturbances:
+        if isinstance(d, AerodynamicTorque):
+            count += 3 if d.areas_m2 is None else len(d.areas_m2)
+    return count
+
+
+def chunks_for(plan, inputs: np.ndarray, settings) -> int:
+    """Runs per chunk (count): GG_SWEEP_CHUNK_RUNS, or fewer so that a chunk of the most expensive
+    runs (the largest drawn rate, up to the limit) takes about CHUNK_SLICE_FRACTION of a slice."""
+    rate_columns = [j for j, q in enumerate(plan.quantities) if q.startswith("alpha_dot_")]
+    rates = np.abs(inputs[:, rate_columns]) if inputs.size else np.zeros((1, 1))
+    rate = float(np.nanmax(rates)) if np.isfinite(rates).any() else 0.0
+    run_s = sweep_run_seconds(plan.duration_s / plan.orbit.period_s, plan.orbit.mean_motion_rad_s,
+                              DEFAULT_RTOL if plan.rtol is None else plan.rtol, min(rate, plan.max_rate_rad_s),
+                              plan.max_steps, plates_of(plan.disturbances))
+    return sweep_chunk_runs(run_s, CHUNK_SLICE_FRACTION * settings.sweep_slice_s, settings.sweep_chunk_runs)
 
 
 def rerun_body(spec: dict, layout: str, inputs: dict) -> dict:
@@ -428,7 +465,7 @@ class SweepService:
                          backend=backend.describe())
             if not job.inputs_ready:
                 inputs = draw_inputs(plan.distributions, plan.runs_per_point, plan.seed, plan.quantities)
-                store.write_inputs(job.id, inputs, self.settings.sweep_chunk_runs)
+                store.write_inputs(job.id, inputs, chunks_for(plan, inputs, self.settings))
                 del inputs
             width = len(plan.quantities)
             common = {
@@ -451,13 +488,18 @@ class SweepService:
                 counted[0] += sizes[idx]
                 store.save_chunk(job.id, idx, values, errors, counted[0] / max(time.monotonic() - started, 1e-9))
 
+            turn = []  # when the backend first asks: the slice counts from when chunks can run
+
             def stop():
+                """None to go on, else how long the running chunks may still take (s; backends.stop_grace)."""
                 if self._stop.is_set() or store.cancel_requested(job.id):
-                    return True
-                if time.monotonic() - started > slice_s and store.others_waiting(job.owner):
+                    return 0.0  # cancelled, or the server stops: a chunk cut short runs again at the next start
+                if not turn:
+                    turn.append(time.monotonic())
+                if time.monotonic() - turn[0] > slice_s and store.others_waiting(job.owner):
                     yielded[0] = True  # another key's sweep is queued: take turns
-                    return True
-                return False
+                    return YIELD_GRACE_FRACTION * slice_s
+                return None
 
             finished = backend.run(tasks, stop, on_result)
             if not finished:

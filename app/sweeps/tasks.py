@@ -17,3 +17,10 @@ def run_chunk_task(payload: dict):
         disturbances=payload.get("disturbances", ()), body_axes=payload.get("body_axes", "principal"),
     )
     return result.values, result.errors
+
+
+def warm_worker() -> float:
+    """Load the compiled kernels in a fresh worker process (numba's cache); the time taken (s)."""
+    from core.nonlinear import warm_up
+
+    return warm_up()
