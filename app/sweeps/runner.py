@@ -17,7 +17,9 @@ of the key served least recently, and a running job yields after GG_SWEEP_SLICE_
 key has one queued (it goes back to the queue, its finished chunks kept): no chunk starts after
 that, the chunks running get YIELD_GRACE_FRACTION of a slice to finish, and those still running
 then are stopped and run again at the job's next turn. So another key's sweep starts within about
-a slice and a quarter, whatever the first sweep's runs cost.
+a slice and a quarter, whatever the first sweep's runs cost. A job that stored no chunk in its turn
+(a chunk longer than its slice and grace: the estimate was far off) gets twice the slice at its
+next turn (MAX_SLICE_DOUBLINGS), so that it progresses too.
 
 Retention: a cancelled or failed job's unrun inputs are deleted at once; finished jobs are kept
 GG_SWEEPS_KEEP_S and within GG_SWEEPS_KEEP_BYTES (oldest purged first); DELETE removes a finished
@@ -77,6 +79,10 @@ CHUNK_SLICE_FRACTION = 0.25
 YIELD_GRACE_FRACTION = 0.25
 """When a job yields, the chunks running may take this fraction of GG_SWEEP_SLICE_S to finish
 before they are stopped (and run again at the job's next turn)."""
+
+
+MAX_SLICE_DOUBLINGS = 8
+"""A job that stores no chunk in its turn gets twice the slice the next time, up to 2^8 slices."""
 
 
 def plates_of(disturbances) -> int:
@@ -172,6 +178,8 @@ class SweepService:
         self._stop = threading.Event()
         self._wake = threading.Event()
         self._lock_file = None
+        self._idle_turns: dict[str, int] = {}
+        """Job id -> its last turns in a row that stored no chunk (in memory: a restart starts afresh)."""
         self.has_lock = threading.Event()
         self.unavailable: str | None = None
         """Why sweeps answer 503 (the database was moved aside or fails), else None; /healthz shows it."""
@@ -480,7 +488,10 @@ class SweepService:
             tasks = [(c.idx, {**common, "idx": c.idx, "inputs": c.inputs}) for c in store.pending_chunks(job.id, width)]
             started, counted = time.monotonic(), [0]
             sizes = {idx: p["inputs"].shape[0] for idx, p in tasks}
-            slice_s = self.settings.sweep_slice_s
+            # a job whose last turns stored no chunk (its chunks take longer than a slice and its grace)
+            # gets twice the slice at each such turn, so that it progresses while others still take turns
+            idle_turns = self._idle_turns.get(job.id, 0)
+            slice_s = self.settings.sweep_slice_s * 2.0 ** min(idle_turns, MAX_SLICE_DOUBLINGS)
             yielded = [False]
 
             def on_result(idx, result):
@@ -498,7 +509,7 @@ class SweepService:
                     turn.append(time.monotonic())
                 if time.monotonic() - turn[0] > slice_s and store.others_waiting(job.owner):
                     yielded[0] = True  # another key's sweep is queued: take turns
-                    return YIELD_GRACE_FRACTION * slice_s
+                    return YIELD_GRACE_FRACTION * self.settings.sweep_slice_s
                 return None
 
             finished = backend.run(tasks, stop, on_result)
@@ -506,12 +517,16 @@ class SweepService:
                 if store.cancel_requested(job.id):
                     store.reclaim(job.id)  # first, so a client that sees 'cancelled' sees the space reclaimed
                     store.update(job.id, state="cancelled", finished_at=time.time(), last_ran_at=time.time())
+                    self._idle_turns.pop(job.id, None)
                 elif yielded[0] and not self._stop.is_set():
-                    log.info("sweep %s yields to another key's sweep after %.0f s", job.id, slice_s)
+                    self._idle_turns[job.id] = 0 if counted[0] else idle_turns + 1
+                    log.info("sweep %s yields to another key's sweep after %.0f s (%d runs stored in its turn)",
+                             job.id, slice_s, counted[0])
                     store.update(job.id, state="queued", last_ran_at=time.time())
                 return  # else the server is stopping: the job stays 'running' and resumes at the next start
             summary = self._summary(job.id, plan, width)
             store.update(job.id, state="done", finished_at=time.time(), summary=summary, last_ran_at=time.time())
+            self._idle_turns.pop(job.id, None)
         except sqlite3.OperationalError as exc:  # e.g. the disk is full: this job fails, the runner goes on
             log.exception("sweep %s failed: the sweeps database refused a write", job.id)
             store.reclaim(job.id)  # if the database refuses even this, the runner stops (see _main)

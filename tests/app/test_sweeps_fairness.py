@@ -14,7 +14,8 @@ from app.main import create_app
 from app.settings import Settings
 from app.sweeps.backends import POLL_S, LocalProcessBackend
 from app.sweeps.runner import CHUNK_SLICE_FRACTION, YIELD_GRACE_FRACTION, SweepService
-from app.sweeps.tasks import run_chunk_task
+
+from .sweep_hooks import slow_then_run
 
 pytestmark = pytest.mark.slow
 
@@ -34,6 +35,9 @@ SMALL = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}
          "distributions": {"alpha_x_deg": {"kind": "normal", "std": 1.0}},
          "duration": {"orbits": 1}, "samples": 11, "runs": 4}
 
+POOL_START_S = 10.0
+"""A fresh pool's start (spawn, imports, numba's cache) on a loaded 2-core machine (s): the work of
+a sweep whose first chunks run on a fresh pool starts within this."""
 STOP_WITHIN_S = 5.0
 """A DELETE must end the workers within this (s): the runner's poll (POLL_S), SIGTERM and the join,
 with room for a loaded machine."""
@@ -115,7 +119,9 @@ def running_chunks(backend, procs):
     ready = getattr(backend, "ready", None)
     if ready is not None:
         assert ready.wait(60.0)
-    assert seconds_until_idle(procs, 0.5) == float("inf"), "the workers do not compute"
+    deadline = time.monotonic() + 60.0
+    while seconds_until_idle(procs, 0.5) != float("inf"):
+        assert time.monotonic() < deadline, "the workers do not compute"
 
 
 def kill(procs):
@@ -165,10 +171,13 @@ def test_expensive_runs_get_small_chunks_and_another_keys_sweep_starts_within_a_
             his = c.post("/v1/sweeps", json=SMALL, headers=BOB).json()
             started = wait(c, his["id"], BOB, until=("running",))
             waited = time.monotonic() - t0
-            print(f"bob's sweep started {waited:.2f} s after submission behind alice's (slice {slice_s:g} s)")
             assert started["state"] in ("running", "done")
             assert waited < slice_s * (1 + YIELD_GRACE_FRACTION) + 3.0  # 3 s: a loaded machine's polling
             assert wait(c, his["id"], BOB)["state"] == "done"
+            took = time.monotonic() - t0
+            print(f"bob's sweep started {waited:.2f} s and was done {took:.2f} s after submission behind alice's "
+                  f"(slice {slice_s:g} s)")
+            assert took < slice_s * (1 + YIELD_GRACE_FRACTION) + POOL_START_S
             mine = c.get(f"/v1/sweeps/{hers['id']}", headers=ALICE).json()
             assert mine["state"] in ("queued", "running") and mine["progress"]["runs_done"] > 0  # kept its chunks
             assert c.delete(f"/v1/sweeps/{hers['id']}", headers=ALICE).status_code == 200
@@ -176,24 +185,14 @@ def test_expensive_runs_get_small_chunks_and_another_keys_sweep_starts_within_a_
             kill(procs)
 
 
-def slow_then_run(seconds: float, marker: str, payload: dict):
-    """A chunk far slower than its estimate (a pool task): note its start in the marker file, spin a
-    CPU for seconds, then run it."""
-    with open(marker, "a") as f:
-        f.write(f"{payload['idx']}\n")
-    end = time.monotonic() + seconds
-    while time.monotonic() < end:
-        pass
-    return run_chunk_task(payload)
-
-
-def started_chunks(marker, timeout=60.0) -> int:
+def started_chunks(marker, until=1, timeout=60.0) -> int:
+    """The number of chunks started, once it is at least until (or after timeout)."""
     deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if marker.exists() and marker.read_text():
-            return len(marker.read_text().split())
+    while True:
+        started = len(marker.read_text().split()) if marker.exists() else 0
+        if started >= until or time.monotonic() > deadline:
+            return started
         time.sleep(0.05)
-    raise AssertionError("no chunk started")
 
 
 def test_a_chunk_slower_than_estimated_is_stopped_at_the_slice_and_run_again_later(tmp_path):
@@ -213,8 +212,12 @@ def test_a_chunk_slower_than_estimated_is_stopped_at_the_slice_and_run_again_lat
             his = c.post("/v1/sweeps", json=SMALL, headers=BOB).json()
             started = wait(c, his["id"], BOB, until=("running",))
             waited = time.monotonic() - t0
-            print(f"bob's sweep started {waited:.2f} s after submission behind a 60 s chunk (slice {slice_s:g} s)")
             assert started["state"] in ("running", "done") and waited < slice_s * (1 + YIELD_GRACE_FRACTION) + 3.0
+            assert started_chunks(marker, until=2) == 2  # bob's chunk runs (and spins) on the fresh pool
+            took = time.monotonic() - t0
+            print(f"bob's sweep started {waited:.2f} s and its first chunk ran {took:.2f} s after submission behind "
+                  f"a 60 s chunk (slice {slice_s:g} s)")
+            assert took < slice_s * (1 + YIELD_GRACE_FRACTION) + POOL_START_S
             assert not any(p.is_running() and p.status() != psutil.STATUS_ZOMBIE for p in procs)  # alice's ended
             mine = c.get(f"/v1/sweeps/{hers['id']}", headers=ALICE).json()
             assert mine["state"] in ("queued", "running") and mine["progress"]["runs_done"] == 0
