@@ -86,10 +86,13 @@ class ChunkResult:
 
     values : (M, len(VALUE_COLUMNS)) float64, NaN in the rows listed in ``errors``.
     errors : tuple of (row, message) for runs that could not be run.
+    stopped : tuple of (row, message) for runs whose integration stopped early (integrator_success
+        0, metrics over the samples reached): the integrator's reason (core.nonlinear).
     """
 
     values: np.ndarray
     errors: tuple
+    stopped: tuple = ()
 
     def __len__(self):
         return self.values.shape[0]
@@ -166,7 +169,7 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
     tau = t * n
     last_from = tau[-1] - 2.0 * np.pi  # the last orbit
     values = np.full((x.shape[0], len(VALUE_COLUMNS)), np.nan)
-    errors = []
+    errors, stopped = [], []
     k = len(LAYOUTS[layout]) - 6  # first angle column
     for i, row in enumerate(x):
         wheel, row_damper = None, None
@@ -202,6 +205,8 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
         run = run_kernel(prep.params, prep.y0, tau, prep.rtol, prep.max_steps, False, prep.ext, threshold_rad,
                          last_from)
         m = finish_metrics(prep, run, threshold_rad)
+        if not m.success:
+            stopped.append((i, m.message))
         v = values[i]
         v[0:3] = prep.moments
         v[COL["integrator_success"]] = 1.0 if m.success else 0.0
@@ -220,13 +225,13 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
             v[COL["linear_verdict"]] = _gyrostat_verdict(prep.moments, n, wheel, row_damper)
     ok = ~np.isnan(values[:, COL["integrator_success"]])
     if gyrostat:
-        return ChunkResult(values=values, errors=tuple(errors))
+        return ChunkResult(values=values, errors=tuple(errors), stopped=tuple(stopped))
     if np.any(ok):
         verdicts = batch_stability(values[ok, 0:3], orbit.mean_motion_rad_s, frequencies=False, margins=False,
                                    max_rows=None)
         values[ok, COL["linear_verdict"]] = verdicts.verdict
         values[ok, COL["region_id"]] = verdicts.region_id
-    return ChunkResult(values=values, errors=tuple(errors))
+    return ChunkResult(values=values, errors=tuple(errors), stopped=tuple(stopped))
 
 
 def _proportion(successes, trials, confidence):

@@ -7,7 +7,8 @@ from core.sweep import run_chunk
 
 
 def run_chunk_task(payload: dict):
-    """(values, errors) of one chunk; payload holds the inputs and the run settings."""
+    """(values, messages) of one chunk; payload holds the inputs and the run settings. messages:
+    (row, text) for runs without metrics (errors) and for runs whose integration stopped early."""
     result = run_chunk(
         payload["inputs"], payload["orbit"], payload["duration_s"], payload["samples"], payload["threshold_rad"],
         layout=payload["layout"], max_rate_rad_s=payload["max_rate_rad_s"],
@@ -16,7 +17,8 @@ def run_chunk_task(payload: dict):
         gyrostat=payload.get("gyrostat", False), damper=payload.get("damper"),
         disturbances=payload.get("disturbances", ()), body_axes=payload.get("body_axes", "principal"),
     )
-    return result.values, result.errors
+    # a run stopped early keeps its metrics and gets the integrator's reason in the error column
+    return result.values, tuple(sorted(result.errors + result.stopped))
 
 
 def warm_worker() -> float:
