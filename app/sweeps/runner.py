@@ -38,7 +38,9 @@ GG_SWEEPS_RESUME=false, marked interrupted.
 
 import fcntl
 import logging
+import math
 import os
+import re
 import sqlite3
 import threading
 import time
@@ -46,14 +48,16 @@ from pathlib import Path
 
 import numpy as np
 
+from core.disturbance_tables import extensions
 from core.disturbances import AerodynamicTorque
+from core.errors import InputError
 from core.simulation_inputs import DEFAULT_RTOL
 from core.stability import VERDICTS
 from core.sweep import VALUE_COLUMNS, summarise
 from core.sweep_inputs import draw_inputs
 
 from ..cost import sweep_chunk_runs, sweep_run_seconds
-from ..errors import ConflictError, NotFoundError, QueueFullError, ServerBusyError
+from ..errors import NotFoundError, QueueFullError, RequestError, ServerBusyError
 from ..schemas.inertia import core_inertia
 from ..schemas.sweeps import SweepRequest
 from .backends import make_backend
@@ -74,8 +78,10 @@ def plan_meta(plan) -> dict:
     return meta
 
 
-CHUNK_SLICE_FRACTION = 0.25
-"""A chunk is cut to take about this fraction of GG_SWEEP_SLICE_S by the cost estimate."""
+CHUNK_SLICE_FRACTION = 0.1
+"""A chunk is cut to take about this fraction of GG_SWEEP_SLICE_S by the cost estimate: well within
+the grace a yielding job's chunks get (YIELD_GRACE_FRACTION), even when the estimate is 2.5 times
+short (a loaded machine)."""
 YIELD_GRACE_FRACTION = 0.25
 """When a job yields, the chunks running may take this fraction of GG_SWEEP_SLICE_S to finish
 before they are stopped (and run again at the job's next turn)."""
@@ -104,6 +110,47 @@ def chunks_for(plan, inputs: np.ndarray, settings) -> int:
                               DEFAULT_RTOL if plan.rtol is None else plan.rtol, min(rate, plan.max_rate_rad_s),
                               plan.max_steps, plates_of(plan.disturbances))
     return sweep_chunk_runs(run_s, CHUNK_SLICE_FRACTION * settings.sweep_slice_s, settings.sweep_chunk_runs)
+
+
+NEGATIVE_DRAW_SIGMAS = 3.0
+"""A normal damper coefficient is refused when its mean is less than this many standard deviations
+above 0: it would then draw a negative coefficient (a run without metrics) in more than 0.13 % of runs."""
+
+
+def _negative_coefficients(d) -> str | None:
+    """Why a damper coefficient distribution (N m s) draws negative values, or None if it does not."""
+    if d.kind == "fixed" and d.value < 0:
+        return f"is fixed at {d.value:g} N m s"
+    if d.kind == "grid" and min(d.values) < 0:
+        return f"has the grid value {min(d.values):g} N m s"
+    if d.kind == "uniform" and d.low < 0:
+        share = 1.0 if d.high <= d.low else min(1.0, -d.low / (d.high - d.low))
+        return f"is uniform from {d.low:g} to {d.high:g} N m s, so {share:.3g} of its draws are negative; use low >= 0"
+    if d.kind == "normal" and d.mean < NEGATIVE_DRAW_SIGMAS * d.std:
+        share = 0.5 * math.erfc(d.mean / (d.std * math.sqrt(2.0))) if d.std > 0 else 1.0
+        return (f"is normal with mean {d.mean:g} and std {d.std:g} N m s, so {share:.3g} of its draws are negative; "
+                f"use a mean of at least {NEGATIVE_DRAW_SIGMAS:g} std (at most 0.13 % negative draws)")
+    return None
+
+
+def check_plan(req, plan) -> None:
+    """Refuse at submission (RequestError, 422 naming the field) what would make every run an error,
+    as /v1/simulate refuses it: disturbances the compiled simulator has no table for (the IGRF
+    field), and a damper coefficient distribution that draws negative coefficients."""
+    given = req.distributions.given()
+    if "damper_coefficient_n_m_s" in given:
+        why = _negative_coefficients(plan.distributions["damper_coefficient"])
+        if why is not None:
+            raise RequestError(f"the damper's coefficient must be >= 0 N m s (a negative one damps nothing: "
+                               f"the run is refused), but the distribution {why}",
+                               field="distributions.damper_coefficient_n_m_s")
+    if plan.disturbances:
+        moments = core_inertia(req.inertia_kg_m2).moments_kg_m2
+        try:
+            extensions(moments, plan.orbit, 7, None, None, plan.disturbances)
+        except InputError as exc:
+            where = re.match(r"disturbances\[(\d+)\]", str(exc))
+            raise RequestError(str(exc), field=f"disturbances.{where.group(1)}" if where else "disturbances") from exc
 
 
 def rerun_body(spec: dict, layout: str, inputs: dict) -> dict:
@@ -294,6 +341,7 @@ class SweepService:
     def submit(self, req: SweepRequest, owner: str | None = None):
         plan = req.plan(self.settings)
         core_inertia(req.inertia_kg_m2)  # a nominal design that is no physical body: 422 now, as everywhere
+        check_plan(req, plan)
         try:
             job = self.store.create(req.model_dump(mode="json", exclude_none=True), plan_meta(plan), plan.total_runs,
                                     max_active=self.settings.max_queued_sweeps, owner=owner,
@@ -334,11 +382,11 @@ class SweepService:
             raise self._failed(exc) from exc
 
     def cancel(self, job_id: str, owner: str | None = None):
-        """Cancel a queued or running sweep; its unrun chunks are reclaimed at once."""
+        """Cancel a queued or running sweep; its unrun chunks are reclaimed at once. A sweep that is
+        already finished (it may have finished a moment ago) is returned as it is."""
         job = self.get(job_id, owner)
         if job.state not in ACTIVE:
-            raise ConflictError(f"sweep {job_id} is already {job.state}; only a queued or running sweep can be "
-                                "cancelled", field="id")
+            return job
         try:
             job = self.store.request_cancel(job_id)
             if job is not None and job.state == "cancelled":
@@ -545,10 +593,13 @@ class SweepService:
     def _summary(self, job_id, plan, width):
         store = self.store
         xs, vs, errors = [], [], []
+        success = VALUE_COLUMNS.index("integrator_success")
         for c in store.iter_chunks(job_id, width, len(VALUE_COLUMNS)):
             xs.append(c.inputs)
             vs.append(c.metrics)
-            errors += [(c.start + i, m) for i, m in c.errors]
+            # errors are the runs without metrics; a run stopped early has metrics and counts as an
+            # integrator failure (its reason is in the run table)
+            errors += [(c.start + i, m) for i, m in c.errors if np.isnan(c.metrics[int(i), success])]
         x, v = np.concatenate(xs), np.concatenate(vs)
         if x.shape[0] != plan.total_runs:
             raise RuntimeError(f"only {x.shape[0]} of {plan.total_runs} runs are stored")
