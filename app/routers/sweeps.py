@@ -153,7 +153,9 @@ def sweep_runs(
     operation_id="sweeps-cancel",
     summary="Cancel a running sweep or remove a finished one",
     response_model=SweepJob,
-    responses={200: {"description": "A queued or running sweep, now cancelled (its finished runs stay readable)."},
+    responses={200: {"description": "A queued or running sweep, now cancelled (its finished runs stay readable; "
+                      "its running chunks are stopped within about a second). A sweep that finished while the "
+                      "DELETE was served is returned in its final state: a second DELETE removes it."},
                204: {"description": "A finished sweep (done, failed, cancelled, interrupted), now removed."},
                **NOT_FOUND},
 )

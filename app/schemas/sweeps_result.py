@@ -35,29 +35,41 @@ class Proportion(ResponseModel):
     upper: float = Field(description="Upper end of the Clopper-Pearson interval (dimensionless).")
 
 
+DAMPED = "With a wheel or a damper only (absent otherwise): "
+SETTLED = (DAMPED + "the rotation from LVLH stayed at or below threshold_deg from some sample to the end "
+           "(probability, dimensionless).")
+
+
 class SweepOutcomes(ResponseModel):
     bounded: Proportion = Field(description="Finished within threshold_deg of LVLH (probability, dimensionless).")
     integrator_failure: Proportion = Field(description="The integrator stopped early (probability, dimensionless).")
     linear_stable: Proportion = Field(description="The linear model is stable (probability, dimensionless).")
     linear_neutral: Proportion = Field(description="The linear model is neutral (probability, dimensionless).")
     linear_unstable: Proportion = Field(description="The linear model is unstable (probability, dimensionless).")
+    settled: Proportion | None = Field(None, description=SETTLED)
 
 
 class GridPointOutcomes(ResponseModel):
     bounded: Proportion = Field(description="Finished within threshold_deg of LVLH (probability, dimensionless).")
     linear_stable: Proportion = Field(description="The linear model is stable (probability, dimensionless).")
+    settled: Proportion | None = Field(None, description=SETTLED)
+
+
+PERCENTILE_UNIT = "(unit of the column: rad, s for settling_time_s, dimensionless for the Jacobi columns)"
 
 
 class Percentiles(ResponseModel):
-    """Percentiles over the runs with metrics (core.statistics.PERCENTILES); null when none is finite."""
+    """Percentiles over the runs with metrics (core.statistics.PERCENTILES) of the column's finite
+    values; every entry is null when the column has no finite value in any run (e.g. every run is an
+    error, or settling_time_s when no run settled)."""
 
-    p1: float | None = Field(description="1st percentile (unit of the column: rad, or dimensionless for drift).")
-    p5: float | None = Field(description="5th percentile (unit of the column: rad, or dimensionless for drift).")
-    p25: float | None = Field(description="25th percentile (unit of the column: rad, or dimensionless for drift).")
-    p50: float | None = Field(description="Median (unit of the column: rad, or dimensionless for drift).")
-    p75: float | None = Field(description="75th percentile (unit of the column: rad, or dimensionless for drift).")
-    p95: float | None = Field(description="95th percentile (unit of the column: rad, or dimensionless for drift).")
-    p99: float | None = Field(description="99th percentile (unit of the column: rad, or dimensionless for drift).")
+    p1: float | None = Field(description="1st percentile " + PERCENTILE_UNIT + "; null as above.")
+    p5: float | None = Field(description="5th percentile " + PERCENTILE_UNIT + "; null as above.")
+    p25: float | None = Field(description="25th percentile " + PERCENTILE_UNIT + "; null as above.")
+    p50: float | None = Field(description="Median " + PERCENTILE_UNIT + "; null as above.")
+    p75: float | None = Field(description="75th percentile " + PERCENTILE_UNIT + "; null as above.")
+    p95: float | None = Field(description="95th percentile " + PERCENTILE_UNIT + "; null as above.")
+    p99: float | None = Field(description="99th percentile " + PERCENTILE_UNIT + "; null as above.")
 
 
 class SweepPercentiles(ResponseModel):
@@ -65,7 +77,15 @@ class SweepPercentiles(ResponseModel):
     max_abs_alpha_y_rad: Percentiles = Field(description="Of max |alpha_y| over each run (rad).")
     max_abs_alpha_z_rad: Percentiles = Field(description="Of max |alpha_z| over each run (rad).")
     max_rotation_rad: Percentiles = Field(description="Of the largest rotation from LVLH over each run (rad).")
-    jacobi_relative_drift: Percentiles = Field(description="Of max |J - J0| / max |J| over each run (dimensionless).")
+    jacobi_relative_drift: Percentiles = Field(
+        description="Of max |J - J0| / max |J| over each run (dimensionless); null entries where J is not conserved "
+        "(a damper).")
+    max_rotation_last_orbit_rad: Percentiles | None = Field(
+        None, description=DAMPED + "of the largest rotation from LVLH over each run's last orbit (rad).")
+    settling_time_s: Percentiles | None = Field(
+        None, description=DAMPED + "of the settling time of the runs that settled (s).")
+    jacobi_relative_decrease: Percentiles | None = Field(
+        None, description=DAMPED + "of (J0 - J_end) / max |J| over each run (dimensionless).")
 
 
 class RunMetrics(ResponseModel):
@@ -84,6 +104,16 @@ class RunMetrics(ResponseModel):
     region_id: int | None = Field(description="Region of the Kx-Ky diagram, 1-8, 0 on a boundary (code).")
     jacobi_relative_drift: float | None = Field(description="max |J - J0| / max |J| over the run (dimensionless).")
     steps: int | None = Field(description="Accepted integrator steps (count).")
+    max_rotation_last_orbit_rad: float | None = Field(
+        None, description=DAMPED + "the largest rotation from LVLH over the run's last orbit (rad).")
+    settled: bool | None = Field(
+        None, description=DAMPED + "the rotation stayed at or below threshold_deg from some sample to the end.")
+    settling_time_s: float | None = Field(
+        None, description=DAMPED + "the time of that sample (s); null when the run did not settle.")
+    jacobi_relative_decrease: float | None = Field(
+        None, description=DAMPED + "(J0 - J_end) / max |J| (dimensionless); null without a damper.")
+    jacobi_monotone: bool | None = Field(
+        None, description=DAMPED + "J never rose between samples beyond integration error; null without a damper.")
 
 
 class WorstRun(ResponseModel):
