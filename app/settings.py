@@ -101,24 +101,28 @@ class Settings(BaseSettings):
         description="Worker processes of the local sweep backend (count); default the CPUs available, 0 runs "
         "chunks in the server process (no pool).",
     )
-    sweep_chunk_runs: int = Field(256, ge=1, le=100_000, description="Runs per chunk of work (count).")
+    sweep_chunk_runs: int = Field(
+        256, ge=1, le=100_000, description="Runs per chunk of work (count); fewer when the cost estimate of a run "
+        "says a chunk would take more than a tenth of GG_SWEEP_SLICE_S.")
     sweep_chunk_retries: int = Field(
         3, ge=0, description="Times a chunk is resubmitted when its worker dies (count); then the sweep fails."
     )
     max_sweep_runs: int = Field(1_000_000, ge=1, description="Most runs one sweep may ask for (count).")
     max_queued_sweeps: int = Field(
-        16, ge=1, description="Sweeps allowed to be queued or running at once; beyond this 503 (count)."
+        16, ge=1, description="Sweeps allowed to be queued or running at once; beyond this 429 with Retry-After "
+        "(count)."
     )
     sweeps_resume: bool = Field(
         True, description="At start-up, resume sweeps a stopped server left unfinished (else mark them interrupted).",
     )
     max_queued_sweeps_per_key: int = Field(
         4, ge=1, description="When GG_API_KEYS is set: sweeps one key may have queued or running at once; beyond "
-        "this 503 (count).",
+        "this 429 with Retry-After (count).",
     )
     sweep_slice_s: float = Field(
         30.0, gt=0, description="When another key has a sweep queued, a running sweep yields the backend after "
-        "this long and queues again behind it (s); its finished chunks are kept.",
+        "this long and queues again behind it (s); its finished chunks are kept, its running ones get a quarter "
+        "of this to finish and are then stopped (run again later). Chunks are cut to take about a tenth of it.",
     )
     # --- retention of sweeps ---
     sweeps_keep_s: float = Field(
