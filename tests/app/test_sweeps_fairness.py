@@ -13,7 +13,8 @@ from fastapi.testclient import TestClient
 from app.main import create_app
 from app.settings import Settings
 from app.sweeps.backends import POLL_S, LocalProcessBackend
-from app.sweeps.runner import CHUNK_SLICE_FRACTION, YIELD_GRACE_FRACTION, SweepService
+from app.sweeps.planning import CHUNK_SLICE_FRACTION
+from app.sweeps.runner import YIELD_GRACE_FRACTION, SweepService
 
 from .sweep_hooks import slow_then_run
 
