@@ -3,9 +3,9 @@
 submit() stores a queued job and wakes the runner. The runner takes jobs oldest first:
 
 1. draw every run's inputs once (core.sweep_inputs.draw_inputs, one seeded generator) and
-   store them cut into chunks of GG_SWEEP_CHUNK_RUNS runs, in one transaction;
-   (planning.chunks_for: at most GG_SWEEP_CHUNK_RUNS runs, fewer when the cost estimate of a run says a
-   chunk would take more than CHUNK_SLICE_FRACTION of GG_SWEEP_SLICE_S);
+   store them cut into chunks, in one transaction: GG_SWEEP_CHUNK_RUNS runs each, or fewer when
+   the cost estimate of a run says a chunk would take more than planning.CHUNK_SLICE_FRACTION of
+   GG_SWEEP_SLICE_S (planning.chunks_for);
 2. hand the chunks not yet finished to the backend, and store each chunk's metrics as it
    completes (progress: runs done, rate, time left);
 3. check the cancel flag (DELETE) every backends.POLL_S: a cancelled job's running chunks are
@@ -75,8 +75,6 @@ def plan_meta(plan) -> dict:
 YIELD_GRACE_FRACTION = 0.25
 """When a job yields, the chunks running may take this fraction of GG_SWEEP_SLICE_S to finish
 before they are stopped (and run again at the job's next turn)."""
-
-
 MAX_SLICE_DOUBLINGS = 8
 """A job that stores no chunk in its turn gets twice the slice the next time, up to 2^8 slices."""
 
