@@ -159,8 +159,10 @@ class LocalProcessBackend:
         if fresh:
             # before run() first asks stop(): a job's slice counts from when its chunks can run, so a
             # fresh pool's start (spawn, imports, numba's cache) is no job's time
+            t0 = time.monotonic()
             wait([pool.submit(warm_worker) for _ in range(self.workers)], timeout=self.WARM_TIMEOUT_S)
             self.ready.set()
+            log.info("sweep pool of %d workers ready in %.1f s", self.workers, time.monotonic() - t0)
         return pool
 
     def _discard_pool(self):
