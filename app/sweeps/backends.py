@@ -178,7 +178,8 @@ class LocalProcessBackend:
         # one chunk per worker and one waiting: a stop then has at most that to wait for or end
         window = self.workers + 1
         stop_at = None  # monotonic time when the work still running is ended
-        self._get_pool()
+        if pending:
+            self._get_pool()  # a fresh pool loads the kernels before stop() is first asked
         try:
             while pending or in_flight:
                 grace = stop_grace(stop())  # asked again while the running chunks finish: a cancel ends them at once
