@@ -313,6 +313,7 @@ class SweepService:
         job = self.get(job_id, owner)
         if job.state not in ACTIVE:
             return job
+        self._idle_turns.pop(job_id, None)
         try:
             job = self.store.request_cancel(job_id)
             if job is not None and job.state == "cancelled":
