@@ -143,3 +143,38 @@ def test_physics_page_names_the_regions_as_the_service_does():
     text = (ROOT / "docs" / "physics.md").read_text()
     missing = [f"| {i} | {REGION_NAMES[i]} |" for i in range(1, 9) if f"| {i} | {REGION_NAMES[i]} |" not in text]
     assert not missing, f"docs/physics.md#regions lacks the rows {missing}"
+
+
+def _sections(path):
+    """(heading, body) of every heading of a Markdown file; the body runs to the next heading."""
+    text = path.read_text()
+    parts = re.split(r"^(#+ .+)$", text, flags=re.MULTILINE)
+    return [(parts[i].lstrip("#").strip(), parts[i + 1]) for i in range(1, len(parts) - 1, 2)]
+
+
+def _calls(path_template: str, method: str, requests) -> bool:
+    """Whether one of the requests is `method path_template`; {param} and shell $vars match a segment."""
+    pattern = re.compile("^" + re.sub(r"\\\{\w+\\\}", r"[^/?]+", re.escape(path_template)) + r"(\?.*)?$")
+    for req in requests:
+        path = re.sub(r"^\$\{?\w+\}?", "/v1/sweeps/JOB", req.path)  # $loc: the job's own path
+        path = re.sub(r"\$\{?\w+\}?", "JOB", path)
+        if req.method == method and pattern.match(path):
+            return True
+    return False
+
+
+SPEC_OPERATIONS = sorted((m.upper(), p) for p, ops in create_app().openapi()["paths"].items()
+                         for m in ops if m in ("get", "post", "put", "patch", "delete"))
+
+
+@pytest.mark.parametrize(("method", "path"), SPEC_OPERATIONS, ids=[f"{m} {p}" for m, p in SPEC_OPERATIONS])
+def test_every_operation_has_a_docs_section_with_a_runnable_example(method, path):
+    """A heading that names the method and the path, and under it an sh block that calls it (the
+    examples' tests run every such block)."""
+    named = re.compile(rf"\b{method}\b.*(?<![\w/]){re.escape(path)}(?![\w/{{])")
+    sections = [(doc, heading, body) for doc in FILES if doc.name != "README.md"
+                for heading, body in _sections(doc) if named.search(heading)]
+    assert sections, f"no docs/ heading names {method} {path}"
+    examples = [r for doc, heading, body in sections for block in doc_examples.FENCE.finditer(body)
+                if block.group(1) == "sh" for r in doc_examples.shell_requests(block.group(2))]
+    assert _calls(path, method, examples), f"the docs section for {method} {path} has no example that calls it"
