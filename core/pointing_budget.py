@@ -25,8 +25,8 @@ optional rate damper M = -D omega_rel.
 """
 
 import math
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -35,10 +35,7 @@ from scipy.optimize import minimize_scalar
 
 from ._validate import finite_array, positive_float
 from .body_axes import vectors_to_given
-from .disturbances import cross, total_torque_body
 from .errors import InputError
-from .frames import dcm_from_quaternion
-from .gravity_gradient import gg_torque
 from .gyrostat import (
     RateDamper,
     SphericalDamper,
@@ -208,6 +205,9 @@ class SourceResponse:
     rms_rad : (3,)  RMS of alpha_i(t) over an orbit (rad).
     max_angle_rad : float  max over an orbit of |alpha(t)|, the small-angle rotation from the
         nominal attitude (rad).
+    max_tilt_rad : float  max over an orbit of the tilt of the body x axis (nominally radial) off
+        the local vertical, sqrt(alpha_y^2 + alpha_z^2) to first order: a turn about x itself
+        (yaw about the vertical) does not tilt it (rad).
     """
 
     name: str
@@ -219,6 +219,7 @@ class SourceResponse:
     peak_rad: np.ndarray
     rms_rad: np.ndarray
     max_angle_rad: float
+    max_tilt_rad: float = math.nan
 
     @property
     def static_rad(self) -> np.ndarray:
@@ -236,6 +237,10 @@ class SourceResponse:
     @property
     def max_angle_deg(self) -> float:
         return math.degrees(self.max_angle_rad)
+
+    @property
+    def max_tilt_deg(self) -> float:
+        return math.degrees(self.max_tilt_rad)
 
 
 @dataclass(frozen=True)
@@ -280,7 +285,9 @@ def _summarise(name, kind, harmonics, n):
     ms = sum((h.cos_rad**2 if h.harmonic == 0 else 0.5 * (h.cos_rad**2 + h.sin_rad**2)) for h in harmonics)
     rms = np.sqrt(ms) if harmonics else np.zeros(3)
     big = _maximum(lambda t: np.linalg.norm(angles_at(resp, t, n), axis=1), period) if np.any(peaks) else 0.0
-    return SourceResponse(name, kind, True, None, None, tuple(harmonics), peaks, rms, big)
+    tilt = (_maximum(lambda t: np.linalg.norm(angles_at(resp, t, n)[:, 1:], axis=1), period)
+            if np.any(peaks[1:]) else 0.0)
+    return SourceResponse(name, kind, True, None, None, tuple(harmonics), peaks, rms, big, tilt)
 
 
 def _unbounded(name, kind, harmonics, reason, mode):
@@ -476,32 +483,6 @@ class NonlinearCheck:
         return np.degrees(self.peak_rad)
 
 
-def nonlinear_rhs(moments: npt.ArrayLike, orbit: Orbit, disturbances: Sequence[Any],
-                  rate_damping_n_m_s: npt.ArrayLike | None = None) -> Callable[[float, np.ndarray], np.ndarray]:
-    """f(tau, y) of the full dynamics in tau = n t, y = [q (4), omega / n (3)], circular orbit.
-
-    I omega' + omega x I omega = M_gg + M_dist - D omega_rel, q' = 1/2 q (x) [0, omega_rel],
-    omega_rel = omega - n o, o = A_B/LVLH [0, 0, 1]^T; disturbances at the actual attitude.
-    """
-    m = principal_moments(moments)
-    d = check_damping(rate_damping_n_m_s)
-    n = orbit.mean_motion_rad_s
-    mu, r = orbit.mu_m3_s2, orbit.semi_major_axis_m
-
-    def f(tau, y):
-        q = y[:4] / np.linalg.norm(y[:4])
-        dcm = dcm_from_quaternion(q)
-        w = y[4:] * n
-        w_rel = w - n * dcm[:, 2]
-        torque = gg_torque(m, dcm[:, 0], mu, r) + total_torque_body(disturbances, tau / n, dcm, orbit) - d * w_rel
-        dw = (torque - cross(w, m * w)) / m
-        q0, qv = q[0], q[1:]
-        dq = 0.5 * np.concatenate([[-qv @ w_rel], q0 * w_rel + cross(qv, w_rel)])
-        return np.concatenate([dq / n, dw / n**2])
-
-    return f
-
-
 def nonlinear_check(moments: npt.ArrayLike, orbit: Orbit, disturbances: Sequence[Any],
                     rate_damping_n_m_s: npt.ArrayLike | float | None = None, orbits: int = 20, rtol: float = 1e-10,
                     samples_per_orbit: int = 256, budget: "PointingBudget | None" = None, from_nominal: bool = False,
@@ -514,7 +495,6 @@ def nonlinear_check(moments: npt.ArrayLike, orbit: Orbit, disturbances: Sequence
     the motion does not settle and the peaks are the envelope over the whole run. The service's
     simulator, core.nonlinear.simulate_nonlinear, integrates it with the wheel, the damper (its
     states with the body's) and the disturbances at the actual attitude; circular orbits only.
-    (:func:`nonlinear_rhs` is the plain-numpy reference of the rigid body with rate damping.)
     """
     if not isinstance(orbit, Orbit) or not orbit.is_circular:
         raise InputError("the nonlinear check is for circular orbits: expected eccentricity 0, found "
@@ -580,7 +560,7 @@ def budget_in_given_axes(budget: PointingBudget, dcm_body_from_given: npt.ArrayL
     rotation of the given axes from theirs (A_G = D^T at nominal, D = dcm_body_from_given), with
     components alpha_G = D^T alpha_P: A_G = D^T (I - [alpha_P x]) = (I - [alpha_G x]) D^T
     (docs/physics.md#structure-axes). Every harmonic's torque and angles turn that way; the peaks and
-    RMS per axis are recomputed from the turned harmonics (the largest angle does not change).
+    RMS per axis are recomputed from the turned harmonics (the largest angle and the tilt do not change).
     """
     def turn(v):
         return vectors_to_given(v, dcm_body_from_given)
@@ -590,7 +570,8 @@ def budget_in_given_axes(budget: PointingBudget, dcm_body_from_given: npt.ArrayL
                                       turn(h.cos_rad), turn(h.sin_rad)) for h in s.harmonics]
         if not s.bounded:
             return _unbounded(s.name, s.kind, harmonics, s.reason, s.resonant_mode)
-        return _summarise(s.name, s.kind, harmonics, budget.mean_motion_rad_s)
+        # the tilt is that of the principal x axis, the one LVLH's radial holds: it does not turn
+        return replace(_summarise(s.name, s.kind, harmonics, budget.mean_motion_rad_s), max_tilt_rad=s.max_tilt_rad)
 
     notes = budget.notes + ("body_axes given: torques and angles in the given (structure) axes, the angles those "
                             "axes' small rotation from their nominal attitude",)

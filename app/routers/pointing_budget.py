@@ -77,7 +77,8 @@ def source_out(s: SourceResponse) -> SourceOut:
     return SourceOut(name=s.name, kind=s.kind, bounded=s.bounded, reason=s.reason, resonant_mode=s.resonant_mode,
                      static_rad=_list(s.static_rad), peak_rad=_list(s.peak_rad), peak_deg=_list(s.peak_deg),
                      rms_rad=_list(s.rms_rad), rms_deg=_list(s.rms_deg), max_angle_rad=_num(s.max_angle_rad),
-                     max_angle_deg=_num(s.max_angle_deg), harmonics=harmonics)
+                     max_angle_deg=_num(s.max_angle_deg), max_tilt_rad=_num(s.max_tilt_rad),
+                     max_tilt_deg=_num(s.max_tilt_deg), harmonics=harmonics)
 
 
 def check_out(c: NonlinearCheck) -> NonlinearCheckOut:

@@ -301,6 +301,11 @@ class SourceOut(ResponseModel):
     max_angle_rad: float | None = Field(
         description="Largest small-angle rotation |alpha| from the nominal attitude (rad).")
     max_angle_deg: float | None = Field(description="The same in degrees (deg).")
+    max_tilt_rad: float | None = Field(
+        description="Largest tilt of the body x axis (nominally radial) off the local vertical, sqrt(alpha_y^2 + "
+        "alpha_z^2): what a nadir- or zenith-pointing payload on that axis sees; a turn about the vertical "
+        "itself (alpha_x) does not tilt it (rad).")
+    max_tilt_deg: float | None = Field(description="The same in degrees (deg).")
     harmonics: list[HarmonicOut] = Field(description="Static part (k = 0) and each orbit harmonic, k ascending.")
 
 

@@ -290,3 +290,21 @@ def test_a_larger_plant_plugs_in():
     damped_zero = pointing_budget([150.0, 150.0, 250.0], ORBIT, [dist.constant_torque([0, 0, 1e-7])],
                                   rate_damping_n_m_s=[1.0, 1.0, 1.0]).sources[0]
     assert not damped_zero.bounded and damped_zero.resonant_mode == "pitch"  # a damper adds no stiffness
+
+
+def test_tilt_of_the_radial_axis_against_its_definition_and_the_yaw_limit():
+    """The tilt is that of the body x axis (first column of A_B/LVLH^T = (1, alpha_z, -alpha_y) to
+    first order): a pure turn about x (yaw about the vertical) leaves it at zero; a pitch torque
+    tilts it by the whole angle; a mixed, harmonic case against a dense sampling of angles_at."""
+    yaw = pointing_budget(LAGRANGE, ORBIT, [dist.constant_torque([1e-6, 0.0, 0.0])]).sources[0]
+    assert yaw.max_angle_rad > 0 and yaw.max_tilt_rad == 0.0
+    pitch = pointing_budget(LAGRANGE, ORBIT, [dist.constant_torque([0.0, 0.0, 1e-6])]).sources[0]
+    assert pitch.max_tilt_rad == pytest.approx(pitch.max_angle_rad, rel=ROUNDING)
+    mixed = pointing_budget(LAGRANGE, ORBIT, [dist.constant_torque([1e-6, 3e-7, -2e-7]),
+                                              dist.harmonic_torque(2, [0, 4e-7, 1e-7], [2e-7, 0, -3e-7])]).total
+    t = np.linspace(0.0, ORBIT.period_s, 200_001)
+    sampled = np.max(np.hypot(*angles_at(mixed, t, N)[:, 1:].T))
+    # the budget refines the maximum between samples: at least the sampled one, and within the
+    # curvature error of a 2e5-point sampling of a 2-harmonic curve (~1e-9 relative)
+    assert sampled * (1 - ROUNDING) <= mixed.max_tilt_rad <= sampled * (1 + 1e-8)
+    assert mixed.max_tilt_rad < mixed.max_angle_rad
