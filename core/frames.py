@@ -4,6 +4,11 @@ All matrices are direction-cosine matrices that map components: ``v_B = A_BL @ v
 Quaternions are scalar first, ``q = [q0, q1, q2, q3]``, and represent the same A_BL
 (Hamilton product, ``q' = 1/2 q (x) [0, omega_rel]``). Functions accept stacked inputs
 (leading batch dimensions) where the docstring says so.
+
+Every Euler angle read off a rotation (here, in core.conventions, the nonlinear histories, the
+equilibria) lies in one interval, (-pi, pi] ((-180, 180] in degrees), with angles within a few ulp
+of the cut at pi on every code path: :func:`canonical_angle`. The linear model's angles are
+small-angle state variables, not read off a rotation, and are returned as integrated.
 """
 
 import numpy as np
@@ -89,6 +94,46 @@ def euler_123_singular(dcm: npt.ArrayLike, tol: float = EULER_SINGULARITY_TOL) -
     return np.hypot(d[..., 0, 0], d[..., 1, 0]) < tol
 
 
+ANGLE_CUT_TOL = 8 * float(np.spacing(np.pi))
+"""Half-width (rad, ~3.6e-15) of the band about the cut +-pi that :func:`canonical_angle` maps to pi.
+
+An angle read off a rotation (arctan2 of quaternion components, a sum of two half angles) carries a
+few ulp of pi of rounding, and two code paths to the same attitude (one more matrix product, a
+different SIMD loop) may differ by a few more: an angle at the cut then lands on either side of it
+(-3.1415926535897927 on one path, 3.141592653589793 on the other). 8 ulp of pi covers that, and
+moving an angle by it moves its rotation matrix by ~4e-15, rounding-sized next to the 1e-13 of the
+round trips."""
+
+_PI_CUT = np.pi - ANGLE_CUT_TOL
+
+
+def canonical_angle(angle: npt.ArrayLike) -> FloatArray:
+    """The angle (rad) in the canonical interval (-pi, pi], the one every angle result is given in.
+
+    Parameters
+    ----------
+    angle : float or array (rad), any shape.
+
+    Returns
+    -------
+    Array of angle's shape (rad): angle minus the whole turns (multiples of float 2 pi) that bring it
+    into (-pi, pi]; within ANGLE_CUT_TOL of the cut (+-pi) it is pi exactly, whichever side it came
+    from, so every code path gives one answer there; -0.0 becomes 0.0; NaN and +-inf give NaN.
+    Angles already inside (-pi + ANGLE_CUT_TOL, pi - ANGLE_CUT_TOL) come back unchanged, bit for bit.
+    In degrees the interval is (-180, 180]: np.degrees maps pi to 180 exactly and the smallest
+    angle returned, -pi + ANGLE_CUT_TOL, to above -180.
+    """
+    a = np.asarray(angle, dtype=float)
+    inside = (a > -_PI_CUT) & (a < _PI_CUT)  # False for NaN
+    if np.all(inside):
+        return a + 0.0  # a copy, -0.0 -> 0.0
+    with np.errstate(invalid="ignore"):  # +-inf -> NaN
+        turned = np.remainder(a, 2 * np.pi)  # [0, 2 pi]: fmod is exact, then one rounded + 2 pi if negative
+    turned = np.where(turned > np.pi, turned - 2 * np.pi, turned)
+    turned = np.where((turned >= _PI_CUT) | (turned <= -_PI_CUT), np.pi, turned)
+    return np.where(inside, a, turned) + 0.0
+
+
 EULER_SEQUENCES = {"euler_123": (1, 2, 3), "euler_321": (3, 2, 1), "euler_313": (3, 1, 3)}
 """Axes (i, j, k) of each Euler sequence: A = R_k(t3) R_j(t2) R_i(t1) (passive rotations as :func:`a_123`)."""
 
@@ -147,12 +192,7 @@ def _euler_from_quaternion(q: FloatArray, sequence: str) -> FloatArray:
     if not symmetric:
         e2 = e2 * sign
         e1 = e1 - np.pi / 2
-    return np.stack([_wrap(e2), e1, _wrap(e0)], axis=-1)
-
-
-def _wrap(angle: FloatArray) -> FloatArray:
-    """Angle (rad) in (-pi, pi]."""
-    return np.where(angle <= -np.pi, angle + 2 * np.pi, np.where(angle > np.pi, angle - 2 * np.pi, angle))
+    return np.stack([e2, e1, e0], axis=-1)  # e0, e2 in [-2 pi, 2 pi]: euler_from_dcm wraps them
 
 
 def euler_from_dcm(dcm: npt.ArrayLike, sequence: str, strict: bool = False,
@@ -171,7 +211,9 @@ def euler_from_dcm(dcm: npt.ArrayLike, sequence: str, strict: bool = False,
     tol : float
         Dimensionless.
 
-    Ranges as in the module docstring. The angles reproduce ``dcm`` to rounding everywhere,
+    Ranges (core.conventions' docstring): theta2 in [-pi/2, pi/2] (1-2-3, 3-2-1) or [0, pi] (3-1-3),
+    theta1 and theta3 in (-pi, pi], every angle through :func:`canonical_angle` (so an angle at the
+    cut is pi on every code path). The angles reproduce ``dcm`` to rounding everywhere,
     near the singularity too (see _euler_from_quaternion); at the singularity itself (distance
     below EULER_FOLD_TOL) theta3 = 0 is returned with theta1 carrying the sum or difference.
     """
@@ -191,7 +233,7 @@ def euler_from_dcm(dcm: npt.ArrayLike, sequence: str, strict: bool = False,
     if np.any(fold):
         angles[..., 0] = np.where(fold, _folded_theta1(d, sequence), angles[..., 0])
         angles[..., 2] = np.where(fold, 0.0, angles[..., 2])
-    return angles + 0.0  # -0.0 -> 0.0
+    return canonical_angle(angles)
 
 
 def euler_123_from_dcm(dcm: npt.ArrayLike, strict: bool = False, tol: float = EULER_SINGULARITY_TOL) -> FloatArray:

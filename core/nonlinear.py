@@ -30,7 +30,7 @@ from ._types import FloatArray
 from ._validate import finite_float, positive_float
 from .disturbance_tables import Extensions, extensions
 from .errors import InputError
-from .frames import EULER_SINGULARITY_TOL, dcm_from_quaternion
+from .frames import EULER_SINGULARITY_TOL, canonical_angle, dcm_from_quaternion
 from .inertia import principal_moments
 from .integrators import kernels
 from .integrators.kernels import (
@@ -249,6 +249,7 @@ def finish_history(prep: PreparedRun, run: KernelRun) -> TimeHistory:
         y, t * n, prep.params, np.ascontiguousarray(prep.moments, dtype=float), n, orbit.mu_m3_s2,
         orbit.semi_major_axis_m, EULER_SINGULARITY_TOL, q, alpha, alpha_dot, omega, tq, jac,
     )
+    alpha = canonical_angle(alpha)  # the kernel's atan2 gives [-pi, pi], and -pi or pi by the last bit at the cut
     diagnostics = _diagnostics(run, prep.rtol, orbit)
     if conserved and prep.ext is not None:
         jac = jac + _jacobi_extension(prep, run.y, q, omega, n)

@@ -7,12 +7,15 @@ from hypothesis import strategies as st
 
 from core.errors import EulerSingularityError
 from core.frames import (
+    ANGLE_CUT_TOL,
     a_123,
     a_123_small,
     a_lvlh,
+    canonical_angle,
     dcm_from_quaternion,
     euler_123_from_dcm,
     euler_123_singular,
+    euler_from_dcm,
     euler_rates_from_omega,
     omega_from_euler_rates,
     omega_linearised,
@@ -196,3 +199,95 @@ def test_batched_inputs_keep_their_shape():
     assert a_123(alpha).shape == (4, 5, 3, 3)
     assert euler_123_from_dcm(a_123(alpha)).shape == (4, 5, 3)
     assert quaternion_from_dcm(a_123(alpha)).shape == (4, 5, 4)
+
+
+# ---------------------------------------------------------------- the canonical interval (-pi, pi]
+
+ULP_PI = float(np.spacing(np.pi))
+WHOLE_TURNS_TOL = 1e-9
+"""|(x - canonical_angle(x)) / 2 pi - k| for |x| <= 1e6 rad: the subtraction rounds at ulp(1e6) ~ 1e-10 rad
+(2e-11 of a turn), whole turns are of float 2 pi (2.4e-16 short of 2 pi each, 4e-11 over 1.6e5 turns),
+plus at most ANGLE_CUT_TOL moved at the cut; 1e-9 of a turn is a factor 10 above that."""
+
+
+def in_canonical_set(x) -> bool:
+    """Every value pi exactly or strictly inside the cut's band: (-pi + tol, pi - tol) or {pi}."""
+    x = np.asarray(x, dtype=float)
+    return bool(np.all((x == np.pi) | (np.abs(x) < np.pi - ANGLE_CUT_TOL)))
+
+
+ROUND_TRIP_AT_CUT = NEAR_SINGULAR_ROUND_TRIP + 3 * ANGLE_CUT_TOL
+"""max |A(angles(A)) - A| for any angles: the extraction's rounding (NEAR_SINGULAR_ROUND_TRIP), plus each of
+the three angles moved by at most ANGLE_CUT_TOL at the cut, which moves A by at most as much (|dA/dtheta| = 1)."""
+
+near_cut = st.builds(lambda sign, k: sign * np.pi + k * ULP_PI, st.sampled_from([-1.0, 1.0]), st.integers(-8, 8))
+near_odd_turns = st.builds(lambda m, k: (2 * m + 1) * np.pi + k * ULP_PI, st.integers(-2, 1), st.integers(-2, 2))
+near_whole_turns = st.builds(lambda m, d: m * 2 * np.pi + d, st.integers(-1000, 1000),
+                             st.floats(-1e-6, 1e-6, allow_subnormal=True))
+special_angles = st.sampled_from([0.0, -0.0, np.pi, -np.pi, 2 * np.pi, -2 * np.pi, 5e-324, -5e-324, 1e308, -1e308])
+any_angle = st.one_of(st.floats(allow_nan=False, allow_infinity=False), near_cut, near_odd_turns, near_whole_turns,
+                      special_angles)
+
+
+@given(any_angle)
+@example(-3.1415926535897927)  # 1 ulp above -pi: one path's alpha_z where another gave pi
+@example(-np.pi)
+@example(-0.0)
+@example(1e308)
+def test_canonical_angle_lies_in_minus_pi_to_pi(x):
+    w = canonical_angle(x)
+    assert np.isfinite(w) and -np.pi < w <= np.pi
+    assert in_canonical_set(w)
+    assert not np.signbit(w) or w < 0  # no -0.0
+    assert 180.0 >= np.degrees(w) > -180.0  # the interval in degrees: (-180, 180]
+
+
+@given(st.floats(-1e6, 1e6).filter(lambda x: x != 0.0) | near_cut | near_odd_turns | near_whole_turns)
+def test_canonical_angle_removes_whole_turns_only(x):
+    turns = (x - float(canonical_angle(x))) / (2 * np.pi)
+    assert abs(turns - round(turns)) <= WHOLE_TURNS_TOL
+
+
+@given(near_cut | near_odd_turns)
+def test_canonical_angle_maps_the_cut_to_pi_from_both_sides(x):
+    assert float(canonical_angle(x)) == np.pi  # exact: one answer at the cut, whichever side it came from
+
+
+@given(st.floats(-np.pi + ANGLE_CUT_TOL, np.pi - ANGLE_CUT_TOL, exclude_min=True, exclude_max=True))
+def test_canonical_angle_keeps_angles_inside_bit_for_bit(x):
+    # exact on purpose: an angle away from the cut is returned unchanged, so results elsewhere keep every bit
+    assert float(canonical_angle(x)) == x + 0.0
+
+
+@given(any_angle)
+def test_canonical_angle_is_idempotent(x):
+    w = canonical_angle(x)
+    assert canonical_angle(w).tobytes() == w.tobytes()  # bit for bit, -0.0 vs 0.0 included
+
+
+def test_canonical_angle_keeps_shapes_and_gives_nan_for_non_finite():
+    x = np.array([[np.pi, -np.pi, 0.0], [-0.0, 7.0, -7.0]])
+    w = canonical_angle(x)
+    assert w.shape == x.shape
+    np.testing.assert_array_equal(w, [[np.pi, np.pi, 0.0], [0.0, 7.0 - 2 * np.pi, -7.0 + 2 * np.pi]])
+    assert not np.any(np.signbit(w[1, :1]))
+    assert np.all(np.isnan(canonical_angle([np.nan, np.inf, -np.inf])))
+
+
+def test_the_cut_is_pi_on_both_paths_of_the_euler_extraction():
+    """alpha_x a hair below pi used to come back a hair above -pi (-3.1415926535897922)."""
+    back = euler_123_from_dcm(a_123([3.1415926535897927, -1.5, 1.0]))
+    assert back[0] == np.pi  # exact: the cut has one side
+    # the same attitude reached the other way round the cut gives the same angle
+    assert euler_123_from_dcm(a_123([-3.1415926535897927, -1.5, 1.0]))[0] == np.pi
+
+
+@settings(max_examples=300)
+@given(st.sampled_from(["euler_123", "euler_321", "euler_313"]), st.tuples(any_angle, any_angle, any_angle))
+def test_every_sequence_returns_canonical_angles(sequence, angles):
+    from core.conventions import dcm_from_euler
+
+    d = dcm_from_euler(np.array(angles), sequence)
+    back = euler_from_dcm(d, sequence)
+    assert in_canonical_set(back)
+    assert np.max(np.abs(dcm_from_euler(back, sequence) - d)) <= ROUND_TRIP_AT_CUT

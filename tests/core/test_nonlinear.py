@@ -12,7 +12,7 @@ from scipy.integrate._ivp import dop853_coefficients as scipy_dop853
 
 from core import nonlinear
 from core.errors import InputError
-from core.frames import EULER_SINGULARITY_TOL, a_123, quaternion_from_dcm
+from core.frames import ANGLE_CUT_TOL, EULER_SINGULARITY_TOL, a_123, quaternion_from_dcm
 from core.integrators import dop853_tableau, kernels
 from core.nonlinear import simulate_nonlinear
 from core.orbit import circular_orbit
@@ -273,3 +273,14 @@ def test_warm_up_compiles_everything_a_request_needs():
     simulate_nonlinear(moments_view, ORBIT, [0.01, 0, 0], [0, 0, 0], t)
     nonlinear.simulate_metrics(LAGRANGE, ORBIT, [0.01, 0, 0], [0, 0, 0], t)
     assert _signature_counts() == before  # no compilation on a user's request
+
+
+@pytest.mark.parametrize("alpha0", [[np.pi, 0.0, 0.0], [-np.pi, 0.0, 0.0], [0.0, 0.0, -np.pi]])
+def test_history_angles_are_canonical_at_the_cut(alpha0):
+    """A relative equilibrium turned half a turn: its angle sits on the cut; the compiled atan2 gave -pi."""
+    h = simulate_nonlinear(LAGRANGE, ORBIT, alpha0, [0, 0, 0], sample_times(ORBIT.period_s, 41))
+    a = h.alpha_rad
+    assert np.all((a == np.pi) | (np.abs(a) < np.pi - ANGLE_CUT_TOL)), "an angle on or near the cut's -pi side"
+    assert not np.any(np.signbit(a) & (a == 0.0)), "-0.0 in the angles"
+    axis = int(np.flatnonzero(alpha0)[0])
+    assert a[0, axis] == np.pi  # exact: the same attitude from +pi and from -pi is one angle
