@@ -5,6 +5,7 @@ header deadline and shutdown grace period of app.server.
 """
 
 import logging
+import time
 from contextlib import asynccontextmanager
 
 import anyio.to_thread
@@ -12,6 +13,7 @@ from fastapi import FastAPI
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.openapi.docs import get_redoc_html
 from fastapi_offline import FastAPIOffline
+from prometheus_client import Gauge
 from starlette.requests import Request
 from starlette.responses import HTMLResponse
 
@@ -105,15 +107,46 @@ ROUTERS += (equilibria.router, damper_design.router)
 ROUTERS += (pointing_budget.router,)
 
 
+WARM_UP_MODULES = (nonlinear, eccentric_pitch)
+"""The modules with compiled (numba) kernels; each one's warm_up() calls every kernel once on a tiny problem."""
+
+
+async def warm_up_kernels(app: FastAPI) -> dict[str, float]:
+    """Load (warm cache) or compile (cold: ~15 to 60 s) every compiled kernel before the server answers.
+
+    uvicorn opens its port only after the lifespan's start-up has returned, so no request ever waits
+    for a compilation inside its GG_COMPUTE_TIMEOUT_S. Seconds per module are kept in
+    app.state.warm_up_s, logged, and published as gg_warm_up_seconds{module} on /metrics.
+    """
+    seconds: dict[str, float] = {}
+    for module in WARM_UP_MODULES:
+        start = time.perf_counter()
+        try:
+            await anyio.to_thread.run_sync(module.warm_up)
+        except Exception:  # the service still answers; the first simulation compiles instead
+            log.exception("%s.warm_up failed", module.__name__)
+            continue
+        seconds[module.__name__] = time.perf_counter() - start
+    metrics = getattr(app.state, "metrics", None)
+    if metrics is not None:
+        gauge = getattr(app.state, "warm_up_gauge", None)
+        if gauge is None:  # one gauge per app (its lifespan may run more than once, e.g. TestClient)
+            gauge = app.state.warm_up_gauge = Gauge(
+                "gg_warm_up_seconds", "Time the start-up took to load or compile a module's kernels, before "
+                "the port opened (s); absent with GG_WARM_UP=false.", ["module"], registry=metrics.registry)
+        for name, s in seconds.items():
+            gauge.labels(name).set(s)
+    # uvicorn's own logger: the line lands between its "Waiting for application startup." and the port opening
+    logging.getLogger("uvicorn.error").info(
+        "compiled kernels ready in %.2f s (%s)", sum(seconds.values()),
+        ", ".join(f"{name} {s:.2f} s" for name, s in seconds.items()))
+    return seconds
+
+
 @asynccontextmanager
 async def lifespan(app: FastAPI):
     install_limiter(app)
-    if app.state.settings.warm_up:
-        for module in (nonlinear, eccentric_pitch):  # the compiled integrators: load or compile them now
-            try:
-                await anyio.to_thread.run_sync(module.warm_up)
-            except Exception:  # the service still answers; the first simulation compiles instead
-                log.exception("%s.warm_up failed", module.__name__)
+    app.state.warm_up_s = await warm_up_kernels(app) if app.state.settings.warm_up else {}
     sweep_service = service_for(app)
     sweep_service.start()  # resumes sweeps a stopped server left unfinished
     yield

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 
-from app.main import create_app
+from app.main import WARM_UP_MODULES, create_app
 from app.settings import Settings
 
 LAGRANGE = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}}
@@ -25,6 +25,15 @@ def make_client(**settings) -> TestClient:
         here = Path(os.environ["GG_SWEEPS_DB_PATH"]).parent
         settings["sweeps_db_path"] = str(Path(tempfile.mkdtemp(prefix="client-", dir=here)) / "sweeps.sqlite3")
     return TestClient(create_app(Settings(warm_up=False, **settings)))
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _compiled_kernels():
+    """Every compiled kernel loaded, or on a cold numba cache compiled (~15 s on a quiet machine, a minute on a
+    loaded one), once before any app test: the apps here run with warm_up=False, and a request that compiled
+    would spend that inside its GG_COMPUTE_TIMEOUT_S and answer 503 on a busy machine."""
+    for module in WARM_UP_MODULES:
+        module.warm_up()
 
 
 @pytest.fixture(scope="module")
