@@ -14,7 +14,7 @@ ifndef HYPOTHESIS_SEED
 HYPOTHESIS_SEED := $(shell od -An -N4 -tu4 /dev/urandom | tr -d ' ')
 endif
 
-.PHONY: serve test test-random openapi client clean
+.PHONY: serve test test-random test-narrow openapi client clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -47,6 +47,23 @@ test-random: $(VENV)/.stamp-test
 		--hypothesis-seed=$(HYPOTHESIS_SEED) \
 		|| { rc=$$?; [ $$rc -eq 5 ] && exit 0; \
 		     echo "random property run failed: replay with make test-random HYPOTHESIS_SEED=$(HYPOTHESIS_SEED)"; exit $$rc; }
+
+# The fast subset again with numpy's runtime CPU dispatch narrowed to its baseline: every dispatched
+# feature this machine has (numpy's __cpu_dispatch__ that __cpu_features__ finds here, computed now)
+# goes into NPY_DISABLE_CPU_FEATURES, so numpy runs the loops a machine without them runs, and a test
+# that holds only on one instruction set's last bit fails here (docs/operations.md). .ci/run runs it
+# after `make test`. Nothing to narrow (a baseline-only machine): the run would repeat `make test`'s.
+NPY_DISPATCHED_HERE = from numpy._core._multiarray_umath import __cpu_dispatch__ as d, __cpu_features__ as f; \
+	print(" ".join(x for x in d if f.get(x)))
+NPY_NARROWED_CHECK = from numpy._core._multiarray_umath import __cpu_dispatch__ as d, __cpu_features__ as f; \
+	on = [x for x in d if f.get(x)]; assert not on, f"still dispatched: {on}"
+test-narrow: $(VENV)/.stamp-test
+	@features="$$($(BIN)/python -c '$(NPY_DISPATCHED_HERE)')"; \
+	if [ -z "$$features" ]; then echo "numpy dispatches nothing beyond its baseline here: no narrowed run"; exit 0; fi; \
+	echo "fast tests with NPY_DISABLE_CPU_FEATURES=\"$$features\""; \
+	export NPY_DISABLE_CPU_FEATURES="$$features"; \
+	$(BIN)/python -c '$(NPY_NARROWED_CHECK)' && \
+	$(BIN)/python -m pytest -p no:cacheprovider --hypothesis-profile=ci -m "not slow" $(PYTEST_ARGS)
 
 openapi: $(VENV)/.stamp-run
 	$(BIN)/python -m app.openapi

@@ -94,16 +94,28 @@ def _readme_code_lines():
 
 
 def test_ci_script_runs_make_test_and_only_what_the_readme_tells_a_user():
+    """The README's set-up and `make test`, then `make test-narrow` (the fast subset with numpy's CPU
+    dispatch narrowed, which the README names beside the fast subset)."""
     text = (ROOT / ".ci" / "run").read_text()
     lines = [line.strip() for line in text.splitlines() if line.strip() and not line.strip().startswith("#")]
     assert text.startswith("#!/usr/bin/env bash\n")
     assert "set -euo pipefail" in lines
     commands = [line for line in lines if line != "set -euo pipefail" and not line.startswith("cd ")
                 and not CI_GUARDS.match(line)]
-    assert commands[-1] == "make test"
+    assert commands[-2:] == ["make test", "make test-narrow"]
+    assert "`make test-narrow`" in (ROOT / "README.md").read_text()
     readme = _readme_code_lines()
-    for command in commands[:-1]:
+    for command in commands[:-2]:
         assert command in readme, f".ci/run runs {command!r}, which the README does not tell a user"
+
+
+def test_make_test_narrow_disables_what_numpy_dispatches_here_and_runs_the_fast_subset():
+    make = (ROOT / "Makefile").read_text()
+    recipe = re.search(r"^test-narrow:.*\n((?:\t.*\n)+)", make, flags=re.M).group(1)
+    assert "$(NPY_DISPATCHED_HERE)" in recipe and 'export NPY_DISABLE_CPU_FEATURES="$$features"' in recipe
+    assert '-m pytest -p no:cacheprovider --hypothesis-profile=ci -m "not slow" $(PYTEST_ARGS)' in recipe
+    computed = re.search(r"^NPY_DISPATCHED_HERE = (.*\\\n\t.*)$", make, flags=re.M).group(1).replace("\\\n\t", " ")
+    assert "__cpu_dispatch__" in computed and "__cpu_features__" in computed  # computed at run time, not a list
 
 
 def _pins(name):
