@@ -152,6 +152,8 @@ def test_linear_model_matches_core(client):
     body = r.json()
     lm = linear_model(MOMENTS, N)
     a = np.array(body["state_matrix"])
+    # exact on purpose here and below: the endpoint calls the same core function in this process, and JSON
+    # carries every float bit for bit (repr round-trips), so any difference is the service changing a value
     np.testing.assert_array_equal(a, lm.state_matrix)
     assert body["state_names"] == ["alpha_x", "alpha_y", "alpha_z", "alpha_dot_x", "alpha_dot_y", "alpha_dot_z"]
     assert body["state_units"] == ["rad", "rad", "rad", "rad/s", "rad/s", "rad/s"]
@@ -223,7 +225,7 @@ def test_simulate_nonlinear_matches_core(client):
     expected = simulate_nonlinear(MOMENTS, ORBIT, np.full(3, DEG), np.zeros(3), t).columns()
     series = body["series"]
     assert list(series) == list(expected)
-    for name, column in expected.items():
+    for name, column in expected.items():  # exact: one code path (core.nonlinear) run twice in one process
         np.testing.assert_array_equal(np.array(series[name], dtype=float), column, err_msg=name)
     assert series["time_s"][0] == 0.0 and series["time_s"][-1] == pytest.approx(2 * ORBIT.period_s, rel=1e-15)
     assert len({len(v) for v in series.values()}) == 1
@@ -270,7 +272,7 @@ def test_simulate_csv_has_the_same_columns(client):
     rows = list(csv.reader(io.StringIO(r.text)))
     assert rows[0] == list(json_body["series"])
     assert len(rows) == 1 + 201
-    for j, name in enumerate(rows[0]):
+    for j, name in enumerate(rows[0]):  # exact: one history, written as CSV and as JSON (both repr round-trip)
         np.testing.assert_array_equal([float(row[j]) for row in rows[1:]], json_body["series"][name], err_msg=name)
 
 

@@ -16,6 +16,10 @@ D = principal_axes(TENSOR).dcm_body_from_given
 ORBIT = {"altitude_km": 500.0}
 RADIUS_M = 6378.137e3 + 500e3
 
+ROUNDING_RAD = 1e-14
+"""Angles of one attitude reached through D and D^T (two more 3x3 products, then the extraction): each step
+rounds at ~1e-16, so the two agree to a few 1e-16 rad; 1e-14 leaves a factor ~30 for other instruction sets."""
+
 SAME_RUN = 1e-9
 """Given- and principal-axes requests of one motion integrate from initial states that differ by a round
 trip through the other axes' angles (~1e-16 rad); the adaptive integrator turns that into ~1e-12 relative."""
@@ -141,7 +145,10 @@ def test_convert_given_to_given_in_another_frame_keeps_the_body(client):
     without = client.post("/v1/attitude/convert", json={
         "values": q, "from": {"frame": "vvlh", "representation": "quaternion_scalar_first"},
         "to": {"frame": "lvlh", "representation": "euler_123"}}).json()
-    np.testing.assert_allclose(with_body["to"]["values"], without["to"]["values"], rtol=0, atol=1e-14)
+    # not modulo 2 pi on purpose: alpha_z is at the cut (pi), and both paths must give it on the same side
+    # (the given-axes path once gave -3.1415926535897927 where the plain one gave pi: core.frames.canonical_angle)
+    assert with_body["to"]["values"][2] == without["to"]["values"][2] == np.pi
+    np.testing.assert_allclose(with_body["to"]["values"], without["to"]["values"], rtol=0, atol=ROUNDING_RAD)
     assert without["inertia"] is None
 
 

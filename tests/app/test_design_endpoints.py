@@ -526,6 +526,10 @@ def test_mass_properties_of_the_dumbbell(client):
     assert "the masses lie on a line" in r.json()["detail"]
 
 
+EIGH_ROUNDING = 1e-15
+"""Entries of unit eigenvectors from numpy's eigh: a few ulp of 1 on any LAPACK kernel."""
+
+
 def test_mass_model_in_torque_gives_the_exact_point_mass_torque_to_first_order(client):
     # six point masses, symmetric: a diagonal tensor with distinct moments, centre of mass at the origin
     pts = [(20.0, [3.0, 0, 0]), (20.0, [-3.0, 0, 0]), (15.0, [0, 2.0, 0]), (15.0, [0, -2.0, 0]),
@@ -540,7 +544,8 @@ def test_mass_model_in_torque_gives_the_exact_point_mass_torque_to_first_order(c
     assert inertia["mass_model"]["center_of_mass_m"] == [0.0, 0.0, 0.0]
     np.testing.assert_allclose(inertia["principal_moments_kg_m2"],
                                np.diag(inertia["mass_model"]["inertia_tensor_kg_m2"]))
-    np.testing.assert_array_equal(inertia["dcm_body_from_given"], np.eye(3))
+    # LAPACK's eigh of a diagonal tensor: the identity, exact with today's OpenBLAS but not promised by it
+    np.testing.assert_allclose(inertia["dcm_body_from_given"], np.eye(3), rtol=0, atol=EIGH_ROUNDING)
     pm = out["point_masses"]
     np.testing.assert_allclose(out["first_order_n_m"], pm["first_order_n_m"], rtol=1e-13, atol=1e-22)
     c = a_123(np.radians(alpha))[:, 0]
@@ -667,7 +672,7 @@ def test_conversions_round_trip_through_the_endpoint(client, rep_angles, f_in, f
     assert there["from"]["representation"] == rep_in and there["to"]["representation"] == rep_out
     back = convert(client, there["to"]["values"], dst, src)
     if not there["to"]["singular"]:
-        # equal modulo 2 pi: an angle at the cut (pi) may come back as -pi + an ulp, both in (-pi, pi]
+        # equal modulo 2 pi: an angle given as -pi (or beyond +-pi) comes back in (-pi, pi], the cut at pi
         turn = 360.0 if unit == "deg" else 2.0 * np.pi
         diff = np.asarray(back["to"]["values"]) - np.asarray(values)
         np.testing.assert_allclose(diff - turn * np.round(diff / turn), 0.0, rtol=0,
@@ -694,6 +699,8 @@ def test_quaternions_round_trip_exactly_enough(client, q, f_in, f_out, rep):
 def test_vvlh_nominal_is_the_internal_singularity_and_stays_exact(client):
     out = convert(client, [1, 0, 0, 0], {"frame": "vvlh", "representation": "quaternion_scalar_first"},
                   {"frame": "lvlh", "representation": "euler_123", "unit": "deg"})
+    # exact on purpose: the matrix's entries are 0 and +-1, so every product is exact and the angles are
+    # arctan2 of exact values (+-pi/2 on any correctly rounded libm): nothing here depends on rounding
     assert out["to"]["values"] == [-90.0, -90.0, 0.0] and out["to"]["singular"] and out["internal"]["singular"]
     np.testing.assert_array_equal(out["internal"]["dcm_body_from_lvlh"], cv.frame_dcm("vvlh"))
     # body z (nadir) is -x LVLH: the radial direction in body axes is -z

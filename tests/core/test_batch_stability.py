@@ -33,6 +33,8 @@ in case numpy's vectorised sqrt differs from its scalar path."""
 def assert_row_matches_scalar(res, i, moments, n):
     kx, ky, kz = (float(v) for v in k_parameters(*moments))
     r = classify(kx, ky, kz)
+    # exact on purpose: K and the conditions are + - * / of the moments, correctly rounded (IEEE 754) in
+    # numpy's vectorised loops on every instruction set as in the scalar path; only roots may differ (FREQ_RTOL)
     np.testing.assert_array_equal(res.k[i], [kx, ky, kz])
     assert VERDICTS[res.verdict[i]] == r.verdict
     assert VERDICTS[res.pitch[i]] == r.pitch
