@@ -653,6 +653,11 @@ EULERS = ("euler_123", "euler_321", "euler_313")
 QUATS = ("quaternion_scalar_first", "quaternion_scalar_last")
 
 
+NEAR_SINGULAR_ANGLE_NOISE = 1e-15
+"""Rounding of the matrix entries (a few 1.1e-16, from the degree conversion and the frame product) that
+becomes rad of alpha_x, alpha_z divided by the distance |cos(alpha_y)| to the singularity (x 3 margin)."""
+
+
 def convert(client, values, src, dst, status=200):
     return post(client, "/v1/attitude/convert", {"values": values, "from": src, "to": dst}, status)
 
@@ -681,8 +686,14 @@ def test_conversions_round_trip_through_the_endpoint(client, rep_angles, f_in, f
                                atol=1e-13)
     # the internal attitude is what core.conventions says
     want = cv.to_internal(angles, f_in, rep_in)
-    diff = np.asarray(there["internal"]["alpha_rad"]) - want.alpha_123_rad  # modulo 2 pi, as above
-    np.testing.assert_allclose(diff - 2.0 * np.pi * np.round(diff / (2.0 * np.pi)), 0.0, rtol=0, atol=1e-13)
+    got = np.asarray(there["internal"]["alpha_rad"])
+    np.testing.assert_allclose(a_123(got), a_123(want.alpha_123_rad), rtol=0, atol=1e-13)
+    # the angles themselves modulo 2 pi, as above; alpha_x and alpha_z are ill-conditioned near the 1-2-3
+    # singularity (the VVLH nominal is on it), so a unit conversion's rounding grows there by 1 / |cos(alpha_y)|
+    diff = got - want.alpha_123_rad
+    distance = max(abs(float(np.cos(want.alpha_123_rad[1]))), 1e-300)
+    np.testing.assert_allclose(diff - 2.0 * np.pi * np.round(diff / (2.0 * np.pi)), 0.0, rtol=0,
+                               atol=1e-13 + NEAR_SINGULAR_ANGLE_NOISE / distance)
 
 
 @settings(max_examples=30)
