@@ -826,3 +826,14 @@ def test_batch_csv_cells_are_numbers_only(client, text, message):
     r = client.post("/v1/batch/stability?altitude_km=500", content=text.encode(), headers={"Content-Type": "text/csv"})
     assert r.status_code == 422, r.text
     assert re.search(message, r.json()["detail"]), r.json()
+
+
+@pytest.mark.parametrize("rep", EULERS)
+def test_an_angle_at_the_cut_is_180_deg_from_either_side(client, rep):
+    """(-180, 180] in degrees: a first angle an ulp either side of the cut comes back as 180 exactly."""
+    got = []
+    for first in (179.99999999999997, -179.99999999999997, 180.0, -180.0):
+        src = {"frame": "lvlh", "representation": rep, "unit": "deg"}
+        out = convert(client, [first, 50.0, 20.0], src, {"frame": "lvlh", "representation": rep, "unit": "deg"})
+        got.append(out["to"]["values"][0])
+    assert got == [180.0] * 4  # exact on purpose: the cut has one side on every path
