@@ -526,6 +526,10 @@ def test_mass_properties_of_the_dumbbell(client):
     assert "the masses lie on a line" in r.json()["detail"]
 
 
+EIGH_ROUNDING = 1e-15
+"""Entries of unit eigenvectors from numpy's eigh: a few ulp of 1 on any LAPACK kernel."""
+
+
 def test_mass_model_in_torque_gives_the_exact_point_mass_torque_to_first_order(client):
     # six point masses, symmetric: a diagonal tensor with distinct moments, centre of mass at the origin
     pts = [(20.0, [3.0, 0, 0]), (20.0, [-3.0, 0, 0]), (15.0, [0, 2.0, 0]), (15.0, [0, -2.0, 0]),
@@ -540,7 +544,8 @@ def test_mass_model_in_torque_gives_the_exact_point_mass_torque_to_first_order(c
     assert inertia["mass_model"]["center_of_mass_m"] == [0.0, 0.0, 0.0]
     np.testing.assert_allclose(inertia["principal_moments_kg_m2"],
                                np.diag(inertia["mass_model"]["inertia_tensor_kg_m2"]))
-    np.testing.assert_array_equal(inertia["dcm_body_from_given"], np.eye(3))
+    # LAPACK's eigh of a diagonal tensor: the identity, exact with today's OpenBLAS but not promised by it
+    np.testing.assert_allclose(inertia["dcm_body_from_given"], np.eye(3), rtol=0, atol=EIGH_ROUNDING)
     pm = out["point_masses"]
     np.testing.assert_allclose(out["first_order_n_m"], pm["first_order_n_m"], rtol=1e-13, atol=1e-22)
     c = a_123(np.radians(alpha))[:, 0]
@@ -648,6 +653,11 @@ EULERS = ("euler_123", "euler_321", "euler_313")
 QUATS = ("quaternion_scalar_first", "quaternion_scalar_last")
 
 
+NEAR_SINGULAR_ANGLE_NOISE = 1e-15
+"""Rounding of the matrix entries (a few 1.1e-16, from the degree conversion and the frame product) that
+becomes rad of alpha_x, alpha_z divided by the distance |cos(alpha_y)| to the singularity (x 3 margin)."""
+
+
 def convert(client, values, src, dst, status=200):
     return post(client, "/v1/attitude/convert", {"values": values, "from": src, "to": dst}, status)
 
@@ -667,7 +677,7 @@ def test_conversions_round_trip_through_the_endpoint(client, rep_angles, f_in, f
     assert there["from"]["representation"] == rep_in and there["to"]["representation"] == rep_out
     back = convert(client, there["to"]["values"], dst, src)
     if not there["to"]["singular"]:
-        # equal modulo 2 pi: an angle at the cut (pi) may come back as -pi + an ulp, both in (-pi, pi]
+        # equal modulo 2 pi: an angle given as -pi (or beyond +-pi) comes back in (-pi, pi], the cut at pi
         turn = 360.0 if unit == "deg" else 2.0 * np.pi
         diff = np.asarray(back["to"]["values"]) - np.asarray(values)
         np.testing.assert_allclose(diff - turn * np.round(diff / turn), 0.0, rtol=0,
@@ -676,8 +686,14 @@ def test_conversions_round_trip_through_the_endpoint(client, rep_angles, f_in, f
                                atol=1e-13)
     # the internal attitude is what core.conventions says
     want = cv.to_internal(angles, f_in, rep_in)
-    diff = np.asarray(there["internal"]["alpha_rad"]) - want.alpha_123_rad  # modulo 2 pi, as above
-    np.testing.assert_allclose(diff - 2.0 * np.pi * np.round(diff / (2.0 * np.pi)), 0.0, rtol=0, atol=1e-13)
+    got = np.asarray(there["internal"]["alpha_rad"])
+    np.testing.assert_allclose(a_123(got), a_123(want.alpha_123_rad), rtol=0, atol=1e-13)
+    # the angles themselves modulo 2 pi, as above; alpha_x and alpha_z are ill-conditioned near the 1-2-3
+    # singularity (the VVLH nominal is on it), so a unit conversion's rounding grows there by 1 / |cos(alpha_y)|
+    diff = got - want.alpha_123_rad
+    distance = max(abs(float(np.cos(want.alpha_123_rad[1]))), 1e-300)
+    np.testing.assert_allclose(diff - 2.0 * np.pi * np.round(diff / (2.0 * np.pi)), 0.0, rtol=0,
+                               atol=1e-13 + NEAR_SINGULAR_ANGLE_NOISE / distance)
 
 
 @settings(max_examples=30)
@@ -694,6 +710,8 @@ def test_quaternions_round_trip_exactly_enough(client, q, f_in, f_out, rep):
 def test_vvlh_nominal_is_the_internal_singularity_and_stays_exact(client):
     out = convert(client, [1, 0, 0, 0], {"frame": "vvlh", "representation": "quaternion_scalar_first"},
                   {"frame": "lvlh", "representation": "euler_123", "unit": "deg"})
+    # exact on purpose: the matrix's entries are 0 and +-1, so every product is exact and the angles are
+    # arctan2 of exact values (+-pi/2 on any correctly rounded libm): nothing here depends on rounding
     assert out["to"]["values"] == [-90.0, -90.0, 0.0] and out["to"]["singular"] and out["internal"]["singular"]
     np.testing.assert_array_equal(out["internal"]["dcm_body_from_lvlh"], cv.frame_dcm("vvlh"))
     # body z (nadir) is -x LVLH: the radial direction in body axes is -z
@@ -808,3 +826,14 @@ def test_batch_csv_cells_are_numbers_only(client, text, message):
     r = client.post("/v1/batch/stability?altitude_km=500", content=text.encode(), headers={"Content-Type": "text/csv"})
     assert r.status_code == 422, r.text
     assert re.search(message, r.json()["detail"]), r.json()
+
+
+@pytest.mark.parametrize("rep", EULERS)
+def test_an_angle_at_the_cut_is_180_deg_from_either_side(client, rep):
+    """(-180, 180] in degrees: a first angle an ulp either side of the cut comes back as 180 exactly."""
+    got = []
+    for first in (179.99999999999997, -179.99999999999997, 180.0, -180.0):
+        src = {"frame": "lvlh", "representation": rep, "unit": "deg"}
+        out = convert(client, [first, 50.0, 20.0], src, {"frame": "lvlh", "representation": rep, "unit": "deg"})
+        got.append(out["to"]["values"][0])
+    assert got == [180.0] * 4  # exact on purpose: the cut has one side on every path
