@@ -16,11 +16,24 @@ Completeness. Bezout's theorem bounds the isolated solutions of six quadratics i
 a random complex gamma, has 64 start points (x_i = +-1) and, with probability one in gamma, its
 64 paths are smooth for t in [0, 1) and end at every isolated nonsingular solution of F = 0
 (Morgan, "Solving Polynomial Systems Using Continuation", 1987, ch. 3; Sommese and Wampler,
-"The Numerical Solution of Systems of Polynomials", 2005, thm. 8.4.1). Tracking all 64 paths
-and keeping the real endpoints therefore finds every nonsingular equilibrium. A singular one
-(a fold, where two equilibria merge as the wheel changes) is reported when its path still
-converges, and flagged by a near-zero Jacobian determinant. Paths that diverge end at solutions
-at infinity, which are not attitudes.
+"The Numerical Solution of Systems of Polynomials", 2005, thm. 8.4.1). An isolated solution of
+multiplicity mu ends exactly mu paths, so the solutions in C^6, counted with multiplicity, number
+the paths that stay finite (24 for every wheel tried; the other 40 end at solutions at infinity,
+which are not attitudes).
+
+Endpoints. Every finite endpoint is refined by complex Newton on F, then, if its imaginary part is
+below what its conditioning can resolve, by real Newton: near a multiple root the tracker stops a
+little before t = 1 with an error of order (its accuracy)^(1 / multiplicity), ~1e-4 for the triple
+roots of a pitchfork, so an endpoint there is neither at t = 1 nor nearly real, and must not be
+dropped (it was, and the equilibria on either side of a bifurcation went missing).
+
+Completeness, shown by counting. The real solutions are closed under the symmetries of F
+(core.equilibria_symmetry: the sign of c, and the turns by pi that the wheel leaves invariant),
+the complex ones under those and conjugation. If the distinct solutions found number the finite
+paths, no solution is missing (each accounts for at least one path): `complete`. Otherwise, e.g.
+at a bifurcation where a multiple root ends several paths, or when roots closer than the
+accuracy their conditioning allows are merged, `complete` is False and says so; the equilibria
+with an ill-conditioned Jacobian are flagged `singular`.
 
 With h = 0 the equilibria are the 24 axis assignments of core.orientations (c and o along
 principal axes); the literature counts 8 to 24 for a triaxial gyrostat (Sarychev and Gutnik,
@@ -35,6 +48,8 @@ from numpy.typing import NDArray
 
 from ._types import FloatArray, Vector
 from ._validate import positive_float
+from .amended_potential import potential_hessian, stability_kind
+from .equilibria_symmetry import ACCURACY, KAPPA_CAP, SAME_TOL, SolutionSet
 from .errors import InputError, NotTriaxialError, OrbitNotPhysicalError
 from .frames import euler_123_from_dcm, quaternion_from_dcm
 from .gyrostat import (
@@ -61,14 +76,33 @@ MAX_WHEEL_PARAMETER = 1e6
 terms that fix the radial axis by more than 1e-10 of float64's precision: the equilibria are then
 o = +-h/|h| with c on the principal axes of I projected on the plane normal to h."""
 
-SAME_TOL = 1e-7
-"""Two refined endpoints closer than this (in the unit vectors c, o) are the same equilibrium."""
-
 REAL_TOL = 1e-6
-"""An endpoint is real if max |Im x| <= REAL_TOL before the final real Newton refinement."""
+"""A refined endpoint is real if max |Im x| <= REAL_TOL + ACCURACY min(kappa, KAPPA_CAP) (kappa the
+Jacobian's condition number there: an imaginary part below what the conditioning resolves is round-off)."""
 
-SINGULAR_TOL = 1e-8
-"""|det dF/dx| below this flags an equilibrium as singular (a fold of the family in h)."""
+SINGULAR_CONDITION = 1e6
+"""An equilibrium whose Jacobian dF/dx has a condition number above this (2-norm, F scaled as in the
+module docstring, so a regular equilibrium has 2 to ~100) is flagged singular: near a bifurcation.
+Why 1e6: the smallest singular value sigma of dF/dx vanishes at a bifurcation. At a fold
+(saddle-node, generic wheel) the partner root is at a distance ~ sigma, so ~1e-6 at this threshold,
+the size of the tracker's error at a double root (its ~1e-12 accuracy, square-rooted): closer
+partners are not reliably separated. At a pitchfork (a wheel on a principal axis) sigma grows like
+the wheel's distance to the bifurcation and the partners are at ~ sqrt(sigma), ~1e-3 rad here: a
+margin, and the issue's cases (about 1.5e-8 and 9e-9 relative from the bifurcation, condition
+numbers ~1e8) are flagged. It is also where the position is known to no better than
+ACCURACY * 1e6 = 1e-9."""
+
+NEWTON_ITERATIONS = 60
+"""Newton on F converges linearly at a multiple root (error x (mu - 1) / mu per step), from the
+tracker's ~1e-4 at a triple root to the round-off floor in ~60 steps; it stops earlier at a step
+below 1e-15. An endpoint counts as refined if its residual is below RESIDUAL_RTOL and Newton's last
+step below SAME_TOL (near a multiple root a small residual alone does not mean a root is near: F is
+of order error^mu there)."""
+
+FAR = 1e3
+"""A path that stops before t = 1 (step below 1e-12) with |x| above this goes to infinity: the paths
+to infinity stop at |x| ~ 5e3 (their solutions at infinity are singular), every attitude has
+|x| = sqrt(2), and the finite complex solutions stay within |x| ~ 10 in the tests."""
 
 TRIAXIAL_RTOL = 1e-6
 """Principal moments closer than this (relative to the largest) count as equal: the body is not
@@ -168,7 +202,7 @@ def jacobian(x: NDArray[Any], moments: FloatArray, eps: FloatArray) -> NDArray[A
 
 
 def _track(moments, eps, max_dt=MAX_DT):
-    """Track the 64 total-degree paths from t = 0 to 1 together; returns (endpoints, converged)."""
+    """Track the 64 total-degree paths from t = 0 to 1 together; returns (endpoints, reached t = 1, t)."""
     starts = np.array(np.meshgrid(*[[1.0, -1.0]] * 6, indexing="ij")).reshape(6, -1).T.astype(complex)
     p = starts.shape[0]
     x = starts.copy()
@@ -222,30 +256,87 @@ def _track(moments, eps, max_dt=MAX_DT):
         active[finished] = False
         lost = (np.linalg.norm(x, axis=-1) > DIVERGED) | (dt < 1e-12)
         active &= ~lost
-    return x, done
+    return x, done, t
 
 
-def residual(x: FloatArray, moments: FloatArray, eps: FloatArray) -> float:
-    """max |F_i| relative to the terms' size: torques over 1 + |eps|, constraints as they are."""
+def residual(x: NDArray[Any], moments: FloatArray, eps: FloatArray) -> float:
+    """max |F_i| relative to the terms' size: torques over 1 + |eps|, constraints as they are (x real or complex)."""
     f = np.abs(equations(x, moments, eps))
     return float(max(np.max(f[..., 0:3]) / (1.0 + np.linalg.norm(eps)), np.max(f[..., 3:6])))
 
 
-def _newton_real(x, moments, eps, iterations=20):
+def condition(x: NDArray[Any], moments: FloatArray, eps: FloatArray) -> float:
+    """2-norm condition number of dF/dx at x (inf where it is singular)."""
+    with np.errstate(all="ignore"):
+        k = float(np.linalg.cond(jacobian(x, moments, eps)))
+    return k if np.isfinite(k) else float("inf")
+
+
+def _newton(x, moments, eps, iterations=NEWTON_ITERATIONS):
+    """Newton on F from x (real or complex), to the round-off floor: (the iterate of least residual, that
+    residual, the size of the last step). Linear convergence at a multiple root starts by raising the
+    residual (it is of order error^mu there), so the iteration never stops on a rising residual."""
+    best, best_r, last = x, residual(x, moments, eps), np.inf
     for _ in range(iterations):
-        f = equations(x, moments, eps)
         try:
-            step = np.linalg.solve(jacobian(x, moments, eps), f)
+            step = np.linalg.solve(jacobian(x, moments, eps), equations(x, moments, eps))
         except np.linalg.LinAlgError:
-            return x, False
-        x = x - step
-        if np.max(np.abs(step)) <= 1e-15:
             break
-    return x, residual(x, moments, eps) <= RESIDUAL_RTOL
+        x = x - step
+        last = float(np.max(np.abs(step)))
+        if not np.all(np.isfinite(x)) or last > DIVERGED:
+            break
+        r = residual(x, moments, eps)
+        if r <= best_r:
+            best, best_r = x, r
+        if last <= 1e-15:
+            break
+    return best, best_r, last
 
 
-def solve_equilibria(moments: Vector, eps: Vector) -> tuple[FloatArray, int, bool]:
-    """All real solutions x = (c, o) of F = 0 found by the total-degree homotopy, deduplicated.
+@dataclass(frozen=True)
+class Roots:
+    """What solve_equilibria found (scaled units).
+
+    real : (k, 6)  The real solutions x = (c, o), sorted. kappas : (k,)  Their Jacobian condition numbers.
+    by_symmetry : (k,) bool  Found only as the image of another under the symmetries.
+    complex_count : int  Distinct non-real solutions (closed under the symmetries and conjugation).
+    finite_paths : int  Paths that did not go to infinity (the solutions' count with multiplicity).
+    complete : bool  len(real) + complex_count == finite_paths (module docstring).
+    """
+
+    real: FloatArray
+    kappas: FloatArray
+    by_symmetry: NDArray[np.bool_]
+    complex_count: int
+    finite_paths: int
+    complete: bool
+
+
+def _roots(moments, eps, max_dt):
+    ends, done, t = _track(moments, eps, max_dt)
+    size = np.linalg.norm(ends, axis=-1)
+    finite = (size <= DIVERGED) & (done | (size <= FAR))
+    real, cplx = SolutionSet(), SolutionSet()
+    for z0 in ends[finite]:
+        z, r, last = _newton(z0, moments, eps)
+        if r > RESIDUAL_RTOL or last > SAME_TOL:
+            continue  # an endpoint that does not refine: its path is counted, its solution unknown
+        kz = condition(z, moments, eps)
+        if np.max(np.abs(z.imag)) > REAL_TOL + ACCURACY * min(kz, KAPPA_CAP):
+            cplx.add(z, kz)
+            continue
+        xr, rr, last = _newton(z.real.copy(), moments, eps)
+        if rr <= RESIDUAL_RTOL and last <= SAME_TOL:
+            real.add(xr, condition(xr, moments, eps))
+    real.close(eps)
+    cplx.close(eps, conjugate=True)
+    b = int(np.count_nonzero(finite))
+    return real, cplx, b
+
+
+def solve_equilibria(moments: Vector, eps: Vector) -> Roots:
+    """All real solutions x = (c, o) of F = 0 found by the total-degree homotopy, deduplicated, and the count.
 
     Parameters
     ----------
@@ -254,32 +345,23 @@ def solve_equilibria(moments: Vector, eps: Vector) -> tuple[FloatArray, int, boo
 
     Returns
     -------
-    (k, 6) array, sorted; the count of the 64 paths that reached t = 1; and whether two paths ended
-    at the same real solution even after the retries (a path jump: a solution may be missing).
+    Roots. When the count does not close and no root is ill-conditioned (which would explain it: a
+    multiple root ends several paths), all paths are tracked again with steps 4x smaller, up to
+    RETRIES times (a path may have jumped onto another).
     """
     m = np.asarray(moments, dtype=float)
     e = np.asarray(eps, dtype=float)
     max_dt = MAX_DT
     for _attempt in range(RETRIES + 1):
-        ends, done = _track(m, e, max_dt)
-        found: list[FloatArray] = []
-        jumped = False
-        for x in ends[done]:
-            if np.max(np.abs(x.imag)) > REAL_TOL:
-                continue
-            xr, ok = _newton_real(x.real.copy(), m, e)
-            if not ok:
-                continue
-            if any(np.max(np.abs(xr - y)) <= SAME_TOL for y in found):
-                jumped = True
-            else:
-                found.append(xr)
-        if not jumped:
+        real, cplx, b = _roots(m, e, max_dt)
+        complete = len(real) + len(cplx) == b
+        if complete or any(k > SINGULAR_CONDITION for k in real.kappas + cplx.kappas):
             break
         max_dt /= 4.0
-    out = np.array(found).reshape(-1, 6)
+    out = np.array(real.points).reshape(-1, 6)
     order = np.lexsort(np.round(out, 9).T[::-1])
-    return out[order], int(np.count_nonzero(done)), jumped
+    return Roots(out[order], np.array(real.kappas)[order], np.array(real.by_symmetry, dtype=bool)[order],
+                 len(cplx), b, complete)
 
 
 @dataclass(frozen=True)
@@ -290,11 +372,19 @@ class Equilibrium:
     quaternion : (4,)  Scalar-first quaternion of A_B/LVLH (core.frames), q0 >= 0.
     alpha_123_rad : (3,)  1-2-3 angles of A_B/LVLH (rad); alpha_z = 0 at the singularity.
     residual : float  :func:`residual`, max |F_i| relative to the size of the terms.
-    singular : bool  |det dF/dx| < SINGULAR_TOL (a fold: two equilibria about to merge).
+    singular : bool  condition > SINGULAR_CONDITION: near a bifurcation (equilibria about to merge or to
+        be born nearby: see SINGULAR_CONDITION).
+    condition : float  2-norm condition number of dF/dx (scaled equations, dimensionless).
     state_matrix : (6, 6) or (9, 9)  Linearisation in [phi, phi'] (+ damper), phi the small body
         rotation away from the equilibrium (equal to the 1-2-3 angles at the nominal attitude).
     eigenvalues : sorted (rad/s); modes : list of core.gyrostat.DampedMode
-    verdict : 'stable' | 'neutral' | 'unstable'  (core.gyrostat.verdict_from_eigenvalues)
+    verdict : 'stable' | 'neutral' | 'unstable'  (core.gyrostat.verdict_from_eigenvalues): linear stability.
+    potential_hessian : (3, 3)  Hessian of the amended potential (N m), core.amended_potential.
+    stability_kind : 'potential_minimum' | 'gyroscopic' | 'neutral' | 'unstable'
+        (core.amended_potential.stability_kind): 'potential_minimum' is Lyapunov stable by energy;
+        'gyroscopic' is linearly stable only (no dissipation, linear model).
+    by_symmetry : bool  Found as the image of another equilibrium under the symmetries of the equations
+        (core.equilibria_symmetry), not at the end of a homotopy path.
     """
 
     dcm_body_from_lvlh: np.ndarray
@@ -306,6 +396,10 @@ class Equilibrium:
     eigenvalues: np.ndarray
     modes: list[DampedMode]
     verdict: str
+    condition: float
+    potential_hessian: np.ndarray
+    stability_kind: str
+    by_symmetry: bool
 
 
 @dataclass(frozen=True)
@@ -314,9 +408,14 @@ class Equilibria:
 
     equilibria : tuple of Equilibrium, stable first, then neutral, then unstable.
     paths_tracked : int  64 (Bezout bound of the polynomial system).
-    paths_converged : int  Paths that reached t = 1 (the rest went to infinity or were lost).
-    complete : bool  No two paths ended at the same real solution (no path jump detected); False
-        would mean a solution may be missing (never seen in the tests).
+    paths_converged : int  Paths that did not go to infinity: they reached t = 1, or stopped just before it
+        at a finite point (a multiple root). The number of solutions in C^6 with multiplicity.
+    complete : bool  The distinct solutions found (real, closed under the symmetries, and complex) number
+        paths_converged, so none is missing (module docstring). False near a bifurcation, where a multiple
+        root ends several paths or nearly equal roots are not resolved: a solution may then be missing or
+        counted once for several (those are flagged singular).
+    complex_solutions : int  Distinct non-real solutions found (not attitudes; they enter the count).
+    found_by_symmetry : int  Equilibria found only as images under the symmetries.
     method : str
     """
 
@@ -327,11 +426,15 @@ class Equilibria:
     paths_tracked: int
     paths_converged: int
     complete: bool
+    complex_solutions: int
+    found_by_symmetry: int
     method: str
 
 
 METHOD = ("total-degree homotopy continuation of the 6 quadratic equilibrium equations in (c, o): 64 = 2^6 "
-          "paths (Bezout), real endpoints refined by Newton")
+          "paths (Bezout), endpoints refined by Newton, the set closed under the equations' symmetries (the sign "
+          "of the radial axis, the turns by pi that keep the wheel), complete when the distinct solutions "
+          "number the paths that stay finite")
 
 
 def linear_state_matrix_at(moments: Vector, n_rad_s: float, wheel: Vector, dcm_body_from_lvlh: FloatArray,
@@ -360,16 +463,19 @@ def linear_state_matrix_at(moments: Vector, n_rad_s: float, wheel: Vector, dcm_b
     return with_damper(m, i, n, o, damper)
 
 
-def _equilibrium(x, moments, n, wheel, damper, names, scaled, eps):
+def _equilibrium(x, moments, n, wheel, damper, names, scaled, eps, kappa, by_symmetry):
     c, o = x[0:3], x[3:6]
     a = np.column_stack([c, np.cross(o, c), o])
     m = linear_state_matrix_at(moments, n, wheel, a, damper)
     eig, modes = damped_modes(m, n, names)
-    det = abs(float(np.linalg.det(jacobian(x, scaled, eps))))
+    verdict = verdict_from_eigenvalues(eig, n, EIGEN_TOL)
+    hessian = potential_hessian(moments, n, wheel, a)
     return Equilibrium(
         dcm_body_from_lvlh=a, quaternion=quaternion_from_dcm(a), alpha_123_rad=euler_123_from_dcm(a),
-        residual=residual(x, scaled, eps), singular=det < SINGULAR_TOL, state_matrix=m,
-        eigenvalues=eig, modes=modes, verdict=verdict_from_eigenvalues(eig, n, EIGEN_TOL),
+        residual=residual(x, scaled, eps), singular=bool(kappa > SINGULAR_CONDITION), state_matrix=m,
+        eigenvalues=eig, modes=modes, verdict=verdict,
+        condition=float(kappa), potential_hessian=hessian,
+        stability_kind=stability_kind(verdict, hessian, n, float(np.max(moments))), by_symmetry=bool(by_symmetry),
     )
 
 
@@ -401,9 +507,11 @@ def equilibria(moments: Vector, n_rad_s: float, wheel_momentum_n_m_s: Vector | N
             "the equilibria are then the orbit normal along +-h with the radial axis on the principal axes of the "
             "inertia projected on the plane normal to h"
         )
-    xs, converged, jumped = solve_equilibria(scaled, eps)
+    roots = solve_equilibria(scaled, eps)
     names = state_names(damper)
-    found = [_equilibrium(x, m, n, h, damper, names, scaled, eps) for x in xs]
+    found = [_equilibrium(x, m, n, h, damper, names, scaled, eps, k, s)
+             for x, k, s in zip(roots.real, roots.kappas, roots.by_symmetry, strict=True)]
     order = {"stable": 0, "neutral": 1, "unstable": 2}
     found.sort(key=lambda e: order[e.verdict])
-    return Equilibria(m, n, h, tuple(found), 64, converged, not jumped, METHOD)
+    return Equilibria(m, n, h, tuple(found), 64, roots.finite_paths, roots.complete, roots.complex_count,
+                      int(np.count_nonzero(roots.by_symmetry)), METHOD)
