@@ -15,6 +15,7 @@ from core.equilibria import (
 from core.errors import InputError, NotTriaxialError
 from core.frames import dcm_from_quaternion, euler_123_from_dcm
 from core.gyrostat import gyrostat_state_matrix, rate_damper, rhs, rhs_quaternion, spherical_damper
+from core.orbit import circular_orbit
 from core.orientations import orientations
 
 from .test_gyrostat import JACOBIAN_TOL, N, numerical_jacobian, scaled_difference
@@ -186,3 +187,163 @@ def test_every_equilibrium_is_a_rest_point_of_the_full_dynamics(wheel):
         assert np.max(np.abs(f[4:7])) <= 1e-12 * N**2
         fs = rhs_quaternion(0.0, np.concatenate([y, np.zeros(3)]), TRIAXIAL, N, h, spherical_damper(2.0, 0.1))
         assert np.max(np.abs(fs[4:10])) <= 1e-12 * N**2
+
+
+# --- near a bifurcation: a wheel along z ---------------------------------------------------------------------------
+
+BODY = np.array([100.0, 200.0, 250.0])
+N500 = circular_orbit(altitude_m=500e3).mean_motion_rad_s
+ISSUE_HZ = (0.22135668561783722 * (1 + 1e-9), 0.664070061440547 * (1 + 1e-9))
+"""The wheels of the report (N m s): about 1.5e-8 and 9e-9 (relative) below the pitchforks at
+hz = 4 n (Iz - Iy) and 4 n (Iz - Ix), where four tilted equilibria are 0.0101 and 0.0075 deg from the
+axis-aligned ones they are about to merge with."""
+
+DISTINCT = 1e-6
+"""Two analytic or grid solutions closer than this (direction cosines) are one: 10x the service's merge
+radius at condition numbers up to ~1e8, 40x smaller than the closest pair at 1e-9 from a bifurcation."""
+
+
+def analytic_equilibria(moments, eps_z):
+    """Every equilibrium x = (c, o) for a wheel eps = (0, 0, eps_z) (scaled: I / max I, h / (n max I)).
+
+    Derived from F1..3 = o x (I o + eps) - 3 c x I c = 0 with c, o in a principal plane:
+      A. o = +-e3, c = +-e1 or +-e2: o x I o = o x eps = c x I c = 0 (8, every wheel).
+      B, C. c and o in the x-z (y-z) plane, o = (a, 0, b) ((0, a, b)), c = +-(b, 0, -a): the balance is
+         a (4 (m1 - m3) b - eps) = 0 (x-z), a (4 (m3 - m2) b + eps) = 0 (y-z), so
+         b = eps / (4 (m1 - m3)) (b = eps / (4 (m2 - m3))): 4 each while |b| < 1.
+      D, E. o in the x-z (y-z) plane, c = +-e2 (+-e1): a ((m1 - m3) b - eps) = 0, b = eps / (m1 - m3)
+         (a ((m3 - m2) b + eps) = 0, b = eps / (m2 - m3)): 4 each while |b| < 1.
+    At |b| = 1 a tilted family meets the axis-aligned pair o = -sign(eps) e3 (a pitchfork: the pair and
+    the four merge), so the count drops by 4 at each of |eps| = m3 - m2, m3 - m1, 4 (m3 - m2), 4 (m3 - m1).
+    Completeness of the list is checked by the grid + Newton count below."""
+    m = np.asarray(moments, dtype=float) / np.max(moments)
+    e1, e2, e3 = np.eye(3)
+    out = [np.concatenate([sc * c, so * e3]) for c in (e1, e2) for sc in (1, -1) for so in (1, -1)]
+
+    def tilted(b, plane, radial):
+        if abs(b) >= 1.0:
+            return
+        for a in (np.sqrt(1.0 - b * b), -np.sqrt(1.0 - b * b)):
+            o = a * plane + b * e3
+            c = b * plane - a * e3 if radial is None else radial
+            for sc in (1.0, -1.0):
+                out.append(np.concatenate([sc * c, o]))
+
+    tilted(eps_z / (4 * (m[0] - m[2])), e1, None)
+    tilted(eps_z / (4 * (m[1] - m[2])), e2, None)
+    tilted(eps_z / (m[0] - m[2]), e1, e2)
+    tilted(eps_z / (m[1] - m[2]), e2, e1)
+    return _distinct(out)
+
+
+def _distinct(xs, tol=DISTINCT):
+    out = []
+    for x in xs:
+        if all(np.max(np.abs(x - y)) > tol for y in out):
+            out.append(x)
+    return out
+
+
+def _plane_grid(k=180):
+    """Attitudes with c on a principal axis and o on the circle normal to it, or c and o both in a principal
+    plane: Newton is equivariant under the sign flips, so it stays on these sets, and the middle root of a
+    pitchfork, whose basin in SO(3) is only ~1e-4 wide so close to the bifurcation, is isolated there."""
+    th = np.linspace(0.0, 2.0 * np.pi, k, endpoint=False)
+    eye = np.eye(3)
+    out = []
+    for i, j, n in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        o = np.cos(th)[:, None] * eye[i] + np.sin(th)[:, None] * eye[j]
+        in_plane = -np.sin(th)[:, None] * eye[i] + np.cos(th)[:, None] * eye[j]
+        for sc in (1.0, -1.0):
+            out.append(np.concatenate([sc * np.broadcast_to(eye[n], o.shape), o], axis=1))
+            out.append(np.concatenate([sc * in_plane, o], axis=1))
+    return np.concatenate(out)
+
+
+def grid_newton_equilibria(moments, eps, starts=3000, seed=7):
+    """An independent count: Newton in R^6 from a dense random grid on SO(3) and _plane_grid, to the
+    round-off floor (80 iterations: linear convergence at the triple roots of a pitchfork), deduplicated
+    at DISTINCT."""
+    m = np.asarray(moments, dtype=float) / np.max(moments)
+    rng = np.random.default_rng(seed)
+    q = rng.normal(size=(starts, 4))
+    a = dcm_from_quaternion(q / np.linalg.norm(q, axis=1, keepdims=True))
+    x = np.concatenate([np.concatenate([a[:, :, 0], a[:, :, 2]], axis=1), _plane_grid()])
+    with np.errstate(all="ignore"):
+        for _k in range(80):
+            j, f = jacobian(x, m, eps), equations(x, m, eps)
+            singular = np.linalg.slogdet(j)[0] == 0.0  # exactly on a multiple root (or a bad start): stay
+            j[singular], f[singular] = np.eye(6), 0.0
+            step = np.linalg.solve(j, f[..., None])[..., 0]
+            x = x - step
+        res = np.max(np.abs(equations(x, m, eps)), axis=1)
+        ok = (res <= 1e-12) & (np.max(np.abs(step), axis=1) <= 1e-9)
+    return _distinct(x[ok])
+
+
+def _xs(result):
+    return [np.concatenate([e.dcm_body_from_lvlh[:, 0], e.dcm_body_from_lvlh[:, 2]]) for e in result.equilibria]
+
+
+def _same_sets(found, expected, tol=DISTINCT):
+    return (len(found) == len(expected)
+            and all(min(np.max(np.abs(x - y)) for y in found) <= tol for x in expected))
+
+
+@pytest.mark.parametrize("hz, count", [(ISSUE_HZ[0], 16), (ISSUE_HZ[1], 12)])
+def test_the_reported_wheels_give_the_whole_symmetric_set(hz, count):
+    """The report: 15 (11) found, complete, none singular; one of the tilted quadruple missing."""
+    r = equilibria(BODY, N500, [0.0, 0.0, hz])
+    eps_z = hz / (N500 * BODY[2])
+    assert len(r.equilibria) == count and r.complete
+    assert _same_sets(_xs(r), analytic_equilibria(BODY, eps_z))
+    assert _same_sets(grid_newton_equilibria(BODY, np.array([0.0, 0.0, eps_z])), analytic_equilibria(BODY, eps_z))
+    # the quadruple about to merge, and the pair it merges with, are flagged; the others are not
+    tilted = [e for e in r.equilibria if 1e-6 < abs(e.dcm_body_from_lvlh[2, 0]) < 1e-3 or
+              1e-6 < abs(e.dcm_body_from_lvlh[0, 2]) < 1e-3 or 1e-6 < abs(e.dcm_body_from_lvlh[1, 2]) < 1e-3]
+    assert len(tilted) == 4 and all(e.singular for e in tilted)
+    assert sum(e.singular for e in r.equilibria) == 6
+    if count == 16:
+        deg = {tuple(np.round(np.degrees(e.alpha_123_rad), 4)) for e in tilted}
+        assert deg == {(180.0, s * 0.0101, z) for s in (1, -1) for z in (90.0, -90.0)}
+
+
+BIFURCATIONS = {"4n(Iz-Iy)": 4 * (BODY[2] - BODY[1]), "4n(Iz-Ix)": 4 * (BODY[2] - BODY[0]),
+                "n(Iz-Ix)": BODY[2] - BODY[0], "n(Iz-Iy)": BODY[2] - BODY[1]}
+"""hz / n at the four pitchforks of analytic_equilibria (kg m^2)."""
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", BIFURCATIONS)
+@pytest.mark.parametrize("offset", [-1e-6, -1e-9, 0.0, 1e-9, 1e-6])
+def test_counts_at_and_beside_each_bifurcation_agree_with_the_analytic_and_grid_counts(name, offset):
+    """At 1e-9 (relative) on either side the set is the analytic one and complete; exactly at the
+    bifurcation the merging roots are one triple root: reported once, singular, and complete is False
+    (three paths end there: the count cannot be closed); the distinct roots agree with the grid count."""
+    hz = N500 * BIFURCATIONS[name] * (1.0 + offset)
+    eps = np.array([0.0, 0.0, hz / (N500 * BODY[2])])
+    r = equilibria(BODY, N500, [0.0, 0.0, hz])
+    expected = analytic_equilibria(BODY, eps[2])
+    assert _same_sets(_xs(r), expected)
+    assert _same_sets(grid_newton_equilibria(BODY, eps), expected)
+    if offset == 0.0:
+        assert not r.complete
+        assert sum(e.singular for e in r.equilibria) == 2
+    else:
+        assert r.complete
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("hz", ISSUE_HZ)
+@pytest.mark.parametrize("offset", [-1e-12, -1e-10, -3e-9, 0.0, 3e-9, 1e-10, 1e-12])
+def test_complete_is_never_claimed_for_a_wrong_set(hz, offset):
+    """Closer to a bifurcation than ~1e-10 the roots about to merge are closer than their conditioning
+    lets Newton tell apart (1e-5 apart, known to ~ACCURACY * 4e10): the service may merge them, but then
+    it must say complete: false and flag them singular."""
+    h = hz * (1.0 + offset)
+    r = equilibria(BODY, N500, [0.0, 0.0, h])
+    expected = analytic_equilibria(BODY, h / (N500 * BODY[2]))
+    if r.complete:
+        assert _same_sets(_xs(r), expected)
+    else:
+        assert any(e.singular for e in r.equilibria)
