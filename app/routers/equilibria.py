@@ -50,6 +50,9 @@ def equilibria_response(req: EquilibriaRequest, principal: PrincipalInertia, orb
             modes=[DampedModeOut.from_core(m) for m in e.modes],
             residual=e.residual,
             singular=e.singular,
+            stability_kind=e.stability_kind,
+            condition_number=e.condition if np.isfinite(e.condition) else None,
+            found_by_symmetry=e.by_symmetry,
         ))
     wheel = vectors_to_given(result.wheel_momentum_n_m_s, given) if in_given else result.wheel_momentum_n_m_s
     return EquilibriaResponse(
@@ -57,7 +60,7 @@ def equilibria_response(req: EquilibriaRequest, principal: PrincipalInertia, orb
         orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=result.mean_motion_rad_s,
         wheel_momentum_n_m_s=np.asarray(wheel, dtype=float).tolist(), count=len(out), method=result.method,
         paths_tracked=result.paths_tracked, paths_converged=result.paths_converged, complete=result.complete,
-        equilibria=out,
+        complex_solutions=result.complex_solutions, equilibria=out,
     )
 
 

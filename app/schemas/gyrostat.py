@@ -131,11 +131,29 @@ class EquilibriumOut(ResponseModel):
         "(as /v1/orientations reports it)."
     )
     nominal: bool = Field(description="Body axes on the LVLH axes (A = E).")
-    verdict: Literal["stable", "neutral", "unstable"] = Field(description="Linear verdict from the eigenvalues.")
+    verdict: Literal["stable", "neutral", "unstable"] = Field(
+        description="Linear stability from the eigenvalues: stable (every eigenvalue on the imaginary axis or, with a "
+        "damper, left of it), neutral (a zero or repeated root: the linear model cannot decide), unstable.")
+    stability_kind: Literal["potential_minimum", "gyroscopic", "neutral", "unstable"] = Field(
+        description="Which stability: potential_minimum, a strict minimum of the amended potential "
+        "3/2 n^2 c.Ic - 1/2 n^2 o.Io - n h.o, so Lyapunov stable for the nonlinear motion (the Jacobi integral is a "
+        "Lyapunov function; the 4 stable of 24 rigid-body equilibria in the literature count these); gyroscopic, "
+        "linearly stable but not a minimum (stable only by gyroscopic coupling, in the linear model: not shown for "
+        "the nonlinear motion, and destroyed by damping that reaches every mode); neutral, linearly neutral and not a "
+        "strict minimum; unstable, as verdict.")
     eigenvalues: list[Complex] = Field(description="All eigenvalues of the linearisation (rad/s).")
     modes: list[DampedModeOut] = Field(description="One per conjugate pair, slowest decay first.")
     residual: float = Field(description="max |F_i| of the scaled equilibrium equations (dimensionless).")
-    singular: bool = Field(description="Jacobian nearly singular: two equilibria about to merge (a fold).")
+    singular: bool = Field(
+        description="Near a bifurcation: the condition number of the equilibrium equations' Jacobian exceeds 1e6, so "
+        "other equilibria are about to merge with this one (or to appear beside it) as the wheel changes. Within "
+        "~1e-10 (relative) of the bifurcation, roots that close are reported once and complete is false.")
+    condition_number: float | None = Field(
+        description="2-norm condition number of the scaled equations' Jacobian (dimensionless; 2 to ~100 away from "
+        "bifurcations); null where the Jacobian is exactly singular.")
+    found_by_symmetry: bool = Field(
+        description="Found as the image of another equilibrium under a symmetry of the equations (the sign of the "
+        "radial axis, a turn by pi that keeps the wheel), not at the end of a homotopy path.")
 
 
 class EquilibriaResponse(ResponseModel):
@@ -148,8 +166,15 @@ class EquilibriaResponse(ResponseModel):
     count: int = Field(description="Number of equilibria found (count); 24 without a wheel, 8 to 24 with one.")
     method: str = Field(description="How they were found, and why the list is complete.")
     paths_tracked: int = Field(description="Homotopy paths tracked, the Bezout bound 2^6 (count).")
-    paths_converged: int = Field(description="Paths that ended at a finite solution (count).")
-    complete: bool = Field(description="No two paths ended at the same equilibrium (no path jump), so none is missing.")
+    paths_converged: int = Field(
+        description="Paths that did not go to infinity (count): the number of solutions in complex space, counted "
+        "with multiplicity (24 for every wheel tried).")
+    complete: bool = Field(
+        description="Shown by counting: the distinct solutions found (these equilibria, closed under the equations' "
+        "symmetries, and complex_solutions) number paths_converged, so none is missing. false when the count does not "
+        "close, e.g. at a bifurcation (a multiple root ends several paths; see singular): an equilibrium may then be "
+        "missing or stand for several.")
+    complex_solutions: int = Field(description="Distinct non-real solutions found; they are not attitudes (count).")
     equilibria: list[EquilibriumOut] = Field(description="Stable first, then neutral, then unstable.")
 
 

@@ -31,6 +31,44 @@ def test_equilibria_without_wheel_agree_with_orientations(client, inertia):
     assert sum(e["nominal"] for e in eq["equilibria"]) == 1
 
 
+ISSUE_WHEELS = [(0.22135668561783722 * (1 + 1e-9), 16), (0.664070061440547 * (1 + 1e-9), 12)]
+"""Wheels within ~1e-8 (relative) of the pitchforks at hz = 4 n (Iz - Iy) and 4 n (Iz - Ix) of [100, 200, 250]:
+the answer once had 15 and 11, complete, none singular."""
+
+
+@pytest.mark.parametrize("hz, count", ISSUE_WHEELS)
+def test_equilibria_beside_a_bifurcation_are_all_there_and_flagged(client, hz, count):
+    body = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0},
+            "wheel_momentum_n_m_s": [0.0, 0.0, hz]}
+    r = client.post("/v1/equilibria", json=body)
+    assert r.status_code == 200, r.text
+    eq = r.json()
+    assert eq["count"] == count and eq["complete"] and len(eq["equilibria"]) == count
+    assert eq["count"] + eq["complex_solutions"] == eq["paths_converged"] == 24
+    singular = [e for e in eq["equilibria"] if e["singular"]]
+    assert len(singular) == 6 and all(e["condition_number"] > 1e6 for e in singular)
+    assert all(e["condition_number"] < 1e3 for e in eq["equilibria"] if not e["singular"])
+    # the tilted quadruple [180, +-a, +-90] (a = 0.0101 deg) or [180, +-a, 0 | 180] (a = 0.0075 deg), all four
+    tilted = sorted((round(e["euler_123_deg"][1], 4), round(e["euler_123_deg"][2] % 360.0, 4))
+                    for e in singular if abs(e["euler_123_deg"][1]) > 1e-6)
+    a, yaws = (0.0101, (90.0, 270.0)) if count == 16 else (0.0075, (0.0, 180.0))
+    assert tilted == sorted((s * a, y) for s in (1, -1) for y in yaws)
+
+
+def test_equilibria_say_which_are_lyapunov_stable(client):
+    """No wheel, [100, 200, 250]: 4 linearly stable, all potential minima (the Lagrange attitudes); a
+    DeBra-Delp body adds 4 that are only gyroscopically stable."""
+    eq = client.post("/v1/equilibria", json=EQUILIBRIA_EXAMPLES["no_wheel"]["value"]).json()
+    kinds = [e["stability_kind"] for e in eq["equilibria"]]
+    assert kinds.count("potential_minimum") == 4 and kinds.count("unstable") == 20
+    assert all((e["verdict"] == "stable") == (e["stability_kind"] == "potential_minimum") for e in eq["equilibria"])
+    eq = client.post("/v1/equilibria", json={"inertia_kg_m2": [90.95, 100.0, 180.95],
+                                             "orbit": {"altitude_km": 500.0}}).json()
+    kinds = [e["stability_kind"] for e in eq["equilibria"]]
+    assert kinds.count("potential_minimum") == 4 and kinds.count("gyroscopic") == 4
+    assert all(e["verdict"] == "stable" for e in eq["equilibria"] if e["stability_kind"] == "gyroscopic")
+
+
 def test_equilibria_with_a_skewed_wheel(client):
     r = client.post("/v1/equilibria", json=EQUILIBRIA_EXAMPLES["skewed_wheel"]["value"])
     assert r.status_code == 200, r.text
