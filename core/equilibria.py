@@ -29,11 +29,15 @@ dropped (it was, and the equilibria on either side of a bifurcation went missing
 
 Completeness, shown by counting. The real solutions are closed under the symmetries of F
 (core.equilibria_symmetry: the sign of c, and the turns by pi that the wheel leaves invariant),
-the complex ones under those and conjugation. If the distinct solutions found number the finite
-paths, no solution is missing (each accounts for at least one path): `complete`. Otherwise, e.g.
-at a bifurcation where a multiple root ends several paths, or when roots closer than the
-accuracy their conditioning allows are merged, `complete` is False and says so; the equilibria
-with an ill-conditioned Jacobian are flagged `singular`.
+the complex ones under those and conjugation. Every solution ends at least one path, so if every
+path that stays finite is accounted for by a distinct solution (each path's refined endpoint is a
+solution no other path reached; the paths that ended on an already reached solution, or whose
+endpoint did not refine, are no more than the solutions found only by symmetry), no solution is
+missing: `complete`. This takes the paths that pass |x| = DIVERGED as ending at infinity or at a
+complex solution that large, never at an attitude (|x| = sqrt(2)). Otherwise, e.g. at a
+bifurcation where a multiple root ends several paths, or when roots closer than the accuracy
+their conditioning allows are merged, `complete` is False and says so; the equilibria with an
+ill-conditioned Jacobian are flagged `singular`.
 
 With h = 0 the equilibria are the 24 axis assignments of core.orientations (c and o along
 principal axes); the literature counts 8 to 24 for a triaxial gyrostat (Sarychev and Gutnik,
@@ -101,8 +105,10 @@ of order error^mu there)."""
 
 FAR = 1e3
 """A path that stops before t = 1 (step below 1e-12) with |x| above this goes to infinity: the paths
-to infinity stop at |x| ~ 5e3 (their solutions at infinity are singular), every attitude has
-|x| = sqrt(2), and the finite complex solutions stay within |x| ~ 10 in the tests."""
+to infinity stop at |x| ~ 5e3 (their solutions at infinity are singular), and every attitude has
+|x| = sqrt(2). A path that passes |x| = DIVERGED, or stops beyond FAR, is not counted among the
+finite ones: it ends at infinity or at a complex solution that large (with a wheel above ~30 n max I
+some complex solutions reach |x| ~ 1e3 and beyond), never at an attitude."""
 
 TRIAXIAL_RTOL = 1e-6
 """Principal moments closer than this (relative to the largest) count as equal: the body is not
@@ -302,7 +308,7 @@ class Roots:
     by_symmetry : (k,) bool  Found only as the image of another under the symmetries.
     complex_count : int  Distinct non-real solutions (closed under the symmetries and conjugation).
     finite_paths : int  Paths that did not go to infinity (the solutions' count with multiplicity).
-    complete : bool  len(real) + complex_count == finite_paths (module docstring).
+    complete : bool  Every finite path is accounted for by a distinct solution (module docstring).
     """
 
     real: FloatArray
@@ -318,10 +324,13 @@ def _roots(moments, eps, max_dt):
     size = np.linalg.norm(ends, axis=-1)
     finite = (size <= DIVERGED) & (done | (size <= FAR))
     real, cplx = SolutionSet(), SolutionSet()
+    unresolved = 0
     for z0 in ends[finite]:
         z, r, last = _newton(z0, moments, eps)
-        if r > RESIDUAL_RTOL or last > SAME_TOL:
-            continue  # an endpoint that does not refine: its path is counted, its solution unknown
+        size = max(1.0, float(np.linalg.norm(z)))  # complex solutions can be large: F is quadratic in x
+        if r > RESIDUAL_RTOL * size**2 or last > SAME_TOL * size:
+            unresolved += 1  # an endpoint that does not refine: its path is counted, its solution unknown
+            continue
         kz = condition(z, moments, eps)
         if np.max(np.abs(z.imag)) > REAL_TOL + ACCURACY * min(kz, KAPPA_CAP):
             cplx.add(z, kz)
@@ -329,10 +338,22 @@ def _roots(moments, eps, max_dt):
         xr, rr, last = _newton(z.real.copy(), moments, eps)
         if rr <= RESIDUAL_RTOL and last <= SAME_TOL:
             real.add(xr, condition(xr, moments, eps))
+        else:
+            unresolved += 1
     real.close(eps)
     cplx.close(eps, conjugate=True)
-    b = int(np.count_nonzero(finite))
-    return real, cplx, b
+    return real, cplx, int(np.count_nonzero(finite)), _accounted(real, cplx, unresolved)
+
+
+def _accounted(real, cplx, unresolved):
+    """Completeness by counting paths (module docstring): the paths not attributed one to one, those
+    that ended at a solution another path had reached, or whose endpoint did not refine, number at
+    most the solutions that no path reached (found by symmetry or conjugation), so every path is
+    accounted for by a distinct solution. A solution reached twice counts against completeness even if
+    it is singular: a multiple root and two unresolved nearby roots look the same."""
+    hits = real.hits + cplx.hits
+    deficit = unresolved + sum(max(0, h - 1) for h in hits)
+    return sum(h == 0 for h in hits) >= deficit
 
 
 def solve_equilibria(moments: Vector, eps: Vector) -> Roots:
@@ -353,8 +374,7 @@ def solve_equilibria(moments: Vector, eps: Vector) -> Roots:
     e = np.asarray(eps, dtype=float)
     max_dt = MAX_DT
     for _attempt in range(RETRIES + 1):
-        real, cplx, b = _roots(m, e, max_dt)
-        complete = len(real) + len(cplx) == b
+        real, cplx, b, complete = _roots(m, e, max_dt)
         if complete or any(k > SINGULAR_CONDITION for k in real.kappas + cplx.kappas):
             break
         max_dt /= 4.0
@@ -410,10 +430,10 @@ class Equilibria:
     paths_tracked : int  64 (Bezout bound of the polynomial system).
     paths_converged : int  Paths that did not go to infinity: they reached t = 1, or stopped just before it
         at a finite point (a multiple root). The number of solutions in C^6 with multiplicity.
-    complete : bool  The distinct solutions found (real, closed under the symmetries, and complex) number
-        paths_converged, so none is missing (module docstring). False near a bifurcation, where a multiple
-        root ends several paths or nearly equal roots are not resolved: a solution may then be missing or
-        counted once for several (those are flagged singular).
+    complete : bool  Every path that stays finite is accounted for by a distinct solution (real, closed under
+        the symmetries, or complex), so none is missing (module docstring). False near a bifurcation, where a
+        multiple root ends several paths or nearly equal roots are not resolved: a solution may then be
+        missing or stand for several (those are flagged singular).
     complex_solutions : int  Distinct non-real solutions found (not attitudes; they enter the count).
     found_by_symmetry : int  Equilibria found only as images under the symmetries.
     method : str
@@ -433,8 +453,8 @@ class Equilibria:
 
 METHOD = ("total-degree homotopy continuation of the 6 quadratic equilibrium equations in (c, o): 64 = 2^6 "
           "paths (Bezout), endpoints refined by Newton, the set closed under the equations' symmetries (the sign "
-          "of the radial axis, the turns by pi that keep the wheel), complete when the distinct solutions "
-          "number the paths that stay finite")
+          "of the radial axis, the turns by pi that keep the wheel), complete when every path that stays finite is "
+          "accounted for by a distinct solution")
 
 
 def linear_state_matrix_at(moments: Vector, n_rad_s: float, wheel: Vector, dcm_body_from_lvlh: FloatArray,

@@ -39,8 +39,9 @@ from ._types import FloatArray
 
 SAME_TOL = 1e-7
 """Two solutions closer than this (max over the components of the unit vectors c, o, i.e. of the
-direction cosines, dimensionless) are the same equilibrium. Comparing c and o, not angles, makes the
-comparison modulo 2 pi and free of the Euler angles' singularity."""
+direction cosines, dimensionless; relative to max |x_i| for the complex ones beyond 1) are the same.
+Comparing c and o, not angles, makes the comparison modulo 2 pi and free of the Euler angles'
+singularity: 1e-7 in a direction cosine is 1e-7 rad (2e-5 deg) in any angle."""
 
 ACCURACY = 1e-15
 """Attainable accuracy of Newton's method on F in float64, per unit condition number: the residual
@@ -93,8 +94,9 @@ class SolutionSet:
 
     def index(self, x: np.ndarray, kappa: float) -> int:
         """Index of the solution x is the same as, or -1."""
+        size = max(1.0, float(np.max(np.abs(x))))  # relative for the large complex solutions
         for i, (y, k) in enumerate(zip(self.points, self.kappas, strict=True)):
-            if np.max(np.abs(x - y)) <= merge_radius(kappa, k):
+            if np.max(np.abs(x - y)) <= merge_radius(kappa, k) * size:
                 return i
         return -1
 

@@ -170,10 +170,10 @@ class EquilibriaResponse(ResponseModel):
         description="Paths that did not go to infinity (count): the number of solutions in complex space, counted "
         "with multiplicity (24 for every wheel tried).")
     complete: bool = Field(
-        description="Shown by counting: the distinct solutions found (these equilibria, closed under the equations' "
-        "symmetries, and complex_solutions) number paths_converged, so none is missing. false when the count does not "
-        "close, e.g. at a bifurcation (a multiple root ends several paths; see singular): an equilibrium may then be "
-        "missing or stand for several.")
+        description="Shown by counting: every path that stays finite is accounted for by a distinct solution (these "
+        "equilibria, closed under the equations' symmetries, or one of complex_solutions), and every solution ends a "
+        "path, so none is missing. false when the count does not close, e.g. at a bifurcation (a multiple root ends "
+        "several paths; see singular): an equilibrium may then be missing or stand for several.")
     complex_solutions: int = Field(description="Distinct non-real solutions found; they are not attitudes (count).")
     equilibria: list[EquilibriumOut] = Field(description="Stable first, then neutral, then unstable.")
 
