@@ -85,16 +85,16 @@ REAL_TOL = 1e-6
 Jacobian's condition number there: an imaginary part below what the conditioning resolves is round-off)."""
 
 SINGULAR_CONDITION = 1e6
-"""An equilibrium whose Jacobian dF/dx has a condition number above this (2-norm, F scaled as in the
-module docstring, so a regular equilibrium has 2 to ~100) is flagged singular: near a bifurcation.
+"""An equilibrium whose Jacobian dF/dx has 1 / sigma_min above this (condition; a regular equilibrium
+has 1 to ~300, whatever the wheel) is flagged singular: near a bifurcation.
 Why 1e6: the smallest singular value sigma of dF/dx vanishes at a bifurcation. At a fold
 (saddle-node, generic wheel) the partner root is at a distance ~ sigma, so ~1e-6 at this threshold,
 the size of the tracker's error at a double root (its ~1e-12 accuracy, square-rooted): closer
 partners are not reliably separated. At a pitchfork (a wheel on a principal axis) sigma grows like
 the wheel's distance to the bifurcation and the partners are at ~ sqrt(sigma), ~1e-3 rad here: a
-margin, and the issue's cases (about 1.5e-8 and 9e-9 relative from the bifurcation, condition
-numbers ~1e8) are flagged. It is also where the position is known to no better than
-ACCURACY * 1e6 = 1e-9."""
+margin (for [100, 200, 250] kg m^2, wheels 1.5e-8 and 9e-9 (relative) from the pitchforks at
+hz = 4 n (Iz - Iy) and 4 n (Iz - Ix) give 1 / sigma ~ 1e8, and are flagged). It is also where the
+position is known to no better than ACCURACY * 1e6 = 1e-9."""
 
 NEWTON_ITERATIONS = 60
 """Newton on F converges linearly at a multiple root (error x (mu - 1) / mu per step), from the
@@ -271,11 +271,19 @@ def residual(x: NDArray[Any], moments: FloatArray, eps: FloatArray) -> float:
     return float(max(np.max(f[..., 0:3]) / (1.0 + np.linalg.norm(eps)), np.max(f[..., 3:6])))
 
 
+def smallest_singular_value(x: NDArray[Any], moments: FloatArray, eps: FloatArray) -> float:
+    """sigma_min of dF/dx at x (dimensionless): 0 exactly at a bifurcation."""
+    return float(np.linalg.svd(jacobian(x, moments, eps), compute_uv=False)[-1])
+
+
 def condition(x: NDArray[Any], moments: FloatArray, eps: FloatArray) -> float:
-    """2-norm condition number of dF/dx at x (inf where it is singular)."""
-    with np.errstate(all="ignore"):
-        k = float(np.linalg.cond(jacobian(x, moments, eps)))
-    return k if np.isfinite(k) else float("inf")
+    """1 / sigma_min of dF/dx at x (inf where it is singular): the conditioning of the root.
+
+    x and the equations are O(1) (unit vectors, scaled moments), so this is the condition number
+    without the factor ||dF/dx|| ~ 1 + |eps|, which grows with the wheel and says nothing about a
+    bifurcation (the torque rows carry |eps|, the constraint rows 1)."""
+    s = smallest_singular_value(x, moments, eps)
+    return 1.0 / s if s > 0.0 else float("inf")
 
 
 def _newton(x, moments, eps, iterations=NEWTON_ITERATIONS):
@@ -394,7 +402,7 @@ class Equilibrium:
     residual : float  :func:`residual`, max |F_i| relative to the size of the terms.
     singular : bool  condition > SINGULAR_CONDITION: near a bifurcation (equilibria about to merge or to
         be born nearby: see SINGULAR_CONDITION).
-    condition : float  2-norm condition number of dF/dx (scaled equations, dimensionless).
+    condition : float  1 / sigma_min of dF/dx (scaled equations, dimensionless; inf where singular).
     state_matrix : (6, 6) or (9, 9)  Linearisation in [phi, phi'] (+ damper), phi the small body
         rotation away from the equilibrium (equal to the 1-2-3 angles at the nominal attitude).
     eigenvalues : sorted (rad/s); modes : list of core.gyrostat.DampedMode

@@ -51,7 +51,7 @@ def equilibria_response(req: EquilibriaRequest, principal: PrincipalInertia, orb
             residual=e.residual,
             singular=e.singular,
             stability_kind=e.stability_kind,
-            condition_number=e.condition if np.isfinite(e.condition) else None,
+            jacobian_smallest_singular_value=1.0 / e.condition,
             found_by_symmetry=e.by_symmetry,
         ))
     wheel = vectors_to_given(result.wheel_momentum_n_m_s, given) if in_given else result.wheel_momentum_n_m_s

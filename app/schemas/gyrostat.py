@@ -145,12 +145,13 @@ class EquilibriumOut(ResponseModel):
     modes: list[DampedModeOut] = Field(description="One per conjugate pair, slowest decay first.")
     residual: float = Field(description="max |F_i| of the scaled equilibrium equations (dimensionless).")
     singular: bool = Field(
-        description="Near a bifurcation: the condition number of the equilibrium equations' Jacobian exceeds 1e6, so "
+        description="Near a bifurcation: the smallest singular value of the equilibrium equations' Jacobian is below "
+        "1e-6 (jacobian_smallest_singular_value), so "
         "other equilibria are about to merge with this one (or to appear beside it) as the wheel changes. Within "
         "~1e-10 (relative) of the bifurcation, roots that close are reported once and complete is false.")
-    condition_number: float | None = Field(
-        description="2-norm condition number of the scaled equations' Jacobian (dimensionless; 2 to ~100 away from "
-        "bifurcations); null where the Jacobian is exactly singular.")
+    jacobian_smallest_singular_value: float = Field(
+        description="Smallest singular value of the Jacobian of the scaled equilibrium equations (unit vectors c, o; "
+        "moments over the largest; dimensionless): 0 at a bifurcation, ~0.003 to 1 away from them.")
     found_by_symmetry: bool = Field(
         description="Found as the image of another equilibrium under a symmetry of the equations (the sign of the "
         "radial axis, a turn by pi that keeps the wheel), not at the end of a homotopy path.")

@@ -46,8 +46,8 @@ def test_equilibria_beside_a_bifurcation_are_all_there_and_flagged(client, hz, c
     assert eq["count"] == count and eq["complete"] and len(eq["equilibria"]) == count
     assert eq["count"] + eq["complex_solutions"] == eq["paths_converged"] == 24
     singular = [e for e in eq["equilibria"] if e["singular"]]
-    assert len(singular) == 6 and all(e["condition_number"] > 1e6 for e in singular)
-    assert all(e["condition_number"] < 1e3 for e in eq["equilibria"] if not e["singular"])
+    assert len(singular) == 6 and all(e["jacobian_smallest_singular_value"] < 1e-6 for e in singular)
+    assert all(e["jacobian_smallest_singular_value"] > 1e-3 for e in eq["equilibria"] if not e["singular"])
     # the tilted quadruple [180, +-a, +-90] (a = 0.0101 deg) or [180, +-a, 0 | 180] (a = 0.0075 deg), all four
     tilted = sorted((round(e["euler_123_deg"][1], 4), round(e["euler_123_deg"][2] % 360.0, 4))
                     for e in singular if abs(e["euler_123_deg"][1]) > 1e-6)
