@@ -161,10 +161,11 @@ def test_a_nearly_symmetric_body_still_gives_24():
 def test_a_very_large_wheel_gives_8_with_the_orbit_normal_along_it(size):
     d = np.array([0.3, -0.5, 0.8]) / np.linalg.norm([0.3, -0.5, 0.8])
     r = equilibria(TRIAXIAL, N, size * N * SCALE * d)
-    assert len(r.equilibria) == 8
+    assert len(r.equilibria) == 8 and r.complete
     for e in r.equilibria:
         assert abs(abs(e.dcm_body_from_lvlh[:, 2] @ d) - 1.0) <= 10.0 / size
         assert e.residual <= RESIDUAL_RTOL
+        assert not e.singular  # far from any bifurcation: the wheel's size alone does not make it singular
 
 
 def test_a_wheel_beyond_the_search_range_is_refused():
