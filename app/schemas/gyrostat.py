@@ -146,9 +146,9 @@ class EquilibriumOut(ResponseModel):
     residual: float = Field(description="max |F_i| of the scaled equilibrium equations (dimensionless).")
     singular: bool = Field(
         description="Near a bifurcation: the smallest singular value of the equilibrium equations' Jacobian is below "
-        "1e-6 (jacobian_smallest_singular_value), so "
-        "other equilibria are about to merge with this one (or to appear beside it) as the wheel changes. Within "
-        "~1e-10 (relative) of the bifurcation, roots that close are reported once and complete is false.")
+        "1e-6 (jacobian_smallest_singular_value), so other equilibria are about to merge with this one (or to appear "
+        "beside it) as the wheel changes. Within ~1e-10 (relative) of the bifurcation such roots can be too close to "
+        "tell apart: they are then reported once and complete is false.")
     jacobian_smallest_singular_value: float = Field(
         description="Smallest singular value of the Jacobian of the scaled equilibrium equations (unit vectors c, o; "
         "moments over the largest; dimensionless): 0 at a bifurcation, ~0.003 to 1 away from them.")
