@@ -18,8 +18,9 @@ a random complex gamma, has 64 start points (x_i = +-1) and, with probability on
 (Morgan, "Solving Polynomial Systems Using Continuation", 1987, ch. 3; Sommese and Wampler,
 "The Numerical Solution of Systems of Polynomials", 2005, thm. 8.4.1). An isolated solution of
 multiplicity mu ends exactly mu paths, so the solutions in C^6, counted with multiplicity, number
-the paths that stay finite (24 for every wheel tried; the other 40 end at solutions at infinity,
-which are not attitudes).
+the paths that stay finite (24 for every wheel up to ~30 n max I tried; the other 40 end at
+solutions at infinity, which are not attitudes; with larger wheels some complex solutions grow
+past |x| = DIVERGED and their paths are not counted: 21 to 24, 8 beyond ~1e3 n max I).
 
 Endpoints. Every finite endpoint is refined by complex Newton on F, then, if its imaginary part is
 below what its conditioning can resolve, by real Newton: near a multiple root the tracker stops a

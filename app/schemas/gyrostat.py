@@ -169,7 +169,8 @@ class EquilibriaResponse(ResponseModel):
     paths_tracked: int = Field(description="Homotopy paths tracked, the Bezout bound 2^6 (count).")
     paths_converged: int = Field(
         description="Paths that did not go to infinity (count): the number of solutions in complex space, counted "
-        "with multiplicity (24 for every wheel tried).")
+        "with multiplicity (24 for wheels up to ~30 n max I; fewer beyond, where some complex solutions are too large "
+        "to follow).")
     complete: bool = Field(
         description="Shown by counting: every path that stays finite is accounted for by a distinct solution (these "
         "equilibria, closed under the equations' symmetries, or one of complex_solutions), and every solution ends a "
