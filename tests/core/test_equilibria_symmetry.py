@@ -55,9 +55,17 @@ def _closed(r, eps):
             assert min(np.max(np.abs(y - z)) for z in xs) <= SAME_TOL
 
 
+def _away_from_bifurcations(eps_axis):
+    """Closer than 1e-9 (relative) to a pitchfork (|eps| = 4 |dI| or |dI|, dI a difference of scaled moments)
+    roots may merge and complete may honestly be false: tests/core/test_gyrostat_equilibria.py covers that."""
+    m = BODY / BODY.max()
+    gaps = [abs(a - b) for a in m for b in m if a != b]
+    return all(abs(abs(eps_axis) - k * g) > 1e-9 * k * g for g in gaps for k in (1.0, 4.0))
+
+
 @pytest.mark.slow
 @settings(max_examples=12, deadline=None)
-@given(st.floats(-3.0, 3.0).filter(lambda v: abs(v) > 1e-3), st.integers(0, 2))
+@given(st.floats(-3.0, 3.0).filter(lambda v: abs(v) > 1e-3 and _away_from_bifurcations(v)), st.integers(0, 2))
 @example(0.22135668561783722 * (1 + 1e-9) / (N500 * 250.0), 2)
 @example(0.664070061440547 * (1 + 1e-9) / (N500 * 250.0), 2)
 def test_a_wheel_on_a_principal_axis_gives_a_set_closed_under_its_eight_symmetries(eps_axis, axis):
