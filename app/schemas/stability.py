@@ -5,7 +5,7 @@ from typing import Annotated, Literal
 from pydantic import Field
 
 from .base import ResponseModel
-from .gyrostat import DampedModeOut, WheelDamperIn
+from .gyrostat import EIGEN_CONDITIONING_DESCRIPTION, DampedModeOut, EigenConditioningOut, WheelDamperIn
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import CIRCULAR_ORBIT, OrbitIn, OrbitOut
 from .results import Complex, Conventions, KParameters, ModeOut
@@ -106,6 +106,8 @@ DampedModesOut = Annotated[list[DampedModeOut], Field(
     description="Every eigenvalue with Im >= 0 and what it means in time (damping_ratio, time_constant_s, "
     "settling_time_s), ordered by decay rate (lowest first, so a growing mode leads) then by frequency (lowest "
     "first); with a wheel or a damper as without.")]
+EigenConditioningField = Annotated[EigenConditioningOut | None, Field(
+    exclude_if=lambda v: v is None, description=EIGEN_CONDITIONING_DESCRIPTION)]
 
 
 class StabilityResponse(ResponseModel):
@@ -120,7 +122,8 @@ class StabilityResponse(ResponseModel):
         "with a spherical damper."
     )
     verdict: Verdict = Field(description="Overall: unstable if any mode is, else neutral if any is, else stable. "
-                             "With a damper: from the eigenvalues (unstable if some Re lambda > 1e-9 n).")
+                             "With a damper: from the eigenvalues (unstable if some Re lambda > 1e-9 n; with a stiff "
+                             "damper, by the signs of real parts of known accuracy: eigen_conditioning).")
     mode_verdicts: ModeVerdicts = Field(description="Per-mode verdicts.")
     region: RegionOut | None = Field(
         description="Region of the GG stability diagram (a property of Kx, Ky, Kz); null with a pitch wheel, whose "
@@ -143,6 +146,7 @@ class StabilityResponse(ResponseModel):
     slowest_decay_rate_1_s: SlowestDecayRateOut
     settling_time_s: SettlingTimeOut
     damped_modes: DampedModesOut
+    eigen_conditioning: EigenConditioningField = None
 
 
 class EigenvectorOut(ResponseModel):
@@ -197,4 +201,5 @@ class LinearModelResponse(ResponseModel):
     slowest_decay_rate_1_s: SlowestDecayRateOut
     settling_time_s: SettlingTimeOut
     damped_modes: DampedModesOut
+    eigen_conditioning: EigenConditioningField = None
 

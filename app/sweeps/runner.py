@@ -3,15 +3,23 @@
 submit() stores a queued job and wakes the runner. The runner takes jobs oldest first:
 
 1. draw every run's inputs once (core.sweep_inputs.draw_inputs, one seeded generator) and
-   store them cut into chunks of GG_SWEEP_CHUNK_RUNS runs, in one transaction;
+   store them cut into chunks, in one transaction: GG_SWEEP_CHUNK_RUNS runs each, or fewer when
+   the cost estimate of a run says a chunk would take more than planning.CHUNK_SLICE_FRACTION of
+   GG_SWEEP_SLICE_S (planning.chunks_for);
 2. hand the chunks not yet finished to the backend, and store each chunk's metrics as it
    completes (progress: runs done, rate, time left);
-3. check the cancel flag (DELETE) between chunks; when every chunk is in, summarise
-   (core.sweep.summarise) and store the summary: state done.
+3. check the cancel flag (DELETE) every backends.POLL_S: a cancelled job's running chunks are
+   stopped at once (the local pool's worker processes are terminated); when every chunk is in,
+   summarise (core.sweep.summarise) and store the summary: state done.
 
 Owners take turns: when API keys are on, each job belongs to its key; the next job is the oldest
 of the key served least recently, and a running job yields after GG_SWEEP_SLICE_S when another
-key has one queued (it goes back to the queue, its finished chunks kept).
+key has one queued (it goes back to the queue, its finished chunks kept): no chunk starts after
+that, the chunks running get YIELD_GRACE_FRACTION of a slice to finish, and those still running
+then are stopped and run again at the job's next turn. So another key's sweep starts within about
+a slice and a quarter, whatever the first sweep's runs cost. A job that stored no chunk in its turn
+(a chunk longer than its slice and grace: the estimate was far off) gets twice the slice at its
+next turn (MAX_SLICE_DOUBLINGS), so that it progresses too.
 
 Retention: a cancelled or failed job's unrun inputs are deleted at once; finished jobs are kept
 GG_SWEEPS_KEEP_S and within GG_SWEEPS_KEEP_BYTES (oldest purged first); DELETE removes a finished
@@ -42,10 +50,11 @@ from core.stability import VERDICTS
 from core.sweep import VALUE_COLUMNS, summarise
 from core.sweep_inputs import draw_inputs
 
-from ..errors import ConflictError, NotFoundError, QueueFullError, ServerBusyError
+from ..errors import NotFoundError, QueueFullError, ServerBusyError
 from ..schemas.inertia import core_inertia
 from ..schemas.sweeps import SweepRequest
 from .backends import make_backend
+from .planning import check_plan, chunks_for
 from .store import ACTIVE, SweepStore
 from .tables import input_name
 
@@ -61,6 +70,13 @@ def plan_meta(plan) -> dict:
     if plan.gyrostat:  # only then: a plain sweep's stored job is the same as before
         meta["gyrostat"] = True
     return meta
+
+
+YIELD_GRACE_FRACTION = 0.25
+"""When a job yields, the chunks running may take this fraction of GG_SWEEP_SLICE_S to finish
+before they are stopped (and run again at the job's next turn)."""
+MAX_SLICE_DOUBLINGS = 8
+"""A job that stores no chunk in its turn gets twice the slice the next time, up to 2^8 slices."""
 
 
 def rerun_body(spec: dict, layout: str, inputs: dict) -> dict:
@@ -135,6 +151,8 @@ class SweepService:
         self._stop = threading.Event()
         self._wake = threading.Event()
         self._lock_file = None
+        self._idle_turns: dict[str, int] = {}
+        """Job id -> its last turns in a row that stored no chunk (in memory: a restart starts afresh)."""
         self.has_lock = threading.Event()
         self.unavailable: str | None = None
         """Why sweeps answer 503 (the database was moved aside or fails), else None; /healthz shows it."""
@@ -249,6 +267,7 @@ class SweepService:
     def submit(self, req: SweepRequest, owner: str | None = None):
         plan = req.plan(self.settings)
         core_inertia(req.inertia_kg_m2)  # a nominal design that is no physical body: 422 now, as everywhere
+        check_plan(req, plan)
         try:
             job = self.store.create(req.model_dump(mode="json", exclude_none=True), plan_meta(plan), plan.total_runs,
                                     max_active=self.settings.max_queued_sweeps, owner=owner,
@@ -289,11 +308,12 @@ class SweepService:
             raise self._failed(exc) from exc
 
     def cancel(self, job_id: str, owner: str | None = None):
-        """Cancel a queued or running sweep; its unrun chunks are reclaimed at once."""
+        """Cancel a queued or running sweep; its unrun chunks are reclaimed at once. A sweep that is
+        already finished (it may have finished a moment ago) is returned as it is."""
         job = self.get(job_id, owner)
         if job.state not in ACTIVE:
-            raise ConflictError(f"sweep {job_id} is already {job.state}; only a queued or running sweep can be "
-                                "cancelled", field="id")
+            return job
+        self._idle_turns.pop(job_id, None)
         try:
             job = self.store.request_cancel(job_id)
             if job is not None and job.state == "cancelled":
@@ -428,7 +448,7 @@ class SweepService:
                          backend=backend.describe())
             if not job.inputs_ready:
                 inputs = draw_inputs(plan.distributions, plan.runs_per_point, plan.seed, plan.quantities)
-                store.write_inputs(job.id, inputs, self.settings.sweep_chunk_runs)
+                store.write_inputs(job.id, inputs, chunks_for(plan, inputs, self.settings))
                 del inputs
             width = len(plan.quantities)
             common = {
@@ -443,7 +463,10 @@ class SweepService:
             tasks = [(c.idx, {**common, "idx": c.idx, "inputs": c.inputs}) for c in store.pending_chunks(job.id, width)]
             started, counted = time.monotonic(), [0]
             sizes = {idx: p["inputs"].shape[0] for idx, p in tasks}
-            slice_s = self.settings.sweep_slice_s
+            # a job whose last turns stored no chunk (its chunks take longer than a slice and its grace)
+            # gets twice the slice at each such turn, so that it progresses while others still take turns
+            idle_turns = self._idle_turns.get(job.id, 0)
+            slice_s = self.settings.sweep_slice_s * 2.0 ** min(idle_turns, MAX_SLICE_DOUBLINGS)
             yielded = [False]
 
             def on_result(idx, result):
@@ -451,25 +474,34 @@ class SweepService:
                 counted[0] += sizes[idx]
                 store.save_chunk(job.id, idx, values, errors, counted[0] / max(time.monotonic() - started, 1e-9))
 
+            turn = []  # when the backend first asks: the slice counts from when chunks can run
+
             def stop():
+                """None to go on, else how long the running chunks may still take (s; backends.stop_grace)."""
                 if self._stop.is_set() or store.cancel_requested(job.id):
-                    return True
-                if time.monotonic() - started > slice_s and store.others_waiting(job.owner):
+                    return 0.0  # cancelled, or the server stops: a chunk cut short runs again at the next start
+                if not turn:
+                    turn.append(time.monotonic())
+                if time.monotonic() - turn[0] > slice_s and store.others_waiting(job.owner):
                     yielded[0] = True  # another key's sweep is queued: take turns
-                    return True
-                return False
+                    return YIELD_GRACE_FRACTION * self.settings.sweep_slice_s
+                return None
 
             finished = backend.run(tasks, stop, on_result)
             if not finished:
                 if store.cancel_requested(job.id):
                     store.reclaim(job.id)  # first, so a client that sees 'cancelled' sees the space reclaimed
                     store.update(job.id, state="cancelled", finished_at=time.time(), last_ran_at=time.time())
+                    self._idle_turns.pop(job.id, None)
                 elif yielded[0] and not self._stop.is_set():
-                    log.info("sweep %s yields to another key's sweep after %.0f s", job.id, slice_s)
+                    self._idle_turns[job.id] = 0 if counted[0] else idle_turns + 1
+                    log.info("sweep %s yields to another key's sweep after %.0f s (%d runs stored in its turn)",
+                             job.id, slice_s, counted[0])
                     store.update(job.id, state="queued", last_ran_at=time.time())
                 return  # else the server is stopping: the job stays 'running' and resumes at the next start
             summary = self._summary(job.id, plan, width)
             store.update(job.id, state="done", finished_at=time.time(), summary=summary, last_ran_at=time.time())
+            self._idle_turns.pop(job.id, None)
         except sqlite3.OperationalError as exc:  # e.g. the disk is full: this job fails, the runner goes on
             log.exception("sweep %s failed: the sweeps database refused a write", job.id)
             store.reclaim(job.id)  # if the database refuses even this, the runner stops (see _main)
@@ -488,10 +520,13 @@ class SweepService:
     def _summary(self, job_id, plan, width):
         store = self.store
         xs, vs, errors = [], [], []
+        success = VALUE_COLUMNS.index("integrator_success")
         for c in store.iter_chunks(job_id, width, len(VALUE_COLUMNS)):
             xs.append(c.inputs)
             vs.append(c.metrics)
-            errors += [(c.start + i, m) for i, m in c.errors]
+            # errors are the runs without metrics; a run stopped early has metrics and counts as an
+            # integrator failure (its reason is in the run table)
+            errors += [(c.start + i, m) for i, m in c.errors if np.isnan(c.metrics[int(i), success])]
         x, v = np.concatenate(xs), np.concatenate(vs)
         if x.shape[0] != plan.total_runs:
             raise RuntimeError(f"only {x.shape[0]} of {plan.total_runs} runs are stored")
