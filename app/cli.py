@@ -244,6 +244,14 @@ def sweep_locally(spec: dict, out: Path, fmt: str, bar: ProgressBar, summary_pat
             tmp.cleanup()
 
 
+INTEGRATING = frozenset({"/v1/simulate", "/v1/simulate/table", "/v1/plots/time-history", "/v1/pointing-budget",
+                         "/v1/eccentric/pitch-libration", "/v1/eccentric/stability-chart",
+                         "/v1/eccentric/linear-model"})
+"""Paths whose answer runs a compiled integrator: in process, the kernels are compiled (or loaded
+from numba's cache) before the request, so a cold cache's compilation is not charged to the
+request's compute deadline."""
+
+
 async def _local_request(method: str, path: str, **kw: Any) -> Any:
     import httpx
 
@@ -251,7 +259,7 @@ async def _local_request(method: str, path: str, **kw: Any) -> Any:
     from .settings import Settings
 
     with tempfile.TemporaryDirectory(prefix="gg-cli-") as tmp:
-        settings = Settings(warm_up=False, api_keys=[], access_log=False,
+        settings = Settings(warm_up=path in INTEGRATING, api_keys=[], access_log=False,
                             sweeps_db_path=str(Path(tmp) / "sweeps.sqlite3"))
         app = create_app(settings)
         async with app.router.lifespan_context(app):
@@ -315,6 +323,8 @@ def call_endpoint(args: argparse.Namespace, client=None) -> int:
         sys.stderr.write(text if text.endswith("\n") else text + "\n")
         return exit_code(r.status_code)
     data = r.content
+    if args.indent is not None and r.headers.get("content-type", "").startswith("application/json"):
+        data = json.dumps(json.loads(data), indent=args.indent).encode()
     if args.out:
         args.out.write_bytes(data)
         return 0
@@ -356,6 +366,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="the answer's format, sent as the Accept header (where the endpoint offers it)")
         ep.add_argument("--param", action="append", metavar="NAME=VALUE", help="a query parameter; repeat for more")
         ep.add_argument("--out", type=Path, help="write the answer here instead of stdout")
+        ep.add_argument("--indent", type=int, nargs="?", const=2, metavar="N",
+                        help="print a JSON answer indented by N spaces (2 when N is left out), for reading")
         _where(ep)
     sp = sub.add_parser("sweep", help="run a Monte Carlo or grid sweep (the body of POST /v1/sweeps)",
                         epilog=f"Exit codes: {codes}.")

@@ -58,6 +58,23 @@ def test_picture_commands_write_the_picture(command, tmp_path, capsysbinary):
     assert code == 0 and b"<svg" in out[:1000]
 
 
+def test_indent_prints_the_same_answer_indented(client, capsysbinary):
+    code, plain, _ = run(["stability", EXAMPLES / "stability.json"], capsysbinary)
+    code_i, indented, err = run(["stability", EXAMPLES / "stability.json", "--indent"], capsysbinary)
+    assert code == code_i == 0, err
+    assert json.loads(indented) == json.loads(plain)
+    assert indented.startswith(b'{\n  "') and len(indented.splitlines()) > 20
+    code, four, _ = run(["stability", EXAMPLES / "stability.json", "--indent", "4"], capsysbinary)
+    assert four.startswith(b'{\n    "')
+
+
+def test_integrating_commands_compile_before_their_request():
+    """In process, the kernels are ready before a simulation's deadline starts; cheap ones skip it."""
+    assert {cli.ENDPOINTS[c][1] for c in ("simulate", "time-history", "pointing-budget", "eccentric-pitch")} \
+        <= cli.INTEGRATING
+    assert cli.ENDPOINTS["stability"][1] not in cli.INTEGRATING
+
+
 def test_format_csv_is_the_endpoints_csv_and_stdin_is_read(client, capsysbinary, monkeypatch):
     body = (EXAMPLES / "simulate.json").read_bytes()
     monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(body)))
