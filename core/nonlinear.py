@@ -13,9 +13,9 @@ The dynamics (core.integrators.kernels) are integrated in tau = n t units with w
 to the LVLH frame that follows the true position and velocity: it turns at nu'(t) about the
 orbit normal, and the GG torque uses the true distance.
 
-Integrator trouble (step-size collapse, max_steps exceeded, non-finite state) is returned as
-data: success False, status -1, a message, and the samples reached so far. Bad inputs raise
-InputError (or a subclass) as elsewhere in the core.
+Integrator trouble (step-size collapse, max_steps exceeded, the wall-clock budget max_wall_s
+used up, non-finite state) is returned as data: success False, status -1, a message, and the
+samples reached so far. Bad inputs raise InputError (or a subclass) as elsewhere in the core.
 """
 
 import math
@@ -33,6 +33,7 @@ from .errors import InputError
 from .frames import EULER_SINGULARITY_TOL, dcm_from_quaternion
 from .inertia import principal_moments
 from .integrators import kernels
+from .integrators.clock import deadline_after
 from .integrators.kernels import (
     M_J0,
     M_J_LAST,
@@ -54,9 +55,9 @@ from .integrators.kernels import (
     P_KZ,
     P_SQRT1ME2,
     history_columns,
-    new_metrics,
     no_extensions,
 )
+from .integrators.metrics_vector import new_metrics
 from .orbit import Orbit
 from .results import TimeHistory
 from .simulation_inputs import (
@@ -69,8 +70,8 @@ from .simulation_inputs import (
 )
 
 __all__ = [
-    "BOUND_RAD", "MAX_STEPS", "METHOD", "RTOL_MAX", "RTOL_MIN", "SimulationMetrics", "check_max_steps", "check_rtol",
-    "simulate_metrics", "simulate_nonlinear", "warm_up",
+    "BOUND_RAD", "MAX_STEPS", "METHOD", "RTOL_MAX", "RTOL_MIN", "SimulationMetrics", "check_max_steps",
+    "check_max_wall_s", "check_rtol", "simulate_metrics", "simulate_nonlinear", "stopped_by_wall_budget", "warm_up",
 ]
 
 
@@ -102,6 +103,9 @@ _MESSAGES = {
     "raise rtol or shorten the run",
     kernels.STATUS_STEP_COLLAPSE: "stopped: the step size collapsed (below 10 ulp of tau) at t = {t:.6g} s",
     kernels.STATUS_NON_FINITE: "stopped: the state or its derivative became non-finite at t = {t:.6g} s",
+    kernels.STATUS_WALL_TIME: "stopped: the wall-clock budget max_wall_s = {max_wall_s:.3g} s was used up at "
+    "t = {t:.6g} s of {t_end:.6g} s, after {attempts} step attempts (expected the run to end within the budget); "
+    "shorten the run, loosen rtol or simplify the disturbances",
 }
 
 
@@ -111,6 +115,16 @@ def check_rtol(rtol: float) -> float:
     if not RTOL_MIN <= r <= RTOL_MAX:
         raise InputError(f"rtol must be in [{RTOL_MIN:.3g}, {RTOL_MAX:g}], found {r:g}")
     return r
+
+
+def check_max_wall_s(max_wall_s: float | None) -> float | None:
+    """Validate the wall-clock budget of one run: None (no budget) or a finite number >= 0 (s)."""
+    if max_wall_s is None:
+        return None
+    x = finite_float(max_wall_s, "max_wall_s")
+    if x < 0.0:
+        raise InputError(f"max_wall_s must be >= 0 s (or None for no budget), found {x:g}")
+    return x
 
 
 def check_max_steps(max_steps: int) -> int:
@@ -137,12 +151,14 @@ class KernelRun:
 
 def run_kernel(params: FloatArray, y0: FloatArray, tau: FloatArray, rtol: float, max_steps: int,
                store: bool, ext: Extensions | None = None, threshold_rad: float = math.inf,
-               last_from_tau: float = math.inf) -> KernelRun:
+               last_from_tau: float = math.inf, deadline: float = math.inf) -> KernelRun:
     """Call the compiled integrator; store=True keeps the states (N, len(y0)), else metrics.
 
     ext : Extensions or None  Wheel, damper and disturbance tables (None: the plain rigid body).
     threshold_rad, last_from_tau : float  Settling threshold (rad) and start of the final window
-        (tau) of the metrics (kernels.new_metrics).
+        (tau) of the metrics (metrics_vector.new_metrics).
+    deadline : float  time.monotonic() reading (s) after which the integration stops with
+        kernels.STATUS_WALL_TIME (clock.deadline_after; inf: no wall-clock budget).
     """
     params = np.ascontiguousarray(params, dtype=float)
     y0 = np.ascontiguousarray(y0, dtype=float)
@@ -151,7 +167,7 @@ def run_kernel(params: FloatArray, y0: FloatArray, tau: FloatArray, rtol: float,
     metrics = new_metrics(float(threshold_rad), float(last_from_tau))
     xv, terms, plates = no_extensions() if ext is None else (ext.ext, ext.terms, ext.plates)
     status, k, nfev, steps, rej, defect, tau_end = kernels.integrate(
-        params, y0, tau, float(rtol), float(rtol), int(max_steps), bool(store), y_out, metrics,
+        params, y0, tau, float(rtol), float(rtol), int(max_steps), float(deadline), bool(store), y_out, metrics,
         np.ascontiguousarray(xv, dtype=float), np.ascontiguousarray(terms, dtype=float),
         np.ascontiguousarray(plates, dtype=float),
     )
@@ -159,10 +175,18 @@ def run_kernel(params: FloatArray, y0: FloatArray, tau: FloatArray, rtol: float,
                      y_out[:k] if store else None, None if store else metrics)
 
 
-def _outcome(run: KernelRun, n: float, max_steps: int) -> tuple[bool, int, str]:
+def _outcome(prep: "PreparedRun", run: KernelRun) -> tuple[bool, int, str]:
     ok = run.status == kernels.STATUS_DONE
-    message = _MESSAGES[run.status].format(max_steps=max_steps, t=run.tau_reached / n)
+    n = prep.orbit.mean_motion_rad_s
+    message = _MESSAGES[run.status].format(
+        max_steps=prep.max_steps, t=run.tau_reached / n, max_wall_s=prep.max_wall_s, t_end=float(prep.t[-1]),
+        attempts=run.steps + run.rejected)
     return ok, (0 if ok else -1), message
+
+
+def stopped_by_wall_budget(diagnostics: dict[str, Any]) -> bool:
+    """The run's diagnostics say its wall-clock budget (max_wall_s) stopped it."""
+    return diagnostics.get("integrator_status") == kernels.STATUS_WALL_TIME
 
 
 def _diagnostics(run: KernelRun, rtol: float, orbit: Orbit) -> dict[str, Any]:
@@ -187,13 +211,21 @@ class PreparedRun:
     rtol: float
     max_steps: int
     ext: Extensions | None = None
+    max_wall_s: float | None = None
+    """Wall-clock budget of the integration (s), None for none (see :func:`deadline`)."""
+
+    def deadline(self) -> float:
+        """time.monotonic() reading at which the integration, if started now, must stop (s; inf: none)."""
+        return deadline_after(self.max_wall_s)
 
 
 def prepare_run(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,
                 t_s: npt.ArrayLike, torque: str, rtol: float, max_steps: int,
                 wheel_momentum_n_m_s: npt.ArrayLike | None = None, damper: Any = None,
-                disturbances: Any = ()) -> PreparedRun:
+                disturbances: Any = (), max_wall_s: float | None = None) -> PreparedRun:
     """Validate one run's inputs and build what the compiled integrator needs (raises InputError).
+
+    max_wall_s : float or None  Wall-clock budget of the integration (s; check_max_wall_s).
 
     The spherical damper's states (omega_d - omega) start at zero: the sphere turns with the body.
     """
@@ -209,7 +241,7 @@ def prepare_run(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alp
     elif ext.extra_states:
         y0 = np.concatenate([y0, np.zeros(ext.extra_states)])
     return PreparedRun(m, orbit, torque, t, integration_params(m, orbit, torque), y0, check_rtol(rtol),
-                       check_max_steps(max_steps), ext)
+                       check_max_steps(max_steps), ext, check_max_wall_s(max_wall_s))
 
 
 def _jacobi_diagnostics(prep: PreparedRun, j0: float, j_end: float, max_dev: float, max_abs: float,
@@ -235,7 +267,7 @@ def finish_history(prep: PreparedRun, run: KernelRun) -> TimeHistory:
     """TimeHistory of a stored kernel run; columns built by the compiled history_columns."""
     orbit = prep.orbit
     n = orbit.mean_motion_rad_s
-    ok, status, message = _outcome(run, n, prep.max_steps)
+    ok, status, message = _outcome(prep, run)
     k = run.samples
     t = prep.t[:k]
     q = np.empty((k, 4))
@@ -285,7 +317,7 @@ def _jacobi_extension(prep: PreparedRun, y: FloatArray, q: FloatArray, omega: Fl
 def simulate_nonlinear(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,
                        t_s: npt.ArrayLike, torque: str = "gravity_gradient", rtol: float = DEFAULT_RTOL,
                        max_steps: int = MAX_STEPS, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
-                       damper: Any = None, disturbances: Any = ()) -> TimeHistory:
+                       damper: Any = None, disturbances: Any = (), max_wall_s: float | None = None) -> TimeHistory:
     """Nonlinear time history (the service's model) with the compiled DOP853, circular or eccentric orbit.
 
     The one public entry point for "a nonlinear history": the web layer, core.robustness and
@@ -308,6 +340,10 @@ def simulate_nonlinear(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLi
         or an inner sphere (three more states, starting with the body's rate).
     disturbances : sequence  core.disturbances models (constant, harmonic, aerodynamic, dipole
         magnetic), evaluated in the kernel (core.disturbance_tables).
+    max_wall_s : float or None  Wall-clock budget of the integration (s), from the call's start;
+        the integrator reads the clock every clock.CHECK_EVERY step attempts and stops once it is used
+        up: success False with a message saying so (diagnostics ``integrator_status`` 4,
+        :func:`stopped_by_wall_budget`). None: no budget (max_steps still bounds the work).
 
     Returns
     -------
@@ -317,10 +353,11 @@ def simulate_nonlinear(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLi
     ``jacobi_max_rise`` and ``jacobi_monotone`` (docs/physics.md#jacobi-integral). torque_n_m is
     the gravity-gradient torque alone.
     """
+    deadline = deadline_after(check_max_wall_s(max_wall_s))
     prep = prepare_run(moments, orbit, alpha0, alpha_dot0, t_s, torque, rtol, max_steps, wheel_momentum_n_m_s,
-                       damper, disturbances)
+                       damper, disturbances, max_wall_s)
     run = run_kernel(prep.params, prep.y0, prep.t * orbit.mean_motion_rad_s, prep.rtol, prep.max_steps, True,
-                     prep.ext)
+                     prep.ext, deadline=deadline)
     return finish_history(prep, run)
 
 
@@ -362,7 +399,7 @@ class SimulationMetrics:
 
 def finish_metrics(prep: PreparedRun, run: KernelRun, bound_rad: float = BOUND_RAD) -> SimulationMetrics:
     """SimulationMetrics of a metrics-mode kernel run."""
-    ok, status, message = _outcome(run, prep.orbit.mean_motion_rad_s, prep.max_steps)
+    ok, status, message = _outcome(prep, run)
     mv = run.metrics
     assert mv is not None, "finish_metrics needs a metrics-mode run (store=False)"
     drift = decrease = monotone = None
@@ -387,21 +424,23 @@ def simulate_metrics(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike
                      max_steps: int = MAX_STEPS, bound_rad: float = BOUND_RAD,
                      wheel_momentum_n_m_s: npt.ArrayLike | None = None, damper: Any = None,
                      disturbances: Any = (), threshold_rad: float = math.inf,
-                     last_window_s: float | None = None) -> SimulationMetrics:
+                     last_window_s: float | None = None, max_wall_s: float | None = None) -> SimulationMetrics:
     """Like simulate_nonlinear, but returns only SimulationMetrics over the sample times.
 
     bound_rad : float  Rotation from LVLH (rad) above which the run is not ``bounded``.
     threshold_rad : float  Settling threshold on the rotation from LVLH (rad).
     last_window_s : float or None  Length of the final window of max_rotation_last_rad (s);
         None means one orbit period.
+    max_wall_s : float or None  Wall-clock budget of the integration (s), as simulate_nonlinear.
     """
+    deadline = deadline_after(check_max_wall_s(max_wall_s))
     bound_rad = positive_float(bound_rad, "bound_rad")
     prep = prepare_run(moments, orbit, alpha0, alpha_dot0, t_s, torque, rtol, max_steps, wheel_momentum_n_m_s,
-                       damper, disturbances)
+                       damper, disturbances, max_wall_s)
     window = orbit.period_s if last_window_s is None else positive_float(last_window_s, "last_window_s")
     n = orbit.mean_motion_rad_s
     run = run_kernel(prep.params, prep.y0, prep.t * n, prep.rtol, prep.max_steps, False, prep.ext,
-                     threshold_rad, (prep.t[-1] - window) * n)
+                     threshold_rad, (prep.t[-1] - window) * n, deadline)
     return finish_metrics(prep, run, bound_rad)
 
 

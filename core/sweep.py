@@ -29,7 +29,7 @@ from .disturbances import in_principal_axes
 from .errors import InputError
 from .gyrostat import check_damper, damper_in_principal_axes, gyrostat_linear_model
 from .inertia import principal_axes
-from .nonlinear import MAX_STEPS, finish_metrics, prepare_run, run_kernel
+from .nonlinear import MAX_STEPS, finish_metrics, prepare_run, run_kernel, stopped_by_wall_budget
 from .orbit import Orbit
 from .simulation_inputs import DEFAULT_RTOL, sample_times
 from .stability import VERDICTS
@@ -123,7 +123,8 @@ def _gyrostat_verdict(moments, n, wheel, damper):
 def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: int, threshold_rad: float, *,
               layout: str = "moments", rtol: float = DEFAULT_RTOL, max_steps: int = MAX_STEPS,
               max_rate_rad_s: float | None = None, gyrostat: bool = False, damper: Any = None,
-              disturbances: Sequence[Any] = (), body_axes: str = "principal") -> ChunkResult:
+              disturbances: Sequence[Any] = (), body_axes: str = "principal",
+              run_wall_s: float | None = None) -> ChunkResult:
     """Run every row of a chunk (nonlinear, gravity-gradient torque, metrics only).
 
     Parameters
@@ -146,6 +147,8 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
         from LVLH (rotation angle, rad).
     rtol, max_steps : integrator settings, as core.nonlinear.simulate_metrics.
     max_rate_rad_s : float or None  Rows with a larger |alpha_dot| component are errors.
+    run_wall_s : float or None  Wall-clock budget of each run (s; None: none). A run that uses it
+        up is an error row with the integrator's message, and the chunk goes on with the next.
 
     Returns
     -------
@@ -195,13 +198,16 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
                 row_damper = damper_in_principal_axes(row_damper, d)
                 row_disturbances = tuple(in_principal_axes(x, d) for x in disturbances)
             prep = prepare_run(moments, orbit, alpha0, rates, t, "gravity_gradient", rtol, max_steps, wheel,
-                               row_damper, row_disturbances)
+                               row_damper, row_disturbances, run_wall_s)
         except InputError as exc:
             errors.append((i, str(exc)))
             continue
         run = run_kernel(prep.params, prep.y0, tau, prep.rtol, prep.max_steps, False, prep.ext, threshold_rad,
-                         last_from)
+                         last_from, prep.deadline())
         m = finish_metrics(prep, run, threshold_rad)
+        if stopped_by_wall_budget(m.diagnostics):
+            errors.append((i, m.message))
+            continue
         v = values[i]
         v[0:3] = prep.moments
         v[COL["integrator_success"]] = 1.0 if m.success else 0.0

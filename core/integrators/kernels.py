@@ -3,8 +3,9 @@
 numba's on-disk cache (cache=True) is invalidated only when the file defining a function
 changes, not when a function or constant it uses from another module does: kernels split over
 several files would keep running stale machine code after an edit. So everything compiled
-lives here; the only compiled-in input from elsewhere is the DOP853 tableau (published
-constants, checked against scipy's by the tests). Every function is nogil, so threads run
+lives here; the only compiled-in inputs from elsewhere are the DOP853 tableau (published
+constants, checked against scipy's by the tests) and the clock (clock.monotonic_s, a call of
+clock_gettime that will not change). Every function is nogil, so threads run
 them in parallel (core.batch), and uses numpy's error model: a division by zero gives inf or
 NaN, which the integrator reports as a status, instead of raising.
 
@@ -45,7 +46,7 @@ NaN, which the integrator reports as a status, instead of raising.
    it means there. Sample times are filled from the 7th-order continuous extension (3 extra
    stages per step that holds a sample; scipy's Dop853DenseOutput), never by linear
    interpolation, so the number of samples does not limit the step size. After each accepted
-   step |q| is projected back to 1. Trouble is a status code, and max_steps bounds the work.
+   step |q| is projected back to 1. Trouble is a status code; max_steps and a deadline bound the work.
    One copy of the integrator is compiled per right-hand side (_specialised_integrator);
    integrate picks the copy from ext.
 
@@ -66,6 +67,7 @@ import math
 import numpy as np
 from numba import njit
 
+from .clock import CHECK_MASK, monotonic_s
 from .dop853_tableau import E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED, A, B, C, D
 
 # ---------------------------------------------------------------- 1. equations of motion
@@ -347,6 +349,7 @@ STATUS_DONE = 0
 STATUS_MAX_STEPS = 1
 STATUS_STEP_COLLAPSE = 2
 STATUS_NON_FINITE = 3
+STATUS_WALL_TIME = 4
 
 Q_SLICE = 4
 """The first Q_SLICE state components are the quaternion."""
@@ -467,7 +470,7 @@ def _specialised_integrator(kind):
     """
 
     @njit(cache=True, nogil=True, error_model="numpy")
-    def integrate_kind(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates):
+    def integrate_kind(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, metrics, ext, terms, plates):
         """integrate (below), for the right-hand side ``kind`` only."""
         n = y0.shape[0]
         n_samples = tau.shape[0]
@@ -507,6 +510,9 @@ def _specialised_integrator(kind):
             while not accepted:
                 if steps + rejected >= max_steps:
                     status = STATUS_MAX_STEPS
+                    break
+                if (steps + rejected) & CHECK_MASK == 0 and monotonic_s() > deadline:
+                    status = STATUS_WALL_TIME
                     break
                 if not h_abs >= min_step:
                     status = STATUS_STEP_COLLAPSE if finite else STATUS_NON_FINITE
@@ -600,7 +606,7 @@ integrate_plain, integrate_gyrostat, integrate_full = _INTEGRATORS
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates):
+def integrate(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, metrics, ext, terms, plates):
     """Integrate the attitude dynamics from tau[0] through the sample times tau, with the copy
     of the integrator compiled for the run's right-hand side (rhs_kind(ext)).
 
@@ -613,6 +619,8 @@ def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext
     rtol, atol : float  Tolerances of scipy's DOP853 error norm (tau units).
     max_steps : int  Stop with STATUS_MAX_STEPS after this many step attempts (accepted or
         rejected), so no input can make the loop run unbounded.
+    deadline : float  Stop with STATUS_WALL_TIME once the monotonic clock passes it (s, read
+        every clock.CHECK_EVERY attempts; inf: no wall-clock budget).
     store : bool  Write the samples into y_out; otherwise fold them into metrics.
     y_out : (N, len(y0)) or (1, len(y0)) float array  Output samples (unnormalised quaternion).
     metrics : (N_METRICS,) float array  Running metrics, used when not store (new_metrics).
@@ -627,10 +635,12 @@ def integrate(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext
     """
     kind = rhs_kind(ext)
     if kind == KIND_PLAIN:
-        return integrate_plain(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates)
+        return integrate_plain(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, metrics, ext, terms,
+                               plates)
     if kind == KIND_GYROSTAT:
-        return integrate_gyrostat(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates)
-    return integrate_full(params, y0, tau, rtol, atol, max_steps, store, y_out, metrics, ext, terms, plates)
+        return integrate_gyrostat(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, metrics, ext,
+                                  terms, plates)
+    return integrate_full(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, metrics, ext, terms, plates)
 
 
 # ---------------------------------------------------------------- 3. running metrics
@@ -640,26 +650,10 @@ M_J_LAST, M_MAX_RISE, M_THRESHOLD, M_SETTLED_TAU, M_LAST_FROM_TAU, M_MAX_ROT_LAS
 N_METRICS = 13
 """Metrics vector: max |alpha_x|, |alpha_y|, |alpha_z| and max rotation (rad); Jacobi J / n^2
 (over the largest moment): first value, max |J - J0|, max |J|, last value, and the largest rise
-J_k - J_(k-1) between consecutive samples (-inf with one sample). Set by new_metrics, read:
+J_k - J_(k-1) between consecutive samples (-inf with one sample). Set by metrics_vector.new_metrics, read:
 M_THRESHOLD (rad) and M_LAST_FROM_TAU (tau). M_SETTLED_TAU: tau of the first sample from which
 every later one turns at most M_THRESHOLD from LVLH (NaN: not settled by the end);
 M_MAX_ROT_LAST: the largest rotation over the samples at tau >= M_LAST_FROM_TAU (rad)."""
-
-
-def new_metrics(threshold_rad=math.inf, last_from_tau=math.inf):
-    """A metrics vector ready for :func:`update_metrics` (NaN Jacobi entries mean not tracked).
-
-    threshold_rad : float  Settling threshold on the rotation from LVLH (rad).
-    last_from_tau : float  Start of the "last orbit" window in tau = n t (rad).
-    """
-    m = np.zeros(N_METRICS)
-    m[M_J0] = np.nan
-    m[M_J_LAST] = np.nan
-    m[M_MAX_RISE] = -np.inf
-    m[M_THRESHOLD] = threshold_rad
-    m[M_SETTLED_TAU] = np.nan
-    m[M_LAST_FROM_TAU] = last_from_tau
-    return m
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

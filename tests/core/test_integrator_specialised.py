@@ -7,6 +7,7 @@ run the same operations in the same order, so any difference is a bug, not round
 """
 
 import hashlib
+import math
 import os
 import subprocess
 import sys
@@ -21,6 +22,7 @@ from core import disturbances as dist
 from core import nonlinear
 from core.gyrostat import rate_damper, spherical_damper
 from core.integrators import kernels
+from core.integrators.metrics_vector import new_metrics
 from core.orbit import circular_orbit, eccentric_orbit
 from core.simulation_inputs import DEFAULT_RTOL, sample_times
 
@@ -74,8 +76,9 @@ def _prepared(name):
 
 def _run(integrator, prep, tau, ext, store=True):
     y_out = np.zeros((tau.size if store else 1, prep.y0.size))
-    metrics = kernels.new_metrics(0.01, 0.9 * tau[-1])
-    out = integrator(prep.params, prep.y0, tau, prep.rtol, prep.rtol, prep.max_steps, store, y_out, metrics, *ext)
+    metrics = new_metrics(0.01, 0.9 * tau[-1])
+    out = integrator(prep.params, prep.y0, tau, prep.rtol, prep.rtol, prep.max_steps, math.inf, store, y_out, metrics,
+                     *ext)
     return out, y_out, metrics
 
 
