@@ -8,24 +8,29 @@ endpoints and ``/healthz`` stay on the event loop and keep answering while the w
 
 Wall-clock limit (``GG_COMPUTE_TIMEOUT_S``): a heavy request that has not finished that long
 after it arrived (waiting for a worker plus computing) gets 503 with a message and Retry-After.
+The work learns its deadline through :func:`compute_budget` (a context variable set for the
+worker thread): the nonlinear simulations hand what remains of it to the compiled integrator
+(``max_wall_s``), which reads a clock every 256 step attempts and stops once it has passed, so
+an abandoned simulation frees its worker within a fraction of a second of the 503.
 
 Why threads and not a process pool whose workers can be killed:
 
 * The work is bounded before it starts. Each request's cost is estimated and refused with 422
-  over a limit (samples, orbits, rates, integrator steps, map points), and the compiled
-  integrator has its own step guard (``max_steps``). A computation that outlives its deadline
-  therefore still ends within a few seconds; there is nothing runaway to kill.
+  over a limit (samples, orbits, rates, integrator steps weighed by what each step costs, map
+  points), and the compiled integrator has its own step guard (``max_steps``) and the deadline
+  above. There is nothing runaway to kill.
 * The numerics release the GIL (numba ``nogil`` kernels, numpy), so threads run in parallel on
   the cores and the event loop keeps answering. Threads share the compiled kernels and return
   results without pickling (a 100,001-sample history is ~30 MB of JSON); a process pool would
   pay start-up, compilation and copying per worker.
 
 The honest consequence: a Python thread cannot be killed. When the deadline passes, the request
-is answered (503) but its computation goes on in the background until it finishes, and it keeps
-holding its token, so the pool is never over-committed (at most ``GG_COMPUTE_THREADS``
-computations run at any time). When it finishes, the token returns and the worker serves the
-next request: no worker is lost. ``gg_compute_abandoned`` (at /metrics) counts such
-computations still running.
+is answered (503); a simulation stops at its next clock reading, other computations (each
+bounded by its estimate) go on in the background until they finish. Either keeps holding its
+token meanwhile, so the pool is never over-committed (at most ``GG_COMPUTE_THREADS``
+computations run at any time). When it ends, the token returns and the worker serves the next
+request: no worker is lost. ``gg_compute_abandoned`` (at /metrics) counts such computations
+still running.
 """
 
 import asyncio
@@ -33,12 +38,44 @@ import contextvars
 import functools
 import time
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 
 import anyio
 import anyio.to_thread
 from fastapi import FastAPI, Request
 
 from .errors import ComputeTimeoutError, ServerBusyError
+
+
+@dataclass(frozen=True)
+class ComputeBudget:
+    """The deadline of the heavy request a worker thread is computing (see :func:`compute_budget`)."""
+
+    deadline_s: float
+    """time.monotonic() reading at which the request gets 503 (s)."""
+    timeout_s: float
+    """GG_COMPUTE_TIMEOUT_S (s), for the messages."""
+
+    def remaining_s(self) -> float:
+        """Seconds left before the deadline, 0 once it has passed (s)."""
+        return max(0.0, self.deadline_s - time.monotonic())
+
+    def exceeded(self, detail: str) -> ComputeTimeoutError:
+        """The 503 of a computation that stopped itself at the deadline; detail says where it stopped."""
+        return ComputeTimeoutError(
+            f"the computation did not finish within GG_COMPUTE_TIMEOUT_S = {self.timeout_s:g} s and was stopped "
+            f"({detail}): ask for less (fewer samples, a shorter duration, a looser rtol, simpler disturbances) "
+            "or retry later",
+            headers={"Retry-After": "5"},
+        )
+
+
+_BUDGET: contextvars.ContextVar[ComputeBudget | None] = contextvars.ContextVar("gg_compute_budget", default=None)
+
+
+def compute_budget() -> ComputeBudget | None:
+    """The deadline of the heavy request running in this worker thread; None outside the compute pool."""
+    return _BUDGET.get()
 
 
 class ComputePool:
@@ -123,8 +160,10 @@ class ComputePool:
                 "workers busy); retry later",
                 headers={"Retry-After": "1"},
             ) from None
+        context = contextvars.copy_context()
+        context.run(_BUDGET.set, ComputeBudget(time.monotonic() + (deadline - loop.time()), self.timeout_s))
         try:
-            future = self.executor.submit(contextvars.copy_context().run, self._timed, route, fn)
+            future = self.executor.submit(context.run, self._timed, route, fn)
         except BaseException:
             self._release(token)
             raise
@@ -146,8 +185,9 @@ class ComputePool:
             self._reject("timeout")
             raise ComputeTimeoutError(
                 f"the computation did not finish within GG_COMPUTE_TIMEOUT_S = {self.timeout_s:g} s; it was "
-                "abandoned (it finishes in the background, then its worker serves other requests): ask for "
-                "less (fewer samples, a shorter duration, a looser rtol, fewer points) or retry later",
+                "abandoned (a simulation stops within a second, other work finishes in the background, then its "
+                "worker serves other requests): ask for less (fewer samples, a shorter duration, a looser rtol, "
+                "fewer points) or retry later",
                 headers={"Retry-After": "5"},
             ) from None
         except asyncio.CancelledError:  # the request itself was cancelled (client gone, shutdown)

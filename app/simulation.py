@@ -1,7 +1,9 @@
 """/v1/simulate (and the time-history picture): a validated request in, one core simulation out.
 
 The request models (app.schemas.simulate) parse; :func:`prepare` converts to SI once and checks
-the cost limits; :func:`run` calls the core simulator once; app.simulate_output formats.
+the cost limits; :func:`run` calls the core simulator once; app.simulate_output formats. In a
+worker of the compute pool the nonlinear simulator gets what remains of the request's deadline
+as its wall-clock budget (app.compute.compute_budget), so it stops when the request gets 503.
 """
 
 from dataclasses import dataclass, field
@@ -13,11 +15,12 @@ from core.disturbances import in_principal_axes
 from core.eccentric_linear import simulate_linear_eccentric
 from core.gyrostat import damper_in_principal_axes
 from core.inertia import PrincipalInertia
-from core.nonlinear import simulate_nonlinear
+from core.nonlinear import simulate_nonlinear, stopped_by_wall_budget
 from core.orbit import Orbit
 from core.simulate import simulate_linear
 from core.simulation_inputs import sample_times
 
+from .compute import compute_budget
 from .cost import check_simulation_limits
 from .errors import RequestError
 from .schemas.disturbances import core_disturbances
@@ -108,4 +111,13 @@ def _run(inputs: SimulationInputs, model: str):
     if model == "linear":  # eccentric: linearised about the periodic pitch libration (core.eccentric_linear)
         linear = simulate_linear if inputs.orbit.is_circular else simulate_linear_eccentric
         return linear(*args, torque=inputs.torque, **inputs.design_options)
-    return simulate_nonlinear(*args, torque=inputs.torque, **inputs.nonlinear_options, **inputs.design_options)
+    budget = compute_budget()
+    wall = {} if budget is None else {"max_wall_s": budget.remaining_s()}
+    history = simulate_nonlinear(*args, torque=inputs.torque, **inputs.nonlinear_options, **inputs.design_options,
+                                 **wall)
+    if budget is not None and stopped_by_wall_budget(history.diagnostics):
+        reached = float(history.time_s[-1]) if history.time_s.size else 0.0
+        raise budget.exceeded(f"after {history.diagnostics['steps'] + history.diagnostics['rejected_steps']} "
+                              f"integrator step attempts, the samples up to t = {reached:.6g} s of "
+                              f"{inputs.duration_s:.6g} s done")
+    return history
