@@ -15,8 +15,9 @@ cannot go stale through it.
 
 import math
 import time
+from typing import Any
 
-from llvmlite import ir
+from llvmlite import ir  # type: ignore[import-untyped]  # numba's code generator; no type information
 from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
@@ -49,7 +50,7 @@ def _clock_gettime_s(typingctx):
     return types.float64(), codegen
 
 
-monotonic_s = _clock_gettime_s
+monotonic_s: Any = _clock_gettime_s
 """Seconds of the monotonic clock (float), callable in compiled code only."""
 
 
