@@ -12,11 +12,42 @@ against the integrator's own counters):
   circular orbit, 44 at e = 0.9, 1400 at e = 0.99), whichever is larger.
 
 Step attempts cost about 1 us each, so GG_MAX_INTEGRATOR_STEPS = 1,000,000 is about a second.
+
+With a wheel, a damper or disturbances (:func:`check_design_cost`) the limit is on work: step
+attempts times what one costs over the plain rigid body's, every term that costs per step counted.
+Measured (in process, best of 3, the slope between a run and one five times as long, so fixed costs
+cancel; rtol 1e-10, (100, 200, 250) kg m^2, 500 km, 1 deg initial angles; a loaded 2-core AMD EPYC):
+
+* per attempt: a disturbance term (a Fourier row: harmonic, LVLH, dipole) ~0.3 of the plain
+  body's whole attempt (a cosine and a sine per stage), a plate ~0.03 (1,000 plates: 32x), a
+  sphere's three states ~0.3 (issue 29: 1.83x for 9 states against 6); a wheel or rate damper ~0;
+* attempts per orbit, times the fastest motion: a wheel h drives nutation at about
+  |h| / sqrt(I_a I_b), written |h| / (n Imax) (under it: h on y gave 5.4x, 1 + h / (n Imax) 4.6x;
+  on x 37x against 37x); a damper makes the problem stiff: the explicit method needs h lambda <~ 6
+  (measured 6.1 to 6.4) for its decay rate lambda = max D_i / I_i (rate damper) or
+  c (1 / Jd + 1 / Imin) (sphere), so at least 2 pi lambda / 7 attempts per orbit;
+* plate kinks: max(0, n.v) and |n.v| have a kink where a plate turns edge-on to the flow, and each
+  crossing costs ~2.9 attempts at rtol 1e-10 (100 plates tumbling at 9 n: 5,160 more attempts
+  per orbit); a plate crosses ~2 (w_rel) + 4 theta times per orbit, w_rel the rate relative to
+  LVLH over n, theta the angle the body turns from LVLH (1 deg: 0.38 more attempts per plate per
+  orbit, 10 deg: 2.7);
+* disturbances drive the motion: torques bounded by M (the sum of the tables' amplitudes) can give
+  the body at most the energy M theta_d over the angle theta_d it turns, theta_d = 2 pi min(1,
+  M / (3 n^2 (Imax - Imin))) (beyond the gravity-gradient torque's scale it tumbles), so its rate
+  reaches sqrt(2 M theta_d / Imin).
+
+The coefficients are rounded down (an estimate over the truth would refuse work the server can
+do); what the estimate misses, the integrator's wall-clock budget (the compute deadline) stops.
 """
 
 import math
 
-from core.simulation_inputs import DEFAULT_RTOL
+import numpy as np
+
+from core.disturbance_tables import extensions
+from core.gyrostat import RateDamper, SphericalDamper
+from core.integrators.kernels import N_STATE, PL_AREA, PL_CENTER, T_COS, T_DIPOLE, T_KIND, T_SIN, TERM_FIELD
+from core.simulation_inputs import DEFAULT_RTOL, initial_state
 
 from .errors import LimitExceededError
 
@@ -79,6 +110,82 @@ def check_simulation_limits(req, settings, period_s: float) -> float:
                 field="duration",
             )
     return duration_s
+
+
+TERM_COST = 0.3
+"""Cost of one disturbance term (a Fourier row of the kernel's tables) per step attempt, over the plain body's."""
+PLATE_COST = 0.03
+"""Cost of one aerodynamic plate per step attempt, over the plain body's."""
+SPHERE_COST = 0.3
+"""Cost of a spherical damper's three states per step attempt, over the plain body's."""
+STABILITY_STEP = 7.0
+"""h lambda (dimensionless) the step of DOP853 reaches on a decay rate lambda (measured 6.1 to 6.4)."""
+KINK_ATTEMPTS = 2.5
+"""Step attempts per plate kink crossed (count; measured ~2.9 at rtol 1e-10)."""
+
+
+def _torque_bound_n2(terms, plates) -> float:
+    """Bound on the disturbance torque over n^2 (kg m^2): the sum of the tables' amplitudes."""
+    amp = np.abs(terms[:, T_COS:T_COS + 3]).sum(axis=1) + np.abs(terms[:, T_SIN:T_SIN + 3]).sum(axis=1)
+    field = terms[:, T_KIND] == TERM_FIELD
+    amp = np.where(field, amp * np.linalg.norm(terms[:, T_DIPOLE:T_DIPOLE + 3], axis=1), amp)
+    arm = np.linalg.norm(plates[:, PL_CENTER:PL_CENTER + 3], axis=1)
+    return float(amp.sum() + np.sum(np.abs(plates[:, PL_AREA]) * arm))
+
+
+def design_work(orbits: float, moments, orbit, rtol: float, alpha0, rate_rad_s: float, design: dict) -> dict:
+    """Estimated work of a nonlinear run with a wheel, damper or disturbances (see the module docstring).
+
+    Returns {"work": step attempts times their cost over the plain body's, "attempts", "cost_per_attempt",
+    "speed": the fastest motion over n, "stiff_per_orbit", "kinks_per_orbit", "plates", "terms"}.
+    """
+    i = np.asarray(moments, dtype=float)
+    n = orbit.mean_motion_rad_s
+    ext = extensions(i, orbit, N_STATE, design.get("wheel_momentum_n_m_s"), design.get("damper"),
+                     tuple(design.get("disturbances", ())))
+    terms, plates = ext.terms, ext.plates
+    m_n2 = _torque_bound_n2(terms, plates)
+    gg_n2 = 3.0 * float(i.max() - i.min())
+    theta_d = 2.0 * math.pi * (1.0 if m_n2 >= gg_n2 else m_n2 / gg_n2)
+    driven = math.sqrt(2.0 * m_n2 * theta_d / float(i.min()))
+    wheel = float(np.linalg.norm(ext.wheel_n_m_s)) / (n * float(i.max()))
+    speed = max(1.0 + abs(rate_rad_s) / n, perigee_rate_factor(orbit.eccentricity), 1.0 + wheel, 1.0 + driven)
+    damper, decay = ext.damper, 0.0
+    if isinstance(damper, RateDamper):
+        decay = float(np.max(np.asarray(damper.coefficients_n_m_s) / i)) / n
+    elif isinstance(damper, SphericalDamper):
+        decay = damper.coefficient_n_m_s * (1.0 / damper.inertia_kg_m2 + 1.0 / float(i.min())) / n
+    q0 = abs(float(initial_state(orbit, alpha0, np.zeros(3))[0]))
+    theta = min(math.pi, 2.0 * math.acos(min(1.0, q0)) + theta_d)
+    kinks = KINK_ATTEMPTS * plates.shape[0] * (2.0 * (speed - 1.0) + 4.0 * theta)
+    stiff = 2.0 * math.pi * decay / STABILITY_STEP
+    per_orbit = max(MIN_STEPS_PER_ORBIT, STEPS_PER_ORBIT * (REFERENCE_RTOL / rtol) ** 0.125)
+    attempts = orbits * (max(per_orbit * speed, stiff) + kinks)
+    cost = 1.0 + TERM_COST * terms.shape[0] + PLATE_COST * plates.shape[0] + (SPHERE_COST if ext.extra_states else 0.0)
+    return {"work": attempts * cost, "attempts": attempts, "cost_per_attempt": cost, "speed": speed,
+            "stiff_per_orbit": stiff, "kinks_per_orbit": kinks, "plates": int(plates.shape[0]),
+            "terms": int(terms.shape[0])}
+
+
+def check_design_cost(req, settings, orbits: float, moments, orbit, alpha0, design: dict) -> None:
+    """Refuse (LimitExceededError, 422) a nonlinear run with a wheel, damper or disturbances whose estimated work
+    (design_work, in plain-body step attempts) is over GG_MAX_INTEGRATOR_STEPS."""
+    if req.model != "nonlinear" or not design:
+        return
+    rtol = DEFAULT_RTOL if req.rtol is None else req.rtol
+    rate = max(abs(v) for v in req.initial.alpha_dot_rad_s)
+    w = design_work(orbits, moments, orbit, rtol, alpha0, rate, design)
+    if w["work"] > settings.max_integrator_steps:
+        raise LimitExceededError(
+            f"the simulation needs about {w['work']:.3g} integrator steps' work of the plain rigid body "
+            f"({w['attempts']:.3g} step attempts over {orbits:.6g} orbits at rtol {rtol:g}, each "
+            f"{w['cost_per_attempt']:.3g} times the plain body's for {w['terms']} disturbance terms and {w['plates']} "
+            f"plates; motion up to {w['speed']:.3g} times the orbit rate, {w['kinks_per_orbit']:.3g} attempts per "
+            f"orbit at the plates' kinks, {w['stiff_per_orbit']:.3g} for the damper's stiffness); the limit is "
+            f"{settings.max_integrator_steps} (GG_MAX_INTEGRATOR_STEPS): shorten the duration, loosen rtol, or use "
+            "fewer plates or weaker disturbances",
+            field="duration",
+        )
 
 
 def check_map_limits(req, settings) -> int:

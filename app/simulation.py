@@ -21,7 +21,7 @@ from core.simulate import simulate_linear
 from core.simulation_inputs import sample_times
 
 from .compute import compute_budget
-from .cost import check_simulation_limits
+from .cost import check_design_cost, check_simulation_limits
 from .errors import RequestError
 from .schemas.disturbances import core_disturbances
 from .schemas.inertia import core_inertia
@@ -85,6 +85,7 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
     if design and not orbit.is_circular:
         raise RequestError("a wheel, a damper or disturbances are simulated on circular orbits: expected "
                            f"eccentricity 0, found {orbit.eccentricity:g}", field="orbit")
+    check_design_cost(req, settings, duration_s / orbit.period_s, principal.moments_kg_m2, orbit, alpha0, design)
     return SimulationInputs(
         principal=principal,
         orbit=orbit,

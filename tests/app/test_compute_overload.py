@@ -4,6 +4,9 @@ stops at its deadline and gives its worker back."""
 import time
 
 import numpy as np
+import pytest
+
+from app.schemas.simulate import SIMULATE_EXAMPLES
 
 from .conftest import LAGRANGE, make_client
 from .test_plots_endpoints import SHORT
@@ -46,12 +49,47 @@ reads the clock every 256 step attempts (~40 ms for these 2,000 plates), plus th
 2-core machine. Without the budget in the integration the worker stayed busy for minutes."""
 
 
+def test_the_estimate_refuses_the_hostile_request_saying_expected_and_found():
+    with make_client() as c:
+        r = c.post("/v1/simulate", json=hostile_simulation(1000))
+    assert r.status_code == 422, r.text
+    detail = r.json()["detail"]
+    assert detail.startswith("duration: the simulation needs about ")
+    assert "each 61 times the plain body's for 0 disturbance terms and 2000 plates" in detail
+    assert "the limit is 1000000 (GG_MAX_INTEGRATOR_STEPS)" in detail
+
+
+DAMPED = {**LAGRANGE, "model": "nonlinear", "initial": {"alpha_deg": [5, 5, 5]}, "samples": 101}
+
+
+@pytest.mark.parametrize("extra", [
+    {"wheel_momentum_n_m_s": [0.0, 1.0, 0.0], "duration": {"orbits": 100}},
+    {"damper": {"kind": "rate", "coefficients_n_m_s": [0.05, 0.05, 0.05]}, "duration": {"orbits": 100}},
+    {"damper": {"kind": "spherical", "inertia_kg_m2": 5.0, "coefficient_n_m_s": 0.01}, "duration": {"orbits": 100}},
+    {"disturbances": [{"kind": "aerodynamic", "density_kg_m3": 1e-11, "projected_areas_m2": [1.0, 2.0, 1.0],
+                       "cp_offset_m": [0.05, 0.0, 0.02]}], "duration": {"orbits": 100}},
+    {"disturbances": [{"kind": "constant_body", "torque_n_m": [1e-6, 0.0, 1e-6]}], "duration": {"orbits": 1000}},
+])
+def test_the_estimate_accepts_what_designers_ask_for(client, extra):
+    # no false refusals: each of these runs in well under a second
+    r = client.post("/v1/simulate", json={**DAMPED, **extra})
+    assert r.status_code == 200, r.text
+
+
+@pytest.mark.parametrize("name", SIMULATE_EXAMPLES)
+def test_the_estimate_accepts_the_documented_examples(client, name):
+    r = client.post("/v1/simulate", json=SIMULATE_EXAMPLES[name]["value"])
+    assert r.status_code == 200, r.text
+
+
 def test_an_abandoned_simulation_frees_its_worker_within_a_second_of_its_503():
     timeout_s = 2.0
-    with make_client(compute_threads=1, compute_timeout_s=timeout_s) as c:
+    # the estimate refuses this request on the defaults (above); with its limit lifted the request runs for hours,
+    # as one the estimate underrates would, and only the deadline inside the integration stops it
+    with make_client(compute_threads=1, compute_timeout_s=timeout_s, max_integrator_steps=10**12) as c:
         pool = c.app.state.compute
         t0 = time.monotonic()
-        r = c.post("/v1/simulate", json=hostile_simulation(20))  # accepted by the estimate, hours of work
+        r = c.post("/v1/simulate", json=hostile_simulation(20))
         answered = time.monotonic()
         assert r.status_code == 503, r.text
         assert r.headers["retry-after"] == "5"
