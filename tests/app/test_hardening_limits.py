@@ -148,8 +148,10 @@ def test_a_computation_over_the_time_limit_gets_503_and_the_worker_comes_back():
         assert re.search(r"did not finish within GG_COMPUTE_TIMEOUT_S = 0.25 s", r.json()["detail"])
         assert r.headers["retry-after"] == "5"
         assert elapsed < 1.0, "answered at the deadline, not when the computation ends"
-        # the abandoned computation still holds its worker: the pool is not over-committed
-        assert pool.statistics() == {"running": 1, "waiting": 0, "abandoned": 1}
+        # until the integrator reads its clock (every 256 attempts) the abandoned computation holds its worker:
+        # the pool is not over-committed
+        assert pool.statistics() in ({"running": 1, "waiting": 0, "abandoned": 1},
+                                     {"running": 0, "waiting": 0, "abandoned": 0})
         t1 = time.perf_counter()
         assert c.get("/healthz").status_code == 200
         assert time.perf_counter() - t1 < 0.5
@@ -169,17 +171,13 @@ def test_a_computation_over_the_time_limit_gets_503_and_the_worker_comes_back():
 def test_waiting_too_long_for_a_worker_is_503_too():
     with make_client(compute_timeout_s=0.3, compute_threads=1, max_orbits=5000,
                      max_integrator_steps=5_000_000) as c:
-        import threading
-
-        first = {}
-        worker = threading.Thread(target=lambda: first.setdefault("r", c.post("/v1/simulate", json=LONG)))
-        worker.start()
-        deadline = time.monotonic() + 5
-        while c.app.state.compute.statistics()["running"] == 0 and time.monotonic() < deadline:
-            time.sleep(0.01)
-        r = c.post("/v1/simulate", json={**LAGRANGE, "samples": 11})
-        worker.join(30)
+        # the one worker is busy for longer than the limit (a simulation would now stop at its own deadline)
+        pool = c.app.state.compute
+        token = object()
+        c.portal.call(pool.limiter.acquire_on_behalf_of, token)
+        try:
+            r = c.post("/v1/simulate", json={**LAGRANGE, "samples": 11})
+        finally:
+            c.portal.call(pool.limiter.release_on_behalf_of, token)
         assert r.status_code == 503
-        assert re.search(r"(no worker became free|did not finish) within GG_COMPUTE_TIMEOUT_S = 0.3 s",
-                         r.json()["detail"])
-        assert first["r"].status_code == 503
+        assert re.search(r"no worker became free within GG_COMPUTE_TIMEOUT_S = 0.3 s", r.json()["detail"])
