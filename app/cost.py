@@ -23,9 +23,11 @@ cancel; rtol 1e-10, (100, 200, 250) kg m^2, 500 km, 1 deg initial angles; a load
   sphere's three states ~0.3 (issue 29: 1.83x for 9 states against 6); a wheel or rate damper ~0;
 * attempts per orbit, times the fastest motion: a wheel h drives nutation at about
   |h| / sqrt(I_a I_b), written |h| / (n Imax) (under it: h on y gave 5.4x, 1 + h / (n Imax) 4.6x;
-  on x 37x against 37x); a damper makes the problem stiff: the explicit method needs h lambda <~ 6
-  (measured 6.1 to 6.4) for its decay rate lambda = max D_i / I_i (rate damper) or
-  c (1 / Jd + 1 / Imin) (sphere), so at least 2 pi lambda / 7 attempts per orbit;
+  on x 37x against 37x); a rate damper makes the problem stiff: the explicit method needs
+  h lambda <~ 6 (measured 6.4) for its decay rate lambda = max D_i / I_i, so at least
+  2 pi lambda / 7 attempts per orbit; a sphere's relative rate, forced by the body's motion, decays
+  at lambda = c (1 / Jd + 1 / Imin) and costs ~22 lambda^0.6 more attempts per orbit (rtol 1e-13,
+  Jd = 5 kg m^2, 10 deg: 123, 545, 1,487 more at lambda = 19, 95, 382; 1,865 at 1,909 and 1e-10);
 * plate kinks: max(0, n.v) and |n.v| have a kink where a plate turns edge-on to the flow, and each
   crossing costs ~2.9 attempts at rtol 1e-10 (100 plates tumbling at 9 n: 5,160 more attempts
   per orbit); a plate crosses ~2 (w_rel) + 4 theta times per orbit, w_rel the rate relative to
@@ -119,7 +121,9 @@ PLATE_COST = 0.03
 SPHERE_COST = 0.3
 """Cost of a spherical damper's three states per step attempt, over the plain body's."""
 STABILITY_STEP = 7.0
-"""h lambda (dimensionless) the step of DOP853 reaches on a decay rate lambda (measured 6.1 to 6.4)."""
+"""h lambda (dimensionless) the step of DOP853 reaches on a decay rate lambda (measured 6.4)."""
+SPHERE_ATTEMPTS, SPHERE_EXPONENT = 18.0, 0.6
+"""A sphere decaying at lambda (over n) adds SPHERE_ATTEMPTS lambda^SPHERE_EXPONENT attempts per orbit (fit: 22)."""
 KINK_ATTEMPTS = 2.5
 """Step attempts per plate kink crossed (count; measured ~2.9 at rtol 1e-10)."""
 
@@ -150,17 +154,20 @@ def design_work(orbits: float, moments, orbit, rtol: float, alpha0, rate_rad_s: 
     driven = math.sqrt(2.0 * m_n2 * theta_d / float(i.min()))
     wheel = float(np.linalg.norm(ext.wheel_n_m_s)) / (n * float(i.max()))
     speed = max(1.0 + abs(rate_rad_s) / n, perigee_rate_factor(orbit.eccentricity), 1.0 + wheel, 1.0 + driven)
-    damper, decay = ext.damper, 0.0
+    damper, stiff = ext.damper, 0.0
     if isinstance(damper, RateDamper):
-        decay = float(np.max(np.asarray(damper.coefficients_n_m_s) / i)) / n
+        stiff = 2.0 * math.pi * float(np.max(np.asarray(damper.coefficients_n_m_s) / i)) / n / STABILITY_STEP
     elif isinstance(damper, SphericalDamper):
         decay = damper.coefficient_n_m_s * (1.0 / damper.inertia_kg_m2 + 1.0 / float(i.min())) / n
+        stiff = SPHERE_ATTEMPTS * decay**SPHERE_EXPONENT
     q0 = abs(float(initial_state(orbit, alpha0, np.zeros(3))[0]))
     theta = min(math.pi, 2.0 * math.acos(min(1.0, q0)) + theta_d)
     kinks = KINK_ATTEMPTS * plates.shape[0] * (2.0 * (speed - 1.0) + 4.0 * theta)
-    stiff = 2.0 * math.pi * decay / STABILITY_STEP
     per_orbit = max(MIN_STEPS_PER_ORBIT, STEPS_PER_ORBIT * (REFERENCE_RTOL / rtol) ** 0.125)
-    attempts = orbits * (max(per_orbit * speed, stiff) + kinks)
+    if isinstance(damper, SphericalDamper):
+        attempts = orbits * (per_orbit * speed + stiff + kinks)
+    else:
+        attempts = orbits * (max(per_orbit * speed, stiff) + kinks)
     cost = 1.0 + TERM_COST * terms.shape[0] + PLATE_COST * plates.shape[0] + (SPHERE_COST if ext.extra_states else 0.0)
     return {"work": attempts * cost, "attempts": attempts, "cost_per_attempt": cost, "speed": speed,
             "stiff_per_orbit": stiff, "kinks_per_orbit": kinks, "plates": int(plates.shape[0]),
