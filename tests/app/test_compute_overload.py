@@ -84,12 +84,13 @@ def test_the_estimate_accepts_the_documented_examples(client, name):
 
 def test_an_abandoned_simulation_frees_its_worker_within_a_second_of_its_503():
     timeout_s = 2.0
-    # the estimate refuses this request on the defaults (above); with its limit lifted the request runs for hours,
-    # as one the estimate underrates would, and only the deadline inside the integration stops it
-    with make_client(compute_threads=1, compute_timeout_s=timeout_s, max_integrator_steps=10**12) as c:
+    # the estimate refuses this request on the defaults (above); with its limit lifted, as for a request the
+    # estimate underrates, one orbit takes ~100,000 step attempts (10-20 s) and only the deadline inside the
+    # integration stops it at 2 s (without it the worker stayed busy to the end, and this test waited for it)
+    with make_client(compute_threads=1, compute_timeout_s=timeout_s, max_integrator_steps=10**9) as c:
         pool = c.app.state.compute
         t0 = time.monotonic()
-        r = c.post("/v1/simulate", json=hostile_simulation(20))
+        r = c.post("/v1/simulate", json=hostile_simulation(1))
         answered = time.monotonic()
         assert r.status_code == 503, r.text
         assert r.headers["retry-after"] == "5"
