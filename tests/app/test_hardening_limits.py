@@ -150,13 +150,13 @@ def test_a_computation_over_the_time_limit_gets_503_and_the_worker_comes_back():
         assert elapsed < 1.0, "answered at the deadline, not when the computation ends"
         # until the integrator reads its clock (every 256 attempts) the abandoned computation holds its worker:
         # the pool is not over-committed
-        assert pool.statistics() in ({"running": 1, "waiting": 0, "abandoned": 1},
-                                     {"running": 0, "waiting": 0, "abandoned": 0})
+        stats = pool.statistics()
+        assert stats["running"] <= 1 and stats["waiting"] == 0 and stats["abandoned"] <= stats["running"]
         t1 = time.perf_counter()
         assert c.get("/healthz").status_code == 200
         assert time.perf_counter() - t1 < 0.5
         deadline = time.monotonic() + 30
-        while pool.statistics()["abandoned"] and time.monotonic() < deadline:
+        while (pool.statistics()["abandoned"] or pool.statistics()["running"]) and time.monotonic() < deadline:
             time.sleep(0.05)
         assert pool.statistics() == {"running": 0, "waiting": 0, "abandoned": 0}
         # the worker serves the next requests

@@ -25,7 +25,9 @@ MOMENTS = np.array([100.0, 200.0, 250.0])  # kg m^2
 ORBIT = circular_orbit(altitude_m=500e3)
 ALPHA0 = np.radians([1.0, 1.0, 1.0])
 LONG = np.linspace(0.0, 20_000 * ORBIT.period_s, 11)
-"""20,000 orbits at rtol 1e-13: ~1.4 M step attempts (~2 s), far more than the budgets below allow."""
+"""20,000 orbits at rtol 1e-13: ~1.4 M step attempts (~2 s) near LVLH, far more than the budgets below allow."""
+TUMBLING = [0.0, 0.0, 0.02]
+"""Initial rates (rad/s): ~18 times the orbit rate, so no damper settles the run into long steps."""
 
 OVERRUN_S = 0.25
 """How far past its budget a run may end: CHECK_EVERY attempts between clock readings (at most
@@ -61,7 +63,7 @@ def test_a_budget_stops_the_run_about_when_it_is_used_up(case):
     nonlinear.simulate_nonlinear(MOMENTS, ORBIT, ALPHA0, [0, 0, 0], LONG[:2] / 1e7, rtol=1e-13, **kw)  # compiled
     budget = 0.2
     start = time.monotonic()
-    h = nonlinear.simulate_nonlinear(MOMENTS, ORBIT, ALPHA0, [0, 0, 0], LONG, rtol=1e-13, max_wall_s=budget, **kw)
+    h = nonlinear.simulate_nonlinear(MOMENTS, ORBIT, ALPHA0, TUMBLING, LONG, rtol=1e-13, max_wall_s=budget, **kw)
     elapsed = time.monotonic() - start
     d = h.diagnostics
     assert not h.success and h.status == -1
