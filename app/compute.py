@@ -13,6 +13,12 @@ worker thread): the nonlinear simulations hand what remains of it to the compile
 (``max_wall_s``), which reads a clock every 256 step attempts and stops once it has passed, so
 an abandoned simulation frees its worker within a fraction of a second of the 503.
 
+Two lanes. A simulation (any heavy route that runs the integrator) can take seconds to tens of
+seconds; the analysis requests (:data:`ANALYSIS_ROUTES`: equilibria, maps, batches, designs) are
+bounded by their estimates to about a second. So that a queue of long simulations cannot hold them
+hostage, they may also run on ``GG_COMPUTE_ANALYSIS_THREADS`` threads of their own (the analysis
+lane), taken when every main worker is busy; a simulation never runs there. The lane oversubscribes the cores by at most that many short computations.
+
 Why threads and not a process pool whose workers can be killed:
 
 * The work is bounded before it starts. Each request's cost is estimated and refused with 422
@@ -70,6 +76,14 @@ class ComputeBudget:
         )
 
 
+ANALYSIS_ROUTES = frozenset({
+    "/v1/equilibria", "/v1/stability-map", "/v1/batch/stability", "/v1/batch/stability/table",
+    "/v1/design/boom-length", "/v1/design/damper", "/v1/plots/damper-curve", "/v1/plots/stability-diagram",
+})
+"""Heavy routes whose work never runs the integrator and is bounded by its estimate to about a
+second: the analysis lane may serve them. Any other heavy route (a simulation, shooting, a nonlinear
+check, robustness' bisection) runs on the main workers only."""
+
 _BUDGET: contextvars.ContextVar[ComputeBudget | None] = contextvars.ContextVar("gg_compute_budget", default=None)
 
 
@@ -91,6 +105,11 @@ class ComputePool:
         self.metrics = metrics
         self.executor = ThreadPoolExecutor(max_workers=self.threads, thread_name_prefix="gg-compute")
         self.limiter = anyio.CapacityLimiter(self.threads)
+        self.analysis_threads = settings.compute_analysis_threads
+        self.analysis_executor = (ThreadPoolExecutor(max_workers=self.analysis_threads,
+                                                     thread_name_prefix="gg-analysis")
+                                  if self.analysis_threads else None)
+        self.analysis_limiter = anyio.CapacityLimiter(self.analysis_threads) if self.analysis_threads else None
         self.submitted = 0
         """Computations handed to a worker since start (count)."""
         self.abandoned = 0
@@ -100,7 +119,20 @@ class ComputePool:
 
     def statistics(self) -> dict:
         stats = self.limiter.statistics()
-        return {"running": stats.borrowed_tokens, "waiting": stats.tasks_waiting, "abandoned": self.abandoned}
+        running, waiting = stats.borrowed_tokens, stats.tasks_waiting
+        if self.analysis_limiter is not None:
+            lane = self.analysis_limiter.statistics()
+            running, waiting = running + lane.borrowed_tokens, waiting + lane.tasks_waiting
+        return {"running": running, "waiting": waiting, "abandoned": self.abandoned}
+
+    def _lane(self, route: str):
+        """(limiter, executor) for a request: the main workers, or the analysis lane for a request
+        that does not integrate when every main worker is busy (see the module docstring)."""
+        main = self.limiter.statistics()
+        if (self.analysis_limiter is None or route not in ANALYSIS_ROUTES
+                or main.borrowed_tokens < main.total_tokens):
+            return self.limiter, self.executor
+        return self.analysis_limiter, self.analysis_executor
 
     def _busy_error(self, waiting: int) -> ServerBusyError:
         return ServerBusyError(
@@ -109,8 +141,9 @@ class ComputePool:
             headers={"Retry-After": "1"},
         )
 
-    def _release(self, token) -> None:
-        self.limiter.release_on_behalf_of(token)
+    @staticmethod
+    def _release(limiter, token) -> None:
+        limiter.release_on_behalf_of(token)
 
     def _timed(self, route: str, fn):
         start = time.perf_counter()
@@ -143,7 +176,8 @@ class ComputePool:
                 del self.per_key[tenant]
 
     async def _run(self, fn, route: str):
-        stats = self.limiter.statistics()
+        limiter, executor = self._lane(route)
+        stats = limiter.statistics()
         if stats.borrowed_tokens >= stats.total_tokens and stats.tasks_waiting >= self.max_queued_jobs:
             self._reject("busy")
             raise self._busy_error(stats.tasks_waiting)
@@ -152,7 +186,7 @@ class ComputePool:
         token = object()
         try:
             async with asyncio.timeout_at(deadline):
-                await self.limiter.acquire_on_behalf_of(token)
+                await limiter.acquire_on_behalf_of(token)
         except TimeoutError:
             self._reject("timeout")
             raise ComputeTimeoutError(
@@ -163,15 +197,15 @@ class ComputePool:
         context = contextvars.copy_context()
         context.run(_BUDGET.set, ComputeBudget(time.monotonic() + (deadline - loop.time()), self.timeout_s))
         try:
-            future = self.executor.submit(context.run, self._timed, route, fn)
+            future = executor.submit(context.run, self._timed, route, fn)
         except BaseException:
-            self._release(token)
+            self._release(limiter, token)
             raise
         self.submitted += 1
 
         def finished(_future):  # in the worker thread: give the token back on the event loop
             try:
-                loop.call_soon_threadsafe(self._release, token)
+                loop.call_soon_threadsafe(self._release, limiter, token)
             except RuntimeError:  # the loop is closed (the app has shut down)
                 pass
 
@@ -211,6 +245,8 @@ class ComputePool:
     async def shutdown(self) -> None:
         """Wait for running computations (each bounded), then stop the threads."""
         await anyio.to_thread.run_sync(functools.partial(self.executor.shutdown, wait=True))
+        if self.analysis_executor is not None:
+            await anyio.to_thread.run_sync(functools.partial(self.analysis_executor.shutdown, wait=True))
 
 
 def install_limiter(app: FastAPI) -> anyio.CapacityLimiter:

@@ -55,6 +55,11 @@ class Settings(BaseSettings):
     compute_threads: int = Field(
         2, ge=1, description="Worker threads for heavy work (simulate, stability maps) (count)."
     )
+    compute_analysis_threads: int = Field(
+        1, ge=0, description="Extra worker threads for the heavy requests that never integrate (equilibria, maps, "
+        "batches, designs), used when every worker is busy, so that queued simulations do not hold them "
+        "up; 0: none (count)."
+    )
     max_queued_jobs: int = Field(
         32, ge=0, description="Heavy requests allowed to wait for a worker; beyond this 503 (count)."
     )

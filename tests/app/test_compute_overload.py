@@ -105,3 +105,36 @@ def test_an_abandoned_simulation_frees_its_worker_within_a_second_of_its_503():
         t1 = time.monotonic()
         assert c.post("/v1/simulate", json=SHORT).status_code == 200  # the freed worker serves the next request
         assert time.monotonic() - t1 < timeout_s
+
+
+EQUILIBRIA = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}}
+
+
+def test_a_request_that_does_not_integrate_runs_on_the_analysis_lane_while_simulations_hold_the_workers():
+    """Every main worker held (as by long simulations): /v1/equilibria is still answered at once on the
+    analysis lane, a simulation waits for a main worker, and with no analysis lane equilibria waits too."""
+    with make_client(compute_threads=1, max_queued_jobs=0) as c:
+        pool = c.app.state.compute
+        token = object()
+        c.portal.call(pool.limiter.acquire_on_behalf_of, token)
+        try:
+            assert c.post("/v1/equilibria", json=EQUILIBRIA).status_code == 200
+            assert c.post("/v1/simulate", json=SHORT).status_code == 503  # no main worker, no queue
+        finally:
+            c.portal.call(pool.limiter.release_on_behalf_of, token)
+    with make_client(compute_threads=1, max_queued_jobs=0, compute_analysis_threads=0) as c:
+        pool = c.app.state.compute
+        c.portal.call(pool.limiter.acquire_on_behalf_of, token)
+        try:
+            assert c.post("/v1/equilibria", json=EQUILIBRIA).status_code == 503
+        finally:
+            c.portal.call(pool.limiter.release_on_behalf_of, token)
+
+
+def test_every_analysis_route_is_a_heavy_route_of_the_app_that_does_not_integrate():
+    from app.compute import ANALYSIS_ROUTES
+    from app.main import create_app
+
+    assert ANALYSIS_ROUTES <= set(create_app().openapi()["paths"])
+    assert not ANALYSIS_ROUTES & {"/v1/simulate", "/v1/simulate/table", "/v1/plots/time-history", "/v1/robustness",
+                                  "/v1/pointing-budget", "/v1/eccentric/pitch-libration"}
