@@ -165,10 +165,12 @@ class SweepService:
             store = SweepStore(self.db_path)
             problem = store.check()
         except (sqlite3.OperationalError, OSError) as exc:  # locked, read-only, no space, no such directory
+            # the answer (and /healthz) never names the server's paths; the log does
+            reason = exc.strerror if isinstance(exc, OSError) and exc.strerror else str(exc)
             self.unavailable = (
-                f"sweeps are unavailable: the sweeps database {self.db_path} cannot be opened "
-                f"({type(exc).__name__}: {exc}); fix the storage (GG_SWEEPS_DB_PATH) and restart the server")
-            log.error("%s", self.unavailable)
+                f"sweeps are unavailable: the sweeps database cannot be opened ({type(exc).__name__}: {reason}); "
+                "fix the storage (GG_SWEEPS_DB_PATH) and restart the server")
+            log.error("the sweeps database %s cannot be opened: %s", self.db_path, exc)
             if self.metrics is not None:
                 self.metrics.sweeps_degraded.set(1)
             raise StorageUnavailableError(self.unavailable, headers={"Retry-After": "60"}) from exc
@@ -183,7 +185,8 @@ class SweepService:
             log.error("started a fresh sweeps database at %s (GG_SWEEPS_RECREATE_CORRUPT_DB)", self.db_path)
             return SweepStore(self.db_path)
         self.unavailable = (
-            f"sweeps are unavailable: the sweeps database failed its check ({problem}) and was moved to {moved}; "
+            f"sweeps are unavailable: the sweeps database failed its check ({problem}) and was moved aside, beside "
+            f"it with the suffix {moved.name.removeprefix(self.db_path.name)} (the server log gives the path); "
             "restart the server to start a fresh one (or set GG_SWEEPS_RECREATE_CORRUPT_DB=true), and recover "
             "what you can from the moved file")
         if self.metrics is not None:

@@ -34,6 +34,7 @@ def assert_degraded(c, db: Path, job_id: str):
     assert health["status"] == "degraded", health
     reason = health["degraded"]["sweeps"]
     assert reason.startswith("sweeps are unavailable: the sweeps database failed its check") and ".corrupt-" in reason
+    assert str(db.parent) not in reason  # the server's paths go to its log, not to clients
     assert c.post("/v1/stability", json=LAGRANGE).status_code == 200  # stateless endpoints work
     for method, path, body in (("POST", "/v1/sweeps", SMALL), ("GET", f"/v1/sweeps/{job_id}", None),
                                ("GET", f"/v1/sweeps/{job_id}/runs", None), ("GET", "/v1/sweeps", None)):
@@ -203,7 +204,8 @@ def test_a_database_that_cannot_be_opened_is_left_alone_and_sweeps_503(tmp_path)
     with sweep_client(db, sweep_workers=0) as c:
         r = c.post("/v1/sweeps", json=SMALL)
         assert r.status_code == 503
-        assert r.json()["detail"].startswith(f"sweeps are unavailable: the sweeps database {db} cannot be opened (")
+        assert r.json()["detail"].startswith("sweeps are unavailable: the sweeps database cannot be opened (")
+        assert str(tmp_path) not in r.text  # the server's paths go to its log, not to clients
         assert r.json()["detail"].endswith("fix the storage (GG_SWEEPS_DB_PATH) and restart the server")
         assert c.get("/healthz").json()["degraded"]["sweeps"] == r.json()["detail"]
         assert c.post("/v1/stability", json=LAGRANGE).status_code == 200
