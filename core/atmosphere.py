@@ -8,12 +8,24 @@ import math
 
 import numpy as np
 
-from ._validate import finite_float
+from ._validate import finite_float, utc_datetime64
 from .errors import InputError
 
 MSIS_VERSIONS = (2.0, 2.1)
 DEFAULT_DATE = "2010-01-01T12:00"
 """Epoch used when none is given (the date of pymsis's own single-point test case)."""
+F107_RANGE_SFU = (60.0, 400.0)
+"""Daily F10.7 accepted (sfu). The quiet Sun never falls below about 60 sfu, and daily values above
+400 sfu are outliers of the largest flares. Beyond this box NRLMSIS 2.x returns NaN where the daily
+and the averaged flux differ most (e.g. F10.7 = 600 with an average of 60, or 0 with 300, at 200 km):
+its exospheric temperature, linear in F10.7 - F10.7a, turns negative. The box (with
+F107A_RANGE_SFU and AP_RANGE) gives a finite positive density at 0-1000 km, every latitude,
+longitude and season (tests/core/test_atmosphere.py)."""
+F107A_RANGE_SFU = (60.0, 300.0)
+"""81-day average F10.7 accepted (sfu): solar minimum to above the largest cycle maxima observed."""
+AP_RANGE = (0.0, 400.0)
+"""Daily Ap accepted (nT-equivalent): the full range of the index."""
+RANGES = {"f107_sfu": F107_RANGE_SFU, "f107a_sfu": F107A_RANGE_SFU, "ap": AP_RANGE}
 
 
 def msis_density(altitude_m: float, *, f107_sfu: float, f107a_sfu: float, ap: float, latitude_deg: float = 0.0,
@@ -23,11 +35,11 @@ def msis_density(altitude_m: float, *, f107_sfu: float, f107a_sfu: float, ap: fl
     Parameters
     ----------
     altitude_m : float  Geodetic altitude (m), 0 to 1000 km.
-    f107_sfu : float  F10.7 solar radio flux of the previous day (sfu, 1e-22 W m^-2 Hz^-1).
-    f107a_sfu : float  81-day centred average of F10.7 (sfu).
-    ap : float  Daily geomagnetic Ap index; the seven ap values MSIS takes are all set to it.
+    f107_sfu : float  F10.7 solar radio flux of the previous day (sfu, 1e-22 W m^-2 Hz^-1), in F107_RANGE_SFU.
+    f107a_sfu : float  81-day centred average of F10.7 (sfu), in F107A_RANGE_SFU.
+    ap : float  Daily geomagnetic Ap index, in AP_RANGE; the seven ap values MSIS takes are all set to it.
     latitude_deg, longitude_deg : float  Geodetic latitude and longitude (deg).
-    date : str or numpy.datetime64  UTC epoch (ISO 8601); sets the season and local solar time.
+    date : str or numpy.datetime64  Epoch, ISO 8601 (UTC, or with a zone); sets the season and local solar time.
     version : float  NRLMSIS version, 2.0 or 2.1.
     """
     import pymsis  # deferred: only aerodynamic models with an atmosphere need it
@@ -38,18 +50,16 @@ def msis_density(altitude_m: float, *, f107_sfu: float, f107a_sfu: float, ap: fl
     values = {"f107_sfu": f107_sfu, "f107a_sfu": f107a_sfu, "ap": ap}
     f107, f107a, ap_ = (finite_float(v, k) for k, v in values.items())
     for k, v in zip(values, (f107, f107a, ap_), strict=True):
-        if v < 0:
-            raise InputError(f"{k} must be >= 0, found {v:g}")
+        lo, hi = RANGES[k]
+        if not lo <= v <= hi:
+            raise InputError(f"{k} must be in [{lo:g}, {hi:g}] (the range NRLMSIS is valid for), found {v:g}")
     lat = finite_float(latitude_deg, "latitude_deg")
     if not -90.0 <= lat <= 90.0:
         raise InputError(f"latitude_deg must be in [-90, 90], found {lat:g}")
     lon = finite_float(longitude_deg, "longitude_deg")
     if version not in MSIS_VERSIONS:
         raise InputError(f"version must be one of {MSIS_VERSIONS}, found {version!r}")
-    try:
-        when = date.astype("datetime64[s]") if isinstance(date, np.datetime64) else np.datetime64(date, "s")
-    except (TypeError, ValueError):
-        raise InputError(f"date must be an ISO 8601 UTC time such as {DEFAULT_DATE!r}, found {date!r}") from None
+    when = utc_datetime64(date, "date", DEFAULT_DATE)
     out = pymsis.calculate(when, lon, lat, alt_km, f107, f107a, [[ap_] * 7], version=version)
     rho = float(np.asarray(out).reshape(-1, 11)[0, int(pymsis.Variable.MASS_DENSITY)])
     if not math.isfinite(rho) or rho < 0:

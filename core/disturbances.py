@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from ._validate import finite_array, finite_float, positive_float
+from ._validate import finite_array, finite_float, positive_float, utc_datetime64
 from .body_axes import vectors_to_principal
 from .errors import InputError
 from .orbit import Orbit
@@ -357,13 +357,8 @@ IGRF_DATES = ("1900-01-01", "2030-01-01")
 
 
 def _epoch(value, name="epoch"):
-    try:
-        when = np.datetime64(value, "s")
-    except (TypeError, ValueError):
-        raise InputError(f"{name} must be an ISO 8601 UTC time such as '2020-01-01T00:00', found {value!r}") from None
-    if np.isnat(when):
-        raise InputError(f"{name} must be an ISO 8601 UTC time such as '2020-01-01T00:00', found {value!r}")
-    return when
+    """An ISO 8601 epoch (UTC, or with a zone) as datetime64[s]; "now" and other moving times are refused."""
+    return utc_datetime64(value, name, "2020-01-01T00:00")
 
 
 def gmst_rad(epoch: Any, t_s: npt.ArrayLike = 0.0) -> Any:

@@ -9,10 +9,12 @@ body_axes given, the given (structure) axes (turned by core.disturbances.in_prin
 import math
 from typing import Annotated, Literal
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from core import disturbances as dist
-from core.atmosphere import msis_density
+from core._validate import utc_datetime64
+from core.atmosphere import AP_RANGE, DEFAULT_DATE, F107_RANGE_SFU, F107A_RANGE_SFU, msis_density
+from core.errors import InputError
 
 from .attitude import BodyAxes, vectors_in_field
 from .base import RequestModel, ResponseModel, vec3
@@ -31,6 +33,29 @@ MAX_NONLINEAR_ORBITS = 20
 """Most orbits the nonlinear check may integrate (count); ~0.1 s per orbit."""
 
 Name = Annotated[str, Field(min_length=1, max_length=60, pattern=r"^[^\x00-\x1f\x7f]+$")]
+
+ISO_DATE_TIME_PATTERN = (
+    r"^[0-9]{4}-(0[1-9]|1[0-2])-(0[1-9]|[12][0-9]|3[01])"
+    r"([T ]([01][0-9]|2[0-3])(:[0-5][0-9](:[0-5][0-9]([.,][0-9]+)?)?)?(Z|[+-]([01][0-9]|2[0-3])(:?[0-5][0-9])?)?)?$"
+)
+"""The ISO 8601 date-times core._validate.utc_datetime64 reads, as the spec's pattern (a generated client or
+fuzzer meets it); the validator also refuses the days a month does not have."""
+
+
+def date_time_field(default: str, description: str):
+    """An ISO 8601 date-time string field; its pattern is declared in the spec and checked by utc_datetime64
+    (the plain message), not by pydantic's pattern check."""
+    return Field(default, max_length=40, description=description,
+                 json_schema_extra={"pattern": ISO_DATE_TIME_PATTERN})
+
+
+def checked_date_time(value: str, example: str) -> str:
+    """value unchanged if it is an ISO 8601 date-time; else ValueError saying what was expected."""
+    try:
+        utc_datetime64(value, None, example)
+    except InputError as exc:
+        raise ValueError(str(exc)) from None
+    return value
 
 
 class _Item(RequestModel):
@@ -72,14 +97,24 @@ class PlateIn(RequestModel):
 class AtmosphereIn(RequestModel):
     """NRLMSIS 2.1 (pymsis) at the orbit altitude, one point and time, with explicit activity."""
 
-    f107_sfu: float = Field(150.0, ge=0, le=1000, strict=True,
-                            description="F10.7 of the previous day (sfu, a dimensionless index).")
-    f107a_sfu: float = Field(150.0, ge=0, le=1000, strict=True,
-                             description="81-day average F10.7 (sfu, a dimensionless index).")
-    ap: float = Field(4.0, ge=0, le=400, strict=True, description="Daily Ap index (dimensionless, nT-equivalent).")
-    date: str = Field("2010-01-01T12:00", max_length=40, description="UTC epoch, ISO 8601 (date-time).")
+    f107_sfu: float = Field(150.0, ge=F107_RANGE_SFU[0], le=F107_RANGE_SFU[1], strict=True,
+                            description="F10.7 of the previous day (sfu, a dimensionless index), "
+                                        f"{F107_RANGE_SFU[0]:g} to {F107_RANGE_SFU[1]:g}: the range NRLMSIS is valid "
+                                        "for.")
+    f107a_sfu: float = Field(150.0, ge=F107A_RANGE_SFU[0], le=F107A_RANGE_SFU[1], strict=True,
+                             description="81-day average F10.7 (sfu, a dimensionless index), "
+                                         f"{F107A_RANGE_SFU[0]:g} to {F107A_RANGE_SFU[1]:g}.")
+    ap: float = Field(4.0, ge=AP_RANGE[0], le=AP_RANGE[1], strict=True,
+                      description="Daily Ap index (dimensionless, nT-equivalent).")
+    date: str = date_time_field(DEFAULT_DATE, "Epoch, ISO 8601 date-time: UTC, or with a zone (Z, +HH:MM); sets "
+                                              "the season and local solar time.")
     latitude_deg: float = Field(0.0, ge=-90, le=90, strict=True, description="Geodetic latitude (deg).")
     longitude_deg: float = Field(0.0, ge=-360, le=360, strict=True, description="Longitude (deg).")
+
+    @field_validator("date")
+    @classmethod
+    def _date(cls, value):
+        return checked_date_time(value, DEFAULT_DATE)
 
 
 class AerodynamicIn(_Item):
@@ -145,13 +180,19 @@ class MagneticDipoleIn(_Item):
                      "9.4 deg towards right ascension dipole_axis_ra_deg, held fixed in inertial space; igrf: the full "
                      "IGRF (ppigrf, degree 13) at epoch, the Earth turning under the orbit (code)."),
     )
-    epoch: str = Field("2020-01-01T00:00", max_length=40,
-                       description="igrf: UTC epoch of t = 0, ISO 8601 (date-time); sets the coefficients and GMST.")
+    epoch: str = date_time_field(
+        "2020-01-01T00:00", f"igrf: epoch of t = 0, ISO 8601 date-time, UTC or with a zone (Z, +HH:MM), "
+        f"{dist.IGRF_DATES[0]} to {dist.IGRF_DATES[1]}; sets the coefficients and GMST.")
     dipole_axis_ra_deg: float = Field(0.0, ge=-360, le=360, strict=True,
                                       description="tilted_dipole: right ascension the dipole axis leans towards (deg).")
     field_t: float = Field(dist.EARTH_DIPOLE_FIELD_T, ge=0, le=1e-2, strict=True,
                            description="Equatorial dipole field at 6371.2 km (T, kg A^-1 s^-2); "
                                        "IGRF-13 2020's by default.")
+
+    @field_validator("epoch")
+    @classmethod
+    def _epoch(cls, value):
+        return checked_date_time(value, "2020-01-01T00:00")
 
     def to_core(self, orbit, name):
         if self.field == "igrf":

@@ -252,3 +252,59 @@ def test_pointing_budget_given_refuses_the_nonlinear_check(client):
                                                  "nonlinear_check": {"orbits": 2}})
     assert r.status_code == 422, r.text
     assert "expected body_axes principal with nonlinear_check, found body_axes given" in r.json()["detail"]
+
+
+# --- the atmosphere's and the IGRF's inputs -----------------------------------------------------------
+
+PLATE = [{"area_m2": 1.0, "normal": [0, 1, 0], "center_m": [0, 0, 0.1]}]
+
+
+def _with_atmosphere(**atmosphere):
+    return {**LAGRANGE, "disturbances": [{"kind": "aerodynamic", "atmosphere": atmosphere, "plates": PLATE}]}
+
+
+@pytest.mark.parametrize("date", ["", "NaT", "100", "now", "today", "2010"])
+def test_an_nrlmsis_date_that_names_no_fixed_time_is_422(client, date):
+    r = client.post("/v1/pointing-budget", json=_with_atmosphere(date=date))
+    assert r.status_code == 422, r.text
+    [error] = r.json()["errors"]
+    assert error["field"] == "disturbances[0].aerodynamic.atmosphere.date"
+    assert error["message"].startswith("expected an ISO 8601 date-time such as '2010-01-01T12:00'"), error
+
+
+def test_the_spec_states_the_bounds_nrlmsis_is_valid_for(client):
+    from core.atmosphere import AP_RANGE, F107_RANGE_SFU, F107A_RANGE_SFU
+
+    spec = client.get("/openapi.json").json()["components"]["schemas"]["AtmosphereIn"]["properties"]
+    for name, (lo, hi) in {"f107_sfu": F107_RANGE_SFU, "f107a_sfu": F107A_RANGE_SFU, "ap": AP_RANGE}.items():
+        assert (spec[name]["minimum"], spec[name]["maximum"]) == (lo, hi), name
+
+
+@pytest.mark.parametrize("altitude_km", [150.0, 500.0, 1000.0])
+def test_the_bounds_of_the_atmosphere_answer_200_with_finite_numbers(client, altitude_km):
+    """Every corner of the (F10.7, F10.7a, Ap) box the spec states: 200, all finite
+    (the old maximum F10.7 = 1000 answered 422 'found nan')."""
+    from core.atmosphere import AP_RANGE, F107_RANGE_SFU, F107A_RANGE_SFU
+
+    for f107 in F107_RANGE_SFU:
+        for f107a in F107A_RANGE_SFU:
+            for ap in AP_RANGE:
+                body = {**_with_atmosphere(f107_sfu=f107, f107a_sfu=f107a, ap=ap, date="2010-07-01T00:00Z"),
+                        "orbit": {"altitude_km": altitude_km}}
+                r = client.post("/v1/pointing-budget", json=body)
+                assert r.status_code == 200, (f107, f107a, ap, r.text)
+                torque = r.json()["sources"][0]["harmonics"][0]["torque_cos_n_m"]
+                assert all(math.isfinite(v) for v in torque) and torque[0] > 0, torque
+    over = client.post("/v1/pointing-budget", json=_with_atmosphere(f107_sfu=F107_RANGE_SFU[1] + 1))
+    assert over.status_code == 422 and over.json()["errors"][0]["field"].endswith("atmosphere.f107_sfu")
+
+
+@pytest.mark.parametrize("epoch", ["now", "today", ""])
+def test_an_igrf_epoch_that_is_not_a_fixed_time_is_422(client, epoch):
+    body = {**LAGRANGE, "disturbances": [{"kind": "magnetic_dipole", "dipole_a_m2": [0.0, 0.0, 0.05],
+                                          "inclination_deg": 97.4, "field": "igrf", "epoch": epoch}]}
+    r = client.post("/v1/pointing-budget", json=body)
+    assert r.status_code == 422, r.text
+    [error] = r.json()["errors"]
+    assert error["field"] == "disturbances[0].magnetic_dipole.epoch"
+    assert error["message"].startswith("expected an ISO 8601 date-time such as '2020-01-01T00:00'"), error

@@ -128,7 +128,7 @@ def test_density_pymsis_reference_table_line():
 def test_density_inputs_are_checked():
     with pytest.raises(InputError, match=r"altitude for the atmosphere model must be 0 to 1000 km, found 2000 km"):
         msis_density(2000e3, f107_sfu=150, f107a_sfu=150, ap=3)
-    with pytest.raises(InputError, match=r"date must be an ISO 8601 UTC time"):
+    with pytest.raises(InputError, match=r"date must be an ISO 8601 date-time"):
         msis_density(400e3, f107_sfu=150, f107a_sfu=150, ap=3, date="yesterday")
 
 
@@ -305,3 +305,26 @@ def test_box_drag_torque_is_perpendicular_to_flow_and_offset(alpha, cp, areas):
     assert abs(tq @ v) <= ROUNDING * scale
     assert abs(tq @ np.asarray(cp)) <= ROUNDING * scale * float(np.linalg.norm(cp))
     assert np.linalg.norm(tq) <= scale * (1 + ROUNDING)
+
+
+@pytest.mark.parametrize("epoch", ["now", "today", "NaT", "", "2020"])
+def test_igrf_epoch_must_be_a_fixed_time(epoch):
+    """"now" would make the answer depend on when it was asked."""
+    with pytest.raises(InputError, match=r"epoch must be an ISO 8601 date-time such as '2020-01-01T00:00'"):
+        dist.igrf_magnetic_torque([0, 0, 1], inclination_rad=0.5, epoch=epoch)
+
+
+def test_igrf_epoch_in_utc_with_z_gives_no_numpy_warning():
+    """numpy warns "no explicit representation of timezones" when it parses a zone; the epoch's zone is
+    applied before numpy sees it, and the field is that of the same UTC time."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        zulu = dist.igrf_magnetic_torque([0, 0, 1], inclination_rad=0.5, epoch="2025-01-01T00:00:00Z")
+        b_zulu = zulu.field_lvlh(np.array([0.0, 600.0]), ORBIT)
+        shifted = dist.igrf_magnetic_torque([0, 0, 1], inclination_rad=0.5, epoch="2025-01-01T02:00:00+02:00")
+        b_shifted = shifted.field_lvlh(np.array([0.0, 600.0]), ORBIT)
+    plain = dist.igrf_magnetic_torque([0, 0, 1], inclination_rad=0.5, epoch="2025-01-01T00:00")
+    np.testing.assert_array_equal(b_zulu, plain.field_lvlh(np.array([0.0, 600.0]), ORBIT))  # the same UTC time
+    np.testing.assert_array_equal(b_shifted, b_zulu)
