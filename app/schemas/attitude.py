@@ -8,14 +8,14 @@ A named convention is converted to the internal angles when the request is valid
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import AfterValidator, Field, PrivateAttr, WithJsonSchema, model_validator
+from pydantic import AfterValidator, ConfigDict, Field, PrivateAttr, WithJsonSchema, model_validator
 
 from core import conventions as attitude_conventions
 from core.frames import euler_123_singular
 
 from ..errors import shown
-from .base import MAX_ANGLE_DEG, RequestModel, ResponseModel, finite_number
-from .inertia import InertiaInput, InertiaOut, InertiaRequest
+from .base import MAX_ANGLE_DEG, RequestModel, ResponseModel, add_to_schema, finite_number, given
+from .inertia import InertiaInput, InertiaOut, InertiaRequest, inertia_schema
 
 # --- attitude as 1-2-3 angles ------------------------------------------------------------------
 
@@ -118,8 +118,46 @@ AttitudeValues = Annotated[
 ]
 
 
+# What the validators check of values, per representation, stated in the spec (so a generated client or fuzzer
+# meets it): 3 Euler angles within MAX_ANGLE_DEG, 4 quaternion components (a unit quaternion's are within 1, up to
+# the norm's tolerance), a 3x3 matrix (an orthonormal one's entries are within 1, up to its tolerance). That a
+# quaternion has norm 1 and a matrix is orthonormal, a JSON schema cannot say.
+_UNIT_ENTRY = {"type": "number", "minimum": -1 - attitude_conventions.QUATERNION_NORM_TOL,
+               "maximum": 1 + attitude_conventions.QUATERNION_NORM_TOL}
+_MATRIX_ENTRY = {"type": "number", "minimum": -1 - attitude_conventions.ORTHONORMAL_TOL,
+                 "maximum": 1 + attitude_conventions.ORTHONORMAL_TOL}
+VALUES_BY_REPRESENTATION = {
+    "^euler_": {"type": "array", "items": {"type": "number", "minimum": -MAX_ANGLE_DEG, "maximum": MAX_ANGLE_DEG},
+                "minItems": 3, "maxItems": 3},
+    "^quaternion_": {"type": "array", "items": _UNIT_ENTRY, "minItems": 4, "maxItems": 4},
+    "^dcm$": {"type": "array", "items": {"type": "array", "items": _MATRIX_ENTRY, "minItems": 3, "maxItems": 3},
+              "minItems": 3, "maxItems": 3},
+}
+"""JSON schema of values for the representations matching each pattern."""
+
+
+def values_by_representation(convention: str | None = None) -> list[dict]:
+    """oneOf branches: values as the representation (of this object, or of its field `convention`) needs."""
+    def representation(pattern):
+        rep = {"properties": {"representation": {"pattern": pattern}}}
+        return rep if convention is None else {convention: rep}
+
+    return [{"properties": {**representation(p)["properties"], "values": v}} if convention is None
+            else {"properties": {**representation(p), "values": v}} for p, v in VALUES_BY_REPRESENTATION.items()]
+
+
+def _convention_schema(schema: dict, cls) -> None:
+    """unit only with Euler angles (_unit_for_euler)."""
+    add_to_schema(schema, oneOf=[
+        {"properties": {"representation": {"pattern": "^euler_"}}},
+        {"properties": {"representation": {"not": {"pattern": "^euler_"}}, "unit": {"type": "null"}}},
+    ])
+
+
 class AttitudeConvention(RequestModel):
     """A named attitude convention: the reference frame and the representation (and angle unit)."""
+
+    model_config = ConfigDict(json_schema_extra=_convention_schema)
 
     frame: AttitudeFrame = Field("lvlh", description=FRAME_FIELD_DESCRIPTION)
     representation: AttitudeRepresentation = Field(description=REPRESENTATION_FIELD_DESCRIPTION)
@@ -164,9 +202,16 @@ def check_attitude_shape(rep: str, values) -> None:
             raise ValueError(f"values of {rep} must be {want} numbers, found {shown(values)}")
 
 
+def _attitude_in_schema(schema: dict, cls) -> None:
+    _convention_schema(schema, cls)
+    add_to_schema(schema, oneOf=values_by_representation())
+
+
 class AttitudeIn(AttitudeConvention):
     """An attitude of body relative to a reference frame, in a named convention; converted to the internal
     1-2-3 angles of body relative to LVLH (core.conventions.to_internal) and echoed in the response."""
+
+    model_config = ConfigDict(json_schema_extra=_attitude_in_schema)
 
     values: AttitudeValues
 
@@ -231,9 +276,20 @@ class ConvertConvention(AttitudeConvention):
         return {**super().echo(), "body_axes": self.body_axes}
 
 
+def _convert_schema(schema: dict, cls) -> None:
+    """values as from.representation needs (_shape); body_axes given only with a body."""
+    inertia_schema(schema, cls)
+    principal = {"properties": {"body_axes": {"const": "principal"}}}
+    add_to_schema(schema, oneOf=values_by_representation("from"), allOf=[{"anyOf": [
+        given("inertia_kg_m2"), given("mass_model"),
+        {"properties": {"from": principal, "to": principal}}]}])
+
+
 class AttitudeConvertRequest(InertiaRequest):
     """Values of A_B/F in the convention from (frame F, representation, unit, body axes) to express in the
     convention to; a body (inertia_kg_m2 or mass_model) is needed only to change body axes."""
+
+    model_config = ConfigDict(json_schema_extra=_convert_schema)
 
     inertia_kg_m2: InertiaInput | None = Field(
         None, description="The body whose given and principal axes body_axes refers to (kg m^2); optional."

@@ -40,6 +40,32 @@ def vec3(limit: float):
     return Annotated[list[bounded(limit)], Field(min_length=3, max_length=3)]
 
 
+def given(*names: str) -> dict:
+    """A JSON schema saying the fields are given: present and not null (null means not given)."""
+    return {"required": list(names), "properties": {n: {"not": {"type": "null"}} for n in names}}
+
+
+def exactly_one(*names: str) -> list[dict]:
+    """JSON-schema oneOf branches saying exactly one of the fields is given (the validators' rule, stated in the
+    spec so a generated client or fuzzer meets it)."""
+    return [given(n) for n in names]
+
+
+def at_most_one(*names: str) -> dict:
+    """A JSON schema saying no two of the fields are given together (put under "not")."""
+    return {"anyOf": [given(a, b) for i, a in enumerate(names) for b in names[i + 1:]]}
+
+
+def add_to_schema(schema: dict, *, oneOf: list[dict] | None = None, allOf: list[dict] | None = None) -> None:  # noqa: N803
+    """Add constraints to a model's schema, every one inside its allOf: a generated client builds the model from
+    its properties (a oneOf beside them would make it a union of partial models) while a validator or fuzzer
+    applies them all."""
+    if oneOf is not None:
+        schema.setdefault("allOf", []).append({"oneOf": oneOf})
+    if allOf is not None:
+        schema.setdefault("allOf", []).extend(allOf)
+
+
 def finite_number(value, where: str, limit: float, unit: str = "") -> float:
     """value as a float: a JSON number (not a boolean) that is finite and at most limit in magnitude.
 

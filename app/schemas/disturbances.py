@@ -9,7 +9,7 @@ body_axes given, the given (structure) axes (turned by core.disturbances.in_prin
 import math
 from typing import Annotated, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from core import disturbances as dist
 from core._validate import utc_datetime64
@@ -17,7 +17,7 @@ from core.atmosphere import AP_RANGE, DEFAULT_DATE, F107_RANGE_SFU, F107A_RANGE_
 from core.errors import InputError
 
 from .attitude import BodyAxes, vectors_in_field
-from .base import RequestModel, ResponseModel, vec3
+from .base import RequestModel, ResponseModel, add_to_schema, exactly_one, given, vec3
 from .gyrostat import WheelDamperIn
 from .inertia import InertiaOut, InertiaRequest
 from .orbit import OrbitIn, OrbitOut
@@ -117,12 +117,21 @@ class AtmosphereIn(RequestModel):
         return checked_date_time(value, DEFAULT_DATE)
 
 
+def _aerodynamic_schema(schema: dict, cls) -> None:
+    """What _one_of_each checks, stated in the spec."""
+    add_to_schema(schema, oneOf=exactly_one("density_kg_m3", "atmosphere"), allOf=[
+        {"oneOf": exactly_one("plates", "projected_areas_m2")}, {"not": given("plates", "cp_offset_m")},
+        {"properties": {"projected_areas_m2": {"anyOf": [{"type": "null"}, {"items": {"minimum": 0}}]}}}])
+
+
 class AerodynamicIn(_Item):
     """Drag torque: flat plates, or a box's projected face areas with a centre-of-pressure offset.
 
     The flow is the circular orbital velocity along LVLH y (atmosphere at rest in inertial space).
     Density is given (density_kg_m3) or comes from NRLMSIS (atmosphere), held along the orbit.
     """
+
+    model_config = ConfigDict(json_schema_extra=_aerodynamic_schema)
 
     kind: Literal["aerodynamic"] = Field(description="aerodynamic (code).")
     drag_coefficient: float = Field(2.2, gt=0, le=10, strict=True, description="Cd (dimensionless).")

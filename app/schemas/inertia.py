@@ -8,7 +8,7 @@ from pydantic import AfterValidator, ConfigDict, Field, WithJsonSchema, model_va
 from core.inertia import PrincipalInertia, checked_moments, inertia_from_input
 
 from ..errors import shown
-from .base import MAX_INERTIA_KG_M2, RequestModel, ResponseModel, finite_number
+from .base import MAX_INERTIA_KG_M2, RequestModel, ResponseModel, add_to_schema, exactly_one, finite_number, given
 from .mass_model import MassModelIn, MassModelOut, MassModelTensor, mass_model_fields
 
 
@@ -53,10 +53,14 @@ InertiaInput = Annotated[
                 "exactly one of inertia_kg_m2 and mass_model."
             ),
             "oneOf": [
-                {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+                # principal moments are positive (core.inertia.checked_moments); a tensor's entries any sign
+                {"type": "array", "items": {"type": "number", "exclusiveMinimum": 0, "maximum": MAX_INERTIA_KG_M2},
+                 "minItems": 3, "maxItems": 3},
                 {
                     "type": "array",
-                    "items": {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3},
+                    "items": {"type": "array", "items": {"type": "number", "minimum": -MAX_INERTIA_KG_M2,
+                                                         "maximum": MAX_INERTIA_KG_M2},
+                              "minItems": 3, "maxItems": 3},
                     "minItems": 3,
                     "maxItems": 3,
                 },
@@ -76,13 +80,21 @@ def is_tensor(value) -> bool:
     return isinstance(value, list) and len(value) == 3 and isinstance(value[0], list)
 
 
-def _inertia_schema(schema: dict, cls) -> None:
-    """inertia_kg_m2 is required unless mass_model is given: exactly one of the two."""
+def inertia_schema(schema: dict, cls) -> None:
+    """inertia_kg_m2 is required unless mass_model is given: exactly one of the two (at most one where the
+    request's inertia is optional)."""
+    needed = "inertia_kg_m2" in schema.get("required", [])
     required = [n for n in schema.get("required", []) if n != "inertia_kg_m2"]
     if required:
         schema["required"] = required
     else:
         schema.pop("required", None)
+    if "mass_model" not in schema.get("properties", {}):
+        return
+    if needed:
+        add_to_schema(schema, oneOf=exactly_one("inertia_kg_m2", "mass_model"))
+    else:
+        add_to_schema(schema, allOf=[{"not": given("inertia_kg_m2", "mass_model")}])
 
 
 class InertiaRequest(RequestModel):
@@ -92,7 +104,7 @@ class InertiaRequest(RequestModel):
     MassModelTensor), so core_inertia(req.inertia_kg_m2) and InertiaOut.from_core work unchanged.
     """
 
-    model_config = ConfigDict(json_schema_extra=_inertia_schema)
+    model_config = ConfigDict(json_schema_extra=inertia_schema)
 
     inertia_kg_m2: InertiaInput
     mass_model: MassModelIn | None = Field(

@@ -3,11 +3,11 @@
 from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
-from pydantic import Field, PrivateAttr, model_validator
+from pydantic import ConfigDict, Field, PrivateAttr, model_validator
 
 from core import mass_models
 
-from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, RequestModel, ResponseModel, vec3
+from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, RequestModel, ResponseModel, add_to_schema, at_most_one, vec3
 
 MAX_PARTS = 10_000
 """Most parts in one mass model (count)."""
@@ -39,6 +39,9 @@ class PointPartIn(_PartBase):
 
 
 class _SolidBase(_PartBase):
+    model_config = ConfigDict(json_schema_extra=lambda schema, cls: add_to_schema(
+        schema, allOf=[{"not": at_most_one("angles_123_deg", "angles_123_rad", "dcm_part_from_structure")}]))
+
     position_m: vec3(1e7) = Field(
         default_factory=lambda: [0.0, 0.0, 0.0], description="Position of the part's centre in structure axes (m)."
     )

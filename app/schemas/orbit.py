@@ -3,14 +3,14 @@
 import math
 from typing import Any, Literal
 
-from pydantic import Field, model_validator
+from pydantic import ConfigDict, Field, model_validator
 
 from core.constants import BODIES, MU_EARTH_M3_S2, R_EARTH_M
 from core.errors import OrbitOutOfRangeError
 from core.orbit import Orbit, circular_orbit, eccentric_orbit
 
 from ..errors import RequestError
-from .base import KM, KM3, RequestModel, ResponseModel
+from .base import KM, KM3, RequestModel, ResponseModel, add_to_schema, given
 
 CIRCULAR_SIZES = ("altitude_km", "radius_km", "period_s", "mean_motion_rad_s")
 ORBIT_SIZES = CIRCULAR_SIZES + ("perigee_altitude_km",)
@@ -22,8 +22,21 @@ BODY_CONSTANTS_KM = {name: {"mu_km3_s2": mu / KM3, "body_radius_km": r / KM} for
 """Each named body's mu_km3_s2 (km^3/s^2) and body_radius_km (km), as an orbit states them."""
 
 
+def _orbit_schema(schema: dict, cls) -> None:
+    """The spec states what _one_size and _body_by_name check: exactly one size, a circular one with eccentricity 0
+    (or none) and perigee_altitude_km for an eccentric orbit; body or mu_km3_s2 / body_radius_km, not both."""
+    def circular(n):
+        size = given(n)
+        return {**size, "properties": {**size["properties"], "eccentricity": {"maximum": 0}}}
+
+    add_to_schema(schema, oneOf=[circular(n) for n in CIRCULAR_SIZES] + [given("perigee_altitude_km")],
+                  allOf=[{"not": given("body", n)} for n in ("mu_km3_s2", "body_radius_km")])
+
+
 class OrbitIn(RequestModel):
     """Orbit about a point-mass central body (Earth by default). Give exactly one size."""
+
+    model_config = ConfigDict(json_schema_extra=_orbit_schema)
 
     altitude_km: float | None = Field(
         None, gt=0, le=1e9, strict=True, description="Circular orbit altitude above the body's surface (km).",

@@ -15,7 +15,17 @@ from .attitude import (
     check_one_alpha,
     vectors_in_field,
 )
-from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, MAX_RATE_RAD_S, RequestModel, ResponseModel, vec3
+from .base import (
+    MAX_ANGLE_DEG,
+    MAX_ANGLE_RAD,
+    MAX_RATE_RAD_S,
+    RequestModel,
+    ResponseModel,
+    add_to_schema,
+    at_most_one,
+    exactly_one,
+    vec3,
+)
 from .disturbances import MAX_DISTURBANCES, Disturbance
 from .gyrostat import DAMPER_DESCRIPTION, MAX_WHEEL_N_M_S, WHEEL_DESCRIPTION, DamperIn
 from .inertia import InertiaOut, InertiaRequest
@@ -26,6 +36,8 @@ from .results import Conventions
 class DurationIn(RequestModel):
     """How long to simulate: exactly one of orbits or seconds."""
 
+    model_config = ConfigDict(json_schema_extra=lambda schema, cls: add_to_schema(
+        schema, oneOf=exactly_one("orbits", "seconds")))
     orbits: float | None = Field(None, gt=0, le=1e6, strict=True, description="Duration in orbital periods (orbits).")
     seconds: float | None = Field(None, gt=0, le=1e12, strict=True, description="Duration (s).")
 
@@ -43,6 +55,8 @@ class DurationIn(RequestModel):
 class InitialIn(RequestModel):
     """State at t = 0 relative to LVLH (zeros by default)."""
 
+    model_config = ConfigDict(json_schema_extra=lambda schema, cls: add_to_schema(
+        schema, allOf=[{"not": at_most_one("alpha_rad", "alpha_deg", "attitude")}]))
     alpha_rad: vec3(MAX_ANGLE_RAD) | None = Field(
         None, description="1-2-3 Euler angles of body relative to LVLH at t = 0 (rad); zeros if neither is given."
     )
