@@ -7,9 +7,10 @@ from fastapi import APIRouter, Body
 
 from core import conventions as attitude_conventions
 from core.body_axes import dcm_to_given, dcm_to_principal
-from core.errors import EulerSingularityError
+from core.errors import AttitudeError, EulerSingularityError
 from core.frames import quaternion_from_dcm
 
+from ..errors import RequestError
 from ..schemas.attitude import (
     ATTITUDE_EXAMPLES,
     AttitudeConvention,
@@ -43,7 +44,10 @@ def convert(req: AttitudeConvertRequest) -> dict:
     """The response as a dict (keys 'from', 'to', 'internal')."""
     src, dst = req.from_, req.to
     principal = core_inertia(req.inertia_kg_m2) if req.inertia_kg_m2 is not None else None
-    a_in = attitude_conventions.dcm_from_representation(src.to_si(req.values), src.representation)  # A_B/F
+    try:
+        a_in = attitude_conventions.dcm_from_representation(src.to_si(req.values), src.representation)  # A_B/F
+    except AttitudeError as exc:  # not a unit quaternion, not a rotation matrix: the field is values
+        raise RequestError(str(exc), field="values") from None
     a_src = a_in  # A_P/F, of the principal axes (without a body, principal is the only body_axes)
     a_dst = a_in
     if principal is not None:  # change body axes: A_P/F = D A_G/F (docs/physics.md#structure-axes)
