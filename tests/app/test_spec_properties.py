@@ -1,21 +1,23 @@
 """A property over the whole served spec: whatever a client draws from it, with extreme floats, is answered
 with a 2xx whose body conforms to the spec, or with a 4xx that names the field; never a 5xx.
 
-For every operation of /openapi.json, schemathesis' hypothesis strategy draws schema-valid requests; hypothesis
-then puts extreme floats in their numbers (the smallest subnormal 5e-324, the smallest normal, +-1e308, the
+For every operation of /openapi.json, schemathesis' hypothesis strategy draws schema-valid requests, or one of
+the spec's example requests is taken (valid bodies, so that extreme numbers in them reach the numerics);
+hypothesis then puts extreme floats in their numbers (the smallest subnormal 5e-324, the smallest normal, +-1e308, the
 largest float, -0.0) and lengthens some of their arrays (the arrays of a request are small as drawn; its limits
 let them be long). A number or an array put outside the schema's bounds must be refused naming its field, one
 inside them must be answered: 2xx, and the body, status and content type must be what the spec declares
 (schemathesis' checks). Everything runs in process, through the ASGI app (TestClient), with small GG_ limits,
 so that an accepted request stays cheap: the whole test takes about two minutes.
 
-Sweeps: a sweep is a job. Small ones (plain, with a damper, on a grid) are created first and waited for, so GET
-/v1/sweeps, /v1/sweeps/{id} and its runs answer with real jobs (a drawn id is replaced by one of theirs half of
-the time), and every sweep a drawn POST creates is deleted at once (cancelled before a chunk runs, or removed),
-so nothing is left running when the client closes. Sweeps run in the server process (GG_SWEEP_WORKERS=0): no
-worker pool is started.
+Sweeps: a sweep is a job. Small ones (with a damper, plain, on a grid) are created first and waited for, so GET
+/v1/sweeps, /v1/sweeps/{id} and its runs answer with real jobs (a drawn id is replaced by one of theirs three
+times in four; a drawn DELETE keeps its drawn id, so the jobs stay), and every sweep a drawn POST creates is
+deleted at once (cancelled before a chunk runs, or removed), so nothing is left running when the client closes.
+Sweeps run in the server process (GG_SWEEP_WORKERS=0): no worker pool is started.
 """
 
+import copy
 import json
 import math
 
@@ -35,8 +37,8 @@ from .conftest import make_client
 from .test_app_openapi import OPERATIONS
 from .test_sweeps_api import wait
 
-EXAMPLES_PER_OPERATION = 20
-"""Drawn requests per operation (count): 32 operations take about two minutes in all on a quiet machine."""
+EXAMPLES_PER_OPERATION = 15
+"""Drawn requests per operation (count): with the example sweep below, about three minutes in all."""
 
 EXTREME_FLOATS = (5e-324, -5e-324, 2.2250738585072014e-308, -2.2250738585072014e-308, 1e308, -1e308,
                   1.7976931348623157e308, -0.0, 0.0, 1e-300, 1e300)
@@ -65,8 +67,8 @@ SMALL_SWEEP = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 
                "distributions": {"alpha_z_deg": {"kind": "uniform", "low": -5, "high": 5}},
                "duration": {"orbits": 0.5}, "samples": 21, "runs": 4, "seed": 3}
 FINISHED_SWEEPS = {
-    "plain": SMALL_SWEEP,
     "damper": {**SMALL_SWEEP, "damper": {"kind": "spherical", "inertia_kg_m2": 5.0, "coefficient_n_m_s": 0.02}},
+    "plain": SMALL_SWEEP,
     "grid": {**SMALL_SWEEP, "distributions": {"alpha_z_deg": {"kind": "grid", "values": [0, 10]}}, "runs": 2},
 }
 """Sweeps made before the drawn requests, so the sweep GETs answer with finished jobs of each kind."""
@@ -80,7 +82,8 @@ def api():
         operations = {}
         for op in (r.ok() for r in schema.get_all_operations()):
             method = op.method.lower()
-            operations[(method, op.path)] = (op, request_fields(spec, spec["paths"][op.path][method]))
+            operations[(method, op.path)] = (op, request_fields(spec, spec["paths"][op.path][method]),
+                                             json_examples(spec["paths"][op.path][method]))
         job_ids = []
         for spec_of_sweep in FINISHED_SWEEPS.values():
             job = client.post("/v1/sweeps", json=spec_of_sweep)
@@ -139,6 +142,12 @@ def request_fields(spec: dict, operation: dict) -> set[str]:
     return names
 
 
+def json_examples(operation: dict) -> list:
+    """The operation's example JSON bodies (valid requests the spec gives)."""
+    content = operation.get("requestBody", {}).get("content", {}).get("application/json", {})
+    return [e["value"] for e in content.get("examples", {}).values()]
+
+
 def assert_names_the_field(response, fields: set[str]):
     """A 4xx says which field is wrong: an error's field, or (a core error's message) a field of the request."""
     if response.status_code in NO_FIELD_STATUSES:
@@ -165,16 +174,21 @@ def send(client, case):
 @pytest.mark.parametrize(("method", "path"), sorted(OPERATIONS))
 def test_every_drawn_request_is_answered_per_the_spec_or_refused_naming_its_field(api, method, path):
     client, operations, job_ids = api
-    operation, fields = operations[(method, path)]
+    operation, fields, examples = operations[(method, path)]
+    cases = operation.as_strategy(generation_mode=GenerationMode.POSITIVE)
+    if examples:  # the spec's own examples, valid bodies whose numbers then turn extreme, and drawn ones
+        cases = st.one_of(st.sampled_from(examples).map(
+            lambda body: operation.Case(body=copy.deepcopy(body), media_type="application/json")), cases)
 
     @settings(max_examples=EXAMPLES_PER_OPERATION, deadline=None,
               suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.data_too_large,
                                      HealthCheck.large_base_example])
-    @given(case=operation.as_strategy(generation_mode=GenerationMode.POSITIVE), data=st.data())
+    @given(case=cases, data=st.data())
     def check(case, data):
         if case.body is not None and case.media_type == "application/json":
             case.body = extreme(data, case.body)
-        if "job_id" in (case.path_parameters or {}) and data.draw(st.booleans()):
+        # the finished sweeps are read, not deleted: a drawn DELETE gets the drawn id (404)
+        if method == "get" and "job_id" in (case.path_parameters or {}) and data.draw(st.integers(0, 3)) != 0:
             case.path_parameters = {**case.path_parameters, "job_id": data.draw(st.sampled_from(job_ids))}
         response = send(client, case)
         assert response.status_code < 500, (response.status_code, response.text[:2000], json.dumps(case.body)[:2000])
@@ -185,6 +199,60 @@ def test_every_drawn_request_is_answered_per_the_spec_or_refused_naming_its_fiel
             assert_finite(response.json())
 
     check()
+
+
+SWEPT_EXTREMES = (5e-324, 1e308, -0.0)
+"""What test_each_number_of_each_example_made_extreme puts in each number in turn: the smallest subnormal, a huge
+number and negative zero (the ones that break numerics in range; the others follow from them)."""
+PLOTS_LIKE_THEIR_TWIN = "/v1/plots/"
+"""Plots are left out of that sweep: each takes the request model of a JSON twin and renders its answer (0.1-0.3 s
+a picture); the twin is swept, and the property above draws plot requests too."""
+
+
+def leaves(value, path=()):
+    """(path, float) for every float in a JSON value."""
+    if isinstance(value, float):
+        yield path, value
+    elif isinstance(value, dict):
+        for k, v in value.items():
+            yield from leaves(v, (*path, k))
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            yield from leaves(v, (*path, i))
+
+
+def replaced(value, path, new):
+    out = copy.deepcopy(value)
+    node = out
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = new
+    return out
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("method", "path"), [op for op in sorted(OPERATIONS)
+                                             if not op[1].startswith(PLOTS_LIKE_THEIR_TWIN)])
+def test_each_number_of_each_example_made_extreme(api, method, path):
+    """Every float of every example request of the spec, in turn, made subnormal, huge or -0.0: the answer is a
+    conforming 2xx or a 4xx naming the field. Deterministic, so the cases a few drawn examples may miss are all
+    tried (a spherical damper's inertia_kg_m2 of 5e-324)."""
+    client, operations, _ = api
+    operation, fields, examples = operations[(method, path)]
+    failures = []
+    for body in examples:
+        for where, _ in leaves(body):
+            for value in SWEPT_EXTREMES:
+                case = operation.Case(body=replaced(body, where, value), media_type="application/json")
+                response = send(client, case)
+                try:
+                    assert response.status_code < 500, (response.status_code, response.text[:300])
+                    if 400 <= response.status_code < 500:
+                        assert_names_the_field(response, fields)
+                    case.validate_response(response, checks=CHECKS)
+                except Exception as exc:  # an AssertionError, or schemathesis' FailureGroup
+                    failures.append(f"{'.'.join(map(str, where))} = {value!r}: {str(exc)[:300]}")
+    assert not failures, f"{len(failures)} failures:\n" + "\n".join(failures[:20])
 
 
 def assert_finite(value, where="body"):
