@@ -35,11 +35,11 @@ MAX_NONLINEAR_ORBITS = 20
 Name = Annotated[str, Field(min_length=1, max_length=60, pattern=r"^[^\x00-\x1f\x7f]+$")]
 
 ISO_DATE_TIME_PATTERN = (
-    r"^[0-9]{4}-(0[1-9]|1[0-2])-(0[1-9]|[12][0-9]|3[01])"
+    r"^([1-9][0-9]{3}|0[1-9][0-9]{2}|00[1-9][0-9]|000[1-9])-(0[1-9]|1[0-2])-(0[1-9]|[12][0-9]|3[01])"
     r"([T ]([01][0-9]|2[0-3])(:[0-5][0-9](:[0-5][0-9]([.,][0-9]+)?)?)?(Z|[+-]([01][0-9]|2[0-3])(:?[0-5][0-9])?)?)?$"
 )
-"""The ISO 8601 date-times core._validate.utc_datetime64 reads, as the spec's pattern (a generated client or
-fuzzer meets it); the validator also refuses the days a month does not have."""
+"""The ISO 8601 date-times core._validate.utc_datetime64 reads (years 0001 to 9999, as Python's datetime), as the
+spec's pattern (a generated client or fuzzer meets it); the validator also refuses the days a month does not have."""
 
 
 def date_time_field(default: str, description: str):

@@ -25,11 +25,14 @@ BODY_CONSTANTS_KM = {name: {"mu_km3_s2": mu / KM3, "body_radius_km": r / KM} for
 def _orbit_schema(schema: dict, cls) -> None:
     """The spec states what _one_size and _body_by_name check: exactly one size, a circular one with eccentricity 0
     (or none) and perigee_altitude_km for an eccentric orbit; body or mu_km3_s2 / body_radius_km, not both."""
+    def alone(n):  # this size, and no other
+        return {**given(n), "not": {"anyOf": [given(m) for m in ORBIT_SIZES if m != n]}}
+
     def circular(n):
-        size = given(n)
+        size = alone(n)
         return {**size, "properties": {**size["properties"], "eccentricity": {"maximum": 0}}}
 
-    add_to_schema(schema, oneOf=[circular(n) for n in CIRCULAR_SIZES] + [given("perigee_altitude_km")],
+    add_to_schema(schema, oneOf=[circular(n) for n in CIRCULAR_SIZES] + [alone("perigee_altitude_km")],
                   allOf=[{"not": given("body", n)} for n in ("mu_km3_s2", "body_radius_km")])
 
 
