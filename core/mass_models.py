@@ -323,7 +323,9 @@ def _evaluate(args: tuple[Any, ...], length: float, n: float) -> tuple[Any, ...]
     mp = mass_properties(boom_model(bus_mass_kg, bus_size_m, length, boom_mass_per_length_kg_m, tip_mass_kg, boom_axis))
     j = mp.inertia_tensor_kg_m2
     moments = principal_moments(np.diag(j).copy(), name="boom design inertia_kg_m2")
-    kx, ky, kz = (float(v) for v in k_parameters(*moments))
+    # the moments passed the triangle inequality, so |K| <= 1 but for rounding; a flat bus with a
+    # long boom is a lamina (Kx = -1 exactly) whose rounding grows with (Iy + Iz) / Ix: clip it
+    kx, ky, kz = (min(1.0, max(-1.0, float(v))) for v in k_parameters(*moments))
     margins = k_plane_margins(kx, ky, kz)
     period = 2.0 * math.pi / (n * math.sqrt(3.0 * kz)) if kz > 0 else None
     return mp, moments, (kx, ky, kz), margins, period

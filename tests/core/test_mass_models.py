@@ -277,3 +277,17 @@ def test_unreachable_targets_say_what_is_reachable():
         boom_length_for_target(*BUS, 0.5, 5.0, N)
     with pytest.raises(MassModelError, match="boom_axis must be one of x, y, z; found 'w'"):
         boom_model(*BUS, 1.0, 0.5, 5.0, boom_axis="w")
+
+
+@pytest.mark.parametrize("thin", [0.0, 5e-324])
+def test_a_flat_bus_is_a_lamina_and_the_search_says_what_it_reaches(thin):
+    """A bus with no extent along y is a lamina: Kx = (Iz - Iy) / Ix = -1 exactly, which rounding
+    pushed past -1 by (Iy + Iz) / Ix ulp once a long boom made Iy, Iz large, so the search failed
+    with a bare "Kx must lie in the physical square". In the lamina Kz = 1 at every length, so the
+    pitch period is 2 pi / (n sqrt 3) whatever the boom: the answer says so, and a margin is found."""
+    target = 1.1 * 2 * math.pi / (N * math.sqrt(3))
+    limit = 2 * math.pi / (N * math.sqrt(3))
+    with pytest.raises(MassModelError, match=rf"expected between {limit:.6g} s and {limit:.6g} s"):
+        boom_length_for_target(100.0, [0.5, thin, 1.0], 0.2, 2.0, N, target_pitch_period_s=target)
+    d = boom_length_for_target(100.0, [0.5, thin, 1.0], 0.2, 2.0, N, target_margin=-10.0)
+    assert d.k[0] == -1.0 and d.k[2] == 1.0
