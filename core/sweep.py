@@ -281,6 +281,14 @@ def run_record(i: int, inputs: FloatArray, values: FloatArray, quantities: Seque
     }
 
 
+def _percentile_sample(v: FloatArray, ok: np.ndarray, column: str) -> FloatArray:
+    """The values a column's percentiles are taken over: the runs with metrics; for settling_time_s
+    only those that left the threshold and came back (a run that never left it settles at t = 0,
+    which is no settling time: the outcome ``bounded`` counts those)."""
+    values = v[ok, COL[column]]
+    return values[values > 0.0] if column == "settling_time_s" else values
+
+
 def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int, str]], *, layout: str = "moments",
               runs_per_point: int | None = None, confidence: float = 0.95, worst: int = 10,
               max_grid_points: int = 1000, gyrostat: bool = False) -> dict[str, Any]:
@@ -302,7 +310,8 @@ def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int
     -------
     dict  runs, runs_with_metrics, runs_with_errors, integrator_failures, confidence,
     outcomes (name -> successes, trials, estimate, lower, upper), percentiles
-    (column -> p1..p99 over runs with metrics), worst_runs, first_errors, grid_points.
+    (column -> p1..p99 over runs with metrics; settling_time_s over the runs that left the threshold
+    and settled), worst_runs, first_errors, grid_points.
     Probabilities are over the runs with metrics: runs with an error are not in any denominator.
     """
     quantities = quantities_of(layout, gyrostat)
@@ -326,7 +335,7 @@ def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int
         "integrator_failures": counts["integrator_failure"][0],
         "confidence": confidence,
         "outcomes": {name: _proportion(s, n, confidence) for name, (s, n) in counts.items()},
-        "percentiles": {c: percentiles(v[ok, COL[c]])
+        "percentiles": {c: percentiles(_percentile_sample(v, ok, c))
                         for c in PERCENTILE_COLUMNS + (DAMPED_PERCENTILE_COLUMNS if gyrostat else ())},
         "worst_runs": [run_record(i, x, v, quantities, columns) for i in order],
         "first_errors": [{"run": int(i), "message": str(m)} for i, m in sorted(errors)[:10]],

@@ -83,7 +83,9 @@ class SweepPercentiles(ResponseModel):
     max_rotation_last_orbit_rad: Percentiles | None = Field(
         None, description=DAMPED + "of the largest rotation from LVLH over each run's last orbit (rad).")
     settling_time_s: Percentiles | None = Field(
-        None, description=DAMPED + "of the settling time of the runs that settled (s).")
+        None, description=DAMPED + "of the settling time of the runs that left threshold_deg and settled back "
+        "within it (s); a run that never left it (the outcome bounded) has no settling time and is not counted; "
+        "null entries when no run left and settled.")
     jacobi_relative_decrease: Percentiles | None = Field(
         None, description=DAMPED + "of (J0 - J_end) / max |J| over each run (dimensionless).")
 

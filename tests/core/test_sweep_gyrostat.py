@@ -121,3 +121,22 @@ def test_a_transverse_wheel_has_no_linear_verdict_and_a_negative_coefficient_is_
 def test_draw_inputs_refuses_gyrostat_columns_in_the_wrong_place():
     with pytest.raises(Exception, match="optionally followed by GYROSTAT_QUANTITIES"):
         draw_inputs({}, 1, 0, GYROSTAT_QUANTITIES + QUANTITIES)
+
+
+def test_settling_time_percentiles_leave_out_the_runs_that_never_left_the_threshold():
+    """Runs that start inside the threshold and stay there settle 'at t = 0': that is no settling
+    time, and the percentiles must not read 0 for them. Half the runs start at 0.2 deg (inside a
+    1 deg threshold, never leaving it), half at 5 deg (leaving and damped back in)."""
+    inside = _inputs(4, fixed(0.5))
+    inside[:, 3:6] = [math.radians(0.2), 0.0, 0.0]
+    outside = inside.copy()
+    outside[:, 3:6] = [math.radians(5.0), 0.0, 0.0]
+    x = np.vstack([inside, outside])
+    r = run_chunk(x, ORBIT, ORBITS * ORBIT.period_s, SAMPLES, THRESHOLD, gyrostat=True, damper=RATE)
+    t = r.values[:, COL["settling_time_s"]]
+    assert np.all(t[:4] == 0.0) and np.all(t[4:] > 0.0)
+    s = summarise(x, r.values, r.errors, gyrostat=True)
+    assert s["outcomes"]["bounded"]["successes"] == 4  # the four that never left
+    assert s["percentiles"]["settling_time_s"]["p1"] == pytest.approx(float(np.min(t[4:])), rel=0.05)
+    only_inside = summarise(inside, r.values[:4], [], gyrostat=True)
+    assert set(only_inside["percentiles"]["settling_time_s"].values()) == {None}
