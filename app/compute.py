@@ -17,7 +17,8 @@ Two lanes. A simulation (any heavy route that runs the integrator) can take seco
 seconds; the analysis requests (:data:`ANALYSIS_ROUTES`: equilibria, maps, batches, designs) are
 bounded by their estimates to about a second. So that a queue of long simulations cannot hold them
 hostage, they may also run on ``GG_COMPUTE_ANALYSIS_THREADS`` threads of their own (the analysis
-lane), taken when every main worker is busy; a simulation never runs there. The lane oversubscribes the cores by at most that many short computations.
+lane), taken when every main worker is busy; a simulation never runs there. The lane
+oversubscribes the cores by at most that many short computations.
 
 Why threads and not a process pool whose workers can be killed:
 

@@ -102,7 +102,7 @@ def damper_work(req: DamperDesignRequest, fmt: str):
     m, n = principal.moments_kg_m2, orbit.mean_motion_rad_s
     d = req.damper
     try:
-        design = rate_damper_design(d.relative_coefficients) if d.kind == "rate" else spherical_damper_design(
+        design = rate_damper_design(d.ratios()) if d.kind == "rate" else spherical_damper_design(
             d.inertia_kg_m2)
     except ValueError as e:
         raise RequestError(str(e), field="damper") from None

@@ -248,8 +248,9 @@ class PointingBudgetRequest(InertiaRequest, WheelDamperIn):
         description=f"Disturbance torques (at most {MAX_DISTURBANCES}, count), each with a kind.",
     )
     rate_damping_n_m_s: vec3(1e12) | None = Field(
-        None, description="Rate damper D per body axis, torque -D omega_rel (N m s), each >= 0; none by default. "
-        "The same as damper {kind: rate, coefficients_n_m_s: D}; give one of the two.")
+        None, json_schema_extra={"deprecated": True},
+        description="Deprecated alias of damper {kind: rate, coefficients_n_m_s: D}, the damper shape every endpoint "
+        "takes: rate damper D per body axis, torque -D omega_rel (N m s), each >= 0; give one of the two.")
     nonlinear_check: NonlinearCheckIn | None = Field(
         None, description="Also integrate the nonlinear dynamics (circular orbits) and report its steady peaks.")
 
@@ -289,7 +290,7 @@ POINTING_BUDGET_EXAMPLES = {
                  "plates": [{"area_m2": 1.0, "normal": [0.0, 1.0, 0.0], "center_m": [0.1, 0.0, 0.0]}]},
                 {"kind": "harmonic_lvlh", "harmonic": 2, "cos_n_m": [1e-7, 0.0, 0.0], "sin_n_m": [0.0, 0.0, 5e-8]},
             ],
-            "rate_damping_n_m_s": [0.1, 0.2, 0.25],
+            "damper": {"kind": "rate", "coefficients_n_m_s": [0.1, 0.2, 0.25]},
             "nonlinear_check": {"orbits": 4},
         },
     },

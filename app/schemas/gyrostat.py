@@ -3,7 +3,7 @@ built in app/routers/equilibria.py and app/routers/damper_design.py)."""
 
 from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from core.gyrostat import WHEEL_PARAMETER, RateDamper, SphericalDamper
 
@@ -215,12 +215,29 @@ class EquilibriaResponse(ResponseModel):
 
 
 class RateDamperDesignIn(RequestModel):
-    """A rate damper to tune: D = k diag(r) / max(r), k the coefficient of the curve."""
+    """A rate damper to tune: D = k diag(r) / max(r), k the coefficient of the curve. It is given as every
+    endpoint takes a rate damper, {kind: rate, coefficients_n_m_s: r}; only the ratios of r count here."""
 
     kind: Literal["rate"] = Field(description="rate.")
-    relative_coefficients: Annotated[list[NonNegative], Field(min_length=3, max_length=3)] = Field(
-        [1.0, 1.0, 1.0], description="r = [rx, ry, rz] >= 0, not all zero (dimensionless); only their ratios count."
+    coefficients_n_m_s: Annotated[list[NonNegative], Field(min_length=3, max_length=3)] | None = Field(
+        None, description="r = [rx, ry, rz] >= 0, not all zero (N m s): the damper's shape; the curve scales it, "
+        "so only the ratios count. Default [1, 1, 1]."
     )
+    relative_coefficients: Annotated[list[NonNegative], Field(min_length=3, max_length=3)] | None = Field(
+        None, json_schema_extra={"deprecated": True},
+        description="Deprecated alias of coefficients_n_m_s (dimensionless ratios)."
+    )
+
+    @model_validator(mode="after")
+    def _one_shape(self):
+        if self.coefficients_n_m_s is not None and self.relative_coefficients is not None:
+            raise ValueError("give the damper's shape once: expected coefficients_n_m_s or relative_coefficients "
+                             "(its alias), found both")
+        return self
+
+    def ratios(self) -> list[float]:
+        """r, from whichever name gave it ([1, 1, 1] by default)."""
+        return self.coefficients_n_m_s or self.relative_coefficients or [1.0, 1.0, 1.0]
 
 
 class SphericalDamperDesignIn(RequestModel):
@@ -261,7 +278,7 @@ DAMPER_EXAMPLES = {
     "rate": {
         "summary": "Equal rate damping on all three axes of a Lagrange body",
         "value": {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0},
-                  "damper": {"kind": "rate", "relative_coefficients": [1.0, 1.0, 1.0]}},
+                  "damper": {"kind": "rate", "coefficients_n_m_s": [1.0, 1.0, 1.0]}},
     },
     "spherical_with_wheel": {
         "summary": "A 5 kg m^2 viscous sphere and a 0.05 N m s pitch wheel",

@@ -196,3 +196,18 @@ def test_the_default_range_of_the_smallest_sphere_is_accepted(client):
     r = client.post("/v1/design/damper", json={**LAGRANGE, "damper": {"kind": "spherical", "inertia_kg_m2": 1e-7},
                                                "points": 11})
     assert r.status_code == 200, r.text
+
+
+def test_the_damper_design_takes_the_rate_damper_as_every_endpoint_does(client):
+    """coefficients_n_m_s (the shape /v1/stability takes) and the older relative_coefficients give one
+    answer; both at once is refused, naming the damper."""
+    body = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}, "points": 21}
+    new = client.post("/v1/design/damper", json={**body, "damper": {"kind": "rate", "coefficients_n_m_s": [1, 2, 2]}})
+    old = client.post("/v1/design/damper",
+                      json={**body, "damper": {"kind": "rate", "relative_coefficients": [1, 2, 2]}})
+    assert new.status_code == old.status_code == 200
+    assert new.json() == old.json()
+    both = client.post("/v1/design/damper", json={**body, "damper": {"kind": "rate", "coefficients_n_m_s": [1, 1, 1],
+                                                                     "relative_coefficients": [1, 1, 1]}})
+    assert both.status_code == 422 and "give the damper's shape once" in both.json()["detail"]
+    assert both.json()["errors"][0]["field"].startswith("damper")
