@@ -458,7 +458,8 @@ SUBNORMAL = {"kind": "spherical", "inertia_kg_m2": 5e-324, "coefficient_n_m_s": 
 FIVE_ENDPOINTS = [("/v1/stability", {}), ("/v1/linear-model", {}),
                   ("/v1/simulate", {"model": "linear", "duration": {"orbits": 0.1}, "samples": 5}),
                   ("/v1/simulate", {"model": "nonlinear", "duration": {"orbits": 0.1}, "samples": 5}),
-                  ("/v1/simulate/table", {"duration": {"orbits": 0.1}, "samples": 5}), ("/v1/equilibria", {})]
+                  ("/v1/simulate/table", {"model": "linear", "duration": {"orbits": 0.1}, "samples": 5}),
+                  ("/v1/equilibria", {})]
 
 
 @pytest.mark.parametrize("path,extra", FIVE_ENDPOINTS, ids=[f"{p}{e.get('model', '')}" for p, e in FIVE_ENDPOINTS])
@@ -518,3 +519,19 @@ def test_an_undamped_sphere_and_a_zero_rate_coefficient_stay_allowed(client):
               {"kind": "rate", "coefficients_n_m_s": [0.0, 0.0, 0.0]}):
         r = client.post("/v1/stability", json={**LAGRANGE, "damper": d})
         assert r.status_code == 200 and r.json()["asymptotically_stable"] is False, r.text
+
+
+def test_a_nonlinear_run_of_the_stiffest_damper_is_refused_up_front_with_its_cost():
+    """Inside the damper ranges the linear answers are exact (above); the nonlinear integration of a
+    1e12 N m s sphere is a stiff ODE for the explicit integrator, and the cost estimate says so
+    before any work starts (422 naming the work against the limit), never a 503 or a 500."""
+    (jd_lo, _), (_, c_hi) = _edges()
+    from .conftest import make_client
+
+    with make_client() as c:
+        r = c.post("/v1/simulate/table", json={**LAGRANGE, "model": "nonlinear", "duration": {"orbits": 0.1},
+                                               "samples": 5,
+                                               "damper": {"kind": "spherical", "inertia_kg_m2": jd_lo,
+                                                          "coefficient_n_m_s": c_hi}})
+    assert r.status_code == 422, r.text[:300]
+    assert "integrator steps" in r.json()["detail"]
