@@ -1,4 +1,4 @@
-"""Periodic pitch libration on an eccentric orbit, its Floquet multipliers, and the Kz-e chart.
+"""Periodic pitch libration on an eccentric orbit, its Floquet multipliers; the compiled kernels.
 
 Derivation (planar pitch). The body's z axis stays on the orbit normal and its x axis makes the
 angle alpha with the LVLH x axis (radial), so the inertial angle of body x is nu + alpha, nu the
@@ -41,21 +41,23 @@ for m degrees of freedom (tr A = 2 m e sin nu / k), so the product of the multip
 is exactly 1 (the motion is Hamiltonian). Stable means every multiplier on the unit circle:
 | |lambda| - 1 | <= MULTIPLIER_TOL for all of them.
 
-Compiled kernels (numba, nogil, cache=True; everything compiled lives in this file so numba's
-cache cannot go stale; the DOP853 tableau is the published constants of core.integrators). One
-adaptive DOP853 (scipy's step control and error norm) integrates y = [alpha, alpha', X] with X
-rows x m columns of the linearised state (rows 0: none; 2: pitch (d, d'); 6: the state
-x = [u, v, d, u', v', d'] of core.eccentric_linear; ROWS_NOMINAL: that state about alpha = 0, forced).
+Compiled kernels (numba, nogil, cache=True; everything compiled lives in this file so numba's cache cannot go
+stale; the DOP853 tableau is core.integrators'). One adaptive DOP853 (scipy's step control and error norm)
+integrates y = [alpha, alpha', X], X rows x m columns of the linearised state (rows 0: none; 2: pitch (d, d');
+6: x = [u, v, d, u', v', d'] of core.eccentric_linear; ROWS_NOMINAL: that state about alpha = 0, forced).
+Python callers: core.eccentric_chart (the Kz x e chart), core.eccentric_librations (every odd libration).
 """
 
+import importlib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numba import njit
 
-from ._types import ComplexArray, FloatArray, Real, Vector
+from ._types import ComplexArray, FloatArray, Vector
 from ._validate import finite_float
 from .errors import InputError
 from .inertia import k_parameters, principal_moments
@@ -92,7 +94,6 @@ RESONANCE_KZ = {"sqrt_3kz_one_half": 1.0 / 12.0, "three_kz_one": 1.0 / 3.0, "sqr
 period-doubling tongue (width ~e), the primary resonance (the fold), the next tongue (width ~e^3)."""
 
 P_KZ, P_E, P_KX, P_KY = range(4)
-N_PARAMS = 4
 
 ROWS_NOMINAL = 7
 """Mode of the linear state about the nominal attitude alpha = 0 of an eccentric orbit: y = [0, 0, x], x' =
@@ -497,16 +498,6 @@ PITCH_INDEX = [2, 5]
 ROLL_YAW_INDEX = [0, 1, 3, 4]
 
 
-def ky_from_kz_kx(kz: Real, kx: Real) -> FloatArray:
-    """Ky of a body with the given Kz and Kx: Kz = (Ky - Kx) / (1 - Kx Ky) solved for Ky."""
-    return (np.asarray(kz, dtype=float) + kx) / (1.0 + kx * np.asarray(kz, dtype=float))
-
-
-def kx_from_kz_ky(kz: Real, ky: Real) -> FloatArray:
-    """Kx of a body with the given Kz and Ky."""
-    return (np.asarray(ky, dtype=float) - kz) / (1.0 - ky * np.asarray(kz, dtype=float))
-
-
 def _solve(kz, e, kx, ky, rows, rtol):
     e_values = np.array([e])
     shape1 = (1, 1)
@@ -591,114 +582,12 @@ def pitch_solution(kz: float, eccentricity: float, alpha_dot0: float, nu: Vector
     return out[:, 0].copy(), out[:, 1].copy()
 
 
-@dataclass(frozen=True)
-class EccentricChart:
-    """Periodic pitch solution and its stability on a grid; arrays indexed [e index][kz index].
-
-    Attributes
-    ----------
-    kz : (M,) array  Kz values, the columns (dimensionless).
-    eccentricity : (N,) array  e values, the rows (dimensionless), increasing.
-    found : (N, M) bool  Whether the branch continued from the circular orbit reaches the point.
-    amplitude_rad : (N, M)  Largest |alpha| (rad); NaN where not found.
-    alpha_dot0 : (N, M)  alpha'(0) (rad/rad); NaN where not found.
-    stable_pitch : (N, M) bool  Pitch multipliers on the unit circle (False where not found).
-    max_multiplier_pitch : (N, M)  Largest |multiplier| of pitch (dimensionless); NaN where not found.
-    stable_roll_yaw : (N, M) bool or None  Roll-yaw multipliers on the unit circle (three-axis only).
-    max_multiplier_roll_yaw : (N, M) or None
-    kx, ky : (M,) arrays or None  Inertia ratios of the three-axis analysis per column.
-    periodicity_error_rad : (N, M)  One-orbit return error (rad).
-    integrator_steps : int  DOP853 steps taken (count).
-    """
-
-    kz: np.ndarray
-    eccentricity: np.ndarray
-    found: np.ndarray
-    amplitude_rad: np.ndarray
-    alpha_dot0: np.ndarray
-    stable_pitch: np.ndarray
-    max_multiplier_pitch: np.ndarray
-    stable_roll_yaw: np.ndarray | None
-    max_multiplier_roll_yaw: np.ndarray | None
-    kx: np.ndarray | None
-    ky: np.ndarray | None
-    periodicity_error_rad: np.ndarray
-    integrator_steps: int
+_MOVED = {"EccentricChart": "eccentric_chart", "stability_chart": "eccentric_chart", "ky_from_kz_kx": "eccentric_chart",
+          "kx_from_kz_ky": "eccentric_chart", "warm_up": "eccentric_chart"}
+"""Names of other modules of core still importable from here, loaded on first use (they import these kernels)."""
 
 
-def _max_modulus(mono):
-    """Largest |eigenvalue| of each matrix of a stack (..., r, r); NaN rows stay NaN."""
-    out = np.full(mono.shape[:-2], np.nan)
-    ok = np.all(np.isfinite(mono), axis=(-2, -1))
-    if np.any(ok):
-        out[ok] = np.max(np.abs(np.linalg.eigvals(mono[ok])), axis=-1)
-    return out
-
-
-def stability_chart(kz: Vector | float, eccentricity: Vector | float, three_axis_kx: float | None = None,
-                    three_axis_ky: float | None = None, rtol: float = RTOL) -> EccentricChart:
-    """The Kz x e chart: periodic solution, amplitude, planar (and three-axis) stability per point.
-
-    Parameters
-    ----------
-    kz : (M,) array  Kz values (dimensionless), each in [-1, 1].
-    eccentricity : (N,) array  e values in [0, 1) (dimensionless), any order (sorted inside).
-    three_axis_kx, three_axis_ky : float or None  For the three-axis analysis, give one: the Kx (or Ky)
-        every column shares; the other follows from Kz. Columns whose other ratio leaves [-1, 1] are
-        not physical: their roll-yaw entries are False / NaN.
-    rtol : float  Integrator tolerance (rad).
-    """
-    kzs = np.array([check_kz(v, "kz") for v in np.atleast_1d(kz)], dtype=float)
-    es = np.array([check_eccentricity(v) for v in np.atleast_1d(eccentricity)], dtype=float)
-    if three_axis_kx is not None and three_axis_ky is not None:
-        raise InputError("give three_axis_kx or three_axis_ky, not both")
-    order = np.argsort(es, kind="stable")
-    e_sorted = np.ascontiguousarray(es[order])
-    three = three_axis_kx is not None or three_axis_ky is not None
-    if three_axis_kx is not None:
-        kxs = np.full(kzs.shape, check_kz(three_axis_kx, "three_axis_kx"))
-        kys = ky_from_kz_kx(kzs, kxs)
-    elif three_axis_ky is not None:
-        kys = np.full(kzs.shape, check_kz(three_axis_ky, "three_axis_ky"))
-        kxs = kx_from_kz_ky(kzs, kys)
-    else:
-        kxs = kys = np.zeros_like(kzs)
-    physical = np.isfinite(kxs) & np.isfinite(kys) & (np.abs(kxs) <= 1.0) & (np.abs(kys) <= 1.0)
-    rows = 6 if three else 2
-    n, m = es.size, kzs.size
-    found = np.zeros((n, m), dtype=bool)
-    s = np.full((n, m), np.nan)
-    amp = np.full((n, m), np.nan)
-    mono = np.full((n, m, rows, rows), np.nan)
-    per = np.full((n, m), np.nan)
-    steps = np.zeros(m, dtype=np.int64)
-    _chart_kernel(kzs, e_sorted, np.where(physical, kxs, 0.0), np.where(physical, kys, 0.0), rows, rtol,
-                  found, s, amp, mono, per, steps)
-    inverse = np.empty_like(order)
-    inverse[order] = np.arange(order.size)
-    found, s, amp, mono, per = (x[inverse] for x in (found, s, amp, mono, per))
-    if three:
-        mp = mono[..., PITCH_INDEX, :][..., PITCH_INDEX]
-        mr = mono[..., ROLL_YAW_INDEX, :][..., ROLL_YAW_INDEX]
-        mr = np.where(physical[None, :, None, None], mr, np.nan)
-    else:
-        mp, mr = mono, None
-    max_p = _max_modulus(mp)
-    stable_p = found & (np.abs(max_p - 1.0) <= MULTIPLIER_TOL)
-    max_r = stable_r = None
-    if three:
-        max_r = _max_modulus(mr)
-        stable_r = found & physical[None, :] & (np.abs(max_r - 1.0) <= MULTIPLIER_TOL)
-    return EccentricChart(
-        kz=kzs, eccentricity=es, found=found, amplitude_rad=amp, alpha_dot0=s, stable_pitch=stable_p,
-        max_multiplier_pitch=max_p, stable_roll_yaw=stable_r, max_multiplier_roll_yaw=max_r,
-        kx=kxs if three else None, ky=kys if three else None, periodicity_error_rad=per,
-        integrator_steps=int(steps.sum()),
-    )
-
-
-def warm_up() -> None:
-    """Compile (or load from numba's cache) the kernels; returns nothing."""
-    stability_chart([0.5], [0.0, 0.01])
-    stability_chart([0.5], [0.01], three_axis_kx=0.5)
-    pitch_solution(0.5, 0.01, 0.0, np.array([0.0, 1.0]))
+def __getattr__(name: str) -> Any:
+    if name not in _MOVED:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f".{_MOVED[name]}", __package__), name)
