@@ -9,6 +9,8 @@ from fastapi import APIRouter, Body, Request
 from pydantic import Field
 from starlette.responses import Response
 
+from core.eccentric_chart import stability_chart
+from core.eccentric_librations import OddLibrations, odd_librations
 from core.eccentric_pitch import (
     BRANCH,
     MULTIPLIER_TOL,
@@ -16,7 +18,6 @@ from core.eccentric_pitch import (
     on_unit_circle,
     periodic_pitch,
     pitch_solution,
-    stability_chart,
 )
 from core.inertia import k_parameters
 from core.orbit import time_since_perigee, true_anomaly_rate
@@ -53,6 +54,22 @@ SERIES_UNITS = {"true_anomaly_rad": "rad", "time_s": "s", "alpha_z_rad": "rad", 
 
 def _multipliers(values):
     return [{"re": float(z.real) + 0.0, "im": float(z.imag) + 0.0} for z in np.asarray(values, dtype=complex)]
+
+
+def _periodic_solutions(found: OddLibrations, rate0: float) -> dict:
+    """periodic_solutions, periodic_search and summary of a pitch-libration answer."""
+    return {
+        "periodic_solutions": [{
+            "alpha_z_prime0": lib.alpha_dot0, "alpha_dot_z0_rad_s": lib.alpha_dot0 * rate0,
+            "amplitude_rad": lib.amplitude_rad, "periodicity_error_rad": lib.periodicity_error_rad,
+            "floquet_multipliers": _multipliers(lib.multipliers), "stable": lib.stable, "pitch_neutral": lib.neutral,
+            "continued_from_circular": lib.continued_from_circular,
+        } for lib in found.librations],
+        "periodic_search": {"alpha_z_prime0_range": list(found.slope_range), "scan_points": found.scan_points,
+                            "half_orbit_integrations": found.half_orbit_integrations,
+                            "rotations_count": found.rotations_count},
+        "summary": found.summary(),
+    }
 
 
 def _none_if_nan(x):
@@ -118,6 +135,7 @@ async def pitch_libration(
             "three_axis": three,
             "units": SERIES_UNITS,
             "series": series,
+            **_periodic_solutions(odd_librations(kz, orbit.eccentricity, continued=r), rate0),
         })
 
     return await run_heavy(request, work)

@@ -103,6 +103,44 @@ class ThreeAxisOut(ResponseModel):
     )
 
 
+class PeriodicSolutionOut(ResponseModel):
+    """One odd 2 pi-periodic pitch libration at the design's Kz and e (alpha_z = 0 at perigee)."""
+
+    alpha_z_prime0: float = Field(description="d alpha_z / d nu at perigee (rad/rad); alpha_z(0) = 0.")
+    alpha_dot_z0_rad_s: float = Field(description="d alpha_z / dt at perigee (rad/s): the initial rate to simulate it.")
+    amplitude_rad: float = Field(description="Largest |alpha_z| over the orbit (rad), below pi / 2.")
+    periodicity_error_rad: float = Field(
+        description="max(|alpha(2 pi)|, |alpha'(2 pi) - alpha'(0)|) of one orbit from the initial state (rad)."
+    )
+    floquet_multipliers: list[Multiplier] = Field(
+        description="The two multipliers of the linearised pitch motion about it over one orbit (dimensionless)."
+    )
+    stable: bool = Field(description="Pitch (planar): " + STABLE_DESCRIPTION)
+    pitch_neutral: bool = Field(
+        description="A double multiplier at +1 or -1 (| |tr M| - 2 | <= 1e-9): a stability boundary, where the "
+        "linearised pitch motion is neutral; stable is then not a verdict."
+    )
+    continued_from_circular: bool = Field(
+        description="Whether this is the branch continued from the circular orbit (the solution of found, "
+        "alpha_z_prime0 and the other top-level fields)."
+    )
+
+
+class PeriodicSearchOut(ResponseModel):
+    """How periodic_solutions was searched: a scan of alpha_z'(0) then Brent on alpha_z(pi) = 0."""
+
+    alpha_z_prime0_range: list[float] = Field(
+        description="The scanned interval of d alpha_z / d nu at perigee (rad/rad): it holds every odd periodic "
+        "solution (a bound from the angular momentum, docs/eccentric.md)."
+    )
+    scan_points: int = Field(description="Evenly spaced points of the scan (count).")
+    half_orbit_integrations: int = Field(description="Integrations from perigee to apogee it took (count).")
+    rotations_count: int = Field(
+        description="Odd periodic motions found that reach |alpha_z| >= pi / 2, not listed: not librations about "
+        "the nominal attitude (count)."
+    )
+
+
 class EccentricPitchResponse(ResponseModel):
     conventions: Conventions = Field(description="Conventions used.")
     inertia: InertiaOut | None = Field(description="The inertia used; null for kz alone.")
@@ -110,7 +148,10 @@ class EccentricPitchResponse(ResponseModel):
     kz: float = Field(description="Kz (dimensionless).")
     orbit: OrbitOut = Field(description="Orbit used.")
     branch: str = Field(description=BRANCH_DESCRIPTION)
-    found: bool = Field(description="Whether the branch reaches this eccentricity.")
+    found: bool = Field(
+        description="Whether the branch continued from the circular orbit reaches this eccentricity; false does not "
+        "mean no periodic libration: see periodic_solutions and summary."
+    )
     alpha_z_prime0: float | None = Field(description="d alpha_z / d nu at perigee (rad/rad); alpha_z(0) = 0.")
     alpha_dot_z0_rad_s: float | None = Field(
         description="d alpha_z / dt at perigee (rad/s): the initial rate to simulate it."
@@ -131,6 +172,15 @@ class EccentricPitchResponse(ResponseModel):
     three_axis: ThreeAxisOut | None = Field(description="The three-axis analysis; null unless three_axis was asked.")
     units: dict[str, str] = Field(description="Unit of each series column.")
     series: PitchSeries | None = Field(description="The solution over one orbit; null when not found.")
+    periodic_solutions: list[PeriodicSolutionOut] = Field(
+        description="Every odd periodic libration (|alpha_z| < pi / 2) at this Kz and e, by increasing alpha_z_prime0, "
+        "the continued branch among them when found is true. Planar pitch verdicts."
+    )
+    periodic_search: PeriodicSearchOut = Field(description="The search behind periodic_solutions.")
+    summary: str = Field(
+        description="periodic_solutions in plain words: how many, each one's verdict and amplitude (deg), and "
+        "whether the branch continued from the circular orbit reaches this eccentricity."
+    )
 
 
 class ERange(RequestModel):
