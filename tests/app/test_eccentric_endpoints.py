@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from app.schemas.eccentric import CHART_EXAMPLES, LINEAR_MODEL_EXAMPLES, PITCH_EXAMPLES, EccentricLinearModelOut
+from core import eccentric_librations as el
 from core import eccentric_pitch as ep
 
 from .conftest import make_client
@@ -77,6 +78,47 @@ def test_circular_orbit_gives_the_nominal_attitude(client):
     assert body["found"] and body["amplitude_rad"] == 0.0 and body["pitch_neutral"] is False
     exact = np.exp(2j * math.pi * math.sqrt(1.5))
     assert body["floquet_multipliers"][1]["re"] == pytest.approx(exact.real, abs=1e-11)
+
+
+LAGRANGE = [100.0, 200.0, 250.0]
+"""Kz = 0.4, just above the resonance 3 Kz = 1: the branch from the circular orbit folds before e = 0.05."""
+
+
+def test_past_the_fold_the_answer_lists_the_other_librations_in_words(client):
+    body = _pitch(client, inertia_kg_m2=LAGRANGE, orbit=ORBIT, samples=3).json()
+    assert body["found"] is False and body["series"] is None  # the continued branch's fields as before
+    sols = body["periodic_solutions"]
+    core = el.odd_librations(0.4, 0.05)
+    assert len(sols) == len(core.librations) >= 1
+    assert not any(x["continued_from_circular"] for x in sols)
+    assert body["alpha_dot_z0_rad_s"] is None
+    for x, lib in zip(sols, core.librations, strict=True):
+        assert x["alpha_z_prime0"] == lib.alpha_dot0 and x["amplitude_rad"] == lib.amplitude_rad
+        assert x["stable"] is lib.stable and len(x["floquet_multipliers"]) == 2
+        assert x["periodicity_error_rad"] <= 1e-10
+    assert body["summary"] == core.summary()
+    assert body["summary"].startswith("1 odd periodic libration at Kz = 0.4, e = 0.05: stable of amplitude 44.3 deg.")
+    assert "does not reach this eccentricity" in body["summary"]
+    search = body["periodic_search"]
+    assert search["scan_points"] == el.SCAN_POINTS and search["half_orbit_integrations"] <= 300
+    assert search["alpha_z_prime0_range"][0] < sols[0]["alpha_z_prime0"] < search["alpha_z_prime0_range"][1]
+
+
+def test_the_continued_branch_is_among_the_periodic_solutions_and_flagged(client):
+    body = _pitch(client, inertia_kg_m2=DETUNED, orbit=ORBIT, three_axis=True, samples=3).json()
+    flagged = [x for x in body["periodic_solutions"] if x["continued_from_circular"]]
+    assert body["found"] and len(flagged) == 1
+    (x,) = flagged
+    assert x["alpha_z_prime0"] == pytest.approx(body["alpha_z_prime0"], abs=1e-12)
+    assert x["alpha_dot_z0_rad_s"] == pytest.approx(body["alpha_dot_z0_rad_s"], rel=1e-12)
+    assert x["amplitude_rad"] == pytest.approx(body["amplitude_rad"], rel=1e-12)
+    assert x["stable"] is True and "the branch continued from the circular orbit" in body["summary"]
+
+
+def test_no_libration_in_range_is_said(client):
+    body = _pitch(client, kz=0.5, orbit={"eccentricity": 0.6, "perigee_altitude_km": 500.0}).json()
+    assert body["found"] is False and body["periodic_solutions"] == []
+    assert body["summary"].startswith("No odd periodic librations at Kz = 0.5, e = 0.6 with alpha_z'(0) in [")
 
 
 @pytest.mark.parametrize("body, message", [
