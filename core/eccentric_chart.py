@@ -52,6 +52,9 @@ class EccentricChart:
     kx, ky : (M,) arrays or None  Inertia ratios of the three-axis analysis per column.
     periodicity_error_rad : (N, M)  One-orbit return error (rad).
     integrator_steps : int  DOP853 steps taken (count).
+    trace_pitch : (N, M)  tr M of the pitch monodromy (dimensionless); NaN where not found. det M = 1, so the pitch
+        is stable for |tr M| < 2 and |tr M| - 2 changes sign linearly across a tongue's edge (tr M = -2, a
+        period doubling) or a fold (tr M = +2): its zero contour draws the edges between grid points.
     """
 
     kz: np.ndarray
@@ -67,6 +70,7 @@ class EccentricChart:
     ky: np.ndarray | None
     periodicity_error_rad: np.ndarray
     integrator_steps: int
+    trace_pitch: np.ndarray | None = None
 
 
 def _max_modulus(mono):
@@ -136,7 +140,7 @@ def stability_chart(kz: Vector | float, eccentricity: Vector | float, three_axis
         kz=kzs, eccentricity=es, found=found, amplitude_rad=amp, alpha_dot0=s, stable_pitch=stable_p,
         max_multiplier_pitch=max_p, stable_roll_yaw=stable_r, max_multiplier_roll_yaw=max_r,
         kx=kxs if three else None, ky=kys if three else None, periodicity_error_rad=per,
-        integrator_steps=int(steps.sum()),
+        integrator_steps=int(steps.sum()), trace_pitch=np.trace(mp, axis1=-2, axis2=-1),
     )
 
 
@@ -145,3 +149,16 @@ def warm_up() -> None:
     stability_chart([0.5], [0.0, 0.01])
     stability_chart([0.5], [0.01], three_axis_kx=0.5)
     pitch_solution(0.5, 0.01, 0.0, np.array([0.0, 1.0]))
+
+
+DEFAULT_KZ_CELLS = ((0.0, 0.2, 14), (0.2, 0.45, 10), (0.45, 0.7, 5), (0.7, 0.9, 8), (0.9, 1.0, 4))
+"""(from, to, cells) of the default Kz columns: 41 cells tiling (0, 1], the pitch-stable part, finer where the
+chart changes: the first tongue Kz = 1/12 +- e/8 (to 0.15 at e = 0.5), the resonance 3 Kz = 1 and the fold of the
+branch just above it, the tongue from sqrt(3 Kz) = 3/2 bending from 0.75 to about 0.85 (dimensionless)."""
+
+
+def default_kz() -> FloatArray:
+    """The default Kz columns (dimensionless): the centres of the DEFAULT_KZ_CELLS cells, increasing."""
+    edges = np.unique(np.concatenate([np.linspace(a, b, n + 1) for a, b, n in DEFAULT_KZ_CELLS]))
+    return 0.5 * (edges[1:] + edges[:-1])
+

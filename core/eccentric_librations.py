@@ -166,9 +166,10 @@ class OddLibrations:
             parts.append(words)
         text = head + (": " + "; ".join(parts) if parts else "") + "."
         if not self.continued_found:
-            text += (" The branch continued from the circular orbit does not reach this eccentricity (past its fold, "
-                     "or at the resonance 3 Kz = 1)" + ("." if n == 0 else ": the libration above is another branch." if n == 1
-                                                else ": the librations above are other branches."))
+            others = ("." if n == 0 else ": the libration above is another branch." if n == 1
+                      else ": the librations above are other branches.")
+            text += " The branch continued from the circular orbit does not reach this eccentricity (past its fold, " \
+                    "or at the resonance 3 Kz = 1)" + others
         if self.rotations_count:
             one = self.rotations_count == 1
             text += f" {self.rotations_count} further odd periodic motion{'' if one else 's'} reach" \

@@ -2,6 +2,7 @@
 
 import numpy as np
 from matplotlib.colors import ListedColormap
+from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from core.eccentric_pitch import RESONANCE_KZ
@@ -38,8 +39,22 @@ def chart_classes(chart):
     return np.where(stable_p & chart.stable_roll_yaw, 3, cls)
 
 
-def chart_figure(chart, width_px=700, height_px=560, three_axis_label=None):
-    """Draw the chart (an core.eccentric_pitch.EccentricChart). Returns (figure, axes)."""
+DESIGN_STYLE = {"marker": "*", "markersize": 15, "color": "#d81b60", "markeredgecolor": "black", "linestyle": "none"}
+"""The design marker: a magenta star, apart from the four class colours."""
+
+
+def design_text(design):
+    """The legend (and SVG) text of a design marker: its label, Kz and e."""
+    text = f"{design['label']}: Kz = {design['kz']:.4g}, e = {design['eccentricity']:.4g}"
+    return text if design["inside"] else text + " (outside the chart)"
+
+
+def chart_figure(chart, width_px=700, height_px=560, three_axis_label=None, design=None, tongue_edges=False):
+    """Draw the chart (a core.eccentric_chart.EccentricChart). Returns (figure, axes).
+
+    design: None or {"kz", "eccentricity", "label", "inside"}, marked with a star. tongue_edges: draw the zero
+    contour of |tr M| - 2 of the pitch monodromy (the chart's trace_pitch), the edges of the unstable tongues
+    interpolated between grid points (tr M is smooth across them, the cell classes are not)."""
     fig = new_figure(width_px, height_px, reference_px=(700, 560))
     ax = fig.add_axes(AXES_RECT)
     kz, e = chart.kz, chart.eccentricity
@@ -76,5 +91,15 @@ def chart_figure(chart, width_px=700, height_px=560, three_axis_label=None):
     ax.set_title(title, fontsize=11, pad=16)
     used = [0, 1, 3] if chart.stable_roll_yaw is None else [0, 1, 2, 3]
     handles = [Patch(facecolor=CLASS_COLORS[i], edgecolor="0.4", label=CLASS_NAMES[i]) for i in used]
+    trace = chart.trace_pitch
+    if tongue_edges and trace is not None and len(kz) >= 2 and len(e) >= 2:
+        gap = np.abs(np.asarray(trace, dtype=float)[order]) - 2.0
+        if np.nanmin(gap) < 0.0 < np.nanmax(gap):
+            ax.contour(kz, e, gap, levels=[0.0], colors="black", linewidths=1.0)
+        handles.append(Line2D([], [], color="black", lw=1.0, label="stability edge |tr M| = 2 (interpolated)"))
+    if design is not None:
+        if design["inside"]:
+            ax.plot([design["kz"]], [design["eccentricity"]], **DESIGN_STYLE)
+        handles.append(Line2D([], [], **DESIGN_STYLE, label=design_text(design)))
     fig.legend(handles=handles, loc="lower center", ncol=2, fontsize=8, frameon=False, bbox_to_anchor=(0.5, 0.0))
     return fig, ax

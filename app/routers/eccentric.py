@@ -9,7 +9,7 @@ from fastapi import APIRouter, Body, Request
 from pydantic import Field
 from starlette.responses import Response
 
-from core.eccentric_chart import stability_chart
+from core.eccentric_chart import default_kz, stability_chart
 from core.eccentric_librations import OddLibrations, odd_librations
 from core.eccentric_pitch import (
     BRANCH,
@@ -34,6 +34,7 @@ from ..schemas.eccentric import (
     EccentricLinearModelOut,
     EccentricPitchRequest,
     EccentricPitchResponse,
+    ERange,
     StabilityChartRequest,
     StabilityChartResponse,
 )
@@ -165,21 +166,44 @@ def chart_steps(points: int, e_max: float, three_axis: bool) -> float:
 def check_chart_limits(req: StabilityChartRequest, settings: Settings) -> int:
     """The chart's point count, after refusing a chart over GG_MAX_MAP_POINTS or its estimated integrator steps
     (chart_steps) over GG_MAX_INTEGRATOR_STEPS."""
-    count = req.kz.num * req.eccentricity.num
+    kz, es = chart_axes(req)
+    count = kz.size * es.size
     if count > settings.max_map_points:
         raise LimitExceededError(
             f"the chart has {count} points; the limit is {settings.max_map_points} (GG_MAX_MAP_POINTS)",
             field="kz.num",
         )
-    steps = chart_steps(count, req.eccentricity.max, req.three_axis is not None)
+    steps = chart_steps(count, float(es.max()), req.three_axis is not None)
     if steps > settings.max_integrator_steps:
         raise LimitExceededError(
             f"the chart needs about {steps:.3g} integrator steps ({count} points up to e = "
-            f"{req.eccentricity.max:g}); the limit is {settings.max_integrator_steps} (GG_MAX_INTEGRATOR_STEPS): "
+            f"{float(es.max()):g}); the limit is {settings.max_integrator_steps} (GG_MAX_INTEGRATOR_STEPS): "
             "ask for fewer points",
             field="kz.num",
         )
     return count
+
+
+def chart_axes(req: StabilityChartRequest) -> tuple[np.ndarray, np.ndarray]:
+    """The chart's Kz columns and e rows: the request's ranges, or the defaults (default_kz, ERange())."""
+    kz = default_kz() if req.kz is None else np.linspace(req.kz.min, req.kz.max, req.kz.num)
+    er = req.eccentricity or ERange()
+    return kz, np.linspace(er.min, er.max, er.num)
+
+
+def chart_design(req: StabilityChartRequest, kz: np.ndarray, es: np.ndarray) -> dict | None:
+    """The design to mark: its Kz (given, or from the inertia) and e (given, or the orbit's), inside the chart?"""
+    d = req.design
+    if d is None:
+        return None
+    if d.kz is not None:
+        design_kz = float(d.kz)
+    else:
+        design_kz = float(k_parameters(*core_inertia(d.inertia_kg_m2).moments_kg_m2)[2])
+    orbit_e = None if d.orbit is None else d.orbit.to_core(allow_eccentric=True).eccentricity
+    e = float(d.eccentricity if d.eccentricity is not None else orbit_e)
+    inside = bool(kz.min() <= design_kz <= kz.max() and es.min() <= e <= es.max())
+    return {"kz": design_kz, "eccentricity": e, "label": d.label, "inside": inside}
 
 
 class StabilityChartPlotRequest(StabilityChartRequest):
@@ -191,8 +215,9 @@ class StabilityChartPlotRequest(StabilityChartRequest):
 def chart_work(req: StabilityChartRequest, request: Request, fmt: str):
     """The work of one chart request (its limits checked here, run in the pool): JSON, or the chart drawn as fmt."""
     count = check_chart_limits(req, request.app.state.settings)
-    kz = np.linspace(req.kz.min, req.kz.max, req.kz.num)
-    es = np.linspace(req.eccentricity.min, req.eccentricity.max, req.eccentricity.num)
+    kz, es = chart_axes(req)
+    design = chart_design(req, kz, es)
+    tongue_edges = req.kz is None if req.tongue_edges is None else req.tongue_edges
     shared = {} if req.three_axis is None else {"three_axis_kx": req.three_axis.kx, "three_axis_ky": req.three_axis.ky}
 
     def work() -> Response:
@@ -203,7 +228,7 @@ def chart_work(req: StabilityChartRequest, request: Request, fmt: str):
                 kx, ky = req.three_axis.kx, req.three_axis.ky
                 label = f"Kx = {kx:g}" if kx is not None else f"Ky = {ky:g}"
             with rendering():
-                fig, _ = chart_figure(c, req.width_px, req.height_px, label)
+                fig, _ = chart_figure(c, req.width_px, req.height_px, label, design, tongue_edges)
                 data = figure_bytes(fig, fmt)
             return picture_response(data, fmt, "eccentric-chart")
         three = c.stable_roll_yaw is not None
@@ -221,6 +246,7 @@ def chart_work(req: StabilityChartRequest, request: Request, fmt: str):
                 "max_multiplier_roll_yaw": _grid(c.max_multiplier_roll_yaw) if three else None,
                 "kx": c.kx if three else None, "ky": c.ky if three else None,
             },
+            **({} if design is None else {"design": design}),
         })
 
     return work

@@ -209,11 +209,42 @@ class ThreeAxisIn(RequestModel):
         return self
 
 
+class ChartDesign(RequestModel):
+    """A design to mark on the chart: its Kz (kz, or inertia_kg_m2) and its e (eccentricity, or orbit)."""
+
+    kz: float | None = Field(None, ge=-1.0, le=1.0, strict=True, description="Kz = (Iy - Ix) / Iz (dimensionless).")
+    inertia_kg_m2: InertiaInput = Field(
+        None, description="Instead of kz: the body's inertia (kg m^2), as /v1/stability takes it."
+    )
+    eccentricity: float | None = Field(None, ge=0.0, lt=1.0, strict=True, description="e (dimensionless).")
+    orbit: OrbitIn | None = Field(None, description="Instead of eccentricity: the orbit (its eccentricity is used).")
+    label: str = Field("design", min_length=1, max_length=40, description="Text beside the marker.")
+
+    @model_validator(mode="after")
+    def _one_each(self):
+        if (self.kz is None) == (self.inertia_kg_m2 is None):
+            raise ValueError("design: give kz or inertia_kg_m2, exactly one of them")
+        if (self.eccentricity is None) == (self.orbit is None):
+            raise ValueError("design: give eccentricity or orbit, exactly one of them")
+        return self
+
+
 class StabilityChartRequest(RequestModel):
     """A grid in Kz x eccentricity, axes as /v1/stability-map gives them."""
 
-    kz: KRange = Field(description="Kz values, the columns (dimensionless), within [-1, 1].")
-    eccentricity: ERange = Field(description="Eccentricities, the rows (dimensionless).")
+    kz: KRange | None = Field(
+        None, description="Kz values, the columns (dimensionless), within [-1, 1]. Absent: 41 columns tiling (0, 1] "
+        "(the pitch-stable part), finer about the tongue at Kz = 1/12, the resonance 3 Kz = 1 and the tongue from "
+        "Kz = 0.75 (docs/eccentric.md)."
+    )
+    eccentricity: ERange | None = Field(
+        None, description="Eccentricities, the rows (dimensionless). Absent: 26 rows from 0 to 0.5."
+    )
+    design: ChartDesign | None = Field(None, description="A design to mark on the picture (and echo in the JSON).")
+    tongue_edges: bool | None = Field(
+        None, description="Draw the stability edges |tr M| = 2 of the pitch monodromy as curves interpolated between "
+        "grid points (sharper than the cells). Absent: drawn when kz is absent (the default grid)."
+    )
     three_axis: ThreeAxisIn | None = Field(
         None, description="Also the roll-yaw stability, with this shared Kx or Ky; null for the planar chart."
     )
@@ -259,6 +290,13 @@ class ChartGridOut(ResponseModel):
     ky: list[float] | None = Field(description="Ky per column (dimensionless); three-axis only.")
 
 
+class ChartDesignOut(ResponseModel):
+    kz: float = Field(description="The design's Kz (dimensionless).")
+    eccentricity: float = Field(description="The design's e (dimensionless).")
+    label: str = Field(description="Text beside the marker.")
+    inside: bool = Field(description="Whether the design lies within the chart's Kz and e ranges.")
+
+
 class StabilityChartResponse(ResponseModel):
     branch: str = Field(description=BRANCH_DESCRIPTION)
     multiplier_tol: float = Field(description="Tolerance of 'on the unit circle' (dimensionless).")
@@ -268,6 +306,7 @@ class StabilityChartResponse(ResponseModel):
         description="Kz of the resonance lines: sqrt(3 Kz) = 1/2 (tongue), 1 (3 Kz = 1), 3/2 (tongue) (dimensionless)."
     )
     grid: ChartGridOut = Field(description="The chart.")
+    design: ChartDesignOut | None = Field(None, description="The marked design; absent when none was given.")
 
 
 LINEAR_MODEL_EXAMPLES = {

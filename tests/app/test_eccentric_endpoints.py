@@ -272,3 +272,58 @@ def test_eccentric_linear_model_is_the_linear_model_answer_declared():
         err = r.json()["errors"][0]
         assert err["field"] == "wheel_momentum_n_m_s"
         assert "has no wheel or damper: expected no wheel_momentum_n_m_s, found one" in err["message"]
+
+
+def test_chart_default_grid_covers_the_pitch_stable_part_finer_at_the_tongues(client):
+    """kz absent: 41 columns tiling (0, 1] (Kz > 0, where pitch can be stable), cells at most half as wide about
+    the tongue at Kz = 1/12 and the resonance as elsewhere; e absent: 26 rows from 0 to 0.5."""
+    r = client.post("/v1/eccentric/stability-chart", json={"eccentricity": {"min": 0.0, "max": 0.1, "num": 2}})
+    assert r.status_code == 200, r.text
+    kz = np.array(r.json()["grid"]["kz"])
+    assert kz.size == 41 and np.all(kz > 0.0) and kz[-1] < 1.0 and np.all(np.diff(kz) > 0.0)
+    assert kz[0] < 0.01 and kz[-1] > 0.98  # the whole of (0, 1]
+    width = np.diff(kz)
+    near = (np.abs(kz[1:] - 1.0 / 12.0) < 0.05) | (np.abs(kz[1:] - 0.35) < 0.05)
+    assert width[near].max() <= 0.5 * (1 + 1e-9) * width[(kz[:-1] > 0.45) & (kz[1:] < 0.7)].min()
+    assert "design" not in r.json()
+    r = client.post("/v1/eccentric/stability-chart", json={"kz": {"min": 0.2, "max": 0.3, "num": 2}})
+    assert r.json()["grid"]["eccentricity"] == pytest.approx(np.linspace(0.0, 0.5, 26).tolist(), abs=1e-15)
+
+
+@pytest.mark.parametrize("design", [
+    {"kz": 0.4, "eccentricity": 0.05, "label": "Lagrange design"},
+    {"inertia_kg_m2": LAGRANGE, "orbit": ORBIT, "label": "Lagrange design"},
+])
+def test_chart_marks_the_design(client, design):
+    grid = {"kz": {"min": 0.2, "max": 0.6, "num": 5}, "eccentricity": {"min": 0.0, "max": 0.1, "num": 3}}
+    plain = client.post("/v1/plots/eccentric-stability-chart", json=grid)
+    marked = client.post("/v1/plots/eccentric-stability-chart", json={**grid, "design": design})
+    assert marked.status_code == 200, marked.text
+    label = "Lagrange design: Kz = 0.4, e = 0.05"
+    assert label in marked.text and label not in plain.text  # matplotlib keeps each text as an SVG comment
+    assert marked.text.count('clip-path="url(#') > plain.text.count('clip-path="url(#')  # the star, in the axes
+    body = client.post("/v1/eccentric/stability-chart", json={**grid, "design": design}).json()
+    assert body["design"]["kz"] == pytest.approx(0.4, abs=1e-15) and body["design"]["inside"] is True
+    away = {"kz": 0.9} if "kz" in design else {"inertia_kg_m2": [100.0, 120.0, 200.0]}  # Kz = 0.9, 0.1
+    outside = client.post("/v1/plots/eccentric-stability-chart", json={**grid, "design": {**design, **away}})
+    assert "(outside the chart)" in outside.text
+
+
+def test_chart_design_refusals(client):
+    grid = {"kz": {"min": 0.2, "max": 0.6, "num": 5}, "eccentricity": {"min": 0.0, "max": 0.1, "num": 3}}
+    r = client.post("/v1/eccentric/stability-chart", json={**grid, "design": {"kz": 0.4}})
+    assert r.status_code == 422 and "give eccentricity or orbit, exactly one of them" in r.json()["detail"]
+    r = client.post("/v1/eccentric/stability-chart",
+                    json={**grid, "design": {"kz": 0.4, "inertia_kg_m2": LAGRANGE, "eccentricity": 0.05}})
+    assert r.status_code == 422 and "give kz or inertia_kg_m2, exactly one of them" in r.json()["detail"]
+
+
+def test_chart_tongue_edges_drawn_on_the_default_grid_or_when_asked(client):
+    grid = {"kz": {"min": 0.05, "max": 0.12, "num": 8}, "eccentricity": {"min": 0.0, "max": 0.1, "num": 5}}
+    plain = client.post("/v1/plots/eccentric-stability-chart", json=grid).text
+    edges = client.post("/v1/plots/eccentric-stability-chart", json={**grid, "tongue_edges": True}).text
+    label = "stability edge |tr M| = 2 (interpolated)"
+    assert label not in plain and label in edges
+    default = client.post("/v1/plots/eccentric-stability-chart",
+                          json={"eccentricity": {"min": 0.0, "max": 0.1, "num": 3}}).text
+    assert label in default
