@@ -47,6 +47,7 @@ from scipy.optimize import brentq
 
 from ._types import ComplexArray
 from .eccentric_pitch import (
+    DEGENERATE_SLOPE,
     MULTIPLIER_TOL,
     NEUTRAL_TOL,
     RTOL,
@@ -123,6 +124,8 @@ class OddLibrations:
     librations : tuple of OddLibration  Sorted by alpha'(0).
     rotations_count : int  Odd periodic solutions found with max |alpha| >= pi / 2 (not listed).
     continued_found : bool  Whether the branch continued from the circular orbit reaches this e.
+    resonant : bool  No branch starts at e = 0: 3 Kz = m^2, dF/ds = sin(pi sqrt(3 Kz)) / sqrt(3 Kz) = 0 at s = 0
+        (|dF/ds| < DEGENERATE_SLOPE, the continuation's own test); False when the branch is found or folds.
     slope_range : (float, float)  The alpha'(0) interval scanned (rad/rad), the proven one padded.
     scan_points : int  Points of the scan (count).
     half_orbit_integrations : int  Shots from nu = 0 to pi: scan, extrema and Brent (count).
@@ -135,6 +138,7 @@ class OddLibrations:
     librations: tuple[OddLibration, ...]
     rotations_count: int
     continued_found: bool
+    resonant: bool
     slope_range: tuple[float, float]
     scan_points: int
     half_orbit_integrations: int
@@ -168,8 +172,9 @@ class OddLibrations:
         if not self.continued_found:
             others = ("." if n == 0 else ": the libration above is another branch." if n == 1
                       else ": the librations above are other branches.")
-            text += " The branch continued from the circular orbit does not reach this eccentricity (past its fold, " \
-                    "or at the resonance 3 Kz = 1)" + others
+            why = "at the resonance 3 Kz = 1 no branch starts" if self.resonant else "past its fold"
+            text += f" The branch continued from the circular orbit does not reach e = {self.eccentricity:.4g} " \
+                    f"({why})" + others
         if self.rotations_count:
             one = self.rotations_count == 1
             text += f" {self.rotations_count} further odd periodic motion{'' if one else 's'} reach" \
@@ -272,9 +277,16 @@ def odd_librations(kz: float, eccentricity: float, continued: PeriodicPitch | No
             neutral=bool(abs(abs(float(np.trace(mono))) - 2.0) <= NEUTRAL_TOL),
             continued_from_circular=bool(continued.found and _same(r, continued.alpha_dot0)),
         ))
+    resonant = False
+    if not continued.found:  # why not: the continuation's test at e = 0 (one shot along alpha = 0)
+        _, _, dr0, steps = _residual(np.array([kz, 0.0, 0.0, 0.0]), 0.0, rtol)
+        shots.count += 1
+        shots.steps += int(steps)
+        resonant = bool(abs(dr0) < DEGENERATE_SLOPE)
     return OddLibrations(
         kz=kz, eccentricity=e, librations=tuple(librations), rotations_count=rotations,
-        continued_found=bool(continued.found), slope_range=(float(lo), float(hi)), scan_points=int(scan_points),
+        continued_found=bool(continued.found), resonant=resonant, slope_range=(float(lo), float(hi)),
+        scan_points=int(scan_points),
         half_orbit_integrations=shots.count, orbit_integrations=len(unique),
         integrator_steps=shots.steps + orbit_steps + int(continued.integrator_steps),
     )

@@ -98,7 +98,7 @@ def test_past_the_fold_the_answer_lists_the_other_librations_in_words(client):
         assert x["periodicity_error_rad"] <= 1e-10
     assert body["summary"] == core.summary()
     assert body["summary"].startswith("1 odd periodic libration at Kz = 0.4, e = 0.05: stable of amplitude 44.3 deg.")
-    assert "does not reach this eccentricity" in body["summary"]
+    assert "does not reach e = 0.05 (past its fold): the libration above is another branch." in body["summary"]
     search = body["periodic_search"]
     assert search["scan_points"] == el.SCAN_POINTS and search["half_orbit_integrations"] <= 300
     assert search["alpha_z_prime0_range"][0] < sols[0]["alpha_z_prime0"] < search["alpha_z_prime0_range"][1]

@@ -113,7 +113,7 @@ def test_issue_design_has_a_libration_with_a_verdict_and_no_continued_branch():
         assert lib.periodicity_error_rad <= PERIODIC_TOL
     text = found.summary()
     assert text.startswith(f"{len(found.librations)} odd periodic libration")
-    assert "does not reach this eccentricity" in text and "another branch" in text
+    assert "does not reach e = 0.05 (past its fold): the libration above is another branch." in text
     assert "stable of amplitude 44.3 deg" in text
 
 
@@ -162,3 +162,10 @@ def test_none_in_range_is_said_and_inputs_are_checked():
         el.odd_librations(0.4, 0.05, scan_points=2)
     with pytest.raises(InputError, match="expected Kz = 0.4, e = 0.05"):
         el.odd_librations(0.4, 0.05, continued=ep.periodic_pitch(0.5, 0.05))
+
+
+def test_at_the_resonance_the_summary_says_no_branch_starts():
+    found = el.odd_librations(1.0 / 3.0, 0.05)
+    assert found.resonant and not found.continued_found
+    assert "(at the resonance 3 Kz = 1 no branch starts)" in found.summary()
+    assert not el.odd_librations(ISSUE_KZ, ISSUE_E).resonant  # a fold, not the resonance
