@@ -24,9 +24,9 @@ and steps e up with a secant predictor. **Branch returned**: the odd libration c
 nominal attitude of the circular orbit at the same Kz. Along it dF/ds keeps its sign; where it
 would change (a fold of the branch: dF/ds = 0, a multiplier +1) the continuation stops and the
 answer is "no periodic solution on this branch" (found False), even if other periodic motions
-(other branches past the fold, rotations) exist at that (Kz, e). At 3 Kz = m^2 (m integer; Kz = 1/3
-in the physical range) dF/ds = sin(pi sqrt(3 Kz)) / sqrt(3 Kz) vanishes already at e = 0: the
-resonance, no branch starts.
+(other branches past the fold, rotations) exist at that (Kz, e): core.eccentric_librations finds every
+odd one. At 3 Kz = m^2 (m integer; Kz = 1/3 in the physical range) dF/ds = sin(pi sqrt(3 Kz)) / sqrt(3 Kz)
+vanishes already at e = 0: the resonance, no branch starts.
 
 Linearised motion about the periodic solution (Floquet). Pitch: k d'' - 2 e sin nu d' +
 3 Kz cos(2 alpha) d = 0. Roll-yaw (derivation in core.eccentric_linear): with u, v the small

@@ -17,7 +17,8 @@ from .stability_map import NUM_DESCRIPTION, KRange, check_range_ends
 BRANCH_DESCRIPTION = (
     "Which periodic solution is returned: the odd libration (alpha_z = 0 at perigee) continued in eccentricity from "
     "the nominal attitude of the circular orbit at the same Kz. Past a fold of that branch, or at the resonance "
-    "3 Kz = 1, found is false even if other periodic motions exist."
+    "3 Kz = 1, found is false even if other periodic motions exist (POST /v1/eccentric/pitch-libration lists every odd "
+    "libration in periodic_solutions)."
 )
 STABLE_DESCRIPTION = f"All multipliers on the unit circle: | |lambda| - 1 | <= {MULTIPLIER_TOL:g}, none outside."
 
