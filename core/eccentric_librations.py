@@ -65,7 +65,8 @@ from .errors import InputError
 
 SCAN_POINTS = 161
 """Evenly spaced alpha'(0) of the scan (count). At the issue's Kz = 0.4, e = 0.05 the range is 3.6 rad/rad wide,
-a cell 0.023 rad/rad; 4001 points find the same roots over Kz in [-1, 1], e <= 0.3 (tests/core)."""
+a cell 0.023 rad/rad. Measured: 4001 points find the same roots and rotations on Kz = -1, -0.9, ..., 1 x
+e = 0, 0.01, 0.05, 0.1, 0.2, 0.3; a pair 0.004 apart by a fold is found (tests/core)."""
 SCAN_PAD = 1e-3
 """The scanned range is the proven one widened on each side by SCAN_PAD times its width (at least 1 rad/rad), so
 no root sits on an end."""
