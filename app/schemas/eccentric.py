@@ -17,7 +17,8 @@ from .stability_map import NUM_DESCRIPTION, KRange, check_range_ends
 BRANCH_DESCRIPTION = (
     "Which periodic solution is returned: the odd libration (alpha_z = 0 at perigee) continued in eccentricity from "
     "the nominal attitude of the circular orbit at the same Kz. Past a fold of that branch, or at the resonance "
-    "3 Kz = 1, found is false even if other periodic motions exist."
+    "3 Kz = 1, found is false even if other periodic motions exist (POST /v1/eccentric/pitch-libration lists every odd "
+    "libration in periodic_solutions)."
 )
 STABLE_DESCRIPTION = f"All multipliers on the unit circle: | |lambda| - 1 | <= {MULTIPLIER_TOL:g}, none outside."
 
@@ -103,6 +104,44 @@ class ThreeAxisOut(ResponseModel):
     )
 
 
+class PeriodicSolutionOut(ResponseModel):
+    """One odd 2 pi-periodic pitch libration at the design's Kz and e (alpha_z = 0 at perigee)."""
+
+    alpha_z_prime0: float = Field(description="d alpha_z / d nu at perigee (rad/rad); alpha_z(0) = 0.")
+    alpha_dot_z0_rad_s: float = Field(description="d alpha_z / dt at perigee (rad/s): the initial rate to simulate it.")
+    amplitude_rad: float = Field(description="Largest |alpha_z| over the orbit (rad), below pi / 2.")
+    periodicity_error_rad: float = Field(
+        description="max(|alpha(2 pi)|, |alpha'(2 pi) - alpha'(0)|) of one orbit from the initial state (rad)."
+    )
+    floquet_multipliers: list[Multiplier] = Field(
+        description="The two multipliers of the linearised pitch motion about it over one orbit (dimensionless)."
+    )
+    stable: bool = Field(description="Pitch (planar): " + STABLE_DESCRIPTION)
+    pitch_neutral: bool = Field(
+        description="A double multiplier at +1 or -1 (| |tr M| - 2 | <= 1e-9): a stability boundary, where the "
+        "linearised pitch motion is neutral; stable is then not a verdict."
+    )
+    continued_from_circular: bool = Field(
+        description="Whether this is the branch continued from the circular orbit (the solution of found, "
+        "alpha_z_prime0 and the other top-level fields)."
+    )
+
+
+class PeriodicSearchOut(ResponseModel):
+    """How periodic_solutions was searched: a scan of alpha_z'(0) then Brent on alpha_z(pi) = 0."""
+
+    alpha_z_prime0_range: list[float] = Field(
+        description="The scanned interval of d alpha_z / d nu at perigee (rad/rad): it holds every odd periodic "
+        "solution (a bound from the angular momentum, docs/eccentric.md)."
+    )
+    scan_points: int = Field(description="Evenly spaced points of the scan (count).")
+    half_orbit_integrations: int = Field(description="Integrations from perigee to apogee it took (count).")
+    rotations_count: int = Field(
+        description="Odd periodic motions found that reach |alpha_z| >= pi / 2, not listed: not librations about "
+        "the nominal attitude (count)."
+    )
+
+
 class EccentricPitchResponse(ResponseModel):
     conventions: Conventions = Field(description="Conventions used.")
     inertia: InertiaOut | None = Field(description="The inertia used; null for kz alone.")
@@ -110,7 +149,10 @@ class EccentricPitchResponse(ResponseModel):
     kz: float = Field(description="Kz (dimensionless).")
     orbit: OrbitOut = Field(description="Orbit used.")
     branch: str = Field(description=BRANCH_DESCRIPTION)
-    found: bool = Field(description="Whether the branch reaches this eccentricity.")
+    found: bool = Field(
+        description="Whether the branch continued from the circular orbit reaches this eccentricity; false does not "
+        "mean no periodic libration: see periodic_solutions and summary."
+    )
     alpha_z_prime0: float | None = Field(description="d alpha_z / d nu at perigee (rad/rad); alpha_z(0) = 0.")
     alpha_dot_z0_rad_s: float | None = Field(
         description="d alpha_z / dt at perigee (rad/s): the initial rate to simulate it."
@@ -131,6 +173,15 @@ class EccentricPitchResponse(ResponseModel):
     three_axis: ThreeAxisOut | None = Field(description="The three-axis analysis; null unless three_axis was asked.")
     units: dict[str, str] = Field(description="Unit of each series column.")
     series: PitchSeries | None = Field(description="The solution over one orbit; null when not found.")
+    periodic_solutions: list[PeriodicSolutionOut] = Field(
+        description="Every odd periodic libration (|alpha_z| < pi / 2) at this Kz and e, by increasing alpha_z_prime0, "
+        "the continued branch among them when found is true. Planar pitch verdicts."
+    )
+    periodic_search: PeriodicSearchOut = Field(description="The search behind periodic_solutions.")
+    summary: str = Field(
+        description="periodic_solutions in plain words: how many, each one's verdict and amplitude (deg), and "
+        "whether the branch continued from the circular orbit reaches this eccentricity."
+    )
 
 
 class ERange(RequestModel):
@@ -159,11 +210,42 @@ class ThreeAxisIn(RequestModel):
         return self
 
 
+class ChartDesign(RequestModel):
+    """A design to mark on the chart: its Kz (kz, or inertia_kg_m2) and its e (eccentricity, or orbit)."""
+
+    kz: float | None = Field(None, ge=-1.0, le=1.0, strict=True, description="Kz = (Iy - Ix) / Iz (dimensionless).")
+    inertia_kg_m2: InertiaInput = Field(
+        None, description="Instead of kz: the body's inertia (kg m^2), as /v1/stability takes it."
+    )
+    eccentricity: float | None = Field(None, ge=0.0, lt=1.0, strict=True, description="e (dimensionless).")
+    orbit: OrbitIn | None = Field(None, description="Instead of eccentricity: the orbit (its eccentricity is used).")
+    label: str = Field("design", min_length=1, max_length=40, description="Text beside the marker.")
+
+    @model_validator(mode="after")
+    def _one_each(self):
+        if (self.kz is None) == (self.inertia_kg_m2 is None):
+            raise ValueError("design: give kz or inertia_kg_m2, exactly one of them")
+        if (self.eccentricity is None) == (self.orbit is None):
+            raise ValueError("design: give eccentricity or orbit, exactly one of them")
+        return self
+
+
 class StabilityChartRequest(RequestModel):
     """A grid in Kz x eccentricity, axes as /v1/stability-map gives them."""
 
-    kz: KRange = Field(description="Kz values, the columns (dimensionless), within [-1, 1].")
-    eccentricity: ERange = Field(description="Eccentricities, the rows (dimensionless).")
+    kz: KRange | None = Field(
+        None, description="Kz values, the columns (dimensionless), within [-1, 1]. Absent: 41 columns tiling (0, 1] "
+        "(the pitch-stable part), finer about the tongue at Kz = 1/12, the resonance 3 Kz = 1 and the tongue from "
+        "Kz = 0.75 (docs/eccentric.md)."
+    )
+    eccentricity: ERange | None = Field(
+        None, description="Eccentricities, the rows (dimensionless). Absent: 26 rows from 0 to 0.5."
+    )
+    design: ChartDesign | None = Field(None, description="A design to mark on the picture (and echo in the JSON).")
+    tongue_edges: bool | None = Field(
+        None, description="Draw the stability edges |tr M| = 2 of the pitch monodromy as curves interpolated between "
+        "grid points (sharper than the cells). Absent: drawn when kz is absent (the default grid)."
+    )
     three_axis: ThreeAxisIn | None = Field(
         None, description="Also the roll-yaw stability, with this shared Kx or Ky; null for the planar chart."
     )
@@ -209,6 +291,13 @@ class ChartGridOut(ResponseModel):
     ky: list[float] | None = Field(description="Ky per column (dimensionless); three-axis only.")
 
 
+class ChartDesignOut(ResponseModel):
+    kz: float = Field(description="The design's Kz (dimensionless).")
+    eccentricity: float = Field(description="The design's e (dimensionless).")
+    label: str = Field(description="Text beside the marker.")
+    inside: bool = Field(description="Whether the design lies within the chart's Kz and e ranges.")
+
+
 class StabilityChartResponse(ResponseModel):
     branch: str = Field(description=BRANCH_DESCRIPTION)
     multiplier_tol: float = Field(description="Tolerance of 'on the unit circle' (dimensionless).")
@@ -218,6 +307,7 @@ class StabilityChartResponse(ResponseModel):
         description="Kz of the resonance lines: sqrt(3 Kz) = 1/2 (tongue), 1 (3 Kz = 1), 3/2 (tongue) (dimensionless)."
     )
     grid: ChartGridOut = Field(description="The chart.")
+    design: ChartDesignOut | None = Field(None, description="The marked design; absent when none was given.")
 
 
 LINEAR_MODEL_EXAMPLES = {

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from app.schemas.eccentric import CHART_EXAMPLES, LINEAR_MODEL_EXAMPLES, PITCH_EXAMPLES, EccentricLinearModelOut
+from core import eccentric_librations as el
 from core import eccentric_pitch as ep
 
 from .conftest import make_client
@@ -77,6 +78,47 @@ def test_circular_orbit_gives_the_nominal_attitude(client):
     assert body["found"] and body["amplitude_rad"] == 0.0 and body["pitch_neutral"] is False
     exact = np.exp(2j * math.pi * math.sqrt(1.5))
     assert body["floquet_multipliers"][1]["re"] == pytest.approx(exact.real, abs=1e-11)
+
+
+LAGRANGE = [100.0, 200.0, 250.0]
+"""Kz = 0.4, just above the resonance 3 Kz = 1: the branch from the circular orbit folds before e = 0.05."""
+
+
+def test_past_the_fold_the_answer_lists_the_other_librations_in_words(client):
+    body = _pitch(client, inertia_kg_m2=LAGRANGE, orbit=ORBIT, samples=3).json()
+    assert body["found"] is False and body["series"] is None  # the continued branch's fields as before
+    sols = body["periodic_solutions"]
+    core = el.odd_librations(0.4, 0.05)
+    assert len(sols) == len(core.librations) >= 1
+    assert not any(x["continued_from_circular"] for x in sols)
+    assert body["alpha_dot_z0_rad_s"] is None
+    for x, lib in zip(sols, core.librations, strict=True):
+        assert x["alpha_z_prime0"] == lib.alpha_dot0 and x["amplitude_rad"] == lib.amplitude_rad
+        assert x["stable"] is lib.stable and len(x["floquet_multipliers"]) == 2
+        assert x["periodicity_error_rad"] <= 1e-10
+    assert body["summary"] == core.summary()
+    assert body["summary"].startswith("1 odd periodic libration at Kz = 0.4, e = 0.05: stable of amplitude 44.3 deg.")
+    assert "does not reach e = 0.05 (past its fold): the libration above is another branch." in body["summary"]
+    search = body["periodic_search"]
+    assert search["scan_points"] == el.SCAN_POINTS and search["half_orbit_integrations"] <= 300
+    assert search["alpha_z_prime0_range"][0] < sols[0]["alpha_z_prime0"] < search["alpha_z_prime0_range"][1]
+
+
+def test_the_continued_branch_is_among_the_periodic_solutions_and_flagged(client):
+    body = _pitch(client, inertia_kg_m2=DETUNED, orbit=ORBIT, three_axis=True, samples=3).json()
+    flagged = [x for x in body["periodic_solutions"] if x["continued_from_circular"]]
+    assert body["found"] and len(flagged) == 1
+    (x,) = flagged
+    assert x["alpha_z_prime0"] == pytest.approx(body["alpha_z_prime0"], abs=1e-12)
+    assert x["alpha_dot_z0_rad_s"] == pytest.approx(body["alpha_dot_z0_rad_s"], rel=1e-12)
+    assert x["amplitude_rad"] == pytest.approx(body["amplitude_rad"], rel=1e-12)
+    assert x["stable"] is True and "the branch continued from the circular orbit" in body["summary"]
+
+
+def test_no_libration_in_range_is_said(client):
+    body = _pitch(client, kz=0.5, orbit={"eccentricity": 0.6, "perigee_altitude_km": 500.0}).json()
+    assert body["found"] is False and body["periodic_solutions"] == []
+    assert body["summary"].startswith("No odd periodic librations at Kz = 0.5, e = 0.6 with alpha_z'(0) in [")
 
 
 @pytest.mark.parametrize("body, message", [
@@ -230,3 +272,58 @@ def test_eccentric_linear_model_is_the_linear_model_answer_declared():
         err = r.json()["errors"][0]
         assert err["field"] == "wheel_momentum_n_m_s"
         assert "has no wheel or damper: expected no wheel_momentum_n_m_s, found one" in err["message"]
+
+
+def test_chart_default_grid_covers_the_pitch_stable_part_finer_at_the_tongues(client):
+    """kz absent: 41 columns tiling (0, 1] (Kz > 0, where pitch can be stable), cells at most half as wide about
+    the tongue at Kz = 1/12 and the resonance as elsewhere; e absent: 26 rows from 0 to 0.5."""
+    r = client.post("/v1/eccentric/stability-chart", json={"eccentricity": {"min": 0.0, "max": 0.1, "num": 2}})
+    assert r.status_code == 200, r.text
+    kz = np.array(r.json()["grid"]["kz"])
+    assert kz.size == 41 and np.all(kz > 0.0) and kz[-1] < 1.0 and np.all(np.diff(kz) > 0.0)
+    assert kz[0] < 0.01 and kz[-1] > 0.98  # the whole of (0, 1]
+    width = np.diff(kz)
+    near = (np.abs(kz[1:] - 1.0 / 12.0) < 0.05) | (np.abs(kz[1:] - 0.35) < 0.05)
+    assert width[near].max() <= 0.5 * (1 + 1e-9) * width[(kz[:-1] > 0.45) & (kz[1:] < 0.7)].min()
+    assert "design" not in r.json()
+    r = client.post("/v1/eccentric/stability-chart", json={"kz": {"min": 0.2, "max": 0.3, "num": 2}})
+    assert r.json()["grid"]["eccentricity"] == pytest.approx(np.linspace(0.0, 0.5, 26).tolist(), abs=1e-15)
+
+
+@pytest.mark.parametrize("design", [
+    {"kz": 0.4, "eccentricity": 0.05, "label": "Lagrange design"},
+    {"inertia_kg_m2": LAGRANGE, "orbit": ORBIT, "label": "Lagrange design"},
+])
+def test_chart_marks_the_design(client, design):
+    grid = {"kz": {"min": 0.2, "max": 0.6, "num": 5}, "eccentricity": {"min": 0.0, "max": 0.1, "num": 3}}
+    plain = client.post("/v1/plots/eccentric-stability-chart", json=grid)
+    marked = client.post("/v1/plots/eccentric-stability-chart", json={**grid, "design": design})
+    assert marked.status_code == 200, marked.text
+    label = "Lagrange design: Kz = 0.4, e = 0.05"
+    assert label in marked.text and label not in plain.text  # matplotlib keeps each text as an SVG comment
+    assert marked.text.count('clip-path="url(#') > plain.text.count('clip-path="url(#')  # the star, in the axes
+    body = client.post("/v1/eccentric/stability-chart", json={**grid, "design": design}).json()
+    assert body["design"]["kz"] == pytest.approx(0.4, abs=1e-15) and body["design"]["inside"] is True
+    away = {"kz": 0.9} if "kz" in design else {"inertia_kg_m2": [100.0, 120.0, 200.0]}  # Kz = 0.9, 0.1
+    outside = client.post("/v1/plots/eccentric-stability-chart", json={**grid, "design": {**design, **away}})
+    assert "(outside the chart)" in outside.text
+
+
+def test_chart_design_refusals(client):
+    grid = {"kz": {"min": 0.2, "max": 0.6, "num": 5}, "eccentricity": {"min": 0.0, "max": 0.1, "num": 3}}
+    r = client.post("/v1/eccentric/stability-chart", json={**grid, "design": {"kz": 0.4}})
+    assert r.status_code == 422 and "give eccentricity or orbit, exactly one of them" in r.json()["detail"]
+    r = client.post("/v1/eccentric/stability-chart",
+                    json={**grid, "design": {"kz": 0.4, "inertia_kg_m2": LAGRANGE, "eccentricity": 0.05}})
+    assert r.status_code == 422 and "give kz or inertia_kg_m2, exactly one of them" in r.json()["detail"]
+
+
+def test_chart_tongue_edges_drawn_on_the_default_grid_or_when_asked(client):
+    grid = {"kz": {"min": 0.05, "max": 0.12, "num": 8}, "eccentricity": {"min": 0.0, "max": 0.1, "num": 5}}
+    plain = client.post("/v1/plots/eccentric-stability-chart", json=grid).text
+    edges = client.post("/v1/plots/eccentric-stability-chart", json={**grid, "tongue_edges": True}).text
+    label = "stability edge |tr M| = 2 (interpolated)"
+    assert label not in plain and label in edges
+    default = client.post("/v1/plots/eccentric-stability-chart",
+                          json={"eccentricity": {"min": 0.0, "max": 0.1, "num": 3}}).text
+    assert label in default
