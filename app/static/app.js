@@ -9,7 +9,21 @@ const KEY_STORE = "gg-attitude-api-key";
 const page = {
   presets: {}, info: null, spec: null, stability: null, blobs: {}, motion: null, sweepId: null, keyAsked: false,
   boom: null, sent: {},
+  // request generations: an answer is shown only while its panel's generation is the one it was asked in
+  gen: { analyse: 0, stability: 0, motion: 0 }, design: 0,
 };
+
+function ticket(name) {
+  // a new request for a panel: answers to its older requests are dropped when they arrive
+  const g = ++page.gen[name];
+  return () => page.gen[name] === g;
+}
+
+function designTicket() {
+  // a tool's answer is shown only while the design it was asked for is still the form's
+  const v = page.design;
+  return () => page.design === v;
+}
 
 // --- numbers and small helpers -------------------------------------------------------------
 
@@ -65,6 +79,17 @@ class ApiError extends Error {
   }
 }
 
+class StaleAnswer extends Error {
+  // an answer to a request that a newer one (or a change of the design) has replaced: never shown
+  constructor() {
+    super("an answer for an earlier request, dropped");
+  }
+}
+
+function checkFresh(fresh) {
+  if (fresh && !fresh()) throw new StaleAnswer();
+}
+
 function headers(accept, json = false) {
   const h = { Accept: accept };
   if (json) h["Content-Type"] = "application/json";
@@ -73,7 +98,7 @@ function headers(accept, json = false) {
   return h;
 }
 
-async function api(path, { body = undefined, accept = "application/json", what = path } = {}) {
+async function api(path, { body = undefined, accept = "application/json", what = path, fresh = null } = {}) {
   const init = { method: body === undefined ? "GET" : "POST", headers: headers(accept, body !== undefined) };
   if (body !== undefined) init.body = JSON.stringify(body);
   page.sent[path.split("?")[0]] = body; // the last body sent to each endpoint (the browser test reads it)
@@ -83,6 +108,7 @@ async function api(path, { body = undefined, accept = "application/json", what =
   } catch (err) {
     throw new ApiError(`${what}: could not reach the server (${err.message})`, 0, []);
   }
+  checkFresh(fresh); // the answer (or refusal) of an earlier request is dropped
   if (r.ok) return r;
   // the API's error body: {"detail": "...", "errors": [{"field", "message"}]}
   let detail = `${r.status} ${r.statusText}`;
@@ -104,8 +130,10 @@ async function api(path, { body = undefined, accept = "application/json", what =
   throw new ApiError(`${what} failed (HTTP ${s}): ${detail}`, s, errors);
 }
 
-async function apiJson(path, options) {
-  return (await api(path, options)).json();
+async function apiJson(path, options = {}) {
+  const answer = await (await api(path, options)).json();
+  checkFresh(options.fresh);
+  return answer;
 }
 
 function askForKey() {
@@ -117,10 +145,12 @@ function askForKey() {
   }
 }
 
-async function blobInto(img, response, name) {
+async function blobInto(img, response, name, fresh = null) {
   // pictures come by fetch (the key goes with them), then show from a blob: URL
+  const blob = await response.blob();
+  checkFresh(fresh);
   if (page.blobs[name]) URL.revokeObjectURL(page.blobs[name]);
-  const url = URL.createObjectURL(await response.blob());
+  const url = URL.createObjectURL(blob);
   page.blobs[name] = url;
   await new Promise((resolve, reject) => {
     img.removeAttribute("data-loaded");
@@ -210,12 +240,59 @@ function showRefusal(err, scopes = [document]) {
   return messages;
 }
 
+function lines(box, texts) {
+  // one paragraph per message: two messages never run together
+  box.replaceChildren(...[...new Set(texts)].map((t) => Object.assign(document.createElement("p"), { textContent: t })));
+  box.hidden = texts.length === 0;
+}
+
 function report(errs) {
-  const texts = [...new Set(errs.map((e) => e.message))];
-  if (!texts.length) return;
-  const box = $("error");
-  box.textContent = texts.join(" ");
-  box.hidden = false;
+  const texts = errs.filter((e) => !(e instanceof StaleAnswer)).map((e) => e.message);
+  if (texts.length) lines($("error"), texts);
+}
+
+function panelMessage(panel, texts, kind = "note") {
+  // a panel's own message: why it shows no answer (or only part of one), or that its answer is out of date
+  const box = $(`${panel}-message`);
+  box.className = `panel-message panel-message-${kind}`;
+  lines(box, Array.isArray(texts) ? texts : [texts]);
+}
+
+const RESULT_PANELS = ["stability", "motion"];
+const TOOL_OUTPUTS = ["damper-out", "budget-out", "equilibria-out", "eccentric-out"];
+const OUT_OF_DATE = "Out of date: the design has changed since these answers; press Analyse for the new design's.";
+
+function designChanged(event) {
+  // every answer on screen is of the previous design: drop those in flight, mark or clear the rest
+  const t = event && event.target;
+  if (t && (!t.closest || t.closest("#access, #boom-helper") || t.id === "preset")) return;
+  page.design += 1;
+  for (const name of RESULT_PANELS) {
+    page.gen[name] += 1;
+    $(`${name}-panel`).dataset.stale = "true";
+    panelMessage(name, OUT_OF_DATE, "stale");
+  }
+  for (const id of TOOL_OUTPUTS) $(id).hidden = true;
+  if (!$("sweep-results").hidden && !$("uncertainty-panel").dataset.stale) {
+    $("uncertainty-panel").dataset.stale = "true";
+    panelMessage("uncertainty", "These runs are of the design the sweep was started with; the design has changed since.", "stale");
+  }
+}
+
+function clearStability() {
+  page.stability = null;
+  for (const id of ["summary", "eccentric-summary", "diagram-figure"]) $(id).hidden = true;
+  delete $("stability-panel").dataset.stale;
+  lines($("stability-message"), []);
+}
+
+function clearMotion() {
+  page.motion = null;
+  $("motion-chart").replaceChildren();
+  delete $("motion-chart").dataset.drawn;
+  $("motion-caption").textContent = "";
+  delete $("motion-panel").dataset.stale;
+  lines($("motion-message"), []);
 }
 
 // --- the design as request bodies ------------------------------------------------------------
@@ -424,11 +501,12 @@ function diagramUrl(s, label, format) {
   return `/v1/plots/stability-diagram?${q.toString()}`;
 }
 
-async function showDiagram(s, label) {
+async function showDiagram(s, label, fresh) {
   const url = diagramUrl(s, label, "svg");
-  const r = await api(url, { accept: "image/svg+xml", what: "The stability diagram" });
+  const r = await api(url, { accept: "image/svg+xml", what: "The stability diagram", fresh });
+  const shown = blobInto($("diagram"), r, "diagram", fresh);
   $("diagram-figure").hidden = false;
-  $("diagram-svg").href = await blobInto($("diagram"), r, "diagram");
+  $("diagram-svg").href = await shown;
   $("diagram-png").dataset.url = diagramUrl(s, label, "png"); // drawn only when asked for
 }
 
@@ -442,16 +520,16 @@ async function downloadDiagramPng(event) {
   }
 }
 
-async function showOrientations(body) {
-  const o = await apiJson("/v1/orientations", { body, what: "The orientation ranking" });
+async function showOrientations(body, fresh) {
+  const o = await apiJson("/v1/orientations", { body, what: "The orientation ranking", fresh });
   rows($("orientations"), o.options.slice(0, 6), (x) => [
     String(x.rank), x.description, x.verdict, x.region.id === null ? x.region.name : `${x.region.id}: ${x.region.name}`,
     `${fmt(x.k.kx, 3)}, ${fmt(x.k.ky, 3)}`,
   ]);
 }
 
-async function showRobustness(body) {
-  const r = await apiJson("/v1/robustness", { body, what: "The robustness margins" });
+async function showRobustness(body, fresh) {
+  const r = await apiJson("/v1/robustness", { body, what: "The robustness margins", fresh });
   const t = r.inertia_tolerance;
   $("rob-eps").textContent = t ? `${fmt(t.eps_percent, 4)} % on each moment keeps the verdict (limited by ${t.limited_by})` : "–";
   const k = r.k_plane_margins;
@@ -460,8 +538,8 @@ async function showRobustness(body) {
     ? `${t.worst_case.moments_kg_m2.map((x) => fmt(x, 4)).join(", ")} kg m²: ${t.worst_case.verdict}` : "–";
 }
 
-async function showLinearModel(body) {
-  const lm = await apiJson("/v1/linear-model", { body: withOptions({ ...body }, "StabilityRequest"), what: "The linear model" });
+async function showLinearModel(body, fresh) {
+  const lm = await apiJson("/v1/linear-model", { body: withOptions({ ...body }, "StabilityRequest"), what: "The linear model", fresh });
   $("linear-equation").textContent = lm.state_equation;
   const head = $("state-matrix").tHead.rows[0];
   head.replaceChildren(...["", ...lm.state_names].map((n) => Object.assign(document.createElement("th"), { scope: "col", textContent: n })));
@@ -473,11 +551,48 @@ async function showLinearModel(body) {
   }));
 }
 
-async function showMassProperties() {
-  const mp = await apiJson("/v1/mass-properties", { body: { parts: partsValue() }, what: "The mass model" });
+async function showMassProperties(fresh) {
+  const mp = await apiJson("/v1/mass-properties", { body: { parts: partsValue() }, what: "The mass model", fresh });
   $("inertia-result").textContent = `mass ${fmt(mp.total_mass_kg)} kg, centre of mass ` +
     `(${mp.center_of_mass_m.map((x) => fmt(x, 4)).join(", ")}) m, principal moments ` +
     `${mp.principal_moments_kg_m2.map((x) => fmt(x)).join(", ")} kg m²`;
+}
+
+async function showEccentricStability(body, fresh) {
+  // an eccentric orbit has no constant attitude to linearise about: the reference is the periodic pitch
+  // libration, and the verdict comes from the Floquet multipliers of the linear model about it
+  let inertia = body.inertia_kg_m2;
+  if (body.mass_model) {
+    const mp = await apiJson("/v1/mass-properties", { body: body.mass_model, what: "The mass model", fresh });
+    inertia = mp.principal_moments_kg_m2; // the libration needs only the moments (its Kz)
+  }
+  const p = await apiJson("/v1/eccentric/pitch-libration", {
+    body: { inertia_kg_m2: inertia, orbit: body.orbit, three_axis: true }, what: "The eccentric pitch libration", fresh });
+  const k = `Kx, Ky, Kz = ${fmt(p.k.kx)}, ${fmt(p.k.ky)}, ${fmt(p.k.kz)}`;
+  if (!p.found) {
+    panelMessage("stability", [
+      `No verdict for this design on this orbit (e = ${fmt(p.orbit.eccentricity, 3)}; ${k}): the API finds no periodic ` +
+        "pitch libration to linearise about, so there is no linear model to take a verdict from.",
+      `The API's branch: ${p.branch}.`,
+      "The Motion panel integrates the nonlinear motion on this orbit; the e-Kz chart (below) shows where the libration exists.",
+    ]);
+    return;
+  }
+  const lm = await apiJson("/v1/eccentric/linear-model", {
+    body: withOptions({ ...body }, "StabilityRequest"), what: "The eccentric linear model", fresh });
+  const verdict = lm.stable ? "stable" : "unstable";
+  $("ecc-verdict").textContent = verdict;
+  $("ecc-verdict").className = verdictClass(verdict);
+  $("ecc-reference").textContent = `the periodic pitch libration (${p.branch})`;
+  const pitch = p.floquet_multipliers.map((z) => fmt(Math.hypot(z.re, z.im), 6)).join(", ");
+  $("ecc-libration").textContent = `amplitude ${fmt(p.amplitude_rad / DEG, 4)} deg, rate at perigee ` +
+    `${fmt(p.alpha_dot_z0_rad_s)} rad/s; pitch multipliers |z| = ${pitch}`;
+  $("ecc-k-values").textContent = `${fmt(lm.k.kx)}, ${fmt(lm.k.ky)}, ${fmt(lm.k.kz)}`;
+  $("ecc-orbit").textContent = `perigee ${orbitText(lm.orbit)}`;
+  rows($("ecc-multipliers"), lm.floquet_multipliers, (z) => [`${fmt(z.re)} ${z.im < 0 ? "−" : "+"} ${fmt(Math.abs(z.im))} i`,
+    fmt(Math.hypot(z.re, z.im), 6)]);
+  $("ecc-equation").textContent = lm.state_equation;
+  $("eccentric-summary").hidden = false;
 }
 
 // --- Motion: angles (unwrapped), rates, torques, drawn here as SVG ---------------------------
@@ -589,9 +704,16 @@ function orbitText(o) {
   return `${fmt(o.altitude_km, 5)} km${e}, period ${fmt(o.period_s, 5)} s`;
 }
 
-async function runMotion(bodies, caption) {
-  // bodies: one /v1/simulate body per model; drawn together, angles unwrapped
-  const histories = await Promise.all(bodies.map((b) => apiJson("/v1/simulate", { body: b, what: `The ${b.model} simulation` })));
+async function runMotion(bodies, caption, fresh) {
+  // bodies: one /v1/simulate body per model; drawn together, angles unwrapped. A model the API refuses
+  // (the linear one on an eccentric orbit without a periodic libration) is named in the panel's message
+  const settled = await Promise.allSettled(bodies.map((b) => apiJson("/v1/simulate", { body: b, what: `The ${b.model} simulation`, fresh })));
+  checkFresh(fresh);
+  const drawn = settled.map((r, i) => [r, bodies[i]]).filter(([r]) => r.status === "fulfilled");
+  const refused = settled.filter((r) => r.status === "rejected").map((r) => r.reason);
+  if (!drawn.length) throw refused[0];
+  const histories = drawn.map(([r]) => r.value);
+  bodies = drawn.map(([, b]) => b);
   const first = histories[0];
   const m = first.inertia.principal_moments_kg_m2.map((x) => fmt(x, 4)).join(", ");
   const title = `${caption}: I = ${m} kg m²; orbit ${orbitText(first.orbit)}`;
@@ -601,6 +723,10 @@ async function runMotion(bodies, caption) {
   $("motion-caption").textContent = `${histories.map((h) => `${h.model}: ${h.message}`).join("; ")}. Angles are ` +
     "1-2-3 Euler angles from LVLH, unwrapped (whole turns added instead of jumps at ±180°); nonlinear solid, linear dashed.";
   page.motion = { bodies, title };
+  if (refused.length) {
+    panelMessage("motion", refused.map((e) => `Not drawn: ${e.message}`));
+    for (const e of refused) showRefusal(e, [$("design-form")]);
+  }
   const failed = histories.filter((h) => !h.success);
   if (failed.length) throw new Error(`The nonlinear integrator stopped early: ${failed[0].message}`);
 }
@@ -650,14 +776,10 @@ function downloadPng() {
 
 // --- Analyse: Stability and Motion for the design ---------------------------------------------
 
-async function analyse(event) {
-  if (event) event.preventDefault();
-  clearErrors();
-  saveState();
-  $("analyse").disabled = true;
-  $("status").textContent = "Working…";
-  document.body.dataset.state = "busy";
-  const errs = [];
+async function circularStability(body, label, fresh, errs) {
+  const s = await apiJson("/v1/stability", { body: withOptions({ ...body }, "StabilityRequest"), what: "The stability analysis", fresh });
+  page.stability = s;
+  showStability(s);
   const keep = async (job) => {
     try {
       await job;
@@ -665,34 +787,54 @@ async function analyse(event) {
       errs.push(err);
     }
   };
+  await Promise.all([keep(showDiagram(s, label, fresh)), keep(showOrientations(body, fresh)), keep(showRobustness(body, fresh)),
+    keep(showLinearModel(body, fresh))]);
+}
+
+async function analyse(event) {
+  if (event) event.preventDefault();
+  // a new analysis: the answers of every earlier one still in flight are dropped when they arrive
+  const mine = ticket("analyse");
+  const fresh = { stability: ticket("stability"), motion: ticket("motion") };
+  clearErrors();
+  saveState();
+  clearStability();
+  clearMotion();
+  $("analyse").disabled = true;
+  $("status").textContent = "Working…";
+  document.body.dataset.state = "busy";
+  const errs = { stability: [], motion: [], design: [] };
+  const panel = async (name, job) => {
+    try {
+      await job;
+    } catch (err) {
+      errs[name].push(err);
+    }
+  };
   try {
     const body = designBody();
     const label = $("label").value.trim();
-    const stability = (async () => {
-      try {
-        const s = await apiJson("/v1/stability", { body: withOptions({ ...body }, "StabilityRequest"), what: "The stability analysis" });
-        page.stability = s;
-        showStability(s);
-        await Promise.all([keep(showDiagram(s, label)), keep(showOrientations(body)), keep(showRobustness(body)),
-          keep(showLinearModel(body))]);
-      } catch (err) {
-        page.stability = null;
-        $("summary").hidden = true;
-        $("diagram-figure").hidden = true;
-        throw err;
-      }
-    })();
-    const jobs = [keep(stability)];
-    if (inertiaMode() === "parts") jobs.push(keep(showMassProperties()));
+    const eccentric = Boolean(body.orbit.eccentricity);
+    const jobs = [panel("stability", eccentric ? showEccentricStability(body, fresh.stability)
+      : circularStability(body, label, fresh.stability, errs.stability))];
+    if (inertiaMode() === "parts") jobs.push(panel("design", showMassProperties(fresh.stability)));
     const models = selectedModels();
-    if (models.length) jobs.push(keep(runMotion(models.map(simulateBody), label || "design")));
+    if (models.length) jobs.push(panel("motion", runMotion(models.map(simulateBody), label || "design", fresh.motion)));
     await Promise.all(jobs);
-    for (const err of errs) showRefusal(err, [$("design-form")]);
-    report(errs);
-    $("status").textContent = errs.length ? "" : "Done.";
+    if (!mine()) return; // a newer analysis owns the page
+    const shown = (name) => errs[name].filter((e) => !(e instanceof StaleAnswer));
+    for (const name of ["stability", "motion"]) {
+      if (fresh[name]() && shown(name).length) panelMessage(name, shown(name).map((e) => e.message), "error");
+    }
+    const all = [...shown("stability"), ...shown("motion"), ...shown("design")];
+    for (const err of all) showRefusal(err, [$("design-form")]);
+    report(all);
+    $("status").textContent = all.length ? "" : "Done.";
   } finally {
-    $("analyse").disabled = false;
-    document.body.dataset.state = "done";
+    if (mine()) {
+      $("analyse").disabled = false;
+      document.body.dataset.state = "done";
+    }
   }
 }
 
@@ -799,6 +941,8 @@ function histogram(valuesDeg, thresholdDeg) {
 
 async function showSweep(job) {
   const s = job.summary;
+  delete $("uncertainty-panel").dataset.stale; // these runs are of the sweep's own design
+  lines($("uncertainty-message"), []);
   $("sweep-confidence").textContent = `${fmt(s.confidence * 100)} %`;
   rows($("sweep-outcomes"), Object.entries(s.outcomes), ([name, o]) => [
     name.replace(/_/g, " "), `${o.successes} of ${o.trials}`, fmt(o.estimate, 4), `[${fmt(o.lower, 4)}, ${fmt(o.upper, 4)}]`,
@@ -823,12 +967,15 @@ async function showSweep(job) {
 
 async function replay(worst) {
   clearErrors();
+  const fresh = ticket("motion");
+  clearMotion();
   document.body.dataset.state = "busy";
   try {
     const models = selectedModels().length ? selectedModels() : ["nonlinear"];
-    await runMotion(models.map((model) => ({ ...worst.rerun, model })), `sweep run ${worst.run}`);
+    await runMotion(models.map((model) => ({ ...worst.rerun, model })), `sweep run ${worst.run}`, fresh);
     $("motion-panel").scrollIntoView();
   } catch (err) {
+    if (!(err instanceof StaleAnswer)) panelMessage("motion", err.message, "error");
     report([err]);
   } finally {
     document.body.dataset.state = "done";
@@ -856,8 +1003,9 @@ async function tool(button, job) {
   document.body.dataset.tool = "busy";
   button.disabled = true;
   try {
-    await job();
+    await job(designTicket()); // its answer is dropped if the design changes before it arrives
   } catch (err) {
+    if (err instanceof StaleAnswer) return;
     showRefusal(err, [$("design-form")]);
     report([err]);
   } finally {
@@ -866,24 +1014,24 @@ async function tool(button, job) {
   }
 }
 
-async function runDamper() {
+async function runDamper(fresh) {
   const kind = $("damper-kind").value || "rate";
   const damper = kind === "spherical" ? { kind, inertia_kg_m2: numberOrNull("ds-inertia") }
     : { kind: "rate", relative_coefficients: ["cx", "cy", "cz"].map((id) => numberOrNull(id) ?? 1) };
   const body = { ...designBody(), damper };
   if (wheelValue()) body.wheel_momentum_n_m_s = wheelValue();
-  const d = await apiJson("/v1/design/damper", { body, what: "The damper tuning" });
+  const d = await apiJson("/v1/design/damper", { body, what: "The damper tuning", fresh });
   $("damper-text").textContent = d.optimum
     ? `Best ${d.damper_kind} damper coefficient ${fmt(d.optimum.coefficient_n_m_s, 4)} N m s: slowest decay ` +
       `${fmt(d.optimum.slowest_decay_rate_1_s, 4)} 1/s, settling time ${fmt(d.optimum.settling_time_s, 4)} s ` +
       `(${fmt(d.optimum.settling_time_orbits, 3)} orbits)${d.optimum.at_range_edge ? ", at the edge of the range" : ""}.`
     : `No optimum: ${d.reason}`;
   $("damper-out").hidden = false;
-  const r = await api("/v1/design/damper", { body: { ...body, format: "svg" }, accept: "image/svg+xml", what: "The damper curve" });
-  await blobInto($("damper-curve"), r, "damper");
+  const r = await api("/v1/design/damper", { body: { ...body, format: "svg" }, accept: "image/svg+xml", what: "The damper curve", fresh });
+  await blobInto($("damper-curve"), r, "damper", fresh);
 }
 
-async function runBudget() {
+async function runBudget(fresh) {
   const disturbances = disturbancesValue();
   if (!disturbances.length) {
     throw new ApiError("The pointing budget needs a disturbance: fill in a torque, a harmonic, a density or a dipole.", 422,
@@ -891,20 +1039,20 @@ async function runBudget() {
   }
   $("options").open = true;
   const body = withOptions({ ...designBody() }, "PointingBudgetRequest"); // the wheel and either damper too
-  const b = await apiJson("/v1/pointing-budget", { body, what: "The pointing budget" });
+  const b = await apiJson("/v1/pointing-budget", { body, what: "The pointing budget", fresh });
   $("budget-text").textContent = b.total.bounded
     ? `Largest pointing error ${fmt(b.total.max_angle_deg, 4)} deg (peaks x, y, z: ${b.total.peak_deg.map((x) => fmt(x, 3)).join(", ")} deg).`
     : `Unbounded: ${b.total.reason}`;
   $("budget-out").hidden = false;
-  const r = await api("/v1/plots/pointing-budget", { body: { ...body, format: "svg" }, accept: "image/svg+xml", what: "The pointing budget chart" });
-  await blobInto($("budget-chart"), r, "budget");
+  const r = await api("/v1/plots/pointing-budget", { body: { ...body, format: "svg" }, accept: "image/svg+xml", what: "The pointing budget chart", fresh });
+  await blobInto($("budget-chart"), r, "budget", fresh);
 }
 
-async function runEquilibria() {
+async function runEquilibria(fresh) {
   const body = designBody();
   if (wheelValue()) body.wheel_momentum_n_m_s = wheelValue();
   if (damperValue()) body.damper = damperValue();
-  const q = await apiJson("/v1/equilibria", { body, what: "The equilibria" });
+  const q = await apiJson("/v1/equilibria", { body, what: "The equilibria", fresh });
   const stable = q.equilibria.filter((e) => e.verdict === "stable").length;
   $("equilibria-text").textContent = `${q.count} relative equilibria (${stable} stable)${q.complete ? "" : ", the search may have missed some"}.`;
   rows($("equilibria"), q.equilibria, (e) => [String(q.equilibria.indexOf(e) + 1), e.euler_123_deg.map((x) => fmt(x, 4)).join(", "),
@@ -912,12 +1060,12 @@ async function runEquilibria() {
   $("equilibria-out").hidden = false;
 }
 
-async function runEccentric() {
+async function runEccentric(fresh) {
   const body = designBody();
   const orbit = body.orbit;
   let text = "";
   if (orbit.eccentricity) {
-    const p = await apiJson("/v1/eccentric/pitch-libration", { body, what: "The eccentric pitch libration" });
+    const p = await apiJson("/v1/eccentric/pitch-libration", { body, what: "The eccentric pitch libration", fresh });
     text = p.found
       ? `Kz = ${fmt(p.kz, 4)}, e = ${fmt(p.orbit.eccentricity, 3)}: periodic pitch libration of amplitude ` +
         `${fmt(p.amplitude_rad / DEG, 4)} deg, ${p.stable ? "stable" : "unstable"}.`
@@ -928,8 +1076,8 @@ async function runEccentric() {
   $("eccentric-text").textContent = text;
   $("eccentric-out").hidden = false;
   const chart = { kz: { min: -1, max: 1, num: 41 }, eccentricity: { min: 0, max: 0.5, num: 11 }, format: "svg" };
-  const r = await api("/v1/eccentric/stability-chart", { body: chart, accept: "image/svg+xml", what: "The e-Kz chart" });
-  await blobInto($("eccentric-chart"), r, "eccentric");
+  const r = await api("/v1/eccentric/stability-chart", { body: chart, accept: "image/svg+xml", what: "The e-Kz chart", fresh });
+  await blobInto($("eccentric-chart"), r, "eccentric", fresh);
 }
 
 // --- the form: inertia modes, parts, presets, state in the URL -------------------------------
@@ -966,6 +1114,7 @@ function addPart(kind, values = PART_DEFAULTS[kind], name = "") {
     tr.remove();
     partRows().forEach((r, k) => (r.dataset.field = `mass_model.parts[${k}] parts[${k}]`));
     saveState();
+    designChanged();
   });
   tr.appendChild(document.createElement("td")).appendChild(remove);
   $("parts").tBodies[0].appendChild(tr);
@@ -1112,6 +1261,8 @@ document.addEventListener("DOMContentLoaded", async () => {
     if (!page.info) loadInfo(); // the central bodies, once the key is in
   });
   $("design-form").addEventListener("submit", analyse);
+  $("design-form").addEventListener("input", designChanged);
+  $("design-form").addEventListener("change", designChanged);
   document.addEventListener("change", (event) => {
     if (event.target.dataset && event.target.dataset.keep) saveState(); // the link follows every edit
   });
@@ -1124,6 +1275,7 @@ document.addEventListener("DOMContentLoaded", async () => {
   for (const b of document.querySelectorAll("[data-add-part]")) b.addEventListener("click", () => {
     addPart(b.dataset.addPart);
     saveState();
+    designChanged();
   });
   $("boom-run").addEventListener("click", sizeBoom);
   $("boom-use").addEventListener("click", useBoom);
