@@ -568,13 +568,13 @@ async function showEccentricStability(body, fresh) {
   }
   const p = await apiJson("/v1/eccentric/pitch-libration", {
     body: { inertia_kg_m2: inertia, orbit: body.orbit, three_axis: true }, what: "The eccentric pitch libration", fresh });
-  const k = `Kx, Ky, Kz = ${fmt(p.k.kx)}, ${fmt(p.k.ky)}, ${fmt(p.k.kz)}`;
   if (!p.found) {
     panelMessage("stability", [
-      `No verdict for this design on this orbit (e = ${fmt(p.orbit.eccentricity, 3)}; ${k}): the API finds no periodic ` +
-        "pitch libration to linearise about, so there is no linear model to take a verdict from.",
+      `No verdict for this design on this orbit (Kz = ${fmt(p.kz, 4)}, e = ${fmt(p.orbit.eccentricity, 3)}): the API ` +
+        "finds no periodic pitch libration to linearise about, so there is no linear model to take a verdict from.",
       `The API's branch: ${p.branch}.`,
-      "The Motion panel integrates the nonlinear motion on this orbit; the e-Kz chart (below) shows where the libration exists.",
+      "Motion integrates the nonlinear motion on this orbit; the e-Kz chart (Eccentric orbit, below) shows where the " +
+        "libration exists and is stable.",
     ]);
     return;
   }

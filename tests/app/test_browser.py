@@ -134,6 +134,10 @@ def _picture_size(driver, element_id):
     )
 
 
+def _displayed(driver, element_id):
+    return driver.find_element(By.ID, element_id).is_displayed()
+
+
 def _no_error(driver):
     assert not driver.find_element(By.ID, "error").is_displayed(), _text(driver, "error")
 
@@ -248,12 +252,14 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     assert "mu_km3_s2" not in sent["/v1/stability"]["orbit"]
     Select(browser.find_element(By.ID, "body")).select_by_value("earth")
 
-    # an eccentric orbit: Motion integrates it, Stability (circular only) refuses beside the field
+    # an eccentric orbit: Motion integrates it, Stability answers about the periodic libration (or says why not
+    # in its own place: this pitch-unstable design has none); nothing is refused beside the field
     browser.find_element(By.ID, "model-linear").click()
     _fill(browser, {"ecc": "0.05"})
     _analyse(browser)
-    beside = browser.find_element(By.CSS_SELECTOR, "#ecc + .field-error, .row:has(#ecc) + .field-error")
-    assert "eccentric orbits are supported by /v1/simulate" in beside.text
+    assert not browser.find_elements(By.CSS_SELECTOR, ".field-error")
+    assert browser.find_element(By.ID, "stability-message").is_displayed() or _displayed(browser, "eccentric-summary")
+    assert not browser.find_element(By.ID, "summary").is_displayed()
     assert _text(browser, "orbit-value-label") == "Perigee altitude (km)"
     assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 3
     assert "e = 0.05" in browser.find_element(By.CSS_SELECTOR, "#motion-chart svg text").text
@@ -443,6 +449,93 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     severe = [e for e in browser.get_log("browser") if e["level"] == "SEVERE" and "status of 422" not in e["message"]]
     assert not severe, severe
     print(f"browser walk {time.monotonic() - t0:.1f} s; screenshots in {tmp_path}")
+
+
+ECCENTRIC = {"inertia_kg_m2": [100, 300, 350], "orbit": {"perigee_altitude_km": 500.0, "eccentricity": 0.05}}
+"""A Lagrange design with a periodic pitch libration at e = 0.05 (Kz = 0.57: the API's example); the worked example
+(Kz = 0.4) has none there, on the branch from the circular orbit."""
+
+
+def _motion_title(driver):
+    return driver.find_element(By.CSS_SELECTOR, "#motion-chart svg text").text
+
+
+@pytest.mark.slow
+def test_an_eccentric_orbit_is_answered_in_each_panel_and_no_stale_answer_is_shown(server, browser, tmp_path):
+    _open(browser, server + "/")
+    circular_title = _motion_title(browser)
+    assert "e = " not in circular_title and _displayed(browser, "summary")
+
+    # changing the design marks both panels' answers as of the previous design, in their own places
+    _fill(browser, {"ecc": "0.05"})
+    for panel in ("stability", "motion"):
+        assert browser.find_element(By.ID, f"{panel}-panel").get_attribute("data-stale") == "true"
+        assert "Out of date" in _text(browser, f"{panel}-message")
+
+    # e = 0.05 with a libration: the verdict from the Floquet multipliers of the eccentric linear model
+    _design(browser, [str(m) for m in ECCENTRIC["inertia_kg_m2"]], "eccentric")
+    lm = httpx.post(server + "/v1/eccentric/linear-model", json=ECCENTRIC, timeout=WAIT_S).json()
+    assert lm["stable"] is True
+    assert _displayed(browser, "eccentric-summary") and not _displayed(browser, "summary")
+    assert not _displayed(browser, "diagram-figure") and not _displayed(browser, "stability-message")
+    assert _text(browser, "ecc-verdict") == "stable"
+    shown = [float(r.find_elements(By.TAG_NAME, "td")[1].text)
+             for r in browser.find_elements(By.CSS_SELECTOR, "#ecc-multipliers tbody tr")]
+    assert shown == pytest.approx([abs(complex(z["re"], z["im"])) for z in lm["floquet_multipliers"]], rel=5e-6)
+    # 6 digits shown: half a unit in the 6th is 5e-6 relative
+    assert "e = 0.05" in _motion_title(browser) and not _displayed(browser, "motion-message")
+    assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 6  # nonlinear and linear angles
+    sent = browser.execute_script("return page.sent")
+    assert sent["/v1/simulate"]["orbit"] == ECCENTRIC["orbit"]
+    assert "eccentricity" not in sent["/v1/stability"]["orbit"]  # the circular analysis is not asked (it refuses)
+    for panel in ("stability", "motion"):
+        assert browser.find_element(By.ID, f"{panel}-panel").get_attribute("data-stale") is None
+    _shot(browser, tmp_path, "stability-panel", "panel-stability-eccentric")
+
+    # the worked example at e = 0.05: no libration on the branch; each panel says so in its own place
+    _design(browser, LAGRANGE, "worked example")
+    assert not _displayed(browser, "eccentric-summary") and not _displayed(browser, "summary")
+    assert "no periodic pitch libration" in _text(browser, "stability-message")
+    assert "Kz = 0.4" in _text(browser, "stability-message")
+    assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 3  # the nonlinear history only
+    assert "e = 0.05" in _motion_title(browser)
+    linear_refusal = httpx.post(server + "/v1/simulate", json={**ECCENTRIC, "inertia_kg_m2": [100, 200, 250],
+                                                               "model": "linear"}).json()["detail"]
+    assert linear_refusal in _text(browser, "motion-message")
+    paragraphs = browser.find_elements(By.CSS_SELECTOR, "#stability-message p, #motion-message p")
+    assert len(paragraphs) >= 2 and all(p.is_displayed() for p in paragraphs)  # one message per paragraph
+    _shot(browser, tmp_path, "motion-panel", "panel-motion-eccentric")
+
+    # back to a circular orbit: the circular answers again, nothing eccentric left on screen
+    _fill(browser, {"ecc": "0"})
+    _analyse(browser)
+    _no_error(browser)
+    assert _displayed(browser, "summary") and not _displayed(browser, "eccentric-summary")
+    assert _text(browser, "verdict") == "stable" and _text(browser, "region") == "1: Lagrange"
+    assert not _displayed(browser, "stability-message") and not _displayed(browser, "motion-message")
+    assert "e = " not in _motion_title(browser)
+
+    # an answer for an older request is dropped: an eccentric analysis whose answers arrive late, then a
+    # circular one answered first; the late answers must not land beside the circular ones
+    browser.execute_script("""
+        window.lateDone = 0;
+        const real = window.fetch;
+        window.fetch = (...a) => new Promise((ok) => setTimeout(ok, 1500)).then(() => real(...a)).finally(() => window.lateDone++);
+        $("ecc").value = "0.05";
+        analyse();
+        window.fetch = real;
+        $("ecc").value = "0";
+        document.body.dataset.state = "clicked";
+        analyse();  // as a preset chosen while an analysis runs
+    """)
+    _wait_done(browser)
+    WebDriverWait(browser, WAIT_S).until(lambda d: d.execute_script("return window.lateDone") >= 3)
+    time.sleep(1.0)  # the late answers' handlers have run
+    assert browser.execute_script("return page.sent['/v1/eccentric/pitch-libration'].orbit.eccentricity") == 0.05
+    assert _displayed(browser, "summary") and not _displayed(browser, "eccentric-summary")
+    assert not _displayed(browser, "stability-message")
+    assert "e = " not in _motion_title(browser)
+    assert _state(browser) == "done"
 
 
 def test_the_workbench_fits_a_600_px_window_and_works_from_the_keyboard(server, browser, tmp_path):
