@@ -497,6 +497,7 @@ def test_an_eccentric_orbit_is_answered_in_each_panel_and_no_stale_answer_is_sho
     assert not _displayed(browser, "eccentric-summary") and not _displayed(browser, "summary")
     assert "no periodic pitch libration" in _text(browser, "stability-message")
     assert "Kz = 0.4" in _text(browser, "stability-message")
+    _shot(browser, tmp_path, "stability-panel", "panel-stability-no-libration")
     assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 3  # the nonlinear history only
     assert "e = 0.05" in _motion_title(browser)
     linear_refusal = httpx.post(server + "/v1/simulate", json={**ECCENTRIC, "inertia_kg_m2": [100, 200, 250],

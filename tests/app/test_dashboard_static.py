@@ -110,3 +110,31 @@ def test_every_disturbance_kind_of_the_spec_has_inputs_on_the_page(client):
     built = set(re.findall(r'kind: "([a-z_]+)"', JS)) | set(re.findall(r'<option value="(harmonic_[a-z]+)"', HTML))
     missing = sorted(kinds - built)
     assert not missing, f"disturbance kinds the page cannot send: {missing}"
+
+
+def _unknown_paths(js: str, spec_paths) -> list[str]:
+    called = set(re.findall(r'"(/v1/[a-z0-9/_-]+)', js))
+    return sorted(called - set(spec_paths))
+
+
+def test_every_endpoint_the_script_calls_is_in_the_spec(client):
+    """The page calls each operation by a literal path (the eccentric analysis included); a renamed path fails here."""
+    paths = client.get("/openapi.json").json()["paths"]
+    assert {"/v1/eccentric/linear-model", "/v1/eccentric/pitch-libration", "/v1/simulate"} <= set(
+        re.findall(r'"(/v1/[a-z0-9/_-]+)', JS))
+    assert not _unknown_paths(JS, paths), f"app.js calls paths the spec lacks: {_unknown_paths(JS, paths)}"
+    assert _unknown_paths('api("/v1/no-such-operation")', paths) == ["/v1/no-such-operation"]  # the check can fail
+
+
+def _panel_markup(panel: str) -> str:
+    start = HTML.index(f'<section id="{panel}-panel"')
+    return HTML[start:HTML.index("</section>", start)]
+
+
+@pytest.mark.parametrize("panel", ["stability", "motion", "uncertainty"])
+def test_each_answer_panel_says_why_not_in_its_own_message_element(panel):
+    """A panel without an answer (an eccentric design with no libration, a refused model, an out-of-date answer)
+    says so inside itself, one paragraph per message, never run together with another panel's."""
+    assert f'id="{panel}-message"' in _panel_markup(panel)
+    assert f'panelMessage("{panel}"' in JS
+    assert 'textContent = texts.join(" ")' not in JS
