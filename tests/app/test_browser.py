@@ -521,7 +521,8 @@ def test_an_eccentric_orbit_is_answered_in_each_panel_and_no_stale_answer_is_sho
     browser.execute_script("""
         window.lateDone = 0;
         const real = window.fetch;
-        window.fetch = (...a) => new Promise((ok) => setTimeout(ok, 1500)).then(() => real(...a)).finally(() => window.lateDone++);
+        window.fetch = (...a) => new Promise((ok) => setTimeout(ok, 1500)).then(() => real(...a))
+            .finally(() => window.lateDone++);
         $("ecc").value = "0.05";
         analyse();
         window.fetch = real;
