@@ -711,7 +711,7 @@ async function runMotion(bodies, caption, fresh) {
   checkFresh(fresh);
   const drawn = settled.map((r, i) => [r, bodies[i]]).filter(([r]) => r.status === "fulfilled");
   const refused = settled.filter((r) => r.status === "rejected").map((r) => r.reason);
-  if (!drawn.length) throw refused[0];
+  if (!drawn.length) throw Object.assign(refused[0], { all: refused }); // every model's reason, each in its own line
   const histories = drawn.map(([r]) => r.value);
   bodies = drawn.map(([, b]) => b);
   const first = histories[0];
@@ -808,7 +808,7 @@ async function analyse(event) {
     try {
       await job;
     } catch (err) {
-      errs[name].push(err);
+      errs[name].push(...(err.all || [err]));
     }
   };
   try {
@@ -975,8 +975,8 @@ async function replay(worst) {
     await runMotion(models.map((model) => ({ ...worst.rerun, model })), `sweep run ${worst.run}`, fresh);
     $("motion-panel").scrollIntoView();
   } catch (err) {
-    if (!(err instanceof StaleAnswer)) panelMessage("motion", err.message, "error");
-    report([err]);
+    if (!(err instanceof StaleAnswer)) panelMessage("motion", (err.all || [err]).map((e) => e.message), "error");
+    report(err.all || [err]);
   } finally {
     document.body.dataset.state = "done";
   }
