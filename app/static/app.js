@@ -1017,7 +1017,7 @@ async function tool(button, job) {
 async function runDamper(fresh) {
   const kind = $("damper-kind").value || "rate";
   const damper = kind === "spherical" ? { kind, inertia_kg_m2: numberOrNull("ds-inertia") }
-    : { kind: "rate", relative_coefficients: ["cx", "cy", "cz"].map((id) => numberOrNull(id) ?? 1) };
+    : { kind: "rate", coefficients_n_m_s: ["cx", "cy", "cz"].map((id) => numberOrNull(id) ?? 1) };
   const body = { ...designBody(), damper };
   if (wheelValue()) body.wheel_momentum_n_m_s = wheelValue();
   const d = await apiJson("/v1/design/damper", { body, what: "The damper tuning", fresh });
