@@ -23,6 +23,7 @@ from core.orbit import Orbit
 from ..compute import run_heavy
 from ..errors import RequestError
 from ..pictures.damper_curve import damper_curve_figure
+from ..pictures.http import image_responses, picture_format, picture_response
 from ..pictures.render import FORMATS, figure_bytes, rendering
 from ..responses import JSON, negotiate
 from ..schemas.errors import HEAVY_RESPONSES, ErrorBody
@@ -37,7 +38,6 @@ from ..schemas.inertia import InertiaOut, core_inertia
 from ..schemas.orbit import OrbitOut
 from ..schemas.picture import FORMAT_DESCRIPTION, ImageFormat
 from ..schemas.results import conventions
-from .plots import image_responses, picture_format, picture_response
 
 router = APIRouter(prefix="/v1", tags=["design"])
 

@@ -25,6 +25,7 @@ from core.orbit import time_since_perigee, true_anomaly_rate
 from ..compute import run_heavy
 from ..errors import LimitExceededError, RequestError
 from ..pictures.eccentric_chart import chart_figure
+from ..pictures.http import image_responses, picture_format, picture_response
 from ..pictures.render import FORMATS, figure_bytes, rendering
 from ..responses import JSON, json_response, negotiate
 from ..schemas.eccentric import (
@@ -45,7 +46,6 @@ from ..schemas.picture import FORMAT_DESCRIPTION, ImageFormat
 from ..schemas.results import CONVENTIONS
 from ..schemas.stability import LinearModelRequest
 from ..settings import Settings
-from .plots import image_responses, picture_format, picture_response
 
 router = APIRouter(prefix="/v1", tags=["eccentric"])
 

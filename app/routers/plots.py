@@ -16,12 +16,10 @@ from core.inertia import inertia_from_input, k_parameters
 
 from ..compute import run_heavy
 from ..errors import LimitExceededError, RequestError, clip
-from ..openapi_responses import picture_responses
 from ..pictures.diagram import stability_diagram
-from ..pictures.render import FORMATS, figure_bytes, rendering
+from ..pictures.http import image_responses, picture_format, picture_response
+from ..pictures.render import figure_bytes, rendering
 from ..pictures.time_history import design_caption, time_history_figure
-from ..responses import negotiate
-from ..schemas.errors import HEAVY_RESPONSES
 from ..schemas.inertia import check_inertia
 from ..schemas.picture import MAX_PX, MIN_PX, ImageFormat
 from ..schemas.plots import (
@@ -38,24 +36,7 @@ from ..simulation import prepare, run
 
 router = APIRouter(prefix="/v1/plots", tags=["plots"])
 
-SVG, PNG = FORMATS["svg"], FORMATS["png"]
 LETTERS = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
-
-
-def image_responses(what: str) -> dict:
-    return {**picture_responses(what), **HEAVY_RESPONSES}
-
-
-def picture_format(fmt: str | None, accept: str | None) -> str:
-    """The format asked for by name, else by the Accept header (SVG when it allows both)."""
-    if fmt is not None:
-        return fmt
-    return "svg" if negotiate(accept, offered=(SVG, PNG)) == SVG else "png"
-
-
-def picture_response(data: bytes, fmt: str, name: str, headers: dict | None = None) -> Response:
-    h = {"Content-Disposition": f'inline; filename="{name}.{fmt}"', **(headers or {})}
-    return Response(data, media_type=FORMATS[fmt], headers=h)
 
 
 def design_points(designs: list[DesignPoint], names=None, fields=None) -> list[tuple[float, float, str]]:

@@ -29,6 +29,7 @@ from core.pointing_budget import (
 
 from ..compute import run_heavy
 from ..errors import RequestError
+from ..pictures.http import image_responses, picture_format, picture_response
 from ..pictures.pointing_budget import pointing_budget_figure
 from ..pictures.render import figure_bytes, rendering
 from ..responses import json_response
@@ -45,7 +46,6 @@ from ..schemas.errors import HEAVY_RESPONSES
 from ..schemas.inertia import InertiaOut, core_inertia
 from ..schemas.orbit import OrbitOut
 from ..schemas.picture import FORMAT_DESCRIPTION, ImageFormat, height_field, width_field
-from .plots import image_responses, picture_format, picture_response
 
 router = APIRouter(prefix="/v1", tags=["pointing-budget"])
 

@@ -1,0 +1,89 @@
+"""The house's shape, as tests, so it cannot drift: file sizes, who imports whom, one DOP853 loop.
+
+core never importing the web layer is import-linter's contract ([tool.importlinter] in
+pyproject.toml, run by tests/test_lint.py); the rest is here. Each known exception is listed with
+its size or its import, so the list can only shrink: a listed file that grows, or a new file over a
+limit, fails; so does an exception that no longer applies (take it off the list).
+"""
+
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+CORE_MAX_LINES = 600
+SCHEMA_MAX_LINES = 400
+CORE_OVERSIZE = {"core/integrators/kernels.py": 792}
+"""Core files over the limit, at most this long, until they are split."""
+ROUTER_TO_ROUTER = {("app/routers/linear_model.py", "eccentric"), ("app/routers/linear_model.py", "stability")}
+"""Routers that still import another router (the linear model borrows the stability router's
+field builders and the eccentric router's answer), until those move to core or app/responses."""
+DOP853_LOOPS = {"core/integrators/kernels.py", "core/eccentric_pitch.py"}
+"""Modules that step the DOP853 tableau themselves, until the eccentric right-hand side runs on the
+kernels' loop."""
+
+
+def _lines(path: Path) -> int:
+    return len(path.read_text().splitlines())
+
+
+def _py(folder: str) -> list[Path]:
+    return sorted(p for p in (ROOT / folder).rglob("*.py") if "__pycache__" not in p.parts)
+
+
+def _rel(path: Path) -> str:
+    return path.relative_to(ROOT).as_posix()
+
+
+def test_core_files_stay_under_the_limit():
+    over = {_rel(p): _lines(p) for p in _py("core") if _lines(p) > CORE_MAX_LINES}
+    grown = {f: n for f, n in over.items() if n > CORE_OVERSIZE.get(f, CORE_MAX_LINES)}
+    assert not grown, f"core files over {CORE_MAX_LINES} lines (or an exception grown): {grown}; split them"
+    assert set(CORE_OVERSIZE) <= set(over), f"no longer over the limit, take off CORE_OVERSIZE: " \
+                                            f"{set(CORE_OVERSIZE) - set(over)}"
+
+
+def test_schema_modules_stay_under_the_limit():
+    over = {_rel(p): _lines(p) for p in _py("app/schemas") if _lines(p) > SCHEMA_MAX_LINES}
+    assert not over, f"schema modules over {SCHEMA_MAX_LINES} lines: {over}; split them by subject"
+
+
+def _router_imports(path: Path) -> set[str]:
+    """The routers a router module imports (relative imports within app/routers)."""
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom) and node.level == 1:
+            if node.module:
+                out.add(node.module.split(".")[0])
+            else:
+                out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("app.routers."):
+            out.add(node.module.split(".")[2])
+    return out - {"__init__"}
+
+
+def test_no_router_imports_another_router():
+    found = {(_rel(p), name) for p in _py("app/routers") for name in _router_imports(p)}
+    assert found <= ROUTER_TO_ROUTER, f"router-to-router imports: {found - ROUTER_TO_ROUTER}; " \
+                                      "move the shared piece to core, app/responses or app/pictures"
+    assert ROUTER_TO_ROUTER <= found, f"gone, take off ROUTER_TO_ROUTER: {ROUTER_TO_ROUTER - found}"
+
+
+def test_the_dop853_loop_is_not_written_again():
+    """A module that steps the tableau imports it; only the listed ones may."""
+    users = set()
+    for p in _py("core"):
+        tree = ast.parse(p.read_text())
+        for node in ast.walk(tree):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.endswith("dop853_tableau"):
+                users.add(_rel(p))
+    users.discard("core/integrators/__init__.py")  # re-exports the tableau, steps nothing
+    assert users <= DOP853_LOOPS, f"a new DOP853 loop in {users - DOP853_LOOPS}: use core/integrators/kernels.py"
+    assert DOP853_LOOPS <= users, f"gone, take off DOP853_LOOPS: {DOP853_LOOPS - users}"
+
+
+def test_the_import_check_sees_each_way_of_importing_a_router(tmp_path):
+    router = tmp_path / "r.py"
+    router.write_text("from . import eccentric\nfrom .plots import x\nfrom app.routers.stability import y\n"
+                      "from ..schemas import z\nfrom . import __init__\n")
+    assert _router_imports(router) == {"eccentric", "plots", "stability"}
