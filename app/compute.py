@@ -18,7 +18,9 @@ seconds; the analysis requests (:data:`ANALYSIS_ROUTES`: equilibria, maps, batch
 bounded by their estimates to about a second. So that a queue of long simulations cannot hold them
 hostage, they may also run on ``GG_COMPUTE_ANALYSIS_THREADS`` threads of their own (the analysis
 lane), taken when every main worker is busy; a simulation never runs there. The lane
-oversubscribes the cores by at most that many short computations.
+oversubscribes the cores by at most that many short computations, and the main workers' threads
+run at a nice value raised by ``GG_COMPUTE_NICE`` (Linux: per thread), so the short work and the
+event loop win the CPU while simulations wait their turn for it.
 
 Why threads and not a process pool whose workers can be killed:
 
@@ -43,6 +45,8 @@ still running.
 import asyncio
 import contextvars
 import functools
+import os
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
@@ -93,6 +97,19 @@ def compute_budget() -> ComputeBudget | None:
     return _BUDGET.get()
 
 
+def _lower_priority(nice: int) -> None:
+    """Raise the calling worker thread's nice value by `nice` (Linux keeps one per thread), so that the
+    event loop and the analysis lane get the CPU first when long simulations hold the main workers.
+    Where the platform does not allow it, the thread keeps its priority."""
+    if nice <= 0 or not hasattr(os, "setpriority"):
+        return
+    try:
+        tid = threading.get_native_id()
+        os.setpriority(os.PRIO_PROCESS, tid, os.getpriority(os.PRIO_PROCESS, tid) + nice)
+    except OSError:
+        pass
+
+
 class ComputePool:
     """Worker threads plus admission tokens for one app (see the module docstring)."""
 
@@ -104,7 +121,8 @@ class ComputePool:
         self.per_key: dict[str, int] = {}
         """Heavy requests of each API key name running or waiting (GG_MAX_COMPUTE_PER_KEY)."""
         self.metrics = metrics
-        self.executor = ThreadPoolExecutor(max_workers=self.threads, thread_name_prefix="gg-compute")
+        self.executor = ThreadPoolExecutor(max_workers=self.threads, thread_name_prefix="gg-compute",
+                                           initializer=_lower_priority, initargs=(settings.compute_nice,))
         self.limiter = anyio.CapacityLimiter(self.threads)
         self.analysis_threads = settings.compute_analysis_threads
         self.analysis_executor = (ThreadPoolExecutor(max_workers=self.analysis_threads,

@@ -60,6 +60,10 @@ class Settings(BaseSettings):
         "batches, designs), used when every worker is busy, so that queued simulations do not hold them "
         "up; 0: none (count)."
     )
+    compute_nice: int = Field(
+        5, ge=0, le=19, description="Nice value added to the main compute workers' threads (Linux, per thread), "
+        "so the event loop and the analysis lane get the CPU first while simulations run; 0: none (count)."
+    )
     max_queued_jobs: int = Field(
         32, ge=0, description="Heavy requests allowed to wait for a worker; beyond this 503 (count)."
     )

@@ -138,3 +138,27 @@ def test_every_analysis_route_is_a_heavy_route_of_the_app_that_does_not_integrat
     assert ANALYSIS_ROUTES <= set(create_app().openapi()["paths"])
     assert not ANALYSIS_ROUTES & {"/v1/simulate", "/v1/simulate/table", "/v1/plots/time-history", "/v1/robustness",
                                   "/v1/pointing-budget", "/v1/eccentric/pitch-libration"}
+
+
+def _my_nice() -> int:
+    import os
+    import threading
+
+    return os.getpriority(os.PRIO_PROCESS, threading.get_native_id())
+
+
+def test_main_workers_yield_the_cpu_to_the_analysis_lane_and_the_event_loop():
+    """GG_COMPUTE_NICE raises the main workers' nice value (per thread on Linux); the analysis lane's
+    threads and the event loop keep theirs, so short work wins the CPU while simulations run."""
+    import os
+
+    if not hasattr(os, "setpriority"):
+        pytest.skip("no per-thread priorities on this platform")
+    base = _my_nice()
+    with make_client(compute_threads=1, compute_nice=7) as c:
+        pool = c.app.state.compute
+        main_nice = pool.executor.submit(_my_nice).result()
+        lane_nice = pool.analysis_executor.submit(_my_nice).result()
+    assert main_nice == min(base + 7, 19) and lane_nice == base
+    with make_client(compute_threads=1, compute_nice=0) as c:
+        assert c.app.state.compute.executor.submit(_my_nice).result() == base
