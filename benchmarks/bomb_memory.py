@@ -14,7 +14,6 @@ every case's body is built here from columns of zeros (calloc'd: they take no me
 
 import argparse
 import os
-import socket
 import subprocess
 import sys
 import tempfile
@@ -28,6 +27,9 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.ipc as ipc
 import pyarrow.parquet as pq
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from benchmarks.server import free_port, rss_mib  # noqa: E402
 
 ARROW = "application/vnd.apache.arrow.stream"
 PARQUET = "application/vnd.apache.parquet"
@@ -62,19 +64,6 @@ CASES = {  # name -> (builder, Content-Type, rows, concurrent requests)
     "arrow-16MiB-numbers": (lambda: arrow_body(690_000, 1_000, compression=None, random=True), ARROW, 690_000, 1),
     "arrow-100k-allowed": (lambda: arrow_body(100_000, 10_000, random=True), ARROW, 100_000, 1),
 }
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def rss_mib(pid: int) -> float:
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024
-    raise RuntimeError("no VmRSS")
 
 
 class Server:

@@ -56,6 +56,9 @@ from pathlib import Path
 
 import httpx
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from benchmarks.server import free_port, rss_mib  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 
 DESIGN = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}}
@@ -128,19 +131,6 @@ end
 """
 NO_TALLY_LUA = 'function statuses() return "" end'
 """The ratio's own runs do not count statuses (a Lua call per response would slow wrk): any error fails them."""
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def rss_mib(pid: int) -> float:
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
-            return int(line.split()[1]) / 1024
-    raise RuntimeError("no VmRSS")
 
 
 def start_server(port: int, **settings) -> subprocess.Popen:

@@ -13,10 +13,19 @@ import httpx
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def free_port():
+def free_port() -> int:
+    """A free TCP port on the loopback interface."""
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))
         return s.getsockname()[1]
+
+
+def rss_mib(pid: int) -> float:
+    """The resident memory of process pid (MiB), from /proc."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024
+    raise RuntimeError("no VmRSS")
 
 
 @contextlib.contextmanager
