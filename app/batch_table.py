@@ -162,7 +162,8 @@ def per_row_orbits(size: str, values: np.ndarray, mu_km3_s2: float, body_radius_
     with np.errstate(invalid="ignore"):
         in_range = np.isfinite(v) & (v > 0) & (v <= SIZE_LIMITS[size])
     name, factor = SI_SIZE[size]
-    orbits = mean_motion_from_sizes(name, v * factor, mu_km3_s2 * KM3, body_radius_km * KM)
+    with np.errstate(over="ignore", invalid="ignore"):  # out-of-range rows overflow; in_range marks them bad
+        orbits = mean_motion_from_sizes(name, v * factor, mu_km3_s2 * KM3, body_radius_km * KM)
     bad = ~in_range | ~orbits.valid
     messages = {}
     for i in np.flatnonzero(bad):

@@ -392,7 +392,8 @@ def boom_length_for_target(bus_mass_kg: float, bus_size_m: npt.ArrayLike, boom_m
         change = np.flatnonzero(np.sign(vals[:-1]) != np.sign(vals[1:]))
         if change.size == 0:
             if target == "pitch_period_s":
-                w = vals + w_target
+                with np.errstate(invalid="ignore"):  # a target too short for a float frequency: inf - inf
+                    w = vals + w_target
                 have = sorted(2.0 * math.pi / x if x > 0 else math.inf for x in (w.min(), w.max()))
                 limit = 2.0 * math.pi / (n * math.sqrt(3.0))
                 reach = f"target pitch period {value:.6g} s is not reachable with boom lengths 0 to {lmax:g} m: "

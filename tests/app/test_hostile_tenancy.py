@@ -22,7 +22,7 @@ BOB = {"Authorization": "Bearer secret-bob-2"}
 FINAL = ("done", "failed", "cancelled", "interrupted")
 
 
-def wait(c, job_id, headers, until=(), timeout=120.0):
+def wait(c, job_id, headers=None, until=(), timeout=120.0):
     deadline = time.monotonic() + timeout
     while True:
         job = c.get(f"/v1/sweeps/{job_id}", headers=headers).json()

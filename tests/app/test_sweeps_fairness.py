@@ -17,6 +17,7 @@ from app.sweeps.planning import CHUNK_SLICE_FRACTION
 from app.sweeps.runner import YIELD_GRACE_FRACTION, SweepService
 
 from .sweep_hooks import slow_then_run
+from .test_hostile_tenancy import wait
 
 pytestmark = pytest.mark.slow
 
@@ -49,15 +50,6 @@ def app_with(tmp_path, backend, **settings) -> TestClient:
     app = create_app(s)
     app.state.sweeps = SweepService(s, backend=backend)  # the backend is ours, to see its worker processes
     return TestClient(app)
-
-
-def wait(c, job_id, headers=None, until=(), timeout=60.0):
-    deadline = time.monotonic() + timeout
-    while True:
-        job = c.get(f"/v1/sweeps/{job_id}", headers=headers).json()
-        if job["state"] in until + FINAL or time.monotonic() > deadline:
-            return job
-        time.sleep(0.05)
 
 
 def drawn(c, job_id, headers=None, timeout=60.0):
