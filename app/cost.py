@@ -20,7 +20,7 @@ cancel; rtol 1e-10, (100, 200, 250) kg m^2, 500 km, 1 deg initial angles; a load
 
 * per attempt: a disturbance term (a Fourier row: harmonic, LVLH, dipole) ~0.3 of the plain
   body's whole attempt (a cosine and a sine per stage), a plate ~0.03 (1,000 plates: 32x), a
-  sphere's three states ~0.3 (issue 29: 1.83x for 9 states against 6); a wheel or rate damper ~0;
+  sphere's three states ~0.3 (measured 1.83x the plain step for 9 states against 6); a wheel or rate damper ~0;
 * attempts per orbit, times the fastest motion: a wheel h drives nutation at about
   |h| / sqrt(I_a I_b), written |h| / (n Imax) (under it: h on y gave 5.4x, 1 + h / (n Imax) 4.6x;
   on x 37x against 37x); a rate damper makes the problem stiff: the explicit method needs

@@ -28,18 +28,18 @@ from .openapi_responses import add_table_twins
 from .routers import (  # mission design: attitude, batch, design, mass_properties, orientations, robustness
     attitude,
     batch,
-    damper_design,  # gyrostat (issue 15)
+    damper_design,
     dashboard,
     design,
-    eccentric,  # eccentric orbits (issue 17)
-    equilibria,  # gyrostat (issue 15)
+    eccentric,
+    equilibria,
     health,
     info,
     linear_model,
     mass_properties,
     orientations,
     plots,
-    pointing_budget,  # disturbances (issue 16)
+    pointing_budget,
     robustness,
     simulate,
     stability,

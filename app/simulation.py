@@ -45,7 +45,7 @@ class SimulationInputs:
     axes' and run returns the history of and in the given axes (core.body_axes)."""
     design_options: dict = field(default_factory=dict)
     """wheel_momentum_n_m_s (3,) N m s, damper (core.gyrostat) and disturbances (core.disturbances), each only
-    when the request has it: without them the simulators are called exactly as before."""
+    when the request has it: without them the simulators get the rigid body's arguments only."""
 
 
 def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:

@@ -65,7 +65,7 @@ jacobi_monotone: 1.0 if J never rose between samples beyond integration error (w
 A row with an error is NaN throughout."""
 
 PLAIN_COLUMNS = VALUE_COLUMNS[:VALUE_COLUMNS.index("steps") + 1]
-"""The columns a sweep without wheel or damper reports (its summary is the same as before)."""
+"""The columns a sweep without wheel or damper reports (its summary has no damped outcome or percentiles)."""
 DAMPED_COLUMNS = VALUE_COLUMNS[len(PLAIN_COLUMNS):]
 
 COL = {name: j for j, name in enumerate(VALUE_COLUMNS)}

@@ -39,10 +39,10 @@ TENSOR_QUANTITIES = (
 principal moments of each drawn tensor are then that run's moments (core.sweep)."""
 
 GYROSTAT_QUANTITIES = ("wheel_x", "wheel_y", "wheel_z", "damper_coefficient")
-"""Columns appended to either layout when a sweep has a wheel or a damper (issue 15): the wheel
+"""Columns appended to either layout when a sweep has a wheel or a damper: the wheel
 momentum in body axes (N m s) and the damper coefficient (N m s): the spherical damper's c, or
 the rate damper's largest coefficient, the others keeping their given ratios to it. Sweeps
-without a wheel or damper do not have them, so their tables are the same as before."""
+without a wheel or damper do not have them, so their tables keep the plain columns only."""
 
 KINDS = ("fixed", "normal", "uniform", "grid")
 

@@ -146,7 +146,7 @@ async def linear_model_route(
     """
     principal = core_inertia(req.inertia_kg_m2)
     orbit = req.orbit.to_core(allow_eccentric=True)
-    if not orbit.is_circular:  # linearised about the periodic pitch libration (issue 17)
+    if not orbit.is_circular:  # linearised about the periodic pitch libration
         if req.has_wheel_or_damper():
             raise RequestError("a wheel or a damper is analysed on circular orbits: expected eccentricity 0, found "
                                f"{orbit.eccentricity:g}", field="orbit")

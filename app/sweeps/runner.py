@@ -67,7 +67,7 @@ def plan_meta(plan) -> dict:
         "layout": plan.layout, "quantities": list(plan.quantities), "metrics": list(plan.metrics),
         "grid_points": plan.grid_points, "runs_per_point": plan.runs_per_point,
     }
-    if plan.gyrostat:  # only then: a plain sweep's stored job is the same as before
+    if plan.gyrostat:  # only then: a plain sweep's stored job has no gyrostat fields
         meta["gyrostat"] = True
     return meta
 
@@ -461,7 +461,7 @@ class SweepService:
             }
             if plan.gyrostat or plan.disturbances:
                 common.update(gyrostat=plan.gyrostat, damper=plan.damper, disturbances=plan.disturbances)
-            if plan.body_axes == "given":  # only then: a plain sweep's payload is the same as before
+            if plan.body_axes == "given":  # only then: a principal-axes sweep's payload has no body_axes key
                 common["body_axes"] = "given"
             tasks = [(c.idx, {**common, "idx": c.idx, "inputs": c.inputs}) for c in store.pending_chunks(job.id, width)]
             started, counted = time.monotonic(), [0]

@@ -463,7 +463,7 @@ def _specialised_integrator(kind):
     ``kind`` is a constant of the closure, so numba prunes the branches on it and each
     right-hand side gets a stage loop of its own, calling it directly: the one loop that read
     every coefficient from ext and branched on its flags made a wheel's step 2.3x the rigid
-    body's, for ~15 more flops per evaluation (benchmarks/RESULTS.md, round 4). numba's cache
+    body's, for ~15 more flops per evaluation (benchmarks/RESULTS.md, per-step cost). numba's cache
     keeps the copies apart and reuses them across processes: its index key hashes the closure's
     cell, an int (a dispatcher there would carry a per-process uuid into the key, so the cache
     would never hit; tests/core/test_integrator_specialised.py checks this).
@@ -525,7 +525,7 @@ def _specialised_integrator(kind):
                 for i in range(n):
                     K[0, i] = f[i]
                 # the two hot calls spell out the choice of right-hand side: the same branches
-                # in the inlined _rhs_of made every step ~40% dearer (benchmarks/RESULTS.md, round 4)
+                # in the inlined _rhs_of made every step ~40% dearer (benchmarks/RESULTS.md, per-step cost)
                 for s in range(1, N_STAGES):
                     _stage_state(y, h, K, s, ystage)
                     if kind == KIND_PLAIN:
