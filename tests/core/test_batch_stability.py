@@ -20,7 +20,6 @@ from core.stability import (
     mode_codes,
     region_ids,
     region_ids_from_codes,
-    stability_curve,
 )
 from tests.strategies import design_batches, k_points, mean_motions, physical_moments
 
@@ -184,32 +183,65 @@ def test_condition_names_match_classify():
     assert tuple(c.name for c in r.conditions) == CONDITION_NAMES
 
 
-# --- region_ids_from_codes (added to core.stability for this module) -------------------------
+# --- region ids against the roots of the characteristic polynomials ----------------------------
 
 SPECIAL_K = [0.0, 1e-11, -1e-11, 0.25, -1.0 / 3.0, 1.0, -1.0]
+OFF_BOUNDARY = 1e-6
+"""Points this close to a boundary (Kx, Ky or Kz = 0, or a double root of the roll-yaw quartic) are
+left to the boundary tests: np.roots' rounding there is ~1e-8 relative."""
+
+
+def region_from_roots(kx: float, ky: float) -> int | None:
+    """The region of (Kx, Ky) from the eigenvalues (the region names' own definitions), or None near a
+    boundary. Pitch: lambda^2 = -3 Kz n^2; roll-yaw: x^2 + (1 + 3Ky + KxKy) x + 4 KxKy = 0, x = (lambda/n)^2.
+    A pair is stable when its x roots are real and negative (lambda imaginary)."""
+    kz = (ky - kx) / (1.0 - kx * ky)
+    b, c = 1.0 + 3.0 * ky + kx * ky, 4.0 * kx * ky
+    if min(abs(kx), abs(ky), abs(kz), abs(b * b - 4.0 * c)) < OFF_BOUNDARY:
+        return None
+    x = np.roots([1.0, b, c])
+    real = bool(np.all(np.abs(x.imag) <= 1e-12 * np.abs(x).max()))
+    roll_yaw_stable = real and bool(np.all(x.real < 0))
+    if kz > 0:
+        if roll_yaw_stable:
+            return 1 if kx > 0 else 2  # Lagrange, DeBra-Delp
+        return 3 if real and np.any(x.real > 0) else 4  # real or oscillatory roll-yaw divergence
+    if kx * ky < 0:
+        return 5
+    if not roll_yaw_stable:
+        return 7
+    return 6 if kx > 0 else 8
+
+
+def test_region_ids_on_a_grid_are_those_of_the_roots():
+    g = np.linspace(-0.9975, 0.9975, 400)
+    kx, ky = (a.ravel() for a in np.meshgrid(g, g))
+    expected = np.array([region_from_roots(a, b) or -1 for a, b in zip(kx, ky, strict=True)])
+    off = expected >= 0
+    got = region_ids(kx, ky, kz_from_kx_ky(kx, ky))
+    np.testing.assert_array_equal(got[off], expected[off])
+    assert set(np.unique(expected[off]).tolist()) == set(range(1, 9))
+
+
+@settings(max_examples=300)
+@given(k_points())
+def test_region_ids_are_those_of_the_roots(point):
+    kx, ky = point
+    expected = region_from_roots(kx, ky)
+    if expected is not None:
+        assert int(region_ids(kx, ky, kz_from_kx_ky(kx, ky))) == expected
 
 
 @settings(max_examples=300)
 @given(st.one_of(k_points(), st.tuples(st.sampled_from(SPECIAL_K), st.sampled_from(SPECIAL_K))))
 @example((0.3, 0.3))  # Kz = 0
-def test_region_table_equals_region_ids(point):
+def test_region_table_from_given_codes_equals_the_codes_it_computes(point):
+    """region_ids_from_codes with the caller's mode codes (the batch path) = region_ids computing them."""
     kx, ky = point
     kz = kz_from_kx_ky(kx, ky)
     p, r = mode_codes(kx, ky, kz)
     kxa, kya, kza = (np.atleast_1d(v) for v in (kx, ky, kz))
     assert region_ids_from_codes(kxa, kya, kza, np.atleast_1d(p), np.atleast_1d(r))[0] == region_ids(kx, ky, kz)
-
-
-def test_region_table_equals_region_ids_on_a_grid_with_its_boundaries():
-    g = np.linspace(-1.0, 1.0, 401)  # contains 0 and the diagonal exactly
-    kx, ky = (a.ravel() for a in np.meshgrid(g, g))
-    curve = stability_curve(num=101)["upper"]
-    kx, ky = np.concatenate([kx, curve[:, 0]]), np.concatenate([ky, curve[:, 1]])
-    kz = kz_from_kx_ky(kx, ky)
-    p, r = mode_codes(kx, ky, kz)
-    got = region_ids_from_codes(kx, ky, kz, p, r)
-    np.testing.assert_array_equal(got, region_ids(kx, ky, kz))
-    assert set(np.unique(got).tolist()) == set(range(9))
 
 
 @settings(max_examples=50)
