@@ -2,7 +2,7 @@
 
 The nonlinear integrator (core.nonlinear, compiled DOP853) takes a number of step attempts that
 grows with the duration, the tolerance and the fastest motion in the problem. Measured on the
-Lagrange design (100, 200, 250) kg m^2 (tests/app/test_hardening_limits.py checks the formula
+Lagrange design (100, 200, 250) kg m^2 (tests/app/test_request_limits.py checks the formula
 against the integrator's own counters):
 
 * about 47 attempts per orbit at rtol = 3e-13 for a body near LVLH, scaling as rtol^(-1/8)

@@ -22,7 +22,7 @@ EXAMPLES_PER_OPERATION = 30
 schema = schemathesis.openapi.from_path(SPEC_PATH)
 # Bounded: the explicit examples of the spec plus EXAMPLES_PER_OPERATION generated cases per mode (valid,
 # schema-violating). The coverage phase (every boundary of every field, ~1000 cases per operation) is off:
-# it alone took minutes; the hostile-payload table of test_hardening_payloads.py covers boundaries by hand.
+# it alone took minutes; the hostile-payload table of test_bad_payloads.py covers boundaries by hand.
 schema.config.phases.coverage.enabled = False
 checks = schema.config.checks
 # A schema-violating request may also be refused for its size (a generated array far over maxItems).

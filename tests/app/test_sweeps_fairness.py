@@ -17,7 +17,7 @@ from app.sweeps.planning import CHUNK_SLICE_FRACTION
 from app.sweeps.runner import YIELD_GRACE_FRACTION, SweepService
 
 from .sweep_hooks import slow_then_run
-from .test_hostile_tenancy import wait
+from .test_tenancy import wait
 
 pytestmark = pytest.mark.slow
 

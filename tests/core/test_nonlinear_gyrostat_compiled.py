@@ -1,4 +1,4 @@
-"""The compiled simulator with a wheel, dampers and disturbance torques (issues 15 and 16).
+"""The compiled simulator with a wheel, dampers and disturbance torques, against the numpy references.
 
 References: core.gyrostat.rhs_quaternion / rhs / jacobi_integral (numpy, plain formulas),
 core.gyrostat.gyrostat_state_matrix (the linear model's eigenvalues), core.disturbances'
