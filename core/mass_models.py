@@ -321,6 +321,9 @@ class BoomDesign:
 def _evaluate(args: tuple[Any, ...], length: float, n: float) -> tuple[Any, ...]:
     bus_mass_kg, bus_size_m, boom_mass_per_length_kg_m, tip_mass_kg, boom_axis = args
     mp = mass_properties(boom_model(bus_mass_kg, bus_size_m, length, boom_mass_per_length_kg_m, tip_mass_kg, boom_axis))
+    if mp.principal is None:  # e.g. a vanishing bus that leaves the boom and tip on a line
+        raise InertiaNotPhysicalError(f"the bus, boom and tip are no rigid body at boom length {length:g} m: "
+                                      f"{mp.principal_note}")
     j = mp.inertia_tensor_kg_m2
     moments = principal_moments(np.diag(j).copy(), name="boom design inertia_kg_m2")
     # the moments passed the triangle inequality, so |K| <= 1 but for rounding; a flat bus with a

@@ -5,7 +5,7 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Body, Request
 
-from core.errors import MassModelError
+from core.errors import InertiaNotPhysicalError, MassModelError
 from core.mass_models import boom_length_for_target
 
 from ..compute import run_heavy
@@ -67,6 +67,8 @@ async def boom_length_route(
                 target_margin=req.target_stability_margin, boom_axis=req.boom_axis, max_length_m=req.max_length_m,
                 xtol_m=req.xtol_m,
             )
+        except InertiaNotPhysicalError as e:  # the bus and boom make no rigid body (e.g. all on a line)
+            raise RequestError(str(e), field="bus_size_m") from None
         except MassModelError as e:  # an unreachable target: name the target, not the parts
             target = "target_pitch_period_s" if req.target_pitch_period_s is not None else "target_stability_margin"
             raise RequestError(str(e), field=target) from None

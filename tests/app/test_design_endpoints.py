@@ -837,3 +837,11 @@ def test_an_angle_at_the_cut_is_180_deg_from_either_side(client, rep):
         out = convert(client, [first, 50.0, 20.0], src, {"frame": "lvlh", "representation": rep, "unit": "deg"})
         got.append(out["to"]["values"][0])
     assert got == [180.0] * 4  # exact on purpose: the cut has one side on every path
+
+
+def test_boom_length_of_a_bus_that_leaves_no_rigid_body_is_a_422_naming_the_bus(client):
+    body = {"bus_mass_kg": 1e-300, "bus_size_m": [0.5, 1.5, 5e-324], "boom_mass_per_length_kg_m": 0.2,
+            "tip_mass_kg": 2.0, "orbit": {"altitude_km": 500.0}, "target_pitch_period_s": 3600.0}
+    r = client.post("/v1/design/boom-length", json=body)
+    assert r.status_code == 422 and r.json()["errors"][0]["field"] == "bus_size_m"
+    assert "no rigid body" in r.json()["detail"]

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from core.constants import MU_EARTH_M3_S2
-from core.errors import MassModelError
+from core.errors import InertiaNotPhysicalError, MassModelError
 from core.frames import a_123
 from core.gravity_gradient import gg_torque_point_masses, gg_torque_tensor, point_mass_properties
 from core.inertia import k_parameters
@@ -291,3 +291,10 @@ def test_a_flat_bus_is_a_lamina_and_the_search_says_what_it_reaches(thin):
         boom_length_for_target(100.0, [0.5, thin, 1.0], 0.2, 2.0, N, target_pitch_period_s=target)
     d = boom_length_for_target(100.0, [0.5, thin, 1.0], 0.2, 2.0, N, target_margin=-10.0)
     assert d.k[0] == -1.0 and d.k[2] == 1.0
+
+
+def test_a_bus_too_light_to_matter_leaves_no_rigid_body_and_says_so():
+    """A 1e-300 kg bus leaves the boom and tip on a line (a zero moment about it): no design to size,
+    refused in plain words (found by the spec property test on a random seed; it was a 500)."""
+    with pytest.raises(InertiaNotPhysicalError, match=r"the bus, boom and tip are no rigid body at boom length"):
+        boom_length_for_target(1e-300, [0.5, 1.5, 5e-324], 0.2, 2.0, N, target_pitch_period_s=3600.0)
