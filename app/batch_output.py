@@ -10,10 +10,10 @@ import numpy as np
 import orjson
 import pyarrow as pa
 
-from core.batch_stability import CONDITION_NAMES, INVALID, MODE_NAMES, WHEEL_REGION, batch_stability
-from core.k_plane import BOUNDARY_KEYS, BOUNDARY_NAMES
 from core.orbit import Orbit
-from core.stability import REGION_NAMES, VERDICTS
+from core.stability.batch import CONDITION_NAMES, INVALID, MODE_NAMES, WHEEL_REGION, batch_stability
+from core.stability.classification import REGION_NAMES, VERDICTS
+from core.stability.k_plane import BOUNDARY_KEYS, BOUNDARY_NAMES
 
 from .arrow_io import table_from_columns
 from .batch_table import BatchInput
@@ -69,7 +69,7 @@ class BatchResult:
 
 
 def compute(inp: BatchInput) -> BatchResult:
-    """core.batch_stability over the rows, merged with the per-row orbit and magnitude errors."""
+    """core.stability.batch over the rows, merged with the per-row orbit and magnitude errors."""
     res = batch_stability(inp.inertias, inp.mean_motion_rad_s, max_rows=None, wheel_hz_n_m_s=inp.wheel_hz_n_m_s)
     errors = {e.row: e.message for e in res.errors}
     extra = dict(_magnitude_errors(inp.inertias))

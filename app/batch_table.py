@@ -4,7 +4,7 @@ The body is not parsed into pydantic models per row: JSON is read with orjson an
 one numpy array; CSV is read the same way (its data lines are turned into one JSON array of rows,
 with a row-by-row fallback that names a bad cell); shapes, types and finiteness are checked in
 bulk. Malformed input is a 422 naming the row and column; rows that parse but are not a physical
-body (or orbit) become per-row errors and the other rows are answered (core.batch_stability).
+body (or orbit) become per-row errors and the other rows are answered (core.stability.batch).
 The models below document the format in OpenAPI and validate only the small parts (the orbit).
 
 CSV in: a header row, then one design per line::

@@ -184,7 +184,7 @@ def sweep_locally(spec: dict, out: Path, fmt: str, bar: ProgressBar, summary_pat
     from pydantic import ValidationError
 
     from core.errors import InputError
-    from core.sweep import VALUE_COLUMNS
+    from core.sweep.runs import VALUE_COLUMNS
 
     from .errors import QueueFullError, ServerBusyError, ServiceError, validation_errors
     from .schemas.sweeps import SweepRequest

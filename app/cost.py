@@ -1,6 +1,6 @@
 """What a request will cost, estimated before any work starts (checked against the GG_ limits).
 
-The nonlinear integrator (core.nonlinear, compiled DOP853) takes a number of step attempts that
+The nonlinear integrator (core.simulation.nonlinear, compiled DOP853) takes a number of step attempts that
 grows with the duration, the tolerance and the fastest motion in the problem. Measured on the
 Lagrange design (100, 200, 250) kg m^2 (tests/app/test_request_limits.py checks the formula
 against the integrator's own counters):
@@ -46,10 +46,10 @@ import math
 
 import numpy as np
 
-from core.disturbance_tables import extensions
-from core.gyrostat import RateDamper, SphericalDamper
+from core.disturbances.tables import extensions
+from core.gyrostat.model import RateDamper, SphericalDamper
 from core.integrators.kernels import N_STATE, PL_AREA, PL_CENTER, T_COS, T_DIPOLE, T_KIND, T_SIN, TERM_FIELD
-from core.simulation_inputs import DEFAULT_RTOL, initial_state
+from core.simulation.inputs import DEFAULT_RTOL, initial_state
 
 from .errors import LimitExceededError
 

@@ -33,8 +33,8 @@ from core.errors import (
     OrbitNotPhysicalError,
     OrbitOutOfRangeError,
 )
-from core.gyrostat_inputs import DamperCoefficientRangeError, DamperInertiaRangeError, RateDamperCoefficientRangeError
-from core.gyrostat_stiff import StiffDamperError
+from core.gyrostat.inputs import DamperCoefficientRangeError, DamperInertiaRangeError, RateDamperCoefficientRangeError
+from core.gyrostat.stiff import StiffDamperError
 
 log = logging.getLogger("app")
 

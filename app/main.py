@@ -17,7 +17,8 @@ from prometheus_client import Gauge
 from starlette.requests import Request
 from starlette.responses import HTMLResponse
 
-from core import eccentric_pitch, nonlinear
+from core.eccentric import chart as eccentric_chart
+from core.simulation import nonlinear
 
 from . import __version__, openapi
 from .compute import install_limiter
@@ -107,7 +108,7 @@ ROUTERS += (equilibria.router, damper_design.router)
 ROUTERS += (pointing_budget.router,)
 
 
-WARM_UP_MODULES = (nonlinear, eccentric_pitch)
+WARM_UP_MODULES = (nonlinear, eccentric_chart)
 """The modules with compiled (numba) kernels; each one's warm_up() calls every kernel once on a tiny problem."""
 
 

@@ -95,7 +95,7 @@ class Settings(BaseSettings):
         description="Origins allowed by CORS, e.g. https://dash.example.org; empty disables CORS.",
     )
     warm_up: bool = Field(
-        True, description="Compile the nonlinear integrator at start-up (core.nonlinear.warm_up)."
+        True, description="Compile the nonlinear integrator at start-up (core.simulation.nonlinear.warm_up)."
     )
     # --- sweeps (/v1/sweeps) ---
     sweeps_db_path: str = Field(

@@ -7,8 +7,8 @@ The one module that formats a simulation: the router parses (app.schemas.simulat
 import numpy as np
 from starlette.responses import Response
 
-from core import conventions as attitude_conventions
-from core.frames import a_123, dcm_from_quaternion
+from core.attitude import conventions as attitude_conventions
+from core.attitude.frames import a_123, dcm_from_quaternion
 
 from .arrow_io import SUFFIX, TABLE_TYPES, table_bytes, table_from_columns
 from .responses import CSV, csv_response, dumps, json_response

@@ -10,15 +10,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from core.body_axes import history_to_given, rates_to_principal, vectors_to_principal
-from core.disturbances import in_principal_axes
-from core.eccentric_linear import simulate_linear_eccentric
-from core.gyrostat import damper_in_principal_axes
-from core.inertia import PrincipalInertia
-from core.nonlinear import simulate_nonlinear, stopped_by_wall_budget
+from core.body.body_axes import history_to_given, rates_to_principal, vectors_to_principal
+from core.body.inertia import PrincipalInertia
+from core.disturbances.models import in_principal_axes
+from core.eccentric.linear import simulate_linear_eccentric
+from core.gyrostat.model import damper_in_principal_axes
 from core.orbit import Orbit
-from core.simulate import simulate_linear
-from core.simulation_inputs import sample_times
+from core.simulation.inputs import sample_times
+from core.simulation.linear import simulate_linear
+from core.simulation.nonlinear import simulate_nonlinear, stopped_by_wall_budget
 
 from .compute import compute_budget
 from .cost import check_design_cost, check_simulation_limits
@@ -42,9 +42,9 @@ class SimulationInputs:
     """rtol (if given) and max_steps, the hard guard behind the cost estimate (GG_MAX_INTEGRATOR_STEPS)."""
     body_axes: str = "principal"
     """The request's body_axes: with given, alpha0/alpha_dot0 are the principal ones converted from the given
-    axes' and run returns the history of and in the given axes (core.body_axes)."""
+    axes' and run returns the history of and in the given axes (core.body.body_axes)."""
     design_options: dict = field(default_factory=dict)
-    """wheel_momentum_n_m_s (3,) N m s, damper (core.gyrostat) and disturbances (core.disturbances), each only
+    """wheel_momentum_n_m_s (3,) N m s, damper (core.gyrostat) and disturbances (core.disturbances.models), each only
     when the request has it: without them the simulators get the rigid body's arguments only."""
 
 
@@ -101,15 +101,15 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
 
 
 def run(inputs: SimulationInputs, model: str):
-    """The time history of one model (core.simulate.simulate_linear, core.eccentric_linear.simulate_linear_eccentric
-    or core.nonlinear.simulate_nonlinear)."""
+    """The time history of one model (core.simulation.linear, core.eccentric.linear.simulate_linear_eccentric
+    or core.simulation.nonlinear.simulate_nonlinear)."""
     history = _run(inputs, model)
     return history_to_given(history, inputs.principal.dcm_body_from_given) if inputs.body_axes == "given" else history
 
 
 def _run(inputs: SimulationInputs, model: str):
     args = (inputs.principal.moments_kg_m2, inputs.orbit, inputs.alpha0_rad, inputs.alpha_dot0_rad_s, inputs.times_s)
-    if model == "linear":  # eccentric: linearised about the periodic pitch libration (core.eccentric_linear)
+    if model == "linear":  # eccentric: linearised about the periodic pitch libration (core.eccentric.linear)
         linear = simulate_linear if inputs.orbit.is_circular else simulate_linear_eccentric
         return linear(*args, torque=inputs.torque, **inputs.design_options)
     budget = compute_budget()

@@ -8,7 +8,7 @@ and sends the same designs as JSON (Content-Type: application/json, JSON back) a
 application/vnd.apache.arrow.stream) with httpx, each format measured apart. A request's time runs from sending the
 encoded body until the last response byte is received (median of --repeat); the time to encode
 the body and to parse the answer on the client is printed beside it. Compared in the same run
-with two baselines: the core alone (core.batch_stability over the same array, in this process)
+with two baselines: the core alone (core.stability.batch over the same array, in this process)
 and single-design calls, POST /v1/stability 200 times, extrapolated to --rows.
 Targets: 100,000 designs end to end in under 0.3 s in JSON and under 0.1 s with Arrow.
 """
@@ -30,8 +30,8 @@ import pyarrow.ipc as ipc
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from benchmarks.server import running_server  # noqa: E402
-from core.batch_stability import batch_stability  # noqa: E402
 from core.orbit import circular_orbit  # noqa: E402
+from core.stability.batch import batch_stability  # noqa: E402
 
 TARGET_JSON_S = 0.3
 TARGET_ARROW_S = 0.1

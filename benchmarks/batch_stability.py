@@ -1,4 +1,4 @@
-"""Benchmark core.batch_stability against a loop of core.stability.classify.
+"""Benchmark core.stability.batch against a loop of core.stability.classification.classify.
 
 Run from the repository root:
 
@@ -21,10 +21,10 @@ import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))
 
-from core.batch_stability import batch_stability  # noqa: E402
-from core.inertia import k_parameters  # noqa: E402
-from core.linear import natural_modes  # noqa: E402
-from core.stability import VERDICTS, classify  # noqa: E402
+from core.body.inertia import k_parameters  # noqa: E402
+from core.linear.rigid_body import natural_modes  # noqa: E402
+from core.stability.batch import batch_stability  # noqa: E402
+from core.stability.classification import VERDICTS, classify  # noqa: E402
 
 TARGET_POINTS_PER_S = 10e6
 MEAN_MOTION_RAD_S = 1.1e-3

@@ -26,8 +26,8 @@ sys.path.insert(0, str(ROOT))
 
 from core.integrators import kernels as this  # noqa: E402
 from core.integrators.metrics_vector import new_metrics  # noqa: E402
-from core.nonlinear import prepare_run  # noqa: E402
 from core.orbit import circular_orbit  # noqa: E402
+from core.simulation.nonlinear import prepare_run  # noqa: E402
 
 
 def other_kernels(root: Path, tmp: Path):

@@ -73,7 +73,7 @@ def single_design_bodies(seed: int = 7) -> dict[str, list]:
     """Groups of request bodies (dicts, or raw bytes sent as JSON) for the single-design endpoints."""
     from app.main import create_app
     from app.settings import Settings
-    from core.inertia import moments_from_k
+    from core.body.inertia import moments_from_k
     from tests.doc_examples import spec_examples
 
     rng = np.random.default_rng(seed)

@@ -8,7 +8,7 @@ compiled run with a wheel, a rate damper, a spherical damper (3 more states) and
 torques against the plain rigid body, measured in the same process: ratio, state count, the
 ratio the states alone predict (n_states / 7) and a check against it; disturbance terms per term.
 Reference: scipy solve_ivp DOP853 at rtol 1e-13 (cross-checked with the compiled one at 3e-14).
-Baseline: core.simulate.simulate_nonlinear_scipy (solve_ivp DOP853 on the compiled RHS), at the
+Baseline: core.simulation.linear.simulate_nonlinear_scipy (solve_ivp DOP853 on the compiled RHS), at the
 tolerance whose error matches the compiled simulator's at its default. Timings are warm (best
 of several runs); the start-up cost is measured in fresh processes with a cold and a warm
 numba cache.
@@ -31,14 +31,14 @@ sys.path.insert(0, str(ROOT))
 
 from scipy.integrate import solve_ivp  # noqa: E402
 
-from core import disturbances as dist  # noqa: E402
-from core import nonlinear  # noqa: E402
-from core.batch import available_workers, simulate_batch  # noqa: E402
-from core.gyrostat import rate_damper, spherical_damper  # noqa: E402
-from core.nonlinear import simulate_nonlinear  # noqa: E402
+from core.disturbances import models as dist  # noqa: E402
+from core.gyrostat.model import rate_damper, spherical_damper  # noqa: E402
 from core.orbit import circular_orbit, eccentric_orbit  # noqa: E402
-from core.simulate import _rhs, simulate_nonlinear_scipy  # noqa: E402
-from core.simulation_inputs import DEFAULT_RTOL, initial_state, sample_times  # noqa: E402
+from core.simulation import nonlinear  # noqa: E402
+from core.simulation.batch import available_workers, simulate_batch  # noqa: E402
+from core.simulation.inputs import DEFAULT_RTOL, initial_state, sample_times  # noqa: E402
+from core.simulation.linear import _rhs, simulate_nonlinear_scipy  # noqa: E402
+from core.simulation.nonlinear import simulate_nonlinear  # noqa: E402
 
 MOMENTS = np.array([100.0, 200.0, 250.0])
 ORBIT = circular_orbit(altitude_m=500e3)
@@ -47,7 +47,7 @@ ORBITS = 100
 SAMPLES_PER_ORBIT = 200
 REFERENCE_RTOL = 1e-13
 STARTUP_SNIPPET = (
-    "import time; t0 = time.perf_counter(); import core.nonlinear as nl; t1 = time.perf_counter(); "
+    "import time; t0 = time.perf_counter(); import core.simulation.nonlinear as nl; t1 = time.perf_counter(); "
     "nl.warm_up(); t2 = time.perf_counter(); print(t1 - t0, t2 - t1)"
 )
 
@@ -170,7 +170,7 @@ def main():
           f"{available_workers()} CPUs available")
     if not args.no_startup:
         (imp_cold, warm_cold), (imp_warm, warm_warm) = startup_cost()
-        print(f"first-call cost (fresh process): import core.nonlinear {imp_cold:.2f} s + warm_up() compile "
+        print(f"first-call cost (fresh process): import core.simulation.nonlinear {imp_cold:.2f} s + warm_up() compile "
               f"{warm_cold:.2f} s with a cold numba cache; import {imp_warm:.2f} s + warm_up() {warm_warm:.2f} s "
               "with the cache warm")
     t_warm = nonlinear.warm_up()

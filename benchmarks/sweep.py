@@ -7,7 +7,7 @@ moment, tip-off rates of 5e-5 rad/s (1 sigma) per axis, 500 km circular orbit, 1
 
 For each backend and worker count: the start-up (pool or cluster plus the first chunk, which
 loads the compiled integrator in each worker), then the warm time of the whole sweep through
-Backend.run (best of --repeat). The pure cost of a run is core.sweep.run_chunk in this process
+Backend.run (best of --repeat). The pure cost of a run is core.sweep.runs.run_chunk in this process
 (the best of several measurements, one before each backend). A backend's overhead is measured
 apart from the integration, where contention cannot hide it: 400 one-run chunks of 1/100 orbit
 (almost no work), whose worker-time per chunk is the cost of dispatching one chunk; divided by
@@ -31,9 +31,9 @@ from app.schemas.sweeps import SWEEP_EXAMPLES, SweepRequest  # noqa: E402
 from app.settings import Settings  # noqa: E402
 from app.sweeps.backends import DaskBackend, LocalProcessBackend  # noqa: E402
 from app.sweeps.runner import SweepService  # noqa: E402
-from core.batch import available_workers  # noqa: E402
-from core.sweep import run_chunk  # noqa: E402
-from core.sweep_inputs import draw_inputs  # noqa: E402
+from core.simulation.batch import available_workers  # noqa: E402
+from core.sweep.inputs import draw_inputs  # noqa: E402
+from core.sweep.runs import run_chunk  # noqa: E402
 
 
 def plan_and_inputs(runs):

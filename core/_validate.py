@@ -8,8 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from ._types import FloatArray
-from .errors import InputError
+from core._types import FloatArray
+from core.errors import InputError
 
 
 def finite_float(value: Any, name: str, error: type[Exception] = InputError) -> float:

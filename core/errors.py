@@ -34,4 +34,4 @@ class MassModelError(InputError):
 
 
 class NotTriaxialError(InputError):
-    """Two principal moments are equal: the equilibria of a gyrostat are not isolated (core.equilibria)."""
+    """Two principal moments are equal: the equilibria of a gyrostat are not isolated (core.gyrostat.equilibria)."""

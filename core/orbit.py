@@ -9,11 +9,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._records import frozen_dataclass
-from ._types import FloatArray, Real
-from ._validate import finite_float, positive_float
-from .constants import MU_EARTH_M3_S2, R_EARTH_M
-from .errors import OrbitNotPhysicalError, OrbitOutOfRangeError
+from core._records import frozen_dataclass
+from core._types import FloatArray, Real
+from core._validate import finite_float, positive_float
+from core.constants import MU_EARTH_M3_S2, R_EARTH_M
+from core.errors import OrbitNotPhysicalError, OrbitOutOfRangeError
 
 KEPLER_TOL = 1e-15
 """Newton iterations on Kepler's equation stop when |dE| < KEPLER_TOL (rad)."""

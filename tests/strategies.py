@@ -5,7 +5,7 @@ import math
 import numpy as np
 from hypothesis import strategies as st
 
-from core.frames import a_123
+from core.attitude.frames import a_123
 
 SECOND_MOMENT_MAX = 1e4
 """Largest second moment of mass along one axis (kg m^2) drawn: a ~100 kg body of ~10 m."""
@@ -94,7 +94,7 @@ BAD_ROW_KINDS = ("nan", "inf", "zero", "negative", "triangle")
 
 @st.composite
 def nonphysical_rows(draw):
-    """One [Ix, Iy, Iz] row that core.inertia.principal_moments rejects, and its kind."""
+    """One [Ix, Iy, Iz] row that core.body.inertia.principal_moments rejects, and its kind."""
     kind = draw(st.sampled_from(BAD_ROW_KINDS))
     m = draw(physical_moments(min_second_moment=1.0))
     i = draw(st.integers(0, 2))

@@ -18,7 +18,7 @@ CORE_OVERSIZE = {"core/integrators/kernels.py": 792}
 ROUTER_TO_ROUTER = {("app/routers/linear_model.py", "eccentric"), ("app/routers/linear_model.py", "stability")}
 """Routers that still import another router (the linear model borrows the stability router's
 field builders and the eccentric router's answer), until those move to core or app/responses."""
-DOP853_LOOPS = {"core/integrators/kernels.py", "core/eccentric_pitch.py"}
+DOP853_LOOPS = {"core/integrators/kernels.py", "core/eccentric/pitch.py"}
 """Modules that step the DOP853 tableau themselves, until the eccentric right-hand side runs on the
 kernels' loop."""
 
@@ -87,3 +87,37 @@ def test_the_import_check_sees_each_way_of_importing_a_router(tmp_path):
     router.write_text("from . import eccentric\nfrom .plots import x\nfrom app.routers.stability import y\n"
                       "from ..schemas import z\nfrom . import __init__\n")
     assert _router_imports(router) == {"eccentric", "plots", "stability"}
+
+
+CORE_TOP_LEVEL = {"__init__.py", "constants.py", "errors.py", "orbit.py", "_types.py", "_records.py", "_validate.py"}
+"""The only modules directly in core/: what every package shares. A capability is a package."""
+
+
+def test_core_is_packages_by_capability():
+    loose = {p.name for p in (ROOT / "core").glob("*.py")} - CORE_TOP_LEVEL
+    assert not loose, f"modules directly in core/: {sorted(loose)}; put each in the package of its capability"
+    for pkg in (p for p in (ROOT / "core").iterdir() if p.is_dir() and p.name != "__pycache__"):
+        init = pkg / "__init__.py"
+        assert init.exists() and ast.get_docstring(ast.parse(init.read_text())), \
+            f"core/{pkg.name}/__init__.py must exist and say what the package holds"
+
+
+def test_the_module_map_names_every_core_package():
+    section = (ROOT / "docs/operations.md").read_text().split("## Development", 1)[1].split("```")[1]
+    named = {line.split()[0] for line in section.splitlines() if line.startswith("core/")}
+    packages = {f"core/{p.name}/" for p in (ROOT / "core").iterdir() if p.is_dir() and p.name != "__pycache__"}
+    assert packages <= named, f"docs/operations.md's module map lacks {sorted(packages - named)}"
+    stale = {n for n in named if not (ROOT / n.rstrip(",")).exists()}
+    assert not stale, f"docs/operations.md's module map names what does not exist: {sorted(stale)}"
+
+
+def test_the_public_api_resolves_and_import_core_stays_cheap():
+    import subprocess
+    import sys
+
+    code = ("import sys, core; light = 'numba' not in sys.modules and 'scipy' not in sys.modules; "
+            "[getattr(core, n) for n in core.__all__]; print(light, len(core.__all__))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=True)
+    light, count = out.stdout.split()
+    assert light == "True", "import core must not load scipy or numba: the public names load lazily"
+    assert int(count) > 20

@@ -22,7 +22,7 @@ from fastapi.testclient import TestClient
 
 from app import config_doc
 from app.main import create_app
-from core.stability import REGION_NAMES
+from core.stability.classification import REGION_NAMES
 
 from . import doc_examples
 from .doc_examples import ROOT

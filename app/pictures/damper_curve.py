@@ -6,7 +6,7 @@ from .render import new_figure
 
 
 def damper_curve_figure(curve, period_s, width_px=600, height_px=450):
-    """curve: core.damper_tuning.DamperCurve; period_s: orbit period (s) for the settling-time axis."""
+    """curve: core.gyrostat.damper_tuning.DamperCurve; period_s: orbit period (s) for the settling-time axis."""
     fig = new_figure(width_px, height_px, reference_px=(600, 450))
     ax = fig.subplots()
     c = curve.coefficient_n_m_s

@@ -5,8 +5,8 @@ from matplotlib.colors import ListedColormap
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from core.gyrostat import gyrostat_stability_map
-from core.stability import REGION_NAMES, REGION_STABLE, boundary_curves, stability_map
+from core.gyrostat.model import gyrostat_stability_map
+from core.stability.classification import REGION_NAMES, REGION_STABLE, boundary_curves, stability_map
 
 from .render import new_figure
 
@@ -63,7 +63,7 @@ def verdict_image(wheel_parameter, grid=GRID):
 
 
 def wheel_diagram(points=(), width_px=600, height_px=600, grid=GRID, wheel_parameter=0.0):
-    """The diagram with a pitch wheel h_hat = hz / (n Iz): stable points shaded (core.gyrostat), the rigid
+    """The diagram with a pitch wheel h_hat = hz / (n Iz): stable points shaded (core.gyrostat.model), the rigid
     body's boundaries dashed for comparison, so the picture shows how the stable set moved."""
     fig = new_figure(width_px, height_px, reference_px=(600, 600))
     ax = fig.add_axes(AXES_RECT)

@@ -5,7 +5,7 @@ from matplotlib.colors import ListedColormap
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
-from core.eccentric_pitch import RESONANCE_KZ
+from core.eccentric.pitch import RESONANCE_KZ
 
 from .render import new_figure
 
@@ -20,7 +20,7 @@ CLASS_COLORS = {0: "#bdbdbd", 1: "#64b5f6", 2: "#ffb74d", 3: "#4caf50"}
 
 RESONANCE_LABELS = {"sqrt_3kz_one_half": r"$\sqrt{3K_z} = 1/2$", "three_kz_one": r"$3K_z = 1$",
                     "sqrt_3kz_three_halves": r"$\sqrt{3K_z} = 3/2$"}
-"""Labels of the resonance lines at core.eccentric_pitch.RESONANCE_KZ."""
+"""Labels of the resonance lines at core.eccentric.pitch.RESONANCE_KZ."""
 
 AXES_RECT = (0.11, 0.25, 0.85, 0.67)
 
@@ -50,7 +50,7 @@ def design_text(design):
 
 
 def chart_figure(chart, width_px=700, height_px=560, three_axis_label=None, design=None, tongue_edges=False):
-    """Draw the chart (a core.eccentric_chart.EccentricChart). Returns (figure, axes).
+    """Draw the chart (a core.eccentric.chart.EccentricChart). Returns (figure, axes).
 
     design: None or {"kz", "eccentricity", "label", "inside"}, marked with a star. tongue_edges: draw the zero
     contour of |tr M| - 2 of the pitch monodromy (the chart's trace_pitch), the edges of the unstable tongues

@@ -11,7 +11,7 @@ AXIS_COLORS = ("#1f77b4", "#d62728", "#2ca02c")
 
 
 def pointing_budget_figure(budget, width_px=700, height_px=450):
-    """budget: core.pointing_budget.PointingBudget. An unbounded source gets no bars and a label."""
+    """budget: core.pointing.budget.PointingBudget. An unbounded source gets no bars and a label."""
     fig = new_figure(width_px, height_px, reference_px=(700, 450))
     ax = fig.add_axes((0.1, 0.22, 0.87, 0.68))
     rows = list(budget.sources) + [budget.total]

@@ -3,8 +3,8 @@
 import numpy as np
 from matplotlib.lines import Line2D
 
+from core.body.inertia import k_parameters
 from core.constants import BODIES
-from core.inertia import k_parameters
 from core.orbit import Orbit
 
 from .render import new_figure

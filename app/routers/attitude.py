@@ -1,14 +1,14 @@
-"""POST /v1/attitude/convert: an attitude from one named convention to another (core.conventions)."""
+"""POST /v1/attitude/convert: an attitude from one named convention to another (core.attitude.conventions)."""
 
 from typing import Annotated
 
 import numpy as np
 from fastapi import APIRouter, Body
 
-from core import conventions as attitude_conventions
-from core.body_axes import dcm_to_given, dcm_to_principal
+from core.attitude import conventions as attitude_conventions
+from core.attitude.frames import quaternion_from_dcm
+from core.body.body_axes import dcm_to_given, dcm_to_principal
 from core.errors import AttitudeError, EulerSingularityError
-from core.frames import quaternion_from_dcm
 
 from ..errors import RequestError
 from ..schemas.attitude import (

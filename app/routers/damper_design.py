@@ -8,8 +8,9 @@ from fastapi import APIRouter, Body, Request
 from pydantic import Field
 from starlette.responses import Response
 
-from core.damper_tuning import DamperCurve, rate_damper_design, spherical_damper_design, tune_damper
-from core.gyrostat import (
+from core.body.inertia import PrincipalInertia
+from core.gyrostat.damper_tuning import DamperCurve, rate_damper_design, spherical_damper_design, tune_damper
+from core.gyrostat.model import (
     DamperCoefficientRangeError,
     RateDamperCoefficientRangeError,
     WheelNotAlongPitchError,
@@ -17,7 +18,6 @@ from core.gyrostat import (
     check_pitch_wheel,
     wheel_parameter,
 )
-from core.inertia import PrincipalInertia
 from core.orbit import Orbit
 
 from ..compute import run_heavy
@@ -59,7 +59,7 @@ RESPONSES = {
 
 def damper_design_response(req: DamperDesignRequest, principal: PrincipalInertia, orbit: Orbit, curve: DamperCurve,
                            wheel_parameter: float) -> DamperDesignResponse:
-    """The JSON response from core.damper_tuning's curve (SI throughout; settling time also in orbits)."""
+    """The JSON response from core.gyrostat.damper_tuning's curve (SI throughout; settling time also in orbits)."""
     o = curve.optimum
     optimum = None
     if o is not None:
@@ -112,7 +112,7 @@ def damper_work(req: DamperDesignRequest, fmt: str):
         raise RequestError(str(e), field="wheel_momentum_n_m_s") from None
     check_damper_for_body(design.damper(1.0), m, n)  # the sphere's inertia against the body (422 naming it)
     ends = req.coefficient_range_n_m_s
-    if ends is not None and all(c > 0.0 for c in ends):  # core.damper_tuning.check_range says the rest
+    if ends is not None and all(c > 0.0 for c in ends):  # core.gyrostat.damper_tuning.check_range says the rest
         for c in ends:
             try:
                 check_damper_for_body(design.damper(c), m, n)

@@ -5,8 +5,8 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Body, Request
 
+from core.body.mass_models import boom_length_for_target
 from core.errors import InertiaNotPhysicalError, MassModelError
-from core.mass_models import boom_length_for_target
 
 from ..compute import run_heavy
 from ..errors import RequestError

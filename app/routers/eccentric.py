@@ -1,5 +1,5 @@
 """POST /v1/eccentric/pitch-libration, /v1/eccentric/stability-chart (JSON), /v1/plots/eccentric-stability-chart
-(the chart drawn) and /v1/eccentric/linear-model (core.eccentric_pitch, core.eccentric_linear)."""
+(the chart drawn) and /v1/eccentric/linear-model (core.eccentric.pitch, core.eccentric.linear)."""
 
 import math
 from typing import Annotated
@@ -9,9 +9,10 @@ from fastapi import APIRouter, Body, Request
 from pydantic import Field
 from starlette.responses import Response
 
-from core.eccentric_chart import default_kz, stability_chart
-from core.eccentric_librations import OddLibrations, odd_librations
-from core.eccentric_pitch import (
+from core.body.inertia import k_parameters
+from core.eccentric.chart import default_kz, stability_chart
+from core.eccentric.librations import OddLibrations, odd_librations
+from core.eccentric.pitch import (
     BRANCH,
     MULTIPLIER_TOL,
     RESONANCE_KZ,
@@ -19,7 +20,6 @@ from core.eccentric_pitch import (
     periodic_pitch,
     pitch_solution,
 )
-from core.inertia import k_parameters
 from core.orbit import time_since_perigee, true_anomaly_rate
 
 from ..compute import run_heavy
@@ -302,14 +302,14 @@ STATE_EQUATION = (
     "x' = A(nu) x, ' = d/dnu: k u'' + 2 k' u' = -(Kx k w^2 + 3 Kx s^2) u - 3 (Kz + Kx) s c v + (1 - Kx) k w v'; "
     "k v'' + 2 k' v' = 3 (Kz - Ky) s c u - (Ky k w^2 + 3 Ky c^2) v - (1 - Ky) k w u'; "
     "k d'' + 2 k' d' = -3 Kz cos(2 alpha) d; k = 1 + e cos nu, k' = -e sin nu, s, c = sin, cos of the periodic "
-    "pitch alpha(nu), w = 1 + alpha' (core.eccentric_linear)"
+    "pitch alpha(nu), w = 1 + alpha' (core.eccentric.linear)"
 )
 
 
 def linear_model_response(req, principal, orbit, samples: int = 13) -> Response:
     """/v1/linear-model on an eccentric orbit (called by app.routers.linear_model): A(nu) sampled over one
-    orbit, the monodromy and its multipliers (core.eccentric_linear.linear_model_eccentric)."""
-    from core.eccentric_linear import STATE_NAMES, STATE_UNITS, linear_model_eccentric
+    orbit, the monodromy and its multipliers (core.eccentric.linear.linear_model_eccentric)."""
+    from core.eccentric.linear import STATE_NAMES, STATE_UNITS, linear_model_eccentric
     from core.errors import InputError
 
     if req.model != "gravity_gradient":

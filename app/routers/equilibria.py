@@ -5,11 +5,11 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Body, Request
 
-from core.body_axes import dcm_to_given, vectors_to_given, vectors_to_principal
-from core.equilibria import Equilibria, equilibria
-from core.frames import euler_123_from_dcm, quaternion_from_dcm
-from core.gyrostat import damper_in_principal_axes
-from core.inertia import PrincipalInertia
+from core.attitude.frames import euler_123_from_dcm, quaternion_from_dcm
+from core.body.body_axes import dcm_to_given, vectors_to_given, vectors_to_principal
+from core.body.inertia import PrincipalInertia
+from core.gyrostat.equilibria import Equilibria, equilibria
+from core.gyrostat.model import damper_in_principal_axes
 from core.orbit import Orbit
 
 from ..compute import run_heavy
@@ -30,7 +30,7 @@ router = APIRouter(prefix="/v1", tags=["gyrostat"])
 
 def equilibria_response(req: EquilibriaRequest, principal: PrincipalInertia, orbit: Orbit, result: Equilibria
                         ) -> EquilibriaResponse:
-    """The response of one request from core.equilibria's result (no unit conversion: all SI)."""
+    """The response of one request from core.gyrostat.equilibria's result (no unit conversion: all SI)."""
     given = np.asarray(principal.dcm_body_from_given, dtype=float)
     in_given = req.body_axes == "given"
     out = []

@@ -4,9 +4,9 @@ from fastapi import APIRouter, Request
 
 from core import __version__ as core_version
 from core.constants import BODIES
-from core.linear import MODELS
-from core.simulation_inputs import TORQUES
-from core.stability import BOUNDARY_TOL, REGION_NAMES
+from core.linear.rigid_body import MODELS
+from core.simulation.inputs import TORQUES
+from core.stability.classification import BOUNDARY_TOL, REGION_NAMES
 
 from .. import __version__
 from ..schemas.base import KM, KM3

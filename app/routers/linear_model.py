@@ -5,10 +5,10 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Body, Request
 
-from core.gyrostat import block_states
-from core.inertia import k_parameters
-from core.linear import STATE_NAMES, STATE_UNITS, linear_model
-from core.stability import classify
+from core.body.inertia import k_parameters
+from core.gyrostat.model import block_states
+from core.linear.rigid_body import STATE_NAMES, STATE_UNITS, linear_model
+from core.stability.classification import classify
 
 from ..compute import run_heavy
 from ..errors import RequestError
@@ -31,7 +31,7 @@ router = APIRouter(prefix="/v1", tags=["linear-model"])
 
 
 def linear_model_response(req, principal, orbit, lm, state_names, state_units) -> LinearModelResponse:
-    """The rigid body's linear model (core.linear.linear_model), as today, with the added fields of no wheel."""
+    """The rigid body's linear model (core.linear.rigid_body.linear_model), with the added fields of no wheel."""
     kx, ky, kz = lm.k
     gg = lm.model == "gravity_gradient"
     vec = np.asarray(lm.eigenvectors)
@@ -75,7 +75,7 @@ def linear_model_response(req, principal, orbit, lm, state_names, state_units) -
 
 
 def eigenvectors_out(a, eigenvalues) -> list[EigenvectorOut]:
-    """One unit eigenvector of A per eigenvalue (in that order), phase fixed as core.linear.linear_model does."""
+    """One unit eigenvector of A per eigenvalue (in that order), phase fixed as in core.linear.rigid_body."""
     w, v = np.linalg.eig(a)
     used = np.zeros(w.size, dtype=bool)
     out = []
@@ -91,7 +91,7 @@ def eigenvectors_out(a, eigenvalues) -> list[EigenvectorOut]:
 
 
 def gyrostat_linear_model_response(req, principal, orbit, gm) -> LinearModelResponse:
-    """/v1/linear-model with a wheel or a damper: core.gyrostat's state matrix (6 + 3 states with the sphere)."""
+    """/v1/linear-model with a wheel or a damper: core.gyrostat.model's state matrix (6 + 3 states with the sphere)."""
     kx, ky, kz = (float(v) for v in k_parameters(*principal.moments_kg_m2))
     a = np.asarray(gm.state_matrix, dtype=float)
     ry, pitch = block_states(gm.damper)
@@ -137,7 +137,7 @@ async def linear_model_route(
 ) -> LinearModelResponse:
     """The 6x6 state matrix of the linearised motion about LVLH, its eigenvalues and eigenvectors.
 
-    With a pitch wheel and/or a damper: core.gyrostat's state matrix (9x9 with a spherical damper), all its
+    With a pitch wheel and/or a damper: core.gyrostat.model's state matrix (9x9 with a spherical damper), all its
     eigenvalues, damped modes, settling time and `asymptotically_stable` beside `verdict`.
 
     On an eccentric orbit (eccentricity with perigee_altitude_km): the periodic 6x6 A(nu) of the motion

@@ -5,7 +5,7 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Body
 
-from core.inertia import k_parameters
+from core.body.inertia import k_parameters
 
 from ..schemas.errors import ERROR_RESPONSES
 from ..schemas.mass_properties import (

@@ -5,8 +5,8 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Body
 
-from core.frames import euler_123_from_dcm, quaternion_from_dcm
-from core.orientations import orientations
+from core.attitude.frames import euler_123_from_dcm, quaternion_from_dcm
+from core.body.orientations import orientations
 
 from ..schemas.errors import ERROR_RESPONSES
 from ..schemas.inertia import InertiaOut

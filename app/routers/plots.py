@@ -11,8 +11,8 @@ from fastapi import APIRouter, Body, Query, Request
 from pydantic import Field
 from starlette.responses import Response
 
+from core.body.inertia import inertia_from_input, k_parameters
 from core.errors import InertiaNotPhysicalError
-from core.inertia import inertia_from_input, k_parameters
 
 from ..compute import run_heavy
 from ..errors import LimitExceededError, RequestError, clip
@@ -40,7 +40,7 @@ LETTERS = "ABCDEFGHIJKLMNOPQRSTUVWXYZ"
 
 
 def design_points(designs: list[DesignPoint], names=None, fields=None) -> list[tuple[float, float, str]]:
-    """(kx, ky, label) per design; inertias go through core.inertia (422 when not physical).
+    """(kx, ky, label) per design; inertias go through core.body.inertia (422 when not physical).
 
     names[i] is how an error calls design i's inertia (designs[i].inertia_kg_m2 by default), fields[i]
     the field the 422 names (names[i] by default)."""

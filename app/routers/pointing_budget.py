@@ -1,6 +1,6 @@
 """POST /v1/pointing-budget (JSON) and POST /v1/plots/pointing-budget (bar chart, SVG or PNG).
 
-The budget is the exact steady periodic response of the linear model (core.pointing_budget);
+The budget is the exact steady periodic response of the linear model (core.pointing.budget);
 the optional nonlinear check integrates the full dynamics. Both run in the worker pool.
 """
 
@@ -13,12 +13,12 @@ from fastapi import APIRouter, Body, Request
 from pydantic import Field
 from starlette.responses import Response
 
-from core.body_axes import vectors_to_principal
-from core.disturbances import in_principal_axes
-from core.gyrostat import WheelNotAlongPitchError, damper_in_principal_axes, rate_damper
-from core.inertia import PrincipalInertia
+from core.body.body_axes import vectors_to_principal
+from core.body.inertia import PrincipalInertia
+from core.disturbances.models import in_principal_axes
+from core.gyrostat.model import WheelNotAlongPitchError, damper_in_principal_axes, rate_damper
 from core.orbit import Orbit
-from core.pointing_budget import (
+from core.pointing.budget import (
     NonlinearCheck,
     PointingBudget,
     SourceResponse,
@@ -139,7 +139,7 @@ def _prepare(req: PointingBudgetRequest) -> BudgetInputs:
 
 
 def _budget(inputs: BudgetInputs) -> PointingBudget:
-    """core.pointing_budget.pointing_budget of the request's design, wheel and damper, in the request's axes."""
+    """core.pointing.budget.pointing_budget of the request's design, wheel and damper, in the request's axes."""
     try:
         budget = pointing_budget(inputs.principal.moments_kg_m2, inputs.orbit, inputs.disturbances,
                                  rate_damping_n_m_s=inputs.rate_damping_n_m_s,
@@ -160,9 +160,9 @@ async def pointing_budget_route(
     response at k n; a mode forced at its own frequency, a zero static stiffness or a diverging
     mode makes a source `bounded: false` with the mode named. Sources add by superposition. An
     eccentric orbit adds the line `eccentricity` (forced pitch 2e / (3 Kz - 1) to first order).
-    With `nonlinear_check` the full dynamics are integrated with the same disturbances (core.nonlinear).
+    With `nonlinear_check` the full dynamics are integrated with the same disturbances (core.simulation.nonlinear).
     A pitch wheel (`wheel_momentum_n_m_s` = [0, 0, hz]) and a `damper` (rate or spherical) make the plant the
-    linear gyrostat of core.gyrostat; the nonlinear check integrates them too.
+    linear gyrostat of core.gyrostat.model; the nonlinear check integrates them too.
     """
     inputs = _prepare(req)
 

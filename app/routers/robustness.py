@@ -5,9 +5,9 @@ from typing import Annotated
 
 from fastapi import APIRouter, Body, Request
 
-from core.inertia import k_parameters
-from core.linear_validity import roll_yaw_oscillates
-from core.robustness import robustness
+from core.body.inertia import k_parameters
+from core.stability.linear_validity import roll_yaw_oscillates
+from core.stability.robustness import robustness
 
 from ..compute import run_heavy
 from ..schemas.errors import HEAVY_RESPONSES

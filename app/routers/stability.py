@@ -7,7 +7,8 @@ import orjson
 from fastapi import APIRouter, Body
 from starlette.responses import Response
 
-from core.gyrostat import (
+from core.body.inertia import k_parameters
+from core.gyrostat.model import (
     CONDITION_EXPRESSIONS,
     EIGEN_TOL,
     SETTLING_FACTOR,
@@ -19,9 +20,8 @@ from core.gyrostat import (
     rigid_damped_modes,
     verdict_from_eigenvalues,
 )
-from core.inertia import k_parameters
-from core.linear import analytic_eigenvalue_list, natural_modes, principal_roots
-from core.stability import BOUNDARY_TOL, VERDICTS, classify
+from core.linear.rigid_body import analytic_eigenvalue_list, natural_modes, principal_roots
+from core.stability.classification import BOUNDARY_TOL, VERDICTS, classify
 
 from ..errors import RequestError
 from ..json_body_route import JsonBodyRoute
@@ -50,7 +50,7 @@ REGION_REASON = (
 
 
 def gyrostat_model(req, principal, orbit):
-    """core.gyrostat.gyrostat_linear_model of the request's design, wheel and damper (GG model only)."""
+    """core.gyrostat.model.gyrostat_linear_model of the request's design, wheel and damper (GG model only)."""
     if req.model != "gravity_gradient":
         raise RequestError(f"a wheel or a damper needs model gravity_gradient, found {req.model}", field="model")
     try:
@@ -72,7 +72,7 @@ def block_eigenvalues(gm) -> tuple[np.ndarray, np.ndarray]:
 def rigid_fields(moments, n_rad_s: float, model: str, roots=None) -> dict:
     """gyrostat_fields of the rigid body without wheel or damper, for either linear model (plain data).
 
-    roots : core.linear.principal_roots of the design, if the caller has them already."""
+    roots : core.linear.rigid_body.principal_roots of the design, if the caller has them already."""
     modes = rigid_damped_modes(moments, n_rad_s, model, roots=roots)
     slowest = min(m.decay_rate_1_s for m in modes)  # on-axis roots count as 0
     stable = slowest > EIGEN_TOL * n_rad_s
@@ -108,7 +108,7 @@ def stability_response(orbit, result, modes, eigenvalues, inertia: dict, moments
     """The StabilityResponse of a rigid body as plain data, in the model's field order.
 
     inertia : inertia_fields (or moments_fields) of the request's inertia; moments : its principal moments
-    (floats); eigenvalues : core.linear.analytic_eigenvalue_list. Serialised as it is (orjson): the bytes are
+    (floats); eigenvalues : core.linear.rigid_body.analytic_eigenvalue_list. Serialised as it is (orjson): the bytes are
     those of StabilityResponse(**it).model_dump_json(), without building its 29 models on every request
     (tests/app/test_stability_response.py checks both, for every example and for random designs).
     """
@@ -139,7 +139,7 @@ def stability_response(orbit, result, modes, eigenvalues, inertia: dict, moments
 def gyrostat_stability_response(req, principal, orbit, result, gm) -> StabilityResponse:
     """/v1/stability with a wheel or a damper: verdicts from the gyrostat's conditions or eigenvalues.
 
-    Without a damper the verdicts are the gyrostat conditions' (core.gyrostat.GyrostatConditions,
+    Without a damper the verdicts are the gyrostat conditions' (core.gyrostat.model.GyrostatConditions,
     docs/physics.md#gyrostat-stability); with one, the eigenvalues'. The region of the classic diagram
     only applies with hz = 0.
     """

@@ -6,8 +6,8 @@ import numpy as np
 from fastapi import APIRouter, Body, Request
 from starlette.responses import Response
 
-from core.gyrostat import gyrostat_stability_map
-from core.stability import REGION_NAMES, REGION_STABLE, VERDICTS, boundary_curves, stability_map
+from core.gyrostat.model import gyrostat_stability_map
+from core.stability.classification import REGION_NAMES, REGION_STABLE, VERDICTS, boundary_curves, stability_map
 
 from ..compute import run_heavy
 from ..cost import check_map_limits
@@ -21,7 +21,7 @@ router = APIRouter(prefix="/v1", tags=["stability-map"])
 
 WHEEL_REGION_REASON = (
     "a pitch wheel moves the roll-yaw boundaries: the rigid body's regions no longer apply; verdict holds the "
-    "gyrostat's (core.gyrostat.gyrostat_mode_codes)"
+    "gyrostat's (core.gyrostat.model.gyrostat_mode_codes)"
 )
 
 
@@ -41,7 +41,7 @@ async def stability_map_route(
 ) -> Response:
     """Classify a grid or a list of (Kx, Ky) points into the eight regions of the GG diagram.
 
-    With `wheel_parameter` h_hat = hz / (n Iz) != 0 the verdicts are the gyrostat's (core.gyrostat), so the
+    With `wheel_parameter` h_hat = hz / (n Iz) != 0 the verdicts are the gyrostat's (core.gyrostat.model), so the
     stable set moves with the wheel; region_id is then null.
     """
     count = check_map_limits(req, request.app.state.settings)

@@ -5,8 +5,7 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Body, Request
 
-from core.body_axes import alpha_to_principal, vectors_to_given
-from core.gravity_gradient import (
+from core.attitude.gravity_gradient import (
     gg_torque_at_attitude,
     gg_torque_linearised,
     gg_torque_point_masses,
@@ -14,6 +13,7 @@ from core.gravity_gradient import (
     point_mass_properties,
     radial_unit_vector,
 )
+from core.body.body_axes import alpha_to_principal, vectors_to_given
 
 from ..errors import LimitExceededError, RequestError
 from ..schemas.errors import ERROR_RESPONSES

@@ -2,7 +2,7 @@
 /v1/attitude/convert's models.
 
 A named convention is converted to the internal angles when the request is validated
-(core.conventions.to_internal), so a malformed quaternion or matrix is a 422 naming its field.
+(core.attitude.conventions.to_internal), so a malformed quaternion or matrix is a 422 naming its field.
 """
 
 from typing import Annotated, Any, Literal
@@ -10,8 +10,8 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import AfterValidator, ConfigDict, Field, PrivateAttr, WithJsonSchema, model_validator
 
-from core import conventions as attitude_conventions
-from core.frames import euler_123_singular
+from core.attitude import conventions as attitude_conventions
+from core.attitude.frames import euler_123_singular
 
 from ..errors import shown
 from .base import MAX_ANGLE_DEG, RequestModel, ResponseModel, add_to_schema, finite_number, given
@@ -83,7 +83,7 @@ FRAME_FIELD_DESCRIPTION = (
 REPRESENTATION_FIELD_DESCRIPTION = (
     "How the values describe A_B/F (frame F to body components): euler_123, euler_321, euler_313 (angles "
     "theta1, theta2, theta3 in rotation order, A = R_k(theta3) R_j(theta2) R_i(theta1)), quaternion_scalar_first "
-    "[q0, q1, q2, q3], quaternion_scalar_last [q1, q2, q3, q0] (Hamilton, as core.frames), or dcm (the 3x3 matrix)."
+    "[q0, q1, q2, q3], quaternion_scalar_last [q1, q2, q3, q0] (Hamilton, core.attitude.frames), dcm (the 3x3 matrix)."
 )
 
 
@@ -209,7 +209,7 @@ def _attitude_in_schema(schema: dict, cls) -> None:
 
 class AttitudeIn(AttitudeConvention):
     """An attitude of body relative to a reference frame, in a named convention; converted to the internal
-    1-2-3 angles of body relative to LVLH (core.conventions.to_internal) and echoed in the response."""
+    1-2-3 angles of body relative to LVLH (core.attitude.conventions.to_internal) and echoed in the response."""
 
     model_config = ConfigDict(json_schema_extra=_attitude_in_schema)
 

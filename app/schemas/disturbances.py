@@ -1,9 +1,9 @@
 """Disturbance torques (the `disturbances` list) and the /v1/pointing-budget request and response models.
 
 Each item has a `kind` and an optional `name` for the reports. Unit conversion (deg -> rad) happens
-here, once: `to_core(orbit)` returns the core.disturbances model in SI units. Vectors are in body
+here, once: `to_core(orbit)` returns the core.disturbances.models model in SI units. Vectors are in body
 axes unless the kind ends in _lvlh: the principal axes of the given inertia, or, in /v1/simulate with
-body_axes given, the given (structure) axes (turned by core.disturbances.in_principal_axes).
+body_axes given, the given (structure) axes (turned by core.disturbances.models.in_principal_axes).
 """
 
 import math
@@ -11,9 +11,9 @@ from typing import Annotated, Literal
 
 from pydantic import ConfigDict, Field, field_validator, model_validator
 
-from core import disturbances as dist
 from core._validate import utc_datetime64
-from core.atmosphere import AP_RANGE, DEFAULT_DATE, F107_RANGE_SFU, F107A_RANGE_SFU, msis_density
+from core.disturbances import models as dist
+from core.disturbances.atmosphere import AP_RANGE, DEFAULT_DATE, F107_RANGE_SFU, F107A_RANGE_SFU, msis_density
 from core.errors import InputError
 
 from .attitude import BodyAxes, vectors_in_field
@@ -221,7 +221,7 @@ Disturbance = Annotated[ConstantTorqueIn | HarmonicTorqueIn | AerodynamicIn | Ma
 
 
 def core_disturbances(items, orbit) -> list:
-    """The request's disturbances as core.disturbances models (SI units)."""
+    """The request's disturbances as core.disturbances.models models (SI units)."""
     return [d.to_core(orbit, d.name or f"{d.kind} {i}") for i, d in enumerate(items)]
 
 

@@ -4,7 +4,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from core.eccentric_pitch import MULTIPLIER_TOL
+from core.eccentric.pitch import MULTIPLIER_TOL
 
 from ..errors import LimitExceededError
 from .base import RequestModel, ResponseModel

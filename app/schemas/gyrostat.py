@@ -5,7 +5,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from core.gyrostat import WHEEL_PARAMETER, RateDamper, SphericalDamper
+from core.gyrostat.model import WHEEL_PARAMETER, RateDamper, SphericalDamper
 
 from .attitude import BodyAxes, vectors_in_field
 from .base import RequestModel, ResponseModel, vec3
@@ -72,7 +72,7 @@ class DampedModeOut(ResponseModel):
 
 
 def damped_mode_fields(m) -> dict:
-    """The fields of DampedModeOut for a core.gyrostat.DampedMode, in the model's order."""
+    """The fields of DampedModeOut for a core.gyrostat.model.DampedMode, in the model's order."""
     return {"eigenvalue": complex_fields(m.eigenvalue), "frequency_rad_s": m.frequency_rad_s,
             "decay_rate_1_s": m.decay_rate_1_s, "damping_ratio": m.damping_ratio,
             "time_constant_s": m.time_constant_s, "settling_time_s": m.settling_time_s,

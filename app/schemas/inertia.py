@@ -5,7 +5,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import AfterValidator, ConfigDict, Field, WithJsonSchema, model_validator
 
-from core.inertia import PrincipalInertia, checked_moments, inertia_from_input
+from core.body.inertia import PrincipalInertia, checked_moments, inertia_from_input
 
 from ..errors import shown
 from .base import MAX_INERTIA_KG_M2, RequestModel, ResponseModel, add_to_schema, exactly_one, finite_number, given
@@ -53,7 +53,7 @@ InertiaInput = Annotated[
                 "exactly one of inertia_kg_m2 and mass_model."
             ),
             "oneOf": [
-                # principal moments are positive (core.inertia.checked_moments); a tensor's entries any sign
+                # principal moments are positive (core.body.inertia.checked_moments); a tensor's entries any sign
                 {"type": "array", "items": {"type": "number", "exclusiveMinimum": 0, "maximum": MAX_INERTIA_KG_M2},
                  "minItems": 3, "maxItems": 3},
                 {
@@ -72,7 +72,7 @@ InertiaInput = Annotated[
 
 
 def core_inertia(value) -> PrincipalInertia:
-    """Principal moments and axes from the validated request value (core.inertia)."""
+    """Principal moments and axes from the validated request value (core.body.inertia)."""
     return inertia_from_input(value, "inertia_kg_m2")
 
 
@@ -187,7 +187,7 @@ def _fields(given_as: str, moments: list, dcm: list, note: str, mass_model: dict
 
 
 def given_moments(value) -> tuple[float, float, float] | None:
-    """The request's principal moments [Ix, Iy, Iz] (kg m^2), validated (core.inertia.checked_moments), or None
+    """The request's principal moments [Ix, Iy, Iz] (kg m^2), validated (core.body.inertia.checked_moments), or None
     for a tensor or a mass model, whose principal axes core_inertia finds.
 
     For a single design's answer: the moments as floats, without core_inertia's arrays."""

@@ -5,7 +5,7 @@ from typing import Annotated, Any, ClassVar, Literal
 import numpy as np
 from pydantic import ConfigDict, Field, PrivateAttr, model_validator
 
-from core import mass_models
+from core.body import mass_models
 
 from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, RequestModel, ResponseModel, add_to_schema, at_most_one, vec3
 
@@ -22,7 +22,7 @@ class _PartBase(RequestModel):
     _part: Any = PrivateAttr(None)
 
     def core_part(self):
-        """The core.mass_models.Part (built and checked when the request was validated)."""
+        """The core.body.mass_models.Part (built and checked when the request was validated)."""
         return self._part
 
 
@@ -137,13 +137,13 @@ class MassModelIn(RequestModel):
 
     @property
     def properties(self):
-        """core.mass_models.MassProperties of the parts."""
+        """core.body.mass_models.MassProperties of the parts."""
         return self._properties
 
 
 class MassModelTensor(list):
     """The inertia tensor (kg m^2) resolved from a request's mass_model: rows of a 3x3 list, as if given
-    as inertia_kg_m2, carrying the core.mass_models.MassProperties it came from."""
+    as inertia_kg_m2, carrying the core.body.mass_models.MassProperties it came from."""
 
     def __init__(self, properties):
         super().__init__(np.asarray(properties.inertia_tensor_kg_m2, dtype=float).tolist())

@@ -4,7 +4,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from core.mass_models import BOOM_XTOL_M
+from core.body.mass_models import BOOM_XTOL_M
 
 from .base import RequestModel, ResponseModel, vec3
 from .mass_model import MassModelIn

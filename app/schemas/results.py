@@ -52,7 +52,7 @@ def complex_fields(z) -> dict:
 
 
 def mode_fields(mode) -> dict:
-    """The fields of ModeOut for a core.linear.Mode, in the model's order."""
+    """The fields of ModeOut for a core.linear.rigid_body.Mode, in the model's order."""
     return {"name": mode.name, "frequency_rad_s": mode.frequency_rad_s, "period_s": mode.period_s,
             "growth_rate_1_s": mode.growth_rate_1_s, "eigenvalue": complex_fields(mode.eigenvalue)}
 

@@ -5,8 +5,8 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
-from core.bounded_motion import ANGLE_TOL_RAD, AXES, BOUNDED_ORBITS, BOUNDED_THRESHOLD_RAD
-from core.linear_validity import (
+from core.stability.bounded_motion import ANGLE_TOL_RAD, AXES, BOUNDED_ORBITS, BOUNDED_THRESHOLD_RAD
+from core.stability.linear_validity import (
     PITCH_AMPLITUDE_TOL_RAD,
     PITCH_MAX_AMPLITUDE_RAD,
     PITCH_REL_ERROR,
@@ -290,7 +290,7 @@ def simulation_out(req, report, planned_runs) -> SimulationOut:
     b, p = report.bounded, report.pitch
     return SimulationOut(
         method=(
-            "nonlinear model (core.nonlinear.simulate_nonlinear), started at rest relative to LVLH (alpha_dot = 0) "
+            "nonlinear model (core.simulation.nonlinear), started at rest relative to LVLH (alpha_dot = 0) "
             "from alpha0 = angle * axis; bounded when max over samples and axes of |alpha_i| <= threshold; "
             "bisection on [0, threshold]"
         ),

@@ -4,8 +4,8 @@ from typing import Annotated
 
 from pydantic import Field, model_validator
 
-from core.gyrostat import WHEEL_PARAMETER
-from core.stability import BOUNDARY_TOL
+from core.gyrostat.model import WHEEL_PARAMETER
+from core.stability.classification import BOUNDARY_TOL
 
 from .base import RequestModel, ResponseModel, bounded
 from .results import Conventions

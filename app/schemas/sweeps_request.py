@@ -7,7 +7,7 @@ from typing import Any, Literal
 from pydantic import Field, model_validator
 
 from core.orbit import Orbit
-from core.sweep_inputs import (
+from core.sweep.inputs import (
     GYROSTAT_QUANTITIES,
     QUANTITIES,
     TENSOR_QUANTITIES,

@@ -22,7 +22,7 @@ class ProgressOut(ResponseModel):
     eta_s: float | None = Field(description="Estimated time left at that rate (s).")
 
 
-# --- the summary of a finished sweep (core.sweep.summarise, app.sweeps.runner) -------------------
+# --- the summary of a finished sweep (core.sweep.runs.summarise, app.sweeps.runner) -------------------
 
 
 class Proportion(ResponseModel):
@@ -59,7 +59,7 @@ PERCENTILE_UNIT = "(unit of the column: rad, s for settling_time_s, dimensionles
 
 
 class Percentiles(ResponseModel):
-    """Percentiles over the runs with metrics (core.statistics.PERCENTILES) of the column's finite
+    """Percentiles over the runs with metrics (core.sweep.statistics.PERCENTILES) of the column's finite
     values; every entry is null when the column has no finite value in any run (e.g. every run is an
     error, or settling_time_s when no run settled)."""
 
@@ -139,7 +139,7 @@ class GridPointSummary(ResponseModel):
 
 
 class SweepSummary(ResponseModel):
-    """What a finished sweep found (core.sweep.summarise)."""
+    """What a finished sweep found (core.sweep.runs.summarise)."""
 
     runs: int = Field(description="Runs in the sweep (count).")
     runs_with_metrics: int = Field(description="Runs that produced metrics (count).")

@@ -44,7 +44,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from typing import Protocol
 
-from core.batch import available_workers
+from core.simulation.batch import available_workers
 
 from .tasks import run_chunk_task, warm_worker
 

@@ -7,10 +7,10 @@ import re
 
 import numpy as np
 
-from core.disturbance_tables import extensions
-from core.disturbances import AerodynamicTorque
+from core.disturbances.models import AerodynamicTorque
+from core.disturbances.tables import extensions
 from core.errors import InputError
-from core.simulation_inputs import DEFAULT_RTOL
+from core.simulation.inputs import DEFAULT_RTOL
 
 from ..cost import sweep_chunk_runs, sweep_run_seconds
 from ..errors import RequestError

@@ -2,7 +2,7 @@
 
 submit() stores a queued job and wakes the runner. The runner takes jobs oldest first:
 
-1. draw every run's inputs once (core.sweep_inputs.draw_inputs, one seeded generator) and
+1. draw every run's inputs once (core.sweep.inputs.draw_inputs, one seeded generator) and
    store them cut into chunks, in one transaction: GG_SWEEP_CHUNK_RUNS runs each, or fewer when
    the cost estimate of a run says a chunk would take more than planning.CHUNK_SLICE_FRACTION of
    GG_SWEEP_SLICE_S (planning.chunks_for);
@@ -10,7 +10,7 @@ submit() stores a queued job and wakes the runner. The runner takes jobs oldest 
    completes (progress: runs done, rate, time left);
 3. check the cancel flag (DELETE) every backends.POLL_S: a cancelled job's running chunks are
    stopped at once (the local pool's worker processes are terminated); when every chunk is in,
-   summarise (core.sweep.summarise) and store the summary: state done.
+   summarise (core.sweep.runs.summarise) and store the summary: state done.
 
 Owners take turns: when API keys are on, each job belongs to its key; the next job is the oldest
 of the key served least recently, and a running job yields after GG_SWEEP_SLICE_S when another
@@ -46,9 +46,9 @@ from pathlib import Path
 
 import numpy as np
 
-from core.stability import VERDICTS
-from core.sweep import VALUE_COLUMNS, summarise
-from core.sweep_inputs import draw_inputs
+from core.stability.classification import VERDICTS
+from core.sweep.inputs import draw_inputs
+from core.sweep.runs import VALUE_COLUMNS, summarise
 
 from ..errors import NotFoundError, QueueFullError, ServerBusyError
 from ..schemas.inertia import core_inertia

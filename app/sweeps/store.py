@@ -144,7 +144,7 @@ def _array(blob, width) -> np.ndarray:
 
 def _metrics_array(blob, rows: int, width: int) -> np.ndarray:
     """A chunk's metrics, (rows, width); a chunk stored before columns were appended to
-    core.sweep.VALUE_COLUMNS (fewer columns) comes back with NaN in the new ones."""
+    core.sweep.runs.VALUE_COLUMNS (fewer columns) comes back with NaN in the new ones."""
     a = np.frombuffer(blob, dtype="<f8")
     stored = a.size // max(rows, 1)
     if rows == 0 or stored >= width:

@@ -15,8 +15,8 @@ import orjson
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from core.stability import VERDICTS
-from core.sweep import COL
+from core.stability.classification import VERDICTS
+from core.sweep.runs import COL
 
 from ..arrow_io import BatchStreamWriter, column_array
 

@@ -1,9 +1,9 @@
-"""The function every backend runs on a chunk: core.sweep.run_chunk on one payload.
+"""The function every backend runs on a chunk: core.sweep.runs.run_chunk on one payload.
 
 Kept import-light (core only) so a Dask worker or a spawned pool process loads little.
 """
 
-from core.sweep import run_chunk
+from core.sweep.runs import run_chunk
 
 
 def run_chunk_task(payload: dict):
@@ -23,6 +23,6 @@ def run_chunk_task(payload: dict):
 
 def warm_worker() -> float:
     """Load the compiled kernels in a fresh worker process (numba's cache); the time taken (s)."""
-    from core.nonlinear import warm_up
+    from core.simulation.nonlinear import warm_up
 
     return warm_up()

@@ -3,7 +3,7 @@
 Coefficients of Hairer, Norsett and Wanner, "Solving Ordinary Differential Equations I",
 2nd ed., Sec. II.10, as distributed with Hairer's Fortran DOP853 and scipy
 (scipy/integrate/_ivp/dop853_coefficients.py), written here as the nearest float64 values
-(tests/core/test_nonlinear.py checks them against scipy's). Stages 0-11 make the step,
+(tests/core/simulation/test_nonlinear.py checks them against scipy's). Stages 0-11 make the step,
 stage 12 is f(t + h, y_new) (first-same-as-last), stages 13-15 exist only for dense output.
 """
 

@@ -6,7 +6,7 @@ several files would keep running stale machine code after an edit. So everything
 lives here; the only compiled-in inputs from elsewhere are the DOP853 tableau (published
 constants, checked against scipy's by the tests) and the clock (clock.monotonic_s, a call of
 clock_gettime that will not change). Every function is nogil, so threads run
-them in parallel (core.batch), and uses numpy's error model: a division by zero gives inf or
+them in parallel (core.simulation.batch), and uses numpy's error model: a division by zero gives inf or
 NaN, which the integrator reports as a status, instead of raising.
 
 1. Equations of motion, tau = n t units (rhs). State y = [q0, q1, q2, q3, w1, w2, w3] (+ [z]
@@ -51,14 +51,14 @@ NaN, which the integrator reports as a status, instead of raising.
    integrate picks the copy from ext.
 
 3. Running metrics for runs that keep no samples (update_metrics): max |alpha_x|, |alpha_y|,
-   |alpha_z| (1-2-3 angles as core.frames.euler_123_from_dcm), the largest rotation from LVLH
+   |alpha_z| (1-2-3 angles as core.attitude.frames.euler_123_from_dcm), the largest rotation from LVLH
    2 acos(|q0| / |q|) (overall and over a final window), when it last settled below a threshold,
    and on a circular orbit the Jacobi integral J / n^2 with the wheel's and sphere's terms
    (docs/physics.md#jacobi-integral): its first and last value, max |J - J0|, max |J| and the
    largest rise between samples (J never rises with a damper, up to integration error).
 
 4. Time-history columns from stored states (history_columns): the quantities of
-   core.simulate.history_from_states (numpy, the reference the tests compare with) in one pass
+   core.simulation.linear.history_from_states (numpy, the reference the tests compare with) in one pass
    per sample; on an eccentric orbit the LVLH rate and radius come from the integrated E.
 """
 
@@ -67,8 +67,8 @@ import math
 import numpy as np
 from numba import njit
 
-from .clock import CHECK_MASK, monotonic_s
-from .dop853_tableau import E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED, A, B, C, D
+from core.integrators.clock import CHECK_MASK, monotonic_s
+from core.integrators.dop853_tableau import E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED, A, B, C, D
 
 # ---------------------------------------------------------------- 1. equations of motion
 
@@ -88,7 +88,7 @@ I_Z = 7
 def c_and_o(q0, q1, q2, q3, inv):
     """c = A e1 and o = A e3 of the quaternion q, times inv (1 / q.q, or 1.0 for a unit q).
 
-    The first and third columns of core.frames.dcm_from_quaternion, the one place the
+    The first and third columns of core.attitude.frames.dcm_from_quaternion, the one place the
     compiled code turns a quaternion into them: c is the direction to the attracting centre
     (LVLH x) and o the orbit normal (LVLH z) in body axes. Returns (c1, c2, c3, o1, o2, o3).
     """
@@ -466,7 +466,7 @@ def _specialised_integrator(kind):
     body's, for ~15 more flops per evaluation (benchmarks/RESULTS.md, per-step cost). numba's cache
     keeps the copies apart and reuses them across processes: its index key hashes the closure's
     cell, an int (a dispatcher there would carry a per-process uuid into the key, so the cache
-    would never hit; tests/core/test_integrator_specialised.py checks this).
+    would never hit; tests/core/integrators/test_integrator_specialised.py checks this).
     """
 
     @njit(cache=True, nogil=True, error_model="numpy")
@@ -659,7 +659,7 @@ M_MAX_ROT_LAST: the largest rotation over the samples at tau >= M_LAST_FROM_TAU 
 @njit(cache=True, nogil=True, error_model="numpy")
 def jacobi_over_n2(y, params, ext):
     """Jacobi integral over n^2 (kg m^2 over the largest moment): 1/2 wr.I wr + 3/2 c.I c - 1/2 o.I o,
-    with a wheel - h.o / n and a spherical damper + 1/2 Jd |w + s - o|^2 (core.gyrostat.jacobi_integral)."""
+    with a wheel - h.o / n and a spherical damper + 1/2 Jd |w + s - o|^2 (core.gyrostat.model.jacobi_integral)."""
     q0, q1, q2, q3 = y[0], y[1], y[2], y[3]
     c1, c2, c3, o1, o2, o3 = c_and_o(q0, q1, q2, q3, 1.0 / (q0 * q0 + q1 * q1 + q2 * q2 + q3 * q3))
     ix, iy, iz = params[P_IX], params[P_IY], params[P_IZ]
@@ -729,7 +729,7 @@ def history_columns(y, tau, params, moments, n, mu, a, singular_tol, q_out, alph
     n : float  Mean motion (rad/s).  mu : float  Gravitational parameter (m^3/s^2).
     a : float  Semi-major axis (m).
     singular_tol : float  |cos(alpha_y)| below which the 1-2-3 angles are singular
-        (core.frames.EULER_SINGULARITY_TOL, passed at run time so the cache never keeps a stale value).
+        (core.attitude.frames.EULER_SINGULARITY_TOL, passed at run time so the cache never keeps a stale value).
     q_out, alpha, alpha_dot, omega, torque : (N, 4), (N, 3) x 4  Outputs: unit quaternion,
         angles (rad), their rates (rad/s), inertial rate (rad/s), GG torque (N m).
     jac : (N,) array  Jacobi integral (J), filled on a circular orbit with the GG torque.
@@ -749,7 +749,7 @@ def history_columns(y, tau, params, moments, n, mu, a, singular_tol, q_out, alph
         norm_error = max(norm_error, abs(qn - 1.0))
         q0, q1, q2, q3 = y[k, 0] / qn, y[k, 1] / qn, y[k, 2] / qn, y[k, 3] / qn
         q_out[k, 0], q_out[k, 1], q_out[k, 2], q_out[k, 3] = q0, q1, q2, q3
-        # entries of core.frames.dcm_from_quaternion: c = (d00, d10, d20), o = (d02, d12, d22)
+        # entries of core.attitude.frames.dcm_from_quaternion: c = (d00, d10, d20), o = (d02, d12, d22)
         d00, d10, d20, d02, d12, d22 = c_and_o(q0, q1, q2, q3, 1.0)
         d11 = q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3
         d21 = 2.0 * (q2 * q3 - q0 * q1)

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 
-from .kernels import M_J0, M_J_LAST, M_LAST_FROM_TAU, M_MAX_RISE, M_SETTLED_TAU, M_THRESHOLD, N_METRICS
+from core.integrators.kernels import M_J0, M_J_LAST, M_LAST_FROM_TAU, M_MAX_RISE, M_SETTLED_TAU, M_THRESHOLD, N_METRICS
 
 
 def new_metrics(threshold_rad: float = math.inf, last_from_tau: float = math.inf) -> np.ndarray:

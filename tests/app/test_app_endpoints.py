@@ -13,15 +13,15 @@ from app.schemas.results import CONVENTIONS
 from app.schemas.simulate import SimulateResponse
 from app.schemas.stability_map import StabilityMapResponse
 from app.settings import Settings
+from core.attitude.gravity_gradient import gg_torque_at_attitude, gg_torque_linearised, gg_torque_point_masses
+from core.body.inertia import k_parameters
 from core.constants import BODIES, MU_EARTH_M3_S2, R_EARTH_M
-from core.gravity_gradient import gg_torque_at_attitude, gg_torque_linearised, gg_torque_point_masses
-from core.inertia import k_parameters
-from core.linear import analytic_eigenvalues, linear_model, state_matrix
-from core.nonlinear import simulate_nonlinear
+from core.linear.rigid_body import analytic_eigenvalues, linear_model, state_matrix
 from core.orbit import circular_orbit
-from core.simulate import simulate_linear
-from core.simulation_inputs import sample_times
-from core.stability import boundary_curves, classify, stability_map
+from core.simulation.inputs import sample_times
+from core.simulation.linear import simulate_linear
+from core.simulation.nonlinear import simulate_nonlinear
+from core.stability.classification import boundary_curves, classify, stability_map
 
 from .conftest import LAGRANGE
 
@@ -225,7 +225,7 @@ def test_simulate_nonlinear_matches_core(client):
     expected = simulate_nonlinear(MOMENTS, ORBIT, np.full(3, DEG), np.zeros(3), t).columns()
     series = body["series"]
     assert list(series) == list(expected)
-    for name, column in expected.items():  # exact: one code path (core.nonlinear) run twice in one process
+    for name, column in expected.items():  # exact: one code path (core.simulation.nonlinear) run twice in one process
         np.testing.assert_array_equal(np.array(series[name], dtype=float), column, err_msg=name)
     assert series["time_s"][0] == 0.0 and series["time_s"][-1] == pytest.approx(2 * ORBIT.period_s, rel=1e-15)
     assert len({len(v) for v in series.values()}) == 1

@@ -16,9 +16,11 @@ APP = Path(__file__).resolve().parents[2] / "app"
 SCHEMA_ALLOWED = {"typing", "math", "dataclasses", "pydantic", "numpy", "core", "app.errors", "app.schemas"}
 """What a schema module may import: pydantic models, typing, light numpy for unit conversion, core's
 types, constants and validators, the error types, and each other."""
-SCHEMA_FORBIDDEN_CORE = {"core.simulate", "core.nonlinear", "core.integrators", "core.batch_stability",
-                         "core.batch_simulate", "core.batch", "core.sweep", "core.linear", "core.gravity_gradient",
-                         "core.orientations"}
+SCHEMA_FORBIDDEN_CORE = {"core.simulation.linear", "core.simulation.nonlinear", "core.integrators",
+                         "core.stability.batch",
+                         "core.simulation.batch", "core.sweep.runs", "core.linear.rigid_body",
+                         "core.attitude.gravity_gradient",
+                         "core.body.orientations"}
 """Core modules that compute (simulate, classify in bulk, sweep): routers and app modules call them, not schemas."""
 
 
@@ -51,7 +53,7 @@ def test_schemas_import_only_models_types_and_each_other():
 
 
 @pytest.mark.parametrize("module", ["orjson", "csv", "fastapi.exceptions", "app.responses", "app.cost",
-                                    "core.batch_stability", "core.nonlinear"])
+                                    "core.stability.batch", "core.simulation.nonlinear"])
 def test_the_schema_rule_can_fail(module):
     assert not _allowed(module)
 

@@ -36,7 +36,7 @@ def test_kernels_are_compiled_before_the_port_opens(running_server):
     assert log.index("Waiting for application startup") < ready < log.index("Uvicorn running on"), log
     with httpx.Client(base_url=running_server.base, timeout=30) as c:
         metrics = c.get("/metrics").text
-    for module in ("core.nonlinear", "core.eccentric_pitch"):
+    for module in ("core.simulation.nonlinear", "core.eccentric.chart"):
         assert f'gg_warm_up_seconds{{module="{module}"}}' in metrics, metrics
 
 
@@ -50,10 +50,10 @@ def test_warm_up_is_recorded_per_app_and_absent_when_off(tmp_path):
     app = create_app(Settings(warm_up=True, access_log=False, sweeps_db_path=str(tmp_path / "on.sqlite3")))
     for _ in range(2):  # a second start-up of the same app reuses its gauge
         with TestClient(app) as c:
-            assert set(app.state.warm_up_s) == {"core.nonlinear", "core.eccentric_pitch"}
+            assert set(app.state.warm_up_s) == {"core.simulation.nonlinear", "core.eccentric.chart"}
             assert all(s > 0 for s in app.state.warm_up_s.values())
             assert kernels.integrate.signatures and kernels.history_columns.signatures
-            assert 'gg_warm_up_seconds{module="core.nonlinear"}' in c.get("/metrics").text
+            assert 'gg_warm_up_seconds{module="core.simulation.nonlinear"}' in c.get("/metrics").text
     off = create_app(Settings(warm_up=False, access_log=False, sweeps_db_path=str(tmp_path / "off.sqlite3")))
     with TestClient(off) as c:
         assert off.state.warm_up_s == {} and "gg_warm_up_seconds{" not in c.get("/metrics").text

@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from core.body_axes import alpha_to_given, alpha_to_principal, vectors_to_given
+from core.attitude.frames import a_123, dcm_from_quaternion
+from core.attitude.gravity_gradient import gg_torque_tensor
+from core.body.body_axes import alpha_to_given, alpha_to_principal, vectors_to_given
+from core.body.inertia import principal_axes
 from core.constants import MU_EARTH_M3_S2
-from core.frames import a_123, dcm_from_quaternion
-from core.gravity_gradient import gg_torque_tensor
-from core.inertia import principal_axes
 
 # A tensor in structure axes: principal moments 100, 200, 250 kg m^2 about axes tilted by tens of degrees
 ROTATION = dcm_from_quaternion(np.array([0.9, 0.25, -0.3, 0.2]))
@@ -146,7 +146,7 @@ def test_convert_given_to_given_in_another_frame_keeps_the_body(client):
         "values": q, "from": {"frame": "vvlh", "representation": "quaternion_scalar_first"},
         "to": {"frame": "lvlh", "representation": "euler_123"}}).json()
     # not modulo 2 pi on purpose: alpha_z is at the cut (pi), and both paths must give it on the same side
-    # (the given-axes path once gave -3.1415926535897927 where the plain one gave pi: core.frames.canonical_angle)
+    # (the given-axes path once gave -3.1415926535897927 where the plain one gave pi: canonical_angle)
     assert with_body["to"]["values"][2] == without["to"]["values"][2] == np.pi
     np.testing.assert_allclose(with_body["to"]["values"], without["to"]["values"], rtol=0, atol=ROUNDING_RAD)
     assert without["inertia"] is None

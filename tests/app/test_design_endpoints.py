@@ -15,10 +15,10 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from core import conventions as cv
+from core.attitude import conventions as cv
+from core.attitude.frames import a_123, dcm_from_quaternion
+from core.attitude.gravity_gradient import gg_torque_point_masses
 from core.constants import MU_EARTH_M3_S2
-from core.frames import a_123, dcm_from_quaternion
-from core.gravity_gradient import gg_torque_point_masses
 from core.orbit import circular_orbit
 from tests.strategies import distinct_moments, euler_angles, nonphysical_rows, physical_moments, unit_quaternions
 
@@ -684,7 +684,7 @@ def test_conversions_round_trip_through_the_endpoint(client, rep_angles, f_in, f
                                    atol=1e-9 if unit == "deg" else 1e-11)
     np.testing.assert_allclose(back["internal"]["dcm_body_from_lvlh"], there["internal"]["dcm_body_from_lvlh"],
                                atol=1e-13)
-    # the internal attitude is what core.conventions says
+    # the internal attitude is what core.attitude.conventions says
     want = cv.to_internal(angles, f_in, rep_in)
     got = np.asarray(there["internal"]["alpha_rad"])
     np.testing.assert_allclose(a_123(got), a_123(want.alpha_123_rad), rtol=0, atol=1e-13)

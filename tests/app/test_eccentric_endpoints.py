@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from app.schemas.eccentric import CHART_EXAMPLES, LINEAR_MODEL_EXAMPLES, PITCH_EXAMPLES, EccentricLinearModelOut
-from core import eccentric_librations as el
-from core import eccentric_pitch as ep
+from core.eccentric import chart as ec
+from core.eccentric import librations as el
+from core.eccentric import pitch as ep
 
 from .conftest import make_client
 
@@ -19,7 +20,7 @@ DETUNED = [100.0, 300.0, 350.0]
 
 @pytest.fixture(scope="module")
 def client():
-    ep.warm_up()
+    ec.warm_up()
     with make_client() as c:
         yield c
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from app.schemas.gyrostat import DAMPER_EXAMPLES, EQUILIBRIA_EXAMPLES
-from core.damper_tuning import rate_damper_design, tune_damper
-from core.frames import dcm_from_quaternion
+from core.attitude.frames import dcm_from_quaternion
+from core.gyrostat.damper_tuning import rate_damper_design, tune_damper
 from core.orbit import circular_orbit
 
 from .conftest import LAGRANGE

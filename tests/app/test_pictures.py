@@ -12,9 +12,9 @@ from app.pictures.diagram import LABEL_AT, REGION_COLORS, stability_diagram
 from app.pictures.render import figure_bytes
 from app.pictures.time_history import time_history_figure
 from core.orbit import circular_orbit
-from core.simulate import simulate_linear
-from core.simulation_inputs import sample_times
-from core.stability import region_ids
+from core.simulation.inputs import sample_times
+from core.simulation.linear import simulate_linear
+from core.stability.classification import region_ids
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 COLOR_TOL = 0.02

@@ -13,7 +13,7 @@ from matplotlib.image import imread
 
 from app.pictures.diagram import AXES_RECT, LABEL_AT, REGION_COLORS
 from app.schemas.simulate import SIMULATE_EXAMPLES
-from core.stability import region_ids
+from core.stability.classification import region_ids
 
 from .conftest import LAGRANGE, make_client
 
@@ -227,7 +227,7 @@ def test_a_diverging_linear_solution_is_clipped_not_flattening_the_rest(client):
 
 
 def test_time_history_draws_both_models_on_an_eccentric_orbit(client):
-    # the linear model is linearised about the periodic pitch libration (core.eccentric_linear)
+    # the linear model is linearised about the periodic pitch libration (core.eccentric.linear)
     body = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"eccentricity": 0.01, "perigee_altitude_km": 500.0},
             "initial": {"alpha_deg": [1.0, 1.0, 1.0]}, "duration": {"orbits": 2}, "samples": 401,
             "models": ["nonlinear", "linear"], "format": "png"}

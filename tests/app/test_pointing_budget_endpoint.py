@@ -1,4 +1,4 @@
-"""POST /v1/pointing-budget and /v1/plots/pointing-budget: the web layer over core.pointing_budget."""
+"""POST /v1/pointing-budget and /v1/plots/pointing-budget: the web layer over core.pointing.budget."""
 
 import math
 
@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from app.schemas.disturbances import POINTING_BUDGET_EXAMPLES
-from core import disturbances as dist
+from core.disturbances import models as dist
 from core.orbit import circular_orbit
-from core.pointing_budget import pointing_budget
+from core.pointing.budget import pointing_budget
 
 from .conftest import LAGRANGE
 
@@ -98,7 +98,7 @@ def test_msis_density_is_used(client):
     r = client.post("/v1/pointing-budget", json=body)
     assert r.status_code == 200, r.text
     tq = r.json()["sources"][0]["harmonics"][0]["torque_cos_n_m"]
-    from core.atmosphere import msis_density
+    from core.disturbances.atmosphere import msis_density
 
     orbit = circular_orbit(altitude_m=500e3)
     rho = msis_density(500e3, f107_sfu=150.0, f107a_sfu=150.0, ap=3.0)
@@ -190,8 +190,8 @@ def test_nonlinear_check_that_stops_comes_back_as_data(client):
 
 # --- body_axes given ----------------------------------------------------------------------------
 
-from core.frames import dcm_from_quaternion  # noqa: E402
-from core.inertia import principal_axes  # noqa: E402
+from core.attitude.frames import dcm_from_quaternion  # noqa: E402
+from core.body.inertia import principal_axes  # noqa: E402
 
 TURN = dcm_from_quaternion(np.array([0.9, 0.25, -0.3, 0.2]))
 TENSOR = (TURN.T @ np.diag([100.0, 200.0, 250.0]) @ TURN).tolist()
@@ -273,7 +273,7 @@ def test_an_nrlmsis_date_that_names_no_fixed_time_is_422(client, date):
 
 
 def test_the_spec_states_the_bounds_nrlmsis_is_valid_for(client):
-    from core.atmosphere import AP_RANGE, F107_RANGE_SFU, F107A_RANGE_SFU
+    from core.disturbances.atmosphere import AP_RANGE, F107_RANGE_SFU, F107A_RANGE_SFU
 
     spec = client.get("/openapi.json").json()["components"]["schemas"]["AtmosphereIn"]["properties"]
     for name, (lo, hi) in {"f107_sfu": F107_RANGE_SFU, "f107a_sfu": F107A_RANGE_SFU, "ap": AP_RANGE}.items():
@@ -284,7 +284,7 @@ def test_the_spec_states_the_bounds_nrlmsis_is_valid_for(client):
 def test_the_bounds_of_the_atmosphere_answer_200_with_finite_numbers(client, altitude_km):
     """Every corner of the (F10.7, F10.7a, Ap) box the spec states: 200, all finite
     (the old maximum F10.7 = 1000 answered 422 'found nan')."""
-    from core.atmosphere import AP_RANGE, F107_RANGE_SFU, F107A_RANGE_SFU
+    from core.disturbances.atmosphere import AP_RANGE, F107_RANGE_SFU, F107A_RANGE_SFU
 
     for f107 in F107_RANGE_SFU:
         for f107a in F107A_RANGE_SFU:

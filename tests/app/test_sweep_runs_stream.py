@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 from app.sweeps.store import SweepStore
-from core.sweep import VALUE_COLUMNS
-from core.sweep_inputs import QUANTITIES
+from core.sweep.inputs import QUANTITIES
+from core.sweep.runs import VALUE_COLUMNS
 
 from .server_process import uvicorn_server
 

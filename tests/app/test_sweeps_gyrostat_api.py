@@ -10,10 +10,10 @@ from fastapi.testclient import TestClient
 
 from app.main import create_app
 from app.settings import Settings
-from core.gyrostat import rate_damper
-from core.nonlinear import simulate_metrics
+from core.gyrostat.model import rate_damper
 from core.orbit import circular_orbit
-from core.simulation_inputs import sample_times
+from core.simulation.inputs import sample_times
+from core.simulation.nonlinear import simulate_metrics
 
 DAMPED = {
     "inertia_kg_m2": [100.0, 200.0, 250.0],
@@ -96,7 +96,7 @@ def _run_table_has_the_gyrostat_inputs_and_damping_columns(damped):
 
 
 def _a_damped_row_is_the_core_simulation(damped):
-    """Row 5 of the table rerun with core.nonlinear.simulate_metrics gives the same numbers."""
+    """Row 5 of the table rerun with core.simulation.nonlinear.simulate_metrics gives the same numbers."""
     _, rows = damped
     r = rows[5]
     orbit = circular_orbit(altitude_m=500e3)
@@ -125,7 +125,7 @@ def test_disturbances_run_in_a_sweep_and_a_coefficient_needs_a_damper(client):
 def test_a_chunk_stored_with_fewer_metric_columns_reads_with_nan_in_the_new_ones():
     """Jobs finished before the damping columns were appended stay readable."""
     from app.sweeps.store import _metrics_array
-    from core.sweep import PLAIN_COLUMNS, VALUE_COLUMNS
+    from core.sweep.runs import PLAIN_COLUMNS, VALUE_COLUMNS
 
     old = np.arange(2.0 * len(PLAIN_COLUMNS)).reshape(2, -1)
     got = _metrics_array(old.astype("<f8").tobytes(), 2, len(VALUE_COLUMNS))
@@ -136,9 +136,9 @@ def test_a_chunk_stored_with_fewer_metric_columns_reads_with_nan_in_the_new_ones
 def test_a_sweep_in_given_axes_turns_each_runs_inputs(client):
     """One run at the nominal tensor: with body_axes given it is the principal-axes run of the turned inputs, and
     its rerun body says body_axes given."""
-    from core.body_axes import rates_to_principal, vectors_to_principal
-    from core.frames import dcm_from_quaternion
-    from core.inertia import principal_axes
+    from core.attitude.frames import dcm_from_quaternion
+    from core.body.body_axes import rates_to_principal, vectors_to_principal
+    from core.body.inertia import principal_axes
 
     turn = dcm_from_quaternion(np.array([0.9, 0.25, -0.3, 0.2]))
     tensor = (turn.T @ np.diag([100.0, 200.0, 250.0]) @ turn).tolist()

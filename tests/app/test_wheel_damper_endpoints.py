@@ -7,7 +7,8 @@ import pytest
 
 from app.schemas.gyrostat import MAX_DAMPER_N_M_S
 from app.schemas.stability import STABILITY_EXAMPLES
-from core.gyrostat import (
+from core.body.inertia import k_parameters
+from core.gyrostat.model import (
     DAMPER_COEFFICIENT_RANGE,
     DAMPER_INERTIA_RANGE,
     RateDamper,
@@ -15,10 +16,9 @@ from core.gyrostat import (
     gyrostat_conditions,
     gyrostat_state_matrix,
 )
-from core.inertia import k_parameters
-from core.linear import analytic_eigenvalues, state_matrix
+from core.linear.rigid_body import analytic_eigenvalues, state_matrix
 from core.orbit import circular_orbit
-from core.stability import classify
+from core.stability.classification import classify
 
 from .conftest import LAGRANGE
 
@@ -230,7 +230,7 @@ def test_the_budget_of_a_rate_damper_given_either_way_is_the_same(client):
     old = client.post("/v1/pointing-budget", json={**LAGRANGE, "disturbances": LEAK, "rate_damping_n_m_s": d}).json()
     new = client.post("/v1/pointing-budget", json={**LAGRANGE, "disturbances": LEAK,
                                                    "damper": {"kind": "rate", "coefficients_n_m_s": d}}).json()
-    # the same A (core.gyrostat adds -D/I to the rate rows as gravity_gradient_plant does): to rounding
+    # the same A (core.gyrostat.model adds -D/I to the rate rows as gravity_gradient_plant does): to rounding
     np.testing.assert_allclose(new["total"]["static_rad"], old["total"]["static_rad"], rtol=1e-12, atol=0)
     assert "gyrostat" in new["model"] and "rate damper" in new["model"]
 
@@ -273,7 +273,7 @@ def test_the_nonlinear_check_integrates_the_wheel_and_sphere(client):
     r = client.post("/v1/pointing-budget", json=POINTING_BUDGET_EXAMPLES["pitch_wheel_and_spherical_damper"]["value"])
     assert r.status_code == 200, r.text
     chk = r.json()["nonlinear_check"]
-    assert chk["success"] and chk["damped"] and chk["method"].startswith("core.nonlinear.simulate_nonlinear")
+    assert chk["success"] and chk["damped"] and chk["method"].startswith("core.simulation.nonlinear.simulate_nonlinear")
     # angles ~1e-3 rad: nonlinear terms are second order, ~1e-3 of the angle; 4 orbits from the linear steady state
     np.testing.assert_allclose(chk["peak_rad"], chk["linear_peak_rad"], rtol=1e-2, atol=1e-2 * max(chk["peak_rad"]))
 
@@ -282,9 +282,9 @@ def test_the_nonlinear_check_integrates_the_wheel_and_sphere(client):
 
 def _eigen_verdict(kx, ky, h_hat):
     """Roll-yaw verdict of a real body with these K and a wheel hz = h_hat n Iz, from the eigenvalues of
-    core.gyrostat's state matrix (a second method beside the conditions the map uses)."""
-    from core.gyrostat import gyrostat_linear_model
-    from core.inertia import moments_from_k
+    core.gyrostat.model's state matrix (a second method beside the conditions the map uses)."""
+    from core.body.inertia import moments_from_k
+    from core.gyrostat.model import gyrostat_linear_model
 
     m = 100.0 * np.array(moments_from_k(kx, ky), dtype=float)
     lam = gyrostat_linear_model(m, N, [0.0, 0.0, h_hat * N * m[2]]).eigenvalues

@@ -114,7 +114,7 @@ def main() -> None:  # pragma: no cover - a table for people: python -m tests.co
     """The issue's design against the reference: slowest decay rate by eig, by core, exactly, per coefficient."""
     import numpy as np
 
-    from core.gyrostat import RateDamper, SphericalDamper, block_states, gyrostat_linear_model
+    from core.gyrostat.model import RateDamper, SphericalDamper, block_states, gyrostat_linear_model
     from core.orbit import circular_orbit
 
     n = circular_orbit(altitude_m=500e3).mean_motion_rad_s

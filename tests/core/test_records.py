@@ -6,11 +6,11 @@ import inspect
 import pytest
 
 from core._records import frozen_dataclass
-from core.gyrostat import DampedMode
-from core.inertia import PrincipalInertia
-from core.linear import Mode
+from core.body.inertia import PrincipalInertia
+from core.gyrostat.model import DampedMode
+from core.linear.rigid_body import Mode
 from core.orbit import Orbit
-from core.stability import Condition, StabilityResult
+from core.stability.classification import Condition, StabilityResult
 
 USERS = (Mode, DampedMode, Condition, StabilityResult, Orbit, PrincipalInertia)
 

@@ -1,0 +1,4 @@
+"""Pointing budgets.
+
+budget: the steady periodic response of the linear model to the disturbance torques, per source.
+"""
