@@ -233,3 +233,43 @@ def sweep_chunk_runs(run_s: float, target_s: float, most: int) -> int:
     if not run_s > 0.0 or not math.isfinite(run_s):
         return max(1, int(most)) if run_s == 0.0 else 1
     return int(min(max(1, int(most)), max(1.0, math.floor(target_s / run_s))))
+
+
+# --- the pointing budget's Monte Carlo ----------------------------------------------------------
+
+LINEAR_NOISE_STEP_COST = 0.3
+"""Work of one member's step of one noise source in the linear Monte Carlo (a small matrix product and its
+normal draws, vectorised over the members), in plain step attempts: measured ~0.5 us (2,000 members, 1,530
+steps, one white source on the rate-damped (100, 200, 250) kg m^2 body: 0.77-1.3 s with two indices)."""
+LINEAR_INDEX_STEP_COST = 0.05
+"""Work of one index per member and sample (the trapezoidal integral and the interpolations), in plain attempts."""
+SINUSOID_ATTEMPTS_PER_CYCLE = 5.0
+"""Step attempts per cycle of the fastest noise sinusoid in the nonlinear Monte Carlo (rtol 1e-7: measured ~7)."""
+
+
+def monte_carlo_work(runs: int, samples: int, indices: int, noises: int, model: str, per_member: dict | None = None,
+                     fastest_over_n: float = 0.0, orbits: float = 1.0) -> float:
+    """Estimated work of a Monte Carlo of the budget (plain-body step attempts).
+
+    linear: runs x samples x (LINEAR_NOISE_STEP_COST per noise source + LINEAR_INDEX_STEP_COST per index);
+    nonlinear: runs x (design_work of one member (per_member), with at least SINUSOID_ATTEMPTS_PER_CYCLE
+    attempts per cycle of the fastest sinusoid, fastest_over_n cycles per orbit, times its cost per attempt),
+    plus the same index work.
+    """
+    index_work = runs * samples * LINEAR_INDEX_STEP_COST * indices
+    if model == "linear":
+        return runs * samples * LINEAR_NOISE_STEP_COST * noises + index_work
+    w = per_member or {"attempts": 0.0, "cost_per_attempt": 1.0}
+    attempts = max(w["attempts"], SINUSOID_ATTEMPTS_PER_CYCLE * fastest_over_n * orbits)
+    return runs * attempts * w["cost_per_attempt"] + index_work
+
+
+def check_monte_carlo_work(work: float, settings, runs: int, model: str) -> None:
+    """Refuse (LimitExceededError, 422 naming statistics.monte_carlo.runs) a Monte Carlo whose work is over
+    GG_MAX_MONTE_CARLO_WORK."""
+    if work > settings.max_monte_carlo_work:
+        fewer = max(1, int(runs * settings.max_monte_carlo_work / work))
+        raise LimitExceededError(
+            f"the Monte Carlo needs about {work:.3g} integrator steps' work ({runs} {model} members); the limit is "
+            f"{settings.max_monte_carlo_work} (GG_MAX_MONTE_CARLO_WORK): ask for at most about {fewer} runs, "
+            "longer windows or the linear model", field="statistics.monte_carlo.runs")

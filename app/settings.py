@@ -52,6 +52,10 @@ class Settings(BaseSettings):
     max_robustness_runs: int = Field(
         200, ge=1, description="Most nonlinear simulations one /v1/robustness request may plan (count)."
     )
+    max_monte_carlo_work: int = Field(
+        20_000_000, ge=1, description="Most work one /v1/pointing-budget Monte Carlo may need, by the server's "
+        "estimate (app.cost.monte_carlo_work): plain rigid-body integrator step attempts, about 1 us each (count)."
+    )
     compute_threads: int = Field(
         2, ge=1, description="Worker threads for heavy work (simulate, stability maps) (count)."
     )

@@ -14,38 +14,50 @@ from pydantic import Field
 from starlette.responses import Response
 
 from core.body.body_axes import vectors_to_principal
-from core.body.inertia import PrincipalInertia
-from core.disturbances.models import in_principal_axes
 from core.gyrostat.model import WheelNotAlongPitchError, damper_in_principal_axes, rate_damper
+from core.body.inertia import PrincipalInertia
+from core.simulation.nonlinear import MAX_STEPS
 from core.orbit import Orbit
+from core.pointing.ensemble import member_disturbances, member_generator
+from core.pointing.monte_carlo import grid as monte_carlo_grid
+from core.pointing.monte_carlo import monte_carlo
+from core.pointing.monte_carlo_nonlinear import RTOL as NONLINEAR_RTOL
+from core.pointing.monte_carlo_nonlinear import monte_carlo_nonlinear, noise_band
+from core.pointing.sources import RandomBodyTorque, in_principal_axes, unscaled
+from core.pointing.statistics import pointing_statistics, statistics_sources
 from core.pointing.budget import (
+    LinearPlant,
     NonlinearCheck,
     PointingBudget,
     SourceResponse,
     budget_in_given_axes,
+    design_plant,
     nonlinear_check,
     pointing_budget,
 )
 
 from ..compute import run_heavy
+from ..cost import check_monte_carlo_work, design_work, monte_carlo_work
 from ..errors import RequestError
 from ..pictures.http import image_responses, picture_format, picture_response
-from ..pictures.pointing_budget import pointing_budget_figure
+from ..pictures.pointing_budget import pointing_budget_figure, pointing_statistics_figure
 from ..pictures.render import figure_bytes, rendering
 from ..responses import json_response
-from ..schemas.disturbances import (
+from ..schemas.disturbances import core_disturbances
+from ..schemas.errors import HEAVY_RESPONSES
+from ..schemas.inertia import InertiaOut, core_inertia
+from ..schemas.orbit import OrbitOut
+from ..schemas.picture import FORMAT_DESCRIPTION, ImageFormat, height_field, width_field
+from ..schemas.pointing_budget import (
     POINTING_BUDGET_EXAMPLES,
     HarmonicOut,
     NonlinearCheckOut,
     PointingBudgetRequest,
     PointingBudgetResponse,
     SourceOut,
-    core_disturbances,
 )
-from ..schemas.errors import HEAVY_RESPONSES
-from ..schemas.inertia import InertiaOut, core_inertia
-from ..schemas.orbit import OrbitOut
-from ..schemas.picture import FORMAT_DESCRIPTION, ImageFormat, height_field, width_field
+from ..schemas.pointing_statistics import statistics_out
+from ..schemas.sweeps_request import max_steps_per_run
 
 router = APIRouter(prefix="/v1", tags=["pointing-budget"])
 
@@ -116,13 +128,23 @@ class BudgetInputs:
 def _prepare(req: PointingBudgetRequest) -> BudgetInputs:
     principal = core_inertia(req.inertia_kg_m2)
     orbit = req.orbit.to_core(allow_eccentric=True)
+    if req.statistics is None and any(d.kind == "random_body" for d in req.disturbances):
+        raise RequestError("a random_body torque has no steady response, only statistics: expected a statistics "
+                           "block with it, found none", field="statistics")
+    if req.statistics is not None and req.body_axes == "given":
+        raise RequestError("the statistics are of the principal axes' angles: expected body_axes principal with "
+                           "statistics, found body_axes given", field="statistics")
+    mc = None if req.statistics is None else req.statistics.monte_carlo
+    if mc is not None and mc.model == "nonlinear" and not orbit.is_circular:
+        raise RequestError("the nonlinear Monte Carlo is for circular orbits: expected eccentricity 0, found "
+                           f"{orbit.eccentricity:g}", field="statistics.monte_carlo.model")
     if req.nonlinear_check is not None and not orbit.is_circular:
         raise RequestError("the nonlinear check is for circular orbits: expected eccentricity 0, found "
                            f"{orbit.eccentricity:g}", field="nonlinear_check")
     if req.has_wheel_or_damper() and not orbit.is_circular:
         raise RequestError("a wheel or a damper is analysed on circular orbits: expected eccentricity 0, found "
                            f"{orbit.eccentricity:g}", field="orbit")
-    disturbances = tuple(core_disturbances(req.disturbances, orbit))
+    disturbances = tuple(core_disturbances(req.disturbances, orbit, ensemble=True))
     wheel, damper, rate = req.wheel_momentum_n_m_s, req.core_damper(), req.rate_damping_n_m_s
     given = req.body_axes == "given"
     if given:  # every body-axis vector of the request in principal axes (docs/physics.md#structure-axes)
@@ -138,15 +160,61 @@ def _prepare(req: PointingBudgetRequest) -> BudgetInputs:
     return BudgetInputs(principal, orbit, disturbances, wheel, damper, rate, given)
 
 
-def _budget(inputs: BudgetInputs) -> PointingBudget:
-    """core.pointing.budget.pointing_budget of the request's design, wheel and damper, in the request's axes."""
+def _plant(inputs: BudgetInputs) -> LinearPlant:
+    """core.pointing.budget.design_plant of the request's design, wheel and damper (principal axes)."""
     try:
-        budget = pointing_budget(inputs.principal.moments_kg_m2, inputs.orbit, inputs.disturbances,
-                                 rate_damping_n_m_s=inputs.rate_damping_n_m_s,
-                                 wheel_momentum_n_m_s=inputs.wheel_momentum_n_m_s, damper=inputs.damper)
+        return design_plant(inputs.principal.moments_kg_m2, inputs.orbit.mean_motion_rad_s,
+                            inputs.rate_damping_n_m_s, inputs.wheel_momentum_n_m_s, inputs.damper)
     except WheelNotAlongPitchError as exc:
         raise RequestError(str(exc), field="wheel_momentum_n_m_s") from None
+
+
+def _budget(inputs: BudgetInputs, plant: LinearPlant | None = None) -> PointingBudget:
+    """core.pointing.budget.pointing_budget of the request's design, wheel and damper, in the request's axes."""
+    budget = pointing_budget(inputs.principal.moments_kg_m2, inputs.orbit, inputs.disturbances,
+                             plant=plant or _plant(inputs))
     return budget_in_given_axes(budget, inputs.principal.dcm_body_from_given) if inputs.given else budget
+
+
+def _statistics(req: PointingBudgetRequest, inputs: BudgetInputs, plant: LinearPlant, budget: PointingBudget,
+                settings) -> tuple:
+    """(core.pointing.statistics.PointingStatistics, core.pointing.monte_carlo.MonteCarloResult or None)."""
+    spec = req.statistics.to_core()
+    stats = pointing_statistics(plant, statistics_sources(budget, inputs.disturbances), spec)
+    mc = req.statistics.monte_carlo
+    if mc is None:
+        return stats, None
+    check_monte_carlo_work(_monte_carlo_work(mc, inputs, plant, spec), settings, mc.runs, mc.model)
+    args = (spec.indices, spec.probability, spec.interpretation, mc.runs, mc.seed, spec.line_of_sight,
+            mc.confidence)
+    if mc.model == "linear":
+        return stats, monte_carlo(plant, budget, inputs.disturbances, *args)
+    return stats, monte_carlo_nonlinear(plant, inputs.principal.moments_kg_m2, inputs.orbit, inputs.disturbances,
+                                        *args, wheel_momentum_n_m_s=inputs.wheel_momentum_n_m_s,
+                                        damper=inputs.damper or _rate_damper(inputs),
+                                        max_steps=max_steps_per_run(settings) or MAX_STEPS)
+
+
+def _rate_damper(inputs: BudgetInputs):
+    d = inputs.rate_damping_n_m_s
+    return None if d is None or not any(d) else rate_damper(d)
+
+
+def _monte_carlo_work(mc, inputs: BudgetInputs, plant: LinearPlant, spec) -> float:
+    """app.cost.monte_carlo_work of the request: its grid, its noise sources and, nonlinear, one member."""
+    noises = [unscaled(d) for d in inputs.disturbances if isinstance(unscaled(d), RandomBodyTorque)]
+    _, t, _, period, _ = monte_carlo_grid(plant, spec.indices, noises, mc.seed)
+    if mc.model == "linear":
+        return monte_carlo_work(mc.runs, t.size, len(spec.indices), len(noises), "linear")
+    n = inputs.orbit.mean_motion_rad_s
+    band = noise_band(plant, spec.indices)
+    member, _ = member_disturbances(inputs.disturbances, member_generator(mc.seed, 0), n, band)
+    design = {"wheel_momentum_n_m_s": inputs.wheel_momentum_n_m_s, "damper": inputs.damper or _rate_damper(inputs),
+              "disturbances": member}
+    orbits = float(t[-1]) / period
+    per = design_work(orbits, inputs.principal.moments_kg_m2, inputs.orbit, NONLINEAR_RTOL, np.zeros(3), 0.0, design)
+    return monte_carlo_work(mc.runs, t.size, len(spec.indices), len(noises), "nonlinear", per,
+                            band[1] / n if noises else 0.0, orbits)
 
 
 @router.post("/pointing-budget", operation_id="pointing-budget-compute", response_model=PointingBudgetResponse,
@@ -165,15 +233,21 @@ async def pointing_budget_route(
     linear gyrostat of core.gyrostat.model; the nonlinear check integrates them too.
     """
     inputs = _prepare(req)
+    settings = request.app.state.settings
 
     def work() -> Response:
-        budget = _budget(inputs)
+        plant = _plant(inputs)
+        budget = _budget(inputs, plant)
         check = None
-        if req.nonlinear_check is not None:
-            check = nonlinear_check(inputs.principal.moments_kg_m2, inputs.orbit, inputs.disturbances,
+        if req.nonlinear_check is not None:  # the nominal member: no noise, every scale 1
+            nominal = tuple(unscaled(d) for d in inputs.disturbances if not isinstance(unscaled(d), RandomBodyTorque))
+            check = nonlinear_check(inputs.principal.moments_kg_m2, inputs.orbit, nominal,
                                     inputs.rate_damping_n_m_s, orbits=req.nonlinear_check.orbits, budget=budget,
                                     wheel_momentum_n_m_s=inputs.wheel_momentum_n_m_s, damper=inputs.damper)
         out = budget_response(req, inputs.principal, inputs.orbit, budget, check)
+        if req.statistics is None:
+            return json_response(out.model_dump(mode="json", exclude={"statistics"}))
+        out.statistics = statistics_out(*_statistics(req, inputs, plant, budget, settings))
         return json_response(out.model_dump(mode="json"))
 
     return await run_heavy(request, work)
@@ -185,14 +259,20 @@ async def pointing_budget_route(
 async def pointing_budget_plot(
     req: Annotated[PointingBudgetPlotRequest, Body(openapi_examples=POINTING_BUDGET_EXAMPLES)], request: Request
 ) -> Response:
-    """Bar chart of the budget: the steady peak angle (deg) about x, y, z for each source and the total."""
+    """Bar chart of the budget: the steady peak angle (deg) about x, y, z for each source and the total; with
+    statistics, each index's value at the probability per axis, stacked by source, with its requirement."""
     fmt = picture_format(req.format, request.headers.get("accept"))
     inputs = _prepare(req)
+    settings = request.app.state.settings
 
     def work() -> Response:
-        budget = _budget(inputs)
+        plant = _plant(inputs)
+        budget = _budget(inputs, plant)
+        stats = None if req.statistics is None else _statistics(req, inputs, plant, budget, settings)[0]
         with rendering():
-            data = figure_bytes(pointing_budget_figure(budget, req.width_px, req.height_px), fmt)
+            fig = (pointing_budget_figure(budget, req.width_px, req.height_px) if stats is None
+                   else pointing_statistics_figure(stats, req.width_px, req.height_px))
+            data = figure_bytes(fig, fmt)
         return picture_response(data, fmt, "pointing-budget")
 
     return await run_heavy(request, work)

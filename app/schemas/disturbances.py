@@ -11,16 +11,15 @@ from typing import Annotated, Literal
 
 from pydantic import ConfigDict, Field, field_validator, model_validator
 
+from core.disturbances.models import models as dist
 from core._validate import utc_datetime64
-from core.disturbances import models as dist
 from core.disturbances.atmosphere import AP_RANGE, DEFAULT_DATE, F107_RANGE_SFU, F107A_RANGE_SFU, msis_density
 from core.errors import InputError
+from core.pointing.sources import random_body_torque, with_scale
 
-from .attitude import BodyAxes, vectors_in_field
-from .base import RequestModel, ResponseModel, add_to_schema, exactly_one, given, vec3
-from .gyrostat import WheelDamperIn
-from .inertia import InertiaOut, InertiaRequest
-from .orbit import OrbitIn, OrbitOut
+from ..errors import RequestError
+from .base import RequestModel, add_to_schema, exactly_one, given, vec3
+from .pointing_statistics import ScaleIn
 
 MAX_DISTURBANCES = 20
 """Most disturbance items in one request (count)."""
@@ -60,6 +59,9 @@ def checked_date_time(value: str, example: str) -> str:
 
 class _Item(RequestModel):
     name: Name | None = Field(None, description="Label of the source in the reports; `<kind> <index>` by default.")
+    scale: ScaleIn | None = Field(
+        None, description="The torque's amplitude factor across the ensemble (dimensionless): uniform (low, high) "
+        "or normal (mean, std); absent: 1. Read by /v1/pointing-budget statistics and /v1/sweeps (a draw per run).")
 
 
 class ConstantTorqueIn(_Item):
@@ -216,182 +218,47 @@ class MagneticDipoleIn(_Item):
             axis_longitude_rad=math.radians(self.dipole_axis_ra_deg), name=name)
 
 
-Disturbance = Annotated[ConstantTorqueIn | HarmonicTorqueIn | AerodynamicIn | MagneticDipoleIn,
-                        Field(discriminator="kind")]
+MAX_PSD_N2_M2_PER_HZ = 1e-2
+MAX_CORNER_HZ = 1e3
 
 
-def core_disturbances(items, orbit) -> list:
-    """The request's disturbances as core.disturbances.models models (SI units)."""
-    return [d.to_core(orbit, d.name or f"{d.kind} {i}") for i, d in enumerate(items)]
+class RandomBodyIn(_Item):
+    """Stationary Gaussian torque noise in body axes with one-sided PSD S per axis (the variance in a band
+    [f1, f2] is S (f2 - f1)); with corner_frequency_hz, first-order (Markov) noise of that low-frequency PSD."""
 
-
-class NonlinearCheckIn(RequestModel):
-    orbits: int = Field(8, ge=1, le=MAX_NONLINEAR_ORBITS, strict=True,
-                        description=f"Orbits to integrate (count), at most {MAX_NONLINEAR_ORBITS}.")
-
-
-class PointingBudgetRequest(InertiaRequest, WheelDamperIn):
-    """A design (with a pitch wheel and a damper if it has them), an orbit and disturbances: the steady pointing
-    error of the linear model."""
-
-    body_axes: BodyAxes = Field(
-        "principal",
-        description="principal (default) or given: with given, for a tensor or a mass model, every body-axis vector "
-        "of the request (disturbance torques, dipoles, plates, wheel, rate damper coefficients) is in the given "
-        "(structure) axes, and every torque and angle of the answer too: the angles are then the small rotation of "
-        "the given axes from their nominal attitude (vectors_in; docs/physics.md#structure-axes). A rate damper must "
-        "be diagonal about the principal axes too. The nonlinear check needs principal.")
-    orbit: OrbitIn = Field(
-        description="Orbit; circular, or eccentric (perigee_altitude_km): then eccentricity is a source.")
-    disturbances: list[Disturbance] = Field(
-        default_factory=list, max_length=MAX_DISTURBANCES,
-        description=f"Disturbance torques (at most {MAX_DISTURBANCES}, count), each with a kind.",
-    )
-    rate_damping_n_m_s: vec3(1e12) | None = Field(
-        None, json_schema_extra={"deprecated": True},
-        description="Deprecated alias of damper {kind: rate, coefficients_n_m_s: D}, the damper shape every endpoint "
-        "takes: rate damper D per body axis, torque -D omega_rel (N m s), each >= 0; give one of the two.")
-    nonlinear_check: NonlinearCheckIn | None = Field(
-        None, description="Also integrate the nonlinear dynamics (circular orbits) and report its steady peaks.")
+    kind: Literal["random_body"] = Field(description="random_body (code).")
+    psd_n2_m2_per_hz: vec3(MAX_PSD_N2_M2_PER_HZ) = Field(
+        description="One-sided power spectral density of the torque about body x, y, z, each >= 0 (N^2 m^2 / Hz).")
+    corner_frequency_hz: float | None = Field(
+        None, gt=0, le=MAX_CORNER_HZ, strict=True,
+        description="Corner frequency of first-order noise (Hz); null: white noise.")
 
     @model_validator(mode="after")
-    def _damping_nonnegative(self):
-        if self.rate_damping_n_m_s is not None and any(d < 0 for d in self.rate_damping_n_m_s):
-            raise ValueError("rate_damping_n_m_s must be >= 0 on every axis")
-        if self.rate_damping_n_m_s is not None and self.damper is not None:
-            raise ValueError("give the damper once: expected rate_damping_n_m_s or damper, found both")
+    def _nonnegative(self):
+        if any(v < 0 for v in self.psd_n2_m2_per_hz):
+            raise ValueError(f"psd_n2_m2_per_hz must be >= 0 on every axis, found {self.psd_n2_m2_per_hz}")
         return self
 
-
-POINTING_BUDGET_EXAMPLES = {
-    "smallsat_500km": {
-        "summary": "Boom satellite at 500 km: aerodynamic offset, residual dipole, a constant torque",
-        "value": {
-            "inertia_kg_m2": [100.0, 200.0, 250.0],
-            "orbit": {"altitude_km": 500.0},
-            "disturbances": [
-                {"kind": "aerodynamic", "name": "drag", "density_kg_m3": 1e-12,
-                 "projected_areas_m2": [0.5, 1.0, 0.5], "cp_offset_m": [0.05, 0.0, 0.02]},
-                {"kind": "magnetic_dipole", "name": "electronics", "dipole_a_m2": [0.0, 0.0, 0.05],
-                 "inclination_deg": 97.4},
-                {"kind": "magnetic_dipole", "name": "payload (IGRF)", "dipole_a_m2": [0.02, 0.0, 0.0],
-                 "inclination_deg": 97.4, "field": "igrf", "epoch": "2024-03-20T06:00"},
-                {"kind": "constant_body", "name": "thruster leak", "torque_n_m": [0.0, 0.0, 1e-7]},
-            ],
-        },
-    },
-    "msis_and_nonlinear_check": {
-        "summary": "NRLMSIS density from solar activity, a rate damper and the nonlinear check",
-        "value": {
-            "inertia_kg_m2": [100.0, 200.0, 250.0],
-            "orbit": {"altitude_km": 450.0},
-            "disturbances": [
-                {"kind": "aerodynamic", "atmosphere": {"f107_sfu": 180.0, "f107a_sfu": 160.0, "ap": 10.0},
-                 "plates": [{"area_m2": 1.0, "normal": [0.0, 1.0, 0.0], "center_m": [0.1, 0.0, 0.0]}]},
-                {"kind": "harmonic_lvlh", "harmonic": 2, "cos_n_m": [1e-7, 0.0, 0.0], "sin_n_m": [0.0, 0.0, 5e-8]},
-            ],
-            "damper": {"kind": "rate", "coefficients_n_m_s": [0.1, 0.2, 0.25]},
-            "nonlinear_check": {"orbits": 4},
-        },
-    },
-    "pitch_wheel_and_spherical_damper": {
-        "summary": "A pitch wheel and a viscous spherical damper: the gyrostat's budget, then the nonlinear check",
-        "value": {
-            "inertia_kg_m2": [100.0, 200.0, 250.0],
-            "orbit": {"altitude_km": 500.0},
-            "wheel_momentum_n_m_s": [0.0, 0.0, 0.05],
-            "damper": {"kind": "spherical", "inertia_kg_m2": 5.0, "coefficient_n_m_s": 0.02},
-            "disturbances": [{"kind": "constant_body", "name": "leak", "torque_n_m": [5e-8, 0.0, 1e-7]},
-                             {"kind": "harmonic_body", "harmonic": 1, "cos_n_m": [0.0, 5e-8, 0.0],
-                              "sin_n_m": [0.0, 0.0, 0.0]}],
-            "nonlinear_check": {"orbits": 4},
-        },
-    },
-    "eccentric": {
-        "summary": "Eccentricity 0.01 as its own source line (forced pitch 2e / (3 Kz - 1))",
-        "value": {"inertia_kg_m2": [100.0, 200.0, 250.0],
-                  "orbit": {"perigee_altitude_km": 500.0, "eccentricity": 0.01}},
-    },
-}
+    def to_core(self, orbit, name):
+        return random_body_torque(self.psd_n2_m2_per_hz, self.corner_frequency_hz, name=name)
 
 
-# --- response ----------------------------------------------------------------------------------
+Disturbance = Annotated[ConstantTorqueIn | HarmonicTorqueIn | AerodynamicIn | MagneticDipoleIn | RandomBodyIn,
+                        Field(discriminator="kind")]
+
+ENSEMBLE_ONLY = ("a random_body torque and a scale describe an ensemble: /v1/pointing-budget (statistics) and "
+                 "/v1/sweeps take them")
 
 
-Vec = list[float | None]
-
-
-class HarmonicOut(ResponseModel):
-    """One orbit harmonic of a source: torque in, angles out; angle = cos_rad cos(k n t) + sin_rad sin(k n t)."""
-
-    harmonic: int = Field(description="k (count); 0 is the constant (static) part.")
-    frequency_rad_s: float = Field(description="k n (rad/s).")
-    torque_cos_n_m: list[float] = Field(description="Torque multiplying cos(k n t), nominal attitude, body axes (N m).")
-    torque_sin_n_m: list[float] = Field(description="Torque multiplying sin(k n t) (N m).")
-    cos_rad: Vec = Field(description="Angle alpha_x, y, z multiplying cos(k n t) (rad); null if unbounded.")
-    sin_rad: Vec = Field(description="Angle multiplying sin(k n t) (rad); null if unbounded.")
-    amplitude_rad: Vec = Field(description="Amplitude per axis sqrt(cos^2 + sin^2) (rad).")
-    amplitude_deg: Vec = Field(description="The same in degrees (deg).")
-
-
-
-class SourceOut(ResponseModel):
-    """Steady periodic response of the linear model to one source, or to all (total)."""
-
-    name: str = Field(description="The source's name; total for the sum.")
-    kind: str = Field(description="Disturbance kind, eccentricity, or total.")
-    bounded: bool = Field(description="False where a mode is forced at its own frequency, a static stiffness is "
-                                      "zero, or a mode diverges; the angles are then null.")
-    reason: str | None = Field(description="Why the response is unbounded; null when bounded.")
-    resonant_mode: str | None = Field(description="pitch, roll_yaw_fast or roll_yaw_slow when unbounded; else null.")
-    static_rad: Vec = Field(description="Constant part of alpha_x, y, z (rad).")
-    peak_rad: Vec = Field(description="Largest |alpha_i| over an orbit, per axis (rad).")
-    peak_deg: Vec = Field(description="The same in degrees (deg).")
-    rms_rad: Vec = Field(description="RMS of alpha_i over an orbit, per axis (rad).")
-    rms_deg: Vec = Field(description="The same in degrees (deg).")
-    max_angle_rad: float | None = Field(
-        description="Largest small-angle rotation |alpha| from the nominal attitude (rad).")
-    max_angle_deg: float | None = Field(description="The same in degrees (deg).")
-    max_tilt_rad: float | None = Field(
-        description="Largest tilt of the body x axis (nominally radial) off the local vertical, sqrt(alpha_y^2 + "
-        "alpha_z^2): what a nadir- or zenith-pointing payload on that axis sees; a turn about the vertical "
-        "itself (alpha_x) does not tilt it (rad).")
-    max_tilt_deg: float | None = Field(description="The same in degrees (deg).")
-    harmonics: list[HarmonicOut] = Field(description="Static part (k = 0) and each orbit harmonic, k ascending.")
-
-
-
-class NonlinearCheckOut(ResponseModel):
-    """The nonlinear simulation with the same disturbances beside the linear total."""
-
-    orbits: int = Field(description="Orbits integrated (count).")
-    damped: bool = Field(description="True when the damper damps every axis (a rate damper on all three, or a "
-                                     "spherical damper with c > 0): the motion settles.")
-    window: str = Field(description="last orbit (damped: settled) or whole run (undamped: the bounded envelope).")
-    success: bool = Field(description="The integrator reached the end.")
-    message: str = Field(description="The integrator's message.")
-    method: str = Field(description="How it was integrated.")
-    peak_rad: Vec = Field(description="Largest |alpha_i| over the window, 1-2-3 angles (rad); null if stopped.")
-    peak_deg: Vec = Field(description="The same in degrees (deg).")
-    rms_rad: Vec = Field(description="RMS of alpha_i over the window (rad).")
-    max_angle_rad: float | None = Field(description="Largest rotation from LVLH over the window, 2 acos|q0| (rad).")
-    linear_peak_rad: Vec = Field(description="The linear budget's total peak per axis (rad), for comparison.")
-    linear_max_angle_rad: float | None = Field(description="The linear budget's largest angle (rad).")
-    nfev: int = Field(description="Right-hand-side evaluations (count).")
-
-
-class PointingBudgetResponse(ResponseModel):
-    """Per-source and total steady pointing error of the linear model."""
-
-    inertia: InertiaOut = Field(description="Principal moments and body axes used.")
-    orbit: OrbitOut = Field(description="Orbit used.")
-    vectors_in: BodyAxes = vectors_in_field()
-    model: str = Field(
-        description="The linear model the budget used (rigid body, or gyrostat with its wheel and damper)."
-    )
-    mean_motion_rad_s: float = Field(description="n (rad/s).")
-    superposition: str = Field(description="How the sources combine.")
-    notes: list[str] = Field(description="What the computation assumed.")
-    sources: list[SourceOut] = Field(description="One entry per disturbance, then eccentricity if the orbit has it.")
-    total: SourceOut = Field(description="All sources together (superposition).")
-    nonlinear_check: NonlinearCheckOut | None = Field(description="The nonlinear check; null unless asked for.")
+def core_disturbances(items, orbit, ensemble: bool = False) -> list:
+    """The request's disturbances as core.disturbances.models models (SI units); random_body as
+    core.pointing.sources.RandomBodyTorque and a scale attached (with_scale) when ensemble. Without ensemble
+    (one deterministic run: /v1/simulate), a random_body torque or a scale is refused with RequestError."""
+    out = []
+    for i, d in enumerate(items):
+        if not ensemble and (d.kind == "random_body" or d.scale is not None):
+            found = "kind random_body" if d.kind == "random_body" else "a scale"
+            raise RequestError(f"disturbances[{i}]: {ENSEMBLE_ONLY}; found {found}", field=f"disturbances.{i}")
+        model = d.to_core(orbit, d.name or f"{d.kind} {i}")
+        out.append(model if d.scale is None else with_scale(model, d.scale.to_core()))
+    return out

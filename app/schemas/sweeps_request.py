@@ -7,6 +7,7 @@ from typing import Any, Literal
 from pydantic import Field, model_validator
 
 from core.orbit import Orbit
+from core.pointing.ensemble import is_ensemble
 from core.sweep.inputs import (
     GYROSTAT_QUANTITIES,
     QUANTITIES,
@@ -184,7 +185,9 @@ class SweepRequest(RequestModel):
     disturbances: list[Disturbance] | None = Field(
         None, max_length=MAX_DISTURBANCES,
         description="Disturbance torques (as /v1/pointing-budget takes them), the same in every run; vectors in "
-        "each run's body axes (principal, or the given axes with body_axes given).",
+        "each run's body axes (principal, or the given axes with body_axes given). A scale draws the torque's "
+        "factor per run; random_body noise is a sum of random-phase sinusoids matching its PSD, drawn per run "
+        "(seeded by the sweep's seed and the run).",
     )
     body_axes: BodyAxes = Field(
         "principal",
@@ -293,7 +296,7 @@ class SweepRequest(RequestModel):
             samples=self.samples, threshold_rad=self.threshold_deg * DEG, rtol=self.rtol,
             max_rate_rad_s=settings.max_rate_rad_s, metrics=tuple(self.metrics), confidence=self.confidence,
             worst_runs=self.worst_runs, max_steps=max_steps_per_run(settings), gyrostat=self.gyrostat,
-            damper=damper, disturbances=tuple(core_disturbances(self.disturbances or [], orbit)),
+            damper=damper, disturbances=tuple(core_disturbances(self.disturbances or [], orbit, ensemble=True)),
             body_axes=self.body_axes,
         )
 
@@ -329,6 +332,11 @@ class SweepPlan:
     damper: Any = None
     disturbances: tuple = ()
     body_axes: str = "principal"
+
+    @property
+    def ensemble(self) -> bool:
+        """The disturbances vary per run: a scale, or a random_body torque (sinusoids seeded by the run)."""
+        return is_ensemble(self.disturbances)
 
 
 SWEEP_EXAMPLES = {

@@ -7,12 +7,14 @@ import re
 
 import numpy as np
 
-from core.disturbances.models import AerodynamicTorque
 from core.disturbances.tables import extensions
+from core.disturbances.models import AerodynamicTorque, constant_torque
 from core.errors import InputError
+from core.pointing.ensemble import SINUSOIDS
+from core.pointing.sources import unscaled
 from core.simulation.inputs import DEFAULT_RTOL
 
-from ..cost import sweep_chunk_runs, sweep_run_seconds
+from ..cost import PLATES_PER_ATTEMPT_COST, TERM_COST, sweep_chunk_runs, sweep_run_seconds
 from ..errors import RequestError
 from ..schemas.inertia import core_inertia
 
@@ -23,11 +25,15 @@ short (a loaded machine)."""
 
 
 def plates_of(disturbances) -> int:
-    """Aerodynamic plates of a plan's disturbances (count; a box counts as its 3 faces)."""
+    """Aerodynamic plates of a plan's disturbances (count; a box counts as its 3 faces), and for each random_body
+    torque the plates whose cost its sinusoids' rows match (a row costs TERM_COST of an attempt, a plate
+    1 / PLATES_PER_ATTEMPT_COST)."""
     count = 0
-    for d in disturbances:
+    for d in map(unscaled, disturbances):
         if isinstance(d, AerodynamicTorque):
             count += 3 if d.areas_m2 is None else len(d.areas_m2)
+        elif getattr(d, "kind", "") == "random_body":
+            count += math.ceil(SINUSOIDS * TERM_COST * PLATES_PER_ATTEMPT_COST)
     return count
 
 
@@ -78,7 +84,10 @@ def check_plan(req, plan) -> None:
     if plan.disturbances:
         moments = core_inertia(req.inertia_kg_m2).moments_kg_m2
         try:
-            extensions(moments, plan.orbit, 7, None, None, plan.disturbances)
+            # a random_body torque becomes sinusoids in each run (core.pointing.ensemble): nothing to check here
+            nominal = [constant_torque(np.zeros(3)) if d.kind == "random_body" else unscaled(d)
+                       for d in plan.disturbances]
+            extensions(moments, plan.orbit, 7, None, None, nominal)
         except InputError as exc:
             where = re.match(r"disturbances\[(\d+)\]", str(exc))
             raise RequestError(str(exc), field=f"disturbances.{where.group(1)}" if where else "disturbances") from exc

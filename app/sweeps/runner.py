@@ -463,7 +463,11 @@ class SweepService:
                 common.update(gyrostat=plan.gyrostat, damper=plan.damper, disturbances=plan.disturbances)
             if plan.body_axes == "given":  # only then: a principal-axes sweep's payload has no body_axes key
                 common["body_axes"] = "given"
-            tasks = [(c.idx, {**common, "idx": c.idx, "inputs": c.inputs}) for c in store.pending_chunks(job.id, width)]
+            if plan.ensemble:  # only then: the torques vary per run, drawn from (seed, run)
+                common["ensemble_seed"] = plan.seed
+            tasks = [(c.idx, {**common, "idx": c.idx, "inputs": c.inputs, **({"first_run": c.start} if plan.ensemble
+                                                                             else {})})
+                     for c in store.pending_chunks(job.id, width)]
             started, counted = time.monotonic(), [0]
             sizes = {idx: p["inputs"].shape[0] for idx, p in tasks}
             # a job whose last turns stored no chunk (its chunks take longer than a slice and its grace)

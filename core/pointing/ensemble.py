@@ -1,6 +1,6 @@
 """Ensemble members of a disturbance set: amplitude factors and noise as sinusoids, for the nonlinear simulator.
 
-The compiled simulator (core.nonlinear) takes deterministic torque tables only. A member of an
+The compiled simulator (core.simulation.nonlinear) takes deterministic torque tables only. A member of an
 ensemble is therefore a deterministic disturbance set: every source times its drawn amplitude
 factor (core.pointing.sources.scaled_member), and every noise source replaced by one realisation of
 its spectral representation (Shinozuka 1972; Shinozuka and Deodatis 1991): the band [f_lo, f_hi]
@@ -22,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from core.disturbances import HarmonicTorque
+from core.disturbances.models import HarmonicTorque
 from core.errors import InputError
 from core.pointing.sources import RandomBodyTorque, scale_of, scaled_member, unscaled
 

@@ -314,7 +314,7 @@ def monte_carlo(plant: Any, budget: Any, models: Sequence[Any], indices: Sequenc
                 confidence: float = 0.95) -> MonteCarloResult:
     """The linear model's Monte Carlo (see the module docstring).
 
-    plant : core.pointing_budget.LinearPlant.  budget : its PointingBudget of the models (sources in order, then
+    plant : core.pointing.budget.LinearPlant.  budget : its PointingBudget of the models (sources in order, then
     eccentricity, which has no scale).  models : the disturbance models (core.pointing.sources: scaled or not,
     RandomBodyTorque noise).  indices : IndexSpec each.  probability, confidence : in (0, 1).  line_of_sight :
     (3,) unit vector in body axes or None.  runs : members (count).  seed : the generator's.
@@ -332,7 +332,7 @@ def monte_carlo(plant: Any, budget: Any, models: Sequence[Any], indices: Sequenc
         return MonteCarloResult(int(runs), int(seed), "linear", interpretation, float(probability),
                                 float(confidence), math.nan, math.nan, False, (), bad_source.reason, bad_source.name,
                                 bad_source.resonant_mode)
-    from core.pointing_budget import angles_at  # the budget's harmonic sum (rad)
+    from core.pointing.budget import angles_at  # the budget's harmonic sum (rad)
 
     noises = [unscaled(d) for d in models if isinstance(unscaled(d), RandomBodyTorque)]
     u = None if line_of_sight is None else np.asarray(line_of_sight, dtype=float)

@@ -1,4 +1,4 @@
-"""Monte Carlo of a pointing budget through the nonlinear simulator (core.nonlinear, compiled DOP853).
+"""Monte Carlo of a pointing budget through the nonlinear simulator (core.simulation.nonlinear, compiled DOP853).
 
 Member m draws from core.pointing.ensemble.member_generator(seed, m): every source's amplitude factor,
 then each noise source's spectral representation (sinusoids with random phases matching its PSD; the
@@ -6,7 +6,7 @@ simulator has no noise input). It starts from the linear model's steady state of
 at t = 0 (each harmonic and sinusoid through the frequency response), so only the nonlinear correction
 has to settle, and is integrated over the same grid as the linear Monte Carlo
 (core.pointing.monte_carlo): its 1-2-3 angles are e(t). The members run on a pool of threads (the
-compiled integrator releases the GIL), as core.batch runs its batches. A member whose integration
+compiled integrator releases the GIL), as core.simulation.batch runs its batches. A member whose integration
 stops is left out of the statistics and counted (failed_runs). The mixed instants come from the
 generator seeded with the seed alone.
 """
@@ -19,9 +19,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from core.batch import available_workers
+from core.simulation.batch import available_workers
 from core.errors import InputError
-from core.nonlinear import MAX_STEPS, finish_history, prepare_run, run_kernel
+from core.simulation.nonlinear import MAX_STEPS, finish_history, prepare_run, run_kernel
 from core.orbit import Orbit
 from core.pointing.ensemble import HIGH_BAND_OVER_N, LOW_BAND_OVER_N, SINUSOIDS, member_disturbances, member_generator
 from core.pointing.indices import IndexSpec
@@ -35,7 +35,7 @@ from core.pointing.monte_carlo import (
     unbounded_noise,
 )
 from core.pointing.sources import RandomBodyTorque, unscaled
-from core.pointing_budget import harmonic_response
+from core.pointing.budget import harmonic_response
 
 RTOL = 1e-7
 """The simulator's tolerance for the members (dimensionless): angles to ~1e-7 of their size, far inside the
@@ -119,7 +119,7 @@ def monte_carlo_nonlinear(plant: Any, moments: npt.ArrayLike, orbit: Orbit, mode
             keep[start:stop] = ok
             stats.add(start, e, t, instants, mixed_s[start:stop], u, probability)
     failed = int(runs - keep.sum())
-    method = (f"nonlinear model: core.nonlinear (compiled DOP853, rtol {RTOL:g}) from each member's linear steady "
+    method = (f"nonlinear model: core.simulation.nonlinear (compiled DOP853, rtol {RTOL:g}) from each member's linear steady "
               f"state; noise as {sinusoids} random-phase sinusoids per source matching its PSD over "
               f"{band[0]:.3g} to {band[1]:.3g} rad/s (spectral representation)")
     if keep.sum() < 2:

@@ -29,6 +29,7 @@ from core.disturbances.models import in_principal_axes
 from core.errors import InputError
 from core.gyrostat.model import check_damper, damper_in_principal_axes, gyrostat_linear_model
 from core.orbit import Orbit
+from core.pointing.ensemble import member_disturbances, member_generator
 from core.simulation.inputs import DEFAULT_RTOL, sample_times
 from core.simulation.nonlinear import MAX_STEPS, finish_metrics, prepare_run, run_kernel, stopped_by_wall_budget
 from core.stability.batch import batch_stability
@@ -127,7 +128,7 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
               layout: str = "moments", rtol: float = DEFAULT_RTOL, max_steps: int = MAX_STEPS,
               max_rate_rad_s: float | None = None, gyrostat: bool = False, damper: Any = None,
               disturbances: Sequence[Any] = (), body_axes: str = "principal",
-              run_wall_s: float | None = None) -> ChunkResult:
+              run_wall_s: float | None = None, ensemble: tuple | None = None) -> ChunkResult:
     """Run every row of a chunk (nonlinear, gravity-gradient torque, metrics only).
 
     Parameters
@@ -152,6 +153,11 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
     max_rate_rad_s : float or None  Rows with a larger |alpha_dot| component are errors.
     run_wall_s : float or None  Wall-clock budget of each run (s; None: none). A run that uses it
         up is an error row with the integrator's message, and the chunk goes on with the next.
+    ensemble : (seed, first_run) or None  The disturbances vary per run (a scale, or torque noise;
+        core.pointing.sources): run first_run + i (its index in the sweep) draws from
+        core.pointing.ensemble.member_generator(seed, run) each disturbance's factor and each noise
+        source's sinusoids (core.pointing.ensemble.member_disturbances), so a run's torques do not
+        depend on its chunk or worker.
 
     Returns
     -------
@@ -191,6 +197,9 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
                 wheel = row[k + 6:k + 9]
                 row_damper = damper_with_coefficient(damper, float(row[k + 9]))
             row_disturbances = disturbances
+            if ensemble is not None:
+                seed, first_run = ensemble
+                row_disturbances, _ = member_disturbances(disturbances, member_generator(seed, first_run + i), n)
             if given:
                 d = axes.dcm_body_from_given
                 alpha0, rates = rates_to_principal(alpha0, rates, d)
@@ -199,7 +208,7 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
                                      "so their rates are undefined for this run's given initial state")
                 wheel = None if wheel is None else vectors_to_principal(wheel, d)
                 row_damper = damper_in_principal_axes(row_damper, d)
-                row_disturbances = tuple(in_principal_axes(x, d) for x in disturbances)
+                row_disturbances = tuple(in_principal_axes(x, d) for x in row_disturbances)
             prep = prepare_run(moments, orbit, alpha0, rates, t, "gravity_gradient", rtol, max_steps, wheel,
                                row_damper, row_disturbances, run_wall_s)
         except InputError as exc:

@@ -268,7 +268,7 @@ def test_the_budget_refuses(client, extra, field, message):
 
 
 def test_the_nonlinear_check_integrates_the_wheel_and_sphere(client):
-    from app.schemas.disturbances import POINTING_BUDGET_EXAMPLES
+    from app.schemas.pointing_budget import POINTING_BUDGET_EXAMPLES
 
     r = client.post("/v1/pointing-budget", json=POINTING_BUDGET_EXAMPLES["pitch_wheel_and_spherical_damper"]["value"])
     assert r.status_code == 200, r.text
