@@ -10,7 +10,8 @@ version and are compared by their table instead), with every column group and wi
 per-row orbits; POST /v1/simulate with benchmarks/simulate_http.py's body in JSON, CSV and Arrow; and the
 single-design endpoints (/v1/stability, /v1/linear-model, /v1/torque) on every spec example of theirs, on
 designs drawn over the K plane and its boundaries (both models, moments, tensors, wheels, dampers) and on
-refused bodies, one digest of the statuses and bodies per group.
+refused bodies, one digest of the statuses and bodies per group; and /v1/pointing-budget with its picture on
+its examples without statistics (``--pointing-only``: those alone).
 No server, no sockets: the ASGI app through starlette's TestClient, settings in a temporary directory.
 """
 
@@ -130,9 +131,41 @@ def single_design_digests(client) -> list[tuple[str, str]]:
     return out
 
 
+POINTING_PATHS = ("/v1/pointing-budget", "/v1/plots/pointing-budget")
+
+
+def pointing_budget_digests(client) -> list[tuple[str, str]]:
+    """One digest per pointing-budget endpoint of the statuses and bodies of its spec examples (without
+    statistics), a few designs and refused bodies: the budget without statistics stays byte for byte."""
+    from app.schemas.pointing_budget import POINTING_BUDGET_EXAMPLES
+
+    leak = [{"kind": "constant_body", "torque_n_m": [0.0, 0.0, 1e-7]},
+            {"kind": "harmonic_lvlh", "harmonic": 2, "cos_n_m": [1e-7, 0.0, 0.0], "sin_n_m": [0.0, 2e-8, 0.0]}]
+    bodies = [v["value"] for _, v in sorted(POINTING_BUDGET_EXAMPLES.items()) if "statistics" not in v["value"]]
+    bodies += [{"inertia_kg_m2": m, "orbit": {"altitude_km": 600.0}, "disturbances": leak}
+               for m in ([100.0, 200.0, 250.0], [250.0, 200.0, 100.0], [[100.0, 5.0, 0.0], [5.0, 200.0, 0.0],
+                                                                         [0.0, 0.0, 250.0]])]
+    bodies += [{"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": {"altitude_km": 500.0}, "disturbances": leak,
+                "damper": {"kind": "rate", "coefficients_n_m_s": [0.05, 0.05, 0.05]}},
+               {"inertia_kg_m2": [100.0, 200.0, 100.0], "orbit": {"altitude_km": 500.0}, "disturbances": leak}]
+    refused = [b"{", b'{"inertia_kg_m2": [100, 200, 250], "orbit": {"altitude_km": 500}, "disturbances": [{}]}',
+               b'{"inertia_kg_m2": [100, 200, 250], "orbit": {"altitude_km": 500}, "nonlinear_check": {"orbits": 0}}']
+    out = []
+    for path in POINTING_PATHS:
+        h, n = hashlib.sha256(), 0
+        for body in bodies + refused:
+            content = body if isinstance(body, bytes) else orjson.dumps(body)
+            r = client.post(path, content=content, headers={"Content-Type": JSON})
+            h.update(str(r.status_code).encode() + b" " + r.content + b"\n")
+            n += 1
+        out.append((f"{path} ({n} bodies)", h.hexdigest()))
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rows", type=int, default=100_000)
+    ap.add_argument("--pointing-only", action="store_true", help="only the pointing-budget digests (seconds)")
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
         from fastapi.testclient import TestClient
@@ -143,6 +176,10 @@ def main(argv=None) -> int:
         settings = Settings(sweeps_db_path=str(Path(tmp) / "sweeps.sqlite3"), max_batch_rows=max(args.rows, 100_000),
                             access_log=False)
         with TestClient(create_app(settings)) as client:
+            if args.pointing_only:
+                for name, h in pointing_budget_digests(client):
+                    print(f"{h}  {name}")
+                return 0
             inertias = designs(args.rows, 1)
             plain = {"Ix": inertias[:, 0], "Iy": inertias[:, 1], "Iz": inertias[:, 2]}
             bad = inertias.copy()
@@ -172,6 +209,7 @@ def main(argv=None) -> int:
                 assert r.status_code == 200, r.text[:400]
                 cases.append((f"simulate 100 orbits: {media}", digest(r.content, media)))
             cases += single_design_digests(client)
+            cases += pointing_budget_digests(client)
     for name, h in cases:
         print(f"{h}  {name}")
     return 0
