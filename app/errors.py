@@ -32,6 +32,7 @@ from core.errors import (
     NotTriaxialError,
     OrbitNotPhysicalError,
     OrbitOutOfRangeError,
+    UnboundedScaleError,
 )
 from core.gyrostat.inputs import DamperCoefficientRangeError, DamperInertiaRangeError, RateDamperCoefficientRangeError
 from core.gyrostat.stiff import StiffDamperError
@@ -106,6 +107,7 @@ ERROR_TABLE: dict[type[Exception], tuple[int, str | None]] = {
     DamperCoefficientRangeError: (422, "damper.coefficient_n_m_s"),
     RateDamperCoefficientRangeError: (422, "damper.coefficients_n_m_s"),
     StiffDamperError: (422, "damper"),
+    UnboundedScaleError: (422, "statistics.interpretation"),
     InputError: (422, None),
     # the web layer's own errors
     RequestError: (422, None),

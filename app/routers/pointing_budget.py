@@ -14,17 +14,9 @@ from pydantic import Field
 from starlette.responses import Response
 
 from core.body.body_axes import vectors_to_principal
-from core.gyrostat.model import WheelNotAlongPitchError, damper_in_principal_axes, rate_damper
 from core.body.inertia import PrincipalInertia
-from core.simulation.nonlinear import MAX_STEPS
+from core.gyrostat.model import WheelNotAlongPitchError, damper_in_principal_axes, rate_damper
 from core.orbit import Orbit
-from core.pointing.ensemble import member_disturbances, member_generator
-from core.pointing.monte_carlo import grid as monte_carlo_grid
-from core.pointing.monte_carlo import monte_carlo
-from core.pointing.monte_carlo_nonlinear import RTOL as NONLINEAR_RTOL
-from core.pointing.monte_carlo_nonlinear import monte_carlo_nonlinear, noise_band
-from core.pointing.sources import RandomBodyTorque, in_principal_axes, unscaled
-from core.pointing.statistics import pointing_statistics, statistics_sources
 from core.pointing.budget import (
     LinearPlant,
     NonlinearCheck,
@@ -35,6 +27,14 @@ from core.pointing.budget import (
     nonlinear_check,
     pointing_budget,
 )
+from core.pointing.ensemble import member_disturbances, member_generator
+from core.pointing.monte_carlo import grid as monte_carlo_grid
+from core.pointing.monte_carlo import monte_carlo
+from core.pointing.monte_carlo_nonlinear import RTOL as NONLINEAR_RTOL
+from core.pointing.monte_carlo_nonlinear import monte_carlo_nonlinear, noise_band
+from core.pointing.sources import RandomBodyTorque, in_principal_axes, unscaled
+from core.pointing.statistics import pointing_statistics, statistics_sources
+from core.simulation.nonlinear import MAX_STEPS
 
 from ..compute import run_heavy
 from ..cost import check_monte_carlo_work, design_work, monte_carlo_work
@@ -177,12 +177,12 @@ def _budget(inputs: BudgetInputs, plant: LinearPlant | None = None) -> PointingB
 
 
 def _statistics(req: PointingBudgetRequest, inputs: BudgetInputs, plant: LinearPlant, budget: PointingBudget,
-                settings) -> tuple:
+                settings, with_monte_carlo: bool = True) -> tuple:
     """(core.pointing.statistics.PointingStatistics, core.pointing.monte_carlo.MonteCarloResult or None)."""
     spec = req.statistics.to_core()
     stats = pointing_statistics(plant, statistics_sources(budget, inputs.disturbances), spec)
     mc = req.statistics.monte_carlo
-    if mc is None:
+    if mc is None or not with_monte_carlo:
         return stats, None
     check_monte_carlo_work(_monte_carlo_work(mc, inputs, plant, spec), settings, mc.runs, mc.model)
     args = (spec.indices, spec.probability, spec.interpretation, mc.runs, mc.seed, spec.line_of_sight,
@@ -268,7 +268,7 @@ async def pointing_budget_plot(
     def work() -> Response:
         plant = _plant(inputs)
         budget = _budget(inputs, plant)
-        stats = None if req.statistics is None else _statistics(req, inputs, plant, budget, settings)[0]
+        stats = None if req.statistics is None else _statistics(req, inputs, plant, budget, settings, False)[0]
         with rendering():
             fig = (pointing_budget_figure(budget, req.width_px, req.height_px) if stats is None
                    else pointing_statistics_figure(stats, req.width_px, req.height_px))

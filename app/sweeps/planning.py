@@ -7,8 +7,8 @@ import re
 
 import numpy as np
 
-from core.disturbances.tables import extensions
 from core.disturbances.models import AerodynamicTorque, constant_torque
+from core.disturbances.tables import extensions
 from core.errors import InputError
 from core.pointing.ensemble import SINUSOIDS
 from core.pointing.sources import unscaled

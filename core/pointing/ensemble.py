@@ -62,8 +62,9 @@ def noise_sinusoids(noise: RandomBodyTorque, rng: np.random.Generator, n_rad_s: 
     for j in range(f.size):
         shape = 1.0 if fc is None else 1.0 / math.sqrt(1.0 + (f[j] / fc) ** 2)
         amp = root * (shape * math.sqrt(2.0 * (edges[j + 1] - edges[j])))  # (3, 3) N m, column m
-        # L_m cos(w t + phi) = L_m cos(phi) cos(w t) - L_m sin(phi) sin(w t)
-        out.append(HarmonicTorque(float(2.0 * math.pi * f[j] / n_rad_s), amp @ np.cos(phase[j]),
+        # L_m cos(w t + phi) = L_m cos(phi) cos(w t) - L_m sin(phi) sin(w t); the harmonic is w / n, real: the
+        # simulator's tables take any multiple of n (the budget's orbit harmonics are the integer ones)
+        out.append(HarmonicTorque(float(2.0 * math.pi * f[j] / n_rad_s), amp @ np.cos(phase[j]),  # type: ignore[arg-type]
                                   -(amp @ np.sin(phase[j])), "body", f"{noise.name} sinusoid {j}"))
     return out
 

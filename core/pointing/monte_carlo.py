@@ -47,7 +47,7 @@ from scipy.stats import binom
 from core.errors import InputError
 from core.pointing.indices import IndexSpec
 from core.pointing.noise import noise_model
-from core.pointing.sources import RandomBodyTorque, scale_of, unscaled
+from core.pointing.sources import RandomBodyTorque, UniformScale, scale_of, unscaled
 
 INTERPRETATIONS = ("mixed", "temporal", "ensemble")
 MODELS = ("linear", "nonlinear")
@@ -341,8 +341,12 @@ def monte_carlo(plant: Any, budget: Any, models: Sequence[Any], indices: Sequenc
     scales = [scale_of(d) for d in models] + [None] * (len(budget.sources) - len(models))
     shapes, factors, noise_factors = [], [], []
     for s, sc, d in zip(budget.sources, scales, list(models) + [None] * len(budget.sources), strict=False):
-        f = np.ones(runs) if sc is None else (rng.uniform(sc.low, sc.high, runs) if sc.kind == "uniform"
-                                              else rng.normal(sc.mean, sc.std, runs))
+        if sc is None:
+            f = np.ones(runs)
+        elif isinstance(sc, UniformScale):
+            f = rng.uniform(sc.low, sc.high, runs)
+        else:
+            f = rng.normal(sc.mean, sc.std, runs)
         if d is not None and isinstance(unscaled(d), RandomBodyTorque):
             noise_factors.append((unscaled(d), f))
         else:

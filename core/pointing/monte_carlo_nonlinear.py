@@ -19,10 +19,9 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from core.simulation.batch import available_workers
 from core.errors import InputError
-from core.simulation.nonlinear import MAX_STEPS, finish_history, prepare_run, run_kernel
 from core.orbit import Orbit
+from core.pointing.budget import harmonic_response
 from core.pointing.ensemble import HIGH_BAND_OVER_N, LOW_BAND_OVER_N, SINUSOIDS, member_disturbances, member_generator
 from core.pointing.indices import IndexSpec
 from core.pointing.monte_carlo import (
@@ -35,7 +34,8 @@ from core.pointing.monte_carlo import (
     unbounded_noise,
 )
 from core.pointing.sources import RandomBodyTorque, unscaled
-from core.pointing.budget import harmonic_response
+from core.simulation.batch import available_workers
+from core.simulation.nonlinear import MAX_STEPS, finish_history, prepare_run, run_kernel
 
 RTOL = 1e-7
 """The simulator's tolerance for the members (dimensionless): angles to ~1e-7 of their size, far inside the
@@ -119,8 +119,8 @@ def monte_carlo_nonlinear(plant: Any, moments: npt.ArrayLike, orbit: Orbit, mode
             keep[start:stop] = ok
             stats.add(start, e, t, instants, mixed_s[start:stop], u, probability)
     failed = int(runs - keep.sum())
-    method = (f"nonlinear model: core.simulation.nonlinear (compiled DOP853, rtol {RTOL:g}) from each member's linear steady "
-              f"state; noise as {sinusoids} random-phase sinusoids per source matching its PSD over "
+    method = (f"nonlinear model: core.simulation.nonlinear (compiled DOP853, rtol {RTOL:g}) from each member's linear "
+              f"steady state; noise as {sinusoids} random-phase sinusoids per source matching its PSD over "
               f"{band[0]:.3g} to {band[1]:.3g} rad/s (spectral representation)")
     if keep.sum() < 2:
         return MonteCarloResult(int(runs), int(seed), "nonlinear", interpretation, float(probability),

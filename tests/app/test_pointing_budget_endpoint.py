@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from app.schemas.pointing_budget import POINTING_BUDGET_EXAMPLES
-from core.disturbances.models import models as dist
+from core.disturbances import models as dist
 from core.orbit import circular_orbit
 from core.pointing.budget import pointing_budget
 
