@@ -231,7 +231,7 @@ class RandomBodyIn(_Item):
         description="One-sided power spectral density of the torque about body x, y, z, each >= 0 (N^2 m^2 / Hz).")
     corner_frequency_hz: float | None = Field(
         None, gt=0, le=MAX_CORNER_HZ, strict=True,
-        description="Corner frequency of first-order noise (Hz); null: white noise.")
+        description="Corner frequency of first-order noise (Hz, 1/s); null: white noise.")
 
     @model_validator(mode="after")
     def _nonnegative(self):

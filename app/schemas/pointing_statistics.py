@@ -13,7 +13,7 @@ from pydantic import Field, model_validator
 from core.pointing.sources import scale_distribution
 from core.pointing.statistics import statistics_spec
 
-from .base import RequestModel, ResponseModel, vec3
+from .base import RequestModel, ResponseModel, bounded, vec3
 
 MAX_SCALE = 1e6
 """Largest amplitude factor a scale may give (dimensionless)."""
@@ -114,11 +114,12 @@ class StatisticsIn(RequestModel):
     line_of_sight: vec3(1e6) | None = Field(
         None, description="A direction in body axes (normalised here): its small-angle error |e x u| is reported "
                           "with the same statistics (dimensionless).")
-    requirements_deg: dict[Literal["ape", "mpe", "rpe", "pde"], vec3(360.0)] | None = Field(
-        None, description="Per index, the requirement per body axis x, y, z (deg); the answer says compliant and "
-                          "the margin.")
-    line_of_sight_requirements_deg: dict[Literal["ape", "mpe", "rpe", "pde"], float] | None = Field(
-        None, description="Per index, the requirement on the line of sight's error (deg); needs line_of_sight.")
+    requirements_deg: dict[str, vec3(360.0)] | None = Field(
+        None, max_length=len(INDEX_NAMES), description="Per index name (ape, mpe, rpe, pde: every index of that "
+        "name), the requirement per body axis x, y, z (deg); the answer says compliant and the margin.")
+    line_of_sight_requirements_deg: dict[str, bounded(360.0)] | None = Field(
+        None, max_length=len(INDEX_NAMES), description="Per index name, the requirement on the line of sight's "
+        "error (deg); needs line_of_sight.")
     monte_carlo: MonteCarloIn | None = Field(None, description="Also a Monte Carlo of the ensemble; null: none.")
 
     @model_validator(mode="after")
@@ -220,7 +221,7 @@ class StatisticsOut(ResponseModel):
     probability: float = Field(description="P (dimensionless).")
     interpretation: str = Field(description="mixed, temporal or ensemble.")
     method: str = Field(description="advanced or simplified.")
-    line_of_sight: list[float] | None = Field(description="The unit direction used (body axes); null if none.")
+    line_of_sight: list[float] | None = Field(description="The unit direction used, body axes (dimensionless); null if none.")
     bounded: bool = Field(description="False where a variance or an amplitude is infinite (white noise on an "
                                       "undamped mode, a resonance): no number is given then.")
     reason: str | None = Field(description="Why unbounded; null when bounded.")
