@@ -12,8 +12,8 @@ from typing import Annotated, Literal
 from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from core._validate import utc_datetime64
-from core.disturbances.atmosphere import AP_RANGE, DEFAULT_DATE, F107_RANGE_SFU, F107A_RANGE_SFU, msis_density
 from core.disturbances import models as dist
+from core.disturbances.atmosphere import AP_RANGE, DEFAULT_DATE, F107_RANGE_SFU, F107A_RANGE_SFU, msis_density
 from core.errors import InputError
 from core.pointing.sources import random_body_torque, with_scale
 

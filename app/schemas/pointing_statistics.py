@@ -221,7 +221,8 @@ class StatisticsOut(ResponseModel):
     probability: float = Field(description="P (dimensionless).")
     interpretation: str = Field(description="mixed, temporal or ensemble.")
     method: str = Field(description="advanced or simplified.")
-    line_of_sight: list[float] | None = Field(description="The unit direction used, body axes (dimensionless); null if none.")
+    line_of_sight: list[float] | None = Field(
+        description="The unit direction used, body axes (dimensionless); null if none.")
     bounded: bool = Field(description="False where a variance or an amplitude is infinite (white noise on an "
                                       "undamped mode, a resonance): no number is given then.")
     reason: str | None = Field(description="Why unbounded; null when bounded.")
