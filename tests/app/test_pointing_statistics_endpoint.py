@@ -195,3 +195,21 @@ def test_the_picture_draws_the_indices(client, fmt, media, magic):
     plain = client.post("/v1/plots/pointing-budget", json={**BODY, "format": fmt, "statistics": None,
                                                            "disturbances": SOURCES[:2]})
     assert plain.status_code == 200 and plain.content != r.content
+
+
+@pytest.mark.slow
+def test_the_nonlinear_monte_carlo_agrees_with_the_linear_one(client):
+    """Small angles (~0.3 deg): the nonlinear simulator's members, their noise as sinusoids, give the linear
+    model's quantiles to within the sampling error of 150 members (their intervals overlap) and the 3 % the
+    spectral representation's finite band and the nonlinear terms may cost."""
+    body = copy.deepcopy(BODY)
+    body["statistics"]["monte_carlo"] = {"runs": 150, "seed": 2, "model": "nonlinear", "confidence": CONFIDENCE}
+    r = post(client, body)
+    assert r.status_code == 200, r.text
+    st = r.json()["statistics"]
+    assert st["monte_carlo"]["model"] == "nonlinear" and st["monte_carlo"]["failed_runs"] == 0
+    assert "sinusoids" in st["monte_carlo"]["method"]
+    for ix in st["indices"]:
+        mc = ix["monte_carlo"]
+        for lo, value, hi in zip(mc["lower_rad"], ix["total_rad"], mc["upper_rad"], strict=True):
+            assert 0.97 * lo <= value <= 1.03 * hi, (ix["index"], lo, value, hi)
