@@ -47,6 +47,8 @@ ENDPOINTS: dict[str, tuple[str, str, str]] = {
     "stability-map": ("POST", "/v1/stability-map", "regions of the Kx-Ky stability diagram, as data"),
     "equilibria": ("POST", "/v1/equilibria", "relative equilibria, with a wheel or without"),
     "pointing-budget": ("POST", "/v1/pointing-budget", "disturbance torques and the pointing error they cause"),
+    "pointing-statistics": ("POST", "/v1/pointing-budget", "the ECSS indices of a budget (its statistics block), "
+                            "scale and random_body sources, a Monte Carlo"),
     "eccentric-pitch": ("POST", "/v1/eccentric/pitch-libration", "periodic pitch libration on an eccentric orbit"),
     "eccentric-chart": ("POST", "/v1/eccentric/stability-chart", "stability chart against eccentricity"),
     "eccentric-linear-model": ("POST", "/v1/eccentric/linear-model", "A(nu), monodromy and Floquet multipliers"),
