@@ -97,6 +97,24 @@ POINTING_BUDGET_EXAMPLES = {
             "nonlinear_check": {"orbits": 4},
         },
     },
+    "ecss_statistics": {
+        "summary": "The ECSS budget: APE and RPE at 99.73 %, a scaled drag, a dipole and torque noise, a line of sight",
+        "value": {
+            "inertia_kg_m2": [4.0, 8.0, 10.0],
+            "orbit": {"altitude_km": 600.0},
+            "damper": {"kind": "rate", "coefficients_n_m_s": [0.002, 0.004, 0.005]},
+            "disturbances": [
+                {"kind": "aerodynamic", "name": "drag", "density_kg_m3": 2e-13,
+                 "projected_areas_m2": [0.12, 0.24, 0.24], "cp_offset_m": [0.0, 0.0, 0.005],
+                 "scale": {"kind": "uniform", "low": 0.3, "high": 3.0}},
+                {"kind": "magnetic_dipole", "name": "residual dipole", "dipole_a_m2": [0.0005, 0.0, 0.001],
+                 "inclination_deg": 97.8},
+                {"kind": "random_body", "name": "torque noise", "psd_n2_m2_per_hz": [1e-13, 1e-13, 1e-13]},
+            ],
+            "statistics": {"indices": [{"index": "ape"}, {"index": "rpe", "window_s": 60.0}], "probability": 0.9973,
+                           "line_of_sight": [1.0, 0.0, 0.0], "requirements_deg": {"ape": [0.5, 0.5, 0.5]}},
+        },
+    },
     "eccentric": {
         "summary": "Eccentricity 0.01 as its own source line (forced pitch 2e / (3 Kz - 1))",
         "value": {"inertia_kg_m2": [100.0, 200.0, 250.0],
