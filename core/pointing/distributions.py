@@ -21,9 +21,14 @@ convolution (FFT) of independent components, each discretised mass-preservingly:
 * scaled noise: a mixture over Gauss nodes of f of Gaussians (1-D exact masses, 2-D its characteristic function).
 
 The quantile of |X| (or |X| in the plane) is read from the cumulative masses, each cell's mass spread over
-its width. Interpretations: ``mixed`` pools theta, f and Z; ``temporal`` takes the worst corner of the box of
+its width; the variance the grid adds (binning, cells) is taken back from a Gaussian part wide enough to
+spare it (Sheppard's correction), so the error is of fourth order in the cell there. Where the grid would
+cost a whole cell, the answer is taken without it: a noise-free sum from its nodes, noise narrower than a
+cell added to the nodes exactly.
+
+Interpretations: ``mixed`` pools theta, f and Z; ``temporal`` takes the worst corner of the box of
 bounded factors (each member's distribution over theta and Z); ``ensemble`` the worst instant theta (the
-distribution over f and Z at that instant), searched on samples and refined by golden sections.
+distribution over f and Z at that instant), searched on samples and refined on finer ones.
 """
 
 import functools
@@ -36,30 +41,49 @@ import numpy as np
 from scipy.special import ndtr, roots_hermitenorm, roots_legendre
 
 from core._records import frozen_dataclass
+from core.pointing.grid import (
+    TAIL_SIGMAS,
+    Grid,
+    gaussian_cells,
+    line_atoms,
+    line_cells,
+    rows_line_spectra,
+    rows_quantile_abs,
+)
 
-GRID_1D = 16384
+GRID_1D = 8192
 """Cells of the 1-D grid: the quantile's discretisation error is ~(2 L / GRID_1D)^2 / L relative (L the support)."""
 GRID_2D = 256
 """Cells per side of the 2-D grid (line of sight)."""
 TIME_SAMPLES = 8192
 """theta samples per orbit of the unscaled periodic part: 264 per period of the highest orbit harmonic (31)."""
-LATTICE_POINTS = 32768
+LATTICE_POINTS = 16384
 """(theta, u) nodes when scaled sources vary in time."""
-TAIL_SIGMAS = 9.0
-"""Gaussian support kept on the grid (std): the mass beyond is 2e-19."""
-SCALE_NODES = 24
-"""Gauss nodes in f of a scaled noise's mixture (smooth integrand: exact to ~1e-12)."""
+SCALE_NODES = 12
+"""Gauss nodes in f of a scaled noise's mixture: the integrand is analytic in f (a Gaussian CDF of x / f), so 12
+Legendre or Hermite nodes integrate it to ~1e-10."""
 SEARCH_SAMPLES = 1024
 """theta samples where the ensemble interpretation screens for the worst instant."""
-CANDIDATES = 4
+CANDIDATES = 3
 """Worst-instant or worst-member candidates evaluated exactly after the screening."""
-GOLDEN_STEPS = 20
-"""Golden-section steps refining the worst instant within +-4 screening samples (to 1e-4 of a sample)."""
+REFINE = 33
+"""Instants per refinement pass of the worst instant: two passes over +-SEARCH_STEP samples locate it to
+(2 SEARCH_STEP / 32)^2 / 16 ~ 0.016 of a sample, where the quantile is flat to second order."""
+REFINE_2D = 17
+"""The same for the line of sight (one 2-D convolution per instant): 2 SEARCH_STEP / 16 ~ 1 sample, then 1/16."""
 SEARCH_REACH = 16
-"""The ensemble search evaluates the quantile every 4 samples within +-SEARCH_REACH samples of each screening peak."""
+SEARCH_STEP = 8
+"""The ensemble search evaluates the quantile every SEARCH_STEP samples within +-SEARCH_REACH samples of each
+screening peak: the screening score (|mean| + 3 std) peaks up to ~10 samples away from the quantile's peak."""
 SEARCH_GRID_1D = 2048
 SEARCH_GRID_2D = 128
 """Coarser grids locate the worst instant (where the quantile is flat); the finest grid gives its value."""
+WIDE_CELLS = 3.0
+"""A Gaussian at least this many cells wide enters by its sampled characteristic function: beyond the grid's
+Nyquist frequency it is below e^-44, so the sampled and the exact kernels agree to rounding."""
+NARROW_CELLS = 2.0
+"""Noise narrower than this many cells of the grid the atoms would need is added exactly instead (the atoms'
+Gaussian mixture CDF solved for q): on the grid it would be a cell-wide error."""
 MAX_CORNERS_ENUMERATED = 12
 """Temporal: up to this many scaled terms every corner of the box of factors is screened; more, a greedy ascent."""
 
@@ -78,11 +102,17 @@ class Term:
     covariance: np.ndarray
     scale: Any = None
 
-    def values(self, theta: np.ndarray) -> np.ndarray:
-        """bias + sum_k Re(a_k e^{i k theta}) at theta (N,): (N, d) (rad)."""
-        out = np.broadcast_to(self.bias, (theta.size, self.bias.size)).copy()
+    def values(self, theta: np.ndarray | int) -> np.ndarray:
+        """bias + sum_k Re(a_k e^{i k theta}) at theta (N,), or at N equally spaced theta = 2 pi j / N for an int N:
+        (N, d) (rad)."""
+        count = theta if isinstance(theta, int) else theta.size
+        out = np.broadcast_to(self.bias, (count, self.bias.size)).copy()
         if self.harmonics.size:
-            out += (np.exp(1j * np.outer(theta, self.harmonics)) @ self.amplitudes).real
+            if isinstance(theta, int):
+                basis = _basis(theta, tuple(int(k) for k in self.harmonics))
+            else:
+                basis = np.exp(1j * np.outer(theta, self.harmonics))
+            out += (basis @ self.amplitudes).real
         return out
 
     @property
@@ -96,6 +126,22 @@ class Term:
     @property
     def noisy(self) -> bool:
         return bool(np.any(self.covariance))
+
+
+@functools.lru_cache(maxsize=256)
+def _phasor(count, k):
+    """e^{i k theta} at theta = 2 pi j / count, j = 0 .. count - 1 (read-only, shared)."""
+    out = np.exp(2j * np.pi * ((k * np.arange(count)) % count) / count)  # the phase reduced exactly, mod 2 pi
+    out.setflags(write=False)
+    return out
+
+
+@functools.lru_cache(maxsize=64)
+def _basis(count, ks):
+    """(count, K) phasors e^{i k theta_j} of several harmonics (read-only, shared)."""
+    out = np.stack([_phasor(count, k) for k in ks], axis=1)
+    out.setflags(write=False)
+    return out
 
 
 def _spread(scale):
@@ -118,143 +164,55 @@ def _max_abs(scale):
     return abs(scale.mean) + TAIL_SIGMAS * scale.std
 
 
+@functools.lru_cache(maxsize=8)
+def _legendre():
+    return roots_legendre(SCALE_NODES)
+
+
+@functools.lru_cache(maxsize=8)
+def _hermite():
+    return roots_hermitenorm(SCALE_NODES)
+
+
 def _scale_nodes(scale):
     """(f nodes, weights) integrating smooth functions of f against its distribution."""
     if scale.kind == "uniform":
-        x, w = roots_legendre(SCALE_NODES)
+        x, w = _legendre()
         return scale.mean + 0.5 * (scale.high - scale.low) * x, 0.5 * w
-    x, w = roots_hermitenorm(SCALE_NODES)
+    x, w = _hermite()
     return scale.mean + scale.std * x, w / math.sqrt(2.0 * math.pi)
 
 
-class _Grid:
-    """Cells of width h centred on x = i h, i in [-n/2, n/2) per axis, stored circularly (index i mod n)."""
+def _corrected(grid, cov0, binned, celled):
+    """cov0 less the variance the grid adds (Sheppard's correction), when cov0 can spare it.
 
-    def __init__(self, dim, half_width, n):
-        self.dim, self.n = dim, n
-        self.h = 2.0 * half_width / n
-        self.shape = (n,) * dim
-        self.idx = np.arange(-(n // 2), n // 2)
-
-    def bin(self, points, weights):
-        """Linear (1-D) or bilinear (2-D) binning of atoms (M, d) with weights (M,): mean-preserving."""
-        u = points / self.h
-        i0 = np.floor(u)
-        fr = u - i0
-        i0 = i0.astype(np.int64)
-        n = self.n
-        if self.dim == 1:
-            j = i0[:, 0] % n
-            w1 = weights * fr[:, 0]
-            out = np.bincount(j, weights - w1, minlength=n) + np.bincount((j + 1) % n, w1, minlength=n)
-            return out
-        out = np.zeros(n * n)
-        for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
-            wx = fr[:, 0] if dx else 1.0 - fr[:, 0]
-            wy = fr[:, 1] if dy else 1.0 - fr[:, 1]
-            flat = ((i0[:, 0] + dx) % n) * n + (i0[:, 1] + dy) % n
-            out += np.bincount(flat, weights * wx * wy, minlength=n * n)
-        return out.reshape(self.shape)
-
-    def place(self, masses_natural):
-        """1-D masses in natural order (i = -n/2 .. n/2 - 1) into circular storage."""
-        return np.roll(masses_natural, -(self.n // 2))
-
-    def cell_masses(self, cdf):
-        """Masses of the cells [x_i - h/2, x_i + h/2] of a 1-D distribution given by its CDF (circular)."""
-        edges = (np.append(self.idx, self.n // 2) - 0.5) * self.h
-        return self.place(np.diff(cdf(edges)))
-
-    def spectrum(self, masses):
-        return np.fft.rfftn(masses)
-
-    def frequencies(self):
-        """Angular frequencies (rad per rad of error) of the rfftn bins, per axis."""
-        full = 2.0 * np.pi * np.fft.fftfreq(self.n, d=self.h)
-        half = 2.0 * np.pi * np.fft.rfftfreq(self.n, d=self.h)
-        return (half,) if self.dim == 1 else np.meshgrid(full, half, indexing="ij")
-
-    def masses(self, spectrum):
-        m = np.fft.irfftn(spectrum, s=self.shape, axes=tuple(range(self.dim)))
-        m = np.clip(m, 0.0, None)
-        total = float(m.sum())
-        return m / total if total > 0 else m
-
-    def quantile_abs(self, masses, p):
-        """p-quantile of |X| (1-D) or of the norm of X (2-D) from the cell masses."""
-        if self.dim == 1:
-            nat = np.roll(masses, self.n // 2)  # natural order, index n/2 is x = 0
-            c = self.n // 2
-            folded = np.empty(c + 1)
-            folded[0] = nat[c]
-            folded[1:c] = nat[c + 1:] + nat[c - 1:0:-1]
-            folded[c] = nat[0]
-            step = self.h
-            first = 0.5 * self.h
-        else:
-            lo, frac = _radial_bins(self.n)
-            flat = masses.reshape(-1)
-            size = int(lo.max()) + 2
-            folded = (np.bincount(lo, flat * (1.0 - frac), minlength=size)
-                      + np.bincount(lo + 1, flat * frac, minlength=size))
-            step = 0.5 * self.h  # radial nodes every h / 2
-            first = 0.25 * self.h
-        cum = np.cumsum(folded)
-        k = int(np.searchsorted(cum, p * cum[-1]))
-        k = min(k, cum.size - 1)
-        below = cum[k - 1] if k else 0.0
-        lo_edge = 0.0 if k == 0 else first + (k - 1) * step
-        hi_edge = first + k * step
-        frac_k = 0.0 if folded[k] <= 0 else (p * cum[-1] - below) / folded[k]
-        return lo_edge + min(max(frac_k, 0.0), 1.0) * (hi_edge - lo_edge)
-
-
-@functools.lru_cache(maxsize=4)
-def _radial_bins(n):
-    """Radial node (every h / 2) below each 2-D cell centre and the linear-binning fraction, circular order."""
-    i = np.fft.ifftshift(np.arange(-(n // 2), n // 2))
-    r = np.hypot(i[:, None], i[None, :]).reshape(-1) * 2.0
-    lo = np.floor(r).astype(np.int64)
-    return lo, r - lo
-
-
-def _gaussian_1d(grid, sigma):
-    if sigma <= 0.0:
-        return grid.place(np.where(grid.idx == 0, 1.0, 0.0))
-    return grid.cell_masses(lambda x: ndtr(x / sigma))
-
-
-def _line_1d(grid, v, scale):
-    """Cell masses of f v for a scalar v (1-D)."""
-    if scale.kind == "uniform":
-        a, b = sorted((v * scale.low, v * scale.high))
-        if b - a <= 1e-9 * grid.h:
-            return grid.bin(np.array([[0.5 * (a + b)]]), np.ones(1))
-        return grid.cell_masses(lambda x: np.clip((x - a) / (b - a), 0.0, 1.0))
-    m, s = v * scale.mean, abs(v) * scale.std
-    if s <= 1e-9 * grid.h:
-        return grid.bin(np.array([[m]]), np.ones(1))
-    return grid.cell_masses(lambda x: ndtr((x - m) / s))
-
-
-def _line_2d(grid, v, scale):
-    """Masses of f v for a planar v: nodes at the factor's quantiles (2 n of them) along the segment."""
-    q = 2 * grid.n
-    f = scale.ppf((np.arange(q) + 0.5) / q)
-    return grid.bin(f[:, None] * v[None, :], np.full(q, 1.0 / q))
+    Linear binning of atoms adds h^2 / 6 per axis on average (a point at fraction f of a cell gets variance
+    f (1 - f) h^2), a component's cell masses and the read-out (each cell's mass spread over its width)
+    h^2 / 12 each: ``binned`` and ``celled`` count them. Taking that much from the Gaussian keeps the
+    sum's variance exact; it is applied while the Gaussian keeps at least 3/4 of its variance.
+    """
+    added = grid.h * grid.h * (binned / 6.0 + (celled + 2) / 12.0)  # + the Gaussian's own cells, the read-out
+    diag = np.diag(cov0)
+    if diag.size and float(np.min(diag)) > 4.0 * added:
+        return cov0 - added * np.eye(cov0.shape[0])
+    return cov0
 
 
 def _noise_spectrum(grid, cov0, scaled_noise):
     """Spectrum of the unscaled Gaussian (principal axes along the grid's in 2-D) times the scaled mixtures."""
     if grid.dim == 1:
-        spec = grid.spectrum(_gaussian_1d(grid, math.sqrt(max(float(cov0[0, 0]), 0.0))))
+        spec = grid.spectrum(gaussian_cells(grid, math.sqrt(max(float(cov0[0, 0]), 0.0))))
         for cov, scale in scaled_noise:
             f, w = _scale_nodes(scale)
             sig = math.sqrt(max(float(cov[0, 0]), 0.0))
-            mix = sum(wi * _gaussian_1d(grid, abs(fi) * sig) for fi, wi in zip(f, w, strict=True))
-            spec = spec * grid.spectrum(mix)
+            if float(np.min(np.abs(f))) * sig >= WIDE_CELLS * grid.h:  # its characteristic function, sampled
+                (wx,) = grid.frequencies()
+                spec = spec * _mixture_cf(sig * sig * wx * wx, f, w)
+            else:  # narrow (or f near 0): exact cell masses of each node's Gaussian
+                mix = sum(wi * gaussian_cells(grid, abs(fi) * sig) for fi, wi in zip(f, w, strict=True))
+                spec = spec * grid.spectrum(mix)
         return spec
-    g = [_gaussian_1d(_Grid(1, grid.h * grid.n / 2.0, grid.n), math.sqrt(max(float(cov0[i, i]), 0.0)))
+    g = [gaussian_cells(Grid(1, grid.h * grid.n / 2.0, grid.n), math.sqrt(max(float(cov0[i, i]), 0.0)))
          for i in range(2)]
     spec = grid.spectrum(np.outer(g[0], g[1]))
     if scaled_noise:
@@ -262,10 +220,26 @@ def _noise_spectrum(grid, cov0, scaled_noise):
         for cov, scale in scaled_noise:
             f, w = _scale_nodes(scale)
             quad = cov[0, 0] * wx * wx + 2.0 * cov[0, 1] * wx * wy + cov[1, 1] * wy * wy
-            spec = spec * sum(wi * np.exp(-0.5 * fi * fi * quad) for fi, wi in zip(f, w, strict=True))
+            # sampled characteristic function: exact for noise a few cells wide, a cell-wide error below that;
+            # under a cell wide, the mixture is within that error of the Gaussian of the same variance
+            if math.sqrt(float(np.max(np.linalg.eigvalsh(cov)))) * float(np.max(np.abs(f))) < grid.h:
+                spec = spec * np.exp(-0.5 * scale.second_moment * quad)
+            else:
+                spec = spec * _mixture_cf(quad, f, w)
     return spec
 
 
+def _mixture_cf(quad, f, w):
+    """sum_i w_i exp(-f_i^2 quad / 2), the characteristic function of a Gaussian scale mixture at the grid's
+    frequencies (quad = omega^T cov omega), evaluated only where a node's term exceeds e^-40 (zero elsewhere)."""
+    out = np.zeros(quad.shape)
+    live = 0.5 * float(np.min(f * f)) * quad < 40.0
+    q = quad[live]
+    out[live] = sum(wi * np.exp(-0.5 * fi * fi * q) for fi, wi in zip(f, w, strict=True))
+    return out
+
+
+@functools.lru_cache(maxsize=8)
 def _kronecker(count, dims):
     """Deterministic low-discrepancy points in (0, 1)^dims: frac(1/2 + i alpha), alpha from the generalised
     golden ratio (Roberts' R sequence)."""
@@ -273,7 +247,22 @@ def _kronecker(count, dims):
     for _ in range(60):
         phi = (1.0 + phi) ** (1.0 / (dims + 2))
     alpha = np.array([phi ** -(j + 2) for j in range(dims)]) % 1.0
-    return (0.5 + np.outer(np.arange(count), alpha)) % 1.0
+    pts = (0.5 + np.outer(np.arange(count), alpha)) % 1.0
+    pts.setflags(write=False)  # cached and shared
+    return pts
+
+
+def _atoms_gaussian_quantile(values, sigma, p):
+    """p-quantile of |x_j + Z| over equally weighted atoms x_j and Z ~ N(0, sigma^2): the exact mixture CDF
+    mean_j [Phi((q - x_j) / sigma) - Phi((-q - x_j) / sigma)], solved for q (for noise narrower than a cell)."""
+    from scipy.optimize import brentq
+
+    hi = float(np.max(np.abs(values))) + TAIL_SIGMAS * sigma
+
+    def excess(q):
+        return float(np.mean(ndtr((q - values) / sigma) - ndtr((-q - values) / sigma))) - p
+
+    return float(brentq(excess, 0.0, hi, xtol=1e-15 * max(hi, 1e-300), rtol=1e-13)) if excess(hi) > 0 else hi
 
 
 def _sample_quantile(values, p):
@@ -283,6 +272,19 @@ def _sample_quantile(values, p):
 
 def _norms(x):
     return np.abs(x[:, 0]) if x.shape[1] == 1 else np.hypot(x[:, 0], x[:, 1])
+
+
+def _merged(terms, dim):
+    """The unscaled deterministic terms as one (their biases and each harmonic's amplitudes summed)."""
+    if len(terms) <= 1:
+        return terms
+    ks = sorted({int(k) for t in terms for k in t.harmonics})
+    amps = np.zeros((len(ks), dim), dtype=complex)
+    for t in terms:
+        for k, a in zip(t.harmonics, t.amplitudes, strict=True):
+            amps[ks.index(int(k))] += a
+    return [Term("fixed", sum((t.bias for t in terms), np.zeros(dim)), np.array(ks, dtype=np.int64), amps,
+                 np.zeros((dim, dim)))]
 
 
 class _Problem:
@@ -296,7 +298,7 @@ class _Problem:
             _, rot = np.linalg.eigh(cov0)
             terms = [Term(t.name, rot.T @ t.bias, t.harmonics, t.amplitudes @ rot, rot.T @ t.covariance @ rot,
                           t.scale) for t in terms]
-        self.fixed = [t for t in terms if t.scale is None and t.deterministic]
+        self.fixed = _merged([t for t in terms if t.scale is None and t.deterministic], dim)
         self.cov0 = sum((t.covariance for t in terms if t.scale is None), np.zeros((dim, dim)))
         self.scaled_noise = [(t.covariance, t.scale) for t in terms if t.scale is not None and t.noisy]
         self.biases = [t for t in terms if t.scale is not None and t.deterministic and not t.periodic]
@@ -308,7 +310,7 @@ class _Problem:
         return not (np.any(self.cov0) or self.scaled_noise or self.biases)
 
     def fixed_values(self, theta):
-        out = np.zeros((theta.size, self.dim))
+        out = np.zeros((theta if isinstance(theta, int) else theta.size, self.dim))
         for t in self.fixed:
             out += t.values(theta)
         return out
@@ -322,10 +324,10 @@ class _Problem:
 
     def grid(self, extent):
         n = GRID_1D if self.dim == 1 else GRID_2D
-        return _Grid(self.dim, 1.02 * extent + 1e-300, n)
+        return Grid(self.dim, 1.02 * extent + 1e-300, n)
 
     def line(self, grid, v, scale):
-        return _line_1d(grid, float(v[0]), scale) if self.dim == 1 else _line_2d(grid, v, scale)
+        return line_cells(grid, float(v[0]), scale) if self.dim == 1 else line_atoms(grid, v, scale)
 
 
 def quantile(terms: Sequence[Term], probability: float, interpretation: str = "mixed") -> float:
@@ -346,15 +348,16 @@ def quantile(terms: Sequence[Term], probability: float, interpretation: str = "m
 def _mixed(prob, p):
     if prob.coupled:
         pts = _kronecker(LATTICE_POINTS, len(prob.coupled))
-        theta = 2.0 * np.pi * np.arange(LATTICE_POINTS) / LATTICE_POINTS
-        x = prob.fixed_values(theta)
+        x = prob.fixed_values(LATTICE_POINTS)
         for j, t in enumerate(prob.coupled):
-            x += t.scale.ppf(pts[:, j])[:, None] * t.values(theta)
+            x += t.scale.ppf(pts[:, j])[:, None] * t.values(LATTICE_POINTS)
     else:
-        theta = 2.0 * np.pi * np.arange(TIME_SAMPLES) / TIME_SAMPLES
-        x = prob.fixed_values(theta)
+        x = prob.fixed_values(TIME_SAMPLES)
     if prob.only_atoms:
         return _sample_quantile(_norms(x), p)
+    narrow = prob.dim == 1 and not (prob.scaled_noise or prob.biases)
+    if narrow and math.sqrt(float(prob.cov0[0, 0])) < NARROW_CELLS * 2.0 * float(np.max(np.abs(x))) / GRID_1D:
+        return _atoms_gaussian_quantile(x[:, 0], math.sqrt(float(prob.cov0[0, 0])), p)
     extent = float(np.max(_norms(x))) + prob.noise_extent()
     extent += sum(float(np.linalg.norm(t.bias)) * _max_abs(t.scale) for t in prob.biases)
     if extent <= 0.0:
@@ -363,16 +366,17 @@ def _mixed(prob, p):
     spec = grid.spectrum(grid.bin(x, np.full(x.shape[0], 1.0 / x.shape[0])))
     for t in prob.biases:
         spec = spec * grid.spectrum(prob.line(grid, t.bias, t.scale))
-    spec = spec * _noise_spectrum(grid, prob.cov0, prob.scaled_noise)
+    lines = len(prob.biases)
+    cov0 = _corrected(grid, prob.cov0, 1 + (lines if prob.dim == 2 else 0), lines if prob.dim == 1 else 0)
+    spec = spec * _noise_spectrum(grid, cov0, prob.scaled_noise)
     return grid.quantile_abs(grid.masses(spec), p)
 
 
 def _temporal(prob, p):
     scaled = prob.biases + prob.coupled
     cov = prob.cov0 + sum((c * _max_abs(s) ** 2 for c, s in prob.scaled_noise), np.zeros((prob.dim, prob.dim)))
-    theta = 2.0 * np.pi * np.arange(TIME_SAMPLES) / TIME_SAMPLES
-    base = prob.fixed_values(theta)
-    parts = [t.values(theta) for t in scaled]
+    base = prob.fixed_values(TIME_SAMPLES)
+    parts = [t.values(TIME_SAMPLES) for t in scaled]
     sigma = math.sqrt(max(float(np.trace(cov)), 0.0))
     coarse = slice(None, None, TIME_SAMPLES // SEARCH_SAMPLES)
     nodes = [(t.scale.low, t.scale.high) for t in scaled]
@@ -406,12 +410,15 @@ def _temporal(prob, p):
         if not np.any(cov):  # no noise: the member's distribution is the time distribution of its samples
             result = max(result, _sample_quantile(_norms(x), p))
             continue
+        if prob.dim == 1 and math.sqrt(float(cov[0, 0])) < NARROW_CELLS * 2.0 * float(np.max(np.abs(x))) / GRID_1D:
+            result = max(result, _atoms_gaussian_quantile(x[:, 0], math.sqrt(float(cov[0, 0])), p))
+            continue
         extent = float(np.max(_norms(x))) + prob.noise_extent(cov)
         if extent <= 0.0:
             continue
         grid = prob.grid(extent)
         spec = grid.spectrum(grid.bin(x, np.full(x.shape[0], 1.0 / x.shape[0])))
-        spec = spec * _noise_spectrum(grid, cov, [])
+        spec = spec * _noise_spectrum(grid, _corrected(grid, cov, 1, 0), [])
         result = max(result, grid.quantile_abs(grid.masses(spec), p))
     return result
 
@@ -429,7 +436,25 @@ def _moments_at(prob, theta):
     return mean, var
 
 
+def _shift_spectrum(grid, x, exact=False):
+    """Spectrum of an atom at x (d,): e^{-i w x} exactly (for a sum whose Gaussian part is a few cells wide, so
+    the fractional shift does not ring), else binned (bi)linearly, (1 - f) e^{-i w i0 h} + f e^{-i w (i0 + 1) h}."""
+    freqs = grid.frequencies()
+    out = np.ones(freqs[0].shape, dtype=complex)
+    for axis, w in enumerate(freqs):
+        if exact:
+            out = out * np.exp(-1j * w * float(x[axis]))
+            continue
+        u = float(x[axis]) / grid.h
+        i0 = math.floor(u)
+        fr = u - i0
+        out = out * np.exp(-1j * w * grid.h * (i0 % grid.n)) * ((1.0 - fr) + fr * np.exp(-1j * w * grid.h))
+    return out
+
+
 def _ensemble(prob, p):
+    if prob.only_atoms and not prob.coupled:  # nothing random: the worst instant's value itself
+        return float(np.max(_norms(prob.fixed_values(TIME_SAMPLES)))) if prob.fixed else 0.0
     theta = 2.0 * np.pi * np.arange(SEARCH_SAMPLES) / SEARCH_SAMPLES
     fixed = prob.fixed_values(theta)
     extent = float(np.max(_norms(fixed))) + prob.noise_extent()
@@ -439,46 +464,64 @@ def _ensemble(prob, p):
         return 0.0
 
     def evaluator(grid):
-        still = _noise_spectrum(grid, prob.cov0, prob.scaled_noise)
+        """The quantile at each instant of an array theta (the distribution over f and the noise there)."""
+        lines = len(prob.biases) + len(prob.coupled)
+        diag = np.diag(prob.cov0)
+        exact = bool(diag.size) and float(np.min(diag)) >= (WIDE_CELLS * grid.h) ** 2  # the shift needs no binning
+        cov0 = _corrected(grid, prob.cov0, (0 if exact else 1) + (lines if prob.dim == 2 else 0),
+                          lines if prob.dim == 1 else 0)
+        still = _noise_spectrum(grid, cov0, prob.scaled_noise)
         for t in prob.biases:
             still = still * grid.spectrum(prob.line(grid, t.bias, t.scale))
 
-        def at(th):
+        def one(th):
             th_a = np.array([th])
-            spec = still * grid.spectrum(grid.bin(prob.fixed_values(th_a), np.ones(1)))
+            spec = still * _shift_spectrum(grid, prob.fixed_values(th_a)[0], exact)
             for t in prob.coupled:
                 spec = spec * grid.spectrum(prob.line(grid, t.values(th_a)[0], t.scale))
             return grid.quantile_abs(grid.masses(spec), p)
 
-        return at
+        def many(ths):
+            ths = np.atleast_1d(np.asarray(ths, dtype=float))
+            if prob.dim == 2:
+                return np.array([one(th) for th in ths])
+            u = prob.fixed_values(ths)[:, 0] / grid.h  # the unscaled part shifts (see _shift_spectrum)
+            k = np.arange(grid.n // 2 + 1)[None, :]
+            if exact:
+                spec = still[None, :] * np.exp(-2j * np.pi * k * u[:, None] / grid.n)
+            else:
+                i0 = np.floor(u)
+                fr = (u - i0)[:, None]
+                phase = np.exp(-2j * np.pi * k * (i0[:, None] % grid.n) / grid.n)
+                spec = still[None, :] * phase * ((1.0 - fr) + fr * np.exp(-2j * np.pi * k / grid.n))
+            for t in prob.coupled:
+                spec = spec * rows_line_spectra(grid, t.values(ths)[:, 0], t.scale)
+            m = np.clip(np.fft.irfft(spec, n=grid.n, axis=1), 0.0, None)
+            m /= np.maximum(m.sum(axis=1, keepdims=True), 1e-300)
+            return rows_quantile_abs(grid, m, p)
+
+        return many
 
     # the grid must hold the worst instant between samples too (1 % beyond the sampled extent)
     fine = evaluator(prob.grid(1.01 * extent))
     if not (prob.coupled or any(t.periodic for t in prob.fixed)):
-        return fine(0.0)
+        return float(fine(0.0)[0])
     n = SEARCH_GRID_1D if prob.dim == 1 else SEARCH_GRID_2D
-    coarse = evaluator(_Grid(prob.dim, 1.02 * 1.01 * extent, n))
+    coarse = evaluator(Grid(prob.dim, 1.02 * 1.01 * extent, n))
     mean, var = _moments_at(prob, theta)
     score = _norms(mean) + 3.0 * np.sqrt(var)
     peaks = np.flatnonzero((score >= np.roll(score, 1)) & (score >= np.roll(score, -1)))
     peaks = peaks[np.argsort(-score[peaks], kind="stable")][:CANDIDATES]
     step = 2.0 * np.pi / SEARCH_SAMPLES
     # the screening score's peak is near, not at, the quantile's: exact (coarse-grid) values around each
-    tried = {float(theta[j] + o * step): 0.0 for j in peaks for o in range(-SEARCH_REACH, SEARCH_REACH + 1, 4)}
-    for th in tried:
-        tried[th] = coarse(th)
-    best_theta = max(tried, key=lambda th: tried[th])
-    lo, hi = best_theta - 4 * step, best_theta + 4 * step
-    g = (math.sqrt(5.0) - 1.0) / 2.0
-    a, b = hi - g * (hi - lo), lo + g * (hi - lo)
-    fa, fb = coarse(a), coarse(b)
-    for _ in range(GOLDEN_STEPS):
-        if fa >= fb:
-            hi, b, fb = b, a, fa
-            a = hi - g * (hi - lo)
-            fa = coarse(a)
-        else:
-            lo, a, fa = a, b, fb
-            b = lo + g * (hi - lo)
-            fb = coarse(b)
-    return max(fine(0.5 * (a + b)), fine(best_theta))
+    tried = np.unique(np.concatenate([theta[j] + step * np.arange(-SEARCH_REACH, SEARCH_REACH + 1, SEARCH_STEP)
+                                      for j in peaks]))
+    best = float(tried[int(np.argmax(coarse(tried)))])
+    # then two passes of REFINE points, each over the spacing of the pass before
+    width = SEARCH_STEP * step
+    count = REFINE if prob.dim == 1 else REFINE_2D
+    for _ in range(2):
+        pts = best + np.linspace(-width, width, count)
+        best = float(pts[int(np.argmax(coarse(pts)))])
+        width = 2.0 * width / (count - 1)
+    return float(np.max(fine(np.array([best]))))
