@@ -4,7 +4,9 @@ against GET /healthz and the same budget without statistics, all in the same run
 The budget: a rate-damped (100, 200, 250) kg m^2 body at 500 km with ten sources (three scaled constant
 torques, two orbit harmonics, a box's drag, two residual dipoles, white and Markov torque noise), the
 indices APE, MPE over 600 s, RPE over 60 s and PDE over 600 s at 3000 s, at 99.73 % in the mixed
-interpretation with a line of sight and requirements. Target: < 50 ms end to end (median).
+interpretation with a line of sight and requirements. Target: < 50 ms end to end (median). Measured twice:
+over a real server, whose compute threads run at GG_COMPUTE_NICE (5 by default, so on a machine loaded by
+other jobs they get a smaller share), and in process through the ASGI app with the threads not niced.
 
 Run from the repository root:  .venv/bin/python benchmarks/pointing_statistics.py [--repeat 21]
 """
@@ -64,22 +66,37 @@ def median_ms(client, method, path, body, repeat):
     return statistics.median(times) * 1e3, r
 
 
+def measure(client, repeat, where):
+    for body in (BODY, TODAY):  # warm: first requests load what they import
+        assert client.post("/v1/pointing-budget", json=body).status_code == 200
+    health, _ = median_ms(client, "GET", "/healthz", None, repeat)
+    today, _ = median_ms(client, "POST", "/v1/pointing-budget", TODAY, repeat)
+    ecss, r = median_ms(client, "POST", "/v1/pointing-budget", BODY, repeat)
+    st = r.json()["statistics"]
+    assert st["bounded"] and len(st["indices"]) == 4 and len(st["indices"][0]["sources"]) == 10
+    print(f"{where}, median of {repeat}:")
+    print(f"  GET /healthz:                                               {health:8.1f} ms")
+    print(f"  POST /v1/pointing-budget, 8 sources, no statistics (today): {today:8.1f} ms")
+    print(f"  POST /v1/pointing-budget, 10 sources, 4 indices, advanced:  {ecss:8.1f} ms  (target < 50 ms)")
+    print(f"  ratio ECSS budget / today's budget: {ecss / today:5.2f}x; ECSS budget / healthz: {ecss / health:5.1f}x")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=21)
     args = parser.parse_args()
     with running_server() as (url, _, _), httpx.Client(base_url=url, timeout=60.0) as client:
-        for body in (BODY, TODAY):  # warm: first requests load what they import
-            assert client.post("/v1/pointing-budget", json=body).status_code == 200
-        health, _ = median_ms(client, "GET", "/healthz", None, args.repeat)
-        today, _ = median_ms(client, "POST", "/v1/pointing-budget", TODAY, args.repeat)
-        ecss, r = median_ms(client, "POST", "/v1/pointing-budget", BODY, args.repeat)
-    st = r.json()["statistics"]
-    assert st["bounded"] and len(st["indices"]) == 4 and len(st["indices"][0]["sources"]) == 10
-    print(f"GET /healthz, median of {args.repeat}:                               {health:8.1f} ms")
-    print(f"POST /v1/pointing-budget, 8 sources, no statistics (today):  {today:8.1f} ms")
-    print(f"POST /v1/pointing-budget, 10 sources, 4 indices, advanced:   {ecss:8.1f} ms  (target < 50 ms)")
-    print(f"ratio ECSS budget / today's budget: {ecss / today:5.2f}x; ECSS budget / healthz: {ecss / health:5.1f}x")
+        measure(client, args.repeat, "uvicorn on loopback (compute threads at GG_COMPUTE_NICE, default 5)")
+    import tempfile
+
+    from fastapi.testclient import TestClient
+
+    from app.main import create_app
+    from app.settings import Settings
+
+    with tempfile.TemporaryDirectory() as tmp, TestClient(create_app(Settings(
+            sweeps_db_path=str(Path(tmp) / "sweeps.sqlite3"), access_log=False, compute_nice=0))) as client:
+        measure(client, args.repeat, "in process (ASGI TestClient, compute threads not niced)")
 
 
 if __name__ == "__main__":
