@@ -131,9 +131,6 @@ def _prepare(req: PointingBudgetRequest) -> BudgetInputs:
     if req.statistics is None and any(d.kind == "random_body" for d in req.disturbances):
         raise RequestError("a random_body torque has no steady response, only statistics: expected a statistics "
                            "block with it, found none", field="statistics")
-    if req.statistics is not None and req.body_axes == "given":
-        raise RequestError("the statistics are of the principal axes' angles: expected body_axes principal with "
-                           "statistics, found body_axes given", field="statistics")
     mc = None if req.statistics is None else req.statistics.monte_carlo
     if mc is not None and mc.model == "nonlinear" and not orbit.is_circular:
         raise RequestError("the nonlinear Monte Carlo is for circular orbits: expected eccentricity 0, found "
@@ -169,18 +166,21 @@ def _plant(inputs: BudgetInputs) -> LinearPlant:
         raise RequestError(str(exc), field="wheel_momentum_n_m_s") from None
 
 
-def _budget(inputs: BudgetInputs, plant: LinearPlant | None = None) -> PointingBudget:
-    """core.pointing.budget.pointing_budget of the request's design, wheel and damper, in the request's axes."""
+def _budget(inputs: BudgetInputs, plant: LinearPlant | None = None) -> tuple[PointingBudget, PointingBudget]:
+    """core.pointing.budget.pointing_budget of the request's design, wheel and damper: (in principal axes, in the
+    request's axes)."""
     budget = pointing_budget(inputs.principal.moments_kg_m2, inputs.orbit, inputs.disturbances,
                              plant=plant or _plant(inputs))
-    return budget_in_given_axes(budget, inputs.principal.dcm_body_from_given) if inputs.given else budget
+    return budget, (budget_in_given_axes(budget, inputs.principal.dcm_body_from_given) if inputs.given else budget)
 
 
 def _statistics(req: PointingBudgetRequest, inputs: BudgetInputs, plant: LinearPlant, budget: PointingBudget,
                 settings, with_monte_carlo: bool = True) -> tuple:
-    """(core.pointing.statistics.PointingStatistics, core.pointing.monte_carlo.MonteCarloResult or None)."""
+    """(core.pointing.statistics.PointingStatistics, core.pointing.monte_carlo.MonteCarloResult or None) of the
+    principal axes' budget, reported in the request's axes (given: e_G = D^T e_P, D = dcm_body_from_given)."""
     spec = req.statistics.to_core()
-    stats = pointing_statistics(plant, statistics_sources(budget, inputs.disturbances), spec)
+    axes = inputs.principal.dcm_body_from_given.T if inputs.given else None
+    stats = pointing_statistics(plant, statistics_sources(budget, inputs.disturbances), spec, axes_dcm=axes)
     mc = req.statistics.monte_carlo
     if mc is None or not with_monte_carlo:
         return stats, None
@@ -188,11 +188,11 @@ def _statistics(req: PointingBudgetRequest, inputs: BudgetInputs, plant: LinearP
     args = (spec.indices, spec.probability, spec.interpretation, mc.runs, mc.seed, spec.line_of_sight,
             mc.confidence)
     if mc.model == "linear":
-        return stats, monte_carlo(plant, budget, inputs.disturbances, *args)
+        return stats, monte_carlo(plant, budget, inputs.disturbances, *args, axes_dcm=axes)
     return stats, monte_carlo_nonlinear(plant, inputs.principal.moments_kg_m2, inputs.orbit, inputs.disturbances,
                                         *args, wheel_momentum_n_m_s=inputs.wheel_momentum_n_m_s,
                                         damper=inputs.damper or _rate_damper(inputs),
-                                        max_steps=max_steps_per_run(settings) or MAX_STEPS)
+                                        max_steps=max_steps_per_run(settings) or MAX_STEPS, axes_dcm=axes)
 
 
 def _rate_damper(inputs: BudgetInputs):
@@ -237,7 +237,7 @@ async def pointing_budget_route(
 
     def work() -> Response:
         plant = _plant(inputs)
-        budget = _budget(inputs, plant)
+        principal, budget = _budget(inputs, plant)
         check = None
         if req.nonlinear_check is not None:  # the nominal member: no noise, every scale 1
             nominal = tuple(unscaled(d) for d in inputs.disturbances if not isinstance(unscaled(d), RandomBodyTorque))
@@ -247,7 +247,7 @@ async def pointing_budget_route(
         out = budget_response(req, inputs.principal, inputs.orbit, budget, check)
         if req.statistics is None:
             return json_response(out.model_dump(mode="json", exclude={"statistics"}))
-        out.statistics = statistics_out(*_statistics(req, inputs, plant, budget, settings))
+        out.statistics = statistics_out(*_statistics(req, inputs, plant, principal, settings))
         return json_response(out.model_dump(mode="json"))
 
     return await run_heavy(request, work)
@@ -267,8 +267,8 @@ async def pointing_budget_plot(
 
     def work() -> Response:
         plant = _plant(inputs)
-        budget = _budget(inputs, plant)
-        stats = None if req.statistics is None else _statistics(req, inputs, plant, budget, settings, False)[0]
+        principal, budget = _budget(inputs, plant)
+        stats = None if req.statistics is None else _statistics(req, inputs, plant, principal, settings, False)[0]
         with rendering():
             fig = (pointing_budget_figure(budget, req.width_px, req.height_px) if stats is None
                    else pointing_statistics_figure(stats, req.width_px, req.height_px))

@@ -311,13 +311,14 @@ def unbounded_noise(plant: Any, models: Sequence[Any]) -> tuple[str, str, str] |
 
 def monte_carlo(plant: Any, budget: Any, models: Sequence[Any], indices: Sequence[IndexSpec], probability: float,
                 interpretation: str, runs: int, seed: int, line_of_sight: npt.ArrayLike | None = None,
-                confidence: float = 0.95) -> MonteCarloResult:
+                confidence: float = 0.95, axes_dcm: npt.ArrayLike | None = None) -> MonteCarloResult:
     """The linear model's Monte Carlo (see the module docstring).
 
     plant : core.pointing.budget.LinearPlant.  budget : its PointingBudget of the models (sources in order, then
     eccentricity, which has no scale).  models : the disturbance models (core.pointing.sources: scaled or not,
     RandomBodyTorque noise).  indices : IndexSpec each.  probability, confidence : in (0, 1).  line_of_sight :
-    (3,) unit vector in body axes or None.  runs : members (count).  seed : the generator's.
+    (3,) unit vector in the reported axes or None.  runs : members (count).  seed : the generator's.
+    axes_dcm : (3, 3) or None  The reported axes: e = axes_dcm @ e_plant (structure axes: D^T).
     Draw order: every source's factors (in the budget's order, all members at once), the mixed instants, then
     the noise realisations chunk by chunk (CHUNK members, noise source by noise source).
     """
@@ -361,6 +362,8 @@ def monte_carlo(plant: Any, budget: Any, models: Sequence[Any], indices: Sequenc
         e = np.einsum("sm,sjk->mjk", factor[:, start:stop], shape)
         for nz, f in noise_factors:
             e += f[start:stop, None, None] * noise_histories(plant, nz, t, rng, stop - start)
+        if axes_dcm is not None:
+            e = e @ np.asarray(axes_dcm, dtype=float).T
         stats.add(start, e, t, instants, mixed_s[start:stop], u, probability)
     return MonteCarloResult(
         int(runs), int(seed), "linear", interpretation, float(probability), float(confidence), float(t[1] - t[0]),

@@ -72,13 +72,15 @@ def monte_carlo_nonlinear(plant: Any, moments: npt.ArrayLike, orbit: Orbit, mode
                           interpretation: str, runs: int, seed: int, line_of_sight: npt.ArrayLike | None = None,
                           confidence: float = 0.95, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
                           damper: Any = None, max_steps: int = MAX_STEPS, max_wall_s: float | None = None,
-                          workers: int | None = None, sinusoids: int = SINUSOIDS) -> MonteCarloResult:
+                          workers: int | None = None, sinusoids: int = SINUSOIDS,
+                          axes_dcm: npt.ArrayLike | None = None) -> MonteCarloResult:
     """The nonlinear model's Monte Carlo (see the module docstring).
 
     plant : the budget's LinearPlant (its modes set the grid and the noise band; its frequency response the
         start).  moments : principal moments (kg m^2).  orbit : circular.  models : the disturbance models
         (core.pointing.sources: scaled or not, RandomBodyTorque noise), principal axes.
     max_steps, max_wall_s : each member's step guard and wall-clock budget (s).
+    axes_dcm : (3, 3) or None  The reported axes: e = axes_dcm @ alpha (structure axes: D^T, small angles).
     """
     indices = tuple(indices)
     check_request(indices, probability, interpretation, runs, confidence)
@@ -117,6 +119,8 @@ def monte_carlo_nonlinear(plant: Any, moments: npt.ArrayLike, orbit: Orbit, mode
             ok = np.array([h is not None for h in hist])
             e = np.stack([h if h is not None else np.zeros((t.size, 3)) for h in hist])
             keep[start:stop] = ok
+            if axes_dcm is not None:
+                e = e @ np.asarray(axes_dcm, dtype=float).T
             stats.add(start, e, t, instants, mixed_s[start:stop], u, probability)
     failed = int(runs - keep.sum())
     method = (f"nonlinear model: core.simulation.nonlinear (compiled DOP853, rtol {RTOL:g}) from each member's linear "

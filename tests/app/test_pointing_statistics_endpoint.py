@@ -113,9 +113,6 @@ def test_without_statistics_the_answers_are_byte_for_byte_those_before_statistic
      "psd_n2_m2_per_hz must be >= 0 on every axis"),
     (lambda b: b["disturbances"][0].update(scale={"kind": "uniform", "low": 2.0, "high": 1.0}),
      "disturbances[0].constant_body.scale", "uniform needs low <= high, found low = 2 > high = 1"),
-    (lambda b: b.update(body_axes="given", inertia_kg_m2=[[100.0, 0.0, 0.0], [0.0, 200.0, 0.0], [0.0, 0.0, 250.0]]),
-     "statistics", "the statistics are of the principal axes' angles: expected body_axes principal with "
-     "statistics, found body_axes given"),
 ])
 def test_refused_statistics_say_what_was_expected(client, change, field, message):
     body = copy.deepcopy(BODY)
@@ -213,3 +210,23 @@ def test_the_nonlinear_monte_carlo_agrees_with_the_linear_one(client):
         mc = ix["monte_carlo"]
         for lo, value, hi in zip(mc["lower_rad"], ix["total_rad"], mc["upper_rad"], strict=True):
             assert 0.97 * lo <= value <= 1.03 * hi, (ix["index"], lo, value, hi)
+
+
+def test_given_axes_report_the_statistics_of_the_given_axes(client):
+    """Structure axes turned 30 deg about z from the principal ones: every vector of the request given in them.
+    The z axis is common, so its index is the principal one's; the line of sight is the same direction, so its
+    error is too (rtol 1e-6: the tensor's eigenvectors and the turned torques round at ~1e-12, the quantile grid
+    does not amplify that beyond 1e-6)."""
+    c, s_ = math.cos(math.radians(30.0)), math.sin(math.radians(30.0))
+    r = np.array([[c, -s_, 0.0], [s_, c, 0.0], [0.0, 0.0, 1.0]])
+    given = copy.deepcopy(BODY)
+    given.update(body_axes="given", inertia_kg_m2=(r @ np.diag([100.0, 200.0, 250.0]) @ r.T).tolist())
+    given["disturbances"][1]["cos_n_m"] = (r @ [1e-7, 0.0, 0.0]).tolist()
+    given["statistics"]["line_of_sight"] = r[:, 0].tolist()
+    a, b = post(client, BODY), post(client, given)
+    assert a.status_code == 200 and b.status_code == 200, b.text
+    assert b.json()["statistics"]["bounded"] is True
+    for p_ix, g_ix in zip(a.json()["statistics"]["indices"], b.json()["statistics"]["indices"], strict=True):
+        assert g_ix["total_rad"][2] == pytest.approx(p_ix["total_rad"][2], rel=1e-6)
+        assert g_ix["line_of_sight_rad"] == pytest.approx(p_ix["line_of_sight_rad"], rel=1e-6)
+        assert g_ix["total_rad"][0] != pytest.approx(p_ix["total_rad"][0], rel=1e-3)  # x is another direction
