@@ -109,7 +109,9 @@ def rerun_body(spec: dict, layout: str, inputs: dict) -> dict:
             damper["coefficients_n_m_s"] = [d * (c / top) if top > 0 else c for d in damper["coefficients_n_m_s"]]
         body["damper"] = damper
     if spec.get("disturbances"):
-        body["disturbances"] = spec["disturbances"]
+        # /v1/simulate runs one deterministic motion: the nominal torques (factor 1, no noise)
+        body["disturbances"] = [{k: v for k, v in d.items() if k != "scale"} for d in spec["disturbances"]
+                                if d.get("kind") != "random_body"]
     if spec.get("body_axes") == "given":
         body["body_axes"] = "given"
     return body

@@ -70,3 +70,11 @@ def test_the_command_line_budget_takes_statistics(tmp_path, capsysbinary):
     assert cli.main(["pointing-budget", str(body)]) == 0
     answer = json.loads(capsysbinary.readouterr()[0])
     assert answer["statistics"]["indices"][0]["bounded"] is True
+
+
+def test_a_worst_runs_rerun_body_is_the_nominal_and_simulate_takes_it(tmp_path):
+    with sweep_client(tmp_path / "a.sqlite3", sweep_workers=0) as c:
+        job, _ = run_table(c, {**SPEC, "worst_runs": 1})
+        rerun = job["summary"]["worst_runs"][0]["rerun"]
+        assert rerun["disturbances"] == [{k: v for k, v in DISTURBANCES[0].items() if k != "scale"}]
+        assert c.post("/v1/simulate", json=rerun).status_code == 200
