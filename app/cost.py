@@ -273,3 +273,22 @@ def check_monte_carlo_work(work: float, settings, runs: int, model: str) -> None
             f"the Monte Carlo needs about {work:.3g} integrator steps' work ({runs} {model} members); the limit is "
             f"{settings.max_monte_carlo_work} (GG_MAX_MONTE_CARLO_WORK): ask for at most about {fewer} runs, "
             "longer windows or the linear model", field="statistics.monte_carlo.runs")
+
+
+MONTE_CARLO_ENSEMBLE_BYTES = 256 * 2**20
+"""Most memory the ensemble interpretation's samples may take (bytes): every member's |index| per axis and the
+line of sight at each of core.pointing.monte_carlo.INSTANTS instants, float32, for every index."""
+
+
+def check_monte_carlo_memory(runs: int, indices: int, interpretation: str, instants: int) -> None:
+    """Refuse (LimitExceededError) an ensemble-interpretation Monte Carlo whose samples exceed
+    MONTE_CARLO_ENSEMBLE_BYTES: it keeps runs x instants x 4 x indices float32 values."""
+    if interpretation != "ensemble":
+        return
+    need = runs * instants * 4 * indices * 4
+    if need > MONTE_CARLO_ENSEMBLE_BYTES:
+        most = MONTE_CARLO_ENSEMBLE_BYTES // (instants * 4 * indices * 4)
+        raise LimitExceededError(
+            f"the ensemble interpretation keeps every member at {instants} instants: {runs} runs and {indices} "
+            f"indices need {need / 2**20:.0f} MiB; the limit is {MONTE_CARLO_ENSEMBLE_BYTES / 2**20:.0f} MiB: ask "
+            f"for at most {most} runs", field="statistics.monte_carlo.runs")

@@ -28,8 +28,8 @@ from core.pointing.budget import (
     pointing_budget,
 )
 from core.pointing.ensemble import member_disturbances, member_generator
+from core.pointing.monte_carlo import INSTANTS, monte_carlo
 from core.pointing.monte_carlo import grid as monte_carlo_grid
-from core.pointing.monte_carlo import monte_carlo
 from core.pointing.monte_carlo_nonlinear import RTOL as NONLINEAR_RTOL
 from core.pointing.monte_carlo_nonlinear import monte_carlo_nonlinear, noise_band
 from core.pointing.sources import RandomBodyTorque, in_principal_axes, unscaled
@@ -37,7 +37,7 @@ from core.pointing.statistics import pointing_statistics, statistics_sources
 from core.simulation.nonlinear import MAX_STEPS
 
 from ..compute import run_heavy
-from ..cost import check_monte_carlo_work, design_work, monte_carlo_work
+from ..cost import check_monte_carlo_memory, check_monte_carlo_work, design_work, monte_carlo_work
 from ..errors import RequestError
 from ..pictures.http import image_responses, picture_format, picture_response
 from ..pictures.pointing_budget import pointing_budget_figure, pointing_statistics_figure
@@ -184,6 +184,7 @@ def _statistics(req: PointingBudgetRequest, inputs: BudgetInputs, plant: LinearP
     mc = req.statistics.monte_carlo
     if mc is None or not with_monte_carlo:
         return stats, None
+    check_monte_carlo_memory(mc.runs, len(spec.indices), spec.interpretation, INSTANTS)
     check_monte_carlo_work(_monte_carlo_work(mc, inputs, plant, spec), settings, mc.runs, mc.model)
     args = (spec.indices, spec.probability, spec.interpretation, mc.runs, mc.seed, spec.line_of_sight,
             mc.confidence)

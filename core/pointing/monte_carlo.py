@@ -242,8 +242,11 @@ class Statistics:
     def __init__(self, specs: Sequence[IndexSpec], runs: int, instants: int, interpretation: str):
         self.specs = tuple(specs)
         self.interpretation = interpretation
-        shape = (len(specs), runs, instants, 4) if interpretation == "ensemble" else (len(specs), runs, 4)
-        self.samples = np.empty(shape)
+        # the ensemble interpretation keeps every instant of every member: float32 (7 digits, far inside the
+        # sampling error of any feasible run count) halves that memory
+        ensemble = interpretation == "ensemble"
+        shape = (len(specs), runs, instants, 4) if ensemble else (len(specs), runs, 4)
+        self.samples = np.empty(shape, dtype=np.float32 if ensemble else np.float64)
 
     def add(self, start: int, e: np.ndarray, t: np.ndarray, instants_s: np.ndarray, mixed_s: np.ndarray,
             u: np.ndarray | None, probability: float) -> None:

@@ -230,3 +230,14 @@ def test_given_axes_report_the_statistics_of_the_given_axes(client):
         assert g_ix["total_rad"][2] == pytest.approx(p_ix["total_rad"][2], rel=1e-6)
         assert g_ix["line_of_sight_rad"] == pytest.approx(p_ix["line_of_sight_rad"], rel=1e-6)
         assert g_ix["total_rad"][0] != pytest.approx(p_ix["total_rad"][0], rel=1e-3)  # x is another direction
+
+
+def test_the_ensemble_interpretation_bounds_its_memory(client):
+    body = copy.deepcopy(BODY)
+    body["statistics"].update(interpretation="ensemble", monte_carlo={"runs": 100_000, "seed": 1})
+    r = post(client, body)
+    assert r.status_code == 422
+    assert "the ensemble interpretation keeps every member at 256 instants" in r.json()["errors"][0]["message"]
+    body["statistics"]["monte_carlo"]["runs"] = 300
+    st = post(client, body).json()["statistics"]
+    assert st["interpretation"] == "ensemble" and st["indices"][0]["monte_carlo"]["quantile_rad"][2] > 0
