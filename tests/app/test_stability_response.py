@@ -46,3 +46,36 @@ def test_a_mass_model_answers_the_bytes_of_a_valid_response_model(client):
                                      {"kind": "box", "mass_kg": 50.0, "size_m": [1.0, 1.2, 0.8]}]},
             "orbit": {"altitude_km": 700.0}}
     assert_bytes_of_the_model(client.post("/v1/stability", json=body))
+
+
+# Points of the K plane on and just off every boundary (BOUNDARY_TOL = 1e-10), and inside each region: where the
+# plain-data answer and the model could part (a null region, a neutral mode, a NaN-free Kz at Kx Ky -> 1).
+K_EDGES = [0.0, 1e-10, -1e-10, 1.0000001e-10, -1.0000001e-10, 0.3, -0.3, 0.5, -0.5, 0.999999, -0.999999]
+k_value = st.one_of(st.sampled_from(K_EDGES), st.floats(-0.999999, 0.999999))
+DEGENERATE_MOMENTS = [[100.0, 100.0, 100.0], [100.0, 100.0, 200.0], [100.0, 200.0, 200.0], [200.0, 100.0, 100.0],
+                      [100.0, 200.0, 100.0], [100.0, 100.0, 1e-3], [1e-3, 100.0, 100.0], [100.0, 1e-3, 100.0],
+                      [1.0, 1.0, 2.0], [1.0, 2.0, 1.0], [2.0, 1.0, 1.0]]
+"""Equal moments (axisymmetric and spherical bodies, Kx = 0, Ky = 0 or Kz = 0) and thin bodies on a triangle
+inequality (Ix + Iy = Iz: K on the square's edge)."""
+
+
+@settings(max_examples=120, deadline=None)
+@given(kx=k_value, ky=k_value, model=st.sampled_from(["gravity_gradient", "torque_free"]),
+       scale=st.sampled_from([1.0, 100.0, 1e6]))
+def test_the_k_plane_with_its_boundaries_answers_the_bytes_of_a_valid_response_model(client, kx, ky, model, scale):
+    from core.body.inertia import moments_from_k
+
+    moments = [float(v) for v in moments_from_k(kx, ky, scale)]
+    body = {"inertia_kg_m2": moments, "orbit": {"altitude_km": 700.0}, "model": model}
+    r = client.post("/v1/stability", json=body)
+    if r.status_code == 422:  # rounding can put an edge point a hair outside the triangle inequalities
+        assert "triangle" in r.text or "inequalit" in r.text, r.text
+        return
+    assert_bytes_of_the_model(r)
+
+
+@pytest.mark.parametrize("model", ["gravity_gradient", "torque_free"])
+@pytest.mark.parametrize("moments", DEGENERATE_MOMENTS)
+def test_degenerate_moments_answer_the_bytes_of_a_valid_response_model(client, moments, model):
+    assert_bytes_of_the_model(client.post("/v1/stability", json={"inertia_kg_m2": moments,
+                                                                 "orbit": {"altitude_km": 500.0}, "model": model}))

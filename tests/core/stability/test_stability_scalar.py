@@ -62,3 +62,34 @@ def test_classify_codes_over_a_grid_equal_the_map(model):
     for i in range(0, kx.size, 7):
         c = classify(kx[i], ky[i], kz[i], model)
         assert (c.pitch, c.roll_yaw, c.region_id or 0) == (VERDICTS[p[i]], VERDICTS[r[i]], int(rid[i]))
+
+
+# moments drawn from a few values, so that two or three are equal (Kx, Ky or Kz exactly 0) or a triangle
+# inequality is met with equality (a body on the square's edge)
+tied_moment = st.sampled_from([1.0, 2.0, 3.0, 100.0, 200.0, 300.0, 0.5])
+
+
+@given(m=st.tuples(tied_moment, tied_moment, tied_moment))
+@example(m=(1.0, 1.0, 1.0))
+@example(m=(1.0, 1.0, 2.0))
+@example(m=(2.0, 1.0, 1.0))
+def test_degenerate_moments_classify_as_the_vectorised_batch(m):
+    """classify (the single design's plain-float path) against core.stability.batch (the vectorised one) on the
+    same moments: verdicts, region and condition values, for bodies with equal moments or on a triangle edge."""
+    from core.body.inertia import k_parameters
+    from core.errors import InertiaNotPhysicalError
+    from core.stability.batch import CONDITION_NAMES, batch_stability
+
+    try:
+        batch = batch_stability(np.array([m]), 1e-3)
+    except InertiaNotPhysicalError:
+        return
+    if not batch.valid[0]:  # not a body: no single-design answer either
+        return
+    kx, ky, kz = (float(v) for v in k_parameters(*m))
+    c = classify(kx, ky, kz)
+    assert (c.verdict, c.pitch, c.roll_yaw) == tuple(VERDICTS[int(a[0])] for a in (batch.verdict, batch.pitch,
+                                                                                     batch.roll_yaw))
+    assert (c.region_id or 0) == int(batch.region_id[0])
+    values = {cd.name: cd.value for cd in c.conditions}
+    assert [values[name] for name in CONDITION_NAMES] == batch.conditions[0].tolist()
