@@ -17,7 +17,7 @@ STATE_EQUATION = (
     "x' = A(nu) x, ' = d/dnu: k u'' + 2 k' u' = -(Kx k w^2 + 3 Kx s^2) u - 3 (Kz + Kx) s c v + (1 - Kx) k w v'; "
     "k v'' + 2 k' v' = 3 (Kz - Ky) s c u - (Ky k w^2 + 3 Ky c^2) v - (1 - Ky) k w u'; "
     "k d'' + 2 k' d' = -3 Kz cos(2 alpha) d; k = 1 + e cos nu, k' = -e sin nu, s, c = sin, cos of the periodic "
-    "pitch alpha(nu), w = 1 + alpha' (core.eccentric_linear)"
+    "pitch alpha(nu), w = 1 + alpha' (core.eccentric.linear)"
 )
 
 

@@ -15,9 +15,6 @@ CORE_MAX_LINES = 600
 SCHEMA_MAX_LINES = 400
 CORE_OVERSIZE = {"core/integrators/kernels.py": 792}
 """Core files over the limit, at most this long, until they are split."""
-ROUTER_TO_ROUTER = {("app/routers/linear_model.py", "eccentric"), ("app/routers/linear_model.py", "stability")}
-"""Routers that still import another router (the linear model borrows the stability router's
-field builders and the eccentric router's answer), until those move to core or app/responses."""
 DOP853_LOOPS = {"core/integrators/kernels.py", "core/eccentric/pitch.py"}
 """Modules that step the DOP853 tableau themselves, until the eccentric right-hand side runs on the
 kernels' loop."""
@@ -64,9 +61,8 @@ def _router_imports(path: Path) -> set[str]:
 
 def test_no_router_imports_another_router():
     found = {(_rel(p), name) for p in _py("app/routers") for name in _router_imports(p)}
-    assert found <= ROUTER_TO_ROUTER, f"router-to-router imports: {found - ROUTER_TO_ROUTER}; " \
-                                      "move the shared piece to core, app/responses or app/pictures"
-    assert ROUTER_TO_ROUTER <= found, f"gone, take off ROUTER_TO_ROUTER: {ROUTER_TO_ROUTER - found}"
+    assert not found, f"router-to-router imports: {found}; move the shared piece to core, app/responses or " \
+                      "app/pictures"
 
 
 def test_the_dop853_loop_is_not_written_again():

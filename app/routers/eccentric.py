@@ -11,18 +11,17 @@ from starlette.responses import Response
 
 from core.body.inertia import k_parameters
 from core.eccentric.chart import default_kz, stability_chart
+from core.eccentric.in_time import alpha_dot_from_prime, pitch_series
 from core.eccentric.librations import OddLibrations, odd_librations
 from core.eccentric.pitch import (
     BRANCH,
     MULTIPLIER_TOL,
     RESONANCE_KZ,
-    on_unit_circle,
     periodic_pitch,
-    pitch_solution,
 )
-from core.orbit import time_since_perigee, true_anomaly_rate
 
 from ..compute import run_heavy
+from ..eccentric_output import eccentric_linear_model_response, multipliers_fields
 from ..errors import LimitExceededError, RequestError
 from ..pictures.eccentric_chart import chart_figure
 from ..pictures.http import image_responses, picture_format, picture_response
@@ -53,17 +52,14 @@ SERIES_UNITS = {"true_anomaly_rad": "rad", "time_s": "s", "alpha_z_rad": "rad", 
                 "alpha_dot_z_rad_s": "rad/s"}
 
 
-def _multipliers(values):
-    return [{"re": float(z.real) + 0.0, "im": float(z.imag) + 0.0} for z in np.asarray(values, dtype=complex)]
-
-
-def _periodic_solutions(found: OddLibrations, rate0: float) -> dict:
+def _periodic_solutions(found: OddLibrations, orbit) -> dict:
     """periodic_solutions, periodic_search and summary of a pitch-libration answer."""
     return {
         "periodic_solutions": [{
-            "alpha_z_prime0": lib.alpha_dot0, "alpha_dot_z0_rad_s": lib.alpha_dot0 * rate0,
+            "alpha_z_prime0": lib.alpha_dot0, "alpha_dot_z0_rad_s": alpha_dot_from_prime(orbit, 0.0, lib.alpha_dot0),
             "amplitude_rad": lib.amplitude_rad, "periodicity_error_rad": lib.periodicity_error_rad,
-            "floquet_multipliers": _multipliers(lib.multipliers), "stable": lib.stable, "pitch_neutral": lib.neutral,
+            "floquet_multipliers": multipliers_fields(lib.multipliers), "stable": lib.stable,
+            "pitch_neutral": lib.neutral,
             "continued_from_circular": lib.continued_from_circular,
         } for lib in found.librations],
         "periodic_search": {"alpha_z_prime0_range": list(found.slope_range), "scan_points": found.scan_points,
@@ -104,18 +100,15 @@ async def pitch_libration(
         r = periodic_pitch(kz, orbit.eccentricity, three_axis=(kx, ky) if req.three_axis else None)
         series = three = None
         if r.found:
-            nu = np.linspace(0.0, 2.0 * math.pi, req.samples)
-            alpha, alpha_p = pitch_solution(kz, orbit.eccentricity, r.alpha_dot0, nu)
-            series = {"true_anomaly_rad": nu, "time_s": time_since_perigee(orbit, nu), "alpha_z_rad": alpha,
-                      "alpha_z_prime": alpha_p,
-                      "alpha_dot_z_rad_s": np.ascontiguousarray(alpha_p * true_anomaly_rate(orbit, nu))}
+            ps = pitch_series(kz, orbit, r.alpha_dot0, req.samples)
+            series = {"true_anomaly_rad": ps.true_anomaly_rad, "time_s": ps.time_s, "alpha_z_rad": ps.alpha_z_rad,
+                      "alpha_z_prime": ps.alpha_z_prime, "alpha_dot_z_rad_s": ps.alpha_dot_z_rad_s}
             if req.three_axis:
                 six = np.concatenate([r.multipliers_roll_yaw, r.multipliers_pitch])
-                three = {"kx": kx, "ky": ky, "floquet_multipliers": _multipliers(six),
-                         "roll_yaw_multipliers": _multipliers(r.multipliers_roll_yaw),
+                three = {"kx": kx, "ky": ky, "floquet_multipliers": multipliers_fields(six),
+                         "roll_yaw_multipliers": multipliers_fields(r.multipliers_roll_yaw),
                          "stable_roll_yaw": bool(r.stable_roll_yaw), "stable": bool(r.stable),
                          "loses_stability": r.loses_stability}
-        rate0 = float(true_anomaly_rate(orbit, 0.0))
         return json_response({
             "conventions": CONVENTIONS,
             "inertia": None if principal is None else InertiaOut.from_core(principal, req.inertia_kg_m2).model_dump(
@@ -126,17 +119,17 @@ async def pitch_libration(
             "branch": BRANCH,
             "found": r.found,
             "alpha_z_prime0": _none_if_nan(r.alpha_dot0),
-            "alpha_dot_z0_rad_s": _none_if_nan(r.alpha_dot0 * rate0) if r.found else None,
+            "alpha_dot_z0_rad_s": _none_if_nan(alpha_dot_from_prime(orbit, 0.0, r.alpha_dot0)) if r.found else None,
             "amplitude_rad": _none_if_nan(r.amplitude_rad),
             "periodicity_error_rad": _none_if_nan(r.periodicity_error_rad),
-            "floquet_multipliers": _multipliers(r.multipliers_pitch) if r.found else None,
+            "floquet_multipliers": multipliers_fields(r.multipliers_pitch) if r.found else None,
             "multiplier_tol": MULTIPLIER_TOL,
             "stable": (bool(r.stable) if req.three_axis else bool(r.stable_pitch)) if r.found else None,
             "pitch_neutral": r.pitch_neutral,
             "three_axis": three,
             "units": SERIES_UNITS,
             "series": series,
-            **_periodic_solutions(odd_librations(kz, orbit.eccentricity, continued=r), rate0),
+            **_periodic_solutions(odd_librations(kz, orbit.eccentricity, continued=r), orbit),
         })
 
     return await run_heavy(request, work)
@@ -298,44 +291,6 @@ async def stability_chart_plot(
     return await run_heavy(request, chart_work(req, request, fmt))
 
 
-STATE_EQUATION = (
-    "x' = A(nu) x, ' = d/dnu: k u'' + 2 k' u' = -(Kx k w^2 + 3 Kx s^2) u - 3 (Kz + Kx) s c v + (1 - Kx) k w v'; "
-    "k v'' + 2 k' v' = 3 (Kz - Ky) s c u - (Ky k w^2 + 3 Ky c^2) v - (1 - Ky) k w u'; "
-    "k d'' + 2 k' d' = -3 Kz cos(2 alpha) d; k = 1 + e cos nu, k' = -e sin nu, s, c = sin, cos of the periodic "
-    "pitch alpha(nu), w = 1 + alpha' (core.eccentric.linear)"
-)
-
-
-def linear_model_response(req, principal, orbit, samples: int = 13) -> Response:
-    """/v1/linear-model on an eccentric orbit (called by app.routers.linear_model): A(nu) sampled over one
-    orbit, the monodromy and its multipliers (core.eccentric.linear.linear_model_eccentric)."""
-    from core.eccentric.linear import STATE_NAMES, STATE_UNITS, linear_model_eccentric
-    from core.errors import InputError
-
-    if req.model != "gravity_gradient":
-        raise InputError(f"the eccentric linear model includes the GG torque: expected model gravity_gradient, "
-                         f"found {req.model!r}")
-    lm = linear_model_eccentric(principal.moments_kg_m2, orbit.eccentricity, samples)
-    kx, ky, kz = lm.k
-    return json_response({
-        "conventions": CONVENTIONS,
-        "model": "eccentric_periodic_pitch",
-        "inertia": InertiaOut.from_core(principal, req.inertia_kg_m2).model_dump(mode="json"),
-        "orbit": OrbitOut.from_core(orbit).model_dump(mode="json"),
-        "k": {"kx": kx, "ky": ky, "kz": kz},
-        "branch": BRANCH,
-        "state_names": list(STATE_NAMES),
-        "state_units": list(STATE_UNITS),
-        "state_equation": STATE_EQUATION,
-        "true_anomaly_rad": lm.nu_rad,
-        "reference_alpha_z_rad": lm.alpha_rad,
-        "state_matrices": np.ascontiguousarray(lm.state_matrices),
-        "monodromy": np.ascontiguousarray(lm.monodromy),
-        "floquet_multipliers": _multipliers(lm.multipliers),
-        "stable": on_unit_circle(lm.multipliers),
-    })
-
-
 @router.post("/eccentric/linear-model", operation_id="eccentric-linear-model", response_model=EccentricLinearModelOut,
              responses=HEAVY_RESPONSES,
              summary="Linearise the motion about the periodic pitch libration: A(nu), monodromy, Floquet multipliers.")
@@ -356,4 +311,4 @@ async def eccentric_linear_model_route(
                            field=field)
     principal = core_inertia(req.inertia_kg_m2)
     orbit = req.orbit.to_core(allow_eccentric=True)
-    return await run_heavy(request, linear_model_response, req, principal, orbit)
+    return await run_heavy(request, eccentric_linear_model_response, req, principal, orbit)

@@ -8,11 +8,14 @@ from fastapi import APIRouter, Body, Request
 from core.body.inertia import k_parameters
 from core.gyrostat.model import block_states
 from core.linear.rigid_body import STATE_NAMES, STATE_UNITS, linear_model
-from core.stability.classification import classify
+from core.stability.analysis import DesignAnalysis
 
 from ..compute import run_heavy
+from ..design_analysis import analyse_request
+from ..eccentric_output import eccentric_linear_model_response
 from ..errors import RequestError
 from ..schemas.errors import ERROR_RESPONSES
+from ..schemas.gyrostat import damping_fields
 from ..schemas.inertia import InertiaOut, core_inertia
 from ..schemas.orbit import OrbitOut
 from ..schemas.results import Complex, KParameters, ModeOut, conventions
@@ -24,13 +27,12 @@ from ..schemas.stability import (
     PolynomialOut,
     PolynomialsOut,
 )
-from . import eccentric
-from .stability import gyrostat_fields, gyrostat_model, rigid_fields
 
 router = APIRouter(prefix="/v1", tags=["linear-model"])
 
 
-def linear_model_response(req, principal, orbit, lm, state_names, state_units) -> LinearModelResponse:
+def linear_model_response(req, principal, orbit, lm, state_names, state_units,
+                          analysis: DesignAnalysis) -> LinearModelResponse:
     """The rigid body's linear model (core.linear.rigid_body.linear_model), with the added fields of no wheel."""
     kx, ky, kz = lm.k
     gg = lm.model == "gravity_gradient"
@@ -68,9 +70,9 @@ def linear_model_response(req, principal, orbit, lm, state_names, state_units) -
                 coefficients=[float(c) for c in lm.polynomials.pitch],
             ),
         ),
-        verdict=classify(kx, ky, kz, lm.model).verdict,
+        verdict=analysis.verdict,
         modes=[ModeOut.from_core(m) for m in lm.modes],
-        **rigid_fields(principal.moments_kg_m2, lm.mean_motion_rad_s, lm.model),
+        **damping_fields(analysis.damping),
     )
 
 
@@ -90,8 +92,9 @@ def eigenvectors_out(a, eigenvalues) -> list[EigenvectorOut]:
     return out
 
 
-def gyrostat_linear_model_response(req, principal, orbit, gm) -> LinearModelResponse:
-    """/v1/linear-model with a wheel or a damper: core.gyrostat.model's state matrix (6 + 3 states with the sphere)."""
+def gyrostat_linear_model_response(req, principal, orbit, analysis: DesignAnalysis) -> LinearModelResponse:
+    """/v1/linear-model with a wheel or a damper: core.gyrostat's state matrix (6 + 3 states with the sphere)."""
+    gm = analysis.gyrostat
     kx, ky, kz = (float(v) for v in k_parameters(*principal.moments_kg_m2))
     a = np.asarray(gm.state_matrix, dtype=float)
     ry, pitch = block_states(gm.damper)
@@ -110,7 +113,7 @@ def gyrostat_linear_model_response(req, principal, orbit, gm) -> LinearModelResp
         state_matrix=a.tolist(), eigenvalues=[Complex.of(z) for z in gm.eigenvalues],
         eigenvectors=eigenvectors_out(a, gm.eigenvalues),
         characteristic_polynomials=PolynomialsOut(roll_yaw=poly(ry), pitch=poly(pitch)),
-        verdict=gm.verdict, modes=[], **gyrostat_fields(gm),
+        verdict=analysis.verdict, modes=[], **damping_fields(analysis.damping),
     )
 
 
@@ -150,8 +153,9 @@ async def linear_model_route(
         if req.has_wheel_or_damper():
             raise RequestError("a wheel or a damper is analysed on circular orbits: expected eccentricity 0, found "
                                f"{orbit.eccentricity:g}", field="orbit")
-        return await run_heavy(request, eccentric.linear_model_response, req, principal, orbit)
-    if req.has_wheel_or_damper():
-        return gyrostat_linear_model_response(req, principal, orbit, gyrostat_model(req, principal, orbit))
+        return await run_heavy(request, eccentric_linear_model_response, req, principal, orbit)
+    analysis = analyse_request(req, principal.moments_kg_m2, orbit.mean_motion_rad_s)
+    if analysis.gyrostat is not None:
+        return gyrostat_linear_model_response(req, principal, orbit, analysis)
     lm = linear_model(principal.moments_kg_m2, orbit.mean_motion_rad_s, req.model)
-    return linear_model_response(req, principal, orbit, lm, STATE_NAMES, STATE_UNITS)
+    return linear_model_response(req, principal, orbit, lm, STATE_NAMES, STATE_UNITS, analysis)

@@ -6,6 +6,7 @@ from typing import Annotated, Literal
 from pydantic import Field, model_validator
 
 from core.gyrostat.model import WHEEL_PARAMETER, RateDamper, SphericalDamper
+from core.stability.analysis import has_wheel_or_damper
 
 from .attitude import BodyAxes, vectors_in_field
 from .base import RequestModel, ResponseModel, vec3
@@ -77,6 +78,20 @@ def damped_mode_fields(m) -> dict:
             "decay_rate_1_s": m.decay_rate_1_s, "damping_ratio": m.damping_ratio,
             "time_constant_s": m.time_constant_s, "settling_time_s": m.settling_time_s,
             "dominant_state": m.dominant_state}
+
+
+def damping_fields(d) -> dict:
+    """The response fields every design answer carries for its wheel, damper and damping, from a
+    core.stability.analysis.Damping, as plain data in the models' order (eigen_conditioning only when set)."""
+    out = {
+        "wheel_momentum_n_m_s": d.wheel_momentum_n_m_s, "wheel_parameter": d.wheel_parameter,
+        "damper_kind": None if d.damper is None else d.damper.kind, "asymptotically_stable": d.asymptotically_stable,
+        "slowest_decay_rate_1_s": d.slowest_decay_rate_1_s, "settling_time_s": d.settling_time_s,
+        "damped_modes": [damped_mode_fields(m) for m in d.damped_modes],
+    }
+    if d.conditioning is not None:
+        out["eigen_conditioning"] = EigenConditioningOut.from_core(d.conditioning)
+    return out
 
 
 class EigenConditioningOut(ResponseModel):
@@ -349,5 +364,4 @@ class WheelDamperIn(RequestModel):
 
     def has_wheel_or_damper(self) -> bool:
         """True unless the wheel is absent or zero and there is no damper (then today's rigid-body answers)."""
-        wheel = self.wheel_momentum_n_m_s
-        return self.damper is not None or (wheel is not None and any(v != 0.0 for v in wheel))
+        return has_wheel_or_damper(self.wheel_momentum_n_m_s, self.damper)

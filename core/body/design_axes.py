@@ -16,7 +16,13 @@ import numpy.typing as npt
 
 from core._records import frozen_dataclass
 from core.attitude.frames import euler_123_from_dcm, quaternion_from_dcm
-from core.body.body_axes import dcm_to_given, history_to_given, rates_to_principal, vectors_to_given, vectors_to_principal
+from core.body.body_axes import (
+    dcm_to_given,
+    history_to_given,
+    rates_to_principal,
+    vectors_to_given,
+    vectors_to_principal,
+)
 from core.disturbances.models import in_principal_axes
 from core.errors import AttitudeError
 from core.gyrostat.equilibria import Equilibria
@@ -97,7 +103,8 @@ def equilibria_in_given_axes(result: Equilibria, dcm_body_from_given: npt.ArrayL
     out = []
     for e in result.equilibria:
         a = dcm_to_given(e.dcm_body_from_lvlh, d)
-        out.append(replace(e, dcm_body_from_lvlh=a, quaternion=quaternion_from_dcm(a), alpha_123_rad=euler_123_from_dcm(a)))
+        out.append(replace(e, dcm_body_from_lvlh=a, quaternion=quaternion_from_dcm(a),
+                           alpha_123_rad=euler_123_from_dcm(a)))
     return replace(result, wheel_momentum_n_m_s=vectors_to_given(result.wheel_momentum_n_m_s, d), equilibria=tuple(out))
 
 

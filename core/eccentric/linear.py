@@ -68,6 +68,7 @@ from core.eccentric.pitch import (
     state_matrix_into,
 )
 from core.errors import InputError
+from core.linear.state_space import StateSpace, state_space
 from core.orbit import Orbit, radius_at, true_anomaly_at, true_anomaly_rate
 from core.simulation.linear import check_times, check_torque
 from core.simulation.results import TimeHistory
@@ -116,6 +117,8 @@ class EccentricLinearModel:
     state_matrices : (N, 6, 6)  A(nu) at nu_rad (1/rad).
     monodromy : (6, 6)  Phi(2 pi).
     multipliers : (6,) complex  Its eigenvalues (pitch and roll-yaw together).
+    systems : tuple of core.linear.state_space.StateSpace  x' = A(nu) x at each sample, y = x (the frozen
+        systems of the periodic one, ' = d/dnu: A in 1/rad); a property.
     """
 
     k: tuple
@@ -127,6 +130,10 @@ class EccentricLinearModel:
     state_matrices: np.ndarray
     monodromy: np.ndarray
     multipliers: np.ndarray
+
+    @property
+    def systems(self) -> tuple[StateSpace, ...]:
+        return tuple(state_space(a, state_names=STATE_NAMES) for a in self.state_matrices)
 
 
 def _branch_or_raise(kz, e, three_axis):

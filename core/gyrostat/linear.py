@@ -40,6 +40,8 @@ from core.gyrostat.stiff import (
     stiff_eigenpairs,
 )
 from core.linear.rigid_body import STATE_NAMES, Roots, check_model, principal_roots, sort_eigenvalues, state_matrix
+from core.linear.state_space import StateSpace, attitude_system
+from core.linear.state_space import torque_input_matrix as state_space_torque_input
 
 SETTLING_FRACTION = 0.01
 """A mode has settled when its amplitude is down to 1 % of its start: t = ln(100) / |Re lambda|."""
@@ -141,16 +143,9 @@ def block_states(damper: object) -> tuple[list[int], list[int]]:
 
 
 def torque_input_matrix(moments: np.ndarray, damper: object) -> np.ndarray:
-    """B of x' = A x + B u for a body torque u (N m) in the states of core.gyrostat.model (6, or 9 with the sphere).
-
-    alpha'' gets I^-1 u; the sphere's state s = omega_d - omega gets -I^-1 u (s' has -omega').
-    """
-    count = state_count(damper)
-    b = np.zeros((count, 3))
-    b[3:6] = np.diag(1.0 / np.asarray(moments, dtype=float))
-    if count == 9:
-        b[6:9] = -b[3:6]
-    return b
+    """B of x' = A x + B u for a body torque u (N m) in the states of core.gyrostat (6, or 9 with the sphere):
+    core.linear.state_space.torque_input_matrix of the damper's state count."""
+    return state_space_torque_input(moments, state_count(damper))
 
 
 @frozen_dataclass
@@ -287,7 +282,8 @@ class EigenConditioning:
 class GyrostatLinearModel:
     """Linear model about the nominal attitude with a pitch wheel and a damper.
 
-    state_matrix : (6, 6) or (9, 9); state_names : tuple
+    system : core.linear.state_space.StateSpace  x' = A x + B u, y = C x with A the (6, 6) or (9, 9) state matrix,
+        u the body torque (N m), y the three angles (rad); state_matrix and state_names are its A and state names.
     eigenvalues : all of them (rad/s), sorted by real then imaginary part.
     modes : list of DampedMode, slowest decay first.
     asymptotically_stable : bool  Every eigenvalue has Re lambda < -EIGEN_TOL n (with a stiff damper:
@@ -309,8 +305,7 @@ class GyrostatLinearModel:
     mean_motion_rad_s: float
     wheel_momentum_n_m_s: np.ndarray
     damper: object
-    state_matrix: np.ndarray
-    state_names: tuple
+    system: StateSpace
     eigenvalues: np.ndarray
     modes: list
     asymptotically_stable: bool
@@ -322,6 +317,15 @@ class GyrostatLinearModel:
     conditioning: EigenConditioning | None = None
     block_eigenvalues: tuple[np.ndarray, np.ndarray] | None = None
     block_verdicts: tuple[str, str] | None = None
+
+    @property
+    def state_matrix(self) -> np.ndarray:
+        """A of the system (1/s and 1/s^2 blocks)."""
+        return self.system.A
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return self.system.state_names
 
 
 def verdict_from_eigenvalues(eigenvalues: npt.ArrayLike, n_rad_s: float, tol: float = EIGEN_TOL) -> str:
@@ -438,7 +442,7 @@ def gyrostat_linear_model(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum
     verdict = conditions.verdict if conditions is not None else verdict_from_eigenvalues(eig, n, tol)
     return GyrostatLinearModel(
         moments_kg_m2=m, mean_motion_rad_s=n, wheel_momentum_n_m_s=np.array([0.0, 0.0, hz]), damper=damper,
-        state_matrix=a, state_names=names, eigenvalues=eig, modes=modes, asymptotically_stable=bool(stable),
+        system=attitude_system(a, m, names), eigenvalues=eig, modes=modes, asymptotically_stable=bool(stable),
         slowest_decay_rate_1_s=slowest, settling_time_s=SETTLING_FACTOR / slowest if stable else None,
         verdict=verdict, conditions=conditions, wheel_parameter=wheel_parameter(hz, n, m[2]),
     )
@@ -459,7 +463,7 @@ def _stiff_model(m: np.ndarray, n: float, hz: float, damper: object, a: np.ndarr
                                      ACCURACY_MARGIN * accuracy * abs(slowest))
     return GyrostatLinearModel(
         moments_kg_m2=m, mean_motion_rad_s=n, wheel_momentum_n_m_s=np.array([0.0, 0.0, hz]), damper=damper,
-        state_matrix=a, state_names=names, eigenvalues=eig, modes=modes, asymptotically_stable=bool(stable),
+        system=attitude_system(a, m, names), eigenvalues=eig, modes=modes, asymptotically_stable=bool(stable),
         slowest_decay_rate_1_s=slowest, settling_time_s=SETTLING_FACTOR / slowest if stable else None,
         verdict=split_verdict(w), conditions=None, wheel_parameter=wheel_parameter(hz, n, m[2]),
         conditioning=conditioning, block_eigenvalues=(blocks[0], blocks[1]),

@@ -1,6 +1,7 @@
 """Linearised attitude dynamics about LVLH on a circular orbit: state matrices and modes.
 
-State x = [ax, ay, az, ax', ay', az'] (rad, rad/s); x' = A x. Two models:
+State x = [ax, ay, az, ax', ay', az'] (rad, rad/s); x' = A x + B u with u the body torque (N m), a
+core.linear.state_space.StateSpace whose outputs are the three angles. Two models:
 ``gravity_gradient`` (docs/physics.md#linear-equations) and ``torque_free`` (a body that
 follows LVLH with no external torque, docs/physics.md#torque-free).
 """
@@ -10,12 +11,17 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import numpy.typing as npt
 
 from core._records import frozen_dataclass
 from core._types import ComplexArray, FloatArray, Vector
 from core.body.inertia import k_parameters
 from core.errors import InputError
+from core.linear.state_space import (  # noqa: F401 (sort_eigenvalues re-exported: the order of every model's roots)
+    StateSpace,
+    attitude_system,
+    eigenvalue_order,
+    sort_eigenvalues,
+)
 
 MODELS = ("gravity_gradient", "torque_free")
 STATE_NAMES = ("alpha_x", "alpha_y", "alpha_z", "alpha_dot_x", "alpha_dot_y", "alpha_dot_z")
@@ -179,41 +185,27 @@ def analytic_eigenvalue_list(kx: float, ky: float, kz: float, n_rad_s: float, mo
     return eigenvalue_order([lp, -lp, lf, -lf, ls, -ls])
 
 
-def sort_eigenvalues(values: npt.ArrayLike) -> ComplexArray:
-    """eigenvalue_order of any array-like of eigenvalues, as a complex array."""
-    items = values if isinstance(values, list) else np.asarray(values, dtype=complex).ravel().tolist()
-    return np.array(eigenvalue_order(items), dtype=complex)
-
-
-def eigenvalue_order(values: list[complex]) -> list[complex]:
-    """Sort by real part, then imaginary part, each rounded to 14 decimals (sign noise on zeros); -0.0 becomes 0.0.
-
-    The keys are numpy.round's, rint(x 1e14) / 1e14, in Python floats: these are a handful of roots, for which
-    numpy's per-call cost was most of the time (tests/core/linear/test_linear.py checks the order against numpy's).
-    """
-    zs = [complex(z) + 0j for z in values]  # + 0j turns -0.0 into 0.0
-    try:  # numpy.round(x, 14) is rint(x * 1e14) / 1e14; round() rounds half to even, as rint
-        keys = [(round(z.real * 1e14) / 1e14, round(z.imag * 1e14) / 1e14) for z in zs]
-    except (ValueError, OverflowError):  # NaN, inf, or x 1e14 overflowing: numpy's keys (inf, nan)
-        v = np.array(zs, dtype=complex)
-        with np.errstate(over="ignore", invalid="ignore"):
-            order = np.lexsort((np.round(v.imag, 14), np.round(v.real, 14))).tolist()
-        return [zs[i] for i in order]
-    return [zs[i] for i in sorted(range(len(zs)), key=keys.__getitem__)]  # stable, as lexsort
-
-
 @dataclass(frozen=True)
 class LinearModel:
-    """Linearised model: state matrix, eigen-decomposition, polynomials and modes."""
+    """Linearised model: the state-space system, eigen-decomposition, polynomials and modes.
+
+    system : core.linear.state_space.StateSpace  x' = A x + B u, y = C x: u the body torque (N m), y the three
+        angles (rad), A = :func:`state_matrix`.
+    """
 
     model: str
     mean_motion_rad_s: float
     k: tuple
-    state_matrix: np.ndarray
+    system: StateSpace
     eigenvalues: np.ndarray
     eigenvectors: np.ndarray
     polynomials: CharacteristicPolynomials
     modes: list
+
+    @property
+    def state_matrix(self) -> np.ndarray:
+        """A (1/s and 1/s^2 blocks) of the system."""
+        return self.system.A
 
 
 def linear_model(moments: Vector, n_rad_s: float, model: str = "gravity_gradient") -> LinearModel:
@@ -236,5 +228,5 @@ def linear_model(moments: Vector, n_rad_s: float, model: str = "gravity_gradient
         vj = v[:, i]
         k = int(np.argmax(np.abs(vj)))
         vec[:, j] = vj * (abs(vj[k]) / vj[k]) if vj[k] != 0 else vj  # fix the arbitrary phase
-    return LinearModel(model, float(n_rad_s), (kx, ky, kz), a, lam, vec,
+    return LinearModel(model, float(n_rad_s), (kx, ky, kz), attitude_system(a, moments, STATE_NAMES), lam, vec,
                        characteristic_polynomials(kx, ky, kz, n_rad_s, model), modes)

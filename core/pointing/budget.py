@@ -44,9 +44,10 @@ from core.gyrostat.model import (
     check_damper,
     check_wheel,
     gyrostat_state_matrix,
-    torque_input_matrix,
+    state_names,
 )
-from core.linear.rigid_body import natural_modes, state_matrix
+from core.linear.rigid_body import STATE_NAMES, natural_modes, state_matrix
+from core.linear.state_space import StateSpace, attitude_system
 from core.orbit import Orbit
 from core.simulation.nonlinear import simulate_nonlinear
 
@@ -72,13 +73,13 @@ LINEAR_VALIDITY_RAD = 0.1
 
 @dataclass(frozen=True)
 class LinearPlant:
-    """x' = A x + B u, alpha = C x: a linear attitude model forced by body torques.
+    """A linear attitude model forced by body torques, with what the budget needs to know of its modes.
 
     Attributes
     ----------
-    state_matrix : (m, m)  A (1/s, 1/s^2 blocks).
-    input_matrix : (m, 3)  B, body torque (N m) to state derivative.
-    output_matrix : (3, m)  C, state to the three angles (rad).
+    system : core.linear.state_space.StateSpace  x' = A x + B u, alpha = C x: A (1/s, 1/s^2 blocks), B the body
+        torque (N m) to the state derivative, C the state to the three angles (rad); state_matrix, input_matrix
+        and output_matrix are its A, B and C.
     mean_motion_rad_s : float  n (rad/s).
     modes : tuple of (name, eigenvalues (complex array), input axes)  Each mode's eigenvalues
         (rad/s) and the torque axes (0, 1, 2 = x, y, z) that force it.
@@ -88,13 +89,23 @@ class LinearPlant:
         it, so a 1e12 N m s rate damper has the static response of a 1 N m s one. None: -A^-1 B u as always.
     """
 
-    state_matrix: np.ndarray
-    input_matrix: np.ndarray
-    output_matrix: np.ndarray
+    system: StateSpace
     mean_motion_rad_s: float
     modes: tuple
     description: str
     stiffness_matrix: np.ndarray | None = None
+
+    @property
+    def state_matrix(self) -> np.ndarray:
+        return self.system.A
+
+    @property
+    def input_matrix(self) -> np.ndarray:
+        return self.system.B
+
+    @property
+    def output_matrix(self) -> np.ndarray:
+        return self.system.C
 
 
 def check_damping(rate_damping_n_m_s: npt.ArrayLike | None) -> np.ndarray:
@@ -121,9 +132,6 @@ def gravity_gradient_plant(moments: npt.ArrayLike, n_rad_s: float,
     d = check_damping(rate_damping_n_m_s)
     a = state_matrix(m, n)
     a[3:, 3:] -= np.diag(d / m)
-    b = np.zeros((6, 3))
-    b[3:, :] = np.diag(1.0 / m)
-    c = np.hstack([np.eye(3), np.zeros((3, 3))])
     if not np.any(d):
         kx, ky, kz = (m[2] - m[1]) / m[0], (m[2] - m[0]) / m[1], (m[1] - m[0]) / m[2]
         lam = {md.name: md.eigenvalue for md in natural_modes(kx, ky, kz, n)}
@@ -137,7 +145,8 @@ def gravity_gradient_plant(moments: npt.ArrayLike, n_rad_s: float,
         desc = f"rigid body, linearised gravity gradient about LVLH, rate damper D = {d.tolist()} N m s"
     modes = (("pitch", pm["pitch"], (2,)), ("roll_yaw_fast", pm["roll_yaw_fast"], (0, 1)),
              ("roll_yaw_slow", pm["roll_yaw_slow"], (0, 1)))
-    return LinearPlant(a, b, c, n, modes, desc, stiff_static_stiffness(a, m, n, 0.0, RateDamper(tuple(d.tolist()))))
+    return LinearPlant(attitude_system(a, m, STATE_NAMES), n, modes, desc,
+                       stiff_static_stiffness(a, m, n, 0.0, RateDamper(tuple(d.tolist()))))
 
 
 def gyrostat_plant(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
@@ -153,9 +162,6 @@ def gyrostat_plant(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s:
     n = positive_float(n_rad_s, "n_rad_s")
     damper = check_damper(damper)
     a = gyrostat_state_matrix(m, n, wheel_momentum_n_m_s, damper)
-    b = torque_input_matrix(m, damper)
-    c = np.zeros((3, a.shape[0]))
-    c[:, :3] = np.eye(3)
     ry, pitch = gyrostat_block_eigenvalues(a, m, n, float(check_wheel(wheel_momentum_n_m_s)[2]), damper)
     ry = ry[np.argsort(-np.abs(ry), kind="stable")]
     modes = (("pitch", pitch, (2,)), ("roll_yaw_fast", ry[:2], (0, 1)), ("roll_yaw_slow", ry[2:], (0, 1)))
@@ -166,7 +172,8 @@ def gyrostat_plant(moments: npt.ArrayLike, n_rad_s: float, wheel_momentum_n_m_s:
     elif isinstance(damper, SphericalDamper):
         parts.append(f"spherical damper Jd = {damper.inertia_kg_m2:g} kg m^2, c = {damper.coefficient_n_m_s:g} N m s")
     desc = "gyrostat, linearised gravity gradient about LVLH" + (", " + ", ".join(parts) if parts else "")
-    return LinearPlant(a, b, c, n, modes, desc, stiff_static_stiffness(a, m, n, hz, damper))
+    return LinearPlant(attitude_system(a, m, state_names(damper)), n, modes, desc,
+                       stiff_static_stiffness(a, m, n, hz, damper))
 
 
 @dataclass(frozen=True)
@@ -322,20 +329,20 @@ def _trouble(plant, k, torque_c, torque_s):
 
 def harmonic_response(plant: LinearPlant, k: int, torque_c: np.ndarray,
                       torque_s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Angles (cos_rad, sin_rad) of the steady response to c cos(k n t) + s sin(k n t) (N m)."""
-    a, b, c = plant.state_matrix, plant.input_matrix, plant.output_matrix
+    """Angles (cos_rad, sin_rad) of the steady response to c cos(k n t) + s sin(k n t) (N m): the system's steady
+    state at k n for the phasor c - i s (core.linear.state_space.StateSpace.steady_state)."""
+    system = plant.system
     w = k * plant.mean_motion_rad_s
-    lhs = 1j * w * np.eye(a.shape[0]) - a if k else -a
-    rhs = b @ (torque_c - 1j * torque_s) if k else b @ torque_c
+    u = torque_c - 1j * torque_s if k else torque_c
     try:
         if k == 0 and plant.stiffness_matrix is not None:  # at rest: the static stiffness alone
-            x = np.zeros(a.shape[0])
-            x[0:3] = np.linalg.solve(plant.stiffness_matrix, -(b[3:6] @ torque_c))
+            x = np.zeros(system.nstates)
+            x[0:3] = np.linalg.solve(plant.stiffness_matrix, -(system.B[3:6] @ torque_c))
         else:
-            x = np.linalg.solve(lhs, rhs)
+            x = system.steady_state(w, u)
     except np.linalg.LinAlgError:  # a neutral mode the torque does not force (checked by _trouble): leave it at 0
-        x = np.linalg.lstsq(lhs, rhs, rcond=None)[0]
-    p = c @ x
+        x = system.least_squares_steady_state(w, u)
+    p = system.output(x)
     return (p.real.copy(), -p.imag) if k else (np.real(p).copy(), np.zeros(3))
 
 

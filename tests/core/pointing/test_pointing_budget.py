@@ -272,6 +272,7 @@ def test_tumbling_check_stops_at_its_step_budget():
 def test_a_larger_plant_plugs_in():
     """A plant with more states (here a decoupled, damped extra state, as a damper or wheel would add) is
     used through its A, B, C alone: the angles are those of the 6-state model."""
+    from core.linear.state_space import state_space
     from core.pointing.budget import LinearPlant
 
     base = gravity_gradient_plant(LAGRANGE, N)
@@ -280,7 +281,8 @@ def test_a_larger_plant_plugs_in():
     a[6, 6] = -N
     b = np.vstack([base.input_matrix, [[1.0, 0.0, 0.0]]])
     c = np.hstack([base.output_matrix, np.zeros((3, 1))])
-    plant = LinearPlant(a, b, c, N, base.modes + (("extra", np.array([-N + 0j]), (0,)),), "with an extra state")
+    plant = LinearPlant(state_space(a, b, c), N, base.modes + (("extra", np.array([-N + 0j]), (0,)),),
+                        "with an extra state")
     forcing = _mixed()
     big = pointing_budget(LAGRANGE, ORBIT, forcing, plant=plant)
     ref = pointing_budget(LAGRANGE, ORBIT, forcing)
