@@ -10,11 +10,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from core.body.body_axes import history_to_given, rates_to_principal, vectors_to_principal
+from core.body.design_axes import PrincipalRatesUndefinedError, design_in_principal_axes, results_in_given_axes
 from core.body.inertia import PrincipalInertia
-from core.disturbances.models import in_principal_axes
 from core.eccentric.linear import simulate_linear_eccentric
-from core.gyrostat.model import damper_in_principal_axes
 from core.orbit import Orbit
 from core.simulation.inputs import sample_times
 from core.simulation.linear import simulate_linear
@@ -42,7 +40,7 @@ class SimulationInputs:
     """rtol (if given) and max_steps, the hard guard behind the cost estimate (GG_MAX_INTEGRATOR_STEPS)."""
     body_axes: str = "principal"
     """The request's body_axes: with given, alpha0/alpha_dot0 are the principal ones converted from the given
-    axes' and run returns the history of and in the given axes (core.body.body_axes)."""
+    axes' and run returns the history of and in the given axes (core.body.design_axes)."""
     design_options: dict = field(default_factory=dict)
     """wheel_momentum_n_m_s (3,) N m s, damper (core.gyrostat) and disturbances (core.disturbances.models), each only
     when the request has it: without them the simulators get the rigid body's arguments only."""
@@ -57,31 +55,34 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
     alpha0 = np.asarray(req.initial.alpha(), dtype=float)
     alpha_dot0 = np.asarray(req.initial.alpha_dot_rad_s, dtype=float)
     body_axes = getattr(req, "body_axes", "principal")
-    if body_axes == "given":
-        alpha0, alpha_dot0 = rates_to_principal(alpha0, alpha_dot0, principal.dcm_body_from_given)
-        if not np.all(np.isfinite(alpha_dot0)):
+    d = principal.dcm_body_from_given
+    if body_axes == "given":  # every body-axis vector of the request in principal axes (core.body.design_axes)
+        try:
+            turned = design_in_principal_axes(d, alpha0, alpha_dot0)
+        except PrincipalRatesUndefinedError as exc:
             raise RequestError(
                 "initial: the principal axes' 1-2-3 angles are at their singularity (alpha_y = +-90 deg, found "
-                f"{np.degrees(alpha0[1]):.6g} deg), so their rates are undefined: expected an initial attitude "
-                "away from it, or body_axes principal", field="initial")
+                f"{np.degrees(exc.alpha_principal_rad[1]):.6g} deg), so their rates are undefined: expected an "
+                "initial attitude away from it, or body_axes principal", field="initial") from None
+        alpha0, alpha_dot0 = turned.alpha_rad, turned.alpha_dot_rad_s
     max_steps = getattr(settings, "max_integrator_steps", None)
     if max_steps:
         options["max_steps"] = 2 * max_steps
-    design = {}
+    wheel = None
     if req.wheel_momentum_n_m_s is not None and any(v != 0.0 for v in req.wheel_momentum_n_m_s):
         wheel = np.asarray(req.wheel_momentum_n_m_s, dtype=float)
-        if body_axes == "given":  # the wheel in the given axes, like every body-axis vector of the request
-            wheel = vectors_to_principal(wheel, principal.dcm_body_from_given)
+    damper = None if req.damper is None else req.damper.to_core()
+    disturbances = tuple(core_disturbances(req.disturbances, orbit)) if req.disturbances else ()
+    if body_axes == "given":
+        turned = design_in_principal_axes(d, wheel_momentum_n_m_s=wheel, damper=damper, disturbances=disturbances)
+        wheel, damper, disturbances = turned.wheel_momentum_n_m_s, turned.damper, turned.disturbances
+    design = {}
+    if wheel is not None:
         design["wheel_momentum_n_m_s"] = wheel
     if req.damper is not None:
-        design["damper"] = req.damper.to_core()
-        if body_axes == "given":
-            design["damper"] = damper_in_principal_axes(design["damper"], principal.dcm_body_from_given)
+        design["damper"] = damper
     if req.disturbances:
-        design["disturbances"] = tuple(core_disturbances(req.disturbances, orbit))
-        if body_axes == "given":  # torques, dipoles, plates in the given axes, like every body-axis vector
-            design["disturbances"] = tuple(in_principal_axes(d, principal.dcm_body_from_given)
-                                           for d in design["disturbances"])
+        design["disturbances"] = disturbances
     if design and not orbit.is_circular:
         raise RequestError("a wheel, a damper or disturbances are simulated on circular orbits: expected "
                            f"eccentricity 0, found {orbit.eccentricity:g}", field="orbit")
@@ -104,7 +105,9 @@ def run(inputs: SimulationInputs, model: str):
     """The time history of one model (core.simulation.linear, core.eccentric.linear.simulate_linear_eccentric
     or core.simulation.nonlinear.simulate_nonlinear)."""
     history = _run(inputs, model)
-    return history_to_given(history, inputs.principal.dcm_body_from_given) if inputs.body_axes == "given" else history
+    if inputs.body_axes == "given":
+        return results_in_given_axes(history, inputs.principal.dcm_body_from_given)
+    return history
 
 
 def _run(inputs: SimulationInputs, model: str):

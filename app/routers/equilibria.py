@@ -5,11 +5,9 @@ from typing import Annotated
 import numpy as np
 from fastapi import APIRouter, Body, Request
 
-from core.attitude.frames import euler_123_from_dcm, quaternion_from_dcm
-from core.body.body_axes import dcm_to_given, vectors_to_given, vectors_to_principal
+from core.body.design_axes import design_in_principal_axes, results_in_given_axes
 from core.body.inertia import PrincipalInertia
 from core.gyrostat.equilibria import Equilibria, equilibria
-from core.gyrostat.model import damper_in_principal_axes
 from core.orbit import Orbit
 
 from ..compute import run_heavy
@@ -30,21 +28,21 @@ router = APIRouter(prefix="/v1", tags=["gyrostat"])
 
 def equilibria_response(req: EquilibriaRequest, principal: PrincipalInertia, orbit: Orbit, result: Equilibria
                         ) -> EquilibriaResponse:
-    """The response of one request from core.gyrostat.equilibria's result (no unit conversion: all SI)."""
-    given = np.asarray(principal.dcm_body_from_given, dtype=float)
-    in_given = req.body_axes == "given"
+    """The response of one request from core.gyrostat.equilibria's result (no unit conversion: all SI): attitudes
+    and the wheel of the principal axes, or with body_axes given of the given axes (core.body.design_axes)."""
+    given = results_in_given_axes(result, principal.dcm_body_from_given)  # A_G/LVLH, reported either way
+    shown = given if req.body_axes == "given" else result
     out = []
-    for e in result.equilibria:
-        a_principal = e.dcm_body_from_lvlh
-        a = dcm_to_given(a_principal, given) if in_given else a_principal  # of the vectors_in axes
+    for e, g, s in zip(result.equilibria, given.equilibria, shown.equilibria, strict=True):
+        a = s.dcm_body_from_lvlh
         out.append(EquilibriumOut(
-            quaternion_body_from_lvlh=quaternion_from_dcm(a).tolist() if in_given else e.quaternion.tolist(),
-            euler_123_deg=np.degrees(euler_123_from_dcm(a) if in_given else e.alpha_123_rad).tolist(),
+            quaternion_body_from_lvlh=s.quaternion.tolist(),
+            euler_123_deg=np.degrees(s.alpha_123_rad).tolist(),
             dcm_body_from_lvlh=a.tolist(),
             radial_in_body=a[:, 0].tolist(),
             orbit_normal_in_body=a[:, 2].tolist(),
-            quaternion_given_from_lvlh=quaternion_from_dcm(given.T @ a_principal).tolist(),
-            nominal=bool(np.max(np.abs(a_principal - np.eye(3))) <= 1e-12),
+            quaternion_given_from_lvlh=g.quaternion.tolist(),
+            nominal=bool(np.max(np.abs(e.dcm_body_from_lvlh - np.eye(3))) <= 1e-12),
             verdict=e.verdict,
             eigenvalues=[Complex.of(v) for v in e.eigenvalues],
             modes=[DampedModeOut.from_core(m) for m in e.modes],
@@ -54,13 +52,12 @@ def equilibria_response(req: EquilibriaRequest, principal: PrincipalInertia, orb
             jacobian_smallest_singular_value=1.0 / e.condition,
             found_by_symmetry=e.by_symmetry,
         ))
-    wheel = vectors_to_given(result.wheel_momentum_n_m_s, given) if in_given else result.wheel_momentum_n_m_s
     return EquilibriaResponse(
         conventions=conventions(), vectors_in=req.body_axes, inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
         orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=result.mean_motion_rad_s,
-        wheel_momentum_n_m_s=np.asarray(wheel, dtype=float).tolist(), count=len(out), method=result.method,
-        paths_tracked=result.paths_tracked, paths_converged=result.paths_converged, complete=result.complete,
-        complex_solutions=result.complex_solutions, equilibria=out,
+        wheel_momentum_n_m_s=np.asarray(shown.wheel_momentum_n_m_s, dtype=float).tolist(), count=len(out),
+        method=result.method, paths_tracked=result.paths_tracked, paths_converged=result.paths_converged,
+        complete=result.complete, complex_solutions=result.complex_solutions, equilibria=out,
     )
 
 
@@ -76,8 +73,8 @@ async def equilibria_route(
     damper = None if req.damper is None else req.damper.to_core()
     wheel = req.wheel_momentum_n_m_s
     if req.body_axes == "given":  # the wheel and damper in principal axes (docs/physics.md#structure-axes)
-        damper = damper_in_principal_axes(damper, principal.dcm_body_from_given)
-        wheel = None if wheel is None else vectors_to_principal(wheel, principal.dcm_body_from_given).tolist()
+        turned = design_in_principal_axes(principal.dcm_body_from_given, wheel_momentum_n_m_s=wheel, damper=damper)
+        wheel, damper = turned.wheel_momentum_n_m_s, turned.damper
 
     def work() -> EquilibriaResponse:
         result = equilibria(principal.moments_kg_m2, orbit.mean_motion_rad_s, wheel, damper)

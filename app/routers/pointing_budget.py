@@ -13,16 +13,14 @@ from fastapi import APIRouter, Body, Request
 from pydantic import Field
 from starlette.responses import Response
 
-from core.body.body_axes import vectors_to_principal
+from core.body.design_axes import design_in_principal_axes, results_in_given_axes
 from core.body.inertia import PrincipalInertia
-from core.disturbances.models import in_principal_axes
-from core.gyrostat.model import WheelNotAlongPitchError, damper_in_principal_axes, rate_damper
+from core.gyrostat.model import WheelNotAlongPitchError
 from core.orbit import Orbit
 from core.pointing.budget import (
     NonlinearCheck,
     PointingBudget,
     SourceResponse,
-    budget_in_given_axes,
     nonlinear_check,
     pointing_budget,
 )
@@ -107,7 +105,7 @@ class BudgetInputs:
     principal: PrincipalInertia
     orbit: Orbit
     disturbances: tuple
-    wheel_momentum_n_m_s: list[float] | None
+    wheel_momentum_n_m_s: np.ndarray | list[float] | None
     damper: object
     rate_damping_n_m_s: list[float] | None
     given: bool
@@ -129,12 +127,10 @@ def _prepare(req: PointingBudgetRequest) -> BudgetInputs:
         if req.nonlinear_check is not None:
             raise RequestError("the nonlinear check reports the principal axes' angles: expected body_axes principal "
                                "with nonlinear_check, found body_axes given", field="nonlinear_check")
-        d = principal.dcm_body_from_given
-        disturbances = tuple(in_principal_axes(x, d) for x in disturbances)
-        wheel = None if wheel is None else vectors_to_principal(wheel, d).tolist()
-        if rate is not None:
-            rate = list(damper_in_principal_axes(rate_damper(rate), d).coefficients_n_m_s)
-        damper = damper_in_principal_axes(damper, d)
+        turned = design_in_principal_axes(principal.dcm_body_from_given, wheel_momentum_n_m_s=wheel, damper=damper,
+                                          rate_damping_n_m_s=rate, disturbances=disturbances)
+        wheel, damper, rate = turned.wheel_momentum_n_m_s, turned.damper, turned.rate_damping_n_m_s
+        disturbances = turned.disturbances
     return BudgetInputs(principal, orbit, disturbances, wheel, damper, rate, given)
 
 
@@ -146,7 +142,7 @@ def _budget(inputs: BudgetInputs) -> PointingBudget:
                                  wheel_momentum_n_m_s=inputs.wheel_momentum_n_m_s, damper=inputs.damper)
     except WheelNotAlongPitchError as exc:
         raise RequestError(str(exc), field="wheel_momentum_n_m_s") from None
-    return budget_in_given_axes(budget, inputs.principal.dcm_body_from_given) if inputs.given else budget
+    return results_in_given_axes(budget, inputs.principal.dcm_body_from_given) if inputs.given else budget
 
 
 @router.post("/pointing-budget", operation_id="pointing-budget-compute", response_model=PointingBudgetResponse,

@@ -13,7 +13,7 @@ from pydantic import ConfigDict, Field, field_validator, model_validator
 
 from core._validate import utc_datetime64
 from core.disturbances import models as dist
-from core.disturbances.atmosphere import AP_RANGE, DEFAULT_DATE, F107_RANGE_SFU, F107A_RANGE_SFU, msis_density
+from core.disturbances.atmosphere import AP_RANGE, DEFAULT_DATE, F107_RANGE_SFU, F107A_RANGE_SFU, Atmosphere
 from core.errors import InputError
 
 from .attitude import BodyAxes, vectors_in_field
@@ -159,18 +159,15 @@ class AerodynamicIn(_Item):
             raise ValueError("projected_areas_m2 must be >= 0")
         return self
 
-    def density(self, orbit) -> float:
-        if self.density_kg_m3 is not None:
-            return self.density_kg_m3
-        a = self.atmosphere
-        return msis_density(orbit.semi_major_axis_m - orbit.body_radius_m, f107_sfu=a.f107_sfu, f107a_sfu=a.f107a_sfu,
-                            ap=a.ap, latitude_deg=a.latitude_deg, longitude_deg=a.longitude_deg, date=a.date)
-
     def to_core(self, orbit, name):
+        """The core model: with atmosphere, core.disturbances resolves the density at the orbit (NRLMSIS)."""
         plates = None if self.plates is None else [(p.area_m2, p.normal, p.center_m) for p in self.plates]
-        return dist.aerodynamic_torque(density_kg_m3=self.density(orbit), drag_coefficient=self.drag_coefficient,
+        a = self.atmosphere
+        atmosphere = None if a is None else Atmosphere(a.f107_sfu, a.f107a_sfu, a.ap, a.latitude_deg, a.longitude_deg,
+                                                        a.date)
+        return dist.aerodynamic_torque(density_kg_m3=self.density_kg_m3, drag_coefficient=self.drag_coefficient,
                                        plates=plates, projected_areas_m2=self.projected_areas_m2,
-                                       cp_offset_m=self.cp_offset_m, name=name)
+                                       cp_offset_m=self.cp_offset_m, name=name, atmosphere=atmosphere, orbit=orbit)
 
 
 class MagneticDipoleIn(_Item):

@@ -9,7 +9,7 @@ the simulator, the pointing budget, the equilibria and the sweeps all go through
 
 from collections.abc import Sequence
 from dataclasses import replace
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -26,7 +26,7 @@ from core.body.body_axes import (
 from core.disturbances.models import in_principal_axes
 from core.errors import AttitudeError
 from core.gyrostat.equilibria import Equilibria
-from core.gyrostat.inputs import damper_in_principal_axes, rate_damper
+from core.gyrostat.inputs import RateDamper, damper_in_principal_axes, rate_damper
 from core.pointing.budget import PointingBudget, budget_in_given_axes
 from core.simulation.results import TimeHistory
 
@@ -84,13 +84,17 @@ def design_in_principal_axes(dcm_body_from_given: npt.ArrayLike, alpha_rad: npt.
     d = dcm_body_from_given
     alpha = rates = None
     if alpha_rad is not None:
+        if alpha_dot_rad_s is None:
+            raise AttitudeError("the principal axes' rates follow from the given angles and their rates: expected "
+                                "alpha_dot_rad_s with alpha_rad, found none")
         alpha, rates = rates_to_principal(alpha_rad, alpha_dot_rad_s, d)
         if not np.all(np.isfinite(rates)):
             raise PrincipalRatesUndefinedError(alpha)
     wheel = None if wheel_momentum_n_m_s is None else vectors_to_principal(wheel_momentum_n_m_s, d)
     rate = None
     if rate_damping_n_m_s is not None:
-        rate = list(damper_in_principal_axes(rate_damper(rate_damping_n_m_s), d).coefficients_n_m_s)
+        turned = cast(RateDamper, damper_in_principal_axes(rate_damper(rate_damping_n_m_s), d))  # rate in, rate out
+        rate = list(turned.coefficients_n_m_s)
     return PrincipalDesign(alpha, rates, wheel, damper_in_principal_axes(damper, d), rate,
                            tuple(in_principal_axes(x, d) for x in disturbances))
 

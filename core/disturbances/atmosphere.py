@@ -8,8 +8,10 @@ import math
 
 import numpy as np
 
+from core._records import frozen_dataclass
 from core._validate import finite_float, utc_datetime64
 from core.errors import InputError
+from core.orbit import Orbit
 
 MSIS_VERSIONS = (2.0, 2.1)
 DEFAULT_DATE = "2010-01-01T12:00"
@@ -65,3 +67,23 @@ def msis_density(altitude_m: float, *, f107_sfu: float, f107a_sfu: float, ap: fl
     if not math.isfinite(rho) or rho < 0:
         raise InputError(f"NRLMSIS gave no valid density at {alt_km:g} km (found {rho!r})")
     return rho
+
+
+@frozen_dataclass
+class Atmosphere:
+    """What NRLMSIS needs besides the altitude: the activity, and where and when (one point and time, the density
+    then held along the orbit). Units and ranges as :func:`msis_density`'s parameters."""
+
+    f107_sfu: float
+    f107a_sfu: float
+    ap: float
+    latitude_deg: float = 0.0
+    longitude_deg: float = 0.0
+    date: str | np.datetime64 = DEFAULT_DATE
+
+
+def orbit_density(orbit: Orbit, atmosphere: Atmosphere) -> float:
+    """Total mass density (kg/m^3) from NRLMSIS at the orbit's altitude, semi-major axis minus the body radius (m)."""
+    return msis_density(orbit.semi_major_axis_m - orbit.body_radius_m, f107_sfu=atmosphere.f107_sfu,
+                        f107a_sfu=atmosphere.f107a_sfu, ap=atmosphere.ap, latitude_deg=atmosphere.latitude_deg,
+                        longitude_deg=atmosphere.longitude_deg, date=atmosphere.date)

@@ -26,6 +26,7 @@ import numpy.typing as npt
 
 from core._validate import finite_array, finite_float, positive_float, utc_datetime64
 from core.body.body_axes import vectors_to_principal
+from core.disturbances.atmosphere import Atmosphere, orbit_density
 from core.errors import InputError
 from core.orbit import Orbit
 
@@ -227,14 +228,23 @@ class AerodynamicTorque:
         return _sampled_harmonics(self, orbit)
 
 
-def aerodynamic_torque(*, density_kg_m3: float, drag_coefficient: float = 2.2, plates: Any = None,
+def aerodynamic_torque(*, density_kg_m3: float | None = None, drag_coefficient: float = 2.2, plates: Any = None,
                        projected_areas_m2: npt.ArrayLike | None = None, cp_offset_m: npt.ArrayLike | None = None,
-                       name: str = "") -> "AerodynamicTorque":
+                       name: str = "", atmosphere: Atmosphere | None = None,
+                       orbit: Orbit | None = None) -> "AerodynamicTorque":
     """An AerodynamicTorque after checking its inputs.
 
+    density_kg_m3 : float  The density (kg/m^3); or atmosphere with the orbit: NRLMSIS at the orbit's altitude
+        (core.disturbances.atmosphere.orbit_density).
     plates : sequence of (area_m2, normal (3,), center_m (3,)); or projected_areas_m2 (3,) with
     cp_offset_m (3,). Give exactly one of the two descriptions.
     """
+    if (density_kg_m3 is None) == (atmosphere is None):
+        raise InputError("give exactly one of density_kg_m3 and atmosphere for the aerodynamic model")
+    if atmosphere is not None:
+        if orbit is None:
+            raise InputError("the atmosphere's density is taken at the orbit's altitude: expected an orbit, found none")
+        density_kg_m3 = orbit_density(orbit, atmosphere)
     rho = _nonnegative(density_kg_m3, "density_kg_m3")
     cd = positive_float(drag_coefficient, "drag_coefficient")
     if (plates is None) == (projected_areas_m2 is None):

@@ -8,15 +8,14 @@ t(nu) since perigee from Kepler's equation (core.orbit.time_since_perigee).
 import math
 
 import numpy as np
-import numpy.typing as npt
 
 from core._records import frozen_dataclass
-from core._types import FloatArray
+from core._types import FloatArray, Real
 from core.eccentric.pitch import pitch_solution
 from core.orbit import Orbit, time_since_perigee, true_anomaly_rate
 
 
-def alpha_dot_from_prime(orbit: Orbit, nu_rad: npt.ArrayLike, alpha_prime: npt.ArrayLike) -> float | FloatArray:
+def alpha_dot_from_prime(orbit: Orbit, nu_rad: Real, alpha_prime: Real) -> float | FloatArray:
     """d alpha / dt (rad/s) from d alpha / d nu (rad/rad) at true anomaly nu (rad): alpha' nu_dot(nu).
 
     A float for a scalar nu, else a contiguous array of nu's shape."""

@@ -94,14 +94,14 @@ class StateSpace:
         (python-control's ``poles``)."""
         return sort_eigenvalues(np.linalg.eigvals(self.A))
 
-    def resolvent_system(self, omega_rad_s: float, u: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    def resolvent_system(self, omega_rad_s: float, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(i omega E - A, B u): the linear system whose solution X is the steady state of the input
         Re[u e^{i omega t}] (u a complex phasor). At omega = 0 it is (-A, B u), real for a real u."""
         a = self.A
         lhs = 1j * omega_rad_s * np.eye(a.shape[0]) - a if omega_rad_s else -a
         return lhs, self.B @ u
 
-    def steady_state(self, omega_rad_s: float, u: npt.ArrayLike) -> np.ndarray:
+    def steady_state(self, omega_rad_s: float, u: np.ndarray) -> np.ndarray:
         """State phasor X = (i omega E - A)^-1 B u of the steady response to Re[u e^{i omega t}].
 
         Raises numpy.linalg.LinAlgError where i omega is an eigenvalue of A (exactly singular); see
@@ -109,12 +109,12 @@ class StateSpace:
         """
         return np.linalg.solve(*self.resolvent_system(omega_rad_s, u))
 
-    def least_squares_steady_state(self, omega_rad_s: float, u: npt.ArrayLike) -> np.ndarray:
+    def least_squares_steady_state(self, omega_rad_s: float, u: np.ndarray) -> np.ndarray:
         """The least-squares X of (i omega E - A) X = B u: where the resolvent is singular, a mode at i omega that
         the input does not force is left at zero."""
         return np.linalg.lstsq(*self.resolvent_system(omega_rad_s, u), rcond=None)[0]
 
-    def output(self, x: npt.ArrayLike, u: npt.ArrayLike | None = None) -> np.ndarray:
+    def output(self, x: np.ndarray, u: np.ndarray | None = None) -> np.ndarray:
         """y = C x + D u (D u only where D has a non-zero entry: an exact zero adds nothing, not even -0.0 + 0.0)."""
         y = self.C @ x
         if u is not None and np.any(self.D):

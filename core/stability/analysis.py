@@ -16,7 +16,7 @@ asymptotically stable when its slowest decay rate exceeds that, and then settles
 """
 
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -99,7 +99,7 @@ class DesignAnalysis:
     gyrostat: GyrostatLinearModel | None = None
 
 
-def has_wheel_or_damper(wheel_momentum_n_m_s: Sequence[float] | None, damper: object) -> bool:
+def has_wheel_or_damper(wheel_momentum_n_m_s: Any, damper: object) -> bool:
     """True unless the wheel is absent or zero and there is no damper (then the rigid body's answer)."""
     return damper is not None or (wheel_momentum_n_m_s is not None and any(v != 0.0 for v in wheel_momentum_n_m_s))
 
@@ -147,7 +147,7 @@ def analyse_design(moments: Sequence[float] | np.ndarray, n_rad_s: float, model:
 
     Raises core.gyrostat's WheelNotAlongPitchError for a wheel off the pitch axis, and the damper's range errors.
     """
-    kx, ky, kz = k_parameters(*moments)
+    kx, ky, kz = cast(tuple[float, float, float], k_parameters(*moments))  # floats (or numpy scalars) in and out
     result = classify(kx, ky, kz, model)
     if has_wheel_or_damper(wheel_momentum_n_m_s, damper):
         return _gyrostat_analysis(moments, n_rad_s, result, wheel_momentum_n_m_s, damper)
@@ -159,7 +159,7 @@ def analyse_design(moments: Sequence[float] | np.ndarray, n_rad_s: float, model:
     )
 
 
-def _gyrostat_analysis(moments, n: float, result: StabilityResult, wheel, damper) -> DesignAnalysis:
+def _gyrostat_analysis(moments: Any, n: float, result: StabilityResult, wheel: Any, damper: object) -> DesignAnalysis:
     """DesignAnalysis with a pitch wheel or a damper (see the module docstring)."""
     gm = gyrostat_linear_model(moments, n, wheel, damper)
     kx, ky, kz = result.k

@@ -16,18 +16,18 @@ bounded and is counted in ``integrator_failures``.
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import numpy.typing as npt
 
 from core._types import FloatArray, Vector
 from core._validate import finite_float, positive_float
-from core.body.body_axes import check_body_axes, rates_to_principal, vectors_to_principal
+from core.body.body_axes import check_body_axes
+from core.body.design_axes import PrincipalRatesUndefinedError, design_in_principal_axes
 from core.body.inertia import principal_axes
-from core.disturbances.models import in_principal_axes
 from core.errors import InputError
-from core.gyrostat.model import check_damper, damper_in_principal_axes, gyrostat_linear_model
+from core.gyrostat.model import check_damper, gyrostat_linear_model
 from core.orbit import Orbit
 from core.simulation.inputs import DEFAULT_RTOL, sample_times
 from core.simulation.nonlinear import MAX_STEPS, finish_metrics, prepare_run, run_kernel, stopped_by_wall_budget
@@ -141,7 +141,7 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
     disturbances : sequence  core.disturbances.models models, the same in every run.
     body_axes : 'principal' or 'given'  With given (layout "tensor"), the angles, rates, wheel,
         damper and disturbance vectors of a row are of and in the tensor's given axes and are
-        turned into that run's principal axes (core.body.body_axes; each run's tensor has its own).
+        turned into that run's principal axes (core.body.design_axes; each run's tensor has its own).
         The metrics stay those of the principal axes' libration about LVLH.
     orbit : Orbit  Circular (the linear verdict is that of the circular-orbit model).
     duration_s : float  Duration of every run (s).
@@ -192,14 +192,15 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
                 row_damper = damper_with_coefficient(damper, float(row[k + 9]))
             row_disturbances = disturbances
             if given:
-                d = axes.dcm_body_from_given
-                alpha0, rates = rates_to_principal(alpha0, rates, d)
-                if not np.all(np.isfinite(rates)):
+                try:
+                    turned = design_in_principal_axes(axes.dcm_body_from_given, alpha0, rates, wheel, row_damper,
+                                                      disturbances=disturbances)
+                except PrincipalRatesUndefinedError:
                     raise InputError("the principal axes' 1-2-3 angles are at their singularity (alpha_y = +-90 deg), "
-                                     "so their rates are undefined for this run's given initial state")
-                wheel = None if wheel is None else vectors_to_principal(wheel, d)
-                row_damper = damper_in_principal_axes(row_damper, d)
-                row_disturbances = tuple(in_principal_axes(x, d) for x in disturbances)
+                                     "so their rates are undefined for this run's given initial state") from None
+                alpha0, rates = cast(np.ndarray, turned.alpha_rad), cast(np.ndarray, turned.alpha_dot_rad_s)
+                wheel = turned.wheel_momentum_n_m_s
+                row_damper, row_disturbances = turned.damper, turned.disturbances
             prep = prepare_run(moments, orbit, alpha0, rates, t, "gravity_gradient", rtol, max_steps, wheel,
                                row_damper, row_disturbances, run_wall_s)
         except InputError as exc:

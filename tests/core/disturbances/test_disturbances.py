@@ -327,3 +327,21 @@ def test_igrf_epoch_in_utc_with_z_gives_no_numpy_warning():
     plain = dist.igrf_magnetic_torque([0, 0, 1], inclination_rad=0.5, epoch="2025-01-01T00:00")
     np.testing.assert_array_equal(b_zulu, plain.field_lvlh(np.array([0.0, 600.0]), ORBIT))  # the same UTC time
     np.testing.assert_array_equal(b_shifted, b_zulu)
+
+
+def test_an_atmosphere_gives_the_nrlmsis_density_at_the_orbit_altitude():
+    """The aerodynamic model resolves NRLMSIS itself (core.disturbances.atmosphere.orbit_density), at the orbit's
+    altitude: the same density as msis_density there, bit for bit."""
+    from core.disturbances.atmosphere import Atmosphere
+
+    orbit = circular_orbit(altitude_m=400e3)
+    atmosphere = Atmosphere(180.0, 160.0, 10.0, 20.0, -30.0, "2015-06-01T00:00")
+    model = dist.aerodynamic_torque(atmosphere=atmosphere, orbit=orbit, projected_areas_m2=[1.0, 1.0, 1.0])
+    assert model.density_kg_m3 == msis_density(400e3, f107_sfu=180.0, f107a_sfu=160.0, ap=10.0, latitude_deg=20.0,
+                                               longitude_deg=-30.0, date="2015-06-01T00:00")
+    with pytest.raises(InputError, match="give exactly one of density_kg_m3 and atmosphere"):
+        dist.aerodynamic_torque(density_kg_m3=1e-12, atmosphere=atmosphere, orbit=orbit, projected_areas_m2=[1, 1, 1])
+    with pytest.raises(InputError, match="give exactly one of density_kg_m3 and atmosphere"):
+        dist.aerodynamic_torque(projected_areas_m2=[1, 1, 1])
+    with pytest.raises(InputError, match="at the orbit's altitude: expected an orbit, found none"):
+        dist.aerodynamic_torque(atmosphere=atmosphere, projected_areas_m2=[1, 1, 1])
