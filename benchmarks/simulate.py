@@ -8,7 +8,7 @@ compiled run with a wheel, a rate damper, a spherical damper (3 more states) and
 torques against the plain rigid body, measured in the same process: ratio, state count, the
 ratio the states alone predict (n_states / 7) and a check against it; disturbance terms per term.
 Reference: scipy solve_ivp DOP853 at rtol 1e-13 (cross-checked with the compiled one at 3e-14).
-Baseline: core.simulation.linear.simulate_nonlinear_scipy (solve_ivp DOP853 on the compiled RHS), at the
+Baseline: tests.reference.rigid_body.simulate_nonlinear_scipy (solve_ivp DOP853 on the compiled RHS), at the
 tolerance whose error matches the compiled simulator's at its default. Timings are warm (best
 of several runs); the start-up cost is measured in fresh processes with a cold and a warm
 numba cache.
@@ -37,8 +37,8 @@ from core.orbit import circular_orbit, eccentric_orbit  # noqa: E402
 from core.simulation import nonlinear  # noqa: E402
 from core.simulation.batch import available_workers, simulate_batch  # noqa: E402
 from core.simulation.inputs import DEFAULT_RTOL, initial_state, sample_times  # noqa: E402
-from core.simulation.linear import _rhs, simulate_nonlinear_scipy  # noqa: E402
 from core.simulation.nonlinear import simulate_nonlinear  # noqa: E402
+from tests.reference.rigid_body import rhs, simulate_nonlinear_scipy  # noqa: E402
 
 MOMENTS = np.array([100.0, 200.0, 250.0])
 ORBIT = circular_orbit(altitude_m=500e3)
@@ -208,7 +208,7 @@ def main():
                                    3)
     err_b = max_angle_error(base, reference)
     y0 = initial_state(ORBIT, ALPHA0, [0, 0, 0])
-    f = _rhs(MOMENTS, 1.0)  # the reference's plain-float right-hand side (gravity gradient on)
+    f = rhs(MOMENTS, 1.0)  # the reference's plain-float right-hand side (gravity gradient on)
     s_best, _, _ = timed(lambda: solve_ivp(f, (0.0, tau[-1]), y0, method="DOP853", t_eval=tau, rtol=rtol_b,
                                            atol=rtol_b), 3)
     print(f"solve_ivp baseline simulate_nonlinear_scipy (rtol {rtol_b:g}): {b_best * 1e3:.0f} ms best, "

@@ -7,7 +7,7 @@ received, JSON received and parsed (json.loads), CSV received, Arrow received, A
 read into a pyarrow Table. Printed: the ratios baseline / format (targets: 10x JSON, 30x Arrow).
 
 Run from the repository root:  .venv/bin/python benchmarks/simulate_http.py
-The baseline is core.simulation.linear.simulate_nonlinear_scipy (solve_ivp DOP853 on the compiled right-hand side)
+The baseline is tests.reference.rigid_body.simulate_nonlinear_scipy (solve_ivp DOP853 on the compiled right-hand side)
 at rtol 3e-13, the tolerance at which its error equals the compiled simulator's at its default
 (benchmarks/simulate.py measures both errors).
 """
@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from benchmarks.server import running_server  # noqa: E402
 from core.orbit import circular_orbit  # noqa: E402
 from core.simulation.inputs import sample_times  # noqa: E402
-from core.simulation.linear import simulate_nonlinear_scipy  # noqa: E402
+from tests.reference.rigid_body import simulate_nonlinear_scipy  # noqa: E402
 
 BODY = {
     "inertia_kg_m2": [100.0, 200.0, 250.0],

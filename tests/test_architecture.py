@@ -7,6 +7,7 @@ limit, fails; so does an exception that no longer applies (take it off the list)
 """
 
 import ast
+import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -117,3 +118,61 @@ def test_the_public_api_resolves_and_import_core_stays_cheap():
     light, count = out.stdout.split()
     assert light == "True", "import core must not load scipy or numba: the public names load lazily"
     assert int(count) > 20
+
+
+def _imported_modules(path: Path) -> set[str]:
+    """Absolute module names a file imports (import x.y; from x.y import z)."""
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            out.add(node.module)
+    return out
+
+
+def test_reference_models_are_test_code():
+    """The reference models (tests/reference/) check the service; the service never runs them."""
+    users = {_rel(p) for folder in ("core", "app") for p in _py(folder)
+             if any(m == "tests" or m.startswith("tests.") for m in _imported_modules(p))}
+    assert not users, f"app/ or core/ import test code: {users}"
+
+
+MODULE_MAP = ROOT / "docs" / "operations.md"
+
+
+def module_map_names(text: str) -> set[str]:
+    """The core/ and app/ paths the module map (the first code block of docs/operations.md's Development
+    section) names, as written: 'core/body/', 'app/main.py', ..."""
+    section = text.split("## Development", 1)[1]
+    block = section.split("```", 2)[1]
+    return set(re.findall(r"(?<![\w./])((?:core|app)/[\w./]*\w/?)", block))
+
+
+def _tree_names() -> set[str]:
+    """What the map must name: every core package and public top-level core module, every app module and
+    app package (or folder)."""
+    names = set()
+    for folder in ("core", "app"):
+        for p in sorted((ROOT / folder).iterdir()):
+            if p.name.startswith(("_", ".")):
+                continue
+            if p.is_dir():
+                names.add(f"{folder}/{p.name}/")
+            elif p.suffix == ".py":
+                names.add(f"{folder}/{p.name}")
+    return names
+
+
+def test_the_module_map_names_the_tree():
+    named = module_map_names(MODULE_MAP.read_text())
+    missing = {n for n in named if not (ROOT / n).exists()}
+    assert not missing, f"docs/operations.md's module map names what does not exist: {sorted(missing)}"
+    unnamed = _tree_names() - named
+    assert not unnamed, f"docs/operations.md's module map does not name: {sorted(unnamed)}"
+
+
+def test_the_module_map_check_reads_paths_only():
+    text = ("## Development\n\n```\ncore/body/    inertia (from core import x)\n"
+            "app/main.py   app; app/pictures/http.py: y\ntests/core/, tests/app/\n```\n")
+    assert module_map_names(text) == {"core/body/", "app/main.py", "app/pictures/http.py"}

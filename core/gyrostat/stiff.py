@@ -86,7 +86,7 @@ def energy_forms(moments: npt.ArrayLike, n_rad_s: float, hz_n_m_s: float,
                  damper: object) -> tuple[np.ndarray, np.ndarray]:
     """(P, Q): the Hessian of the Jacobi integral and the damper's dissipation form, in the linear states.
 
-    From core.gyrostat.model.jacobi_integral to second order about the nominal attitude (c ~ (1, -az, ay),
+    From tests.reference.gyrostat.jacobi_integral to second order about the nominal attitude (c ~ (1, -az, ay),
     o ~ (-ay, ax, 1) to first order, |c| = |o| = 1):
         J2 = 1/2 sum_i K_i a_i^2 + 1/2 a'^T I a' [+ 1/2 Jd |a' + s|^2]
         K = (n^2 (Iz - Iy) + n hz, 4 n^2 (Iz - Ix) + n hz, 3 n^2 (Iy - Ix))   (N m / rad)

@@ -303,7 +303,7 @@ def finish_history(prep: PreparedRun, run: KernelRun) -> TimeHistory:
 def _jacobi_extension(prep: PreparedRun, y: FloatArray, q: FloatArray, omega: FloatArray, n: float) -> FloatArray:
     """The wheel's -n h.o and the sphere's 1/2 Jd |omega + s - n o|^2 terms of J (J), per sample.
 
-    core.gyrostat.model.jacobi_integral is the reference; history_columns gives the rigid body's part."""
+    tests.reference.gyrostat.jacobi_integral is the reference; history_columns gives the rigid body's part."""
     ext = prep.ext
     assert ext is not None
     o = dcm_from_quaternion(q)[:, :, 2]

@@ -43,7 +43,7 @@ def jacobi_integral(moments: npt.ArrayLike, q: npt.ArrayLike, omega_rad_s: Float
             - 0.5 * n_rad_s**2 * np.sum(i * o * o, -1))
 
 
-def _rhs(moments: FloatArray, gg_scale: float) -> Callable[[float, list[float]], list[float]]:
+def rhs(moments: FloatArray, gg_scale: float) -> Callable[[float, list[float]], list[float]]:
     """dy/dtau for solve_ivp, y = [q0..q3, w/n] (tau = n t), in plain Python floats.
 
     Written from the equations (docs/physics.md#dynamics), on purpose apart from the compiled
@@ -132,13 +132,13 @@ def simulate_nonlinear_scipy(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.A
     m = principal_moments(moments)
     check_torque(torque)
     if not orbit.is_circular:
-        raise InputError("simulate_nonlinear_scipy is for circular orbits; use core.nonlinear.simulate_nonlinear")
+        raise InputError("simulate_nonlinear_scipy is for circular orbits; use simulate_nonlinear")
     t = check_times(t_s)
     rtol = positive_float(rtol, "rtol")
     atol = rtol if atol is None else positive_float(atol, "atol")
     n = orbit.mean_motion_rad_s
     y0 = initial_state(orbit, alpha0, alpha_dot0)
-    f = _rhs(m, 1.0 if torque == "gravity_gradient" else 0.0)
+    f = rhs(m, 1.0 if torque == "gravity_gradient" else 0.0)
     tau = t * n
     sol = solve_ivp(f, (0.0, tau[-1]), y0, method=method, t_eval=tau, rtol=rtol, atol=atol)
     y = sol.y.T

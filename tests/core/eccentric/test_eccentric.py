@@ -32,8 +32,8 @@ from core.orbit import (
 )
 from core.simulation import nonlinear
 from core.simulation.inputs import sample_times
-from core.simulation.linear import history_from_states
 from core.simulation.nonlinear import simulate_nonlinear
+from tests.reference.rigid_body import history_from_states
 
 LAGRANGE = np.array([100.0, 200.0, 250.0])  # Kz = 0.4: 3 Kz - 1 = 0.2, near the pitch resonance
 LAGRANGE_DETUNED = np.array([100.0, 300.0, 350.0])  # Kz = 4/7: 3 Kz - 1 = 5/7

@@ -21,12 +21,12 @@ from core.gyrostat.model import (
     gyrostat_mode_codes,
     gyrostat_state_matrix,
     rate_damper,
-    rhs,
     spherical_damper,
     wheel_parameter,
 )
 from core.linear.rigid_body import analytic_eigenvalues, state_matrix
 from core.stability.classification import classify, condition_values, kz_from_kx_ky, mode_codes
+from tests.reference.gyrostat import rhs
 
 N = 1.1e-3  # rad/s, ~500 km altitude
 LAGRANGE = np.array([100.0, 120.0, 150.0])  # Iz > Iy > Ix: Kx = 0.3, Ky = 0.417

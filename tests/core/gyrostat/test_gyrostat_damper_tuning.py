@@ -14,7 +14,8 @@ from core.gyrostat.damper_tuning import (
     spherical_damper_design,
     tune_damper,
 )
-from core.gyrostat.model import DamperError, WheelNotAlongPitchError, gyrostat_linear_model, rhs
+from core.gyrostat.model import DamperError, WheelNotAlongPitchError, gyrostat_linear_model
+from tests.reference.gyrostat import rhs
 
 from .test_gyrostat import LAGRANGE, N
 

@@ -15,8 +15,9 @@ from core.gyrostat.equilibria import (
     linear_state_matrix_at,
     residual,
 )
-from core.gyrostat.model import gyrostat_state_matrix, rate_damper, rhs, rhs_quaternion, spherical_damper
+from core.gyrostat.model import gyrostat_state_matrix, rate_damper, spherical_damper
 from core.orbit import circular_orbit
+from tests.reference.gyrostat import rhs, rhs_quaternion
 
 from .test_gyrostat import JACOBIAN_TOL, N, numerical_jacobian, scaled_difference
 

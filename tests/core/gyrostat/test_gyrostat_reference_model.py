@@ -5,16 +5,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from core.attitude.frames import dcm_from_quaternion, quaternion_from_dcm
-from core.gyrostat.model import (
-    body_rates,
-    gyrostat_state_matrix,
-    jacobi_integral,
-    jacobi_rate,
-    rate_damper,
-    rhs,
-    rhs_quaternion,
-    spherical_damper,
-)
+from core.gyrostat.model import gyrostat_state_matrix, rate_damper, spherical_damper
+from tests.reference.gyrostat import body_rates, jacobi_integral, jacobi_rate, rhs, rhs_quaternion
 
 from .test_gyrostat import LAGRANGE, N
 

@@ -1,9 +1,9 @@
 """Compiled nonlinear simulator (core.simulation.nonlinear, core.integrators) on circular orbits.
 
-References: scipy's solve_ivp DOP853 at rtol 1e-13 (core.simulation.linear.simulate_nonlinear_scipy:
+References: scipy's solve_ivp DOP853 at rtol 1e-13 (tests.reference.rigid_body.simulate_nonlinear_scipy:
 a right-hand side in plain floats written apart from the compiled kernel, and an independent
 integrator, step control and dense output), the Jacobi integral (numpy, from frames.dcm_from_quaternion, so a wrong
-right-hand side shows as drift), and the numpy post-processing core.simulation.linear.history_from_states.
+right-hand side shows as drift), and the numpy post-processing tests.reference.rigid_body.history_from_states.
 """
 
 import numpy as np
@@ -16,8 +16,8 @@ from core.integrators import dop853_tableau, kernels
 from core.orbit import circular_orbit
 from core.simulation import nonlinear
 from core.simulation.inputs import DEFAULT_RTOL, initial_state, integration_params, sample_times
-from core.simulation.linear import history_from_states, simulate_nonlinear_scipy
 from core.simulation.nonlinear import simulate_nonlinear
+from tests.reference.rigid_body import history_from_states, simulate_nonlinear_scipy
 
 ORBIT = circular_orbit(altitude_m=500e3)
 N = ORBIT.mean_motion_rad_s

@@ -1,6 +1,6 @@
 """The compiled simulator with a wheel, dampers and disturbance torques, against the numpy references.
 
-References: core.gyrostat.model.rhs_quaternion / rhs / jacobi_integral (numpy, plain formulas),
+References: tests.reference.gyrostat.rhs_quaternion / rhs / jacobi_integral (numpy, plain formulas),
 core.gyrostat.model.gyrostat_state_matrix (the linear model's eigenvalues), core.disturbances.models'
 torque_body (the disturbance models), and the plain kernel itself for the zero extensions.
 """
@@ -16,17 +16,12 @@ from core.attitude.frames import dcm_from_quaternion, euler_123_from_dcm
 from core.disturbances import models as dist
 from core.disturbances.tables import disturbance_tables, extensions
 from core.errors import InputError
-from core.gyrostat.model import (
-    gyrostat_state_matrix,
-    jacobi_integral,
-    rate_damper,
-    rhs_quaternion,
-    spherical_damper,
-)
+from core.gyrostat.model import gyrostat_state_matrix, rate_damper, spherical_damper
 from core.integrators import kernels
 from core.orbit import circular_orbit, eccentric_orbit
 from core.simulation.inputs import initial_state, integration_params, sample_times
 from core.simulation.nonlinear import finish_history, prepare_run, run_kernel, simulate_metrics, simulate_nonlinear
+from tests.reference.gyrostat import jacobi_integral, rhs_quaternion
 
 ORBIT = circular_orbit(altitude_m=500e3)
 N = ORBIT.mean_motion_rad_s
@@ -92,7 +87,7 @@ def test_zero_wheel_is_the_plain_run_and_a_zero_rate_damper_changes_no_bit():
 
 
 def _reference(history, wheel, damper, t):
-    """solve_ivp on core.gyrostat.model.rhs_quaternion from the compiled run's first sample."""
+    """solve_ivp on tests.reference.gyrostat.rhs_quaternion from the compiled run's first sample."""
     extra = [np.zeros(3)] if damper is not None and damper.kind == "spherical" else []
     y0 = np.concatenate([history.quaternion[0], history.omega_rad_s[0]] + extra)
     sol = solve_ivp(rhs_quaternion, (0.0, t[-1]), y0, t_eval=t, args=(MOMENTS, N, wheel, damper), method="DOP853",
@@ -216,7 +211,7 @@ def test_disturbed_run_has_no_jacobi_integral_and_a_constant_pitch_torque_tilts_
 
 
 def _rhs_states(h, s):
-    """[alpha, alpha_dot] (+ s) per sample: the state of core.gyrostat.model.rhs / jacobi_integral."""
+    """[alpha, alpha_dot] (+ s) per sample: the state of tests.reference.gyrostat.rhs / jacobi_integral."""
     return np.concatenate([h.alpha_rad, h.alpha_dot_rad_s] + ([s] if s is not None else []), axis=1)
 
 

@@ -8,8 +8,9 @@ from core.errors import DurationError, InputError
 from core.linear.rigid_body import state_matrix
 from core.orbit import circular_orbit, eccentric_orbit
 from core.simulation.inputs import sample_times
-from core.simulation.linear import simulate_linear, simulate_nonlinear_scipy
+from core.simulation.linear import simulate_linear
 from core.simulation.nonlinear import simulate_nonlinear
+from tests.reference.rigid_body import simulate_nonlinear_scipy
 
 ORBIT = circular_orbit(altitude_m=500e3)
 N = ORBIT.mean_motion_rad_s
