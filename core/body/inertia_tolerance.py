@@ -248,31 +248,8 @@ def inertia_tolerance(moments: npt.ArrayLike, eps_tol: float = EPS_TOL, tol: flo
 
     Notes
     -----
-    Bisection on eps in [0, EPS_MAX] with the test "every candidate body of the box has the
-    design's verdict". Bodies that violate a triangle inequality do not exist and are left
-    out: the set tested is the polytope P = box n {triangle inequalities}.
-
-    Why the candidates suffice. The verdict depends on (Kx, Ky) only, and I -> (Kx, Ky) is
-    one-to-one from rays of physical moments onto the open square, so P maps onto a region R
-    of the K plane whose boundary is the image of edges of P (box edges clipped to the
-    physical half-spaces, and the segments where a triangle plane cuts a box face). As eps
-    grows, R grows continuously and first meets a body of another verdict on its boundary:
-    on an edge of P. Along each edge the candidates are its ends, its crossings with the
-    planes Kx = 0, Ky = 0, Kz = 0 (Iz = Iy, Iz = Ix, Iy = Ix: closed form), and the roots and
-    interior extrema of u = b - 4 sqrt(KxKy), zero on the stability curve (sampled, refined).
-
-    Corners. K is monotone in each moment (dKx/dIz = 1/Ix > 0, dKx/dIy = -1/Ix < 0,
-    dKx/dIx = -Kx/Ix, sign fixed while Kx keeps its sign; likewise Ky, Kz), and for a stable
-    design the worst case is a corner of the box whenever that corner is physical:
-    Lagrange (Iz > Iy > Ix) is an intersection of half-spaces, so the box is inside iff its
-    corners are. DeBra-Delp: Iy > Ix > Iz is a cone too; the curve condition u > 0 increases
-    with Kx and with Ky in the third quadrant (du/d(-Kx) = sqrt(Ky/Kx) (sqrt(KxKy) - 2) < 0,
-    du/d(-Ky) = -3 - Kx - 2 sqrt(Kx/Ky) < 0), hence increases with Iz and decreases with Ix
-    (both K push the same way), and du/dIy = (Ix - Iz)/Iy^2 (3 + (1 - 2/sqrt(KxKy)) Iz/Ix) is
-    negative over the DeBra-Delp region (at most -4.1 on a 2000 x 2000 grid). So u is
-    monotone in each moment and its minimum over the box is the corner (+, +, -). The edge
-    search is kept for unstable designs (which may first meet the neutral part of a boundary
-    inside an edge) and for cut-off corners.
+    Bisection on eps with the test "every candidate body of the box has the design's verdict"; why these
+    candidates suffice is proved in docs/physics.md#inertia-tolerance.
     """
     i0 = principal_moments(moments)
     eps_tol = positive_float(eps_tol, "eps_tol")
