@@ -9,7 +9,7 @@ One package per capability (docs/operations.md, "Module map"):
 =================  ==========================================================================
 core.body          inertia, principal axes, K parameters, mass models, orientations
 core.attitude      rotations, Euler angles, quaternions, other conventions, the GG torque
-core.linear        the rigid body's linear model
+core.linear        the one linear-system type (StateSpace) and the rigid body's linear model
 core.stability     verdicts, regions, the Kx-Ky plane, robustness, many designs at once
 core.gyrostat      wheel and damper: linear model, conditions, equilibria, damper tuning
 core.eccentric     the periodic pitch libration of an eccentric orbit and the motion about it
@@ -36,7 +36,10 @@ _PUBLIC = {
     "core.body.mass_models": ("mass_properties", "boom_length_for_target"),
     "core.body.orientations": ("orientations",),
     "core.attitude.gravity_gradient": ("gg_torque", "gg_torque_at_attitude", "gg_torque_linearised"),
+    "core.body.design_axes": ("design_in_principal_axes", "results_in_given_axes"),
+    "core.linear.state_space": ("StateSpace", "state_space"),
     "core.linear.rigid_body": ("LinearModel", "linear_model"),
+    "core.stability.analysis": ("DesignAnalysis", "analyse_design"),
     "core.stability.classification": ("StabilityResult", "classify", "stability_map"),
     "core.stability.batch": ("batch_stability",),
     "core.stability.robustness": ("robustness",),

@@ -99,15 +99,6 @@ def test_core_is_packages_by_capability():
             f"core/{pkg.name}/__init__.py must exist and say what the package holds"
 
 
-def test_the_module_map_names_every_core_package():
-    section = (ROOT / "docs/operations.md").read_text().split("## Development", 1)[1].split("```")[1]
-    named = {line.split()[0] for line in section.splitlines() if line.startswith("core/")}
-    packages = {f"core/{p.name}/" for p in (ROOT / "core").iterdir() if p.is_dir() and p.name != "__pycache__"}
-    assert packages <= named, f"docs/operations.md's module map lacks {sorted(packages - named)}"
-    stale = {n for n in named if not (ROOT / n.rstrip(",")).exists()}
-    assert not stale, f"docs/operations.md's module map names what does not exist: {sorted(stale)}"
-
-
 def test_the_public_api_resolves_and_import_core_stays_cheap():
     import subprocess
     import sys

@@ -17,7 +17,6 @@ velocity V = n R along LVLH y.
 """
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -58,12 +57,6 @@ def _nonnegative(value, name):
     if x < 0.0:
         raise InputError(f"{name} must be >= 0, found {x:g}")
     return x
-
-
-def _circular(orbit):
-    if not isinstance(orbit, Orbit):
-        raise InputError(f"orbit must be a core.orbit.Orbit, found {type(orbit).__name__}")
-    return orbit
 
 
 def _times(t_s):
@@ -484,16 +477,6 @@ def igrf_magnetic_torque(dipole_a_m2: npt.ArrayLike, *, inclination_rad: float, 
         raise InputError(f"max_degree must be an integer from 1 to 13, found {max_degree!r}")
     return IgrfMagneticTorque(_vec3(dipole_a_m2, "dipole_a_m2"), inc, finite_float(raan_rad, "raan_rad"),
                               finite_float(arg_latitude0_rad, "arg_latitude0_rad"), str(when), int(max_degree), name)
-
-
-def total_torque_body(disturbances: Sequence[Any], t_s: npt.ArrayLike, dcm: np.ndarray, orbit: Any) -> np.ndarray:
-    """Sum of the disturbances' torques (N m, body axes) at times t_s and attitudes dcm."""
-    _circular(orbit)
-    t = _times(t_s)
-    out = np.zeros(np.shape(t) + (3,))
-    for d in disturbances:
-        out = out + d.torque_body(t, dcm, orbit)
-    return out
 
 
 def in_principal_axes(disturbance: Any, dcm_body_from_given: npt.ArrayLike) -> Any:
