@@ -15,7 +15,7 @@ from ..schemas.errors import ERROR_RESPONSES
 from ..schemas.gyrostat import damping_fields
 from ..schemas.inertia import InertiaOut, core_inertia, given_moments, inertia_fields, moments_fields
 from ..schemas.orbit import OrbitOut, orbit_fields
-from ..schemas.results import CONVENTIONS, Complex, KParameters, complex_fields, conventions, mode_fields
+from ..schemas.results import CONVENTIONS, Complex, KParameters, ModeOut, complex_fields, conventions, mode_fields
 from ..schemas.stability import (
     STABILITY_EXAMPLES,
     ConditionOut,
@@ -72,9 +72,11 @@ def stability_response(orbit, a: DesignAnalysis, inertia: dict) -> dict:
     }
 
 
-def gyrostat_stability_response(req, principal, orbit, a: DesignAnalysis) -> StabilityResponse:
-    """/v1/stability with a wheel or a damper (core.stability.analysis decides the verdicts and their source);
-    the region of the classic diagram only applies with hz = 0."""
+def stability_model(orbit, a: DesignAnalysis, inertia) -> StabilityResponse:
+    """The StabilityResponse model of any design (core.stability.analysis decides the verdicts and their source):
+    the answer with a wheel or a damper, and the rigid body's stability_response built as a model (its twin,
+    tests/app/test_stability_response.py compares the two). The region of the classic diagram only applies with
+    hz = 0. inertia : InertiaOut, or its fields."""
     result = a.classification
     kx, ky, kz = a.k
     conditions = [ConditionOut(name=x.name, expression=x.expression, value=x.value, satisfied=x.satisfied)
@@ -85,12 +87,13 @@ def gyrostat_stability_response(req, principal, orbit, a: DesignAnalysis) -> Sta
     else:
         region, reason = None, REGION_REASON
     return StabilityResponse(
-        conventions=conventions(), model=a.model, inertia=InertiaOut.from_core(principal, req.inertia_kg_m2),
-        orbit=OrbitOut.from_core(orbit), mean_motion_rad_s=orbit.mean_motion_rad_s,
-        k=KParameters(kx=kx, ky=ky, kz=kz), eigenvalues=[Complex.of(z) for z in a.eigenvalues], verdict=a.verdict,
+        conventions=conventions(), model=a.model, inertia=inertia, orbit=OrbitOut.from_core(orbit),
+        mean_motion_rad_s=orbit.mean_motion_rad_s, k=KParameters(kx=kx, ky=ky, kz=kz),
+        eigenvalues=[Complex.of(z) for z in a.eigenvalues], verdict=a.verdict,
         mode_verdicts=ModeVerdicts(pitch=a.pitch, roll_yaw=a.roll_yaw), region=region, region_reason=reason,
         conditions=conditions, failed_conditions=[x.name for x in conditions if not x.satisfied],
-        roll_yaw_divergence=a.roll_yaw_divergence, modes=[], **damping_fields(a.damping),
+        roll_yaw_divergence=a.roll_yaw_divergence, modes=[ModeOut.from_core(m) for m in a.modes],
+        **damping_fields(a.damping),
     )
 
 
@@ -119,6 +122,6 @@ async def stability(
     orbit = req.orbit.to_core()
     a = analyse_request(req, moments, orbit.mean_motion_rad_s)
     if wheel_or_damper:
-        return model_bytes(gyrostat_stability_response(req, principal, orbit, a))
+        return model_bytes(stability_model(orbit, a, InertiaOut.from_core(principal, req.inertia_kg_m2)))
     inertia = moments_fields(moments) if principal is None else inertia_fields(principal, req.inertia_kg_m2)
     return Response(orjson.dumps(stability_response(orbit, a, inertia)), media_type=JSON)

@@ -49,33 +49,57 @@ def test_a_mass_model_answers_the_bytes_of_a_valid_response_model(client):
 
 
 # Points of the K plane on and just off every boundary (BOUNDARY_TOL = 1e-10), and inside each region: where the
-# plain-data answer and the model could part (a null region, a neutral mode, a NaN-free Kz at Kx Ky -> 1).
+# plain-data answer and the model could part (a null region, a neutral mode, a divergence kind, Kx Ky -> 1).
 K_EDGES = [0.0, 1e-10, -1e-10, 1.0000001e-10, -1.0000001e-10, 0.3, -0.3, 0.5, -0.5, 0.999999, -0.999999]
 k_value = st.one_of(st.sampled_from(K_EDGES), st.floats(-0.999999, 0.999999))
 DEGENERATE_MOMENTS = [[100.0, 100.0, 100.0], [100.0, 100.0, 200.0], [100.0, 200.0, 200.0], [200.0, 100.0, 100.0],
                       [100.0, 200.0, 100.0], [100.0, 100.0, 1e-3], [1e-3, 100.0, 100.0], [100.0, 1e-3, 100.0],
                       [1.0, 1.0, 2.0], [1.0, 2.0, 1.0], [2.0, 1.0, 1.0]]
-"""Equal moments (axisymmetric and spherical bodies, Kx = 0, Ky = 0 or Kz = 0) and thin bodies on a triangle
-inequality (Ix + Iy = Iz: K on the square's edge)."""
+"""Equal moments (axisymmetric and spherical bodies: Kx, Ky or Kz = 0) and bodies on a triangle inequality
+(Ix + Iy = Iz: K on the square's edge)."""
 
 
-@settings(max_examples=120, deadline=None)
+def both_answers(moments, model, altitude_km=700.0):
+    """The rigid body's answer written by the fast path (plain data, orjson) and by the model path
+    (stability_model: pydantic models of the same core.stability.analysis result), as bytes."""
+    import orjson
+
+    from app.routers.stability import model_bytes, stability_model, stability_response
+    from app.schemas.inertia import moments_fields
+    from core.body.inertia import checked_moments
+    from core.orbit import circular_orbit
+    from core.stability.analysis import analyse_design
+
+    m = checked_moments(moments, "inertia_kg_m2")  # refuses what the service refuses
+    orbit = circular_orbit(altitude_m=altitude_km * 1e3)
+    a = analyse_design(m, orbit.mean_motion_rad_s, model)
+    inertia = moments_fields(m)
+    return orjson.dumps(stability_response(orbit, a, inertia)), model_bytes(stability_model(orbit, a, inertia)).body
+
+
+@settings(max_examples=300, deadline=None)
 @given(kx=k_value, ky=k_value, model=st.sampled_from(["gravity_gradient", "torque_free"]),
-       scale=st.sampled_from([1.0, 100.0, 1e6]))
-def test_the_k_plane_with_its_boundaries_answers_the_bytes_of_a_valid_response_model(client, kx, ky, model, scale):
+       scale=st.sampled_from([1.0, 100.0, 1e6]), altitude=st.sampled_from([200.0, 700.0, 35786.0]))
+def test_the_fast_answer_is_the_models_over_the_k_plane_and_its_boundaries(kx, ky, model, scale, altitude):
     from core.body.inertia import moments_from_k
+    from core.errors import InertiaNotPhysicalError
 
     moments = [float(v) for v in moments_from_k(kx, ky, scale)]
-    body = {"inertia_kg_m2": moments, "orbit": {"altitude_km": 700.0}, "model": model}
-    r = client.post("/v1/stability", json=body)
-    if r.status_code == 422:  # rounding can put an edge point a hair outside the triangle inequalities
-        assert "triangle" in r.text or "inequalit" in r.text, r.text
+    try:
+        fast, model_built = both_answers(moments, model, altitude)
+    except InertiaNotPhysicalError:  # rounding can put a point on the square's edge a hair outside the body
         return
-    assert_bytes_of_the_model(r)
+    assert fast == model_built
 
 
 @pytest.mark.parametrize("model", ["gravity_gradient", "torque_free"])
 @pytest.mark.parametrize("moments", DEGENERATE_MOMENTS)
-def test_degenerate_moments_answer_the_bytes_of_a_valid_response_model(client, moments, model):
+def test_the_fast_answer_is_the_models_for_degenerate_moments(moments, model):
+    fast, model_built = both_answers(moments, model)
+    assert fast == model_built
+
+
+@pytest.mark.parametrize("moments", DEGENERATE_MOMENTS[:3])
+def test_degenerate_moments_answer_the_bytes_of_a_valid_response_model(client, moments):
     assert_bytes_of_the_model(client.post("/v1/stability", json={"inertia_kg_m2": moments,
-                                                                 "orbit": {"altitude_km": 500.0}, "model": model}))
+                                                                 "orbit": {"altitude_km": 500.0}}))
