@@ -3,7 +3,7 @@
 Three sources:
 
 * the OpenAPI spec: every ``examples`` entry (and single ``example``) of every request body;
-* the dashboard's presets, parsed out of ``app/static/app.js`` (``const PRESETS = {...};``);
+* the dashboard's presets, read from ``app/static/presets.json`` (the file the page fetches);
 * the Markdown of ``README.md`` and ``docs/*.md``: each ```` ```sh ```` block is a short shell
   session of ``curl`` commands against ``localhost:8000`` (or ``127.0.0.1:8000``), run here
   through a TestClient, and each ```` ```python ```` block is run with ``exec``. A ```` ```json ````

@@ -133,7 +133,7 @@ def test_dashboard_preset_lands_where_its_label_says(client, key):
 def test_presets_are_read_from_the_file_the_page_fetches():
     assert {"lagrange", "debra", "pitch"} <= set(PRESETS)
     assert PRESETS["debra"]["label"] == "DeBra-Delp"
-    assert '"/static/presets.json"' in (doc_examples.ROOT / "app" / "static" / "app.js").read_text()
+    assert '"/static/presets.json"' in (doc_examples.ROOT / "app" / "static" / "js" / "form.js").read_text()
 
 
 class _Borrowed:

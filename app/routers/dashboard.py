@@ -1,7 +1,8 @@
-"""GET /: the dashboard page (app/static: plain HTML, CSS and JavaScript, no build step).
+"""GET /: the dashboard page (app/static: plain HTML, CSS and JavaScript modules, no build step).
 
 The page calls this server's JSON and picture endpoints with fetch() on relative URLs; its
-Content-Security-Policy allows nothing else (no CDN, no external fonts).
+Content-Security-Policy allows nothing else (no CDN, no external fonts). Its script is a set of ES
+modules in app/static/js (main.js imports the others); every module found there is served, nothing else.
 """
 
 from pathlib import Path
@@ -10,9 +11,12 @@ from fastapi import APIRouter, HTTPException
 from starlette.responses import FileResponse
 
 STATIC_DIR = Path(__file__).resolve().parent.parent / "static"
-FILES = {"index.html": "text/html; charset=utf-8", "app.js": "text/javascript; charset=utf-8",
-         "style.css": "text/css; charset=utf-8", "presets.json": "application/json"}
-"""The files served, with their media types; anything else is 404."""
+JS_TYPE = "text/javascript; charset=utf-8"
+FILES = {"index.html": "text/html; charset=utf-8", "style.css": "text/css; charset=utf-8",
+         "presets.json": "application/json",
+         **{f"js/{p.name}": JS_TYPE for p in sorted((STATIC_DIR / "js").glob("*.js"))}}
+"""The files served (paths under app/static), with their media types; anything else is 404. A module is a
+browser's <script type="module">: it must come as JavaScript, or the browser refuses it."""
 
 HEADERS = {
     "Cache-Control": "no-cache",
@@ -36,9 +40,9 @@ async def dashboard() -> FileResponse:
     return _file("index.html")
 
 
-@router.api_route("/static/{name}", methods=["GET", "HEAD"])
+@router.api_route("/static/{name:path}", methods=["GET", "HEAD"])
 async def static_file(name: str) -> FileResponse:
-    """The page's script, style sheet and worked examples (presets.json)."""
+    """The page's script modules (js/*.js), style sheet and worked examples (presets.json)."""
     if name not in FILES:
         raise HTTPException(status_code=404, detail=f"no static file {name!r}")
     return _file(name)

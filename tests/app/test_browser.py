@@ -168,7 +168,7 @@ def _download(tmp_path, name, binary=False):
 
 
 def _as_shown(x, digits=5):
-    """x as the page writes it (fmt in app.js, for 1e-3 <= |x| < 1e6): rounded to `digits` digits, no trailing 0."""
+    """x as the page writes it (fmt in app/static/js/dom.js, for 1e-3 <= |x| < 1e6): rounded to `digits` digits, no trailing 0."""
     return f"{float(f'{x:.{digits}g}'):.12g}"
 
 

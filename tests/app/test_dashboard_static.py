@@ -13,10 +13,25 @@ import pytest
 from app.routers.dashboard import FILES, HEADERS, STATIC_DIR
 
 HTML = (STATIC_DIR / "index.html").read_text()
-JS = (STATIC_DIR / "app.js").read_text()
-ANTICIPATED: set[str] = set()
-"""Field paths the page maps although today's spec lacks them (sent only when /openapi.json lists
-them); empty now that orbit.body exists."""
+MODULES = {p.name: p.read_text() for p in sorted((STATIC_DIR / "js").glob("*.js"))}
+JS = "\n".join(MODULES.values())
+ANTICIPATED = {
+    # the budget's ECSS statistics (sent only when the served PointingBudgetRequest lists statistics)
+    "statistics", "statistics.indices", "statistics.probability", "statistics.interpretation", "statistics.method",
+    "statistics.line_of_sight", "statistics.requirements_deg",
+    # the magnetics panel: /v1/magnetics/hysteresis-loop, and magnetics and settling on /v1/simulate
+    "rod.coercivity_a_m", "rod.remanence_t", "rod.saturation_t", "h_max_a_m", "volume_m3", "magnetics.field",
+    "magnetics.inclination_deg", "magnetics.epoch", "magnetics.magnet_a_m2", "magnetics.rods", "settling.angle_deg",
+    # the optimisation panel: POST /v1/design/optimize
+    "bus.mass_kg", "bus.size_m", "boom.axis", "boom.mass_per_length_kg_m", "variables.boom_length_m",
+    "variables.tip_mass_kg", "pointing.index", "pointing.window_s", "pointing.probability", "constraints.pointing_rad",
+    "algorithm.population", "algorithm.generations", "algorithm.seed", "objectives",
+}
+"""Field paths the page maps although today's spec lacks them: the panels of operations and fields other
+branches are adding (each panel says so in its own message while the server lacks them)."""
+ANTICIPATED_PATHS = {"/v1/magnetics/hysteresis-loop", "/v1/plots/hysteresis-loop", "/v1/design/optimize",
+                     "/v1/plots/pareto-front"}
+"""Operations the page calls only when the served spec lists them (a 404 is the panel's message)."""
 
 
 @pytest.mark.parametrize("name", sorted(FILES))
@@ -25,6 +40,27 @@ def test_each_static_file_is_served_with_its_type_and_policy(client, name):
     assert r.status_code == 200
     assert r.headers["content-type"].split(";")[0] == FILES[name].split(";")[0]
     assert r.headers["content-security-policy"] == HEADERS["Content-Security-Policy"]
+    assert r.headers["cache-control"] == "no-cache" and r.headers["x-content-type-options"] == "nosniff"
+
+
+def test_every_module_is_served_as_javascript_and_every_import_resolves(client):
+    """A <script type="module"> (and each module it imports) must come as JavaScript: the browser refuses
+    a module of another type. Each relative import names a module that is served."""
+    assert set(MODULES) >= {"main.js", "api.js", "design.js", "stability_panel.js", "motion_panel.js",
+                            "budget_panel.js", "magnetics_panel.js", "optimisation_panel.js"}
+    assert '<script type="module" src="/static/js/main.js"></script>' in HTML
+    for name, text in MODULES.items():
+        assert FILES[f"js/{name}"].startswith("text/javascript"), name
+        for target in re.findall(r'from "\./([a-z_]+\.js)"', text):
+            assert target in MODULES, f"{name} imports {target}, which app/static/js lacks"
+    assert client.get("/static/js/no_such_module.js").status_code == 404
+    assert client.get("/static/app.js").status_code == 404  # the one-file script is gone
+
+
+def test_the_page_has_no_global_but_its_test_hook():
+    """Modules keep their names to themselves; main.js puts one frozen object on window for the browser tests."""
+    assert [name for name in MODULES if "window." in MODULES[name]] == ["main.js"]
+    assert re.findall(r"window\.(\w+) =", JS) == ["ggDashboard"]
 
 
 def test_the_page_is_served_at_the_root_and_other_names_are_not(client):
@@ -50,7 +86,7 @@ def _missing_ids(js: str, html: str) -> list[str]:
 
 def test_every_element_the_script_names_is_in_the_page():
     missing = _missing_ids(JS, HTML)
-    assert not missing, f"app.js names elements index.html lacks: {missing}"
+    assert not missing, f"the modules name elements index.html lacks: {missing}"
 
 
 def test_a_missing_element_is_caught():
@@ -114,7 +150,7 @@ def test_every_disturbance_kind_of_the_spec_has_inputs_on_the_page(client):
 
 def _unknown_paths(js: str, spec_paths) -> list[str]:
     called = set(re.findall(r'"(/v1/[a-z0-9/_-]+)', js))
-    return sorted(called - set(spec_paths))
+    return sorted(called - set(spec_paths) - ANTICIPATED_PATHS)
 
 
 def test_every_endpoint_the_script_calls_is_in_the_spec(client):
@@ -122,7 +158,7 @@ def test_every_endpoint_the_script_calls_is_in_the_spec(client):
     paths = client.get("/openapi.json").json()["paths"]
     assert {"/v1/eccentric/linear-model", "/v1/eccentric/pitch-libration", "/v1/simulate"} <= set(
         re.findall(r'"(/v1/[a-z0-9/_-]+)', JS))
-    assert not _unknown_paths(JS, paths), f"app.js calls paths the spec lacks: {_unknown_paths(JS, paths)}"
+    assert not _unknown_paths(JS, paths), f"the modules call paths the spec lacks: {_unknown_paths(JS, paths)}"
     assert _unknown_paths('api("/v1/no-such-operation")', paths) == ["/v1/no-such-operation"]  # the check can fail
 
 
@@ -131,7 +167,7 @@ def _panel_markup(panel: str) -> str:
     return HTML[start:HTML.index("</section>", start)]
 
 
-@pytest.mark.parametrize("panel", ["stability", "motion", "uncertainty"])
+@pytest.mark.parametrize("panel", ["stability", "motion", "uncertainty", "magnetics", "optimisation"])
 def test_each_answer_panel_says_why_not_in_its_own_message_element(panel):
     """A panel without an answer (an eccentric design with no libration, a refused model, an out-of-date answer)
     says so inside itself, one paragraph per message, never run together with another panel's."""

@@ -275,9 +275,9 @@ def test_dashboard_page_and_static_files(client):
     r = client.get("/")
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/html")
     assert "default-src 'self'" in r.headers["content-security-policy"]
-    for ref in ("/static/app.js", "/static/style.css", 'href="/docs"', 'id="verdict"', 'id="error"'):
+    for ref in ("/static/js/main.js", "/static/style.css", 'href="/docs"', 'id="verdict"', 'id="error"'):
         assert ref in r.text, ref
-    assert client.get("/static/app.js").headers["content-type"].startswith("text/javascript")
+    assert client.get("/static/js/main.js").headers["content-type"].startswith("text/javascript")
     assert client.get("/static/style.css").headers["content-type"].startswith("text/css")
     missing = client.get("/static/secret.txt")
     assert missing.status_code == 404 and "no static file" in missing.json()["detail"]
