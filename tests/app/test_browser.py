@@ -5,6 +5,7 @@ Skipped, with the reason, where chromium or chromedriver is missing; install the
 ``apt-get install -y chromium chromium-driver`` (.ci/run does).
 """
 
+import math
 import os
 import shutil
 import time
@@ -126,6 +127,15 @@ def _analyse(driver):
     _click(driver, "analyse")
 
 
+def _motion_title(driver):
+    return _text(driver, "motion-heading")
+
+
+def _motion_models(driver):
+    """The models the Motion picture draws: the `models` of the last /v1/plots/time-history body sent."""
+    return driver.execute_script("return ggDashboard.page.sent['/v1/plots/time-history'].models")
+
+
 def _picture_size(driver, element_id):
     return driver.execute_script(
         "const i = document.getElementById(arguments[0]);"
@@ -205,11 +215,12 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     assert shown_a == pytest.approx(linear["state_matrix"][3], rel=5e-4, abs=1e-30)  # 4 digits shown
     _shot(browser, tmp_path, "stability-panel", "panel-stability")
 
-    # Motion: both models drawn, three angle panels each, the design and orbit in the title
-    paths = browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")
-    assert len(paths) == 6
-    title = browser.find_element(By.CSS_SELECTOR, "#motion-chart svg text").text
+    # Motion: both models drawn together in the server's picture, the design and orbit in the heading
+    assert _motion_models(browser) == ["nonlinear", "linear"]
+    assert _picture_size(browser, "motion-chart") == [600, 450]  # the SVG states its size in px
+    title = _motion_title(browser)
     assert "Lagrange" in title and "100, 200, 250 kg m²" in title and "500 km" in title
+    assert not _displayed(browser, "motion-peaks")  # no rates or torques asked for
     _shot(browser, tmp_path, "motion-panel", "panel-motion")
 
     # a pitch-unstable design (Ix > Iy): unstable, region 6; rates on request
@@ -219,22 +230,24 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     assert _text(browser, "verdict-pitch") == "unstable" and _text(browser, "verdict-roll-yaw") == "stable"
     assert _text(browser, "region") == "6: pitch unstable (Kx > Ky > 0)"
     assert "pitch (Kz > 0)" in _text(browser, "failed")
-    assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 12  # angles and rates
-    # unwrapped: no step between samples near a whole turn (pitch tumbles through 180 deg)
-    jumps = browser.execute_script(
-        "const d = [...document.querySelectorAll('#motion-chart path')][2].getAttribute('d');"
-        "return d.slice(1).split('L').map(p => Number(p.split(',')[1]));")
-    assert max(abs(a - b) for a, b in zip(jumps, jumps[1:], strict=False)) < 20, "the alpha_z curve jumps"
+    assert _motion_models(browser) == ["nonlinear", "linear"] and _picture_size(browser, "motion-chart") == [600, 450]
+    # the rates the picture does not draw: their peaks, the API's for the same body
+    peaks = [[td.text for td in r.find_elements(By.TAG_NAME, "td")]
+             for r in browser.find_elements(By.CSS_SELECTOR, "#motion-peaks tbody tr")]
+    assert [row[:2] for row in peaks] == [["nonlinear", "rate ω (deg/s)"], ["linear", "rate ω (deg/s)"]]
+    sent = browser.execute_script("return ggDashboard.page.sent")
+    history = httpx.post(server + "/v1/simulate", json={**sent["/v1/simulate"], "model": "nonlinear"},
+                         timeout=WAIT_S).json()
+    peak_x = max(abs(w) for w in history["series"]["omega_x_rad_s"]) * 180 / math.pi
+    assert float(peaks[0][2]) == pytest.approx(peak_x, rel=5e-4)  # 4 digits shown
 
     # CSV and PNG downloads of the time history
     browser.find_element(By.ID, "download-csv").click()
     csv = _download(tmp_path, "simulation-nonlinear.csv")
     assert csv.startswith("time_s,alpha_x_rad,alpha_y_rad,alpha_z_rad") and len(csv.splitlines()) == 402
-    browser.find_element(By.ID, "download-png").click()
-    assert _download(tmp_path, "motion.png", binary=True)[:8] == b"\x89PNG\r\n\x1a\n"
     browser.find_element(By.ID, "diagram-png").click()
     assert _download(tmp_path, "stability-diagram.png", binary=True)[:8] == b"\x89PNG\r\n\x1a\n"
-    browser.find_element(By.ID, "download-server-png").click()
+    browser.find_element(By.ID, "download-png").click()
     assert _download(tmp_path, "time-history.png", binary=True)[:8] == b"\x89PNG\r\n\x1a\n"
 
     # another central body: the mean motion shown is the API's for the Moon's mu and radius
@@ -247,7 +260,7 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
         "altitude_km": 500, "mu_km3_s2": moon["mu_km3_s2"], "body_radius_km": moon["radius_km"]}}).json()
     shown_n = float(_text(browser, "mean-motion").split(" rad/s")[0])
     assert shown_n == pytest.approx(lunar["mean_motion_rad_s"], rel=SHOWN_RTOL)
-    sent = browser.execute_script("return page.sent")
+    sent = browser.execute_script("return ggDashboard.page.sent")
     assert sent["/v1/stability"]["orbit"]["body"] == sent["/v1/simulate"]["orbit"]["body"] == "moon"  # by name
     assert "mu_km3_s2" not in sent["/v1/stability"]["orbit"]
     Select(browser.find_element(By.ID, "body")).select_by_value("earth")
@@ -261,8 +274,8 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     assert browser.find_element(By.ID, "stability-message").is_displayed() or _displayed(browser, "eccentric-summary")
     assert not browser.find_element(By.ID, "summary").is_displayed()
     assert _text(browser, "orbit-value-label") == "Perigee altitude (km)"
-    assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 3
-    assert "e = 0.05" in browser.find_element(By.CSS_SELECTOR, "#motion-chart svg text").text
+    assert _motion_models(browser) == ["nonlinear"]  # the linear model unticked
+    assert "e = 0.05" in _motion_title(browser)
     browser.find_element(By.ID, "model-linear").click()
     _fill(browser, {"ecc": "0"})
     browser.find_element(By.ID, "show-rates").click()
@@ -283,7 +296,7 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     browser.find_element(By.ID, "mode-parts").click()
     _analyse(browser)
     _no_error(browser)
-    parts = browser.execute_script("return partsValue()")
+    parts = browser.execute_script("return ggDashboard.partsValue()")
     mass = httpx.post(server + "/v1/mass-properties", json={"parts": parts}).json()
     shown = _text(browser, "inertia-result")
     assert f"mass {_as_shown(mass['total_mass_kg'])} kg" in shown
@@ -327,7 +340,7 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     _click(browser, "sweep-run", wait="sweep")
     assert _text(browser, "sweep-percent").startswith("100 %")
     assert browser.execute_script("return document.getElementById('sweep-progress').value") == 1
-    bars = browser.find_elements(By.CSS_SELECTOR, "#sweep-histogram rect[data-count]")
+    bars = browser.find_elements(By.CSS_SELECTOR, "#sweep-histogram tbody tr[data-count]")
     counts = [int(r.get_attribute("data-count")) for r in bars]
     assert sum(counts) == 16
     assert browser.find_elements(By.CSS_SELECTOR, "#sweep-outcomes tbody tr")
@@ -339,9 +352,9 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     worst[0].click()
     _wait_done(browser, driver_state)
     _no_error(browser)
-    assert f"sweep run {run_id}" in browser.find_element(By.CSS_SELECTOR, "#motion-chart svg text").text
+    assert f"sweep run {run_id}" in _motion_title(browser)
     browser.find_element(By.ID, "sweep-csv").click()
-    job = browser.execute_script("return page.sweepId")
+    job = browser.execute_script("return ggDashboard.page.sweepId")
     runs = _download(tmp_path, f"sweep-{job}-runs.csv")
     assert runs.startswith("run,") and len(runs.strip().splitlines()) == 17
     _shot(browser, tmp_path, "uncertainty-panel", "panel-uncertainty")
@@ -356,7 +369,7 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     _no_error(browser)
     disturbances = [{"kind": "constant_body", "torque_n_m": [1e-6, 0, 0]},
                     {"kind": "harmonic_body", "harmonic": 2, "cos_n_m": [0, 2e-6, 0], "sin_n_m": [0, 0, 0]}]
-    sent = browser.execute_script("return page.sent")
+    sent = browser.execute_script("return ggDashboard.page.sent")
     assert sent["/v1/pointing-budget"]["disturbances"] == disturbances
     assert sent["/v1/plots/pointing-budget"]["disturbances"] == disturbances
     budget = httpx.post(server + "/v1/pointing-budget", json={**DESIGN, "disturbances": disturbances}).json()
@@ -370,14 +383,14 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     _fill(browser, {"hz": "0.5"})
     _analyse(browser)
     _no_error(browser)
-    sent = browser.execute_script("return page.sent")
+    sent = browser.execute_script("return ggDashboard.page.sent")
     spec = httpx.get(server + "/openapi.json").json()["components"]["schemas"]
     for path, schema in (("/v1/stability", "StabilityRequest"), ("/v1/simulate", "SimulateRequest")):
         takes = "wheel_momentum_n_m_s" in spec[schema]["properties"]
         assert ("wheel_momentum_n_m_s" in sent[path]) == takes, (path, sent[path])
     assert "wheel_momentum_n_m_s" not in sent["/v1/orientations"]
     _click(browser, "equilibria-run", wait="tool")
-    assert browser.execute_script("return page.sent")["/v1/equilibria"]["wheel_momentum_n_m_s"] == [0, 0, 0.5]
+    assert browser.execute_script("return ggDashboard.page.sent")["/v1/equilibria"]["wheel_momentum_n_m_s"] == [0, 0, 0.5]
     # it moves the regions: no region, the API's reason, the diagram drawn with the wheel parameter
     wheeled = httpx.post(server + "/v1/stability", json={**DESIGN, "wheel_momentum_n_m_s": [0, 0, 0.5]}).json()
     assert wheeled["region"] is None and _text(browser, "region") == f"none: {wheeled['region_reason']}"
@@ -386,7 +399,7 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
         By.ID, "diagram-png").get_attribute("data-url")
     assert _picture_size(browser, "diagram") == [600, 600]
     # the simulation took every disturbance filled in
-    assert [d["kind"] for d in browser.execute_script("return page.sent")["/v1/simulate"]["disturbances"]] == [
+    assert [d["kind"] for d in browser.execute_script("return ggDashboard.page.sent")["/v1/simulate"]["disturbances"]] == [
         "constant_body", "harmonic_body"]
     browser.find_element(By.ID, "hz").clear()
 
@@ -412,7 +425,7 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     _click(browser, "budget-run", wait="tool")
     _no_error(browser)
     spherical = {"kind": "spherical", "inertia_kg_m2": 1, "coefficient_n_m_s": 0.05}
-    assert browser.execute_script("return page.sent")["/v1/pointing-budget"]["damper"] == spherical
+    assert browser.execute_script("return ggDashboard.page.sent")["/v1/pointing-budget"]["damper"] == spherical
     budget = httpx.post(server + "/v1/pointing-budget", json={
         **DESIGN, "disturbances": disturbances, "damper": spherical}).json()
     assert f"{_as_shown(budget['total']['max_angle_deg'], 4)} deg" in _text(browser, "budget-text")
@@ -456,8 +469,6 @@ ECCENTRIC = {"inertia_kg_m2": [100, 300, 350], "orbit": {"perigee_altitude_km": 
 (Kz = 0.4) has none there, on the branch from the circular orbit."""
 
 
-def _motion_title(driver):
-    return driver.find_element(By.CSS_SELECTOR, "#motion-chart svg text").text
 
 
 @pytest.mark.slow
@@ -484,8 +495,8 @@ def test_an_eccentric_orbit_is_answered_in_each_panel_and_no_stale_answer_is_sho
     assert shown == pytest.approx([abs(complex(z["re"], z["im"])) for z in lm["floquet_multipliers"]], rel=5e-6)
     # 6 digits shown: half a unit in the 6th is 5e-6 relative
     assert "e = 0.05" in _motion_title(browser) and not _displayed(browser, "motion-message")
-    assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 6  # nonlinear and linear angles
-    sent = browser.execute_script("return page.sent")
+    assert _motion_models(browser) == ["nonlinear", "linear"]
+    sent = browser.execute_script("return ggDashboard.page.sent")
     assert sent["/v1/simulate"]["orbit"] == ECCENTRIC["orbit"]
     assert "eccentricity" not in sent["/v1/stability"]["orbit"]  # the circular analysis is not asked (it refuses)
     for panel in ("stability", "motion"):
@@ -498,7 +509,7 @@ def test_an_eccentric_orbit_is_answered_in_each_panel_and_no_stale_answer_is_sho
     assert "no periodic pitch libration" in _text(browser, "stability-message")
     assert "Kz = 0.4" in _text(browser, "stability-message")
     _shot(browser, tmp_path, "stability-panel", "panel-stability-no-libration")
-    assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 3  # the nonlinear history only
+    assert _motion_models(browser) == ["nonlinear"]  # the nonlinear history only
     assert "e = 0.05" in _motion_title(browser)
     linear_refusal = httpx.post(server + "/v1/simulate", json={**ECCENTRIC, "inertia_kg_m2": [100, 200, 250],
                                                                "model": "linear"}).json()["detail"]
@@ -523,17 +534,18 @@ def test_an_eccentric_orbit_is_answered_in_each_panel_and_no_stale_answer_is_sho
         const real = window.fetch;
         window.fetch = (...a) => new Promise((ok) => setTimeout(ok, 1500)).then(() => real(...a))
             .finally(() => window.lateDone++);
-        $("ecc").value = "0.05";
-        analyse();
+        const ecc = document.getElementById("ecc");
+        ecc.value = "0.05";
+        ggDashboard.analyse();
         window.fetch = real;
-        $("ecc").value = "0";
+        ecc.value = "0";
         document.body.dataset.state = "clicked";
-        analyse();  // as a preset chosen while an analysis runs
+        ggDashboard.analyse();  // as a preset chosen while an analysis runs
     """)
     _wait_done(browser)
     WebDriverWait(browser, WAIT_S).until(lambda d: d.execute_script("return window.lateDone") >= 3)
     time.sleep(1.0)  # the late answers' handlers have run
-    assert browser.execute_script("return page.sent['/v1/eccentric/pitch-libration'].orbit.eccentricity") == 0.05
+    assert browser.execute_script("return ggDashboard.page.sent['/v1/eccentric/pitch-libration'].orbit.eccentricity") == 0.05
     assert _displayed(browser, "summary") and not _displayed(browser, "eccentric-summary")
     assert not _displayed(browser, "stability-message")
     assert "e = " not in _motion_title(browser)
@@ -571,7 +583,7 @@ def test_the_workbench_asks_for_the_api_key_once_and_sends_it_everywhere(browser
         _no_error(browser)
         assert _text(browser, "verdict") == "stable"
         assert _picture_size(browser, "diagram") == [600, 600]  # pictures come with the key too
-        assert len(browser.find_elements(By.CSS_SELECTOR, "#motion-chart path")) == 6
+        assert _motion_models(browser) == ["nonlinear", "linear"] and _picture_size(browser, "motion-chart")
         assert "s3cret" not in browser.current_url  # never in the link
         WebDriverWait(browser, WAIT_S).until(  # /v1/info answers once the key is in: every central body offered
             lambda d: "moon" in [o.get_attribute("value") for o in d.find_elements(By.CSS_SELECTOR, "#body option")])
@@ -638,3 +650,198 @@ def test_the_offline_browser_cannot_reach_the_internet(offline_browser):
         assert "ERR_NAME_NOT_RESOLVED" in str(exc)
     else:
         assert "example" not in offline_browser.title.lower(), offline_browser.title
+
+
+# --- the panels of operations other branches add: an answer where the server has them, a message where not ---
+
+
+def _served(server):
+    spec = httpx.get(server + "/openapi.json").json()
+    schemas = spec["components"]["schemas"]
+    return set(spec["paths"]), {name: set(s.get("properties", {})) for name, s in schemas.items()}
+
+
+def test_the_new_panels_answer_or_say_that_the_server_lacks_their_operations(server, browser, tmp_path):
+    paths, fields = _served(server)
+    _open(browser, server + "/")
+    browser.find_element(By.CSS_SELECTOR, "#options summary").click()
+    _fill(browser, {"tq-x": "1e-6"})
+    _click(browser, "budget-run", wait="tool")
+    _no_error(browser)
+    sent = browser.execute_script("return ggDashboard.page.sent")
+    if "statistics" in fields["PointingBudgetRequest"]:
+        assert sent["/v1/pointing-budget"]["statistics"]["indices"][0] == {"index": "ape"}
+        assert _displayed(browser, "budget-indices")
+    else:
+        assert "statistics" not in sent["/v1/pointing-budget"]
+        assert "takes no ECSS statistics yet" in _text(browser, "budget-message")
+        assert not _displayed(browser, "budget-indices")
+    assert _picture_size(browser, "budget-chart") is not None
+
+    _click(browser, "loop-run", wait="tool")
+    _no_error(browser)
+    if "/v1/magnetics/hysteresis-loop" in paths:
+        assert _picture_size(browser, "loop-chart") is not None and "J/m³ per cycle" in _text(browser, "loop-text")
+    else:
+        assert "this server has no /v1/magnetics/hysteresis-loop (HTTP 404)" in _text(browser, "magnetics-message")
+        assert not _displayed(browser, "loop-out")
+    _click(browser, "settling-run", wait="tool")
+    _no_error(browser)
+    if "magnetics" in fields["SimulateRequest"]:
+        assert _text(browser, "settling-text").startswith(("Settled within", "Not settled within"))
+    else:
+        assert "takes no magnetics yet" in _text(browser, "magnetics-message")
+        assert not _displayed(browser, "settling-out")
+
+    _fill(browser, {"op-population": "8", "op-generations": "2"})
+    browser.find_element(By.ID, "opt-run").click()
+    WebDriverWait(browser, WAIT_S).until(lambda d: _state(d, "optimise") in ("done", "failed", "unavailable"))
+    _no_error(browser)
+    if "/v1/design/optimize" in paths:
+        assert _state(browser, "optimise") == "done" and _displayed(browser, "opt-results")
+    else:
+        assert _state(browser, "optimise") == "unavailable"
+        assert "this server has no /v1/design/optimize (HTTP 404)" in _text(browser, "optimisation-message")
+    _shot(browser, tmp_path, "magnetics-panel", "panel-magnetics")
+    _shot(browser, tmp_path, "optimisation-panel", "panel-optimisation")
+
+
+FAKE_SERVER = """
+// The answers of the operations other branches add, in the shapes of their schemas; every other request goes
+// to the real server. The served spec gains the operations and fields, as it will when they are merged.
+const [fixtures, done] = [arguments[0], arguments[arguments.length - 1]];
+const real = window.fetch;
+const spec = ggDashboard.page.spec;
+for (const p of ["/v1/magnetics/hysteresis-loop", "/v1/plots/hysteresis-loop", "/v1/design/optimize",
+                 "/v1/plots/pareto-front"]) spec.paths[p] = {};
+spec.components.schemas.PointingBudgetRequest.properties.statistics = {};
+spec.components.schemas.SimulateRequest.properties.magnetics = {};
+spec.components.schemas.SimulateRequest.properties.settling = {};
+const json = (body, status = 200, headers = {}) => new Response(JSON.stringify(body),
+  { status, headers: { "Content-Type": "application/json", ...headers } });
+const svg = () => new Response('<svg xmlns="http://www.w3.org/2000/svg" width="320" height="200"></svg>',
+  { headers: { "Content-Type": "image/svg+xml" } });
+let polls = 0;
+window.fetch = async (path, init = {}) => {
+  const p = String(path).split("?")[0];
+  const body = init.body ? JSON.parse(init.body) : null;
+  if (p === "/v1/pointing-budget" && body.statistics) {
+    delete body.statistics;
+    const answer = await (await real(path, { ...init, body: JSON.stringify(body) })).json();
+    return json({ ...answer, statistics: fixtures.statistics });
+  }
+  if (p === "/v1/magnetics/hysteresis-loop") return json(fixtures.loop);
+  if (p === "/v1/simulate" && body.magnetics) return json(fixtures.settling);
+  if (["/v1/plots/hysteresis-loop", "/v1/plots/pareto-front"].includes(p)) return svg();
+  if (p === "/v1/plots/time-history" && body.magnetics) return svg();
+  if (p === "/v1/design/optimize") return json(fixtures.queued, 202, { Location: "/v1/design/optimize/j1" });
+  if (p === "/v1/design/optimize/j1") return json(++polls < 2 ? fixtures.running : fixtures.done);
+  return real(path, init);
+};
+done();
+"""
+
+
+@pytest.mark.slow
+def test_the_new_panels_send_the_requests_and_show_the_answers_their_schemas_define(server, browser, tmp_path):
+    """The budget's statistics, the magnetics and the optimisation panels against answers shaped as the schemas
+    of the branches that add them (app/schemas/pointing_statistics.py, magnetics.py, optimize.py there)."""
+    deg = math.pi / 180
+    boom = httpx.post(server + "/v1/design/boom-length", json={
+        "bus_mass_kg": 100, "bus_size_m": [1, 1, 1], "boom_mass_per_length_kg_m": 0.1, "tip_mass_kg": 5,
+        "boom_axis": "x", "orbit": {"altitude_km": 500}, "target_pitch_period_s": 4000}).json()
+    index = {"window_s": None, "separation_s": None, "line_of_sight_rad": None, "monte_carlo": None}
+    point = {"evaluation": 7, "generation": 1, "constraints": {},
+             "certificate": {"verdict": "stable", "region": {"id": 1, "name": "Lagrange"}, "stability_margin": 0.1,
+                             "settling_time_s": None, "principal_moments_kg_m2": boom["moments_kg_m2"],
+                             "wheel_momentum_n_m_s": [0, 0, 0], "damper": None, "mass_model": boom["mass_model"]}}
+    job = {"id": "j1", "links": {}, "error": None}
+    fixtures = {
+        "statistics": {
+            "probability": 0.9973, "interpretation": "mixed", "method": "advanced", "line_of_sight": None,
+            "bounded": True, "reason": None, "source": None, "mode": None, "monte_carlo": None,
+            "notes": ["the noise is stationary"],
+            "indices": [
+                {**index, "index": "ape", "total_rad": [1e-3, 2e-3, 3e-3], "requirement_rad": [0.5 * deg] * 3,
+                 "compliant": True, "margin_rad": [0.5 * deg - 1e-3, 0.5 * deg - 2e-3, 0.5 * deg - 3e-3],
+                 "sources": [{"name": "constant_body", "mean_rad": [1e-3, 0, 0], "std_rad": [0, 0, 0]}]},
+                {**index, "index": "rpe", "window_s": 60.0, "total_rad": [4e-3, 5e-3, None],
+                 "requirement_rad": [0.1 * deg] * 3, "compliant": False, "margin_rad": [-2e-3, -3e-3, None],
+                 "sources": []}]},
+        "loop": {"coercivity_a_m": 12.0, "remanence_t": 0.004, "saturation_t": 0.027, "loop_area_j_m3": 50.5,
+                 "loop_energy_j": 3.79e-6},
+        "settling": {"message": "The integration reached the end.", "settling": {
+            "reference": "field", "angle_deg": 10.0, "axis": [0, 0, 1], "settled": True, "settling_time_s": 561600.0,
+            "settling_time_days": 6.5, "settling_time_orbits": 99.2, "final_angle_deg": 4.2}},
+        "queued": {**job, "state": "queued", "progress": {"fraction": 0.0}, "result": None},
+        "running": {**job, "state": "running", "progress": {"fraction": 0.5}, "result": None},
+        "done": {**job, "state": "done", "progress": {"fraction": 1.0}, "result": {
+            "objectives": ["added_mass_kg", "pointing_rad"], "front": [
+                {**point, "variables": {"boom_length_m": 2.0, "tip_mass_kg": 1.0},
+                 "objectives": {"added_mass_kg": 1.2, "pointing_rad": 0.02}},
+                {**point, "variables": {"boom_length_m": boom["boom_length_m"], "tip_mass_kg": 5.0},
+                 "objectives": {"added_mass_kg": 5.0 + 0.1 * boom["boom_length_m"], "pointing_rad": 0.001}}]}},
+    }
+    _open(browser, server + "/")
+    browser.execute_async_script(FAKE_SERVER, fixtures)
+
+    # the budget: the statistics sent as the schema takes them, the indices shown in degrees
+    browser.find_element(By.CSS_SELECTOR, "#options summary").click()
+    _fill(browser, {"tq-x": "1e-6"})
+    _click(browser, "budget-run", wait="tool")
+    _no_error(browser)
+    sent = browser.execute_script("return ggDashboard.page.sent")
+    assert sent["/v1/pointing-budget"]["statistics"] == {
+        "indices": [{"index": "ape"}, {"index": "rpe", "window_s": 60}], "probability": 0.9973,
+        "interpretation": "mixed", "method": "advanced", "requirements_deg": {"ape": [0.5] * 3, "rpe": [0.1] * 3}}
+    rows = [[td.text for td in r.find_elements(By.TAG_NAME, "td")]
+            for r in browser.find_elements(By.CSS_SELECTOR, "#budget-indices tbody tr")]
+    assert [r[0] for r in rows] == ["APE", "RPE"] and rows[1][1] == "60"
+    assert [float(x) for x in rows[0][2:5]] == pytest.approx([1e-3 / deg, 2e-3 / deg, 3e-3 / deg], rel=5e-4)
+    assert rows[1][4] == "–" and rows[0][7] == "yes" and rows[1][7] == "no"  # an axis with no number: a dash
+    assert "the noise is stationary" in _text(browser, "budget-message")
+    sources = browser.find_elements(By.CSS_SELECTOR, "#budget-sources tbody tr")
+    assert [r.find_elements(By.TAG_NAME, "td")[1].text for r in sources] == ["constant_body"]
+
+    # magnetics: the loop and the settling, the magnet and one rod per ticked axis
+    _click(browser, "loop-run", wait="tool")
+    _no_error(browser)
+    assert browser.execute_script("return ggDashboard.page.sent")["/v1/magnetics/hysteresis-loop"] == {
+        "rod": {"coercivity_a_m": 12, "remanence_t": 0.004, "saturation_t": 0.027}, "h_max_a_m": 600,
+        "samples": 2001, "volume_m3": 7.5e-8}
+    assert "50.5 J/m³ per cycle" in _text(browser, "loop-text") and _picture_size(browser, "loop-chart") == [320, 200]
+    _click(browser, "settling-run", wait="tool")
+    _no_error(browser)
+    simulate = browser.execute_script("return ggDashboard.page.sent")["/v1/simulate"]
+    rod = {"volume_m3": 7.5e-8, "coercivity_a_m": 12, "remanence_t": 0.004, "saturation_t": 0.027}
+    assert simulate["magnetics"] == {"field": "aligned_dipole", "inclination_deg": 51.6, "magnet_a_m2": [0, 0, 0.3],
+                                     "rods": [{"axis": [1, 0, 0], **rod}, {"axis": [0, 1, 0], **rod}]}
+    assert simulate["settling"] == {"reference": "field", "angle_deg": 10} and simulate["model"] == "nonlinear"
+    assert _text(browser, "settling-text").startswith("Settled within 10° of the field line after 6.5 days")
+    assert _picture_size(browser, "settling-chart") == [320, 200]
+
+    # optimisation: the job followed to its front; a front point's mass model becomes the design
+    _fill(browser, {"op-population": "8", "op-generations": "2"})
+    browser.find_element(By.ID, "opt-run").click()
+    WebDriverWait(browser, WAIT_S).until(lambda d: _state(d, "optimise") in ("done", "failed", "unavailable"))
+    _no_error(browser)
+    assert _state(browser, "optimise") == "done" and _text(browser, "opt-percent").startswith("100 %")
+    request = browser.execute_script("return ggDashboard.page.sent")["/v1/design/optimize"]
+    assert request["bus"] == {"mass_kg": 100, "size_m": [1, 1, 1]}
+    assert request["variables"] == {"boom_length_m": {"low": 1, "high": 20}, "tip_mass_kg": {"low": 0.5, "high": 20}}
+    assert request["objectives"] == ["added_mass_kg", "pointing_rad"] and request["pointing"] == {"index": "ape"}
+    assert request["disturbances"] == [{"kind": "constant_body", "torque_n_m": [1e-6, 0, 0]}]
+    assert browser.execute_script("return ggDashboard.page.sent")["/v1/plots/pareto-front"]["front"][0][
+        "variables"] == {"boom_length_m": 2.0, "tip_mass_kg": 1.0}
+    assert _picture_size(browser, "pareto-chart") == [320, 200]
+    loads = browser.find_elements(By.CSS_SELECTOR, "#opt-front button.load-design")
+    assert len(loads) == 2
+    browser.execute_script("document.body.dataset.state = 'clicked'")
+    loads[1].click()
+    _wait_done(browser)
+    _no_error(browser)
+    assert browser.find_element(By.ID, "mode-parts").is_selected()
+    assert len(browser.find_elements(By.CSS_SELECTOR, "#parts tbody tr")) == len(boom["mass_model"]["parts"])
+    shown = _text(browser, "inertia-result")
+    for moment in boom["moments_kg_m2"]:
+        assert _as_shown(moment) in shown, (moment, shown)

@@ -1,4 +1,4 @@
-import { $, DEG, fmt, listOf, numberOrNull, rows, lines } from "./dom.js";
+import { $, DEG, fmt, fromPercent, listOf, numberOrNull, rows, lines } from "./dom.js";
 import { ApiError, api, apiJson, blobInto, specHas } from "./api.js";
 import { designBody, disturbancesValue, withOptions } from "./design.js";
 import { panelMessage } from "./messages.js";
@@ -18,7 +18,7 @@ export function statisticsValue(form) {
   });
   const statistics = {
     indices,
-    probability: typeof form.probability_percent === "number" ? form.probability_percent / 100 : form.probability_percent,
+    probability: fromPercent(form.probability_percent),
     interpretation: form.interpretation,
     method: form.method,
   };
@@ -48,19 +48,24 @@ function statisticsForm() {
 const deg = (x) => (typeof x === "number" ? fmt(x / DEG, 4) : "–");
 const degs = (v) => (Array.isArray(v) ? v.map(deg).join(", ") : deg(v));
 
+export function unboundedText(statistics) {
+  // where a variance or an amplitude is infinite (white noise on an undamped mode, a resonance) there is no number:
+  // the API names the source and the mode instead
+  if (statistics.bounded !== false) return null;
+  const which = [statistics.source && `source ${statistics.source}`, statistics.mode && `mode ${statistics.mode}`]
+    .filter(Boolean).join(", ");
+  return `Unbounded${which ? ` (${which})` : ""}: ${statistics.reason || "a variance or an amplitude is infinite"}.`;
+}
+
 export function indexRows(statistics) {
   // one row per error index: totals per axis, the line of sight, requirement, compliance and margin (deg);
-  // an unbounded index (white noise on an undamped mode, a resonance) names its source and mode instead of numbers
+  // an axis without a number (unbounded) shows a dash
   return (statistics.indices || []).map((e) => {
-    const name = e.index.toUpperCase();
-    const window = e.index === "ape" ? "–" : `${fmt(e.window_s)}${e.separation_s ? ` (Δ ${fmt(e.separation_s)})` : ""}`;
-    if (e.bounded === false) {
-      const why = [e.source && `source ${e.source}`, e.mode && `mode ${e.mode}`, e.reason].filter(Boolean).join(", ");
-      return [name, window, "unbounded", why || "a variance or an amplitude is infinite", "", "", "", "no", ""];
-    }
+    const window = e.window_s === null || e.window_s === undefined ? "–"
+      : `${fmt(e.window_s)}${e.separation_s ? ` (separation ${fmt(e.separation_s)})` : ""}`;
     const total = e.total_rad || [];
     const compliant = e.compliant === null || e.compliant === undefined ? "–" : e.compliant ? "yes" : "no";
-    return [name, window, deg(total[0]), deg(total[1]), deg(total[2]), deg(e.line_of_sight_rad),
+    return [e.index.toUpperCase(), window, deg(total[0]), deg(total[1]), deg(total[2]), deg(e.line_of_sight_rad),
       degs(e.requirement_rad), compliant, degs(e.margin_rad)];
   });
 }
@@ -105,6 +110,7 @@ export async function runBudget(fresh) {
     ? `Largest pointing error ${fmt(b.total.max_angle_deg, 4)} deg (peaks x, y, z: ${b.total.peak_deg.map((x) => fmt(x, 3)).join(", ")} deg).`
     : `Unbounded: ${b.total.reason}`;
   showStatistics(b.statistics);
+  if (b.statistics) notes.push(...[unboundedText(b.statistics)].filter(Boolean), ...(b.statistics.notes || []));
   if (notes.length) panelMessage("budget", notes);
   else lines($("budget-message"), []);
   $("budget-out").hidden = false;

@@ -57,3 +57,8 @@ export function orbitText(o) {
   const e = o.eccentricity ? `, e = ${fmt(o.eccentricity, 3)}` : "";
   return `${fmt(o.altitude_km, 5)} km${e}, period ${fmt(o.period_s, 5)} s`;
 }
+
+export function fromPercent(p) {
+  // 99.73 % -> 0.9973 (12 digits: no 0.9973000000000001 from binary division); a non-number goes as it is
+  return typeof p === "number" ? Number((p / 100).toPrecision(12)) : p;
+}

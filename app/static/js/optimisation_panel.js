@@ -1,5 +1,5 @@
 import { page } from "./state.js";
-import { $, DEG, fmt, listOf, numberOrNull, lines, rows } from "./dom.js";
+import { $, DEG, fmt, fromPercent, listOf, numberOrNull, lines, rows } from "./dom.js";
 import { api, apiJson, blobInto, requirePath } from "./api.js";
 import { clearErrors, showRefusal, report, panelMessage } from "./messages.js";
 import { disturbancesValue, orbitValue } from "./design.js";
@@ -9,7 +9,7 @@ import { useParts } from "./form.js";
 
 export const OPTIMIZE = "/v1/design/optimize";
 export const FRONT_PICTURE = "/v1/plots/pareto-front";
-export const OBJECTIVES = ["added_mass_kg", "pointing_rad", "settling_time_s", "stability_margin"];
+export const OBJECTIVES = ["added_mass_kg", "total_mass_kg", "pointing_rad", "stability_margin"];
 const POLL_MS = 500;
 
 export function optimizeBody(form) {
@@ -26,18 +26,21 @@ export function optimizeBody(form) {
   if (form.disturbances.length) body.disturbances = form.disturbances;
   const pointing = objectives.includes("pointing_rad") || form.pointing_max_deg !== null;
   if (pointing) {
-    body.pointing = { index: form.index, probability: typeof form.probability_percent === "number"
-      ? form.probability_percent / 100 : form.probability_percent };
-    if (form.index !== "ape") body.pointing.window_s = form.window_s;
+    // APE is the steady budget's peak; a windowed index also takes its window and probability
+    body.pointing = { index: form.index };
+    if (form.index !== "ape") {
+      body.pointing.window_s = form.window_s;
+      body.pointing.probability = fromPercent(form.probability_percent);
+    }
   }
   if (form.pointing_max_deg !== null) body.constraints = { pointing_rad: { max: form.pointing_max_deg * DEG } };
   return body;
 }
 
 export function jobUrl(response, job) {
-  // the job's own address: the 202's Location, else the collection's path and the job's id
+  // the job's own address: the 202's Location, else the job's own link, else the collection's path and its id
   const location = response.headers.get("Location");
-  return location || `${OPTIMIZE}/${job.id}`;
+  return location || (job.links && job.links.self) || `${OPTIMIZE}/${job.id}`;
 }
 
 export function frontRows(front) {
@@ -49,7 +52,8 @@ export function frontRows(front) {
 }
 
 export function pictureBody(job, format) {
-  return { job_id: job.id, format };
+  // the front as result.front gives it, drawn as the first objective against the second
+  return { front: job.result.front, format };
 }
 
 function optimisationForm() {
@@ -87,6 +91,7 @@ async function showFront(job) {
   $("opt-results").hidden = false;
   panelMessage("optimisation", front.length ? `${front.length} designs on the front.`
     : "No feasible design: none of the evaluated designs is stable, bounded and within the constraints.");
+  if (!front.length) return;
   requirePath("The Pareto front picture", FRONT_PICTURE);
   const r = await api(FRONT_PICTURE, { body: pictureBody(job, "svg"), accept: "image/svg+xml", what: "The Pareto front picture" });
   await blobInto($("pareto-chart"), r, "pareto");
