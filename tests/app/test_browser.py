@@ -127,6 +127,11 @@ def _analyse(driver):
     _click(driver, "analyse")
 
 
+def _sent(driver):
+    """The last body the page sent to each endpoint (its test hook, window.ggDashboard)."""
+    return driver.execute_script("return ggDashboard.page.sent")
+
+
 def _motion_title(driver):
     return _text(driver, "motion-heading")
 
@@ -178,7 +183,8 @@ def _download(tmp_path, name, binary=False):
 
 
 def _as_shown(x, digits=5):
-    """x as the page writes it (fmt in app/static/js/dom.js, for 1e-3 <= |x| < 1e6): rounded to `digits` digits, no trailing 0."""
+    """x as the page writes it (fmt in app/static/js/dom.js, for 1e-3 <= |x| < 1e6): rounded to `digits` digits,
+    no trailing 0."""
     return f"{float(f'{x:.{digits}g}'):.12g}"
 
 
@@ -235,7 +241,7 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     peaks = [[td.text for td in r.find_elements(By.TAG_NAME, "td")]
              for r in browser.find_elements(By.CSS_SELECTOR, "#motion-peaks tbody tr")]
     assert [row[:2] for row in peaks] == [["nonlinear", "rate ω (deg/s)"], ["linear", "rate ω (deg/s)"]]
-    sent = browser.execute_script("return ggDashboard.page.sent")
+    sent = _sent(browser)
     history = httpx.post(server + "/v1/simulate", json={**sent["/v1/simulate"], "model": "nonlinear"},
                          timeout=WAIT_S).json()
     peak_x = max(abs(w) for w in history["series"]["omega_x_rad_s"]) * 180 / math.pi
@@ -260,7 +266,7 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
         "altitude_km": 500, "mu_km3_s2": moon["mu_km3_s2"], "body_radius_km": moon["radius_km"]}}).json()
     shown_n = float(_text(browser, "mean-motion").split(" rad/s")[0])
     assert shown_n == pytest.approx(lunar["mean_motion_rad_s"], rel=SHOWN_RTOL)
-    sent = browser.execute_script("return ggDashboard.page.sent")
+    sent = _sent(browser)
     assert sent["/v1/stability"]["orbit"]["body"] == sent["/v1/simulate"]["orbit"]["body"] == "moon"  # by name
     assert "mu_km3_s2" not in sent["/v1/stability"]["orbit"]
     Select(browser.find_element(By.ID, "body")).select_by_value("earth")
@@ -369,7 +375,7 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     _no_error(browser)
     disturbances = [{"kind": "constant_body", "torque_n_m": [1e-6, 0, 0]},
                     {"kind": "harmonic_body", "harmonic": 2, "cos_n_m": [0, 2e-6, 0], "sin_n_m": [0, 0, 0]}]
-    sent = browser.execute_script("return ggDashboard.page.sent")
+    sent = _sent(browser)
     assert sent["/v1/pointing-budget"]["disturbances"] == disturbances
     assert sent["/v1/plots/pointing-budget"]["disturbances"] == disturbances
     budget = httpx.post(server + "/v1/pointing-budget", json={**DESIGN, "disturbances": disturbances}).json()
@@ -383,14 +389,14 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     _fill(browser, {"hz": "0.5"})
     _analyse(browser)
     _no_error(browser)
-    sent = browser.execute_script("return ggDashboard.page.sent")
+    sent = _sent(browser)
     spec = httpx.get(server + "/openapi.json").json()["components"]["schemas"]
     for path, schema in (("/v1/stability", "StabilityRequest"), ("/v1/simulate", "SimulateRequest")):
         takes = "wheel_momentum_n_m_s" in spec[schema]["properties"]
         assert ("wheel_momentum_n_m_s" in sent[path]) == takes, (path, sent[path])
     assert "wheel_momentum_n_m_s" not in sent["/v1/orientations"]
     _click(browser, "equilibria-run", wait="tool")
-    assert browser.execute_script("return ggDashboard.page.sent")["/v1/equilibria"]["wheel_momentum_n_m_s"] == [0, 0, 0.5]
+    assert _sent(browser)["/v1/equilibria"]["wheel_momentum_n_m_s"] == [0, 0, 0.5]
     # it moves the regions: no region, the API's reason, the diagram drawn with the wheel parameter
     wheeled = httpx.post(server + "/v1/stability", json={**DESIGN, "wheel_momentum_n_m_s": [0, 0, 0.5]}).json()
     assert wheeled["region"] is None and _text(browser, "region") == f"none: {wheeled['region_reason']}"
@@ -399,7 +405,7 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
         By.ID, "diagram-png").get_attribute("data-url")
     assert _picture_size(browser, "diagram") == [600, 600]
     # the simulation took every disturbance filled in
-    assert [d["kind"] for d in browser.execute_script("return ggDashboard.page.sent")["/v1/simulate"]["disturbances"]] == [
+    assert [d["kind"] for d in _sent(browser)["/v1/simulate"]["disturbances"]] == [
         "constant_body", "harmonic_body"]
     browser.find_element(By.ID, "hz").clear()
 
@@ -425,7 +431,7 @@ def test_the_workbench_as_a_designer_walks_it(server, browser, tmp_path):
     _click(browser, "budget-run", wait="tool")
     _no_error(browser)
     spherical = {"kind": "spherical", "inertia_kg_m2": 1, "coefficient_n_m_s": 0.05}
-    assert browser.execute_script("return ggDashboard.page.sent")["/v1/pointing-budget"]["damper"] == spherical
+    assert _sent(browser)["/v1/pointing-budget"]["damper"] == spherical
     budget = httpx.post(server + "/v1/pointing-budget", json={
         **DESIGN, "disturbances": disturbances, "damper": spherical}).json()
     assert f"{_as_shown(budget['total']['max_angle_deg'], 4)} deg" in _text(browser, "budget-text")
@@ -496,7 +502,7 @@ def test_an_eccentric_orbit_is_answered_in_each_panel_and_no_stale_answer_is_sho
     # 6 digits shown: half a unit in the 6th is 5e-6 relative
     assert "e = 0.05" in _motion_title(browser) and not _displayed(browser, "motion-message")
     assert _motion_models(browser) == ["nonlinear", "linear"]
-    sent = browser.execute_script("return ggDashboard.page.sent")
+    sent = _sent(browser)
     assert sent["/v1/simulate"]["orbit"] == ECCENTRIC["orbit"]
     assert "eccentricity" not in sent["/v1/stability"]["orbit"]  # the circular analysis is not asked (it refuses)
     for panel in ("stability", "motion"):
@@ -545,7 +551,7 @@ def test_an_eccentric_orbit_is_answered_in_each_panel_and_no_stale_answer_is_sho
     _wait_done(browser)
     WebDriverWait(browser, WAIT_S).until(lambda d: d.execute_script("return window.lateDone") >= 3)
     time.sleep(1.0)  # the late answers' handlers have run
-    assert browser.execute_script("return ggDashboard.page.sent['/v1/eccentric/pitch-libration'].orbit.eccentricity") == 0.05
+    assert _sent(browser)["/v1/eccentric/pitch-libration"]["orbit"]["eccentricity"] == 0.05
     assert _displayed(browser, "summary") and not _displayed(browser, "eccentric-summary")
     assert not _displayed(browser, "stability-message")
     assert "e = " not in _motion_title(browser)
@@ -668,7 +674,7 @@ def test_the_new_panels_answer_or_say_that_the_server_lacks_their_operations(ser
     _fill(browser, {"tq-x": "1e-6"})
     _click(browser, "budget-run", wait="tool")
     _no_error(browser)
-    sent = browser.execute_script("return ggDashboard.page.sent")
+    sent = _sent(browser)
     if "statistics" in fields["PointingBudgetRequest"]:
         assert sent["/v1/pointing-budget"]["statistics"]["indices"][0] == {"index": "ape"}
         assert _displayed(browser, "budget-indices")
@@ -790,7 +796,7 @@ def test_the_new_panels_send_the_requests_and_show_the_answers_their_schemas_def
     _fill(browser, {"tq-x": "1e-6"})
     _click(browser, "budget-run", wait="tool")
     _no_error(browser)
-    sent = browser.execute_script("return ggDashboard.page.sent")
+    sent = _sent(browser)
     assert sent["/v1/pointing-budget"]["statistics"] == {
         "indices": [{"index": "ape"}, {"index": "rpe", "window_s": 60}], "probability": 0.9973,
         "interpretation": "mixed", "method": "advanced", "requirements_deg": {"ape": [0.5] * 3, "rpe": [0.1] * 3}}
@@ -806,13 +812,13 @@ def test_the_new_panels_send_the_requests_and_show_the_answers_their_schemas_def
     # magnetics: the loop and the settling, the magnet and one rod per ticked axis
     _click(browser, "loop-run", wait="tool")
     _no_error(browser)
-    assert browser.execute_script("return ggDashboard.page.sent")["/v1/magnetics/hysteresis-loop"] == {
+    assert _sent(browser)["/v1/magnetics/hysteresis-loop"] == {
         "rod": {"coercivity_a_m": 12, "remanence_t": 0.004, "saturation_t": 0.027}, "h_max_a_m": 600,
         "samples": 2001, "volume_m3": 7.5e-8}
     assert "50.5 J/m³ per cycle" in _text(browser, "loop-text") and _picture_size(browser, "loop-chart") == [320, 200]
     _click(browser, "settling-run", wait="tool")
     _no_error(browser)
-    simulate = browser.execute_script("return ggDashboard.page.sent")["/v1/simulate"]
+    simulate = _sent(browser)["/v1/simulate"]
     rod = {"volume_m3": 7.5e-8, "coercivity_a_m": 12, "remanence_t": 0.004, "saturation_t": 0.027}
     assert simulate["magnetics"] == {"field": "aligned_dipole", "inclination_deg": 51.6, "magnet_a_m2": [0, 0, 0.3],
                                      "rods": [{"axis": [1, 0, 0], **rod}, {"axis": [0, 1, 0], **rod}]}
@@ -826,12 +832,12 @@ def test_the_new_panels_send_the_requests_and_show_the_answers_their_schemas_def
     WebDriverWait(browser, WAIT_S).until(lambda d: _state(d, "optimise") in ("done", "failed", "unavailable"))
     _no_error(browser)
     assert _state(browser, "optimise") == "done" and _text(browser, "opt-percent").startswith("100 %")
-    request = browser.execute_script("return ggDashboard.page.sent")["/v1/design/optimize"]
+    request = _sent(browser)["/v1/design/optimize"]
     assert request["bus"] == {"mass_kg": 100, "size_m": [1, 1, 1]}
     assert request["variables"] == {"boom_length_m": {"low": 1, "high": 20}, "tip_mass_kg": {"low": 0.5, "high": 20}}
     assert request["objectives"] == ["added_mass_kg", "pointing_rad"] and request["pointing"] == {"index": "ape"}
     assert request["disturbances"] == [{"kind": "constant_body", "torque_n_m": [1e-6, 0, 0]}]
-    assert browser.execute_script("return ggDashboard.page.sent")["/v1/plots/pareto-front"]["front"][0][
+    assert _sent(browser)["/v1/plots/pareto-front"]["front"][0][
         "variables"] == {"boom_length_m": 2.0, "tip_mass_kg": 1.0}
     assert _picture_size(browser, "pareto-chart") == [320, 200]
     loads = browser.find_elements(By.CSS_SELECTOR, "#opt-front button.load-design")
