@@ -36,7 +36,7 @@ export async function runDamper(fresh) {
       `(${fmt(d.optimum.settling_time_orbits, 3)} orbits)${d.optimum.at_range_edge ? ", at the edge of the range" : ""}.`
     : `No optimum: ${d.reason}`;
   $("damper-out").hidden = false;
-  const r = await api("/v1/design/damper", { body: { ...body, format: "svg" }, accept: "image/svg+xml", what: "The damper curve", fresh });
+  const r = await api("/v1/plots/damper-curve", { body: { ...body, format: "svg" }, accept: "image/svg+xml", what: "The damper curve", fresh });
   await blobInto($("damper-curve"), r, "damper", fresh);
 }
 
@@ -68,6 +68,6 @@ export async function runEccentric(fresh) {
   $("eccentric-text").textContent = text;
   $("eccentric-out").hidden = false;
   const chart = { kz: { min: -1, max: 1, num: 41 }, eccentricity: { min: 0, max: 0.5, num: 11 }, format: "svg" };
-  const r = await api("/v1/eccentric/stability-chart", { body: chart, accept: "image/svg+xml", what: "The e-Kz chart", fresh });
+  const r = await api("/v1/plots/eccentric-stability-chart", { body: chart, accept: "image/svg+xml", what: "The e-Kz chart", fresh });
   await blobInto($("eccentric-chart"), r, "eccentric", fresh);
 }
