@@ -662,7 +662,7 @@ def test_the_offline_browser_cannot_reach_the_internet(offline_browser):
 
 
 def _served(server):
-    spec = httpx.get(server + "/openapi.json").json()
+    spec = httpx.get(server + "/openapi.json", timeout=WAIT_S).json()
     schemas = spec["components"]["schemas"]
     return set(spec["paths"]), {name: set(s.get("properties", {})) for name, s in schemas.items()}
 
@@ -755,7 +755,7 @@ def test_the_new_panels_send_the_requests_and_show_the_answers_their_schemas_def
     deg = math.pi / 180
     boom = httpx.post(server + "/v1/design/boom-length", json={
         "bus_mass_kg": 100, "bus_size_m": [1, 1, 1], "boom_mass_per_length_kg_m": 0.1, "tip_mass_kg": 5,
-        "boom_axis": "x", "orbit": {"altitude_km": 500}, "target_pitch_period_s": 4000}).json()
+        "boom_axis": "x", "orbit": {"altitude_km": 500}, "target_pitch_period_s": 4000}, timeout=WAIT_S).json()
     index = {"window_s": None, "separation_s": None, "line_of_sight_rad": None, "monte_carlo": None}
     point = {"evaluation": 7, "generation": 1, "constraints": {},
              "certificate": {"verdict": "stable", "region": {"id": 1, "name": "Lagrange"}, "stability_margin": 0.1,
