@@ -705,6 +705,13 @@ def test_the_new_panels_answer_or_say_that_the_server_lacks_their_operations(ser
     _no_error(browser)
     if "/v1/design/optimize" in paths:
         assert _state(browser, "optimise") == "done" and _displayed(browser, "opt-results")
+        loads = browser.find_elements(By.CSS_SELECTOR, "#opt-front button.load-design")
+        assert loads and _picture_size(browser, "pareto-chart") is not None
+        browser.execute_script("document.body.dataset.state = 'clicked'")
+        loads[0].click()
+        _wait_done(browser)
+        _no_error(browser)
+        assert browser.find_element(By.ID, "mode-parts").is_selected() and _text(browser, "verdict") == "stable"
     else:
         assert _state(browser, "optimise") == "unavailable"
         assert "this server has no /v1/design/optimize (HTTP 404)" in _text(browser, "optimisation-message")
