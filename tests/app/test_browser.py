@@ -840,7 +840,7 @@ def test_the_new_panels_send_the_requests_and_show_the_answers_their_schemas_def
     _no_error(browser)
     assert _state(browser, "optimise") == "done" and _text(browser, "opt-percent").startswith("100 %")
     request = _sent(browser)["/v1/design/optimize"]
-    assert request["bus"] == {"mass_kg": 100, "size_m": [1, 1, 1]}
+    assert request["bus"] == {"mass_kg": 100, "size_m": [0.5, 1.5, 1]}
     assert request["variables"] == {"boom_length_m": {"low": 1, "high": 20}, "tip_mass_kg": {"low": 0.5, "high": 20}}
     assert request["objectives"] == ["added_mass_kg", "pointing_rad"] and request["pointing"] == {"index": "ape"}
     assert request["disturbances"] == [{"kind": "constant_body", "torque_n_m": [1e-6, 0, 0]}]
