@@ -60,7 +60,6 @@ export function orbitValue() {
   return orbit;
 }
 
-
 export function wheelValue() {
   return filled(["hx", "hy", "hz"]) ? ["hx", "hy", "hz"].map((id) => numberOrNull(id) ?? 0) : null;
 }

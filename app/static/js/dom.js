@@ -1,5 +1,3 @@
-
-
 export const $ = (id) => document.getElementById(id);
 export const DEG = Math.PI / 180;
 

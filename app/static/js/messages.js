@@ -66,7 +66,6 @@ export function showRefusal(err, scopes = [document]) {
   return messages;
 }
 
-
 export function report(errs) {
   const texts = errs.filter((e) => !(e instanceof StaleAnswer)).map((e) => e.message);
   if (texts.length) lines($("error"), texts);

@@ -4,7 +4,6 @@ import { api, apiJson, blobInto, save } from "./api.js";
 import { report, panelMessage } from "./messages.js";
 import { partsValue, withOptions } from "./design.js";
 
-
 // --- Stability ---------------------------------------------------------------------------------
 
 export function verdictClass(verdict) {

@@ -1,4 +1,3 @@
-
 export const KEY_STORE = "gg-attitude-api-key";
 export const page = {
   presets: {}, info: null, spec: null, stability: null, blobs: {}, motion: null, sweepId: null, keyAsked: false,

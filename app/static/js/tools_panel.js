@@ -4,7 +4,7 @@ import { StaleAnswer, api, apiJson, blobInto } from "./api.js";
 import { clearErrors, showRefusal, report } from "./messages.js";
 import { designBody, wheelValue, damperValue } from "./design.js";
 
-// --- damper tuning, pointing budget, equilibria, eccentric orbit -----------------------------
+// --- damper tuning, equilibria, eccentric orbit (each a tool of the design) ------------------
 
 export async function tool(button, job, scopes = [$("design-form")]) {
   // scopes: where the refusals of this tool's fields are shown (its own panel, then the design form)
