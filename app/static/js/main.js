@@ -15,12 +15,12 @@ import { tool, runDamper, runEquilibria, runEccentric } from "./tools_panel.js";
 import { runBudget } from "./budget_panel.js";
 import { runLoop, runSettling } from "./magnetics_panel.js";
 import { runOptimisation, cancelOptimisation } from "./optimisation_panel.js";
-import { addPart, sizeBoom, useBoom, useParts, mirrorTensor, showModes, applyPreset, saveState, loadState, loadDescriptions,
+import { addPart, sizeBoom, useBoom, mirrorTensor, showModes, applyPreset, saveState, loadState, loadDescriptions,
   loadInfo } from "./form.js";
 
 // The one name the page puts on window: what the browser tests read and call (the last request bodies sent,
-// the parts as sent, an analysis, a mass model loaded into Design). Nothing else is global.
-window.ggDashboard = Object.freeze({ page, partsValue, analyse, useParts });
+// the parts as sent, an analysis). Nothing else is global.
+window.ggDashboard = Object.freeze({ page, partsValue, analyse });
 
 document.addEventListener("DOMContentLoaded", async () => {
   document.body.dataset.state = "loading";

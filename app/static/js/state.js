@@ -1,3 +1,4 @@
+// The page's state: what it has loaded and sent, and the request generations that keep old answers off the page.
 export const KEY_STORE = "gg-attitude-api-key";
 export const page = {
   presets: {}, info: null, spec: null, stability: null, blobs: {}, motion: null, sweepId: null, keyAsked: false,
