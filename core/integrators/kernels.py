@@ -69,6 +69,11 @@ from numba import njit
 
 from core.integrators.clock import CHECK_MASK, monotonic_s
 from core.integrators.dop853_tableau import E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED, A, B, C, D
+from core.integrators.magnetics_rhs import magnetic_terms
+
+MAGNETICS_RHS_SHA256 = "ed767dc63b633313d71b268a06bfaa29db4a8395e8fc071751abc4729e627edd"
+"""sha256 of magnetics_rhs.py, whose compiled code the magnetic copy of the integrator inlines. numba
+keys its cache on this file alone, so an edit there must change this line too (a test compares it)."""
 
 # ---------------------------------------------------------------- 1. equations of motion
 
@@ -173,13 +178,14 @@ N_PLATE = 8
 """A row of ``plates``: 1/2 rho V^2 Cd A / n^2 (kg m), unit normal (3), centre from the centre of
 mass (3, m), two-sided flag (1.0: projected area |n.v|, a box face pair; 0.0: max(0, n.v))."""
 
-KIND_PLAIN, KIND_GYROSTAT, KIND_FULL = 0, 1, 2
-KINDS = (KIND_PLAIN, KIND_GYROSTAT, KIND_FULL)
+KIND_PLAIN, KIND_GYROSTAT, KIND_FULL, KIND_MAGNETIC = 0, 1, 2, 3
+KINDS = (KIND_PLAIN, KIND_GYROSTAT, KIND_FULL, KIND_MAGNETIC)
 """The right-hand sides the integrator is compiled for, one specialisation each (section 2):
 the plain rigid body (rhs); a wheel, a rate damper and/or a spherical damper's three states
 (rhs_gyrostat; the sphere is a run-time branch: a separate copy for runs without it measured
 no faster); anything with disturbance torques (rhs_full's arithmetic, the other terms decided
-at run time). rhs_kind(ext) picks one."""
+at run time); and rhs_full's with a magnet and hysteresis rods (rhs_magnetic: a magnetics block
+after the N_EXT entries of ext, layout in magnetics_rhs). rhs_kind(ext) picks one."""
 
 
 def no_extensions():
@@ -192,6 +198,8 @@ def rhs_kind(ext):
     """The KIND_* whose right-hand side integrates a run with the extension vector ext."""
     if ext[X_ON] == 0.0:
         return KIND_PLAIN
+    if ext.shape[0] > N_EXT:
+        return KIND_MAGNETIC
     if ext[X_DISTURBED] != 0.0:
         return KIND_FULL
     return KIND_GYROSTAT
@@ -321,6 +329,24 @@ def rhs_full(tau, y, params, ext, terms, plates, dy):
         _extensions(tau, y, params, ext, terms, plates, dy)
 
 
+@njit(cache=True, nogil=True, error_model="numpy")
+def rhs_magnetic(tau, y, params, ext, terms, plates, dy):
+    """dy/dtau of rhs_full plus the magnet's and rods' torque and the rods' states (magnetics_rhs);
+    circular orbits only. A sphere's s' = ... - w' takes the torque's share of w' too."""
+    rhs(tau, y, params, dy)
+    _extensions(tau, y, params, ext, terms, plates, dy)
+    t1, t2, t3 = magnetic_terms(tau, y, ext, N_EXT, dy)
+    u1, u2, u3 = t1 * ext[X_INV_IX], t2 * ext[X_INV_IY], t3 * ext[X_INV_IZ]
+    dy[4] += u1
+    dy[5] += u2
+    dy[6] += u3
+    if ext[X_SPHERE] != 0.0:
+        j = int(ext[X_SPHERE_AT])
+        dy[j] -= u1
+        dy[j + 1] -= u2
+        dy[j + 2] -= u3
+
+
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _rhs_of(kind, tau, y, params, ext, terms, plates, dy):
     """Call the right-hand side of ``kind`` (KIND_*). For the calls made once per run or per
@@ -329,6 +355,8 @@ def _rhs_of(kind, tau, y, params, ext, terms, plates, dy):
         rhs(tau, y, params, dy)
     elif kind == KIND_GYROSTAT:
         rhs_gyrostat(tau, y, params, ext, dy)
+    elif kind == KIND_MAGNETIC:
+        rhs_magnetic(tau, y, params, ext, terms, plates, dy)
     else:
         rhs_full(tau, y, params, ext, terms, plates, dy)
 
@@ -532,6 +560,8 @@ def _specialised_integrator(kind):
                         rhs(t + C[s] * h, ystage, params, K[s])
                     elif kind == KIND_GYROSTAT:
                         rhs_gyrostat(t + C[s] * h, ystage, params, ext, K[s])
+                    elif kind == KIND_MAGNETIC:
+                        rhs_magnetic(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
                     else:  # rhs_full with ext[X_ON] set (rhs_kind), its extensions inlined: ~10% faster
                         rhs(t + C[s] * h, ystage, params, K[s])
                         _extensions(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
@@ -542,6 +572,8 @@ def _specialised_integrator(kind):
                     rhs(t_new, y_new, params, K[N_STAGES])
                 elif kind == KIND_GYROSTAT:
                     rhs_gyrostat(t_new, y_new, params, ext, K[N_STAGES])
+                elif kind == KIND_MAGNETIC:
+                    rhs_magnetic(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
                 else:
                     rhs(t_new, y_new, params, K[N_STAGES])
                     _extensions(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
@@ -602,7 +634,7 @@ def _specialised_integrator(kind):
 
 
 _INTEGRATORS = tuple(_specialised_integrator(kind) for kind in KINDS)
-integrate_plain, integrate_gyrostat, integrate_full = _INTEGRATORS
+integrate_plain, integrate_gyrostat, integrate_full, integrate_magnetic = _INTEGRATORS
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -639,6 +671,9 @@ def integrate(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, me
                                plates)
     if kind == KIND_GYROSTAT:
         return integrate_gyrostat(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, metrics, ext,
+                                  terms, plates)
+    if kind == KIND_MAGNETIC:
+        return integrate_magnetic(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, metrics, ext,
                                   terms, plates)
     return integrate_full(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, metrics, ext, terms, plates)
 

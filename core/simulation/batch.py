@@ -102,7 +102,7 @@ def simulate_batch(moments: npt.ArrayLike, orbit: Orbit | Sequence[Orbit], alpha
                    rtol: float = DEFAULT_RTOL, max_steps: int = MAX_STEPS, metrics_only: bool = False,
                    bound_rad: float = BOUND_RAD, workers: int | None = None,
                    wheel_momentum_n_m_s: npt.ArrayLike | None = None, damper: Any = None,
-                   disturbances: Sequence[Any] = ()) -> list[TimeHistory] | BatchMetrics:
+                   disturbances: Sequence[Any] = (), magnetics: Any = None) -> list[TimeHistory] | BatchMetrics:
     """Run R nonlinear simulations (compiled DOP853) in parallel; inputs vary per run.
 
     Parameters
@@ -120,6 +120,8 @@ def simulate_batch(moments: npt.ArrayLike, orbit: Orbit | Sequence[Orbit], alpha
     workers : int or None  Threads to use; default the CPUs available to the process.
     wheel_momentum_n_m_s, damper, disturbances : as core.simulation.nonlinear.simulate_nonlinear, the same
         for every run (body-axis wheel (N m s), a core.gyrostat.model damper, core.disturbances.models models).
+    magnetics : core.magnetics.Magnetics or None  Field, magnet and rods, the same for every run
+        (core.simulation.nonlinear.simulate_nonlinear); metrics_only settles from LVLH, as the kernel measures it.
 
     Returns
     -------
@@ -138,7 +140,7 @@ def simulate_batch(moments: npt.ArrayLike, orbit: Orbit | Sequence[Orbit], alpha
     for i in range(runs):
         try:
             preps.append(prepare_run(m[i], orbits[i], a0[i], ad0[i], t_s, torque, rtol, max_steps,
-                                     wheel_momentum_n_m_s, damper, disturbances))
+                                     wheel_momentum_n_m_s, damper, disturbances, magnetics=magnetics))
         except InputError as exc:
             raise type(exc)(f"run {i}: {exc}") from None
     if workers is None:

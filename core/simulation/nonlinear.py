@@ -58,6 +58,7 @@ from core.integrators.kernels import (
     no_extensions,
 )
 from core.integrators.metrics_vector import new_metrics
+from core.magnetics.simulation import magnetics_history, prepare_magnetics, with_magnetics
 from core.orbit import Orbit
 from core.simulation.inputs import (
     DEFAULT_RTOL,
@@ -213,6 +214,8 @@ class PreparedRun:
     ext: Extensions | None = None
     max_wall_s: float | None = None
     """Wall-clock budget of the integration (s), None for none (see :func:`deadline`)."""
+    magnetics: Any = None
+    """core.magnetics.simulation.PreparedMagnetics of the run, or None."""
 
     def deadline(self) -> float:
         """time.monotonic() reading at which the integration, if started now, must stop (s; inf: none)."""
@@ -222,10 +225,12 @@ class PreparedRun:
 def prepare_run(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,
                 t_s: npt.ArrayLike, torque: str, rtol: float, max_steps: int,
                 wheel_momentum_n_m_s: npt.ArrayLike | None = None, damper: Any = None,
-                disturbances: Any = (), max_wall_s: float | None = None) -> PreparedRun:
+                disturbances: Any = (), max_wall_s: float | None = None, magnetics: Any = None) -> PreparedRun:
     """Validate one run's inputs and build what the compiled integrator needs (raises InputError).
 
     max_wall_s : float or None  Wall-clock budget of the integration (s; check_max_wall_s).
+    magnetics : core.magnetics.Magnetics or None  Field, magnet and rods (core.magnetics.simulation);
+        without a magnetic torque (no magnet, zero-volume rods) the run is integrated as without it.
 
     The spherical damper's states (omega_d - omega) start at zero: the sphere turns with the body.
     """
@@ -236,12 +241,17 @@ def prepare_run(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alp
     t = check_times(t_s)
     y0 = initial_state(orbit, alpha0, alpha_dot0)
     ext = extensions(m, orbit, y0.size, wheel_momentum_n_m_s, damper, disturbances)
+    mag = None
+    if magnetics is not None:
+        mag = prepare_magnetics(magnetics, orbit, y0.size + ext.extra_states, float(t[-1]))
+        if mag.exerts_torque:
+            ext = with_magnetics(ext, m, mag)
     if not ext.active:
         ext = None
     elif ext.extra_states:
         y0 = np.concatenate([y0, np.zeros(ext.extra_states)])
     return PreparedRun(m, orbit, torque, t, integration_params(m, orbit, torque), y0, check_rtol(rtol),
-                       check_max_steps(max_steps), ext, check_max_wall_s(max_wall_s))
+                       check_max_steps(max_steps), ext, check_max_wall_s(max_wall_s), mag)
 
 
 def _jacobi_diagnostics(prep: PreparedRun, j0: float, j_end: float, max_dev: float, max_abs: float,
@@ -293,10 +303,11 @@ def finish_history(prep: PreparedRun, run: KernelRun) -> TimeHistory:
         diagnostics["jacobi_relative_drift"] = None
     diagnostics["euler_singular_samples"] = int(singular)
     diagnostics["quaternion_norm_error"] = float(norm_error)
+    mag = None if prep.magnetics is None else magnetics_history(prep.magnetics, run.y, t * n)
     return TimeHistory(
         success=ok, status=status, message=message, model="nonlinear", torque=prep.torque,
         time_s=t, alpha_rad=alpha, alpha_dot_rad_s=alpha_dot, omega_rad_s=omega, torque_n_m=tq,
-        jacobi_j=jac if conserved else None, quaternion=q, diagnostics=diagnostics,
+        jacobi_j=jac if conserved else None, quaternion=q, diagnostics=diagnostics, magnetics=mag,
     )
 
 
@@ -318,7 +329,8 @@ def _jacobi_extension(prep: PreparedRun, y: FloatArray, q: FloatArray, omega: Fl
 def simulate_nonlinear(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alpha_dot0: npt.ArrayLike,
                        t_s: npt.ArrayLike, torque: str = "gravity_gradient", rtol: float = DEFAULT_RTOL,
                        max_steps: int = MAX_STEPS, wheel_momentum_n_m_s: npt.ArrayLike | None = None,
-                       damper: Any = None, disturbances: Any = (), max_wall_s: float | None = None) -> TimeHistory:
+                       damper: Any = None, disturbances: Any = (), max_wall_s: float | None = None,
+                       magnetics: Any = None) -> TimeHistory:
     """Nonlinear time history (the service's model) with the compiled DOP853, circular or eccentric orbit.
 
     The one public entry point for "a nonlinear history": the web layer, core.stability.robustness and
@@ -345,6 +357,9 @@ def simulate_nonlinear(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLi
         the integrator reads the clock every clock.CHECK_EVERY step attempts and stops once it is used
         up: success False with a message saying so (diagnostics ``integrator_status`` 4,
         :func:`stopped_by_wall_budget`). None: no budget (max_steps still bounds the work).
+    magnetics : core.magnetics.Magnetics or None  The field along the (circular) orbit, a permanent
+        magnet and hysteresis rods (one more state each); the history then has ``magnetics``
+        (core.magnetics.simulation.MagneticsHistory: the field in body axes, each rod's B and H).
 
     Returns
     -------
@@ -356,7 +371,7 @@ def simulate_nonlinear(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLi
     """
     deadline = deadline_after(check_max_wall_s(max_wall_s))
     prep = prepare_run(moments, orbit, alpha0, alpha_dot0, t_s, torque, rtol, max_steps, wheel_momentum_n_m_s,
-                       damper, disturbances, max_wall_s)
+                       damper, disturbances, max_wall_s, magnetics)
     run = run_kernel(prep.params, prep.y0, prep.t * orbit.mean_motion_rad_s, prep.rtol, prep.max_steps, True,
                      prep.ext, deadline=deadline)
     return finish_history(prep, run)
@@ -425,7 +440,8 @@ def simulate_metrics(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike
                      max_steps: int = MAX_STEPS, bound_rad: float = BOUND_RAD,
                      wheel_momentum_n_m_s: npt.ArrayLike | None = None, damper: Any = None,
                      disturbances: Any = (), threshold_rad: float = math.inf,
-                     last_window_s: float | None = None, max_wall_s: float | None = None) -> SimulationMetrics:
+                     last_window_s: float | None = None, max_wall_s: float | None = None,
+                     magnetics: Any = None) -> SimulationMetrics:
     """Like simulate_nonlinear, but returns only SimulationMetrics over the sample times.
 
     bound_rad : float  Rotation from LVLH (rad) above which the run is not ``bounded``.
@@ -433,11 +449,13 @@ def simulate_metrics(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike
     last_window_s : float or None  Length of the final window of max_rotation_last_rad (s);
         None means one orbit period.
     max_wall_s : float or None  Wall-clock budget of the integration (s), as simulate_nonlinear.
+    magnetics : core.magnetics.Magnetics or None  As simulate_nonlinear (settling is from LVLH here;
+        core.magnetics.settling measures it from the field line on a history).
     """
     deadline = deadline_after(check_max_wall_s(max_wall_s))
     bound_rad = positive_float(bound_rad, "bound_rad")
     prep = prepare_run(moments, orbit, alpha0, alpha_dot0, t_s, torque, rtol, max_steps, wheel_momentum_n_m_s,
-                       damper, disturbances, max_wall_s)
+                       damper, disturbances, max_wall_s, magnetics)
     window = orbit.period_s if last_window_s is None else positive_float(last_window_s, "last_window_s")
     n = orbit.mean_motion_rad_s
     run = run_kernel(prep.params, prep.y0, prep.t * n, prep.rtol, prep.max_steps, False, prep.ext,

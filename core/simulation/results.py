@@ -1,6 +1,7 @@
 """Result objects of time-history computations (frozen; integrator trouble is data)."""
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -26,6 +27,8 @@ class TimeHistory:
     jacobi_j : (N,) or None  Jacobi integral (J), nonlinear model on a circular orbit.
     quaternion : (N, 4) or None  Scalar-first quaternion of A_B/LVLH (nonlinear model).
     diagnostics : dict  Integrator counters and accuracy measures.
+    magnetics : core.magnetics.simulation.MagneticsHistory or None  The field in body axes and each
+        hysteresis rod's B and H, for a run with magnetics.
     """
 
     success: bool
@@ -41,6 +44,7 @@ class TimeHistory:
     jacobi_j: np.ndarray | None = None
     quaternion: np.ndarray | None = None
     diagnostics: dict = field(default_factory=dict)
+    magnetics: Any = None
 
     def columns(self) -> dict[str, npt.NDArray[np.float64]]:
         """Equal-length named columns (the service's ``series``), contiguous float64 arrays."""
@@ -55,4 +59,6 @@ class TimeHistory:
             cols[f"torque_{ax}_n_m"] = self.torque_n_m[:, i]
         if self.jacobi_j is not None:
             cols["jacobi_j"] = self.jacobi_j
+        if self.magnetics is not None:
+            cols.update(self.magnetics.columns())
         return {k: np.ascontiguousarray(v, dtype=float) for k, v in cols.items()}

@@ -28,9 +28,18 @@ from core.body.inertia import principal_axes
 from core.disturbances.models import in_principal_axes
 from core.errors import InputError
 from core.gyrostat.model import check_damper, damper_in_principal_axes, gyrostat_linear_model
+from core.magnetics.settling import SETTLING_TARGETS, metrics_from_history
+from core.magnetics.simulation import Magnetics
 from core.orbit import Orbit
 from core.simulation.inputs import DEFAULT_RTOL, sample_times
-from core.simulation.nonlinear import MAX_STEPS, finish_metrics, prepare_run, run_kernel, stopped_by_wall_budget
+from core.simulation.nonlinear import (
+    MAX_STEPS,
+    finish_history,
+    finish_metrics,
+    prepare_run,
+    run_kernel,
+    stopped_by_wall_budget,
+)
 from core.stability.batch import batch_stability
 from core.stability.classification import VERDICTS
 from core.sweep.inputs import GYROSTAT_QUANTITIES, QUANTITIES, TENSOR_QUANTITIES, damper_with_coefficient
@@ -127,7 +136,7 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
               layout: str = "moments", rtol: float = DEFAULT_RTOL, max_steps: int = MAX_STEPS,
               max_rate_rad_s: float | None = None, gyrostat: bool = False, damper: Any = None,
               disturbances: Sequence[Any] = (), body_axes: str = "principal",
-              run_wall_s: float | None = None) -> ChunkResult:
+              run_wall_s: float | None = None, magnetics: Any = None, settle_target: str = "lvlh") -> ChunkResult:
     """Run every row of a chunk (nonlinear, gravity-gradient torque, metrics only).
 
     Parameters
@@ -152,6 +161,11 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
     max_rate_rad_s : float or None  Rows with a larger |alpha_dot| component are errors.
     run_wall_s : float or None  Wall-clock budget of each run (s; None: none). A run that uses it
         up is an error row with the integrator's message, and the chunk goes on with the next.
+    magnetics : core.magnetics.Magnetics, a sequence of M of them (one per row), or None  Field,
+        magnet and rods of the runs (vectors in principal axes).
+    settle_target : 'lvlh' or 'field'  What ``settled`` and ``settling_time_s`` measure: the rotation
+        from LVLH, or (with magnetics) the magnet's angle from the field line
+        (core.magnetics.settling; the runs then keep their samples to measure it).
 
     Returns
     -------
@@ -165,6 +179,14 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
     if not isinstance(orbit, Orbit) or not orbit.is_circular:
         raise InputError("a sweep needs a circular core.orbit.Orbit")
     threshold_rad = _check_threshold(threshold_rad)
+    if settle_target not in SETTLING_TARGETS:
+        raise InputError(f"settle_target must be one of {', '.join(SETTLING_TARGETS)}; found {settle_target!r}")
+    if settle_target == "field" and magnetics is None:
+        raise InputError("settle_target field needs magnetics (a magnet and the field), found none")
+    if magnetics is not None and not isinstance(magnetics, Magnetics) and len(magnetics) != x.shape[0]:
+        raise InputError(f"magnetics must be one Magnetics or one per row: expected {x.shape[0]}, found "
+                         f"{len(magnetics)}")
+    by_field = settle_target == "field"
     given = check_body_axes(body_axes) == "given" and layout == "tensor"
     max_rate = None if max_rate_rad_s is None else positive_float(max_rate_rad_s, "max_rate_rad_s")
     t = sample_times(duration_s, samples)
@@ -200,14 +222,20 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
                 wheel = None if wheel is None else vectors_to_principal(wheel, d)
                 row_damper = damper_in_principal_axes(row_damper, d)
                 row_disturbances = tuple(in_principal_axes(x, d) for x in disturbances)
+            row_magnetics = magnetics if magnetics is None or isinstance(magnetics, Magnetics) else magnetics[i]
             prep = prepare_run(moments, orbit, alpha0, rates, t, "gravity_gradient", rtol, max_steps, wheel,
-                               row_damper, row_disturbances, run_wall_s)
+                               row_damper, row_disturbances, run_wall_s, row_magnetics)
         except InputError as exc:
             errors.append((i, str(exc)))
             continue
-        run = run_kernel(prep.params, prep.y0, tau, prep.rtol, prep.max_steps, False, prep.ext, threshold_rad,
-                         last_from, prep.deadline())
-        m = finish_metrics(prep, run, threshold_rad)
+        if by_field:
+            run = run_kernel(prep.params, prep.y0, tau, prep.rtol, prep.max_steps, True, prep.ext,
+                             deadline=prep.deadline())
+            m = metrics_from_history(finish_history(prep, run), threshold_rad, 2.0 * np.pi / n, threshold_rad)
+        else:
+            run = run_kernel(prep.params, prep.y0, tau, prep.rtol, prep.max_steps, False, prep.ext, threshold_rad,
+                             last_from, prep.deadline())
+            m = finish_metrics(prep, run, threshold_rad)
         if stopped_by_wall_budget(m.diagnostics):
             errors.append((i, m.message))
             continue
