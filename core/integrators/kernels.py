@@ -1,13 +1,13 @@
 """Compiled (numba) kernels of the nonlinear attitude simulator, in one module on purpose.
 
-numba's on-disk cache (cache=True) is invalidated only when the file defining a function
-changes, not when a function or constant it uses from another module does: kernels split over
-several files would keep running stale machine code after an edit. So everything compiled
-lives here; the only compiled-in inputs from elsewhere are the DOP853 tableau (published
-constants, checked against scipy's by the tests) and the clock (clock.monotonic_s, a call of
-clock_gettime that will not change). Every function is nogil, so threads run
-them in parallel (core.simulation.batch), and uses numpy's error model: a division by zero gives inf or
-NaN, which the integrator reports as a status, instead of raising.
+numba's on-disk cache (cache=True) is invalidated only when the file defining a function changes, not when a function
+or constant it uses from another module does: kernels split over several files would keep running stale machine code
+after an edit. So everything compiled lives here, but for the DOP853 tableau (published constants, checked against
+scipy's by the tests), the clock (clock.monotonic_s, a call of clock_gettime that will not change) and magnetics_rhs
+(a magnet's and hysteresis rods' terms, section 1b), whose sha256 is pinned here so that an edit there changes this
+file too (a test compares): magnetics_rhs.py sha256 54610f20be8f480f9fbcf2a162778c34648521afa0bd5066a5f7d801df3c5ba5.
+Every function is nogil, so threads run them in parallel (core.simulation.batch), and uses numpy's error model: a
+division by zero gives inf or NaN, which the integrator reports as a status, instead of raising.
 
 1. Equations of motion, tau = n t units (rhs). State y = [q0, q1, q2, q3, w1, w2, w3] (+ [z]
    on an eccentric orbit): q the scalar-first quaternion of A_B/LVLH, w = omega / n the inertial
@@ -25,20 +25,18 @@ NaN, which the integrator reports as a status, instead of raising.
 
    E is carried as the bounded state z = E - M, z' = e cos E / (1 - e cos E), z(0) = e sin E0,
    one cosine per evaluation instead of a Kepler solve. For e = 0 the state has 7 entries,
-   rho = 1 and g = 3 exactly: the circular case is the same arithmetic. c and o are computed
-   from q / |q| (the quadratic forms are divided by q.q), so the attitude flow does not depend
-   on |q| and q' is homogeneous of degree 1 in q.
+   rho = 1 and g = 3 exactly: the circular case is the same arithmetic. c and o are computed from q / |q| (the
+   quadratic forms are divided by q.q): the attitude flow does not depend on |q|, q' is homogeneous of degree 1 in q.
 
-   Extensions (section 1b), decided per run by the flag ext[X_ON] so the plain path's
-   arithmetic is exactly the above (rhs_full decides every term at run time; rhs_gyrostat is
-   its arithmetic for runs without disturbances, KIND_*): a constant wheel
-   momentum h (body axes), I w' + w x (I w + h) = M; a rate damper M = -D w_rel (w_rel =
-   w - rho o); a spherical damper with three more states s = (omega_d - omega) / n after the
-   others (sphere: s' = -(c / (Jd n)) s - w x s - w', body torque c n s); disturbance torques
-   from the tables ``terms`` (body or LVLH torques, or a dipole m in an LVLH field, as Fourier
-   rows in the orbit angle tau = n t) and ``plates`` (aerodynamic: drag along the velocity
-   direction v = A e2 in body axes, circular orbits). All torques enter over n^2
-   (N m / n^2 = kg m^2), momenta over n (kg m^2).
+   Extensions (section 1b), decided per run by the flag ext[X_ON] so the plain path's arithmetic is exactly the above
+   (rhs_full decides every term at run time; rhs_gyrostat is its arithmetic for runs without disturbances, KIND_*): a
+   constant wheel momentum h (body axes), I w' + w x (I w + h) = M; a rate damper M = -D w_rel (w_rel = w - rho o); a
+   spherical damper with three more states s = (omega_d - omega) / n after the others (sphere: s' = -(c / (Jd n)) s -
+   w x s - w', body torque c n s); disturbance torques from the tables ``terms`` (body or LVLH torques, or a dipole m
+   in an LVLH field, as Fourier rows in the orbit angle tau = n t) and ``plates`` (aerodynamic: drag along the
+   velocity direction v = A e2 in body axes, circular orbits); a magnet and hysteresis rods (one state each) when ext
+   has a magnetics block after its N_EXT entries (magnetics_rhs). All torques enter over n^2 (N m / n^2 = kg m^2),
+   momenta over n (kg m^2).
 
 2. Integrator (integrate): adaptive Dormand-Prince 8(5,3). The step, error norm, step-size
    control and initial step follow scipy's DOP853 (scipy/integrate/_ivp/rk.py, common.py;
@@ -70,10 +68,6 @@ from numba import njit
 from core.integrators.clock import CHECK_MASK, monotonic_s
 from core.integrators.dop853_tableau import E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED, A, B, C, D
 from core.integrators.magnetics_rhs import magnetic_terms
-
-MAGNETICS_RHS_SHA256 = "ed767dc63b633313d71b268a06bfaa29db4a8395e8fc071751abc4729e627edd"
-"""sha256 of magnetics_rhs.py, whose compiled code the magnetic copy of the integrator inlines. numba
-keys its cache on this file alone, so an edit there must change this line too (a test compares it)."""
 
 # ---------------------------------------------------------------- 1. equations of motion
 
@@ -178,14 +172,13 @@ N_PLATE = 8
 """A row of ``plates``: 1/2 rho V^2 Cd A / n^2 (kg m), unit normal (3), centre from the centre of
 mass (3, m), two-sided flag (1.0: projected area |n.v|, a box face pair; 0.0: max(0, n.v))."""
 
-KIND_PLAIN, KIND_GYROSTAT, KIND_FULL, KIND_MAGNETIC = 0, 1, 2, 3
-KINDS = (KIND_PLAIN, KIND_GYROSTAT, KIND_FULL, KIND_MAGNETIC)
+KIND_PLAIN, KIND_GYROSTAT, KIND_FULL = 0, 1, 2
+KINDS = (KIND_PLAIN, KIND_GYROSTAT, KIND_FULL)
 """The right-hand sides the integrator is compiled for, one specialisation each (section 2):
 the plain rigid body (rhs); a wheel, a rate damper and/or a spherical damper's three states
 (rhs_gyrostat; the sphere is a run-time branch: a separate copy for runs without it measured
 no faster); anything with disturbance torques (rhs_full's arithmetic, the other terms decided
-at run time); and rhs_full's with a magnet and hysteresis rods (rhs_magnetic: a magnetics block
-after the N_EXT entries of ext, layout in magnetics_rhs). rhs_kind(ext) picks one."""
+at run time). rhs_kind(ext) picks one."""
 
 
 def no_extensions():
@@ -198,8 +191,6 @@ def rhs_kind(ext):
     """The KIND_* whose right-hand side integrates a run with the extension vector ext."""
     if ext[X_ON] == 0.0:
         return KIND_PLAIN
-    if ext.shape[0] > N_EXT:
-        return KIND_MAGNETIC
     if ext[X_DISTURBED] != 0.0:
         return KIND_FULL
     return KIND_GYROSTAT
@@ -314,9 +305,10 @@ def _extensions(tau, y, params, ext, terms, plates, dy):
     t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
     if ext[X_DISTURBED] != 0.0:
         d1, d2, d3 = _disturbance_torque(tau, q0, q1, q2, q3, inv, c1, c2, c3, o1, o2, o3, terms, plates)
-        t1 += d1
-        t2 += d2
-        t3 += d3
+        t1, t2, t3 = t1 + d1, t2 + d2, t3 + d3
+    if ext.shape[0] > N_EXT:  # a magnet and rods (magnetics_rhs), which also writes the rods' x' into dy
+        d1, d2, d3 = magnetic_terms(tau, y, ext, N_EXT, dy)
+        t1, t2, t3 = t1 + d1, t2 + d2, t3 + d3
     _body_rates(dy[4], dy[5], dy[6], t1, t2, t3, y, ext, dy)
 
 
@@ -329,24 +321,6 @@ def rhs_full(tau, y, params, ext, terms, plates, dy):
         _extensions(tau, y, params, ext, terms, plates, dy)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
-def rhs_magnetic(tau, y, params, ext, terms, plates, dy):
-    """dy/dtau of rhs_full plus the magnet's and rods' torque and the rods' states (magnetics_rhs);
-    circular orbits only. A sphere's s' = ... - w' takes the torque's share of w' too."""
-    rhs(tau, y, params, dy)
-    _extensions(tau, y, params, ext, terms, plates, dy)
-    t1, t2, t3 = magnetic_terms(tau, y, ext, N_EXT, dy)
-    u1, u2, u3 = t1 * ext[X_INV_IX], t2 * ext[X_INV_IY], t3 * ext[X_INV_IZ]
-    dy[4] += u1
-    dy[5] += u2
-    dy[6] += u3
-    if ext[X_SPHERE] != 0.0:
-        j = int(ext[X_SPHERE_AT])
-        dy[j] -= u1
-        dy[j + 1] -= u2
-        dy[j + 2] -= u3
-
-
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _rhs_of(kind, tau, y, params, ext, terms, plates, dy):
     """Call the right-hand side of ``kind`` (KIND_*). For the calls made once per run or per
@@ -355,8 +329,6 @@ def _rhs_of(kind, tau, y, params, ext, terms, plates, dy):
         rhs(tau, y, params, dy)
     elif kind == KIND_GYROSTAT:
         rhs_gyrostat(tau, y, params, ext, dy)
-    elif kind == KIND_MAGNETIC:
-        rhs_magnetic(tau, y, params, ext, terms, plates, dy)
     else:
         rhs_full(tau, y, params, ext, terms, plates, dy)
 
@@ -560,8 +532,6 @@ def _specialised_integrator(kind):
                         rhs(t + C[s] * h, ystage, params, K[s])
                     elif kind == KIND_GYROSTAT:
                         rhs_gyrostat(t + C[s] * h, ystage, params, ext, K[s])
-                    elif kind == KIND_MAGNETIC:
-                        rhs_magnetic(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
                     else:  # rhs_full with ext[X_ON] set (rhs_kind), its extensions inlined: ~10% faster
                         rhs(t + C[s] * h, ystage, params, K[s])
                         _extensions(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
@@ -572,8 +542,6 @@ def _specialised_integrator(kind):
                     rhs(t_new, y_new, params, K[N_STAGES])
                 elif kind == KIND_GYROSTAT:
                     rhs_gyrostat(t_new, y_new, params, ext, K[N_STAGES])
-                elif kind == KIND_MAGNETIC:
-                    rhs_magnetic(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
                 else:
                     rhs(t_new, y_new, params, K[N_STAGES])
                     _extensions(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
@@ -634,7 +602,7 @@ def _specialised_integrator(kind):
 
 
 _INTEGRATORS = tuple(_specialised_integrator(kind) for kind in KINDS)
-integrate_plain, integrate_gyrostat, integrate_full, integrate_magnetic = _INTEGRATORS
+integrate_plain, integrate_gyrostat, integrate_full = _INTEGRATORS
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -671,9 +639,6 @@ def integrate(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, me
                                plates)
     if kind == KIND_GYROSTAT:
         return integrate_gyrostat(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, metrics, ext,
-                                  terms, plates)
-    if kind == KIND_MAGNETIC:
-        return integrate_magnetic(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, metrics, ext,
                                   terms, plates)
     return integrate_full(params, y0, tau, rtol, atol, max_steps, deadline, store, y_out, metrics, ext, terms, plates)
 

@@ -2,9 +2,11 @@
 
 The simulator's extension vector ``ext`` (core.integrators.kernels, section 1b) carries, after its
 kernels.N_EXT entries, a magnetics block whose layout is below (built by core.magnetics.simulation).
-The kernel's magnetic right-hand side (kernels.rhs_magnetic) calls :func:`magnetic_terms` after
-the rigid body and the other extensions; nothing here knows the integrator. Units as the
-kernels: tau = n t (rad), torques over n^2 (kg m^2); the field in T, H in A/m.
+The kernels' extensions (kernels._extensions) add :func:`magnetic_terms`'s torque to the others
+before turning torques into rates; nothing here knows the integrator. kernels.py pins this file's
+sha256 in its docstring (numba's cache follows the caller's file only): an edit here must update
+it, which tests/core/integrators/test_magnetics_pin.py checks. Units as the kernels: tau = n t
+(rad), torques over n^2 (kg m^2); the field in T, H in A/m.
 
 Field along a circular orbit, LVLH components B_L(tau) (T), from one of two sources:
 
@@ -218,3 +220,4 @@ def trace_rod(h, b0, hc, bs, k, substeps):
             hh += dh
         out[j + 1] = b
     return out
+
