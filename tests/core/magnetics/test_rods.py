@@ -119,7 +119,8 @@ def test_apparent_values_of_a_hymu80_rod():
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
-    ({"remanence_t": 0.03}, "remanence_t must be below saturation_t: expected Br < Bs, found Br = 0.03 T, Bs = 0.027 T"),
+    ({"remanence_t": 0.03}, "remanence_t must be below saturation_t: expected Br < Bs, found Br = 0.03 T, "
+                            "Bs = 0.027 T"),
     ({"coercivity_a_m": 0.0}, "coercivity_a_m"),
     ({"volume_m3": -1.0}, "volume_m3 must be >= 0, found -1"),
     ({"axis": [0, 0, 0]}, "axis must be a nonzero vector"),
