@@ -3,7 +3,9 @@
 :func:`magnetics` describes what a run carries (the field along the orbit, a permanent magnet in
 body axes, rods); core.simulation.nonlinear.prepare_run turns it, with :func:`prepare_magnetics`, into the
 magnetics block of the kernel's extension vector (layout: core.integrators.magnetics_rhs) and one
-state per rod, x = B / Bs, starting demagnetised (B = 0). The torque is (m + sum_k B_k V_k / mu0 a_k)
+state per rod, x = B / Bs. A rod starts demagnetised and magnetised by the field it is in at t = 0:
+B(0) is the end of the initial magnetisation curve from (H, B) = (0, 0) to H(0), inside the
+limiting loop (:func:`initial_rod_states`). The torque is (m + sum_k B_k V_k / mu0 a_k)
 x B in body (principal) axes; the orbit must be circular.
 
 A run with no magnet (zero vector) and only zero-volume rods exerts no magnetic torque: it is
@@ -29,13 +31,15 @@ from core.magnetics.field import FieldModel, FieldTable, fourier_rows, igrf_tabl
 from core.magnetics.rods import HysteresisRod
 from core.orbit import Orbit
 
-__all__ = ["Magnetics", "MagneticsHistory", "PreparedMagnetics", "magnetics", "magnetics_history",
-           "prepare_magnetics", "with_magnetics"]
+__all__ = ["Magnetics", "MagneticsHistory", "PreparedMagnetics", "initial_rod_states", "magnetics",
+           "magnetics_history", "prepare_magnetics", "with_magnetics"]
 
 ROD_STATE_UNIT = 1.0
 """A rod state of 1 is B = Bs: the state is O(1) and the tolerance means for it what it means for the attitude."""
 
 PROBE_SUBSTEPS = 16
+INITIAL_SUBSTEPS = 400
+"""RK4 steps in H along the initial magnetisation curve from 0 to H(0) (smooth: ~1e-15 T)."""
 """RK4 steps in H per sample interval when a probe rod's B is traced along the sampled H."""
 
 
@@ -155,6 +159,30 @@ def prepare_magnetics(spec: Magnetics, orbit: Orbit, state_at: int, t_end_s: flo
     return PreparedMagnetics(spec, block, active, state_at, source.table, source.rows)
 
 
+def initial_rod_states(prepared: PreparedMagnetics, y0: np.ndarray) -> np.ndarray:
+    """Each rod's state x = B / U at t = 0: B on the initial magnetisation curve at H(0) (y0 the initial state)."""
+    rods = prepared.spec.rods
+    field = np.empty((1, 3))
+    ext = np.concatenate([np.zeros(kernels.N_EXT), prepared.field_block()])
+    mr.magnetic_columns(np.ascontiguousarray(y0, dtype=float)[None, :], np.zeros(1), ext, kernels.N_EXT, field,
+                        np.empty((1, 0)), np.empty((1, 0)))
+    out = np.empty(len(prepared.active))
+    for s, j in enumerate(prepared.active):
+        r = rods[j]
+        h0 = float(field[0] @ r.axis) / mr.MU0_H_M
+        b0 = mr.trace_rod(np.array([0.0, h0]), 0.0, r.coercivity_a_m, r.saturation_t, r.k_m_a, INITIAL_SUBSTEPS)[-1]
+        out[s] = b0 / (r.saturation_t * ROD_STATE_UNIT)
+    return out
+
+
+def _probe_b(rod: HysteresisRod, h: np.ndarray) -> np.ndarray:
+    """A zero-volume rod's B along the sampled H: the initial curve to h[0], then the path."""
+    b0 = mr.trace_rod(np.array([0.0, h[0]]), 0.0, rod.coercivity_a_m, rod.saturation_t, rod.k_m_a,
+                      INITIAL_SUBSTEPS)[-1]
+    return np.asarray(mr.trace_rod(np.ascontiguousarray(h), b0, rod.coercivity_a_m, rod.saturation_t, rod.k_m_a,
+                                   PROBE_SUBSTEPS))
+
+
 def with_magnetics(ext: Any, moments: npt.ArrayLike, prepared: PreparedMagnetics) -> Any:
     """The run's core.disturbances.tables.Extensions with the magnetics block appended (X_ON and the
     inverse moments set; X_DISTURBED on: no Jacobi integral) and extra_states counting the rods."""
@@ -217,8 +245,7 @@ def magnetics_history(prepared: PreparedMagnetics, y: np.ndarray, tau: np.ndarra
     for j, r in enumerate(rods):
         h[:, j] = field @ r.axis / mr.MU0_H_M
         if probe[j]:
-            b[:, j] = mr.trace_rod(np.ascontiguousarray(h[:, j]), 0.0, r.coercivity_a_m, r.saturation_t, r.k_m_a,
-                                   PROBE_SUBSTEPS) if k else np.zeros(0)
+            b[:, j] = _probe_b(r, h[:, j]) if k else np.zeros(0)
     if prepared.exerts_torque:
         for s, j in enumerate(prepared.active):
             b[:, j] = b_active[:, s]

@@ -58,7 +58,7 @@ from core.integrators.kernels import (
     no_extensions,
 )
 from core.integrators.metrics_vector import new_metrics
-from core.magnetics.simulation import magnetics_history, prepare_magnetics, with_magnetics
+from core.magnetics.simulation import initial_rod_states, magnetics_history, prepare_magnetics, with_magnetics
 from core.orbit import Orbit
 from core.simulation.inputs import (
     DEFAULT_RTOL,
@@ -250,6 +250,8 @@ def prepare_run(moments: npt.ArrayLike, orbit: Orbit, alpha0: npt.ArrayLike, alp
         ext = None
     elif ext.extra_states:
         y0 = np.concatenate([y0, np.zeros(ext.extra_states)])
+        if mag is not None and mag.active:
+            y0[mag.state_at:] = initial_rod_states(mag, y0)
     return PreparedRun(m, orbit, torque, t, integration_params(m, orbit, torque), y0, check_rtol(rtol),
                        check_max_steps(max_steps), ext, check_max_wall_s(max_wall_s), mag)
 
