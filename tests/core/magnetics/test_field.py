@@ -30,6 +30,10 @@ TABLE_RELATIVE = 3e-14
 rounding of the phases (tau up to ~300 rad here, 1e-13 rad of ulp in the highest harmonics' phase)."""
 
 
+DIPOLE_ROWS_RELATIVE = 1e-14
+"""The dipole's degree-1 rows by a 64-point FFT against its closed form: rounding of a few terms."""
+
+
 def _random_times(days, count, seed):
     return np.sort(np.random.default_rng(seed).uniform(0.0, days * 86400.0, count))
 
@@ -79,9 +83,9 @@ def test_dipole_rows_are_the_dipole_field():
     assert [k for k, _, _ in rows] == [0, 1]
     tau = np.linspace(0.0, 4 * np.pi, 77)
     summed = sum(np.cos(k * tau)[:, None] * c + np.sin(k * tau)[:, None] * s for k, c, s in rows)
-    reference = dist.dipole_field_lvlh(ORBIT.semi_major_axis_m, 1.2, 0.3, -0.7 + tau, tilt_rad=dist.EARTH_DIPOLE_TILT_RAD,
-                                       axis_longitude_rad=0.5)
-    assert np.max(np.abs(summed - reference)) <= 1e-15 * np.max(np.abs(reference)) * 10
+    reference = dist.dipole_field_lvlh(ORBIT.semi_major_axis_m, 1.2, 0.3, -0.7 + tau,
+                                       tilt_rad=dist.EARTH_DIPOLE_TILT_RAD, axis_longitude_rad=0.5)
+    assert np.max(np.abs(summed - reference)) <= DIPOLE_ROWS_RELATIVE * np.max(np.abs(reference))
 
 
 def test_field_inputs_are_checked():
