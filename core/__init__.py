@@ -15,6 +15,7 @@ core.gyrostat      wheel and damper: linear model, conditions, equilibria, dampe
 core.eccentric     the periodic pitch libration of an eccentric orbit and the motion about it
 core.disturbances  disturbance torque models, their compiled tables, the atmosphere
 core.pointing      pointing budgets
+core.magnetics     hysteresis rods, a permanent magnet, the field along the orbit, settling
 core.simulation    linear and nonlinear time histories, many runs at once
 core.sweep         Monte Carlo and grid sweeps
 core.integrators   the compiled kernels (DOP853 with dense output)
@@ -49,6 +50,10 @@ _PUBLIC = {
     "core.simulation.nonlinear": ("simulate_nonlinear", "simulate_metrics"),
     "core.simulation.linear": ("simulate_linear",),
     "core.simulation.batch": ("simulate_batch",),
+    "core.magnetics.rods": ("hysteresis_rod", "hysteresis_loop"),
+    "core.magnetics.field": ("magnetic_field",),
+    "core.magnetics.simulation": ("magnetics",),
+    "core.magnetics.settling": ("settling",),
 }
 _HOME = {name: module for module, names in _PUBLIC.items() for name in names}
 __all__ = sorted(_HOME) + ["__version__"]

@@ -20,6 +20,7 @@ h^8 max|B^(8)| / (8! 256) for an interval h (tau units), below 1e-15 of |B| at T
 
 import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -152,13 +153,28 @@ def fourier_rows(model: FieldModel, orbit: Orbit) -> list[tuple[int, np.ndarray,
 
 
 def igrf_coefficients(model: FieldModel, orbit: Orbit) -> np.ndarray:
+    """2-D Fourier coefficients of the IGRF field along the orbit (see _igrf_coefficients); cached, read-only."""
+    _check(model, orbit)
+    return _cached_coefficients(model.epoch, model.max_degree, orbit.semi_major_axis_m, model.inclination_rad,
+                                model.raan_rad, model.arg_latitude0_rad)
+
+
+@lru_cache(maxsize=64)
+def _cached_coefficients(epoch: str, max_degree: int, radius_m: float, inclination_rad: float, raan_rad: float,
+                         arg_latitude0_rad: float) -> np.ndarray:
+    c = _igrf_coefficients(FieldModel("igrf", inclination_rad, raan_rad, arg_latitude0_rad, epoch=epoch,
+                                      max_degree=max_degree), radius_m)
+    c.flags.writeable = False
+    return c
+
+
+def _igrf_coefficients(model: FieldModel, radius_m: float) -> np.ndarray:
     """2-D Fourier coefficients C (IGRF_GRID, IGRF_GRID, 3) of the LVLH field in (u, GMST) (T).
 
     B_L(u, g) = sum_ab C[a, b] exp(i (a u + b g)) with a, b the FFT frequencies (np.fft.fftfreq * IGRF_GRID),
     from ppigrf on the grid u = u0 + 2 pi (j + 1/2) / IGRF_GRID (the half step keeps a polar orbit's grid
     off the poles, where ppigrf divides by sin(colatitude)), g = 2 pi j / IGRF_GRID.
     """
-    _check(model, orbit)
     m = IGRF_GRID
     du = 2.0 * np.pi / m
     u = (np.arange(m) + 0.5) * du
@@ -167,7 +183,7 @@ def igrf_coefficients(model: FieldModel, orbit: Orbit) -> np.ndarray:
     g0 = float(dist.gmst_rad(model.epoch, 0.0))
     t = ((g[None, :] - g0) / gmst_rate_rad_s(model.epoch)) * np.ones((m, 1))
     uu = model.arg_latitude0_rad + u[:, None] * np.ones((1, m))
-    b = dist.igrf_field_lvlh(orbit.semi_major_axis_m, model.inclination_rad, model.raan_rad, uu.ravel(), model.epoch,
+    b = dist.igrf_field_lvlh(radius_m, model.inclination_rad, model.raan_rad, uu.ravel(), model.epoch,
                              t.ravel(), model.max_degree).reshape(m, m, 3)
     c = np.fft.fft2(b, axes=(0, 1)) / (m * m)
     # the u grid starts half a step after u0: shift its phase back
@@ -255,16 +271,25 @@ class FieldTable:
 
 
 def igrf_table(model: FieldModel, orbit: Orbit, t_end_s: float, per_orbit: int = TABLE_PER_ORBIT) -> FieldTable:
-    """The IGRF field from t = 0 to t_end_s (s) as a FieldTable with per_orbit intervals per orbit."""
+    """The IGRF field from t = 0 to t_end_s (s) as a FieldTable with per_orbit intervals per orbit.
+
+    The last few tables are kept (runs of a sweep share theirs); their arrays are read-only.
+    """
     if model.field != "igrf":
         raise InputError(f"igrf_table needs the igrf field, found {model.field!r}")
-    coefficients = igrf_coefficients(model, orbit)
+    _check(model, orbit)
     dtau = 2.0 * np.pi / per_orbit
-    tau_end = float(t_end_s) * orbit.mean_motion_rad_s
-    intervals = max(1, math.ceil(tau_end / dtau))
+    intervals = max(1, math.ceil(float(t_end_s) * orbit.mean_motion_rad_s / dtau))
     if intervals > MAX_TABLE_INTERVALS:
         raise InputError(f"the IGRF table of this run would need {intervals} intervals; expected at most "
                          f"{MAX_TABLE_INTERVALS} ({MAX_TABLE_INTERVALS // per_orbit} orbits): shorten the run")
+    return _cached_table(model, orbit, intervals, per_orbit)
+
+
+@lru_cache(maxsize=4)
+def _cached_table(model: FieldModel, orbit: Orbit, intervals: int, per_orbit: int) -> FieldTable:
+    coefficients = igrf_coefficients(model, orbit)
+    dtau = 2.0 * np.pi / per_orbit
     d = _grid_series(model, orbit, coefficients, per_orbit, intervals + 1, 3)  # (4, J + 1, 3)
     scale = dtau ** np.arange(4)
     f0 = d[:, :-1, :] * scale[:, None, None]  # derivatives in s units
@@ -273,4 +298,6 @@ def igrf_table(model: FieldModel, orbit: Orbit, t_end_s: float, per_orbit: int =
     # the end conditions sum_j perm(j, r) c_j = f1_r; subtract the low coefficients' share, solve for c_4..c_7
     rhs = np.stack([f1[r] - sum(math.perm(j, r) * low[..., j] for j in range(r, 4)) for r in range(4)], axis=-1)
     high = rhs @ _HERMITE_HIGH.T
-    return FieldTable(0.0, dtau, np.ascontiguousarray(np.concatenate([low, high], axis=-1)))
+    table = np.ascontiguousarray(np.concatenate([low, high], axis=-1))
+    table.flags.writeable = False
+    return FieldTable(0.0, dtau, table)

@@ -103,7 +103,7 @@ class PreparedMagnetics:
 
     def field_block(self) -> np.ndarray:
         """A block with the field and no magnet or rods, for evaluating the field of any run."""
-        return self.block if self.block.size else _block(self, np.zeros(3), (), 0, 1.0)
+        return _block(self, np.zeros(3), (), 0, 1.0)
 
 
 def _block(prep: Any, magnet_over_n2: np.ndarray, rods: Sequence[HysteresisRod], state_at: int,
@@ -236,7 +236,8 @@ def magnetics_history(prepared: PreparedMagnetics, y: np.ndarray, tau: np.ndarra
     field = np.empty((k, 3))
     b_active = np.empty((k, len(prepared.active)))
     h_active = np.empty((k, len(prepared.active)))
-    block = prepared.field_block()
+    # the run's own block when it has rod states (their B is read from y), else the field alone
+    block = prepared.block if prepared.exerts_torque else prepared.field_block()
     ext = np.concatenate([np.zeros(kernels.N_EXT), block])
     mr.magnetic_columns(y, tau, ext, kernels.N_EXT, field, b_active, h_active)
     b = np.empty((k, len(rods)))
