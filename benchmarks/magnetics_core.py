@@ -24,7 +24,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from core.magnetics import field as field_module  # noqa: E402
 from core.magnetics import hysteresis_rod, magnetic_field, magnetics  # noqa: E402
 from core.orbit import circular_orbit  # noqa: E402
-from core.simulation.nonlinear import simulate_nonlinear  # noqa: E402
+from core.simulation import nonlinear  # noqa: E402
 
 ORBIT = circular_orbit(altitude_m=600e3)
 INERTIA = np.array([0.025, 0.025, 0.005])
@@ -36,12 +36,20 @@ RODS = [hysteresis_rod(a, 7.5e-8, 12.0, 0.004, 0.027) for a in ([1, 0, 0], [1, 0
 
 
 def _run(mag, days, rtol):
+    """(total s, prepare s (IGRF table included), integrate s, history) of one run, the caches cleared."""
     t = np.linspace(0.0, days * 86400.0, int(days * 1440) + 1)
     field_module._cached_table.cache_clear()  # the table and the ppigrf samples count: end to end
     field_module._cached_coefficients.cache_clear()
     start = time.perf_counter()
-    h = simulate_nonlinear(INERTIA, ORBIT, ALPHA0, RATES0, t, rtol=rtol, magnetics=mag)
-    return time.perf_counter() - start, h
+    prep = nonlinear.prepare_run(INERTIA, ORBIT, ALPHA0, RATES0, t, "gravity_gradient", rtol, nonlinear.MAX_STEPS,
+                                 magnetics=mag)
+    prepared = time.perf_counter()
+    run = nonlinear.run_kernel(prep.params, prep.y0, prep.t * ORBIT.mean_motion_rad_s, prep.rtol, prep.max_steps,
+                               True, prep.ext)
+    integrated = time.perf_counter()
+    h = nonlinear.finish_history(prep, run)
+    end = time.perf_counter()
+    return end - start, prepared - start, integrated - prepared, h
 
 
 def main() -> None:
@@ -52,18 +60,19 @@ def main() -> None:
     args = parser.parse_args()
     _run(magnetics(IGRF, [0, 0, 0.3], RODS), 0.01, args.rtol)  # compile / load the cache, read the coefficients
 
-    best, h = min((_run(magnetics(IGRF, [0, 0, 0.3], RODS), args.days, args.rtol) for _ in range(args.repeats)),
-                  key=lambda r: r[0])
+    best, prep, integ, h = min((_run(magnetics(IGRF, [0, 0, 0.3], RODS), args.days, args.rtol)
+                                for _ in range(args.repeats)), key=lambda r: r[0])
     d = h.diagnostics
-    print(f"{args.days:g} days, magnet + 4 rods, IGRF, rtol {args.rtol:g}: {best:.2f} s in core "
-          f"({d['steps']} steps, {d['rejected_steps']} rejected, {d['nfev']} evaluations, success {h.success})")
+    print(f"{args.days:g} days, magnet + 4 rods, IGRF, rtol {args.rtol:g}: {best:.2f} s in core (inputs and IGRF "
+          f"table {prep:.2f} s, integration {integ:.2f} s; {d['steps']} steps, {d['rejected_steps']} rejected, "
+          f"{d['nfev']} evaluations, success {h.success})")
 
-    print("\nper step, one day, same rtol (best of the repeats):")
+    print("\nintegration alone, one day, same rtol (best of the repeats):")
     cases = {"plain rigid body": None, "magnet, aligned dipole": magnetics(DIPOLE, [0, 0, 0.3]),
              "magnet, IGRF table": magnetics(IGRF, [0, 0, 0.3]),
              "magnet + 4 rods, IGRF": magnetics(IGRF, [0, 0, 0.3], RODS)}
     for name, mag in cases.items():
-        best, h = min((_run(mag, 1.0, args.rtol) for _ in range(args.repeats)), key=lambda r: r[0])
+        _, _, best, h = min((_run(mag, 1.0, args.rtol) for _ in range(args.repeats)), key=lambda r: r[2])
         d = h.diagnostics
         attempts = d["steps"] + d["rejected_steps"]
         print(f"  {name:24s} {best * 1e3:8.1f} ms  {d['steps']:7d} steps {d['rejected_steps']:7d} rejected  "

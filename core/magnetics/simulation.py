@@ -17,7 +17,7 @@ the resolution of the samples). Zero-volume rods next to a magnet or real rods a
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -31,8 +31,8 @@ from core.magnetics.field import FieldModel, FieldTable, fourier_rows, igrf_tabl
 from core.magnetics.rods import HysteresisRod
 from core.orbit import Orbit
 
-__all__ = ["Magnetics", "MagneticsHistory", "PreparedMagnetics", "initial_rod_states", "magnetics",
-           "magnetics_history", "prepare_magnetics", "with_magnetics"]
+__all__ = ["MAX_RODS", "Magnetics", "MagneticsHistory", "PreparedMagnetics", "initial_rod_states", "magnetics",
+           "magnetics_history", "magnetics_in_principal_axes", "prepare_magnetics", "with_magnetics"]
 
 ROD_STATE_UNIT = 1.0
 """A rod state of 1 is B = Bs: the state is O(1) and the tolerance means for it what it means for the attitude."""
@@ -64,17 +64,32 @@ class Magnetics:
         return bool(np.any(self.magnet_a_m2 != 0.0)) or any(r.volume_m3 > 0.0 for r in self.rods)
 
 
+MAX_RODS = 64
+"""Most rods a run may carry (one state each)."""
+
+
 def magnetics(field: FieldModel, magnet_a_m2: npt.ArrayLike = (0.0, 0.0, 0.0),
               rods: Sequence[HysteresisRod] = ()) -> Magnetics:
-    """A Magnetics after checking its inputs (core.magnetics.magnetic_field, hysteresis_rod)."""
+    """A Magnetics after checking its inputs (core.magnetics.magnetic_field, hysteresis_rod; at most MAX_RODS rods)."""
     if not isinstance(field, FieldModel):
         raise InputError(f"field must be a core.magnetics.FieldModel (magnetic_field), found {type(field).__name__}")
     if isinstance(rods, (str, bytes)) or not isinstance(rods, Sequence):
         raise InputError(f"rods must be a sequence of core.magnetics.HysteresisRod, found {rods!r}")
+    if len(rods) > MAX_RODS:
+        raise InputError(f"rods: expected at most {MAX_RODS} rods, found {len(rods)}")
     for i, r in enumerate(rods):
         if not isinstance(r, HysteresisRod):
             raise InputError(f"rods[{i}] must be a core.magnetics.HysteresisRod, found {type(r).__name__}")
     return Magnetics(field, finite_array(magnet_a_m2, "magnet_a_m2", shape=(3,)), tuple(rods))
+
+
+def magnetics_in_principal_axes(spec: Magnetics, dcm_body_from_given: npt.ArrayLike) -> Magnetics:
+    """The magnet's dipole and the rods' axes given in structure axes G turned into principal axes P:
+    v_P = D v_G with D = dcm_body_from_given (core.body.body_axes), as core.disturbances.models.in_principal_axes."""
+    from core.body.body_axes import vectors_to_principal
+
+    rods = tuple(replace(r, axis=vectors_to_principal(r.axis, dcm_body_from_given)) for r in spec.rods)
+    return replace(spec, magnet_a_m2=vectors_to_principal(spec.magnet_a_m2, dcm_body_from_given), rods=rods)
 
 
 @dataclass(frozen=True)

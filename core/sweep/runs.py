@@ -29,7 +29,7 @@ from core.disturbances.models import in_principal_axes
 from core.errors import InputError
 from core.gyrostat.model import check_damper, damper_in_principal_axes, gyrostat_linear_model
 from core.magnetics.settling import SETTLING_TARGETS, metrics_from_history
-from core.magnetics.simulation import Magnetics
+from core.magnetics.simulation import Magnetics, magnetics_in_principal_axes
 from core.orbit import Orbit
 from core.simulation.inputs import DEFAULT_RTOL, sample_times
 from core.simulation.nonlinear import (
@@ -162,7 +162,7 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
     run_wall_s : float or None  Wall-clock budget of each run (s; None: none). A run that uses it
         up is an error row with the integrator's message, and the chunk goes on with the next.
     magnetics : core.magnetics.Magnetics, a sequence of M of them (one per row), or None  Field,
-        magnet and rods of the runs (vectors in principal axes).
+        magnet and rods of the runs (body vectors in principal axes, or in the given axes with body_axes given).
     settle_target : 'lvlh' or 'field'  What ``settled`` and ``settling_time_s`` measure: the rotation
         from LVLH, or (with magnetics) the magnet's angle from the field line
         (core.magnetics.settling; the runs then keep their samples to measure it).
@@ -213,6 +213,7 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
                 wheel = row[k + 6:k + 9]
                 row_damper = damper_with_coefficient(damper, float(row[k + 9]))
             row_disturbances = disturbances
+            row_magnetics = magnetics if magnetics is None or isinstance(magnetics, Magnetics) else magnetics[i]
             if given:
                 d = axes.dcm_body_from_given
                 alpha0, rates = rates_to_principal(alpha0, rates, d)
@@ -222,7 +223,8 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
                 wheel = None if wheel is None else vectors_to_principal(wheel, d)
                 row_damper = damper_in_principal_axes(row_damper, d)
                 row_disturbances = tuple(in_principal_axes(x, d) for x in disturbances)
-            row_magnetics = magnetics if magnetics is None or isinstance(magnetics, Magnetics) else magnetics[i]
+                if row_magnetics is not None:
+                    row_magnetics = magnetics_in_principal_axes(row_magnetics, d)
             prep = prepare_run(moments, orbit, alpha0, rates, t, "gravity_gradient", rtol, max_steps, wheel,
                                row_damper, row_disturbances, run_wall_s, row_magnetics)
         except InputError as exc:

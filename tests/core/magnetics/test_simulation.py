@@ -191,3 +191,14 @@ def test_magnetics_needs_a_circular_orbit():
                                          "eccentricity 0, found 0.1"):
         simulate_nonlinear(CUBESAT, eccentric_orbit(eccentricity=0.1, perigee_altitude_m=500e3), ALPHA0, RATES0,
                            [0.0, 10.0], magnetics=magnetics(DIPOLE, [0, 0, 0.1]))
+
+
+def test_magnetics_in_principal_axes_turns_the_magnet_and_the_rods():
+    from core.magnetics.simulation import MAX_RODS, magnetics_in_principal_axes
+
+    d = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # v_P = D v_G
+    turned = magnetics_in_principal_axes(magnetics(DIPOLE, [0.1, 0.0, 0.2], [ROD_X]), d)
+    assert np.allclose(turned.magnet_a_m2, [0.0, -0.1, 0.2]) and np.allclose(turned.rods[0].axis, [0.0, -1.0, 0.0])
+    assert turned.rods[0].coercivity_a_m == ROD_X.coercivity_a_m
+    with pytest.raises(InputError, match=f"rods: expected at most {MAX_RODS} rods, found {MAX_RODS + 1}"):
+        magnetics(DIPOLE, [0, 0, 0], [ROD_X] * (MAX_RODS + 1))
