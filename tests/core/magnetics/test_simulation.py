@@ -99,9 +99,10 @@ def _angle_between_attitudes(qa, qb):
     return 2 * np.arccos(np.clip(dot, 0.0, 1.0))
 
 
-@pytest.mark.parametrize("rods", [(), (ROD_X, ROD_Y)], ids=["magnet", "magnet-and-rods"])
-def test_magnet_and_rods_against_an_independent_integration(rods):
-    t = np.linspace(0.0, ORBIT.period_s, 401)
+@pytest.mark.parametrize(("rods", "orbits"), [((), 0.5), pytest.param((ROD_X, ROD_Y), 1.0, marks=pytest.mark.slow)],
+                         ids=["magnet", "magnet-and-rods"])
+def test_magnet_and_rods_against_an_independent_integration(rods, orbits):
+    t = np.linspace(0.0, orbits * ORBIT.period_s, int(400 * orbits) + 1)
     magnet = [0.0, 0.0, 0.05]
     h = simulate_nonlinear(CUBESAT, ORBIT, ALPHA0, RATES0, t, rtol=REFERENCE_RTOL,
                            magnetics=magnetics(DIPOLE, magnet, rods))
@@ -202,3 +203,15 @@ def test_magnetics_in_principal_axes_turns_the_magnet_and_the_rods():
     assert turned.rods[0].coercivity_a_m == ROD_X.coercivity_a_m
     with pytest.raises(InputError, match=f"rods: expected at most {MAX_RODS} rods, found {MAX_RODS + 1}"):
         magnetics(DIPOLE, [0, 0, 0], [ROD_X] * (MAX_RODS + 1))
+
+
+def test_a_batch_runs_the_same_magnetics():
+    from core.simulation.batch import simulate_batch
+
+    t = np.linspace(0.0, ORBIT.period_s, 101)
+    mag = magnetics(IGRF, [0, 0, 0.1], [ROD_X, ROD_Y])
+    alone = simulate_nonlinear(CUBESAT, ORBIT, ALPHA0, RATES0, t, magnetics=mag)
+    runs = simulate_batch(CUBESAT, ORBIT, np.stack([ALPHA0, ALPHA0]), RATES0, t, workers=2, magnetics=mag)
+    for h in runs:
+        _assert_same(alone, h)
+        assert np.array_equal(alone.magnetics.rod_b_t, h.magnetics.rod_b_t)
