@@ -35,3 +35,7 @@ class MassModelError(InputError):
 
 class NotTriaxialError(InputError):
     """Two principal moments are equal: the equilibria of a gyrostat are not isolated (core.gyrostat.equilibria)."""
+
+
+class UnboundedScaleError(InputError):
+    """The temporal interpretation needs bounded ensemble distributions; a normal scale has none."""

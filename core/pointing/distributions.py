@@ -1,0 +1,458 @@
+"""Quantiles of |sum of sources| for the ECSS advanced method, on a grid, without a normal approximation.
+
+A term is one source's part of a scalar (d = 1) or planar (d = 2, the line of sight) error,
+
+    f [ bias + sum_k Re(a_k e^{i k theta}) ] + f Z,    theta = n t uniform over the orbit,
+
+f its ensemble factor (core.pointing.sources: uniform, normal, or 1), Z Gaussian noise of covariance
+``covariance``; a term is deterministic (bias and harmonics) or noise, not both. The terms are independent
+of each other except through theta: every orbit harmonic is phase-locked to the orbit, so the harmonics of
+all sources are one periodic function of theta (its time distribution: the arcsine law for one sinusoid),
+not independent random phases.
+
+The distribution of the sum is built on a grid of cells (1-D: GRID_1D cells, 2-D: GRID_2D^2) as the
+convolution (FFT) of independent components, each discretised mass-preservingly:
+
+* the time group, the unscaled deterministic terms plus every scaled term that varies in time: their sum at
+  TIME_SAMPLES equally spaced theta (or, with scaled periodic terms, at LATTICE_POINTS nodes of a
+  deterministic Kronecker lattice in (theta, u), f = F^-1(u)), linearly binned onto the cell nodes;
+* a scaled bias f b: exact cell masses of a uniform or a normal (1-D) or nodes along its segment (2-D);
+* unscaled noise: exact Gaussian cell masses (erf differences; in 2-D on axes along its principal axes);
+* scaled noise: a mixture over Gauss nodes of f of Gaussians (1-D exact masses, 2-D its characteristic function).
+
+The quantile of |X| (or |X| in the plane) is read from the cumulative masses, each cell's mass spread over
+its width. Interpretations: ``mixed`` pools theta, f and Z; ``temporal`` takes the worst corner of the box of
+bounded factors (each member's distribution over theta and Z); ``ensemble`` the worst instant theta (the
+distribution over f and Z at that instant), searched on samples and refined by golden sections.
+"""
+
+import functools
+import itertools
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from scipy.special import ndtr, roots_hermitenorm, roots_legendre
+
+from core._records import frozen_dataclass
+
+GRID_1D = 16384
+"""Cells of the 1-D grid: the quantile's discretisation error is ~(2 L / GRID_1D)^2 / L relative (L the support)."""
+GRID_2D = 256
+"""Cells per side of the 2-D grid (line of sight)."""
+TIME_SAMPLES = 8192
+"""theta samples per orbit of the unscaled periodic part: 264 per period of the highest orbit harmonic (31)."""
+LATTICE_POINTS = 32768
+"""(theta, u) nodes when scaled sources vary in time."""
+TAIL_SIGMAS = 9.0
+"""Gaussian support kept on the grid (std): the mass beyond is 2e-19."""
+SCALE_NODES = 24
+"""Gauss nodes in f of a scaled noise's mixture (smooth integrand: exact to ~1e-12)."""
+SEARCH_SAMPLES = 1024
+"""theta samples where the ensemble interpretation screens for the worst instant."""
+CANDIDATES = 4
+"""Worst-instant or worst-member candidates evaluated exactly after the screening."""
+GOLDEN_STEPS = 18
+"""Golden-section steps refining the worst instant within +-1 screening sample (1.6e-4 of it)."""
+MAX_CORNERS_ENUMERATED = 12
+"""Temporal: up to this many scaled terms every corner of the box of factors is screened; more, a greedy ascent."""
+
+
+@frozen_dataclass
+class Term:
+    """One source's part of the error (rad): see the module docstring.
+
+    bias : (d,)  harmonics : (K,) ints >= 1  amplitudes : (K, d) complex  covariance : (d, d)  scale : or None.
+    """
+
+    name: str
+    bias: np.ndarray
+    harmonics: np.ndarray
+    amplitudes: np.ndarray
+    covariance: np.ndarray
+    scale: Any = None
+
+    def values(self, theta: np.ndarray) -> np.ndarray:
+        """bias + sum_k Re(a_k e^{i k theta}) at theta (N,): (N, d) (rad)."""
+        out = np.broadcast_to(self.bias, (theta.size, self.bias.size)).copy()
+        if self.harmonics.size:
+            out += (np.exp(1j * np.outer(theta, self.harmonics)) @ self.amplitudes).real
+        return out
+
+    @property
+    def periodic(self) -> bool:
+        return bool(self.harmonics.size) and bool(np.any(self.amplitudes))
+
+    @property
+    def deterministic(self) -> bool:
+        return self.periodic or bool(np.any(self.bias))
+
+    @property
+    def noisy(self) -> bool:
+        return bool(np.any(self.covariance))
+
+
+def _spread(scale):
+    return scale is not None and (scale.kind == "normal" and scale.std > 0 or scale.kind == "uniform"
+                                  and scale.high > scale.low)
+
+
+def _fixed(term):
+    """A term whose factor has no spread, with that factor applied (f = 1 for no scale)."""
+    s = term.scale
+    if s is None:
+        return term
+    f = s.mean
+    return Term(term.name, f * term.bias, term.harmonics, f * term.amplitudes, f * f * term.covariance, None)
+
+
+def _max_abs(scale):
+    if scale.kind == "uniform":
+        return max(abs(scale.low), abs(scale.high))
+    return abs(scale.mean) + TAIL_SIGMAS * scale.std
+
+
+def _scale_nodes(scale):
+    """(f nodes, weights) integrating smooth functions of f against its distribution."""
+    if scale.kind == "uniform":
+        x, w = roots_legendre(SCALE_NODES)
+        return scale.mean + 0.5 * (scale.high - scale.low) * x, 0.5 * w
+    x, w = roots_hermitenorm(SCALE_NODES)
+    return scale.mean + scale.std * x, w / math.sqrt(2.0 * math.pi)
+
+
+class _Grid:
+    """Cells of width h centred on x = i h, i in [-n/2, n/2) per axis, stored circularly (index i mod n)."""
+
+    def __init__(self, dim, half_width, n):
+        self.dim, self.n = dim, n
+        self.h = 2.0 * half_width / n
+        self.shape = (n,) * dim
+        self.idx = np.arange(-(n // 2), n // 2)
+
+    def bin(self, points, weights):
+        """Linear (1-D) or bilinear (2-D) binning of atoms (M, d) with weights (M,): mean-preserving."""
+        u = points / self.h
+        i0 = np.floor(u)
+        fr = u - i0
+        i0 = i0.astype(np.int64)
+        n = self.n
+        if self.dim == 1:
+            j = i0[:, 0] % n
+            w1 = weights * fr[:, 0]
+            out = np.bincount(j, weights - w1, minlength=n) + np.bincount((j + 1) % n, w1, minlength=n)
+            return out
+        out = np.zeros(n * n)
+        for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
+            wx = fr[:, 0] if dx else 1.0 - fr[:, 0]
+            wy = fr[:, 1] if dy else 1.0 - fr[:, 1]
+            flat = ((i0[:, 0] + dx) % n) * n + (i0[:, 1] + dy) % n
+            out += np.bincount(flat, weights * wx * wy, minlength=n * n)
+        return out.reshape(self.shape)
+
+    def place(self, masses_natural):
+        """1-D masses in natural order (i = -n/2 .. n/2 - 1) into circular storage."""
+        return np.roll(masses_natural, -(self.n // 2))
+
+    def cell_masses(self, cdf):
+        """Masses of the cells [x_i - h/2, x_i + h/2] of a 1-D distribution given by its CDF (circular)."""
+        edges = (np.append(self.idx, self.n // 2) - 0.5) * self.h
+        return self.place(np.diff(cdf(edges)))
+
+    def spectrum(self, masses):
+        return np.fft.rfftn(masses)
+
+    def frequencies(self):
+        """Angular frequencies (rad per rad of error) of the rfftn bins, per axis."""
+        full = 2.0 * np.pi * np.fft.fftfreq(self.n, d=self.h)
+        half = 2.0 * np.pi * np.fft.rfftfreq(self.n, d=self.h)
+        return (half,) if self.dim == 1 else np.meshgrid(full, half, indexing="ij")
+
+    def masses(self, spectrum):
+        m = np.fft.irfftn(spectrum, s=self.shape)
+        m = np.clip(m, 0.0, None)
+        total = float(m.sum())
+        return m / total if total > 0 else m
+
+    def quantile_abs(self, masses, p):
+        """p-quantile of |X| (1-D) or of the norm of X (2-D) from the cell masses."""
+        if self.dim == 1:
+            nat = np.roll(masses, self.n // 2)  # natural order, index n/2 is x = 0
+            c = self.n // 2
+            folded = np.empty(c + 1)
+            folded[0] = nat[c]
+            folded[1:c] = nat[c + 1:] + nat[c - 1:0:-1]
+            folded[c] = nat[0]
+            step = self.h
+            first = 0.5 * self.h
+        else:
+            lo, frac = _radial_bins(self.n)
+            flat = masses.reshape(-1)
+            size = int(lo.max()) + 2
+            folded = (np.bincount(lo, flat * (1.0 - frac), minlength=size)
+                      + np.bincount(lo + 1, flat * frac, minlength=size))
+            step = 0.5 * self.h  # radial nodes every h / 2
+            first = 0.25 * self.h
+        cum = np.cumsum(folded)
+        k = int(np.searchsorted(cum, p * cum[-1]))
+        k = min(k, cum.size - 1)
+        below = cum[k - 1] if k else 0.0
+        lo_edge = 0.0 if k == 0 else first + (k - 1) * step
+        hi_edge = first + k * step
+        frac_k = 0.0 if folded[k] <= 0 else (p * cum[-1] - below) / folded[k]
+        return lo_edge + min(max(frac_k, 0.0), 1.0) * (hi_edge - lo_edge)
+
+
+@functools.lru_cache(maxsize=4)
+def _radial_bins(n):
+    """Radial node (every h / 2) below each 2-D cell centre and the linear-binning fraction, circular order."""
+    i = np.fft.ifftshift(np.arange(-(n // 2), n // 2))
+    r = np.hypot(i[:, None], i[None, :]).reshape(-1) * 2.0
+    lo = np.floor(r).astype(np.int64)
+    return lo, r - lo
+
+
+def _gaussian_1d(grid, sigma):
+    if sigma <= 0.0:
+        return grid.place(np.where(grid.idx == 0, 1.0, 0.0))
+    return grid.cell_masses(lambda x: ndtr(x / sigma))
+
+
+def _line_1d(grid, v, scale):
+    """Cell masses of f v for a scalar v (1-D)."""
+    if scale.kind == "uniform":
+        a, b = sorted((v * scale.low, v * scale.high))
+        if b - a <= 1e-9 * grid.h:
+            return grid.bin(np.array([[0.5 * (a + b)]]), np.ones(1))
+        return grid.cell_masses(lambda x: np.clip((x - a) / (b - a), 0.0, 1.0))
+    m, s = v * scale.mean, abs(v) * scale.std
+    if s <= 1e-9 * grid.h:
+        return grid.bin(np.array([[m]]), np.ones(1))
+    return grid.cell_masses(lambda x: ndtr((x - m) / s))
+
+
+def _line_2d(grid, v, scale):
+    """Masses of f v for a planar v: nodes at the factor's quantiles (2 n of them) along the segment."""
+    q = 2 * grid.n
+    f = scale.ppf((np.arange(q) + 0.5) / q)
+    return grid.bin(f[:, None] * v[None, :], np.full(q, 1.0 / q))
+
+
+def _noise_spectrum(grid, cov0, scaled_noise):
+    """Spectrum of the unscaled Gaussian (principal axes along the grid's in 2-D) times the scaled mixtures."""
+    if grid.dim == 1:
+        spec = grid.spectrum(_gaussian_1d(grid, math.sqrt(max(float(cov0[0, 0]), 0.0))))
+        for cov, scale in scaled_noise:
+            f, w = _scale_nodes(scale)
+            sig = math.sqrt(max(float(cov[0, 0]), 0.0))
+            mix = sum(wi * _gaussian_1d(grid, abs(fi) * sig) for fi, wi in zip(f, w, strict=True))
+            spec = spec * grid.spectrum(mix)
+        return spec
+    g = [_gaussian_1d(_Grid(1, grid.h * grid.n / 2.0, grid.n), math.sqrt(max(float(cov0[i, i]), 0.0)))
+         for i in range(2)]
+    spec = grid.spectrum(np.outer(g[0], g[1]))
+    if scaled_noise:
+        wx, wy = grid.frequencies()
+        for cov, scale in scaled_noise:
+            f, w = _scale_nodes(scale)
+            quad = cov[0, 0] * wx * wx + 2.0 * cov[0, 1] * wx * wy + cov[1, 1] * wy * wy
+            spec = spec * sum(wi * np.exp(-0.5 * fi * fi * quad) for fi, wi in zip(f, w, strict=True))
+    return spec
+
+
+def _kronecker(count, dims):
+    """Deterministic low-discrepancy points in (0, 1)^dims: frac(1/2 + i alpha), alpha from the generalised
+    golden ratio (Roberts' R sequence)."""
+    phi = 2.0
+    for _ in range(60):
+        phi = (1.0 + phi) ** (1.0 / (dims + 2))
+    alpha = np.array([phi ** -(j + 2) for j in range(dims)]) % 1.0
+    return (0.5 + np.outer(np.arange(count), alpha)) % 1.0
+
+
+def _norms(x):
+    return np.abs(x[:, 0]) if x.shape[1] == 1 else np.hypot(x[:, 0], x[:, 1])
+
+
+class _Problem:
+    """The terms sorted into the components of the module docstring."""
+
+    def __init__(self, terms, dim):
+        self.dim = dim
+        terms = [t if _spread(t.scale) else _fixed(t) for t in terms]
+        if dim == 2:  # turn the plane so that the unscaled noise's principal axes lie along the grid's
+            cov0 = sum((t.covariance for t in terms if t.scale is None), np.zeros((2, 2)))
+            _, rot = np.linalg.eigh(cov0)
+            terms = [Term(t.name, rot.T @ t.bias, t.harmonics, t.amplitudes @ rot, rot.T @ t.covariance @ rot,
+                          t.scale) for t in terms]
+        self.fixed = [t for t in terms if t.scale is None and t.deterministic]
+        self.cov0 = sum((t.covariance for t in terms if t.scale is None), np.zeros((dim, dim)))
+        self.scaled_noise = [(t.covariance, t.scale) for t in terms if t.scale is not None and t.noisy]
+        self.biases = [t for t in terms if t.scale is not None and t.deterministic and not t.periodic]
+        self.coupled = [t for t in terms if t.scale is not None and t.periodic]
+
+    def fixed_values(self, theta):
+        out = np.zeros((theta.size, self.dim))
+        for t in self.fixed:
+            out += t.values(theta)
+        return out
+
+    def noise_extent(self, cov0=None):
+        cov0 = self.cov0 if cov0 is None else cov0
+        e = TAIL_SIGMAS * math.sqrt(max(float(np.max(np.linalg.eigvalsh(cov0))), 0.0))
+        for cov, scale in self.scaled_noise:
+            e += TAIL_SIGMAS * math.sqrt(max(float(np.max(np.linalg.eigvalsh(cov))), 0.0)) * _max_abs(scale)
+        return e
+
+    def grid(self, extent):
+        n = GRID_1D if self.dim == 1 else GRID_2D
+        return _Grid(self.dim, 1.02 * extent + 1e-300, n)
+
+    def line(self, grid, v, scale):
+        return _line_1d(grid, float(v[0]), scale) if self.dim == 1 else _line_2d(grid, v, scale)
+
+
+def quantile(terms: Sequence[Term], probability: float, interpretation: str = "mixed") -> float:
+    """The p-quantile of |sum of terms| (rad) under the interpretation (mixed, temporal or ensemble).
+
+    Temporal needs bounded factors (uniform or none); the caller refuses normal ones with a message.
+    """
+    if not terms:
+        return 0.0
+    prob = _Problem(terms, int(terms[0].bias.size))
+    if interpretation == "mixed":
+        return _mixed(prob, probability)
+    if interpretation == "temporal":
+        return _temporal(prob, probability)
+    return _ensemble(prob, probability)
+
+
+def _mixed(prob, p):
+    if prob.coupled:
+        pts = _kronecker(LATTICE_POINTS, len(prob.coupled))
+        theta = 2.0 * np.pi * np.arange(LATTICE_POINTS) / LATTICE_POINTS
+        x = prob.fixed_values(theta)
+        for j, t in enumerate(prob.coupled):
+            x += t.scale.ppf(pts[:, j])[:, None] * t.values(theta)
+    else:
+        theta = 2.0 * np.pi * np.arange(TIME_SAMPLES) / TIME_SAMPLES
+        x = prob.fixed_values(theta)
+    extent = float(np.max(_norms(x))) + prob.noise_extent()
+    extent += sum(float(np.linalg.norm(t.bias)) * _max_abs(t.scale) for t in prob.biases)
+    if extent <= 0.0:
+        return 0.0
+    grid = prob.grid(extent)
+    spec = grid.spectrum(grid.bin(x, np.full(x.shape[0], 1.0 / x.shape[0])))
+    for t in prob.biases:
+        spec = spec * grid.spectrum(prob.line(grid, t.bias, t.scale))
+    spec = spec * _noise_spectrum(grid, prob.cov0, prob.scaled_noise)
+    return grid.quantile_abs(grid.masses(spec), p)
+
+
+def _temporal(prob, p):
+    scaled = prob.biases + prob.coupled
+    cov = prob.cov0 + sum((c * _max_abs(s) ** 2 for c, s in prob.scaled_noise), np.zeros((prob.dim, prob.dim)))
+    theta = 2.0 * np.pi * np.arange(TIME_SAMPLES) / TIME_SAMPLES
+    base = prob.fixed_values(theta)
+    parts = [t.values(theta) for t in scaled]
+    sigma = math.sqrt(max(float(np.trace(cov)), 0.0))
+    coarse = slice(None, None, TIME_SAMPLES // SEARCH_SAMPLES)
+    nodes = [(t.scale.low, t.scale.high) for t in scaled]
+
+    def proxy(corners):  # the quantile over theta of |e| + n sigma, for many corners at once (cheap screening)
+        x = base[coarse, None, :] + sum(np.asarray(c)[None, :, None] * v[coarse, None, :]
+                                        for c, v in zip(np.asarray(corners).T, parts, strict=True))
+        return np.quantile(np.linalg.norm(x, axis=2), p, axis=0) + 3.0 * sigma
+
+    if not scaled:
+        corners = [()]
+    elif len(scaled) <= MAX_CORNERS_ENUMERATED:
+        every = np.array(list(itertools.product(*nodes)))
+        order = np.argsort(-proxy(every), kind="stable")
+        corners = [tuple(every[i]) for i in order[:CANDIDATES]]
+    else:  # greedy: flip one factor to its other bound while the screening value grows
+        best = [max(n, key=abs) for n in nodes]
+        value = float(proxy([best])[0])
+        for _ in range(2 * len(nodes)):
+            trials = [best[:j] + [nodes[j][1] if best[j] == nodes[j][0] else nodes[j][0]] + best[j + 1:]
+                      for j in range(len(nodes))]
+            vals = proxy(trials)
+            j = int(np.argmax(vals))
+            if vals[j] <= value:
+                break
+            best, value = trials[j], float(vals[j])
+        corners = [tuple(best)]
+    result = 0.0
+    for c in corners:
+        x = base + sum((f * v for f, v in zip(c, parts, strict=True)), np.zeros_like(base))
+        extent = float(np.max(_norms(x))) + prob.noise_extent(cov)
+        if extent <= 0.0:
+            continue
+        grid = prob.grid(extent)
+        spec = grid.spectrum(grid.bin(x, np.full(x.shape[0], 1.0 / x.shape[0])))
+        spec = spec * _noise_spectrum(grid, cov, [])
+        result = max(result, grid.quantile_abs(grid.masses(spec), p))
+    return result
+
+
+def _moments_at(prob, theta):
+    """Mean (N, d) and total variance (N,) of the error at instants theta over f and the noise (screening)."""
+    mean = prob.fixed_values(theta)
+    var = np.full(theta.size, float(np.trace(prob.cov0)))
+    for t in prob.biases + prob.coupled:
+        v = t.values(theta)
+        mean += t.scale.mean * v
+        var += t.scale.variance * np.sum(v * v, axis=1)
+    for cov, scale in prob.scaled_noise:
+        var += scale.second_moment * float(np.trace(cov))
+    return mean, var
+
+
+def _ensemble(prob, p):
+    theta = 2.0 * np.pi * np.arange(SEARCH_SAMPLES) / SEARCH_SAMPLES
+    fixed = prob.fixed_values(theta)
+    extent = float(np.max(_norms(fixed))) + prob.noise_extent()
+    extent += sum(float(np.linalg.norm(t.bias)) * _max_abs(t.scale) for t in prob.biases)
+    extent += sum(float(np.max(_norms(t.values(theta)))) * _max_abs(t.scale) for t in prob.coupled)
+    if extent <= 0.0:
+        return 0.0
+    # the grid must hold the worst instant between samples too: the periodic parts' peaks are refined below
+    grid = prob.grid(1.01 * extent)
+    still = _noise_spectrum(grid, prob.cov0, prob.scaled_noise)
+    for t in prob.biases:
+        still = still * grid.spectrum(prob.line(grid, t.bias, t.scale))
+
+    def at(th):
+        th_a = np.array([th])
+        spec = still * grid.spectrum(grid.bin(prob.fixed_values(th_a), np.ones(1)))
+        for t in prob.coupled:
+            spec = spec * grid.spectrum(prob.line(grid, t.values(th_a)[0], t.scale))
+        return grid.quantile_abs(grid.masses(spec), p)
+
+    if not (prob.coupled or any(t.periodic for t in prob.fixed)):
+        return at(0.0)
+    mean, var = _moments_at(prob, theta)
+    score = _norms(mean) + 3.0 * np.sqrt(var)
+    peaks = np.flatnonzero((score >= np.roll(score, 1)) & (score >= np.roll(score, -1)))
+    peaks = peaks[np.argsort(-score[peaks], kind="stable")][:CANDIDATES]
+    step = 2.0 * np.pi / SEARCH_SAMPLES
+    best_theta, best = 0.0, -1.0
+    for j in peaks:
+        v = at(theta[j])
+        if v > best:
+            best_theta, best = float(theta[j]), v
+    lo, hi = best_theta - step, best_theta + step
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = hi - g * (hi - lo), lo + g * (hi - lo)
+    fa, fb = at(a), at(b)
+    for _ in range(GOLDEN_STEPS):
+        if fa >= fb:
+            hi, b, fb = b, a, fa
+            a = hi - g * (hi - lo)
+            fa = at(a)
+        else:
+            lo, a, fa = a, b, fb
+            b = lo + g * (hi - lo)
+            fb = at(b)
+    return max(best, fa, fb)
