@@ -53,8 +53,13 @@ SEARCH_SAMPLES = 1024
 """theta samples where the ensemble interpretation screens for the worst instant."""
 CANDIDATES = 4
 """Worst-instant or worst-member candidates evaluated exactly after the screening."""
-GOLDEN_STEPS = 18
-"""Golden-section steps refining the worst instant within +-1 screening sample (1.6e-4 of it)."""
+GOLDEN_STEPS = 20
+"""Golden-section steps refining the worst instant within +-4 screening samples (to 1e-4 of a sample)."""
+SEARCH_REACH = 16
+"""The ensemble search evaluates the quantile every 4 samples within +-SEARCH_REACH samples of each screening peak."""
+SEARCH_GRID_1D = 2048
+SEARCH_GRID_2D = 128
+"""Coarser grids locate the worst instant (where the quantile is flat); the finest grid gives its value."""
 MAX_CORNERS_ENUMERATED = 12
 """Temporal: up to this many scaled terms every corner of the box of factors is screened; more, a greedy ascent."""
 
@@ -170,7 +175,7 @@ class _Grid:
         return (half,) if self.dim == 1 else np.meshgrid(full, half, indexing="ij")
 
     def masses(self, spectrum):
-        m = np.fft.irfftn(spectrum, s=self.shape)
+        m = np.fft.irfftn(spectrum, s=self.shape, axes=tuple(range(self.dim)))
         m = np.clip(m, 0.0, None)
         total = float(m.sum())
         return m / total if total > 0 else m
@@ -271,6 +276,11 @@ def _kronecker(count, dims):
     return (0.5 + np.outer(np.arange(count), alpha)) % 1.0
 
 
+def _sample_quantile(values, p):
+    """p-quantile of equally weighted nodes, linearly interpolated between order statistics."""
+    return float(np.quantile(values, p)) if values.size else 0.0
+
+
 def _norms(x):
     return np.abs(x[:, 0]) if x.shape[1] == 1 else np.hypot(x[:, 0], x[:, 1])
 
@@ -291,6 +301,11 @@ class _Problem:
         self.scaled_noise = [(t.covariance, t.scale) for t in terms if t.scale is not None and t.noisy]
         self.biases = [t for t in terms if t.scale is not None and t.deterministic and not t.periodic]
         self.coupled = [t for t in terms if t.scale is not None and t.periodic]
+
+    @property
+    def only_atoms(self):
+        """No noise and no scaled bias: the distribution is that of the time group's nodes alone."""
+        return not (np.any(self.cov0) or self.scaled_noise or self.biases)
 
     def fixed_values(self, theta):
         out = np.zeros((theta.size, self.dim))
@@ -338,6 +353,8 @@ def _mixed(prob, p):
     else:
         theta = 2.0 * np.pi * np.arange(TIME_SAMPLES) / TIME_SAMPLES
         x = prob.fixed_values(theta)
+    if prob.only_atoms:
+        return _sample_quantile(_norms(x), p)
     extent = float(np.max(_norms(x))) + prob.noise_extent()
     extent += sum(float(np.linalg.norm(t.bias)) * _max_abs(t.scale) for t in prob.biases)
     if extent <= 0.0:
@@ -386,6 +403,9 @@ def _temporal(prob, p):
     result = 0.0
     for c in corners:
         x = base + sum((f * v for f, v in zip(c, parts, strict=True)), np.zeros_like(base))
+        if not np.any(cov):  # no noise: the member's distribution is the time distribution of its samples
+            result = max(result, _sample_quantile(_norms(x), p))
+            continue
         extent = float(np.max(_norms(x))) + prob.noise_extent(cov)
         if extent <= 0.0:
             continue
@@ -417,42 +437,48 @@ def _ensemble(prob, p):
     extent += sum(float(np.max(_norms(t.values(theta)))) * _max_abs(t.scale) for t in prob.coupled)
     if extent <= 0.0:
         return 0.0
-    # the grid must hold the worst instant between samples too: the periodic parts' peaks are refined below
-    grid = prob.grid(1.01 * extent)
-    still = _noise_spectrum(grid, prob.cov0, prob.scaled_noise)
-    for t in prob.biases:
-        still = still * grid.spectrum(prob.line(grid, t.bias, t.scale))
 
-    def at(th):
-        th_a = np.array([th])
-        spec = still * grid.spectrum(grid.bin(prob.fixed_values(th_a), np.ones(1)))
-        for t in prob.coupled:
-            spec = spec * grid.spectrum(prob.line(grid, t.values(th_a)[0], t.scale))
-        return grid.quantile_abs(grid.masses(spec), p)
+    def evaluator(grid):
+        still = _noise_spectrum(grid, prob.cov0, prob.scaled_noise)
+        for t in prob.biases:
+            still = still * grid.spectrum(prob.line(grid, t.bias, t.scale))
 
+        def at(th):
+            th_a = np.array([th])
+            spec = still * grid.spectrum(grid.bin(prob.fixed_values(th_a), np.ones(1)))
+            for t in prob.coupled:
+                spec = spec * grid.spectrum(prob.line(grid, t.values(th_a)[0], t.scale))
+            return grid.quantile_abs(grid.masses(spec), p)
+
+        return at
+
+    # the grid must hold the worst instant between samples too (1 % beyond the sampled extent)
+    fine = evaluator(prob.grid(1.01 * extent))
     if not (prob.coupled or any(t.periodic for t in prob.fixed)):
-        return at(0.0)
+        return fine(0.0)
+    n = SEARCH_GRID_1D if prob.dim == 1 else SEARCH_GRID_2D
+    coarse = evaluator(_Grid(prob.dim, 1.02 * 1.01 * extent, n))
     mean, var = _moments_at(prob, theta)
     score = _norms(mean) + 3.0 * np.sqrt(var)
     peaks = np.flatnonzero((score >= np.roll(score, 1)) & (score >= np.roll(score, -1)))
     peaks = peaks[np.argsort(-score[peaks], kind="stable")][:CANDIDATES]
     step = 2.0 * np.pi / SEARCH_SAMPLES
-    best_theta, best = 0.0, -1.0
-    for j in peaks:
-        v = at(theta[j])
-        if v > best:
-            best_theta, best = float(theta[j]), v
-    lo, hi = best_theta - step, best_theta + step
+    # the screening score's peak is near, not at, the quantile's: exact (coarse-grid) values around each
+    tried = {float(theta[j] + o * step): 0.0 for j in peaks for o in range(-SEARCH_REACH, SEARCH_REACH + 1, 4)}
+    for th in tried:
+        tried[th] = coarse(th)
+    best_theta = max(tried, key=lambda th: tried[th])
+    lo, hi = best_theta - 4 * step, best_theta + 4 * step
     g = (math.sqrt(5.0) - 1.0) / 2.0
     a, b = hi - g * (hi - lo), lo + g * (hi - lo)
-    fa, fb = at(a), at(b)
+    fa, fb = coarse(a), coarse(b)
     for _ in range(GOLDEN_STEPS):
         if fa >= fb:
             hi, b, fb = b, a, fa
             a = hi - g * (hi - lo)
-            fa = at(a)
+            fa = coarse(a)
         else:
             lo, a, fa = a, b, fb
             b = lo + g * (hi - lo)
-            fb = at(b)
-    return max(best, fa, fb)
+            fb = coarse(b)
+    return max(fine(0.5 * (a + b)), fine(best_theta))
