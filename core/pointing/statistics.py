@@ -32,8 +32,10 @@ from scipy.special import erfinv
 
 from core._records import frozen_dataclass
 from core._validate import finite_array
+from core.body.inertia import principal_moments
 from core.errors import InputError, UnboundedScaleError
 from core.pointing import distributions as dist
+from core.pointing.budget import design_plant, pointing_budget
 from core.pointing.indices import IndexSpec, gain, index_spec
 from core.pointing.noise import index_covariance, noise_model
 from core.pointing.sources import RandomBodyTorque, scale_of, unscaled
@@ -410,9 +412,6 @@ def ecss_budget(moments: npt.ArrayLike, orbit: Any, disturbances: Sequence[Any],
     """(steady budget, statistics): core.pointing.budget.pointing_budget and :func:`pointing_statistics` on one
     plant (default design_plant of the damper and wheel). Disturbances may carry scales (with_scale) and include
     RandomBodyTorque (zero in the steady budget)."""
-    from core.body.inertia import principal_moments
-    from core.pointing.budget import design_plant, pointing_budget
-
     m = principal_moments(moments)
     if plant is None:
         plant = design_plant(m, orbit.mean_motion_rad_s, rate_damping_n_m_s, wheel_momentum_n_m_s, damper)
