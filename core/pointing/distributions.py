@@ -37,13 +37,13 @@ from scipy.special import ndtr, roots_hermitenorm, roots_legendre
 
 from core._records import frozen_dataclass
 
-GRID_1D = 16384
+GRID_1D = 8192
 """Cells of the 1-D grid: the quantile's discretisation error is ~(2 L / GRID_1D)^2 / L relative (L the support)."""
 GRID_2D = 256
 """Cells per side of the 2-D grid (line of sight)."""
 TIME_SAMPLES = 8192
 """theta samples per orbit of the unscaled periodic part: 264 per period of the highest orbit harmonic (31)."""
-LATTICE_POINTS = 32768
+LATTICE_POINTS = 16384
 """(theta, u) nodes when scaled sources vary in time."""
 TAIL_SIGMAS = 9.0
 """Gaussian support kept on the grid (std): the mass beyond is 2e-19."""
@@ -60,6 +60,9 @@ SEARCH_REACH = 16
 SEARCH_GRID_1D = 2048
 SEARCH_GRID_2D = 128
 """Coarser grids locate the worst instant (where the quantile is flat); the finest grid gives its value."""
+WIDE_CELLS = 3.0
+"""A Gaussian at least this many cells wide enters by its sampled characteristic function: beyond the grid's
+Nyquist frequency it is below e^-44, so the sampled and the exact kernels agree to rounding."""
 MAX_CORNERS_ENUMERATED = 12
 """Temporal: up to this many scaled terms every corner of the box of factors is screened; more, a greedy ascent."""
 
@@ -78,11 +81,17 @@ class Term:
     covariance: np.ndarray
     scale: Any = None
 
-    def values(self, theta: np.ndarray) -> np.ndarray:
-        """bias + sum_k Re(a_k e^{i k theta}) at theta (N,): (N, d) (rad)."""
-        out = np.broadcast_to(self.bias, (theta.size, self.bias.size)).copy()
+    def values(self, theta: np.ndarray | int) -> np.ndarray:
+        """bias + sum_k Re(a_k e^{i k theta}) at theta (N,), or at N equally spaced theta = 2 pi j / N for an int N:
+        (N, d) (rad)."""
+        count = theta if isinstance(theta, int) else theta.size
+        out = np.broadcast_to(self.bias, (count, self.bias.size)).copy()
         if self.harmonics.size:
-            out += (np.exp(1j * np.outer(theta, self.harmonics)) @ self.amplitudes).real
+            if isinstance(theta, int):
+                basis = np.stack([_phasor(theta, int(k)) for k in self.harmonics], axis=1)
+            else:
+                basis = np.exp(1j * np.outer(theta, self.harmonics))
+            out += (basis @ self.amplitudes).real
         return out
 
     @property
@@ -96,6 +105,14 @@ class Term:
     @property
     def noisy(self) -> bool:
         return bool(np.any(self.covariance))
+
+
+@functools.lru_cache(maxsize=256)
+def _phasor(count, k):
+    """e^{i k theta} at theta = 2 pi j / count, j = 0 .. count - 1 (read-only, shared)."""
+    out = np.exp(2j * np.pi * ((k * np.arange(count)) % count) / count)  # the phase reduced exactly, mod 2 pi
+    out.setflags(write=False)
+    return out
 
 
 def _spread(scale):
@@ -118,12 +135,22 @@ def _max_abs(scale):
     return abs(scale.mean) + TAIL_SIGMAS * scale.std
 
 
+@functools.lru_cache(maxsize=8)
+def _legendre():
+    return roots_legendre(SCALE_NODES)
+
+
+@functools.lru_cache(maxsize=8)
+def _hermite():
+    return roots_hermitenorm(SCALE_NODES)
+
+
 def _scale_nodes(scale):
     """(f nodes, weights) integrating smooth functions of f against its distribution."""
     if scale.kind == "uniform":
-        x, w = roots_legendre(SCALE_NODES)
+        x, w = _legendre()
         return scale.mean + 0.5 * (scale.high - scale.low) * x, 0.5 * w
-    x, w = roots_hermitenorm(SCALE_NODES)
+    x, w = _hermite()
     return scale.mean + scale.std * x, w / math.sqrt(2.0 * math.pi)
 
 
@@ -160,10 +187,18 @@ class _Grid:
         """1-D masses in natural order (i = -n/2 .. n/2 - 1) into circular storage."""
         return np.roll(masses_natural, -(self.n // 2))
 
-    def cell_masses(self, cdf):
-        """Masses of the cells [x_i - h/2, x_i + h/2] of a 1-D distribution given by its CDF (circular)."""
-        edges = (np.append(self.idx, self.n // 2) - 0.5) * self.h
-        return self.place(np.diff(cdf(edges)))
+    def cell_masses(self, cdf, lo=-math.inf, hi=math.inf):
+        """Masses of the cells [x_i - h/2, x_i + h/2] of a 1-D distribution given by its CDF (circular), evaluated
+        only on the cells that meet its support [lo, hi] (the rest hold no mass)."""
+        half = self.n // 2
+        first = max(int(math.floor(lo / self.h - 0.5)) - 1, -half) if math.isfinite(lo) else -half
+        last = min(int(math.ceil(hi / self.h + 0.5)) + 1, half - 1) if math.isfinite(hi) else half - 1
+        out = np.zeros(self.n)
+        if last < first:
+            return out
+        edges = (np.arange(first, last + 2) - 0.5) * self.h
+        out[np.arange(first, last + 1) % self.n] = np.diff(cdf(edges))
+        return out
 
     def spectrum(self, masses):
         return np.fft.rfftn(masses)
@@ -221,7 +256,8 @@ def _radial_bins(n):
 def _gaussian_1d(grid, sigma):
     if sigma <= 0.0:
         return grid.place(np.where(grid.idx == 0, 1.0, 0.0))
-    return grid.cell_masses(lambda x: ndtr(x / sigma))
+    reach = TAIL_SIGMAS * sigma
+    return grid.cell_masses(lambda x: ndtr(x / sigma), -reach, reach)
 
 
 def _line_1d(grid, v, scale):
@@ -230,11 +266,11 @@ def _line_1d(grid, v, scale):
         a, b = sorted((v * scale.low, v * scale.high))
         if b - a <= 1e-9 * grid.h:
             return grid.bin(np.array([[0.5 * (a + b)]]), np.ones(1))
-        return grid.cell_masses(lambda x: np.clip((x - a) / (b - a), 0.0, 1.0))
+        return grid.cell_masses(lambda x: np.clip((x - a) / (b - a), 0.0, 1.0), a, b)
     m, s = v * scale.mean, abs(v) * scale.std
     if s <= 1e-9 * grid.h:
         return grid.bin(np.array([[m]]), np.ones(1))
-    return grid.cell_masses(lambda x: ndtr((x - m) / s))
+    return grid.cell_masses(lambda x: ndtr((x - m) / s), m - TAIL_SIGMAS * s, m + TAIL_SIGMAS * s)
 
 
 def _line_2d(grid, v, scale):
@@ -251,8 +287,12 @@ def _noise_spectrum(grid, cov0, scaled_noise):
         for cov, scale in scaled_noise:
             f, w = _scale_nodes(scale)
             sig = math.sqrt(max(float(cov[0, 0]), 0.0))
-            mix = sum(wi * _gaussian_1d(grid, abs(fi) * sig) for fi, wi in zip(f, w, strict=True))
-            spec = spec * grid.spectrum(mix)
+            if float(np.min(np.abs(f))) * sig >= WIDE_CELLS * grid.h:  # its characteristic function, sampled
+                (wx,) = grid.frequencies()
+                spec = spec * sum(wi * np.exp(-0.5 * (fi * sig * wx) ** 2) for fi, wi in zip(f, w, strict=True))
+            else:  # narrow (or f near 0): exact cell masses of each node's Gaussian
+                mix = sum(wi * _gaussian_1d(grid, abs(fi) * sig) for fi, wi in zip(f, w, strict=True))
+                spec = spec * grid.spectrum(mix)
         return spec
     g = [_gaussian_1d(_Grid(1, grid.h * grid.n / 2.0, grid.n), math.sqrt(max(float(cov0[i, i]), 0.0)))
          for i in range(2)]
@@ -266,6 +306,7 @@ def _noise_spectrum(grid, cov0, scaled_noise):
     return spec
 
 
+@functools.lru_cache(maxsize=8)
 def _kronecker(count, dims):
     """Deterministic low-discrepancy points in (0, 1)^dims: frac(1/2 + i alpha), alpha from the generalised
     golden ratio (Roberts' R sequence)."""
@@ -308,7 +349,7 @@ class _Problem:
         return not (np.any(self.cov0) or self.scaled_noise or self.biases)
 
     def fixed_values(self, theta):
-        out = np.zeros((theta.size, self.dim))
+        out = np.zeros((theta if isinstance(theta, int) else theta.size, self.dim))
         for t in self.fixed:
             out += t.values(theta)
         return out
@@ -346,13 +387,11 @@ def quantile(terms: Sequence[Term], probability: float, interpretation: str = "m
 def _mixed(prob, p):
     if prob.coupled:
         pts = _kronecker(LATTICE_POINTS, len(prob.coupled))
-        theta = 2.0 * np.pi * np.arange(LATTICE_POINTS) / LATTICE_POINTS
-        x = prob.fixed_values(theta)
+        x = prob.fixed_values(LATTICE_POINTS)
         for j, t in enumerate(prob.coupled):
-            x += t.scale.ppf(pts[:, j])[:, None] * t.values(theta)
+            x += t.scale.ppf(pts[:, j])[:, None] * t.values(LATTICE_POINTS)
     else:
-        theta = 2.0 * np.pi * np.arange(TIME_SAMPLES) / TIME_SAMPLES
-        x = prob.fixed_values(theta)
+        x = prob.fixed_values(TIME_SAMPLES)
     if prob.only_atoms:
         return _sample_quantile(_norms(x), p)
     extent = float(np.max(_norms(x))) + prob.noise_extent()
@@ -370,9 +409,8 @@ def _mixed(prob, p):
 def _temporal(prob, p):
     scaled = prob.biases + prob.coupled
     cov = prob.cov0 + sum((c * _max_abs(s) ** 2 for c, s in prob.scaled_noise), np.zeros((prob.dim, prob.dim)))
-    theta = 2.0 * np.pi * np.arange(TIME_SAMPLES) / TIME_SAMPLES
-    base = prob.fixed_values(theta)
-    parts = [t.values(theta) for t in scaled]
+    base = prob.fixed_values(TIME_SAMPLES)
+    parts = [t.values(TIME_SAMPLES) for t in scaled]
     sigma = math.sqrt(max(float(np.trace(cov)), 0.0))
     coarse = slice(None, None, TIME_SAMPLES // SEARCH_SAMPLES)
     nodes = [(t.scale.low, t.scale.high) for t in scaled]
