@@ -23,7 +23,7 @@ convolution (FFT) of independent components, each discretised mass-preservingly:
 The quantile of |X| (or |X| in the plane) is read from the cumulative masses, each cell's mass spread over
 its width. Interpretations: ``mixed`` pools theta, f and Z; ``temporal`` takes the worst corner of the box of
 bounded factors (each member's distribution over theta and Z); ``ensemble`` the worst instant theta (the
-distribution over f and Z at that instant), searched on samples and refined by golden sections.
+distribution over f and Z at that instant), searched on samples and refined on finer ones.
 """
 
 import functools
@@ -47,16 +47,20 @@ LATTICE_POINTS = 16384
 """(theta, u) nodes when scaled sources vary in time."""
 TAIL_SIGMAS = 9.0
 """Gaussian support kept on the grid (std): the mass beyond is 2e-19."""
-SCALE_NODES = 24
-"""Gauss nodes in f of a scaled noise's mixture (smooth integrand: exact to ~1e-12)."""
+SCALE_NODES = 12
+"""Gauss nodes in f of a scaled noise's mixture: the integrand is analytic in f (a Gaussian CDF of x / f), so 12
+Legendre or Hermite nodes integrate it to ~1e-10."""
 SEARCH_SAMPLES = 1024
 """theta samples where the ensemble interpretation screens for the worst instant."""
-CANDIDATES = 4
+CANDIDATES = 3
 """Worst-instant or worst-member candidates evaluated exactly after the screening."""
-GOLDEN_STEPS = 20
-"""Golden-section steps refining the worst instant within +-4 screening samples (to 1e-4 of a sample)."""
+REFINE = 33
+"""Instants per refinement pass of the worst instant: two passes over +-SEARCH_STEP samples locate it to
+(2 SEARCH_STEP / 32)^2 / 16 ~ 0.016 of a sample, where the quantile is flat to second order."""
 SEARCH_REACH = 16
-"""The ensemble search evaluates the quantile every 4 samples within +-SEARCH_REACH samples of each screening peak."""
+SEARCH_STEP = 8
+"""The ensemble search evaluates the quantile every SEARCH_STEP samples within +-SEARCH_REACH samples of each
+screening peak: the screening score (|mean| + 3 std) peaks up to ~10 samples away from the quantile's peak."""
 SEARCH_GRID_1D = 2048
 SEARCH_GRID_2D = 128
 """Coarser grids locate the worst instant (where the quantile is flat); the finest grid gives its value."""
@@ -467,6 +471,41 @@ def _moments_at(prob, theta):
     return mean, var
 
 
+def _rows_quantile_abs(grid, masses, p):
+    """quantile_abs of each row of 1-D masses (M, n)."""
+    c = grid.n // 2
+    nat = np.roll(masses, c, axis=1)
+    folded = np.empty((masses.shape[0], c + 1))
+    folded[:, 0] = nat[:, c]
+    folded[:, 1:c] = nat[:, c + 1:] + nat[:, c - 1:0:-1]
+    folded[:, c] = nat[:, 0]
+    cum = np.cumsum(folded, axis=1)
+    target = p * cum[:, -1]
+    k = np.minimum(np.argmax(cum >= target[:, None], axis=1), c)
+    rows = np.arange(masses.shape[0])
+    below = np.where(k > 0, cum[rows, np.maximum(k - 1, 0)], 0.0)
+    lo_edge = np.where(k > 0, (k - 0.5) * grid.h, 0.0)
+    hi_edge = (k + 0.5) * grid.h
+    mass = folded[rows, k]
+    frac = np.clip(np.where(mass > 0, (target - below) / np.where(mass > 0, mass, 1.0), 0.0), 0.0, 1.0)
+    return lo_edge + frac * (hi_edge - lo_edge)
+
+
+def _rows_line_1d(grid, v, scale):
+    """Spectra (M, n/2 + 1) of f v_m for scalars v (M,): uniform or normal, each at least 1e-6 cell wide."""
+    edges = (np.append(grid.idx, grid.n // 2) - 0.5) * grid.h
+    floor = 1e-6 * grid.h
+    if scale.kind == "uniform":
+        a = np.minimum(v * scale.low, v * scale.high)[:, None]
+        width = np.maximum(np.abs(v) * (scale.high - scale.low), floor)[:, None]
+        cdf = np.clip((edges[None, :] - a) / width, 0.0, 1.0)
+    else:
+        m = (v * scale.mean)[:, None]
+        sd = np.maximum(np.abs(v) * scale.std, floor)[:, None]
+        cdf = ndtr((edges[None, :] - m) / sd)
+    return np.fft.rfft(np.roll(np.diff(cdf, axis=1), -(grid.n // 2), axis=1), axis=1)
+
+
 def _ensemble(prob, p):
     theta = 2.0 * np.pi * np.arange(SEARCH_SAMPLES) / SEARCH_SAMPLES
     fixed = prob.fixed_values(theta)
@@ -477,23 +516,40 @@ def _ensemble(prob, p):
         return 0.0
 
     def evaluator(grid):
+        """The quantile at each instant of an array theta (the distribution over f and the noise there)."""
         still = _noise_spectrum(grid, prob.cov0, prob.scaled_noise)
         for t in prob.biases:
             still = still * grid.spectrum(prob.line(grid, t.bias, t.scale))
 
-        def at(th):
+        def one(th):
             th_a = np.array([th])
             spec = still * grid.spectrum(grid.bin(prob.fixed_values(th_a), np.ones(1)))
             for t in prob.coupled:
                 spec = spec * grid.spectrum(prob.line(grid, t.values(th_a)[0], t.scale))
             return grid.quantile_abs(grid.masses(spec), p)
 
-        return at
+        def many(ths):
+            ths = np.atleast_1d(np.asarray(ths, dtype=float))
+            if prob.dim == 2:
+                return np.array([one(th) for th in ths])
+            u = prob.fixed_values(ths)[:, 0] / grid.h  # the unscaled part shifts: linear binning's spectrum
+            i0 = np.floor(u)
+            fr = (u - i0)[:, None]
+            k = np.arange(grid.n // 2 + 1)[None, :]
+            phase = np.exp(-2j * np.pi * k * (i0[:, None] % grid.n) / grid.n)
+            spec = still[None, :] * phase * ((1.0 - fr) + fr * np.exp(-2j * np.pi * k / grid.n))
+            for t in prob.coupled:
+                spec = spec * _rows_line_1d(grid, t.values(ths)[:, 0], t.scale)
+            m = np.clip(np.fft.irfft(spec, n=grid.n, axis=1), 0.0, None)
+            m /= np.maximum(m.sum(axis=1, keepdims=True), 1e-300)
+            return _rows_quantile_abs(grid, m, p)
+
+        return many
 
     # the grid must hold the worst instant between samples too (1 % beyond the sampled extent)
     fine = evaluator(prob.grid(1.01 * extent))
     if not (prob.coupled or any(t.periodic for t in prob.fixed)):
-        return fine(0.0)
+        return float(fine(0.0)[0])
     n = SEARCH_GRID_1D if prob.dim == 1 else SEARCH_GRID_2D
     coarse = evaluator(_Grid(prob.dim, 1.02 * 1.01 * extent, n))
     mean, var = _moments_at(prob, theta)
@@ -502,21 +558,13 @@ def _ensemble(prob, p):
     peaks = peaks[np.argsort(-score[peaks], kind="stable")][:CANDIDATES]
     step = 2.0 * np.pi / SEARCH_SAMPLES
     # the screening score's peak is near, not at, the quantile's: exact (coarse-grid) values around each
-    tried = {float(theta[j] + o * step): 0.0 for j in peaks for o in range(-SEARCH_REACH, SEARCH_REACH + 1, 4)}
-    for th in tried:
-        tried[th] = coarse(th)
-    best_theta = max(tried, key=lambda th: tried[th])
-    lo, hi = best_theta - 4 * step, best_theta + 4 * step
-    g = (math.sqrt(5.0) - 1.0) / 2.0
-    a, b = hi - g * (hi - lo), lo + g * (hi - lo)
-    fa, fb = coarse(a), coarse(b)
-    for _ in range(GOLDEN_STEPS):
-        if fa >= fb:
-            hi, b, fb = b, a, fa
-            a = hi - g * (hi - lo)
-            fa = coarse(a)
-        else:
-            lo, a, fa = a, b, fb
-            b = lo + g * (hi - lo)
-            fb = coarse(b)
-    return max(fine(0.5 * (a + b)), fine(best_theta))
+    tried = np.unique(np.concatenate([theta[j] + step * np.arange(-SEARCH_REACH, SEARCH_REACH + 1, SEARCH_STEP)
+                                      for j in peaks]))
+    best = float(tried[int(np.argmax(coarse(tried)))])
+    # then two passes of REFINE points, each over the spacing of the pass before
+    width = SEARCH_STEP * step
+    for _ in range(2):
+        pts = best + np.linspace(-width, width, REFINE)
+        best = float(pts[int(np.argmax(coarse(pts)))])
+        width = 2.0 * width / (REFINE - 1)
+    return float(np.max(fine(np.array([best]))))

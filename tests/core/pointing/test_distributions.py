@@ -134,7 +134,12 @@ def test_temporal_is_the_worst_member_over_time():
 
     worst = max(member(f) for f in np.linspace(0.5, 1.5, 21))
     assert worst == pytest.approx(member(1.5), rel=1e-12)  # the corner is the worst member here
-    assert quantile(case_terms(), P, "temporal") == pytest.approx(worst, rel=GRID)
+    got = quantile(case_terms(), P, "temporal")
+    assert got == pytest.approx(worst, rel=GRID)
+    rng = np.random.default_rng(5)  # brute force: the worst member's history sampled over time and noise
+    n = 2_000_000
+    q, se = batch_quantile(np.abs(case_mean(rng.uniform(0, 2 * np.pi, n), 1.5) + SIGMA * rng.standard_normal(n)), P)
+    assert abs(got - q) <= 5 * se
 
 
 def test_ensemble_is_the_worst_instant_over_the_ensemble():
@@ -145,7 +150,13 @@ def test_ensemble_is_the_worst_instant_over_the_ensemble():
     j = int(np.argmax([at(t) for t in grid]))
     res = optimize.minimize_scalar(lambda t: -at(t), bounds=(grid[j] - 0.01, grid[j] + 0.01), method="bounded",
                                    options={"xatol": 1e-10})
-    assert quantile(case_terms(), P, "ensemble") == pytest.approx(-res.fun, rel=GRID)
+    got = quantile(case_terms(), P, "ensemble")
+    assert got == pytest.approx(-res.fun, rel=GRID)
+    rng = np.random.default_rng(3)  # brute force: the ensemble sampled at that instant
+    n = 2_000_000
+    x = case_mean(res.x, rng.uniform(0.5, 1.5, n)) + SIGMA * rng.standard_normal(n)
+    q, se = batch_quantile(np.abs(x), P)
+    assert abs(got - q) <= 5 * se
 
 
 def test_interpretations_order_for_this_case():
