@@ -137,9 +137,10 @@ def noise_model(plant: Any, psd_n2_m2_per_hz: np.ndarray, corner_frequency_hz: f
     return NoiseModel(True, None, None, a1, c @ z1, 0.5 * (p + p.T))
 
 
-EIGEN_COND_MAX = 1e8
-"""Above this condition number of the stable block's eigenvectors the window integrals use the block
-exponential instead of the eigen-decomposition (a nearly defective block)."""
+EIGEN_COND_MAX = 1e6
+"""Above this condition number of the stable block's eigenvectors (rounding ~1e6 eps = 2e-10) the window
+integrals use the block exponential instead of the eigen-decomposition (a nearly defective block); the
+attitude plants have ~1e2 to 4e3."""
 
 
 def _phi(x):
