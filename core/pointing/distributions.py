@@ -92,7 +92,7 @@ class Term:
         out = np.broadcast_to(self.bias, (count, self.bias.size)).copy()
         if self.harmonics.size:
             if isinstance(theta, int):
-                basis = np.stack([_phasor(theta, int(k)) for k in self.harmonics], axis=1)
+                basis = _basis(theta, tuple(int(k) for k in self.harmonics))
             else:
                 basis = np.exp(1j * np.outer(theta, self.harmonics))
             out += (basis @ self.amplitudes).real
@@ -115,6 +115,14 @@ class Term:
 def _phasor(count, k):
     """e^{i k theta} at theta = 2 pi j / count, j = 0 .. count - 1 (read-only, shared)."""
     out = np.exp(2j * np.pi * ((k * np.arange(count)) % count) / count)  # the phase reduced exactly, mod 2 pi
+    out.setflags(write=False)
+    return out
+
+
+@functools.lru_cache(maxsize=64)
+def _basis(count, ks):
+    """(count, K) phasors e^{i k theta_j} of several harmonics (read-only, shared)."""
+    out = np.stack([_phasor(count, k) for k in ks], axis=1)
     out.setflags(write=False)
     return out
 
