@@ -67,6 +67,9 @@ SEARCH_GRID_2D = 128
 WIDE_CELLS = 3.0
 """A Gaussian at least this many cells wide enters by its sampled characteristic function: beyond the grid's
 Nyquist frequency it is below e^-44, so the sampled and the exact kernels agree to rounding."""
+NARROW_CELLS = 2.0
+"""Noise narrower than this many cells of the grid the atoms would need is added exactly instead (the atoms'
+Gaussian mixture CDF solved for q): on the grid it would be a cell-wide error."""
 MAX_CORNERS_ENUMERATED = 12
 """Temporal: up to this many scaled terms every corner of the box of factors is screened; more, a greedy ascent."""
 
@@ -329,6 +332,19 @@ def _kronecker(count, dims):
     return (0.5 + np.outer(np.arange(count), alpha)) % 1.0
 
 
+def _atoms_gaussian_quantile(values, sigma, p):
+    """p-quantile of |x_j + Z| over equally weighted atoms x_j and Z ~ N(0, sigma^2): the exact mixture CDF
+    mean_j [Phi((q - x_j) / sigma) - Phi((-q - x_j) / sigma)], solved for q (for noise narrower than a cell)."""
+    from scipy.optimize import brentq
+
+    hi = float(np.max(np.abs(values))) + TAIL_SIGMAS * sigma
+
+    def excess(q):
+        return float(np.mean(ndtr((q - values) / sigma) - ndtr((-q - values) / sigma))) - p
+
+    return float(brentq(excess, 0.0, hi, xtol=1e-15 * max(hi, 1e-300), rtol=1e-13)) if excess(hi) > 0 else hi
+
+
 def _sample_quantile(values, p):
     """p-quantile of equally weighted nodes, linearly interpolated between order statistics."""
     return float(np.quantile(values, p)) if values.size else 0.0
@@ -336,6 +352,19 @@ def _sample_quantile(values, p):
 
 def _norms(x):
     return np.abs(x[:, 0]) if x.shape[1] == 1 else np.hypot(x[:, 0], x[:, 1])
+
+
+def _merged(terms, dim):
+    """The unscaled deterministic terms as one (their biases and each harmonic's amplitudes summed)."""
+    if len(terms) <= 1:
+        return terms
+    ks = sorted({int(k) for t in terms for k in t.harmonics})
+    amps = np.zeros((len(ks), dim), dtype=complex)
+    for t in terms:
+        for k, a in zip(t.harmonics, t.amplitudes, strict=True):
+            amps[ks.index(int(k))] += a
+    return [Term("fixed", sum((t.bias for t in terms), np.zeros(dim)), np.array(ks, dtype=np.int64), amps,
+                 np.zeros((dim, dim)))]
 
 
 class _Problem:
@@ -349,7 +378,7 @@ class _Problem:
             _, rot = np.linalg.eigh(cov0)
             terms = [Term(t.name, rot.T @ t.bias, t.harmonics, t.amplitudes @ rot, rot.T @ t.covariance @ rot,
                           t.scale) for t in terms]
-        self.fixed = [t for t in terms if t.scale is None and t.deterministic]
+        self.fixed = _merged([t for t in terms if t.scale is None and t.deterministic], dim)
         self.cov0 = sum((t.covariance for t in terms if t.scale is None), np.zeros((dim, dim)))
         self.scaled_noise = [(t.covariance, t.scale) for t in terms if t.scale is not None and t.noisy]
         self.biases = [t for t in terms if t.scale is not None and t.deterministic and not t.periodic]
@@ -406,6 +435,9 @@ def _mixed(prob, p):
         x = prob.fixed_values(TIME_SAMPLES)
     if prob.only_atoms:
         return _sample_quantile(_norms(x), p)
+    narrow = prob.dim == 1 and not (prob.scaled_noise or prob.biases)
+    if narrow and math.sqrt(float(prob.cov0[0, 0])) < NARROW_CELLS * 2.0 * float(np.max(np.abs(x))) / GRID_1D:
+        return _atoms_gaussian_quantile(x[:, 0], math.sqrt(float(prob.cov0[0, 0])), p)
     extent = float(np.max(_norms(x))) + prob.noise_extent()
     extent += sum(float(np.linalg.norm(t.bias)) * _max_abs(t.scale) for t in prob.biases)
     if extent <= 0.0:
@@ -455,6 +487,9 @@ def _temporal(prob, p):
         x = base + sum((f * v for f, v in zip(c, parts, strict=True)), np.zeros_like(base))
         if not np.any(cov):  # no noise: the member's distribution is the time distribution of its samples
             result = max(result, _sample_quantile(_norms(x), p))
+            continue
+        if prob.dim == 1 and math.sqrt(float(cov[0, 0])) < NARROW_CELLS * 2.0 * float(np.max(np.abs(x))) / GRID_1D:
+            result = max(result, _atoms_gaussian_quantile(x[:, 0], math.sqrt(float(cov[0, 0])), p))
             continue
         extent = float(np.max(_norms(x))) + prob.noise_extent(cov)
         if extent <= 0.0:
@@ -515,6 +550,8 @@ def _rows_line_1d(grid, v, scale):
 
 
 def _ensemble(prob, p):
+    if prob.only_atoms and not prob.coupled:  # nothing random: the worst instant's value itself
+        return float(np.max(_norms(prob.fixed_values(TIME_SAMPLES)))) if prob.fixed else 0.0
     theta = 2.0 * np.pi * np.arange(SEARCH_SAMPLES) / SEARCH_SAMPLES
     fixed = prob.fixed_values(theta)
     extent = float(np.max(_norms(fixed))) + prob.noise_extent()

@@ -74,6 +74,7 @@ class NoiseModel:
     bounded : False when the noise drives a marginal or diverging mode (then mode and reason say which and
         the arrays are empty).
     a : (m, m)  Stable block (1/s).  c : (3, m)  Angles from z.  covariance : (m, m)  P of z.
+    integrals : the block's window integrals (its eigen-decomposition, computed once for every index).
     """
 
     bounded: bool
@@ -82,6 +83,7 @@ class NoiseModel:
     a: np.ndarray
     c: np.ndarray
     covariance: np.ndarray
+    integrals: Any = None
 
 
 def augmented_system(plant: Any, psd_n2_m2_per_hz: np.ndarray, corner_frequency_hz: float | None
@@ -134,7 +136,7 @@ def noise_model(plant: Any, psd_n2_m2_per_hz: np.ndarray, corner_frequency_hz: f
     a1 = t[:sdim, :sdim]
     g1 = z1.T @ gl
     p = sla.solve_continuous_lyapunov(a1, -(g1 @ g1.T))
-    return NoiseModel(True, None, None, a1, c @ z1, 0.5 * (p + p.T))
+    return NoiseModel(True, None, None, a1, c @ z1, 0.5 * (p + p.T), _Integrals(a1))
 
 
 EIGEN_COND_MAX = 1e6
@@ -184,7 +186,7 @@ def state_index_covariance(model: NoiseModel, spec: IndexSpec) -> np.ndarray:
     p = model.covariance
     if spec.index == "ape" or p.size == 0:
         return p
-    integrals = _Integrals(model.a)
+    integrals = model.integrals if model.integrals is not None else _Integrals(model.a)
 
     def g2(tau):  # G2(tau) = int_0^tau (tau - s) R(s) ds, R(s) = e^{a s} P (s >= 0), R(-s) = R(s)^T
         if tau == 0.0:

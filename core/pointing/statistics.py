@@ -268,10 +268,13 @@ class _Filtered:
         ks, amps = [], []
         for k, c, s in source.harmonics:
             if k == 0:
-                bias = bias + complex(gain(spec, np.zeros(1))[0]).real * np.asarray(c, dtype=float)
+                bias = bias + np.asarray(c, dtype=float)
             else:
                 ks.append(k)
-                amps.append(complex(gain(spec, np.array([k * n]))[0]) * (np.asarray(c) - 1j * np.asarray(s)))
+                amps.append(np.asarray(c, dtype=float) - 1j * np.asarray(s, dtype=float))
+        bias = bias * gain(spec, np.zeros(1)).real[0]
+        if ks:
+            amps = list(gain(spec, n * np.array(ks, dtype=float))[:, None] * np.array(amps))
         self.harmonics = np.array(ks, dtype=np.int64)
         self.bias = rot @ bias
         self.amplitudes = (np.array(amps).reshape(-1, 3) @ rot.T) if amps else np.zeros((0, 3), dtype=complex)

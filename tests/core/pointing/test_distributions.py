@@ -200,3 +200,16 @@ def test_quadrature_check_is_itself_sound():
     """The reference CDF integrates to the right mass (guards the test's own quadrature)."""
     val = integrate.quad(lambda th: float(conditional(1.0, th, F_NODES) @ F_WEIGHTS), 0, 2 * np.pi)[0] / (2 * np.pi)
     assert val == pytest.approx(1.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("interpretation", ["mixed", "temporal", "ensemble"])
+def test_a_fixed_bias_is_its_size_in_every_interpretation(interpretation):
+    assert quantile([term(bias=-2e-4)], P, interpretation) == pytest.approx(2e-4, rel=1e-12)
+
+
+def test_noise_far_narrower_than_the_bias_adds_exactly():
+    """The worst member f = 1.5 of a scaled bias plus noise 1e-6 of it: 1.5 b + a Gaussian's tail, not a cell off."""
+    b, sigma = 1e-3, 1e-9
+    exact = optimize.brentq(lambda q: stats.norm.cdf(q, 1.5 * b, sigma) - P, 1.4 * b, 1.6 * b, xtol=1e-18)
+    got = quantile([term(bias=b, scale=SCALE), term(cov=sigma**2)], P, "temporal")
+    assert got == pytest.approx(exact, rel=1e-9)
