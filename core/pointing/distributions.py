@@ -36,6 +36,15 @@ import numpy as np
 from scipy.special import ndtr, roots_hermitenorm, roots_legendre
 
 from core._records import frozen_dataclass
+from core.pointing.grid import (
+    TAIL_SIGMAS,
+    Grid,
+    gaussian_cells,
+    line_atoms,
+    line_cells,
+    rows_line_spectra,
+    rows_quantile_abs,
+)
 
 GRID_1D = 8192
 """Cells of the 1-D grid: the quantile's discretisation error is ~(2 L / GRID_1D)^2 / L relative (L the support)."""
@@ -45,8 +54,6 @@ TIME_SAMPLES = 8192
 """theta samples per orbit of the unscaled periodic part: 264 per period of the highest orbit harmonic (31)."""
 LATTICE_POINTS = 16384
 """(theta, u) nodes when scaled sources vary in time."""
-TAIL_SIGMAS = 9.0
-"""Gaussian support kept on the grid (std): the mass beyond is 2e-19."""
 SCALE_NODES = 12
 """Gauss nodes in f of a scaled noise's mixture: the integrand is analytic in f (a Gaussian CDF of x / f), so 12
 Legendre or Hermite nodes integrate it to ~1e-10."""
@@ -169,136 +176,10 @@ def _scale_nodes(scale):
     return scale.mean + scale.std * x, w / math.sqrt(2.0 * math.pi)
 
 
-class _Grid:
-    """Cells of width h centred on x = i h, i in [-n/2, n/2) per axis, stored circularly (index i mod n)."""
-
-    def __init__(self, dim, half_width, n):
-        self.dim, self.n = dim, n
-        self.h = 2.0 * half_width / n
-        self.shape = (n,) * dim
-        self.idx = np.arange(-(n // 2), n // 2)
-
-    def bin(self, points, weights):
-        """Linear (1-D) or bilinear (2-D) binning of atoms (M, d) with weights (M,): mean-preserving."""
-        u = points / self.h
-        i0 = np.floor(u)
-        fr = u - i0
-        i0 = i0.astype(np.int64)
-        n = self.n
-        if self.dim == 1:
-            j = i0[:, 0] % n
-            w1 = weights * fr[:, 0]
-            out = np.bincount(j, weights - w1, minlength=n) + np.bincount((j + 1) % n, w1, minlength=n)
-            return out
-        out = np.zeros(n * n)
-        for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
-            wx = fr[:, 0] if dx else 1.0 - fr[:, 0]
-            wy = fr[:, 1] if dy else 1.0 - fr[:, 1]
-            flat = ((i0[:, 0] + dx) % n) * n + (i0[:, 1] + dy) % n
-            out += np.bincount(flat, weights * wx * wy, minlength=n * n)
-        return out.reshape(self.shape)
-
-    def place(self, masses_natural):
-        """1-D masses in natural order (i = -n/2 .. n/2 - 1) into circular storage."""
-        return np.roll(masses_natural, -(self.n // 2))
-
-    def cell_masses(self, cdf, lo=-math.inf, hi=math.inf):
-        """Masses of the cells [x_i - h/2, x_i + h/2] of a 1-D distribution given by its CDF (circular), evaluated
-        only on the cells that meet its support [lo, hi] (the rest hold no mass)."""
-        half = self.n // 2
-        first = max(int(math.floor(lo / self.h - 0.5)) - 1, -half) if math.isfinite(lo) else -half
-        last = min(int(math.ceil(hi / self.h + 0.5)) + 1, half - 1) if math.isfinite(hi) else half - 1
-        out = np.zeros(self.n)
-        if last < first:
-            return out
-        edges = (np.arange(first, last + 2) - 0.5) * self.h
-        out[np.arange(first, last + 1) % self.n] = np.diff(cdf(edges))
-        return out
-
-    def spectrum(self, masses):
-        return np.fft.rfftn(masses)
-
-    def frequencies(self):
-        """Angular frequencies (rad per rad of error) of the rfftn bins, per axis."""
-        full = 2.0 * np.pi * np.fft.fftfreq(self.n, d=self.h)
-        half = 2.0 * np.pi * np.fft.rfftfreq(self.n, d=self.h)
-        return (half,) if self.dim == 1 else np.meshgrid(full, half, indexing="ij")
-
-    def masses(self, spectrum):
-        m = np.fft.irfftn(spectrum, s=self.shape, axes=tuple(range(self.dim)))
-        m = np.clip(m, 0.0, None)
-        total = float(m.sum())
-        return m / total if total > 0 else m
-
-    def quantile_abs(self, masses, p):
-        """p-quantile of |X| (1-D) or of the norm of X (2-D) from the cell masses."""
-        if self.dim == 1:
-            nat = np.roll(masses, self.n // 2)  # natural order, index n/2 is x = 0
-            c = self.n // 2
-            folded = np.empty(c + 1)
-            folded[0] = nat[c]
-            folded[1:c] = nat[c + 1:] + nat[c - 1:0:-1]
-            folded[c] = nat[0]
-            step = self.h
-            first = 0.5 * self.h
-        else:
-            lo, frac = _radial_bins(self.n)
-            flat = masses.reshape(-1)
-            size = int(lo.max()) + 2
-            folded = (np.bincount(lo, flat * (1.0 - frac), minlength=size)
-                      + np.bincount(lo + 1, flat * frac, minlength=size))
-            step = 0.5 * self.h  # radial nodes every h / 2
-            first = 0.25 * self.h
-        cum = np.cumsum(folded)
-        k = int(np.searchsorted(cum, p * cum[-1]))
-        k = min(k, cum.size - 1)
-        below = cum[k - 1] if k else 0.0
-        lo_edge = 0.0 if k == 0 else first + (k - 1) * step
-        hi_edge = first + k * step
-        frac_k = 0.0 if folded[k] <= 0 else (p * cum[-1] - below) / folded[k]
-        return lo_edge + min(max(frac_k, 0.0), 1.0) * (hi_edge - lo_edge)
-
-
-@functools.lru_cache(maxsize=4)
-def _radial_bins(n):
-    """Radial node (every h / 2) below each 2-D cell centre and the linear-binning fraction, circular order."""
-    i = np.fft.ifftshift(np.arange(-(n // 2), n // 2))
-    r = np.hypot(i[:, None], i[None, :]).reshape(-1) * 2.0
-    lo = np.floor(r).astype(np.int64)
-    return lo, r - lo
-
-
-def _gaussian_1d(grid, sigma):
-    if sigma <= 0.0:
-        return grid.place(np.where(grid.idx == 0, 1.0, 0.0))
-    reach = TAIL_SIGMAS * sigma
-    return grid.cell_masses(lambda x: ndtr(x / sigma), -reach, reach)
-
-
-def _line_1d(grid, v, scale):
-    """Cell masses of f v for a scalar v (1-D)."""
-    if scale.kind == "uniform":
-        a, b = sorted((v * scale.low, v * scale.high))
-        if b - a <= 1e-9 * grid.h:
-            return grid.bin(np.array([[0.5 * (a + b)]]), np.ones(1))
-        return grid.cell_masses(lambda x: np.clip((x - a) / (b - a), 0.0, 1.0), a, b)
-    m, s = v * scale.mean, abs(v) * scale.std
-    if s <= 1e-9 * grid.h:
-        return grid.bin(np.array([[m]]), np.ones(1))
-    return grid.cell_masses(lambda x: ndtr((x - m) / s), m - TAIL_SIGMAS * s, m + TAIL_SIGMAS * s)
-
-
-def _line_2d(grid, v, scale):
-    """Masses of f v for a planar v: nodes at the factor's quantiles (2 n of them) along the segment."""
-    q = 2 * grid.n
-    f = scale.ppf((np.arange(q) + 0.5) / q)
-    return grid.bin(f[:, None] * v[None, :], np.full(q, 1.0 / q))
-
-
 def _noise_spectrum(grid, cov0, scaled_noise):
     """Spectrum of the unscaled Gaussian (principal axes along the grid's in 2-D) times the scaled mixtures."""
     if grid.dim == 1:
-        spec = grid.spectrum(_gaussian_1d(grid, math.sqrt(max(float(cov0[0, 0]), 0.0))))
+        spec = grid.spectrum(gaussian_cells(grid, math.sqrt(max(float(cov0[0, 0]), 0.0))))
         for cov, scale in scaled_noise:
             f, w = _scale_nodes(scale)
             sig = math.sqrt(max(float(cov[0, 0]), 0.0))
@@ -306,10 +187,10 @@ def _noise_spectrum(grid, cov0, scaled_noise):
                 (wx,) = grid.frequencies()
                 spec = spec * sum(wi * np.exp(-0.5 * (fi * sig * wx) ** 2) for fi, wi in zip(f, w, strict=True))
             else:  # narrow (or f near 0): exact cell masses of each node's Gaussian
-                mix = sum(wi * _gaussian_1d(grid, abs(fi) * sig) for fi, wi in zip(f, w, strict=True))
+                mix = sum(wi * gaussian_cells(grid, abs(fi) * sig) for fi, wi in zip(f, w, strict=True))
                 spec = spec * grid.spectrum(mix)
         return spec
-    g = [_gaussian_1d(_Grid(1, grid.h * grid.n / 2.0, grid.n), math.sqrt(max(float(cov0[i, i]), 0.0)))
+    g = [gaussian_cells(Grid(1, grid.h * grid.n / 2.0, grid.n), math.sqrt(max(float(cov0[i, i]), 0.0)))
          for i in range(2)]
     spec = grid.spectrum(np.outer(g[0], g[1]))
     if scaled_noise:
@@ -404,10 +285,10 @@ class _Problem:
 
     def grid(self, extent):
         n = GRID_1D if self.dim == 1 else GRID_2D
-        return _Grid(self.dim, 1.02 * extent + 1e-300, n)
+        return Grid(self.dim, 1.02 * extent + 1e-300, n)
 
     def line(self, grid, v, scale):
-        return _line_1d(grid, float(v[0]), scale) if self.dim == 1 else _line_2d(grid, v, scale)
+        return line_cells(grid, float(v[0]), scale) if self.dim == 1 else line_atoms(grid, v, scale)
 
 
 def quantile(terms: Sequence[Term], probability: float, interpretation: str = "mixed") -> float:
@@ -514,41 +395,6 @@ def _moments_at(prob, theta):
     return mean, var
 
 
-def _rows_quantile_abs(grid, masses, p):
-    """quantile_abs of each row of 1-D masses (M, n)."""
-    c = grid.n // 2
-    nat = np.roll(masses, c, axis=1)
-    folded = np.empty((masses.shape[0], c + 1))
-    folded[:, 0] = nat[:, c]
-    folded[:, 1:c] = nat[:, c + 1:] + nat[:, c - 1:0:-1]
-    folded[:, c] = nat[:, 0]
-    cum = np.cumsum(folded, axis=1)
-    target = p * cum[:, -1]
-    k = np.minimum(np.argmax(cum >= target[:, None], axis=1), c)
-    rows = np.arange(masses.shape[0])
-    below = np.where(k > 0, cum[rows, np.maximum(k - 1, 0)], 0.0)
-    lo_edge = np.where(k > 0, (k - 0.5) * grid.h, 0.0)
-    hi_edge = (k + 0.5) * grid.h
-    mass = folded[rows, k]
-    frac = np.clip(np.where(mass > 0, (target - below) / np.where(mass > 0, mass, 1.0), 0.0), 0.0, 1.0)
-    return lo_edge + frac * (hi_edge - lo_edge)
-
-
-def _rows_line_1d(grid, v, scale):
-    """Spectra (M, n/2 + 1) of f v_m for scalars v (M,): uniform or normal, each at least 1e-6 cell wide."""
-    edges = (np.append(grid.idx, grid.n // 2) - 0.5) * grid.h
-    floor = 1e-6 * grid.h
-    if scale.kind == "uniform":
-        a = np.minimum(v * scale.low, v * scale.high)[:, None]
-        width = np.maximum(np.abs(v) * (scale.high - scale.low), floor)[:, None]
-        cdf = np.clip((edges[None, :] - a) / width, 0.0, 1.0)
-    else:
-        m = (v * scale.mean)[:, None]
-        sd = np.maximum(np.abs(v) * scale.std, floor)[:, None]
-        cdf = ndtr((edges[None, :] - m) / sd)
-    return np.fft.rfft(np.roll(np.diff(cdf, axis=1), -(grid.n // 2), axis=1), axis=1)
-
-
 def _ensemble(prob, p):
     if prob.only_atoms and not prob.coupled:  # nothing random: the worst instant's value itself
         return float(np.max(_norms(prob.fixed_values(TIME_SAMPLES)))) if prob.fixed else 0.0
@@ -584,10 +430,10 @@ def _ensemble(prob, p):
             phase = np.exp(-2j * np.pi * k * (i0[:, None] % grid.n) / grid.n)
             spec = still[None, :] * phase * ((1.0 - fr) + fr * np.exp(-2j * np.pi * k / grid.n))
             for t in prob.coupled:
-                spec = spec * _rows_line_1d(grid, t.values(ths)[:, 0], t.scale)
+                spec = spec * rows_line_spectra(grid, t.values(ths)[:, 0], t.scale)
             m = np.clip(np.fft.irfft(spec, n=grid.n, axis=1), 0.0, None)
             m /= np.maximum(m.sum(axis=1, keepdims=True), 1e-300)
-            return _rows_quantile_abs(grid, m, p)
+            return rows_quantile_abs(grid, m, p)
 
         return many
 
@@ -596,7 +442,7 @@ def _ensemble(prob, p):
     if not (prob.coupled or any(t.periodic for t in prob.fixed)):
         return float(fine(0.0)[0])
     n = SEARCH_GRID_1D if prob.dim == 1 else SEARCH_GRID_2D
-    coarse = evaluator(_Grid(prob.dim, 1.02 * 1.01 * extent, n))
+    coarse = evaluator(Grid(prob.dim, 1.02 * 1.01 * extent, n))
     mean, var = _moments_at(prob, theta)
     score = _norms(mean) + 3.0 * np.sqrt(var)
     peaks = np.flatnonzero((score >= np.roll(score, 1)) & (score >= np.roll(score, -1)))
