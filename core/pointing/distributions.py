@@ -185,7 +185,7 @@ def _noise_spectrum(grid, cov0, scaled_noise):
             sig = math.sqrt(max(float(cov[0, 0]), 0.0))
             if float(np.min(np.abs(f))) * sig >= WIDE_CELLS * grid.h:  # its characteristic function, sampled
                 (wx,) = grid.frequencies()
-                spec = spec * sum(wi * np.exp(-0.5 * (fi * sig * wx) ** 2) for fi, wi in zip(f, w, strict=True))
+                spec = spec * _mixture_cf(sig * sig * wx * wx, f, w)
             else:  # narrow (or f near 0): exact cell masses of each node's Gaussian
                 mix = sum(wi * gaussian_cells(grid, abs(fi) * sig) for fi, wi in zip(f, w, strict=True))
                 spec = spec * grid.spectrum(mix)
@@ -198,8 +198,23 @@ def _noise_spectrum(grid, cov0, scaled_noise):
         for cov, scale in scaled_noise:
             f, w = _scale_nodes(scale)
             quad = cov[0, 0] * wx * wx + 2.0 * cov[0, 1] * wx * wy + cov[1, 1] * wy * wy
-            spec = spec * sum(wi * np.exp(-0.5 * fi * fi * quad) for fi, wi in zip(f, w, strict=True))
+            # sampled characteristic function: exact for noise a few cells wide, a cell-wide error below that;
+            # under a cell wide, the mixture is within that error of the Gaussian of the same variance
+            if math.sqrt(float(np.max(np.linalg.eigvalsh(cov)))) * float(np.max(np.abs(f))) < grid.h:
+                spec = spec * np.exp(-0.5 * scale.second_moment * quad)
+            else:
+                spec = spec * _mixture_cf(quad, f, w)
     return spec
+
+
+def _mixture_cf(quad, f, w):
+    """sum_i w_i exp(-f_i^2 quad / 2), the characteristic function of a Gaussian scale mixture at the grid's
+    frequencies (quad = omega^T cov omega), evaluated only where a node's term exceeds e^-40 (zero elsewhere)."""
+    out = np.zeros(quad.shape)
+    live = 0.5 * float(np.min(f * f)) * quad < 40.0
+    q = quad[live]
+    out[live] = sum(wi * np.exp(-0.5 * fi * fi * q) for fi, wi in zip(f, w, strict=True))
+    return out
 
 
 @functools.lru_cache(maxsize=8)

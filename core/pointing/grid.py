@@ -38,12 +38,13 @@ class Grid:
             w1 = weights * fr[:, 0]
             out = np.bincount(j, weights - w1, minlength=n) + np.bincount((j + 1) % n, w1, minlength=n)
             return out
-        out = np.zeros(n * n)
-        for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
-            wx = fr[:, 0] if dx else 1.0 - fr[:, 0]
-            wy = fr[:, 1] if dy else 1.0 - fr[:, 1]
-            flat = ((i0[:, 0] + dx) % n) * n + (i0[:, 1] + dy) % n
-            out += np.bincount(flat, weights * wx * wy, minlength=n * n)
+        ix, iy = i0[:, 0] % n, i0[:, 1] % n
+        jx, jy = np.where(ix == n - 1, 0, ix + 1), np.where(iy == n - 1, 0, iy + 1)
+        fx, fy = fr[:, 0], fr[:, 1]
+        flat = np.concatenate([ix * n + iy, jx * n + iy, ix * n + jy, jx * n + jy])
+        w = np.concatenate([weights * (1.0 - fx) * (1.0 - fy), weights * fx * (1.0 - fy), weights * (1.0 - fx) * fy,
+                            weights * fx * fy])
+        out = np.bincount(flat, w, minlength=n * n)
         return out.reshape(self.shape)
 
     def place(self, masses_natural):
