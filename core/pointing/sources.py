@@ -203,6 +203,13 @@ class ScaledDisturbance:
     def torque_body(self, t_s: npt.ArrayLike, dcm: np.ndarray, orbit: Any) -> np.ndarray:
         return self.disturbance.torque_body(t_s, dcm, orbit)
 
+    def __getattr__(self, name: str) -> Any:
+        """Every other attribute is the nominal model's (its parameters, an IGRF model's ``tabulated``)."""
+        inner = self.__dict__.get("disturbance")
+        if inner is None or name.startswith("__"):
+            raise AttributeError(name)
+        return getattr(inner, name)
+
 
 def with_scale(disturbance: Any, scale: Scale | None) -> Any:
     """The disturbance with an ensemble scale attached; scale None returns it unchanged (f = 1)."""

@@ -75,6 +75,9 @@ def test_with_scale_is_the_nominal_model_elsewhere():
     assert isinstance(s, ScaledDisturbance) and scale_of(s) == UniformScale(0.5, 1.5) and unscaled(s) is d
     assert (s.name, s.kind) == ("leak", "constant_body")
     assert with_scale(s, NormalScale(1.0, 0.1)).disturbance is d  # rescaling replaces, never nests
+    np.testing.assert_array_equal(s.torque_n_m, d.torque_n_m)  # the nominal model's parameters show through
+    with pytest.raises(AttributeError):
+        _ = s.no_such_parameter
 
 
 MODELS = [
