@@ -6,10 +6,11 @@ import numpy as np
 import pytest
 from scipy.stats import norm as stats_norm
 
+from core.attitude.frames import a_123
 from core.disturbances import models as dist
 from core.errors import InputError, UnboundedScaleError
 from core.orbit import circular_orbit
-from core.pointing.budget import design_plant, pointing_budget
+from core.pointing.budget import budget_in_given_axes, design_plant, pointing_budget
 from core.pointing.indices import index_spec
 from core.pointing.noise import index_covariance, noise_model
 from core.pointing.sources import random_body_torque, scale_distribution, with_scale
@@ -180,3 +181,14 @@ def test_spec_refuses_bad_inputs(kwargs, message):
     args = {"indices": [("ape",)], "probability": 0.9973} | kwargs
     with pytest.raises(InputError, match=message.replace("(", "\\(").replace(")", "\\)")):
         statistics_spec(**args)
+
+
+def test_structure_axes_through_axes_dcm_match_the_turned_steady_budget():
+    """With axes_dcm = D^T (D = dcm_body_from_given) the per-source means are the given-axes budget's static angles."""
+    d = a_123(np.array([0.2, -0.1, 0.3]))
+    spec = statistics_spec([("ape",)], 0.9973)
+    budget, _ = ecss_budget(MOMENTS, ORBIT, sources(), spec, rate_damping_n_m_s=DAMPING)
+    plant = design_plant(MOMENTS, N, DAMPING)
+    stats = pointing_statistics(plant, statistics_sources(budget, sources()), spec, axes_dcm=d.T)
+    given = budget_in_given_axes(budget, d)
+    np.testing.assert_allclose(stats.indices[0].sources[0].mean_rad, given.sources[0].static_rad, rtol=1e-12)
