@@ -225,7 +225,9 @@ def _kronecker(count, dims):
     for _ in range(60):
         phi = (1.0 + phi) ** (1.0 / (dims + 2))
     alpha = np.array([phi ** -(j + 2) for j in range(dims)]) % 1.0
-    return (0.5 + np.outer(np.arange(count), alpha)) % 1.0
+    pts = (0.5 + np.outer(np.arange(count), alpha)) % 1.0
+    pts.setflags(write=False)  # cached and shared
+    return pts
 
 
 def _atoms_gaussian_quantile(values, sigma, p):

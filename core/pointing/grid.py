@@ -114,7 +114,10 @@ def radial_bins(n):
     i = np.fft.ifftshift(np.arange(-(n // 2), n // 2))
     r = np.hypot(i[:, None], i[None, :]).reshape(-1) * 2.0
     lo = np.floor(r).astype(np.int64)
-    return lo, r - lo
+    frac = r - lo
+    lo.setflags(write=False)  # cached and shared
+    frac.setflags(write=False)
+    return lo, frac
 
 
 def gaussian_cells(grid, sigma):
