@@ -64,6 +64,8 @@ CANDIDATES = 3
 REFINE = 33
 """Instants per refinement pass of the worst instant: two passes over +-SEARCH_STEP samples locate it to
 (2 SEARCH_STEP / 32)^2 / 16 ~ 0.016 of a sample, where the quantile is flat to second order."""
+REFINE_2D = 17
+"""The same for the line of sight (one 2-D convolution per instant): 2 SEARCH_STEP / 16 ~ 1 sample, then 1/16."""
 SEARCH_REACH = 16
 SEARCH_STEP = 8
 """The ensemble search evaluates the quantile every SEARCH_STEP samples within +-SEARCH_REACH samples of each
@@ -174,6 +176,21 @@ def _scale_nodes(scale):
         return scale.mean + 0.5 * (scale.high - scale.low) * x, 0.5 * w
     x, w = _hermite()
     return scale.mean + scale.std * x, w / math.sqrt(2.0 * math.pi)
+
+
+def _corrected(grid, cov0, binned, celled):
+    """cov0 less the variance the grid adds (Sheppard's correction), when cov0 can spare it.
+
+    Linear binning of atoms adds h^2 / 6 per axis on average (a point at fraction f of a cell gets variance
+    f (1 - f) h^2), a component's cell masses and the read-out (each cell's mass spread over its width)
+    h^2 / 12 each: ``binned`` and ``celled`` count them. Taking that much from the Gaussian keeps the
+    sum's variance exact; it is applied while the Gaussian keeps at least 3/4 of its variance.
+    """
+    added = grid.h * grid.h * (binned / 6.0 + (celled + 2) / 12.0)  # + the Gaussian's own cells, the read-out
+    diag = np.diag(cov0)
+    if diag.size and float(np.min(diag)) > 4.0 * added:
+        return cov0 - added * np.eye(cov0.shape[0])
+    return cov0
 
 
 def _noise_spectrum(grid, cov0, scaled_noise):
@@ -344,7 +361,9 @@ def _mixed(prob, p):
     spec = grid.spectrum(grid.bin(x, np.full(x.shape[0], 1.0 / x.shape[0])))
     for t in prob.biases:
         spec = spec * grid.spectrum(prob.line(grid, t.bias, t.scale))
-    spec = spec * _noise_spectrum(grid, prob.cov0, prob.scaled_noise)
+    lines = len(prob.biases)
+    cov0 = _corrected(grid, prob.cov0, 1 + (lines if prob.dim == 2 else 0), lines if prob.dim == 1 else 0)
+    spec = spec * _noise_spectrum(grid, cov0, prob.scaled_noise)
     return grid.quantile_abs(grid.masses(spec), p)
 
 
@@ -394,7 +413,7 @@ def _temporal(prob, p):
             continue
         grid = prob.grid(extent)
         spec = grid.spectrum(grid.bin(x, np.full(x.shape[0], 1.0 / x.shape[0])))
-        spec = spec * _noise_spectrum(grid, cov, [])
+        spec = spec * _noise_spectrum(grid, _corrected(grid, cov, 1, 0), [])
         result = max(result, grid.quantile_abs(grid.masses(spec), p))
     return result
 
@@ -412,6 +431,22 @@ def _moments_at(prob, theta):
     return mean, var
 
 
+def _shift_spectrum(grid, x, exact=False):
+    """Spectrum of an atom at x (d,): e^{-i w x} exactly (for a sum whose Gaussian part is a few cells wide, so
+    the fractional shift does not ring), else binned (bi)linearly, (1 - f) e^{-i w i0 h} + f e^{-i w (i0 + 1) h}."""
+    freqs = grid.frequencies()
+    out = np.ones(freqs[0].shape, dtype=complex)
+    for axis, w in enumerate(freqs):
+        if exact:
+            out = out * np.exp(-1j * w * float(x[axis]))
+            continue
+        u = float(x[axis]) / grid.h
+        i0 = math.floor(u)
+        fr = u - i0
+        out = out * np.exp(-1j * w * grid.h * (i0 % grid.n)) * ((1.0 - fr) + fr * np.exp(-1j * w * grid.h))
+    return out
+
+
 def _ensemble(prob, p):
     if prob.only_atoms and not prob.coupled:  # nothing random: the worst instant's value itself
         return float(np.max(_norms(prob.fixed_values(TIME_SAMPLES)))) if prob.fixed else 0.0
@@ -425,13 +460,18 @@ def _ensemble(prob, p):
 
     def evaluator(grid):
         """The quantile at each instant of an array theta (the distribution over f and the noise there)."""
-        still = _noise_spectrum(grid, prob.cov0, prob.scaled_noise)
+        lines = len(prob.biases) + len(prob.coupled)
+        diag = np.diag(prob.cov0)
+        exact = bool(diag.size) and float(np.min(diag)) >= (WIDE_CELLS * grid.h) ** 2  # the shift needs no binning
+        cov0 = _corrected(grid, prob.cov0, (0 if exact else 1) + (lines if prob.dim == 2 else 0),
+                          lines if prob.dim == 1 else 0)
+        still = _noise_spectrum(grid, cov0, prob.scaled_noise)
         for t in prob.biases:
             still = still * grid.spectrum(prob.line(grid, t.bias, t.scale))
 
         def one(th):
             th_a = np.array([th])
-            spec = still * grid.spectrum(grid.bin(prob.fixed_values(th_a), np.ones(1)))
+            spec = still * _shift_spectrum(grid, prob.fixed_values(th_a)[0], exact)
             for t in prob.coupled:
                 spec = spec * grid.spectrum(prob.line(grid, t.values(th_a)[0], t.scale))
             return grid.quantile_abs(grid.masses(spec), p)
@@ -440,12 +480,15 @@ def _ensemble(prob, p):
             ths = np.atleast_1d(np.asarray(ths, dtype=float))
             if prob.dim == 2:
                 return np.array([one(th) for th in ths])
-            u = prob.fixed_values(ths)[:, 0] / grid.h  # the unscaled part shifts: linear binning's spectrum
-            i0 = np.floor(u)
-            fr = (u - i0)[:, None]
+            u = prob.fixed_values(ths)[:, 0] / grid.h  # the unscaled part shifts (see _shift_spectrum)
             k = np.arange(grid.n // 2 + 1)[None, :]
-            phase = np.exp(-2j * np.pi * k * (i0[:, None] % grid.n) / grid.n)
-            spec = still[None, :] * phase * ((1.0 - fr) + fr * np.exp(-2j * np.pi * k / grid.n))
+            if exact:
+                spec = still[None, :] * np.exp(-2j * np.pi * k * u[:, None] / grid.n)
+            else:
+                i0 = np.floor(u)
+                fr = (u - i0)[:, None]
+                phase = np.exp(-2j * np.pi * k * (i0[:, None] % grid.n) / grid.n)
+                spec = still[None, :] * phase * ((1.0 - fr) + fr * np.exp(-2j * np.pi * k / grid.n))
             for t in prob.coupled:
                 spec = spec * rows_line_spectra(grid, t.values(ths)[:, 0], t.scale)
             m = np.clip(np.fft.irfft(spec, n=grid.n, axis=1), 0.0, None)
@@ -471,8 +514,9 @@ def _ensemble(prob, p):
     best = float(tried[int(np.argmax(coarse(tried)))])
     # then two passes of REFINE points, each over the spacing of the pass before
     width = SEARCH_STEP * step
+    count = REFINE if prob.dim == 1 else REFINE_2D
     for _ in range(2):
-        pts = best + np.linspace(-width, width, REFINE)
+        pts = best + np.linspace(-width, width, count)
         best = float(pts[int(np.argmax(coarse(pts)))])
-        width = 2.0 * width / (REFINE - 1)
+        width = 2.0 * width / (count - 1)
     return float(np.max(fine(np.array([best]))))

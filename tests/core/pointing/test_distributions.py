@@ -16,6 +16,9 @@ mean-preservingly, so the error is a fraction of a cell, ~1e-4 of the quantile; 
 GRID_2D = 3e-3
 """The 2-D grid (256 cells a side, L up to ~4x the quantile): ~1 % of the quantile per cell, binned
 mean-preservingly (bilinear), so a fraction of a cell: 3e-3."""
+GRID_2D_SMOOTH = 5e-4
+"""With Gaussian noise a few cells wide the variance the 2-D grid adds is taken back from the noise (Sheppard's
+correction): what is left is of fourth order in the cell, ~1e-4 of the quantile here."""
 
 
 def term(bias=0.0, harmonics=(), cov=0.0, scale=None, name="s"):
@@ -213,3 +216,54 @@ def test_noise_far_narrower_than_the_bias_adds_exactly():
     exact = optimize.brentq(lambda q: stats.norm.cdf(q, 1.5 * b, sigma) - P, 1.4 * b, 1.6 * b, xtol=1e-18)
     got = quantile([term(bias=b, scale=SCALE), term(cov=sigma**2)], P, "temporal")
     assert got == pytest.approx(exact, rel=1e-9)
+
+
+def planar_case():
+    """A scaled planar bias with a harmonic (one source), isotropic noise: |mu + Z| is Rice-distributed."""
+    bias, amp = np.array([4e-4, 1e-4]), np.array([2e-4, -1.5e-4j])
+    t = Term("s", bias, np.array([1]), amp[None, :], np.zeros((2, 2)), SCALE)
+    n = Term("n", np.zeros(2), np.zeros(0, dtype=np.int64), np.zeros((0, 2), complex), SIGMA**2 * np.eye(2))
+    return [t, n], bias, amp
+
+
+def rice_cdf(q, theta, f, bias, amp):
+    mu = f[:, None] * (bias[None, :] + (amp[None, :] * np.exp(1j * theta)).real)
+    return stats.rice.cdf(q / SIGMA, np.hypot(mu[:, 0], mu[:, 1]) / SIGMA)
+
+
+def test_line_of_sight_ensemble_against_the_rice_law():
+    terms, bias, amp = planar_case()
+
+    def at(theta):
+        return optimize.brentq(lambda q: float(rice_cdf(q, theta, F_NODES, bias, amp) @ F_WEIGHTS) - P, 0, 1e-2,
+                               xtol=1e-15)
+
+    grid = np.linspace(0, 2 * np.pi, 361)
+    j = int(np.argmax([at(t) for t in grid]))
+    res = optimize.minimize_scalar(lambda t: -at(t), bounds=(grid[j] - 0.02, grid[j] + 0.02), method="bounded",
+                                   options={"xatol": 1e-10})
+    assert quantile(terms, P, "ensemble") == pytest.approx(-res.fun, rel=GRID_2D_SMOOTH)
+
+
+def test_line_of_sight_temporal_against_the_rice_law():
+    terms, bias, amp = planar_case()
+    theta = 2 * np.pi * np.arange(512) / 512
+
+    def member(f):
+        def cdf(q):
+            return float(np.mean([rice_cdf(q, th, np.array([f]), bias, amp)[0] for th in theta]))
+
+        return optimize.brentq(lambda q: cdf(q) - P, 0, 1e-2, xtol=1e-15)
+
+    assert quantile(terms, P, "temporal") == pytest.approx(max(member(0.5), member(1.5)), rel=GRID_2D_SMOOTH)
+
+
+def test_line_of_sight_mixed_against_the_rice_law():
+    terms, bias, amp = planar_case()
+    theta = 2 * np.pi * np.arange(512) / 512
+
+    def cdf(q):
+        return float(np.mean([rice_cdf(q, th, F_NODES, bias, amp) @ F_WEIGHTS for th in theta]))
+
+    exact = optimize.brentq(lambda q: cdf(q) - P, 0, 1e-2, xtol=1e-15)
+    assert quantile(terms, P, "mixed") == pytest.approx(exact, rel=GRID_2D_SMOOTH)
