@@ -21,7 +21,12 @@ convolution (FFT) of independent components, each discretised mass-preservingly:
 * scaled noise: a mixture over Gauss nodes of f of Gaussians (1-D exact masses, 2-D its characteristic function).
 
 The quantile of |X| (or |X| in the plane) is read from the cumulative masses, each cell's mass spread over
-its width. Interpretations: ``mixed`` pools theta, f and Z; ``temporal`` takes the worst corner of the box of
+its width; the variance the grid adds (binning, cells) is taken back from a Gaussian part wide enough to
+spare it (Sheppard's correction), so the error is of fourth order in the cell there. Where the grid would
+cost a whole cell, the answer is taken without it: a noise-free sum from its nodes, noise narrower than a
+cell added to the nodes exactly.
+
+Interpretations: ``mixed`` pools theta, f and Z; ``temporal`` takes the worst corner of the box of
 bounded factors (each member's distribution over theta and Z); ``ensemble`` the worst instant theta (the
 distribution over f and Z at that instant), searched on samples and refined on finer ones.
 """
