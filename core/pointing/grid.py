@@ -9,6 +9,8 @@ each cell's mass spread over its width.
 
 import functools
 import math
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 from scipy.special import ndtr
@@ -20,13 +22,13 @@ TAIL_SIGMAS = 9.0
 class Grid:
     """Cells of width h centred on x = i h, i in [-n/2, n/2) per axis, stored circularly (index i mod n)."""
 
-    def __init__(self, dim, half_width, n):
+    def __init__(self, dim: int, half_width: float, n: int) -> None:
         self.dim, self.n = dim, n
         self.h = 2.0 * half_width / n
         self.shape = (n,) * dim
         self.idx = np.arange(-(n // 2), n // 2)
 
-    def bin(self, points, weights):
+    def bin(self, points: np.ndarray, weights: np.ndarray) -> np.ndarray:
         """Linear (1-D) or bilinear (2-D) binning of atoms (M, d) with weights (M,): mean-preserving."""
         u = points / self.h
         i0 = np.floor(u)
@@ -47,11 +49,12 @@ class Grid:
         out = np.bincount(flat, w, minlength=n * n)
         return out.reshape(self.shape)
 
-    def place(self, masses_natural):
+    def place(self, masses_natural: np.ndarray) -> np.ndarray:
         """1-D masses in natural order (i = -n/2 .. n/2 - 1) into circular storage."""
         return np.roll(masses_natural, -(self.n // 2))
 
-    def cell_masses(self, cdf, lo=-math.inf, hi=math.inf):
+    def cell_masses(self, cdf: Callable[[np.ndarray], np.ndarray], lo: float = -math.inf,
+                    hi: float = math.inf) -> np.ndarray:
         """Masses of the cells [x_i - h/2, x_i + h/2] of a 1-D distribution given by its CDF (circular), evaluated
         only on the cells that meet its support [lo, hi] (the rest hold no mass)."""
         half = self.n // 2
@@ -64,22 +67,22 @@ class Grid:
         out[np.arange(first, last + 1) % self.n] = np.diff(cdf(edges))
         return out
 
-    def spectrum(self, masses):
+    def spectrum(self, masses: np.ndarray) -> np.ndarray:
         return np.fft.rfftn(masses)
 
-    def frequencies(self):
+    def frequencies(self) -> Sequence[np.ndarray]:
         """Angular frequencies (rad per rad of error) of the rfftn bins, per axis."""
         full = 2.0 * np.pi * np.fft.fftfreq(self.n, d=self.h)
         half = 2.0 * np.pi * np.fft.rfftfreq(self.n, d=self.h)
         return (half,) if self.dim == 1 else np.meshgrid(full, half, indexing="ij")
 
-    def masses(self, spectrum):
+    def masses(self, spectrum: np.ndarray) -> np.ndarray:
         m = np.fft.irfftn(spectrum, s=self.shape, axes=tuple(range(self.dim)))
         m = np.clip(m, 0.0, None)
         total = float(m.sum())
         return m / total if total > 0 else m
 
-    def quantile_abs(self, masses, p):
+    def quantile_abs(self, masses: np.ndarray, p: float) -> float:
         """p-quantile of |X| (1-D) or of the norm of X (2-D) from the cell masses."""
         if self.dim == 1:
             nat = np.roll(masses, self.n // 2)  # natural order, index n/2 is x = 0
@@ -109,7 +112,7 @@ class Grid:
 
 
 @functools.lru_cache(maxsize=4)
-def radial_bins(n):
+def radial_bins(n: int) -> tuple[np.ndarray, np.ndarray]:
     """Radial node (every h / 2) below each 2-D cell centre and the linear-binning fraction, circular order."""
     i = np.fft.ifftshift(np.arange(-(n // 2), n // 2))
     r = np.hypot(i[:, None], i[None, :]).reshape(-1) * 2.0
@@ -120,14 +123,14 @@ def radial_bins(n):
     return lo, frac
 
 
-def gaussian_cells(grid, sigma):
+def gaussian_cells(grid: Grid, sigma: float) -> np.ndarray:
     if sigma <= 0.0:
         return grid.place(np.where(grid.idx == 0, 1.0, 0.0))
     reach = TAIL_SIGMAS * sigma
     return grid.cell_masses(lambda x: ndtr(x / sigma), -reach, reach)
 
 
-def line_cells(grid, v, scale):
+def line_cells(grid: Grid, v: float, scale: Any) -> np.ndarray:
     """Cell masses of f v for a scalar v (1-D)."""
     if scale.kind == "uniform":
         a, b = sorted((v * scale.low, v * scale.high))
@@ -140,14 +143,14 @@ def line_cells(grid, v, scale):
     return grid.cell_masses(lambda x: ndtr((x - m) / s), m - TAIL_SIGMAS * s, m + TAIL_SIGMAS * s)
 
 
-def line_atoms(grid, v, scale):
+def line_atoms(grid: Grid, v: np.ndarray, scale: Any) -> np.ndarray:
     """Masses of f v for a planar v: nodes at the factor's quantiles (2 n of them) along the segment."""
     q = 2 * grid.n
     f = scale.ppf((np.arange(q) + 0.5) / q)
     return grid.bin(f[:, None] * v[None, :], np.full(q, 1.0 / q))
 
 
-def rows_quantile_abs(grid, masses, p):
+def rows_quantile_abs(grid: Grid, masses: np.ndarray, p: float) -> np.ndarray:
     """quantile_abs of each row of 1-D masses (M, n)."""
     c = grid.n // 2
     nat = np.roll(masses, c, axis=1)
@@ -167,7 +170,7 @@ def rows_quantile_abs(grid, masses, p):
     return lo_edge + frac * (hi_edge - lo_edge)
 
 
-def rows_line_spectra(grid, v, scale):
+def rows_line_spectra(grid: Grid, v: np.ndarray, scale: Any) -> np.ndarray:
     """Spectra (M, n/2 + 1) of f v_m for scalars v (M,): uniform or normal, each at least 1e-6 cell wide."""
     edges = (np.append(grid.idx, grid.n // 2) - 0.5) * grid.h
     floor = 1e-6 * grid.h
