@@ -42,10 +42,12 @@ DRIVEN_RTOL = 1e-9
 
 
 def plant_matrices(plant: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(A, B, C) of a plant given as a tuple, an object with a, b, c, or one with state_matrix, input_matrix,
-    output_matrix (core.pointing.budget.LinearPlant)."""
+    """(A, B, C) of a plant given as a tuple, a core.linear.state_space.StateSpace (A, B, C), an object with a, b,
+    c, or one with state_matrix, input_matrix, output_matrix (core.pointing.budget.LinearPlant)."""
     if isinstance(plant, tuple | list) and len(plant) == 3:
         a, b, c = plant
+    elif all(hasattr(plant, k) for k in ("A", "B", "C")):
+        a, b, c = plant.A, plant.B, plant.C
     elif all(hasattr(plant, k) for k in ("a", "b", "c")):
         a, b, c = plant.a, plant.b, plant.c
     else:

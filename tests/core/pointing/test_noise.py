@@ -96,3 +96,9 @@ def test_zero_noise_is_zero():
     model = noise_model(DAMPED, np.zeros((3, 3)))
     assert model.bounded
     assert not np.any(index_covariance(model, index_spec("rpe", 60.0)))
+
+
+def test_a_state_space_or_plain_matrices_serve_as_the_plant():
+    reference = index_covariance(noise_model(DAMPED, PSD), index_spec("ape"))
+    for plant in (DAMPED.system, (DAMPED.state_matrix, DAMPED.input_matrix, DAMPED.output_matrix)):
+        np.testing.assert_array_equal(index_covariance(noise_model(plant, PSD), index_spec("ape")), reference)
