@@ -9,12 +9,13 @@ One package per capability (docs/operations.md, "Module map"):
 =================  ==========================================================================
 core.body          inertia, principal axes, K parameters, mass models, orientations
 core.attitude      rotations, Euler angles, quaternions, other conventions, the GG torque
-core.linear        the rigid body's linear model
+core.linear        the one linear-system type (StateSpace) and the rigid body's linear model
 core.stability     verdicts, regions, the Kx-Ky plane, robustness, many designs at once
 core.gyrostat      wheel and damper: linear model, conditions, equilibria, damper tuning
 core.eccentric     the periodic pitch libration of an eccentric orbit and the motion about it
 core.disturbances  disturbance torque models, their compiled tables, the atmosphere
 core.pointing      pointing budgets
+core.magnetics     hysteresis rods, a permanent magnet, the field along the orbit, settling
 core.simulation    linear and nonlinear time histories, many runs at once
 core.sweep         Monte Carlo and grid sweeps
 core.integrators   the compiled kernels (DOP853 with dense output)
@@ -36,7 +37,10 @@ _PUBLIC = {
     "core.body.mass_models": ("mass_properties", "boom_length_for_target"),
     "core.body.orientations": ("orientations",),
     "core.attitude.gravity_gradient": ("gg_torque", "gg_torque_at_attitude", "gg_torque_linearised"),
+    "core.body.design_axes": ("design_in_principal_axes", "results_in_given_axes"),
+    "core.linear.state_space": ("StateSpace", "state_space"),
     "core.linear.rigid_body": ("LinearModel", "linear_model"),
+    "core.stability.analysis": ("DesignAnalysis", "analyse_design"),
     "core.stability.classification": ("StabilityResult", "classify", "stability_map"),
     "core.stability.batch": ("batch_stability",),
     "core.stability.robustness": ("robustness",),
@@ -49,6 +53,10 @@ _PUBLIC = {
     "core.simulation.nonlinear": ("simulate_nonlinear", "simulate_metrics"),
     "core.simulation.linear": ("simulate_linear",),
     "core.simulation.batch": ("simulate_batch",),
+    "core.magnetics.rods": ("hysteresis_rod", "hysteresis_loop"),
+    "core.magnetics.field": ("magnetic_field",),
+    "core.magnetics.simulation": ("magnetics",),
+    "core.magnetics.settling": ("settling",),
 }
 _HOME = {name: module for module, names in _PUBLIC.items() for name in names}
 __all__ = sorted(_HOME) + ["__version__"]

@@ -7,6 +7,7 @@ limit, fails; so does an exception that no longer applies (take it off the list)
 """
 
 import ast
+import re
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -15,9 +16,6 @@ CORE_MAX_LINES = 600
 SCHEMA_MAX_LINES = 400
 CORE_OVERSIZE = {"core/integrators/kernels.py": 792}
 """Core files over the limit, at most this long, until they are split."""
-ROUTER_TO_ROUTER = {("app/routers/linear_model.py", "eccentric"), ("app/routers/linear_model.py", "stability")}
-"""Routers that still import another router (the linear model borrows the stability router's
-field builders and the eccentric router's answer), until those move to core or app/responses."""
 DOP853_LOOPS = {"core/integrators/kernels.py", "core/eccentric/pitch.py"}
 """Modules that step the DOP853 tableau themselves, until the eccentric right-hand side runs on the
 kernels' loop."""
@@ -64,9 +62,8 @@ def _router_imports(path: Path) -> set[str]:
 
 def test_no_router_imports_another_router():
     found = {(_rel(p), name) for p in _py("app/routers") for name in _router_imports(p)}
-    assert found <= ROUTER_TO_ROUTER, f"router-to-router imports: {found - ROUTER_TO_ROUTER}; " \
-                                      "move the shared piece to core, app/responses or app/pictures"
-    assert ROUTER_TO_ROUTER <= found, f"gone, take off ROUTER_TO_ROUTER: {ROUTER_TO_ROUTER - found}"
+    assert not found, f"router-to-router imports: {found}; move the shared piece to core, app/responses or " \
+                      "app/pictures"
 
 
 def test_the_dop853_loop_is_not_written_again():
@@ -102,15 +99,6 @@ def test_core_is_packages_by_capability():
             f"core/{pkg.name}/__init__.py must exist and say what the package holds"
 
 
-def test_the_module_map_names_every_core_package():
-    section = (ROOT / "docs/operations.md").read_text().split("## Development", 1)[1].split("```")[1]
-    named = {line.split()[0] for line in section.splitlines() if line.startswith("core/")}
-    packages = {f"core/{p.name}/" for p in (ROOT / "core").iterdir() if p.is_dir() and p.name != "__pycache__"}
-    assert packages <= named, f"docs/operations.md's module map lacks {sorted(packages - named)}"
-    stale = {n for n in named if not (ROOT / n.rstrip(",")).exists()}
-    assert not stale, f"docs/operations.md's module map names what does not exist: {sorted(stale)}"
-
-
 def test_the_public_api_resolves_and_import_core_stays_cheap():
     import subprocess
     import sys
@@ -121,3 +109,61 @@ def test_the_public_api_resolves_and_import_core_stays_cheap():
     light, count = out.stdout.split()
     assert light == "True", "import core must not load scipy or numba: the public names load lazily"
     assert int(count) > 20
+
+
+def _imported_modules(path: Path) -> set[str]:
+    """Absolute module names a file imports (import x.y; from x.y import z)."""
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            out.add(node.module)
+    return out
+
+
+def test_reference_models_are_test_code():
+    """The reference models (tests/reference/) check the service; the service never runs them."""
+    users = {_rel(p) for folder in ("core", "app") for p in _py(folder)
+             if any(m == "tests" or m.startswith("tests.") for m in _imported_modules(p))}
+    assert not users, f"app/ or core/ import test code: {users}"
+
+
+MODULE_MAP = ROOT / "docs" / "operations.md"
+
+
+def module_map_names(text: str) -> set[str]:
+    """The core/ and app/ paths the module map (the first code block of docs/operations.md's Development
+    section) names, as written: 'core/body/', 'app/main.py', ..."""
+    section = text.split("## Development", 1)[1]
+    block = section.split("```", 2)[1]
+    return set(re.findall(r"(?<![\w./])((?:core|app)/[\w./]*\w/?)", block))
+
+
+def _tree_names() -> set[str]:
+    """What the map must name: every core package and public top-level core module, every app module and
+    app package (or folder)."""
+    names = set()
+    for folder in ("core", "app"):
+        for p in sorted((ROOT / folder).iterdir()):
+            if p.name.startswith(("_", ".")):
+                continue
+            if p.is_dir():
+                names.add(f"{folder}/{p.name}/")
+            elif p.suffix == ".py":
+                names.add(f"{folder}/{p.name}")
+    return names
+
+
+def test_the_module_map_names_the_tree():
+    named = module_map_names(MODULE_MAP.read_text())
+    missing = {n for n in named if not (ROOT / n).exists()}
+    assert not missing, f"docs/operations.md's module map names what does not exist: {sorted(missing)}"
+    unnamed = _tree_names() - named
+    assert not unnamed, f"docs/operations.md's module map does not name: {sorted(unnamed)}"
+
+
+def test_the_module_map_check_reads_paths_only():
+    text = ("## Development\n\n```\ncore/body/    inertia (from core import x)\n"
+            "app/main.py   app; app/pictures/http.py: y\ntests/core/, tests/app/\n```\n")
+    assert module_map_names(text) == {"core/body/", "app/main.py", "app/pictures/http.py"}

@@ -13,16 +13,15 @@ from fastapi import APIRouter, Body, Request
 from pydantic import Field
 from starlette.responses import Response
 
-from core.body.body_axes import vectors_to_principal
+from core.body.design_axes import design_in_principal_axes, results_in_given_axes
 from core.body.inertia import PrincipalInertia
-from core.gyrostat.model import WheelNotAlongPitchError, damper_in_principal_axes, rate_damper
+from core.gyrostat.model import WheelNotAlongPitchError, rate_damper
 from core.orbit import Orbit
 from core.pointing.budget import (
     LinearPlant,
     NonlinearCheck,
     PointingBudget,
     SourceResponse,
-    budget_in_given_axes,
     design_plant,
     nonlinear_check,
     pointing_budget,
@@ -119,7 +118,7 @@ class BudgetInputs:
     principal: PrincipalInertia
     orbit: Orbit
     disturbances: tuple
-    wheel_momentum_n_m_s: list[float] | None
+    wheel_momentum_n_m_s: np.ndarray | list[float] | None
     damper: object
     rate_damping_n_m_s: list[float] | None
     given: bool
@@ -149,11 +148,11 @@ def _prepare(req: PointingBudgetRequest) -> BudgetInputs:
             raise RequestError("the nonlinear check reports the principal axes' angles: expected body_axes principal "
                                "with nonlinear_check, found body_axes given", field="nonlinear_check")
         d = principal.dcm_body_from_given
+        turned = design_in_principal_axes(d, wheel_momentum_n_m_s=wheel, damper=damper, rate_damping_n_m_s=rate)
+        wheel, damper, rate = turned.wheel_momentum_n_m_s, turned.damper, turned.rate_damping_n_m_s
+        # core.pointing.sources.in_principal_axes: the plain models as core.disturbances turns them, a scaled one's
+        # nominal model, and a noise's PSD matrix as a covariance (D S D^T)
         disturbances = tuple(in_principal_axes(x, d) for x in disturbances)
-        wheel = None if wheel is None else vectors_to_principal(wheel, d).tolist()
-        if rate is not None:
-            rate = list(damper_in_principal_axes(rate_damper(rate), d).coefficients_n_m_s)
-        damper = damper_in_principal_axes(damper, d)
     return BudgetInputs(principal, orbit, disturbances, wheel, damper, rate, given)
 
 
@@ -171,7 +170,7 @@ def _budget(inputs: BudgetInputs, plant: LinearPlant | None = None) -> tuple[Poi
     request's axes)."""
     budget = pointing_budget(inputs.principal.moments_kg_m2, inputs.orbit, inputs.disturbances,
                              plant=plant or _plant(inputs))
-    return budget, (budget_in_given_axes(budget, inputs.principal.dcm_body_from_given) if inputs.given else budget)
+    return budget, (results_in_given_axes(budget, inputs.principal.dcm_body_from_given) if inputs.given else budget)
 
 
 def _statistics(req: PointingBudgetRequest, inputs: BudgetInputs, plant: LinearPlant, budget: PointingBudget,

@@ -17,7 +17,6 @@ velocity V = n R along LVLH y.
 """
 
 import math
-from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -26,6 +25,7 @@ import numpy.typing as npt
 
 from core._validate import finite_array, finite_float, positive_float, utc_datetime64
 from core.body.body_axes import vectors_to_principal
+from core.disturbances.atmosphere import Atmosphere, orbit_density
 from core.errors import InputError
 from core.orbit import Orbit
 
@@ -57,12 +57,6 @@ def _nonnegative(value, name):
     if x < 0.0:
         raise InputError(f"{name} must be >= 0, found {x:g}")
     return x
-
-
-def _circular(orbit):
-    if not isinstance(orbit, Orbit):
-        raise InputError(f"orbit must be a core.orbit.Orbit, found {type(orbit).__name__}")
-    return orbit
 
 
 def _times(t_s):
@@ -227,14 +221,23 @@ class AerodynamicTorque:
         return _sampled_harmonics(self, orbit)
 
 
-def aerodynamic_torque(*, density_kg_m3: float, drag_coefficient: float = 2.2, plates: Any = None,
+def aerodynamic_torque(*, density_kg_m3: float | None = None, drag_coefficient: float = 2.2, plates: Any = None,
                        projected_areas_m2: npt.ArrayLike | None = None, cp_offset_m: npt.ArrayLike | None = None,
-                       name: str = "") -> "AerodynamicTorque":
+                       name: str = "", atmosphere: Atmosphere | None = None,
+                       orbit: Orbit | None = None) -> "AerodynamicTorque":
     """An AerodynamicTorque after checking its inputs.
 
+    density_kg_m3 : float  The density (kg/m^3); or atmosphere with the orbit: NRLMSIS at the orbit's altitude
+        (core.disturbances.atmosphere.orbit_density).
     plates : sequence of (area_m2, normal (3,), center_m (3,)); or projected_areas_m2 (3,) with
     cp_offset_m (3,). Give exactly one of the two descriptions.
     """
+    if (density_kg_m3 is None) == (atmosphere is None):
+        raise InputError("give exactly one of density_kg_m3 and atmosphere for the aerodynamic model")
+    if atmosphere is not None:
+        if orbit is None:
+            raise InputError("the atmosphere's density is taken at the orbit's altitude: expected an orbit, found none")
+        density_kg_m3 = orbit_density(orbit, atmosphere)
     rho = _nonnegative(density_kg_m3, "density_kg_m3")
     cd = positive_float(drag_coefficient, "drag_coefficient")
     if (plates is None) == (projected_areas_m2 is None):
@@ -474,16 +477,6 @@ def igrf_magnetic_torque(dipole_a_m2: npt.ArrayLike, *, inclination_rad: float, 
         raise InputError(f"max_degree must be an integer from 1 to 13, found {max_degree!r}")
     return IgrfMagneticTorque(_vec3(dipole_a_m2, "dipole_a_m2"), inc, finite_float(raan_rad, "raan_rad"),
                               finite_float(arg_latitude0_rad, "arg_latitude0_rad"), str(when), int(max_degree), name)
-
-
-def total_torque_body(disturbances: Sequence[Any], t_s: npt.ArrayLike, dcm: np.ndarray, orbit: Any) -> np.ndarray:
-    """Sum of the disturbances' torques (N m, body axes) at times t_s and attitudes dcm."""
-    _circular(orbit)
-    t = _times(t_s)
-    out = np.zeros(np.shape(t) + (3,))
-    for d in disturbances:
-        out = out + d.torque_body(t, dcm, orbit)
-    return out
 
 
 def in_principal_axes(disturbance: Any, dcm_body_from_given: npt.ArrayLike) -> Any:

@@ -1,13 +1,13 @@
 """Compiled (numba) kernels of the nonlinear attitude simulator, in one module on purpose.
 
-numba's on-disk cache (cache=True) is invalidated only when the file defining a function
-changes, not when a function or constant it uses from another module does: kernels split over
-several files would keep running stale machine code after an edit. So everything compiled
-lives here; the only compiled-in inputs from elsewhere are the DOP853 tableau (published
-constants, checked against scipy's by the tests) and the clock (clock.monotonic_s, a call of
-clock_gettime that will not change). Every function is nogil, so threads run
-them in parallel (core.simulation.batch), and uses numpy's error model: a division by zero gives inf or
-NaN, which the integrator reports as a status, instead of raising.
+numba's on-disk cache (cache=True) is invalidated only when the file defining a function changes, not when a function
+or constant it uses from another module does: kernels split over several files would keep running stale machine code
+after an edit. So everything compiled lives here, but for the DOP853 tableau (published constants, checked against
+scipy's by the tests), the clock (clock.monotonic_s, a call of clock_gettime that will not change) and magnetics_rhs
+(a magnet's and hysteresis rods' terms, section 1b), whose sha256 is pinned here so that an edit there changes this
+file too (a test compares): magnetics_rhs.py sha256 54610f20be8f480f9fbcf2a162778c34648521afa0bd5066a5f7d801df3c5ba5.
+Every function is nogil, so threads run them in parallel (core.simulation.batch), and uses numpy's error model: a
+division by zero gives inf or NaN, which the integrator reports as a status, instead of raising.
 
 1. Equations of motion, tau = n t units (rhs). State y = [q0, q1, q2, q3, w1, w2, w3] (+ [z]
    on an eccentric orbit): q the scalar-first quaternion of A_B/LVLH, w = omega / n the inertial
@@ -25,20 +25,18 @@ NaN, which the integrator reports as a status, instead of raising.
 
    E is carried as the bounded state z = E - M, z' = e cos E / (1 - e cos E), z(0) = e sin E0,
    one cosine per evaluation instead of a Kepler solve. For e = 0 the state has 7 entries,
-   rho = 1 and g = 3 exactly: the circular case is the same arithmetic. c and o are computed
-   from q / |q| (the quadratic forms are divided by q.q), so the attitude flow does not depend
-   on |q| and q' is homogeneous of degree 1 in q.
+   rho = 1 and g = 3 exactly: the circular case is the same arithmetic. c and o are computed from q / |q| (the
+   quadratic forms are divided by q.q): the attitude flow does not depend on |q|, q' is homogeneous of degree 1 in q.
 
-   Extensions (section 1b), decided per run by the flag ext[X_ON] so the plain path's
-   arithmetic is exactly the above (rhs_full decides every term at run time; rhs_gyrostat is
-   its arithmetic for runs without disturbances, KIND_*): a constant wheel
-   momentum h (body axes), I w' + w x (I w + h) = M; a rate damper M = -D w_rel (w_rel =
-   w - rho o); a spherical damper with three more states s = (omega_d - omega) / n after the
-   others (sphere: s' = -(c / (Jd n)) s - w x s - w', body torque c n s); disturbance torques
-   from the tables ``terms`` (body or LVLH torques, or a dipole m in an LVLH field, as Fourier
-   rows in the orbit angle tau = n t) and ``plates`` (aerodynamic: drag along the velocity
-   direction v = A e2 in body axes, circular orbits). All torques enter over n^2
-   (N m / n^2 = kg m^2), momenta over n (kg m^2).
+   Extensions (section 1b), decided per run by the flag ext[X_ON] so the plain path's arithmetic is exactly the above
+   (rhs_full decides every term at run time; rhs_gyrostat is its arithmetic for runs without disturbances, KIND_*): a
+   constant wheel momentum h (body axes), I w' + w x (I w + h) = M; a rate damper M = -D w_rel (w_rel = w - rho o); a
+   spherical damper with three more states s = (omega_d - omega) / n after the others (sphere: s' = -(c / (Jd n)) s -
+   w x s - w', body torque c n s); disturbance torques from the tables ``terms`` (body or LVLH torques, or a dipole m
+   in an LVLH field, as Fourier rows in the orbit angle tau = n t) and ``plates`` (aerodynamic: drag along the
+   velocity direction v = A e2 in body axes, circular orbits); a magnet and hysteresis rods (one state each) when ext
+   has a magnetics block after its N_EXT entries (magnetics_rhs). All torques enter over n^2 (N m / n^2 = kg m^2),
+   momenta over n (kg m^2).
 
 2. Integrator (integrate): adaptive Dormand-Prince 8(5,3). The step, error norm, step-size
    control and initial step follow scipy's DOP853 (scipy/integrate/_ivp/rk.py, common.py;
@@ -69,6 +67,7 @@ from numba import njit
 
 from core.integrators.clock import CHECK_MASK, monotonic_s
 from core.integrators.dop853_tableau import E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED, A, B, C, D
+from core.integrators.magnetics_rhs import magnetic_terms
 
 # ---------------------------------------------------------------- 1. equations of motion
 
@@ -306,9 +305,10 @@ def _extensions(tau, y, params, ext, terms, plates, dy):
     t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
     if ext[X_DISTURBED] != 0.0:
         d1, d2, d3 = _disturbance_torque(tau, q0, q1, q2, q3, inv, c1, c2, c3, o1, o2, o3, terms, plates)
-        t1 += d1
-        t2 += d2
-        t3 += d3
+        t1, t2, t3 = t1 + d1, t2 + d2, t3 + d3
+    if ext.shape[0] > N_EXT:  # a magnet and rods (magnetics_rhs), which also writes the rods' x' into dy
+        d1, d2, d3 = magnetic_terms(tau, y, ext, N_EXT, dy)
+        t1, t2, t3 = t1 + d1, t2 + d2, t3 + d3
     _body_rates(dy[4], dy[5], dy[6], t1, t2, t3, y, ext, dy)
 
 
