@@ -292,3 +292,13 @@ def check_monte_carlo_memory(runs: int, indices: int, interpretation: str, insta
             f"the ensemble interpretation keeps every member at {instants} instants: {runs} runs and {indices} "
             f"indices need {need / 2**20:.0f} MiB; the limit is {MONTE_CARLO_ENSEMBLE_BYTES / 2**20:.0f} MiB: ask "
             f"for at most {most} runs", field="statistics.monte_carlo.runs")
+
+
+def check_monte_carlo_samples(samples: int, step_s: float, settings) -> None:
+    """Refuse (LimitExceededError) a Monte Carlo whose members' histories need more than GG_MAX_SAMPLES samples
+    (the longest window and separation beside an orbit, at the step the shortest window and the modes need)."""
+    if samples > settings.max_samples:
+        raise LimitExceededError(
+            f"each Monte Carlo member's history needs {samples} samples ({samples * step_s:.6g} s at {step_s:.3g} s); "
+            f"the limit is {settings.max_samples} (GG_MAX_SAMPLES): use shorter windows and separations",
+            field="statistics.monte_carlo")

@@ -36,7 +36,13 @@ from core.pointing.statistics import pointing_statistics, statistics_sources
 from core.simulation.nonlinear import MAX_STEPS
 
 from ..compute import run_heavy
-from ..cost import check_monte_carlo_memory, check_monte_carlo_work, design_work, monte_carlo_work
+from ..cost import (
+    check_monte_carlo_memory,
+    check_monte_carlo_samples,
+    check_monte_carlo_work,
+    design_work,
+    monte_carlo_work,
+)
 from ..errors import RequestError
 from ..pictures.http import image_responses, picture_format, picture_response
 from ..pictures.pointing_budget import pointing_budget_figure, pointing_statistics_figure
@@ -184,7 +190,7 @@ def _statistics(req: PointingBudgetRequest, inputs: BudgetInputs, plant: LinearP
     if mc is None or not with_monte_carlo:
         return stats, None
     check_monte_carlo_memory(mc.runs, len(spec.indices), spec.interpretation, INSTANTS)
-    check_monte_carlo_work(_monte_carlo_work(mc, inputs, plant, spec), settings, mc.runs, mc.model)
+    check_monte_carlo_work(_monte_carlo_work(mc, inputs, plant, spec, settings), settings, mc.runs, mc.model)
     args = (spec.indices, spec.probability, spec.interpretation, mc.runs, mc.seed, spec.line_of_sight,
             mc.confidence)
     if mc.model == "linear":
@@ -200,10 +206,12 @@ def _rate_damper(inputs: BudgetInputs):
     return None if d is None or not any(d) else rate_damper(d)
 
 
-def _monte_carlo_work(mc, inputs: BudgetInputs, plant: LinearPlant, spec) -> float:
-    """app.cost.monte_carlo_work of the request: its grid, its noise sources and, nonlinear, one member."""
+def _monte_carlo_work(mc, inputs: BudgetInputs, plant: LinearPlant, spec, settings) -> float:
+    """app.cost.monte_carlo_work of the request: its grid (at most GG_MAX_SAMPLES), its noise sources and, nonlinear,
+    one member."""
     noises = [unscaled(d) for d in inputs.disturbances if isinstance(unscaled(d), RandomBodyTorque)]
     _, t, _, period, _ = monte_carlo_grid(plant, spec.indices, noises, mc.seed)
+    check_monte_carlo_samples(t.size, float(t[1] - t[0]), settings)
     if mc.model == "linear":
         return monte_carlo_work(mc.runs, t.size, len(spec.indices), len(noises), "linear")
     n = inputs.orbit.mean_motion_rad_s

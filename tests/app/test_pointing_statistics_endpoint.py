@@ -241,3 +241,13 @@ def test_the_ensemble_interpretation_bounds_its_memory(client):
     body["statistics"]["monte_carlo"]["runs"] = 300
     st = post(client, body).json()["statistics"]
     assert st["interpretation"] == "ensemble" and st["indices"][0]["monte_carlo"]["quantile_rad"][2] > 0
+
+
+def test_a_monte_carlo_whose_histories_are_too_long_is_refused(client):
+    body = copy.deepcopy(BODY)
+    body["statistics"]["indices"].append({"index": "pde", "window_s": 10.0, "separation_s": 1e8})
+    body["statistics"]["monte_carlo"] = {"runs": 2, "seed": 1}
+    r = post(client, body)
+    assert r.status_code == 422
+    e = r.json()["errors"][0]
+    assert e["field"] == "statistics.monte_carlo" and "(GG_MAX_SAMPLES): use shorter windows" in e["message"]
