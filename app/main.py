@@ -37,6 +37,7 @@ from .routers import (  # mission design: attitude, batch, design, mass_properti
     health,
     info,
     linear_model,
+    magnetics,
     mass_properties,
     orientations,
     plots,
@@ -106,6 +107,7 @@ ROUTERS += (batch.router, orientations.router, robustness.router, mass_propertie
 ROUTERS += (eccentric.router,)
 ROUTERS += (equilibria.router, damper_design.router)
 ROUTERS += (pointing_budget.router,)
+ROUTERS += (magnetics.router,)
 
 
 WARM_UP_MODULES = (nonlinear, eccentric_chart)

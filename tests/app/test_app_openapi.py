@@ -37,6 +37,8 @@ OPERATIONS = {
     ("post", "/v1/plots/damper-curve"): "plots-damper-curve-post",
     ("post", "/v1/pointing-budget"): "pointing-budget-compute",
     ("post", "/v1/plots/pointing-budget"): "plots-pointing-budget-post",
+    ("post", "/v1/magnetics/hysteresis-loop"): "magnetics-hysteresis-loop",
+    ("post", "/v1/plots/hysteresis-loop"): "plots-hysteresis-loop-post",
     ("post", "/v1/sweeps"): "sweeps-create",
     ("get", "/v1/sweeps"): "sweeps-list",
     ("get", "/v1/sweeps/{job_id}"): "sweeps-get",
@@ -47,7 +49,7 @@ ACCEPTED = {"/v1/sweeps": 202}
 """Status of a valid request where it is not 200 (a sweep is a job: 202 Accepted)."""
 
 UNIT = re.compile(
-    r"\([^()]*\b(rad|rad/s|s|m|km|kg|kg m\^2|N m|J|deg|km\^3/s\^2|1/s|dimensionless|count|code|orbits|bytes|px)"
+    r"\([^()]*\b(rad|rad/s|s|m|km|kg|kg m\^2|N m|J|deg|km\^3/s\^2|1/s|dimensionless|count|code|orbits|bytes|px|T)"
     r"\b[^()]*\)"
 )
 
