@@ -1,11 +1,18 @@
 """The magnetics requests in core terms: the rod model, the traced loop, the magnet and rods in the simulator,
 and the settling time of a history (the one module of app/ that calls core.magnetics)."""
 
+import math
+
 import numpy as np
 
+from core.body.body_axes import vectors_to_principal
+from core.attitude.frames import a_123, dcm_from_quaternion
+from core.magnetics.field import FieldModel, field_lvlh, magnetic_field
 from core.magnetics.rods import HysteresisRod, MaterialValues, hysteresis_loop, hysteresis_rod, rod_from_material
+from core.magnetics.settling import angle_to_field_rad, lvlh_rotation_rad, settling_time
+from core.magnetics.simulation import Magnetics, magnetics
 
-from .schemas.magnetics import HysteresisLoopRequest, RodParametersIn
+from .schemas.magnetics import HysteresisLoopRequest, MagneticFieldIn, MagneticsIn, RodParametersIn
 
 LOOP_AXIS = (1.0, 0.0, 0.0)
 """The axis of a rod traced on its own: the loop does not depend on it."""
@@ -36,3 +43,66 @@ def traced_loop(req: HysteresisLoopRequest) -> dict:
         "loop_area_j_m3": area, "limiting_area_j_m3": float(loop.limiting_area_j_m3),
         "loop_energy_j": None if req.volume_m3 is None else area * req.volume_m3,
     }
+
+
+def core_magnetics(block: MagneticsIn | None, dcm_body_from_given=None) -> Magnetics | None:
+    """The block as core.magnetics.simulation.Magnetics, its vectors in principal axes (turned from the given
+    axes when dcm_body_from_given is given); None when absent or when it exerts no torque (no magnet, no rod
+    volume), so that the run is exactly the one without it."""
+    if block is None or not block.active():
+        return None
+
+    def principal(v):
+        v = np.asarray(v, dtype=float)
+        return v if dcm_body_from_given is None else vectors_to_principal(v, dcm_body_from_given)
+
+    rods = [core_rod(r, principal(r.axis), r.volume_m3) for r in block.rods]
+    return magnetics(core_field(block), principal(block.magnet_a_m2), rods)
+
+
+def core_field(block: MagneticFieldIn) -> FieldModel:
+    """The field along the orbit as core.magnetics.field takes it (SI units)."""
+    p = block.field_si()
+    return magnetic_field(p["field"], inclination_rad=p["inclination_rad"], raan_rad=p["raan_rad"],
+                          arg_latitude0_rad=p["arg_latitude0_rad"], field_t=p["field_t"],
+                          axis_longitude_rad=p["axis_longitude_rad"], epoch=p["epoch"])
+
+
+def magnetics_out(block: MagneticsIn, spec: Magnetics, columns) -> dict:
+    """The answer's magnetics echo: the field model, the magnet and each rod as simulated (its apparent loop),
+    vectors in the request's body axes, and the series columns magnetics added."""
+    return {
+        "field": block.field, "magnet_a_m2": [float(v) for v in block.magnet_a_m2],
+        "rods": [{"axis": [float(v) for v in r.axis], "volume_m3": float(r.volume_m3),
+                  "coercivity_a_m": float(c.coercivity_a_m), "remanence_t": float(c.remanence_t),
+                  "saturation_t": float(c.saturation_t)} for r, c in zip(block.rods, spec.rods, strict=True)],
+        "columns": [name for name in columns if name.startswith(("field_body_", "rod_"))],
+    }
+
+
+def field_body_of(history, field: FieldModel, orbit) -> np.ndarray:
+    """The field (T) in the history's body axes at its samples: from its magnetics columns when it has them,
+    else the field model's LVLH field (core.magnetics.field.field_lvlh) turned by the history's attitude."""
+    if history.magnetics is not None:
+        return np.asarray(history.magnetics.field_body_t, dtype=float)
+    a = dcm_from_quaternion(history.quaternion) if history.quaternion is not None else a_123(history.alpha_rad)
+    return np.einsum("nij,nj->ni", a, field_lvlh(field, orbit, history.time_s))
+
+
+def settling_out(req, inputs, history) -> dict:
+    """The answer's settling: when the angle (to the field, or the rotation from LVLH) came within angle_deg
+    for good (core.magnetics.settling)."""
+    s = req.settling
+    axis = s.settling_axis(req.magnetics)
+    if s.reference == "lvlh":
+        angle = lvlh_rotation_rad(history.quaternion, history.alpha_rad)
+    else:
+        field = core_field(req.magnetics)
+        angle = angle_to_field_rad(field_body_of(history, field, inputs.orbit), axis)
+    result = settling_time(history.time_s, angle, math.radians(s.angle_deg))
+    t = result.settling_time_s
+    period = inputs.orbit.period_s
+    return {"reference": s.reference, "angle_deg": s.angle_deg, "axis": axis, "settled": result.settled,
+            "settling_time_s": t, "settling_time_days": None if t is None else t / 86400.0,
+            "settling_time_orbits": None if t is None else t / period,
+            "final_angle_deg": None if angle.size == 0 else math.degrees(float(angle[-1]))}

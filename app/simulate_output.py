@@ -11,6 +11,7 @@ from core.attitude import conventions as attitude_conventions
 from core.attitude.frames import a_123, dcm_from_quaternion
 
 from .arrow_io import SUFFIX, TABLE_TYPES, table_bytes, table_from_columns
+from .magnetics import magnetics_out, settling_out
 from .responses import CSV, csv_response, dumps, json_response
 from .schemas.attitude import AttitudeConvention
 from .schemas.inertia import InertiaOut
@@ -74,12 +75,14 @@ def payload(req, inputs: SimulationInputs, history) -> dict:
     if req.initial.attitude is not None:
         initial["attitude"] = req.initial.attitude.out().model_dump(mode="json")
     units = {name: UNITS.get(name, "") for name in columns}
+    magnetic = history.magnetics.columns() if getattr(history, "magnetics", None) is not None else {}
+    units.update({name: "A/m" if name.endswith("_a_m") else "T" for name in magnetic})  # H, or B and the field
     extra = None
     if req.attitude_output is not None:
-        added = attitude_units([n for n in columns if n not in UNITS])
+        added = attitude_units([n for n in columns if n not in UNITS and n not in magnetic])
         units.update(added)
         extra = {**req.attitude_output.echo(), "columns": list(added)}
-    return {
+    body = {
         "conventions": CONVENTIONS,
         "vectors_in": inputs.body_axes,
         "model": history.model,
@@ -98,6 +101,11 @@ def payload(req, inputs: SimulationInputs, history) -> dict:
         "series": columns,
         "attitude_output": extra,
     }
+    if magnetic:  # only then: an answer without magnetics is what it always was
+        body["magnetics"] = magnetics_out(req.magnetics, inputs.design_options["magnetics"], magnetic)
+    if getattr(req, "settling", None) is not None:
+        body["settling"] = settling_out(req, inputs, history)
+    return body
 
 
 def table(req, inputs: SimulationInputs, history):

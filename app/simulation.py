@@ -6,14 +6,15 @@ worker of the compute pool the nonlinear simulator gets what remains of the requ
 as its wall-clock budget (app.compute.compute_budget), so it stops when the request gets 503.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from core.body.body_axes import history_to_given, rates_to_principal, vectors_to_principal
+from core.body.body_axes import history_to_given, rates_to_principal, vectors_to_given, vectors_to_principal
 from core.body.inertia import PrincipalInertia
 from core.disturbances.models import in_principal_axes
 from core.eccentric.linear import simulate_linear_eccentric
+from core.errors import InputError
 from core.gyrostat.model import damper_in_principal_axes
 from core.orbit import Orbit
 from core.simulation.inputs import sample_times
@@ -23,6 +24,7 @@ from core.simulation.nonlinear import simulate_nonlinear, stopped_by_wall_budget
 from .compute import compute_budget
 from .cost import check_design_cost, check_simulation_limits
 from .errors import RequestError
+from .magnetics import core_magnetics
 from .schemas.disturbances import core_disturbances
 from .schemas.inertia import core_inertia
 
@@ -44,8 +46,9 @@ class SimulationInputs:
     """The request's body_axes: with given, alpha0/alpha_dot0 are the principal ones converted from the given
     axes' and run returns the history of and in the given axes (core.body.body_axes)."""
     design_options: dict = field(default_factory=dict)
-    """wheel_momentum_n_m_s (3,) N m s, damper (core.gyrostat) and disturbances (core.disturbances.models), each only
-    when the request has it: without them the simulators get the rigid body's arguments only."""
+    """wheel_momentum_n_m_s (3,) N m s, damper (core.gyrostat), disturbances (core.disturbances.models) and
+    magnetics (core.magnetics.simulation), each only when the request has it: without them the simulators get the
+    rigid body's arguments only."""
 
 
 def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
@@ -82,6 +85,30 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
         if body_axes == "given":  # torques, dipoles, plates in the given axes, like every body-axis vector
             design["disturbances"] = tuple(in_principal_axes(d, principal.dcm_body_from_given)
                                            for d in design["disturbances"])
+    try:
+        mag = core_magnetics(getattr(req, "magnetics", None),
+                             principal.dcm_body_from_given if body_axes == "given" else None)
+    except InputError as exc:  # what only core checks (the IGRF's dates): the block is the field to fix
+        raise RequestError(str(exc), field="magnetics") from None
+    if mag is not None:
+        models = req.plotted_models() if hasattr(req, "plotted_models") else [req.model]
+        if "linear" in models:
+            field = "models" if getattr(req, "models", None) is not None else "model"
+            raise RequestError("magnetics (a magnet and hysteresis rods) is simulated by the nonlinear model only: "
+                               "expected model nonlinear, found linear", field=field)
+        if not orbit.is_circular:
+            raise RequestError("magnetics is simulated on circular orbits (the field models take one): expected "
+                               f"eccentricity 0, found {orbit.eccentricity:g}", field="orbit")
+        design["magnetics"] = mag
+    settling = getattr(req, "settling", None)
+    if settling is not None and settling.reference == "field":
+        if getattr(req, "magnetics", None) is None:
+            raise RequestError("settling with reference field needs the field: expected a magnetics block (its field "
+                               "and orbit plane, a magnet or rods optional), found none", field="settling")
+        try:
+            settling.settling_axis(req.magnetics)
+        except ValueError as exc:
+            raise RequestError(str(exc), field="settling") from None
     if design and not orbit.is_circular:
         raise RequestError("a wheel, a damper or disturbances are simulated on circular orbits: expected "
                            f"eccentricity 0, found {orbit.eccentricity:g}", field="orbit")
@@ -104,7 +131,14 @@ def run(inputs: SimulationInputs, model: str):
     """The time history of one model (core.simulation.linear, core.eccentric.linear.simulate_linear_eccentric
     or core.simulation.nonlinear.simulate_nonlinear)."""
     history = _run(inputs, model)
-    return history_to_given(history, inputs.principal.dcm_body_from_given) if inputs.body_axes == "given" else history
+    if inputs.body_axes != "given":
+        return history
+    d = inputs.principal.dcm_body_from_given
+    given = history_to_given(history, d)
+    if history.magnetics is not None:  # the field in the given axes too, like every body-axis vector
+        field = vectors_to_given(history.magnetics.field_body_t, d)
+        given = replace(given, magnetics=replace(history.magnetics, field_body_t=field))
+    return given
 
 
 def _run(inputs: SimulationInputs, model: str):

@@ -29,6 +29,7 @@ from .base import (
 from .disturbances import MAX_DISTURBANCES, Disturbance
 from .gyrostat import DAMPER_DESCRIPTION, MAX_WHEEL_N_M_S, WHEEL_DESCRIPTION, DamperIn
 from .inertia import InertiaOut, InertiaRequest
+from .magnetics import MagneticsIn, MagneticsOut, SettlingIn, SettlingOut
 from .orbit import OrbitIn, OrbitOut
 from .results import Conventions
 
@@ -141,6 +142,14 @@ class SimulateRequest(InertiaRequest):
             "singularity."
         ),
     )
+    magnetics: MagneticsIn | None = Field(
+        None,
+        description="Passive magnetic stabilisation: a permanent magnet and hysteresis rods in the Earth's field "
+                    "(docs/magnetics.md); the nonlinear model on circular orbits. No magnet and no rod volume is "
+                    "the answer without it.",
+    )
+    settling: SettlingIn | None = Field(
+        None, description="Also report when the motion settles within an angle of the field or of LVLH (settling).")
 
 
 SIMULATE_EXAMPLES = {
@@ -185,7 +194,8 @@ Column = list[float | None]
 class SimulateSeries(ResponseModel):
     """Equal-length columns, one entry per sample. null marks a value that is undefined there
     (alpha_dot at the 1-2-3 singularity alpha_y = +-90 deg). With attitude_output, further columns
-    `<frame>_<representation>_<component>` follow (units in the response's units)."""
+    `<frame>_<representation>_<component>` follow; with magnetics the field in body axes (`field_body_x_t`, ..)
+    and each rod's `rod_<k>_b_t` and `rod_<k>_h_a_m` (units in the response's units)."""
 
     model_config = ConfigDict(extra="allow")
 
@@ -303,3 +313,8 @@ class SimulateResponse(ResponseModel):
     attitude_output: AttitudeOutputOut | None = Field(
         None, description="The convention of the extra attitude columns; null unless attitude_output was given."
     )
+    magnetics: MagneticsOut | None = Field(
+        None, description="With an active magnetics block: the field, the magnet and each rod's apparent loop "
+                          "used, and the columns added; absent otherwise.")
+    settling: SettlingOut | None = Field(None, description="With settling given: when the motion settled; absent "
+                                                           "otherwise.")

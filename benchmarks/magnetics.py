@@ -1,0 +1,81 @@
+"""End to end over HTTP: ten days of a 3U CubeSat with a permanent magnet and four hysteresis rods under the
+IGRF (POST /v1/simulate, JSON received and parsed), against the same request without magnetics (the
+rigid body under gravity-gradient torque alone) as the baseline in the same run.
+
+Printed: the median of --repeat for each, and the ratio magnetics / baseline (target: the magnetics run under
+2 s). The design is CSSWE's (Gerhardt & Palo): a 0.3 A m^2 magnet along the long axis, two HyMu-80 rods
+(95 mm x 1 mm) along each transverse axis; 520 km, 55 deg; tip-off rates of a few deg/s.
+
+Run from the repository root:  .venv/bin/python benchmarks/magnetics.py [--repeat 5]
+"""
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import httpx
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from benchmarks.server import running_server  # noqa: E402
+
+ROD = {"volume_m3": 7.5e-8, "coercivity_a_m": 12.0, "remanence_t": 0.004, "saturation_t": 0.027}
+"""Apparent values of a 95 mm x 1 mm HyMu-80 rod."""
+BASELINE = {
+    "inertia_kg_m2": [0.0419, 0.0419, 0.0067],
+    "orbit": {"altitude_km": 520.0},
+    "initial": {"alpha_deg": [20.0, 30.0, 10.0], "alpha_dot_rad_s": [0.05, -0.04, 0.03]},
+    "duration": {"seconds": 10 * 86400.0},
+    "samples": 14401,
+}
+"""A 3U CubeSat (4 kg, 10 x 10 x 34 cm, the long axis z), ten days sampled once a minute."""
+MAGNETICS = {
+    **BASELINE,
+    "magnetics": {
+        "field": "igrf", "inclination_deg": 55.0, "epoch": "2012-09-14T00:00",
+        "magnet_a_m2": [0.0, 0.0, 0.3],
+        "rods": [{"axis": [1.0, 0.0, 0.0], **ROD}, {"axis": [1.0, 0.0, 0.0], **ROD},
+                 {"axis": [0.0, 1.0, 0.0], **ROD}, {"axis": [0.0, 1.0, 0.0], **ROD}],
+    },
+    "settling": {"reference": "field", "angle_deg": 10.0},
+}
+TARGET_S = 2.0
+
+
+def timed(client, body, repeat):
+    """Median wall time of repeat requests, all bytes received and parsed (s), and the last answer."""
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        r = client.post("/v1/simulate", json=body)
+        out = r.json()
+        times.append(time.perf_counter() - t0)
+        assert r.status_code == 200, r.text
+    return statistics.median(times), out
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5)
+    args = parser.parse_args()
+    with running_server() as (url, _, _):
+        with httpx.Client(base_url=url, timeout=120.0) as client:
+            client.post("/v1/simulate", json=MAGNETICS)  # the first IGRF request loads ppigrf's coefficients
+            base_s, base = timed(client, BASELINE, args.repeat)
+            mag_s, mag = timed(client, MAGNETICS, args.repeat)
+    steps = mag["diagnostics"]["steps"], base["diagnostics"]["steps"]
+    settle = mag["settling"]
+    print(f"baseline (gravity gradient only), ten days, {BASELINE['samples']} samples: {base_s * 1e3:8.1f} ms, "
+          f"{steps[1]} steps")
+    print(f"magnet + 4 rods under IGRF, the same:                  {mag_s * 1e3:8.1f} ms, {steps[0]} steps "
+          f"(target < {TARGET_S:g} s)")
+    days = settle["settling_time_days"]
+    print(f"settled within {settle['angle_deg']:g} deg of the field: {settle['settled']}"
+          + (f", after {days:.3g} days" if days is not None else ""))
+    print(f"ratio magnetics / baseline: {mag_s / base_s:6.2f}x; success {mag['success']}")
+
+
+if __name__ == "__main__":
+    main()
