@@ -6,10 +6,9 @@ import math
 import numpy as np
 
 from core.body.body_axes import vectors_to_principal
-from core.attitude.frames import a_123, dcm_from_quaternion
-from core.magnetics.field import FieldModel, field_lvlh, magnetic_field
+from core.magnetics.field import FieldModel, magnetic_field
 from core.magnetics.rods import HysteresisRod, MaterialValues, hysteresis_loop, hysteresis_rod, rod_from_material
-from core.magnetics.settling import angle_to_field_rad, lvlh_rotation_rad, settling_time
+from core.magnetics.settling import settling
 from core.magnetics.simulation import Magnetics, magnetics
 
 from .schemas.magnetics import HysteresisLoopRequest, MagneticFieldIn, MagneticsIn, RodParametersIn
@@ -80,29 +79,16 @@ def magnetics_out(block: MagneticsIn, spec: Magnetics, columns) -> dict:
     }
 
 
-def field_body_of(history, field: FieldModel, orbit) -> np.ndarray:
-    """The field (T) in the history's body axes at its samples: from its magnetics columns when it has them,
-    else the field model's LVLH field (core.magnetics.field.field_lvlh) turned by the history's attitude."""
-    if history.magnetics is not None:
-        return np.asarray(history.magnetics.field_body_t, dtype=float)
-    a = dcm_from_quaternion(history.quaternion) if history.quaternion is not None else a_123(history.alpha_rad)
-    return np.einsum("nij,nj->ni", a, field_lvlh(field, orbit, history.time_s))
-
 
 def settling_out(req, inputs, history) -> dict:
     """The answer's settling: when the angle (to the field, or the rotation from LVLH) came within angle_deg
-    for good (core.magnetics.settling)."""
+    for good (core.magnetics.settling), in the request's body axes."""
     s = req.settling
     axis = s.settling_axis(req.magnetics)
-    if s.reference == "lvlh":
-        angle = lvlh_rotation_rad(history.quaternion, history.alpha_rad)
-    else:
-        field = core_field(req.magnetics)
-        angle = angle_to_field_rad(field_body_of(history, field, inputs.orbit), axis)
-    result = settling_time(history.time_s, angle, math.radians(s.angle_deg))
+    result = settling(history, math.radians(s.angle_deg), s.reference, axis)
     t = result.settling_time_s
-    period = inputs.orbit.period_s
+    angle = result.angle_rad
     return {"reference": s.reference, "angle_deg": s.angle_deg, "axis": axis, "settled": result.settled,
             "settling_time_s": t, "settling_time_days": None if t is None else t / 86400.0,
-            "settling_time_orbits": None if t is None else t / period,
+            "settling_time_orbits": None if t is None else t / inputs.orbit.period_s,
             "final_angle_deg": None if angle.size == 0 else math.degrees(float(angle[-1]))}

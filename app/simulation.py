@@ -101,10 +101,14 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
                                f"eccentricity 0, found {orbit.eccentricity:g}", field="orbit")
         design["magnetics"] = mag
     settling = getattr(req, "settling", None)
+    if settling is not None and req.model != "nonlinear":
+        raise RequestError("settling is measured on the nonlinear model's attitude: expected model nonlinear, found "
+                           f"{req.model}", field="settling")
     if settling is not None and settling.reference == "field":
-        if getattr(req, "magnetics", None) is None:
-            raise RequestError("settling with reference field needs the field: expected a magnetics block (its field "
-                               "and orbit plane, a magnet or rods optional), found none", field="settling")
+        if mag is None:
+            raise RequestError("settling with reference field measures the angle to the field along a run with "
+                               "magnetics: expected a magnetics block with a magnet or a rod of nonzero volume, found "
+                               "none", field="settling")
         try:
             settling.settling_axis(req.magnetics)
         except ValueError as exc:

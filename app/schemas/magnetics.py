@@ -12,7 +12,7 @@ from typing import Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from core import disturbances as dist
+from core.disturbances import models as dist
 
 from .base import RequestModel, ResponseModel, vec3
 from .disturbances import MAX_DIPOLE_A_M2, checked_date_time, date_time_field

@@ -178,14 +178,18 @@ def test_given_axes_turn_the_magnet_the_rods_and_the_field():
      "epoch must lie within the IGRF coefficients, 1900-01-01 to 2030-01-01; found 2040-01-01T00:00:00"),
     ({"magnetics": {"field": "igrf", "magnet_a_m2": [0.0, 0.0, 0.3]}}, "magnetics.inclination_deg", "required"),
     ({"magnetics": None, "settling": {"reference": "field"}}, "settling",
-     "settling with reference field needs the field: expected a magnetics block (its field and orbit plane, a "
-     "magnet or rods optional), found none"),
-    ({"magnetics": FIELD, "settling": {"reference": "field"}}, "settling",
+     "settling with reference field measures the angle to the field along a run with magnetics: expected a "
+     "magnetics block with a magnet or a rod of nonzero volume, found none"),
+    ({"magnetics": FIELD, "settling": {"reference": "field", "axis": [0.0, 0.0, 1.0]}}, "settling",
+     "settling with reference field measures the angle to the field along a run with magnetics"),
+    ({"magnetics": {**FIELD, "rods": MAGNETICS["rods"]}, "settling": {"reference": "field"}}, "settling",
      "settling with reference field needs a body axis: expected settling.axis or a magnet (magnetics.magnet_a_m2 "
      "not zero); found neither"),
     ({"settling": {"reference": "lvlh", "axis": [0.0, 0.0, 1.0]}}, "settling",
      "settling.axis goes with reference field (lvlh measures the whole rotation); found reference lvlh with an axis"),
     ({"settling": {"angle_deg": 0.0}}, "settling.angle_deg", "must be > 0"),
+    ({"magnetics": None, "model": "linear", "settling": {"reference": "lvlh"}}, "settling",
+     "settling is measured on the nonlinear model's attitude: expected model nonlinear, found linear"),
 ])
 def test_refusals_name_the_field_and_say_why(client, change, field, message):
     r = client.post("/v1/simulate", json={**CUBESAT, "magnetics": MAGNETICS, **change})
