@@ -217,9 +217,12 @@ class SettlingIn(RequestModel):
         return [x / norm for x in magnet]
 
 
-class SweepSettlingIn(SettlingIn):
-    """Settling in a sweep: each run settles or not within within_s; the summary gives the probability."""
+class SweepSettlingIn(RequestModel):
+    """Settling in a sweep: within the sweep's threshold_deg of the field line (the magnet's axis against the local
+    field) or of LVLH; the summary gives the probability of settling within within_s."""
 
+    reference: SettlingReference = Field("field", description="field (the magnet's axis against the local field) or "
+                                                              "lvlh (the rotation from LVLH) (code).")
     within_s: float = Field(gt=0, le=1e12, strict=True,
                             description="A run counts as settled_within if it settles at or before this time (s).")
 

@@ -22,6 +22,7 @@ from .base import RequestModel, vec3
 from .disturbances import MAX_DISTURBANCES, Disturbance, core_disturbances
 from .gyrostat import MAX_WHEEL_N_M_S, WHEEL_DESCRIPTION, DamperIn
 from .inertia import InertiaInput, is_tensor
+from .magnetics import MagneticsIn, SweepSettlingIn
 from .orbit import OrbitIn
 from .simulate import DurationIn, InitialIn
 
@@ -204,6 +205,12 @@ class SweepRequest(RequestModel):
     rtol: float | None = Field(
         None, ge=1e-14, le=1e-3, strict=True, description="Integrator tolerance (dimensionless); core default if null."
     )
+    magnetics: MagneticsIn | None = Field(
+        None, description="A permanent magnet and hysteresis rods in the Earth's field, the same in every run "
+                          "(docs/magnetics.md); vectors in body axes. Adds the damping metrics by default.")
+    settling: SweepSettlingIn | None = Field(
+        None, description="What settled and settling_time_s measure (within threshold_deg: of the field line, or "
+                          "of LVLH), and the summary's probability of settling within within_s.")
 
     @model_validator(mode="after")
     def _consistent(self):
@@ -219,9 +226,20 @@ class SweepRequest(RequestModel):
             raise ValueError("metrics lists a metric twice")
         if "damper_coefficient_n_m_s" in given and self.damper is None:
             raise ValueError("distributions vary damper_coefficient_n_m_s, so the sweep needs a damper; found none")
-        if self.gyrostat and "metrics" not in self.model_fields_set and "damping" not in self.metrics:
+        if self.settling is not None and self.settling.reference == "field":
+            magnet = self.magnetics.magnet_a_m2 if self.magnetics is not None else [0.0]
+            if not any(v != 0.0 for v in magnet):
+                raise ValueError("settling with reference field measures the magnet's angle to the field: expected "
+                                 "magnetics with a magnet (magnet_a_m2 not zero), found none")
+        damped = self.gyrostat or self.magnetic
+        if damped and "metrics" not in self.model_fields_set and "damping" not in self.metrics:
             self.metrics = [*self.metrics, "damping"]
         return self
+
+    @property
+    def magnetic(self) -> bool:
+        """The sweep has magnetics that exert a torque, or asks when its runs settle."""
+        return bool((self.magnetics is not None and self.magnetics.active()) or self.settling is not None)
 
     @property
     def gyrostat(self) -> bool:
@@ -294,7 +312,9 @@ class SweepRequest(RequestModel):
             max_rate_rad_s=settings.max_rate_rad_s, metrics=tuple(self.metrics), confidence=self.confidence,
             worst_runs=self.worst_runs, max_steps=max_steps_per_run(settings), gyrostat=self.gyrostat,
             damper=damper, disturbances=tuple(core_disturbances(self.disturbances or [], orbit)),
-            body_axes=self.body_axes,
+            body_axes=self.body_axes, magnetics=self.magnetics, settle_target=(
+                "lvlh" if self.settling is None else self.settling.reference),
+            within_s=None if self.settling is None else self.settling.within_s,
         )
 
 
@@ -329,6 +349,10 @@ class SweepPlan:
     damper: Any = None
     disturbances: tuple = ()
     body_axes: str = "principal"
+    magnetics: Any = None
+    """The request's MagneticsIn (app.magnetics.core_magnetics makes each run's core value), or None."""
+    settle_target: str = "lvlh"
+    within_s: float | None = None
 
 
 SWEEP_EXAMPLES = {

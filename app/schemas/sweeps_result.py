@@ -35,9 +35,9 @@ class Proportion(ResponseModel):
     upper: float = Field(description="Upper end of the Clopper-Pearson interval (dimensionless).")
 
 
-DAMPED = "With a wheel or a damper only (absent otherwise): "
-SETTLED = (DAMPED + "the rotation from LVLH stayed at or below threshold_deg from some sample to the end "
-           "(probability, dimensionless).")
+DAMPED = "With a wheel, a damper or magnetics only (absent otherwise): "
+SETTLED = (DAMPED + "the rotation from LVLH (with settling reference field: the magnet's angle from the field) stayed "
+           "at or below threshold_deg from some sample to the end (probability, dimensionless).")
 
 
 class SweepOutcomes(ResponseModel):
@@ -47,6 +47,9 @@ class SweepOutcomes(ResponseModel):
     linear_neutral: Proportion = Field(description="The linear model is neutral (probability, dimensionless).")
     linear_unstable: Proportion = Field(description="The linear model is unstable (probability, dimensionless).")
     settled: Proportion | None = Field(None, description=SETTLED)
+    settled_within: Proportion | None = Field(
+        None, description="With settling only (absent otherwise): the run settled within threshold_deg of its "
+                          "settling reference by settling.within_s (probability, dimensionless).")
 
 
 class GridPointOutcomes(ResponseModel):

@@ -46,11 +46,14 @@ from pathlib import Path
 
 import numpy as np
 
+from core.magnetics.settling import settling_probability
 from core.stability.classification import VERDICTS
 from core.sweep.inputs import draw_inputs
 from core.sweep.runs import VALUE_COLUMNS, summarise
+from core.sweep.statistics import clopper_pearson
 
 from ..errors import NotFoundError, QueueFullError, ServerBusyError
+from ..magnetics import core_magnetics
 from ..schemas.inertia import core_inertia
 from ..schemas.sweeps import SweepRequest
 from .backends import make_backend
@@ -112,7 +115,24 @@ def rerun_body(spec: dict, layout: str, inputs: dict) -> dict:
         body["disturbances"] = spec["disturbances"]
     if spec.get("body_axes") == "given":
         body["body_axes"] = "given"
+    if spec.get("magnetics") is not None:
+        body["magnetics"] = spec["magnetics"]
+    if spec.get("settling") is not None:  # the sweep's settling: within threshold_deg
+        body["settling"] = {"reference": spec["settling"]["reference"], "angle_deg": spec.get("threshold_deg", 10.0)}
     return body
+
+
+def settling_outcomes(values: np.ndarray, within_s: float, confidence: float) -> dict:
+    """The outcomes settled (within threshold_deg by the end) and settled_within (by within_s) over the runs with
+    metrics, with their Clopper-Pearson intervals (core.magnetics.settling.settling_probability)."""
+    ok = ~np.isnan(values[:, VALUE_COLUMNS.index("integrator_success")])
+    times = values[ok, VALUE_COLUMNS.index("settling_time_s")]  # NaN: never settled
+    out = {}
+    for name, p in (("settled", clopper_pearson(int(np.sum(~np.isnan(times))), int(times.size), confidence)),
+                    ("settled_within", settling_probability(times, within_s, confidence))):
+        out[name] = {"successes": p.successes, "trials": p.trials,
+                     "estimate": None if p.trials == 0 else p.estimate, "lower": p.lower, "upper": p.upper}
+    return out
 
 
 def readable_metrics(metrics: dict) -> dict:
@@ -463,6 +483,11 @@ class SweepService:
                 common.update(gyrostat=plan.gyrostat, damper=plan.damper, disturbances=plan.disturbances)
             if plan.body_axes == "given":  # only then: a principal-axes sweep's payload has no body_axes key
                 common["body_axes"] = "given"
+            magnetics = core_magnetics(plan.magnetics)
+            if magnetics is not None:  # only then: a sweep without magnetics runs as it always did
+                common["magnetics"] = magnetics
+            if plan.settle_target != "lvlh":
+                common["settle_target"] = plan.settle_target
             tasks = [(c.idx, {**common, "idx": c.idx, "inputs": c.inputs}) for c in store.pending_chunks(job.id, width)]
             started, counted = time.monotonic(), [0]
             sizes = {idx: p["inputs"].shape[0] for idx, p in tasks}
@@ -536,6 +561,8 @@ class SweepService:
         s = summarise(x, v, errors, layout=plan.layout,
                       runs_per_point=plan.runs_per_point if plan.grid_points > 1 else None,
                       confidence=plan.confidence, worst=plan.worst_runs, gyrostat=plan.gyrostat)
+        if plan.within_s is not None:
+            s["outcomes"].update(settling_outcomes(v, plan.within_s, plan.confidence))
         spec = store.get(job_id).spec
         for w in s["worst_runs"]:
             w["inputs"] = {input_name(q): value for q, value in w["inputs"].items()}

@@ -16,6 +16,7 @@ def run_chunk_task(payload: dict):
         **({} if payload.get("max_steps") is None else {"max_steps": payload["max_steps"]}),
         gyrostat=payload.get("gyrostat", False), damper=payload.get("damper"),
         disturbances=payload.get("disturbances", ()), body_axes=payload.get("body_axes", "principal"),
+        magnetics=payload.get("magnetics"), settle_target=payload.get("settle_target", "lvlh"),
     )
     # a run stopped early keeps its metrics and gets the integrator's reason in the error column
     return result.values, tuple(sorted(result.errors + result.stopped))
