@@ -4,7 +4,8 @@ rigid body under gravity-gradient torque alone) as the baseline in the same run.
 
 Printed: the median of --repeat for each, and the ratio magnetics / baseline (target: the magnetics run under
 2 s). The design is CSSWE's (Gerhardt & Palo): a 0.3 A m^2 magnet along the long axis, two HyMu-80 rods
-(95 mm x 1 mm) along each transverse axis; 520 km, 55 deg; tip-off rates of a few deg/s.
+(95 mm x 1 mm) along each transverse axis; a circular orbit at CSSWE's mean altitude (630 km) and inclination
+(64.7 deg), the IGRF from its launch; tip-off rates of a few deg/s.
 
 Run from the repository root:  .venv/bin/python benchmarks/magnetics.py [--repeat 5]
 """
@@ -25,7 +26,7 @@ ROD = {"volume_m3": 7.5e-8, "coercivity_a_m": 12.0, "remanence_t": 0.004, "satur
 """Apparent values of a 95 mm x 1 mm HyMu-80 rod."""
 BASELINE = {
     "inertia_kg_m2": [0.0419, 0.0419, 0.0067],
-    "orbit": {"altitude_km": 520.0},
+    "orbit": {"altitude_km": 630.0},
     "initial": {"alpha_deg": [20.0, 30.0, 10.0], "alpha_dot_rad_s": [0.05, -0.04, 0.03]},
     "duration": {"seconds": 10 * 86400.0},
     "samples": 14401,
@@ -34,7 +35,7 @@ BASELINE = {
 MAGNETICS = {
     **BASELINE,
     "magnetics": {
-        "field": "igrf", "inclination_deg": 55.0, "epoch": "2012-09-14T00:00",
+        "field": "igrf", "inclination_deg": 64.7, "epoch": "2012-09-14T00:00",
         "magnet_a_m2": [0.0, 0.0, 0.3],
         "rods": [{"axis": [1.0, 0.0, 0.0], **ROD}, {"axis": [1.0, 0.0, 0.0], **ROD},
                  {"axis": [0.0, 1.0, 0.0], **ROD}, {"axis": [0.0, 1.0, 0.0], **ROD}],

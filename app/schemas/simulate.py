@@ -29,7 +29,7 @@ from .base import (
 from .disturbances import MAX_DISTURBANCES, Disturbance
 from .gyrostat import DAMPER_DESCRIPTION, MAX_WHEEL_N_M_S, WHEEL_DESCRIPTION, DamperIn
 from .inertia import InertiaOut, InertiaRequest
-from .magnetics import MagneticsIn, MagneticsOut, SettlingIn, SettlingOut
+from .magnetics import MAGNETICS_EXAMPLE, MagneticsIn, MagneticsOut, SettlingIn, SettlingOut
 from .orbit import OrbitIn, OrbitOut
 from .results import Conventions
 
@@ -184,6 +184,18 @@ SIMULATE_EXAMPLES = {
             "model": "linear",
             "damper": {"kind": "rate", "coefficients_n_m_s": [0.05, 0.05, 0.05]},
             "disturbances": [{"kind": "constant_body", "name": "leak", "torque_n_m": [1e-7, 0.0, 1e-7]}],
+        },
+    },
+    "magnet_and_rods": {
+        "summary": "A 3U CubeSat with a magnet and two hysteresis rods under IGRF, 2 orbits, when it settles",
+        "value": {
+            "inertia_kg_m2": [0.0419, 0.0419, 0.0067],
+            "orbit": {"altitude_km": 600.0},
+            "initial": {"alpha_deg": [20.0, 30.0, 10.0], "alpha_dot_rad_s": [0.01, -0.01, 0.005]},
+            "duration": {"orbits": 2},
+            "samples": 201,
+            "magnetics": MAGNETICS_EXAMPLE,
+            "settling": {"reference": "field", "angle_deg": 10.0},
         },
     },
 }
