@@ -45,12 +45,14 @@ MAGNETICS = {
 TARGET_S = 2.0
 
 
-def timed(client, body, repeat):
-    """Median wall time of repeat requests, all bytes received and parsed (s), and the last answer."""
+def timed(url, body, repeat):
+    """Median wall time of repeat requests, all bytes received and parsed (s), and the last answer. Each request
+    on a connection of its own (connecting to the loopback costs ~1 ms): a kept-alive connection the server
+    closes after a long answer would fail the next request."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
-        r = client.post("/v1/simulate", json=body)
+        r = httpx.post(url + "/v1/simulate", json=body, timeout=120.0)
         out = r.json()
         times.append(time.perf_counter() - t0)
         assert r.status_code == 200, r.text
@@ -60,22 +62,31 @@ def timed(client, body, repeat):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--rtol", type=float, nargs="*", default=[None, 1e-8],
+                        help="integrator tolerances to measure at (the service's default first)")
     args = parser.parse_args()
+    rows = []
     with running_server() as (url, _, _):
-        with httpx.Client(base_url=url, timeout=120.0) as client:
-            client.post("/v1/simulate", json=MAGNETICS)  # the first IGRF request loads ppigrf's coefficients
-            base_s, base = timed(client, BASELINE, args.repeat)
-            mag_s, mag = timed(client, MAGNETICS, args.repeat)
-    steps = mag["diagnostics"]["steps"], base["diagnostics"]["steps"]
-    settle = mag["settling"]
-    print(f"baseline (gravity gradient only), ten days, {BASELINE['samples']} samples: {base_s * 1e3:8.1f} ms, "
-          f"{steps[1]} steps")
-    print(f"magnet + 4 rods under IGRF, the same:                  {mag_s * 1e3:8.1f} ms, {steps[0]} steps "
-          f"(target < {TARGET_S:g} s)")
-    days = settle["settling_time_days"]
-    print(f"settled within {settle['angle_deg']:g} deg of the field: {settle['settled']}"
-          + (f", after {days:.3g} days" if days is not None else ""))
-    print(f"ratio magnetics / baseline: {mag_s / base_s:6.2f}x; success {mag['success']}")
+        timed(url, MAGNETICS, 1)  # the first IGRF request loads ppigrf's coefficients
+        for rtol in args.rtol:
+            tol = {} if rtol is None else {"rtol": rtol}
+            base_s, base = timed(url, {**BASELINE, **tol}, args.repeat)
+            mag_s, mag = timed(url, {**MAGNETICS, **tol}, args.repeat)
+            rows.append((rtol, base_s, base, mag_s, mag))
+    for rtol, base_s, base, mag_s, mag in rows:
+        name = "default" if rtol is None else f"{rtol:g}"
+        d, b = mag["diagnostics"], base["diagnostics"]
+        settle = mag["settling"]
+        print(f"rtol {name} ({d['rtol']:g}), ten days, {BASELINE['samples']} samples, median of {args.repeat}:")
+        print(f"  baseline (gravity gradient only):   {base_s * 1e3:8.1f} ms, {b['steps']} steps, "
+              f"{b['rejected_steps']} rejected")
+        print(f"  magnet + 4 rods under IGRF:         {mag_s * 1e3:8.1f} ms, {d['steps']} steps, "
+              f"{d['rejected_steps']} rejected (target < {TARGET_S:g} s)")
+        days = settle["settling_time_days"]
+        print(f"  settled within {settle['angle_deg']:g} deg of the field: {settle['settled']}"
+              + (f", after {days:.3g} days" if days is not None else "")
+              + f"; final angle {settle['final_angle_deg']:.3g} deg")
+        print(f"  ratio magnetics / baseline: {mag_s / base_s:6.2f}x; success {mag['success']}")
 
 
 if __name__ == "__main__":

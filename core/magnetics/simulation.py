@@ -164,8 +164,9 @@ def initial_rod_states(prepared: PreparedMagnetics, y0: np.ndarray) -> np.ndarra
     rods = prepared.spec.rods
     field = np.empty((1, 3))
     ext = np.concatenate([np.zeros(kernels.N_EXT), prepared.field_block()])
+    rods_b, rods_h = np.empty((1, len(prepared.active))), np.empty((1, len(prepared.active)))  # written for each rod
     mr.magnetic_columns(np.ascontiguousarray(y0, dtype=float)[None, :], np.zeros(1), ext, kernels.N_EXT, field,
-                        np.empty((1, 0)), np.empty((1, 0)))
+                        rods_b, rods_h)
     out = np.empty(len(prepared.active))
     for s, j in enumerate(prepared.active):
         r = rods[j]
