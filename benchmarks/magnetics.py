@@ -3,9 +3,9 @@ IGRF (POST /v1/simulate, JSON received and parsed), against the same request wit
 rigid body under gravity-gradient torque alone) as the baseline in the same run.
 
 Printed: the median of --repeat for each, and the ratio magnetics / baseline (target: the magnetics run under
-2 s). The design is CSSWE's (Gerhardt & Palo): a 0.3 A m^2 magnet along the long axis, two HyMu-80 rods
-(95 mm x 1 mm) along each transverse axis; a circular orbit at CSSWE's mean altitude (630 km) and inclination
-(64.7 deg), the IGRF from its launch; tip-off rates of a few deg/s.
+2 s). The design is CSSWE's (Gerhardt and Palo, SSC10-VIII-4, 2010), as benchmarks/magnetics_core.py takes it: a
+0.3 A m^2 magnet along the long axis, two HyMu-80 rods (95 mm x 1 mm) along each transverse axis; a circular orbit
+at 600 km and 55 deg, the IGRF from CSSWE's launch date.
 
 Run from the repository root:  .venv/bin/python benchmarks/magnetics.py [--repeat 5]
 """
@@ -25,17 +25,19 @@ from benchmarks.server import running_server  # noqa: E402
 ROD = {"volume_m3": 7.5e-8, "coercivity_a_m": 12.0, "remanence_t": 0.004, "saturation_t": 0.027}
 """Apparent values of a 95 mm x 1 mm HyMu-80 rod."""
 BASELINE = {
-    "inertia_kg_m2": [0.0419, 0.0419, 0.0067],
-    "orbit": {"altitude_km": 630.0},
-    "initial": {"alpha_deg": [20.0, 30.0, 10.0], "alpha_dot_rad_s": [0.05, -0.04, 0.03]},
+    "inertia_kg_m2": [0.025, 0.025, 0.005],
+    "orbit": {"altitude_km": 600.0},
+    "initial": {"alpha_deg": [30.0, 20.0, 10.0], "alpha_dot_rad_s": [0.017453292519943295, -0.017453292519943295,
+                                                                     0.008726646259971648]},
     "duration": {"seconds": 10 * 86400.0},
     "samples": 14401,
 }
-"""A 3U CubeSat (4 kg, 10 x 10 x 34 cm, the long axis z), ten days sampled once a minute."""
+"""A 3U CubeSat (3 kg, 10 x 10 x 30 cm, the long axis z) from 30/20/10 deg with 1 deg/s tip-off rates, ten days
+sampled once a minute: benchmarks/magnetics_core.py's case."""
 MAGNETICS = {
     **BASELINE,
     "magnetics": {
-        "field": "igrf", "inclination_deg": 64.7, "epoch": "2012-09-14T00:00",
+        "field": "igrf", "inclination_deg": 55.0, "raan_deg": 22.918311805232928, "epoch": "2012-09-13T00:00",
         "magnet_a_m2": [0.0, 0.0, 0.3],
         "rods": [{"axis": [1.0, 0.0, 0.0], **ROD}, {"axis": [1.0, 0.0, 0.0], **ROD},
                  {"axis": [0.0, 1.0, 0.0], **ROD}, {"axis": [0.0, 1.0, 0.0], **ROD}],
@@ -62,7 +64,7 @@ def timed(url, body, repeat):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
-    parser.add_argument("--rtol", type=float, nargs="*", default=[None, 1e-8],
+    parser.add_argument("--rtol", type=float, nargs="*", default=[None, 1e-9],
                         help="integrator tolerances to measure at (the service's default first)")
     args = parser.parse_args()
     rows = []

@@ -69,9 +69,6 @@ def check_plan(req, plan) -> None:
     as /v1/simulate refuses it: disturbances the compiled simulator has no table for (the IGRF
     field), and a damper coefficient distribution that draws negative coefficients."""
     given = req.distributions.given()
-    if req.magnetics is not None and req.magnetics.active() and req.body_axes == "given":
-        raise RequestError("magnetics in a sweep is in principal axes (each run's tensor turns them differently): "
-                           "expected body_axes principal, found given", field="body_axes")
     if "damper_coefficient_n_m_s" in given:
         why = _negative_coefficients(plan.distributions["damper_coefficient"])
         if why is not None:

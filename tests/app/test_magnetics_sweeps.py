@@ -98,10 +98,6 @@ def test_a_sweep_without_magnetics_has_no_settling_outcomes(sweeps):
      "(magnet_a_m2 not zero), found none"),
     ({"settling": {"reference": "field"}}, "settling.within_s", "required"),
     ({"settling": {"reference": "field", "within_s": 0.0}}, "settling.within_s", "must be > 0"),
-    ({"inertia_kg_m2": [[0.0419, 0.0, 0.0], [0.0, 0.0419, 0.0], [0.0, 0.0, 0.0067]], "body_axes": "given",
-      "distributions": {}}, "body_axes",
-     "magnetics in a sweep is in principal axes (each run's tensor turns them differently): expected body_axes "
-     "principal, found given"),
 ])
 def test_refusals_name_the_field_and_say_why(sweeps, change, field, message):
     r = sweeps.post("/v1/sweeps", json={**SWEEP, **change})
