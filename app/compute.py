@@ -84,6 +84,7 @@ class ComputeBudget:
 ANALYSIS_ROUTES = frozenset({
     "/v1/equilibria", "/v1/stability-map", "/v1/batch/stability", "/v1/batch/stability/table",
     "/v1/design/boom-length", "/v1/design/damper", "/v1/plots/damper-curve", "/v1/plots/stability-diagram",
+    "/v1/magnetics/hysteresis-loop", "/v1/plots/hysteresis-loop",
 })
 """Heavy routes whose work never runs the integrator and is bounded by its estimate to about a
 second: the analysis lane may serve them. Any other heavy route (a simulation, shooting, a nonlinear
