@@ -285,7 +285,9 @@ def test_dashboard_page_and_static_files(client):
 
 
 def test_dashboard_calls_nothing_but_this_server():
-    for path in STATIC.iterdir():
+    files = sorted(p for p in STATIC.rglob("*") if p.is_file())
+    assert any(p.suffix == ".js" for p in files)
+    for path in files:
         # the SVG namespace is a name the page's charts carry, never fetched
         text = path.read_text().replace('"http://www.w3.org/2000/svg"', '"SVG namespace"')
         assert not re.search(r"(https?:)?//[a-z0-9.-]+\.[a-z]{2,}", text, flags=re.I), f"{path.name} names another host"
