@@ -6,13 +6,15 @@ worker of the compute pool the nonlinear simulator gets what remains of the requ
 as its wall-clock budget (app.compute.compute_budget), so it stops when the request gets 503.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from core.body.body_axes import vectors_to_given
 from core.body.design_axes import PrincipalRatesUndefinedError, design_in_principal_axes, results_in_given_axes
 from core.body.inertia import PrincipalInertia
 from core.eccentric.linear import simulate_linear_eccentric
+from core.errors import InputError
 from core.orbit import Orbit
 from core.simulation.inputs import sample_times
 from core.simulation.linear import simulate_linear
@@ -21,6 +23,7 @@ from core.simulation.nonlinear import simulate_nonlinear, stopped_by_wall_budget
 from .compute import compute_budget
 from .cost import check_design_cost, check_simulation_limits
 from .errors import RequestError
+from .magnetics import core_magnetics
 from .schemas.disturbances import core_disturbances
 from .schemas.inertia import core_inertia
 
@@ -42,8 +45,9 @@ class SimulationInputs:
     """The request's body_axes: with given, alpha0/alpha_dot0 are the principal ones converted from the given
     axes' and run returns the history of and in the given axes (core.body.design_axes)."""
     design_options: dict = field(default_factory=dict)
-    """wheel_momentum_n_m_s (3,) N m s, damper (core.gyrostat) and disturbances (core.disturbances.models), each only
-    when the request has it: without them the simulators get the rigid body's arguments only."""
+    """wheel_momentum_n_m_s (3,) N m s, damper (core.gyrostat), disturbances (core.disturbances.models) and
+    magnetics (core.magnetics.simulation), each only when the request has it: without them the simulators get the
+    rigid body's arguments only."""
 
 
 def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
@@ -83,6 +87,33 @@ def prepare(req, settings, allow_eccentric: bool) -> SimulationInputs:
         design["damper"] = damper
     if req.disturbances:
         design["disturbances"] = disturbances
+    try:
+        mag = core_magnetics(getattr(req, "magnetics", None), d if body_axes == "given" else None)
+    except InputError as exc:  # what only core checks (the IGRF's dates): the block is the field to fix
+        raise RequestError(str(exc), field="magnetics") from None
+    if mag is not None:
+        models = req.plotted_models() if hasattr(req, "plotted_models") else [req.model]
+        if "linear" in models:
+            field = "models" if getattr(req, "models", None) is not None else "model"
+            raise RequestError("magnetics (a magnet and hysteresis rods) is simulated by the nonlinear model only: "
+                               "expected model nonlinear, found linear", field=field)
+        if not orbit.is_circular:
+            raise RequestError("magnetics is simulated on circular orbits (the field models take one): expected "
+                               f"eccentricity 0, found {orbit.eccentricity:g}", field="orbit")
+        design["magnetics"] = mag
+    settling = getattr(req, "settling", None)
+    if settling is not None and req.model != "nonlinear":
+        raise RequestError("settling is measured on the nonlinear model's attitude: expected model nonlinear, found "
+                           f"{req.model}", field="settling")
+    if settling is not None and settling.reference == "field":
+        if mag is None:
+            raise RequestError("settling with reference field measures the angle to the field along a run with "
+                               "magnetics: expected a magnetics block with a magnet or a rod of nonzero volume, found "
+                               "none", field="settling")
+        try:
+            settling.settling_axis(req.magnetics)
+        except ValueError as exc:
+            raise RequestError(str(exc), field="settling") from None
     if design and not orbit.is_circular:
         raise RequestError("a wheel, a damper or disturbances are simulated on circular orbits: expected "
                            f"eccentricity 0, found {orbit.eccentricity:g}", field="orbit")
@@ -105,9 +136,14 @@ def run(inputs: SimulationInputs, model: str):
     """The time history of one model (core.simulation.linear, core.eccentric.linear.simulate_linear_eccentric
     or core.simulation.nonlinear.simulate_nonlinear)."""
     history = _run(inputs, model)
-    if inputs.body_axes == "given":
-        return results_in_given_axes(history, inputs.principal.dcm_body_from_given)
-    return history
+    if inputs.body_axes != "given":
+        return history
+    d = inputs.principal.dcm_body_from_given
+    given = results_in_given_axes(history, d)
+    if history.magnetics is not None:  # the field in the given axes too, like every body-axis vector
+        field = vectors_to_given(history.magnetics.field_body_t, d)
+        given = replace(given, magnetics=replace(history.magnetics, field_body_t=field))
+    return given
 
 
 def _run(inputs: SimulationInputs, model: str):
