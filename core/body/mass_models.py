@@ -269,10 +269,22 @@ def boom_model(bus_mass_kg: float, bus_size_m: npt.ArrayLike, boom_length_m: flo
             raise MassModelError(f"{name} must be >= 0, found {v:g}")
     bus = box(bus_mass_kg, bus_size_m, name="bus")
     k = BOOM_AXES.index(boom_axis)
+    return [bus] + boom_parts(0.5 * bus.dimensions_m["size_m"][k], length, rho, tip, boom_axis)
+
+
+def boom_parts(root_m: float, boom_length_m: float, boom_mass_per_length_kg_m: float, tip_mass_kg: float,
+               boom_axis: str = "x") -> list[Part]:
+    """The boom (a rod from root_m along +axis, m) and the tip mass at its end; none of a zero length or mass.
+
+    root_m is the boom root's distance from the structure origin along the axis (m): half the bus edge
+    for :func:`boom_model`'s bus face.
+    """
+    if boom_axis not in BOOM_AXES:
+        raise MassModelError(f"boom_axis must be one of {', '.join(BOOM_AXES)}; found {boom_axis!r}")
+    face, length, rho, tip = float(root_m), float(boom_length_m), float(boom_mass_per_length_kg_m), float(tip_mass_kg)
     e = np.zeros(3)
-    e[k] = 1.0
-    face = 0.5 * bus.dimensions_m["size_m"][k]
-    parts = [bus]
+    e[BOOM_AXES.index(boom_axis)] = 1.0
+    parts = []
     # the rod's own axis is part z; turn it onto the boom axis (part z -> structure e_k)
     # rows of A_P/S are the part axes in structure components: row 3 (part z) = e_k, det +1
     turn = {"x": np.array([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]),

@@ -1,0 +1,285 @@
+"""A gravity-gradient design problem: the design vector -> the mass model -> the linear verdicts and budget.
+
+The design: fixed parts (a box bus centred at the origin, or any parts), a boom of uniform rod
+from the boom root along +axis (the bus face: core.mass_models.boom_model's geometry) with a point
+tip mass at its end, and optionally a damper (rate or spherical) and a pitch wheel. The design vector
+holds some of
+
+* ``boom_length_m`` (m), ``tip_mass_kg`` (kg): the boom and its tip; they enter the inertia;
+* ``damper_coefficient_n_m_s`` (N m s): the damper's coefficient (a rate damper's largest D_i,
+  core.damper_tuning.DamperDesign; a sphere's c);
+* ``wheel_momentum_z_n_m_s`` (N m s): the pitch wheel's stored momentum hz;
+
+the others hold their fixed values. Damper and wheel count in the mass (a fixed mass, plus a mass per
+unit of coefficient or momentum), not in the inertia: they sit near the centre of mass.
+
+One evaluation (:func:`evaluate`), all SI:
+
+* mass properties of the parts; body axes are their principal axes (the one nearest each structure
+  axis, core.inertia.principal_axes), as /v1/stability and /v1/pointing-budget take a mass model;
+* verdict: core.stability.classify of the K parameters without wheel and damper, else
+  core.gyrostat.gyrostat_linear_model's; region: the K-plane region unless a wheel turns (hz != 0);
+* stability_margin: the signed K-plane distance to the nearest boundary (core.k_plane, as
+  /v1/design/boom-length and /v1/robustness), > 0 stable; wheel and damper do not enter it;
+* settling_time_s: ln(100) / the slowest damped mode's decay rate (core.gyrostat_linear); inf when some
+  mode does not decay (no damper);
+* pointing_rad: from the steady budget (core.pointing_budget) through :func:`pointing_error`;
+* added_mass_kg: boom + tip + damper + wheel; total_mass_kg: the fixed parts' mass + added.
+
+Feasible: a stable verdict, a bounded budget, and every constraint met. The violation is 0 for a
+feasible design and > 0 otherwise (pymoo's g <= 0 convention, summed): each failed part adds a term
+that grows with how far it fails, so an optimiser is led back towards feasibility.
+"""
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from core.damper_tuning import DamperDesign
+from core.design.pointing import PointingSpec, pointing_error
+from core.errors import InputError
+from core.gyrostat import gyrostat_linear_model
+from core.inertia import k_parameters
+from core.k_plane import k_plane_margins
+from core.mass_models import BOOM_AXES, MassProperties, Part, boom_parts, mass_properties
+from core.orbit import Orbit
+from core.pointing_budget import pointing_budget
+from core.stability import VERDICTS, classify
+
+VARIABLES = ("boom_length_m", "tip_mass_kg", "damper_coefficient_n_m_s", "wheel_momentum_z_n_m_s")
+"""Design variables, in design-vector order when chosen (SI, unit in the name)."""
+QUANTITIES = ("added_mass_kg", "total_mass_kg", "pointing_rad", "settling_time_s", "stability_margin")
+"""What objectives and constraints may name; all minimised but stability_margin (maximised)."""
+MAXIMISED = ("stability_margin",)
+EVALUATION_COLUMNS = QUANTITIES + ("verdict", "region_id", "bounded", "feasible", "violation", "inertia_x_kg_m2",
+                                   "inertia_y_kg_m2", "inertia_z_kg_m2")
+"""One evaluation as a row of floats (verdict as its index in core.stability.VERDICTS, region_id NaN where
+there is none, bounded and feasible 1.0 / 0.0; NaN where a value could not be computed)."""
+COL = {name: i for i, name in enumerate(EVALUATION_COLUMNS)}
+
+FAILED_VIOLATION = 1e6
+"""The violation of a design that could not be evaluated (no rigid body, a refused damper): above any
+failed constraint's relative excess, so every evaluable design ranks first."""
+UNSTABLE_VIOLATION = 1.0
+"""Added for an unstable or neutral verdict (plus how far the K-plane margin is below 0), and for an unbounded
+budget: a relative excess of 100 %."""
+NOT_FINITE_VIOLATION = 1e3
+"""Added for a constrained quantity that has no finite value (a settling time with a mode that never decays)."""
+
+
+@dataclass(frozen=True)
+class Constraint:
+    """quantity <= bound (kind 'max') or >= bound (kind 'min'), SI units of the quantity."""
+
+    quantity: str
+    kind: str
+    bound: float
+
+    def violation(self, value: float) -> float:
+        """0 when met, else the excess relative to |bound| (or absolute for a zero bound)."""
+        if not math.isfinite(value):
+            return NOT_FINITE_VIOLATION
+        excess = value - self.bound if self.kind == "max" else self.bound - value
+        return max(0.0, excess / (abs(self.bound) if self.bound != 0.0 else 1.0))
+
+
+@dataclass(frozen=True)
+class DesignProblem:
+    """What an optimisation varies, computes and asks for (see the module docstring).
+
+    fixed_parts : the bus or mass model (core.mass_models.Part), structure axes.
+    boom_axis, boom_root_m, boom_mass_per_length_kg_m : the boom (root's distance from the origin along the axis, m;
+        kg/m).
+    orbit : circular core.orbit.Orbit.  disturbances : core.disturbances models (body = principal axes).
+    damper : DamperDesign or None.  damper_mass_kg, damper_mass_per_coefficient_kg_per_n_m_s,
+        wheel_mass_kg, wheel_mass_per_momentum_kg_per_n_m_s : the parts' masses (kg, kg per N m s).
+    variables : names from VARIABLES; low, high : their bounds (SI).  fixed : values of the others (SI).
+    objectives : names from QUANTITIES.  constraints : tuple of Constraint.  pointing : PointingSpec.
+    """
+
+    fixed_parts: tuple
+    boom_axis: str
+    boom_root_m: float
+    boom_mass_per_length_kg_m: float
+    orbit: Orbit
+    variables: tuple
+    low: tuple
+    high: tuple
+    objectives: tuple
+    disturbances: tuple = ()
+    damper: DamperDesign | None = None
+    damper_mass_kg: float = 0.0
+    damper_mass_per_coefficient_kg_per_n_m_s: float = 0.0
+    wheel_mass_kg: float = 0.0
+    wheel_mass_per_momentum_kg_per_n_m_s: float = 0.0
+    fixed: dict = field(default_factory=dict)
+    constraints: tuple = ()
+    pointing: PointingSpec = field(default_factory=PointingSpec)
+
+    def __post_init__(self):
+        check_problem(self)
+
+    def values(self, x: Sequence[float]) -> dict:
+        """Every variable's value (SI) for the design vector x (the chosen variables in order)."""
+        out = {name: float(self.fixed.get(name, 0.0)) for name in VARIABLES}
+        out.update({name: float(v) for name, v in zip(self.variables, x, strict=True)})
+        return out
+
+    def minimised(self, row: np.ndarray) -> np.ndarray:
+        """The objectives of an evaluation row as minimised (a maximised one negated)."""
+        return np.array([-row[COL[q]] if q in MAXIMISED else row[COL[q]] for q in self.objectives])
+
+
+def check_problem(p: DesignProblem) -> None:
+    """Refuse (InputError naming the field) what no evaluation could answer."""
+    if not p.variables:
+        raise InputError("variables: expected at least one of " + ", ".join(VARIABLES) + ", found none")
+    for name, lo, hi in zip(p.variables, p.low, p.high, strict=True):
+        if name not in VARIABLES:
+            raise InputError(f"variables: expected names from {', '.join(VARIABLES)}, found {name!r}")
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+            raise InputError(f"variables.{name}: expected finite low <= high, found low {lo!r}, high {hi!r}")
+        if lo < 0 and name != "wheel_momentum_z_n_m_s":
+            raise InputError(f"variables.{name}: expected low >= 0 (a length, a mass or a coefficient), found {lo:g}")
+    if not p.objectives or any(q not in QUANTITIES for q in p.objectives) or len(set(p.objectives)) != len(
+            p.objectives):
+        raise InputError(f"objectives: expected distinct names from {', '.join(QUANTITIES)}, found "
+                         f"{list(p.objectives)}")
+    if p.boom_axis not in BOOM_AXES:
+        raise InputError(f"boom axis: expected one of {', '.join(BOOM_AXES)}, found {p.boom_axis!r}")
+    if not p.orbit.is_circular:
+        raise InputError("orbit: a design is optimised on a circular orbit, found eccentricity "
+                         f"{p.orbit.eccentricity:g}")
+    damped = p.damper is not None and ("damper_coefficient_n_m_s" in p.variables
+                                       or p.fixed.get("damper_coefficient_n_m_s", 0.0) > 0.0)
+    asks_settling = "settling_time_s" in p.objectives or any(c.quantity == "settling_time_s" for c in p.constraints)
+    if asks_settling and not damped:
+        raise InputError("settling_time_s needs a damper: without one no libration decays (the settling time is "
+                         "infinite); give damper and vary damper_coefficient_n_m_s (or fix it above 0)")
+    if "damper_coefficient_n_m_s" in p.variables and p.damper is None:
+        raise InputError("variables.damper_coefficient_n_m_s needs a damper kind: give damper")
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """One design evaluated (SI units; see the module docstring).
+
+    values : every variable's value.  row : the EVALUATION_COLUMNS row.
+    verdict, region_id, region_name : the linear verdict and K-plane region (None with a turning wheel).
+    damper : the core.gyrostat damper used, or None; wheel_momentum_n_m_s : (0, 0, hz).
+    mass_properties : of the parts (None when they could not be built).  reason : why the design is
+    infeasible, or None.
+    """
+
+    values: dict
+    row: np.ndarray
+    verdict: str | None
+    region_id: int | None
+    region_name: str | None
+    damper: Any
+    wheel_momentum_n_m_s: tuple
+    mass_properties: MassProperties | None
+    reason: str | None
+
+    @property
+    def feasible(self) -> bool:
+        return self.row[COL["feasible"]] == 1.0
+
+    def quantity(self, name: str) -> float:
+        return float(self.row[COL[name]])
+
+
+def design_parts(problem: DesignProblem, values: dict) -> list[Part]:
+    """The fixed parts, the boom and the tip for the variables' values."""
+    return list(problem.fixed_parts) + boom_parts(problem.boom_root_m, values["boom_length_m"],
+                                                  problem.boom_mass_per_length_kg_m, values["tip_mass_kg"],
+                                                  problem.boom_axis)
+
+
+def evaluate(problem: DesignProblem, x: Sequence[float]) -> Evaluation:
+    """Evaluate one design vector (see the module docstring); a design that cannot be built is infeasible
+    with the reason, not an error."""
+    v = problem.values(x)
+    row = np.full(len(EVALUATION_COLUMNS), np.nan)
+    c = v["damper_coefficient_n_m_s"]
+    hz = v["wheel_momentum_z_n_m_s"]
+    added = (problem.boom_mass_per_length_kg_m * v["boom_length_m"] + v["tip_mass_kg"]
+             + (problem.damper_mass_kg + problem.damper_mass_per_coefficient_kg_per_n_m_s * c
+                if problem.damper is not None else 0.0)
+             + (problem.wheel_mass_kg + problem.wheel_mass_per_momentum_kg_per_n_m_s * abs(hz)
+                if "wheel_momentum_z_n_m_s" in problem.variables or hz != 0.0 else 0.0))
+    fixed_mass = float(sum(p.mass_kg for p in problem.fixed_parts))
+    row[COL["added_mass_kg"]] = added
+    row[COL["total_mass_kg"]] = fixed_mass + added
+    damper = problem.damper.damper(c) if problem.damper is not None else None
+    wheel = (0.0, 0.0, hz)
+
+    def failed(reason, mp=None, verdict=None, region=(None, None)):
+        row[COL["feasible"]] = 0.0
+        row[COL["violation"]] = FAILED_VIOLATION
+        return Evaluation(v, row, verdict, region[0], region[1], damper, wheel, mp, reason)
+
+    try:
+        mp = mass_properties(design_parts(problem, v))
+    except InputError as exc:
+        return failed(str(exc))
+    if mp.principal is None:
+        return failed(f"the parts are no rigid body: {mp.principal_note}", mp)
+    m = np.asarray(mp.principal.moments_kg_m2, dtype=float)
+    row[COL["inertia_x_kg_m2"]:COL["inertia_z_kg_m2"] + 1] = m
+    n = problem.orbit.mean_motion_rad_s
+    kx, ky, kz = (float(k) for k in k_parameters(*m.tolist()))
+    rigid = classify(kx, ky, kz)
+    # |K| <= 1 but for rounding (the triangle inequality holds): clip as /v1/design/boom-length does
+    margin = k_plane_margins(*(min(1.0, max(-1.0, k)) for k in (kx, ky, kz))).signed_margin
+    row[COL["stability_margin"]] = margin
+    region = (rigid.region_id, rigid.region_name) if hz == 0.0 else (None, None)
+    try:
+        if damper is None and hz == 0.0:
+            verdict, settling = rigid.verdict, math.inf
+        else:
+            gm = gyrostat_linear_model(m, n, wheel, damper)
+            verdict = gm.verdict
+            settling = gm.settling_time_s if gm.settling_time_s is not None else math.inf
+        budget = pointing_budget(m, problem.orbit, problem.disturbances, wheel_momentum_n_m_s=wheel, damper=damper)
+    except InputError as exc:  # a damper out of its range, a stiff damper whose verdict has no established sign
+        return failed(str(exc), mp, None, region)
+    row[COL["verdict"]] = VERDICTS.index(verdict)
+    row[COL["region_id"]] = np.nan if region[0] is None else region[0]
+    row[COL["settling_time_s"]] = settling
+    row[COL["bounded"]] = 1.0 if budget.total.bounded else 0.0
+    row[COL["pointing_rad"]] = pointing_error(budget, problem.pointing) if budget.total.bounded else math.inf
+    violation, reasons = 0.0, []
+    if verdict != "stable":
+        violation += UNSTABLE_VIOLATION + max(0.0, -margin)
+        reasons.append(f"the linear verdict is {verdict}")
+    if not budget.total.bounded:
+        violation += UNSTABLE_VIOLATION
+        reasons.append(f"the pointing budget is unbounded ({budget.total.reason})")
+    for con in problem.constraints:
+        value = float(row[COL[con.quantity]])
+        g = con.violation(value)
+        if g > 0.0:
+            violation += g
+            reasons.append(f"{con.quantity} {value:.6g} is {'above' if con.kind == 'max' else 'below'} its "
+                           f"{con.kind} {con.bound:.6g}")
+    row[COL["violation"]] = violation
+    row[COL["feasible"]] = 1.0 if violation == 0.0 else 0.0
+    return Evaluation(v, row, verdict, region[0], region[1], damper, wheel, mp, "; ".join(reasons) or None)
+
+
+def evaluate_rows(problem: DesignProblem, xs: np.ndarray) -> tuple[np.ndarray, tuple]:
+    """EVALUATION_COLUMNS rows of many design vectors (rows of xs) and (row, reason) of those that could not be
+    evaluated. Each row depends on its design vector alone, so any split of xs gives the same rows."""
+    xs = np.atleast_2d(np.asarray(xs, dtype=float))
+    out = np.empty((xs.shape[0], len(EVALUATION_COLUMNS)))
+    errors = []
+    for i, x in enumerate(xs):
+        e = evaluate(problem, x)
+        out[i] = e.row
+        if e.row[COL["violation"]] == FAILED_VIOLATION:
+            errors.append((i, e.reason))
+    return out, tuple(errors)

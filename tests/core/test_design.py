@@ -1,0 +1,154 @@
+"""core.design: the evaluation of a design vector against independent formulas, domination and hypervolume."""
+
+import itertools
+import math
+
+import numpy as np
+import pytest
+
+from core import disturbances as dist
+from core.damper_tuning import rate_damper_design
+from core.design import (
+    COL,
+    Constraint,
+    DesignProblem,
+    PointingIndexError,
+    PointingSpec,
+    dominates,
+    evaluate,
+    evaluate_rows,
+    hypervolume,
+    non_dominated,
+)
+from core.errors import InputError
+from core.gyrostat import gyrostat_linear_model
+from core.mass_models import boom_model, box, mass_properties
+from core.orbit import circular_orbit
+
+ORBIT = circular_orbit(altitude_m=500e3)
+BUS = box(100.0, (0.5, 1.5, 1.0), name="bus")
+TORQUE_N_M = 1e-6
+RTOL = 1e-9
+"""The evaluation and the formulas below compute the same quantities by different float paths (a linear solve
+against a division): they agree to rounding, far inside 1e-9."""
+
+
+def boom_problem(**kw):
+    args = dict(fixed_parts=(BUS,), boom_axis="x", boom_root_m=0.25, boom_mass_per_length_kg_m=0.2, orbit=ORBIT,
+                variables=("boom_length_m", "tip_mass_kg"), low=(0.0, 0.0), high=(10.0, 10.0),
+                objectives=("added_mass_kg", "pointing_rad"),
+                disturbances=(dist.constant_torque([0.0, 0.0, TORQUE_N_M], frame="body", name="pitch"),))
+    args.update(kw)
+    return DesignProblem(**args)
+
+
+def test_a_boom_design_gives_the_pitch_offset_of_its_static_stiffness():
+    p = boom_problem()
+    e = evaluate(p, [4.0, 1.5])
+    mp = mass_properties(boom_model(100.0, (0.5, 1.5, 1.0), 4.0, 0.2, 1.5, "x"))
+    ix, iy, _ = np.diag(mp.inertia_tensor_kg_m2)
+    n = ORBIT.mean_motion_rad_s
+    # pitch: Iz az'' + 3 n^2 (Iy - Ix) az = Mz, so a constant Mz holds az = Mz / (3 n^2 (Iy - Ix))
+    assert e.quantity("pointing_rad") == pytest.approx(TORQUE_N_M / (3 * n * n * (iy - ix)), rel=RTOL)
+    assert e.quantity("added_mass_kg") == pytest.approx(0.2 * 4.0 + 1.5, rel=1e-15)
+    assert e.quantity("total_mass_kg") == pytest.approx(101.0 + 1.3, rel=1e-15)
+    assert e.verdict == "stable" and e.region_id == 1 and e.feasible and e.reason is None
+    assert e.quantity("settling_time_s") == math.inf  # no damper: nothing decays
+
+
+def test_the_bus_alone_is_infeasible_and_says_why():
+    e = evaluate(boom_problem(constraints=(Constraint("pointing_rad", "max", 1e-3),)), [0.0, 0.0])
+    assert not e.feasible and e.quantity("violation") > 0
+    assert e.verdict == "unstable" and "the linear verdict is unstable" in e.reason
+    assert "pointing budget is unbounded" in e.reason
+
+
+def test_a_constraint_adds_its_relative_excess():
+    ok = evaluate(boom_problem(), [4.0, 1.5])
+    bound = ok.quantity("pointing_rad") / 2
+    e = evaluate(boom_problem(constraints=(Constraint("pointing_rad", "max", bound),)), [4.0, 1.5])
+    assert e.quantity("violation") == pytest.approx(1.0, rel=1e-12)  # twice the bound: 100 % over
+    assert "pointing_rad" in e.reason and "above its max" in e.reason
+
+
+def test_a_damped_design_settles_as_the_gyrostat_model_says():
+    p = boom_problem(variables=("boom_length_m", "tip_mass_kg", "damper_coefficient_n_m_s"), low=(0, 0, 0),
+                     high=(10, 10, 1), damper=rate_damper_design([1.0, 1.0, 1.0]), damper_mass_kg=0.5,
+                     damper_mass_per_coefficient_kg_per_n_m_s=2.0, objectives=("settling_time_s",))
+    e = evaluate(p, [4.0, 1.5, 0.05])
+    gm = gyrostat_linear_model(e.row[COL["inertia_x_kg_m2"]:COL["inertia_z_kg_m2"] + 1], ORBIT.mean_motion_rad_s,
+                               None, e.damper)
+    assert e.quantity("settling_time_s") == gm.settling_time_s
+    assert e.quantity("added_mass_kg") == pytest.approx(0.8 + 1.5 + 0.5 + 2.0 * 0.05, rel=1e-15)
+
+
+def test_rows_do_not_depend_on_how_the_vectors_are_split():
+    p = boom_problem()
+    xs = np.random.default_rng(3).uniform(0, 10, (12, 2))
+    whole, _ = evaluate_rows(p, xs)
+    parts = np.vstack([evaluate_rows(p, xs[i:i + 5])[0] for i in range(0, 12, 5)])
+    assert whole.tobytes() == parts.tobytes()
+
+
+@pytest.mark.parametrize(("kw", "message"), [
+    (dict(variables=(), low=(), high=()), "expected at least one of"),
+    (dict(variables=("boom_length_m",), low=(2.0,), high=(1.0,)), "expected finite low <= high"),
+    (dict(variables=("tip_mass_kg",), low=(-1.0,), high=(1.0,)), "expected low >= 0"),
+    (dict(objectives=("pointing_rad", "pointing_rad")), "expected distinct names"),
+    (dict(objectives=("settling_time_s",)), "settling_time_s needs a damper"),
+    (dict(variables=("damper_coefficient_n_m_s",), low=(0.0,), high=(1.0,)), "needs a damper kind"),
+])
+def test_a_problem_no_evaluation_could_answer_is_refused(kw, message):
+    with pytest.raises(InputError, match=message):
+        boom_problem(**kw)
+
+
+@pytest.mark.parametrize(("kw", "message"), [
+    (dict(index="rpe"), "expected 'ape'"),
+    (dict(window_s=10.0), "pointing.window_s: expected none"),
+    (dict(probability=0.95), "pointing.probability: expected none"),
+    (dict(line_of_sight=(0.0, 0.0, 0.0)), "non-zero vector"),
+])
+def test_pointing_the_steady_budget_cannot_answer_is_refused(kw, message):
+    with pytest.raises(InputError, match=message):
+        PointingSpec(**kw)
+    if "index" in kw:
+        with pytest.raises(PointingIndexError):
+            PointingSpec(**kw)
+
+
+def test_a_line_of_sight_along_the_pitch_axis_sees_no_pitch_error():
+    along = evaluate(boom_problem(pointing=PointingSpec(line_of_sight=(0.0, 0.0, 2.0))), [4.0, 1.5])
+    across = evaluate(boom_problem(pointing=PointingSpec(line_of_sight=(1.0, 0.0, 0.0))), [4.0, 1.5])
+    largest = evaluate(boom_problem(), [4.0, 1.5])
+    assert along.quantity("pointing_rad") == 0.0  # a turn about z leaves the z axis where it is
+    assert across.quantity("pointing_rad") == pytest.approx(largest.quantity("pointing_rad"), rel=1e-12)
+
+
+# --- Pareto helpers ---------------------------------------------------------------------------
+
+def brute_non_dominated(f):
+    return np.array([not any(dominates(g, x) for g in f) for x in f])
+
+
+def test_non_dominated_is_the_brute_force_set():
+    rng = np.random.default_rng(7)
+    for d in (1, 2, 3):
+        f = rng.integers(0, 6, (40, d)).astype(float)  # small integers: ties and equal points
+        assert non_dominated(f).tolist() == brute_non_dominated(f).tolist()
+
+
+def test_hypervolume_of_boxes():
+    assert hypervolume([[1.0, 2.0]], [3.0, 3.0]) == 2.0
+    # two steps: [0,1]x[2,3] u [1,3]x[1,3] -> 1 + 4
+    assert hypervolume([[0.0, 2.0], [1.0, 1.0], [2.0, 2.5]], [3.0, 3.0]) == 5.0
+    assert hypervolume([[4.0, 0.0]], [3.0, 3.0]) == 0.0  # beyond the reference: nothing
+
+
+def test_hypervolume_in_three_objectives_is_the_union_of_boxes():
+    rng = np.random.default_rng(11)
+    f = rng.integers(0, 4, (8, 3)).astype(float)
+    r = np.full(3, 4.0)
+    # count the unit cells of [0, 4)^3 that some point dominates (integer corners: the union exactly)
+    cells = sum(1 for c in itertools.product(range(4), repeat=3) if np.any(np.all(f <= np.array(c), axis=1)))
+    assert hypervolume(f, r) == float(cells)
