@@ -293,10 +293,15 @@ class SweepService:
         plan = req.plan(self.settings)
         core_inertia(req.inertia_kg_m2)  # a nominal design that is no physical body: 422 now, as everywhere
         check_plan(req, plan)
+        return self.enqueue(req.model_dump(mode="json", exclude_none=True), plan_meta(plan), plan.total_runs, owner)
+
+    def enqueue(self, spec: dict, meta: dict, runs_total: int, owner: str | None = None, kind: str | None = None):
+        """Store a queued job of a kind (None: a sweep) and wake the runner; 429 when the queue (shared by every
+        kind) or the owner's quota is full."""
         try:
-            job = self.store.create(req.model_dump(mode="json", exclude_none=True), plan_meta(plan), plan.total_runs,
-                                    max_active=self.settings.max_queued_sweeps, owner=owner,
-                                    max_active_owner=self.settings.max_queued_sweeps_per_key if owner else None)
+            job = self.store.create(spec, meta, runs_total, max_active=self.settings.max_queued_sweeps, owner=owner,
+                                    max_active_owner=self.settings.max_queued_sweeps_per_key if owner else None,
+                                    kind=kind)
         except sqlite3.Error as exc:
             raise self._failed(exc) from exc
         if job == "full":  # 429: the caller may retry; nothing is wrong with the server
@@ -311,7 +316,9 @@ class SweepService:
         self._wake.set()
         return job
 
-    def get(self, job_id: str, owner: str | None = None):
+    KIND_NAMES = {None: "sweep", "optimize": "optimisation"}
+
+    def get(self, job_id: str, owner: str | None = None, kind: str | None = None):
         if self.unavailable is None and not self.db_path.exists():
             job = None
         else:
@@ -319,23 +326,25 @@ class SweepService:
                 job = self.store.get(job_id)
             except sqlite3.Error as exc:
                 raise self._failed(exc) from exc
-        if job is None or (owner is not None and job.owner != owner):
-            raise NotFoundError(f"no sweep with id {job_id!r}", field="id")
+        if job is None or (owner is not None and job.owner != owner) or job.kind != kind:
+            raise NotFoundError(f"no {self.KIND_NAMES.get(kind, kind)} with id {job_id!r}", field="id")
         return job
 
-    def list(self, owner: str | None = None, limit: int = 100, offset: int = 0, state: str | None = None):
-        """The owner's sweeps (every sweep without keys), newest first; a page of them, in state if given."""
+    def list(self, owner: str | None = None, limit: int = 100, offset: int = 0, state: str | None = None,
+             kind: str | None = None):
+        """The owner's jobs of a kind (every one without keys), newest first; a page of them, in state if given."""
         if self.unavailable is None and not self.db_path.exists():
             return []
         try:
-            return self.store.list_jobs(owner, any_owner=owner is None, limit=limit, offset=offset, state=state)
+            return self.store.list_jobs(owner, any_owner=owner is None, limit=limit, offset=offset, state=state,
+                                        kind=kind)
         except sqlite3.Error as exc:
             raise self._failed(exc) from exc
 
-    def cancel(self, job_id: str, owner: str | None = None):
+    def cancel(self, job_id: str, owner: str | None = None, kind: str | None = None):
         """Cancel a queued or running sweep; its unrun chunks are reclaimed at once. A sweep that is
         already finished (it may have finished a moment ago) is returned as it is."""
-        job = self.get(job_id, owner)
+        job = self.get(job_id, owner, kind)
         if job.state not in ACTIVE:
             return job
         self._idle_turns.pop(job_id, None)
@@ -348,12 +357,12 @@ class SweepService:
         self._wake.set()
         return job
 
-    def delete(self, job_id: str, owner: str | None = None):
+    def delete(self, job_id: str, owner: str | None = None, kind: str | None = None):
         """Remove a finished sweep (its summary and run table); a queued or running one is cancelled
         instead (see cancel). Returns the job as it was."""
-        job = self.get(job_id, owner)
+        job = self.get(job_id, owner, kind)
         if job.state in ACTIVE:
-            return self.cancel(job_id, owner)
+            return self.cancel(job_id, owner, kind)
         try:
             self.store.delete(job_id)
         except sqlite3.Error as exc:
@@ -377,11 +386,12 @@ class SweepService:
                 headers={"Retry-After": "60"}) from exc
         return self.store.iter_chunks(job.id, len(job.meta["quantities"]), len(VALUE_COLUMNS))
 
-    def wait(self, job_id: str, timeout_s: float = 60.0, states=("done", "failed", "cancelled", "interrupted")):
+    def wait(self, job_id: str, timeout_s: float = 60.0, states=("done", "failed", "cancelled", "interrupted"),
+             kind: str | None = None):
         """Poll until the job reaches one of states (tests, the CLI); returns the job."""
         deadline = time.monotonic() + timeout_s
         while True:
-            job = self.get(job_id)
+            job = self.get(job_id, kind=kind)
             if job.state in states or time.monotonic() > deadline:
                 return job
             time.sleep(0.05)
@@ -464,9 +474,70 @@ class SweepService:
             self._backend = make_backend(self.settings)
         return self._backend
 
+    def _turn(self, job):
+        """The stop() a backend polls during one turn of a job (backends.stop_grace), and what the turn is
+        given: (stop, yielded, slice_s). yielded[0] becomes True when the job yields to another key's job."""
+        store = self.store
+        # a job whose last turns stored no chunk (its chunks take longer than a slice and its grace)
+        # gets twice the slice at each such turn, so that it progresses while others still take turns
+        idle_turns = self._idle_turns.get(job.id, 0)
+        slice_s = self.settings.sweep_slice_s * 2.0 ** min(idle_turns, MAX_SLICE_DOUBLINGS)
+        yielded = [False]
+        turn = []  # when the backend first asks: the slice counts from when chunks can run
+
+        def stop():
+            """None to go on, else how long the running chunks may still take (s; backends.stop_grace)."""
+            if self._stop.is_set() or store.cancel_requested(job.id):
+                return 0.0  # cancelled, or the server stops: a chunk cut short runs again at the next start
+            if not turn:
+                turn.append(time.monotonic())
+            if time.monotonic() - turn[0] > slice_s and store.others_waiting(job.owner):
+                yielded[0] = True  # another key's job is queued: take turns
+                return YIELD_GRACE_FRACTION * self.settings.sweep_slice_s
+            return None
+
+        return stop, yielded, slice_s
+
+    def _end_turn(self, job, yielded: bool, stored: int, slice_s: float) -> None:
+        """A turn the backend ended early: a cancel (the job is cancelled, its unrun chunks reclaimed), a yield
+        (back to the queue), or the server stopping (the job stays running, to resume at the next start)."""
+        store = self.store
+        if store.cancel_requested(job.id):
+            store.reclaim(job.id)  # first, so a client that sees 'cancelled' sees the space reclaimed
+            store.update(job.id, state="cancelled", finished_at=time.time(), last_ran_at=time.time())
+            self._idle_turns.pop(job.id, None)
+        elif yielded and not self._stop.is_set():
+            idle_turns = self._idle_turns.get(job.id, 0)
+            self._idle_turns[job.id] = 0 if stored else idle_turns + 1
+            log.info("%s %s yields to another key's job after %.0f s (%d runs stored in its turn)",
+                     self.KIND_NAMES.get(job.kind, job.kind), job.id, slice_s, stored)
+            store.update(job.id, state="queued", last_ran_at=time.time())
+
+    def _fail(self, job, exc: Exception) -> None:
+        """A job that raised: failed with the reason (its unrun chunks reclaimed); the runner goes on."""
+        store = self.store
+        if isinstance(exc, sqlite3.OperationalError):  # e.g. the disk is full
+            log.exception("%s %s failed: the sweeps database refused a write", self.KIND_NAMES.get(job.kind, job.kind),
+                          job.id)
+            store.reclaim(job.id)  # if the database refuses even this, the runner stops (see _main)
+            store.update(job.id, state="failed", finished_at=time.time(), last_ran_at=time.time(),
+                         error=f"the sweeps database failed: {type(exc).__name__}: {exc}")
+            return
+        log.exception("%s %s failed", self.KIND_NAMES.get(job.kind, job.kind), job.id)
+        if self._backend is not None and self._backend.name == "dask":
+            self._backend = None  # reconnect for the next job
+        store.reclaim(job.id)
+        store.update(job.id, state="failed", finished_at=time.time(), error=f"{type(exc).__name__}: {exc}",
+                     last_ran_at=time.time())
+
     def _execute(self, job):
         store = self.store
         try:
+            if job.kind == "optimize":
+                from .optimize import execute_optimization  # pymoo loads with the first optimisation
+
+                execute_optimization(self, job)
+                return
             plan = SweepRequest.model_validate(job.spec).plan(self.settings)
             backend = self._get_backend()
             store.update(job.id, state="running", started_at=job.started_at or time.time(),
@@ -497,59 +568,26 @@ class SweepService:
                      for c in store.pending_chunks(job.id, width)]
             started, counted = time.monotonic(), [0]
             sizes = {idx: p["inputs"].shape[0] for idx, p in tasks}
-            # a job whose last turns stored no chunk (its chunks take longer than a slice and its grace)
-            # gets twice the slice at each such turn, so that it progresses while others still take turns
-            idle_turns = self._idle_turns.get(job.id, 0)
-            slice_s = self.settings.sweep_slice_s * 2.0 ** min(idle_turns, MAX_SLICE_DOUBLINGS)
-            yielded = [False]
+            stop, yielded, slice_s = self._turn(job)
 
             def on_result(idx, result):
                 values, errors = result
                 counted[0] += sizes[idx]
                 store.save_chunk(job.id, idx, values, errors, counted[0] / max(time.monotonic() - started, 1e-9))
 
-            turn = []  # when the backend first asks: the slice counts from when chunks can run
-
-            def stop():
-                """None to go on, else how long the running chunks may still take (s; backends.stop_grace)."""
-                if self._stop.is_set() or store.cancel_requested(job.id):
-                    return 0.0  # cancelled, or the server stops: a chunk cut short runs again at the next start
-                if not turn:
-                    turn.append(time.monotonic())
-                if time.monotonic() - turn[0] > slice_s and store.others_waiting(job.owner):
-                    yielded[0] = True  # another key's sweep is queued: take turns
-                    return YIELD_GRACE_FRACTION * self.settings.sweep_slice_s
-                return None
-
             finished = backend.run(tasks, stop, on_result)
             if not finished:
-                if store.cancel_requested(job.id):
-                    store.reclaim(job.id)  # first, so a client that sees 'cancelled' sees the space reclaimed
-                    store.update(job.id, state="cancelled", finished_at=time.time(), last_ran_at=time.time())
-                    self._idle_turns.pop(job.id, None)
-                elif yielded[0] and not self._stop.is_set():
-                    self._idle_turns[job.id] = 0 if counted[0] else idle_turns + 1
-                    log.info("sweep %s yields to another key's sweep after %.0f s (%d runs stored in its turn)",
-                             job.id, slice_s, counted[0])
-                    store.update(job.id, state="queued", last_ran_at=time.time())
-                return  # else the server is stopping: the job stays 'running' and resumes at the next start
+                self._end_turn(job, yielded[0], counted[0], slice_s)
+                return  # the server is stopping: the job stays 'running' and resumes at the next start
             summary = self._summary(job.id, plan, width)
             store.update(job.id, state="done", finished_at=time.time(), summary=summary, last_ran_at=time.time())
             self._idle_turns.pop(job.id, None)
         except sqlite3.OperationalError as exc:  # e.g. the disk is full: this job fails, the runner goes on
-            log.exception("sweep %s failed: the sweeps database refused a write", job.id)
-            store.reclaim(job.id)  # if the database refuses even this, the runner stops (see _main)
-            store.update(job.id, state="failed", finished_at=time.time(), last_ran_at=time.time(),
-                         error=f"the sweeps database failed: {type(exc).__name__}: {exc}")
+            self._fail(job, exc)
         except sqlite3.DatabaseError:
             raise  # the database itself is damaged: the runner stops (see _main)
         except Exception as exc:
-            log.exception("sweep %s failed", job.id)
-            if self._backend is not None and self._backend.name == "dask":
-                self._backend = None  # reconnect for the next job
-            store.reclaim(job.id)
-            store.update(job.id, state="failed", finished_at=time.time(), error=f"{type(exc).__name__}: {exc}",
-                         last_ran_at=time.time())
+            self._fail(job, exc)
 
     def _summary(self, job_id, plan, width):
         store = self.store

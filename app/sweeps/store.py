@@ -13,6 +13,10 @@ a job's table through them before it is served, so damaged pages are an error, n
 
 Ownership: a job's ``owner`` is the name of the API key that created it (NULL without keys).
 
+Kinds: a job's ``kind`` is NULL for a sweep, or names another kind of job that runs on the same
+backends and shares the queue, the quotas and the retention (``optimize``: a design optimisation, whose
+chunks are added generation by generation, :meth:`SweepStore.add_chunks`).
+
 Retention (:meth:`SweepStore.reclaim`, :meth:`SweepStore.purge`, :meth:`SweepStore.maybe_vacuum`):
 a cancelled or failed job's chunks that never ran are deleted at once (its finished runs stay
 readable); finished jobs are deleted when older than a time budget, then oldest first beyond a size
@@ -77,6 +81,7 @@ MIGRATIONS = {  # columns added since the first schema: (table, column) -> type
     ("jobs", "last_ran_at"): "REAL",
     ("chunks", "inputs_crc"): "INTEGER",
     ("chunks", "metrics_crc"): "INTEGER",
+    ("jobs", "kind"): "TEXT",
 }
 JOURNAL_LIMIT_BYTES = 16 << 20
 """The write-ahead log is cut back to this size after each checkpoint (bytes), so a large job's
@@ -113,6 +118,7 @@ class Job:
     summary: dict | None
     owner: str | None = None
     last_ran_at: float | None = None
+    kind: str | None = None
 
 
 @dataclass(frozen=True)
@@ -134,7 +140,7 @@ def _job(row) -> Job:
         width=row["width"], cancel_requested=bool(row["cancel_requested"]), resumed=row["resumed"],
         backend=row["backend"], rate_runs_s=row["rate_runs_s"], error=row["error"],
         summary=None if row["summary"] is None else json.loads(row["summary"]),
-        owner=row["owner"], last_ran_at=row["last_ran_at"],
+        owner=row["owner"], last_ran_at=row["last_ran_at"], kind=row["kind"],
     )
 
 
@@ -280,9 +286,10 @@ class SweepStore:
     # --- jobs ------------------------------------------------------------------------------
 
     def create(self, spec: dict, meta: dict, runs_total: int, max_active: int | None = None,
-               owner: str | None = None, max_active_owner: int | None = None) -> Job | str | None:
-        """Insert a queued job and return it; or "full" if max_active jobs are already queued or
-        running, "owner" if max_active_owner of this owner's are."""
+               owner: str | None = None, max_active_owner: int | None = None,
+               kind: str | None = None) -> Job | str | None:
+        """Insert a queued job and return it; or "full" if max_active jobs (of every kind) are already queued
+        or running, "owner" if max_active_owner of this owner's are."""
         job_id = uuid.uuid4().hex
         with self._tx() as c:
             if max_active is not None:
@@ -296,18 +303,18 @@ class SweepStore:
                     return "owner"
             seq = c.execute("SELECT COALESCE(MAX(seq), 0) + 1 FROM jobs").fetchone()[0]
             c.execute(
-                "INSERT INTO jobs (id, seq, created_at, state, spec, meta, runs_total, owner) "
-                "VALUES (?, ?, ?, 'queued', ?, ?, ?, ?)",
+                "INSERT INTO jobs (id, seq, created_at, state, spec, meta, runs_total, owner, kind) "
+                "VALUES (?, ?, ?, 'queued', ?, ?, ?, ?, ?)",
                 (job_id, seq, time.time(), json.dumps(spec, sort_keys=True), json.dumps(meta, sort_keys=True),
-                 int(runs_total), owner),
+                 int(runs_total), owner, kind),
             )
         return self.get(job_id)
 
     def list_jobs(self, owner: str | None = None, any_owner: bool = True, limit: int = 100, offset: int = 0,
-                  state: str | None = None) -> list[Job]:
-        """Jobs newest first: every owner's when any_owner, else only owner's; only those in state if
-        given; limit of them after skipping offset."""
-        terms, args = [], []
+                  state: str | None = None, kind: str | None = None) -> list[Job]:
+        """Jobs of one kind (None: sweeps) newest first: every owner's when any_owner, else only owner's; only
+        those in state if given; limit of them after skipping offset."""
+        terms, args = ["kind IS ?"], [kind]
         if not any_owner:
             terms.append("owner IS ?")
             args.append(owner)
@@ -382,6 +389,26 @@ class SweepStore:
             )
             c.execute("UPDATE jobs SET inputs_ready = 1, width = ?, chunks_total = ?, chunks_done = 0, runs_done = 0 "
                       "WHERE id = ?", (x.shape[1], len(bounds), job_id))
+
+    def add_chunks(self, job_id: str, chunks: list[tuple[int, int, int, np.ndarray]], width: int) -> None:
+        """Append chunks (idx, start, stop, inputs) to a job whose chunks come as it runs, replacing any stored
+        chunk from the first idx on (one left by an earlier turn that cut the runs otherwise); the counters
+        are recounted from what is stored."""
+        if not chunks:
+            return
+        first = min(idx for idx, _, _, _ in chunks)
+        with self._tx() as c:
+            c.execute("DELETE FROM chunks WHERE job_id = ? AND idx >= ?", (job_id, first))
+            c.executemany(
+                "INSERT INTO chunks (job_id, idx, start, stop, inputs, inputs_crc) VALUES (?, ?, ?, ?, ?, ?)",
+                [(job_id, i, s, e, b, zlib.crc32(b))
+                 for i, s, e, x in chunks for b in (np.ascontiguousarray(x, dtype="<f8").tobytes(),)])
+            total, done, runs = c.execute(
+                "SELECT COUNT(*), COUNT(metrics), "
+                "COALESCE(SUM(CASE WHEN metrics IS NULL THEN 0 ELSE stop - start END), 0) FROM chunks WHERE job_id = ?",
+                (job_id,)).fetchone()
+            c.execute("UPDATE jobs SET inputs_ready = 1, width = ?, chunks_total = ?, chunks_done = ?, runs_done = ? "
+                      "WHERE id = ?", (width, total, done, runs, job_id))
 
     def pending_chunks(self, job_id: str, width: int) -> list[Chunk]:
         rows = self._conn().execute(

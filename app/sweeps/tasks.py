@@ -1,4 +1,5 @@
-"""The function every backend runs on a chunk: core.sweep.runs.run_chunk on one payload.
+"""The function every backend runs on a chunk: core.sweep.runs.run_chunk on one payload, or, for a design
+optimisation's chunk (payload task "design"), core.design.evaluate_rows.
 
 Kept import-light (core only) so a Dask worker or a spawned pool process loads little.
 """
@@ -9,6 +10,8 @@ from core.sweep.runs import run_chunk
 def run_chunk_task(payload: dict):
     """(values, messages) of one chunk; payload holds the inputs and the run settings. messages:
     (row, text) for runs without metrics (errors) and for runs whose integration stopped early."""
+    if payload.get("task") == "design":
+        return run_design_task(payload)
     result = run_chunk(
         payload["inputs"], payload["orbit"], payload["duration_s"], payload["samples"], payload["threshold_rad"],
         layout=payload["layout"], max_rate_rad_s=payload["max_rate_rad_s"],
@@ -28,3 +31,12 @@ def warm_worker() -> float:
     from core.simulation.nonlinear import warm_up
 
     return warm_up()
+
+
+def run_design_task(payload: dict):
+    """(rows, messages) of a design optimisation's chunk: each design vector evaluated (core.design); the
+    inputs' first column is the generation, the others the design vector. messages: (row, reason) of the
+    designs that could not be evaluated."""
+    from core.design import evaluate_rows
+
+    return evaluate_rows(payload["problem"], payload["inputs"][:, 1:])
