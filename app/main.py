@@ -39,6 +39,7 @@ from .routers import (  # mission design: attitude, batch, design, mass_properti
     linear_model,
     magnetics,
     mass_properties,
+    optimize,
     orientations,
     plots,
     pointing_budget,
@@ -108,6 +109,7 @@ ROUTERS += (eccentric.router,)
 ROUTERS += (equilibria.router, damper_design.router)
 ROUTERS += (pointing_budget.router,)
 ROUTERS += (magnetics.router,)
+ROUTERS += (optimize.router,)
 
 
 WARM_UP_MODULES = (nonlinear, eccentric_chart)
@@ -181,7 +183,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             {"name": "orientations", "description": "Every proper assignment of principal axes to LVLH, best first."},
             {"name": "robustness", "description": "K-plane margins, tolerance on the moments, bounded-motion angles."},
             {"name": "mass-properties", "description": "Bodies built from parts: mass, centre of mass, tensor."},
-            {"name": "design", "description": "Design helpers: the boom length for a target pitch period or margin."},
+            {"name": "design", "description": "Design helpers: the boom length for a target pitch period or margin; "
+             "multi-objective design optimisation (Pareto fronts) as jobs."},
             {"name": "attitude",
              "description": "Attitude conventions: LVLH, VVLH; Euler 1-2-3, 3-2-1, 3-1-3; quaternions."},
             {"name": "eccentric",

@@ -11,20 +11,12 @@ from core.errors import InertiaNotPhysicalError, MassModelError
 from ..compute import run_heavy
 from ..errors import RequestError
 from ..schemas.errors import HEAVY_RESPONSES
+from ..schemas.mass_model import part_spec
 from ..schemas.mass_properties import BOOM_EXAMPLES, BoomLengthRequest, BoomLengthResponse, MassModelSummaryOut
 from ..schemas.orbit import OrbitOut
 from ..schemas.results import KParameters, conventions
 
 router = APIRouter(prefix="/v1/design", tags=["design"])
-
-
-def _part_spec(p) -> dict:
-    spec = {"kind": p.kind, "name": p.name, "mass_kg": p.mass_kg,
-            "position_m": np.asarray(p.position_m, dtype=float).tolist()}
-    spec.update({k: (list(v) if isinstance(v, tuple) else v) for k, v in p.dimensions_m.items()})
-    if p.kind != "point" and not np.array_equal(p.dcm_part_from_structure, np.eye(3)):
-        spec["dcm_part_from_structure"] = np.asarray(p.dcm_part_from_structure, dtype=float).tolist()
-    return spec
 
 
 def boom_out(design, orbit) -> BoomLengthResponse:
@@ -42,7 +34,7 @@ def boom_out(design, orbit) -> BoomLengthResponse:
             total_mass_kg=mp.total_mass_kg, center_of_mass_m=np.asarray(mp.center_of_mass_m, dtype=float).tolist(),
             inertia_tensor_kg_m2=np.asarray(mp.inertia_tensor_kg_m2, dtype=float).tolist(),
         ),
-        mass_model={"parts": [_part_spec(p) for p in mp.parts]},
+        mass_model={"parts": [part_spec(p) for p in mp.parts]},
     )
 
 

@@ -173,3 +173,13 @@ def mass_model_fields(props) -> dict:
         "center_of_mass_m": np.asarray(props.center_of_mass_m, dtype=float).tolist(),
         "inertia_tensor_kg_m2": np.asarray(props.inertia_tensor_kg_m2, dtype=float).tolist(),
     }
+
+
+def part_spec(p) -> dict:
+    """A core.mass_models.Part as a part of a request's mass_model (plain data; SI units)."""
+    spec = {"kind": p.kind, "name": p.name, "mass_kg": p.mass_kg,
+            "position_m": np.asarray(p.position_m, dtype=float).tolist()}
+    spec.update({k: (list(v) if isinstance(v, tuple) else v) for k, v in p.dimensions_m.items()})
+    if p.kind != "point" and not np.array_equal(p.dcm_part_from_structure, np.eye(3)):
+        spec["dcm_part_from_structure"] = np.asarray(p.dcm_part_from_structure, dtype=float).tolist()
+    return spec

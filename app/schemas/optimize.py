@@ -1,0 +1,324 @@
+"""/v1/design/optimize: the design problem (request), the job, its front; /v1/plots/pareto-front's request.
+
+Units are SI and named in the fields; the request becomes a core.design.DesignProblem once (problem()).
+"""
+
+from typing import Annotated, Any, Literal
+
+from pydantic import Field, model_validator
+
+from core.damper_tuning import rate_damper_design, spherical_damper_design
+from core.design import Constraint, DesignProblem, PointingSpec
+from core.errors import InputError
+from core.mass_models import BOOM_AXES, box
+
+from ..errors import RequestError
+from .base import RequestModel, ResponseModel, vec3
+from .disturbances import MAX_DISTURBANCES, Disturbance, core_disturbances
+from .mass_model import MassModelIn
+from .orbit import CIRCULAR_ORBIT, OrbitIn
+from .picture import FORMAT_DESCRIPTION, ImageFormat, height_field, width_field
+from .sweeps_result import State
+
+Quantity = Literal["added_mass_kg", "total_mass_kg", "pointing_rad", "settling_time_s", "stability_margin"]
+QUANTITY_DESCRIPTION = (
+    "added_mass_kg (boom, tip, damper and wheel, kg), total_mass_kg (the bus or mass model too, kg), pointing_rad "
+    "(from pointing, rad), settling_time_s (the slowest damped mode to 1 %, s), stability_margin (signed K-plane "
+    "distance to the nearest boundary, dimensionless; maximised)")
+Mass = Annotated[float, Field(ge=0, le=1e9, strict=True)]
+
+
+class BusIn(RequestModel):
+    """A uniform box centred at the structure origin (as /v1/design/boom-length)."""
+
+    mass_kg: float = Field(gt=0, le=1e9, strict=True, description="Bus mass (kg).")
+    size_m: vec3(1e4) = Field(description="Bus edges along structure x, y, z (m), each >= 0.")
+
+
+class MassModelFixedIn(MassModelIn):
+    """The fixed parts of the design (the boom and tip are added to them): any positive mass."""
+
+    rigid_body_required = False
+
+
+class BoomIn(RequestModel):
+    """A uniform boom from the bus face (or root_m) along +axis, with a point tip mass at its end."""
+
+    axis: Literal["x", "y", "z"] = Field("x", description="Structure axis of the boom (x radial at the nominal "
+                                         "attitude: the classic).")
+    mass_per_length_kg_m: float = Field(ge=0, le=1e6, strict=True, description="Boom mass per length (kg/m).")
+    root_m: float | None = Field(None, ge=0, le=1e4, strict=True, description=(
+        "With mass_model: the boom root's distance from the structure origin along the axis (m), 0 by default. "
+        "With bus the root is the bus face (half the bus edge); give none."))
+    length_m: float = Field(0.0, ge=0, le=1e4, strict=True,
+                            description="Boom length when boom_length_m is not a variable (m).")
+    tip_mass_kg: Mass = Field(0.0, description="Tip mass when tip_mass_kg is not a variable (kg).")
+
+
+class DamperDesignIn(RequestModel):
+    """A damper whose coefficient is a variable (or fixed): rate (D = c r / max r) or spherical (Jd, c)."""
+
+    kind: Literal["rate", "spherical"] = Field(description="rate or spherical (code).")
+    relative_coefficients: vec3(1e6) = Field(
+        default_factory=lambda: [1.0, 1.0, 1.0],
+        description="rate: relative coefficients r per principal axis (dimensionless, >= 0, not all 0).")
+    inertia_kg_m2: float | None = Field(None, gt=0, le=1e9, strict=True,
+                                        description="spherical: the sphere's inertia Jd (kg m^2).")
+    coefficient_n_m_s: float = Field(0.0, ge=0, le=1e12, strict=True, description=(
+        "The coefficient when damper_coefficient_n_m_s is not a variable (N m s): the rate damper's largest D_i, "
+        "the sphere's c."))
+    mass_kg: Mass = Field(0.0, description="The damper's mass (kg), counted in added_mass_kg (not in the inertia).")
+    mass_per_coefficient_kg_per_n_m_s: Mass = Field(
+        0.0, description="Mass added per unit of coefficient (kg per N m s).")
+
+
+class WheelIn(RequestModel):
+    """A pitch wheel (stored momentum hz along z)."""
+
+    momentum_z_n_m_s: float = Field(0.0, ge=-1e6, le=1e6, strict=True,
+                                    description="hz when wheel_momentum_z_n_m_s is not a variable (N m s).")
+    mass_kg: Mass = Field(0.0, description="The wheel's mass (kg), counted in added_mass_kg (not in the inertia).")
+    mass_per_momentum_kg_per_n_m_s: Mass = Field(0.0, description="Mass added per unit of |hz| (kg per N m s).")
+
+
+class RangeIn(RequestModel):
+    low: float = Field(ge=-1e12, le=1e12, strict=True, description="Lower bound (the variable's unit).")
+    high: float = Field(ge=-1e12, le=1e12, strict=True, description="Upper bound (the variable's unit), >= low.")
+
+
+class VariablesIn(RequestModel):
+    """Ranges of the variables the optimiser moves (at least one); the others keep their fixed values."""
+
+    boom_length_m: RangeIn | None = Field(None, description="Boom length (m).")
+    tip_mass_kg: RangeIn | None = Field(None, description="Tip mass (kg).")
+    damper_coefficient_n_m_s: RangeIn | None = Field(None, description="Damper coefficient (N m s); needs damper.")
+    wheel_momentum_z_n_m_s: RangeIn | None = Field(None, description="Pitch wheel momentum hz (N m s).")
+
+
+class BoundIn(RequestModel):
+    max: float | None = Field(None, ge=-1e12, le=1e12, strict=True, description="Upper bound (the quantity's unit).")
+    min: float | None = Field(None, ge=-1e12, le=1e12, strict=True, description="Lower bound (the quantity's unit).")
+
+    @model_validator(mode="after")
+    def _some(self):
+        if self.max is None and self.min is None:
+            raise ValueError("give max, min or both")
+        return self
+
+
+class ConstraintsIn(RequestModel):
+    """Bounds on the objectives' quantities (each optional)."""
+
+    added_mass_kg: BoundIn | None = Field(None, description="kg.")
+    total_mass_kg: BoundIn | None = Field(None, description="kg.")
+    pointing_rad: BoundIn | None = Field(None, description="rad.")
+    settling_time_s: BoundIn | None = Field(None, description="s.")
+    stability_margin: BoundIn | None = Field(None, description="Dimensionless.")
+
+
+class PointingIn(RequestModel):
+    """How the budget becomes pointing_rad: the steady budget's APE today (see docs/optimisation.md)."""
+
+    index: Literal["ape", "mpe", "rpe", "pde", "pre"] = Field(
+        "ape", description="ECSS error index; only ape (the steady budget's peak) until the statistics engine.")
+    window_s: float | None = Field(None, gt=0, le=1e9, strict=True, description="Window (s); not yet.")
+    probability: float | None = Field(None, gt=0, le=1, strict=True, description="Probability; not yet.")
+    interpretation: Literal["temporal", "ensemble", "mixed"] | None = Field(None, description="Not yet.")
+    line_of_sight: vec3(1e6) | None = Field(
+        None, description="A line of sight in body axes (normalised here): its error angle |alpha x u| instead of "
+        "the largest axis' angle.")
+
+
+class AlgorithmIn(RequestModel):
+    population: int = Field(40, ge=4, le=1000, strict=True, description="NSGA-II population (count).")
+    generations: int = Field(40, ge=1, le=10_000, strict=True, description="Generations (count), the first "
+                             "the random initial population.")
+    seed: int = Field(0, ge=0, le=2**32 - 1, strict=True, description="Seed of the optimiser's generator.")
+
+
+class OptimizeRequest(RequestModel):
+    """A bus (or mass model) with a boom and tip, an orbit, disturbances, optional damper and wheel: the designs
+    that best trade the objectives, feasible (stable, bounded budget, constraints met)."""
+
+    bus: BusIn | None = Field(None, description="A box bus; or mass_model.")
+    mass_model: MassModelFixedIn | None = Field(None, description="Instead of bus: the fixed parts.")
+    boom: BoomIn = Field(description="The boom and its tip mass.")
+    orbit: OrbitIn = Field(description=CIRCULAR_ORBIT)
+    disturbances: list[Disturbance] = Field(default_factory=list, max_length=MAX_DISTURBANCES, description=(
+        "Disturbance torques as /v1/pointing-budget takes them, body = principal axes."))
+    damper: DamperDesignIn | None = Field(None, description="A damper (its coefficient may be a variable).")
+    wheel: WheelIn | None = Field(None, description="A pitch wheel's fixed momentum and mass per momentum.")
+    variables: VariablesIn = Field(description="The variables' ranges.")
+    objectives: list[Quantity] = Field(min_length=1, max_length=5, description=QUANTITY_DESCRIPTION)
+    constraints: ConstraintsIn = Field(default_factory=ConstraintsIn, description="Bounds on the quantities.")
+    pointing: PointingIn = Field(default_factory=PointingIn, description="How pointing_rad is computed.")
+    algorithm: AlgorithmIn = Field(default_factory=AlgorithmIn, description="NSGA-II's size and seed.")
+
+    @model_validator(mode="after")
+    def _one_body(self):
+        if (self.bus is None) == (self.mass_model is None):
+            raise ValueError("give exactly one of bus and mass_model")
+        if self.bus is not None and self.boom.root_m is not None:
+            raise ValueError("boom.root_m goes with mass_model; with bus the boom starts at the bus face")
+        if self.bus is not None and any(v < 0 for v in self.bus.size_m):
+            raise ValueError(f"bus.size_m must be >= 0 in each direction, found {self.bus.size_m}")
+        return self
+
+    def problem(self) -> DesignProblem:
+        """The core.design.DesignProblem (SI); a problem no evaluation could answer is a 422 naming the field."""
+        orbit = self.orbit.to_core()
+        k = BOOM_AXES.index(self.boom.axis)
+        if self.bus is not None:
+            parts, root = (box(self.bus.mass_kg, self.bus.size_m, name="bus"),), 0.5 * self.bus.size_m[k]
+        else:
+            parts, root = tuple(self.mass_model.properties.parts), self.boom.root_m or 0.0
+        chosen = [(n, r) for n, r in self.variables if r is not None]
+        d, w = self.damper, self.wheel or WheelIn()
+        fixed = {"boom_length_m": self.boom.length_m, "tip_mass_kg": self.boom.tip_mass_kg,
+                 "damper_coefficient_n_m_s": d.coefficient_n_m_s if d is not None else 0.0,
+                 "wheel_momentum_z_n_m_s": w.momentum_z_n_m_s}
+        constraints = tuple(Constraint(q, kind, float(v)) for q, b in self.constraints if b is not None
+                            for kind, v in (("max", b.max), ("min", b.min)) if v is not None)
+        try:
+            design = None
+            if d is not None:
+                design = (rate_damper_design(d.relative_coefficients) if d.kind == "rate"
+                          else spherical_damper_design(d.inertia_kg_m2 if d.inertia_kg_m2 is not None else 0.0))
+            return DesignProblem(
+                fixed_parts=parts, boom_axis=self.boom.axis, boom_root_m=root,
+                boom_mass_per_length_kg_m=self.boom.mass_per_length_kg_m, orbit=orbit,
+                variables=tuple(n for n, _ in chosen), low=tuple(r.low for _, r in chosen),
+                high=tuple(r.high for _, r in chosen), objectives=tuple(self.objectives),
+                disturbances=tuple(core_disturbances(self.disturbances, orbit)), damper=design,
+                damper_mass_kg=d.mass_kg if d else 0.0,
+                damper_mass_per_coefficient_kg_per_n_m_s=d.mass_per_coefficient_kg_per_n_m_s if d else 0.0,
+                wheel_mass_kg=w.mass_kg, wheel_mass_per_momentum_kg_per_n_m_s=w.mass_per_momentum_kg_per_n_m_s,
+                fixed=fixed, constraints=constraints, pointing=PointingSpec(
+                    self.pointing.index, self.pointing.window_s, self.pointing.probability,
+                    self.pointing.interpretation,
+                    None if self.pointing.line_of_sight is None else tuple(self.pointing.line_of_sight)))
+        except InputError as exc:
+            message = str(exc)
+            head = message.split(":", 1)[0]
+            field = head if " " not in head else ("damper" if "damper" in head else None)
+            raise RequestError(message, field=field) from None
+
+
+OPTIMIZE_EXAMPLES = {
+    "boom_pitch_torque": {
+        "summary": "Least boom + tip mass against added mass and pitch offset under a constant pitch torque",
+        "value": {
+            "bus": {"mass_kg": 100.0, "size_m": [0.5, 1.5, 1.0]},
+            "boom": {"axis": "x", "mass_per_length_kg_m": 0.2},
+            "orbit": {"altitude_km": 500.0},
+            "disturbances": [{"kind": "constant_body", "name": "leak", "torque_n_m": [0.0, 0.0, 1e-6]}],
+            "variables": {"boom_length_m": {"low": 0.0, "high": 10.0}, "tip_mass_kg": {"low": 0.0, "high": 10.0}},
+            "objectives": ["added_mass_kg", "pointing_rad"],
+            "constraints": {"pointing_rad": {"max": 0.01}},
+            "algorithm": {"population": 24, "generations": 20, "seed": 1},
+        },
+    },
+    "damped": {
+        "summary": "A rate damper's coefficient too: settling time against added mass",
+        "value": {
+            "bus": {"mass_kg": 100.0, "size_m": [0.5, 1.5, 1.0]},
+            "boom": {"axis": "x", "mass_per_length_kg_m": 0.2, "tip_mass_kg": 2.0},
+            "orbit": {"altitude_km": 500.0},
+            "damper": {"kind": "rate", "mass_per_coefficient_kg_per_n_m_s": 10.0},
+            "variables": {"boom_length_m": {"low": 1.0, "high": 10.0},
+                          "damper_coefficient_n_m_s": {"low": 0.0, "high": 0.5}},
+            "objectives": ["added_mass_kg", "settling_time_s"],
+            "algorithm": {"population": 16, "generations": 10, "seed": 3},
+        },
+    },
+}
+
+
+# --- the job and its result -------------------------------------------------------------------------------------
+
+
+class OptimizeProgress(ResponseModel):
+    evaluations_done: int = Field(description="Designs evaluated (count).")
+    evaluations_total: int = Field(description="population x generations, the most it evaluates (count); the "
+                                   "number evaluated once done.")
+    fraction: float = Field(description="evaluations_done / evaluations_total (dimensionless).")
+    rate_evaluations_s: float | None = Field(description="Designs evaluated per second this turn (1/s).")
+    eta_s: float | None = Field(description="Estimated time left at that rate (s).")
+
+
+class RegionCertificate(ResponseModel):
+    id: int | None = Field(description="K-plane region 1-8 (code); null on a boundary.")
+    name: str = Field(description="Region name.")
+
+
+class Certificate(ResponseModel):
+    """What the design's feasibility rests on: re-evaluate it with /v1/stability and /v1/pointing-budget."""
+
+    verdict: Literal["stable", "neutral", "unstable"] = Field(description="The linear verdict.")
+    region: RegionCertificate | None = Field(description="K-plane region; null with a wheel (hz != 0).")
+    stability_margin: float = Field(description="Signed K-plane distance to the nearest boundary (dimensionless).")
+    settling_time_s: float | None = Field(description="ln(100) / slowest decay rate (s); null without damping.")
+    principal_moments_kg_m2: list[float] = Field(description="Principal moments Ix, Iy, Iz (kg m^2).")
+    wheel_momentum_n_m_s: list[float] = Field(description="The wheel, body axes (N m s).")
+    damper: dict[str, Any] | None = Field(description="The damper as /v1/stability takes it; null without one.")
+    mass_model: dict[str, Any] = Field(description="The parts ({parts: [...]}, as /v1/stability's mass_model).")
+
+
+class FrontPoint(ResponseModel):
+    evaluation: int = Field(description="Row of the evaluations table (count from 0).")
+    generation: int = Field(description="Generation that evaluated it (count from 0).")
+    variables: dict[str, float] = Field(description="The variables' values (SI, unit in the name).")
+    objectives: dict[str, float | None] = Field(description="The objectives' values (null: infinite).")
+    constraints: dict[str, float | None] = Field(description="The constrained quantities' values.")
+    certificate: Certificate = Field(description="The linear verdict, region, margin, settling and mass model.")
+
+
+class OptimizeResult(ResponseModel):
+    algorithm: str = Field(description="The optimiser (NSGA-II, pymoo's version).")
+    objectives: list[Quantity] = Field(description="The objectives, in order.")
+    senses: dict[str, Literal["min", "max"]] = Field(description="Whether each objective is minimised or maximised.")
+    front: list[FrontPoint] = Field(description="The non-dominated feasible designs of every evaluation, by the "
+                                    "first objective then the evaluation.")
+    best: FrontPoint | None = Field(description="With one objective: the best feasible design; else null.")
+    evaluations: int = Field(description="Designs evaluated (count).")
+    feasible_evaluations: int = Field(description="Of them feasible (count).")
+    generations: int = Field(description="Generations run (count).")
+
+
+class OptimizeJob(ResponseModel):
+    """A design optimisation job: its state, progress and, when done, its front."""
+
+    id: str = Field(description="Job id.")
+    state: State = Field(description="queued, running, done, failed, cancelled or interrupted.")
+    created_at: float = Field(description="Submission time (Unix time, s).")
+    started_at: float | None = Field(description="When it (last) started running (Unix time, s).")
+    finished_at: float | None = Field(description="When it reached a final state (Unix time, s).")
+    backend: str | None = Field(description="Where it runs: local process pool, inline, or a Dask scheduler.")
+    resumed: int = Field(description="Times it was resumed after a server restart (count).")
+    progress: OptimizeProgress = Field(description="Evaluations done of total, rate, time left.")
+    error: str | None = Field(description="Why it failed, if it did.")
+    spec: OptimizeRequest = Field(description="The request as submitted (with defaults filled in).")
+    result: OptimizeResult | None = Field(description="When done: the front; null until then.")
+    links: dict[str, str] = Field(description="URLs of this job and its evaluations table.")
+
+
+class ParetoPointIn(RequestModel):
+    """A front point as result.front gives it (only objectives is needed)."""
+
+    objectives: dict[str, float | None] = Field(description="The objectives' values (null: infinite, not drawn).")
+    evaluation: int | None = Field(None, description="Ignored here.")
+    generation: int | None = Field(None, description="Ignored here.")
+    variables: dict[str, float] | None = Field(None, description="Ignored here.")
+    constraints: dict[str, float | None] | None = Field(None, description="Ignored here.")
+    certificate: dict[str, Any] | None = Field(None, description="Ignored here.")
+
+
+class ParetoFrontPlotRequest(RequestModel):
+    """A front (result.front of GET /v1/design/optimize/{id}), drawn as objective against objective."""
+
+    front: list[ParetoPointIn] = Field(min_length=1, max_length=10_000, description="The front's points.")
+    x: Quantity | None = Field(None, description="Objective on the horizontal axis; the first by default.")
+    y: Quantity | None = Field(None, description="Objective on the vertical axis; the second by default.")
+    format: ImageFormat | None = Field(None, description=FORMAT_DESCRIPTION)
+    width_px: int = width_field(640)
+    height_px: int = height_field(460)
