@@ -144,7 +144,7 @@ def damper_spec(damper) -> dict | None:
 
 def front_point(problem, i: int, xin: np.ndarray, row: np.ndarray) -> dict:
     """One design of the front with its certificate (the mass model rebuilt from its variables)."""
-    e = evaluate(problem, xin[1:])
+    e = evaluate(problem, xin[1:], margin=True)
     constrained = dict.fromkeys(c.quantity for c in problem.constraints)
     return {
         "evaluation": int(i), "generation": int(xin[0]),
@@ -154,7 +154,7 @@ def front_point(problem, i: int, xin: np.ndarray, row: np.ndarray) -> dict:
         "certificate": {
             "verdict": e.verdict,
             "region": None if e.region_name is None else {"id": e.region_id, "name": e.region_name},
-            "stability_margin": float(row[COL["stability_margin"]]),
+            "stability_margin": e.quantity("stability_margin"),
             "settling_time_s": _num(row[COL["settling_time_s"]]),
             "principal_moments_kg_m2": [float(v) for v in row[COL["inertia_x_kg_m2"]:COL["inertia_z_kg_m2"] + 1]],
             "wheel_momentum_n_m_s": [float(v) for v in e.wheel_momentum_n_m_s],

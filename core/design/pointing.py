@@ -1,6 +1,7 @@
 """The pointing objective of a design: one number (rad) from its steady pointing budget.
 
-:func:`pointing_error` is the one place the budget becomes that number. Today it is the absolute
+:func:`steady_total` is the budget's total response (core.pointing_budget, the same numbers);
+:func:`pointing_error` is the one place it becomes that number. Today it is the absolute
 performance error (APE) of the steady periodic response (core.pointing_budget): the peak over an
 orbit of the largest axis' total angle, or of the line of sight's error angle |alpha x u| (u a unit
 vector in body axes; to first order a small rotation alpha moves u by alpha x u). The steady
@@ -16,7 +17,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from core.errors import InputError
-from core.pointing_budget import PEAK_SAMPLES, PointingBudget, angles_at
+from core.pointing_budget import (
+    PEAK_SAMPLES,
+    HarmonicResponse,
+    _maximum,
+    _trouble,
+    angles_at,
+    design_plant,
+    harmonic_response,
+)
 
 INDICES = ("ape",)
 """Pointing error indices answered today."""
@@ -60,16 +69,70 @@ def check_pointing(spec: PointingSpec) -> None:
                              f"{spec.line_of_sight!r}")
 
 
-def pointing_error(budget: PointingBudget, spec: PointingSpec) -> float:
-    """The pointing objective (rad) of a bounded core.pointing_budget.PointingBudget (see the module docstring)."""
-    total = budget.total
+@dataclass(frozen=True)
+class SteadyTotal:
+    """The total steady response of core.pointing_budget.pointing_budget, without the per-source summaries.
+
+    bounded, reason : as the budget's total.  harmonics : tuple of HarmonicResponse (k = 0 first).
+    peak_rad : (3,) max over an orbit of |alpha_i(t)| (rad), NaN when unbounded.  mean_motion_rad_s : n.
+    """
+
+    bounded: bool
+    reason: str | None
+    harmonics: tuple
+    peak_rad: np.ndarray
+    mean_motion_rad_s: float
+
+
+def steady_total(moments, orbit, disturbances, wheel_momentum_n_m_s=None, damper=None) -> SteadyTotal:
+    """The budget's total (circular orbit) by core.pointing_budget's own functions in its order, so its peaks are
+    pointing_budget(...).total.peak_rad to the bit; the sources' own peaks, RMS, largest angle and tilt (four
+    in five of the budget's maximum searches) are not computed. A static-only total's peak is |static| (what
+    the search returns for a constant)."""
+    n = orbit.mean_motion_rad_s
+    plant = design_plant(moments, n, None, wheel_momentum_n_m_s, damper)
+    forcing = [d.harmonics(orbit) for d in disturbances]
+    sources = []
+    for i, h in enumerate(forcing):
+        out, problem = [], None
+        for k in sorted(h):
+            tc, ts = (np.asarray(v, dtype=float) for v in h[k])
+            problem = problem or _trouble(plant, k, tc, ts)
+            if problem is not None:
+                name = disturbances[i].name or f"{disturbances[i].kind} {i}"
+                nan = np.full(3, np.nan)
+                return SteadyTotal(False, f"{name}: {problem[0]}", (), nan, n)
+            out.append(HarmonicResponse(k, k * n, tc, ts, *harmonic_response(plant, k, tc, ts)))
+        sources.append(out)
+    total_torque: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+    for h in forcing:
+        for k, (tc, ts) in h.items():
+            c0, s0 = total_torque.get(k, (np.zeros(3), np.zeros(3)))
+            total_torque[k] = (c0 + tc, s0 + ts)
+    parts = []
+    for k in sorted(total_torque):
+        hs = [h for s in sources for h in s if h.harmonic == k]
+        parts.append(HarmonicResponse(k, k * n, *total_torque[k], sum(h.cos_rad for h in hs),
+                                      sum(h.sin_rad for h in hs)))
+    total = SteadyTotal(True, None, tuple(parts), np.zeros(3), n)
+    if all(h.harmonic == 0 for h in parts):
+        peaks = np.abs(parts[0].cos_rad) + 0.0 if parts else np.zeros(3)
+    else:
+        period = 2.0 * math.pi / n
+        peaks = np.array([_maximum(lambda t, i=i: np.abs(angles_at(total, t, n)[:, i]), period) for i in range(3)])
+        peaks = np.where(np.array([any(h.cos_rad[i] or h.sin_rad[i] for h in parts) for i in range(3)]), peaks, 0.0)
+    return SteadyTotal(True, None, tuple(parts), peaks, n)
+
+
+def pointing_error(total: SteadyTotal, spec: PointingSpec) -> float:
+    """The pointing objective (rad) of a steady total (:func:`steady_total`; see the module docstring)."""
     if not total.bounded:
         return math.inf
     if spec.line_of_sight is None:
         return float(np.max(total.peak_rad))
     u = np.asarray(spec.line_of_sight, dtype=float)
     u = u / np.linalg.norm(u)
-    n = budget.mean_motion_rad_s
+    n = total.mean_motion_rad_s
     t = np.arange(PEAK_SAMPLES) * (2.0 * math.pi / n / PEAK_SAMPLES)
     alpha = angles_at(total, t, n)
     return float(np.max(np.linalg.norm(np.cross(alpha, u), axis=1)))

@@ -20,7 +20,9 @@ One evaluation (:func:`evaluate`), all SI:
 * verdict: core.stability.classify of the K parameters without wheel and damper, else
   core.gyrostat.gyrostat_linear_model's; region: the K-plane region unless a wheel turns (hz != 0);
 * stability_margin: the signed K-plane distance to the nearest boundary (core.k_plane, as
-  /v1/design/boom-length and /v1/robustness), > 0 stable; wheel and damper do not enter it;
+  /v1/design/boom-length and /v1/robustness), > 0 stable; wheel and damper do not enter it. It is the
+  dearest number of an evaluation (a search along the stability curve), so it is computed only when an
+  objective or a constraint names it, or when asked (the front's certificates); else NaN;
 * settling_time_s: ln(100) / the slowest damped mode's decay rate (core.gyrostat_linear); inf when some
   mode does not decay (no damper);
 * pointing_rad: from the steady budget (core.pointing_budget) through :func:`pointing_error`;
@@ -39,14 +41,13 @@ from typing import Any
 import numpy as np
 
 from core.damper_tuning import DamperDesign
-from core.design.pointing import PointingSpec, pointing_error
+from core.design.pointing import PointingSpec, pointing_error, steady_total
 from core.errors import InputError
 from core.gyrostat import gyrostat_linear_model
 from core.inertia import k_parameters
 from core.k_plane import k_plane_margins
 from core.mass_models import BOOM_AXES, MassProperties, Part, boom_parts, mass_properties
 from core.orbit import Orbit
-from core.pointing_budget import pointing_budget
 from core.stability import VERDICTS, classify
 
 VARIABLES = ("boom_length_m", "tip_mass_kg", "damper_coefficient_n_m_s", "wheel_momentum_z_n_m_s")
@@ -128,6 +129,12 @@ class DesignProblem:
         out.update({name: float(v) for name, v in zip(self.variables, x, strict=True)})
         return out
 
+    @property
+    def needs_margin(self) -> bool:
+        """Whether an objective or a constraint names stability_margin."""
+        return "stability_margin" in self.objectives or any(c.quantity == "stability_margin"
+                                                            for c in self.constraints)
+
     def minimised(self, row: np.ndarray) -> np.ndarray:
         """The objectives of an evaluation row as minimised (a maximised one negated)."""
         return np.array([-row[COL[q]] if q in MAXIMISED else row[COL[q]] for q in self.objectives])
@@ -199,9 +206,9 @@ def design_parts(problem: DesignProblem, values: dict) -> list[Part]:
                                                   problem.boom_axis)
 
 
-def evaluate(problem: DesignProblem, x: Sequence[float]) -> Evaluation:
+def evaluate(problem: DesignProblem, x: Sequence[float], margin: bool | None = None) -> Evaluation:
     """Evaluate one design vector (see the module docstring); a design that cannot be built is infeasible
-    with the reason, not an error."""
+    with the reason, not an error. margin: compute stability_margin (default: when the problem names it)."""
     v = problem.values(x)
     row = np.full(len(EVALUATION_COLUMNS), np.nan)
     c = v["damper_coefficient_n_m_s"]
@@ -233,9 +240,11 @@ def evaluate(problem: DesignProblem, x: Sequence[float]) -> Evaluation:
     n = problem.orbit.mean_motion_rad_s
     kx, ky, kz = (float(k) for k in k_parameters(*m.tolist()))
     rigid = classify(kx, ky, kz)
-    # |K| <= 1 but for rounding (the triangle inequality holds): clip as /v1/design/boom-length does
-    margin = k_plane_margins(*(min(1.0, max(-1.0, k)) for k in (kx, ky, kz))).signed_margin
-    row[COL["stability_margin"]] = margin
+    signed = math.nan
+    if problem.needs_margin if margin is None else margin:
+        # |K| <= 1 but for rounding (the triangle inequality holds): clip as /v1/design/boom-length does
+        signed = k_plane_margins(*(min(1.0, max(-1.0, k)) for k in (kx, ky, kz))).signed_margin
+    row[COL["stability_margin"]] = signed
     region = (rigid.region_id, rigid.region_name) if hz == 0.0 else (None, None)
     try:
         if damper is None and hz == 0.0:
@@ -244,21 +253,21 @@ def evaluate(problem: DesignProblem, x: Sequence[float]) -> Evaluation:
             gm = gyrostat_linear_model(m, n, wheel, damper)
             verdict = gm.verdict
             settling = gm.settling_time_s if gm.settling_time_s is not None else math.inf
-        budget = pointing_budget(m, problem.orbit, problem.disturbances, wheel_momentum_n_m_s=wheel, damper=damper)
+        budget = steady_total(m, problem.orbit, problem.disturbances, wheel, damper)
     except InputError as exc:  # a damper out of its range, a stiff damper whose verdict has no established sign
         return failed(str(exc), mp, None, region)
     row[COL["verdict"]] = VERDICTS.index(verdict)
     row[COL["region_id"]] = np.nan if region[0] is None else region[0]
     row[COL["settling_time_s"]] = settling
-    row[COL["bounded"]] = 1.0 if budget.total.bounded else 0.0
-    row[COL["pointing_rad"]] = pointing_error(budget, problem.pointing) if budget.total.bounded else math.inf
+    row[COL["bounded"]] = 1.0 if budget.bounded else 0.0
+    row[COL["pointing_rad"]] = pointing_error(budget, problem.pointing)
     violation, reasons = 0.0, []
     if verdict != "stable":
-        violation += UNSTABLE_VIOLATION + max(0.0, -margin)
+        violation += UNSTABLE_VIOLATION + (max(0.0, -signed) if math.isfinite(signed) else 0.0)
         reasons.append(f"the linear verdict is {verdict}")
-    if not budget.total.bounded:
+    if not budget.bounded:
         violation += UNSTABLE_VIOLATION
-        reasons.append(f"the pointing budget is unbounded ({budget.total.reason})")
+        reasons.append(f"the pointing budget is unbounded ({budget.reason})")
     for con in problem.constraints:
         value = float(row[COL[con.quantity]])
         g = con.violation(value)

@@ -152,3 +152,31 @@ def test_hypervolume_in_three_objectives_is_the_union_of_boxes():
     # count the unit cells of [0, 4)^3 that some point dominates (integer corners: the union exactly)
     cells = sum(1 for c in itertools.product(range(4), repeat=3) if np.any(np.all(f <= np.array(c), axis=1)))
     assert hypervolume(f, r) == float(cells)
+
+
+@pytest.mark.parametrize("plant", ["rigid", "rate damper and wheel", "sphere"])
+def test_the_steady_total_is_the_budgets_total_to_the_bit(plant):
+    from core.design.pointing import steady_total
+    from core.gyrostat import RateDamper, SphericalDamper
+    from core.pointing_budget import pointing_budget
+
+    moments = np.array([27.1, 268.3, 270.9])
+    wheel, damper = {"rigid": (None, None), "rate damper and wheel": ((0.0, 0.0, 0.02), RateDamper((0.05, 0.02, 0.05))),
+                     "sphere": (None, SphericalDamper(2.0, 0.01))}[plant]
+    sources = (dist.constant_torque([2e-7, -1e-7, 1e-6], frame="body", name="leak"),
+               dist.harmonic_torque(1, [1e-7, 0.0, 0.0], [0.0, 3e-8, 2e-7], frame="lvlh"),
+               dist.harmonic_torque(2, [0.0, 1e-7, 0.0], [5e-8, 0.0, 0.0], frame="body"))
+    total = steady_total(moments, ORBIT, sources, wheel, damper)
+    budget = pointing_budget(moments, ORBIT, sources, wheel_momentum_n_m_s=wheel, damper=damper).total
+    assert total.bounded and budget.bounded
+    assert total.peak_rad.tobytes() == np.asarray(budget.peak_rad, dtype=float).tobytes()
+    static = steady_total(moments, ORBIT, sources[:1], wheel, damper).peak_rad
+    assert static.tobytes() == np.asarray(pointing_budget(moments, ORBIT, sources[:1], wheel_momentum_n_m_s=wheel,
+                                                          damper=damper).total.peak_rad).tobytes()
+
+
+def test_an_unbounded_total_names_its_source():
+    from core.design.pointing import steady_total
+
+    total = steady_total(np.array([100.0, 100.0, 200.0]), ORBIT, boom_problem().disturbances)  # Iy = Ix: no pitch
+    assert not total.bounded and total.reason.startswith("pitch: ")
