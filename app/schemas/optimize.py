@@ -7,10 +7,10 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, model_validator
 
-from core.damper_tuning import rate_damper_design, spherical_damper_design
+from core.body.mass_models import BOOM_AXES, box
 from core.design import Constraint, DesignProblem, PointingSpec
 from core.errors import InputError
-from core.mass_models import BOOM_AXES, box
+from core.gyrostat.damper_tuning import rate_damper_design, spherical_damper_design
 
 from ..errors import RequestError
 from .base import RequestModel, ResponseModel, vec3

@@ -26,7 +26,7 @@ from pymoo.core.problem import Problem
 from pymoo.problems.static import StaticProblem
 
 from core.design import COL, EVALUATION_COLUMNS, MAXIMISED, evaluate, non_dominated
-from core.stability import VERDICTS
+from core.stability.classification import VERDICTS
 
 from ..arrow_io import BatchStreamWriter, column_array
 from ..schemas.mass_model import part_spec

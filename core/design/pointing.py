@@ -1,8 +1,8 @@
 """The pointing objective of a design: one number (rad) from its steady pointing budget.
 
-:func:`steady_total` is the budget's total response (core.pointing_budget, the same numbers);
+:func:`steady_total` is the budget's total response (core.pointing.budget, the same numbers);
 :func:`pointing_error` is the one place it becomes that number. Today it is the absolute
-performance error (APE) of the steady periodic response (core.pointing_budget): the peak over an
+performance error (APE) of the steady periodic response (core.pointing.budget): the peak over an
 orbit of the largest axis' total angle, or of the line of sight's error angle |alpha x u| (u a unit
 vector in body axes; to first order a small rotation alpha moves u by alpha x u). The steady
 response is deterministic and orbit-periodic, so its peak is the APE at any window and at probability
@@ -12,12 +12,16 @@ called here.
 """
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from core.errors import InputError
-from core.pointing_budget import (
+from core.orbit import Orbit
+from core.pointing.budget import (
     PEAK_SAMPLES,
     HarmonicResponse,
     _maximum,
@@ -71,7 +75,7 @@ def check_pointing(spec: PointingSpec) -> None:
 
 @dataclass(frozen=True)
 class SteadyTotal:
-    """The total steady response of core.pointing_budget.pointing_budget, without the per-source summaries.
+    """The total steady response of core.pointing.budget.pointing_budget, without the per-source summaries.
 
     bounded, reason : as the budget's total.  harmonics : tuple of HarmonicResponse (k = 0 first).
     peak_rad : (3,) max over an orbit of |alpha_i(t)| (rad), NaN when unbounded.  mean_motion_rad_s : n.
@@ -84,8 +88,9 @@ class SteadyTotal:
     mean_motion_rad_s: float
 
 
-def steady_total(moments, orbit, disturbances, wheel_momentum_n_m_s=None, damper=None) -> SteadyTotal:
-    """The budget's total (circular orbit) by core.pointing_budget's own functions in its order, so its peaks are
+def steady_total(moments: npt.ArrayLike, orbit: Orbit, disturbances: Sequence[Any],
+                 wheel_momentum_n_m_s: npt.ArrayLike | None = None, damper: object = None) -> SteadyTotal:
+    """The budget's total (circular orbit) by core.pointing.budget's own functions in its order, so its peaks are
     pointing_budget(...).total.peak_rad to the bit; the sources' own peaks, RMS, largest angle and tilt (four
     in five of the budget's maximum searches) are not computed. A static-only total's peak is |static| (what
     the search returns for a constant)."""
@@ -112,8 +117,9 @@ def steady_total(moments, orbit, disturbances, wheel_momentum_n_m_s=None, damper
     parts = []
     for k in sorted(total_torque):
         hs = [h for s in sources for h in s if h.harmonic == k]
-        parts.append(HarmonicResponse(k, k * n, *total_torque[k], sum(h.cos_rad for h in hs),
-                                      sum(h.sin_rad for h in hs)))
+        cos_rad: Any = sum(h.cos_rad for h in hs)  # as the budget sums them: 0 + the first + ...
+        sin_rad: Any = sum(h.sin_rad for h in hs)
+        parts.append(HarmonicResponse(k, k * n, *total_torque[k], cos_rad, sin_rad))
     total = SteadyTotal(True, None, tuple(parts), np.zeros(3), n)
     if all(h.harmonic == 0 for h in parts):
         peaks = np.abs(parts[0].cos_rad) + 0.0 if parts else np.zeros(3)

@@ -1,13 +1,13 @@
 """A gravity-gradient design problem: the design vector -> the mass model -> the linear verdicts and budget.
 
 The design: fixed parts (a box bus centred at the origin, or any parts), a boom of uniform rod
-from the boom root along +axis (the bus face: core.mass_models.boom_model's geometry) with a point
+from the boom root along +axis (the bus face: core.body.mass_models.boom_model's geometry) with a point
 tip mass at its end, and optionally a damper (rate or spherical) and a pitch wheel. The design vector
 holds some of
 
 * ``boom_length_m`` (m), ``tip_mass_kg`` (kg): the boom and its tip; they enter the inertia;
 * ``damper_coefficient_n_m_s`` (N m s): the damper's coefficient (a rate damper's largest D_i,
-  core.damper_tuning.DamperDesign; a sphere's c);
+  core.gyrostat.damper_tuning.DamperDesign; a sphere's c);
 * ``wheel_momentum_z_n_m_s`` (N m s): the pitch wheel's stored momentum hz;
 
 the others hold their fixed values. Damper and wheel count in the mass (a fixed mass, plus a mass per
@@ -16,16 +16,16 @@ unit of coefficient or momentum), not in the inertia: they sit near the centre o
 One evaluation (:func:`evaluate`), all SI:
 
 * mass properties of the parts; body axes are their principal axes (the one nearest each structure
-  axis, core.inertia.principal_axes), as /v1/stability and /v1/pointing-budget take a mass model;
-* verdict: core.stability.classify of the K parameters without wheel and damper, else
+  axis, core.body.inertia.principal_axes), as /v1/stability and /v1/pointing-budget take a mass model;
+* verdict: core.stability.classification.classify of the K parameters without wheel and damper, else
   core.gyrostat.gyrostat_linear_model's; region: the K-plane region unless a wheel turns (hz != 0);
-* stability_margin: the signed K-plane distance to the nearest boundary (core.k_plane, as
+* stability_margin: the signed K-plane distance to the nearest boundary (core.stability.k_plane, as
   /v1/design/boom-length and /v1/robustness), > 0 stable; wheel and damper do not enter it. It is the
   dearest number of an evaluation (a search along the stability curve), so it is computed only when an
   objective or a constraint names it, or when asked (the front's certificates); else NaN;
-* settling_time_s: ln(100) / the slowest damped mode's decay rate (core.gyrostat_linear); inf when some
+* settling_time_s: ln(100) / the slowest damped mode's decay rate (core.gyrostat.linear); inf when some
   mode does not decay (no damper);
-* pointing_rad: from the steady budget (core.pointing_budget) through :func:`pointing_error`;
+* pointing_rad: from the steady budget (core.pointing.budget) through :func:`pointing_error`;
 * added_mass_kg: boom + tip + damper + wheel; total_mass_kg: the fixed parts' mass + added.
 
 Feasible: a stable verdict, a bounded budget, and every constraint met. The violation is 0 for a
@@ -40,15 +40,15 @@ from typing import Any
 
 import numpy as np
 
-from core.damper_tuning import DamperDesign
+from core.body.inertia import k_parameters
+from core.body.mass_models import BOOM_AXES, MassProperties, Part, boom_parts, mass_properties
 from core.design.pointing import PointingSpec, pointing_error, steady_total
 from core.errors import InputError
-from core.gyrostat import gyrostat_linear_model
-from core.inertia import k_parameters
-from core.k_plane import k_plane_margins
-from core.mass_models import BOOM_AXES, MassProperties, Part, boom_parts, mass_properties
+from core.gyrostat.damper_tuning import DamperDesign
+from core.gyrostat.linear import gyrostat_linear_model
 from core.orbit import Orbit
-from core.stability import VERDICTS, classify
+from core.stability.classification import VERDICTS, classify
+from core.stability.k_plane import k_plane_margins
 
 VARIABLES = ("boom_length_m", "tip_mass_kg", "damper_coefficient_n_m_s", "wheel_momentum_z_n_m_s")
 """Design variables, in design-vector order when chosen (SI, unit in the name)."""
@@ -91,7 +91,7 @@ class Constraint:
 class DesignProblem:
     """What an optimisation varies, computes and asks for (see the module docstring).
 
-    fixed_parts : the bus or mass model (core.mass_models.Part), structure axes.
+    fixed_parts : the bus or mass model (core.body.mass_models.Part), structure axes.
     boom_axis, boom_root_m, boom_mass_per_length_kg_m : the boom (root's distance from the origin along the axis, m;
         kg/m).
     orbit : circular core.orbit.Orbit.  disturbances : core.disturbances models (body = principal axes).

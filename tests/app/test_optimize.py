@@ -18,8 +18,8 @@ import pyarrow.ipc as ipc
 import pytest
 from scipy.optimize import brentq, minimize_scalar
 
+from core.body.mass_models import boom_model, mass_properties
 from core.design import COL, dominates, evaluate, hypervolume, non_dominated
-from core.mass_models import boom_model, mass_properties
 from core.orbit import circular_orbit
 
 from .test_sweeps_api import STRADDLE, sweep_client

@@ -1,28 +1,24 @@
-"""core.design: the evaluation of a design vector against independent formulas, domination and hypervolume."""
+"""core.design.problem and core.design.pointing: the evaluation of a design vector against independent formulas."""
 
-import itertools
 import math
 
 import numpy as np
 import pytest
 
-from core import disturbances as dist
-from core.damper_tuning import rate_damper_design
+from core.body.mass_models import boom_model, box, mass_properties
 from core.design import (
     COL,
     Constraint,
     DesignProblem,
     PointingIndexError,
     PointingSpec,
-    dominates,
     evaluate,
     evaluate_rows,
-    hypervolume,
-    non_dominated,
 )
+from core.disturbances import models as dist
 from core.errors import InputError
-from core.gyrostat import gyrostat_linear_model
-from core.mass_models import boom_model, box, mass_properties
+from core.gyrostat.damper_tuning import rate_damper_design
+from core.gyrostat.linear import gyrostat_linear_model
 from core.orbit import circular_orbit
 
 ORBIT = circular_orbit(altitude_m=500e3)
@@ -125,40 +121,11 @@ def test_a_line_of_sight_along_the_pitch_axis_sees_no_pitch_error():
     assert across.quantity("pointing_rad") == pytest.approx(largest.quantity("pointing_rad"), rel=1e-12)
 
 
-# --- Pareto helpers ---------------------------------------------------------------------------
-
-def brute_non_dominated(f):
-    return np.array([not any(dominates(g, x) for g in f) for x in f])
-
-
-def test_non_dominated_is_the_brute_force_set():
-    rng = np.random.default_rng(7)
-    for d in (1, 2, 3):
-        f = rng.integers(0, 6, (40, d)).astype(float)  # small integers: ties and equal points
-        assert non_dominated(f).tolist() == brute_non_dominated(f).tolist()
-
-
-def test_hypervolume_of_boxes():
-    assert hypervolume([[1.0, 2.0]], [3.0, 3.0]) == 2.0
-    # two steps: [0,1]x[2,3] u [1,3]x[1,3] -> 1 + 4
-    assert hypervolume([[0.0, 2.0], [1.0, 1.0], [2.0, 2.5]], [3.0, 3.0]) == 5.0
-    assert hypervolume([[4.0, 0.0]], [3.0, 3.0]) == 0.0  # beyond the reference: nothing
-
-
-def test_hypervolume_in_three_objectives_is_the_union_of_boxes():
-    rng = np.random.default_rng(11)
-    f = rng.integers(0, 4, (8, 3)).astype(float)
-    r = np.full(3, 4.0)
-    # count the unit cells of [0, 4)^3 that some point dominates (integer corners: the union exactly)
-    cells = sum(1 for c in itertools.product(range(4), repeat=3) if np.any(np.all(f <= np.array(c), axis=1)))
-    assert hypervolume(f, r) == float(cells)
-
-
 @pytest.mark.parametrize("plant", ["rigid", "rate damper and wheel", "sphere"])
 def test_the_steady_total_is_the_budgets_total_to_the_bit(plant):
     from core.design.pointing import steady_total
-    from core.gyrostat import RateDamper, SphericalDamper
-    from core.pointing_budget import pointing_budget
+    from core.gyrostat.inputs import RateDamper, SphericalDamper
+    from core.pointing.budget import pointing_budget
 
     moments = np.array([27.1, 268.3, 270.9])
     wheel, damper = {"rigid": (None, None), "rate damper and wheel": ((0.0, 0.0, 0.02), RateDamper((0.05, 0.02, 0.05))),
