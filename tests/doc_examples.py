@@ -392,13 +392,14 @@ def docs_settings(tmp):
     return Settings(warm_up=False, sweeps_db_path=f"{tmp}/sweeps.sqlite3", sweep_workers=0, access_log=False)
 
 
-SWEEP_PATH = re.compile(r"^/v1/sweeps/[0-9a-f]+$")
+SWEEP_PATH = re.compile(r"^/v1/(sweeps|design/optimize)/[0-9a-f]+$")
 SWEEP_WAIT_S = 120.0
 """How long a docs example waits for a sweep to finish before reading it."""
 
 
 def send_settled(client, req: Request, variables: dict):
-    """send(), and for GET /v1/sweeps/{id} wait until the job has stopped, so the answer is fixed."""
+    """send(), and for GET /v1/sweeps/{id} (or /v1/design/optimize/{id}) wait until the job has stopped, so the
+    answer is fixed."""
     import time
 
     response = send(client, req, variables)

@@ -156,10 +156,11 @@ def _calls(path_template: str, method: str, requests) -> bool:
     """Whether one of the requests is `method path_template`; {param} and shell $vars match a segment."""
     pattern = re.compile("^" + re.sub(r"\\\{\w+\\\}", r"[^/?]+", re.escape(path_template)) + r"(\?.*)?$")
     for req in requests:
-        path = re.sub(r"^\$\{?\w+\}?", "/v1/sweeps/JOB", req.path)  # $loc: the job's own path
-        path = re.sub(r"\$\{?\w+\}?", "JOB", path)
-        if req.method == method and pattern.match(path):
-            return True
+        for job in ("/v1/sweeps/JOB", "/v1/design/optimize/JOB"):  # $loc: the job's own path, of either kind
+            path = re.sub(r"^\$\{?\w+\}?", job, req.path)
+            path = re.sub(r"\$\{?\w+\}?", "JOB", path)
+            if req.method == method and pattern.match(path):
+                return True
     return False
 
 

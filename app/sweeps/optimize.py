@@ -122,7 +122,9 @@ def execute_optimization(service, job) -> None:
         row0 += x.shape[0]
         generation += 1
     xs, ms = np.vstack(inputs), np.vstack(rows)
-    result = optimisation_result(problem, xs, ms, generation)
+    last = {np.asarray(v, dtype=float).tobytes() for v in algorithm.pop.get("X")}
+    survivors = np.array([xs[i, 1:].tobytes() in last for i in range(xs.shape[0])])
+    result = optimisation_result(problem, xs, ms, generation, survivors)
     store.update(job.id, state="done", finished_at=time.time(), summary=result, last_ran_at=time.time(),
                  runs_total=int(xs.shape[0]))
     service._idle_turns.pop(job.id, None)
@@ -164,14 +166,22 @@ def front_point(problem, i: int, xin: np.ndarray, row: np.ndarray) -> dict:
     }
 
 
-def optimisation_result(problem, xs: np.ndarray, ms: np.ndarray, generations: int) -> dict:
-    """result of a finished optimisation: the non-dominated feasible designs of every evaluation (by the first
-    objective, then the next, then the evaluation), the best with one objective, and the counts."""
+def optimisation_result(problem, xs: np.ndarray, ms: np.ndarray, generations: int,
+                        survivors: np.ndarray | None = None) -> dict:
+    """result of a finished optimisation: the front (by the first objective, then the next, then the evaluation),
+    the best with one objective, and the counts.
+
+    The front: the feasible designs no evaluation dominates, of the last population (survivors, a mask of the
+    evaluations) when it holds any: at most a population of designs spread along the front by NSGA-II's
+    crowding distance, rather than every non-dominated design it met on the way (thousands along a smooth
+    trade-off; the evaluations table has them all). With one objective, every evaluation's best."""
     feasible = np.flatnonzero(ms[:, COL["feasible"]] == 1.0)
     front = []
     if feasible.size:
         f = np.array([problem.minimised(ms[i]) for i in feasible])
         keep = non_dominated(f)
+        if survivors is not None and len(problem.objectives) > 1 and np.any(keep & survivors[feasible]):
+            keep &= survivors[feasible]
         chosen, fk = feasible[keep], f[keep]
         order = np.lexsort((chosen,) + tuple(fk[:, j] for j in reversed(range(fk.shape[1]))))
         front = [front_point(problem, int(chosen[j]), xs[chosen[j]], ms[chosen[j]]) for j in order]
