@@ -25,12 +25,13 @@ from pymoo.core.evaluator import Evaluator
 from pymoo.core.problem import Problem
 from pymoo.problems.static import StaticProblem
 
-from core.design import COL, EVALUATION_COLUMNS, MAXIMISED, evaluate, non_dominated
-from core.stability.classification import VERDICTS
+from core.design import COL, EVALUATION_COLUMNS, MAXIMISED, design_parts, non_dominated, stability_margins
+from core.stability.classification import REGION_NAMES, VERDICTS
 
 from ..arrow_io import BatchStreamWriter, column_array
 from ..schemas.mass_model import part_spec
 from ..schemas.optimize import OptimizeRequest
+from .store import Chunk
 
 KIND = "optimize"
 NOT_FINITE_OBJECTIVE = 1e300
@@ -122,9 +123,7 @@ def execute_optimization(service, job) -> None:
         row0 += x.shape[0]
         generation += 1
     xs, ms = np.vstack(inputs), np.vstack(rows)
-    last = {np.asarray(v, dtype=float).tobytes() for v in algorithm.pop.get("X")}
-    survivors = np.array([xs[i, 1:].tobytes() in last for i in range(xs.shape[0])])
-    result = optimisation_result(problem, xs, ms, generation, survivors)
+    result = optimisation_result(problem, xs, ms, generation)
     store.update(job.id, state="done", finished_at=time.time(), summary=result, last_ran_at=time.time(),
                  runs_total=int(xs.shape[0]))
     service._idle_turns.pop(job.id, None)
@@ -144,9 +143,13 @@ def damper_spec(damper) -> dict | None:
             "coefficient_n_m_s": float(damper.coefficient_n_m_s)}
 
 
-def front_point(problem, i: int, xin: np.ndarray, row: np.ndarray) -> dict:
-    """One design of the front with its certificate (the mass model rebuilt from its variables)."""
-    e = evaluate(problem, xin[1:], margin=True)
+def front_point(problem, i: int, xin: np.ndarray, row: np.ndarray, margin: float) -> dict:
+    """One design of the front with its certificate: its row's verdict and region, and the mass model, damper and
+    wheel its variables give (core.design.problem.design_parts, as the evaluation built them)."""
+    values = problem.values(xin[1:])
+    hz = values["wheel_momentum_z_n_m_s"]
+    region = None if hz != 0.0 or math.isnan(row[COL["region_id"]]) else int(row[COL["region_id"]])
+    damper = problem.damper.damper(values["damper_coefficient_n_m_s"]) if problem.damper is not None else None
     constrained = dict.fromkeys(c.quantity for c in problem.constraints)
     return {
         "evaluation": int(i), "generation": int(xin[0]),
@@ -154,37 +157,33 @@ def front_point(problem, i: int, xin: np.ndarray, row: np.ndarray) -> dict:
         "objectives": {q: _num(row[COL[q]]) for q in problem.objectives},
         "constraints": {q: _num(row[COL[q]]) for q in constrained},
         "certificate": {
-            "verdict": e.verdict,
-            "region": None if e.region_name is None else {"id": e.region_id, "name": e.region_name},
-            "stability_margin": e.quantity("stability_margin"),
+            "verdict": VERDICTS[int(row[COL["verdict"]])],
+            "region": None if hz != 0.0 else {"id": region, "name": REGION_NAMES[region or 0]},
+            "stability_margin": float(margin),
             "settling_time_s": _num(row[COL["settling_time_s"]]),
             "principal_moments_kg_m2": [float(v) for v in row[COL["inertia_x_kg_m2"]:COL["inertia_z_kg_m2"] + 1]],
-            "wheel_momentum_n_m_s": [float(v) for v in e.wheel_momentum_n_m_s],
-            "damper": damper_spec(e.damper),
-            "mass_model": {"parts": [part_spec(p) for p in e.mass_properties.parts]},
+            "wheel_momentum_n_m_s": [0.0, 0.0, float(hz)],
+            "damper": damper_spec(damper),
+            "mass_model": {"parts": [part_spec(p) for p in design_parts(problem, values)]},
         },
     }
 
 
-def optimisation_result(problem, xs: np.ndarray, ms: np.ndarray, generations: int,
-                        survivors: np.ndarray | None = None) -> dict:
-    """result of a finished optimisation: the front (by the first objective, then the next, then the evaluation),
-    the best with one objective, and the counts.
-
-    The front: the feasible designs no evaluation dominates, of the last population (survivors, a mask of the
-    evaluations) when it holds any: at most a population of designs spread along the front by NSGA-II's
-    crowding distance, rather than every non-dominated design it met on the way (thousands along a smooth
-    trade-off; the evaluations table has them all). With one objective, every evaluation's best."""
+def optimisation_result(problem, xs: np.ndarray, ms: np.ndarray, generations: int) -> dict:
+    """result of a finished optimisation: the front, the feasible designs no other evaluation dominates (by the
+    first objective, then the next, then the evaluation), the best with one objective, and the counts."""
     feasible = np.flatnonzero(ms[:, COL["feasible"]] == 1.0)
     front = []
     if feasible.size:
         f = np.array([problem.minimised(ms[i]) for i in feasible])
         keep = non_dominated(f)
-        if survivors is not None and len(problem.objectives) > 1 and np.any(keep & survivors[feasible]):
-            keep &= survivors[feasible]
         chosen, fk = feasible[keep], f[keep]
         order = np.lexsort((chosen,) + tuple(fk[:, j] for j in reversed(range(fk.shape[1]))))
-        front = [front_point(problem, int(chosen[j]), xs[chosen[j]], ms[chosen[j]]) for j in order]
+        rows = chosen[order]
+        # the margin of the front's designs at once (the evaluations compute it only when it is asked for)
+        margins = (ms[rows, COL["stability_margin"]] if problem.needs_margin
+                   else stability_margins(ms[rows, COL["inertia_x_kg_m2"]:COL["inertia_z_kg_m2"] + 1]))
+        front = [front_point(problem, int(r), xs[r], ms[r], m) for r, m in zip(rows, margins, strict=True)]
     return {
         "algorithm": algorithm_name(), "objectives": list(problem.objectives),
         "senses": {q: "max" if q in MAXIMISED else "min" for q in problem.objectives},
@@ -273,10 +272,31 @@ def chunk_batch(meta: dict, chunk, schema: pa.Schema) -> pa.RecordBatch:
     return pa.RecordBatch.from_arrays(arrays, schema=schema)
 
 
+def generations(chunks):
+    """The chunks joined by generation (a chunk never spans two): how a backend cut a generation does not show."""
+    group: list = []
+    for chunk in chunks:
+        if group and (chunk.inputs[0, 0] != group[0].inputs[0, 0] or chunk.start != group[-1].stop):
+            yield _joined(group)
+            group = []
+        group.append(chunk)
+    if group:
+        yield _joined(group)
+
+
+def _joined(group):
+    if len(group) == 1:
+        return group[0]
+    errors = [[c.start - group[0].start + int(i), m] for c in group for i, m in (c.errors or [])]
+    return Chunk(group[0].idx, group[0].start, group[-1].stop, np.vstack([c.inputs for c in group]),
+                 np.vstack([c.metrics for c in group]), errors)
+
+
 def arrow_stream(meta: dict, chunks):
-    """Arrow IPC stream bytes: the schema, one record batch per chunk, the end marker."""
+    """Arrow IPC stream bytes: the schema, one record batch per generation, the end marker (the same bytes
+    whichever backend evaluated it)."""
     schema = arrow_schema(meta)
     writer = BatchStreamWriter(schema)
-    for chunk in chunks:
+    for chunk in generations(chunks):
         yield writer.write(chunk_batch(meta, chunk, schema))
     yield writer.close()

@@ -16,10 +16,11 @@ from core.design.problem import (
     design_parts,
     evaluate,
     evaluate_rows,
+    stability_margins,
 )
 
 __all__ = [
     "COL", "EVALUATION_COLUMNS", "INDICES", "MAXIMISED", "QUANTITIES", "VARIABLES", "Constraint", "DesignProblem",
     "Evaluation", "PointingIndexError", "PointingSpec", "check_pointing", "design_parts", "dominates", "evaluate",
-    "evaluate_rows", "hypervolume", "non_dominated", "pointing_error",
+    "evaluate_rows", "hypervolume", "non_dominated", "pointing_error", "stability_margins",
 ]

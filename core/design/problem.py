@@ -47,8 +47,8 @@ from core.errors import InputError
 from core.gyrostat.damper_tuning import DamperDesign
 from core.gyrostat.linear import gyrostat_linear_model
 from core.orbit import Orbit
-from core.stability.classification import VERDICTS, classify
-from core.stability.k_plane import k_plane_margins
+from core.stability.classification import VERDICTS, classify, mode_codes, overall_code
+from core.stability.k_plane import boundary_distances, k_plane_margins, signed_margin
 
 VARIABLES = ("boom_length_m", "tip_mass_kg", "damper_coefficient_n_m_s", "wheel_momentum_z_n_m_s")
 """Design variables, in design-vector order when chosen (SI, unit in the name)."""
@@ -292,3 +292,14 @@ def evaluate_rows(problem: DesignProblem, xs: np.ndarray) -> tuple[np.ndarray, t
         if e.row[COL["violation"]] == FAILED_VIOLATION:
             errors.append((i, e.reason))
     return out, tuple(errors)
+
+
+def stability_margins(moments: np.ndarray) -> np.ndarray:
+    """Signed K-plane margins of many designs' principal moments (rows, kg m^2) at once: what :func:`evaluate`
+    computes one at a time (core.stability.k_plane.k_plane_margins of the clipped K parameters), by the same
+    functions on arrays."""
+    m = np.atleast_2d(np.asarray(moments, dtype=float))
+    kx, ky, kz = (np.clip(k, -1.0, 1.0) for k in k_parameters(m[:, 0], m[:, 1], m[:, 2]))
+    distance, _ = boundary_distances(kx, ky)
+    pitch, roll_yaw = mode_codes(kx, ky, kz)
+    return np.asarray(signed_margin(distance.min(axis=-1), overall_code(pitch, roll_yaw)), dtype=float)

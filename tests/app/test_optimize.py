@@ -317,3 +317,20 @@ def test_an_optimisation_belongs_to_its_key(tmp_path):
                              ("DELETE", f"/v1/design/optimize/{job_id}")):
             assert c.request(method, path, headers=bob).status_code == 404
         assert c.get(f"/v1/design/optimize/{job_id}", headers=alice).status_code == 200
+
+
+@pytest.mark.slow
+def test_a_job_a_stopped_server_left_resumes_to_the_same_front(tmp_path, front_job):
+    db = tmp_path / "db.sqlite3"
+    with sweep_client(db, sweep_workers=0) as c:
+        job_id = c.post("/v1/design/optimize", json=FRONT).json()["id"]
+        deadline = time.monotonic() + 120
+        while c.get(f"/v1/design/optimize/{job_id}").json()["progress"]["evaluations_done"] < 60:
+            assert time.monotonic() < deadline
+            time.sleep(0.02)
+    with sweep_client(db, sweep_workers=0) as c:  # the runner resumes it: replayed from the seed over the store
+        job = wait(c, job_id)
+        evaluations = c.get(f"/v1/design/optimize/{job_id}/evaluations").content
+    assert job["state"] == "done" and job["resumed"] == 1
+    assert job["result"] == front_job["result"]
+    assert evaluations.count(b"\n") == front_job["result"]["evaluations"] + 1

@@ -147,3 +147,18 @@ def test_an_unbounded_total_names_its_source():
 
     total = steady_total(np.array([100.0, 100.0, 200.0]), ORBIT, boom_problem().disturbances)  # Iy = Ix: no pitch
     assert not total.bounded and total.reason.startswith("pitch: ")
+
+
+MARGIN_ATOL = 1e-14
+"""The same functions on arrays as on scalars: elementwise the same arithmetic, to rounding of the curve search."""
+
+
+def test_the_margins_of_many_designs_are_those_of_each():
+    from core.design import stability_margins
+
+    p = boom_problem(objectives=("stability_margin",))
+    xs = np.random.default_rng(5).uniform(0, 10, (30, 2))
+    rows = np.array([evaluate(p, x).row for x in xs])
+    many = stability_margins(rows[:, COL["inertia_x_kg_m2"]:COL["inertia_z_kg_m2"] + 1])
+    assert np.any(many > 0) and np.any(many < 0)
+    np.testing.assert_allclose(many, rows[:, COL["stability_margin"]], rtol=0, atol=MARGIN_ATOL)
