@@ -121,6 +121,11 @@ NAMED_ENUMS = {
     ("stable", "neutral", "unstable"): "Verdict",
     ("x", "y", "z"): "BodyAxis",
     ("x", "y", "z", "combined"): "AxisOrCombined",
+    ("added_mass_kg", "total_mass_kg", "pointing_rad", "settling_time_s", "stability_margin"): "DesignQuantity",
+    ("ape", "mpe", "rpe", "pde", "pre"): "PointingIndex",
+    ("temporal", "ensemble", "mixed"): "PointingInterpretation",
+    ("min", "max"): "ObjectiveSense",
+    ("csv", "arrow"): "EvaluationsFormat",
 }
 """Names of enums whose CamelCase-joined values would read badly."""
 

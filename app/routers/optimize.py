@@ -20,7 +20,13 @@ from ..pictures.pareto_front import pareto_front_figure
 from ..pictures.render import figure_bytes, rendering
 from ..responses import CSV, dumps, json_response, negotiate
 from ..schemas.errors import ERROR_RESPONSES, ErrorBody
-from ..schemas.optimize import OPTIMIZE_EXAMPLES, OptimizeJob, OptimizeRequest, ParetoFrontPlotRequest
+from ..schemas.optimize import (
+    OPTIMIZE_EXAMPLES,
+    PARETO_EXAMPLES,
+    OptimizeJob,
+    OptimizeRequest,
+    ParetoFrontPlotRequest,
+)
 from ..sweeps.runner import service_for
 
 router = APIRouter(prefix="/v1", tags=["design"])
@@ -153,7 +159,8 @@ def cancel_optimization(job_id: str, request: Request) -> Response:
 @router.post("/plots/pareto-front", operation_id="plots-pareto-front-post", tags=["plots"],
              summary="Draw a Pareto front (SVG or PNG)", response_class=Response,
              responses=image_responses("The front, objective against objective"))
-async def pareto_front_plot(req: Annotated[ParetoFrontPlotRequest, Body()], request: Request) -> Response:
+async def pareto_front_plot(req: Annotated[ParetoFrontPlotRequest, Body(openapi_examples=PARETO_EXAMPLES)],
+                            request: Request) -> Response:
     """The front of GET /v1/design/optimize/{id} (result.front) drawn: x against y (the first two objectives by
     default; one objective is drawn against the point's rank)."""
     fmt = picture_format(req.format, request.headers.get("accept"))

@@ -122,18 +122,20 @@ class PointingIn(RequestModel):
     index: Literal["ape", "mpe", "rpe", "pde", "pre"] = Field(
         "ape", description="ECSS error index; only ape (the steady budget's peak) until the statistics engine.")
     window_s: float | None = Field(None, gt=0, le=1e9, strict=True, description="Window (s); not yet.")
-    probability: float | None = Field(None, gt=0, le=1, strict=True, description="Probability; not yet.")
+    probability: float | None = Field(None, gt=0, le=1, strict=True,
+                                      description="Probability (dimensionless); not yet.")
     interpretation: Literal["temporal", "ensemble", "mixed"] | None = Field(None, description="Not yet.")
     line_of_sight: vec3(1e6) | None = Field(
-        None, description="A line of sight in body axes (normalised here): its error angle |alpha x u| instead of "
-        "the largest axis' angle.")
+        None, description="A line of sight in body axes (dimensionless, normalised here): its error angle "
+        "|alpha x u| instead of the largest axis' angle.")
 
 
 class AlgorithmIn(RequestModel):
     population: int = Field(40, ge=4, le=1000, strict=True, description="NSGA-II population (count).")
     generations: int = Field(40, ge=1, le=10_000, strict=True, description="Generations (count), the first "
                              "the random initial population.")
-    seed: int = Field(0, ge=0, le=2**32 - 1, strict=True, description="Seed of the optimiser's generator.")
+    seed: int = Field(0, ge=0, le=2**32 - 1, strict=True,
+                      description="Seed of the optimiser's generator (count, any integer).")
 
 
 class OptimizeRequest(RequestModel):
@@ -306,8 +308,8 @@ class ParetoPointIn(RequestModel):
     """A front point as result.front gives it (only objectives is needed)."""
 
     objectives: dict[str, float | None] = Field(description="The objectives' values (null: infinite, not drawn).")
-    evaluation: int | None = Field(None, description="Ignored here.")
-    generation: int | None = Field(None, description="Ignored here.")
+    evaluation: int | None = Field(None, description="Its evaluation (count); ignored here.")
+    generation: int | None = Field(None, description="Its generation (count); ignored here.")
     variables: dict[str, float] | None = Field(None, description="Ignored here.")
     constraints: dict[str, float | None] | None = Field(None, description="Ignored here.")
     certificate: dict[str, Any] | None = Field(None, description="Ignored here.")
@@ -322,3 +324,13 @@ class ParetoFrontPlotRequest(RequestModel):
     format: ImageFormat | None = Field(None, description=FORMAT_DESCRIPTION)
     width_px: int = width_field(640)
     height_px: int = height_field(460)
+
+
+PARETO_EXAMPLES = {
+    "front": {
+        "summary": "Three designs: added mass against pointing error",
+        "value": {"front": [{"objectives": {"added_mass_kg": 1.2, "pointing_rad": 0.009}},
+                            {"objectives": {"added_mass_kg": 2.0, "pointing_rad": 0.004}},
+                            {"objectives": {"added_mass_kg": 3.5, "pointing_rad": 0.002}}], "format": "svg"},
+    },
+}

@@ -27,6 +27,11 @@ OPERATIONS = {
     ("post", "/v1/robustness"): "robustness-compute",
     ("post", "/v1/mass-properties"): "mass-properties-compute",
     ("post", "/v1/design/boom-length"): "design-boom-length",
+    ("post", "/v1/design/optimize"): "design-optimize-create",
+    ("get", "/v1/design/optimize/{job_id}"): "design-optimize-get",
+    ("get", "/v1/design/optimize/{job_id}/evaluations"): "design-optimize-evaluations",
+    ("delete", "/v1/design/optimize/{job_id}"): "design-optimize-cancel",
+    ("post", "/v1/plots/pareto-front"): "plots-pareto-front-post",
     ("post", "/v1/attitude/convert"): "attitude-convert",
     ("post", "/v1/eccentric/pitch-libration"): "eccentric-pitch-libration",
     ("post", "/v1/eccentric/stability-chart"): "eccentric-stability-chart",
@@ -45,8 +50,8 @@ OPERATIONS = {
     ("get", "/v1/sweeps/{job_id}/runs"): "sweeps-runs",
     ("delete", "/v1/sweeps/{job_id}"): "sweeps-cancel",
 }
-ACCEPTED = {"/v1/sweeps": 202}
-"""Status of a valid request where it is not 200 (a sweep is a job: 202 Accepted)."""
+ACCEPTED = {"/v1/sweeps": 202, "/v1/design/optimize": 202}
+"""Status of a valid request where it is not 200 (a sweep or an optimisation is a job: 202 Accepted)."""
 
 UNIT = re.compile(
     r"\([^()]*\b(rad|rad/s|s|m|km|kg|kg m\^2|N m|J|deg|km\^3/s\^2|1/s|dimensionless|count|code|orbits|bytes|px|T)"
