@@ -122,7 +122,7 @@ NAMED_ENUMS = {
     ("x", "y", "z"): "BodyAxis",
     ("x", "y", "z", "combined"): "AxisOrCombined",
     ("added_mass_kg", "total_mass_kg", "pointing_rad", "settling_time_s", "stability_margin"): "DesignQuantity",
-    ("ape", "mpe", "rpe", "pde", "pre"): "PointingIndex",
+    ("ape", "mpe", "rpe", "pde"): "PointingIndex",
     ("temporal", "ensemble", "mixed"): "PointingInterpretation",
     ("min", "max"): "ObjectiveSense",
     ("csv", "arrow"): "EvaluationsFormat",

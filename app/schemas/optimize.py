@@ -117,14 +117,17 @@ class ConstraintsIn(RequestModel):
 
 
 class PointingIn(RequestModel):
-    """How the budget becomes pointing_rad: the steady budget's APE today (see docs/optimisation.md)."""
+    """How the budget becomes pointing_rad: the steady peak (APE, no probability), or the ECSS statistics engine's
+    bound of |index| at a probability (see docs/optimisation.md)."""
 
-    index: Literal["ape", "mpe", "rpe", "pde", "pre"] = Field(
-        "ape", description="ECSS error index; only ape (the steady budget's peak) until the statistics engine.")
-    window_s: float | None = Field(None, gt=0, le=1e9, strict=True, description="Window (s); not yet.")
-    probability: float | None = Field(None, gt=0, le=1, strict=True,
-                                      description="Probability (dimensionless); not yet.")
-    interpretation: Literal["temporal", "ensemble", "mixed"] | None = Field(None, description="Not yet.")
+    index: Literal["ape", "mpe", "rpe", "pde"] = Field(
+        "ape", description="ECSS error index (code); mpe, rpe and pde need a probability and a window.")
+    window_s: float | None = Field(None, gt=0, le=1e9, strict=True, description="Window of mpe, rpe, pde (s).")
+    separation_s: float | None = Field(None, gt=0, le=1e9, strict=True, description="Separation of pde (s).")
+    probability: float | None = Field(None, gt=0, lt=1, strict=True, description=(
+        "Probability (dimensionless) of the statistics engine's bound; none: the steady budget's peak."))
+    interpretation: Literal["temporal", "ensemble", "mixed"] | None = Field(
+        None, description="Statistical interpretation (code), mixed by default; with a probability only.")
     line_of_sight: vec3(1e6) | None = Field(
         None, description="A line of sight in body axes (dimensionless, normalised here): its error angle "
         "|alpha x u| instead of the largest axis' angle.")
@@ -198,11 +201,14 @@ class OptimizeRequest(RequestModel):
                 fixed=fixed, constraints=constraints, pointing=PointingSpec(
                     self.pointing.index, self.pointing.window_s, self.pointing.probability,
                     self.pointing.interpretation,
-                    None if self.pointing.line_of_sight is None else tuple(self.pointing.line_of_sight)))
+                    None if self.pointing.line_of_sight is None else tuple(self.pointing.line_of_sight),
+                    self.pointing.separation_s))
         except InputError as exc:
             message = str(exc)
             head = message.split(":", 1)[0]
             field = head if " " not in head else ("damper" if "damper" in head else None)
+            if field is not None and field.startswith("pointing") and "." not in field:
+                field = "pointing"
             raise RequestError(message, field=field) from None
 
 

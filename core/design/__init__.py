@@ -3,7 +3,14 @@ domination and hypervolume (pareto). The optimiser that drives them lives in the
 backends); these are plain functions of floats and arrays."""
 
 from core.design.pareto import dominates, hypervolume, non_dominated
-from core.design.pointing import INDICES, PointingIndexError, PointingSpec, check_pointing, pointing_error
+from core.design.pointing import (
+    INDICES,
+    PointingIndexError,
+    PointingSpec,
+    check_pointing,
+    design_pointing,
+    pointing_error,
+)
 from core.design.problem import (
     COL,
     EVALUATION_COLUMNS,
@@ -21,6 +28,6 @@ from core.design.problem import (
 
 __all__ = [
     "COL", "EVALUATION_COLUMNS", "INDICES", "MAXIMISED", "QUANTITIES", "VARIABLES", "Constraint", "DesignProblem",
-    "Evaluation", "PointingIndexError", "PointingSpec", "check_pointing", "design_parts", "dominates", "evaluate",
-    "evaluate_rows", "hypervolume", "non_dominated", "pointing_error", "stability_margins",
+    "Evaluation", "PointingIndexError", "PointingSpec", "check_pointing", "design_parts", "design_pointing",
+    "dominates", "evaluate", "evaluate_rows", "hypervolume", "non_dominated", "pointing_error", "stability_margins",
 ]

@@ -1,14 +1,16 @@
-"""The pointing objective of a design: one number (rad) from its steady pointing budget.
+"""The pointing objective of a design: one number (rad) from its pointing budget.
 
-:func:`steady_total` is the budget's total response (core.pointing.budget, the same numbers);
-:func:`pointing_error` is the one place it becomes that number. Today it is the absolute
-performance error (APE) of the steady periodic response (core.pointing.budget): the peak over an
-orbit of the largest axis' total angle, or of the line of sight's error angle |alpha x u| (u a unit
-vector in body axes; to first order a small rotation alpha moves u by alpha x u). The steady
-response is deterministic and orbit-periodic, so its peak is the APE at any window and at probability
-1 in the temporal interpretation; the other indices, windows, probabilities and interpretations
-(ECSS-E-ST-60-10C) need the statistics engine and are refused (:func:`check_pointing`) until it is
-called here.
+:func:`design_pointing` is the one place a design's budget becomes that number:
+
+* by default (index ``ape`` and no probability) the absolute performance error of the steady periodic
+  response: the peak over an orbit of the largest axis' total angle, or of the line of sight's error
+  angle |alpha x u| (u a unit vector in body axes; to first order a small rotation alpha moves u by
+  alpha x u). The steady response is deterministic and orbit-periodic, so its peak is the APE at
+  probability 1; :func:`steady_total` computes the budget's total alone (core.pointing.budget, the
+  same numbers);
+* with a probability (any ECSS-E-ST-60-10C index: ape, mpe, rpe, pde, with its window and separation, and
+  an interpretation): the statistics engine's bound of |index| at that probability
+  (core.pointing.statistics.ecss_budget), the largest axis' or the line of sight's.
 """
 
 import math
@@ -30,9 +32,11 @@ from core.pointing.budget import (
     design_plant,
     harmonic_response,
 )
+from core.pointing.indices import INDICES as ECSS_INDICES
+from core.pointing.statistics import INTERPRETATIONS, ecss_budget, statistics_spec
 
-INDICES = ("ape",)
-"""Pointing error indices answered today."""
+INDICES = ECSS_INDICES
+"""Pointing error indices (core.pointing.indices)."""
 
 
 class PointingIndexError(InputError):
@@ -41,36 +45,61 @@ class PointingIndexError(InputError):
 
 @dataclass(frozen=True)
 class PointingSpec:
-    """index : 'ape'; window_s, probability, interpretation : None (see the module docstring);
-    line_of_sight : unit vector in body axes, or None for the largest axis."""
+    """index : one of INDICES; window_s, separation_s : its window and separation (s); probability : in (0, 1),
+    or None for the steady peak; interpretation : mixed (default), temporal or ensemble; line_of_sight : a
+    vector in body axes (normalised here), or None for the largest axis. See the module docstring."""
 
     index: str = "ape"
     window_s: float | None = None
     probability: float | None = None
     interpretation: str | None = None
     line_of_sight: tuple | None = None
+    separation_s: float | None = None
 
     def __post_init__(self):
         check_pointing(self)
 
+    @property
+    def statistical(self) -> bool:
+        """Whether the statistics engine answers (a probability is given)."""
+        return self.probability is not None
+
+    def statistics(self):
+        """The core.pointing.statistics.StatisticsSpec of a statistical spec."""
+        u = None if self.line_of_sight is None else np.asarray(self.line_of_sight, dtype=float)
+        return statistics_spec([(self.index, self.window_s, self.separation_s)], float(self.probability or 0.0),
+                               self.interpretation or "mixed",
+                               line_of_sight=None if u is None else u / np.linalg.norm(u))
+
 
 def check_pointing(spec: PointingSpec) -> None:
-    """Refuse (PointingIndexError) what the steady budget cannot answer; check the line of sight."""
+    """Refuse (PointingIndexError, InputError) what neither the steady peak nor the statistics can answer."""
     if spec.index not in INDICES:
-        raise PointingIndexError(
-            f"pointing.index: expected 'ape' (the steady budget's peak), found {spec.index!r}: the other ECSS indices "
-            "need the pointing statistics engine, which this server does not have yet")
-    for name in ("window_s", "probability", "interpretation"):
-        if getattr(spec, name) is not None:
+        raise PointingIndexError(f"pointing.index: expected one of {', '.join(INDICES)}, found {spec.index!r}")
+    if not spec.statistical:
+        for name in ("window_s", "separation_s", "interpretation"):
+            if getattr(spec, name) is not None:
+                raise PointingIndexError(
+                    f"pointing.{name}: expected a probability with it (the statistics engine's bound), found "
+                    f"{name} {getattr(spec, name)!r} without one; without a probability pointing_rad is the steady "
+                    "budget's peak, the APE")
+        if spec.index != "ape":
             raise PointingIndexError(
-                f"pointing.{name}: expected none (the steady budget's APE is its peak, whatever the window, at "
-                f"probability 1, temporal), found {getattr(spec, name)!r}: windows, probabilities and "
-                "interpretations need the pointing statistics engine, which this server does not have yet")
+                f"pointing.index: {spec.index} needs a probability (the statistics engine's bound at it), found "
+                "none; without one pointing_rad is the steady budget's peak, the APE")
+    elif spec.interpretation is not None and spec.interpretation not in INTERPRETATIONS:
+        raise PointingIndexError(f"pointing.interpretation: expected one of {', '.join(INTERPRETATIONS)}, found "
+                                 f"{spec.interpretation!r}")
     if spec.line_of_sight is not None:
         u = np.asarray(spec.line_of_sight, dtype=float)
         if u.shape != (3,) or not np.all(np.isfinite(u)) or not np.linalg.norm(u) > 0:
             raise InputError(f"pointing.line_of_sight: expected a non-zero vector of 3 finite numbers, found "
                              f"{spec.line_of_sight!r}")
+    if spec.statistical:
+        try:
+            spec.statistics()
+        except InputError as exc:
+            raise PointingIndexError(f"pointing: {exc}") from None
 
 
 @dataclass(frozen=True)
@@ -142,3 +171,22 @@ def pointing_error(total: SteadyTotal, spec: PointingSpec) -> float:
     t = np.arange(PEAK_SAMPLES) * (2.0 * math.pi / n / PEAK_SAMPLES)
     alpha = angles_at(total, t, n)
     return float(np.max(np.linalg.norm(np.cross(alpha, u), axis=1)))
+
+
+def design_pointing(spec: PointingSpec, moments: npt.ArrayLike, orbit: Orbit, disturbances: Sequence[Any],
+                    wheel_momentum_n_m_s: npt.ArrayLike | None = None,
+                    damper: object = None) -> tuple[bool, str | None, float]:
+    """(bounded, why not, pointing_rad) of a design: the one place its budget becomes the pointing objective (see
+    the module docstring). Unbounded: the steady budget or the index has no finite value (pointing_rad inf)."""
+    if not spec.statistical:
+        total = steady_total(moments, orbit, disturbances, wheel_momentum_n_m_s, damper)
+        return total.bounded, total.reason, pointing_error(total, spec)
+    budget, stats = ecss_budget(moments, orbit, disturbances, spec.statistics(),
+                                wheel_momentum_n_m_s=wheel_momentum_n_m_s, damper=damper)
+    index = stats.indices[0]
+    if not budget.total.bounded:
+        return False, budget.total.reason, math.inf
+    if not index.bounded:
+        return False, index.reason, math.inf
+    value = index.line_of_sight_rad if spec.line_of_sight is not None else max(index.total_rad)
+    return True, None, float(value)

@@ -25,7 +25,8 @@ One evaluation (:func:`evaluate`), all SI:
   objective or a constraint names it, or when asked (the front's certificates); else NaN;
 * settling_time_s: ln(100) / the slowest damped mode's decay rate (core.gyrostat.linear); inf when some
   mode does not decay (no damper);
-* pointing_rad: from the steady budget (core.pointing.budget) through :func:`pointing_error`;
+* pointing_rad: from the budget through core.design.pointing.design_pointing (the steady peak, or the
+  ECSS statistics at a probability);
 * added_mass_kg: boom + tip + damper + wheel; total_mass_kg: the fixed parts' mass + added.
 
 Feasible: a stable verdict, a bounded budget, and every constraint met. The violation is 0 for a
@@ -42,7 +43,7 @@ import numpy as np
 
 from core.body.inertia import k_parameters
 from core.body.mass_models import BOOM_AXES, MassProperties, Part, boom_parts, mass_properties
-from core.design.pointing import PointingSpec, pointing_error, steady_total
+from core.design.pointing import PointingSpec, design_pointing
 from core.errors import InputError
 from core.gyrostat.damper_tuning import DamperDesign
 from core.gyrostat.linear import gyrostat_linear_model
@@ -253,21 +254,22 @@ def evaluate(problem: DesignProblem, x: Sequence[float], margin: bool | None = N
             gm = gyrostat_linear_model(m, n, wheel, damper)
             verdict = gm.verdict
             settling = gm.settling_time_s if gm.settling_time_s is not None else math.inf
-        budget = steady_total(m, problem.orbit, problem.disturbances, wheel, damper)
+        bounded, unbounded_reason, pointing = design_pointing(problem.pointing, m, problem.orbit, problem.disturbances,
+                                                              wheel, damper)
     except InputError as exc:  # a damper out of its range, a stiff damper whose verdict has no established sign
         return failed(str(exc), mp, None, region)
     row[COL["verdict"]] = VERDICTS.index(verdict)
     row[COL["region_id"]] = np.nan if region[0] is None else region[0]
     row[COL["settling_time_s"]] = settling
-    row[COL["bounded"]] = 1.0 if budget.bounded else 0.0
-    row[COL["pointing_rad"]] = pointing_error(budget, problem.pointing)
+    row[COL["bounded"]] = 1.0 if bounded else 0.0
+    row[COL["pointing_rad"]] = pointing
     violation, reasons = 0.0, []
     if verdict != "stable":
         violation += UNSTABLE_VIOLATION + (max(0.0, -signed) if math.isfinite(signed) else 0.0)
         reasons.append(f"the linear verdict is {verdict}")
-    if not budget.bounded:
+    if not bounded:
         violation += UNSTABLE_VIOLATION
-        reasons.append(f"the pointing budget is unbounded ({budget.reason})")
+        reasons.append(f"the pointing budget is unbounded ({unbounded_reason})")
     for con in problem.constraints:
         value = float(row[COL[con.quantity]])
         g = con.violation(value)

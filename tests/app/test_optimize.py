@@ -273,8 +273,9 @@ def test_sweeps_and_optimisations_do_not_see_each_other(client, front_job):
 
 
 @pytest.mark.parametrize(("change", "field", "message"), [
-    ({"pointing": {"index": "rpe"}}, "pointing.index", "expected 'ape'"),
-    ({"pointing": {"window_s": 60.0}}, "pointing.window_s", "expected none"),
+    ({"pointing": {"index": "rpe"}}, "pointing.index", "rpe needs a probability"),
+    ({"pointing": {"window_s": 60.0}}, "pointing.window_s", "expected a probability with it"),
+    ({"pointing": {"index": "mpe", "probability": 0.9}}, "pointing", "mpe needs window_s"),
     ({"objectives": ["settling_time_s"]}, None, "settling_time_s needs a damper"),
     ({"variables": {"tip_mass_kg": {"low": 2.0, "high": 1.0}}}, "variables.tip_mass_kg", "expected finite low <= high"),
     ({"variables": {}}, "variables", "expected at least one of"),
@@ -334,3 +335,19 @@ def test_a_job_a_stopped_server_left_resumes_to_the_same_front(tmp_path, front_j
     assert job["state"] == "done" and job["resumed"] == 1
     assert job["result"] == front_job["result"]
     assert evaluations.count(b"\n") == front_job["result"]["evaluations"] + 1
+
+
+def test_with_a_probability_the_front_holds_the_statistics_engines_bound(client):
+    from core.disturbances.models import harmonic_torque
+    from core.orbit import circular_orbit as orbit_of
+    from core.pointing.statistics import ecss_budget, statistics_spec
+
+    harmonic = {"kind": "harmonic_lvlh", "harmonic": 1, "cos_n_m": [1e-7, 0.0, 0.0], "sin_n_m": [0.0, 0.0, 3e-7]}
+    spec = {**FRONT, "disturbances": [harmonic], "pointing": {"index": "ape", "probability": 0.95},
+            "algorithm": {"population": 8, "generations": 3, "seed": 5}}
+    job = run(client, spec)
+    point = job["result"]["front"][0]
+    source = harmonic_torque(1, harmonic["cos_n_m"], harmonic["sin_n_m"], frame="lvlh", name="harmonic_lvlh 0")
+    _, stats = ecss_budget(point["certificate"]["principal_moments_kg_m2"], orbit_of(altitude_m=500e3), [source],
+                           statistics_spec([("ape", None, None)], 0.95))
+    assert point["objectives"]["pointing_rad"] == pytest.approx(max(stats.indices[0].total_rad), rel=1e-9)

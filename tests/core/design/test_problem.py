@@ -100,17 +100,44 @@ def test_a_problem_no_evaluation_could_answer_is_refused(kw, message):
 
 
 @pytest.mark.parametrize(("kw", "message"), [
-    (dict(index="rpe"), "expected 'ape'"),
-    (dict(window_s=10.0), "pointing.window_s: expected none"),
-    (dict(probability=0.95), "pointing.probability: expected none"),
+    (dict(index="rpe"), "rpe needs a probability"),
+    (dict(index="xpe"), "expected one of ape, mpe, rpe, pde"),
+    (dict(window_s=10.0), "pointing.window_s: expected a probability with it"),
+    (dict(interpretation="temporal"), "pointing.interpretation: expected a probability with it"),
+    (dict(index="rpe", probability=0.95), "rpe needs window_s"),
+    (dict(probability=1.5), "probability must lie strictly between 0 and 1"),
+    (dict(probability=0.9, interpretation="sometimes"), "expected one of mixed, temporal, ensemble"),
     (dict(line_of_sight=(0.0, 0.0, 0.0)), "non-zero vector"),
 ])
-def test_pointing_the_steady_budget_cannot_answer_is_refused(kw, message):
+def test_pointing_neither_the_peak_nor_the_statistics_can_answer_is_refused(kw, message):
     with pytest.raises(InputError, match=message):
         PointingSpec(**kw)
     if "index" in kw:
         with pytest.raises(PointingIndexError):
             PointingSpec(**kw)
+
+
+STATISTICS_RTOL = 1e-12
+"""The same engine on the same plant and sources (core.pointing.statistics.ecss_budget): the same numbers."""
+
+
+@pytest.mark.parametrize("kw", [dict(probability=0.95), dict(index="rpe", window_s=600.0, probability=0.99),
+                                dict(probability=0.9, line_of_sight=(1.0, 0.0, 1.0))])
+def test_with_a_probability_pointing_is_the_statistics_engines_bound(kw):
+    from core.pointing.statistics import ecss_budget
+
+    spec = PointingSpec(**kw)
+    p = boom_problem(disturbances=(dist.constant_torque([0.0, 0.0, TORQUE_N_M], frame="body", name="pitch"),
+                                   dist.harmonic_torque(1, [1e-7, 0.0, 0.0], [0.0, 0.0, 3e-7], frame="lvlh")),
+                     pointing=spec)
+    e = evaluate(p, [4.0, 1.5])
+    moments = e.row[COL["inertia_x_kg_m2"]:COL["inertia_z_kg_m2"] + 1]
+    _, stats = ecss_budget(moments, ORBIT, p.disturbances, spec.statistics())
+    index = stats.indices[0]
+    expected = index.line_of_sight_rad if spec.line_of_sight is not None else max(index.total_rad)
+    assert e.quantity("pointing_rad") == pytest.approx(expected, rel=STATISTICS_RTOL)
+    steady = evaluate(boom_problem(disturbances=p.disturbances), [4.0, 1.5]).quantity("pointing_rad")
+    assert e.quantity("pointing_rad") != steady  # the bound at a probability is not the peak
 
 
 def test_a_line_of_sight_along_the_pitch_axis_sees_no_pitch_error():
