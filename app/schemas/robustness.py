@@ -290,8 +290,8 @@ def simulation_out(req, report, planned_runs) -> SimulationOut:
     b, p = report.bounded, report.pitch
     return SimulationOut(
         method=(
-            "nonlinear model (core.simulation.nonlinear), started at rest relative to LVLH (alpha_dot = 0) "
-            "from alpha0 = angle * axis; bounded when max over samples and axes of |alpha_i| <= threshold; "
+            "nonlinear model (core.simulation.nonlinear.simulate_nonlinear), started at rest relative to LVLH "
+            "(alpha_dot = 0) from alpha0 = angle * axis; bounded when max over samples and axes of |alpha_i| <= threshold; "
             "bisection on [0, threshold]"
         ),
         threshold_rad=b.threshold_rad, threshold_deg=req.threshold_deg, orbits=b.orbits,
