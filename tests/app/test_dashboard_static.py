@@ -15,22 +15,10 @@ from app.routers.dashboard import FILES, HEADERS, STATIC_DIR
 HTML = (STATIC_DIR / "index.html").read_text()
 MODULES = {p.name: p.read_text() for p in sorted((STATIC_DIR / "js").glob("*.js"))}
 JS = "\n".join(MODULES.values())
-ANTICIPATED = {
-    # the budget's ECSS statistics (sent only when the served PointingBudgetRequest lists statistics)
-    "statistics", "statistics.indices", "statistics.probability", "statistics.interpretation", "statistics.method",
-    "statistics.line_of_sight", "statistics.requirements_deg",
-    # the magnetics panel: /v1/magnetics/hysteresis-loop, and magnetics and settling on /v1/simulate
-    "rod.coercivity_a_m", "rod.remanence_t", "rod.saturation_t", "h_max_a_m", "volume_m3", "magnetics.field",
-    "magnetics.inclination_deg", "magnetics.epoch", "magnetics.magnet_a_m2", "magnetics.rods", "settling.angle_deg",
-    # the optimisation panel: POST /v1/design/optimize
-    "bus.mass_kg", "bus.size_m", "boom.axis", "boom.mass_per_length_kg_m", "variables.boom_length_m",
-    "variables.tip_mass_kg", "pointing.index", "pointing.window_s", "pointing.probability", "constraints.pointing_rad",
-    "algorithm.population", "algorithm.generations", "algorithm.seed", "objectives",
-}
+ANTICIPATED: set[str] = set()
 """Field paths the page maps although today's spec lacks them: the panels of operations and fields other
 branches are adding (each panel says so in its own message while the server lacks them)."""
-ANTICIPATED_PATHS = {"/v1/magnetics/hysteresis-loop", "/v1/plots/hysteresis-loop", "/v1/design/optimize",
-                     "/v1/plots/pareto-front"}
+ANTICIPATED_PATHS: set[str] = set()
 """Operations the page calls only when the served spec lists them (a 404 is the panel's message)."""
 
 
