@@ -12,8 +12,9 @@ chunks. So the inputs, and hence the results, do not depend on the number of wor
 chunk size.
 """
 
+import re
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import product
 from typing import Any
 
@@ -44,7 +45,64 @@ momentum in body axes (N m s) and the damper coefficient (N m s): the spherical 
 the rate damper's largest coefficient, the others keeping their given ratios to it. Sweeps
 without a wheel or damper do not have them, so their tables keep the plain columns only."""
 
+MAGNET_MOMENT = "magnet_moment"
+"""Column of a sweep that varies the magnet's dipole magnitude (A m^2), its direction kept."""
+ROD_PARAMETERS = ("volume", "coercivity", "remanence", "saturation")
+"""A rod's parameters a sweep may vary: volume (m^3), apparent Hc (A/m), Br (T), Bs (T); their columns are
+rod_<k>_<parameter> (k from 1, the rod's place in the magnetics). Magnetic columns come after every other
+layout's, only for the parameters that vary, so a sweep that varies none keeps its columns and its draws."""
+_MAGNETIC = re.compile(r"rod_([1-9][0-9]*)_(" + "|".join(ROD_PARAMETERS) + ")")
+
 KINDS = ("fixed", "normal", "uniform", "grid")
+
+
+def rod_quantity(k: int, parameter: str) -> str:
+    """The column of rod k's (from 1) parameter (one of ROD_PARAMETERS)."""
+    return f"rod_{int(k)}_{parameter}"
+
+
+def is_magnetic_quantity(name: str) -> bool:
+    """A magnet moment or rod parameter column (MAGNET_MOMENT, rod_<k>_<parameter>)."""
+    return name == MAGNET_MOMENT or _MAGNETIC.fullmatch(name) is not None
+
+
+def magnetics_with_values(template: Any, names: Sequence[str], values: npt.ArrayLike) -> Any:
+    """A run's core.magnetics.Magnetics: the sweep's, with the drawn magnet magnitude (A m^2) and rod
+    parameters (SI) of ``names`` set (each rod checked by core.magnetics.rods.hysteresis_rod; its axis kept).
+
+    Raises InputError, naming the rod, for a draw no rod can have (a negative volume, Br >= Bs, ...)."""
+    from core.magnetics.rods import hysteresis_rod
+
+    v = np.asarray(values, dtype=float)
+    magnet = template.magnet_a_m2
+    changed: dict[int, dict[str, float]] = {}
+    for name, value in zip(names, v, strict=True):
+        if name == MAGNET_MOMENT:
+            size = float(np.linalg.norm(magnet))
+            if not value >= 0.0:
+                raise InputError(f"magnet_moment_a_m2 must be >= 0, found {value:g}")
+            if not size > 0.0:
+                raise InputError("magnet_moment_a_m2 scales the magnet: expected a nonzero magnet_a_m2, found zero")
+            magnet = magnet * (value / size)
+            continue
+        match = _MAGNETIC.fullmatch(name)
+        if match is None:
+            raise InputError(f"{name!r} is not a magnet or rod column (magnet_moment, rod_<k>_<parameter>)")
+        k = int(match.group(1))
+        if k > len(template.rods):
+            raise InputError(f"{name}: the magnetics has {len(template.rods)} rods, found rod {k}")
+        changed.setdefault(k - 1, {})[match.group(2)] = float(value)
+    rods = list(template.rods)
+    for i, new in changed.items():
+        r = rods[i]
+        p = {"volume": r.volume_m3, "coercivity": r.coercivity_a_m, "remanence": r.remanence_t,
+             "saturation": r.saturation_t} | new
+        try:
+            checked = hysteresis_rod(r.axis, p["volume"], p["coercivity"], p["remanence"], p["saturation"])
+        except InputError as exc:
+            raise InputError(f"rod {i + 1}: {exc}") from None
+        rods[i] = replace(checked, axis=r.axis)
+    return replace(template, magnet_a_m2=magnet, rods=tuple(rods))
 
 
 @dataclass(frozen=True)
@@ -106,19 +164,24 @@ def draw_inputs(distributions: Mapping[str, Distribution], runs_per_point: int, 
     runs_per_point : int  Random draws per grid point (the run count when there is no grid).
     seed : int  Seed of the single generator all draws come from.
     quantities : QUANTITIES (principal moments, (N, 9)) or TENSOR_QUANTITIES (tensor terms, (N, 12)),
-        either followed by GYROSTAT_QUANTITIES (4 more columns, 0 when not given).
+        either followed by GYROSTAT_QUANTITIES (4 more columns, 0 when not given), then any magnet and rod
+        columns (MAGNET_MOMENT, rod_quantity(k, p); these need a distribution, as the inertia terms do).
     """
-    base = tuple(quantities)[:len(tuple(quantities)) - len(GYROSTAT_QUANTITIES)]
-    if tuple(quantities) not in (QUANTITIES, TENSOR_QUANTITIES) and not (
-            base in (QUANTITIES, TENSOR_QUANTITIES) and tuple(quantities)[len(base):] == GYROSTAT_QUANTITIES):
-        raise InputError("quantities must be QUANTITIES or TENSOR_QUANTITIES, optionally followed by "
-                         "GYROSTAT_QUANTITIES")
     quantities = tuple(quantities)
+    layout = tuple(q for q in quantities if not is_magnetic_quantity(q))
+    magnetic = quantities[len(layout):]
+    base = layout[:len(layout) - len(GYROSTAT_QUANTITIES)]
+    if layout not in (QUANTITIES, TENSOR_QUANTITIES) and not (
+            base in (QUANTITIES, TENSOR_QUANTITIES) and layout[len(base):] == GYROSTAT_QUANTITIES) or (
+            not all(map(is_magnetic_quantity, magnetic)) or len(set(magnetic)) != len(magnetic)):
+        raise InputError("quantities must be QUANTITIES or TENSOR_QUANTITIES, optionally followed by "
+                         "GYROSTAT_QUANTITIES, then distinct magnet and rod columns "
+                         "(magnet_moment, rod_<k>_<parameter>)")
     unknown = set(distributions) - set(quantities)
     if unknown:
         raise InputError(f"unknown sweep quantities {sorted(unknown)}; expected some of {', '.join(quantities)}")
     for name in quantities:
-        if name.startswith("inertia_") and name not in distributions:
+        if (name.startswith("inertia_") or is_magnetic_quantity(name)) and name not in distributions:
             raise InputError(f"{name} needs a value or a distribution")
     if isinstance(runs_per_point, bool) or not isinstance(runs_per_point, (int, np.integer)) or runs_per_point < 1:
         raise InputError(f"runs must be an integer >= 1, found {runs_per_point!r}")

@@ -43,7 +43,13 @@ from core.simulation.nonlinear import (
 )
 from core.stability.batch import batch_stability
 from core.stability.classification import VERDICTS
-from core.sweep.inputs import GYROSTAT_QUANTITIES, QUANTITIES, TENSOR_QUANTITIES, damper_with_coefficient
+from core.sweep.inputs import (
+    GYROSTAT_QUANTITIES,
+    QUANTITIES,
+    TENSOR_QUANTITIES,
+    damper_with_coefficient,
+    magnetics_with_values,
+)
 from core.sweep.statistics import clopper_pearson, percentiles
 
 VALUE_COLUMNS = (
@@ -138,7 +144,7 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
               max_rate_rad_s: float | None = None, gyrostat: bool = False, damper: Any = None,
               disturbances: Sequence[Any] = (), body_axes: str = "principal",
               run_wall_s: float | None = None, magnetics: Any = None, settle_target: str = "lvlh",
-              ensemble: tuple | None = None) -> ChunkResult:
+              ensemble: tuple | None = None, magnetic_quantities: Sequence[str] = ()) -> ChunkResult:
     """Run every row of a chunk (nonlinear, gravity-gradient torque, metrics only).
 
     Parameters
@@ -173,12 +179,19 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
         core.pointing.ensemble.member_generator(seed, run) each disturbance's factor and each noise
         source's sinusoids (core.pointing.ensemble.member_disturbances), so a run's torques do not
         depend on its chunk or worker.
+    magnetic_quantities : names of the inputs' last columns (core.sweep.inputs.MAGNET_MOMENT,
+        rod_quantity): each row's magnet magnitude (A m^2) and rod parameters (SI) set in ``magnetics``
+        (core.sweep.inputs.magnetics_with_values); a draw no rod can have is that run's error.
 
     Returns
     -------
     ChunkResult
     """
-    width = len(quantities_of(layout, gyrostat))
+    plain = len(quantities_of(layout, gyrostat))
+    magnetic_quantities = tuple(magnetic_quantities)
+    width = plain + len(magnetic_quantities)
+    if magnetic_quantities and magnetics is None:
+        raise InputError(f"magnetic_quantities {list(magnetic_quantities)} need magnetics to vary, found none")
     damper = check_damper(damper)
     x = np.asarray(inputs, dtype=float)
     if x.ndim != 2 or x.shape[1] != width:
@@ -224,6 +237,8 @@ def run_chunk(inputs: npt.ArrayLike, orbit: Orbit, duration_s: float, samples: i
                 seed, first_run = ensemble
                 row_disturbances, _ = member_disturbances(disturbances, member_generator(seed, first_run + i), n)
             row_magnetics = magnetics if magnetics is None or isinstance(magnetics, Magnetics) else magnetics[i]
+            if magnetic_quantities:
+                row_magnetics = magnetics_with_values(row_magnetics, magnetic_quantities, row[plain:])
             if given:
                 try:
                     turned = design_in_principal_axes(axes.dcm_body_from_given, alpha0, rates, wheel, row_damper,
@@ -332,7 +347,8 @@ def _percentile_sample(v: FloatArray, ok: np.ndarray, column: str) -> FloatArray
 
 def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int, str]], *, layout: str = "moments",
               runs_per_point: int | None = None, confidence: float = 0.95, worst: int = 10,
-              max_grid_points: int = 1000, gyrostat: bool = False) -> dict[str, Any]:
+              max_grid_points: int = 1000, gyrostat: bool = False,
+              magnetic_quantities: Sequence[str] = ()) -> dict[str, Any]:
     """Summary of a finished sweep.
 
     Parameters
@@ -346,6 +362,7 @@ def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int
     worst : int  how many of the runs with the largest rotation from LVLH to list.
     gyrostat : bool  The sweep has a wheel or damper: inputs carry GYROSTAT_QUANTITIES, and the
         summary adds the ``settled`` outcome, the damped metrics' percentiles and columns.
+    magnetic_quantities : the inputs' last columns' names (as run_chunk takes them), listed in worst_runs.
 
     Returns
     -------
@@ -355,7 +372,7 @@ def summarise(inputs: FloatArray, values: FloatArray, errors: Sequence[tuple[int
     and settled), worst_runs, first_errors, grid_points.
     Probabilities are over the runs with metrics: runs with an error are not in any denominator.
     """
-    quantities = quantities_of(layout, gyrostat)
+    quantities = quantities_of(layout, gyrostat) + tuple(magnetic_quantities)
     columns = VALUE_COLUMNS if gyrostat else PLAIN_COLUMNS
     x = np.asarray(inputs, dtype=float)
     v = np.asarray(values, dtype=float)
