@@ -44,11 +44,11 @@ def traced_loop(req: HysteresisLoopRequest) -> dict:
     }
 
 
-def core_magnetics(block: MagneticsIn | None, dcm_body_from_given=None) -> Magnetics | None:
+def core_magnetics(block: MagneticsIn | None, dcm_body_from_given=None, always: bool = False) -> Magnetics | None:
     """The block as core.magnetics.simulation.Magnetics, its vectors in principal axes (turned from the given
     axes when dcm_body_from_given is given); None when absent or when it exerts no torque (no magnet, no rod
-    volume), so that the run is exactly the one without it."""
-    if block is None or not block.active():
+    volume), so that the run is exactly the one without it, unless always (a sweep that draws the rods' volumes)."""
+    if block is None or not (block.active() or always):
         return None
 
     def principal(v):

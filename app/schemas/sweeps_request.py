@@ -23,9 +23,11 @@ from .base import RequestModel, vec3
 from .disturbances import MAX_DISTURBANCES, Disturbance, core_disturbances
 from .gyrostat import MAX_WHEEL_N_M_S, WHEEL_DESCRIPTION, DamperIn
 from .inertia import InertiaInput, is_tensor
-from .magnetics import MagneticsIn, SweepSettlingIn
+from .magnetics import MAX_RODS, MagneticsIn, SweepSettlingIn
 from .orbit import OrbitIn
+from .rod_sweeps import MAGNETIC_KEYS, check_magnetic_distributions, magnetic_distributions
 from .simulate import DurationIn, InitialIn
+from .sweeps_examples import SWEEP_EXAMPLES  # noqa: F401  (app.schemas.sweeps exports it from here)
 
 DEG = math.pi / 180.0
 MAX_GRID_VALUES = 10_000
@@ -89,6 +91,16 @@ class DistributionIn(RequestModel):
 D = DistributionIn | None
 _dist = dict(default=None)
 
+
+class RodDistributionsIn(RequestModel):
+    """How one rod's parameters vary (SI units; the nominal: the rod's own). Loop values vary apparent ones."""
+
+    volume_m3: D = Field(description="The rod's volume (m^3).", **_dist)
+    coercivity_a_m: D = Field(description="Apparent coercivity Hc (A/m).", **_dist)
+    remanence_t: D = Field(description="Apparent remanence Br (T); a draw at or above Bs is that run's error.",
+                           **_dist)
+    saturation_t: D = Field(description="Apparent saturation Bs (T).", **_dist)
+
 MOMENT_KEYS = {f"inertia_{a}_kg_m2": f"inertia_{a}" for a in "xyz"}
 GYROSTAT_KEYS = {f"wheel_{a}_n_m_s": f"wheel_{a}" for a in "xyz"} | {"damper_coefficient_n_m_s": "damper_coefficient"}
 TENSOR_KEYS = {f"inertia_{a}_kg_m2": f"inertia_{a}" for a in ("xx", "yy", "zz", "xy", "xz", "yz")}
@@ -128,6 +140,12 @@ class SweepDistributions(RequestModel):
         description="The damper's coefficient (N m s): the spherical damper's c, or the rate damper's largest "
         "coefficient with the others kept in their given ratios. Needs a damper.", **_dist)
 
+    magnet_moment_a_m2: D = Field(description="The magnet's dipole magnitude (A m^2), its direction kept; nominal: "
+                                  "|magnetics.magnet_a_m2|. Needs a magnet.", **_dist)
+    rods: list[RodDistributionsIn] | None = Field(
+        None, max_length=MAX_RODS, description="The rods' parameters, one entry per rod of magnetics.rods in its order "
+        "(fewer is fine; {} varies nothing); columns rod_<k>_volume_m3, rod_<k>_coercivity_a_m, .. (k from 1).")
+
     @model_validator(mode="after")
     def _one_unit_per_axis(self):
         for a in "xyz":
@@ -136,7 +154,8 @@ class SweepDistributions(RequestModel):
         return self
 
     def given(self) -> dict:
-        return {name: d for name in type(self).model_fields if (d := getattr(self, name)) is not None}
+        return {name: d for name in type(self).model_fields
+                if name not in MAGNETIC_KEYS and (d := getattr(self, name)) is not None}
 
 
 Metric = Literal["max_angle", "bounded", "linear_verdict", "jacobi_drift", "damping"]
@@ -234,6 +253,7 @@ class SweepRequest(RequestModel):
             if not any(v != 0.0 for v in magnet):
                 raise ValueError("settling with reference field measures the magnet's angle to the field: expected "
                                  "magnetics with a magnet (magnet_a_m2 not zero), found none")
+        check_magnetic_distributions(self.distributions, self.magnetics)
         damped = self.gyrostat or self.magnetic
         if damped and "metrics" not in self.model_fields_set and "damping" not in self.metrics:
             self.metrics = [*self.metrics, "damping"]
@@ -300,6 +320,8 @@ class SweepRequest(RequestModel):
             name = GYROSTAT_KEYS.get(key) or key.removesuffix("_kg_m2").removesuffix("_rad_s").removesuffix(
                 "_rad").removesuffix("_deg")
             dists[name] = d.to_core(nominal[name], scale)
+        magnetic = magnetic_distributions(self.distributions, self.magnetics)
+        quantities, dists = quantities + tuple(magnetic), dists | magnetic
         points = grid_size(dists)
         total = points * self.runs
         if total > settings.max_sweep_runs:
@@ -361,40 +383,3 @@ class SweepPlan:
     def ensemble(self) -> bool:
         """The disturbances vary per run: a scale, or a random_body torque (sinusoids seeded by the run)."""
         return is_ensemble(self.disturbances)
-
-
-SWEEP_EXAMPLES = {
-    "tip_off": {
-        "summary": "Inertia uncertainty and tip-off rates: P(within 10 deg of LVLH over 10 orbits)",
-        "value": {
-            "inertia_kg_m2": [100.0, 200.0, 250.0],
-            "orbit": {"altitude_km": 500.0},
-            "distributions": {
-                "inertia_x_kg_m2": {"kind": "normal", "std": 5.0},
-                "inertia_y_kg_m2": {"kind": "normal", "std": 5.0},
-                "inertia_z_kg_m2": {"kind": "normal", "std": 5.0},
-                "alpha_dot_x_rad_s": {"kind": "normal", "std": 5e-5},
-                "alpha_dot_y_rad_s": {"kind": "normal", "std": 5e-5},
-                "alpha_dot_z_rad_s": {"kind": "normal", "std": 5e-5},
-            },
-            "duration": {"orbits": 10},
-            "runs": 10000,
-            "seed": 1,
-            "threshold_deg": 10,
-        },
-    },
-    "grid": {
-        "summary": "A grid of pitch angles, 100 runs each with random roll",
-        "value": {
-            "inertia_kg_m2": [100.0, 200.0, 250.0],
-            "orbit": {"altitude_km": 500.0},
-            "distributions": {
-                "alpha_z_deg": {"kind": "grid", "values": [0, 10, 20, 30, 40]},
-                "alpha_x_deg": {"kind": "uniform", "low": -5, "high": 5},
-            },
-            "runs": 100,
-        },
-    },
-}
-
-

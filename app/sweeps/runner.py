@@ -38,6 +38,7 @@ GG_SWEEPS_RESUME=false, marked interrupted.
 
 import fcntl
 import logging
+import math
 import os
 import sqlite3
 import threading
@@ -48,7 +49,7 @@ import numpy as np
 
 from core.magnetics.settling import settling_probability
 from core.stability.classification import VERDICTS
-from core.sweep.inputs import draw_inputs
+from core.sweep.inputs import draw_inputs, is_magnetic_quantity
 from core.sweep.runs import VALUE_COLUMNS, summarise
 from core.sweep.statistics import clopper_pearson
 
@@ -118,10 +119,26 @@ def rerun_body(spec: dict, layout: str, inputs: dict) -> dict:
     if spec.get("body_axes") == "given":
         body["body_axes"] = "given"
     if spec.get("magnetics") is not None:
-        body["magnetics"] = spec["magnetics"]
+        body["magnetics"] = drawn_magnetics(spec["magnetics"], inputs)
     if spec.get("settling") is not None:  # the sweep's settling: within threshold_deg
         body["settling"] = {"reference": spec["settling"]["reference"], "angle_deg": spec.get("threshold_deg", 10.0)}
     return body
+
+
+def drawn_magnetics(block: dict, inputs: dict) -> dict:
+    """The spec's magnetics block with one run's drawn magnet magnitude and rod parameters (its inputs' magnet and
+    rod columns) written in; the block itself when the sweep draws none."""
+    names = [n for n in inputs if n.startswith(("rod_", "magnet_moment"))]
+    if not names:
+        return block
+    block = {**block, "rods": [dict(r) for r in block.get("rods", [])]}
+    if "magnet_moment_a_m2" in inputs:
+        size = math.sqrt(sum(v * v for v in block["magnet_a_m2"]))
+        block["magnet_a_m2"] = [v * (inputs["magnet_moment_a_m2"] / size) for v in block["magnet_a_m2"]]
+    for name in (n for n in names if n.startswith("rod_")):
+        k, _, key = name.removeprefix("rod_").partition("_")
+        block["rods"][int(k) - 1][key] = inputs[name]
+    return block
 
 
 def settling_outcomes(values: np.ndarray, within_s: float, confidence: float) -> dict:
@@ -556,9 +573,12 @@ class SweepService:
                 common.update(gyrostat=plan.gyrostat, damper=plan.damper, disturbances=plan.disturbances)
             if plan.body_axes == "given":  # only then: a principal-axes sweep's payload has no body_axes key
                 common["body_axes"] = "given"
-            magnetics = core_magnetics(plan.magnetics)
+            drawn = tuple(q for q in plan.quantities if is_magnetic_quantity(q))
+            magnetics = core_magnetics(plan.magnetics, always=bool(drawn))
             if magnetics is not None:  # only then: a sweep without magnetics runs as it always did
                 common["magnetics"] = magnetics
+            if drawn:  # each run's magnet and rods from its own columns
+                common["magnetic_quantities"] = drawn
             if plan.settle_target != "lvlh":
                 common["settle_target"] = plan.settle_target
             if plan.ensemble:  # only then: the torques vary per run, drawn from (seed, run)
@@ -604,7 +624,8 @@ class SweepService:
             raise RuntimeError(f"only {x.shape[0]} of {plan.total_runs} runs are stored")
         s = summarise(x, v, errors, layout=plan.layout,
                       runs_per_point=plan.runs_per_point if plan.grid_points > 1 else None,
-                      confidence=plan.confidence, worst=plan.worst_runs, gyrostat=plan.gyrostat)
+                      confidence=plan.confidence, worst=plan.worst_runs, gyrostat=plan.gyrostat,
+                      magnetic_quantities=tuple(q for q in plan.quantities if is_magnetic_quantity(q)))
         if plan.within_s is not None:
             s["outcomes"].update(settling_outcomes(v, plan.within_s, plan.confidence))
         spec = store.get(job_id).spec

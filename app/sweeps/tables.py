@@ -32,6 +32,10 @@ PRINCIPAL = ("inertia_x_kg_m2", "inertia_y_kg_m2", "inertia_z_kg_m2")
 BOOLEAN = ("integrator_success", "bounded", "settled", "jacobi_monotone")
 
 
+MAGNETIC_UNITS = {"moment": "_a_m2", "volume": "_m3", "coercivity": "_a_m", "remanence": "_t", "saturation": "_t"}
+"""The unit suffix of a magnet or rod column (core.sweep.inputs.MAGNET_MOMENT, ROD_PARAMETERS)."""
+
+
 def input_name(quantity: str) -> str:
     """The run-table name of a core sweep quantity (unit in the name)."""
     if quantity.startswith("inertia_"):
@@ -40,6 +44,8 @@ def input_name(quantity: str) -> str:
         return quantity + "_n_m_s"
     if quantity.startswith("alpha_dot_"):
         return quantity + "_rad_s"
+    if quantity.startswith(("rod_", "magnet_")):
+        return quantity + MAGNETIC_UNITS[quantity.rsplit("_", 1)[-1]]
     return quantity + "_rad"
 
 

@@ -21,6 +21,7 @@ def run_chunk_task(payload: dict):
         disturbances=payload.get("disturbances", ()), body_axes=payload.get("body_axes", "principal"),
         magnetics=payload.get("magnetics"), settle_target=payload.get("settle_target", "lvlh"),
         **({} if "ensemble_seed" not in payload else {"ensemble": (payload["ensemble_seed"], payload["first_run"])}),
+        **({} if "magnetic_quantities" not in payload else {"magnetic_quantities": payload["magnetic_quantities"]}),
     )
     # a run stopped early keeps its metrics and gets the integrator's reason in the error column
     return result.values, tuple(sorted(result.errors + result.stopped))
