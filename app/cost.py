@@ -38,6 +38,23 @@ cancel; rtol 1e-10, (100, 200, 250) kg m^2, 500 km, 1 deg initial angles; a load
   M / (3 n^2 (Imax - Imin))) (beyond the gravity-gradient torque's scale it tumbles), so its rate
   reaches sqrt(2 M theta_d / Imin).
 
+With magnetics (a magnet and hysteresis rods, core.magnetics.simulation) the work counts both. Measured with
+`PYTHONPATH=$PWD python benchmarks/magnetics_cost.py` (the slope between 10 and 50 orbits, best of 3;
+3U CubeSat (0.0419, 0.0419, 0.0067) kg m^2, 600 km, aligned dipole at 60 deg, rods of 7.5e-8 m^3, rtol 3e-13;
+the loaded 2-core machine; the plain body 88 attempts per orbit at 1.9 us):
+
+* per attempt (noisy under load: two runs' figures): the field and the magnet 0.25 to 1 plain attempt (magnet
+  only: 2.4 and 3.7 us), each rod's state 0.6 to 2 (magnet and 1 rod: 6.2 and 7.3 us, and 4 rods: 6.9 and
+  12.4 us, so magnet + 4 rods 3.7x to 6.6x the plain attempt);
+* attempts per orbit: the magnet librates about the field line at w_m = sqrt(|m| B / I), faster than the
+  orbit (0.3 A m^2: w_m / n = 12 with B the equatorial field at the orbit's radius and I the largest moment;
+  measured 727 attempts per orbit, 8.3x the plain body's; 3 A m^2 with 4 rods: w_m / n = 38, 5,248 attempts);
+  the rods' minor loops add ~10 % per rod (4 rods alone: 126 attempts per orbit, 1.43x; with the magnet 2.8x).
+
+So the estimate of a magnet of 0.3 A m^2 and four rods is ~2,500 plain attempts' work per orbit (the truth
+2,049 attempts of 3.7x to 6.6x: 7,600 to 13,500): GG_MAX_INTEGRATOR_STEPS (1,000,000) refuses such a run
+beyond about 390 orbits (26 days), and a ten-year one up front.
+
 The coefficients are rounded down (an estimate over the truth would refuse work the server can
 do); what the estimate misses, the integrator's wall-clock budget (the compute deadline) stops.
 """
@@ -46,6 +63,7 @@ import math
 
 import numpy as np
 
+from core.disturbances.models import IGRF_REFERENCE_RADIUS_M
 from core.disturbances.tables import extensions
 from core.gyrostat.model import RateDamper, SphericalDamper
 from core.integrators.kernels import N_STATE, PL_AREA, PL_CENTER, T_COS, T_DIPOLE, T_KIND, T_SIN, TERM_FIELD
@@ -126,6 +144,23 @@ SPHERE_ATTEMPTS, SPHERE_EXPONENT = 18.0, 0.6
 """A sphere decaying at lambda (over n) adds SPHERE_ATTEMPTS lambda^SPHERE_EXPONENT attempts per orbit (fit: 22)."""
 KINK_ATTEMPTS = 2.5
 """Step attempts per plate kink crossed (count; measured ~2.9 at rtol 1e-10)."""
+FIELD_COST = 0.25
+"""Cost of the field along the orbit and the magnet's torque per step attempt, over the plain body's (0.25 to 1)."""
+ROD_COST = 0.5
+"""Cost of one hysteresis rod's state per step attempt, over the plain body's (measured 0.6 to 2)."""
+ROD_ATTEMPTS = 0.1
+"""More attempts per rod, as a fraction (the rods' minor loops; measured 0.11 per rod alone, 0.45 with a magnet)."""
+
+
+def magnetic_load(mag, moments, orbit) -> tuple[float, int]:
+    """(w_m / n, rods): the magnet's libration rate about the field line over the orbit rate, w_m = sqrt(|m| B / I)
+    with B the dipole field at the orbit's radius on the equator (T) and I the largest moment (kg m^2), and the
+    rods that exert a torque (count); (0, 0) without magnetics."""
+    if mag is None:
+        return 0.0, 0
+    b_t = mag.field.field_t * (IGRF_REFERENCE_RADIUS_M / orbit.semi_major_axis_m) ** 3
+    w = math.sqrt(float(np.linalg.norm(mag.magnet_a_m2)) * b_t / float(np.max(moments)))
+    return w / orbit.mean_motion_rad_s, sum(1 for r in mag.rods if r.volume_m3 > 0.0)
 
 
 def _torque_bound_n2(terms, plates) -> float:
@@ -153,7 +188,10 @@ def design_work(orbits: float, moments, orbit, rtol: float, alpha0, rate_rad_s: 
     theta_d = 2.0 * math.pi * (1.0 if m_n2 >= gg_n2 else m_n2 / gg_n2)
     driven = math.sqrt(2.0 * m_n2 * theta_d / float(i.min()))
     wheel = float(np.linalg.norm(ext.wheel_n_m_s)) / (n * float(i.max()))
-    speed = max(1.0 + abs(rate_rad_s) / n, perigee_rate_factor(orbit.eccentricity), 1.0 + wheel, 1.0 + driven)
+    mag = design.get("magnetics")
+    magnet, rods = magnetic_load(mag, i, orbit)
+    speed = max(1.0 + abs(rate_rad_s) / n, perigee_rate_factor(orbit.eccentricity), 1.0 + wheel, 1.0 + driven,
+                magnet)
     damper, stiff = ext.damper, 0.0
     if isinstance(damper, RateDamper):
         stiff = 2.0 * math.pi * float(np.max(np.asarray(damper.coefficients_n_m_s) / i)) / n / STABILITY_STEP
@@ -168,10 +206,13 @@ def design_work(orbits: float, moments, orbit, rtol: float, alpha0, rate_rad_s: 
         attempts = orbits * (per_orbit * speed + stiff + kinks)
     else:
         attempts = orbits * (max(per_orbit * speed, stiff) + kinks)
+    attempts *= 1.0 + ROD_ATTEMPTS * rods
     cost = 1.0 + TERM_COST * terms.shape[0] + PLATE_COST * plates.shape[0] + (SPHERE_COST if ext.extra_states else 0.0)
+    if mag is not None:
+        cost += FIELD_COST + ROD_COST * rods
     return {"work": attempts * cost, "attempts": attempts, "cost_per_attempt": cost, "speed": speed,
             "stiff_per_orbit": stiff, "kinks_per_orbit": kinks, "plates": int(plates.shape[0]),
-            "terms": int(terms.shape[0])}
+            "terms": int(terms.shape[0]), "magnetics": mag is not None, "rods": rods}
 
 
 def check_design_cost(req, settings, orbits: float, moments, orbit, alpha0, design: dict) -> None:
@@ -182,12 +223,13 @@ def check_design_cost(req, settings, orbits: float, moments, orbit, alpha0, desi
     rtol = DEFAULT_RTOL if req.rtol is None else req.rtol
     rate = max(abs(v) for v in req.initial.alpha_dot_rad_s)
     w = design_work(orbits, moments, orbit, rtol, alpha0, rate, design)
+    magnetic = f", the field and magnet and {w['rods']} rods" if w["magnetics"] else ""
     if w["work"] > settings.max_integrator_steps:
         raise LimitExceededError(
             f"the simulation needs about {w['work']:.3g} integrator steps' work of the plain rigid body "
             f"({w['attempts']:.3g} step attempts over {orbits:.6g} orbits at rtol {rtol:g}, each "
             f"{w['cost_per_attempt']:.3g} times the plain body's for {w['terms']} disturbance terms and {w['plates']} "
-            f"plates; motion up to {w['speed']:.3g} times the orbit rate, {w['kinks_per_orbit']:.3g} attempts per "
+            f"plates{magnetic}; motion up to {w['speed']:.3g} times the orbit rate, {w['kinks_per_orbit']:.3g} attempts per "
             f"orbit at the plates' kinks, {w['stiff_per_orbit']:.3g} for the damper's stiffness); the limit is "
             f"{settings.max_integrator_steps} (GG_MAX_INTEGRATOR_STEPS): shorten the duration, loosen rtol, or use "
             "fewer plates or weaker disturbances",
