@@ -144,7 +144,7 @@ class SweepDistributions(RequestModel):
                                   "|magnetics.magnet_a_m2|. Needs a magnet.", **_dist)
     rods: list[RodDistributionsIn] | None = Field(
         None, max_length=MAX_RODS, description="The rods' parameters, one entry per rod of magnetics.rods in its order "
-        "(fewer is fine; {} varies nothing); columns rod_<k>_volume_m3, rod_<k>_coercivity_a_m, .. (k from 1).")
+        "(fewer is fine; {} varies nothing); columns `rod_<k>_volume_m3`, `rod_<k>_coercivity_a_m`, .. (k from 1).")
 
     @model_validator(mode="after")
     def _one_unit_per_axis(self):
