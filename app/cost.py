@@ -229,10 +229,10 @@ def check_design_cost(req, settings, orbits: float, moments, orbit, alpha0, desi
             f"the simulation needs about {w['work']:.3g} integrator steps' work of the plain rigid body "
             f"({w['attempts']:.3g} step attempts over {orbits:.6g} orbits at rtol {rtol:g}, each "
             f"{w['cost_per_attempt']:.3g} times the plain body's for {w['terms']} disturbance terms and {w['plates']} "
-            f"plates{magnetic}; motion up to {w['speed']:.3g} times the orbit rate, {w['kinks_per_orbit']:.3g} attempts per "
-            f"orbit at the plates' kinks, {w['stiff_per_orbit']:.3g} for the damper's stiffness); the limit is "
-            f"{settings.max_integrator_steps} (GG_MAX_INTEGRATOR_STEPS): shorten the duration, loosen rtol, or use "
-            "fewer plates or weaker disturbances",
+            f"plates{magnetic}; motion up to {w['speed']:.3g} times the orbit rate, {w['kinks_per_orbit']:.3g} "
+            f"attempts per orbit at the plates' kinks, {w['stiff_per_orbit']:.3g} for the damper's stiffness); the "
+            f"limit is {settings.max_integrator_steps} (GG_MAX_INTEGRATOR_STEPS): shorten the duration, loosen rtol, "
+            "or use fewer plates or weaker disturbances",
             field="duration",
         )
 
