@@ -261,13 +261,20 @@ PLATES_PER_ATTEMPT_COST = 30.0
 
 
 def sweep_run_seconds(orbits: float, mean_motion_rad_s: float, rtol: float, max_rate_rad_s: float,
-                      max_steps: int | None = None, plates: int = 0) -> float:
+                      max_steps: int | None = None, plates: int = 0, magnetic: tuple | None = None) -> float:
     """Estimated wall time of one sweep run (s): its step attempts (integrator_steps, never more than
-    the step guard max_steps) times the cost of an attempt, which grows with the aerodynamic plates."""
+    the step guard max_steps) times the cost of an attempt, which grows with the aerodynamic plates;
+    magnetic: (w_m / n, rods) of the runs' fastest magnet and their rods (magnetic_load), which drive more
+    attempts and cost more each (FIELD_COST, ROD_COST, ROD_ATTEMPTS; the step guard still caps the attempts)."""
     steps = integrator_steps(orbits, mean_motion_rad_s, rtol, max_rate_rad_s)
+    cost = 1.0 + plates / PLATES_PER_ATTEMPT_COST
+    if magnetic is not None:
+        magnet, rods = magnetic
+        steps *= max(1.0, magnet / (1.0 + abs(max_rate_rad_s) / mean_motion_rad_s)) * (1.0 + ROD_ATTEMPTS * rods)
+        cost += FIELD_COST + ROD_COST * rods
     if max_steps is not None:
         steps = min(steps, float(max_steps))
-    return steps * STEP_ATTEMPT_S * (1.0 + plates / PLATES_PER_ATTEMPT_COST)
+    return steps * STEP_ATTEMPT_S * cost
 
 
 def sweep_chunk_runs(run_s: float, target_s: float, most: int) -> int:

@@ -4,6 +4,7 @@ the cost estimate of a run, so that a chunk takes about CHUNK_SLICE_FRACTION of 
 
 import math
 import re
+from dataclasses import replace
 
 import numpy as np
 
@@ -13,9 +14,11 @@ from core.errors import InputError
 from core.pointing.ensemble import SINUSOIDS
 from core.pointing.sources import unscaled
 from core.simulation.inputs import DEFAULT_RTOL
+from core.sweep.inputs import MAGNET_MOMENT, is_magnetic_quantity
 
-from ..cost import PLATES_PER_ATTEMPT_COST, TERM_COST, sweep_chunk_runs, sweep_run_seconds
+from ..cost import PLATES_PER_ATTEMPT_COST, TERM_COST, magnetic_load, sweep_chunk_runs, sweep_run_seconds
 from ..errors import RequestError
+from ..magnetics import core_magnetics
 from ..schemas.inertia import core_inertia
 
 CHUNK_SLICE_FRACTION = 0.1
@@ -45,8 +48,28 @@ def chunks_for(plan, inputs: np.ndarray, settings) -> int:
     rate = float(np.nanmax(rates)) if np.isfinite(rates).any() else 0.0
     run_s = sweep_run_seconds(plan.duration_s / plan.orbit.period_s, plan.orbit.mean_motion_rad_s,
                               DEFAULT_RTOL if plan.rtol is None else plan.rtol, min(rate, plan.max_rate_rad_s),
-                              plan.max_steps, plates_of(plan.disturbances))
+                              plan.max_steps, plates_of(plan.disturbances), sweep_magnetic_load(plan, inputs))
     return sweep_chunk_runs(run_s, CHUNK_SLICE_FRACTION * settings.sweep_slice_s, settings.sweep_chunk_runs)
+
+
+def sweep_magnetic_load(plan, inputs: np.ndarray) -> tuple | None:
+    """(w_m / n, rods) of a sweep's most expensive magnetic run (app.cost.magnetic_load): its largest magnet (the
+    drawn magnet_moment column, or the nominal) on the run with the smallest largest moment (the inertia columns,
+    the tensor's diagonal), and every rod; None without magnetics."""
+    drawn = [j for j, q in enumerate(plan.quantities) if is_magnetic_quantity(q)]
+    mag = core_magnetics(plan.magnetics, always=bool(drawn))
+    if mag is None:
+        return None
+    magnet = float(np.linalg.norm(mag.magnet_a_m2))
+    if MAGNET_MOMENT in plan.quantities and inputs.size:
+        magnet = max(magnet, float(np.nanmax(np.abs(inputs[:, plan.quantities.index(MAGNET_MOMENT)]))))
+    moments = np.abs(inputs[:, :3]).max(axis=1) if inputs.size else np.ones(1)
+    smallest = float(np.nanmin(moments)) if np.isfinite(moments).any() else 0.0
+    if not smallest > 0.0:
+        return None
+    unit = np.array([0.0, 0.0, 1.0])
+    speed, _ = magnetic_load(replace(mag, magnet_a_m2=unit * magnet), [smallest], plan.orbit)
+    return speed, len(mag.rods)
 
 
 NEGATIVE_DRAW_SIGMAS = 3.0

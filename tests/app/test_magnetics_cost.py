@@ -72,3 +72,24 @@ def test_the_estimate_counts_the_magnet_and_rods_and_stays_under_the_integrator(
     # the magnet's libration about the equatorial field at 600 km, over n (the same arithmetic, to rounding)
     b_t = EARTH_DIPOLE_FIELD_T * (6371.2e3 / inputs.orbit.semi_major_axis_m) ** 3
     assert w["speed"] == pytest.approx(math.sqrt(0.3 * b_t / 0.0419) / inputs.orbit.mean_motion_rad_s, rel=1e-12)
+
+
+def test_a_magnetic_sweep_is_cut_into_smaller_chunks():
+    """Chunks are sized by the run's estimated time: the magnet's ~50x the plain body's work gives smaller chunks
+    (the same runs and results: only the turns between owners change)."""
+    from app.schemas.sweeps_request import SweepRequest
+    from app.sweeps.planning import chunks_for
+    from core.sweep.inputs import draw_inputs
+
+    settings = Settings(warm_up=False, sweep_chunk_runs=10_000, sweep_slice_s=10.0)
+    spec = {"inertia_kg_m2": BODY["inertia_kg_m2"], "orbit": BODY["orbit"], "duration": {"orbits": 100},
+            "runs": 1000, "magnetics": MAGNETICS,
+            "distributions": {"magnet_moment_a_m2": {"kind": "uniform", "low": 0.1, "high": 0.3}}}
+    plans = {name: SweepRequest.model_validate(s).plan(settings) for name, s in (
+        ("magnetic", spec), ("plain", {k: v for k, v in spec.items() if k not in ("magnetics", "distributions")}))}
+    runs = {name: chunks_for(p, draw_inputs(p.distributions, p.runs_per_point, p.seed, p.quantities), settings)
+            for name, p in plans.items()}
+    # plain: 100 orbits x 47 attempts x 1 us = 4.7 ms a run, 1 s a chunk; magnetic: x 11.9 x 1.4 x 3.25
+    assert runs["plain"] == pytest.approx(1.0 / 4.7e-3, rel=0.05)
+    # = 3.9 chunks' worth, cut down to whole runs
+    assert runs["magnetic"] == int(runs["plain"] / (11.9 * 1.4 * 3.25)) == 3, runs
