@@ -20,6 +20,7 @@ from ..cost import PLATES_PER_ATTEMPT_COST, TERM_COST, magnetic_load, sweep_chun
 from ..errors import RequestError
 from ..magnetics import core_magnetics
 from ..schemas.inertia import core_inertia
+from .tables import input_name
 
 CHUNK_SLICE_FRACTION = 0.1
 """A chunk is cut to take about this fraction of GG_SWEEP_SLICE_S by the cost estimate: well within
@@ -72,23 +73,26 @@ def sweep_magnetic_load(plan, inputs: np.ndarray) -> tuple | None:
     return speed, len(mag.rods)
 
 
+UNITS = {"moment": "A m^2", "volume": "m^3", "coercivity": "A/m", "remanence": "T", "saturation": "T"}
+"""The units of the magnet and rod columns, as the refusals write them."""
 NEGATIVE_DRAW_SIGMAS = 3.0
 """A normal damper coefficient is refused when its mean is less than this many standard deviations
 above 0: it would then draw a negative coefficient (a run without metrics) in more than 0.13 % of runs."""
 
 
-def _negative_coefficients(d) -> str | None:
-    """Why a damper coefficient distribution (N m s) draws negative values, or None if it does not."""
+def _negative_coefficients(d, unit: str = "N m s") -> str | None:
+    """Why a distribution of a quantity that must be >= 0 (a damper coefficient, N m s; a rod parameter, a
+    magnet magnitude: unit) draws negative values, or None if it does not."""
     if d.kind == "fixed" and d.value < 0:
-        return f"is fixed at {d.value:g} N m s"
+        return f"is fixed at {d.value:g} {unit}"
     if d.kind == "grid" and min(d.values) < 0:
-        return f"has the grid value {min(d.values):g} N m s"
+        return f"has the grid value {min(d.values):g} {unit}"
     if d.kind == "uniform" and d.low < 0:
         share = 1.0 if d.high <= d.low else min(1.0, -d.low / (d.high - d.low))
-        return f"is uniform from {d.low:g} to {d.high:g} N m s, so {share:.3g} of its draws are negative; use low >= 0"
+        return f"is uniform from {d.low:g} to {d.high:g} {unit}, so {share:.3g} of its draws are negative; use low >= 0"
     if d.kind == "normal" and d.mean < NEGATIVE_DRAW_SIGMAS * d.std:
         share = 0.5 * math.erfc(d.mean / (d.std * math.sqrt(2.0))) if d.std > 0 else 1.0
-        return (f"is normal with mean {d.mean:g} and std {d.std:g} N m s, so {share:.3g} of its draws are negative; "
+        return (f"is normal with mean {d.mean:g} and std {d.std:g} {unit}, so {share:.3g} of its draws are negative; "
                 f"use a mean of at least {NEGATIVE_DRAW_SIGMAS:g} std (at most 0.13 % negative draws)")
     return None
 
@@ -96,7 +100,8 @@ def _negative_coefficients(d) -> str | None:
 def check_plan(req, plan) -> None:
     """Refuse at submission (RequestError, 422 naming the field) what would make every run an error,
     as /v1/simulate refuses it: disturbances the compiled simulator has no table for (the IGRF
-    field), and a damper coefficient distribution that draws negative coefficients."""
+    field), and a damper coefficient, rod parameter or magnet magnitude distribution that draws negative values
+    (as NEGATIVE_DRAW_SIGMAS says; a draw no rod can have for other reasons, Br >= Bs, is that run's error)."""
     given = req.distributions.given()
     if "damper_coefficient_n_m_s" in given:
         why = _negative_coefficients(plan.distributions["damper_coefficient"])
@@ -104,6 +109,13 @@ def check_plan(req, plan) -> None:
             raise RequestError(f"the damper's coefficient must be >= 0 N m s (a negative one damps nothing: "
                                f"the run is refused), but the distribution {why}",
                                field="distributions.damper_coefficient_n_m_s")
+    for name, d in plan.distributions.items():
+        if is_magnetic_quantity(name) and (why := _negative_coefficients(d, UNITS[name.rsplit("_", 1)[-1]])):
+            field = input_name(name)
+            where = "magnet_moment_a_m2" if name == MAGNET_MOMENT else \
+                f"rods.{int(name.split('_')[1]) - 1}.{field.split('_', 2)[2]}"
+            raise RequestError(f"{field} must be >= 0 (a negative one is no rod, or no magnet: the run is refused), "
+                               f"but the distribution {why}", field=f"distributions.{where}")
     if plan.disturbances:
         moments = core_inertia(req.inertia_kg_m2).moments_kg_m2
         try:

@@ -109,6 +109,13 @@ def test_a_worst_run_reruns_with_its_drawn_magnet_and_rods(answers):
         "axis": [0, 1, 0], "parameters": "material", "coercivity_a_m": 1.59, "remanence_t": 0.35,
         "saturation_t": 0.73, "length_m": 0.095, "diameter_m": 0.001}]}},
      "distributions.rods[1] varies coercivity_a_m, saturation_t of rod 2, given by material values"),
+    # a distribution that draws negative values, refused as a damper coefficient's is (3 sigma)
+    ({"distributions": {**SWEEP["distributions"], "rods": [{"volume_m3": {"kind": "normal", "std": 5e-6}}]}},
+     "rod_1_volume_m3 must be >= 0 (a negative one is no rod, or no magnet: the run is refused), but the "
+     "distribution is normal with mean 7.5e-06 and std 5e-06 m^3, so 0.0668 of its draws are negative"),
+    ({"distributions": {**SWEEP["distributions"], "magnet_moment_a_m2": {"kind": "uniform", "low": -1, "high": 1}}},
+     "magnet_moment_a_m2 must be >= 0 (a negative one is no rod, or no magnet: the run is refused), but the "
+     "distribution is uniform from -1 to 1 A m^2, so 0.5 of its draws are negative; use low >= 0"),
 ])
 def test_refusals_say_why(answers, change, message):
     _, _, c = answers
@@ -116,3 +123,12 @@ def test_refusals_say_why(answers, change, message):
     r = c.post("/v1/sweeps", json=spec)
     assert r.status_code == 422, r.text
     assert any(message in e["message"] for e in r.json()["errors"]), r.json()
+
+
+def test_a_negative_draw_names_its_field(answers):
+    _, _, c = answers
+    spec = {**SWEEP, "distributions": {**SWEEP["distributions"], "rods": [
+        {}, {"coercivity_a_m": {"kind": "grid", "values": [12, -1]}}]}}
+    r = c.post("/v1/sweeps", json=spec)
+    assert r.status_code == 422, r.text
+    assert [e["field"] for e in r.json()["errors"]] == ["distributions.rods.1.coercivity_a_m"], r.json()
