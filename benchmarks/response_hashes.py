@@ -7,7 +7,9 @@ Run from the repository root, before and after a speed change; the two outputs m
 Covers POST /v1/batch/stability with the 100,000 designs of benchmarks/batch_http.py in every body
 format (JSON, CSV, Arrow, Parquet) answered in JSON, CSV and Arrow (Parquet answers carry a writer
 version and are compared by their table instead), with every column group and with error rows and
-per-row orbits; POST /v1/simulate with benchmarks/simulate_http.py's body in JSON, CSV and Arrow; and the
+per-row orbits; POST /v1/simulate with benchmarks/simulate_http.py's body in JSON, CSV and Arrow, and with
+every extension of the compiled right-hand side (wheel, dampers, disturbances, eccentric orbit; the cases of
+benchmarks/per_step.py, shortened), with their spec examples and the eccentric endpoints' spec examples; and the
 single-design endpoints (/v1/stability, /v1/linear-model, /v1/torque) on every spec example of theirs, on
 designs drawn over the K plane and its boundaries (both models, moments, tensors, wheels, dampers) and on
 refused bodies, one digest of the statuses and bodies per group.
@@ -67,6 +69,42 @@ def digest(content: bytes, media: str) -> str:
 
 
 SINGLE_PATHS = ("/v1/stability", "/v1/linear-model", "/v1/torque")
+MODEL_PATHS = ("/v1/simulate", "/v1/simulate/table", "/v1/eccentric/pitch-libration", "/v1/eccentric/stability-chart",
+               "/v1/eccentric/linear-model")
+"""Endpoints whose spec examples run the compiled integrators (the simulator's and the eccentric pitch's)."""
+
+
+def model_bodies() -> list[tuple[str, str, dict | bytes]]:
+    """(name, path, body) of the runs through every right-hand side of the compiled simulator."""
+    from app.main import create_app
+    from app.settings import Settings
+    from benchmarks.per_step import CASES
+    from tests.doc_examples import spec_examples
+
+    out = []
+    for name, extra in CASES.items():
+        for orbit in ({"altitude_km": 500.0}, {"perigee_altitude_km": 500.0, "eccentricity": 0.01}):
+            if extra and "eccentricity" in orbit:
+                continue  # wheels, dampers and disturbances are simulated on circular orbits only
+            body = {"inertia_kg_m2": [100.0, 200.0, 250.0], "orbit": orbit, "initial": {"alpha_deg": [5.0, 5.0, 5.0]},
+                    "duration": {"orbits": 20}, "samples": 401, **extra}
+            out.append((f"{name}, {'eccentric' if 'eccentricity' in orbit else 'circular'}", "/v1/simulate", body))
+    spec = spec_examples(create_app(Settings(warm_up=False)).openapi())
+    for ex in spec:
+        for r in ex.requests:
+            if r.path in MODEL_PATHS and r.body is not None:
+                out.append((f"spec example {ex.id}", r.path, r.body))
+    return out
+
+
+def model_digests(client) -> list[tuple[str, str]]:
+    """One digest per run of model_bodies (status and body)."""
+    out = []
+    for name, path, body in model_bodies():
+        content = body if isinstance(body, bytes) else orjson.dumps(body)
+        r = client.post(path, content=content, headers={"Content-Type": JSON})
+        out.append((f"{path} {name}", digest(str(r.status_code).encode() + b" " + r.content, JSON)))
+    return out
 
 
 def single_design_bodies(seed: int = 7) -> dict[str, list]:
@@ -171,6 +209,7 @@ def main(argv=None) -> int:
                 r = client.post("/v1/simulate", json=SIMULATE_BODY, headers={"Accept": media})
                 assert r.status_code == 200, r.text[:400]
                 cases.append((f"simulate 100 orbits: {media}", digest(r.content, media)))
+            cases += model_digests(client)
             cases += single_design_digests(client)
     for name, h in cases:
         print(f"{h}  {name}")

@@ -13,14 +13,14 @@ ROOT = Path(__file__).resolve().parent.parent
 
 CORE_MAX_LINES = 600
 SCHEMA_MAX_LINES = 400
-CORE_OVERSIZE = {"core/integrators/kernels.py": 792}
-"""Core files over the limit, at most this long, until they are split."""
+CORE_OVERSIZE: dict[str, int] = {}
+"""Core files over the limit, at most this long, until they are split (the DOP853 tableau is data, not code,
+and is well under it)."""
 ROUTER_TO_ROUTER = {("app/routers/linear_model.py", "eccentric"), ("app/routers/linear_model.py", "stability")}
 """Routers that still import another router (the linear model borrows the stability router's
 field builders and the eccentric router's answer), until those move to core or app/responses."""
-DOP853_LOOPS = {"core/integrators/kernels.py", "core/eccentric/pitch.py"}
-"""Modules that step the DOP853 tableau themselves, until the eccentric right-hand side runs on the
-kernels' loop."""
+DOP853_LOOPS = {"core/integrators/loop.py"}
+"""The one module that steps the DOP853 tableau: every right-hand side runs on its loop."""
 
 
 def _lines(path: Path) -> int:
@@ -78,7 +78,7 @@ def test_the_dop853_loop_is_not_written_again():
             if isinstance(node, ast.ImportFrom) and node.module and node.module.endswith("dop853_tableau"):
                 users.add(_rel(p))
     users.discard("core/integrators/__init__.py")  # re-exports the tableau, steps nothing
-    assert users <= DOP853_LOOPS, f"a new DOP853 loop in {users - DOP853_LOOPS}: use core/integrators/kernels.py"
+    assert users <= DOP853_LOOPS, f"a new DOP853 loop in {users - DOP853_LOOPS}: use core/integrators/loop.py"
     assert DOP853_LOOPS <= users, f"gone, take off DOP853_LOOPS: {DOP853_LOOPS - users}"
 
 

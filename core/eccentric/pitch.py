@@ -41,10 +41,10 @@ for m degrees of freedom (tr A = 2 m e sin nu / k), so the product of the multip
 is exactly 1 (the motion is Hamiltonian). Stable means every multiplier on the unit circle:
 | |lambda| - 1 | <= MULTIPLIER_TOL for all of them.
 
-Compiled kernels (numba, nogil, cache=True; everything compiled lives in this file so numba's cache cannot go
-stale; the DOP853 tableau is core.integrators'). One adaptive DOP853 (scipy's step control and error norm)
-integrates y = [alpha, alpha', X], X rows x m columns of the linearised state (rows 0: none; 2: pitch (d, d');
-6: x = [u, v, d, u', v', d'] of core.eccentric.linear; ROWS_NOMINAL: that state about alpha = 0, forced).
+Compiled kernels (numba, nogil, cache=True). The integrators' one DOP853 loop (core.integrators.loop, its
+KIND_PITCH policy) integrates y = [alpha, alpha', X] with the right-hand side of core.integrators.rhs_pitch, X
+rows x m columns of the linearised state (rows 0: none; 2: pitch (d, d'); 6: x = [u, v, d, u', v', d'] of
+core.eccentric.linear; ROWS_NOMINAL: that state about alpha = 0, forced).
 Python callers: core.eccentric.chart (the Kz x e chart), core.eccentric.librations (every odd libration).
 """
 
@@ -59,12 +59,18 @@ from core._types import ComplexArray, FloatArray, Vector
 from core._validate import finite_float
 from core.body.inertia import k_parameters, principal_moments
 from core.errors import InputError
-from core.integrators.dop853_tableau import E3 as DE3
-from core.integrators.dop853_tableau import E5 as DE5
-from core.integrators.dop853_tableau import N_STAGES
-from core.integrators.dop853_tableau import A as DA
-from core.integrators.dop853_tableau import B as DB
-from core.integrators.dop853_tableau import C as DC
+from core.integrators import _cache
+from core.integrators.loop import STATUS_DONE, integrate_pitch
+from core.integrators.rhs_pitch import (  # noqa: F401  (ROWS_NOMINAL, state_matrix_into: re-exported)
+    P_E,
+    P_KX,
+    P_KY,
+    P_KZ,
+    ROWS_NOMINAL,
+    state_matrix_into,
+)
+
+_cache.register(__file__)  # these kernels link the integrators' code
 
 RTOL = 1e-13
 """Relative and absolute tolerance (rad, rad per rad of nu) of every pitch integration."""
@@ -91,189 +97,32 @@ RESONANCE_KZ = {"sqrt_3kz_one_half": 1.0 / 12.0, "three_kz_one": 1.0 / 3.0, "sqr
 """Kz where the circular orbit's pitch frequency sqrt(3 Kz) (in units of n) is 1/2, 1 or 3/2: the first
 period-doubling tongue (width ~e), the primary resonance (the fold), the next tongue (width ~e^3)."""
 
-P_KZ, P_E, P_KX, P_KY = range(4)
-
-ROWS_NOMINAL = 7
-"""Mode of the linear state about the nominal attitude alpha = 0 of an eccentric orbit: y = [0, 0, x], x' =
-A(nu; 0, 0) x + [0, 0, 0, 0, 0, 2 e sin nu / k] (the forcing of the pitch equation at alpha = 0)."""
-
-STATUS_OK = 0
-STATUS_MAX_STEPS = 1
-STATUS_COLLAPSE = 2
-
-EPS = float(np.finfo(float).eps)
+STATUS_OK = STATUS_DONE
+"""The integration's status when it reached its end (any other: it stopped, core.integrators.loop.STATUS_*)."""
+NO_PLATES = np.zeros((0, 8))
 
 
 # ---------------------------------------------------------------- compiled kernels
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def state_matrix_into(p: FloatArray, nu: float, alpha: float, alpha_p: float, a: FloatArray) -> None:
-    """Write the 6x6 matrix A(nu) of x' = A x, x = [u, v, d, u', v', d'], about (alpha, alpha').
-
-    p = [Kz, e, Kx, Ky]; see the module docstring and core.eccentric.linear for the derivation.
-    """
-    kz, e, kx, ky = p[P_KZ], p[P_E], p[P_KX], p[P_KY]
-    k = 1.0 + e * math.cos(nu)
-    es2 = 2.0 * e * math.sin(nu) / k
-    s, c = math.sin(alpha), math.cos(alpha)
-    w = 1.0 + alpha_p
-    for i in range(6):
-        for j in range(6):
-            a[i, j] = 0.0
-    a[0, 3] = 1.0
-    a[1, 4] = 1.0
-    a[2, 5] = 1.0
-    a[3, 0] = -(kx * k * w * w + 3.0 * kx * s * s) / k
-    a[3, 1] = -3.0 * (kz + kx) * s * c / k
-    a[3, 3] = es2
-    a[3, 4] = (1.0 - kx) * w
-    a[4, 0] = 3.0 * (kz - ky) * s * c / k
-    a[4, 1] = -(ky * k * w * w + 3.0 * ky * c * c) / k
-    a[4, 3] = -(1.0 - ky) * w
-    a[4, 4] = es2
-    a[5, 2] = -3.0 * kz * math.cos(2.0 * alpha) / k
-    a[5, 5] = es2
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _rhs(rows, p, nu, y, dy, a):
-    kz, e = p[P_KZ], p[P_E]
-    k = 1.0 + e * math.cos(nu)
-    es = e * math.sin(nu)
-    al, ap = y[0], y[1]
-    dy[0] = ap
-    dy[1] = (2.0 * es * (ap + 1.0) - 1.5 * kz * math.sin(2.0 * al)) / k
-    if rows == 0:
-        return
-    n = y.shape[0]
-    if rows == 2:
-        m = (n - 2) // 2
-        j10 = -3.0 * kz * math.cos(2.0 * al) / k
-        j11 = 2.0 * es / k
-        for col in range(m):
-            d, dp = y[2 + col], y[2 + m + col]
-            dy[2 + col] = dp
-            dy[2 + m + col] = j10 * d + j11 * dp
-        return
-    m = (n - 2) // 6
-    if rows == ROWS_NOMINAL:  # about alpha = 0 with the eccentric forcing (core.eccentric.linear)
-        dy[0] = 0.0
-        dy[1] = 0.0
-        al, ap = 0.0, 0.0
-    state_matrix_into(p, nu, al, ap, a)
-    for i in range(6):
-        for col in range(m):
-            acc = 0.0
-            for j in range(6):
-                if a[i, j] != 0.0:
-                    acc += a[i, j] * y[2 + j * m + col]
-            dy[2 + i * m + col] = acc
-    if rows == ROWS_NOMINAL:
-        dy[2 + 5 * m] += 2.0 * es / k
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _step(rows, p, t, y, f, h, K, ystage, y_new, a):
-    """One DOP853 step of size h from (t, y) with f = f(t, y); y_new and K[N_STAGES] filled."""
-    n = y.shape[0]
-    for i in range(n):
-        K[0, i] = f[i]
-    for s in range(1, N_STAGES):
-        for i in range(n):
-            acc = 0.0
-            for j in range(s):
-                acc += DA[s, j] * K[j, i]
-            ystage[i] = y[i] + h * acc
-        _rhs(rows, p, t + DC[s] * h, ystage, K[s], a)
-    for i in range(n):
-        acc = 0.0
-        for j in range(N_STAGES):
-            acc += DB[j] * K[j, i]
-        y_new[i] = y[i] + h * acc
-    _rhs(rows, p, t + h, y_new, K[N_STAGES], a)
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _peak_between(p, t, y, h, peak):
-    """Largest |alpha| where alpha' = 0 inside the step (t, t + h): Newton on alpha'(t + x)."""
-    y2 = y[:2].copy()
-    f2 = np.empty(2)
-    K = np.empty((N_STAGES + 1, 2))
-    ys = np.empty(2)
-    yn = np.empty(2)
-    a = np.empty((6, 6))
-    _rhs(0, p, t, y2, f2, a)
-    # first guess: linear interpolation of alpha' across the step
-    x = 0.5 * h
-    for _ in range(8):
-        _step(0, p, t, y2, f2, x, K, ys, yn, a)
-        acc = K[N_STAGES, 1]
-        if acc == 0.0:
-            break
-        dx = -yn[1] / acc
-        x = min(max(x + dx, 0.0), h)
-        if abs(dx) < 1e-15 * max(1.0, abs(t)):
-            break
-    _step(0, p, t, y2, f2, x, K, ys, yn, a)
-    return max(peak, abs(yn[0]))
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
 def integrate(rows: int, p: FloatArray, y: FloatArray, t0: float, t1: float, rtol: float,
               max_steps: int) -> tuple[int, int, float]:
-    """Advance y from nu = t0 to t1 in place (adaptive DOP853); returns (status, steps, peak |alpha|)."""
+    """Advance y from nu = t0 to t1 in place (the integrators' DOP853 loop, KIND_PITCH, atol = rtol); returns
+    (status, step attempts, peak |alpha|). y holds the state reached (the last accepted one if it stopped)."""
+    if not t1 > t0:
+        return STATUS_OK, 0, abs(y[0])
     n = y.shape[0]
-    K = np.empty((N_STAGES + 1, n))
-    ystage = np.empty(n)
-    y_new = np.empty(n)
-    f = np.empty(n)
-    err5 = np.empty(n)
-    err3 = np.empty(n)
-    a = np.empty((6, 6))
-    t = t0
-    _rhs(rows, p, t, y, f, a)
-    peak = abs(y[0])
-    h = min(0.05, t1 - t0)
-    steps = 0
-    while t < t1:
-        if steps >= max_steps:
-            return STATUS_MAX_STEPS, steps, peak
-        remaining = t1 - t
-        if h < 10.0 * EPS * max(abs(t), 1.0) < remaining:
-            return STATUS_COLLAPSE, steps, peak
-        h = min(remaining, h)
-        _step(rows, p, t, y, f, h, K, ystage, y_new, a)
-        steps += 1
-        for i in range(n):
-            acc5 = 0.0
-            acc3 = 0.0
-            for j in range(N_STAGES + 1):
-                acc5 += DE5[j] * K[j, i]
-                acc3 += DE3[j] * K[j, i]
-            err5[i] = acc5
-            err3[i] = acc3
-        e5 = 0.0
-        e3 = 0.0
-        for i in range(n):
-            sc = rtol + max(abs(y[i]), abs(y_new[i])) * rtol
-            e5 += (err5[i] / sc) ** 2
-            e3 += (err3[i] / sc) ** 2
-        err = 0.0 if (e5 == 0.0 and e3 == 0.0) else h * e5 / math.sqrt((e5 + 0.01 * e3) * n)
-        if not math.isfinite(err):
-            err = math.inf
-        if err < 1.0:
-            if y[1] * y_new[1] < 0.0:
-                peak = _peak_between(p, t, y, h, peak)
-            peak = max(peak, abs(y_new[0]))
-            t = t1 if h == remaining else t + h
-            for i in range(n):
-                y[i] = y_new[i]
-                f[i] = K[N_STAGES, i]
-            h *= 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-0.125))
-        else:
-            h *= max(0.2, 0.9 * err ** (-0.125))
-    return STATUS_OK, steps, peak
+    tau = np.array([t0, t1])
+    y_out = np.empty((2, n))
+    peak = np.empty(1)
+    ext = np.array([float(rows)])
+    work = np.empty((6, 6))
+    status, _, _, steps, rejected, _, _ = integrate_pitch(p, y, tau, rtol, rtol, max_steps, math.inf, True, y_out,
+                                                          peak, ext, work, NO_PLATES)
+    for i in range(n):
+        y[i] = y_out[1, i]
+    return status, steps + rejected, peak[0]
 
 
 @njit(cache=True, nogil=True, error_model="numpy")

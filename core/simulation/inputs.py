@@ -12,7 +12,7 @@ import numpy.typing as npt
 from core._validate import finite_array, positive_float
 from core.attitude.frames import a_123, omega_from_euler_rates, quaternion_from_dcm
 from core.errors import DurationError, InputError
-from core.integrators.kernels import N_PARAMS, P_E, P_GG, P_IX, P_IZ, P_KX, P_KY, P_KZ, P_M0, P_SQRT1ME2
+from core.integrators.kernels import N_PARAMS, P_E, P_EULER_X, P_EULER_Y, P_EULER_Z, P_GG, P_IX, P_IZ, P_M0, P_SQRT1ME2
 from core.orbit import Orbit, eccentric_from_true, true_anomaly_rate
 
 FloatArray = npt.NDArray[np.float64]
@@ -108,7 +108,7 @@ def integration_params(moments: npt.ArrayLike, orbit: Orbit, torque: str) -> Flo
     ix, iy, iz = (float(v) for v in np.asarray(moments, dtype=float))
     e = float(orbit.eccentricity)
     p = np.zeros(N_PARAMS)
-    p[P_KX], p[P_KY], p[P_KZ] = (iy - iz) / ix, (iz - ix) / iy, (ix - iy) / iz
+    p[P_EULER_X], p[P_EULER_Y], p[P_EULER_Z] = (iy - iz) / ix, (iz - ix) / iy, (ix - iy) / iz
     p[P_GG] = 3.0 if torque == "gravity_gradient" else 0.0
     p[P_E] = e
     if e > 0.0:

@@ -47,12 +47,12 @@ from core.integrators.kernels import (
     M_SETTLED_TAU,
     N_PARAMS,
     P_E,
+    P_EULER_X,
+    P_EULER_Y,
+    P_EULER_Z,
     P_GG,
     P_IX,
     P_IZ,
-    P_KX,
-    P_KY,
-    P_KZ,
     P_SQRT1ME2,
     history_columns,
     no_extensions,
@@ -454,7 +454,7 @@ def warm_up() -> float:
     """
     start = time.perf_counter()
     params = np.zeros(N_PARAMS)
-    params[P_KX], params[P_KY], params[P_KZ], params[P_GG] = -0.25, 0.75, -0.4, 3.0
+    params[P_EULER_X], params[P_EULER_Y], params[P_EULER_Z], params[P_GG] = -0.25, 0.75, -0.4, 3.0
     params[P_E], params[P_SQRT1ME2] = 0.1, math.sqrt(1.0 - 0.01)
     params[P_IX:P_IZ + 1] = (0.4, 0.8, 1.0)
     y0 = np.array([1.0, 0.0, 0.0, 0.0, 0.01, 0.0, 1.0, 0.0])

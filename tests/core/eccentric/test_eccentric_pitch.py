@@ -328,3 +328,31 @@ def test_invariants_of_any_found_solution(kz, e):
     tol = 1e-12 * max(1.0, size)
     np.testing.assert_allclose(al[::-1], -al, atol=tol)
     assert np.max(np.abs(al)) <= r.amplitude_rad * (1 + 1e-12) + tol
+
+
+PINNED_BRANCH = {
+    (0.5, 0.1): (False, 16262, None, None),
+    (0.9, 0.05): (True, 300, "0x1.ae9b077f89f7bp-5", "-0x1.069d33d7b74bdp+0"),
+    (0.2, 0.02): (True, 204, "-0x1.8facc9b579c58p-4", "-0x1.03b8ee3f41e95p+0"),
+    (0.6, 0.02): (True, 168, "0x1.8fe2eafc59ae1p-5", "-0x1.015592db189c3p+0"),
+}
+"""(found, step attempts, alpha'(0), monodromy[0, 0]) as float.hex, three-axis (Kx, Ky) = (0.3, 0.4), computed
+by the eccentric module's own DOP853 loop before it ran on core.integrators.loop: the shared loop's KIND_PITCH
+policy must reproduce every step, so the figures are equal to the last bit (no tolerance)."""
+PINNED_SOLUTION = ["0x0.0p+0", "0x1.e9a7fa4d30bd2p-3", "-0x1.577cbc13de827p-2", "0x1.ff48402490818p-3",
+                   "0x1.8d18a0780c912p-3"]
+"""alpha(nu) of pitch_solution(0.5, 0.1, 0.05, nu = 0, 2.5, ..., 10), by the same former loop."""
+
+
+@pytest.mark.parametrize(("kz", "e"), sorted(PINNED_BRANCH))
+def test_the_shared_loop_takes_the_former_loops_steps(kz, e):
+    found, steps, s0, m00 = PINNED_BRANCH[(kz, e)]
+    r = ep.periodic_pitch(kz, e, (0.3, 0.4))
+    assert (r.found, r.integrator_steps) == (found, steps)
+    if found:
+        assert (float(r.alpha_dot0).hex(), float(r.monodromy[0, 0]).hex()) == (s0, m00)
+
+
+def test_the_shared_loop_gives_the_former_pitch_solution():
+    alpha, _ = ep.pitch_solution(0.5, 0.1, 0.05, np.linspace(0.0, 10.0, 5))
+    assert [float(a).hex() for a in alpha] == PINNED_SOLUTION
