@@ -111,6 +111,7 @@ from core.integrators.rhs import (
     c_and_o,
     no_extensions,
     rhs,
+    rhs_disturbed,
     rhs_full,
     rhs_gyrostat,
     rhs_kind,
@@ -126,5 +127,5 @@ __all__ = ["EPS", "ERROR_EXPONENT", "I_Z", "KINDS", "KIND_FULL", "KIND_GYROSTAT"
     "T_HARMONIC", "T_KIND", "T_SIN", "X_DISTURBED", "X_DX", "X_DY", "X_DZ", "X_HX", "X_HY", "X_HZ", "X_IMAX",
     "X_INV_IX", "X_INV_IY", "X_INV_IZ", "X_ON", "X_SPHERE", "X_SPHERE_AT", "X_SPHERE_C", "X_SPHERE_J",
     "X_SPHERE_RATE", "_INTEGRATORS", "c_and_o", "history_columns", "integrate", "integrate_full",
-    "integrate_gyrostat", "integrate_pitch", "integrate_plain", "jacobi_over_n2", "no_extensions", "rhs", "rhs_full",
-    "rhs_gyrostat", "rhs_kind", "rhs_of", "update_metrics"]
+    "integrate_gyrostat", "integrate_pitch", "integrate_plain", "jacobi_over_n2", "no_extensions", "rhs",
+    "rhs_disturbed", "rhs_full", "rhs_gyrostat", "rhs_kind", "rhs_of", "update_metrics"]

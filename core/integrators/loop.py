@@ -25,7 +25,7 @@ from numba import njit
 from core.integrators.clock import CHECK_MASK, monotonic_s
 from core.integrators.dop853_tableau import E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED, A, B, C, D
 from core.integrators.metrics import update_metrics
-from core.integrators.rhs import KIND_GYROSTAT, KIND_PLAIN, KINDS, _extensions, rhs, rhs_full, rhs_gyrostat, rhs_kind
+from core.integrators.rhs import KIND_GYROSTAT, KIND_PLAIN, KINDS, rhs, rhs_disturbed, rhs_gyrostat, rhs_kind
 from core.integrators.rhs_pitch import pitch_rhs
 
 KIND_PITCH = 3
@@ -63,8 +63,8 @@ def rhs_of(kind, tau, y, params, ext, terms, plates, dy):
         rhs_gyrostat(tau, y, params, ext, dy)
     elif kind == KIND_PITCH:
         pitch_rhs(int(ext[0]), params, tau, y, dy, terms)
-    else:
-        rhs_full(tau, y, params, ext, terms, plates, dy)
+    else:  # KIND_FULL: rhs_full of a run with disturbances (rhs_kind)
+        rhs_disturbed(tau, y, params, ext, terms, plates, dy)
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
@@ -299,9 +299,8 @@ def _specialised_integrator(kind):
                         rhs_gyrostat(t + C[s] * h, ystage, params, ext, K[s])
                     elif kind == KIND_PITCH:
                         pitch_rhs(rows, params, t + C[s] * h, ystage, K[s], terms)
-                    else:  # rhs_full with ext[X_ON] set (rhs_kind), its extensions inlined: ~10% faster
-                        rhs(t + C[s] * h, ystage, params, K[s])
-                        _extensions(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
+                    else:
+                        rhs_disturbed(t + C[s] * h, ystage, params, ext, terms, plates, K[s])
                 _combine(B, K, N_STAGES, y_new)
                 for i in range(n):
                     y_new[i] = y[i] + h * y_new[i]
@@ -312,8 +311,7 @@ def _specialised_integrator(kind):
                 elif kind == KIND_PITCH:
                     pitch_rhs(rows, params, t_end, y_new, K[N_STAGES], terms)
                 else:
-                    rhs(t_end, y_new, params, K[N_STAGES])
-                    _extensions(t_end, y_new, params, ext, terms, plates, K[N_STAGES])
+                    rhs_disturbed(t_end, y_new, params, ext, terms, plates, K[N_STAGES])
                 nfev += N_STAGES
                 # scipy DOP853._estimate_error_norm: h |e5|^2 / sqrt((|e5|^2 + 0.01 |e3|^2) n)
                 _combine(E5, K, N_STAGES + 1, err5)

@@ -32,9 +32,14 @@ right-hand side of its own, a KIND_* (rhs_kind, rhs_of and the stage calls of co
 """
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
+
+NO_REFCOUNTS: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy", "_nrt": False}
+"""numba options of a kernel compiled without reference counting (numba's _nrt flag): for functions that
+allocate nothing and whose loops over array arguments keep count updates numba's pruning cannot remove."""
 
 # ---------------------------------------------------------------- the rigid body
 
@@ -171,9 +176,12 @@ def _disturbance_torque(tau, q0, q1, q2, q3, inv, c1, c2, c3, o1, o2, o3, terms,
     b2 = (q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3) * inv
     b3 = 2.0 * (q2 * q3 - q0 * q1) * inv
     t1, t2, t3 = 0.0, 0.0, 0.0
+    ph_done, ca, sa = 0.0, 1.0, 0.0  # cos 0 = 1 and sin 0 = 0 exactly: constants (k = 0) need no call
     for r in range(terms.shape[0]):
         ph = terms[r, T_HARMONIC] * tau
-        ca, sa = math.cos(ph), math.sin(ph)
+        if ph != ph_done:  # rows of one harmonic (a dipole field's) share its cosine and sine
+            ca, sa = math.cos(ph), math.sin(ph)
+            ph_done = ph
         v1 = ca * terms[r, T_COS] + sa * terms[r, T_SIN]
         v2 = ca * terms[r, T_COS + 1] + sa * terms[r, T_SIN + 1]
         v3 = ca * terms[r, T_COS + 2] + sa * terms[r, T_SIN + 2]
@@ -255,6 +263,21 @@ def rhs_gyrostat(tau, y, params, ext, dy):
     a1, a2, a3, w1, w2, w3, rho, _, _, _, _, o1, o2, o3 = _rigid(tau, y, params, dy)
     t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
     _body_rates(a1, a2, a3, t1, t2, t3, y, ext, dy)
+
+
+@njit(**NO_REFCOUNTS)
+def rhs_disturbed(tau, y, params, ext, terms, plates, dy):
+    """dy/dtau with disturbance torques and the wheel and dampers ext gives (KIND_FULL: ext[X_ON] and
+    ext[X_DISTURBED] set): rhs_full's arithmetic in rhs_gyrostat's shape, c, o, 1 / q.q and rho computed once
+    (rhs_full computes them twice, to the same values).
+
+    Compiled without numba's reference counting (_nrt=False: it allocates nothing): the table loops kept
+    increments and decrements of the array arguments' counts that its pruning could not remove, about a
+    tenth of a disturbed step (benchmarks/RESULTS.md, per-step cost)."""
+    a1, a2, a3, w1, w2, w3, rho, inv, c1, c2, c3, o1, o2, o3 = _rigid(tau, y, params, dy)
+    t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
+    d1, d2, d3 = _disturbance_torque(tau, y[0], y[1], y[2], y[3], inv, c1, c2, c3, o1, o2, o3, terms, plates)
+    _body_rates(a1, a2, a3, t1 + d1, t2 + d2, t3 + d3, y, ext, dy)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
