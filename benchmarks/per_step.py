@@ -9,7 +9,9 @@ again), and each case keeps its best of --rounds: a shared machine's load then f
 alike. Per step = the request's wall time / the answer's diagnostics.steps (accepted steps).
 "In process": the same request prepared once by app.simulation.prepare, then only app.simulation.run
 (the core simulate_nonlinear call) timed, the same way. Printed: each case's us/step, its ratio to the
-plain rigid body of the same run, the goal and whether it is met.
+plain rigid body of the same run, the goal and whether it is met; then the ratio per step attempt (accepted or
+rejected), which takes out the rejections a model's problem causes (the aerodynamic box's |n.v| has a kink
+where a face turns edge-on to the flow, and the step-size control rejects steps across it).
 """
 
 import argparse
@@ -58,8 +60,9 @@ def body(name: str) -> dict:
     return {**BASE, **CASES[name]}
 
 
-def http_costs(rounds: int) -> dict[str, tuple[float, int]]:
-    """Best wall time per accepted step (us) and the steps, per case, over HTTP (a fresh server)."""
+def http_costs(rounds: int) -> dict[str, tuple[float, int, int]]:
+    """Best wall time per accepted step (us), the steps and the rejected steps, per case, over HTTP (a fresh
+    server)."""
     best = {name: math.inf for name in CASES}
     steps = {}
     with running_server() as (url, _, _), httpx.Client(base_url=url, timeout=600.0) as client:
@@ -71,12 +74,13 @@ def http_costs(rounds: int) -> dict[str, tuple[float, int]]:
                 r = client.post("/v1/simulate", json=body(name))
                 wall = time.perf_counter() - start
                 assert r.status_code == 200, r.text[:400]
-                steps[name] = r.json()["diagnostics"]["steps"]
+                d = r.json()["diagnostics"]
+                steps[name] = (d["steps"], d["rejected_steps"])
                 best[name] = min(best[name], wall)
-    return {name: (best[name] / steps[name] * 1e6, steps[name]) for name in CASES}
+    return {name: (best[name] / steps[name][0] * 1e6, *steps[name]) for name in CASES}
 
 
-def in_process_costs(rounds: int) -> dict[str, tuple[float, int]]:
+def in_process_costs(rounds: int) -> dict[str, tuple[float, int, int]]:
     """The same per step, the core call alone (app.simulation.run on inputs prepared once)."""
     from app.schemas.simulate import SimulateRequest
     from app.settings import Settings
@@ -94,21 +98,27 @@ def in_process_costs(rounds: int) -> dict[str, tuple[float, int]]:
             start = time.perf_counter()
             h = run(inputs[name], "nonlinear")
             best[name] = min(best[name], time.perf_counter() - start)
-            steps[name] = h.diagnostics["steps"]
-    return {name: (best[name] / steps[name] * 1e6, steps[name]) for name in CASES}
+            steps[name] = (h.diagnostics["steps"], h.diagnostics["rejected_steps"])
+    return {name: (best[name] / steps[name][0] * 1e6, *steps[name]) for name in CASES}
 
 
-def report(title: str, costs: dict[str, tuple[float, int]]) -> bool:
-    base = costs[PLAIN][0]
+def report(title: str, costs: dict[str, tuple[float, int, int]]) -> bool:
+    """Print each case's cost per accepted step against the goals, and per step attempt (accepted or
+    rejected: the same per-step cost with the problem's rejections taken out)."""
+    base, base_steps, base_rejected = costs[PLAIN]
+    base_attempt = base * base_steps / (base_steps + base_rejected)
     print(title)
-    print(f"  {'case':34s} {'us/step':>8s} {'ratio':>6s} {'goal':>6s}  {'':7s} steps")
+    print(f"  {'case':34s} {'us/step':>8s} {'ratio':>6s} {'goal':>6s}  {'':7s} {'steps':>6s} {'rejected':>8s} "
+          f"{'per attempt':>11s}")
     ok = True
-    for name, (us, n) in costs.items():
+    for name, (us, n, rejected) in costs.items():
         ratio = us / base
         goal = GOALS.get(name)
         verdict = "" if goal is None else ("met" if ratio <= goal else "NOT MET")
         ok &= goal is None or ratio <= goal
-        print(f"  {name:34s} {us:8.3f} {ratio:6.2f} {'' if goal is None else f'<= {goal:g}':>6s}  {verdict:7s} {n}")
+        attempt = us * n / (n + rejected) / base_attempt
+        print(f"  {name:34s} {us:8.3f} {ratio:6.2f} {'' if goal is None else f'<= {goal:g}':>6s}  {verdict:7s} "
+              f"{n:6d} {rejected:8d} {attempt:10.2f}x")
     return ok
 
 

@@ -1,9 +1,11 @@
 """Benchmark of sweep execution: runs per second on 1 and 2 workers, local pool and Dask.
 
-Run from the repository root:  .venv/bin/python benchmarks/sweep.py [--runs 4000] [--skip-dask]
+Run from the repository root:  .venv/bin/python benchmarks/sweep.py [--runs 4000] [--skip-dask] [--damped]
 Problem: the tip-off sweep of the README: (100, 200, 250) kg m^2 with 5 kg m^2 scatter on each
 moment, tip-off rates of 5e-5 rad/s (1 sigma) per axis, 500 km circular orbit, 10 orbits per run,
-1001 samples, metrics only. Inputs are drawn once (seed 1) and every backend runs the same chunks.
+1001 samples, metrics only; --damped adds a rate damper of 0.01 N m s per axis (every run on the
+gyrostat right-hand side, with the Jacobi-integral damping metrics). Inputs are drawn once (seed 1) and
+every backend runs the same chunks.
 
 For each backend and worker count: the start-up (pool or cluster plus the first chunk, which
 loads the compiled integrator in each worker), then the warm time of the whole sweep through
@@ -35,17 +37,27 @@ from core.simulation.batch import available_workers  # noqa: E402
 from core.sweep.inputs import draw_inputs  # noqa: E402
 from core.sweep.runs import run_chunk  # noqa: E402
 
+DAMPER = {"kind": "rate", "coefficients_n_m_s": [0.01, 0.01, 0.01]}
+"""The damper of --damped (N m s per axis)."""
 
-def plan_and_inputs(runs):
-    spec = {**SWEEP_EXAMPLES["tip_off"]["value"], "runs": runs}
+
+def plan_and_inputs(runs, damped=False):
+    spec = {**SWEEP_EXAMPLES["tip_off"]["value"], "runs": runs, **({"damper": DAMPER} if damped else {})}
     plan = SweepRequest.model_validate(spec).plan(Settings(max_sweep_runs=10**7))
     return spec, plan, draw_inputs(plan.distributions, plan.runs_per_point, plan.seed, plan.quantities)
+
+
+def _design(plan):
+    """The payload keys of a damped plan, as app.sweeps.runner sends them (none for a plain one)."""
+    if not plan.gyrostat:
+        return {}
+    return {"gyrostat": plan.gyrostat, "damper": plan.damper, "disturbances": plan.disturbances}
 
 
 def tasks_for(plan, x, chunk):
     common = {"orbit": plan.orbit, "duration_s": plan.duration_s, "samples": plan.samples,
               "threshold_rad": plan.threshold_rad, "layout": plan.layout, "rtol": plan.rtol,
-              "max_rate_rad_s": plan.max_rate_rad_s}
+              "max_rate_rad_s": plan.max_rate_rad_s, **_design(plan)}
     return [(i, {**common, "idx": i, "inputs": x[s:s + chunk]}) for i, s in enumerate(range(0, len(x), chunk))]
 
 
@@ -53,7 +65,7 @@ def tiny_tasks(plan, x, count):
     """count one-run chunks of a hundredth of an orbit: their time is almost all dispatch."""
     common = {"orbit": plan.orbit, "duration_s": plan.orbit.period_s / 100, "samples": 3,
               "threshold_rad": plan.threshold_rad, "layout": plan.layout, "rtol": plan.rtol,
-              "max_rate_rad_s": plan.max_rate_rad_s}
+              "max_rate_rad_s": plan.max_rate_rad_s, **_design(plan)}
     return [(i, {**common, "idx": i, "inputs": x[i:i + 1]}) for i in range(count)]
 
 
@@ -74,16 +86,19 @@ def main(argv=None):
     ap.add_argument("--chunk-runs", type=int, default=Settings().sweep_chunk_runs)
     ap.add_argument("--repeat", type=int, default=2)
     ap.add_argument("--skip-dask", action="store_true")
+    ap.add_argument("--damped", action="store_true", help="every run with a rate damper (DAMPER)")
     args = ap.parse_args(argv)
 
     load0 = os.getloadavg()[0]
-    spec, plan, x = plan_and_inputs(args.runs)
+    spec, plan, x = plan_and_inputs(args.runs, args.damped)
+    design = {"layout": plan.layout, **{k: v for k, v in _design(plan).items() if k != "disturbances"}}
     n = len(x)
-    print(f"{n} runs of {plan.duration_s / plan.orbit.period_s:g} orbits, {plan.samples} samples; "
+    print(f"{n} {'damped ' if args.damped else ''}runs of {plan.duration_s / plan.orbit.period_s:g} orbits, "
+          f"{plan.samples} samples; "
           f"chunks of {args.chunk_runs}; {available_workers()} CPUs available")
-    run_chunk(x[:4], plan.orbit, plan.duration_s, plan.samples, plan.threshold_rad)  # compile / load
+    run_chunk(x[:4], plan.orbit, plan.duration_s, plan.samples, plan.threshold_rad, **design)  # compile / load
     t0 = time.perf_counter()
-    run_chunk(x, plan.orbit, plan.duration_s, plan.samples, plan.threshold_rad)
+    run_chunk(x, plan.orbit, plan.duration_s, plan.samples, plan.threshold_rad, **design)
     pure = (time.perf_counter() - t0) / n
     print(f"pure run_chunk in this process: {pure * 1e3:.3f} ms per run ({1 / pure:.0f} runs/s)")
 
@@ -103,7 +118,7 @@ def main(argv=None):
     for name, make in makers:
         for workers in (1, 2):
             t0 = time.perf_counter()
-            run_chunk(x[:500], plan.orbit, plan.duration_s, plan.samples, plan.threshold_rad)
+            run_chunk(x[:500], plan.orbit, plan.duration_s, plan.samples, plan.threshold_rad, **design)
             pure = min(pure, (time.perf_counter() - t0) / 500)  # the least-disturbed measurement
             t0 = time.perf_counter()
             backend, cluster = make(workers)

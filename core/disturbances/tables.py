@@ -1,6 +1,6 @@
 """core.disturbances.models models, a wheel and a damper as the arrays the compiled kernel evaluates.
 
-The compiled right-hand side (core.integrators.kernels, section 1b) cannot call the models'
+The compiled right-hand side (core.integrators.rhs, its extensions) cannot call the models'
 numpy ``torque_body``; this module turns each model into rows of two tables, in the kernel's
 units (torques over n^2, momenta over n, so in kg m^2):
 
@@ -142,7 +142,7 @@ class Extensions:
 
     Attributes
     ----------
-    ext, terms, plates : float arrays  Kernel inputs (core.integrators.kernels section 1b).
+    ext, terms, plates : float arrays  Kernel inputs (core.integrators.rhs, its extensions).
     wheel_n_m_s : (3,) array  Wheel momentum (N m s), zeros for none.
     damper : RateDamper, SphericalDamper or None.
     disturbed : bool  Any disturbance torque.

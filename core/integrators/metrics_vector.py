@@ -1,6 +1,6 @@
 """The running-metrics vector the compiled integrator fills in metrics mode (no compiled code here).
 
-Layout M_* and its meaning: core.integrators.kernels, section 3 (update_metrics folds each sample
+Layout M_* and its meaning: core.integrators.metrics (update_metrics folds each sample
 into it). Kept apart from the kernels because it is plain numpy, built once per run.
 """
 

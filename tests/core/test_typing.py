@@ -5,10 +5,8 @@ from pathlib import Path
 
 CORE = Path(__file__).resolve().parents[2] / "core"
 
-NOT_ANNOTATED = {
-    "integrators/kernels.py": ("numba compiles these from the argument types at call time; annotations would not "
-                               "be used"),
-}
+_NUMBA = "numba compiles these from the argument types at call time; annotations would not be used"
+NOT_ANNOTATED = {f"integrators/{name}.py": _NUMBA for name in ("rhs", "rhs_pitch", "loop", "metrics")}
 
 
 def _public_functions(tree):
