@@ -1,6 +1,6 @@
 """Per-step cost of each model of the nonlinear simulator against the plain rigid body, over HTTP and in process.
 
-Run from the repository root:  .venv/bin/python benchmarks/per_step.py [--rounds 5] [--no-http]
+Run from the repository root:  .venv/bin/python benchmarks/per_step.py [--rounds 5] [--no-http] [--cpu]
 
 Each case is POST /v1/simulate with inertia (100, 200, 250) kg m^2, 500 km circular, 5 deg initial angles,
 1000 orbits, 11 samples, rtol 1e-10, so integration dominates the answer. A request runs alone (the
@@ -80,8 +80,9 @@ def http_costs(rounds: int) -> dict[str, tuple[float, int, int]]:
     return {name: (best[name] / steps[name][0] * 1e6, *steps[name]) for name in CASES}
 
 
-def in_process_costs(rounds: int) -> dict[str, tuple[float, int, int]]:
-    """The same per step, the core call alone (app.simulation.run on inputs prepared once)."""
+def in_process_costs(rounds: int, clock=time.perf_counter) -> dict[str, tuple[float, int, int]]:
+    """The same per step, the core call alone (app.simulation.run on inputs prepared once), timed by clock
+    (time.thread_time: the CPU time of this thread, which a loaded machine's preemption does not inflate)."""
     from app.schemas.simulate import SimulateRequest
     from app.settings import Settings
     from app.simulation import prepare, run
@@ -95,9 +96,9 @@ def in_process_costs(rounds: int) -> dict[str, tuple[float, int, int]]:
         run(inputs[name], "nonlinear")
     for _ in range(rounds):
         for name in CASES:
-            start = time.perf_counter()
+            start = clock()
             h = run(inputs[name], "nonlinear")
-            best[name] = min(best[name], time.perf_counter() - start)
+            best[name] = min(best[name], clock() - start)
             steps[name] = (h.diagnostics["steps"], h.diagnostics["rejected_steps"])
     return {name: (best[name] / steps[name][0] * 1e6, *steps[name]) for name in CASES}
 
@@ -127,6 +128,7 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=5, help="alternated rounds; each case keeps its best")
     ap.add_argument("--no-http", action="store_true", help="in process only")
     ap.add_argument("--no-process", action="store_true", help="over HTTP only")
+    ap.add_argument("--cpu", action="store_true", help="in process, also by the thread's CPU time")
     args = ap.parse_args(argv)
     print(f"1000 orbits, 11 samples, rtol 1e-10, best of {args.rounds} alternated rounds; "
           f"load average {os.getloadavg()[0]:.2f} at the start")
@@ -136,6 +138,9 @@ def main(argv=None) -> int:
                      http_costs(args.rounds))
     if not args.no_process:
         ok &= report("in process (app.simulation.run, the core call alone):", in_process_costs(args.rounds))
+        if args.cpu:
+            ok &= report("in process, CPU time of the thread (time.thread_time):",
+                         in_process_costs(args.rounds, time.thread_time))
     print(f"load average {os.getloadavg()[0]:.2f} at the end")
     return 0 if ok else 1
 
