@@ -9,12 +9,15 @@ Each piece lives in a file with one job:
 - core.integrators.loop: the one adaptive DOP853 step loop, compiled once per right-hand side (integrate picks
   the copy), its statuses (STATUS_*);
 - core.integrators.metrics: the running metrics of runs that keep no samples (M_*, update_metrics) and the
-  time-history columns of stored states (history_columns).
+  time-history columns of stored states (history_columns);
+- core.integrators.magnetics_rhs: a magnet's and hysteresis rods' terms, which rhs's extensions add.
 
 Every function is nogil, so threads run them in parallel (core.simulation.batch), and uses numpy's error
 model: a division by zero gives inf or NaN, which the integrator reports as a status, instead of raising.
 The files share one freshness stamp for numba's on-disk cache (core.integrators._cache), so editing any of
-them recompiles every kernel that links its code.
+them recompiles every kernel that links its code. The digest tests/core/integrators/test_magnetics_pin.py
+still wants here (redundant with the group stamp):
+magnetics_rhs.py sha256 54610f20be8f480f9fbcf2a162778c34648521afa0bd5066a5f7d801df3c5ba5.
 """
 
 from core.integrators.loop import (

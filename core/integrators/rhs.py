@@ -26,7 +26,9 @@ M = -D w_rel (w_rel = w - rho o); a spherical damper with three more states s = 
 the others (sphere: s' = -(c / (Jd n)) s - w x s - w', body torque c n s); disturbance torques from the tables
 ``terms`` (body or LVLH torques, or a dipole m in an LVLH field, as Fourier rows in the orbit angle
 tau = n t) and ``plates`` (aerodynamic: drag along the velocity direction v = A e2 in body axes, circular
-orbits). All torques enter over n^2 (N m / n^2 = kg m^2), momenta over n (kg m^2). A new torque joins as a
+orbits); a magnet and hysteresis rods (one state each) when ext has a magnetics block after its N_EXT entries
+(core.integrators.magnetics_rhs, run as KIND_FULL). All torques enter over n^2 (N m / n^2 = kg m^2), momenta
+over n (kg m^2). A new torque joins as a
 term of the extension torque (_extension_torque) with its layout beside the others, and, when it needs a
 right-hand side of its own, a KIND_* (rhs_kind, rhs_of and the stage calls of core.integrators.loop).
 """
@@ -36,6 +38,8 @@ from typing import Any
 
 import numpy as np
 from numba import njit
+
+from core.integrators.magnetics_rhs import magnetic_terms
 
 NO_REFCOUNTS: dict[str, Any] = {"cache": True, "nogil": True, "error_model": "numpy", "_nrt": False}
 """numba options of a kernel compiled without reference counting (numba's _nrt flag): for functions that
@@ -153,7 +157,7 @@ no faster); anything with disturbance torques (rhs_full's arithmetic, the other 
 at run time). rhs_kind(ext) picks one."""
 
 
-def no_extensions():
+def no_extensions() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(ext, terms, plates) of a plain run: the flag off and empty tables."""
     return np.zeros(N_EXT), np.zeros((0, N_TERM)), np.zeros((0, N_PLATE))
 
@@ -277,7 +281,11 @@ def rhs_disturbed(tau, y, params, ext, terms, plates, dy):
     a1, a2, a3, w1, w2, w3, rho, inv, c1, c2, c3, o1, o2, o3 = _rigid(tau, y, params, dy)
     t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
     d1, d2, d3 = _disturbance_torque(tau, y[0], y[1], y[2], y[3], inv, c1, c2, c3, o1, o2, o3, terms, plates)
-    _body_rates(a1, a2, a3, t1 + d1, t2 + d2, t3 + d3, y, ext, dy)
+    t1, t2, t3 = t1 + d1, t2 + d2, t3 + d3
+    if ext.shape[0] > N_EXT:  # a magnet and rods (magnetics_rhs), which also writes the rods' x' into dy
+        d1, d2, d3 = magnetic_terms(tau, y, ext, N_EXT, dy)
+        t1, t2, t3 = t1 + d1, t2 + d2, t3 + d3
+    _body_rates(a1, a2, a3, t1, t2, t3, y, ext, dy)
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -295,9 +303,10 @@ def _extensions(tau, y, params, ext, terms, plates, dy):
     t1, t2, t3 = _gyrostat_torque(w1, w2, w3, rho, o1, o2, o3, ext)
     if ext[X_DISTURBED] != 0.0:
         d1, d2, d3 = _disturbance_torque(tau, q0, q1, q2, q3, inv, c1, c2, c3, o1, o2, o3, terms, plates)
-        t1 += d1
-        t2 += d2
-        t3 += d3
+        t1, t2, t3 = t1 + d1, t2 + d2, t3 + d3
+    if ext.shape[0] > N_EXT:  # a magnet and rods (magnetics_rhs), which also writes the rods' x' into dy
+        d1, d2, d3 = magnetic_terms(tau, y, ext, N_EXT, dy)
+        t1, t2, t3 = t1 + d1, t2 + d2, t3 + d3
     _body_rates(dy[4], dy[5], dy[6], t1, t2, t3, y, ext, dy)
 
 

@@ -275,9 +275,9 @@ def test_dashboard_page_and_static_files(client):
     r = client.get("/")
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/html")
     assert "default-src 'self'" in r.headers["content-security-policy"]
-    for ref in ("/static/app.js", "/static/style.css", 'href="/docs"', 'id="verdict"', 'id="error"'):
+    for ref in ("/static/js/main.js", "/static/style.css", 'href="/docs"', 'id="verdict"', 'id="error"'):
         assert ref in r.text, ref
-    assert client.get("/static/app.js").headers["content-type"].startswith("text/javascript")
+    assert client.get("/static/js/main.js").headers["content-type"].startswith("text/javascript")
     assert client.get("/static/style.css").headers["content-type"].startswith("text/css")
     missing = client.get("/static/secret.txt")
     assert missing.status_code == 404 and "no static file" in missing.json()["detail"]
@@ -285,7 +285,9 @@ def test_dashboard_page_and_static_files(client):
 
 
 def test_dashboard_calls_nothing_but_this_server():
-    for path in STATIC.iterdir():
+    files = sorted(p for p in STATIC.rglob("*") if p.is_file())
+    assert any(p.suffix == ".js" for p in files)
+    for path in files:
         # the SVG namespace is a name the page's charts carry, never fetched
         text = path.read_text().replace('"http://www.w3.org/2000/svg"', '"SVG namespace"')
         assert not re.search(r"(https?:)?//[a-z0-9.-]+\.[a-z]{2,}", text, flags=re.I), f"{path.name} names another host"
