@@ -1,6 +1,6 @@
 """Per-step cost of each model of the nonlinear simulator against the plain rigid body, over HTTP and in process.
 
-Run from the repository root:  .venv/bin/python benchmarks/per_step.py [--rounds 5] [--no-http] [--cpu]
+Run from the repository root:  .venv/bin/python benchmarks/per_step.py [--rounds 5] [--no-http] [--cpu] [--magnetics]
 
 Each case is POST /v1/simulate with inertia (100, 200, 250) kg m^2, 500 km circular, 5 deg initial angles,
 1000 orbits, 11 samples, rtol 1e-10, so integration dominates the answer. A request runs alone (the
@@ -103,6 +103,38 @@ def in_process_costs(rounds: int, clock=time.perf_counter) -> dict[str, tuple[fl
     return {name: (best[name] / steps[name][0] * 1e6, *steps[name]) for name in CASES}
 
 
+def magnetics_costs(rounds: int) -> dict[str, tuple[float, int, int]]:
+    """Per step (thread CPU time) of the magnetic models against the same body without them, in process: a 3U
+    CubeSat (0.035, 0.034, 0.0072) kg m^2 at 600 km, 55 deg inclination, 100 orbits, 11 samples, rtol 1e-10;
+    a 0.05 A m^2 magnet along z in the tilted dipole field, then with two hysteresis rods (x and y), then the
+    same in the IGRF field (tabulated along the orbit)."""
+    import numpy as np
+
+    from core.magnetics import hysteresis_rod, magnetic_field, magnetics
+    from core.orbit import circular_orbit
+    from core.simulation.nonlinear import simulate_nonlinear
+
+    orbit = circular_orbit(altitude_m=600e3)
+    body, alpha0 = np.array([0.035, 0.034, 0.0072]), np.radians([10.0, 5.0, 20.0])
+    t = np.linspace(0.0, 100 * orbit.period_s, 11)
+    dipole = magnetic_field("tilted_dipole", inclination_rad=np.radians(55.0), raan_rad=0.4, arg_latitude0_rad=0.3)
+    igrf = magnetic_field("igrf", inclination_rad=np.radians(55.0), raan_rad=0.4, epoch="2012-09-13T00:00")
+    rods = [hysteresis_rod([1.0, 0.0, 0.0], 7.5e-8, 12.0, 0.004, 0.027),
+            hysteresis_rod([0.0, 1.0, 0.0], 7.5e-8, 12.0, 0.004, 0.027)]
+    cases = {PLAIN: {}, "magnet, dipole field": {"magnetics": magnetics(dipole, [0, 0, 0.05])},
+             "magnet + 2 rods, dipole field": {"magnetics": magnetics(dipole, [0, 0, 0.05], rods)},
+             "magnet + 2 rods, IGRF field": {"magnetics": magnetics(igrf, [0, 0, 0.05], rods)}}
+    best = {name: math.inf for name in cases}
+    steps = {}
+    for _ in range(rounds):
+        for name, kw in cases.items():
+            start = time.thread_time()
+            h = simulate_nonlinear(body, orbit, alpha0, [1e-3, 0.0, 0.0], t, rtol=1e-10, **kw)
+            best[name] = min(best[name], time.thread_time() - start)
+            steps[name] = (h.diagnostics["steps"], h.diagnostics["rejected_steps"])
+    return {name: (best[name] / steps[name][0] * 1e6, *steps[name]) for name in cases}
+
+
 def report(title: str, costs: dict[str, tuple[float, int, int]]) -> bool:
     """Print each case's cost per accepted step against the goals, and per step attempt (accepted or
     rejected: the same per-step cost with the problem's rejections taken out)."""
@@ -129,10 +161,14 @@ def main(argv=None) -> int:
     ap.add_argument("--no-http", action="store_true", help="in process only")
     ap.add_argument("--no-process", action="store_true", help="over HTTP only")
     ap.add_argument("--cpu", action="store_true", help="in process, also by the thread's CPU time")
+    ap.add_argument("--magnetics", action="store_true", help="only the magnetic models, in process (CPU time)")
     args = ap.parse_args(argv)
-    print(f"1000 orbits, 11 samples, rtol 1e-10, best of {args.rounds} alternated rounds; "
-          f"load average {os.getloadavg()[0]:.2f} at the start")
+    print(f"{100 if args.magnetics else 1000} orbits, 11 samples, rtol 1e-10, best of {args.rounds} alternated "
+          f"rounds; load average {os.getloadavg()[0]:.2f} at the start")
     ok = True
+    if args.magnetics:
+        report("magnetic models, in process (CPU time of the thread; no goals):", magnetics_costs(args.rounds))
+        return 0
     if not args.no_http:
         ok &= report("over HTTP (POST /v1/simulate, wall time at the client / diagnostics.steps):",
                      http_costs(args.rounds))
