@@ -291,8 +291,8 @@ def simulation_out(req, report, planned_runs) -> SimulationOut:
     return SimulationOut(
         method=(
             "nonlinear model (core.simulation.nonlinear.simulate_nonlinear), started at rest relative to LVLH "
-            "(alpha_dot = 0) from alpha0 = angle * axis; bounded when max over samples and axes of |alpha_i| <= threshold; "
-            "bisection on [0, threshold]"
+            "(alpha_dot = 0) from alpha0 = angle * axis; bounded when max over samples and axes of "
+            "|alpha_i| <= threshold; bisection on [0, threshold]"
         ),
         threshold_rad=b.threshold_rad, threshold_deg=req.threshold_deg, orbits=b.orbits,
         angle_tol_rad=b.angle_tol_rad, rtol=b.rtol, samples_per_orbit=b.samples_per_orbit, planned_runs=planned_runs,

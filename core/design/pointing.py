@@ -33,7 +33,7 @@ from core.pointing.budget import (
     harmonic_response,
 )
 from core.pointing.indices import INDICES as ECSS_INDICES
-from core.pointing.statistics import INTERPRETATIONS, ecss_budget, statistics_spec
+from core.pointing.statistics import INTERPRETATIONS, StatisticsSpec, ecss_budget, statistics_spec
 
 INDICES = ECSS_INDICES
 """Pointing error indices (core.pointing.indices)."""
@@ -64,7 +64,7 @@ class PointingSpec:
         """Whether the statistics engine answers (a probability is given)."""
         return self.probability is not None
 
-    def statistics(self):
+    def statistics(self) -> StatisticsSpec:
         """The core.pointing.statistics.StatisticsSpec of a statistical spec."""
         u = None if self.line_of_sight is None else np.asarray(self.line_of_sight, dtype=float)
         return statistics_spec([(self.index, self.window_s, self.separation_s)], float(self.probability or 0.0),
