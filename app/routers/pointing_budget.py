@@ -1,7 +1,8 @@
 """POST /v1/pointing-budget (JSON) and POST /v1/plots/pointing-budget (bar chart, SVG or PNG).
 
 The budget is the exact steady periodic response of the linear model (core.pointing.budget);
-the optional nonlinear check integrates the full dynamics. Both run in the worker pool.
+the optional nonlinear check integrates the full dynamics. Both run in the worker pool; a nonlinear Monte
+Carlo's members run on the sweep backend from there (app.sweeps.members).
 """
 
 import math
@@ -63,6 +64,8 @@ from ..schemas.pointing_budget import (
 )
 from ..schemas.pointing_statistics import statistics_out
 from ..schemas.sweeps_request import max_steps_per_run
+from ..sweeps.members import backend_members
+from ..sweeps.runner import service_for
 
 router = APIRouter(prefix="/v1", tags=["pointing-budget"])
 
@@ -180,9 +183,10 @@ def _budget(inputs: BudgetInputs, plant: LinearPlant | None = None) -> tuple[Poi
 
 
 def _statistics(req: PointingBudgetRequest, inputs: BudgetInputs, plant: LinearPlant, budget: PointingBudget,
-                settings, with_monte_carlo: bool = True) -> tuple:
+                settings, with_monte_carlo: bool = True, members=None) -> tuple:
     """(core.pointing.statistics.PointingStatistics, core.pointing.monte_carlo.MonteCarloResult or None) of the
-    principal axes' budget, reported in the request's axes (given: e_G = D^T e_P, D = dcm_body_from_given)."""
+    principal axes' budget, reported in the request's axes (given: e_G = D^T e_P, D = dcm_body_from_given).
+    members: where a nonlinear Monte Carlo's members run (core.pointing.monte_carlo_nonlinear.MemberEvaluator)."""
     spec = req.statistics.to_core()
     axes = inputs.principal.dcm_body_from_given.T if inputs.given else None
     stats = pointing_statistics(plant, statistics_sources(budget, inputs.disturbances), spec, axes_dcm=axes)
@@ -198,7 +202,8 @@ def _statistics(req: PointingBudgetRequest, inputs: BudgetInputs, plant: LinearP
     return stats, monte_carlo_nonlinear(plant, inputs.principal.moments_kg_m2, inputs.orbit, inputs.disturbances,
                                         *args, wheel_momentum_n_m_s=inputs.wheel_momentum_n_m_s,
                                         damper=inputs.damper or _rate_damper(inputs),
-                                        max_steps=max_steps_per_run(settings) or MAX_STEPS, axes_dcm=axes)
+                                        max_steps=max_steps_per_run(settings) or MAX_STEPS, axes_dcm=axes,
+                                        evaluate=members)
 
 
 def _rate_damper(inputs: BudgetInputs):
@@ -242,6 +247,7 @@ async def pointing_budget_route(
     """
     inputs = _prepare(req)
     settings = request.app.state.settings
+    members = backend_members(service_for(request.app))
 
     def work() -> Response:
         plant = _plant(inputs)
@@ -255,7 +261,7 @@ async def pointing_budget_route(
         out = budget_response(req, inputs.principal, inputs.orbit, budget, check)
         if req.statistics is None:
             return json_response(out.model_dump(mode="json", exclude={"statistics"}))
-        out.statistics = statistics_out(*_statistics(req, inputs, plant, principal, settings))
+        out.statistics = statistics_out(*_statistics(req, inputs, plant, principal, settings, members=members))
         return json_response(out.model_dump(mode="json"))
 
     return await run_heavy(request, work)

@@ -168,6 +168,9 @@ class SweepService:
         self.metrics = metrics
         self._store = None
         self._backend = backend
+        self._members: tuple | None = None
+        """(backend, lock or None) of the nonlinear Monte Carlo's members (app.sweeps.members), made on first use."""
+        self._members_lock = threading.Lock()
         self._thread = None
         self._lock = threading.Lock()
         self._stop = threading.Event()
@@ -273,6 +276,7 @@ class SweepService:
         if self._thread is not None:
             self._thread.join(timeout_s)
         self._close_backend()
+        self._close_members_backend()
         if self._store is not None:
             self._store.close()
         if self._lock_file is not None:
@@ -286,6 +290,38 @@ class SweepService:
                 backend.close()
             except Exception:  # pragma: no cover - a backend that fails to close is not fatal
                 log.exception("closing the sweep backend failed")
+
+    def members_backend(self):
+        """(backend, lock) for a nonlinear Monte Carlo's members (app.sweeps.members): a backend of its own, made
+        from the sweep settings (make_backend) on first use; the lock (a local pool's only, else None) is held
+        while one Monte Carlo uses it."""
+        with self._members_lock:
+            if self._members is None:
+                backend = make_backend(self.settings)
+                self._members = (backend, threading.Lock() if backend.name == "local" else None)
+            return self._members
+
+    def members_backend_failed(self, backend) -> None:
+        """A Monte Carlo's chunks failed on the backend: a Dask client is made afresh for the next one (its
+        cluster may have gone); a local pool replaces its broken processes itself."""
+        if backend.name != "dask":
+            return
+        with self._members_lock:
+            if self._members is not None and self._members[0] is backend:
+                self._members = None
+        try:
+            backend.close()
+        except Exception:  # pragma: no cover - a client that fails to close is not fatal
+            log.exception("closing the Monte Carlo's Dask client failed")
+
+    def _close_members_backend(self):
+        with self._members_lock:
+            members, self._members = self._members, None
+        if members is not None:
+            try:
+                members[0].close()
+            except Exception:  # pragma: no cover - a backend that fails to close is not fatal
+                log.exception("closing the Monte Carlo's backend failed")
 
     # --- requests ------------------------------------------------------------------------
 

@@ -1,5 +1,6 @@
 """The function every backend runs on a chunk: core.sweep.runs.run_chunk on one payload, or, for a design
-optimisation's chunk (payload task "design"), core.design.evaluate_rows.
+optimisation's chunk (payload task "design"), core.design.evaluate_rows, or, for a nonlinear Monte Carlo's
+members (payload task "monte_carlo"), core.pointing.monte_carlo_nonlinear.member_samples.
 
 Kept import-light (core only) so a Dask worker or a spawned pool process loads little.
 """
@@ -12,6 +13,8 @@ def run_chunk_task(payload: dict):
     (row, text) for runs without metrics (errors) and for runs whose integration stopped early."""
     if payload.get("task") == "design":
         return run_design_task(payload)
+    if payload.get("task") == "monte_carlo":
+        return run_members_task(payload)
     result = run_chunk(
         payload["inputs"], payload["orbit"], payload["duration_s"], payload["samples"], payload["threshold_rad"],
         layout=payload["layout"], max_rate_rad_s=payload["max_rate_rad_s"],
@@ -40,3 +43,11 @@ def run_design_task(payload: dict):
     from core.design import evaluate_rows
 
     return evaluate_rows(payload["problem"], payload["inputs"][:, 1:])
+
+
+def run_members_task(payload: dict):
+    """(samples, status) of a nonlinear Monte Carlo's members start .. stop - 1
+    (core.pointing.monte_carlo_nonlinear.member_samples; deadline_unix_s: a time.time() reading or None)."""
+    from core.pointing.monte_carlo_nonlinear import member_samples
+
+    return member_samples(payload["ensemble"], payload["start"], payload["stop"], payload.get("deadline_unix_s"))
