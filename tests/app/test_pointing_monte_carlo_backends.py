@@ -83,9 +83,9 @@ def test_any_chunking_gives_the_same_bytes(monkeypatch, interpretation):
 
 
 def test_a_request_past_its_deadline_stops_its_members():
-    """GG_COMPUTE_TIMEOUT_S = 1 s and some 10 s of members: 503, and the compute thread is free again within the
+    """GG_COMPUTE_TIMEOUT_S = 1 s and a minute of members: 503, and the compute thread is free again within the
     second the members' wall budget allows (a member stops at its next clock reading), not after every member."""
-    body = with_runs(400)
+    body = with_runs(3000)
     with make_client(sweep_workers=0, compute_timeout_s=1.0, max_monte_carlo_work=10**12) as c:
         t0 = time.monotonic()
         r = c.post("/v1/pointing-budget", json=body)
