@@ -15,8 +15,10 @@ process of the pool; a Dask client and the inline backend serve any number at on
 
 The deadline: every chunk carries it as a time.time() reading, so a member running in a worker stops at its
 next clock reading once it has passed (the compiled integrator's max_wall_s) and no later member starts;
-the backend is told to stop then too (a local pool's processes are ended, Dask's futures cancelled). The
-request is answered 503 (ComputeTimeoutError), as the compute lane answers any computation past its deadline.
+the backend is told to stop then too: no chunk starts, the chunks running (stopping themselves) are waited
+for STOP_GRACE_S, and only work still running then is ended (a local pool's processes, Dask's futures). So a
+local pool stays warm for the next request. The request is answered 503 (ComputeTimeoutError), as the compute
+lane answers any computation past its deadline.
 """
 
 import math
@@ -28,6 +30,9 @@ from core.pointing.monte_carlo_nonlinear import MEMBER_OUT_OF_TIME, NonlinearEns
 
 from ..compute import compute_budget
 
+STOP_GRACE_S = 2.0
+"""How long the chunks running at the deadline may take to stop themselves before their work is ended (s): a
+member reads the clock every 256 step attempts, a chunk skips its members not started."""
 CHUNKS_PER_WORKER = 4
 """Chunks per worker (count): enough that the workers finish together and a stop has little to wait for."""
 
@@ -61,12 +66,12 @@ def backend_members(service, chunk_members: int | None = None):
         results: dict[int, tuple] = {}
 
         def stop():
-            return 0.0 if budget is not None and budget.remaining_s() <= 0.0 else None
+            return STOP_GRACE_S if budget is not None and budget.remaining_s() <= 0.0 else None
 
         def on_result(i, result):
             results[i] = result
 
-        if lock is not None and not lock.acquire(timeout=math.inf if budget is None else budget.remaining_s()):
+        if lock is not None and not lock.acquire(timeout=-1 if budget is None else budget.remaining_s()):
             raise budget.exceeded(f"waiting for the {backend.describe()}, busy with another Monte Carlo")
         try:
             finished = backend.run(tasks, stop, on_result)

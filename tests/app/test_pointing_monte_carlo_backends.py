@@ -3,7 +3,9 @@ the same request and seed give the same bytes inline, on the local process pool,
 and a request past its deadline stops its members instead of leaving them running."""
 
 import copy
+import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
@@ -119,3 +121,55 @@ def test_inline_local_pool_and_dask_give_the_same_bytes(tmp_path):
     finally:
         cluster.close()
     assert inline == local == dask
+
+
+class SlowLocalBackend(RecordingBackend):
+    """Named like the local pool; notes how many Monte Carlos run on it at once."""
+
+    name = "local"
+
+    def __init__(self):
+        super().__init__()
+        self.running = self.most = 0
+        self.guard = threading.Lock()
+
+    def run(self, tasks, stop, on_result):
+        with self.guard:
+            self.running += 1
+            self.most = max(self.most, self.running)
+        time.sleep(0.3)
+        try:
+            return super().run(tasks, stop, on_result)
+        finally:
+            with self.guard:
+                self.running -= 1
+
+
+def test_a_local_pool_serves_one_monte_carlo_at_a_time(monkeypatch):
+    """Ending a local pool's work ends all its processes, so two requests never share it; Dask and inline may."""
+    backend = SlowLocalBackend()
+    monkeypatch.setattr(runner_module, "make_backend", lambda settings: backend)
+    with make_client(sweep_workers=2, compute_threads=2) as c, ThreadPoolExecutor(2) as pool:
+        answers = list(pool.map(lambda _: answer(c, BODY), range(2)))
+    assert answers[0] == answers[1]
+    assert backend.most == 1 and len(backend.payloads) >= 2
+
+
+@pytest.mark.slow
+def test_a_local_pool_past_the_deadline_stops_its_members_and_stays_warm_for_the_next_request():
+    """Its members stop themselves at the deadline (no process is ended), so the next request finds the pool
+    ready: served within its 3 s, with no fresh pool."""
+    with make_client(sweep_workers=2, compute_timeout_s=3.0, max_monte_carlo_work=10**12) as c:
+        backend = service_for(c.app).members_backend()[0]
+        backend._get_pool()  # its processes started and the kernels loaded, outside the 3 s of a request
+        answer(c, BODY)
+        assert backend.pools_started == 1
+        r = c.post("/v1/pointing-budget", json=with_runs(3000))
+        assert r.status_code == 503, r.text
+        pool = c.app.state.compute
+        t0 = time.monotonic()
+        while pool.statistics()["abandoned"] and time.monotonic() - t0 < 10.0:
+            time.sleep(0.05)
+        assert pool.statistics()["abandoned"] == 0
+        answer(c, BODY)
+        assert backend.pools_started == 1
