@@ -14,11 +14,11 @@ ROOT = Path(__file__).resolve().parent.parent
 
 CORE_MAX_LINES = 600
 SCHEMA_MAX_LINES = 400
-CORE_OVERSIZE = {"core/integrators/kernels.py": 792}
-"""Core files over the limit, at most this long, until they are split."""
-DOP853_LOOPS = {"core/integrators/kernels.py", "core/eccentric/pitch.py"}
-"""Modules that step the DOP853 tableau themselves, until the eccentric right-hand side runs on the
-kernels' loop."""
+CORE_OVERSIZE: dict[str, int] = {}
+"""Core files over the limit, at most this long, until they are split (the DOP853 tableau is data, not code,
+and is well under it)."""
+DOP853_LOOPS = {"core/integrators/loop.py"}
+"""The one module that steps the DOP853 tableau: every right-hand side runs on its loop."""
 
 
 def _lines(path: Path) -> int:
@@ -75,7 +75,7 @@ def test_the_dop853_loop_is_not_written_again():
             if isinstance(node, ast.ImportFrom) and node.module and node.module.endswith("dop853_tableau"):
                 users.add(_rel(p))
     users.discard("core/integrators/__init__.py")  # re-exports the tableau, steps nothing
-    assert users <= DOP853_LOOPS, f"a new DOP853 loop in {users - DOP853_LOOPS}: use core/integrators/kernels.py"
+    assert users <= DOP853_LOOPS, f"a new DOP853 loop in {users - DOP853_LOOPS}: use core/integrators/loop.py"
     assert DOP853_LOOPS <= users, f"gone, take off DOP853_LOOPS: {DOP853_LOOPS - users}"
 
 
