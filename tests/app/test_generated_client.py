@@ -22,6 +22,7 @@ from pathlib import Path
 import pytest
 
 from app.openapi import SPEC_PATH
+from app.schemas.optimize import OPTIMIZE_EXAMPLES
 from tests.app.server_process import uvicorn_server
 from tests.app.test_app_openapi import OPERATIONS
 
@@ -36,6 +37,8 @@ ACCEPTED_WARNINGS: dict[str, str] = {}
 
 SPEC = json.loads(SPEC_PATH.read_text())
 
+JOB_PATHS = ("/v1/sweeps", "/v1/design/optimize")
+"""Operations of jobs (202, then their state by id): each kind has its own walk below."""
 SMALL_SWEEP = {
     "inertia_kg_m2": [100.0, 200.0, 250.0],
     "orbit": {"altitude_km": 500.0},
@@ -155,15 +158,15 @@ def test_every_stateless_operation_through_the_client(generated, client):
     extra = formats(generated)
     called = set()
     for method, path, op in operations():
-        if path.startswith("/v1/sweeps"):
-            continue  # a job: test_a_sweep_through_the_client
+        if path.startswith(JOB_PATHS):
+            continue  # a job: test_a_sweep_through_the_client, test_an_optimisation_through_the_client
         module = module_of(op)
         kwargs = dict(extra.get(op["operationId"], {}))
         if method == "post":
             kwargs["body"] = example_body(module, op)
         check_parsed(module.sync_detailed(client=client, **kwargs), op, 200)
         called.add(op["operationId"])
-    assert called == {op for (_, path), op in OPERATIONS.items() if not path.startswith("/v1/sweeps")}
+    assert called == {op for (_, path), op in OPERATIONS.items() if not path.startswith(JOB_PATHS)}
 
 
 def test_tables_and_pictures_arrive_as_files(generated, client):
@@ -301,6 +304,36 @@ def test_a_sweep_through_the_client(generated, client):
     removed = sweeps_cancel.sync_detailed(job.id, client=client)  # a finished sweep is removed: 204, no body
     assert removed.status_code == 204 and removed.parsed is None
     check_parsed(sweeps_get.sync_detailed(job.id, client=client), paths["/v1/sweeps/{job_id}"]["get"], 404)
+
+
+def test_an_optimisation_through_the_client(generated, client):
+    from gg_attitude_client.api.design import (
+        design_optimize_cancel,
+        design_optimize_create,
+        design_optimize_evaluations,
+        design_optimize_get,
+    )
+    from gg_attitude_client.models import OptimizeRequest
+
+    paths = SPEC["paths"]
+    body = {**OPTIMIZE_EXAMPLES["boom_pitch_torque"]["value"],
+            "algorithm": {"population": 8, "generations": 3, "seed": 1}}
+    job = check_parsed(design_optimize_create.sync_detailed(client=client, body=OptimizeRequest.from_dict(body)),
+                       paths["/v1/design/optimize"]["post"], 202)
+    get_op = paths["/v1/design/optimize/{job_id}"]["get"]
+    deadline = time.monotonic() + 120
+    while job.state.value not in ("done", "failed"):
+        assert time.monotonic() < deadline, "the optimisation did not finish in 120 s"
+        time.sleep(0.2)
+        job = check_parsed(design_optimize_get.sync_detailed(job.id, client=client), get_op, 200)
+    assert job.state.value == "done", job.error
+    assert job.result.front and all(p.certificate.verdict.value == "stable" for p in job.result.front)
+    evaluations = paths["/v1/design/optimize/{job_id}/evaluations"]["get"]
+    csv = check_parsed(design_optimize_evaluations.sync_detailed(job.id, client=client), evaluations, 200)
+    assert len(csv.payload.getvalue().decode().splitlines()) == 1 + 8 * 3
+    removed = design_optimize_cancel.sync_detailed(job.id, client=client)
+    assert removed.status_code == 204 and removed.parsed is None
+    check_parsed(design_optimize_get.sync_detailed(job.id, client=client), get_op, 404)
 
 
 def doc_blocks() -> list[str]:
