@@ -272,28 +272,63 @@ def angles_at(response: Any, t_s: npt.ArrayLike, n_rad_s: float) -> np.ndarray:
     return out
 
 
-def _maximum(f, period):
-    """max of f over one period: dense samples, then a bounded refinement around the best."""
+def _maximum(samples, f, period):
+    """max over one period of a function given by its PEAK_SAMPLES dense samples (at t_j = j period / PEAK_SAMPLES)
+    and by f(s) (float) at one instant: the best sample, then a bounded refinement around it."""
     t = np.arange(PEAK_SAMPLES) * (period / PEAK_SAMPLES)
-    v = f(t)
-    j = int(np.argmax(v))
+    j = int(np.argmax(samples))
     h = period / PEAK_SAMPLES
-    res = minimize_scalar(lambda s: -float(f(np.array([s]))[0]), bounds=(t[j] - h, t[j] + h), method="bounded",
+    res = minimize_scalar(lambda s: -f(s), bounds=(t[j] - h, t[j] + h), method="bounded",
                           options={"xatol": 1e-12 * period})
-    return max(float(v[j]), -float(res.fun))
+    return max(float(samples[j]), -float(res.fun))
+
+
+def _angles_at_instant(harmonics, n):
+    """alpha(s) at one instant s (s) as three floats: angles_at's arithmetic for a single time, term by term in
+    the same order (libm's cos and sin, the same products and sums), without an array per harmonic."""
+    terms = [(h.harmonic * n, tuple(float(x) for x in h.cos_rad), tuple(float(x) for x in h.sin_rad))
+             for h in harmonics]
+
+    def alpha(s):
+        x = y = z = 0.0
+        for kn, c, sn in terms:
+            ph = kn * s
+            cp, sp = math.cos(ph), math.sin(ph)
+            x += cp * c[0] + sp * sn[0]
+            y += cp * c[1] + sp * sn[1]
+            z += cp * c[2] + sp * sn[2]
+        return x, y, z
+
+    return alpha
 
 
 def _summarise(name, kind, harmonics, n):
-    """SourceResponse of bounded harmonics: peaks, RMS and the largest angle."""
+    """SourceResponse of bounded harmonics: peaks, RMS and the largest angle.
+
+    The dense samples of the angles are evaluated once and serve every peak (each axis, the largest angle, the
+    tilt); an axis the harmonics do not move has peak 0 without a search. The norms at one instant are numpy's
+    for one row, sqrt((x^2 + y^2) + z^2) and sqrt(y^2 + z^2), summed in that order.
+    """
     resp = SourceResponse(name, kind, True, None, None, tuple(harmonics), np.zeros(3), np.zeros(3), 0.0)
     period = 2.0 * math.pi / n
-    peaks = np.array([_maximum(lambda t, i=i: np.abs(angles_at(resp, t, n)[:, i]), period) for i in range(3)])
-    peaks = np.where(np.array([any(h.cos_rad[i] or h.sin_rad[i] for h in harmonics) for i in range(3)]), peaks, 0.0)
+    dense = angles_at(resp, np.arange(PEAK_SAMPLES) * (period / PEAK_SAMPLES), n)
+    alpha = _angles_at_instant(harmonics, n)
+    moved = [any(h.cos_rad[i] or h.sin_rad[i] for h in harmonics) for i in range(3)]
+    peaks = np.array([_maximum(np.abs(dense[:, i]), lambda s, i=i: abs(alpha(s)[i]), period) if moved[i] else 0.0
+                      for i in range(3)])
     ms = sum((h.cos_rad**2 if h.harmonic == 0 else 0.5 * (h.cos_rad**2 + h.sin_rad**2)) for h in harmonics)
     rms = np.sqrt(ms) if harmonics else np.zeros(3)
-    big = _maximum(lambda t: np.linalg.norm(angles_at(resp, t, n), axis=1), period) if np.any(peaks) else 0.0
-    tilt = (_maximum(lambda t: np.linalg.norm(angles_at(resp, t, n)[:, 1:], axis=1), period)
-            if np.any(peaks[1:]) else 0.0)
+
+    def norm(s):
+        x, y, z = alpha(s)
+        return math.sqrt((x * x + y * y) + z * z)
+
+    def tilt_at(s):
+        _, y, z = alpha(s)
+        return math.sqrt(y * y + z * z)
+
+    big = _maximum(np.linalg.norm(dense, axis=1), norm, period) if np.any(peaks) else 0.0
+    tilt = _maximum(np.linalg.norm(dense[:, 1:], axis=1), tilt_at, period) if np.any(peaks[1:]) else 0.0
     return SourceResponse(name, kind, True, None, None, tuple(harmonics), peaks, rms, big, tilt)
 
 
