@@ -31,7 +31,6 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import minimize_scalar
 
 from core._validate import finite_array, positive_float
 from core.body.body_axes import vectors_to_given
@@ -278,9 +277,86 @@ def _maximum(samples, f, period):
     t = np.arange(PEAK_SAMPLES) * (period / PEAK_SAMPLES)
     j = int(np.argmax(samples))
     h = period / PEAK_SAMPLES
-    res = minimize_scalar(lambda s: -f(s), bounds=(t[j] - h, t[j] + h), method="bounded",
-                          options={"xatol": 1e-12 * period})
-    return max(float(samples[j]), -float(res.fun))
+    return max(float(samples[j]), -_bounded_minimum(lambda s: -f(s), t[j] - h, t[j] + h, 1e-12 * period))
+
+
+_SQRT_EPS = math.sqrt(2.2e-16)
+_GOLDEN = 0.5 * (3.0 - math.sqrt(5.0))
+MAX_REFINEMENTS = 500
+"""Function evaluations of one bounded refinement at most (scipy's default maxiter)."""
+
+
+def _sign(x):
+    return 1.0 if x > 0 else -1.0 if x < 0 else 0.0
+
+
+def _bounded_minimum(f, a, b, xatol):
+    """min of f over [a, b] by Brent's bounded method (fminbound: golden sections and parabolic steps; Forsythe,
+    Malcolm and Moler 1977), the value only.
+
+    Step for step the arithmetic of scipy.optimize.minimize_scalar(method="bounded", options={"xatol": xatol}), so
+    the same evaluations give the same minimum to the last bit, in plain floats instead of numpy scalars (a
+    tenth of the overhead per step).
+    """
+    fulc = a + _GOLDEN * (b - a)
+    nfc = xf = fulc
+    rat = e = 0.0
+    fx = f(xf)
+    num = 1
+    ffulc = fnfc = fx
+    xm = 0.5 * (a + b)
+    tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
+    tol2 = 2.0 * tol1
+    while abs(xf - xm) > (tol2 - 0.5 * (b - a)):
+        golden = True
+        if abs(e) > tol1:  # a parabolic fit through the three best points
+            golden = False
+            r = (xf - nfc) * (fx - ffulc)
+            q = (xf - fulc) * (fx - fnfc)
+            p = (xf - fulc) * q - (xf - nfc) * r
+            q = 2.0 * (q - r)
+            if q > 0.0:
+                p = -p
+            q = abs(q)
+            r = e
+            e = rat
+            if abs(p) < abs(0.5 * q * r) and p > q * (a - xf) and p < q * (b - xf):  # the parabola is acceptable
+                rat = (p + 0.0) / q
+                x = xf + rat
+                if (x - a) < tol2 or (b - x) < tol2:
+                    rat = tol1 * (_sign(xm - xf) + ((xm - xf) == 0))
+            else:
+                golden = True
+        if golden:
+            e = (a - xf) if xf >= xm else (b - xf)
+            rat = _GOLDEN * e
+        x = xf + (_sign(rat) + (rat == 0)) * max(abs(rat), tol1)
+        fu = f(x)
+        num += 1
+        if fu <= fx:
+            if x >= xf:
+                a = xf
+            else:
+                b = xf
+            fulc, ffulc = nfc, fnfc
+            nfc, fnfc = xf, fx
+            xf, fx = x, fu
+        else:
+            if x < xf:
+                a = x
+            else:
+                b = x
+            if fu <= fnfc or nfc == xf:
+                fulc, ffulc = nfc, fnfc
+                nfc, fnfc = x, fu
+            elif fu <= ffulc or fulc == xf or fulc == nfc:
+                fulc, ffulc = x, fu
+        xm = 0.5 * (a + b)
+        tol1 = _SQRT_EPS * abs(xf) + xatol / 3.0
+        tol2 = 2.0 * tol1
+        if num >= MAX_REFINEMENTS:
+            break
+    return float(fx)
 
 
 def _angles_at_instant(harmonics, n):

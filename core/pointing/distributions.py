@@ -38,6 +38,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+import scipy.fft as sfft
 from scipy.special import ndtr, roots_hermitenorm, roots_legendre
 
 from core._records import frozen_dataclass
@@ -214,7 +215,7 @@ def _noise_spectrum(grid, cov0, scaled_noise):
         return spec
     g = [gaussian_cells(Grid(1, grid.h * grid.n / 2.0, grid.n), math.sqrt(max(float(cov0[i, i]), 0.0)))
          for i in range(2)]
-    spec = grid.spectrum(np.outer(g[0], g[1]))
+    spec = np.outer(sfft.fft(g[0]), sfft.rfft(g[1]))  # the product's 2-D transform: the transforms' product
     if scaled_noise:
         wx, wy = grid.frequencies()
         for cov, scale in scaled_noise:
@@ -496,7 +497,7 @@ def _ensemble(prob, p):
                 spec = still[None, :] * phase * ((1.0 - fr) + fr * np.exp(-2j * np.pi * k / grid.n))
             for t in prob.coupled:
                 spec = spec * rows_line_spectra(grid, t.values(ths)[:, 0], t.scale)
-            m = np.clip(np.fft.irfft(spec, n=grid.n, axis=1), 0.0, None)
+            m = np.clip(sfft.irfft(spec, n=grid.n, axis=1), 0.0, None)
             m /= np.maximum(m.sum(axis=1, keepdims=True), 1e-300)
             return rows_quantile_abs(grid, m, p)
 

@@ -13,6 +13,8 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
+import scipy.fft as sfft
+from numba import njit
 from scipy.special import ndtr
 
 TAIL_SIGMAS = 9.0
@@ -30,24 +32,11 @@ class Grid:
 
     def bin(self, points: np.ndarray, weights: np.ndarray) -> np.ndarray:
         """Linear (1-D) or bilinear (2-D) binning of atoms (M, d) with weights (M,): mean-preserving."""
-        u = points / self.h
-        i0 = np.floor(u)
-        fr = u - i0
-        i0 = i0.astype(np.int64)
-        n = self.n
+        u = np.ascontiguousarray(points / self.h)
+        w = np.ascontiguousarray(weights, dtype=float)
         if self.dim == 1:
-            j = i0[:, 0] % n
-            w1 = weights * fr[:, 0]
-            out = np.bincount(j, weights - w1, minlength=n) + np.bincount((j + 1) % n, w1, minlength=n)
-            return out
-        ix, iy = i0[:, 0] % n, i0[:, 1] % n
-        jx, jy = np.where(ix == n - 1, 0, ix + 1), np.where(iy == n - 1, 0, iy + 1)
-        fx, fy = fr[:, 0], fr[:, 1]
-        flat = np.concatenate([ix * n + iy, jx * n + iy, ix * n + jy, jx * n + jy])
-        w = np.concatenate([weights * (1.0 - fx) * (1.0 - fy), weights * fx * (1.0 - fy), weights * (1.0 - fx) * fy,
-                            weights * fx * fy])
-        out = np.bincount(flat, w, minlength=n * n)
-        return out.reshape(self.shape)
+            return _bin_1d(u[:, 0].copy(), w, self.n)
+        return _bin_2d(u, w, self.n).reshape(self.shape)
 
     def place(self, masses_natural: np.ndarray) -> np.ndarray:
         """1-D masses in natural order (i = -n/2 .. n/2 - 1) into circular storage."""
@@ -68,7 +57,8 @@ class Grid:
         return out
 
     def spectrum(self, masses: np.ndarray) -> np.ndarray:
-        return np.fft.rfftn(masses)
+        """The real FFT of masses (scipy.fft: in 2-D a third of numpy.fft's time, the same transform)."""
+        return sfft.rfftn(masses)
 
     def frequencies(self) -> Sequence[np.ndarray]:
         """Angular frequencies (rad per rad of error) of the rfftn bins, per axis."""
@@ -77,7 +67,7 @@ class Grid:
         return (half,) if self.dim == 1 else np.meshgrid(full, half, indexing="ij")
 
     def masses(self, spectrum: np.ndarray) -> np.ndarray:
-        m = np.fft.irfftn(spectrum, s=self.shape, axes=tuple(range(self.dim)))
+        m = sfft.irfftn(spectrum, s=self.shape, axes=tuple(range(self.dim)))
         m = np.clip(m, 0.0, None)
         total = float(m.sum())
         return m / total if total > 0 else m
@@ -95,10 +85,7 @@ class Grid:
             first = 0.5 * self.h
         else:
             lo, frac = radial_bins(self.n)
-            flat = masses.reshape(-1)
-            size = int(lo.max()) + 2
-            folded = (np.bincount(lo, flat * (1.0 - frac), minlength=size)
-                      + np.bincount(lo + 1, flat * frac, minlength=size))
+            folded = _fold_radial(np.ascontiguousarray(masses).reshape(-1), lo, frac, int(lo.max()) + 2)
             step = 0.5 * self.h  # radial nodes every h / 2
             first = 0.25 * self.h
         cum = np.cumsum(folded)
@@ -121,6 +108,69 @@ def radial_bins(n: int) -> tuple[np.ndarray, np.ndarray]:
     lo.setflags(write=False)  # cached and shared
     frac.setflags(write=False)
     return lo, frac
+
+
+# Compiled loops of the binning and the radial fold. Each accumulates in the order np.bincount does (the atoms in
+# order, one corner's weights after another's), so the masses are those of the bincount formulation bit for bit.
+
+
+@njit(cache=True, nogil=True)
+def _bin_1d(u, weights, n):
+    """Cell masses of atoms at u (M,) cells with weights (M,): (1 - f) w to cell floor(u), f w to the next."""
+    lower = np.zeros(n)
+    upper = np.zeros(n)
+    for i in range(u.size):
+        i0 = math.floor(u[i])
+        fr = u[i] - i0
+        j = int(i0) % n
+        w1 = weights[i] * fr
+        lower[j] += weights[i] - w1
+        upper[j + 1 if j + 1 < n else 0] += w1
+    return lower + upper
+
+
+@njit(cache=True, nogil=True)
+def _bin_2d(u, weights, n):
+    """Bilinear cell masses (n * n, flat) of atoms at u (M, 2) cells with weights (M,)."""
+    out = np.zeros(n * n)
+    m = u.shape[0]
+    ix = np.empty(m, dtype=np.int64)  # row offsets of the lower and upper x cells, the lower and upper y cells
+    jx = np.empty(m, dtype=np.int64)
+    iy = np.empty(m, dtype=np.int64)
+    jy = np.empty(m, dtype=np.int64)
+    fx = np.empty(m)
+    fy = np.empty(m)
+    for i in range(m):
+        x0 = math.floor(u[i, 0])
+        y0 = math.floor(u[i, 1])
+        fx[i] = u[i, 0] - x0
+        fy[i] = u[i, 1] - y0
+        a = int(x0) % n
+        b = int(y0) % n
+        ix[i] = a * n
+        jx[i] = (a + 1 if a + 1 < n else 0) * n
+        iy[i] = b
+        jy[i] = b + 1 if b + 1 < n else 0
+    for i in range(m):
+        out[ix[i] + iy[i]] += weights[i] * (1.0 - fx[i]) * (1.0 - fy[i])
+    for i in range(m):
+        out[jx[i] + iy[i]] += weights[i] * fx[i] * (1.0 - fy[i])
+    for i in range(m):
+        out[ix[i] + jy[i]] += weights[i] * (1.0 - fx[i]) * fy[i]
+    for i in range(m):
+        out[jx[i] + jy[i]] += weights[i] * fx[i] * fy[i]
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _fold_radial(flat, lo, frac, size):
+    """Masses on the radial nodes: each cell's mass split linearly between the nodes lo and lo + 1."""
+    inner = np.zeros(size)
+    outer = np.zeros(size)
+    for i in range(flat.size):
+        inner[lo[i]] += flat[i] * (1.0 - frac[i])
+        outer[lo[i] + 1] += flat[i] * frac[i]
+    return inner + outer
 
 
 def gaussian_cells(grid: Grid, sigma: float) -> np.ndarray:
@@ -182,4 +232,4 @@ def rows_line_spectra(grid: Grid, v: np.ndarray, scale: Any) -> np.ndarray:
         m = (v * scale.mean)[:, None]
         sd = np.maximum(np.abs(v) * scale.std, floor)[:, None]
         cdf = ndtr((edges[None, :] - m) / sd)
-    return np.fft.rfft(np.roll(np.diff(cdf, axis=1), -(grid.n // 2), axis=1), axis=1)
+    return sfft.rfft(np.roll(np.diff(cdf, axis=1), -(grid.n // 2), axis=1), axis=1)
