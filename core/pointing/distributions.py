@@ -107,13 +107,14 @@ class Term:
         """bias + sum_k Re(a_k e^{i k theta}) at theta (N,), or at N equally spaced theta = 2 pi j / N for an int N:
         (N, d) (rad)."""
         count = theta if isinstance(theta, int) else theta.size
-        out = np.broadcast_to(self.bias, (count, self.bias.size)).copy()
-        if self.harmonics.size:
-            if isinstance(theta, int):
-                basis = _basis(theta, tuple(int(k) for k in self.harmonics))
-            else:
-                basis = np.exp(1j * np.outer(theta, self.harmonics))
-            out += (basis @ self.amplitudes).real
+        if not self.harmonics.size:
+            return np.broadcast_to(self.bias, (count, self.bias.size)).copy()
+        if isinstance(theta, int):  # Re(a e^{i k theta}) = Re(a) cos(k theta) - Im(a) sin(k theta): one real product
+            out = _real_basis(theta, tuple(int(k) for k in self.harmonics)) @ np.concatenate(
+                [self.amplitudes.real, -self.amplitudes.imag])
+        else:
+            out = (np.exp(1j * np.outer(theta, self.harmonics)) @ self.amplitudes).real
+        out += self.bias
         return out
 
     @property
@@ -138,9 +139,10 @@ def _phasor(count, k):
 
 
 @functools.lru_cache(maxsize=64)
-def _basis(count, ks):
-    """(count, K) phasors e^{i k theta_j} of several harmonics (read-only, shared)."""
-    out = np.stack([_phasor(count, k) for k in ks], axis=1)
+def _real_basis(count, ks):
+    """(count, 2 K) [cos(k theta_j) | sin(k theta_j)] of several harmonics (read-only, shared)."""
+    ph = np.stack([_phasor(count, k) for k in ks], axis=1)
+    out = np.ascontiguousarray(np.concatenate([ph.real, ph.imag], axis=1))
     out.setflags(write=False)
     return out
 
@@ -199,10 +201,34 @@ def _corrected(grid, cov0, binned, celled):
     return cov0
 
 
+def _gaussian_cells_spectrum(grid, mean, sigma):
+    """The 1-D spectrum of a Gaussian's exact cell masses, e^{-i w mean - sigma^2 w^2 / 2} sinc(w h / 2) (the cell
+    average's transform), when it is at least WIDE_CELLS cells wide: then the aliased copies the cell masses' DFT
+    adds are below e^-44 and this is that DFT to rounding, without an FFT. None when narrower."""
+    if not sigma >= WIDE_CELLS * grid.h:
+        return None
+    (wx,) = grid.frequencies()
+    spec = np.exp(-0.5 * sigma * sigma * wx * wx) * np.sinc(np.arange(wx.size) / grid.n)
+    return spec * np.exp(-1j * wx * mean) if mean else spec.astype(complex)
+
+
+def _line_spectrum(prob, grid, t):
+    """Spectrum of a scaled bias f b: a wide normal one in closed form (1-D), else its cells' or atoms' FFT."""
+    if prob.dim == 1 and t.scale.kind == "normal":
+        v = float(t.bias[0])
+        spec = _gaussian_cells_spectrum(grid, v * t.scale.mean, abs(v) * t.scale.std)
+        if spec is not None:
+            return spec
+    return grid.spectrum(prob.line(grid, t.bias, t.scale))
+
+
 def _noise_spectrum(grid, cov0, scaled_noise):
     """Spectrum of the unscaled Gaussian (principal axes along the grid's in 2-D) times the scaled mixtures."""
     if grid.dim == 1:
-        spec = grid.spectrum(gaussian_cells(grid, math.sqrt(max(float(cov0[0, 0]), 0.0))))
+        sigma0 = math.sqrt(max(float(cov0[0, 0]), 0.0))
+        spec = _gaussian_cells_spectrum(grid, 0.0, sigma0)
+        if spec is None:
+            spec = grid.spectrum(gaussian_cells(grid, sigma0))
         for cov, scale in scaled_noise:
             f, w = _scale_nodes(scale)
             sig = math.sqrt(max(float(cov[0, 0]), 0.0))
@@ -366,7 +392,7 @@ def _mixed(prob, p):
     grid = prob.grid(extent)
     spec = grid.spectrum(grid.bin(x, np.full(x.shape[0], 1.0 / x.shape[0])))
     for t in prob.biases:
-        spec = spec * grid.spectrum(prob.line(grid, t.bias, t.scale))
+        spec = spec * _line_spectrum(prob, grid, t)
     lines = len(prob.biases)
     cov0 = _corrected(grid, prob.cov0, 1 + (lines if prob.dim == 2 else 0), lines if prob.dim == 1 else 0)
     spec = spec * _noise_spectrum(grid, cov0, prob.scaled_noise)
@@ -473,7 +499,7 @@ def _ensemble(prob, p):
                           lines if prob.dim == 1 else 0)
         still = _noise_spectrum(grid, cov0, prob.scaled_noise)
         for t in prob.biases:
-            still = still * grid.spectrum(prob.line(grid, t.bias, t.scale))
+            still = still * _line_spectrum(prob, grid, t)
 
         def one(th):
             th_a = np.array([th])
