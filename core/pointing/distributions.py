@@ -201,6 +201,14 @@ def _corrected(grid, cov0, binned, celled):
     return cov0
 
 
+@functools.lru_cache(maxsize=8)
+def _cell_average(n):
+    """sinc(w_k h / 2) = np.sinc(k / n), k = 0 .. n / 2: the transform of a cell's average (read-only, shared)."""
+    out = np.sinc(np.arange(n // 2 + 1) / n)
+    out.setflags(write=False)
+    return out
+
+
 def _gaussian_cells_spectrum(grid, mean, sigma):
     """The 1-D spectrum of a Gaussian's exact cell masses, e^{-i w mean - sigma^2 w^2 / 2} sinc(w h / 2) (the cell
     average's transform), when it is at least WIDE_CELLS cells wide: then the aliased copies the cell masses' DFT
@@ -208,7 +216,7 @@ def _gaussian_cells_spectrum(grid, mean, sigma):
     if not sigma >= WIDE_CELLS * grid.h:
         return None
     (wx,) = grid.frequencies()
-    spec = np.exp(-0.5 * sigma * sigma * wx * wx) * np.sinc(np.arange(wx.size) / grid.n)
+    spec = np.exp(-0.5 * sigma * sigma * wx * wx) * _cell_average(grid.n)
     return spec * np.exp(-1j * wx * mean) if mean else spec.astype(complex)
 
 

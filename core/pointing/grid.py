@@ -68,19 +68,18 @@ class Grid:
 
     def masses(self, spectrum: np.ndarray) -> np.ndarray:
         m = sfft.irfftn(spectrum, s=self.shape, axes=tuple(range(self.dim)))
-        m = np.clip(m, 0.0, None)
+        np.maximum(m, 0.0, out=m)
         total = float(m.sum())
         return m / total if total > 0 else m
 
     def quantile_abs(self, masses: np.ndarray, p: float) -> float:
         """p-quantile of |X| (1-D) or of the norm of X (2-D) from the cell masses."""
         if self.dim == 1:
-            nat = np.roll(masses, self.n // 2)  # natural order, index n/2 is x = 0
-            c = self.n // 2
+            c = self.n // 2  # circular storage: index 0 is x = 0, index n - i is x = -i h
             folded = np.empty(c + 1)
-            folded[0] = nat[c]
-            folded[1:c] = nat[c + 1:] + nat[c - 1:0:-1]
-            folded[c] = nat[0]
+            folded[0] = masses[0]
+            folded[1:c] = masses[1:c] + masses[:c:-1]
+            folded[c] = masses[c]
             step = self.h
             first = 0.5 * self.h
         else:

@@ -297,6 +297,11 @@ class _Filtered:
         return dist.Term(self.source.name, self.bias @ v, self.harmonics, self.amplitudes @ v,
                          v.T @ self.covariance @ v, self.source.scale)
 
+    def axis_term(self, a):
+        """term(e_a): the components of axis a, taken instead of projected (the same numbers)."""
+        return dist.Term(self.source.name, self.bias[a:a + 1], self.harmonics, self.amplitudes[:, a:a + 1],
+                         self.covariance[a:a + 1, a:a + 1], self.source.scale)
+
 
 def _verdict(total, requirement):
     if requirement is None:
@@ -364,7 +369,7 @@ def pointing_statistics(plant: Any, sources: Sequence[StatisticsSource], spec: S
             continue
         parts = list(filtered.values())
         if advanced:
-            total = tuple(float(dist.quantile([f.term(axes[:, [a]]) for f in parts], spec.probability,
+            total = tuple(float(dist.quantile([f.axis_term(a) for f in parts], spec.probability,
                                               spec.interpretation)) for a in range(3))
             los = None if plane is None else float(dist.quantile([f.term(plane) for f in parts], spec.probability,
                                                                  spec.interpretation))
