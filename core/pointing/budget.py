@@ -382,8 +382,8 @@ def _summarise(name, kind, harmonics, n):
     """SourceResponse of bounded harmonics: peaks, RMS and the largest angle.
 
     The dense samples of the angles are evaluated once and serve every peak (each axis, the largest angle, the
-    tilt); an axis the harmonics do not move has peak 0 without a search. The norms at one instant are numpy's
-    for one row, sqrt((x^2 + y^2) + z^2) and sqrt(y^2 + z^2), summed in that order.
+    tilt); an axis the harmonics do not move has peak 0 without a search. The norms (dense and at one
+    instant) are numpy's norm of a row, sqrt((x^2 + y^2) + z^2) and sqrt(y^2 + z^2), summed in that order.
     """
     resp = SourceResponse(name, kind, True, None, None, tuple(harmonics), np.zeros(3), np.zeros(3), 0.0)
     period = 2.0 * math.pi / n
@@ -403,8 +403,9 @@ def _summarise(name, kind, harmonics, n):
         _, y, z = alpha(s)
         return math.sqrt(y * y + z * z)
 
-    big = _maximum(np.linalg.norm(dense, axis=1), norm, period) if np.any(peaks) else 0.0
-    tilt = _maximum(np.linalg.norm(dense[:, 1:], axis=1), tilt_at, period) if np.any(peaks[1:]) else 0.0
+    sq = [dense[:, i] * dense[:, i] for i in range(3)]
+    big = _maximum(np.sqrt((sq[0] + sq[1]) + sq[2]), norm, period) if np.any(peaks) else 0.0
+    tilt = _maximum(np.sqrt(sq[1] + sq[2]), tilt_at, period) if np.any(peaks[1:]) else 0.0
     return SourceResponse(name, kind, True, None, None, tuple(harmonics), peaks, rms, big, tilt)
 
 
