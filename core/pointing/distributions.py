@@ -119,15 +119,15 @@ class Term:
 
     @property
     def periodic(self) -> bool:
-        return bool(self.harmonics.size) and bool(np.any(self.amplitudes))
+        return bool(self.harmonics.size) and bool(self.amplitudes.any())
 
     @property
     def deterministic(self) -> bool:
-        return self.periodic or bool(np.any(self.bias))
+        return self.periodic or bool(self.bias.any())
 
     @property
     def noisy(self) -> bool:
-        return bool(np.any(self.covariance))
+        return bool(self.covariance.any())
 
 
 @functools.lru_cache(maxsize=256)
@@ -195,7 +195,7 @@ def _corrected(grid, cov0, binned, celled):
     sum's variance exact; it is applied while the Gaussian keeps at least 3/4 of its variance.
     """
     added = grid.h * grid.h * (binned / 6.0 + (celled + 2) / 12.0)  # + the Gaussian's own cells, the read-out
-    diag = np.diag(cov0)
+    diag = cov0.diagonal()
     if diag.size and float(np.min(diag)) > 4.0 * added:
         return cov0 - added * np.eye(cov0.shape[0])
     return cov0
@@ -342,7 +342,7 @@ class _Problem:
     @property
     def only_atoms(self):
         """No noise and no scaled bias: the distribution is that of the time group's nodes alone."""
-        return not (np.any(self.cov0) or self.scaled_noise or self.biases)
+        return not (self.cov0.any() or self.scaled_noise or self.biases)
 
     def fixed_values(self, theta):
         out = np.zeros((theta if isinstance(theta, int) else theta.size, self.dim))
@@ -501,7 +501,7 @@ def _ensemble(prob, p):
     def evaluator(grid):
         """The quantile at each instant of an array theta (the distribution over f and the noise there)."""
         lines = len(prob.biases) + len(prob.coupled)
-        diag = np.diag(prob.cov0)
+        diag = prob.cov0.diagonal()
         exact = bool(diag.size) and float(np.min(diag)) >= (WIDE_CELLS * grid.h) ** 2  # the shift needs no binning
         cov0 = _corrected(grid, prob.cov0, (0 if exact else 1) + (lines if prob.dim == 2 else 0),
                           lines if prob.dim == 1 else 0)

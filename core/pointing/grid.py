@@ -29,6 +29,7 @@ class Grid:
         self.h = 2.0 * half_width / n
         self.shape = (n,) * dim
         self.idx = np.arange(-(n // 2), n // 2)
+        self._frequencies: tuple | None = None
 
     def bin(self, points: np.ndarray, weights: np.ndarray) -> np.ndarray:
         """Linear (1-D) or bilinear (2-D) binning of atoms (M, d) with weights (M,): mean-preserving."""
@@ -61,10 +62,15 @@ class Grid:
         return sfft.rfftn(masses)
 
     def frequencies(self) -> Sequence[np.ndarray]:
-        """Angular frequencies (rad per rad of error) of the rfftn bins, per axis."""
-        full = 2.0 * np.pi * np.fft.fftfreq(self.n, d=self.h)
-        half = 2.0 * np.pi * np.fft.rfftfreq(self.n, d=self.h)
-        return (half,) if self.dim == 1 else np.meshgrid(full, half, indexing="ij")
+        """Angular frequencies (rad per rad of error) of the rfftn bins, per axis (computed once per grid)."""
+        if self._frequencies is None:
+            full = 2.0 * np.pi * np.fft.fftfreq(self.n, d=self.h)
+            half = 2.0 * np.pi * np.fft.rfftfreq(self.n, d=self.h)
+            freqs = (half,) if self.dim == 1 else tuple(np.meshgrid(full, half, indexing="ij"))
+            for w in freqs:
+                w.setflags(write=False)  # shared by every caller
+            self._frequencies = freqs
+        return self._frequencies
 
     def masses(self, spectrum: np.ndarray) -> np.ndarray:
         m = sfft.irfftn(spectrum, s=self.shape, axes=tuple(range(self.dim)))

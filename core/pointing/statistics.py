@@ -289,7 +289,7 @@ class _Filtered:
         b = self.bias @ v
         a = self.amplitudes @ v
         cov = v.T @ self.covariance @ v
-        ms = b * b + 0.5 * np.sum(np.abs(a) ** 2, axis=0) + np.diag(cov)
+        ms = b * b + 0.5 * np.sum(np.abs(a) ** 2, axis=0) + cov.diagonal()
         mean = self.mean_f * b
         return mean, np.maximum(self.second_f * ms - mean * mean, 0.0)
 
