@@ -31,7 +31,6 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from scipy.optimize import minimize_scalar
 
 from core._validate import finite_array, positive_float
 from core.body.body_axes import vectors_to_given
@@ -49,6 +48,7 @@ from core.gyrostat.model import (
 from core.linear.rigid_body import STATE_NAMES, natural_modes, state_matrix
 from core.linear.state_space import StateSpace, attitude_system
 from core.orbit import Orbit
+from core.pointing.peaks import PEAK_SAMPLES, angles_at_instant, maximum_of_samples
 from core.simulation.nonlinear import simulate_nonlinear
 
 RESONANCE_RTOL = 1e-9
@@ -56,10 +56,6 @@ RESONANCE_RTOL = 1e-9
 STATIC_STIFFNESS_RTOL = 1e-12
 """A mode's zero root is a zero static stiffness only where its axes' block of the stiffness matrix has a singular
 value <= STATIC_STIFFNESS_RTOL n^2 (1/s^2); else it is a stiff damper's slow creep (-K / D)."""
-PEAK_SAMPLES = 4096
-"""Samples per orbit where peaks are searched before a bounded scalar refinement (xatol 1e-12 of
-an orbit), so the peak of a trigonometric polynomial of degree <= 31 is found to rounding."""
-
 SUPERPOSITION = (
     "Sources combine by superposition in the linear model: the total response is the sum of the responses "
     "to each source (static parts and each harmonic's cos and sin add); peaks and RMS do not add and are "
@@ -272,28 +268,36 @@ def angles_at(response: Any, t_s: npt.ArrayLike, n_rad_s: float) -> np.ndarray:
     return out
 
 
-def _maximum(f, period):
-    """max of f over one period: dense samples, then a bounded refinement around the best."""
-    t = np.arange(PEAK_SAMPLES) * (period / PEAK_SAMPLES)
-    v = f(t)
-    j = int(np.argmax(v))
-    h = period / PEAK_SAMPLES
-    res = minimize_scalar(lambda s: -float(f(np.array([s]))[0]), bounds=(t[j] - h, t[j] + h), method="bounded",
-                          options={"xatol": 1e-12 * period})
-    return max(float(v[j]), -float(res.fun))
-
-
 def _summarise(name, kind, harmonics, n):
-    """SourceResponse of bounded harmonics: peaks, RMS and the largest angle."""
+    """SourceResponse of bounded harmonics: peaks, RMS and the largest angle.
+
+    The dense samples of the angles are evaluated once and serve every peak (each axis, the largest angle, the
+    tilt); an axis the harmonics do not move has peak 0 without a search. The norms (dense and at one
+    instant) are numpy's norm of a row, sqrt((x^2 + y^2) + z^2) and sqrt(y^2 + z^2), summed in that order.
+    """
     resp = SourceResponse(name, kind, True, None, None, tuple(harmonics), np.zeros(3), np.zeros(3), 0.0)
     period = 2.0 * math.pi / n
-    peaks = np.array([_maximum(lambda t, i=i: np.abs(angles_at(resp, t, n)[:, i]), period) for i in range(3)])
-    peaks = np.where(np.array([any(h.cos_rad[i] or h.sin_rad[i] for h in harmonics) for i in range(3)]), peaks, 0.0)
+    dense = angles_at(resp, np.arange(PEAK_SAMPLES) * (period / PEAK_SAMPLES), n)
+    alpha = angles_at_instant(harmonics, n)
+    moved = [any(h.cos_rad[i] or h.sin_rad[i] for h in harmonics) for i in range(3)]
+    def axis_peak(i: int) -> float:
+        return maximum_of_samples(np.abs(dense[:, i]), lambda s: abs(alpha(s)[i]), period)
+
+    peaks = np.array([axis_peak(i) if moved[i] else 0.0 for i in range(3)])
     ms = sum((h.cos_rad**2 if h.harmonic == 0 else 0.5 * (h.cos_rad**2 + h.sin_rad**2)) for h in harmonics)
     rms = np.sqrt(ms) if harmonics else np.zeros(3)
-    big = _maximum(lambda t: np.linalg.norm(angles_at(resp, t, n), axis=1), period) if np.any(peaks) else 0.0
-    tilt = (_maximum(lambda t: np.linalg.norm(angles_at(resp, t, n)[:, 1:], axis=1), period)
-            if np.any(peaks[1:]) else 0.0)
+
+    def norm(s):
+        x, y, z = alpha(s)
+        return math.sqrt((x * x + y * y) + z * z)
+
+    def tilt_at(s):
+        _, y, z = alpha(s)
+        return math.sqrt(y * y + z * z)
+
+    sq = [dense[:, i] * dense[:, i] for i in range(3)]
+    big = maximum_of_samples(np.sqrt((sq[0] + sq[1]) + sq[2]), norm, period) if np.any(peaks) else 0.0
+    tilt = maximum_of_samples(np.sqrt(sq[1] + sq[2]), tilt_at, period) if np.any(peaks[1:]) else 0.0
     return SourceResponse(name, kind, True, None, None, tuple(harmonics), peaks, rms, big, tilt)
 
 

@@ -38,6 +38,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+import scipy.fft as sfft
 from scipy.special import ndtr, roots_hermitenorm, roots_legendre
 
 from core._records import frozen_dataclass
@@ -106,26 +107,27 @@ class Term:
         """bias + sum_k Re(a_k e^{i k theta}) at theta (N,), or at N equally spaced theta = 2 pi j / N for an int N:
         (N, d) (rad)."""
         count = theta if isinstance(theta, int) else theta.size
-        out = np.broadcast_to(self.bias, (count, self.bias.size)).copy()
-        if self.harmonics.size:
-            if isinstance(theta, int):
-                basis = _basis(theta, tuple(int(k) for k in self.harmonics))
-            else:
-                basis = np.exp(1j * np.outer(theta, self.harmonics))
-            out += (basis @ self.amplitudes).real
+        if not self.harmonics.size:
+            return np.broadcast_to(self.bias, (count, self.bias.size)).copy()
+        if isinstance(theta, int):  # Re(a e^{i k theta}) = Re(a) cos(k theta) - Im(a) sin(k theta): one real product
+            out = _real_basis(theta, tuple(int(k) for k in self.harmonics)) @ np.concatenate(
+                [self.amplitudes.real, -self.amplitudes.imag])
+        else:
+            out = (np.exp(1j * np.outer(theta, self.harmonics)) @ self.amplitudes).real
+        out += self.bias
         return out
 
     @property
     def periodic(self) -> bool:
-        return bool(self.harmonics.size) and bool(np.any(self.amplitudes))
+        return bool(self.harmonics.size) and bool(self.amplitudes.any())
 
     @property
     def deterministic(self) -> bool:
-        return self.periodic or bool(np.any(self.bias))
+        return self.periodic or bool(self.bias.any())
 
     @property
     def noisy(self) -> bool:
-        return bool(np.any(self.covariance))
+        return bool(self.covariance.any())
 
 
 @functools.lru_cache(maxsize=256)
@@ -137,9 +139,10 @@ def _phasor(count, k):
 
 
 @functools.lru_cache(maxsize=64)
-def _basis(count, ks):
-    """(count, K) phasors e^{i k theta_j} of several harmonics (read-only, shared)."""
-    out = np.stack([_phasor(count, k) for k in ks], axis=1)
+def _real_basis(count, ks):
+    """(count, 2 K) [cos(k theta_j) | sin(k theta_j)] of several harmonics (read-only, shared)."""
+    ph = np.stack([_phasor(count, k) for k in ks], axis=1)
+    out = np.ascontiguousarray(np.concatenate([ph.real, ph.imag], axis=1))
     out.setflags(write=False)
     return out
 
@@ -192,16 +195,48 @@ def _corrected(grid, cov0, binned, celled):
     sum's variance exact; it is applied while the Gaussian keeps at least 3/4 of its variance.
     """
     added = grid.h * grid.h * (binned / 6.0 + (celled + 2) / 12.0)  # + the Gaussian's own cells, the read-out
-    diag = np.diag(cov0)
+    diag = cov0.diagonal()
     if diag.size and float(np.min(diag)) > 4.0 * added:
         return cov0 - added * np.eye(cov0.shape[0])
     return cov0
 
 
+@functools.lru_cache(maxsize=8)
+def _cell_average(n):
+    """sinc(w_k h / 2) = np.sinc(k / n), k = 0 .. n / 2: the transform of a cell's average (read-only, shared)."""
+    out = np.sinc(np.arange(n // 2 + 1) / n)
+    out.setflags(write=False)
+    return out
+
+
+def _gaussian_cells_spectrum(grid, mean, sigma):
+    """The 1-D spectrum of a Gaussian's exact cell masses, e^{-i w mean - sigma^2 w^2 / 2} sinc(w h / 2) (the cell
+    average's transform), when it is at least WIDE_CELLS cells wide: then the aliased copies the cell masses' DFT
+    adds are below e^-44 and this is that DFT to rounding, without an FFT. None when narrower."""
+    if not sigma >= WIDE_CELLS * grid.h:
+        return None
+    (wx,) = grid.frequencies()
+    spec = np.exp(-0.5 * sigma * sigma * wx * wx) * _cell_average(grid.n)
+    return spec * np.exp(-1j * wx * mean) if mean else spec.astype(complex)
+
+
+def _line_spectrum(prob, grid, t):
+    """Spectrum of a scaled bias f b: a wide normal one in closed form (1-D), else its cells' or atoms' FFT."""
+    if prob.dim == 1 and t.scale.kind == "normal":
+        v = float(t.bias[0])
+        spec = _gaussian_cells_spectrum(grid, v * t.scale.mean, abs(v) * t.scale.std)
+        if spec is not None:
+            return spec
+    return grid.spectrum(prob.line(grid, t.bias, t.scale))
+
+
 def _noise_spectrum(grid, cov0, scaled_noise):
     """Spectrum of the unscaled Gaussian (principal axes along the grid's in 2-D) times the scaled mixtures."""
     if grid.dim == 1:
-        spec = grid.spectrum(gaussian_cells(grid, math.sqrt(max(float(cov0[0, 0]), 0.0))))
+        sigma0 = math.sqrt(max(float(cov0[0, 0]), 0.0))
+        spec = _gaussian_cells_spectrum(grid, 0.0, sigma0)
+        if spec is None:
+            spec = grid.spectrum(gaussian_cells(grid, sigma0))
         for cov, scale in scaled_noise:
             f, w = _scale_nodes(scale)
             sig = math.sqrt(max(float(cov[0, 0]), 0.0))
@@ -214,7 +249,7 @@ def _noise_spectrum(grid, cov0, scaled_noise):
         return spec
     g = [gaussian_cells(Grid(1, grid.h * grid.n / 2.0, grid.n), math.sqrt(max(float(cov0[i, i]), 0.0)))
          for i in range(2)]
-    spec = grid.spectrum(np.outer(g[0], g[1]))
+    spec = np.outer(sfft.fft(g[0]), sfft.rfft(g[1]))  # the product's 2-D transform: the transforms' product
     if scaled_noise:
         wx, wy = grid.frequencies()
         for cov, scale in scaled_noise:
@@ -307,7 +342,7 @@ class _Problem:
     @property
     def only_atoms(self):
         """No noise and no scaled bias: the distribution is that of the time group's nodes alone."""
-        return not (np.any(self.cov0) or self.scaled_noise or self.biases)
+        return not (self.cov0.any() or self.scaled_noise or self.biases)
 
     def fixed_values(self, theta):
         out = np.zeros((theta if isinstance(theta, int) else theta.size, self.dim))
@@ -365,7 +400,7 @@ def _mixed(prob, p):
     grid = prob.grid(extent)
     spec = grid.spectrum(grid.bin(x, np.full(x.shape[0], 1.0 / x.shape[0])))
     for t in prob.biases:
-        spec = spec * grid.spectrum(prob.line(grid, t.bias, t.scale))
+        spec = spec * _line_spectrum(prob, grid, t)
     lines = len(prob.biases)
     cov0 = _corrected(grid, prob.cov0, 1 + (lines if prob.dim == 2 else 0), lines if prob.dim == 1 else 0)
     spec = spec * _noise_spectrum(grid, cov0, prob.scaled_noise)
@@ -466,13 +501,13 @@ def _ensemble(prob, p):
     def evaluator(grid):
         """The quantile at each instant of an array theta (the distribution over f and the noise there)."""
         lines = len(prob.biases) + len(prob.coupled)
-        diag = np.diag(prob.cov0)
+        diag = prob.cov0.diagonal()
         exact = bool(diag.size) and float(np.min(diag)) >= (WIDE_CELLS * grid.h) ** 2  # the shift needs no binning
         cov0 = _corrected(grid, prob.cov0, (0 if exact else 1) + (lines if prob.dim == 2 else 0),
                           lines if prob.dim == 1 else 0)
         still = _noise_spectrum(grid, cov0, prob.scaled_noise)
         for t in prob.biases:
-            still = still * grid.spectrum(prob.line(grid, t.bias, t.scale))
+            still = still * _line_spectrum(prob, grid, t)
 
         def one(th):
             th_a = np.array([th])
@@ -496,7 +531,7 @@ def _ensemble(prob, p):
                 spec = still[None, :] * phase * ((1.0 - fr) + fr * np.exp(-2j * np.pi * k / grid.n))
             for t in prob.coupled:
                 spec = spec * rows_line_spectra(grid, t.values(ths)[:, 0], t.scale)
-            m = np.clip(np.fft.irfft(spec, n=grid.n, axis=1), 0.0, None)
+            m = np.clip(sfft.irfft(spec, n=grid.n, axis=1), 0.0, None)
             m /= np.maximum(m.sum(axis=1, keepdims=True), 1e-300)
             return rows_quantile_abs(grid, m, p)
 
