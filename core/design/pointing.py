@@ -26,9 +26,9 @@ from core.orbit import Orbit
 from core.pointing.budget import (
     PEAK_SAMPLES,
     HarmonicResponse,
-    _maximum,
     _trouble,
     angles_at,
+    axis_peaks,
     design_plant,
     harmonic_response,
 )
@@ -149,14 +149,7 @@ def steady_total(moments: npt.ArrayLike, orbit: Orbit, disturbances: Sequence[An
         cos_rad: Any = sum(h.cos_rad for h in hs)  # as the budget sums them: 0 + the first + ...
         sin_rad: Any = sum(h.sin_rad for h in hs)
         parts.append(HarmonicResponse(k, k * n, *total_torque[k], cos_rad, sin_rad))
-    total = SteadyTotal(True, None, tuple(parts), np.zeros(3), n)
-    if all(h.harmonic == 0 for h in parts):
-        peaks = np.abs(parts[0].cos_rad) + 0.0 if parts else np.zeros(3)
-    else:
-        period = 2.0 * math.pi / n
-        peaks = np.array([_maximum(lambda t, i=i: np.abs(angles_at(total, t, n)[:, i]), period) for i in range(3)])
-        peaks = np.where(np.array([any(h.cos_rad[i] or h.sin_rad[i] for h in parts) for i in range(3)]), peaks, 0.0)
-    return SteadyTotal(True, None, tuple(parts), peaks, n)
+    return SteadyTotal(True, None, tuple(parts), axis_peaks(parts, n)[2], n)
 
 
 def pointing_error(total: SteadyTotal, spec: PointingSpec) -> float:

@@ -25,8 +25,9 @@ optional rate damper M = -D omega_rel.
 """
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -268,6 +269,20 @@ def angles_at(response: Any, t_s: npt.ArrayLike, n_rad_s: float) -> np.ndarray:
     return out
 
 
+def axis_peaks(harmonics: Sequence[Any], n: float) -> tuple[np.ndarray, Callable[[float], Any], np.ndarray]:
+    """(dense samples (PEAK_SAMPLES, 3) over the period 2 pi / n, n in rad/s; the one-instant evaluator; the (3,)
+    peaks max_t |alpha_i(t)| (rad), 0 without a search on an axis no harmonic moves): the one peak search."""
+    period = 2.0 * math.pi / n
+    dense = angles_at(SimpleNamespace(harmonics=harmonics), np.arange(PEAK_SAMPLES) * (period / PEAK_SAMPLES), n)
+    alpha = angles_at_instant(harmonics, n)
+    moved = [any(h.cos_rad[i] or h.sin_rad[i] for h in harmonics) for i in range(3)]
+
+    def axis_peak(i: int) -> float:
+        return maximum_of_samples(np.abs(dense[:, i]), lambda s: abs(alpha(s)[i]), period)
+
+    return dense, alpha, np.array([axis_peak(i) if moved[i] else 0.0 for i in range(3)])
+
+
 def _summarise(name, kind, harmonics, n):
     """SourceResponse of bounded harmonics: peaks, RMS and the largest angle.
 
@@ -275,15 +290,8 @@ def _summarise(name, kind, harmonics, n):
     tilt); an axis the harmonics do not move has peak 0 without a search. The norms (dense and at one
     instant) are numpy's norm of a row, sqrt((x^2 + y^2) + z^2) and sqrt(y^2 + z^2), summed in that order.
     """
-    resp = SourceResponse(name, kind, True, None, None, tuple(harmonics), np.zeros(3), np.zeros(3), 0.0)
     period = 2.0 * math.pi / n
-    dense = angles_at(resp, np.arange(PEAK_SAMPLES) * (period / PEAK_SAMPLES), n)
-    alpha = angles_at_instant(harmonics, n)
-    moved = [any(h.cos_rad[i] or h.sin_rad[i] for h in harmonics) for i in range(3)]
-    def axis_peak(i: int) -> float:
-        return maximum_of_samples(np.abs(dense[:, i]), lambda s: abs(alpha(s)[i]), period)
-
-    peaks = np.array([axis_peak(i) if moved[i] else 0.0 for i in range(3)])
+    dense, alpha, peaks = axis_peaks(harmonics, n)
     ms = sum((h.cos_rad**2 if h.harmonic == 0 else 0.5 * (h.cos_rad**2 + h.sin_rad**2)) for h in harmonics)
     rms = np.sqrt(ms) if harmonics else np.zeros(3)
 
