@@ -22,6 +22,8 @@ MAX_RODS = 8
 """Most hysteresis rods in one request (count)."""
 MAX_ROD_VOLUME_M3 = 1e-3
 MAX_COERCIVITY_A_M = 1e5
+MIN_COERCIVITY_A_M = 1e-6
+"""Below this the loop is a step (k = tan(pi Br / 2 Bs) / Hc overflows): apparent rods have ~1-100 A/m."""
 MAX_FLUX_DENSITY_T = 3.0
 MAX_ROD_SIZE_M = 10.0
 MAX_LOOP_H_A_M = 1e5
@@ -45,7 +47,7 @@ class RodParametersIn(RequestModel):
     parameters: Literal["apparent", "material"] = Field(
         "apparent", description="apparent (the rod's measured loop, the default) or material (the material's loop, "
                                 "made apparent with length_m and diameter_m) (code).")
-    coercivity_a_m: float = Field(gt=0, le=MAX_COERCIVITY_A_M, strict=True,
+    coercivity_a_m: float = Field(ge=MIN_COERCIVITY_A_M, le=MAX_COERCIVITY_A_M, strict=True,
                                   description="Coercive field Hc, where B = 0 on the limiting loop (A/m).")
     remanence_t: float = Field(gt=0, le=MAX_FLUX_DENSITY_T, strict=True,
                                description="Remanent flux density Br, B at H = 0 on the limiting loop (T); less than "
@@ -181,7 +183,7 @@ class SettlingIn(RequestModel):
 
     reference: SettlingReference = Field("field", description="field (a body axis against the local field) or "
                                                               "lvlh (the rotation from LVLH) (code).")
-    angle_deg: float = Field(10.0, gt=0, le=180, strict=True, description="The settling angle (deg).")
+    angle_deg: float = Field(10.0, ge=1e-6, le=180, strict=True, description="The settling angle (deg).")
     axis: vec3(1e6) | None = Field(
         None, description="field: the body axis that settles along the field (dimensionless, normalised here); the "
                           "magnet's direction when absent.")

@@ -88,6 +88,9 @@ def _loop_values(hc: Any, br: Any, bs: Any, prefix: str = "") -> tuple[float, fl
     if not br < bs:
         raise InputError(f"{prefix}remanence_t must be below saturation_t: expected Br < Bs, found Br = {br:g} T, "
                          f"Bs = {bs:g} T")
+    if not math.isfinite(math.tan(0.5 * math.pi * br / bs) / hc):
+        raise InputError(f"{prefix}coercivity_a_m is too small for the loop's slope k = tan(pi Br / 2 Bs) / Hc: "
+                         f"expected a finite k, found Hc = {hc:g} A/m with Br / Bs = {br / bs:g}")
     return hc, br, bs
 
 

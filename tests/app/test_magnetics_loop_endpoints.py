@@ -102,7 +102,7 @@ def test_the_examples_are_answered(client, name):
     ({"rod": {**ROD, "length_m": 0.095}}, "rod",
      "length_m and diameter_m go with parameters material (apparent values already hold the rod's shape); found "
      "parameters apparent"),
-    ({"rod": {**ROD, "coercivity_a_m": 0.0}}, "rod.coercivity_a_m", "must be > 0"),
+    ({"rod": {**ROD, "coercivity_a_m": 0.0}}, "rod.coercivity_a_m", "must be >= 1e-06"),
 ])
 def test_refusals_name_the_field_and_say_why(client, body, field, message):
     r = client.post("/v1/magnetics/hysteresis-loop", json={"rod": ROD, **body})
