@@ -17,7 +17,7 @@ model: a division by zero gives inf or NaN, which the integrator reports as a st
 The files share one freshness stamp for numba's on-disk cache (core.integrators._cache), so editing any of
 them recompiles every kernel that links its code. The digest tests/core/integrators/test_magnetics_pin.py
 still wants here (redundant with the group stamp):
-magnetics_rhs.py sha256 54610f20be8f480f9fbcf2a162778c34648521afa0bd5066a5f7d801df3c5ba5.
+magnetics_rhs.py sha256 930d572f1d15942a138eadab50bab7ae8baeabc90e0b2ffc430e2fd597fe204a.
 """
 
 from core.integrators.loop import (

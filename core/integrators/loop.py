@@ -24,8 +24,10 @@ from numba import njit
 
 from core.integrators.clock import CHECK_MASK, monotonic_s
 from core.integrators.dop853_tableau import E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED, A, B, C, D
+from core.integrators.magnetics_rhs import hold_rod_branches, rod_branch, rod_count, rod_field_rates
 from core.integrators.metrics import update_metrics
-from core.integrators.rhs import KIND_GYROSTAT, KIND_PLAIN, KINDS, rhs, rhs_disturbed, rhs_gyrostat, rhs_kind
+from core.integrators.rhs import (KIND_FULL, KIND_GYROSTAT, KIND_PLAIN, KINDS, N_EXT, rhs, rhs_disturbed, rhs_gyrostat,
+                                  rhs_kind)
 from core.integrators.rhs_pitch import pitch_rhs
 
 KIND_PITCH = 3
@@ -51,6 +53,12 @@ STATUS_WALL_TIME = 4
 
 Q_SLICE = 4
 """The first Q_SLICE state components are the quaternion."""
+
+REVERSAL_X_TOL = 1e-12
+"""A rod's reversal (dH/dtau = 0) is bracketed to 1e-12 of the step: over so short a time the held branch is
+the wrong one for at most ~1e-15 rad, whose effect on B is of second order in it."""
+REVERSAL_MAX_ITER = 60
+"""Illinois iterations at most per reversal (it converges in ~10)."""
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
@@ -208,6 +216,47 @@ def _peak_between(p, t, y, h, peak):
     return max(peak, abs(yn[0]))
 
 
+@njit(cache=True, nogil=True, error_model="numpy")
+def _first_reversal(t, h, y, F, ext, rates0, rates1, ystage, work):
+    """x in (0, 1] of the step's first rod reversal against its held branch (1.0: none bracketed).
+
+    rates0 and rates1 are the rods' dH/dtau at the step's ends (rod_field_rates). A rod whose rate at the end
+    has the sign opposite to its held branch and opposite to the start's reversed inside the step: its root
+    is found by the Illinois method on the rate along the dense output (evaluated into ystage, rates into
+    work), and the end of the final bracket past the root, where the rate has its new sign, is returned.
+    """
+    x_first = 1.0
+    for r in range(rates1.shape[0]):
+        if rates1[r] * rod_branch(ext, N_EXT, r) >= 0.0 or rates0[r] * rates1[r] >= 0.0:
+            continue
+        a, b, ga, gb = 0.0, 1.0, rates0[r], rates1[r]
+        side = 0
+        for _ in range(REVERSAL_MAX_ITER):
+            if b - a <= REVERSAL_X_TOL:
+                break
+            x = (a * gb - b * ga) / (gb - ga)
+            if not (a < x < b):
+                x = 0.5 * (a + b)
+            _dense_eval(x, y, F, ystage)
+            rod_field_rates(t + x * h, ystage, ext, N_EXT, work)
+            g = work[r]
+            if g == 0.0:
+                b = x
+                break
+            if (g > 0.0) == (gb > 0.0):
+                b, gb = x, g
+                if side == -1:
+                    ga *= 0.5
+                side = -1
+            else:
+                a, ga = x, g
+                if side == 1:
+                    gb *= 0.5
+                side = 1
+        x_first = min(x_first, b)
+    return x_first
+
+
 def _specialised_integrator(kind):
     """The integrator (see integrate) compiled for the right-hand side ``kind`` (KIND_*) alone.
 
@@ -237,6 +286,16 @@ def _specialised_integrator(kind):
         rows = int(ext[0]) if kind == KIND_PITCH else 0
         t = tau[0]
         t_bound = tau[n_samples - 1]
+        # hysteresis rods: each rod's branch is held over a step (magnetics_rhs.hold_rod_branches), in this run's
+        # own copy of ext, and a step over a reversal of a rod's dH/dtau ends at the reversal
+        n_rods = rod_count(ext, N_EXT) if kind == KIND_FULL else 0
+        rates0 = np.empty(n_rods)
+        rates = np.empty(n_rods)
+        work = np.empty(n_rods)
+        if kind == KIND_FULL and n_rods > 0:
+            ext = ext.copy()
+            rod_field_rates(t, y, ext, N_EXT, rates0)
+            hold_rod_branches(rates0, ext, N_EXT)
         rhs_of(kind, t, y, params, ext, terms, plates, f)
         nfev = 1
         steps = 0
@@ -343,6 +402,26 @@ def _specialised_integrator(kind):
             if not accepted:
                 break
             steps += 1
+            dense_ready = False
+            if kind == KIND_FULL and n_rods > 0:
+                rod_field_rates(t_new, y_new, ext, N_EXT, rates)
+                turned = False
+                for r in range(n_rods):
+                    turned = turned or rates[r] * rod_branch(ext, N_EXT, r) < 0.0
+                if turned:
+                    _dense_coefficients(kind, t, h, y, y_new, K, ystage, F, params, ext, terms, plates)
+                    nfev += N_STAGES_EXTENDED - N_STAGES - 1
+                    dense_ready = True
+                    x = _first_reversal(t, h, y, F, ext, rates0, rates, ystage, work)
+                    if x < 1.0 and t + x * h > t:  # end the step at the reversal, on the dense output
+                        t_new = t + x * h
+                        _dense_eval(x, y, F, y_new)
+                        rod_field_rates(t_new, y_new, ext, N_EXT, rates)
+                    hold_rod_branches(rates, ext, N_EXT)
+                    rhs_disturbed(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
+                    nfev += 1
+                for r in range(n_rods):
+                    rates0[r] = rates[r]
             if kind == KIND_PITCH:
                 if y[1] * y_new[1] < 0.0:
                     peak = _peak_between(params, t, y, h, peak)
@@ -351,8 +430,9 @@ def _specialised_integrator(kind):
                     _emit(k, tau[k], y_new, params, ext, store, y_out, metrics)
                     k += 1
             elif tau[k] <= t_new:
-                _dense_coefficients(kind, t, h, y, y_new, K, ystage, F, params, ext, terms, plates)
-                nfev += N_STAGES_EXTENDED - N_STAGES - 1
+                if not dense_ready:
+                    _dense_coefficients(kind, t, h, y, y_new, K, ystage, F, params, ext, terms, plates)
+                    nfev += N_STAGES_EXTENDED - N_STAGES - 1
                 while k < n_samples and tau[k] <= t_new:
                     _dense_eval((tau[k] - t) / h, y, F, yk)
                     _emit(k, tau[k], yk, params, ext, store, y_out, metrics)

@@ -46,10 +46,12 @@ N_HEADER = 13
 offsets of the rod records and of the field data from the block's start."""
 FIELD_FOURIER, FIELD_TABLE = 0.0, 1.0
 
-R_AXIS, R_TORQUE, R_HC, R_BS, R_K, R_UNIT = 0, 3, 4, 5, 6, 7
-N_ROD = 8
+R_AXIS, R_TORQUE, R_HC, R_BS, R_K, R_UNIT, R_DIR = 0, 3, 4, 5, 6, 7, 8
+N_ROD = 9
 """A rod record: unit axis (3, body axes); U V / (mu0 n^2) (torque per unit field per unit x over
-n^2, A m^2 s^2); Hc (A/m); Bs (T); k (m/A); U, the flux density of one unit of the rod's state x = B / U (T)."""
+n^2, A m^2 s^2); Hc (A/m); Bs (T); k (m/A); U, the flux density of one unit of the rod's state x = B / U (T);
+the branch: 0.0 to take it from the sign of dH/dtau at each evaluation, +1.0 (rising) or -1.0 held by the
+integrator over a step (see hold_rod_branches)."""
 N_ROW = 7
 """A Fourier row: harmonic k, cos (3), sin (3) (T)."""
 
@@ -172,12 +174,57 @@ def magnetic_terms(tau, y, ext, at, dy):
         x = y[first + r]
         h = (a1 * f1 + a2 * f2 + a3 * f3) / MU0_H_M
         dh = (a1 * g1 + a2 * g2 + a3 * g3) / MU0_H_M
-        dy[first + r] = rod_db_dt(h, dh, x * unit, ext[j + R_HC], ext[j + R_BS], ext[j + R_K]) / unit
+        branch = ext[j + R_DIR]
+        rising = dh >= 0.0 if branch == 0.0 else branch > 0.0
+        dy[first + r] = rod_db_dh(h, rising, x * unit, ext[j + R_HC], ext[j + R_BS], ext[j + R_K]) * dh / unit
         moment = ext[j + R_TORQUE] * x
         m1 += moment * a1
         m2 += moment * a2
         m3 += moment * a3
     return m2 * f3 - m3 * f2, m3 * f1 - m1 * f3, m1 * f2 - m2 * f1
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def rod_count(ext, at):
+    """Rods with a state in the block at ext[at:] (0 without a block)."""
+    if ext.shape[0] <= at:
+        return 0
+    return int(ext[at + MB_RODS])
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def rod_field_rates(tau, y, ext, at, out):
+    """dH/dtau (A/m per rad) of each rod at tau for the state y into out (R,)."""
+    _, _, _, g1, g2, g3 = field_body(tau, y, ext, at)
+    rods = at + int(ext[at + MB_RODS_AT])
+    for r in range(int(ext[at + MB_RODS])):
+        j = rods + r * N_ROD
+        out[r] = (ext[j] * g1 + ext[j + 1] * g2 + ext[j + 2] * g3) / MU0_H_M
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def hold_rod_branches(rates, ext, at):
+    """Hold each rod's branch at the sign of its dH/dtau in rates (R,), rising at 0 (as rod_db_dt decides).
+
+    Over a step the integrator keeps the branches held, so that the right-hand side is smooth inside the
+    step; where a rate changes sign, the step ends at that reversal (core.integrators.loop) and the branch
+    turns there: the model's switch exactly, without the kink that DOP853's error estimate rejects steps over.
+    """
+    rods = at + int(ext[at + MB_RODS_AT])
+    for r in range(rates.shape[0]):
+        ext[rods + r * N_ROD + R_DIR] = 1.0 if rates[r] >= 0.0 else -1.0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def rod_branch(ext, at, r):
+    """The branch held for rod r: +1.0 rising, -1.0 falling, 0.0 none held."""
+    return ext[at + int(ext[at + MB_RODS_AT]) + r * N_ROD + R_DIR]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def set_rod_branch(ext, at, r, branch):
+    """Hold branch (+1.0 or -1.0) for rod r."""
+    ext[at + int(ext[at + MB_RODS_AT]) + r * N_ROD + R_DIR] = branch
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
