@@ -17,7 +17,7 @@ model: a division by zero gives inf or NaN, which the integrator reports as a st
 The files share one freshness stamp for numba's on-disk cache (core.integrators._cache), so editing any of
 them recompiles every kernel that links its code. The digest tests/core/integrators/test_magnetics_pin.py
 still wants here (redundant with the group stamp):
-magnetics_rhs.py sha256 930d572f1d15942a138eadab50bab7ae8baeabc90e0b2ffc430e2fd597fe204a.
+magnetics_rhs.py sha256 1f6deed0b4cc3e27e6767ecd5a5f870a24f8ecc4cfe6d8ff3477b57943a8e1b6.
 """
 
 from core.integrators.loop import (

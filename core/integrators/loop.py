@@ -24,10 +24,26 @@ from numba import njit
 
 from core.integrators.clock import CHECK_MASK, monotonic_s
 from core.integrators.dop853_tableau import E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED, A, B, C, D
-from core.integrators.magnetics_rhs import hold_rod_branches, rod_branch, rod_count, rod_field_rates
+from core.integrators.magnetics_rhs import (
+    hold_rod_branches,
+    rod_branch,
+    rod_count,
+    rod_field_rates,
+    rod_seen,
+    set_rod_branch,
+)
 from core.integrators.metrics import update_metrics
-from core.integrators.rhs import (KIND_FULL, KIND_GYROSTAT, KIND_PLAIN, KINDS, N_EXT, rhs, rhs_disturbed, rhs_gyrostat,
-                                  rhs_kind)
+from core.integrators.rhs import (
+    KIND_FULL,
+    KIND_GYROSTAT,
+    KIND_PLAIN,
+    KINDS,
+    N_EXT,
+    rhs,
+    rhs_disturbed,
+    rhs_gyrostat,
+    rhs_kind,
+)
 from core.integrators.rhs_pitch import pitch_rhs
 
 KIND_PITCH = 3
@@ -216,30 +232,61 @@ def _peak_between(p, t, y, h, peak):
     return max(peak, abs(yn[0]))
 
 
+REVERSAL_NODES = np.unique(np.concatenate((C[1:N_STAGES_EXTENDED], np.linspace(0.0, 1.0, 9))))
+"""Abscissae in [0, 1] where the dense output is probed for a reversal inside a step whose ends agree: the
+stages' nodes (one of them saw it) and eighths."""
+
+
 @njit(cache=True, nogil=True, error_model="numpy")
-def _first_reversal(t, h, y, F, ext, rates0, rates1, ystage, work):
+def _rod_rate_on_step(r, x, t, h, y, F, ext, ystage, work):
+    """Rod r's dH/dtau at x along the step's dense output."""
+    _dense_eval(x, y, F, ystage)
+    rod_field_rates(t + x * h, ystage, ext, N_EXT, work)
+    return work[r]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _first_reversal(t, h, y, F, ext, rates0, rates1, seen, ystage, work):
     """x in (0, 1] of the step's first rod reversal against its held branch (1.0: none bracketed).
 
-    rates0 and rates1 are the rods' dH/dtau at the step's ends (rod_field_rates). A rod whose rate at the end
-    has the sign opposite to its held branch and opposite to the start's reversed inside the step: its root
-    is found by the Illinois method on the rate along the dense output (evaluated into ystage, rates into
-    work), and the end of the final bracket past the root, where the rate has its new sign, is returned.
+    rates0 and rates1 are the rods' dH/dtau at the step's ends (rod_field_rates); seen[r] that an evaluation
+    saw rod r's rate against its branch. For such a rod, or one whose rate at the end is against its branch,
+    the dense output is probed at REVERSAL_NODES for the first rate against the branch (so that the first of
+    several reversals in the step is found, or a reversal and back); the root in that bracket is found by the
+    Illinois method along the dense output, and the end of its final bracket, past the root, where the rate
+    has its new sign, is returned; -1.0 when a stage saw a rate against its branch that no probe finds (a
+    reversal and back between the probes), for the caller to redo the step shorter.
     """
     x_first = 1.0
     for r in range(rates1.shape[0]):
-        if rates1[r] * rod_branch(ext, N_EXT, r) >= 0.0 or rates0[r] * rates1[r] >= 0.0:
+        branch = rod_branch(ext, N_EXT, r)
+        if not (seen[r] or rates1[r] * branch < 0.0):
             continue
-        a, b, ga, gb = 0.0, 1.0, rates0[r], rates1[r]
+        # the first probe against the branch brackets the first reversal with the probe before it
+        a, ga, b, gb = 0.0, rates0[r], 1.0, 0.0
+        for i in range(REVERSAL_NODES.shape[0]):
+            x = REVERSAL_NODES[i]
+            if x <= 0.0:
+                continue
+            if x > x_first:
+                break
+            g = rates1[r] if x == 1.0 else _rod_rate_on_step(r, x, t, h, y, F, ext, ystage, work)
+            if g * branch < 0.0:
+                b, gb = x, g
+                break
+            a, ga = x, g
+        if gb == 0.0 and x_first == 1.0 and seen[r]:  # a stage saw it, no probe did: the caller shortens the step
+            return -1.0
+        if gb == 0.0 or ga * branch < 0.0:  # none against the branch before x_first (or at the start itself)
+            continue
         side = 0
         for _ in range(REVERSAL_MAX_ITER):
-            if b - a <= REVERSAL_X_TOL:
+            if b - a <= REVERSAL_X_TOL or ga == 0.0:
                 break
             x = (a * gb - b * ga) / (gb - ga)
             if not (a < x < b):
                 x = 0.5 * (a + b)
-            _dense_eval(x, y, F, ystage)
-            rod_field_rates(t + x * h, ystage, ext, N_EXT, work)
-            g = work[r]
+            g = _rod_rate_on_step(r, x, t, h, y, F, ext, ystage, work)
             if g == 0.0:
                 b = x
                 break
@@ -292,6 +339,7 @@ def _specialised_integrator(kind):
         rates0 = np.empty(n_rods)
         rates = np.empty(n_rods)
         work = np.empty(n_rods)
+        seen = np.zeros(n_rods, dtype=np.bool_)
         if kind == KIND_FULL and n_rods > 0:
             ext = ext.copy()
             rod_field_rates(t, y, ext, N_EXT, rates0)
@@ -321,6 +369,7 @@ def _specialised_integrator(kind):
             accepted = False
             was_rejected = False
             finite = True
+            dense_ready = False
             while not accepted:
                 if steps + rejected >= max_steps:
                     status = STATUS_MAX_STEPS
@@ -346,6 +395,9 @@ def _specialised_integrator(kind):
                     h = t_new - t
                     t_end = t_new
                 h_abs = h
+                if kind == KIND_FULL and n_rods > 0:
+                    for r in range(n_rods):
+                        rod_seen(ext, N_EXT, r, True)
                 for i in range(n):
                     K[0, i] = f[i]
                 # the two hot calls spell out the choice of right-hand side: the same branches
@@ -394,6 +446,37 @@ def _specialised_integrator(kind):
                         factor = min(1.0, factor)
                     h_abs *= factor
                     accepted = True
+                    if kind == KIND_FULL and n_rods > 0:
+                        rod_field_rates(t_new, y_new, ext, N_EXT, rates)
+                        turned = False
+                        for r in range(n_rods):
+                            seen[r] = rod_seen(ext, N_EXT, r, False)
+                            turned = turned or seen[r] or rates[r] * rod_branch(ext, N_EXT, r) < 0.0
+                        if turned:
+                            _dense_coefficients(kind, t, h, y, y_new, K, ystage, F, params, ext, terms, plates)
+                            nfev += N_STAGES_EXTENDED - N_STAGES - 1
+                            dense_ready = True
+                            x = _first_reversal(t, h, y, F, ext, rates0, rates, seen, ystage, work)
+                            if x < 0.0:  # seen at a stage, not bracketed by a probe: redo the step at half its size
+                                accepted = False
+                                dense_ready = False
+                                was_rejected = True
+                                rejected += 1
+                                h_abs = 0.5 * h
+                                continue
+                            if x < 1.0 and t + x * h > t:  # end the step at the reversal, on the dense output
+                                t_new = t + x * h
+                                _dense_eval(x, y, F, y_new)
+                                rod_field_rates(t_new, y_new, ext, N_EXT, rates)
+                            for r in range(n_rods):
+                                # a rate that is exactly 0 is a rod at its reversal (the root found to the last
+                                # bit): it heads for the other branch
+                                old = rod_branch(ext, N_EXT, r)
+                                set_rod_branch(ext, N_EXT, r, -old if rates[r] == 0.0 else math.copysign(1.0, rates[r]))
+                            rhs_disturbed(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
+                            nfev += 1
+                        for r in range(n_rods):
+                            rates0[r] = rates[r]
                 else:
                     factor = MIN_FACTOR if not finite else max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)
                     h_abs *= factor
@@ -402,26 +485,6 @@ def _specialised_integrator(kind):
             if not accepted:
                 break
             steps += 1
-            dense_ready = False
-            if kind == KIND_FULL and n_rods > 0:
-                rod_field_rates(t_new, y_new, ext, N_EXT, rates)
-                turned = False
-                for r in range(n_rods):
-                    turned = turned or rates[r] * rod_branch(ext, N_EXT, r) < 0.0
-                if turned:
-                    _dense_coefficients(kind, t, h, y, y_new, K, ystage, F, params, ext, terms, plates)
-                    nfev += N_STAGES_EXTENDED - N_STAGES - 1
-                    dense_ready = True
-                    x = _first_reversal(t, h, y, F, ext, rates0, rates, ystage, work)
-                    if x < 1.0 and t + x * h > t:  # end the step at the reversal, on the dense output
-                        t_new = t + x * h
-                        _dense_eval(x, y, F, y_new)
-                        rod_field_rates(t_new, y_new, ext, N_EXT, rates)
-                    hold_rod_branches(rates, ext, N_EXT)
-                    rhs_disturbed(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
-                    nfev += 1
-                for r in range(n_rods):
-                    rates0[r] = rates[r]
             if kind == KIND_PITCH:
                 if y[1] * y_new[1] < 0.0:
                     peak = _peak_between(params, t, y, h, peak)

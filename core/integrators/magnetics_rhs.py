@@ -46,12 +46,13 @@ N_HEADER = 13
 offsets of the rod records and of the field data from the block's start."""
 FIELD_FOURIER, FIELD_TABLE = 0.0, 1.0
 
-R_AXIS, R_TORQUE, R_HC, R_BS, R_K, R_UNIT, R_DIR = 0, 3, 4, 5, 6, 7, 8
-N_ROD = 9
+R_AXIS, R_TORQUE, R_HC, R_BS, R_K, R_UNIT, R_DIR, R_SEEN = 0, 3, 4, 5, 6, 7, 8, 9
+N_ROD = 10
 """A rod record: unit axis (3, body axes); U V / (mu0 n^2) (torque per unit field per unit x over
 n^2, A m^2 s^2); Hc (A/m); Bs (T); k (m/A); U, the flux density of one unit of the rod's state x = B / U (T);
 the branch: 0.0 to take it from the sign of dH/dtau at each evaluation, +1.0 (rising) or -1.0 held by the
-integrator over a step (see hold_rod_branches)."""
+integrator over a step (see hold_rod_branches); 1.0 once an evaluation with a held branch saw dH/dtau of the
+other sign (a reversal inside the step, even one whose rate has the same sign at both ends), else 0.0."""
 N_ROW = 7
 """A Fourier row: harmonic k, cos (3), sin (3) (T)."""
 
@@ -175,7 +176,12 @@ def magnetic_terms(tau, y, ext, at, dy):
         h = (a1 * f1 + a2 * f2 + a3 * f3) / MU0_H_M
         dh = (a1 * g1 + a2 * g2 + a3 * g3) / MU0_H_M
         branch = ext[j + R_DIR]
-        rising = dh >= 0.0 if branch == 0.0 else branch > 0.0
+        if branch == 0.0:
+            rising = dh >= 0.0
+        else:
+            rising = branch > 0.0
+            if dh * branch < 0.0:
+                ext[j + R_SEEN] = 1.0
         dy[first + r] = rod_db_dh(h, rising, x * unit, ext[j + R_HC], ext[j + R_BS], ext[j + R_K]) * dh / unit
         moment = ext[j + R_TORQUE] * x
         m1 += moment * a1
@@ -213,6 +219,16 @@ def hold_rod_branches(rates, ext, at):
     rods = at + int(ext[at + MB_RODS_AT])
     for r in range(rates.shape[0]):
         ext[rods + r * N_ROD + R_DIR] = 1.0 if rates[r] >= 0.0 else -1.0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def rod_seen(ext, at, r, clear):
+    """Whether an evaluation since the last clear saw rod r's dH/dtau against its held branch; clear resets it."""
+    j = at + int(ext[at + MB_RODS_AT]) + r * N_ROD + R_SEEN
+    seen = ext[j] != 0.0
+    if clear:
+        ext[j] = 0.0
+    return seen
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
