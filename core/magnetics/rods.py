@@ -115,6 +115,10 @@ def hysteresis_rod(axis: npt.ArrayLike, volume_m3: float, coercivity_a_m: float,
     return HysteresisRod(_unit_axis(axis), vol, hc, br, bs)
 
 
+MAX_ASPECT = 1e6
+"""The largest length / diameter of a rod given by material values (real rods: about 10-1000)."""
+
+
 def demagnetising_factor(length_m: float, diameter_m: float) -> float:
     """Axial demagnetising factor N of the prolate spheroid with the rod's aspect ratio (Osborn 1945).
 
@@ -127,6 +131,9 @@ def demagnetising_factor(length_m: float, diameter_m: float) -> float:
     m = length / diameter
     if m < 1.0:
         raise InputError(f"a rod needs length_m >= diameter_m, found length {length:g} m, diameter {diameter:g} m")
+    if not m <= MAX_ASPECT:
+        raise InputError(f"a rod's length_m / diameter_m must be at most {MAX_ASPECT:g} (a wire beyond it is no "
+                         f"rod the formula describes), found length {length:g} m, diameter {diameter:g} m")
     if m - 1.0 < 1e-6:
         return 1.0 / 3.0
     r = math.sqrt(m * m - 1.0)

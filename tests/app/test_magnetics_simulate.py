@@ -187,7 +187,7 @@ def test_given_axes_turn_the_magnet_the_rods_and_the_field():
      "not zero); found neither"),
     ({"settling": {"reference": "lvlh", "axis": [0.0, 0.0, 1.0]}}, "settling",
      "settling.axis goes with reference field (lvlh measures the whole rotation); found reference lvlh with an axis"),
-    ({"settling": {"angle_deg": 0.0}}, "settling.angle_deg", "must be > 0"),
+    ({"settling": {"angle_deg": 0.0}}, "settling.angle_deg", "must be >= 1e-06"),
     ({"magnetics": None, "model": "linear", "settling": {"reference": "lvlh"}}, "settling",
      "settling is measured on the nonlinear model's attitude: expected model nonlinear, found linear"),
 ])

@@ -136,3 +136,12 @@ def test_loop_inputs_are_checked():
         hysteresis_loop(ROD, 600.0, 2)
     with pytest.raises(InputError, match="rod must be a core.magnetics.HysteresisRod"):
         hysteresis_loop("rod")
+
+
+def test_a_rod_thinner_than_any_rod_is_refused_with_its_sizes():
+    """A subnormal diameter made the aspect ratio infinite and the demagnetising factor NaN (a 500 once)."""
+    from core.magnetics.rods import HYMU80, MAX_ASPECT, apparent_from_material
+
+    with pytest.raises(InputError, match=r"length_m / diameter_m must be at most 1e\+06.*diameter 4.94066e-324 m"):
+        apparent_from_material(HYMU80, 0.095, 5e-324)
+    assert math.isfinite(apparent_from_material(HYMU80, 0.095, 0.095 / MAX_ASPECT)[1])
