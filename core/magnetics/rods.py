@@ -81,6 +81,10 @@ HYMU80 = MaterialValues(1.59, 0.35, 0.73)
 """HyMu-80 (permalloy) material values often used for rods (e.g. Gerhardt and Palo, SSC 2010)."""
 
 
+MIN_REMANENCE_RATIO = 1e-9
+"""Br / Bs below this leaves no loop to speak of (real rods: 0.01-0.9), and its slope k underflows."""
+
+
 def _loop_values(hc: Any, br: Any, bs: Any, prefix: str = "") -> tuple[float, float, float]:
     hc = positive_float(hc, f"{prefix}coercivity_a_m")
     br = positive_float(br, f"{prefix}remanence_t")
@@ -88,6 +92,9 @@ def _loop_values(hc: Any, br: Any, bs: Any, prefix: str = "") -> tuple[float, fl
     if not br < bs:
         raise InputError(f"{prefix}remanence_t must be below saturation_t: expected Br < Bs, found Br = {br:g} T, "
                          f"Bs = {bs:g} T")
+    if br / bs < MIN_REMANENCE_RATIO:
+        raise InputError(f"{prefix}remanence_t is too small against saturation_t for a hysteresis loop: expected "
+                         f"Br / Bs >= {MIN_REMANENCE_RATIO:g}, found Br = {br:g} T, Bs = {bs:g} T")
     if not math.isfinite(math.tan(0.5 * math.pi * br / bs) / hc):
         raise InputError(f"{prefix}coercivity_a_m is too small for the loop's slope k = tan(pi Br / 2 Bs) / Hc: "
                          f"expected a finite k, found Hc = {hc:g} A/m with Br / Bs = {br / bs:g}")
@@ -200,6 +207,10 @@ class HysteresisLoop:
     limiting_area_j_m3: float
 
 
+MAX_RISE_PER_STEP = 0.02
+"""The largest rise of B per RK4 step of a loop's trace, as a fraction of Bs."""
+MAX_TRACE_STEPS = 20_000_000
+"""RK4 steps a loop's trace may take (about 2 s): a steeper loop needs fewer samples or a smaller h_max."""
 LOOP_SUBSTEPS = 8
 """RK4 steps in H per sample interval when tracing a loop: with 4001 samples over 1200 A/m the
 step is 0.04 A/m, and the traced branches match the analytic ones to ~1e-12 T."""
@@ -227,8 +238,20 @@ def hysteresis_loop(rod: HysteresisRod, h_max_a_m: float = 600.0, samples: int =
     h = np.linspace(-h_max, h_max, int(samples))
     hc, bs, k = rod.coercivity_a_m, rod.saturation_t, rod.k_m_a
     start = np.linspace(0.0, h_max, int(samples) // 2 + 2)
-    b_top = trace_rod(start, 0.0, hc, bs, k, LOOP_SUBSTEPS)[-1]
-    desc = trace_rod(h[::-1].copy(), b_top, hc, bs, k, LOOP_SUBSTEPS)[::-1].copy()
-    asc = trace_rod(h, desc[0], hc, bs, k, LOOP_SUBSTEPS)
+    # The steepest slope of the loop is (2 Bs / pi) k at H = -+Hc: substeps keep each RK4 step's rise
+    # under MAX_RISE_PER_STEP of Bs, so a steep loop is resolved, not jumped over.
+    substeps = max(LOOP_SUBSTEPS, math.ceil((2.0 * h_max / (int(samples) - 1)) * k * 2.0 / math.pi / MAX_RISE_PER_STEP))
+    if substeps * int(samples) > MAX_TRACE_STEPS:
+        raise InputError(f"the loop is too steep to trace over +-{h_max:g} A/m (slope k = {k:g} per A/m): expected "
+                         f"at most {MAX_TRACE_STEPS} RK4 steps, found {substeps * int(samples)}; lower h_max_a_m")
+    b_top = trace_rod(start, 0.0, hc, bs, k, substeps)[-1]
+    desc = trace_rod(h[::-1].copy(), b_top, hc, bs, k, substeps)[::-1].copy()
+    asc = trace_rod(h, desc[0], hc, bs, k, substeps)
     d_lim, a_lim = limiting_loop(rod, h)
-    return HysteresisLoop(h, desc, asc, _area(h, desc, asc), _area(h, d_lim, a_lim))
+    loop = HysteresisLoop(h, desc, asc, _area(h, desc, asc), _area(h, d_lim, a_lim))
+    inside = np.all(np.abs(desc) <= bs) and np.all(np.abs(asc) <= bs) and loop.loop_area_j_m3 >= 0.0
+    if not (inside and math.isfinite(loop.loop_area_j_m3)):
+        raise InputError(f"the rod's loop could not be traced for Hc = {rod.coercivity_a_m:g} A/m, "
+                         f"Br = {rod.remanence_t:g} T, Bs = {rod.saturation_t:g} T: expected |B| < Bs and a "
+                         f"nonnegative area; found otherwise")
+    return loop
