@@ -64,6 +64,7 @@ def test_the_listing_is_newest_first_paged_and_filtered_by_state(inline):
     assert inline.delete(f"/v1/sweeps/{ids[1]}").status_code == 204  # removed: not listed
     cancelled = inline.post("/v1/sweeps", json={**small, "runs": 20000}).json()["id"]
     inline.delete(f"/v1/sweeps/{cancelled}")
+    wait(inline, cancelled)  # a running job's cancellation lands at its next chunk boundary
     newest_first = [cancelled, ids[4], ids[3], ids[2], ids[0]]
 
     pages, path = [], "/v1/sweeps?limit=2"
