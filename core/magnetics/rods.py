@@ -209,6 +209,9 @@ class HysteresisLoop:
 
 MAX_RISE_PER_STEP = 0.02
 """The largest rise of B per RK4 step of a loop's trace, as a fraction of Bs."""
+MAX_H_STEP = 0.25
+"""The largest RK4 step in H of a loop's trace, as a fraction of Hc: the differential form is stiff where the
+branches meet, and 11 samples over +-600 A/m of a 1.6 A/m rod once traced B to 12,000 T with 8 steps a sample."""
 MAX_TRACE_STEPS = 20_000_000
 """RK4 steps a loop's trace may take (about 2 s): a steeper loop needs fewer samples or a smaller h_max."""
 LOOP_SUBSTEPS = 8
@@ -240,7 +243,9 @@ def hysteresis_loop(rod: HysteresisRod, h_max_a_m: float = 600.0, samples: int =
     start = np.linspace(0.0, h_max, int(samples) // 2 + 2)
     # The steepest slope of the loop is (2 Bs / pi) k at H = -+Hc: substeps keep each RK4 step's rise
     # under MAX_RISE_PER_STEP of Bs, so a steep loop is resolved, not jumped over.
-    substeps = max(LOOP_SUBSTEPS, math.ceil((2.0 * h_max / (int(samples) - 1)) * k * 2.0 / math.pi / MAX_RISE_PER_STEP))
+    dh = 2.0 * h_max / (int(samples) - 1)
+    substeps = max(LOOP_SUBSTEPS, math.ceil(dh * k * 2.0 / math.pi / MAX_RISE_PER_STEP),
+                   math.ceil(dh / (MAX_H_STEP * hc)))
     if substeps * int(samples) > MAX_TRACE_STEPS:
         raise InputError(f"the loop is too steep to trace over +-{h_max:g} A/m (slope k = {k:g} per A/m): expected "
                          f"at most {MAX_TRACE_STEPS} RK4 steps, found {substeps * int(samples)}; lower h_max_a_m")
