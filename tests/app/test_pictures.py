@@ -1,6 +1,7 @@
 """Pictures: sizes, validity, and the diagram's colours against the classifier (app.pictures)."""
 
 import io
+import math
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -97,3 +98,25 @@ def test_a_diverging_curve_is_clipped_at_180_deg():
     fig = time_history_figure([lin], orbit.period_s)
     assert fig.axes[2].get_ylim() == pytest.approx((-198.0, 198.0))
     assert fig.axes[0].get_ylim()[1] < 180  # panels that stay small keep their own scale
+
+
+@pytest.mark.parametrize("top", [1e308, 1.7e308, 1e-310, 5e-324])
+def test_a_pareto_front_at_the_ends_of_the_float_range_is_drawn_in_decades(top):
+    """CI's random property run found 500s: matplotlib's ticks overflow on a 1e308 span, so values far outside
+    DRAWABLE are drawn divided by their decade, and the axis label says by which."""
+    from app.pictures.pareto_front import _decade_scaled, pareto_front_figure
+
+    points = [{"a": top, "b": -top}, {"a": -top, "b": top / 3}, {"a": 0.0, "b": 0.0}]
+    for fmt in ("svg", "png"):
+        fig = pareto_front_figure(points, "a", "b")
+        assert figure_bytes(fig, fmt)
+        assert fig.axes[0].get_xlabel().startswith("a / 1e")
+    scaled, e = _decade_scaled([top, -top])
+    assert 0.99 < abs(scaled[0]) < 10.0 and scaled[1] == -scaled[0]  # a subnormal's decade may leave 0.99999...
+    assert e == math.floor(math.log10(top))
+
+
+def test_a_pareto_front_in_the_usual_range_keeps_its_units():
+    from app.pictures.pareto_front import _decade_scaled
+
+    assert _decade_scaled([0.002, 3.5]) == ([0.002, 3.5], 0)
