@@ -33,6 +33,15 @@ class MassModelError(InputError):
     """A mass model (point masses, solids) is not valid."""
 
 
+class MassModelPartsError(MassModelError):
+    """Parts of a mass model that are no valid part: ``problems`` holds (index, kind, message) for every one,
+    in the order given (core.body.mass_models.resolve_mass_model), not only the first."""
+
+    def __init__(self, message, problems=()):
+        super().__init__(message)
+        self.problems = tuple(problems)
+
+
 class NotTriaxialError(InputError):
     """Two principal moments are equal: the equilibria of a gyrostat are not isolated (core.gyrostat.equilibria)."""
 

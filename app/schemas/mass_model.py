@@ -3,9 +3,11 @@
 from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
-from pydantic import ConfigDict, Field, PrivateAttr, model_validator
+from pydantic import ConfigDict, Field, PrivateAttr, ValidationError, model_validator
+from pydantic_core import InitErrorDetails, PydanticCustomError
 
 from core.body import mass_models
+from core.errors import MassModelPartsError
 
 from .base import MAX_ANGLE_DEG, MAX_ANGLE_RAD, RequestModel, ResponseModel, add_to_schema, at_most_one, vec3
 
@@ -19,11 +21,16 @@ class _PartBase(RequestModel):
     name: str = Field("", max_length=200, description="Optional label, echoed in messages and responses (text).")
     mass_kg: float = Field(gt=0, le=1e12, strict=True, description="Mass of the part (kg).")
 
-    _part: Any = PrivateAttr(None)
+    def spec(self) -> dict:
+        """The part as core.body.mass_models.part_from_spec takes it (plain data, SI units)."""
+        return {"kind": self.kind, "name": self.name, "mass_kg": self.mass_kg, **self._shape()}  # type: ignore[attr-defined]
 
-    def core_part(self):
-        """The core.body.mass_models.Part (built and checked when the request was validated)."""
-        return self._part
+    def _shape(self) -> dict:
+        return {}
+
+    def data_problem(self) -> str | None:
+        """What makes the part's data contradictory (before core sees it), or None."""
+        return None
 
 
 class PointPartIn(_PartBase):
@@ -32,10 +39,8 @@ class PointPartIn(_PartBase):
     kind: Literal["point"] = Field(description="point: a point mass.")
     position_m: vec3(1e7) = Field(description="Position in structure axes (m).")
 
-    @model_validator(mode="after")
-    def _build(self):
-        self._part = mass_models.point_mass(self.mass_kg, self.position_m, name=self.name)
-        return self
+    def _shape(self) -> dict:
+        return {"position_m": self.position_m}
 
 
 class _SolidBase(_PartBase):
@@ -56,11 +61,12 @@ class _SolidBase(_PartBase):
         "(dimensionless)."
     )
 
-    def _orientation(self) -> dict:
+    def data_problem(self) -> str | None:
         given = [n for n in ("angles_123_deg", "angles_123_rad", "dcm_part_from_structure")
                  if getattr(self, n) is not None]
-        if len(given) > 1:
-            raise ValueError(f"give at most one orientation; found {', '.join(given)}")
+        return f"give at most one orientation; found {', '.join(given)}" if len(given) > 1 else None
+
+    def _orientation(self) -> dict:
         if self.angles_123_deg is not None:
             return {"angles_123_rad": np.radians(self.angles_123_deg)}
         if self.angles_123_rad is not None:
@@ -78,10 +84,8 @@ class BoxPartIn(_SolidBase):
         description="Edges [a, b, c] along part x, y, z (m)."
     )
 
-    @model_validator(mode="after")
-    def _build(self):
-        self._part = mass_models.box(self.mass_kg, self.size_m, self.position_m, name=self.name, **self._orientation())
-        return self
+    def _shape(self) -> dict:
+        return {"size_m": self.size_m, "position_m": self.position_m, **self._orientation()}
 
 
 class CylinderPartIn(_SolidBase):
@@ -91,11 +95,9 @@ class CylinderPartIn(_SolidBase):
     radius_m: float = Field(gt=0, le=1e7, strict=True, description="Radius (m).")
     length_m: NonNegativeLength = Field(description="Length along part z (m).")
 
-    @model_validator(mode="after")
-    def _build(self):
-        self._part = mass_models.cylinder(self.mass_kg, self.radius_m, self.length_m, self.position_m,
-                                          name=self.name, **self._orientation())
-        return self
+    def _shape(self) -> dict:
+        return {"radius_m": self.radius_m, "length_m": self.length_m, "position_m": self.position_m,
+                **self._orientation()}
 
 
 class RodPartIn(_SolidBase):
@@ -104,11 +106,8 @@ class RodPartIn(_SolidBase):
     kind: Literal["rod"] = Field(description="rod: a uniform thin rod along part z.")
     length_m: NonNegativeLength = Field(description="Length along part z (m).")
 
-    @model_validator(mode="after")
-    def _build(self):
-        self._part = mass_models.rod(self.mass_kg, self.length_m, self.position_m, name=self.name,
-                                     **self._orientation())
-        return self
+    def _shape(self) -> dict:
+        return {"length_m": self.length_m, "position_m": self.position_m, **self._orientation()}
 
 
 PartIn = Annotated[PointPartIn | BoxPartIn | CylinderPartIn | RodPartIn, Field(discriminator="kind")]
@@ -116,7 +115,11 @@ PartIn = Annotated[PointPartIn | BoxPartIn | CylinderPartIn | RodPartIn, Field(d
 
 class MassModelIn(RequestModel):
     """A rigid body given as parts; its inertia tensor about the centre of mass (parallel-axis theorem) is
-    used as a tensor given in structure axes (LVLH-aligned at the nominal attitude)."""
+    used as a tensor given in structure axes (LVLH-aligned at the nominal attitude).
+
+    The parts only describe data: core.body.mass_models.resolve_mass_model builds and checks them all, and a
+    part it refuses is named by its place in the request (parts[i].kind), every refused part at once.
+    """
 
     parts: list[PartIn] = Field(
         min_length=1, max_length=MAX_PARTS,
@@ -129,9 +132,20 @@ class MassModelIn(RequestModel):
 
     @model_validator(mode="after")
     def _resolve(self):
-        props = mass_models.mass_properties([p.core_part() for p in self.parts])
-        if self.rigid_body_required and props.principal is None:
-            raise ValueError(props.principal_note)
+        problems = {i: m for i, p in enumerate(self.parts) if (m := p.data_problem()) is not None}
+        given = [i for i in range(len(self.parts)) if i not in problems]
+        props = None
+        try:
+            if given:  # the other parts still checked, so that one answer names every refused part
+                props = mass_models.resolve_mass_model([self.parts[i].spec() for i in given],
+                                                       self.rigid_body_required and not problems)
+        except MassModelPartsError as e:
+            problems.update({given[i]: message for i, _, message in e.problems})
+        if problems:
+            # one located error per part, as if each part's own validator had raised it
+            raise ValidationError.from_exception_data(type(self).__name__, [InitErrorDetails(
+                type=PydanticCustomError("value_error", "Value error, {error}", {"error": problems[i]}),
+                loc=("parts", i, self.parts[i].kind), input=self.parts[i].spec()) for i in sorted(problems)]) from None
         self._properties = props
         return self
 

@@ -31,7 +31,7 @@ from core._types import FloatArray
 from core._validate import finite_array, finite_float, positive_float
 from core.attitude.frames import a_123, check_rotation_matrix
 from core.body.inertia import PrincipalInertia, k_parameters, principal_axes, principal_moments
-from core.errors import AttitudeError, InertiaNotPhysicalError, MassModelError
+from core.errors import AttitudeError, InertiaNotPhysicalError, MassModelError, MassModelPartsError
 from core.stability.k_plane import k_plane_margins
 
 KINDS = ("point", "box", "cylinder", "rod")
@@ -235,6 +235,29 @@ def mass_properties(parts: Sequence[Part]) -> MassProperties:
         except InertiaNotPhysicalError as e:
             principal, note = None, str(e)
     return MassProperties(total, com, j, principal, note, parts)
+
+
+def resolve_mass_model(specs: Sequence[Mapping[str, Any]], rigid_body: bool = True) -> MassProperties:
+    """The mass properties of a body given as parts in plain data (part_from_spec's dicts, SI units).
+
+    Every part is built and checked, and every refused one's reason is collected: MassModelPartsError
+    lists (index, kind, message) for each, so a caller can name them all at once. With rigid_body, parts
+    that make no rigid body (a moment of 0: point masses on a line) are refused too, with
+    MassProperties.principal_note as the MassModelError's message; without, such properties are returned
+    (principal None), as /v1/mass-properties reports them.
+    """
+    parts, problems = [], []
+    for i, spec in enumerate(specs):
+        try:
+            parts.append(part_from_spec(spec))
+        except MassModelError as e:
+            problems.append((i, str(spec.get("kind")) if isinstance(spec, Mapping) else "?", str(e)))
+    if problems:
+        raise MassModelPartsError("; ".join(f"part {i} ({kind}): {message}" for i, kind, message in problems), problems)
+    props = mass_properties(parts)
+    if rigid_body and props.principal is None:
+        raise MassModelError(props.principal_note)
+    return props
 
 
 # --------------------------------------------------------------------------------------------

@@ -298,3 +298,30 @@ def test_a_bus_too_light_to_matter_leaves_no_rigid_body_and_says_so():
     refused in plain words (found by the spec property test on a random seed; it was a 500)."""
     with pytest.raises(InertiaNotPhysicalError, match=r"the bus, boom and tip are no rigid body at boom length"):
         boom_length_for_target(1e-300, [0.5, 1.5, 5e-324], 0.2, 2.0, N, target_pitch_period_s=3600.0)
+
+
+def test_resolve_mass_model_names_every_refused_part_in_order():
+    from core.body.mass_models import resolve_mass_model
+    from core.errors import MassModelPartsError
+
+    specs = [{"kind": "box", "mass_kg": 10.0, "size_m": [1.0, 2.0, 3.0]},
+             {"kind": "box", "mass_kg": 1.0, "size_m": [1.0, 1.0, 1.0],
+              "dcm_part_from_structure": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 2.0]]},
+             {"kind": "rod", "mass_kg": -1.0, "length_m": 1.0}]
+    with pytest.raises(MassModelPartsError) as e:
+        resolve_mass_model(specs)
+    assert [(i, kind) for i, kind, _ in e.value.problems] == [(1, "box"), (2, "rod")]
+    assert "box dcm_part_from_structure must be orthonormal" in e.value.problems[0][2]
+    assert "rod mass_kg must be positive, found -1" in e.value.problems[1][2]
+    assert str(e.value).startswith("part 1 (box): box dcm_part_from_structure must be orthonormal")
+
+
+def test_resolve_mass_model_refuses_a_line_of_masses_only_as_a_rigid_body():
+    from core.body.mass_models import resolve_mass_model
+
+    line = [{"kind": "point", "mass_kg": 1.0, "position_m": [0.0, 0.0, 1.0]},
+            {"kind": "point", "mass_kg": 1.0, "position_m": [0.0, 0.0, -1.0]}]
+    with pytest.raises(MassModelError, match="must be positive definite: expected all principal moments"):
+        resolve_mass_model(line)
+    props = resolve_mass_model(line, rigid_body=False)
+    assert props.principal is None and props.total_mass_kg == 2.0
