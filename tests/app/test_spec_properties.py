@@ -20,6 +20,7 @@ Sweeps run in the server process (GG_SWEEP_WORKERS=0): no worker pool is started
 import copy
 import json
 import math
+import os
 
 import pytest
 import schemathesis
@@ -37,8 +38,9 @@ from .conftest import make_client
 from .test_app_openapi import OPERATIONS
 from .test_sweeps_api import wait
 
-EXAMPLES_PER_OPERATION = 15
-"""Drawn requests per operation (count): with the example sweep below, about three minutes in all."""
+EXAMPLES_PER_OPERATION = int(os.environ.get("SPEC_EXAMPLES_PER_OPERATION", "15"))
+"""Drawn requests per operation (count): with the example sweep below, about three minutes in all. A deeper
+hunt for 500s sets SPEC_EXAMPLES_PER_OPERATION (docs/operations.md)."""
 
 EXTREME_FLOATS = (5e-324, -5e-324, 2.2250738585072014e-308, -2.2250738585072014e-308, 1e308, -1e308,
                   1.7976931348623157e308, -0.0, 0.0, 1e-300, 1e300)
