@@ -9,7 +9,7 @@ body_axes given, the given (structure) axes (turned by core.disturbances.models.
 import math
 from typing import Annotated, Literal
 
-from pydantic import ConfigDict, Field, field_validator, model_validator
+from pydantic import AfterValidator, ConfigDict, Field, field_validator, model_validator
 
 from core._validate import utc_datetime64
 from core.disturbances import models as dist
@@ -55,6 +55,40 @@ def checked_date_time(value: str, example: str) -> str:
     except InputError as exc:
         raise ValueError(str(exc)) from None
     return value
+
+
+# --- the Earth's field along the orbit: named once, for the magnetic_dipole disturbance and the magnetics block
+
+FieldModel = Literal["aligned_dipole", "tilted_dipole", "igrf"]
+FIELD_MODEL_DESCRIPTION = (
+    "aligned_dipole: axis along the rotation axis; tilted_dipole: tilted by the IGRF-13 2020 dipole's 9.4 deg "
+    "towards right ascension dipole_axis_ra_deg, held fixed in inertial space; igrf: the full IGRF (ppigrf, degree "
+    "13) at epoch, the Earth turning under the orbit (code).")
+InclinationDeg = Annotated[float, Field(ge=0, le=180, strict=True, description="Orbit inclination (deg).")]
+RaanDeg = Annotated[float, Field(ge=-360, le=360, strict=True,
+                                 description="Right ascension of the ascending node (deg).")]
+ArgLatitude0Deg = Annotated[float, Field(ge=-360, le=360, strict=True,
+                                         description="Argument of latitude at t = 0 (deg); u = u0 + n t.")]
+DipoleAxisRaDeg = Annotated[float, Field(ge=-360, le=360, strict=True, description=(
+    "tilted_dipole: right ascension the dipole axis leans towards (deg)."))]
+FieldT = Annotated[float, Field(ge=0, le=1e-2, strict=True, description=(
+    "Dipoles: equatorial field at 6371.2 km (T, kg A^-1 s^-2); IGRF-13 2020's by default."))]
+EPOCH_EXAMPLE = "2020-01-01T00:00"
+IgrfEpoch = Annotated[str, AfterValidator(lambda value: checked_date_time(value, EPOCH_EXAMPLE))]
+
+
+def epoch_field():
+    """The igrf epoch, as both field-model users declare it."""
+    return date_time_field(EPOCH_EXAMPLE, f"igrf: epoch of t = 0, ISO 8601 date-time, UTC or with a zone (Z, "
+                                          f"+HH:MM), {dist.IGRF_DATES[0]} to {dist.IGRF_DATES[1]}; sets the "
+                                          "coefficients and GMST.")
+
+
+def field_si(m) -> dict:
+    """A field model's parameters (a model with the fields above) in SI units (rad, T), as core takes them."""
+    return {"field": m.field, "inclination_rad": math.radians(m.inclination_deg),
+            "raan_rad": math.radians(m.raan_deg), "arg_latitude0_rad": math.radians(m.arg_latitude0_deg),
+            "epoch": m.epoch, "axis_longitude_rad": math.radians(m.dipole_axis_ra_deg), "field_t": m.field_t}
 
 
 class _Item(RequestModel):
@@ -177,42 +211,25 @@ class MagneticDipoleIn(_Item):
 
     kind: Literal["magnetic_dipole"] = Field(description="magnetic_dipole (code).")
     dipole_a_m2: vec3(MAX_DIPOLE_A_M2) = Field(description="Residual magnetic dipole in body axes (A m^2).")
-    inclination_deg: float = Field(ge=0, le=180, strict=True, description="Orbit inclination (deg).")
-    raan_deg: float = Field(0.0, ge=-360, le=360, strict=True,
-                            description="Right ascension of the ascending node (deg).")
-    arg_latitude0_deg: float = Field(0.0, ge=-360, le=360, strict=True,
-                                     description="Argument of latitude at t = 0 (deg); u = u0 + n t.")
-    field: Literal["aligned_dipole", "tilted_dipole", "igrf"] = Field(
-        "aligned_dipole",
-        description=("aligned_dipole: axis along the rotation axis; tilted_dipole: tilted by the IGRF-13 2020 dipole's "
-                     "9.4 deg towards right ascension dipole_axis_ra_deg, held fixed in inertial space; igrf: the full "
-                     "IGRF (ppigrf, degree 13) at epoch, the Earth turning under the orbit (code)."),
-    )
-    epoch: str = date_time_field(
-        "2020-01-01T00:00", f"igrf: epoch of t = 0, ISO 8601 date-time, UTC or with a zone (Z, +HH:MM), "
-        f"{dist.IGRF_DATES[0]} to {dist.IGRF_DATES[1]}; sets the coefficients and GMST.")
-    dipole_axis_ra_deg: float = Field(0.0, ge=-360, le=360, strict=True,
-                                      description="tilted_dipole: right ascension the dipole axis leans towards (deg).")
-    field_t: float = Field(dist.EARTH_DIPOLE_FIELD_T, ge=0, le=1e-2, strict=True,
-                           description="Equatorial dipole field at 6371.2 km (T, kg A^-1 s^-2); "
-                                       "IGRF-13 2020's by default.")
-
-    @field_validator("epoch")
-    @classmethod
-    def _epoch(cls, value):
-        return checked_date_time(value, "2020-01-01T00:00")
+    inclination_deg: InclinationDeg
+    raan_deg: RaanDeg = 0.0
+    arg_latitude0_deg: ArgLatitude0Deg = 0.0
+    field: FieldModel = Field("aligned_dipole", description=FIELD_MODEL_DESCRIPTION)
+    epoch: IgrfEpoch = epoch_field()
+    dipole_axis_ra_deg: DipoleAxisRaDeg = 0.0
+    field_t: FieldT = dist.EARTH_DIPOLE_FIELD_T
 
     def to_core(self, orbit, name):
+        p = field_si(self)
         if self.field == "igrf":
             return dist.igrf_magnetic_torque(
-                self.dipole_a_m2, inclination_rad=math.radians(self.inclination_deg),
-                raan_rad=math.radians(self.raan_deg), arg_latitude0_rad=math.radians(self.arg_latitude0_deg),
-                epoch=self.epoch, name=name)
+                self.dipole_a_m2, inclination_rad=p["inclination_rad"], raan_rad=p["raan_rad"],
+                arg_latitude0_rad=p["arg_latitude0_rad"], epoch=self.epoch, name=name)
         tilt = dist.EARTH_DIPOLE_TILT_RAD if self.field == "tilted_dipole" else 0.0
         return dist.magnetic_dipole_torque(
-            self.dipole_a_m2, inclination_rad=math.radians(self.inclination_deg), raan_rad=math.radians(self.raan_deg),
-            arg_latitude0_rad=math.radians(self.arg_latitude0_deg), field_t=self.field_t, tilt_rad=tilt,
-            axis_longitude_rad=math.radians(self.dipole_axis_ra_deg), name=name)
+            self.dipole_a_m2, inclination_rad=p["inclination_rad"], raan_rad=p["raan_rad"],
+            arg_latitude0_rad=p["arg_latitude0_rad"], field_t=self.field_t, tilt_rad=tilt,
+            axis_longitude_rad=p["axis_longitude_rad"], name=name)
 
 
 MAX_PSD_N2_M2_PER_HZ = 1e-2

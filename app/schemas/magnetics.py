@@ -15,7 +15,19 @@ from pydantic import Field, field_validator, model_validator
 from core.disturbances import models as dist
 
 from .base import RequestModel, ResponseModel, vec3
-from .disturbances import MAX_DIPOLE_A_M2, checked_date_time, date_time_field
+from .disturbances import (
+    FIELD_MODEL_DESCRIPTION,
+    MAX_DIPOLE_A_M2,
+    ArgLatitude0Deg,
+    DipoleAxisRaDeg,
+    FieldModel,
+    FieldT,
+    IgrfEpoch,
+    InclinationDeg,
+    RaanDeg,
+    epoch_field,
+    field_si,
+)
 from .picture import FORMAT_DESCRIPTION, ImageFormat, height_field, width_field
 
 MAX_RODS = 8
@@ -32,9 +44,6 @@ MIN_LOOP_SAMPLES, MAX_LOOP_SAMPLES = 11, 100_001
 """Samples of a traced loop's H grid (count)."""
 MU0 = 4e-7 * math.pi
 """Vacuum permeability (T m / A), as core uses it in H = B_along_axis / mu0."""
-
-FieldModel = Literal["aligned_dipole", "tilted_dipole", "igrf"]
-
 
 class RodParametersIn(RequestModel):
     """A hysteresis rod's Flatley-Henretty loop: B = (2 Bs / pi) atan(k (H -+ Hc)), k = tan(pi Br / (2 Bs)) / Hc.
@@ -115,39 +124,20 @@ class RodIn(RodParametersIn):
 
 
 class MagneticFieldIn(RequestModel):
-    """The Earth's field along a circular orbit, named as the magnetic_dipole disturbance names it."""
+    """The Earth's field along a circular orbit, named as the magnetic_dipole disturbance names it (the same field
+    definitions, app.schemas.disturbances); the simulator samples IGRF along the orbit and interpolates it."""
 
-    field: FieldModel = Field(
-        "aligned_dipole",
-        description=("aligned_dipole: axis along the rotation axis; tilted_dipole: tilted by the IGRF-13 2020 dipole's "
-                     "9.4 deg towards right ascension dipole_axis_ra_deg, held fixed in inertial space; igrf: the full "
-                     "IGRF (ppigrf, degree 13) at epoch, the Earth turning under the orbit, sampled along the orbit "
-                     "and interpolated (code)."))
-    inclination_deg: float = Field(ge=0, le=180, strict=True, description="Orbit inclination (deg).")
-    raan_deg: float = Field(0.0, ge=-360, le=360, strict=True,
-                            description="Right ascension of the ascending node (deg).")
-    arg_latitude0_deg: float = Field(0.0, ge=-360, le=360, strict=True,
-                                     description="Argument of latitude at t = 0 (deg); u = u0 + n t.")
-    epoch: str = date_time_field(
-        "2020-01-01T00:00", f"igrf: epoch of t = 0, ISO 8601 date-time, UTC or with a zone (Z, +HH:MM), "
-        f"{dist.IGRF_DATES[0]} to {dist.IGRF_DATES[1]}; sets the coefficients and GMST.")
-    dipole_axis_ra_deg: float = Field(0.0, ge=-360, le=360, strict=True,
-                                      description="tilted_dipole: right ascension the dipole axis leans towards (deg).")
-    field_t: float = Field(dist.EARTH_DIPOLE_FIELD_T, ge=0, le=1e-2, strict=True,
-                           description="Dipoles: equatorial field at 6371.2 km (T, kg A^-1 s^-2); IGRF-13 2020's by "
-                                       "default.")
-
-    @field_validator("epoch")
-    @classmethod
-    def _epoch(cls, value):
-        return checked_date_time(value, "2020-01-01T00:00")
+    field: FieldModel = Field("aligned_dipole", description=FIELD_MODEL_DESCRIPTION)
+    inclination_deg: InclinationDeg
+    raan_deg: RaanDeg = 0.0
+    arg_latitude0_deg: ArgLatitude0Deg = 0.0
+    epoch: IgrfEpoch = epoch_field()
+    dipole_axis_ra_deg: DipoleAxisRaDeg = 0.0
+    field_t: FieldT = dist.EARTH_DIPOLE_FIELD_T
 
     def field_si(self) -> dict:
         """The field's parameters in SI units (rad, T), as core's field models take them (keywords)."""
-        return {"field": self.field, "inclination_rad": math.radians(self.inclination_deg),
-                "raan_rad": math.radians(self.raan_deg), "arg_latitude0_rad": math.radians(self.arg_latitude0_deg),
-                "epoch": self.epoch, "axis_longitude_rad": math.radians(self.dipole_axis_ra_deg),
-                "field_t": self.field_t}
+        return field_si(self)
 
 
 class MagneticsIn(MagneticFieldIn):
