@@ -71,6 +71,7 @@ from core.gyrostat.model import (
     verdict_from_eigenvalues,
     with_damper,
 )
+from core.linear.state_space import StateSpace, attitude_system
 
 RESIDUAL_RTOL = 1e-12
 """An equilibrium is returned only if max |F_i| <= RESIDUAL_RTOL relative to the size of the terms:
@@ -404,8 +405,9 @@ class Equilibrium:
     singular : bool  condition > SINGULAR_CONDITION: near a bifurcation (equilibria about to merge or to
         be born nearby: see SINGULAR_CONDITION).
     condition : float  1 / sigma_min of dF/dx (scaled equations, dimensionless; inf where singular).
-    state_matrix : (6, 6) or (9, 9)  Linearisation in [phi, phi'] (+ damper), phi the small body
-        rotation away from the equilibrium (equal to the 1-2-3 angles at the nominal attitude).
+    system : core.linear.state_space.StateSpace  The linearisation in [phi, phi'] (+ damper), phi the small body
+        rotation away from the equilibrium (equal to the 1-2-3 angles at the nominal attitude): A (6 x 6, or
+        9 x 9 with a sphere), a body torque in (N m), the three angles phi out (rad); state_matrix is its A.
     eigenvalues : sorted (rad/s); modes : list of core.gyrostat.model.DampedMode
     verdict : 'stable' | 'neutral' | 'unstable'  (core.gyrostat.model.verdict_from_eigenvalues): linear stability.
     potential_hessian : (3, 3)  Hessian of the amended potential (N m), core.gyrostat.amended_potential.
@@ -421,7 +423,7 @@ class Equilibrium:
     alpha_123_rad: np.ndarray
     residual: float
     singular: bool
-    state_matrix: np.ndarray
+    system: StateSpace
     eigenvalues: np.ndarray
     modes: list[DampedMode]
     verdict: str
@@ -429,6 +431,11 @@ class Equilibrium:
     potential_hessian: np.ndarray
     stability_kind: str
     by_symmetry: bool
+
+    @property
+    def state_matrix(self) -> np.ndarray:
+        """A of the linearisation (1/s and 1/s^2 blocks)."""
+        return self.system.A
 
 
 @dataclass(frozen=True)
@@ -501,7 +508,8 @@ def _equilibrium(x, moments, n, wheel, damper, names, scaled, eps, kappa, by_sym
     hessian = potential_hessian(moments, n, wheel, a)
     return Equilibrium(
         dcm_body_from_lvlh=a, quaternion=quaternion_from_dcm(a), alpha_123_rad=euler_123_from_dcm(a),
-        residual=residual(x, scaled, eps), singular=bool(kappa > SINGULAR_CONDITION), state_matrix=m,
+        residual=residual(x, scaled, eps), singular=bool(kappa > SINGULAR_CONDITION),
+        system=attitude_system(m, moments, names),
         eigenvalues=eig, modes=modes, verdict=verdict,
         condition=float(kappa), potential_hessian=hessian,
         stability_kind=stability_kind(verdict, hessian, n, float(np.max(moments))), by_symmetry=bool(by_symmetry),

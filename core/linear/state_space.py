@@ -4,7 +4,8 @@ Modelled on python-control's ``StateSpace`` (``control.ss``: A, B, C, D, ``state
 ``output_labels``, ``frequency_response``, ``poles``), without depending on it. Every linear model of the
 service is one of these or carries one: the rigid body (core.linear.rigid_body.LinearModel), the gyrostat
 (core.gyrostat.linear.GyrostatLinearModel), the eccentric model's samples of A(nu)
-(core.eccentric.linear.EccentricLinearModel) and the pointing budget's plant (core.pointing.budget.LinearPlant).
+(core.eccentric.linear.EccentricLinearModel), the pointing budget's plant (core.pointing.budget.LinearPlant) and each
+relative equilibrium of the gyrostat (core.gyrostat.equilibria.Equilibrium.system).
 
 Units are the model's: for the attitude models x = [alpha, alpha'] (rad, rad/s; plus a damper's states),
 u a body torque (N m), y the three angles (rad), A in 1/s and 1/s^2 blocks, omega in rad/s.

@@ -124,6 +124,23 @@ def test_equilibrium_linearisation_at_nominal_is_the_gyrostat_state_matrix():
         assert np.max(np.abs(a - b)) <= 1e-15 * np.max(np.abs(b))
 
 
+def test_each_equilibrium_carries_its_linearisation_as_a_state_space():
+    from core.linear.state_space import StateSpace
+
+    for damper in (None, spherical_damper(3.0, 0.01)):
+        found = equilibria(TRIAXIAL, N, [0.0, 0.0, 0.05], damper).equilibria
+        for e in found[:3]:
+            assert isinstance(e.system, StateSpace) and e.state_matrix is e.system.A
+            a = linear_state_matrix_at(TRIAXIAL, N, [0.0, 0.0, 0.05], e.dcm_body_from_lvlh, damper)
+            assert np.array_equal(e.system.A, a)
+            # a body torque drives phi'' through I^-1 (and a sphere's relative rate through -I^-1); out: phi
+            assert np.array_equal(e.system.B[3:6], np.diag(1.0 / TRIAXIAL))
+            assert np.array_equal(e.system.C[:, :3], np.eye(3)) and not e.system.C[:, 3:].any()
+            states = ("alpha_x", "alpha_y", "alpha_z", "alpha_dot_x", "alpha_dot_y", "alpha_dot_z")
+            assert e.system.state_names == states + (("s_x", "s_y", "s_z") if damper is not None else ())
+            assert e.system.output_names == states[:3]
+
+
 def test_equilibrium_linearisation_away_from_nominal_is_the_rhs_jacobian():
     """At a tilted equilibrium, the 1-2-3 angles are a chart whose derivative at the point is not the
     identity; the eigenvalues, which do not depend on the chart, must agree."""
