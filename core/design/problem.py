@@ -9,9 +9,17 @@ holds some of
 * ``damper_coefficient_n_m_s`` (N m s): the damper's coefficient (a rate damper's largest D_i,
   core.gyrostat.damper_tuning.DamperDesign; a sphere's c);
 * ``wheel_momentum_z_n_m_s`` (N m s): the pitch wheel's stored momentum hz;
+* ``rod_volume_m3`` (m^3): every hysteresis rod's volume (one value for all the rods);
 
-the others hold their fixed values. Damper and wheel count in the mass (a fixed mass, plus a mass per
-unit of coefficient or momentum), not in the inertia: they sit near the centre of mass.
+the others hold their fixed values (each rod its own volume). Damper, wheel, magnet and rods count in the
+mass (a fixed mass, plus a mass per unit of coefficient, momentum or rod volume), not in the inertia: they
+sit near the centre of mass.
+
+With ``magnetics`` (core.magnetics.Magnetics: the field along the orbit, a permanent magnet, hysteresis
+rods, vectors in body = principal axes) the settling time is the nonlinear simulation's
+(core.design.magnetic, from ``settling``): the linear model cannot see the rods. The verdict and the
+stability margin stay those of the linear model without the rods and the magnet; the magnet's torque
+enters the budget as a magnetic-dipole disturbance when ``magnet_torque`` gives one.
 
 One evaluation (:func:`evaluate`), all SI:
 
@@ -24,10 +32,12 @@ One evaluation (:func:`evaluate`), all SI:
   dearest number of an evaluation (a search along the stability curve), so it is computed only when an
   objective or a constraint names it, or when asked (the front's certificates); else NaN;
 * settling_time_s: ln(100) / the slowest damped mode's decay rate (core.gyrostat.linear); inf when some
-  mode does not decay (no damper);
+  mode does not decay (no damper). With magnetics: the nonlinear run's settling time against LVLH
+  (core.design.magnetic.settling_time; inf when it never settles within the horizon), computed only when an
+  objective or a constraint names it (it is the dearest number by far), else NaN;
 * pointing_rad: from the budget through core.design.pointing.design_pointing (the steady peak, or the
   ECSS statistics at a probability);
-* added_mass_kg: boom + tip + damper + wheel; total_mass_kg: the fixed parts' mass + added.
+* added_mass_kg: boom + tip + damper + wheel + magnet + rods; total_mass_kg: the fixed parts' mass + added.
 
 Feasible: a stable verdict, a bounded budget, and every constraint met. The violation is 0 for a
 feasible design and > 0 otherwise (pymoo's g <= 0 convention, summed): each failed part adds a term
@@ -43,15 +53,17 @@ import numpy as np
 
 from core.body.inertia import k_parameters
 from core.body.mass_models import BOOM_AXES, MassProperties, Part, boom_parts, mass_properties
+from core.design.magnetic import SettlingSpec, design_magnetics, rods_volume_m3, settling_time
 from core.design.pointing import PointingSpec, design_pointing
 from core.errors import InputError
 from core.gyrostat.damper_tuning import DamperDesign
 from core.gyrostat.linear import gyrostat_linear_model
+from core.magnetics.simulation import Magnetics
 from core.orbit import Orbit
 from core.stability.classification import VERDICTS, classify, mode_codes, overall_code
 from core.stability.k_plane import boundary_distances, k_plane_margins, signed_margin
 
-VARIABLES = ("boom_length_m", "tip_mass_kg", "damper_coefficient_n_m_s", "wheel_momentum_z_n_m_s")
+VARIABLES = ("boom_length_m", "tip_mass_kg", "damper_coefficient_n_m_s", "wheel_momentum_z_n_m_s", "rod_volume_m3")
 """Design variables, in design-vector order when chosen (SI, unit in the name)."""
 QUANTITIES = ("added_mass_kg", "total_mass_kg", "pointing_rad", "settling_time_s", "stability_margin")
 """What objectives and constraints may name; all minimised but stability_margin (maximised)."""
@@ -98,6 +110,11 @@ class DesignProblem:
     orbit : circular core.orbit.Orbit.  disturbances : core.disturbances models (body = principal axes).
     damper : DamperDesign or None.  damper_mass_kg, damper_mass_per_coefficient_kg_per_n_m_s,
         wheel_mass_kg, wheel_mass_per_momentum_kg_per_n_m_s : the parts' masses (kg, kg per N m s).
+    magnetics : core.magnetics.Magnetics or None (body = principal axes; each rod's volume its fixed value).
+    magnet_mass_kg : the magnet's mass (kg); rod_density_kg_m3 : the rods' mass per volume (kg/m^3).
+    magnet_torque : the magnet as a core.disturbances magnetic-dipole model in the same field, added to the
+        budget's disturbances (not to the simulation's: the magnetics carry the magnet there), or None.
+    settling : SettlingSpec of the nonlinear settling run (with magnetics).
     variables : names from VARIABLES; low, high : their bounds (SI).  fixed : values of the others (SI).
     objectives : names from QUANTITIES.  constraints : tuple of Constraint.  pointing : PointingSpec.
     """
@@ -120,6 +137,11 @@ class DesignProblem:
     fixed: dict = field(default_factory=dict)
     constraints: tuple = ()
     pointing: PointingSpec = field(default_factory=PointingSpec)
+    magnetics: Magnetics | None = None
+    magnet_mass_kg: float = 0.0
+    rod_density_kg_m3: float = 0.0
+    magnet_torque: Any = None
+    settling: SettlingSpec = field(default_factory=SettlingSpec)
 
     def __post_init__(self):
         check_problem(self)
@@ -135,6 +157,15 @@ class DesignProblem:
         """Whether an objective or a constraint names stability_margin."""
         return "stability_margin" in self.objectives or any(c.quantity == "stability_margin"
                                                             for c in self.constraints)
+
+    @property
+    def needs_settling(self) -> bool:
+        """Whether an objective or a constraint names settling_time_s."""
+        return "settling_time_s" in self.objectives or any(c.quantity == "settling_time_s" for c in self.constraints)
+
+    def rod_volume(self, values: dict) -> float | None:
+        """Every rod's volume (m^3) when rod_volume_m3 is a variable, else None (each rod its own)."""
+        return values["rod_volume_m3"] if "rod_volume_m3" in self.variables else None
 
     def minimised(self, row: np.ndarray) -> np.ndarray:
         """The objectives of an evaluation row as minimised (a maximised one negated)."""
@@ -163,12 +194,18 @@ def check_problem(p: DesignProblem) -> None:
                          f"{p.orbit.eccentricity:g}")
     damped = p.damper is not None and ("damper_coefficient_n_m_s" in p.variables
                                        or p.fixed.get("damper_coefficient_n_m_s", 0.0) > 0.0)
-    asks_settling = "settling_time_s" in p.objectives or any(c.quantity == "settling_time_s" for c in p.constraints)
-    if asks_settling and not damped:
-        raise InputError("settling_time_s needs a damper: without one no libration decays (the settling time is "
-                         "infinite); give damper and vary damper_coefficient_n_m_s (or fix it above 0)")
+    if p.needs_settling and not damped and p.magnetics is None:
+        raise InputError("settling_time_s needs a damper or magnetics: without one no libration decays (the settling "
+                         "time is infinite); give damper and vary damper_coefficient_n_m_s (or fix it above 0), or "
+                         "hysteresis rods in magnetics")
     if "damper_coefficient_n_m_s" in p.variables and p.damper is None:
         raise InputError("variables.damper_coefficient_n_m_s needs a damper kind: give damper")
+    if "rod_volume_m3" in p.variables and (p.magnetics is None or not p.magnetics.rods):
+        raise InputError("variables.rod_volume_m3 needs hysteresis rods: give magnetics with at least one rod, found "
+                         + ("no magnetics" if p.magnetics is None else "none"))
+    for name, value in (("magnet_mass_kg", p.magnet_mass_kg), ("rod_density_kg_m3", p.rod_density_kg_m3)):
+        if not (math.isfinite(value) and value >= 0.0):
+            raise InputError(f"magnetics.{name}: expected a finite value >= 0, found {value!r}")
 
 
 @dataclass(frozen=True)
@@ -219,6 +256,10 @@ def evaluate(problem: DesignProblem, x: Sequence[float], margin: bool | None = N
                 if problem.damper is not None else 0.0)
              + (problem.wheel_mass_kg + problem.wheel_mass_per_momentum_kg_per_n_m_s * abs(hz)
                 if "wheel_momentum_z_n_m_s" in problem.variables or hz != 0.0 else 0.0))
+    mag = None
+    if problem.magnetics is not None:
+        mag = design_magnetics(problem.magnetics, problem.rod_volume(v))
+        added += problem.magnet_mass_kg + problem.rod_density_kg_m3 * rods_volume_m3(mag)
     fixed_mass = float(sum(p.mass_kg for p in problem.fixed_parts))
     row[COL["added_mass_kg"]] = added
     row[COL["total_mass_kg"]] = fixed_mass + added
@@ -254,10 +295,20 @@ def evaluate(problem: DesignProblem, x: Sequence[float], margin: bool | None = N
             gm = gyrostat_linear_model(m, n, wheel, damper)
             verdict = gm.verdict
             settling = gm.settling_time_s if gm.settling_time_s is not None else math.inf
-        bounded, unbounded_reason, pointing = design_pointing(problem.pointing, m, problem.orbit, problem.disturbances,
-                                                              wheel, damper)
+        budget = problem.disturbances + ((problem.magnet_torque,) if problem.magnet_torque is not None else ())
+        bounded, unbounded_reason, pointing = design_pointing(problem.pointing, m, problem.orbit, budget, wheel,
+                                                              damper)
     except InputError as exc:  # a damper out of its range, a stiff damper whose verdict has no established sign
         return failed(str(exc), mp, None, region)
+    trouble = None
+    if mag is not None:  # the rods' damping: the nonlinear run's settling time, when it is asked for
+        settling = math.nan
+        if problem.needs_settling:
+            try:
+                settling, trouble = settling_time(problem.settling, m, problem.orbit, problem.disturbances, wheel,
+                                                  damper, mag)
+            except InputError as exc:  # what only the simulator checks (a damper too stiff for its body)
+                trouble = f"the settling simulation refused the design: {exc}"
     row[COL["verdict"]] = VERDICTS.index(verdict)
     row[COL["region_id"]] = np.nan if region[0] is None else region[0]
     row[COL["settling_time_s"]] = settling
@@ -277,6 +328,9 @@ def evaluate(problem: DesignProblem, x: Sequence[float], margin: bool | None = N
             violation += g
             reasons.append(f"{con.quantity} {value:.6g} is {'above' if con.kind == 'max' else 'below'} its "
                            f"{con.kind} {con.bound:.6g}")
+    if trouble is not None:  # integrator trouble: the design could not be evaluated
+        violation = FAILED_VIOLATION
+        reasons.insert(0, trouble)
     row[COL["violation"]] = violation
     row[COL["feasible"]] = 1.0 if violation == 0.0 else 0.0
     return Evaluation(v, row, verdict, region[0], region[1], damper, wheel, mp, "; ".join(reasons) or None)
