@@ -121,6 +121,7 @@ def settling_time(spec: SettlingSpec, moments: Any, orbit: Orbit, disturbances: 
         return math.nan, f"the settling simulation {history.message}"
     s = settling(history, spec.threshold_rad, "lvlh")
     latest = (spec.horizon_orbits - SETTLED_FOR_ORBITS) * orbit.period_s
-    if not s.settled or s.settling_time_s > latest:
+    t = s.settling_time_s
+    if t is None or t > latest:
         return math.inf, None
-    return s.settling_time_s, None
+    return t, None
