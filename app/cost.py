@@ -237,6 +237,79 @@ def check_design_cost(req, settings, orbits: float, moments, orbit, alpha0, desi
         )
 
 
+def optimize_evaluation_work(problem, settings) -> float:
+    """Estimated work of one evaluation's nonlinear settling run of an optimisation (plain-body step attempts; 0
+    when its settling time is the linear model's or is not asked for): design_work of the problem's dearest design
+    within its variables' bounds, the lightest boom and tip (the smallest moments: the fastest magnet libration,
+    the stiffest damper), the largest damper coefficient, wheel momentum and rod volume. Refuses (LimitExceededError)
+    a horizon over GG_MAX_ORBITS, samples over GG_MAX_SAMPLES, rates over GG_MAX_RATE_RAD_S, and one run's work over
+    GG_MAX_INTEGRATOR_STEPS, as /v1/simulate would."""
+    from core.body.mass_models import mass_properties
+    from core.design import design_magnetics, design_parts
+    from core.errors import InputError
+
+    if problem.magnetics is None or not problem.needs_settling:
+        return 0.0
+    spec, orbit = problem.settling, problem.orbit
+    if spec.horizon_orbits > settings.max_orbits:
+        raise LimitExceededError(f"settling.horizon_orbits is {spec.horizon_orbits:g} orbits; the limit is "
+                                 f"{settings.max_orbits:g} orbits (GG_MAX_ORBITS)", field="settling.horizon_orbits")
+    if spec.samples > settings.max_samples:
+        raise LimitExceededError(f"the settling run has {spec.samples} samples (horizon_orbits x samples_per_orbit + "
+                                 f"1); the limit is {settings.max_samples} (GG_MAX_SAMPLES)",
+                                 field="settling.samples_per_orbit")
+    rate = max(abs(v) for v in spec.alpha_dot0_rad_s)
+    if rate > settings.max_rate_rad_s:
+        raise LimitExceededError(f"|settling.initial_alpha_dot_rad_s| = {rate:g} rad/s exceeds the limit of "
+                                 f"{settings.max_rate_rad_s:g} rad/s (GG_MAX_RATE_RAD_S)",
+                                 field="settling.initial_alpha_dot_rad_s")
+    low = dict(zip(problem.variables, problem.low, strict=True))
+    high = dict(zip(problem.variables, problem.high, strict=True))
+    v = problem.values([low.get(n, high.get(n)) for n in problem.variables])
+    v["damper_coefficient_n_m_s"] = high.get("damper_coefficient_n_m_s", v["damper_coefficient_n_m_s"])
+    if "wheel_momentum_z_n_m_s" in high:
+        v["wheel_momentum_z_n_m_s"] = max(abs(low["wheel_momentum_z_n_m_s"]), abs(high["wheel_momentum_z_n_m_s"]))
+    mag = design_magnetics(problem.magnetics, high.get("rod_volume_m3"))
+    design: dict = {"disturbances": problem.disturbances} if problem.disturbances else {}
+    if v["wheel_momentum_z_n_m_s"] != 0.0:
+        design["wheel_momentum_n_m_s"] = np.array([0.0, 0.0, v["wheel_momentum_z_n_m_s"]])
+    if mag.exerts_torque:
+        design["magnetics"] = mag
+    try:
+        principal = mass_properties(design_parts(problem, v)).principal
+    except InputError:
+        principal = None
+    if principal is None:  # no rigid body at that corner: those designs fail as data, the estimate has no moments
+        return 0.0
+    moments = np.asarray(principal.moments_kg_m2, dtype=float)
+    try:
+        damped = design | ({"damper": problem.damper.damper(v["damper_coefficient_n_m_s"])} if problem.damper else {})
+        w = design_work(spec.horizon_orbits, moments, orbit, spec.rtol, spec.alpha0_rad, rate, damped)
+    except InputError:  # a damper the simulator refuses for that body: that evaluation fails as data
+        w = design_work(spec.horizon_orbits, moments, orbit, spec.rtol, spec.alpha0_rad, rate, design)
+    if w["work"] > settings.max_integrator_steps:
+        raise LimitExceededError(
+            f"each evaluation's settling run needs up to about {w['work']:.3g} integrator steps' work of the plain "
+            f"rigid body ({w['attempts']:.3g} step attempts over {spec.horizon_orbits:g} orbits at rtol "
+            f"{spec.rtol:g}, each {w['cost_per_attempt']:.3g} times the plain body's, {w['rods']} rods); the limit is "
+            f"{settings.max_integrator_steps} (GG_MAX_INTEGRATOR_STEPS): shorten settling.horizon_orbits or loosen "
+            "settling.rtol", field="settling")
+    return float(w["work"])
+
+
+def check_optimize_work(evaluations: int, per_evaluation: float, settings) -> None:
+    """Refuse (LimitExceededError, 422 naming algorithm) an optimisation whose nonlinear settling runs need more
+    than GG_MAX_OPTIMIZE_WORK in all: evaluations x optimize_evaluation_work."""
+    work = evaluations * per_evaluation
+    if work > settings.max_optimize_work:
+        most = max(0, int(settings.max_optimize_work / per_evaluation))
+        raise LimitExceededError(
+            f"the optimisation's settling runs need about {work:.3g} integrator steps' work ({evaluations} evaluations "
+            f"of about {per_evaluation:.3g} each); the limit is {settings.max_optimize_work} (GG_MAX_OPTIMIZE_WORK): "
+            f"ask for at most about {most} evaluations (population x generations), a shorter settling.horizon_orbits "
+            "or a looser settling.rtol", field="algorithm")
+
+
 def check_map_limits(req, settings) -> int:
     """Points of a stability-map request (count) after checking GG_MAX_MAP_POINTS; raises LimitExceededError.
 

@@ -59,6 +59,33 @@ def core_magnetics(block: MagneticsIn | None, dcm_body_from_given=None, always: 
     return magnetics(core_field(block), principal(block.magnet_a_m2), rods)
 
 
+def design_magnetics(block: MagneticsIn | None, orbit) -> tuple[Magnetics | None, object]:
+    """/v1/design/optimize's magnetics block as (core.magnetics.simulation.Magnetics, body = principal axes, each
+    rod with its volume; the permanent magnet as the magnetic_dipole disturbance of the same field, for the
+    pointing budget, or None without a magnet); (None, None) without the block. Kept even when it exerts no torque:
+    a block makes the settling time the nonlinear run's, and the rod_volume_m3 variable gives the rods volume."""
+    if block is None:
+        return None, None
+    from .schemas.disturbances import MagneticDipoleIn
+
+    magnet = None
+    if any(v != 0.0 for v in block.magnet_a_m2):
+        fields = {k: getattr(block, k) for k in MagneticFieldIn.model_fields}
+        magnet = MagneticDipoleIn(kind="magnetic_dipole", dipole_a_m2=list(block.magnet_a_m2), **fields).to_core(
+            orbit, "magnet")
+    return core_magnetics(block, always=True), magnet
+
+
+def magnetics_spec(block: MagneticsIn, rod_volume_m3: float | None) -> dict:
+    """The block as /v1/simulate's magnetics takes it (the masses left out), every rod's volume_m3 rod_volume_m3
+    (m^3) unless None: a front point's design, to simulate again."""
+    spec = block.model_dump(mode="json", exclude_none=True, exclude={"rod_density_kg_m3", "magnet_mass_kg"})
+    if rod_volume_m3 is not None:
+        for rod in spec["rods"]:
+            rod["volume_m3"] = float(rod_volume_m3)
+    return spec
+
+
 def core_field(block: MagneticFieldIn) -> FieldModel:
     """The field along the orbit as core.magnetics.field takes it (SI units)."""
     p = block.field_si()

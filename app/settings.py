@@ -121,6 +121,10 @@ class Settings(BaseSettings):
         3, ge=0, description="Times a chunk is resubmitted when its worker dies (count); then the sweep fails."
     )
     max_sweep_runs: int = Field(1_000_000, ge=1, description="Most runs one sweep may ask for (count).")
+    max_optimize_work: int = Field(
+        2_000_000_000, ge=1, description="Most work the nonlinear settling runs of one /v1/design/optimize job with "
+        "magnetics may need in all, by the server's estimate (app.cost.optimize_evaluation_work times the "
+        "evaluations): plain rigid-body integrator step attempts, about 1 us each (count).")
     max_queued_sweeps: int = Field(
         16, ge=1, description="Sweeps allowed to be queued or running at once; beyond this 429 with Retry-After "
         "(count)."

@@ -12,6 +12,7 @@ from starlette.responses import Response, StreamingResponse
 
 from ..arrow_io import ARROW
 from ..compute import run_heavy
+from ..cost import check_optimize_work, optimize_evaluation_work
 from ..errors import LimitExceededError, NotFoundError, RequestError
 from ..middleware import tenant_of
 from ..openapi_responses import content
@@ -82,7 +83,10 @@ def create_optimization(req: Annotated[OptimizeRequest, Body(openapi_examples=OP
     if total > settings.max_sweep_runs:
         raise LimitExceededError(f"population x generations must be at most {settings.max_sweep_runs} evaluations "
                                  f"(GG_MAX_SWEEP_RUNS), found {total}", field="algorithm")
-    req.problem()  # a problem no evaluation could answer: 422 now, not a failed job
+    problem = req.problem()  # a problem no evaluation could answer: 422 now, not a failed job
+    per_evaluation = optimize_evaluation_work(problem, settings)  # the rods' nonlinear settling runs
+    if per_evaluation > 0.0:
+        check_optimize_work(total, per_evaluation, settings)
     service = service_for(request.app)
     job = service.enqueue(req.model_dump(mode="json", exclude_none=True), job_meta(req), total,
                           owner=tenant_of(request.scope), kind=KIND)

@@ -14,7 +14,9 @@ from core.gyrostat.damper_tuning import rate_damper_design, spherical_damper_des
 
 from ..errors import RequestError
 from .base import RequestModel, ResponseModel, vec3
+from .design_magnetics import DesignMagneticsIn, DesignSettlingIn
 from .disturbances import MAX_DISTURBANCES, Disturbance, core_disturbances
+from .magnetics import MAX_ROD_VOLUME_M3
 from .mass_model import MassModelIn
 from .orbit import CIRCULAR_ORBIT, OrbitIn
 from .picture import FORMAT_DESCRIPTION, ImageFormat, height_field, width_field
@@ -22,9 +24,10 @@ from .sweeps_result import State
 
 Quantity = Literal["added_mass_kg", "total_mass_kg", "pointing_rad", "settling_time_s", "stability_margin"]
 QUANTITY_DESCRIPTION = (
-    "added_mass_kg (boom, tip, damper and wheel, kg), total_mass_kg (the bus or mass model too, kg), pointing_rad "
-    "(from pointing, rad), settling_time_s (the slowest damped mode to 1 %, s), stability_margin (signed K-plane "
-    "distance to the nearest boundary, dimensionless; maximised)")
+    "added_mass_kg (boom, tip, damper, wheel, magnet and rods, kg), total_mass_kg (the bus or mass model too, kg), "
+    "pointing_rad (from pointing, rad), settling_time_s (the slowest damped mode to 1 %; with magnetics the "
+    "nonlinear run's settling, see settling; s), stability_margin (signed K-plane distance to the nearest boundary, "
+    "dimensionless; maximised)")
 Mass = Annotated[float, Field(ge=0, le=1e9, strict=True)]
 
 
@@ -93,6 +96,8 @@ class VariablesIn(RequestModel):
     tip_mass_kg: RangeIn | None = Field(None, description="Tip mass (kg).")
     damper_coefficient_n_m_s: RangeIn | None = Field(None, description="Damper coefficient (N m s); needs damper.")
     wheel_momentum_z_n_m_s: RangeIn | None = Field(None, description="Pitch wheel momentum hz (N m s).")
+    rod_volume_m3: RangeIn | None = Field(None, description=f"Every hysteresis rod's volume (m^3), at most "
+                                          f"{MAX_ROD_VOLUME_M3:g}; needs magnetics with rods.")
 
 
 class BoundIn(RequestModel):
@@ -153,6 +158,11 @@ class OptimizeRequest(RequestModel):
         "Disturbance torques as /v1/pointing-budget takes them, body = principal axes."))
     damper: DamperDesignIn | None = Field(None, description="A damper (its coefficient may be a variable).")
     wheel: WheelIn | None = Field(None, description="A pitch wheel's fixed momentum and mass per momentum.")
+    magnetics: DesignMagneticsIn | None = Field(None, description=(
+        "A permanent magnet and hysteresis rods (body = principal axes) with their masses; settling_time_s is then "
+        "the nonlinear run's (see settling) and the magnet's torque enters the pointing budget."))
+    settling: DesignSettlingIn | None = Field(None, description=(
+        "With magnetics: how settling_time_s is simulated (defaults when absent)."))
     variables: VariablesIn = Field(description="The variables' ranges.")
     objectives: list[Quantity] = Field(min_length=1, max_length=5, description=QUANTITY_DESCRIPTION)
     constraints: ConstraintsIn = Field(default_factory=ConstraintsIn, description="Bounds on the quantities.")
@@ -167,6 +177,13 @@ class OptimizeRequest(RequestModel):
             raise ValueError("boom.root_m goes with mass_model; with bus the boom starts at the bus face")
         if self.bus is not None and any(v < 0 for v in self.bus.size_m):
             raise ValueError(f"bus.size_m must be >= 0 in each direction, found {self.bus.size_m}")
+        if self.settling is not None and self.magnetics is None:
+            raise ValueError("settling goes with magnetics (the nonlinear run that sees the rods); without magnetics "
+                             "settling_time_s is the linear model's: give magnetics, or no settling")
+        rods = self.variables.rod_volume_m3
+        if rods is not None and rods.high > MAX_ROD_VOLUME_M3:
+            raise ValueError(f"variables.rod_volume_m3.high must be at most {MAX_ROD_VOLUME_M3:g} m^3 (a rod's "
+                             f"largest volume, as magnetics.rods takes it), found {rods.high:g}")
         return self
 
     def problem(self) -> DesignProblem:
@@ -185,6 +202,9 @@ class OptimizeRequest(RequestModel):
         constraints = tuple(Constraint(q, kind, float(v)) for q, b in self.constraints if b is not None
                             for kind, v in (("max", b.max), ("min", b.min)) if v is not None)
         try:
+            from ..magnetics import design_magnetics
+
+            mag, magnet = design_magnetics(self.magnetics, orbit)
             design = None
             if d is not None:
                 design = (rate_damper_design(d.relative_coefficients) if d.kind == "rate"
@@ -198,6 +218,10 @@ class OptimizeRequest(RequestModel):
                 damper_mass_kg=d.mass_kg if d else 0.0,
                 damper_mass_per_coefficient_kg_per_n_m_s=d.mass_per_coefficient_kg_per_n_m_s if d else 0.0,
                 wheel_mass_kg=w.mass_kg, wheel_mass_per_momentum_kg_per_n_m_s=w.mass_per_momentum_kg_per_n_m_s,
+                magnetics=mag, magnet_torque=magnet,
+                magnet_mass_kg=self.magnetics.magnet_mass_kg if self.magnetics else 0.0,
+                rod_density_kg_m3=self.magnetics.rod_density_kg_m3 if self.magnetics else 0.0,
+                settling=(self.settling or DesignSettlingIn()).to_core(),
                 fixed=fixed, constraints=constraints, pointing=PointingSpec(
                     self.pointing.index, self.pointing.window_s, self.pointing.probability,
                     self.pointing.interpretation,
@@ -206,7 +230,9 @@ class OptimizeRequest(RequestModel):
         except InputError as exc:
             message = str(exc)
             head = message.split(":", 1)[0]
-            field = head if " " not in head else ("damper" if "damper" in head else None)
+            first = head.split(" ", 1)[0]
+            field = (head if " " not in head else first if first.startswith(("variables.", "magnetics"))
+                     else "damper" if "damper" in head else None)
             if field is not None and field.startswith("pointing") and "." not in field:
                 field = "pointing"
             raise RequestError(message, field=field) from None
@@ -265,11 +291,15 @@ class Certificate(ResponseModel):
     verdict: Literal["stable", "neutral", "unstable"] = Field(description="The linear verdict.")
     region: RegionCertificate | None = Field(description="K-plane region; null with a wheel (hz != 0).")
     stability_margin: float = Field(description="Signed K-plane distance to the nearest boundary (dimensionless).")
-    settling_time_s: float | None = Field(description="ln(100) / slowest decay rate (s); null without damping.")
+    settling_time_s: float | None = Field(description="ln(100) / slowest decay rate (s); null without damping. With "
+                                          "magnetics the nonlinear run's settling (s); null when not asked for or "
+                                          "never settled.")
     principal_moments_kg_m2: list[float] = Field(description="Principal moments Ix, Iy, Iz (kg m^2).")
     wheel_momentum_n_m_s: list[float] = Field(description="The wheel, body axes (N m s).")
     damper: dict[str, Any] | None = Field(description="The damper as /v1/stability takes it; null without one.")
     mass_model: dict[str, Any] = Field(description="The parts ({parts: [...]}, as /v1/stability's mass_model).")
+    magnetics: dict[str, Any] | None = Field(None, description="The magnetics as /v1/simulate takes it (principal "
+                                             "axes; the design's rod volumes); null without.")
 
 
 class FrontPoint(ResponseModel):

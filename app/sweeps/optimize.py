@@ -29,6 +29,7 @@ from core.design import COL, EVALUATION_COLUMNS, MAXIMISED, design_parts, non_do
 from core.stability.classification import REGION_NAMES, VERDICTS
 
 from ..arrow_io import BatchStreamWriter, column_array
+from ..magnetics import magnetics_spec
 from ..schemas.mass_model import part_spec
 from ..schemas.optimize import OptimizeRequest
 from .store import Chunk
@@ -123,7 +124,7 @@ def execute_optimization(service, job) -> None:
         row0 += x.shape[0]
         generation += 1
     xs, ms = np.vstack(inputs), np.vstack(rows)
-    result = optimisation_result(problem, xs, ms, generation)
+    result = optimisation_result(problem, xs, ms, generation, req.magnetics)
     store.update(job.id, state="done", finished_at=time.time(), summary=result, last_ran_at=time.time(),
                  runs_total=int(xs.shape[0]))
     service._idle_turns.pop(job.id, None)
@@ -143,9 +144,10 @@ def damper_spec(damper) -> dict | None:
             "coefficient_n_m_s": float(damper.coefficient_n_m_s)}
 
 
-def front_point(problem, i: int, xin: np.ndarray, row: np.ndarray, margin: float) -> dict:
-    """One design of the front with its certificate: its row's verdict and region, and the mass model, damper and
-    wheel its variables give (core.design.problem.design_parts, as the evaluation built them)."""
+def front_point(problem, i: int, xin: np.ndarray, row: np.ndarray, margin: float, magnetics_block=None) -> dict:
+    """One design of the front with its certificate: its row's verdict and region, and the mass model, damper,
+    wheel and magnetics its variables give (core.design.problem.design_parts, as the evaluation built them;
+    magnetics_block the request's, app.magnetics.magnetics_spec)."""
     values = problem.values(xin[1:])
     hz = values["wheel_momentum_z_n_m_s"]
     region = None if hz != 0.0 or math.isnan(row[COL["region_id"]]) else int(row[COL["region_id"]])
@@ -165,11 +167,13 @@ def front_point(problem, i: int, xin: np.ndarray, row: np.ndarray, margin: float
             "wheel_momentum_n_m_s": [0.0, 0.0, float(hz)],
             "damper": damper_spec(damper),
             "mass_model": {"parts": [part_spec(p) for p in design_parts(problem, values)]},
+            "magnetics": (None if magnetics_block is None
+                          else magnetics_spec(magnetics_block, problem.rod_volume(values))),
         },
     }
 
 
-def optimisation_result(problem, xs: np.ndarray, ms: np.ndarray, generations: int) -> dict:
+def optimisation_result(problem, xs: np.ndarray, ms: np.ndarray, generations: int, magnetics_block=None) -> dict:
     """result of a finished optimisation: the front, the feasible designs no other evaluation dominates (by the
     first objective, then the next, then the evaluation), the best with one objective, and the counts."""
     feasible = np.flatnonzero(ms[:, COL["feasible"]] == 1.0)
@@ -183,7 +187,8 @@ def optimisation_result(problem, xs: np.ndarray, ms: np.ndarray, generations: in
         # the margin of the front's designs at once (the evaluations compute it only when it is asked for)
         margins = (ms[rows, COL["stability_margin"]] if problem.needs_margin
                    else stability_margins(ms[rows, COL["inertia_x_kg_m2"]:COL["inertia_z_kg_m2"] + 1]))
-        front = [front_point(problem, int(r), xs[r], ms[r], m) for r, m in zip(rows, margins, strict=True)]
+        front = [front_point(problem, int(r), xs[r], ms[r], m, magnetics_block)
+                 for r, m in zip(rows, margins, strict=True)]
     return {
         "algorithm": algorithm_name(), "objectives": list(problem.objectives),
         "senses": {q: "max" if q in MAXIMISED else "min" for q in problem.objectives},

@@ -282,7 +282,37 @@ def test_sweeps_and_optimisations_do_not_see_each_other(client, front_job):
     ({"algorithm": {"population": 1000, "generations": 10_000}}, "algorithm", "at most 1000000 evaluations"),
     ({"mass_model": {"parts": [{"kind": "point", "mass_kg": 1.0, "position_m": [0.0, 0.0, 0.0]}]}}, None,
      "give exactly one of bus and mass_model"),
-    ({"magnetics": {"rods": []}}, "magnetics", "is not a known field"),
+    ({"variables": {"rod_volume_m3": {"low": 0.0, "high": 1e-5}}}, "variables.rod_volume_m3",
+     "variables.rod_volume_m3 needs hysteresis rods: give magnetics with at least one rod, found no magnetics"),
+    ({"variables": {"rod_volume_m3": {"low": 0.0, "high": 1e-5}}, "magnetics": {"inclination_deg": 90.0}},
+     "variables.rod_volume_m3", "needs hysteresis rods: give magnetics with at least one rod, found none"),
+    ({"variables": {"rod_volume_m3": {"low": 0.0, "high": 0.01}}, "magnetics": {"inclination_deg": 90.0}}, None,
+     "variables.rod_volume_m3.high must be at most 0.001 m^3 (a rod's largest volume, as magnetics.rods takes it), "
+     "found 0.01"),
+    ({"settling": {"angle_deg": 5.0}}, None, "settling goes with magnetics (the nonlinear run that sees the rods)"),
+    ({"magnetics": {"rods": []}}, "magnetics.inclination_deg", "magnetics.inclination_deg: is required"),
+    ({"magnetics": {"inclination_deg": 90.0, "rods": [{"axis": [1.0, 0.0, 0.0], "coercivity_a_m": 12.0,
+                                                       "remanence_t": 0.004, "saturation_t": 0.027}]}},
+     "magnetics.rods[0]", "a rod with apparent values needs volume_m3 (m^3); found none"),
+    ({"magnetics": {"inclination_deg": 90.0, "rod_density_kg_m3": -1.0}}, "magnetics.rod_density_kg_m3",
+     "magnetics.rod_density_kg_m3: must be >= 0, found -1"),
+    ({"magnetics": {"inclination_deg": 90.0}, "settling": {"horizon_orbits": 1.0}}, "settling.horizon_orbits",
+     "settling.horizon_orbits: must be > 1, found 1"),
+    ({"magnetics": {"inclination_deg": 90.0}, "objectives": ["settling_time_s"],
+      "settling": {"horizon_orbits": 2000.0}}, "settling.horizon_orbits",
+     "settling.horizon_orbits is 2000 orbits; the limit is 1000 orbits (GG_MAX_ORBITS)"),
+    ({"magnetics": {"inclination_deg": 90.0}, "objectives": ["settling_time_s"],
+      "settling": {"horizon_orbits": 1000.0, "samples_per_orbit": 1000}}, "settling.samples_per_orbit",
+     "the settling run has 1000001 samples (horizon_orbits x samples_per_orbit + 1); the limit is 100001 "
+     "(GG_MAX_SAMPLES)"),
+    ({"magnetics": {"inclination_deg": 90.0, "magnet_a_m2": [0.0, 0.0, 1000.0]}, "objectives": ["settling_time_s"],
+      "settling": {"horizon_orbits": 1000.0}}, "settling", "each evaluation's settling run needs up to about"),
+    ({"magnetics": {"inclination_deg": 90.0, "rods": [{"axis": [1.0, 0.0, 0.0], "volume_m3": 1e-5,
+                                                       "coercivity_a_m": 12.0, "remanence_t": 0.004,
+                                                       "saturation_t": 0.027}]},
+      "objectives": ["settling_time_s"], "settling": {"horizon_orbits": 1000.0},
+      "algorithm": {"population": 1000, "generations": 1000}}, "algorithm",
+     "the limit is 2000000000 (GG_MAX_OPTIMIZE_WORK): ask for at most about"),
 ])
 def test_a_problem_no_evaluation_could_answer_is_a_422(client, change, field, message):
     r = client.post("/v1/design/optimize", json={**BOOM, **change})
@@ -351,3 +381,62 @@ def test_with_a_probability_the_front_holds_the_statistics_engines_bound(client)
     _, stats = ecss_budget(point["certificate"]["principal_moments_kg_m2"], orbit_of(altitude_m=500e3), [source],
                            statistics_spec([("ape", None, None)], 0.95))
     assert point["objectives"]["pointing_rad"] == pytest.approx(max(stats.indices[0].total_rad), rel=1e-9)
+
+
+# --- hysteresis rods: the settling time of the nonlinear run --------------------------------------------------
+
+ROD = {"coercivity_a_m": 12.0, "remanence_t": 0.004, "saturation_t": 0.027}
+HYMU80_KG_M3 = 8700.0
+MAGNETIC = {
+    # a pitch libration in a polar orbit of the aligned dipole, rods in the orbit plane: the motion stays planar
+    # and the rods damp it (tests/core/design/test_magnetic.py)
+    "bus": {"mass_kg": 10.0, "size_m": [0.2, 0.6, 0.2]},
+    "boom": {"axis": "x", "mass_per_length_kg_m": 0.05, "length_m": 2.0, "tip_mass_kg": 1.0},
+    "orbit": {"altitude_km": 500.0},
+    "magnetics": {"field": "aligned_dipole", "inclination_deg": 90.0, "magnet_mass_kg": 0.01,
+                  "rods": [{"axis": [1.0, 0.0, 0.0], "volume_m3": 0.0, **ROD},
+                           {"axis": [0.0, 1.0, 0.0], "volume_m3": 0.0, **ROD}]},
+    "settling": {"initial_alpha_deg": [0.0, 0.0, 20.0], "angle_deg": 10.0, "horizon_orbits": 60.0,
+                 "samples_per_orbit": 10, "rtol": 1e-10},
+    "variables": {"rod_volume_m3": {"low": 0.0, "high": 3e-5}},
+    "objectives": ["added_mass_kg", "settling_time_s"],
+    "constraints": {"settling_time_s": {"max": 300_000.0}},  # about 53 orbits: a design that never settles fails
+    "algorithm": {"population": 8, "generations": 3, "seed": 5},
+}
+
+
+@pytest.fixture(scope="module")
+def magnetic_job(client):
+    return run(client, MAGNETIC)
+
+
+def test_a_magnetic_optimisation_trades_rod_mass_against_settling(magnetic_job):
+    result = magnetic_job["result"]
+    assert result["evaluations"] == 8 * 3 and len(result["front"]) >= 2
+    assert result["feasible_evaluations"] < result["evaluations"]  # small rods never settle: infeasible
+    for p in result["front"]:
+        volume = p["variables"]["rod_volume_m3"]
+        assert p["objectives"]["added_mass_kg"] == pytest.approx(0.05 * 2.0 + 1.0 + 0.01 + HYMU80_KG_M3 * 2 * volume,
+                                                                 rel=1e-12)
+        assert p["objectives"]["settling_time_s"] <= 300_000.0  # settled: the constraint holds
+        assert p["certificate"]["settling_time_s"] == p["objectives"]["settling_time_s"]
+        rods = p["certificate"]["magnetics"]["rods"]
+        assert [r["volume_m3"] for r in rods] == [volume, volume]
+        assert "rod_density_kg_m3" not in p["certificate"]["magnetics"]
+
+
+def test_every_magnetic_front_point_simulated_again_by_v1_simulate_settles_at_its_objective(client, magnetic_job):
+    spec, front = magnetic_job["spec"], magnetic_job["result"]["front"]
+    s = spec["settling"]
+    for p in front:
+        cert = p["certificate"]
+        r = _post(client, "/v1/simulate", {
+            "inertia_kg_m2": cert["principal_moments_kg_m2"], "orbit": spec["orbit"], "model": "nonlinear",
+            "duration": {"orbits": s["horizon_orbits"]},
+            "samples": int(s["horizon_orbits"] * s["samples_per_orbit"]) + 1,
+            "initial": {"alpha_deg": s["initial_alpha_deg"]}, "rtol": s["rtol"], "magnetics": cert["magnetics"],
+            "settling": {"reference": "lvlh", "angle_deg": s["angle_deg"]}})
+        assert r["settling"]["settled"]
+        assert r["settling"]["settling_time_s"] == p["objectives"]["settling_time_s"]  # the same run, bit for bit
+    rows = client.get(f"/v1/design/optimize/{magnetic_job['id']}/evaluations").text.splitlines()
+    assert len(rows) == 1 + 8 * 3 and "rod_volume_m3" in rows[0]
