@@ -57,6 +57,13 @@ beyond about 390 orbits (26 days), and a ten-year one up front.
 
 The coefficients are rounded down (an estimate over the truth would refuse work the server can
 do); what the estimate misses, the integrator's wall-clock budget (the compute deadline) stops.
+
+A design optimisation with magnetics runs one such simulation per evaluation (its settling time;
+:func:`optimize_evaluation_work`): each is held to GG_MAX_INTEGRATOR_STEPS as /v1/simulate is, and the
+job's evaluations times the dearest one to GG_MAX_OPTIMIZE_WORK. Measured with
+`PYTHONPATH=$PWD python benchmarks/optimize_magnetics.py` (docs/optimisation.md's rods example, 60 orbits;
+the loaded 2-core machine): 3.7e3 units of estimated work took 15.9 ms at rtol 1e-10 (63 evaluations/s on
+one core), 7.6e3 took 23.7 ms at 3e-13 (42/s): 3 to 4 us per unit with the rest of an evaluation.
 """
 
 import math

@@ -122,9 +122,10 @@ class Settings(BaseSettings):
     )
     max_sweep_runs: int = Field(1_000_000, ge=1, description="Most runs one sweep may ask for (count).")
     max_optimize_work: int = Field(
-        2_000_000_000, ge=1, description="Most work the nonlinear settling runs of one /v1/design/optimize job with "
+        500_000_000, ge=1, description="Most work the nonlinear settling runs of one /v1/design/optimize job with "
         "magnetics may need in all, by the server's estimate (app.cost.optimize_evaluation_work times the "
-        "evaluations): plain rigid-body integrator step attempts, about 1 us each (count).")
+        "evaluations): plain rigid-body integrator step attempts, 3 to 4 us each with the rest of an evaluation "
+        "(benchmarks/optimize_magnetics.py) (count).")
     max_queued_sweeps: int = Field(
         16, ge=1, description="Sweeps allowed to be queued or running at once; beyond this 429 with Retry-After "
         "(count)."

@@ -312,7 +312,7 @@ def test_sweeps_and_optimisations_do_not_see_each_other(client, front_job):
                                                        "saturation_t": 0.027}]},
       "objectives": ["settling_time_s"], "settling": {"horizon_orbits": 1000.0},
       "algorithm": {"population": 1000, "generations": 1000}}, "algorithm",
-     "the limit is 2000000000 (GG_MAX_OPTIMIZE_WORK): ask for at most about"),
+     "the limit is 500000000 (GG_MAX_OPTIMIZE_WORK): ask for at most about"),
 ])
 def test_a_problem_no_evaluation_could_answer_is_a_422(client, change, field, message):
     r = client.post("/v1/design/optimize", json={**BOOM, **change})
