@@ -246,18 +246,12 @@ def check_design_cost(req, settings, orbits: float, moments, orbit, alpha0, desi
 
 def optimize_evaluation_work(problem, settings) -> float:
     """Estimated work of one evaluation's nonlinear settling run of an optimisation (plain-body step attempts; 0
-    when its settling time is the linear model's or is not asked for): design_work of the problem's dearest design
-    within its variables' bounds, the lightest boom and tip (the smallest moments: the fastest magnet libration,
-    the stiffest damper), the largest damper coefficient, wheel momentum and rod volume. Refuses (LimitExceededError)
-    a horizon over GG_MAX_ORBITS, samples over GG_MAX_SAMPLES, rates over GG_MAX_RATE_RAD_S, and one run's work over
-    GG_MAX_INTEGRATOR_STEPS, as /v1/simulate would."""
-    from core.body.mass_models import mass_properties
-    from core.design import design_magnetics, design_parts
-    from core.errors import InputError
-
+    when its settling time is the linear model's or is not asked for; settling_run_work). Refuses
+    (LimitExceededError) a horizon over GG_MAX_ORBITS, samples over GG_MAX_SAMPLES, rates over GG_MAX_RATE_RAD_S,
+    and one run's work over GG_MAX_INTEGRATOR_STEPS, as /v1/simulate would."""
     if problem.magnetics is None or not problem.needs_settling:
         return 0.0
-    spec, orbit = problem.settling, problem.orbit
+    spec = problem.settling
     if spec.horizon_orbits > settings.max_orbits:
         raise LimitExceededError(f"settling.horizon_orbits is {spec.horizon_orbits:g} orbits; the limit is "
                                  f"{settings.max_orbits:g} orbits (GG_MAX_ORBITS)", field="settling.horizon_orbits")
@@ -270,6 +264,30 @@ def optimize_evaluation_work(problem, settings) -> float:
         raise LimitExceededError(f"|settling.initial_alpha_dot_rad_s| = {rate:g} rad/s exceeds the limit of "
                                  f"{settings.max_rate_rad_s:g} rad/s (GG_MAX_RATE_RAD_S)",
                                  field="settling.initial_alpha_dot_rad_s")
+    w = settling_run_work(problem)
+    if w["work"] > settings.max_integrator_steps:
+        raise LimitExceededError(
+            f"each evaluation's settling run needs up to about {w['work']:.3g} integrator steps' work of the plain "
+            f"rigid body ({w['attempts']:.3g} step attempts over {spec.horizon_orbits:g} orbits at rtol "
+            f"{spec.rtol:g}, each {w['cost_per_attempt']:.3g} times the plain body's, {w['rods']} rods); the limit is "
+            f"{settings.max_integrator_steps} (GG_MAX_INTEGRATOR_STEPS): shorten settling.horizon_orbits or loosen "
+            "settling.rtol", field="settling")
+    return float(w["work"])
+
+
+def settling_run_work(problem) -> dict:
+    """design_work of an optimisation's settling run for the problem's dearest design within its variables'
+    bounds: the lightest boom and tip (the smallest moments: the fastest magnet libration, the stiffest damper),
+    the largest damper coefficient, wheel momentum and rod volume; {"work": 0.0} when that design has no rigid
+    body (those evaluations fail as data) or the problem has no magnetics."""
+    from core.body.mass_models import mass_properties
+    from core.design import design_magnetics, design_parts
+    from core.errors import InputError
+
+    if problem.magnetics is None:
+        return {"work": 0.0}
+    spec, orbit = problem.settling, problem.orbit
+    rate = max(abs(v) for v in spec.alpha_dot0_rad_s)
     low = dict(zip(problem.variables, problem.low, strict=True))
     high = dict(zip(problem.variables, problem.high, strict=True))
     v = problem.values([low.get(n, high.get(n)) for n in problem.variables])
@@ -287,21 +305,14 @@ def optimize_evaluation_work(problem, settings) -> float:
     except InputError:
         principal = None
     if principal is None:  # no rigid body at that corner: those designs fail as data, the estimate has no moments
-        return 0.0
+        return {"work": 0.0}
     moments = np.asarray(principal.moments_kg_m2, dtype=float)
     try:
         damped = design | ({"damper": problem.damper.damper(v["damper_coefficient_n_m_s"])} if problem.damper else {})
         w = design_work(spec.horizon_orbits, moments, orbit, spec.rtol, spec.alpha0_rad, rate, damped)
     except InputError:  # a damper the simulator refuses for that body: that evaluation fails as data
         w = design_work(spec.horizon_orbits, moments, orbit, spec.rtol, spec.alpha0_rad, rate, design)
-    if w["work"] > settings.max_integrator_steps:
-        raise LimitExceededError(
-            f"each evaluation's settling run needs up to about {w['work']:.3g} integrator steps' work of the plain "
-            f"rigid body ({w['attempts']:.3g} step attempts over {spec.horizon_orbits:g} orbits at rtol "
-            f"{spec.rtol:g}, each {w['cost_per_attempt']:.3g} times the plain body's, {w['rods']} rods); the limit is "
-            f"{settings.max_integrator_steps} (GG_MAX_INTEGRATOR_STEPS): shorten settling.horizon_orbits or loosen "
-            "settling.rtol", field="settling")
-    return float(w["work"])
+    return w
 
 
 def check_optimize_work(evaluations: int, per_evaluation: float, settings) -> None:

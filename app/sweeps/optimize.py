@@ -29,9 +29,11 @@ from core.design import COL, EVALUATION_COLUMNS, MAXIMISED, design_parts, non_do
 from core.stability.classification import REGION_NAMES, VERDICTS
 
 from ..arrow_io import BatchStreamWriter, column_array
+from ..cost import settling_run_work, sweep_chunk_runs
 from ..magnetics import magnetics_spec
 from ..schemas.mass_model import part_spec
 from ..schemas.optimize import OptimizeRequest
+from .planning import CHUNK_SLICE_FRACTION
 from .store import Chunk
 
 KIND = "optimize"
@@ -60,6 +62,24 @@ def parallelism(backend) -> int:
     return int(getattr(backend, "workers", 1) or 1) if backend.name == "local" else 1
 
 
+EVALUATION_WORK_S = 4e-6
+"""Wall time of one unit of a settling run's estimated work (app.cost.settling_run_work) with the rest of an
+evaluation (s; benchmarks/optimize_magnetics.py measured 3 to 4.3 us on a loaded 2-core machine)."""
+
+
+def chunks_per_generation(problem, population: int, parallel: int, settings) -> int:
+    """Chunks a generation is cut into (count): two per chunk the backend runs at once, and more when the settling
+    runs (problems with magnetics) would make a chunk longer than CHUNK_SLICE_FRACTION of GG_SWEEP_SLICE_S, so that
+    a cancel or another key's turn does not wait on a long chunk (a row depends on its design alone: the cut does
+    not change the numbers)."""
+    parts = 2 * parallel
+    if problem.magnetics is not None and problem.needs_settling:
+        run_s = settling_run_work(problem)["work"] * EVALUATION_WORK_S
+        per_chunk = sweep_chunk_runs(run_s, CHUNK_SLICE_FRACTION * settings.sweep_slice_s, population)
+        parts = max(parts, math.ceil(population / per_chunk))
+    return parts
+
+
 def _bounds(start: int, size: int, parts: int) -> list[tuple[int, int]]:
     step = max(1, math.ceil(size / max(1, parts)))
     return [(s, min(s + step, start + size)) for s in range(start, start + size, step)]
@@ -79,7 +99,7 @@ def execute_optimization(service, job) -> None:
     algorithm = NSGA2(pop_size=req.algorithm.population)
     algorithm.setup(pm, termination=("n_gen", req.algorithm.generations), seed=req.algorithm.seed, verbose=False)
     stop, yielded, slice_s = service._turn(job)
-    per_generation = 2 * parallelism(backend)
+    per_generation = chunks_per_generation(problem, req.algorithm.population, parallelism(backend), service.settings)
     inputs, rows = [], []
     idx = row0 = generation = 0
     started, counted = time.monotonic(), [0]

@@ -440,3 +440,15 @@ def test_every_magnetic_front_point_simulated_again_by_v1_simulate_settles_at_it
         assert r["settling"]["settling_time_s"] == p["objectives"]["settling_time_s"]  # the same run, bit for bit
     rows = client.get(f"/v1/design/optimize/{magnetic_job['id']}/evaluations").text.splitlines()
     assert len(rows) == 1 + 8 * 3 and "rod_volume_m3" in rows[0]
+
+
+def test_a_generation_of_long_settling_runs_is_cut_into_short_chunks():
+    from app.schemas.optimize import OptimizeRequest
+    from app.settings import Settings
+    from app.sweeps.optimize import chunks_per_generation
+
+    settings = Settings(warm_up=False, sweep_slice_s=1.0)
+    long = {**MAGNETIC, "settling": {**MAGNETIC["settling"], "horizon_orbits": 1000.0}}
+    # ~0.2 s a run against a tenth of the 1 s slice: a chunk a design
+    assert chunks_per_generation(OptimizeRequest.model_validate(long).problem(), 40, 2, settings) == 40
+    assert chunks_per_generation(OptimizeRequest.model_validate(BOOM).problem(), 40, 2, settings) == 4
