@@ -265,6 +265,23 @@ OPTIMIZE_EXAMPLES = {
             "algorithm": {"population": 16, "generations": 10, "seed": 3},
         },
     },
+    "rods": {
+        "summary": "Hysteresis rods' volume: rod mass against the settling of a pitch libration (nonlinear runs)",
+        "value": {
+            "bus": {"mass_kg": 10.0, "size_m": [0.2, 0.6, 0.2]},
+            "boom": {"axis": "x", "mass_per_length_kg_m": 0.05, "length_m": 2.0, "tip_mass_kg": 1.0},
+            "orbit": {"altitude_km": 500.0},
+            "magnetics": {"field": "aligned_dipole", "inclination_deg": 90.0, "rods": [
+                {"axis": axis, "volume_m3": 0.0, "coercivity_a_m": 12.0, "remanence_t": 0.004, "saturation_t": 0.027}
+                for axis in ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0])]},
+            "settling": {"initial_alpha_deg": [0.0, 0.0, 20.0], "angle_deg": 10.0, "horizon_orbits": 60.0,
+                         "rtol": 1e-10},
+            "variables": {"rod_volume_m3": {"low": 0.0, "high": 3e-5}},
+            "objectives": ["added_mass_kg", "settling_time_s"],
+            "constraints": {"settling_time_s": {"max": 300000.0}},
+            "algorithm": {"population": 8, "generations": 3, "seed": 5},
+        },
+    },
 }
 
 
