@@ -5,7 +5,7 @@ The job shares the sweeps' store, queue, quotas (GG_MAX_QUEUED_SWEEPS, GG_MAX_QU
 (GG_SWEEPS_KEEP_S, GG_SWEEPS_KEEP_BYTES) and backend (the local pool or GG_DASK_SCHEDULER); with GG_API_KEYS it
 belongs to the key that created it."""
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from fastapi import APIRouter, Body, Query, Request
 from starlette.responses import Response, StreamingResponse
@@ -20,7 +20,7 @@ from ..pictures.http import image_responses, picture_format, picture_response
 from ..pictures.pareto_front import pareto_front_figure
 from ..pictures.render import figure_bytes, rendering
 from ..responses import CSV, dumps, json_response, negotiate
-from ..schemas.errors import ERROR_RESPONSES, ErrorBody
+from ..schemas.errors import ErrorBody
 from ..schemas.optimize import (
     OPTIMIZE_EXAMPLES,
     PARETO_EXAMPLES,
@@ -28,30 +28,24 @@ from ..schemas.optimize import (
     OptimizeRequest,
     ParetoFrontPlotRequest,
 )
+from ..sweeps.job_http import create_responses, job_head, job_pace, not_found_responses
 from ..sweeps.runner import service_for
 
 router = APIRouter(prefix="/v1", tags=["design"])
 
 KIND = "optimize"
-NOT_FOUND: dict[int | str, dict[str, Any]] = {
-    404: {"model": ErrorBody, "description": "No optimisation with this id (or it belongs to another API key)."},
-    503: {"model": ErrorBody, "description": "The sweeps database is unavailable or damaged (the reason is given)."},
-    **ERROR_RESPONSES,
-}
+NOT_FOUND = not_found_responses("optimisation")
 
 
 def job_body(job) -> dict:
     base = f"/v1/design/optimize/{job.id}"
-    rate = job.rate_runs_s if job.state in ("running", "done") else None
-    left = job.runs_total - job.runs_done
+    rate, eta = job_pace(job)
     return {
-        "id": job.id, "state": job.state, "created_at": job.created_at, "started_at": job.started_at,
-        "finished_at": job.finished_at, "backend": job.backend, "resumed": job.resumed,
+        **job_head(job),
         "progress": {
             "evaluations_done": job.runs_done, "evaluations_total": job.runs_total,
             "fraction": job.runs_done / job.runs_total if job.runs_total else 1.0, "rate_evaluations_s": rate,
-            "eta_s": ((left / rate if rate else None) if job.state == "running"
-                      else (0.0 if job.state == "done" else None)),
+            "eta_s": eta,
         },
         "error": job.error, "spec": job.spec, "result": job.summary,
         "links": {"self": base, "evaluations": base + "/evaluations"},
@@ -64,14 +58,8 @@ def job_body(job) -> dict:
     summary="Submit a multi-objective design optimisation (NSGA-II) as a job",
     status_code=202,
     response_model=OptimizeJob,
-    responses={
-        202: {"description": "Accepted: the job, queued; poll its links.self. Location names it too."},
-        429: {"model": ErrorBody, "description": "GG_MAX_QUEUED_SWEEPS jobs (sweeps and optimisations), or this "
-              "key's GG_MAX_QUEUED_SWEEPS_PER_KEY, are already queued or running; retry after Retry-After seconds.",
-              "headers": {"Retry-After": {"schema": {"type": "integer"}, "description": "Seconds to wait (s)."}}},
-        503: NOT_FOUND[503],
-        **ERROR_RESPONSES,
-    },
+    responses=create_responses("GG_MAX_QUEUED_SWEEPS jobs (sweeps and optimisations), or this key's "
+                               "GG_MAX_QUEUED_SWEEPS_PER_KEY,"),
 )
 def create_optimization(req: Annotated[OptimizeRequest, Body(openapi_examples=OPTIMIZE_EXAMPLES)],
                         request: Request) -> Response:

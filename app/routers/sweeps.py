@@ -3,7 +3,7 @@
 With GG_API_KEYS set, a sweep belongs to the key that created it: other keys get 404 for it, and
 each key has its own quota of queued sweeps (GG_MAX_QUEUED_SWEEPS_PER_KEY)."""
 
-from typing import Annotated, Any, Literal
+from typing import Annotated, Literal
 
 from fastapi import APIRouter, Body, Query, Request
 from starlette.responses import Response, StreamingResponse
@@ -12,8 +12,9 @@ from ..arrow_io import ARROW, PARQUET
 from ..middleware import tenant_of
 from ..openapi_responses import content
 from ..responses import CSV, NDJSON, dumps, json_response, negotiate
-from ..schemas.errors import ERROR_RESPONSES, ErrorBody
+from ..schemas.errors import ErrorBody
 from ..schemas.sweeps import SWEEP_EXAMPLES, State, SweepJob, SweepList, SweepRequest
+from ..sweeps.job_http import create_responses, job_head, job_pace, not_found_responses
 from ..sweeps.runner import service_for
 from ..sweeps.tables import arrow_stream, csv_stream, ndjson_stream, parquet_stream
 
@@ -22,25 +23,14 @@ router = APIRouter(prefix="/v1", tags=["sweeps"])
 RUN_TABLES = {CSV: (csv_stream, "csv"), NDJSON: (ndjson_stream, "ndjson"), ARROW: (arrow_stream, "arrow"),
               PARQUET: (parquet_stream, "parquet")}
 """Media type of the run table -> (writer, format name and file suffix)."""
-NOT_FOUND: dict[int | str, dict[str, Any]] = {
-    404: {"model": ErrorBody, "description": "No sweep with this id (or it belongs to another API key)."},
-    503: {"model": ErrorBody, "description": "The sweeps database is unavailable or damaged (the reason is given)."},
-    **ERROR_RESPONSES,
-}
+NOT_FOUND = not_found_responses("sweep")
 
 
 def job_body(job, request: Request) -> dict:
     base = f"/v1/sweeps/{job.id}"
-    rate = job.rate_runs_s if job.state == "running" or job.state == "done" else None
-    left = job.runs_total - job.runs_done
+    rate, eta = job_pace(job)
     return {
-        "id": job.id,
-        "state": job.state,
-        "created_at": job.created_at,
-        "started_at": job.started_at,
-        "finished_at": job.finished_at,
-        "backend": job.backend,
-        "resumed": job.resumed,
+        **job_head(job),
         "progress": {
             "runs_done": job.runs_done,
             "runs_total": job.runs_total,
@@ -48,8 +38,7 @@ def job_body(job, request: Request) -> dict:
             "chunks_total": job.chunks_total,
             "fraction": job.runs_done / job.runs_total if job.runs_total else 1.0,
             "rate_runs_s": rate,
-            "eta_s": ((left / rate if rate else None) if job.state == "running"
-                      else (0.0 if job.state == "done" else None)),
+            "eta_s": eta,
         },
         "error": job.error,
         "spec": job.spec,
@@ -64,15 +53,7 @@ def job_body(job, request: Request) -> dict:
     summary="Submit a Monte Carlo or grid sweep of nonlinear runs",
     status_code=202,
     response_model=SweepJob,
-    responses={
-        202: {"description": "Accepted: the job, queued; poll its links.self. Location names it too."},
-        429: {"model": ErrorBody, "description": "GG_MAX_QUEUED_SWEEPS sweeps (or this key's "
-              "GG_MAX_QUEUED_SWEEPS_PER_KEY) are already queued or running; retry after Retry-After seconds.",
-              "headers": {"Retry-After": {"schema": {"type": "integer"}, "description": "Seconds to wait (s)."}}},
-        503: {"model": ErrorBody,
-              "description": "The sweeps database is unavailable or damaged (the reason is given)."},
-        **ERROR_RESPONSES,
-    },
+    responses=create_responses("GG_MAX_QUEUED_SWEEPS sweeps (or this key's GG_MAX_QUEUED_SWEEPS_PER_KEY)"),
 )
 def create_sweep(req: Annotated[SweepRequest, Body(openapi_examples=SWEEP_EXAMPLES)], request: Request) -> Response:
     """Submit a sweep; returns its job at once (202) while it runs in the background."""

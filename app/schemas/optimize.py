@@ -20,7 +20,7 @@ from .magnetics import MAX_ROD_VOLUME_M3
 from .mass_model import MassModelIn
 from .orbit import CIRCULAR_ORBIT, OrbitIn
 from .picture import FORMAT_DESCRIPTION, ImageFormat, height_field, width_field
-from .sweeps_result import State
+from .sweeps_result import JobHeadOut
 
 Quantity = Literal["added_mass_kg", "total_mass_kg", "pointing_rad", "settling_time_s", "stability_margin"]
 QUANTITY_DESCRIPTION = (
@@ -340,16 +340,9 @@ class OptimizeResult(ResponseModel):
     generations: int = Field(description="Generations run (count).")
 
 
-class OptimizeJob(ResponseModel):
+class OptimizeJob(JobHeadOut):
     """A design optimisation job: its state, progress and, when done, its front."""
 
-    id: str = Field(description="Job id.")
-    state: State = Field(description="queued, running, done, failed, cancelled or interrupted.")
-    created_at: float = Field(description="Submission time (Unix time, s).")
-    started_at: float | None = Field(description="When it (last) started running (Unix time, s).")
-    finished_at: float | None = Field(description="When it reached a final state (Unix time, s).")
-    backend: str | None = Field(description="Where it runs: local process pool, inline, or a Dask scheduler.")
-    resumed: int = Field(description="Times it was resumed after a server restart (count).")
     progress: OptimizeProgress = Field(description="Evaluations done of total, rate, time left.")
     error: str | None = Field(description="Why it failed, if it did.")
     spec: OptimizeRequest = Field(description="The request as submitted (with defaults filled in).")

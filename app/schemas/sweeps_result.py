@@ -158,8 +158,8 @@ class SweepSummary(ResponseModel):
         description="Per-point probabilities when the sweep has a grid (else empty), at most 1000 points.")
 
 
-class SweepJob(ResponseModel):
-    """A sweep job: its state, progress and, when done, its summary."""
+class JobHeadOut(ResponseModel):
+    """The fields every job starts with (a sweep's, an optimisation's): app.sweeps.job_http.job_head."""
 
     id: str = Field(description="Job id.")
     state: State = Field(description="queued, running, done, failed, cancelled or interrupted.")
@@ -168,6 +168,11 @@ class SweepJob(ResponseModel):
     finished_at: float | None = Field(description="When it reached a final state (Unix time, s).")
     backend: str | None = Field(description="Where it runs: local process pool, inline, or a Dask scheduler.")
     resumed: int = Field(description="Times it was resumed after a server restart (count).")
+
+
+class SweepJob(JobHeadOut):
+    """A sweep job: its state, progress and, when done, its summary."""
+
     progress: ProgressOut = Field(description="Runs done of total, rate, time left.")
     error: str | None = Field(description="Why it failed, if it did.")
     spec: SweepRequest = Field(description="The specification as submitted (with defaults filled in).")
