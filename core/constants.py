@@ -17,3 +17,10 @@ BODIES = {
     "mars": (MU_MARS_M3_S2, R_MARS_M),
 }
 """Named central bodies: name -> (mu (m^3/s^2), equatorial radius (m))."""
+
+RTOL_MIN = 1e-14
+"""Tightest integrator tolerance accepted (~45 eps; the web schemas' floor too). DOP853 still behaves
+there (100 orbits of a 40 deg pitch libration: ~6,900 steps, no collapse); much below it the
+error estimate is rounding noise."""
+RTOL_MAX = 1e-3
+"""Loosest integrator tolerance accepted; beyond it the history is not worth computing."""

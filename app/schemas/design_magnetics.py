@@ -9,8 +9,8 @@ import math
 
 from pydantic import Field
 
+from core.constants import RTOL_MAX, RTOL_MIN
 from core.design import SettlingSpec
-from core.simulation.nonlinear import RTOL_MAX, RTOL_MIN
 
 from .attitude import alpha_radians
 from .base import MAX_RATE_RAD_S, RequestModel, vec3

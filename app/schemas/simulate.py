@@ -5,6 +5,8 @@ from typing import Literal
 import numpy as np
 from pydantic import ConfigDict, Field, model_validator
 
+from core.constants import RTOL_MAX, RTOL_MIN
+
 from .attitude import (
     AttitudeConvention,
     AttitudeIn,
@@ -116,7 +118,7 @@ class SimulateRequest(InertiaRequest):
     )
     torque: Torque = Field("gravity_gradient", description="gravity_gradient, or none (torque-free).")
     rtol: float | None = Field(
-        None, ge=1e-14, le=1e-3, strict=True,
+        None, ge=RTOL_MIN, le=RTOL_MAX, strict=True,
         description="Integrator tolerance of the nonlinear model in tau = n t units (dimensionless); "
                     "core default if null.",
     )

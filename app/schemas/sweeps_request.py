@@ -6,6 +6,7 @@ from typing import Any, Literal
 
 from pydantic import Field, model_validator
 
+from core.constants import RTOL_MAX, RTOL_MIN
 from core.orbit import Orbit
 from core.pointing.ensemble import is_ensemble
 from core.sweep.inputs import (
@@ -225,7 +226,8 @@ class SweepRequest(RequestModel):
     worst_runs: int = Field(10, ge=0, le=100, strict=True,
                             description="How many worst runs (largest rotation from LVLH) to list (count).")
     rtol: float | None = Field(
-        None, ge=1e-14, le=1e-3, strict=True, description="Integrator tolerance (dimensionless); core default if null."
+        None, ge=RTOL_MIN, le=RTOL_MAX, strict=True,
+        description="Integrator tolerance (dimensionless); core default if null."
     )
     magnetics: MagneticsIn | None = Field(
         None, description="A permanent magnet and hysteresis rods in the Earth's field, the same in every run "

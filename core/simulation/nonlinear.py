@@ -30,6 +30,7 @@ from core._types import FloatArray
 from core._validate import finite_float, positive_float
 from core.attitude.frames import EULER_SINGULARITY_TOL, canonical_angle, dcm_from_quaternion
 from core.body.inertia import principal_moments
+from core.constants import RTOL_MAX, RTOL_MIN  # re-exported: the simulator's bounds
 from core.disturbances.tables import Extensions, extensions
 from core.errors import InputError
 from core.integrators import kernels
@@ -80,12 +81,6 @@ MAX_STEPS = 1_000_000
 """Guard on step attempts (accepted + rejected) per run. The default tolerance needs ~40 steps
 per orbit, so this is ~25,000 orbits, and at ~1.3 us per step it bounds a run to 1-2 s."""
 
-RTOL_MIN = 1e-14
-"""Tightest tolerance accepted (~45 eps, the web schema's floor too). DOP853 still behaves
-there (100 orbits of a 40 deg pitch libration: ~6,900 steps, no collapse); much below it the
-error estimate is rounding noise."""
-RTOL_MAX = 1e-3
-"""Loosest tolerance accepted; beyond it the history is not worth computing."""
 
 BOUND_RAD = 0.5 * math.pi
 """Metrics mode: a run counts as bounded if it finished and never turned further than this
