@@ -28,6 +28,7 @@ sys.path.insert(0, str(ROOT))
 
 from fastapi.testclient import TestClient  # noqa: E402
 
+from app.design_problem import design_problem  # noqa: E402
 from app.main import create_app  # noqa: E402
 from app.responses import dumps  # noqa: E402
 from app.schemas.optimize import OPTIMIZE_EXAMPLES, OptimizeRequest  # noqa: E402
@@ -42,7 +43,7 @@ CHUNK = 12
 
 
 def vectors():
-    problem = OptimizeRequest.model_validate(SPEC).problem()
+    problem = design_problem(OptimizeRequest.model_validate(SPEC))
     x = np.random.default_rng(1).uniform(problem.low, problem.high, (EVALUATIONS, len(problem.variables)))
     return problem, np.hstack([np.zeros((EVALUATIONS, 1)), x])
 

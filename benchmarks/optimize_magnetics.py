@@ -24,6 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from app.cost import optimize_evaluation_work  # noqa: E402
+from app.design_problem import design_problem  # noqa: E402
 from app.schemas.optimize import OptimizeRequest  # noqa: E402
 from app.settings import Settings  # noqa: E402
 from app.sweeps.backends import LocalProcessBackend  # noqa: E402
@@ -52,7 +53,7 @@ def main():
     ap.add_argument("--rtol", type=float, default=1e-10)
     args = ap.parse_args()
     spec = {**SPEC, "settling": {**SPEC["settling"], "rtol": args.rtol}}
-    problem = OptimizeRequest.model_validate(spec).problem()
+    problem = design_problem(OptimizeRequest.model_validate(spec))
     x = np.random.default_rng(1).uniform(problem.low, problem.high, (EVALUATIONS, 1))
     print(f"load average {os.getloadavg()[0]:.2f}, {os.cpu_count()} CPUs; rtol {args.rtol:g}")
     evaluate_rows(problem, x[:2])  # numba's compiled kernels loaded

@@ -13,6 +13,7 @@ from starlette.responses import Response, StreamingResponse
 from ..arrow_io import ARROW
 from ..compute import run_heavy
 from ..cost import check_optimize_work, optimize_evaluation_work
+from ..design_problem import design_problem
 from ..errors import LimitExceededError, NotFoundError, RequestError
 from ..middleware import tenant_of
 from ..openapi_responses import content
@@ -71,7 +72,7 @@ def create_optimization(req: Annotated[OptimizeRequest, Body(openapi_examples=OP
     if total > settings.max_sweep_runs:
         raise LimitExceededError(f"population x generations must be at most {settings.max_sweep_runs} evaluations "
                                  f"(GG_MAX_SWEEP_RUNS), found {total}", field="algorithm")
-    problem = req.problem()  # a problem no evaluation could answer: 422 now, not a failed job
+    problem = design_problem(req)  # a problem no evaluation could answer: 422 now, not a failed job
     per_evaluation = optimize_evaluation_work(problem, settings)  # the rods' nonlinear settling runs
     if per_evaluation > 0.0:
         check_optimize_work(total, per_evaluation, settings)

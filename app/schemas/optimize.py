@@ -7,15 +7,9 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, model_validator
 
-from core.body.mass_models import BOOM_AXES, box
-from core.design import Constraint, DesignProblem, PointingSpec
-from core.errors import InputError
-from core.gyrostat.damper_tuning import rate_damper_design, spherical_damper_design
-
-from ..errors import RequestError
 from .base import RequestModel, ResponseModel, vec3
 from .design_magnetics import DesignMagneticsIn, DesignSettlingIn
-from .disturbances import MAX_DISTURBANCES, Disturbance, core_disturbances
+from .disturbances import MAX_DISTURBANCES, Disturbance
 from .magnetics import MAX_ROD_VOLUME_M3
 from .mass_model import MassModelIn
 from .orbit import CIRCULAR_ORBIT, OrbitIn
@@ -185,57 +179,6 @@ class OptimizeRequest(RequestModel):
             raise ValueError(f"variables.rod_volume_m3.high must be at most {MAX_ROD_VOLUME_M3:g} m^3 (a rod's "
                              f"largest volume, as magnetics.rods takes it), found {rods.high:g}")
         return self
-
-    def problem(self) -> DesignProblem:
-        """The core.design.DesignProblem (SI); a problem no evaluation could answer is a 422 naming the field."""
-        orbit = self.orbit.to_core()
-        k = BOOM_AXES.index(self.boom.axis)
-        if self.bus is not None:
-            parts, root = (box(self.bus.mass_kg, self.bus.size_m, name="bus"),), 0.5 * self.bus.size_m[k]
-        else:
-            parts, root = tuple(self.mass_model.properties.parts), self.boom.root_m or 0.0
-        chosen = [(n, r) for n, r in self.variables if r is not None]
-        d, w = self.damper, self.wheel or WheelIn()
-        fixed = {"boom_length_m": self.boom.length_m, "tip_mass_kg": self.boom.tip_mass_kg,
-                 "damper_coefficient_n_m_s": d.coefficient_n_m_s if d is not None else 0.0,
-                 "wheel_momentum_z_n_m_s": w.momentum_z_n_m_s}
-        constraints = tuple(Constraint(q, kind, float(v)) for q, b in self.constraints if b is not None
-                            for kind, v in (("max", b.max), ("min", b.min)) if v is not None)
-        try:
-            from ..magnetics import design_magnetics
-
-            mag, magnet = design_magnetics(self.magnetics, orbit)
-            design = None
-            if d is not None:
-                design = (rate_damper_design(d.relative_coefficients) if d.kind == "rate"
-                          else spherical_damper_design(d.inertia_kg_m2 if d.inertia_kg_m2 is not None else 0.0))
-            return DesignProblem(
-                fixed_parts=parts, boom_axis=self.boom.axis, boom_root_m=root,
-                boom_mass_per_length_kg_m=self.boom.mass_per_length_kg_m, orbit=orbit,
-                variables=tuple(n for n, _ in chosen), low=tuple(r.low for _, r in chosen),
-                high=tuple(r.high for _, r in chosen), objectives=tuple(self.objectives),
-                disturbances=tuple(core_disturbances(self.disturbances, orbit)), damper=design,
-                damper_mass_kg=d.mass_kg if d else 0.0,
-                damper_mass_per_coefficient_kg_per_n_m_s=d.mass_per_coefficient_kg_per_n_m_s if d else 0.0,
-                wheel_mass_kg=w.mass_kg, wheel_mass_per_momentum_kg_per_n_m_s=w.mass_per_momentum_kg_per_n_m_s,
-                magnetics=mag, magnet_torque=magnet,
-                magnet_mass_kg=self.magnetics.magnet_mass_kg if self.magnetics else 0.0,
-                rod_density_kg_m3=self.magnetics.rod_density_kg_m3 if self.magnetics else 0.0,
-                settling=(self.settling or DesignSettlingIn()).to_core(),
-                fixed=fixed, constraints=constraints, pointing=PointingSpec(
-                    self.pointing.index, self.pointing.window_s, self.pointing.probability,
-                    self.pointing.interpretation,
-                    None if self.pointing.line_of_sight is None else tuple(self.pointing.line_of_sight),
-                    self.pointing.separation_s))
-        except InputError as exc:
-            message = str(exc)
-            head = message.split(":", 1)[0]
-            first = head.split(" ", 1)[0]
-            field = (head if " " not in head else first if first.startswith(("variables.", "magnetics"))
-                     else "damper" if "damper" in head else None)
-            if field is not None and field.startswith("pointing") and "." not in field:
-                field = "pointing"
-            raise RequestError(message, field=field) from None
 
 
 OPTIMIZE_EXAMPLES = {

@@ -30,6 +30,7 @@ from core.stability.classification import REGION_NAMES, VERDICTS
 
 from ..arrow_io import BatchStreamWriter, column_array
 from ..cost import settling_run_work, sweep_chunk_runs
+from ..design_problem import design_problem
 from ..magnetics import magnetics_spec
 from ..schemas.mass_model import part_spec
 from ..schemas.optimize import OptimizeRequest
@@ -89,7 +90,7 @@ def execute_optimization(service, job) -> None:
     """Run (or resume) one optimisation job to its end, or to the end of its turn (see the module docstring)."""
     store = service.store
     req = OptimizeRequest.model_validate(job.spec)
-    problem = req.problem()
+    problem = design_problem(req)
     backend = service._get_backend()
     store.update(job.id, state="running", started_at=job.started_at or time.time(), backend=backend.describe())
     nvar, width = len(problem.variables), len(EVALUATION_COLUMNS)

@@ -13,7 +13,8 @@ from app.settings import Settings
 
 APP = Path(__file__).resolve().parents[2] / "app"
 
-SCHEMA_ALLOWED = {"typing", "math", "dataclasses", "pydantic", "numpy", "core", "app.errors", "app.schemas"}
+SCHEMA_ALLOWED = {"typing", "math", "dataclasses", "pydantic", "pydantic_core", "numpy", "core", "app.errors",
+                  "app.schemas"}
 """What a schema module may import: pydantic models, typing, light numpy for unit conversion, core's
 types, constants and validators, the error types, and each other."""
 SCHEMA_FORBIDDEN_CORE = {"core.simulation.linear", "core.simulation.nonlinear", "core.integrators",

@@ -193,9 +193,10 @@ RANDOM_SEED = 2026
 
 
 def test_the_fronts_hypervolume_beats_a_random_search_with_as_many_evaluations(client, front_job):
+    from app.design_problem import design_problem
     from app.schemas.optimize import OptimizeRequest
 
-    problem = OptimizeRequest.model_validate(FRONT).problem()
+    problem = design_problem(OptimizeRequest.model_validate(FRONT))
     n = front_job["result"]["evaluations"]
     xs = np.random.default_rng(RANDOM_SEED).uniform(problem.low, problem.high, (n, len(problem.variables)))
     rows = np.array([evaluate(problem, x).row for x in xs])
@@ -443,6 +444,7 @@ def test_every_magnetic_front_point_simulated_again_by_v1_simulate_settles_at_it
 
 
 def test_a_generation_of_long_settling_runs_is_cut_into_short_chunks():
+    from app.design_problem import design_problem
     from app.schemas.optimize import OptimizeRequest
     from app.settings import Settings
     from app.sweeps.optimize import chunks_per_generation
@@ -450,5 +452,5 @@ def test_a_generation_of_long_settling_runs_is_cut_into_short_chunks():
     settings = Settings(warm_up=False, sweep_slice_s=1.0)
     long = {**MAGNETIC, "settling": {**MAGNETIC["settling"], "horizon_orbits": 1000.0}}
     # ~0.2 s a run against a tenth of the 1 s slice: a chunk a design
-    assert chunks_per_generation(OptimizeRequest.model_validate(long).problem(), 40, 2, settings) == 40
-    assert chunks_per_generation(OptimizeRequest.model_validate(BOOM).problem(), 40, 2, settings) == 4
+    assert chunks_per_generation(design_problem(OptimizeRequest.model_validate(long)), 40, 2, settings) == 40
+    assert chunks_per_generation(design_problem(OptimizeRequest.model_validate(BOOM)), 40, 2, settings) == 4
