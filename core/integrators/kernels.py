@@ -10,7 +10,9 @@ Each piece lives in a file with one job:
   the copy), its statuses (STATUS_*);
 - core.integrators.metrics: the running metrics of runs that keep no samples (M_*, update_metrics) and the
   time-history columns of stored states (history_columns);
-- core.integrators.magnetics_rhs: a magnet's and hysteresis rods' terms, which rhs's extensions add.
+- core.integrators.magnetics_rhs: a magnet's and hysteresis rods' terms, which rhs's extensions add;
+- core.integrators.switching: the rods' branches and the aerodynamic plates' sides the loop holds over a step,
+  and the roots along the dense output where it ends a step and turns them.
 
 Every function is nogil, so threads run them in parallel (core.simulation.batch), and uses numpy's error
 model: a division by zero gives inf or NaN, which the integrator reports as a status, instead of raising.
@@ -83,8 +85,10 @@ from core.integrators.rhs import (
     P_M0,
     P_SQRT1ME2,
     PL_AREA,
+    PL_BRANCH,
     PL_CENTER,
     PL_NORMAL,
+    PL_SEEN,
     PL_TWO_SIDED,
     T_COS,
     T_DIPOLE,
@@ -123,12 +127,12 @@ from core.integrators.rhs import (
 __all__ = ["EPS", "ERROR_EXPONENT", "I_Z", "KINDS", "KIND_FULL", "KIND_GYROSTAT", "KIND_PITCH", "KIND_PLAIN",
     "MAX_FACTOR", "MIN_FACTOR", "MIN_STEP_ULPS", "M_J0", "M_J_LAST", "M_LAST_FROM_TAU", "M_MAX_AX", "M_MAX_AY",
     "M_MAX_AZ", "M_MAX_DJ", "M_MAX_J", "M_MAX_RISE", "M_MAX_ROT", "M_MAX_ROT_LAST", "M_SETTLED_TAU", "M_THRESHOLD",
-    "N_EXT", "N_METRICS", "N_PARAMS", "N_PLATE", "N_STATE", "N_TERM", "PL_AREA", "PL_CENTER", "PL_NORMAL",
-    "PL_TWO_SIDED", "P_E", "P_EULER_X", "P_EULER_Y", "P_EULER_Z", "P_GG", "P_IX", "P_IY", "P_IZ", "P_M0",
-    "P_SQRT1ME2", "Q_SLICE", "SAFETY", "STATUS_DONE", "STATUS_MAX_STEPS", "STATUS_NON_FINITE",
-    "STATUS_STEP_COLLAPSE", "STATUS_WALL_TIME", "TERM_BODY", "TERM_FIELD", "TERM_LVLH", "T_COS", "T_DIPOLE",
-    "T_HARMONIC", "T_KIND", "T_SIN", "X_DISTURBED", "X_DX", "X_DY", "X_DZ", "X_HX", "X_HY", "X_HZ", "X_IMAX",
-    "X_INV_IX", "X_INV_IY", "X_INV_IZ", "X_ON", "X_SPHERE", "X_SPHERE_AT", "X_SPHERE_C", "X_SPHERE_J",
-    "X_SPHERE_RATE", "_INTEGRATORS", "c_and_o", "history_columns", "integrate", "integrate_full",
-    "integrate_gyrostat", "integrate_pitch", "integrate_plain", "jacobi_over_n2", "no_extensions", "rhs",
-    "rhs_disturbed", "rhs_full", "rhs_gyrostat", "rhs_kind", "rhs_of", "update_metrics"]
+    "N_EXT", "N_METRICS", "N_PARAMS", "N_PLATE", "N_STATE", "N_TERM", "PL_AREA", "PL_BRANCH", "PL_CENTER", "PL_NORMAL",
+    "PL_SEEN", "PL_TWO_SIDED", "P_E", "P_EULER_X", "P_EULER_Y", "P_EULER_Z", "P_GG", "P_IX", "P_IY", "P_IZ", "P_M0",
+    "P_SQRT1ME2", "Q_SLICE", "SAFETY", "STATUS_DONE", "STATUS_MAX_STEPS", "STATUS_NON_FINITE", "STATUS_STEP_COLLAPSE",
+    "STATUS_WALL_TIME", "TERM_BODY", "TERM_FIELD", "TERM_LVLH", "T_COS", "T_DIPOLE", "T_HARMONIC", "T_KIND", "T_SIN",
+    "X_DISTURBED", "X_DX", "X_DY", "X_DZ", "X_HX", "X_HY", "X_HZ", "X_IMAX", "X_INV_IX", "X_INV_IY", "X_INV_IZ",
+    "X_ON", "X_SPHERE", "X_SPHERE_AT", "X_SPHERE_C", "X_SPHERE_J", "X_SPHERE_RATE", "_INTEGRATORS", "c_and_o",
+    "history_columns", "integrate", "integrate_full", "integrate_gyrostat", "integrate_pitch", "integrate_plain",
+    "jacobi_over_n2", "no_extensions", "rhs", "rhs_disturbed", "rhs_full", "rhs_gyrostat", "rhs_kind", "rhs_of",
+    "update_metrics"]

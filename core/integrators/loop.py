@@ -15,6 +15,8 @@ min(PITCH_FIRST_STEP, span), landing exactly on the end, a step counted collapse
 10 eps max(|t|, 1) with more than that left, no cap on the growth after a rejection, no finiteness test of
 the state; and the largest |alpha| over the steps, refined where alpha' changes sign).
 _specialised_integrator compiles one copy of the loop per kind, each calling its right-hand side directly.
+A disturbed run's switches (hysteresis rods' branches, aerodynamic plates' sides: core.integrators.switching)
+are held over each step, and a step over a root of one ends at the root, on the dense output.
 """
 
 import math
@@ -24,14 +26,7 @@ from numba import njit
 
 from core.integrators.clock import CHECK_MASK, monotonic_s
 from core.integrators.dop853_tableau import E3, E5, INTERPOLATOR_POWER, N_STAGES, N_STAGES_EXTENDED, A, B, C, D
-from core.integrators.magnetics_rhs import (
-    hold_rod_branches,
-    rod_branch,
-    rod_count,
-    rod_field_rates,
-    rod_seen,
-    set_rod_branch,
-)
+from core.integrators.magnetics_rhs import rod_count
 from core.integrators.metrics import update_metrics
 from core.integrators.rhs import (
     KIND_FULL,
@@ -45,6 +40,17 @@ from core.integrators.rhs import (
     rhs_kind,
 )
 from core.integrators.rhs_pitch import pitch_rhs
+from core.integrators.switching import (
+    AT_START,
+    dense_eval,
+    first_switch,
+    hold_branches,
+    set_switch_branch,
+    switch_branch,
+    switch_seen,
+    switch_values,
+    turn_branches,
+)
 
 KIND_PITCH = 3
 """The eccentric pitch libration (rhs_pitch.pitch_rhs)."""
@@ -69,13 +75,6 @@ STATUS_WALL_TIME = 4
 
 Q_SLICE = 4
 """The first Q_SLICE state components are the quaternion."""
-
-REVERSAL_X_TOL = 1e-12
-"""A rod's reversal (dH/dtau = 0) is bracketed to 1e-12 of the step: over so short a time the held branch is
-the wrong one for at most ~1e-15 rad, whose effect on B is of second order in it."""
-REVERSAL_MAX_ITER = 60
-"""Illinois iterations at most per reversal (it converges in ~10)."""
-
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def rhs_of(kind, tau, y, params, ext, terms, plates, dy):
@@ -173,18 +172,6 @@ def _dense_coefficients(kind, t, h, y, y_new, K, ystage, F, params, ext, terms, 
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _dense_eval(x, y, F, out):
-    """Interpolant at x = (t - t_old) / h in [0, 1] (scipy's Dop853DenseOutput, Horner form)."""
-    n = y.shape[0]
-    for i in range(n):
-        acc = 0.0
-        for r in range(INTERPOLATOR_POWER):
-            acc += F[INTERPOLATOR_POWER - 1 - r, i]
-            acc *= x if r % 2 == 0 else 1.0 - x
-        out[i] = y[i] + acc
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
 def _emit(k, tau_k, yk, params, ext, store, y_out, metrics):
     if store:
         for i in range(yk.shape[0]):
@@ -232,78 +219,6 @@ def _peak_between(p, t, y, h, peak):
     return max(peak, abs(yn[0]))
 
 
-REVERSAL_NODES = np.unique(np.concatenate((C[1:N_STAGES_EXTENDED], np.linspace(0.0, 1.0, 9))))
-"""Abscissae in [0, 1] where the dense output is probed for a reversal inside a step whose ends agree: the
-stages' nodes (one of them saw it) and eighths."""
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _rod_rate_on_step(r, x, t, h, y, F, ext, ystage, work):
-    """Rod r's dH/dtau at x along the step's dense output."""
-    _dense_eval(x, y, F, ystage)
-    rod_field_rates(t + x * h, ystage, ext, N_EXT, work)
-    return work[r]
-
-
-@njit(cache=True, nogil=True, error_model="numpy")
-def _first_reversal(t, h, y, F, ext, rates0, rates1, seen, ystage, work):
-    """x in (0, 1] of the step's first rod reversal against its held branch (1.0: none bracketed).
-
-    rates0 and rates1 are the rods' dH/dtau at the step's ends (rod_field_rates); seen[r] that an evaluation
-    saw rod r's rate against its branch. For such a rod, or one whose rate at the end is against its branch,
-    the dense output is probed at REVERSAL_NODES for the first rate against the branch (so that the first of
-    several reversals in the step is found, or a reversal and back); the root in that bracket is found by the
-    Illinois method along the dense output, and the end of its final bracket, past the root, where the rate
-    has its new sign, is returned; -1.0 when a stage saw a rate against its branch that no probe finds (a
-    reversal and back between the probes), for the caller to redo the step shorter.
-    """
-    x_first = 1.0
-    for r in range(rates1.shape[0]):
-        branch = rod_branch(ext, N_EXT, r)
-        if not (seen[r] or rates1[r] * branch < 0.0):
-            continue
-        # the first probe against the branch brackets the first reversal with the probe before it
-        a, ga, b, gb = 0.0, rates0[r], 1.0, 0.0
-        for i in range(REVERSAL_NODES.shape[0]):
-            x = REVERSAL_NODES[i]
-            if x <= 0.0:
-                continue
-            if x > x_first:
-                break
-            g = rates1[r] if x == 1.0 else _rod_rate_on_step(r, x, t, h, y, F, ext, ystage, work)
-            if g * branch < 0.0:
-                b, gb = x, g
-                break
-            a, ga = x, g
-        if gb == 0.0 and x_first == 1.0 and seen[r]:  # a stage saw it, no probe did: the caller shortens the step
-            return -1.0
-        if gb == 0.0 or ga * branch < 0.0:  # none against the branch before x_first (or at the start itself)
-            continue
-        side = 0
-        for _ in range(REVERSAL_MAX_ITER):
-            if b - a <= REVERSAL_X_TOL or ga == 0.0:
-                break
-            x = (a * gb - b * ga) / (gb - ga)
-            if not (a < x < b):
-                x = 0.5 * (a + b)
-            g = _rod_rate_on_step(r, x, t, h, y, F, ext, ystage, work)
-            if g == 0.0:
-                b = x
-                break
-            if (g > 0.0) == (gb > 0.0):
-                b, gb = x, g
-                if side == -1:
-                    ga *= 0.5
-                side = -1
-            else:
-                a, ga = x, g
-                if side == 1:
-                    gb *= 0.5
-                side = 1
-        x_first = min(x_first, b)
-    return x_first
-
-
 def _specialised_integrator(kind):
     """The integrator (see integrate) compiled for the right-hand side ``kind`` (KIND_*) alone.
 
@@ -333,17 +248,22 @@ def _specialised_integrator(kind):
         rows = int(ext[0]) if kind == KIND_PITCH else 0
         t = tau[0]
         t_bound = tau[n_samples - 1]
-        # hysteresis rods: each rod's branch is held over a step (magnetics_rhs.hold_rod_branches), in this run's
-        # own copy of ext, and a step over a reversal of a rod's dH/dtau ends at the reversal
+        # switches (core.integrators.switching): each hysteresis rod's branch and each aerodynamic plate's side is
+        # held over a step, in this run's own copies of ext and plates, and a step over a root of a rod's dH/dtau
+        # or of a plate's n.v ends at the root
         n_rods = rod_count(ext, N_EXT) if kind == KIND_FULL else 0
-        rates0 = np.empty(n_rods)
-        rates = np.empty(n_rods)
+        n_switches = n_rods + plates.shape[0] if kind == KIND_FULL else 0
+        rates0 = np.empty(n_switches)
+        rates = np.empty(n_switches)
         work = np.empty(n_rods)
-        seen = np.zeros(n_rods, dtype=np.bool_)
-        if kind == KIND_FULL and n_rods > 0:
-            ext = ext.copy()
-            rod_field_rates(t, y, ext, N_EXT, rates0)
-            hold_rod_branches(rates0, ext, N_EXT)
+        seen = np.zeros(n_switches, dtype=np.bool_)
+        if kind == KIND_FULL and n_switches > 0:
+            if n_rods > 0:
+                ext = ext.copy()
+            if n_switches > n_rods:
+                plates = plates.copy()
+            switch_values(t, y, ext, plates, n_rods, rates0)
+            hold_branches(y, ext, plates, n_rods, rates0)
         rhs_of(kind, t, y, params, ext, terms, plates, f)
         nfev = 1
         steps = 0
@@ -395,9 +315,9 @@ def _specialised_integrator(kind):
                     h = t_new - t
                     t_end = t_new
                 h_abs = h
-                if kind == KIND_FULL and n_rods > 0:
-                    for r in range(n_rods):
-                        rod_seen(ext, N_EXT, r, True)
+                if kind == KIND_FULL and n_switches > 0:
+                    for r in range(n_switches):
+                        switch_seen(ext, plates, n_rods, r, True)
                 for i in range(n):
                     K[0, i] = f[i]
                 # the two hot calls spell out the choice of right-hand side: the same branches
@@ -446,36 +366,36 @@ def _specialised_integrator(kind):
                         factor = min(1.0, factor)
                     h_abs *= factor
                     accepted = True
-                    if kind == KIND_FULL and n_rods > 0:
-                        rod_field_rates(t_new, y_new, ext, N_EXT, rates)
+                    if kind == KIND_FULL and n_switches > 0:
+                        switch_values(t_new, y_new, ext, plates, n_rods, rates)
                         turned = False
-                        for r in range(n_rods):
-                            seen[r] = rod_seen(ext, N_EXT, r, False)
-                            turned = turned or seen[r] or rates[r] * rod_branch(ext, N_EXT, r) < 0.0
+                        for r in range(n_switches):
+                            seen[r] = switch_seen(ext, plates, n_rods, r, False)
+                            turned = turned or seen[r] or rates[r] * switch_branch(ext, plates, n_rods, r) < 0.0
                         if turned:
                             _dense_coefficients(kind, t, h, y, y_new, K, ystage, F, params, ext, terms, plates)
                             nfev += N_STAGES_EXTENDED - N_STAGES - 1
                             dense_ready = True
-                            x = _first_reversal(t, h, y, F, ext, rates0, rates, seen, ystage, work)
-                            if x < 0.0:  # seen at a stage, not bracketed by a probe: redo the step at half its size
-                                accepted = False
+                            x, j = first_switch(t, h, y, F, ext, plates, n_rods, rates0, rates, seen, ystage, work)
+                            if x < 0.0:  # redo the step: at half its size (a root seen at a stage, not bracketed by
+                                accepted = False  # a probe), or as long with an edge-on plate's branch turned
                                 dense_ready = False
                                 was_rejected = True
                                 rejected += 1
-                                h_abs = 0.5 * h
+                                if x == AT_START:
+                                    set_switch_branch(ext, plates, n_rods, j, -switch_branch(ext, plates, n_rods, j))
+                                    h_abs = h
+                                else:
+                                    h_abs = 0.5 * h
                                 continue
-                            if x < 1.0 and t + x * h > t:  # end the step at the reversal, on the dense output
+                            if x < 1.0 and t + x * h > t:  # end the step at the root, on the dense output
                                 t_new = t + x * h
-                                _dense_eval(x, y, F, y_new)
-                                rod_field_rates(t_new, y_new, ext, N_EXT, rates)
-                            for r in range(n_rods):
-                                # a rate that is exactly 0 is a rod at its reversal (the root found to the last
-                                # bit): it heads for the other branch
-                                old = rod_branch(ext, N_EXT, r)
-                                set_rod_branch(ext, N_EXT, r, -old if rates[r] == 0.0 else math.copysign(1.0, rates[r]))
+                                dense_eval(x, y, F, y_new)
+                                switch_values(t_new, y_new, ext, plates, n_rods, rates)
+                            turn_branches(ext, plates, n_rods, rates)
                             rhs_disturbed(t_new, y_new, params, ext, terms, plates, K[N_STAGES])
                             nfev += 1
-                        for r in range(n_rods):
+                        for r in range(n_switches):
                             rates0[r] = rates[r]
                 else:
                     factor = MIN_FACTOR if not finite else max(MIN_FACTOR, SAFETY * err**ERROR_EXPONENT)
@@ -497,7 +417,7 @@ def _specialised_integrator(kind):
                     _dense_coefficients(kind, t, h, y, y_new, K, ystage, F, params, ext, terms, plates)
                     nfev += N_STAGES_EXTENDED - N_STAGES - 1
                 while k < n_samples and tau[k] <= t_new:
-                    _dense_eval((tau[k] - t) / h, y, F, yk)
+                    dense_eval((tau[k] - t) / h, y, F, yk)
                     _emit(k, tau[k], yk, params, ext, store, y_out, metrics)
                     k += 1
             for i in range(n):

@@ -26,7 +26,8 @@ M = -D w_rel (w_rel = w - rho o); a spherical damper with three more states s = 
 the others (sphere: s' = -(c / (Jd n)) s - w x s - w', body torque c n s); disturbance torques from the tables
 ``terms`` (body or LVLH torques, or a dipole m in an LVLH field, as Fourier rows in the orbit angle
 tau = n t) and ``plates`` (aerodynamic: drag along the velocity direction v = A e2 in body axes, circular
-orbits); a magnet and hysteresis rods (one state each) when ext has a magnetics block after its N_EXT entries
+orbits; each plate's side of n.v = 0 held over a step by the integrator, core.integrators.switching); a
+magnet and hysteresis rods (one state each) when ext has a magnetics block after its N_EXT entries
 (core.integrators.magnetics_rhs, run as KIND_FULL). All torques enter over n^2 (N m / n^2 = kg m^2), momenta
 over n (kg m^2). A new torque joins as a
 term of the extension torque (_extension_torque) with its layout beside the others, and, when it needs a
@@ -143,10 +144,14 @@ LVLH torque / n^2 (TERM_LVLH, turned into body axes), or an LVLH magnetic field 
 is m x (A B) with m = dipole / n^2 (TERM_FIELD). k = 0 rows are constants."""
 TERM_BODY, TERM_LVLH, TERM_FIELD = 0.0, 1.0, 2.0
 
-PL_AREA, PL_NORMAL, PL_CENTER, PL_TWO_SIDED = 0, 1, 4, 7
-N_PLATE = 8
+PL_AREA, PL_NORMAL, PL_CENTER, PL_TWO_SIDED, PL_BRANCH, PL_SEEN = 0, 1, 4, 7, 8, 9
+N_PLATE = 10
 """A row of ``plates``: 1/2 rho V^2 Cd A / n^2 (kg m), unit normal (3), centre from the centre of
-mass (3, m), two-sided flag (1.0: projected area |n.v|, a box face pair; 0.0: max(0, n.v))."""
+mass (3, m), two-sided flag (1.0: projected area |n.v|, a box face pair; 0.0: max(0, n.v)); the branch: 0.0
+to take the area's switch at each evaluation as just written, or +1.0 / -1.0 held by the integrator over a
+step (core.integrators.switching): the area is then sigma (n.v) for a two-sided plate (the smooth continuation
+of |n.v| from the side sigma), and n.v (sigma = +1, wetted) or 0 (sigma = -1) for a one-sided one; 1.0 once an
+evaluation with a held branch saw sigma (n.v) < 0 (the face turned edge-on inside the step), else 0.0."""
 
 KIND_PLAIN, KIND_GYROSTAT, KIND_FULL = 0, 1, 2
 KINDS = (KIND_PLAIN, KIND_GYROSTAT, KIND_FULL)
@@ -211,10 +216,19 @@ def _disturbance_torque(tau, q0, q1, q2, q3, inv, c1, c2, c3, o1, o2, o3, terms,
     rr1, rr2, rr3 = 0.0, 0.0, 0.0
     for p in range(plates.shape[0]):
         cosine = plates[p, PL_NORMAL] * b1 + plates[p, PL_NORMAL + 1] * b2 + plates[p, PL_NORMAL + 2] * b3
-        if plates[p, PL_TWO_SIDED] != 0.0:
-            cosine = abs(cosine)
-        elif cosine < 0.0:
-            cosine = 0.0
+        branch = plates[p, PL_BRANCH]
+        if branch == 0.0:  # no branch held: the projected area's own switch, a kink where n.v = 0
+            if plates[p, PL_TWO_SIDED] != 0.0:
+                cosine = abs(cosine)
+            elif cosine < 0.0:
+                cosine = 0.0
+        else:  # the held branch's smooth formula (equal to the above on its side of n.v = 0)
+            if cosine * branch < 0.0:
+                plates[p, PL_SEEN] = 1.0
+            if plates[p, PL_TWO_SIDED] != 0.0:
+                cosine *= branch
+            elif branch < 0.0:
+                cosine = 0.0
         af = plates[p, PL_AREA] * cosine
         rr1 += af * plates[p, PL_CENTER]
         rr2 += af * plates[p, PL_CENTER + 1]

@@ -38,7 +38,11 @@ DISTURBANCES = [
     dist.magnetic_dipole_torque([0.1, 0.0, 0.0], inclination_rad=1.0),
 ]
 CASES = {
-    # name: (orbit, extensions, the copy that must run it, sha256[:16] of the stored states)
+    # name: (orbit, extensions, the copy that must run it, sha256[:16] of the stored states). The three circular
+    # runs with DISTURBANCES (an aerodynamic box) were pinned again when the loop began to hold each plate's side
+    # over a step and end a step where a face turns edge-on (core.integrators.switching): their states moved by at
+    # most 5e-10 (the kinked runs' 320, 47 and 256 rejected steps became 0, 44 and 19), and
+    # tests/core/integrators/test_plate_switching.py checks such runs against a reference
     "plain": (CIRCULAR, {}, kernels.KIND_PLAIN, "f4132f38985410d9"),
     "plain-eccentric": (ECCENTRIC, {}, kernels.KIND_PLAIN, "2d0350c0e7447d71"),
     "wheel": (CIRCULAR, {"wheel_momentum_n_m_s": [0.0, 0.0, 0.02]}, kernels.KIND_GYROSTAT, "89d32190328d0b8d"),
@@ -53,12 +57,12 @@ CASES = {
                      kernels.KIND_GYROSTAT, "cb69c27d02a74650"),
     "eccentric-sphere": (ECCENTRIC, {"damper": spherical_damper(20.0, 0.5)}, kernels.KIND_GYROSTAT,
                          "c75839cfc394eb36"),
-    "disturbances": (CIRCULAR, {"disturbances": DISTURBANCES}, kernels.KIND_FULL, "803437bb2112188a"),
+    "disturbances": (CIRCULAR, {"disturbances": DISTURBANCES}, kernels.KIND_FULL, "1be49a063f3b4e1f"),
     "rate-disturbances": (CIRCULAR, {"damper": rate_damper([0.3, 0.3, 0.3]), "disturbances": DISTURBANCES},
-                          kernels.KIND_FULL, "16c2b7ba9db163bd"),
+                          kernels.KIND_FULL, "904915ffd8c57039"),
     "sphere-disturbances": (CIRCULAR, {"wheel_momentum_n_m_s": [0.0, 0.0, 0.02],
                                        "damper": spherical_damper(20.0, 0.5), "disturbances": DISTURBANCES},
-                            kernels.KIND_FULL, "215e70dc1472352a"),
+                            kernels.KIND_FULL, "a67a7834fa0b294d"),
     "eccentric-disturbances": (ECCENTRIC, {"disturbances": DISTURBANCES[:2]}, kernels.KIND_FULL,
                                "a23d378696033e94"),
 }
