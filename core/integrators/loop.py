@@ -42,13 +42,14 @@ from core.integrators.rhs import (
 from core.integrators.rhs_pitch import pitch_rhs
 from core.integrators.switching import (
     AT_START,
+    clear_seen,
     dense_eval,
     first_switch,
     hold_branches,
     set_switch_branch,
     switch_branch,
-    switch_seen,
     switch_values,
+    switches_turned,
     turn_branches,
 )
 
@@ -316,8 +317,7 @@ def _specialised_integrator(kind):
                     t_end = t_new
                 h_abs = h
                 if kind == KIND_FULL and n_switches > 0:
-                    for r in range(n_switches):
-                        switch_seen(ext, plates, n_rods, r, True)
+                    clear_seen(ext, plates, n_rods, n_switches)
                 for i in range(n):
                     K[0, i] = f[i]
                 # the two hot calls spell out the choice of right-hand side: the same branches
@@ -367,12 +367,7 @@ def _specialised_integrator(kind):
                     h_abs *= factor
                     accepted = True
                     if kind == KIND_FULL and n_switches > 0:
-                        switch_values(t_new, y_new, ext, plates, n_rods, rates)
-                        turned = False
-                        for r in range(n_switches):
-                            seen[r] = switch_seen(ext, plates, n_rods, r, False)
-                            turned = turned or seen[r] or rates[r] * switch_branch(ext, plates, n_rods, r) < 0.0
-                        if turned:
+                        if switches_turned(t_new, y_new, ext, plates, n_rods, rates, seen):
                             _dense_coefficients(kind, t, h, y, y_new, K, ystage, F, params, ext, terms, plates)
                             nfev += N_STAGES_EXTENDED - N_STAGES - 1
                             dense_ready = True

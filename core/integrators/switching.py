@@ -148,6 +148,31 @@ def switch_seen(ext, plates, n_rods, j, clear):
     return seen
 
 
+@njit(cache=True, nogil=True, error_model="numpy")
+def clear_seen(ext, plates, n_rods, n_switches):
+    """Clear every switch's seen mark (before a step attempt)."""
+    for r in range(n_rods):
+        rod_seen(ext, N_EXT, r, True)
+    for p in range(n_switches - n_rods):
+        plates[p, PL_SEEN] = 0.0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def switches_turned(tau, y, ext, plates, n_rods, values, seen):
+    """After a step attempt ending at (tau, y): every switch's g into values (switch_values), its seen mark into
+    seen; whether any switch was seen or ends against its branch (a root in the step)."""
+    switch_values(tau, y, ext, plates, n_rods, values)
+    turned = False
+    for r in range(n_rods):
+        seen[r] = rod_seen(ext, N_EXT, r, False)
+        turned = turned or seen[r] or values[r] * rod_branch(ext, N_EXT, r) < 0.0
+    for p in range(values.shape[0] - n_rods):
+        j = n_rods + p
+        seen[j] = plates[p, PL_SEEN] != 0.0
+        turned = turned or seen[j] or values[j] * plates[p, PL_BRANCH] < 0.0
+    return turned
+
+
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _switch_on_step(j, x, t, h, y, F, ext, plates, n_rods, ystage, work):
     """Switch j's g at x along the step's dense output."""
