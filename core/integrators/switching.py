@@ -137,17 +137,6 @@ def set_switch_branch(ext, plates, n_rods, j, branch):
         plates[j - n_rods, PL_BRANCH] = branch
 
 
-@njit(cache=True, nogil=True, error_model="numpy", inline="always")
-def switch_seen(ext, plates, n_rods, j, clear):
-    """Whether an evaluation since the last clear saw switch j against its held branch; clear resets it."""
-    if j < n_rods:
-        return rod_seen(ext, N_EXT, j, clear)
-    seen = plates[j - n_rods, PL_SEEN] != 0.0
-    if clear:
-        plates[j - n_rods, PL_SEEN] = 0.0
-    return seen
-
-
 @njit(cache=True, nogil=True, error_model="numpy")
 def clear_seen(ext, plates, n_rods, n_switches):
     """Clear every switch's seen mark (before a step attempt)."""
