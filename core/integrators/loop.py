@@ -53,6 +53,10 @@ from core.integrators.switching import (
     turn_branches,
 )
 
+REVERSAL_NODES = np.unique(np.concatenate((C[1:N_STAGES_EXTENDED], np.linspace(0.0, 1.0, 9))))
+"""Abscissae in [0, 1] where the dense output is probed for a switch's root inside a step whose ends agree
+(switching.first_switch): the stages' nodes (one of them saw it) and eighths."""
+
 KIND_PITCH = 3
 """The eccentric pitch libration (rhs_pitch.pitch_rhs)."""
 
@@ -371,7 +375,8 @@ def _specialised_integrator(kind):
                             _dense_coefficients(kind, t, h, y, y_new, K, ystage, F, params, ext, terms, plates)
                             nfev += N_STAGES_EXTENDED - N_STAGES - 1
                             dense_ready = True
-                            x, j = first_switch(t, h, y, F, ext, plates, n_rods, rates0, rates, seen, ystage, work)
+                            x, j = first_switch(t, h, y, F, ext, plates, n_rods, rates0, rates, seen, ystage, work,
+                                                REVERSAL_NODES)
                             if x < 0.0:  # redo the step: at half its size (a root seen at a stage, not bracketed by
                                 accepted = False  # a probe), or as long with an edge-on plate's branch turned
                                 dense_ready = False

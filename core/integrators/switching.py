@@ -18,10 +18,8 @@ same sign at both ends).
 
 import math
 
-import numpy as np
 from numba import njit
 
-from core.integrators.dop853_tableau import INTERPOLATOR_POWER, N_STAGES_EXTENDED, C
 from core.integrators.magnetics_rhs import (
     hold_rod_branches,
     rod_branch,
@@ -37,9 +35,6 @@ most ~1e-15 rad, whose effect on a rod's B is of second order in it, and on a pl
 rounding of the torque."""
 REVERSAL_MAX_ITER = 60
 """Illinois iterations at most per root (it converges in ~10)."""
-REVERSAL_NODES = np.unique(np.concatenate((C[1:N_STAGES_EXTENDED], np.linspace(0.0, 1.0, 9))))
-"""Abscissae in [0, 1] where the dense output is probed for a switch inside a step whose ends agree: the
-stages' nodes (one of them saw it) and eighths."""
 SHORTEN = -1.0
 """first_switch: a stage saw a switch against its branch that no probe finds (a root and back between the probes):
 redo the step shorter."""
@@ -50,17 +45,19 @@ branch and redo the step."""
 
 @njit(cache=True, nogil=True, error_model="numpy")
 def dense_eval(x, y, F, out):
-    """Interpolant at x = (t - t_old) / h in [0, 1] (scipy's Dop853DenseOutput, Horner form)."""
+    """Interpolant at x = (t - t_old) / h in [0, 1] (scipy's Dop853DenseOutput, Horner form; F the
+    loop's INTERPOLATOR_POWER rows)."""
     _dense_head(x, y, F, out, y.shape[0])
 
 
 @njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def _dense_head(x, y, F, out, n):
     """dense_eval's first n components (a plate's n.v needs the quaternion's 4 alone)."""
+    rows = F.shape[0]
     for i in range(n):
         acc = 0.0
-        for r in range(INTERPOLATOR_POWER):
-            acc += F[INTERPOLATOR_POWER - 1 - r, i]
+        for r in range(rows):
+            acc += F[rows - 1 - r, i]
             acc *= x if r % 2 == 0 else 1.0 - x
         out[i] = y[i] + acc
 
@@ -175,14 +172,15 @@ def _switch_on_step(j, x, t, h, y, F, ext, plates, n_rods, ystage, work):
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def first_switch(t, h, y, F, ext, plates, n_rods, g0, g1, seen, ystage, work):
+def first_switch(t, h, y, F, ext, plates, n_rods, g0, g1, seen, ystage, work, nodes):
     """(x, j): x in (0, 1] of the step's first root of a switch against its held branch (1.0: none bracketed).
 
     g0 and g1 are the switches' g at the step's ends (switch_values); seen[j] that an evaluation saw switch j
     against its branch. For such a switch, or one whose g at the end is against its branch, the dense output is
-    probed at REVERSAL_NODES for the first g against the branch (so that the first of several roots in the step
-    is found, or a root and back); the root in that bracket is found by the Illinois method along the dense
-    output, and the end of its final bracket, past the root, where g has its new sign, is returned. x is SHORTEN
+    probed at ``nodes`` (increasing abscissae in [0, 1] ending at 1.0: loop.REVERSAL_NODES) for the first g
+    against the branch (so that the first of several roots in the step is found, or a root and back); the root
+    in that bracket is found by the Illinois method along the dense output, and the end of its final bracket,
+    past the root, where g has its new sign, is returned. x is SHORTEN
     when a stage saw a switch against its branch that no probe finds, for the caller to redo the step shorter, and
     AT_START when plate switch j, exactly at its root at the start, is against its branch at the first probe, for
     the caller to turn its branch and redo the step; j is that switch (-1 otherwise).
@@ -195,8 +193,8 @@ def first_switch(t, h, y, F, ext, plates, n_rods, g0, g1, seen, ystage, work):
             continue
         # the first probe against the branch brackets the first root with the probe before it
         a, ga, b, gb = 0.0, g0[j], 1.0, 0.0
-        for i in range(REVERSAL_NODES.shape[0]):
-            x = REVERSAL_NODES[i]
+        for i in range(nodes.shape[0]):
+            x = nodes[i]
             if x <= 0.0:
                 continue
             if x > x_first:

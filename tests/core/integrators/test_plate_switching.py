@@ -22,6 +22,7 @@ from core.disturbances import models as dist
 from core.gyrostat.model import rate_damper
 from core.integrators import kernels, switching
 from core.integrators.metrics_vector import new_metrics
+from core.magnetics import hysteresis_rod, magnetic_field, magnetics
 from core.orbit import circular_orbit
 from core.simulation import nonlinear
 
@@ -132,7 +133,7 @@ to the last bit), with its centre of pressure off the centre of mass so that its
 def _edge_on(two_sided, kick):
     """A plate exactly edge-on at t = 0 (EDGE_ON_PLATE, with its opposite face for a pair), set turning by a rate
     about z (kick "+rate" / "-rate": n.v' != 0 at the start) or by a constant body torque about z from rest in
-    LVLH (kick "+torque" / "-torque": n.v' = 0 at the start, n.v'' of the other sign)."""
+    LVLH (kick "+torque" / "-torque": n.v' = 0 at the start, n.v'' of that sign)."""
     plates = [EDGE_ON_PLATE] + ([(2.0, [-1.0, 0.0, 0.0], EDGE_ON_PLATE[2])] if two_sided else [])
     disturbances = [dist.aerodynamic_torque(density_kg_m3=1e-11, plates=plates)]
     sign = 1.0 if kick[0] == "+" else -1.0
@@ -193,8 +194,6 @@ a plate's root missed where it lies after a rod's root in the same step, by 1.5e
 
 
 def test_plates_and_hysteresis_rods_switch_in_one_run():
-    from core.magnetics import hysteresis_rod, magnetic_field, magnetics
-
     field = magnetic_field("tilted_dipole", inclination_rad=math.radians(55.0), raan_rad=0.4, arg_latitude0_rad=0.3)
     rods = [hysteresis_rod(axis, 7.5e-8, 12.0, 0.004, 0.027) for axis in ([1.0, 0.0, 0.0], [0.0, 1.0, 0.0])]
     box = dist.aerodynamic_torque(density_kg_m3=1e-11, projected_areas_m2=[0.03, 0.03, 0.01],
