@@ -210,3 +210,34 @@ def test_plates_and_hysteresis_rods_switch_in_one_run():
     dq, dw = _difference(coarse, fine)
     dx = float(np.abs(coarse[:, 7:] - fine[:, 7:]).max())
     assert max(dq, dw, dx) < CONVERGED, (dq, dw, dx)
+
+
+def test_a_held_side_is_the_kinked_area_on_that_side_in_both_right_hand_sides():
+    """rhs_disturbed (the loop's) and rhs_full (the generic extensions) take the held side alike; held on the side
+    n.v is on, the area is |n.v| or max(0, n.v) to the bit, and only a side against n.v marks the plate seen."""
+    prep, _ = _prepared({"damper": rate_damper([0.003, 0.003, 0.003]),
+                         "disturbances": [BOX, DIPOLE] + ONE_SIDED["disturbances"][1:]}, 1)
+    ext, terms = prep.ext.ext, prep.ext.terms
+    rng = np.random.default_rng(29)
+    for _ in range(20):
+        y = np.concatenate([rng.normal(size=4), rng.normal(size=3)])
+        plates = prep.ext.plates.copy()
+        g = np.empty(plates.shape[0])
+        switching.switch_values(0.3, y, ext, plates, 0, g)
+        kinked = np.empty(7)
+        kernels.rhs_full(0.3, y, prep.params, ext, terms, plates, kinked)
+        plates[:, kernels.PL_BRANCH] = np.where(g < 0.0, -1.0, 1.0)
+        for rhs in (kernels.rhs_full, kernels.rhs_disturbed):
+            held = np.empty(7)
+            rhs(0.3, y, prep.params, ext, terms, plates, held)
+            assert held.tobytes() == kinked.tobytes()
+            assert np.all(plates[:, kernels.PL_SEEN] == 0.0)
+        plates[0, kernels.PL_BRANCH] *= -1.0  # against its n.v: another area, and seen
+        other = {}
+        for rhs in (kernels.rhs_full, kernels.rhs_disturbed):
+            plates[:, kernels.PL_SEEN] = 0.0
+            other[rhs] = np.empty(7)
+            rhs(0.3, y, prep.params, ext, terms, plates, other[rhs])
+            assert plates[0, kernels.PL_SEEN] == 1.0 and np.all(plates[1:, kernels.PL_SEEN] == 0.0)
+        assert other[kernels.rhs_full].tobytes() == other[kernels.rhs_disturbed].tobytes()
+        assert not np.array_equal(other[kernels.rhs_full], kinked)
