@@ -134,7 +134,7 @@ def set_switch_branch(ext, plates, n_rods, j, branch):
         plates[j - n_rods, PL_BRANCH] = branch
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def clear_seen(ext, plates, n_rods, n_switches):
     """Clear every switch's seen mark (before a step attempt)."""
     for r in range(n_rods):
@@ -143,7 +143,7 @@ def clear_seen(ext, plates, n_rods, n_switches):
         plates[p, PL_SEEN] = 0.0
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@njit(cache=True, nogil=True, error_model="numpy", inline="always")
 def switches_turned(tau, y, ext, plates, n_rods, values, seen):
     """After a step attempt ending at (tau, y): every switch's g into values (switch_values), its seen mark into
     seen; whether any switch was seen or ends against its branch (a root in the step)."""
