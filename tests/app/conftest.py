@@ -40,3 +40,16 @@ def _compiled_kernels():
 def client():
     with make_client() as c:
         yield c
+
+
+@pytest.fixture(scope="module")
+def cluster():
+    """A dask.distributed.LocalCluster of 2 worker processes, 1 thread each, for a module's Dask tests (skipped
+    where distributed is not installed)."""
+    distributed = pytest.importorskip("distributed")
+    c = distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None,
+                                 silence_logs=40)
+    try:
+        yield c
+    finally:
+        c.close()

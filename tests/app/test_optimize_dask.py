@@ -17,16 +17,6 @@ SPEC = {**FRONT, "algorithm": {"population": 16, "generations": 8, "seed": 21}}
 MAGNETIC_SPEC = {**MAGNETIC, "algorithm": {"population": 8, "generations": 2, "seed": 13}}
 
 
-@pytest.fixture(scope="module")
-def cluster():
-    c = distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None,
-                                 silence_logs=40)
-    try:
-        yield c
-    finally:
-        c.close()
-
-
 def run(c, spec=SPEC):
     r = c.post("/v1/design/optimize", json=spec)
     assert r.status_code == 202, r.text

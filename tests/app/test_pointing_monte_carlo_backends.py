@@ -102,8 +102,7 @@ def test_a_request_past_its_deadline_stops_its_members():
 
 
 @pytest.mark.slow
-def test_inline_local_pool_and_dask_give_the_same_bytes(tmp_path):
-    distributed = pytest.importorskip("distributed")
+def test_inline_local_pool_and_dask_give_the_same_bytes(tmp_path, cluster):
     body = with_runs(12)
     with make_client(sweep_workers=0) as c:
         inline = answer(c, body)
@@ -112,14 +111,9 @@ def test_inline_local_pool_and_dask_give_the_same_bytes(tmp_path):
         local = answer(c, body)
         backend = service_for(c.app).members_backend()[0]
         assert backend.name == "local" and backend.pools_started == 1
-    cluster = distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None,
-                                       silence_logs=40)
-    try:
-        with make_client(dask_scheduler=cluster.scheduler_address) as c:
-            dask = answer(c, body)
-            assert service_for(c.app).members_backend()[0].name == "dask"
-    finally:
-        cluster.close()
+    with make_client(dask_scheduler=cluster.scheduler_address) as c:
+        dask = answer(c, body)
+        assert service_for(c.app).members_backend()[0].name == "dask"
     assert inline == local == dask
 
 

@@ -17,16 +17,6 @@ SPEC = {**STRADDLE, "runs": 1500, "seed": 5}
 
 
 @pytest.fixture(scope="module")
-def cluster():
-    c = distributed.LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None,
-                                 silence_logs=40)
-    try:
-        yield c
-    finally:
-        c.close()
-
-
-@pytest.fixture(scope="module")
 def local_table(tmp_path_factory):
     with sweep_client(tmp_path_factory.mktemp("local") / "db.sqlite3", sweep_workers=2, sweep_chunk_runs=40) as c:
         return run_table(c, SPEC)
